@@ -1,0 +1,3 @@
+from snamo.cli.main import main
+
+main()

@@ -1,0 +1,38 @@
+"""The ``snamo`` command line. Each group of commands lives in its own module
+and adds itself to the app through a ``register(app)`` function."""
+
+from __future__ import annotations
+
+import typer
+
+from snamo.cli import show_cmd, validate_cmd
+
+app = typer.Typer(
+    name="snamo",
+    help="Socially-aware Navigation Among Movable Obstacles: plan, simulate, inspect.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+for _module in (validate_cmd, show_cmd):
+    _module.register(app)
+
+
+@app.callback()
+def _root(
+    version: bool = typer.Option(False, "--version", help="Print the version and exit."),
+) -> None:
+    if version:
+        from snamo import __version__
+
+        typer.echo(__version__)
+        raise typer.Exit(0)
+
+
+def main() -> None:
+    app()
+
+
+if __name__ == "__main__":
+    main()

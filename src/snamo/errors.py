@@ -1,0 +1,46 @@
+"""User-facing errors. Each carries everything needed for a one-paragraph message."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One thing wrong with an input file.
+
+    ``path`` is the field path in the file (``world.obstacles[1].polygon``),
+    ``line`` the 1-based line in the file where known.
+    """
+
+    path: str
+    message: str
+    line: int | None = None
+
+    def __str__(self) -> str:
+        where = f"line {self.line}, " if self.line is not None else ""
+        return f"{where}{self.path or '<file>'}: {self.message}"
+
+
+@dataclass
+class ScenarioError(Exception):
+    """A scenario (or imported) file is invalid. Lists every problem found at once."""
+
+    source: str
+    problems: list[Problem] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        super().__init__(self.format())
+
+    def format(self) -> str:
+        n = len(self.problems)
+        head = f"{self.source}: {n} problem{'s' if n != 1 else ''} found"
+        body = "; ".join(str(p) for p in self.problems)
+        return f"{head}: {body}." if body else f"{head}."
+
+    def __str__(self) -> str:
+        return self.format()
+
+
+class PlanningError(Exception):
+    """The planner was called with inputs it cannot plan for (not 'no plan')."""

@@ -1,0 +1,1 @@
+"""snamo.planners."""
