@@ -32,10 +32,14 @@ class ScenarioError(Exception):
     def __post_init__(self) -> None:
         super().__init__(self.format())
 
-    def format(self) -> str:
+    def format(self, limit: int | None = None) -> str:
+        """One paragraph; with ``limit``, at most that many problems then "... and N more"."""
         n = len(self.problems)
         head = f"{self.source}: {n} problem{'s' if n != 1 else ''} found"
-        body = "; ".join(str(p) for p in self.problems)
+        shown = self.problems if limit is None else self.problems[:limit]
+        body = "; ".join(str(p) for p in shown)
+        if len(shown) < n:
+            body += f"; ... and {n - len(shown)} more"
         return f"{head}: {body}." if body else f"{head}."
 
     def __str__(self) -> str:

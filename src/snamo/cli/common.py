@@ -14,6 +14,7 @@ from typing import Any, TypeVar
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 
 from snamo.errors import ScenarioError
 
@@ -44,10 +45,14 @@ def handle_errors(func: F) -> F:
         except typer.Exit:
             raise
         except ScenarioError as e:
-            err_console.print(f"[bold red]error:[/] {e.format()}", highlight=False, soft_wrap=True)
+            err_console.print(
+                f"[bold red]error:[/] {escape(e.format(limit=50))}", highlight=False, soft_wrap=True
+            )
             raise typer.Exit(EXIT_BAD_INPUT) from None
         except BadInput as e:
-            err_console.print(f"[bold red]error:[/] {e}", highlight=False, soft_wrap=True)
+            err_console.print(
+                f"[bold red]error:[/] {escape(str(e))}", highlight=False, soft_wrap=True
+            )
             raise typer.Exit(EXIT_BAD_INPUT) from None
         except KeyboardInterrupt:
             err_console.print("[yellow]interrupted[/]")
@@ -56,7 +61,7 @@ def handle_errors(func: F) -> F:
             if os.environ.get("SNAMO_DEBUG"):
                 raise
             err_console.print(
-                f"[bold red]internal error:[/] {type(e).__name__}: {e} "
+                f"[bold red]internal error:[/] {type(e).__name__}: {escape(str(e))} "
                 "(set SNAMO_DEBUG=1 for the traceback; please report it)",
                 highlight=False,
                 soft_wrap=True,

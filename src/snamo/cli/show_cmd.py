@@ -1,9 +1,41 @@
-"""``snamo show``."""
+"""``snamo show``: draw a scenario's initial state to a PNG."""
 
 from __future__ import annotations
 
+from pathlib import Path
+from typing import Annotated
+
 import typer
+
+from snamo.cli.common import BadInput, handle_errors, load_or_default
+
+
+@handle_errors
+def show(
+    file: Annotated[
+        Path | None,
+        typer.Argument(help="Scenario file; without it, the embedded two-room world."),
+    ] = None,
+    output: Annotated[Path, typer.Option("--output", "-o", help="PNG file to write.")] = Path(
+        "world.png"
+    ),
+    dpi: Annotated[int, typer.Option("--dpi", help="Resolution, dots per inch.")] = 150,
+    size: Annotated[
+        float, typer.Option("--size", help="Longer side of the picture, inches.")
+    ] = 8.0,
+) -> None:
+    """Draw a scenario: walls, obstacles by class and movability, taboo zones,
+    the robot with its sensor cones, numbered goals, a scale bar and a legend."""
+    if dpi <= 0 or not 0.5 <= size <= 100.0:
+        raise BadInput(f"--dpi must be positive and --size within 0.5..100 in (got {dpi}, {size})")
+    if output.suffix.lower() != ".png":
+        raise BadInput(f"--output must be a .png file (got {output})")
+    scenario = load_or_default(file)
+    from snamo.outputs.render import render_scenario  # matplotlib only when drawing
+
+    typer.echo(render_scenario(scenario, output, dpi=dpi, size=size))
 
 
 def register(app: typer.Typer) -> None:
     """Add this module's command to ``app``."""
+    app.command("show")(show)

@@ -54,9 +54,10 @@ class GridFrame:
 
     def world_to_cell(self, x: float, y: float) -> tuple[int, int]:
         """Cell ``(ix, iy)`` containing the point, clamped onto the grid's border cells."""
-        ix = math.floor((x - self.xmin) / self.resolution)
-        iy = math.floor((y - self.ymin) / self.resolution)
-        return (min(max(ix, 0), self.nx - 1), min(max(iy, 0), self.ny - 1))
+        # clamp before flooring, so that infinite coordinates clamp too (as vectorised)
+        fx = min(max((x - self.xmin) / self.resolution, 0.0), self.nx - 1.0)
+        fy = min(max((y - self.ymin) / self.resolution, 0.0), self.ny - 1.0)
+        return (math.floor(fx), math.floor(fy))
 
     def cell_to_world(self, ix: int, iy: int) -> tuple[float, float]:
         """Centre of cell ``(ix, iy)``."""
@@ -83,9 +84,13 @@ class GridFrame:
     def cell_window(
         self, xmin: float, ymin: float, xmax: float, ymax: float
     ) -> tuple[int, int, int, int]:
-        """Clamped index window ``(ix0, iy0, ix1, iy1)`` (exclusive ends) covering a box."""
-        ix0 = max(0, math.floor((xmin - self.xmin) / self.resolution))
-        iy0 = max(0, math.floor((ymin - self.ymin) / self.resolution))
-        ix1 = min(self.nx, math.floor((xmax - self.xmin) / self.resolution) + 1)
-        iy1 = min(self.ny, math.floor((ymax - self.ymin) / self.resolution) + 1)
+        """Clamped index window ``(ix0, iy0, ix1, iy1)`` (exclusive ends) covering a box.
+
+        All four indices lie in ``[0, n]``; a box off the grid gives an empty window.
+        """
+        r = self.resolution
+        ix0 = math.floor(min(max((xmin - self.xmin) / r, 0.0), float(self.nx)))
+        iy0 = math.floor(min(max((ymin - self.ymin) / r, 0.0), float(self.ny)))
+        ix1 = math.floor(min(max((xmax - self.xmin) / r + 1.0, 0.0), float(self.nx)))
+        iy1 = math.floor(min(max((ymax - self.ymin) / r + 1.0, 0.0), float(self.ny)))
         return (ix0, iy0, max(ix0, ix1), max(iy0, iy1))

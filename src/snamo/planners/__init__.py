@@ -1,1 +1,72 @@
-"""snamo.planners."""
+"""Planners, registered by name. Every planner has the same interface::
+
+    planner.make_plan(knowledge, q_r, q_goal) -> Plan
+
+so the simulator never knows which one it drives.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any, Protocol
+
+from snamo.geometry import Pose
+from snamo.planners.config import VARIANTS, PlannerConfig, RobotModel, config_for
+from snamo.planners.plan import Action, Component, Kind, Plan, PlanStats
+from snamo.scenario.model import Scenario
+from snamo.world.knowledge import Knowledge
+
+
+class Planner(Protocol):
+    name: str
+
+    def make_plan(self, knowledge: Knowledge, q_r: Pose, q_goal: Pose) -> Plan: ...
+
+
+PlannerFactory = Callable[..., Planner]
+_REGISTRY: dict[str, PlannerFactory] = {}
+
+
+def register_planner(name: str, factory: PlannerFactory) -> None:
+    """Make ``factory(scenario, **overrides)`` available under ``name``."""
+    _REGISTRY[name] = factory
+
+
+def available_planners() -> list[str]:
+    return list(_REGISTRY)
+
+
+def make_planner(name: str, scenario: Scenario, **overrides: Any) -> Planner:
+    """A planner by name for ``scenario``; ``overrides`` set PlannerConfig fields
+    (e.g. ``opening_filter=False`` for an ablation)."""
+    if name not in _REGISTRY:
+        raise ValueError(f"unknown planner {name!r}; choose one of {', '.join(_REGISTRY)}")
+    return _REGISTRY[name](scenario, **overrides)
+
+
+def _wu_levihn_factory(variant: str) -> PlannerFactory:
+    def factory(scenario: Scenario, **overrides: Any) -> Planner:
+        from snamo.planners.wu_levihn import WuLevihnPlanner
+
+        cfg = config_for(variant, scenario, **overrides)
+        robot = RobotModel(scenario.robot.radius, scenario.robot.semantic)
+        return WuLevihnPlanner(cfg, robot, scenario.world.bounds, scenario.resolution)
+
+    return factory
+
+
+for _v in VARIANTS:
+    register_planner(_v, _wu_levihn_factory(_v))
+
+__all__ = [
+    "Action",
+    "Component",
+    "Kind",
+    "Plan",
+    "PlanStats",
+    "Planner",
+    "PlannerConfig",
+    "available_planners",
+    "make_planner",
+    "register_planner",
+]

@@ -1,0 +1,200 @@
+"""Grid search on the occupancy grid: A*, multi-goal A* and cost fields.
+
+The planner runs thousands of searches per plan on one grid that changes a
+little between them (notes §3-§6), so :class:`GridSearch` allocates every
+grid-sized buffer once per :class:`~snamo.grid.frame.GridFrame` and the numba
+kernels (:mod:`snamo.grid.kernels`) reuse them, telling current entries from
+stale ones by a per-search stamp instead of clearing.
+
+Moves (notes §8): 8-connected, cost 1 orthogonal and sqrt(2) diagonal (in cells;
+reported in metres, i.e. times the resolution), no corner cutting (a diagonal
+move needs both orthogonally adjacent cells free). A cell is blocked iff
+``occ[iy, ix] != 0``. A blocked start or goal has no path (the authors' A*
+treated a blocked goal as free: a bug, notes §8).
+"""
+
+from __future__ import annotations
+
+import math
+import operator
+from dataclasses import dataclass
+
+import numpy as np
+
+from snamo.grid import kernels
+from snamo.grid.frame import GridFrame
+
+#: Stamps are reset (buffers cleared once) before ``2 * stamp + 1`` leaves int32.
+STAMP_LIMIT = 2**30 - 2
+
+
+@dataclass(frozen=True, slots=True)
+class GridPath:
+    """A grid path: ``cells`` ``(k, 2)`` int32 ``(ix, iy)`` from start to goal inclusive."""
+
+    cost: float  # metres (cells * resolution); math.inf if no path
+    cells: np.ndarray  # (k, 2) int32; (0, 2) if no path
+    goal_index: int = -1  # astar_multi: index into its goals array of the goal reached
+
+    @property
+    def found(self) -> bool:
+        return math.isfinite(self.cost)
+
+
+def _no_path() -> GridPath:
+    return GridPath(math.inf, np.empty((0, 2), np.int32), -1)
+
+
+class GridSearch:
+    """Reusable search buffers and wrappers for one grid frame (not thread-safe)."""
+
+    def __init__(self, frame: GridFrame) -> None:
+        self.frame = frame
+        self._shape = frame.shape
+        n = frame.size
+        self._g = np.empty(n, np.float64)
+        self._parent = np.empty(n, np.int32)
+        self._state = np.zeros(n, np.int32)
+        self._pos = np.empty(n, np.int32)
+        self._heap = np.empty(n, np.int32)
+        self._hf = np.empty(n, np.float64)
+        self._hg = np.empty(n, np.float64)
+        self._goal_stamp = np.zeros(n, np.int32)
+        self._goal_of = np.empty(n, np.int32)
+        self._goal1 = np.empty((1, 2), np.int64)
+        self._stamp = 0
+        #: Number of searches run so far (astar, astar_multi and cost_field).
+        self.calls = 0
+        #: Total number of cells expanded by those searches.
+        self.expansions = 0
+
+    # -- input checks -------------------------------------------------------------------
+    def _check_occ(self, occ: np.ndarray) -> np.ndarray:
+        """The occupancy array as C-contiguous int16; no copy when it already is."""
+        if type(occ) is not np.ndarray:
+            occ = np.asarray(occ)
+        if occ.shape != self._shape:
+            raise ValueError(f"occupancy shape {occ.shape} does not match the grid {self._shape}")
+        if occ.dtype != np.int16:
+            if occ.dtype.kind not in "biuf":
+                raise ValueError(f"occupancy dtype {occ.dtype} is not numeric or boolean")
+            occ = (occ != 0).astype(np.int16)  # not a cast: 65536 must stay blocked
+        elif not occ.flags.c_contiguous:
+            occ = np.ascontiguousarray(occ)
+        return occ
+
+    def _check_cell(self, cell: tuple[int, int], what: str) -> tuple[int, int]:
+        ix, iy = cell
+        ix = operator.index(ix)
+        iy = operator.index(iy)
+        if not (0 <= ix < self.frame.nx and 0 <= iy < self.frame.ny):
+            raise ValueError(
+                f"{what} cell {(ix, iy)} is outside the {self.frame.nx}x{self.frame.ny} grid"
+            )
+        return ix, iy
+
+    def _next_stamp(self) -> int:
+        self._stamp += 1
+        if self._stamp >= STAMP_LIMIT:
+            self._state.fill(0)
+            self._goal_stamp.fill(0)
+            self._stamp = 1
+        return self._stamp
+
+    # -- searches -----------------------------------------------------------------------
+    def _run(self, occ: np.ndarray, sx: int, sy: int, goals: np.ndarray, multi: bool) -> GridPath:
+        cost, j, cell, exp = kernels.astar_kernel(
+            occ,
+            sx,
+            sy,
+            goals,
+            self._g,
+            self._parent,
+            self._state,
+            self._pos,
+            self._heap,
+            self._hf,
+            self._hg,
+            self._goal_stamp,
+            self._goal_of,
+            self._next_stamp(),
+        )
+        self.calls += 1
+        self.expansions += exp
+        if cell < 0:
+            return _no_path()
+        cells = kernels.trace_path_kernel(self._parent, cell, self.frame.nx)
+        return GridPath(cost * self.frame.resolution, cells, j if multi else -1)
+
+    def astar(self, occ: np.ndarray, start: tuple[int, int], goal: tuple[int, int]) -> GridPath:
+        """Shortest path from ``start`` to ``goal`` (cells ``(ix, iy)``); octile heuristic.
+
+        Raises ValueError for an out-of-grid start or goal or a wrongly shaped ``occ``.
+        ``goal_index`` of the result is -1.
+        """
+        occ = self._check_occ(occ)
+        sx, sy = self._check_cell(start, "start")
+        gx, gy = self._check_cell(goal, "goal")
+        g1 = self._goal1
+        g1[0, 0] = gx
+        g1[0, 1] = gy
+        return self._run(occ, sx, sy, g1, False)
+
+    def astar_multi(self, occ: np.ndarray, start: tuple[int, int], goals: np.ndarray) -> GridPath:
+        """Shortest path from ``start`` to the nearest (by path cost) free cell of ``goals``.
+
+        ``goals`` is a ``(k, 2)`` integer array of ``(ix, iy)``; blocked goals are
+        ignored, out-of-grid ones raise ValueError. One search: the heuristic is the
+        exact min of octile distances over the distinct free goals when there are at
+        most :data:`~snamo.grid.kernels.EXACT_GOALS_MAX` of them, else the octile
+        distance to their bounding box (both consistent, so the cost is exactly the
+        min over single searches). ``goal_index`` is the index in ``goals`` of the
+        goal reached (the first index among duplicates); ties between different goals
+        at equal cost are broken deterministically but unspecified.
+        """
+        occ = self._check_occ(occ)
+        sx, sy = self._check_cell(start, "start")
+        g = np.ascontiguousarray(goals, dtype=np.int64)
+        if g.size == 0:
+            self.calls += 1
+            return _no_path()
+        if g.ndim != 2 or g.shape[1] != 2:
+            raise ValueError(f"goals must be a (k, 2) array of (ix, iy), got shape {g.shape}")
+        gx = g[:, 0]
+        gy = g[:, 1]
+        if gx.min() < 0 or gy.min() < 0 or gx.max() >= self.frame.nx or gy.max() >= self.frame.ny:
+            raise ValueError(f"a goal cell is outside the {self.frame.nx}x{self.frame.ny} grid")
+        return self._run(occ, sx, sy, g, True)
+
+    def cost_field(
+        self, occ: np.ndarray, start: tuple[int, int], max_cost: float = math.inf
+    ) -> np.ndarray:
+        """Path cost (metres) from ``start`` to every cell: float64 ``(ny, nx)``.
+
+        inf where unreachable, blocked, or costing more than ``max_cost``; all inf
+        if ``start`` is blocked. Allocates its output.
+        """
+        occ = self._check_occ(occ)
+        sx, sy = self._check_cell(start, "start")
+        out = np.full(self.frame.size, np.inf)
+        exp = kernels.dijkstra_kernel(
+            occ,
+            sx,
+            sy,
+            float(max_cost),
+            self.frame.resolution,
+            out,
+            self._state,
+            self._pos,
+            self._heap,
+            self._hf,
+            self._hg,
+            self._next_stamp(),
+        )
+        self.calls += 1
+        self.expansions += exp
+        return out.reshape(self._shape)
+
+    def points(self, path: GridPath) -> np.ndarray:
+        """World coordinates ``(k, 2)`` float64 of the centres of the path's cells."""
+        return self.frame.cells_to_world(path.cells)

@@ -1,0 +1,75 @@
+"""Planner settings and the named variants (navigation, namo, snamo).
+
+One planner, switchable parts: each social extension, the opening filter, the
+cost bound and the obstacle ordering can be turned off on their own for
+ablation studies. With ``opening_filter``, ``cost_bound`` and
+``obstacle_ordering`` all off the planner is an exhaustive search over every
+candidate obstacle, action and push length (the local-optimality reference).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields, replace
+from typing import Any
+
+from snamo.scenario.model import Scenario, SensorSpec
+
+
+@dataclass(frozen=True)
+class PlannerConfig:
+    name: str = "snamo"
+    #: False: never move anything (plain navigation).
+    allow_moves: bool = True
+    #: Social movability evaluation: white-list, unknown obstacles need an observation c0.
+    social_movability: bool = True
+    #: Social placement choice: no moved obstacle may end in a taboo zone.
+    social_placement: bool = True
+    #: Levihn & Stilman's check-new-opening filter before each c3 search.
+    opening_filter: bool = True
+    #: Stop a push simulation once C_est exceeds cost(p_opt).
+    cost_bound: bool = True
+    #: Levihn 2014 iteration (sorted lower bounds, early stop); off = every candidate.
+    obstacle_ordering: bool = True
+    push_cost: float = 2.0
+    push_step: float = 0.05
+    time_budget_s: float = 10.0
+    #: Gap between the robot disc and the obstacle edge at q_manip (metres).
+    manip_clearance: float = 0.01
+    #: Longest push considered (metres); None = the world's diagonal.
+    max_push: float | None = None
+
+    def with_(self, **changes: Any) -> PlannerConfig:
+        return replace(self, **changes)
+
+
+#: The named variants. ``namo`` is Wu & Levihn: every obstacle is a candidate
+#: until a push fails, taboo zones ignored; ``snamo`` adds both extensions.
+VARIANTS: dict[str, dict[str, Any]] = {
+    "navigation": {"allow_moves": False, "social_movability": False, "social_placement": False},
+    "namo": {"social_movability": False, "social_placement": False},
+    "snamo": {},
+}
+
+SWITCHES = tuple(f.name for f in fields(PlannerConfig) if f.type in ("bool", bool))
+
+
+def config_for(variant: str, scenario: Scenario | None = None, **overrides: Any) -> PlannerConfig:
+    """The configuration of a named variant, with a scenario's planner settings applied."""
+    if variant not in VARIANTS:
+        raise ValueError(f"unknown planner {variant!r}; choose one of {', '.join(VARIANTS)}")
+    base: dict[str, Any] = {"name": variant, **VARIANTS[variant]}
+    if scenario is not None:
+        p = scenario.planner
+        base.update(
+            push_cost=p.push_cost, push_step=scenario.push_step, time_budget_s=p.time_budget_s
+        )
+    base.update(overrides)
+    return PlannerConfig(**base)
+
+
+@dataclass(frozen=True)
+class RobotModel:
+    """What the planner needs of the robot: its radius and semantic sensor."""
+
+    radius: float
+    semantic: SensorSpec

@@ -1,0 +1,92 @@
+"""What a planner sees of ``w`` during one call: the grid and the exact polygons.
+
+The occupancy grid persists across calls and is synchronised with the
+knowledge incrementally (only entities whose polygon changed are
+re-rasterised). The exact index (an STRtree over the known polygons) is
+rebuilt per call, since it is cheap and the knowledge may have changed.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import shapely
+from shapely import STRtree
+from shapely.geometry import Point
+from shapely.geometry.base import BaseGeometry
+
+from snamo.geometry import CONTACT_TOL
+from snamo.grid.frame import GridFrame
+from snamo.grid.occupancy import OccupancyGrid, grid_inflation
+from snamo.grid.search import GridSearch
+from snamo.world.knowledge import Knowledge
+
+WALL = "wall:"
+OBST = "obstacle:"
+
+
+class GridWorld:
+    """The persistent grid side: occupancy counts and the search buffers."""
+
+    def __init__(self, bounds: tuple[float, float, float, float], resolution: float, radius: float):
+        self.frame = GridFrame.from_bounds(bounds, resolution)
+        self.radius = radius
+        self.grid = OccupancyGrid(self.frame, grid_inflation(radius, resolution))
+        self.search = GridSearch(self.frame)
+        self._rasterised: dict[str, BaseGeometry] = {}
+
+    def sync(self, knowledge: Knowledge) -> None:
+        """Make the grid match the knowledge: add, move or remove changed entities only."""
+        wanted: dict[str, BaseGeometry] = {WALL + w.id: w.polygon for w in knowledge.walls.values()}
+        wanted.update({OBST + o.id: o.polygon for o in knowledge.obstacles.values()})
+        for key in [k for k in self._rasterised if k not in wanted]:
+            self.grid.remove(key)
+            del self._rasterised[key]
+        for key, poly in wanted.items():
+            if self._rasterised.get(key) is not poly:
+                self.grid.set_mask(key, self.grid.geometry_mask(poly))
+                self._rasterised[key] = poly
+
+
+class ExactIndex:
+    """The known polygons of one planning call, for exact collision checks."""
+
+    def __init__(self, knowledge: Knowledge, radius: float) -> None:
+        self.radius = radius
+        self.keys: list[str] = [WALL + w for w in knowledge.walls] + [
+            OBST + o for o in knowledge.obstacles
+        ]
+        self.geoms = np.array(
+            [w.polygon for w in knowledge.walls.values()]
+            + [o.polygon for o in knowledge.obstacles.values()],
+            dtype=object,
+        )
+        self.n_walls = len(knowledge.walls)
+        self.index_of = {k: i for i, k in enumerate(self.keys)}
+        self.tree = STRtree(self.geoms)
+        xmin, ymin, xmax, ymax = knowledge.bounds
+        self.bounds = (xmin, ymin, xmax, ymax)
+
+    def obstacle_index(self, obstacle_id: str) -> int:
+        return self.index_of[OBST + obstacle_id]
+
+    def disc_free(self, x: float, y: float, exclude: int = -1) -> bool:
+        """Is the robot disc at (x, y) clear of every known entity but ``exclude``?"""
+        hits = self.tree.query(Point(x, y), predicate="dwithin", distance=self.radius - CONTACT_TOL)
+        return bool(np.all(hits == exclude))
+
+    def first_disc_hit(self, points: np.ndarray) -> int:
+        """Index of the first point whose robot disc overlaps a known entity, or -1."""
+        hits = self.tree.query(
+            shapely.points(points), predicate="dwithin", distance=self.radius - CONTACT_TOL
+        )
+        return int(hits[0].min()) if hits.shape[1] else -1
+
+    def in_bounds(self, x: float, y: float, margin: float) -> bool:
+        xmin, ymin, xmax, ymax = self.bounds
+        return xmin + margin <= x <= xmax - margin and ymin + margin <= y <= ymax - margin
+
+
+def euclid(a: tuple[float, float], b: tuple[float, float]) -> float:
+    return math.hypot(a[0] - b[0], a[1] - b[1])

@@ -1,0 +1,126 @@
+"""Plans: a transit path, or the chain c0 -> c1 -> c2 -> c3 (notes, section 1)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from enum import StrEnum
+
+import numpy as np
+
+from snamo.geometry import Pose
+
+
+class Kind(StrEnum):
+    """Plan components, in execution order."""
+
+    OBSERVATION = "c0"  # transit to an observation configuration (S-NAMO)
+    TRANSIT = "c1"  # transit to q_manip (or to the goal, in a transit-only plan)
+    PUSH = "c2"  # push or pull of the obstacle, q_manip -> q_sim
+    TRANSIT_AFTER = "c3"  # transit q_sim -> q_goal, obstacle moved
+
+
+@dataclass(frozen=True)
+class Component:
+    """One component: a polyline in world coordinates, its length and its cost."""
+
+    kind: Kind
+    points: np.ndarray  # (k, 2) float64, first = start, last = end
+    length: float
+    cost: float
+    #: Heading the robot must have at the end (observation yaw, manipulation yaw, goal yaw).
+    end_yaw: float | None = None
+
+    @property
+    def start(self) -> tuple[float, float]:
+        return (float(self.points[0, 0]), float(self.points[0, 1]))
+
+    @property
+    def end(self) -> tuple[float, float]:
+        return (float(self.points[-1, 0]), float(self.points[-1, 1]))
+
+
+@dataclass(frozen=True)
+class Action:
+    """A unit manipulation of an obstacle from one edge (notes, section 4)."""
+
+    obstacle_id: str
+    edge: int  # index of the obstacle's edge the robot faces
+    mode: str  # "push" (towards the obstacle) or "pull" (away from it)
+    direction: tuple[float, float]  # unit vector of the obstacle's motion
+    q_manip: Pose  # manipulation configuration (facing the edge)
+    step: float  # unit step length, metres
+
+
+@dataclass
+class PlanStats:
+    astar_calls: int = 0
+    obstacles_evaluated: int = 0
+    actions_evaluated: int = 0
+    steps_simulated: int = 0
+    c3_searches: int = 0
+    planning_time_s: float = 0.0
+
+
+@dataclass
+class Plan:
+    """The planner's answer. ``components`` is empty when no plan was found."""
+
+    components: list[Component] = field(default_factory=list)
+    obstacle_id: str | None = None
+    action: Action | None = None
+    push_distance: float = 0.0
+    push_cost_factor: float = 1.0
+    #: Why this plan: "transit-only", "move <id>", or why none was found.
+    reason: str = "no plan"
+    #: True when the time budget ran out: this is the best plan found so far.
+    timed_out: bool = False
+    stats: PlanStats = field(default_factory=PlanStats)
+
+    # -- cost -------------------------------------------------------------------------
+    @property
+    def found(self) -> bool:
+        return bool(self.components)
+
+    @property
+    def cost(self) -> float:
+        return sum(c.cost for c in self.components) if self.components else math.inf
+
+    def component(self, kind: Kind) -> Component | None:
+        for c in self.components:
+            if c.kind == kind:
+                return c
+        return None
+
+    @property
+    def breakdown(self) -> dict[str, float]:
+        """Cost split into transit, push and observation (metres, push weighted)."""
+        out = {"observation": 0.0, "transit": 0.0, "push": 0.0}
+        for c in self.components:
+            if c.kind == Kind.OBSERVATION:
+                out["observation"] += c.cost
+            elif c.kind == Kind.PUSH:
+                out["push"] += c.cost
+            else:
+                out["transit"] += c.cost
+        return out
+
+    @property
+    def is_transit_only(self) -> bool:
+        return self.found and self.obstacle_id is None
+
+    @property
+    def min_cost(self) -> float:
+        """``push_cost * |c2| + |c3|``: what the obstacle contributes from anywhere."""
+        return sum(c.cost for c in self.components if c.kind in (Kind.PUSH, Kind.TRANSIT_AFTER))
+
+    def __str__(self) -> str:
+        if not self.found:
+            return f"Plan(none: {self.reason})"
+        parts = ", ".join(f"{c.kind.value} {c.length:.2f} m" for c in self.components)
+        flag = " [time budget exhausted: best so far]" if self.timed_out else ""
+        act = ""
+        if self.action is not None:
+            a = self.action
+            act = f" {a.mode} {a.obstacle_id} by {self.push_distance:.2f} m from edge {a.edge}"
+        return f"Plan(cost {self.cost:.3f}: {parts};{act} {self.reason}){flag}"

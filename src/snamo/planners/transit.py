@@ -1,0 +1,80 @@
+"""Transit paths: grid A* between exact configurations (notes, section 8).
+
+An exact configuration rarely sits on a free cell centre (a robot touching an
+obstacle is on a blocked cell of the inflated grid). :func:`attach` picks the
+nearest free cell within two cells of the point; the short segment to it is
+part of the path and of its cost. The goal must be free in the exact
+geometry (checked by the caller): a plan never ends inside an obstacle.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from snamo.grid.frame import GridFrame
+from snamo.grid.occupancy import OccupancyGrid
+from snamo.grid.search import GridSearch
+from snamo.planners.plan import Component, Kind
+
+# Neighbour offsets within two cells, nearest first (deterministic order).
+_OFFSETS = sorted(
+    ((dx, dy) for dx in range(-2, 3) for dy in range(-2, 3)),
+    key=lambda d: (d[0] * d[0] + d[1] * d[1], d[1], d[0]),
+)
+
+
+def attach(grid: OccupancyGrid, x: float, y: float) -> tuple[int, int] | None:
+    """The free cell nearest to (x, y) among the cell holding it and its 2-ring."""
+    f: GridFrame = grid.frame
+    ix, iy = f.world_to_cell(x, y)
+    best: tuple[int, int] | None = None
+    best_d = math.inf
+    occ = grid.occ
+    for dx, dy in _OFFSETS:
+        cx, cy = ix + dx, iy + dy
+        if 0 <= cx < f.nx and 0 <= cy < f.ny and occ[cy, cx] == 0:
+            px, py = f.cell_to_world(cx, cy)
+            d = math.hypot(px - x, py - y)
+            if d < best_d - 1e-12:
+                best, best_d = (cx, cy), d
+    return best
+
+
+def transit(
+    grid: OccupancyGrid,
+    search: GridSearch,
+    start: tuple[float, float],
+    goal: tuple[float, float],
+    kind: Kind = Kind.TRANSIT,
+    end_yaw: float | None = None,
+    goal_cell: tuple[int, int] | None = None,
+) -> Component | None:
+    """Shortest grid path from ``start`` to ``goal`` in the current grid, or None."""
+    a = attach(grid, *start)
+    b = goal_cell if goal_cell is not None else attach(grid, *goal)
+    if a is None or b is None:
+        return None
+    path = search.astar(grid.occ, a, b)
+    if not path.found:
+        return None
+    pts = search.points(path)
+    head = math.hypot(pts[0, 0] - start[0], pts[0, 1] - start[1])
+    tail = math.hypot(pts[-1, 0] - goal[0], pts[-1, 1] - goal[1])
+    rows = [pts]
+    if head > 1e-9:
+        rows.insert(0, np.array([start], dtype=np.float64))
+    if tail > 1e-9:
+        rows.append(np.array([goal], dtype=np.float64))
+    points = np.concatenate(rows) if len(rows) > 1 else pts
+    length = path.cost + head + tail
+    return Component(kind, points, length, length, end_yaw)
+
+
+def straight(
+    kind: Kind, a: tuple[float, float], b: tuple[float, float], weight: float, end_yaw: float
+) -> Component:
+    """A straight component (the push c2), cost = ``weight`` * length."""
+    length = math.hypot(b[0] - a[0], b[1] - a[1])
+    return Component(kind, np.array([a, b], dtype=np.float64), length, weight * length, end_yaw)

@@ -1,0 +1,439 @@
+"""The S-NAMO planner: Wu & Levihn's NAMO for unknown worlds, with the paper's
+social movability evaluation and social placement choice (paper, Algorithm 1;
+notes, sections 3-7).
+
+``make_plan`` first plans a transit path avoiding every obstacle, then iterates
+over candidate obstacles in Levihn 2014 order, calling
+``make_plan_for_obstacle`` while a candidate's lower bound can still beat the
+best plan. Only one obstacle is moved per plan (class L1).
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import shapely
+from shapely.geometry import Polygon
+
+from snamo.geometry import CONTACT_TOL, Pose
+from snamo.grid.occupancy import polygon_vertices
+from snamo.planners.config import PlannerConfig, RobotModel
+from snamo.planners.context import OBST, ExactIndex, GridWorld, euclid
+from snamo.planners.opening import OpeningCheck
+from snamo.planners.plan import Action, Component, Kind, Plan, PlanStats
+from snamo.planners.social import (
+    TabooLayer,
+    compute_c0_c1,
+    get_last_look_q,
+)
+from snamo.planners.transit import attach, straight, transit
+from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
+
+_CHUNK = 16  # push steps checked per vectorised batch
+
+
+@dataclass
+class _Call:
+    """State of one make_plan call."""
+
+    knowledge: Knowledge
+    index: ExactIndex
+    taboo: TabooLayer
+    q_r: Pose
+    q_goal: Pose
+    deadline: float
+    p_opt: Plan
+    stats: PlanStats
+    timed_out: bool = False
+    robot_field: np.ndarray | None = None
+    memory: dict[str, float] = field(default_factory=dict)
+
+    def out_of_time(self) -> bool:
+        if not self.timed_out and time.perf_counter() > self.deadline:
+            self.timed_out = True
+        return self.timed_out
+
+
+def ccw_vertices(polygon: Polygon) -> np.ndarray:
+    """Open vertex ring, counter-clockwise."""
+    v = polygon_vertices(polygon)
+    x, y = v[:, 0], v[:, 1]
+    if float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y)) < 0.0:
+        v = np.ascontiguousarray(v[::-1])
+    return v
+
+
+def affordable_actions(
+    o: KnownObstacle, radius: float, clearance: float, step: float, allow_pull: bool
+) -> list[Action]:
+    """One push (and pull) per edge, from the edge midpoint (notes, section 4).
+
+    ``q_manip`` is the midpoint moved out along the edge normal by the robot
+    radius plus a clearance, facing the edge.
+    """
+    v = ccw_vertices(o.polygon)
+    out: list[Action] = []
+    for i in range(len(v)):
+        a, b = v[i], v[(i + 1) % len(v)]
+        ex, ey = float(b[0] - a[0]), float(b[1] - a[1])
+        n = math.hypot(ex, ey)
+        if n < 1e-9:
+            continue
+        nx, ny = ey / n, -ex / n  # outward normal of a CCW ring
+        mx, my = float(a[0] + b[0]) / 2.0, float(a[1] + b[1]) / 2.0
+        d = radius + clearance
+        q = Pose(mx + nx * d, my + ny * d, math.atan2(-ny, -nx))
+        out.append(Action(o.id, i, "push", (-nx, -ny), q, step))
+        if allow_pull:
+            out.append(Action(o.id, i, "pull", (nx, ny), q, step))
+    return out
+
+
+class WuLevihnPlanner:
+    """One planner, switchable parts (see :class:`~snamo.planners.config.PlannerConfig`)."""
+
+    def __init__(
+        self,
+        config: PlannerConfig,
+        robot: RobotModel,
+        bounds: tuple[float, float, float, float],
+        resolution: float,
+    ) -> None:
+        self.config = config
+        self.robot = robot
+        self.resolution = resolution
+        self.gw = GridWorld(bounds, resolution, robot.radius)
+        xmin, ymin, xmax, ymax = bounds
+        self._max_push = config.max_push or math.hypot(xmax - xmin, ymax - ymin)
+        # Levihn 2014 list M: min_cost of obstacles evaluated by earlier calls, valid
+        # while the knowledge (hence free space) and the goal are unchanged.
+        self._memory_key: tuple[int, float, float] | None = None
+        self._memory: dict[str, float] = {}
+
+    @property
+    def name(self) -> str:
+        return self.config.name
+
+    # -- policy -----------------------------------------------------------------------
+    def movability(self, k: Knowledge, o: KnownObstacle) -> Movability:
+        if self.config.social_movability:
+            return k.social_movability(o)
+        return k.namo_movability(o)
+
+    def is_candidate(self, k: Knowledge, o: KnownObstacle) -> bool:
+        """Movable, or unknown under social movability; never unmovable or blacklisted."""
+        return self.movability(k, o) in (Movability.MOVABLE, Movability.UNKNOWN)
+
+    # -- make-plan ----------------------------------------------------------------------
+    def make_plan(self, knowledge: Knowledge, q_r: Pose, q_goal: Pose) -> Plan:
+        """Best plan from ``q_r`` to ``q_goal`` in ``knowledge`` (notes, section 3).
+
+        ``p_opt`` starts as the transit plan avoiding all obstacles; candidates
+        are popped from the two sorted lists (``E``: Euclidean lower bounds,
+        ``M``: ``min_cost`` of obstacles evaluated before) while the smaller head
+        is below ``cost(p_opt)``.
+        """
+        t0 = time.perf_counter()
+        cfg = self.config
+        calls0 = self.gw.search.calls
+        self.gw.sync(knowledge)
+        index = ExactIndex(knowledge, self.robot.radius)
+        call = _Call(
+            knowledge,
+            index,
+            TabooLayer(knowledge.taboo_zones),
+            q_r,
+            q_goal,
+            t0 + cfg.time_budget_s,
+            Plan(reason="no plan found"),
+            PlanStats(),
+        )
+        key = (knowledge.version, q_goal.x, q_goal.y)
+        if key != self._memory_key:
+            self._memory_key, self._memory = key, {}
+
+        if index.n_walls and not self._goal_clear_of_walls(index, q_goal):
+            call.p_opt = Plan(reason="goal overlaps a wall")
+        else:
+            if index.disc_free(q_goal.x, q_goal.y):
+                c = transit(
+                    self.gw.grid, self.gw.search, q_r.xy, q_goal.xy, Kind.TRANSIT, q_goal.yaw
+                )
+                if c is not None:
+                    call.p_opt = Plan([c], reason="transit-only")
+            if cfg.allow_moves:
+                self._iterate_obstacles(call)
+        plan = call.p_opt
+        plan.timed_out = call.timed_out
+        if call.timed_out:
+            plan.reason += " (time budget exhausted: best plan so far)"
+        plan.push_cost_factor = cfg.push_cost
+        s = call.stats
+        s.astar_calls = self.gw.search.calls - calls0
+        s.planning_time_s = time.perf_counter() - t0
+        plan.stats = s
+        return plan
+
+    def _goal_clear_of_walls(self, index: ExactIndex, q: Pose) -> bool:
+        hits = index.tree.query(
+            shapely.points(q.x, q.y), predicate="dwithin", distance=self.robot.radius - CONTACT_TOL
+        )
+        return not bool((hits < index.n_walls).any())
+
+    def _iterate_obstacles(self, call: _Call) -> None:
+        """Levihn 2014 iteration over candidates with the lists E and M (notes, section 3)."""
+        k, cfg = call.knowledge, self.config
+        candidates = [o for o in k.obstacles.values() if self.is_candidate(k, o)]
+        E: list[tuple[float, int, str]] = []
+        M: list[tuple[float, int, str]] = []
+        for order, o in enumerate(candidates):
+            if o.id in self._memory:
+                heapq.heappush(M, (self._memory[o.id], order, o.id))
+            else:
+                heapq.heappush(E, (self._lower_bound(call, o), order, o.id))
+        while E or M:
+            if call.out_of_time():
+                return
+            use_e = bool(E) and (not M or E[0] <= M[0])
+            head = E if use_e else M
+            bound, _, oid = head[0]
+            if cfg.obstacle_ordering and bound >= call.p_opt.cost:
+                return  # neither head can beat p_opt
+            heapq.heappop(head)
+            p = self.make_plan_for_obstacle(call, k.obstacles[oid])
+            call.stats.obstacles_evaluated += 1
+            if p.found:
+                self._memory[oid] = p.min_cost
+                if p.cost < call.p_opt.cost:
+                    call.p_opt = p
+
+    def _lower_bound(self, call: _Call, o: KnownObstacle) -> float:
+        """Key of list E: min over q_manip of ``|q_r - q_manip| + |q_manip - q_goal|``.
+
+        A lower bound of any plan moving ``o``, as ``push_cost >= 1`` (the notes'
+        key ``|q_manip - q_goal|`` plus the admissible ``|q_r - q_manip|``).
+        """
+        acts = affordable_actions(o, self.robot.radius, self.config.manip_clearance, 1.0, False)
+        if not acts:
+            return math.inf
+        return min(
+            euclid(call.q_r.xy, a.q_manip.xy) + euclid(a.q_manip.xy, call.q_goal.xy) for a in acts
+        )
+
+    # -- make-plan-for-obstacle -----------------------------------------------------------
+    def make_plan_for_obstacle(self, call: _Call, o: KnownObstacle) -> Plan:
+        """Best plan moving ``o`` (paper, Algorithm 1, make-plan-for-obstacle).
+
+        For each affordable action: ``c1`` by A* (with ``c0`` first when ``o`` is
+        unknown), then unit steps simulated while ``C_est <= cost(p_opt)`` and
+        the step succeeds; each placement that passes ``check-new-opening`` and
+        ``not-in-taboo`` gets a ``c3`` search. Updates ``call.p_opt``.
+        """
+        cfg, gw, r = self.config, self.gw, self.robot.radius
+        index = call.index
+        io = index.obstacle_index(o.id)
+        p_best = Plan(reason=f"no plan moving {o.id}")
+        # The goal must be reachable once o is out of the way.
+        if not index.disc_free(call.q_goal.x, call.q_goal.y, exclude=io):
+            return p_best
+        unknown = cfg.social_movability and o.cls is None
+        allow_pull = not call.knowledge.push_only(o)
+        actions = affordable_actions(o, r, cfg.manip_clearance, cfg.push_step, allow_pull)
+        verts = ccw_vertices(o.polygon)
+        shrunk = o.polygon.buffer(-CONTACT_TOL, join_style="mitre")
+        shrunk_v = ccw_vertices(shrunk) if not shrunk.is_empty else verts
+        opening = (
+            OpeningCheck(o.polygon, index.geoms, index.tree, io, r, call.q_goal.xy)
+            if cfg.opening_filter
+            else None
+        )
+        key = OBST + o.id
+        for act in actions:
+            if call.out_of_time():
+                break
+            call.stats.actions_evaluated += 1
+            q_m = act.q_manip
+            if not index.in_bounds(q_m.x, q_m.y, 0.0) or not index.disc_free(q_m.x, q_m.y, io):
+                continue
+            c1 = transit(gw.grid, gw.search, call.q_r.xy, q_m.xy, Kind.TRANSIT, q_m.yaw)
+            if c1 is None:
+                continue
+            c0 = None
+            if unknown:
+                obs = get_last_look_q(c1, verts, self.robot.semantic)
+                if obs is None:
+                    obs = compute_c0_c1(
+                        gw.grid,
+                        gw.search,
+                        verts,
+                        self.robot.semantic,
+                        call.q_r.xy,
+                        q_m.xy,
+                        q_m.yaw,
+                        self._robot_field(call),
+                        call.p_opt.cost if cfg.cost_bound else math.inf,
+                    )
+                if obs is None:
+                    continue
+                c0, c1 = obs.c0, obs.c1
+            base = c1.cost + (c0.cost if c0 is not None else 0.0)
+            saved = gw.grid.mask(key)
+            try:
+                p_best = self._simulate(
+                    call, o, act, verts, shrunk_v, opening, c0, c1, base, p_best
+                )
+            finally:
+                gw.grid.restore(key, saved)
+        return p_best
+
+    def _robot_field(self, call: _Call) -> np.ndarray:
+        """Cost field from q_r, shared by every compute-c0-c1 of this call."""
+        if call.robot_field is None:
+            start = attach(self.gw.grid, *call.q_r.xy)
+            if start is None:
+                call.robot_field = np.full(self.gw.frame.shape, math.inf)
+            else:
+                call.robot_field = self.gw.search.cost_field(self.gw.grid.occ, start)
+        return call.robot_field
+
+    def _simulate(
+        self,
+        call: _Call,
+        o: KnownObstacle,
+        act: Action,
+        verts: np.ndarray,
+        shrunk_v: np.ndarray,
+        opening: OpeningCheck | None,
+        c0: Component | None,
+        c1: Component,
+        base: float,
+        best: Plan,
+    ) -> Plan:
+        """The unit-step push simulation of one action (Algorithm 1, l.9-19)."""
+        cfg, gw, r = self.config, self.gw, self.robot.radius
+        index = call.index
+        io = index.obstacle_index(o.id)
+        ux, uy = act.direction
+        step = act.step
+        q_m = act.q_manip
+        gx, gy = call.q_goal.x, call.q_goal.y
+        k_max = max(1, int(self._max_push / step))
+        key = OBST + o.id
+        k = 0
+        while k < k_max:
+            if call.out_of_time():
+                return best
+            ks = np.arange(k + 1, min(k + _CHUNK, k_max) + 1, dtype=np.float64)
+            ok, over_goal, not_taboo = self._check_steps(
+                call, io, shrunk_v, ks, ux * step, uy * step, q_m, gx, gy, r
+            )
+            for j, kk in enumerate(ks):
+                dist = kk * step
+                sx, sy = q_m.x + ux * dist, q_m.y + uy * dist
+                if cfg.cost_bound and (
+                    base + cfg.push_cost * dist + math.hypot(sx - gx, sy - gy) > call.p_opt.cost
+                ):
+                    return best
+                if not ok[j]:
+                    return best
+                call.stats.steps_simulated += 1
+                if cfg.social_placement and not not_taboo[j]:
+                    continue  # the push goes on: a longer push may leave the zone
+                dx, dy = ux * dist, uy * dist
+                moved = verts + (dx, dy)
+                if opening is not None and not over_goal[j]:
+                    new_poly = shapely.polygons(moved)
+                    if not opening(new_poly, dx, dy):
+                        continue
+                if self._goal_hit(moved, gx, gy, r):
+                    continue
+                # c3 in w with o at its new place (grid: only o's window changes).
+                gw.grid.set_mask(key, gw.grid.mask_for(moved))
+                call.stats.c3_searches += 1
+                c3 = transit(
+                    gw.grid, gw.search, (sx, sy), (gx, gy), Kind.TRANSIT_AFTER, call.q_goal.yaw
+                )
+                if c3 is None:
+                    continue
+                c2 = straight(Kind.PUSH, q_m.xy, (sx, sy), cfg.push_cost, q_m.yaw)
+                p = Plan(
+                    [c for c in (c0, c1, c2, c3) if c is not None],
+                    obstacle_id=o.id,
+                    action=act,
+                    push_distance=dist,
+                    reason=f"move {o.id} ({act.mode} {dist:.2f} m)",
+                )
+                if p.cost < best.cost:
+                    best = p
+                    if p.cost < call.p_opt.cost:
+                        call.p_opt = p
+            k = int(ks[-1])
+        return best
+
+    @staticmethod
+    def _goal_hit(moved: np.ndarray, gx: float, gy: float, r: float) -> bool:
+        """Would the moved obstacle overlap the robot disc at the goal?"""
+        from snamo.grid.kernels import points_polygon_distance
+
+        d = points_polygon_distance(np.array([gx]), np.array([gy]), moved)
+        return bool(d[0] < r - CONTACT_TOL)
+
+    def _check_steps(
+        self,
+        call: _Call,
+        io: int,
+        shrunk_v: np.ndarray,
+        ks: np.ndarray,
+        sx: float,
+        sy: float,
+        q_m: Pose,
+        gx: float,
+        gy: float,
+        r: float,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Vectorised step checks for steps ``ks`` (Algorithm 1, is-step-success).
+
+        A step succeeds when the convex hull of the obstacle's footprints before
+        and after it, and the robot's swept disc, miss every other known entity
+        (exact polygons, contact tolerance), and both stay inside the bounds.
+        Also returns, per step, whether the step's sweep inflated by ``r`` passes
+        over the goal, and ``not-in-taboo`` of the footprint after it.
+        """
+        index = call.index
+        n = len(ks)
+        prev = (ks - 1.0)[:, None, None] * np.array([sx, sy])
+        cur = ks[:, None, None] * np.array([sx, sy])
+        before = shrunk_v[None, :, :] + prev
+        after = shrunk_v[None, :, :] + cur
+        hulls = shapely.convex_hull(shapely.multipoints(np.concatenate([before, after], axis=1)))
+        ok = np.ones(n, dtype=bool)
+        hits = index.tree.query(hulls, predicate="intersects")
+        bad = hits[0][hits[1] != io]
+        ok[bad] = False
+        robot_a = np.array([q_m.x, q_m.y]) + prev[:, 0, :]
+        robot_b = np.array([q_m.x, q_m.y]) + cur[:, 0, :]
+        segs = shapely.linestrings(np.stack([robot_a, robot_b], axis=1))
+        hits = index.tree.query(segs, predicate="dwithin", distance=r - CONTACT_TOL)
+        bad = hits[0][hits[1] != io]
+        ok[bad] = False
+        xmin, ymin, xmax, ymax = index.bounds
+        inside = (
+            (after[:, :, 0].min(axis=1) >= xmin)
+            & (after[:, :, 0].max(axis=1) <= xmax)
+            & (after[:, :, 1].min(axis=1) >= ymin)
+            & (after[:, :, 1].max(axis=1) <= ymax)
+            & (robot_b[:, 0] >= xmin)
+            & (robot_b[:, 0] <= xmax)
+            & (robot_b[:, 1] >= ymin)
+            & (robot_b[:, 1] <= ymax)
+        )
+        ok &= inside
+        # Once a step fails, every later step fails (the push stops there).
+        ok = np.logical_and.accumulate(ok)
+        over_goal = shapely.dwithin(hulls, shapely.points(gx, gy), r)
+        not_taboo = call.taboo.not_in_taboo(shapely.polygons(after))
+        return ok, np.asarray(over_goal, dtype=bool), not_taboo

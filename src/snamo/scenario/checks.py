@@ -1,0 +1,325 @@
+"""Geometric and semantic checks of a scenario, across entries.
+
+They run on the entries that passed the structural checks of
+:mod:`snamo.scenario.schema` (so one file reports all its problems at once)
+and return :class:`~snamo.errors.Problem` records without line numbers (the
+loader adds them). Contact rule (:data:`snamo.geometry.CONTACT_TOL`): touching
+is allowed, overlapping is not.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import shapely
+from shapely.geometry import Point, Polygon
+
+from snamo.errors import Problem
+from snamo.geometry import CONTACT_TOL
+from snamo.grid.frame import MAX_CELLS, GridFrame
+
+BoundsT = tuple[float, float, float, float]
+
+
+@dataclass(frozen=True)
+class Entity:
+    """A structurally valid polygon entry: ``kind`` is ``wall``, ``obstacle`` or ``taboo zone``."""
+
+    kind: str
+    path: str  # e.g. "world.obstacles[1]"
+    id: str
+    points: tuple[tuple[float, float], ...]
+
+
+@dataclass
+class Parts:
+    """The structurally valid pieces of one file (None or absent: failed or missing)."""
+
+    resolution: float | None = None
+    bounds: BoundsT | None = None  # explicit bounds, when given and valid
+    bounds_given: bool = False  # the file has a bounds key (valid or not)
+    walls_complete: bool = True  # every wall passed the structural checks
+    walls: list[Entity] = field(default_factory=list)
+    obstacles: list[Entity] = field(default_factory=list)
+    taboo_zones: list[Entity] = field(default_factory=list)
+    ids: list[tuple[str, str]] = field(default_factory=list)  # (path of the id, id), all entries
+    radius: float | None = None
+    start: tuple[float, float, float] | None = None
+    goals: list[tuple[str, tuple[float, float, float]]] = field(default_factory=list)
+    sensor_ranges: list[tuple[str, float, float]] = field(default_factory=list)  # path, min, max
+
+
+@dataclass
+class CheckResult:
+    problems: list[Problem]
+    bounds: BoundsT | None  # resolved world bounds (None if they could not be computed)
+    polygons: dict[str, Polygon]  # entity path -> polygon, for entities with a valid polygon
+
+
+def _fmt(v: float) -> str:
+    return f"{v:g}"
+
+
+def _fmt_pt(p: Sequence[float]) -> str:
+    return "(" + ", ".join(_fmt(c) for c in p) + ")"
+
+
+def _fmt_bounds(b: Sequence[float]) -> str:
+    return "[" + ", ".join(_fmt(c) for c in b) + "]"
+
+
+def polygon_problems(points: Sequence[Sequence[float]], *, convex: bool) -> list[str]:
+    """Reasons why ``points`` is not an acceptable polygon (empty list: it is).
+
+    Needs at least 3 points, no repeated point (polygons close implicitly),
+    non-zero area, no self-intersection; ``convex`` also requires convexity.
+    """
+    n = len(points)
+    if n < 3:
+        return [f"a polygon needs at least 3 points, got {n}"]
+    reasons: list[str] = []
+    first_at: dict[tuple[float, float], int] = {}
+    for j, (x, y) in enumerate(points):
+        key = (round(float(x), 9) + 0.0, round(float(y), 9) + 0.0)
+        i = first_at.setdefault(key, j)
+        if i == j:
+            continue
+        if i == 0 and j == n - 1:
+            reasons.append(
+                f"the last point repeats the first {_fmt_pt(points[0])}; "
+                "polygons are closed implicitly, drop the last point"
+            )
+        else:
+            what = "the previous point" if j == i + 1 else f"point {i}"
+            reasons.append(f"point {j} {_fmt_pt(points[j])} repeats {what}")
+    if reasons:
+        return reasons
+    poly = Polygon(points)
+    if _collinear(points):
+        return ["the polygon has zero area (its points are collinear)"]
+    if not poly.is_valid or not poly.exterior.is_simple:
+        reason = shapely.is_valid_reason(poly)
+        m = re.search(r"\[([-0-9.eE+]+) ([-0-9.eE+]+)\]", reason)
+        at = f" at {_fmt_pt((float(m.group(1)), float(m.group(2))))}" if m else ""
+        return [f"the polygon intersects itself{at} (its edges must not cross or touch)"]
+    if convex:
+        reflex = _reflex_vertex(points)
+        if reflex is not None:
+            return [
+                f"obstacles must be convex, this polygon is concave at point {reflex} "
+                f"{_fmt_pt(points[reflex])} (split it into convex obstacles)"
+            ]
+    return []
+
+
+def _collinear(points: Sequence[Sequence[float]]) -> bool:
+    """All points on one line (relative tolerance)."""
+    x0, y0 = points[0]
+    far = max(points, key=lambda p: math.dist(p, points[0]))
+    dx, dy = far[0] - x0, far[1] - y0
+    scale = math.hypot(dx, dy)
+    if scale == 0.0:
+        return True
+    return all(abs(dx * (y - y0) - dy * (x - x0)) <= 1e-9 * scale * scale for x, y in points)
+
+
+def _reflex_vertex(points: Sequence[Sequence[float]]) -> int | None:
+    """Index of a vertex turning against the polygon's orientation, or None if convex."""
+    n = len(points)
+    area2 = sum(
+        points[i][0] * points[(i + 1) % n][1] - points[(i + 1) % n][0] * points[i][1]
+        for i in range(n)
+    )
+    orient = 1.0 if area2 > 0 else -1.0
+    for i in range(n):
+        ax, ay = points[i - 1]
+        bx, by = points[i]
+        cx, cy = points[(i + 1) % n]
+        e1x, e1y, e2x, e2y = bx - ax, by - ay, cx - bx, cy - by
+        cross = e1x * e2y - e1y * e2x
+        if orient * cross < -1e-9 * math.hypot(e1x, e1y) * math.hypot(e2x, e2y):
+            return i
+    return None
+
+
+def check_ids(ids: Sequence[tuple[str, str]]) -> list[Problem]:
+    """Ids must be unique across walls, obstacles and taboo zones."""
+    first: dict[str, str] = {}
+    out: list[Problem] = []
+    for path, ident in ids:
+        if ident in first:
+            out.append(Problem(path, f"duplicate id {ident!r} (already used by {first[ident]})"))
+        else:
+            first[ident] = path.removesuffix(".id")
+    return out
+
+
+def default_bounds(parts: Parts) -> BoundsT | None:
+    """Bounding box of the walls; with no walls, of every entity and robot pose, grown by
+    the robot radius. None when there is nothing to bound."""
+    if parts.walls:
+        pts = [p for w in parts.walls for p in w.points]
+        grow = 0.0
+    else:
+        pts = [p for e in (*parts.obstacles, *parts.taboo_zones) for p in e.points]
+        if parts.start is not None:
+            pts.append(parts.start[:2])
+        pts.extend(g[:2] for _, g in parts.goals)
+        grow = parts.radius or 0.0
+    if not pts:
+        return None
+    xs = [p[0] for p in pts]
+    ys = [p[1] for p in pts]
+    return (min(xs) - grow, min(ys) - grow, max(xs) + grow, max(ys) + grow)
+
+
+def nice_resolution(bounds: BoundsT, max_cells: int = MAX_CELLS) -> float:
+    """The finest "nice" resolution (1, 1.2, 1.5, 2, 2.5, 3, 4, 5, 6 or 8 x 10^k) whose grid
+    over ``bounds`` fits in ``max_cells``."""
+    w = max(bounds[2] - bounds[0], 1e-12)
+    h = max(bounds[3] - bounds[1], 1e-12)
+    r0 = math.sqrt(w * h / max_cells)
+    k = math.floor(math.log10(r0)) - 1
+    while True:
+        for m in (1.0, 1.2, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0):
+            r = float(f"{m * 10.0**k:.12g}")
+            if GridFrame.cells_for(bounds, r) <= max_cells:
+                return r
+        k += 1
+
+
+def _overlap_area(a: Polygon, b: Polygon) -> float:
+    return float(shapely.area(shapely.intersection(a, b)))
+
+
+def _robot_hits(
+    xy: tuple[float, float], radius: float, entities: Sequence[Entity], polys: dict[str, Polygon]
+) -> list[tuple[Entity, float]]:
+    """Entities the robot disc at ``xy`` overlaps (distance to centre < radius - CONTACT_TOL)."""
+    pt = Point(xy)
+    hits = []
+    for e in entities:
+        poly = polys.get(e.path)
+        if poly is None:
+            continue
+        d = float(shapely.distance(pt, poly))
+        if d < radius - CONTACT_TOL:
+            hits.append((e, d))
+    return hits
+
+
+def _hit_text(e: Entity, d: float) -> str:
+    where = "its centre is inside it" if d == 0.0 else f"its centre is {d:.3g} m from it"
+    return f"{e.kind} {e.id!r} ({e.path}): {where}"
+
+
+def _inside(xy: Sequence[float], b: BoundsT) -> bool:
+    t = CONTACT_TOL
+    return b[0] - t <= xy[0] <= b[2] + t and b[1] - t <= xy[1] <= b[3] + t
+
+
+def check_geometry(parts: Parts) -> CheckResult:
+    """Every cross-entry check on the valid parts; see the module docstring."""
+    problems: list[Problem] = check_ids(parts.ids)
+    for path, lo, hi in parts.sensor_ranges:
+        if lo >= hi:
+            problems.append(
+                Problem(
+                    f"{path}.min_range",
+                    f"min_range ({_fmt(lo)}) must be less than max_range ({_fmt(hi)})",
+                )
+            )
+    polys: dict[str, Polygon] = {}
+    for e in (*parts.walls, *parts.obstacles, *parts.taboo_zones):
+        reasons = polygon_problems(e.points, convex=e.kind == "obstacle")
+        problems.extend(Problem(f"{e.path}.polygon", r) for r in reasons)
+        if not reasons:
+            polys[e.path] = Polygon(e.points)
+
+    walls = [w for w in parts.walls if w.path in polys]
+    obstacles = [o for o in parts.obstacles if o.path in polys]
+    area_tol = CONTACT_TOL**2
+    if obstacles:
+        others = walls + obstacles
+        tree = shapely.STRtree([polys[e.path] for e in others])
+        order = {o.path: j for j, o in enumerate(obstacles)}
+        for j, o in enumerate(obstacles):
+            po = polys[o.path]
+            for k in sorted(int(i) for i in tree.query(po, predicate="intersects")):
+                other = others[k]
+                if other.kind == "obstacle" and order[other.path] >= j:
+                    continue  # each obstacle pair once, at the later one
+                a = _overlap_area(po, polys[other.path])
+                if a > area_tol:
+                    problems.append(
+                        Problem(
+                            f"{o.path}.polygon",
+                            f"obstacle {o.id!r} overlaps {other.kind} {other.id!r} "
+                            f"({other.path}) by {a:.3g} m² (touching is allowed, "
+                            "overlapping is not)",
+                        )
+                    )
+
+    if parts.bounds_given:
+        bounds = parts.bounds
+    elif parts.walls_complete or not parts.walls:
+        bounds = default_bounds(parts)
+    else:
+        bounds = None  # a default from an incomplete set of walls would mislead
+
+    r = parts.radius
+    if parts.start is not None:
+        sxy = (parts.start[0], parts.start[1])
+        if r is not None:
+            hits = _robot_hits(sxy, r, walls + obstacles, polys)
+            for e, d in hits:
+                problems.append(
+                    Problem(
+                        "robot.start",
+                        f"the robot (radius {_fmt(r)}) at its start {_fmt_pt(sxy)} collides "
+                        f"with {_hit_text(e, d)}",
+                    )
+                )
+        if bounds is not None and not _inside(sxy, bounds):
+            problems.append(
+                Problem(
+                    "robot.start",
+                    f"the start {_fmt_pt(sxy)} is outside the world bounds {_fmt_bounds(bounds)}",
+                )
+            )
+    for gpath, g in parts.goals:
+        gxy = (g[0], g[1])
+        if r is not None:
+            for e, d in _robot_hits(gxy, r, walls, polys):
+                problems.append(
+                    Problem(
+                        gpath,
+                        f"the robot (radius {_fmt(r)}) at the goal {_fmt_pt(gxy)} would overlap "
+                        f"{_hit_text(e, d)}",
+                    )
+                )
+        if bounds is not None and not _inside(gxy, bounds):
+            problems.append(
+                Problem(
+                    gpath,
+                    f"the goal {_fmt_pt(gxy)} is outside the world bounds {_fmt_bounds(bounds)}",
+                )
+            )
+
+    if bounds is not None and parts.resolution is not None:
+        cells = GridFrame.cells_for(bounds, parts.resolution)
+        if cells > MAX_CELLS:
+            w, h = bounds[2] - bounds[0], bounds[3] - bounds[1]
+            nice = nice_resolution(bounds)
+            problems.append(
+                Problem(
+                    "resolution",
+                    f"a {_fmt(w)} m x {_fmt(h)} m world at resolution {_fmt(parts.resolution)} "
+                    f"needs {cells:,} grid cells, more than the limit of {MAX_CELLS:,}; "
+                    f"use resolution: {_fmt(nice)} or coarser",
+                )
+            )
+    return CheckResult(problems, bounds, polys)

@@ -1,0 +1,128 @@
+"""Pydantic models of a ``snamo/1`` scenario file: structure, types and value ranges.
+
+These models mirror the file, key for key (yaw in degrees, points as lists).
+They check only what one value (or one small record) can tell; the geometry
+across entries (overlaps, collisions, bounds, grid size) is in
+:mod:`snamo.scenario.checks`. Strict-ish types: a string where a number is
+expected is an error, ints are accepted for floats, NaN and infinities are not.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+)
+from pydantic_core import PydanticCustomError
+
+from snamo.scenario.model import PlannerSettings
+
+FORMAT = "snamo/1"
+
+_PLANNER_DEFAULTS = PlannerSettings()
+
+
+def _none_to_empty(v: Any) -> Any:
+    """``key:`` with no value (YAML null) means an empty list."""
+    return [] if v is None else v
+
+
+def _check_bounds(b: list[float]) -> list[float]:
+    if not (b[0] < b[2] and b[1] < b[3]):
+        raise PydanticCustomError(
+            "bounds_order",
+            "bounds are xmin, ymin, xmax, ymax with xmin < xmax and ymin < ymax (got {bounds})",
+            {"bounds": b},
+        )
+    return b
+
+
+Num = Annotated[float, Field(strict=True, allow_inf_nan=False)]
+Point = Annotated[list[Num], Field(min_length=2, max_length=2)]
+PoseDeg = Annotated[list[Num], Field(min_length=3, max_length=3)]
+Bounds = Annotated[list[Num], Field(min_length=4, max_length=4), AfterValidator(_check_bounds)]
+Id = Annotated[str, Field(min_length=1)]
+Polygon = list[Point]
+
+
+_OrEmpty = BeforeValidator(_none_to_empty)
+StrList = Annotated[list[str], _OrEmpty]
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False, frozen=True)
+
+
+class WallModel(_Model):
+    id: Id
+    polygon: Polygon
+
+
+class ObstacleModel(_Model):
+    id: Id
+    cls: str = Field(alias="class")
+    polygon: Polygon
+    movable: bool = True
+
+
+class TabooZoneModel(_Model):
+    id: Id
+    polygon: Polygon
+
+
+class WorldModel(_Model):
+    bounds: Bounds | None = None
+    walls: Annotated[list[WallModel], _OrEmpty]
+    obstacles: Annotated[list[ObstacleModel], _OrEmpty] = Field(default_factory=list)
+    taboo_zones: Annotated[list[TabooZoneModel], _OrEmpty] = Field(default_factory=list)
+
+
+class SensorModel(_Model):
+    """An annular sector: ``fov_deg`` is the full opening angle.
+
+    ``min_range < max_range`` is checked in :mod:`snamo.scenario.checks` (so that it is
+    reported even when another key of the sensor is wrong).
+    """
+
+    min_range: Annotated[Num, Field(ge=0.0)] = 0.0
+    max_range: Annotated[Num, Field(gt=0.0)] = 2.4
+    fov_deg: Annotated[Num, Field(gt=0.0, le=360.0)] = 180.0
+
+
+class SensorsModel(_Model):
+    geometric: SensorModel = Field(default_factory=SensorModel)
+    semantic: SensorModel = Field(default_factory=SensorModel)
+
+
+class RobotModel(_Model):
+    radius: Annotated[Num, Field(gt=0.0)]
+    start: PoseDeg
+    goals: Annotated[list[PoseDeg], Field(min_length=1)]
+    movable_classes: StrList = Field(default_factory=list)
+    push_only_classes: StrList = Field(default_factory=list)
+    sensors: SensorsModel = Field(default_factory=SensorsModel)
+    knows: Literal["nothing", "walls", "everything"] = "walls"
+
+
+class PlannerModel(_Model):
+    algorithm: Literal["navigation", "namo", "snamo"] = _PLANNER_DEFAULTS.algorithm
+    push_step: Annotated[Num, Field(gt=0.0)] | None = _PLANNER_DEFAULTS.push_step
+    push_cost: Annotated[Num, Field(ge=1.0)] = _PLANNER_DEFAULTS.push_cost
+    time_budget_s: Annotated[Num, Field(gt=0.0)] = _PLANNER_DEFAULTS.time_budget_s
+
+
+class ScenarioFile(_Model):
+    """The whole file."""
+
+    format: Literal["snamo/1"]
+    name: Annotated[str, Field(min_length=1)]
+    description: str = ""
+    resolution: Annotated[Num, Field(gt=0.0)]
+    world: WorldModel
+    robot: RobotModel
+    planner: PlannerModel = Field(default_factory=PlannerModel)

@@ -1,0 +1,115 @@
+"""Writing a :class:`~snamo.scenario.model.Scenario` as a ``snamo/1`` file.
+
+``scenario_from_dict(scenario_to_dict(s))`` rebuilds ``s``: same polygons in the
+same vertex order, same bounds (always written explicitly), yaw and fov back in
+degrees (rounded to 1e-10 degree so that 90 stays 90).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import yaml
+from shapely.geometry import Polygon
+
+from snamo.geometry import Pose
+from snamo.scenario.model import Scenario, SensorSpec
+from snamo.scenario.schema import FORMAT
+
+
+class _Flow(list):  # type: ignore[type-arg]
+    """A list written in YAML flow style (``[x, y]``)."""
+
+
+class _Dumper(yaml.SafeDumper):
+    """SafeDumper that indents block sequences under their key."""
+
+    def increase_indent(self, flow: bool = False, indentless: bool = False) -> None:
+        super().increase_indent(flow, False)
+
+
+def _represent_str(d: yaml.SafeDumper, v: str) -> yaml.Node:
+    style = None
+    if "\n" in v:
+        style = "|"
+    elif len(v) > 80 and v == v.strip() and "  " not in v:
+        style = ">"
+    return d.represent_scalar("tag:yaml.org,2002:str", v, style=style)
+
+
+_Dumper.add_representer(
+    _Flow, lambda d, v: d.represent_sequence("tag:yaml.org,2002:seq", v, flow_style=True)
+)
+_Dumper.add_representer(str, _represent_str)
+
+
+def _deg(rad: float) -> float:
+    return round(math.degrees(rad), 10) + 0.0  # + 0.0 turns -0.0 into 0.0
+
+
+def _points(p: Polygon) -> _Flow:
+    coords = list(p.exterior.coords)[:-1]  # shapely closes the ring
+    return _Flow(_Flow([float(x), float(y)]) for x, y in coords)
+
+
+def _pose(p: Pose) -> _Flow:
+    return _Flow([float(p.x), float(p.y), _deg(p.yaw)])
+
+
+def _sensor(s: SensorSpec) -> dict[str, float]:
+    return {"min_range": s.min_range, "max_range": s.max_range, "fov_deg": _deg(s.fov)}
+
+
+def scenario_to_dict(s: Scenario) -> dict[str, Any]:
+    """The ``snamo/1`` dict of a scenario (every key explicit, bounds included)."""
+    w = s.world
+    r = s.robot
+    planner: dict[str, Any] = {"algorithm": s.planner.algorithm}
+    if s.planner.push_step is not None:
+        planner["push_step"] = s.planner.push_step
+    planner["push_cost"] = s.planner.push_cost
+    planner["time_budget_s"] = s.planner.time_budget_s
+    return {
+        "format": FORMAT,
+        "name": s.name,
+        "description": s.description,
+        "resolution": s.resolution,
+        "world": {
+            "bounds": _Flow(float(b) for b in w.bounds),
+            "walls": [{"id": x.id, "polygon": _points(x.polygon)} for x in w.walls],
+            "obstacles": [
+                {"id": o.id, "class": o.cls, "polygon": _points(o.polygon), "movable": o.movable}
+                for o in w.obstacles.values()
+            ],
+            "taboo_zones": [{"id": t.id, "polygon": _points(t.polygon)} for t in w.taboo_zones],
+        },
+        "robot": {
+            "radius": r.radius,
+            "start": _pose(r.start),
+            "goals": [_pose(g) for g in r.goals],
+            "movable_classes": _Flow(sorted(r.movable_classes)),
+            "push_only_classes": _Flow(sorted(r.push_only_classes)),
+            "sensors": {"geometric": _sensor(r.geometric), "semantic": _sensor(r.semantic)},
+            "knows": r.knows,
+        },
+        "planner": planner,
+    }
+
+
+def scenario_to_yaml(s: Scenario) -> str:
+    """The scenario as ``snamo/1`` YAML text (flow style for points and poses)."""
+    return yaml.dump(
+        scenario_to_dict(s),
+        Dumper=_Dumper,
+        sort_keys=False,
+        allow_unicode=True,
+        width=100,
+        default_flow_style=False,
+    )
+
+
+def save_scenario(s: Scenario, path: Path) -> None:
+    """Write ``s`` to ``path`` as a ``snamo/1`` YAML file."""
+    Path(path).write_text(scenario_to_yaml(s), encoding="utf-8")

@@ -1,0 +1,103 @@
+"""Run metrics: per goal and per run, written as ``report.json``.
+
+The keys listed in :data:`GOAL_KEYS` are a contract (other tools rely on
+them); see ``docs/report.md`` for the schema.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+#: Per-goal keys that every report has, summed in ``totals`` (``reached`` as a count).
+GOAL_KEYS = (
+    "reached",
+    "transit_length",
+    "push_length",
+    "pushes",
+    "obstacles_moved",
+    "taboo_intrusions",
+    "observations",
+    "replans",
+    "planning_time_s",
+    "steps",
+)
+
+SCHEMA_VERSION = "snamo-report/1"
+
+
+@dataclass
+class MovedObstacle:
+    id: str
+    displacement: float  # metres between the footprint's start and end centroids
+    dx: float
+    dy: float
+
+
+@dataclass
+class GoalReport:
+    index: int
+    goal: list[float]  # [x, y, yaw_deg]
+    reached: bool = False
+    failure: str | None = None
+    transit_length: float = 0.0
+    push_length: float = 0.0
+    pushes: int = 0
+    failed_pushes: int = 0
+    obstacles_moved: int = 0
+    moved: list[MovedObstacle] = field(default_factory=list)
+    taboo_intrusions: int = 0
+    taboo_intrusion_area: float = 0.0
+    taboo_intruders: list[str] = field(default_factory=list)
+    observations: int = 0
+    plans: int = 0
+    replans: int = 0
+    replan_reasons: dict[str, int] = field(default_factory=dict)
+    planning_time_s: float = 0.0
+    first_plan_time_s: float = 0.0
+    plans_timed_out: int = 0
+    steps: int = 0
+    sim_time_s: float = 0.0
+    wall_time_s: float = 0.0
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+@dataclass
+class RunReport:
+    planner: dict[str, Any]
+    scenario: dict[str, Any]
+    seed: int
+    goals: list[GoalReport] = field(default_factory=list)
+    wall_time_s: float = 0.0
+    snamo_version: str = ""
+
+    def totals(self) -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        for key in GOAL_KEYS:
+            values = [getattr(g, key) for g in self.goals]
+            out[key] = sum(int(v) for v in values) if key == "reached" else sum(values)
+        out["goals"] = len(self.goals)
+        out["failed_pushes"] = sum(g.failed_pushes for g in self.goals)
+        out["taboo_intrusion_area"] = sum(g.taboo_intrusion_area for g in self.goals)
+        out["plans"] = sum(g.plans for g in self.goals)
+        reasons: dict[str, int] = {}
+        for g in self.goals:
+            for r, n in g.replan_reasons.items():
+                reasons[r] = reasons.get(r, 0) + n
+        out["replan_reasons"] = reasons
+        out["sim_time_s"] = sum(g.sim_time_s for g in self.goals)
+        return out
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "schema": SCHEMA_VERSION,
+            "snamo_version": self.snamo_version,
+            "planner": self.planner,
+            "scenario": self.scenario,
+            "seed": self.seed,
+            "goals": [g.to_dict() for g in self.goals],
+            "totals": self.totals(),
+            "wall_time_s": self.wall_time_s,
+        }

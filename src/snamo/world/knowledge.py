@@ -1,0 +1,138 @@
+"""The robot's knowledge ``w`` (notes, section 1 and 6).
+
+Not the truth: the simulator holds the true :class:`~snamo.world.world.World`;
+the robot learns it through its sensors and the outcome of its actions.
+Knowledge stores facts (what was seen, what was identified, what failed); the
+planner's policy turns facts into movability:
+
+- S-NAMO (social movability evaluation): an obstacle is *unknown* until the
+  semantic sensor identified it, then *movable* if its class is white-listed,
+  *unmovable* otherwise; blacklisted after a failed push.
+- plain NAMO: everything is movable until a push fails (then blacklisted).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from enum import StrEnum
+
+from shapely.geometry import Polygon
+
+from snamo.world.world import Obstacle, TabooZone, Wall, World
+
+
+class Movability(StrEnum):
+    UNKNOWN = "unknown"
+    MOVABLE = "movable"
+    UNMOVABLE = "unmovable"
+    BLACKLISTED = "blacklisted"
+
+
+@dataclass(frozen=True, slots=True)
+class KnownObstacle:
+    """What the robot knows of one obstacle.
+
+    ``polygon`` is the footprint as perceived (the convex hull of the parts
+    seen so far); ``complete`` once the whole true footprint has been inside
+    the geometric cone. ``cls`` is None until the semantic sensor identified it.
+    """
+
+    id: str
+    polygon: Polygon
+    cls: str | None = None
+    complete: bool = False
+    blacklisted: bool = False
+
+    @property
+    def identified(self) -> bool:
+        return self.cls is not None
+
+
+@dataclass
+class Knowledge:
+    """``w``: known walls, known obstacles, taboo zones, and the white-list."""
+
+    bounds: tuple[float, float, float, float]
+    movable_classes: frozenset[str]
+    push_only_classes: frozenset[str]
+    walls: dict[str, Wall] = field(default_factory=dict)
+    obstacles: dict[str, KnownObstacle] = field(default_factory=dict)
+    taboo_zones: tuple[TabooZone, ...] = ()
+    #: Bumped on every change, so planners can tell stale caches.
+    version: int = 0
+
+    # -- construction -------------------------------------------------------------------
+    @classmethod
+    def seeded(
+        cls,
+        truth: World,
+        knows: str,
+        movable_classes: frozenset[str],
+        push_only_classes: frozenset[str],
+    ) -> Knowledge:
+        """Initial knowledge from a scenario's ``robot.knows`` (nothing | walls | everything).
+
+        Taboo zones are a map layer given by people (paper, section 3), so they
+        are always known.
+        """
+        k = cls(truth.bounds, movable_classes, push_only_classes, taboo_zones=truth.taboo_zones)
+        if knows in ("walls", "everything"):
+            k.walls = {w.id: w for w in truth.walls}
+        if knows == "everything":
+            k.obstacles = {
+                o.id: KnownObstacle(o.id, o.polygon, o.cls, complete=True)
+                for o in truth.obstacles.values()
+            }
+        return k
+
+    def copy(self) -> Knowledge:
+        return replace(self, walls=dict(self.walls), obstacles=dict(self.obstacles))
+
+    # -- movability policies --------------------------------------------------------------
+    def social_movability(self, o: KnownObstacle) -> Movability:
+        """S-NAMO: white-list of classes (paper, section 3, social movability evaluation)."""
+        if o.blacklisted:
+            return Movability.BLACKLISTED
+        if o.cls is None:
+            return Movability.UNKNOWN
+        return Movability.MOVABLE if o.cls in self.movable_classes else Movability.UNMOVABLE
+
+    def namo_movability(self, o: KnownObstacle) -> Movability:
+        """Wu & Levihn: movable until a manipulation failed."""
+        return Movability.BLACKLISTED if o.blacklisted else Movability.MOVABLE
+
+    def push_only(self, o: KnownObstacle) -> bool:
+        """Pull is allowed only for an identified class that is not push-only."""
+        return o.cls is None or o.cls in self.push_only_classes
+
+    # -- updates (used by sensors and execution) ------------------------------------------
+    def _touch(self) -> None:
+        self.version += 1
+
+    def set_wall(self, wall: Wall) -> None:
+        self.walls[wall.id] = wall
+        self._touch()
+
+    def set_obstacle(self, o: KnownObstacle) -> None:
+        self.obstacles[o.id] = o
+        self._touch()
+
+    def move_obstacle(self, obstacle_id: str, polygon: Polygon) -> None:
+        self.obstacles[obstacle_id] = replace(self.obstacles[obstacle_id], polygon=polygon)
+        self._touch()
+
+    def blacklist(self, obstacle_id: str) -> None:
+        self.obstacles[obstacle_id] = replace(self.obstacles[obstacle_id], blacklisted=True)
+        self._touch()
+
+    def as_world(self) -> World:
+        """The known entities as a :class:`World` (class ``"?"`` when unidentified)."""
+        return World(
+            self.bounds,
+            tuple(self.walls.values()),
+            {
+                o.id: Obstacle(o.id, o.cls or "?", o.polygon, movable=not o.blacklisted)
+                for o in self.obstacles.values()
+            },
+            self.taboo_zones,
+        )

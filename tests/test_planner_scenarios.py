@@ -1,0 +1,164 @@
+"""Scenario tests of the S-NAMO planner: assertions on the plans themselves."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from shapely.geometry import Point
+
+from plan_checks import collisions, final_footprint, sees_whole, straight_line
+from snamo.geometry import Pose
+from snamo.planners import Kind, make_planner
+from snamo.scenario.model import SensorSpec
+from snamo.world.world import Obstacle, TabooZone, Wall
+from worlds import corridor_world, knowledge_of, make_scenario, rect
+
+EXHAUSTIVE = {"opening_filter": False, "cost_bound": False, "obstacle_ordering": False}
+
+
+def plan_for(s, name="snamo", identified=True, **overrides):
+    k = knowledge_of(s, identified)
+    planner = make_planner(name, s, **overrides)
+    return planner.make_plan(k, s.robot.start, s.robot.goals[0]), k
+
+
+def test_open_room_is_transit_only() -> None:
+    s = make_scenario((6.0, 4.0), start=Pose(1.0, 1.0, 0.0), goals=(Pose(5.0, 3.0, 0.0),))
+    for name in ("navigation", "namo", "snamo"):
+        plan, k = plan_for(s, name)
+        assert plan.is_transit_only, plan
+        assert [c.kind for c in plan.components] == [Kind.TRANSIT]
+        d = straight_line((1.0, 1.0), (5.0, 3.0))
+        # Octile paths are at most 8.24 % longer than straight lines; the exact end
+        # points attach to cell centres at most two cells away.
+        assert d - 1e-9 <= plan.cost <= d * 1.0824 + 4 * s.resolution
+        assert plan.stats.obstacles_evaluated == 0
+        assert not collisions(k, plan, s.robot.radius)
+
+
+def test_corridor_box_is_pushed_at_exhaustive_cost() -> None:
+    s = corridor_world()
+    plan, k = plan_for(s, "snamo")
+    assert plan.found and plan.obstacle_id == "box_1"
+    assert [c.kind for c in plan.components] == [Kind.TRANSIT, Kind.PUSH, Kind.TRANSIT_AFTER]
+    assert plan.action is not None and plan.action.mode == "push"
+    ref, _ = plan_for(s, "snamo", **EXHAUSTIVE)
+    assert ref.found
+    # The filtered, bounded planner finds the exhaustive optimum within one grid step.
+    assert abs(plan.cost - ref.cost) <= s.resolution * s.planner.push_cost + 1e-9
+    assert plan.stats.c3_searches < ref.stats.c3_searches
+    assert not collisions(k, plan, s.robot.radius)
+    # Navigation alone has no way through.
+    nav, _ = plan_for(s, "navigation")
+    assert not nav.found
+
+
+def test_two_boxes_cheaper_wins_and_iteration_stops_early() -> None:
+    walls = [
+        Wall("b0", rect(5.0, 0.0, 7.0, 2.3)),
+        Wall("b1", rect(5.0, 3.7, 7.0, 7.3)),
+        Wall("b2", rect(5.0, 8.7, 7.0, 10.0)),
+    ]
+    obstacles = [
+        Obstacle("box_far", "box", rect(5.5, 7.5, 6.5, 8.5)),
+        Obstacle("box_near", "box", rect(5.5, 2.5, 6.5, 3.5)),
+    ]
+    s = make_scenario(
+        (12.0, 10.0), walls, obstacles, start=Pose(2.0, 3.0, 0.0), goals=(Pose(10.0, 1.5, 0.0),)
+    )
+    plan, k = plan_for(s)
+    assert plan.obstacle_id == "box_near"
+    assert plan.stats.obstacles_evaluated == 1  # box_far's lower bound cannot beat it
+    full, _ = plan_for(s, obstacle_ordering=False)
+    assert full.stats.obstacles_evaluated == 2
+    assert full.cost == pytest.approx(plan.cost)
+    assert not collisions(k, plan, s.robot.radius)
+
+
+def test_taboo_zone_changes_the_placement() -> None:
+    zone = TabooZone("carpet", rect(7.0, 1.9, 9.6, 4.1))
+    s = corridor_world(taboo=[zone], goal=Pose(10.8, 1.0, 0.0), push_cost=2.0)
+    namo, k = plan_for(s, "namo")
+    snamo, _ = plan_for(s, "snamo")
+    assert namo.found and snamo.found
+    assert final_footprint(k, namo).intersects(zone.polygon)
+    fp = final_footprint(k, snamo)
+    assert fp.intersection(zone.polygon).area < 1e-6
+    assert snamo.cost > namo.cost  # social placement pays more
+    assert not collisions(k, snamo, s.robot.radius)
+
+
+def test_class_off_the_white_list_is_never_pushed() -> None:
+    s = corridor_world(cls="chair")
+    snamo, _ = plan_for(s, "snamo")
+    assert not snamo.found  # no other route: S-NAMO gives up rather than move it
+    namo, _ = plan_for(s, "namo")
+    assert namo.found and namo.obstacle_id == "box_1"
+
+
+def test_class_off_the_white_list_detour() -> None:
+    # A second, longer corridor exists: S-NAMO takes it instead of moving the chair.
+    walls = [Wall("b0", rect(5.0, 0.0, 7.0, 2.3)), Wall("b1", rect(5.0, 3.7, 7.0, 4.8))]
+    obstacles = [Obstacle("chair_1", "chair", rect(5.5, 2.5, 6.5, 3.5))]
+    s = make_scenario(
+        (12.0, 6.0), walls, obstacles, start=Pose(2.0, 3.0, 0.0), goals=(Pose(10.0, 1.5, 0.0),)
+    )
+    snamo, k = plan_for(s, "snamo")
+    assert snamo.is_transit_only
+    namo, _ = plan_for(s, "namo")
+    assert namo.obstacle_id == "chair_1"  # plain NAMO: a push is shorter
+    assert namo.cost < snamo.cost
+    assert not collisions(k, snamo, s.robot.radius)
+
+
+def test_unknown_obstacle_too_close_gets_an_observation_component() -> None:
+    sem = SensorSpec(0.7, 2.0, math.radians(100))
+    s = corridor_world(start=Pose(4.85, 3.0, 0.0), semantic=sem)
+    plan, k = plan_for(s, "snamo", identified=False)
+    assert plan.found and plan.obstacle_id == "box_1"
+    c0 = plan.component(Kind.OBSERVATION)
+    assert c0 is not None and c0.length > 0.0
+    assert plan.components[0].kind == Kind.OBSERVATION
+    x, y = c0.end
+    assert sees_whole(k.obstacles["box_1"].polygon, x, y, c0.end_yaw, sem)
+    # From the start it cannot: too close for the semantic sensor's minimum range.
+    assert Point(4.85, 3.0).distance(k.obstacles["box_1"].polygon) < sem.min_range
+    assert plan.breakdown["observation"] == pytest.approx(c0.cost)
+    assert not collisions(k, plan, s.robot.radius)
+    # NAMO does not look first.
+    namo, _ = plan_for(s, "namo", identified=False)
+    assert namo.found and namo.component(Kind.OBSERVATION) is None
+
+
+def test_unknown_obstacle_seen_on_the_way_splits_c1() -> None:
+    sem = SensorSpec(0.0, 3.0, math.radians(120))
+    s = corridor_world(semantic=sem)
+    plan, k = plan_for(s, "snamo", identified=False)
+    c0 = plan.component(Kind.OBSERVATION)
+    assert c0 is not None
+    assert sees_whole(k.obstacles["box_1"].polygon, *c0.end, c0.end_yaw, sem)
+    known, _ = plan_for(s, "snamo", identified=True)
+    # Splitting c1 costs nothing: same total as when the box is already identified.
+    assert plan.cost == pytest.approx(known.cost)
+
+
+def test_goal_covered_by_a_box_moves_it_off() -> None:
+    goal = Pose(4.0, 3.0, 0.0)
+    obstacles = [Obstacle("box_1", "box", rect(3.5, 2.5, 4.5, 3.5))]
+    s = make_scenario((8.0, 6.0), obstacles=obstacles, start=Pose(1.0, 3.0, 0.0), goals=(goal,))
+    plan, k = plan_for(s)
+    assert plan.found and plan.obstacle_id == "box_1"
+    fp = final_footprint(k, plan)
+    assert fp.distance(Point(goal.x, goal.y)) >= s.robot.radius - 1e-3
+    assert not collisions(k, plan, s.robot.radius)
+    nav, _ = plan_for(s, "navigation")
+    assert not nav.found
+
+
+def test_time_budget_returns_best_so_far_flagged() -> None:
+    s = corridor_world(time_budget_s=1e-4)
+    plan, _ = plan_for(s, "snamo", **EXHAUSTIVE)
+    assert plan.timed_out
+    assert "time budget" in plan.reason
+    assert plan.stats.planning_time_s < 0.5

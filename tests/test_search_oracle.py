@@ -1,0 +1,316 @@
+"""Oracle tests of the numba grid searches against plain Python and scipy."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from reference_search import (
+    SQRT2,
+    RefGrid,
+    astar_multi_ref,
+    astar_ref,
+    csgraph_costs,
+    dijkstra_ref,
+)
+from snamo.grid import search as search_mod
+from snamo.grid.frame import GridFrame
+from snamo.grid.search import GridPath, GridSearch
+
+RES = 0.25  # a power of two: metres / RES is exact
+TOL = 1e-9
+
+# One GridSearch per grid shape, shared by all examples: every example also checks that
+# buffers left by earlier searches on other grids do not leak into the next one.
+_SEARCHES: dict[tuple[int, int], GridSearch] = {}
+
+
+def searcher(nx: int, ny: int) -> GridSearch:
+    gs = _SEARCHES.get((nx, ny))
+    if gs is None:
+        gs = _SEARCHES[(nx, ny)] = GridSearch(GridFrame(-1.5, 2.0, RES, nx, ny))
+    return gs
+
+
+@st.composite
+def grids(draw: st.DrawFn) -> np.ndarray:
+    nx = draw(st.integers(1, 40))
+    ny = draw(st.integers(1, 40))
+    density = draw(st.floats(0.0, 0.6))
+    seed = draw(st.integers(0, 2**32 - 1))
+    rng = np.random.default_rng(seed)
+    occ = (rng.random((ny, nx)) < density).astype(np.int16)
+    occ *= rng.integers(1, 4, size=occ.shape, dtype=np.int16)  # counts, not just 0/1
+    return occ
+
+
+def cells(draw: st.DrawFn, occ: np.ndarray, k: int) -> list[tuple[int, int]]:
+    ny, nx = occ.shape
+    return [(draw(st.integers(0, nx - 1)), draw(st.integers(0, ny - 1))) for _ in range(k)]
+
+
+@st.composite
+def queries(draw: st.DrawFn) -> tuple[np.ndarray, tuple[int, int], tuple[int, int]]:
+    occ = draw(grids())
+    start, goal = cells(draw, occ, 2)
+    if draw(st.booleans()):  # mostly free ends, sometimes blocked ones
+        occ[start[1], start[0]] = 0
+        occ[goal[1], goal[0]] = 0
+    return occ, start, goal
+
+
+def check_path(occ: np.ndarray, path: GridPath, start, goal) -> None:
+    """A valid path: endpoints, 8-adjacent free cells, no corner cut, cost = sum of steps."""
+    c = path.cells
+    assert c.dtype == np.int32 and c.ndim == 2 and c.shape[1] == 2
+    assert tuple(c[0]) == tuple(start) and tuple(c[-1]) == tuple(goal)
+    assert np.all(occ[c[:, 1], c[:, 0]] == 0)
+    d = np.diff(c.astype(np.int64), axis=0)
+    assert np.all(np.abs(d).max(axis=1) == 1), "consecutive cells must be 8-adjacent"
+    diag = (d[:, 0] != 0) & (d[:, 1] != 0)
+    a = c[:-1][diag]
+    b = c[1:][diag]
+    assert np.all(occ[a[:, 1], b[:, 0]] == 0) and np.all(occ[b[:, 1], a[:, 0]] == 0), "corner cut"
+    steps = np.where(diag, SQRT2, 1.0).sum()
+    assert math.isclose(path.cost / RES, steps, rel_tol=0, abs_tol=TOL)
+
+
+@settings(max_examples=200, deadline=None)
+@given(queries())
+def test_astar_matches_references(q) -> None:
+    occ, start, goal = q
+    ny, nx = occ.shape
+    gs = searcher(nx, ny)
+    path = gs.astar(occ, start, goal)
+    ref_cost, ref_path = astar_ref(occ, start, goal)
+    sp = csgraph_costs(occ, start)[goal[1], goal[0]]
+    if occ[goal[1], goal[0]] != 0:
+        sp = math.inf
+    if math.isinf(ref_cost):
+        assert not path.found and math.isinf(path.cost) and math.isinf(sp)
+        assert path.cells.shape == (0, 2)
+        return
+    assert path.found
+    assert math.isclose(path.cost / RES, ref_cost, rel_tol=0, abs_tol=TOL)
+    assert math.isclose(ref_cost, sp, rel_tol=0, abs_tol=TOL)
+    check_path(occ, path, start, goal)
+    assert path.goal_index == -1
+    # points(): the cell centres in world coordinates
+    pts = gs.points(path)
+    assert pts.shape == (len(path.cells), 2)
+    np.testing.assert_allclose(pts, gs.frame.cells_to_world(path.cells))
+    assert len(ref_path) >= 1
+
+
+@st.composite
+def multi_queries(draw: st.DrawFn):
+    occ = draw(grids())
+    (start,) = cells(draw, occ, 1)
+    k = draw(st.integers(1, 30))  # <= 8 free goals: exact heuristic; more: bounding box
+    goals = cells(draw, occ, k)
+    if draw(st.booleans()):
+        occ[start[1], start[0]] = 0
+    for gx, gy in goals:
+        if draw(st.integers(0, 3)):  # most goals free, some blocked
+            occ[gy, gx] = 0
+    if k > 1 and draw(st.booleans()):
+        goals.append(goals[0])  # a duplicate
+    return occ, start, np.array(goals, dtype=np.int64)
+
+
+@settings(max_examples=200, deadline=None)
+@given(multi_queries())
+def test_astar_multi_is_min_over_single_searches(q) -> None:
+    occ, start, goals = q
+    ny, nx = occ.shape
+    gs = searcher(nx, ny)
+    path = gs.astar_multi(occ, start, goals)
+    grid = RefGrid(occ)
+    ref_cost, _ = astar_multi_ref(grid, start, goals)
+    singles = [gs.astar(occ, start, (int(x), int(y))).cost for x, y in goals]
+    assert math.isclose(min(singles), ref_cost * RES, rel_tol=0, abs_tol=TOL) or (
+        math.isinf(ref_cost) and math.isinf(min(singles))
+    )
+    if math.isinf(ref_cost):
+        assert not path.found and path.goal_index == -1 and path.cells.shape == (0, 2)
+        return
+    assert path.found
+    assert math.isclose(path.cost / RES, ref_cost, rel_tol=0, abs_tol=TOL)
+    j = path.goal_index
+    assert 0 <= j < len(goals)
+    goal = tuple(int(v) for v in goals[j])
+    assert occ[goal[1], goal[0]] == 0
+    assert math.isclose(singles[j], path.cost, rel_tol=0, abs_tol=TOL)
+    # a duplicated goal reports its first index
+    assert j == min(i for i in range(len(goals)) if tuple(goals[i]) == goal)
+    check_path(occ, path, start, goal)
+
+
+@settings(max_examples=150, deadline=None)
+@given(grids(), st.data())
+def test_cost_field_matches_scipy(occ, data) -> None:
+    ny, nx = occ.shape
+    (start,) = cells(data.draw, occ, 1)
+    if data.draw(st.booleans()):
+        occ[start[1], start[0]] = 0
+    gs = searcher(nx, ny)
+    field = gs.cost_field(occ, start)
+    assert field.shape == (ny, nx) and field.dtype == np.float64
+    ref = csgraph_costs(occ, start)
+    ref[occ != 0] = math.inf
+    assert np.array_equal(np.isinf(field), np.isinf(ref))
+    fin = np.isfinite(ref)
+    np.testing.assert_allclose(field[fin] / RES, ref[fin], rtol=0, atol=TOL)
+    # and with a cost bound (in metres)
+    max_cost = data.draw(st.floats(0.0, 12.0))
+    bounded = gs.cost_field(occ, start, max_cost=max_cost)
+    keep = fin & (ref * RES <= max_cost - 1e-9)
+    drop = ~fin | (ref * RES > max_cost + 1e-9)
+    np.testing.assert_allclose(bounded[keep], field[keep], rtol=0, atol=TOL)
+    assert np.all(np.isinf(bounded[drop]))
+
+
+def test_buffers_reused_across_many_grids_and_calls() -> None:
+    """Many consecutive mixed searches on one GridSearch, each checked: no stale state."""
+    rng = np.random.default_rng(7)
+    nx, ny = 23, 17
+    gs = GridSearch(GridFrame(0.0, 0.0, RES, nx, ny))
+    for it in range(300):
+        occ = (rng.random((ny, nx)) < rng.uniform(0.0, 0.5)).astype(np.int16)
+        s = (int(rng.integers(nx)), int(rng.integers(ny)))
+        t = (int(rng.integers(nx)), int(rng.integers(ny)))
+        occ[s[1], s[0]] = 0
+        if it % 5:
+            occ[t[1], t[0]] = 0
+        ref = csgraph_costs(occ, s)
+        ref[occ != 0] = math.inf
+        kind = it % 3
+        if kind == 0:
+            p = gs.astar(occ, s, t)
+            assert math.isclose(p.cost / RES, ref[t[1], t[0]], abs_tol=TOL) or (
+                math.isinf(p.cost) and math.isinf(ref[t[1], t[0]])
+            )
+            if p.found:
+                check_path(occ, p, s, t)
+        elif kind == 1:
+            goals = rng.integers(0, [nx, ny], size=(int(rng.integers(1, 15)), 2))
+            p = gs.astar_multi(occ, s, goals)
+            best = ref[goals[:, 1], goals[:, 0]].min()
+            assert math.isclose(p.cost / RES, best, abs_tol=TOL) or (
+                math.isinf(p.cost) and math.isinf(best)
+            )
+        else:
+            f = gs.cost_field(occ, s)
+            assert np.array_equal(np.isinf(f), np.isinf(ref))
+            np.testing.assert_allclose(f[np.isfinite(f)] / RES, ref[np.isfinite(ref)], atol=TOL)
+    assert gs.calls == 300
+    assert gs.expansions > 0
+
+
+def test_stamp_wraparound_resets_buffers() -> None:
+    rng = np.random.default_rng(3)
+    gs = GridSearch(GridFrame(0.0, 0.0, 1.0, 12, 9))
+    for _ in range(4):  # leave marks of stamps 1..4 in the buffers
+        gs.astar(np.zeros((9, 12), np.int16), (0, 0), (11, 8))
+    gs._stamp = search_mod.STAMP_LIMIT - 3
+    for i in range(8):
+        occ = (rng.random((9, 12)) < 0.3).astype(np.int16)
+        occ[4, : 6 + i] = 1  # a wall the early, obstacle-free searches went through
+        occ[0, 0] = occ[8, 11] = 0
+        p = gs.astar(occ, (0, 0), (11, 8))
+        ref, _ = astar_ref(occ, (0, 0), (11, 8))
+        assert math.isclose(p.cost, ref, abs_tol=TOL) or (math.isinf(p.cost) and math.isinf(ref))
+        np.testing.assert_allclose(gs.cost_field(occ, (0, 0)), dijkstra_ref(occ, (0, 0)))
+    assert gs._stamp < 20  # it wrapped
+
+
+# -- hand-written cases and the wrapper's checks ---------------------------------------------
+
+
+def test_simple_cases() -> None:
+    gs = GridSearch(GridFrame(10.0, -3.0, 0.5, 6, 5))
+    occ = np.zeros((5, 6), np.int16)
+    p = gs.astar(occ, (2, 2), (2, 2))
+    assert p.found and p.cost == 0.0 and p.cells.tolist() == [[2, 2]]
+    p = gs.astar(occ, (0, 0), (5, 4))
+    assert math.isclose(p.cost, 0.5 * (1 + 4 * SQRT2))
+    # no corner cutting: a diagonal between two blocked orthogonal cells is forbidden
+    occ2 = np.zeros((2, 2), np.int16)
+    occ2[0, 1] = 1
+    gs2 = GridSearch(GridFrame(0.0, 0.0, 1.0, 2, 2))
+    assert gs2.astar(occ2, (0, 0), (1, 1)).cost == 2.0
+    occ2[1, 0] = 1
+    assert not gs2.astar(occ2, (0, 0), (1, 1)).found
+    # blocked start / goal
+    occ[2, 2] = 1
+    assert not gs.astar(occ, (2, 2), (0, 0)).found
+    assert not gs.astar(occ, (0, 0), (2, 2)).found
+    assert not gs.astar(occ, (2, 2), (2, 2)).found
+    assert np.all(np.isinf(gs.cost_field(occ, (2, 2))))
+    # a wall splitting the grid
+    occ[:, 3] = 1
+    p = gs.astar(occ, (0, 0), (5, 0))
+    assert not p.found and p.cells.shape == (0, 2) and p.goal_index == -1
+    # multi-goal with every goal blocked or unreachable, and with an empty goal list
+    assert not gs.astar_multi(occ, (0, 0), np.array([[3, 0], [5, 4]])).found
+    assert not gs.astar_multi(occ, (0, 0), np.empty((0, 2), np.int64)).found
+    p = gs.astar_multi(occ, (0, 0), np.array([[5, 4], [0, 0], [1, 1]]))
+    assert p.found and p.cost == 0.0 and p.goal_index == 1
+
+
+def test_input_validation_and_conversion() -> None:
+    gs = GridSearch(GridFrame(0.0, 0.0, 1.0, 5, 4))
+    occ = np.zeros((4, 5), np.int16)
+    for bad in [(-1, 0), (5, 0), (0, 4), (0, -1)]:
+        with pytest.raises(ValueError, match="outside"):
+            gs.astar(occ, bad, (0, 0))
+        with pytest.raises(ValueError, match="outside"):
+            gs.astar(occ, (0, 0), bad)
+        with pytest.raises(ValueError, match="outside"):
+            gs.cost_field(occ, bad)
+        with pytest.raises(ValueError, match="outside"):
+            gs.astar_multi(occ, (0, 0), np.array([[1, 1], bad]))
+    with pytest.raises(ValueError, match="shape"):
+        gs.astar(np.zeros((5, 4), np.int16), (0, 0), (1, 1))
+    with pytest.raises(ValueError, match=r"\(k, 2\)"):
+        gs.astar_multi(occ, (0, 0), np.array([1, 2, 3]))
+    with pytest.raises(TypeError):
+        gs.astar(occ, (0.5, 0), (1, 1))
+    # numpy integers are fine
+    assert gs.astar(occ, (np.int64(0), np.int32(0)), (np.int16(4), 3)).found
+    # the common path makes no copy
+    assert gs._check_occ(occ) is occ
+    # other dtypes are converted by "!= 0", never by a wrapping cast
+    wide = np.zeros((4, 5), np.int32)
+    wide[:, 2] = 65536
+    assert gs._check_occ(wide).dtype == np.int16
+    assert not gs.astar(wide, (0, 0), (4, 0)).found
+    assert not gs.astar(wide.astype(bool), (0, 0), (4, 0)).found
+    assert not gs.astar(wide.astype(np.float64), (0, 0), (4, 0)).found
+    # non-contiguous int16 input
+    big = np.zeros((8, 10), np.int16)
+    big[0:6:2, 4] = 1  # view[0:3, 2]: a wall with a gap at the top
+    view = big[::2, ::2]
+    assert not view.flags.c_contiguous
+    ref, _ = astar_ref(view, (0, 0), (4, 3))
+    assert math.isclose(gs.astar(view, (0, 0), (4, 3)).cost, ref)
+
+
+def test_deterministic_and_counters() -> None:
+    rng = np.random.default_rng(11)
+    occ = (rng.random((30, 30)) < 0.25).astype(np.int16)
+    occ[0, 0] = occ[29, 29] = 0
+    a = GridSearch(GridFrame(0.0, 0.0, 1.0, 30, 30))
+    b = GridSearch(GridFrame(0.0, 0.0, 1.0, 30, 30))
+    b.cost_field(occ, (3, 3))  # different history
+    pa = a.astar(occ, (0, 0), (29, 29))
+    pb = b.astar(occ, (0, 0), (29, 29))
+    assert pa.cost == pb.cost and np.array_equal(pa.cells, pb.cells)
+    assert a.calls == 1 and b.calls == 2
+    e = a.expansions
+    a.astar(occ, (0, 0), (29, 29))
+    assert a.expansions == 2 * e and a.calls == 2
