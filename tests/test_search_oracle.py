@@ -314,3 +314,29 @@ def test_deterministic_and_counters() -> None:
     e = a.expansions
     a.astar(occ, (0, 0), (29, 29))
     assert a.expansions == 2 * e and a.calls == 2
+
+
+def test_astar_multi_many_goals_on_larger_grids() -> None:
+    """Bounding-box heuristic (> EXACT_GOALS_MAX goals): still the exact minimum."""
+    rng = np.random.default_rng(5)
+    nx, ny = 60, 45
+    gs = GridSearch(GridFrame(0.0, 0.0, RES, nx, ny))
+    for _ in range(60):
+        occ = (rng.random((ny, nx)) < rng.uniform(0.1, 0.4)).astype(np.int16)
+        s = (int(rng.integers(nx)), int(rng.integers(ny)))
+        occ[s[1], s[0]] = 0
+        k = int(rng.integers(9, 40))
+        if rng.random() < 0.5:  # a cluster (like the ring of observation cells)
+            c = rng.integers(0, [nx, ny])
+            goals = np.clip(c + rng.integers(-6, 7, size=(k, 2)), 0, [nx - 1, ny - 1])
+        else:
+            goals = rng.integers(0, [nx, ny], size=(k, 2))
+        ref = csgraph_costs(occ, s)
+        ref[occ != 0] = math.inf
+        best = ref[goals[:, 1], goals[:, 0]].min()
+        p = gs.astar_multi(occ, s, goals)
+        if math.isinf(best):
+            assert not p.found
+            continue
+        assert math.isclose(p.cost / RES, best, rel_tol=0, abs_tol=TOL)
+        check_path(occ, p, s, tuple(goals[p.goal_index]))

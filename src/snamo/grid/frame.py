@@ -91,6 +91,6 @@ class GridFrame:
         r = self.resolution
         ix0 = math.floor(min(max((xmin - self.xmin) / r, 0.0), float(self.nx)))
         iy0 = math.floor(min(max((ymin - self.ymin) / r, 0.0), float(self.ny)))
-        ix1 = math.floor(min(max((xmax - self.xmin) / r + 1.0, 0.0), float(self.nx)))
-        iy1 = math.floor(min(max((ymax - self.ymin) / r + 1.0, 0.0), float(self.ny)))
+        ix1 = min(self.nx, math.floor(min(max((xmax - self.xmin) / r, -1.0), float(self.nx))) + 1)
+        iy1 = min(self.ny, math.floor(min(max((ymax - self.ymin) / r, -1.0), float(self.ny))) + 1)
         return (ix0, iy0, max(ix0, ix1), max(iy0, iy1))

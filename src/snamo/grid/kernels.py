@@ -13,10 +13,12 @@ Two families (notes §8 "Grids and geometry", §6 "Social movability evaluation"
 * Polygon geometry and rasterisation: inflated polygon masks, point-polygon
   distances and the annular-sector containment test of the sensors.
 
-The ``_underscored`` functions are the ``@njit(cache=True)`` kernels; the public
-geometry functions below are thin Python wrappers that coerce their inputs to
-contiguous ``float64`` arrays (so each kernel is compiled once, for one type
-signature) and then call the kernel. Nothing is compiled at import time.
+Every ``@njit(cache=True)`` function is compiled lazily, at its first call (nothing
+at import time). ``astar_kernel`` and ``dijkstra_kernel`` are called by
+:class:`~snamo.grid.search.GridSearch`, which owns their buffers and checks their
+inputs. The public geometry functions at the end are thin Python wrappers that coerce
+their inputs to contiguous ``float64`` arrays (so each kernel is compiled for one type
+signature only) and call the ``_underscored`` kernels.
 """
 
 from __future__ import annotations
@@ -29,21 +31,17 @@ from numba import njit
 SQRT2 = math.sqrt(2.0)
 TWO_PI = 2.0 * math.pi
 
-#: Multi-goal A* uses the exact heuristic ``min over goals of octile distance`` when
-#: there are at most this many distinct free goals, and otherwise the octile distance to
-#: the goals' bounding box. Both are consistent (a min of, or the distance to a convex
-#: set under, the octile norm), so the first goal expanded is an optimal one.
+#: Multi-goal A* uses the heuristic ``min over the listed goals of the octile distance``
+#: when at most this many goals are listed (blocked ones included: a min over more
+#: goals is still admissible), and otherwise the octile distance to the bounding box
+#: of the free goals. Both are consistent (a min of, or the distance to a convex set
+#: under, the octile norm), so the first goal expanded is an optimal one.
 EXACT_GOALS_MAX = 8
 
 #: Tolerances of the sector test: a polygon touching a range circle or a boundary ray
 #: of the cone (to within these) counts as inside.
 DIST_TOL = 1e-9
 ANGLE_TOL = 1e-9
-
-# Neighbour offsets: 4 orthogonal first, then 4 diagonal (fixed order => deterministic).
-_DX = (1, 0, -1, 0, 1, -1, -1, 1)
-_DY = (0, 1, 0, -1, 1, 1, -1, -1)
-
 
 # ----------------------------------------------------------------------------------------
 # Indexed binary heap in preallocated arrays
@@ -63,7 +61,7 @@ def _before(fa: float, ga: float, na: int, fb: float, gb: float, nb: int) -> boo
 
 
 @njit(cache=True)
-def _sift_up(heap, hf, hg, pos, i):  # pragma: no cover - compiled
+def _sift_up(heap, hf, hg, pos, i):
     n = heap[i]
     f = hf[i]
     g = hg[i]
@@ -84,10 +82,12 @@ def _sift_up(heap, hf, hg, pos, i):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def _sift_down(heap, hf, hg, pos, i, size):  # pragma: no cover - compiled
-    n = heap[i]
-    f = hf[i]
-    g = hg[i]
+def _pop(heap, hf, hg, pos, size):
+    """Remove the top entry; bottom-up: hole to a leaf, then sift the last entry up."""
+    size -= 1
+    if size == 0:
+        return 0
+    i = 0
     while True:
         c = 2 * i + 1
         if c >= size:
@@ -95,36 +95,42 @@ def _sift_down(heap, hf, hg, pos, i, size):  # pragma: no cover - compiled
         r = c + 1
         if r < size and _before(hf[r], hg[r], heap[r], hf[c], hg[c], heap[c]):
             c = r
-        if _before(hf[c], hg[c], heap[c], f, g, n):
-            heap[i] = heap[c]
-            hf[i] = hf[c]
-            hg[i] = hg[c]
-            pos[heap[i]] = i
-            i = c
-        else:
-            break
-    heap[i] = n
-    hf[i] = f
-    hg[i] = g
-    pos[n] = i
-
-
-@njit(cache=True)
-def _pop(heap, hf, hg, pos, size):  # pragma: no cover - compiled
-    """Remove the top entry (the caller read it); return the new size."""
-    size -= 1
-    if size > 0:
-        heap[0] = heap[size]
-        hf[0] = hf[size]
-        hg[0] = hg[size]
-        pos[heap[0]] = 0
-        _sift_down(heap, hf, hg, pos, 0, size)
+        heap[i] = heap[c]
+        hf[i] = hf[c]
+        hg[i] = hg[c]
+        pos[heap[i]] = i
+        i = c
+    heap[i] = heap[size]
+    hf[i] = hf[size]
+    hg[i] = hg[size]
+    _sift_up(heap, hf, hg, pos, i)
     return size
 
 
 # ----------------------------------------------------------------------------------------
 # Grid search
+#
+# Buffers, allocated once by the caller for an n-cell grid (cell c = iy * nx + ix):
+#   fbuf float64 (3, n): F_G = cost so far, F_HF / F_HG = f and g keys of heap slot i
+#   ibuf int32 (6, n):   I_PARENT, I_STATE (2*stamp = open, 2*stamp+1 = closed, else
+#                        unseen), I_POS (heap slot of an open cell), I_HEAP (cell at heap
+#                        slot i), I_GOAL_STAMP (== stamp: cell is a goal), I_GOAL_OF (its
+#                        index in the goals array)
+# Nothing needs clearing between searches as long as each one uses a new stamp (the
+# caller counts up and zeroes I_STATE and I_GOAL_STAMP when the count wraps).
 # ----------------------------------------------------------------------------------------
+
+F_G, F_HF, F_HG = 0, 1, 2
+I_PARENT, I_STATE, I_POS, I_HEAP, I_GOAL_STAMP, I_GOAL_OF = 0, 1, 2, 3, 4, 5
+N_FBUF, N_IBUF = 3, 6
+
+_H_NONE = 0  # Dijkstra
+_H_EXACT = 1  # min over the (<= EXACT_GOALS_MAX) goals of the octile distance
+_H_BOX = 2  # octile distance to the free goals' bounding box
+
+# Neighbours: E, N, W, S, then NE, NW, SW, SE (a fixed order: deterministic ties).
+_NDX = (1, 0, -1, 0, 1, -1, -1, 1)
+_NDY = (0, 1, 0, -1, 1, 1, -1, -1)
 
 
 @njit(cache=True)
@@ -136,36 +142,156 @@ def _octile(dx: int, dy: int) -> float:
 
 
 @njit(cache=True)
-def _heuristic(x, y, exact, gxs, gys, nfree, bx0, by0, bx1, by1):  # pragma: no cover
-    if exact:
-        best = np.inf
-        for j in range(nfree):
-            h = _octile(abs(gxs[j] - x), abs(gys[j] - y))
+def _heuristic(x, y, hmode, goals, k, bx0, by0, bx1, by1):
+    """Consistent octile heuristic (see :data:`EXACT_GOALS_MAX`)."""
+    if hmode == _H_NONE:
+        return 0.0
+    if hmode == _H_EXACT:
+        # min over every listed goal, blocked ones included: a min over more goals is
+        # smaller, so still admissible and consistent
+        best = _octile(abs(goals[0, 0] - x), abs(goals[0, 1] - y))
+        for j in range(1, k):
+            h = _octile(abs(goals[j, 0] - x), abs(goals[j, 1] - y))
             if h < best:
                 best = h
         return best
-    dx = max(bx0 - x, 0, x - bx1)
-    dy = max(by0 - y, 0, y - by1)
-    return _octile(dx, dy)
+    return _octile(max(bx0 - x, 0, x - bx1), max(by0 - y, 0, y - by1))
+
+
+@njit(cache=True)
+def _search(occ, sx, sy, hmode, goals, k, bx0, by0, bx1, by1, limit, fbuf, ibuf, stamp):
+    """Best-first search core shared by A* and Dijkstra; returns ``(goal cell, expansions)``.
+
+    Stops at the first expanded cell marked as a goal (never, for ``_H_NONE``), or
+    when the smallest key exceeds ``limit`` (cells). Returns -1 as the goal cell if
+    none was reached. Expanded cells end closed with their exact cost in ``g``.
+    """
+    ny, nx = occ.shape
+    o = occ.reshape(nx * ny)
+    g = fbuf[F_G]
+    hf = fbuf[F_HF]
+    hg = fbuf[F_HG]
+    parent = ibuf[I_PARENT]
+    state = ibuf[I_STATE]
+    pos = ibuf[I_POS]
+    heap = ibuf[I_HEAP]
+    goal_stamp = ibuf[I_GOAL_STAMP]
+    base = 2 * stamp
+    closed = base + 1
+    offs = (1, nx, -1, -nx, nx + 1, nx - 1, -nx - 1, 1 - nx)
+    s = sy * nx + sx
+    g[s] = 0.0
+    parent[s] = -1
+    state[s] = base
+    heap[0] = s
+    hf[0] = _heuristic(sx, sy, hmode, goals, k, bx0, by0, bx1, by1)
+    hg[0] = 0.0
+    pos[s] = 0
+    size = 1
+    expansions = 0
+    while size > 0:
+        cur = heap[0]
+        if hf[0] > limit:
+            break
+        size = _pop(heap, hf, hg, pos, size)
+        state[cur] = closed
+        expansions += 1
+        if hmode != _H_NONE and goal_stamp[cur] == stamp:
+            return cur, expansions
+        cy = cur // nx
+        cx = cur - cy * nx
+        fe = cx + 1 < nx and o[cur + 1] == 0
+        fn = cy + 1 < ny and o[cur + nx] == 0
+        fw = cx > 0 and o[cur - 1] == 0
+        fs = cy > 0 and o[cur - nx] == 0
+        # diagonals: no corner cutting, both orthogonal neighbours must be free
+        ok = (
+            fe,
+            fn,
+            fw,
+            fs,
+            fe and fn and o[cur + nx + 1] == 0,
+            fw and fn and o[cur + nx - 1] == 0,
+            fw and fs and o[cur - nx - 1] == 0,
+            fe and fs and o[cur - nx + 1] == 0,
+        )
+        gc = g[cur]
+        for d in range(8):
+            if not ok[d]:
+                continue
+            nb = cur + offs[d]
+            st = state[nb]
+            if st == closed:
+                continue
+            ng = gc + (1.0 if d < 4 else SQRT2)
+            if ng > limit:
+                continue
+            if st == base:
+                if ng < g[nb]:
+                    g[nb] = ng
+                    parent[nb] = cur
+                    i = pos[nb]
+                    h = _heuristic(cx + _NDX[d], cy + _NDY[d], hmode, goals, k, bx0, by0, bx1, by1)
+                    hf[i] = ng + h
+                    hg[i] = ng
+                    _sift_up(heap, hf, hg, pos, i)
+            else:
+                state[nb] = base
+                g[nb] = ng
+                parent[nb] = cur
+                heap[size] = nb
+                h = _heuristic(cx + _NDX[d], cy + _NDY[d], hmode, goals, k, bx0, by0, bx1, by1)
+                hf[size] = ng + h
+                hg[size] = ng
+                _sift_up(heap, hf, hg, pos, size)
+                size += 1
+    return -1, expansions
+
+
+@njit(cache=True)
+def _trace_path(parent, goal_cell, nx):
+    """Cells ``(k, 2)`` int32 of ``(ix, iy)`` from the search root to ``goal_cell``."""
+    k = 0
+    c = goal_cell
+    while c != -1:
+        k += 1
+        c = parent[c]
+    out = np.empty((k, 2), np.int32)
+    c = goal_cell
+    i = k - 1
+    while c != -1:
+        cy = c // nx
+        out[i, 0] = c - cy * nx
+        out[i, 1] = cy
+        c = parent[c]
+        i -= 1
+    return out
 
 
 @njit(cache=True)
 def astar_kernel(
-    occ, sx, sy, goals, g, parent, state, pos, heap, hf, hg, goal_stamp, goal_of, stamp
-):  # pragma: no cover - compiled
-    """A* from ``(sx, sy)`` to the nearest free cell among ``goals`` ((k, 2) of (ix, iy)).
+    occ: np.ndarray,
+    sx: int,
+    sy: int,
+    goals: np.ndarray,
+    fbuf: np.ndarray,
+    ibuf: np.ndarray,
+    stamp: int,
+) -> tuple[float, int, np.ndarray, int]:
+    """A* from ``(sx, sy)`` to the nearest free cell among ``goals`` ((k, 2) int64 (ix, iy)).
 
-    Buffers (flat, one entry per cell): ``g`` f64, ``parent`` i32, ``state`` i32
-    (``2*stamp`` = open, ``2*stamp+1`` = closed, anything smaller = unseen),
-    ``pos``/``heap`` i32, ``hf``/``hg`` f64, ``goal_stamp``/``goal_of`` i32.
-    ``stamp`` must be larger than every stamp used before with these buffers.
+    ``occ``: C-contiguous ``(ny, nx)`` int16, blocked iff != 0. ``fbuf``/``ibuf``: the
+    buffers described above; ``stamp`` > 0 and new for these buffers.
 
-    Returns ``(cost in cells or inf, goal index j or -1, goal cell or -1, expansions)``.
-    Goals out of the grid or blocked are ignored; a duplicated goal keeps its first index.
+    Returns ``(cost in cells or inf, goal index or -1, cells (m, 2) int32 start..goal
+    or (0, 2), expansions)``. Goals out of the grid or blocked are ignored; a goal
+    listed twice reports its first index.
     """
     ny, nx = occ.shape
     if occ[sy, sx] != 0:
-        return np.inf, -1, -1, 0
+        return np.inf, -1, np.empty((0, 2), np.int32), 0
+    goal_stamp = ibuf[I_GOAL_STAMP]
+    goal_of = ibuf[I_GOAL_OF]
     k = goals.shape[0]
     nfree = 0
     bx0 = nx
@@ -188,176 +314,50 @@ def astar_kernel(
         bx1 = max(bx1, gx)
         by1 = max(by1, gy)
     if nfree == 0:
-        return np.inf, -1, -1, 0
-    exact = nfree <= EXACT_GOALS_MAX
-    m = nfree if exact else 0
-    gxs = np.empty(m, np.int64)
-    gys = np.empty(m, np.int64)
-    if exact:
-        i = 0
-        for j in range(k):
-            gx = goals[j, 0]
-            gy = goals[j, 1]
-            if gx < 0 or gx >= nx or gy < 0 or gy >= ny or occ[gy, gx] != 0:
-                continue
-            if goal_of[gy * nx + gx] == j:
-                gxs[i] = gx
-                gys[i] = gy
-                i += 1
-
-    base = 2 * stamp
-    closed = base + 1
-    s = sy * nx + sx
-    g[s] = 0.0
-    parent[s] = -1
-    state[s] = base
-    heap[0] = s
-    hf[0] = _heuristic(sx, sy, exact, gxs, gys, m, bx0, by0, bx1, by1)
-    hg[0] = 0.0
-    pos[s] = 0
-    size = 1
-    expansions = 0
-    while size > 0:
-        cur = heap[0]
-        size = _pop(heap, hf, hg, pos, size)
-        state[cur] = closed
-        expansions += 1
-        if goal_stamp[cur] == stamp:
-            return g[cur], goal_of[cur], cur, expansions
-        cy = cur // nx
-        cx = cur - cy * nx
-        gc = g[cur]
-        for d in range(8):
-            dx = _DX[d]
-            dy = _DY[d]
-            x = cx + dx
-            y = cy + dy
-            if x < 0 or x >= nx or y < 0 or y >= ny or occ[y, x] != 0:
-                continue
-            if d >= 4:
-                if occ[cy, x] != 0 or occ[y, cx] != 0:
-                    continue
-                ng = gc + SQRT2
-            else:
-                ng = gc + 1.0
-            nb = y * nx + x
-            st = state[nb]
-            if st == closed:
-                continue
-            if st == base:
-                if ng < g[nb]:
-                    g[nb] = ng
-                    parent[nb] = cur
-                    i = pos[nb]
-                    hf[i] = ng + _heuristic(x, y, exact, gxs, gys, m, bx0, by0, bx1, by1)
-                    hg[i] = ng
-                    _sift_up(heap, hf, hg, pos, i)
-            else:
-                state[nb] = base
-                g[nb] = ng
-                parent[nb] = cur
-                heap[size] = nb
-                hf[size] = ng + _heuristic(x, y, exact, gxs, gys, m, bx0, by0, bx1, by1)
-                hg[size] = ng
-                _sift_up(heap, hf, hg, pos, size)
-                size += 1
-    return np.inf, -1, -1, expansions
-
-
-@njit(cache=True)
-def trace_path_kernel(parent, goal_cell, nx):  # pragma: no cover - compiled
-    """Cells ``(k, 2)`` int32 of ``(ix, iy)`` from the search root to ``goal_cell``."""
-    k = 0
-    c = goal_cell
-    while c != -1:
-        k += 1
-        c = parent[c]
-    out = np.empty((k, 2), np.int32)
-    c = goal_cell
-    i = k - 1
-    while c != -1:
-        cy = c // nx
-        out[i, 0] = c - cy * nx
-        out[i, 1] = cy
-        c = parent[c]
-        i -= 1
-    return out
+        return np.inf, -1, np.empty((0, 2), np.int32), 0
+    hmode = _H_EXACT if k <= EXACT_GOALS_MAX else _H_BOX
+    cell, expansions = _search(
+        occ, sx, sy, hmode, goals, k, bx0, by0, bx1, by1, np.inf, fbuf, ibuf, stamp
+    )
+    if cell < 0:
+        return np.inf, -1, np.empty((0, 2), np.int32), expansions
+    cells = _trace_path(ibuf[I_PARENT], cell, nx)
+    return fbuf[F_G, cell], np.int64(goal_of[cell]), cells, expansions
 
 
 @njit(cache=True)
 def dijkstra_kernel(
-    occ, sx, sy, max_cost, res, out, state, pos, heap, hf, hg, stamp
-):  # pragma: no cover - compiled
-    """Cost field from ``(sx, sy)``: fills flat ``out`` (pre-filled with inf) in metres.
+    occ: np.ndarray,
+    sx: int,
+    sy: int,
+    max_cost: float,
+    res: float,
+    out: np.ndarray,
+    fbuf: np.ndarray,
+    ibuf: np.ndarray,
+    stamp: int,
+) -> int:
+    """Cost field from ``(sx, sy)`` into flat float64 ``out`` (metres, inf if not reached).
 
-    Cells whose cost (cells * ``res``) exceeds ``max_cost`` stay inf. Same moves and
-    buffers as :func:`astar_kernel` (``out`` plays ``g``). Returns the expansions.
+    Cells costing more than ``max_cost`` metres stay inf; all are inf if the start is
+    blocked. Same moves and buffers as :func:`astar_kernel`. Returns the expansions.
     """
     ny, nx = occ.shape
-    if occ[sy, sx] != 0:
-        return 0
-    base = 2 * stamp
-    closed = base + 1
-    limit = max_cost / res  # in cells; compared in metres below for exactness
-    s = sy * nx + sx
-    out[s] = 0.0
-    state[s] = base
-    heap[0] = s
-    hf[0] = 0.0
-    hg[0] = 0.0
-    pos[s] = 0
-    size = 1
+    n = nx * ny
     expansions = 0
-    while size > 0:
-        cur = heap[0]
-        gc = hf[0]
-        if gc * res > max_cost:
-            break
-        size = _pop(heap, hf, hg, pos, size)
-        state[cur] = closed
-        expansions += 1
-        cy = cur // nx
-        cx = cur - cy * nx
-        for d in range(8):
-            dx = _DX[d]
-            dy = _DY[d]
-            x = cx + dx
-            y = cy + dy
-            if x < 0 or x >= nx or y < 0 or y >= ny or occ[y, x] != 0:
-                continue
-            if d >= 4:
-                if occ[cy, x] != 0 or occ[y, cx] != 0:
-                    continue
-                ng = gc + SQRT2
-            else:
-                ng = gc + 1.0
-            if ng > limit * (1.0 + 1e-12) + 1e-12:
-                continue
-            nb = y * nx + x
-            st = state[nb]
-            if st == closed:
-                continue
-            if st == base:
-                if ng < out[nb]:
-                    out[nb] = ng
-                    i = pos[nb]
-                    hf[i] = ng
-                    hg[i] = ng
-                    _sift_up(heap, hf, hg, pos, i)
-            else:
-                state[nb] = base
-                out[nb] = ng
-                heap[size] = nb
-                hf[size] = ng
-                hg[size] = ng
-                _sift_up(heap, hf, hg, pos, size)
-                size += 1
-    # Settled cells hold their exact cost; convert to metres, drop the rest.
-    for c in range(out.shape[0]):
-        if state[c] == closed:
-            out[c] = out[c] * res
-        else:
-            out[c] = np.inf
+    if occ[sy, sx] == 0:
+        # a hair above max_cost in cells; the exact test, in metres, is below
+        limit = max_cost / res * (1.0 + 1e-12) + 1e-12
+        _, expansions = _search(
+            occ, sx, sy, _H_NONE, np.empty((0, 2), np.int64), 0, 0, 0, 0, 0, limit,
+            fbuf, ibuf, stamp,
+        )  # fmt: skip
+    g = fbuf[F_G]
+    state = ibuf[I_STATE]
+    closed = 2 * stamp + 1
+    for c in range(n):
+        v = g[c] * res
+        out[c] = v if state[c] == closed and v <= max_cost else np.inf
     return expansions
 
 
@@ -367,7 +367,7 @@ def dijkstra_kernel(
 
 
 @njit(cache=True)
-def _ring_len(verts) -> int:  # pragma: no cover - compiled
+def _ring_len(verts) -> int:
     """Number of distinct ring vertices (drops a closing duplicate of the first)."""
     n = verts.shape[0]
     if n > 1 and verts[0, 0] == verts[n - 1, 0] and verts[0, 1] == verts[n - 1, 1]:
@@ -376,7 +376,7 @@ def _ring_len(verts) -> int:  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def _inside(x, y, verts, n) -> bool:  # pragma: no cover - compiled
+def _inside(x, y, verts, n) -> bool:
     """Even-odd (crossing number) point-in-polygon test."""
     inside = False
     j = n - 1
@@ -393,7 +393,7 @@ def _inside(x, y, verts, n) -> bool:  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def _seg_dist2(px, py, ax, ay, bx, by) -> float:  # pragma: no cover - compiled
+def _seg_dist2(px, py, ax, ay, bx, by) -> float:
     """Squared distance from a point to segment ``ab``."""
     dx = bx - ax
     dy = by - ay
@@ -411,7 +411,7 @@ def _seg_dist2(px, py, ax, ay, bx, by) -> float:  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def _boundary_dist2(x, y, verts, n) -> float:  # pragma: no cover - compiled
+def _boundary_dist2(x, y, verts, n) -> float:
     best = np.inf
     j = n - 1
     for i in range(n):
@@ -423,7 +423,7 @@ def _boundary_dist2(x, y, verts, n) -> float:  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def _wrap(a) -> float:  # pragma: no cover - compiled
+def _wrap(a) -> float:
     """Wrap an angle to (-pi, pi]."""
     a = a + math.pi
     a = a - TWO_PI * math.floor(a / TWO_PI)  # [0, 2 pi]
@@ -433,7 +433,7 @@ def _wrap(a) -> float:  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def _bearing_lift(x, y, verts, n):  # pragma: no cover - compiled
+def _bearing_lift(x, y, verts, n):
     """Range ``(lo, hi)`` of the continuous bearing of the ring as seen from ``(x, y)``.
 
     Walks the ring accumulating the signed angle each edge subtends (< pi in size
@@ -465,7 +465,7 @@ def _bearing_lift(x, y, verts, n):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def _insertion_sort(a, m):  # pragma: no cover - compiled
+def _insertion_sort(a, m):
     for i in range(1, m):
         v = a[i]
         j = i - 1
@@ -476,7 +476,7 @@ def _insertion_sort(a, m):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def _inflated_polygon_mask(verts, xmin, ymin, res, ix0, iy0, nxw, nyw, radius):  # pragma: no cover
+def _inflated_polygon_mask(verts, xmin, ymin, res, ix0, iy0, nxw, nyw, radius):
     mask = np.zeros((nyw, nxw), np.bool_)
     n = _ring_len(verts)
     if n == 0 or nxw <= 0 or nyw <= 0:
@@ -537,7 +537,7 @@ def _inflated_polygon_mask(verts, xmin, ymin, res, ix0, iy0, nxw, nyw, radius): 
 
 
 @njit(cache=True)
-def _points_polygon_distance(px, py, verts):  # pragma: no cover - compiled
+def _points_polygon_distance(px, py, verts):
     m = px.shape[0]
     out = np.empty(m, np.float64)
     n = _ring_len(verts)
@@ -552,7 +552,7 @@ def _points_polygon_distance(px, py, verts):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def _points_in_polygon(px, py, verts):  # pragma: no cover - compiled
+def _points_in_polygon(px, py, verts):
     m = px.shape[0]
     out = np.zeros(m, np.bool_)
     n = _ring_len(verts)
@@ -564,11 +564,11 @@ def _points_in_polygon(px, py, verts):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def _polygon_in_sector_many(px, py, yaw, verts, rmin, rmax, fov):  # pragma: no cover
+def _polygon_in_sector_many(px, py, yaw, verts, rmin, rmax, fov):
     m = px.shape[0]
     out = np.zeros(m, np.bool_)
     n = _ring_len(verts)
-    if n < 3:
+    if n == 0:
         return out
     full = fov >= TWO_PI - ANGLE_TOL
     half = 0.5 * fov
@@ -614,7 +614,7 @@ def _polygon_in_sector_many(px, py, yaw, verts, rmin, rmax, fov):  # pragma: no 
 
 
 @njit(cache=True)
-def _bearing_span_many(px, py, verts):  # pragma: no cover - compiled
+def _bearing_span_many(px, py, verts):
     m = px.shape[0]
     yaw = np.zeros(m, np.float64)
     span = np.zeros(m, np.float64)

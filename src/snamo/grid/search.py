@@ -52,15 +52,8 @@ class GridSearch:
         self.frame = frame
         self._shape = frame.shape
         n = frame.size
-        self._g = np.empty(n, np.float64)
-        self._parent = np.empty(n, np.int32)
-        self._state = np.zeros(n, np.int32)
-        self._pos = np.empty(n, np.int32)
-        self._heap = np.empty(n, np.int32)
-        self._hf = np.empty(n, np.float64)
-        self._hg = np.empty(n, np.float64)
-        self._goal_stamp = np.zeros(n, np.int32)
-        self._goal_of = np.empty(n, np.int32)
+        self._fbuf = np.zeros((kernels.N_FBUF, n), np.float64)
+        self._ibuf = np.zeros((kernels.N_IBUF, n), np.int32)
         self._goal1 = np.empty((1, 2), np.int64)
         self._stamp = 0
         #: Number of searches run so far (astar, astar_multi and cost_field).
@@ -96,34 +89,20 @@ class GridSearch:
     def _next_stamp(self) -> int:
         self._stamp += 1
         if self._stamp >= STAMP_LIMIT:
-            self._state.fill(0)
-            self._goal_stamp.fill(0)
+            self._ibuf[kernels.I_STATE].fill(0)
+            self._ibuf[kernels.I_GOAL_STAMP].fill(0)
             self._stamp = 1
         return self._stamp
 
     # -- searches -----------------------------------------------------------------------
     def _run(self, occ: np.ndarray, sx: int, sy: int, goals: np.ndarray, multi: bool) -> GridPath:
-        cost, j, cell, exp = kernels.astar_kernel(
-            occ,
-            sx,
-            sy,
-            goals,
-            self._g,
-            self._parent,
-            self._state,
-            self._pos,
-            self._heap,
-            self._hf,
-            self._hg,
-            self._goal_stamp,
-            self._goal_of,
-            self._next_stamp(),
+        cost, j, cells, exp = kernels.astar_kernel(
+            occ, sx, sy, goals, self._fbuf, self._ibuf, self._next_stamp()
         )
         self.calls += 1
         self.expansions += exp
-        if cell < 0:
-            return _no_path()
-        cells = kernels.trace_path_kernel(self._parent, cell, self.frame.nx)
+        if j < 0:
+            return GridPath(math.inf, cells, -1)
         return GridPath(cost * self.frame.resolution, cells, j if multi else -1)
 
     def astar(self, occ: np.ndarray, start: tuple[int, int], goal: tuple[int, int]) -> GridPath:
@@ -176,7 +155,7 @@ class GridSearch:
         """
         occ = self._check_occ(occ)
         sx, sy = self._check_cell(start, "start")
-        out = np.full(self.frame.size, np.inf)
+        out = np.empty(self.frame.size)
         exp = kernels.dijkstra_kernel(
             occ,
             sx,
@@ -184,11 +163,8 @@ class GridSearch:
             float(max_cost),
             self.frame.resolution,
             out,
-            self._state,
-            self._pos,
-            self._heap,
-            self._hf,
-            self._hg,
+            self._fbuf,
+            self._ibuf,
             self._next_stamp(),
         )
         self.calls += 1

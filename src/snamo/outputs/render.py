@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 import textwrap
+import weakref
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -34,6 +35,7 @@ from matplotlib.lines import Line2D
 from matplotlib.offsetbox import AnchoredOffsetbox, AuxTransformBox, TextArea, VPacker
 from matplotlib.patches import Circle, Patch, PathPatch, Rectangle, Wedge
 from matplotlib.path import Path as MplPath
+from matplotlib.text import Text
 from matplotlib.ticker import MaxNLocator
 from matplotlib.transforms import offset_copy
 from shapely.geometry.polygon import orient
@@ -138,9 +140,31 @@ def polygon_path(geom: shapely.Geometry) -> MplPath:
     return MplPath(np.concatenate(verts), codes)
 
 
+#: Per-figure scale overrides set by :func:`set_figure_scale` (multi-panel figures).
+_SCALE_OVERRIDES: weakref.WeakKeyDictionary[Figure, float] = weakref.WeakKeyDictionary()
+
+
+def set_figure_scale(fig: Figure, scale: float | None) -> None:
+    """Fix the font and line-width factor of ``fig`` (None: back to its size).
+
+    A figure with several map panels uses the scale of one panel, not of the
+    whole figure, so each panel looks like a single picture of that size.
+    """
+    if scale is None:
+        _SCALE_OVERRIDES.pop(fig, None)
+    elif scale <= 0:
+        raise ValueError(f"scale must be positive, got {scale}")
+    else:
+        _SCALE_OVERRIDES[fig] = float(scale)
+
+
 def scale_of(ax: Axes) -> float:
     """Font and line-width factor of ``ax``'s figure (1 at :data:`REFERENCE_SIZE_IN`)."""
-    return float(max(_figure_of(ax).get_size_inches())) / REFERENCE_SIZE_IN
+    fig = _figure_of(ax)
+    override = _SCALE_OVERRIDES.get(fig)
+    if override is not None:
+        return override
+    return float(max(fig.get_size_inches())) / REFERENCE_SIZE_IN
 
 
 def _figure_of(ax: Axes) -> Figure:
@@ -247,13 +271,20 @@ def _padded(bounds: tuple[float, float, float, float]) -> tuple[float, float, fl
 
 
 def new_figure(
-    scenario: Scenario, size_in: float = REFERENCE_SIZE_IN, dpi: float = 150.0
+    scenario: Scenario,
+    size_in: float = REFERENCE_SIZE_IN,
+    dpi: float = 150.0,
+    *,
+    title: str | None = None,
+    subtitle: str | None = None,
 ) -> tuple[Figure, Axes]:
     """A figure on an Agg canvas with one map axes: limits, equal aspect, title.
 
     ``size_in`` is the longer side of the figure in inches. The map axes is
     placed so that the world keeps its aspect; the right-hand column is left
-    for :func:`draw_legend` and :func:`draw_scale_bar`.
+    for :func:`draw_legend` and :func:`draw_scale_bar`. ``title`` replaces the
+    scenario's name; ``subtitle`` the line above the map (default: a summary of
+    the scenario; ``""``: none).
     """
     if size_in <= 0 or dpi <= 0:
         raise ValueError(f"size and dpi must be positive, got {size_in} in, {dpi} dpi")
@@ -285,18 +316,10 @@ def new_figure(
         f" · {len(scenario.world.taboo_zones)} taboo zone"
         f"{'s' * (len(scenario.world.taboo_zones) != 1)} · grid {scenario.resolution:g} m"
     )
-    ax.text(
-        0.0,
-        1.0,
-        summary,
-        transform=offset_copy(ax.transAxes, fig, y=4.0 * s, units="points"),
-        ha="left",
-        va="bottom",
-        fontsize=7.5 * s,
-        color="#666666",
-    )
+    if subtitle is None or subtitle:
+        draw_subtitle(ax, summary if subtitle is None else subtitle)
     ax.set_title(
-        scenario.name,
+        scenario.name if title is None else title,
         loc="left",
         fontsize=12.0 * s,
         fontweight="bold",
@@ -304,6 +327,21 @@ def new_figure(
         pad=17.0 * s,
     )
     return fig, ax
+
+
+def draw_subtitle(ax: Axes, text: str, *, colour: Colour = "#666666") -> Text:
+    """The grey line just above the map, left-aligned (below the title)."""
+    s = scale_of(ax)
+    return ax.text(
+        0.0,
+        1.0,
+        text,
+        transform=offset_copy(ax.transAxes, _figure_of(ax), y=4.0 * s, units="points"),
+        ha="left",
+        va="bottom",
+        fontsize=7.5 * s,
+        color=colour,
+    )
 
 
 # ---------------------------------------------------------------------------

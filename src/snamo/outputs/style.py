@@ -219,6 +219,10 @@ class Palette:
     class_hues: tuple[str, ...] = CLASS_HUES
     knowledge: KnowledgeColours = field(default_factory=KnowledgeColours)
     plan: PlanStyles = field(default_factory=PlanStyles)
+    # Run pictures (animations, final states):
+    unseen: str = "#5A5A5A"  # dashed true outline of what the robot has not seen (yet)
+    trail: str = "#8A8A8A"  # the robot's path so far
+    goal_tick: str = "#117733"  # the tick beside a reached goal
 
     def class_colours(self, classes: Iterable[str]) -> dict[str, str]:
         """A hue per class, in sorted-name order (so independent of file order)."""

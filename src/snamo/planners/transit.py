@@ -29,9 +29,11 @@ def attach(grid: OccupancyGrid, x: float, y: float) -> tuple[int, int] | None:
     """The free cell nearest to (x, y) among the cell holding it and its 2-ring."""
     f: GridFrame = grid.frame
     ix, iy = f.world_to_cell(x, y)
+    occ = grid.occ
+    if occ[iy, ix] == 0:  # the point's own cell centre is never farther than another's
+        return (ix, iy)
     best: tuple[int, int] | None = None
     best_d = math.inf
-    occ = grid.occ
     for dx, dy in _OFFSETS:
         cx, cy = ix + dx, iy + dy
         if 0 <= cx < f.nx and 0 <= cy < f.ny and occ[cy, cx] == 0:

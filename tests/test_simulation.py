@@ -1,0 +1,145 @@
+"""End-to-end runs: sensing, execution, re-planning; the paper's experiments on metrics."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pytest
+from worlds import corridor_world, make_scenario, rect
+
+from snamo.geometry import Pose
+from snamo.scenario.load import load_scenario
+from snamo.scenario.model import SensorSpec
+from snamo.sim.report import GOAL_KEYS
+from snamo.sim.simulator import run_scenario
+from snamo.world.world import Obstacle, Wall
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+TIMING = {"planning_time_s", "first_plan_time_s", "wall_time_s"}
+
+
+def untimed(d: object) -> object:
+    if isinstance(d, dict):
+        return {k: untimed(v) for k, v in d.items() if k not in TIMING}
+    if isinstance(d, list):
+        return [untimed(v) for v in d]
+    return d
+
+
+@pytest.fixture(scope="module")
+def two_rooms_runs():
+    s = load_scenario(EXAMPLES / "two_rooms.yaml")
+    return {p: run_scenario(s, p) for p in ("namo", "snamo")}
+
+
+def test_two_rooms_namo_blocks_the_second_doorway(two_rooms_runs) -> None:
+    rep = two_rooms_runs["namo"].report
+    g1, g2 = rep.goals
+    assert g1.reached and not g2.reached
+    assert g1.pushes >= 1 and g1.obstacles_moved >= 1
+    assert g1.taboo_intrusions >= 1  # a box was left in a doorway / taboo zone
+    assert rep.totals()["taboo_intrusions"] >= 1
+
+
+def test_two_rooms_snamo_reaches_both_goals_socially(two_rooms_runs) -> None:
+    rep = two_rooms_runs["snamo"].report
+    assert [g.reached for g in rep.goals] == [True, True]
+    assert all(g.taboo_intrusions == 0 for g in rep.goals)
+    moved = {m.id for g in rep.goals for m in g.moved}
+    assert moved == {"movable_box", "second_movable_box"}
+
+
+def test_report_schema_keys(two_rooms_runs) -> None:
+    d = two_rooms_runs["snamo"].report.to_dict()
+    for key in ("planner", "scenario", "goals", "totals"):
+        assert key in d
+    for g in d["goals"]:
+        for key in GOAL_KEYS:
+            assert key in g
+        assert isinstance(g["reached"], bool)
+    assert d["totals"]["reached"] == 2
+    assert d["totals"]["steps"] == sum(g["steps"] for g in d["goals"])
+    assert d["planner"]["name"] == "snamo"
+
+
+def test_runs_are_deterministic() -> None:
+    s = load_scenario(EXAMPLES / "two_rooms.yaml")
+    a = run_scenario(s, "snamo", seed=3).report.to_dict()
+    b = run_scenario(s, "snamo", seed=3).report.to_dict()
+    assert untimed(a) == untimed(b)
+
+
+def test_observation_case() -> None:
+    s = load_scenario(EXAMPLES / "observation.yaml")
+    res = run_scenario(s, "snamo")
+    g = res.report.goals[0]
+    assert g.observations >= 1  # went through an observation configuration first
+    assert g.reached
+    moved = {m.id for m in g.moved}
+    assert "unmovable_box" not in moved
+    assert res.knowledge.obstacles["movable_box"].cls == "cardboard_box"
+    # Pushed only because it is on the white-list: without it, never pushed.
+    from dataclasses import replace
+
+    s2 = replace(s, robot=replace(s.robot, movable_classes=frozenset()))
+    g2 = run_scenario(s2, "snamo").report.goals[0]
+    assert g2.pushes == 0 and g2.obstacles_moved == 0
+
+
+def test_discovery_invalidates_the_first_plan() -> None:
+    sensors = SensorSpec(0.0, 2.0, math.radians(120))
+    s = corridor_world(knows="walls", geometric=sensors, semantic=sensors)
+    res = run_scenario(s, "snamo")
+    g = res.report.goals[0]
+    assert g.reached
+    first = res.trace.plans[0].plan
+    assert first.is_transit_only  # the box was out of range
+    assert g.replans >= 1 and g.replan_reasons.get("new obstacle", 0) >= 1
+    assert g.pushes >= 1 and {m.id for m in g.moved} == {"box_1"}
+
+
+def test_failed_push_blacklists_and_takes_the_other_route() -> None:
+    walls = [
+        Wall("b0", rect(5.0, 0.0, 7.0, 2.3)),
+        Wall("b1", rect(5.0, 3.7, 7.0, 7.3)),
+        Wall("b2", rect(5.0, 8.7, 7.0, 10.0)),
+    ]
+    obstacles = [Obstacle("heavy", "box", rect(5.5, 2.5, 6.5, 3.5), movable=False)]
+    s = make_scenario(
+        (12.0, 10.0),
+        walls,
+        obstacles,
+        start=Pose(2.0, 3.0, 0.0),
+        goals=(Pose(10.0, 3.0, 0.0),),
+        knows="walls",
+    )
+    res = run_scenario(s, "namo")
+    g = res.report.goals[0]
+    assert g.failed_pushes == 1
+    assert g.replan_reasons.get("failed push", 0) == 1
+    assert res.knowledge.obstacles["heavy"].blacklisted
+    assert g.reached and g.obstacles_moved == 0
+
+
+def test_goals_in_sequence_keep_the_world() -> None:
+    s = corridor_world(goal=Pose(10.0, 1.5, 0.0))
+    from dataclasses import replace
+
+    s = replace(s, robot=replace(s.robot, goals=(Pose(10.0, 1.5, 0.0), Pose(2.0, 1.0, 0.0))))
+    res = run_scenario(s, "snamo")
+    g1, g2 = res.report.goals
+    assert g1.reached and g2.reached
+    assert g1.pushes == 1 and g2.pushes == 0  # the way stays open: the box stays moved
+
+
+def test_unreachable_goal_is_recorded_and_the_run_goes_on() -> None:
+    walls = [Wall("split", rect(5.0, 0.0, 5.2, 6.0))]
+    s = make_scenario(
+        (12.0, 6.0), walls, start=Pose(2.0, 3.0, 0.0),
+        goals=(Pose(9.0, 3.0, 0.0), Pose(3.0, 4.0, 0.0)),
+    )
+    res = run_scenario(s, "snamo")
+    g1, g2 = res.report.goals
+    assert not g1.reached and g1.failure
+    assert g2.reached
