@@ -33,10 +33,9 @@ from rich.table import Table
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 
-from reference_search import RefGrid, astar_ref, dijkstra_ref  # noqa: E402
-
-from snamo.grid.frame import GridFrame  # noqa: E402
-from snamo.grid.search import GridSearch  # noqa: E402
+from reference_search import RefGrid, astar_ref, dijkstra_ref
+from snamo.grid.frame import GridFrame
+from snamo.grid.search import GridSearch
 
 N = 400
 DENSITY = 0.27

@@ -9,6 +9,7 @@ from hypothesis import strategies as st
 
 from plan_checks import collisions, final_footprint, straight_line
 from random_worlds import random_scenario
+from snamo.geometry import CONTACT_TOL
 from snamo.planners import make_planner
 from worlds import knowledge_of
 
@@ -37,9 +38,10 @@ def test_plans_are_collision_free_and_social(seed: int, identified: bool) -> Non
         if nav.found:
             assert plan.cost <= nav.cost + 1e-9
         if name == "snamo" and plan.obstacle_id is not None:
-            fp = final_footprint(k, plan)
+            # Touching within the contact tolerance is allowed, nothing more.
+            fp = final_footprint(k, plan).buffer(-CONTACT_TOL, join_style="mitre")
             for z in s.world.taboo_zones:
-                assert fp.intersection(z.polygon).area < 1e-6, (seed, z.id)
+                assert not fp.intersects(z.polygon), (seed, z.id)
             o = k.obstacles[plan.obstacle_id]
             assert o.cls is None or o.cls in s.robot.movable_classes
 

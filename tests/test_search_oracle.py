@@ -280,6 +280,10 @@ def test_input_validation_and_conversion() -> None:
         gs.astar_multi(occ, (0, 0), np.array([1, 2, 3]))
     with pytest.raises(TypeError):
         gs.astar(occ, (0.5, 0), (1, 1))
+    with pytest.raises(TypeError):
+        gs.astar_multi(occ, (0, 0), np.array([[1.5, 1.0]]))
+    # goals as a list of tuples
+    assert gs.astar_multi(occ, (0, 0), [(4, 3), (1, 0)]).goal_index == 1
     # numpy integers are fine
     assert gs.astar(occ, (np.int64(0), np.int32(0)), (np.int16(4), 3)).found
     # the common path makes no copy

@@ -26,7 +26,9 @@ def _resolution(text: str) -> float | None:
     try:
         value = float(text)
     except ValueError:
-        raise BadInput(f"--resolution must be a number of metres or 'auto' (got {text!r})") from None
+        raise BadInput(
+            f"--resolution must be a number of metres or 'auto' (got {text!r})"
+        ) from None
     if not value > 0 or value != value or value == float("inf"):
         raise BadInput(f"--resolution must be positive (got {text!r})")
     return value

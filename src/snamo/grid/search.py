@@ -124,16 +124,20 @@ class GridSearch:
 
         ``goals`` is a ``(k, 2)`` integer array of ``(ix, iy)``; blocked goals are
         ignored, out-of-grid ones raise ValueError. One search: the heuristic is the
-        exact min of octile distances over the distinct free goals when there are at
-        most :data:`~snamo.grid.kernels.EXACT_GOALS_MAX` of them, else the octile
-        distance to their bounding box (both consistent, so the cost is exactly the
-        min over single searches). ``goal_index`` is the index in ``goals`` of the
-        goal reached (the first index among duplicates); ties between different goals
-        at equal cost are broken deterministically but unspecified.
+        min of the octile distances to the goals when at most
+        :data:`~snamo.grid.kernels.EXACT_GOALS_MAX` are listed, else the octile
+        distance to the free goals' bounding box (both consistent, so the cost is
+        exactly the min over single searches). ``goal_index`` is the index in
+        ``goals`` of the goal reached (the first index among duplicates); which of
+        several goals at exactly equal cost is reached is deterministic but
+        unspecified.
         """
         occ = self._check_occ(occ)
         sx, sy = self._check_cell(start, "start")
-        g = np.ascontiguousarray(goals, dtype=np.int64)
+        g = np.asarray(goals)
+        if g.size and g.dtype.kind not in "iu":
+            raise TypeError(f"goals must be integer cells, got dtype {g.dtype}")
+        g = np.ascontiguousarray(g, dtype=np.int64)
         if g.size == 0:
             self.calls += 1
             return _no_path()

@@ -206,6 +206,7 @@ class RunView:
         caption: bool = True,
         labels: bool = False,
         trail: bool = True,
+        plan: bool = True,
         palette: Palette = PALETTE,
     ) -> None:
         trace = result.trace
@@ -226,6 +227,10 @@ class RunView:
         self._last_known: object = None
         self._last_plan: object = None
         self._last_reached: object = None
+        # A goal is reached at its last trace step (the step is recorded before the check).
+        done = {g.index for g in result.report.goals if g.reached}
+        last_of_goal = {st.goal: i for i, st in enumerate(trace.steps)}
+        self._reached_at = {i: g for g, i in last_of_goal.items() if g in done}
 
         draw_bounds(ax, world.bounds, palette=palette)
         draw_taboo_zones(ax, world.taboo_zones, palette=palette)
@@ -273,9 +278,11 @@ class RunView:
             zorder=ZORDER["plan"] - 0.1,
             visible=False,
         )
-        ax.add_patch(self._target)
         self._plan: dict[Kind, Line2D] = {}
-        for kind, name in _KIND_STYLE.items():
+        self._with_plan = plan
+        if plan:
+            ax.add_patch(self._target)
+        for kind, name in _KIND_STYLE.items() if plan else ():
             st = palette.plan.as_dict()[name]
             (line,) = ax.plot(
                 [],
@@ -313,7 +320,8 @@ class RunView:
         )
         self._caption: Text | None = draw_subtitle(ax, "", colour=palette.text) if caption else None
 
-        self.artists: list[Artist] = [self._known, self._unseen, self._target]
+        self.artists: list[Artist] = [self._known, self._unseen]
+        self.artists += [self._target] if plan else []
         self.artists += list(self._labels.values())
         self.artists += list(self._plan.values())
         self.artists += [a for a in (self._trail, self._ticks, self._caption) if a is not None]
@@ -357,6 +365,12 @@ class RunView:
         d = plan.push_distance
         return _translate(known.polygon, dx * d, dy * d)
 
+    def reached(self, k: int) -> tuple[int, ...]:
+        """Goals reached at trace step ``k`` (0-based, in order)."""
+        st = self.trace.steps[k]
+        g = self._reached_at.get(k)
+        return st.reached if g is None or g in st.reached else (*st.reached, g)
+
     # -- per step -------------------------------------------------------------------------
     def show(self, k: int) -> None:
         """Update every moving artist to trace step ``k``."""
@@ -366,11 +380,12 @@ class RunView:
             self._show_obstacles(st)
             self._last_known = st.known
         record = self.plan_record(k)
-        if record is not self._last_plan:
+        if record is not self._last_plan and self._with_plan:
             self._show_plan(record)
             self._last_plan = record
-        if st.reached != self._last_reached:
-            reached = set(st.reached)
+        reached_now = self.reached(k)
+        if reached_now != self._last_reached:
+            reached = set(reached_now)
             circles = self._goals.artists[0]
             assert isinstance(circles, PatchCollection)
             n = len(self.scenario.robot.goals)
@@ -392,7 +407,7 @@ class RunView:
                     )
                 )
             self._ticks.set_data(*_segments(ticks))
-            self._last_reached = st.reached
+            self._last_reached = reached_now
         if self._trail is not None:
             self._trail.set_data(self._xy[: k + 1, 0], self._xy[: k + 1, 1])
         self._robot.update(st.pose)
@@ -455,7 +470,7 @@ class RunView:
             parts.append(f"plan cost {record.plan.cost:.2f}")
         else:
             parts.append(f"no plan: {record.plan.reason}")
-        if st.goal in st.reached:
+        if st.goal in self.reached(k):
             parts.append("goal reached")
         elif st.action in ("push", "pull") and st.pushed:
             parts.append(f"{st.action}ing {st.pushed}")
@@ -477,6 +492,7 @@ def run_legend_entries(
     scenario: Scenario,
     policy: KnowledgePolicy,
     *,
+    plan: bool = True,
     palette: Palette = PALETTE,
     scale: float = 1.0,
 ) -> list[LegendEntry]:
@@ -508,19 +524,15 @@ def run_legend_entries(
             hatch="\\\\\\",
         )
         out.append((taboo, "taboo zone"))
-    out += plan_legend_entries(palette=palette, scale=s)
-    push = palette.plan.push
-    out.append(
-        (
-            Patch(
-                facecolor="none",
-                edgecolor=darken(push.colour, 0.15),
-                linewidth=1.7 * s,
-                linestyle=(0, (4.0, 2.0)),
-            ),
-            "push target of the obstacle",
+    if plan:
+        out += plan_legend_entries(palette=palette, scale=s)
+        target = Patch(
+            facecolor="none",
+            edgecolor=darken(palette.plan.push.colour, 0.15),
+            linewidth=1.7 * s,
+            linestyle=(0, (4.0, 2.0)),
         )
-    )
+        out.append((target, "push target of the obstacle"))
     out.append((Line2D([], [], color=palette.trail, linewidth=1.3 * s), "robot's path so far"))
     disc = Line2D(
         [],
@@ -834,7 +846,7 @@ def write_animation(
             append_images=gif_frames[1:],
             duration=durations,
             loop=0,
-            optimize=False,
+            optimize=True,
             disposal=1,
         )
         stats.gif_s += time.perf_counter() - t0

@@ -270,6 +270,33 @@ def _padded(bounds: tuple[float, float, float, float]) -> tuple[float, float, fl
     return xmin - pad, ymin - pad, xmax + pad, ymax + pad
 
 
+def style_map_axes(
+    ax: Axes, bounds: tuple[float, float, float, float], s: float, *, ylabel: bool = True
+) -> None:
+    """Limits (bounds plus a margin), equal aspect, ticks, axis labels and spines of a map."""
+    xmin, ymin, xmax, ymax = _padded(bounds)
+    ax.set_xlim(xmin, xmax)
+    ax.set_ylim(ymin, ymax)
+    ax.set_aspect("equal", adjustable="box", anchor="NW")
+    ax.set_facecolor(PALETTE.outside)
+    ax.xaxis.set_major_locator(MaxNLocator(steps=[1, 2, 5, 10], integer=False))
+    ax.yaxis.set_major_locator(MaxNLocator(steps=[1, 2, 5, 10], integer=False))
+    ax.tick_params(labelsize=7.0 * s, length=3.0 * s, width=0.6 * s, colors="#555555")
+    ax.set_xlabel("x (m, east)", fontsize=7.5 * s, color="#555555", labelpad=2.0 * s)
+    if ylabel:
+        ax.set_ylabel("y (m, north)", fontsize=7.5 * s, color="#555555", labelpad=2.0 * s)
+    for spine in ax.spines.values():
+        spine.set_linewidth(0.6 * s)
+        spine.set_color("#AAAAAA")
+
+
+def padded_bounds(
+    bounds: tuple[float, float, float, float],
+) -> tuple[float, float, float, float]:
+    """The map limits drawn for ``bounds`` (3 % margin on every side)."""
+    return _padded(bounds)
+
+
 def new_figure(
     scenario: Scenario,
     size_in: float = REFERENCE_SIZE_IN,
@@ -297,19 +324,7 @@ def new_figure(
     map_w = w - (_LEFT_IN + _COLUMN_GAP_IN + _COLUMN_IN + _RIGHT_PAD_IN) * s
     map_h = h - (_BOTTOM_IN + _TOP_IN) * s
     ax = fig.add_axes((left / w, bottom / h, map_w / w, map_h / h))
-    xmin, ymin, xmax, ymax = _padded(bounds)
-    ax.set_xlim(xmin, xmax)
-    ax.set_ylim(ymin, ymax)
-    ax.set_aspect("equal", adjustable="box", anchor="NW")
-    ax.set_facecolor(PALETTE.outside)
-    ax.xaxis.set_major_locator(MaxNLocator(steps=[1, 2, 5, 10], integer=False))
-    ax.yaxis.set_major_locator(MaxNLocator(steps=[1, 2, 5, 10], integer=False))
-    ax.tick_params(labelsize=7.0 * s, length=3.0 * s, width=0.6 * s, colors="#555555")
-    ax.set_xlabel("x (m, east)", fontsize=7.5 * s, color="#555555", labelpad=2.0 * s)
-    ax.set_ylabel("y (m, north)", fontsize=7.5 * s, color="#555555", labelpad=2.0 * s)
-    for spine in ax.spines.values():
-        spine.set_linewidth(0.6 * s)
-        spine.set_color("#AAAAAA")
+    style_map_axes(ax, bounds, s)
     n_obs, n_goals = len(scenario.world.obstacles), len(scenario.robot.goals)
     summary = (
         f"{n_obs} obstacle{'s' * (n_obs != 1)} · {n_goals} goal{'s' * (n_goals != 1)}"

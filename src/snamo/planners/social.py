@@ -161,11 +161,15 @@ class TabooLayer:
         return out
 
     def intrusion_area(self, footprint: shapely.Geometry) -> float:
-        """Area of ``footprint`` inside taboo zones (for metrics)."""
+        """Area of ``footprint`` inside taboo zones, 0.0 unless it intrudes (for metrics).
+
+        Same rule as :meth:`not_in_taboo`: a footprint intrudes when, shrunk by
+        :data:`~snamo.geometry.CONTACT_TOL`, it still intersects a zone.
+        """
         if self.tree is None:
             return 0.0
-        idx = self.tree.query(footprint, predicate="intersects")
+        shrunk = footprint.buffer(-CONTACT_TOL, join_style="mitre")
+        idx = self.tree.query(shrunk, predicate="intersects")
         if idx.size == 0:
             return 0.0
-        area = shapely.intersection(footprint, shapely.union_all(self.geoms[idx])).area
-        return float(area) if area > CONTACT_TOL**2 else 0.0
+        return float(shapely.intersection(footprint, shapely.union_all(self.geoms[idx])).area)

@@ -203,10 +203,34 @@ class Simulation:
             if mov == Movability.UNMOVABLE:
                 return "identified unmovable"
             if o.polygon is not ex.expected:
-                return "geometry change"
+                if not self._manip_still_valid(ex, o):
+                    return "geometry change"
+                ex.expected = o.polygon
         if self._remaining_collides(ex):
             return "new obstacle" if new_ids else "geometry change"
         return None
+
+    def _manip_still_valid(self, ex: _Exec, o: KnownObstacle) -> bool:
+        """Does the refined obstacle still offer the plan's action from the same q_manip?
+
+        The perceived polygon grows as more of it is seen; the plan stays valid
+        while an edge with the same normal keeps ``q_manip`` within a tenth of
+        the step length (notes, section 3: re-plan when q_manip moved).
+        """
+        from snamo.planners.wu_levihn import affordable_actions
+
+        act = ex.plan.action
+        if act is None:
+            return False
+        q = act.q_manip
+        clearance = getattr(getattr(self.planner, "config", None), "manip_clearance", 0.01)
+        for a in affordable_actions(o, self.radius, clearance, act.step, act.mode == "pull"):
+            same_dir = abs(a.direction[0] - act.direction[0]) + abs(
+                a.direction[1] - act.direction[1]
+            )
+            if a.mode == act.mode and same_dir < 1e-6 and a.q_manip.distance(q) < 0.1 * act.step:
+                return True
+        return False
 
     def _movability(self, o: KnownObstacle) -> Movability:
         if hasattr(self.planner, "movability"):

@@ -39,7 +39,6 @@ from snamo.scenario.model import Scenario
 from snamo.scenario.schema import FORMAT
 from snamo.scenario.write import scenario_to_yaml
 from snamo.worldgen.layout import (
-    OUTER,
     GenerationError,
     Layout,
     Rect,
@@ -56,6 +55,7 @@ from snamo.worldgen.objects import (
     ReachGrid,
     class_quota,
     finish,
+    rect_points,
     rotate,
     shape,
 )
@@ -139,7 +139,9 @@ def _options(kw: dict[str, Any]) -> WorldOptions:
     names = {f.name for f in fields(WorldOptions)}
     unknown = sorted(set(kw) - names)
     if unknown:
-        raise TypeError(f"unknown option(s) {', '.join(unknown)}; valid: {', '.join(sorted(names))}")
+        raise TypeError(
+            f"unknown option(s) {', '.join(unknown)}; valid: {', '.join(sorted(names))}"
+        )
     return replace(WorldOptions(), **kw)
 
 
@@ -284,23 +286,21 @@ def _poly(pts: np.ndarray) -> Polygon:
     return Polygon(finish(pts))
 
 
-def _door_blocker(
-    door_gap: Rect, axis: str, radius: float, rng: np.random.Generator
-) -> Polygon:
+def _door_blocker(door_gap: Rect, axis: str, radius: float, rng: np.random.Generator) -> Polygon:
     """A box that leaves less than a robot width of the doorway free."""
     x0, y0, x1, y1 = door_gap.metres()
     d = (y1 - y0) if axis == "x" else (x1 - x0)
-    hi = d - 0.06
+    hi = min(1.2, d - 0.06)
     lo = min(hi, max(0.3, d - 2 * radius + 0.1))
     wb, depth = float(rng.uniform(lo, hi)), float(rng.uniform(0.4, 0.9))
     j = max(0.0, (d - wb) / 2 - 0.03)
     cross = float(rng.uniform(-0.1, 0.1))
     along = float(rng.uniform(-j, j))
     if axis == "x":
-        pts = np.array([[depth, wb]]) * np.array([[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]])
+        pts = rect_points(depth, wb)
         c = ((x0 + x1) / 2 + cross, (y0 + y1) / 2 + along)
     else:
-        pts = np.array([[wb, depth]]) * np.array([[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]])
+        pts = rect_points(wb, depth)
         c = ((x0 + x1) / 2 + along, (y0 + y1) / 2 + cross)
     return _poly(pts + np.array(c))
 
@@ -315,13 +315,17 @@ def _corridor_blocker(corridor: Rect, radius: float, rng: np.random.Generator) -
     across, depth = float(rng.uniform(lo, hi)), float(rng.uniform(0.4, 0.9))
     j = max(0.0, (cw - across) / 2 - 0.03)
     if along_x:
-        c = (float(rng.uniform(x0 + depth / 2 + 0.05, x1 - depth / 2 - 0.05)),
-             (y0 + y1) / 2 + float(rng.uniform(-j, j)))
-        pts = np.array([[depth, across]]) * np.array([[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]])
+        c = (
+            float(rng.uniform(x0 + depth / 2 + 0.05, x1 - depth / 2 - 0.05)),
+            (y0 + y1) / 2 + float(rng.uniform(-j, j)),
+        )
+        pts = rect_points(depth, across)
     else:
-        c = ((x0 + x1) / 2 + float(rng.uniform(-j, j)),
-             float(rng.uniform(y0 + depth / 2 + 0.05, y1 - depth / 2 - 0.05)))
-        pts = np.array([[across, depth]]) * np.array([[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]])
+        c = (
+            (x0 + x1) / 2 + float(rng.uniform(-j, j)),
+            float(rng.uniform(y0 + depth / 2 + 0.05, y1 - depth / 2 - 0.05)),
+        )
+        pts = rect_points(across, depth)
     return _poly(pts + np.array(c))
 
 

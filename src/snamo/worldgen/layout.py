@@ -224,10 +224,16 @@ def _cut(
             s = int(rng.integers(wlo, whi + 1))
             if axis == "x":
                 strip = Strip("x", s, t, rect.y0, rect.y1)
-                low, high = Rect(rect.x0, rect.y0, s, rect.y1), Rect(s + t, rect.y0, rect.x1, rect.y1)
+                low, high = (
+                    Rect(rect.x0, rect.y0, s, rect.y1),
+                    Rect(s + t, rect.y0, rect.x1, rect.y1),
+                )
             else:
                 strip = Strip("y", s, t, rect.x0, rect.x1)
-                low, high = Rect(rect.x0, rect.y0, rect.x1, s), Rect(rect.x0, s + t, rect.x1, rect.y1)
+                low, high = (
+                    Rect(rect.x0, rect.y0, rect.x1, s),
+                    Rect(rect.x0, s + t, rect.x1, rect.y1),
+                )
             return strip, low, high, n1
     return None
 
@@ -245,7 +251,9 @@ def _partition(
             continue
         cut = _cut(r, k, z, rng)
         if cut is None:  # cannot happen when capacity(r) >= k; see module docstring
-            raise GenerationError(f"cannot cut a {r.w / 100:g} x {r.h / 100:g} m area into {k} rooms")
+            raise GenerationError(
+                f"cannot cut a {r.w / 100:g} x {r.h / 100:g} m area into {k} rooms"
+            )
         strip, low, high, k1 = cut
         strips.append(strip)
         stack.append((high, k - k1))
@@ -278,15 +286,17 @@ def _corridor(
             c0, c1 = s + t1, s + t1 + width
             if horizontal:
                 corridor = Rect(inner.x0, c0, inner.x1, c1)
-                w1, w2 = Strip("y", s, t1, inner.x0, inner.x1, True), Strip(
-                    "y", c1, t2, inner.x0, inner.x1, True
+                w1, w2 = (
+                    Strip("y", s, t1, inner.x0, inner.x1, True),
+                    Strip("y", c1, t2, inner.x0, inner.x1, True),
                 )
                 low = Rect(inner.x0, inner.y0, inner.x1, s)
                 high = Rect(inner.x0, c1 + t2, inner.x1, inner.y1)
             else:
                 corridor = Rect(c0, inner.y0, c1, inner.y1)
-                w1, w2 = Strip("x", s, t1, inner.y0, inner.y1, True), Strip(
-                    "x", c1, t2, inner.y0, inner.y1, True
+                w1, w2 = (
+                    Strip("x", s, t1, inner.y0, inner.y1, True),
+                    Strip("x", c1, t2, inner.y0, inner.y1, True),
                 )
                 low = Rect(inner.x0, inner.y0, s, inner.y1)
                 high = Rect(c1 + t2, inner.y0, inner.x1, inner.y1)
@@ -382,10 +392,14 @@ def _walls(layout: Layout) -> list[tuple[str, Rect]]:
             if d.strip == i:
                 g = d.gap
                 pieces = _subtract(pieces, (g.y0, g.y1) if strip.axis == "x" else (g.x0, g.x1))
-        names = [f"wall_{i + 1}"] if len(pieces) == 1 else [
-            f"wall_{i + 1}{chr(ord('a') + j)}" for j in range(len(pieces))
-        ]
-        walls.extend((name, strip.part(lo, hi)) for name, (lo, hi) in zip(names, pieces, strict=True))
+        names = (
+            [f"wall_{i + 1}"]
+            if len(pieces) == 1
+            else [f"wall_{i + 1}{chr(ord('a') + j)}" for j in range(len(pieces))]
+        )
+        walls.extend(
+            (name, strip.part(lo, hi)) for name, (lo, hi) in zip(names, pieces, strict=True)
+        )
     return walls
 
 

@@ -54,7 +54,8 @@ def class_quota(n: int) -> dict[str, int]:
 # --------------------------------------------------------------------------- shapes
 
 
-def _rect(w: float, h: float) -> np.ndarray:
+def rect_points(w: float, h: float) -> np.ndarray:
+    """A ``w x h`` rectangle centred at the origin, counter-clockwise."""
     return np.array([[-w / 2, -h / 2], [w / 2, -h / 2], [w / 2, h / 2], [-w / 2, h / 2]])
 
 
@@ -67,13 +68,17 @@ def shape(cls: str, rng: np.random.Generator) -> tuple[np.ndarray, float]:
     """An unrotated footprint of class ``cls`` centred at the origin, and a yaw (radians)."""
     u = rng.uniform
     if cls == "box":
-        pts = _rect(u(0.4, 1.0), u(0.4, 1.0))
+        pts = rect_points(u(0.4, 1.0), u(0.4, 1.0))
         yaw = 0.0 if rng.random() < 0.5 else u(0.0, math.pi / 2)
     elif cls == "chair":  # seat and back: a trapezoid, wider at the back
         front, back, depth = u(0.40, 0.48), u(0.50, 0.60), u(0.45, 0.60)
         pts = np.array(
-            [[-front / 2, -depth / 2], [front / 2, -depth / 2], [back / 2, depth / 2],
-             [-back / 2, depth / 2]]
+            [
+                [-front / 2, -depth / 2],
+                [front / 2, -depth / 2],
+                [back / 2, depth / 2],
+                [-back / 2, depth / 2],
+            ]
         )
         yaw = u(-math.pi, math.pi)
     elif cls == "bin":
@@ -81,10 +86,10 @@ def shape(cls: str, rng: np.random.Generator) -> tuple[np.ndarray, float]:
         pts = _regular(n, u(0.35, 0.6), 0.0)
         yaw = u(0.0, 2 * math.pi / n)
     elif cls == "table":
-        pts = _rect(u(0.8, 1.2), u(0.6, 1.0))
+        pts = rect_points(u(0.8, 1.2), u(0.6, 1.0))
         yaw = float(rng.choice([0.0, math.pi / 2])) if rng.random() < 0.7 else u(0, math.pi)
     elif cls == "cabinet":
-        pts = _rect(u(0.8, 1.2), u(0.4, 0.6))
+        pts = rect_points(u(0.8, 1.2), u(0.4, 0.6))
         yaw = 0.0
     else:
         raise ValueError(f"unknown obstacle class {cls!r}")
@@ -212,7 +217,10 @@ class Placer:
             x0, y0, x1, y1 = poly.bounds
             b, g = self._bounds, OBSTACLE_GAP
             near = np.nonzero(
-                (b[:, 0] <= x1 + g) & (b[:, 2] >= x0 - g) & (b[:, 1] <= y1 + g) & (b[:, 3] >= y0 - g)
+                (b[:, 0] <= x1 + g)
+                & (b[:, 2] >= x0 - g)
+                & (b[:, 1] <= y1 + g)
+                & (b[:, 3] >= y0 - g)
             )[0]
             if near.size and np.any(shapely.dwithin([self.polygons[i] for i in near], poly, g)):
                 return False

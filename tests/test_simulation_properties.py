@@ -1,0 +1,47 @@
+"""Property tests of whole runs on random worlds: the safety invariant holds, S-NAMO
+never leaves a moved obstacle in a taboo zone, runs are deterministic."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from random_worlds import random_scenario
+
+from snamo.sim.simulator import SimOptions, run_scenario
+
+OPTS = SimOptions(max_steps_per_goal=3000, max_plans_per_goal=40)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    seed=st.integers(0, 10**6),
+    knows=st.sampled_from(["walls", "nothing"]),
+    occlusion=st.booleans(),
+)
+def test_runs_are_safe_and_social(seed: int, knows: str, occlusion: bool) -> None:
+    s = random_scenario(seed)
+    s = replace(s, robot=replace(s.robot, knows=knows))
+    opts = replace(OPTS, occlusion=occlusion)
+    for name in ("namo", "snamo"):
+        # A SafetyViolation (robot or pushed obstacle overlapping anything) fails the test.
+        res = run_scenario(s, name, options=opts)
+        g = res.report.goals[0]
+        assert g.steps <= OPTS.max_steps_per_goal
+        if name == "snamo":
+            assert g.taboo_intrusions == 0, (seed, knows, occlusion)
+            for m in g.moved:
+                assert res.knowledge.obstacles[m.id].cls in s.robot.movable_classes
+        if g.reached:
+            assert res.trace.steps[-1].pose.distance(s.robot.goals[0]) < 1e-6
+
+
+@settings(max_examples=10, deadline=None)
+@given(seed=st.integers(0, 10**6))
+def test_runs_are_deterministic(seed: int) -> None:
+    s = random_scenario(seed)
+    a = run_scenario(s, "snamo", options=OPTS)
+    b = run_scenario(s, "snamo", options=OPTS)
+    assert [st.pose for st in a.trace.steps] == [st.pose for st in b.trace.steps]
+    assert a.report.totals()["steps"] == b.report.totals()["steps"]
