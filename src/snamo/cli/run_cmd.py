@@ -138,6 +138,66 @@ def write_json(path: Path, data: object) -> None:
     tmp.replace(path)
 
 
+_SUFFIXES = {"gif": ".gif", "mp4": ".mp4", "png": ".png", "mcap": ".mcap"}
+
+
+def check_outputs(
+    paths: dict[str, Path | None], every: int | None = None, fps: float = 10.0, dpi: float = 80.0
+) -> None:
+    """Validate picture/bag options before simulating (so a bad option fails fast)."""
+    for opt, path in paths.items():
+        if path is not None and path.suffix.lower() != _SUFFIXES[opt]:
+            raise BadInput(f"--{opt} must be a {_SUFFIXES[opt]} file (got {path})")
+    if every is not None and every < 1:
+        raise BadInput(f"--every must be at least 1 (got {every})")
+    if not 0.1 <= fps <= 100.0:
+        raise BadInput(f"--fps must be within 0.1..100 (got {fps})")
+    if not 10.0 <= dpi <= 600.0:
+        raise BadInput(f"--dpi must be within 10..600 (got {dpi})")
+    if paths.get("mp4") is not None:
+        import importlib.util
+
+        if importlib.util.find_spec("imageio_ffmpeg") is None:
+            raise BadInput(
+                "--mp4 needs the optional extra imageio-ffmpeg (it bundles ffmpeg): "
+                "pip install 'snamo[mp4]', or use --gif"
+            )
+
+
+def write_pictures(
+    s: Scenario,
+    result: RunResult,
+    *,
+    gif: Path | None,
+    mp4: Path | None,
+    png: Path | None,
+    mcap: Path | None,
+    every: int | None,
+    fps: float,
+    dpi: float,
+) -> list[str]:
+    """Write the requested animations, final picture and ROS 2 bag; one line each."""
+    lines: list[str] = []
+    if gif is not None or mp4 is not None:
+        from snamo.outputs.animate import FrameSize, write_animation
+
+        stats = write_animation(
+            s, result, gif=gif, mp4=mp4, every=every, fps=fps, size=FrameSize(8.0, dpi)
+        )
+        names = " and ".join(str(p) for p in stats.outputs.values())
+        lines.append(f"wrote {names}: {stats.summary()}")
+    if png is not None:
+        from snamo.outputs.animate import render_final_png
+
+        lines.append(f"wrote {render_final_png(s, result, png)}")
+    if mcap is not None:
+        from snamo.outputs.mcap_log import write_mcap
+
+        st = write_mcap(s, result, mcap)
+        lines.append(f"wrote {st.path}: {st.summary()}")
+    return lines
+
+
 def register(app: typer.Typer) -> None:
     @app.command()
     @handle_errors
@@ -169,8 +229,32 @@ def register(app: typer.Typer) -> None:
         ),
         trace: bool = typer.Option(True, "--trace/--no-trace", help="Write trace.jsonl."),
         quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar or table."),
+        gif: Path | None = typer.Option(
+            None, "--gif", help="Write an animated GIF of the run (see docs/outputs.md)."
+        ),
+        mp4: Path | None = typer.Option(
+            None, "--mp4", help="Write an MP4 video of the run (needs snamo[mp4]: imageio-ffmpeg)."
+        ),
+        png: Path | None = typer.Option(
+            None, "--png", help="Write a PNG of the final state (150 dpi)."
+        ),
+        mcap: Path | None = typer.Option(
+            None,
+            "--mcap",
+            help="Write a ROS 2 bag (MCAP storage) for Foxglove, RViz or ros2 bag play.",
+        ),
+        every: int | None = typer.Option(
+            None,
+            "--every",
+            help="Animate every k-th step (default: the smallest k giving at most ~300 frames).",
+        ),
+        fps: float = typer.Option(10.0, "--fps", help="Animation frames per second."),
+        dpi: float = typer.Option(
+            80.0, "--dpi", help="Animation resolution; the longer side is 8 in (80 dpi: 640 px)."
+        ),
     ) -> None:
         """Simulate a scenario: sense, plan, execute, re-plan, goal after goal."""
+        check_outputs({"gif": gif, "mp4": mp4, "png": png, "mcap": mcap}, every, fps, dpi)
         s = prepare(scenario, goal)
         name = planner or s.planner.algorithm
         if name not in PLANNERS:
@@ -180,11 +264,16 @@ def register(app: typer.Typer) -> None:
         write_json(out / "report.json", result.report.to_dict())
         if trace:
             result.trace.write_jsonl(out / "trace.jsonl")
+        lines = write_pictures(
+            s, result, gif=gif, mp4=mp4, png=png, mcap=mcap, every=every, fps=fps, dpi=dpi
+        )
         if not quiet:
             console.print(goal_table(result, f"{s.name} · {name} · seed {seed}"))
             console.print(
                 f"wrote {out / 'report.json'}" + (f" and {out / 'trace.jsonl'}" if trace else "")
             )
+            for line in lines:
+                console.print(line, highlight=False)
 
     @app.command()
     @handle_errors
@@ -200,8 +289,14 @@ def register(app: typer.Typer) -> None:
         goal: list[str] | None = typer.Option(None, "--goal", help="x,y[,yaw_deg], repeatable."),
         occlusion: bool = typer.Option(False, "--occlusion"),
         quiet: bool = typer.Option(False, "--quiet", "-q"),
+        png: Path | None = typer.Option(
+            None,
+            "--png",
+            help="Write the planners' final states side by side, with their key metrics.",
+        ),
     ) -> None:
         """Run several planners on one scenario and print their metrics side by side."""
+        check_outputs({"png": png})
         s = prepare(scenario, goal)
         names = [p.strip() for p in planners.split(",") if p.strip()]
         bad = [p for p in names if p not in PLANNERS]
@@ -235,6 +330,10 @@ def register(app: typer.Typer) -> None:
             "planners": {p: r.report.to_dict() for p, r in results.items()},
         }
         write_json(out / "compare.json", data)
+        if png is not None:
+            from snamo.outputs.compare_png import render_compare_png
+
+            render_compare_png(s, results, png)
         if not quiet:
             console.print(table)
-            console.print(f"wrote {out / 'compare.json'}")
+            console.print(f"wrote {out / 'compare.json'}" + (f" and {png}" if png else ""))

@@ -46,7 +46,11 @@ def _no_path() -> GridPath:
 
 
 class GridSearch:
-    """Reusable search buffers and wrappers for one grid frame (not thread-safe)."""
+    """Reusable search buffers and wrappers for one grid frame (not thread-safe).
+
+    Allocates 48 bytes per cell once (7.7 MB for 400 x 400); each search then only
+    allocates its result.
+    """
 
     def __init__(self, frame: GridFrame) -> None:
         self.frame = frame

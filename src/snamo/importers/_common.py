@@ -197,8 +197,8 @@ def repair_start(data: dict[str, Any], source: str = "<scenario>") -> str | None
     if bounds is None:
         return None
     union = shapely.union_all([p for _, _, p in polys])
-    span = max(bounds[2] - bounds[0], bounds[3] - bounds[1]) + 2.0 * abs(sx) + 2.0 * abs(sy)
-    k_max = min(int(math.ceil(span / res)) + 1, 20_000)
+    reach = max(abs(bx - sx) + abs(by - sy) for bx in bounds[0::2] for by in bounds[1::2])
+    k_max = min(math.ceil(reach / res) + 1, 20_000)  # rings beyond cover no point in bounds
     best: tuple[float, int, int] | None = None
     for k in range(1, k_max + 1):
         side = np.arange(-k, k + 1)
@@ -221,8 +221,13 @@ def repair_start(data: dict[str, Any], source: str = "<scenario>") -> str | None
     if best is None:
         raise ScenarioError(
             source,
-            [Problem("robot.start", f"the robot starts in collision with {what} and no free "
-                     "position for it exists in the world bounds")],
+            [
+                Problem(
+                    "robot.start",
+                    f"the robot starts in collision with {what} and no free "
+                    "position for it exists in the world bounds",
+                )
+            ],
         )
     dist, j, i = best
     nx, ny = round(sx + i * res, 9) + 0.0, round(sy + j * res, 9) + 0.0

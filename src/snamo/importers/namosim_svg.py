@@ -700,7 +700,7 @@ def convert(path: Path, *, convexify: bool = False) -> Converted:
         raise ScenarioError(source, [Problem("", f"the root element is <{root.tag}>, not <svg>")])
     vb = _viewbox(r)
     if vb is not None:
-        mx, my, w, h = vb
+        mx, my, _, h = vb
         s = 1.0 / _SVG_UNITS_PER_M
         r.to_world = (s, 0.0, 0.0, -s, -mx * s, (my + h) * s)
 
@@ -917,8 +917,9 @@ def convert(path: Path, *, convexify: bool = False) -> Converted:
         }
     )
     description = (
-        f"Imported from the namosim SVG scenario {Path(path).name} ({len(walls)} walls, "
-        f"{len(obstacles)} movable obstacles, {len(goals)} goals). Fully known world; every "
+        f"Imported from the namosim SVG scenario {Path(path).name} ({_n(len(walls), 'wall')}, "
+        f"{_n(len(obstacles), 'movable obstacle')}, {_n(len(goals), 'goal')}). Fully known "
+        "world; every "
         "obstacle is of the white-listed class 'movable' and there are no taboo zones, so "
         "the S-NAMO planner plans as NAMO."
     )
@@ -931,6 +932,10 @@ def convert(path: Path, *, convexify: bool = False) -> Converted:
         "robot": robot,
     }
     return Converted(out, source, paths, r.warnings, Path(path).parent)
+
+
+def _n(k: int, what: str) -> str:
+    return f"{k} {what}{'' if k == 1 else 's'}"
 
 
 def looks_like_svg(path: Path, text: str) -> bool:

@@ -3,19 +3,16 @@
 One YAML file, metres, polygons inline, yaw in degrees (shared README,
 ``snamo-sim-2019/``). The mapping:
 
-=================================================  ==============================================
-2019 file                                          ``snamo/1``
-=================================================  ==============================================
-``discretization_data.res``                        ``resolution`` (the ``cost_*`` keys are ignored)
-``robot.radius``, ``robot.initial_pose``           ``robot.radius``, ``robot.start``
-``robot.g_fov_*`` / ``robot.s_fov_*``              ``robot.sensors.geometric`` / ``.semantic``:
-(``min_radius``, ``max_radius``, ``opening_angle``) ``min_range``, ``max_range``, ``fov_deg`` (full cone)
-``objects`` with ``type: wall``                    ``world.walls`` (``name`` -> ``id``)
-other ``objects``                                  ``world.obstacles`` (``type`` -> ``class``)
-``whitelist``                                      ``robot.movable_classes``
-``push_only_list``; ``force_pushes_only: True``    ``robot.push_only_classes``; True: every class
-``taboos`` (``cost`` unused)                       ``world.taboo_zones``
-=================================================  ==============================================
+* ``discretization_data.res`` -> ``resolution`` (the ``cost_*`` keys are ignored);
+* ``robot.radius``, ``robot.initial_pose`` -> ``robot.radius``, ``robot.start``;
+* ``robot.g_fov_*`` / ``robot.s_fov_*`` (``min_radius``, ``max_radius``,
+  ``opening_angle``, the full cone in degrees) -> ``robot.sensors.geometric`` /
+  ``.semantic`` (``min_range``, ``max_range``, ``fov_deg``);
+* ``objects`` of ``type: wall`` -> ``world.walls`` (``name`` -> ``id``); other
+  ``objects`` -> ``world.obstacles`` (``type`` -> ``class``);
+* ``whitelist`` -> ``robot.movable_classes``; ``push_only_list`` ->
+  ``robot.push_only_classes``, or every obstacle class with ``force_pushes_only: True``;
+* ``taboos`` (``cost`` unused) -> ``world.taboo_zones``.
 
 Physical movability: the README says "types not listed [in the whitelist] are
 unmovable", so an obstacle is ``movable: true`` exactly when its class is
@@ -40,7 +37,11 @@ from snamo.importers._common import Converted, GoalsArg, PathMap, replace_goals
 from snamo.scenario.yamlpos import LineMap, load_yaml, parent_path
 
 _SENSORS = (("g_fov", "geometric"), ("s_fov", "semantic"))
-_SENSOR_KEYS = (("min_radius", "min_range"), ("max_radius", "max_range"), ("opening_angle", "fov_deg"))
+_SENSOR_KEYS = (
+    ("min_radius", "min_range"),
+    ("max_radius", "max_range"),
+    ("opening_angle", "fov_deg"),
+)
 
 
 def looks_like_2019(path: Path, text: str) -> bool:
@@ -220,7 +221,9 @@ def convert(path: Path, goals: GoalsArg | None = None) -> Converted:
         paths.add(f"world.taboo_zones[{len(zones)}]", where)
         zones.append({"id": t.get("name") or f"taboo_{i}", "polygon": t["polygon"]})
 
-    classes = sorted({o["class"] for o in obstacles} | {c for c in whitelist + push_only if isinstance(c, str)})
+    classes = sorted(
+        {o["class"] for o in obstacles} | {c for c in whitelist + push_only if isinstance(c, str)}
+    )
     out_robot["movable_classes"] = whitelist
     out_robot["push_only_classes"] = classes if force else push_only
     paths.add("robot.movable_classes", "whitelist")

@@ -31,12 +31,11 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import shapely
 from matplotlib.artist import Artist
 from matplotlib.axes import Axes
 from matplotlib.collections import Collection, PatchCollection
 from matplotlib.lines import Line2D
-from matplotlib.patches import Patch, PathPatch
+from matplotlib.patches import Circle, Patch, PathPatch
 from matplotlib.path import Path as MplPath
 from matplotlib.text import Text
 from PIL import Image
@@ -57,9 +56,10 @@ from snamo.outputs.render import (
     polygon_path,
     scale_of,
 )
+from snamo.outputs.replay import KnowledgePolicy, Replay
 from snamo.outputs.style import PALETTE, ZORDER, Palette, darken, hex_to_rgb
 from snamo.planners.plan import Kind, Plan
-from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
+from snamo.world.knowledge import Movability
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -91,7 +91,7 @@ _STATE_LABELS = {
 
 
 # ---------------------------------------------------------------------------
-# Frame selection and the knowledge policy
+# Frame selection
 
 
 def default_every(n_steps: int, max_frames: int = MAX_GIF_FRAMES) -> int:
@@ -115,48 +115,12 @@ def frame_indices(n_steps: int, every: int | None = None) -> list[int]:
     return idx
 
 
-@dataclass(frozen=True)
-class KnowledgePolicy:
-    """The planner's movability policy (notes §6) applied to a known obstacle.
-
-    ``social``: S-NAMO's white-list (unknown until identified); otherwise plain
-    NAMO (movable until a push failed). Uses the same
-    :class:`~snamo.world.knowledge.Knowledge` methods as the planners.
-    """
-
-    social: bool
-    _k: Knowledge = field(repr=False)
-
-    @classmethod
-    def of(cls, scenario: Scenario, result: RunResult) -> KnowledgePolicy:
-        """The policy of the run's planner (its ``social_movability`` setting)."""
-        social = result.report.planner.get("social_movability")
-        if not isinstance(social, bool):
-            social = result.trace.planner == "snamo"
-        r = scenario.robot
-        return cls(social, Knowledge(scenario.world.bounds, r.movable_classes, r.push_only_classes))
-
-    def __call__(self, o: KnownObstacle) -> Movability:
-        return self._k.social_movability(o) if self.social else self._k.namo_movability(o)
-
-    @property
-    def states(self) -> tuple[Movability, ...]:
-        """The states this policy can give."""
-        if self.social:
-            return tuple(Movability)
-        return (Movability.MOVABLE, Movability.BLACKLISTED)
-
-
 def state_colour(state: Movability, palette: Palette = PALETTE) -> str:
     return palette.knowledge.as_dict()[state.value]
 
 
 # ---------------------------------------------------------------------------
 # One run drawn on one axes
-
-
-def _translate(poly: Polygon, dx: float, dy: float) -> Polygon:
-    return shapely.transform(poly, lambda c: c + (dx, dy))
 
 
 def _segments(parts: Iterable[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
@@ -209,28 +173,20 @@ class RunView:
         plan: bool = True,
         palette: Palette = PALETTE,
     ) -> None:
-        trace = result.trace
-        if not trace.steps:
-            raise ValueError("the run has no trace steps (was record_trace off?)")
+        self.replay = replay = Replay(scenario, result)
         self.ax = ax
         self.scenario = scenario
-        self.trace = trace
+        self.trace = replay.trace
         self.palette = palette
-        self.policy = KnowledgePolicy.of(scenario, result)
-        self.planner = trace.planner
+        self.policy = replay.policy
+        self.planner = replay.planner
         world, robot = scenario.world, scenario.robot
         s = scale_of(ax)
         self._paths: dict[int, tuple[Polygon, MplPath]] = {}
-        #: the last trace step of each step index (the state a plan was made in)
-        self._step_at: dict[int, Step] = {st.index: st for st in trace.steps}
-        self._xy = np.array([(st.pose.x, st.pose.y) for st in trace.steps], dtype=float)
+        self._xy = np.array([(st.pose.x, st.pose.y) for st in replay.steps], dtype=float)
         self._last_known: object = None
         self._last_plan: object = None
         self._last_reached: object = None
-        # A goal is reached at its last trace step (the step is recorded before the check).
-        done = {g.index for g in result.report.goals if g.reached}
-        last_of_goal = {st.goal: i for i, st in enumerate(trace.steps)}
-        self._reached_at = {i: g for g, i in last_of_goal.items() if g in done}
 
         draw_bounds(ax, world.bounds, palette=palette)
         draw_taboo_zones(ax, world.taboo_zones, palette=palette)
@@ -305,7 +261,16 @@ class RunView:
                 solid_joinstyle="round",
                 zorder=ZORDER["plan"] - 0.2,
             )
-        self._goals = draw_goals(ax, robot.goals, robot.radius, palette=palette)
+        # Goals are static (drawn once, numbers included: text is the slowest artist);
+        # only the fill and tick of reached goals move.
+        draw_goals(ax, robot.goals, robot.radius, palette=palette)
+        self._reached_fill = PatchCollection(
+            [Circle(g.xy, robot.radius) for g in robot.goals],
+            facecolors=[(0.0, 0.0, 0.0, 0.0)] * len(robot.goals),
+            edgecolors="none",
+            zorder=ZORDER["goals"] + 0.05,
+        )
+        ax.add_collection(self._reached_fill, autolim=False)
         (self._ticks,) = ax.plot(
             [],
             [],
@@ -325,7 +290,7 @@ class RunView:
         self.artists += list(self._labels.values())
         self.artists += list(self._plan.values())
         self.artists += [a for a in (self._trail, self._ticks, self._caption) if a is not None]
-        self.artists += list(self._goals) + list(self._robot)
+        self.artists += [self._reached_fill, *self._robot]
         if animated:
             for a in self.artists:
                 a.set_animated(True)
@@ -340,36 +305,12 @@ class RunView:
         return path
 
     def plan_record(self, k: int) -> PlanRecord | None:
-        """The plan being executed at trace step ``k`` (at a goal's first step: the
-        plan made right after it)."""
-        st = self.trace.steps[k]
-        if st.plan >= 0:
-            return self.trace.plans[st.plan]
-        best = None
-        for r in self.trace.plans:
-            if r.goal == st.goal and r.step <= st.index:
-                best = r
-        return best
-
-    def target_polygon(self, record: PlanRecord) -> Polygon | None:
-        """Where the plan moves its obstacle: its known polygon at the plan's step
-        translated by ``direction * push_distance``."""
-        plan = record.plan
-        if plan.obstacle_id is None or plan.action is None or not plan.found:
-            return None
-        st = self._step_at.get(record.step)
-        known = st.known.get(plan.obstacle_id) if st is not None else None
-        if known is None:
-            return None
-        dx, dy = plan.action.direction
-        d = plan.push_distance
-        return _translate(known.polygon, dx * d, dy * d)
+        """The plan executed at trace step ``k`` (see :meth:`Replay.plan_record`)."""
+        return self.replay.plan_record(k)
 
     def reached(self, k: int) -> tuple[int, ...]:
-        """Goals reached at trace step ``k`` (0-based, in order)."""
-        st = self.trace.steps[k]
-        g = self._reached_at.get(k)
-        return st.reached if g is None or g in st.reached else (*st.reached, g)
+        """Goals reached at trace step ``k``."""
+        return self.replay.reached(k)
 
     # -- per step -------------------------------------------------------------------------
     def show(self, k: int) -> None:
@@ -386,11 +327,9 @@ class RunView:
         reached_now = self.reached(k)
         if reached_now != self._last_reached:
             reached = set(reached_now)
-            circles = self._goals.artists[0]
-            assert isinstance(circles, PatchCollection)
             n = len(self.scenario.robot.goals)
             goal_rgb = _unit_rgb(pal.goal)
-            circles.set_facecolor(
+            self._reached_fill.set_facecolor(
                 [(*goal_rgb, pal.goal_reached_alpha if i in reached else 0.0) for i in range(n)]
             )
             r = self.scenario.robot.radius
@@ -418,7 +357,7 @@ class RunView:
         pal = self.palette
         paths, faces, edges = [], [], []
         for o in st.known.values():
-            c = state_colour(self.policy(o), pal)
+            c = state_colour(self.replay.state(o), pal)
             paths.append(self._path(o.polygon))
             faces.append(c)
             edges.append(darken(c, 0.55))
@@ -450,7 +389,7 @@ class RunView:
                 line.set_data([], [])
             else:
                 line.set_data(comp.points[:, 0], comp.points[:, 1])
-        target = self.target_polygon(record) if record is not None else None
+        target = self.replay.target_polygon(record) if record is not None else None
         if target is None:
             self._target.set_visible(False)
         else:

@@ -108,7 +108,7 @@ def load_scenario(path: str | Path | None = None) -> Scenario:
         except ScenarioError as e:
             yaml_error = e
         if parsed is not None and isinstance(data, dict) and data.get("format") == FORMAT:
-            return _validate(parsed[0], str(p), parsed[1], parsed[2])
+            return _validate(parsed[0], str(p), parsed[1], parsed[2], p.parent)
 
     _load_importers()
     for detect, convert in IMPORTERS:
@@ -131,7 +131,7 @@ def load_scenario(path: str | Path | None = None) -> Scenario:
                 ],
             )
         # reports the missing or wrong 'format' and everything else
-        return _validate(parsed[0], str(p), parsed[1], parsed[2])
+        return _validate(parsed[0], str(p), parsed[1], parsed[2], p.parent)
     raise ScenarioError(
         str(p),
         [
@@ -160,16 +160,79 @@ def scenario_from_dict(
 
     ``source`` names the input in messages; unless it is a ``<placeholder>`` it is also
     the scenario's ``source`` path. ``lines`` maps field paths to lines for messages.
-    ``base_dir`` is where relative file references would resolve (snamo/1 has none yet).
-    Tuples and numpy values are accepted in place of lists and numbers.
+    ``base_dir`` is where a relative ``world.map`` resolves (default: the current
+    directory). Tuples and numpy values are accepted in place of lists and numbers.
     """
-    del base_dir  # reserved: no snamo/1 key refers to another file yet
-    return _validate(data, source, lines if lines is not None else LineMap(), [])
+    return _validate(data, source, lines if lines is not None else LineMap(), [], base_dir)
 
 
-def _validate(data: Any, source: str, lines: LineMap, extra: list[Problem]) -> Scenario:
+def expand_map(
+    data: Any, base_dir: Path | None, lines: LineMap | None = None
+) -> tuple[Any, LineMap, list[Problem]]:
+    """Replace ``world.map`` (a ROS map YAML) by the walls of its occupied cells.
+
+    Returns the new data (the input is not modified), its line map (the new walls map
+    to the line of ``world.map``) and the problems of the map file, which leave ``data``
+    unexpanded. Values of the wrong type are left for the schema to report.
+    """
+    lines = lines if lines is not None else LineMap()
+    world = data.get("world") if isinstance(data, dict) else None
+    if not isinstance(world, dict) or world.get("map") is None:
+        return data, lines, []
+    ref, unknown = world["map"], world.get("map_unknown", "occupied")
+    walls = world.get("walls", [])
+    walls = [] if walls is None else walls
+    if not isinstance(ref, str) or not ref or unknown not in ("occupied", "free"):
+        return data, lines, []
+    if not isinstance(walls, list):
+        return data, lines, []
+    from snamo.importers.rosmap import map_walls, read_map
+
+    p = Path(ref).expanduser()
+    if not p.is_absolute():
+        p = (base_dir if base_dir is not None else Path.cwd()) / p
+    try:
+        m = read_map(p)
+    except ScenarioError as e:
+        world = {**world, "walls": walls}
+        text = "; ".join(str(q) for q in e.problems)
+        return (
+            {**data, "world": world},
+            lines,
+            [Problem("world.map", f"in the map file {e.source}: {text}")],
+        )
+    new = map_walls(m, unknown)
+    out = {k: v for k, v in world.items() if k not in ("map", "map_unknown")}
+    out["walls"] = [*walls, *new]
+    if world.get("bounds") is None:
+        x0, y0, x1, y1 = m.bounds
+        for w in walls:
+            pts = w.get("polygon") if isinstance(w, dict) else None
+            for pt in pts if isinstance(pts, list) else []:
+                if (
+                    isinstance(pt, list)
+                    and len(pt) == 2
+                    and all(isinstance(c, int | float) and math.isfinite(c) for c in pt)
+                ):
+                    x0, y0 = min(x0, pt[0]), min(y0, pt[1])
+                    x1, y1 = max(x1, pt[0]), max(y1, pt[1])
+        out["bounds"] = [x0, y0, x1, y1]
+    lines = LineMap(lines)
+    at = lines.get("world.map")
+    if at is not None:
+        for i in range(len(walls), len(walls) + len(new)):
+            lines[f"world.walls[{i}]"] = at
+        lines.setdefault("world.bounds", at)
+    return {**data, "world": out}, lines, []
+
+
+def _validate(
+    data: Any, source: str, lines: LineMap, extra: list[Problem], base_dir: Path | None = None
+) -> Scenario:
     problems = list(extra)
     data = _normalise(data)
+    data, lines, map_problems = expand_map(data, base_dir, lines)
+    problems.extend(map_problems)
     if not isinstance(data, dict):
         what = "the file is empty" if data is None else f"got {_describe(data)}"
         problems.append(Problem("", f"expected a '{FORMAT}' mapping at the top level, {what}"))

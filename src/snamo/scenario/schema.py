@@ -76,7 +76,13 @@ class TabooZoneModel(_Model):
 
 
 class WorldModel(_Model):
+    """``map`` names a ROS ``map_server`` map YAML whose occupied cells become walls
+    (:mod:`snamo.importers.rosmap`); the loader expands it before these checks, so
+    ``walls`` may then be omitted."""
+
     bounds: Bounds | None = None
+    map: Annotated[str, Field(min_length=1)] | None = None
+    map_unknown: Literal["occupied", "free"] = "occupied"
     walls: Annotated[list[WallModel], _OrEmpty]
     obstacles: Annotated[list[ObstacleModel], _OrEmpty] = Field(default_factory=list)
     taboo_zones: Annotated[list[TabooZoneModel], _OrEmpty] = Field(default_factory=list)

@@ -365,6 +365,67 @@ def _reach_resolution(size: Size, resolution: float) -> float:
     return res if cells <= REACH_MAX_CELLS else math.sqrt(size[0] * size[1] / REACH_MAX_CELLS)
 
 
+Placed = list[tuple[str, Polygon, bool]]  # class, polygon, blocks a doorway/the corridor
+
+
+def _place_blockers(
+    layout: Layout, placer: Placer, obstacles: int, o: WorldOptions, rng: np.random.Generator
+) -> Placed:
+    """White-listed boxes in doorways (one each) and across the corridor, about
+    ``blocking_fraction`` of all obstacles (at least one when the fraction is positive)."""
+    r = o.robot_radius
+    n_block = round(o.blocking_fraction * obstacles)
+    if o.blocking_fraction > 0 and obstacles > 0 and (layout.doorways or layout.corridor):
+        n_block = max(1, n_block)
+    n_corr = n_block // 2 if layout.corridor is not None else 0
+    n_door = min(n_block - n_corr, len(layout.doorways))
+    n_corr = n_block - n_door if layout.corridor is not None else 0
+    placed: Placed = []
+    for i in rng.permutation(len(layout.doorways)):
+        if len(placed) >= n_door:
+            break
+        d = layout.doorways[int(i)]
+        for _ in range(o.max_tries):
+            poly = _door_blocker(d.gap, d.axis, r, rng)
+            if placer.try_place(poly, doors=False, corridor=False, fixed=False):
+                placed.append(("box", poly, True))
+                break
+    if layout.corridor is not None:
+        for _ in range(n_corr):
+            for _ in range(o.max_tries):
+                poly = _corridor_blocker(layout.corridor, r, rng)
+                if placer.try_place(poly, doors=True, corridor=False, fixed=False):
+                    placed.append(("box", poly, True))
+                    break
+    return placed
+
+
+def _place_furniture(
+    layout: Layout, placer: Placer, n: int, o: WorldOptions, rng: np.random.Generator
+) -> Placed:
+    """``n`` ordinary obstacles by :func:`class_quota`, largest classes first; a class
+    is given up after :data:`CLASS_GIVE_UP` obstacles in a row found no place."""
+    quota = class_quota(n)
+    placed: Placed = []
+    for cls in CLASSES:
+        fixed = cls not in MOVABLE_CLASSES
+        failures = 0
+        for _ in range(quota[cls]):
+            if failures >= CLASS_GIVE_UP:
+                break
+            for _ in range(o.max_tries):
+                poly = _furniture(cls, layout, rng)
+                if poly is not None and placer.try_place(
+                    poly, doors=True, corridor=True, fixed=fixed
+                ):
+                    placed.append((cls, poly, False))
+                    failures = 0
+                    break
+            else:
+                failures += 1
+    return placed
+
+
 def build_world(
     rooms: int, obstacles: int, size: Size, seed: int, index: int = 0, **options: Any
 ) -> GeneratedWorld:
@@ -408,48 +469,8 @@ def build_world(
     discs = [Point(a).buffer(r + DISC_MARGIN, quad_segs=8) for a in anchors]
     corridor_poly = Polygon(layout.corridor.points()) if layout.corridor else None
     placer = Placer(wall_polys, discs, door_polys, corridor_poly, grid, anchors)
-    placed: list[tuple[str, Polygon, bool]] = []  # class, polygon, blocking
-
-    n_block = round(o.blocking_fraction * obstacles)
-    if o.blocking_fraction > 0 and obstacles > 0 and (layout.doorways or layout.corridor):
-        n_block = max(1, n_block)
-    n_corr = n_block // 2 if layout.corridor is not None else 0
-    n_door = min(n_block - n_corr, len(layout.doorways))
-    n_corr = n_block - n_door if layout.corridor is not None else 0
-    door_order = [layout.doorways[int(i)] for i in rng.permutation(len(layout.doorways))]
-    for d in door_order:
-        if sum(1 for p in placed if p[2]) >= n_door:
-            break
-        for _ in range(o.max_tries):
-            poly = _door_blocker(d.gap, d.axis, r, rng)
-            if placer.try_place(poly, doors=False, corridor=False, fixed=False):
-                placed.append(("box", poly, True))
-                break
-    if layout.corridor is not None:
-        for _ in range(n_corr):
-            for _ in range(o.max_tries):
-                poly = _corridor_blocker(layout.corridor, r, rng)
-                if placer.try_place(poly, doors=True, corridor=False, fixed=False):
-                    placed.append(("box", poly, True))
-                    break
-
-    quota = class_quota(obstacles - len(placed))
-    for cls in CLASSES:
-        fixed = cls not in MOVABLE_CLASSES
-        failures = 0
-        for _ in range(quota[cls]):
-            if failures >= CLASS_GIVE_UP:  # no more room for this class
-                break
-            for _ in range(o.max_tries):
-                poly = _furniture(cls, layout, rng)
-                if poly is not None and placer.try_place(
-                    poly, doors=True, corridor=True, fixed=fixed
-                ):
-                    placed.append((cls, poly, False))
-                    failures = 0
-                    break
-            else:
-                failures += 1
+    placed = _place_blockers(layout, placer, obstacles, o, rng)
+    placed += _place_furniture(layout, placer, obstacles - len(placed), o, rng)
 
     # ids and the file
     counters: dict[str, int] = {}
