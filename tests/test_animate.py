@@ -36,6 +36,7 @@ from worlds import corridor_world, make_scenario, rect
 
 REFERENCE = Path(__file__).parent / "data" / "reference" / "states_final_64.png"
 SMALL = animate.FrameSize(6.0, 40.0)  # 240 px wide: fast
+TOLERANCE = 0.8  # mean abs difference, grey levels (0..255), of the 64 px reference frame
 
 
 def states_world() -> Scenario:
@@ -231,9 +232,13 @@ def test_background_is_cached_and_frames_change_only_where_things_move(states_ru
 
 
 def test_frame_matches_the_reference(states_run) -> None:
-    """Down-sampled greyscale final frame against the stored reference (mean abs diff)."""
+    """Down-sampled greyscale final frame against the stored reference (mean abs diff).
+
+    Plan and path are left out, so that the planner's choice of route does not count: the
+    test is about the drawing (layout, legend, walls, obstacles by state, robot, goals).
+    """
     s, res = states_run
-    a = animate.Animator(s, res, size=animate.FrameSize(8.0, 40.0))
+    a = animate.Animator(s, res, size=animate.FrameSize(8.0, 40.0), plan=False, trail=False)
     img = Image.fromarray(a.frame(len(res.trace.steps) - 1)).convert("L")
     small = np.asarray(img.resize((64, round(64 * img.height / img.width)), Image.Resampling.BOX))
     if os.environ.get("SNAMO_UPDATE_REFERENCE"):
@@ -242,15 +247,15 @@ def test_frame_matches_the_reference(states_run) -> None:
     ref = np.asarray(Image.open(REFERENCE).convert("L"))
     assert small.shape == ref.shape
     diff = np.abs(small.astype(float) - ref.astype(float)).mean()
-    assert diff < 4.0, f"the final frame differs from the reference by {diff:.2f} grey levels"
+    assert diff < TOLERANCE, f"the final frame differs from the reference by {diff:.2f} levels"
     # the tolerance is tight enough to catch a missing layer: the same frame without the
-    # obstacles (their fills turned white) is far from the reference
+    # obstacles (their fills turned white) is out of tolerance
     v = a.view
     v._known.set_facecolor("#FFFFFF")
     v._known.set_edgecolor("#FFFFFF")
     blank = Image.fromarray(a.cache.frame(v.artists)).convert("L")
     blank_small = np.asarray(blank.resize(small.shape[::-1], Image.Resampling.BOX))
-    assert np.abs(blank_small.astype(float) - ref.astype(float)).mean() > diff + 0.5
+    assert np.abs(blank_small.astype(float) - ref.astype(float)).mean() > TOLERANCE
 
 
 # --------------------------------------------------------------------------- files
@@ -406,4 +411,17 @@ def test_plain_run_does_not_import_drawing_or_ros_libraries(tmp_path: Path) -> N
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip().splitlines()[-1] == "[]"
+    assert (tmp_path / "report.json").exists()
+
+
+def test_too_large_gif_is_refused_with_advice(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, corridor_run
+) -> None:
+    s, res = corridor_run
+    monkeypatch.setattr(animate, "MAX_GIF_BYTES", 10 * 240 * 200)  # about 10 small frames
+    with pytest.raises(animate.AnimationTooLarge, match="--every"):
+        animate.write_animation(s, res, gif=tmp_path / "a.gif", every=1, size=SMALL)
+    assert not (tmp_path / "a.gif").exists()
+    res2 = runner.invoke(app, ["run", "-o", str(tmp_path), "-q", "--gif", str(tmp_path / "b.gif")])
+    assert res2.exit_code == 2 and "larger --every" in " ".join(res2.output.split())
     assert (tmp_path / "report.json").exists()

@@ -344,3 +344,39 @@ def test_astar_multi_many_goals_on_larger_grids() -> None:
             continue
         assert math.isclose(p.cost / RES, best, rel_tol=0, abs_tol=TOL)
         check_path(occ, p, s, tuple(goals[p.goal_index]))
+
+
+@settings(max_examples=200, deadline=None)
+@given(queries(), st.integers(0, 2**32 - 1))
+def test_guided_astar_with_a_freer_grids_field_is_exact(q, seed) -> None:
+    """A* guided by the cost field of a grid with fewer blocked cells (the planner's
+    "obstacle removed" grid) returns the reference cost, or no path when there is none."""
+    occ, start, goal = q
+    ny, nx = occ.shape
+    gs = searcher(nx, ny)
+    rng = np.random.default_rng(seed)
+    freer = occ.copy()
+    freer[rng.random(occ.shape) < 0.5] = 0  # unblock about half of the blocked cells
+    freer[goal[1], goal[0]] = occ[goal[1], goal[0]]
+    h = gs.cost_field(freer, goal)
+    path = gs.astar(occ, start, goal, heuristic=h)
+    ref_cost, _ = astar_ref(occ, start, goal)
+    if math.isinf(ref_cost):
+        assert not path.found
+        return
+    assert path.found
+    assert math.isclose(path.cost / RES, ref_cost, rel_tol=0, abs_tol=1e-7)
+    check_path(occ, path, start, goal)
+    # The exact field of the same grid makes the search expand only near the path.
+    exact = gs.cost_field(occ, goal)
+    before = gs.expansions
+    again = gs.astar(occ, start, goal, heuristic=exact)
+    assert math.isclose(again.cost, path.cost, abs_tol=1e-9)
+    assert gs.expansions - before <= 9 * len(again.cells)
+
+
+def test_guided_astar_rejects_a_wrong_field() -> None:
+    gs = searcher(5, 4)
+    occ = np.zeros((4, 5), np.int16)
+    with pytest.raises(ValueError):
+        gs.astar(occ, (0, 0), (4, 3), heuristic=np.zeros((5, 4)))

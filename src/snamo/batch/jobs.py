@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 import re
 from collections.abc import Iterable, Sequence
 from dataclasses import asdict, dataclass, field
@@ -204,10 +203,3 @@ def expand_jobs(
                 keys.add(job.key)
                 jobs.append(job)
     return JobList(jobs, list(files), dup)
-
-
-def hard_limit(job_timeout: float | None, grace: float) -> float | None:
-    """Wall time after which a job that ignored its deadline is killed (see the runner)."""
-    if job_timeout is None or not math.isfinite(job_timeout):
-        return None
-    return 2.0 * job_timeout + grace

@@ -179,11 +179,14 @@ def write_pictures(
     """Write the requested animations, final picture and ROS 2 bag; one line each."""
     lines: list[str] = []
     if gif is not None or mp4 is not None:
-        from snamo.outputs.animate import FrameSize, write_animation
+        from snamo.outputs.animate import AnimationTooLarge, FrameSize, write_animation
 
-        stats = write_animation(
-            s, result, gif=gif, mp4=mp4, every=every, fps=fps, size=FrameSize(8.0, dpi)
-        )
+        try:
+            stats = write_animation(
+                s, result, gif=gif, mp4=mp4, every=every, fps=fps, size=FrameSize(8.0, dpi)
+            )
+        except AnimationTooLarge as e:
+            raise BadInput(f"--gif: {e} (report.json was written)") from None
         names = " and ".join(str(p) for p in stats.outputs.values())
         lines.append(f"wrote {names}: {stats.summary()}")
     if png is not None:

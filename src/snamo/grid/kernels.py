@@ -127,6 +127,7 @@ N_FBUF, N_IBUF = 3, 6
 _H_NONE = 0  # Dijkstra
 _H_EXACT = 1  # min over the (<= EXACT_GOALS_MAX) goals of the octile distance
 _H_BOX = 2  # octile distance to the free goals' bounding box
+_H_FIELD = 3  # a caller's lower-bound field (e.g. an exact cost-to-go in a freer grid)
 
 # Neighbours: E, N, W, S, then NE, NW, SW, SE (a fixed order: deterministic ties).
 _NDX = (1, 0, -1, 0, 1, -1, -1, 1)
@@ -142,10 +143,13 @@ def _octile(dx: int, dy: int) -> float:
 
 
 @njit(cache=True)
-def _heuristic(x, y, hmode, goals, k, bx0, by0, bx1, by1):
-    """Consistent octile heuristic (see :data:`EXACT_GOALS_MAX`)."""
+def _heuristic(x, y, c, hmode, goals, k, bx0, by0, bx1, by1, hfield, hscale):
+    """Consistent heuristic for cell ``(x, y)`` (flat index ``c``): octile (see
+    :data:`EXACT_GOALS_MAX`), or ``hscale * hfield[c]`` for a caller's field."""
     if hmode == _H_NONE:
         return 0.0
+    if hmode == _H_FIELD:
+        return hfield[c] * hscale
     if hmode == _H_EXACT:
         # min over every listed goal, blocked ones included: a min over more goals is
         # smaller, so still admissible and consistent
@@ -159,7 +163,9 @@ def _heuristic(x, y, hmode, goals, k, bx0, by0, bx1, by1):
 
 
 @njit(cache=True)
-def _search(occ, sx, sy, hmode, goals, k, bx0, by0, bx1, by1, limit, fbuf, ibuf, stamp):
+def _search(
+    occ, sx, sy, hmode, goals, k, bx0, by0, bx1, by1, hfield, hscale, limit, fbuf, ibuf, stamp
+):
     """Best-first search core shared by A* and Dijkstra; returns ``(goal cell, expansions)``.
 
     Stops at the first expanded cell marked as a goal (never, for ``_H_NONE``), or
@@ -184,7 +190,7 @@ def _search(occ, sx, sy, hmode, goals, k, bx0, by0, bx1, by1, limit, fbuf, ibuf,
     parent[s] = -1
     state[s] = base
     heap[0] = s
-    hf[0] = _heuristic(sx, sy, hmode, goals, k, bx0, by0, bx1, by1)
+    hf[0] = _heuristic(sx, sy, s, hmode, goals, k, bx0, by0, bx1, by1, hfield, hscale)
     hg[0] = 0.0
     pos[s] = 0
     size = 1
@@ -231,16 +237,24 @@ def _search(occ, sx, sy, hmode, goals, k, bx0, by0, bx1, by1, limit, fbuf, ibuf,
                     g[nb] = ng
                     parent[nb] = cur
                     i = pos[nb]
-                    h = _heuristic(cx + _NDX[d], cy + _NDY[d], hmode, goals, k, bx0, by0, bx1, by1)
+                    h = _heuristic(
+                        cx + _NDX[d], cy + _NDY[d], nb, hmode, goals, k, bx0, by0, bx1, by1,
+                        hfield, hscale,
+                    )  # fmt: skip
                     hf[i] = ng + h
                     hg[i] = ng
                     _sift_up(heap, hf, hg, pos, i)
             else:
+                h = _heuristic(
+                    cx + _NDX[d], cy + _NDY[d], nb, hmode, goals, k, bx0, by0, bx1, by1,
+                    hfield, hscale,
+                )  # fmt: skip
+                if h == np.inf:
+                    continue  # the field proves the goal unreachable from there
                 state[nb] = base
                 g[nb] = ng
                 parent[nb] = cur
                 heap[size] = nb
-                h = _heuristic(cx + _NDX[d], cy + _NDY[d], hmode, goals, k, bx0, by0, bx1, by1)
                 hf[size] = ng + h
                 hg[size] = ng
                 _sift_up(heap, hf, hg, pos, size)
@@ -277,8 +291,14 @@ def astar_kernel(
     fbuf: np.ndarray,
     ibuf: np.ndarray,
     stamp: int,
+    hfield: np.ndarray,
+    hscale: float,
 ) -> tuple[float, int, np.ndarray, int]:
     """A* from ``(sx, sy)`` to the nearest free cell among ``goals`` ((k, 2) int64 (ix, iy)).
+
+    ``hfield``: empty for the octile heuristic; else a flat float64 lower bound of the
+    cost to the goals (``hscale * hfield`` in cells, inf = unreachable), which must be
+    consistent, e.g. an exact cost-to-go computed in a grid with fewer blocked cells.
 
     ``occ``: C-contiguous ``(ny, nx)`` int16, blocked iff != 0. ``fbuf``/``ibuf``: the
     buffers described above; ``stamp`` > 0 and new for these buffers.
@@ -315,10 +335,16 @@ def astar_kernel(
         by1 = max(by1, gy)
     if nfree == 0:
         return np.inf, -1, np.empty((0, 2), np.int32), 0
-    hmode = _H_EXACT if k <= EXACT_GOALS_MAX else _H_BOX
+    if hfield.shape[0] > 0:
+        hmode = _H_FIELD
+        if hfield[sy * nx + sx] == np.inf:
+            return np.inf, -1, np.empty((0, 2), np.int32), 0
+    else:
+        hmode = _H_EXACT if k <= EXACT_GOALS_MAX else _H_BOX
     cell, expansions = _search(
-        occ, sx, sy, hmode, goals, k, bx0, by0, bx1, by1, np.inf, fbuf, ibuf, stamp
-    )
+        occ, sx, sy, hmode, goals, k, bx0, by0, bx1, by1, hfield, hscale, np.inf,
+        fbuf, ibuf, stamp,
+    )  # fmt: skip
     if cell < 0:
         return np.inf, -1, np.empty((0, 2), np.int32), expansions
     cells = _trace_path(ibuf[I_PARENT], cell, nx)
@@ -349,8 +375,8 @@ def dijkstra_kernel(
         # a hair above max_cost in cells; the exact test, in metres, is below
         limit = max_cost / res * (1.0 + 1e-12) + 1e-12
         _, expansions = _search(
-            occ, sx, sy, _H_NONE, np.empty((0, 2), np.int64), 0, 0, 0, 0, 0, limit,
-            fbuf, ibuf, stamp,
+            occ, sx, sy, _H_NONE, np.empty((0, 2), np.int64), 0, 0, 0, 0, 0,
+            np.empty(0), 1.0, limit, fbuf, ibuf, stamp,
         )  # fmt: skip
     g = fbuf[F_G]
     state = ibuf[I_STATE]

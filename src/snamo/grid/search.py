@@ -28,6 +28,9 @@ from snamo.grid.frame import GridFrame
 STAMP_LIMIT = 2**30 - 2
 
 
+_NO_FIELD = np.empty(0)
+
+
 @dataclass(frozen=True, slots=True)
 class GridPath:
     """A grid path: ``cells`` ``(k, 2)`` int32 ``(ix, iy)`` from start to goal inclusive."""
@@ -99,9 +102,23 @@ class GridSearch:
         return self._stamp
 
     # -- searches -----------------------------------------------------------------------
-    def _run(self, occ: np.ndarray, sx: int, sy: int, goals: np.ndarray, multi: bool) -> GridPath:
+    def _run(
+        self,
+        occ: np.ndarray,
+        sx: int,
+        sy: int,
+        goals: np.ndarray,
+        multi: bool,
+        heuristic: np.ndarray | None = None,
+    ) -> GridPath:
+        if heuristic is None:
+            hfield, hscale = _NO_FIELD, 1.0
+        else:
+            if heuristic.shape != self._shape or heuristic.dtype != np.float64:
+                raise ValueError(f"heuristic must be a float64 {self._shape} field (metres)")
+            hfield, hscale = heuristic.reshape(-1), 1.0 / self.frame.resolution
         cost, j, cells, exp = kernels.astar_kernel(
-            occ, sx, sy, goals, self._fbuf, self._ibuf, self._next_stamp()
+            occ, sx, sy, goals, self._fbuf, self._ibuf, self._next_stamp(), hfield, hscale
         )
         self.calls += 1
         self.expansions += exp
@@ -109,9 +126,19 @@ class GridSearch:
             return GridPath(math.inf, cells, -1)
         return GridPath(cost * self.frame.resolution, cells, j if multi else -1)
 
-    def astar(self, occ: np.ndarray, start: tuple[int, int], goal: tuple[int, int]) -> GridPath:
-        """Shortest path from ``start`` to ``goal`` (cells ``(ix, iy)``); octile heuristic.
+    def astar(
+        self,
+        occ: np.ndarray,
+        start: tuple[int, int],
+        goal: tuple[int, int],
+        heuristic: np.ndarray | None = None,
+    ) -> GridPath:
+        """Shortest path from ``start`` to ``goal`` (cells ``(ix, iy)``).
 
+        The heuristic is octile, or ``heuristic``: a float64 ``(ny, nx)`` field of
+        lower bounds of the cost to ``goal`` in metres (inf = unreachable), which
+        must be consistent — typically :meth:`cost_field` from ``goal`` in a grid
+        with the same or fewer blocked cells (the planner's "obstacle removed" grid).
         Raises ValueError for an out-of-grid start or goal or a wrongly shaped ``occ``.
         ``goal_index`` of the result is -1.
         """
@@ -121,7 +148,7 @@ class GridSearch:
         g1 = self._goal1
         g1[0, 0] = gx
         g1[0, 1] = gy
-        return self._run(occ, sx, sy, g1, False)
+        return self._run(occ, sx, sy, g1, False, heuristic)
 
     def astar_multi(self, occ: np.ndarray, start: tuple[int, int], goals: np.ndarray) -> GridPath:
         """Shortest path from ``start`` to the nearest (by path cost) free cell of ``goals``.

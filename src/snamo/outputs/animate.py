@@ -75,6 +75,14 @@ MAX_GIF_FRAMES = 300
 #: How long the last frame is held (seconds), so the final state can be read.
 HOLD_LAST_S = 2.0
 
+#: Largest GIF accepted, bytes of palette frames held in memory while encoding.
+MAX_GIF_BYTES = 512 * 2**20
+
+
+class AnimationTooLarge(ValueError):
+    """The requested GIF would not fit the memory budget (:data:`MAX_GIF_BYTES`)."""
+
+
 _KIND_STYLE = {
     Kind.OBSERVATION: "observation",
     Kind.TRANSIT: "transit",
@@ -533,9 +541,14 @@ def run_figure(
     size: FrameSize = FrameSize(),
     animated: bool = False,
     labels: bool = False,
+    plan: bool = True,
+    trail: bool = True,
     palette: Palette = PALETTE,
 ) -> tuple[Figure, RunView]:
-    """A figure with one run view, its legend and scale bar (not yet shown at a step)."""
+    """A figure with one run view, its legend and scale bar (not yet shown at a step).
+
+    ``plan`` / ``trail``: draw the plan being executed / the path driven so far.
+    """
     fig, ax = new_figure(
         scenario,
         size.size_in,
@@ -543,10 +556,20 @@ def run_figure(
         title=f"{scenario.name} · {result.trace.planner}",
         subtitle="",
     )
-    view = RunView(ax, scenario, result, animated=animated, labels=labels, palette=palette)
+    view = RunView(
+        ax,
+        scenario,
+        result,
+        animated=animated,
+        labels=labels,
+        plan=plan,
+        trail=trail,
+        palette=palette,
+    )
     draw_scale_bar(ax, palette=palette)
     s = scale_of(ax)
-    draw_legend(ax, run_legend_entries(scenario, view.policy, palette=palette, scale=s))
+    entries = run_legend_entries(scenario, view.policy, plan=plan, palette=palette, scale=s)
+    draw_legend(ax, entries)
     return fig, view
 
 
@@ -560,10 +583,19 @@ class Animator:
         *,
         size: FrameSize = FrameSize(),
         labels: bool = False,
+        plan: bool = True,
+        trail: bool = True,
         palette: Palette = PALETTE,
     ) -> None:
         self.fig, self.view = run_figure(
-            scenario, result, size=size, animated=True, labels=labels, palette=palette
+            scenario,
+            result,
+            size=size,
+            animated=True,
+            labels=labels,
+            plan=plan,
+            trail=trail,
+            palette=palette,
         )
         self.cache = BackgroundCache(self.fig)
         self.n_steps = len(result.trace.steps)
@@ -714,6 +746,13 @@ def write_animation(
     first = anim.frame(indices[0])
     stats.height, stats.width = first.shape[:2]
     stats.draw_s += time.perf_counter() - t0
+    if gif is not None and len(indices) * stats.width * stats.height > MAX_GIF_BYTES:
+        # Pillow holds every frame (one byte a pixel) until the file is written.
+        raise AnimationTooLarge(
+            f"a GIF of {len(indices)} frames of {stats.width}×{stats.height} px would need "
+            f"{len(indices) * stats.width * stats.height / 2**20:.0f} MiB; "
+            "animate fewer steps (a larger --every), lower --dpi, or write an MP4"
+        )
 
     pal_img: Image.Image | None = None
     gif_frames: list[Image.Image] = []

@@ -5,6 +5,11 @@ obstacle is on a blocked cell of the inflated grid). :func:`attach` picks the
 nearest free cell within two cells of the point; the short segment to it is
 part of the path and of its cost. The goal must be free in the exact
 geometry (checked by the caller): a plan never ends inside an obstacle.
+
+Searches can be guided by a cost field (:meth:`GridSearch.cost_field`): the
+field from the goal in a grid with fewer blocked cells is an exact lower bound
+and makes A* expand little more than the path itself; the field from the start
+in the same grid gives every path cost from the start without a search.
 """
 
 from __future__ import annotations
@@ -24,15 +29,17 @@ _OFFSETS = sorted(
     key=lambda d: (d[0] * d[0] + d[1] * d[1], d[1], d[0]),
 )
 
+Cell = tuple[int, int]
 
-def attach(grid: OccupancyGrid, x: float, y: float) -> tuple[int, int] | None:
+
+def attach(grid: OccupancyGrid, x: float, y: float) -> Cell | None:
     """The free cell nearest to (x, y) among the cell holding it and its 2-ring."""
     f: GridFrame = grid.frame
     ix, iy = f.world_to_cell(x, y)
     occ = grid.occ
     if occ[iy, ix] == 0:  # the point's own cell centre is never farther than another's
         return (ix, iy)
-    best: tuple[int, int] | None = None
+    best: Cell | None = None
     best_d = math.inf
     for dx, dy in _OFFSETS:
         cx, cy = ix + dx, iy + dy
@@ -44,24 +51,22 @@ def attach(grid: OccupancyGrid, x: float, y: float) -> tuple[int, int] | None:
     return best
 
 
-def transit(
-    grid: OccupancyGrid,
+def attach_offset(grid: OccupancyGrid, cell: Cell, x: float, y: float) -> float:
+    """Length of the segment joining (x, y) to its attached cell's centre."""
+    px, py = grid.frame.cell_to_world(*cell)
+    return math.hypot(px - x, py - y)
+
+
+def _component(
     search: GridSearch,
+    cells: np.ndarray,
+    grid_cost: float,
     start: tuple[float, float],
     goal: tuple[float, float],
-    kind: Kind = Kind.TRANSIT,
-    end_yaw: float | None = None,
-    goal_cell: tuple[int, int] | None = None,
-) -> Component | None:
-    """Shortest grid path from ``start`` to ``goal`` in the current grid, or None."""
-    a = attach(grid, *start)
-    b = goal_cell if goal_cell is not None else attach(grid, *goal)
-    if a is None or b is None:
-        return None
-    path = search.astar(grid.occ, a, b)
-    if not path.found:
-        return None
-    pts = search.points(path)
+    kind: Kind,
+    end_yaw: float | None,
+) -> Component:
+    pts = search.frame.cells_to_world(cells)
     head = math.hypot(pts[0, 0] - start[0], pts[0, 1] - start[1])
     tail = math.hypot(pts[-1, 0] - goal[0], pts[-1, 1] - goal[1])
     rows = [pts]
@@ -70,8 +75,55 @@ def transit(
     if tail > 1e-9:
         rows.append(np.array([goal], dtype=np.float64))
     points = np.concatenate(rows) if len(rows) > 1 else pts
-    length = path.cost + head + tail
+    length = grid_cost + head + tail
     return Component(kind, points, length, length, end_yaw)
+
+
+def transit(
+    grid: OccupancyGrid,
+    search: GridSearch,
+    start: tuple[float, float],
+    goal: tuple[float, float],
+    kind: Kind = Kind.TRANSIT,
+    end_yaw: float | None = None,
+    goal_cell: Cell | None = None,
+    heuristic: np.ndarray | None = None,
+) -> Component | None:
+    """Shortest grid path from ``start`` to ``goal`` in the current grid, or None.
+
+    ``heuristic``: a consistent lower-bound field of the cost to ``goal_cell``
+    (metres), e.g. the cost field from it in a grid with fewer blocked cells.
+    """
+    a = attach(grid, *start)
+    b = goal_cell if goal_cell is not None else attach(grid, *goal)
+    if a is None or b is None or grid.occ[b[1], b[0]] != 0:
+        return None
+    path = search.astar(grid.occ, a, b, heuristic)
+    if not path.found:
+        return None
+    return _component(search, path.cells, path.cost, start, goal, kind, end_yaw)
+
+
+def transit_from_field(
+    grid: OccupancyGrid,
+    search: GridSearch,
+    field: np.ndarray,
+    start: tuple[float, float],
+    start_cell: Cell,
+    goal: tuple[float, float],
+    kind: Kind = Kind.TRANSIT,
+    end_yaw: float | None = None,
+) -> Component | None:
+    """The path from ``start`` to ``goal`` given ``field``, the cost field from
+    ``start_cell`` in the current grid: one A* from the goal back to the start,
+    guided by the exact field, then reversed."""
+    b = attach(grid, *goal)
+    if b is None or not math.isfinite(field[b[1], b[0]]):
+        return None
+    path = search.astar(grid.occ, b, start_cell, field)
+    if not path.found:
+        return None
+    return _component(search, path.cells[::-1], path.cost, start, goal, kind, end_yaw)
 
 
 def straight(

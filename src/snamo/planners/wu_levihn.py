@@ -13,10 +13,11 @@ from __future__ import annotations
 import heapq
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import shapely
+from scipy.ndimage import minimum_filter
 from shapely.geometry import Polygon
 
 from snamo.geometry import CONTACT_TOL, Pose
@@ -30,7 +31,13 @@ from snamo.planners.social import (
     compute_c0_c1,
     get_last_look_q,
 )
-from snamo.planners.transit import attach, straight, transit
+from snamo.planners.transit import (
+    attach,
+    attach_offset,
+    straight,
+    transit,
+    transit_from_field,
+)
 from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
 
 _CHUNK = 16  # push steps checked per vectorised batch
@@ -49,13 +56,88 @@ class _Call:
     p_opt: Plan
     stats: PlanStats
     timed_out: bool = False
+    #: Cost field from q_r's cell (metres), and that cell with its offset from q_r.
     robot_field: np.ndarray | None = None
-    memory: dict[str, float] = field(default_factory=dict)
+    start_cell: tuple[int, int] | None = None
+    start_offset: float = 0.0
+    candidate_keys: tuple[str, ...] = ()
+    goal_field: _GoalField | None = None
+    goal_field_failed: bool = False
 
     def out_of_time(self) -> bool:
         if not self.timed_out and time.perf_counter() > self.deadline:
             self.timed_out = True
         return self.timed_out
+
+
+@dataclass
+class _GoalField:
+    """Cost field from the goal cell with one obstacle removed, and its 5x5 minimum."""
+
+    cell: tuple[int, int]
+    field: np.ndarray
+    lower: np.ndarray
+
+
+class _LazyGoalField:
+    """The goal field of one obstacle, made on first need, behind the shared one."""
+
+    def __init__(self, planner: WuLevihnPlanner, call: _Call, key: str, shared: _GoalField):
+        self.planner, self.call, self.key, self.shared = planner, call, key, shared
+        self._own: _GoalField | None = None
+        self._failed = False
+
+    def own(self) -> _GoalField | None:
+        if self._own is None and not self._failed:
+            # Removes o wherever the simulation put it, and puts it back.
+            self._own = self.planner._goal_field(self.call, (self.key,))
+            self._failed = self._own is None
+        return self._own
+
+    def may_improve(self, cx: int, cy: int, cost_so_far: float, bound: bool) -> bool:
+        """Can a c3 from cell (cx, cy) exist, and (with ``bound``) beat p_opt?"""
+        for f in (self.shared, self._own):
+            if f is None:
+                continue
+            lb = f.lower[cy, cx]
+            if not math.isfinite(lb) or (bound and cost_so_far + lb > self.call.p_opt.cost):
+                return False
+        return True
+
+
+@dataclass
+class _Leg:
+    """The approach to one action's q_manip: ``c1`` (and ``c0``), costed first,
+    its path materialised only when a plan needs it."""
+
+    q_manip: Pose
+    cell: tuple[int, int]
+    cost: float
+    c0: Component | None = None
+    c1: Component | None = None
+
+    @classmethod
+    def of(cls, planner: WuLevihnPlanner, call: _Call, act: Action) -> _Leg | None:
+        grid = planner.gw.grid
+        q = act.q_manip
+        cell = attach(grid, q.x, q.y)
+        if cell is None or call.robot_field is None:
+            return None
+        d = float(call.robot_field[cell[1], cell[0]])
+        if not math.isfinite(d):
+            return None
+        return cls(q, cell, call.start_offset + d + attach_offset(grid, cell, q.x, q.y))
+
+    def materialise(self, planner: WuLevihnPlanner, call: _Call) -> Component | None:
+        if self.c1 is None:
+            assert call.robot_field is not None and call.start_cell is not None
+            gw = planner.gw
+            q = self.q_manip
+            self.c1 = transit_from_field(
+                gw.grid, gw.search, call.robot_field, call.q_r.xy, call.start_cell,
+                q.xy, Kind.TRANSIT, q.yaw,
+            )  # fmt: skip
+        return self.c1
 
 
 def ccw_vertices(polygon: Polygon) -> np.ndarray:
@@ -159,10 +241,26 @@ class WuLevihnPlanner:
         if index.n_walls and not self._goal_clear_of_walls(index, q_goal):
             call.p_opt = Plan(reason="goal overlaps a wall")
         else:
+            gw = self.gw
+            if cfg.allow_moves:
+                # One Dijkstra from q_r: the cost of every c1 of this call, and an
+                # exact heuristic to materialise any of them (notes, section 4).
+                call.start_cell = attach(gw.grid, *q_r.xy)
+                if call.start_cell is not None:
+                    call.robot_field = gw.search.cost_field(gw.grid.occ, call.start_cell)
+                    call.start_offset = attach_offset(gw.grid, call.start_cell, *q_r.xy)
+                else:
+                    call.robot_field = np.full(gw.frame.shape, math.inf)
             if index.disc_free(q_goal.x, q_goal.y):
-                c = transit(
-                    self.gw.grid, self.gw.search, q_r.xy, q_goal.xy, Kind.TRANSIT, q_goal.yaw
-                )
+                if call.start_cell is not None:
+                    c = transit_from_field(
+                        gw.grid, gw.search, call.robot_field, q_r.xy, call.start_cell,
+                        q_goal.xy, Kind.TRANSIT, q_goal.yaw,
+                    )  # fmt: skip
+                elif cfg.allow_moves:
+                    c = None
+                else:
+                    c = transit(gw.grid, gw.search, q_r.xy, q_goal.xy, Kind.TRANSIT, q_goal.yaw)
                 if c is not None:
                     call.p_opt = Plan([c], reason="transit-only")
             if cfg.allow_moves:
@@ -188,6 +286,7 @@ class WuLevihnPlanner:
         """Levihn 2014 iteration over candidates with the lists E and M (notes, section 3)."""
         k, cfg = call.knowledge, self.config
         candidates = [o for o in k.obstacles.values() if self.is_candidate(k, o)]
+        call.candidate_keys = tuple(OBST + o.id for o in candidates)
         E: list[tuple[float, int, str]] = []
         M: list[tuple[float, int, str]] = []
         for order, o in enumerate(candidates):
@@ -228,10 +327,11 @@ class WuLevihnPlanner:
     def make_plan_for_obstacle(self, call: _Call, o: KnownObstacle) -> Plan:
         """Best plan moving ``o`` (paper, Algorithm 1, make-plan-for-obstacle).
 
-        For each affordable action: ``c1`` by A* (with ``c0`` first when ``o`` is
-        unknown), then unit steps simulated while ``C_est <= cost(p_opt)`` and
-        the step succeeds; each placement that passes ``check-new-opening`` and
-        ``not-in-taboo`` gets a ``c3`` search. Updates ``call.p_opt``.
+        For each affordable action: ``c1`` (its cost from the call's field from
+        ``q_r``; with ``c0`` first when ``o`` is unknown), then unit steps simulated
+        while ``C_est <= cost(p_opt)`` and the step succeeds; each placement that
+        passes ``check-new-opening`` and ``not-in-taboo`` gets a ``c3`` search.
+        Updates ``call.p_opt``.
         """
         cfg, gw, r = self.config, self.gw, self.robot.radius
         index = call.index
@@ -240,6 +340,13 @@ class WuLevihnPlanner:
         # The goal must be reachable once o is out of the way.
         if not index.disc_free(call.q_goal.x, call.q_goal.y, exclude=io):
             return p_best
+        if call.start_cell is None or call.robot_field is None:
+            return p_best
+        key = OBST + o.id
+        shared = self._shared_goal_field(call)
+        if shared is None:
+            return p_best
+        goal = _LazyGoalField(self, call, key, shared)
         unknown = cfg.social_movability and o.cls is None
         allow_pull = not call.knowledge.push_only(o)
         actions = affordable_actions(o, r, cfg.manip_clearance, cfg.push_step, allow_pull)
@@ -251,7 +358,6 @@ class WuLevihnPlanner:
             if cfg.opening_filter
             else None
         )
-        key = OBST + o.id
         for act in actions:
             if call.out_of_time():
                 break
@@ -259,11 +365,13 @@ class WuLevihnPlanner:
             q_m = act.q_manip
             if not index.in_bounds(q_m.x, q_m.y, 0.0) or not index.disc_free(q_m.x, q_m.y, io):
                 continue
-            c1 = transit(gw.grid, gw.search, call.q_r.xy, q_m.xy, Kind.TRANSIT, q_m.yaw)
-            if c1 is None:
+            leg = _Leg.of(self, call, act)
+            if leg is None:
                 continue
-            c0 = None
             if unknown:
+                c1 = leg.materialise(self, call)
+                if c1 is None:
+                    continue
                 obs = get_last_look_q(c1, verts, self.robot.semantic)
                 if obs is None:
                     obs = compute_c0_c1(
@@ -274,31 +382,47 @@ class WuLevihnPlanner:
                         call.q_r.xy,
                         q_m.xy,
                         q_m.yaw,
-                        self._robot_field(call),
+                        call.robot_field,
                         call.p_opt.cost if cfg.cost_bound else math.inf,
                     )
                 if obs is None:
                     continue
-                c0, c1 = obs.c0, obs.c1
-            base = c1.cost + (c0.cost if c0 is not None else 0.0)
+                leg.c0, leg.c1 = obs.c0, obs.c1
+                leg.cost = obs.c0.cost + obs.c1.cost
             saved = gw.grid.mask(key)
             try:
-                p_best = self._simulate(
-                    call, o, act, verts, shrunk_v, opening, c0, c1, base, p_best
-                )
+                p_best = self._simulate(call, o, act, verts, shrunk_v, opening, leg, goal, p_best)
             finally:
                 gw.grid.restore(key, saved)
         return p_best
 
-    def _robot_field(self, call: _Call) -> np.ndarray:
-        """Cost field from q_r, shared by every compute-c0-c1 of this call."""
-        if call.robot_field is None:
-            start = attach(self.gw.grid, *call.q_r.xy)
-            if start is None:
-                call.robot_field = np.full(self.gw.frame.shape, math.inf)
-            else:
-                call.robot_field = self.gw.search.cost_field(self.gw.grid.occ, start)
-        return call.robot_field
+    def _goal_field(self, call: _Call, without: tuple[str, ...]) -> _GoalField | None:
+        """Cost field from the goal's cell in the grid without the obstacles ``without``.
+
+        An exact lower bound of every ``c3`` of a plan moving one of them (moving
+        it elsewhere only blocks more cells than removing it), used to skip
+        hopeless placements and as A*'s heuristic. Two are used: one per call
+        without every candidate (a cheap first filter shared by all), and one per
+        evaluated obstacle without just that obstacle (tighter), made on first need.
+        """
+        gw = self.gw
+        saved = {key: gw.grid.remove(key) for key in without}
+        try:
+            cell = attach(gw.grid, *call.q_goal.xy)
+            f = None if cell is None else gw.search.cost_field(gw.grid.occ, cell)
+        finally:
+            for key, mask in saved.items():
+                gw.grid.restore(key, mask)
+        if cell is None or f is None:
+            return None
+        # Placements attach to a cell within two of q_sim's: the 5x5 minimum bounds c3.
+        return _GoalField(cell, f, minimum_filter(f, size=5, mode="nearest"))
+
+    def _shared_goal_field(self, call: _Call) -> _GoalField | None:
+        if call.goal_field is None and not call.goal_field_failed:
+            call.goal_field = self._goal_field(call, call.candidate_keys)
+            call.goal_field_failed = call.goal_field is None
+        return call.goal_field
 
     def _simulate(
         self,
@@ -308,21 +432,20 @@ class WuLevihnPlanner:
         verts: np.ndarray,
         shrunk_v: np.ndarray,
         opening: OpeningCheck | None,
-        c0: Component | None,
-        c1: Component,
-        base: float,
+        leg: _Leg,
+        goal: _LazyGoalField,
         best: Plan,
     ) -> Plan:
         """The unit-step push simulation of one action (Algorithm 1, l.9-19)."""
         cfg, gw, r = self.config, self.gw, self.robot.radius
-        index = call.index
-        io = index.obstacle_index(o.id)
+        io = call.index.obstacle_index(o.id)
         ux, uy = act.direction
         step = act.step
         q_m = act.q_manip
         gx, gy = call.q_goal.x, call.q_goal.y
         k_max = max(1, int(self._max_push / step))
         key = OBST + o.id
+        frame = gw.frame
         k = 0
         while k < k_max:
             if call.out_of_time():
@@ -334,34 +457,55 @@ class WuLevihnPlanner:
             for j, kk in enumerate(ks):
                 dist = kk * step
                 sx, sy = q_m.x + ux * dist, q_m.y + uy * dist
-                if cfg.cost_bound and (
-                    base + cfg.push_cost * dist + math.hypot(sx - gx, sy - gy) > call.p_opt.cost
-                ):
+                # C_est (Algorithm 1, l.9): non-decreasing in k as push_cost >= 1.
+                c_est = leg.cost + cfg.push_cost * dist + math.hypot(sx - gx, sy - gy)
+                if cfg.cost_bound and c_est > call.p_opt.cost:
                     return best
                 if not ok[j]:
                     return best
                 call.stats.steps_simulated += 1
                 if cfg.social_placement and not not_taboo[j]:
                     continue  # the push goes on: a longer push may leave the zone
+                cx, cy = frame.world_to_cell(sx, sy)
+                if not goal.may_improve(cx, cy, leg.cost + cfg.push_cost * dist, cfg.cost_bound):
+                    continue  # no c3 from here, or none cheap enough
                 dx, dy = ux * dist, uy * dist
                 moved = verts + (dx, dy)
-                if opening is not None and not over_goal[j]:
-                    new_poly = shapely.polygons(moved)
-                    if not opening(new_poly, dx, dy):
-                        continue
+                if (
+                    opening is not None
+                    and not over_goal[j]
+                    and not opening(shapely.polygons(moved), dx, dy)
+                ):
+                    continue
                 if self._goal_hit(moved, gx, gy, r):
                     continue
                 # c3 in w with o at its new place (grid: only o's window changes).
+                own = goal.own()
+                if own is None:
+                    continue
                 gw.grid.set_mask(key, gw.grid.mask_for(moved))
                 call.stats.c3_searches += 1
                 c3 = transit(
-                    gw.grid, gw.search, (sx, sy), (gx, gy), Kind.TRANSIT_AFTER, call.q_goal.yaw
+                    gw.grid,
+                    gw.search,
+                    (sx, sy),
+                    (gx, gy),
+                    Kind.TRANSIT_AFTER,
+                    call.q_goal.yaw,
+                    goal_cell=own.cell,
+                    heuristic=own.field,
                 )
                 if c3 is None:
                     continue
+                total = leg.cost + cfg.push_cost * dist + c3.cost
+                if total >= best.cost:
+                    continue
+                c1 = leg.materialise(self, call)
+                if c1 is None:
+                    continue
                 c2 = straight(Kind.PUSH, q_m.xy, (sx, sy), cfg.push_cost, q_m.yaw)
                 p = Plan(
-                    [c for c in (c0, c1, c2, c3) if c is not None],
+                    [c for c in (leg.c0, c1, c2, c3) if c is not None],
                     obstacle_id=o.id,
                     action=act,
                     push_distance=dist,

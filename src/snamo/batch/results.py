@@ -1,0 +1,514 @@
+"""The results table of a batch: ``results.csv``, one row per (job, goal).
+
+Written as the batch goes: each job's rows are appended in one write, then
+flushed and fsync'ed, so a batch killed at any moment loses at most the jobs in
+flight. On resume :func:`prepare_results` drops what a kill may have left
+behind (a torn last line, a job with fewer rows than its ``job_rows``) by
+rewriting the file atomically (temporary file + rename), and returns the keys
+of the complete jobs. A job that did not finish (``status`` other than ``ok``)
+has exactly one row, with empty metrics and its ``error``.
+
+Columns (:data:`COLUMNS`): the job's identity, the planner settings, world
+facts, the per-goal metrics of the report schema (``docs/report.md``), and the
+run's status, timings and host. ``path_cost`` is ``transit_length + push_cost *
+push_length``. Values are plain CSV: booleans ``true``/``false``, missing
+values empty, floats in Python's shortest round-trip form. Only the
+:data:`VOLATILE_COLUMNS` (timings, host) differ between two runs of a job.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import io
+import json
+import os
+import tempfile
+from collections.abc import Iterable, Iterator, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import IO, TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from snamo.batch.jobs import Job
+    from snamo.scenario.model import Scenario
+    from snamo.sim.report import GoalReport, RunReport
+
+RESULTS_CSV = "results.csv"
+RESULTS_PARQUET = "results.parquet"
+
+#: Job statuses: ran to its end / raised / exceeded --job-timeout / killed its worker.
+STATUSES = ("ok", "error", "timeout", "crashed")
+
+#: Planner switches recorded as their own columns (PlannerConfig's boolean fields).
+SWITCH_COLUMNS = (
+    "allow_moves",
+    "social_movability",
+    "social_placement",
+    "opening_filter",
+    "cost_bound",
+    "obstacle_ordering",
+)
+
+#: (name, type) of every column, in file order.
+COLUMNS: tuple[tuple[str, type], ...] = (
+    # identity
+    ("job_key", str),
+    ("scenario_path", str),
+    ("scenario_name", str),
+    ("scenario_sha256", str),
+    ("planner", str),
+    ("seed", int),
+    ("goal_index", int),
+    ("job_rows", int),
+    ("status", str),
+    ("error", str),
+    # planner and run settings
+    ("push_cost", float),
+    ("push_step", float),
+    ("time_budget_s", float),
+    *((s, bool) for s in SWITCH_COLUMNS),
+    ("planner_settings", str),
+    ("occlusion", bool),
+    ("max_steps_per_goal", int),
+    ("max_plans_per_goal", int),
+    ("job_timeout_s", float),
+    # world facts
+    ("obstacles", int),
+    ("movable_obstacles", int),
+    ("walls", int),
+    ("taboo_zones", int),
+    ("goals", int),
+    ("world_width", float),
+    ("world_height", float),
+    ("world_area_m2", float),
+    ("resolution", float),
+    ("grid_cells", int),
+    # per-goal metrics (docs/report.md)
+    ("goal_x", float),
+    ("goal_y", float),
+    ("goal_yaw_deg", float),
+    ("reached", bool),
+    ("failure", str),
+    ("transit_length", float),
+    ("push_length", float),
+    ("path_cost", float),
+    ("pushes", int),
+    ("failed_pushes", int),
+    ("obstacles_moved", int),
+    ("moved_ids", str),
+    ("taboo_intrusions", int),
+    ("taboo_intrusion_area", float),
+    ("taboo_intruders", str),
+    ("observations", int),
+    ("plans", int),
+    ("replans", int),
+    ("replan_reasons", str),
+    ("planning_time_s", float),
+    ("first_plan_time_s", float),
+    ("plans_timed_out", int),
+    ("steps", int),
+    ("sim_time_s", float),
+    ("goal_wall_time_s", float),
+    # provenance and timing
+    ("job_wall_time_s", float),
+    ("snamo_version", str),
+    ("host", str),
+    ("worker_pid", int),
+    ("started_at", str),
+)
+
+COLUMN_NAMES: tuple[str, ...] = tuple(n for n, _ in COLUMNS)
+COLUMN_TYPES: dict[str, type] = dict(COLUMNS)
+
+#: Columns that may differ between two runs of the same job (timings, where it ran).
+VOLATILE_COLUMNS = frozenset(
+    {
+        "planning_time_s",
+        "first_plan_time_s",
+        "goal_wall_time_s",
+        "job_wall_time_s",
+        "host",
+        "worker_pid",
+        "started_at",
+    }
+)
+
+#: Longest error message kept in the table (characters).
+MAX_ERROR = 2000
+
+Row = dict[str, Any]
+
+
+# --------------------------------------------------------------------------- building rows
+
+
+def scenario_facts(s: Scenario) -> Row:
+    """World facts of a scenario, as row values."""
+    from snamo.grid.frame import GridFrame
+
+    w = s.world
+    movable = s.robot.movable_classes
+    return {
+        "scenario_name": s.name,
+        "obstacles": len(w.obstacles),
+        "movable_obstacles": sum(o.cls in movable for o in w.obstacles.values()),
+        "walls": len(w.walls),
+        "taboo_zones": len(w.taboo_zones),
+        "goals": len(s.robot.goals),
+        "world_width": w.width,
+        "world_height": w.height,
+        "world_area_m2": w.width * w.height,
+        "resolution": s.resolution,
+        "grid_cells": GridFrame.cells_for(w.bounds, s.resolution),
+    }
+
+
+def settings_values(config: dict[str, Any]) -> Row:
+    """Row values of a planner configuration (PlannerConfig fields as a dict)."""
+    row: Row = {k: config.get(k) for k in ("push_cost", "push_step", "time_budget_s")}
+    row.update({k: config.get(k) for k in SWITCH_COLUMNS})
+    scalars = {k: v for k, v in config.items() if isinstance(v, bool | int | float | str)}
+    row["planner_settings"] = json.dumps(scalars, sort_keys=True)
+    return row
+
+
+def _goal_values(g: GoalReport, push_cost: float | None) -> Row:
+    cost = None if push_cost is None else g.transit_length + push_cost * g.push_length
+    return {
+        "goal_index": g.index,
+        "goal_x": g.goal[0],
+        "goal_y": g.goal[1],
+        "goal_yaw_deg": g.goal[2],
+        "reached": g.reached,
+        "failure": g.failure,
+        "transit_length": g.transit_length,
+        "push_length": g.push_length,
+        "path_cost": cost,
+        "pushes": g.pushes,
+        "failed_pushes": g.failed_pushes,
+        "obstacles_moved": g.obstacles_moved,
+        "moved_ids": ";".join(m.id for m in g.moved),
+        "taboo_intrusions": g.taboo_intrusions,
+        "taboo_intrusion_area": g.taboo_intrusion_area,
+        "taboo_intruders": ";".join(g.taboo_intruders),
+        "observations": g.observations,
+        "plans": g.plans,
+        "replans": g.replans,
+        "replan_reasons": json.dumps(g.replan_reasons, sort_keys=True),
+        "planning_time_s": g.planning_time_s,
+        "first_plan_time_s": g.first_plan_time_s,
+        "plans_timed_out": g.plans_timed_out,
+        "steps": g.steps,
+        "sim_time_s": g.sim_time_s,
+        "goal_wall_time_s": g.wall_time_s,
+    }
+
+
+def make_rows(
+    job: Job,
+    status: str,
+    *,
+    error: str | None = None,
+    report: RunReport | None = None,
+    facts: Row | None = None,
+    settings: Row | None = None,
+    job_timeout_s: float | None = None,
+    wall_time_s: float | None = None,
+    host: str = "",
+    worker_pid: int | None = None,
+    started_at: str = "",
+) -> list[Row]:
+    """The rows of one job: one per goal when ``status`` is ``ok``, else one row."""
+    from snamo import __version__
+
+    if status not in STATUSES:
+        raise ValueError(f"unknown job status {status!r}")
+    base: Row = dict.fromkeys(COLUMN_NAMES)
+    base.update(
+        {
+            "job_key": job.key,
+            "scenario_path": job.scenario_path,
+            "scenario_sha256": job.scenario_sha256,
+            "planner": job.planner,
+            "seed": job.seed,
+            "status": status,
+            "error": error,
+            "occlusion": job.settings.occlusion,
+            "max_steps_per_goal": job.settings.max_steps_per_goal,
+            "max_plans_per_goal": job.settings.max_plans_per_goal,
+            "job_timeout_s": job_timeout_s,
+            "job_wall_time_s": wall_time_s,
+            "snamo_version": __version__,
+            "host": host,
+            "worker_pid": worker_pid,
+            "started_at": started_at,
+        }
+    )
+    base.update(facts or {})
+    base.update(settings or {})
+    if status != "ok" or report is None or not report.goals:
+        if status == "ok":  # a scenario always has a goal; keep the invariant regardless
+            base["status"], base["error"] = "error", "the run produced no goal report"
+        base["job_rows"] = 1
+        return [base]
+    push_cost = base.get("push_cost")
+    rows = []
+    for g in report.goals:
+        row = dict(base)
+        row.update(_goal_values(g, push_cost))
+        row["job_rows"] = len(report.goals)
+        rows.append(row)
+    return rows
+
+
+# --------------------------------------------------------------------------- encoding
+
+
+def _one_line(text: str) -> str:
+    flat = " | ".join(part.strip() for part in str(text).splitlines() if part.strip())
+    return flat if len(flat) <= MAX_ERROR else flat[: MAX_ERROR - 3] + "..."
+
+
+def encode_value(value: Any) -> str:
+    """A row value as CSV text (one physical line, always)."""
+    if value is None:
+        return ""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, int):
+        return str(value)
+    return _one_line(str(value))
+
+
+def decode_value(text: str, typ: type) -> Any:
+    """The inverse of :func:`encode_value` for a column of type ``typ``."""
+    if text == "":
+        return None
+    if typ is bool:
+        if text in ("true", "True", "1"):
+            return True
+        if text in ("false", "False", "0"):
+            return False
+        raise ValueError(f"not a boolean: {text!r}")
+    if typ is int:
+        return int(text)
+    if typ is float:
+        return float(text)
+    return text
+
+
+def encode_rows(rows: Iterable[Row], columns: Sequence[str] = COLUMN_NAMES) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    for row in rows:
+        w.writerow([encode_value(row.get(c)) for c in columns])
+    return buf.getvalue()
+
+
+def header_line(columns: Sequence[str] = COLUMN_NAMES) -> str:
+    buf = io.StringIO()
+    csv.writer(buf, lineterminator="\n").writerow(columns)
+    return buf.getvalue()
+
+
+# --------------------------------------------------------------------------- reading
+
+
+@dataclass
+class ResultsFile:
+    """What :func:`read_results` found in a results file."""
+
+    rows: list[Row] = field(default_factory=list)  # rows of complete jobs, file order
+    header: list[str] = field(default_factory=list)
+    #: Statuses of the complete jobs, by key.
+    jobs: dict[str, str] = field(default_factory=dict)
+    #: Rows dropped: torn or unparsable lines, incomplete or repeated jobs.
+    dropped_rows: int = 0
+    torn_tail: bool = False
+
+    @property
+    def clean(self) -> bool:
+        return not self.dropped_rows and not self.torn_tail and self.header == list(COLUMN_NAMES)
+
+
+def _decode_row(header: Sequence[str], fields: Sequence[str]) -> Row:
+    if len(fields) != len(header):
+        raise ValueError(f"{len(fields)} fields, expected {len(header)}")
+    row: Row = dict.fromkeys(COLUMN_NAMES)
+    for name, text in zip(header, fields, strict=True):
+        typ = COLUMN_TYPES.get(name)
+        if typ is not None:
+            row[name] = decode_value(text, typ)
+    if not row["job_key"] or row["status"] not in STATUSES or not row["job_rows"]:
+        raise ValueError("missing job_key, status or job_rows")
+    return row
+
+
+def read_results(path: str | Path) -> ResultsFile:
+    """Parse a results CSV, keeping only complete jobs (each job's rows once).
+
+    A job is complete when it has exactly ``job_rows`` well-formed rows; a torn last
+    line (no final newline) and any row that does not parse are dropped, and so are
+    the other rows of a job they belonged to. A job repeated in the file is kept once
+    (its first complete occurrence).
+    """
+    p = Path(path)
+    res = ResultsFile()
+    if not p.exists():
+        return res
+    data = p.read_bytes()
+    end = data.rfind(b"\n") + 1
+    if end < len(data):
+        res.torn_tail = True
+        data = data[:end]
+    text = data.decode("utf-8", errors="replace")
+    lines = text.splitlines(keepends=True)
+    if not lines:
+        return res
+    res.header = next(csv.reader([lines[0]]))
+    groups: dict[str, list[Row]] = {}
+    order: list[str] = []
+    bad_keys: set[str] = set()
+    for line in lines[1:]:
+        if not line.strip():
+            continue
+        try:
+            fields = next(csv.reader([line]))
+            row = _decode_row(res.header, fields)
+        except (csv.Error, ValueError, StopIteration):
+            res.dropped_rows += 1
+            # the job this line belonged to is incomplete: drop it when we can tell which
+            with contextlib.suppress(Exception):
+                bad_keys.add(line.split(",", 1)[0].strip('"'))
+            continue
+        key = row["job_key"]
+        if key not in groups:
+            groups[key] = []
+            order.append(key)
+        groups[key].append(row)
+    for key in order:
+        g = groups[key]
+        n = g[0]["job_rows"]
+        complete = key not in bad_keys and len(g) >= n and all(r["job_rows"] == n for r in g[:n])
+        if not complete:
+            res.dropped_rows += len(g)
+            continue
+        res.dropped_rows += len(g) - n  # a repeated job: keep its first n rows
+        res.rows.extend(g[:n])
+        res.jobs[key] = g[0]["status"]
+    return res
+
+
+def load_rows(path: str | Path) -> list[Row]:
+    """The rows of the complete jobs of a results file or a batch folder."""
+    p = Path(path)
+    if p.is_dir():
+        p = p / RESULTS_CSV
+    if not p.exists():
+        raise FileNotFoundError(f"{p}: no results file")
+    return read_results(p).rows
+
+
+# --------------------------------------------------------------------------- writing
+
+
+def _fsync_dir(folder: Path) -> None:
+    with contextlib.suppress(OSError):
+        fd = os.open(folder, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+
+
+def write_atomic(path: Path, text: str) -> None:
+    """Replace ``path`` with ``text`` (temporary file in the same folder, fsync, rename)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".part", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+    _fsync_dir(path.parent)
+
+
+def prepare_results(path: Path, drop_keys: Iterable[str] = ()) -> ResultsFile:
+    """Make ``path`` a clean results file to append to; return its complete jobs.
+
+    Creates the file (header only) when missing. Rewrites it atomically, keeping
+    only complete jobs, when it has a torn tail, incomplete jobs, an older column set,
+    or when jobs in ``drop_keys`` (to be run again) must go.
+    """
+    res = read_results(path)
+    drop = set(drop_keys) & set(res.jobs)
+    if path.exists() and res.clean and not drop:
+        return res
+    if drop:
+        res.rows = [r for r in res.rows if r["job_key"] not in drop]
+        for k in drop:
+            del res.jobs[k]
+    write_atomic(path, header_line() + encode_rows(res.rows))
+    res.header = list(COLUMN_NAMES)
+    return res
+
+
+class ResultsWriter:
+    """Appends each job's rows to a results CSV, durably (one write, flush, fsync)."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self._f: IO[bytes] | None = open(path, "ab")  # noqa: SIM115 (closed in close())
+        self.rows_written = 0
+
+    def write_job(self, rows: Sequence[Row]) -> None:
+        assert self._f is not None, "writer is closed"
+        self._f.write(encode_rows(rows).encode("utf-8"))
+        self._f.flush()
+        os.fsync(self._f.fileno())
+        self.rows_written += len(rows)
+
+    def close(self) -> None:
+        if self._f is not None:
+            self._f.close()
+            self._f = None
+
+    def __enter__(self) -> ResultsWriter:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def write_parquet(csv_path: Path) -> Path | None:
+    """Write ``results.parquet`` beside the CSV when pyarrow is installed (else None)."""
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+    except ImportError:
+        return None
+    rows = read_results(csv_path).rows
+    types = {str: pa.string(), int: pa.int64(), float: pa.float64(), bool: pa.bool_()}
+    schema = pa.schema([(n, types[t]) for n, t in COLUMNS])
+    table = pa.Table.from_pylist(rows, schema=schema)
+    out = csv_path.with_suffix(".parquet")
+    tmp = out.with_name(out.name + ".part")
+    pq.write_table(table, tmp)
+    os.replace(tmp, out)
+    return out
+
+
+def iter_jobs(rows: Iterable[Row]) -> Iterator[tuple[str, list[Row]]]:
+    """Rows grouped by job key, in first-seen order."""
+    groups: dict[str, list[Row]] = {}
+    for r in rows:
+        groups.setdefault(r["job_key"], []).append(r)
+    yield from groups.items()

@@ -1,0 +1,259 @@
+"""``snamo batch`` and ``snamo summarize``: batch experiments and their statistics.
+
+``snamo batch SCENARIOS... --planners namo,snamo --seeds 0-4 --out results/`` runs every
+(scenario, planner, seed) job on a local process pool (or a Dask cluster with
+``--dask``), appending one row per (job, goal) to ``results/results.csv`` as jobs
+finish; rerunning the same command resumes. ``snamo summarize results/`` prints the
+per-planner statistics and writes ``summary.json`` and plots. See :mod:`snamo.batch`.
+"""
+
+from __future__ import annotations
+
+import signal
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated, Any
+
+import typer
+from rich.markup import escape
+
+from snamo.cli.common import BadInput, console, err_console, handle_errors
+
+if TYPE_CHECKING:
+    from snamo.batch.runner import BatchStats
+    from snamo.batch.worker import JobOutcome
+
+
+def _fmt_time(s: float | None) -> str:
+    if s is None:
+        return "?"
+    n = round(s)
+    h, rem = divmod(n, 3600)
+    m, sec = divmod(rem, 60)
+    return f"{h}:{m:02d}:{sec:02d}" if h else f"{m}:{sec:02d}"
+
+
+class _Bar:
+    """A rich progress bar: done / total, ok and failed, rate, elapsed and time left."""
+
+    def __init__(self, quiet: bool) -> None:
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn
+
+        self.quiet = quiet
+        self.progress = Progress(
+            TextColumn("[bold]batch"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TextColumn("[green]{task.fields[ok]} ok[/] · [red]{task.fields[failed]} failed[/]"),
+            TextColumn("· {task.fields[rate]} jobs/s · {task.fields[elapsed]} elapsed"),
+            TextColumn("· {task.fields[left]} left"),
+            console=err_console,
+            transient=False,
+            disable=quiet,
+        )
+        self.task: Any = None
+
+    def __call__(self, st: BatchStats, outcome: JobOutcome | None) -> None:
+        fields = {
+            "ok": st.by_status["ok"],
+            "failed": st.failed,
+            "rate": f"{st.rate:.2f}",
+            "elapsed": _fmt_time(st.elapsed),
+            "left": _fmt_time(st.eta) if st.done < st.to_run else "0:00",
+        }
+        if self.task is None:
+            self.progress.start()
+            self.task = self.progress.add_task("batch", total=st.to_run, **fields)
+        self.progress.update(self.task, completed=st.done, **fields)
+        if outcome is not None and outcome.status != "ok" and not self.quiet:
+            row = outcome.rows[0]
+            self.progress.console.print(
+                f"[yellow]{outcome.status}[/]: {escape(Path(row['scenario_path']).name)} · "
+                f"{row['planner']} · seed {row['seed']}: {escape(outcome.error or '')}",
+                highlight=False,
+                soft_wrap=True,
+            )
+
+    def stop(self) -> None:
+        if self.task is not None:
+            self.progress.stop()
+
+
+def _raise_interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt
+
+
+def register(app: typer.Typer) -> None:
+    @app.command()
+    @handle_errors
+    def batch(
+        scenarios: Annotated[
+            list[Path],
+            typer.Argument(
+                help="Scenario files, or folders (every *.yaml, *.yml, *.svg directly inside, "
+                "sorted by name).",
+                show_default=False,
+            ),
+        ],
+        planners: Annotated[
+            str, typer.Option("--planners", "-p", help="Comma-separated planner names.")
+        ] = "namo,snamo",
+        seeds: Annotated[
+            str, typer.Option("--seeds", "-s", help="Seeds: 0-4, or a list like 0,3,7-9.")
+        ] = "0",
+        out: Annotated[
+            Path, typer.Option("--out", "-o", help="Folder of results.csv (created).")
+        ] = Path("results"),
+        workers: Annotated[
+            int | None,
+            typer.Option(
+                "--workers",
+                "-j",
+                help="Worker processes (default: the number of CPUs).",
+                show_default=False,
+            ),
+        ] = None,
+        dask: Annotated[
+            str | None,
+            typer.Option(
+                "--dask",
+                help="Run on a Dask cluster: a scheduler address (tcp://host:8786), or "
+                "'local' for a LocalCluster of --workers processes. Needs snamo[dask].",
+                show_default=False,
+            ),
+        ] = None,
+        job_timeout: Annotated[
+            float | None,
+            typer.Option(
+                "--job-timeout",
+                help="Seconds per job: a job past it stops and is recorded 'timeout' (and "
+                "is killed at 2x + 5 s if it does not stop).",
+                show_default=False,
+            ),
+        ] = None,
+        occlusion: Annotated[
+            bool,
+            typer.Option("--occlusion", help="Sensors: walls and obstacles hide what is behind."),
+        ] = False,
+        retry_failed: Annotated[
+            bool,
+            typer.Option(
+                "--retry-failed",
+                help="Run the jobs recorded error/timeout/crashed again (their rows replaced).",
+            ),
+        ] = False,
+        quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
+    ) -> None:
+        """Run every (scenario, planner, seed) job and write a results table as it goes.
+
+        Rerunning the same command skips the jobs already in OUT/results.csv (keyed by
+        the scenario file's content, planner, seed and settings): an interrupted batch
+        resumes where it stopped.
+        """
+        from snamo.batch.jobs import (
+            BatchError,
+            JobSettings,
+            collect_scenarios,
+            expand_jobs,
+            parse_planners,
+            parse_seeds,
+        )
+        from snamo.batch.runner import run_batch
+
+        try:
+            names = parse_planners(planners)
+            seed_list = parse_seeds(seeds)
+            files = collect_scenarios(scenarios)
+            jobs = expand_jobs(files, names, seed_list, JobSettings.make(occlusion=occlusion))
+        except BatchError as e:
+            raise BadInput(str(e)) from None
+        if jobs.duplicates and not quiet:
+            err_console.print(
+                f"[yellow]note:[/] {jobs.duplicates} job(s) dropped: files with identical "
+                "content give identical jobs"
+            )
+        bar = _Bar(quiet)
+        previous = signal.getsignal(signal.SIGTERM)
+        try:
+            signal.signal(signal.SIGTERM, _raise_interrupt)
+        except ValueError:  # not the main thread
+            previous = None
+        try:
+            result = run_batch(
+                jobs.jobs,
+                out,
+                workers=workers,
+                dask=dask,
+                job_timeout=job_timeout,
+                retry_failed=retry_failed,
+                progress=bar,
+            )
+        except BatchError as e:
+            raise BadInput(str(e)) from None
+        except KeyboardInterrupt:
+            bar.stop()
+            err_console.print(
+                f"[yellow]interrupted[/]: the finished jobs are in {escape(str(out))}; "
+                "run the same command again to resume"
+            )
+            raise typer.Exit(130) from None
+        finally:
+            bar.stop()
+            if previous is not None:
+                signal.signal(signal.SIGTERM, previous)
+        st = result.stats
+        counts = ", ".join(f"{n} {s}" for s, n in sorted(st.by_status.items())) or "nothing run"
+        msg = (
+            f"{st.total} jobs: {st.skipped} already done, ran {st.done} ({counts}) "
+            f"in {_fmt_time(st.elapsed)}; results in {result.results_csv}"
+        )
+        if result.parquet is not None:
+            msg += f" and {result.parquet}"
+        console.print(escape(msg), highlight=False, soft_wrap=True)
+
+    @app.command()
+    @handle_errors
+    def summarize(
+        results: Annotated[
+            Path,
+            typer.Argument(help="A batch's folder (or its results.csv).", show_default=False),
+        ],
+        out: Annotated[
+            Path | None,
+            typer.Option(
+                "--out",
+                "-o",
+                help="Folder for summary.json and the plots (default: the results folder).",
+                show_default=False,
+            ),
+        ] = None,
+        plots: Annotated[bool, typer.Option("--plots/--no-plots", help="Write the plots.")] = True,
+    ) -> None:
+        """Per-planner statistics of a results table; writes summary.json and PNG plots.
+
+        Success rate = goals reached / goals (unfinished jobs' goals count as not
+        reached); path cost = transit_length + push_cost * push_length, over reached
+        goals; planning time per job (sum over its goals), percentiles p50/p90/p99.
+        """
+        from snamo.batch.results import RESULTS_CSV, load_rows
+        from snamo.batch.summary import summarize as make_summary
+        from snamo.batch.summary import summary_table, write_plots, write_summary
+
+        src = results / RESULTS_CSV if results.is_dir() else results
+        if not src.is_file():
+            raise BadInput(f"{results}: no results table (expected {src})")
+        rows = load_rows(src)
+        if not rows:
+            raise BadInput(f"{src}: the results table has no complete job")
+        folder = out if out is not None else src.parent
+        summary = make_summary(rows, str(src))
+        written = []
+        if plots:
+            summary["plots"] = [p.name for p in write_plots(rows, folder)]
+            written = summary["plots"]
+        path = write_summary(summary, folder / "summary.json")
+        console.print(summary_table(summary))
+        console.print(
+            escape(f"wrote {path}" + (f" and {', '.join(written)}" if written else "")),
+            highlight=False,
+            soft_wrap=True,
+        )
