@@ -82,8 +82,19 @@ def test_latched_topics_offer_transient_local(bag) -> None:
         assert "durability: volatile" in qos or t.latched
 
 
+def executed_plans(s: Scenario, res: RunResult) -> list[Any]:
+    """The plan records in the order they were executed (each once)."""
+    rp = Replay(s, res)
+    out: list[Any] = []
+    for k in range(len(rp)):
+        r = rp.plan_record(k)
+        if not out or r is not out[-1]:
+            out.append(r)
+    return out
+
+
 def test_message_counts_follow_the_trace(run, bag) -> None:
-    _s, res = run
+    s, res = run
     steps = res.trace.steps
     n = len(steps)
     count = Counter({t: len(m) for t, m in bag["msgs"].items()})
@@ -99,7 +110,7 @@ def test_message_counts_follow_the_trace(run, bag) -> None:
     pushes = sum(1 for st in steps[1:] if st.pushed is not None)
     assert pushes > 0 and count["/snamo/world"] == pushes + 1
     assert count["/snamo/events"] == sum(len(st.events) for st in steps)
-    assert count["/snamo/plan"] == count["/snamo/plan_path"] == len(res.trace.plans)
+    assert count["/snamo/plan"] == count["/snamo/plan_path"] == len(executed_plans(s, res))
     assert count["/snamo/goals"] == 2  # at the start, and when the goal was reached
 
 
@@ -198,9 +209,11 @@ def test_world_markers_have_walls_taboo_and_labels(bag) -> None:
 
 
 def test_plan_markers_one_line_strip_per_component(run, bag) -> None:
-    _, res = run
+    s, res = run
+    records = executed_plans(s, res)
+    assert len(records) >= 2  # the first plan did not know the box: a re-plan
     for (_, arr), (_, path), record in zip(
-        bag["msgs"]["/snamo/plan"], bag["msgs"]["/snamo/plan_path"], res.trace.plans, strict=True
+        bag["msgs"]["/snamo/plan"], bag["msgs"]["/snamo/plan_path"], records, strict=True
     ):
         kinds = [c.kind.value for c in record.plan.components]
         strips = [m for m in arr.markers if m.type == LINE_STRIP and m.ns != "target"]

@@ -16,7 +16,7 @@ from snamo.sim.simulator import run_scenario
 from snamo.world.world import Obstacle, Wall
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
-TIMING = {"planning_time_s", "first_plan_time_s", "wall_time_s"}
+TIMING = {"planning_time_s", "first_plan_time_s", "wall_time_s", "timings_s"}
 
 
 def untimed(d: object) -> object:

@@ -281,42 +281,36 @@ def _fmt(v: float | None, spec: str = ".2f") -> str:
 
 
 def summary_table(summary: dict[str, Any]) -> Any:
-    """The per-planner rich table ``snamo summarize`` prints."""
+    """The rich table ``snamo summarize`` prints: one column per planner."""
     from rich.table import Table
 
-    t = Table(title="Batch summary per planner", title_justify="left")
-    cols = (
-        "planner",
-        "jobs",
-        "success",
-        "path cost\nmean / median",
-        "push m\nmean / median",
-        "taboo\ntotal / per job",
-        "plan time s\np50 / p90 / p99",
-        "failed jobs\nerror / timeout / crashed",
-    )
-    for c in cols:
-        t.add_column(c, justify="left" if c == "planner" else "right")
-    for planner, s in summary["planners"].items():
-        pc, pl, tb, pt, st = (
-            s["path_cost"],
-            s["push_length"],
-            s["taboo_intrusions"],
-            s["planning_time_s"],
-            s["status"],
-        )
-        rate = s["success_rate"]
-        t.add_row(
-            planner,
-            str(s["jobs"]),
-            f"{_fmt(rate * 100 if rate is not None else None, '.1f')}% "
-            f"({s['reached']}/{s['goals']})",
-            f"{_fmt(pc['mean'])} / {_fmt(pc['median'])}",
-            f"{_fmt(pl['mean'])} / {_fmt(pl['median'])}",
-            f"{tb['total']} / {_fmt(tb['per_job'])}",
-            f"{_fmt(pt['p50'], '.3f')} / {_fmt(pt['p90'], '.3f')} / {_fmt(pt['p99'], '.3f')}",
-            f"{st['error']} / {st['timeout']} / {st['crashed']}",
-        )
+    planners = summary["planners"]
+    t = Table(title="Batch summary", title_justify="left")
+    t.add_column("metric")
+    for p in planners:
+        t.add_column(p, justify="right")
+
+    def rate(s: dict[str, Any]) -> str:
+        r = s["success_rate"]
+        pct = _fmt(r * 100 if r is not None else None, ".1f")
+        return f"{pct}% ({s['reached']}/{s['goals']})"
+
+    rows: list[tuple[str, Any]] = [
+        ("jobs", lambda s: str(s["jobs"])),
+        ("success rate (goals)", rate),
+        ("path cost mean / median", lambda s: "{} / {}".format(
+            _fmt(s["path_cost"]["mean"]), _fmt(s["path_cost"]["median"]))),
+        ("push m mean / median", lambda s: "{} / {}".format(
+            _fmt(s["push_length"]["mean"]), _fmt(s["push_length"]["median"]))),
+        ("taboo intrusions total / job", lambda s: "{} / {}".format(
+            s["taboo_intrusions"]["total"], _fmt(s["taboo_intrusions"]["per_job"]))),
+        ("plan time s p50/p90/p99", lambda s: " / ".join(
+            _fmt(s["planning_time_s"][k], ".3f") for k in ("p50", "p90", "p99"))),
+        ("ok/error/timeout/crashed", lambda s: " / ".join(
+            str(s["status"][k]) for k in STATUSES)),
+    ]  # fmt: skip
+    for label, fmt in rows:
+        t.add_row(label, *(fmt(s) for s in planners.values()))
     return t
 
 

@@ -72,6 +72,8 @@ class RunReport:
     goals: list[GoalReport] = field(default_factory=list)
     wall_time_s: float = 0.0
     snamo_version: str = ""
+    #: Wall time per activity: planning, sensing, safety (invariant checks), validity.
+    timings: dict[str, float] = field(default_factory=dict)
 
     def totals(self) -> dict[str, Any]:
         out: dict[str, Any] = {}
@@ -100,4 +102,5 @@ class RunReport:
             "goals": [g.to_dict() for g in self.goals],
             "totals": self.totals(),
             "wall_time_s": self.wall_time_s,
+            "timings_s": self.timings,
         }

@@ -127,6 +127,8 @@ class Simulation:
         self._rebuild_truth_tree()
         self._snap_version = -1
         self._snap: dict[str, KnownObstacle] = {}
+        #: Wall time spent per activity (seconds), for benchmarks.
+        self.timings = {"planning": 0.0, "sensing": 0.0, "safety": 0.0, "validity": 0.0}
 
     # -- truth ----------------------------------------------------------------------------
     def _rebuild_truth_tree(self) -> None:
@@ -167,6 +169,13 @@ class Simulation:
 
     def _check_safety(self, pushed: str | None) -> None:
         """The safety invariant on the true world, after every step."""
+        t0 = time.perf_counter()
+        try:
+            self._safety(pushed)
+        finally:
+            self.timings["safety"] += time.perf_counter() - t0
+
+    def _safety(self, pushed: str | None) -> None:
         hits = self._truth_hits_disc(Point(self.pose.x, self.pose.y), pushed)
         if hits:
             raise SafetyViolation(
@@ -183,7 +192,9 @@ class Simulation:
 
     # -- sensing --------------------------------------------------------------------------
     def _sense(self) -> list[str]:
+        t0 = time.perf_counter()
         res = self.sensors.sense(self.truth, self.knowledge, self.pose)
+        self.timings["sensing"] += time.perf_counter() - t0
         events = [f"seen {i}" for i in res.new]
         events += [f"identified {i} as {self.knowledge.obstacles[i].cls}" for i in res.identified]
         return events
@@ -191,6 +202,13 @@ class Simulation:
     # -- plan validity --------------------------------------------------------------------
     def _invalid_reason(self, ex: _Exec, new_ids: set[str]) -> str | None:
         """Why the remaining plan is no longer valid in ``w``, or None (notes, section 3)."""
+        t0 = time.perf_counter()
+        try:
+            return self._why_invalid(ex, new_ids)
+        finally:
+            self.timings["validity"] += time.perf_counter() - t0
+
+    def _why_invalid(self, ex: _Exec, new_ids: set[str]) -> str | None:
         plan, k = ex.plan, self.knowledge
         oid = plan.obstacle_id
         if oid is not None and not ex.pushing and ex.i <= self._push_index(ex):
@@ -399,7 +417,9 @@ class Simulation:
 
     # -- the loop ---------------------------------------------------------------------------
     def _make_plan(self, goal_index: int, goal: Pose, why: str, g: _GoalState) -> _Exec:
+        t0 = time.perf_counter()
         plan = self.planner.make_plan(self.knowledge, self.pose, goal)
+        self.timings["planning"] += time.perf_counter() - t0
         rep = g.report
         if rep.plans == 0:
             rep.first_plan_time_s = plan.stats.planning_time_s
@@ -547,6 +567,7 @@ class Simulation:
         for gi, goal in enumerate(s.robot.goals):
             report.goals.append(self.run_goal(gi, goal, progress))
         report.wall_time_s = time.perf_counter() - t0
+        report.timings = dict(self.timings)
         return RunResult(report, self.trace, self.truth, self.knowledge)
 
 
