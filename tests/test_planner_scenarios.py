@@ -162,3 +162,17 @@ def test_time_budget_returns_best_so_far_flagged() -> None:
     assert plan.timed_out
     assert "time budget" in plan.reason
     assert plan.stats.planning_time_s < 0.5
+
+
+def test_planner_specs_name_ablations() -> None:
+    from snamo.planners import parse_planner_spec
+
+    assert parse_planner_spec("snamo") == ("snamo", {})
+    name, settings = parse_planner_spec("snamo:opening_filter=false:push_cost=2")
+    assert name == "snamo" and settings == {"opening_filter": False, "push_cost": 2.0}
+    for bad in ("astar", "snamo:opening_filter", "snamo:nope=1", "snamo:cost_bound=maybe"):
+        with pytest.raises(ValueError):
+            parse_planner_spec(bad)
+    s = corridor_world()
+    p = make_planner("snamo:social_placement=false", s)
+    assert not p.config.social_placement and p.config.social_movability

@@ -119,6 +119,11 @@ COLUMNS: tuple[tuple[str, type], ...] = (
 )
 
 COLUMN_NAMES: tuple[str, ...] = tuple(n for n, _ in COLUMNS)
+#: The per-goal metric columns (empty in the row of a job that did not finish).
+GOAL_COLUMNS: tuple[str, ...] = (
+    "goal_index",
+    *COLUMN_NAMES[COLUMN_NAMES.index("goal_x") : COLUMN_NAMES.index("goal_wall_time_s") + 1],
+)
 COLUMN_TYPES: dict[str, type] = dict(COLUMNS)
 
 #: Columns that may differ between two runs of the same job (timings, where it ran).

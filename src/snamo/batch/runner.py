@@ -206,7 +206,7 @@ class _DaskBackend:
                     threads_per_worker=1,
                     processes=True,
                     dashboard_address=None,
-                    silence_logs=logging.ERROR,
+                    silence_logs=logging.CRITICAL,
                 )
             self.client = Client(self._cluster)
         else:

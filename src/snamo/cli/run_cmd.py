@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import json
 import math
+from importlib.resources import as_file
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import typer
+from rich.markup import escape
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
@@ -18,6 +20,16 @@ if TYPE_CHECKING:
     from snamo.sim.simulator import RunResult
 
 PLANNERS = ("navigation", "namo", "snamo")
+
+
+def check_planner(spec: str) -> None:
+    """A planner name, or ``name:field=value:...`` for an ablation (exit 2 if bad)."""
+    from snamo.planners import parse_planner_spec
+
+    try:
+        parse_planner_spec(spec)
+    except ValueError as e:
+        raise BadInput(str(e)) from None
 
 
 def parse_goals(values: list[str] | None) -> list[tuple[float, float, float]]:
@@ -36,21 +48,33 @@ def parse_goals(values: list[str] | None) -> list[tuple[float, float, float]]:
     return goals
 
 
-def prepare(scenario_path: Path | None, goals: list[str] | None) -> Scenario:
-    """Load the scenario; ``--goal`` replaces its goals (validated like the file's)."""
-    from snamo.scenario.load import scenario_from_dict
-    from snamo.scenario.write import scenario_to_dict
+def prepare(
+    scenario_path: Path | None, goals: list[str] | None, repair_start: bool = False
+) -> Scenario:
+    """Load the scenario (any supported format; the embedded default when None).
 
-    s = load_or_default(scenario_path)
-    extra = parse_goals(goals)
-    if extra:
-        data = scenario_to_dict(s)
-        data["robot"]["goals"] = [[x, y, math.degrees(yaw)] for x, y, yaw in extra]
-        src = str(s.source) if s.source else "<embedded default>"
-        s2 = scenario_from_dict(data, source=f"{src} with --goal", base_dir=None)
-        s2.source = s.source
-        return s2
-    return s
+    ``--goal`` replaces its goals (validated like the file's: a 2019 world needs
+    them unless it has a sidecar goals file); ``--repair-start`` moves a robot
+    that starts in collision to the nearest free position, and says so.
+    """
+    extra = [(x, y, math.degrees(yaw)) for x, y, yaw in parse_goals(goals)]
+    if scenario_path is None:
+        s = load_or_default(None)
+        if not extra and not repair_start:
+            return s
+        from snamo.importers import import_file
+        from snamo.scenario.load import default_scenario_path
+
+        with as_file(default_scenario_path()) as path:
+            result = import_file(path, extra or None, repair_start)
+        result.scenario.source = None
+    else:
+        from snamo.importers import import_file
+
+        result = import_file(scenario_path, extra or None, repair_start)
+    for w in result.warnings:
+        err_console.print(f"[yellow]warning:[/] {escape(w)}", highlight=False)
+    return result.scenario
 
 
 def simulate(
@@ -214,7 +238,8 @@ def register(app: typer.Typer) -> None:
             None,
             "--planner",
             "-p",
-            help="navigation | namo | snamo (default: the file's planner.algorithm).",
+            help="navigation | namo | snamo (default: the file's planner.algorithm); "
+            "settings may follow, e.g. snamo:opening_filter=false:push_cost=2.",
         ),
         out: Path = typer.Option(
             Path("snamo-out"), "--out", "-o", help="Folder for report.json and trace.jsonl."
@@ -229,6 +254,9 @@ def register(app: typer.Typer) -> None:
         ),
         occlusion: bool = typer.Option(
             False, "--occlusion", help="Sensors: walls and obstacles hide what is behind them."
+        ),
+        repair_start: bool = typer.Option(
+            False, "--repair-start", help="Move a robot that starts in collision to free space."
         ),
         trace: bool = typer.Option(True, "--trace/--no-trace", help="Write trace.jsonl."),
         quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar or table."),
@@ -258,10 +286,9 @@ def register(app: typer.Typer) -> None:
     ) -> None:
         """Simulate a scenario: sense, plan, execute, re-plan, goal after goal."""
         check_outputs({"gif": gif, "mp4": mp4, "png": png, "mcap": mcap}, every, fps, dpi)
-        s = prepare(scenario, goal)
+        s = prepare(scenario, goal, repair_start)
         name = planner or s.planner.algorithm
-        if name not in PLANNERS:
-            raise BadInput(f"--planner {name!r}: choose one of {', '.join(PLANNERS)}")
+        check_planner(name)
         result = simulate(s, name, seed, occlusion, not quiet)
         out.mkdir(parents=True, exist_ok=True)
         write_json(out / "report.json", result.report.to_dict())
@@ -291,6 +318,7 @@ def register(app: typer.Typer) -> None:
         seed: int = typer.Option(0, "--seed"),
         goal: list[str] | None = typer.Option(None, "--goal", help="x,y[,yaw_deg], repeatable."),
         occlusion: bool = typer.Option(False, "--occlusion"),
+        repair_start: bool = typer.Option(False, "--repair-start"),
         quiet: bool = typer.Option(False, "--quiet", "-q"),
         png: Path | None = typer.Option(
             None,
@@ -300,11 +328,12 @@ def register(app: typer.Typer) -> None:
     ) -> None:
         """Run several planners on one scenario and print their metrics side by side."""
         check_outputs({"png": png})
-        s = prepare(scenario, goal)
+        s = prepare(scenario, goal, repair_start)
         names = [p.strip() for p in planners.split(",") if p.strip()]
-        bad = [p for p in names if p not in PLANNERS]
-        if bad or not names:
+        if not names:
             raise BadInput(f"--planners {planners!r}: choose among {', '.join(PLANNERS)}")
+        for p in names:
+            check_planner(p)
         results = {p: simulate(s, p, seed, occlusion, not quiet) for p in names}
         table = Table(title=f"{s.name} · seed {seed}", title_justify="left")
         table.add_column("metric")

@@ -7,6 +7,7 @@ so the simulator never knows which one it drives.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from typing import Any, Protocol
 
@@ -36,12 +37,49 @@ def available_planners() -> list[str]:
     return list(_REGISTRY)
 
 
-def make_planner(name: str, scenario: Scenario, **overrides: Any) -> Planner:
-    """A planner by name for ``scenario``; ``overrides`` set PlannerConfig fields
-    (e.g. ``opening_filter=False`` for an ablation)."""
+def parse_planner_spec(spec: str) -> tuple[str, dict[str, Any]]:
+    """``"snamo:opening_filter=false:push_cost=2"`` -> ``("snamo", {...})``.
+
+    A planner name, optionally followed by ``:``-separated ``field=value``
+    settings of :class:`PlannerConfig` (booleans ``true``/``false``,
+    numbers): the way to name an ablation on the command line. Raises ValueError.
+    """
+    name, _, rest = spec.partition(":")
+    name = name.strip()
     if name not in _REGISTRY:
         raise ValueError(f"unknown planner {name!r}; choose one of {', '.join(_REGISTRY)}")
-    return _REGISTRY[name](scenario, **overrides)
+    fields_ = {f.name: f for f in dataclasses.fields(PlannerConfig)}
+    out: dict[str, Any] = {}
+    for item in filter(None, (x.strip() for x in rest.split(":"))):
+        key, eq, raw = item.partition("=")
+        key = key.strip()
+        if not eq or key not in fields_ or key == "name":
+            valid = ", ".join(k for k in fields_ if k != "name")
+            raise ValueError(
+                f"planner {spec!r}: {item!r} is not field=value with a field of {valid}"
+            )
+        default = getattr(PlannerConfig(), key)
+        raw = raw.strip()
+        try:
+            if isinstance(default, bool):
+                if raw.lower() not in ("true", "false", "1", "0", "on", "off"):
+                    raise ValueError
+                out[key] = raw.lower() in ("true", "1", "on")
+            elif default is None or isinstance(default, float):
+                out[key] = float(raw)
+            else:
+                out[key] = type(default)(raw)
+        except ValueError:
+            raise ValueError(f"planner {spec!r}: bad value {raw!r} for {key}") from None
+    return name, out
+
+
+def make_planner(name: str, scenario: Scenario, **overrides: Any) -> Planner:
+    """A planner by name for ``scenario``; ``overrides`` set PlannerConfig fields
+    (e.g. ``opening_filter=False`` for an ablation). ``name`` may carry settings
+    itself: ``"snamo:opening_filter=false"`` (see :func:`parse_planner_spec`)."""
+    base, settings = parse_planner_spec(name)
+    return _REGISTRY[base](scenario, **{**settings, **overrides})
 
 
 def _wu_levihn_factory(variant: str) -> PlannerFactory:
@@ -68,5 +106,6 @@ __all__ = [
     "PlannerConfig",
     "available_planners",
     "make_planner",
+    "parse_planner_spec",
     "register_planner",
 ]

@@ -1,0 +1,366 @@
+"""``snamo batch``: job expansion, the results table, executors, failures and resuming.
+
+The scenarios are tiny hand-written snamo/1 files (a 3 m x 2 m room, at most one box),
+so that a job takes a few tens of milliseconds; most of the time goes into starting
+worker processes. Crashes, hangs and slow jobs come from the test-only hooks of
+:mod:`snamo.batch.worker` (``SNAMO_TEST_CRASH_ON`` ...), never from real bugs.
+"""
+
+from __future__ import annotations
+
+import csv
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from snamo.batch.jobs import (
+    BatchError,
+    JobSettings,
+    collect_scenarios,
+    expand_jobs,
+    parse_planners,
+    parse_seeds,
+)
+from snamo.batch.results import (
+    COLUMN_NAMES,
+    GOAL_COLUMNS,
+    RESULTS_CSV,
+    VOLATILE_COLUMNS,
+    read_results,
+)
+from snamo.batch.runner import run_batch
+from snamo.batch.summary import sort_rows
+from snamo.sim.report import GOAL_KEYS
+
+WALLS = """\
+    - {id: s, polygon: [[-0.2, -0.2], [3.2, -0.2], [3.2, 0.0], [-0.2, 0.0]]}
+    - {id: n, polygon: [[-0.2, 2.0], [3.2, 2.0], [3.2, 2.2], [-0.2, 2.2]]}
+    - {id: w, polygon: [[-0.2, 0.0], [0.0, 0.0], [0.0, 2.0], [-0.2, 2.0]]}
+    - {id: e, polygon: [[3.0, 0.0], [3.2, 0.0], [3.2, 2.0], [3.0, 2.0]]}
+"""
+DOOR = """\
+    - {id: d1, polygon: [[1.4, 0.0], [1.6, 0.0], [1.6, 0.6], [1.4, 0.6]]}
+    - {id: d2, polygon: [[1.4, 1.4], [1.6, 1.4], [1.6, 2.0], [1.4, 2.0]]}
+"""
+
+
+def scenario_text(name: str, box: str | None, goals: str, door: bool = True) -> str:
+    """A 3 m x 2 m room, optionally split by a wall with a doorway a box may block."""
+    obstacles = f"\n    - {{id: box1, class: box, polygon: {box}, movable: true}}" if box else " []"
+    return f"""\
+format: snamo/1
+name: {name}
+resolution: 0.1
+world:
+  walls:
+{WALLS}{DOOR if door else ""}  obstacles:{obstacles}
+  taboo_zones: []
+robot:
+  radius: 0.3
+  start: [0.5, 1.0, 0.0]
+  goals: {goals}
+  movable_classes: [box]
+  push_only_classes: [box]
+  sensors:
+    geometric: {{min_range: 0.0, max_range: 3.0, fov_deg: 360.0}}
+    semantic: {{min_range: 0.0, max_range: 3.0, fov_deg: 360.0}}
+  knows: everything
+planner:
+  algorithm: snamo
+  push_cost: 1.0
+  time_budget_s: 5.0
+"""
+
+
+#: name -> (text, goals); tiny-a needs a push (a box in the doorway), tiny-c is empty.
+SCENARIOS = {
+    "a.yaml": scenario_text(
+        "tiny-a", "[[1.3, 0.75], [1.7, 0.75], [1.7, 1.25], [1.3, 1.25]]",
+        "[[2.5, 1.6, 0.0], [0.5, 0.4, 0.0]]",
+    ),
+    "b.yaml": scenario_text(
+        "tiny-b", "[[1.3, 0.8], [1.7, 0.8], [1.7, 1.2], [1.3, 1.2]]", "[[2.5, 1.6, 0.0]]"
+    ),
+    "c.yaml": scenario_text("tiny-c", None, "[[2.5, 1.0, 0.0]]", door=False),
+}  # fmt: skip
+GOALS = {"tiny-a": 2, "tiny-b": 1, "tiny-c": 1}
+BAD = "format: snamo/1\nname: broken\nresolution: -0.1\n"
+
+
+@pytest.fixture
+def scen(tmp_path: Path) -> Path:
+    d = tmp_path / "scenarios"
+    d.mkdir()
+    for name, text in SCENARIOS.items():
+        (d / name).write_text(text, encoding="utf-8")
+    return d
+
+
+def jobs_for(folder: Path, planners: str = "namo,snamo", seeds: str = "0-1"):
+    files = collect_scenarios([folder])
+    return expand_jobs(files, parse_planners(planners), parse_seeds(seeds)).jobs
+
+
+def stable(rows: list[dict]) -> list[dict]:
+    """Rows without the columns that may differ between runs, in canonical order."""
+    return [{k: v for k, v in r.items() if k not in VOLATILE_COLUMNS} for r in sort_rows(rows)]
+
+
+def by_job(rows: list[dict]) -> dict[str, list[dict]]:
+    out: dict[str, list[dict]] = {}
+    for r in rows:
+        out.setdefault(r["job_key"], []).append(r)
+    return out
+
+
+# --------------------------------------------------------------------------- jobs
+
+
+def test_parse_seeds_and_planners() -> None:
+    assert parse_seeds("0-4") == [0, 1, 2, 3, 4]
+    assert parse_seeds("0,3,7-9,3") == [0, 3, 7, 8, 9]
+    for bad in ("4-1", "a", "-1", "", "1-"):
+        with pytest.raises(BatchError):
+            parse_seeds(bad)
+    assert parse_planners("namo, snamo,namo") == ["namo", "snamo"]
+    with pytest.raises(BatchError, match="unknown planner 'nope'"):
+        parse_planners("namo,nope")
+
+
+def test_collect_and_keys(scen: Path, tmp_path: Path) -> None:
+    (scen / "x.goals.yaml").write_text("goals: []\n")  # a sidecar, not a scenario
+    (scen / "notes.txt").write_text("not a scenario\n")
+    files = collect_scenarios([scen])
+    assert [f.name for f in files] == ["a.yaml", "b.yaml", "c.yaml"]
+    with pytest.raises(BatchError, match="no such file"):
+        collect_scenarios([tmp_path / "missing"])
+    jobs = expand_jobs(files, ["namo", "snamo"], [0, 1]).jobs
+    assert len(jobs) == 12 and len({j.key for j in jobs}) == 12
+    assert [(Path(j.scenario_path).name, j.planner, j.seed) for j in jobs[:3]] == [
+        ("a.yaml", "namo", 0),
+        ("a.yaml", "namo", 1),
+        ("a.yaml", "snamo", 0),
+    ]
+    # the key follows the content, not the path; settings are part of it
+    moved = tmp_path / "elsewhere.yaml"
+    moved.write_bytes((scen / "a.yaml").read_bytes())
+    same = expand_jobs([moved], ["namo"], [0]).jobs[0]
+    assert same.key == jobs[0].key
+    occl = expand_jobs([moved], ["namo"], [0], JobSettings.make(occlusion=True)).jobs[0]
+    assert occl.key != same.key
+    dup = expand_jobs([scen / "a.yaml", moved], ["namo"], [0])
+    assert len(dup.jobs) == 1 and dup.duplicates == 1
+
+
+# --------------------------------------------------------------------------- executors
+
+
+def test_process_pool_and_dask_give_the_same_rows(scen: Path, tmp_path: Path) -> None:
+    pytest.importorskip("distributed")
+    (scen / "z_bad.yaml").write_text(BAD, encoding="utf-8")
+    jobs = jobs_for(scen)
+    assert len(jobs) == 16
+    pool = run_batch(jobs, tmp_path / "pool", workers=1, hooks=())
+    dask = run_batch(jobs, tmp_path / "dask", workers=2, dask="local", hooks=())
+    assert pool.stats.by_status == dask.stats.by_status == {"ok": 12, "error": 4}
+    rows_p = read_results(pool.results_csv).rows
+    rows_d = read_results(dask.results_csv).rows
+    assert stable(rows_p) == stable(rows_d)
+
+    # one row per goal of each finished job, one row per failed job
+    assert len(rows_p) == 2 * 2 * (2 + 1 + 1) + 4
+    assert set(rows_p[0]) == set(COLUMN_NAMES)
+    assert set(GOAL_KEYS) <= set(COLUMN_NAMES)
+    for rows in by_job(rows_p).values():
+        r0 = rows[0]
+        assert r0["job_rows"] == len(rows)
+        if r0["status"] == "error":
+            assert r0["scenario_path"].endswith("z_bad.yaml") and len(rows) == 1
+            assert "resolution" in r0["error"] and r0["goal_index"] is None
+            continue
+        assert r0["status"] == "ok" and r0["error"] is None
+        assert len(rows) == GOALS[r0["scenario_name"]]
+        assert [r["goal_index"] for r in rows] == list(range(len(rows)))
+        for r in rows:
+            assert r["reached"] is True and r["failure"] is None
+            assert r["path_cost"] == pytest.approx(
+                r["transit_length"] + r["push_cost"] * r["push_length"]
+            )
+            assert r["push_cost"] == 1.0 and r["time_budget_s"] == 5.0
+            assert r["social_placement"] is (r["planner"] == "snamo")
+            assert r["world_area_m2"] == pytest.approx(3.4 * 2.4)
+            assert r["grid_cells"] == 34 * 24 and r["snamo_version"]
+            assert r["host"] and r["job_wall_time_s"] > 0
+        assert r0["obstacles"] == (0 if r0["scenario_name"] == "tiny-c" else 1)
+    a = [r for r in rows_p if r["scenario_name"] == "tiny-a" and r["goal_index"] == 0]
+    assert all(r["pushes"] >= 1 and r["push_length"] > 0 for r in a)  # the box was pushed
+
+
+def test_crash_is_recorded_and_the_rest_completes(
+    scen: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("SNAMO_TEST_CRASH_ON", "tiny-b")
+    jobs = jobs_for(scen, seeds="0")
+    res = run_batch(jobs, tmp_path / "out", workers=2)
+    assert res.stats.by_status == {"ok": 4, "crashed": 2}
+    rows = read_results(res.results_csv).rows
+    jobs_rows = by_job(rows)
+    assert set(jobs_rows) == {j.key for j in jobs}  # every job exactly once
+    for rs in jobs_rows.values():
+        name = rs[0]["scenario_name"]
+        assert rs[0]["status"] == ("crashed" if name == "tiny-b" else "ok")
+    crashed = [r for r in rows if r["status"] == "crashed"]
+    assert all("worker process died" in r["error"] for r in crashed)
+    assert all(r["obstacles"] == 1 and r["goals"] == 1 for r in crashed)  # facts known
+
+    # --retry-failed runs them again (no hook now) and replaces their rows
+    monkeypatch.delenv("SNAMO_TEST_CRASH_ON")
+    again = run_batch(jobs, tmp_path / "out", workers=1, retry_failed=True)
+    assert again.stats.skipped == 4 and again.stats.by_status == {"ok": 2}
+    final = by_job(read_results(res.results_csv).rows)
+    assert set(final) == {j.key for j in jobs}
+    assert all(rs[0]["status"] == "ok" for rs in final.values())
+
+
+def test_job_timeout_cooperative_and_hard(scen: Path, tmp_path: Path) -> None:
+    jobs = jobs_for(scen, planners="snamo", seeds="0")
+    hooks = (("slow", "tiny-a"), ("hang", "tiny-b"))
+    t0 = time.perf_counter()
+    res = run_batch(
+        jobs, tmp_path / "out", workers=2, job_timeout=0.3, hard_grace_s=0.3, hooks=hooks
+    )
+    assert time.perf_counter() - t0 < 30
+    rows = {r["scenario_name"]: r for r in read_results(res.results_csv).rows}
+    slow, hung, fine = rows["tiny-a"], rows["tiny-b"], rows["tiny-c"]
+    assert slow["status"] == "timeout" and "exceeded --job-timeout 0.3 s" in slow["error"]
+    assert 0.3 <= slow["job_wall_time_s"] < 0.9  # stopped by itself, soon after
+    assert hung["status"] == "timeout" and "hard limit of 0.9 s" in hung["error"]
+    assert fine["status"] == "ok" and fine["job_timeout_s"] == 0.3
+    assert slow["job_rows"] == hung["job_rows"] == 1
+
+
+# --------------------------------------------------------------------------- resuming
+
+
+def test_resume_after_partial_run_and_torn_line(scen: Path, tmp_path: Path) -> None:
+    jobs = jobs_for(scen)
+    out = tmp_path / "out"
+    first = run_batch(jobs[:5], out, workers=1, hooks=())
+    assert first.stats.done == 5
+    csv_path = out / RESULTS_CSV
+    lines = csv_path.read_bytes().splitlines(keepends=True)
+    # jobs[0] is tiny-a (2 goals): keep one of its rows only, then a torn half line
+    key0 = jobs[0].key
+    kept = [ln for ln in lines if not ln.startswith(key0.encode())]
+    one = next(ln for ln in lines if ln.startswith(key0.encode()))
+    torn = lines[-1][: len(lines[-1]) // 2]
+    csv_path.write_bytes(b"".join([*kept, one, torn]))
+    before = read_results(csv_path)
+    assert before.torn_tail and key0 not in before.jobs and len(before.jobs) == 4
+
+    second = run_batch(jobs, out, workers=1, hooks=())
+    assert second.stats.skipped == 4 and second.stats.done == len(jobs) - 4
+    after = read_results(csv_path)
+    assert after.clean and set(after.jobs) == {j.key for j in jobs}
+    assert len(after.rows) == sum(len(rs) for rs in by_job(after.rows).values())
+    assert sum(1 for r in after.rows if r["job_key"] == key0) == 2
+    # every physical line is a whole row; a third run has nothing to do
+    with csv_path.open(newline="") as f:
+        assert all(len(r) == len(COLUMN_NAMES) for r in csv.reader(f))
+    third = run_batch(jobs, out, workers=1, hooks=())
+    assert third.stats.to_run == 0 and third.stats.skipped == len(jobs)
+
+
+CLI_SCRIPT = """\
+import typer
+from snamo.cli import batch_cmd
+
+app = typer.Typer(add_completion=False)
+batch_cmd.register(app)
+if __name__ == "__main__":
+    app()
+"""
+
+
+def test_killed_batch_resumes_with_every_job_once(scen: Path, tmp_path: Path) -> None:
+    script = tmp_path / "cli.py"
+    script.write_text(CLI_SCRIPT)
+    out = tmp_path / "out"
+    env = dict(os.environ, SNAMO_TEST_SLOW_ON="tiny-a,tiny-b,tiny-c")
+    cmd = [sys.executable, str(script), "batch", str(scen), "--seeds", "0-1", "-o", str(out)]
+    proc = subprocess.Popen(
+        [*cmd, "-j", "1", "-q"],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,  # its own process group: the kill takes its workers too
+    )
+    csv_path = out / RESULTS_CSV
+    try:
+        deadline = time.monotonic() + 90
+        while time.monotonic() < deadline and proc.poll() is None:
+            if csv_path.exists() and len(read_results(csv_path).jobs) >= 2:
+                break
+            time.sleep(0.05)
+        assert proc.poll() is None, "the batch ended before it could be killed"
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    done_before = len(read_results(csv_path).jobs)
+    assert 2 <= done_before < 12
+    jobs = jobs_for(scen)
+    res = run_batch(jobs, out, workers=1, hooks=())
+    assert res.stats.skipped == done_before
+    final = read_results(csv_path)
+    assert final.clean and set(final.jobs) == {j.key for j in jobs}
+    assert all(len(rs) == rs[0]["job_rows"] for rs in by_job(final.rows).values())
+    assert len(final.rows) == 2 * 2 * (2 + 1 + 1)
+
+
+# --------------------------------------------------------------------------- CLI
+
+
+def test_cli_batch_and_summarize(scen: Path, tmp_path: Path) -> None:
+    import typer
+
+    from snamo.cli import batch_cmd
+
+    app = typer.Typer()
+    batch_cmd.register(app)
+    runner = CliRunner()
+    out = tmp_path / "res"
+    r = runner.invoke(
+        app, ["batch", str(scen), "--planners", "navigation", "-o", str(out), "-j", "1", "-q"]
+    )
+    assert r.exit_code == 0, r.output
+    assert "3 jobs: 0 already done, ran 3 (3 ok)" in " ".join(r.stdout.split())
+    r = runner.invoke(app, ["batch", str(scen), "--planners", "navigation", "-o", str(out), "-q"])
+    assert r.exit_code == 0 and "3 already done, ran 0" in " ".join(r.stdout.split())
+    r = runner.invoke(app, ["summarize", str(out)])
+    assert r.exit_code == 0, r.output
+    assert (out / "summary.json").is_file() and (out / "success_vs_obstacles.png").is_file()
+    for args, msg in (
+        (["batch", str(tmp_path / "nope"), "-o", str(out)], "no such file or folder"),
+        (["batch", str(scen), "--seeds", "5-2", "-o", str(out)], "range 5-2 is empty"),
+        (["batch", str(scen), "--job-timeout", "0", "-o", str(out)], "must be positive"),
+        (["summarize", str(tmp_path)], "no results table"),
+    ):
+        r = runner.invoke(app, args)
+        assert r.exit_code == 2, (args, r.output)
+        assert msg in " ".join(r.stderr.split()), r.stderr
+
+
+def test_goal_columns_cover_the_report_schema() -> None:
+    from snamo.sim.report import GoalReport
+
+    report_keys = set(GoalReport(0, [0.0, 0.0, 0.0]).to_dict())
+    # every per-goal key of the report is a column (lists flattened to *_ids / strings)
+    mapped = {"index": "goal_index", "goal": "goal_x", "moved": "moved_ids"}
+    mapped |= {"wall_time_s": "goal_wall_time_s"}
+    assert {mapped.get(k, k) for k in report_keys} <= set(GOAL_COLUMNS)
