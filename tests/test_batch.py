@@ -292,7 +292,7 @@ def test_killed_batch_resumes_with_every_job_once(scen: Path, tmp_path: Path) ->
     script = tmp_path / "cli.py"
     script.write_text(CLI_SCRIPT)
     out = tmp_path / "out"
-    env = dict(os.environ, SNAMO_TEST_SLOW_ON="tiny-a,tiny-b,tiny-c")
+    env = dict(os.environ, SNAMO_TEST_SLOW_ON="tiny-b,tiny-c")  # the tiny-a jobs come first
     cmd = [sys.executable, str(script), "batch", str(scen), "--seeds", "0-1", "-o", str(out)]
     proc = subprocess.Popen(
         [*cmd, "-j", "1", "-q"],
@@ -354,6 +354,35 @@ def test_cli_batch_and_summarize(scen: Path, tmp_path: Path) -> None:
         r = runner.invoke(app, args)
         assert r.exit_code == 2, (args, r.output)
         assert msg in " ".join(r.stderr.split()), r.stderr
+
+
+def test_dask_missing_is_a_clear_error(
+    scen: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setitem(sys.modules, "distributed", None)  # import fails as if not installed
+    with pytest.raises(BatchError, match=r"pip install 'snamo\[dask\]'"):
+        run_batch(jobs_for(scen, seeds="0"), tmp_path / "out", dask="local", hooks=())
+
+
+def test_parquet_only_with_pyarrow(
+    scen: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from snamo.batch.results import ResultsWriter, make_rows, prepare_results, write_parquet
+
+    job = jobs_for(scen, planners="navigation", seeds="0")[0]
+    path = tmp_path / RESULTS_CSV
+    prepare_results(path)
+    with ResultsWriter(path) as w:
+        w.write_job(make_rows(job, "error", error="boom", job_timeout_s=1.0))
+    try:
+        import pyarrow.parquet as pq
+    except ImportError:
+        assert write_parquet(path) is None
+    else:
+        table = pq.read_table(write_parquet(path))
+        assert table.num_rows == 1 and table.column("error").to_pylist() == ["boom"]
+    monkeypatch.setitem(sys.modules, "pyarrow", None)
+    assert write_parquet(path) is None
 
 
 def test_goal_columns_cover_the_report_schema() -> None:

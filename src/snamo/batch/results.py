@@ -69,6 +69,7 @@ COLUMNS: tuple[tuple[str, type], ...] = (
     ("time_budget_s", float),
     *((s, bool) for s in SWITCH_COLUMNS),
     ("planner_settings", str),
+    ("overrides", str),
     ("occlusion", bool),
     ("max_steps_per_goal", int),
     ("max_plans_per_goal", int),
@@ -239,6 +240,9 @@ def make_rows(
             "seed": job.seed,
             "status": status,
             "error": error,
+            "overrides": json.dumps(dict(job.settings.overrides), sort_keys=True)
+            if job.settings.overrides
+            else None,
             "occlusion": job.settings.occlusion,
             "max_steps_per_goal": job.settings.max_steps_per_goal,
             "max_plans_per_goal": job.settings.max_plans_per_goal,

@@ -55,7 +55,7 @@ from snamo.batch.results import (
     settings_values,
     write_parquet,
 )
-from snamo.batch.worker import JobOutcome, JobSpec, ping, run_job, test_hooks_from_env
+from snamo.batch.worker import JobOutcome, JobSpec, hooks_from_env, ping, run_job
 
 #: Seconds added to ``2 * --job-timeout`` for the hard limit (the watchdog's kill).
 HARD_GRACE_S = 5.0
@@ -355,8 +355,11 @@ class _Batch:
         if self.progress is not None:
             self.progress(self.stats, outcome)
 
-    def _record_parent(self, job: Job, status: str, message: str, wall: float | None = None):
-        """Rows for a job that has no outcome of its own (its worker died)."""
+    def _record_parent(
+        self, job: Job, status: str, message: str, wall: float | None = None
+    ) -> None:
+        """Rows for a job without an outcome of its own (its worker died); ``wall`` is
+        the time since its submission."""
         facts, settings = self._facts_for(job)
         rows = make_rows(
             job,
@@ -540,7 +543,7 @@ def run_batch(
                 backend = _DaskBackend(dask, n_workers)
             else:
                 backend = _PoolBackend(min(n_workers, len(todo)))
-            hooks = test_hooks_from_env() if hooks is None else hooks
+            hooks = hooks_from_env() if hooks is None else hooks
             try:
                 with ResultsWriter(csv_path) as writer:
                     _Batch(backend, writer, stats, job_timeout, hard_grace_s, hooks, progress).run(

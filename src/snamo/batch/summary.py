@@ -133,11 +133,22 @@ def planner_stats(jobs: list[list[Row]]) -> dict[str, Any]:
     }
 
 
+def group_label(row: Row) -> str:
+    """The summary group of a job: its planner, plus its run settings when not default
+    (``snamo +occlusion``, ``snamo {"opening_filter": false}``)."""
+    label = str(row.get("planner"))
+    if row.get("occlusion"):
+        label += " +occlusion"
+    if row.get("overrides"):
+        label += f" {row['overrides']}"
+    return label
+
+
 def _group_jobs(rows: Iterable[Row]) -> dict[str, list[list[Row]]]:
-    """Jobs by planner, planners and jobs in canonical order."""
+    """Jobs by :func:`group_label`, groups and jobs in canonical order."""
     out: dict[str, list[list[Row]]] = {}
     for _, job_rows in iter_jobs(sort_rows(rows)):
-        out.setdefault(job_rows[0]["planner"], []).append(job_rows)
+        out.setdefault(group_label(job_rows[0]), []).append(job_rows)
     return dict(sorted(out.items()))
 
 

@@ -31,7 +31,7 @@ import tempfile
 import threading
 import time
 from collections import OrderedDict
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import IO, TYPE_CHECKING, Any
@@ -73,14 +73,13 @@ class JobOutcome:
     rows: list[Row]
     error: str | None = None
     wall_time_s: float = 0.0
-    extra: dict[str, Any] = field(default_factory=dict)
 
 
 class JobTimeout(Exception):
     """The job went past its ``--job-timeout`` deadline."""
 
 
-def test_hooks_from_env(env: dict[str, str] | None = None) -> tuple[tuple[str, str], ...]:
+def hooks_from_env(env: dict[str, str] | None = None) -> tuple[tuple[str, str], ...]:
     """The test-only hooks set in ``env`` (default: this process's environment)."""
     env = dict(os.environ) if env is None else env
     return tuple((hook, env[var]) for hook, var in TEST_HOOK_VARS.items() if env.get(var))
@@ -151,7 +150,10 @@ def _load(job: Job, data: bytes) -> Scenario:
         _CACHE.move_to_end(job.scenario_sha256)
         return hit
     if sha256_bytes(data) != job.scenario_sha256:
-        raise RuntimeError("the scenario bytes shipped with the job do not match its hash")
+        raise RuntimeError(
+            "the scenario file changed since the batch started (its content no longer "
+            "matches the job's hash); run the batch again to pick up the new content"
+        )
     p = Path(job.scenario_path)
     try:
         same = p.is_file() and sha256_bytes(p.read_bytes()) == job.scenario_sha256

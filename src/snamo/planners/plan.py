@@ -71,7 +71,7 @@ class Plan:
     action: Action | None = None
     push_distance: float = 0.0
     push_cost_factor: float = 1.0
-    #: Why this plan: "transit-only", "move <id>", or why none was found.
+    #: Why this plan: "transit-only", "push <id> <d> m from its edge <i>", or why none was found.
     reason: str = "no plan"
     #: True when the time budget ran out: this is the best plan found so far.
     timed_out: bool = False
@@ -118,9 +118,4 @@ class Plan:
         if not self.found:
             return f"Plan(none: {self.reason})"
         parts = ", ".join(f"{c.kind.value} {c.length:.2f} m" for c in self.components)
-        flag = " [time budget exhausted: best so far]" if self.timed_out else ""
-        act = ""
-        if self.action is not None:
-            a = self.action
-            act = f" {a.mode} {a.obstacle_id} by {self.push_distance:.2f} m from edge {a.edge}"
-        return f"Plan(cost {self.cost:.3f}: {parts};{act} {self.reason}){flag}"
+        return f"Plan(cost {self.cost:.3f}: {parts}; {self.reason})"

@@ -509,7 +509,7 @@ class WuLevihnPlanner:
                     obstacle_id=o.id,
                     action=act,
                     push_distance=dist,
-                    reason=f"move {o.id} ({act.mode} {dist:.2f} m)",
+                    reason=f"{act.mode} {o.id} {dist:.2f} m from its edge {act.edge}",
                 )
                 if p.cost < best.cost:
                     best = p

@@ -1,0 +1,124 @@
+"""``snamo summarize``: statistics of a hand-made results table, summary.json and plots."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import typer
+from PIL import Image
+from typer.testing import CliRunner
+
+from snamo.batch.results import RESULTS_CSV, load_rows, read_results
+from snamo.batch.summary import PLOTS, summarize, write_plots
+from snamo.cli import batch_cmd
+
+# A hand-made table with a subset of the columns (the others read as missing).
+# namo: a1 ok (2 goals, both reached), a2 ok (1 goal, not reached), a3 timeout (2 goals);
+# snamo: b1 ok (2 reached), b2 crashed (goal count unknown), b3 ok (1 reached).
+HEADER = (
+    "job_key,scenario_path,planner,seed,goal_index,job_rows,status,error,push_cost,"
+    "obstacles,goals,world_area_m2,reached,transit_length,push_length,taboo_intrusions,"
+    "planning_time_s"
+)
+ROWS = """\
+a1,s/one.yaml,namo,0,0,2,ok,,2.0,2,2,10.0,true,2.0,1.0,1,0.1
+a1,s/one.yaml,namo,0,1,2,ok,,2.0,2,2,10.0,true,3.0,0.0,1,0.2
+a2,s/two.yaml,namo,0,0,1,ok,,2.0,4,1,20.0,false,1.0,0.5,0,0.5
+a3,s/three.yaml,namo,0,,1,timeout,exceeded --job-timeout 1 s,2.0,4,2,20.0,,,,,
+b1,s/one.yaml,snamo,0,0,2,ok,,2.0,2,2,10.0,true,2.0,1.0,0,1.0
+b1,s/one.yaml,snamo,0,1,2,ok,,2.0,2,2,10.0,true,1.0,2.0,0,1.0
+b2,s/four.yaml,snamo,0,,1,crashed,the worker process died,,,,,,,,,
+b3,s/two.yaml,snamo,0,0,1,ok,,2.0,4,1,20.0,true,6.0,0.0,0,4.0
+"""
+
+
+@pytest.fixture
+def results(tmp_path: Path) -> Path:
+    d = tmp_path / "res"
+    d.mkdir()
+    (d / RESULTS_CSV).write_text(HEADER + "\n" + ROWS, encoding="utf-8")
+    return d
+
+
+def test_statistics_of_a_hand_made_table(results: Path) -> None:
+    s = summarize(load_rows(results))
+    assert list(s["planners"]) == ["namo", "snamo"] and s["jobs"] == 6
+    a, b = s["planners"]["namo"], s["planners"]["snamo"]
+
+    assert a["jobs"] == 3 and a["status"] == {"ok": 2, "error": 0, "timeout": 1, "crashed": 0}
+    assert (a["goals"], a["reached"]) == (5, 2)  # the timed-out job's 2 goals count
+    assert a["success_rate"] == pytest.approx(0.4)
+    assert a["path_cost"] == pytest.approx({"mean": 3.5, "median": 3.5})  # 2+2*1, 3+0
+    assert a["push_length"] == pytest.approx({"mean": 0.5, "median": 0.5})
+    assert a["taboo_intrusions"]["total"] == 2
+    assert a["taboo_intrusions"]["per_job"] == pytest.approx(1.0)
+    # per-job planning time: a1 = 0.1 + 0.2, a2 = 0.5
+    assert a["planning_time_s"] == pytest.approx({"p50": 0.4, "p90": 0.48, "p99": 0.498})
+
+    assert b["status"] == {"ok": 2, "error": 0, "timeout": 0, "crashed": 1}
+    assert (b["goals"], b["reached"], b["jobs_with_unknown_goal_count"]) == (3, 3, 1)
+    assert b["success_rate"] == pytest.approx(1.0)
+    assert b["path_cost"] == pytest.approx({"mean": 5.0, "median": 5.0})  # 4, 5, 6
+    assert b["push_length"] == pytest.approx({"mean": 1.0, "median": 1.0})
+    assert b["taboo_intrusions"]["total"] == 0
+    assert b["planning_time_s"] == pytest.approx({"p50": 3.0, "p90": 3.8, "p99": 3.98})
+
+    by = {p: {d["obstacles"]: d["success_rate"] for d in v} for p, v in s["by_obstacles"].items()}
+    assert by == {"namo": {2: 1.0, 4: 0.0}, "snamo": {2: 1.0, 4: 1.0}}
+
+
+def test_row_order_does_not_matter(results: Path, tmp_path: Path) -> None:
+    other = tmp_path / "reversed.csv"
+    other.write_text(HEADER + "\n" + "".join(reversed(ROWS.splitlines(True))), encoding="utf-8")
+    assert summarize(load_rows(other)) == summarize(load_rows(results))
+
+
+def test_torn_and_incomplete_jobs_are_ignored(results: Path) -> None:
+    path = results / RESULTS_CSV
+    # b1 loses a row (killed between its two rows) and a torn half line follows
+    text = path.read_text().replace(
+        "b1,s/one.yaml,snamo,0,1,2,ok,,2.0,2,2,10.0,true,1.0,2.0,0,1.0\n", ""
+    )
+    path.write_text(text + "b9,s/x.yaml,snamo,0,0,1,o")
+    res = read_results(path)
+    assert res.torn_tail and set(res.jobs) == {"a1", "a2", "a3", "b2", "b3"}
+    assert summarize(res.rows)["planners"]["snamo"]["jobs"] == 2
+
+
+def _ink(path: Path) -> tuple[float, int]:
+    """Share of non-white pixels, and pixels of matplotlib's first colour (C0 blue)."""
+    a = np.asarray(Image.open(path).convert("RGB")).astype(int)
+    ink = float((a.sum(axis=2) < 740).mean())
+    c0 = np.abs(a - np.array([31, 119, 180])).sum(axis=2) < 40
+    return ink, int(c0.sum())
+
+
+def test_plots_exist_and_are_not_blank(results: Path, tmp_path: Path) -> None:
+    paths = write_plots(load_rows(results), tmp_path / "plots")
+    assert [p.name for p in paths] == list(PLOTS)
+    for p in paths:
+        with Image.open(p) as im:
+            assert im.format == "PNG" and im.size[0] >= 400
+        ink, c0 = _ink(p)
+        assert ink > 0.02, p.name  # axes, labels and data
+        assert c0 > 30, p.name  # the first planner's markers or line
+
+
+def test_cli_summarize_prints_and_writes(results: Path, tmp_path: Path) -> None:
+    app = typer.Typer()
+    batch_cmd.register(app)
+    out = tmp_path / "summary"
+    r = CliRunner().invoke(app, ["summarize", str(results), "--out", str(out)])
+    assert r.exit_code == 0, r.output
+    text = " ".join(r.stdout.split())
+    for frag in ("40.0% (2/5)", "100.0% (3/3)", "3.50 / 3.50", "5.00 / 5.00", "2 / 1.00"):
+        assert frag in text, frag
+    assert "0.400 / 0.480 / 0.498" in text
+    data = json.loads((out / "summary.json").read_text())
+    assert data["schema"] == "snamo-batch-summary/1"
+    assert data["planners"]["namo"]["success_rate"] == pytest.approx(0.4)
+    assert data["plots"] == list(PLOTS) and all((out / p).is_file() for p in PLOTS)
+    assert "path_cost" in data["definitions"]
