@@ -21,6 +21,7 @@ from typer.testing import CliRunner
 
 from snamo.batch.jobs import (
     BatchError,
+    Job,
     JobSettings,
     collect_scenarios,
     expand_jobs,
@@ -161,22 +162,30 @@ def test_collect_and_keys(scen: Path, tmp_path: Path) -> None:
 # --------------------------------------------------------------------------- executors
 
 
-def test_process_pool_and_dask_give_the_same_rows(scen: Path, tmp_path: Path) -> None:
-    pytest.importorskip("distributed")
-    (scen / "z_bad.yaml").write_text(BAD, encoding="utf-8")
-    jobs = jobs_for(scen)
-    assert len(jobs) == 16
-    pool = run_batch(jobs, tmp_path / "pool", workers=1, hooks=())
-    dask = run_batch(jobs, tmp_path / "dask", workers=2, dask="local", hooks=())
-    assert pool.stats.by_status == dask.stats.by_status == {"ok": 12, "error": 4}
-    rows_p = read_results(pool.results_csv).rows
-    rows_d = read_results(dask.results_csv).rows
-    assert stable(rows_p) == stable(rows_d)
+@pytest.fixture(scope="module")
+def shared(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path, list[Job]]:
+    """The module's reference batch: 3 tiny scenarios + 1 invalid file x 2 planners x
+    2 seeds, on a pool of 2 workers. Returns (scenario folder, results csv, jobs)."""
+    root = tmp_path_factory.mktemp("shared")
+    d = root / "scenarios"
+    d.mkdir()
+    for name, text in SCENARIOS.items():
+        (d / name).write_text(text, encoding="utf-8")
+    (root / "z_bad.yaml").write_text(BAD, encoding="utf-8")
+    files = collect_scenarios([d, root / "z_bad.yaml"])
+    jobs = expand_jobs(files, ["namo", "snamo"], [0, 1]).jobs
+    res = run_batch(jobs, root / "pool", workers=2, hooks=())
+    assert res.stats.by_status == {"ok": 12, "error": 4}
+    return d, res.results_csv, jobs
 
+
+def test_rows_of_a_batch(shared: tuple[Path, Path, list[Job]]) -> None:
+    rows_p = read_results(shared[1]).rows
     # one row per goal of each finished job, one row per failed job
     assert len(rows_p) == 2 * 2 * (2 + 1 + 1) + 4
     assert set(rows_p[0]) == set(COLUMN_NAMES)
     assert set(GOAL_KEYS) <= set(COLUMN_NAMES)
+    assert set(by_job(rows_p)) == {j.key for j in shared[2]}
     for rows in by_job(rows_p).values():
         r0 = rows[0]
         assert r0["job_rows"] == len(rows)
@@ -200,6 +209,14 @@ def test_process_pool_and_dask_give_the_same_rows(scen: Path, tmp_path: Path) ->
         assert r0["obstacles"] == (0 if r0["scenario_name"] == "tiny-c" else 1)
     a = [r for r in rows_p if r["scenario_name"] == "tiny-a" and r["goal_index"] == 0]
     assert all(r["pushes"] >= 1 and r["push_length"] > 0 for r in a)  # the box was pushed
+
+
+def test_dask_gives_the_same_rows(shared: tuple[Path, Path, list[Job]], tmp_path: Path) -> None:
+    pytest.importorskip("distributed")
+    _, csv_pool, jobs = shared
+    dask = run_batch(jobs, tmp_path / "dask", workers=2, dask="local", hooks=())
+    assert dask.stats.by_status == {"ok": 12, "error": 4}
+    assert stable(read_results(dask.results_csv).rows) == stable(read_results(csv_pool).rows)
 
 
 def test_crash_is_recorded_and_the_rest_completes(
@@ -248,8 +265,10 @@ def test_job_timeout_cooperative_and_hard(scen: Path, tmp_path: Path) -> None:
 # --------------------------------------------------------------------------- resuming
 
 
-def test_resume_after_partial_run_and_torn_line(scen: Path, tmp_path: Path) -> None:
-    jobs = jobs_for(scen)
+def test_resume_after_partial_run_and_torn_line(
+    shared: tuple[Path, Path, list[Job]], tmp_path: Path
+) -> None:
+    jobs = jobs_for(shared[0])
     out = tmp_path / "out"
     first = run_batch(jobs[:5], out, workers=1, hooks=())
     assert first.stats.done == 5
@@ -275,6 +294,9 @@ def test_resume_after_partial_run_and_torn_line(scen: Path, tmp_path: Path) -> N
         assert all(len(r) == len(COLUMN_NAMES) for r in csv.reader(f))
     third = run_batch(jobs, out, workers=1, hooks=())
     assert third.stats.to_run == 0 and third.stats.skipped == len(jobs)
+    # resumed, on one worker, in another order: the same rows as the 2-worker batch
+    ref = [r for r in read_results(shared[1]).rows if r["status"] == "ok"]
+    assert stable(after.rows) == stable(ref)
 
 
 CLI_SCRIPT = """\

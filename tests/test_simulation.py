@@ -6,7 +6,6 @@ import math
 from pathlib import Path
 
 import pytest
-from worlds import corridor_world, make_scenario, rect
 
 from snamo.geometry import Pose
 from snamo.scenario.load import load_scenario
@@ -14,6 +13,7 @@ from snamo.scenario.model import SensorSpec
 from snamo.sim.report import GOAL_KEYS
 from snamo.sim.simulator import run_scenario
 from snamo.world.world import Obstacle, Wall
+from worlds import corridor_world, make_scenario, rect
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 TIMING = {"planning_time_s", "first_plan_time_s", "wall_time_s", "timings_s"}
@@ -136,7 +136,9 @@ def test_goals_in_sequence_keep_the_world() -> None:
 def test_unreachable_goal_is_recorded_and_the_run_goes_on() -> None:
     walls = [Wall("split", rect(5.0, 0.0, 5.2, 6.0))]
     s = make_scenario(
-        (12.0, 6.0), walls, start=Pose(2.0, 3.0, 0.0),
+        (12.0, 6.0),
+        walls,
+        start=Pose(2.0, 3.0, 0.0),
         goals=(Pose(9.0, 3.0, 0.0), Pose(3.0, 4.0, 0.0)),
     )
     res = run_scenario(s, "snamo")

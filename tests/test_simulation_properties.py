@@ -7,8 +7,8 @@ from dataclasses import replace
 
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from random_worlds import random_scenario
 
+from random_worlds import random_scenario
 from snamo.sim.simulator import SimOptions, run_scenario
 
 OPTS = SimOptions(max_steps_per_goal=3000, max_plans_per_goal=40)

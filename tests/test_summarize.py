@@ -88,6 +88,17 @@ def test_torn_and_incomplete_jobs_are_ignored(results: Path) -> None:
     assert summarize(res.rows)["planners"]["snamo"]["jobs"] == 2
 
 
+def test_older_column_set_is_rewritten_on_resume(results: Path) -> None:
+    from snamo.batch.results import COLUMN_NAMES, prepare_results
+
+    path = results / RESULTS_CSV
+    before = read_results(path)
+    assert not before.clean  # a subset of the columns
+    after = prepare_results(path)
+    assert path.read_text().splitlines()[0].split(",") == list(COLUMN_NAMES)
+    assert after.jobs == before.jobs and read_results(path).rows == before.rows
+
+
 def _ink(path: Path) -> tuple[float, int]:
     """Share of non-white pixels, and pixels of matplotlib's first colour (C0 blue)."""
     a = np.asarray(Image.open(path).convert("RGB")).astype(int)

@@ -162,19 +162,23 @@ def parse_seeds(text: str) -> list[int]:
 
 
 def parse_planners(text: str) -> list[str]:
-    """Comma-separated planner names, checked against the registered planners."""
-    from snamo.planners import available_planners
+    """Comma-separated planner specs (a registered name, optionally with settings:
+    ``snamo:opening_filter=false``), each checked by :func:`parse_planner_spec`."""
+    from snamo.planners import available_planners, parse_planner_spec
 
     names: list[str] = []
     for p in text.split(","):
         p = p.strip()
         if p and p not in names:
             names.append(p)
-    known = available_planners()
-    bad = [p for p in names if p not in known]
-    if bad or not names:
-        what = f"unknown planner {', '.join(map(repr, bad))}" if bad else "no planner given"
-        raise BatchError(f"--planners {text!r}: {what}; choose among {', '.join(known)}")
+    if not names:
+        known = ", ".join(available_planners())
+        raise BatchError(f"--planners {text!r}: no planner given; choose among {known}")
+    for p in names:
+        try:
+            parse_planner_spec(p)
+        except ValueError as e:
+            raise BatchError(f"--planners {text!r}: {e}") from None
     return names
 
 

@@ -5,7 +5,10 @@ context where the platform has it, else ``spawn``: never ``fork``, which is unsa
 with numba's and the executor's threads), or a Dask cluster's executor
 (``distributed.Client(address).get_executor()``; ``"local"`` starts a
 ``LocalCluster`` of processes). The parent keeps at most one job per worker
-thread in flight and writes each job's rows as soon as it completes.
+thread in flight (so that a job's time since submission is its run time, which the
+failure attribution below relies on; more in flight would hide Dask's per-task
+latency for jobs of a few milliseconds, nothing more) and writes each job's rows as
+soon as it completes.
 
 Failures (the job-side limits are in :mod:`snamo.batch.worker`):
 
@@ -19,7 +22,8 @@ Failures (the job-side limits are in :mod:`snamo.batch.worker`):
   every job that was in flight is re-run *in isolation* (one job in flight), and the
   one that breaks the pool alone is recorded ``crashed`` (or ``timeout`` past the
   hard limit). Innocent jobs are run again, never recorded twice.
-* On Dask the scheduler reschedules the tasks of a dead worker itself and fails the
+* On Dask (where the watchdog kills the Dask worker process, which its nanny
+  restarts) the scheduler reschedules the tasks of a dead worker itself and fails the
   culprit with ``KilledWorker`` (``--dask local`` sets ``allowed-failures`` to 0,
   so that a crash is not retried); the parent also abandons (records ``timeout``
   and cancels) a job still unfinished a slack past the hard limit.

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import contextlib
 import faulthandler
+import functools
 import os
 import socket
 import sys
@@ -31,6 +32,7 @@ import tempfile
 import threading
 import time
 from collections import OrderedDict
+from collections.abc import Callable
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
@@ -40,7 +42,9 @@ from snamo.batch.jobs import Job, sha256_bytes
 from snamo.batch.results import Row, make_rows, scenario_facts, settings_values
 
 if TYPE_CHECKING:
+    from snamo.geometry import Pose
     from snamo.scenario.model import Scenario
+    from snamo.sim.report import GoalReport
 
 #: Test-only hooks (names of scenarios, comma-separated), read by the *parent* from its
 #: environment and shipped with each job (worker environments may be stale or remote):
@@ -173,7 +177,7 @@ def _load(job: Job, data: bytes) -> Scenario:
     return s
 
 
-#: A two-cell-wide room with a box to push: compiles/loads every kernel a run needs.
+#: A 3 m x 2 m room, a doorway, a box to push: loads (or compiles) the kernels a run needs.
 _WARMUP: dict[str, Any] = {
     "format": "snamo/1",
     "name": "warm-up",
@@ -230,11 +234,13 @@ def warm_up() -> None:
 # --------------------------------------------------------------------------- the job
 
 
+@functools.cache
 def _simulation_class() -> type:
     from snamo.sim.simulator import Simulation
 
     class DeadlineSimulation(Simulation):
-        """A simulation that stops at a deadline (checked before each goal)."""
+        """A simulation that stops at a deadline (checked before each goal, and by
+        :meth:`check` from the step callback)."""
 
         deadline: float | None = None
         timeout_s: float | None = None
@@ -246,7 +252,9 @@ def _simulation_class() -> type:
                     f"(stopped at goal {gi + 1}, step {steps})"
                 )
 
-        def run_goal(self, gi, goal, progress):  # type: ignore[no-untyped-def]
+        def run_goal(
+            self, gi: int, goal: Pose, progress: Callable[[int, int], None] | None
+        ) -> GoalReport:
             self.check(gi, 0)
             return super().run_goal(gi, goal, progress)
 

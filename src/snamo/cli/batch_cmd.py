@@ -108,7 +108,8 @@ def register(app: typer.Typer) -> None:
             typer.Option(
                 "--workers",
                 "-j",
-                help="Worker processes (default: the number of CPUs).",
+                help="Worker processes of the local pool or of --dask local "
+                "(default: the number of CPUs).",
                 show_default=False,
             ),
         ] = None,
@@ -117,7 +118,7 @@ def register(app: typer.Typer) -> None:
             typer.Option(
                 "--dask",
                 help="Run on a Dask cluster: a scheduler address (tcp://host:8786), or "
-                "'local' for a LocalCluster of --workers processes. Needs snamo[dask].",
+                "'local' for a LocalCluster of --workers processes. Needs snamo\\[dask].",
                 show_default=False,
             ),
         ] = None,

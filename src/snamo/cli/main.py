@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import typer
 
-from snamo.cli import convert_cmd, generate_cmd, run_cmd, show_cmd, validate_cmd
+from snamo.cli import batch_cmd, convert_cmd, generate_cmd, run_cmd, show_cmd, validate_cmd
 
 app = typer.Typer(
     name="snamo",
@@ -15,7 +15,7 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
 )
 
-for _module in (validate_cmd, show_cmd, convert_cmd, run_cmd, generate_cmd):
+for _module in (validate_cmd, show_cmd, convert_cmd, run_cmd, generate_cmd, batch_cmd):
     _module.register(app)
 
 
