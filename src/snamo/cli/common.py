@@ -76,3 +76,19 @@ def load_or_default(path: Path | None):  # -> Scenario
     from snamo.scenario.load import load_scenario
 
     return load_scenario(path)
+
+
+def parse_goal_option(values: list[str] | None) -> list[tuple[float, float, float]] | None:
+    """``--goal x,y[,yaw_deg]`` values as ``(x, y, yaw_deg)``; None when none given."""
+    if not values:
+        return None
+    goals = []
+    for v in values:
+        try:
+            parts = [float(p) for p in v.split(",")]
+        except ValueError:
+            parts = []
+        if len(parts) not in (2, 3):
+            raise BadInput(f"--goal {v!r}: expected x,y or x,y,yaw_deg in metres and degrees")
+        goals.append((parts[0], parts[1], parts[2] if len(parts) == 3 else 0.0))
+    return goals

@@ -14,23 +14,7 @@ from typing import Annotated
 import typer
 from rich.markup import escape
 
-from snamo.cli.common import BadInput, console, err_console, handle_errors
-
-
-def parse_goal_option(values: list[str] | None) -> list[tuple[float, float, float]] | None:
-    """``--goal x,y[,yaw_deg]`` values as ``(x, y, yaw_deg)``; None when none given."""
-    if not values:
-        return None
-    goals = []
-    for v in values:
-        try:
-            parts = [float(p) for p in v.split(",")]
-        except ValueError:
-            parts = []
-        if len(parts) not in (2, 3):
-            raise BadInput(f"--goal {v!r}: expected x,y or x,y,yaw_deg in metres and degrees")
-        goals.append((parts[0], parts[1], parts[2] if len(parts) == 3 else 0.0))
-    return goals
+from snamo.cli.common import BadInput, console, err_console, handle_errors, parse_goal_option
 
 
 @handle_errors

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import math
 from importlib.resources import as_file
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -13,7 +12,14 @@ from rich.markup import escape
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from snamo.cli.common import BadInput, console, err_console, handle_errors, load_or_default
+from snamo.cli.common import (
+    BadInput,
+    console,
+    err_console,
+    handle_errors,
+    load_or_default,
+    parse_goal_option,
+)
 
 if TYPE_CHECKING:
     from snamo.scenario.model import Scenario
@@ -32,22 +38,6 @@ def check_planner(spec: str) -> None:
         raise BadInput(str(e)) from None
 
 
-def parse_goals(values: list[str] | None) -> list[tuple[float, float, float]]:
-    """``--goal x,y[,yaw_deg]`` values as (x, y, yaw radians)."""
-    goals = []
-    for v in values or []:
-        try:
-            parts = [float(p) for p in v.split(",")]
-        except ValueError:
-            parts = []
-        if len(parts) not in (2, 3):
-            raise BadInput(f"--goal {v!r}: expected x,y or x,y,yaw_deg in metres and degrees")
-        x, y = parts[0], parts[1]
-        yaw = math.radians(parts[2]) if len(parts) == 3 else 0.0
-        goals.append((x, y, yaw))
-    return goals
-
-
 def prepare(
     scenario_path: Path | None, goals: list[str] | None, repair_start: bool = False
 ) -> Scenario:
@@ -57,7 +47,7 @@ def prepare(
     them unless it has a sidecar goals file); ``--repair-start`` moves a robot
     that starts in collision to the nearest free position, and says so.
     """
-    extra = [(x, y, math.degrees(yaw)) for x, y, yaw in parse_goals(goals)]
+    extra = parse_goal_option(goals) or []
     if scenario_path is None:
         s = load_or_default(None)
         if not extra and not repair_start:
@@ -106,32 +96,21 @@ def simulate(
 
 
 def goal_table(result: RunResult, title: str) -> Table:
+    """One row per goal and a totals row (lengths in metres, times in seconds)."""
     rep = result.report
     t = Table(title=title, title_justify="left")
-    for col in (
-        "goal",
-        "reached",
-        "transit m",
-        "push m",
-        "pushes",
-        "moved",
-        "taboo",
-        "obs.",
-        "replans",
-        "plan s",
-        "steps",
-    ):
-        t.add_column(col, justify="right")
+    for col in ("goal", "reached", "transit", "push", "pushes", "moved", "taboo", "obs",
+                "replans", "plan s", "steps"):  # fmt: skip
+        t.add_column(col, justify="left" if col in ("reached", "moved") else "right")
     for g in rep.goals:
         t.add_row(
             str(g.index + 1),
-            "[green]yes[/]" if g.reached else f"[red]no[/] ({g.failure})",
+            "[green]yes[/]" if g.reached else f"[red]no[/]: {escape(g.failure or '')}",
             f"{g.transit_length:.2f}",
             f"{g.push_length:.2f}",
             str(g.pushes),
             ", ".join(m.id for m in g.moved) or "-",
-            f"{g.taboo_intrusions}"
-            + (f" ({g.taboo_intrusion_area:.2f} m²)" if g.taboo_intrusions else ""),
+            str(g.taboo_intrusions),
             str(g.observations),
             str(g.replans),
             f"{g.planning_time_s:.3f}",
@@ -151,6 +130,10 @@ def goal_table(result: RunResult, title: str) -> Table:
         f"{tot['planning_time_s']:.3f}",
         str(tot["steps"]),
         style="bold",
+    )
+    t.caption = (
+        "lengths in m; taboo: moved obstacles in a taboo zone at the end of the goal; "
+        "obs: observation detours (c0) executed"
     )
     return t
 

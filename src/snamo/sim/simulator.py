@@ -132,6 +132,8 @@ class Simulation:
 
     # -- truth ----------------------------------------------------------------------------
     def _rebuild_truth_tree(self) -> None:
+        """Index the true obstacles (after a push moved one); also the trace's snapshot."""
+        self._truth_snap = {i: o.polygon for i, o in self.truth.obstacles.items()}
         self._obst_ids = list(self.truth.obstacles)
         polys = [self.truth.obstacles[i].polygon for i in self._obst_ids]
         self._obst_tree = STRtree(polys) if polys else None
@@ -458,7 +460,7 @@ class Simulation:
                 comp,
                 plan,
                 pushed,
-                {i: o.polygon for i, o in self.truth.obstacles.items()},
+                self._truth_snap,
                 self._known_snapshot(),
                 tuple(self.knowledge.walls),
                 tuple(events),
@@ -477,7 +479,7 @@ class Simulation:
     ) -> GoalReport:
         opt = self.options
         rep = GoalReport(gi, [goal.x, goal.y, math.degrees(goal.yaw)])
-        g = _GoalState(rep, {i: o.polygon for i, o in self.truth.obstacles.items()})
+        g = _GoalState(rep, dict(self._truth_snap))
         t0 = time.perf_counter()
         events = self._sense()
         self._record(gi, "idle", None, -1, None, ["goal " + str(gi + 1)] + events)
