@@ -90,3 +90,13 @@ def test_2019_observation_case_from_the_original_file() -> None:
     g = res.report.goals[0]
     assert g.reached and g.observations >= 1
     assert "unmovable_box" not in {m.id for m in g.moved}
+
+
+def test_namosim_two_obstacles_in_a_row_with_two_move_plans() -> None:
+    """The extension beyond the paper: a plan may move two obstacles in sequence."""
+    res = run_scenario(load_any(NAMOSIM / "1_robot_2_obstacles.svg"), "snamo:max_moves=2")
+    g = res.report.goals[0]
+    assert g.reached and g.pushes == 2
+    assert {m.id for m in g.moved} == {"box_1", "box_2"}
+    assert g.replan_reasons == {"next move": 1}
+    assert res.trace.plans[0].plan.follow_up is not None

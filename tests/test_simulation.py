@@ -145,3 +145,29 @@ def test_unreachable_goal_is_recorded_and_the_run_goes_on() -> None:
     g1, g2 = res.report.goals
     assert not g1.reached and g1.failure
     assert g2.reached
+
+
+def test_two_move_plans_clear_a_corridor_blocked_twice() -> None:
+    walls = [Wall("block_s", rect(5.0, 0.0, 9.0, 2.3)), Wall("block_n", rect(5.0, 3.7, 9.0, 6.0))]
+    obstacles = [
+        Obstacle("crate_1", "crate", rect(5.3, 2.5, 6.3, 3.5)),
+        Obstacle("crate_2", "crate", rect(7.6, 2.5, 8.6, 3.5)),
+    ]
+    s = make_scenario(
+        (14.0, 6.0),
+        walls,
+        obstacles,
+        start=Pose(2.0, 3.0, 0.0),
+        goals=(Pose(12.0, 1.5, 0.0),),
+        movable=("crate",),
+        push_only=(),
+    )
+    one = run_scenario(s, "snamo").report.goals[0]
+    assert not one.reached and one.failure == "no plan found"  # the paper's class L1
+    res = run_scenario(s, "snamo", max_moves=2)
+    g = res.report.goals[0]
+    assert g.reached and g.pushes == 2
+    assert {m.id for m in g.moved} == {"crate_1", "crate_2"}
+    first = res.trace.plans[0].plan
+    assert first.follow_up is not None and first.follow_up.obstacle_id == "crate_2"
+    assert first.cost == pytest.approx(sum(c.cost for c in first.components), rel=1e-9)

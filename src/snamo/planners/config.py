@@ -37,6 +37,9 @@ class PlannerConfig:
     manip_clearance: float = 0.01
     #: Longest push considered (metres); None = the world's diagonal.
     max_push: float | None = None
+    #: Obstacles one plan may move: 1 as in the paper (class L1); 2 searches, when no
+    #: one-move plan exists, plans that move two obstacles in sequence (extension).
+    max_moves: int = 1
 
     def with_(self, **changes: Any) -> PlannerConfig:
         return replace(self, **changes)
@@ -61,7 +64,10 @@ def config_for(variant: str, scenario: Scenario | None = None, **overrides: Any)
     if scenario is not None:
         p = scenario.planner
         base.update(
-            push_cost=p.push_cost, push_step=scenario.push_step, time_budget_s=p.time_budget_s
+            push_cost=p.push_cost,
+            push_step=scenario.push_step,
+            time_budget_s=p.time_budget_s,
+            max_moves=p.max_moves,
         )
     base.update(overrides)
     return PlannerConfig(**base)

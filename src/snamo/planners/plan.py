@@ -76,6 +76,10 @@ class Plan:
     #: True when the time budget ran out: this is the best plan found so far.
     timed_out: bool = False
     stats: PlanStats = field(default_factory=PlanStats)
+    #: Two-move plans (``max_moves = 2``): the plan from ``q_sim`` on, moving the
+    #: second obstacle; ``components`` holds both. Executors re-plan after the
+    #: first push (the notes: a new plan after each push).
+    follow_up: Plan | None = None
 
     # -- cost -------------------------------------------------------------------------
     @property

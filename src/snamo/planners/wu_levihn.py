@@ -13,7 +13,7 @@ from __future__ import annotations
 import heapq
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import shapely
@@ -41,6 +41,7 @@ from snamo.planners.transit import (
 from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
 
 _CHUNK = 16  # push steps checked per vectorised batch
+_PLACEMENTS = 4  # first moves tried per action by the two-move search
 
 
 @dataclass
@@ -63,6 +64,10 @@ class _Call:
     candidate_keys: tuple[str, ...] = ()
     goal_field: _GoalField | None = None
     goal_field_failed: bool = False
+    #: List M of this call (the planner's memory at the top level; fresh when nested).
+    memory: dict[str, float] = field(default_factory=dict)
+    #: Obstacles that are not candidates (the one a two-move plan moved first).
+    exclude: frozenset[str] = frozenset()
 
     def out_of_time(self) -> bool:
         if not self.timed_out and time.perf_counter() > self.deadline:
@@ -217,54 +222,25 @@ class WuLevihnPlanner:
         ``p_opt`` starts as the transit plan avoiding all obstacles; candidates
         are popped from the two sorted lists (``E``: Euclidean lower bounds,
         ``M``: ``min_cost`` of obstacles evaluated before) while the smaller head
-        is below ``cost(p_opt)``.
+        is below ``cost(p_opt)``. With ``max_moves = 2`` (an extension beyond the
+        paper) a plan moving two obstacles in sequence is searched when no plan
+        moving one exists.
         """
         t0 = time.perf_counter()
         cfg = self.config
         calls0 = self.gw.search.calls
-        self.gw.sync(knowledge)
-        index = ExactIndex(knowledge, self.robot.radius)
-        call = _Call(
-            knowledge,
-            index,
-            TabooLayer(knowledge.taboo_zones),
-            q_r,
-            q_goal,
-            t0 + cfg.time_budget_s,
-            Plan(reason="no plan found"),
-            PlanStats(),
-        )
         key = (knowledge.version, q_goal.x, q_goal.y)
         if key != self._memory_key:
             self._memory_key, self._memory = key, {}
-
-        if index.n_walls and not self._goal_clear_of_walls(index, q_goal):
-            call.p_opt = Plan(reason="goal overlaps a wall")
-        else:
-            gw = self.gw
-            if cfg.allow_moves:
-                # One Dijkstra from q_r: the cost of every c1 of this call, and an
-                # exact heuristic to materialise any of them (notes, section 4).
-                call.start_cell = attach(gw.grid, *q_r.xy)
-                if call.start_cell is not None:
-                    call.robot_field = gw.search.cost_field(gw.grid.occ, call.start_cell)
-                    call.start_offset = attach_offset(gw.grid, call.start_cell, *q_r.xy)
-                else:
-                    call.robot_field = np.full(gw.frame.shape, math.inf)
-            if index.disc_free(q_goal.x, q_goal.y):
-                if call.start_cell is not None:
-                    c = transit_from_field(
-                        gw.grid, gw.search, call.robot_field, q_r.xy, call.start_cell,
-                        q_goal.xy, Kind.TRANSIT, q_goal.yaw,
-                    )  # fmt: skip
-                elif cfg.allow_moves:
-                    c = None
-                else:
-                    c = transit(gw.grid, gw.search, q_r.xy, q_goal.xy, Kind.TRANSIT, q_goal.yaw)
-                if c is not None:
-                    call.p_opt = Plan([c], reason="transit-only")
-            if cfg.allow_moves:
-                self._iterate_obstacles(call)
+        call = self._new_call(knowledge, q_r, q_goal, t0 + cfg.time_budget_s, self._memory)
+        self._plan_in(call)
+        if (
+            cfg.allow_moves
+            and cfg.max_moves >= 2
+            and not call.p_opt.found
+            and not call.out_of_time()
+        ):
+            self._two_moves(call)
         plan = call.p_opt
         plan.timed_out = call.timed_out
         if call.timed_out:
@@ -276,6 +252,61 @@ class WuLevihnPlanner:
         plan.stats = s
         return plan
 
+    def _new_call(
+        self,
+        knowledge: Knowledge,
+        q_r: Pose,
+        q_goal: Pose,
+        deadline: float,
+        memory: dict[str, float],
+        exclude: frozenset[str] = frozenset(),
+        stats: PlanStats | None = None,
+    ) -> _Call:
+        self.gw.sync(knowledge)
+        return _Call(
+            knowledge,
+            ExactIndex(knowledge, self.robot.radius),
+            TabooLayer(knowledge.taboo_zones),
+            q_r,
+            q_goal,
+            deadline,
+            Plan(reason="no plan found"),
+            stats or PlanStats(),
+            memory=memory,
+            exclude=exclude,
+        )
+
+    def _plan_in(self, call: _Call) -> None:
+        """The transit plan, then the iteration over obstacles (one move per plan)."""
+        cfg, index, gw = self.config, call.index, self.gw
+        q_r, q_goal = call.q_r, call.q_goal
+        if index.n_walls and not self._goal_clear_of_walls(index, q_goal):
+            call.p_opt = Plan(reason="goal overlaps a wall")
+            return
+        if cfg.allow_moves:
+            # One Dijkstra from q_r: the cost of every c1 of this call, and an
+            # exact heuristic to materialise any of them (notes, section 4).
+            call.start_cell = attach(gw.grid, *q_r.xy)
+            if call.start_cell is not None:
+                call.robot_field = gw.search.cost_field(gw.grid.occ, call.start_cell)
+                call.start_offset = attach_offset(gw.grid, call.start_cell, *q_r.xy)
+            else:
+                call.robot_field = np.full(gw.frame.shape, math.inf)
+        if index.disc_free(q_goal.x, q_goal.y):
+            if call.start_cell is not None:
+                c = transit_from_field(
+                    gw.grid, gw.search, call.robot_field, q_r.xy, call.start_cell,
+                    q_goal.xy, Kind.TRANSIT, q_goal.yaw,
+                )  # fmt: skip
+            elif cfg.allow_moves:
+                c = None
+            else:
+                c = transit(gw.grid, gw.search, q_r.xy, q_goal.xy, Kind.TRANSIT, q_goal.yaw)
+            if c is not None:
+                call.p_opt = Plan([c], reason="transit-only")
+        if cfg.allow_moves:
+            self._iterate_obstacles(call)
+
     def _goal_clear_of_walls(self, index: ExactIndex, q: Pose) -> bool:
         hits = index.tree.query(
             shapely.points(q.x, q.y), predicate="dwithin", distance=self.robot.radius - CONTACT_TOL
@@ -285,13 +316,15 @@ class WuLevihnPlanner:
     def _iterate_obstacles(self, call: _Call) -> None:
         """Levihn 2014 iteration over candidates with the lists E and M (notes, section 3)."""
         k, cfg = call.knowledge, self.config
-        candidates = [o for o in k.obstacles.values() if self.is_candidate(k, o)]
+        candidates = [
+            o for o in k.obstacles.values() if o.id not in call.exclude and self.is_candidate(k, o)
+        ]
         call.candidate_keys = tuple(OBST + o.id for o in candidates)
         E: list[tuple[float, int, str]] = []
         M: list[tuple[float, int, str]] = []
         for order, o in enumerate(candidates):
-            if o.id in self._memory:
-                heapq.heappush(M, (self._memory[o.id], order, o.id))
+            if o.id in call.memory:
+                heapq.heappush(M, (call.memory[o.id], order, o.id))
             else:
                 heapq.heappush(E, (self._lower_bound(call, o), order, o.id))
         while E or M:
@@ -306,7 +339,7 @@ class WuLevihnPlanner:
             p = self.make_plan_for_obstacle(call, k.obstacles[oid])
             call.stats.obstacles_evaluated += 1
             if p.found:
-                self._memory[oid] = p.min_cost
+                call.memory[oid] = p.min_cost
                 if p.cost < call.p_opt.cost:
                     call.p_opt = p
 
@@ -517,6 +550,116 @@ class WuLevihnPlanner:
                         call.p_opt = p
             k = int(ks[-1])
         return best
+
+    # -- extension: two moves -------------------------------------------------------------
+    def _two_moves(self, call: _Call) -> None:
+        """Plans moving two obstacles in sequence, when no one-move plan exists.
+
+        Beyond the paper (which moves one obstacle per plan, as Wu & Levihn): for
+        each candidate ``o1`` (in list E's order) and action, the placements that
+        pass ``not-in-taboo`` and ``check-new-opening`` (here a mandatory
+        placement selector, at most :data:`_PLACEMENTS` per action) are tried as a
+        first move; from each, a nested one-move ``make-plan`` in ``w`` with ``o1``
+        moved (``o1`` no longer a candidate) gives the rest. Bounded by the best
+        plan so far (``C_est`` with the Euclidean or the field bound) and by the
+        call's time budget.
+        """
+        cfg, r = self.config, self.robot.radius
+        k, index = call.knowledge, call.index
+        shared = self._shared_goal_field(call)
+        if shared is None or call.robot_field is None or call.start_cell is None:
+            return
+        candidates = [
+            o
+            for o in k.obstacles.values()
+            if self.is_candidate(k, o) and not (cfg.social_movability and o.cls is None)
+        ]
+        candidates.sort(key=lambda o: self._lower_bound(call, o))
+        best = Plan(reason="no plan found moving one or two obstacles")
+        gx, gy = call.q_goal.x, call.q_goal.y
+        frame = self.gw.frame
+        for o1 in candidates:
+            io = index.obstacle_index(o1.id)
+            verts = ccw_vertices(o1.polygon)
+            shrunk = o1.polygon.buffer(-CONTACT_TOL, join_style="mitre")
+            shrunk_v = ccw_vertices(shrunk) if not shrunk.is_empty else verts
+            opening = OpeningCheck(o1.polygon, index.geoms, index.tree, io, r, call.q_goal.xy)
+            allow_pull = not k.push_only(o1)
+            for act in affordable_actions(o1, r, cfg.manip_clearance, cfg.push_step, allow_pull):
+                if call.out_of_time():
+                    break
+                q_m = act.q_manip
+                if not index.in_bounds(q_m.x, q_m.y, 0.0) or not index.disc_free(q_m.x, q_m.y, io):
+                    continue
+                leg = _Leg.of(self, call, act)
+                if leg is None:
+                    continue
+                ux, uy = act.direction
+                step = act.step
+                k_max = max(1, int(self._max_push / step))
+                tried, kk0, stop = 0, 0, False
+                while kk0 < k_max and tried < _PLACEMENTS and not stop and not call.timed_out:
+                    ks = np.arange(kk0 + 1, min(kk0 + _CHUNK, k_max) + 1, dtype=np.float64)
+                    ok, _, not_taboo = self._check_steps(
+                        call, io, shrunk_v, ks, ux * step, uy * step, q_m, gx, gy, r
+                    )
+                    for j, kk in enumerate(ks):
+                        dist = kk * step
+                        sx, sy = q_m.x + ux * dist, q_m.y + uy * dist
+                        so_far = leg.cost + cfg.push_cost * dist
+                        if not ok[j] or so_far + math.hypot(sx - gx, sy - gy) >= best.cost:
+                            stop = True
+                            break
+                        if cfg.social_placement and not not_taboo[j]:
+                            continue
+                        cx, cy = frame.world_to_cell(sx, sy)
+                        lb = shared.lower[cy, cx]
+                        if not math.isfinite(lb) or so_far + lb >= best.cost:
+                            continue
+                        moved = verts + (ux * dist, uy * dist)
+                        if not opening(shapely.polygons(moved), ux * dist, uy * dist):
+                            continue
+                        tried += 1
+                        rest = self._after_first_move(call, o1, moved, Pose(sx, sy, q_m.yaw))
+                        if rest is None or so_far + rest.cost >= best.cost:
+                            if tried >= _PLACEMENTS or call.out_of_time():
+                                stop = True
+                                break
+                            continue
+                        c1 = leg.materialise(self, call)
+                        if c1 is None:
+                            continue
+                        c2 = straight(Kind.PUSH, q_m.xy, (sx, sy), cfg.push_cost, q_m.yaw)
+                        best = Plan(
+                            [c1, c2, *rest.components],
+                            obstacle_id=o1.id,
+                            action=act,
+                            push_distance=dist,
+                            reason=f"{act.mode} {o1.id} {dist:.2f} m, then {rest.reason}",
+                            follow_up=rest,
+                        )
+                        if tried >= _PLACEMENTS:
+                            stop = True
+                            break
+                    kk0 = int(ks[-1])
+        if best.found:
+            call.p_opt = best
+
+    def _after_first_move(
+        self, call: _Call, o1: KnownObstacle, moved: np.ndarray, q_sim: Pose
+    ) -> Plan | None:
+        """A nested one-move make-plan from ``q_sim`` with ``o1`` at ``moved``."""
+        k2 = call.knowledge.copy()
+        k2.obstacles[o1.id] = replace(o1, polygon=shapely.polygons(moved))
+        nested = self._new_call(
+            k2, q_sim, call.q_goal, call.deadline, {}, call.exclude | {o1.id}, call.stats
+        )
+        try:
+            self._plan_in(nested)
+        finally:
+            self.gw.sync(call.knowledge)  # o1 back where it is in w
+            call.timed_out = call.timed_out or nested.timed_out
+        return nested.p_opt if nested.p_opt.found else None
 
     @staticmethod
     def _goal_hit(moved: np.ndarray, gx: float, gy: float, r: float) -> bool:

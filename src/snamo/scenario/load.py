@@ -570,7 +570,7 @@ def _build(
         knows=r.knows,
     )
     p = m.planner
-    planner = PlannerSettings(p.algorithm, p.push_step, p.push_cost, p.time_budget_s)
+    planner = PlannerSettings(p.algorithm, p.push_step, p.push_cost, p.time_budget_s, p.max_moves)
     return Scenario(
         name=m.name,
         resolution=m.resolution,

@@ -46,6 +46,8 @@ class PlannerSettings:
     push_step: float | None = None
     push_cost: float = 2.0
     time_budget_s: float = 10.0
+    #: Obstacles one plan may move: 1 as in the paper, 2 for two-move plans (extension).
+    max_moves: int = 1
 
 
 @dataclass

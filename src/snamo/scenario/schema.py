@@ -120,6 +120,7 @@ class PlannerModel(_Model):
     push_step: Annotated[Num, Field(gt=0.0)] | None = _PLANNER_DEFAULTS.push_step
     push_cost: Annotated[Num, Field(ge=1.0)] = _PLANNER_DEFAULTS.push_cost
     time_budget_s: Annotated[Num, Field(gt=0.0)] = _PLANNER_DEFAULTS.time_budget_s
+    max_moves: Annotated[int, Field(ge=1, le=2)] = _PLANNER_DEFAULTS.max_moves
 
 
 class ScenarioFile(_Model):

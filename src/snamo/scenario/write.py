@@ -71,6 +71,8 @@ def scenario_to_dict(s: Scenario) -> dict[str, Any]:
         planner["push_step"] = s.planner.push_step
     planner["push_cost"] = s.planner.push_cost
     planner["time_budget_s"] = s.planner.time_budget_s
+    if s.planner.max_moves != 1:
+        planner["max_moves"] = s.planner.max_moves
     return {
         "format": FORMAT,
         "name": s.name,

@@ -437,6 +437,9 @@ class Simulation:
         if plan.obstacle_id is not None:
             expected = self.knowledge.obstacles[plan.obstacle_id].polygon
         motions = plan_motions(plan, self.pose.x, self.pose.y, self.pose.yaw) if plan.found else []
+        if plan.follow_up is not None:  # a two-move plan: re-plan after its first push
+            first_push = next(i for i, m in enumerate(motions) if m.op == "push")
+            motions = motions[: first_push + 1]
         return _Exec(idx, plan, motions, expected=expected)
 
     def _record(
@@ -494,7 +497,9 @@ class Simulation:
                     rep.reached = True
                     self._reached = (*self._reached, gi)
                     break
-                why = "plan ended short of the goal"
+                why = (
+                    "next move" if ex.plan.follow_up is not None else "plan ended short of the goal"
+                )
             else:
                 version = self.knowledge.version
                 m = ex.current
