@@ -321,7 +321,10 @@ def test_compare_png_has_a_panel_per_planner(tmp_path: Path, states_run) -> None
     assert metrics_line(res) in texts and metrics_line(namo) in texts
     line = metrics_line(res)
     tot = res.report.totals()
-    assert line.startswith(f"reached {tot['reached']}/{tot['goals']} · taboo intrusions ")
+    final = res.report.goals[-1].taboo_intrusions
+    assert line.startswith(
+        f"reached {tot['reached']}/{tot['goals']} · moved into taboo zones {final} "
+    )
     out = render_compare_png(s, {"namo": namo, "snamo": res}, tmp_path / "c.png", dpi=30)
     assert out.exists() and out.stat().st_size > 1000
 

@@ -152,8 +152,10 @@ class _PoolBackend:
             except (BrokenProcessPool, TimeoutError):
                 ex.shutdown(wait=False, cancel_futures=True)
                 raise BatchError(
-                    "the worker processes could not start (a script that calls run_batch "
-                    "must guard its code with `if __name__ == '__main__':`)"
+                    "the worker processes could not start: they failed to import snamo "
+                    "(see the traceback the workers printed above), or a script that "
+                    "calls run_batch does not guard its code with "
+                    "`if __name__ == '__main__':`"
                 ) from None
             self._ex = ex
         return self._ex

@@ -39,11 +39,17 @@ _MIN_MAP_H = 4.2  # the legend column needs about this much
 
 
 def metrics_line(result: RunResult) -> str:
-    """``reached 2/2 · taboo intrusions 0 · path 12.33 m · push 2.00 m``."""
+    """``reached 2/2 · boxes in taboo zones 0 · path 12.33 m · push 2.00 m``.
+
+    The taboo count is of the final state (moved obstacles in a taboo zone at the
+    end of the last goal), not the report's per-goal sum.
+    """
     t = result.report.totals()
+    goals = result.report.goals
+    final = goals[-1].taboo_intrusions if goals else 0
     path = t["transit_length"] + t["push_length"]
     return (
-        f"reached {t['reached']}/{t['goals']} · taboo intrusions {t['taboo_intrusions']}"
+        f"reached {t['reached']}/{t['goals']} · moved into taboo zones {final}"
         f" · path {path:.2f} m · push {t['push_length']:.2f} m"
     )
 
