@@ -42,6 +42,8 @@ from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
 
 _CHUNK = 16  # push steps checked per vectorised batch
 _PLACEMENTS = 4  # first moves tried per action by the two-move search
+#: Two attachments of the goal point (in different grids) are at most 2*sqrt(2) cells apart.
+SHARED_SLACK_CELLS = 2.0 * math.sqrt(2.0) + 1e-9
 
 
 @dataclass
@@ -89,6 +91,7 @@ class _LazyGoalField:
 
     def __init__(self, planner: WuLevihnPlanner, call: _Call, key: str, shared: _GoalField):
         self.planner, self.call, self.key, self.shared = planner, call, key, shared
+        self.shared_slack = SHARED_SLACK_CELLS * planner.gw.frame.resolution
         self._own: _GoalField | None = None
         self._failed = False
 
@@ -100,12 +103,17 @@ class _LazyGoalField:
         return self._own
 
     def may_improve(self, cx: int, cy: int, cost_so_far: float, bound: bool) -> bool:
-        """Can a c3 from cell (cx, cy) exist, and (with ``bound``) beat p_opt?"""
-        for f in (self.shared, self._own):
+        """Can a c3 from cell (cx, cy) exist, and (with ``bound``) beat p_opt?
+
+        The shared field may have attached the goal to another cell (at most two
+        cells away) than this obstacle's search does: its bound gets that slack.
+        """
+        slack = self.shared_slack
+        for f, s in ((self.shared, slack), (self._own, 0.0)):
             if f is None:
                 continue
             lb = f.lower[cy, cx]
-            if not math.isfinite(lb) or (bound and cost_so_far + lb > self.call.p_opt.cost):
+            if not math.isfinite(lb) or (bound and cost_so_far + lb - s > self.call.p_opt.cost):
                 return False
         return True
 
@@ -613,7 +621,7 @@ class WuLevihnPlanner:
                         if cfg.social_placement and not not_taboo[j]:
                             continue
                         cx, cy = frame.world_to_cell(sx, sy)
-                        lb = shared.lower[cy, cx]
+                        lb = shared.lower[cy, cx] - SHARED_SLACK_CELLS * frame.resolution
                         if not math.isfinite(lb) or so_far + lb >= best.cost:
                             continue
                         moved = verts + (ux * dist, uy * dist)
