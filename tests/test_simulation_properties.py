@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -45,3 +46,20 @@ def test_runs_are_deterministic(seed: int) -> None:
     b = run_scenario(s, "snamo", options=OPTS)
     assert [st.pose for st in a.trace.steps] == [st.pose for st in b.trace.steps]
     assert a.report.totals()["steps"] == b.report.totals()["steps"]
+
+
+# Generated worlds in which earlier versions failed: a plan grazing a known obstacle
+# by a few millimetres (the segment joining an end point to the grid), and S-NAMO
+# leaving a box in a taboo zone when a plan was invalidated in the middle of a push.
+REGRESSIONS = [(3, 10, 8.0, 25), (4, 20, 10.0, 19), (4, 20, 10.0, 43), (6, 30, 12.0, 6)]
+
+
+@pytest.mark.parametrize(("rooms", "n", "size", "index"), REGRESSIONS)
+def test_generated_worlds_are_safe_and_social(rooms: int, n: int, size: float, index: int) -> None:
+    from snamo.worldgen import generate_world
+
+    s = generate_world(rooms, n, (size, size), 0, index=index)
+    snamo = run_scenario(s, "snamo").report  # a SafetyViolation fails the test
+    assert all(g.taboo_intrusions == 0 for g in snamo.goals)
+    namo = run_scenario(s, "namo").report
+    assert len(namo.goals) == len(snamo.goals)

@@ -13,7 +13,7 @@ import math
 import numpy as np
 import shapely
 from shapely import STRtree
-from shapely.geometry import Point
+from shapely.geometry import LineString, Point
 from shapely.geometry.base import BaseGeometry
 
 from snamo.geometry import CONTACT_TOL
@@ -75,6 +75,24 @@ class ExactIndex:
         """Is the robot disc at (x, y) clear of every known entity but ``exclude``?"""
         hits = self.tree.query(Point(x, y), predicate="dwithin", distance=self.radius - CONTACT_TOL)
         return bool(np.all(hits == exclude))
+
+    def segment_clear(
+        self,
+        ax: float,
+        ay: float,
+        bx: float,
+        by: float,
+        exclude: int = -1,
+        extra: shapely.Geometry | None = None,
+    ) -> bool:
+        """Is the robot disc swept from a to b clear of every known entity but
+        ``exclude`` (and of ``extra``, e.g. an obstacle at a simulated place)?"""
+        g = Point(ax, ay) if ax == bx and ay == by else LineString([(ax, ay), (bx, by)])
+        d = self.radius - CONTACT_TOL
+        hits = self.tree.query(g, predicate="dwithin", distance=d)
+        if bool(np.any(hits != exclude)):
+            return False
+        return extra is None or extra.distance(g) >= d
 
     def first_disc_hit(self, points: np.ndarray) -> int:
         """Index of the first point whose robot disc overlaps a known entity, or -1."""

@@ -22,7 +22,7 @@ from snamo.grid.kernels import centring_yaw_many, points_polygon_distance, polyg
 from snamo.grid.occupancy import OccupancyGrid
 from snamo.grid.search import GridSearch
 from snamo.planners.plan import Component, Kind
-from snamo.planners.transit import attach
+from snamo.planners.transit import Clear, attach, transit
 from snamo.scenario.model import SensorSpec
 from snamo.world.world import TabooZone
 
@@ -111,6 +111,7 @@ def compute_c0_c1(
     manip_yaw: float,
     field_from_robot: np.ndarray,
     max_cost: float,
+    clear: Clear | None = None,
 ) -> Observation | None:
     """The observation configuration minimising ``|c0| + |c1|`` (paper, Algorithm 1, l.1-4).
 
@@ -122,7 +123,7 @@ def compute_c0_c1(
     cells, yaws = get_qL(grid, verts, sensor)
     if cells.shape[0] == 0:
         return None
-    start = attach(grid, *q_manip)
+    start = attach(grid, *q_manip, clear)
     if start is None:
         return None
     from_manip = search.cost_field(grid.occ, start, max_cost=max_cost)
@@ -133,10 +134,10 @@ def compute_c0_c1(
     cx, cy = int(cells[k, 0]), int(cells[k, 1])
     look = grid.frame.cell_to_world(cx, cy)
     # Materialise both legs on the grid (costs equal the fields' values).
-    from snamo.planners.transit import transit
-
-    c0 = transit(grid, search, q_r, look, Kind.OBSERVATION, float(yaws[k]), goal_cell=(cx, cy))
-    c1 = transit(grid, search, look, q_manip, Kind.TRANSIT, manip_yaw)
+    c0 = transit(
+        grid, search, q_r, look, Kind.OBSERVATION, float(yaws[k]), goal_cell=(cx, cy), clear=clear
+    )
+    c1 = transit(grid, search, look, q_manip, Kind.TRANSIT, manip_yaw, goal_cell=start)
     if c0 is None or c1 is None:
         return None
     return Observation(c0, c1, float(yaws[k]))

@@ -15,6 +15,7 @@ in the same grid gives every path cost from the start without a search.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 
@@ -30,25 +31,38 @@ _OFFSETS = sorted(
 )
 
 Cell = tuple[int, int]
+#: ``clear(ax, ay, bx, by)``: is the robot disc swept from a to b clear (exact polygons)?
+Clear = Callable[[float, float, float, float], bool]
 
 
-def attach(grid: OccupancyGrid, x: float, y: float) -> Cell | None:
-    """The free cell nearest to (x, y) among the cell holding it and its 2-ring."""
+def attach(grid: OccupancyGrid, x: float, y: float, clear: Clear | None = None) -> Cell | None:
+    """The free cell nearest to (x, y) among the cell holding it and its 2-ring.
+
+    With ``clear``, only a cell whose joining segment is clear for the exact robot
+    disc: a short segment from a point close to an obstacle can dip towards one of
+    its vertices by several millimetres, which the grid cannot see.
+    """
     f: GridFrame = grid.frame
     ix, iy = f.world_to_cell(x, y)
     occ = grid.occ
     if occ[iy, ix] == 0:  # the point's own cell centre is never farther than another's
-        return (ix, iy)
-    best: Cell | None = None
-    best_d = math.inf
+        px, py = f.cell_to_world(ix, iy)
+        if clear is None or clear(x, y, px, py):
+            return (ix, iy)
+    found: list[tuple[float, Cell]] = []
     for dx, dy in _OFFSETS:
         cx, cy = ix + dx, iy + dy
-        if 0 <= cx < f.nx and 0 <= cy < f.ny and occ[cy, cx] == 0:
+        if (dx or dy) and 0 <= cx < f.nx and 0 <= cy < f.ny and occ[cy, cx] == 0:
             px, py = f.cell_to_world(cx, cy)
-            d = math.hypot(px - x, py - y)
-            if d < best_d - 1e-12:
-                best, best_d = (cx, cy), d
-    return best
+            found.append((math.hypot(px - x, py - y), (cx, cy)))
+    found.sort()
+    for _, cell in found:
+        if clear is None:
+            return cell
+        px, py = f.cell_to_world(*cell)
+        if clear(x, y, px, py):
+            return cell
+    return None
 
 
 def attach_offset(grid: OccupancyGrid, cell: Cell, x: float, y: float) -> float:
@@ -88,14 +102,16 @@ def transit(
     end_yaw: float | None = None,
     goal_cell: Cell | None = None,
     heuristic: np.ndarray | None = None,
+    clear: Clear | None = None,
 ) -> Component | None:
     """Shortest grid path from ``start`` to ``goal`` in the current grid, or None.
 
     ``heuristic``: a consistent lower-bound field of the cost to ``goal_cell``
     (metres), e.g. the cost field from it in a grid with fewer blocked cells.
+    ``clear``: exact check of the segments joining the end points to the grid.
     """
-    a = attach(grid, *start)
-    b = goal_cell if goal_cell is not None else attach(grid, *goal)
+    a = attach(grid, *start, clear)
+    b = goal_cell if goal_cell is not None else attach(grid, *goal, clear)
     if a is None or b is None or grid.occ[b[1], b[0]] != 0:
         return None
     path = search.astar(grid.occ, a, b, heuristic)
@@ -113,11 +129,13 @@ def transit_from_field(
     goal: tuple[float, float],
     kind: Kind = Kind.TRANSIT,
     end_yaw: float | None = None,
+    clear: Clear | None = None,
+    goal_cell: Cell | None = None,
 ) -> Component | None:
     """The path from ``start`` to ``goal`` given ``field``, the cost field from
     ``start_cell`` in the current grid: one A* from the goal back to the start,
     guided by the exact field, then reversed."""
-    b = attach(grid, *goal)
+    b = goal_cell if goal_cell is not None else attach(grid, *goal, clear)
     if b is None or not math.isfinite(field[b[1], b[0]]):
         return None
     path = search.astar(grid.occ, b, start_cell, field)

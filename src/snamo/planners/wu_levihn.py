@@ -32,6 +32,7 @@ from snamo.planners.social import (
     get_last_look_q,
 )
 from snamo.planners.transit import (
+    Clear,
     attach,
     attach_offset,
     straight,
@@ -97,8 +98,15 @@ class _LazyGoalField:
 
     def own(self) -> _GoalField | None:
         if self._own is None and not self._failed:
-            # Removes o wherever the simulation put it, and puts it back.
-            self._own = self.planner._goal_field(self.call, (self.key,))
+            # Removes o wherever the simulation put it, and puts it back; the goal's
+            # segment to its cell is checked against every other entity here, and
+            # against o at its new place by the caller.
+            io = self.call.index.index_of[self.key]
+
+            def clear(ax: float, ay: float, bx: float, by: float) -> bool:
+                return self.call.index.segment_clear(ax, ay, bx, by, exclude=io)
+
+            self._own = self.planner._goal_field(self.call, (self.key,), clear)
             self._failed = self._own is None
         return self._own
 
@@ -133,7 +141,7 @@ class _Leg:
     def of(cls, planner: WuLevihnPlanner, call: _Call, act: Action) -> _Leg | None:
         grid = planner.gw.grid
         q = act.q_manip
-        cell = attach(grid, q.x, q.y)
+        cell = attach(grid, q.x, q.y, call.index.segment_clear)
         if cell is None or call.robot_field is None:
             return None
         d = float(call.robot_field[cell[1], cell[0]])
@@ -148,7 +156,7 @@ class _Leg:
             q = self.q_manip
             self.c1 = transit_from_field(
                 gw.grid, gw.search, call.robot_field, call.q_r.xy, call.start_cell,
-                q.xy, Kind.TRANSIT, q.yaw,
+                q.xy, Kind.TRANSIT, q.yaw, goal_cell=self.cell,
             )  # fmt: skip
         return self.c1
 
@@ -294,7 +302,7 @@ class WuLevihnPlanner:
         if cfg.allow_moves:
             # One Dijkstra from q_r: the cost of every c1 of this call, and an
             # exact heuristic to materialise any of them (notes, section 4).
-            call.start_cell = attach(gw.grid, *q_r.xy)
+            call.start_cell = attach(gw.grid, *q_r.xy, index.segment_clear)
             if call.start_cell is not None:
                 call.robot_field = gw.search.cost_field(gw.grid.occ, call.start_cell)
                 call.start_offset = attach_offset(gw.grid, call.start_cell, *q_r.xy)
@@ -304,12 +312,15 @@ class WuLevihnPlanner:
             if call.start_cell is not None:
                 c = transit_from_field(
                     gw.grid, gw.search, call.robot_field, q_r.xy, call.start_cell,
-                    q_goal.xy, Kind.TRANSIT, q_goal.yaw,
+                    q_goal.xy, Kind.TRANSIT, q_goal.yaw, index.segment_clear,
                 )  # fmt: skip
             elif cfg.allow_moves:
                 c = None
             else:
-                c = transit(gw.grid, gw.search, q_r.xy, q_goal.xy, Kind.TRANSIT, q_goal.yaw)
+                c = transit(
+                    gw.grid, gw.search, q_r.xy, q_goal.xy, Kind.TRANSIT, q_goal.yaw,
+                    clear=index.segment_clear,
+                )  # fmt: skip
             if c is not None:
                 call.p_opt = Plan([c], reason="transit-only")
         if cfg.allow_moves:
@@ -425,6 +436,7 @@ class WuLevihnPlanner:
                         q_m.yaw,
                         call.robot_field,
                         call.p_opt.cost if cfg.cost_bound else math.inf,
+                        index.segment_clear,
                     )
                 if obs is None:
                     continue
@@ -437,7 +449,9 @@ class WuLevihnPlanner:
                 gw.grid.restore(key, saved)
         return p_best
 
-    def _goal_field(self, call: _Call, without: tuple[str, ...]) -> _GoalField | None:
+    def _goal_field(
+        self, call: _Call, without: tuple[str, ...], clear: Clear | None = None
+    ) -> _GoalField | None:
         """Cost field from the goal's cell in the grid without the obstacles ``without``.
 
         An exact lower bound of every ``c3`` of a plan moving one of them (moving
@@ -449,7 +463,7 @@ class WuLevihnPlanner:
         gw = self.gw
         saved = {key: gw.grid.remove(key) for key in without}
         try:
-            cell = attach(gw.grid, *call.q_goal.xy)
+            cell = attach(gw.grid, *call.q_goal.xy, clear)
             f = None if cell is None else gw.search.cost_field(gw.grid.occ, cell)
         finally:
             for key, mask in saved.items():
@@ -526,6 +540,13 @@ class WuLevihnPlanner:
                     continue
                 gw.grid.set_mask(key, gw.grid.mask_for(moved))
                 call.stats.c3_searches += 1
+                moved_poly = shapely.polygons(moved)
+
+                def clear(
+                    ax: float, ay: float, bx: float, by: float, _m: Polygon = moved_poly
+                ) -> bool:
+                    return call.index.segment_clear(ax, ay, bx, by, io, _m)
+
                 c3 = transit(
                     gw.grid,
                     gw.search,
@@ -535,9 +556,13 @@ class WuLevihnPlanner:
                     call.q_goal.yaw,
                     goal_cell=own.cell,
                     heuristic=own.field,
+                    clear=clear,
                 )
                 if c3 is None:
                     continue
+                tx, ty = frame.cell_to_world(*own.cell)
+                if not clear(tx, ty, gx, gy):
+                    continue  # the goal's joining segment meets o at its new place
                 total = leg.cost + cfg.push_cost * dist + c3.cost
                 if total >= best.cost:
                     continue

@@ -30,9 +30,11 @@ from snamo.sim.trace import PlanRecord, Step, Trace
 from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
 from snamo.world.world import Wall, World
 
-#: Slack of the plan-validity check beyond the contact tolerance: the planner's
-#: own paths may graze obstacles by grid sagittas of about a millimetre.
-VALIDITY_SLACK = 5e-3
+#: Slack of the plan-validity check beyond the contact tolerance: floating-point
+#: noise only. The planner keeps its paths (grid paths, the segments joining exact
+#: end points to the grid, pushes) clear by the contact tolerance, and execution
+#: tolerates exactly that: a path that grazes a known obstacle more is invalid.
+VALIDITY_SLACK = 1e-6
 
 
 class SafetyViolation(RuntimeError):
@@ -308,6 +310,11 @@ class Simulation:
             return True
         if hits([(fx, fy), (tx, ty)], oid):
             return True
+        if ex.pushing:
+            # Mid-push, only the push itself can invalidate the plan: stopping halfway
+            # could leave the obstacle in a taboo zone it was being pushed through.
+            # The rest is re-checked when the push ends (its last step changes w).
+            return False
         return len(post) > 1 and (hits(post, oid) or shapely.linestrings(post).distance(o_end) < d)
 
     # -- execution ------------------------------------------------------------------------
