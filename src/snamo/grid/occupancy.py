@@ -133,9 +133,6 @@ class OccupancyGrid:
     def mask(self, entity_id: str) -> EntityMask:
         return self._masks[entity_id]
 
-    def is_free(self, ix: int, iy: int) -> bool:
-        return self.frame.contains_cell(ix, iy) and self.occ[iy, ix] == 0
-
     def blocked(self) -> np.ndarray:
         """Boolean copy of the blocked cells (for pictures and tests, not hot paths)."""
         return self.occ != 0

@@ -9,7 +9,7 @@ candidate obstacle, action and push length (the local-optimality reference).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, replace
 from typing import Any
 
 from snamo.scenario.model import Scenario, SensorSpec
@@ -52,8 +52,6 @@ VARIANTS: dict[str, dict[str, Any]] = {
     "namo": {"social_movability": False, "social_placement": False},
     "snamo": {},
 }
-
-SWITCHES = tuple(f.name for f in fields(PlannerConfig) if f.type in ("bool", bool))
 
 
 def config_for(variant: str, scenario: Scenario | None = None, **overrides: Any) -> PlannerConfig:

@@ -94,13 +94,6 @@ class ExactIndex:
             return False
         return extra is None or extra.distance(g) >= d
 
-    def first_disc_hit(self, points: np.ndarray) -> int:
-        """Index of the first point whose robot disc overlaps a known entity, or -1."""
-        hits = self.tree.query(
-            shapely.points(points), predicate="dwithin", distance=self.radius - CONTACT_TOL
-        )
-        return int(hits[0].min()) if hits.shape[1] else -1
-
     def in_bounds(self, x: float, y: float, margin: float) -> bool:
         xmin, ymin, xmax, ymax = self.bounds
         return xmin + margin <= x <= xmax - margin and ymin + margin <= y <= ymax - margin

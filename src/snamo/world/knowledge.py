@@ -18,7 +18,7 @@ from enum import StrEnum
 
 from shapely.geometry import Polygon
 
-from snamo.world.world import Obstacle, TabooZone, Wall, World
+from snamo.world.world import TabooZone, Wall, World
 
 
 class Movability(StrEnum):
@@ -124,15 +124,3 @@ class Knowledge:
     def blacklist(self, obstacle_id: str) -> None:
         self.obstacles[obstacle_id] = replace(self.obstacles[obstacle_id], blacklisted=True)
         self._touch()
-
-    def as_world(self) -> World:
-        """The known entities as a :class:`World` (class ``"?"`` when unidentified)."""
-        return World(
-            self.bounds,
-            tuple(self.walls.values()),
-            {
-                o.id: Obstacle(o.id, o.cls or "?", o.polygon, movable=not o.blacklisted)
-                for o in self.obstacles.values()
-            },
-            self.taboo_zones,
-        )

@@ -75,9 +75,3 @@ class World:
 
     def wall_union(self) -> shapely.Geometry:
         return shapely.union_all([w.polygon for w in self.walls])
-
-    def obstacles_of_class(self) -> dict[str, list[Obstacle]]:
-        out: dict[str, list[Obstacle]] = {}
-        for o in self.obstacles.values():
-            out.setdefault(o.cls, []).append(o)
-        return out
