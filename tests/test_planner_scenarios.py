@@ -176,3 +176,12 @@ def test_planner_specs_name_ablations() -> None:
     s = corridor_world()
     p = make_planner("snamo:social_placement=false", s)
     assert not p.config.social_placement and p.config.social_movability
+
+
+def test_config_for_accepts_specs() -> None:
+    from snamo.planners.config import config_for
+
+    cfg = config_for("namo:max_moves=2:opening_filter=off", corridor_world())
+    assert cfg.name == "namo" and cfg.max_moves == 2 and not cfg.opening_filter
+    assert not cfg.social_placement  # the variant's own settings stay
+    assert config_for("snamo:max_moves=2", max_moves=1).max_moves == 1  # overrides win

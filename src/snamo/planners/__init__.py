@@ -7,12 +7,11 @@ so the simulator never knows which one it drives.
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Callable
 from typing import Any, Protocol
 
 from snamo.geometry import Pose
-from snamo.planners.config import VARIANTS, PlannerConfig, RobotModel, config_for
+from snamo.planners.config import VARIANTS, PlannerConfig, RobotModel, config_for, split_spec
 from snamo.planners.plan import Action, Component, Kind, Plan, PlanStats
 from snamo.scenario.model import Scenario
 from snamo.world.knowledge import Knowledge
@@ -40,38 +39,14 @@ def available_planners() -> list[str]:
 def parse_planner_spec(spec: str) -> tuple[str, dict[str, Any]]:
     """``"snamo:opening_filter=false:push_cost=2"`` -> ``("snamo", {...})``.
 
-    A planner name, optionally followed by ``:``-separated ``field=value``
-    settings of :class:`PlannerConfig` (booleans ``true``/``false``,
-    numbers): the way to name an ablation on the command line. Raises ValueError.
+    A registered planner name, optionally followed by ``:``-separated
+    ``field=value`` settings of :class:`PlannerConfig` (see
+    :func:`~snamo.planners.config.split_spec`). Raises ValueError.
     """
-    name, _, rest = spec.partition(":")
-    name = name.strip()
+    name, settings = split_spec(spec)
     if name not in _REGISTRY:
         raise ValueError(f"unknown planner {name!r}; choose one of {', '.join(_REGISTRY)}")
-    fields_ = {f.name: f for f in dataclasses.fields(PlannerConfig)}
-    out: dict[str, Any] = {}
-    for item in filter(None, (x.strip() for x in rest.split(":"))):
-        key, eq, raw = item.partition("=")
-        key = key.strip()
-        if not eq or key not in fields_ or key == "name":
-            valid = ", ".join(k for k in fields_ if k != "name")
-            raise ValueError(
-                f"planner {spec!r}: {item!r} is not field=value with a field of {valid}"
-            )
-        default = getattr(PlannerConfig(), key)
-        raw = raw.strip()
-        try:
-            if isinstance(default, bool):
-                if raw.lower() not in ("true", "false", "1", "0", "on", "off"):
-                    raise ValueError
-                out[key] = raw.lower() in ("true", "1", "on")
-            elif default is None or isinstance(default, float):
-                out[key] = float(raw)
-            else:
-                out[key] = type(default)(raw)
-        except ValueError:
-            raise ValueError(f"planner {spec!r}: bad value {raw!r} for {key}") from None
-    return name, out
+    return name, settings
 
 
 def make_planner(name: str, scenario: Scenario, **overrides: Any) -> Planner:

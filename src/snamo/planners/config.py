@@ -9,7 +9,7 @@ candidate obstacle, action and push length (the local-optimality reference).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
 from typing import Any
 
 from snamo.scenario.model import Scenario, SensorSpec
@@ -54,8 +54,41 @@ VARIANTS: dict[str, dict[str, Any]] = {
 }
 
 
+def split_spec(spec: str) -> tuple[str, dict[str, Any]]:
+    """``"snamo:opening_filter=false:push_cost=2"`` -> ``("snamo", {"opening_filter": False,
+    "push_cost": 2.0})``: a name, then ``:``-separated ``field=value`` settings of
+    :class:`PlannerConfig` (booleans true/false/on/off/1/0, numbers). Raises ValueError."""
+    name, _, rest = spec.partition(":")
+    fields_ = {f.name for f in fields(PlannerConfig)} - {"name"}
+    defaults = PlannerConfig()
+    out: dict[str, Any] = {}
+    for item in filter(None, (x.strip() for x in rest.split(":"))):
+        key, eq, raw = (t.strip() for t in item.partition("="))
+        if not eq or key not in fields_:
+            valid = ", ".join(sorted(fields_))
+            raise ValueError(
+                f"planner {spec!r}: {item!r} is not field=value with a field of {valid}"
+            )
+        default = getattr(defaults, key)
+        try:
+            if isinstance(default, bool):
+                if raw.lower() not in ("true", "false", "1", "0", "on", "off"):
+                    raise ValueError
+                out[key] = raw.lower() in ("true", "1", "on")
+            elif default is None or isinstance(default, float):
+                out[key] = float(raw)
+            else:
+                out[key] = type(default)(raw)
+        except ValueError:
+            raise ValueError(f"planner {spec!r}: bad value {raw!r} for {key}") from None
+    return name.strip(), out
+
+
 def config_for(variant: str, scenario: Scenario | None = None, **overrides: Any) -> PlannerConfig:
-    """The configuration of a named variant, with a scenario's planner settings applied."""
+    """The configuration of a named variant (or a spec ``name:field=value:...``), with a
+    scenario's planner settings applied, then the spec's settings, then ``overrides``."""
+    variant, settings = split_spec(variant)
+    overrides = {**settings, **overrides}
     if variant not in VARIANTS:
         raise ValueError(f"unknown planner {variant!r}; choose one of {', '.join(VARIANTS)}")
     base: dict[str, Any] = {"name": variant, **VARIANTS[variant]}
