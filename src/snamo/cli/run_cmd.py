@@ -70,8 +70,12 @@ def prepare(
 def simulate(
     s: Scenario, planner: str, seed: int, occlusion: bool, show_progress: bool
 ) -> RunResult:
+    from snamo.grid.warmup import warm_up
     from snamo.sim.simulator import SimOptions, Simulation
 
+    if show_progress:
+        with err_console.status("loading the grid kernels (compiled once, on the first run)"):
+            warm_up()
     sim = Simulation(s, planner, seed, SimOptions(occlusion=occlusion))
     if not show_progress:
         return sim.run()

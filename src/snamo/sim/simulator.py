@@ -99,6 +99,9 @@ class Simulation:
         options: SimOptions | None = None,
         **planner_overrides: object,
     ) -> None:
+        from snamo.grid.warmup import warm_up
+
+        warm_up()  # numba compilation or cache load, kept out of the reported timings
         self.scenario = scenario
         self.options = options or SimOptions()
         self.seed = seed
