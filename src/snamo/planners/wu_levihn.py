@@ -5,7 +5,9 @@ notes, sections 3-7).
 ``make_plan`` first plans a transit path avoiding every obstacle, then iterates
 over candidate obstacles in Levihn 2014 order, calling
 ``make_plan_for_obstacle`` while a candidate's lower bound can still beat the
-best plan. Only one obstacle is moved per plan (class L1).
+best plan. Only one obstacle is moved per plan (class L1); the two-move
+extension lives in :mod:`snamo.planners.two_moves`, the cost fields and legs in
+:mod:`snamo.planners.fields`.
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ from __future__ import annotations
 import heapq
 import math
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 import shapely
@@ -24,8 +26,9 @@ from snamo.geometry import CONTACT_TOL, Pose
 from snamo.grid.occupancy import polygon_vertices
 from snamo.planners.config import PlannerConfig, RobotModel
 from snamo.planners.context import OBST, ExactIndex, GridWorld, euclid
+from snamo.planners.fields import GoalField, LazyGoalField, Leg
 from snamo.planners.opening import OpeningCheck
-from snamo.planners.plan import Action, Component, Kind, Plan, PlanStats
+from snamo.planners.plan import Action, Kind, Plan, PlanStats
 from snamo.planners.social import (
     TabooLayer,
     compute_c0_c1,
@@ -41,10 +44,7 @@ from snamo.planners.transit import (
 )
 from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
 
-_CHUNK = 16  # push steps checked per vectorised batch
-_PLACEMENTS = 4  # first moves tried per action by the two-move search
-#: Two attachments of the goal point (in different grids) are at most 2*sqrt(2) cells apart.
-SHARED_SLACK_CELLS = 2.0 * math.sqrt(2.0) + 1e-9
+CHUNK = 16  # push steps checked per vectorised batch
 
 
 @dataclass
@@ -65,7 +65,7 @@ class _Call:
     start_cell: tuple[int, int] | None = None
     start_offset: float = 0.0
     candidate_keys: tuple[str, ...] = ()
-    goal_field: _GoalField | None = None
+    goal_field: GoalField | None = None
     goal_field_failed: bool = False
     #: List M of this call (the planner's memory at the top level; fresh when nested).
     memory: dict[str, float] = field(default_factory=dict)
@@ -76,89 +76,6 @@ class _Call:
         if not self.timed_out and time.perf_counter() > self.deadline:
             self.timed_out = True
         return self.timed_out
-
-
-@dataclass
-class _GoalField:
-    """Cost field from the goal cell with one obstacle removed, and its 5x5 minimum."""
-
-    cell: tuple[int, int]
-    field: np.ndarray
-    lower: np.ndarray
-
-
-class _LazyGoalField:
-    """The goal field of one obstacle, made on first need, behind the shared one."""
-
-    def __init__(self, planner: WuLevihnPlanner, call: _Call, key: str, shared: _GoalField):
-        self.planner, self.call, self.key, self.shared = planner, call, key, shared
-        self.shared_slack = SHARED_SLACK_CELLS * planner.gw.frame.resolution
-        self._own: _GoalField | None = None
-        self._failed = False
-
-    def own(self) -> _GoalField | None:
-        if self._own is None and not self._failed:
-            # Removes o wherever the simulation put it, and puts it back; the goal's
-            # segment to its cell is checked against every other entity here, and
-            # against o at its new place by the caller.
-            io = self.call.index.index_of[self.key]
-
-            def clear(ax: float, ay: float, bx: float, by: float) -> bool:
-                return self.call.index.segment_clear(ax, ay, bx, by, exclude=io)
-
-            self._own = self.planner._goal_field(self.call, (self.key,), clear)
-            self._failed = self._own is None
-        return self._own
-
-    def may_improve(self, cx: int, cy: int, cost_so_far: float, bound: bool) -> bool:
-        """Can a c3 from cell (cx, cy) exist, and (with ``bound``) beat p_opt?
-
-        The shared field may have attached the goal to another cell (at most two
-        cells away) than this obstacle's search does: its bound gets that slack.
-        """
-        slack = self.shared_slack
-        for f, s in ((self.shared, slack), (self._own, 0.0)):
-            if f is None:
-                continue
-            lb = f.lower[cy, cx]
-            if not math.isfinite(lb) or (bound and cost_so_far + lb - s > self.call.p_opt.cost):
-                return False
-        return True
-
-
-@dataclass
-class _Leg:
-    """The approach to one action's q_manip: ``c1`` (and ``c0``), costed first,
-    its path materialised only when a plan needs it."""
-
-    q_manip: Pose
-    cell: tuple[int, int]
-    cost: float
-    c0: Component | None = None
-    c1: Component | None = None
-
-    @classmethod
-    def of(cls, planner: WuLevihnPlanner, call: _Call, act: Action) -> _Leg | None:
-        grid = planner.gw.grid
-        q = act.q_manip
-        cell = attach(grid, q.x, q.y, call.index.segment_clear)
-        if cell is None or call.robot_field is None:
-            return None
-        d = float(call.robot_field[cell[1], cell[0]])
-        if not math.isfinite(d):
-            return None
-        return cls(q, cell, call.start_offset + d + attach_offset(grid, cell, q.x, q.y))
-
-    def materialise(self, planner: WuLevihnPlanner, call: _Call) -> Component | None:
-        if self.c1 is None:
-            assert call.robot_field is not None and call.start_cell is not None
-            gw = planner.gw
-            q = self.q_manip
-            self.c1 = transit_from_field(
-                gw.grid, gw.search, call.robot_field, call.q_r.xy, call.start_cell,
-                q.xy, Kind.TRANSIT, q.yaw, goal_cell=self.cell,
-            )  # fmt: skip
-        return self.c1
 
 
 def ccw_vertices(polygon: Polygon) -> np.ndarray:
@@ -398,7 +315,7 @@ class WuLevihnPlanner:
         shared = self._shared_goal_field(call)
         if shared is None:
             return p_best
-        goal = _LazyGoalField(self, call, key, shared)
+        goal = LazyGoalField(self, call, key, shared)
         unknown = cfg.social_movability and o.cls is None
         allow_pull = not call.knowledge.push_only(o)
         actions = affordable_actions(o, r, cfg.manip_clearance, cfg.push_step, allow_pull)
@@ -417,7 +334,7 @@ class WuLevihnPlanner:
             q_m = act.q_manip
             if not index.in_bounds(q_m.x, q_m.y, 0.0) or not index.disc_free(q_m.x, q_m.y, io):
                 continue
-            leg = _Leg.of(self, call, act)
+            leg = Leg.of(self, call, act)
             if leg is None:
                 continue
             if unknown:
@@ -451,7 +368,7 @@ class WuLevihnPlanner:
 
     def _goal_field(
         self, call: _Call, without: tuple[str, ...], clear: Clear | None = None
-    ) -> _GoalField | None:
+    ) -> GoalField | None:
         """Cost field from the goal's cell in the grid without the obstacles ``without``.
 
         An exact lower bound of every ``c3`` of a plan moving one of them (moving
@@ -471,9 +388,9 @@ class WuLevihnPlanner:
         if cell is None or f is None:
             return None
         # Placements attach to a cell within two of q_sim's: the 5x5 minimum bounds c3.
-        return _GoalField(cell, f, minimum_filter(f, size=5, mode="nearest"))
+        return GoalField(cell, f, minimum_filter(f, size=5, mode="nearest"))
 
-    def _shared_goal_field(self, call: _Call) -> _GoalField | None:
+    def _shared_goal_field(self, call: _Call) -> GoalField | None:
         if call.goal_field is None and not call.goal_field_failed:
             call.goal_field = self._goal_field(call, call.candidate_keys)
             call.goal_field_failed = call.goal_field is None
@@ -487,8 +404,8 @@ class WuLevihnPlanner:
         verts: np.ndarray,
         shrunk_v: np.ndarray,
         opening: OpeningCheck | None,
-        leg: _Leg,
-        goal: _LazyGoalField,
+        leg: Leg,
+        goal: LazyGoalField,
         best: Plan,
     ) -> Plan:
         """The unit-step push simulation of one action (Algorithm 1, l.9-19)."""
@@ -505,7 +422,7 @@ class WuLevihnPlanner:
         while k < k_max:
             if call.out_of_time():
                 return best
-            ks = np.arange(k + 1, min(k + _CHUNK, k_max) + 1, dtype=np.float64)
+            ks = np.arange(k + 1, min(k + CHUNK, k_max) + 1, dtype=np.float64)
             ok, over_goal, not_taboo = self._check_steps(
                 call, io, shrunk_v, ks, ux * step, uy * step, q_m, gx, gy, r
             )
@@ -586,113 +503,10 @@ class WuLevihnPlanner:
 
     # -- extension: two moves -------------------------------------------------------------
     def _two_moves(self, call: _Call) -> None:
-        """Plans moving two obstacles in sequence, when no one-move plan exists.
+        """Plans moving two obstacles in sequence (:mod:`snamo.planners.two_moves`)."""
+        from snamo.planners.two_moves import two_moves
 
-        Beyond the paper (which moves one obstacle per plan, as Wu & Levihn): for
-        each candidate ``o1`` (in list E's order) and action, the placements that
-        pass ``not-in-taboo`` and ``check-new-opening`` (here a mandatory
-        placement selector, at most :data:`_PLACEMENTS` per action) are tried as a
-        first move; from each, a nested one-move ``make-plan`` in ``w`` with ``o1``
-        moved (``o1`` no longer a candidate) gives the rest. Bounded by the best
-        plan so far (``C_est`` with the Euclidean or the field bound) and by the
-        call's time budget.
-        """
-        cfg, r = self.config, self.robot.radius
-        k, index = call.knowledge, call.index
-        shared = self._shared_goal_field(call)
-        if shared is None or call.robot_field is None or call.start_cell is None:
-            return
-        candidates = [
-            o
-            for o in k.obstacles.values()
-            if self.is_candidate(k, o) and not (cfg.social_movability and o.cls is None)
-        ]
-        candidates.sort(key=lambda o: self._lower_bound(call, o))
-        best = Plan(reason="no plan found moving one or two obstacles")
-        gx, gy = call.q_goal.x, call.q_goal.y
-        frame = self.gw.frame
-        for o1 in candidates:
-            io = index.obstacle_index(o1.id)
-            verts = ccw_vertices(o1.polygon)
-            shrunk = o1.polygon.buffer(-CONTACT_TOL, join_style="mitre")
-            shrunk_v = ccw_vertices(shrunk) if not shrunk.is_empty else verts
-            opening = OpeningCheck(o1.polygon, index.geoms, index.tree, io, r, call.q_goal.xy)
-            allow_pull = not k.push_only(o1)
-            for act in affordable_actions(o1, r, cfg.manip_clearance, cfg.push_step, allow_pull):
-                if call.out_of_time():
-                    break
-                q_m = act.q_manip
-                if not index.in_bounds(q_m.x, q_m.y, 0.0) or not index.disc_free(q_m.x, q_m.y, io):
-                    continue
-                leg = _Leg.of(self, call, act)
-                if leg is None:
-                    continue
-                ux, uy = act.direction
-                step = act.step
-                k_max = max(1, int(self._max_push / step))
-                tried, kk0, stop = 0, 0, False
-                while kk0 < k_max and tried < _PLACEMENTS and not stop and not call.timed_out:
-                    ks = np.arange(kk0 + 1, min(kk0 + _CHUNK, k_max) + 1, dtype=np.float64)
-                    ok, _, not_taboo = self._check_steps(
-                        call, io, shrunk_v, ks, ux * step, uy * step, q_m, gx, gy, r
-                    )
-                    for j, kk in enumerate(ks):
-                        dist = kk * step
-                        sx, sy = q_m.x + ux * dist, q_m.y + uy * dist
-                        so_far = leg.cost + cfg.push_cost * dist
-                        if not ok[j] or so_far + math.hypot(sx - gx, sy - gy) >= best.cost:
-                            stop = True
-                            break
-                        if cfg.social_placement and not not_taboo[j]:
-                            continue
-                        cx, cy = frame.world_to_cell(sx, sy)
-                        lb = shared.lower[cy, cx] - SHARED_SLACK_CELLS * frame.resolution
-                        if not math.isfinite(lb) or so_far + lb >= best.cost:
-                            continue
-                        moved = verts + (ux * dist, uy * dist)
-                        if not opening(shapely.polygons(moved), ux * dist, uy * dist):
-                            continue
-                        tried += 1
-                        rest = self._after_first_move(call, o1, moved, Pose(sx, sy, q_m.yaw))
-                        if rest is None or so_far + rest.cost >= best.cost:
-                            if tried >= _PLACEMENTS or call.out_of_time():
-                                stop = True
-                                break
-                            continue
-                        c1 = leg.materialise(self, call)
-                        if c1 is None:
-                            continue
-                        c2 = straight(Kind.PUSH, q_m.xy, (sx, sy), cfg.push_cost, q_m.yaw)
-                        best = Plan(
-                            [c1, c2, *rest.components],
-                            obstacle_id=o1.id,
-                            action=act,
-                            push_distance=dist,
-                            reason=f"{act.mode} {o1.id} {dist:.2f} m, then {rest.reason}",
-                            follow_up=rest,
-                        )
-                        if tried >= _PLACEMENTS:
-                            stop = True
-                            break
-                    kk0 = int(ks[-1])
-        if best.found:
-            call.p_opt = best
-
-    def _after_first_move(
-        self, call: _Call, o1: KnownObstacle, moved: np.ndarray, q_sim: Pose
-    ) -> Plan | None:
-        """A nested one-move make-plan from ``q_sim`` with ``o1`` at ``moved``."""
-        k2 = call.knowledge.copy()
-        k2.obstacles[o1.id] = replace(o1, polygon=shapely.polygons(moved))
-        nested = self._new_call(
-            k2, q_sim, call.q_goal, call.deadline, {}, call.exclude | {o1.id}, call.stats
-        )
-        try:
-            self._plan_in(nested)
-        finally:
-            self.gw.sync(call.knowledge)  # o1 back where it is in w
-            call.timed_out = call.timed_out or nested.timed_out
-        return nested.p_opt if nested.p_opt.found else None
+        two_moves(self, call)
 
     @staticmethod
     def _goal_hit(moved: np.ndarray, gx: float, gy: float, r: float) -> bool:

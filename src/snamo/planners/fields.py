@@ -1,0 +1,112 @@
+"""Cost fields the planner keeps per call, and the approach legs costed from them.
+
+- :class:`GoalField`: Dijkstra from the goal's cell in a grid without some
+  obstacles: an exact lower bound of every ``c3`` (moving an obstacle elsewhere
+  only blocks more cells than removing it), and a consistent A* heuristic.
+- :class:`LazyGoalField`: one evaluated obstacle's goal field, made on first
+  need, behind the call's shared field (without every candidate).
+- :class:`Leg`: ``c1`` (and ``c0``) to one action's ``q_manip``, costed from the
+  call's field from ``q_r`` and materialised only when a plan needs its path.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from snamo.geometry import Pose
+from snamo.planners.plan import Action, Component, Kind
+from snamo.planners.transit import attach, attach_offset, transit_from_field
+
+if TYPE_CHECKING:
+    from snamo.planners.wu_levihn import WuLevihnPlanner
+    from snamo.planners.wu_levihn import _Call as Call
+
+#: Two attachments of the goal point (in different grids) are at most 2*sqrt(2) cells apart.
+SHARED_SLACK_CELLS = 2.0 * math.sqrt(2.0) + 1e-9
+
+
+@dataclass
+class GoalField:
+    """Cost field from the goal cell with one obstacle removed, and its 5x5 minimum."""
+
+    cell: tuple[int, int]
+    field: np.ndarray
+    lower: np.ndarray
+
+
+class LazyGoalField:
+    """The goal field of one obstacle, made on first need, behind the shared one."""
+
+    def __init__(self, planner: WuLevihnPlanner, call: Call, key: str, shared: GoalField):
+        self.planner, self.call, self.key, self.shared = planner, call, key, shared
+        self.shared_slack = SHARED_SLACK_CELLS * planner.gw.frame.resolution
+        self._own: GoalField | None = None
+        self._failed = False
+
+    def own(self) -> GoalField | None:
+        if self._own is None and not self._failed:
+            # Removes o wherever the simulation put it, and puts it back; the goal's
+            # segment to its cell is checked against every other entity here, and
+            # against o at its new place by the caller.
+            io = self.call.index.index_of[self.key]
+
+            def clear(ax: float, ay: float, bx: float, by: float) -> bool:
+                return self.call.index.segment_clear(ax, ay, bx, by, exclude=io)
+
+            self._own = self.planner._goal_field(self.call, (self.key,), clear)
+            self._failed = self._own is None
+        return self._own
+
+    def may_improve(self, cx: int, cy: int, cost_so_far: float, bound: bool) -> bool:
+        """Can a c3 from cell (cx, cy) exist, and (with ``bound``) beat p_opt?
+
+        The shared field may have attached the goal to another cell (at most two
+        cells away) than this obstacle's search does: its bound gets that slack.
+        """
+        slack = self.shared_slack
+        for f, s in ((self.shared, slack), (self._own, 0.0)):
+            if f is None:
+                continue
+            lb = f.lower[cy, cx]
+            if not math.isfinite(lb) or (bound and cost_so_far + lb - s > self.call.p_opt.cost):
+                return False
+        return True
+
+
+@dataclass
+class Leg:
+    """The approach to one action's q_manip: ``c1`` (and ``c0``), costed first,
+    its path materialised only when a plan needs it."""
+
+    q_manip: Pose
+    cell: tuple[int, int]
+    cost: float
+    c0: Component | None = None
+    c1: Component | None = None
+
+    @classmethod
+    def of(cls, planner: WuLevihnPlanner, call: Call, act: Action) -> Leg | None:
+        grid = planner.gw.grid
+        q = act.q_manip
+        cell = attach(grid, q.x, q.y, call.index.segment_clear)
+        if cell is None or call.robot_field is None:
+            return None
+        d = float(call.robot_field[cell[1], cell[0]])
+        if not math.isfinite(d):
+            return None
+        return cls(q, cell, call.start_offset + d + attach_offset(grid, cell, q.x, q.y))
+
+    def materialise(self, planner: WuLevihnPlanner, call: Call) -> Component | None:
+        if self.c1 is None:
+            assert call.robot_field is not None and call.start_cell is not None
+            gw = planner.gw
+            q = self.q_manip
+            self.c1 = transit_from_field(
+                gw.grid, gw.search, call.robot_field, call.q_r.xy, call.start_cell,
+                q.xy, Kind.TRANSIT, q.yaw, goal_cell=self.cell,
+            )  # fmt: skip
+        return self.c1
