@@ -95,7 +95,12 @@ def register(app: typer.Typer) -> None:
             ),
         ],
         planners: Annotated[
-            str, typer.Option("--planners", "-p", help="Comma-separated planner names.")
+            str,
+            typer.Option(
+                "--planners",
+                "-p",
+                help="Comma-separated planners; settings may follow, e.g. snamo:max_moves=2.",
+            ),
         ] = "namo,snamo",
         seeds: Annotated[
             str, typer.Option("--seeds", "-s", help="Seeds: 0-4, or a list like 0,3,7-9.")

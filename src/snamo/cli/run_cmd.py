@@ -251,7 +251,9 @@ def register(app: typer.Typer) -> None:
             None, "--gif", help="Write an animated GIF of the run (see docs/outputs.md)."
         ),
         mp4: Path | None = typer.Option(
-            None, "--mp4", help="Write an MP4 video of the run (needs snamo[mp4]: imageio-ffmpeg)."
+            None,
+            "--mp4",
+            help="Write an MP4 video of the run (needs the optional extra mp4: imageio-ffmpeg).",
         ),
         png: Path | None = typer.Option(
             None, "--png", help="Write a PNG of the final state (150 dpi)."
@@ -299,7 +301,9 @@ def register(app: typer.Typer) -> None:
             None, help="Scenario file. Default: the two-room experiment."
         ),
         planners: str = typer.Option(
-            "namo,snamo", "--planners", help="Comma-separated planner names."
+            "namo,snamo",
+            "--planners",
+            help="Comma-separated planners; settings may follow, e.g. snamo:max_moves=2.",
         ),
         out: Path = typer.Option(Path("snamo-out"), "--out", "-o", help="Folder for compare.json."),
         seed: int = typer.Option(0, "--seed"),
