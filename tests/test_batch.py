@@ -415,3 +415,22 @@ def test_goal_columns_cover_the_report_schema() -> None:
     mapped = {"index": "goal_index", "goal": "goal_x", "moved": "moved_ids"}
     mapped |= {"wall_time_s": "goal_wall_time_s"}
     assert {mapped.get(k, k) for k in report_keys} <= set(GOAL_COLUMNS)
+
+
+def test_planner_specs_run_in_workers(scen: Path, tmp_path: Path) -> None:
+    """An ablation named on the command line reaches the workers' planners."""
+    assert parse_planners("snamo:max_moves=2,namo:opening_filter=false") == [
+        "snamo:max_moves=2",
+        "namo:opening_filter=false",
+    ]
+    with pytest.raises(BatchError, match="nope"):
+        parse_planners("snamo:nope=1")
+    jobs = [
+        j
+        for j in jobs_for(scen, "snamo:opening_filter=false", "0")
+        if not Path(j.scenario_path).name.startswith("z_")
+    ]
+    rows = read_results(run_batch(jobs, tmp_path / "out", workers=1, hooks=()).results_csv).rows
+    assert rows and all(r["status"] == "ok" for r in rows)
+    assert {r["planner"] for r in rows} == {"snamo:opening_filter=false"}
+    assert all(r["opening_filter"] is False for r in rows)
