@@ -21,7 +21,7 @@ from snamo.planners.fields import SHARED_SLACK_CELLS, Leg
 from snamo.planners.opening import OpeningCheck
 from snamo.planners.plan import Kind, Plan
 from snamo.planners.transit import straight
-from snamo.planners.wu_levihn import CHUNK, affordable_actions, ccw_vertices
+from snamo.planners.wu_levihn import affordable_actions, ccw_vertices
 from snamo.world.knowledge import KnownObstacle
 
 if TYPE_CHECKING:
@@ -75,40 +75,27 @@ def two_moves(planner: WuLevihnPlanner, call: Call) -> None:
             if leg is None:
                 continue
             ux, uy = act.direction
-            step = act.step
-            k_max = max(1, int(planner._max_push / step))
-            tried, kk0, stop = 0, 0, False
-            while kk0 < k_max and tried < PLACEMENTS and not stop and not call.timed_out:
-                ks = np.arange(kk0 + 1, min(kk0 + CHUNK, k_max) + 1, dtype=np.float64)
-                ok, _, not_taboo = planner._check_steps(
-                    call, io, shrunk_v, ks, ux * step, uy * step, q_m, gx, gy, r
-                )
-                for j, kk in enumerate(ks):
-                    dist = kk * step
-                    sx, sy = q_m.x + ux * dist, q_m.y + uy * dist
-                    so_far = leg.cost + cfg.push_cost * dist
-                    if not ok[j] or so_far + math.hypot(sx - gx, sy - gy) >= best.cost:
-                        stop = True
-                        break
-                    if cfg.social_placement and not not_taboo[j]:
-                        continue
-                    cx, cy = frame.world_to_cell(sx, sy)
-                    lb = shared.lower[cy, cx] - SHARED_SLACK_CELLS * frame.resolution
-                    if not math.isfinite(lb) or so_far + lb >= best.cost:
-                        continue
-                    moved = verts + (ux * dist, uy * dist)
-                    if not opening(shapely.polygons(moved), ux * dist, uy * dist):
-                        continue
-                    tried += 1
-                    rest = after_first_move(planner, call, o1, moved, Pose(sx, sy, q_m.yaw))
-                    if rest is None or so_far + rest.cost >= best.cost:
-                        if tried >= PLACEMENTS or call.out_of_time():
-                            stop = True
-                            break
-                        continue
+            tried = 0
+            for dist, ok, _, not_taboo in planner.push_steps(call, io, shrunk_v, act):
+                sx, sy = q_m.x + ux * dist, q_m.y + uy * dist
+                so_far = leg.cost + cfg.push_cost * dist
+                if not ok or so_far + math.hypot(sx - gx, sy - gy) >= best.cost:
+                    break
+                if cfg.social_placement and not not_taboo:
+                    continue
+                cx, cy = frame.world_to_cell(sx, sy)
+                lb = shared.lower[cy, cx] - SHARED_SLACK_CELLS * frame.resolution
+                if not math.isfinite(lb) or so_far + lb >= best.cost:
+                    continue
+                moved = verts + (ux * dist, uy * dist)
+                if not opening(shapely.polygons(moved), ux * dist, uy * dist):
+                    continue
+                tried += 1
+                rest = after_first_move(planner, call, o1, moved, Pose(sx, sy, q_m.yaw))
+                c1 = None
+                if rest is not None and so_far + rest.cost < best.cost:
                     c1 = leg.materialise(planner, call)
-                    if c1 is None:
-                        continue
+                if rest is not None and c1 is not None:
                     c2 = straight(Kind.PUSH, q_m.xy, (sx, sy), cfg.push_cost, q_m.yaw)
                     best = Plan(
                         [c1, c2, *rest.components],
@@ -118,10 +105,8 @@ def two_moves(planner: WuLevihnPlanner, call: Call) -> None:
                         reason=f"{act.mode} {o1.id} {dist:.2f} m, then {rest.reason}",
                         follow_up=rest,
                     )
-                    if tried >= PLACEMENTS:
-                        stop = True
-                        break
-                kk0 = int(ks[-1])
+                if tried >= PLACEMENTS or call.out_of_time():
+                    break
     if best.found:
         call.p_opt = best
 

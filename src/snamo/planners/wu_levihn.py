@@ -15,6 +15,7 @@ from __future__ import annotations
 import heapq
 import math
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -412,93 +413,79 @@ class WuLevihnPlanner:
         cfg, gw, r = self.config, self.gw, self.robot.radius
         io = call.index.obstacle_index(o.id)
         ux, uy = act.direction
-        step = act.step
         q_m = act.q_manip
         gx, gy = call.q_goal.x, call.q_goal.y
-        k_max = max(1, int(self._max_push / step))
         key = OBST + o.id
         frame = gw.frame
-        k = 0
-        while k < k_max:
-            if call.out_of_time():
+        for dist, ok, over_goal, not_taboo in self.push_steps(call, io, shrunk_v, act):
+            sx, sy = q_m.x + ux * dist, q_m.y + uy * dist
+            # C_est (Algorithm 1, l.9): non-decreasing in k as push_cost >= 1.
+            c_est = leg.cost + cfg.push_cost * dist + math.hypot(sx - gx, sy - gy)
+            if cfg.cost_bound and c_est > call.p_opt.cost:
                 return best
-            ks = np.arange(k + 1, min(k + CHUNK, k_max) + 1, dtype=np.float64)
-            ok, over_goal, not_taboo = self._check_steps(
-                call, io, shrunk_v, ks, ux * step, uy * step, q_m, gx, gy, r
+            if not ok:
+                return best
+            call.stats.steps_simulated += 1
+            if cfg.social_placement and not not_taboo:
+                continue  # the push goes on: a longer push may leave the zone
+            cx, cy = frame.world_to_cell(sx, sy)
+            if not goal.may_improve(cx, cy, leg.cost + cfg.push_cost * dist, cfg.cost_bound):
+                continue  # no c3 from here, or none cheap enough
+            dx, dy = ux * dist, uy * dist
+            moved = verts + (dx, dy)
+            if (
+                opening is not None
+                and not over_goal
+                and not opening(shapely.polygons(moved), dx, dy)
+            ):
+                continue
+            if self._goal_hit(moved, gx, gy, r):
+                continue
+            # c3 in w with o at its new place (grid: only o's window changes).
+            own = goal.own()
+            if own is None:
+                continue
+            gw.grid.set_mask(key, gw.grid.mask_for(moved))
+            call.stats.c3_searches += 1
+            moved_poly = shapely.polygons(moved)
+
+            def clear(ax: float, ay: float, bx: float, by: float, _m: Polygon = moved_poly) -> bool:
+                return call.index.segment_clear(ax, ay, bx, by, io, _m)
+
+            c3 = transit(
+                gw.grid,
+                gw.search,
+                (sx, sy),
+                (gx, gy),
+                Kind.TRANSIT_AFTER,
+                call.q_goal.yaw,
+                goal_cell=own.cell,
+                heuristic=own.field,
+                clear=clear,
             )
-            for j, kk in enumerate(ks):
-                dist = kk * step
-                sx, sy = q_m.x + ux * dist, q_m.y + uy * dist
-                # C_est (Algorithm 1, l.9): non-decreasing in k as push_cost >= 1.
-                c_est = leg.cost + cfg.push_cost * dist + math.hypot(sx - gx, sy - gy)
-                if cfg.cost_bound and c_est > call.p_opt.cost:
-                    return best
-                if not ok[j]:
-                    return best
-                call.stats.steps_simulated += 1
-                if cfg.social_placement and not not_taboo[j]:
-                    continue  # the push goes on: a longer push may leave the zone
-                cx, cy = frame.world_to_cell(sx, sy)
-                if not goal.may_improve(cx, cy, leg.cost + cfg.push_cost * dist, cfg.cost_bound):
-                    continue  # no c3 from here, or none cheap enough
-                dx, dy = ux * dist, uy * dist
-                moved = verts + (dx, dy)
-                if (
-                    opening is not None
-                    and not over_goal[j]
-                    and not opening(shapely.polygons(moved), dx, dy)
-                ):
-                    continue
-                if self._goal_hit(moved, gx, gy, r):
-                    continue
-                # c3 in w with o at its new place (grid: only o's window changes).
-                own = goal.own()
-                if own is None:
-                    continue
-                gw.grid.set_mask(key, gw.grid.mask_for(moved))
-                call.stats.c3_searches += 1
-                moved_poly = shapely.polygons(moved)
-
-                def clear(
-                    ax: float, ay: float, bx: float, by: float, _m: Polygon = moved_poly
-                ) -> bool:
-                    return call.index.segment_clear(ax, ay, bx, by, io, _m)
-
-                c3 = transit(
-                    gw.grid,
-                    gw.search,
-                    (sx, sy),
-                    (gx, gy),
-                    Kind.TRANSIT_AFTER,
-                    call.q_goal.yaw,
-                    goal_cell=own.cell,
-                    heuristic=own.field,
-                    clear=clear,
-                )
-                if c3 is None:
-                    continue
-                tx, ty = frame.cell_to_world(*own.cell)
-                if not clear(tx, ty, gx, gy):
-                    continue  # the goal's joining segment meets o at its new place
-                total = leg.cost + cfg.push_cost * dist + c3.cost
-                if total >= best.cost:
-                    continue
-                c1 = leg.materialise(self, call)
-                if c1 is None:
-                    continue
-                c2 = straight(Kind.PUSH, q_m.xy, (sx, sy), cfg.push_cost, q_m.yaw)
-                p = Plan(
-                    [c for c in (leg.c0, c1, c2, c3) if c is not None],
-                    obstacle_id=o.id,
-                    action=act,
-                    push_distance=dist,
-                    reason=f"{act.mode} {o.id} {dist:.2f} m from its edge {act.edge}",
-                )
-                if p.cost < best.cost:
-                    best = p
-                    if p.cost < call.p_opt.cost:
-                        call.p_opt = p
-            k = int(ks[-1])
+            if c3 is None:
+                continue
+            tx, ty = frame.cell_to_world(*own.cell)
+            if not clear(tx, ty, gx, gy):
+                continue  # the goal's joining segment meets o at its new place
+            total = leg.cost + cfg.push_cost * dist + c3.cost
+            if total >= best.cost:
+                continue
+            c1 = leg.materialise(self, call)
+            if c1 is None:
+                continue
+            c2 = straight(Kind.PUSH, q_m.xy, (sx, sy), cfg.push_cost, q_m.yaw)
+            p = Plan(
+                [c for c in (leg.c0, c1, c2, c3) if c is not None],
+                obstacle_id=o.id,
+                action=act,
+                push_distance=dist,
+                reason=f"{act.mode} {o.id} {dist:.2f} m from its edge {act.edge}",
+            )
+            if p.cost < best.cost:
+                best = p
+                if p.cost < call.p_opt.cost:
+                    call.p_opt = p
         return best
 
     # -- extension: two moves -------------------------------------------------------------
@@ -507,6 +494,29 @@ class WuLevihnPlanner:
         from snamo.planners.two_moves import two_moves
 
         two_moves(self, call)
+
+    def push_steps(
+        self, call: _Call, io: int, shrunk_v: np.ndarray, act: Action
+    ) -> Iterator[tuple[float, bool, bool, bool]]:
+        """The unit steps of one action, checked in vectorised batches of :data:`CHUNK`.
+
+        Yields ``(push distance, step succeeds, step passes over the goal,
+        not-in-taboo)`` for k = 1, 2, ... up to the longest push considered; stops
+        early when the time budget runs out. Callers stop at the first failure.
+        """
+        ux, uy = act.direction
+        step, q_m = act.step, act.q_manip
+        k_max = max(1, int(self._max_push / step))
+        r, gx, gy = self.robot.radius, call.q_goal.x, call.q_goal.y
+        k = 0
+        while k < k_max and not call.out_of_time():
+            ks = np.arange(k + 1, min(k + CHUNK, k_max) + 1, dtype=np.float64)
+            ok, over_goal, not_taboo = self._check_steps(
+                call, io, shrunk_v, ks, ux * step, uy * step, q_m, gx, gy, r
+            )
+            for j, kk in enumerate(ks):
+                yield float(kk * step), bool(ok[j]), bool(over_goal[j]), bool(not_taboo[j])
+            k = int(ks[-1])
 
     @staticmethod
     def _goal_hit(moved: np.ndarray, gx: float, gy: float, r: float) -> bool:
