@@ -433,11 +433,8 @@ class WuLevihnPlanner:
                 continue  # no c3 from here, or none cheap enough
             dx, dy = ux * dist, uy * dist
             moved = verts + (dx, dy)
-            if (
-                opening is not None
-                and not over_goal
-                and not opening(shapely.polygons(moved), dx, dy)
-            ):
+            moved_poly = shapely.polygons(moved)
+            if opening is not None and not over_goal and not opening(moved_poly, dx, dy):
                 continue
             if self._goal_hit(moved, gx, gy, r):
                 continue
@@ -447,7 +444,6 @@ class WuLevihnPlanner:
                 continue
             gw.grid.set_mask(key, gw.grid.mask_for(moved))
             call.stats.c3_searches += 1
-            moved_poly = shapely.polygons(moved)
 
             def clear(ax: float, ay: float, bx: float, by: float, _m: Polygon = moved_poly) -> bool:
                 return call.index.segment_clear(ax, ay, bx, by, io, _m)
