@@ -15,7 +15,7 @@ from snamo.sim.simulator import SimOptions, run_scenario
 OPTS = SimOptions(max_steps_per_goal=3000, max_plans_per_goal=40)
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     seed=st.integers(0, 10**6),
     knows=st.sampled_from(["walls", "nothing"]),
@@ -25,13 +25,13 @@ def test_runs_are_safe_and_social(seed: int, knows: str, occlusion: bool) -> Non
     s = random_scenario(seed)
     s = replace(s, robot=replace(s.robot, knows=knows))
     opts = replace(OPTS, occlusion=occlusion)
-    for name in ("namo", "snamo"):
+    for name in ("namo", "snamo", "snamo:max_moves=2"):
         # A SafetyViolation (robot or pushed obstacle overlapping anything) fails the test.
         res = run_scenario(s, name, options=opts)
         g = res.report.goals[0]
         assert g.steps <= OPTS.max_steps_per_goal
-        if name == "snamo":
-            assert g.taboo_intrusions == 0, (seed, knows, occlusion)
+        if name.startswith("snamo"):
+            assert g.taboo_intrusions == 0, (seed, name, knows, occlusion)
             for m in g.moved:
                 assert res.knowledge.obstacles[m.id].cls in s.robot.movable_classes
         if g.reached:
