@@ -51,10 +51,13 @@ from snamo.outputs.render import (
     draw_subtitle,
     draw_taboo_zones,
     draw_walls,
+    goal_handle,
     new_figure,
     plan_legend_entries,
     polygon_path,
+    robot_handle,
     scale_of,
+    sensor_handle,
 )
 from snamo.outputs.replay import KnowledgePolicy, Replay
 from snamo.outputs.style import PALETTE, ZORDER, Palette, darken, hex_to_rgb
@@ -481,41 +484,10 @@ def run_legend_entries(
         )
         out.append((target, "push target of the obstacle"))
     out.append((Line2D([], [], color=palette.trail, linewidth=1.3 * s), "robot's path so far"))
-    disc = Line2D(
-        [],
-        [],
-        linestyle="",
-        marker="o",
-        markersize=9.0 * s,
-        markerfacecolor=palette.robot,
-        markeredgecolor=palette.robot_edge,
-        markeredgewidth=1.3 * s,
-    )
-    out.append((disc, "robot"))
-    geo = Patch(
-        facecolor=(*_unit_rgb(palette.geometric), palette.sensor_alpha),
-        edgecolor=palette.geometric,
-        linewidth=1.2 * s,
-    )
-    sem = Patch(
-        facecolor=(*_unit_rgb(palette.semantic), palette.sensor_alpha * 0.45),
-        edgecolor=darken(palette.semantic, 0.1),
-        linewidth=1.3 * s,
-        linestyle=(0, (3.0, 2.0)),
-        hatch="...",
-    )
-    out.append((geo, "geometric sensor"))
-    out.append((sem, "semantic sensor"))
-    goal = Line2D(
-        [],
-        [],
-        linestyle="",
-        marker="o",
-        markersize=9.0 * s,
-        markerfacecolor="none",
-        markeredgecolor=palette.goal,
-        markeredgewidth=1.4 * s,
-    )
+    out.append((robot_handle(palette, s), "robot"))
+    out.append((sensor_handle(palette, s, semantic=False), "geometric sensor"))
+    out.append((sensor_handle(palette, s, semantic=True), "semantic sensor"))
+    goal = goal_handle(palette, s)
     tick = Line2D([], [], color=palette.goal_tick, linewidth=2.4 * s)
     out.append((goal, "goal, numbered"))
     out.append((tick, "goal reached"))

@@ -753,6 +753,53 @@ def _badge_handles(palette: Palette, s: float) -> tuple[Line2D, Line2D]:
     return disc, letter
 
 
+def robot_handle(palette: Palette, s: float) -> Line2D:
+    """Legend handle of the robot's disc."""
+    return Line2D(
+        [],
+        [],
+        linestyle="",
+        marker="o",
+        markersize=9.0 * s,
+        markerfacecolor=palette.robot,
+        markeredgecolor=palette.robot_edge,
+        markeredgewidth=1.3 * s,
+    )
+
+
+def goal_handle(palette: Palette, s: float) -> Line2D:
+    """Legend handle of a goal's circle."""
+    return Line2D(
+        [],
+        [],
+        linestyle="",
+        marker="o",
+        markersize=9.0 * s,
+        markerfacecolor="none",
+        markeredgecolor=palette.goal,
+        markeredgewidth=1.4 * s,
+    )
+
+
+def sensor_handle(palette: Palette, s: float, semantic: bool) -> Patch:
+    """Legend handle of the geometric (False) or semantic (True) sensor cone."""
+    if not semantic:
+        return Patch(
+            facecolor=_rgba(palette.geometric, palette.sensor_alpha),
+            edgecolor=palette.geometric,
+            linewidth=1.2 * s,
+        )
+    h = Patch(
+        facecolor=_rgba(palette.semantic, palette.sensor_alpha * 0.45),
+        edgecolor=darken(palette.semantic, 0.1),
+        linewidth=1.3 * s,
+        linestyle=(0, (3.0, 2.0)),
+        hatch="...",
+    )
+    _apply_hatch_colour(h, _rgba(palette.semantic, 0.7))
+    return h
+
+
 def scenario_legend_entries(
     scenario: Scenario, *, palette: Palette = PALETTE, scale: float = 1.0
 ) -> list[LegendEntry]:
@@ -788,16 +835,7 @@ def scenario_legend_entries(
         patch = _patch_handle(obstacle_style(hues[cls], m), s)
         label = f"{cls}: {words[m]}" + (", push-only (P)" if push else "")
         out.append(((patch, *_badge_handles(palette, s)) if push else patch, label))
-    disc = Line2D(
-        [],
-        [],
-        linestyle="",
-        marker="o",
-        markersize=9.0 * s,
-        markerfacecolor=palette.robot,
-        markeredgecolor=palette.robot_edge,
-        markeredgewidth=1.3 * s,
-    )
+    disc = robot_handle(palette, s)
     tick = Line2D(
         [],
         [],
@@ -809,36 +847,11 @@ def scenario_legend_entries(
     )
     out.append(((disc, tick), f"robot (r = {robot.radius:g} m), heading"))
     for name, spec in (("geometric", robot.geometric), ("semantic", robot.semantic)):
-        colour = palette.geometric if name == "geometric" else palette.semantic
-        if name == "geometric":
-            h = Patch(
-                facecolor=_rgba(colour, palette.sensor_alpha),
-                edgecolor=colour,
-                linewidth=1.2 * s,
-            )
-        else:
-            h = Patch(
-                facecolor=_rgba(colour, palette.sensor_alpha * 0.45),
-                edgecolor=darken(colour, 0.1),
-                linewidth=1.3 * s,
-                linestyle=(0, (3.0, 2.0)),
-                hatch="...",
-            )
-            _apply_hatch_colour(h, _rgba(colour, 0.7))
+        h = sensor_handle(palette, s, semantic=name == "semantic")
         rng = f"{spec.min_range:g}–{spec.max_range:g} m, {math.degrees(spec.fov):.0f}°"
         out.append((h, f"{name} sensor ({rng})"))
     if robot.goals:
-        goal = Line2D(
-            [],
-            [],
-            linestyle="",
-            marker="o",
-            markersize=9.0 * s,
-            markerfacecolor="none",
-            markeredgecolor=palette.goal,
-            markeredgewidth=1.4 * s,
-        )
-        out.append((goal, "goal, numbered in order"))
+        out.append((goal_handle(palette, s), "goal, numbered in order"))
     return out
 
 
