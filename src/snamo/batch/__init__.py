@@ -11,7 +11,7 @@ Nothing is imported until used (``from snamo.batch import run_batch`` loads the 
 
 from __future__ import annotations
 
-from typing import Any
+from snamo._lazy import lazy_exports
 
 _EXPORTS = {
     "Job": "snamo.batch.jobs",
@@ -29,12 +29,4 @@ _EXPORTS = {
     "write_plots": "snamo.batch.summary",
 }
 
-__all__ = sorted(_EXPORTS)
-
-
-def __getattr__(name: str) -> Any:
-    if name in _EXPORTS:
-        import importlib
-
-        return getattr(importlib.import_module(_EXPORTS[name]), name)
-    raise AttributeError(name)
+__getattr__, __all__ = lazy_exports("snamo.batch", _EXPORTS)

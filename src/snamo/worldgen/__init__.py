@@ -8,7 +8,7 @@ Exports (lazily, so that importing the package costs nothing): ``generate_world`
 
 from __future__ import annotations
 
-from typing import Any
+from snamo._lazy import lazy_exports
 
 _EXPORTS = {
     "GeneratedWorld": "snamo.worldgen.generator",
@@ -22,13 +22,4 @@ _EXPORTS = {
     "GenerationError": "snamo.worldgen.layout",
 }
 
-__all__ = sorted(_EXPORTS)
-
-
-def __getattr__(name: str) -> Any:
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module 'snamo.worldgen' has no attribute {name!r}")
-    import importlib
-
-    return getattr(importlib.import_module(module), name)
+__getattr__, __all__ = lazy_exports("snamo.worldgen", _EXPORTS)
