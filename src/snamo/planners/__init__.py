@@ -59,11 +59,16 @@ def make_planner(name: str, scenario: Scenario, **overrides: Any) -> Planner:
 
 def _wu_levihn_factory(variant: str) -> PlannerFactory:
     def factory(scenario: Scenario, **overrides: Any) -> Planner:
-        from snamo.planners.wu_levihn import WuLevihnPlanner
+        from snamo.planners.wu_levihn import Fallback, WuLevihnPlanner
 
         cfg = config_for(variant, scenario, **overrides)
         robot = RobotModel(scenario.robot.radius, scenario.robot.semantic)
-        return WuLevihnPlanner(cfg, robot, scenario.world.bounds, scenario.resolution)
+        fallback: Fallback | None = None
+        if cfg.max_moves >= 2:  # the two-move extension, plugged into the core
+            from snamo.planners.two_moves import two_moves
+
+            fallback = two_moves
+        return WuLevihnPlanner(cfg, robot, scenario.world.bounds, scenario.resolution, fallback)
 
     return factory
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass, fields, replace
 from typing import Any
 
-from snamo.scenario.model import Scenario, SensorSpec
+from snamo.scenario.model import Scenario, SensorSpec, planner_setting_problem
 
 
 @dataclass(frozen=True)
@@ -40,6 +40,13 @@ class PlannerConfig:
     #: Obstacles one plan may move: 1 as in the paper (class L1); 2 searches, when no
     #: one-move plan exists, plans that move two obstacles in sequence (extension).
     max_moves: int = 1
+
+    def __post_init__(self) -> None:
+        """Refuse settings out of range (the same ranges as scenario files)."""
+        for f in fields(self):
+            problem = planner_setting_problem(f.name, getattr(self, f.name))
+            if problem is not None:
+                raise ValueError(f"planner {self.name!r}: {problem}")
 
     def with_(self, **changes: Any) -> PlannerConfig:
         return replace(self, **changes)
@@ -81,6 +88,9 @@ def split_spec(spec: str) -> tuple[str, dict[str, Any]]:
                 out[key] = type(default)(raw)
         except ValueError:
             raise ValueError(f"planner {spec!r}: bad value {raw!r} for {key}") from None
+        problem = planner_setting_problem(key, out[key])
+        if problem is not None:
+            raise ValueError(f"planner {spec!r}: {problem}")
     return name.strip(), out
 
 

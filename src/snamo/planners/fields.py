@@ -16,14 +16,15 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
+from scipy.ndimage import minimum_filter
 
 from snamo.geometry import Pose
+from snamo.planners.context import GridWorld
 from snamo.planners.plan import Action, Component, Kind
-from snamo.planners.transit import attach, attach_offset, transit_from_field
+from snamo.planners.transit import Clear, attach, attach_offset, transit_from_field
 
 if TYPE_CHECKING:
-    from snamo.planners.wu_levihn import WuLevihnPlanner
-    from snamo.planners.wu_levihn import _Call as Call
+    from snamo.planners.call import Call
 
 #: Two attachments of the goal point (in different grids) are at most 2*sqrt(2) cells apart.
 SHARED_SLACK_CELLS = 2.0 * math.sqrt(2.0) + 1e-9
@@ -38,12 +39,44 @@ class GoalField:
     lower: np.ndarray
 
 
+def goal_field(
+    gw: GridWorld, call: Call, without: tuple[str, ...], clear: Clear | None = None
+) -> GoalField | None:
+    """Cost field from the goal's cell in the grid without the obstacles ``without``.
+
+    An exact lower bound of every ``c3`` of a plan moving one of them (moving
+    it elsewhere only blocks more cells than removing it), used to skip
+    hopeless placements and as A*'s heuristic. Two are used: one per call
+    without every candidate (a cheap first filter shared by all), and one per
+    evaluated obstacle without just that obstacle (tighter), made on first need.
+    """
+    saved = {key: gw.grid.remove(key) for key in without}
+    try:
+        cell = attach(gw.grid, *call.q_goal.xy, clear)
+        f = None if cell is None else gw.search.cost_field(gw.grid.occ, cell)
+    finally:
+        for key, mask in saved.items():
+            gw.grid.restore(key, mask)
+    if cell is None or f is None:
+        return None
+    # Placements attach to a cell within two of q_sim's: the 5x5 minimum bounds c3.
+    return GoalField(cell, f, minimum_filter(f, size=5, mode="nearest"))
+
+
+def shared_goal_field(gw: GridWorld, call: Call) -> GoalField | None:
+    """The call's goal field without every candidate, made on first need."""
+    if call.goal_field is None and not call.goal_field_failed:
+        call.goal_field = goal_field(gw, call, call.candidate_keys)
+        call.goal_field_failed = call.goal_field is None
+    return call.goal_field
+
+
 class LazyGoalField:
     """The goal field of one obstacle, made on first need, behind the shared one."""
 
-    def __init__(self, planner: WuLevihnPlanner, call: Call, key: str, shared: GoalField):
-        self.planner, self.call, self.key, self.shared = planner, call, key, shared
-        self.shared_slack = SHARED_SLACK_CELLS * planner.gw.frame.resolution
+    def __init__(self, gw: GridWorld, call: Call, key: str, shared: GoalField):
+        self.gw, self.call, self.key, self.shared = gw, call, key, shared
+        self.shared_slack = SHARED_SLACK_CELLS * gw.frame.resolution
         self._own: GoalField | None = None
         self._failed = False
 
@@ -57,7 +90,7 @@ class LazyGoalField:
             def clear(ax: float, ay: float, bx: float, by: float) -> bool:
                 return self.call.index.segment_clear(ax, ay, bx, by, exclude=io)
 
-            self._own = self.planner._goal_field(self.call, (self.key,), clear)
+            self._own = goal_field(self.gw, self.call, (self.key,), clear)
             self._failed = self._own is None
         return self._own
 
@@ -89,8 +122,8 @@ class Leg:
     c1: Component | None = None
 
     @classmethod
-    def of(cls, planner: WuLevihnPlanner, call: Call, act: Action) -> Leg | None:
-        grid = planner.gw.grid
+    def of(cls, gw: GridWorld, call: Call, act: Action) -> Leg | None:
+        grid = gw.grid
         q = act.q_manip
         cell = attach(grid, q.x, q.y, call.index.segment_clear)
         if cell is None or call.robot_field is None:
@@ -100,10 +133,12 @@ class Leg:
             return None
         return cls(q, cell, call.start_offset + d + attach_offset(grid, cell, q.x, q.y))
 
-    def materialise(self, planner: WuLevihnPlanner, call: Call) -> Component | None:
+    def materialise(self, gw: GridWorld, call: Call) -> Component | None:
+        """The path of ``c1``, guided by the field from ``q_r``. The grid must hold
+        the obstacle where it is (not where a simulated push put it): the caller
+        restores its mask first, or ``c1`` could cut through its real place."""
         if self.c1 is None:
             assert call.robot_field is not None and call.start_cell is not None
-            gw = planner.gw
             q = self.q_manip
             self.c1 = transit_from_field(
                 gw.grid, gw.search, call.robot_field, call.q_r.xy, call.start_cell,

@@ -17,16 +17,16 @@ import numpy as np
 import shapely
 
 from snamo.geometry import CONTACT_TOL, Pose
-from snamo.planners.fields import SHARED_SLACK_CELLS, Leg
+from snamo.planners.actions import affordable_actions, ccw_vertices
+from snamo.planners.call import Call
+from snamo.planners.fields import SHARED_SLACK_CELLS, Leg, shared_goal_field
 from snamo.planners.opening import OpeningCheck
 from snamo.planners.plan import Kind, Plan
 from snamo.planners.transit import straight
-from snamo.planners.wu_levihn import affordable_actions, ccw_vertices
 from snamo.world.knowledge import KnownObstacle
 
-if TYPE_CHECKING:
+if TYPE_CHECKING:  # the planner core never imports this module: it is plugged in
     from snamo.planners.wu_levihn import WuLevihnPlanner
-    from snamo.planners.wu_levihn import _Call as Call
 
 #: First moves tried per action.
 PLACEMENTS = 4
@@ -46,7 +46,7 @@ def two_moves(planner: WuLevihnPlanner, call: Call) -> None:
     """
     cfg, r = planner.config, planner.robot.radius
     k, index = call.knowledge, call.index
-    shared = planner._shared_goal_field(call)
+    shared = shared_goal_field(planner.gw, call)
     if shared is None or call.robot_field is None or call.start_cell is None:
         return
     candidates = [
@@ -71,7 +71,7 @@ def two_moves(planner: WuLevihnPlanner, call: Call) -> None:
             q_m = act.q_manip
             if not index.in_bounds(q_m.x, q_m.y, 0.0) or not index.disc_free(q_m.x, q_m.y, io):
                 continue
-            leg = Leg.of(planner, call, act)
+            leg = Leg.of(planner.gw, call, act)
             if leg is None:
                 continue
             ux, uy = act.direction
@@ -94,7 +94,7 @@ def two_moves(planner: WuLevihnPlanner, call: Call) -> None:
                 rest = after_first_move(planner, call, o1, moved, Pose(sx, sy, q_m.yaw))
                 c1 = None
                 if rest is not None and so_far + rest.cost < best.cost:
-                    c1 = leg.materialise(planner, call)
+                    c1 = leg.materialise(planner.gw, call)
                 if rest is not None and c1 is not None:
                     c2 = straight(Kind.PUSH, q_m.xy, (sx, sy), cfg.push_cost, q_m.yaw)
                     best = Plan(
@@ -118,7 +118,7 @@ def after_first_move(
     k2 = call.knowledge.copy()
     k2.obstacles[o1.id] = replace(o1, polygon=shapely.polygons(moved))
     nested = planner._new_call(
-        k2, q_sim, call.q_goal, call.deadline, {}, call.exclude | {o1.id}, call.stats
+        k2, q_sim, call.q_goal, call.deadline, call.exclude | {o1.id}, call.stats
     )
     try:
         planner._plan_in(nested)

@@ -15,28 +15,22 @@ from __future__ import annotations
 import heapq
 import math
 import time
-from collections.abc import Iterator
-from dataclasses import dataclass, field
+from collections.abc import Callable, Iterator
 
 import numpy as np
 import shapely
-from scipy.ndimage import minimum_filter
 from shapely.geometry import Polygon
 
 from snamo.geometry import CONTACT_TOL, Pose
-from snamo.grid.occupancy import polygon_vertices
+from snamo.planners.actions import affordable_actions, ccw_vertices
+from snamo.planners.call import Call
 from snamo.planners.config import PlannerConfig, RobotModel
 from snamo.planners.context import OBST, ExactIndex, GridWorld, euclid
-from snamo.planners.fields import GoalField, LazyGoalField, Leg
+from snamo.planners.fields import LazyGoalField, Leg, shared_goal_field
 from snamo.planners.opening import OpeningCheck
 from snamo.planners.plan import Action, Kind, Plan, PlanStats
-from snamo.planners.social import (
-    TabooLayer,
-    compute_c0_c1,
-    get_last_look_q,
-)
+from snamo.planners.social import TabooLayer, compute_c0_c1, get_last_look_q
 from snamo.planners.transit import (
-    Clear,
     attach,
     attach_offset,
     straight,
@@ -47,71 +41,10 @@ from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
 
 CHUNK = 16  # push steps checked per vectorised batch
 
+#: What the planner calls when no one-move plan exists (the two-move extension).
+Fallback = Callable[["WuLevihnPlanner", Call], None]
 
-@dataclass
-class _Call:
-    """State of one make_plan call."""
-
-    knowledge: Knowledge
-    index: ExactIndex
-    taboo: TabooLayer
-    q_r: Pose
-    q_goal: Pose
-    deadline: float
-    p_opt: Plan
-    stats: PlanStats
-    timed_out: bool = False
-    #: Cost field from q_r's cell (metres), and that cell with its offset from q_r.
-    robot_field: np.ndarray | None = None
-    start_cell: tuple[int, int] | None = None
-    start_offset: float = 0.0
-    candidate_keys: tuple[str, ...] = ()
-    goal_field: GoalField | None = None
-    goal_field_failed: bool = False
-    #: List M of this call (the planner's memory at the top level; fresh when nested).
-    memory: dict[str, float] = field(default_factory=dict)
-    #: Obstacles that are not candidates (the one a two-move plan moved first).
-    exclude: frozenset[str] = frozenset()
-
-    def out_of_time(self) -> bool:
-        if not self.timed_out and time.perf_counter() > self.deadline:
-            self.timed_out = True
-        return self.timed_out
-
-
-def ccw_vertices(polygon: Polygon) -> np.ndarray:
-    """Open vertex ring, counter-clockwise."""
-    v = polygon_vertices(polygon)
-    x, y = v[:, 0], v[:, 1]
-    if float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y)) < 0.0:
-        v = np.ascontiguousarray(v[::-1])
-    return v
-
-
-def affordable_actions(
-    o: KnownObstacle, radius: float, clearance: float, step: float, allow_pull: bool
-) -> list[Action]:
-    """One push (and pull) per edge, from the edge midpoint (notes, section 4).
-
-    ``q_manip`` is the midpoint moved out along the edge normal by the robot
-    radius plus a clearance, facing the edge.
-    """
-    v = ccw_vertices(o.polygon)
-    out: list[Action] = []
-    for i in range(len(v)):
-        a, b = v[i], v[(i + 1) % len(v)]
-        ex, ey = float(b[0] - a[0]), float(b[1] - a[1])
-        n = math.hypot(ex, ey)
-        if n < 1e-9:
-            continue
-        nx, ny = ey / n, -ex / n  # outward normal of a CCW ring
-        mx, my = float(a[0] + b[0]) / 2.0, float(a[1] + b[1]) / 2.0
-        d = radius + clearance
-        q = Pose(mx + nx * d, my + ny * d, math.atan2(-ny, -nx))
-        out.append(Action(o.id, i, "push", (-nx, -ny), q, step))
-        if allow_pull:
-            out.append(Action(o.id, i, "pull", (nx, ny), q, step))
-    return out
+__all__ = ["CHUNK", "WuLevihnPlanner", "affordable_actions", "ccw_vertices"]
 
 
 class WuLevihnPlanner:
@@ -123,17 +56,19 @@ class WuLevihnPlanner:
         robot: RobotModel,
         bounds: tuple[float, float, float, float],
         resolution: float,
+        fallback: Fallback | None = None,
+        clock: Callable[[], float] = time.perf_counter,
     ) -> None:
+        """``fallback`` is called when no one-move plan exists (the two-move
+        extension plugs in here); ``clock`` measures the time budget (injectable)."""
         self.config = config
         self.robot = robot
         self.resolution = resolution
         self.gw = GridWorld(bounds, resolution, robot.radius)
         xmin, ymin, xmax, ymax = bounds
         self._max_push = config.max_push or math.hypot(xmax - xmin, ymax - ymin)
-        # Levihn 2014 list M: min_cost of obstacles evaluated by earlier calls, valid
-        # while the knowledge (hence free space) and the goal are unchanged.
-        self._memory_key: tuple[int, float, float] | None = None
-        self._memory: dict[str, float] = {}
+        self.fallback = fallback
+        self.clock = clock
 
     @property
     def name(self) -> str:
@@ -154,27 +89,23 @@ class WuLevihnPlanner:
         """Best plan from ``q_r`` to ``q_goal`` in ``knowledge`` (notes, section 3).
 
         ``p_opt`` starts as the transit plan avoiding all obstacles; candidates
-        are popped from the two sorted lists (``E``: Euclidean lower bounds,
-        ``M``: ``min_cost`` of obstacles evaluated before) while the smaller head
-        is below ``cost(p_opt)``. With ``max_moves = 2`` (an extension beyond the
-        paper) a plan moving two obstacles in sequence is searched when no plan
-        moving one exists.
+        are popped from list ``E`` (sorted admissible lower bounds) while its head
+        is below ``cost(p_opt)``. Levihn 2014's list ``M`` is not kept: see
+        docs/design.md. When no one-move plan exists, the fallback (the two-move
+        extension, ``max_moves = 2``) searches plans moving two obstacles.
         """
-        t0 = time.perf_counter()
+        t0 = self.clock()
         cfg = self.config
         calls0 = self.gw.search.calls
-        key = (knowledge.version, q_goal.x, q_goal.y)
-        if key != self._memory_key:
-            self._memory_key, self._memory = key, {}
-        call = self._new_call(knowledge, q_r, q_goal, t0 + cfg.time_budget_s, self._memory)
+        call = self._new_call(knowledge, q_r, q_goal, t0 + cfg.time_budget_s)
         self._plan_in(call)
         if (
-            cfg.allow_moves
-            and cfg.max_moves >= 2
+            self.fallback is not None
+            and cfg.allow_moves
             and not call.p_opt.found
             and not call.out_of_time()
         ):
-            self._two_moves(call)
+            self.fallback(self, call)
         plan = call.p_opt
         plan.timed_out = call.timed_out
         if call.timed_out:
@@ -182,7 +113,7 @@ class WuLevihnPlanner:
         plan.push_cost_factor = cfg.push_cost
         s = call.stats
         s.astar_calls = self.gw.search.calls - calls0
-        s.planning_time_s = time.perf_counter() - t0
+        s.planning_time_s = self.clock() - t0
         plan.stats = s
         return plan
 
@@ -192,12 +123,12 @@ class WuLevihnPlanner:
         q_r: Pose,
         q_goal: Pose,
         deadline: float,
-        memory: dict[str, float],
         exclude: frozenset[str] = frozenset(),
         stats: PlanStats | None = None,
-    ) -> _Call:
+    ) -> Call:
+        """A call's state, with the grid synchronised to ``knowledge``."""
         self.gw.sync(knowledge)
-        return _Call(
+        return Call(
             knowledge,
             ExactIndex(knowledge, self.robot.radius),
             TabooLayer(knowledge.taboo_zones),
@@ -206,11 +137,11 @@ class WuLevihnPlanner:
             deadline,
             Plan(reason="no plan found"),
             stats or PlanStats(),
-            memory=memory,
+            clock=self.clock,
             exclude=exclude,
         )
 
-    def _plan_in(self, call: _Call) -> None:
+    def _plan_in(self, call: Call) -> None:
         """The transit plan, then the iteration over obstacles (one move per plan)."""
         cfg, index, gw = self.config, call.index, self.gw
         q_r, q_goal = call.q_r, call.q_goal
@@ -250,37 +181,32 @@ class WuLevihnPlanner:
         )
         return not bool((hits < index.n_walls).any())
 
-    def _iterate_obstacles(self, call: _Call) -> None:
-        """Levihn 2014 iteration over candidates with the lists E and M (notes, section 3)."""
+    def _iterate_obstacles(self, call: Call) -> None:
+        """Levihn 2014 iteration over candidates, list E (notes, section 3).
+
+        Candidates are popped in increasing order of an admissible lower bound;
+        the iteration stops when the head's bound reaches ``cost(p_opt)``.
+        """
         k, cfg = call.knowledge, self.config
         candidates = [
             o for o in k.obstacles.values() if o.id not in call.exclude and self.is_candidate(k, o)
         ]
         call.candidate_keys = tuple(OBST + o.id for o in candidates)
-        E: list[tuple[float, int, str]] = []
-        M: list[tuple[float, int, str]] = []
-        for order, o in enumerate(candidates):
-            if o.id in call.memory:
-                heapq.heappush(M, (call.memory[o.id], order, o.id))
-            else:
-                heapq.heappush(E, (self._lower_bound(call, o), order, o.id))
-        while E or M:
+        E = [(self._lower_bound(call, o), order, o.id) for order, o in enumerate(candidates)]
+        heapq.heapify(E)
+        while E:
             if call.out_of_time():
                 return
-            use_e = bool(E) and (not M or E[0] <= M[0])
-            head = E if use_e else M
-            bound, _, oid = head[0]
+            bound, _, oid = E[0]
             if cfg.obstacle_ordering and bound >= call.p_opt.cost:
-                return  # neither head can beat p_opt
-            heapq.heappop(head)
+                return  # no remaining candidate can beat p_opt
+            heapq.heappop(E)
             p = self.make_plan_for_obstacle(call, k.obstacles[oid])
             call.stats.obstacles_evaluated += 1
-            if p.found:
-                call.memory[oid] = p.min_cost
-                if p.cost < call.p_opt.cost:
-                    call.p_opt = p
+            if p.found and p.cost < call.p_opt.cost:
+                call.p_opt = p
 
-    def _lower_bound(self, call: _Call, o: KnownObstacle) -> float:
+    def _lower_bound(self, call: Call, o: KnownObstacle) -> float:
         """Key of list E: min over q_manip of ``|q_r - q_manip| + |q_manip - q_goal|``.
 
         A lower bound of any plan moving ``o``, as ``push_cost >= 1`` (the notes'
@@ -294,7 +220,7 @@ class WuLevihnPlanner:
         )
 
     # -- make-plan-for-obstacle -----------------------------------------------------------
-    def make_plan_for_obstacle(self, call: _Call, o: KnownObstacle) -> Plan:
+    def make_plan_for_obstacle(self, call: Call, o: KnownObstacle) -> Plan:
         """Best plan moving ``o`` (paper, Algorithm 1, make-plan-for-obstacle).
 
         For each affordable action: ``c1`` (its cost from the call's field from
@@ -313,10 +239,10 @@ class WuLevihnPlanner:
         if call.start_cell is None or call.robot_field is None:
             return p_best
         key = OBST + o.id
-        shared = self._shared_goal_field(call)
+        shared = shared_goal_field(gw, call)
         if shared is None:
             return p_best
-        goal = LazyGoalField(self, call, key, shared)
+        goal = LazyGoalField(gw, call, key, shared)
         unknown = cfg.social_movability and o.cls is None
         allow_pull = not call.knowledge.push_only(o)
         actions = affordable_actions(o, r, cfg.manip_clearance, cfg.push_step, allow_pull)
@@ -335,11 +261,11 @@ class WuLevihnPlanner:
             q_m = act.q_manip
             if not index.in_bounds(q_m.x, q_m.y, 0.0) or not index.disc_free(q_m.x, q_m.y, io):
                 continue
-            leg = Leg.of(self, call, act)
+            leg = Leg.of(gw, call, act)
             if leg is None:
                 continue
             if unknown:
-                c1 = leg.materialise(self, call)
+                c1 = leg.materialise(gw, call)
                 if c1 is None:
                     continue
                 obs = get_last_look_q(c1, verts, self.robot.semantic)
@@ -362,44 +288,16 @@ class WuLevihnPlanner:
                 leg.cost = obs.c0.cost + obs.c1.cost
             saved = gw.grid.mask(key)
             try:
-                p_best = self._simulate(call, o, act, verts, shrunk_v, opening, leg, goal, p_best)
+                p_best = self._simulate(
+                    call, o, act, verts, shrunk_v, opening, leg, goal, p_best, saved
+                )
             finally:
                 gw.grid.restore(key, saved)
         return p_best
 
-    def _goal_field(
-        self, call: _Call, without: tuple[str, ...], clear: Clear | None = None
-    ) -> GoalField | None:
-        """Cost field from the goal's cell in the grid without the obstacles ``without``.
-
-        An exact lower bound of every ``c3`` of a plan moving one of them (moving
-        it elsewhere only blocks more cells than removing it), used to skip
-        hopeless placements and as A*'s heuristic. Two are used: one per call
-        without every candidate (a cheap first filter shared by all), and one per
-        evaluated obstacle without just that obstacle (tighter), made on first need.
-        """
-        gw = self.gw
-        saved = {key: gw.grid.remove(key) for key in without}
-        try:
-            cell = attach(gw.grid, *call.q_goal.xy, clear)
-            f = None if cell is None else gw.search.cost_field(gw.grid.occ, cell)
-        finally:
-            for key, mask in saved.items():
-                gw.grid.restore(key, mask)
-        if cell is None or f is None:
-            return None
-        # Placements attach to a cell within two of q_sim's: the 5x5 minimum bounds c3.
-        return GoalField(cell, f, minimum_filter(f, size=5, mode="nearest"))
-
-    def _shared_goal_field(self, call: _Call) -> GoalField | None:
-        if call.goal_field is None and not call.goal_field_failed:
-            call.goal_field = self._goal_field(call, call.candidate_keys)
-            call.goal_field_failed = call.goal_field is None
-        return call.goal_field
-
     def _simulate(
         self,
-        call: _Call,
+        call: Call,
         o: KnownObstacle,
         act: Action,
         verts: np.ndarray,
@@ -408,8 +306,13 @@ class WuLevihnPlanner:
         leg: Leg,
         goal: LazyGoalField,
         best: Plan,
+        in_place: np.ndarray,
     ) -> Plan:
-        """The unit-step push simulation of one action (Algorithm 1, l.9-19)."""
+        """The unit-step push simulation of one action (Algorithm 1, l.9-19).
+
+        ``in_place`` is the grid mask of ``o`` where it is: ``c1`` is planned with
+        it (the grid holds ``o`` at the simulated place during each ``c3`` search).
+        """
         cfg, gw, r = self.config, self.gw, self.robot.radius
         io = call.index.obstacle_index(o.id)
         ux, uy = act.direction
@@ -467,7 +370,9 @@ class WuLevihnPlanner:
             total = leg.cost + cfg.push_cost * dist + c3.cost
             if total >= best.cost:
                 continue
-            c1 = leg.materialise(self, call)
+            if leg.c1 is None:
+                gw.grid.set_mask(key, in_place)  # c1 with o where it is
+            c1 = leg.materialise(gw, call)
             if c1 is None:
                 continue
             c2 = straight(Kind.PUSH, q_m.xy, (sx, sy), cfg.push_cost, q_m.yaw)
@@ -484,15 +389,8 @@ class WuLevihnPlanner:
                     call.p_opt = p
         return best
 
-    # -- extension: two moves -------------------------------------------------------------
-    def _two_moves(self, call: _Call) -> None:
-        """Plans moving two obstacles in sequence (:mod:`snamo.planners.two_moves`)."""
-        from snamo.planners.two_moves import two_moves
-
-        two_moves(self, call)
-
     def push_steps(
-        self, call: _Call, io: int, shrunk_v: np.ndarray, act: Action
+        self, call: Call, io: int, shrunk_v: np.ndarray, act: Action
     ) -> Iterator[tuple[float, bool, bool, bool]]:
         """The unit steps of one action, checked in vectorised batches of :data:`CHUNK`.
 
@@ -524,7 +422,7 @@ class WuLevihnPlanner:
 
     def _check_steps(
         self,
-        call: _Call,
+        call: Call,
         io: int,
         shrunk_v: np.ndarray,
         ks: np.ndarray,

@@ -38,6 +38,46 @@ class RobotSpec:
     knows: Knows = "walls"
 
 
+#: Ranges of the planner's numeric settings, one definition for scenario files (the
+#: ``planner:`` section's schema) and planner specs (``PlannerConfig``): setting ->
+#: (operator, limit, why). ``push_cost >= 1`` keeps ``C_est`` non-decreasing in the
+#: push length and the lower bounds of the obstacle ordering admissible.
+PLANNER_LIMITS: dict[str, tuple[tuple[str, float], ...]] = {
+    "push_cost": ((">=", 1.0),),
+    "push_step": ((">", 0.0),),
+    "time_budget_s": ((">", 0.0),),
+    "max_moves": ((">=", 1), ("<=", 2)),
+    "manip_clearance": ((">=", 0.0),),
+    "max_push": ((">", 0.0),),
+}
+
+PLANNER_LIMIT_WHY = {
+    "push_cost": "a push of length L costs push_cost * L, so push_cost must be at least 1",
+    "max_moves": "a plan moves 1 obstacle (the paper) or 2 (the two-move extension)",
+}
+
+_OPS = {">": float.__gt__, ">=": float.__ge__, "<": float.__lt__, "<=": float.__le__}
+
+
+def planner_setting_problem(key: str, value: float | None) -> str | None:
+    """Why ``value`` is not valid for planner setting ``key``, or None (see
+    :data:`PLANNER_LIMITS`). ``None`` (= the default rule) is always valid."""
+    if value is None or key not in PLANNER_LIMITS:
+        return None
+    v = float(value)
+    for op, limit in PLANNER_LIMITS[key]:
+        if not (v == v and _OPS[op](v, float(limit))):  # v == v: not NaN
+            why = PLANNER_LIMIT_WHY.get(key)
+            return f"{key} must be {op} {limit:g}" + (f" ({why})" if why else "")
+    return None
+
+
+def pydantic_limits(key: str) -> dict[str, float]:
+    """The limits of ``key`` as pydantic ``Field`` keyword arguments (gt, ge, lt, le)."""
+    names = {">": "gt", ">=": "ge", "<": "lt", "<=": "le"}
+    return {names[op]: limit for op, limit in PLANNER_LIMITS[key]}
+
+
 @dataclass(frozen=True)
 class PlannerSettings:
     """``planner:`` section of a scenario file. ``push_step`` None means the grid resolution."""

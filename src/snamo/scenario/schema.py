@@ -20,7 +20,7 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
-from snamo.scenario.model import PlannerSettings
+from snamo.scenario.model import PlannerSettings, pydantic_limits
 
 FORMAT = "snamo/1"
 
@@ -117,10 +117,15 @@ class RobotModel(_Model):
 
 class PlannerModel(_Model):
     algorithm: Literal["navigation", "namo", "snamo"] = _PLANNER_DEFAULTS.algorithm
-    push_step: Annotated[Num, Field(gt=0.0)] | None = _PLANNER_DEFAULTS.push_step
-    push_cost: Annotated[Num, Field(ge=1.0)] = _PLANNER_DEFAULTS.push_cost
-    time_budget_s: Annotated[Num, Field(gt=0.0)] = _PLANNER_DEFAULTS.time_budget_s
-    max_moves: Annotated[int, Field(ge=1, le=2)] = _PLANNER_DEFAULTS.max_moves
+    # Ranges: snamo.scenario.model.PLANNER_LIMITS, shared with planner specs.
+    push_step: Annotated[Num, Field(**pydantic_limits("push_step"))] | None = (
+        _PLANNER_DEFAULTS.push_step
+    )
+    push_cost: Annotated[Num, Field(**pydantic_limits("push_cost"))] = _PLANNER_DEFAULTS.push_cost
+    time_budget_s: Annotated[Num, Field(**pydantic_limits("time_budget_s"))] = (
+        _PLANNER_DEFAULTS.time_budget_s
+    )
+    max_moves: Annotated[int, Field(**pydantic_limits("max_moves"))] = _PLANNER_DEFAULTS.max_moves
 
 
 class ScenarioFile(_Model):

@@ -1,0 +1,51 @@
+"""The state of one ``make_plan`` call (and of a nested one, for two-move plans)."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from snamo.geometry import Pose
+from snamo.planners.context import ExactIndex
+from snamo.planners.plan import Plan, PlanStats
+from snamo.planners.social import TabooLayer
+from snamo.world.knowledge import Knowledge
+
+if TYPE_CHECKING:  # fields.py imports this module, not the reverse
+    from snamo.planners.fields import GoalField
+
+
+@dataclass
+class Call:
+    """What one make-plan call knows: ``w``, its exact index, ``q_r``, ``q_goal``,
+    ``p_opt`` so far, the deadline (on ``clock``) and the cost fields made so far."""
+
+    knowledge: Knowledge
+    index: ExactIndex
+    taboo: TabooLayer
+    q_r: Pose
+    q_goal: Pose
+    deadline: float
+    p_opt: Plan
+    stats: PlanStats
+    clock: Callable[[], float] = time.perf_counter
+    timed_out: bool = False
+    #: Cost field from q_r's cell (metres), and that cell with its offset from q_r.
+    robot_field: np.ndarray | None = None
+    start_cell: tuple[int, int] | None = None
+    start_offset: float = 0.0
+    candidate_keys: tuple[str, ...] = ()
+    goal_field: GoalField | None = None
+    goal_field_failed: bool = False
+    #: Obstacles that are not candidates (the one a two-move plan moved first).
+    exclude: frozenset[str] = field(default_factory=frozenset)
+
+    def out_of_time(self) -> bool:
+        """Has the deadline passed? Sticky: once out of time, always out of time."""
+        if not self.timed_out and self.clock() > self.deadline:
+            self.timed_out = True
+        return self.timed_out

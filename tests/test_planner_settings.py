@@ -1,0 +1,87 @@
+"""Planner settings: one validation path for files and specs; the time budget on an
+injected clock (counts, never wall time)."""
+
+from __future__ import annotations
+
+import pytest
+
+from snamo.errors import ScenarioError
+from snamo.planners import make_planner, parse_planner_spec
+from snamo.planners.config import PlannerConfig
+from snamo.scenario.load import scenario_from_dict
+from snamo.scenario.write import scenario_to_dict
+from worlds import corridor_world, knowledge_of
+
+
+@pytest.mark.parametrize(
+    ("setting", "value"),
+    [("push_cost", 0.5), ("push_cost", 0.999), ("push_step", 0.0), ("time_budget_s", -1.0),
+     ("max_moves", 3), ("max_moves", 0)],
+)  # fmt: skip
+def test_out_of_range_settings_are_refused_by_specs_and_files(setting: str, value: float) -> None:
+    spec = f"snamo:{setting}={value}"
+    with pytest.raises(ValueError, match=setting):
+        parse_planner_spec(spec)
+    with pytest.raises(ValueError, match=setting):
+        PlannerConfig(**{setting: value})
+    s = corridor_world()
+    doc = scenario_to_dict(s)
+    doc["planner"][setting] = value
+    with pytest.raises(ScenarioError, match=setting):
+        scenario_from_dict(doc, "hand.yaml")
+
+
+def test_in_range_settings_are_accepted_by_specs_and_files() -> None:
+    name, settings = parse_planner_spec("snamo:push_cost=1:max_moves=2:push_step=0.05")
+    assert (name, settings) == ("snamo", {"push_cost": 1.0, "max_moves": 2, "push_step": 0.05})
+    doc = scenario_to_dict(corridor_world())
+    doc["planner"].update(push_cost=1.0, max_moves=2)
+    assert scenario_from_dict(doc, "hand.yaml").planner.push_cost == 1.0
+
+
+class TickClock:
+    """A clock that advances by ``tick`` each time it is read, and counts its reads."""
+
+    def __init__(self, tick: float) -> None:
+        self.t, self.tick, self.reads = 0.0, tick, 0
+
+    def __call__(self) -> float:
+        self.reads += 1
+        self.t += self.tick
+        return self.t
+
+
+def test_budget_runs_out_on_the_injected_clock_and_the_plan_says_so() -> None:
+    s = corridor_world()
+    k = knowledge_of(s)
+    ok = make_planner("snamo", s).make_plan(k, s.robot.start, s.robot.goals[0])
+    assert ok.found and ok.obstacle_id == "box_1" and not ok.timed_out
+    planner = make_planner("snamo", s, time_budget_s=1.0)
+    planner.clock = TickClock(10.0)  # every read jumps past the deadline
+    plan = planner.make_plan(k, s.robot.start, s.robot.goals[0])
+    assert plan.timed_out
+    assert "time budget exhausted" in plan.reason
+    # Out of time at the first check: no obstacle evaluated, no push step simulated.
+    assert plan.stats.obstacles_evaluated == 0
+    assert plan.stats.steps_simulated == 0
+
+
+def test_budget_stops_the_search_after_the_deadline_without_new_work() -> None:
+    s = corridor_world()
+    k = knowledge_of(s)
+    reads_in_full = TickClock(0.0)
+    planner = make_planner("snamo", s)
+    planner.clock = reads_in_full
+    full = planner.make_plan(k, s.robot.start, s.robot.goals[0])
+    assert full.found and not full.timed_out
+    n = reads_in_full.reads
+    assert n > 6
+    for cut in (3, n // 2, n - 3):
+        clock = TickClock(1.0)
+        planner = make_planner("snamo", s, time_budget_s=cut - 0.5)
+        planner.clock = clock
+        plan = planner.make_plan(k, s.robot.start, s.robot.goals[0])
+        assert plan.timed_out
+        # The deadline is passed at read cut + 1; the planner then returns after at
+        # most two more reads (the sticky flag, then the planning-time stamp).
+        assert clock.reads <= cut + 3
