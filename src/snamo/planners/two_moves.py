@@ -76,7 +76,8 @@ def two_moves(planner: WuLevihnPlanner, call: Call) -> None:
                 continue
             ux, uy = act.direction
             tried = 0
-            for dist, ok, _, not_taboo in planner.push_steps(call, io, shrunk_v, act):
+            steps = planner.push_steps(call, io, shrunk_v, act, shared.lower)
+            for dist, ok, _, not_taboo in steps:
                 sx, sy = q_m.x + ux * dist, q_m.y + uy * dist
                 so_far = leg.cost + cfg.push_cost * dist
                 if not ok or so_far + math.hypot(sx - gx, sy - gy) >= best.cost:

@@ -320,7 +320,8 @@ class WuLevihnPlanner:
         gx, gy = call.q_goal.x, call.q_goal.y
         key = OBST + o.id
         frame = gw.frame
-        for dist, ok, over_goal, not_taboo in self.push_steps(call, io, shrunk_v, act):
+        reach = goal.shared.lower
+        for dist, ok, over_goal, not_taboo in self.push_steps(call, io, shrunk_v, act, reach):
             sx, sy = q_m.x + ux * dist, q_m.y + uy * dist
             # C_est (Algorithm 1, l.9): non-decreasing in k as push_cost >= 1.
             c_est = leg.cost + cfg.push_cost * dist + math.hypot(sx - gx, sy - gy)
@@ -390,17 +391,20 @@ class WuLevihnPlanner:
         return best
 
     def push_steps(
-        self, call: Call, io: int, shrunk_v: np.ndarray, act: Action
+        self, call: Call, io: int, shrunk_v: np.ndarray, act: Action, reach: np.ndarray
     ) -> Iterator[tuple[float, bool, bool, bool]]:
         """The unit steps of one action, checked in vectorised batches of :data:`CHUNK`.
 
         Yields ``(push distance, step succeeds, step passes over the goal,
-        not-in-taboo)`` for k = 1, 2, ... up to the longest push considered; stops
-        early when the time budget runs out. Callers stop at the first failure.
+        not-in-taboo)`` for k = 1, 2, ... up to the longest push that can end a
+        plan: the last step whose ``q_sim`` has a finite ``reach`` (the shared goal
+        field's lower bound: no ``c3`` starts where it is infinite, so longer pushes
+        cannot give a plan; an action with none yields nothing). Stops early when
+        the time budget runs out. Callers stop at the first failure.
         """
         ux, uy = act.direction
         step, q_m = act.step, act.q_manip
-        k_max = max(1, int(self._max_push / step))
+        k_max = self._last_useful_step(reach, q_m, ux * step, uy * step)
         r, gx, gy = self.robot.radius, call.q_goal.x, call.q_goal.y
         k = 0
         while k < k_max and not call.out_of_time():
@@ -411,6 +415,16 @@ class WuLevihnPlanner:
             for j, kk in enumerate(ks):
                 yield float(kk * step), bool(ok[j]), bool(over_goal[j]), bool(not_taboo[j])
             k = int(ks[-1])
+
+    def _last_useful_step(self, reach: np.ndarray, q_m: Pose, sx: float, sy: float) -> int:
+        """The largest k (up to the longest push) whose ``q_sim`` cell has a finite
+        ``reach``, or 0: a cheap proof that longer pushes cannot end a plan."""
+        k_max = max(1, int(self._max_push / math.hypot(sx, sy)))
+        ks = np.arange(1, k_max + 1, dtype=np.float64)
+        pts = np.stack([q_m.x + ks * sx, q_m.y + ks * sy], axis=1)
+        cells = self.gw.frame.worlds_to_cells(pts)
+        finite = np.flatnonzero(np.isfinite(reach[cells[:, 1], cells[:, 0]]))
+        return int(finite[-1]) + 1 if finite.size else 0
 
     @staticmethod
     def _goal_hit(moved: np.ndarray, gx: float, gy: float, r: float) -> bool:
