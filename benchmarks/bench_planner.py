@@ -49,9 +49,11 @@ GENERATED = [
 ]
 
 
-def worlds(seeds: int) -> list[tuple[str, Scenario]]:
+def worlds(
+    seeds: int, generated: list[tuple[int, int, tuple[float, float]]] = GENERATED
+) -> list[tuple[str, Scenario]]:
     out = [("two-room (paper)", load_scenario(None))]
-    for rooms, n, size in GENERATED:
+    for rooms, n, size in generated:
         for seed in range(seeds):
             out.append((f"{n} obstacles", generate_world(rooms, n, size, seed)))
     return out
@@ -75,8 +77,8 @@ def plan_once(s: Scenario, planner: str, overrides: dict[str, Any]) -> dict[str,
 
 
 def run(quick: bool) -> dict[str, Any]:
-    seeds, reps = (2, 3) if quick else (5, 7)
-    ws = worlds(seeds)
+    seeds, reps = (1, 1) if quick else (5, 7)
+    ws = worlds(seeds, GENERATED[:2] if quick else GENERATED)  # quick: 10 and 30 obstacles
     # warm-up: numba compilation / cache load
     plan_once(ws[0][1], "snamo", {})
     rows: dict[tuple[str, str], list[dict[str, Any]]] = {}
@@ -151,7 +153,7 @@ def table(res: dict[str, Any]) -> Table:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="2 seeds, 3 repetitions")
+    ap.add_argument("--quick", action="store_true", help="1 seed, 1 repetition, 2 sizes")
     ap.add_argument("--json", type=Path, help="write the figures to this file")
     ap.add_argument("--profile", action="store_true", help="profile snamo on the largest world")
     args = ap.parse_args(argv)

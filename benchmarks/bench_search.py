@@ -11,7 +11,8 @@ Run ``python benchmarks/bench_search.py [--quick] [--json FILE]``.
 * the one-off compile time (first calls in a fresh process with an empty numba
   cache) and the load-from-cache time (a second fresh process, same cache).
 
-``--quick`` runs the reference on fewer repetitions and short queries (< 60 s).
+``--quick`` (CI: a few seconds) runs fewer repetitions and short queries and skips the
+compile and cache-load measurements (two fresh processes, about ten seconds).
 """
 
 from __future__ import annotations
@@ -120,18 +121,21 @@ def first_calls(cache_dir: str) -> dict[str, float]:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="fewer reference runs (< 60 s)")
+    ap.add_argument("--quick", action="store_true", help="a few seconds: fewer runs, no compile")
     ap.add_argument("--json", type=Path, help="write the figures to this file")
     args = ap.parse_args(argv)
     console = Console()
     quick = args.quick
-    n_short = 2000
-    n_short_ref = 200 if quick else 2000
-    long_reps, long_reps_ref = (10, 1) if quick else (30, 5)
+    n_short = 500 if quick else 2000
+    n_short_ref = 100 if quick else 2000
+    long_reps, long_reps_ref = (5, 1) if quick else (30, 5)
 
-    with tempfile.TemporaryDirectory(prefix="snamo-numba-cache-") as cache:
-        cold = first_calls(cache)
-        warm = first_calls(cache)
+    cold: dict[str, float] | None = None
+    warm: dict[str, float] | None = None
+    if not quick:
+        with tempfile.TemporaryDirectory(prefix="snamo-numba-cache-") as cache:
+            cold = first_calls(cache)
+            warm = first_calls(cache)
 
     occ, seed = make_grid()
     frame = GridFrame(0.0, 0.0, RES, N, N)
@@ -229,18 +233,19 @@ def main(argv: list[str] | None = None) -> int:
         "Dijkstra from the centre",
     )
     console.print(tab)
-    ct = Table(title="numba compilation (fresh processes)")
-    for col in ("", "import", "first A*", "first cost field", "first geometry", "total"):
-        ct.add_column(col, justify="right")
-    for name, d in (("empty cache (compile)", cold), ("from cache", warm)):
-        ct.add_row(
-            name,
-            *(
-                f"{d[k]:.2f} s"
-                for k in ("import_s", "astar_s", "cost_field_s", "geometry_s", "total_s")
-            ),
-        )
-    console.print(ct)
+    if cold is not None and warm is not None:
+        ct = Table(title="numba compilation (fresh processes)")
+        for col in ("", "import", "first A*", "first cost field", "first geometry", "total"):
+            ct.add_column(col, justify="right")
+        for name, d in (("empty cache (compile)", cold), ("from cache", warm)):
+            ct.add_row(
+                name,
+                *(
+                    f"{d[k]:.2f} s"
+                    for k in ("import_s", "astar_s", "cost_field_s", "geometry_s", "total_s")
+                ),
+            )
+        console.print(ct)
     if args.json:
         args.json.write_text(json.dumps(res, indent=2))
         console.print(f"wrote {args.json}")

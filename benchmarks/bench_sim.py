@@ -50,14 +50,14 @@ def median_of(samples: list[dict[str, Any]]) -> dict[str, Any]:
 
 
 def run(quick: bool) -> dict[str, Any]:
-    reps = 3 if quick else 9
+    reps = 1 if quick else 9
     two_rooms = load_scenario(None)
     run_once(two_rooms, "snamo")  # warm-up (numba cache load)
     out: dict[str, Any] = {"quick": quick, "repetitions": reps, "rows": []}
     worlds = [("two-room (paper)", two_rooms)]
     worlds += [
         (f"generated 30 obstacles #{i}", generate_world(6, 30, (15.0, 15.0), i))
-        for i in range(1 if quick else 3)
+        for i in range(0 if quick else 3)  # quick: the two-room world only
     ]
     for label, s in worlds:
         for planner in ("namo", "snamo"):

@@ -1,6 +1,6 @@
 """Run every benchmark and write the report ``docs/benchmarks.md``.
 
-Run ``python benchmarks/run_all.py [--quick] [--out docs/benchmarks.md]``.
+Run ``python benchmarks/run_all.py [--quick] [--out FILE.md]``.
 
 1. grid search: the numba A* and Dijkstra against the plain-Python reference
    (``bench_search.py``);
@@ -9,13 +9,18 @@ Run ``python benchmarks/run_all.py [--quick] [--out docs/benchmarks.md]``.
 3. full runs: the two-room experiment, time shares (``bench_sim.py``);
 4. a batch of generated worlds on the process pool with 1 and 2 workers
    (speed-up);
-5. NAMO vs S-NAMO on generated worlds: success rate, taboo intrusions, and the
-   extra path cost that social placement costs.
+5. NAMO vs S-NAMO (and S-NAMO with two-move plans, full mode) on generated worlds:
+   success rate, taboo intrusions, and the extra path cost that social placement costs.
 
 It also fits how planning time grows with obstacles and with grid cells
-(log-log slope) and draws the plots next to the report (``docs/img/bench_*.png``).
-``--quick`` (for CI) keeps the whole run under about a minute; the full mode
-(the figures in the repository's report) takes several minutes.
+(log-log slope) and draws the plots next to the report (``img/bench_*.png`` beside
+``--out``), and writes the figures as JSON beside it (``benchmarks.json``), from which
+``benchmarks/figures.py`` fills the README's figures.
+
+The full mode (the default ``--out`` is ``docs/benchmarks.md``: the figures in the
+repository) takes several minutes. ``--quick`` (CI) takes seconds per benchmark: fewer
+and smaller worlds, fewer repetitions, no compile-time subprocesses; it writes into a
+new temporary folder unless ``--out`` is given, never over the committed report.
 """
 
 from __future__ import annotations
@@ -44,6 +49,10 @@ import bench_sim  # noqa: E402
 
 #: Generated worlds of the NAMO vs S-NAMO study: (rooms, obstacles, size).
 STUDY = [(3, 10, "8x8"), (4, 20, "10x10"), (6, 30, "12x12"), (8, 50, "15x15")]
+#: The quick mode's worlds (2 of them): small, so that every job takes about a second at most.
+STUDY_QUICK = [(2, 4, "6x6")]
+#: Planners of the study: the two of the paper, and S-NAMO with two-move plans (full mode).
+STUDY_PLANNERS = ["namo", "snamo", "snamo:max_moves=2"]
 
 
 def machine() -> dict[str, Any]:
@@ -83,12 +92,14 @@ def machine() -> dict[str, Any]:
     }
 
 
-def generate(folder: Path, per_config: int) -> list[Path]:
+def generate(
+    folder: Path, per_config: int, configs: list[tuple[int, int, str]] = STUDY
+) -> list[Path]:
     from snamo.worldgen import generate_files
     from snamo.worldgen.generator import parse_size
 
     files: list[Path] = []
-    for rooms, n, size in STUDY:
+    for rooms, n, size in configs:
         files += generate_files(rooms, n, parse_size(size), 0, folder, count=per_config)
     return sorted(files)
 
@@ -143,6 +154,19 @@ def study(rows: list[dict[str, Any]]) -> dict[str, Any]:
     return out
 
 
+def two_moves_line(findings: dict[str, Any]) -> list[str]:
+    """The sentence on two-move plans, when the study ran them (full mode)."""
+    two, one = findings.get("snamo:max_moves=2"), findings.get("snamo")
+    if not two or not one:
+        return []
+    return [
+        f"With two-move plans (`snamo:max_moves=2`, same worlds) S-NAMO reaches "
+        f"{100 * two['success_rate']:.2f} % of the goals ({two['reached']}, "
+        f"{two['reached'] - one['reached']:+d} on one-move S-NAMO).",
+        "",
+    ]
+
+
 def slope(xs: list[float], ys: list[float]) -> float:
     """Least-squares slope of log(y) against log(x)."""
     lx, ly = np.log(np.asarray(xs, float)), np.log(np.asarray(ys, float))
@@ -191,35 +215,66 @@ def md_table(header: list[str], rows: list[list[str]]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="CI mode: about a minute")
-    ap.add_argument("--out", type=Path, default=HERE.parent / "docs" / "benchmarks.md")
+    ap.add_argument("--quick", action="store_true", help="CI mode: seconds per benchmark")
+    ap.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        help="report to write (default: docs/benchmarks.md; with --quick, a temporary folder)",
+    )
     args = ap.parse_args(argv)
     quick = args.quick
+    if args.out is None:
+        args.out = (
+            Path(tempfile.mkdtemp(prefix="snamo-bench-quick-")) / "benchmarks.md"
+            if quick
+            else HERE.parent / "docs" / "benchmarks.md"
+        )
     t_start = time.perf_counter()
+    stages: dict[str, float] = {}
+    last: list[Any] = [t_start, ""]  # start time and name of the running stage
+
+    def stage(name: str) -> None:
+        """Print the next stage's name, record how long the previous one took."""
+        now = time.perf_counter()
+        if last[1]:
+            stages[last[1]] = now - last[0]
+            print(f"    {now - last[0]:.1f} s", flush=True)
+        last[:] = [now, name]
+        if name:
+            print(name, flush=True)
+
     info = machine()
     tmp = Path(tempfile.mkdtemp(prefix="snamo-bench-"))
 
-    print("1/5 grid search", flush=True)
+    stage("1/5 grid search")
     bench_search.main((["--quick"] if quick else []) + ["--json", str(tmp / "search.json")])
     search = json.loads((tmp / "search.json").read_text())
-    print("2/5 one plan", flush=True)
+    stage("2/5 one plan")
     planner = bench_planner.run(quick)
     # Attach world sizes (obstacles, cells) to the planner rows for the fits and plots.
     for r in planner["rows"]:
         r["obstacles"] = 2 if r["world"].startswith("two-room") else int(r["world"].split()[0])
         r["grid_cells"] = r.get("grid_cells")
-    print("3/5 full runs", flush=True)
+    stage("3/5 full runs")
     sim = bench_sim.run(quick)
 
-    print("4/5 batch speed-up", flush=True)
-    per_config = 3 if quick else 25  # 12 or 100 worlds
-    files = generate(tmp / "worlds", per_config)
-    b1 = batch(files, tmp / "b1", 1, ["snamo"])
-    b2 = batch(files, tmp / "b2", 2, ["snamo"])
-    print("5/5 NAMO vs S-NAMO", flush=True)
-    study_files = files if quick else generate(tmp / "study", 50)  # 200 worlds in full mode
-    bs = batch(study_files, tmp / "study_results", 2, ["namo", "snamo"])
+    stage("4/5 batch speed-up")
+    configs = STUDY_QUICK if quick else STUDY
+    files = generate(tmp / "worlds", 2 if quick else 25, configs)  # 2 or 100 worlds
+    # Quick mode: one batch of both planners serves the speed-up and the study.
+    batch_planners = ["namo", "snamo"] if quick else ["snamo"]
+    b1 = batch(files, tmp / "b1", 1, batch_planners)
+    b2 = batch(files, tmp / "b2", 2, batch_planners)
+    stage("5/5 NAMO vs S-NAMO")
+    if quick:
+        study_files, bs = files, b2
+    else:
+        study_files = generate(tmp / "study", 50)  # 200 worlds
+        bs = batch(study_files, tmp / "study_results", 2, STUDY_PLANNERS)
     findings = study(bs["rows"])
+    findings["worlds"] = len(study_files)
+    stage("")
 
     img = args.out.parent / "img"
     pics = plots(planner["rows"], img)
@@ -272,9 +327,13 @@ def main(argv: list[str] | None = None) -> int:
             ],
         ),
         "",
-        f"One-off compilation in a fresh process with an empty cache: "
-        f"{search['compile']['cold']['total_s']:.1f} s; a second process loads the "
-        f"cache in {search['compile']['cached']['total_s']:.2f} s.",
+        (
+            f"One-off compilation in a fresh process with an empty cache: "
+            f"{search['compile']['cold']['total_s']:.1f} s; a second process loads the "
+            f"cache in {search['compile']['cached']['total_s']:.2f} s."
+            if search["compile"]["cold"] is not None
+            else "Compilation and cache load: not measured in quick mode."
+        ),
         "",
         "## One plan",
         "",
@@ -355,8 +414,8 @@ def main(argv: list[str] | None = None) -> int:
         "",
         "## Batch on the process pool",
         "",
-        f"{len(files)} generated worlds ({', '.join(f'{n} obstacles' for _, n, _ in STUDY)}), "
-        "S-NAMO, one seed, `snamo.batch.run_batch`.",
+        f"{len(files)} generated worlds ({', '.join(f'{n} obstacles' for _, n, _ in configs)}), "
+        f"{' and '.join(batch_planners)}, one seed, `snamo.batch.run_batch`.",
         "",
         md_table(
             ["workers", "jobs", "wall s", "jobs/s", "speed-up"],
@@ -403,11 +462,12 @@ def main(argv: list[str] | None = None) -> int:
                     str(findings[p]["pushes"]),
                     str(findings[p]["failed_jobs"]),
                 ]
-                for p in ("namo", "snamo")
+                for p in STUDY_PLANNERS
                 if p in findings
             ],
         ),
         "",
+        *two_moves_line(findings),
         f"On the {findings['both_reached']} goals both planners reached, S-NAMO's path "
         f"cost (transit + push cost x push length) exceeds NAMO's by "
         f"{findings['extra_cost_mean']:.2f} m on average (median "
@@ -428,6 +488,9 @@ def main(argv: list[str] | None = None) -> int:
                 "study": findings,
                 "fits": fits,
                 "quick": quick,
+                "date": time.strftime("%Y-%m-%d"),
+                "wall_s": time.perf_counter() - t_start,
+                "stages_s": stages,
             },
             indent=2,
             default=str,

@@ -8,6 +8,8 @@ intended change of the pictures with ``SNAMO_UPDATE_REFERENCE=1 pytest tests/tes
 
 from __future__ import annotations
 
+import dataclasses
+import json
 import math
 import os
 import subprocess
@@ -26,7 +28,8 @@ from snamo.outputs import animate
 from snamo.outputs.compare_png import compare_figure, metrics_line, render_compare_png
 from snamo.outputs.render import figure_size_in, figure_to_rgb
 from snamo.outputs.replay import Replay
-from snamo.outputs.style import PALETTE, hex_to_rgb
+from snamo.outputs.style import PALETTE, LineStyle, Palette, PlanStyles, darken, hex_to_rgb
+from snamo.scenario.load import load_scenario
 from snamo.scenario.model import Scenario, SensorSpec
 from snamo.scenario.write import save_scenario
 from snamo.sim.simulator import RunResult, run_scenario
@@ -322,11 +325,78 @@ def test_compare_png_has_a_panel_per_planner(tmp_path: Path, states_run) -> None
     line = metrics_line(res)
     tot = res.report.totals()
     final = res.report.goals[-1].taboo_intrusions
-    assert line.startswith(
-        f"reached {tot['reached']}/{tot['goals']} · moved into taboo zones {final} "
-    )
+    assert line.startswith(f"reached {tot['reached']}/{tot['goals']} · taboo intrusions {final} ")
     out = render_compare_png(s, {"namo": namo, "snamo": res}, tmp_path / "c.png", dpi=30)
     assert out.exists() and out.stat().st_size > 1000
+
+
+def unique_plan_palette() -> Palette:
+    """The default palette with plan colours found nowhere else in a picture."""
+    plan = PlanStyles(
+        LineStyle("#FF00FF", ":", 2.2),
+        LineStyle("#00FFFF", "-", 2.0),
+        LineStyle("#FFFF00", "-", 3.2),
+        LineStyle("#7F00FF", "--", 2.0),
+    )
+    return dataclasses.replace(PALETTE, plan=plan)
+
+
+def plan_pixels(img: np.ndarray, palette: Palette) -> int:
+    colours = [st.colour for st in palette.plan.as_dict().values()]
+    colours.append(darken(palette.plan.push.colour, 0.15))  # the push target outline
+    return int(sum(near(img, c, tol=30.0).sum() for c in colours))
+
+
+def test_final_png_shows_the_final_state_without_plan(tmp_path: Path, corridor_run) -> None:
+    s, res = corridor_run
+    pal = unique_plan_palette()
+    rp = Replay(s, res)
+    push = next(k for k, st in enumerate(res.trace.steps) if st.action == "push")
+    assert rp.executing(push) is not None and rp.executing(len(rp) - 1) is None
+    mid = animate.render_final_png(s, res, tmp_path / "mid.png", size=SMALL, step=push, palette=pal)
+    end = animate.render_final_png(s, res, tmp_path / "end.png", size=SMALL, palette=pal)
+    with Image.open(mid) as a, Image.open(end) as b:
+        mid_img, end_img = np.asarray(a.convert("RGB")), np.asarray(b.convert("RGB"))
+    assert plan_pixels(mid_img, pal) > 10  # a plan being executed is drawn, with its legend
+    assert plan_pixels(end_img, pal) == 0  # the final state: no plan, no push target, no entry
+
+
+def test_animation_drops_the_plan_once_the_goal_is_reached(corridor_run) -> None:
+    s, res = corridor_run
+    pal = unique_plan_palette()
+    a = animate.Animator(s, res, size=SMALL, palette=pal)
+    push = next(k for k, st in enumerate(res.trace.steps) if st.action == "push")
+    map_cols = slice(0, a.pixel_of(s.world.bounds[2], 0.0)[1])  # the map, not the legend
+    assert plan_pixels(a.frame(push)[:, map_cols], pal) > 5
+    last = a.frame(len(res.trace.steps) - 1)
+    assert plan_pixels(last, pal) > 0  # the legend still explains the plan colours
+    assert plan_pixels(last[:, map_cols], pal) == 0
+
+
+def test_compare_png_json_and_table_agree_on_taboo_intrusions(tmp_path: Path) -> None:
+    """NAMO leaves one box in a doorway for both goals: one intrusion, not two."""
+    s = load_scenario(None)
+    res = runner.invoke(app, ["compare", "-o", str(tmp_path)])
+    assert res.exit_code == 0, res.output
+    data = json.loads((tmp_path / "compare.json").read_text())
+    table = " ".join(res.output.split())
+    for name in ("namo", "snamo"):
+        run = run_scenario(s, name)
+        rep = data["planners"][name]
+        n = rep["totals"]["taboo_intrusions"]
+        # the independent count: moved obstacles that end the run inside a taboo zone
+        zones = shapely.union_all([z.polygon for z in s.world.taboo_zones])
+        final = run.trace.steps[-1].truth
+        moved = {m["id"] for g in rep["goals"] for m in g["moved"]}
+        inside = {i for i in moved if final[i].intersection(zones).area > 1e-6}
+        assert n == len(inside) == rep["goals"][-1]["taboo_intrusions"]
+        assert sorted(inside) == sorted(rep["totals"]["taboo_intruders"])
+        fig = compare_figure(s, {name: run}, panel_in=3.0, dpi=30)
+        texts = [t.get_text() for ax in fig.axes for t in ax.texts]
+        assert any(f"taboo intrusions {n} ·" in t for t in texts), texts
+    assert data["planners"]["namo"]["totals"]["taboo_intrusions"] == 1
+    namo, snamo = (data["planners"][p]["totals"]["taboo_intrusions"] for p in ("namo", "snamo"))
+    assert f"taboo intrusions {namo} {snamo}" in table
 
 
 # --------------------------------------------------------------------------- CLI

@@ -1,11 +1,15 @@
-"""The benchmark suite in its quick mode: it runs and writes a complete report.
+"""The benchmark suite in its quick mode: it runs, writes a complete report, and leaves the
+committed one alone.
 
-Marked slow (about a minute); no timing is asserted (speed claims live in
+Marked slow (seconds per benchmark); no timing is asserted (speed claims live in
 docs/benchmarks.md, made by the same command in full mode).
 """
 
 from __future__ import annotations
 
+import hashlib
+import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -13,18 +17,30 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
+COMMITTED = [ROOT / "docs" / "benchmarks.md", ROOT / "docs" / "benchmarks.json"]
+COMMITTED += sorted((ROOT / "docs" / "img").glob("bench_*.png"))
+
+
+def _digests() -> dict[Path, str]:
+    return {p: hashlib.sha256(p.read_bytes()).hexdigest() for p in COMMITTED if p.exists()}
 
 
 @pytest.mark.slow
-def test_quick_benchmark_report(tmp_path: Path) -> None:
-    out = tmp_path / "docs" / "benchmarks.md"
+def test_quick_benchmark_report_goes_to_a_temporary_folder() -> None:
+    before = _digests()
     proc = subprocess.run(
-        [sys.executable, str(ROOT / "benchmarks" / "run_all.py"), "--quick", "--out", str(out)],
+        [sys.executable, str(ROOT / "benchmarks" / "run_all.py"), "--quick"],
         capture_output=True,
         text=True,
         timeout=600,
+        cwd=ROOT,
     )
     assert proc.returncode == 0, proc.stderr[-2000:]
+    assert _digests() == before  # the committed report and plots are untouched
+    written = re.findall(r"^wrote (.*benchmarks\.md)$", proc.stdout, re.M)
+    assert len(written) == 1
+    out = Path(written[0])
+    assert out.parent != ROOT / "docs" and out.is_file()
     text = out.read_text()
     for heading in (
         "## Grid search",
@@ -34,6 +50,9 @@ def test_quick_benchmark_report(tmp_path: Path) -> None:
         "## NAMO vs S-NAMO",
     ):
         assert heading in text
-    assert "two-room (paper)" in text and "200 obstacles" in text
-    assert (tmp_path / "docs" / "img" / "bench_plan_vs_obstacles.png").stat().st_size > 1000
-    assert out.with_suffix(".json").exists()
+    assert "quick mode" in text and "two-room (paper)" in text and "30 obstacles" in text
+    assert (out.parent / "img" / "bench_plan_vs_obstacles.png").stat().st_size > 1000
+    data = json.loads(out.with_suffix(".json").read_text())
+    assert data["quick"] is True
+    assert [k.split()[0] for k in data["stages_s"]] == [f"{i}/5" for i in range(1, 6)]
+    assert {"namo", "snamo"} <= set(data["study"]) and data["study"]["worlds"] >= 1

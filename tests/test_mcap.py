@@ -239,6 +239,7 @@ def test_overwrites_an_existing_file(tmp_path: Path, run) -> None:
 
 def test_cli_run_mcap(tmp_path: Path) -> None:
     out = tmp_path / "bag" / "run.mcap"
+    out.parent.mkdir()  # an output into a missing folder is a user mistake (exit 2)
     res = CliRunner().invoke(app, ["run", "-o", str(tmp_path), "-q", "--mcap", str(out)])
     assert res.exit_code == 0, res.output
     with out.open("rb") as f:

@@ -12,7 +12,7 @@ from PIL import Image
 from typer.testing import CliRunner
 
 from snamo.batch.results import RESULTS_CSV, load_rows, read_results
-from snamo.batch.summary import PLOTS, summarize, write_plots
+from snamo.batch.summary import PLOTS, plot_figures, plot_kind, summarize, write_plots
 from snamo.cli import batch_cmd
 
 # A hand-made table with a subset of the columns (the others read as missing).
@@ -53,8 +53,9 @@ def test_statistics_of_a_hand_made_table(results: Path) -> None:
     assert a["success_rate"] == pytest.approx(0.4)
     assert a["path_cost"] == pytest.approx({"mean": 3.5, "median": 3.5})  # 2+2*1, 3+0
     assert a["push_length"] == pytest.approx({"mean": 0.5, "median": 0.5})
-    assert a["taboo_intrusions"]["total"] == 2
-    assert a["taboo_intrusions"]["per_job"] == pytest.approx(1.0)
+    # a1 ends both goals with the same box in a taboo zone: one intrusion (its last goal's)
+    assert a["taboo_intrusions"]["total"] == 1
+    assert a["taboo_intrusions"]["per_job"] == pytest.approx(0.5)
     # per-job planning time: a1 = 0.1 + 0.2, a2 = 0.5
     assert a["planning_time_s"] == pytest.approx({"p50": 0.4, "p90": 0.48, "p99": 0.498})
 
@@ -125,7 +126,7 @@ def test_cli_summarize_prints_and_writes(results: Path, tmp_path: Path) -> None:
     r = CliRunner().invoke(app, ["summarize", str(results), "--out", str(out)])
     assert r.exit_code == 0, r.output
     text = " ".join(r.stdout.split())
-    for frag in ("40.0% (2/5)", "100.0% (3/3)", "3.50 / 3.50", "5.00 / 5.00", "2 / 1.00"):
+    for frag in ("40.0% (2/5)", "100.0% (3/3)", "3.50 / 3.50", "5.00 / 5.00", "1 / 0.50"):
         assert frag in text, frag
     assert "0.400 / 0.480 / 0.498" in text
     data = json.loads((out / "summary.json").read_text())
@@ -133,3 +134,78 @@ def test_cli_summarize_prints_and_writes(results: Path, tmp_path: Path) -> None:
     assert data["planners"]["namo"]["success_rate"] == pytest.approx(0.4)
     assert data["plots"] == list(PLOTS) and all((out / p).is_file() for p in PLOTS)
     assert "path_cost" in data["definitions"]
+
+
+# One world size: every job has 6 obstacles and 36 m² (namo: two jobs, snamo: one).
+ONE_SIZE = """\
+c1,s/a.yaml,namo,0,0,1,ok,,2.0,6,1,36.0,true,2.0,1.0,0,0.2
+c2,s/b.yaml,namo,0,0,1,ok,,2.0,6,1,36.0,false,1.0,0.0,0,0.3
+d1,s/a.yaml,snamo,0,0,1,ok,,2.0,6,1,36.0,true,2.0,1.0,0,0.25
+"""
+
+
+def _table(tmp_path: Path, body: str) -> list:
+    path = tmp_path / "one.csv"
+    path.write_text(HEADER + "\n" + body, encoding="utf-8")
+    return load_rows(path)
+
+
+def _drawn_labels(ax) -> list[str]:
+    """Labels of the lines that show at least one point."""
+    return [
+        ln.get_label()
+        for ln in ax.get_lines()
+        if not ln.get_label().startswith("_") and np.isfinite(np.asarray(ln.get_ydata())).any()
+    ]
+
+
+def test_one_world_size_gives_bars_and_strips(tmp_path: Path) -> None:
+    from snamo.batch.summary import _group_jobs
+
+    rows = _table(tmp_path, ONE_SIZE)
+    assert plot_kind(_group_jobs(rows), "obstacles") == "bars"
+    figs = plot_figures(rows)
+    assert list(figs) == list(PLOTS)
+    success = figs[PLOTS[0]].axes[0]
+    bars = [b for c in success.containers for b in c]
+    assert [round(b.get_height(), 3) for b in bars] == [0.5, 1.0]  # namo 1/2, snamo 1/1
+    assert [t.get_text() for t in success.get_xticklabels()] == ["namo", "snamo"]
+    assert "6 obstacles" in success.get_title()
+    for name in PLOTS[1:]:
+        ax = figs[name].axes[0]
+        assert ax.get_xscale() == "linear" and ax.get_yscale() == "linear"  # 0.2..0.3 s
+        assert [t.get_text() for t in ax.get_xticklabels()] == ["namo", "snamo"]
+        legend = ax.get_legend()
+        assert legend is not None
+        assert [t.get_text() for t in legend.get_texts()] == _drawn_labels(ax) == ["median"]
+        assert "line" not in ax.get_title()
+
+
+def test_one_job_has_no_log_axis_and_no_undrawn_line(tmp_path: Path) -> None:
+    rows = _table(tmp_path, ONE_SIZE.splitlines(True)[2])
+    for fig in plot_figures(rows).values():
+        ax = fig.axes[0]
+        assert ax.get_xscale() == "linear" and ax.get_yscale() == "linear"
+        legend = ax.get_legend()
+        texts = [t.get_text() for t in legend.get_texts()] if legend else []
+        assert texts == _drawn_labels(ax)
+
+
+def test_several_sizes_give_lines_over_size(results: Path) -> None:
+    from snamo.batch.summary import _group_jobs
+
+    rows = load_rows(results)
+    assert plot_kind(_group_jobs(rows), "obstacles") == "lines"
+    figs = plot_figures(rows)
+    success = figs[PLOTS[0]].axes[0]
+    assert not success.containers and _drawn_labels(success) == ["namo", "snamo"]
+    xs = sorted({x for ln in success.get_lines() for x in ln.get_xdata()})
+    assert xs == [2, 4]
+    t = figs[PLOTS[1]].axes[0]
+    assert "(line: median)" in t.get_title()
+    # namo's per-job times 0.3 and 0.5 s, snamo's 2 and 4 s: more than a decade, a log axis
+    assert t.get_yscale() == "log"
+    labels = [x.get_text() for x in t.get_legend().get_texts()]
+    assert labels == _drawn_labels(t) == ["namo: median", "snamo: median"]
+    size = figs[PLOTS[2]].axes[0]
+    assert size.get_xscale() == "linear"  # 10 and 20 m²: not a decade

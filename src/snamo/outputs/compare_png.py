@@ -3,8 +3,8 @@
 One panel per planner, in the order given: the world as the robot left it
 (obstacles by their state in its knowledge, the true outline dashed where not
 seen, taboo zones, the robot and the path it drove, goals ticked once reached),
-titled with the planner and its key metrics: goals reached, taboo intrusions,
-path length (transit + push) and push length. One legend for all panels.
+titled with the planner and its key metrics (the report's totals): goals reached,
+taboo intrusions, path length (transit + push) and push length. One legend for all panels.
 """
 
 from __future__ import annotations
@@ -39,17 +39,16 @@ _MIN_MAP_H = 4.2  # the legend column needs about this much
 
 
 def metrics_line(result: RunResult) -> str:
-    """``reached 2/2 · boxes in taboo zones 0 · path 12.33 m · push 2.00 m``.
+    """``reached 2/2 · taboo intrusions 0 · path 12.33 m · push 2.00 m``.
 
-    The taboo count is of the final state (moved obstacles in a taboo zone at the
-    end of the last goal), not the report's per-goal sum.
+    Every number is the report's ``totals`` (docs/report.md): taboo intrusions are
+    the obstacles moved by the robot that end the run in a taboo zone, the number
+    the ``snamo compare`` table and ``compare.json`` show.
     """
     t = result.report.totals()
-    goals = result.report.goals
-    final = goals[-1].taboo_intrusions if goals else 0
     path = t["transit_length"] + t["push_length"]
     return (
-        f"reached {t['reached']}/{t['goals']} · moved into taboo zones {final}"
+        f"reached {t['reached']}/{t['goals']} · taboo intrusions {t['taboo_intrusions']}"
         f" · path {path:.2f} m · push {t['push_length']:.2f} m"
     )
 

@@ -24,6 +24,12 @@ if TYPE_CHECKING:
     from snamo.sim.trace import PlanRecord, Step
 
 
+def drawn_state(state: Movability) -> Movability:
+    """The state whose colour and legend entry show ``state``: an obstacle that can never
+    be identified is treated as unmovable, and drawn so."""
+    return Movability.UNMOVABLE if state.value == "unidentifiable" else state
+
+
 @dataclass(frozen=True)
 class KnowledgePolicy:
     """The planner's movability policy (notes §6) applied to a known obstacle.
@@ -52,7 +58,7 @@ class KnowledgePolicy:
     def states(self) -> tuple[Movability, ...]:
         """The states this policy can give, in legend order."""
         if self.social:
-            return tuple(Movability)
+            return tuple(dict.fromkeys(drawn_state(s) for s in Movability))
         return (Movability.MOVABLE, Movability.BLACKLISTED)
 
 
@@ -98,6 +104,14 @@ class Replay:
             if r.step <= st.index:
                 best = r
         return best
+
+    def executing(self, k: int) -> PlanRecord | None:
+        """The plan being executed at trace step ``k``, or None once it is over: at the
+        step that reaches its goal and at the run's last step (a final picture shows the
+        final state, not the last plan)."""
+        if k == len(self.steps) - 1 or self.steps[k].goal in self.reached(k):
+            return None
+        return self.plan_record(k)
 
     def target_polygon(self, record: PlanRecord) -> Polygon | None:
         """Where the plan moves its obstacle: the obstacle's known polygon at the

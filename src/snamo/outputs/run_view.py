@@ -1,0 +1,375 @@
+"""One run drawn on one axes, at any step of its trace (:class:`RunView`).
+
+A view shows the run at one step, as the robot saw it (notes, sections 3 and 6):
+
+- obstacles filled by their state in the robot's knowledge ``w`` under the
+  planner's policy (unknown, movable, unmovable, blacklisted; in a ``namo`` run
+  everything not blacklisted is movable), the true outline dashed where the
+  robot has not seen the obstacle (not in ``w``, or not complete);
+- walls, hatched taboo zones, the robot with its geometric and semantic cones
+  and the path it drove so far;
+- the plan being executed, one colour per component (c0 observation, c1
+  transit, c2 push, c3 transit after) and the pushed obstacle's target outline;
+- numbered goals, ticked once reached; a caption (goal i/n, step, planner,
+  plan cost).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from matplotlib.artist import Artist
+from matplotlib.axes import Axes
+from matplotlib.collections import Collection, PatchCollection
+from matplotlib.lines import Line2D
+from matplotlib.patches import Circle, PathPatch
+from matplotlib.path import Path as MplPath
+from matplotlib.text import Text
+
+from snamo.outputs.render import (
+    draw_bounds,
+    draw_goals,
+    draw_robot,
+    draw_subtitle,
+    draw_taboo_zones,
+    draw_walls,
+    polygon_path,
+    scale_of,
+)
+from snamo.outputs.replay import Replay, drawn_state
+from snamo.outputs.style import PALETTE, ZORDER, Palette, darken, hex_to_rgb
+from snamo.planners.plan import Kind, Plan
+from snamo.world.knowledge import Movability
+
+if TYPE_CHECKING:
+    from shapely.geometry import Polygon
+
+    from snamo.scenario.model import Scenario
+    from snamo.sim.simulator import RunResult
+    from snamo.sim.trace import PlanRecord, Step
+
+
+_KIND_STYLE = {
+    Kind.OBSERVATION: "observation",
+    Kind.TRANSIT: "transit",
+    Kind.PUSH: "push",
+    Kind.TRANSIT_AFTER: "transit_after",
+}
+
+_STATE_LABELS = {
+    Movability.UNKNOWN: "unknown (seen, not identified)",
+    Movability.MOVABLE: "movable",
+    Movability.UNMOVABLE: "unmovable (not white-listed)",
+    Movability.BLACKLISTED: "blacklisted (a push failed)",
+}
+
+
+def state_colour(state: Movability, palette: Palette = PALETTE) -> str:
+    return palette.knowledge.as_dict()[drawn_state(state).value]
+
+
+# ---------------------------------------------------------------------------
+# One run drawn on one axes
+
+
+def _segments(parts: Iterable[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """Polylines joined by NaN breaks, as one Line2D's data."""
+    chunks: list[np.ndarray] = []
+    for p in parts:
+        if chunks:
+            chunks.append(np.full((1, 2), np.nan))
+        chunks.append(np.asarray(p, dtype=float))
+    if not chunks:
+        return np.zeros(0), np.zeros(0)
+    xy = np.concatenate(chunks)
+    return xy[:, 0], xy[:, 1]
+
+
+class _PathCollection(Collection):
+    """Filled paths in data coordinates whose paths can be replaced in place."""
+
+    def __init__(self, paths: Sequence[MplPath] = (), **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self._paths = list(paths)
+
+    def set_paths(self, paths: Sequence[MplPath]) -> None:  # type: ignore[override]
+        self._paths = list(paths)
+        self.stale = True
+
+    def get_paths(self) -> list[MplPath]:
+        return self._paths
+
+
+class RunView:
+    """A run's state at any step of its trace, drawn on ``ax``.
+
+    The constructor draws the static layers (bounds, taboo zones, walls) and
+    creates every moving artist once; :meth:`show` updates them in place to a
+    step. With ``animated`` the moving artists are marked so that a
+    :class:`~snamo.outputs.render.BackgroundCache` can blit them.
+    """
+
+    def __init__(
+        self,
+        ax: Axes,
+        scenario: Scenario,
+        result: RunResult,
+        *,
+        animated: bool = False,
+        caption: bool = True,
+        labels: bool = False,
+        trail: bool = True,
+        plan: bool = True,
+        palette: Palette = PALETTE,
+    ) -> None:
+        self.replay = replay = Replay(scenario, result)
+        self.ax = ax
+        self.scenario = scenario
+        self.trace = replay.trace
+        self.palette = palette
+        self.policy = replay.policy
+        self.planner = replay.planner
+        world, robot = scenario.world, scenario.robot
+        s = scale_of(ax)
+        self._paths: dict[int, tuple[Polygon, MplPath]] = {}
+        self._xy = np.array([(st.pose.x, st.pose.y) for st in replay.steps], dtype=float)
+        self._last_known: object = None
+        self._last_plan: object = None
+        self._last_reached: object = None
+
+        draw_bounds(ax, world.bounds, palette=palette)
+        draw_taboo_zones(ax, world.taboo_zones, palette=palette)
+        draw_walls(ax, world.walls, palette=palette)
+
+        zo = ZORDER["obstacles"]
+        self._known = _PathCollection(linewidths=1.2 * s, zorder=zo)
+        self._unseen = _PathCollection(
+            facecolors="none",
+            edgecolors=[(*_unit_rgb(palette.unseen), 0.8)],
+            linewidths=1.1 * s,
+            linestyles=(0, (3.0, 2.0)),
+            zorder=zo + 0.2,
+        )
+        for coll in (self._known, self._unseen):
+            ax.add_collection(coll, autolim=False)
+        self._labels: dict[str, Text] = {}
+        if labels:
+            for oid in world.obstacles:
+                self._labels[oid] = ax.text(
+                    0.0,
+                    0.0,
+                    oid,
+                    fontsize=6.0 * s,
+                    ha="center",
+                    va="center",
+                    color=palette.text,
+                    zorder=ZORDER["labels"],
+                    clip_on=True,
+                    visible=False,
+                    bbox={
+                        "boxstyle": "round,pad=0.15",
+                        "facecolor": palette.label_box,
+                        "edgecolor": "none",
+                        "alpha": 0.75,
+                    },
+                )
+        push = palette.plan.push
+        self._target = PathPatch(
+            MplPath(np.zeros((1, 2))),
+            fill=False,
+            edgecolor=darken(push.colour, 0.15),
+            linewidth=1.7 * s,
+            linestyle=(0, (4.0, 2.0)),
+            zorder=ZORDER["plan"] - 0.1,
+            visible=False,
+        )
+        self._plan: dict[Kind, Line2D] = {}
+        self._with_plan = plan
+        if plan:
+            ax.add_patch(self._target)
+        for kind, name in _KIND_STYLE.items() if plan else ():
+            st = palette.plan.as_dict()[name]
+            (line,) = ax.plot(
+                [],
+                [],
+                color=st.colour,
+                linestyle=st.linestyle,
+                linewidth=st.linewidth * s,
+                solid_capstyle="round",
+                zorder=ZORDER["plan"],
+            )
+            self._plan[kind] = line
+        self._trail: Line2D | None = None
+        if trail:
+            (self._trail,) = ax.plot(
+                [],
+                [],
+                color=palette.trail,
+                linewidth=1.3 * s,
+                alpha=0.9,
+                solid_joinstyle="round",
+                zorder=ZORDER["plan"] - 0.2,
+            )
+        # Goals are static (drawn once, numbers included: text is the slowest artist);
+        # only the fill and tick of reached goals move.
+        draw_goals(ax, robot.goals, robot.radius, palette=palette)
+        self._reached_fill = PatchCollection(
+            [Circle(g.xy, robot.radius) for g in robot.goals],
+            facecolors=[(0.0, 0.0, 0.0, 0.0)] * len(robot.goals),
+            edgecolors="none",
+            zorder=ZORDER["goals"] + 0.05,
+        )
+        ax.add_collection(self._reached_fill, autolim=False)
+        (self._ticks,) = ax.plot(
+            [],
+            [],
+            color=palette.goal_tick,
+            linewidth=2.4 * s,
+            solid_capstyle="round",
+            solid_joinstyle="round",
+            zorder=ZORDER["goals"] + 0.2,
+        )
+        self._robot = draw_robot(
+            ax, robot.start, robot.radius, robot.geometric, robot.semantic, palette=palette
+        )
+        self._caption: Text | None = draw_subtitle(ax, "", colour=palette.text) if caption else None
+
+        self.artists: list[Artist] = [self._known, self._unseen]
+        self.artists += [self._target] if plan else []
+        self.artists += list(self._labels.values())
+        self.artists += list(self._plan.values())
+        self.artists += [a for a in (self._trail, self._ticks, self._caption) if a is not None]
+        self.artists += [self._reached_fill, *self._robot]
+        if animated:
+            for a in self.artists:
+                a.set_animated(True)
+
+    # -- lookups --------------------------------------------------------------------------
+    def _path(self, poly: Polygon) -> MplPath:
+        hit = self._paths.get(id(poly))
+        if hit is not None and hit[0] is poly:
+            return hit[1]
+        path = polygon_path(poly)
+        self._paths[id(poly)] = (poly, path)
+        return path
+
+    def plan_record(self, k: int) -> PlanRecord | None:
+        """The plan executed at trace step ``k`` (see :meth:`Replay.plan_record`)."""
+        return self.replay.plan_record(k)
+
+    def reached(self, k: int) -> tuple[int, ...]:
+        """Goals reached at trace step ``k``."""
+        return self.replay.reached(k)
+
+    # -- per step -------------------------------------------------------------------------
+    def show(self, k: int) -> None:
+        """Update every moving artist to trace step ``k``."""
+        st = self.trace.steps[k]
+        pal = self.palette
+        if st.known is not self._last_known or st.pushed is not None:
+            self._show_obstacles(st)
+            self._last_known = st.known
+        record = self.plan_record(k)
+        executing = self.replay.executing(k)  # no plan overlay once the plan is over
+        if executing is not self._last_plan and self._with_plan:
+            self._show_plan(executing)
+            self._last_plan = executing
+        reached_now = self.reached(k)
+        if reached_now != self._last_reached:
+            reached = set(reached_now)
+            n = len(self.scenario.robot.goals)
+            goal_rgb = _unit_rgb(pal.goal)
+            self._reached_fill.set_facecolor(
+                [(*goal_rgb, pal.goal_reached_alpha if i in reached else 0.0) for i in range(n)]
+            )
+            r = self.scenario.robot.radius
+            ticks = []
+            for i in sorted(reached):
+                g = self.scenario.robot.goals[i]
+                ticks.append(
+                    np.array(
+                        [
+                            (g.x + 0.75 * r, g.y + 1.05 * r),
+                            (g.x + 1.0 * r, g.y + 0.8 * r),
+                            (g.x + 1.45 * r, g.y + 1.45 * r),
+                        ]
+                    )
+                )
+            self._ticks.set_data(*_segments(ticks))
+            self._last_reached = reached_now
+        if self._trail is not None:
+            self._trail.set_data(self._xy[: k + 1, 0], self._xy[: k + 1, 1])
+        self._robot.update(st.pose)
+        if self._caption is not None:
+            self._caption.set_text(self.caption(k, record))
+
+    def _show_obstacles(self, st: Step) -> None:
+        pal = self.palette
+        paths, faces, edges = [], [], []
+        for o in st.known.values():
+            c = state_colour(self.replay.state(o), pal)
+            paths.append(self._path(o.polygon))
+            faces.append(c)
+            edges.append(darken(c, 0.55))
+        self._known.set_paths(paths)
+        self._known.set_facecolor(faces)
+        self._known.set_edgecolor(edges)
+        unseen = []
+        for oid, poly in st.truth.items():
+            o = st.known.get(oid)
+            if o is None or not o.complete:
+                unseen.append(self._path(poly))
+        self._unseen.set_paths(unseen)
+        for oid, text in self._labels.items():
+            o = st.known.get(oid)
+            if o is None:
+                text.set_visible(False)
+                continue
+            c = o.polygon.centroid
+            if not o.polygon.contains(c):
+                c = o.polygon.representative_point()
+            text.set_position((c.x, c.y))
+            text.set_visible(True)
+
+    def _show_plan(self, record: PlanRecord | None) -> None:
+        plan = record.plan if record is not None else Plan()
+        for kind, line in self._plan.items():
+            comp = plan.component(kind)
+            if comp is None or len(comp.points) == 0:
+                line.set_data([], [])
+            else:
+                line.set_data(comp.points[:, 0], comp.points[:, 1])
+        target = self.replay.target_polygon(record) if record is not None else None
+        if target is None:
+            self._target.set_visible(False)
+        else:
+            self._target.set_path(self._path(target))
+            self._target.set_visible(True)
+
+    def caption(self, k: int, record: PlanRecord | None = None) -> str:
+        """``goal i/n · step s (t) · planner · plan cost · what the robot does``."""
+        st = self.trace.steps[k]
+        n = len(self.scenario.robot.goals)
+        parts = [f"goal {st.goal + 1}/{n}", f"step {st.index} (t {st.t:.1f} s)", self.planner]
+        if record is None:
+            record = self.plan_record(k)
+        if record is None:
+            parts.append("planning")
+        elif record.plan.found:
+            parts.append(f"plan cost {record.plan.cost:.2f}")
+        else:
+            parts.append(f"no plan: {record.plan.reason}")
+        if st.goal in self.reached(k):
+            parts.append("goal reached")
+        elif st.action in ("push", "pull") and st.pushed:
+            parts.append(f"{st.action}ing {st.pushed}")
+        elif st.action == "failed-push":
+            parts.append("push failed")
+        return " · ".join(parts)
+
+
+def _unit_rgb(colour: str) -> tuple[float, float, float]:
+    r, g, b = hex_to_rgb(colour)
+    return (r / 255.0, g / 255.0, b / 255.0)
