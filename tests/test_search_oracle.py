@@ -158,20 +158,63 @@ def test_cost_field_matches_scipy(occ, data) -> None:
     if data.draw(st.booleans()):
         occ[start[1], start[0]] = 0
     gs = searcher(nx, ny)
-    field = gs.cost_field(occ, start)
+    field = gs.cost_field(occ, start, dtype=np.float64)
     assert field.shape == (ny, nx) and field.dtype == np.float64
     ref = csgraph_costs(occ, start)
     ref[occ != 0] = math.inf
     assert np.array_equal(np.isinf(field), np.isinf(ref))
     fin = np.isfinite(ref)
     np.testing.assert_allclose(field[fin] / RES, ref[fin], rtol=0, atol=TOL)
+    # the default float32 field: the same costs rounded down (a lower bound)
+    f32 = gs.cost_field(occ, start)
+    assert f32.dtype == np.float32 and np.array_equal(np.isinf(f32), np.isinf(ref))
+    assert np.all(f32[fin].astype(np.float64) <= field[fin])
+    np.testing.assert_allclose(f32[fin], field[fin], rtol=3e-7, atol=0)  # 2**-22 + 2**-24
     # and with a cost bound (in metres)
     max_cost = data.draw(st.floats(0.0, 12.0))
-    bounded = gs.cost_field(occ, start, max_cost=max_cost)
+    bounded = gs.cost_field(occ, start, max_cost=max_cost, dtype=np.float64)
     keep = fin & (ref * RES <= max_cost - 1e-9)
     drop = ~fin | (ref * RES > max_cost + 1e-9)
     np.testing.assert_allclose(bounded[keep], field[keep], rtol=0, atol=TOL)
     assert np.all(np.isinf(bounded[drop]))
+
+
+@settings(max_examples=150, deadline=None)
+@given(grids(), st.data())
+def test_costs_to_equals_the_field_at_those_cells(occ, data) -> None:
+    ny, nx = occ.shape
+    (start,) = cells(data.draw, occ, 1)
+    if data.draw(st.booleans()):
+        occ[start[1], start[0]] = 0
+    targets = np.array(cells(data.draw, occ, data.draw(st.integers(1, 12))), np.int64)
+    targets = np.concatenate([targets, targets[:2]])  # duplicates
+    for t in targets[: len(targets) // 2]:
+        occ[t[1], t[0]] = 0  # mostly free targets, some maybe blocked
+    max_cost = data.draw(st.sampled_from([math.inf, 0.0, 1.0, 3.3]))
+    gs = searcher(nx, ny)
+    field = gs.cost_field(occ, start, max_cost=max_cost, dtype=np.float64)
+    e0 = gs.expansions
+    got = gs.costs_to(occ, start, targets, max_cost=max_cost)
+    assert got.dtype == np.float64 and got.shape == (len(targets),)
+    assert np.array_equal(got, field[targets[:, 1], targets[:, 0]])
+    assert gs.expansions - e0 <= np.isfinite(field).sum() + len(targets)
+
+
+def test_costs_to_checks_its_cells() -> None:
+    gs = searcher(5, 4)
+    occ = np.zeros((4, 5), np.int16)
+    assert gs.costs_to(occ, (0, 0), np.empty((0, 2), np.int64)).shape == (0,)
+    with pytest.raises(ValueError, match="outside"):
+        gs.costs_to(occ, (0, 0), np.array([[5, 0]]))
+    with pytest.raises(ValueError, match=r"\(k, 2\)"):
+        gs.costs_to(occ, (0, 0), np.array([1, 2, 3]))
+    with pytest.raises(TypeError):
+        gs.costs_to(occ, (0, 0), np.array([[0.5, 1.0]]))
+    # it stops once every target is reached: far fewer expansions than the field
+    big = searcher(40, 40)
+    e0 = big.expansions
+    assert big.costs_to(np.zeros((40, 40), np.int16), (0, 0), np.array([[1, 1]]))[0] == RES * SQRT2
+    assert big.expansions - e0 < 40
 
 
 def test_buffers_reused_across_many_grids_and_calls() -> None:
@@ -204,9 +247,11 @@ def test_buffers_reused_across_many_grids_and_calls() -> None:
                 math.isinf(p.cost) and math.isinf(best)
             )
         else:
-            f = gs.cost_field(occ, s)
+            f = gs.cost_field(occ, s, dtype=np.float32 if it % 2 else np.float64)
             assert np.array_equal(np.isinf(f), np.isinf(ref))
-            np.testing.assert_allclose(f[np.isfinite(f)] / RES, ref[np.isfinite(ref)], atol=TOL)
+            rtol = 3e-7 if it % 2 else 0.0  # float32: rounded down by at most 2**-22 + 2**-24
+            fin = np.isfinite(ref)
+            np.testing.assert_allclose(f[fin] / RES, ref[fin], rtol=rtol, atol=TOL)
     assert gs.calls == 300
     assert gs.expansions > 0
 
@@ -224,7 +269,9 @@ def test_stamp_wraparound_resets_buffers() -> None:
         p = gs.astar(occ, (0, 0), (11, 8))
         ref, _ = astar_ref(occ, (0, 0), (11, 8))
         assert math.isclose(p.cost, ref, abs_tol=TOL) or (math.isinf(p.cost) and math.isinf(ref))
-        np.testing.assert_allclose(gs.cost_field(occ, (0, 0)), dijkstra_ref(occ, (0, 0)))
+        np.testing.assert_allclose(
+            gs.cost_field(occ, (0, 0), dtype=np.float64), dijkstra_ref(occ, (0, 0))
+        )
     assert gs._stamp < 20  # it wrapped
 
 

@@ -9,7 +9,9 @@ Two families (notes §8 "Grids and geometry", §6 "Social movability evaluation"
   owns preallocated buffers, and a per-search *stamp* marks which entries are
   current, so nothing is cleared between searches. The open list is an indexed
   binary heap (decrease-key, so it never holds more than one entry per cell),
-  ordered by ``(f asc, g desc, cell index asc)``: fully deterministic.
+  ordered by ``(f asc, g desc, cell index asc)``: fully deterministic. Every
+  search takes a *work cap* (expansions) and can stop early and be resumed
+  from its buffers (the caller's deadline is enforced in bounded slices).
 * Polygon geometry and rasterisation: inflated polygon masks, point-polygon
   distances and the annular-sector containment test of the sensors.
 
@@ -18,7 +20,9 @@ at import time). ``astar_kernel`` and ``dijkstra_kernel`` are called by
 :class:`~snamo.grid.search.GridSearch`, which owns their buffers and checks their
 inputs. The public geometry functions at the end are thin Python wrappers that coerce
 their inputs to contiguous ``float64`` arrays (so each kernel is compiled for one type
-signature only) and call the ``_underscored`` kernels.
+signature only) and call the ``_underscored`` kernels. The two families never call
+each other; they stay in one module all the same (a kernel calling a kernel of
+another module can load a stale cached copy of it).
 """
 
 from __future__ import annotations
@@ -110,19 +114,29 @@ def _pop(heap, hf, hg, pos, size):
 # ----------------------------------------------------------------------------------------
 # Grid search
 #
-# Buffers, allocated once by the caller for an n-cell grid (cell c = iy * nx + ix):
-#   fbuf float64 (3, n): F_G = cost so far, F_HF / F_HG = f and g keys of heap slot i
-#   ibuf int32 (6, n):   I_PARENT, I_STATE (2*stamp = open, 2*stamp+1 = closed, else
-#                        unseen), I_POS (heap slot of an open cell), I_HEAP (cell at heap
-#                        slot i), I_GOAL_STAMP (== stamp: cell is a goal), I_GOAL_OF (its
-#                        index in the goals array)
-# Nothing needs clearing between searches as long as each one uses a new stamp (the
-# caller counts up and zeroes I_STATE and I_GOAL_STAMP when the count wraps).
+# Per-cell buffers, allocated once by the caller for an n-cell grid (cell c = iy * nx + ix),
+# 9 bytes per cell:
+#   state  int32 (n): 8 * stamp + flags is current (older values: unseen); flags are
+#                     S_GOAL (bit 0: a goal of this search) plus S_OPEN or S_CLOSED
+#   pos    int32 (n): heap slot of an open cell
+#   parent int8 (n):  direction (index into the neighbour table) from the parent, -1
+#                     at the root (A* only)
+# Heap slots (any capacity >= 9; the kernel returns FULL before it could overflow, the
+# caller grows them and resumes): heap int32 (cell), hf / hg float64 (f and g keys).
+# The g of an open cell lives in its heap slot, the g of a closed one is final when it
+# is closed (written to the cost field's output, or returned for the goal): no per-cell
+# cost buffer. Nothing needs clearing between searches as long as each one uses a new
+# stamp (the caller counts up and zeroes ``state`` when the count wraps).
+#
+# Status of a kernel call: DONE (finished: goal reached or none reachable), PAUSED
+# (the work cap was reached: resume with the returned heap size), FULL (the heap slots
+# may not hold the next expansion: grow them, then resume).
 # ----------------------------------------------------------------------------------------
 
-F_G, F_HF, F_HG = 0, 1, 2
-I_PARENT, I_STATE, I_POS, I_HEAP, I_GOAL_STAMP, I_GOAL_OF = 0, 1, 2, 3, 4, 5
-N_FBUF, N_IBUF = 3, 6
+S_GOAL, S_OPEN, S_CLOSED = 1, 2, 4
+DONE, PAUSED, FULL = 0, 1, 2
+#: Heap slots needed beyond the current size before an expansion (it adds at most 7).
+HEAP_MARGIN = 8
 
 _H_NONE = 0  # Dijkstra
 _H_EXACT = 1  # min over the (<= EXACT_GOALS_MAX) goals of the octile distance
@@ -132,6 +146,11 @@ _H_FIELD = 3  # a caller's lower-bound field (e.g. an exact cost-to-go in a free
 # Neighbours: E, N, W, S, then NE, NW, SW, SE (a fixed order: deterministic ties).
 _NDX = (1, 0, -1, 0, 1, -1, -1, 1)
 _NDY = (0, 1, 0, -1, 1, 1, -1, -1)
+
+#: float32 rounding: a value stored as float32 above its float64 original is replaced
+#: by float32(v * (1 - 2**-22)), which is below it (so a float32 field of path costs is
+#: a lower bound of the exact costs: an admissible heuristic, a sound pruning bound).
+_F32_DOWN = 1.0 - 2.0**-22
 
 
 @njit(cache=True)
@@ -149,7 +168,7 @@ def _heuristic(x, y, c, hmode, goals, k, bx0, by0, bx1, by1, hfield, hscale):
     if hmode == _H_NONE:
         return 0.0
     if hmode == _H_FIELD:
-        return hfield[c] * hscale
+        return np.float64(hfield[c]) * hscale
     if hmode == _H_EXACT:
         # min over every listed goal, blocked ones included: a min over more goals is
         # smaller, so still admissible and consistent
@@ -163,47 +182,74 @@ def _heuristic(x, y, c, hmode, goals, k, bx0, by0, bx1, by1, hfield, hscale):
 
 
 @njit(cache=True)
-def _search(
-    occ, sx, sy, hmode, goals, k, bx0, by0, bx1, by1, hfield, hscale, limit, fbuf, ibuf, stamp
-):
-    """Best-first search core shared by A* and Dijkstra; returns ``(goal cell, expansions)``.
-
-    Stops at the first expanded cell marked as a goal (never, for ``_H_NONE``), or
-    when the smallest key exceeds ``limit`` (cells). Returns -1 as the goal cell if
-    none was reached. Expanded cells end closed with their exact cost in ``g``.
-    """
-    ny, nx = occ.shape
-    o = occ.reshape(nx * ny)
-    g = fbuf[F_G]
-    hf = fbuf[F_HF]
-    hg = fbuf[F_HG]
-    parent = ibuf[I_PARENT]
-    state = ibuf[I_STATE]
-    pos = ibuf[I_POS]
-    heap = ibuf[I_HEAP]
-    goal_stamp = ibuf[I_GOAL_STAMP]
-    base = 2 * stamp
-    closed = base + 1
-    offs = (1, nx, -1, -nx, nx + 1, nx - 1, -nx - 1, 1 - nx)
+def _seed(sx, sy, nx, hmode, goals, k, bx0, by0, bx1, by1, hfield, hscale, state, pos,
+          parent, heap, hf, hg, stamp):  # fmt: skip
+    """Open the start cell (keeping its goal mark); the heap size is then 1."""
     s = sy * nx + sx
-    g[s] = 0.0
+    base = 8 * stamp
+    st = state[s]
+    state[s] = base + S_OPEN + (st & S_GOAL if st >= base else 0)
     parent[s] = -1
-    state[s] = base
     heap[0] = s
     hf[0] = _heuristic(sx, sy, s, hmode, goals, k, bx0, by0, bx1, by1, hfield, hscale)
     hg[0] = 0.0
     pos[s] = 0
-    size = 1
+
+
+@njit(cache=True)
+def _search(occ, hmode, goals, k, bx0, by0, bx1, by1, hfield, hscale, limit, state, pos,
+            parent, heap, hf, hg, stamp, size, max_exp, out, res, max_cost, targets, tcost,
+            remaining):  # fmt: skip
+    """Best-first search core shared by A* and Dijkstra, from a heap of ``size`` entries.
+
+    Returns ``(goal cell, its cost, expansions, heap size, status, remaining)``. Stops
+    (DONE) at the first expanded cell marked as a goal, when the smallest key exceeds
+    ``limit`` (cells) or when the heap is empty (goal cell -1); PAUSED after ``max_exp``
+    expansions; FULL before an expansion that might overflow the heap slots. Expanded
+    cells end closed; when ``out`` is not empty, each one's cost in metres
+    (``g * res``) is written to it if it is ``<= max_cost``, rounded down to ``out``'s
+    precision. Dijkstra (``_H_NONE``) does not stop at marked cells: they are the
+    ``targets`` (sorted flat indices), whose costs (metres, if ``<= max_cost``) go to
+    ``tcost``; it stops once the ``remaining`` ones are all expanded.
+    """
+    ny, nx = occ.shape
+    o = occ.reshape(nx * ny)
+    base = 8 * stamp
+    is_open = base + S_OPEN
+    is_closed = base + S_CLOSED
+    cap = heap.shape[0]
+    write = out.shape[0] > 0
+    track = hmode != _H_NONE  # only A* reads parents (Dijkstra never touches them)
+    offs = (1, nx, -1, -nx, nx + 1, nx - 1, -nx - 1, 1 - nx)
     expansions = 0
     while size > 0:
-        cur = heap[0]
         if hf[0] > limit:
             break
+        if expansions >= max_exp:
+            return -1, np.inf, expansions, size, PAUSED, remaining
+        if size + HEAP_MARGIN > cap:
+            return -1, np.inf, expansions, size, FULL, remaining
+        cur = heap[0]
+        gc = hg[0]
         size = _pop(heap, hf, hg, pos, size)
-        state[cur] = closed
+        st = state[cur]
+        state[cur] = st + (S_CLOSED - S_OPEN)
         expansions += 1
-        if hmode != _H_NONE and goal_stamp[cur] == stamp:
-            return cur, expansions
+        if st & S_GOAL:
+            if hmode != _H_NONE:
+                return cur, gc, expansions, size, DONE, remaining
+            v = gc * res
+            if v <= max_cost:
+                tcost[np.searchsorted(targets, cur)] = v
+            remaining -= 1
+            if remaining == 0:
+                return -1, np.inf, expansions, size, DONE, 0
+        if write:
+            v = gc * res
+            if v <= max_cost:
+                out[cur] = v
+                if out[cur] > v:
+                    out[cur] = v * _F32_DOWN
         cy = cur // nx
         cx = cur - cy * nx
         fe = cx + 1 < nx and o[cur + 1] == 0
@@ -221,22 +267,21 @@ def _search(
             fw and fs and o[cur - nx - 1] == 0,
             fe and fs and o[cur - nx + 1] == 0,
         )
-        gc = g[cur]
         for d in range(8):
             if not ok[d]:
                 continue
             nb = cur + offs[d]
             st = state[nb]
-            if st == closed:
+            if st >= is_closed:
                 continue
             ng = gc + (1.0 if d < 4 else SQRT2)
             if ng > limit:
                 continue
-            if st == base:
-                if ng < g[nb]:
-                    g[nb] = ng
-                    parent[nb] = cur
-                    i = pos[nb]
+            if st >= is_open:
+                i = pos[nb]
+                if ng < hg[i]:
+                    if track:
+                        parent[nb] = d
                     h = _heuristic(
                         cx + _NDX[d], cy + _NDY[d], nb, hmode, goals, k, bx0, by0, bx1, by1,
                         hfield, hscale,
@@ -251,34 +296,34 @@ def _search(
                 )  # fmt: skip
                 if h == np.inf:
                     continue  # the field proves the goal unreachable from there
-                state[nb] = base
-                g[nb] = ng
-                parent[nb] = cur
+                state[nb] = is_open + (st & S_GOAL if st >= base else 0)
+                if track:
+                    parent[nb] = d
                 heap[size] = nb
                 hf[size] = ng + h
                 hg[size] = ng
                 _sift_up(heap, hf, hg, pos, size)
                 size += 1
-    return -1, expansions
+    return -1, np.inf, expansions, size, DONE, remaining
 
 
 @njit(cache=True)
 def _trace_path(parent, goal_cell, nx):
     """Cells ``(k, 2)`` int32 of ``(ix, iy)`` from the search root to ``goal_cell``."""
-    k = 0
+    offs = (1, nx, -1, -nx, nx + 1, nx - 1, -nx - 1, 1 - nx)
+    k = 1
     c = goal_cell
-    while c != -1:
+    while parent[c] >= 0:
+        c -= offs[parent[c]]
         k += 1
-        c = parent[c]
     out = np.empty((k, 2), np.int32)
     c = goal_cell
-    i = k - 1
-    while c != -1:
+    for i in range(k - 1, -1, -1):
         cy = c // nx
         out[i, 0] = c - cy * nx
         out[i, 1] = cy
-        c = parent[c]
-        i -= 1
+        if i:
+            c -= offs[parent[c]]
     return out
 
 
@@ -288,30 +333,38 @@ def astar_kernel(
     sx: int,
     sy: int,
     goals: np.ndarray,
-    fbuf: np.ndarray,
-    ibuf: np.ndarray,
+    state: np.ndarray,
+    pos: np.ndarray,
+    parent: np.ndarray,
+    heap: np.ndarray,
+    hf: np.ndarray,
+    hg: np.ndarray,
     stamp: int,
     hfield: np.ndarray,
     hscale: float,
-) -> tuple[float, int, np.ndarray, int]:
+    size: int,
+    max_exp: int,
+) -> tuple[int, int, int, float, int, np.ndarray]:
     """A* from ``(sx, sy)`` to the nearest free cell among ``goals`` ((k, 2) int64 (ix, iy)).
 
-    ``hfield``: empty for the octile heuristic; else a flat float64 lower bound of the
+    ``hfield``: empty for the octile heuristic; else a flat float32 lower bound of the
     cost to the goals (``hscale * hfield`` in cells, inf = unreachable), which must be
     consistent, e.g. an exact cost-to-go computed in a grid with fewer blocked cells.
 
-    ``occ``: C-contiguous ``(ny, nx)`` int16, blocked iff != 0. ``fbuf``/``ibuf``: the
-    buffers described above; ``stamp`` > 0 and new for these buffers.
+    ``occ``: C-contiguous ``(ny, nx)`` int16, blocked iff != 0. ``state`` ... ``hg``:
+    the buffers described above; ``stamp`` > 0 and new for these buffers. ``size`` 0
+    starts the search; a PAUSED or FULL search is resumed by calling again with the
+    same arguments and the heap size it returned. At most ``max_exp`` expansions.
 
-    Returns ``(cost in cells or inf, goal index or -1, cells (m, 2) int32 start..goal
-    or (0, 2), expansions)``. Goals out of the grid or blocked are ignored; a goal
-    listed twice reports its first index.
+    Returns ``(status, heap size, expansions, cost in cells or inf, goal index or -1,
+    cells (m, 2) int32 start..goal or (0, 2))``. Goals out of the grid or blocked are
+    ignored; a goal listed twice reports its first index.
     """
     ny, nx = occ.shape
-    if occ[sy, sx] != 0:
-        return np.inf, -1, np.empty((0, 2), np.int32), 0
-    goal_stamp = ibuf[I_GOAL_STAMP]
-    goal_of = ibuf[I_GOAL_OF]
+    none = np.empty((0, 2), np.int32)
+    if size == 0 and occ[sy, sx] != 0:
+        return DONE, 0, 0, np.inf, -1, none
+    base = 8 * stamp
     k = goals.shape[0]
     nfree = 0
     bx0 = nx
@@ -323,32 +376,40 @@ def astar_kernel(
         gy = goals[j, 1]
         if gx < 0 or gx >= nx or gy < 0 or gy >= ny or occ[gy, gx] != 0:
             continue
-        c = gy * nx + gx
-        if goal_stamp[c] == stamp:
-            continue
-        goal_stamp[c] = stamp
-        goal_of[c] = j
         nfree += 1
         bx0 = min(bx0, gx)
         by0 = min(by0, gy)
         bx1 = max(bx1, gx)
         by1 = max(by1, gy)
+        if size == 0:
+            state[gy * nx + gx] = base + S_GOAL
     if nfree == 0:
-        return np.inf, -1, np.empty((0, 2), np.int32), 0
+        return DONE, 0, 0, np.inf, -1, none
     if hfield.shape[0] > 0:
         hmode = _H_FIELD
         if hfield[sy * nx + sx] == np.inf:
-            return np.inf, -1, np.empty((0, 2), np.int32), 0
+            return DONE, 0, 0, np.inf, -1, none
     else:
         hmode = _H_EXACT if k <= EXACT_GOALS_MAX else _H_BOX
-    cell, expansions = _search(
-        occ, sx, sy, hmode, goals, k, bx0, by0, bx1, by1, hfield, hscale, np.inf,
-        fbuf, ibuf, stamp,
+    if size == 0:
+        _seed(
+            sx, sy, nx, hmode, goals, k, bx0, by0, bx1, by1, hfield, hscale, state, pos,
+            parent, heap, hf, hg, stamp,
+        )  # fmt: skip
+        size = 1
+    cell, cost, expansions, size, status, _ = _search(
+        occ, hmode, goals, k, bx0, by0, bx1, by1, hfield, hscale, np.inf, state, pos,
+        parent, heap, hf, hg, stamp, size, max_exp, np.empty(0, np.float32), 1.0, 0.0,
+        np.empty(0, np.int64), np.empty(0), 0,
     )  # fmt: skip
-    if cell < 0:
-        return np.inf, -1, np.empty((0, 2), np.int32), expansions
-    cells = _trace_path(ibuf[I_PARENT], cell, nx)
-    return fbuf[F_G, cell], np.int64(goal_of[cell]), cells, expansions
+    if status != DONE or cell < 0:
+        return status, size, expansions, np.inf, -1, none
+    cy = cell // nx
+    cx = cell - cy * nx
+    j = 0
+    while goals[j, 0] != cx or goals[j, 1] != cy:
+        j += 1
+    return DONE, size, expansions, cost, j, _trace_path(parent, cell, nx)
 
 
 @njit(cache=True)
@@ -359,32 +420,58 @@ def dijkstra_kernel(
     max_cost: float,
     res: float,
     out: np.ndarray,
-    fbuf: np.ndarray,
-    ibuf: np.ndarray,
+    targets: np.ndarray,
+    tcost: np.ndarray,
+    remaining: int,
+    state: np.ndarray,
+    pos: np.ndarray,
+    parent: np.ndarray,
+    heap: np.ndarray,
+    hf: np.ndarray,
+    hg: np.ndarray,
     stamp: int,
-) -> int:
-    """Cost field from ``(sx, sy)`` into flat float64 ``out`` (metres, inf if not reached).
+    size: int,
+    max_exp: int,
+) -> tuple[int, int, int, int]:
+    """Cost field from ``(sx, sy)`` into flat ``out`` (metres), which the caller filled
+    with inf: each expanded cell's cost is written when it is expanded.
 
-    Cells costing more than ``max_cost`` metres stay inf; all are inf if the start is
-    blocked. Same moves and buffers as :func:`astar_kernel`. Returns the expansions.
+    Cells costing more than ``max_cost`` metres stay inf; all do if the start is
+    blocked. A float32 ``out`` holds each cost rounded down (a lower bound). Same
+    moves, buffers, work cap and resumption as :func:`astar_kernel`.
+
+    ``targets``: sorted distinct flat cell indices (or empty): their costs in metres
+    go to ``tcost`` (float64, inf-filled by the caller) and the search stops once every
+    free one is expanded (``out`` may then be empty: no grid-sized output).
+    ``remaining``: ignored when starting (``size`` 0), else as returned. Returns
+    ``(status, heap size, expansions, remaining)``.
     """
-    ny, nx = occ.shape
-    n = nx * ny
-    expansions = 0
-    if occ[sy, sx] == 0:
-        # a hair above max_cost in cells; the exact test, in metres, is below
-        limit = max_cost / res * (1.0 + 1e-12) + 1e-12
-        _, expansions = _search(
-            occ, sx, sy, _H_NONE, np.empty((0, 2), np.int64), 0, 0, 0, 0, 0,
-            np.empty(0), 1.0, limit, fbuf, ibuf, stamp,
+    nx = occ.shape[1]
+    if size == 0:
+        if occ[sy, sx] != 0:
+            return DONE, 0, 0, 0
+        base = 8 * stamp
+        remaining = 0
+        for j in range(targets.shape[0]):
+            c = targets[j]
+            if occ[c // nx, c % nx] == 0:
+                state[c] = base + S_GOAL
+                remaining += 1
+        if targets.shape[0] > 0 and remaining == 0:
+            return DONE, 0, 0, 0
+        _seed(
+            sx, sy, nx, _H_NONE, np.empty((0, 2), np.int64), 0, 0, 0, 0, 0,
+            np.empty(0, np.float32), 1.0, state, pos, parent, heap, hf, hg, stamp,
         )  # fmt: skip
-    g = fbuf[F_G]
-    state = ibuf[I_STATE]
-    closed = 2 * stamp + 1
-    for c in range(n):
-        v = g[c] * res
-        out[c] = v if state[c] == closed and v <= max_cost else np.inf
-    return expansions
+        size = 1
+    # a hair above max_cost in cells; the exact test, in metres, is at expansion
+    limit = max_cost / res * (1.0 + 1e-12) + 1e-12
+    _, _, expansions, size, status, remaining = _search(
+        occ, _H_NONE, np.empty((0, 2), np.int64), 0, 0, 0, 0, 0, np.empty(0, np.float32),
+        1.0, limit, state, pos, parent, heap, hf, hg, stamp, size, max_exp, out, res,
+        max_cost, targets, tcost, remaining,
+    )  # fmt: skip
+    return status, size, expansions, remaining
 
 
 # ----------------------------------------------------------------------------------------
