@@ -82,6 +82,8 @@ def test_budget_stops_the_search_after_the_deadline_without_new_work() -> None:
         planner.clock = clock
         plan = planner.make_plan(k, s.robot.start, s.robot.goals[0])
         assert plan.timed_out
-        # The deadline is passed at read cut + 1; the planner then returns after at
-        # most two more reads (the sticky flag, then the planning-time stamp).
-        assert clock.reads <= cut + 3
+        # The deadline is passed at read cut + 1. After it, each grid search already
+        # under way stops at its next clock read, every later one returns at its first,
+        # and the planner's own checks are sticky: a handful of reads, whatever the
+        # size of the work left (here about half of it).
+        assert clock.reads <= cut + 10

@@ -68,7 +68,14 @@ def _wu_levihn_factory(variant: str) -> PlannerFactory:
             from snamo.planners.two_moves import two_moves
 
             fallback = two_moves
-        return WuLevihnPlanner(cfg, robot, scenario.world.bounds, scenario.resolution, fallback)
+        return WuLevihnPlanner(
+            cfg,
+            robot,
+            scenario.world.bounds,
+            scenario.resolution,
+            fallback,
+            social_settings=dict(scenario.planner.social_cost.layer),
+        )
 
     return factory
 

@@ -17,6 +17,7 @@ from snamo.world.knowledge import Knowledge
 
 if TYPE_CHECKING:  # fields.py imports this module, not the reverse
     from snamo.planners.fields import GoalField
+    from snamo.social import SocialCostLayer
 
 
 @dataclass
@@ -43,6 +44,8 @@ class Call:
     goal_field_failed: bool = False
     #: Obstacles that are not candidates (the one a two-move plan moved first).
     exclude: frozenset[str] = field(default_factory=frozenset)
+    #: The social cost layer of ``w``'s static map, when the plan pays placement costs.
+    social: SocialCostLayer | None = None
 
     def out_of_time(self) -> bool:
         """Has the deadline passed? Sticky: once out of time, always out of time."""

@@ -40,6 +40,12 @@ class PlannerConfig:
     #: Obstacles one plan may move: 1 as in the paper (class L1); 2 searches, when no
     #: one-move plan exists, plans that move two obstacles in sequence (extension).
     max_moves: int = 1
+    #: Weight W of the social placement cost: a plan pays W x the placement cost of the
+    #: moved obstacle's final footprint (snamo.social; beyond the paper). 0: off.
+    social_weight: float = 0.0
+    #: Social cost from which a cell is taboo (auto taboo zones, for maps nobody
+    #: annotated; applies with social_placement). None: off.
+    auto_taboo: float | None = None
 
     def __post_init__(self) -> None:
         """Refuse settings out of range (the same ranges as scenario files)."""
@@ -109,6 +115,8 @@ def config_for(variant: str, scenario: Scenario | None = None, **overrides: Any)
             push_step=scenario.push_step,
             time_budget_s=p.time_budget_s,
             max_moves=p.max_moves,
+            social_weight=p.social_cost.weight,
+            auto_taboo=p.social_cost.auto_taboo,
         )
     base.update(overrides)
     return PlannerConfig(**base)

@@ -16,9 +16,9 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.ndimage import minimum_filter
 
 from snamo.geometry import Pose
+from snamo.grid.search import WindowMin
 from snamo.planners.context import GridWorld
 from snamo.planners.plan import Action, Component, Kind
 from snamo.planners.transit import Clear, attach, attach_offset, transit_from_field
@@ -32,11 +32,12 @@ SHARED_SLACK_CELLS = 2.0 * math.sqrt(2.0) + 1e-9
 
 @dataclass
 class GoalField:
-    """Cost field from the goal cell with one obstacle removed, and its 5x5 minimum."""
+    """Cost field from the goal cell with one obstacle removed, and its 5x5 minimum
+    (computed per lookup: no second grid-sized array)."""
 
     cell: tuple[int, int]
     field: np.ndarray
-    lower: np.ndarray
+    lower: WindowMin
 
 
 def goal_field(
@@ -60,7 +61,7 @@ def goal_field(
     if cell is None or f is None:
         return None
     # Placements attach to a cell within two of q_sim's: the 5x5 minimum bounds c3.
-    return GoalField(cell, f, minimum_filter(f, size=5, mode="nearest"))
+    return GoalField(cell, f, WindowMin(f))
 
 
 def shared_goal_field(gw: GridWorld, call: Call) -> GoalField | None:

@@ -80,6 +80,9 @@ class Plan:
     #: second obstacle; ``components`` holds both. Executors re-plan after the
     #: first push (the notes: a new plan after each push).
     follow_up: Plan | None = None
+    #: ``social_weight * placement cost`` of the moved obstacles' final footprints
+    #: (the social placement cost, beyond the paper; 0 when the weight is 0).
+    social_cost: float = 0.0
 
     # -- cost -------------------------------------------------------------------------
     @property
@@ -88,7 +91,9 @@ class Plan:
 
     @property
     def cost(self) -> float:
-        return sum(c.cost for c in self.components) if self.components else math.inf
+        if not self.components:
+            return math.inf
+        return sum(c.cost for c in self.components) + self.social_cost
 
     def component(self, kind: Kind) -> Component | None:
         for c in self.components:
@@ -98,8 +103,9 @@ class Plan:
 
     @property
     def breakdown(self) -> dict[str, float]:
-        """Cost split into transit, push and observation (metres, push weighted)."""
-        out = {"observation": 0.0, "transit": 0.0, "push": 0.0}
+        """Cost split into transit, push and observation (metres, push weighted) and the
+        weighted social placement cost."""
+        out = {"observation": 0.0, "transit": 0.0, "push": 0.0, "social": self.social_cost}
         for c in self.components:
             if c.kind == Kind.OBSERVATION:
                 out["observation"] += c.cost

@@ -126,8 +126,8 @@ def compute_c0_c1(
     start = attach(grid, *q_manip, clear)
     if start is None:
         return None
-    from_manip = search.cost_field(grid.occ, start, max_cost=max_cost)
-    total = field_from_robot[cells[:, 1], cells[:, 0]] + from_manip[cells[:, 1], cells[:, 0]]
+    from_manip = search.costs_to(grid.occ, start, cells, max_cost=max_cost)
+    total = field_from_robot[cells[:, 1], cells[:, 0]] + from_manip
     k = int(np.argmin(total))
     if not math.isfinite(total[k]) or total[k] > max_cost:
         return None

@@ -76,14 +76,15 @@ def two_moves(planner: WuLevihnPlanner, call: Call) -> None:
                 continue
             ux, uy = act.direction
             tried = 0
-            steps = planner.push_steps(call, io, shrunk_v, act, shared.lower)
-            for dist, ok, _, not_taboo in steps:
+            for st in planner.push_steps(call, io, shrunk_v, act, shared.lower, o1.polygon):
+                dist = st.dist
                 sx, sy = q_m.x + ux * dist, q_m.y + uy * dist
                 so_far = leg.cost + cfg.push_cost * dist
-                if not ok or so_far + math.hypot(sx - gx, sy - gy) >= best.cost:
+                if not st.ok or so_far + math.hypot(sx - gx, sy - gy) >= best.cost:
                     break
-                if cfg.social_placement and not not_taboo:
+                if cfg.social_placement and not st.not_taboo:
                     continue
+                so_far += st.social
                 cx, cy = frame.world_to_cell(sx, sy)
                 lb = shared.lower[cy, cx] - SHARED_SLACK_CELLS * frame.resolution
                 if not math.isfinite(lb) or so_far + lb >= best.cost:
@@ -105,6 +106,7 @@ def two_moves(planner: WuLevihnPlanner, call: Call) -> None:
                         push_distance=dist,
                         reason=f"{act.mode} {o1.id} {dist:.2f} m, then {rest.reason}",
                         follow_up=rest,
+                        social_cost=st.social + rest.social_cost,
                     )
                 if tried >= PLACEMENTS or call.out_of_time():
                     break

@@ -16,12 +16,14 @@ import heapq
 import math
 import time
 from collections.abc import Callable, Iterator
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
 from snamo.geometry import CONTACT_TOL, Pose
+from snamo.grid.search import WindowMin, inf_field
 from snamo.planners.actions import affordable_actions, ccw_vertices
 from snamo.planners.call import Call
 from snamo.planners.config import PlannerConfig, RobotModel
@@ -38,8 +40,22 @@ from snamo.planners.transit import (
     transit_from_field,
 )
 from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
+from snamo.world.world import TabooZone
+
+if TYPE_CHECKING:
+    from snamo.social import SocialCostLayer
 
 CHUNK = 16  # push steps checked per vectorised batch
+
+
+class PushStep(NamedTuple):
+    """One simulated unit step of an action (Algorithm 1, l.10-12)."""
+
+    dist: float  # push length so far (metres)
+    ok: bool  # is-step-success: the step (and every one before it) succeeds
+    over_goal: bool  # the step's sweep, inflated by r, passes over the goal
+    not_taboo: bool  # not-in-taboo of the footprint after the step
+    social: float  # social_weight x placement cost of that footprint (0 when off)
 
 #: What the planner calls when no one-move plan exists (the two-move extension).
 Fallback = Callable[["WuLevihnPlanner", Call], None]
@@ -58,9 +74,11 @@ class WuLevihnPlanner:
         resolution: float,
         fallback: Fallback | None = None,
         clock: Callable[[], float] = time.perf_counter,
+        social_settings: dict[str, Any] | None = None,
     ) -> None:
         """``fallback`` is called when no one-move plan exists (the two-move
-        extension plugs in here); ``clock`` measures the time budget (injectable)."""
+        extension plugs in here); ``clock`` measures the time budget (injectable);
+        ``social_settings`` are the social cost layer's (``SocialCostParams``)."""
         self.config = config
         self.robot = robot
         self.resolution = resolution
@@ -69,6 +87,9 @@ class WuLevihnPlanner:
         self._max_push = config.max_push or math.hypot(xmax - xmin, ymax - ymin)
         self.fallback = fallback
         self.clock = clock
+        self._social_settings = social_settings or {}
+        self._social: SocialCostLayer | None = None
+        self._auto_taboo: tuple[TabooZone, ...] = ()
 
     @property
     def name(self) -> str:
@@ -98,15 +119,23 @@ class WuLevihnPlanner:
         cfg = self.config
         calls0 = self.gw.search.calls
         call = self._new_call(knowledge, q_r, q_goal, t0 + cfg.time_budget_s)
-        self._plan_in(call)
-        if (
-            self.fallback is not None
-            and cfg.allow_moves
-            and not call.p_opt.found
-            and not call.out_of_time()
-        ):
-            self.fallback(self, call)
+        # Every grid search checks the deadline in bounded slices (snamo.grid.search).
+        search = self.gw.search
+        search.clock, search.deadline = self.clock, call.deadline
+        try:
+            self._plan_in(call)
+            if (
+                self.fallback is not None
+                and cfg.allow_moves
+                and not call.p_opt.found
+                and not call.out_of_time()
+            ):
+                self.fallback(self, call)
+        finally:
+            search.deadline = None
         plan = call.p_opt
+        call.timed_out = call.timed_out or search.timed_out
+        call.out_of_time()  # a call that went over for any reason says so
         plan.timed_out = call.timed_out
         if call.timed_out:
             plan.reason += " (time budget exhausted: best plan so far)"
@@ -126,12 +155,13 @@ class WuLevihnPlanner:
         exclude: frozenset[str] = frozenset(),
         stats: PlanStats | None = None,
     ) -> Call:
-        """A call's state, with the grid synchronised to ``knowledge``."""
+        """A call's state, with the grid (and the social layer) synchronised to ``knowledge``."""
         self.gw.sync(knowledge)
+        social = self._sync_social(knowledge)
         return Call(
             knowledge,
             ExactIndex(knowledge, self.robot.radius),
-            TabooLayer(knowledge.taboo_zones),
+            TabooLayer(knowledge.taboo_zones + self._auto_taboo),
             q_r,
             q_goal,
             deadline,
@@ -139,7 +169,31 @@ class WuLevihnPlanner:
             stats or PlanStats(),
             clock=self.clock,
             exclude=exclude,
+            social=social if self.config.social_weight > 0 else None,
         )
+
+    def _sync_social(self, knowledge: Knowledge) -> SocialCostLayer | None:
+        """The social cost layer of the static map as the planner's policy sees it
+        (walls, and obstacles it deems unmovable), recomputed only when that map
+        changed; with ``auto_taboo``, the cells at or above the threshold as taboo
+        zones. None when neither the weight nor auto-taboo asks for it."""
+        cfg = self.config
+        if cfg.social_weight <= 0 and cfg.auto_taboo is None:
+            return None
+        from snamo.social import SocialCostLayer, SocialCostParams, static_polygons
+
+        if self._social is None:
+            self._social = SocialCostLayer(
+                self.gw.frame, SocialCostParams(**self._social_settings)
+            )
+        changed = self._social.update(
+            static_polygons(knowledge, lambda o: self.movability(knowledge, o))
+        )
+        wants_zones = cfg.auto_taboo is not None and cfg.social_placement
+        if wants_zones and (changed or not self._auto_taboo):
+            assert cfg.auto_taboo is not None
+            self._auto_taboo = self._social.taboo_zones(cfg.auto_taboo)
+        return self._social
 
     def _plan_in(self, call: Call) -> None:
         """The transit plan, then the iteration over obstacles (one move per plan)."""
@@ -156,7 +210,7 @@ class WuLevihnPlanner:
                 call.robot_field = gw.search.cost_field(gw.grid.occ, call.start_cell)
                 call.start_offset = attach_offset(gw.grid, call.start_cell, *q_r.xy)
             else:
-                call.robot_field = np.full(gw.frame.shape, math.inf)
+                call.robot_field = inf_field(gw.frame.shape)
         if index.disc_free(q_goal.x, q_goal.y):
             if call.start_cell is not None:
                 c = transit_from_field(
@@ -321,24 +375,29 @@ class WuLevihnPlanner:
         key = OBST + o.id
         frame = gw.frame
         reach = goal.shared.lower
-        for dist, ok, over_goal, not_taboo in self.push_steps(call, io, shrunk_v, act, reach):
+        for st in self.push_steps(call, io, shrunk_v, act, reach, o.polygon):
+            dist = st.dist
             sx, sy = q_m.x + ux * dist, q_m.y + uy * dist
-            # C_est (Algorithm 1, l.9): non-decreasing in k as push_cost >= 1.
+            # C_est (Algorithm 1, l.9): non-decreasing in k as push_cost >= 1. The
+            # social term is >= 0 but not monotone: it only skips single steps.
             c_est = leg.cost + cfg.push_cost * dist + math.hypot(sx - gx, sy - gy)
             if cfg.cost_bound and c_est > call.p_opt.cost:
                 return best
-            if not ok:
+            if not st.ok:
                 return best
             call.stats.steps_simulated += 1
-            if cfg.social_placement and not not_taboo:
+            if cfg.social_placement and not st.not_taboo:
                 continue  # the push goes on: a longer push may leave the zone
+            so_far = leg.cost + cfg.push_cost * dist + st.social
+            if cfg.cost_bound and so_far + math.hypot(sx - gx, sy - gy) > call.p_opt.cost:
+                continue
             cx, cy = frame.world_to_cell(sx, sy)
-            if not goal.may_improve(cx, cy, leg.cost + cfg.push_cost * dist, cfg.cost_bound):
+            if not goal.may_improve(cx, cy, so_far, cfg.cost_bound):
                 continue  # no c3 from here, or none cheap enough
             dx, dy = ux * dist, uy * dist
             moved = verts + (dx, dy)
             moved_poly = shapely.polygons(moved)
-            if opening is not None and not over_goal and not opening(moved_poly, dx, dy):
+            if opening is not None and not st.over_goal and not opening(moved_poly, dx, dy):
                 continue
             if self._goal_hit(moved, gx, gy, r):
                 continue
@@ -352,6 +411,14 @@ class WuLevihnPlanner:
             def clear(ax: float, ay: float, bx: float, by: float, _m: Polygon = moved_poly) -> bool:
                 return call.index.segment_clear(ax, ay, bx, by, io, _m)
 
+            # The goal attaches in the grid c3 is planned in: when o at its new place
+            # covers the cell it attached to without o, it re-attaches (and the field
+            # to that other cell is no heuristic for it: plain A*).
+            goal_cell, heuristic = own.cell, own.field
+            if gw.grid.occ[goal_cell[1], goal_cell[0]] != 0:
+                goal_cell, heuristic = attach(gw.grid, gx, gy, clear), None
+                if goal_cell is None:
+                    continue
             c3 = transit(
                 gw.grid,
                 gw.search,
@@ -359,16 +426,16 @@ class WuLevihnPlanner:
                 (gx, gy),
                 Kind.TRANSIT_AFTER,
                 call.q_goal.yaw,
-                goal_cell=own.cell,
-                heuristic=own.field,
+                goal_cell=goal_cell,
+                heuristic=heuristic,
                 clear=clear,
             )
             if c3 is None:
                 continue
-            tx, ty = frame.cell_to_world(*own.cell)
+            tx, ty = frame.cell_to_world(*goal_cell)
             if not clear(tx, ty, gx, gy):
                 continue  # the goal's joining segment meets o at its new place
-            total = leg.cost + cfg.push_cost * dist + c3.cost
+            total = so_far + c3.cost
             if total >= best.cost:
                 continue
             if leg.c1 is None:
@@ -383,6 +450,7 @@ class WuLevihnPlanner:
                 action=act,
                 push_distance=dist,
                 reason=f"{act.mode} {o.id} {dist:.2f} m from its edge {act.edge}",
+                social_cost=st.social,
             )
             if p.cost < best.cost:
                 best = p
@@ -391,16 +459,23 @@ class WuLevihnPlanner:
         return best
 
     def push_steps(
-        self, call: Call, io: int, shrunk_v: np.ndarray, act: Action, reach: np.ndarray
-    ) -> Iterator[tuple[float, bool, bool, bool]]:
+        self,
+        call: Call,
+        io: int,
+        shrunk_v: np.ndarray,
+        act: Action,
+        reach: WindowMin,
+        footprint: Polygon,
+    ) -> Iterator[PushStep]:
         """The unit steps of one action, checked in vectorised batches of :data:`CHUNK`.
 
-        Yields ``(push distance, step succeeds, step passes over the goal,
-        not-in-taboo)`` for k = 1, 2, ... up to the longest push that can end a
-        plan: the last step whose ``q_sim`` has a finite ``reach`` (the shared goal
-        field's lower bound: no ``c3`` starts where it is infinite, so longer pushes
-        cannot give a plan; an action with none yields nothing). Stops early when
-        the time budget runs out. Callers stop at the first failure.
+        Yields a :class:`PushStep` for k = 1, 2, ... up to the longest push that
+        can end a plan: the last step whose ``q_sim`` has a finite ``reach`` (the
+        shared goal field's lower bound: no ``c3`` starts where it is infinite, so
+        longer pushes cannot give a plan; an action with none yields nothing).
+        Stops early when the time budget runs out. Callers stop at the first
+        failure. With a social layer, each step carries the weighted placement
+        cost of ``footprint`` (the obstacle's known polygon) after it.
         """
         ux, uy = act.direction
         step, q_m = act.step, act.q_manip
@@ -412,11 +487,24 @@ class WuLevihnPlanner:
             ok, over_goal, not_taboo = self._check_steps(
                 call, io, shrunk_v, ks, ux * step, uy * step, q_m, gx, gy, r
             )
+            if call.social is not None:
+                offsets = ks[:, None] * np.array([ux * step, uy * step])
+                social = self.config.social_weight * call.social.placement_cost_translated(
+                    footprint, offsets
+                )
+            else:
+                social = np.zeros(len(ks))
             for j, kk in enumerate(ks):
-                yield float(kk * step), bool(ok[j]), bool(over_goal[j]), bool(not_taboo[j])
+                yield PushStep(
+                    float(kk * step),
+                    bool(ok[j]),
+                    bool(over_goal[j]),
+                    bool(not_taboo[j]),
+                    float(social[j]),
+                )
             k = int(ks[-1])
 
-    def _last_useful_step(self, reach: np.ndarray, q_m: Pose, sx: float, sy: float) -> int:
+    def _last_useful_step(self, reach: WindowMin, q_m: Pose, sx: float, sy: float) -> int:
         """The largest k (up to the longest push) whose ``q_sim`` cell has a finite
         ``reach``, or 0: a cheap proof that longer pushes cannot end a plan."""
         k_max = max(1, int(self._max_push / math.hypot(sx, sy)))
