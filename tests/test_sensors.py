@@ -13,8 +13,9 @@ from shapely.geometry import LineString, Point, Polygon, box
 
 from snamo.geometry import Pose
 from snamo.scenario.model import SensorSpec
+from snamo.sim.identify import Identifiability
 from snamo.sim.sensors import SensingResult, Sensors, sector_diameter, sector_polygon
-from snamo.world.knowledge import Knowledge, KnownObstacle
+from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
 from snamo.world.world import Obstacle, Wall, World
 
 DEG = math.pi / 180.0
@@ -246,7 +247,7 @@ def test_identification_keeps_the_polygon_object_and_the_blacklist() -> None:
     assert k.version == v0 + 1
 
 
-def test_too_large_to_fit_the_semantic_cone_is_reported_unidentifiable() -> None:
+def test_too_large_to_fit_the_semantic_cone_is_marked_unidentifiable() -> None:
     big = box(1.0, -2.0, 2.0, 2.0)  # 4.1 m across; semantic diameter 2 m
     small = box(-2.0, -0.2, -1.6, 0.2)
     w = world([Obstacle("big", "box", big), Obstacle("small", "box", small)])
@@ -256,7 +257,34 @@ def test_too_large_to_fit_the_semantic_cone_is_reported_unidentifiable() -> None
     assert set(res.new) == {"big", "small"}
     assert k.obstacles["big"].complete and k.obstacles["big"].cls is None
     assert res.unidentifiable == ["big"]  # small is complete but could still fit
-    assert s.sense(w, k, Pose(-0.5, 0.0, 0.0)).unidentifiable == ["big"]
+    assert k.obstacles["big"].unidentifiable and not k.obstacles["small"].unidentifiable
+    assert k.social_movability(k.obstacles["big"]) == Movability.UNIDENTIFIABLE
+    v = k.version
+    assert s.sense(w, k, Pose(-0.5, 0.0, 0.0)).unidentifiable == []  # marked once
+    assert k.version == v
+
+
+def test_an_outline_narrower_than_the_sector_may_still_never_fit() -> None:
+    # 2.4 x 1.1 m: 2.64 m across, under the 3.54 m diameter of a 90 deg, 2.5 m sector,
+    # yet no pose sees it whole (too long from its end, too wide from its side).
+    sem = SensorSpec(0.0, 2.5, 90 * DEG)
+    idf = Identifiability(sem, (-10.0, -10.0, 10.0, 10.0), 0.05)
+    assert not idf.can_fit("long", box(0.0, 0.0, 2.4, 1.1))
+    p = idf.fit_point(box(0.0, 0.0, 1.2, 1.1))
+    assert p is not None  # a shorter part of it fits, from a pose the kernel confirms
+    v = np.array([[0.0, 0.0], [1.2, 0.0], [1.2, 1.1], [0.0, 1.1]])
+    assert idf.fits_at(v, np.array([p[0]]), np.array([p[1]]))[0]
+
+
+def test_a_partial_outline_that_can_never_fit_is_marked_at_once() -> None:
+    # Seen partly (the cone's far arc cuts it), already too long for the semantic cone.
+    long_ = box(1.0, -0.5, 9.0, 0.5)
+    w = world([Obstacle("long", "box", long_)])
+    s = sensors(w, SensorSpec(0.0, 6.0, 90 * DEG), sem=SensorSpec(0.0, 2.0, 90 * DEG))
+    k = know(w)
+    res = s.sense(w, k, Pose(0.0, 0.0, 0.0))
+    assert res.new == ["long"] and not k.obstacles["long"].complete
+    assert res.unidentifiable == ["long"] and k.obstacles["long"].unidentifiable
 
 
 def test_full_circle_fov_sees_and_identifies_behind() -> None:
@@ -532,7 +560,7 @@ def test_partially_known_obstacle_pushed_keeps_merging() -> None:
 
 def test_result_changed_property() -> None:
     assert not SensingResult().changed
-    assert not SensingResult(unidentifiable=["x"]).changed
+    assert SensingResult(unidentifiable=["x"]).changed
     assert SensingResult(walls=["w"]).changed
     assert SensingResult(refined=["o"]).changed
 

@@ -59,7 +59,8 @@ def test_report_schema_keys(two_rooms_runs) -> None:
             assert key in g
         assert isinstance(g["reached"], bool)
     assert d["totals"]["reached"] == 2
-    assert d["totals"]["steps"] == sum(g["steps"] for g in d["goals"])
+    steps = [st for st in two_rooms_runs["snamo"].trace.steps if st.action != "idle"]
+    assert d["totals"]["steps"] == len(steps)  # one trace record per execution step
     assert d["planner"]["name"] == "snamo"
 
 
@@ -170,4 +171,37 @@ def test_two_move_plans_clear_a_corridor_blocked_twice() -> None:
     assert {m.id for m in g.moved} == {"crate_1", "crate_2"}
     first = res.trace.plans[0].plan
     assert first.follow_up is not None and first.follow_up.obstacle_id == "crate_2"
-    assert first.cost == pytest.approx(sum(c.cost for c in first.components), rel=1e-9)
+    second = res.trace.plans[1]
+    assert second.reason == "next move" and second.plan.obstacle_id == "crate_2"
+    # executed: the first push, then the re-planned second one, to the millimetre
+    assert g.push_length == pytest.approx(first.push_distance + second.plan.push_distance, abs=1e-3)
+
+
+def test_report_header_records_every_behaviour_changing_option(tmp_path: Path) -> None:
+    import json
+    from dataclasses import replace
+
+    from snamo.sim.simulator import SimOptions
+
+    s = corridor_world(knows="walls")
+    opts = SimOptions(
+        step_length=0.05,
+        rotation_step=math.radians(10),
+        speed=0.25,
+        occlusion=True,
+        max_steps_per_goal=999,
+        max_plans_per_goal=9,
+    )
+    res = run_scenario(s, "snamo:max_moves=2", seed=7, options=opts, push_step=0.1)
+    d = json.loads(json.dumps(res.report.to_dict()))  # JSON-ready
+    o = d["options"]
+    assert o["occlusion"] is True and o["knows"] == "walls"
+    assert o["step_length"] == 0.05 and o["rotation_step_deg"] == pytest.approx(10.0)
+    assert o["speed"] == 0.25 and o["max_steps_per_goal"] == 999 and o["max_plans_per_goal"] == 9
+    assert o["planner_spec"] == "snamo:max_moves=2" and o["planner_overrides"] == {"push_step": 0.1}
+    assert d["seed"] == 7 and d["planner"]["max_moves"] == 2 and d["planner"]["push_step"] == 0.1
+    assert "max_push" in d["planner"]  # None-valued settings are recorded too
+    off = run_scenario(s, "snamo", options=replace(opts, occlusion=False)).report.to_dict()
+    assert off["options"]["occlusion"] is False
+    header = json.loads(res.trace.write_jsonl(tmp_path / "t.jsonl").read_text().splitlines()[0])
+    assert header["options"] == o

@@ -1,5 +1,6 @@
 """Property tests of whole runs on random worlds: the safety invariant holds, S-NAMO
-never leaves a moved obstacle in a taboo zone, runs are deterministic."""
+keeps its two promises exactly as stated in docs/design.md ("The promises"), runs
+are deterministic."""
 
 from __future__ import annotations
 
@@ -7,30 +8,72 @@ from dataclasses import replace
 
 import pytest
 import shapely
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from random_worlds import random_scenario
-from snamo.sim.simulator import SimOptions, run_scenario
+from snamo.geometry import CONTACT_TOL
+from snamo.sim.diagnose import FAILURE_CLASSES
+from snamo.sim.simulator import RunResult, SimOptions, run_scenario
 
 OPTS = SimOptions(max_steps_per_goal=3000, max_plans_per_goal=40)
 
 
-def ended_where_planned(res, oid: str) -> bool:
-    """Does obstacle ``oid`` end exactly at the placement of a plan that moved it?"""
-    final = res.truth.obstacles[oid].polygon
-    at_step = {st.index: st for st in res.trace.steps}  # the state when each plan was made
-    for rec in res.trace.plans:
-        p = rec.plan
-        if p.obstacle_id != oid or p.action is None:
+def intrudes(poly: shapely.Geometry, zones: list[shapely.Geometry]) -> bool:
+    """Is ``poly`` in a taboo zone (shrunk by the contact tolerance, does it meet one)?"""
+    shrunk = poly.buffer(-CONTACT_TOL, join_style="mitre")
+    return any(shrunk.intersects(z) for z in zones)
+
+
+def push_episodes(res: RunResult) -> list[tuple[int, int]]:
+    """(first, last) trace-step positions of each push: consecutive steps moving the same
+    obstacle under the same plan."""
+    out: list[tuple[int, int]] = []
+    steps = res.trace.steps
+    for i, s in enumerate(steps):
+        if s.pushed is None:
             continue
-        start = at_step[rec.step].truth[oid]
-        ux, uy = p.action.direction
-        d = p.push_distance
+        prev = steps[i - 1]
+        if out and out[-1][1] == i - 1 and prev.pushed == s.pushed and prev.plan == s.plan:
+            out[-1] = (out[-1][0], i)
+        else:
+            out.append((i, i))
+    return out
+
+
+def assert_promises(res: RunResult, white: frozenset[str], zones: list, why: object) -> None:
+    """The movability and placement promises, checked on the trace and the truth."""
+    steps, plans = res.trace.steps, res.trace.plans
+    for first, last in push_episodes(res):
+        oid = steps[first].pushed
+        assert oid is not None
+        # Movability: identified as white-listed before every push step, and truly so.
+        for i in range(first, last + 1):
+            known = steps[i - 1].known.get(oid)
+            assert known is not None and known.cls in white, (why, oid, i)
+        start, end = steps[first - 1].truth[oid], steps[last].truth[oid]
+        if not intrudes(end, zones):
+            continue
+        # Placement: a push that ends in a zone was stopped before its planned end...
+        plan = plans[steps[last].plan].plan
+        assert plan.action is not None
+        ux, uy = plan.action.direction
+        d = plan.push_distance
         planned = shapely.transform(start, lambda c, ux=ux, uy=uy, d=d: c + (ux * d, uy * d))
-        if planned.symmetric_difference(final).area < 1e-6:
-            return True
-    return False
+        assert planned.symmetric_difference(end).area > 1e-6, (why, oid, "ended in a zone")
+        # ... by a failed step, or by an entity learned meanwhile on the rest of the push.
+        nxt = steps[last + 1] if last + 1 < len(steps) else None
+        if nxt is not None and nxt.action == "failed-push":
+            continue
+        # the plan made right after the last push step says why the push stopped
+        replan = next(p for p in plans if p.index > steps[last].plan)
+        assert replan.step == steps[last].index, (why, oid, "push stopped without a re-plan")
+        assert replan.reason == "push blocked", (why, oid, replan.reason)
+        before, after = steps[first - 1], steps[last]
+        learned = set(after.known_walls) != set(before.known_walls) or any(
+            before.known.get(i) is not o for i, o in after.known.items() if i != oid
+        )
+        assert learned, (why, oid, "push blocked by nothing new")
 
 
 @settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -39,25 +82,27 @@ def ended_where_planned(res, oid: str) -> bool:
     knows=st.sampled_from(["walls", "nothing"]),
     occlusion=st.booleans(),
 )
+# A box whose outline grew when identified, after its push was planned: the end placement
+# was checked on the partial outline and the true one ended 0.038 m² inside zone t0.
+@example(seed=14765, knows="walls", occlusion=False)
 def test_runs_are_safe_and_social(seed: int, knows: str, occlusion: bool) -> None:
     s = random_scenario(seed)
     s = replace(s, robot=replace(s.robot, knows=knows))
     opts = replace(OPTS, occlusion=occlusion)
+    zones = [z.polygon for z in s.world.taboo_zones]
     for name in ("namo", "snamo", "snamo:max_moves=2"):
-        # A SafetyViolation (robot or pushed obstacle overlapping anything) fails the test.
+        # A SafetyViolation or a PromiseViolation (checked at every step) fails the test.
         res = run_scenario(s, name, options=opts)
         g = res.report.goals[0]
         assert g.steps <= OPTS.max_steps_per_goal
         if name.startswith("snamo"):
-            # No moved obstacle ends in a taboo zone where a plan put it. With partial
-            # knowledge a push can still be stopped halfway (a wall or obstacle not yet
-            # seen on its path): the box then stays where it was stopped.
-            for oid in g.taboo_intruders:
-                assert not ended_where_planned(res, oid), (seed, name, knows, occlusion, oid)
+            assert_promises(res, s.robot.movable_classes, zones, (seed, name, knows, occlusion))
             for m in g.moved:
                 assert res.knowledge.obstacles[m.id].cls in s.robot.movable_classes
         if g.reached:
             assert res.trace.steps[-1].pose.distance(s.robot.goals[0]) < 1e-6
+        else:
+            assert g.failure_class in FAILURE_CLASSES
 
 
 @settings(max_examples=10, deadline=None)
@@ -81,7 +126,9 @@ def test_generated_worlds_are_safe_and_social(rooms: int, n: int, size: float, i
     from snamo.worldgen import generate_world
 
     s = generate_world(rooms, n, (size, size), 0, index=index)
-    snamo = run_scenario(s, "snamo").report  # a SafetyViolation fails the test
-    assert all(g.taboo_intrusions == 0 for g in snamo.goals)
-    namo = run_scenario(s, "namo").report
-    assert len(namo.goals) == len(snamo.goals)
+    snamo = run_scenario(s, "snamo")  # a SafetyViolation or PromiseViolation fails the test
+    assert all(g.taboo_intrusions == 0 for g in snamo.report.goals)
+    white = s.robot.movable_classes
+    assert all(
+        snamo.knowledge.obstacles[m.id].cls in white for g in snamo.report.goals for m in g.moved
+    )

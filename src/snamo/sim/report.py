@@ -6,8 +6,13 @@ them); see ``docs/report.md`` for the schema.
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from snamo.scenario.model import Scenario
+    from snamo.sim.simulator import SimOptions
 
 #: Per-goal keys that every report has, summed in ``totals`` (``reached`` as a count).
 GOAL_KEYS = (
@@ -40,6 +45,11 @@ class GoalReport:
     goal: list[float]  # [x, y, yaw_deg]
     reached: bool = False
     failure: str | None = None
+    #: Why the goal was not reached, decided after the run (docs/report.md): unreachable,
+    #: needs_more_moves, social, knowledge or budget; None when reached.
+    failure_class: str | None = None
+    #: The checks behind ``failure_class`` (each a bool, or None when not run).
+    diagnosis: dict[str, Any] | None = None
     transit_length: float = 0.0
     push_length: float = 0.0
     pushes: int = 0
@@ -50,6 +60,8 @@ class GoalReport:
     taboo_intrusion_area: float = 0.0
     taboo_intruders: list[str] = field(default_factory=list)
     observations: int = 0
+    #: Unidentified obstacles the robot knows it can never identify (so unmovable).
+    unidentifiable: list[str] = field(default_factory=list)
     plans: int = 0
     replans: int = 0
     replan_reasons: dict[str, int] = field(default_factory=dict)
@@ -72,6 +84,8 @@ class RunReport:
     goals: list[GoalReport] = field(default_factory=list)
     wall_time_s: float = 0.0
     snamo_version: str = ""
+    #: Every simulator option that changes the run's behaviour (docs/report.md).
+    options: dict[str, Any] = field(default_factory=dict)
     #: Wall time per activity: planning, sensing, safety (invariant checks), validity.
     timings: dict[str, float] = field(default_factory=dict)
 
@@ -82,7 +96,12 @@ class RunReport:
             out[key] = sum(int(v) for v in values) if key == "reached" else sum(values)
         out["goals"] = len(self.goals)
         out["failed_pushes"] = sum(g.failed_pushes for g in self.goals)
-        out["taboo_intrusion_area"] = sum(g.taboo_intrusion_area for g in self.goals)
+        # Taboo intrusions are a state, not a flow: the run's are those at its end (the last
+        # goal's), so that the run table, compare.json and compare.png count the same thing.
+        last = self.goals[-1] if self.goals else None
+        out["taboo_intrusions"] = last.taboo_intrusions if last else 0
+        out["taboo_intrusion_area"] = last.taboo_intrusion_area if last else 0.0
+        out["taboo_intruders"] = list(last.taboo_intruders) if last else []
         out["plans"] = sum(g.plans for g in self.goals)
         reasons: dict[str, int] = {}
         for g in self.goals:
@@ -90,6 +109,11 @@ class RunReport:
                 reasons[r] = reasons.get(r, 0) + n
         out["replan_reasons"] = reasons
         out["sim_time_s"] = sum(g.sim_time_s for g in self.goals)
+        classes: dict[str, int] = {}
+        for g in self.goals:
+            if g.failure_class is not None:
+                classes[g.failure_class] = classes.get(g.failure_class, 0) + 1
+        out["failure_classes"] = classes
         return out
 
     def to_dict(self) -> dict[str, Any]:
@@ -99,8 +123,35 @@ class RunReport:
             "planner": self.planner,
             "scenario": self.scenario,
             "seed": self.seed,
+            "options": self.options,
             "goals": [g.to_dict() for g in self.goals],
             "totals": self.totals(),
             "wall_time_s": self.wall_time_s,
             "timings_s": self.timings,
         }
+
+
+def plain(v: object) -> object:
+    """A JSON-ready value: bool, int, float, str or None as is, anything else as its str."""
+    return v if v is None or isinstance(v, bool | int | float | str) else str(v)
+
+
+def run_options(
+    o: SimOptions,
+    scenario: Scenario,
+    step_length: float,
+    planner_spec: str,
+    overrides: dict[str, object],
+) -> dict[str, Any]:
+    """The report header's ``options``: every option that changes a run's behaviour."""
+    return {
+        "knows": scenario.robot.knows,
+        "occlusion": o.occlusion,
+        "step_length": step_length,
+        "rotation_step_deg": math.degrees(o.rotation_step),
+        "speed": o.speed,
+        "max_steps_per_goal": o.max_steps_per_goal,
+        "max_plans_per_goal": o.max_plans_per_goal,
+        "planner_spec": planner_spec,
+        "planner_overrides": {k: plain(v) for k, v in overrides.items()},
+    }

@@ -52,30 +52,19 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 import shapely
-from shapely.geometry import MultiPolygon, Polygon
+from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
 
 from snamo.geometry import Pose
 from snamo.grid.kernels import polygon_in_sector_many
 from snamo.grid.occupancy import polygon_vertices
 from snamo.scenario.model import SensorSpec
+from snamo.sim.identify import Identifiability, sector_diameter
+from snamo.sim.visibility import AREA_TOL, TWO_PI, View, hull, is_full, near_mask, polygonal
 from snamo.world.knowledge import Knowledge, KnownObstacle
 from snamo.world.world import Wall, World
 
 __all__ = ["AREA_TOL", "SensingResult", "Sensors", "sector_diameter", "sector_polygon"]
-
-#: Areas (m²) at or below this count as empty (an overlap, a growth, a difference).
-AREA_TOL = 1e-9
-
-_TWO_PI = 2.0 * math.pi
-_ANGLE_TOL = 1e-9
-#: Vertices on the far arc of a shadow polygon (bearing spans are < pi, so the step
-#: is < pi / 13 and the chords stay beyond the sensor reach; see ``_View._build``).
-_SHADOW_ARC = 14
-
-
-def _is_full(fov: float) -> bool:
-    return fov >= _TWO_PI - _ANGLE_TOL
 
 
 def sector_polygon(
@@ -93,12 +82,12 @@ def sector_polygon(
     pushed out so that the inner chords stay outside the ``min_range`` circle:
     the polygon is inside the true sector.
     """
-    full = _is_full(fov)
-    span = _TWO_PI if full else max(float(fov), 0.0)
+    full = is_full(fov)
+    span = TWO_PI if full else max(float(fov), 0.0)
     n_seg = max(4 if full else 1, math.ceil(span * segments_per_rad))
     half_step = 0.5 * span / n_seg
     if full:
-        t = np.linspace(0.0, _TWO_PI, n_seg, endpoint=False)
+        t = np.linspace(0.0, TWO_PI, n_seg, endpoint=False)
     else:
         t = yaw + np.linspace(-0.5 * span, 0.5 * span, n_seg + 1)
     c, s = np.cos(t), np.sin(t)
@@ -116,22 +105,14 @@ def sector_polygon(
     return Polygon(ring)
 
 
-def sector_diameter(spec: SensorSpec) -> float:
-    """Largest distance between two points of the sector: nothing wider ever fits in it."""
-    th = min(_TWO_PI if _is_full(spec.fov) else spec.fov, math.pi)
-    r0, r1 = spec.min_range, spec.max_range
-    outer_chord = 2.0 * r1 * math.sin(0.5 * th)
-    outer_inner = math.sqrt(max(r1 * r1 + r0 * r0 - 2.0 * r1 * r0 * math.cos(th), 0.0))
-    return max(outer_chord, outer_inner)
-
-
 @dataclass
 class SensingResult:
     """What one :meth:`Sensors.sense` call changed in the knowledge (ids, truth order).
 
     ``refined``: known obstacles whose perceived polygon grew or became complete.
-    ``unidentifiable``: known obstacles, complete and unidentified, wider than the
-    semantic sector's diameter (no pose can ever identify them); status only.
+    ``unidentifiable``: unidentified obstacles newly marked unidentifiable (their
+    known outline fits the semantic cone at no pose:
+    :class:`~snamo.sim.identify.Identifiability`).
     """
 
     new: list[str] = field(default_factory=list)
@@ -143,7 +124,9 @@ class SensingResult:
     @property
     def changed(self) -> bool:
         """Did the knowledge change (and so its ``version``)?"""
-        return bool(self.new or self.refined or self.identified or self.walls)
+        return bool(
+            self.new or self.refined or self.identified or self.walls or self.unidentifiable
+        )
 
 
 @dataclass(frozen=True, slots=True)
@@ -173,154 +156,6 @@ def _entity(eid: str, polygon: Polygon, cls: str | None = None) -> _Entity:
     return _Entity(eid, polygon, v, (cx, cy, r), _diameter(v), convex, cls)
 
 
-def _near(
-    circ: np.ndarray, pose: Pose, specs: tuple[tuple[float, float, float], ...]
-) -> list[np.ndarray]:
-    """For each ``(rmin, rmax, fov)``: which bounding circles may overlap the sector.
-
-    Conservative: a circle at distance ``d`` with radius ``r`` spans bearings within
-    ``asin(r / d)`` of its centre's bearing.
-    """
-    dx = circ[:, 0] - pose.x
-    dy = circ[:, 1] - pose.y
-    r = circ[:, 2]
-    d = np.hypot(dx, dy)
-    inside = d <= r
-    dev = np.abs((np.arctan2(dy, dx) - pose.yaw + math.pi) % _TWO_PI - math.pi)
-    spread = np.arcsin(np.minimum(r / np.maximum(d, 1e-300), 1.0))
-    out = []
-    for rmin, rmax, fov in specs:
-        ok = (d - r <= rmax) & (d + r >= rmin)
-        if not _is_full(fov):
-            ok &= inside | (dev <= 0.5 * fov + spread + _ANGLE_TOL)
-        out.append(ok)
-    return out
-
-
-def _polygonal(g: BaseGeometry) -> BaseGeometry:
-    """The polygonal part of an overlay result (drops stray lines and points)."""
-    if isinstance(g, Polygon | MultiPolygon):
-        return g
-    parts = [p for p in shapely.get_parts(g) if isinstance(p, Polygon | MultiPolygon)]
-    return shapely.union_all(parts) if parts else Polygon()
-
-
-def _hull(*geoms: BaseGeometry) -> Polygon:
-    return shapely.convex_hull(shapely.GeometryCollection(list(geoms)))
-
-
-class _View:
-    """Per-call lazy geometry: the geometric cone polygon and the occlusion shadows.
-
-    Shadow polygons (module doc) all have ``_SHADOW_ARC + 2`` vertices, so they
-    are built with one vectorised ``shapely.polygons`` call. For a convex
-    occluder the ring is: tangent vertex, far arc, other tangent vertex; it
-    covers the shadow minus the occluder itself (which no other entity overlaps).
-    A non-convex one contributes one ring per edge: its two ends and a far arc.
-    Entities are keyed by their index in the sensors' table (walls, then obstacles).
-    """
-
-    def __init__(self, sensors: Sensors, pose: Pose) -> None:
-        self.s = sensors
-        self.pose = pose
-        self._cone: Polygon | None = None
-        self._keys: np.ndarray | None = None
-        self._shadows: np.ndarray | None = None
-
-    @property
-    def cone(self) -> Polygon:
-        if self._cone is None:
-            self._cone = self.s.cone(self.s.geometric, self.pose)
-        return self._cone
-
-    def hidden(self, key: int, geom: BaseGeometry) -> BaseGeometry | None:
-        """What the occluders other than ``key`` hide of ``geom`` (None: nothing).
-
-        The union of their shadows that touch ``geom``, clipped to its bounding box.
-        """
-        if not self.s.occlusion or geom.is_empty:
-            return None
-        if self._shadows is None or self._keys is None:
-            self._keys, self._shadows = self._build()
-        if not len(self._shadows):
-            return None
-        sel = self._shadows[(self._keys != key) & shapely.intersects(self._shadows, geom)]
-        if not len(sel):
-            return None
-        x0, y0, x1, y1 = geom.bounds
-        m = 1e-6
-        sel = shapely.clip_by_rect(sel, x0 - m, y0 - m, x1 + m, y1 + m)  # convex: valid
-        return sel[0] if len(sel) == 1 else shapely.union_all(sel)
-
-    def hides_any(self, key: int, polygon: Polygon) -> bool:
-        """Do the other occluders hide a part (area > ``AREA_TOL``) of ``polygon``?"""
-        hidden = self.hidden(key, polygon)
-        return hidden is not None and shapely.intersection(polygon, hidden).area > AREA_TOL
-
-    def seen_part(self, key: int, polygon: Polygon) -> BaseGeometry | None:
-        """``polygon ∩ cone − hidden``, or None when its area is negligible."""
-        seen = _polygonal(shapely.intersection(polygon, self.cone))
-        if seen.area <= AREA_TOL:
-            return None
-        hidden = self.hidden(key, seen)
-        if hidden is not None:
-            seen = _polygonal(shapely.difference(seen, hidden))
-        return seen if seen.area > AREA_TOL else None
-
-    def _build(self) -> tuple[np.ndarray, np.ndarray]:
-        s, x, y = self.s, self.pose.x, self.pose.y
-        fov = max(s.geometric.fov, s.semantic.fov)
-        (near,) = _near(s._circ, self.pose, ((0.0, s.reach, fov),))
-        occ = np.flatnonzero(near & s._convex)
-        keys: list[np.ndarray] = []
-        rings: list[np.ndarray] = []
-        n_far = _SHADOW_ARC
-        rel_all = s._verts - (x, y)
-        reach = s.reach
-        if len(rel_all):
-            reach = max(reach, float(np.hypot(rel_all[:, 0], rel_all[:, 1]).max()))
-        reach = reach / math.cos(0.5 * math.pi / (n_far - 1)) * 1.001
-        u = np.linspace(0.0, 1.0, n_far)
-        if len(occ):
-            # Convex occluders, all at once: bearings relative to the vertex mean.
-            vmask = near[s._owner] & s._convex[s._owner]
-            owner = s._owner[vmask]
-            verts = s._verts[vmask]
-            rel = verts - (x, y)
-            mean = s._vmean[owner] - (x, y)
-            ref = np.arctan2(mean[:, 1], mean[:, 0])
-            a = (np.arctan2(rel[:, 1], rel[:, 0]) - ref + math.pi) % _TWO_PI - math.pi
-            order = np.lexsort((a, owner))  # by owner, then relative bearing
-            owner_sorted = owner[order]
-            first = np.flatnonzero(np.r_[True, owner_sorted[1:] != owner_sorted[:-1]])
-            last = np.r_[first[1:] - 1, len(order) - 1]
-            lo, hi = order[first], order[last]
-            ok = (a[hi] - a[lo] > _ANGLE_TOL) & (a[hi] - a[lo] < math.pi - _ANGLE_TOL)
-            lo, hi = lo[ok], hi[ok]  # span >= pi: the sensor is inside or on it (ignored)
-            t = ref[lo][:, None] + a[lo][:, None] + (a[hi] - a[lo])[:, None] * u[None, :]
-            far = np.stack((x + reach * np.cos(t), y + reach * np.sin(t)), axis=-1)
-            rings.append(np.concatenate((verts[lo][:, None], far, verts[hi][:, None]), axis=1))
-            keys.append(owner[lo])
-        for idx in np.flatnonzero(near & ~s._convex).tolist():
-            e = s._entity_at(idx)
-            if shapely.intersects(e.polygon, shapely.Point(x, y)):
-                continue  # the sensor is inside (or on) it: ignored
-            rel = e.verts - (x, y)
-            ang = np.arctan2(rel[:, 1], rel[:, 0])
-            da = (np.roll(ang, -1) - ang + math.pi) % _TWO_PI - math.pi
-            edges = np.flatnonzero(np.abs(da) > _ANGLE_TOL)
-            if not len(edges):
-                continue
-            t = (ang[edges] + da[edges])[:, None] - da[edges][:, None] * u[None, :]
-            far = np.stack((x + reach * np.cos(t), y + reach * np.sin(t)), axis=-1)
-            ends = np.stack((e.verts[edges], np.roll(e.verts, -1, axis=0)[edges]), axis=1)
-            rings.append(np.concatenate((ends, far), axis=1))
-            keys.append(np.full(len(edges), idx))
-        if not rings:
-            return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=object)
-        return np.concatenate(keys), shapely.polygons(np.concatenate(rings))
-
-
 class Sensors:
     """The robot's two simulated sensors; :meth:`sense` updates a :class:`Knowledge`.
 
@@ -337,6 +172,7 @@ class Sensors:
         truth: World,
         occlusion: bool = False,
         resolution: float = 0.05,
+        mark_unidentifiable: bool = True,
     ) -> None:
         self.geometric = geometric
         self.semantic = semantic
@@ -345,6 +181,9 @@ class Sensors:
         self.reach = max(geometric.max_range, semantic.max_range)
         #: Diameter of the semantic sector: a wider obstacle can never be identified.
         self.semantic_diameter = sector_diameter(semantic)
+        self.identifiability = Identifiability(semantic, truth.bounds, resolution)
+        #: Mark unidentifiable obstacles (only S-NAMO's policy reads it: NAMO may skip it).
+        self.mark_unidentifiable = bool(mark_unidentifiable)
         self._walls_src: tuple[Wall, ...] | None = None
         self._walls: list[_Entity] = []
         self._obs: list[_Entity] = []
@@ -357,7 +196,6 @@ class Sensors:
         self._owner = np.zeros(0, dtype=np.int64)
         # wall id -> (known Wall object last checked, is it the complete truth?)
         self._wall_state: dict[str, tuple[Wall, bool]] = {}
-        self._diam_cache: dict[str, tuple[Polygon, float]] = {}
         self._sync(truth)
 
     # -- public ---------------------------------------------------------------------------
@@ -390,7 +228,7 @@ class Sensors:
         work_o: list[tuple[int, bool, bool]] = []
         if pending:
             g, s = self.geometric, self.semantic
-            near_g, near_s = _near(
+            near_g, near_s = near_mask(
                 self._circ[pending],
                 pose,
                 ((g.min_range, g.max_range, g.fov), (s.min_range, s.max_range, s.fov)),
@@ -406,12 +244,13 @@ class Sensors:
                     work_o.append((idx, ng, ns))
         # 3. Exact geometry for those only.
         if work_o or work_w:
-            view = _View(self, pose)
+            view = View(self, pose)
             for idx, ng, ns in work_o:
                 self._sense_obstacle(idx, ng, ns, knowledge, pose, view, res)
             for idx in work_w:
                 self._sense_wall(idx, knowledge, pose, view, res)
-        res.unidentifiable = self._unidentifiable(knowledge)
+        if self.mark_unidentifiable:
+            res.unidentifiable = self.identifiability.update(knowledge)
         return res
 
     # -- truth cache ----------------------------------------------------------------------
@@ -471,7 +310,7 @@ class Sensors:
         in_s: bool,
         knowledge: Knowledge,
         pose: Pose,
-        view: _View,
+        view: View,
         res: SensingResult,
     ) -> None:
         e = self._entity_at(idx)
@@ -493,7 +332,7 @@ class Sensors:
             if full:
                 knowledge.set_obstacle(KnownObstacle(e.id, e.polygon, cls, complete=True))
             elif in_g and (seen := view.seen_part(idx, e.polygon)) is not None:
-                knowledge.set_obstacle(KnownObstacle(e.id, _hull(seen), None, complete=False))
+                knowledge.set_obstacle(KnownObstacle(e.id, hull(seen), None, complete=False))
             else:
                 return
             res.new.append(e.id)
@@ -506,7 +345,7 @@ class Sensors:
             if full:
                 new_k = replace(k, polygon=e.polygon, complete=True)
             elif in_g and (seen := view.seen_part(idx, e.polygon)) is not None:
-                merged = _hull(k.polygon, seen)
+                merged = hull(k.polygon, seen)
                 if merged.area > k.polygon.area + AREA_TOL:
                     if (
                         merged.area >= e.polygon.area - AREA_TOL
@@ -538,7 +377,7 @@ class Sensors:
         return state[1]
 
     def _sense_wall(
-        self, idx: int, knowledge: Knowledge, pose: Pose, view: _View, res: SensingResult
+        self, idx: int, knowledge: Knowledge, pose: Pose, view: View, res: SensingResult
     ) -> None:
         e = self._walls[idx]
         kw = knowledge.walls.get(e.id)
@@ -552,24 +391,10 @@ class Sensors:
             if kw is None:
                 merged = seen
             else:
-                merged = _polygonal(shapely.union(kw.polygon, seen))
+                merged = polygonal(shapely.union(kw.polygon, seen))
                 if merged.area <= kw.polygon.area + AREA_TOL:
                     return
             if shapely.symmetric_difference(merged, e.polygon).area <= AREA_TOL:
                 merged = e.polygon
         knowledge.set_wall(Wall(e.id, merged))  # type: ignore[arg-type]  # may be multi
         res.walls.append(e.id)
-
-    def _unidentifiable(self, knowledge: Knowledge) -> list[str]:
-        out = []
-        bound = self.semantic_diameter + 1e-9
-        for oid, k in knowledge.obstacles.items():
-            if not k.complete or k.identified:
-                continue
-            cached = self._diam_cache.get(oid)
-            if cached is None or cached[0] is not k.polygon:
-                cached = (k.polygon, _diameter(polygon_vertices(k.polygon)))
-                self._diam_cache[oid] = cached
-            if cached[1] > bound:
-                out.append(oid)
-        return out

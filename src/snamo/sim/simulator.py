@@ -2,8 +2,11 @@
 
 The simulator owns the true world; the robot owns its knowledge ``w``. Each
 step: execute one primitive (at most one step long), sense, check the plan's
-validity, re-plan when it became invalid. The true world is checked at every
-step (:class:`SafetyViolation` on any overlap: a bug, never a silent pass).
+validity (:mod:`snamo.sim.validity`), re-plan when it became invalid. The true
+world is checked at every step (:class:`SafetyViolation` on any overlap), and
+so are S-NAMO's promises (:class:`~snamo.sim.promises.PromiseViolation`): a
+bug, never a silent pass. An unreached goal gets a failure class
+(:mod:`snamo.sim.diagnose`).
 """
 
 from __future__ import annotations
@@ -11,34 +14,49 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
+from typing import Any
 
-import numpy as np
 import shapely
-from shapely import STRtree
-from shapely.geometry import Point, Polygon
+from shapely.geometry import Polygon
 
 from snamo.geometry import CONTACT_TOL, Pose, wrap_angle
 from snamo.planners import Planner, make_planner
-from snamo.planners.plan import Kind, Plan
+from snamo.planners.plan import Kind
 from snamo.planners.social import TabooLayer
 from snamo.scenario.model import Scenario
-from snamo.sim.motion import Motion, plan_motions
-from snamo.sim.report import GoalReport, MovedObstacle, RunReport
+from snamo.sim import promises
+from snamo.sim.motion import plan_motions
+from snamo.sim.report import GoalReport, MovedObstacle, RunReport, plain, run_options
+from snamo.sim.safety import SafetyViolation, TruthIndex, learn_by_contact
 from snamo.sim.sensors import Sensors
 from snamo.sim.trace import PlanRecord, Step, Trace
+from snamo.sim.validity import (
+    VALIDITY_SLACK,
+    Exec,
+    FailedLooks,
+    invalid_reason,
+    movability,
+)
 from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
-from snamo.world.world import Wall, World
+from snamo.world.world import World
 
-#: Slack of the plan-validity check beyond the contact tolerance: floating-point
-#: noise only. The planner keeps its paths (grid paths, the segments joining exact
-#: end points to the grid, pushes) clear by the contact tolerance, and execution
-#: tolerates exactly that: a path that grazes a known obstacle more is invalid.
-VALIDITY_SLACK = 1e-6
+__all__ = [
+    "VALIDITY_SLACK",
+    "RunResult",
+    "SafetyViolation",
+    "SimOptions",
+    "Simulation",
+    "run_scenario",
+]
 
-
-class SafetyViolation(RuntimeError):
-    """The true world was violated (robot or pushed obstacle overlapping something)."""
+#: Why a plan moving an obstacle cannot start (or go on), by its movability.
+_NOT_PUSHABLE = {
+    Movability.UNKNOWN: "not identified",
+    Movability.UNIDENTIFIABLE: "unidentifiable",
+    Movability.UNMOVABLE: "identified unmovable",
+    Movability.BLACKLISTED: "failed push",
+}
 
 
 @dataclass(frozen=True)
@@ -50,6 +68,8 @@ class SimOptions:
     max_steps_per_goal: int = 20_000
     max_plans_per_goal: int = 200
     record_trace: bool = True
+    #: Give every unreached goal a failure class (a few planning calls on the truth).
+    diagnose: bool = True
 
 
 @dataclass
@@ -58,26 +78,6 @@ class RunResult:
     trace: Trace
     truth: World
     knowledge: Knowledge
-
-
-@dataclass
-class _Exec:
-    """The plan being executed and where we are in it."""
-
-    record: int  # index in trace.plans
-    plan: Plan
-    motions: list[Motion]
-    i: int = 0
-    pushing: bool = False
-    expected: Polygon | None = None  # the pushed obstacle's polygon as the robot moved it
-
-    @property
-    def done(self) -> bool:
-        return self.i >= len(self.motions)
-
-    @property
-    def current(self) -> Motion:
-        return self.motions[self.i]
 
 
 @dataclass
@@ -99,14 +99,18 @@ class Simulation:
         options: SimOptions | None = None,
         **planner_overrides: object,
     ) -> None:
-        from snamo.grid.warmup import warm_up
+        from snamo.grid.warmup import groups_for, warm_up
 
-        warm_up()  # numba compilation or cache load, kept out of the reported timings
+        warm_up(groups_for(scenario))  # numba compile or cache load, out of the timings
         self.scenario = scenario
         self.options = options or SimOptions()
         self.seed = seed
         self.planner_name = planner or scenario.planner.algorithm
+        self.planner_overrides = dict(planner_overrides)
         self.planner: Planner = make_planner(self.planner_name, scenario, **planner_overrides)
+        cfg = getattr(self.planner, "config", None)
+        self.social_movability = bool(getattr(cfg, "social_movability", False))
+        self.social_placement = bool(getattr(cfg, "social_placement", False))
         r = scenario.robot
         self.radius = r.radius
         self.truth = scenario.world.copy()
@@ -114,7 +118,12 @@ class Simulation:
             self.truth, r.knows, r.movable_classes, r.push_only_classes
         )
         self.sensors = Sensors(
-            r.geometric, r.semantic, self.truth, self.options.occlusion, scenario.resolution
+            r.geometric,
+            r.semantic,
+            self.truth,
+            self.options.occlusion,
+            scenario.resolution,
+            mark_unidentifiable=self.social_movability,
         )
         self.pose = r.start
         self.step_length = self.options.step_length or scenario.resolution
@@ -124,78 +133,29 @@ class Simulation:
         self.moved_ever: set[str] = set()
         self._step = 0
         self._reached: tuple[int, ...] = ()
-        self._wall_tree = (
-            STRtree([w.polygon for w in self.truth.walls]) if self.truth.walls else None
-        )
-        self._obst_ids: list[str] = []
-        self._obst_tree: STRtree | None = None
-        self._rebuild_truth_tree()
+        self.truth_index = TruthIndex(self.truth, self.radius)
         self._snap_version = -1
         self._snap: dict[str, KnownObstacle] = {}
+        self._looks = FailedLooks(self.step_length)
         #: Wall time spent per activity (seconds), for benchmarks.
         self.timings = {"planning": 0.0, "sensing": 0.0, "safety": 0.0, "validity": 0.0}
 
-    # -- truth ----------------------------------------------------------------------------
-    def _rebuild_truth_tree(self) -> None:
-        """Index the true obstacles (after a push moved one); also the trace's snapshot."""
-        self._truth_snap = {i: o.polygon for i, o in self.truth.obstacles.items()}
-        self._obst_ids = list(self.truth.obstacles)
-        polys = [self.truth.obstacles[i].polygon for i in self._obst_ids]
-        self._obst_tree = STRtree(polys) if polys else None
+    @property
+    def step_index(self) -> int:
+        return self._step
 
-    def _truth_hits_disc(self, geom: shapely.Geometry, exclude: str | None) -> list[str]:
-        """True entities the robot disc swept along ``geom`` overlaps (contact allowed)."""
-        d = self.radius - CONTACT_TOL
-        out: list[str] = []
-        if self._wall_tree is not None:
-            for i in self._wall_tree.query(geom, predicate="dwithin", distance=d):
-                out.append("wall:" + self.truth.walls[int(i)].id)
-        if self._obst_tree is not None:
-            for i in self._obst_tree.query(geom, predicate="dwithin", distance=d):
-                oid = self._obst_ids[int(i)]
-                if oid != exclude:
-                    out.append(oid)
-        return out
-
-    def _truth_hits_poly(self, poly: shapely.Geometry, exclude: str) -> list[str]:
-        """True entities a (shrunk) obstacle footprint or sweep intersects."""
-        out: list[str] = []
-        if self._wall_tree is not None:
-            for i in self._wall_tree.query(poly, predicate="intersects"):
-                out.append("wall:" + self.truth.walls[int(i)].id)
-        if self._obst_tree is not None:
-            for i in self._obst_tree.query(poly, predicate="intersects"):
-                oid = self._obst_ids[int(i)]
-                if oid != exclude:
-                    out.append(oid)
-        xmin, ymin, xmax, ymax = self.truth.bounds
-        bx0, by0, bx1, by1 = poly.bounds
-        if bx0 < xmin - 1e-9 or by0 < ymin - 1e-9 or bx1 > xmax + 1e-9 or by1 > ymax + 1e-9:
-            out.append("bounds")
-        return out
+    @property
+    def _truth_snap(self) -> dict[str, Polygon]:
+        return self.truth_index.snapshot
 
     def _check_safety(self, pushed: str | None) -> None:
         """The safety invariant on the true world, after every step."""
         t0 = time.perf_counter()
         try:
-            self._safety(pushed)
+            where = f"step {self._step} (planner {self.planner_name}, {self.scenario.name})"
+            self.truth_index.check(self.pose.x, self.pose.y, pushed, where)
         finally:
             self.timings["safety"] += time.perf_counter() - t0
-
-    def _safety(self, pushed: str | None) -> None:
-        hits = self._truth_hits_disc(Point(self.pose.x, self.pose.y), pushed)
-        if hits:
-            raise SafetyViolation(
-                f"step {self._step}: robot at {self.pose} overlaps {', '.join(hits)} "
-                f"(planner {self.planner_name}, scenario {self.scenario.name})"
-            )
-        if pushed is not None:
-            shrunk = self.truth.obstacles[pushed].polygon.buffer(-CONTACT_TOL, join_style="mitre")
-            hits = self._truth_hits_poly(shrunk, pushed)
-            if hits:
-                raise SafetyViolation(
-                    f"step {self._step}: pushed obstacle {pushed} overlaps {', '.join(hits)}"
-                )
 
     # -- sensing --------------------------------------------------------------------------
     def _sense(self) -> list[str]:
@@ -204,124 +164,28 @@ class Simulation:
         self.timings["sensing"] += time.perf_counter() - t0
         events = [f"seen {i}" for i in res.new]
         events += [f"identified {i} as {self.knowledge.obstacles[i].cls}" for i in res.identified]
+        events += [f"unidentifiable {i}" for i in res.unidentifiable]
         return events
 
-    # -- plan validity --------------------------------------------------------------------
-    def _invalid_reason(self, ex: _Exec, new_ids: set[str]) -> str | None:
-        """Why the remaining plan is no longer valid in ``w``, or None (notes, section 3)."""
+    def _invalid_reason(self, ex: Exec, new_ids: set[str]) -> str | None:
         t0 = time.perf_counter()
         try:
-            return self._why_invalid(ex, new_ids)
+            return invalid_reason(self, ex, new_ids)
         finally:
             self.timings["validity"] += time.perf_counter() - t0
 
-    def _why_invalid(self, ex: _Exec, new_ids: set[str]) -> str | None:
-        plan, k = ex.plan, self.knowledge
-        oid = plan.obstacle_id
-        if oid is not None and not ex.pushing and ex.i <= self._push_index(ex):
-            o = k.obstacles.get(oid)
-            if o is None:
-                return "geometry change"
-            mov = self._movability(o)
-            if mov == Movability.BLACKLISTED:
-                return "failed push"
-            if mov == Movability.UNMOVABLE:
-                return "identified unmovable"
-            if o.polygon is not ex.expected:
-                if not self._manip_still_valid(ex, o):
-                    return "geometry change"
-                ex.expected = o.polygon
-        if self._remaining_collides(ex):
-            return "new obstacle" if new_ids else "geometry change"
-        return None
-
-    def _manip_still_valid(self, ex: _Exec, o: KnownObstacle) -> bool:
-        """Does the refined obstacle still offer the plan's action from the same q_manip?
-
-        The perceived polygon grows as more of it is seen; the plan stays valid
-        while an edge with the same normal keeps ``q_manip`` within a tenth of
-        the step length (notes, section 3: re-plan when q_manip moved).
-        """
-        from snamo.planners.wu_levihn import affordable_actions
-
-        act = ex.plan.action
-        if act is None:
-            return False
-        q = act.q_manip
-        clearance = getattr(getattr(self.planner, "config", None), "manip_clearance", 0.01)
-        for a in affordable_actions(o, self.radius, clearance, act.step, act.mode == "pull"):
-            same_dir = abs(a.direction[0] - act.direction[0]) + abs(
-                a.direction[1] - act.direction[1]
-            )
-            if a.mode == act.mode and same_dir < 1e-6 and a.q_manip.distance(q) < 0.1 * act.step:
-                return True
-        return False
-
-    def _movability(self, o: KnownObstacle) -> Movability:
-        if hasattr(self.planner, "movability"):
-            return self.planner.movability(self.knowledge, o)  # type: ignore[attr-defined]
-        return self.knowledge.social_movability(o)
-
-    @staticmethod
-    def _push_index(ex: _Exec) -> int:
-        for j, m in enumerate(ex.motions):
-            if m.op == "push":
-                return j
-        return -1
-
-    def _remaining_collides(self, ex: _Exec) -> bool:
-        """Does the rest of the plan now meet a known entity (exact polygons)?"""
-        k = self.knowledge
+    def _not_pushable(self, ex: Exec) -> str | None:
+        """Under social movability, why the plan's obstacle may not be pushed now (or None)."""
         oid = ex.plan.obstacle_id
-        pre: list[tuple[float, float]] = [self.pose.xy]
-        post: list[tuple[float, float]] = []
-        push: tuple[tuple[float, float], tuple[float, float]] | None = None
-        for m in ex.motions[ex.i :]:
-            if m.op == "rotate":
-                continue
-            if m.op == "push":
-                push = (pre[-1], (m.x, m.y))
-                post = [(m.x, m.y)]
-            elif push is None:
-                pre.append((m.x, m.y))
-            else:
-                post.append((m.x, m.y))
-        geoms = [w.polygon for w in k.walls.values()]
-        keys: list[str | None] = [None] * len(geoms)
-        for o in k.obstacles.values():
-            geoms.append(o.polygon)
-            keys.append(o.id)
-        if not geoms:
-            return False
-        tree = STRtree(geoms)
-        d = self.radius - CONTACT_TOL - VALIDITY_SLACK
-
-        def hits(path: list[tuple[float, float]], skip: str | None) -> bool:
-            g = Point(path[0]) if len(path) == 1 else shapely.linestrings(path)
-            return any(keys[int(i)] != skip or skip is None for i in tree.query(g, "dwithin", d))
-
-        skip = oid if ex.pushing else None
-        if hits(pre, skip):
-            return True
-        if push is None or oid is None or oid not in k.obstacles:
-            return False
-        (fx, fy), (tx, ty) = push
-        o_now = k.obstacles[oid].polygon
-        o_end = shapely.transform(o_now, lambda c: c + (tx - fx, ty - fy))
-        sweep = shapely.union(o_now, o_end).convex_hull.buffer(-CONTACT_TOL - VALIDITY_SLACK)
-        if any(keys[int(i)] != oid for i in tree.query(sweep, "intersects")):
-            return True
-        if hits([(fx, fy), (tx, ty)], oid):
-            return True
-        if ex.pushing:
-            # Mid-push, only the push itself can invalidate the plan: stopping halfway
-            # could leave the obstacle in a taboo zone it was being pushed through.
-            # The rest is re-checked when the push ends (its last step changes w).
-            return False
-        return len(post) > 1 and (hits(post, oid) or shapely.linestrings(post).distance(o_end) < d)
+        if not self.social_movability or oid is None:
+            return None
+        o = self.knowledge.obstacles.get(oid)
+        if o is None:
+            return "geometry change"
+        return _NOT_PUSHABLE.get(movability(self, o))
 
     # -- execution ------------------------------------------------------------------------
-    def _execute_step(self, ex: _Exec, g: _GoalState) -> tuple[str, str | None, list[str]]:
+    def _execute_step(self, ex: Exec, g: _GoalState) -> tuple[str, str | None, list[str]]:
         """Advance the current motion by at most one step. Returns (action, pushed, events)."""
         m = ex.current
         x, y, yaw = self.pose.x, self.pose.y, self.pose.yaw
@@ -343,7 +207,7 @@ class Simulation:
             nx, ny, finished = x + (m.x - x) * f, y + (m.y - y) * f, False
         seg = shapely.linestrings([(x, y), (nx, ny)])
         if m.op == "move":
-            hits = self._truth_hits_disc(seg, None)
+            hits = self.truth_index.hits_disc(seg, None)
             if hits:
                 return "blocked", None, self._contact(hits, nx, ny)
             self.pose = Pose(nx, ny, yaw)
@@ -354,6 +218,7 @@ class Simulation:
         # push (or pull): the obstacle moves with the robot
         oid = m.obstacle
         assert oid is not None
+        promises.check_push_step(self, oid)
         true_o = self.truth.obstacles[oid]
         dx, dy = nx - x, ny - y
         moved = true_o.translated(dx, dy)
@@ -362,17 +227,22 @@ class Simulation:
             blockers = ["(does not move)"]
         else:
             sweep = shapely.union(true_o.polygon, moved.polygon).convex_hull
-            blockers = self._truth_hits_poly(sweep.buffer(-CONTACT_TOL, join_style="mitre"), oid)
-            blockers += self._truth_hits_disc(seg, oid)
+            blockers = self.truth_index.hits_poly(
+                sweep.buffer(-CONTACT_TOL, join_style="mitre"), oid
+            )
+            blockers += self.truth_index.hits_disc(seg, oid)
         if blockers:
             self.knowledge.blacklist(oid)
             g.report.failed_pushes += 1
-            return "failed-push", None, [f"push of {oid} failed: {', '.join(blockers)}"]
+            events = [f"push of {oid} failed: {', '.join(blockers)}"]
+            if ex.pushing:
+                events += self._push_ended(ex, promises.FAILED)
+            return "failed-push", None, events
         if not ex.pushing:
             ex.pushing = True
             g.report.pushes += 1
         self.truth.obstacles[oid] = moved
-        self._rebuild_truth_tree()
+        self.truth_index.rebuild()
         self.moved_ever.add(oid)
         if oid not in g.moved_ids:
             g.moved_ids.append(oid)
@@ -382,53 +252,56 @@ class Simulation:
         ex.expected = self.knowledge.obstacles[oid].polygon
         self.pose = Pose(nx, ny, yaw)
         g.report.push_length += math.hypot(dx, dy)
+        events = []
         if finished:
-            ex.pushing = False
+            events = self._push_ended(ex, promises.END)
             self._advance(ex, g)
         mode = ex.plan.action.mode if ex.plan.action is not None else "push"
-        return mode, oid, []
+        return mode, oid, events
 
-    def _advance(self, ex: _Exec, g: _GoalState) -> None:
+    def _push_ended(self, ex: Exec, how: str) -> list[str]:
+        """A push ended (``how``: at its end, or why it stopped): the placement promise."""
+        oid = ex.plan.obstacle_id
+        ex.pushing = False
+        if oid is None:
+            return []
+        promises.check_push_end(self, oid, how)
+        return [f"push of {oid} ended" if how == promises.END else f"push of {oid} stopped: {how}"]
+
+    def _advance(self, ex: Exec, g: _GoalState) -> None:
         m = ex.current
         if m.end_of_component and m.component == Kind.OBSERVATION:
             g.report.observations += 1
+            ex.looked = True
         ex.i += 1
 
     def _contact(self, hits: list[str], x: float, y: float) -> list[str]:
         """The robot touched something it did not know: learn its part within reach."""
-        reach = Point(x, y).buffer(self.radius + 0.05)
-        events = []
-        for h in hits:
-            if h.startswith("wall:"):
-                wid = h[5:]
-                wall = next(w for w in self.truth.walls if w.id == wid)
-                known = self.knowledge.walls.get(wid)
-                part = wall.polygon.intersection(reach)
-                geom = part if known is None else shapely.union(known.polygon, part)
-                if known is not None and geom.equals(known.polygon):
-                    raise SafetyViolation(
-                        f"step {self._step}: the plan drives into known wall {wid} at {self.pose}"
-                    )
-                self.knowledge.set_wall(Wall(wid, geom))
-            else:
-                truth = self.truth.obstacles[h].polygon
-                known_o = self.knowledge.obstacles.get(h)
-                part = truth.intersection(reach)
-                if known_o is None:
-                    self.knowledge.set_obstacle(KnownObstacle(h, part.convex_hull))
-                else:
-                    hull = shapely.union(known_o.polygon, part).convex_hull
-                    if hull.equals(known_o.polygon):
-                        raise SafetyViolation(
-                            f"step {self._step}: the plan drives into known obstacle {h} "
-                            f"at {self.pose}"
-                        )
-                    self.knowledge.set_obstacle(replace(known_o, polygon=hull))
-            events.append(f"contact with {h}")
-        return events
+        where = f"step {self._step}: the plan drives into known"
+        return learn_by_contact(self.knowledge, self.truth, hits, x, y, self.radius, where)
+
+    # -- observations -----------------------------------------------------------------------
+    def _look_failed(self, ex: Exec) -> str | None:
+        """At the end of ``c0``: the obstacle must now be identified, else the plan is invalid."""
+        ex.looked = False
+        why = self._not_pushable(ex)
+        oid = ex.plan.obstacle_id
+        if why == "not identified" and oid is not None:
+            self._looks.record(oid, self.pose.x, self.pose.y, self.knowledge.obstacles[oid].polygon)
+        return why
 
     # -- the loop ---------------------------------------------------------------------------
-    def _make_plan(self, goal_index: int, goal: Pose, why: str, g: _GoalState) -> _Exec:
+    def _make_plan(self, goal_index: int, goal: Pose, why: str, g: _GoalState) -> Exec:
+        ex = self._plan_once(goal_index, goal, why, g)
+        oid = self._looks.repeated(ex.plan, self.knowledge)
+        if oid is not None:
+            # that plan is never executed: plan again, the obstacle now unmovable
+            self.knowledge.mark_unidentifiable(oid)
+            self._record(goal_index, "idle", None, ex.record, None, [f"unidentifiable {oid}"])
+            ex = self._plan_once(goal_index, goal, "unidentifiable", g)
+        return ex
+
+    def _plan_once(self, goal_index: int, goal: Pose, why: str, g: _GoalState) -> Exec:
         t0 = time.perf_counter()
         plan = self.planner.make_plan(self.knowledge, self.pose, goal)
         self.timings["planning"] += time.perf_counter() - t0
@@ -450,7 +323,7 @@ class Simulation:
         if plan.follow_up is not None:  # a two-move plan: re-plan after its first push
             first_push = next(i for i, m in enumerate(motions) if m.op == "push")
             motions = motions[: first_push + 1]
-        return _Exec(idx, plan, motions, expected=expected)
+        return Exec(idx, plan, motions, expected=expected)
 
     def _record(
         self,
@@ -487,6 +360,38 @@ class Simulation:
             self._snap_version = self.knowledge.version
         return self._snap
 
+    def _step_once(
+        self, gi: int, ex: Exec, g: _GoalState, progress: Callable[[int, int], None] | None
+    ) -> str | None:
+        """Execute one step of ``ex``, sense, and say why the plan is now invalid (or None)."""
+        m = ex.current
+        if m.op == "push" and not ex.pushing:
+            why = self._not_pushable(ex)
+            if why is not None:
+                return why  # never start a push the promises forbid: re-plan instead
+        version = self.knowledge.version
+        action, pushed, events = self._execute_step(ex, g)
+        self._step += 1
+        g.report.steps += 1
+        self._check_safety(pushed)
+        events += self._sense()
+        new_ids = {e.split()[1] for e in events if e.startswith("seen ")}
+        why = None
+        if action == "failed-push":
+            why = "failed push"
+        elif action == "blocked":
+            why = "new obstacle"
+        elif ex.looked:
+            why = self._look_failed(ex)
+        if why is None and self.knowledge.version != version:
+            why = self._invalid_reason(ex, new_ids)
+        if why is not None and ex.pushing:
+            events += self._push_ended(ex, why)  # stopped halfway
+        self._record(gi, action, m.component.value, ex.record, pushed, events)
+        if progress is not None:
+            progress(gi, g.report.steps)
+        return why
+
     def run_goal(
         self, gi: int, goal: Pose, progress: Callable[[int, int], None] | None
     ) -> GoalReport:
@@ -497,7 +402,6 @@ class Simulation:
         events = self._sense()
         self._record(gi, "idle", None, -1, None, ["goal " + str(gi + 1)] + events)
         ex = self._make_plan(gi, goal, "start", g)
-        steps = 0
         while True:
             if not ex.plan.found:
                 rep.failure = ex.plan.reason
@@ -511,36 +415,22 @@ class Simulation:
                     "next move" if ex.plan.follow_up is not None else "plan ended short of the goal"
                 )
             else:
-                version = self.knowledge.version
-                m = ex.current
-                action, pushed, events = self._execute_step(ex, g)
-                steps += 1
-                self._step += 1
-                self._check_safety(pushed)
-                events += self._sense()
-                new_ids = {e.split()[1] for e in events if e.startswith("seen ")}
-                self._record(gi, action, m.component.value, ex.record, pushed, events)
-                if progress is not None:
-                    progress(gi, steps)
-                why = None
-                if action == "failed-push":
-                    why = "failed push"
-                elif action == "blocked":
-                    why = "new obstacle"
-                elif self.knowledge.version != version:
-                    why = self._invalid_reason(ex, new_ids)
+                why = self._step_once(gi, ex, g, progress)
                 if why is None:
                     continue
-            if steps >= opt.max_steps_per_goal:
+            if rep.steps >= opt.max_steps_per_goal:
                 rep.failure = f"step limit ({opt.max_steps_per_goal}) reached"
                 break
             if rep.plans >= opt.max_plans_per_goal:
                 rep.failure = f"plan limit ({opt.max_plans_per_goal}) reached"
                 break
             ex = self._make_plan(gi, goal, why, g)
-        rep.steps = steps
-        rep.sim_time_s = steps * self.dt
+        rep.sim_time_s = rep.steps * self.dt
         self._close_goal(g)
+        if not rep.reached and opt.diagnose:
+            from snamo.sim.diagnose import diagnose
+
+            rep.failure_class, rep.diagnosis = diagnose(self, goal, rep)
         rep.wall_time_s = time.perf_counter() - t0
         return rep
 
@@ -557,6 +447,15 @@ class Simulation:
                 rep.taboo_intrusions += 1
                 rep.taboo_intrusion_area += area
                 rep.taboo_intruders.append(oid)
+        rep.unidentifiable = sorted(
+            i for i, o in self.knowledge.obstacles.items() if o.unidentifiable and o.cls is None
+        )
+
+    def options_header(self) -> dict[str, Any]:
+        """Every option that changes the run's behaviour (report header ``options``)."""
+        return run_options(
+            self.options, self.scenario, self.step_length, self.planner_name, self.planner_overrides
+        )
 
     def run(self, progress: Callable[[int, int], None] | None = None) -> RunResult:
         from snamo import __version__
@@ -566,9 +465,7 @@ class Simulation:
         cfg = getattr(self.planner, "config", None)
         planner_info: dict[str, object] = {"name": self.planner_name}
         if cfg is not None:
-            planner_info.update(
-                {k: v for k, v in vars(cfg).items() if isinstance(v, (bool, int, float, str))}
-            )
+            planner_info.update({k: plain(v) for k, v in vars(cfg).items()})
         report = RunReport(
             planner_info,
             {
@@ -580,7 +477,9 @@ class Simulation:
             },
             self.seed,
             snamo_version=__version__,
+            options=self.options_header(),
         )
+        self.trace.options = report.options
         for gi, goal in enumerate(s.robot.goals):
             report.goals.append(self.run_goal(gi, goal, progress))
         report.wall_time_s = time.perf_counter() - t0
@@ -597,6 +496,3 @@ def run_scenario(
 ) -> RunResult:
     """Run every goal of ``scenario`` in order with the named planner."""
     return Simulation(scenario, planner, seed, options, **overrides).run()
-
-
-_ = np  # numpy is used through shapely arrays

@@ -61,6 +61,8 @@ class Trace:
     dt: float
     steps: list[Step] = field(default_factory=list)
     plans: list[PlanRecord] = field(default_factory=list)
+    #: The run's behaviour-changing options (as in the report header).
+    options: dict[str, Any] = field(default_factory=dict)
 
     def write_jsonl(self, path: Path) -> Path:
         """Write the trace as JSON Lines: a header, then plan and step records in order."""
@@ -74,6 +76,7 @@ class Trace:
                 "planner": self.planner,
                 "seed": self.seed,
                 "dt": self.dt,
+                "options": self.options,
             }
             f.write(json.dumps(header) + "\n")
             plans = iter(self.plans)
@@ -156,6 +159,7 @@ def _step_record(s: Step, prev_known: dict[str, KnownObstacle] | None) -> dict[s
                         "class": o.cls,
                         "complete": o.complete,
                         "blacklisted": o.blacklisted,
+                        "unidentifiable": o.unidentifiable,
                     }
                 )
         rec["knowledge"] = changes

@@ -7,7 +7,11 @@ planner's policy turns facts into movability:
 
 - S-NAMO (social movability evaluation): an obstacle is *unknown* until the
   semantic sensor identified it, then *movable* if its class is white-listed,
-  *unmovable* otherwise; blacklisted after a failed push.
+  *unmovable* otherwise; blacklisted after a failed push. An unidentified
+  obstacle the robot can never identify (its known outline fits the semantic
+  cone at no pose, or the planner's only observation of it failed) is
+  *unidentifiable*, and unmovable (paper, section 3: anything that does not fit
+  the semantic field of view is unmovable).
 - plain NAMO: everything is movable until a push fails (then blacklisted).
 """
 
@@ -26,6 +30,8 @@ class Movability(StrEnum):
     MOVABLE = "movable"
     UNMOVABLE = "unmovable"
     BLACKLISTED = "blacklisted"
+    #: Not identified, and never will be: treated as unmovable (not a candidate).
+    UNIDENTIFIABLE = "unidentifiable"
 
 
 @dataclass(frozen=True, slots=True)
@@ -42,6 +48,7 @@ class KnownObstacle:
     cls: str | None = None
     complete: bool = False
     blacklisted: bool = False
+    unidentifiable: bool = False
 
     @property
     def identified(self) -> bool:
@@ -94,7 +101,7 @@ class Knowledge:
         if o.blacklisted:
             return Movability.BLACKLISTED
         if o.cls is None:
-            return Movability.UNKNOWN
+            return Movability.UNIDENTIFIABLE if o.unidentifiable else Movability.UNKNOWN
         return Movability.MOVABLE if o.cls in self.movable_classes else Movability.UNMOVABLE
 
     def namo_movability(self, o: KnownObstacle) -> Movability:
@@ -119,6 +126,10 @@ class Knowledge:
 
     def move_obstacle(self, obstacle_id: str, polygon: Polygon) -> None:
         self.obstacles[obstacle_id] = replace(self.obstacles[obstacle_id], polygon=polygon)
+        self._touch()
+
+    def mark_unidentifiable(self, obstacle_id: str) -> None:
+        self.obstacles[obstacle_id] = replace(self.obstacles[obstacle_id], unidentifiable=True)
         self._touch()
 
     def blacklist(self, obstacle_id: str) -> None:

@@ -1,0 +1,229 @@
+"""Plan validity during execution (notes, section 3): is the rest of the plan still
+valid in what the robot now knows?
+
+Checked whenever the knowledge changed. A plan becomes invalid when its
+remaining path meets a known entity, when the obstacle to move became
+unmovable, unidentifiable or blacklisted, when its perceived shape moved the
+action's ``q_manip``, or (social placement) when the grown outline of the
+obstacle would end the push in a taboo zone. Mid-push, only the push itself
+can invalidate the plan (stopping halfway could leave the obstacle in a zone
+it is being pushed through), with one exception: the push is stopped before
+the obstacle enters a zone its end placement would no longer leave.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import shapely
+from shapely import STRtree
+from shapely.geometry import Point, Polygon
+
+from snamo.geometry import CONTACT_TOL
+from snamo.planners.plan import Kind, Plan
+from snamo.sim.motion import Motion
+from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
+
+if TYPE_CHECKING:
+    from snamo.sim.simulator import Simulation
+
+#: Slack of the plan-validity check beyond the contact tolerance: floating-point
+#: noise only. The planner keeps its paths (grid paths, the segments joining exact
+#: end points to the grid, pushes) clear by the contact tolerance, and execution
+#: tolerates exactly that: a path that grazes a known obstacle more is invalid.
+VALIDITY_SLACK = 1e-6
+
+#: Re-plan reasons that stop a push halfway because of something the robot learned.
+PUSH_BLOCKED = "push blocked"
+TABOO_PLACEMENT = "taboo placement"
+
+
+@dataclass
+class Exec:
+    """The plan being executed and where we are in it."""
+
+    record: int  # index in trace.plans
+    plan: Plan
+    motions: list[Motion]
+    i: int = 0
+    pushing: bool = False
+    expected: Polygon | None = None  # the pushed obstacle's polygon as the robot moved it
+    #: The observation component c0 ended at the last step.
+    looked: bool = False
+
+    @property
+    def done(self) -> bool:
+        return self.i >= len(self.motions)
+
+    @property
+    def current(self) -> Motion:
+        return self.motions[self.i]
+
+    def push_index(self) -> int:
+        for j, m in enumerate(self.motions):
+            if m.op == "push":
+                return j
+        return -1
+
+    def push_span(
+        self, x: float, y: float
+    ) -> tuple[tuple[float, float], tuple[float, float]] | None:
+        """(from, to) of the rest of the push, for the robot at (x, y); None if no push left."""
+        start = (x, y)
+        for m in self.motions[self.i :]:
+            if m.op == "push":
+                return (start, (m.x, m.y))
+            if m.op == "move":
+                start = (m.x, m.y)
+        return None
+
+
+class FailedLooks:
+    """Observations that ended without identifying their obstacle (position, outline)."""
+
+    def __init__(self, tol: float) -> None:
+        self.tol = tol
+        self._looks: dict[str, list[tuple[float, float, Polygon]]] = {}
+
+    def record(self, oid: str, x: float, y: float, outline: Polygon) -> None:
+        self._looks.setdefault(oid, []).append((x, y, outline))
+
+    def repeated(self, plan: Plan, k: Knowledge) -> str | None:
+        """The obstacle the plan would look at again from where a look already failed (within
+        ``tol``), knowing nothing more of it: the planner cannot identify it. Else None."""
+        oid = plan.obstacle_id
+        obs = next((c for c in plan.components if c.kind == Kind.OBSERVATION), None)
+        if oid is None or obs is None or oid not in self._looks or oid not in k.obstacles:
+            return None
+        (ox, oy), outline = obs.end, k.obstacles[oid].polygon
+        for x, y, seen in self._looks[oid]:
+            if seen is outline and math.hypot(ox - x, oy - y) <= self.tol + 1e-9:
+                return oid
+        return None
+
+
+def movability(sim: Simulation, o: KnownObstacle) -> Movability:
+    """The run's planner's movability policy applied to ``o``."""
+    if hasattr(sim.planner, "movability"):
+        return sim.planner.movability(sim.knowledge, o)  # type: ignore[attr-defined]
+    return sim.knowledge.social_movability(o)
+
+
+def invalid_reason(sim: Simulation, ex: Exec, new_ids: set[str]) -> str | None:
+    """Why the remaining plan is no longer valid in ``w``, or None (notes, section 3)."""
+    plan, k = ex.plan, sim.knowledge
+    oid = plan.obstacle_id
+    o = k.obstacles.get(oid) if oid is not None else None
+    if oid is not None and not ex.pushing and ex.i <= ex.push_index():
+        if o is None:
+            return "geometry change"
+        mov = movability(sim, o)
+        if mov == Movability.BLACKLISTED:
+            return "failed push"
+        if mov == Movability.UNMOVABLE:
+            return "identified unmovable"
+        if mov == Movability.UNIDENTIFIABLE:
+            return "unidentifiable"
+        if o.polygon is not ex.expected:
+            if not manip_still_valid(sim, ex, o):
+                return "geometry change"
+            if end_in_taboo(sim, ex, o):
+                return TABOO_PLACEMENT
+            ex.expected = o.polygon
+    if ex.pushing and o is not None and o.polygon is not ex.expected:
+        # The outline grew mid-push: re-check where the push now ends.
+        if end_in_taboo(sim, ex, o):
+            return TABOO_PLACEMENT
+        ex.expected = o.polygon
+    if remaining_collides(sim, ex):
+        if ex.pushing:
+            return PUSH_BLOCKED
+        return "new obstacle" if new_ids else "geometry change"
+    return None
+
+
+def end_in_taboo(sim: Simulation, ex: Exec, o: KnownObstacle) -> bool:
+    """Social placement: would the rest of the push end with ``o``'s known outline in a zone?"""
+    if not sim.social_placement:
+        return False
+    span = ex.push_span(sim.pose.x, sim.pose.y)
+    if span is None:
+        return False
+    (fx, fy), (tx, ty) = span
+    end = shapely.transform(o.polygon, lambda c: c + (tx - fx, ty - fy))
+    return sim.taboo.intrusion_area(end) > 0.0
+
+
+def manip_still_valid(sim: Simulation, ex: Exec, o: KnownObstacle) -> bool:
+    """Does the refined obstacle still offer the plan's action from the same q_manip?
+
+    The perceived polygon grows as more of it is seen; the plan stays valid
+    while an edge with the same normal keeps ``q_manip`` within a tenth of
+    the step length (notes, section 3: re-plan when q_manip moved).
+    """
+    from snamo.planners.wu_levihn import affordable_actions
+
+    act = ex.plan.action
+    if act is None:
+        return False
+    q = act.q_manip
+    clearance = getattr(getattr(sim.planner, "config", None), "manip_clearance", 0.01)
+    for a in affordable_actions(o, sim.radius, clearance, act.step, act.mode == "pull"):
+        same_dir = abs(a.direction[0] - act.direction[0]) + abs(a.direction[1] - act.direction[1])
+        if a.mode == act.mode and same_dir < 1e-6 and a.q_manip.distance(q) < 0.1 * act.step:
+            return True
+    return False
+
+
+def remaining_collides(sim: Simulation, ex: Exec) -> bool:
+    """Does the rest of the plan now meet a known entity (exact polygons)?"""
+    k = sim.knowledge
+    oid = ex.plan.obstacle_id
+    pre: list[tuple[float, float]] = [sim.pose.xy]
+    post: list[tuple[float, float]] = []
+    push: tuple[tuple[float, float], tuple[float, float]] | None = None
+    for m in ex.motions[ex.i :]:
+        if m.op == "rotate":
+            continue
+        if m.op == "push":
+            push = (pre[-1], (m.x, m.y))
+            post = [(m.x, m.y)]
+        elif push is None:
+            pre.append((m.x, m.y))
+        else:
+            post.append((m.x, m.y))
+    geoms = [w.polygon for w in k.walls.values()]
+    keys: list[str | None] = [None] * len(geoms)
+    for o in k.obstacles.values():
+        geoms.append(o.polygon)
+        keys.append(o.id)
+    if not geoms:
+        return False
+    tree = STRtree(geoms)
+    d = sim.radius - CONTACT_TOL - VALIDITY_SLACK
+
+    def hits(path: list[tuple[float, float]], skip: str | None) -> bool:
+        g = Point(path[0]) if len(path) == 1 else shapely.linestrings(path)
+        return any(keys[int(i)] != skip or skip is None for i in tree.query(g, "dwithin", d))
+
+    skip = oid if ex.pushing else None
+    if hits(pre, skip):
+        return True
+    if push is None or oid is None or oid not in k.obstacles:
+        return False
+    (fx, fy), (tx, ty) = push
+    o_now = k.obstacles[oid].polygon
+    o_end = shapely.transform(o_now, lambda c: c + (tx - fx, ty - fy))
+    sweep = shapely.union(o_now, o_end).convex_hull.buffer(-CONTACT_TOL - VALIDITY_SLACK)
+    if any(keys[int(i)] != oid for i in tree.query(sweep, "intersects")):
+        return True
+    if hits([(fx, fy), (tx, ty)], oid):
+        return True
+    if ex.pushing:
+        # Mid-push, only the push itself can invalidate the plan: stopping halfway
+        # could leave the obstacle in a taboo zone it was being pushed through.
+        # The rest is re-checked when the push ends (its last step changes w).
+        return False
+    return len(post) > 1 and (hits(post, oid) or shapely.linestrings(post).distance(o_end) < d)

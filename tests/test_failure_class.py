@@ -1,0 +1,102 @@
+"""Every unreached goal gets a failure class, decided after the run by independent checks
+in the true world (issue 9; docs/report.md)."""
+
+from __future__ import annotations
+
+from snamo.geometry import Pose
+from snamo.sim.simulator import SimOptions, run_scenario
+from snamo.world.world import Obstacle, TabooZone, Wall
+from worlds import corridor_world, make_scenario, rect
+
+
+def test_a_goal_behind_a_wall_is_unreachable() -> None:
+    walls = [Wall("split", rect(5.0, 0.0, 5.2, 6.0))]
+    s = make_scenario((12.0, 6.0), walls, start=Pose(2.0, 3.0, 0.0), goals=(Pose(9.0, 3.0, 0.0),))
+    g = run_scenario(s, "snamo").report.goals[0]
+    assert not g.reached and g.failure_class == "unreachable"
+    assert g.diagnosis is not None and g.diagnosis["free_path"] is False
+
+
+def test_a_fixed_obstacle_in_the_only_corridor_makes_the_goal_unreachable() -> None:
+    s = corridor_world()
+    fixed = Obstacle("box_1", "box", rect(5.5, 2.5, 6.5, 3.5), movable=False)
+    s = make_scenario(
+        (12.0, 6.0),
+        list(s.world.walls[4:]),
+        [fixed],
+        start=Pose(2.0, 3.0, 0.0),
+        goals=(Pose(10.0, 1.5, 0.0),),
+    )
+    g = run_scenario(s, "namo").report.goals[0]
+    assert not g.reached and g.failure_class == "unreachable"
+
+
+def two_crates() -> object:
+    walls = [Wall("block_s", rect(5.0, 0.0, 9.0, 2.3)), Wall("block_n", rect(5.0, 3.7, 9.0, 6.0))]
+    obstacles = [
+        Obstacle("crate_1", "crate", rect(5.3, 2.5, 6.3, 3.5)),
+        Obstacle("crate_2", "crate", rect(7.6, 2.5, 8.6, 3.5)),
+    ]
+    return make_scenario(
+        (14.0, 6.0),
+        walls,
+        obstacles,
+        start=Pose(2.0, 3.0, 0.0),
+        goals=(Pose(12.0, 1.5, 0.0),),
+        movable=("crate",),
+        push_only=(),
+    )
+
+
+def test_a_corridor_blocked_twice_needs_more_moves() -> None:
+    g = run_scenario(two_crates(), "snamo").report.goals[0]
+    assert not g.reached and g.failure_class == "needs_more_moves"
+    assert g.diagnosis is not None
+    assert g.diagnosis["free_path"] and not g.diagnosis["namo_rules_in_truth"]
+    assert g.diagnosis["two_moves"] is True  # the two-move planner finds one
+
+
+def test_a_box_only_movable_into_a_taboo_zone_is_a_social_failure() -> None:
+    # The corridor and the east room are taboo: NAMO pushes the box east and gets
+    # through; S-NAMO may end it nowhere there (and may not pull a push-only box back).
+    zone = TabooZone("east", rect(4.9, 0.0, 12.0, 6.0))
+    s = corridor_world(taboo=[zone])
+    namo = run_scenario(s, "namo").report.goals[0]
+    assert namo.reached
+    g = run_scenario(s, "snamo").report.goals[0]
+    assert not g.reached and g.failure_class == "social"
+    assert g.diagnosis is not None and g.diagnosis["namo_rules_in_truth"] is True
+
+
+def test_a_plan_limit_is_a_budget_failure() -> None:
+    s = corridor_world(knows="walls")  # the box is discovered: the first plan is re-planned
+    res = run_scenario(s, "snamo", options=SimOptions(max_plans_per_goal=1))
+    g = res.report.goals[0]
+    assert not g.reached and "plan limit" in (g.failure or "")
+    assert g.failure_class == "budget"
+
+
+def test_reached_goals_have_no_failure_class_and_diagnosis_can_be_off() -> None:
+    g = run_scenario(corridor_world(), "snamo").report.goals[0]
+    assert g.reached and g.failure_class is None and g.diagnosis is None
+    walls = [Wall("split", rect(5.0, 0.0, 5.2, 6.0))]
+    s = make_scenario((12.0, 6.0), walls, start=Pose(2.0, 3.0, 0.0), goals=(Pose(9.0, 3.0, 0.0),))
+    g = run_scenario(s, "snamo", options=SimOptions(diagnose=False)).report.goals[0]
+    assert not g.reached and g.failure_class is None
+
+
+def test_batch_rows_carry_the_class_and_summarize_counts_it_per_planner() -> None:
+    from snamo.batch.results import COLUMN_NAMES, _goal_values
+    from snamo.batch.summary import planner_stats, summary_table
+
+    walls = [Wall("split", rect(5.0, 0.0, 5.2, 6.0))]
+    s = make_scenario((12.0, 6.0), walls, start=Pose(2.0, 3.0, 0.0), goals=(Pose(9.0, 3.0, 0.0),))
+    g = run_scenario(s, "snamo").report.goals[0]
+    assert "failure_class" in COLUMN_NAMES
+    row = {**_goal_values(g, 1.0), "status": "ok", "job_rows": 1}
+    assert row["failure_class"] == "unreachable"
+    reached = {**row, "reached": True, "failure_class": None}
+    stats = planner_stats([[row], [dict(row)], [reached]])
+    assert stats["failure_classes"] == {"unreachable": 2}
+    table = summary_table({"planners": {"snamo": stats}})
+    assert "unreached goals by class" in [c for c in table.columns[0].cells]
