@@ -12,9 +12,10 @@ from snamo.geometry import CONTACT_TOL
 from snamo.planners.plan import Kind, Plan
 from snamo.world.knowledge import Knowledge
 
-#: The grid may attach an exact end point to a cell centre up to two cells away; the
-#: robot disc along that short segment may dip by a sagitta of at most ~res^2/r.
-SLACK = 5e-3
+#: No slack beyond float noise: every plan is clear by the contact tolerance itself
+#: (docs/design.md, "Geometry": the segments joining end points to the grid are
+#: checked on the exact polygons).
+SLACK = 1e-9
 
 
 def _sweep(points: np.ndarray) -> shapely.Geometry:

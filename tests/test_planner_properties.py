@@ -1,19 +1,18 @@
-"""Property tests of the planner on random small worlds (hypothesis)."""
+"""Property tests of the planner on random small worlds (hypothesis; profiles in conftest)."""
 
 from __future__ import annotations
 
-import time
-
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from plan_checks import collisions, final_footprint, straight_line
+from plan_checks import collisions, final_footprint, sees_whole, straight_line
 from random_worlds import random_scenario
 from snamo.geometry import CONTACT_TOL
-from snamo.planners import make_planner
+from snamo.planners import Kind, make_planner
 from worlds import knowledge_of
 
-SETTINGS = settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+#: 120 examples under the ``ci`` profile (scaled from it: ``explore`` runs more).
+SETTINGS = settings(max_examples=settings.default.max_examples * 6 // 5)
 EXHAUSTIVE = {"opening_filter": False, "cost_bound": False, "obstacle_ordering": False}
 
 
@@ -44,11 +43,20 @@ def test_plans_are_collision_free_and_social(seed: int, identified: bool) -> Non
                 assert not fp.intersects(z.polygon), (seed, z.id)
             o = k.obstacles[plan.obstacle_id]
             assert o.cls is None or o.cls in s.robot.movable_classes
+            if o.cls is None:  # never touched before it is seen whole (promise 1)
+                c0 = plan.component(Kind.OBSERVATION)
+                assert c0 is not None and plan.components[0] is c0, (seed, str(plan))
+                assert sees_whole(o.polygon, *c0.end, c0.end_yaw, s.robot.semantic), seed
+        if plan.action is not None and plan.action.mode == "pull":
+            o = k.obstacles[plan.obstacle_id]
+            assert o.cls is not None and o.cls not in s.robot.push_only_classes, seed
 
 
-@SETTINGS
+@settings(max_examples=max(1, settings.default.max_examples // 3))
 @given(seed=st.integers(0, 10**6))
 def test_without_opening_filter_cost_equals_exhaustive(seed: int) -> None:
+    """The bounds and the ordering prune exactly (the independent optimum is checked by
+    test_reference_oracle; this one checks the pruning against the planner without it)."""
     s = random_scenario(seed)
     for name in ("namo", "snamo"):
         fast, _ = _plan(s, name, opening_filter=False)
@@ -59,13 +67,18 @@ def test_without_opening_filter_cost_equals_exhaustive(seed: int) -> None:
             assert fast.stats.c3_searches <= ref.stats.c3_searches
 
 
-@settings(max_examples=20, deadline=None)
+@settings(max_examples=max(1, settings.default.max_examples // 5))
 @given(seed=st.integers(0, 10**6))
-def test_plan_returns_within_its_time_budget(seed: int) -> None:
+def test_a_spent_time_budget_stops_the_search_and_says_so(seed: int) -> None:
+    """A budget is honoured: with 1 ns nothing is evaluated (even the grid searches stop
+    at the deadline), the best plan so far (none, or a transit plan if one was found in
+    time) is returned, flagged and explained. Counts, not durations."""
     s = random_scenario(seed, n_boxes=3)
-    budget = 0.02
-    t0 = time.perf_counter()
-    plan, _ = _plan(s, "namo", time_budget_s=budget, **EXHAUSTIVE)
-    elapsed = time.perf_counter() - t0
-    assert elapsed < budget + 0.25
-    assert plan.stats.planning_time_s < budget + 0.25
+    nav, _ = _plan(s, "navigation")
+    plan, _ = _plan(s, "namo", time_budget_s=1e-9, **EXHAUSTIVE)
+    assert plan.stats.obstacles_evaluated == 0 and plan.stats.actions_evaluated == 0
+    assert plan.stats.c3_searches == 0
+    assert nav.found or not plan.found
+    if plan.found:
+        assert plan.is_transit_only
+    assert plan.timed_out and "time budget" in plan.reason, str(plan)

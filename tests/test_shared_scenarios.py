@@ -68,14 +68,23 @@ GOALS_2019 = {
 }
 
 
+#: Goals plain NAMO reaches on each 2019 file (S-NAMO reaches all of them). On 03, the
+#: paper's experiment, NAMO leaves the first box in a doorway and misses goal 2.
+NAMO_REACHES_2019 = {
+    "01.yaml": [True, True],
+    "02.yaml": [True, True],
+    "03.yaml": [True, False],
+    "04.yaml": [True],
+}
+
+
 @pytest.mark.parametrize("name", sorted(GOALS_2019))
 def test_2019_files_import_and_run(name: str) -> None:
     s = load_any(SIM2019 / name, goals=GOALS_2019[name])
-    for planner in ("namo", "snamo"):
-        res = run_scenario(s, planner)  # no SafetyViolation, a complete report
-        assert len(res.report.goals) == len(GOALS_2019[name])
-        if planner == "snamo":
-            assert res.report.totals()["taboo_intrusions"] == 0
+    snamo = run_scenario(s, "snamo")  # no SafetyViolation, a complete report
+    assert reached(snamo) == [True] * len(GOALS_2019[name])
+    assert snamo.report.totals()["taboo_intrusions"] == 0
+    assert reached(run_scenario(s, "namo")) == NAMO_REACHES_2019[name]
 
 
 def test_2019_two_rooms_outcome_from_the_original_file() -> None:

@@ -6,7 +6,6 @@ import math
 import os
 import subprocess
 import sys
-import time
 from collections import Counter
 from pathlib import Path
 
@@ -169,13 +168,10 @@ def _in(rect: Rect, p: Pose) -> bool:
     [(1, 3, (5, 5)), (4, 3, (5, 5)), (8, 70, (20, 20)), (20, 200, (40, 40))],
 )
 def test_size_range(rooms: int, n: int, size: tuple[int, int], tmp_path: Path) -> None:
-    t0 = time.perf_counter()
     w = build_world(rooms, n, size, seed=11)
-    elapsed = time.perf_counter() - t0
     s = assert_sound(w, tmp_path)
     assert len(s.world.obstacles) == n  # everything fits at these densities
     assert s.resolution == (0.05 if max(size) <= 15 else 0.1)
-    assert elapsed < 10.0
 
 
 def test_resolution_override_and_radius(tmp_path: Path) -> None:
@@ -282,9 +278,7 @@ def test_dense_world_keeps_goals_reachable(seed: int) -> None:
 
 
 def test_overfull_world_places_what_fits() -> None:
-    t0 = time.perf_counter()
     w = build_world(1, 400, (5, 5), seed=1)
-    assert time.perf_counter() - t0 < 20.0
     n = len(w.scenario.world.obstacles)
     assert 0 < n < 400 and w.unplaced == 400 - n
     assert f"Only {n} of the 400 requested obstacles could be placed" in w.scenario.description

@@ -1,0 +1,42 @@
+"""Test-wide settings: hypothesis profiles.
+
+- ``ci`` (the default): derandomized, no example database, no deadline, failing
+  examples printed as reproduction blobs. Every run tries the same examples, so
+  CI passes or fails for the code, never by chance.
+- ``explore``: many more random examples, for local bug hunting::
+
+      SNAMO_HYPOTHESIS=explore .venv/bin/python -m pytest tests/test_reference_oracle.py
+
+  Every failure it finds becomes an ``@example(...)`` on the test (the printed
+  arguments), so that the ``ci`` profile keeps checking it.
+
+A test that needs fewer examples than the profile scales from it
+(``settings.default.max_examples``) rather than fixing a number, so ``explore``
+still multiplies it; the profile supplies everything a test does not set.
+"""
+
+from __future__ import annotations
+
+import os
+
+from hypothesis import HealthCheck, settings
+
+settings.register_profile(
+    "ci",
+    derandomize=True,
+    database=None,
+    deadline=None,
+    print_blob=True,
+    max_examples=100,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+settings.register_profile(
+    "explore",
+    derandomize=False,
+    database=None,
+    deadline=None,
+    print_blob=True,
+    max_examples=2000,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+settings.load_profile(os.environ.get("SNAMO_HYPOTHESIS", "ci"))

@@ -1,0 +1,104 @@
+"""The planner against an independent reference (tests/reference_planner.py).
+
+On small random worlds (:func:`random_worlds.small_world`: 4 x 3 m at 0.1 m,
+0-6 obstacles, pullable, push-only and off-white-list classes, long obstacles,
+taboo zones beside doorways) and several states of knowledge, the planner's
+one-move plan must cost what the reference's exhaustive enumeration costs:
+
+- with the opening filter off, found/not-found agree and the costs agree within
+  :data:`COST_TOL`;
+- with it on (a filter that may lose plans), the planner never does better than
+  the optimum: ``cost >= reference - COST_TOL``, and it finds nothing the
+  reference does not.
+
+:data:`COST_TOL` is 0.1 mm, far below one grid step. Both sides discretise the
+same way (same inflation, moves, attachment rule with the same tie-break, push
+steps), so on these random worlds the costs agree to float precision (the
+planner's cost fields are float32). What the rules leave open, a point exactly on
+a cell border attaching to either of two cells (up to one grid step of cost), has
+probability zero here; hand-made worlds with round coordinates compare within one
+grid step instead (test_planner_scenarios). A tolerance of one step would hide
+real defects: the planner before the fix of defect 3 reported some ``c1`` 0.06 m
+shorter than the shortest path.
+
+Profiles (tests/conftest.py): 25 worlds per test in CI, derandomized; run
+``SNAMO_HYPOTHESIS=explore`` for 500 random ones. Failures found so far are
+``@example`` rows below.
+"""
+
+from __future__ import annotations
+
+import math
+
+from hypothesis import example, given, settings
+from hypothesis import strategies as st
+
+from random_worlds import small_world
+from reference_planner import RefPlan, reference_for
+from snamo.planners import make_planner
+from snamo.planners.plan import Plan
+from snamo.scenario.model import Scenario
+from snamo.world.knowledge import Knowledge, KnownObstacle
+
+#: States of knowledge: all identified, geometry known but no class, walls only, and a
+#: per-obstacle mix (absent / unidentified / identified / blacklisted).
+KNOWS = ("everything", "unidentified", "walls", "mixed")
+COST_TOL = 1e-4
+
+
+def knowledge_for(s: Scenario, knows: str, seed: int) -> Knowledge:
+    k = Knowledge.seeded(s.world, "walls", s.robot.movable_classes, s.robot.push_only_classes)
+    for i, o in enumerate(s.world.obstacles.values()):
+        state = {"everything": 2, "unidentified": 1, "walls": 0}.get(knows, (seed >> i) % 4)
+        if state:
+            cls = o.cls if state >= 2 else None
+            k.obstacles[o.id] = KnownObstacle(o.id, o.polygon, cls, True, state == 3)
+    return k
+
+
+def both(seed: int, n: int, knows: str, name: str, spec: str) -> tuple[Plan, RefPlan, Scenario]:
+    s = small_world(seed, n)
+    k = knowledge_for(s, knows, seed)
+    plan = make_planner(spec, s).make_plan(k, s.robot.start, s.robot.goals[0])
+    ref = reference_for(s, k, social=name == "snamo")
+    return plan, ref, s
+
+
+def describe(seed: int, n: int, knows: str, spec: str, plan: Plan, ref: RefPlan) -> str:
+    return f"small_world({seed}, {n}), knows={knows}, {spec}: planner {plan} vs {ref}"
+
+
+#: 25 worlds per test under the ``ci`` profile (plus the examples), 500 with ``explore``.
+ORACLE = settings(max_examples=max(1, settings.default.max_examples // 4))
+WORLDS = dict(seed=st.integers(0, 2**20), n=st.integers(0, 6), knows=st.sampled_from(KNOWS))
+
+
+@ORACLE
+@given(name=st.sampled_from(("namo", "snamo")), **WORLDS)
+# Found by exploring (both planners): c3's goal cell taken from the grid without the
+# moved obstacle, lost when the obstacle covers it (a cheaper plan missed, or none found).
+@example(name="namo", seed=527305, n=3, knows="everything")
+@example(name="snamo", seed=205894, n=5, knows="mixed")
+@example(name="snamo", seed=191439, n=2, knows="unidentified")
+@example(name="namo", seed=910685, n=3, knows="everything")
+def test_cost_equals_reference_without_opening_filter(
+    name: str, seed: int, n: int, knows: str
+) -> None:
+    spec = f"{name}:opening_filter=false"
+    plan, ref, _ = both(seed, n, knows, name, spec)
+    msg = describe(seed, n, knows, spec, plan, ref)
+    assert plan.found == ref.found, msg
+    if ref.found:
+        assert abs(plan.cost - ref.cost) <= COST_TOL, msg
+
+
+@ORACLE
+@given(name=st.sampled_from(("namo", "snamo")), **WORLDS)
+def test_opening_filter_never_beats_the_reference(name: str, seed: int, n: int, knows: str) -> None:
+    plan, ref, _ = both(seed, n, knows, name, name)
+    msg = describe(seed, n, knows, name, plan, ref)
+    assert ref.found or not plan.found, msg
+    if plan.found:
+        assert plan.cost >= ref.cost - COST_TOL, msg
+    if ref.found and ref.obstacle is None:
+        assert plan.found and math.isclose(plan.cost, ref.cost, abs_tol=COST_TOL), msg
