@@ -34,7 +34,7 @@ import statistics
 import sys
 import tempfile
 import time
-from collections import defaultdict
+from collections import Counter, defaultdict
 from pathlib import Path
 from typing import Any
 
@@ -128,6 +128,8 @@ def study(rows: list[dict[str, Any]]) -> dict[str, Any]:
         by[p]["reached"].append(bool(r["reached"]))
         by[p]["taboo"].append(int(r["taboo_intrusions"] or 0))
         by[p]["pushes"].append(int(r["pushes"] or 0))
+        if not r["reached"]:
+            by[p]["classes"].append(str(r.get("failure_class") or "unclassified"))
         per_goal[(r["scenario_path"], int(r["goal_index"]))][p] = r
     out: dict[str, Any] = {}
     for p, d in by.items():
@@ -139,6 +141,7 @@ def study(rows: list[dict[str, Any]]) -> dict[str, Any]:
             "goals_ending_with_intrusion": sum(1 for t in d["taboo"] if t > 0),
             "pushes": sum(d["pushes"]),
             "failed_jobs": len(d["failed_jobs"]),
+            "failure_classes": dict(sorted(Counter(d["classes"]).items())),
         }
     # Extra path cost of social placement: goals both planners reached.
     extra = []
@@ -163,6 +166,30 @@ def two_moves_line(findings: dict[str, Any]) -> list[str]:
         f"With two-move plans (`snamo:max_moves=2`, same worlds) S-NAMO reaches "
         f"{100 * two['success_rate']:.2f} % of the goals ({two['reached']}, "
         f"{two['reached'] - one['reached']:+d} on one-move S-NAMO).",
+        "",
+    ]
+
+
+#: Failure classes of the run report (docs/report.md), in the order of their checks.
+FAILURE_CLASSES = ("unreachable", "needs_more_moves", "social", "knowledge", "budget")
+
+
+def failure_lines(findings: dict[str, Any]) -> list[str]:
+    """Why goals are not reached: the failure classes of the unreached goals."""
+    planners = [p for p in STUDY_PLANNERS if p in findings]
+    seen = {c for p in planners for c in findings[p].get("failure_classes", {})}
+    classes = [c for c in FAILURE_CLASSES if c in seen] + sorted(seen - set(FAILURE_CLASSES))
+    if not classes:
+        return []
+    return [
+        "Why goals are not reached (`failure_class` of every unreached goal, decided "
+        "after the run by independent checks on the true world: docs/report.md):",
+        "",
+        md_table(
+            ["planner", *classes],
+            [[p, *(str(findings[p]["failure_classes"].get(c, 0)) for c in classes)]
+             for p in planners],
+        ),
         "",
     ]
 
@@ -468,6 +495,7 @@ def main(argv: list[str] | None = None) -> int:
         ),
         "",
         *two_moves_line(findings),
+        *failure_lines(findings),
         f"On the {findings['both_reached']} goals both planners reached, S-NAMO's path "
         f"cost (transit + push cost x push length) exceeds NAMO's by "
         f"{findings['extra_cost_mean']:.2f} m on average (median "

@@ -17,6 +17,7 @@ from worlds import corridor_world, knowledge_of
     ("setting", "value"),
     [("push_cost", 0.5), ("push_cost", 0.999), ("push_step", 0.0), ("time_budget_s", -1.0),
      ("max_moves", 3), ("max_moves", 0)],
+    # social_weight and auto_taboo: files spell them planner.social_cost.{weight,auto_taboo}
 )  # fmt: skip
 def test_out_of_range_settings_are_refused_by_specs_and_files(setting: str, value: float) -> None:
     spec = f"snamo:{setting}={value}"
@@ -28,6 +29,18 @@ def test_out_of_range_settings_are_refused_by_specs_and_files(setting: str, valu
     doc = scenario_to_dict(s)
     doc["planner"][setting] = value
     with pytest.raises(ScenarioError, match=setting):
+        scenario_from_dict(doc, "hand.yaml")
+
+
+@pytest.mark.parametrize(("setting", "key", "value"),
+                         [("social_weight", "weight", -1.0), ("auto_taboo", "auto_taboo", 1.5),
+                          ("auto_taboo", "auto_taboo", 0.0)])  # fmt: skip
+def test_out_of_range_social_settings_are_refused(setting: str, key: str, value: float) -> None:
+    with pytest.raises(ValueError, match=setting):
+        parse_planner_spec(f"snamo:{setting}={value}")
+    doc = scenario_to_dict(corridor_world())
+    doc["planner"]["social_cost"] = {key: value}
+    with pytest.raises(ScenarioError, match=key):
         scenario_from_dict(doc, "hand.yaml")
 
 

@@ -1,0 +1,104 @@
+"""The social placement cost in the planner: ``snamo:social_weight=W`` (or
+``planner.social_cost.weight``) adds ``W x placement cost`` of the moved obstacle's
+final footprint to a plan's cost (issue 11; beyond the paper)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from shapely.affinity import translate
+
+from random_worlds import random_scenario
+from snamo.geometry import Pose
+from snamo.planners import make_planner
+from snamo.scenario.load import scenario_from_dict
+from snamo.scenario.write import scenario_to_dict
+from snamo.social import SocialCostLayer, SocialCostParams, static_polygons
+from snamo.world.knowledge import Knowledge
+from snamo.world.world import Obstacle, Wall
+from worlds import knowledge_of, make_scenario, rect
+
+EXHAUSTIVE = {"opening_filter": False, "cost_bound": False, "obstacle_ordering": False}
+
+
+def cross_world():
+    """A box in a cross junction: the robot comes from the south corridor, the goal is
+    down the east corridor, the north arm is a 1.2 m dead-end alcove. Pushing the box
+    north 0.5 m clears the junction; 1.4 m puts it at the alcove's end, where the
+    social cost is lower (further from the junction's medial lines)."""
+    walls = [
+        Wall("sw", rect(0, 0, 4.5, 2)),
+        Wall("se", rect(5.7, 0, 10, 2)),
+        Wall("nw", rect(0, 3.2, 4.5, 6)),
+        Wall("ne", rect(5.7, 3.2, 10, 6)),
+        Wall("cap", rect(4.5, 4.4, 5.7, 6)),
+    ]
+    box = Obstacle("box_1", "box", rect(4.7, 2.2, 5.5, 3.0))
+    return make_scenario(
+        (10.0, 6.0), walls, [box], start=Pose(5.1, 0.8, 0.0), goals=(Pose(9.0, 2.6, 0.0),),
+        radius=0.3, push_cost=2.0,
+    )  # fmt: skip
+
+
+def plan(s, spec, k=None):
+    k = k or knowledge_of(s)
+    return make_planner(spec, s).make_plan(k, s.robot.start, s.robot.goals[0]), k
+
+
+def independent_cost(s, k, polygon) -> float:
+    """The placement cost from a layer built here, not the planner's."""
+    planner = make_planner("snamo", s)
+    layer = SocialCostLayer(planner.gw.frame, SocialCostParams(), static_polygons(k))
+    return float(layer.placement_cost(np.array([polygon], dtype=object))[0])
+
+
+def test_weight_trades_push_length_for_a_better_place() -> None:
+    s = cross_world()
+    short, k = plan(s, "namo")
+    assert short.obstacle_id == "box_1" and short.push_distance == pytest.approx(0.5)
+    assert short.social_cost == 0.0
+    same, _ = plan(s, "snamo:social_weight=20")  # not worth 0.9 m more of pushing
+    assert same.push_distance == pytest.approx(0.5)
+    deep, _ = plan(s, "snamo:social_weight=60")
+    assert deep.push_distance == pytest.approx(1.4)  # to the alcove's end
+    box = k.obstacles["box_1"].polygon
+    at = {d: independent_cost(s, k, translate(box, 0.0, d)) for d in (0.5, 1.4)}
+    assert at[1.4] < at[0.5]
+    # The plan pays exactly W x the placement cost of where the box ends.
+    assert same.social_cost == pytest.approx(20 * at[0.5], rel=1e-6)
+    assert deep.social_cost == pytest.approx(60 * at[1.4], rel=1e-6)
+    assert deep.cost == pytest.approx(sum(c.cost for c in deep.components) + deep.social_cost)
+    assert deep.breakdown["social"] == deep.social_cost
+
+
+@settings(max_examples=max(1, settings.default.max_examples // 4))
+@given(seed=st.integers(0, 10**6), weight=st.sampled_from([5.0, 20.0, 80.0]))
+def test_pruning_stays_exact_with_the_social_term(seed: int, weight: float) -> None:
+    """The term is >= 0, so C_est and the field bounds stay lower bounds: the pruned
+    search finds the exhaustive search's cost (opening filter off in both)."""
+    s = random_scenario(seed)
+    k = Knowledge.seeded(s.world, "everything", s.robot.movable_classes, s.robot.push_only_classes)
+    spec = f"snamo:social_weight={weight}:opening_filter=false"
+    fast = make_planner(spec, s).make_plan(k, s.robot.start, s.robot.goals[0])
+    ref = make_planner(spec, s, **EXHAUSTIVE).make_plan(k, s.robot.start, s.robot.goals[0])
+    assert fast.found == ref.found
+    if ref.found:
+        assert fast.cost == pytest.approx(ref.cost, abs=1e-6), (str(fast), str(ref))
+        zero = make_planner("snamo:opening_filter=false", s).make_plan(
+            k, s.robot.start, s.robot.goals[0]
+        )
+        assert fast.cost >= zero.cost - 1e-9  # a non-negative term never makes plans cheaper
+
+
+def test_scenario_files_carry_the_social_cost() -> None:
+    doc = scenario_to_dict(cross_world())
+    doc["planner"]["social_cost"] = {"weight": 60, "decay": 0.9, "table": [[0, 1.0], [1.5, 0.5]]}
+    s = scenario_from_dict(doc, "cross.yaml")
+    assert s.planner.social_cost.weight == 60
+    assert dict(s.planner.social_cost.layer)["decay"] == 0.9
+    assert make_planner("snamo", s).config.social_weight == 60
+    assert scenario_to_dict(s)["planner"]["social_cost"]["decay"] == 0.9  # round trip
+    with_table, _ = plan(s, "snamo")
+    assert with_table.social_cost > 0.0
