@@ -23,6 +23,7 @@ import csv
 import io
 import json
 import os
+import stat
 import tempfile
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
@@ -91,6 +92,8 @@ COLUMNS: tuple[tuple[str, type], ...] = (
     ("goal_yaw_deg", float),
     ("reached", bool),
     ("failure", str),
+    ("failure_class", str),  # unreachable, needs_more_moves, social, knowledge, budget
+    ("diagnosis", str),  # the checks behind failure_class, as JSON
     ("transit_length", float),
     ("push_length", float),
     ("path_cost", float),
@@ -102,6 +105,7 @@ COLUMNS: tuple[tuple[str, type], ...] = (
     ("taboo_intrusion_area", float),
     ("taboo_intruders", str),
     ("observations", int),
+    ("unidentifiable", str),  # ids, ";"-separated
     ("plans", int),
     ("replans", int),
     ("replan_reasons", str),
@@ -113,6 +117,7 @@ COLUMNS: tuple[tuple[str, type], ...] = (
     ("goal_wall_time_s", float),
     # provenance and timing
     ("job_wall_time_s", float),
+    ("retries", int),  # times the job was run again because a worker died mid-job
     ("snamo_version", str),
     ("host", str),
     ("worker_pid", int),
@@ -137,6 +142,7 @@ VOLATILE_COLUMNS = frozenset(
         "host",
         "worker_pid",
         "started_at",
+        "retries",
     }
 )
 
@@ -188,6 +194,8 @@ def _goal_values(g: GoalReport, push_cost: float | None) -> Row:
         "goal_yaw_deg": g.goal[2],
         "reached": g.reached,
         "failure": g.failure,
+        "failure_class": g.failure_class,
+        "diagnosis": None if g.diagnosis is None else json.dumps(g.diagnosis, sort_keys=True),
         "transit_length": g.transit_length,
         "push_length": g.push_length,
         "path_cost": cost,
@@ -199,6 +207,7 @@ def _goal_values(g: GoalReport, push_cost: float | None) -> Row:
         "taboo_intrusion_area": g.taboo_intrusion_area,
         "taboo_intruders": ";".join(g.taboo_intruders),
         "observations": g.observations,
+        "unidentifiable": ";".join(g.unidentifiable),
         "plans": g.plans,
         "replans": g.replans,
         "replan_reasons": json.dumps(g.replan_reasons, sort_keys=True),
@@ -224,6 +233,7 @@ def make_rows(
     host: str = "",
     worker_pid: int | None = None,
     started_at: str = "",
+    retries: int = 0,
 ) -> list[Row]:
     """The rows of one job: one per goal when ``status`` is ``ok``, else one row."""
     from snamo import __version__
@@ -252,6 +262,7 @@ def make_rows(
             "host": host,
             "worker_pid": worker_pid,
             "started_at": started_at,
+            "retries": retries,
         }
     )
     base.update(facts or {})
@@ -433,11 +444,37 @@ def _fsync_dir(folder: Path) -> None:
             os.close(fd)
 
 
+def _umask() -> int:
+    """This process's umask (read without changing it where the system tells it)."""
+    with contextlib.suppress(OSError, ValueError):
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("Umask:"):
+                return int(line.split()[1], 8)
+    mask = os.umask(0o022)  # elsewhere: set and restore
+    os.umask(mask)
+    return mask
+
+
+def file_mode(path: Path) -> int:
+    """The mode for a file written at ``path``: its current one, else 0666 minus the umask."""
+    try:
+        return stat.S_IMODE(path.stat().st_mode)
+    except OSError:
+        return 0o666 & ~_umask()
+
+
 def write_atomic(path: Path, text: str) -> None:
-    """Replace ``path`` with ``text`` (temporary file in the same folder, fsync, rename)."""
+    """Replace ``path`` with ``text`` (temporary file in the same folder, fsync, rename).
+
+    The file gets the mode a plain ``open`` would give it (the user's umask; an
+    existing file keeps its mode), not the temporary file's 0600.
+    """
     path.parent.mkdir(parents=True, exist_ok=True)
+    mode = file_mode(path)
     fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".part", dir=path.parent)
     try:
+        with contextlib.suppress(OSError):
+            os.fchmod(fd, mode)
         with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
             f.write(text)
             f.flush()

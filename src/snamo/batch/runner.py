@@ -14,14 +14,17 @@ Failures (the job-side limits are in :mod:`snamo.batch.worker`):
 
 * a job that raises returns an ``error`` row from the worker;
 * a job past ``--job-timeout`` stops itself and returns a ``timeout`` row;
-* a worker that dies (``os._exit``, segfault, out of memory, or the watchdog's kill
-  at the hard limit ``2 T + grace``) breaks a process pool: every job in flight
-  fails with ``BrokenProcessPool``. The parent recreates the pool and finds the
-  culprit: alone in flight, it is the culprit; else jobs in flight for longer than
-  the hard limit are (recorded ``timeout``) and the others are resubmitted; else
-  every job that was in flight is re-run *in isolation* (one job in flight), and the
-  one that breaks the pool alone is recorded ``crashed`` (or ``timeout`` past the
-  hard limit). Innocent jobs are run again, never recorded twice.
+* a worker that dies (``os._exit``, segfault, out of memory, killed from outside, or
+  the watchdog's kill at the hard limit ``2 T + grace``) breaks a process pool:
+  every job in flight fails with ``BrokenProcessPool``. The parent recreates the
+  pool and finds the culprit: jobs in flight for longer than the hard limit are
+  (recorded ``timeout``) and the others are resubmitted; else every job that was in
+  flight is re-run *in isolation* (one job in flight), and a job that breaks the
+  pool again alone is recorded ``crashed`` (or ``timeout`` past the hard limit). A
+  job whose worker was killed once by something else so runs again and completes.
+  Innocent jobs are run again, never recorded twice. Every re-run is on
+  record: the job's rows have ``retries`` (how many times it was submitted again),
+  and :class:`BatchStats` counts the worker deaths and the jobs re-run.
 * On Dask (where the watchdog kills the Dask worker process, which its nanny
   restarts) the scheduler reschedules the tasks of a dead worker itself and fails the
   culprit with ``KilledWorker`` (``--dask local`` sets ``allowed-failures`` to 0,
@@ -29,7 +32,9 @@ Failures (the job-side limits are in :mod:`snamo.batch.worker`):
   and cancels) a job still unfinished a slack past the hard limit.
 
 Interrupted (Ctrl-C, SIGTERM, kill -9), a batch loses at most the jobs in flight:
-rerun the same command to resume (see :mod:`snamo.batch.results`).
+rerun the same command to resume (see :mod:`snamo.batch.results`). Pool workers die
+with the batch (see :func:`snamo.batch.worker.die_with_parent`), and a batch that ends
+leaves no process behind (its pool and forkserver are stopped).
 """
 
 from __future__ import annotations
@@ -38,6 +43,7 @@ import contextlib
 import logging
 import multiprocessing
 import os
+import signal
 import socket
 import time
 from collections import Counter, deque
@@ -59,7 +65,14 @@ from snamo.batch.results import (
     settings_values,
     write_parquet,
 )
-from snamo.batch.worker import JobOutcome, JobSpec, hooks_from_env, ping, run_job
+from snamo.batch.worker import (
+    JobOutcome,
+    JobSpec,
+    die_with_parent,
+    hooks_from_env,
+    ping,
+    run_job,
+)
 
 #: Seconds added to ``2 * --job-timeout`` for the hard limit (the watchdog's kill).
 HARD_GRACE_S = 5.0
@@ -68,6 +81,10 @@ HARD_GRACE_S = 5.0
 PARENT_SLACK_S = 10.0
 POLL_S = 0.1
 LOCK_FILE = ".batch.lock"
+#: Imported by the forkserver when it starts (makes it die with the batch process).
+FORKSERVER_PRELOAD = "snamo.batch._forkserver"
+#: How long ``--dask ADDRESS`` may take to answer.
+DASK_CONNECT_TIMEOUT = "20s"
 
 log = logging.getLogger(__name__)
 
@@ -90,11 +107,19 @@ class BatchStats:
     done: int = 0
     by_status: Counter[str] = field(default_factory=Counter)
     started: float = field(default_factory=time.perf_counter)
-    resubmitted: int = 0
+    resubmitted: int = 0  # submissions of jobs run again after a worker died
+    worker_deaths: int = 0  # times a worker died mid-job (the pool was replaced)
+    retried: int = 0  # distinct jobs run again after a worker died
+    previously_failed: int = 0  # skipped jobs recorded error/timeout/crashed earlier
 
     @property
     def failed(self) -> int:
         return self.done - self.by_status["ok"]
+
+    @property
+    def any_failed(self) -> bool:
+        """Some job of the batch (run now or recorded earlier) did not finish ``ok``."""
+        return self.failed > 0 or self.previously_failed > 0
 
     @property
     def elapsed(self) -> float:
@@ -139,14 +164,20 @@ class _PoolBackend:
     def _context() -> multiprocessing.context.BaseContext:
         if "forkserver" in multiprocessing.get_all_start_methods():
             ctx = multiprocessing.get_context("forkserver")
-            # workers fork from a server that has imported the job code once
-            ctx.set_forkserver_preload(["snamo.batch.worker"])
+            # workers fork from a server that has imported the job code once, and that
+            # dies with this process (then its workers die with it)
+            ctx.set_forkserver_preload([FORKSERVER_PRELOAD])
             return ctx
         return multiprocessing.get_context("spawn")
 
     def executor(self) -> Executor:
         if self._ex is None:
-            ex = ProcessPoolExecutor(max_workers=self.workers, mp_context=self._context())
+            ex = ProcessPoolExecutor(
+                max_workers=self.workers,
+                mp_context=self._context(),
+                initializer=die_with_parent,
+                initargs=(os.getpid(),),
+            )
             try:  # a worker that cannot even start is a setup problem, not a job crash
                 ex.submit(ping).result(timeout=300)
             except (BrokenProcessPool, TimeoutError):
@@ -181,11 +212,61 @@ class _PoolBackend:
         if self._ex is not None:
             self._ex.shutdown(wait=True, cancel_futures=True)
             self._ex = None
+        stop_forkserver()
 
     def abort(self) -> None:
         """Stop now: kill the workers (their jobs are lost) and drop the pool."""
         self.kill_workers()
         self.reset()
+        stop_forkserver()
+
+
+def stop_forkserver() -> None:
+    """Stop multiprocessing's forkserver, if one runs (it would outlive the batch).
+
+    Called once the pool's workers are joined or killed: the forkserver is idle, so it
+    is killed (a worker of an earlier, broken pool still alive dies with it: it has
+    the forkserver's death signal), then reaped by the stdlib's own stop.
+    """
+    with contextlib.suppress(Exception):
+        from multiprocessing import forkserver
+
+        server = forkserver._forkserver  # the stdlib's singleton (private API)
+        pid = getattr(server, "_forkserver_pid", None)
+        if pid is None:
+            return
+        with contextlib.suppress(OSError):
+            os.kill(pid, signal.SIGKILL)
+        server._stop()
+
+
+def connect_dask(address: str) -> Any:
+    """A ``distributed.Client`` of the scheduler at ``address`` (BatchError if unreachable)."""
+    try:
+        from distributed import Client
+    except ImportError:
+        raise BatchError(
+            "--dask needs Dask's distributed scheduler, an optional dependency: "
+            "pip install 'snamo[dask]'"
+        ) from None
+    try:
+        return Client(address, timeout=DASK_CONNECT_TIMEOUT)
+    except (OSError, TimeoutError, ValueError) as e:
+        raise BatchError(f"--dask {address}: cannot reach the scheduler ({e})") from None
+
+
+def check_dask(address: str) -> None:
+    """Check ``--dask`` when there is nothing to run: installed, and the scheduler answers."""
+    if address == "local":
+        try:
+            import distributed  # noqa: F401
+        except ImportError:
+            raise BatchError(
+                "--dask needs Dask's distributed scheduler, an optional dependency: "
+                "pip install 'snamo[dask]'"
+            ) from None
+        return
+    connect_dask(address).close()
 
 
 class _DaskBackend:
@@ -216,10 +297,7 @@ class _DaskBackend:
                 )
             self.client = Client(self._cluster)
         else:
-            try:
-                self.client = Client(address, timeout="20s")
-            except OSError as e:
-                raise BatchError(f"--dask {address}: cannot reach the scheduler ({e})") from None
+            self.client = connect_dask(address)
         self._ex = self.client.get_executor(pure=False)
         self._cap = 1
         self._cap_at = -1e9
@@ -317,6 +395,8 @@ class _Batch:
         self.suspects: deque[Job] = deque()
         self.inflight: dict[Future[JobOutcome], _Flight] = {}
         self._bytes: dict[str, bytes] = {}
+        #: Times each job was submitted again after a worker died (job key -> count).
+        self.retries: Counter[str] = Counter()
 
     # -- submission -------------------------------------------------------------------
     def _spec(self, job: Job) -> JobSpec:
@@ -355,6 +435,9 @@ class _Batch:
 
     # -- results ----------------------------------------------------------------------
     def _record(self, outcome: JobOutcome) -> None:
+        n = self.retries.get(outcome.key, 0)
+        for row in outcome.rows:
+            row["retries"] = n
         self.writer.write_job(outcome.rows)
         self.stats.done += 1
         self.stats.by_status[outcome.status] += 1
@@ -428,17 +511,22 @@ class _Batch:
         self.backend.reset()
         if not items:
             return
-        if len(items) == 1:
-            self._culprit(items[0], now, "BrokenProcessPool")
-            return
+        self.stats.worker_deaths += 1
         hung = [it for it in items if self.hard is not None and now - it.t_submit >= self.hard]
         rest = [it for it in items if it not in hung]
         for it in hung:
             self._culprit(it, now, "BrokenProcessPool")
+        if len(rest) == 1 and rest[0].isolated:  # broke the pool twice, the second time alone
+            self._culprit(rest[0], now, "BrokenProcessPool")
+            return
         self.stats.resubmitted += len(rest)
-        if hung:
+        for it in rest:
+            if not self.retries[it.job.key]:
+                self.stats.retried += 1
+            self.retries[it.job.key] += 1
+        if hung:  # the hung job explains the break: the others run again as before
             self.pending.extendleft(reversed([it.job for it in rest]))
-        else:  # no way to tell: run each alone
+        else:  # no way to tell (a worker may also be killed from outside): each alone
             self.suspects.extend(it.job for it in rest)
 
     def _collect(self) -> None:
@@ -543,6 +631,9 @@ def run_batch(
             existing = prepare_results(csv_path, redo)
         todo = [j for j in jobs if j.key not in existing.jobs]
         stats = BatchStats(len(jobs), len(jobs) - len(todo), len(todo))
+        stats.previously_failed = sum(existing.jobs.get(k, "ok") != "ok" for k in keys)
+        if not todo and dask:
+            check_dask(dask)  # a wrong address is a mistake even with nothing to run
         if todo:
             backend: _PoolBackend | _DaskBackend
             if dask:

@@ -8,9 +8,9 @@ Definitions (also written into ``summary.json`` under ``definitions``):
 * **path cost** of a goal = ``transit_length + push_cost * push_length`` (the planner's
   own cost model, with the job's ``push_cost``). Path cost and push length statistics
   are over *reached* goals of finished jobs, so that partial paths do not mix in.
-* **taboo intrusions**: the per-goal count of the report (obstacles moved by the robot
-  that end a goal inside a taboo zone), summed over the goals of finished jobs, as
-  ``snamo run`` totals it; per job = that sum / finished jobs.
+* **taboo intrusions** of a job: the report's run total (docs/report.md), i.e. the
+  obstacles moved by the robot that end the job's last goal inside a taboo zone; summed
+  over finished jobs; per job = that sum / finished jobs.
 * **planning time** of a job = the sum of its goals' ``planning_time_s``; percentiles
   (linear interpolation) over finished jobs.
 
@@ -42,8 +42,9 @@ DEFINITIONS = {
     "(error, timeout, crashed) count as not reached",
     "path_cost": "transit_length + push_cost * push_length, over reached goals",
     "push_length": "metres pushed or pulled per reached goal",
-    "taboo_intrusions": "sum over goals of finished jobs of the per-goal count (report "
-    "schema); per_job = total / finished jobs",
+    "taboo_intrusions": "per finished job, the obstacles moved by the robot that end its "
+    "last goal in a taboo zone (the report's totals); total = sum over finished jobs, "
+    "per_job = total / finished jobs",
     "planning_time_s": "per finished job, the sum of its goals' planning time; "
     "percentiles by linear interpolation",
 }
@@ -111,8 +112,10 @@ def planner_stats(jobs: list[list[Row]]) -> dict[str, Any]:
     reached = len(reached_rows)
     costs = [c for c in map(_path_cost, reached_rows) if c is not None]
     pushes = [float(r["push_length"]) for r in reached_rows if r.get("push_length") is not None]
-    taboo = sum(int(r.get("taboo_intrusions") or 0) for r in goal_rows)
-    taboo_area = sum(float(r.get("taboo_intrusion_area") or 0.0) for r in goal_rows)
+    # A job's taboo intrusions are its final state: those of its last goal.
+    last = [max(j, key=lambda r: r.get("goal_index") or 0) for j in ok]
+    taboo = sum(int(r.get("taboo_intrusions") or 0) for r in last)
+    taboo_area = sum(float(r.get("taboo_intrusion_area") or 0.0) for r in last)
     plan_times = [sum(float(r.get("planning_time_s") or 0.0) for r in j) for j in ok]
     return {
         "jobs": len(jobs),
@@ -130,7 +133,18 @@ def planner_stats(jobs: list[list[Row]]) -> dict[str, Any]:
         },
         "planning_time_s": _percentiles(plan_times),
         "replans": sum(int(r.get("replans") or 0) for r in goal_rows),
+        "failure_classes": _failure_classes(goal_rows),
     }
+
+
+#: The failure classes of unreached goals (docs/report.md), in the order they are decided.
+FAILURE_CLASSES = ("unreachable", "needs_more_moves", "social", "knowledge", "budget")
+
+
+def _failure_classes(goal_rows: list[Row]) -> dict[str, int]:
+    """Unreached goals per failure class (``unclassified``: rows without one)."""
+    n = Counter(r.get("failure_class") or "unclassified" for r in goal_rows if not r.get("reached"))
+    return {c: n[c] for c in (*FAILURE_CLASSES, "unclassified") if n[c]}
 
 
 def group_label(row: Row) -> str:
@@ -190,6 +204,8 @@ def summarize(rows: Iterable[Row], source: str | None = None) -> dict[str, Any]:
 
 # --------------------------------------------------------------------------- plots
 
+_MARKERS = "osD^vP*X"
+
 
 def _job_points(jobs: list[list[Row]], x_key: str) -> tuple[list[float], list[float]]:
     xs, ys = [], []
@@ -198,30 +214,51 @@ def _job_points(jobs: list[list[Row]], x_key: str) -> tuple[list[float], list[fl
             continue
         t = sum(float(r.get("planning_time_s") or 0.0) for r in j)
         xs.append(float(j[0][x_key]))
-        ys.append(max(t, 1e-6))  # log axis: an instant plan shows at 1 µs
+        ys.append(max(t, 1e-6))  # on a log axis an instant plan shows at 1 µs
     return xs, ys
 
 
-def write_plots(rows: Iterable[Row], folder: str | Path) -> list[Path]:
-    """Write the three PNG plots into ``folder``; returns their paths.
+def plot_kind(grouped: dict[str, list[list[Row]]], x_key: str) -> str:
+    """``lines`` when finished jobs have several values of ``x_key`` (obstacles,
+    world_area_m2), else ``bars`` (one value or none: one bar or strip per planner)."""
+    xs = {x for jobs in grouped.values() for x in _job_points(jobs, x_key)[0]}
+    return "lines" if len(xs) > 1 else "bars"
 
-    Uses matplotlib's object API with the Agg canvas (no pyplot, no global state).
+
+def _log_worthy(values: Sequence[float]) -> bool:
+    """A log axis only for positive values spanning more than a decade."""
+    v = [x for x in values if x > 0]
+    return len(set(v)) > 1 and len(v) == len(values) and max(v) / min(v) > 10.0
+
+
+def _one_value(grouped: dict[str, list[list[Row]]], x_key: str, unit: str) -> str:
+    xs = sorted({x for jobs in grouped.values() for x in _job_points(jobs, x_key)[0]})
+    return f" (every world: {xs[0]:g} {unit})" if xs else ""
+
+
+def plot_figures(rows: Iterable[Row]) -> dict[str, Any]:
+    """The three plots as matplotlib figures, keyed by file name (:data:`PLOTS`).
+
+    The kind follows the data (:func:`plot_kind`): success rate as lines over the
+    obstacle count, or one bar per planner when every world has the same count;
+    planning time per job as points with a median line over obstacles / world size,
+    or a strip per planner with its median when there is one value. An axis is
+    logarithmic only when its values span more than a decade; the legend lists only
+    what is drawn. Object API with the Agg canvas (no pyplot, no global state).
     """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    out = Path(folder)
-    out.mkdir(parents=True, exist_ok=True)
     grouped = _group_jobs(rows)
-    markers = "osD^vP*X"
-    paths = []
+    names = list(grouped)
+    figs: dict[str, Any] = {}
 
     def new_figure() -> Any:
         fig = Figure(figsize=(6.4, 4.2), dpi=100, layout="constrained")
         FigureCanvasAgg(fig)
         return fig, fig.add_subplot()
 
-    def finish(fig: Any, ax: Any, name: str, empty: bool) -> None:
+    def finish(fig: Any, ax: Any, name: str, empty: bool, legend_title: str | None) -> None:
         if empty:
             ax.text(
                 0.5,
@@ -232,55 +269,113 @@ def write_plots(rows: Iterable[Row], folder: str | Path) -> list[Path]:
                 transform=ax.transAxes,
             )
         elif ax.get_legend_handles_labels()[0]:
-            ax.legend(title="planner")
+            ax.legend(title=legend_title)
         ax.grid(True, which="major", alpha=0.3)
-        p = out / name
-        fig.savefig(p)
-        paths.append(p)
+        figs[name] = fig
+
+    def planner_axis(ax: Any) -> None:
+        ax.set_xticks(range(len(names)), names, rotation=15 if len(names) > 3 else 0)
+        ax.set_xlim(-0.6, len(names) - 0.4)
+        ax.set_xlabel("planner")
 
     # success rate vs obstacle count
     fig, ax = new_figure()
     any_point = False
-    for i, (planner, jobs) in enumerate(grouped.items()):
-        pts = [(d["obstacles"], d["success_rate"]) for d in by_obstacles(jobs)]
-        pts = [(x, y) for x, y in pts if y is not None]
-        if pts:
-            any_point = True
-            x, y = zip(*pts, strict=True)
-            ax.plot(x, y, marker=markers[i % len(markers)], label=planner)
-    ax.set_xlabel("obstacles")
-    ax.set_ylabel("success rate (goals reached / goals)")
-    ax.set_ylim(-0.03, 1.03)
-    ax.set_title("Success rate vs obstacle count")
-    finish(fig, ax, PLOTS[0], not any_point)
-
-    # planning time vs obstacle count, and vs world size
-    for name, x_key, xlabel, log_x in (
-        (PLOTS[1], "obstacles", "obstacles", False),
-        (PLOTS[2], "world_area_m2", "world size (m²)", True),
-    ):
-        fig, ax = new_figure()
-        any_point = False
+    if plot_kind(grouped, "obstacles") == "lines":
         for i, (planner, jobs) in enumerate(grouped.items()):
-            xs, ys = _job_points(jobs, x_key)
-            if not xs:
+            pts = [(d["obstacles"], d["success_rate"]) for d in by_obstacles(jobs)]
+            pts = [(x, y) for x, y in pts if y is not None]
+            if pts:
+                any_point = True
+                x, y = zip(*pts, strict=True)
+                ax.plot(x, y, marker=_MARKERS[i % len(_MARKERS)], color=f"C{i}", label=planner)
+        ax.set_xlabel("obstacles")
+        ax.set_title("Success rate vs obstacle count")
+        legend = "planner"
+    else:
+        for i, jobs in enumerate(grouped.values()):
+            s = planner_stats(jobs)
+            if s["success_rate"] is None:
                 continue
             any_point = True
-            m = markers[i % len(markers)]
-            line = ax.plot([], [], marker=m, label=planner)[0]
-            ax.scatter(xs, ys, marker=m, color=line.get_color(), alpha=0.35, s=18)
-            med: dict[float, list[float]] = {}
-            for x, y in zip(xs, ys, strict=True):
-                med.setdefault(x, []).append(y)
-            mx = sorted(med)
-            line.set_data(mx, [float(np.median(med[x])) for x in mx])
-        ax.set_yscale("log")
-        if log_x and any_point:
-            ax.set_xscale("log")
-        ax.set_xlabel(xlabel)
-        ax.set_ylabel("planning time per job (s, log)")
-        ax.set_title(f"Planning time vs {xlabel.split(' (')[0]} (line: median)")
-        finish(fig, ax, name, not any_point)
+            bars = ax.bar([i], [s["success_rate"]], width=0.6, color=f"C{i}")
+            ax.bar_label(bars, [f"{s['reached']}/{s['goals']}"], padding=2)
+        planner_axis(ax)
+        ax.set_title("Success rate" + _one_value(grouped, "obstacles", "obstacles"))
+        legend = None
+    ax.set_ylabel("success rate (goals reached / goals)")
+    ax.set_ylim(-0.03, 1.1)
+    finish(fig, ax, PLOTS[0], not any_point, legend)
+
+    # planning time vs obstacle count, and vs world size
+    for name, x_key, xlabel, unit in (
+        (PLOTS[1], "obstacles", "obstacles", "obstacles"),
+        (PLOTS[2], "world_area_m2", "world size (m²)", "m²"),
+    ):
+        fig, ax = new_figure()
+        points = {p: _job_points(jobs, x_key) for p, jobs in grouped.items()}
+        all_x = [x for xs, _ in points.values() for x in xs]
+        all_y = [y for _, ys in points.values() for y in ys]
+        log_y = _log_worthy(all_y)
+        what = xlabel.split(" (")[0]
+        if plot_kind(grouped, x_key) == "lines":
+            medians_drawn = False
+            for i, (planner, (xs, ys)) in enumerate(points.items()):
+                if not xs:
+                    continue
+                m, c = _MARKERS[i % len(_MARKERS)], f"C{i}"
+                med: dict[float, list[float]] = {}
+                for x, y in zip(xs, ys, strict=True):
+                    med.setdefault(x, []).append(y)
+                mx = sorted(med)
+                ax.scatter(xs, ys, marker=m, color=c, alpha=0.35, s=18)
+                my = [float(np.median(med[x])) for x in mx]
+                if len(mx) > 1:
+                    ax.plot(mx, my, marker=m, color=c, label=f"{planner}: median")
+                    medians_drawn = True
+                else:
+                    ax.plot(mx, my, marker=m, color=c, linestyle="", label=f"{planner}: median")
+            if _log_worthy(all_x):
+                ax.set_xscale("log")
+            ax.set_xlabel(xlabel)
+            title = f"Planning time vs {what}" + (" (line: median)" if medians_drawn else "")
+        else:
+            for i, (_, ys) in enumerate(points.values()):
+                if not ys:
+                    continue
+                order = np.argsort(ys, kind="stable")
+                spread = np.linspace(-0.22, 0.22, len(ys)) if len(ys) > 1 else np.zeros(1)
+                jitter = np.empty(len(ys))
+                jitter[order] = spread  # deterministic: spread by rank
+                m = _MARKERS[i % len(_MARKERS)]
+                ax.scatter(i + jitter, ys, marker=m, color=f"C{i}", alpha=0.6, s=20, zorder=3)
+            meds = [(i, float(np.median(ys))) for i, (_, ys) in enumerate(points.values()) if ys]
+            if meds:
+                seg_x: list[float] = []
+                seg_y: list[float] = []
+                for i, m in meds:
+                    seg_x += [i - 0.3, i + 0.3, math.nan]
+                    seg_y += [m, m, math.nan]
+                ax.plot(seg_x, seg_y, color="black", linewidth=1.6, label="median", zorder=2)
+            planner_axis(ax)
+            title = "Planning time per job" + _one_value(grouped, x_key, unit)
+        if log_y:
+            ax.set_yscale("log")
+        ax.set_ylabel("planning time per job (s" + (", log)" if log_y else ")"))
+        ax.set_title(title)
+        finish(fig, ax, name, not all_x, None)
+    return figs
+
+
+def write_plots(rows: Iterable[Row], folder: str | Path) -> list[Path]:
+    """Write the three PNG plots of :func:`plot_figures` into ``folder``; returns their paths."""
+    out = Path(folder)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for name, fig in plot_figures(rows).items():
+        p = out / name
+        fig.savefig(p)
+        paths.append(p)
     return paths
 
 
@@ -319,6 +414,8 @@ def summary_table(summary: dict[str, Any]) -> Any:
             _fmt(s["planning_time_s"][k], ".3f") for k in ("p50", "p90", "p99"))),
         ("ok/error/timeout/crashed", lambda s: " / ".join(
             str(s["status"][k]) for k in STATUSES)),
+        ("unreached goals by class", lambda s: ", ".join(
+            f"{k} {n}" for k, n in s.get("failure_classes", {}).items()) or "-"),
     ]  # fmt: skip
     for label, fmt in rows:
         t.add_row(label, *(fmt(s) for s in planners.values()))

@@ -18,6 +18,9 @@ Time limits (``--job-timeout T``), in three layers:
    fires inside a long numba kernel) kills the worker process at the *hard limit*
    ``2 T + grace``, for jobs stuck where layers 1-2 never get control. The
    parent sees the worker die and records the job ``timeout`` (see the runner).
+
+A worker dies with the batch (:func:`die_with_parent`, the pool's initializer): a
+``snamo batch`` killed with SIGKILL leaves no worker computing on.
 """
 
 from __future__ import annotations
@@ -26,6 +29,7 @@ import contextlib
 import faulthandler
 import functools
 import os
+import signal
 import socket
 import sys
 import tempfile
@@ -48,10 +52,14 @@ if TYPE_CHECKING:
 
 #: Test-only hooks (names of scenarios, comma-separated), read by the *parent* from its
 #: environment and shipped with each job (worker environments may be stale or remote):
-#: ``crash`` makes the worker ``os._exit(1)``, ``hang`` makes the job sleep forever
-#: ignoring its deadline, ``slow`` makes every simulation step sleep 20 ms.
+#: ``crash`` makes the worker ``os._exit(1)``, ``crash_once`` too but only the first
+#: time a job runs (a marker file per job in the folder ``marker_dir``, default the
+#: temporary folder), ``hang`` makes the job sleep forever ignoring its deadline,
+#: ``slow`` makes every simulation step sleep 20 ms.
 TEST_HOOK_VARS = {
     "crash": "SNAMO_TEST_CRASH_ON",
+    "crash_once": "SNAMO_TEST_CRASH_ONCE_ON",
+    "marker_dir": "SNAMO_TEST_MARKER_DIR",
     "hang": "SNAMO_TEST_HANG_ON",
     "slow": "SNAMO_TEST_SLOW_ON",
 }
@@ -91,6 +99,61 @@ def hooks_from_env(env: dict[str, str] | None = None) -> tuple[tuple[str, str], 
 
 def _hooked(hooks: dict[str, str], hook: str, name: str) -> bool:
     return name in {n.strip() for n in hooks.get(hook, "").split(",")}
+
+
+# --------------------------------------------------------------------------- parent death
+
+#: ``prctl`` option: the signal this process gets when its parent dies (Linux).
+PR_SET_PDEATHSIG = 1
+#: Seconds between two looks at the batch process (the portable fallback).
+PARENT_POLL_S = 1.0
+
+
+def set_parent_death_signal(sig: int = signal.SIGKILL) -> bool:
+    """Have the kernel send ``sig`` to this process when its parent dies (Linux only).
+
+    The parent is the process (thread) that forked this one: for pool workers the
+    forkserver or, with ``spawn``, the batch itself. Returns False where unavailable.
+    """
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        return libc.prctl(PR_SET_PDEATHSIG, int(sig), 0, 0, 0) == 0
+    except (OSError, AttributeError):
+        return False
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # exists, owned by someone else (a reused pid): gone for us
+        return False
+    return True
+
+
+def die_with_parent(batch_pid: int) -> None:
+    """Pool initializer: end this worker when the batch process ``batch_pid`` ends.
+
+    Two layers: the kernel's parent-death signal (immediate, even inside a numba
+    kernel; the forkserver has it too, see :mod:`snamo.batch._forkserver`), and a
+    daemon thread that looks at ``batch_pid`` every :data:`PARENT_POLL_S` seconds
+    (other platforms, and the moment between fork and ``prctl``).
+    """
+    set_parent_death_signal()
+    if not _alive(batch_pid) or os.getppid() == 1:  # the parent died before prctl
+        os._exit(1)
+
+    def watch() -> None:
+        while _alive(batch_pid):
+            time.sleep(PARENT_POLL_S)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="snamo-parent-watch", daemon=True).start()
 
 
 # --------------------------------------------------------------------------- watchdog
@@ -295,6 +358,11 @@ def run_job(spec: JobSpec) -> JobOutcome:
         settings = _settings(job, scenario)
         if _hooked(hooks, "crash", scenario.name):
             os._exit(1)
+        if _hooked(hooks, "crash_once", scenario.name):
+            marker = Path(hooks.get("marker_dir") or tempfile.gettempdir()) / f"crashed-{job.key}"
+            if not marker.exists():
+                marker.touch()
+                os._exit(1)
         if _hooked(hooks, "hang", scenario.name):
             while True:
                 time.sleep(0.05)

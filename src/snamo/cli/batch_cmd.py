@@ -5,6 +5,11 @@
 ``--dask``), appending one row per (job, goal) to ``results/results.csv`` as jobs
 finish; rerunning the same command resumes. ``snamo summarize results/`` prints the
 per-planner statistics and writes ``summary.json`` and plots. See :mod:`snamo.batch`.
+
+``snamo batch`` exits 0 when every job of the batch finished ``ok``, and 3
+(:data:`~snamo.cli.common.EXIT_JOBS_FAILED`) when some job errored, timed out or
+crashed (now or in an earlier run of the same batch), after running and recording
+all the others.
 """
 
 from __future__ import annotations
@@ -14,9 +19,18 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
-from rich.markup import escape
 
-from snamo.cli.common import BadInput, console, err_console, handle_errors
+from snamo.cli.common import (
+    EXIT_JOBS_FAILED,
+    BadInput,
+    command,
+    console,
+    err_console,
+    escape,
+    handle_errors,
+    output_dir,
+    print_wide_table,
+)
 
 if TYPE_CHECKING:
     from snamo.batch.runner import BatchStats
@@ -46,7 +60,7 @@ class _Bar:
             TextColumn("[green]{task.fields[ok]} ok[/] · [red]{task.fields[failed]} failed[/]"),
             TextColumn("· {task.fields[rate]} jobs/s · {task.fields[elapsed]} elapsed"),
             TextColumn("· {task.fields[left]} left"),
-            console=err_console,
+            console=err_console.get(),
             transient=False,
             disable=quiet,
         )
@@ -82,8 +96,34 @@ def _raise_interrupt(signum: int, frame: object) -> None:
     raise KeyboardInterrupt
 
 
+def summary_lines(result: Any) -> list[str]:
+    """The lines ``snamo batch`` prints at its end (counts, faults, where the rows are)."""
+    st = result.stats
+    counts = ", ".join(f"{n} {s}" for s, n in sorted(st.by_status.items())) or "nothing run"
+    msg = (
+        f"{st.total} jobs: {st.skipped} already done, ran {st.done} ({counts}) "
+        f"in {_fmt_time(st.elapsed)}; results in {result.results_csv}"
+    )
+    if result.parquet is not None:
+        msg += f" and {result.parquet}"
+    lines = [msg]
+    if st.worker_deaths:
+        lines.append(
+            f"{st.worker_deaths} time(s) a worker process died mid-job and was replaced; "
+            f"{st.retried} job(s) were run again (column 'retries' of their rows)"
+        )
+    if st.previously_failed:
+        lines.append(
+            f"{st.previously_failed} job(s) recorded error/timeout/crashed by an earlier run "
+            "(--retry-failed runs them again)"
+        )
+    if st.any_failed:
+        lines.append(f"some jobs did not finish ok: exit code {EXIT_JOBS_FAILED}")
+    return lines
+
+
 def register(app: typer.Typer) -> None:
-    @app.command()
+    @command(app)
     @handle_errors
     def batch(
         scenarios: Annotated[
@@ -106,7 +146,8 @@ def register(app: typer.Typer) -> None:
             str, typer.Option("--seeds", "-s", help="Seeds: 0-4, or a list like 0,3,7-9.")
         ] = "0",
         out: Annotated[
-            Path, typer.Option("--out", "-o", help="Folder of results.csv (created).")
+            Path,
+            typer.Option("--out", "-o", metavar="DIR", help="Folder of results.csv (created)."),
         ] = Path("results"),
         workers: Annotated[
             int | None,
@@ -153,7 +194,8 @@ def register(app: typer.Typer) -> None:
 
         Rerunning the same command skips the jobs already in OUT/results.csv (keyed by
         the scenario file's content, planner, seed and settings): an interrupted batch
-        resumes where it stopped.
+        resumes where it stopped. Exit code 3 when some job errored, timed out or
+        crashed (after running and recording all the others; the rows say why).
         """
         from snamo.batch.jobs import (
             BatchError,
@@ -172,6 +214,7 @@ def register(app: typer.Typer) -> None:
             jobs = expand_jobs(files, names, seed_list, JobSettings.make(occlusion=occlusion))
         except BatchError as e:
             raise BadInput(str(e)) from None
+        output_dir(out, "--out")
         if jobs.duplicates and not quiet:
             err_console.print(
                 f"[yellow]note:[/] {jobs.duplicates} job(s) dropped: files with identical "
@@ -206,17 +249,12 @@ def register(app: typer.Typer) -> None:
             bar.stop()
             if previous is not None:
                 signal.signal(signal.SIGTERM, previous)
-        st = result.stats
-        counts = ", ".join(f"{n} {s}" for s, n in sorted(st.by_status.items())) or "nothing run"
-        msg = (
-            f"{st.total} jobs: {st.skipped} already done, ran {st.done} ({counts}) "
-            f"in {_fmt_time(st.elapsed)}; results in {result.results_csv}"
-        )
-        if result.parquet is not None:
-            msg += f" and {result.parquet}"
-        console.print(escape(msg), highlight=False, soft_wrap=True)
+        for line in summary_lines(result):
+            console.print(escape(line), highlight=False, soft_wrap=True)
+        if result.stats.any_failed:
+            raise typer.Exit(EXIT_JOBS_FAILED)
 
-    @app.command()
+    @command(app)
     @handle_errors
     def summarize(
         results: Annotated[
@@ -247,17 +285,17 @@ def register(app: typer.Typer) -> None:
         src = results / RESULTS_CSV if results.is_dir() else results
         if not src.is_file():
             raise BadInput(f"{results}: no results table (expected {src})")
+        folder = output_dir(out if out is not None else src.parent, "--out")
         rows = load_rows(src)
         if not rows:
             raise BadInput(f"{src}: the results table has no complete job")
-        folder = out if out is not None else src.parent
         summary = make_summary(rows, str(src))
         written = []
         if plots:
             summary["plots"] = [p.name for p in write_plots(rows, folder)]
             written = summary["plots"]
         path = write_summary(summary, folder / "summary.json")
-        console.print(summary_table(summary))
+        print_wide_table(summary_table(summary))
         console.print(
             escape(f"wrote {path}" + (f" and {', '.join(written)}" if written else "")),
             highlight=False,

@@ -1,35 +1,125 @@
-"""Shared CLI plumbing: consoles, error handling, exit codes.
+"""Shared CLI plumbing: consoles, error handling, exit codes, shared options, output paths.
 
 Exit codes: 0 the command completed (a run whose goals failed still completed),
-2 bad input (a clear one-paragraph message, no traceback), 1 internal error.
+2 bad input (a clear one-paragraph message naming the file or option, no traceback;
+also an output path that cannot be written), 3 ``snamo batch`` finished but some
+jobs errored, timed out or crashed (their rows say why), 1 internal error.
+
+Module imports stay light (typer and the standard library): ``snamo --help`` must
+not pay for rich, numpy or shapely. Commands import what they use when they run.
 """
 
 from __future__ import annotations
 
 import functools
 import os
+import tempfile
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import TYPE_CHECKING, Annotated, Any, TypeVar
 
 import typer
-from rich.console import Console
-from rich.markup import escape
+from typer.core import TyperCommand, TyperGroup, TyperOption
 
-from snamo.errors import ScenarioError
+if TYPE_CHECKING:
+    from rich.console import Console
 
-console = Console()
-err_console = Console(stderr=True)
+    from snamo.scenario.model import Scenario
 
 F = TypeVar("F", bound=Callable[..., Any])
 
 EXIT_OK = 0
 EXIT_INTERNAL = 1
 EXIT_BAD_INPUT = 2
+#: ``snamo batch``: every job was run and summarised, but some errored or timed out.
+EXIT_JOBS_FAILED = 3
+
+
+class _LazyConsole:
+    """A :class:`rich.console.Console` made on first use (rich costs ~50 ms to import)."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        self._kwargs = kwargs
+        self._console: Console | None = None
+
+    def get(self) -> Console:
+        if self._console is None:
+            from rich.console import Console
+
+            self._console = Console(**self._kwargs)
+        return self._console
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self.get(), name)
+
+
+console: Any = _LazyConsole()
+err_console: Any = _LazyConsole(stderr=True)
+
+
+def escape(text: str) -> str:
+    """``rich.markup.escape``, imported when first needed."""
+    from rich.markup import escape as _escape
+
+    return _escape(text)
 
 
 class BadInput(Exception):
     """Raised by commands for bad command-line input (not a scenario file problem)."""
+
+
+# --------------------------------------------------------------------------- help
+
+
+class _CleanHelp:
+    """Help without type labels after flags (``<bool>``) and with our metavars."""
+
+    def format_help(self, ctx: Any, formatter: Any) -> None:
+        for p in self.get_params(ctx):  # type: ignore[attr-defined]
+            p.display_type_rich = _display_type(p)  # type: ignore[method-assign]
+        super().format_help(ctx, formatter)  # type: ignore[misc]
+
+
+def _display_type(p: Any) -> Callable[[Any], str | None]:
+    """The type label of a parameter in ``--help``: none for flags, the metavar of an
+    option, ``<path>...`` rather than ``<list[Path]>``."""
+    orig = getattr(p, "_snamo_display_type", None) or p.display_type_rich
+    p._snamo_display_type = orig
+    if isinstance(p, TyperOption) and p.is_flag:
+        return lambda ctx: None
+    if isinstance(p, TyperOption) and p.metavar:
+        return lambda ctx: p.metavar
+
+    def label(ctx: Any) -> str | None:
+        text = orig(ctx)
+        if text and text.startswith("<list[") and text.endswith("]>"):
+            return f"<{text[6:-2].lower()}>..."
+        return text
+
+    return label
+
+
+class Command(_CleanHelp, TyperCommand):
+    """Every snamo command: clean metavars in ``--help``."""
+
+
+class Group(_CleanHelp, TyperGroup):
+    """The ``snamo`` group: clean metavars in ``--help``."""
+
+
+def command(app: typer.Typer, name: str | None = None) -> Callable[[F], F]:
+    """``app.command(name)`` with snamo's help formatting."""
+    return app.command(name, cls=Command)
+
+
+# --------------------------------------------------------------------------- errors
+
+
+def _scenario_message(e: Any) -> str:
+    """A ScenarioError as one paragraph; a lone file-level problem as ``FILE: message``."""
+    if len(e.problems) == 1 and not e.problems[0].path and e.problems[0].line is None:
+        return f"{e.source}: {e.problems[0].message}"
+    return e.format(limit=50)
 
 
 def handle_errors(func: F) -> F:
@@ -40,42 +130,196 @@ def handle_errors(func: F) -> F:
 
     @functools.wraps(func)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
+        from snamo.errors import ScenarioError
+
+        def fail(message: str, code: int, label: str = "error") -> typer.Exit:
+            err_console.print(
+                f"[bold red]{label}:[/] {escape(message)}", highlight=False, soft_wrap=True
+            )
+            return typer.Exit(code)
+
         try:
             return func(*args, **kwargs)
         except typer.Exit:
             raise
         except ScenarioError as e:
-            err_console.print(
-                f"[bold red]error:[/] {escape(e.format(limit=50))}", highlight=False, soft_wrap=True
-            )
-            raise typer.Exit(EXIT_BAD_INPUT) from None
+            raise fail(_scenario_message(e), EXIT_BAD_INPUT) from None
         except BadInput as e:
-            err_console.print(
-                f"[bold red]error:[/] {escape(str(e))}", highlight=False, soft_wrap=True
-            )
-            raise typer.Exit(EXIT_BAD_INPUT) from None
+            raise fail(str(e), EXIT_BAD_INPUT) from None
         except KeyboardInterrupt:
             err_console.print("[yellow]interrupted[/]")
             raise typer.Exit(130) from None
+        except OSError as e:
+            if os.environ.get("SNAMO_DEBUG") or not e.filename:
+                if os.environ.get("SNAMO_DEBUG"):
+                    raise
+                raise fail(_internal(e), EXIT_INTERNAL, "internal error") from None
+            # an output (or input) path the system refused: the user's to fix
+            raise fail(f"{e.filename}: {e.strerror or e}", EXIT_BAD_INPUT) from None
         except Exception as e:
             if os.environ.get("SNAMO_DEBUG"):
                 raise
-            err_console.print(
-                f"[bold red]internal error:[/] {type(e).__name__}: {escape(str(e))} "
-                "(set SNAMO_DEBUG=1 for the traceback; please report it)",
-                highlight=False,
-                soft_wrap=True,
-            )
-            raise typer.Exit(EXIT_INTERNAL) from None
+            raise fail(_internal(e), EXIT_INTERNAL, "internal error") from None
 
     return wrapper  # type: ignore[return-value]
 
 
-def load_or_default(path: Path | None):  # -> Scenario
+def _internal(e: BaseException) -> str:
+    return f"{type(e).__name__}: {e} (set SNAMO_DEBUG=1 for the traceback; please report it)"
+
+
+# --------------------------------------------------------------------------- tables
+
+
+def short_headers(names: list[str], limit: int = 12) -> tuple[list[str], list[str]]:
+    """Column headers for names (planners) and the key lines for the ones numbered.
+
+    A name longer than ``limit`` (an ablation's settings) is shown as ``#i``, with the
+    key ``#i = name`` under the table: the part of the names that tells them apart is
+    never cut.
+    """
+    headers, key = [], []
+    for i, n in enumerate(names, 1):
+        if len(n) <= limit:
+            headers.append(n)
+        else:
+            headers.append(f"#{i}")
+            key.append(f"#{i} = {n}")
+    return headers, key
+
+
+def print_wide_table(table: Any) -> None:
+    """Print a metric-by-column table so that nothing is cut at the console's width.
+
+    Long column headers are numbered with a key below; if the table is still wider
+    than the console (many columns, wide cells), each column is printed as a block
+    of ``metric: value`` lines instead.
+    """
+    from rich import box
+
+    con = console.get()
+    names = [str(c.header) for c in table.columns[1:]]
+    headers, key = short_headers(names)
+    for col, h in zip(table.columns[1:], headers, strict=True):
+        col.header = h
+    for col in table.columns:
+        col.no_wrap = True
+    table.box, table.show_edge, table.pad_edge = box.SIMPLE_HEAD, False, False
+    natural = con.measure(table, options=con.options.update_width(10_000)).maximum
+    if natural <= con.width:
+        con.print(table)
+        for line in key:
+            con.print(escape(line), highlight=False)
+        return
+    labels = [str(c) for c in table.columns[0]._cells]
+    if table.title:
+        con.print(escape(str(table.title)), highlight=False)
+    for name, col in zip(names, table.columns[1:], strict=True):
+        con.print(escape(name), style="bold", highlight=False)
+        for label, value in zip(labels, col._cells, strict=True):
+            con.print(f"  {escape(label)}: {escape(str(value))}", highlight=False)
+
+
+# --------------------------------------------------------------------------- output paths
+
+
+def _probe(folder: Path, option: str, path: Path) -> None:
+    try:
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as e:
+        raise BadInput(f"{option} {path}: cannot write in {folder} ({e.strerror})") from None
+
+
+def output_dir(path: Path, option: str) -> Path:
+    """Create the output folder ``path`` (with its parents) and check it is writable."""
+    if path.exists() and not path.is_dir():
+        raise BadInput(f"{option} {path}: exists and is not a folder")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise BadInput(f"{option} {path}: cannot create the folder ({e.strerror})") from None
+    _probe(path, option, path)
+    return path
+
+
+def output_file(path: Path, option: str) -> Path:
+    """Check that the file ``path`` can be written: not a folder, in a writable folder."""
+    if path.is_dir():
+        raise BadInput(f"{option} {path}: is a folder; give a file name")
+    folder = path.parent
+    if not folder.exists():
+        raise BadInput(f"{option} {path}: the folder {folder} does not exist")
+    if not folder.is_dir():
+        raise BadInput(f"{option} {path}: {folder} is not a folder")
+    _probe(folder, option, path)
+    return path
+
+
+# --------------------------------------------------------------------------- loading
+
+#: The loading options every command that reads a scenario accepts.
+GoalOpt = Annotated[
+    list[str] | None,
+    typer.Option(
+        "--goal",
+        metavar="X,Y[,YAW]",
+        help="A goal x,y[,yaw_deg] in metres and degrees (repeatable, in order); replaces "
+        "the file's goals. Needed for 2019 worlds without a <stem>.goals.yaml sidecar.",
+        show_default=False,
+    ),
+]
+RepairStartOpt = Annotated[
+    bool,
+    typer.Option(
+        "--repair-start",
+        help="If the robot starts in collision, move it to the nearest free position (and say so).",
+    ),
+]
+ConvexifyOpt = Annotated[
+    bool,
+    typer.Option("--convexify", help="Replace concave SVG obstacles by their convex hulls."),
+]
+
+
+def load_or_default(path: Path | None) -> Scenario:
     """Load a scenario file (any supported format), or the embedded default when None."""
     from snamo.scenario.load import load_scenario
 
     return load_scenario(path)
+
+
+def load_for_cli(
+    path: Path | None,
+    goals: list[str] | None = None,
+    repair_start: bool = False,
+    convexify: bool = False,
+) -> Scenario:
+    """Load a scenario with the shared loading options (the embedded default when None).
+
+    ``--goal`` replaces its goals (validated like the file's: a 2019 world needs them
+    unless it has a sidecar goals file); ``--repair-start`` moves a robot that starts
+    in collision to the nearest free position; ``--convexify`` makes concave SVG
+    obstacles convex. The importers' warnings are printed on stderr.
+    """
+    extra = parse_goal_option(goals)
+    if extra is None and not repair_start and not convexify:
+        return load_or_default(path)
+    from snamo.importers import import_file
+
+    if path is None:
+        from importlib.resources import as_file
+
+        from snamo.scenario.load import default_scenario_path
+
+        with as_file(default_scenario_path()) as p:
+            result = import_file(p, extra, repair_start, convexify)
+        result.scenario.source = None
+    else:
+        result = import_file(path, extra, repair_start, convexify)
+    for w in result.warnings:
+        err_console.print(f"[yellow]warning:[/] {escape(w)}", highlight=False, soft_wrap=True)
+    return result.scenario
 
 
 def parse_goal_option(values: list[str] | None) -> list[tuple[float, float, float]] | None:
@@ -88,7 +332,7 @@ def parse_goal_option(values: list[str] | None) -> list[tuple[float, float, floa
             parts = [float(p) for p in v.split(",")]
         except ValueError:
             parts = []
-        if len(parts) not in (2, 3):
+        if len(parts) not in (2, 3) or not all(abs(p) < 1e9 for p in parts):
             raise BadInput(f"--goal {v!r}: expected x,y or x,y,yaw_deg in metres and degrees")
         goals.append((parts[0], parts[1], parts[2] if len(parts) == 3 else 0.0))
     return goals

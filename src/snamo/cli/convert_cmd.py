@@ -12,9 +12,20 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.markup import escape
 
-from snamo.cli.common import BadInput, console, err_console, handle_errors, parse_goal_option
+from snamo.cli.common import (
+    BadInput,
+    ConvexifyOpt,
+    GoalOpt,
+    RepairStartOpt,
+    command,
+    console,
+    err_console,
+    escape,
+    handle_errors,
+    output_file,
+    parse_goal_option,
+)
 
 
 @handle_errors
@@ -30,27 +41,9 @@ def convert(
         Path,
         typer.Option("--output", "-o", help="The snamo/1 YAML file to write.", show_default=False),
     ],
-    goal: Annotated[
-        list[str] | None,
-        typer.Option(
-            "--goal",
-            help="A goal x,y[,yaw_deg] (repeatable, in order); replaces the file's goals. "
-            "Needed for 2019 worlds without a <stem>.goals.yaml sidecar.",
-            show_default=False,
-        ),
-    ] = None,
-    repair_start: Annotated[
-        bool,
-        typer.Option(
-            "--repair-start",
-            help="If the robot starts in collision, move it to the nearest free position "
-            "(reported).",
-        ),
-    ] = False,
-    convexify: Annotated[
-        bool,
-        typer.Option("--convexify", help="Replace concave SVG obstacles by their convex hulls."),
-    ] = False,
+    goal: GoalOpt = None,
+    repair_start: RepairStartOpt = False,
+    convexify: ConvexifyOpt = False,
     force: Annotated[
         bool, typer.Option("--force", "-f", help="Overwrite OUTPUT if it exists.")
     ] = False,
@@ -61,10 +54,11 @@ def convert(
     from snamo.scenario.load import load_scenario
     from snamo.scenario.write import save_scenario, scenario_to_dict
 
-    if output.exists() and not force:
-        raise BadInput(f"{output} exists; use --force to overwrite it")
     if output.suffix.lower() not in (".yaml", ".yml"):
         raise BadInput(f"{output}: the output must be a .yaml or .yml file")
+    output_file(output, "--output")
+    if output.exists() and not force:
+        raise BadInput(f"{output} exists; use --force to overwrite it")
     if output.resolve() == file.expanduser().resolve():
         raise BadInput("the output would overwrite the input")
     result = import_file(file, parse_goal_option(goal), repair_start, convexify)
@@ -86,4 +80,4 @@ def convert(
 
 def register(app: typer.Typer) -> None:
     """Add this module's command to ``app``."""
-    app.command("convert")(convert)
+    command(app, "convert")(convert)

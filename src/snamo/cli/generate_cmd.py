@@ -11,10 +11,8 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.markup import escape
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
-from snamo.cli.common import BadInput, err_console, handle_errors
+from snamo.cli.common import BadInput, command, err_console, escape, handle_errors, output_dir
 
 #: Show a progress bar from this many files on.
 PROGRESS_FROM = 5
@@ -37,7 +35,10 @@ def _resolution(text: str) -> float | None:
 @handle_errors
 def generate(
     output: Annotated[
-        Path, typer.Option("--output", "-o", help="Directory to write the files to (created).")
+        Path,
+        typer.Option(
+            "--output", "-o", metavar="DIR", help="Folder to write the files to (created)."
+        ),
     ],
     rooms: Annotated[int, typer.Option("--rooms", "-r", help="Number of rooms.")] = 4,
     obstacles: Annotated[
@@ -76,6 +77,14 @@ def generate(
     ] = None,
 ) -> None:
     """Write COUNT random worlds of ROOMS rooms and OBSTACLES obstacles to OUTPUT/<name>.yaml."""
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeRemainingColumn,
+    )
+
     from snamo.worldgen.generator import GeneratedWorld, generate_files, parse_size
     from snamo.worldgen.layout import GenerationError
 
@@ -94,7 +103,7 @@ def generate(
         BarColumn(),
         MofNCompleteColumn(),
         TimeRemainingColumn(),
-        console=err_console,
+        console=err_console.get(),
         transient=True,
         disable=count < PROGRESS_FROM,
     )
@@ -110,6 +119,7 @@ def generate(
     t0 = time.perf_counter()
     try:
         dims = parse_size(size)
+        output_dir(output, "--output")
         with progress:
             generate_files(rooms, obstacles, dims, seed, output, count, on_world=done, **options)
     except GenerationError as e:
@@ -129,4 +139,4 @@ def generate(
 
 def register(app: typer.Typer) -> None:
     """Add this module's command to ``app``."""
-    app.command("generate")(generate)
+    command(app, "generate")(generate)

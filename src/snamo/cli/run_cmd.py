@@ -1,27 +1,37 @@
-"""``snamo run`` and ``snamo compare``: simulate a scenario end to end."""
+"""``snamo run`` and ``snamo compare``: simulate a scenario end to end.
+
+Tables fit 80 columns (a terminal's default, and what rich falls back to when the
+output is piped): short headers with a legend line under the table, the reasons of
+failed goals on their own lines, and long planner names numbered with a key.
+"""
 
 from __future__ import annotations
 
 import json
-from importlib.resources import as_file
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import typer
-from rich.markup import escape
-from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
-from rich.table import Table
 
 from snamo.cli.common import (
     BadInput,
+    ConvexifyOpt,
+    GoalOpt,
+    RepairStartOpt,
+    command,
     console,
     err_console,
+    escape,
     handle_errors,
-    load_or_default,
-    parse_goal_option,
+    load_for_cli,
+    output_dir,
+    output_file,
+    short_headers,
 )
 
 if TYPE_CHECKING:
+    from rich.table import Table
+
     from snamo.scenario.model import Scenario
     from snamo.sim.simulator import RunResult
 
@@ -39,53 +49,36 @@ def check_planner(spec: str) -> None:
 
 
 def prepare(
-    scenario_path: Path | None, goals: list[str] | None, repair_start: bool = False
+    scenario_path: Path | None,
+    goals: list[str] | None,
+    repair_start: bool = False,
+    convexify: bool = False,
 ) -> Scenario:
-    """Load the scenario (any supported format; the embedded default when None).
-
-    ``--goal`` replaces its goals (validated like the file's: a 2019 world needs
-    them unless it has a sidecar goals file); ``--repair-start`` moves a robot
-    that starts in collision to the nearest free position, and says so.
-    """
-    extra = parse_goal_option(goals) or []
-    if scenario_path is None:
-        s = load_or_default(None)
-        if not extra and not repair_start:
-            return s
-        from snamo.importers import import_file
-        from snamo.scenario.load import default_scenario_path
-
-        with as_file(default_scenario_path()) as path:
-            result = import_file(path, extra or None, repair_start)
-        result.scenario.source = None
-    else:
-        from snamo.importers import import_file
-
-        result = import_file(scenario_path, extra or None, repair_start)
-    for w in result.warnings:
-        err_console.print(f"[yellow]warning:[/] {escape(w)}", highlight=False)
-    return result.scenario
+    """The scenario with the shared loading options (:func:`snamo.cli.common.load_for_cli`)."""
+    return load_for_cli(scenario_path, goals, repair_start, convexify)
 
 
 def simulate(
     s: Scenario, planner: str, seed: int, occlusion: bool, show_progress: bool
 ) -> RunResult:
-    from snamo.grid.warmup import warm_up
+    from snamo.grid.warmup import groups_for, warm_up
     from snamo.sim.simulator import SimOptions, Simulation
 
     if show_progress:
         with err_console.status("loading the grid kernels (compiled once, on the first run)"):
-            warm_up()
+            warm_up(groups_for(s))
     sim = Simulation(s, planner, seed, SimOptions(occlusion=occlusion))
     if not show_progress:
         return sim.run()
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
     n_goals = len(s.robot.goals)
     with Progress(
         TextColumn("[bold]{task.description}"),
         BarColumn(),
         TextColumn("{task.fields[info]}"),
         TimeElapsedColumn(),
-        console=err_console,
+        console=err_console.get(),
         transient=True,
     ) as bar:
         task = bar.add_task(f"{s.name} · {planner}", total=n_goals, info="")
@@ -99,21 +92,49 @@ def simulate(
     return result
 
 
+#: The run table's columns: (header, right-justified).
+GOAL_COLUMNS: tuple[tuple[str, bool], ...] = (
+    ("goal", True),
+    ("reached", False),
+    ("transit", True),
+    ("push", True),
+    ("pushes", True),
+    ("taboo", True),
+    ("obs", True),
+    ("replans", True),
+    ("plan s", True),
+    ("steps", True),
+)
+#: The legend under the run table (each line shorter than 80 characters).
+GOAL_LEGEND = (
+    "transit, push: lengths (m); plan s: planning time (s); obs: observation detours",
+    "taboo: moved obstacles in a taboo zone at the end of the goal",
+)
+
+
 def goal_table(result: RunResult, title: str) -> Table:
-    """One row per goal and a totals row (lengths in metres, times in seconds)."""
+    """One row per goal and a totals row; fits 80 columns (see :func:`goal_notes`)."""
+    from rich import box
+    from rich.table import Table
+
     rep = result.report
-    t = Table(title=title, title_justify="left")
-    for col in ("goal", "reached", "transit", "push", "pushes", "moved", "taboo", "obs",
-                "replans", "plan s", "steps"):  # fmt: skip
-        t.add_column(col, justify="left" if col in ("reached", "moved") else "right")
+    t = Table(
+        title=title,
+        title_justify="left",
+        box=box.SIMPLE_HEAD,
+        padding=(0, 1, 0, 0),
+        show_edge=False,
+        pad_edge=False,
+    )
+    for head, right in GOAL_COLUMNS:
+        t.add_column(head, justify="right" if right else "left", no_wrap=True)
     for g in rep.goals:
         t.add_row(
             str(g.index + 1),
-            "[green]yes[/]" if g.reached else f"[red]no[/]: {escape(g.failure or '')}",
+            "[green]yes[/]" if g.reached else "[red]no[/]",
             f"{g.transit_length:.2f}",
             f"{g.push_length:.2f}",
             str(g.pushes),
-            ", ".join(m.id for m in g.moved) or "-",
             str(g.taboo_intrusions),
             str(g.observations),
             str(g.replans),
@@ -127,7 +148,6 @@ def goal_table(result: RunResult, title: str) -> Table:
         f"{tot['transit_length']:.2f}",
         f"{tot['push_length']:.2f}",
         str(tot["pushes"]),
-        str(tot["obstacles_moved"]),
         str(tot["taboo_intrusions"]),
         str(tot["observations"]),
         str(tot["replans"]),
@@ -135,11 +155,20 @@ def goal_table(result: RunResult, title: str) -> Table:
         str(tot["steps"]),
         style="bold",
     )
-    t.caption = (
-        "lengths in m; taboo: moved obstacles in a taboo zone at the end of the goal; "
-        "obs: observation detours (c0) executed"
-    )
     return t
+
+
+def goal_notes(result: RunResult) -> list[str]:
+    """The lines under the run table: the legend, then why goals failed and what moved."""
+    lines = list(GOAL_LEGEND)
+    for g in result.report.goals:
+        if not g.reached:
+            lines.append(f"goal {g.index + 1} not reached: {g.failure or 'no reason given'}")
+    for g in result.report.goals:
+        if g.moved:
+            moved = ", ".join(f"{m.id} by {m.displacement:.2f} m" for m in g.moved)
+            lines.append(f"goal {g.index + 1} moved {moved}")
+    return lines
 
 
 def write_json(path: Path, data: object) -> None:
@@ -173,6 +202,9 @@ def check_outputs(
                 "--mp4 needs the optional extra imageio-ffmpeg (it bundles ffmpeg): "
                 "pip install 'snamo[mp4]', or use --gif"
             )
+    for opt, path in paths.items():
+        if path is not None:
+            output_file(path, f"--{opt}")
 
 
 def write_pictures(
@@ -199,7 +231,10 @@ def write_pictures(
         except AnimationTooLarge as e:
             raise BadInput(f"--gif: {e} (report.json was written)") from None
         names = " and ".join(str(p) for p in stats.outputs.values())
-        lines.append(f"wrote {names}: {stats.summary()}")
+        lines.append(
+            f"wrote {names}: {stats.frames} frames of {stats.width}×{stats.height} px "
+            f"(every {stats.every} steps)"
+        )
     if png is not None:
         from snamo.outputs.animate import render_final_png
 
@@ -212,8 +247,49 @@ def write_pictures(
     return lines
 
 
+def compare_table(title: str, names: list[str], totals: dict[str, dict]) -> tuple[Table, list[str]]:
+    """The planners side by side (one column each) and the key of numbered names."""
+    from rich import box
+    from rich.table import Table
+
+    headers, key = short_headers(names)
+    table = Table(
+        title=title,
+        title_justify="left",
+        box=box.SIMPLE_HEAD,
+        padding=(0, 1),
+        show_edge=False,
+        pad_edge=False,
+    )
+    table.add_column("metric", no_wrap=True)
+    for h in headers:
+        table.add_column(h, justify="right", no_wrap=True)
+    rows = [
+        ("goals reached", lambda t: f"{t['reached']}/{t['goals']}"),
+        ("transit length (m)", lambda t: f"{t['transit_length']:.2f}"),
+        ("push length (m)", lambda t: f"{t['push_length']:.2f}"),
+        ("pushes", lambda t: str(t["pushes"])),
+        ("failed pushes", lambda t: str(t["failed_pushes"])),
+        ("obstacles moved", lambda t: str(t["obstacles_moved"])),
+        ("taboo intrusions", lambda t: str(t["taboo_intrusions"])),
+        ("taboo area (m²)", lambda t: f"{t['taboo_intrusion_area']:.2f}"),
+        ("observations", lambda t: str(t["observations"])),
+        ("plans / replans", lambda t: f"{t['plans']} / {t['replans']}"),
+        ("planning time (s)", lambda t: f"{t['planning_time_s']:.3f}"),
+        ("steps", lambda t: str(t["steps"])),
+    ]
+    for label, fmt in rows:
+        table.add_row(label, *(fmt(totals[p]) for p in names))
+    return table, key
+
+
+def _print_lines(lines: list[str]) -> None:
+    for line in lines:
+        console.print(escape(line), highlight=False)
+
+
 def register(app: typer.Typer) -> None:
-    @app.command()
+    @command(app)
     @handle_errors
     def run(
         scenario: Path | None = typer.Argument(
@@ -225,42 +301,47 @@ def register(app: typer.Typer) -> None:
             None,
             "--planner",
             "-p",
+            metavar="PLANNER",
             help="navigation | namo | snamo (default: the file's planner.algorithm); "
             "settings may follow, e.g. snamo:opening_filter=false:push_cost=2.",
         ),
         out: Path = typer.Option(
-            Path("snamo-out"), "--out", "-o", help="Folder for report.json and trace.jsonl."
+            Path("snamo-out"),
+            "--out",
+            "-o",
+            metavar="DIR",
+            help="Folder for report.json and trace.jsonl (created).",
         ),
         seed: int = typer.Option(
             0, "--seed", help="Seed (runs are deterministic for a scenario and seed)."
         ),
-        goal: list[str] | None = typer.Option(
-            None,
-            "--goal",
-            help="x,y[,yaw_deg]: replaces the scenario's goals (repeatable, in order).",
-        ),
+        goal: GoalOpt = None,
+        repair_start: RepairStartOpt = False,
+        convexify: ConvexifyOpt = False,
         occlusion: bool = typer.Option(
             False, "--occlusion", help="Sensors: walls and obstacles hide what is behind them."
-        ),
-        repair_start: bool = typer.Option(
-            False, "--repair-start", help="Move a robot that starts in collision to free space."
         ),
         trace: bool = typer.Option(True, "--trace/--no-trace", help="Write trace.jsonl."),
         quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar or table."),
         gif: Path | None = typer.Option(
-            None, "--gif", help="Write an animated GIF of the run (see docs/outputs.md)."
+            None,
+            "--gif",
+            metavar="FILE.gif",
+            help="Write an animated GIF of the run (see docs/outputs.md).",
         ),
         mp4: Path | None = typer.Option(
             None,
             "--mp4",
+            metavar="FILE.mp4",
             help="Write an MP4 video of the run (needs the optional extra mp4: imageio-ffmpeg).",
         ),
         png: Path | None = typer.Option(
-            None, "--png", help="Write a PNG of the final state (150 dpi)."
+            None, "--png", metavar="FILE.png", help="Write a PNG of the final state (150 dpi)."
         ),
         mcap: Path | None = typer.Option(
             None,
             "--mcap",
+            metavar="FILE.mcap",
             help="Write a ROS 2 bag (MCAP storage) for Foxglove, RViz or ros2 bag play.",
         ),
         every: int | None = typer.Option(
@@ -275,11 +356,11 @@ def register(app: typer.Typer) -> None:
     ) -> None:
         """Simulate a scenario: sense, plan, execute, re-plan, goal after goal."""
         check_outputs({"gif": gif, "mp4": mp4, "png": png, "mcap": mcap}, every, fps, dpi)
-        s = prepare(scenario, goal, repair_start)
+        output_dir(out, "--out")
+        s = prepare(scenario, goal, repair_start, convexify)
         name = planner or s.planner.algorithm
         check_planner(name)
         result = simulate(s, name, seed, occlusion, not quiet)
-        out.mkdir(parents=True, exist_ok=True)
         write_json(out / "report.json", result.report.to_dict())
         if trace:
             result.trace.write_jsonl(out / "trace.jsonl")
@@ -288,13 +369,11 @@ def register(app: typer.Typer) -> None:
         )
         if not quiet:
             console.print(goal_table(result, f"{s.name} · {name} · seed {seed}"))
-            console.print(
-                f"wrote {out / 'report.json'}" + (f" and {out / 'trace.jsonl'}" if trace else "")
-            )
-            for line in lines:
-                console.print(line, highlight=False)
+            _print_lines(goal_notes(result))
+            wrote = f"wrote {out / 'report.json'}"
+            _print_lines([wrote + (f" and {out / 'trace.jsonl'}" if trace else ""), *lines])
 
-    @app.command()
+    @command(app)
     @handle_errors
     def compare(
         scenario: Path | None = typer.Argument(
@@ -303,50 +382,46 @@ def register(app: typer.Typer) -> None:
         planners: str = typer.Option(
             "namo,snamo",
             "--planners",
+            metavar="LIST",
             help="Comma-separated planners; settings may follow, e.g. snamo:max_moves=2.",
         ),
-        out: Path = typer.Option(Path("snamo-out"), "--out", "-o", help="Folder for compare.json."),
-        seed: int = typer.Option(0, "--seed"),
-        goal: list[str] | None = typer.Option(None, "--goal", help="x,y[,yaw_deg], repeatable."),
-        occlusion: bool = typer.Option(False, "--occlusion"),
-        repair_start: bool = typer.Option(False, "--repair-start"),
-        quiet: bool = typer.Option(False, "--quiet", "-q"),
+        out: Path = typer.Option(
+            Path("snamo-out"),
+            "--out",
+            "-o",
+            metavar="DIR",
+            help="Folder for compare.json (created).",
+        ),
+        seed: int = typer.Option(
+            0, "--seed", help="Seed (runs are deterministic for a scenario and seed)."
+        ),
+        goal: GoalOpt = None,
+        repair_start: RepairStartOpt = False,
+        convexify: ConvexifyOpt = False,
+        occlusion: bool = typer.Option(
+            False, "--occlusion", help="Sensors: walls and obstacles hide what is behind them."
+        ),
+        quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar or table."),
         png: Path | None = typer.Option(
             None,
             "--png",
+            metavar="FILE.png",
             help="Write the planners' final states side by side, with their key metrics.",
         ),
     ) -> None:
         """Run several planners on one scenario and print their metrics side by side."""
         check_outputs({"png": png})
-        s = prepare(scenario, goal, repair_start)
+        output_dir(out, "--out")
+        s = prepare(scenario, goal, repair_start, convexify)
         names = [p.strip() for p in planners.split(",") if p.strip()]
         if not names:
             raise BadInput(f"--planners {planners!r}: choose among {', '.join(PLANNERS)}")
+        if len(set(names)) != len(names):
+            raise BadInput(f"--planners {planners!r}: a planner is listed twice")
         for p in names:
             check_planner(p)
         results = {p: simulate(s, p, seed, occlusion, not quiet) for p in names}
-        table = Table(title=f"{s.name} · seed {seed}", title_justify="left")
-        table.add_column("metric")
-        for p in names:
-            table.add_column(p, justify="right")
         totals = {p: r.report.totals() for p, r in results.items()}
-        rows = [
-            ("goals reached", lambda t: f"{t['reached']}/{t['goals']}"),
-            ("transit length (m)", lambda t: f"{t['transit_length']:.2f}"),
-            ("push length (m)", lambda t: f"{t['push_length']:.2f}"),
-            ("pushes", lambda t: str(t["pushes"])),
-            ("failed pushes", lambda t: str(t["failed_pushes"])),
-            ("obstacles moved", lambda t: str(t["obstacles_moved"])),
-            ("taboo intrusions", lambda t: str(t["taboo_intrusions"])),
-            ("taboo area (m²)", lambda t: f"{t['taboo_intrusion_area']:.2f}"),
-            ("observations", lambda t: str(t["observations"])),
-            ("plans / replans", lambda t: f"{t['plans']} / {t['replans']}"),
-            ("planning time (s)", lambda t: f"{t['planning_time_s']:.3f}"),
-            ("steps", lambda t: str(t["steps"])),
-        ]
-        for label, fmt in rows:
-            table.add_row(label, *(fmt(totals[p]) for p in names))
         data = {
             "scenario": s.name,
             "seed": seed,
@@ -358,5 +433,7 @@ def register(app: typer.Typer) -> None:
 
             render_compare_png(s, results, png)
         if not quiet:
+            table, key = compare_table(f"{s.name} · seed {seed}", names, totals)
             console.print(table)
-            console.print(f"wrote {out / 'compare.json'}" + (f" and {png}" if png else ""))
+            _print_lines(key)
+            _print_lines([f"wrote {out / 'compare.json'}" + (f" and {png}" if png else "")])

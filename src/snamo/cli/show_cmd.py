@@ -7,7 +7,16 @@ from typing import Annotated
 
 import typer
 
-from snamo.cli.common import BadInput, handle_errors, load_or_default
+from snamo.cli.common import (
+    BadInput,
+    ConvexifyOpt,
+    GoalOpt,
+    RepairStartOpt,
+    command,
+    handle_errors,
+    load_for_cli,
+    output_file,
+)
 
 
 @handle_errors
@@ -23,14 +32,21 @@ def show(
     size: Annotated[
         float, typer.Option("--size", help="Longer side of the picture, inches.")
     ] = 8.0,
+    goal: GoalOpt = None,
+    repair_start: RepairStartOpt = False,
+    convexify: ConvexifyOpt = False,
 ) -> None:
-    """Draw a scenario: walls, obstacles by class and movability, taboo zones,
-    the robot with its sensor cones, numbered goals, a scale bar and a legend."""
+    """Draw a scenario's initial state to a PNG.
+
+    Walls, obstacles by class and movability, taboo zones, the robot with its sensor
+    cones, numbered goals, a scale bar and a legend.
+    """
     if dpi <= 0 or not 0.5 <= size <= 100.0:
         raise BadInput(f"--dpi must be positive and --size within 0.5..100 in (got {dpi}, {size})")
     if output.suffix.lower() != ".png":
         raise BadInput(f"--output must be a .png file (got {output})")
-    scenario = load_or_default(file)
+    output_file(output, "--output")
+    scenario = load_for_cli(file, goal, repair_start, convexify)
     from snamo.outputs.render import render_scenario  # matplotlib only when drawing
 
     typer.echo(render_scenario(scenario, output, dpi=dpi, size=size))
@@ -38,4 +54,4 @@ def show(
 
 def register(app: typer.Typer) -> None:
     """Add this module's command to ``app``."""
-    app.command("show")(show)
+    command(app, "show")(show)

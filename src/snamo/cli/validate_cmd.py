@@ -9,16 +9,25 @@ from __future__ import annotations
 import math
 from collections import Counter
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
-from rich.markup import escape
-from rich.table import Table
-from rich.text import Text
 
-from snamo.cli.common import console, handle_errors, load_or_default
-from snamo.grid.frame import GridFrame
-from snamo.scenario.model import Scenario, SensorSpec
+from snamo.cli.common import (
+    ConvexifyOpt,
+    GoalOpt,
+    RepairStartOpt,
+    command,
+    console,
+    escape,
+    handle_errors,
+    load_for_cli,
+)
+
+if TYPE_CHECKING:
+    from rich.table import Table
+
+    from snamo.scenario.model import Scenario, SensorSpec
 
 
 def _g(v: float) -> str:
@@ -31,6 +40,8 @@ def _sensor(s: SensorSpec) -> str:
 
 def summary_rows(s: Scenario) -> list[tuple[str, str]]:
     """The (label, plain text) rows ``snamo validate`` prints for a valid scenario."""
+    from snamo.grid.frame import GridFrame
+
     w = s.world
     r = s.robot
     frame = GridFrame.from_bounds(w.bounds, s.resolution)
@@ -75,6 +86,9 @@ def summary_rows(s: Scenario) -> list[tuple[str, str]]:
 
 def summary_table(s: Scenario) -> Table:
     """:func:`summary_rows` as a rich table (values are plain text, never markup)."""
+    from rich.table import Table
+    from rich.text import Text
+
     t = Table.grid(padding=(0, 2))
     t.add_column(style="bold")
     t.add_column()
@@ -93,13 +107,20 @@ def validate(
             show_default=False,
         ),
     ] = None,
+    goal: GoalOpt = None,
+    repair_start: RepairStartOpt = False,
+    convexify: ConvexifyOpt = False,
 ) -> None:
-    """Check a scenario file and print a short summary (exit 2 and every problem if invalid)."""
-    s = load_or_default(file)
+    """Check a scenario file and print a short summary (exit 2 and every problem if invalid).
+
+    Takes the loading options of every command that reads a scenario (--goal,
+    --repair-start, --convexify), so it checks exactly what they would run.
+    """
+    s = load_for_cli(file, goal, repair_start, convexify)
     console.print(f"[bold green]valid[/] scenario [bold]{escape(s.name)}[/]")
     console.print(summary_table(s))
 
 
 def register(app: typer.Typer) -> None:
     """Add this module's command to ``app``."""
-    app.command("validate")(validate)
+    command(app, "validate")(validate)

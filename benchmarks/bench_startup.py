@@ -1,0 +1,121 @@
+"""Start-up time a user feels: ``snamo --help``, ``snamo validate``, ``snamo run`` (default world).
+
+Run ``python benchmarks/bench_startup.py [--quick] [--n N] [--src DIR] [--json FILE]``.
+
+Each command runs as a whole process (``python -m snamo ...``), N times, interleaved
+(so that a busy machine slows every command alike), after one untimed run of each
+that compiles the grid kernels if numba's cache is cold. Printed per command: the
+median wall time, the median CPU time of the process (user + system: less sensitive
+than wall time to other work on the machine) and the target. ``--src DIR`` runs
+another source tree (e.g. an older checkout's ``src``) with this interpreter, to
+compare before and after in the same conditions.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+#: (label, arguments after ``snamo``, target wall seconds).
+COMMANDS: list[tuple[str, list[str], float]] = [
+    ("snamo --help", ["--help"], 0.5),
+    ("snamo validate", ["validate"], 0.5),
+    ("snamo run", ["run", "-q", "--no-trace", "-o", "{tmp}"], 1.5),
+]
+
+
+def _once(args: list[str], env: dict[str, str], cwd: str) -> tuple[float, float]:
+    """(wall, cpu) seconds of one whole process."""
+    t0 = time.perf_counter()
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "snamo", *args],
+        env=env,
+        cwd=cwd,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+    )
+    _, status, usage = os.wait4(proc.pid, 0)
+    wall = time.perf_counter() - t0
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    err = proc.stderr.read().decode(errors="replace") if proc.stderr else ""
+    if proc.stderr:
+        proc.stderr.close()
+    if proc.returncode != 0:
+        raise RuntimeError(f"snamo {' '.join(args)} exited {proc.returncode}: {err[-1000:]}")
+    return wall, usage.ru_utime + usage.ru_stime
+
+
+def run(n: int, src: str | None = None) -> dict[str, Any]:
+    env = dict(os.environ)
+    if src:
+        env["PYTHONPATH"] = os.pathsep.join([src, env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
+    with tempfile.TemporaryDirectory(prefix="snamo-startup-") as tmp:
+        cmds = [(label, [a.replace("{tmp}", tmp) for a in args], t) for label, args, t in COMMANDS]
+        for _, args, _ in cmds:  # compile or load the caches; not timed
+            _once(args, env, tmp)
+        samples: dict[str, list[tuple[float, float]]] = {label: [] for label, _, _ in cmds}
+        for _ in range(n):
+            for label, args, _ in cmds:
+                samples[label].append(_once(args, env, tmp))
+    rows = []
+    for label, _, target in cmds:
+        walls = [w for w, _ in samples[label]]
+        cpus = [c for _, c in samples[label]]
+        rows.append(
+            {
+                "command": label,
+                "runs": n,
+                "wall_median_s": statistics.median(walls),
+                "wall_min_s": min(walls),
+                "cpu_median_s": statistics.median(cpus),
+                "target_s": target,
+                "meets_target": statistics.median(walls) <= target,
+            }
+        )
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
+    return {"n": n, "src": src, "load_average_1min": load, "rows": rows}
+
+
+def table(res: dict[str, Any]) -> str:
+    lines = [
+        "| command | runs | wall median (s) | wall min (s) | CPU median (s) | target (s) |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in res["rows"]:
+        ok = "" if r["meets_target"] else " (over)"
+        lines.append(
+            f"| `{r['command']}` | {r['runs']} | {r['wall_median_s']:.3f}{ok} | "
+            f"{r['wall_min_s']:.3f} | {r['cpu_median_s']:.3f} | {r['target_s']:g} |"
+        )
+    if res.get("load_average_1min") is not None:
+        lines.append(f"\nload average (1 min) at the end: {res['load_average_1min']:.2f}")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="3 runs of each command")
+    ap.add_argument("--n", type=int, default=None, help="runs of each command (default 9)")
+    ap.add_argument("--src", default=None, help="run this source tree (PYTHONPATH)")
+    ap.add_argument("--json", type=Path, default=None, help="also write the results here")
+    args = ap.parse_args(argv)
+    n = args.n if args.n is not None else (3 if args.quick else 9)
+    if n < 1:
+        ap.error("--n must be at least 1")
+    res = run(n, args.src)
+    print(table(res))
+    if args.json is not None:
+        args.json.write_text(json.dumps(res, indent=2) + "\n", encoding="utf-8")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
