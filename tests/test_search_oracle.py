@@ -427,3 +427,81 @@ def test_guided_astar_rejects_a_wrong_field() -> None:
     occ = np.zeros((4, 5), np.int16)
     with pytest.raises(ValueError):
         gs.astar(occ, (0, 0), (4, 3), heuristic=np.zeros((5, 4)))
+
+
+# -- the documented expansion order, replayed in plain Python ----------------------------------
+
+_MOVES = ((1, 0), (0, 1), (-1, 0), (0, -1), (1, 1), (-1, 1), (-1, -1), (1, -1))
+
+
+def ordered_search(
+    occ: np.ndarray, start: tuple[int, int], goal: tuple[int, int] | None
+) -> tuple[np.ndarray, list[tuple[int, int]]]:
+    """The kernels' search as specified: open cells popped by ``(f asc, g desc, cell asc)``
+    (any exact priority queue pops that total order in the same sequence; here a lazy
+    ``heapq``), neighbours E N W S NE NW SW SE, float64 sums ``g + 1`` / ``g + sqrt(2)``,
+    the octile heuristic ``(dx - dy) + sqrt(2) dy``; ``goal`` None: Dijkstra.
+
+    Returns the float64 ``g`` of every expanded cell (inf elsewhere) and the path to
+    ``goal`` by the parents (empty without a goal or a path).
+    """
+    import heapq
+
+    ny, nx = occ.shape
+    g = np.full((ny, nx), math.inf)
+    closed = np.zeros((ny, nx), bool)
+    parent: dict[tuple[int, int], tuple[int, int]] = {}
+
+    def h(x: int, y: int) -> float:
+        if goal is None:
+            return 0.0
+        dx, dy = abs(goal[0] - x), abs(goal[1] - y)
+        return (dx - dy) + SQRT2 * dy if dx > dy else (dy - dx) + SQRT2 * dx
+
+    def free(x: int, y: int) -> bool:
+        return 0 <= x < nx and 0 <= y < ny and occ[y, x] == 0
+
+    sx, sy = start
+    if not free(sx, sy) or (goal is not None and not free(*goal)):
+        return np.full((ny, nx), math.inf), []
+    best = {start: 0.0}
+    heap = [(h(sx, sy), -0.0, sy * nx + sx)]
+    while heap:
+        _, ng, c = heapq.heappop(heap)
+        x, y = c % nx, c // nx
+        if closed[y, x] or -ng != best[(x, y)]:
+            continue  # a stale entry: the indexed heap would have updated it
+        closed[y, x] = True
+        gc = g[y, x] = best[(x, y)]
+        if (x, y) == goal:
+            path = [(x, y)]
+            while path[-1] != start:
+                path.append(parent[path[-1]])
+            return g, path[::-1]
+        for d, (dx, dy) in enumerate(_MOVES):
+            bx, by = x + dx, y + dy
+            if not free(bx, by) or closed[by, bx]:
+                continue
+            if d >= 4 and not (free(x + dx, y) and free(x, y + dy)):
+                continue
+            cand = gc + (1.0 if d < 4 else SQRT2)
+            if cand < best.get((bx, by), math.inf):
+                best[(bx, by)] = cand
+                parent[(bx, by)] = (x, y)
+                heapq.heappush(heap, (cand + h(bx, by), -cand, by * nx + bx))
+    return g, []
+
+
+@settings(max_examples=120, deadline=None)
+@given(queries())
+def test_kernels_follow_the_documented_order_exactly(q) -> None:
+    """Same path cell for cell and the same float64 costs bit for bit as the ordered
+    replay: the heap's shape and code are free, the results are not."""
+    occ, start, goal = q
+    ny, nx = occ.shape
+    gs = searcher(nx, ny)
+    _, path = ordered_search(occ, start, goal)
+    got = gs.astar(occ, start, goal)
+    assert [tuple(int(v) for v in c) for c in got.cells] == path
+    field, _ = ordered_search(occ, start, None)
+    assert np.array_equal(gs.cost_field(occ, start, dtype=np.float64), field * RES)
