@@ -134,20 +134,13 @@ def window_min(field: np.ndarray, ix: Any, iy: Any, radius: int = 2) -> Any:
     ``minimum_filter(field, size=2 * radius + 1, mode="nearest")`` at those cells, in
     O(radius**2) per cell and without a grid-sized array.
     """
-    ny, nx = field.shape
-    if np.ndim(ix) == 0 and np.ndim(iy) == 0:
-        x, y = int(ix), int(iy)
-        w = field[max(y - radius, 0) : y + radius + 1, max(x - radius, 0) : x + radius + 1]
-        return float(w.min())
-    x = np.asarray(ix, dtype=np.int64)
-    y = np.asarray(iy, dtype=np.int64)
-    best = None
-    for dy in range(-radius, radius + 1):
-        row = np.clip(y + dy, 0, ny - 1)
-        for dx in range(-radius, radius + 1):
-            v = field[row, np.clip(x + dx, 0, nx - 1)]
-            best = v if best is None else np.minimum(best, v)
-    return best
+    scalar = np.ndim(ix) == 0 and np.ndim(iy) == 0
+    bx, by = np.broadcast_arrays(np.asarray(ix), np.asarray(iy))
+    x = np.ascontiguousarray(bx.ravel(), dtype=np.int64)
+    y = np.ascontiguousarray(by.ravel(), dtype=np.int64)
+    out = np.empty(x.shape[0], dtype=np.float64)
+    kernels.window_min_kernel(field, x, y, radius, out)  # one numba loop
+    return float(out[0]) if scalar else out.astype(field.dtype).reshape(bx.shape)
 
 
 class WindowMin:

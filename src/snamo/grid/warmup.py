@@ -71,6 +71,10 @@ def _search() -> None:
     gs.astar(occ, (0, 0), (3, 3))
     gs.astar(occ, (3, 3), (0, 0), heuristic=field)
     gs.astar_multi(occ, (0, 0), np.array([[3, 3], [2, 3]]))
+    from snamo.grid.search import WindowMin, inf_field
+
+    WindowMin(field)[0, 0]
+    WindowMin(inf_field(frame.shape))[np.array([0]), np.array([1])]
 
 
 _SQUARE = np.array([[1.0, 1.0], [2.0, 1.0], [2.0, 2.0], [1.0, 2.0]])
