@@ -20,7 +20,7 @@ from typer.testing import CliRunner
 from snamo.cli import convert_cmd
 from snamo.errors import ScenarioError
 from snamo.importers import import_file, load_any
-from snamo.importers.namosim_svg import (
+from snamo.importers.svg import (
     FLATTEN_TOL_M,
     SvgError,
     apply,
@@ -164,7 +164,7 @@ PLANNED = [
         marks=pytest.mark.xfail(
             reason="both boxes block the only corridor in series; a single-obstacle plan "
             "(move one, then transit) cannot reach the goal",
-            strict=False,
+            strict=True,
         ),
     ),
     "minimal_nav_only.svg",

@@ -309,7 +309,7 @@ def test_explicit_bounds_are_checked(tmp_path: Path) -> None:
         (20, "    semantic: {fov_deg: 0}", "robot.sensors.semantic.fov_deg", "must be positive"),
         (20, "    semantic: {fov_deg: 361}", "robot.sensors.semantic.fov_deg", "<= 360"),
         (24, "  push_cost: 0.5", "planner.push_cost", "push_cost must be >= 1 (got 0.5)"),
-        (24, "  push_step: 0", "planner.push_step", "push_step must be positive"),
+        (24, "  push_step: 0", "planner.push_step", "push_step must be >= 0.0001"),
         (25, "  time_budget_s: 0", "planner.time_budget_s", "must be positive"),
         (23, "  algorithm: snamoo", "planner.algorithm", "did you mean 'snamo'"),
         (21, "  knows: all", "robot.knows", "expected one of: nothing, walls, everything"),

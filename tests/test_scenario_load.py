@@ -278,7 +278,7 @@ def test_missing_file_names_it(tmp_path: Path) -> None:
     with pytest.raises(ScenarioError) as ei:
         load_scenario(f)
     assert ei.value.source == str(f)
-    assert "nope.yaml" in str(ei.value) and "not found" in str(ei.value)
+    assert "nope.yaml" in str(ei.value) and "no such file" in str(ei.value)
 
 
 @pytest.fixture

@@ -78,7 +78,7 @@ def test_validate_bad_file(tmp_path: Path) -> None:
 def test_validate_missing_file(tmp_path: Path) -> None:
     r = runner.invoke(app, ["validate", str(tmp_path / "nope.yaml")])
     assert r.exit_code == 2
-    assert "nope.yaml" in r.stderr and "not found" in r.stderr
+    assert "nope.yaml: no such file" in " ".join(r.stderr.split())
 
 
 def test_validate_subprocess_exit_code(tmp_path: Path) -> None:

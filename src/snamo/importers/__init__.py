@@ -27,6 +27,7 @@ from typing import Any
 from snamo.errors import ScenarioError
 from snamo.importers._common import Converted, GoalsArg, PathMap, replace_goals
 from snamo.importers._common import repair_start as _repair
+from snamo.scenario.limits import read_text_limited
 from snamo.scenario.load import register_importer
 from snamo.scenario.model import Scenario
 
@@ -50,9 +51,9 @@ def detect_format(path: Path, text: str | None = None) -> str:
     p = Path(path)
     if text is None:
         try:
-            text = p.read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError):
-            return "other"
+            text = read_text_limited(p)
+        except ScenarioError:
+            return "other"  # load_scenario then says why
     if looks_like_svg(p, text):
         return "namosim-svg"
     if looks_like_2019(p, text):
@@ -78,7 +79,7 @@ def _convert(
     from snamo.scenario.yamlpos import load_yaml
 
     source = str(p)
-    data, lines, problems = load_yaml(p.read_text(encoding="utf-8"), source)
+    data, lines, problems = load_yaml(read_text_limited(p), source)
     if problems:
         raise ScenarioError(source, problems)
     if repair and isinstance(data, dict):  # the start repair must see the map's walls

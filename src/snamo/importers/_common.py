@@ -22,6 +22,7 @@ from shapely.geometry import Polygon
 
 from snamo.errors import Problem, ScenarioError
 from snamo.geometry import CONTACT_TOL
+from snamo.scenario.yamlpos import parent_path
 
 #: Goals as given by callers: ``(x, y, yaw_deg)`` (metres, degrees), like the files.
 GoalsArg = Sequence[Sequence[float]]
@@ -53,12 +54,9 @@ class PathMap:
         self.prefixes[snamo_path] = (path, line)
 
     def translate(self, path: str) -> tuple[str, int | None]:
-        best = ""
-        for key in self.prefixes:
-            if len(key) > len(best) and (
-                path == key or path.startswith(key + ".") or path.startswith(key + "[")
-            ):
-                best = key
+        best = path  # the longest prefix: the path itself or its closest ancestor in the map
+        while best and best not in self.prefixes:
+            best = parent_path(best)
         if not best:
             return path, (self.line_of(path) if self.line_of else None)
         new, line = self.prefixes[best]

@@ -35,6 +35,8 @@ from typing import Any, Literal
 import numpy as np
 
 from snamo.errors import Problem, ScenarioError
+from snamo.grid.frame import MAX_CELLS
+from snamo.scenario.limits import MAX_MAP_WALLS, read_text_limited
 from snamo.scenario.yamlpos import load_yaml
 
 Unknown = Literal["occupied", "free"]
@@ -111,12 +113,7 @@ def read_map(path: str | Path) -> RosMap:
     map YAML (or the image) with the line of the bad key."""
     p = Path(path)
     source = str(p)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ScenarioError(source, [Problem("", f"map file not found: {p}")]) from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise ScenarioError(source, [Problem("", f"cannot read the map file: {e}")]) from None
+    text = read_text_limited(p, source, "map file")
     data, lines, problems = load_yaml(text, source)
     if not isinstance(data, dict):
         raise ScenarioError(source, [Problem("", "expected a map_server map YAML (a mapping)")])
@@ -173,12 +170,20 @@ def read_map(path: str | Path) -> RosMap:
 
     try:
         with Image.open(img_path) as img:
+            w, h = img.size
+            if w * h > MAX_CELLS:
+                bad(
+                    "image",
+                    f"the image {img_path.name} has {w} x {h} = {w * h:,} pixels, more than the "
+                    f"grid-cell budget of {MAX_CELLS:,}",
+                )
+                raise ScenarioError(source, problems)
             img.load()
             v = pixel_values(img, str(img_path))
     except FileNotFoundError:
         bad("image", f"image file not found: {img_path}")
         raise ScenarioError(source, problems) from None
-    except (OSError, UnidentifiedImageError) as e:
+    except (OSError, UnidentifiedImageError, Image.DecompressionBombError) as e:
         bad("image", f"cannot read the image {img_path}: {e}")
         raise ScenarioError(source, problems) from None
     if negate:
@@ -233,8 +238,21 @@ def map_walls(
     ox, oy = m.origin
     res = m.resolution
     h = m.height
+    rects = rectangles(m.wall_mask(unknown))
+    if len(rects) > MAX_MAP_WALLS:
+        raise ScenarioError(
+            str(m.yaml_path),
+            [
+                Problem(
+                    "image",
+                    f"the map's occupied cells make {len(rects):,} wall rectangles, more than "
+                    f"the limit of {MAX_MAP_WALLS:,} (a noisy map? clean it or raise "
+                    "occupied_thresh)",
+                )
+            ],
+        )
     walls = []
-    for k, (r0, r1, c0, c1) in enumerate(rectangles(m.wall_mask(unknown))):
+    for k, (r0, r1, c0, c1) in enumerate(rects):
         x0, x1 = _r(ox + c0 * res), _r(ox + c1 * res)
         y0, y1 = _r(oy + (h - r1) * res), _r(oy + (h - r0) * res)
         walls.append({"id": f"{prefix}{k}", "polygon": [[x0, y0], [x1, y0], [x1, y1], [x0, y1]]})

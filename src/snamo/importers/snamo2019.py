@@ -34,6 +34,7 @@ from typing import Any
 
 from snamo.errors import Problem, ScenarioError
 from snamo.importers._common import Converted, GoalsArg, PathMap, replace_goals
+from snamo.scenario.limits import read_text_limited
 from snamo.scenario.yamlpos import LineMap, load_yaml, parent_path
 
 _SENSORS = (("g_fov", "geometric"), ("s_fov", "semantic"))
@@ -72,10 +73,7 @@ def _goals_help(path: Path) -> str:
 def read_sidecar(path: Path) -> tuple[list[list[float]], LineMap]:
     """The goals of a sidecar file; raises :class:`ScenarioError` naming it."""
     source = str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        raise ScenarioError(source, [Problem("", f"cannot read the goals file: {e}")]) from None
+    text = read_text_limited(Path(path), source, "goals file")
     data, lines, problems = load_yaml(text, source)
     goals = data.get("goals") if isinstance(data, dict) else None
     if not isinstance(goals, list) or not goals:
@@ -111,10 +109,7 @@ def convert(path: Path, goals: GoalsArg | None = None) -> Converted:
     """
     p = Path(path)
     source = str(p)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        raise ScenarioError(source, [Problem("", f"cannot read the file: {e}")]) from None
+    text = read_text_limited(p, source)
     data, lines, problems = load_yaml(text, source)
 
     def line_of(q: str) -> int | None:

@@ -14,12 +14,14 @@ import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
+import numpy as np
 import shapely
 from shapely.geometry import Point, Polygon
 
 from snamo.errors import Problem
 from snamo.geometry import CONTACT_TOL
 from snamo.grid.frame import MAX_CELLS, GridFrame
+from snamo.scenario.limits import MAX_OVERLAP_PAIRS
 
 BoundsT = tuple[float, float, float, float]
 
@@ -95,6 +97,8 @@ def polygon_problems(points: Sequence[Sequence[float]], *, convex: bool) -> list
         else:
             what = "the previous point" if j == i + 1 else f"point {i}"
             reasons.append(f"point {j} {_fmt_pt(points[j])} repeats {what}")
+    if len(reasons) > 5:  # one polygon, one short message
+        return [*reasons[:5], f"and {len(reasons) - 5:,} more repeated points"]
     if reasons:
         return reasons
     poly = Polygon(points)
@@ -195,20 +199,26 @@ def _overlap_area(a: Polygon, b: Polygon) -> float:
     return float(shapely.area(shapely.intersection(a, b)))
 
 
-def _robot_hits(
-    xy: tuple[float, float], radius: float, entities: Sequence[Entity], polys: dict[str, Polygon]
-) -> list[tuple[Entity, float]]:
-    """Entities the robot disc at ``xy`` overlaps (distance to centre < radius - CONTACT_TOL)."""
-    pt = Point(xy)
-    hits = []
-    for e in entities:
-        poly = polys.get(e.path)
-        if poly is None:
-            continue
-        d = float(shapely.distance(pt, poly))
-        if d < radius - CONTACT_TOL:
-            hits.append((e, d))
-    return hits
+class _Near:
+    """Which of some entities a robot disc overlaps, through a spatial index."""
+
+    def __init__(self, entities: Sequence[Entity], polys: dict[str, Polygon]) -> None:
+        self.entities = [e for e in entities if e.path in polys]
+        self.polys = [polys[e.path] for e in self.entities]
+        self.tree = shapely.STRtree(self.polys)
+
+    def hits(self, xy: tuple[float, float], radius: float) -> list[tuple[Entity, float]]:
+        """Entities the disc at ``xy`` overlaps (distance to centre < radius - CONTACT_TOL)."""
+        reach = radius - CONTACT_TOL
+        if reach <= 0 or not self.entities:
+            return []
+        pt = Point(xy)
+        out = []
+        for i in sorted(int(k) for k in self.tree.query(pt, "dwithin", distance=reach)):
+            d = float(shapely.distance(pt, self.polys[i]))
+            if d < reach:
+                out.append((self.entities[i], d))
+        return out
 
 
 def _hit_text(e: Entity, d: float) -> str:
@@ -219,6 +229,61 @@ def _hit_text(e: Entity, d: float) -> str:
 def _inside(xy: Sequence[float], b: BoundsT) -> bool:
     t = CONTACT_TOL
     return b[0] - t <= xy[0] <= b[2] + t and b[1] - t <= xy[1] <= b[3] + t
+
+
+def _candidate_pairs(
+    obstacles: Sequence[Entity], others: Sequence[Entity], polys: dict[str, Polygon]
+) -> list[tuple[int, int]] | None:
+    """(obstacle, other) index pairs whose polygons intersect, in order; None when more than
+    :data:`MAX_OVERLAP_PAIRS` pairs of bounding boxes meet (the work would not be bounded)."""
+    tree = shapely.STRtree([polys[e.path] for e in others])
+    mine = np.array([polys[o.path] for o in obstacles], dtype=object)
+    theirs = np.array([polys[e.path] for e in others], dtype=object)
+    out: list[tuple[int, int]] = []
+    seen = 0
+    for start in range(0, len(obstacles), 256):
+        chunk = mine[start : start + 256]
+        a, b = tree.query(chunk)  # bounding boxes only: cheap, and what the rest costs
+        seen += len(a)
+        if seen > MAX_OVERLAP_PAIRS:
+            return None
+        hit = shapely.intersects(chunk[a], theirs[b])
+        out.extend((int(i) + start, int(k)) for i, k in zip(a[hit], b[hit], strict=True))
+    out.sort()
+    return out
+
+
+def _overlaps(
+    obstacles: Sequence[Entity], walls: Sequence[Entity], polys: dict[str, Polygon]
+) -> list[Problem]:
+    """Obstacles overlapping a wall or another obstacle (each obstacle pair once)."""
+    if not obstacles:
+        return []
+    others = [*walls, *obstacles]
+    pairs = _candidate_pairs(obstacles, others, polys)
+    if pairs is None:
+        return [
+            Problem(
+                "world.obstacles",
+                f"more than {MAX_OVERLAP_PAIRS:,} pairs of obstacles and walls have meeting "
+                "bounding boxes: too many to check for overlaps",
+            )
+        ]
+    out = []
+    for j, k in pairs:
+        o, other = obstacles[j], others[k]
+        if k >= len(walls) and k - len(walls) >= j:
+            continue  # each obstacle pair once, at the later one
+        a = _overlap_area(polys[o.path], polys[other.path])
+        if a > CONTACT_TOL**2:
+            out.append(
+                Problem(
+                    f"{o.path}.polygon",
+                    f"obstacle {o.id!r} overlaps {other.kind} {other.id!r} ({other.path}) by "
+                    f"{a:.3g} m² (touching is allowed, overlapping is not)",
+                )
+            )
+    return out
 
 
 def check_geometry(parts: Parts) -> CheckResult:
@@ -241,27 +306,7 @@ def check_geometry(parts: Parts) -> CheckResult:
 
     walls = [w for w in parts.walls if w.path in polys]
     obstacles = [o for o in parts.obstacles if o.path in polys]
-    area_tol = CONTACT_TOL**2
-    if obstacles:
-        others = walls + obstacles
-        tree = shapely.STRtree([polys[e.path] for e in others])
-        order = {o.path: j for j, o in enumerate(obstacles)}
-        for j, o in enumerate(obstacles):
-            po = polys[o.path]
-            for k in sorted(int(i) for i in tree.query(po, predicate="intersects")):
-                other = others[k]
-                if other.kind == "obstacle" and order[other.path] >= j:
-                    continue  # each obstacle pair once, at the later one
-                a = _overlap_area(po, polys[other.path])
-                if a > area_tol:
-                    problems.append(
-                        Problem(
-                            f"{o.path}.polygon",
-                            f"obstacle {o.id!r} overlaps {other.kind} {other.id!r} "
-                            f"({other.path}) by {a:.3g} m² (touching is allowed, "
-                            "overlapping is not)",
-                        )
-                    )
+    problems.extend(_overlaps(obstacles, walls, polys))
 
     if parts.bounds_given:
         bounds = parts.bounds
@@ -274,7 +319,7 @@ def check_geometry(parts: Parts) -> CheckResult:
     if parts.start is not None:
         sxy = (parts.start[0], parts.start[1])
         if r is not None:
-            hits = _robot_hits(sxy, r, walls + obstacles, polys)
+            hits = _Near(walls + obstacles, polys).hits(sxy, r)
             for e, d in hits:
                 problems.append(
                     Problem(
@@ -290,10 +335,11 @@ def check_geometry(parts: Parts) -> CheckResult:
                     f"the start {_fmt_pt(sxy)} is outside the world bounds {_fmt_bounds(bounds)}",
                 )
             )
+    near_walls = _Near(walls, polys)
     for gpath, g in parts.goals:
         gxy = (g[0], g[1])
         if r is not None:
-            for e, d in _robot_hits(gxy, r, walls, polys):
+            for e, d in near_walls.hits(gxy, r):
                 problems.append(
                     Problem(
                         gpath,

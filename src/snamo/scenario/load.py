@@ -7,6 +7,10 @@ at once in one :class:`~snamo.errors.ScenarioError`:
 2. structure, types and value ranges (pydantic, :mod:`snamo.scenario.schema`);
 3. geometry across entries (:mod:`snamo.scenario.checks`), on the entries that passed 2.
 
+Every pass honours the limits of :mod:`snamo.scenario.limits` (file size, YAML nesting
+and alias expansion, number ranges, the grid-cell budget), so that hostile files are
+refused quickly with a message naming the field.
+
 Other formats plug in through :data:`IMPORTERS`: a detector ``(path, raw_text) -> bool``
 and a converter ``path -> snamo/1 dict``; the dict then goes through
 :func:`scenario_from_dict`, i.e. through all of the validation above.
@@ -30,9 +34,16 @@ from shapely.geometry import Polygon
 from snamo.errors import Problem, ScenarioError
 from snamo.geometry import Pose, wrap_angle
 from snamo.scenario.checks import Entity, Parts, check_geometry
-from snamo.scenario.model import PlannerSettings, RobotSpec, Scenario, SensorSpec
-from snamo.scenario.schema import FORMAT, ScenarioFile, SensorModel
-from snamo.scenario.yamlpos import LineMap, join_path, load_yaml, parent_path
+from snamo.scenario.limits import MAX_COORD, read_text_limited
+from snamo.scenario.model import (
+    PlannerSettings,
+    RobotSpec,
+    Scenario,
+    SensorSpec,
+    SocialCostSettings,
+)
+from snamo.scenario.schema import FORMAT, ScenarioFile, SensorModel, SocialCostModel
+from snamo.scenario.yamlpos import YAML12_FLOAT, LineMap, join_path, load_yaml, parent_path
 from snamo.world.world import Obstacle, TabooZone, Wall, World
 
 Detector = Callable[[Path, str], bool]
@@ -87,15 +98,10 @@ def load_scenario(path: str | Path | None = None) -> Scenario:
 
     p = Path(path).expanduser()
     if not p.exists():
-        raise ScenarioError(str(p), [Problem("", f"file not found: {p}")])
+        raise ScenarioError(str(p), [Problem("", "no such file")])
     if not p.is_file():
         raise ScenarioError(str(p), [Problem("", f"not a file: {p}")])
-    try:
-        text = p.read_text(encoding="utf-8")
-    except UnicodeDecodeError as e:
-        raise ScenarioError(str(p), [Problem("", f"not a UTF-8 text file ({e.reason})")]) from None
-    except OSError as e:
-        raise ScenarioError(str(p), [Problem("", f"cannot read the file: {e.strerror}")]) from None
+    text = read_text_limited(p)
 
     is_yaml = p.suffix.lower() in _YAML_SUFFIXES
     parsed: tuple[Any, LineMap, list[Problem]] | None = None
@@ -193,6 +199,7 @@ def expand_map(
         p = (base_dir if base_dir is not None else Path.cwd()) / p
     try:
         m = read_map(p)
+        new = map_walls(m, unknown)
     except ScenarioError as e:
         world = {**world, "walls": walls}
         text = "; ".join(str(q) for q in e.problems)
@@ -201,7 +208,6 @@ def expand_map(
             lines,
             [Problem("world.map", f"in the map file {e.source}: {text}")],
         )
-    new = map_walls(m, unknown)
     out = {k: v for k, v in world.items() if k not in ("map", "map_unknown")}
     out["walls"] = [*walls, *new]
     if world.get("bounds") is None:
@@ -245,7 +251,7 @@ def _validate(
     except ValidationError as e:
         errs = e.errors(include_url=False)
         bad = [tuple(err["loc"]) for err in errs]
-        problems.extend(_translate(err) for err in errs)
+        problems.extend(_translate(err, lines.quoted) for err in errs)
 
     parts = _collect_parts(data, bad)
     result = check_geometry(parts)
@@ -303,6 +309,8 @@ def _describe(v: Any) -> str:
         return f"the boolean {str(v).lower()}"
     if isinstance(v, str):
         return f"the string {v!r}"
+    if isinstance(v, int) and abs(v) >= 10**20:
+        return f"a number of {len(str(abs(v)))} digits"
     if isinstance(v, int | float):
         return f"the number {v!r}"
     if isinstance(v, list):
@@ -387,8 +395,24 @@ def _bound_text(op: str, limit: float) -> str:
     return f"must be {op} {limit:g}"
 
 
-def _translate(err: Any) -> Problem:
-    """One pydantic error -> one :class:`Problem` with a human message."""
+def _number_hint(value: str, quoted: bool) -> str:
+    """Why a string that reads as a number is not one, or ``""``."""
+    if not _is_number(value):
+        return ""
+    if quoted:
+        return " (remove the quotes)"
+    if YAML12_FLOAT.match(value) or re.fullmatch(r"[-+]?[0-9]+", value):
+        return " (a string holding a number; give the number itself)"
+    return (
+        " (YAML does not read this spelling as a number: write digits with an optional "
+        "dot and exponent, such as 1000.5 or 1.5e3)"
+    )
+
+
+def _translate(err: Any, quoted: set[str] | frozenset[str] = frozenset()) -> Problem:
+    """One pydantic error -> one :class:`Problem` with a human message.
+
+    ``quoted`` holds the paths of the file's quoted scalars (for "remove the quotes")."""
     loc = tuple(err["loc"])
     typ = err["type"]
     ctx = err.get("ctx") or {}
@@ -421,11 +445,17 @@ def _translate(err: Any) -> Problem:
         if close:
             msg += f" (did you mean {close[0]!r}?)"
         return Problem(path, msg)
+    if typ == "float_type" and isinstance(value, int) and not isinstance(value, bool):
+        return Problem(  # an int too large for a float
+            path,
+            f"{_describe(value)} is out of range: numbers in a scenario must be within "
+            f"±{MAX_COORD:g}",
+        )
     if typ in _EXPECTED:
         expected = _shape(loc) if typ == "list_type" else None
         msg = f"wrong type: expected {expected or _EXPECTED[typ]}, got {_describe(value)}"
-        if typ == "float_type" and isinstance(value, str) and _is_number(value):
-            msg += " (remove the quotes)"
+        if typ in ("float_type", "int_type") and isinstance(value, str):
+            msg += _number_hint(value, path in quoted)
         return Problem(path, msg)
     if typ in ("too_short", "too_long"):
         n = ctx.get("actual_length", len(value) if isinstance(value, list) else "?")
@@ -449,7 +479,8 @@ def _translate(err: Any) -> Problem:
         op, name = ops[typ]
         return Problem(path, f"{key} {_bound_text(op, ctx[name])} (got {value!r}){hint}")
     if typ == "finite_number":
-        return Problem(path, f"must be a finite number, got {value!r}")
+        spelled = {"inf": ".inf", "-inf": "-.inf", "nan": ".nan"}.get(repr(value), repr(value))
+        return Problem(path, f"must be a finite number, got {spelled}")
     msg = str(err.get("msg", typ))
     return Problem(path, msg.removeprefix("Value error, "))
 
@@ -570,7 +601,9 @@ def _build(
         knows=r.knows,
     )
     p = m.planner
-    planner = PlannerSettings(p.algorithm, p.push_step, p.push_cost, p.time_budget_s, p.max_moves)
+    planner = PlannerSettings(
+        p.algorithm, p.push_step, p.push_cost, p.time_budget_s, p.max_moves, _social(p.social_cost)
+    )
     return Scenario(
         name=m.name,
         resolution=m.resolution,
@@ -580,3 +613,15 @@ def _build(
         description=m.description,
         source=src,
     )
+
+
+def _social(m: SocialCostModel | None) -> SocialCostSettings:
+    """``planner.social_cost`` as settings: the layer's keys that the file gives."""
+    if m is None:
+        return SocialCostSettings()
+    layer = []
+    for key in ("decay", "decay_length", "spur_ratio", "spur_length", "table", "aggregate"):
+        v = getattr(m, key)
+        if v is not None:
+            layer.append((key, tuple(tuple(p) for p in v) if key == "table" else v))
+    return SocialCostSettings(m.weight, m.auto_taboo, tuple(layer))

@@ -8,9 +8,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
 from snamo.geometry import Pose
+from snamo.scenario.limits import MAX_TIME_BUDGET_S, MIN_PUSH_STEP
 from snamo.world.world import World
 
 Knows = Literal["nothing", "walls", "everything"]
@@ -44,16 +45,19 @@ class RobotSpec:
 #: push length and the lower bounds of the obstacle ordering admissible.
 PLANNER_LIMITS: dict[str, tuple[tuple[str, float], ...]] = {
     "push_cost": ((">=", 1.0),),
-    "push_step": ((">", 0.0),),
-    "time_budget_s": ((">", 0.0),),
+    "push_step": ((">=", MIN_PUSH_STEP),),
+    "time_budget_s": ((">", 0.0), ("<=", MAX_TIME_BUDGET_S)),
     "max_moves": ((">=", 1), ("<=", 2)),
     "manip_clearance": ((">=", 0.0),),
     "max_push": ((">", 0.0),),
+    "social_weight": ((">=", 0.0),),
+    "auto_taboo": ((">", 0.0), ("<=", 1.0)),
 }
 
 PLANNER_LIMIT_WHY = {
     "push_cost": "a push of length L costs push_cost * L, so push_cost must be at least 1",
     "max_moves": "a plan moves 1 obstacle (the paper) or 2 (the two-move extension)",
+    "auto_taboo": "a threshold on the social cost, which lies in [0, 1]",
 }
 
 _OPS = {">": float.__gt__, ">=": float.__ge__, "<": float.__lt__, "<=": float.__le__}
@@ -79,6 +83,21 @@ def pydantic_limits(key: str) -> dict[str, float]:
 
 
 @dataclass(frozen=True)
+class SocialCostSettings:
+    """``planner.social_cost``: the social placement cost (beyond the paper).
+
+    A plan pays ``weight * placement cost`` of the moved obstacle's final
+    footprint (``snamo.social.layer``); ``auto_taboo`` turns cells whose cost is at
+    least this threshold into taboo cells; ``layer`` holds the layer's own
+    settings as written in the file (``decay``, ``decay_length``, ``spur_ratio``,
+    ``spur_length``, ``table``, ``aggregate``: ``SocialCostParams`` fields)."""
+
+    weight: float = 0.0
+    auto_taboo: float | None = None
+    layer: tuple[tuple[str, Any], ...] = ()
+
+
+@dataclass(frozen=True)
 class PlannerSettings:
     """``planner:`` section of a scenario file. ``push_step`` None means the grid resolution."""
 
@@ -88,6 +107,7 @@ class PlannerSettings:
     time_budget_s: float = 10.0
     #: Obstacles one plan may move: 1 as in the paper, 2 for two-move plans (extension).
     max_moves: int = 1
+    social_cost: SocialCostSettings = field(default_factory=SocialCostSettings)
 
 
 @dataclass

@@ -4,11 +4,14 @@ These models mirror the file, key for key (yaw in degrees, points as lists).
 They check only what one value (or one small record) can tell; the geometry
 across entries (overlaps, collisions, bounds, grid size) is in
 :mod:`snamo.scenario.checks`. Strict-ish types: a string where a number is
-expected is an error, ints are accepted for floats, NaN and infinities are not.
+expected is an error, ints are accepted for floats, NaN and infinities are not, and
+every number is within ±:data:`~snamo.scenario.limits.MAX_COORD` (the other limits
+are in :mod:`snamo.scenario.limits`).
 """
 
 from __future__ import annotations
 
+import itertools
 from typing import Annotated, Any, Literal
 
 from pydantic import (
@@ -20,6 +23,7 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
+from snamo.scenario.limits import MAX_COORD, MAX_RESOLUTION, MIN_RESOLUTION
 from snamo.scenario.model import PlannerSettings, pydantic_limits
 
 FORMAT = "snamo/1"
@@ -42,7 +46,31 @@ def _check_bounds(b: list[float]) -> list[float]:
     return b
 
 
-Num = Annotated[float, Field(strict=True, allow_inf_nan=False)]
+def _sane(v: float) -> float:
+    if abs(v) > MAX_COORD:
+        raise PydanticCustomError(
+            "out_of_range",
+            "{value} is out of range: numbers in a scenario must be within ±{limit}",
+            {"value": f"{v:g}", "limit": f"{MAX_COORD:g}"},
+        )
+    return v
+
+
+def _at_least(minimum: float, what: str) -> AfterValidator:
+    def check(v: float) -> float:
+        if 0 < v < minimum:
+            raise PydanticCustomError(
+                "too_fine",
+                "{what} must be at least {minimum} m (got {value})",
+                {"what": what, "minimum": f"{minimum:g}", "value": f"{v:g}"},
+            )
+        return v
+
+    return AfterValidator(check)
+
+
+#: A finite number within ±MAX_COORD (coordinates, angles, ranges, costs: every number).
+Num = Annotated[float, Field(strict=True, allow_inf_nan=False), AfterValidator(_sane)]
 Point = Annotated[list[Num], Field(min_length=2, max_length=2)]
 PoseDeg = Annotated[list[Num], Field(min_length=3, max_length=3)]
 Bounds = Annotated[list[Num], Field(min_length=4, max_length=4), AfterValidator(_check_bounds)]
@@ -115,17 +143,44 @@ class RobotModel(_Model):
     knows: Literal["nothing", "walls", "everything"] = "walls"
 
 
+PushStep = Annotated[Num, Field(**pydantic_limits("push_step"))]  # >= MIN_PUSH_STEP
+
+
+def _check_table(t: list[list[float]]) -> list[list[float]]:
+    xs = [p[0] for p in t]
+    if any(b <= a for a, b in itertools.pairwise(xs)) or any(x < 0 for x in xs):
+        raise PydanticCustomError(
+            "table_order", "clearances must be >= 0 and strictly increasing (got {xs})", {"xs": xs}
+        )
+    if any(not (0.0 < p[1] <= 1.0) for p in t):
+        raise PydanticCustomError("table_value", "values must be in (0, 1]", {})
+    return t
+
+
+class SocialCostModel(_Model):
+    """``planner.social_cost``: the weight, auto-taboo threshold and the layer's settings
+    (None: the layer's default, see snamo.social.layer)."""
+
+    weight: Annotated[Num, Field(**pydantic_limits("social_weight"))] = 0.0
+    auto_taboo: Annotated[Num, Field(**pydantic_limits("auto_taboo"))] | None = None
+    decay: Annotated[Num, Field(gt=0.0, le=1.0)] | None = None
+    decay_length: Annotated[Num, Field(gt=0.0)] | None = None
+    spur_ratio: Annotated[Num, Field(ge=0.0)] | None = None
+    spur_length: Annotated[Num, Field(ge=0.0)] | None = None
+    table: Annotated[list[Point], Field(min_length=1), AfterValidator(_check_table)] | None = None
+    aggregate: Literal["sum", "mean", "max"] | None = None
+
+
 class PlannerModel(_Model):
     algorithm: Literal["navigation", "namo", "snamo"] = _PLANNER_DEFAULTS.algorithm
     # Ranges: snamo.scenario.model.PLANNER_LIMITS, shared with planner specs.
-    push_step: Annotated[Num, Field(**pydantic_limits("push_step"))] | None = (
-        _PLANNER_DEFAULTS.push_step
-    )
+    push_step: PushStep | None = _PLANNER_DEFAULTS.push_step
     push_cost: Annotated[Num, Field(**pydantic_limits("push_cost"))] = _PLANNER_DEFAULTS.push_cost
     time_budget_s: Annotated[Num, Field(**pydantic_limits("time_budget_s"))] = (
         _PLANNER_DEFAULTS.time_budget_s
     )
     max_moves: Annotated[int, Field(**pydantic_limits("max_moves"))] = _PLANNER_DEFAULTS.max_moves
+    social_cost: SocialCostModel | None = None
 
 
 class ScenarioFile(_Model):
@@ -134,7 +189,9 @@ class ScenarioFile(_Model):
     format: Literal["snamo/1"]
     name: Annotated[str, Field(min_length=1)]
     description: str = ""
-    resolution: Annotated[Num, Field(gt=0.0)]
+    resolution: Annotated[
+        Num, Field(gt=0.0, le=MAX_RESOLUTION), _at_least(MIN_RESOLUTION, "resolution")
+    ]
     world: WorldModel
     robot: RobotModel
     planner: PlannerModel = Field(default_factory=PlannerModel)

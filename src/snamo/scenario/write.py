@@ -73,6 +73,14 @@ def scenario_to_dict(s: Scenario) -> dict[str, Any]:
     planner["time_budget_s"] = s.planner.time_budget_s
     if s.planner.max_moves != 1:
         planner["max_moves"] = s.planner.max_moves
+    sc = s.planner.social_cost
+    if sc.weight or sc.auto_taboo is not None or sc.layer:
+        social: dict[str, Any] = {"weight": sc.weight}
+        if sc.auto_taboo is not None:
+            social["auto_taboo"] = sc.auto_taboo
+        for key, v in sc.layer:
+            social[key] = [list(p) for p in v] if key == "table" else v
+        planner["social_cost"] = social
     return {
         "format": FORMAT,
         "name": s.name,

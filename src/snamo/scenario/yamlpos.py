@@ -1,25 +1,70 @@
-"""YAML loading that remembers where each value was written.
+"""YAML loading that remembers where each value was written, with limits.
 
-:func:`load_yaml` parses a document and composes its node tree to build a
-:class:`LineMap` from field paths (``world.obstacles[1].polygon``) to 1-based
-line numbers, so that validation errors can point at the line.
+:func:`load_yaml` parses a document once (libyaml's event parser when available),
+composes its node tree in Python to build a :class:`LineMap` from field paths
+(``world.obstacles[1].polygon``) to 1-based line numbers, and refuses, naming the
+field and line, what would make the rest of the pipeline slow or crash: nesting
+deeper than :data:`~snamo.scenario.limits.MAX_YAML_DEPTH`, more than
+:data:`~snamo.scenario.limits.MAX_YAML_NODES` nodes once aliases are expanded (alias
+bombs), recursive aliases, scalars longer than
+:data:`~snamo.scenario.limits.MAX_SCALAR_CHARS`, values no constructor can read.
+
+Floats are resolved as YAML 1.2 (core schema) does: ``1e3``, ``1E3``, ``.5``,
+``5.``, ``-0.5e-3``, ``+1.0``, ``.inf``, ``-.inf``, ``.nan``; other scalars as
+PyYAML's safe loader (YAML 1.1) does.
 """
 
 from __future__ import annotations
 
+import gc
 import re
 from typing import Any
 
 import yaml
+from yaml.composer import Composer
+from yaml.constructor import ConstructorError, SafeConstructor
+from yaml.events import AliasEvent
+from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
+from yaml.resolver import Resolver
 
 from snamo.errors import Problem, ScenarioError
+from snamo.scenario.limits import MAX_SCALAR_CHARS, MAX_YAML_DEPTH, MAX_YAML_NODES
+
+try:
+    from yaml._yaml import CParser as _EventParser
+except ImportError:  # pragma: no cover - PyYAML without libyaml
+    from yaml.parser import Parser
+    from yaml.reader import Reader
+    from yaml.scanner import Scanner
+
+    class _EventParser(Reader, Scanner, Parser):  # type: ignore[no-redef]
+        def __init__(self, stream: str) -> None:
+            Reader.__init__(self, stream)
+            Scanner.__init__(self)
+            Parser.__init__(self)
+
+
+FLOAT_TAG = "tag:yaml.org,2002:float"
+
+#: A YAML 1.2 core-schema float that is not an integer (integers resolve as ints).
+YAML12_FLOAT = re.compile(
+    r"""^(?:[-+]?(?:(?:\.[0-9]+|[0-9]+\.[0-9]*)(?:[eE][-+]?[0-9]+)?|[0-9]+[eE][-+]?[0-9]+)
+    |[-+]?\.(?:inf|Inf|INF)
+    |\.(?:nan|NaN|NAN))$""",
+    re.X,
+)
 
 
 class LineMap(dict[str, int]):
     """Field path -> 1-based line. A mapping entry maps to its key's line, a list item to its own.
 
-    The root path is ``""``.
+    The root path is ``""``. ``quoted`` holds the paths of quoted scalars (``"0.1"``).
     """
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        src = args[0] if args else None
+        self.quoted: set[str] = set(src.quoted) if isinstance(src, LineMap) else set()
 
     def find(self, path: str) -> int | None:
         """Line of ``path``, or of its closest ancestor that has one (e.g. for a missing key)."""
@@ -48,51 +93,167 @@ def join_path(parent: str, key: object) -> str:
     return f"{parent}.{key}" if parent else str(key)
 
 
-class SnamoYamlLoader(yaml.SafeLoader):
-    """SafeLoader that also reads ``1e-3`` (no dot) as a float, as YAML 1.2 does."""
+class _Refused(Exception):
+    """A broken limit: one problem at ``path``, ``line``."""
+
+    def __init__(self, path: str, message: str, line: int | None) -> None:
+        super().__init__(message)
+        self.problem = Problem(path, message, line)
 
 
-SnamoYamlLoader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?[0-9][0-9_]*[eE][-+]?[0-9]+$"),
-    list("-+0123456789"),
-)
+def _scalar_key(node: Node) -> str:
+    if isinstance(node, ScalarNode):
+        v = str(node.value)
+        return v if len(v) <= 40 else v[:40] + "..."
+    return f"<{node.tag}>"
 
 
-def _scalar_key(node: yaml.Node) -> str:
-    return str(node.value) if isinstance(node, yaml.ScalarNode) else f"<{node.tag}>"
+class SnamoYamlLoader(Composer, _EventParser, SafeConstructor, Resolver):  # type: ignore[misc]
+    """Safe loader: libyaml events, a Python composer with limits, YAML 1.2 floats."""
 
+    def __init__(self, stream: str) -> None:
+        _EventParser.__init__(self, stream)
+        Composer.__init__(self)
+        SafeConstructor.__init__(self)
+        Resolver.__init__(self)
+        self.lines = LineMap()
+        self.problems: list[Problem] = []
+        self.composed = 0
+        self.aliases = 0
+        self.node_paths: dict[int, str] = {}  # id(node) -> the first path it was composed at
+        self._paths: list[str] = []
 
-def _walk(node: yaml.Node, path: str, lines: LineMap, problems: list[Problem], depth: int) -> None:
-    if depth > 64:  # recursive aliases
-        return
-    if isinstance(node, yaml.MappingNode):
+    # -- composing, with paths, lines and limits
+    def compose_node(self, parent: Node | None, index: Any) -> Node:
+        if parent is None:
+            path = ""
+        else:
+            base = self._paths[-1]
+            if index is None:  # a mapping key
+                path = join_path(base, "<key>")
+            else:
+                path = join_path(base, index if isinstance(index, int) else _scalar_key(index))
+        event = self.peek_event()
+        if isinstance(event, AliasEvent):
+            self.aliases += 1
+        line = event.start_mark.line + 1
+        if index is not None and not isinstance(index, int):
+            line = index.start_mark.line + 1  # a mapping entry: its key's line
+        if index is not None:
+            self.lines.setdefault(path, line)
+        if len(self._paths) >= MAX_YAML_DEPTH:
+            msg = f"nested deeper than {MAX_YAML_DEPTH} levels (a scenario needs 6)"
+            raise _Refused(path, msg, line)
+        self.composed += 1
+        if self.composed > MAX_YAML_NODES:
+            raise _Refused(path, f"the document has more than {MAX_YAML_NODES:,} values", line)
+        self._paths.append(path)
+        try:
+            node = super().compose_node(parent, index)
+        finally:
+            self._paths.pop()
+        self.node_paths.setdefault(id(node), path)
+        if isinstance(node, ScalarNode):
+            if len(node.value) > MAX_SCALAR_CHARS:
+                what = "key" if index is None else "value"
+                n = len(node.value)
+                msg = (
+                    f"a {what} of {n:,} characters is longer than the limit of {MAX_SCALAR_CHARS:,}"
+                )
+                raise _Refused(path, msg, line)
+            if node.style in ('"', "'") and index is not None:
+                self.lines.quoted.add(path)
+        elif isinstance(node, MappingNode):
+            self._duplicates(node, path)
+        return node
+
+    def _duplicates(self, node: MappingNode, path: str) -> None:
         seen: dict[str, int] = {}
-        for key_node, value_node in node.value:
+        for key_node, _ in node.value:
             key = _scalar_key(key_node)
-            sub = join_path(path, key)
-            line = key_node.start_mark.line + 1
-            if key in seen and key != "<<":
-                problems.append(
+            full = str(key_node.value) if isinstance(key_node, ScalarNode) else key
+            kline = key_node.start_mark.line + 1
+            if full in seen and key != "<<":
+                self.problems.append(
                     Problem(
-                        sub,
-                        f"duplicate key {key!r} (first on line {seen[key]}); "
+                        join_path(path, key),
+                        f"duplicate key {key!r} (first on line {seen[full]}); "
                         "YAML would silently keep only the last one",
-                        line,
+                        kline,
                     )
                 )
-            seen[key] = line
-            lines[sub] = line  # YAML keeps the last of duplicate keys: so do we
-            _walk(value_node, sub, lines, problems, depth + 1)
-    elif isinstance(node, yaml.SequenceNode):
-        for i, item in enumerate(node.value):
-            sub = join_path(path, i)
-            lines.setdefault(sub, item.start_mark.line + 1)
-            _walk(item, sub, lines, problems, depth + 1)
+            seen[full] = kline
+            self.lines[join_path(path, key)] = kline  # YAML keeps the last: so do we
+
+    # -- constructing: any failure is a YAML error at the node's line
+    def construct_object(self, node: Node, deep: bool = False) -> Any:
+        try:
+            return super().construct_object(node, deep)
+        except yaml.YAMLError:
+            raise
+        except Exception as e:
+            where = self.node_paths.get(id(node), "")
+            msg = f"cannot read the value {_scalar_key(node)!r} ({e})"
+            raise _Refused(where, msg, node.start_mark.line + 1) from None
+
+
+# YAML 1.2 floats instead of YAML 1.1's (which need a dot, and a sign in the exponent)
+SnamoYamlLoader.yaml_implicit_resolvers = {
+    k: [(tag, rx) for tag, rx in v if tag != FLOAT_TAG]
+    for k, v in Resolver.yaml_implicit_resolvers.items()
+}
+SnamoYamlLoader.add_implicit_resolver(FLOAT_TAG, YAML12_FLOAT, list("-+0123456789."))
+
+
+def _children(node: Node) -> list[Node]:
+    if isinstance(node, SequenceNode):
+        return list(node.value)
+    if isinstance(node, MappingNode):
+        return [n for kv in node.value for n in kv]
+    return []
+
+
+def check_expansion(root: Node, paths: dict[int, str] | None = None) -> None:
+    """Refuse recursive aliases and documents that aliases expand beyond the limits.
+
+    Counts every node as many times as aliases repeat it (what a traversal of the loaded
+    data visits) without expanding anything: linear in the composed nodes.
+    """
+    paths = paths if paths is not None else {}
+    size: dict[int, int] = {}
+    depth: dict[int, int] = {}
+    open_: set[int] = set()
+    stack: list[tuple[Node, bool]] = [(root, False)]
+    while stack:
+        node, done = stack.pop()
+        k = id(node)
+        if done:
+            open_.discard(k)
+            kids = _children(node)
+            size[k] = 1 + sum(size[id(c)] for c in kids)
+            depth[k] = 1 + max((depth[id(c)] for c in kids), default=0)
+            line = node.start_mark.line + 1
+            if size[k] > MAX_YAML_NODES:
+                msg = f"aliases expand the document to more than {MAX_YAML_NODES:,} values"
+                raise _Refused(paths.get(k, ""), msg + " (an alias bomb?)", line)
+            if depth[k] > MAX_YAML_DEPTH:
+                msg = f"aliases nest the document deeper than {MAX_YAML_DEPTH} levels"
+                raise _Refused(paths.get(k, ""), msg, line)
+            continue
+        if k in size:
+            continue
+        if k in open_:
+            line = node.start_mark.line + 1
+            msg = "an alias refers to a collection that contains it (a recursive structure)"
+            raise _Refused(paths.get(k, ""), msg, line)
+        open_.add(k)
+        stack.append((node, True))
+        stack.extend((c, False) for c in _children(node) if id(c) not in size)
 
 
 def yaml_error_problem(e: yaml.YAMLError) -> Problem:
     """One :class:`Problem` describing a PyYAML error, with the line of its mark."""
+    kind = "YAML error" if isinstance(e, ConstructorError) else "YAML syntax error"
     if isinstance(e, yaml.MarkedYAMLError):
         mark = e.problem_mark or e.context_mark
         what = e.problem or e.context or str(e)
@@ -104,7 +265,7 @@ def yaml_error_problem(e: yaml.YAMLError) -> Problem:
             if cm is not None and (mark is None or cm.line != mark.line):
                 ctx += f" started on line {cm.line + 1}"
             what += f", {ctx}"
-        return Problem("", f"YAML syntax error: {what}", mark.line + 1 if mark else None)
+        return Problem("", f"{kind}: {what}", mark.line + 1 if mark else None)
     return Problem("", f"YAML error: {e}")
 
 
@@ -112,16 +273,25 @@ def load_yaml(text: str, source: str) -> tuple[Any, LineMap, list[Problem]]:
     """Parse one YAML document.
 
     Returns the data, the line map and non-fatal problems (duplicate keys).
-    Raises :class:`ScenarioError` on a syntax error.
+    Raises :class:`ScenarioError` on a syntax error or a broken limit.
     """
+    loader = SnamoYamlLoader(text)
+    was_enabled = gc.isenabled()
+    gc.disable()  # the tree is acyclic until constructed; collections only cost time here
     try:
-        data = yaml.load(text, Loader=SnamoYamlLoader)  # a SafeLoader subclass
-        root = yaml.compose(text, Loader=SnamoYamlLoader)
+        root = loader.get_single_node()
+        if root is None:
+            return None, loader.lines, loader.problems
+        if loader.aliases:  # otherwise the composed count and depth are the expanded ones
+            check_expansion(root, loader.node_paths)
+        data = loader.construct_document(root)
+    except _Refused as e:
+        raise ScenarioError(source, [e.problem]) from None
     except yaml.YAMLError as e:
         raise ScenarioError(source, [yaml_error_problem(e)]) from None
-    lines = LineMap()
-    problems: list[Problem] = []
-    if root is not None:
-        lines[""] = root.start_mark.line + 1
-        _walk(root, "", lines, problems, 0)
-    return data, lines, problems
+    finally:
+        if was_enabled:
+            gc.enable()
+        loader.dispose()
+    loader.lines[""] = root.start_mark.line + 1
+    return data, loader.lines, loader.problems
