@@ -228,3 +228,23 @@ def test_colour_raw_and_scale_images(tmp_path: Path) -> None:
     )
     m = read_map(tmp_path / "r.yaml")
     assert np.array_equal(m.occupied, classes == "o") and np.array_equal(m.unknown, classes == "u")
+
+
+def test_maps_beyond_the_pixel_and_wall_budgets_are_refused(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import snamo.importers.rosmap as rosmap
+
+    f = write_map(tmp_path, room())
+    monkeypatch.setattr(rosmap, "MAX_CELLS", 40 * 30 - 1)  # one pixel too many
+    with pytest.raises(ScenarioError) as ei:
+        read_map(f)
+    [p] = ei.value.problems
+    assert p.path == "image" and "40 x 30 = 1,200 pixels" in p.message and p.line == 1
+    monkeypatch.setattr(rosmap, "MAX_CELLS", 40 * 30)
+    checker = np.where((np.indices((30, 40)).sum(axis=0) % 2) == 0, "o", "f")
+    m = read_map(write_map(tmp_path, checker, name="noise"))
+    monkeypatch.setattr(rosmap, "MAX_MAP_WALLS", 599)  # a checkerboard: 600 rectangles
+    with pytest.raises(ScenarioError) as ei:
+        map_walls(m)
+    assert "600 wall rectangles" in ei.value.problems[0].message
