@@ -10,7 +10,17 @@ Run ``python benchmarks/run_all.py [--quick] [--out FILE.md]``.
 4. a batch of generated worlds on the process pool with 1 and 2 workers
    (speed-up);
 5. NAMO vs S-NAMO (and S-NAMO with two-move plans, full mode) on generated worlds:
-   success rate, taboo intrusions, and the extra path cost that social placement costs.
+   success rate, taboo intrusions, failure classes, and the extra path cost that
+   social placement costs;
+6. start-up of whole ``snamo`` processes (``bench_startup.py``: ``--n 9``; ``--quick``);
+7. the social cost layer and placement-cost throughput (``bench_social.py``);
+8. social placement on generated worlds, taboo zones removed and kept
+   (``bench_social_study.py --worlds 10``; skipped in quick mode);
+9. the time budget and memory per cell (``bench_budget.py --quick`` in a subprocess:
+   its quick case list, minutes; skipped in quick mode).
+
+The grid-search section also reports ``bench_search.py``'s kernel comparison (before and
+after issue 13, and pyastar2d when installed). Section writers: ``report_sections.py``.
 
 It also fits how planning time grows with obstacles and with grid cells
 (log-log slope) and draws the plots next to the report (``img/bench_*.png`` beside
@@ -31,6 +41,7 @@ import math
 import os
 import platform
 import statistics
+import subprocess
 import sys
 import tempfile
 import time
@@ -46,13 +57,13 @@ sys.path.insert(0, str(HERE))
 import bench_planner  # noqa: E402
 import bench_search  # noqa: E402
 import bench_sim  # noqa: E402
+import report_sections as R  # noqa: E402
+from report_sections import STUDY_PLANNERS  # noqa: E402
 
 #: Generated worlds of the NAMO vs S-NAMO study: (rooms, obstacles, size).
 STUDY = [(3, 10, "8x8"), (4, 20, "10x10"), (6, 30, "12x12"), (8, 50, "15x15")]
 #: The quick mode's worlds (2 of them): small, so that every job takes about a second at most.
 STUDY_QUICK = [(2, 4, "6x6")]
-#: Planners of the study: the two of the paper, and S-NAMO with two-move plans (full mode).
-STUDY_PLANNERS = ["namo", "snamo", "snamo:max_moves=2"]
 
 
 def machine() -> dict[str, Any]:
@@ -157,41 +168,62 @@ def study(rows: list[dict[str, Any]]) -> dict[str, Any]:
     return out
 
 
-def two_moves_line(findings: dict[str, Any]) -> list[str]:
-    """The sentence on two-move plans, when the study ran them (full mode)."""
-    two, one = findings.get("snamo:max_moves=2"), findings.get("snamo")
-    if not two or not one:
-        return []
-    return [
-        f"With two-move plans (`snamo:max_moves=2`, same worlds) S-NAMO reaches "
-        f"{100 * two['success_rate']:.2f} % of the goals ({two['reached']}, "
-        f"{two['reached'] - one['reached']:+d} on one-move S-NAMO).",
-        "",
-    ]
+def run_startup(tmp: Path, quick: bool) -> dict[str, Any]:
+    """``bench_startup.py`` (whole processes): ``--n 9``, or ``--quick`` (3 runs)."""
+    import bench_startup
+
+    out = tmp / "startup.json"
+    bench_startup.main((["--quick"] if quick else ["--n", "9"]) + ["--json", str(out)])
+    return json.loads(out.read_text())
 
 
-#: Failure classes of the run report (docs/report.md), in the order of their checks.
-FAILURE_CLASSES = ("unreachable", "needs_more_moves", "social", "knowledge", "budget")
+def run_social(tmp: Path, quick: bool) -> dict[str, Any]:
+    """``bench_social.py``: its default, or ``--quick`` (no 1000 x 1000 grid)."""
+    import bench_social
+
+    out = tmp / "social.json"
+    bench_social.main((["--quick"] if quick else []) + ["--json", str(out)])
+    return json.loads(out.read_text())
 
 
-def failure_lines(findings: dict[str, Any]) -> list[str]:
-    """Why goals are not reached: the failure classes of the unreached goals."""
-    planners = [p for p in STUDY_PLANNERS if p in findings]
-    seen = {c for p in planners for c in findings[p].get("failure_classes", {})}
-    classes = [c for c in FAILURE_CLASSES if c in seen] + sorted(seen - set(FAILURE_CLASSES))
-    if not classes:
-        return []
-    return [
-        "Why goals are not reached (`failure_class` of every unreached goal, decided "
-        "after the run by independent checks on the true world: docs/report.md):",
-        "",
-        md_table(
-            ["planner", *classes],
-            [[p, *(str(findings[p]["failure_classes"].get(c, 0)) for c in classes)]
-             for p in planners],
-        ),
-        "",
-    ]
+#: Worlds per size (4 sizes) of the social placement study in full mode.
+SOCIAL_STUDY_WORLDS = 10
+
+
+def run_social_study(tmp: Path, quick: bool) -> dict[str, Any]:
+    """``bench_social_study.py --worlds 10`` (full mode only): its summary."""
+    if quick:
+        return {"skipped": "bench_social_study.py takes minutes (full mode: --worlds 10)"}
+    import bench_social_study
+
+    out = tmp / "social_study.json"
+    bench_social_study.main(["--worlds", str(SOCIAL_STUDY_WORLDS), "--out", str(out)])
+    res = json.loads(out.read_text())
+    return {
+        "worlds_per_size": SOCIAL_STUDY_WORLDS,
+        "worlds": len({r["world"] for r in res["rows"]}),
+        "summary": res["summary"],
+    }
+
+
+def run_budget(tmp: Path, quick: bool) -> dict[str, Any]:
+    """``bench_budget.py --quick --json F`` in a subprocess (full mode only).
+
+    A failure is reported in the section (``{"error": ...}``) rather than losing the
+    rest of a long full run.
+    """
+    if quick:
+        return {"skipped": "even bench_budget.py --quick takes minutes (full mode runs it)"}
+    out = tmp / "budget.json"
+    proc = subprocess.run(
+        [sys.executable, str(HERE / "bench_budget.py"), "--quick", "--json", str(out)],
+        stderr=subprocess.PIPE,  # its tables go to this process's stdout as they come
+        text=True,
+    )
+    if proc.returncode != 0 or not out.is_file():
+        tail = " ".join(proc.stderr.strip().splitlines()[-3:])
+        return {"error": f"bench_budget.py exited with {proc.returncode}: {tail}"}
+    return json.loads(out.read_text())
 
 
 def slope(xs: list[float], ys: list[float]) -> float:
@@ -234,12 +266,6 @@ def plots(planner_rows: list[dict[str, Any]], folder: Path) -> list[str]:
     return names
 
 
-def md_table(header: list[str], rows: list[list[str]]) -> str:
-    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    out += ["| " + " | ".join(r) + " |" for r in rows]
-    return "\n".join(out)
-
-
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="CI mode: seconds per benchmark")
@@ -274,26 +300,26 @@ def main(argv: list[str] | None = None) -> int:
     info = machine()
     tmp = Path(tempfile.mkdtemp(prefix="snamo-bench-"))
 
-    stage("1/5 grid search")
+    stage("1/9 grid search")
     bench_search.main((["--quick"] if quick else []) + ["--json", str(tmp / "search.json")])
     search = json.loads((tmp / "search.json").read_text())
-    stage("2/5 one plan")
+    stage("2/9 one plan")
     planner = bench_planner.run(quick)
     # Attach world sizes (obstacles, cells) to the planner rows for the fits and plots.
     for r in planner["rows"]:
         r["obstacles"] = 2 if r["world"].startswith("two-room") else int(r["world"].split()[0])
         r["grid_cells"] = r.get("grid_cells")
-    stage("3/5 full runs")
+    stage("3/9 full runs")
     sim = bench_sim.run(quick)
 
-    stage("4/5 batch speed-up")
+    stage("4/9 batch speed-up")
     configs = STUDY_QUICK if quick else STUDY
     files = generate(tmp / "worlds", 2 if quick else 25, configs)  # 2 or 100 worlds
     # Quick mode: one batch of both planners serves the speed-up and the study.
     batch_planners = ["namo", "snamo"] if quick else ["snamo"]
     b1 = batch(files, tmp / "b1", 1, batch_planners)
     b2 = batch(files, tmp / "b2", 2, batch_planners)
-    stage("5/5 NAMO vs S-NAMO")
+    stage("5/9 NAMO vs S-NAMO")
     if quick:
         study_files, bs = files, b2
     else:
@@ -301,6 +327,14 @@ def main(argv: list[str] | None = None) -> int:
         bs = batch(study_files, tmp / "study_results", 2, STUDY_PLANNERS)
     findings = study(bs["rows"])
     findings["worlds"] = len(study_files)
+    stage("6/9 start-up")
+    startup = run_startup(tmp, quick)
+    stage("7/9 social cost layer")
+    social = run_social(tmp, quick)
+    stage("8/9 social placement study")
+    social_study = run_social_study(tmp, quick)
+    stage("9/9 time budget and memory")
+    budget = run_budget(tmp, quick)
     stage("")
 
     img = args.out.parent / "img"
@@ -315,193 +349,18 @@ def main(argv: list[str] | None = None) -> int:
             "cells": slope([r["grid_cells"] for r in pts], [r["median_time_ms"] for r in pts]),
         }
 
-    lines: list[str] = []
-    mode = "quick mode (CI)" if quick else "full mode"
-    lines += [
-        "# Benchmarks",
-        "",
-        f"Made by `python benchmarks/run_all.py{' --quick' if quick else ''}` ({mode}) "
-        f"on {time.strftime('%Y-%m-%d')}, in {time.perf_counter() - t_start:.0f} s. "
-        "Medians; times after numba compilation (the on-disk cache is warm).",
-        "",
-        md_table(["machine", ""], [[k, str(v)] for k, v in info.items()]),
-        "",
-        "## Grid search (numba vs plain Python)",
-        "",
-        "400 x 400 random grid, 27 % blocked (`benchmarks/bench_search.py`).",
-        "",
-        md_table(
-            ["query", "numba", "Python reference", "ratio"],
-            [
-                [
-                    "A* corner to corner",
-                    f"{1e3 * search['long']['numba_median_s']:.1f} ms",
-                    f"{1e3 * search['long']['ref_median_s']:.0f} ms",
-                    f"{search['long']['ratio']:.0f}x",
-                ],
-                [
-                    f"A* short (median of {search['short']['queries'][0]})",
-                    f"{1e6 * search['short']['numba_median_s']:.1f} µs",
-                    f"{1e6 * search['short']['ref_median_s']:.0f} µs",
-                    f"{search['short']['ratio']:.0f}x",
-                ],
-                [
-                    "cost field, full grid",
-                    f"{1e3 * search['cost_field']['numba_median_s']:.1f} ms",
-                    f"{1e3 * search['cost_field']['ref_median_s']:.0f} ms",
-                    f"{search['cost_field']['ratio']:.0f}x",
-                ],
-            ],
-        ),
-        "",
-        (
-            f"One-off compilation in a fresh process with an empty cache: "
-            f"{search['compile']['cold']['total_s']:.1f} s; a second process loads the "
-            f"cache in {search['compile']['cached']['total_s']:.2f} s."
-            if search["compile"]["cold"] is not None
-            else "Compilation and cache load: not measured in quick mode."
-        ),
-        "",
-        "## One plan",
-        "",
-        "Start to first goal, every obstacle known and identified "
-        "(`benchmarks/bench_planner.py`; generated worlds: median over seeds).",
-        "",
-        md_table(
-            [
-                "world",
-                "planner",
-                "grid cells",
-                "median ms",
-                "max ms",
-                "A* calls",
-                "obstacles evaluated",
-            ],
-            [
-                [
-                    r["world"],
-                    r["config"],
-                    f"{r['grid_cells']:.0f}",
-                    f"{r['median_time_ms']:.1f}",
-                    f"{r['max_time_ms']:.1f}",
-                    f"{r['median_astar_calls']:.0f}",
-                    f"{r['median_obstacles_evaluated']:.0f}",
-                ]
-                for r in two + gen
-            ],
-        ),
-        "",
-        "Growth (least-squares log-log slope of the median planning time over the "
-        "generated worlds; the generator's automatic resolution is 0.05 m up to 15 m "
-        "and 0.1 m above, so the 70-obstacle worlds have fewer cells than the "
-        "30-obstacle ones and the two fits are not interchangeable): "
-        + "; ".join(
-            f"{cfg}: time ∝ obstacles^{f['obstacles']:.2f}, time ∝ cells^{f['cells']:.2f}"
-            for cfg, f in fits.items()
-        )
-        + ".",
-        "",
-        *(f"![{p}](img/{p})" for p in pics),
-        "",
-        "## Full runs",
-        "",
-        "Every goal in order, sensing, re-planning (`benchmarks/bench_sim.py`).",
-        "",
-        md_table(
-            [
-                "world",
-                "planner",
-                "reached",
-                "steps",
-                "wall ms",
-                "planning",
-                "sensing",
-                "safety",
-                "validity",
-                "sensing µs/step",
-                "safety µs/step",
-            ],
-            [
-                [
-                    r["world"],
-                    r["planner"],
-                    f"{r['reached']:.0f}/{r['goals']:.0f}",
-                    f"{r['steps']:.0f}",
-                    f"{1e3 * r['wall_s']:.1f}",
-                    *(
-                        f"{100 * r[k + '_s'] / r['wall_s']:.0f} %"
-                        for k in ("planning", "sensing", "safety", "validity")
-                    ),
-                    f"{r['sensing_us_per_step']:.0f}",
-                    f"{r['safety_us_per_step']:.0f}",
-                ]
-                for r in sim["rows"]
-            ],
-        ),
-        "",
-        "## Batch on the process pool",
-        "",
-        f"{len(files)} generated worlds ({', '.join(f'{n} obstacles' for _, n, _ in configs)}), "
-        f"{' and '.join(batch_planners)}, one seed, `snamo.batch.run_batch`.",
-        "",
-        md_table(
-            ["workers", "jobs", "wall s", "jobs/s", "speed-up"],
-            [
-                [
-                    "1",
-                    str(b1["jobs"]),
-                    f"{b1['wall_s']:.1f}",
-                    f"{b1['jobs'] / b1['wall_s']:.1f}",
-                    "1.00",
-                ],
-                [
-                    "2",
-                    str(b2["jobs"]),
-                    f"{b2['wall_s']:.1f}",
-                    f"{b2['jobs'] / b2['wall_s']:.1f}",
-                    f"{b1['wall_s'] / b2['wall_s']:.2f}",
-                ],
-            ],
-        ),
-        "",
-        "## NAMO vs S-NAMO on generated worlds",
-        "",
-        f"{len(study_files)} generated worlds, one seed, every goal "
-        "(`snamo generate` defaults: push cost 2.0, robot knows the walls).",
-        "",
-        md_table(
-            [
-                "planner",
-                "goals",
-                "reached",
-                "success rate",
-                "goals ending with a taboo intrusion",
-                "pushes",
-                "failed jobs",
-            ],
-            [
-                [
-                    p,
-                    str(findings[p]["goals"]),
-                    str(findings[p]["reached"]),
-                    f"{100 * findings[p]['success_rate']:.1f} %",
-                    str(findings[p]["goals_ending_with_intrusion"]),
-                    str(findings[p]["pushes"]),
-                    str(findings[p]["failed_jobs"]),
-                ]
-                for p in STUDY_PLANNERS
-                if p in findings
-            ],
-        ),
-        "",
-        *two_moves_line(findings),
-        *failure_lines(findings),
-        f"On the {findings['both_reached']} goals both planners reached, S-NAMO's path "
-        f"cost (transit + push cost x push length) exceeds NAMO's by "
-        f"{findings['extra_cost_mean']:.2f} m on average (median "
-        f"{findings['extra_cost_median']:.2f} m; higher on "
-        f"{findings['extra_cost_positive']} goals).",
-        "",
+    lines = [
+        *R.header(info, quick, time.perf_counter() - t_start),
+        *R.search_section(search),
+        *R.kernels_section(search.get("kernels")),
+        *R.planner_section(two, gen, fits, pics),
+        *R.sim_section(sim),
+        *R.batch_section(len(files), configs, batch_planners, b1, b2),
+        *R.study_section(findings),
+        *R.startup_section(startup),
+        *R.social_section(social),
+        *R.social_study_section(social_study),
+        *R.budget_section(budget),
     ]
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text("\n".join(lines) + "\n", encoding="utf-8")
@@ -515,6 +374,10 @@ def main(argv: list[str] | None = None) -> int:
                 "batch": {"1": b1["wall_s"], "2": b2["wall_s"], "jobs": b1["jobs"]},
                 "study": findings,
                 "fits": fits,
+                "startup": startup,
+                "social": social,
+                "social_study": social_study,
+                "budget": budget,
                 "quick": quick,
                 "date": time.strftime("%Y-%m-%d"),
                 "wall_s": time.perf_counter() - t_start,

@@ -48,11 +48,39 @@ def test_quick_benchmark_report_goes_to_a_temporary_folder() -> None:
         "## Full runs",
         "## Batch on the process pool",
         "## NAMO vs S-NAMO",
+        "## Search kernels: before and after, and pyastar2d",
+        "## Start-up",
+        "## Social cost layer",
+        "## Social placement on generated worlds",
+        "## Time budget and memory",
     ):
         assert heading in text
+    sections = {s.split("\n", 1)[0]: s for s in text.split("\n## ")[1:]}
+    for title in ("Social placement on generated worlds", "Time budget and memory"):
+        assert "Skipped in quick mode" in sections[title]  # the slow benchmarks, one line
+    for title in (
+        "Start-up",
+        "Social cost layer",
+        "Search kernels: before and after, and pyastar2d",
+    ):
+        assert "Skipped" not in sections[title] and "|---|" in sections[title]
+    assert (
+        "`snamo validate`" in sections["Start-up"] and "400 x 400" in sections["Social cost layer"]
+    )
+    assert (
+        "cells expanded / s (flood)" in sections["Search kernels: before and after, and pyastar2d"]
+    )
     assert "quick mode" in text and "two-room (paper)" in text and "30 obstacles" in text
     assert (out.parent / "img" / "bench_plan_vs_obstacles.png").stat().st_size > 1000
     data = json.loads(out.with_suffix(".json").read_text())
     assert data["quick"] is True
-    assert [k.split()[0] for k in data["stages_s"]] == [f"{i}/5" for i in range(1, 6)]
+    assert [k.split()[0] for k in data["stages_s"]] == [f"{i}/9" for i in range(1, 10)]
     assert {"namo", "snamo"} <= set(data["study"]) and data["study"]["worlds"] >= 1
+    assert set(data["social_study"]) == {"skipped"} and set(data["budget"]) == {"skipped"}
+    assert [r["command"] for r in data["startup"]["rows"]] == [
+        "snamo --help",
+        "snamo validate",
+        "snamo run",
+    ]
+    assert "layer_400" in data["social"] and "layer_1000" not in data["social"]
+    assert "rate_cells_per_s" in data["search"]["kernels"]

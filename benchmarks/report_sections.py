@@ -1,0 +1,548 @@
+"""Section writers of ``docs/benchmarks.md`` (``benchmarks/run_all.py``).
+
+Each writer takes the figures of one benchmark (the JSON it writes, or what
+``run_all`` computed) and returns the Markdown lines of its section. A benchmark
+that did not run is given ``{"skipped": reason}`` and writes one line saying so.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+#: Planners of the NAMO vs S-NAMO study: the two of the paper, and S-NAMO with two-move plans.
+STUDY_PLANNERS = ["namo", "snamo", "snamo:max_moves=2"]
+#: Failure classes of the run report (docs/report.md), in the order of their checks.
+FAILURE_CLASSES = ("unreachable", "needs_more_moves", "social", "knowledge", "budget")
+
+
+def md_table(header: list[str], rows: list[list[str]]) -> str:
+    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    out += ["| " + " | ".join(r) + " |" for r in rows]
+    return "\n".join(out)
+
+
+def skipped(data: dict[str, Any] | None) -> str | None:
+    """The one-line note of a benchmark that did not run, or None when it ran."""
+    if data is None:
+        return "Not measured."
+    if "skipped" in data:
+        return f"_Skipped in quick mode: {data['skipped']}._"
+    if "error" in data:
+        return f"_Not measured: {data['error']}_"
+    return None
+
+
+def _t(v: float) -> str:
+    """A duration in ms or µs."""
+    return f"{v * 1e3:.2f} ms" if v >= 1e-3 else f"{v * 1e6:.1f} µs"
+
+
+def header(info: dict[str, Any], quick: bool, wall_s: float) -> list[str]:
+    mode = "quick mode (CI)" if quick else "full mode"
+    return [
+        "# Benchmarks",
+        "",
+        f"Made by `python benchmarks/run_all.py{' --quick' if quick else ''}` ({mode}) "
+        f"on {time.strftime('%Y-%m-%d')}, in {wall_s:.0f} s. "
+        "Medians; times after numba compilation (the on-disk cache is warm).",
+        "",
+        md_table(["machine", ""], [[k, str(v)] for k, v in info.items()]),
+        "",
+    ]
+
+
+def search_section(search: dict[str, Any]) -> list[str]:
+    return [
+        "## Grid search (numba vs plain Python)",
+        "",
+        "400 x 400 random grid, 27 % blocked (`benchmarks/bench_search.py`).",
+        "",
+        md_table(
+            ["query", "numba", "Python reference", "ratio"],
+            [
+                [
+                    "A* corner to corner",
+                    f"{1e3 * search['long']['numba_median_s']:.1f} ms",
+                    f"{1e3 * search['long']['ref_median_s']:.0f} ms",
+                    f"{search['long']['ratio']:.0f}x",
+                ],
+                [
+                    f"A* short (median of {search['short']['queries'][0]})",
+                    f"{1e6 * search['short']['numba_median_s']:.1f} µs",
+                    f"{1e6 * search['short']['ref_median_s']:.0f} µs",
+                    f"{search['short']['ratio']:.0f}x",
+                ],
+                [
+                    "cost field, full grid",
+                    f"{1e3 * search['cost_field']['numba_median_s']:.1f} ms",
+                    f"{1e3 * search['cost_field']['ref_median_s']:.0f} ms",
+                    f"{search['cost_field']['ratio']:.0f}x",
+                ],
+            ],
+        ),
+        "",
+        (
+            f"One-off compilation in a fresh process with an empty cache: "
+            f"{search['compile']['cold']['total_s']:.1f} s; a second process loads the "
+            f"cache in {search['compile']['cached']['total_s']:.2f} s."
+            if search["compile"]["cold"] is not None
+            else "Compilation and cache load: not measured in quick mode."
+        ),
+        "",
+    ]
+
+
+def kernels_section(kc: dict[str, Any] | None) -> list[str]:
+    """Search kernels before and after issue 13, and pyastar2d (bench_search's "kernels")."""
+    lines = ["## Search kernels: before and after, and pyastar2d", ""]
+    if not kc:
+        return [*lines, "Not measured (`bench_search.py` wrote no kernel comparison).", ""]
+    have = bool(kc["pyastar2d"]["available"])
+    head = ["query", "before (#13)", "after", "after / before"]
+    head += ["pyastar2d (4-conn.)", "snamo / pyastar2d (time)"] if have else []
+    rows = []
+    for name, key in (
+        ("A* corner to corner", "long"),
+        ("A* flood (no path)", "flood"),
+        ("A* short (median)", "short"),
+        ("cost field (full grid)", "cost_field"),
+    ):
+        d = kc[key]
+        row = [name, _t(d["before"]), _t(d["after"]), f"{d['after'] / d['before']:.2f}"]
+        if have:
+            p = d.get("pyastar2d")
+            row += [_t(p), f"{d['after'] / p:.2f}"] if p else ["-", "-"]
+        rows.append(row)
+    r = kc["rate_cells_per_s"]
+    rate = [
+        "cells expanded / s (flood)",
+        f"{r['before'] / 1e6:.2f} M",
+        f"{r['after'] / 1e6:.2f} M",
+        f"{r['after'] / r['before']:.2f}",
+    ]
+    if have:
+        rate += [f"{r['pyastar2d'] / 1e6:.2f} M", f"{kc['pyastar2d']['flood_rate_ratio']:.2f}"]
+    rows.append(rate)
+    lines += [
+        "CPU time per query (medians, the kernels in turns on the same queries and grid as "
+        "above; `benchmarks/bench_search.py`, frozen kernels of before issue 13 in "
+        "`benchmarks/_kernels_before.py`, results checked identical). The flood is A* to a "
+        f"cell outside the start's component: it expands exactly that component "
+        f"({kc['flood_cells']} cells) in both libraries, so the rates are exact counts; "
+        f"corner to corner snamo expands {kc['long_expansions']} cells "
+        f"({r['before_long'] / 1e6:.2f} M cells / s before, {r['after_long'] / 1e6:.2f} M "
+        "after).",
+        "",
+        md_table(head, rows),
+        "",
+        (
+            "pyastar2d solves an easier problem (4-connected; snamo is 8-connected without "
+            "corner cutting) and reports no expansion count; its C call is timed on a "
+            "prepared float32 grid. The last column of the rate row is the rate ratio "
+            "snamo / pyastar2d (target >= 0.5)."
+            if have
+            else f"pyastar2d: not measured ({kc['pyastar2d'].get('note', 'not installed')})."
+        ),
+        "",
+    ]
+    return lines
+
+
+def planner_section(
+    two: list[dict[str, Any]],
+    gen: list[dict[str, Any]],
+    fits: dict[str, dict[str, float]],
+    pics: list[str],
+) -> list[str]:
+    return [
+        "## One plan",
+        "",
+        "Start to first goal, every obstacle known and identified "
+        "(`benchmarks/bench_planner.py`; generated worlds: median over seeds).",
+        "",
+        md_table(
+            [
+                "world",
+                "planner",
+                "grid cells",
+                "median ms",
+                "max ms",
+                "A* calls",
+                "obstacles evaluated",
+            ],
+            [
+                [
+                    r["world"],
+                    r["config"],
+                    f"{r['grid_cells']:.0f}",
+                    f"{r['median_time_ms']:.1f}",
+                    f"{r['max_time_ms']:.1f}",
+                    f"{r['median_astar_calls']:.0f}",
+                    f"{r['median_obstacles_evaluated']:.0f}",
+                ]
+                for r in two + gen
+            ],
+        ),
+        "",
+        "Growth (least-squares log-log slope of the median planning time over the "
+        "generated worlds; the generator's automatic resolution is 0.05 m up to 15 m "
+        "and 0.1 m above, so the 70-obstacle worlds have fewer cells than the "
+        "30-obstacle ones and the two fits are not interchangeable): "
+        + "; ".join(
+            f"{cfg}: time ∝ obstacles^{f['obstacles']:.2f}, time ∝ cells^{f['cells']:.2f}"
+            for cfg, f in fits.items()
+        )
+        + ".",
+        "",
+        *(f"![{p}](img/{p})" for p in pics),
+        "",
+    ]
+
+
+def sim_section(sim: dict[str, Any]) -> list[str]:
+    return [
+        "## Full runs",
+        "",
+        "Every goal in order, sensing, re-planning (`benchmarks/bench_sim.py`).",
+        "",
+        md_table(
+            [
+                "world",
+                "planner",
+                "reached",
+                "steps",
+                "wall ms",
+                "planning",
+                "sensing",
+                "safety",
+                "validity",
+                "sensing µs/step",
+                "safety µs/step",
+            ],
+            [
+                [
+                    r["world"],
+                    r["planner"],
+                    f"{r['reached']:.0f}/{r['goals']:.0f}",
+                    f"{r['steps']:.0f}",
+                    f"{1e3 * r['wall_s']:.1f}",
+                    *(
+                        f"{100 * r[k + '_s'] / r['wall_s']:.0f} %"
+                        for k in ("planning", "sensing", "safety", "validity")
+                    ),
+                    f"{r['sensing_us_per_step']:.0f}",
+                    f"{r['safety_us_per_step']:.0f}",
+                ]
+                for r in sim["rows"]
+            ],
+        ),
+        "",
+    ]
+
+
+def batch_section(
+    n_files: int,
+    configs: list[tuple[int, int, str]],
+    planners: list[str],
+    b1: dict[str, Any],
+    b2: dict[str, Any],
+) -> list[str]:
+    return [
+        "## Batch on the process pool",
+        "",
+        f"{n_files} generated worlds ({', '.join(f'{n} obstacles' for _, n, _ in configs)}), "
+        f"{' and '.join(planners)}, one seed, `snamo.batch.run_batch`.",
+        "",
+        md_table(
+            ["workers", "jobs", "wall s", "jobs/s", "speed-up"],
+            [
+                [
+                    "1",
+                    str(b1["jobs"]),
+                    f"{b1['wall_s']:.1f}",
+                    f"{b1['jobs'] / b1['wall_s']:.1f}",
+                    "1.00",
+                ],
+                [
+                    "2",
+                    str(b2["jobs"]),
+                    f"{b2['wall_s']:.1f}",
+                    f"{b2['jobs'] / b2['wall_s']:.1f}",
+                    f"{b1['wall_s'] / b2['wall_s']:.2f}",
+                ],
+            ],
+        ),
+        "",
+    ]
+
+
+def two_moves_line(findings: dict[str, Any]) -> list[str]:
+    """The sentence on two-move plans, when the study ran them (full mode)."""
+    two, one = findings.get("snamo:max_moves=2"), findings.get("snamo")
+    if not two or not one:
+        return []
+    return [
+        f"With two-move plans (`snamo:max_moves=2`, same worlds) S-NAMO reaches "
+        f"{100 * two['success_rate']:.2f} % of the goals ({two['reached']}, "
+        f"{two['reached'] - one['reached']:+d} on one-move S-NAMO).",
+        "",
+    ]
+
+
+def failure_lines(findings: dict[str, Any]) -> list[str]:
+    """Why goals are not reached: the failure classes of the unreached goals."""
+    planners = [p for p in STUDY_PLANNERS if p in findings]
+    seen = {c for p in planners for c in findings[p].get("failure_classes", {})}
+    classes = [c for c in FAILURE_CLASSES if c in seen] + sorted(seen - set(FAILURE_CLASSES))
+    if not classes:
+        return []
+    return [
+        "Why goals are not reached (`failure_class` of every unreached goal, decided "
+        "after the run by independent checks on the true world: docs/report.md):",
+        "",
+        md_table(
+            ["planner", *classes],
+            [
+                [p, *(str(findings[p]["failure_classes"].get(c, 0)) for c in classes)]
+                for p in planners
+            ],
+        ),
+        "",
+    ]
+
+
+def study_section(findings: dict[str, Any]) -> list[str]:
+    return [
+        "## NAMO vs S-NAMO on generated worlds",
+        "",
+        f"{findings['worlds']} generated worlds, one seed, every goal "
+        "(`snamo generate` defaults: push cost 2.0, robot knows the walls).",
+        "",
+        md_table(
+            [
+                "planner",
+                "goals",
+                "reached",
+                "success rate",
+                "goals ending with a taboo intrusion",
+                "pushes",
+                "failed jobs",
+            ],
+            [
+                [
+                    p,
+                    str(findings[p]["goals"]),
+                    str(findings[p]["reached"]),
+                    f"{100 * findings[p]['success_rate']:.1f} %",
+                    str(findings[p]["goals_ending_with_intrusion"]),
+                    str(findings[p]["pushes"]),
+                    str(findings[p]["failed_jobs"]),
+                ]
+                for p in STUDY_PLANNERS
+                if p in findings
+            ],
+        ),
+        "",
+        *two_moves_line(findings),
+        *failure_lines(findings),
+        f"On the {findings['both_reached']} goals both planners reached, S-NAMO's path "
+        f"cost (transit + push cost x push length) exceeds NAMO's by "
+        f"{findings['extra_cost_mean']:.2f} m on average (median "
+        f"{findings['extra_cost_median']:.2f} m; higher on "
+        f"{findings['extra_cost_positive']} goals).",
+        "",
+    ]
+
+
+def startup_section(st: dict[str, Any]) -> list[str]:
+    """Whole-process start-up times (bench_startup.py, issue 10)."""
+    lines = ["## Start-up", ""]
+    note = skipped(st)
+    if note:
+        return [*lines, note, ""]
+    lines += [
+        f"Whole processes (`python -m snamo ...`), {st['n']} runs of each command in turns "
+        "after one untimed run (`benchmarks/bench_startup.py`); `snamo run` is the default "
+        "world without trace. CPU is user + system time of the process, less sensitive "
+        "than wall time to other work on the machine "
+        f"(1-minute load average at the end: {st['load_average_1min']:.2f}).",
+        "",
+        md_table(
+            ["command", "runs", "wall median s", "wall min s", "CPU median s", "target s"],
+            [
+                [
+                    f"`{r['command']}`",
+                    str(r["runs"]),
+                    f"{r['wall_median_s']:.3f}",
+                    f"{r['wall_min_s']:.3f}",
+                    f"{r['cpu_median_s']:.3f}",
+                    f"{r['target_s']:g} ({'met' if r['meets_target'] else 'MISSED'})",
+                ]
+                for r in st["rows"]
+            ],
+        ),
+        "",
+    ]
+    return lines
+
+
+def social_section(so: dict[str, Any]) -> list[str]:
+    """The social occupation cost layer (bench_social.py, issue 11)."""
+    lines = ["## Social cost layer", ""]
+    note = skipped(so)
+    if note:
+        return [*lines, note, ""]
+    rows = []
+    for key, label in (("layer_400", "400 x 400"), ("layer_1000", "1000 x 1000")):
+        t = so.get(key)
+        rows.append(
+            [label, "-", "-", "not measured in quick mode"]
+            if t is None
+            else [
+                label,
+                f"{t['cpu_s'] * 1e3:.1f}",
+                f"{t['wall_s'] * 1e3:.1f}",
+                f"{t['noop_update_s'] * 1e6:.0f}",
+            ]
+        )
+    pl = so["placements"]
+    stages = ", ".join(f"{k} {v * 1e3:.1f}" for k, v in so["stages_400_cpu_s"].items())
+    lines += [
+        "The whole layer (clearance, thinning, spur pruning, spreading) on an office map of "
+        "rooms joined by doorways at 0.05 m (`benchmarks/bench_social.py`; CPU time, "
+        "medians after a warm-up; target 50 ms at 400 x 400).",
+        "",
+        md_table(["grid", "layer CPU ms", "layer wall ms", "no-op update µs"], rows),
+        "",
+        f"Stages at 400 x 400 (CPU ms): {stages}.",
+        "",
+        f"Placement cost of {pl['n']} translated 0.5 m boxes: "
+        f"{pl['generic_per_s'] / 1e6:.2f} M placements / s through shapely polygons "
+        f"({pl['generic_s'] * 1e3:.2f} ms), {pl['translated_per_s'] / 1e6:.2f} M / s through "
+        f"the translated fast path ({pl['translated_s'] * 1e3:.2f} ms); `wall_clearance` of "
+        f"the same boxes {pl['wall_clearance_s'] * 1e3:.2f} ms.",
+        "",
+    ]
+    return lines
+
+
+def social_study_section(ss: dict[str, Any]) -> list[str]:
+    """Social placement on generated worlds, taboo zones removed or kept (issue 11)."""
+    lines = ["## Social placement on generated worlds", ""]
+    note = skipped(ss)
+    if note:
+        return [*lines, note, ""]
+    lines += [
+        f"{ss['worlds']} generated worlds (`benchmarks/bench_social_study.py --worlds "
+        f"{ss['worlds_per_size']}`), each run with its taboo zones removed (only the social "
+        "cost can keep obstacles out of doorways) and kept. Placement cost: mean over the "
+        "moved obstacles' final footprints, on one layer of the true static map; "
+        "in marked zones: moved obstacles ending in a zone the original file marked.",
+        "",
+        md_table(
+            ["run", "reached", "moved", "mean placement cost", "in marked zones",
+             "mean path m", "planning s"],
+            [
+                [
+                    s["run"],
+                    f"{s['reached']}/{s['goals']}",
+                    str(s["moved"]),
+                    f"{s['mean_placement_cost']:.3f}",
+                    str(s["in_marked_zones"]),
+                    f"{s['mean_path_m']:.2f}",
+                    f"{s['planning_s']:.1f}",
+                ]
+                for s in ss["summary"]
+            ],
+        ),
+        "",
+    ]  # fmt: skip
+    return lines
+
+
+def budget_section(bu: dict[str, Any]) -> list[str]:
+    """Time budget and memory per cell (bench_budget.py --quick, issue 14)."""
+    lines = ["## Time budget and memory", ""]
+    note = skipped(bu)
+    if note:
+        return [*lines, note, ""]
+    rows = [
+        [
+            r["world"],
+            f"{r['cells'] / 1e6:.2f} M",
+            f"{r['budget_s']:g}",
+            str(r["calls"]),
+            f"{r['longest_s']:.3f}",
+            f"{r['margin_s'] * 1e3:+.0f}",
+            f"{'met' if r['meets_target'] else 'MISSED'} (<= {r['target_margin_s'] * 1e3:.0f})",
+            f"{r['over']} / {r['over_flagged']}",
+        ]
+        for r in bu["budget"]
+    ]
+    lines += [
+        "`benchmarks/bench_budget.py --quick`: these are bench_budget's quick case list "
+        "(its full mode adds a 25 M-cell 60 x 60 m world, gives the 0.002 m grid 10 s "
+        "instead of 1 s and runs every world whole). Every case runs in a fresh process; "
+        "plan calls are `make_planner(\"snamo\", s, time_budget_s=b).make_plan(...)` "
+        "from the start to each goal, every obstacle known (the hardest case). Target: "
+        "the longest call within budget + max(50 ms, 5 %). Over / flagged: calls longer "
+        "than the budget, and how many of them say `timed_out`.",
+        "",
+        md_table(
+            ["world", "cells", "budget s", "calls", "longest s", "margin ms", "target ms",
+             "over / flagged"],
+            rows,
+        ),
+        "",
+    ]  # fmt: skip
+    runs = [(c["world"], c["run"]) for c in bu["cases"] if c.get("run")]
+    if runs:
+        lines += [
+            "Whole runs (`run_scenario(s, \"snamo\", time_budget_s=b)`):",
+            "",
+            md_table(
+                ["world", "budget s", "plans", "longest plan s", "over / flagged",
+                 "reached", "wall s"],
+                [
+                    [
+                        w,
+                        f"{r['budget_s']:g}",
+                        str(r["plans"]),
+                        f"{r['longest_s']:.3f}",
+                        f"{r['over']} / {r['over_flagged']}",
+                        f"{r['reached']} / {r['goals']}",
+                        f"{r['wall_s']:.1f}",
+                    ]
+                    for w, r in runs
+                ],
+            ),
+            "",
+        ]  # fmt: skip
+
+    def mb(v: float | None) -> str:
+        return "-" if v is None else f"{v / 1e6:.0f}"
+
+    lines += [
+        "Memory: peak resident memory of the case's process minus its idle resident memory "
+        "(after imports and the kernels' warm-up), per grid cell, and what the grid holds.",
+        "",
+        md_table(
+            ["world", "cells", "bytes / cell", "peak - idle MB", "occupancy MB", "masks MB",
+             "search MB"],
+            [
+                [
+                    c["world"],
+                    f"{c['cells'] / 1e6:.2f} M",
+                    f"{c['memory']['bytes_per_cell']:.1f}",
+                    mb(c["memory"]["peak_bytes"] - c["memory"]["idle_bytes"]),
+                    mb(c["grid_bytes"]["occupancy"]),
+                    mb(c["grid_bytes"]["masks"]),
+                    mb(c["grid_bytes"]["search"]),
+                ]
+                for c in bu["cases"]
+            ],
+        ),
+        "",
+    ]  # fmt: skip
+    return lines
