@@ -104,6 +104,8 @@ COLUMNS: tuple[tuple[str, type], ...] = (
     ("taboo_intrusions", int),
     ("taboo_intrusion_area", float),
     ("taboo_intruders", str),
+    ("placement_cost", float),  # sum over the goal's moved obstacles (snamo.social)
+    ("wall_clearance", float),  # sum over the goal's moved obstacles, metres
     ("observations", int),
     ("unidentifiable", str),  # ids, ";"-separated
     ("plans", int),
@@ -206,6 +208,8 @@ def _goal_values(g: GoalReport, push_cost: float | None) -> Row:
         "taboo_intrusions": g.taboo_intrusions,
         "taboo_intrusion_area": g.taboo_intrusion_area,
         "taboo_intruders": ";".join(g.taboo_intruders),
+        "placement_cost": g.placement_cost,
+        "wall_clearance": g.wall_clearance,
         "observations": g.observations,
         "unidentifiable": ";".join(g.unidentifiable),
         "plans": g.plans,

@@ -47,7 +47,19 @@ DEFINITIONS = {
     "per_job = total / finished jobs",
     "planning_time_s": "per finished job, the sum of its goals' planning time; "
     "percentiles by linear interpolation",
+    "placement_cost": "social placement cost (snamo.social, area-weighted, m^2) of the "
+    "obstacles moved, at their pose at the end of each goal, over the goals of finished "
+    "jobs; total = sum, per_moved = total / obstacles moved",
+    "wall_clearance": "distance (m) from each moved obstacle to the nearest wall or fixed "
+    "obstacle, same goals; per_moved = mean over the obstacles moved",
 }
+
+
+def _per_moved(goal_rows: list[Row], key: str) -> dict[str, float | int | None]:
+    """Sum of a per-goal sum over moved obstacles, their count, and the mean per obstacle."""
+    total = sum(float(r.get(key) or 0.0) for r in goal_rows)
+    moved = sum(int(r.get("obstacles_moved") or 0) for r in goal_rows)
+    return {"total": total, "moved": moved, "per_moved": total / moved if moved else None}
 
 
 def sort_rows(rows: Iterable[Row]) -> list[Row]:
@@ -134,6 +146,8 @@ def planner_stats(jobs: list[list[Row]]) -> dict[str, Any]:
         "planning_time_s": _percentiles(plan_times),
         "replans": sum(int(r.get("replans") or 0) for r in goal_rows),
         "failure_classes": _failure_classes(goal_rows),
+        "placement_cost": _per_moved(goal_rows, "placement_cost"),
+        "wall_clearance": _per_moved(goal_rows, "wall_clearance"),
     }
 
 
@@ -410,6 +424,10 @@ def summary_table(summary: dict[str, Any]) -> Any:
             _fmt(s["push_length"]["mean"]), _fmt(s["push_length"]["median"]))),
         ("taboo intrusions total / job", lambda s: "{} / {}".format(
             s["taboo_intrusions"]["total"], _fmt(s["taboo_intrusions"]["per_job"]))),
+        ("placement cost / moved", lambda s: _fmt(
+            s.get("placement_cost", {}).get("per_moved"), ".3f")),
+        ("wall clearance m / moved", lambda s: _fmt(
+            s.get("wall_clearance", {}).get("per_moved"))),
         ("plan time s p50/p90/p99", lambda s: " / ".join(
             _fmt(s["planning_time_s"][k], ".3f") for k in ("p50", "p90", "p99"))),
         ("ok/error/timeout/crashed", lambda s: " / ".join(

@@ -281,6 +281,29 @@ ConvexifyOpt = Annotated[
     typer.Option("--convexify", help="Replace concave SVG obstacles by their convex hulls."),
 ]
 
+#: Map layers a picture can add under the world (``--layer``).
+MAP_LAYERS = ("social",)
+
+LayerOpt = Annotated[
+    list[str] | None,
+    typer.Option(
+        "--layer",
+        metavar="NAME",
+        help="Add a map layer under the world (repeatable): social (the social occupation "
+        "cost as a heat map).",
+        show_default=False,
+    ),
+]
+
+
+def check_layers(names: list[str] | None) -> tuple[str, ...]:
+    """The ``--layer`` names, checked (unknown: exit 2)."""
+    out = tuple(names or ())
+    bad = [n for n in out if n not in MAP_LAYERS]
+    if bad:
+        raise BadInput(f"--layer {bad[0]}: unknown layer (known: {', '.join(MAP_LAYERS)})")
+    return out
+
 
 def load_or_default(path: Path | None) -> Scenario:
     """Load a scenario file (any supported format), or the embedded default when None."""

@@ -17,7 +17,9 @@ from snamo.cli.common import (
     BadInput,
     ConvexifyOpt,
     GoalOpt,
+    LayerOpt,
     RepairStartOpt,
+    check_layers,
     command,
     console,
     err_console,
@@ -218,6 +220,7 @@ def write_pictures(
     every: int | None,
     fps: float,
     dpi: float,
+    layers: tuple[str, ...] = (),
 ) -> list[str]:
     """Write the requested animations, final picture and ROS 2 bag; one line each."""
     lines: list[str] = []
@@ -226,7 +229,14 @@ def write_pictures(
 
         try:
             stats = write_animation(
-                s, result, gif=gif, mp4=mp4, every=every, fps=fps, size=FrameSize(8.0, dpi)
+                s,
+                result,
+                gif=gif,
+                mp4=mp4,
+                every=every,
+                fps=fps,
+                size=FrameSize(8.0, dpi),
+                layers=layers,
             )
         except AnimationTooLarge as e:
             raise BadInput(f"--gif: {e} (report.json was written)") from None
@@ -238,7 +248,7 @@ def write_pictures(
     if png is not None:
         from snamo.outputs.animate import render_final_png
 
-        lines.append(f"wrote {render_final_png(s, result, png)}")
+        lines.append(f"wrote {render_final_png(s, result, png, layers=layers)}")
     if mcap is not None:
         from snamo.outputs.mcap_log import write_mcap
 
@@ -353,9 +363,11 @@ def register(app: typer.Typer) -> None:
         dpi: float = typer.Option(
             80.0, "--dpi", help="Animation resolution; the longer side is 8 in (80 dpi: 640 px)."
         ),
+        layer: LayerOpt = None,
     ) -> None:
         """Simulate a scenario: sense, plan, execute, re-plan, goal after goal."""
         check_outputs({"gif": gif, "mp4": mp4, "png": png, "mcap": mcap}, every, fps, dpi)
+        layers = check_layers(layer)
         output_dir(out, "--out")
         s = prepare(scenario, goal, repair_start, convexify)
         name = planner or s.planner.algorithm
@@ -365,7 +377,16 @@ def register(app: typer.Typer) -> None:
         if trace:
             result.trace.write_jsonl(out / "trace.jsonl")
         lines = write_pictures(
-            s, result, gif=gif, mp4=mp4, png=png, mcap=mcap, every=every, fps=fps, dpi=dpi
+            s,
+            result,
+            gif=gif,
+            mp4=mp4,
+            png=png,
+            mcap=mcap,
+            every=every,
+            fps=fps,
+            dpi=dpi,
+            layers=layers,
         )
         if not quiet:
             console.print(goal_table(result, f"{s.name} · {name} · seed {seed}"))

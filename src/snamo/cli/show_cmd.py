@@ -11,7 +11,9 @@ from snamo.cli.common import (
     BadInput,
     ConvexifyOpt,
     GoalOpt,
+    LayerOpt,
     RepairStartOpt,
+    check_layers,
     command,
     handle_errors,
     load_for_cli,
@@ -35,6 +37,7 @@ def show(
     goal: GoalOpt = None,
     repair_start: RepairStartOpt = False,
     convexify: ConvexifyOpt = False,
+    layer: LayerOpt = None,
 ) -> None:
     """Draw a scenario's initial state to a PNG.
 
@@ -46,10 +49,11 @@ def show(
     if output.suffix.lower() != ".png":
         raise BadInput(f"--output must be a .png file (got {output})")
     output_file(output, "--output")
+    layers = check_layers(layer)
     scenario = load_for_cli(file, goal, repair_start, convexify)
     from snamo.outputs.render import render_scenario  # matplotlib only when drawing
 
-    typer.echo(render_scenario(scenario, output, dpi=dpi, size=size))
+    typer.echo(render_scenario(scenario, output, dpi=dpi, size=size, layers=layers))
 
 
 def register(app: typer.Typer) -> None:

@@ -11,7 +11,8 @@ Groups (:data:`GROUPS`): ``search`` (A*, multi-goal A*, Dijkstra: every planner)
 ``raster`` (inflated polygon masks: every occupancy grid), ``geometry``
 (point-polygon distances: the planner's end points), ``sensor`` (the sector test and
 the centring yaw: sensing and observation detours, needed only when the robot does
-not know everything from the start).
+not know everything from the start), ``social`` (the social cost layer: every run
+measures where moved obstacles end, and the planner's social term uses it).
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ import numpy as np
 if TYPE_CHECKING:
     from snamo.scenario.model import Scenario
 
-GROUPS: tuple[str, ...] = ("search", "raster", "geometry", "sensor")
+GROUPS: tuple[str, ...] = ("search", "raster", "geometry", "sensor", "social")
 
 _done: set[str] = set()
 
@@ -100,11 +101,18 @@ def _sensor() -> None:
     kernels.polygon_in_sector_many(_PX, _PY, yaw, _SQUARE, 0.0, 3.0, 2.0)
 
 
+def _social() -> None:
+    from snamo.social.layer import warm_up as warm_social
+
+    warm_social()
+
+
 _WARMERS: dict[str, Callable[[], None]] = {
     "search": _search,
     "raster": _raster,
     "geometry": _geometry,
     "sensor": _sensor,
+    "social": _social,
 }
 
 
@@ -113,6 +121,7 @@ def groups_for(scenario: Scenario) -> tuple[str, ...]:
     needed = ["search", "raster", "geometry"]
     if scenario.robot.knows != "everything":
         needed.append("sensor")
+    needed.append("social")
     return tuple(needed)
 
 

@@ -181,6 +181,7 @@ def write_animation(
     size: FrameSize = _DEFAULT_SIZE,
     labels: bool = False,
     palette: Palette = PALETTE,
+    layers: Sequence[str] = (),
 ) -> AnimationStats:
     """Draw the run's frames once and write them as a GIF and/or an MP4.
 
@@ -201,7 +202,7 @@ def write_animation(
     ffmpeg = _ffmpeg() if mp4 is not None else None
 
     t0 = time.perf_counter()
-    anim = Animator(scenario, result, size=size, labels=labels, palette=palette)
+    anim = Animator(scenario, result, size=size, labels=labels, palette=palette, layers=layers)
     first = anim.frame(indices[0])
     stats.height, stats.width = first.shape[:2]
     stats.draw_s += time.perf_counter() - t0

@@ -7,7 +7,7 @@ once; each frame redraws only the moving artists over it
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -21,6 +21,7 @@ from snamo.outputs.render import (
     BackgroundCache,
     LegendEntry,
     draw_legend,
+    draw_map_layers,
     draw_scale_bar,
     goal_handle,
     new_figure,
@@ -121,10 +122,13 @@ def run_figure(
     plan: bool = True,
     trail: bool = True,
     palette: Palette = PALETTE,
+    layers: Sequence[str] = (),
 ) -> tuple[Figure, RunView]:
     """A figure with one run view, its legend and scale bar (not yet shown at a step).
 
-    ``plan`` / ``trail``: draw the plan being executed / the path driven so far.
+    ``plan`` / ``trail``: draw the plan being executed / the path driven so far;
+    ``layers``: static map layers under the world (``"social"``, see
+    :func:`~snamo.outputs.render.draw_map_layers`).
     """
     fig, ax = new_figure(
         scenario,
@@ -143,6 +147,7 @@ def run_figure(
         trail=trail,
         palette=palette,
     )
+    draw_map_layers(ax, scenario, layers)
     draw_scale_bar(ax, palette=palette)
     s = scale_of(ax)
     entries = run_legend_entries(scenario, view.policy, plan=plan, palette=palette, scale=s)
@@ -163,6 +168,7 @@ class Animator:
         plan: bool = True,
         trail: bool = True,
         palette: Palette = PALETTE,
+        layers: Sequence[str] = (),
     ) -> None:
         self.fig, self.view = run_figure(
             scenario,
@@ -173,6 +179,7 @@ class Animator:
             plan=plan,
             trail=trail,
             palette=palette,
+            layers=layers,
         )
         self.cache = BackgroundCache(self.fig)
         self.n_steps = len(result.trace.steps)
@@ -205,6 +212,7 @@ def render_final_png(
     labels: bool = True,
     step: int | None = None,
     palette: Palette = PALETTE,
+    layers: Sequence[str] = (),
 ) -> Path:
     """The run's final state (or trace step ``step``) as a PNG.
 
@@ -215,7 +223,9 @@ def render_final_png(
     out.parent.mkdir(parents=True, exist_ok=True)
     k = len(result.trace.steps) - 1 if step is None else step
     plan = Replay(scenario, result).executing(k) is not None
-    fig, view = run_figure(scenario, result, size=size, labels=labels, plan=plan, palette=palette)
+    fig, view = run_figure(
+        scenario, result, size=size, labels=labels, plan=plan, palette=palette, layers=layers
+    )
     view.show(k)
     fig.savefig(out, format="png", dpi=size.dpi, metadata={"Software": None})
     return out

@@ -12,6 +12,8 @@ their offered QoS profiles, and are written only when their content changes):
 - ``/map`` (nav_msgs/OccupancyGrid, latched): the robot's knowledge rasterised
   on the scenario's grid: known walls and known obstacles 100, the rest 0, not
   inflated; at step 0 and whenever the knowledge changed;
+- ``/snamo/social_costmap`` (nav_msgs/OccupancyGrid, latched): the social
+  occupation cost of the true static map, 0..100, at step 0 (as Nav2 costmaps);
 - ``/snamo/knowledge`` (visualization_msgs/MarkerArray, latched): the same
   knowledge as polygons, coloured by state (unknown, movable, unmovable,
   blacklisted) with a text label each;
@@ -66,6 +68,8 @@ from snamo.outputs.mcap_topics import FRAME_MAP, FRAME_ROBOT, TOPICS, Topic, _qo
 from snamo.outputs.replay import Replay, drawn_state
 from snamo.outputs.style import PALETTE, Palette
 from snamo.planners.plan import Kind
+from snamo.social.metrics import PlacementMetrics
+from snamo.social.ros import costmap_msg
 
 if TYPE_CHECKING:
     from snamo.scenario.model import Scenario
@@ -404,6 +408,7 @@ def write_mcap(
     out.parent.mkdir(parents=True, exist_ok=True)
     ts = get_typestore(Stores.ROS2_HUMBLE)
     b = _BagBuilder(scenario, result, ts, palette)
+    social = PlacementMetrics(scenario)  # the layer the report's placement costs use
     rp = b.replay
     counts = {t.name: 0 for t in TOPICS}
     tmp = Path(tempfile.mkdtemp(prefix=".snamo-bag-", dir=out.parent))
@@ -426,6 +431,8 @@ def write_mcap(
             last_reached: object = None
             for k, st in enumerate(rp.steps):
                 ns = _ns(st.t)
+                if k == 0:
+                    put("/snamo/social_costmap", ns, costmap_msg(b.m, ns, social.layer))
                 if rp.knowledge_changed(k):
                     put("/map", ns, b.map_msg(ns, st))
                     put("/snamo/knowledge", ns, b.knowledge_msg(ns, st))

@@ -28,6 +28,14 @@ TOPICS: tuple[Topic, ...] = (
         "step 0 and each knowledge change",
     ),
     Topic(
+        "/snamo/social_costmap",
+        "nav_msgs/msg/OccupancyGrid",
+        True,
+        "the social occupation cost (snamo.social) of the true static map on the scenario "
+        "grid: round(100 x cost), 0 along walls to 100 in the narrowest passages; walls 100",
+        "step 0",
+    ),
+    Topic(
         "/snamo/knowledge",
         "visualization_msgs/msg/MarkerArray",
         True,

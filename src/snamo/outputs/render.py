@@ -15,6 +15,7 @@ Frame: metres, x east, y north, equal aspect (no flipping).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 from matplotlib.axes import Axes
@@ -92,6 +93,7 @@ __all__ = [
     "draw_bounds",
     "draw_goals",
     "draw_legend",
+    "draw_map_layers",
     "draw_obstacles",
     "draw_robot",
     "draw_scale_bar",
@@ -147,6 +149,16 @@ def draw_scenario(
     return layers
 
 
+def draw_map_layers(ax: Axes, scenario: Scenario, layers: Sequence[str]) -> None:
+    """Optional map layers under the world: ``"social"``, the social occupation cost of
+    the true static map (the one report.json's placement costs use) as a heat map."""
+    if "social" in layers:
+        from snamo.social.draw import draw_social_cost
+        from snamo.social.metrics import PlacementMetrics
+
+        draw_social_cost(ax, PlacementMetrics(scenario).layer)
+
+
 def render_scenario(
     scenario: Scenario,
     path: str | Path,
@@ -154,11 +166,16 @@ def render_scenario(
     size: float = REFERENCE_SIZE_IN,
     *,
     palette: Palette = PALETTE,
+    layers: Sequence[str] = (),
 ) -> Path:
-    """Write a PNG picture of ``scenario`` (longer side ``size`` inches) and return its path."""
+    """Write a PNG picture of ``scenario`` (longer side ``size`` inches) and return its path.
+
+    ``layers``: map layers drawn under the world (``"social"``: :func:`draw_map_layers`).
+    """
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
     fig, ax = new_figure(scenario, size, dpi)
     draw_scenario(ax, scenario, palette=palette)
+    draw_map_layers(ax, scenario, layers)
     fig.savefig(out, format="png", dpi=dpi, metadata={"Software": None})
     return out

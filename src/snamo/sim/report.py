@@ -26,6 +26,8 @@ GOAL_KEYS = (
     "replans",
     "planning_time_s",
     "steps",
+    "placement_cost",
+    "wall_clearance",
 )
 
 SCHEMA_VERSION = "snamo-report/1"
@@ -37,6 +39,10 @@ class MovedObstacle:
     displacement: float  # metres between the footprint's start and end centroids
     dx: float
     dy: float
+    #: Social placement cost (m^2-weighted, snamo.social) and distance to the nearest wall
+    #: or fixed obstacle (m) at its pose at the end of the goal, on the true static map.
+    placement_cost: float = 0.0
+    wall_clearance: float = 0.0
 
 
 @dataclass
@@ -56,6 +62,9 @@ class GoalReport:
     failed_pushes: int = 0
     obstacles_moved: int = 0
     moved: list[MovedObstacle] = field(default_factory=list)
+    #: Sums over ``moved`` of their placement_cost and wall_clearance.
+    placement_cost: float = 0.0
+    wall_clearance: float = 0.0
     taboo_intrusions: int = 0
     taboo_intrusion_area: float = 0.0
     taboo_intruders: list[str] = field(default_factory=list)

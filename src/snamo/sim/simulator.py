@@ -38,6 +38,7 @@ from snamo.sim.validity import (
     invalid_reason,
     movability,
 )
+from snamo.social.metrics import PlacementMetrics
 from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
 from snamo.world.world import World
 
@@ -129,6 +130,7 @@ class Simulation:
         self.step_length = self.options.step_length or scenario.resolution
         self.dt = self.step_length / self.options.speed
         self.taboo = TabooLayer(self.truth.taboo_zones)
+        self.placement = PlacementMetrics(scenario)  # report metrics (lazy layer)
         self.trace = Trace(scenario.name, self.planner_name, seed, self.dt)
         self.moved_ever: set[str] = set()
         self._step = 0
@@ -439,7 +441,12 @@ class Simulation:
         for oid in g.moved_ids:
             a = g.start_poly[oid].centroid
             b = self.truth.obstacles[oid].polygon.centroid
-            rep.moved.append(MovedObstacle(oid, a.distance(b), b.x - a.x, b.y - a.y))
+            cost, clearance = self.placement.measure(self.truth.obstacles[oid].polygon)
+            rep.moved.append(
+                MovedObstacle(oid, a.distance(b), b.x - a.x, b.y - a.y, cost, clearance)
+            )
+            rep.placement_cost += cost
+            rep.wall_clearance += clearance
         rep.obstacles_moved = len(g.moved_ids)
         for oid in sorted(self.moved_ever):
             area = self.taboo.intrusion_area(self.truth.obstacles[oid].polygon)
