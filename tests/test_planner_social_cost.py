@@ -102,3 +102,41 @@ def test_scenario_files_carry_the_social_cost() -> None:
     assert scenario_to_dict(s)["planner"]["social_cost"]["decay"] == 0.9  # round trip
     with_table, _ = plan(s, "snamo")
     assert with_table.social_cost > 0.0
+
+
+def test_with_no_taboo_zone_drawn_the_social_cost_keeps_boxes_out_of_the_doorways() -> None:
+    """The paper's two-room world with its taboo zones removed: nothing drawn tells the
+    planner where people pass. NAMO pushes the bottom box up the corridor into the top
+    doorway (and then has no plan for goal 2); with the social cost no box ends in
+    either doorway (the gaps of the middle walls) and both goals are reached."""
+    from dataclasses import replace
+
+    from shapely.geometry import box as rect_
+
+    from snamo import load_scenario
+    from snamo.sim.simulator import SimOptions, run_scenario
+
+    s = load_scenario()
+    bare = replace(s, world=replace(s.world, taboo_zones=()))
+    walls = {w.id: w.polygon.bounds for w in s.world.walls}
+    doorways = [
+        rect_(walls[f"wall_mid_{row}_left"][2], walls[f"wall_mid_{row}_left"][1],
+              walls[f"wall_mid_{row}_right"][0], walls[f"wall_mid_{row}_left"][3])
+        for row in ("top", "bottom")
+    ]  # fmt: skip
+    options = SimOptions(record_trace=False, diagnose=False)
+
+    def in_doorways(res) -> list[str]:
+        return [
+            i for i, o in res.truth.obstacles.items()
+            if any(o.polygon.intersection(d).area > 1e-6 for d in doorways)
+        ]  # fmt: skip
+
+    namo = run_scenario(bare, "namo", options=options)
+    assert in_doorways(namo) == ["movable_box"]
+    social = run_scenario(bare, "snamo:social_weight=20", options=options)
+    assert [g.reached for g in social.report.goals] == [True, True]
+    assert {m.id for g in social.report.goals for m in g.moved} == {
+        "movable_box", "second_movable_box"
+    }  # fmt: skip
+    assert in_doorways(social) == []
