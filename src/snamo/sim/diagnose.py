@@ -14,7 +14,8 @@ as such), in this order:
 ``needs_more_moves``
     reachable with the movables removed, yet no plan moving at most the run's
     ``max_moves`` obstacles exists in the truth, even under NAMO's rules
-    (``diagnosis.two_moves`` says whether the two-move planner finds one);
+    (``diagnosis.two_moves`` says whether the two-move planner finds one, in at
+    most 2 s: None when undecided);
 ``budget``
     the run's planner finds a plan in the truth, and the goal ended on a step
     or plan limit or after a plan that ran out of time;
@@ -109,6 +110,8 @@ def diagnose(sim: Simulation, goal: Pose, rep: GoalReport) -> tuple[str, dict[st
         checks["namo_rules_in_truth"] = False
     max_moves = int(getattr(getattr(own, "config", None), "max_moves", 1))
     if max_moves < 2:
+        # Informative only (the class is decided): a bounded search, None if undecided.
+        budget = min(float(getattr(getattr(own, "config", None), "time_budget_s", 10.0)), 2.0)
         two = _planner(
             sim,
             "two_moves",
@@ -118,7 +121,9 @@ def diagnose(sim: Simulation, goal: Pose, rep: GoalReport) -> tuple[str, dict[st
                 "social_movability": False,
                 "social_placement": False,
                 "max_moves": 2,
+                "time_budget_s": budget,
             },
         )
-        checks["two_moves"] = found(two, k)
+        plan = two.make_plan(k, q, goal)
+        checks["two_moves"] = True if plan.found else (None if plan.timed_out else False)
     return "needs_more_moves", checks
