@@ -32,6 +32,22 @@ class FiguresError(ValueError):
     """The README has no (or a broken) figures block, or the JSON lacks a figure."""
 
 
+
+def _misses(snamo: dict[str, Any]) -> list[str]:
+    """Why S-NAMO misses goals, from the study's failure classes (docs/report.md)."""
+    fc = snamo.get("failure_classes") or {}
+    if not fc:
+        return []
+    missed = snamo["goals"] - snamo["reached"]
+    parts = ", ".join(f"{n} {c}" for c, n in sorted(fc.items(), key=lambda x: -x[1]))
+    return [
+        f"Of the {missed} goals S-NAMO misses (`failure_class`, checked on the true world",
+        f"after the run): {parts};",
+        "`social`: a NAMO plan exists that S-NAMO's rules forbid,",
+        "`needs_more_moves`: no plan moves a single obstacle even under NAMO's rules,",
+        "`knowledge`: a plan exists in the true world but not in what the robot knew.",
+    ]
+
 def _row(rows: list[dict[str, Any]], **match: str) -> dict[str, Any]:
     for r in rows:
         if all(r.get(k) == v for k, v in match.items()):
@@ -105,11 +121,10 @@ def render(data: dict[str, Any]) -> str:
         f"{st['extra_cost_mean']:.2f} m longer",
         f"on average (median {median:.2f} m"
         + (": at least half of them at no extra cost)." if abs(median) < 5e-3 else ")."),
-        "The goals S-NAMO misses are the price of its constraints: a box that may only",
-        "stop outside taboo zones, or only be moved if white-listed, sometimes leaves no",
-        "single-move plan. S-NAMO's intrusions come from pushes stopped halfway through a",
-        "zone when an obstacle appeared on the push path, after which no plan existed (no",
-        "plan of S-NAMO ends an obstacle in a taboo zone: a property test checks it).",
+        *_misses(snamo),
+        "S-NAMO's intrusions come from pushes stopped halfway through a zone when an",
+        "obstacle appeared on the push path, after which no plan existed (no push of",
+        "S-NAMO ends an obstacle in a taboo zone otherwise: checked at every step).",
     ]
     moves = st.get("snamo:max_moves=2")
     if moves:

@@ -159,6 +159,9 @@ Command = Any
 
 def _option(cmd: Command, token: str) -> Any:
     flag = token.split("=", 1)[0]
+    ctx = cmd.make_context(cmd.name or "snamo", [], resilient_parsing=True)
+    if flag in cmd.get_help_option_names(ctx):
+        return flag  # every command has its help option
     for p in cmd.params:
         if p.param_type_name == "option" and flag in (*p.opts, *p.secondary_opts):
             return p
