@@ -280,6 +280,15 @@ ConvexifyOpt = Annotated[
     bool,
     typer.Option("--convexify", help="Replace concave SVG obstacles by their convex hulls."),
 ]
+#: Simulation options shared by ``run`` and ``compare``.
+SeedOpt = Annotated[
+    int,
+    typer.Option("--seed", help="Seed (runs are deterministic for a scenario and seed)."),
+]
+OcclusionOpt = Annotated[
+    bool,
+    typer.Option("--occlusion", help="Sensors: walls and obstacles hide what is behind them."),
+]
 
 #: Map layers a picture can add under the world (``--layer``).
 MAP_LAYERS = ("social",)

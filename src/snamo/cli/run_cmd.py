@@ -18,7 +18,9 @@ from snamo.cli.common import (
     ConvexifyOpt,
     GoalOpt,
     LayerOpt,
+    OcclusionOpt,
     RepairStartOpt,
+    SeedOpt,
     check_layers,
     command,
     console,
@@ -322,15 +324,11 @@ def register(app: typer.Typer) -> None:
             metavar="DIR",
             help="Folder for report.json and trace.jsonl (created).",
         ),
-        seed: int = typer.Option(
-            0, "--seed", help="Seed (runs are deterministic for a scenario and seed)."
-        ),
+        seed: SeedOpt = 0,
         goal: GoalOpt = None,
         repair_start: RepairStartOpt = False,
         convexify: ConvexifyOpt = False,
-        occlusion: bool = typer.Option(
-            False, "--occlusion", help="Sensors: walls and obstacles hide what is behind them."
-        ),
+        occlusion: OcclusionOpt = False,
         trace: bool = typer.Option(True, "--trace/--no-trace", help="Write trace.jsonl."),
         quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar or table."),
         gif: Path | None = typer.Option(
@@ -413,15 +411,11 @@ def register(app: typer.Typer) -> None:
             metavar="DIR",
             help="Folder for compare.json (created).",
         ),
-        seed: int = typer.Option(
-            0, "--seed", help="Seed (runs are deterministic for a scenario and seed)."
-        ),
+        seed: SeedOpt = 0,
         goal: GoalOpt = None,
         repair_start: RepairStartOpt = False,
         convexify: ConvexifyOpt = False,
-        occlusion: bool = typer.Option(
-            False, "--occlusion", help="Sensors: walls and obstacles hide what is behind them."
-        ),
+        occlusion: OcclusionOpt = False,
         quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar or table."),
         png: Path | None = typer.Option(
             None,
