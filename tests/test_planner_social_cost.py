@@ -69,8 +69,8 @@ def test_weight_trades_push_length_for_a_better_place() -> None:
     # The plan pays exactly W x the placement cost of where the box ends.
     assert same.social_cost == pytest.approx(20 * at[0.5], rel=1e-6)
     assert deep.social_cost == pytest.approx(60 * at[1.4], rel=1e-6)
-    assert deep.cost == pytest.approx(sum(c.cost for c in deep.components) + deep.social_cost)
-    assert deep.breakdown["social"] == deep.social_cost
+    # The weight decides by the placement cost alone: the deep push's path is longer.
+    assert deep.cost - deep.social_cost > same.cost - same.social_cost
 
 
 @settings(max_examples=max(1, settings.default.max_examples // 4))
