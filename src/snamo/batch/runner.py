@@ -240,15 +240,22 @@ def stop_forkserver() -> None:
         server._stop()
 
 
-def connect_dask(address: str) -> Any:
-    """A ``distributed.Client`` of the scheduler at ``address`` (BatchError if unreachable)."""
+def _need_distributed() -> None:
+    """BatchError unless Dask's distributed scheduler is installed."""
     try:
-        from distributed import Client
+        import distributed  # noqa: F401
     except ImportError:
         raise BatchError(
             "--dask needs Dask's distributed scheduler, an optional dependency: "
             "pip install 'snamo[dask]'"
         ) from None
+
+
+def connect_dask(address: str) -> Any:
+    """A ``distributed.Client`` of the scheduler at ``address`` (BatchError if unreachable)."""
+    _need_distributed()
+    from distributed import Client
+
     try:
         return Client(address, timeout=DASK_CONNECT_TIMEOUT)
     except (OSError, TimeoutError, ValueError) as e:
@@ -258,13 +265,7 @@ def connect_dask(address: str) -> Any:
 def check_dask(address: str) -> None:
     """Check ``--dask`` when there is nothing to run: installed, and the scheduler answers."""
     if address == "local":
-        try:
-            import distributed  # noqa: F401
-        except ImportError:
-            raise BatchError(
-                "--dask needs Dask's distributed scheduler, an optional dependency: "
-                "pip install 'snamo[dask]'"
-            ) from None
+        _need_distributed()
         return
     connect_dask(address).close()
 
