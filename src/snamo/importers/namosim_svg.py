@@ -39,7 +39,6 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Iterator
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -119,12 +118,6 @@ def _concavity(points: list[Pt]) -> tuple[float, Pt | None, list[Pt]]:
             if dd > depth:
                 depth, at = dd, p
     return (depth, at, [p for p in points if p in hull_set])
-
-
-@dataclass
-class _Shape:
-    el: Element
-    parts: list[list[Pt]]  # world-coordinate rings (>= 3 points each)
 
 
 class _Reader:
