@@ -69,7 +69,6 @@ from snamo.outputs.replay import Replay, drawn_state
 from snamo.outputs.style import PALETTE, Palette
 from snamo.planners.plan import Kind
 from snamo.social.metrics import PlacementMetrics
-from snamo.social.ros import costmap_msg
 
 if TYPE_CHECKING:
     from snamo.scenario.model import Scenario
@@ -182,18 +181,7 @@ class _BagBuilder:
     def map_msg(self, ns: int, st: Step) -> Any:
         walls = [self.walls[w] for w in st.known_walls if w in self.walls]
         occ = self.shapes.occupancy([*walls, *(o.polygon for o in st.known.values())])
-        f, m = self.frame, self.m
-        info = m.new(
-            "nav_msgs/msg/MapMetaData",
-            map_load_time=m.stamp(ns),
-            resolution=float(f.resolution),
-            width=f.nx,
-            height=f.ny,
-            origin=m.pose(f.xmin, f.ymin),
-        )
-        return m.new(
-            "nav_msgs/msg/OccupancyGrid", header=m.header(ns), info=info, data=occ.reshape(-1)
-        )
+        return self.m.occupancy_grid(ns, self.frame, occ)
 
     def knowledge_msg(self, ns: int, st: Step) -> Any:
         walls = [self.walls[w] for w in st.known_walls if w in self.walls]
@@ -432,7 +420,9 @@ def write_mcap(
             for k, st in enumerate(rp.steps):
                 ns = _ns(st.t)
                 if k == 0:
-                    put("/snamo/social_costmap", ns, costmap_msg(b.m, ns, social.layer))
+                    layer = social.layer
+                    grid = b.m.occupancy_grid(ns, layer.frame, layer.occupancy_values())
+                    put("/snamo/social_costmap", ns, grid)
                 if rp.knowledge_changed(k):
                     put("/map", ns, b.map_msg(ns, st))
                     put("/snamo/knowledge", ns, b.knowledge_msg(ns, st))

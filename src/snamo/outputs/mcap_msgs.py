@@ -153,6 +153,20 @@ class _Msgs:
     def marker_array(self, markers: Iterable[Any]) -> Any:
         return self.new("visualization_msgs/msg/MarkerArray", markers=list(markers))
 
+    def occupancy_grid(self, ns: int, frame: GridFrame, values: np.ndarray) -> Any:
+        """A nav_msgs/OccupancyGrid of ``values`` (int8 ``[iy, ix]``) on ``frame``."""
+        info = self.new(
+            "nav_msgs/msg/MapMetaData",
+            map_load_time=self.stamp(ns),
+            resolution=float(frame.resolution),
+            width=frame.nx,
+            height=frame.ny,
+            origin=self.pose(frame.xmin, frame.ymin),
+        )
+        return self.new(
+            "nav_msgs/msg/OccupancyGrid", header=self.header(ns), info=info, data=values.reshape(-1)
+        )
+
 
 # ---------------------------------------------------------------------------
 # Geometry to markers and grids
