@@ -260,31 +260,30 @@ def first_calls(cache_dir: str) -> dict[str, float]:
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-def kernel_table(kc: dict) -> Table:
-    """Before / after / pyastar2d: time per query and cells expanded per second."""
+def kernel_rows(kc: dict) -> tuple[list[str], list[list[str]]]:
+    """Before / after / pyastar2d: the header and rows (time per query, then cells
+    expanded per second) of the kernel comparison, for the console and the report."""
     have = kc["pyastar2d"]["available"]
-    tab = Table(title="search kernels: CPU time per query (medians), same queries, in turns")
-    cols = ["query", "before (#13)", "after", "after / before"]
-    cols += ["pyastar2d, 4-conn.", "snamo / pyastar2d (time)"] if have else []
-    for col in [*cols, "notes"]:
-        tab.add_column(col, justify="left" if col in ("query", "notes") else "right")
-    r = kc["rate_cells_per_s"]
+    head = ["query", "before (#13)", "after", "after / before"]
+    head += ["pyastar2d (4-conn.)", "snamo / pyastar2d (time)"] if have else []
 
     def t(v: float) -> str:
         return f"{v * 1e3:.2f} ms" if v >= 1e-3 else f"{v * 1e6:.1f} µs"
 
-    rows = (
-        ("A* corner to corner", kc["long"], f"{kc['long_expansions']} expansions (snamo)"),
-        ("A* flood (no path)", kc["flood"], f"{kc['flood_cells']} cells expanded by both"),
-        ("A* short (median)", kc["short"], "the short queries above"),
-        ("cost field (full grid)", kc["cost_field"], "Dijkstra from the centre"),
-    )
-    for name, d, note in rows:
+    rows = []
+    for name, key in (
+        ("A* corner to corner", "long"),
+        ("A* flood (no path)", "flood"),
+        ("A* short (median)", "short"),
+        ("cost field (full grid)", "cost_field"),
+    ):
+        d = kc[key]
         row = [name, t(d["before"]), t(d["after"]), f"{d['after'] / d['before']:.2f}"]
         if have:
             p = d.get("pyastar2d")
             row += [t(p), f"{d['after'] / p:.2f}"] if p else ["-", "-"]
-        tab.add_row(*row, note)
+        rows.append(row)
+    r = kc["rate_cells_per_s"]
     rate = [
         "cells expanded / s (flood)",
         f"{r['before'] / 1e6:.2f} M",
@@ -293,7 +292,27 @@ def kernel_table(kc: dict) -> Table:
     ]
     if have:
         rate += [f"{r['pyastar2d'] / 1e6:.2f} M", f"{kc['pyastar2d']['flood_rate_ratio']:.2f}"]
-    tab.add_row(*rate, "pyastar2d: rate / rate" if have else "")
+    rows.append(rate)
+    return head, rows
+
+
+def kernel_table(kc: dict) -> Table:
+    """Before / after / pyastar2d: time per query and cells expanded per second."""
+    have = kc["pyastar2d"]["available"]
+    tab = Table(title="search kernels: CPU time per query (medians), same queries, in turns")
+    head, rows = kernel_rows(kc)
+    for col in [*head, "notes"]:
+        tab.add_column(col, justify="left" if col in ("query", "notes") else "right")
+    r = kc["rate_cells_per_s"]
+    notes = (
+        f"{kc['long_expansions']} expansions (snamo)",
+        f"{kc['flood_cells']} cells expanded by both",
+        "the short queries above",
+        "Dijkstra from the centre",
+        "pyastar2d: rate / rate" if have else "",
+    )
+    for row, note in zip(rows, notes, strict=True):
+        tab.add_row(*row, note)
     tab.caption = (
         f"corner to corner: {r['before_long'] / 1e6:.2f} M cells / s before, "
         f"{r['after_long'] / 1e6:.2f} M after. pyastar2d: 4-connected (an easier problem); "

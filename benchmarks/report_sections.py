@@ -33,11 +33,6 @@ def skipped(data: dict[str, Any] | None) -> str | None:
     return None
 
 
-def _t(v: float) -> str:
-    """A duration in ms or µs."""
-    return f"{v * 1e3:.2f} ms" if v >= 1e-3 else f"{v * 1e6:.1f} µs"
-
-
 def header(info: dict[str, Any], quick: bool, wall_s: float) -> list[str]:
     mode = "quick mode (CI)" if quick else "full mode"
     return [
@@ -98,32 +93,11 @@ def kernels_section(kc: dict[str, Any] | None) -> list[str]:
     lines = ["## Search kernels: before and after, and pyastar2d", ""]
     if not kc:
         return [*lines, "Not measured (`bench_search.py` wrote no kernel comparison).", ""]
+    from bench_search import kernel_rows
+
     have = bool(kc["pyastar2d"]["available"])
-    head = ["query", "before (#13)", "after", "after / before"]
-    head += ["pyastar2d (4-conn.)", "snamo / pyastar2d (time)"] if have else []
-    rows = []
-    for name, key in (
-        ("A* corner to corner", "long"),
-        ("A* flood (no path)", "flood"),
-        ("A* short (median)", "short"),
-        ("cost field (full grid)", "cost_field"),
-    ):
-        d = kc[key]
-        row = [name, _t(d["before"]), _t(d["after"]), f"{d['after'] / d['before']:.2f}"]
-        if have:
-            p = d.get("pyastar2d")
-            row += [_t(p), f"{d['after'] / p:.2f}"] if p else ["-", "-"]
-        rows.append(row)
+    head, rows = kernel_rows(kc)
     r = kc["rate_cells_per_s"]
-    rate = [
-        "cells expanded / s (flood)",
-        f"{r['before'] / 1e6:.2f} M",
-        f"{r['after'] / 1e6:.2f} M",
-        f"{r['after'] / r['before']:.2f}",
-    ]
-    if have:
-        rate += [f"{r['pyastar2d'] / 1e6:.2f} M", f"{kc['pyastar2d']['flood_rate_ratio']:.2f}"]
-    rows.append(rate)
     lines += [
         "CPU time per query (medians, the kernels in turns on the same queries and grid as "
         "above; `benchmarks/bench_search.py`, frozen kernels of before issue 13 in "
