@@ -146,7 +146,7 @@ def test_outline_grown_by_identification_is_rechecked_against_taboo_zones() -> N
     # was planned on the partly seen box; identified at the end of c0, its true outline
     # would have ended 0.038 m² inside zone t0. The plan is now re-planned instead.
     s = random_scenario(14765)
-    s = replace(s, robot=replace(s.robot, knows="walls"))
+    s = replace(s, robots=(replace(s.robot, knows="walls"),))
     res = run_scenario(s, "snamo", options=SimOptions(max_steps_per_goal=3000))
     g = res.report.goals[0]
     assert g.taboo_intrusions == 0 and g.taboo_intruders == []

@@ -73,7 +73,7 @@ def two_rooms() -> Scenario:
         geometric=sensor,
         semantic=sensor,
     )
-    return Scenario("two_rooms", 0.1, world, robot)
+    return Scenario("two_rooms", 0.1, world, (robot,))
 
 
 def with_more_obstacles(sc: Scenario) -> Scenario:

@@ -83,7 +83,7 @@ def test_observation_case() -> None:
     # Pushed only because it is on the white-list: without it, never pushed.
     from dataclasses import replace
 
-    s2 = replace(s, robot=replace(s.robot, movable_classes=frozenset()))
+    s2 = replace(s, robots=(replace(s.robot, movable_classes=frozenset()),))
     g2 = run_scenario(s2, "snamo").report.goals[0]
     assert g2.pushes == 0 and g2.obstacles_moved == 0
 
@@ -127,7 +127,7 @@ def test_goals_in_sequence_keep_the_world() -> None:
     s = corridor_world(goal=Pose(10.0, 1.5, 0.0))
     from dataclasses import replace
 
-    s = replace(s, robot=replace(s.robot, goals=(Pose(10.0, 1.5, 0.0), Pose(2.0, 1.0, 0.0))))
+    s = replace(s, robots=(replace(s.robot, goals=(Pose(10.0, 1.5, 0.0), Pose(2.0, 1.0, 0.0))),))
     res = run_scenario(s, "snamo")
     g1, g2 = res.report.goals
     assert g1.reached and g2.reached

@@ -87,7 +87,7 @@ def assert_promises(res: RunResult, white: frozenset[str], zones: list, why: obj
 @example(seed=14765, knows="walls", occlusion=False)
 def test_runs_are_safe_and_social(seed: int, knows: str, occlusion: bool) -> None:
     s = random_scenario(seed)
-    s = replace(s, robot=replace(s.robot, knows=knows))
+    s = replace(s, robots=(replace(s.robot, knows=knows),))
     opts = replace(OPTS, occlusion=occlusion)
     zones = [z.polygon for z in s.world.taboo_zones]
     for name in ("namo", "snamo", "snamo:max_moves=2"):

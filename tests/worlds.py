@@ -68,7 +68,7 @@ def make_scenario(
         "test",
         resolution,
         world,
-        robot,
+        (robot,),
         PlannerSettings(algorithm, None, push_cost, time_budget_s),  # type: ignore[arg-type]
     )
 

@@ -608,7 +608,7 @@ def _build(
         name=m.name,
         resolution=m.resolution,
         world=world,
-        robot=robot,
+        robots=(robot,),
         planner=planner,
         description=m.description,
         source=src,

@@ -6,7 +6,7 @@ Built by :func:`snamo.scenario.load.load_scenario` from a ``snamo/1`` file
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Literal
 
@@ -25,18 +25,6 @@ class SensorSpec:
     min_range: float
     max_range: float
     fov: float  # full opening angle, radians, in (0, 2*pi]
-
-
-@dataclass(frozen=True)
-class RobotSpec:
-    radius: float
-    start: Pose
-    goals: tuple[Pose, ...]
-    movable_classes: frozenset[str]
-    push_only_classes: frozenset[str]
-    geometric: SensorSpec
-    semantic: SensorSpec
-    knows: Knows = "walls"
 
 
 #: Ranges of the planner's numeric settings, one definition for scenario files (the
@@ -110,15 +98,58 @@ class PlannerSettings:
     social_cost: SocialCostSettings = field(default_factory=SocialCostSettings)
 
 
+@dataclass(frozen=True)
+class RobotSpec:
+    """One robot: its disc, start, goals (visited in order), white-list, sensors and
+    prior knowledge. ``id`` names it in multi-robot scenarios (``robots:``); ``planner``
+    holds its own planner settings, None = the scenario's ``planner:`` section."""
+
+    radius: float
+    start: Pose
+    goals: tuple[Pose, ...]
+    movable_classes: frozenset[str]
+    push_only_classes: frozenset[str]
+    geometric: SensorSpec
+    semantic: SensorSpec
+    knows: Knows = "walls"
+    id: str = "robot_0"
+    planner: PlannerSettings | None = None
+
+
 @dataclass
 class Scenario:
     name: str
     resolution: float
     world: World
-    robot: RobotSpec
+    #: The robots, in file order (their priority order in coordination: first = highest).
+    #: One robot for a ``robot:`` file; ``robots:`` lists one or more.
+    robots: tuple[RobotSpec, ...]
     planner: PlannerSettings = field(default_factory=PlannerSettings)
     description: str = ""
     source: Path | None = None  # the file it came from, None for in-memory scenarios
+
+    def __post_init__(self) -> None:
+        if not self.robots:
+            raise ValueError("a scenario has at least one robot")
+
+    @property
+    def robot(self) -> RobotSpec:
+        """The first robot (the only one of a one-robot scenario)."""
+        return self.robots[0]
+
+    @property
+    def multi_robot(self) -> bool:
+        return len(self.robots) > 1
+
+    def planner_of(self, robot: RobotSpec) -> PlannerSettings:
+        """The planner settings ``robot`` plans with (its own, else the scenario's)."""
+        return robot.planner if robot.planner is not None else self.planner
+
+    def for_robot(self, index: int) -> Scenario:
+        """The one-robot view of robot ``index``: its spec and planner settings, the
+        same world (shared, not copied)."""
+        r = self.robots[index]
+        return replace(self, robots=(r,), planner=self.planner_of(r))
 
     @property
     def push_step(self) -> float:
