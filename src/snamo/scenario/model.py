@@ -116,6 +116,32 @@ class RobotSpec:
     planner: PlannerSettings | None = None
 
 
+@dataclass(frozen=True)
+class CoordinationSettings:
+    """``coordination:``: how several robots share the world (beyond the paper; see
+    ``../shared/notes/multi-robot.md`` and :mod:`snamo.sim.multi`). Each part can be
+    switched off for ablation; the hard collision guard (a robot never steps into
+    another) always holds."""
+
+    #: Detect conflicts between each robot's next ``horizon`` steps and the others' swept discs.
+    conflicts: bool = True
+    horizon: int = 40
+    #: First reaction: wait a random number of steps in [wait_min, wait_max] (seeded).
+    wait: bool = True
+    wait_min: int = 2
+    wait_max: int = 8
+    #: Then re-plan with the other robot as an obstacle.
+    replan: bool = True
+    #: Find deadlocks as cycles of the wait-for graph, the step they close.
+    deadlocks: bool = True
+    #: Break a deadlock: the lowest-priority robot of the cycle steps aside.
+    evade: bool = True
+    #: How the evasion place is chosen: nearest ("distance") or least social cost ("social").
+    evade_by: Literal["distance", "social"] = "distance"
+    evade_radius: float = 3.0  # metres: farthest evasion place from the robot
+    evade_wait: int = 10  # steps waited at the evasion place before re-planning
+
+
 @dataclass
 class Scenario:
     name: str
@@ -127,6 +153,7 @@ class Scenario:
     planner: PlannerSettings = field(default_factory=PlannerSettings)
     description: str = ""
     source: Path | None = None  # the file it came from, None for in-memory scenarios
+    coordination: CoordinationSettings = field(default_factory=CoordinationSettings)
 
     def __post_init__(self) -> None:
         if not self.robots:
