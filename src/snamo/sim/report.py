@@ -7,6 +7,7 @@ them); see ``docs/report.md`` for the schema.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import asdict, dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -80,6 +81,12 @@ class GoalReport:
     steps: int = 0
     sim_time_s: float = 0.0
     wall_time_s: float = 0.0
+    #: Several robots (zero for one): steps spent waiting for others, conflicts found by
+    #: kind (snamo.sim.multi.CONFLICT_KINDS), evasions (stepping aside) and their length.
+    wait_steps: int = 0
+    conflicts: dict[str, int] = field(default_factory=dict)
+    evasions: int = 0
+    evasion_length: float = 0.0
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -123,6 +130,10 @@ class RunReport:
             if g.failure_class is not None:
                 classes[g.failure_class] = classes.get(g.failure_class, 0) + 1
         out["failure_classes"] = classes
+        out["wait_steps"] = sum(g.wait_steps for g in self.goals)
+        out["conflicts"] = _sum_counts(g.conflicts for g in self.goals)
+        out["evasions"] = sum(g.evasions for g in self.goals)
+        out["evasion_length"] = sum(g.evasion_length for g in self.goals)
         return out
 
     def to_dict(self) -> dict[str, Any]:
@@ -135,6 +146,88 @@ class RunReport:
             "options": self.options,
             "goals": [g.to_dict() for g in self.goals],
             "totals": self.totals(),
+            "wall_time_s": self.wall_time_s,
+            "timings_s": self.timings,
+        }
+
+
+def _sum_counts(counts: Iterable[dict[str, int]]) -> dict[str, int]:
+    out: dict[str, int] = {}
+    for c in counts:
+        for k, n in c.items():
+            out[k] = out.get(k, 0) + n
+    return dict(sorted(out.items()))
+
+
+@dataclass
+class MultiRunReport:
+    """The report of a run with several robots: each robot's own report (today's goal
+    fields and totals) and the fleet's totals and coordination figures."""
+
+    scenario: dict[str, Any]
+    seed: int
+    robots: list[tuple[str, RunReport]]  # (robot id, its report), in priority order
+    dt: float  # seconds per step
+    coordination: dict[str, Any] = field(default_factory=dict)  # the settings used
+    #: Coordination events by kind (conflict kinds, wait, replan, deadlock, evade, ...).
+    events: dict[str, int] = field(default_factory=dict)
+    #: Step at which each robot ended its last goal (id -> step).
+    finish_steps: dict[str, int] = field(default_factory=dict)
+    deadlocks_found: int = 0
+    deadlocks_resolved: int = 0
+    #: Length of each deadlock's cycle, in the order found.
+    deadlock_cycles: list[int] = field(default_factory=list)
+    ticks: int = 0
+    wall_time_s: float = 0.0
+    snamo_version: str = ""
+    options: dict[str, Any] = field(default_factory=dict)
+    timings: dict[str, float] = field(default_factory=dict)
+
+    def totals(self) -> dict[str, Any]:
+        per = [r.totals() for _, r in self.robots]
+        out: dict[str, Any] = {"robots": len(self.robots)}
+        for key in (*GOAL_KEYS, "goals", "failed_pushes", "plans", "sim_time_s", "wait_steps"):
+            out[key] = sum(t[key] for t in per)
+        out["evasions"] = sum(t["evasions"] for t in per)
+        out["evasion_length"] = sum(t["evasion_length"] for t in per)
+        out["taboo_intrusions"] = max((t["taboo_intrusions"] for t in per), default=0)
+        out["taboo_intruders"] = sorted({i for t in per for i in t["taboo_intruders"]})
+        out["replan_reasons"] = _sum_counts(t["replan_reasons"] for t in per)
+        out["failure_classes"] = _sum_counts(t["failure_classes"] for t in per)
+        out["conflicts"] = _sum_counts(t["conflicts"] for t in per)
+        finish = [self.finish_steps.get(i, self.ticks) * self.dt for i, _ in self.robots]
+        out["makespan_s"] = max(finish, default=0.0)
+        out["sum_of_times_s"] = sum(finish)
+        out["wait_time_s"] = out["wait_steps"] * self.dt
+        out["deadlocks_found"] = self.deadlocks_found
+        out["deadlocks_resolved"] = self.deadlocks_resolved
+        out["ticks"] = self.ticks
+        return out
+
+    def to_dict(self) -> dict[str, Any]:
+        robots = []
+        for rid, r in self.robots:
+            robots.append(
+                {
+                    "id": rid,
+                    "planner": r.planner,
+                    "goals": [g.to_dict() for g in r.goals],
+                    "totals": r.totals(),
+                    "finish_time_s": self.finish_steps.get(rid, self.ticks) * self.dt,
+                    "timings_s": r.timings,
+                }
+            )
+        return {
+            "schema": SCHEMA_VERSION,
+            "snamo_version": self.snamo_version,
+            "scenario": self.scenario,
+            "seed": self.seed,
+            "options": self.options,
+            "coordination": self.coordination,
+            "robots": robots,
+            "totals": self.totals(),
+            "events": dict(sorted(self.events.items())),
+            "deadlock_cycles": list(self.deadlock_cycles),
             "wall_time_s": self.wall_time_s,
             "timings_s": self.timings,
         }

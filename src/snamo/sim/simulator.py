@@ -13,9 +13,9 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Generator
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import shapely
 from shapely.geometry import Polygon
@@ -24,7 +24,7 @@ from snamo.geometry import CONTACT_TOL, Pose, wrap_angle
 from snamo.planners import Planner, make_planner
 from snamo.planners.plan import Kind
 from snamo.planners.social import TabooLayer
-from snamo.scenario.model import Scenario
+from snamo.scenario.model import CoordinationSettings, Scenario
 from snamo.sim import promises
 from snamo.sim.motion import plan_motions
 from snamo.sim.report import GoalReport, MovedObstacle, RunReport, plain, run_options
@@ -41,6 +41,9 @@ from snamo.sim.validity import (
 from snamo.social.metrics import PlacementMetrics
 from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
 from snamo.world.world import World
+
+if TYPE_CHECKING:
+    from snamo.sim.multi import Coordinator, MultiRunResult
 
 __all__ = [
     "VALIDITY_SLACK",
@@ -98,8 +101,11 @@ class Simulation:
         planner: str | None = None,
         seed: int = 0,
         options: SimOptions | None = None,
+        truth: World | None = None,
         **planner_overrides: object,
     ) -> None:
+        """``truth``: the true world to act in, shared with other robots (several-robot
+        runs, :mod:`snamo.sim.multi`); None = a copy of the scenario's world."""
         from snamo.grid.warmup import groups_for, warm_up
 
         warm_up(groups_for(scenario))  # numba compile or cache load, out of the timings
@@ -114,7 +120,8 @@ class Simulation:
         self.social_placement = bool(getattr(cfg, "social_placement", False))
         r = scenario.robot
         self.radius = r.radius
-        self.truth = scenario.world.copy()
+        self.id = r.id
+        self.truth = scenario.world.copy() if truth is None else truth
         self.knowledge = Knowledge.seeded(
             self.truth, r.knows, r.movable_classes, r.push_only_classes
         )
@@ -141,6 +148,12 @@ class Simulation:
         self._looks = FailedLooks(self.step_length)
         #: Wall time spent per activity (seconds), for benchmarks.
         self.timings = {"planning": 0.0, "sensing": 0.0, "safety": 0.0, "validity": 0.0}
+        #: Several robots: the coordinator consulted before every step (None: one robot).
+        self.coord: Coordinator | None = None
+        #: The plan being executed and the current goal's state (read by the coordinator).
+        self.ex: Exec | None = None
+        self.goal_state: _GoalState | None = None
+        self.report: RunReport | None = None
 
     @property
     def step_index(self) -> int:
@@ -303,9 +316,20 @@ class Simulation:
             ex = self._plan_once(goal_index, goal, "unidentifiable", g)
         return ex
 
-    def _plan_once(self, goal_index: int, goal: Pose, why: str, g: _GoalState) -> Exec:
+    def _plan_once(
+        self,
+        goal_index: int,
+        goal: Pose,
+        why: str,
+        g: _GoalState,
+        knowledge: Knowledge | None = None,
+        planner: Planner | None = None,
+    ) -> Exec:
+        """Plan from the current pose; ``knowledge``: plan in this copy of the robot's
+        knowledge (e.g. with other robots as obstacles); ``planner``: another planner."""
         t0 = time.perf_counter()
-        plan = self.planner.make_plan(self.knowledge, self.pose, goal)
+        k = self.knowledge if knowledge is None else knowledge
+        plan = (planner or self.planner).make_plan(k, self.pose, goal)
         self.timings["planning"] += time.perf_counter() - t0
         rep = g.report
         if rep.plans == 0:
@@ -320,7 +344,7 @@ class Simulation:
         self.trace.plans.append(PlanRecord(idx, goal_index, self._step, why, plan))
         expected = None
         if plan.obstacle_id is not None:
-            expected = self.knowledge.obstacles[plan.obstacle_id].polygon
+            expected = k.obstacles[plan.obstacle_id].polygon
         motions = plan_motions(plan, self.pose.x, self.pose.y, self.pose.yaw) if plan.found else []
         if plan.follow_up is not None:  # a two-move plan: re-plan after its first push
             first_push = next(i for i, m in enumerate(motions) if m.op == "push")
@@ -394,17 +418,57 @@ class Simulation:
             progress(gi, g.report.steps)
         return why
 
+    def wait_step(self, gi: int, ex: Exec, g: _GoalState, events: list[str]) -> None:
+        """Spend one step in place (several robots: waiting for another one)."""
+        self._step += 1
+        g.report.steps += 1
+        g.report.wait_steps += 1
+        self._check_safety(None)
+        events = events + self._sense()
+        self._record(gi, "wait", None, ex.record, None, events)
+
     def run_goal(
         self, gi: int, goal: Pose, progress: Callable[[int, int], None] | None
     ) -> GoalReport:
+        machine = self.goal_machine(gi, goal, progress)
+        while True:
+            try:
+                next(machine)
+            except StopIteration as stop:
+                return stop.value  # type: ignore[no-any-return]
+
+    def goal_machine(
+        self, gi: int, goal: Pose, progress: Callable[[int, int], None] | None
+    ) -> Generator[None, None, GoalReport]:
+        """Pursue goal ``gi`` until reached or given up; yields after every step (so that
+        several robots can act in lock-step) and returns the goal's report."""
         opt = self.options
         rep = GoalReport(gi, [goal.x, goal.y, math.degrees(goal.yaw)])
         g = _GoalState(rep, dict(self._truth_snap))
+        self.goal_state = g
         t0 = time.perf_counter()
         events = self._sense()
         self._record(gi, "idle", None, -1, None, ["goal " + str(gi + 1)] + events)
         ex = self._make_plan(gi, goal, "start", g)
         while True:
+            self.ex = ex
+            if self.coord is not None:
+                d = self.coord.decide(self, gi, goal, ex, g)
+                if isinstance(d, Exec):  # the coordinator planned (around robots, aside)
+                    ex = d
+                    if rep.plans >= opt.max_plans_per_goal:
+                        rep.failure = f"plan limit ({opt.max_plans_per_goal}) reached"
+                        break
+                    continue
+                if d is not None:  # wait one step, for the reason given
+                    self.wait_step(gi, ex, g, d)
+                    if progress is not None:
+                        progress(gi, rep.steps)
+                    yield
+                    if rep.steps >= opt.max_steps_per_goal:
+                        rep.failure = f"step limit ({opt.max_steps_per_goal}) reached"
+                        break
+                    continue
             if not ex.plan.found:
                 rep.failure = ex.plan.reason
                 break
@@ -418,7 +482,8 @@ class Simulation:
                 )
             else:
                 why = self._step_once(gi, ex, g, progress)
-                if why is None:
+                yield
+                if why is None and rep.steps < opt.max_steps_per_goal:
                     continue
             if rep.steps >= opt.max_steps_per_goal:
                 rep.failure = f"step limit ({opt.max_steps_per_goal}) reached"
@@ -426,6 +491,7 @@ class Simulation:
             if rep.plans >= opt.max_plans_per_goal:
                 rep.failure = f"plan limit ({opt.max_plans_per_goal}) reached"
                 break
+            assert why is not None
             ex = self._make_plan(gi, goal, why, g)
         rep.sim_time_s = rep.steps * self.dt
         self._close_goal(g)
@@ -464,10 +530,10 @@ class Simulation:
             self.options, self.scenario, self.step_length, self.planner_name, self.planner_overrides
         )
 
-    def run(self, progress: Callable[[int, int], None] | None = None) -> RunResult:
+    def new_report(self) -> RunReport:
+        """The run's report, goals still empty."""
         from snamo import __version__
 
-        t0 = time.perf_counter()
         s = self.scenario
         cfg = getattr(self.planner, "config", None)
         planner_info: dict[str, object] = {"name": self.planner_name}
@@ -487,10 +553,24 @@ class Simulation:
             options=self.options_header(),
         )
         self.trace.options = report.options
-        for gi, goal in enumerate(s.robot.goals):
-            report.goals.append(self.run_goal(gi, goal, progress))
-        report.wall_time_s = time.perf_counter() - t0
+        self.report = report
+        return report
+
+    def machine(
+        self, progress: Callable[[int, int], None] | None = None
+    ) -> Generator[None, None, None]:
+        """Every goal in order, one step per ``next``; the goals' reports go to ``self.report``."""
+        report = self.report if self.report is not None else self.new_report()
+        for gi, goal in enumerate(self.scenario.robot.goals):
+            report.goals.append((yield from self.goal_machine(gi, goal, progress)))
         report.timings = dict(self.timings)
+
+    def run(self, progress: Callable[[int, int], None] | None = None) -> RunResult:
+        t0 = time.perf_counter()
+        report = self.new_report()
+        for _ in self.machine(progress):
+            pass
+        report.wall_time_s = time.perf_counter() - t0
         return RunResult(report, self.trace, self.truth, self.knowledge)
 
 
@@ -499,7 +579,14 @@ def run_scenario(
     planner: str | None = None,
     seed: int = 0,
     options: SimOptions | None = None,
+    coordination: CoordinationSettings | None = None,
     **overrides: object,
-) -> RunResult:
-    """Run every goal of ``scenario`` in order with the named planner."""
+) -> RunResult | MultiRunResult:
+    """Run every goal of ``scenario`` in order with the named planner: a
+    :class:`RunResult` for one robot, a :class:`~snamo.sim.multi.MultiRunResult` for
+    several (``coordination``: None = the scenario's settings)."""
+    if scenario.multi_robot:
+        from snamo.sim.multi import run_multi
+
+        return run_multi(scenario, planner, seed, options, coordination, **overrides)
     return Simulation(scenario, planner, seed, options, **overrides).run()
