@@ -395,3 +395,10 @@ def test_scenario_from_dict_reports_paths_without_lines() -> None:
     assert {p.path for p in err.problems} == {"world.obstacles[0].polygon", "robot.colour"}
     assert all(p.line is None for p in err.problems)
     assert str(err).startswith("import.svg: 2 problems found")
+
+
+def test_robot_key_missing_or_empty(tmp_path: Path) -> None:
+    err = one(tmp_path, dict.fromkeys(range(13, 22)))
+    problem(err, "robot", None, "missing required key 'robot'", "or 'robots', a list of robots")
+    err = one(tmp_path, {n: None for n in range(14, 22)})
+    problem(err, "robot", 13, "wrong type: expected a mapping, got nothing (null)")

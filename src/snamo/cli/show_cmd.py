@@ -42,7 +42,8 @@ def show(
     """Draw a scenario's initial state to a PNG.
 
     Walls, obstacles by class and movability, taboo zones, the robot with its sensor
-    cones, numbered goals, a scale bar and a legend.
+    cones, numbered goals, a scale bar and a legend. Prints the PNG's path and, for
+    several robots, one line per robot (id, radius, start, goals).
     """
     if dpi <= 0 or not 0.5 <= size <= 100.0:
         raise BadInput(f"--dpi must be positive and --size within 0.5..100 in (got {dpi}, {size})")
@@ -54,6 +55,12 @@ def show(
     from snamo.outputs.render import render_scenario  # matplotlib only when drawing
 
     typer.echo(render_scenario(scenario, output, dpi=dpi, size=size, layers=layers))
+    if scenario.multi_robot:
+        from snamo.cli.validate_cmd import robot_lines
+
+        typer.echo(f"{len(scenario.robots)} robots, in priority order:")
+        for line in robot_lines(scenario):
+            typer.echo(f"  {line}")
 
 
 def register(app: typer.Typer) -> None:

@@ -27,7 +27,7 @@ from snamo.cli.common import (
 if TYPE_CHECKING:
     from rich.table import Table
 
-    from snamo.scenario.model import Scenario, SensorSpec
+    from snamo.scenario.model import PlannerSettings, RobotSpec, Scenario, SensorSpec
 
 
 def _g(v: float) -> str:
@@ -38,23 +38,89 @@ def _sensor(s: SensorSpec) -> str:
     return f"{_g(s.min_range)}–{_g(s.max_range)} m, {_g(round(math.degrees(s.fov), 6))}°"
 
 
+def _planner(s: Scenario, p: PlannerSettings) -> str:
+    step = p.push_step if p.push_step is not None else s.resolution
+    text = f"{p.algorithm}, push_step {_g(step)} m" + (
+        " (resolution)" if p.push_step is None else ""
+    )
+    text += f", push_cost {_g(p.push_cost)}, time budget {_g(p.time_budget_s)} s"
+    if p.max_moves != 1:
+        text += f", max_moves {p.max_moves}"
+    return text
+
+
+def _robot(r: RobotSpec) -> str:
+    return (
+        f"radius {_g(r.radius)} m, start {r.start}, knows {r.knows}; "
+        f"movable classes [{', '.join(sorted(r.movable_classes))}], "
+        f"push-only [{', '.join(sorted(r.push_only_classes))}]"
+    )
+
+
+def _sensors(r: RobotSpec) -> str:
+    return f"geometric {_sensor(r.geometric)}; semantic {_sensor(r.semantic)}"
+
+
+def _goals(r: RobotSpec) -> str:
+    return f"{len(r.goals)}: " + " -> ".join(str(g) for g in r.goals)
+
+
+def coordination_text(s: Scenario) -> str:
+    """One line of the scenario's coordination settings."""
+    c = s.coordination
+    off = [
+        name
+        for name in ("conflicts", "wait", "replan", "deadlocks", "evade")
+        if not getattr(c, name)
+    ]
+    return (
+        f"horizon {c.horizon} steps, wait {c.wait_min}–{c.wait_max} steps, "
+        f"evade by {c.evade_by} within {_g(c.evade_radius)} m then wait {c.evade_wait} steps"
+        + (f"; off: {', '.join(off)}" if off else "")
+    )
+
+
+def robot_lines(s: Scenario) -> list[str]:
+    """One line per robot, in priority order (``snamo show`` prints them)."""
+    return [
+        f"{r.id}: radius {_g(r.radius)} m, start {r.start}, {len(r.goals)} goal"
+        + ("s" if len(r.goals) != 1 else "")
+        + (f", planner {s.planner_of(r).algorithm} (its own)" if r.planner is not None else "")
+        for r in s.robots
+    ]
+
+
 def summary_rows(s: Scenario) -> list[tuple[str, str]]:
-    """The (label, plain text) rows ``snamo validate`` prints for a valid scenario."""
+    """The (label, plain text) rows ``snamo validate`` prints for a valid scenario.
+
+    A one-robot scenario has rows ``robot``, ``sensors``, ``goals``; a multi-robot one
+    (or one robot with its own id or planner) a ``robots`` row, then ``robot ID``,
+    ``ID sensors``, ``ID goals`` (and ``ID planner``) per robot, and ``coordination``."""
     from snamo.grid.frame import GridFrame
+    from snamo.scenario.model import CoordinationSettings
+    from snamo.scenario.write import needs_robots_list
 
     w = s.world
-    r = s.robot
     frame = GridFrame.from_bounds(w.bounds, s.resolution)
     obstacles = list(w.obstacles.values())
     by_class = Counter(o.cls for o in obstacles)
     classes = ", ".join(f"{c}: {n}" for c, n in sorted(by_class.items()))
-    whitelisted = sum(o.cls in r.movable_classes for o in obstacles)
-    push_only = sum(o.cls in r.push_only_classes for o in obstacles)
     unmovable = sum(not o.movable for o in obstacles)
-    p = s.planner
-    step = f"{_g(s.push_step)} m" + (" (resolution)" if p.push_step is None else "")
     bounds = ", ".join(_g(b) for b in w.bounds)
-    return [
+
+    def counts(classes: str) -> list[int]:
+        return [sum(o.cls in getattr(r, classes) for o in obstacles) for r in s.robots]
+
+    def per_robot(ns: list[int]) -> str:
+        if len(set(ns)) == 1:
+            return str(ns[0])
+        return " / ".join(f"{r.id} {n}" for r, n in zip(s.robots, ns, strict=True))
+
+    movable = (
+        f"white-listed movable {per_robot(counts('movable_classes'))}, "
+        f"push-only {per_robot(counts('push_only_classes'))}"
+    )
+    rows = [
         ("name", s.name),
         ("source", str(s.source) if s.source else "(in memory)"),
         ("world", f"{_g(w.width)} m x {_g(w.height)} m, bounds [{bounds}]"),
@@ -64,24 +130,30 @@ def summary_rows(s: Scenario) -> list[tuple[str, str]]:
             "obstacles",
             f"{len(obstacles)}"
             + (f" ({classes})" if classes else "")
-            + f"; white-listed movable {whitelisted}, push-only {push_only}, "
-            f"physically unmovable {unmovable}",
+            + f"; {movable}, physically unmovable {unmovable}",
         ),
         ("taboo zones", str(len(w.taboo_zones))),
-        (
-            "robot",
-            f"radius {_g(r.radius)} m, start {r.start}, knows {r.knows}; "
-            f"movable classes [{', '.join(sorted(r.movable_classes))}], "
-            f"push-only [{', '.join(sorted(r.push_only_classes))}]",
-        ),
-        ("sensors", f"geometric {_sensor(r.geometric)}; semantic {_sensor(r.semantic)}"),
-        ("goals", f"{len(r.goals)}: " + " -> ".join(str(g) for g in r.goals)),
-        (
-            "planner",
-            f"{p.algorithm}, push_step {step}, push_cost {_g(p.push_cost)}, "
-            f"time budget {_g(p.time_budget_s)} s",
-        ),
     ]
+    if not needs_robots_list(s):
+        r = s.robot
+        rows += [("robot", _robot(r)), ("sensors", _sensors(r)), ("goals", _goals(r))]
+        rows.append(("planner", _planner(s, s.planner)))
+        if s.coordination != CoordinationSettings():
+            rows.append(("coordination", coordination_text(s)))
+        return rows
+    n = len(s.robots)
+    ids = ", ".join(r.id for r in s.robots)
+    rows.append(("robots", f"{n}" + (f", in priority order: {ids}" if n > 1 else f": {ids}")))
+    for r in s.robots:
+        rows += [(f"robot {r.id}", _robot(r)), (f"{r.id} sensors", _sensors(r))]
+        rows.append((f"{r.id} goals", _goals(r)))
+        if r.planner is not None:
+            rows.append((f"{r.id} planner", _planner(s, r.planner)))
+    default_for = [r.id for r in s.robots if r.planner is None]
+    label = "planner" if len(default_for) == n else "planner (default)"
+    rows.append((label, _planner(s, s.planner)))
+    rows.append(("coordination", coordination_text(s)))
+    return rows
 
 
 def summary_table(s: Scenario) -> Table:

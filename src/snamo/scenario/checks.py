@@ -48,10 +48,22 @@ class Parts:
     obstacles: list[Entity] = field(default_factory=list)
     taboo_zones: list[Entity] = field(default_factory=list)
     ids: list[tuple[str, str]] = field(default_factory=list)  # (path of the id, id), all entries
+    robots: list[RobotPart] = field(default_factory=list)
+    robot_ids: list[tuple[str, str]] = field(default_factory=list)  # (path of the id, id)
+    sensor_ranges: list[tuple[str, float, float]] = field(default_factory=list)  # path, min, max
+    #: ``coordination.wait_min`` and ``wait_max`` (defaults filled in), when both are valid.
+    wait_range: tuple[int, int] | None = None
+
+
+@dataclass
+class RobotPart:
+    """The structurally valid pieces of one robot entry (``robot`` or ``robots[i]``)."""
+
+    path: str  # "robot" or "robots[1]"
+    label: str  # how messages name it: "the robot", "robot 'a'"
     radius: float | None = None
     start: tuple[float, float, float] | None = None
     goals: list[tuple[str, tuple[float, float, float]]] = field(default_factory=list)
-    sensor_ranges: list[tuple[str, float, float]] = field(default_factory=list)  # path, min, max
 
 
 @dataclass
@@ -163,16 +175,17 @@ def check_ids(ids: Sequence[tuple[str, str]]) -> list[Problem]:
 
 def default_bounds(parts: Parts) -> BoundsT | None:
     """Bounding box of the walls; with no walls, of every entity and robot pose, grown by
-    the robot radius. None when there is nothing to bound."""
+    the largest robot radius. None when there is nothing to bound."""
     if parts.walls:
         pts = [p for w in parts.walls for p in w.points]
         grow = 0.0
     else:
         pts = [p for e in (*parts.obstacles, *parts.taboo_zones) for p in e.points]
-        if parts.start is not None:
-            pts.append(parts.start[:2])
-        pts.extend(g[:2] for _, g in parts.goals)
-        grow = parts.radius or 0.0
+        for r in parts.robots:
+            if r.start is not None:
+                pts.append(r.start[:2])
+            pts.extend(g[:2] for _, g in r.goals)
+        grow = max((r.radius or 0.0 for r in parts.robots), default=0.0)
     if not pts:
         return None
     xs = [p[0] for p in pts]
@@ -286,6 +299,98 @@ def _overlaps(
     return out
 
 
+def check_robot_ids(ids: Sequence[tuple[str, str]]) -> list[Problem]:
+    """Robot ids must be unique among the robots."""
+    first: dict[str, str] = {}
+    out: list[Problem] = []
+    for path, ident in ids:
+        if ident in first:
+            out.append(
+                Problem(path, f"duplicate robot id {ident!r} (already used by {first[ident]})")
+            )
+        else:
+            first[ident] = path.removesuffix(".id")
+    return out
+
+
+def _robot_problems(
+    robot: RobotPart, bounds: BoundsT | None, near_all: _Near, near_walls: _Near
+) -> list[Problem]:
+    """One robot's start (in a wall or an obstacle, out of bounds) and goals (in a wall,
+    out of bounds)."""
+    out: list[Problem] = []
+    r, who = robot.radius, robot.label
+    if robot.start is not None:
+        spath = f"{robot.path}.start"
+        sxy = (robot.start[0], robot.start[1])
+        if r is not None:
+            for e, d in near_all.hits(sxy, r):
+                out.append(
+                    Problem(
+                        spath,
+                        f"{who} (radius {_fmt(r)}) at its start {_fmt_pt(sxy)} collides "
+                        f"with {_hit_text(e, d)}",
+                    )
+                )
+        if bounds is not None and not _inside(sxy, bounds):
+            out.append(
+                Problem(
+                    spath,
+                    f"the start {_fmt_pt(sxy)} is outside the world bounds {_fmt_bounds(bounds)}",
+                )
+            )
+    for gpath, g in robot.goals:
+        gxy = (g[0], g[1])
+        if r is not None:
+            for e, d in near_walls.hits(gxy, r):
+                out.append(
+                    Problem(
+                        gpath,
+                        f"{who} (radius {_fmt(r)}) at the goal {_fmt_pt(gxy)} would overlap "
+                        f"{_hit_text(e, d)}",
+                    )
+                )
+        if bounds is not None and not _inside(gxy, bounds):
+            out.append(
+                Problem(
+                    gpath,
+                    f"the goal {_fmt_pt(gxy)} is outside the world bounds {_fmt_bounds(bounds)}",
+                )
+            )
+    return out
+
+
+def _robots_overlap(robots: Sequence[RobotPart]) -> list[Problem]:
+    """Robots whose discs overlap at their starts (reported at the later robot of a pair)."""
+    placed = [
+        (r, (r.start[0], r.start[1]), r.radius)
+        for r in robots
+        if r.start is not None and r.radius is not None
+    ]
+    if len(placed) < 2:
+        return []
+    pts = [Point(xy) for _, xy, _ in placed]
+    tree = shapely.STRtree(pts)
+    reach = 2 * max(radius for _, _, radius in placed)
+    out: list[Problem] = []
+    for j, (b, bxy, br) in enumerate(placed):
+        near = sorted(int(k) for k in tree.query(pts[j], "dwithin", distance=reach))
+        for i in (k for k in near if k < j):
+            a, axy, ar = placed[i]
+            d = math.dist(axy, bxy)
+            if d < ar + br - CONTACT_TOL:
+                out.append(
+                    Problem(
+                        f"{b.path}.start",
+                        f"{b.label} (radius {_fmt(br)}) at its start {_fmt_pt(bxy)} overlaps "
+                        f"{a.label} ({a.path}, radius {_fmt(ar)}) at its start {_fmt_pt(axy)}: "
+                        f"the centres are {d:.3g} m apart, less than the sum of the radii "
+                        "(touching is allowed, overlapping is not)",
+                    )
+                )
+    return out
+
+
 def check_geometry(parts: Parts) -> CheckResult:
     """Every cross-entry check on the valid parts; see the module docstring."""
     problems: list[Problem] = check_ids(parts.ids)
@@ -315,45 +420,21 @@ def check_geometry(parts: Parts) -> CheckResult:
     else:
         bounds = None  # a default from an incomplete set of walls would mislead
 
-    r = parts.radius
-    if parts.start is not None:
-        sxy = (parts.start[0], parts.start[1])
-        if r is not None:
-            hits = _Near(walls + obstacles, polys).hits(sxy, r)
-            for e, d in hits:
-                problems.append(
-                    Problem(
-                        "robot.start",
-                        f"the robot (radius {_fmt(r)}) at its start {_fmt_pt(sxy)} collides "
-                        f"with {_hit_text(e, d)}",
-                    )
-                )
-        if bounds is not None and not _inside(sxy, bounds):
-            problems.append(
-                Problem(
-                    "robot.start",
-                    f"the start {_fmt_pt(sxy)} is outside the world bounds {_fmt_bounds(bounds)}",
-                )
-            )
+    near_all = _Near(walls + obstacles, polys)
     near_walls = _Near(walls, polys)
-    for gpath, g in parts.goals:
-        gxy = (g[0], g[1])
-        if r is not None:
-            for e, d in near_walls.hits(gxy, r):
-                problems.append(
-                    Problem(
-                        gpath,
-                        f"the robot (radius {_fmt(r)}) at the goal {_fmt_pt(gxy)} would overlap "
-                        f"{_hit_text(e, d)}",
-                    )
-                )
-        if bounds is not None and not _inside(gxy, bounds):
-            problems.append(
-                Problem(
-                    gpath,
-                    f"the goal {_fmt_pt(gxy)} is outside the world bounds {_fmt_bounds(bounds)}",
-                )
+    for robot in parts.robots:
+        problems.extend(_robot_problems(robot, bounds, near_all, near_walls))
+    problems.extend(_robots_overlap(parts.robots))
+    problems.extend(check_robot_ids(parts.robot_ids))
+    if parts.wait_range is not None and parts.wait_range[0] > parts.wait_range[1]:
+        lo, hi = parts.wait_range
+        problems.append(
+            Problem(
+                "coordination.wait_min",
+                f"wait_min ({lo}) must not exceed wait_max ({hi}): a robot waits a random "
+                "number of steps between the two",
             )
+        )
 
     if bounds is not None and parts.resolution is not None:
         cells = GridFrame.cells_for(bounds, parts.resolution)

@@ -15,8 +15,12 @@ from snamo.errors import Problem, ScenarioError
 
 #: Largest scenario file (YAML, SVG, map YAML, goals sidecar), bytes.
 MAX_FILE_BYTES = 4 * 1024 * 1024
-#: Deepest nesting of YAML collections (a scenario needs 6).
+#: Deepest nesting of YAML collections (a scenario needs 8).
 MAX_YAML_DEPTH = 32
+#: Most robots in one scenario (``robots:``).
+MAX_ROBOTS = 1_000
+#: Largest step count of a coordination setting (``horizon``, ``wait_max``, ``evade_wait``).
+MAX_STEPS_SETTING = 1_000_000
 #: Most YAML nodes in a document, counting every alias as the nodes it stands for.
 MAX_YAML_NODES = 100_000
 #: Longest YAML scalar (string, number or key), characters.

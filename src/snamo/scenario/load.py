@@ -33,16 +33,25 @@ from shapely.geometry import Polygon
 
 from snamo.errors import Problem, ScenarioError
 from snamo.geometry import Pose, wrap_angle
-from snamo.scenario.checks import Entity, Parts, check_geometry
+from snamo.scenario.checks import Entity, Parts, RobotPart, check_geometry
 from snamo.scenario.limits import MAX_COORD, read_text_limited
 from snamo.scenario.model import (
+    CoordinationSettings,
     PlannerSettings,
     RobotSpec,
     Scenario,
     SensorSpec,
     SocialCostSettings,
 )
-from snamo.scenario.schema import FORMAT, ScenarioFile, SensorModel, SocialCostModel
+from snamo.scenario.schema import (
+    FORMAT,
+    CoordinationModel,
+    PlannerModel,
+    RobotModel,
+    ScenarioFile,
+    SensorModel,
+    SocialCostModel,
+)
 from snamo.scenario.yamlpos import YAML12_FLOAT, LineMap, join_path, load_yaml, parent_path
 from snamo.world.world import Obstacle, TabooZone, Wall, World
 
@@ -253,6 +262,7 @@ def _validate(
         bad = [tuple(err["loc"]) for err in errs]
         problems.extend(_translate(err, lines.quoted) for err in errs)
 
+    problems.extend(_robot_keys(data))
     parts = _collect_parts(data, bad)
     result = check_geometry(parts)
     problems.extend(result.problems)
@@ -262,6 +272,20 @@ def _validate(
         raise ScenarioError(source, _with_lines(problems, lines))
     src = None if source.startswith("<") and source.endswith(">") else Path(source)
     return _build(model, result.bounds, src)
+
+
+def _robot_keys(data: dict[str, Any]) -> list[Problem]:
+    """Exactly one of ``robot:`` and ``robots:``."""
+    if "robot" in data and "robots" in data:
+        return [
+            Problem(
+                "robots",
+                "give either 'robot:' (one robot) or 'robots:' (a list of robots), not both",
+            )
+        ]
+    if "robot" not in data and "robots" not in data:
+        return [Problem("robot", "missing required key 'robot' (or 'robots', a list of robots)")]
+    return []
 
 
 def _with_lines(problems: list[Problem], lines: LineMap) -> list[Problem]:
@@ -464,6 +488,10 @@ def _translate(err: Any, quoted: set[str] | frozenset[str] = frozenset()) -> Pro
             return Problem(path, f"expected {shape}, got {n} value{'s' if n != 1 else ''}")
         if key == "goals":
             return Problem(path, "at least one goal is needed")
+        if key == "robots" and typ == "too_short":
+            return Problem(path, "at least one robot is needed")
+        if key == "robots":
+            return Problem(path, f"at most {ctx.get('max_length')} robots are allowed, got {n}")
         if typ == "too_short":
             return Problem(path, f"needs at least {ctx.get('min_length')} item(s), got {n}")
         return Problem(path, f"allows at most {ctx.get('max_length')} item(s), got {n}")
@@ -477,7 +505,8 @@ def _translate(err: Any, quoted: set[str] | frozenset[str] = frozenset()) -> Pro
     }
     if typ in ops:
         op, name = ops[typ]
-        return Problem(path, f"{key} {_bound_text(op, ctx[name])} (got {value!r}){hint}")
+        got = _describe(value) if isinstance(value, int) and abs(value) >= 10**20 else repr(value)
+        return Problem(path, f"{key} {_bound_text(op, ctx[name])} (got {got}){hint}")
     if typ == "finite_number":
         spelled = {"inf": ".inf", "-inf": "-.inf", "nan": ".nan"}.get(repr(value), repr(value))
         return Problem(path, f"must be a finite number, got {spelled}")
@@ -498,6 +527,7 @@ def _is_number(s: str) -> bool:
 
 _MISSING = object()
 _SENSOR_DEFAULTS = SensorModel()
+_COORD_DEFAULTS = CoordinationModel()
 
 
 def _get(data: Any, loc: tuple[Any, ...]) -> Any:
@@ -545,26 +575,62 @@ def _collect_parts(data: dict[str, Any], bad: list[tuple[Any, ...]]) -> Parts:
             elif key == "walls":
                 parts.walls_complete = False
 
-    if ok(("robot", "radius")):
-        parts.radius = float(data["robot"]["radius"])
-    if ok(("robot", "start")):
-        parts.start = tuple(float(c) for c in data["robot"]["start"])  # type: ignore[assignment]
+    robots = _get(data, ("robots",))
+    if "robot" in data:
+        _collect_robot(data, bad, ("robot",), "the robot", parts)
+    elif isinstance(robots, list) and ("robots",) not in bad:  # e.g. too many robots
+        for i, raw in enumerate(robots):
+            ident = raw.get("id") if isinstance(raw, dict) else None
+            named = isinstance(ident, str) and ident != ""
+            if named:
+                parts.robot_ids.append((f"robots[{i}].id", ident))
+            label = f"robot {ident!r}" if named and len(ident) <= 40 else f"robot {i}"
+            _collect_robot(data, bad, ("robots", i), label, parts)
+
+    coord = _get(data, ("coordination",))
+    if isinstance(coord, dict):
+        w = []
+        for key in ("wait_min", "wait_max"):
+            loc = ("coordination", key)
+            if any(b[:2] == loc for b in bad):
+                break
+            w.append(int(coord.get(key, getattr(_COORD_DEFAULTS, key))))
+        else:
+            parts.wait_range = (w[0], w[1])
+    return parts
+
+
+def _collect_robot(
+    data: dict[str, Any], bad: list[tuple[Any, ...]], loc: tuple[Any, ...], label: str, parts: Parts
+) -> None:
+    """The valid pieces of the robot entry at ``loc`` (``robot`` or ``robots[i]``)."""
+
+    def ok(sub: tuple[Any, ...]) -> bool:
+        n = len(sub)
+        return _get(data, sub) is not _MISSING and not any(b[:n] == sub for b in bad)
+
+    prefix = _loc_path(loc)
+    robot = RobotPart(prefix, label)
+    if ok((*loc, "radius")):
+        robot.radius = float(_get(data, (*loc, "radius")))
+    if ok((*loc, "start")):
+        robot.start = tuple(float(c) for c in _get(data, (*loc, "start")))  # type: ignore[assignment]
     for name in ("geometric", "semantic"):
-        loc = ("robot", "sensors", name)
-        lo_loc, hi_loc = (*loc, "min_range"), (*loc, "max_range")
+        sloc = (*loc, "sensors", name)
+        lo_loc, hi_loc = (*sloc, "min_range"), (*sloc, "max_range")
         if all(not any(b[: len(x)] == x for b in bad) for x in (lo_loc, hi_loc)):
-            sensor = _get(data, loc)
+            sensor = _get(data, sloc)
             if isinstance(sensor, dict):
                 lo = float(sensor.get("min_range", _SENSOR_DEFAULTS.min_range))
                 hi = float(sensor.get("max_range", _SENSOR_DEFAULTS.max_range))
-                parts.sensor_ranges.append((".".join(loc), lo, hi))
-    goals = _get(data, ("robot", "goals"))
+                parts.sensor_ranges.append((_loc_path(sloc), lo, hi))
+    goals = _get(data, (*loc, "goals"))
     if isinstance(goals, list):
         for j in range(len(goals)):
-            if ok(("robot", "goals", j)):
+            if ok((*loc, "goals", j)):
                 g = tuple(float(c) for c in goals[j])
-                parts.goals.append((f"robot.goals[{j}]", g))  # type: ignore[arg-type]
-    return parts
+                robot.goals.append((f"{prefix}.goals[{j}]", g))  # type: ignore[arg-type]
+    parts.robots.append(robot)
 
 
 def _pose(v: list[float]) -> Pose:
@@ -589,8 +655,29 @@ def _build(
         },
         taboo_zones=tuple(TabooZone(t.id, poly(t.polygon)) for t in m.world.taboo_zones),
     )
-    r = m.robot
-    robot = RobotSpec(
+    if m.robots is not None:
+        robots = tuple(
+            _robot(r, r.id, _planner(r.planner) if r.planner is not None else None)
+            for r in m.robots
+        )
+    else:
+        assert m.robot is not None  # the loader refuses a file with neither
+        robots = (_robot(m.robot, "robot_0", None),)
+    coordination = CoordinationSettings(**m.coordination.model_dump())
+    return Scenario(
+        name=m.name,
+        resolution=m.resolution,
+        world=world,
+        robots=robots,
+        planner=_planner(m.planner),
+        description=m.description,
+        source=src,
+        coordination=coordination,
+    )
+
+
+def _robot(r: RobotModel, ident: str, planner: PlannerSettings | None) -> RobotSpec:
+    return RobotSpec(
         radius=r.radius,
         start=_pose(r.start),
         goals=tuple(_pose(g) for g in r.goals),
@@ -599,19 +686,14 @@ def _build(
         geometric=_sensor(r.sensors.geometric),
         semantic=_sensor(r.sensors.semantic),
         knows=r.knows,
-    )
-    p = m.planner
-    planner = PlannerSettings(
-        p.algorithm, p.push_step, p.push_cost, p.time_budget_s, p.max_moves, _social(p.social_cost)
-    )
-    return Scenario(
-        name=m.name,
-        resolution=m.resolution,
-        world=world,
-        robots=(robot,),
+        id=ident,
         planner=planner,
-        description=m.description,
-        source=src,
+    )
+
+
+def _planner(p: PlannerModel) -> PlannerSettings:
+    return PlannerSettings(
+        p.algorithm, p.push_step, p.push_cost, p.time_budget_s, p.max_moves, _social(p.social_cost)
     )
 
 

@@ -12,6 +12,7 @@ are in :mod:`snamo.scenario.limits`).
 from __future__ import annotations
 
 import itertools
+import re
 from typing import Annotated, Any, Literal
 
 from pydantic import (
@@ -23,12 +24,22 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
-from snamo.scenario.limits import MAX_COORD, MAX_RESOLUTION, MIN_RESOLUTION
-from snamo.scenario.model import PlannerSettings, pydantic_limits
+from snamo.scenario.limits import (
+    MAX_COORD,
+    MAX_RESOLUTION,
+    MAX_ROBOTS,
+    MAX_STEPS_SETTING,
+    MIN_RESOLUTION,
+)
+from snamo.scenario.model import CoordinationSettings, PlannerSettings, pydantic_limits
 
 FORMAT = "snamo/1"
 
 _PLANNER_DEFAULTS = PlannerSettings()
+_COORD_DEFAULTS = CoordinationSettings()
+
+#: A robot id: it names ROS topics and tf frames (``/ID/snamo/robot``, ``ID/base_link``).
+ROBOT_ID = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
 
 def _none_to_empty(v: Any) -> Any:
@@ -75,6 +86,20 @@ Point = Annotated[list[Num], Field(min_length=2, max_length=2)]
 PoseDeg = Annotated[list[Num], Field(min_length=3, max_length=3)]
 Bounds = Annotated[list[Num], Field(min_length=4, max_length=4), AfterValidator(_check_bounds)]
 Id = Annotated[str, Field(min_length=1)]
+
+
+def _robot_id(v: str) -> str:
+    if v and not ROBOT_ID.fullmatch(v):
+        raise PydanticCustomError(
+            "robot_id",
+            "robot id {id} must be letters, digits and underscores, not starting with a digit "
+            "(it names the robot's ROS topics and tf frame, /ID/snamo/robot and ID/base_link)",
+            {"id": repr(v) if len(v) <= 40 else repr(v[:40] + "...")},
+        )
+    return v
+
+
+RobotId = Annotated[str, Field(min_length=1), AfterValidator(_robot_id)]
 Polygon = list[Point]
 
 
@@ -183,8 +208,46 @@ class PlannerModel(_Model):
     social_cost: SocialCostModel | None = None
 
 
+class RobotEntryModel(RobotModel):
+    """One entry of ``robots:``: the keys of ``robot:``, a required ``id`` and optional
+    planner settings of its own (the keys and limits of the top-level ``planner:``)."""
+
+    id: RobotId
+    planner: PlannerModel | None = None
+
+
+Steps = Annotated[int, Field(ge=0, le=MAX_STEPS_SETTING)]
+
+
+class CoordinationModel(_Model):
+    """``coordination:``: the :class:`~snamo.scenario.model.CoordinationSettings` fields.
+
+    ``wait_min <= wait_max`` is checked in :mod:`snamo.scenario.checks` (so that it is
+    reported against the defaults too)."""
+
+    conflicts: bool = _COORD_DEFAULTS.conflicts
+    horizon: Annotated[int, Field(ge=1, le=MAX_STEPS_SETTING)] = _COORD_DEFAULTS.horizon
+    wait: bool = _COORD_DEFAULTS.wait
+    wait_min: Steps = _COORD_DEFAULTS.wait_min
+    wait_max: Steps = _COORD_DEFAULTS.wait_max
+    replan: bool = _COORD_DEFAULTS.replan
+    deadlocks: bool = _COORD_DEFAULTS.deadlocks
+    evade: bool = _COORD_DEFAULTS.evade
+    evade_by: Literal["distance", "social"] = _COORD_DEFAULTS.evade_by
+    evade_radius: Annotated[Num, Field(gt=0.0)] = _COORD_DEFAULTS.evade_radius
+    evade_wait: Steps = _COORD_DEFAULTS.evade_wait
+
+
+def _not_null(v: Any) -> Any:
+    """``robot:`` given with no value is a wrong type, not an absent key."""
+    if v is None:
+        raise PydanticCustomError("model_type", "Input should be a valid dictionary", {})
+    return v
+
+
 class ScenarioFile(_Model):
-    """The whole file."""
+    """The whole file. Exactly one of ``robot`` (one robot, id ``robot_0``) and ``robots``
+    (one or more, in priority order) is given: checked by the loader, which names both."""
 
     format: Literal["snamo/1"]
     name: Annotated[str, Field(min_length=1)]
@@ -193,5 +256,10 @@ class ScenarioFile(_Model):
         Num, Field(gt=0.0, le=MAX_RESOLUTION), _at_least(MIN_RESOLUTION, "resolution")
     ]
     world: WorldModel
-    robot: RobotModel
+    robot: Annotated[RobotModel | None, BeforeValidator(_not_null)] = None
+    robots: Annotated[
+        Annotated[list[RobotEntryModel], Field(min_length=1, max_length=MAX_ROBOTS)] | None,
+        _OrEmpty,  # ``robots:`` with no value is an empty list
+    ] = None
     planner: PlannerModel = Field(default_factory=PlannerModel)
+    coordination: CoordinationModel = Field(default_factory=CoordinationModel)

@@ -2,12 +2,15 @@
 
 ``scenario_from_dict(scenario_to_dict(s))`` rebuilds ``s``: same polygons in the
 same vertex order, same bounds (always written explicitly), yaw and fov back in
-degrees (rounded to 1e-10 degree so that 90 stays 90).
+degrees (rounded to 1e-10 degree so that 90 stays 90). A plain one-robot scenario is
+written with ``robot:``; several robots, or one with its own id or planner settings,
+with ``robots:``; ``coordination:`` when it differs from the defaults.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
@@ -15,7 +18,13 @@ import yaml
 from shapely.geometry import Polygon
 
 from snamo.geometry import Pose
-from snamo.scenario.model import Scenario, SensorSpec
+from snamo.scenario.model import (
+    CoordinationSettings,
+    PlannerSettings,
+    RobotSpec,
+    Scenario,
+    SensorSpec,
+)
 from snamo.scenario.schema import FORMAT
 
 
@@ -62,26 +71,48 @@ def _sensor(s: SensorSpec) -> dict[str, float]:
     return {"min_range": s.min_range, "max_range": s.max_range, "fov_deg": _deg(s.fov)}
 
 
-def scenario_to_dict(s: Scenario) -> dict[str, Any]:
-    """The ``snamo/1`` dict of a scenario (every key explicit, bounds included)."""
-    w = s.world
-    r = s.robot
-    planner: dict[str, Any] = {"algorithm": s.planner.algorithm}
-    if s.planner.push_step is not None:
-        planner["push_step"] = s.planner.push_step
-    planner["push_cost"] = s.planner.push_cost
-    planner["time_budget_s"] = s.planner.time_budget_s
-    if s.planner.max_moves != 1:
-        planner["max_moves"] = s.planner.max_moves
-    sc = s.planner.social_cost
+def _planner(p: PlannerSettings) -> dict[str, Any]:
+    out: dict[str, Any] = {"algorithm": p.algorithm}
+    if p.push_step is not None:
+        out["push_step"] = p.push_step
+    out["push_cost"] = p.push_cost
+    out["time_budget_s"] = p.time_budget_s
+    if p.max_moves != 1:
+        out["max_moves"] = p.max_moves
+    sc = p.social_cost
     if sc.weight or sc.auto_taboo is not None or sc.layer:
         social: dict[str, Any] = {"weight": sc.weight}
         if sc.auto_taboo is not None:
             social["auto_taboo"] = sc.auto_taboo
         for key, v in sc.layer:
             social[key] = [list(p) for p in v] if key == "table" else v
-        planner["social_cost"] = social
+        out["social_cost"] = social
+    return out
+
+
+def _robot(r: RobotSpec) -> dict[str, Any]:
     return {
+        "radius": r.radius,
+        "start": _pose(r.start),
+        "goals": [_pose(g) for g in r.goals],
+        "movable_classes": _Flow(sorted(r.movable_classes)),
+        "push_only_classes": _Flow(sorted(r.push_only_classes)),
+        "sensors": {"geometric": _sensor(r.geometric), "semantic": _sensor(r.semantic)},
+        "knows": r.knows,
+    }
+
+
+def needs_robots_list(s: Scenario) -> bool:
+    """Whether ``s`` is written with ``robots:``: several robots, or one whose id or
+    planner settings are not the defaults of a ``robot:`` file."""
+    r = s.robots[0]
+    return s.multi_robot or r.id != RobotSpec.id or r.planner is not None
+
+
+def scenario_to_dict(s: Scenario) -> dict[str, Any]:
+    """The ``snamo/1`` dict of a scenario (every key explicit, bounds included)."""
+    w = s.world
+    out: dict[str, Any] = {
         "format": FORMAT,
         "name": s.name,
         "description": s.description,
@@ -95,17 +126,21 @@ def scenario_to_dict(s: Scenario) -> dict[str, Any]:
             ],
             "taboo_zones": [{"id": t.id, "polygon": _points(t.polygon)} for t in w.taboo_zones],
         },
-        "robot": {
-            "radius": r.radius,
-            "start": _pose(r.start),
-            "goals": [_pose(g) for g in r.goals],
-            "movable_classes": _Flow(sorted(r.movable_classes)),
-            "push_only_classes": _Flow(sorted(r.push_only_classes)),
-            "sensors": {"geometric": _sensor(r.geometric), "semantic": _sensor(r.semantic)},
-            "knows": r.knows,
-        },
-        "planner": planner,
     }
+    if needs_robots_list(s):
+        entries = []
+        for r in s.robots:
+            entry = {"id": r.id, **_robot(r)}
+            if r.planner is not None:
+                entry["planner"] = _planner(r.planner)
+            entries.append(entry)
+        out["robots"] = entries
+    else:
+        out["robot"] = _robot(s.robot)
+    out["planner"] = _planner(s.planner)
+    if s.coordination != CoordinationSettings():
+        out["coordination"] = asdict(s.coordination)
+    return out
 
 
 def scenario_to_yaml(s: Scenario) -> str:

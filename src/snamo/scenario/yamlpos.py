@@ -142,7 +142,7 @@ class SnamoYamlLoader(Composer, _EventParser, SafeConstructor, Resolver):  # typ
         if index is not None:
             self.lines.setdefault(path, line)
         if len(self._paths) >= MAX_YAML_DEPTH:
-            msg = f"nested deeper than {MAX_YAML_DEPTH} levels (a scenario needs 6)"
+            msg = f"nested deeper than {MAX_YAML_DEPTH} levels (a scenario needs 8)"
             raise _Refused(path, msg, line)
         self.composed += 1
         if self.composed > MAX_YAML_NODES:
