@@ -24,11 +24,14 @@ from PIL import Image
 from snamo.outputs.frames import (
     Animator,
     FrameSize,
+    frame_count,
+    multi_run_legend_entries,
     render_final_png,
     run_figure,
     run_legend_entries,
 )
-from snamo.outputs.run_view import RunView, state_colour
+from snamo.outputs.replay import MultiResult, is_multi
+from snamo.outputs.run_view import MultiRunView, RunView, state_colour
 from snamo.outputs.style import PALETTE, Palette, hex_to_rgb
 
 if TYPE_CHECKING:
@@ -43,11 +46,14 @@ __all__ = [
     "AnimationTooLarge",
     "Animator",
     "FrameSize",
+    "MultiRunView",
     "RunView",
     "default_every",
+    "frame_count",
     "frame_indices",
     "gif_palette",
     "mp4_available",
+    "multi_run_legend_entries",
     "render_final_png",
     "run_figure",
     "run_legend_entries",
@@ -130,18 +136,20 @@ class AnimationStats:
         return ", ".join(parts)
 
 
-def _key_colours(palette: Palette) -> list[str]:
+def _key_colours(palette: Palette, extra: Sequence[str] = ()) -> list[str]:
     """Colours kept exact in a GIF's palette (the legend's meaning depends on them)."""
     cols = [*palette.knowledge.as_dict().values()]
     cols += [st.colour for st in palette.plan.as_dict().values()]
     cols += [palette.wall, palette.floor, palette.robot, palette.text, palette.goal_tick]
-    return list(dict.fromkeys(c.upper() for c in cols))
+    return list(dict.fromkeys(c.upper() for c in [*cols, *extra]))
 
 
-def gif_palette(samples: Sequence[np.ndarray], palette: Palette = PALETTE) -> Image.Image:
+def gif_palette(
+    samples: Sequence[np.ndarray], palette: Palette = PALETTE, extra: Sequence[str] = ()
+) -> Image.Image:
     """One adaptive palette for a whole animation: median cut over sample frames,
-    plus the key colours exactly."""
-    fixed = _key_colours(palette)
+    plus the key colours (and ``extra`` ones, e.g. the robots') exactly."""
+    fixed = _key_colours(palette, extra)
     n_adaptive = 256 - len(fixed)
     montage = Image.fromarray(np.concatenate([np.asarray(f) for f in samples], axis=0))
     q = montage.quantize(n_adaptive, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
@@ -172,7 +180,7 @@ def mp4_available() -> bool:
 
 def write_animation(
     scenario: Scenario,
-    result: RunResult,
+    result: RunResult | MultiResult,
     *,
     gif: str | Path | None = None,
     mp4: str | Path | None = None,
@@ -189,13 +197,14 @@ def write_animation(
     (default ``every``: at most :data:`MAX_GIF_FRAMES` frames); the last frame
     is held :data:`HOLD_LAST_S` seconds. The GIF uses one adaptive palette
     (from sample frames, key colours exact) and Pillow's frame-difference
-    cropping; the MP4 is H.264, yuv420p.
+    cropping; the MP4 is H.264, yuv420p. A multi-robot result animates its ticks
+    (every robot in each frame, its disc and line colours exact in the GIF palette).
     """
     if gif is None and mp4 is None:
         raise ValueError("nothing to write: give gif and/or mp4")
     if fps <= 0:
         raise ValueError(f"fps must be positive, got {fps}")
-    n = len(result.trace.steps)
+    n = frame_count(scenario, result)
     k = default_every(n) if every is None else every
     indices = frame_indices(n, k)
     stats = AnimationStats(frames=len(indices), every=k)
@@ -222,7 +231,11 @@ def write_animation(
         samples = [anim.frame(i) for i in picks] + [anim.frame(indices[-1])]
         stats.draw_s += time.perf_counter() - t0
         t0 = time.perf_counter()
-        pal_img = gif_palette(samples, palette)
+        extra: list[str] = []
+        if is_multi(result):
+            for i in range(len(scenario.robots)):
+                extra += [palette.robot_fill(i), palette.robot_line(i)]
+        pal_img = gif_palette(samples, palette, extra)
         stats.gif_s += time.perf_counter() - t0
 
     writer = None

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from snamo.outputs.animate import RunView, run_legend_entries
+from snamo.outputs.animate import RunView, multi_run_legend_entries, run_legend_entries
 from snamo.outputs.render import (
     draw_legend,
     draw_scale_bar,
@@ -25,12 +25,14 @@ from snamo.outputs.render import (
     set_figure_scale,
     style_map_axes,
 )
-from snamo.outputs.replay import KnowledgePolicy
+from snamo.outputs.replay import KnowledgePolicy, MultiResult
+from snamo.outputs.run_view import make_view
 from snamo.outputs.style import PALETTE, Palette
 
 if TYPE_CHECKING:
     from snamo.scenario.model import Scenario
     from snamo.sim.simulator import RunResult
+    from snamo.world.knowledge import Movability
 
 # Layout at scale 1, inches.
 _LEFT, _GAP, _BOTTOM, _TOP, _HEAD = 0.62, 0.45, 0.55, 0.62, 0.42
@@ -38,12 +40,13 @@ _COLUMN_GAP, _COLUMN, _RIGHT_PAD = 0.22, 2.55, 0.1
 _MIN_MAP_H = 4.2  # the legend column needs about this much
 
 
-def metrics_line(result: RunResult) -> str:
+def metrics_line(result: RunResult | MultiResult) -> str:
     """``reached 2/2 · taboo intrusions 0 · path 12.33 m · push 2.00 m``.
 
     Every number is the report's ``totals`` (docs/report.md): taboo intrusions are
     the obstacles moved by the robot that end the run in a taboo zone, the number
-    the ``snamo compare`` table and ``compare.json`` show.
+    the ``snamo compare`` table and ``compare.json`` show (over all robots for a
+    multi-robot run).
     """
     t = result.report.totals()
     path = t["transit_length"] + t["push_length"]
@@ -55,14 +58,15 @@ def metrics_line(result: RunResult) -> str:
 
 def compare_figure(
     scenario: Scenario,
-    results: Mapping[str, RunResult],
+    results: Mapping[str, RunResult | MultiResult],
     *,
     panel_in: float = 5.0,
     dpi: float = 150.0,
     labels: bool = True,
     palette: Palette = PALETTE,
 ) -> Figure:
-    """A figure with one final-state panel per planner (``panel_in``: a map's longer side)."""
+    """A figure with one final-state panel per planner (``panel_in``: a map's longer side);
+    multi-robot results show every robot in its colours."""
     if not results:
         raise ValueError("nothing to compare: no results")
     if panel_in <= 0 or dpi <= 0:
@@ -93,17 +97,21 @@ def compare_figure(
         fontweight="bold",
         color=palette.text,
     )
-    policies = []
+    policies: list[KnowledgePolicy] = []
+    states: list[Movability] = []
     ax = None
     for i, (name, result) in enumerate(results.items()):
         x0 = _LEFT * s + i * (map_w + _GAP * s)
         ax = fig.add_axes((x0 / w, _BOTTOM * s / h, map_w / w, area_h / h))
         style_map_axes(ax, scenario.world.bounds, s, ylabel=i == 0)
-        view = RunView(
+        view = make_view(
             ax, scenario, result, caption=False, labels=labels, plan=False, palette=palette
         )
-        view.show(len(result.trace.steps) - 1)
-        policies.append(view.policy)
+        view.show(len(view) - 1)
+        if isinstance(view, RunView):
+            policies.append(view.policy)
+        else:
+            states += view.replay.states
         ax.set_title(
             name,
             loc="left",
@@ -114,15 +122,21 @@ def compare_figure(
         )
         draw_subtitle(ax, metrics_line(result), colour=palette.text)
     assert ax is not None
-    policy: KnowledgePolicy = max(policies, key=lambda p: len(p.states))
     draw_scale_bar(ax, palette=palette)
-    draw_legend(ax, run_legend_entries(scenario, policy, plan=False, palette=palette, scale=s))
+    if policies:
+        policy = max(policies, key=lambda p: len(p.states))
+        entries = run_legend_entries(scenario, policy, plan=False, palette=palette, scale=s)
+    else:
+        entries = multi_run_legend_entries(
+            scenario, tuple(dict.fromkeys(states)), None, plan=False, palette=palette, scale=s
+        )
+    draw_legend(ax, entries)
     return fig
 
 
 def render_compare_png(
     scenario: Scenario,
-    results: Mapping[str, RunResult],
+    results: Mapping[str, RunResult | MultiResult],
     path: str | Path,
     *,
     panel_in: float = 5.0,

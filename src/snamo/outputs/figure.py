@@ -171,9 +171,11 @@ def new_figure(
     map_h = h - (_BOTTOM_IN + _TOP_IN) * s
     ax = fig.add_axes((left / w, bottom / h, map_w / w, map_h / h))
     style_map_axes(ax, bounds, s)
-    n_obs, n_goals = len(scenario.world.obstacles), len(scenario.robot.goals)
+    n_obs = len(scenario.world.obstacles)
+    n_goals = sum(len(r.goals) for r in scenario.robots)
+    robots = f"{len(scenario.robots)} robots · " if scenario.multi_robot else ""
     summary = (
-        f"{n_obs} obstacle{'s' * (n_obs != 1)} · {n_goals} goal{'s' * (n_goals != 1)}"
+        f"{robots}{n_obs} obstacle{'s' * (n_obs != 1)} · {n_goals} goal{'s' * (n_goals != 1)}"
         f" · {len(scenario.world.taboo_zones)} taboo zone"
         f"{'s' * (len(scenario.world.taboo_zones) != 1)} · grid {scenario.resolution:g} m"
     )

@@ -2,7 +2,8 @@
 
 The static background (bounds, taboo zones, walls, axes, legend) is drawn
 once; each frame redraws only the moving artists over it
-(:class:`~snamo.outputs.figure.BackgroundCache`).
+(:class:`~snamo.outputs.figure.BackgroundCache`). Every entry point takes a
+one-robot ``RunResult`` or a multi-robot result (frames are then ticks).
 """
 
 from __future__ import annotations
@@ -30,8 +31,15 @@ from snamo.outputs.render import (
     scale_of,
     sensor_handle,
 )
-from snamo.outputs.replay import KnowledgePolicy, Replay
-from snamo.outputs.run_view import _STATE_LABELS, RunView, _unit_rgb, state_colour
+from snamo.outputs.replay import KnowledgePolicy, MultiReplay, MultiResult, Replay, is_multi
+from snamo.outputs.run_view import (
+    _STATE_LABELS,
+    MultiRunView,
+    RunView,
+    _unit_rgb,
+    make_view,
+    state_colour,
+)
 from snamo.outputs.style import PALETTE, Palette, darken
 
 if TYPE_CHECKING:
@@ -39,24 +47,17 @@ if TYPE_CHECKING:
 
     from snamo.scenario.model import Scenario
     from snamo.sim.simulator import RunResult
+    from snamo.world.knowledge import Movability
 
 # ---------------------------------------------------------------------------
 # Legend
 
 
-def run_legend_entries(
-    scenario: Scenario,
-    policy: KnowledgePolicy,
-    *,
-    plan: bool = True,
-    palette: Palette = PALETTE,
-    scale: float = 1.0,
+def _world_entries(
+    scenario: Scenario, states: Sequence[Movability], palette: Palette, s: float
 ) -> list[LegendEntry]:
-    """Legend of a run picture: the knowledge states the policy can give, unseen
-    outlines, taboo zones, plan components, push target, path, robot, goals."""
-    s = scale
     out: list[LegendEntry] = []
-    for state in policy.states:
+    for state in states:
         c = state_colour(state, palette)
         swatch = Patch(facecolor=c, edgecolor=darken(c, 0.55), linewidth=1.2 * s)
         out.append((swatch, _STATE_LABELS[state]))
@@ -80,24 +81,78 @@ def run_legend_entries(
             hatch="\\\\\\",
         )
         out.append((taboo, "taboo zone"))
-    if plan:
-        out += plan_legend_entries(palette=palette, scale=s)
-        target = Patch(
-            facecolor="none",
-            edgecolor=darken(palette.plan.push.colour, 0.15),
-            linewidth=1.7 * s,
-            linestyle=(0, (4.0, 2.0)),
-        )
-        out.append((target, "push target of the obstacle"))
-    out.append((Line2D([], [], color=palette.trail, linewidth=1.3 * s), "robot's path so far"))
-    out.append((robot_handle(palette, s), "robot"))
-    out.append((sensor_handle(palette, s, semantic=False), "geometric sensor"))
-    out.append((sensor_handle(palette, s, semantic=True), "semantic sensor"))
+    return out
+
+
+def _plan_entries(palette: Palette, s: float) -> list[LegendEntry]:
+    out = plan_legend_entries(palette=palette, scale=s)
+    target = Patch(
+        facecolor="none",
+        edgecolor=darken(palette.plan.push.colour, 0.15),
+        linewidth=1.7 * s,
+        linestyle=(0, (4.0, 2.0)),
+    )
+    out.append((target, "push target of the obstacle"))
+    return out
+
+
+def _sensor_goal_entries(
+    palette: Palette, s: float, goal_label: str = "goal, numbered"
+) -> list[LegendEntry]:
     goal = goal_handle(palette, s)
     tick = Line2D([], [], color=palette.goal_tick, linewidth=2.4 * s)
-    out.append((goal, "goal, numbered"))
-    out.append((tick, "goal reached"))
-    return out
+    return [
+        (sensor_handle(palette, s, semantic=False), "geometric sensor"),
+        (sensor_handle(palette, s, semantic=True), "semantic sensor"),
+        (goal, goal_label),
+        (tick, "goal reached"),
+    ]
+
+
+def run_legend_entries(
+    scenario: Scenario,
+    policy: KnowledgePolicy,
+    *,
+    plan: bool = True,
+    palette: Palette = PALETTE,
+    scale: float = 1.0,
+) -> list[LegendEntry]:
+    """Legend of a run picture: the knowledge states the policy can give, unseen
+    outlines, taboo zones, plan components, push target, path, robot, goals."""
+    s = scale
+    out = _world_entries(scenario, policy.states, palette, s)
+    if plan:
+        out += _plan_entries(palette, s)
+    out.append((Line2D([], [], color=palette.trail, linewidth=1.3 * s), "robot's path so far"))
+    out.append((robot_handle(palette, s), "robot"))
+    return out + _sensor_goal_entries(palette, s)
+
+
+def multi_run_legend_entries(
+    scenario: Scenario,
+    states: Sequence[Movability],
+    planners: Sequence[str] | None,
+    *,
+    plan: bool = True,
+    palette: Palette = PALETTE,
+    scale: float = 1.0,
+) -> list[LegendEntry]:
+    """Legend of a multi-robot picture: as :func:`run_legend_entries`, the plan
+    components by their dashes only, and one entry per robot (its disc and line
+    colour, id and planner, if given): its plan, path, goals and label are in its
+    colours."""
+    s = scale
+    out = _world_entries(scenario, states, palette, s)
+    if plan:
+        out += _plan_entries(palette.for_robot(0), s)
+    for i, robot in enumerate(scenario.robots):
+        pal = palette.for_robot(i)
+        line = Line2D([], [], color=pal.goal, linewidth=2.0 * s)
+        label = robot.id if planners is None else f"{robot.id} ({planners[i]})"
+        out.append(((line, robot_handle(pal, s)), label))
+    return out + _sensor_goal_entries(
+        palette.for_robot(0), s, "goal, numbered, in its robot's colour"
+    )
 
 
 # ---------------------------------------------------------------------------
@@ -114,7 +169,7 @@ class FrameSize:
 
 def run_figure(
     scenario: Scenario,
-    result: RunResult,
+    result: RunResult | MultiResult,
     *,
     size: FrameSize = FrameSize(),
     animated: bool = False,
@@ -123,21 +178,22 @@ def run_figure(
     trail: bool = True,
     palette: Palette = PALETTE,
     layers: Sequence[str] = (),
-) -> tuple[Figure, RunView]:
+) -> tuple[Figure, RunView | MultiRunView]:
     """A figure with one run view, its legend and scale bar (not yet shown at a step).
 
     ``plan`` / ``trail``: draw the plan being executed / the path driven so far;
     ``layers``: static map layers under the world (``"social"``, see
-    :func:`~snamo.outputs.render.draw_map_layers`).
+    :func:`~snamo.outputs.render.draw_map_layers`). A multi-robot result gives a
+    :class:`~snamo.outputs.run_view.MultiRunView` (every robot, one colour each).
     """
     fig, ax = new_figure(
         scenario,
         size.size_in,
         size.dpi,
-        title=f"{scenario.name} · {result.trace.planner}",
+        title=f"{scenario.name} · {planner_name(result)}",
         subtitle="",
     )
-    view = RunView(
+    view = make_view(
         ax,
         scenario,
         result,
@@ -150,9 +206,40 @@ def run_figure(
     draw_map_layers(ax, scenario, layers)
     draw_scale_bar(ax, palette=palette)
     s = scale_of(ax)
-    entries = run_legend_entries(scenario, view.policy, plan=plan, palette=palette, scale=s)
+    if isinstance(view, MultiRunView):
+        entries = multi_run_legend_entries(
+            scenario,
+            view.replay.states,
+            view.planners,
+            plan=plan,
+            palette=palette,
+            scale=s,
+        )
+    else:
+        entries = run_legend_entries(scenario, view.policy, plan=plan, palette=palette, scale=s)
     draw_legend(ax, entries)
     return fig, view
+
+
+def planner_name(result: RunResult | MultiResult) -> str:
+    """The run's planner; the robots' planners (distinct, in the order of ``runs``) joined by
+    ``/`` for a multi-robot run."""
+    if is_multi(result):
+        return " / ".join(dict.fromkeys(r.trace.planner for r in result.runs.values()))
+    return result.trace.planner  # type: ignore[union-attr]
+
+
+def frame_count(scenario: Scenario, result: RunResult | MultiResult) -> int:
+    """Number of frames a run can show: its trace steps, or its ticks (several robots)."""
+    if is_multi(result):
+        return len(MultiReplay(scenario, result))
+    return len(result.trace.steps)  # type: ignore[union-attr]
+
+
+def _executing(scenario: Scenario, result: RunResult | MultiResult, k: int) -> bool:
+    if is_multi(result):
+        return any(r is not None for r in MultiReplay(scenario, result).executing(k))
+    return Replay(scenario, result).executing(k) is not None  # type: ignore[arg-type]
 
 
 class Animator:
@@ -161,7 +248,7 @@ class Animator:
     def __init__(
         self,
         scenario: Scenario,
-        result: RunResult,
+        result: RunResult | MultiResult,
         *,
         size: FrameSize = FrameSize(),
         labels: bool = False,
@@ -182,14 +269,14 @@ class Animator:
             layers=layers,
         )
         self.cache = BackgroundCache(self.fig)
-        self.n_steps = len(result.trace.steps)
+        self.n_steps = len(self.view)
 
     @property
     def ax(self) -> Axes:
         return self.view.ax
 
     def frame(self, k: int) -> np.ndarray:
-        """Trace step ``k`` as pixels, ``(h, w, 3)`` uint8."""
+        """Trace step (or tick, several robots) ``k`` as pixels, ``(h, w, 3)`` uint8."""
         self.view.show(k)
         return self.cache.frame(self.view.artists)
 
@@ -205,7 +292,7 @@ class Animator:
 
 def render_final_png(
     scenario: Scenario,
-    result: RunResult,
+    result: RunResult | MultiResult,
     path: str | Path,
     *,
     size: FrameSize = FrameSize(8.0, 150.0),
@@ -214,15 +301,16 @@ def render_final_png(
     palette: Palette = PALETTE,
     layers: Sequence[str] = (),
 ) -> Path:
-    """The run's final state (or trace step ``step``) as a PNG.
+    """The run's final state (or trace step ``step``; a tick's frame index for several
+    robots) as a PNG.
 
     The plan and its legend entries are drawn only if a plan is being executed at
-    that step (:meth:`Replay.executing`): never in the final state.
+    that step (:meth:`Replay.executing`; by some robot): never in the final state.
     """
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
-    k = len(result.trace.steps) - 1 if step is None else step
-    plan = Replay(scenario, result).executing(k) is not None
+    k = frame_count(scenario, result) - 1 if step is None else step
+    plan = _executing(scenario, result, k)
     fig, view = run_figure(
         scenario, result, size=size, labels=labels, plan=plan, palette=palette, layers=layers
     )

@@ -24,6 +24,7 @@ from matplotlib.collections import LineCollection, PatchCollection
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Patch, PathPatch, Rectangle, Wedge
 from matplotlib.path import Path as MplPath
+from matplotlib.text import Text
 from shapely.geometry.polygon import orient
 
 from snamo.geometry import Pose
@@ -405,6 +406,41 @@ def draw_robot(
     layer.disc, layer.heading = disc, heading
     layer.artists.extend([disc, heading])
     return layer
+
+
+def draw_robot_label(
+    ax: Axes, pose: Pose, radius: float, text: str, *, palette: Palette = PALETTE
+) -> Text:
+    """A robot's id at the upper left of its disc (clear of a reached goal's tick, at
+    the upper right), boxed in its colours (``palette.robot`` fill,
+    ``palette.goal`` outline: see :meth:`~snamo.outputs.style.Palette.for_robot`);
+    :func:`place_robot_label` moves it."""
+    s = scale_of(ax)
+    label = ax.text(
+        0.0,
+        0.0,
+        text,
+        fontsize=6.5 * s,
+        fontweight="bold",
+        ha="right",
+        va="bottom",
+        color=palette.text,
+        zorder=ZORDER["robot"] + 0.2,
+        clip_on=True,
+        bbox={
+            "boxstyle": "round,pad=0.2",
+            "facecolor": palette.robot,
+            "edgecolor": palette.goal,
+            "linewidth": 0.8 * s,
+        },
+    )
+    place_robot_label(label, pose, radius)
+    return label
+
+
+def place_robot_label(label: Text, pose: Pose, radius: float) -> None:
+    """Move a :func:`draw_robot_label` label over the disc at ``pose``."""
+    label.set_position((pose.x - 0.72 * radius, pose.y + 0.72 * radius))
 
 
 def draw_goals(

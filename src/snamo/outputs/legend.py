@@ -177,7 +177,8 @@ def scenario_legend_entries(
     scenario: Scenario, *, palette: Palette = PALETTE, scale: float = 1.0
 ) -> list[LegendEntry]:
     """Legend entries for :func:`draw_scenario`: walls, taboo zones, each
-    (class, movability, push-only) present, the robot, its sensors, goals."""
+    (class, movability, push-only) present, the robot (each robot, in its colours),
+    its sensors, goals."""
     s = scale
     world, robot = scenario.world, scenario.robot
     out: list[LegendEntry] = [
@@ -218,13 +219,28 @@ def scenario_legend_entries(
         markeredgewidth=1.8 * s,
         color=palette.heading,
     )
-    out.append(((disc, tick), f"robot (r = {robot.radius:g} m), heading"))
-    for name, spec in (("geometric", robot.geometric), ("semantic", robot.semantic)):
+    if not scenario.multi_robot:
+        out.append(((disc, tick), f"robot (r = {robot.radius:g} m), heading"))
+    else:
+        for i, r in enumerate(scenario.robots):
+            pal = palette.for_robot(i)
+            line = Line2D([], [], color=pal.goal, linewidth=2.0 * s)
+            out.append(((line, robot_handle(pal, s), tick), f"{r.id} (r = {r.radius:g} m)"))
+    for name in ("geometric", "semantic"):
         h = sensor_handle(palette, s, semantic=name == "semantic")
-        rng = f"{spec.min_range:g}–{spec.max_range:g} m, {math.degrees(spec.fov):.0f}°"
-        out.append((h, f"{name} sensor ({rng})"))
-    if robot.goals:
-        out.append((goal_handle(palette, s), "goal, numbered in order"))
+        specs = {getattr(r, name) for r in scenario.robots}
+        if len(specs) == 1:
+            (spec,) = specs
+            rng = f"{spec.min_range:g}–{spec.max_range:g} m, {math.degrees(spec.fov):.0f}°"
+            out.append((h, f"{name} sensor ({rng})"))
+        else:
+            out.append((h, f"{name} sensor"))
+    if any(r.goals for r in scenario.robots):
+        if scenario.multi_robot:
+            goal = goal_handle(palette.for_robot(0), s)
+            out.append((goal, "goal, numbered in order, in its robot's colour"))
+        else:
+            out.append((goal_handle(palette, s), "goal, numbered in order"))
     return out
 
 

@@ -31,6 +31,15 @@ their offered QoS profiles, and are written only when their content changes):
 - ``/snamo/events`` (std_msgs/String): the trace's events (seen, identified,
   contact, failed push, ...), one message each.
 
+Several robots (a multi-robot result): the world's topics stay global
+(``/map`` becomes the true occupancy grid; ``/snamo/coordination``, std_msgs/String,
+carries the coordination events), each robot's topics move under its namespace
+(``/robot_0/map`` its knowledge, ``/robot_0/snamo/robot``, ``/robot_0/snamo/plan``,
+...; :func:`~snamo.outputs.mcap_topics.multi_topics`), and ``/tf`` carries
+``map`` -> ``robot_0/base_link`` for every robot at every tick. A robot's
+messages are written at the ticks it was active; its markers are in its colours
+(:meth:`~snamo.outputs.style.Palette.for_robot`), its disc labelled with its id.
+
 Marker arrays start with a DELETEALL marker, then ADD markers with ids stable
 within their namespace.
 """
@@ -41,7 +50,7 @@ import math
 import shutil
 import tempfile
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -64,16 +73,30 @@ from snamo.outputs.mcap_msgs import (
     _sector,
     _Shapes,
 )
-from snamo.outputs.mcap_topics import FRAME_MAP, FRAME_ROBOT, TOPICS, Topic, _qos
-from snamo.outputs.replay import Replay, drawn_state
+from snamo.outputs.mcap_topics import (
+    FRAME_MAP,
+    FRAME_ROBOT,
+    TOPICS,
+    Topic,
+    _qos,
+    multi_topics,
+    robot_frame,
+    robot_namespaces,
+    robot_topic,
+)
+from snamo.outputs.replay import MultiReplay, MultiResult, Replay, drawn_state, is_multi
 from snamo.outputs.style import PALETTE, Palette
 from snamo.planners.plan import Kind
 from snamo.social.metrics import PlacementMetrics
 
 if TYPE_CHECKING:
+    from shapely.geometry import Polygon
+
     from snamo.scenario.model import Scenario
     from snamo.sim.simulator import RunResult
     from snamo.sim.trace import PlanRecord, Step
+
+_Put = Callable[[str, int, Any], None]
 
 __all__ = ["FRAME_MAP", "FRAME_ROBOT", "TOPICS", "McapStats", "Topic", "write_mcap"]
 
@@ -105,8 +128,19 @@ class McapStats:
 class _BagBuilder:
     """Makes every message of a run; :func:`write_mcap` writes them."""
 
-    def __init__(self, scenario: Scenario, result: RunResult, typestore: Any, palette: Palette):
+    def __init__(
+        self,
+        scenario: Scenario,
+        result: RunResult,
+        typestore: Any,
+        palette: Palette,
+        *,
+        frame_robot: str = FRAME_ROBOT,
+        label: str | None = None,
+    ):
         self.s = scenario
+        self.frame_robot = frame_robot
+        self.label = label  # drawn over the robot disc (several robots)
         self.replay = Replay(scenario, result)
         self.m = _Msgs(typestore)
         self.pal = palette
@@ -196,14 +230,19 @@ class _BagBuilder:
             markers.append(self._label(ns, "labels", i, o.polygon, f"{o.id}: {state.value}{cls}"))
         return self.m.marker_array(markers)
 
-    def world_msg(self, ns: int, st: Step) -> Any:
+    def truth_map_msg(self, ns: int, truth: Mapping[str, Polygon]) -> Any:
+        """The true occupancy: every wall and the obstacles where they truly are."""
+        occ = self.shapes.occupancy([*self.walls.values(), *truth.values()])
+        return self.m.occupancy_grid(ns, self.frame, occ)
+
+    def world_msg(self, ns: int, truth: Mapping[str, Polygon]) -> Any:
         w = self.s.world
         markers = [self.m.delete_all(ns), *self._walls(ns, [x.polygon for x in w.walls])]
         taboo = self.pal.taboo
         for i, z in enumerate(w.taboo_zones):
             markers.append(self._fill(ns, "taboo", i, z.polygon, _rgba(taboo, 0.25), 0.005))
             markers += self._outline(ns, "taboo_outlines", i, z.polygon, _rgba(taboo, 0.9), 0.006)
-        for i, (oid, poly) in enumerate(st.truth.items()):
+        for i, (oid, poly) in enumerate(truth.items()):
             o = w.obstacles.get(oid)
             cls = o.cls if o is not None else "?"
             hue = self.class_hues.get(cls, self.pal.class_hues[0])
@@ -353,7 +392,34 @@ class _BagBuilder:
                 scale=(r.radius, 0.06, 0.06),
             )
         )
+        if self.label is not None:
+            markers.append(
+                m.marker(
+                    ns,
+                    "robot_label",
+                    0,
+                    _TEXT,
+                    rgba=_rgba(pal.text),
+                    pose=m.pose(pose.x, pose.y, 0.0, z=0.55),
+                    scale=(0.0, 0.0, 0.22),
+                    text=self.label,
+                )
+            )
         return m.marker_array(markers)
+
+    def transform(self, ns: int, pose: Pose) -> Any:
+        """``map`` -> this robot's frame at ``pose``."""
+        m = self.m
+        return m.new(
+            "geometry_msgs/msg/TransformStamped",
+            header=m.header(ns),
+            child_frame_id=self.frame_robot,
+            transform=m.new(
+                "geometry_msgs/msg/Transform",
+                translation=m.vector(pose.x, pose.y, 0.0),
+                rotation=m.quaternion(pose.yaw),
+            ),
+        )
 
     def pose_msgs(self, ns: int, pose: Pose) -> tuple[Any, Any]:
         m = self.m
@@ -362,22 +428,96 @@ class _BagBuilder:
             header=m.header(ns),
             pose=m.pose(pose.x, pose.y, pose.yaw),
         )
-        tf = m.new(
-            "geometry_msgs/msg/TransformStamped",
-            header=m.header(ns),
-            child_frame_id=FRAME_ROBOT,
-            transform=m.new(
-                "geometry_msgs/msg/Transform",
-                translation=m.vector(pose.x, pose.y, 0.0),
-                rotation=m.quaternion(pose.yaw),
-            ),
-        )
-        return ps, m.new("tf2_msgs/msg/TFMessage", transforms=[tf])
+        return ps, m.new("tf2_msgs/msg/TFMessage", transforms=[self.transform(ns, pose)])
+
+
+class _RobotEmitter:
+    """Writes one robot's messages step by step (its topics under ``namespace``, if any);
+    remembers the plan and goals last written: latched topics are written when they change."""
+
+    def __init__(self, builder: _BagBuilder, namespace: str | None = None) -> None:
+        self.b = builder
+        self.rp = builder.replay
+        self.namespace = namespace
+        self._last_plan: object = ()
+        self._last_reached: object = None
+
+    def topic(self, name: str) -> str:
+        """The name of topic ``name`` (one of ``ROBOT_TOPICS``) for this robot."""
+        return name if self.namespace is None else robot_topic(self.namespace, name)
+
+    def emit(self, k: int, put: _Put, *, world: bool, tf: bool) -> None:
+        """Every message of trace step ``k``; ``world``: also the true world (one robot),
+        ``tf``: also its transform (one robot; several share one /tf per tick)."""
+        b, rp = self.b, self.rp
+        st = rp.steps[k]
+        ns = _ns(st.t)
+        if rp.knowledge_changed(k):
+            put(self.topic("/map"), ns, b.map_msg(ns, st))
+            put(self.topic("/snamo/knowledge"), ns, b.knowledge_msg(ns, st))
+        if world and rp.truth_changed(k):
+            put("/snamo/world", ns, b.world_msg(ns, st.truth))
+        reached = rp.reached(k)
+        if reached != self._last_reached:
+            put(self.topic("/snamo/goals"), ns, b.goals_msg(ns, reached))
+            self._last_reached = reached
+        record = rp.plan_record(k)
+        if record is not self._last_plan:
+            markers, plan_path = b.plan_msgs(ns, record)
+            put(self.topic("/snamo/plan"), ns, markers)
+            put(self.topic("/snamo/plan_path"), ns, plan_path)
+            self._last_plan = record
+        put(self.topic("/snamo/sensors"), ns, b.sensors_msg(ns, st.pose))
+        pose, tf_msg = b.pose_msgs(ns, st.pose)
+        put(self.topic("/snamo/robot"), ns, pose)
+        if tf:
+            put("/tf", ns, tf_msg)
+        for e in st.events:
+            put(self.topic("/snamo/events"), ns, b.m.new("std_msgs/msg/String", data=e))
+
+
+def _write_bag(
+    out: Path, topics: Sequence[Topic], typestore: Any, emit: Callable[[_Put], None]
+) -> dict[str, int]:
+    """Open a rosbag2 writer (MCAP storage) with ``topics``, let ``emit`` write every
+    message through ``put(topic, ns, msg)``, and move the one ``.mcap`` file to ``out``."""
+    from rosbags.rosbag2 import StoragePlugin, Writer
+
+    counts = {t.name: 0 for t in topics}
+    tmp = Path(tempfile.mkdtemp(prefix=".snamo-bag-", dir=out.parent))
+    try:
+        bag = tmp / "bag"
+        with Writer(bag, version=Writer.VERSION_LATEST, storage_plugin=StoragePlugin.MCAP) as w:
+            conns = {
+                t.name: w.add_connection(
+                    t.name, t.msgtype, typestore=typestore, offered_qos_profiles=[_qos(t.latched)]
+                )
+                for t in topics
+            }
+            types = {t.name: t.msgtype for t in topics}
+
+            def put(topic: str, ns: int, msg: Any) -> None:
+                w.write(conns[topic], ns, typestore.serialize_cdr(msg, types[topic]))
+                counts[topic] += 1
+
+            emit(put)
+        files = sorted(bag.glob("*.mcap"))
+        if len(files) != 1:
+            raise RuntimeError(f"rosbags wrote {len(files)} .mcap files in {bag}, expected 1")
+        files[0].replace(out)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return counts
+
+
+def _social_costmap(scenario: Scenario, b: _BagBuilder, ns: int) -> Any:
+    layer = PlacementMetrics(scenario).layer  # the layer the report's placement costs use
+    return b.m.occupancy_grid(ns, layer.frame, layer.occupancy_values())
 
 
 def write_mcap(
     scenario: Scenario,
-    result: RunResult,
+    result: RunResult | MultiResult,
     path: str | Path,
     *,
     palette: Palette = PALETTE,
@@ -386,68 +526,75 @@ def write_mcap(
 
     The file is complete (its rosbag2 metadata is inside), so Foxglove and
     ``ros2 bag play run.mcap`` open it without a ``metadata.yaml``. An existing
-    file is replaced.
+    file is replaced. A multi-robot result gets per-robot namespaces (module doc).
     """
-    from rosbags.rosbag2 import StoragePlugin, Writer
     from rosbags.typesys import Stores, get_typestore
 
     t0 = time.perf_counter()
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
     ts = get_typestore(Stores.ROS2_HUMBLE)
-    b = _BagBuilder(scenario, result, ts, palette)
-    social = PlacementMetrics(scenario)  # the layer the report's placement costs use
-    rp = b.replay
-    counts = {t.name: 0 for t in TOPICS}
-    tmp = Path(tempfile.mkdtemp(prefix=".snamo-bag-", dir=out.parent))
-    try:
-        bag = tmp / "bag"
-        with Writer(bag, version=Writer.VERSION_LATEST, storage_plugin=StoragePlugin.MCAP) as w:
-            conns = {
-                t.name: w.add_connection(
-                    t.name, t.msgtype, typestore=ts, offered_qos_profiles=[_qos(t.latched)]
-                )
-                for t in TOPICS
-            }
-            types = {t.name: t.msgtype for t in TOPICS}
+    if is_multi(result):
+        counts = _write_multi(scenario, result, out, ts, palette)
+        return McapStats(out, counts, time.perf_counter() - t0)
+    b = _BagBuilder(scenario, result, ts, palette)  # type: ignore[arg-type]
 
-            def put(topic: str, ns: int, msg: Any) -> None:
-                w.write(conns[topic], ns, ts.serialize_cdr(msg, types[topic]))
-                counts[topic] += 1
+    def emit(put: _Put) -> None:
+        robot = _RobotEmitter(b)
+        for k, st in enumerate(b.replay.steps):
+            if k == 0:
+                put("/snamo/social_costmap", _ns(st.t), _social_costmap(scenario, b, _ns(st.t)))
+            robot.emit(k, put, world=True, tf=True)
 
-            last_plan: object = ()
-            last_reached: object = None
-            for k, st in enumerate(rp.steps):
-                ns = _ns(st.t)
-                if k == 0:
-                    layer = social.layer
-                    grid = b.m.occupancy_grid(ns, layer.frame, layer.occupancy_values())
-                    put("/snamo/social_costmap", ns, grid)
-                if rp.knowledge_changed(k):
-                    put("/map", ns, b.map_msg(ns, st))
-                    put("/snamo/knowledge", ns, b.knowledge_msg(ns, st))
-                if rp.truth_changed(k):
-                    put("/snamo/world", ns, b.world_msg(ns, st))
-                reached = rp.reached(k)
-                if reached != last_reached:
-                    put("/snamo/goals", ns, b.goals_msg(ns, reached))
-                    last_reached = reached
-                record = rp.plan_record(k)
-                if record is not last_plan:
-                    markers, plan_path = b.plan_msgs(ns, record)
-                    put("/snamo/plan", ns, markers)
-                    put("/snamo/plan_path", ns, plan_path)
-                    last_plan = record
-                put("/snamo/sensors", ns, b.sensors_msg(ns, st.pose))
-                pose, tf = b.pose_msgs(ns, st.pose)
-                put("/snamo/robot", ns, pose)
-                put("/tf", ns, tf)
-                for e in st.events:
-                    put("/snamo/events", ns, b.m.new("std_msgs/msg/String", data=e))
-        files = sorted(bag.glob("*.mcap"))
-        if len(files) != 1:
-            raise RuntimeError(f"rosbags wrote {len(files)} .mcap files in {bag}, expected 1")
-        files[0].replace(out)
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+    counts = _write_bag(out, TOPICS, ts, emit)
     return McapStats(out, counts, time.perf_counter() - t0)
+
+
+def _write_multi(
+    scenario: Scenario, result: MultiResult, out: Path, ts: Any, palette: Palette
+) -> dict[str, int]:
+    """The bag of a multi-robot run, tick by tick: the world's topics, then each active
+    robot's steps of that tick in priority order, one /tf of every robot, the events."""
+    mr = MultiReplay(scenario, result)
+    names = robot_namespaces(mr.ids)
+    builders = [
+        _BagBuilder(
+            scenario.for_robot(i),
+            result.runs[rid],
+            ts,
+            palette.for_robot(i),
+            frame_robot=robot_frame(names[rid]),
+            label=rid,
+        )
+        for i, rid in enumerate(mr.ids)
+    ]
+    emitters = [_RobotEmitter(b, names[rid]) for b, rid in zip(builders, mr.ids, strict=True)]
+    world = builders[0]
+
+    def emit(put: _Put) -> None:
+        done = [-1] * len(emitters)  # each robot's last trace step written
+        last_truth: object = None
+        for k, tick in enumerate(mr.ticks):
+            ns = _ns(tick * mr.dt)
+            if k == 0:
+                put("/snamo/social_costmap", ns, _social_costmap(scenario, world, ns))
+            truth = mr.truth(k)
+            if truth is not last_truth:
+                put("/map", ns, world.truth_map_msg(ns, truth))
+                put("/snamo/world", ns, world.world_msg(ns, truth))
+                last_truth = truth
+            positions = mr.positions(k)
+            for i, em in enumerate(emitters):
+                for p in range(done[i] + 1, positions[i] + 1):
+                    em.emit(p, put, world=False, tf=False)
+                done[i] = max(done[i], positions[i])
+            transforms = [
+                b.transform(ns, b.replay.steps[p].pose)
+                for b, p in zip(builders, positions, strict=True)
+            ]
+            put("/tf", ns, world.m.new("tf2_msgs/msg/TFMessage", transforms=transforms))
+            for e in mr.events.get(tick, []):
+                text = f"{e.kind} [{', '.join(e.robots)}]: {e.detail}"
+                put("/snamo/coordination", ns, world.m.new("std_msgs/msg/String", data=text))
+
+    return _write_bag(out, multi_topics([names[r] for r in mr.ids]), ts, emit)

@@ -1,8 +1,18 @@
-"""The bag's topics: names, message types, latching, what each carries; their QoS."""
+"""The bag's topics: names, message types, latching, what each carries; their QoS.
+
+One robot: :data:`TOPICS`. Several robots (:func:`multi_topics`): the world's
+topics stay global (``/map`` is then the true occupancy, ``/snamo/world``,
+``/snamo/social_costmap``, ``/tf``, and ``/snamo/coordination`` for the
+coordination events); every per-robot topic of :data:`TOPICS` moves under the
+robot's namespace (``/robot_0/snamo/robot``, ``/robot_0/map`` for its knowledge,
+...), and its frame is ``robot_0/base_link``.
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
 from typing import Any
 
 FRAME_MAP = "map"
@@ -99,6 +109,85 @@ TOPICS: tuple[Topic, ...] = (
         "each event",
     ),
 )
+
+
+#: The topics of :data:`TOPICS` that carry one robot's view, pose or plan.
+ROBOT_TOPICS: frozenset[str] = frozenset(
+    {
+        "/map",
+        "/snamo/knowledge",
+        "/snamo/goals",
+        "/snamo/plan",
+        "/snamo/plan_path",
+        "/snamo/sensors",
+        "/snamo/robot",
+        "/snamo/events",
+    }
+)
+
+_TRUTH_MAP = Topic(
+    "/map",
+    "nav_msgs/msg/OccupancyGrid",
+    True,
+    "the true world on the scenario grid: walls and obstacles 100, else 0",
+    "step 0 and each step that moved an obstacle",
+)
+_COORDINATION = Topic(
+    "/snamo/coordination",
+    "std_msgs/msg/String",
+    False,
+    "one coordination event: `kind [robots]: detail` (conflict, wait, replan, deadlock...)",
+    "each event",
+)
+
+
+def robot_namespaces(robot_ids: Sequence[str]) -> dict[str, str]:
+    """A valid ROS 2 namespace per robot id: the id with every run of characters outside
+    ``[A-Za-z0-9]`` replaced by one ``_`` (``robot`` if nothing is left, ``r`` prefixed
+    if it starts with a digit), made unique by a numeric suffix."""
+    out: dict[str, str] = {}
+    used: set[str] = set()
+    for rid in robot_ids:
+        name = re.sub(r"[^A-Za-z0-9]+", "_", rid)
+        if not re.search(r"[A-Za-z0-9]", name):
+            name = "robot"
+        if name[0].isdigit():
+            name = "r" + name
+        base, n = name.rstrip("_"), 1
+        while name in used:
+            name, n = f"{base}_{n}", n + 1
+        used.add(name)
+        out[rid] = name
+    return out
+
+
+def robot_frame(namespace: str) -> str:
+    """The frame of the robot of ``namespace``: ``<namespace>/base_link``."""
+    return f"{namespace}/{FRAME_ROBOT}"
+
+
+def robot_topic(namespace: str, topic: str) -> str:
+    """``topic`` (one of :data:`ROBOT_TOPICS`) under the robot's namespace."""
+    return f"/{namespace}{topic}"
+
+
+def multi_topics(namespaces: Sequence[str]) -> tuple[Topic, ...]:
+    """Every topic of a multi-robot bag, in connection order: the global ones, then
+    each robot's (:data:`ROBOT_TOPICS` under its namespace), robots in priority order."""
+    world: list[Topic] = [_TRUTH_MAP]
+    for t in TOPICS:
+        if t.name == "/tf":
+            world.append(replace(t, content="`map` -> `<robot>/base_link`, every robot"))
+        elif t.name not in ROBOT_TOPICS:
+            world.append(t)
+    world.append(_COORDINATION)
+    robots = [
+        replace(t, name=robot_topic(ns, t.name))
+        for ns in namespaces
+        for t in TOPICS
+        if t.name in ROBOT_TOPICS
+    ]
+    return (*world, *robots)
 
 
 def _qos(latched: bool) -> Any:

@@ -50,8 +50,10 @@ from snamo.outputs.layers import (
     draw_goals,
     draw_obstacles,
     draw_robot,
+    draw_robot_label,
     draw_taboo_zones,
     draw_walls,
+    place_robot_label,
     polygon_path,
 )
 from snamo.outputs.legend import (
@@ -96,6 +98,7 @@ __all__ = [
     "draw_map_layers",
     "draw_obstacles",
     "draw_robot",
+    "draw_robot_label",
     "draw_scale_bar",
     "draw_scenario",
     "draw_subtitle",
@@ -108,6 +111,7 @@ __all__ = [
     "new_figure",
     "nice_length",
     "padded_bounds",
+    "place_robot_label",
     "plan_legend_entries",
     "polygon_path",
     "render_scenario",
@@ -123,7 +127,12 @@ __all__ = [
 def draw_scenario(
     ax: Axes, scenario: Scenario, *, labels: bool = True, palette: Palette = PALETTE
 ) -> dict[str, Layer | Legend]:
-    """Every layer of a scenario's initial state, plus the legend and scale bar."""
+    """Every layer of a scenario's initial state, plus the legend and scale bar.
+
+    Several robots: each in its colours (:meth:`Palette.for_robot`) with its id above
+    its disc; robot 0's layers are ``"robot"`` and ``"goals"``, robot ``i``'s
+    ``"robot:<id>"`` and ``"goals:<id>"``, the id labels ``"robot_labels"``.
+    """
     world, robot = scenario.world, scenario.robot
     layers: dict[str, Layer | Legend] = {
         "bounds": draw_bounds(ax, world.bounds, palette=palette),
@@ -137,12 +146,20 @@ def draw_scenario(
             labels=labels,
             palette=palette,
         ),
-        "goals": draw_goals(ax, robot.goals, robot.radius, palette=palette),
-        "robot": draw_robot(
-            ax, robot.start, robot.radius, robot.geometric, robot.semantic, palette=palette
-        ),
-        "scale_bar": draw_scale_bar(ax, palette=palette),
     }
+    labels_layer = Layer("robot_labels")
+    for i, r in enumerate(scenario.robots):
+        pal = palette.for_robot(i) if scenario.multi_robot else palette
+        key = "" if i == 0 else f":{r.id}"
+        layers[f"goals{key}"] = draw_goals(ax, r.goals, r.radius, palette=pal)
+        layers[f"robot{key}"] = draw_robot(
+            ax, r.start, r.radius, r.geometric, r.semantic, palette=pal
+        )
+        if scenario.multi_robot:
+            labels_layer.artists.append(draw_robot_label(ax, r.start, r.radius, r.id, palette=pal))
+    if scenario.multi_robot:
+        layers["robot_labels"] = labels_layer
+    layers["scale_bar"] = draw_scale_bar(ax, palette=palette)
     layers["legend"] = draw_legend(
         ax, scenario_legend_entries(scenario, palette=palette, scale=scale_of(ax)), palette=palette
     )

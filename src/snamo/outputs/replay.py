@@ -3,15 +3,18 @@
 At each trace step: the state of every known obstacle under the planner's
 movability policy (notes §6), the plan being executed and where it moves its
 obstacle, the goals reached so far, and whether the knowledge or the true
-world changed at that step. Shared by :mod:`snamo.outputs.animate` and
+world changed at that step (:class:`Replay`); for a run of several robots, the
+same tick by tick (:class:`MultiReplay`). Shared by :mod:`snamo.outputs.animate` and
 :mod:`snamo.outputs.mcap_log`, so pictures and bags always agree.
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, Protocol, TypeGuard
 
+import numpy as np
 import shapely
 
 from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
@@ -141,3 +144,109 @@ class Replay:
 
     def state(self, o: KnownObstacle) -> Movability:
         return self.policy(o)
+
+
+# ---------------------------------------------------------------------------
+# Several robots
+
+
+class MultiResult(Protocol):
+    """What the outputs read of a multi-robot run (``snamo.sim.multi.MultiRunResult``):
+    its report (``totals()`` over all robots), each robot's one-robot run by id (traces
+    indexed by the global tick) and the coordination events (``tick``, ``kind``,
+    ``robots``, ``detail``)."""
+
+    @property
+    def report(self) -> Any: ...
+
+    @property
+    def runs(self) -> Mapping[str, RunResult]: ...
+
+    @property
+    def events(self) -> Sequence[Any]: ...
+
+
+def is_multi(result: object) -> TypeGuard[MultiResult]:
+    """True for a multi-robot run result (it has ``runs``), False for a :class:`RunResult`."""
+    return hasattr(result, "runs")
+
+
+#: An obstacle's drawn state across robots: the most informed robot's wins.
+_STATE_RANK = {
+    Movability.UNKNOWN: 0,
+    Movability.MOVABLE: 1,
+    Movability.UNMOVABLE: 1,
+    Movability.BLACKLISTED: 2,
+}
+
+
+class MultiReplay:
+    """A multi-robot run read tick by tick: frame ``k`` is the ``k``-th tick at which
+    some robot recorded a step; at tick ``t`` each robot is at its last step with index
+    ``<= t`` (its first step before it started, its last one once it is done)."""
+
+    def __init__(self, scenario: Scenario, result: MultiResult) -> None:
+        missing = [r.id for r in scenario.robots if r.id not in result.runs]
+        if missing:
+            raise ValueError(f"the run has no trace of robot(s) {', '.join(missing)}")
+        self.scenario = scenario
+        self.ids: tuple[str, ...] = tuple(r.id for r in scenario.robots)
+        self.replays: tuple[Replay, ...] = tuple(
+            Replay(scenario.for_robot(i), result.runs[rid]) for i, rid in enumerate(self.ids)
+        )
+        self._indices = [np.array([st.index for st in rp.steps]) for rp in self.replays]
+        self.ticks: tuple[int, ...] = tuple(sorted({int(t) for ix in self._indices for t in ix}))
+        self.dt = self.replays[0].trace.dt
+        self.events: dict[int, list[Any]] = {}
+        for e in result.events:
+            self.events.setdefault(int(e.tick), []).append(e)
+
+    def __len__(self) -> int:
+        return len(self.ticks)
+
+    def positions(self, k: int) -> tuple[int, ...]:
+        """Each robot's trace step at frame ``k``."""
+        t = self.ticks[k]
+        return tuple(max(0, int(np.searchsorted(ix, t, side="right")) - 1) for ix in self._indices)
+
+    def active(self, k: int) -> tuple[bool, ...]:
+        """Which robots recorded a step at frame ``k``'s tick."""
+        t = self.ticks[k]
+        return tuple(bool(np.any(ix == t)) for ix in self._indices)
+
+    def steps(self, k: int) -> tuple[Step, ...]:
+        """Each robot's step at frame ``k``."""
+        return tuple(rp.steps[p] for rp, p in zip(self.replays, self.positions(k), strict=True))
+
+    def truth(self, k: int) -> dict[str, Polygon]:
+        """The true obstacles at frame ``k``: the latest step's snapshot (robots act in
+        priority order within a tick, so the last robot's is the newest)."""
+        steps = self.steps(k)
+        latest = max(range(len(steps)), key=lambda i: (steps[i].index, i))
+        return steps[latest].truth
+
+    def known(self, k: int) -> dict[str, tuple[KnownObstacle, Movability]]:
+        """What the robots know at frame ``k``, merged: for each obstacle some robot
+        knows, the most informed robot's view (blacklisted > identified > unknown; ties
+        to the robot of higher priority) and its state under that robot's policy."""
+        out: dict[str, tuple[KnownObstacle, Movability]] = {}
+        for rp, st in zip(self.replays, self.steps(k), strict=True):
+            for oid, o in st.known.items():
+                state = drawn_state(rp.state(o))
+                best = out.get(oid)
+                if best is None or _STATE_RANK.get(state, 0) > _STATE_RANK.get(best[1], 0):
+                    out[oid] = (o, state)
+        return out
+
+    def seen_completely(self, k: int) -> frozenset[str]:
+        """Obstacles some robot has seen completely at frame ``k``."""
+        return frozenset(oid for st in self.steps(k) for oid, o in st.known.items() if o.complete)
+
+    def executing(self, k: int) -> tuple[PlanRecord | None, ...]:
+        """Each robot's plan being executed at frame ``k`` (None once it is over)."""
+        return tuple(rp.executing(p) for rp, p in zip(self.replays, self.positions(k), strict=True))
+
+    @property
+    def states(self) -> tuple[Movability, ...]:
+        """The states the robots' policies can give, in legend order."""
+        return tuple(dict.fromkeys(s for rp in self.replays for s in rp.policy.states))

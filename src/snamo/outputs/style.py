@@ -14,12 +14,18 @@ Vocabulary (notes/algorithms.md):
 - movability in the scenario's truth, for the robot: white-listed (movable for
   S-NAMO), not white-listed (socially unmovable), physically fixed
   (``movable: false``); push-only classes get a "P" tag.
+
+Several robots: robot ``i`` gets its own disc colour (robot 0 keeps
+``Palette.robot``, so one-robot pictures do not change; the others Paul Tol's
+"light" scheme, made for fills under black text) and a darker line colour for
+its plan, path and goals; :meth:`Palette.for_robot` is the palette a robot's
+layers are drawn with.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import Enum
 
 from snamo.world.world import Obstacle
@@ -49,6 +55,19 @@ CLASS_HUES: tuple[str, ...] = (
     "#332288",  # indigo
     "#882255",  # wine
     "#117733",  # green
+)
+
+# Paul Tol's "light" scheme without its pale grey (too close to robot 0's disc):
+# the disc colours of robots 1, 2, ... (robot 0 keeps ``Palette.robot``).
+ROBOT_HUES: tuple[str, ...] = (
+    "#77AADD",  # light blue
+    "#EE8866",  # orange
+    "#BBCC33",  # pear
+    "#FFAABB",  # pink
+    "#44BB99",  # mint
+    "#EEDD88",  # light yellow
+    "#99DDFF",  # light cyan
+    "#AAAA00",  # olive
 )
 
 
@@ -223,11 +242,31 @@ class Palette:
     unseen: str = "#5A5A5A"  # dashed true outline of what the robot has not seen (yet)
     trail: str = "#8A8A8A"  # the robot's path so far
     goal_tick: str = "#117733"  # the tick beside a reached goal
+    # Several robots: the disc colours of robots 1, 2, ... (cycled).
+    robot_hues: tuple[str, ...] = ROBOT_HUES
 
     def class_colours(self, classes: Iterable[str]) -> dict[str, str]:
         """A hue per class, in sorted-name order (so independent of file order)."""
         names = sorted(set(classes))
         return {c: self.class_hues[i % len(self.class_hues)] for i, c in enumerate(names)}
+
+    def robot_fill(self, i: int) -> str:
+        """Disc colour of robot ``i`` (0-based priority order): robot 0 keeps ``robot``."""
+        return self.robot if i == 0 else self.robot_hues[(i - 1) % len(self.robot_hues)]
+
+    def robot_line(self, i: int) -> str:
+        """Line colour of robot ``i`` (its plan, path, goals, label outline): robot 0's
+        disc edge, the others their disc colour darkened to read on the white floor."""
+        return self.robot_edge if i == 0 else darken(self.robot_fill(i), 0.3)
+
+    def for_robot(self, i: int) -> Palette:
+        """The palette robot ``i``'s layers are drawn with in a multi-robot picture: its
+        disc colour, and its line colour for every plan component (the components keep
+        their dashes and widths), its path and its goals. Robot 0 keeps its path colour."""
+        line = self.robot_line(i)
+        plan = PlanStyles(*(replace(st, colour=line) for st in self.plan.as_dict().values()))
+        trail = self.trail if i == 0 else lighten(line, 0.3)
+        return replace(self, robot=self.robot_fill(i), goal=line, plan=plan, trail=trail)
 
 
 #: The default palette.
