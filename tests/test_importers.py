@@ -358,7 +358,7 @@ def test_svg_transforms_groups_and_shapes(tmp_path: Path) -> None:
          "movable obstacles must be convex"),
         ("", CONFIG.format(push="false").replace('cell_size_cm="5"', ""), "cell_size_cm"),
         ("", CONFIG.format(push="false").replace("</agent>", '</agent><agent agent_id="r2"/>'),
-         "exactly one <agent>"),
+         "agent 'r2' has no <goal goal_id=...>"),
     ],
 )  # fmt: skip
 def test_bad_svg_inputs_give_clear_errors(

@@ -119,7 +119,7 @@ def import_file(
     if goals is not None and fmt != "snamo-sim-2019":
         if not isinstance(conv.data, dict):
             raise ScenarioError(conv.source, [])  # pragma: no cover - reported below
-        replace_goals(conv.data, goals)
+        replace_goals(conv.data, goals, conv.source)
         for i in range(len(goals)):
             conv.paths.add(f"robot.goals[{i}]", f"goal {i + 1} (given)")
     warnings = list(conv.warnings)

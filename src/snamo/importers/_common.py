@@ -32,7 +32,11 @@ REPAIR_HINT = (
     "(snamo convert/run --repair-start)"
 )
 
-_ENTITY_IN_TEXT = re.compile(r"world\.(?:walls|obstacles|taboo_zones)\[\d+\]|robot\.goals\[\d+\]")
+_ENTITY_IN_TEXT = re.compile(
+    r"world\.(?:walls|obstacles|taboo_zones)\[\d+\]|robot\.goals\[\d+\]"
+    r"|robots\[\d+\](?:\.goals\[\d+\])?"
+)
+_START = re.compile(r"robot\.start|robots\[\d+\]\.start")
 
 
 @dataclass
@@ -80,7 +84,7 @@ class PathMap:
         for p in e.problems:
             path, line = self.translate(p.path)
             msg = self.translate_text(p.message)
-            if p.path == "robot.start" and "collides with" in p.message:
+            if _START.fullmatch(p.path) and "collides with" in p.message:
                 msg += REPAIR_HINT
             out.append(Problem(path, msg, line if line is not None else p.line))
         return ScenarioError(source, out)
@@ -101,13 +105,33 @@ def fmt(v: float) -> str:
     return f"{v:.4g}"
 
 
-def replace_goals(data: dict[str, Any], goals: GoalsArg) -> None:
-    """Set ``robot.goals`` to ``goals`` (``(x, y[, yaw_deg])`` each; validated later)."""
-    robot = data.setdefault("robot", {})
+def replace_goals(data: dict[str, Any], goals: GoalsArg, source: str = "<scenario>") -> None:
+    """Set ``robot.goals`` to ``goals`` (``(x, y[, yaw_deg])`` each; validated later).
+
+    A ``robots:`` list of one robot has its goals replaced; of several robots, it is
+    refused (the goals would not say whose they are).
+    """
     out = []
     for g in goals:
         g = list(g)
         out.append([*g, 0.0] if len(g) == 2 else g)
+    robots = data.get("robots")
+    if isinstance(robots, list):
+        if len(robots) == 1 and isinstance(robots[0], dict):
+            robots[0]["goals"] = out
+            return
+        raise ScenarioError(
+            source,
+            [
+                Problem(
+                    "robots",
+                    f"the scenario has {len(robots)} robots: replacement goals (--goal) are "
+                    "for a one-robot scenario; convert it (snamo convert) and edit each "
+                    "robot's goals: in the snamo/1 file instead",
+                )
+            ],
+        )
+    robot = data.setdefault("robot", {})
     if isinstance(robot, dict):
         robot["goals"] = out
 
@@ -162,19 +186,37 @@ def _bounds_for_repair(
 
 
 def repair_start(data: dict[str, Any], source: str = "<scenario>") -> str | None:
-    """Move ``robot.start`` to the nearest free position if the robot starts in collision.
+    """Move ``robot.start`` (or each ``robots[i].start``) to the nearest free position if
+    that robot starts in collision with a wall or obstacle.
 
     Free means the robot disc touches no wall or obstacle (centre at least one radius
     away from each) and the centre is inside the world bounds. Candidates are the
     points ``start + (i, j) * resolution``, searched ring by ring outwards
     (``max(|i|, |j|) = 1, 2, ...``); the nearest free one wins, ties broken by
-    ``(j, i)``, so the result is deterministic. Returns what was done (None: nothing
-    to do, or the dict is too broken to tell; validation then reports it). Raises
-    :class:`ScenarioError` if no free position exists.
+    ``(j, i)``, so the result is deterministic. Other robots are not obstacles here
+    (robots overlapping each other are reported by validation). Returns what was done
+    (None: nothing to do, or the dict is too broken to tell; validation then reports
+    it), one sentence per robot moved, joined by "; ". Raises :class:`ScenarioError` if
+    no free position exists.
     """
+    robots = data.get("robots")
+    if isinstance(robots, list):
+        done = [
+            _repair_one(data, rb, f"robots[{k}].start", f"robot {rb.get('id')!r}", source)
+            for k, rb in enumerate(robots)
+            if isinstance(rb, dict)
+        ]
+        return "; ".join(m for m in done if m) or None
     robot = data.get("robot")
     if not isinstance(robot, dict):
         return None
+    return _repair_one(data, robot, "robot.start", "the robot", source)
+
+
+def _repair_one(
+    data: dict[str, Any], robot: dict[str, Any], path: str, who: str, source: str
+) -> str | None:
+    """:func:`repair_start` for one robot entry (``path`` and ``who`` name it)."""
     try:
         radius = float(robot["radius"])
         sx, sy = float(robot["start"][0]), float(robot["start"][1])
@@ -221,8 +263,8 @@ def repair_start(data: dict[str, Any], source: str = "<scenario>") -> str | None
             source,
             [
                 Problem(
-                    "robot.start",
-                    f"the robot starts in collision with {what} and no free "
+                    path,
+                    f"{who} starts in collision with {what} and no free "
                     "position for it exists in the world bounds",
                 )
             ],
@@ -233,7 +275,7 @@ def repair_start(data: dict[str, Any], source: str = "<scenario>") -> str | None
     start[0], start[1] = nx, ny
     robot["start"] = start
     msg = (
-        f"repair_start: the robot (radius {fmt(radius)} m) started at ({fmt(sx)}, {fmt(sy)}) "
+        f"repair_start: {who} (radius {fmt(radius)} m) started at ({fmt(sx)}, {fmt(sy)}) "
         f"in collision with {what}; moved its start by {fmt(dist)} m to the nearest free "
         f"position ({fmt(nx)}, {fmt(ny)})"
     )

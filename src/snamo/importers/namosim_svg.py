@@ -10,16 +10,36 @@ The format, as namosim's ``World.load_from_svg`` reads it (and the shared README
   ``type="movable"`` movable obstacles of class ``movable``. A ``type`` attribute in
   a namespace whose URI contains ``namo`` (``namo:type="movable"``) counts too
   (namosim itself drops such attributes; ``1_robot_2_goals.svg`` uses one for its box).
-* ``<namo_config cell_size_cm=..>`` -> ``resolution``; its one ``<agent agent_id=..>``
-  names the robot's shape, its ``<goal goal_id=..>`` children the goals, in order.
-  ``<parameters push_only="true">`` of the agent's behaviour makes ``movable`` push-only.
+* ``<namo_config cell_size_cm=..>`` -> ``resolution``; each ``<agent agent_id=..>`` names
+  a robot's shape, its ``<goal goal_id=..>`` children that robot's goals, in order.
+  ``<parameters push_only="true">`` of the agent's behaviour makes ``movable`` push-only
+  for that robot. One agent gives ``robot:`` (exactly as before several were read);
+  several give ``robots:`` in file order (= priority order), ``id`` = ``agent_id``
+  (unique: a repeated one is refused, as is an agent with no goal).
+* behaviours (``<behavior type=..>``) map to snamo's planners: ``stilman_2005_behavior``,
+  ``stilman_rrt``, ``stilman_rrt_star_behavior`` -> ``snamo`` (with no taboo zones and
+  everything white-listed it plans as NAMO; the RRT ones with a warning: snamo searches a
+  grid), ``wu_levihn_2014_behavior`` -> ``snamo``, or ``namo`` when neither of its
+  ``social_*_activated`` switches is on, ``navigation_only_behavior`` and ``rrt`` ->
+  ``navigation``. Other types (``teleop_behavior``, the learning agents, typos) are refused
+  naming the agent. With several robots a planner other than ``snamo`` is written as that
+  robot's ``planner: {algorithm: ..}``; with one the planner stays the default (as before).
+* with several robots the coordination parameters map to ``coordination:``
+  (``conflict_horizon`` -> ``horizon``, ``resolve_conflicts`` -> ``conflicts``,
+  ``resolve_deadlocks`` -> ``deadlocks``, ``deadlock_strategy`` SOCIAL/DISTANCE ->
+  ``evade_by``); snamo shares them between robots, so where agents differ the first
+  agent's value is used, with a warning. namosim's own planner settings
+  (``use_social_cost``, ``robot_rotation_unit_angle``, ``drive_type``, ``grab_*``,
+  ``manip_search_bound_percentage``, ``collision_margin_cm`` ...) have no snamo
+  counterpart and are ignored.
 * the robot's start and each goal are the area centroids of their shapes; the robot
   radius is the shape's circumscribed radius about that centroid (namosim makes the
   robot a circle of that radius). An optional ``angle`` attribute on the robot or goal
   element is its yaw in degrees. **Angle convention:** namosim puts the attribute
   unchanged into its y-up world pose (it flips the geometry, not the angle), so the
   angle is read as a world yaw, counter-clockwise from +x, *not* negated. None of the
-  shared files carries one; transforms do not rotate it.
+  shared files carries one; transforms do not rotate it. An ``orientation`` attribute
+  (``three_robots.svg``) is ignored, as namosim ignores it, with a warning.
 
 Geometry (XML, path data, arcs, curves, transforms, flattening within
 :data:`~snamo.importers.svg.FLATTEN_TOL_M`, the limits on hostile files) is in
@@ -27,8 +47,9 @@ Geometry (XML, path data, arcs, curves, transforms, flattening within
 
 These files cannot express taboo zones, classes or sensors: the world is fully known
 (``knows: everything``), sensors are the defaults, and every obstacle is of the one
-white-listed class ``movable``. The planner stays the default ``snamo``; with no taboo
-zones and everything white-listed it plans as NAMO does.
+white-listed class ``movable``. The planner is the default ``snamo`` unless a robot's
+behaviour maps to another (above); with no taboo zones and everything white-listed it
+plans as NAMO does.
 
 Movable obstacles must be convex in ``snamo/1``: a concave one is refused naming the
 element, unless ``convexify=True`` replaces it by its convex hull (with a warning).
@@ -39,6 +60,7 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Iterator
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -194,6 +216,200 @@ def _float_attr(reader: _Reader, el: Element, name: str, where: str) -> float | 
     return v
 
 
+#: namosim behaviour type -> the snamo planner it maps to (``wu_levihn_2014_behavior``: ``namo``
+#: when neither of its social switches is on). Types not here are refused.
+BEHAVIOURS: dict[str, str] = {
+    "stilman_2005_behavior": "snamo",
+    "stilman_rrt": "snamo",
+    "stilman_rrt_star_behavior": "snamo",
+    "wu_levihn_2014_behavior": "snamo",
+    "navigation_only_behavior": "navigation",
+    "rrt": "navigation",
+}
+_SAMPLING = ("rrt", "stilman_rrt", "stilman_rrt_star_behavior")
+_NO_PLANNER = {
+    "teleop_behavior": "in namosim a person drives that robot with the keyboard",
+}
+#: namosim behaviour ``<parameters>`` -> ``coordination:`` key (several robots only).
+_COORDINATION = {
+    "conflict_horizon": "horizon",
+    "resolve_conflicts": "conflicts",
+    "resolve_deadlocks": "deadlocks",
+    "deadlock_strategy": "evade_by",
+}
+_TRUE, _FALSE = ("true", "1"), ("false", "0")
+
+
+@dataclass
+class _Agent:
+    """One ``<agent>`` of ``<namo_config>``, as read (problems recorded by the reader)."""
+
+    el: Element
+    ident: str | None
+    where: str  # problem path: "namo_config.agent" (one agent) or "namo_config.agent[k]"
+    goals: list[tuple[str, Element]] = field(default_factory=list)
+    push_only: bool = False
+    algorithm: str = "snamo"
+    #: ``<parameters>`` attribute -> (raw value, element), coordination ones only.
+    params: dict[str, tuple[str, Element]] = field(default_factory=dict)
+
+
+def _bool_attr(reader: _Reader, el: Element, name: str, where: str) -> bool | None:
+    raw = el.attrs.get(name)
+    if raw is None:
+        return None
+    v = raw.strip().lower()
+    if v in _TRUE or v in _FALSE:
+        return v in _TRUE
+    reader.problem(el, f"{name}={raw!r} is not true or false", where)
+    return None
+
+
+def _behaviour_names() -> str:
+    namo = ", ".join(k for k, v in BEHAVIOURS.items() if v != "navigation")
+    nav = " and ".join(k for k, v in BEHAVIOURS.items() if v == "navigation")
+    return f"{namo} map to its NAMO planners (snamo, namo), {nav} to navigation"
+
+
+def _read_behaviour(reader: _Reader, agent: _Agent, name: str) -> None:
+    """Set ``agent.algorithm`` (and coordination parameters) from its ``<behavior>``."""
+    behaviours = [e for e in agent.el.children if e.tag == "behavior"]
+    if len(behaviours) > 1:
+        reader.problem(
+            behaviours[1],
+            f"{name} has {len(behaviours)} <behavior> elements; namosim reads one",
+            agent.where,
+        )
+        return
+    if not behaviours:  # namosim requires one; snamo plans with its default planner
+        return
+    b = behaviours[0]
+    kind = b.attrs.get("type")
+    if not kind:
+        reader.problem(b, f"the <behavior> of {name} has no type", agent.where)
+        return
+    if kind not in BEHAVIOURS:
+        why = _NO_PLANNER.get(kind)
+        head = (
+            f"{name}: behaviour {kind!r} has no snamo planner ({why})"
+            if why
+            else f"{name}: unknown behaviour type {kind!r}"
+        )
+        reader.problem(
+            b,
+            f"{head}. snamo imports namosim behaviours by their planner: "
+            f"{_behaviour_names()}; give the agent one of these types",
+            agent.where,
+        )
+        return
+    agent.algorithm = BEHAVIOURS[kind]
+    if kind == "wu_levihn_2014_behavior":
+        social = [
+            _bool_attr(reader, b, a, agent.where)
+            for a in ("social_movability_evaluation_activated", "social_placement_choice_activated")
+        ]
+        agent.algorithm = "snamo" if any(social) else "namo"
+    if kind in _SAMPLING:
+        reader.warnings.append(
+            f"{name}: namosim's {kind!r} searches its paths by sampling (RRT); snamo's "
+            f"{agent.algorithm} planner searches a grid"
+        )
+    for p in (e for e in b.iter() if e.tag == "parameters"):
+        for attr in _COORDINATION:
+            if attr in p.attrs and attr not in agent.params:
+                agent.params[attr] = (p.attrs[attr], p)
+
+
+def _read_agents(reader: _Reader, cfg: Element) -> list[_Agent]:
+    """The ``<agent>`` children of ``<namo_config>``, in order (robot priority order)."""
+    els = [e for e in cfg.children if e.tag == "agent"]
+    if not els:
+        reader.problem(
+            cfg,
+            "the <namo_config> has no <agent agent_id=...>: a namosim scenario names each "
+            "robot there, with its <goal goal_id=...> children",
+            "namo_config",
+        )
+    seen: dict[str, Element] = {}
+    agents = []
+    for k, el in enumerate(els):
+        where = "namo_config.agent" if len(els) == 1 else f"namo_config.agent[{k}]"
+        agent = _Agent(el, el.attrs.get("agent_id") or None, where)
+        name = f"agent {agent.ident!r}" if agent.ident else "the agent"
+        if agent.ident is None:
+            reader.problem(el, f"the <agent> (number {k + 1}) has no agent_id", where)
+        elif agent.ident in seen:
+            reader.problem(
+                el,
+                f"agent_id {agent.ident!r} is also the id of the agent on line "
+                f"{seen[agent.ident].line}; each robot needs its own agent_id (the id of its "
+                "shape in the drawing)",
+                where,
+            )
+        else:
+            seen[agent.ident] = el
+        for g in (e for e in el.children if e.tag == "goal"):
+            gid = g.attrs.get("goal_id")
+            if not gid:
+                reader.problem(g, f"a <goal> of {name} has no goal_id", f"{where}.goal")
+            else:
+                agent.goals.append((gid, g))
+        if not agent.goals:
+            reader.problem(
+                el,
+                f"{name} has no <goal goal_id=...>: snamo needs at least one goal per robot",
+                where,
+            )
+        for p in (e for e in el.iter() if e.tag == "parameters"):
+            agent.push_only = _bool_attr(reader, p, "push_only", where) or agent.push_only
+        _read_behaviour(reader, agent, name)
+        agents.append(agent)
+    return agents
+
+
+def _coordination(reader: _Reader, agents: list[_Agent]) -> dict[str, Any]:
+    """``coordination:`` from the agents' parameters (snamo's settings are shared: where
+    agents differ, the first one's, the highest priority, is taken, with a warning)."""
+    out: dict[str, Any] = {}
+    for attr, key in _COORDINATION.items():
+        given: list[tuple[str, Any]] = []
+        for a in agents:
+            if attr not in a.params:
+                continue
+            raw, el = a.params[attr]
+            v: Any = None
+            if key == "horizon":
+                try:
+                    v = int(raw.strip())
+                except ValueError:
+                    v = None
+                if v is None or v < 1:
+                    reader.problem(el, f"{attr}={raw!r} is not a positive whole number", a.where)
+                    continue
+            elif key == "evade_by":
+                v = raw.strip().lower()
+                if not v:  # namosim's default: no strategy named
+                    continue
+                if v not in ("social", "distance"):
+                    reader.problem(el, f"{attr}={raw!r} is not SOCIAL or DISTANCE", a.where)
+                    continue
+            else:
+                v = _bool_attr(reader, el, attr, a.where)
+                if v is None:
+                    continue
+            given.append((str(a.ident), v))
+        if not given:
+            continue
+        out[key] = given[0][1]
+        if len({v for _, v in given}) > 1:
+            vals = ", ".join(f"{i}: {v}" for i, v in given)
+            reader.warnings.append(
+                f"the agents give different {attr} ({vals}); snamo's coordination.{key} is "
+                f"shared by all robots: {given[0][1]} (agent {given[0][0]!r}, the first) is used"
+            )
+    return out
+
+
 def convert(path: Path, *, convexify: bool = False) -> Converted:
     """Read a namosim SVG scenario into an (unvalidated) ``snamo/1`` dict.
 
@@ -214,9 +430,7 @@ def convert(path: Path, *, convexify: bool = False) -> Converted:
     # -- namo_config
     configs = [e for e in root.iter() if e.tag == "namo_config"]
     resolution = None
-    agent_id: str | None = None
-    goal_ids: list[tuple[str, Element]] = []
-    push_only = False
+    agents: list[_Agent] = []
     if not configs:
         r.problem(
             None,
@@ -233,30 +447,8 @@ def convert(path: Path, *, convexify: bool = False) -> Converted:
             r.problem(cfg, f"cell_size_cm must be positive (got {cell:g})", "namo_config")
         elif cell is not None:
             resolution = round(cell / _SVG_UNITS_PER_M, 12)
-        agents = [e for e in cfg.children if e.tag == "agent"]
-        if len(agents) != 1:
-            ids = ", ".join(repr(a.attrs.get("agent_id")) for a in agents)
-            r.problem(
-                cfg,
-                f"expected exactly one <agent>, found {len(agents)}"
-                + (f" ({ids}); snamo simulates one robot" if agents else ""),
-                "namo_config",
-            )
-        else:
-            agent = agents[0]
-            agent_id = agent.attrs.get("agent_id")
-            if not agent_id:
-                r.problem(agent, "the <agent> has no agent_id", "namo_config.agent")
-            for g in (e for e in agent.children if e.tag == "goal"):
-                gid = g.attrs.get("goal_id")
-                if not gid:
-                    r.problem(g, "a <goal> has no goal_id", "namo_config.agent.goal")
-                else:
-                    goal_ids.append((gid, g))
-            if not goal_ids:
-                r.problem(agent, "the agent has no <goal goal_id=...>", "namo_config.agent")
-            for b in (e for e in agent.iter() if e.tag == "parameters"):
-                push_only = push_only or b.attrs.get("push_only", "").lower() == "true"
+        agents = _read_agents(r, cfg)
+    multi = len(agents) > 1
 
     by_id: dict[str, Element] = {}
     for e in root.iter():
@@ -268,7 +460,7 @@ def convert(path: Path, *, convexify: bool = False) -> Converted:
     paths = PathMap(keep_rest=False)
     walls: list[dict[str, Any]] = []
     obstacles: list[dict[str, Any]] = []
-    special = {agent_id, *(g for g, _ in goal_ids)}
+    special = {a.ident for a in agents if a.ident} | {g for a in agents for g, _ in a.goals}
     for el in _rendered(root):
         kind = _namo_type(el)
         if kind not in ("wall", "movable"):
@@ -361,6 +553,11 @@ def convert(path: Path, *, convexify: bool = False) -> Converted:
             return None
         shape = Polygon(pts) if len(shapes) == 1 and Polygon(pts).is_valid else poly
         angle = 0.0
+        if "orientation" in el.attrs and "angle" not in el.attrs:
+            r.warnings.append(
+                f"{el.label()}: orientation={el.attrs['orientation']!r} is ignored, as namosim "
+                "ignores it (the yaw is the angle attribute, in degrees)"
+            )
         if "angle" in el.attrs:
             a = _float_attr(r, el, "angle", el.label())
             if a is None:
@@ -368,38 +565,56 @@ def convert(path: Path, *, convexify: bool = False) -> Converted:
             angle = a
         return shape, angle
 
-    robot: dict[str, Any] = {}
     cfg_el = configs[0] if configs else None
-    rob_el = element_for(agent_id, "the robot", cfg_el)
-    if rob_el is not None:
-        got = shape_of(rob_el, "robot")
-        if got is not None:
+    robots: list[dict[str, Any]] = []
+    for i, agent in enumerate(agents):
+        pre = f"robots[{i}]" if multi else "robot"
+        robot: dict[str, Any] = {"id": agent.ident} if multi else {}
+        rob_el = element_for(agent.ident, "the robot", cfg_el)
+        if rob_el is not None:
+            got = shape_of(rob_el, "robot")
+            if got is not None:
+                shape, angle = got
+                c = shape.centroid
+                cx, cy = float(c.x), float(c.y)
+                radius = max(math.dist((cx, cy), p) for p in shape.exterior.coords)
+                inscribed = float(shape.exterior.distance(c))
+                if inscribed < 0.9 * radius:
+                    r.warnings.append(
+                        f"the robot shape {rob_el.label()} is not round: its radius is taken as "
+                        f"the circumscribed radius {fmt(radius)} m (inscribed {fmt(inscribed)} m)"
+                    )
+                robot["radius"] = round(radius, 9)
+                robot["start"] = [round(cx, 9) + 0.0, round(cy, 9) + 0.0, angle]
+                for key in (f"{pre}.start", f"{pre}.radius", pre):
+                    paths.add(key, rob_el.label(), rob_el.line)
+        if multi:
+            paths.add(f"{pre}.id", agent.where, agent.el.line)
+        goals: list[list[float]] = []
+        for gid, gref in agent.goals:
+            gel = element_for(gid, "the goal", gref)
+            if gel is None:
+                continue
+            got = shape_of(gel, "goal")
+            if got is None:
+                continue
             shape, angle = got
             c = shape.centroid
-            cx, cy = float(c.x), float(c.y)
-            radius = max(math.dist((cx, cy), p) for p in shape.exterior.coords)
-            inscribed = float(shape.exterior.distance(c))
-            if inscribed < 0.9 * radius:
-                r.warnings.append(
-                    f"the robot shape {rob_el.label()} is not round: its radius is taken as the "
-                    f"circumscribed radius {fmt(radius)} m (inscribed {fmt(inscribed)} m)"
-                )
-            robot["radius"] = round(radius, 9)
-            robot["start"] = [round(cx, 9) + 0.0, round(cy, 9) + 0.0, angle]
-            for key in ("robot.start", "robot.radius", "robot"):
-                paths.add(key, rob_el.label(), rob_el.line)
-    goals = []
-    for gid, gref in goal_ids:
-        gel = element_for(gid, "the goal", gref)
-        if gel is None:
-            continue
-        got = shape_of(gel, "goal")
-        if got is None:
-            continue
-        shape, angle = got
-        c = shape.centroid
-        paths.add(f"robot.goals[{len(goals)}]", gel.label(), gel.line)
-        goals.append([round(float(c.x), 9) + 0.0, round(float(c.y), 9) + 0.0, angle])
+            paths.add(f"{pre}.goals[{len(goals)}]", gel.label(), gel.line)
+            goals.append([round(float(c.x), 9) + 0.0, round(float(c.y), 9) + 0.0, angle])
+        robot.update(
+            {
+                "goals": goals,
+                "movable_classes": ["movable"],
+                "push_only_classes": ["movable"] if agent.push_only else [],
+                "knows": "everything",
+            }
+        )
+        if multi and agent.algorithm != "snamo":
+            robot["planner"] = {"algorithm": agent.algorithm}
+            paths.add(f"{pre}.planner", agent.where, agent.el.line)
+        robots.append(robot)
+    coordination = _coordination(r, agents) if multi else {}
     if r.problems:
         raise ScenarioError(source, r.problems)
 
@@ -415,29 +630,37 @@ def convert(path: Path, *, convexify: bool = False) -> Converted:
     ]
     paths.add("world.bounds", "svg.viewBox", root.line)
     paths.add("resolution", "namo_config.cell_size_cm", cfg_el.line if cfg_el else None)
-    robot.update(
-        {
-            "goals": goals,
-            "movable_classes": ["movable"],
-            "push_only_classes": ["movable"] if push_only else [],
-            "knows": "everything",
-        }
-    )
+    n_goals = sum(len(rb["goals"]) for rb in robots)
+    what = _n(n_goals, "goal")
+    if multi:
+        what = f"{_n(len(robots), 'robot')}, {what}"
     description = (
         f"Imported from the namosim SVG scenario {Path(path).name} ({_n(len(walls), 'wall')}, "
-        f"{_n(len(obstacles), 'movable obstacle')}, {_n(len(goals), 'goal')}). Fully known "
+        f"{_n(len(obstacles), 'movable obstacle')}, {what}). Fully known "
         "world; every "
         "obstacle is of the white-listed class 'movable' and there are no taboo zones, so "
         "the S-NAMO planner plans as NAMO."
     )
-    out = {
+    if multi:
+        description += (
+            " Robots in priority order: "
+            + ", ".join(f"{a.ident} ({a.algorithm})" for a in agents)
+            + "."
+        )
+    out: dict[str, Any] = {
         "format": "snamo/1",
         "name": Path(path).stem,
         "description": description,
         "resolution": resolution,
         "world": {"bounds": bounds, "walls": walls, "obstacles": obstacles, "taboo_zones": []},
-        "robot": robot,
     }
+    if multi:
+        out["robots"] = robots
+        if coordination:
+            out["coordination"] = coordination
+            paths.add("coordination", "namo_config", cfg_el.line if cfg_el else None)
+    else:
+        out["robot"] = robots[0]
     return Converted(out, source, paths, r.warnings, Path(path).parent)
 
 
