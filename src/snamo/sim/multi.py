@@ -125,6 +125,7 @@ class _State:
     intent: Exec | None = None
     ours: Exec | None = None
     retry: bool = False  # waited after a failed plan around robots: plan again
+    planned_around: frozenset[str] = frozenset()  # the robots in the last coordinator plan
     intent_pose: Pose | None = None  # where the robot was when it last followed ``intent``
     #: The robots (and their poses) a plan around them last failed for: not tried again
     #: until one of them moved.
@@ -353,6 +354,8 @@ class Coordinator:
     ) -> Exec:
         st = self.state[a.id]
         st.avoid = avoid
+        parked = {b.id for b in self.sim.agents if b is not a and self.state[b.id].parked}
+        st.planned_around = frozenset(avoid | parked)
         self._event("replan", (a.id, *sorted(avoid)), why)
         st.ours = a._plan_once(gi, goal, why, g, knowledge=self.planning_knowledge(a, avoid))
         return st.ours
@@ -393,7 +396,8 @@ class Coordinator:
                 st.retry = True
                 if st.avoid:
                     st.failed_around = self._around(st.avoid)
-                return self._wait(a, st.waiting_on, True, "no plan around robots")
+                on = st.planned_around or st.waiting_on
+                return self._wait(a, on, True, "no plan around robots")
             st.retry = False
             if st.intent is not None and st.intent_pose == a.pose and not st.intent.done:
                 self._event("resume", (a.id,), "the plan before the conflict")
