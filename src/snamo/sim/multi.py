@@ -171,6 +171,7 @@ class Coordinator:
         self.events: list[CoordEvent] = []
         self.deadlocks: list[tuple[str, ...]] = []
         self.resolved: set[int] = set()
+        self.evaders: dict[int, str] = {}  # deadlock index -> the robot that stepped aside
         self._nav: dict[str, Planner] = {}
         self._cache: dict[str, tuple[tuple[Any, ...], _Forecast]] = {}
 
@@ -380,9 +381,11 @@ class Coordinator:
         """Before ``a``'s next step: None (go on), a new Exec (planned around others or
         aside), or a list of events (wait one step)."""
         st = self.state[a.id]
+        if ex.pushing:
+            return self._pushing(a, ex, g)
         if st.evade is not None:
             return self._evading(a, gi, goal, ex, g)
-        if st.pending is not None and not ex.pushing:
+        if st.pending is not None:
             why, st.pending = st.pending, None
             return self.replan(a, gi, goal, g, why, st.avoid)
         if st.wait_left > 0:
@@ -430,6 +433,23 @@ class Coordinator:
         st.phase, st.hard, st.waiting_on, st.episode = "free", False, frozenset(), frozenset()
         return None
 
+    def _pushing(self, a: Simulation, ex: Exec, g: _GoalState) -> list[str] | None:
+        """Mid-push the plan is never replaced (the push's end is a promise checked when
+        it ends): a conflict or the guard only pauses it."""
+        st = self.state[a.id]
+        if st.wait_left > 0:
+            st.wait_left -= 1
+            return [f"wait for {', '.join(sorted(st.waiting_on))} (pushing)"]
+        found = self.conflicts(a, ex) if self.cfg.conflicts else []
+        held = self.guard(a, ex)
+        if found:
+            self._count_conflicts(a, g, found)
+        if found or held:
+            on = frozenset(o for _, o in found) | frozenset(h for h in held if h in self.sim.by_id)
+            return self._wait(a, on, True, "pushing: " + ", ".join(sorted(on) or held))
+        st.phase, st.hard, st.waiting_on, st.episode = "free", False, frozenset(), frozenset()
+        return None
+
     # -- deadlocks ------------------------------------------------------------------------------
     def _hard_edges(self) -> dict[str, frozenset[str]]:
         return {i: s.waiting_on for i, s in self.state.items() if s.hard and s.evade is None}
@@ -454,22 +474,25 @@ class Coordinator:
         if not self.cfg.evade:
             return
         for rid in sorted(cycle, key=lambda i: -self.sim.priority[i]):  # lowest priority first
-            st = self.state[rid]
-            if st.evade is None and not st.parked:
+            st, rex = self.state[rid], self.sim.by_id[rid].ex
+            if st.evade is None and not st.parked and not (rex is not None and rex.pushing):
                 st.evade = _Evasion(cycle, idx)
+                self.evaders[idx] = rid
                 self._event("evade", (rid, *[c for c in cycle if c != rid]), "breaks the deadlock")
                 return
 
     def _maybe_resolved(self, a: Simulation) -> None:
-        """A member of a broken deadlock goes on freely: the deadlock is resolved."""
+        """A member of a deadlock other than its evader goes on freely once the evader
+        has set off: the deadlock is resolved."""
         for idx, cycle in enumerate(self.deadlocks):
-            if idx in self.resolved or a.id not in cycle:
+            evader = self.evaders.get(idx)
+            if idx in self.resolved or a.id not in cycle or evader is None or a.id == evader:
                 continue
-            evaders = [s.evade for i, s in self.state.items() if i in cycle and s.evade]
-            if any(e.deadlock == idx and e.phase == "plan" for e in evaders):
+            ev = self.state[evader].evade
+            if ev is not None and ev.deadlock == idx and ev.phase == "plan":
                 continue
             self.resolved.add(idx)
-            self._event("deadlock-resolved", cycle)
+            self._event("deadlock-resolved", cycle, f"{evader} stepped aside")
 
     # -- evasion ----------------------------------------------------------------------------------
     def _evading(
