@@ -42,7 +42,7 @@ def test_warm_up_loads_only_the_groups_asked_for() -> None:
 def test_groups_for_a_scenario() -> None:
     s = load_scenario()
     assert s.robot.knows == "walls" and groups_for(s) == GROUPS
-    s.robot = dataclasses.replace(s.robot, knows="everything")
+    s.robots = (dataclasses.replace(s.robot, knows="everything"),)
     assert "sensor" not in groups_for(s) and {"search", "raster"} <= set(groups_for(s))
     with pytest.raises(ValueError, match="unknown kernel group 'gpu'"):
         warm_up(["gpu"])

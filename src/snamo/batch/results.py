@@ -1,4 +1,4 @@
-"""The results table of a batch: ``results.csv``, one row per (job, goal).
+"""The results table of a batch: ``results.csv``, one row per (job, robot, goal).
 
 Written as the batch goes: each job's rows are appended in one write, then
 flushed and fsync'ed, so a batch killed at any moment loses at most the jobs in
@@ -9,11 +9,14 @@ of the complete jobs. A job that did not finish (``status`` other than ``ok``)
 has exactly one row, with empty metrics and its ``error``.
 
 Columns (:data:`COLUMNS`): the job's identity, the planner settings, world
-facts, the per-goal metrics of the report schema (``docs/report.md``), and the
-run's status, timings and host. ``path_cost`` is ``transit_length + push_cost *
-push_length``. Values are plain CSV: booleans ``true``/``false``, missing
-values empty, floats in Python's shortest round-trip form. Only the
-:data:`VOLATILE_COLUMNS` (timings, host) differ between two runs of a job.
+facts, the per-goal metrics of the report schema (``docs/report.md``), the run's
+totals over its robots (makespan, waiting, deadlocks), and the run's status,
+timings and host. A run with several robots has one row per (robot, goal),
+robot after robot (``robot_id``); a run's conflicts are the sum of its rows'.
+``path_cost`` is ``transit_length + push_cost * push_length``. Values are plain
+CSV: booleans ``true``/``false``, missing values empty, floats in Python's
+shortest round-trip form. Only the :data:`VOLATILE_COLUMNS` (timings, host)
+differ between two runs of a job.
 """
 
 from __future__ import annotations
@@ -33,7 +36,7 @@ from typing import IO, TYPE_CHECKING, Any
 if TYPE_CHECKING:
     from snamo.batch.jobs import Job
     from snamo.scenario.model import Scenario
-    from snamo.sim.report import GoalReport, RunReport
+    from snamo.sim.report import GoalReport, MultiRunReport, RunReport
 
 RESULTS_CSV = "results.csv"
 RESULTS_PARQUET = "results.parquet"
@@ -61,6 +64,7 @@ COLUMNS: tuple[tuple[str, type], ...] = (
     ("planner", str),
     ("seed", int),
     ("goal_index", int),
+    ("robot_id", str),  # the robot whose goal the row is (robot_0 in one-robot runs)
     ("job_rows", int),
     ("status", str),
     ("error", str),
@@ -80,7 +84,8 @@ COLUMNS: tuple[tuple[str, type], ...] = (
     ("movable_obstacles", int),
     ("walls", int),
     ("taboo_zones", int),
-    ("goals", int),
+    ("goals", int),  # over all robots
+    ("robots", int),
     ("world_width", float),
     ("world_height", float),
     ("world_area_m2", float),
@@ -116,7 +121,18 @@ COLUMNS: tuple[tuple[str, type], ...] = (
     ("plans_timed_out", int),
     ("steps", int),
     ("sim_time_s", float),
+    ("wait_steps", int),  # several robots: steps waited for others (0 for one robot)
+    ("conflicts", int),  # conflicts this robot found during this goal, all kinds
+    ("conflict_kinds", str),  # the same by kind, as JSON
+    ("evasions", int),
+    ("evasion_length", float),
     ("goal_wall_time_s", float),
+    # the run's totals over all robots (docs/report.md), the same on each of its rows
+    ("makespan_s", float),
+    ("sum_of_times_s", float),
+    ("wait_time_s", float),
+    ("deadlocks_found", int),
+    ("deadlocks_resolved", int),
     # provenance and timing
     ("job_wall_time_s", float),
     ("retries", int),  # times the job was run again because a worker died mid-job
@@ -158,7 +174,7 @@ Row = dict[str, Any]
 
 
 def scenario_facts(s: Scenario) -> Row:
-    """World facts of a scenario, as row values."""
+    """World facts of a scenario, as row values (``goals``: of all its robots)."""
     from snamo.grid.frame import GridFrame
 
     w = s.world
@@ -169,7 +185,8 @@ def scenario_facts(s: Scenario) -> Row:
         "movable_obstacles": sum(o.cls in movable for o in w.obstacles.values()),
         "walls": len(w.walls),
         "taboo_zones": len(w.taboo_zones),
-        "goals": len(s.robot.goals),
+        "goals": sum(len(r.goals) for r in s.robots),
+        "robots": len(s.robots),
         "world_width": w.width,
         "world_height": w.height,
         "world_area_m2": w.width * w.height,
@@ -220,8 +237,36 @@ def _goal_values(g: GoalReport, push_cost: float | None) -> Row:
         "plans_timed_out": g.plans_timed_out,
         "steps": g.steps,
         "sim_time_s": g.sim_time_s,
+        "wait_steps": g.wait_steps,
+        "conflicts": sum(g.conflicts.values()),
+        "conflict_kinds": json.dumps(g.conflicts, sort_keys=True),
+        "evasions": g.evasions,
+        "evasion_length": g.evasion_length,
         "goal_wall_time_s": g.wall_time_s,
     }
+
+
+def run_values(report: RunReport | MultiRunReport) -> Row:
+    """The run's totals over all its robots (one robot: its goals' simulated time, no
+    waiting, no deadlock), the same on every row of the job."""
+    t = report.totals()
+    if "makespan_s" not in t:  # one robot
+        return {
+            "makespan_s": t["sim_time_s"],
+            "sum_of_times_s": t["sim_time_s"],
+            "wait_time_s": 0.0,
+            "deadlocks_found": 0,
+            "deadlocks_resolved": 0,
+        }
+    keys = ("makespan_s", "sum_of_times_s", "wait_time_s", "deadlocks_found", "deadlocks_resolved")
+    return {k: t[k] for k in keys}
+
+
+def report_goals(report: RunReport | MultiRunReport) -> list[tuple[str, GoalReport]]:
+    """(robot id, goal report) of every goal of a run, robot after robot."""
+    if hasattr(report, "robots"):
+        return [(rid, g) for rid, r in report.robots for g in r.goals]
+    return [("robot_0", g) for g in report.goals]
 
 
 def make_rows(
@@ -229,7 +274,7 @@ def make_rows(
     status: str,
     *,
     error: str | None = None,
-    report: RunReport | None = None,
+    report: RunReport | MultiRunReport | None = None,
     facts: Row | None = None,
     settings: Row | None = None,
     job_timeout_s: float | None = None,
@@ -239,7 +284,7 @@ def make_rows(
     started_at: str = "",
     retries: int = 0,
 ) -> list[Row]:
-    """The rows of one job: one per goal when ``status`` is ``ok``, else one row."""
+    """The rows of one job: one per (robot, goal) when ``status`` is ``ok``, else one."""
     from snamo import __version__
 
     if status not in STATUSES:
@@ -271,17 +316,21 @@ def make_rows(
     )
     base.update(facts or {})
     base.update(settings or {})
-    if status != "ok" or report is None or not report.goals:
+    goals = report_goals(report) if report is not None else []
+    if status != "ok" or not goals:
         if status == "ok":  # a scenario always has a goal; keep the invariant regardless
             base["status"], base["error"] = "error", "the run produced no goal report"
         base["job_rows"] = 1
         return [base]
+    assert report is not None
     push_cost = base.get("push_cost")
+    base.update(run_values(report))
     rows = []
-    for g in report.goals:
+    for rid, g in goals:
         row = dict(base)
         row.update(_goal_values(g, push_cost))
-        row["job_rows"] = len(report.goals)
+        row["robot_id"] = rid
+        row["job_rows"] = len(goals)
         rows.append(row)
     return rows
 

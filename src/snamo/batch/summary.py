@@ -52,6 +52,13 @@ DEFINITIONS = {
     "jobs; total = sum, per_moved = total / obstacles moved",
     "wall_clearance": "distance (m) from each moved obstacle to the nearest wall or fixed "
     "obstacle, same goals; per_moved = mean over the obstacles moved",
+    "makespan_s": "per finished job, when its last robot ended its last goal (simulated "
+    "seconds; one robot: its goals' simulated time); mean and median over finished jobs",
+    "wait_time_s": "per finished job, the time its robots spent waiting for one another, "
+    "summed over robots; mean and median",
+    "conflicts": "conflicts the robots found (all kinds, counted by the robot that found "
+    "them), summed over finished jobs; per_job = total / finished jobs",
+    "deadlocks": "deadlocks found and resolved, summed over finished jobs",
 }
 
 
@@ -148,6 +155,30 @@ def planner_stats(jobs: list[list[Row]]) -> dict[str, Any]:
         "failure_classes": _failure_classes(goal_rows),
         "placement_cost": _per_moved(goal_rows, "placement_cost"),
         "wall_clearance": _per_moved(goal_rows, "wall_clearance"),
+        **_multi_stats(ok),
+    }
+
+
+def _job_value(job: list[Row], key: str) -> float | None:
+    v = job[0].get(key)
+    return None if v is None else float(v)
+
+
+def _multi_stats(ok: list[list[Row]]) -> dict[str, Any]:
+    """The several-robot figures of finished jobs (rows without them are left out)."""
+    robots = [int(j[0]["robots"]) for j in ok if j[0].get("robots") is not None]
+    makespans = [v for v in (_job_value(j, "makespan_s") for j in ok) if v is not None]
+    waits = [v for v in (_job_value(j, "wait_time_s") for j in ok) if v is not None]
+    conflicts = sum(int(r.get("conflicts") or 0) for j in ok for r in j)
+    return {
+        "robots": sorted(set(robots)),
+        "makespan_s": _stat(makespans),
+        "wait_time_s": _stat(waits),
+        "conflicts": {"total": conflicts, "per_job": conflicts / len(ok) if ok else None},
+        "deadlocks": {
+            "found": sum(int(j[0].get("deadlocks_found") or 0) for j in ok),
+            "resolved": sum(int(j[0].get("deadlocks_resolved") or 0) for j in ok),
+        },
     }
 
 
@@ -163,8 +194,11 @@ def _failure_classes(goal_rows: list[Row]) -> dict[str, int]:
 
 def group_label(row: Row) -> str:
     """The summary group of a job: its planner, plus its run settings when not default
-    (``snamo +occlusion``, ``snamo {"opening_filter": false}``)."""
+    (``snamo +occlusion``, ``snamo {"opening_filter": false}``), plus its robot count
+    when it has several (``snamo ×4``: a sweep over robot counts gets a group each)."""
     label = str(row.get("planner"))
+    if (row.get("robots") or 1) > 1:
+        label += f" ×{row['robots']}"
     if row.get("occlusion"):
         label += " +occlusion"
     if row.get("overrides"):
@@ -177,7 +211,7 @@ def _group_jobs(rows: Iterable[Row]) -> dict[str, list[list[Row]]]:
     out: dict[str, list[list[Row]]] = {}
     for _, job_rows in iter_jobs(sort_rows(rows)):
         out.setdefault(group_label(job_rows[0]), []).append(job_rows)
-    return dict(sorted(out.items()))
+    return dict(sorted(out.items(), key=lambda kv: _group_key(kv[0])))
 
 
 def by_obstacles(jobs: list[list[Row]]) -> list[dict[str, Any]]:
@@ -201,6 +235,12 @@ def by_obstacles(jobs: list[list[Row]]) -> list[dict[str, Any]]:
             }
         )
     return out
+
+
+def _group_key(label: str) -> tuple[str, int]:
+    """Groups sorted by name, a planner's robot counts in numeric order (×2 before ×10)."""
+    base, sep, k = label.rpartition(" ×")
+    return (base, int(k)) if sep and k.isdigit() else (label, 1)
 
 
 def summarize(rows: Iterable[Row], source: str | None = None) -> dict[str, Any]:
@@ -435,6 +475,18 @@ def summary_table(summary: dict[str, Any]) -> Any:
         ("unreached goals by class", lambda s: ", ".join(
             f"{k} {n}" for k, n in s.get("failure_classes", {}).items()) or "-"),
     ]  # fmt: skip
+    if any(max(s.get("robots") or [1]) > 1 for s in planners.values()):
+        rows += [
+            ("robots", lambda s: ", ".join(str(k) for k in s.get("robots") or []) or "-"),
+            ("makespan s mean / median", lambda s: "{} / {}".format(
+                _fmt(s["makespan_s"]["mean"], ".1f"), _fmt(s["makespan_s"]["median"], ".1f"))),
+            ("waiting s mean / median", lambda s: "{} / {}".format(
+                _fmt(s["wait_time_s"]["mean"], ".1f"), _fmt(s["wait_time_s"]["median"], ".1f"))),
+            ("conflicts total / job", lambda s: "{} / {}".format(
+                s["conflicts"]["total"], _fmt(s["conflicts"]["per_job"]))),
+            ("deadlocks found / resolved", lambda s: "{} / {}".format(
+                s["deadlocks"]["found"], s["deadlocks"]["resolved"])),
+        ]  # fmt: skip
     for label, fmt in rows:
         t.add_row(label, *(fmt(s) for s in planners.values()))
     return t

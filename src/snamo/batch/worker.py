@@ -418,6 +418,8 @@ def _run(job: Job, scenario: Scenario, timeout_s: float | None, t0: float, slow:
         max_plans_per_goal=st.max_plans_per_goal,
         record_trace=False,
     )
+    if scenario.multi_robot:
+        return _run_multi(job, scenario, options, overrides, timeout_s, t0, slow)
     sim = _simulation_class()(scenario, job.planner, job.seed, options, **overrides)
     if timeout_s is not None:
         sim.deadline, sim.timeout_s = t0 + timeout_s, timeout_s
@@ -431,4 +433,32 @@ def _run(job: Job, scenario: Scenario, timeout_s: float | None, t0: float, slow:
     if timeout_s is not None and time.perf_counter() > t0 + timeout_s:
         n = len(scenario.robot.goals)
         raise JobTimeout(f"exceeded --job-timeout {timeout_s:g} s (finished all {n} goals late)")
+    return result.report
+
+
+def _run_multi(
+    job: Job,
+    scenario: Scenario,
+    options: Any,
+    overrides: dict[str, Any],
+    timeout_s: float | None,
+    t0: float,
+    slow: bool,
+) -> Any:
+    """A job of several robots (:mod:`snamo.sim.multi`): the deadline checked every tick."""
+    from snamo.sim.multi import MultiSimulation
+
+    sim = MultiSimulation(scenario, job.planner, job.seed, options, **overrides)
+    deadline = None if timeout_s is None else t0 + timeout_s
+
+    def progress(tick: int) -> None:
+        if slow:
+            time.sleep(SLOW_STEP_S)
+        if deadline is not None and time.perf_counter() > deadline:
+            raise JobTimeout(f"exceeded --job-timeout {timeout_s:g} s (stopped at tick {tick})")
+
+    result = sim.run(progress)
+    if deadline is not None and time.perf_counter() > deadline:
+        n = len(scenario.robots)
+        raise JobTimeout(f"exceeded --job-timeout {timeout_s:g} s (all {n} robots finished late)")
     return result.report

@@ -122,6 +122,18 @@ def summary_lines(result: Any) -> list[str]:
     return lines
 
 
+def _report_file(path: Path, results_csv: str) -> Path | None:
+    """The run report ``snamo summarize`` was given: a ``.json`` file, or a folder with a
+    report.json or compare.json and no results table; None for a batch."""
+    if path.is_file():
+        return path if path.suffix.lower() == ".json" else None
+    if path.is_dir() and not (path / results_csv).is_file():
+        for name in ("report.json", "compare.json"):
+            if (path / name).is_file():
+                return path / name
+    return None
+
+
 def register(app: typer.Typer) -> None:
     @command(app)
     @handle_errors
@@ -259,7 +271,11 @@ def register(app: typer.Typer) -> None:
     def summarize(
         results: Annotated[
             Path,
-            typer.Argument(help="A batch's folder (or its results.csv).", show_default=False),
+            typer.Argument(
+                help="A batch's folder (or its results.csv); or a run's report.json or "
+                "compare.json (or the folder holding it).",
+                show_default=False,
+            ),
         ],
         out: Annotated[
             Path | None,
@@ -277,11 +293,20 @@ def register(app: typer.Typer) -> None:
         Success rate = goals reached / goals (unfinished jobs' goals count as not
         reached); path cost = transit_length + push_cost * push_length, over reached
         goals; planning time per job (sum over its goals), percentiles p50/p90/p99.
+        Given a run's report.json (or compare.json), prints its tables instead: per
+        goal, or per robot with the fleet's totals for a multi-robot run.
         """
         from snamo.batch.results import RESULTS_CSV, load_rows
         from snamo.batch.summary import summarize as make_summary
         from snamo.batch.summary import summary_table, write_plots, write_summary
 
+        report = _report_file(results, RESULTS_CSV)
+        if report is not None:
+            from snamo.cli.report_view import compare_lines, print_all, read_report, report_lines
+
+            data = read_report(report)
+            print_all(compare_lines(data) if "planners" in data else report_lines(data))
+            return
         src = results / RESULTS_CSV if results.is_dir() else results
         if not src.is_file():
             raise BadInput(f"{results}: no results table (expected {src})")

@@ -32,6 +32,17 @@ def _resolution(text: str) -> float | None:
     return value
 
 
+def _robots(text: str) -> list[int]:
+    """``--robots``: a count (``3``) or several (``1,2,4``)."""
+    try:
+        counts = [int(p) for p in text.split(",") if p.strip()]
+    except ValueError:
+        counts = []
+    if not counts:
+        raise BadInput(f"--robots must be a number of robots, or several like 1,2,4 (got {text!r})")
+    return counts
+
+
 @handle_errors
 def generate(
     output: Annotated[
@@ -75,6 +86,15 @@ def generate(
         int | None,
         typer.Option("--carpets", help="Carpet taboo zones (default: rooms/2, at most 8)."),
     ] = None,
+    robots: Annotated[
+        str,
+        typer.Option(
+            "--robots",
+            metavar="K[,K...]",
+            help="Robots per world (a robots: file when more than 1); several counts, e.g. "
+            "1,2,4, write each world once per count: the same world with more robots.",
+        ),
+    ] = "1",
 ) -> None:
     """Write COUNT random worlds of ROOMS rooms and OBSTACLES obstacles to OUTPUT/<name>.yaml."""
     from rich.progress import (
@@ -90,6 +110,8 @@ def generate(
 
     if count < 1:
         raise BadInput(f"--count must be at least 1 (got {count})")
+    counts = _robots(robots)
+    files = count * len(dict.fromkeys(counts))
     options = {
         "goals": goals,
         "resolution": _resolution(resolution),
@@ -105,9 +127,9 @@ def generate(
         TimeRemainingColumn(),
         console=err_console.get(),
         transient=True,
-        disable=count < PROGRESS_FROM,
+        disable=files < PROGRESS_FROM,
     )
-    task = progress.add_task("generate", total=count)
+    task = progress.add_task("generate", total=files)
     short: list[str] = []
 
     def done(path: Path, world: GeneratedWorld) -> None:
@@ -121,7 +143,9 @@ def generate(
         dims = parse_size(size)
         output_dir(output, "--output")
         with progress:
-            generate_files(rooms, obstacles, dims, seed, output, count, on_world=done, **options)
+            generate_files(
+                rooms, obstacles, dims, seed, output, count, on_world=done, robots=counts, **options
+            )
     except GenerationError as e:
         raise BadInput(str(e)) from None
     if short:
@@ -131,7 +155,7 @@ def generate(
             soft_wrap=True,
         )
     err_console.print(
-        f"wrote {count} scenario file{'s' if count != 1 else ''} to {escape(str(output))} "
+        f"wrote {files} scenario file{'s' if files != 1 else ''} to {escape(str(output))} "
         f"in {time.perf_counter() - t0:.2f} s",
         highlight=False,
     )

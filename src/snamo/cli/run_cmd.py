@@ -30,14 +30,17 @@ from snamo.cli.common import (
     load_for_cli,
     output_dir,
     output_file,
-    short_headers,
 )
+from snamo.cli.report_view import GOAL_LEGEND, compare_lines, print_all, report_lines
+from snamo.cli.report_view import goal_notes as report_goal_notes
+from snamo.cli.report_view import goal_table as report_goal_table
 
 if TYPE_CHECKING:
     from rich.table import Table
 
     from snamo.scenario.model import Scenario
-    from snamo.sim.simulator import RunResult
+    from snamo.sim.multi import MultiRunResult
+    from snamo.sim.simulator import RunResult, SimOptions
 
 PLANNERS = ("navigation", "namo", "snamo")
 
@@ -63,14 +66,19 @@ def prepare(
 
 
 def simulate(
-    s: Scenario, planner: str, seed: int, occlusion: bool, show_progress: bool
-) -> RunResult:
+    s: Scenario, planner: str | None, seed: int, occlusion: bool, show_progress: bool
+) -> RunResult | MultiRunResult:
+    """Run ``s`` (a :class:`MultiRunResult` when it has several robots); ``planner``
+    None: the file's (each robot's own settings in a multi-robot file)."""
     from snamo.grid.warmup import groups_for, warm_up
     from snamo.sim.simulator import SimOptions, Simulation
 
     if show_progress:
         with err_console.status("loading the grid kernels (compiled once, on the first run)"):
             warm_up(groups_for(s))
+    if s.multi_robot:
+        return simulate_multi(s, planner, seed, SimOptions(occlusion=occlusion), show_progress)
+    planner = planner or s.planner.algorithm
     sim = Simulation(s, planner, seed, SimOptions(occlusion=occlusion))
     if not show_progress:
         return sim.run()
@@ -96,83 +104,44 @@ def simulate(
     return result
 
 
-#: The run table's columns: (header, right-justified).
-GOAL_COLUMNS: tuple[tuple[str, bool], ...] = (
-    ("goal", True),
-    ("reached", False),
-    ("transit", True),
-    ("push", True),
-    ("pushes", True),
-    ("taboo", True),
-    ("obs", True),
-    ("replans", True),
-    ("plan s", True),
-    ("steps", True),
-)
-#: The legend under the run table (each line shorter than 80 characters).
-GOAL_LEGEND = (
-    "transit, push: lengths (m); plan s: planning time (s); obs: observation detours",
-    "taboo: moved obstacles in a taboo zone at the end of the goal",
-)
+def simulate_multi(
+    s: Scenario, planner: str | None, seed: int, options: SimOptions, show_progress: bool
+) -> MultiRunResult:
+    """Several robots in lock-step (:mod:`snamo.sim.multi`); the bar counts ticks."""
+    from snamo.sim.multi import MultiSimulation
+
+    sim = MultiSimulation(s, planner, seed, options)
+    if not show_progress:
+        return sim.run()
+    from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+
+    with Progress(
+        SpinnerColumn(),
+        TextColumn("[bold]{task.description}"),
+        TextColumn("{task.fields[info]}"),
+        TimeElapsedColumn(),
+        console=err_console.get(),
+        transient=True,
+    ) as bar:
+        names = planner or "/".join(sorted({s.planner_of(r).algorithm for r in s.robots}))
+        label = f"{s.name} · {names} · {len(s.robots)} robots"
+        task = bar.add_task(label, total=None, info="")
+
+        def progress(tick: int) -> None:
+            if tick % 10 == 0:
+                bar.update(task, info=f"tick {tick}")
+
+        return sim.run(progress)
 
 
 def goal_table(result: RunResult, title: str) -> Table:
     """One row per goal and a totals row; fits 80 columns (see :func:`goal_notes`)."""
-    from rich import box
-    from rich.table import Table
-
-    rep = result.report
-    t = Table(
-        title=title,
-        title_justify="left",
-        box=box.SIMPLE_HEAD,
-        padding=(0, 1, 0, 0),
-        show_edge=False,
-        pad_edge=False,
-    )
-    for head, right in GOAL_COLUMNS:
-        t.add_column(head, justify="right" if right else "left", no_wrap=True)
-    for g in rep.goals:
-        t.add_row(
-            str(g.index + 1),
-            "[green]yes[/]" if g.reached else "[red]no[/]",
-            f"{g.transit_length:.2f}",
-            f"{g.push_length:.2f}",
-            str(g.pushes),
-            str(g.taboo_intrusions),
-            str(g.observations),
-            str(g.replans),
-            f"{g.planning_time_s:.3f}",
-            str(g.steps),
-        )
-    tot = rep.totals()
-    t.add_row(
-        "all",
-        f"{tot['reached']}/{tot['goals']}",
-        f"{tot['transit_length']:.2f}",
-        f"{tot['push_length']:.2f}",
-        str(tot["pushes"]),
-        str(tot["taboo_intrusions"]),
-        str(tot["observations"]),
-        str(tot["replans"]),
-        f"{tot['planning_time_s']:.3f}",
-        str(tot["steps"]),
-        style="bold",
-    )
-    return t
+    return report_goal_table(result.report.to_dict(), title)
 
 
 def goal_notes(result: RunResult) -> list[str]:
     """The lines under the run table: the legend, then why goals failed and what moved."""
-    lines = list(GOAL_LEGEND)
-    for g in result.report.goals:
-        if not g.reached:
-            lines.append(f"goal {g.index + 1} not reached: {g.failure or 'no reason given'}")
-    for g in result.report.goals:
-        if g.moved:
-            moved = ", ".join(f"{m.id} by {m.displacement:.2f} m" for m in g.moved)
-            lines.append(f"goal {g.index + 1} moved {moved}")
-    return lines
+    return [*GOAL_LEGEND, *report_goal_notes(result.report.to_dict())]
 
 
 def write_json(path: Path, data: object) -> None:
@@ -260,39 +229,34 @@ def write_pictures(
 
 
 def compare_table(title: str, names: list[str], totals: dict[str, dict]) -> tuple[Table, list[str]]:
-    """The planners side by side (one column each) and the key of numbered names."""
-    from rich import box
-    from rich.table import Table
+    """The planners side by side (one column each) from their run totals, and the key of
+    numbered names."""
+    from snamo.cli.report_view import compare_reports
 
-    headers, key = short_headers(names)
-    table = Table(
-        title=title,
-        title_justify="left",
-        box=box.SIMPLE_HEAD,
-        padding=(0, 1),
-        show_edge=False,
-        pad_edge=False,
-    )
-    table.add_column("metric", no_wrap=True)
-    for h in headers:
-        table.add_column(h, justify="right", no_wrap=True)
-    rows = [
-        ("goals reached", lambda t: f"{t['reached']}/{t['goals']}"),
-        ("transit length (m)", lambda t: f"{t['transit_length']:.2f}"),
-        ("push length (m)", lambda t: f"{t['push_length']:.2f}"),
-        ("pushes", lambda t: str(t["pushes"])),
-        ("failed pushes", lambda t: str(t["failed_pushes"])),
-        ("obstacles moved", lambda t: str(t["obstacles_moved"])),
-        ("taboo intrusions", lambda t: str(t["taboo_intrusions"])),
-        ("taboo area (m²)", lambda t: f"{t['taboo_intrusion_area']:.2f}"),
-        ("observations", lambda t: str(t["observations"])),
-        ("plans / replans", lambda t: f"{t['plans']} / {t['replans']}"),
-        ("planning time (s)", lambda t: f"{t['planning_time_s']:.3f}"),
-        ("steps", lambda t: str(t["steps"])),
-    ]
-    for label, fmt in rows:
-        table.add_row(label, *(fmt(totals[p]) for p in names))
-    return table, key
+    return compare_reports(title, names, {p: {"totals": totals[p]} for p in names})
+
+
+def write_traces(result: RunResult | MultiRunResult, out: Path) -> list[Path]:
+    """``trace.jsonl`` of a one-robot run; of several robots, ``trace-<id>.jsonl`` per
+    robot and ``events.jsonl`` (the coordination events, one JSON object a line)."""
+    from snamo.sim.simulator import RunResult
+
+    if isinstance(result, RunResult):
+        result.trace.write_jsonl(out / "trace.jsonl")
+        return [out / "trace.jsonl"]
+    paths = []
+    for rid, run in result.runs.items():
+        path = out / f"trace-{rid}.jsonl"
+        run.trace.write_jsonl(path)
+        paths.append(path)
+    events = out / "events.jsonl"
+    tmp = events.with_suffix(".jsonl.part")
+    with tmp.open("w", encoding="utf-8") as f:
+        for e in result.events:
+            rec = {"tick": e.tick, "kind": e.kind, "robots": list(e.robots), "detail": e.detail}
+            f.write(json.dumps(rec) + "\n")
+    tmp.replace(events)
+    return [*paths, events]
 
 
 def _print_lines(lines: list[str]) -> None:
@@ -368,12 +332,13 @@ def register(app: typer.Typer) -> None:
         layers = check_layers(layer)
         output_dir(out, "--out")
         s = prepare(scenario, goal, repair_start, convexify)
-        name = planner or s.planner.algorithm
-        check_planner(name)
+        name = planner or (None if s.multi_robot else s.planner.algorithm)
+        if name is not None:
+            check_planner(name)
         result = simulate(s, name, seed, occlusion, not quiet)
-        write_json(out / "report.json", result.report.to_dict())
-        if trace:
-            result.trace.write_jsonl(out / "trace.jsonl")
+        report = result.report.to_dict()
+        write_json(out / "report.json", report)
+        traces = write_traces(result, out) if trace else []
         lines = write_pictures(
             s,
             result,
@@ -387,10 +352,17 @@ def register(app: typer.Typer) -> None:
             layers=layers,
         )
         if not quiet:
-            console.print(goal_table(result, f"{s.name} · {name} · seed {seed}"))
-            _print_lines(goal_notes(result))
+            if s.multi_robot:
+                print_all(report_lines(report))
+            else:
+                console.print(report_goal_table(report, f"{s.name} · {name} · seed {seed}"))
+                _print_lines([*GOAL_LEGEND, *report_goal_notes(report)])
             wrote = f"wrote {out / 'report.json'}"
-            _print_lines([wrote + (f" and {out / 'trace.jsonl'}" if trace else ""), *lines])
+            if len(traces) == 1:
+                wrote += f" and {traces[0]}"
+            elif traces:  # several robots: a trace each and the coordination events
+                wrote += f", {len(traces) - 1} traces trace-<robot id>.jsonl and events.jsonl"
+            _print_lines([wrote, *lines])
 
     @command(app)
     @handle_errors
@@ -436,7 +408,6 @@ def register(app: typer.Typer) -> None:
         for p in names:
             check_planner(p)
         results = {p: simulate(s, p, seed, occlusion, not quiet) for p in names}
-        totals = {p: r.report.totals() for p, r in results.items()}
         data = {
             "scenario": s.name,
             "seed": seed,
@@ -448,7 +419,5 @@ def register(app: typer.Typer) -> None:
 
             render_compare_png(s, results, png)
         if not quiet:
-            table, key = compare_table(f"{s.name} · seed {seed}", names, totals)
-            console.print(table)
-            _print_lines(key)
+            print_all(compare_lines(data))
             _print_lines([f"wrote {out / 'compare.json'}" + (f" and {png}" if png else "")])

@@ -214,6 +214,7 @@ class MultiRunReport:
                     "goals": [g.to_dict() for g in r.goals],
                     "totals": r.totals(),
                     "finish_time_s": self.finish_steps.get(rid, self.ticks) * self.dt,
+                    "wait_time_s": r.totals()["wait_steps"] * self.dt,
                     "timings_s": r.timings,
                 }
             )
@@ -222,6 +223,7 @@ class MultiRunReport:
             "snamo_version": self.snamo_version,
             "scenario": self.scenario,
             "seed": self.seed,
+            "dt": self.dt,
             "options": self.options,
             "coordination": self.coordination,
             "robots": robots,

@@ -12,7 +12,14 @@ give the same file, byte for byte:
 4. obstacles (:mod:`snamo.worldgen.objects`): first white-listed boxes blocking doorways
    and the corridor (a fraction of all, so that moving obstacles is needed), then
    ordinary furniture by class quota. Rejection sampling with a bounded number of tries;
-   obstacles that do not fit are left out and the description says so.
+   obstacles that do not fit are left out and the description says so;
+5. with ``robots=K`` > 1, robots ``robot_1..robot_{K-1}`` in the finished world, robot
+   ``k`` from its own stream ``default_rng((seed, index, k))``: each start and goal
+   clear of walls and obstacles, at least :func:`~snamo.worldgen.placement.robot_gap`
+   from every pose of the robots before it, reachable from the first robot's start.
+   So the world (walls, obstacles, robot_0) does not depend on K, and the robots of
+   the K-robot world are the first K of any larger one: a sweep over K compares the
+   same world with more robots. K = 1 writes today's ``robot:`` file, byte for byte.
 
 The result goes through :func:`snamo.scenario.load.scenario_from_dict`, so every
 generated world has passed the same validation as a file loaded from disk.
@@ -21,7 +28,7 @@ generated world has passed the same validation as a file loaded from disk.
 from __future__ import annotations
 
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -67,6 +74,7 @@ from snamo.worldgen.params import (
 from snamo.worldgen.placement import (
     Placed,
     _carpets,
+    _extra_robot,
     _place_blockers,
     _place_furniture,
     _poses,
@@ -159,10 +167,17 @@ def build_world(
     placed_by_class = {c: counters.get(c, 0) for c in CLASSES}
     taboo = [{"id": f"door_{i + 1}", "polygon": t.points()} for i, t in enumerate(door_zones)]
     taboo += [{"id": f"carpet_{i + 1}", "polygon": t.points()} for i, t in enumerate(carpets)]
-    name = world_name(rooms, obstacles, size, seed, index)
+    name = world_name(rooms, obstacles, size, seed, index, o.robots)
     description = _describe(
         layout, obstacles, placed_by_class, len(blocking), len(carpets), seed, index
     )
+    fleet = [poses]
+    if o.robots > 1:
+        fleet += _more_robots(layout, o, door_polys, placer, poses, seed, index, name)
+        description += (
+            f" {o.robots} robots (robot_0 to robot_{o.robots - 1}, in priority order), "
+            f"{o.goals} goal{'s' if o.goals != 1 else ''} each."
+        )
     data = {
         "format": FORMAT,
         "name": name,
@@ -176,8 +191,8 @@ def build_world(
         },
         "robot": {
             "radius": r,
-            "start": list(poses[0]),
-            "goals": [list(p) for p in poses[1:]],
+            "start": list(fleet[0][0]),
+            "goals": [list(p) for p in fleet[0][1:]],
             "movable_classes": list(MOVABLE_CLASSES),
             "push_only_classes": list(PUSH_ONLY_CLASSES),
             "sensors": {
@@ -192,10 +207,49 @@ def build_world(
             "time_budget_s": o.time_budget_s,
         },
     }
+    if o.robots > 1:
+        robot = data.pop("robot")
+        planner = data.pop("planner")
+        data["robots"] = [
+            {"id": f"robot_{k}", **robot, "start": list(p[0]), "goals": [list(g) for g in p[1:]]}
+            for k, p in enumerate(fleet)
+        ]
+        data["planner"] = planner
     scenario = scenario_from_dict(data, source="<generated>")
     return GeneratedWorld(
         scenario, layout, obstacles, placed_by_class, tuple(blocking), len(carpets)
     )
+
+
+def _more_robots(
+    layout: Layout,
+    o: WorldOptions,
+    doors: list[Polygon],
+    placer: Placer,
+    first: list[tuple[float, float, float]],
+    seed: int,
+    index: int,
+    name: str,
+) -> list[list[tuple[float, float, float]]]:
+    """The poses (start, then goals) of robots 1..K-1; raises if one does not fit."""
+    labels = placer.components()
+    home = int(labels[placer.grid.cell((first[0][0], first[0][1]))])
+    taken = [(p[0], p[1]) for p in first]
+    out = []
+    for k in range(1, o.robots):
+        rng = np.random.default_rng((seed, index, k))
+        poses = _extra_robot(
+            layout, o.goals, o.robot_radius, doors, placer, labels, home, taken, rng, o.max_tries
+        )
+        if poses is None:
+            raise GenerationError(
+                f"{name}: robot {k + 1} of {o.robots} does not fit (no free start or goal "
+                "clear of the obstacles and the other robots); use a larger --size, or fewer "
+                "--robots, --goals or --obstacles"
+            )
+        out.append(poses)
+        taken += [(p[0], p[1]) for p in poses]
+    return out
 
 
 def _describe(
@@ -257,26 +311,35 @@ def generate_files(
     out_dir: str | Path,
     count: int = 1,
     on_world: Callable[[Path, GeneratedWorld], None] | None = None,
+    robots: int | Sequence[int] = 1,
     **options: Any,
 ) -> list[Path]:
     """Write ``count`` worlds (indices ``0..count-1``) as ``out_dir/<name>.yaml``.
 
+    ``robots`` is a robot count, or several (``[1, 2, 4]``): then each world is written
+    once per count, the same world with more robots (names end in ``-<K>robots``).
     ``on_world(path, world)`` is called after each file is written. Each file is written
     atomically. Raises :class:`GenerationError` for bad parameters (before writing).
     """
     if count < 1:
         raise GenerationError(f"count must be at least 1 (got {count})")
-    check_request(rooms, obstacles, (float(size[0]), float(size[1])), seed, _options(options))
+    counts = [robots] if isinstance(robots, int) else list(dict.fromkeys(robots))
+    if not counts:
+        raise GenerationError("robots: give at least one robot count")
+    for k in counts:
+        o = _options({**options, "robots": k})
+        check_request(rooms, obstacles, (float(size[0]), float(size[1])), seed, o)
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise GenerationError(f"output {out} exists and is not a directory")
     out.mkdir(parents=True, exist_ok=True)
     paths = []
-    for k in range(count):
-        world = build_world(rooms, obstacles, size, seed, k, **options)
-        path = out / f"{world.scenario.name}.yaml"
-        write_atomic(path, scenario_to_yaml(world.scenario))
-        paths.append(path)
-        if on_world is not None:
-            on_world(path, world)
+    for i in range(count):
+        for k in counts:
+            world = build_world(rooms, obstacles, size, seed, i, robots=k, **options)
+            path = out / f"{world.scenario.name}.yaml"
+            write_atomic(path, scenario_to_yaml(world.scenario))
+            paths.append(path)
+            if on_world is not None:
+                on_world(path, world)
     return paths

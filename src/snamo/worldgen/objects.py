@@ -206,6 +206,23 @@ class Placer:
         self._bounds = np.vstack([self._bounds, np.array(poly.bounds)[None, :]])
         return True
 
+    def components(self) -> np.ndarray:
+        """Labels of the 4-connected free components of the grid as placed so far
+        (walls and obstacles the robot may not move; 0 = blocked)."""
+        labels, _ = ndimage.label(~self._blocked)
+        return labels
+
+    def clear_of_obstacles(self, xy: tuple[float, float], distance: float) -> bool:
+        """No placed obstacle within ``distance`` of the point ``xy``."""
+        if not self.polygons:
+            return True
+        pt = shapely.Point(xy)
+        return not bool(np.any(shapely.dwithin(self.polygons, pt, distance)))
+
+    @property
+    def grid(self) -> ReachGrid:
+        return self._grid
+
     def _fits(self, poly: Polygon, *, doors: bool, corridor: bool) -> bool:
         if self._hard.query(poly, predicate="dwithin", distance=WALL_GAP).size:
             return False

@@ -23,6 +23,7 @@ POSE_MARGIN = 0.25  #: robot disc clearance from walls at the start and goals (m
 DISC_MARGIN = 0.1  #: robot disc clearance from obstacles at the start and goals (m)
 REACH_MARGIN = 0.03  #: extra inflation of the reachability grid (m)
 CLASS_GIVE_UP = 3  #: obstacles of a class failing in a row before the class is given up
+MAX_ROBOTS = 32  #: most robots in one generated world
 
 Size = tuple[float, float]
 
@@ -34,7 +35,9 @@ class WorldOptions:
     ``resolution`` None picks 0.05 m up to 15 m worlds, 0.1 m above (coarser still if
     the grid would be too large). ``corridor`` None adds one when there are at least 4
     rooms and it fits. ``carpets`` None means ``ceil(rooms / 2)``, at most 8.
-    ``blocking_fraction`` of the obstacles block doorways and the corridor.
+    ``blocking_fraction`` of the obstacles block doorways and the corridor. ``robots``
+    above 1 adds robots ``robot_1..`` to the finished world (a ``robots:`` file; see
+    :mod:`snamo.worldgen.generator`).
     """
 
     goals: int = 2
@@ -47,6 +50,7 @@ class WorldOptions:
     max_tries: int = 40
     push_cost: float = 2.0
     time_budget_s: float = 10.0
+    robots: int = 1
 
 
 @dataclass
@@ -80,8 +84,12 @@ def parse_size(text: str) -> Size:
     return (float(m.group(1)), float(m.group(2)))
 
 
-def world_name(rooms: int, obstacles: int, size: Size, seed: int, index: int) -> str:
-    return f"gen-r{rooms}-o{obstacles}-{_g(size[0])}x{_g(size[1])}-s{seed}-{index}"
+def world_name(
+    rooms: int, obstacles: int, size: Size, seed: int, index: int, robots: int = 1
+) -> str:
+    """The world's name (and file stem); ``-<K>robots`` at the end when ``robots`` > 1."""
+    name = f"gen-r{rooms}-o{obstacles}-{_g(size[0])}x{_g(size[1])}-s{seed}-{index}"
+    return name if robots == 1 else f"{name}-{robots}robots"
 
 
 def auto_resolution(size: Size) -> float:
@@ -124,6 +132,8 @@ def check_request(rooms: int, obstacles: int, size: Size, seed: int, o: WorldOpt
         raise GenerationError(f"obstacles must not be negative (got {obstacles})")
     if seed < 0:
         raise GenerationError(f"seed must not be negative (got {seed})")
+    if not 1 <= o.robots <= MAX_ROBOTS:
+        raise GenerationError(f"robots must be within 1..{MAX_ROBOTS} (got {o.robots})")
     if not 1 <= o.goals <= 3:
         raise GenerationError(f"goals must be 1, 2 or 3 (got {o.goals})")
     if not 0.1 <= o.robot_radius <= 1.0:

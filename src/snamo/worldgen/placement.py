@@ -1,4 +1,4 @@
-"""Placing things in a laid-out world: taboo zones, the robot's poses, blockers and
+"""Placing things in a laid-out world: taboo zones, the robots' poses, blockers and
 furniture (rejection sampling with a bounded number of tries)."""
 
 from __future__ import annotations
@@ -23,7 +23,14 @@ from snamo.worldgen.objects import (
     rotate,
     shape,
 )
-from snamo.worldgen.params import CLASS_GIVE_UP, POSE_MARGIN, REACH_MAX_CELLS, Size, WorldOptions
+from snamo.worldgen.params import (
+    CLASS_GIVE_UP,
+    DISC_MARGIN,
+    POSE_MARGIN,
+    REACH_MAX_CELLS,
+    Size,
+    WorldOptions,
+)
 
 # --------------------------------------------------------------------------- building
 
@@ -242,3 +249,74 @@ def _place_furniture(
             else:
                 failures += 1
     return placed
+
+
+def _extra_robot(
+    layout: Layout,
+    goals: int,
+    radius: float,
+    doors: list[Polygon],
+    placer: Placer,
+    labels: np.ndarray,
+    home: int,
+    taken: list[tuple[float, float]],
+    rng: np.random.Generator,
+    tries: int,
+) -> list[tuple[float, float, float]] | None:
+    """Start then goals of one more robot in the finished world, or None if none fit.
+
+    Every pose is clear of walls (as for the first robot), of every obstacle by
+    ``radius + DISC_MARGIN``, at least :func:`robot_gap` from every pose of the robots
+    already placed (``taken``) and 1 m from its own other poses, in the free component
+    ``home`` of ``labels`` (reachable from the first robot's start without moving an
+    obstacle the robots may not move); outside the doorways when it can be.
+    """
+    rooms = layout.rooms
+    start_room = int(rng.integers(len(rooms)))
+    others = [int(i) for i in rng.permutation(len(rooms)) if i != start_room]
+    order = [start_room] + [(others or [start_room])[j % max(1, len(others))] for j in range(goals)]
+    keep_out = shapely.union_all([shapely.buffer(d, radius) for d in doors]) if doors else None
+    gap = robot_gap(radius)
+    grid = placer.grid
+    poses: list[tuple[float, float, float]] = []
+
+    def fits(x: float, y: float, strict: bool) -> bool:
+        if strict and keep_out is not None and keep_out.contains(Point(x, y)):
+            return False
+        if any(math.hypot(x - p[0], y - p[1]) < 1.0 for p in poses):
+            return False
+        if any(math.hypot(x - p[0], y - p[1]) < gap for p in taken):
+            return False
+        if int(labels[grid.cell((x, y))]) != home:
+            return False
+        return placer.clear_of_obstacles((x, y), radius + DISC_MARGIN)
+
+    for ri in order:
+        spot: tuple[float, float] | None = None
+        # the room drawn first, then (when it is full) every room in a drawn order
+        for room in [ri, *(int(i) for i in rng.permutation(len(rooms)))]:
+            x0, y0, x1, y1 = rooms[room].metres()
+            m = radius + POSE_MARGIN
+            if x1 - x0 <= 2 * m or y1 - y0 <= 2 * m:
+                continue
+            for strict in (True, False):
+                for _ in range(tries):
+                    x = round(float(rng.uniform(x0 + m, x1 - m)), 2)
+                    y = round(float(rng.uniform(y0 + m, y1 - m)), 2)
+                    if fits(x, y, strict):
+                        spot = (x, y)
+                        break
+                if spot is not None:
+                    break
+            if spot is not None:
+                break
+        if spot is None:
+            return None
+        poses.append((spot[0], spot[1], float(rng.integers(-179, 181))))
+    return poses
+
+
+def robot_gap(radius: float) -> float:
+    """Least distance between a pose of one robot and any pose of another (m): their
+    discs apart by twice :data:`DISC_MARGIN`, and never under 1 m."""
+    return max(1.0, 2 * radius + 2 * DISC_MARGIN)
