@@ -172,6 +172,9 @@ class Coordinator:
         self.deadlocks: list[tuple[str, ...]] = []
         self.resolved: set[int] = set()
         self.evaders: dict[int, str] = {}  # deadlock index -> the robot that stepped aside
+        #: Unresolved deadlocks by their robots, and the robots' poses when last tried.
+        self._open: dict[frozenset[str], int] = {}
+        self._open_poses: dict[frozenset[str], tuple[tuple[str, Pose], ...]] = {}
         self._nav: dict[str, Planner] = {}
         self._cache: dict[str, tuple[tuple[Any, ...], _Forecast]] = {}
 
@@ -361,6 +364,20 @@ class Coordinator:
         st.ours = a._plan_once(gi, goal, why, g, knowledge=self.planning_knowledge(a, avoid))
         return st.ours
 
+    @staticmethod
+    def _resumable(a: Simulation, st: _State) -> bool:
+        """Can ``a`` resume the plan it had before the conflict? Only from where it left
+        it, with its obstacle unmoved and the plan still valid in what it now knows."""
+        ex = st.intent
+        if ex is None or ex.done or st.intent_pose != a.pose:
+            return False
+        oid = ex.plan.obstacle_id
+        if oid is not None:
+            ko = a.knowledge.obstacles.get(oid)
+            if ko is None or ex.expected is None or not ko.polygon.equals(ex.expected):
+                return False
+        return invalid_reason(a, ex, set()) is None
+
     def _around(self, robots: frozenset[str]) -> tuple[tuple[str, Pose], ...]:
         return tuple((r, self.sim.by_id[r].pose) for r in sorted(robots))
 
@@ -402,7 +419,8 @@ class Coordinator:
                 on = st.planned_around or st.waiting_on
                 return self._wait(a, on, True, "no plan around robots")
             st.retry = False
-            if st.intent is not None and st.intent_pose == a.pose and not st.intent.done:
+            if self._resumable(a, st):
+                assert st.intent is not None
                 self._event("resume", (a.id,), "the plan before the conflict")
                 st.ours, st.avoid = None, frozenset()
                 return st.intent  # still where it left it: resume the plan, no new search
@@ -468,9 +486,18 @@ class Coordinator:
                 self._event("evade", (p, a.id), "parked robot yields")
                 self.sim.wake(p)
             return
-        idx = len(self.deadlocks)
-        self.deadlocks.append(cycle)
-        self._event("deadlock", cycle, f"wait-for cycle of length {len(cycle)}")
+        members = frozenset(cycle)
+        poses = self._around(members)
+        idx = self._open.get(members)
+        if idx is not None and idx not in self.resolved:
+            if self._open_poses.get(members) == poses:
+                return  # the same deadlock, nothing moved since: nothing new to try
+            self._open_poses[members] = poses  # still the same deadlock: try again
+        else:
+            idx = len(self.deadlocks)
+            self.deadlocks.append(cycle)
+            self._open[members], self._open_poses[members] = idx, poses
+            self._event("deadlock", cycle, f"wait-for cycle of length {len(cycle)}")
         if not self.cfg.evade:
             return
         for rid in sorted(cycle, key=lambda i: -self.sim.priority[i]):  # lowest priority first
@@ -510,12 +537,14 @@ class Coordinator:
                 return self._wait(a, frozenset(ev.members) - {a.id}, True, "cannot step aside")
             ev.phase, ev.exec = "go", new
             g.report.evasions += 1
+            a.evading = True
             return new
         if ev.phase == "go":
             if ex is not ev.exec:  # the evasion was given up (re-planned for another reason)
-                st.evade = None
+                st.evade, a.evading = None, False
                 return None
             if ex.done or not ex.plan.found:
+                a.evading = False
                 ev.phase, ev.wait_left = "wait", self.cfg.evade_wait
                 length = sum(c.length for c in ex.plan.components)
                 g.report.evasion_length += length
@@ -526,7 +555,7 @@ class Coordinator:
                     return None
                 ev.held += 1
                 if ev.held > 4 * self.cfg.wait_max + 10:
-                    st.evade = None
+                    st.evade, a.evading = None, False
                     return self.replan(a, gi, goal, g, "evasion blocked", frozenset())
                 return [f"held while stepping aside: {', '.join(held)}"]
         if ev.wait_left > 0:
@@ -564,12 +593,16 @@ class Coordinator:
         nav = self._nav.get(a.id)
         if nav is None:
             nav = self._nav[a.id] = make_planner("navigation", a.scenario)
-        for i in order[:12]:
-            x, y, _ = cands[i]
-            new = a._plan_once(gi, Pose(x, y, a.pose.yaw), "evade", g, knowledge=k, planner=nav)
-            if new.plan.found:
-                return new
-        return None
+        t0 = time.perf_counter()
+        try:
+            for i in order[:12]:  # the tries are not plans of the run: only the one followed
+                x, y, _ = cands[i]
+                plan = nav.make_plan(k, a.pose, Pose(x, y, a.pose.yaw))
+                if plan.found:
+                    return a.exec_of(plan, gi, "evade", g, k)
+            return None
+        finally:
+            a.timings["planning"] += time.perf_counter() - t0
 
     def _candidates(
         self, a: Simulation, k: Knowledge, block: shapely.Geometry | None
@@ -672,7 +705,7 @@ class MultiSimulation:
             st.evade = None
             return
         g.report.evasions += 1
-        st.parked = False
+        st.parked, a.evading = False, True
         held = 0
         while not ex.done and held < 4 * self.settings.wait_max + 10:
             a.ex = ex
@@ -685,6 +718,7 @@ class MultiSimulation:
                 yield
                 break
             yield
+        a.evading = False
         length = sum(c.length for c in ex.plan.components) if ex.done else 0.0
         g.report.evasion_length += length
         self.coord._event("evaded", (a.id,), f"{length:.2f} m")

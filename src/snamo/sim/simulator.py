@@ -22,7 +22,7 @@ from shapely.geometry import Polygon
 
 from snamo.geometry import CONTACT_TOL, Pose, wrap_angle
 from snamo.planners import Planner, make_planner
-from snamo.planners.plan import Kind
+from snamo.planners.plan import Kind, Plan
 from snamo.planners.social import TabooLayer
 from snamo.scenario.model import CoordinationSettings, Scenario
 from snamo.sim import promises
@@ -153,6 +153,8 @@ class Simulation:
         #: The plan being executed and the current goal's state (read by the coordinator).
         self.ex: Exec | None = None
         self.goal_state: _GoalState | None = None
+        #: Stepping aside for another robot (trace steps say component "evade").
+        self.evading = False
         self.report: RunReport | None = None
 
     @property
@@ -331,6 +333,10 @@ class Simulation:
         k = self.knowledge if knowledge is None else knowledge
         plan = (planner or self.planner).make_plan(k, self.pose, goal)
         self.timings["planning"] += time.perf_counter() - t0
+        return self.exec_of(plan, goal_index, why, g, k)
+
+    def exec_of(self, plan: Plan, goal_index: int, why: str, g: _GoalState, k: Knowledge) -> Exec:
+        """Record ``plan`` (made from the current pose in ``k``) and make it executable."""
         rep = g.report
         if rep.plans == 0:
             rep.first_plan_time_s = plan.stats.planning_time_s
@@ -413,7 +419,8 @@ class Simulation:
             why = self._invalid_reason(ex, new_ids)
         if why is not None and ex.pushing:
             events += self._push_ended(ex, why)  # stopped halfway
-        self._record(gi, action, m.component.value, ex.record, pushed, events)
+        comp = "evade" if self.evading else m.component.value
+        self._record(gi, action, comp, ex.record, pushed, events)
         if progress is not None:
             progress(gi, g.report.steps)
         return why

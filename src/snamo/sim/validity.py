@@ -21,7 +21,7 @@ import shapely
 from shapely import STRtree
 from shapely.geometry import Point, Polygon
 
-from snamo.geometry import CONTACT_TOL
+from snamo.geometry import CONTACT_TOL, Pose
 from snamo.planners.plan import Kind, Plan
 from snamo.sim.motion import Motion
 from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
@@ -102,6 +102,67 @@ class FailedLooks:
             if seen is outline and math.hypot(ox - x, oy - y) <= self.tol + 1e-9:
                 return oid
         return None
+
+
+class FailedGoals:
+    """Goals whose plan was "no plan found", with what was known then.
+
+    The planner is deterministic: planning again for the same goal from the same
+    pose, with nothing new known (the same walls and obstacles, polygon for polygon,
+    the same classes and marks, the same taboo zones), gives the same answer. So
+    :meth:`known` answers such a re-plan at once with the plan that failed. A plan
+    that ran out of time is not recorded (more time could find one).
+
+    Where to call it (``Simulation._plan_once``, for the lead): before
+    ``planner.make_plan``, ``plan = self._failed.known(goal, self.pose, knowledge)``
+    and plan only if it is None; after, ``self._failed.record(goal, self.pose,
+    knowledge, plan)``. One instance per robot (its own goals and knowledge).
+    """
+
+    def __init__(self) -> None:
+        self._failed: dict[tuple[float, float, float], tuple[tuple[float, ...], tuple, Plan]] = {}
+
+    @staticmethod
+    def _seen(k: Knowledge) -> tuple:
+        return (
+            tuple(w.polygon for w in k.walls.values()),
+            tuple(
+                (o.id, o.polygon, o.cls, o.blacklisted, o.unidentifiable)
+                for o in k.obstacles.values()
+            ),
+            tuple(z.polygon for z in k.taboo_zones),
+        )
+
+    @staticmethod
+    def _same(a: tuple, b: tuple) -> bool:
+        """Element by element, geometries by identity (a polygon is replaced, never
+        edited, when the robot learns more of it)."""
+        if len(a) != len(b):
+            return False
+        for x, y in zip(a, b, strict=True):
+            if isinstance(x, tuple):
+                if not isinstance(y, tuple) or not FailedGoals._same(x, y):
+                    return False
+            elif isinstance(x, str) or x is None or isinstance(x, bool):
+                if x != y:
+                    return False
+            elif x is not y:
+                return False
+        return True
+
+    def record(self, goal: Pose, pose: Pose, k: Knowledge, plan: Plan) -> None:
+        key = (goal.x, goal.y, goal.yaw)
+        if plan.found or plan.timed_out:
+            self._failed.pop(key, None)
+        else:
+            self._failed[key] = ((pose.x, pose.y, pose.yaw), self._seen(k), plan)
+
+    def known(self, goal: Pose, pose: Pose, k: Knowledge) -> Plan | None:
+        """The failed plan of ``goal`` if nothing changed since (same pose, same knowledge)."""
+        e = self._failed.get((goal.x, goal.y, goal.yaw))
+        if e is None or e[0] != (pose.x, pose.y, pose.yaw):
+            return None
+        return e[2] if self._same(e[1], self._seen(k)) else None
 
 
 def movability(sim: Simulation, o: KnownObstacle) -> Movability:
