@@ -52,6 +52,7 @@ from shapely.geometry import Polygon
 
 from snamo.geometry import CONTACT_TOL, Pose, wrap_angle
 from snamo.planners import Planner, make_planner
+from snamo.planners.plan import Plan
 from snamo.scenario.model import CoordinationSettings, Scenario
 from snamo.sim.report import MultiRunReport
 from snamo.sim.safety import SafetyViolation
@@ -174,6 +175,7 @@ class Coordinator:
         self.evaders: dict[int, str] = {}  # deadlock index -> the robot that stepped aside
         #: Unresolved deadlocks by their robots, and the robots' poses when last tried.
         self._open: dict[frozenset[str], int] = {}
+        self._yield_tried: dict[tuple[str, str], tuple[tuple[str, Pose], ...]] = {}
         self._open_poses: dict[frozenset[str], tuple[tuple[str, Pose], ...]] = {}
         self._nav: dict[str, Planner] = {}
         self._cache: dict[str, tuple[tuple[Any, ...], _Forecast]] = {}
@@ -364,6 +366,18 @@ class Coordinator:
         st.ours = a._plan_once(gi, goal, why, g, knowledge=self.planning_knowledge(a, avoid))
         return st.ours
 
+    def _stuck_behind_parked(self, a: Simulation, others: frozenset[str]) -> bool:
+        """Every robot ``a`` waits for is parked and already failed to step aside from
+        where they all are now: waiting longer cannot help."""
+        if not self.cfg.evade:
+            return False
+        for p in others:
+            st = self.state[p]
+            tried = self._yield_tried.get((p, a.id))
+            if not st.parked or st.evade is not None or tried != self._around(frozenset((p, a.id))):
+                return False
+        return True
+
     @staticmethod
     def _resumable(a: Simulation, st: _State) -> bool:
         """Can ``a`` resume the plan it had before the conflict? Only from where it left
@@ -439,6 +453,9 @@ class Coordinator:
             if st.phase in ("free", "waited") and self.cfg.replan and not tried:
                 st.phase, st.waiting_on = "replanned", others
                 return self.replan(a, gi, goal, g, "robot conflict", st.avoid | others)
+            if tried and self._stuck_behind_parked(a, others):
+                names = ", ".join(sorted(others))
+                return Exec(-1, Plan(reason=f"blocked by parked robot {names}"), [])
             return self._wait(a, others, True, "conflict persists")
         held = self.guard(a, ex)
         if held:
@@ -482,6 +499,10 @@ class Coordinator:
             parked = sorted(o for o in edges.get(a.id, ()) if self.state[o].parked)
             if parked and self.cfg.evade and self.state[parked[0]].evade is None:
                 p = parked[0]
+                poses = self._around(frozenset((p, a.id)))
+                if self._yield_tried.get((p, a.id)) == poses:
+                    return  # it found no place from there already
+                self._yield_tried[(p, a.id)] = poses
                 self.state[p].evade = _Evasion((p, a.id), None)
                 self._event("evade", (p, a.id), "parked robot yields")
                 self.sim.wake(p)
