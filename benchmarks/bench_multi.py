@@ -1,0 +1,251 @@
+"""Benchmark of several robots (issue 12): lock-step speed and planning time against the
+number of robots, and the authors' multi-robot scenario files.
+
+Run ``python benchmarks/bench_multi.py [--quick] [--json FILE]``.
+
+1. **Fleets**: the same generated 20 x 20 m world (``generate_world(6, 30, (20, 20),
+   seed, robots=K)``: the K-robot world is the same world as the 1-robot one with
+   robots ``robot_1..`` added) with K = 1, 2, 4, 8 robots, seeds 0-2, two goals per
+   robot, every robot in one :class:`~snamo.sim.multi.MultiSimulation` (also K = 1, so
+   that every K runs the same loop). Reported per K (medians over seeds): ticks (one
+   tick = every active robot does one step), robot steps, wall time, ticks and robot
+   steps per second, planning time (sum over robots), plans, planning time per plan,
+   goals reached, conflicts, deadlocks; and the log-log slope of planning time and of
+   wall time against K.
+2. **The authors' files** (``tests/data/namosim/multi/*.svg``, from Chroma-CITI/namosim):
+   each loaded and run to the end; goals reached, ticks, conflicts by kind, deadlocks
+   found and resolved, or why it did not load or run.
+
+``--quick`` (seconds): K = 1, 2, 4 on seed 0, one goal each, 400 steps per goal; the
+authors' files with the same step limit.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import statistics
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from rich.console import Console
+from rich.table import Table
+
+from snamo.scenario.model import Scenario
+from snamo.sim.simulator import SimOptions
+
+ROOT = Path(__file__).resolve().parent.parent
+AUTHORS_DIR = ROOT / "tests" / "data" / "namosim" / "multi"
+#: The generated world: rooms, obstacles, size (m).
+WORLD = (6, 30, (20.0, 20.0))
+ROBOTS = (1, 2, 4, 8)
+ROBOTS_QUICK = (1, 2, 4)
+SEEDS = (0, 1, 2)
+MAX_STEPS = 2000
+MAX_STEPS_QUICK = 400
+
+
+def fleet_world(k: int, seed: int, goals: int) -> Scenario:
+    """The generated 20 x 20 m world of ``seed`` with ``k`` robots."""
+    from snamo.worldgen import generate_world
+
+    rooms, obstacles, size = WORLD
+    return generate_world(rooms, obstacles, size, seed, robots=k, goals=goals)
+
+
+def _count(d: dict[str, int]) -> int:
+    return int(sum(d.values()))
+
+
+def run_fleet(s: Scenario, seed: int, opts: SimOptions) -> dict[str, Any]:
+    """One run of every robot of ``s`` in lock-step: its figures."""
+    from snamo.sim.multi import MultiSimulation
+
+    sim = MultiSimulation(s, None, seed, opts)  # constructing it warms the kernels up
+    t0 = time.perf_counter()
+    res = sim.run()
+    wall = time.perf_counter() - t0
+    t = res.report.totals()
+    planning = float(res.report.timings.get("planning", 0.0))
+    return {
+        "robots": len(s.robots),
+        "seed": seed,
+        "wall_s": wall,
+        "ticks": int(t["ticks"]),
+        "robot_steps": int(t["steps"]),
+        "ticks_per_s": t["ticks"] / wall if wall > 0 else math.nan,
+        "robot_steps_per_s": t["steps"] / wall if wall > 0 else math.nan,
+        "planning_s": planning,
+        "plans": int(t["plans"]),
+        "planning_ms_per_plan": 1e3 * planning / t["plans"] if t["plans"] else math.nan,
+        "planning_share": planning / wall if wall > 0 else math.nan,
+        "reached": int(t["reached"]),
+        "goals": int(t["goals"]),
+        "conflicts": _count(t["conflicts"]),
+        "deadlocks_found": int(t["deadlocks_found"]),
+        "deadlocks_resolved": int(t["deadlocks_resolved"]),
+        "evasions": int(t["evasions"]),
+        "wait_steps": int(t["wait_steps"]),
+        "makespan_s": float(t["makespan_s"]),
+    }
+
+
+def slope(xs: list[float], ys: list[float]) -> float:
+    """Least-squares slope of log(y) against log(x) (NaN with fewer than 2 points)."""
+    pts = [(x, y) for x, y in zip(xs, ys, strict=True) if x > 0 and y > 0]
+    if len(pts) < 2:
+        return math.nan
+    lx, ly = np.log([p[0] for p in pts]), np.log([p[1] for p in pts])
+    return float(np.polyfit(lx, ly, 1)[0])
+
+
+def fleets(quick: bool) -> dict[str, Any]:
+    ks = ROBOTS_QUICK if quick else ROBOTS
+    seeds = SEEDS[:1] if quick else SEEDS
+    goals = 1 if quick else 2
+    opts = SimOptions(
+        max_steps_per_goal=MAX_STEPS_QUICK if quick else MAX_STEPS,
+        diagnose=False,
+    )
+    runs: list[dict[str, Any]] = []
+    for k in ks:
+        for seed in seeds:
+            row = run_fleet(fleet_world(k, seed, goals), seed, opts)
+            runs.append(row)
+            print(
+                f"  {k} robots, seed {seed}: {row['ticks']} ticks, {row['wall_s']:.2f} s, "
+                f"{row['reached']}/{row['goals']} goals",
+                flush=True,
+            )
+    rows = []
+    for k in ks:
+        mine = [r for r in runs if r["robots"] == k]
+        med = {key: statistics.median(r[key] for r in mine) for key in mine[0] if key != "seed"}
+        med["robots"] = k
+        med["reached"] = sum(r["reached"] for r in mine)
+        med["goals"] = sum(r["goals"] for r in mine)
+        med["deadlocks_found"] = sum(r["deadlocks_found"] for r in mine)
+        med["deadlocks_resolved"] = sum(r["deadlocks_resolved"] for r in mine)
+        med["runs"] = len(mine)
+        rows.append(med)
+    return {
+        "world": {"rooms": WORLD[0], "obstacles": WORLD[1], "size": list(WORLD[2])},
+        "seeds": list(seeds),
+        "goals_per_robot": goals,
+        "max_steps_per_goal": opts.max_steps_per_goal,
+        "rows": rows,
+        "runs": runs,
+        "planning_slope": slope([r["robots"] for r in rows], [r["planning_s"] for r in rows]),
+        "wall_slope": slope([r["robots"] for r in rows], [r["wall_s"] for r in rows]),
+    }
+
+
+def authors_files(quick: bool, folder: Path = AUTHORS_DIR) -> dict[str, Any]:
+    """Every ``*.svg`` of ``folder`` loaded and run (seed 0): its figures, or its error."""
+    from snamo.scenario.load import load_scenario
+    from snamo.sim import run_scenario
+
+    opts = SimOptions(max_steps_per_goal=MAX_STEPS_QUICK if quick else MAX_STEPS, diagnose=False)
+    rows: list[dict[str, Any]] = []
+    for path in sorted(folder.glob("*.svg")):
+        row: dict[str, Any] = {"file": path.name}
+        try:
+            s = load_scenario(path)
+        except Exception as e:  # a benchmark reports what fails, and goes on
+            row["error"] = f"does not load: {_first_line(e)}"
+            rows.append(row)
+            continue
+        t0 = time.perf_counter()
+        try:
+            res = run_scenario(s, seed=0, options=opts)
+        except Exception as e:
+            row.update(robots=len(s.robots), error=f"run failed: {_first_line(e)}")
+            rows.append(row)
+            continue
+        row["wall_s"] = time.perf_counter() - t0
+        t = res.report.totals()
+        row.update(
+            robots=len(s.robots),
+            goals=int(t["goals"]),
+            reached=int(t["reached"]),
+            ticks=int(t.get("ticks", t["steps"])),
+            robot_steps=int(t["steps"]),
+            conflicts=dict(t.get("conflicts", {})),
+            deadlocks_found=int(t.get("deadlocks_found", 0)),
+            deadlocks_resolved=int(t.get("deadlocks_resolved", 0)),
+            evasions=int(t.get("evasions", 0)),
+        )
+        rows.append(row)
+        print(f"  {path.name}: {row['reached']}/{row['goals']} goals, {row['ticks']} ticks")
+    return {"folder": str(folder.relative_to(ROOT)), "max_steps_per_goal": opts.max_steps_per_goal,
+            "rows": rows}  # fmt: skip
+
+
+def _first_line(e: BaseException) -> str:
+    text = str(e).strip().splitlines()
+    return f"{type(e).__name__}: {text[0] if text else ''}"
+
+
+def run(quick: bool) -> dict[str, Any]:
+    return {"quick": quick, "fleets": fleets(quick), "authors": authors_files(quick)}
+
+
+def tables(res: dict[str, Any]) -> list[Table]:
+    t = Table(title="several robots, generated 20 x 20 m world (median over seeds)")
+    for c in ("robots", "ticks", "robot steps", "wall s", "ticks/s", "steps/s", "planning s",
+              "plans", "ms/plan", "reached", "conflicts", "deadlocks"):  # fmt: skip
+        t.add_column(c, justify="right")
+    for r in res["fleets"]["rows"]:
+        t.add_row(
+            str(r["robots"]),
+            f"{r['ticks']:.0f}",
+            f"{r['robot_steps']:.0f}",
+            f"{r['wall_s']:.2f}",
+            f"{r['ticks_per_s']:.0f}",
+            f"{r['robot_steps_per_s']:.0f}",
+            f"{r['planning_s']:.2f}",
+            f"{r['plans']:.0f}",
+            f"{r['planning_ms_per_plan']:.1f}",
+            f"{r['reached']}/{r['goals']}",
+            f"{r['conflicts']:.0f}",
+            f"{r['deadlocks_resolved']}/{r['deadlocks_found']}",
+        )
+    a = Table(title="the authors' multi-robot files")
+    for c in ("file", "robots", "reached", "ticks", "conflicts", "deadlocks", "note"):
+        a.add_column(c)
+    for r in res["authors"]["rows"]:
+        if "error" in r:
+            a.add_row(r["file"], str(r.get("robots", "-")), "-", "-", "-", "-", r["error"])
+            continue
+        a.add_row(
+            r["file"],
+            str(r["robots"]),
+            f"{r['reached']}/{r['goals']}",
+            str(r["ticks"]),
+            str(sum(r["conflicts"].values())),
+            f"{r['deadlocks_resolved']}/{r['deadlocks_found']}",
+            "",
+        )
+    return [t, a]
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="seconds: fewer robots, one seed")
+    ap.add_argument("--json", type=Path, help="write the figures here")
+    args = ap.parse_args(argv)
+    res = run(args.quick)
+    console = Console()
+    for t in tables(res):
+        console.print(t)
+    if args.json:
+        args.json.write_text(json.dumps(res, indent=2) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
