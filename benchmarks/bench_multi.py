@@ -16,8 +16,8 @@ Run ``python benchmarks/bench_multi.py [--quick] [--json FILE]``.
    each loaded and run to the end; goals reached, ticks, conflicts by kind, deadlocks
    found and resolved, or why it did not load or run.
 
-``--quick`` (seconds): K = 1, 2, 4 on seed 0, one goal each, 400 steps per goal; the
-authors' files with the same step limit.
+``--quick`` (seconds, for CI): K = 1, 2 on seed 0, one goal each, 200 steps per goal;
+two of the authors' files (``QUICK_FILES``) with the same step limit.
 """
 
 from __future__ import annotations
@@ -43,10 +43,12 @@ AUTHORS_DIR = ROOT / "tests" / "data" / "namosim" / "multi"
 #: The generated world: rooms, obstacles, size (m).
 WORLD = (6, 30, (20.0, 20.0))
 ROBOTS = (1, 2, 4, 8)
-ROBOTS_QUICK = (1, 2, 4)
+ROBOTS_QUICK = (1, 2)
+#: The authors' files run in quick mode.
+QUICK_FILES = ("space_conflict.svg", "multi_robot.svg")
 SEEDS = (0, 1, 2)
 MAX_STEPS = 2000
-MAX_STEPS_QUICK = 400
+MAX_STEPS_QUICK = 200
 
 
 def fleet_world(k: int, seed: int, goals: int) -> Scenario:
@@ -151,7 +153,10 @@ def authors_files(quick: bool, folder: Path = AUTHORS_DIR) -> dict[str, Any]:
 
     opts = SimOptions(max_steps_per_goal=MAX_STEPS_QUICK if quick else MAX_STEPS, diagnose=False)
     rows: list[dict[str, Any]] = []
-    for path in sorted(folder.glob("*.svg")):
+    paths = sorted(folder.glob("*.svg"))
+    if quick:  # CI: two small files (tests/test_multi_robot.py runs them all)
+        paths = [p for p in paths if p.name in QUICK_FILES]
+    for path in paths:
         row: dict[str, Any] = {"file": path.name}
         try:
             s = load_scenario(path)
