@@ -520,3 +520,148 @@ def budget_section(bu: dict[str, Any]) -> list[str]:
         "",
     ]  # fmt: skip
     return lines
+
+
+def multi_section(mu: dict[str, Any]) -> list[str]:
+    """Several robots in lock-step (bench_multi.py, issue 12): speed and planning time."""
+    lines = ["## Several robots", ""]
+    note = skipped(mu)
+    if note:
+        return [*lines, note, ""]
+    fl = mu["fleets"]
+    w = fl["world"]
+    size = "x".join(f"{v:g}" for v in w["size"])
+    rows = [
+        [
+            str(r["robots"]),
+            f"{r['ticks']:.0f}",
+            f"{r['robot_steps']:.0f}",
+            f"{r['wall_s']:.2f}",
+            f"{r['ticks_per_s']:.0f}",
+            f"{r['robot_steps_per_s']:.0f}",
+            f"{r['planning_s']:.2f}",
+            f"{100 * r['planning_share']:.0f} %",
+            f"{r['plans']:.0f}",
+            f"{r['planning_ms_per_plan']:.1f}",
+            f"{r['reached']}/{r['goals']}",
+            f"{r['conflicts']:.0f}",
+            f"{r['deadlocks_resolved']}/{r['deadlocks_found']}",
+        ]
+        for r in fl["rows"]
+    ]
+    lines += [
+        f"One generated {size} m world (`generate_world({w['rooms']}, {w['obstacles']}, "
+        f"({w['size'][0]:g}, {w['size'][1]:g}), seed, robots=K)`: the same walls and "
+        "obstacles for every K, robots added), seeds "
+        f"{', '.join(str(s) for s in fl['seeds'])}, {fl['goals_per_robot']} goal(s) per "
+        f"robot, at most {fl['max_steps_per_goal']} steps per goal, every robot in one "
+        "`MultiSimulation` (`benchmarks/bench_multi.py`). A tick is one step of every "
+        "active robot; medians over seeds (reached and deadlocks: sums).",
+        "",
+        md_table(
+            ["robots", "ticks", "robot steps", "wall s", "ticks / s", "robot steps / s",
+             "planning s", "planning share", "plans", "ms / plan", "goals reached",
+             "conflicts", "deadlocks resolved / found"],
+            rows,
+        ),
+        "",
+        "Growth with the number of robots K (least-squares log-log slope over the rows): "
+        f"planning time ∝ K^{fl['planning_slope']:.2f}, wall time ∝ K^{fl['wall_slope']:.2f}.",
+        "",
+    ]  # fmt: skip
+    return lines
+
+
+def multi_authors_section(mu: dict[str, Any]) -> list[str]:
+    """The authors' multi-robot scenario files, each run to the end (bench_multi.py)."""
+    lines = ["## The authors' multi-robot files", ""]
+    note = skipped(mu)
+    if note:
+        return [*lines, note, ""]
+    au = mu["authors"]
+    if not au["rows"]:
+        return [*lines, f"No files in `{au['folder']}`.", ""]
+    rows = []
+    for r in au["rows"]:
+        if "error" in r:
+            rows.append([f"`{r['file']}`", str(r.get("robots", "-")), "-", "-", "-", "-",
+                         "-", r["error"]])  # fmt: skip
+            continue
+        kinds = ", ".join(f"{k} {n}" for k, n in sorted(r["conflicts"].items())) or "none"
+        rows.append(
+            [
+                f"`{r['file']}`",
+                str(r["robots"]),
+                f"{r['reached']}/{r['goals']}",
+                str(r["ticks"]),
+                str(r["robot_steps"]),
+                kinds,
+                f"{r['deadlocks_resolved']}/{r['deadlocks_found']}",
+                f"{r['evasions']} evasion(s)",
+            ]
+        )
+    ok = [r for r in au["rows"] if "error" not in r]
+    lines += [
+        f"The namosim scenario files with several robots (`{au['folder']}`, from "
+        "Chroma-CITI/namosim, MIT licence), each loaded as imported (`load_scenario`) and "
+        f"run to the end, seed 0, at most {au['max_steps_per_goal']} steps per goal: "
+        f"{len(ok)} of {len(au['rows'])} run, "
+        f"{sum(r['reached'] for r in ok)} of {sum(r['goals'] for r in ok)} goals reached.",
+        "",
+        md_table(
+            ["file", "robots", "goals reached", "ticks", "robot steps", "conflicts",
+             "deadlocks resolved / found", "notes"],
+            rows,
+        ),
+        "",
+    ]  # fmt: skip
+    return lines
+
+
+def scaling_section(sc: dict[str, Any]) -> list[str]:
+    """Big unknown buildings, before and after incremental re-planning (bench_scaling.py,
+    issue 13)."""
+    lines = ["## Big unknown buildings: incremental re-planning", ""]
+    note = skipped(sc)
+    if note:
+        return [*lines, note, ""]
+
+    def reasons(r: dict[str, Any]) -> str:
+        return ", ".join(f"{k} {n}" for k, n in r["replan_reasons"].items()) or "-"
+
+    rows = [
+        [
+            r["world"],
+            r["planner"],
+            r["mode"],
+            f"{r['planning_cpu_s']:.2f}",
+            f"{r['planning_time_s']:.2f}",
+            str(r["replans"]),
+            reasons(r),
+            f"{1e3 * r['cpu_per_plan_s']:.0f}",
+            f"{r['reached']}/{r['goals']}",
+            f"{r['checks_kept']} / {r['checks_kept'] + r['checks_replan']}",
+            "yes" if r["same"] else "no",
+        ]
+        for r in sc["rows"]
+    ]
+    lines += [
+        "`benchmarks/bench_scaling.py`: generated worlds (`snamo generate --rooms R "
+        "--obstacles N --size WxH --seed S`), the robot knowing only the walls, whole runs "
+        "(every goal). *before*: `incremental=False` (every planning call from scratch); "
+        "*after*: the default (goal cost fields repaired across calls, push step checks "
+        "kept while nothing near them changed), same world, same process. Planning CPU s: "
+        "process CPU time summed over the `make_plan` calls (the machine is shared); wall "
+        "s: the report's `planning_time_s`. ms / plan: CPU per planning call. Kept: "
+        "knowledge changes during execution after which the plan was still valid (not "
+        "re-planned: the observation did not touch what is left of it), of all re-checks. "
+        "Same: both runs planned the same costs, call by call (within 1 mm).",
+        "",
+        md_table(
+            ["world", "planner", "mode", "planning CPU s", "wall s", "re-plans",
+             "re-plans by reason", "ms / plan", "reached", "kept", "same"],
+            rows,
+        ),
+        "",
+    ]  # fmt: skip
+    return lines

@@ -17,7 +17,15 @@ Run ``python benchmarks/run_all.py [--quick] [--out FILE.md]``.
 8. social placement on generated worlds, taboo zones removed and kept
    (``bench_social_study.py --worlds 10``; skipped in quick mode);
 9. the time budget and memory per cell (``bench_budget.py --quick`` in a subprocess:
-   its quick case list, minutes; skipped in quick mode).
+   its quick case list, minutes; skipped in quick mode);
+10. several robots: steps per second and planning time with 1, 2, 4, 8 robots in a
+    generated 20 x 20 m world, and the authors' multi-robot files run to the end
+    (``bench_multi.py``; ``--quick``: 1, 2, 4 robots, one seed). It runs after the nine
+    timed stages; its wall time is in its own figures (``multi.wall_s``).
+11. big unknown buildings: whole runs on generated worlds of 10 to 400 obstacles, the
+    robot knowing the walls, both planners, from scratch and incremental
+    (``bench_scaling.py``; ``--quick``: two small worlds). Also after the timed stages
+    (``scaling.wall_s``).
 
 The grid-search section also reports ``bench_search.py``'s kernel comparison (before and
 after issue 13, and pyastar2d when installed). Section writers: ``report_sections.py``.
@@ -175,6 +183,36 @@ def run_startup(tmp: Path, quick: bool) -> dict[str, Any]:
     out = tmp / "startup.json"
     bench_startup.main((["--quick"] if quick else ["--n", "9"]) + ["--json", str(out)])
     return json.loads(out.read_text())
+
+
+def run_multi(tmp: Path, quick: bool) -> dict[str, Any]:
+    """``bench_multi.py`` (its default, or ``--quick``): its figures and its wall time.
+
+    In full mode a failure is reported in the sections (``{"error": ...}``) rather than
+    losing the rest of a long run; in quick mode (CI) it fails the run."""
+    import bench_multi
+
+    out = tmp / "multi.json"
+    t0 = time.perf_counter()
+    try:
+        bench_multi.main((["--quick"] if quick else []) + ["--json", str(out)])
+        res = json.loads(out.read_text())
+    except Exception as e:
+        if quick:
+            raise
+        return {"error": f"bench_multi.py failed: {type(e).__name__}: {e}"}
+    res["wall_s"] = time.perf_counter() - t0
+    return res
+
+
+def run_scaling(quick: bool) -> dict[str, Any]:
+    """``bench_scaling.py`` (its five worlds, or ``--quick``): its figures and wall time."""
+    import bench_scaling
+
+    t0 = time.perf_counter()
+    res = bench_scaling.run(quick)
+    res["wall_s"] = time.perf_counter() - t0
+    return res
 
 
 def run_social(tmp: Path, quick: bool) -> dict[str, Any]:
@@ -336,6 +374,10 @@ def main(argv: list[str] | None = None) -> int:
     stage("9/9 time budget and memory")
     budget = run_budget(tmp, quick)
     stage("")
+    print("several robots", flush=True)  # after the timed stages (docstring, item 10)
+    multi = run_multi(tmp, quick)
+    print("big unknown buildings", flush=True)  # after the timed stages (item 11)
+    scaling = run_scaling(quick)
 
     img = args.out.parent / "img"
     pics = plots(planner["rows"], img)
@@ -361,6 +403,9 @@ def main(argv: list[str] | None = None) -> int:
         *R.social_section(social),
         *R.social_study_section(social_study),
         *R.budget_section(budget),
+        *R.multi_section(multi),
+        *R.multi_authors_section(multi),
+        *R.scaling_section(scaling),
     ]
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text("\n".join(lines) + "\n", encoding="utf-8")
@@ -378,6 +423,8 @@ def main(argv: list[str] | None = None) -> int:
                 "social": social,
                 "social_study": social_study,
                 "budget": budget,
+                "multi": multi,
+                "scaling": scaling,
                 "quick": quick,
                 "date": time.strftime("%Y-%m-%d"),
                 "wall_s": time.perf_counter() - t_start,

@@ -163,6 +163,8 @@ class WindowMin:
 
     def __getitem__(self, index: tuple[Any, Any]) -> Any:
         iy, ix = index
+        if type(ix) is int and type(iy) is int:  # one cell: no arrays built
+            return float(kernels.window_min_at(self.field, ix, iy, self.radius))
         return window_min(self.field, ix, iy, self.radius)
 
 

@@ -16,7 +16,7 @@ from snamo.planners.social import TabooLayer
 from snamo.world.knowledge import Knowledge
 
 if TYPE_CHECKING:  # fields.py imports this module, not the reverse
-    from snamo.planners.fields import GoalField
+    from snamo.planners.fields import FieldCache, GoalField
     from snamo.social import SocialCostLayer
 
 
@@ -46,6 +46,8 @@ class Call:
     exclude: frozenset[str] = field(default_factory=frozenset)
     #: The social cost layer of ``w``'s static map, when the plan pays placement costs.
     social: SocialCostLayer | None = None
+    #: Goal fields kept across calls (``PlannerConfig.incremental``), or None.
+    cache: FieldCache | None = None
 
     def out_of_time(self) -> bool:
         """Has the deadline passed? Sticky: once out of time, always out of time."""

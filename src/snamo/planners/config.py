@@ -46,6 +46,11 @@ class PlannerConfig:
     #: Social cost from which a cell is taboo (auto taboo zones, for maps nobody
     #: annotated; applies with social_placement). None: off.
     auto_taboo: float | None = None
+    #: Reuse work across calls where it is proven safe: goal cost fields kept from
+    #: earlier calls while they stay lower bounds (no cell freed since), and push
+    #: step checks of an action while nothing near its sweep changed. Off: every
+    #: call from scratch (same plans, same costs; for benchmarks and tests).
+    incremental: bool = True
 
     def __post_init__(self) -> None:
         """Refuse settings out of range (the same ranges as scenario files)."""

@@ -35,18 +35,36 @@ class GridWorld:
         self.grid = OccupancyGrid(self.frame, grid_inflation(radius, resolution))
         self.search = GridSearch(self.frame)
         self._rasterised: dict[str, BaseGeometry] = {}
+        #: Number of syncs so far, the last one that freed a blocked cell, and the
+        #: bounding boxes of the cells each such sync freed: ``(epoch, ix0, iy0, ix1, iy1)``.
+        self.epoch = 0
+        self.freed_epoch = 0
+        self.freed: list[tuple[int, int, int, int, int]] = []
 
     def sync(self, knowledge: Knowledge) -> None:
         """Make the grid match the knowledge: add, move or remove changed entities only."""
+        self.epoch += 1
         wanted: dict[str, BaseGeometry] = {WALL + w.id: w.polygon for w in knowledge.walls.values()}
         wanted.update({OBST + o.id: o.polygon for o in knowledge.obstacles.values()})
-        for key in [k for k in self._rasterised if k not in wanted]:
+        gone = [k for k in self._rasterised if k not in wanted]
+        changed = [k for k, poly in wanted.items() if self._rasterised.get(k) is not poly]
+        before = np.packbits(self.grid.occ != 0) if gone or changed else None
+        for key in gone:
             self.grid.remove(key)
             del self._rasterised[key]
-        for key, poly in wanted.items():
-            if self._rasterised.get(key) is not poly:
-                self.grid.set_mask(key, self.grid.geometry_mask(poly))
-                self._rasterised[key] = poly
+        for key in changed:
+            poly = wanted[key]
+            self.grid.set_mask(key, self.grid.geometry_mask(poly))
+            self._rasterised[key] = poly
+        if before is None:
+            return
+        freed = before & ~np.packbits(self.grid.occ != 0)
+        if np.any(freed):
+            self.freed_epoch = self.epoch
+            cells = np.flatnonzero(np.unpackbits(freed, count=self.grid.occ.size))
+            iy, ix = np.divmod(cells, self.frame.nx)
+            box = (self.epoch, int(ix.min()), int(iy.min()), int(ix.max()), int(iy.max()))
+            self.freed.append(box)
 
 
 class ExactIndex:

@@ -12,12 +12,14 @@
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from snamo.geometry import Pose
+from snamo.grid import kernels
 from snamo.grid.search import WindowMin
 from snamo.planners.context import GridWorld
 from snamo.planners.plan import Action, Component, Kind
@@ -40,8 +42,110 @@ class GoalField:
     lower: WindowMin
 
 
+@dataclass
+class _Cached:
+    goal: GoalField
+    blocked: np.ndarray  # np.packbits of the blocked cells of the grid it was made in
+
+
+class FieldCache:
+    """Goal fields kept across calls (``PlannerConfig.incremental``), repaired, not
+    recomputed, when the grid changed.
+
+    A kept field is looked up by what it was made for (the goal, and which
+    obstacles were removed: all candidates, or one) and the cell the goal attaches
+    to in the current grid. The grid it was made in is kept as bits: when the
+    current grid is the same, the field is reused as is (``exact``); when a few
+    cells changed (new obstacles seen, outlines grown, an obstacle pushed), the
+    field is repaired on a copy by :func:`~snamo.grid.kernels.repair_field_kernel`
+    (``repaired``: only the cells whose cost changed are touched; the values equal
+    a fresh field's within float32 rounding and stay below them, so pruning stays
+    exact and the plans' costs are those of a from-scratch call, see
+    ``tests/test_incremental.py``); else, or when the repair would cost more than
+    a fresh Dijkstra, it is recomputed (``misses``). Least recently used fields
+    are dropped beyond ``max_bytes``.
+    """
+
+    #: Changed cells beyond this fraction of the grid: recompute rather than repair.
+    MAX_CHANGED = 0.25
+    #: A repair gives up after (grid cells / WORK_DIV) heap pops (a pop costs about
+    #: three expansions of a fresh Dijkstra): then the field is recomputed.
+    WORK_DIV = 8
+
+    def __init__(self, max_bytes: int = 64 << 20) -> None:
+        self.max_bytes = max_bytes
+        self._entries: OrderedDict[tuple[object, ...], _Cached] = OrderedDict()
+        self._bytes = 0
+        self.exact = 0
+        self.repaired = 0
+        self.misses = 0
+
+    def __len__(self) -> int:
+        return len(self._entries)
+
+    @property
+    def nbytes(self) -> int:
+        return self._bytes
+
+    def get(
+        self,
+        key: tuple[object, ...],
+        cell: tuple[int, int],
+        blocked: np.ndarray,
+        occ: np.ndarray,
+        resolution: float,
+    ) -> GoalField | None:
+        """The kept field of ``key`` from ``cell``, brought to the current grid ``occ``
+        (``blocked``: its packed blocked bits), or None (then compute and :meth:`put`)."""
+        e = self._entries.get(key)
+        if e is None or e.goal.cell != cell:
+            self.misses += 1
+            return None
+        if np.array_equal(e.blocked, blocked):
+            self._entries.move_to_end(key)
+            self.exact += 1
+            return e.goal
+        n = occ.size
+        changed = np.flatnonzero(np.unpackbits(e.blocked ^ blocked, count=n)).astype(np.int64)
+        if changed.size > self.MAX_CHANGED * n:
+            self.misses += 1
+            return None
+        f = np.array(e.goal.field, dtype=np.float32, order="C")  # a copy: others may hold it
+        cap = n // self.WORK_DIV
+        if kernels.repair_field_kernel(occ, f.reshape(-1), changed, resolution, cap) < 0:
+            self.misses += 1
+            return None
+        self.repaired += 1
+        g = GoalField(cell, f, WindowMin(f))
+        self.put(key, g, blocked)
+        return g
+
+    def put(self, key: tuple[object, ...], goal: GoalField, blocked: np.ndarray) -> None:
+        """Keep ``goal`` (made in the grid ``blocked``); a field above a quarter of the
+        budget is not kept (huge grids plan from scratch: their memory stays bounded)."""
+        old = self._entries.pop(key, None)
+        if old is not None:
+            self._bytes -= old.goal.field.nbytes + old.blocked.nbytes
+        size = goal.field.nbytes + blocked.nbytes
+        if 4 * size > self.max_bytes:
+            return
+        self._entries[key] = _Cached(goal, blocked)
+        self._bytes += size
+        while self._bytes > self.max_bytes:
+            _, e = self._entries.popitem(last=False)
+            self._bytes -= e.goal.field.nbytes + e.blocked.nbytes
+
+    def clear(self) -> None:
+        self._entries.clear()
+        self._bytes = 0
+
+
 def goal_field(
-    gw: GridWorld, call: Call, without: tuple[str, ...], clear: Clear | None = None
+    gw: GridWorld,
+    call: Call,
+    without: tuple[str, ...],
+    clear: Clear | None = None,
+    cache_key: str | None = None,
 ) -> GoalField | None:
     """Cost field from the goal's cell in the grid without the obstacles ``without``.
 
@@ -50,24 +154,39 @@ def goal_field(
     hopeless placements and as A*'s heuristic. Two are used: one per call
     without every candidate (a cheap first filter shared by all), and one per
     evaluated obstacle without just that obstacle (tighter), made on first need.
+    With ``cache_key`` and a call cache, a field kept from an earlier call is
+    reused while it is still a lower bound (:class:`FieldCache`).
     """
     saved = {key: gw.grid.remove(key) for key in without}
     try:
         cell = attach(gw.grid, *call.q_goal.xy, clear)
-        f = None if cell is None else gw.search.cost_field(gw.grid.occ, cell)
+        if cell is None:
+            return None
+        cache = call.cache if cache_key is not None else None
+        key = (cache_key, call.q_goal.x, call.q_goal.y)
+        blocked = np.empty(0, np.uint8)
+        if cache is not None:
+            blocked = np.packbits(gw.grid.occ != 0)
+            kept = cache.get(key, cell, blocked, gw.grid.occ, gw.frame.resolution)
+            if kept is not None:
+                call.stats.fields_reused += 1
+                return kept
+        f = gw.search.cost_field(gw.grid.occ, cell)
+        call.stats.fields_computed += 1
+        # Placements attach to a cell within two of q_sim's: the 5x5 minimum bounds c3.
+        g = GoalField(cell, f, WindowMin(f))
+        if cache is not None and f.flags.writeable:  # never keep a timed-out (inf) field
+            cache.put(key, g, blocked)
+        return g
     finally:
-        for key, mask in saved.items():
-            gw.grid.restore(key, mask)
-    if cell is None or f is None:
-        return None
-    # Placements attach to a cell within two of q_sim's: the 5x5 minimum bounds c3.
-    return GoalField(cell, f, WindowMin(f))
+        for key_, mask in saved.items():
+            gw.grid.restore(key_, mask)
 
 
 def shared_goal_field(gw: GridWorld, call: Call) -> GoalField | None:
     """The call's goal field without every candidate, made on first need."""
     if call.goal_field is None and not call.goal_field_failed:
-        call.goal_field = goal_field(gw, call, call.candidate_keys)
+        call.goal_field = goal_field(gw, call, call.candidate_keys, cache_key="*")
         call.goal_field_failed = call.goal_field is None
     return call.goal_field
 
@@ -91,7 +210,7 @@ class LazyGoalField:
             def clear(ax: float, ay: float, bx: float, by: float) -> bool:
                 return self.call.index.segment_clear(ax, ay, bx, by, exclude=io)
 
-            self._own = goal_field(self.gw, self.call, (self.key,), clear)
+            self._own = goal_field(self.gw, self.call, (self.key,), clear, cache_key=self.key)
             self._failed = self._own is None
         return self._own
 

@@ -59,6 +59,9 @@ class PlanStats:
     actions_evaluated: int = 0
     steps_simulated: int = 0
     c3_searches: int = 0
+    #: Goal cost fields computed (Dijkstra) and reused from earlier calls (incremental).
+    fields_computed: int = 0
+    fields_reused: int = 0
     planning_time_s: float = 0.0
 
 

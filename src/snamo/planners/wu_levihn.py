@@ -23,15 +23,16 @@ import shapely
 from shapely.geometry import Polygon
 
 from snamo.geometry import CONTACT_TOL, Pose
-from snamo.grid.search import WindowMin, inf_field
+from snamo.grid.search import GridPath, WindowMin, inf_field
 from snamo.planners.actions import affordable_actions, ccw_vertices
 from snamo.planners.call import Call
 from snamo.planners.config import PlannerConfig, RobotModel
 from snamo.planners.context import OBST, ExactIndex, GridWorld, euclid
-from snamo.planners.fields import LazyGoalField, Leg, shared_goal_field
+from snamo.planners.fields import FieldCache, LazyGoalField, Leg, shared_goal_field
 from snamo.planners.opening import OpeningCheck
 from snamo.planners.plan import Action, Kind, Plan, PlanStats
 from snamo.planners.social import TabooLayer, compute_c0_c1, get_last_look_q
+from snamo.planners.step_cache import PathCache, StepCache
 from snamo.planners.transit import (
     attach,
     attach_offset,
@@ -56,6 +57,20 @@ class PushStep(NamedTuple):
     over_goal: bool  # the step's sweep, inflated by r, passes over the goal
     not_taboo: bool  # not-in-taboo of the footprint after the step
     social: float  # social_weight x placement cost of that footprint (0 when off)
+
+class PushBatch(NamedTuple):
+    """Consecutive unit steps of an action, as arrays (the fields of :class:`PushStep`)."""
+
+    dist: np.ndarray
+    ok: np.ndarray
+    over_goal: np.ndarray
+    not_taboo: np.ndarray
+    social: np.ndarray
+
+
+#: Margin of the vectorised pre-pass over a batch of push steps (metres): a step
+#: within it of a bound goes through the exact loop body, which decides.
+_MARGIN = 1e-7
 
 #: What the planner calls when no one-move plan exists (the two-move extension).
 Fallback = Callable[["WuLevihnPlanner", Call], None]
@@ -90,6 +105,10 @@ class WuLevihnPlanner:
         self._social_settings = social_settings or {}
         self._social: SocialCostLayer | None = None
         self._auto_taboo: tuple[TabooZone, ...] = ()
+        #: Goal fields and push step checks kept across calls (None: from scratch).
+        self.field_cache: FieldCache | None = FieldCache() if config.incremental else None
+        self.step_cache: StepCache | None = StepCache() if config.incremental else None
+        self.path_cache: PathCache | None = PathCache() if config.incremental else None
 
     @property
     def name(self) -> str:
@@ -119,6 +138,11 @@ class WuLevihnPlanner:
         cfg = self.config
         calls0 = self.gw.search.calls
         call = self._new_call(knowledge, q_r, q_goal, t0 + cfg.time_budget_s)
+        if self.step_cache is not None:
+            zones = knowledge.taboo_zones + self._auto_taboo
+            self.step_cache.sync(knowledge, q_goal.xy, zones)
+        if self.path_cache is not None:
+            self.path_cache.start(self.gw.epoch, self.gw.freed_epoch, self.gw.freed)
         # Every grid search checks the deadline in bounded slices (snamo.grid.search).
         search = self.gw.search
         search.clock, search.deadline = self.clock, call.deadline
@@ -170,6 +194,7 @@ class WuLevihnPlanner:
             clock=self.clock,
             exclude=exclude,
             social=social if self.config.social_weight > 0 else None,
+            cache=self.field_cache,
         )
 
     def _sync_social(self, knowledge: Knowledge) -> SocialCostLayer | None:
@@ -375,36 +400,40 @@ class WuLevihnPlanner:
         key = OBST + o.id
         frame = gw.frame
         reach = goal.shared.lower
-        for st in self.push_steps(call, io, shrunk_v, act, reach, o.polygon):
+        stop, skip = 0, 1
+
+        def one(st: PushStep) -> int:
+            """Step ``st`` as the paper's loop body: ``stop`` the simulation or go on."""
+            nonlocal best
             dist = st.dist
             sx, sy = q_m.x + ux * dist, q_m.y + uy * dist
             # C_est (Algorithm 1, l.9): non-decreasing in k as push_cost >= 1. The
             # social term is >= 0 but not monotone: it only skips single steps.
             c_est = leg.cost + cfg.push_cost * dist + math.hypot(sx - gx, sy - gy)
             if cfg.cost_bound and c_est > call.p_opt.cost:
-                return best
+                return stop
             if not st.ok:
-                return best
+                return stop
             call.stats.steps_simulated += 1
             if cfg.social_placement and not st.not_taboo:
-                continue  # the push goes on: a longer push may leave the zone
+                return skip  # the push goes on: a longer push may leave the zone
             so_far = leg.cost + cfg.push_cost * dist + st.social
             if cfg.cost_bound and so_far + math.hypot(sx - gx, sy - gy) > call.p_opt.cost:
-                continue
+                return skip
             cx, cy = frame.world_to_cell(sx, sy)
             if not goal.may_improve(cx, cy, so_far, cfg.cost_bound):
-                continue  # no c3 from here, or none cheap enough
+                return skip  # no c3 from here, or none cheap enough
             dx, dy = ux * dist, uy * dist
             moved = verts + (dx, dy)
             moved_poly = shapely.polygons(moved)
             if opening is not None and not st.over_goal and not opening(moved_poly, dx, dy):
-                continue
+                return skip
             if self._goal_hit(moved, gx, gy, r):
-                continue
+                return skip
             # c3 in w with o at its new place (grid: only o's window changes).
             own = goal.own()
             if own is None:
-                continue
+                return skip
             gw.grid.set_mask(key, gw.grid.mask_for(moved))
             call.stats.c3_searches += 1
 
@@ -418,7 +447,7 @@ class WuLevihnPlanner:
             if gw.grid.occ[goal_cell[1], goal_cell[0]] != 0:
                 goal_cell, heuristic = attach(gw.grid, gx, gy, clear), None
                 if goal_cell is None:
-                    continue
+                    return skip
             c3 = transit(
                 gw.grid,
                 gw.search,
@@ -429,20 +458,21 @@ class WuLevihnPlanner:
                 goal_cell=goal_cell,
                 heuristic=heuristic,
                 clear=clear,
+                astar=self._c3_search(call, o, dx, dy, heuristic),
             )
             if c3 is None:
-                continue
+                return skip
             tx, ty = frame.cell_to_world(*goal_cell)
             if not clear(tx, ty, gx, gy):
-                continue  # the goal's joining segment meets o at its new place
+                return skip  # the goal's joining segment meets o at its new place
             total = so_far + c3.cost
             if total >= best.cost:
-                continue
+                return skip
             if leg.c1 is None:
                 gw.grid.set_mask(key, in_place)  # c1 with o where it is
             c1 = leg.materialise(gw, call)
             if c1 is None:
-                continue
+                return skip
             c2 = straight(Kind.PUSH, q_m.xy, (sx, sy), cfg.push_cost, q_m.yaw)
             p = Plan(
                 [c for c in (leg.c0, c1, c2, c3) if c is not None],
@@ -456,6 +486,66 @@ class WuLevihnPlanner:
                 best = p
                 if p.cost < call.p_opt.cost:
                     call.p_opt = p
+            return skip
+
+        for b in self.push_batches(call, io, shrunk_v, act, reach, o.polygon):
+            n, j0 = len(b.dist), 0
+            while j0 < n:
+                # Which steps of the batch can matter, in one vectorised pass with a
+                # margin (the exact loop body decides for every step that may): the
+                # others are skipped exactly as the body would skip them.
+                p_cost, own_before = call.p_opt.cost, goal._own
+                dist = b.dist[j0:]
+                sx = q_m.x + ux * dist
+                sy = q_m.y + uy * dist
+                e = np.hypot(sx - gx, sy - gy)
+                base = leg.cost + cfg.push_cost * dist
+                c_est = base + e
+                halt = ~b.ok[j0:]
+                maybe = np.zeros(n - j0, dtype=bool)
+                if cfg.cost_bound:
+                    halt |= c_est > p_cost + _MARGIN
+                    maybe |= np.abs(c_est - p_cost) <= _MARGIN
+                s_ = int(np.argmax(halt)) if halt.any() else n - j0
+                keep = np.ones(s_, dtype=bool)
+                if cfg.social_placement:
+                    keep &= b.not_taboo[j0 : j0 + s_]
+                so_far = base[:s_] + b.social[j0 : j0 + s_]
+                if cfg.cost_bound:
+                    keep &= so_far + e[:s_] <= p_cost + _MARGIN
+                if keep.any():
+                    cells = frame.worlds_to_cells(np.stack([sx[:s_], sy[:s_]], axis=1))
+                    for f, slack in ((goal.shared, goal.shared_slack), (own_before, 0.0)):
+                        if f is None:
+                            continue
+                        lb = np.asarray(f.lower[cells[:, 1], cells[:, 0]], dtype=np.float64)
+                        keep &= np.isfinite(lb)
+                        if cfg.cost_bound:
+                            keep &= so_far + lb - slack <= p_cost + _MARGIN
+                keep |= maybe[:s_]
+                restart = False
+                # the exact loop body over the steps that may matter, in order
+                done_upto = j0
+                for jj in np.flatnonzero(keep).tolist():
+                    j = j0 + jj
+                    call.stats.steps_simulated += j - done_upto  # skipped: passed C_est, ok
+                    st = PushStep(
+                        float(b.dist[j]), bool(b.ok[j]), bool(b.over_goal[j]),
+                        bool(b.not_taboo[j]), float(b.social[j]),
+                    )  # fmt: skip
+                    done_upto = j + 1
+                    if one(st) == stop:
+                        return best
+                    if call.p_opt.cost != p_cost or goal._own is not own_before:
+                        restart = True  # the bounds changed: redo the pass after j
+                        break
+                if restart:
+                    j0 = done_upto
+                    continue
+                call.stats.steps_simulated += j0 + s_ - done_upto
+                if s_ < n - j0:
+                    return best  # the body stops at step j0 + s_ (C_est or a failed step)
+                j0 = n
         return best
 
     def push_steps(
@@ -467,26 +557,68 @@ class WuLevihnPlanner:
         reach: WindowMin,
         footprint: Polygon,
     ) -> Iterator[PushStep]:
+        """The unit steps of :meth:`push_batches`, one :class:`PushStep` at a time."""
+        for b in self.push_batches(call, io, shrunk_v, act, reach, footprint):
+            for j in range(len(b.dist)):
+                yield PushStep(
+                    float(b.dist[j]), bool(b.ok[j]), bool(b.over_goal[j]),
+                    bool(b.not_taboo[j]), float(b.social[j]),
+                )  # fmt: skip
+
+    def push_batches(
+        self,
+        call: Call,
+        io: int,
+        shrunk_v: np.ndarray,
+        act: Action,
+        reach: WindowMin,
+        footprint: Polygon,
+    ) -> Iterator[PushBatch]:
         """The unit steps of one action, checked in vectorised batches of :data:`CHUNK`.
 
-        Yields a :class:`PushStep` for k = 1, 2, ... up to the longest push that
+        Yields a :class:`PushBatch` for k = 1, 2, ... up to the longest push that
         can end a plan: the last step whose ``q_sim`` has a finite ``reach`` (the
         shared goal field's lower bound: no ``c3`` starts where it is infinite, so
         longer pushes cannot give a plan; an action with none yields nothing).
         Stops early when the time budget runs out. Callers stop at the first
         failure. With a social layer, each step carries the weighted placement
-        cost of ``footprint`` (the obstacle's known polygon) after it.
+        cost of ``footprint`` (the obstacle's known polygon) after it. With
+        ``incremental``, the checks come from the step cache when still valid.
         """
         ux, uy = act.direction
         step, q_m = act.step, act.q_manip
-        k_max = self._last_useful_step(reach, q_m, ux * step, uy * step)
         r, gx, gy = self.robot.radius, call.q_goal.x, call.q_goal.y
+        cache = self.step_cache if not call.exclude else None
+        ckey = (act.obstacle_id, act.mode, act.edge)
+        if cache is not None:  # the same shared field (kept exact): the same last step
+            k_max = cache.last_step(ckey, reach, q_m.xy, act.direction, step)
+            if k_max is None:
+                k_max = self._last_useful_step(reach, q_m, ux * step, uy * step)
+                cache.set_last_step(ckey, reach, q_m.xy, act.direction, step, k_max)
+        else:
+            k_max = self._last_useful_step(reach, q_m, ux * step, uy * step)
+        kept = cache.get(ckey, footprint, q_m.xy, act.direction) if cache is not None else None
         k = 0
         while k < k_max and not call.out_of_time():
             ks = np.arange(k + 1, min(k + CHUNK, k_max) + 1, dtype=np.float64)
-            ok, over_goal, not_taboo = self._check_steps(
-                call, io, shrunk_v, ks, ux * step, uy * step, q_m, gx, gy, r
-            )
+            last = int(ks[-1])
+            if kept is not None and kept.k >= last:
+                ok, over_goal, not_taboo = (
+                    a[k:last] for a in (kept.ok, kept.over_goal, kept.not_taboo)
+                )
+                cache.reused += 1  # type: ignore[union-attr]
+            else:
+                ok, over_goal, not_taboo = self._check_steps(
+                    call, io, shrunk_v, ks, ux * step, uy * step, q_m, gx, gy, r
+                )
+                if cache is not None:
+                    cache.checked += 1
+                    box = self._steps_box(shrunk_v, q_m, ux * step * last, uy * step * last, r)
+                    cache.store(
+                        ckey, footprint, q_m.xy, act.direction, k + 1, ok, over_goal,
+                        not_taboo, box,
+                    )  # fmt: skip
+                    kept = cache.get(ckey, footprint, q_m.xy, act.direction)
             if call.social is not None:
                 offsets = ks[:, None] * np.array([ux * step, uy * step])
                 social = self.config.social_weight * call.social.placement_cost_translated(
@@ -494,15 +626,45 @@ class WuLevihnPlanner:
                 )
             else:
                 social = np.zeros(len(ks))
-            for j, kk in enumerate(ks):
-                yield PushStep(
-                    float(kk * step),
-                    bool(ok[j]),
-                    bool(over_goal[j]),
-                    bool(not_taboo[j]),
-                    float(social[j]),
-                )
-            k = int(ks[-1])
+            yield PushBatch(ks * step, ok, over_goal, not_taboo, np.asarray(social, dtype=float))
+            k = last
+
+    def _c3_search(
+        self, call: Call, o: KnownObstacle, dx: float, dy: float, heuristic: np.ndarray | None
+    ) -> Callable[[tuple[int, int], tuple[int, int]], GridPath] | None:
+        """The c3 grid search with ``o`` moved by (dx, dy), answered from the path cache
+        when it holds one still valid (``incremental``; not in nested calls)."""
+        cache = self.path_cache
+        if cache is None or call.exclude:
+            return None
+        gw = self.gw
+
+        def search(a: tuple[int, int], b: tuple[int, int]) -> GridPath:
+            key = (o.id, dx, dy, a, b)
+            kept = cache.get(key, o.polygon, gw.grid.occ, gw.frame.resolution)  # type: ignore[union-attr]
+            if kept is not None:
+                return kept
+            path = gw.search.astar(gw.grid.occ, a, b, heuristic)
+            cache.put(key, o.polygon, path)  # type: ignore[union-attr]
+            return path
+
+        return search
+
+    @staticmethod
+    def _steps_box(
+        shrunk_v: np.ndarray, q_m: Pose, dx: float, dy: float, r: float
+    ) -> tuple[float, float, float, float]:
+        """Bounding box of everything the checks of steps up to a shift (dx, dy) test:
+        the obstacle from where it is to there, and the robot's disc (radius r)."""
+        xs = np.concatenate([shrunk_v[:, 0], shrunk_v[:, 0] + dx])
+        ys = np.concatenate([shrunk_v[:, 1], shrunk_v[:, 1] + dy])
+        m = 1e-6
+        return (
+            min(float(xs.min()), q_m.x + min(dx, 0.0) - r) - m,
+            min(float(ys.min()), q_m.y + min(dy, 0.0) - r) - m,
+            max(float(xs.max()), q_m.x + max(dx, 0.0) + r) + m,
+            max(float(ys.max()), q_m.y + max(dy, 0.0) + r) + m,
+        )
 
     def _last_useful_step(self, reach: WindowMin, q_m: Pose, sx: float, sy: float) -> int:
         """The largest k (up to the longest push) whose ``q_sim`` cell has a finite
