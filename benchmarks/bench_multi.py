@@ -200,25 +200,13 @@ def run(quick: bool) -> dict[str, Any]:
 
 
 def tables(res: dict[str, Any]) -> list[Table]:
+    from report_sections import FLEET_COLUMNS, fleet_cells
+
     t = Table(title="several robots, generated 20 x 20 m world (median over seeds)")
-    for c in ("robots", "ticks", "robot steps", "wall s", "ticks/s", "steps/s", "planning s",
-              "plans", "ms/plan", "reached", "conflicts", "deadlocks"):  # fmt: skip
+    for c in FLEET_COLUMNS:
         t.add_column(c, justify="right")
     for r in res["fleets"]["rows"]:
-        t.add_row(
-            str(r["robots"]),
-            f"{r['ticks']:.0f}",
-            f"{r['robot_steps']:.0f}",
-            f"{r['wall_s']:.2f}",
-            f"{r['ticks_per_s']:.0f}",
-            f"{r['robot_steps_per_s']:.0f}",
-            f"{r['planning_s']:.2f}",
-            f"{r['plans']:.0f}",
-            f"{r['planning_ms_per_plan']:.1f}",
-            f"{r['reached']}/{r['goals']}",
-            f"{r['conflicts']:.0f}",
-            f"{r['deadlocks_resolved']}/{r['deadlocks_found']}",
-        )
+        t.add_row(*fleet_cells(r))
     a = Table(title="the authors' multi-robot files")
     for c in ("file", "robots", "reached", "ticks", "conflicts", "deadlocks", "note"):
         a.add_column(c)

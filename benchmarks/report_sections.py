@@ -522,6 +522,33 @@ def budget_section(bu: dict[str, Any]) -> list[str]:
     return lines
 
 
+#: The columns of the several-robots table, and one row's cells (console and report).
+FLEET_COLUMNS = (
+    "robots", "ticks", "robot steps", "wall s", "ticks / s", "robot steps / s",
+    "planning s", "planning share", "plans", "ms / plan", "goals reached",
+    "conflicts", "deadlocks resolved / found",
+)  # fmt: skip
+
+
+def fleet_cells(r: dict[str, Any]) -> list[str]:
+    """One row of :data:`FLEET_COLUMNS` from a bench_multi fleet row."""
+    return [
+        str(r["robots"]),
+        f"{r['ticks']:.0f}",
+        f"{r['robot_steps']:.0f}",
+        f"{r['wall_s']:.2f}",
+        f"{r['ticks_per_s']:.0f}",
+        f"{r['robot_steps_per_s']:.0f}",
+        f"{r['planning_s']:.2f}",
+        f"{100 * r['planning_share']:.0f} %",
+        f"{r['plans']:.0f}",
+        f"{r['planning_ms_per_plan']:.1f}",
+        f"{r['reached']}/{r['goals']}",
+        f"{r['conflicts']:.0f}",
+        f"{r['deadlocks_resolved']}/{r['deadlocks_found']}",
+    ]
+
+
 def multi_section(mu: dict[str, Any]) -> list[str]:
     """Several robots in lock-step (bench_multi.py, issue 12): speed and planning time."""
     lines = ["## Several robots", ""]
@@ -531,24 +558,7 @@ def multi_section(mu: dict[str, Any]) -> list[str]:
     fl = mu["fleets"]
     w = fl["world"]
     size = "x".join(f"{v:g}" for v in w["size"])
-    rows = [
-        [
-            str(r["robots"]),
-            f"{r['ticks']:.0f}",
-            f"{r['robot_steps']:.0f}",
-            f"{r['wall_s']:.2f}",
-            f"{r['ticks_per_s']:.0f}",
-            f"{r['robot_steps_per_s']:.0f}",
-            f"{r['planning_s']:.2f}",
-            f"{100 * r['planning_share']:.0f} %",
-            f"{r['plans']:.0f}",
-            f"{r['planning_ms_per_plan']:.1f}",
-            f"{r['reached']}/{r['goals']}",
-            f"{r['conflicts']:.0f}",
-            f"{r['deadlocks_resolved']}/{r['deadlocks_found']}",
-        ]
-        for r in fl["rows"]
-    ]
+    rows = [fleet_cells(r) for r in fl["rows"]]
     lines += [
         f"One generated {size} m world (`generate_world({w['rooms']}, {w['obstacles']}, "
         f"({w['size'][0]:g}, {w['size'][1]:g}), seed, robots=K)`: the same walls and "
@@ -558,12 +568,7 @@ def multi_section(mu: dict[str, Any]) -> list[str]:
         "`MultiSimulation` (`benchmarks/bench_multi.py`). A tick is one step of every "
         "active robot; medians over seeds (reached and deadlocks: sums).",
         "",
-        md_table(
-            ["robots", "ticks", "robot steps", "wall s", "ticks / s", "robot steps / s",
-             "planning s", "planning share", "plans", "ms / plan", "goals reached",
-             "conflicts", "deadlocks resolved / found"],
-            rows,
-        ),
+        md_table(list(FLEET_COLUMNS), rows),
         "",
         "Growth with the number of robots K (least-squares log-log slope over the rows): "
         f"planning time ∝ K^{fl['planning_slope']:.2f}, wall time ∝ K^{fl['wall_slope']:.2f}.",

@@ -261,3 +261,20 @@ def test_authors_multi_robot_file_runs_to_the_end(path: Path) -> None:
     assert res.report.ticks < cap
     for r in s.robots:
         assert reached(res, r.id), (r.id, [g.failure for g in res.runs[r.id].report.goals])
+
+
+def test_a_goal_that_hits_its_step_limit_is_still_reported() -> None:
+    """Every goal of every robot has a report, also one that ends at its step limit
+    (a one-robot MultiSimulation: the run's own tick bound must not cut it first)."""
+    from snamo.sim.multi import MultiSimulation
+
+    s = corridor_swap(CoordinationSettings(evade=False))
+    one = replace(s, robots=s.robots[:1])
+    for scenario in (s, one):
+        opts = SimOptions(max_steps_per_goal=60, max_plans_per_goal=500, diagnose=False)
+        res = MultiSimulation(scenario, None, 0, opts).run()
+        for r in scenario.robots:
+            goals = res.runs[r.id].report.goals
+            assert len(goals) == len(r.goals)
+            assert all(g.reached or g.failure for g in goals)
+            assert all(g.steps <= 60 for g in goals)

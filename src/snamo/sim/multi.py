@@ -810,10 +810,17 @@ class MultiSimulation:
         for a in self.agents:
             a.new_report()
             self._machines[a.id] = self._agent_machine(a, None)
-        limit = sum(
+        # Every goal ends by itself (reached, failed, or its step or plan limit: a wait is a
+        # step), and a parked robot only steps aside while another one waits for it; so the
+        # run ends well before this bound. Reaching it is a bug, said loudly.
+        limit = 1000 + 2 * sum(
             a.options.max_steps_per_goal * max(1, len(a.scenario.robot.goals)) for a in self.agents
         )
-        while any(m is not None for m in self._machines.values()) and self.tick < limit:
+        while any(m is not None for m in self._machines.values()):
+            if self.tick >= limit:
+                alive = sorted(i for i, m in self._machines.items() if m is not None)
+                msg = f"internal error: {', '.join(alive)} still running after {limit} ticks"
+                raise RuntimeError(msg)
             for a in self.agents:
                 m = self._machines.get(a.id)
                 if m is None:
