@@ -178,6 +178,7 @@ class Coordinator:
         self._yield_tried: dict[tuple[str, str], tuple[tuple[str, Pose], ...]] = {}
         self._open_poses: dict[frozenset[str], tuple[tuple[str, Pose], ...]] = {}
         self._nav: dict[str, Planner] = {}
+        self._discs: dict[tuple[str, float, float], Polygon] = {}
         self._cache: dict[str, tuple[tuple[Any, ...], _Forecast]] = {}
 
     # -- bookkeeping ------------------------------------------------------------------------
@@ -346,7 +347,10 @@ class Coordinator:
         for b in self.sim.agents:
             if b is a or not (b.id in avoid or self.state[b.id].parked):
                 continue
-            disc = _disc(b.pose.x, b.pose.y, b.radius + margin)
+            key = (b.id, b.pose.x, b.pose.y)
+            disc = self._discs.get(key)
+            if disc is None:  # one polygon per robot pose: failed plans are then recognised
+                disc = self._discs[key] = _disc(b.pose.x, b.pose.y, b.radius + margin)
             k.set_obstacle(
                 KnownObstacle(ROBOT_PREFIX + b.id, disc, "robot", complete=True, blacklisted=True)
             )

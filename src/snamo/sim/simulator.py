@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Generator
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any
 
 import shapely
@@ -22,7 +22,7 @@ from shapely.geometry import Polygon
 
 from snamo.geometry import CONTACT_TOL, Pose, wrap_angle
 from snamo.planners import Planner, make_planner
-from snamo.planners.plan import Kind, Plan
+from snamo.planners.plan import Kind, Plan, PlanStats
 from snamo.planners.social import TabooLayer
 from snamo.scenario.model import CoordinationSettings, Scenario
 from snamo.sim import promises
@@ -34,6 +34,7 @@ from snamo.sim.trace import PlanRecord, Step, Trace
 from snamo.sim.validity import (
     VALIDITY_SLACK,
     Exec,
+    FailedGoals,
     FailedLooks,
     invalid_reason,
     movability,
@@ -146,6 +147,7 @@ class Simulation:
         self._snap_version = -1
         self._snap: dict[str, KnownObstacle] = {}
         self._looks = FailedLooks(self.step_length)
+        self._failed = FailedGoals()
         #: Wall time spent per activity (seconds), for benchmarks.
         self.timings = {"planning": 0.0, "sensing": 0.0, "safety": 0.0, "validity": 0.0}
         #: Several robots: the coordinator consulted before every step (None: one robot).
@@ -331,7 +333,13 @@ class Simulation:
         knowledge (e.g. with other robots as obstacles); ``planner``: another planner."""
         t0 = time.perf_counter()
         k = self.knowledge if knowledge is None else knowledge
-        plan = (planner or self.planner).make_plan(k, self.pose, goal)
+        failed = self._failed.known(goal, self.pose, k) if planner is None else None
+        if failed is not None:  # nothing new since this goal's last "no plan": the same answer
+            plan = replace(failed, stats=PlanStats())
+        else:
+            plan = (planner or self.planner).make_plan(k, self.pose, goal)
+            if planner is None:
+                self._failed.record(goal, self.pose, k, plan)
         self.timings["planning"] += time.perf_counter() - t0
         return self.exec_of(plan, goal_index, why, g, k)
 

@@ -113,10 +113,10 @@ class FailedGoals:
     :meth:`known` answers such a re-plan at once with the plan that failed. A plan
     that ran out of time is not recorded (more time could find one).
 
-    Where to call it (``Simulation._plan_once``, for the lead): before
-    ``planner.make_plan``, ``plan = self._failed.known(goal, self.pose, knowledge)``
-    and plan only if it is None; after, ``self._failed.record(goal, self.pose,
-    knowledge, plan)``. One instance per robot (its own goals and knowledge).
+    ``Simulation._plan_once`` asks it before planning and records every answer; one
+    instance per robot (its own goals and knowledge). With one robot a failed plan
+    ends the goal, so it serves the diagnosis and, with several robots, the re-plans
+    of a robot waiting for others (their discs are the same polygons while they stay).
     """
 
     def __init__(self) -> None:
