@@ -405,3 +405,12 @@ def test_cli_show_bad_options(tmp_path: Path) -> None:
     assert res.exit_code == 2 and "png" in res.output
     res = runner.invoke(app, ["show", "-o", str(tmp_path / "x.png"), "--dpi", "0"])
     assert res.exit_code == 2
+
+
+def test_show_refuses_a_picture_too_small_or_too_large(tmp_path: Path) -> None:
+    """A 40 px picture crashed the font renderer (exit 1); now a clear error, exit 2."""
+    for dpi, size in (("20", "2"), ("1000", "50")):
+        args = ["show", "-o", str(tmp_path / "x.png"), "--dpi", dpi, "--size", size]
+        res = runner.invoke(app, args)
+        assert res.exit_code == 2, res.output
+        assert "px on its longer side" in res.output

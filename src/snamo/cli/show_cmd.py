@@ -47,6 +47,11 @@ def show(
     """
     if dpi <= 0 or not 0.5 <= size <= 100.0:
         raise BadInput(f"--dpi must be positive and --size within 0.5..100 in (got {dpi}, {size})")
+    if not 100 <= dpi * size <= 20_000:
+        raise BadInput(
+            f"--dpi x --size gives a picture {dpi * size:g} px on its longer side: it must be "
+            "100 to 20000 px (smaller leaves no room for text, larger is too big to draw)"
+        )
     if output.suffix.lower() != ".png":
         raise BadInput(f"--output must be a .png file (got {output})")
     output_file(output, "--output")
