@@ -651,8 +651,9 @@ def scaling_section(sc: dict[str, Any]) -> list[str]:
         for r in sc["rows"]
     ]
     lines += [
-        "`benchmarks/bench_scaling.py`: generated worlds (`snamo generate --rooms R "
-        "--obstacles N --size WxH --seed S`), the robot knowing only the walls, whole runs "
+        "`benchmarks/bench_scaling.py`: generated worlds (the rows' rooms, obstacles, size "
+        "and seed, e.g. `snamo generate --rooms 16 --obstacles 200 --size 50x40 --seed 0 -o w/`), "
+        "the robot knowing only the walls, whole runs "
         "(every goal). *before*: `incremental=False` (every planning call from scratch); "
         "*after*: the default (goal cost fields repaired across calls, push step checks "
         "kept while nothing near them changed), same world, same process. Planning CPU s: "
