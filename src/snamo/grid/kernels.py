@@ -506,16 +506,8 @@ def window_min_kernel(field, xs, ys, radius, out):
     """``out[i]`` = min of ``field`` over the cells within ``radius`` (Chebyshev) of
     ``(xs[i], ys[i])``, the window clipped to the grid (= ``minimum_filter`` with
     ``mode="nearest"`` at those cells), without a grid-sized array."""
-    ny, nx = field.shape
     for i in range(xs.shape[0]):
-        x, y = xs[i], ys[i]
-        m = math.inf
-        for yy in range(max(y - radius, 0), min(y + radius, ny - 1) + 1):
-            for xx in range(max(x - radius, 0), min(x + radius, nx - 1) + 1):
-                v = field[yy, xx]
-                if v < m:
-                    m = v
-        out[i] = m
+        out[i] = window_min_at(field, xs[i], ys[i], radius)
 
 
 @njit(cache=True)
