@@ -219,33 +219,26 @@ def goal_table(report: Report, title: str) -> Table:
         t.add_column(head, justify="right" if right else "left", no_wrap=True)
     goals = [g for g in _list(report.get("goals")) if isinstance(g, Mapping)]
     for g in goals:
-        t.add_row(
-            _goal_no(g),
-            "[green]yes[/]" if g.get("reached") else "[red]no[/]",
-            _num(g.get("transit_length"), ".2f"),
-            _num(g.get("push_length"), ".2f"),
-            _int(g.get("pushes")),
-            _int(g.get("taboo_intrusions")),
-            _int(g.get("observations")),
-            _int(g.get("replans")),
-            _num(g.get("planning_time_s"), ".3f"),
-            _int(g.get("steps")),
-        )
+        reached = "[green]yes[/]" if g.get("reached") else "[red]no[/]"
+        t.add_row(_goal_no(g), reached, *_goal_cells(g))
     tot = _map(report.get("totals"))
-    t.add_row(
-        "all",
-        f"{_int(tot.get('reached'))}/{_int(tot.get('goals', len(goals)))}",
-        _num(tot.get("transit_length"), ".2f"),
-        _num(tot.get("push_length"), ".2f"),
-        _int(tot.get("pushes")),
-        _int(tot.get("taboo_intrusions")),
-        _int(tot.get("observations")),
-        _int(tot.get("replans")),
-        _num(tot.get("planning_time_s"), ".3f"),
-        _int(tot.get("steps")),
-        style="bold",
-    )
+    reached = f"{_int(tot.get('reached'))}/{_int(tot.get('goals', len(goals)))}"
+    t.add_row("all", reached, *_goal_cells(tot), style="bold")
     return t
+
+
+def _goal_cells(d: Mapping[str, Any]) -> list[str]:
+    """The figures of a goal row, or of the totals row (the same keys)."""
+    return [
+        _num(d.get("transit_length"), ".2f"),
+        _num(d.get("push_length"), ".2f"),
+        _int(d.get("pushes")),
+        _int(d.get("taboo_intrusions")),
+        _int(d.get("observations")),
+        _int(d.get("replans")),
+        _num(d.get("planning_time_s"), ".3f"),
+        _int(d.get("steps")),
+    ]
 
 
 def goal_notes(report: Report, prefix: str = "") -> list[str]:
