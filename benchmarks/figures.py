@@ -32,7 +32,6 @@ class FiguresError(ValueError):
     """The README has no (or a broken) figures block, or the JSON lacks a figure."""
 
 
-
 def _misses(snamo: dict[str, Any]) -> list[str]:
     """Why S-NAMO misses goals, from the study's failure classes (docs/report.md)."""
     fc = snamo.get("failure_classes") or {}
@@ -47,6 +46,7 @@ def _misses(snamo: dict[str, Any]) -> list[str]:
         "`needs_more_moves`: no plan moves a single obstacle even under NAMO's rules,",
         "`knowledge`: a plan exists in the true world but not in what the robot knew.",
     ]
+
 
 def _row(rows: list[dict[str, Any]], **match: str) -> dict[str, Any]:
     for r in rows:

@@ -105,6 +105,11 @@ _F32_DOWN = 1.0 - 2.0**-22
 #: A repaired field's costs are lowered by this factor (a few float32 ulps): its sums
 #: run in another order than a fresh field's, whose values it must not exceed.
 _REPAIR_DOWN = 1.0 - 2.0**-20
+#: A cell whose cost stayed valid is only lowered by a repair for a real improvement,
+#: below its cost by more than rounding (2**-19 of it: 0.1 mm at 50 m), not for the
+#: rounding gap between two sums of equal-cost paths (lowering by that would ripple
+#: through every cell behind it, equal-cost paths being everywhere on a grid).
+_REPAIR_REAL = 1.0 - 2.0**-19
 
 
 @njit(cache=True)
@@ -524,6 +529,48 @@ def window_min_at(field, x, y, radius):
     return m
 
 
+@njit(cache=True)
+def action_bounds_kernel(
+    robot_field, goal_field, qx, qy, ux, uy, step, kmax, xmin, ymin, res,
+    gx, gy, push_cost, start_offset, slack, cap, out,
+):  # fmt: skip
+    """Admissible lower bounds of the plans of many actions, from two cost fields.
+
+    Action ``i`` approaches ``(qx[i], qy[i])`` and pushes along ``(ux[i], uy[i])``
+    in steps ``k * step[i]``, ``k = 1..kmax[i]``. Its plans cost at least
+    ``c1 + push_cost * k * step + c3`` where ``c1 >= start_offset + min`` of the field
+    from the robot over the 5x5 cells around ``q`` (the cell ``c1`` attaches to is
+    among them) and ``c3 >= max(|q_sim - goal|, min of goal_field over the 5x5 cells
+    around q_sim - slack)`` (the goal field is made without every candidate). A step
+    whose window is unreachable ends no plan. ``out[i]`` is the least bound over the
+    steps, or inf; steps stop once ``c1 + push`` alone reaches ``cap`` (a bound at
+    or above ``cap`` prunes the action anyway, so ``out[i] >= cap`` is all it says).
+    """
+    ny, nx = robot_field.shape
+    for i in range(qx.shape[0]):
+        fx = min(max((qx[i] - xmin) / res, 0.0), nx - 1.0)
+        fy = min(max((qy[i] - ymin) / res, 0.0), ny - 1.0)
+        c1 = start_offset + window_min_at(robot_field, math.floor(fx), math.floor(fy), 2)
+        best = math.inf
+        if c1 < cap:
+            for k in range(1, kmax[i] + 1):
+                dist = k * step[i]
+                push = push_cost * dist
+                if c1 + push >= min(best, cap):
+                    break  # later steps only cost more
+                sx = qx[i] + ux[i] * dist
+                sy = qy[i] + uy[i] * dist
+                fx = min(max((sx - xmin) / res, 0.0), nx - 1.0)
+                fy = min(max((sy - ymin) / res, 0.0), ny - 1.0)
+                lb = window_min_at(goal_field, math.floor(fx), math.floor(fy), 2)
+                if lb == math.inf:
+                    continue
+                c3 = max(math.hypot(sx - gx, sy - gy), lb - slack)
+                if c1 + push + c3 < best:
+                    best = c1 + push + c3
+        out[i] = best
+
+
 # ----------------------------------------------------------------------------------------
 # Cost field repair (incremental re-planning)
 #
@@ -620,7 +667,9 @@ def repair_field_kernel(occ, field, changed, res, max_work):
     cell) and invalidates a cell when no valid neighbour ``u`` with a move allowed in
     ``occ`` supports it (``f[u] + step <= f[v]`` up to rounding). Phase 2 sets them to
     inf and runs one Dijkstra seeded from every valid cell next to an invalidated or
-    freed cell, relaxing only improvements. Returns the number of heap pops, or -1 when
+    freed cell, relaxing only improvements (of a cell that stayed valid, only real
+    ones, by more than ``2**-19`` of its cost: its value may then stay above a fresh
+    field's by up to that, 0.1 mm at 50 m). Returns the number of heap pops, or -1 when
     ``max_work`` pops did not suffice, or phase 1 needed more than half of them (a
     big change: give up early); ``field`` is then half repaired: discard it.
     """
@@ -630,7 +679,7 @@ def repair_field_kernel(occ, field, changed, res, max_work):
     f = field
     steps = (res, res, res, res, res * SQRT2, res * SQRT2, res * SQRT2, res * SQRT2)
     offs = (1, nx, -1, -nx, nx + 1, nx - 1, -nx - 1, 1 - nx)
-    mark = np.zeros(n, np.uint8)  # 1: invalid, 2: checked valid, 4: freed
+    mark = np.zeros(n, np.uint8)  # 1: invalid, 2: checked valid, 4: freed, 8: lowered
     hk = np.empty(1024, np.float64)
     hc = np.empty(1024, np.int64)
     size = 0
@@ -739,6 +788,9 @@ def repair_field_kernel(occ, field, changed, res, max_work):
             ng = g + steps[d]
             v = _lowered32(ng)
             if v < f[nb]:
+                if mark[nb] & 13 == 0 and ng >= f[nb] * _REPAIR_REAL:
+                    continue  # a cell that kept its cost: not a real improvement
+                mark[nb] |= 8
                 f[nb] = v
                 hk, hc = _heap_push(hk, hc, size, ng, nb)
                 size += 1

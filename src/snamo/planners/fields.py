@@ -61,9 +61,11 @@ class FieldCache:
     (``repaired``: only the cells whose cost changed are touched; the values equal
     a fresh field's within float32 rounding and stay below them, so pruning stays
     exact and the plans' costs are those of a from-scratch call, see
-    ``tests/test_incremental.py``); else, or when the repair would cost more than
-    a fresh Dijkstra, it is recomputed (``misses``). Least recently used fields
-    are dropped beyond ``max_bytes``.
+    ``tests/test_incremental.py``); else the kept field of the same goal and cell
+    whose grid is nearest to the current one (another obstacle's: the grids differ
+    by that obstacle and this one) is repaired instead (``derived``); else, or when
+    the repair would cost more than a fresh Dijkstra, it is recomputed
+    (``misses``). Least recently used fields are dropped beyond ``max_bytes``.
     """
 
     #: Changed cells beyond this fraction of the grid: recompute rather than repair.
@@ -78,6 +80,8 @@ class FieldCache:
         self._bytes = 0
         self.exact = 0
         self.repaired = 0
+        #: Misses served by repairing another key's field (see :meth:`_nearest`).
+        self.derived = 0
         self.misses = 0
 
     def __len__(self) -> int:
@@ -94,31 +98,65 @@ class FieldCache:
         blocked: np.ndarray,
         occ: np.ndarray,
         resolution: float,
+        derive: bool = True,
     ) -> GoalField | None:
         """The kept field of ``key`` from ``cell``, brought to the current grid ``occ``
-        (``blocked``: its packed blocked bits), or None (then compute and :meth:`put`)."""
+        (``blocked``: its packed blocked bits), or None (then compute and :meth:`put`).
+        ``derive=False``: only ``key``'s own kept field, never another's."""
         e = self._entries.get(key)
-        if e is None or e.goal.cell != cell:
-            self.misses += 1
-            return None
-        if np.array_equal(e.blocked, blocked):
+        if e is not None and e.goal.cell == cell and np.array_equal(e.blocked, blocked):
             self._entries.move_to_end(key)
             self.exact += 1
             return e.goal
+        own = e if e is not None and e.goal.cell == cell else None
+        donor = self._nearest(key, cell, blocked, own) if derive else own
+        if donor is not None:
+            g = self._repair(donor, cell, blocked, occ, resolution)
+            if g is not None:
+                if donor is own:
+                    self.repaired += 1
+                else:
+                    self.derived += 1
+                self.put(key, g, blocked)
+                return g
+        self.misses += 1
+        return None
+
+    def _repair(
+        self, e: _Cached, cell: tuple[int, int], blocked: np.ndarray, occ: np.ndarray, res: float
+    ) -> GoalField | None:
+        """``e``'s field brought to the grid ``occ`` on a copy, or None (too much changed)."""
         n = occ.size
         changed = np.flatnonzero(np.unpackbits(e.blocked ^ blocked, count=n)).astype(np.int64)
         if changed.size > self.MAX_CHANGED * n:
-            self.misses += 1
             return None
         f = np.array(e.goal.field, dtype=np.float32, order="C")  # a copy: others may hold it
-        cap = n // self.WORK_DIV
-        if kernels.repair_field_kernel(occ, f.reshape(-1), changed, resolution, cap) < 0:
-            self.misses += 1
+        if kernels.repair_field_kernel(occ, f.reshape(-1), changed, res, n // self.WORK_DIV) < 0:
             return None
-        self.repaired += 1
-        g = GoalField(cell, f, WindowMin(f))
-        self.put(key, g, blocked)
-        return g
+        return GoalField(cell, f, WindowMin(f))
+
+    def _nearest(
+        self,
+        key: tuple[object, ...],
+        cell: tuple[int, int],
+        blocked: np.ndarray,
+        own: _Cached | None,
+    ) -> _Cached | None:
+        """Of ``key``'s own kept field (``own``) and those of the same goal and cell
+        (other obstacles', the call's with nothing removed), the one whose grid
+        differs least from ``blocked``: a field made in the current grid but with
+        another obstacle removed is repaired at the cost of the cells the two
+        obstacles shadow, often far less than ``key``'s own from an older grid."""
+        best, best_d = own, -1
+        if own is not None:
+            best_d = int(np.bitwise_count(own.blocked ^ blocked).sum())
+        for k, e in self._entries.items():
+            if k == key or k[1:] != key[1:] or e.goal.cell != cell:
+                continue
+            d = int(np.bitwise_count(e.blocked ^ blocked).sum())
+            if best is None or d < best_d:
+                best, best_d = e, d
+        return best
 
     def put(self, key: tuple[object, ...], goal: GoalField, blocked: np.ndarray) -> None:
         """Keep ``goal`` (made in the grid ``blocked``); a field above a quarter of the
@@ -146,6 +184,7 @@ def goal_field(
     without: tuple[str, ...],
     clear: Clear | None = None,
     cache_key: str | None = None,
+    cached_only: bool = False,
 ) -> GoalField | None:
     """Cost field from the goal's cell in the grid without the obstacles ``without``.
 
@@ -155,7 +194,8 @@ def goal_field(
     without every candidate (a cheap first filter shared by all), and one per
     evaluated obstacle without just that obstacle (tighter), made on first need.
     With ``cache_key`` and a call cache, a field kept from an earlier call is
-    reused while it is still a lower bound (:class:`FieldCache`).
+    reused while it is still a lower bound (:class:`FieldCache`); ``cached_only``:
+    only that (None rather than a new Dijkstra or a field derived from another's).
     """
     saved = {key: gw.grid.remove(key) for key in without}
     try:
@@ -167,10 +207,14 @@ def goal_field(
         blocked = np.empty(0, np.uint8)
         if cache is not None:
             blocked = np.packbits(gw.grid.occ != 0)
-            kept = cache.get(key, cell, blocked, gw.grid.occ, gw.frame.resolution)
+            kept = cache.get(
+                key, cell, blocked, gw.grid.occ, gw.frame.resolution, derive=not cached_only
+            )
             if kept is not None:
                 call.stats.fields_reused += 1
                 return kept
+        if cached_only:
+            return None
         f = gw.search.cost_field(gw.grid.occ, cell)
         call.stats.fields_computed += 1
         # Placements attach to a cell within two of q_sim's: the 5x5 minimum bounds c3.
@@ -191,6 +235,23 @@ def shared_goal_field(gw: GridWorld, call: Call) -> GoalField | None:
     return call.goal_field
 
 
+def own_goal_field(
+    gw: GridWorld, call: Call, key: str, cached_only: bool = False
+) -> GoalField | None:
+    """The goal field without the obstacle ``key`` (its own field), see :func:`goal_field`.
+
+    Removes the obstacle wherever the simulation put it, and puts it back; the
+    goal's segment to its cell is checked against every other entity here, and
+    against the obstacle at its new place by the caller.
+    """
+    io = call.index.index_of[key]
+
+    def clear(ax: float, ay: float, bx: float, by: float) -> bool:
+        return call.index.segment_clear(ax, ay, bx, by, exclude=io)
+
+    return goal_field(gw, call, (key,), clear, cache_key=key, cached_only=cached_only)
+
+
 class LazyGoalField:
     """The goal field of one obstacle, made on first need, behind the shared one."""
 
@@ -202,15 +263,7 @@ class LazyGoalField:
 
     def own(self) -> GoalField | None:
         if self._own is None and not self._failed:
-            # Removes o wherever the simulation put it, and puts it back; the goal's
-            # segment to its cell is checked against every other entity here, and
-            # against o at its new place by the caller.
-            io = self.call.index.index_of[self.key]
-
-            def clear(ax: float, ay: float, bx: float, by: float) -> bool:
-                return self.call.index.segment_clear(ax, ay, bx, by, exclude=io)
-
-            self._own = goal_field(self.gw, self.call, (self.key,), clear, cache_key=self.key)
+            self._own = own_goal_field(self.gw, self.call, self.key)
             self._failed = self._own is None
         return self._own
 

@@ -23,12 +23,21 @@ import shapely
 from shapely.geometry import Polygon
 
 from snamo.geometry import CONTACT_TOL, Pose
+from snamo.grid import kernels
 from snamo.grid.search import GridPath, WindowMin, inf_field
 from snamo.planners.actions import affordable_actions, ccw_vertices
 from snamo.planners.call import Call
 from snamo.planners.config import PlannerConfig, RobotModel
 from snamo.planners.context import OBST, ExactIndex, GridWorld, euclid
-from snamo.planners.fields import FieldCache, LazyGoalField, Leg, shared_goal_field
+from snamo.planners.fields import (
+    SHARED_SLACK_CELLS,
+    FieldCache,
+    LazyGoalField,
+    Leg,
+    goal_field,
+    own_goal_field,
+    shared_goal_field,
+)
 from snamo.planners.opening import OpeningCheck
 from snamo.planners.plan import Action, Kind, Plan, PlanStats
 from snamo.planners.social import TabooLayer, compute_c0_c1, get_last_look_q
@@ -58,6 +67,7 @@ class PushStep(NamedTuple):
     not_taboo: bool  # not-in-taboo of the footprint after the step
     social: float  # social_weight x placement cost of that footprint (0 when off)
 
+
 class PushBatch(NamedTuple):
     """Consecutive unit steps of an action, as arrays (the fields of :class:`PushStep`)."""
 
@@ -71,6 +81,8 @@ class PushBatch(NamedTuple):
 #: Margin of the vectorised pre-pass over a batch of push steps (metres): a step
 #: within it of a bound goes through the exact loop body, which decides.
 _MARGIN = 1e-7
+#: Subtracted from the field keys of list E (float rounding of the fields and steps).
+_BOUND_EPS = 1e-6
 
 #: What the planner calls when no one-move plan exists (the two-move extension).
 Fallback = Callable[["WuLevihnPlanner", Call], None]
@@ -208,9 +220,7 @@ class WuLevihnPlanner:
         from snamo.social import SocialCostLayer, SocialCostParams, static_polygons
 
         if self._social is None:
-            self._social = SocialCostLayer(
-                self.gw.frame, SocialCostParams(**self._social_settings)
-            )
+            self._social = SocialCostLayer(self.gw.frame, SocialCostParams(**self._social_settings))
         changed = self._social.update(
             static_polygons(knowledge, lambda o: self.movability(knowledge, o))
         )
@@ -271,14 +281,31 @@ class WuLevihnPlanner:
             o for o in k.obstacles.values() if o.id not in call.exclude and self.is_candidate(k, o)
         ]
         call.candidate_keys = tuple(OBST + o.id for o in candidates)
-        E = [(self._lower_bound(call, o), order, o.id) for order, o in enumerate(candidates)]
+        keys = [self._lower_bound(call, o) for o in candidates]
+        if cfg.obstacle_ordering and candidates:
+            fields = self._field_bounds(call, candidates)
+            keys = [max(a, b) for a, b in zip(keys, fields, strict=True)]
+        E = [(key, i, o.id) for i, (key, o) in enumerate(zip(keys, candidates, strict=True))]
+        call.stats.obstacles_pruned = sum(1 for key in keys if key >= call.p_opt.cost)
         heapq.heapify(E)
+        if self.field_cache is not None and E:
+            # The goal field with nothing removed, in this call's grid: the nearest
+            # kept field to derive each obstacle's own from (FieldCache._nearest).
+            goal_field(self.gw, call, (), cache_key="")
+        refined: set[str] = set()
         while E:
             if call.out_of_time():
                 return
-            bound, _, oid = E[0]
+            bound, order, oid = E[0]
             if cfg.obstacle_ordering and bound >= call.p_opt.cost:
                 return  # no remaining candidate can beat p_opt
+            if cfg.obstacle_ordering and oid not in refined:
+                # A tighter key from o's own kept goal field: back into E if it grew.
+                refined.add(oid)
+                own = self._own_bound(call, k.obstacles[oid])
+                if own is not None and own > bound:
+                    heapq.heapreplace(E, (own, order, oid))
+                    continue
             heapq.heappop(E)
             p = self.make_plan_for_obstacle(call, k.obstacles[oid])
             call.stats.obstacles_evaluated += 1
@@ -297,6 +324,70 @@ class WuLevihnPlanner:
         return min(
             euclid(call.q_r.xy, a.q_manip.xy) + euclid(a.q_manip.xy, call.q_goal.xy) for a in acts
         )
+
+    def _field_bounds(self, call: Call, candidates: list[KnownObstacle]) -> list[float]:
+        """Keys of list E from the call's cost fields, tighter than :meth:`_lower_bound`.
+
+        Per obstacle, the least over its actions and push steps of ``c1 + push + c3``'s
+        lower bounds: ``c1`` from the field from ``q_r``, ``c3`` from the shared goal
+        field without every candidate, the very bounds that prune the steps of
+        :meth:`_simulate` (:func:`~snamo.grid.kernels.action_bounds_kernel`). An
+        obstacle none of whose steps both reaches and leads to the goal gets inf:
+        when every key is inf (or above the transit plan), no one-move plan exists
+        and the iteration ends before simulating a single push.
+        """
+        shared = shared_goal_field(self.gw, call) if call.start_cell is not None else None
+        if shared is None:
+            return [math.inf] * len(candidates)
+        rows = [self._action_rows(call, o) for o in candidates]
+        owner = np.repeat(np.arange(len(candidates)), [len(r) for r in rows])
+        b = self._action_bounds(call, np.concatenate(rows), shared.field, self._shared_slack)
+        out = np.full(len(candidates), np.inf)
+        np.minimum.at(out, owner, b)
+        return out.tolist()
+
+    def _own_bound(self, call: Call, o: KnownObstacle) -> float | None:
+        """The key of ``o`` from its own goal field (without just ``o``: much tighter
+        than the shared one), when a field kept from an earlier call gives it without
+        a new Dijkstra (``incremental``); else None."""
+        if self.field_cache is None or call.start_cell is None or call.exclude:
+            return None
+        own = own_goal_field(self.gw, call, OBST + o.id, cached_only=True)
+        if own is None:
+            return None
+        return float(self._action_bounds(call, self._action_rows(call, o), own.field, 0.0).min())
+
+    def _action_rows(self, call: Call, o: KnownObstacle) -> np.ndarray:
+        """``(q_manip x, y, direction x, y, step, k_max)`` of each affordable action of ``o``."""
+        cfg, r = self.config, self.robot.radius
+        allow_pull = not call.knowledge.push_only(o)
+        rows = []
+        for a in affordable_actions(o, r, cfg.manip_clearance, cfg.push_step, allow_pull):
+            ux, uy = a.direction
+            k_max = max(1, int(self._max_push / math.hypot(ux * a.step, uy * a.step)))
+            rows.append((a.q_manip.x, a.q_manip.y, ux, uy, a.step, k_max))
+        return np.array(rows, dtype=np.float64).reshape(-1, 6)
+
+    @property
+    def _shared_slack(self) -> float:
+        return SHARED_SLACK_CELLS * self.gw.frame.resolution
+
+    def _action_bounds(
+        self, call: Call, rows: np.ndarray, goal: np.ndarray, slack: float
+    ) -> np.ndarray:
+        """Lower bounds of the plans of each action of ``rows`` (``goal``: a goal field,
+        ``slack``: how far its goal cell may be from c3's, see
+        :class:`~snamo.planners.fields.LazyGoalField`), less a float margin: a key must
+        never exceed the cost of a plan it stands for."""
+        assert call.robot_field is not None
+        f, cfg = self.gw.frame, self.config
+        out = np.empty(len(rows), dtype=np.float64)
+        kernels.action_bounds_kernel(
+            call.robot_field, goal, *(np.ascontiguousarray(rows[:, j]) for j in range(5)),
+            rows[:, 5].astype(np.int64), f.xmin, f.ymin, f.resolution, call.q_goal.x,
+            call.q_goal.y, cfg.push_cost, call.start_offset, slack, call.p_opt.cost, out,
+        )  # fmt: skip
+        return out - _BOUND_EPS
 
     # -- make-plan-for-obstacle -----------------------------------------------------------
     def make_plan_for_obstacle(self, call: Call, o: KnownObstacle) -> Plan:
