@@ -630,6 +630,14 @@ def scaling_section(sc: dict[str, Any]) -> list[str]:
     note = skipped(sc)
     if note:
         return [*lines, note, ""]
+    rerun = sc.get("rerun")
+    if rerun:
+        lines += [
+            f"*This section was re-run on its own on {rerun['date']}, commit "
+            f"{rerun['commit']} (`python benchmarks/run_all.py --only scaling`): the "
+            "other sections are from the full run of the header.*",
+            "",
+        ]
 
     def reasons(r: dict[str, Any]) -> str:
         return ", ".join(f"{k} {n}" for k, n in r["replan_reasons"].items()) or "-"

@@ -1,6 +1,7 @@
 """Run every benchmark and write the report ``docs/benchmarks.md``.
 
-Run ``python benchmarks/run_all.py [--quick] [--out FILE.md]``.
+Run ``python benchmarks/run_all.py [--quick] [--out FILE.md] [--only scaling]``
+(``--only``: re-run one stage into the existing report, see :func:`rerun_only`).
 
 1. grid search: the numba A* and Dijkstra against the plain-Python reference
    (``bench_search.py``);
@@ -304,6 +305,43 @@ def plots(planner_rows: list[dict[str, Any]], folder: Path) -> list[str]:
     return names
 
 
+def rerun_only(stage: str, quick: bool, out: Path) -> int:
+    """``--only scaling``: re-run that stage, replace its section of ``out`` (from its
+    heading to the next) and its key of the JSON beside it, noting the date and commit."""
+    js = out.with_suffix(".json")
+    if not out.is_file() or not js.is_file():
+        print(f"run_all.py: --only needs an existing report: {out} or {js} is missing")
+        return 2
+    data = json.loads(js.read_text())
+    res = run_scaling(quick)
+    res["rerun"] = {"date": time.strftime("%Y-%m-%d"), "commit": git_commit(), "quick": quick}
+    data[stage] = res
+    section = R.scaling_section(res)
+    text = out.read_text(encoding="utf-8").split("\n")
+    head = section[0]
+    if head not in text:
+        print(f"run_all.py: {out} has no section {head!r} to replace")
+        return 2
+    i = text.index(head)
+    j = next((k for k in range(i + 1, len(text)) if text[k].startswith("## ")), len(text))
+    body = [*text[:i], *section, *text[j:]]
+    out.write_text("\n".join(body).rstrip("\n") + "\n", encoding="utf-8")
+    js.write_text(json.dumps(data, indent=2, default=str) + "\n")
+    print(f"wrote the {stage} section of {out}")
+    return 0
+
+
+def git_commit() -> str:
+    """The checked-out commit (short), or "unknown" outside a git checkout."""
+    try:
+        r = subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"], cwd=HERE, capture_output=True, text=True
+        )
+    except OSError:
+        return "unknown"
+    return r.stdout.strip() or "unknown"
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="CI mode: seconds per benchmark")
@@ -313,8 +351,16 @@ def main(argv: list[str] | None = None) -> int:
         default=None,
         help="report to write (default: docs/benchmarks.md; with --quick, a temporary folder)",
     )
+    ap.add_argument(
+        "--only",
+        choices=["scaling"],
+        help="re-run one stage and put its section and figures into the existing report"
+        " (its other sections, from their own run, are kept as they are)",
+    )
     args = ap.parse_args(argv)
     quick = args.quick
+    if args.only:
+        return rerun_only(args.only, quick, args.out or HERE.parent / "docs" / "benchmarks.md")
     if args.out is None:
         args.out = (
             Path(tempfile.mkdtemp(prefix="snamo-bench-quick-")) / "benchmarks.md"
