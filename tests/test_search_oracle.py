@@ -106,6 +106,28 @@ def test_astar_matches_references(q) -> None:
     assert len(ref_path) >= 1
 
 
+@settings(max_examples=200, deadline=None)
+@given(queries(), st.floats(0.0, 1.5), st.booleans())
+def test_astar_within_a_cost_bound(q, frac: float, with_field: bool) -> None:
+    """``max_cost``: the same path when it costs at most that, else none (the
+    reference's cost decides), with the octile heuristic or a cost field."""
+    occ, start, goal = q
+    ny, nx = occ.shape
+    gs = searcher(nx, ny)
+    ref_cost, _ = astar_ref(occ, start, goal)
+    if math.isinf(ref_cost):
+        ref_cost = 10.0 * (nx + ny)
+    bound = frac * ref_cost * RES
+    field = gs.cost_field(occ, goal) if with_field and occ[goal[1], goal[0]] == 0 else None
+    free = gs.astar(occ, start, goal, field)
+    path = gs.astar(occ, start, goal, field, max_cost=bound)
+    if free.found and free.cost <= bound:
+        assert path.found and path.cost == free.cost
+        assert np.array_equal(path.cells, free.cells)
+    else:
+        assert not path.found and path.cells.shape == (0, 2)
+
+
 @st.composite
 def multi_queries(draw: st.DrawFn):
     occ = draw(grids())

@@ -376,8 +376,13 @@ def astar_kernel(
     hscale: float,
     size: int,
     max_exp: int,
+    limit: float,
 ) -> tuple[int, int, int, float, int, np.ndarray]:
     """A* from ``(sx, sy)`` to the nearest free cell among ``goals`` ((k, 2) int64 (ix, iy)).
+
+    ``limit``: no path costing more (cells; inf for none): the search stops when the
+    least key exceeds it (the heuristic being consistent, every path within it would
+    have been found), so a hopeless search costs only the cells within the limit.
 
     ``hfield``: empty for the octile heuristic; else a flat float32 lower bound of the
     cost to the goals (``hscale * hfield`` in cells, inf = unreachable), which must be
@@ -430,7 +435,7 @@ def astar_kernel(
         )  # fmt: skip
         size = 1
     cell, cost, expansions, size, status, _ = _search(
-        occ, hmode, goals, k, bx0, by0, bx1, by1, hfield, hscale, np.inf, state, pos,
+        occ, hmode, goals, k, bx0, by0, bx1, by1, hfield, hscale, limit, state, pos,
         parent, heap, hf, hg, stamp, size, max_exp, np.empty(0, np.float32), 1.0, 0.0,
         np.empty(0, np.int64), np.empty(0), 0,
     )  # fmt: skip

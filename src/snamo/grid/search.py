@@ -332,6 +332,7 @@ class GridSearch:
         multi: bool,
         heuristic: np.ndarray | None,
         deadline: float | None,
+        max_cost: float = math.inf,
     ) -> GridPath:
         if heuristic is None:
             hfield, hscale = _NO_FIELD, 1.0
@@ -339,11 +340,13 @@ class GridSearch:
             hfield, hscale = self._check_field(heuristic), 1.0 / self.frame.resolution
         stamp = self._next_stamp()
         self.calls += 1
+        # a hair above max_cost, in cells (the kernel's keys)
+        limit = max_cost / self.frame.resolution * (1.0 + 1e-12) + 1e-9
 
         def step(size: int, max_exp: int) -> tuple[Any, ...]:
             return kernels.astar_kernel(
                 occ, sx, sy, goals, self._state, self._pos, self._parent, self._heap,
-                self._hf, self._hg, stamp, hfield, hscale, size, max_exp,
+                self._hf, self._hg, stamp, hfield, hscale, size, max_exp, limit,
             )  # fmt: skip
 
         r = self._drive(step, deadline)
@@ -362,8 +365,11 @@ class GridSearch:
         heuristic: np.ndarray | None = None,
         *,
         deadline: float | None = None,
+        max_cost: float = math.inf,
     ) -> GridPath:
-        """Shortest path from ``start`` to ``goal`` (cells ``(ix, iy)``).
+        """Shortest path from ``start`` to ``goal`` (cells ``(ix, iy)``), or none when it
+        would cost more than ``max_cost`` metres (then only the cells within it are
+        searched).
 
         The heuristic is octile, or ``heuristic``: a float ``(ny, nx)`` field of
         lower bounds of the cost to ``goal`` in metres (inf = unreachable), which
@@ -382,7 +388,7 @@ class GridSearch:
         g1 = self._goal1
         g1[0, 0] = gx
         g1[0, 1] = gy
-        return self._run(occ, sx, sy, g1, False, heuristic, deadline)
+        return self._run(occ, sx, sy, g1, False, heuristic, deadline, max_cost)
 
     def astar_multi(
         self,

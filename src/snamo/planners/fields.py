@@ -73,6 +73,8 @@ class FieldCache:
     #: A repair gives up after (grid cells / WORK_DIV) heap pops (a pop costs about
     #: three expansions of a fresh Dijkstra): then the field is recomputed.
     WORK_DIV = 8
+    #: Kept fields tried, nearest first, before a missing field is recomputed.
+    DONORS = 2
 
     def __init__(self, max_bytes: int = 64 << 20) -> None:
         self.max_bytes = max_bytes
@@ -109,8 +111,8 @@ class FieldCache:
             self.exact += 1
             return e.goal
         own = e if e is not None and e.goal.cell == cell else None
-        donor = self._nearest(key, cell, blocked, own) if derive else own
-        if donor is not None:
+        donors = self._nearest(key, cell, blocked, own) if derive else [own] if own else []
+        for donor in donors:
             g = self._repair(donor, cell, blocked, occ, resolution)
             if g is not None:
                 if donor is own:
@@ -141,22 +143,24 @@ class FieldCache:
         cell: tuple[int, int],
         blocked: np.ndarray,
         own: _Cached | None,
-    ) -> _Cached | None:
+    ) -> list[_Cached]:
         """Of ``key``'s own kept field (``own``) and those of the same goal and cell
-        (other obstacles', the call's with nothing removed), the one whose grid
-        differs least from ``blocked``: a field made in the current grid but with
-        another obstacle removed is repaired at the cost of the cells the two
-        obstacles shadow, often far less than ``key``'s own from an older grid."""
-        best, best_d = own, -1
+        (other obstacles', the call's with nothing removed), the :data:`DONORS` whose
+        grids differ least from ``blocked``, nearest first: a field made in the
+        current grid but with another obstacle removed is repaired at the cost of the
+        cells the two obstacles shadow, often far less than ``key``'s own from an
+        older grid (and the fewest changed cells is not always the cheapest repair:
+        one new obstacle in a doorway changes most of a field, so a second donor is
+        tried when the first repair gives up)."""
+        found: list[tuple[int, int, _Cached]] = []
         if own is not None:
-            best_d = int(np.bitwise_count(own.blocked ^ blocked).sum())
-        for k, e in self._entries.items():
+            found.append((int(np.bitwise_count(own.blocked ^ blocked).sum()), 0, own))
+        for i, (k, e) in enumerate(self._entries.items()):
             if k == key or k[1:] != key[1:] or e.goal.cell != cell:
                 continue
-            d = int(np.bitwise_count(e.blocked ^ blocked).sum())
-            if best is None or d < best_d:
-                best, best_d = e, d
-        return best
+            found.append((int(np.bitwise_count(e.blocked ^ blocked).sum()), i + 1, e))
+        found.sort(key=lambda t: (t[0], t[1]))
+        return [e for _, _, e in found[: self.DONORS]]
 
     def put(self, key: tuple[object, ...], goal: GoalField, blocked: np.ndarray) -> None:
         """Keep ``goal`` (made in the grid ``blocked``); a field above a quarter of the

@@ -14,7 +14,7 @@ radius); they are then exactly what a fresh check returns.
 A ``c3`` search (:class:`PathCache`) is kept while the planner's grid freed no
 cell: a grid path that was shortest stays shortest in a grid that blocks more
 cells but none of its own (it is still a path, and no path got shorter), and
-"no path" stays "no path".
+"no path" (within a cost bound) stays so (within that bound or a lower one).
 """
 
 from __future__ import annotations
@@ -189,7 +189,7 @@ class PathCache:
     """
 
     def __init__(self) -> None:
-        self._entries: dict[tuple[object, ...], tuple[BaseGeometry, GridPath, int]] = {}
+        self._entries: dict[tuple[object, ...], tuple[BaseGeometry, GridPath, int, float]] = {}
         self._freed: list[tuple[int, int, int, int, int]] = []
         self._freed_epoch = 0
         self._epoch = 0
@@ -207,16 +207,22 @@ class PathCache:
         self._epoch, self._freed_epoch, self._freed = epoch, freed_epoch, freed
 
     def get(
-        self, key: tuple[object, ...], polygon: BaseGeometry, occ: np.ndarray, resolution: float
+        self,
+        key: tuple[object, ...],
+        polygon: BaseGeometry,
+        occ: np.ndarray,
+        resolution: float,
+        max_cost: float = math.inf,
     ) -> GridPath | None:
         """The kept search of ``key`` (for the obstacle's ``polygon``), if still shortest
-        in ``occ`` (the grid it would run in now)."""
+        in ``occ`` (the grid it would run in now); a kept "none within ``m``" answers a
+        search within ``max_cost <= m`` only."""
         e = self._entries.get(key)
         if e is None or e[0] is not polygon:
             return None
-        path, made = e[1], e[2]
+        path, made, bound = e[1], e[2], e[3]
         if not path.found:
-            if self._freed_epoch > made:
+            if self._freed_epoch > made or max_cost > bound:
                 return None
         else:
             if _blocked(path.cells, occ):
@@ -237,13 +243,20 @@ class PathCache:
     #: Entries kept at most (then all are dropped: a bound on memory in long runs).
     MAX_ENTRIES = 20000
 
-    def put(self, key: tuple[object, ...], polygon: BaseGeometry, path: GridPath) -> None:
+    def put(
+        self,
+        key: tuple[object, ...],
+        polygon: BaseGeometry,
+        path: GridPath,
+        max_cost: float = math.inf,
+    ) -> None:
+        """Keep a search made within ``max_cost`` (a path found is the shortest)."""
         self.searched += 1
         if path.timed_out:
             return
         if len(self._entries) >= self.MAX_ENTRIES:
             self._entries.clear()
-        self._entries[key] = (polygon, path, self._epoch)
+        self._entries[key] = (polygon, path, self._epoch, max_cost)
 
 
 def _blocked(cells: np.ndarray, occ: np.ndarray) -> bool:

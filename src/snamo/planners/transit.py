@@ -103,21 +103,26 @@ def transit(
     goal_cell: Cell | None = None,
     heuristic: np.ndarray | None = None,
     clear: Clear | None = None,
-    astar: Callable[[Cell, Cell], GridPath] | None = None,
+    astar: Callable[[Cell, Cell, float], GridPath] | None = None,
+    max_cost: float = math.inf,
 ) -> Component | None:
     """Shortest grid path from ``start`` to ``goal`` in the current grid, or None.
 
     ``heuristic``: a consistent lower-bound field of the cost to ``goal_cell``
     (metres), e.g. the cost field from it in a grid with fewer blocked cells.
     ``clear``: exact check of the segments joining the end points to the grid.
-    ``astar(a, b)``: the grid search between the attached cells, if not
+    ``astar(a, b, max_cost)``: the grid search between the attached cells, if not
     ``search.astar`` with ``heuristic`` (e.g. one answered from a cache).
+    ``max_cost``: None as well when the grid path alone would cost more (metres).
     """
     a = attach(grid, *start, clear)
     b = goal_cell if goal_cell is not None else attach(grid, *goal, clear)
     if a is None or b is None or grid.occ[b[1], b[0]] != 0:
         return None
-    path = astar(a, b) if astar is not None else search.astar(grid.occ, a, b, heuristic)
+    if astar is not None:
+        path = astar(a, b, max_cost)
+    else:
+        path = search.astar(grid.occ, a, b, heuristic, max_cost=max_cost)
     if not path.found:
         return None
     return _component(search, path.cells, path.cost, start, goal, kind, end_yaw)

@@ -358,13 +358,23 @@ class WuLevihnPlanner:
         return float(self._action_bounds(call, self._action_rows(call, o), own.field, 0.0).min())
 
     def _action_rows(self, call: Call, o: KnownObstacle) -> np.ndarray:
-        """``(q_manip x, y, direction x, y, step, k_max)`` of each affordable action of ``o``."""
+        """``(q_manip x, y, direction x, y, step, k_max)`` of each affordable action of ``o``.
+
+        ``k_max`` is the longest push, or, when the step cache keeps checks of the
+        action showing a failed step (``incremental``), the last step before it: the
+        simulation stops at the first failed step, so no plan pushes further.
+        """
         cfg, r = self.config, self.robot.radius
         allow_pull = not call.knowledge.push_only(o)
+        cache = self.step_cache if not call.exclude else None
         rows = []
         for a in affordable_actions(o, r, cfg.manip_clearance, cfg.push_step, allow_pull):
             ux, uy = a.direction
             k_max = max(1, int(self._max_push / math.hypot(ux * a.step, uy * a.step)))
+            if cache is not None:
+                kept = cache.get((o.id, a.mode, a.edge), o.polygon, a.q_manip.xy, a.direction)
+                if kept is not None and not kept.ok.all():
+                    k_max = min(k_max, int(np.argmin(kept.ok)))
             rows.append((a.q_manip.x, a.q_manip.y, ux, uy, a.step, k_max))
         return np.array(rows, dtype=np.float64).reshape(-1, 6)
 
@@ -539,6 +549,11 @@ class WuLevihnPlanner:
                 goal_cell, heuristic = attach(gw.grid, gx, gy, clear), None
                 if goal_cell is None:
                     return skip
+            # Only a c3 whose total beats this obstacle's best (and p_opt, with the
+            # cost bound) can change anything: the search stops beyond that.
+            c3_max = best.cost - so_far
+            if cfg.cost_bound:
+                c3_max = min(c3_max, call.p_opt.cost - so_far)
             c3 = transit(
                 gw.grid,
                 gw.search,
@@ -550,6 +565,7 @@ class WuLevihnPlanner:
                 heuristic=heuristic,
                 clear=clear,
                 astar=self._c3_search(call, o, dx, dy, heuristic),
+                max_cost=c3_max,
             )
             if c3 is None:
                 return skip
@@ -722,7 +738,7 @@ class WuLevihnPlanner:
 
     def _c3_search(
         self, call: Call, o: KnownObstacle, dx: float, dy: float, heuristic: np.ndarray | None
-    ) -> Callable[[tuple[int, int], tuple[int, int]], GridPath] | None:
+    ) -> Callable[[tuple[int, int], tuple[int, int], float], GridPath] | None:
         """The c3 grid search with ``o`` moved by (dx, dy), answered from the path cache
         when it holds one still valid (``incremental``; not in nested calls)."""
         cache = self.path_cache
@@ -730,13 +746,14 @@ class WuLevihnPlanner:
             return None
         gw = self.gw
 
-        def search(a: tuple[int, int], b: tuple[int, int]) -> GridPath:
+        def search(a: tuple[int, int], b: tuple[int, int], max_cost: float) -> GridPath:
             key = (o.id, dx, dy, a, b)
-            kept = cache.get(key, o.polygon, gw.grid.occ, gw.frame.resolution)  # type: ignore[union-attr]
+            occ, res = gw.grid.occ, gw.frame.resolution
+            kept = cache.get(key, o.polygon, occ, res, max_cost)  # type: ignore[union-attr]
             if kept is not None:
                 return kept
-            path = gw.search.astar(gw.grid.occ, a, b, heuristic)
-            cache.put(key, o.polygon, path)  # type: ignore[union-attr]
+            path = gw.search.astar(occ, a, b, heuristic, max_cost=max_cost)
+            cache.put(key, o.polygon, path, max_cost)  # type: ignore[union-attr]
             return path
 
         return search
