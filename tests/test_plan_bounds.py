@@ -211,3 +211,26 @@ def test_a_missing_field_is_derived_from_the_nearest_kept_one() -> None:
     finite = np.isfinite(fresh)
     assert np.array_equal(finite, np.isfinite(got.field))
     assert np.all(np.abs(got.field[finite] - fresh[finite]) <= 1e-4)
+
+
+def test_a_kept_field_serves_as_a_lower_bound_only_while_nothing_was_freed() -> None:
+    res = 0.1
+    frame = GridFrame.from_bounds((0.0, 0.0, 4.0, 3.0), res)
+    search = GridSearch(frame)
+    occ = np.zeros(frame.shape, np.int16)
+    occ[5:25, 12] = 1
+    goal = (35, 15)
+    f = search.cost_field(occ, goal)
+    cache = FieldCache()
+    cache.put(("o", 0.0, 0.0), GoalField(goal, f, WindowMin(f)), np.packbits(occ != 0))
+    more = occ.copy()
+    more[0:5, 20] = 1  # a new obstacle: blocks more, frees nothing
+    kept = cache.lower(("o", 0.0, 0.0), goal, np.packbits(more != 0))
+    assert kept is not None and cache.lowered == 1
+    fresh = search.cost_field(more, goal)
+    assert np.all(kept.field[np.isfinite(fresh)] <= fresh[np.isfinite(fresh)])
+    assert np.any(kept.field < fresh - 1e-3)  # a bound, not the field
+    freed = more.copy()
+    freed[10, 12] = 0  # a cell the kept grid blocked is free now: no bound
+    assert cache.lower(("o", 0.0, 0.0), goal, np.packbits(freed != 0)) is None
+    assert cache.lower(("o", 0.0, 0.0), (34, 15), np.packbits(more != 0)) is None

@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 from collections import OrderedDict
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
@@ -84,6 +84,8 @@ class FieldCache:
         self.repaired = 0
         #: Misses served by repairing another key's field (see :meth:`_nearest`).
         self.derived = 0
+        #: Kept fields served as they are, as lower bounds (see :meth:`lower`).
+        self.lowered = 0
         self.misses = 0
 
     def __len__(self) -> int:
@@ -123,6 +125,18 @@ class FieldCache:
                 return g
         self.misses += 1
         return None
+
+    def lower(
+        self, key: tuple[object, ...], cell: tuple[int, int], blocked: np.ndarray
+    ) -> GoalField | None:
+        """The kept field of ``key`` from ``cell`` as it is, if the grid it was made in
+        blocked no cell that ``blocked`` leaves free (fewer blocked cells, no longer
+        paths: a lower bound of the current costs), else None."""
+        e = self._entries.get(key)
+        if e is None or e.goal.cell != cell or np.any(e.blocked & ~blocked):
+            return None
+        self.lowered += 1
+        return e.goal
 
     def _repair(
         self, e: _Cached, cell: tuple[int, int], blocked: np.ndarray, occ: np.ndarray, res: float
@@ -188,7 +202,7 @@ def goal_field(
     without: tuple[str, ...],
     clear: Clear | None = None,
     cache_key: str | None = None,
-    cached_only: bool = False,
+    mode: Literal["compute", "cached", "lower"] = "compute",
 ) -> GoalField | None:
     """Cost field from the goal's cell in the grid without the obstacles ``without``.
 
@@ -198,8 +212,11 @@ def goal_field(
     without every candidate (a cheap first filter shared by all), and one per
     evaluated obstacle without just that obstacle (tighter), made on first need.
     With ``cache_key`` and a call cache, a field kept from an earlier call is
-    reused while it is still a lower bound (:class:`FieldCache`); ``cached_only``:
-    only that (None rather than a new Dijkstra or a field derived from another's).
+    reused while it is still a lower bound (:class:`FieldCache`). ``mode``:
+    ``"cached"``, only the kept field of ``cache_key``, reused or repaired (None rather
+    than a new Dijkstra or a field derived from another's); ``"lower"``, that field as
+    kept, not repaired, if its grid blocked no cell that is free now (a lower bound of
+    the current field, good for pruning only: never a heuristic, never kept), else None.
     """
     saved = {key: gw.grid.remove(key) for key in without}
     try:
@@ -211,13 +228,15 @@ def goal_field(
         blocked = np.empty(0, np.uint8)
         if cache is not None:
             blocked = np.packbits(gw.grid.occ != 0)
+            if mode == "lower":
+                return cache.lower(key, cell, blocked)
             kept = cache.get(
-                key, cell, blocked, gw.grid.occ, gw.frame.resolution, derive=not cached_only
+                key, cell, blocked, gw.grid.occ, gw.frame.resolution, derive=mode == "compute"
             )
             if kept is not None:
                 call.stats.fields_reused += 1
                 return kept
-        if cached_only:
+        if mode != "compute":
             return None
         f = gw.search.cost_field(gw.grid.occ, cell)
         call.stats.fields_computed += 1
@@ -240,7 +259,7 @@ def shared_goal_field(gw: GridWorld, call: Call) -> GoalField | None:
 
 
 def own_goal_field(
-    gw: GridWorld, call: Call, key: str, cached_only: bool = False
+    gw: GridWorld, call: Call, key: str, mode: Literal["compute", "cached", "lower"] = "compute"
 ) -> GoalField | None:
     """The goal field without the obstacle ``key`` (its own field), see :func:`goal_field`.
 
@@ -253,7 +272,7 @@ def own_goal_field(
     def clear(ax: float, ay: float, bx: float, by: float) -> bool:
         return call.index.segment_clear(ax, ay, bx, by, exclude=io)
 
-    return goal_field(gw, call, (key,), clear, cache_key=key, cached_only=cached_only)
+    return goal_field(gw, call, (key,), clear, cache_key=key, mode=mode)
 
 
 class LazyGoalField:

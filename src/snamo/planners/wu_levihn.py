@@ -349,13 +349,21 @@ class WuLevihnPlanner:
     def _own_bound(self, call: Call, o: KnownObstacle) -> float | None:
         """The key of ``o`` from its own goal field (without just ``o``: much tighter
         than the shared one), when a field kept from an earlier call gives it without
-        a new Dijkstra (``incremental``); else None."""
+        a new Dijkstra (``incremental``); else None. The kept field as it is first,
+        when it is a lower bound of today's (nothing freed since): if that key already
+        reaches ``p_opt``, ``o`` is pruned without repairing the field."""
         if self.field_cache is None or call.start_cell is None or call.exclude:
             return None
-        own = own_goal_field(self.gw, call, OBST + o.id, cached_only=True)
+        rows = self._action_rows(call, o)
+        kept = own_goal_field(self.gw, call, OBST + o.id, mode="lower")
+        if kept is not None:
+            key = float(self._action_bounds(call, rows, kept.field, 0.0).min())
+            if key >= call.p_opt.cost:
+                return key
+        own = own_goal_field(self.gw, call, OBST + o.id, mode="cached")
         if own is None:
             return None
-        return float(self._action_bounds(call, self._action_rows(call, o), own.field, 0.0).min())
+        return float(self._action_bounds(call, rows, own.field, 0.0).min())
 
     def _action_rows(self, call: Call, o: KnownObstacle) -> np.ndarray:
         """``(q_manip x, y, direction x, y, step, k_max)`` of each affordable action of ``o``.
