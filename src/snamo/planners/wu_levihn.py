@@ -242,7 +242,8 @@ class WuLevihnPlanner:
             # exact heuristic to materialise any of them (notes, section 4).
             call.start_cell = attach(gw.grid, *q_r.xy, index.segment_clear)
             if call.start_cell is not None:
-                call.robot_field = gw.search.cost_field(gw.grid.occ, call.start_cell)
+                limit = self._robot_field_limit(call)
+                call.robot_field = gw.search.cost_field(gw.grid.occ, call.start_cell, limit)
                 call.start_offset = attach_offset(gw.grid, call.start_cell, *q_r.xy)
             else:
                 call.robot_field = inf_field(gw.frame.shape)
@@ -263,6 +264,22 @@ class WuLevihnPlanner:
                 call.p_opt = Plan([c], reason="transit-only")
         if cfg.allow_moves:
             self._iterate_obstacles(call)
+
+    def _robot_field_limit(self, call: Call) -> float:
+        """How far the field from ``q_r`` must reach: every ``c1`` of a plan cheaper
+        than the transit plan costs less than the transit's grid cost plus the goal's
+        joining segment (at most 2.5 * sqrt(2) cells; 4 taken). That grid cost is read
+        from the kept goal field with nothing removed (grid distances are symmetric),
+        so the Dijkstra stops there instead of flooding the building (``incremental``
+        with ``cost_bound``; else, or with no transit plan, no limit)."""
+        if self.field_cache is None or not self.config.cost_bound or call.exclude:
+            return math.inf
+        assert call.start_cell is not None
+        full = goal_field(self.gw, call, (), call.index.segment_clear, cache_key="")
+        if full is None:
+            return math.inf
+        c = float(full.field[call.start_cell[1], call.start_cell[0]])
+        return c + 4.0 * self.gw.frame.resolution if math.isfinite(c) else math.inf
 
     def _goal_clear_of_walls(self, index: ExactIndex, q: Pose) -> bool:
         hits = index.tree.query(
@@ -291,7 +308,7 @@ class WuLevihnPlanner:
         if self.field_cache is not None and E:
             # The goal field with nothing removed, in this call's grid: the nearest
             # kept field to derive each obstacle's own from (FieldCache._nearest).
-            goal_field(self.gw, call, (), cache_key="")
+            goal_field(self.gw, call, (), call.index.segment_clear, cache_key="")
         refined: set[str] = set()
         while E:
             if call.out_of_time():
