@@ -121,6 +121,7 @@ class WuLevihnPlanner:
         self.field_cache: FieldCache | None = FieldCache() if config.incremental else None
         self.step_cache: StepCache | None = StepCache() if config.incremental else None
         self.path_cache: PathCache | None = PathCache() if config.incremental else None
+        self._action_memo: dict[tuple[str, bool], tuple[Polygon, list[Action]]] = {}
 
     @property
     def name(self) -> str:
@@ -335,7 +336,7 @@ class WuLevihnPlanner:
         A lower bound of any plan moving ``o``, as ``push_cost >= 1`` (the notes'
         key ``|q_manip - q_goal|`` plus the admissible ``|q_r - q_manip|``).
         """
-        acts = affordable_actions(o, self.robot.radius, self.config.manip_clearance, 1.0, False)
+        acts = self._actions(o, False)
         if not acts:
             return math.inf
         return min(
@@ -382,6 +383,22 @@ class WuLevihnPlanner:
             return None
         return float(self._action_bounds(call, rows, own.field, 0.0).min())
 
+    def _actions(self, o: KnownObstacle, allow_pull: bool) -> list[Action]:
+        """:func:`affordable_actions` of ``o``, kept while its known polygon is the same
+        object (the planner asks for them several times per call, and across calls)."""
+        key = (o.id, allow_pull)
+        kept = self._action_memo.get(key)
+        if kept is not None and kept[0] is o.polygon:
+            return kept[1]
+        cfg = self.config
+        acts = affordable_actions(
+            o, self.robot.radius, cfg.manip_clearance, cfg.push_step, allow_pull
+        )
+        if len(self._action_memo) > 4096:
+            self._action_memo.clear()
+        self._action_memo[key] = (o.polygon, acts)
+        return acts
+
     def _action_rows(self, call: Call, o: KnownObstacle) -> np.ndarray:
         """``(q_manip x, y, direction x, y, step, k_max)`` of each affordable action of ``o``.
 
@@ -389,11 +406,10 @@ class WuLevihnPlanner:
         action showing a failed step (``incremental``), the last step before it: the
         simulation stops at the first failed step, so no plan pushes further.
         """
-        cfg, r = self.config, self.robot.radius
         allow_pull = not call.knowledge.push_only(o)
         cache = self.step_cache if not call.exclude else None
         rows = []
-        for a in affordable_actions(o, r, cfg.manip_clearance, cfg.push_step, allow_pull):
+        for a in self._actions(o, allow_pull):
             ux, uy = a.direction
             k_max = max(1, int(self._max_push / math.hypot(ux * a.step, uy * a.step)))
             if cache is not None:
@@ -450,7 +466,7 @@ class WuLevihnPlanner:
         goal = LazyGoalField(gw, call, key, shared)
         unknown = cfg.social_movability and o.cls is None
         allow_pull = not call.knowledge.push_only(o)
-        actions = affordable_actions(o, r, cfg.manip_clearance, cfg.push_step, allow_pull)
+        actions = self._actions(o, allow_pull)
         verts = ccw_vertices(o.polygon)
         shrunk = o.polygon.buffer(-CONTACT_TOL, join_style="mitre")
         shrunk_v = ccw_vertices(shrunk) if not shrunk.is_empty else verts
