@@ -238,6 +238,7 @@ class WuLevihnPlanner:
         if index.n_walls and not self._goal_clear_of_walls(index, q_goal):
             call.p_opt = Plan(reason="goal overlaps a wall")
             return
+        limit = math.inf
         if cfg.allow_moves:
             # One Dijkstra from q_r: the cost of every c1 of this call, and an
             # exact heuristic to materialise any of them (notes, section 4).
@@ -264,6 +265,10 @@ class WuLevihnPlanner:
             if c is not None:
                 call.p_opt = Plan([c], reason="transit-only")
         if cfg.allow_moves:
+            if call.start_cell is not None and limit < math.inf and not call.p_opt.found:
+                # The limit stands for a transit plan that did not come (the goal's
+                # disc is not free, or its segment not clear): the whole field.
+                call.robot_field = gw.search.cost_field(gw.grid.occ, call.start_cell)
             self._iterate_obstacles(call)
 
     def _robot_field_limit(self, call: Call) -> float:
