@@ -325,8 +325,12 @@ def astar_kernel(
     hscale: float,
     size: int,
     max_exp: int,
+    limit: float,
 ) -> tuple[int, int, int, float, int, np.ndarray]:
     """A* from ``(sx, sy)`` to the nearest free cell among ``goals`` ((k, 2) int64 (ix, iy)).
+
+    ``limit`` is only accepted, for today's call signature (a cost limit came later):
+    the frozen search has none, and the benchmark passes inf.
 
     ``hfield``: empty for the octile heuristic; else a flat float32 lower bound of the
     cost to the goals (``hscale * hfield`` in cells, inf = unreachable), which must be
