@@ -48,6 +48,27 @@ def _misses(snamo: dict[str, Any]) -> list[str]:
     ]
 
 
+def _big_building(sc: dict[str, Any]) -> list[str]:
+    """The 200-obstacle building discovered as the robot goes (issue 13), if measured."""
+    rows = [r for r in sc.get("rows", []) if r.get("obstacles") == 200]
+    try:
+        cells = {(r["planner"], r["mode"]): r for r in rows}
+        namo, snamo = cells[("namo", "after")], cells[("snamo", "after")]
+        namo0, snamo0 = cells[("namo", "before")], cells[("snamo", "before")]
+    except KeyError:
+        return []
+    return [
+        f"- a whole run through a {namo['size'].replace('x', ' x ')} m building of 200 "
+        "obstacles that the robot discovers as it goes",
+        f"  (knowing only the walls): {namo['planning_cpu_s']:.1f} s of planning (NAMO), "
+        f"{snamo['planning_cpu_s']:.1f} s (S-NAMO), for",
+        f"  {namo['replans']} and {snamo['replans']} re-plans; "
+        f"{namo0['planning_cpu_s'] / namo['planning_cpu_s']:.1f}x and "
+        f"{snamo0['planning_cpu_s'] / snamo['planning_cpu_s']:.1f}x less than planning "
+        "every call from scratch.",
+    ]
+
+
 def _row(rows: list[dict[str, Any]], **match: str) -> dict[str, Any]:
     for r in rows:
         if all(r.get(k) == v for k, v in match.items()):
@@ -107,6 +128,7 @@ def render(data: dict[str, Any]) -> str:
         f"{share['safety']} the safety invariant ({sim['safety_us_per_step']:.0f} µs per step);",
         f"- a batch of {b['jobs']} generated worlds: {b['1'] / b['2']:.2f}x faster on 2 workers "
         "than on 1.",
+        *_big_building(data.get("scaling") or {}),
         "",
         "**NAMO vs S-NAMO on "
         + (f"{worlds} generated worlds" if worlds else "generated worlds")
