@@ -11,7 +11,9 @@ Two families (notes §8 "Grids and geometry", §6 "Social movability evaluation"
   4-ary heap (decrease-key, so it never holds more than one entry per cell),
   ordered by ``(f asc, g desc, cell index asc)``: fully deterministic. Every
   search takes a *work cap* (expansions) and can stop early and be resumed
-  from its buffers (the caller's deadline is enforced in bounded slices).
+  from its buffers (the caller's deadline is enforced in bounded slices). With
+  them, the cost field repair of incremental re-planning and the lower bounds
+  of list E read from two cost fields (``action_bounds_kernel``).
 * Polygon geometry and rasterisation: inflated polygon masks, point-polygon
   distances and the annular-sector containment test of the sensors.
 

@@ -59,13 +59,13 @@ class FieldCache:
     cells changed (new obstacles seen, outlines grown, an obstacle pushed), the
     field is repaired on a copy by :func:`~snamo.grid.kernels.repair_field_kernel`
     (``repaired``: only the cells whose cost changed are touched; the values equal
-    a fresh field's within float32 rounding and stay below them, so pruning stays
-    exact and the plans' costs are those of a from-scratch call, see
-    ``tests/test_incremental.py``); else the kept field of the same goal and cell
-    whose grid is nearest to the current one (another obstacle's: the grids differ
-    by that obstacle and this one) is repaired instead (``derived``); else, or when
-    the repair would cost more than a fresh Dijkstra, it is recomputed
-    (``misses``). Least recently used fields are dropped beyond ``max_bytes``.
+    a fresh field's within 1e-4 m, above it by at most ``2**-19`` of the cost, so
+    pruning loses nothing measurable and the plans' costs are those of a
+    from-scratch call, see ``tests/test_incremental.py``); else the kept field of
+    the same goal and cell whose grid is nearest to the current one (another
+    obstacle's: the grids differ by that obstacle and this one) is repaired instead
+    (``derived``); else, or when the repair would cost more than a fresh Dijkstra,
+    it is recomputed (``misses``). Least recently used fields are dropped beyond ``max_bytes``.
     """
 
     #: Changed cells beyond this fraction of the grid: recompute rather than repair.
