@@ -48,6 +48,9 @@ class Call:
     social: SocialCostLayer | None = None
     #: Goal fields kept across calls (``PlannerConfig.incremental``), or None.
     cache: FieldCache | None = None
+    #: Make the goal field with nothing removed at the first obstacle field this call
+    #: needs (a donor for them, see :func:`~snamo.planners.fields.own_goal_field`).
+    donor_wanted: bool = False
 
     def out_of_time(self) -> bool:
         """Has the deadline passed? Sticky: once out of time, always out of time."""

@@ -126,6 +126,10 @@ class FieldCache:
         self.misses += 1
         return None
 
+    def knows_goal(self, goal: tuple[float, float]) -> bool:
+        """Is a field from this goal kept (an earlier call planned to it)?"""
+        return any(k[1:] == goal for k in self._entries)
+
     def lower(
         self, key: tuple[object, ...], cell: tuple[int, int], blocked: np.ndarray
     ) -> GoalField | None:
@@ -265,8 +269,16 @@ def own_goal_field(
 
     Removes the obstacle wherever the simulation put it, and puts it back; the
     goal's segment to its cell is checked against every other entity here, and
-    against the obstacle at its new place by the caller.
+    against the obstacle at its new place by the caller. With ``call.donor_wanted``
+    (a goal's first call: nothing kept yet), the goal field with nothing removed is
+    made first, once: each obstacle's field is then derived from it by repairing
+    that obstacle's cells only (:meth:`FieldCache.get`), where another obstacle's
+    field would also differ by that other obstacle's shadow. Later calls keep it
+    up to date anyway (``WuLevihnPlanner._robot_field_limit``).
     """
+    if mode == "compute" and call.donor_wanted:
+        call.donor_wanted = False
+        goal_field(gw, call, (), call.index.segment_clear, cache_key="")
     io = call.index.index_of[key]
 
     def clear(ax: float, ay: float, bx: float, by: float) -> bool:

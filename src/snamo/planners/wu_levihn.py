@@ -278,9 +278,16 @@ class WuLevihnPlanner:
         from the kept goal field with nothing removed (grid distances are symmetric),
         so the Dijkstra stops there instead of flooding the building (``incremental``
         with ``cost_bound``; else, or with no transit plan, no limit)."""
-        if self.field_cache is None or not self.config.cost_bound or call.exclude:
+        cache = self.field_cache
+        if cache is None or not self.config.cost_bound or call.exclude:
             return math.inf
         assert call.start_cell is not None
+        # Not on a goal's first call (nothing kept: a Dijkstra more would cost what it
+        # saves; it is made there only if an obstacle's field is needed, as a donor);
+        # from its second call on, kept and repaired.
+        if not cache.knows_goal(call.q_goal.xy):
+            call.donor_wanted = True
+            return math.inf
         full = goal_field(self.gw, call, (), call.index.segment_clear, cache_key="")
         if full is None:
             return math.inf
@@ -311,10 +318,6 @@ class WuLevihnPlanner:
         E = [(key, i, o.id) for i, (key, o) in enumerate(zip(keys, candidates, strict=True))]
         call.stats.obstacles_pruned = sum(1 for key in keys if key >= call.p_opt.cost)
         heapq.heapify(E)
-        if self.field_cache is not None and E:
-            # The goal field with nothing removed, in this call's grid: the nearest
-            # kept field to derive each obstacle's own from (FieldCache._nearest).
-            goal_field(self.gw, call, (), call.index.segment_clear, cache_key="")
         refined: set[str] = set()
         while E:
             if call.out_of_time():
