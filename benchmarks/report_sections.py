@@ -673,7 +673,13 @@ def scaling_section(sc: dict[str, Any]) -> list[str]:
         "s: the report's `planning_time_s`. ms / plan: CPU per planning call. Kept: "
         "knowledge changes during execution after which the plan was still valid (not "
         "re-planned: the observation did not touch what is left of it), of all re-checks. "
-        "Same: both runs planned the same costs, call by call (within 1 mm).",
+        "Same: both runs planned the same costs, call by call (within 1 mm). "
+        + (
+            f"Each case ran {sc['repeat']} times (deterministic runs); the least planning "
+            "CPU is kept, as one run on this shared machine varies by about 10 %."
+            if sc.get("repeat", 1) > 1
+            else "Each case ran once."
+        ),
         "",
         md_table(
             ["world", "planner", "mode", "planning CPU s", "wall s", "re-plans",

@@ -25,8 +25,8 @@ Run ``python benchmarks/run_all.py [--quick] [--out FILE.md] [--only scaling]``
     timed stages; its wall time is in its own figures (``multi.wall_s``).
 11. big unknown buildings: whole runs on generated worlds of 10 to 400 obstacles, the
     robot knowing the walls, both planners, from scratch and incremental
-    (``bench_scaling.py``; ``--quick``: two small worlds). Also after the timed stages
-    (``scaling.wall_s``).
+    (``bench_scaling.py``, each case three times, the least CPU kept; ``--quick``: two
+    small worlds, once). Also after the timed stages (``scaling.wall_s``).
 
 The grid-search section also reports ``bench_search.py``'s kernel comparison (before and
 after issue 13, and pyastar2d when installed). Section writers: ``report_sections.py``.
@@ -211,7 +211,9 @@ def run_scaling(quick: bool) -> dict[str, Any]:
     import bench_scaling
 
     t0 = time.perf_counter()
-    res = bench_scaling.run(quick)
+    # full mode: each case three times, the least planning CPU kept (the runs are
+    # deterministic; one run on this shared 2-core machine varies by about 10 %)
+    res = bench_scaling.run(quick, repeat=1 if quick else 3)
     res["wall_s"] = time.perf_counter() - t0
     return res
 
