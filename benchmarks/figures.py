@@ -62,10 +62,8 @@ def _big_building(sc: dict[str, Any]) -> list[str]:
         "obstacles that the robot discovers as it goes",
         f"  (knowing only the walls): {namo['planning_cpu_s']:.1f} s of planning (NAMO), "
         f"{snamo['planning_cpu_s']:.1f} s (S-NAMO), for",
-        f"  {namo['replans']} and {snamo['replans']} re-plans; "
-        f"{namo0['planning_cpu_s'] / namo['planning_cpu_s']:.1f}x and "
-        f"{snamo0['planning_cpu_s'] / snamo['planning_cpu_s']:.1f}x less than planning "
-        "every call from scratch.",
+        f"  {namo['replans']} and {snamo['replans']} re-plans ({namo0['planning_cpu_s']:.2f} s "
+        f"and {snamo0['planning_cpu_s']:.2f} s planning every call from scratch).",
     ]
 
 
