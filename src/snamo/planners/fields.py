@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from collections import OrderedDict
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Literal
 
@@ -206,7 +207,8 @@ def goal_field(
     without: tuple[str, ...],
     clear: Clear | None = None,
     cache_key: str | None = None,
-    mode: Literal["compute", "cached", "lower"] = "compute",
+    mode: Literal["compute", "cached"] = "compute",
+    prunes: Callable[[GoalField], bool] | None = None,
 ) -> GoalField | None:
     """Cost field from the goal's cell in the grid without the obstacles ``without``.
 
@@ -216,11 +218,12 @@ def goal_field(
     without every candidate (a cheap first filter shared by all), and one per
     evaluated obstacle without just that obstacle (tighter), made on first need.
     With ``cache_key`` and a call cache, a field kept from an earlier call is
-    reused while it is still a lower bound (:class:`FieldCache`). ``mode``:
-    ``"cached"``, only the kept field of ``cache_key``, reused or repaired (None rather
-    than a new Dijkstra or a field derived from another's); ``"lower"``, that field as
-    kept, not repaired, if its grid blocked no cell that is free now (a lower bound of
-    the current field, good for pruning only: never a heuristic, never kept), else None.
+    reused while it is still a lower bound (:class:`FieldCache`). ``mode``
+    ``"cached"``: only the kept field of ``cache_key``, reused or repaired (None rather
+    than a new Dijkstra or a field derived from another's). ``prunes``: first that
+    field as kept, not repaired, if its grid blocked no cell that is free now (a
+    lower bound of the current field) and ``prunes`` says it suffices; such a field is
+    good for pruning only, never a heuristic, never kept.
     """
     saved = {key: gw.grid.remove(key) for key in without}
     try:
@@ -232,8 +235,10 @@ def goal_field(
         blocked = np.empty(0, np.uint8)
         if cache is not None:
             blocked = np.packbits(gw.grid.occ != 0)
-            if mode == "lower":
-                return cache.lower(key, cell, blocked)
+            if prunes is not None:
+                low = cache.lower(key, cell, blocked)
+                if low is not None and prunes(low):
+                    return low
             kept = cache.get(
                 key, cell, blocked, gw.grid.occ, gw.frame.resolution, derive=mode == "compute"
             )
@@ -263,7 +268,11 @@ def shared_goal_field(gw: GridWorld, call: Call) -> GoalField | None:
 
 
 def own_goal_field(
-    gw: GridWorld, call: Call, key: str, mode: Literal["compute", "cached", "lower"] = "compute"
+    gw: GridWorld,
+    call: Call,
+    key: str,
+    mode: Literal["compute", "cached"] = "compute",
+    prunes: Callable[[GoalField], bool] | None = None,
 ) -> GoalField | None:
     """The goal field without the obstacle ``key`` (its own field), see :func:`goal_field`.
 
@@ -284,7 +293,7 @@ def own_goal_field(
     def clear(ax: float, ay: float, bx: float, by: float) -> bool:
         return call.index.segment_clear(ax, ay, bx, by, exclude=io)
 
-    return goal_field(gw, call, (key,), clear, cache_key=key, mode=mode)
+    return goal_field(gw, call, (key,), clear, cache_key=key, mode=mode, prunes=prunes)
 
 
 class LazyGoalField:

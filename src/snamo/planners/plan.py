@@ -56,8 +56,6 @@ class Action:
 class PlanStats:
     astar_calls: int = 0
     obstacles_evaluated: int = 0
-    #: Candidates whose key in list E is already at or above the first p_opt (never evaluated).
-    obstacles_pruned: int = 0
     actions_evaluated: int = 0
     steps_simulated: int = 0
     c3_searches: int = 0

@@ -32,6 +32,7 @@ from snamo.planners.context import OBST, ExactIndex, GridWorld, euclid
 from snamo.planners.fields import (
     SHARED_SLACK_CELLS,
     FieldCache,
+    GoalField,
     LazyGoalField,
     Leg,
     goal_field,
@@ -316,7 +317,6 @@ class WuLevihnPlanner:
             fields = self._field_bounds(call, candidates)
             keys = [max(a, b) for a, b in zip(keys, fields, strict=True)]
         E = [(key, i, o.id) for i, (key, o) in enumerate(zip(keys, candidates, strict=True))]
-        call.stats.obstacles_pruned = sum(1 for key in keys if key >= call.p_opt.cost)
         heapq.heapify(E)
         refined: set[str] = set()
         while E:
@@ -381,15 +381,14 @@ class WuLevihnPlanner:
         if self.field_cache is None or call.start_cell is None or call.exclude:
             return None
         rows = self._action_rows(call, o)
-        kept = own_goal_field(self.gw, call, OBST + o.id, mode="lower")
-        if kept is not None:
-            key = float(self._action_bounds(call, rows, kept.field, 0.0).min())
-            if key >= call.p_opt.cost:
-                return key
-        own = own_goal_field(self.gw, call, OBST + o.id, mode="cached")
-        if own is None:
-            return None
-        return float(self._action_bounds(call, rows, own.field, 0.0).min())
+
+        def key(f: GoalField) -> float:
+            return float(self._action_bounds(call, rows, f.field, 0.0).min())
+
+        own = own_goal_field(
+            self.gw, call, OBST + o.id, "cached", prunes=lambda f: key(f) >= call.p_opt.cost
+        )
+        return None if own is None else key(own)
 
     def _actions(self, o: KnownObstacle, allow_pull: bool) -> list[Action]:
         """:func:`affordable_actions` of ``o``, kept while its known polygon is the same
