@@ -16,7 +16,7 @@ from worlds import corridor_world, knowledge_of
 @pytest.mark.parametrize(
     ("setting", "value"),
     [("push_cost", 0.5), ("push_cost", 0.999), ("push_step", 0.0), ("time_budget_s", -1.0),
-     ("max_moves", 3), ("max_moves", 0)],
+     ("max_moves", -1)],
     # social_weight and auto_taboo: files spell them planner.social_cost.{weight,auto_taboo}
 )  # fmt: skip
 def test_out_of_range_settings_are_refused_by_specs_and_files(setting: str, value: float) -> None:

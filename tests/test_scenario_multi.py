@@ -303,9 +303,9 @@ def test_schema_errors_inside_robot_entries(tmp_path: Path) -> None:
 
 def test_planner_limits_are_those_of_the_top_level(tmp_path: Path) -> None:
     err = fail(
-        make(tmp_path, {23: "    planner: {max_moves: 3, time_budget_s: 0, push_step: 0.00001}"})
+        make(tmp_path, {23: "    planner: {max_moves: -1, time_budget_s: 0, push_step: 0.00001}"})
     )
-    problem(err, "robots[1].planner.max_moves", 23, "must be <= 2")
+    problem(err, "robots[1].planner.max_moves", 23, "must not be negative")
     problem(err, "robots[1].planner.time_budget_s", 23, "must be positive")
     problem(err, "robots[1].planner.push_step", 23, "must be >= 0.0001")
 

@@ -9,7 +9,7 @@ import pytest
 
 from snamo.geometry import Pose
 from snamo.scenario.load import load_scenario
-from snamo.scenario.model import SensorSpec
+from snamo.scenario.model import Scenario, SensorSpec
 from snamo.sim.report import GOAL_KEYS
 from snamo.sim.simulator import run_scenario
 from snamo.world.world import Obstacle, Wall
@@ -146,6 +146,36 @@ def test_unreachable_goal_is_recorded_and_the_run_goes_on() -> None:
     g1, g2 = res.report.goals
     assert not g1.reached and g1.failure
     assert g2.reached
+
+
+def three_crates_in_a_corridor() -> Scenario:
+    walls = [Wall("block_s", rect(7.0, 0.0, 13.5, 2.3)), Wall("block_n", rect(7.0, 3.7, 13.5, 8.0))]
+    obstacles = [
+        Obstacle("crate_1", "crate", rect(7.3, 2.5, 8.3, 3.5)),
+        Obstacle("crate_2", "crate", rect(9.6, 2.5, 10.6, 3.5)),
+        Obstacle("crate_3", "crate", rect(12.0, 2.5, 13.0, 3.5)),
+    ]
+    return make_scenario(
+        (17.0, 8.0), walls, obstacles, start=Pose(2.0, 3.0, 0.0),
+        goals=(Pose(15.5, 1.5, 0.0),), movable=("crate",), push_only=(),
+    )  # fmt: skip
+
+
+@pytest.mark.parametrize("spec", ["snamo:max_moves=3", "snamo:max_moves=0"])
+def test_many_move_plans_clear_a_corridor_blocked_three_times(spec: str) -> None:
+    """Three crates in a row: two moves are not enough (the first crate must go far
+    enough to leave the second room), three are, and 0 (as many as needed) finds them."""
+    s = three_crates_in_a_corridor()
+    two = run_scenario(s, "snamo:max_moves=2").report.goals[0]
+    assert not two.reached and two.failure_class == "needs_more_moves"
+    res = run_scenario(s, spec)
+    g = res.report.goals[0]
+    assert g.reached and g.pushes == 3 and g.replan_reasons == {"next move": 2}
+    assert {m.id for m in g.moved} == {"crate_1", "crate_2", "crate_3"}
+    first = res.trace.plans[0].plan
+    assert first.follow_up is not None and first.follow_up.follow_up is not None
+    assert first.follow_up.follow_up.follow_up is None  # exactly three moves
+    assert res.report.totals()["taboo_intrusions"] == 0
 
 
 def test_two_move_plans_clear_a_corridor_blocked_twice() -> None:

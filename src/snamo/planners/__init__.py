@@ -64,10 +64,10 @@ def _wu_levihn_factory(variant: str) -> PlannerFactory:
         cfg = config_for(variant, scenario, **overrides)
         robot = RobotModel(scenario.robot.radius, scenario.robot.semantic)
         fallback: Fallback | None = None
-        if cfg.max_moves >= 2:  # the two-move extension, plugged into the core
-            from snamo.planners.two_moves import two_moves
+        if cfg.max_moves != 1:  # plans of several moves, plugged into the core
+            from snamo.planners.many_moves import many_moves
 
-            fallback = two_moves
+            fallback = many_moves
         return WuLevihnPlanner(
             cfg,
             robot,

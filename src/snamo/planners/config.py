@@ -37,8 +37,9 @@ class PlannerConfig:
     manip_clearance: float = 0.01
     #: Longest push considered (metres); None = the world's diagonal.
     max_push: float | None = None
-    #: Obstacles one plan may move: 1 as in the paper (class L1); 2 searches, when no
-    #: one-move plan exists, plans that move two obstacles in sequence (extension).
+    #: Obstacles one plan may move: 1 as in the paper (class L1); N >= 2 searches, when
+    #: no one-move plan exists, plans that move 2, 3, ... N obstacles in sequence
+    #: (extension, :mod:`snamo.planners.many_moves`); 0: as many as needed.
     max_moves: int = 1
     #: Weight W of the social placement cost: a plan pays W x the placement cost of the
     #: moved obstacle's final footprint (snamo.social; beyond the paper). 0: off.

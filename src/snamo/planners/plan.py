@@ -79,9 +79,9 @@ class Plan:
     #: True when the time budget ran out: this is the best plan found so far.
     timed_out: bool = False
     stats: PlanStats = field(default_factory=PlanStats)
-    #: Two-move plans (``max_moves = 2``): the plan from ``q_sim`` on, moving the
-    #: second obstacle; ``components`` holds both. Executors re-plan after the
-    #: first push (the notes: a new plan after each push).
+    #: Plans of several moves (``max_moves != 1``, ``stilman``): the plan from the end
+    #: of the first move on, moving the others; ``components`` holds them all.
+    #: Executors re-plan after the first move (the notes: a new plan after each push).
     follow_up: Plan | None = None
     #: ``social_weight * placement cost`` of the moved obstacles' final footprints
     #: (the social placement cost, beyond the paper; 0 when the weight is 0).

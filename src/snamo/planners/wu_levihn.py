@@ -6,7 +6,7 @@ notes, sections 3-7).
 over candidate obstacles in Levihn 2014 order, calling
 ``make_plan_for_obstacle`` while a candidate's lower bound can still beat the
 best plan. Only one obstacle is moved per plan (class L1); the two-move
-extension lives in :mod:`snamo.planners.two_moves`, the cost fields and legs in
+extension lives in :mod:`snamo.planners.many_moves`, the cost fields and legs in
 :mod:`snamo.planners.fields`.
 """
 
@@ -145,8 +145,8 @@ class WuLevihnPlanner:
         ``p_opt`` starts as the transit plan avoiding all obstacles; candidates
         are popped from list ``E`` (sorted admissible lower bounds) while its head
         is below ``cost(p_opt)``. Levihn 2014's list ``M`` is not kept: see
-        docs/design.md. When no one-move plan exists, the fallback (the two-move
-        extension, ``max_moves = 2``) searches plans moving two obstacles.
+        docs/design.md. When no one-move plan exists, the fallback (the many-move
+        extension, ``max_moves != 1``) searches plans moving several obstacles.
         """
         t0 = self.clock()
         cfg = self.config

@@ -35,7 +35,7 @@ PLANNER_LIMITS: dict[str, tuple[tuple[str, float], ...]] = {
     "push_cost": ((">=", 1.0),),
     "push_step": ((">=", MIN_PUSH_STEP),),
     "time_budget_s": ((">", 0.0), ("<=", MAX_TIME_BUDGET_S)),
-    "max_moves": ((">=", 1), ("<=", 2)),
+    "max_moves": ((">=", 0),),
     "manip_clearance": ((">=", 0.0),),
     "max_push": ((">", 0.0),),
     "social_weight": ((">=", 0.0),),
@@ -44,7 +44,7 @@ PLANNER_LIMITS: dict[str, tuple[tuple[str, float], ...]] = {
 
 PLANNER_LIMIT_WHY = {
     "push_cost": "a push of length L costs push_cost * L, so push_cost must be at least 1",
-    "max_moves": "a plan moves 1 obstacle (the paper) or 2 (the two-move extension)",
+    "max_moves": "a plan moves at most that many obstacles: 1 as in the paper, 0 as many as needed",
     "auto_taboo": "a threshold on the social cost, which lies in [0, 1]",
 }
 
@@ -93,7 +93,8 @@ class PlannerSettings:
     push_step: float | None = None
     push_cost: float = 2.0
     time_budget_s: float = 10.0
-    #: Obstacles one plan may move: 1 as in the paper, 2 for two-move plans (extension).
+    #: Obstacles one plan may move: 1 as in the paper, N >= 2 for plans of up to N moves
+    #: (extension), 0 for as many as needed (each obstacle moved at most once).
     max_moves: int = 1
     social_cost: SocialCostSettings = field(default_factory=SocialCostSettings)
 

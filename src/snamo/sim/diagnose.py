@@ -109,7 +109,7 @@ def diagnose(sim: Simulation, goal: Pose, rep: GoalReport) -> tuple[str, dict[st
     else:
         checks["namo_rules_in_truth"] = False
     max_moves = int(getattr(getattr(own, "config", None), "max_moves", 1))
-    if max_moves < 2:
+    if max_moves == 1:
         # Informative only (the class is decided): a bounded search, None if undecided.
         budget = min(float(getattr(getattr(own, "config", None), "time_budget_s", 10.0)), 2.0)
         two = _planner(
