@@ -30,6 +30,11 @@ class Component:
     cost: float
     #: Heading the robot must have at the end (observation yaw, manipulation yaw, goal yaw).
     end_yaw: float | None = None
+    #: A transfer of a held obstacle (``stilman``): the robot's heading at each point
+    #: (k,). Between two points the robot either translates along its heading (a push,
+    #: or a pull backwards) or turns in place, the obstacle rigidly held (a rotation,
+    #: a new kind of manipulation). None: a straight push at ``end_yaw``.
+    yaws: np.ndarray | None = None
 
     @property
     def start(self) -> tuple[float, float]:

@@ -59,6 +59,8 @@ class GoalReport:
     diagnosis: dict[str, Any] | None = None
     transit_length: float = 0.0
     push_length: float = 0.0
+    #: Degrees the robot turned holding an obstacle (rotations of ``stilman``'s transfers).
+    push_rotation_deg: float = 0.0
     pushes: int = 0
     failed_pushes: int = 0
     obstacles_moved: int = 0

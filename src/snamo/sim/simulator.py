@@ -19,8 +19,9 @@ from typing import TYPE_CHECKING, Any
 
 import shapely
 from shapely.geometry import Polygon
+from shapely.geometry.base import BaseGeometry
 
-from snamo.geometry import CONTACT_TOL, Pose, wrap_angle
+from snamo.geometry import Pose, wrap_angle
 from snamo.planners import Planner, make_planner
 from snamo.planners.plan import Kind, Plan, PlanStats
 from snamo.planners.social import TabooLayer
@@ -40,8 +41,9 @@ from snamo.sim.validity import (
     movability,
 )
 from snamo.social.metrics import PlacementMetrics
+from snamo.sweep import blocking_sweep, rotate_about, rotation_sweep, translation_sweep
 from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
-from snamo.world.world import World
+from snamo.world.world import Obstacle, World
 
 if TYPE_CHECKING:
     from snamo.sim.multi import Coordinator, MultiRunResult
@@ -218,6 +220,8 @@ class Simulation:
                     x, y, wrap_angle(yaw + math.copysign(self.options.rotation_step, diff))
                 )
             return "rotate", None, []
+        if m.op == "turn":
+            return self._turn_step(ex, g)
         dist = math.hypot(m.x - x, m.y - y)
         if dist <= self.step_length + 1e-12:
             nx, ny, finished = m.x, m.y, True
@@ -241,22 +245,50 @@ class Simulation:
         true_o = self.truth.obstacles[oid]
         dx, dy = nx - x, ny - y
         moved = true_o.translated(dx, dy)
+        sweep = translation_sweep(true_o.polygon, dx, dy)
+        failed = self._held_step_fails(ex, g, oid, sweep, seg)
+        if failed is not None:
+            return failed
+        ko = self.knowledge.obstacles[oid]
+        new_known = shapely.transform(ko.polygon, lambda c: c + (dx, dy))
+        self._held_step_done(ex, g, oid, moved, new_known)
+        self.pose = Pose(nx, ny, yaw)
+        g.report.push_length += math.hypot(dx, dy)
+        events = []
+        if finished and ex.motions[ex.i].end_of_component:
+            events = self._push_ended(ex, promises.END)
+        if finished:
+            self._advance(ex, g)
+        mode = ex.plan.action.mode if ex.plan.action is not None else "push"
+        return mode, oid, events
+
+    def _held_step_fails(
+        self, ex: Exec, g: _GoalState, oid: str, sweep: BaseGeometry, seg: BaseGeometry | None
+    ) -> tuple[str, str | None, list[str]] | None:
+        """The true world's verdict on one step of a held obstacle sweeping ``sweep`` (the
+        robot's disc along ``seg``, None for a turn in place): None when it succeeds, else
+        the step's result (the obstacle blacklisted, the push failed)."""
+        true_o = self.truth.obstacles[oid]
         blockers: list[str] = []
         if not true_o.movable:
             blockers = ["(does not move)"]
         else:
-            sweep = shapely.union(true_o.polygon, moved.polygon).convex_hull
-            blockers = self.truth_index.hits_poly(
-                sweep.buffer(-CONTACT_TOL, join_style="mitre"), oid
-            )
-            blockers += self.truth_index.hits_disc(seg, oid)
-        if blockers:
-            self.knowledge.blacklist(oid)
-            g.report.failed_pushes += 1
-            events = [f"push of {oid} failed: {', '.join(blockers)}"]
-            if ex.pushing:
-                events += self._push_ended(ex, promises.FAILED)
-            return "failed-push", None, events
+            blockers = self.truth_index.hits_poly(blocking_sweep(sweep), oid)
+            if seg is not None:
+                blockers += self.truth_index.hits_disc(seg, oid)
+        if not blockers:
+            return None
+        self.knowledge.blacklist(oid)
+        g.report.failed_pushes += 1
+        events = [f"push of {oid} failed: {', '.join(blockers)}"]
+        if ex.pushing:
+            events += self._push_ended(ex, promises.FAILED)
+        return "failed-push", None, events
+
+    def _held_step_done(
+        self, ex: Exec, g: _GoalState, oid: str, moved: Obstacle, new_known: Polygon
+    ) -> None:
+        """A step of a held obstacle succeeded: move it in the truth and in ``w``."""
         if not ex.pushing:
             ex.pushing = True
             g.report.pushes += 1
@@ -265,18 +297,35 @@ class Simulation:
         self.moved_ever.add(oid)
         if oid not in g.moved_ids:
             g.moved_ids.append(oid)
-        ko = self.knowledge.obstacles[oid]
-        new_known = shapely.transform(ko.polygon, lambda c: c + (dx, dy))
         self.knowledge.move_obstacle(oid, new_known)
         ex.expected = self.knowledge.obstacles[oid].polygon
-        self.pose = Pose(nx, ny, yaw)
-        g.report.push_length += math.hypot(dx, dy)
-        events = []
-        if finished:
+
+    def _turn_step(self, ex: Exec, g: _GoalState) -> tuple[str, str | None, list[str]]:
+        """Turn in place holding the obstacle (a rotation, ``stilman``'s transfers): at most
+        one rotation step; the obstacle rotates rigidly about the robot's centre."""
+        m = ex.current
+        x, y, yaw = self.pose.x, self.pose.y, self.pose.yaw
+        oid = m.obstacle
+        assert oid is not None
+        promises.check_push_step(self, oid)
+        diff = wrap_angle(m.yaw - yaw)
+        finished = abs(diff) <= self.options.rotation_step + 1e-12
+        d = diff if finished else math.copysign(self.options.rotation_step, diff)
+        true_o = self.truth.obstacles[oid]
+        failed = self._held_step_fails(ex, g, oid, rotation_sweep(true_o.polygon, x, y, d), None)
+        if failed is not None:
+            return failed
+        moved = replace(true_o, polygon=rotate_about(true_o.polygon, x, y, d))
+        new_known = rotate_about(self.knowledge.obstacles[oid].polygon, x, y, d)
+        self._held_step_done(ex, g, oid, moved, new_known)
+        self.pose = Pose(x, y, m.yaw if finished else wrap_angle(yaw + d))
+        g.report.push_rotation_deg += abs(math.degrees(d))
+        events: list[str] = []
+        if finished and m.end_of_component:
             events = self._push_ended(ex, promises.END)
+        if finished:
             self._advance(ex, g)
-        mode = ex.plan.action.mode if ex.plan.action is not None else "push"
-        return mode, oid, events
+        return "turn", oid, events
 
     def _push_ended(self, ex: Exec, how: str) -> list[str]:
         """A push ended (``how``: at its end, or why it stopped): the placement promise."""
@@ -360,9 +409,11 @@ class Simulation:
         if plan.obstacle_id is not None:
             expected = k.obstacles[plan.obstacle_id].polygon
         motions = plan_motions(plan, self.pose.x, self.pose.y, self.pose.yaw) if plan.found else []
-        if plan.follow_up is not None:  # a two-move plan: re-plan after its first push
-            first_push = next(i for i, m in enumerate(motions) if m.op == "push")
-            motions = motions[: first_push + 1]
+        if plan.follow_up is not None:  # a plan of several moves: re-plan after the first
+            first_end = next(
+                i for i, m in enumerate(motions) if m.component == Kind.PUSH and m.end_of_component
+            )
+            motions = motions[: first_end + 1]
         return Exec(idx, plan, motions, expected=expected)
 
     def _record(
@@ -405,7 +456,7 @@ class Simulation:
     ) -> str | None:
         """Execute one step of ``ex``, sense, and say why the plan is now invalid (or None)."""
         m = ex.current
-        if m.op == "push" and not ex.pushing:
+        if m.op in ("push", "turn") and not ex.pushing:
             why = self._not_pushable(ex)
             if why is not None:
                 return why  # never start a push the promises forbid: re-plan instead

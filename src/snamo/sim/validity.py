@@ -14,16 +14,19 @@ the obstacle enters a zone its end placement would no longer leave.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import shapely
 from shapely import STRtree
 from shapely.geometry import Point, Polygon
+from shapely.geometry.base import BaseGeometry
 
-from snamo.geometry import CONTACT_TOL, Pose
+from snamo.geometry import CONTACT_TOL, Pose, wrap_angle
 from snamo.planners.plan import Kind, Plan
 from snamo.sim.motion import Motion
+from snamo.sweep import rotate_about, rotation_sweep, translation_sweep
 from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
 
 if TYPE_CHECKING:
@@ -63,9 +66,13 @@ class Exec:
 
     def push_index(self) -> int:
         for j, m in enumerate(self.motions):
-            if m.op == "push":
+            if m.op in ("push", "turn"):
                 return j
         return -1
+
+    def has_turns(self) -> bool:
+        """Does the rest of the plan turn a held obstacle (a ``stilman`` transfer)?"""
+        return any(m.op == "turn" for m in self.motions[self.i :])
 
     def push_span(
         self, x: float, y: float
@@ -209,12 +216,66 @@ def end_in_taboo(sim: Simulation, ex: Exec, o: KnownObstacle) -> bool:
     """Social placement: would the rest of the push end with ``o``'s known outline in a zone?"""
     if not sim.social_placement:
         return False
+    if ex.has_turns():
+        held = held_rest(sim, ex, o.polygon)
+        return held is not None and sim.taboo.intrusion_area(held.end) > 0.0
     span = ex.push_span(sim.pose.x, sim.pose.y)
     if span is None:
         return False
     (fx, fy), (tx, ty) = span
     end = shapely.transform(o.polygon, lambda c: c + (tx - fx, ty - fy))
     return sim.taboo.intrusion_area(end) > 0.0
+
+
+@dataclass
+class HeldRest:
+    """The rest of a transfer (``stilman``), simulated on a known outline: the robot's
+    path before it, the sweeps of the held obstacle, the robot's translations while
+    holding it, the obstacle's end footprint and the robot's path after it."""
+
+    pre: list[tuple[float, float]]
+    sweeps: list[BaseGeometry]
+    segments: list[tuple[tuple[float, float], tuple[float, float]]]
+    end: BaseGeometry
+    post: list[tuple[float, float]]
+
+
+def held_rest(sim: Simulation, ex: Exec, polygon: BaseGeometry) -> HeldRest | None:
+    """The rest of the plan's first transfer with the held obstacle's outline ``polygon``
+    (where it is now), by the one sweep rule (:mod:`snamo.sweep`); None if none is left."""
+    x, y = sim.pose.x, sim.pose.y
+    pre: list[tuple[float, float]] = [(x, y)]
+    sweeps: list[BaseGeometry] = []
+    segments: list[tuple[tuple[float, float], tuple[float, float]]] = []
+    post: list[tuple[float, float]] = []
+    yaw, held, done = sim.pose.yaw, polygon, False
+    for m in ex.motions[ex.i :]:
+        if done:
+            if m.op == "move":
+                post.append((m.x, m.y))
+            continue
+        if m.op == "turn":
+            d = wrap_angle(m.yaw - yaw)
+            sweeps.append(rotation_sweep(held, x, y, d))
+            held = rotate_about(held, x, y, d)
+            yaw = m.yaw
+        elif m.op == "push":
+            sweeps.append(translation_sweep(held, m.x - x, m.y - y))
+            held = shapely.transform(held, lambda c, dx=m.x - x, dy=m.y - y: c + (dx, dy))
+            segments.append(((x, y), (m.x, m.y)))
+            x, y = m.x, m.y
+        else:
+            if m.op == "move":
+                pre.append((m.x, m.y))
+                x, y = m.x, m.y
+            yaw = m.yaw
+            continue
+        if m.end_of_component:
+            done = True
+            post = [(x, y)]
+    if not sweeps:
+        return None
+    return HeldRest(pre, sweeps, segments, held, post)
 
 
 def manip_still_valid(sim: Simulation, ex: Exec, o: KnownObstacle) -> bool:
@@ -270,6 +331,10 @@ def remaining_collides(sim: Simulation, ex: Exec) -> bool:
         return any(keys[int(i)] != skip or skip is None for i in tree.query(g, "dwithin", d))
 
     skip = oid if ex.pushing else None
+    if ex.has_turns() and oid is not None and oid in k.obstacles:
+        held = held_rest(sim, ex, k.obstacles[oid].polygon)
+        if held is not None:
+            return _transfer_collides(ex, held, tree, keys, oid, d, hits)
     if hits(pre, skip):
         return True
     if push is None or oid is None or oid not in k.obstacles:
@@ -288,3 +353,27 @@ def remaining_collides(sim: Simulation, ex: Exec) -> bool:
         # The rest is re-checked when the push ends (its last step changes w).
         return False
     return len(post) > 1 and (hits(post, oid) or shapely.linestrings(post).distance(o_end) < d)
+
+
+def _transfer_collides(
+    ex: Exec,
+    held: HeldRest,
+    tree: STRtree,
+    keys: list[str | None],
+    oid: str,
+    d: float,
+    hits: Callable[[list[tuple[float, float]], str | None], bool],
+) -> bool:
+    """:func:`remaining_collides` for the rest of a transfer (``held``)."""
+    if hits(held.pre, oid if ex.pushing else None):
+        return True
+    for sweep in held.sweeps:
+        shrunk = sweep.buffer(-CONTACT_TOL - VALIDITY_SLACK, join_style="mitre")
+        if any(keys[int(i)] != oid for i in tree.query(shrunk, "intersects")):
+            return True
+    if any(hits([a, b], oid) for a, b in held.segments):
+        return True
+    if ex.pushing:
+        return False  # mid-transfer, as mid-push: the rest is re-checked when it ends
+    post = held.post
+    return len(post) > 1 and (hits(post, oid) or shapely.linestrings(post).distance(held.end) < d)
