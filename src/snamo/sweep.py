@@ -1,13 +1,16 @@
 """What a held obstacle sweeps: the one rule the planners and the simulator share.
 
-A translation of a polygon by (dx, dy) sweeps the convex hull of its footprints
-before and after (exact for a convex polygon, conservative otherwise); a
+A translation of an obstacle by (dx, dy) sweeps the convex hull of its vertices
+before and after (exact for a convex polygon, conservative otherwise). A
 rotation by ``dtheta`` about a pivot (the robot's centre, holding the obstacle)
-sweeps the union of the convex hulls of consecutive sub-rotations of at most
-:data:`ARC_STEP`, grown by the sagitta of that sub-rotation at the farthest
-vertex (the arc's bulge beyond a chord): a superset of the true swept area.
-Both are shrunk by the contact tolerance before they are tested against other
-entities (touching is not colliding), see :func:`blocking_sweep`.
+sweeps the convex hull of its vertices at sub-rotations of at most
+:data:`ARC_STEP`, and of the points where the tangents of each vertex's arc at
+two consecutive sub-rotations meet (each arc lies in the triangle of its chord
+and those tangents): a superset of the true swept area. Both are shrunk by the
+contact tolerance before they are tested against other entities (touching is
+not colliding), see :func:`blocking_sweep`. The vectorised forms
+(:func:`translation_points`, :func:`rotation_points`, :func:`hulls`) give the
+same polygons as the scalar ones, for searches that test many moves at once.
 """
 
 from __future__ import annotations
@@ -25,40 +28,60 @@ from snamo.geometry import CONTACT_TOL
 ARC_STEP = math.radians(5.0)
 
 
+def vertices(polygon: BaseGeometry) -> np.ndarray:
+    """The exterior vertices of a polygon, ``(k, 2)`` (the closing one dropped)."""
+    return np.asarray(polygon.exterior.coords, dtype=np.float64)[:-1]  # type: ignore[attr-defined]
+
+
+def rotate_points(v: np.ndarray, cx: float, cy: float, dtheta: float) -> np.ndarray:
+    c, s = math.cos(dtheta), math.sin(dtheta)
+    x, y = v[..., 0] - cx, v[..., 1] - cy
+    return np.stack([cx + c * x - s * y, cy + s * x + c * y], axis=-1)
+
+
 def rotate_about(polygon: BaseGeometry, cx: float, cy: float, dtheta: float) -> Polygon:
     """``polygon`` rotated by ``dtheta`` (radians, counter-clockwise) about (cx, cy)."""
-    c, s = math.cos(dtheta), math.sin(dtheta)
+    return shapely.transform(polygon, lambda p: rotate_points(p, cx, cy, dtheta))  # type: ignore[no-any-return]
 
-    def f(p: np.ndarray) -> np.ndarray:
-        x, y = p[:, 0] - cx, p[:, 1] - cy
-        return np.stack([cx + c * x - s * y, cy + s * x + c * y], axis=1)
 
-    return shapely.transform(polygon, f)  # type: ignore[no-any-return]
+def translation_points(v: np.ndarray, dx: float, dy: float) -> np.ndarray:
+    """The points whose convex hull is the sweep of vertices ``v`` moved by (dx, dy)."""
+    return np.concatenate([v, v + (dx, dy)])
+
+
+def rotation_points(v: np.ndarray, cx: float, cy: float, dtheta: float) -> np.ndarray:
+    """The points whose convex hull holds the sweep of ``v`` rotated by ``dtheta``."""
+    n = max(1, math.ceil(abs(dtheta) / ARC_STEP - 1e-9))
+    step = dtheta / n
+    out = [rotate_points(v, cx, cy, step * i) for i in range(n + 1)]
+    grow = 1.0 / math.cos(step / 2.0)
+    for i in range(n):
+        mid = rotate_points(v, cx, cy, step * (i + 0.5))
+        out.append(np.stack([cx + (mid[:, 0] - cx) * grow, cy + (mid[:, 1] - cy) * grow], axis=1))
+    return np.concatenate(out)
+
+
+def hulls(point_sets: list[np.ndarray]) -> np.ndarray:
+    """The convex hull of each point set, in one vectorised call."""
+    sizes = [len(p) for p in point_sets]
+    mp = shapely.multipoints(
+        np.concatenate(point_sets), indices=np.repeat(np.arange(len(sizes)), sizes)
+    )
+    return shapely.convex_hull(mp)  # type: ignore[no-any-return]
 
 
 def translation_sweep(polygon: BaseGeometry, dx: float, dy: float) -> BaseGeometry:
-    """The area a translation by (dx, dy) sweeps: the hull of before and after."""
-    moved = shapely.transform(polygon, lambda c: c + (dx, dy))
-    return shapely.union(polygon, moved).convex_hull
+    """The area a translation by (dx, dy) sweeps (module doc)."""
+    return shapely.convex_hull(shapely.multipoints(translation_points(vertices(polygon), dx, dy)))
 
 
 def rotation_sweep(polygon: BaseGeometry, cx: float, cy: float, dtheta: float) -> BaseGeometry:
     """A superset of the area a rotation by ``dtheta`` about (cx, cy) sweeps (module doc)."""
-    n = max(1, math.ceil(abs(dtheta) / ARC_STEP - 1e-9))
-    step = dtheta / n
-    coords = np.asarray(shapely.get_coordinates(polygon))
-    rho = float(np.hypot(coords[:, 0] - cx, coords[:, 1] - cy).max()) if len(coords) else 0.0
-    sagitta = rho * (1.0 - math.cos(step / 2.0))
-    parts = []
-    prev = polygon
-    for i in range(1, n + 1):
-        cur = rotate_about(polygon, cx, cy, step * i)
-        parts.append(shapely.union(prev, cur).convex_hull)
-        prev = cur
-    out = shapely.union_all(parts)
-    return out.buffer(sagitta, join_style="mitre") if sagitta > 0.0 else out
+    pts = rotation_points(vertices(polygon), cx, cy, dtheta)
+    return shapely.convex_hull(shapely.multipoints(pts))
 
 
-def blocking_sweep(sweep: BaseGeometry) -> BaseGeometry:
-    """A sweep as tested against other entities: shrunk by the contact tolerance."""
-    return sweep.buffer(-CONTACT_TOL, join_style="mitre")
+def blocking_sweep(sweep: BaseGeometry | np.ndarray) -> BaseGeometry | np.ndarray:
+    """A sweep (or an array of them) as tested against other entities: shrunk by the
+    contact tolerance."""
+    return shapely.buffer(sweep, -CONTACT_TOL, join_style="mitre")

@@ -42,7 +42,7 @@ if TYPE_CHECKING:
     from snamo.sim.multi import MultiRunResult
     from snamo.sim.simulator import RunResult, SimOptions
 
-PLANNERS = ("navigation", "namo", "snamo")
+PLANNERS = ("navigation", "namo", "snamo", "stilman")
 
 
 def check_planner(spec: str) -> None:

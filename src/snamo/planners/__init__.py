@@ -80,8 +80,18 @@ def _wu_levihn_factory(variant: str) -> PlannerFactory:
     return factory
 
 
+def _stilman_factory(scenario: Scenario, **overrides: Any) -> Planner:
+    from snamo.planners.stilman import StilmanPlanner
+
+    cfg = config_for("stilman", scenario, **overrides)
+    robot = RobotModel(scenario.robot.radius, scenario.robot.semantic)
+    return StilmanPlanner(cfg, robot, scenario.world.bounds, scenario.resolution)
+
+
 for _v in VARIANTS:
-    register_planner(_v, _wu_levihn_factory(_v))
+    if _v != "stilman":
+        register_planner(_v, _wu_levihn_factory(_v))
+register_planner("stilman", _stilman_factory)
 
 __all__ = [
     "Action",

@@ -52,6 +52,13 @@ class PlannerConfig:
     #: step checks of an action while nothing near its sweep changed. Off: every
     #: call from scratch (same plans, same costs; for benchmarks and tests).
     incremental: bool = True
+    #: ``stilman``'s transfers: rotations of a held obstacle allowed (namosim's
+    #: ``forbid_rotations`` off), by this unit angle (namosim's
+    #: ``robot_rotation_unit_angle``, 15 deg), each costing this many translation steps
+    #: (namosim's ``rotation_unit_cost``, 2), times ``push_cost`` while holding.
+    rotations: bool = True
+    rotation_unit_deg: float = 15.0
+    rotation_unit_cost: float = 2.0
 
     def __post_init__(self) -> None:
         """Refuse settings out of range (the same ranges as scenario files)."""
@@ -70,6 +77,7 @@ VARIANTS: dict[str, dict[str, Any]] = {
     "navigation": {"allow_moves": False, "social_movability": False, "social_placement": False},
     "namo": {"social_movability": False, "social_placement": False},
     "snamo": {},
+    "stilman": {"social_movability": False, "social_placement": False, "max_moves": 0},
 }
 
 
@@ -124,6 +132,8 @@ def config_for(variant: str, scenario: Scenario | None = None, **overrides: Any)
             social_weight=p.social_cost.weight,
             auto_taboo=p.social_cost.auto_taboo,
         )
+        if variant == "stilman" and p.max_moves == 1:
+            base["max_moves"] = 0  # the file's default (one move) is the paper planner's
     base.update(overrides)
     return PlannerConfig(**base)
 

@@ -15,7 +15,7 @@ from snamo.scenario.limits import MAX_TIME_BUDGET_S, MIN_PUSH_STEP
 from snamo.world.world import World
 
 Knows = Literal["nothing", "walls", "everything"]
-Algorithm = Literal["navigation", "namo", "snamo"]
+Algorithm = Literal["navigation", "namo", "snamo", "stilman"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -40,6 +40,8 @@ PLANNER_LIMITS: dict[str, tuple[tuple[str, float], ...]] = {
     "max_push": ((">", 0.0),),
     "social_weight": ((">=", 0.0),),
     "auto_taboo": ((">", 0.0), ("<=", 1.0)),
+    "rotation_unit_deg": ((">", 0.0), ("<=", 180.0)),
+    "rotation_unit_cost": ((">=", 0.0),),
 }
 
 PLANNER_LIMIT_WHY = {

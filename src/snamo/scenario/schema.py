@@ -197,7 +197,7 @@ class SocialCostModel(_Model):
 
 
 class PlannerModel(_Model):
-    algorithm: Literal["navigation", "namo", "snamo"] = _PLANNER_DEFAULTS.algorithm
+    algorithm: Literal["navigation", "namo", "snamo", "stilman"] = _PLANNER_DEFAULTS.algorithm
     # Ranges: snamo.scenario.model.PLANNER_LIMITS, shared with planner specs.
     push_step: PushStep | None = _PLANNER_DEFAULTS.push_step
     push_cost: Annotated[Num, Field(**pydantic_limits("push_cost"))] = _PLANNER_DEFAULTS.push_cost

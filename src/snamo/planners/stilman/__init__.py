@@ -1,0 +1,334 @@
+"""Stilman & Kuffner 2005: select-connect over free-space components (``stilman``).
+
+The planner of namosim's main agent (``Stilman2005Agent``), in snamo's terms:
+
+- **Select-Connect (SC)**, a depth-first search with backtracking: from the robot's
+  state, if a transit path reaches the goal the plan ends there; else the **RCH**
+  (:mod:`.rch`) names the first obstacle on the cheapest path that may cross
+  movable obstacles, and the cell past it the robot must reach; **Manip-Search**
+  (:mod:`.manip`) finds transfers of that obstacle (grab at an edge, pushes, pulls
+  and rotations, release) after which the robot reaches that cell; SC recurses from
+  each release (the obstacle moved, never moved again: Stilman's class LP1). When
+  every transfer of an obstacle fails, the obstacle goes on the node's avoid list
+  (the RCH may no longer cross it) and the RCH names the next one (local
+  backtracking); when no obstacle is left, the node fails (global backtracking).
+- Costs: metres of transit, plus ``push_cost`` (namosim's transfer coefficient,
+  2) times the transfer: its translations, and ``rotation_unit_cost`` (namosim: 2)
+  translation steps per rotation unit (``rotation_unit_deg``, namosim: 15 deg).
+- The plan has the shapes of the other planners' (:class:`~snamo.planners.plan.Plan`):
+  per move a transit ``c1`` to the grasp and a push component ``c2`` carrying the
+  robot's headings (the transfer), then the transit to the goal; a plan of several
+  moves has a ``follow_up`` (the simulator re-plans after the first move).
+- Social rules (off in ``stilman``, on with ``social_movability`` /
+  ``social_placement``): only identified white-listed obstacles are candidates
+  (an unidentified one is not moved by this planner: S-NAMO's observation detour
+  is the many-move ``snamo``'s), and no release leaves its obstacle in a taboo zone.
+
+Anytime: SC stops at the time budget with no plan, or at the first plan found
+(greedy, as Stilman's; not the least cost one).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+import shapely
+
+from snamo.geometry import CONTACT_TOL, Pose
+from snamo.planners.actions import ccw_vertices
+from snamo.planners.config import PlannerConfig, RobotModel
+from snamo.planners.context import OBST, ExactIndex, GridWorld
+from snamo.planners.plan import Action, Component, Kind, Plan, PlanStats
+from snamo.planners.social import TabooLayer
+from snamo.planners.stilman.manip import ManipSearch, Transfer, covers, grasps
+from snamo.planners.stilman.rch import rch, warm_up
+from snamo.planners.transit import attach, attach_offset, transit
+from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
+
+#: Transfers of one obstacle kept per SC node for backtracking, and their spread (x r).
+TRANSFERS_PER_OBSTACLE = 3
+SPREAD_RADII = 2.0
+
+
+@dataclass(frozen=True)
+class Move:
+    """One move of a plan: the approach, the transfer and the grasp's action."""
+
+    obstacle_id: str
+    c1: Component
+    transfer: Transfer
+    action: Action
+
+
+@dataclass
+class _Search:
+    """One make-plan call: the goal, the deadline, the statistics."""
+
+    q_goal: Pose
+    deadline: float
+    stats: PlanStats
+    clock: Callable[[], float]
+    timed_out: bool = False
+    nodes: int = 0
+
+    def out_of_time(self) -> bool:
+        if not self.timed_out and self.clock() > self.deadline:
+            self.timed_out = True
+        return self.timed_out
+
+
+class StilmanPlanner:
+    """Stilman & Kuffner 2005 (module doc); ``make_plan`` as every planner."""
+
+    def __init__(
+        self,
+        config: PlannerConfig,
+        robot: RobotModel,
+        bounds: tuple[float, float, float, float],
+        resolution: float,
+        clock: Callable[[], float] = time.perf_counter,
+        social_settings: dict[str, Any] | None = None,
+    ) -> None:
+        self.config = config
+        self.robot = robot
+        self.resolution = resolution
+        self.gw = GridWorld(bounds, resolution, robot.radius)
+        self.clock = clock
+        warm_up()  # the RCH kernel: compiled or loaded here, never in a plan's clock
+
+    @property
+    def name(self) -> str:
+        return self.config.name
+
+    # -- policy -----------------------------------------------------------------------
+    def movability(self, k: Knowledge, o: KnownObstacle) -> Movability:
+        if self.config.social_movability:
+            return k.social_movability(o)
+        return k.namo_movability(o)
+
+    def is_candidate(self, k: Knowledge, o: KnownObstacle) -> bool:
+        """Movable by the policy (an unidentified obstacle is not, module doc)."""
+        return self.movability(k, o) == Movability.MOVABLE
+
+    # -- make-plan ----------------------------------------------------------------------
+    def make_plan(self, knowledge: Knowledge, q_r: Pose, q_goal: Pose) -> Plan:
+        t0 = self.clock()
+        cfg = self.config
+        s = _Search(q_goal, t0 + cfg.time_budget_s, PlanStats(), self.clock)
+        search = self.gw.search
+        calls0 = search.calls
+        search.clock, search.deadline = self.clock, s.deadline
+        try:
+            found = self._select_connect(s, knowledge, q_r, frozenset(), 0)
+        finally:
+            search.deadline = None
+            self.gw.sync(knowledge)
+        s.timed_out = s.timed_out or search.timed_out
+        s.out_of_time()
+        if found is None:
+            plan = Plan(reason="no plan found (select-connect)")
+        else:
+            plan = self._plan_of(*found)
+        plan.timed_out = s.timed_out
+        if s.timed_out:
+            plan.reason += " (time budget exhausted: best plan so far)"
+        plan.push_cost_factor = cfg.push_cost
+        s.stats.astar_calls = search.calls - calls0
+        s.stats.planning_time_s = self.clock() - t0
+        plan.stats = s.stats
+        return plan
+
+    def _plan_of(self, moves: list[Move], last: Component) -> Plan:
+        """The plan of ``moves`` then ``last`` (the transit to the goal), with follow-ups."""
+        if not moves:
+            return Plan([last], reason="transit-only")
+        m = moves[0]
+        rest = self._plan_of(moves[1:], last) if len(moves) > 1 else None
+        t = m.transfer
+        pts = np.array([p.xy for p in t.poses], dtype=np.float64)
+        yaws = np.array([p.yaw for p in t.poses], dtype=np.float64)
+        c2 = Component(Kind.PUSH, pts, t.translation, t.transfer_cost, float(yaws[-1]), yaws)
+        what = (
+            f"transfer {m.obstacle_id} from its edge {t.grasp.edge} "
+            f"({t.translation:.2f} m, {math.degrees(t.rotation):.0f} deg turned)"
+        )
+        comps = [m.c1, c2]
+        if rest is None:
+            kind_last = Component(Kind.TRANSIT_AFTER, last.points, last.length, last.cost,
+                                  last.end_yaw)  # fmt: skip
+            comps.append(kind_last)
+            reason = f"stilman: {what}"
+        else:
+            comps += rest.components
+            reason = f"stilman: {what}, then {rest.reason.removeprefix('stilman: ')}"
+        return Plan(
+            comps,
+            obstacle_id=m.obstacle_id,
+            action=m.action,
+            push_distance=t.translation,
+            reason=reason,
+            follow_up=rest,
+        )
+
+    # -- select-connect -------------------------------------------------------------------
+    def _select_connect(
+        self, s: _Search, k: Knowledge, q: Pose, moved: frozenset[str], depth: int
+    ) -> tuple[list[Move], Component] | None:
+        """SC from the robot at ``q`` in ``k`` (``moved``: obstacles moved already)."""
+        cfg, gw, r = self.config, self.gw, self.robot.radius
+        s.nodes += 1
+        gw.sync(k)
+        index = ExactIndex(k, r)
+        goal = s.q_goal
+        goal_free = index.disc_free(goal.x, goal.y)
+        if goal_free:
+            last = transit(gw.grid, gw.search, q.xy, goal.xy, Kind.TRANSIT, goal.yaw,
+                           clear=index.segment_clear)  # fmt: skip
+            if last is not None:
+                return [], last
+        limit = cfg.max_moves if cfg.max_moves > 0 else len(k.obstacles)
+        if not cfg.allow_moves or depth >= limit or s.out_of_time():
+            return None
+        start = attach(gw.grid, q.x, q.y, index.segment_clear)
+        if start is None:
+            return None
+        candidates = [
+            o for o in k.obstacles.values() if o.id not in moved and self.is_candidate(k, o)
+        ]
+        if not candidates:
+            return None
+        weight, owner = self._rch_grids(candidates)
+        field = gw.search.cost_field(gw.grid.occ, start)
+        offset = attach_offset(gw.grid, start, q.x, q.y)
+        gcell = gw.frame.world_to_cell(goal.x, goal.y)
+        frame = gw.frame
+        while not s.out_of_time():
+            hit = rch(weight, owner, start, gcell, frame.resolution)
+            if hit is None:
+                return None
+            o = candidates[hit.obstacle]
+            s.stats.obstacles_evaluated += 1
+            for t in self._manip(s, k, index, o, field, offset, hit.target, hit.crossed):
+                k2 = k.copy()
+                k2.obstacles[o.id] = replace(o, polygon=t.released)
+                q2 = t.poses[-1]
+                rest = self._select_connect(s, k2, q2, moved | {o.id}, depth + 1)
+                if rest is not None:
+                    gw.sync(k)
+                    move = self._move(index, q, o, t)
+                    if move is not None:
+                        return [move, *rest[0]], rest[1]
+                gw.sync(k)
+                if s.out_of_time():
+                    return None
+            weight[owner == hit.obstacle] = np.inf  # the avoid list: next obstacle
+        return None
+
+    def _rch_grids(self, candidates: list[KnownObstacle]) -> tuple[np.ndarray, np.ndarray]:
+        """The RCH's weights (inf: a wall or an obstacle that stays; ``push_cost`` inside a
+        candidate; 1 free) and each cell's candidate (-1: none)."""
+        grid = self.gw.grid
+        shape = grid.occ.shape
+        cand = np.zeros(shape, dtype=np.int16)
+        owner = np.full(shape, -1, dtype=np.int64)
+        for i, o in enumerate(candidates):
+            m = grid.mask(OBST + o.id)
+            h, w = m.mask.shape
+            if not (h and w):
+                continue
+            window = (slice(m.iy0, m.iy0 + h), slice(m.ix0, m.ix0 + w))
+            cand[window] += m.mask
+            owner[window][m.mask] = i
+        fixed = grid.occ - cand
+        weight = np.where(cand > 0, float(self.config.push_cost), 1.0)
+        weight[fixed > 0] = np.inf
+        return weight, owner
+
+    def _manip(
+        self,
+        s: _Search,
+        k: Knowledge,
+        index: ExactIndex,
+        o: KnownObstacle,
+        field: np.ndarray,
+        offset: float,
+        target: tuple[int, int],
+        crossed: np.ndarray,
+    ) -> list[Transfer]:
+        """Transfers of ``o`` after which the robot reaches ``target`` (a cell); the
+        obstacle must have left the RCH path's cells it covered (``crossed``, the
+        keyhole) before a grid search checks that."""
+        cfg, gw, r = self.config, self.gw, self.robot.radius
+        io = index.obstacle_index(o.id)
+        starts = []
+        for g in grasps(o.polygon, r, cfg.manip_clearance):
+            if not index.in_bounds(g.pose.x, g.pose.y, r) or not index.disc_free(*g.pose.xy, io):
+                continue
+            cell = attach(gw.grid, g.pose.x, g.pose.y, index.segment_clear)
+            if cell is None or not math.isfinite(field[cell[1], cell[0]]):
+                continue
+            c1 = offset + float(field[cell[1], cell[0]]) + attach_offset(gw.grid, cell, *g.pose.xy)
+            starts.append((g, c1))
+        if not starts:
+            return []
+        s.stats.actions_evaluated += len(starts)
+        push_only = k.push_only(o)
+        taboo = TabooLayer(k.taboo_zones) if cfg.social_placement else None
+        tx, ty = gw.frame.cell_to_world(*target)
+        key = OBST + o.id
+        grid = gw.grid
+        inflation = grid.inflation
+        keyhole = shapely.points(gw.frame.cells_to_world(crossed))
+
+        def is_release(poly: shapely.Polygon, x: float, y: float) -> bool:
+            s.stats.steps_simulated += 1
+            if covers(poly, tx, ty, inflation):
+                return False
+            if bool(np.any(shapely.distance(poly, keyhole) < inflation - CONTACT_TOL)):
+                return False
+            if taboo is not None:
+                shrunk = poly.buffer(-CONTACT_TOL, join_style="mitre")
+                if not taboo.not_in_taboo(np.array([shrunk], dtype=object))[0]:
+                    return False
+            saved = grid.set_mask(key, grid.mask_for(ccw_vertices(poly)))
+            try:
+                a = attach(grid, x, y)
+                if a is None or grid.occ[target[1], target[0]] != 0:
+                    return False
+                s.stats.c3_searches += 1
+                return gw.search.astar(grid.occ, a, target).found
+            finally:
+                grid.restore(key, saved)
+
+        ms = ManipSearch(
+            index, io, r, cfg.push_step, math.radians(cfg.rotation_unit_deg),
+            cfg.rotation_unit_cost, cfg.push_cost, not push_only,
+            cfg.rotations and not push_only, s.out_of_time,
+        )  # fmt: skip
+        return ms.run(o.polygon, starts, is_release, TRANSFERS_PER_OBSTACLE, SPREAD_RADII * r)
+
+    def _move(self, index: ExactIndex, q: Pose, o: KnownObstacle, t: Transfer) -> Move | None:
+        """The move of transfer ``t`` from the robot at ``q`` (the grid holds SC's node)."""
+        g = t.grasp
+        c1 = transit(self.gw.grid, self.gw.search, q.xy, g.pose.xy, Kind.TRANSIT, g.pose.yaw,
+                     clear=index.segment_clear)  # fmt: skip
+        if c1 is None:
+            return None
+        first = next((b for a, b in zip(t.poses, t.poses[1:], strict=False) if a.xy != b.xy), None)
+        mode = "push"
+        if first is not None:
+            c, s_ = math.cos(g.pose.yaw), math.sin(g.pose.yaw)
+            along = (first.x - t.poses[0].x) * c + (first.y - t.poses[0].y) * s_
+            mode = "push" if along >= 0.0 else "pull"
+        nx, ny = g.normal
+        direction = (nx, ny) if mode == "push" else (-nx, -ny)
+        action = Action(o.id, g.edge, mode, direction, g.pose, self.config.push_step)
+        return Move(o.id, c1, t, action)
+
+
+__all__ = ["Move", "StilmanPlanner"]
