@@ -50,15 +50,16 @@ def translation_points(v: np.ndarray, dx: float, dy: float) -> np.ndarray:
 
 
 def rotation_points(v: np.ndarray, cx: float, cy: float, dtheta: float) -> np.ndarray:
-    """The points whose convex hull holds the sweep of ``v`` rotated by ``dtheta``."""
+    """The points whose convex hull holds the sweep of ``v`` rotated by ``dtheta``: each
+    vertex at every sub-rotation, and where the tangents of its arc at consecutive
+    sub-rotations meet (at the middle angle, ``1 / cos(step / 2)`` farther out)."""
     n = max(1, math.ceil(abs(dtheta) / ARC_STEP - 1e-9))
     step = dtheta / n
-    out = [rotate_points(v, cx, cy, step * i) for i in range(n + 1)]
-    grow = 1.0 / math.cos(step / 2.0)
-    for i in range(n):
-        mid = rotate_points(v, cx, cy, step * (i + 0.5))
-        out.append(np.stack([cx + (mid[:, 0] - cx) * grow, cy + (mid[:, 1] - cy) * grow], axis=1))
-    return np.concatenate(out)
+    ang = np.concatenate([np.arange(n + 1) * step, (np.arange(n) + 0.5) * step])
+    scale = np.concatenate([np.ones(n + 1), np.full(n, 1.0 / math.cos(step / 2.0))])
+    c, s = (np.cos(ang) * scale)[:, None], (np.sin(ang) * scale)[:, None]
+    x, y = v[:, 0] - cx, v[:, 1] - cy
+    return np.stack([(cx + c * x - s * y).ravel(), (cy + s * x + c * y).ravel()], axis=1)
 
 
 def hulls(point_sets: list[np.ndarray]) -> np.ndarray:

@@ -54,7 +54,7 @@ def _without_blas_probe() -> Iterator[None]:
             del sys.modules[_BLAS_PROBE]
 
 
-def _prime_numba() -> None:
+def prime_numba() -> None:
     """numba's array support (imported by its first kernel call), without the BLAS probe."""
     if "numba.np.arraymath" not in sys.modules:
         with _without_blas_probe():
@@ -129,7 +129,7 @@ def warm_up(groups: Iterable[str] = GROUPS) -> None:
     """Run the kernels of ``groups`` once on tiny inputs (each group once per process)."""
     groups = tuple(groups)
     if any(g not in _done for g in groups):
-        _prime_numba()
+        prime_numba()
     for g in groups:
         if g not in _WARMERS:
             raise ValueError(f"unknown kernel group {g!r} (one of {', '.join(GROUPS)})")

@@ -53,6 +53,8 @@ from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
 #: Transfers of one obstacle kept per SC node for backtracking, and their spread (x r).
 TRANSFERS_PER_OBSTACLE = 3
 SPREAD_RADII = 2.0
+#: What entering a candidate's cells costs the RCH, beyond ``push_cost`` (per metre).
+RCH_OBSTACLE_WEIGHT = 1.0
 
 
 @dataclass(frozen=True)
@@ -230,8 +232,9 @@ class StilmanPlanner:
         return None
 
     def _rch_grids(self, candidates: list[KnownObstacle]) -> tuple[np.ndarray, np.ndarray]:
-        """The RCH's weights (inf: a wall or an obstacle that stays; ``push_cost`` inside a
-        candidate; 1 free) and each cell's candidate (-1: none)."""
+        """The RCH's weights (inf: a wall or an obstacle that stays; 1 + ``push_cost`` inside
+        a candidate: moving it costs ``push_cost`` per metre, and more than going round;
+        1 free) and each cell's candidate (-1: none)."""
         grid = self.gw.grid
         shape = grid.occ.shape
         cand = np.zeros(shape, dtype=np.int16)
@@ -245,7 +248,7 @@ class StilmanPlanner:
             cand[window] += m.mask
             owner[window][m.mask] = i
         fixed = grid.occ - cand
-        weight = np.where(cand > 0, float(self.config.push_cost), 1.0)
+        weight = np.where(cand > 0, RCH_OBSTACLE_WEIGHT + self.config.push_cost, 1.0)
         weight[fixed > 0] = np.inf
         return weight, owner
 

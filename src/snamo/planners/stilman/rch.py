@@ -116,6 +116,9 @@ def rch_kernel(weight, sx, sy, gx, gy, res, parent):  # pragma: no cover - numba
 
 def warm_up() -> None:
     """Compile (or load) the kernel on a tiny grid."""
+    from snamo.grid.warmup import prime_numba
+
+    prime_numba()
     w = np.ones((3, 3), dtype=np.float64)
     rch_kernel(w, 0, 0, 2, 2, 1.0, np.empty(9, dtype=np.int64))
 

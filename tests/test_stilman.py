@@ -1,0 +1,149 @@
+"""The ``stilman`` planner (Stilman & Kuffner 2005) and plans of several moves.
+
+Scenario tests on outcomes: namosim's own two-box file, a world of several shapes
+that needs two moves (as namosim's willow_garage_multi_shape), a bar that only a
+rotation clears; the sweep rule of a rotation against a fine sampling of the
+true motion; the plan shapes the simulator and outputs rely on.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import shapely
+from shapely.geometry import Polygon
+
+from snamo.geometry import Pose
+from snamo.importers import load_any
+from snamo.planners import available_planners, make_planner
+from snamo.planners.config import config_for
+from snamo.planners.plan import Kind
+from snamo.scenario.model import Scenario
+from snamo.sim.motion import plan_motions
+from snamo.sim.simulator import run_scenario
+from snamo.sweep import rotate_about, rotation_sweep, translation_sweep
+from snamo.world.world import Obstacle, Wall
+from worlds import knowledge_of, make_scenario, rect
+
+NAMOSIM = Path(__file__).parent / "data" / "namosim"
+
+
+def multi_shape_world() -> Scenario:
+    """Two obstacles of different shapes one behind the other in the only corridor
+    to the goal's room (a table and a pentagonal chair), as in namosim's
+    willow_garage_multi_shape: no single move opens the way."""
+    walls = [Wall("block_s", rect(5.0, 0.0, 9.0, 2.3)), Wall("block_n", rect(5.0, 3.7, 9.0, 6.0))]
+    chair = Polygon([(7.6, 2.5), (8.4, 2.5), (8.8, 3.0), (8.4, 3.5), (7.6, 3.5)])
+    obstacles = [
+        Obstacle("table", "table", rect(5.3, 2.45, 6.5, 3.55)),
+        Obstacle("chair", "chair", chair),
+    ]
+    return make_scenario(
+        (14.0, 6.0), walls, obstacles, start=Pose(2.0, 3.0, 0.0),
+        goals=(Pose(12.0, 1.5, 0.0),), movable=("table", "chair"), push_only=(),
+    )  # fmt: skip
+
+
+def bar_in_a_tube() -> Scenario:
+    """A closed tube, the robot at one end and the goal at the other; a bar across it
+    against the north wall leaves 0.6 m (the robot needs 0.8): pushing it along the
+    tube ends on the goal, pulling it has no room; turning it 90 deg holding it opens
+    the way."""
+    bar = Obstacle("bar", "box", rect(4.0, 0.6, 4.2, 1.6))
+    return make_scenario(
+        (8.0, 1.6), [], [bar], start=Pose(1.0, 0.8, 0.0), goals=(Pose(7.5, 0.8, 0.0),),
+        movable=("box",), push_only=(),
+    )  # fmt: skip
+
+
+def test_stilman_is_registered_with_namosim_parameters() -> None:
+    assert "stilman" in available_planners()
+    cfg = config_for("stilman", bar_in_a_tube())
+    assert cfg.max_moves == 0 and cfg.rotations  # as many moves as needed, rotations on
+    assert cfg.rotation_unit_deg == 15.0 and cfg.rotation_unit_cost == 2.0
+    assert cfg.push_cost == 1.0  # the scenario's (namosim's transfer coefficient is 2)
+    assert not cfg.social_movability and not cfg.social_placement
+    assert config_for("stilman:max_moves=2", bar_in_a_tube()).max_moves == 2
+
+
+def test_stilman_solves_namosim_two_boxes_in_a_row() -> None:
+    res = run_scenario(load_any(NAMOSIM / "1_robot_2_obstacles.svg"), "stilman")
+    g = res.report.goals[0]
+    assert g.reached and g.pushes == 2 and g.failed_pushes == 0
+    assert {m.id for m in g.moved} == {"box_1", "box_2"}
+    assert g.replan_reasons.get("next move", 0) >= 1
+    first = res.trace.plans[0].plan
+    assert first.follow_up is not None and first.follow_up.obstacle_id != first.obstacle_id
+
+
+@pytest.mark.parametrize("spec", ["stilman", "snamo:max_moves=2", "snamo:max_moves=0"])
+def test_multi_shape_world_needs_two_moves(spec: str) -> None:
+    s = multi_shape_world()
+    one = run_scenario(s, "snamo").report.goals[0]
+    assert not one.reached and one.failure_class == "needs_more_moves"
+    g = run_scenario(s, spec).report.goals[0]
+    assert g.reached and g.pushes == 2 and g.failed_pushes == 0
+    assert {m.id for m in g.moved} == {"table", "chair"}
+
+
+def test_only_a_rotation_clears_the_bar() -> None:
+    s = bar_in_a_tube()
+    for spec in ("snamo", "snamo:max_moves=0", "stilman:rotations=false"):
+        assert not run_scenario(s, spec).report.goals[0].reached, spec
+    res = run_scenario(s, "stilman")
+    g = res.report.goals[0]
+    assert g.reached and g.pushes == 1 and g.push_rotation_deg >= 45.0
+    plan = res.trace.plans[0].plan
+    c2 = plan.component(Kind.PUSH)
+    assert c2 is not None and c2.yaws is not None and len(c2.yaws) == len(c2.points)
+    ops = {m.op for m in plan_motions(plan, s.robot.start.x, s.robot.start.y, 0.0)}
+    assert "turn" in ops
+    assert any(st.action == "turn" for st in res.trace.steps)
+    # the bar ends clear of the way: lengthwise (wider than tall)
+    x0, y0, x1, y1 = res.truth.obstacles["bar"].polygon.bounds
+    assert x1 - x0 > y1 - y0
+
+
+def test_plan_costs_count_translations_and_rotations() -> None:
+    s = bar_in_a_tube()
+    plan = make_planner("stilman", s).make_plan(knowledge_of(s), s.robot.start, s.robot.goals[0])
+    c2 = plan.component(Kind.PUSH)
+    assert c2 is not None and c2.yaws is not None
+    turned = float(np.abs(np.diff(np.unwrap(c2.yaws))).sum())
+    units = round(math.degrees(turned) / 15.0)
+    step, cost = s.push_step, s.planner.push_cost
+    assert units >= 3
+    assert c2.cost == pytest.approx(cost * (c2.length + units * 2.0 * step), abs=1e-9)
+    assert plan.cost == pytest.approx(sum(c.cost for c in plan.components))
+
+
+def test_rotation_sweep_holds_the_true_motion() -> None:
+    """Oracle: the polygon at 2000 intermediate angles lies inside the sweep; for a turn
+    of up to one unit (15 deg, the planner's and the simulator's step) the sweep is at
+    most 10 % larger than the true swept area."""
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        cx, cy = rng.uniform(-1, 1, 2)
+        w, h = rng.uniform(0.1, 1.5, 2)
+        x0, y0 = rng.uniform(-2, 2, 2)
+        poly = rect(x0, y0, x0 + w, y0 + h)
+        d = float(rng.uniform(-math.pi / 2, math.pi / 2))
+        sweep = rotation_sweep(poly, cx, cy, d).buffer(1e-9)
+        for a in np.linspace(0.0, d, 2000):
+            assert sweep.contains(rotate_about(poly, cx, cy, float(a)))
+        d = math.copysign(math.radians(15.0), d)
+        sweep = rotation_sweep(poly, cx, cy, d)
+        fine = shapely.union_all(
+            [rotate_about(poly, cx, cy, float(a)) for a in np.linspace(0.0, d, 400)]
+        )
+        assert sweep.area <= fine.area * 1.1 + 1e-6
+
+
+def test_translation_sweep_is_the_hull_of_before_and_after() -> None:
+    poly = rect(0.0, 0.0, 1.0, 0.5)
+    sweep = translation_sweep(poly, 2.0, 1.0)
+    expected = shapely.union(poly, shapely.affinity.translate(poly, 2.0, 1.0)).convex_hull
+    assert sweep.symmetric_difference(expected).area < 1e-12
