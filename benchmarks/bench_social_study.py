@@ -26,7 +26,8 @@ from typing import Any
 import numpy as np
 
 from snamo.planners import make_planner
-from snamo.sim.simulator import SimOptions, run_scenario
+from snamo.sim import run_scenario
+from snamo.sim.simulator import SimOptions
 from snamo.social import SocialCostLayer, SocialCostParams, world_static_polygons
 from snamo.worldgen import generate_files
 from snamo.worldgen.generator import parse_size

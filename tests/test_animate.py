@@ -32,7 +32,8 @@ from snamo.outputs.style import PALETTE, LineStyle, Palette, PlanStyles, darken,
 from snamo.scenario.load import load_scenario
 from snamo.scenario.model import Scenario, SensorSpec
 from snamo.scenario.write import save_scenario
-from snamo.sim.simulator import RunResult, run_scenario
+from snamo.sim import run_scenario
+from snamo.sim.simulator import RunResult
 from snamo.world.knowledge import Movability
 from snamo.world.world import Obstacle, Wall
 from worlds import corridor_world, make_scenario, rect

@@ -4,7 +4,8 @@ in the true world (issue 9; docs/report.md)."""
 from __future__ import annotations
 
 from snamo.geometry import Pose
-from snamo.sim.simulator import SimOptions, run_scenario
+from snamo.sim import run_scenario
+from snamo.sim.simulator import SimOptions
 from snamo.world.world import Obstacle, TabooZone, Wall
 from worlds import corridor_world, make_scenario, rect
 

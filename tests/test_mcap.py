@@ -19,7 +19,8 @@ from snamo.outputs.mcap_log import TOPICS, write_mcap
 from snamo.outputs.replay import Replay
 from snamo.outputs.style import PALETTE, hex_to_rgb
 from snamo.scenario.model import Scenario, SensorSpec
-from snamo.sim.simulator import RunResult, run_scenario
+from snamo.sim import run_scenario
+from snamo.sim.simulator import RunResult
 from worlds import corridor_world
 
 mcap_reader = pytest.importorskip("mcap.reader")

@@ -30,8 +30,9 @@ from snamo.outputs.replay import MultiReplay, drawn_state, is_multi
 from snamo.outputs.run_view import MultiRunView
 from snamo.outputs.style import PALETTE, hex_to_rgb
 from snamo.scenario.model import Scenario, SensorSpec
+from snamo.sim import run_scenario
 from snamo.sim.report import MultiRunReport
-from snamo.sim.simulator import RunResult, run_scenario
+from snamo.sim.simulator import RunResult
 from snamo.sim.trace import Trace
 from snamo.world.world import World
 from worlds import corridor_world

@@ -12,7 +12,7 @@ from reference_planner import reference_for
 from snamo.geometry import Pose
 from snamo.planners import Kind, make_planner
 from snamo.scenario.model import Scenario, SensorSpec
-from snamo.sim.simulator import run_scenario
+from snamo.sim import run_scenario
 from snamo.world.world import Obstacle, TabooZone, Wall
 from worlds import corridor_world, knowledge_of, make_scenario, rect
 

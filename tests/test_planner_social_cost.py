@@ -114,7 +114,8 @@ def test_with_no_taboo_zone_drawn_the_social_cost_keeps_boxes_out_of_the_doorway
     from shapely.geometry import box as rect_
 
     from snamo import load_scenario
-    from snamo.sim.simulator import SimOptions, run_scenario
+    from snamo.sim import run_scenario
+    from snamo.sim.simulator import SimOptions
 
     s = load_scenario()
     bare = replace(s, world=replace(s.world, taboo_zones=()))

@@ -14,9 +14,9 @@ from random_worlds import random_scenario
 from snamo.geometry import Pose
 from snamo.planners.plan import Action, Component, Kind, Plan
 from snamo.scenario.model import SensorSpec
-from snamo.sim import promises
+from snamo.sim import promises, run_scenario
 from snamo.sim.promises import PromiseViolation
-from snamo.sim.simulator import SimOptions, Simulation, run_scenario
+from snamo.sim.simulator import SimOptions, Simulation
 from snamo.world.knowledge import KnownObstacle, Movability
 from snamo.world.world import Obstacle, TabooZone, Wall
 from worlds import corridor_world, make_scenario, rect

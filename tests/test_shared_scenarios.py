@@ -9,7 +9,7 @@ import pytest
 
 from snamo.errors import ScenarioError
 from snamo.importers import import_file, load_any
-from snamo.sim.simulator import run_scenario
+from snamo.sim import run_scenario
 
 DATA = Path(__file__).resolve().parent / "data"
 NAMOSIM = DATA / "namosim"

@@ -10,8 +10,8 @@ import pytest
 from snamo.geometry import Pose
 from snamo.scenario.load import load_scenario
 from snamo.scenario.model import SensorSpec
+from snamo.sim import run_scenario
 from snamo.sim.report import GOAL_KEYS
-from snamo.sim.simulator import run_scenario
 from snamo.world.world import Obstacle, Wall
 from worlds import corridor_world, make_scenario, rect
 

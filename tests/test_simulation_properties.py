@@ -13,8 +13,9 @@ from hypothesis import strategies as st
 
 from random_worlds import random_scenario
 from snamo.geometry import CONTACT_TOL
+from snamo.sim import run_scenario
 from snamo.sim.diagnose import FAILURE_CLASSES
-from snamo.sim.simulator import RunResult, SimOptions, run_scenario
+from snamo.sim.simulator import RunResult, SimOptions
 
 OPTS = SimOptions(max_steps_per_goal=3000, max_plans_per_goal=40)
 

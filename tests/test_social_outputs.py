@@ -16,7 +16,7 @@ from snamo.batch.results import RESULTS_CSV, load_rows
 from snamo.batch.summary import summarize, summary_table
 from snamo.cli.main import app
 from snamo.grid.frame import GridFrame
-from snamo.sim.simulator import run_scenario
+from snamo.sim import run_scenario
 from snamo.social import SocialCostLayer, world_static_polygons
 from snamo.social.metrics import PlacementMetrics
 

@@ -24,7 +24,7 @@ def __getattr__(name: str) -> Any:  # lazy: importing snamo.sim does no work
         from snamo.sim.promises import PromiseViolation
 
         return PromiseViolation
-    if name in _MULTI:
+    if name in _MULTI or name == "run_scenario":
         from snamo.sim import multi
 
         return getattr(multi, name)

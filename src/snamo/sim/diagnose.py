@@ -38,12 +38,12 @@ from snamo.world.world import World
 if TYPE_CHECKING:
     from snamo.geometry import Pose
     from snamo.sim.report import GoalReport
-    from snamo.sim.simulator import Simulation
+    from snamo.sim.robot import Robot
 
 FAILURE_CLASSES = ("unreachable", "needs_more_moves", "social", "knowledge", "budget")
 
 
-def truth_knowledge(sim: Simulation, world: World | None = None) -> Knowledge:
+def truth_knowledge(sim: Robot, world: World | None = None) -> Knowledge:
     """Full knowledge of ``world`` (default: the truth now): every obstacle identified,
     complete, and blacklisted when it cannot move (``movable: false``)."""
     w = world if world is not None else sim.truth
@@ -55,14 +55,14 @@ def truth_knowledge(sim: Simulation, world: World | None = None) -> Knowledge:
     return k
 
 
-def _planner(sim: Simulation, key: str, spec: str, **overrides: Any) -> Planner:
+def _planner(sim: Robot, key: str, spec: str, **overrides: Any) -> Planner:
     cache: dict[str, Planner] = sim.__dict__.setdefault("_diagnosis_planners", {})
     if key not in cache:
         cache[key] = make_planner(spec, sim.scenario, **overrides)
     return cache[key]
 
 
-def diagnose(sim: Simulation, goal: Pose, rep: GoalReport) -> tuple[str, dict[str, Any]]:
+def diagnose(sim: Robot, goal: Pose, rep: GoalReport) -> tuple[str, dict[str, Any]]:
     """``(failure_class, checks)`` for an unreached goal (module doc)."""
     q = sim.pose
     checks: dict[str, Any] = {

@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING
 from snamo.sim.validity import PUSH_BLOCKED, TABOO_PLACEMENT
 
 if TYPE_CHECKING:
-    from snamo.sim.simulator import Simulation
+    from snamo.sim.robot import Robot
 
 #: How a push ends: at its planned end, or stopped for one of these reasons.
 END = "end"
@@ -38,7 +38,7 @@ class PromiseViolation(RuntimeError):
     pushed, or a push ended in a taboo zone without an allowed reason."""
 
 
-def check_push_step(sim: Simulation, oid: str) -> None:
+def check_push_step(sim: Robot, oid: str) -> None:
     """Movability promise, before every push or pull step of ``oid``."""
     if not sim.social_movability:
         return
@@ -54,7 +54,7 @@ def check_push_step(sim: Simulation, oid: str) -> None:
         )
 
 
-def check_push_end(sim: Simulation, oid: str, how: str) -> None:
+def check_push_end(sim: Robot, oid: str, how: str) -> None:
     """Placement promise, when a push of ``oid`` ends (``how``: :data:`END` or a reason)."""
     if not sim.social_placement:
         return

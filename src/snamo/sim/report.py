@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     from snamo.scenario.model import Scenario
-    from snamo.sim.simulator import SimOptions
+    from snamo.sim.options import SimOptions
 
 #: Per-goal keys that every report has, summed in ``totals`` (``reached`` as a count).
 GOAL_KEYS = (
@@ -104,6 +104,25 @@ class RunReport:
     options: dict[str, Any] = field(default_factory=dict)
     #: Wall time per activity: planning, sensing, safety (invariant checks), validity.
     timings: dict[str, float] = field(default_factory=dict)
+
+    @classmethod
+    def start(
+        cls, planner: str, config: object, s: Scenario, seed: int, options: dict[str, Any]
+    ) -> RunReport:
+        """The report of a run starting (goals still empty); ``config``: the planner's."""
+        from snamo import __version__
+
+        info: dict[str, object] = {"name": planner}
+        if config is not None:
+            info.update({k: plain(v) for k, v in vars(config).items()})
+        where = {
+            "name": s.name,
+            "source": str(s.source) if s.source else None,
+            "resolution": s.resolution,
+            "obstacles": len(s.world.obstacles),
+            "goals": len(s.robot.goals),
+        }
+        return cls(info, where, seed, snamo_version=__version__, options=options)
 
     def totals(self) -> dict[str, Any]:
         out: dict[str, Any] = {}

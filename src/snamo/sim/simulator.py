@@ -15,7 +15,7 @@ import math
 import time
 from collections.abc import Callable, Generator
 from dataclasses import dataclass, field, replace
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 import shapely
 from shapely.geometry import Polygon
@@ -24,10 +24,13 @@ from snamo.geometry import CONTACT_TOL, Pose, wrap_angle
 from snamo.planners import Planner, make_planner
 from snamo.planners.plan import Kind, Plan, PlanStats
 from snamo.planners.social import TabooLayer
-from snamo.scenario.model import CoordinationSettings, Scenario
+from snamo.scenario.model import Scenario
 from snamo.sim import promises
+from snamo.sim.diagnose import diagnose
+from snamo.sim.loop import Lockstep
 from snamo.sim.motion import plan_motions
-from snamo.sim.report import GoalReport, MovedObstacle, RunReport, plain, run_options
+from snamo.sim.options import SimOptions
+from snamo.sim.report import GoalReport, MovedObstacle, RunReport, run_options
 from snamo.sim.safety import SafetyViolation, TruthIndex, learn_by_contact
 from snamo.sim.sensors import Sensors
 from snamo.sim.trace import PlanRecord, Step, Trace
@@ -37,44 +40,21 @@ from snamo.sim.validity import (
     FailedGoals,
     FailedLooks,
     invalid_reason,
-    movability,
+    not_pushable,
 )
 from snamo.social.metrics import PlacementMetrics
-from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
+from snamo.world.knowledge import Knowledge, KnownObstacle
 from snamo.world.world import World
-
-if TYPE_CHECKING:
-    from snamo.sim.multi import Coordinator, MultiRunResult
 
 __all__ = [
     "VALIDITY_SLACK",
+    "GoalState",
+    "Referee",
     "RunResult",
     "SafetyViolation",
     "SimOptions",
     "Simulation",
-    "run_scenario",
 ]
-
-#: Why a plan moving an obstacle cannot start (or go on), by its movability.
-_NOT_PUSHABLE = {
-    Movability.UNKNOWN: "not identified",
-    Movability.UNIDENTIFIABLE: "unidentifiable",
-    Movability.UNMOVABLE: "identified unmovable",
-    Movability.BLACKLISTED: "failed push",
-}
-
-
-@dataclass(frozen=True)
-class SimOptions:
-    step_length: float | None = None  # metres per step; None = the grid resolution
-    rotation_step: float = math.radians(22.5)  # radians per step when turning in place
-    speed: float = 0.5  # m/s, converts steps into simulation time
-    occlusion: bool = False  # sensors: walls and obstacles hide what is behind them
-    max_steps_per_goal: int = 20_000
-    max_plans_per_goal: int = 200
-    record_trace: bool = True
-    #: Give every unreached goal a failure class (a few planning calls on the truth).
-    diagnose: bool = True
 
 
 @dataclass
@@ -86,11 +66,23 @@ class RunResult:
 
 
 @dataclass
-class _GoalState:
+class GoalState:
+    """The goal being pursued: its report, and what its pushes moved."""
+
     report: GoalReport
     start_poly: dict[str, Polygon] = field(default_factory=dict)
     moved_ids: list[str] = field(default_factory=list)
     t0: float = 0.0
+
+
+class Referee(Protocol):
+    """Consulted before every step of a robot that shares the world with others
+    (:mod:`snamo.sim.coordination`): None (go on), a new plan to follow, or the events
+    of one step waited."""
+
+    def decide(
+        self, sim: Simulation, gi: int, goal: Pose, ex: Exec, g: GoalState
+    ) -> Exec | list[str] | None: ...
 
 
 class Simulation:
@@ -151,10 +143,10 @@ class Simulation:
         #: Wall time spent per activity (seconds), for benchmarks.
         self.timings = {"planning": 0.0, "sensing": 0.0, "safety": 0.0, "validity": 0.0}
         #: Several robots: the coordinator consulted before every step (None: one robot).
-        self.coord: Coordinator | None = None
+        self.coord: Referee | None = None
         #: The plan being executed and the current goal's state (read by the coordinator).
         self.ex: Exec | None = None
-        self.goal_state: _GoalState | None = None
+        self.goal_state: GoalState | None = None
         #: Stepping aside for another robot (trace steps say component "evade").
         self.evading = False
         self.report: RunReport | None = None
@@ -162,6 +154,22 @@ class Simulation:
     @property
     def step_index(self) -> int:
         return self._step
+
+    def set_tick(self, tick: int) -> None:
+        """The loop's tick: the index of the next step (with one robot, the steps so far)."""
+        self._step = tick
+
+    def world_changed(self) -> None:
+        """Another robot moved an obstacle of the shared true world."""
+        self.truth_index.rebuild()
+
+    def plan_with(self, planner: Planner, k: Knowledge, goal: Pose) -> Plan:
+        """A plan of ``planner`` from here in ``k``, timed as planning (not recorded)."""
+        t0 = time.perf_counter()
+        try:
+            return planner.make_plan(k, self.pose, goal)
+        finally:
+            self.timings["planning"] += time.perf_counter() - t0
 
     @property
     def _truth_snap(self) -> dict[str, Polygon]:
@@ -193,18 +201,8 @@ class Simulation:
         finally:
             self.timings["validity"] += time.perf_counter() - t0
 
-    def _not_pushable(self, ex: Exec) -> str | None:
-        """Under social movability, why the plan's obstacle may not be pushed now (or None)."""
-        oid = ex.plan.obstacle_id
-        if not self.social_movability or oid is None:
-            return None
-        o = self.knowledge.obstacles.get(oid)
-        if o is None:
-            return "geometry change"
-        return _NOT_PUSHABLE.get(movability(self, o))
-
     # -- execution ------------------------------------------------------------------------
-    def _execute_step(self, ex: Exec, g: _GoalState) -> tuple[str, str | None, list[str]]:
+    def _execute_step(self, ex: Exec, g: GoalState) -> tuple[str, str | None, list[str]]:
         """Advance the current motion by at most one step. Returns (action, pushed, events)."""
         m = ex.current
         x, y, yaw = self.pose.x, self.pose.y, self.pose.yaw
@@ -287,7 +285,7 @@ class Simulation:
         promises.check_push_end(self, oid, how)
         return [f"push of {oid} ended" if how == promises.END else f"push of {oid} stopped: {how}"]
 
-    def _advance(self, ex: Exec, g: _GoalState) -> None:
+    def _advance(self, ex: Exec, g: GoalState) -> None:
         m = ex.current
         if m.end_of_component and m.component == Kind.OBSERVATION:
             g.report.observations += 1
@@ -303,29 +301,29 @@ class Simulation:
     def _look_failed(self, ex: Exec) -> str | None:
         """At the end of ``c0``: the obstacle must now be identified, else the plan is invalid."""
         ex.looked = False
-        why = self._not_pushable(ex)
+        why = not_pushable(self, ex)
         oid = ex.plan.obstacle_id
         if why == "not identified" and oid is not None:
             self._looks.record(oid, self.pose.x, self.pose.y, self.knowledge.obstacles[oid].polygon)
         return why
 
     # -- the loop ---------------------------------------------------------------------------
-    def _make_plan(self, goal_index: int, goal: Pose, why: str, g: _GoalState) -> Exec:
-        ex = self._plan_once(goal_index, goal, why, g)
+    def _make_plan(self, goal_index: int, goal: Pose, why: str, g: GoalState) -> Exec:
+        ex = self.plan_once(goal_index, goal, why, g)
         oid = self._looks.repeated(ex.plan, self.knowledge)
         if oid is not None:
             # that plan is never executed: plan again, the obstacle now unmovable
             self.knowledge.mark_unidentifiable(oid)
             self._record(goal_index, "idle", None, ex.record, None, [f"unidentifiable {oid}"])
-            ex = self._plan_once(goal_index, goal, "unidentifiable", g)
+            ex = self.plan_once(goal_index, goal, "unidentifiable", g)
         return ex
 
-    def _plan_once(
+    def plan_once(
         self,
         goal_index: int,
         goal: Pose,
         why: str,
-        g: _GoalState,
+        g: GoalState,
         knowledge: Knowledge | None = None,
         planner: Planner | None = None,
     ) -> Exec:
@@ -343,7 +341,7 @@ class Simulation:
         self.timings["planning"] += time.perf_counter() - t0
         return self.exec_of(plan, goal_index, why, g, k)
 
-    def exec_of(self, plan: Plan, goal_index: int, why: str, g: _GoalState, k: Knowledge) -> Exec:
+    def exec_of(self, plan: Plan, goal_index: int, why: str, g: GoalState, k: Knowledge) -> Exec:
         """Record ``plan`` (made from the current pose in ``k``) and make it executable."""
         rep = g.report
         if rep.plans == 0:
@@ -400,13 +398,13 @@ class Simulation:
             self._snap_version = self.knowledge.version
         return self._snap
 
-    def _step_once(
-        self, gi: int, ex: Exec, g: _GoalState, progress: Callable[[int, int], None] | None
+    def step_once(
+        self, gi: int, ex: Exec, g: GoalState, progress: Callable[[int, int], None] | None
     ) -> str | None:
         """Execute one step of ``ex``, sense, and say why the plan is now invalid (or None)."""
         m = ex.current
         if m.op == "push" and not ex.pushing:
-            why = self._not_pushable(ex)
+            why = not_pushable(self, ex)
             if why is not None:
                 return why  # never start a push the promises forbid: re-plan instead
         version = self.knowledge.version
@@ -433,7 +431,7 @@ class Simulation:
             progress(gi, g.report.steps)
         return why
 
-    def wait_step(self, gi: int, ex: Exec, g: _GoalState, events: list[str]) -> None:
+    def wait_step(self, gi: int, ex: Exec, g: GoalState, events: list[str]) -> None:
         """Spend one step in place (several robots: waiting for another one)."""
         self._step += 1
         g.report.steps += 1
@@ -459,7 +457,7 @@ class Simulation:
         several robots can act in lock-step) and returns the goal's report."""
         opt = self.options
         rep = GoalReport(gi, [goal.x, goal.y, math.degrees(goal.yaw)])
-        g = _GoalState(rep, dict(self._truth_snap))
+        g = GoalState(rep, dict(self._truth_snap))
         self.goal_state = g
         t0 = time.perf_counter()
         events = self._sense()
@@ -496,8 +494,10 @@ class Simulation:
                     "next move" if ex.plan.follow_up is not None else "plan ended short of the goal"
                 )
             else:
-                why = self._step_once(gi, ex, g, progress)
-                yield
+                taken = rep.steps
+                why = self.step_once(gi, ex, g, progress)
+                if rep.steps != taken:  # one yield per step taken: the loop's tick is the step
+                    yield
                 if why is None and rep.steps < opt.max_steps_per_goal:
                     continue
             if rep.steps >= opt.max_steps_per_goal:
@@ -511,13 +511,11 @@ class Simulation:
         rep.sim_time_s = rep.steps * self.dt
         self._close_goal(g)
         if not rep.reached and opt.diagnose:
-            from snamo.sim.diagnose import diagnose
-
             rep.failure_class, rep.diagnosis = diagnose(self, goal, rep)
         rep.wall_time_s = time.perf_counter() - t0
         return rep
 
-    def _close_goal(self, g: _GoalState) -> None:
+    def _close_goal(self, g: GoalState) -> None:
         rep = g.report
         for oid in g.moved_ids:
             a = g.start_poly[oid].centroid
@@ -547,25 +545,9 @@ class Simulation:
 
     def new_report(self) -> RunReport:
         """The run's report, goals still empty."""
-        from snamo import __version__
-
-        s = self.scenario
         cfg = getattr(self.planner, "config", None)
-        planner_info: dict[str, object] = {"name": self.planner_name}
-        if cfg is not None:
-            planner_info.update({k: plain(v) for k, v in vars(cfg).items()})
-        report = RunReport(
-            planner_info,
-            {
-                "name": s.name,
-                "source": str(s.source) if s.source else None,
-                "resolution": s.resolution,
-                "obstacles": len(s.world.obstacles),
-                "goals": len(s.robot.goals),
-            },
-            self.seed,
-            snamo_version=__version__,
-            options=self.options_header(),
+        report = RunReport.start(
+            self.planner_name, cfg, self.scenario, self.seed, self.options_header()
         )
         self.trace.options = report.options
         self.report = report
@@ -580,28 +562,25 @@ class Simulation:
             report.goals.append((yield from self.goal_machine(gi, goal, progress)))
         report.timings = dict(self.timings)
 
+    def result(self) -> RunResult:
+        assert self.report is not None
+        return RunResult(self.report, self.trace, self.truth, self.knowledge)
+
     def run(self, progress: Callable[[int, int], None] | None = None) -> RunResult:
+        """The run of this one robot: the lock-step loop of :mod:`snamo.sim.loop` with
+        one robot (``progress(goal, steps)`` after every step)."""
         t0 = time.perf_counter()
         report = self.new_report()
-        for _ in self.machine(progress):
-            pass
+        loop = Lockstep([self], step_limit(self))
+        loop.start(self.id, self.machine(progress))
+        loop.run()
         report.wall_time_s = time.perf_counter() - t0
-        return RunResult(report, self.trace, self.truth, self.knowledge)
+        return self.result()
 
 
-def run_scenario(
-    scenario: Scenario,
-    planner: str | None = None,
-    seed: int = 0,
-    options: SimOptions | None = None,
-    coordination: CoordinationSettings | None = None,
-    **overrides: object,
-) -> RunResult | MultiRunResult:
-    """Run every goal of ``scenario`` in order with the named planner: a
-    :class:`RunResult` for one robot, a :class:`~snamo.sim.multi.MultiRunResult` for
-    several (``coordination``: None = the scenario's settings)."""
-    if scenario.multi_robot:
-        from snamo.sim.multi import run_multi
-
-        return run_multi(scenario, planner, seed, options, coordination, **overrides)
-    return Simulation(scenario, planner, seed, options, **overrides).run()
+def step_limit(*robots: Simulation) -> int:
+    """Ticks within which a run always ends: every goal ends by itself (reached, failed,
+    or its step or plan limit: a wait is a step), and a parked robot only steps aside
+    while another one waits for it. Reaching it is a bug, said loudly."""
+    n = sum(a.options.max_steps_per_goal * max(1, len(a.scenario.robot.goals)) for a in robots)
+    return 1000 + 2 * n

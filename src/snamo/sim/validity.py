@@ -27,7 +27,7 @@ from snamo.sim.motion import Motion
 from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
 
 if TYPE_CHECKING:
-    from snamo.sim.simulator import Simulation
+    from snamo.sim.robot import Robot
 
 #: Slack of the plan-validity check beyond the contact tolerance: floating-point
 #: noise only. The planner keeps its paths (grid paths, the segments joining exact
@@ -113,7 +113,7 @@ class FailedGoals:
     :meth:`known` answers such a re-plan at once with the plan that failed. A plan
     that ran out of time is not recorded (more time could find one).
 
-    ``Simulation._plan_once`` asks it before planning and records every answer; one
+    ``Simulation.plan_once`` asks it before planning and records every answer; one
     instance per robot (its own goals and knowledge). With one robot a failed plan
     ends the goal, so it serves the diagnosis and, with several robots, the re-plans
     of a robot waiting for others (their discs are the same polygons while they stay).
@@ -165,14 +165,34 @@ class FailedGoals:
         return e[2] if self._same(e[1], self._seen(k)) else None
 
 
-def movability(sim: Simulation, o: KnownObstacle) -> Movability:
+#: Why a plan moving an obstacle cannot start (or go on), by its movability.
+_NOT_PUSHABLE = {
+    Movability.UNKNOWN: "not identified",
+    Movability.UNIDENTIFIABLE: "unidentifiable",
+    Movability.UNMOVABLE: "identified unmovable",
+    Movability.BLACKLISTED: "failed push",
+}
+
+
+def not_pushable(sim: Robot, ex: Exec) -> str | None:
+    """Under social movability, why the plan's obstacle may not be pushed now (or None)."""
+    oid = ex.plan.obstacle_id
+    if not sim.social_movability or oid is None:
+        return None
+    o = sim.knowledge.obstacles.get(oid)
+    if o is None:
+        return "geometry change"
+    return _NOT_PUSHABLE.get(movability(sim, o))
+
+
+def movability(sim: Robot, o: KnownObstacle) -> Movability:
     """The run's planner's movability policy applied to ``o``."""
     if hasattr(sim.planner, "movability"):
         return sim.planner.movability(sim.knowledge, o)  # type: ignore[attr-defined]
     return sim.knowledge.social_movability(o)
 
 
-def invalid_reason(sim: Simulation, ex: Exec, new_ids: set[str]) -> str | None:
+def invalid_reason(sim: Robot, ex: Exec, new_ids: set[str]) -> str | None:
     """Why the remaining plan is no longer valid in ``w``, or None (notes, section 3)."""
     plan, k = ex.plan, sim.knowledge
     oid = plan.obstacle_id
@@ -205,7 +225,7 @@ def invalid_reason(sim: Simulation, ex: Exec, new_ids: set[str]) -> str | None:
     return None
 
 
-def end_in_taboo(sim: Simulation, ex: Exec, o: KnownObstacle) -> bool:
+def end_in_taboo(sim: Robot, ex: Exec, o: KnownObstacle) -> bool:
     """Social placement: would the rest of the push end with ``o``'s known outline in a zone?"""
     if not sim.social_placement:
         return False
@@ -217,7 +237,7 @@ def end_in_taboo(sim: Simulation, ex: Exec, o: KnownObstacle) -> bool:
     return sim.taboo.intrusion_area(end) > 0.0
 
 
-def manip_still_valid(sim: Simulation, ex: Exec, o: KnownObstacle) -> bool:
+def manip_still_valid(sim: Robot, ex: Exec, o: KnownObstacle) -> bool:
     """Does the refined obstacle still offer the plan's action from the same q_manip?
 
     The perceived polygon grows as more of it is seen; the plan stays valid
@@ -238,7 +258,7 @@ def manip_still_valid(sim: Simulation, ex: Exec, o: KnownObstacle) -> bool:
     return False
 
 
-def remaining_collides(sim: Simulation, ex: Exec) -> bool:
+def remaining_collides(sim: Robot, ex: Exec) -> bool:
     """Does the rest of the plan now meet a known entity (exact polygons)?"""
     k = sim.knowledge
     oid = ex.plan.obstacle_id

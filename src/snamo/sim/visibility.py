@@ -7,7 +7,8 @@ convex and non-convex occluders as polygons).
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 import shapely
@@ -17,7 +18,25 @@ from shapely.geometry.base import BaseGeometry
 from snamo.geometry import Pose
 
 if TYPE_CHECKING:
-    from snamo.sim.sensors import Sensors
+    from snamo.scenario.model import SensorSpec
+
+
+class Sensors(Protocol):
+    """What a :class:`View` reads of :class:`snamo.sim.sensors.Sensors` (its cones and its
+    table of entities), so that this module does not import the sensors back."""
+
+    geometric: SensorSpec
+    semantic: SensorSpec
+    occlusion: bool
+    reach: float
+    _circ: np.ndarray
+    _convex: np.ndarray
+    _owner: np.ndarray
+    _verts: np.ndarray
+    _vmean: np.ndarray
+    _entity_at: Callable[..., Any]
+
+    def cone(self, spec: SensorSpec, pose: Pose) -> Polygon: ...
 
 #: Areas (m²) at or below this count as empty (an overlap, a growth, a difference).
 AREA_TOL = 1e-9

@@ -1,0 +1,69 @@
+"""The one stepping loop: every robot, one step per tick, in priority order.
+
+A run of one robot and a run of several are the same loop. Each robot is a
+generator that takes one step (a move, a rotation, a push or a wait) per
+``next``; the loop gives it the global tick first, so that the robot's trace
+records its steps with the tick as their index (with one robot the tick is the
+step count). What several robots need more (sharing obstacle moves, the
+safety invariant between robots) comes in through ``before``/``after``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Generator, Sequence
+from typing import Any, Protocol
+
+Machine = Generator[None, None, None]
+
+
+class Ticked(Protocol):
+    id: str
+
+    def set_tick(self, tick: int) -> None: ...
+
+
+class Lockstep:
+    """Robots in lock-step. ``limit``: ticks after which a run still going is a bug."""
+
+    def __init__(self, robots: Sequence[Ticked], limit: int) -> None:
+        self.robots = list(robots)
+        self.limit = limit
+        self.tick = 0
+        self.machines: dict[str, Machine | None] = {}
+
+    def start(self, rid: str, machine: Machine) -> None:
+        """Give robot ``rid`` a machine (also again, to a robot whose machine ended)."""
+        self.machines[rid] = machine
+
+    def idle(self, rid: str) -> bool:
+        return self.machines.get(rid) is None
+
+    def run(
+        self,
+        before: Callable[[Any], Any] | None = None,
+        after: Callable[[Any, Any], None] | None = None,
+        progress: Callable[[int], None] | None = None,
+    ) -> int:
+        """Tick until every machine ended; ``before(robot)`` is called before each step
+        and its value handed to ``after(robot, value)`` after it. Returns the ticks."""
+        while any(m is not None for m in self.machines.values()):
+            if self.tick >= self.limit:
+                alive = sorted(i for i, m in self.machines.items() if m is not None)
+                msg = f"internal error: {', '.join(alive)} still running after {self.limit} ticks"
+                raise RuntimeError(msg)
+            for r in self.robots:
+                m = self.machines.get(r.id)
+                if m is None:
+                    continue
+                r.set_tick(self.tick)
+                token = before(r) if before is not None else None
+                try:
+                    next(m)
+                except StopIteration:
+                    self.machines[r.id] = None
+                if after is not None:
+                    after(r, token)
+            self.tick += 1
+            if progress is not None:
+                progress(self.tick)
+        return self.tick

@@ -1,0 +1,19 @@
+"""The options of a simulated run (the same for one robot or several)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class SimOptions:
+    step_length: float | None = None  # metres per step; None = the grid resolution
+    rotation_step: float = math.radians(22.5)  # radians per step when turning in place
+    speed: float = 0.5  # m/s, converts steps into simulation time
+    occlusion: bool = False  # sensors: walls and obstacles hide what is behind them
+    max_steps_per_goal: int = 20_000
+    max_plans_per_goal: int = 200
+    record_trace: bool = True
+    #: Give every unreached goal a failure class (a few planning calls on the truth).
+    diagnose: bool = True
