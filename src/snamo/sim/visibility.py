@@ -38,6 +38,7 @@ class Sensors(Protocol):
 
     def cone(self, spec: SensorSpec, pose: Pose) -> Polygon: ...
 
+
 #: Areas (m²) at or below this count as empty (an overlap, a growth, a difference).
 AREA_TOL = 1e-9
 
