@@ -16,8 +16,9 @@ snamo publishes (docs/design.md "Geometry", notes sections 4, 6, 7, 8):
   segment is part of the path and of its cost;
 - ``q_manip``: edge midpoint moved out along the outward normal by ``r + 1 cm``;
   a push moves the obstacle along the inward normal, a pull along the outward one;
-- a step succeeds when the convex hull of the obstacle's footprints before and
-  after it (shrunk by the contact tolerance) meets no other entity, the robot's
+- a step succeeds when the obstacle's footprint shrunk by the contact tolerance,
+  swept from before the step to after it (the convex hull of both), meets no
+  other entity, the robot's
   swept disc keeps clear of them, and obstacle and robot stay in bounds; the
   first failure ends the push;
 - social placement: a placement whose footprint, shrunk by the tolerance, meets
@@ -413,7 +414,10 @@ def reference_plan(
                     d0, d1 = (k - 1) * world.step, k * world.step
                     before = va + (ux * d0, uy * d0)
                     after = va + (ux * d1, uy * d1)
-                    hull = shrink(MultiPoint(np.vstack([before, after])).convex_hull)
+                    # the footprint shrunk by the tolerance, swept (docs/design.md)
+                    small = np.asarray(shrink(Polygon(before)).exterior.coords)
+                    delta = (ux * world.step, uy * world.step)
+                    hull = MultiPoint(np.vstack([small, small + delta])).convex_hull
                     if not clear_hull(hull, entities, j):
                         break
                     ra = (qm[0] + ux * d0, qm[1] + uy * d0)

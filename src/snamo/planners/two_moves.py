@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import shapely
 
-from snamo.geometry import CONTACT_TOL, Pose
+from snamo.geometry import Pose
 from snamo.planners.actions import affordable_actions, ccw_vertices
 from snamo.planners.call import Call
 from snamo.planners.fields import SHARED_SLACK_CELLS, Leg, shared_goal_field
@@ -24,6 +24,7 @@ from snamo.planners.opening import OpeningCheck
 from snamo.planners.plan import Kind, Plan
 from snamo.planners.transit import straight
 from snamo.world.knowledge import KnownObstacle
+from snamo.world.sweep import shrunk_vertices
 
 if TYPE_CHECKING:  # the planner core never imports this module: it is plugged in
     from snamo.planners.wu_levihn import WuLevihnPlanner
@@ -61,8 +62,7 @@ def two_moves(planner: WuLevihnPlanner, call: Call) -> None:
     for o1 in candidates:
         io = index.obstacle_index(o1.id)
         verts = ccw_vertices(o1.polygon)
-        shrunk = o1.polygon.buffer(-CONTACT_TOL, join_style="mitre")
-        shrunk_v = ccw_vertices(shrunk) if not shrunk.is_empty else verts
+        shrunk_v = shrunk_vertices(o1.polygon)
         opening = OpeningCheck(o1.polygon, index.geoms, index.tree, io, r, call.q_goal.xy)
         allow_pull = not k.push_only(o1)
         for act in affordable_actions(o1, r, cfg.manip_clearance, cfg.push_step, allow_pull):

@@ -51,6 +51,7 @@ from snamo.planners.transit import (
     transit_from_field,
 )
 from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
+from snamo.world.sweep import shrunk_vertices, swept_hulls
 from snamo.world.world import TabooZone
 
 if TYPE_CHECKING:
@@ -475,8 +476,7 @@ class WuLevihnPlanner:
         allow_pull = not call.knowledge.push_only(o)
         actions = self._actions(o, allow_pull)
         verts = ccw_vertices(o.polygon)
-        shrunk = o.polygon.buffer(-CONTACT_TOL, join_style="mitre")
-        shrunk_v = ccw_vertices(shrunk) if not shrunk.is_empty else verts
+        shrunk_v = shrunk_vertices(o.polygon)
         opening = (
             OpeningCheck(o.polygon, index.geoms, index.tree, io, r, call.q_goal.xy)
             if cfg.opening_filter
@@ -855,9 +855,10 @@ class WuLevihnPlanner:
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Vectorised step checks for steps ``ks`` (Algorithm 1, is-step-success).
 
-        A step succeeds when the convex hull of the obstacle's footprints before
-        and after it, and the robot's swept disc, miss every other known entity
-        (exact polygons, contact tolerance), and both stay inside the bounds.
+        A step succeeds when the obstacle's swept footprint
+        (:func:`~snamo.world.sweep.swept_hulls`, the executor's rule) and the robot's
+        swept disc miss every other known entity (exact polygons, contact tolerance),
+        and both stay inside the bounds.
         Also returns, per step, whether the step's sweep inflated by ``r`` passes
         over the goal, and ``not-in-taboo`` of the footprint after it.
         """
@@ -865,9 +866,8 @@ class WuLevihnPlanner:
         n = len(ks)
         prev = (ks - 1.0)[:, None, None] * np.array([sx, sy])
         cur = ks[:, None, None] * np.array([sx, sy])
-        before = shrunk_v[None, :, :] + prev
         after = shrunk_v[None, :, :] + cur
-        hulls = shapely.convex_hull(shapely.multipoints(np.concatenate([before, after], axis=1)))
+        hulls = swept_hulls(shrunk_v, prev[:, 0, :], cur[:, 0, :])  # the executor's rule
         ok = np.ones(n, dtype=bool)
         hits = index.tree.query(hulls, predicate="intersects")
         bad = hits[0][hits[1] != io]

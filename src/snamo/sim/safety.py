@@ -11,6 +11,7 @@ from shapely.geometry import Point
 
 from snamo.geometry import CONTACT_TOL
 from snamo.world.knowledge import Knowledge, KnownObstacle
+from snamo.world.sweep import swept_footprint
 from snamo.world.world import Wall, World
 
 
@@ -67,6 +68,17 @@ class TruthIndex:
         if bx0 < xmin - 1e-9 or by0 < ymin - 1e-9 or bx1 > xmax + 1e-9 or by1 > ymax + 1e-9:
             out.append("bounds")
         return out
+
+    def push_blockers(self, oid: str, x: float, y: float, nx: float, ny: float) -> list[str]:
+        """What stops one push step of true obstacle ``oid``, the robot moving from
+        (x, y) to (nx, ny) with it (empty: the step is free). The obstacle's swept
+        footprint (:func:`~snamo.world.sweep.swept_footprint`, the planner's rule) and
+        the robot's swept disc against every other true entity and the bounds."""
+        o = self.truth.obstacles[oid]
+        if not o.movable:
+            return ["(does not move)"]
+        out = self.hits_poly(swept_footprint(o.polygon, nx - x, ny - y), oid)
+        return out + self.hits_disc(shapely.linestrings([(x, y), (nx, ny)]), oid)
 
     def check(self, x: float, y: float, pushed: str | None, where: str) -> None:
         """The safety invariant: the robot at (x, y) and the pushed obstacle overlap nothing."""

@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING, Any
 import shapely
 from shapely.geometry import Polygon
 
-from snamo.geometry import CONTACT_TOL, Pose, wrap_angle
+from snamo.geometry import Pose, wrap_angle
 from snamo.planners import Planner, make_planner
 from snamo.planners.plan import Kind, Plan, PlanStats
 from snamo.planners.social import TabooLayer
@@ -241,15 +241,7 @@ class Simulation:
         true_o = self.truth.obstacles[oid]
         dx, dy = nx - x, ny - y
         moved = true_o.translated(dx, dy)
-        blockers: list[str] = []
-        if not true_o.movable:
-            blockers = ["(does not move)"]
-        else:
-            sweep = shapely.union(true_o.polygon, moved.polygon).convex_hull
-            blockers = self.truth_index.hits_poly(
-                sweep.buffer(-CONTACT_TOL, join_style="mitre"), oid
-            )
-            blockers += self.truth_index.hits_disc(seg, oid)
+        blockers = self.truth_index.push_blockers(oid, x, y, nx, ny)
         if blockers:
             self.knowledge.blacklist(oid)
             g.report.failed_pushes += 1

@@ -25,6 +25,7 @@ from snamo.geometry import CONTACT_TOL, Pose
 from snamo.planners.plan import Kind, Plan
 from snamo.sim.motion import Motion
 from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
+from snamo.world.sweep import swept_footprint
 
 if TYPE_CHECKING:
     from snamo.sim.simulator import Simulation
@@ -277,7 +278,7 @@ def remaining_collides(sim: Simulation, ex: Exec) -> bool:
     (fx, fy), (tx, ty) = push
     o_now = k.obstacles[oid].polygon
     o_end = shapely.transform(o_now, lambda c: c + (tx - fx, ty - fy))
-    sweep = shapely.union(o_now, o_end).convex_hull.buffer(-CONTACT_TOL - VALIDITY_SLACK)
+    sweep = swept_footprint(o_now, tx - fx, ty - fy, CONTACT_TOL + VALIDITY_SLACK)
     if any(keys[int(i)] != oid for i in tree.query(sweep, "intersects")):
         return True
     if hits([(fx, fy), (tx, ty)], oid):
