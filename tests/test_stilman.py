@@ -22,9 +22,9 @@ from snamo.planners import available_planners, make_planner
 from snamo.planners.config import config_for
 from snamo.planners.plan import Kind
 from snamo.scenario.model import Scenario
+from snamo.sim import run_scenario
 from snamo.sim.motion import plan_motions
-from snamo.sim.simulator import run_scenario
-from snamo.sweep import rotate_about, rotation_sweep, translation_sweep
+from snamo.world.sweep import rotate_about, swept_footprint, swept_rotation
 from snamo.world.world import Obstacle, Wall
 from worlds import knowledge_of, make_scenario, rect
 
@@ -121,7 +121,8 @@ def test_plan_costs_count_translations_and_rotations() -> None:
 
 
 def test_rotation_sweep_holds_the_true_motion() -> None:
-    """Oracle: the polygon at 2000 intermediate angles lies inside the sweep; for a turn
+    """Oracle: the polygon at 2000 intermediate angles lies inside its rotation's sweep
+    (the rule's shrinking off, ``tol=0``); for a turn
     of up to one unit (15 deg, the planner's and the simulator's step) the sweep is at
     most 10 % larger than the true swept area."""
     rng = np.random.default_rng(3)
@@ -131,11 +132,11 @@ def test_rotation_sweep_holds_the_true_motion() -> None:
         x0, y0 = rng.uniform(-2, 2, 2)
         poly = rect(x0, y0, x0 + w, y0 + h)
         d = float(rng.uniform(-math.pi / 2, math.pi / 2))
-        sweep = rotation_sweep(poly, cx, cy, d).buffer(1e-9)
+        sweep = swept_rotation(poly, cx, cy, d, tol=0.0).buffer(1e-9)
         for a in np.linspace(0.0, d, 2000):
             assert sweep.contains(rotate_about(poly, cx, cy, float(a)))
         d = math.copysign(math.radians(15.0), d)
-        sweep = rotation_sweep(poly, cx, cy, d)
+        sweep = swept_rotation(poly, cx, cy, d, tol=0.0)
         fine = shapely.union_all(
             [rotate_about(poly, cx, cy, float(a)) for a in np.linspace(0.0, d, 400)]
         )
@@ -144,6 +145,6 @@ def test_rotation_sweep_holds_the_true_motion() -> None:
 
 def test_translation_sweep_is_the_hull_of_before_and_after() -> None:
     poly = rect(0.0, 0.0, 1.0, 0.5)
-    sweep = translation_sweep(poly, 2.0, 1.0)
+    sweep = swept_footprint(poly, 2.0, 1.0, tol=0.0)
     expected = shapely.union(poly, shapely.affinity.translate(poly, 2.0, 1.0)).convex_hull
     assert sweep.symmetric_difference(expected).area < 1e-12

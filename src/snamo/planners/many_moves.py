@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import shapely
 
-from snamo.geometry import CONTACT_TOL, Pose
+from snamo.geometry import Pose
 from snamo.grid.occupancy import OccupancyGrid
 from snamo.planners.actions import affordable_actions, ccw_vertices
 from snamo.planners.call import Call
@@ -35,6 +35,7 @@ from snamo.planners.plan import Kind, Plan
 from snamo.planners.social import compute_c0_c1, get_last_look_q
 from snamo.planners.transit import straight
 from snamo.world.knowledge import KnownObstacle
+from snamo.world.sweep import shrunk_vertices
 
 if TYPE_CHECKING:  # the planner core never imports this module: it is plugged in
     from snamo.planners.wu_levihn import WuLevihnPlanner
@@ -103,8 +104,7 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
     for o1 in candidates:
         io = index.obstacle_index(o1.id)
         verts = ccw_vertices(o1.polygon)
-        shrunk = o1.polygon.buffer(-CONTACT_TOL, join_style="mitre")
-        shrunk_v = ccw_vertices(shrunk) if not shrunk.is_empty else verts
+        shrunk_v = shrunk_vertices(o1.polygon)
         key = OBST + o1.id
         unknown = cfg.social_movability and o1.cls is None
         allow_pull = not k.push_only(o1)

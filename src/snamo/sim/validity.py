@@ -21,16 +21,15 @@ from typing import TYPE_CHECKING
 import shapely
 from shapely import STRtree
 from shapely.geometry import Point, Polygon
-from shapely.geometry.base import BaseGeometry
 
 from snamo.geometry import CONTACT_TOL, Pose, wrap_angle
 from snamo.planners.plan import Kind, Plan
 from snamo.sim.motion import Motion
-from snamo.sweep import rotate_about, rotation_sweep, translation_sweep
 from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
+from snamo.world.sweep import rotate_about, swept_footprint, swept_rotation
 
 if TYPE_CHECKING:
-    from snamo.sim.simulator import Simulation
+    from snamo.sim.robot import Robot
 
 #: Slack of the plan-validity check beyond the contact tolerance: floating-point
 #: noise only. The planner keeps its paths (grid paths, the segments joining exact
@@ -120,7 +119,7 @@ class FailedGoals:
     :meth:`known` answers such a re-plan at once with the plan that failed. A plan
     that ran out of time is not recorded (more time could find one).
 
-    ``Simulation._plan_once`` asks it before planning and records every answer; one
+    ``Simulation.plan_once`` asks it before planning and records every answer; one
     instance per robot (its own goals and knowledge). With one robot a failed plan
     ends the goal, so it serves the diagnosis and, with several robots, the re-plans
     of a robot waiting for others (their discs are the same polygons while they stay).
@@ -172,14 +171,34 @@ class FailedGoals:
         return e[2] if self._same(e[1], self._seen(k)) else None
 
 
-def movability(sim: Simulation, o: KnownObstacle) -> Movability:
+#: Why a plan moving an obstacle cannot start (or go on), by its movability.
+_NOT_PUSHABLE = {
+    Movability.UNKNOWN: "not identified",
+    Movability.UNIDENTIFIABLE: "unidentifiable",
+    Movability.UNMOVABLE: "identified unmovable",
+    Movability.BLACKLISTED: "failed push",
+}
+
+
+def not_pushable(sim: Robot, ex: Exec) -> str | None:
+    """Under social movability, why the plan's obstacle may not be pushed now (or None)."""
+    oid = ex.plan.obstacle_id
+    if not sim.social_movability or oid is None:
+        return None
+    o = sim.knowledge.obstacles.get(oid)
+    if o is None:
+        return "geometry change"
+    return _NOT_PUSHABLE.get(movability(sim, o))
+
+
+def movability(sim: Robot, o: KnownObstacle) -> Movability:
     """The run's planner's movability policy applied to ``o``."""
     if hasattr(sim.planner, "movability"):
         return sim.planner.movability(sim.knowledge, o)  # type: ignore[attr-defined]
     return sim.knowledge.social_movability(o)
 
 
-def invalid_reason(sim: Simulation, ex: Exec, new_ids: set[str]) -> str | None:
+def invalid_reason(sim: Robot, ex: Exec, new_ids: set[str]) -> str | None:
     """Why the remaining plan is no longer valid in ``w``, or None (notes, section 3)."""
     plan, k = ex.plan, sim.knowledge
     oid = plan.obstacle_id
@@ -212,7 +231,7 @@ def invalid_reason(sim: Simulation, ex: Exec, new_ids: set[str]) -> str | None:
     return None
 
 
-def end_in_taboo(sim: Simulation, ex: Exec, o: KnownObstacle) -> bool:
+def end_in_taboo(sim: Robot, ex: Exec, o: KnownObstacle) -> bool:
     """Social placement: would the rest of the push end with ``o``'s known outline in a zone?"""
     if not sim.social_placement:
         return False
@@ -227,58 +246,7 @@ def end_in_taboo(sim: Simulation, ex: Exec, o: KnownObstacle) -> bool:
     return sim.taboo.intrusion_area(end) > 0.0
 
 
-@dataclass
-class HeldRest:
-    """The rest of a transfer (``stilman``), simulated on a known outline: the robot's
-    path before it, the sweeps of the held obstacle, the robot's translations while
-    holding it, the obstacle's end footprint and the robot's path after it."""
-
-    pre: list[tuple[float, float]]
-    sweeps: list[BaseGeometry]
-    segments: list[tuple[tuple[float, float], tuple[float, float]]]
-    end: BaseGeometry
-    post: list[tuple[float, float]]
-
-
-def held_rest(sim: Simulation, ex: Exec, polygon: BaseGeometry) -> HeldRest | None:
-    """The rest of the plan's first transfer with the held obstacle's outline ``polygon``
-    (where it is now), by the one sweep rule (:mod:`snamo.sweep`); None if none is left."""
-    x, y = sim.pose.x, sim.pose.y
-    pre: list[tuple[float, float]] = [(x, y)]
-    sweeps: list[BaseGeometry] = []
-    segments: list[tuple[tuple[float, float], tuple[float, float]]] = []
-    post: list[tuple[float, float]] = []
-    yaw, held, done = sim.pose.yaw, polygon, False
-    for m in ex.motions[ex.i :]:
-        if done:
-            if m.op == "move":
-                post.append((m.x, m.y))
-            continue
-        if m.op == "turn":
-            d = wrap_angle(m.yaw - yaw)
-            sweeps.append(rotation_sweep(held, x, y, d))
-            held = rotate_about(held, x, y, d)
-            yaw = m.yaw
-        elif m.op == "push":
-            sweeps.append(translation_sweep(held, m.x - x, m.y - y))
-            held = shapely.transform(held, lambda c, dx=m.x - x, dy=m.y - y: c + (dx, dy))
-            segments.append(((x, y), (m.x, m.y)))
-            x, y = m.x, m.y
-        else:
-            if m.op == "move":
-                pre.append((m.x, m.y))
-                x, y = m.x, m.y
-            yaw = m.yaw
-            continue
-        if m.end_of_component:
-            done = True
-            post = [(x, y)]
-    if not sweeps:
-        return None
-    return HeldRest(pre, sweeps, segments, held, post)
-
-
-def manip_still_valid(sim: Simulation, ex: Exec, o: KnownObstacle) -> bool:
+def manip_still_valid(sim: Robot, ex: Exec, o: KnownObstacle) -> bool:
     """Does the refined obstacle still offer the plan's action from the same q_manip?
 
     The perceived polygon grows as more of it is seen; the plan stays valid
@@ -299,7 +267,7 @@ def manip_still_valid(sim: Simulation, ex: Exec, o: KnownObstacle) -> bool:
     return False
 
 
-def remaining_collides(sim: Simulation, ex: Exec) -> bool:
+def remaining_collides(sim: Robot, ex: Exec) -> bool:
     """Does the rest of the plan now meet a known entity (exact polygons)?"""
     k = sim.knowledge
     oid = ex.plan.obstacle_id
@@ -342,7 +310,7 @@ def remaining_collides(sim: Simulation, ex: Exec) -> bool:
     (fx, fy), (tx, ty) = push
     o_now = k.obstacles[oid].polygon
     o_end = shapely.transform(o_now, lambda c: c + (tx - fx, ty - fy))
-    sweep = shapely.union(o_now, o_end).convex_hull.buffer(-CONTACT_TOL - VALIDITY_SLACK)
+    sweep = swept_footprint(o_now, tx - fx, ty - fy, CONTACT_TOL + VALIDITY_SLACK)
     if any(keys[int(i)] != oid for i in tree.query(sweep, "intersects")):
         return True
     if hits([(fx, fy), (tx, ty)], oid):
@@ -353,6 +321,60 @@ def remaining_collides(sim: Simulation, ex: Exec) -> bool:
         # The rest is re-checked when the push ends (its last step changes w).
         return False
     return len(post) > 1 and (hits(post, oid) or shapely.linestrings(post).distance(o_end) < d)
+
+
+@dataclass
+class HeldRest:
+    """The rest of a transfer (``stilman``) simulated on a known outline: the robot's
+    path before it, the held obstacle's swept footprints (shrunk by the validity
+    tolerance, the planner's rule), the robot's translations holding it, the
+    obstacle's end footprint and the robot's path after it."""
+
+    pre: list[tuple[float, float]]
+    sweeps: list[shapely.Geometry]
+    segments: list[tuple[tuple[float, float], tuple[float, float]]]
+    end: Polygon
+    post: list[tuple[float, float]]
+
+
+def held_rest(sim: Robot, ex: Exec, polygon: Polygon) -> HeldRest | None:
+    """The rest of the plan's first transfer with the held obstacle's outline ``polygon``
+    (where it is now); None if none is left."""
+    x, y = sim.pose.x, sim.pose.y
+    pre: list[tuple[float, float]] = [(x, y)]
+    sweeps: list[shapely.Geometry] = []
+    segments: list[tuple[tuple[float, float], tuple[float, float]]] = []
+    post: list[tuple[float, float]] = []
+    yaw, held, done = sim.pose.yaw, polygon, False
+    tol = CONTACT_TOL + VALIDITY_SLACK
+    for m in ex.motions[ex.i :]:
+        if done:
+            if m.op == "move":
+                post.append((m.x, m.y))
+            continue
+        if m.op == "turn":
+            d = wrap_angle(m.yaw - yaw)
+            sweeps.append(swept_rotation(held, x, y, d, tol))
+            held = rotate_about(held, x, y, d)
+            yaw = m.yaw
+        elif m.op == "push":
+            dx, dy = m.x - x, m.y - y
+            sweeps.append(swept_footprint(held, dx, dy, tol))
+            held = shapely.transform(held, lambda c, dx=dx, dy=dy: c + (dx, dy))
+            segments.append(((x, y), (m.x, m.y)))
+            x, y = m.x, m.y
+        else:
+            if m.op == "move":
+                pre.append((m.x, m.y))
+                x, y = m.x, m.y
+            yaw = m.yaw
+            continue
+        if m.end_of_component:
+            done = True
+            post = [(x, y)]
+    if not sweeps:
+        return None
+    return HeldRest(pre, sweeps, segments, held, post)
 
 
 def _transfer_collides(
@@ -368,8 +390,7 @@ def _transfer_collides(
     if hits(held.pre, oid if ex.pushing else None):
         return True
     for sweep in held.sweeps:
-        shrunk = sweep.buffer(-CONTACT_TOL - VALIDITY_SLACK, join_style="mitre")
-        if any(keys[int(i)] != oid for i in tree.query(shrunk, "intersects")):
+        if any(keys[int(i)] != oid for i in tree.query(sweep, "intersects")):
             return True
     if any(hits([a, b], oid) for a, b in held.segments):
         return True

@@ -7,9 +7,9 @@ as for every planner here) and then moves holding it rigidly: it advances (a
 push) or backs away (a pull) by one step along its heading, or turns in place
 by the rotation unit angle (namosim's differential drive, its ``Advance`` and
 ``Rotation`` actions). Each transition is checked by the one sweep rule
-(:mod:`snamo.sweep`): the held obstacle's sweep, shrunk by the contact
-tolerance, and the robot's swept disc must miss every other known entity, both
-staying in bounds. A uniform-cost search (cost: the approach ``c1`` plus
+(:mod:`snamo.world.sweep`): the held obstacle's footprint shrunk by the contact
+tolerance, swept by the move, and the robot's swept disc must miss every other
+known entity, both staying in bounds. A uniform-cost search (cost: the approach ``c1`` plus
 ``push_cost`` times the transfer, a rotation unit costing
 ``rotation_unit_cost`` steps) pops configurations in order of cost; a popped
 configuration is a release when the robot, from there, reaches the target cell
@@ -32,14 +32,7 @@ from shapely.geometry.base import BaseGeometry
 from snamo.geometry import CONTACT_TOL, Pose, wrap_angle
 from snamo.planners.actions import ccw_vertices
 from snamo.planners.context import ExactIndex
-from snamo.sweep import (
-    blocking_sweep,
-    hulls,
-    rotate_points,
-    rotation_points,
-    translation_points,
-    vertices,
-)
+from snamo.world.sweep import rotate_points, rotation_points, shrunk_vertices
 
 #: Transfer configurations expanded per manipulation search at most.
 MAX_EXPANSIONS = 4000
@@ -62,6 +55,7 @@ class _Node:
     y: float = field(compare=False)
     yaw: float = field(compare=False)
     verts: np.ndarray = field(compare=False)  # the held obstacle's vertices
+    sv: np.ndarray = field(compare=False)  # and those of its shrunk footprint (sweeps)
     grasp: int = field(compare=False)
     parent: _Node | None = field(compare=False, default=None)
     op: str = field(compare=False, default="grab")  # grab | push | pull | turn
@@ -130,24 +124,31 @@ class ManipSearch:
         self.expansions = 0
 
     # -- transitions ---------------------------------------------------------------------
-    def successors(self, n: _Node) -> list[tuple[str, float, float, float, np.ndarray, float]]:
-        """``(op, x, y, yaw, vertices, cost)`` of the valid transitions from ``n``, all
-        checked in one vectorised pass by the sweep rule (:mod:`snamo.sweep`)."""
+    def successors(
+        self, n: _Node
+    ) -> list[tuple[str, float, float, float, np.ndarray, np.ndarray, float]]:
+        """``(op, x, y, yaw, vertices, shrunk vertices, cost)`` of the valid transitions
+        from ``n``, all checked in one vectorised pass by the executor's sweep rule
+        (:mod:`snamo.world.sweep`: the shrunk footprint swept)."""
         c, s = math.cos(n.yaw), math.sin(n.yaw)
-        cand: list[tuple[str, float, float, float, np.ndarray, float, np.ndarray]] = []
+        cand: list[tuple[str, float, float, float, np.ndarray, np.ndarray, float, np.ndarray]]
+        cand = []
         moves = [("push", 1.0)] + ([("pull", -1.0)] if self.allow_pull else [])
         for op, sign in moves:
             dx, dy = sign * self.step * c, sign * self.step * s
-            pts = translation_points(n.verts, dx, dy)
-            cand.append((op, n.x + dx, n.y + dy, n.yaw, n.verts + (dx, dy), self.push_cost
-                         * self.step, pts))  # fmt: skip
+            sv = n.sv + (dx, dy)
+            cost = self.push_cost * self.step
+            cand.append((op, n.x + dx, n.y + dy, n.yaw, n.verts + (dx, dy), sv, cost,
+                         np.concatenate([n.sv, sv])))  # fmt: skip
         if self.allow_turn:
             for d in (self.unit, -self.unit):
                 if n.op == "turn" and n.turn * d < 0:
                     continue  # never undo the turn just made
-                pts = rotation_points(n.verts, n.x, n.y, d)
+                pts = rotation_points(n.sv, n.x, n.y, d)
                 turned = rotate_points(n.verts, n.x, n.y, d)
-                cand.append(("turn", n.x, n.y, wrap_angle(n.yaw + d), turned, self.rot_cost, pts))
+                sv = rotate_points(n.sv, n.x, n.y, d)
+                yaw = wrap_angle(n.yaw + d)
+                cand.append(("turn", n.x, n.y, yaw, turned, sv, self.rot_cost, pts))
         xmin, ymin, xmax, ymax = self.index.bounds
         r = self.r
         live = []
@@ -161,7 +162,13 @@ class ManipSearch:
                 live.append(cd)
         if not live:
             return []
-        sweeps = blocking_sweep(hulls([cd[6] for cd in live]))
+        sizes = [len(cd[7]) for cd in live]
+        sweeps = shapely.convex_hull(
+            shapely.multipoints(
+                np.concatenate([cd[7] for cd in live]),
+                indices=np.repeat(np.arange(len(live)), sizes),
+            )
+        )
         ok = np.ones(len(live), dtype=bool)
         hits = self.index.tree.query(sweeps, predicate="intersects")
         ok[hits[0][hits[1] != self.io]] = False
@@ -172,7 +179,7 @@ class ManipSearch:
             hits = self.index.tree.query(lines, predicate="dwithin", distance=d)
             bad = hits[0][hits[1] != self.io]
             ok[[segs[int(b)][0] for b in bad]] = False
-        return [cd[:6] for cd, good in zip(live, ok, strict=True) if good]
+        return [cd[:7] for cd, good in zip(live, ok, strict=True) if good]
 
     # -- the search ----------------------------------------------------------------------
     def run(
@@ -188,9 +195,10 @@ class ManipSearch:
         earlier ones' (centroids), so that backtracking has real alternatives."""
         heap: list[_Node] = []
         seq = 0
-        v0 = vertices(polygon)
+        v0 = np.asarray(polygon.exterior.coords, dtype=np.float64)[:-1]
+        sv0 = shrunk_vertices(polygon)
         for gi, (g, c1) in enumerate(starts):
-            heapq.heappush(heap, _Node(c1, seq, g.pose.x, g.pose.y, g.pose.yaw, v0, gi))
+            heapq.heappush(heap, _Node(c1, seq, g.pose.x, g.pose.y, g.pose.yaw, v0, sv0, gi))
             seq += 1
         seen: set[tuple[int, int, int]] = set()
         found: list[Transfer] = []
@@ -212,13 +220,13 @@ class ManipSearch:
                     found.append(t)
                     if len(found) >= wanted:
                         break
-            for op, x, y, yaw, v, cost in self.successors(n):
+            for op, x, y, yaw, v, sv, cost in self.successors(n):
                 k2 = (round(x / q), round(y / q), round(yaw / self.unit) % n_rot)
                 if k2 in seen:
                     continue
                 turn = wrap_angle(yaw - n.yaw) if op == "turn" else 0.0
                 rot = n.rotation + abs(turn)
-                child = _Node(n.cost + cost, seq, x, y, yaw, v, n.grasp, n, op, rot, turn)
+                child = _Node(n.cost + cost, seq, x, y, yaw, v, sv, n.grasp, n, op, rot, turn)
                 heapq.heappush(heap, child)
                 seq += 1
         return found
