@@ -316,9 +316,16 @@ class _Placement:
 
 
 def reference_plan(
-    world: RefWorld, start: tuple[float, float], goal: tuple[float, float]
+    world: RefWorld,
+    start: tuple[float, float],
+    goal: tuple[float, float],
+    moves_out: list[_Placement] | None = None,
 ) -> RefPlan:
-    """The cheapest plan moving at most one obstacle, by exhaustive enumeration."""
+    """The cheapest plan moving at most one obstacle, by exhaustive enumeration.
+
+    ``moves_out``: receives every move the enumeration makes (each placement of each
+    candidate, with its ``c0 + c1`` and its bound), for the many-move reference
+    (tests/reference_many.py)."""
     r, res = world.radius, world.resolution
     grid = RefGrid(world.bounds, res, r)
     walls = [Polygon(v) for v in world.walls]
@@ -444,6 +451,8 @@ def reference_plan(
                     )
 
     placements.sort(key=lambda p: (p.bound, p.order))
+    if moves_out is not None:
+        moves_out.extend(placements)
     without: dict[int, np.ndarray] = {}
     for p in placements:
         if p.bound >= best.cost - 1e-12:

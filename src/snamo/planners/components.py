@@ -51,11 +51,14 @@ def joined(
     y: float,
     own: int,
     goal: tuple[float, float] | None = None,
+    targets: np.ndarray | None = None,
 ) -> frozenset[int]:
     """The components of ``before`` (other than ``own``, the robot's) that the robot at
     (x, y) reaches in the grid ``occ_after`` (an obstacle moved); -1 among them when it
-    reaches ``goal`` and ``goal`` was in no component before (an obstacle on it). Empty
-    when the move opened nothing."""
+    reaches ``goal`` and ``goal`` was in no component before (an obstacle on it), -2
+    when it reaches one of the cells ``targets`` (``(n, 2)``, ``(ix, iy)``: e.g. where
+    the robot must stand to move another obstacle, unreachable before). Empty when
+    the move opened nothing."""
     after = label_free(occ_after)
     lab = label_near(after, frame, x, y)
     if lab == 0:
@@ -68,4 +71,6 @@ def joined(
         gx, gy = frame.world_to_cell(*goal)
         if before[gy, gx] == 0 and label_near(after, frame, *goal, reach=0) == lab:
             out.add(-1)
+    if targets is not None and len(targets) and np.any(after[targets[:, 1], targets[:, 0]] == lab):
+        out.add(-2)
     return frozenset(out)

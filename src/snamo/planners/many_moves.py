@@ -43,6 +43,9 @@ if TYPE_CHECKING:  # the planner core never imports this module: it is plugged i
 #: First moves tried per action (two-move plans); deeper searches try fewer.
 PLACEMENTS = 4
 PLACEMENTS_DEEP = 3
+#: First moves tried per action when none opens a keyhole (see :func:`pick_placements`),
+#: in two-move searches only (deeper ones would multiply the nested plans).
+UNOPENED = 2
 
 
 def move_limit(planner: WuLevihnPlanner, call: Call) -> int:
@@ -77,10 +80,11 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
 
     For each candidate ``o1`` (sorted by its lower bound) and action, the
     placements that pass ``not-in-taboo`` and open a keyhole (the robot, from where
-    the move ends, reaches a free-space component it could not reach before,
-    :mod:`~snamo.planners.components`; at most :data:`PLACEMENTS` per action, see
-    :func:`pick_placements`: a later move may need the room a longer one leaves)
-    are tried as a first move; from each, a nested make-plan in ``w`` with ``o1`` moved (``o1``
+    the move ends, reaches a free-space component, the goal or a ``q_manip`` of another
+    candidate it could not reach before, :mod:`~snamo.planners.components`; at most
+    :data:`PLACEMENTS` per action, see :func:`pick_placements`: a later move may need
+    the room a longer one leaves) are tried as a first move; from each, a nested
+    make-plan in ``w`` with ``o1`` moved (``o1``
     no longer a candidate) of at most ``depth - 1`` moves gives the rest. Bounded by
     the best plan so far (``C_est`` with the Euclidean or the field bound) and by
     the call's time budget. Sets ``call.p_opt`` when it finds a plan.
@@ -98,9 +102,11 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
     gx, gy = call.q_goal.x, call.q_goal.y
     frame = planner.gw.frame
     placements = PLACEMENTS if depth <= 2 else PLACEMENTS_DEEP
+    unopened = UNOPENED if depth <= 2 else 0  # deeper: too many nested plans
     grid = planner.gw.grid
     before = label_free(grid.occ)
     own = label_near(before, frame, *call.q_r.xy)
+    targets = grasp_targets(planner, call, candidates, before, own)
     for o1 in candidates:
         io = index.obstacle_index(o1.id)
         verts = ccw_vertices(o1.polygon)
@@ -134,8 +140,10 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
                 if math.isfinite(lb) and so_far + st.social + lb < best.cost:
                     steps.append((dist, st.social))
 
-            opens = Keyhole(grid, key, verts, q_m, act.direction, before, own, call.q_goal.xy)
-            for dist, social in pick_placements(steps, opens, placements):
+            others = [t for oid, t in targets.items() if oid != o1.id]
+            far = np.concatenate(others) if others else np.zeros((0, 2), dtype=np.int64)
+            opens = Keyhole(grid, key, verts, q_m, act.direction, before, own, call.q_goal.xy, far)
+            for dist, social in pick_placements(steps, opens, placements, unopened):
                 if call.out_of_time():
                     break
                 sx, sy = q_m.x + ux * dist, q_m.y + uy * dist
@@ -176,6 +184,8 @@ class Keyhole:
     before: np.ndarray
     own: int
     goal: tuple[float, float]
+    #: Cells where the robot must stand to move another candidate, unreachable before.
+    targets: np.ndarray
 
     def __call__(self, length: float) -> bool:
         ux, uy = self.direction
@@ -183,20 +193,52 @@ class Keyhole:
         saved = grid.set_mask(self.key, grid.mask_for(self.verts + (ux * length, uy * length)))
         try:
             x, y = q.x + ux * length, q.y + uy * length
-            return bool(joined(self.before, grid.occ, grid.frame, x, y, self.own, self.goal))
+            opened = joined(
+                self.before, grid.occ, grid.frame, x, y, self.own, self.goal, self.targets
+            )
+            return bool(opened)
         finally:
             grid.restore(self.key, saved)
 
 
+def grasp_targets(
+    planner: WuLevihnPlanner,
+    call: Call,
+    candidates: list[KnownObstacle],
+    before: np.ndarray,
+    own: int,
+) -> dict[str, np.ndarray]:
+    """Per candidate, the cells of its actions' ``q_manip`` the robot cannot reach now
+    (free cells of another component, or blocked ones: an obstacle in the way)."""
+    frame = planner.gw.frame
+    out: dict[str, np.ndarray] = {}
+    for o in candidates:
+        acts = planner._actions(o, not call.knowledge.push_only(o))
+        if not acts:
+            out[o.id] = np.zeros((0, 2), dtype=np.int64)
+            continue
+        pts = np.array([a.q_manip.xy for a in acts], dtype=np.float64)
+        cells = frame.worlds_to_cells(pts)
+        far = before[cells[:, 1], cells[:, 0]] != own
+        out[o.id] = np.asarray(cells[far], dtype=np.int64).reshape(-1, 2)
+    return out
+
+
 def pick_placements(
-    steps: list[tuple[float, float]], opens: Callable[[float], bool], n: int
+    steps: list[tuple[float, float]], opens: Callable[[float], bool], n: int, unopened: int = 0
 ) -> list[tuple[float, float]]:
     """At most ``n`` of an action's placements ``(length, social)`` (in push order) to try
     as a first move: the shortest that opens a keyhole, the longest (the most room for
-    the later moves), and evenly spaced ones between, each checked with ``opens``."""
+    the later moves), and evenly spaced ones between, each checked with ``opens``.
+    When none opens a keyhole, the move may still make room for a later one (an
+    obstacle standing where another must be pushed): ``unopened`` of them, the
+    longest and evenly spaced shorter ones."""
     first = next((i for i, (d, _) in enumerate(steps) if opens(d)), None)
     if first is None:
-        return []
+        if not steps or unopened < 1:
+            return []
+        picks = np.unique(np.linspace(len(steps) - 1, 0, unopened + 1)[:unopened].round())
+        return [steps[int(i)] for i in picks[::-1]]
     out = [steps[first]]
     rest = steps[first + 1 :]
     if rest and n > 1:
