@@ -6,7 +6,7 @@ that a many-move planner lost; then ``stilman`` on namosim's single-robot files
 (goals reached, planning time), and whether namosim's own Stilman agent can be run
 here for a comparison.
 
-    python benchmarks/bench_many_moves.py [--quick] [--worlds N] [--json FILE]
+    python benchmarks/bench_many_moves.py [--quick] [--worlds N] [--json FILE] [--dir DIR]
 
 ``--worlds N``: worlds per size (4 sizes; default 50, i.e. 200 worlds; ``--quick``: 2
 worlds of the study's smallest size); the batch runs on 2 worker processes, one seed.
@@ -135,11 +135,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--worlds", type=int, default=None, help="worlds per size (default 50)")
     ap.add_argument("--json", type=Path, default=None)
+    ap.add_argument("--dir", type=Path, default=None, help="keep the worlds and results here")
     args = ap.parse_args(argv)
     per = args.worlds or (2 if args.quick else 50)
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory() as tmp:
-        res = {"study": study(per, args.quick, Path(tmp)), "namosim": namosim_files()}
+        folder = args.dir or Path(tmp)
+        res = {"study": study(per, args.quick, folder), "namosim": namosim_files()}
     res["wall_s"] = time.perf_counter() - t0
     text = json.dumps(res, indent=2)
     if args.json is not None:

@@ -45,7 +45,7 @@ from snamo.planners.config import PlannerConfig, RobotModel
 from snamo.planners.context import OBST, ExactIndex, GridWorld
 from snamo.planners.plan import Action, Component, Kind, Plan, PlanStats
 from snamo.planners.social import TabooLayer
-from snamo.planners.stilman.manip import ManipSearch, Transfer, covers, grasps
+from snamo.planners.stilman.manip import ManipSearch, Transfer, grasps
 from snamo.planners.stilman.rch import rch, warm_up
 from snamo.planners.transit import attach, attach_offset, transit
 from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
@@ -53,6 +53,9 @@ from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
 #: Transfers of one obstacle kept per SC node for backtracking, and their spread (x r).
 TRANSFERS_PER_OBSTACLE = 3
 SPREAD_RADII = 2.0
+#: Skip the grid search of a release while the obstacle still covers the RCH path's
+#: cells it covered (faster; loses releases that open another way round).
+KEYHOLE_FILTER = False
 #: What entering a candidate's cells costs the RCH, beyond ``push_cost`` (per metre).
 RCH_OBSTACLE_WEIGHT = 1.0
 
@@ -263,9 +266,9 @@ class StilmanPlanner:
         target: tuple[int, int],
         crossed: np.ndarray,
     ) -> list[Transfer]:
-        """Transfers of ``o`` after which the robot reaches ``target`` (a cell); the
-        obstacle must have left the RCH path's cells it covered (``crossed``, the
-        keyhole) before a grid search checks that."""
+        """Transfers of ``o`` after which the robot reaches ``target`` (a cell) or the
+        goal (with :data:`KEYHOLE_FILTER`, only once the obstacle left the RCH path's
+        cells it covered, ``crossed``)."""
         cfg, gw, r = self.config, self.gw, self.robot.radius
         io = index.obstacle_index(o.id)
         starts = []
@@ -282,17 +285,19 @@ class StilmanPlanner:
         s.stats.actions_evaluated += len(starts)
         push_only = k.push_only(o)
         taboo = TabooLayer(k.taboo_zones) if cfg.social_placement else None
-        tx, ty = gw.frame.cell_to_world(*target)
         key = OBST + o.id
         grid = gw.grid
         inflation = grid.inflation
         keyhole = shapely.points(gw.frame.cells_to_world(crossed))
+        # The release: the robot reaches the RCH's cell past the obstacle, or the goal
+        # itself (the move may open another way round).
+        ends = np.array([target, target], dtype=np.int64)
 
         def is_release(poly: shapely.Polygon, x: float, y: float) -> bool:
             s.stats.steps_simulated += 1
-            if covers(poly, tx, ty, inflation):
-                return False
-            if bool(np.any(shapely.distance(poly, keyhole) < inflation - CONTACT_TOL)):
+            if KEYHOLE_FILTER and bool(
+                np.any(shapely.distance(poly, keyhole) < inflation - CONTACT_TOL)
+            ):
                 return False
             if taboo is not None:
                 shrunk = poly.buffer(-CONTACT_TOL, join_style="mitre")
@@ -301,10 +306,12 @@ class StilmanPlanner:
             saved = grid.set_mask(key, grid.mask_for(ccw_vertices(poly)))
             try:
                 a = attach(grid, x, y)
-                if a is None or grid.occ[target[1], target[0]] != 0:
+                if a is None:
                     return False
+                g = attach(grid, *s.q_goal.xy)  # the goal's cell may be an inflated one
+                ends[1] = g if g is not None else ends[0]
                 s.stats.c3_searches += 1
-                return gw.search.astar(grid.occ, a, target).found
+                return gw.search.astar_multi(grid.occ, a, ends).found
             finally:
                 grid.restore(key, saved)
 
