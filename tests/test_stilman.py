@@ -148,3 +148,23 @@ def test_translation_sweep_is_the_hull_of_before_and_after() -> None:
     sweep = swept_footprint(poly, 2.0, 1.0, tol=0.0)
     expected = shapely.union(poly, shapely.affinity.translate(poly, 2.0, 1.0)).convex_hull
     assert sweep.symmetric_difference(expected).area < 1e-12
+
+
+def test_outputs_draw_where_a_transfer_leaves_its_obstacle(tmp_path: Path) -> None:
+    """The replay's target outline of a plan with rotations is the obstacle carried
+    along the transfer (where the run leaves it), and the trace keeps the headings."""
+    import json
+
+    from snamo.outputs.replay import Replay
+
+    s = bar_in_a_tube()
+    res = run_scenario(s, "stilman")
+    rec = res.trace.plans[0]
+    target = Replay(s, res).target_polygon(rec)  # type: ignore[arg-type]
+    assert target is not None
+    end = res.truth.obstacles["bar"].polygon
+    assert target.symmetric_difference(end).area < 1e-6
+    path = res.trace.write_jsonl(tmp_path / "trace.jsonl")
+    plans = [json.loads(x) for x in path.read_text().splitlines()]
+    plans = [p for p in plans if p.get("type") == "plan"]
+    assert any("yaws_deg" in c for c in plans[0]["components"])

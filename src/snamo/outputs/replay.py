@@ -17,7 +17,9 @@ from typing import TYPE_CHECKING, Any, Protocol, TypeGuard
 import numpy as np
 import shapely
 
+from snamo.planners.plan import Kind
 from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
+from snamo.world.sweep import held_through
 
 if TYPE_CHECKING:
     from shapely.geometry import Polygon
@@ -118,7 +120,8 @@ class Replay:
 
     def target_polygon(self, record: PlanRecord) -> Polygon | None:
         """Where the plan moves its obstacle: the obstacle's known polygon at the
-        plan's step translated by ``action.direction * push_distance``."""
+        plan's step translated by ``action.direction * push_distance``, or, for a
+        transfer with rotations (``stilman``), carried along the transfer's poses."""
         plan = record.plan
         if plan.obstacle_id is None or plan.action is None or not plan.found:
             return None
@@ -126,6 +129,9 @@ class Replay:
         known = st.known.get(plan.obstacle_id) if st is not None else None
         if known is None:
             return None
+        c2 = plan.component(Kind.PUSH)
+        if c2 is not None and c2.yaws is not None:
+            return held_through(known.polygon, c2.points, c2.yaws)
         dx, dy = plan.action.direction
         d = plan.push_distance
         return shapely.transform(known.polygon, lambda c: c + (dx * d, dy * d))

@@ -17,7 +17,7 @@ import numpy as np
 from shapely.geometry import Polygon
 
 from snamo.geometry import Pose
-from snamo.planners.plan import Plan
+from snamo.planners.plan import Component, Plan
 from snamo.world.knowledge import KnownObstacle
 
 TRACE_FORMAT = "snamo-trace/1"
@@ -99,6 +99,19 @@ def _coords(p: Polygon) -> list[list[float]]:
     return np.round(np.asarray(p.exterior.coords)[:-1], 6).tolist()
 
 
+def _component_record(c: Component) -> dict[str, Any]:
+    """A plan component; a transfer (``stilman``) also has the robot's heading at each
+    point (``yaws_deg``): between two points it translates or turns holding it."""
+    out: dict[str, Any] = {
+        "kind": c.kind.value,
+        "length": c.length,
+        "points": np.round(c.points, 4).tolist(),
+    }
+    if c.yaws is not None:
+        out["yaws_deg"] = np.round(np.degrees(c.yaws), 3).tolist()
+    return out
+
+
 def _plan_record(r: PlanRecord) -> dict[str, Any]:
     p = r.plan
     return {
@@ -121,10 +134,7 @@ def _plan_record(r: PlanRecord) -> dict[str, Any]:
         },
         "reason": p.reason,
         "timed_out": p.timed_out,
-        "components": [
-            {"kind": c.kind.value, "length": c.length, "points": np.round(c.points, 4).tolist()}
-            for c in p.components
-        ],
+        "components": [_component_record(c) for c in p.components],
         "stats": {
             "astar_calls": p.stats.astar_calls,
             "obstacles_evaluated": p.stats.obstacles_evaluated,

@@ -41,6 +41,7 @@ from snamo.geometry import CONTACT_TOL
 
 __all__ = [
     "ARC_STEP",
+    "held_through",
     "rotate_about",
     "rotate_points",
     "rotation_points",
@@ -119,3 +120,19 @@ def swept_rotation(
     (cx, cy): what must meet no other entity for the turn to be free."""
     pts = rotation_points(shrunk_vertices(polygon, tol), cx, cy, dtheta)
     return shapely.convex_hull(shapely.multipoints(pts))
+
+
+def held_through(polygon: Polygon, points: np.ndarray, yaws: np.ndarray) -> Polygon:
+    """Where a transfer leaves a held obstacle: ``polygon`` carried rigidly by the robot
+    along its poses (``points`` ``(k, 2)``, headings ``yaws``): between two poses the
+    robot translates (the obstacle with it) or turns in place (the obstacle about it)."""
+    out = polygon
+    for i in range(1, len(points)):
+        x0, y0 = float(points[i - 1, 0]), float(points[i - 1, 1])
+        dx, dy = float(points[i, 0]) - x0, float(points[i, 1]) - y0
+        d = math.remainder(float(yaws[i]) - float(yaws[i - 1]), 2.0 * math.pi)
+        if abs(d) > 1e-12:
+            out = rotate_about(out, x0, y0, d)
+        if abs(dx) > 1e-12 or abs(dy) > 1e-12:
+            out = shapely.transform(out, lambda c, dx=dx, dy=dy: c + (dx, dy))
+    return out
