@@ -278,7 +278,7 @@ def register(app: typer.Typer) -> None:
             "--planner",
             "-p",
             metavar="PLANNER",
-            help="navigation | namo | snamo (default: the file's planner.algorithm); "
+            help="navigation | namo | snamo | stilman (default: the file's planner.algorithm); "
             "settings may follow, e.g. snamo:opening_filter=false:push_cost=2.",
         ),
         out: Path = typer.Option(
