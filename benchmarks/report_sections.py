@@ -689,3 +689,74 @@ def scaling_section(sc: dict[str, Any]) -> list[str]:
         "",
     ]  # fmt: skip
     return lines
+
+
+#: The planners of the many-move study, in table order (bench_many_moves.py's PLANNERS).
+MANY_PLANNERS = ["namo", "snamo", "stilman", "snamo:max_moves=0"]
+
+
+def many_moves_section(mm: dict[str, Any]) -> list[str]:
+    """Plans of many moves: the study's worlds and namosim's files (bench_many_moves.py,
+    issue 21)."""
+    lines = ["## Plans of many moves: Stilman 2005 and many-move S-NAMO", ""]
+    note = skipped(mm)
+    if note:
+        return [*lines, note, ""]
+    rerun = mm.get("rerun")
+    if rerun:
+        quick = " --quick" if rerun.get("quick") else ""
+        lines += [
+            f"*This section was run on its own on {rerun['date']}, commit {rerun['commit']} "
+            f"(`python benchmarks/run_all.py --only many_moves{quick}`"
+            + (f", {rerun['worlds']} worlds per size" if rerun.get("worlds") else "")
+            + "): the other sections are from the full run of the header.*",
+            "",
+        ]
+    st = mm["study"]
+    classes = sorted({c for p in MANY_PLANNERS for c in st[p]["failure_classes"]})
+    rows = []
+    for p in MANY_PLANNERS:
+        d = st[p]
+        lost = next((v for k, v in d.items() if k.startswith("lost_vs_")), None)
+        rows.append(
+            [f"`{p}`", str(d["goals"]), str(d["reached"]),
+             *[str(d["failure_classes"].get(c, 0)) for c in classes],
+             str(d["pushes"]), f"{d['planning_s']:.1f}", "-" if lost is None else str(lost)]
+        )  # fmt: skip
+    lines += [
+        f"`benchmarks/bench_many_moves.py`: {st['worlds']} generated worlds of the NAMO vs "
+        "S-NAMO study's sizes (the robot knowing the walls, one seed, every goal, 2 worker "
+        f"processes, {st['wall_s']:.0f} s), four planners: the paper's one-move planners "
+        "`namo` and `snamo`, `stilman` (Stilman & Kuffner 2005: NAMO's rules, as namosim's "
+        "agent) and many-move S-NAMO `snamo:max_moves=0` (as many moves as needed, S-NAMO's "
+        "rules on every move). Failure classes as docs/report.md; *lost*: goals the one-move "
+        "planner with the same rules reached (`namo` for `stilman`, `snamo` for "
+        "many-move S-NAMO) that this one did not.",
+        "",
+        md_table(["planner", "goals", "reached", *classes, "pushes", "planning s", "lost"], rows),
+        "",
+    ]
+    for p in ("stilman", "snamo:max_moves=0"):
+        goals = st[p].get("lost_goals") or []
+        if goals:
+            lines += [f"Goals `{p}` lost: " + ", ".join(f"`{g}`" for g in goals) + ".", ""]
+    ns = mm["namosim"]
+    rows = [
+        [r["file"], f"{r['reached']}/{r['goals']}", str(r["pushes"]), f"{r['rotation_deg']:.0f}",
+         str(r["plans"]), f"{r['first_plan_s']:.2f}", f"{r['planning_s']:.2f}"]
+        for r in ns["rows"]
+    ]  # fmt: skip
+    lines += [
+        "`stilman` on namosim's single-robot files (`robot_starts_in_collision.svg` is "
+        "refused by the importer, see the README): goals reached, transfers, degrees turned "
+        "holding an obstacle, plans, the longest first plan and the whole planning time (s).",
+        "",
+        md_table(
+            ["file", "reached", "pushes", "turned deg", "plans", "first plan s", "planning s"],
+            rows,
+        ),
+        "",
+        f"namosim's own Stilman agent: {ns['namosim_agent']['why']}.",
+        "",
+    ]
+    return lines

@@ -1,7 +1,10 @@
 """Run every benchmark and write the report ``docs/benchmarks.md``.
 
-Run ``python benchmarks/run_all.py [--quick] [--out FILE.md] [--only scaling]``
-(``--only``: re-run one stage into the existing report, see :func:`rerun_only`).
+Run ``python benchmarks/run_all.py [--quick] [--out FILE.md] [--only scaling|many_moves]``
+(``--only``: re-run one stage into the existing report, see :func:`rerun_only`;
+``many_moves``, plans of several moves on the study's 200 worlds and namosim's files
+(``bench_many_moves.py``), runs only that way: four planners on 200 worlds take
+longer than the rest of the report).
 
 1. grid search: the numba A* and Dijkstra against the plain-Python reference
    (``bench_search.py``);
@@ -315,15 +318,22 @@ def rerun_only(stage: str, quick: bool, out: Path) -> int:
         print(f"run_all.py: --only needs an existing report: {out} or {js} is missing")
         return 2
     data = json.loads(js.read_text())
-    res = run_scaling(quick)
+    if stage not in ONLY_STAGES:
+        print(f"run_all.py: --only {stage!r}: choose one of {', '.join(ONLY_STAGES)}")
+        return 2
+    res = run_scaling(quick) if stage == "scaling" else run_many_moves(quick)
     res["rerun"] = {"date": time.strftime("%Y-%m-%d"), "commit": git_commit(), "quick": quick}
+    if res.get("worlds_per_size"):
+        res["rerun"]["worlds"] = res["worlds_per_size"]
     data[stage] = res
-    section = R.scaling_section(res)
+    section = R.scaling_section(res) if stage == "scaling" else R.many_moves_section(res)
     text = out.read_text(encoding="utf-8").split("\n")
     head = section[0]
     if head not in text:
-        print(f"run_all.py: {out} has no section {head!r} to replace")
-        return 2
+        if stage == "scaling":
+            print(f"run_all.py: {out} has no section {head!r} to replace")
+            return 2
+        text += ["", head, ""]  # a new section: appended
     i = text.index(head)
     j = next((k for k in range(i + 1, len(text)) if text[k].startswith("## ")), len(text))
     body = [*text[:i], *section, *text[j:]]
@@ -331,6 +341,26 @@ def rerun_only(stage: str, quick: bool, out: Path) -> int:
     js.write_text(json.dumps(data, indent=2, default=str) + "\n")
     print(f"wrote the {stage} section of {out}")
     return 0
+
+
+#: Stages ``--only`` re-runs on their own.
+ONLY_STAGES = ("scaling", "many_moves")
+
+
+def run_many_moves(quick: bool) -> dict[str, Any]:
+    """``bench_many_moves.py`` (its 200 worlds and namosim's files, or ``--quick``; the
+    environment variable ``SNAMO_MANY_MOVES_WORLDS`` sets the worlds per size)."""
+    import bench_many_moves
+
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "many_moves.json"
+        per = os.environ.get("SNAMO_MANY_MOVES_WORLDS")
+        argv = (["--quick"] if quick else []) + (["--worlds", per] if per else [])
+        bench_many_moves.main(argv + ["--json", str(out)])
+        res = json.loads(out.read_text())
+    if per:
+        res["worlds_per_size"] = int(per)
+    return res
 
 
 def git_commit() -> str:
@@ -355,7 +385,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     ap.add_argument(
         "--only",
-        choices=["scaling"],
+        choices=list(ONLY_STAGES),
         help="re-run one stage and put its section and figures into the existing report"
         " (its other sections, from their own run, are kept as they are)",
     )
