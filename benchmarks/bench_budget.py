@@ -102,9 +102,9 @@ def run_case(case: dict[str, Any]) -> dict[str, Any]:
     import gc
 
     from snamo.grid.search import GridSearch
-    from snamo.grid.warmup import warm_up
     from snamo.planners import make_planner
     from snamo.planners.transit import attach
+    from snamo.sim.warmup import warm_up
     from snamo.world.knowledge import Knowledge
     from snamo.worldgen import generate_world
 

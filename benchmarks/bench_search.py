@@ -73,7 +73,7 @@ t0 = time.perf_counter()
 import numpy as np
 from snamo.grid.frame import GridFrame
 from snamo.grid.search import GridSearch
-from snamo.grid import kernels
+from snamo.grid.kernels import polygon as kernels
 t1 = time.perf_counter()
 occ = np.zeros((50, 50), np.int16)
 gs = GridSearch(GridFrame(0.0, 0.0, 1.0, 50, 50))
@@ -87,7 +87,6 @@ kernels.inflated_polygon_mask(sq, 0.0, 0.0, 0.1, 0, 0, 30, 30, 0.3)
 kernels.points_polygon_distance(p, p, sq)
 kernels.polygon_in_sector_many(p, p, p, sq, 0.0, 9.0, 1.0)
 kernels.centring_yaw_many(p, p, sq)
-kernels.points_in_polygon(p, p, sq)
 t4 = time.perf_counter()
 print(json.dumps({"import_s": t1 - t0, "astar_s": t2 - t1, "cost_field_s": t3 - t2,
                   "geometry_s": t4 - t3, "total_s": t4 - t0}))

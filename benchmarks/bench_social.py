@@ -32,8 +32,8 @@ import shapely
 import shapely.affinity
 from shapely.geometry import Polygon, box
 
-from snamo.grid import kernels as K
 from snamo.grid.frame import GridFrame
+from snamo.grid.kernels import social as K
 from snamo.social import SocialCostLayer
 
 RES = 0.05

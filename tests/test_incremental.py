@@ -14,8 +14,8 @@ from hypothesis import strategies as st
 
 from random_worlds import random_scenario
 from snamo.geometry import Pose
-from snamo.grid import kernels
 from snamo.grid.frame import GridFrame
+from snamo.grid.kernels import repair as kernels
 from snamo.grid.search import GridSearch
 from snamo.planners import make_planner
 from snamo.scenario.model import Scenario

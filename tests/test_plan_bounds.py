@@ -19,8 +19,8 @@ from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from snamo.geometry import Pose
-from snamo.grid import kernels
 from snamo.grid.frame import GridFrame
+from snamo.grid.kernels import bounds as kernels
 from snamo.grid.search import GridSearch, WindowMin
 from snamo.planners import make_planner
 from snamo.planners.fields import FieldCache, GoalField

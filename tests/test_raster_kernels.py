@@ -10,10 +10,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from shapely.geometry import Point, Polygon
 
-from snamo.grid.kernels import (
+from snamo.grid.kernels.polygon import (
     centring_yaw_many,
     inflated_polygon_mask,
-    points_in_polygon,
     points_polygon_distance,
     polygon_bearing_span_many,
     polygon_in_sector_many,
@@ -137,10 +136,9 @@ def test_points_polygon_distance_matches_shapely(seed: int) -> None:
     d = points_polygon_distance(px, py, verts)
     ref = shapely.distance(poly, shapely.points(px, py))
     np.testing.assert_allclose(d, ref, rtol=0, atol=1e-9)
-    inside = points_in_polygon(px, py, verts)
     sd = signed_distance(poly, px, py)
     sure = np.abs(sd) > 1e-9
-    assert np.array_equal(inside[sure], sd[sure] < 0)
+    assert np.array_equal(d[sure] == 0.0, sd[sure] < 0)  # the even-odd inside test
 
 
 # -- polygon_in_sector_many -------------------------------------------------------------------

@@ -10,9 +10,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.ndimage import minimum_filter
 
-from snamo.grid import kernels
 from snamo.grid import search as search_mod
 from snamo.grid.frame import GridFrame
+from snamo.grid.kernels import search as kernels
 from snamo.grid.search import (
     ExpansionRate,
     GridSearch,

@@ -1,62 +1,89 @@
-"""Start-up work: the kernel groups a run warms up, without numba's scipy BLAS probe."""
+"""Start-up work: the warm-up loads the families asked for, says when it compiles, and
+skips numba's scipy BLAS probe."""
 
 from __future__ import annotations
 
-import dataclasses
+import json
+import os
 import subprocess
 import sys
 
 import pytest
 
-from snamo.grid.warmup import GROUPS, groups_for, warm_up
-from snamo.scenario.load import load_scenario
+from snamo.sim.warmup import Step, warm_up
 
 PROBE = """\
-from snamo.grid import kernels
-from snamo.grid.warmup import warm_up, warmed
-warm_up({groups!r})
-names = ("astar_kernel", "dijkstra_kernel", "_inflated_polygon_mask",
-         "_points_polygon_distance", "_polygon_in_sector_many", "_bearing_span_many")
-print(sorted(warmed()), *[n for n in names if getattr(kernels, n).signatures])
+import json
+from snamo.grid.kernels import polygon, search
+from snamo.sim.warmup import warm_up, warmed
+warm_up({families!r})
+print(json.dumps([sorted(warmed()), [k for k in ("astar_kernel", "dijkstra_kernel")
+      if getattr(search, k).signatures], [k for k in polygon.SIGNATURES
+      if getattr(polygon, k).signatures]]))
 """
 
 
-def _loaded(groups: list[str]) -> list[str]:
+def _run(code: str, env: dict[str, str] | None = None) -> str:
     p = subprocess.run(
-        [sys.executable, "-c", PROBE.format(groups=groups)],
-        capture_output=True,
-        text=True,
-        timeout=600,
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=600, env=env
     )
     assert p.returncode == 0, p.stderr
-    return p.stdout.split()
+    return p.stdout
 
 
-def test_warm_up_loads_only_the_groups_asked_for() -> None:
-    out = _loaded(["search", "raster"])
-    assert "_inflated_polygon_mask" in out and "astar_kernel" in out
-    assert "_polygon_in_sector_many" not in out and "_points_polygon_distance" not in out
-    assert "_polygon_in_sector_many" in _loaded(["sensor"])
+def test_warm_up_loads_only_the_families_asked_for() -> None:
+    fams, search, polygon = json.loads(_run(PROBE.format(families=["search"])))
+    assert fams == ["search"] and search == ["astar_kernel", "dijkstra_kernel"] and not polygon
+    fams, search, polygon = json.loads(_run(PROBE.format(families=["polygon", "bounds"])))
+    assert fams == ["bounds", "polygon"] and not search
+    assert "_polygon_in_sector_many" in polygon and "_inflated_polygon_mask" in polygon
 
 
-def test_groups_for_a_scenario() -> None:
-    s = load_scenario()
-    assert s.robot.knows == "walls" and groups_for(s) == GROUPS
-    s.robots = (dataclasses.replace(s.robot, knows="everything"),)
-    assert "sensor" not in groups_for(s) and {"search", "raster"} <= set(groups_for(s))
-    with pytest.raises(ValueError, match="unknown kernel group 'gpu'"):
+def test_an_unknown_family_is_refused() -> None:
+    with pytest.raises(ValueError, match="unknown kernel family 'gpu'"):
         warm_up(["gpu"])
+
+
+COMPILE = """\
+import json
+from snamo.sim.warmup import warm_up
+steps = []
+warm_up(["bounds"], progress=steps.append)
+print(json.dumps([[s.kernel, s.index, s.total, s.compiling] for s in steps]))
+"""
+
+
+def test_progress_says_compiling_on_an_empty_cache_only(tmp_path) -> None:
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    cold = json.loads(_run(COMPILE, env))
+    warm = json.loads(_run(COMPILE, env))
+    names = ["window_min_at", "window_min_kernel", "action_bounds_kernel"]
+    assert [s[0] for s in cold] == names and [s[1:3] for s in cold] == [[1, 3], [2, 3], [3, 3]]
+    assert all(s[3] for s in cold)  # nothing cached: compiling, from the first kernel on
+    assert not any(s[3] for s in warm)  # all loaded from the cache written by the first
+
+
+def test_the_cli_progress_line_says_once_that_it_compiles(monkeypatch, capsys) -> None:
+    from snamo.cli import run_cmd
+    from snamo.sim import warmup
+
+    def fake(families=(), progress=None):
+        for i, c in enumerate((False, True, True), 1):
+            progress(Step("search", f"k{i}", i, 3, c))
+
+    monkeypatch.setattr(warmup, "warm_up", fake)
+    run_cmd.warm_up_kernels(show_progress=True)
+    err = capsys.readouterr().err
+    assert err.count("compiling the grid kernels, once for this installation") == 1
 
 
 def test_warm_up_skips_the_scipy_blas_probe_and_leaves_dot_working() -> None:
     code = (
         "import sys, numba, numpy as np\n"
-        "from snamo.grid.warmup import warm_up\n"
+        "from snamo.sim.warmup import warm_up\n"
         "warm_up()\n"
         "print('scipy.linalg' in sys.modules)\n"
         "f = numba.njit(lambda a, b: np.dot(a, b))\n"
         "print(f(np.ones(3), np.ones(3)))\n"
     )
-    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
-    assert p.returncode == 0, p.stderr
-    assert p.stdout.split() == ["False", "3.0"]
+    assert _run(code).split() == ["False", "3.0"]

@@ -65,17 +65,45 @@ def prepare(
     return load_for_cli(scenario_path, goals, repair_start, convexify)
 
 
+def warm_up_kernels(show_progress: bool) -> None:
+    """Compile or load the grid kernels (:mod:`snamo.sim.warmup`) before any plan; with
+    ``show_progress``, a progress line that says what compiles, once per installation."""
+    from snamo.sim.warmup import Step, warm_up
+
+    if not show_progress:
+        warm_up()
+        return
+    con = err_console.get()
+    told = False
+    with con.status("loading the grid kernels") as status:
+
+        def progress(st: Step) -> None:
+            nonlocal told
+            if not st.compiling:
+                return
+            status.update(
+                f"compiling the grid kernels, once for this installation (numba caches "
+                f"them on disk): {st.family}.{st.kernel} ({st.index}/{st.total})"
+            )
+            if not told and not con.is_terminal:  # no live line in a log: say it once
+                con.print(
+                    "compiling the grid kernels, once for this installation "
+                    "(numba caches them on disk; later runs load them in a fraction of a second)",
+                    highlight=False,
+                )
+            told = True
+
+        warm_up(progress=progress)
+
+
 def simulate(
     s: Scenario, planner: str | None, seed: int, occlusion: bool, show_progress: bool
 ) -> RunResult | MultiRunResult:
     """Run ``s`` (a :class:`MultiRunResult` when it has several robots); ``planner``
     None: the file's (each robot's own settings in a multi-robot file)."""
-    from snamo.grid.warmup import groups_for, warm_up
     from snamo.sim.simulator import SimOptions, Simulation
 
-    if show_progress:
-        with err_console.status("loading the grid kernels (compiled once, on the first run)"):
-            warm_up(groups_for(s))
+    warm_up_kernels(show_progress)
     if s.multi_robot:
         return simulate_multi(s, planner, seed, SimOptions(occlusion=occlusion), show_progress)
     planner = planner or s.planner.algorithm

@@ -24,7 +24,7 @@ from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
 
 from snamo.grid.frame import GridFrame
-from snamo.grid.kernels import inflated_polygon_mask
+from snamo.grid.kernels.polygon import inflated_polygon_mask
 
 
 def grid_inflation(radius: float, resolution: float) -> float:

@@ -4,7 +4,7 @@ The planner runs thousands of searches per plan on one grid that changes a
 little between them (notes §3-§6), so :class:`GridSearch` allocates every
 grid-sized buffer once per :class:`~snamo.grid.frame.GridFrame` (9 bytes per
 cell, plus heap slots that grow with the largest open list) and the numba
-kernels (:mod:`snamo.grid.kernels`) reuse them, telling current entries from
+kernels (:mod:`snamo.grid.kernels.search`) reuse them, telling current entries from
 stale ones by a per-search stamp instead of clearing.
 
 Moves (notes §8): 8-connected, cost 1 orthogonal and sqrt(2) diagonal (in cells;
@@ -42,8 +42,9 @@ from typing import Any
 
 import numpy as np
 
-from snamo.grid import kernels
 from snamo.grid.frame import GridFrame
+from snamo.grid.kernels import bounds
+from snamo.grid.kernels import search as kernels
 
 #: Stamps are reset (``state`` cleared once) before ``8 * stamp + 7`` leaves int32.
 STAMP_LIMIT = 2**28 - 2
@@ -136,10 +137,14 @@ def window_min(field: np.ndarray, ix: Any, iy: Any, radius: int = 2) -> Any:
     """
     scalar = np.ndim(ix) == 0 and np.ndim(iy) == 0
     bx, by = np.broadcast_arrays(np.asarray(ix), np.asarray(iy))
+    const = bounds.constant_value(field)
+    if const is not None:  # a timed-out search's inf field: no kernel, no copy
+        return const if scalar else np.full(bx.shape, const, dtype=field.dtype)
     x = np.ascontiguousarray(bx.ravel(), dtype=np.int64)
     y = np.ascontiguousarray(by.ravel(), dtype=np.int64)
     out = np.empty(x.shape[0], dtype=np.float64)
-    kernels.window_min_kernel(field, x, y, radius, out)  # one numba loop
+    k = bounds.kernel_field(field)
+    bounds.window_min_kernel(k, x, y, int(radius), out)  # one numba loop
     return float(out[0]) if scalar else out.astype(field.dtype).reshape(bx.shape)
 
 
@@ -151,11 +156,13 @@ class WindowMin:
     O(grid) pass when the field is made.
     """
 
-    __slots__ = ("field", "radius")
+    __slots__ = ("_const", "_kernel_field", "field", "radius")
 
     def __init__(self, field: np.ndarray, radius: int = 2) -> None:
         self.field = field
-        self.radius = radius
+        self.radius = int(radius)
+        self._const = bounds.constant_value(field)
+        self._kernel_field = field if self._const is not None else bounds.kernel_field(field)
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -164,8 +171,10 @@ class WindowMin:
     def __getitem__(self, index: tuple[Any, Any]) -> Any:
         iy, ix = index
         if type(ix) is int and type(iy) is int:  # one cell: no arrays built
-            return float(kernels.window_min_at(self.field, ix, iy, self.radius))
-        return window_min(self.field, ix, iy, self.radius)
+            if self._const is not None:
+                return self._const
+            return float(bounds.window_min_at(self._kernel_field, ix, iy, self.radius))
+        return window_min(self._kernel_field, ix, iy, self.radius)
 
 
 class GridSearch:
@@ -403,7 +412,7 @@ class GridSearch:
         ``goals`` is a ``(k, 2)`` integer array of ``(ix, iy)``; blocked goals are
         ignored, out-of-grid ones raise ValueError. One search: the heuristic is the
         min of the octile distances to the goals when at most
-        :data:`~snamo.grid.kernels.EXACT_GOALS_MAX` are listed, else the octile
+        :data:`~snamo.grid.kernels.search.EXACT_GOALS_MAX` are listed, else the octile
         distance to the free goals' bounding box (both consistent, so the cost is
         exactly the min over single searches). ``goal_index`` is the index in
         ``goals`` of the goal reached (the first index among duplicates); which of
@@ -511,7 +520,7 @@ class GridSearch:
         tcost: np.ndarray,
         deadline: float | None,
     ) -> bool:
-        """One Dijkstra (see :func:`~snamo.grid.kernels.dijkstra_kernel`); False if it
+        """One Dijkstra (see :func:`~snamo.grid.kernels.search.dijkstra_kernel`); False if it
         ran out of time."""
         stamp = self._next_stamp()
         res = self.frame.resolution

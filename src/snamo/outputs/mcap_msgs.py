@@ -212,7 +212,7 @@ class _Shapes:
         hit = self._masks.get(id(geom))
         if hit is not None and hit[0] is geom:
             return hit[1]
-        from snamo.grid.kernels import inflated_polygon_mask
+        from snamo.grid.kernels.polygon import inflated_polygon_mask
 
         f = self.frame
         out = []

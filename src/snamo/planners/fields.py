@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 
 from snamo.geometry import Pose
-from snamo.grid import kernels
+from snamo.grid.kernels import repair
 from snamo.grid.search import WindowMin
 from snamo.planners.context import GridWorld
 from snamo.planners.plan import Action, Component, Kind
@@ -58,7 +58,7 @@ class FieldCache:
     to in the current grid. The grid it was made in is kept as bits: when the
     current grid is the same, the field is reused as is (``exact``); when a few
     cells changed (new obstacles seen, outlines grown, an obstacle pushed), the
-    field is repaired on a copy by :func:`~snamo.grid.kernels.repair_field_kernel`
+    field is repaired on a copy by :func:`~snamo.grid.kernels.repair.repair_field_kernel`
     (``repaired``: only the cells whose cost changed are touched; the values equal
     a fresh field's within 1e-4 m, above it by at most ``2**-19`` of the cost, so
     pruning loses nothing measurable and the plans' costs are those of a
@@ -152,7 +152,7 @@ class FieldCache:
         if changed.size > self.MAX_CHANGED * n:
             return None
         f = np.array(e.goal.field, dtype=np.float32, order="C")  # a copy: others may hold it
-        if kernels.repair_field_kernel(occ, f.reshape(-1), changed, res, n // self.WORK_DIV) < 0:
+        if repair.repair_field_kernel(occ, f.reshape(-1), changed, res, n // self.WORK_DIV) < 0:
             return None
         return GoalField(cell, f, WindowMin(f))
 

@@ -18,7 +18,11 @@ import shapely
 from shapely import STRtree
 
 from snamo.geometry import CONTACT_TOL
-from snamo.grid.kernels import centring_yaw_many, points_polygon_distance, polygon_in_sector_many
+from snamo.grid.kernels.polygon import (
+    centring_yaw_many,
+    points_polygon_distance,
+    polygon_in_sector_many,
+)
 from snamo.grid.occupancy import OccupancyGrid
 from snamo.grid.search import GridSearch
 from snamo.planners.plan import Component, Kind

@@ -23,7 +23,7 @@ import shapely
 from shapely.geometry import Polygon
 
 from snamo.geometry import CONTACT_TOL, Pose
-from snamo.grid import kernels
+from snamo.grid.kernels import bounds
 from snamo.grid.search import GridPath, WindowMin, inf_field
 from snamo.planners.actions import affordable_actions, ccw_vertices
 from snamo.planners.call import Call
@@ -357,7 +357,7 @@ class WuLevihnPlanner:
         Per obstacle, the least over its actions and push steps of ``c1 + push + c3``'s
         lower bounds: ``c1`` from the field from ``q_r``, ``c3`` from the shared goal
         field without every candidate, the very bounds that prune the steps of
-        :meth:`_simulate` (:func:`~snamo.grid.kernels.action_bounds_kernel`). An
+        :meth:`_simulate` (:func:`~snamo.grid.kernels.bounds.action_bounds_kernel`). An
         obstacle none of whose steps both reaches and leads to the goal gets inf:
         when every key is inf (or above the transit plan), no one-move plan exists
         and the iteration ends before simulating a single push.
@@ -440,7 +440,7 @@ class WuLevihnPlanner:
         assert call.robot_field is not None
         f, cfg = self.gw.frame, self.config
         out = np.empty(len(rows), dtype=np.float64)
-        kernels.action_bounds_kernel(
+        bounds.action_bounds(
             call.robot_field, goal, *(np.ascontiguousarray(rows[:, j]) for j in range(5)),
             rows[:, 5].astype(np.int64), f.xmin, f.ymin, f.resolution, call.q_goal.x,
             call.q_goal.y, cfg.push_cost, call.start_offset, slack, call.p_opt.cost, out,
@@ -835,7 +835,7 @@ class WuLevihnPlanner:
     @staticmethod
     def _goal_hit(moved: np.ndarray, gx: float, gy: float, r: float) -> bool:
         """Would the moved obstacle overlap the robot disc at the goal?"""
-        from snamo.grid.kernels import points_polygon_distance
+        from snamo.grid.kernels.polygon import points_polygon_distance
 
         d = points_polygon_distance(np.array([gx]), np.array([gy]), moved)
         return bool(d[0] < r - CONTACT_TOL)

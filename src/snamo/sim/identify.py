@@ -25,7 +25,7 @@ import numpy as np
 from shapely.geometry import Polygon
 
 from snamo.grid.frame import GridFrame
-from snamo.grid.kernels import centring_yaw_many, polygon_in_sector_many
+from snamo.grid.kernels.polygon import centring_yaw_many, polygon_in_sector_many
 from snamo.grid.occupancy import polygon_vertices
 from snamo.scenario.model import SensorSpec
 from snamo.world.knowledge import Knowledge

@@ -36,7 +36,7 @@ the convex truth).
 Arcs of the cone polygon are approximated by chords with vertices on the outer
 arc and the inner chords outside the inner circle, so the polygon lies inside
 the true sector (sagitta below ``resolution / 50``); the whole-in-cone test is
-exact (:func:`snamo.grid.kernels.polygon_in_sector_many`).
+exact (:func:`snamo.grid.kernels.polygon.polygon_in_sector_many`).
 
 Speed: the truth is cached as bounding circles and vertex arrays (refreshed
 when an obstacle's polygon object changes); each call pre-filters entities by
@@ -56,7 +56,7 @@ from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
 
 from snamo.geometry import Pose
-from snamo.grid.kernels import polygon_in_sector_many
+from snamo.grid.kernels.polygon import polygon_in_sector_many
 from snamo.grid.occupancy import polygon_vertices
 from snamo.scenario.model import SensorSpec
 from snamo.sim.identify import Identifiability, sector_diameter

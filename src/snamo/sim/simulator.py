@@ -107,9 +107,9 @@ class Simulation:
     ) -> None:
         """``truth``: the true world to act in, shared with other robots (several-robot
         runs, :mod:`snamo.sim.multi`); None = a copy of the scenario's world."""
-        from snamo.grid.warmup import groups_for, warm_up
+        from snamo.sim.warmup import warm_up
 
-        warm_up(groups_for(scenario))  # numba compile or cache load, out of the timings
+        warm_up()  # numba compile or cache load, out of the timings
         self.scenario = scenario
         self.options = options or SimOptions()
         self.seed = seed

@@ -64,9 +64,9 @@ import shapely
 from shapely.geometry import Polygon, box
 from shapely.geometry.base import BaseGeometry
 
-from snamo.grid import kernels as K
 from snamo.grid.frame import GridFrame
-from snamo.grid.kernels import inflated_polygon_mask
+from snamo.grid.kernels import social as K
+from snamo.grid.kernels.polygon import inflated_polygon_mask
 from snamo.world.world import TabooZone
 
 #: The authors' table (IROS 2020, namosim defaults): clearance (m) -> skeleton value.
@@ -220,7 +220,7 @@ class SocialCostLayer:
         clear = np.sqrt(K.social_edt(free))
         clear = np.where(free, np.maximum(clear - 0.5, 0.0) * res, 0.0)
         raw = K.social_thin(free)
-        skel = K.social_prune(raw, clear, res, p.spur_ratio, p.spur_length)
+        skel = K.social_prune(raw, clear, float(res), float(p.spur_ratio), float(p.spur_length))
         seed = np.full(free.shape, np.inf)
         seed[skel] = -np.log(p.skeleton_value(clear[skel]))
         step = -math.log(p.decay) * res / p.decay_length
@@ -270,8 +270,9 @@ class SocialCostLayer:
         zeros = np.zeros(m)
         f = self.frame
         total, peak, count = K.social_footprints(
-            self.cost, f.xmin, f.ymin, f.resolution, coords, starts, zeros, zeros
-        )
+            self.cost, float(f.xmin), float(f.ymin), float(f.resolution), coords, starts,
+            zeros, zeros,
+        )  # fmt: skip
         area = shapely.area(geoms) if m else zeros
         return self._aggregate(total, peak, count, np.asarray(area, dtype=np.float64))
 
@@ -289,7 +290,7 @@ class SocialCostLayer:
         starts = np.arange(m + 1, dtype=np.int64) * n
         f = self.frame
         total, peak, count = K.social_footprints(
-            self.cost, f.xmin, f.ymin, f.resolution, coords_t, starts,
+            self.cost, float(f.xmin), float(f.ymin), float(f.resolution), coords_t, starts,
             np.ascontiguousarray(off[:, 0]), np.ascontiguousarray(off[:, 1]),
         )  # fmt: skip
         area = np.full(m, float(polygon.area))
@@ -336,10 +337,3 @@ class SocialCostLayer:
         v = np.rint(self.cost * 100.0).astype(np.int8)
         v[~self.free] = 100
         return v
-
-
-def warm_up() -> None:
-    """Compile (or load from numba's cache) every kernel of the layer, on a tiny map."""
-    frame = GridFrame(0.0, 0.0, 1.0, 6, 6)
-    layer = SocialCostLayer(frame, None, [box(2.0, 0.0, 3.0, 2.0)])
-    layer.placement_cost([box(0.5, 0.5, 1.5, 1.5)])

@@ -1,0 +1,35 @@
+"""The numba kernels of snamo, one module per family (notes §6 and §8).
+
+* :mod:`~snamo.grid.kernels.search`: A* (single and multi-goal) and Dijkstra on the
+  occupancy grid (:class:`snamo.grid.search.GridSearch` drives them);
+* :mod:`~snamo.grid.kernels.bounds`: window minima of cost fields and the lower bounds
+  of list E (the planner's keys and push-step pruning);
+* :mod:`~snamo.grid.kernels.repair`: cost field repair (incremental re-planning);
+* :mod:`~snamo.grid.kernels.polygon`: inflated polygon masks, point-polygon distances,
+  the sensors' sector test;
+* :mod:`~snamo.grid.kernels.social`: the social occupation cost layer.
+
+Two rules, which :mod:`snamo.sim.warmup` and ``tests/test_kernel_signatures.py`` rely
+on and check:
+
+1. **Self-contained modules.** numba's on-disk cache of a kernel is checked against
+   the source file of the kernel's own module only. A kernel that called a kernel of
+   another module, or read a constant imported from one, would keep the old callee
+   compiled into its cached copy after the other file changed: a stale cache. So the
+   compiled code of a module reads nothing but its own module's names (its kernels
+   and constants) and ``numpy``/``math``; the few helpers and constants two families
+   both need are repeated in each (a tolerance, the neighbour table), and a module
+   imports nothing from snamo. The test checks every global name each kernel reads.
+2. **One type signature per kernel**, listed in the module's ``SIGNATURES`` (callees
+   first). The warm-up compiles exactly those, or loads them from the cache, before
+   any plan's clock starts; while it compiles a module, each kernel is closed to new
+   signatures once compiled, so a caller passing a constant (which numba types as a
+   literal) reuses it instead of compiling a copy for the literal. The Python
+   wrappers and callers pass exactly those types (contiguous arrays of the listed
+   dtypes, Python floats and ints).
+"""
+
+from __future__ import annotations
+
+#: The kernel modules (families), in the order the warm-up compiles them.
+FAMILIES: tuple[str, ...] = ("search", "bounds", "repair", "polygon", "social")
