@@ -1,6 +1,6 @@
 """Start-up time a user feels: ``snamo --help``, ``snamo validate``, ``snamo run`` (default world).
 
-Run ``python benchmarks/bench_startup.py [--quick] [--n N] [--src DIR] [--json FILE]``.
+Run ``python benchmarks/bench_startup.py [--quick] [--n N] [--cold N] [--src DIR] [--json FILE]``.
 
 Each command runs as a whole process (``python -m snamo ...``), N times, interleaved
 (so that a busy machine slows every command alike), after one untimed run of each
@@ -9,6 +9,15 @@ median wall time, the median CPU time of the process (user + system: less sensit
 than wall time to other work on the machine) and the target. ``--src DIR`` runs
 another source tree (e.g. an older checkout's ``src``) with this interpreter, to
 compare before and after in the same conditions.
+
+The first run of an installation (``--cold N``, default 3, none with ``--quick``):
+``snamo run`` with ``NUMBA_CACHE_DIR`` pointed at a new empty folder each time, so
+that every kernel compiles, as it does on a fresh install; in turns with the warm-up
+in one process (``SNAMO_WARMUP_HELPER=0``). Printed: wall and CPU time (the process
+and its helper; minus a warm run's CPU: the compiling), the goals reached (the first
+run must reach as many as any later one: compiling never counts against planning),
+the slowest plan call and the 1-minute load average (other work on the machine
+inflates the wall time, not the CPU time).
 """
 
 from __future__ import annotations
@@ -53,6 +62,70 @@ def _once(args: list[str], env: dict[str, str], cwd: str) -> tuple[float, float]
     return wall, usage.ru_utime + usage.ru_stime
 
 
+def _cold_once(env: dict[str, str], cwd: str, helper: bool) -> dict[str, Any]:
+    """One ``snamo run`` on an empty kernel cache: times, goals reached, plan calls."""
+    with tempfile.TemporaryDirectory(prefix="snamo-cold-") as cache:
+        out = Path(cache) / "out"
+        e = {**env, "NUMBA_CACHE_DIR": str(Path(cache) / "numba")}
+        if not helper:
+            e["SNAMO_WARMUP_HELPER"] = "0"
+        load0 = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
+        wall, cpu = _once(["run", "--no-trace", "-o", str(out)], e, cwd)
+        report = json.loads((out / "report.json").read_text(encoding="utf-8"))
+    goals = report["goals"]
+    return {
+        "helper": helper,
+        "wall_s": wall,
+        "cpu_s": cpu,
+        "reached": report["totals"]["reached"],
+        "goals": len(goals),
+        "slowest_plan_s": max((g.get("first_plan_time_s") or 0.0) for g in goals),
+        "planning_s": report["totals"]["planning_time_s"],
+        "load_average_1min": load0,
+    }
+
+
+def run_cold(n: int, src: str | None = None) -> dict[str, Any]:
+    """``n`` cold ``snamo run`` of each kind (helper process or not), in turns."""
+    env = dict(os.environ)
+    if src:
+        env["PYTHONPATH"] = os.pathsep.join([src, env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
+    with tempfile.TemporaryDirectory(prefix="snamo-startup-") as tmp:
+        warm_cpu = []
+        rows: list[dict[str, Any]] = []
+        for _ in range(n):
+            for helper in (True, False):
+                rows.append(_cold_once(env, tmp, helper))
+        for _ in range(3):  # the same run on the usual (warm) cache: no compiling
+            with tempfile.TemporaryDirectory(prefix="snamo-warm-") as d:
+                warm_cpu.append(_once(["run", "--no-trace", "-o", d], env, tmp)[1])
+    summary = []
+    for helper in (True, False):
+        rs = [r for r in rows if r["helper"] == helper]
+        cpu = statistics.median(r["cpu_s"] for r in rs)
+        summary.append(
+            {
+                "helper": helper,
+                "runs": len(rs),
+                "wall_median_s": statistics.median(r["wall_s"] for r in rs),
+                "wall_min_s": min(r["wall_s"] for r in rs),
+                "cpu_median_s": cpu,
+                "compile_cpu_s": cpu - statistics.median(warm_cpu),
+                "reached": [r["reached"] for r in rs],
+                "goals": rs[0]["goals"],
+                "slowest_plan_s": max(r["slowest_plan_s"] for r in rs),
+                "load_average_1min": [r["load_average_1min"] for r in rs],
+            }
+        )
+    return {
+        "n": n,
+        "warm_cpu_median_s": statistics.median(warm_cpu),
+        "rows": summary,
+        "runs": rows,
+        "cores": os.cpu_count(),
+    }
+
+
 def run(n: int, src: str | None = None) -> dict[str, Any]:
     env = dict(os.environ)
     if src:
@@ -84,6 +157,24 @@ def run(n: int, src: str | None = None) -> dict[str, Any]:
     return {"n": n, "src": src, "load_average_1min": load, "rows": rows}
 
 
+def cold_table(res: dict[str, Any]) -> str:
+    lines = [
+        "| warm-up | runs | wall median (s) | wall min (s) | CPU median (s) | compile CPU (s) "
+        "| goals reached | slowest first plan (s) | load (1 min) |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in res["rows"]:
+        load = ", ".join(f"{x:.1f}" for x in r["load_average_1min"] if x is not None)
+        reached = ", ".join(f"{x}/{r['goals']}" for x in r["reached"])
+        lines.append(
+            f"| {'helper process' if r['helper'] else 'one process'} | {r['runs']} | "
+            f"{r['wall_median_s']:.1f} | {r['wall_min_s']:.1f} | {r['cpu_median_s']:.1f} | "
+            f"{r['compile_cpu_s']:.1f} | {reached} "
+            f"| {r['slowest_plan_s']:.3f} | {load} |"
+        )
+    return "\n".join(lines)
+
+
 def table(res: dict[str, Any]) -> str:
     lines = [
         "| command | runs | wall median (s) | wall min (s) | CPU median (s) | target (s) |",
@@ -106,12 +197,19 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--n", type=int, default=None, help="runs of each command (default 9)")
     ap.add_argument("--src", default=None, help="run this source tree (PYTHONPATH)")
     ap.add_argument("--json", type=Path, default=None, help="also write the results here")
+    ap.add_argument(
+        "--cold", type=int, default=None, help="cold runs of each kind (default 3, 0 quick)"
+    )
     args = ap.parse_args(argv)
     n = args.n if args.n is not None else (3 if args.quick else 9)
     if n < 1:
         ap.error("--n must be at least 1")
+    cold = args.cold if args.cold is not None else (0 if args.quick else 3)
     res = run(n, args.src)
     print(table(res))
+    if cold > 0:
+        res["cold"] = run_cold(cold, args.src)
+        print(cold_table(res["cold"]))
     if args.json is not None:
         args.json.write_text(json.dumps(res, indent=2) + "\n", encoding="utf-8")
     return 0

@@ -358,7 +358,58 @@ def startup_section(st: dict[str, Any]) -> list[str]:
         ),
         "",
     ]
-    return lines
+    return lines + cold_start_lines(st.get("cold"))
+
+
+def cold_start_lines(cold: dict[str, Any] | None) -> list[str]:
+    """The first run of an installation: ``snamo run`` on an empty kernel cache."""
+    if not cold:
+        return ["The first run on an empty kernel cache: not measured in this run.", ""]
+    loads = [x for r in cold["rows"] for x in r["load_average_1min"] if x is not None]
+    rows = []
+    for r in cold["rows"]:
+        rows.append(
+            [
+                "helper process (default)" if r["helper"] else "one process",
+                str(r["runs"]),
+                f"{r['wall_median_s']:.1f}",
+                f"{r['wall_min_s']:.1f}",
+                f"{r['cpu_median_s']:.1f}",
+                f"{r['compile_cpu_s']:.1f}",
+                ", ".join(f"{x}/{r['goals']}" for x in r["reached"]),
+                f"{r['slowest_plan_s']:.3f}",
+            ]
+        )
+    return [
+        "### The first run: an empty kernel cache",
+        "",
+        f"`NUMBA_CACHE_DIR=$(mktemp -d) snamo run --no-trace`, {cold['n']} runs of each kind "
+        "in turns, each on a new empty cache, so that every kernel compiles as on a fresh "
+        "install (`benchmarks/bench_startup.py --cold`). The warm-up compiles every kernel "
+        "for its one signature before the first plan; by default a helper process compiles "
+        "about half of them meanwhile (`SNAMO_WARMUP_HELPER=0`: one process). CPU is the "
+        "process and its helper; compile CPU is that less the CPU of the same run on a warm "
+        f"cache ({cold['warm_cpu_median_s']:.2f} s). Slowest first plan: the longest first "
+        "plan call of a goal (it used to include compiling). The machine has "
+        f"{cold['cores']} cores; the 1-minute load average during these runs was "
+        f"{min(loads, default=0):.1f} to {max(loads, default=0):.1f} (other jobs share the "
+        "cores: they inflate the wall times, far less the CPU times).",
+        "",
+        md_table(
+            [
+                "warm-up",
+                "runs",
+                "wall median s",
+                "wall min s",
+                "CPU median s",
+                "compile CPU s",
+                "goals reached",
+                "slowest first plan s",
+            ],
+            rows,
+        ),
+        "",
+    ]
 
 
 def social_section(so: dict[str, Any]) -> list[str]:

@@ -1,6 +1,6 @@
 """Run every benchmark and write the report ``docs/benchmarks.md``.
 
-Run ``python benchmarks/run_all.py [--quick] [--out FILE.md] [--only scaling]``
+Run ``python benchmarks/run_all.py [--quick] [--out FILE.md] [--only scaling|startup]``
 (``--only``: re-run one stage into the existing report, see :func:`rerun_only`).
 
 1. grid search: the numba A* and Dijkstra against the plain-Python reference
@@ -308,17 +308,22 @@ def plots(planner_rows: list[dict[str, Any]], folder: Path) -> list[str]:
 
 
 def rerun_only(stage: str, quick: bool, out: Path) -> int:
-    """``--only scaling``: re-run that stage, replace its section of ``out`` (from its
-    heading to the next) and its key of the JSON beside it, noting the date and commit."""
+    """``--only scaling`` or ``--only startup``: re-run that stage, replace its section of
+    ``out`` (from its heading to the next ``## ``) and its key of the JSON beside it,
+    noting the date and commit."""
     js = out.with_suffix(".json")
     if not out.is_file() or not js.is_file():
         print(f"run_all.py: --only needs an existing report: {out} or {js} is missing")
         return 2
     data = json.loads(js.read_text())
-    res = run_scaling(quick)
+    if stage == "startup":
+        with tempfile.TemporaryDirectory(prefix="snamo-bench-") as tmp:
+            res = run_startup(Path(tmp), quick)
+    else:
+        res = run_scaling(quick)
     res["rerun"] = {"date": time.strftime("%Y-%m-%d"), "commit": git_commit(), "quick": quick}
     data[stage] = res
-    section = R.scaling_section(res)
+    section = R.startup_section(res) if stage == "startup" else R.scaling_section(res)
     text = out.read_text(encoding="utf-8").split("\n")
     head = section[0]
     if head not in text:
@@ -355,7 +360,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     ap.add_argument(
         "--only",
-        choices=["scaling"],
+        choices=["scaling", "startup"],
         help="re-run one stage and put its section and figures into the existing report"
         " (its other sections, from their own run, are kept as they are)",
     )

@@ -22,6 +22,7 @@ from __future__ import annotations
 import contextlib
 import importlib
 import os
+import subprocess
 import sys
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
@@ -30,6 +31,11 @@ from typing import Any
 from snamo.grid.kernels import FAMILIES
 
 _done: set[str] = set()
+
+#: Environment variable: ``0`` keeps the warm-up in one process.
+HELPER_ENV = "SNAMO_WARMUP_HELPER"
+#: Longest wait for the helper process (it compiles in about ten seconds).
+HELPER_TIMEOUT_S = 600.0
 
 #: numba imports this (scipy.linalg, ~0.15 s) at its first kernel call only to learn
 #: whether BLAS is there; no snamo kernel uses BLAS.
@@ -106,29 +112,107 @@ def _misses(disp: Any) -> int:
         return 0
 
 
-def warm_up(families: Iterable[str] = FAMILIES, progress: Progress | None = None) -> None:
+def _cold(family: str) -> bool:
+    """Will ``family`` compile (some kernel of it has no cached copy)?"""
+    return not all(_cached(d) for _, d, _ in kernels(family))
+
+
+def _split(cold: list[str]) -> list[str]:
+    """The cold families a helper process compiles while this one compiles the others:
+    about half the work (measured by source size), the helper's share a little smaller
+    (it pays numba's start-up first)."""
+    size = {f: os.path.getsize(kernel_module(f).__file__) for f in cold}
+    mine: list[str] = []
+    theirs: list[str] = []
+    load = [0.0, 3000.0]  # the helper starts behind: its interpreter and numba (~1 s)
+    for f in sorted(cold, key=lambda f: -size[f]):
+        side = 0 if load[0] <= load[1] else 1
+        (mine, theirs)[side].append(f)
+        load[side] += size[f]
+    return theirs
+
+
+def _helper(families: list[str]) -> subprocess.Popen[bytes] | None:
+    """Start a process that compiles ``families`` into numba's cache (None if it cannot
+    start: then this process compiles them, as it would alone)."""
+    if not families or (os.cpu_count() or 1) < 2 or os.environ.get(HELPER_ENV) == "0":
+        return None
+    code = f"from snamo.sim.warmup import compile_families; compile_families({families!r})"
+    try:
+        return subprocess.Popen(
+            [sys.executable, "-c", code],
+            env={**os.environ, HELPER_ENV: "0"},  # the helper starts no helper
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+    except OSError:
+        return None
+
+
+def compile_families(families: Iterable[str]) -> None:
+    """Compile or load ``families`` here, with no helper process (the helper's job)."""
+    warm_up(families, parallel=False)
+
+
+def warm_up(
+    families: Iterable[str] = FAMILIES,
+    progress: Progress | None = None,
+    parallel: bool = True,
+) -> None:
     """Compile or load every kernel of ``families`` for its one signature (each family
-    once per process). ``progress`` is called before each kernel."""
+    once per process). ``progress`` is called before each kernel.
+
+    When at least two families have no cached copy (the first run of an installation)
+    and the machine has two cores, a helper process compiles about half of them into
+    the cache meanwhile (``parallel``; ``SNAMO_WARMUP_HELPER=0`` turns it off); this
+    process then loads them from the cache, or compiles them itself if the helper
+    failed or the cache is not writable. Either way, the same kernels.
+    """
     todo = [f for f in dict.fromkeys(families) if f not in _done]
-    steps = [(f, *k) for f in todo for k in kernels(f)]
-    if not steps:
+    if not todo:
         return
+    for f in todo:
+        kernel_module(f)  # unknown families are refused before anything starts
     _prime_numba()
-    compiling = False
-    for i, (family, name, disp, sig) in enumerate(steps, 1):
-        compiling = compiling or not _cached(disp)
-        if progress is not None:
-            progress(Step(family, name, i, len(steps), compiling))
-        before = _misses(disp)
-        disp.compile(sig)
-        # closed while the module's callers compile: they take this one signature
-        # even where numba types an argument as a literal
-        disp.disable_compile()
-        compiling = compiling or _misses(disp) > before
-        if i == len(steps) or steps[i][0] != family:
-            for _, d, _ in kernels(family):
-                d.disable_compile(False)  # open again: an unusual call compiles, never fails
-            _done.add(family)
+    cold = [f for f in todo if _cold(f)]
+    helper = _helper(_split(cold)) if parallel and len(cold) >= 2 else None
+    theirs = _split(cold) if helper is not None else []
+    order = [f for f in todo if f not in theirs] + theirs
+    steps = [(f, *k) for f in order for k in kernels(f)]
+    compiling = bool(cold)
+    try:
+        for i, (family, name, disp, sig) in enumerate(steps, 1):
+            if progress is not None:
+                progress(Step(family, name, i, len(steps), compiling))
+            if helper is not None and family in theirs:
+                _wait(helper)  # its families are then in the cache
+                helper = None
+            before = _misses(disp)
+            disp.compile(sig)
+            compiling = compiling or _misses(disp) > before  # a stale cache compiles too
+            # closed while the module's callers compile: they take this one signature
+            # even where numba types an argument as a literal
+            disp.disable_compile()
+            if i == len(steps) or steps[i][0] != family:
+                for _, d, _ in kernels(family):
+                    d.disable_compile(False)  # open again: an unusual call compiles, never fails
+                _done.add(family)
+    finally:
+        if helper is not None:
+            _wait(helper)
+
+
+def _wait(helper: subprocess.Popen[bytes]) -> None:
+    """Wait for the helper (at most :data:`HELPER_TIMEOUT_S`; then it is stopped)."""
+    try:
+        helper.wait(timeout=HELPER_TIMEOUT_S)
+    except subprocess.TimeoutExpired:
+        pass
+    finally:
+        if helper.poll() is None:
+            helper.kill()
+            helper.wait()
 
 
 def warmed() -> frozenset[str]:
