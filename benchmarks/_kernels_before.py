@@ -1,6 +1,6 @@
 """The grid-search kernels as they were before issue 13's rework (frozen, benchmark only).
 
-``benchmarks/bench_search.py`` runs them beside :mod:`snamo.grid.kernels` on the same
+``benchmarks/bench_search.py`` runs them beside :mod:`snamo.grid.kernels.search` on the same
 queries, in the same process, so every report shows before and after on one machine:
 a binary heap whose helpers (``_pop``, ``_sift_up``, ``_heuristic``) take arrays (numba
 updates two atomic reference counts per array argument per call) and an integer

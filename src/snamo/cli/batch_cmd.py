@@ -232,6 +232,12 @@ def register(app: typer.Typer) -> None:
                 f"[yellow]note:[/] {jobs.duplicates} job(s) dropped: files with identical "
                 "content give identical jobs"
             )
+        if not quiet and dask is None:
+            from snamo.cli.run_cmd import warm_up_kernels
+
+            # here, with a progress line when it compiles (the first batch of an
+            # installation); the workers' forkserver then loads them from the cache
+            warm_up_kernels(show_progress=True)
         bar = _Bar(quiet)
         previous = signal.getsignal(signal.SIGTERM)
         try:
