@@ -335,6 +335,14 @@ def startup_section(st: dict[str, Any]) -> list[str]:
     note = skipped(st)
     if note:
         return [*lines, note, ""]
+    rerun = st.get("rerun")
+    if rerun:
+        lines += [
+            f"*This section was re-run on its own on {rerun['date']}, commit "
+            f"{rerun['commit']} (`python benchmarks/run_all.py --only startup`): the "
+            "other sections are from the full run of the header.*",
+            "",
+        ]
     lines += [
         f"Whole processes (`python -m snamo ...`), {st['n']} runs of each command in turns "
         "after one untimed run (`benchmarks/bench_startup.py`); `snamo run` is the default "

@@ -176,8 +176,10 @@ def warm_up(
         kernel_module(f)  # unknown families are refused before anything starts
     _prime_numba()
     cold = [f for f in todo if _cold(f)]
-    helper = _helper(_split(cold)) if parallel and len(cold) >= 2 else None
-    theirs = _split(cold) if helper is not None else []
+    theirs = _split(cold) if parallel and len(cold) >= 2 else []
+    helper = _helper(theirs)
+    if helper is None:
+        theirs = []
     order = [f for f in todo if f not in theirs] + theirs
     steps = [(f, *k) for f in order for k in kernels(f)]
     compiling = bool(cold)
@@ -195,10 +197,10 @@ def warm_up(
             # even where numba types an argument as a literal
             disp.disable_compile()
             if i == len(steps) or steps[i][0] != family:
-                for _, d, _ in kernels(family):
-                    d.disable_compile(False)  # open again: an unusual call compiles, never fails
                 _done.add(family)
     finally:
+        for _, d, _ in (k for f in order for k in kernels(f)):
+            d.disable_compile(False)  # open again: an unusual call compiles, never fails
         if helper is not None:
             _wait(helper)
 
