@@ -24,6 +24,7 @@ import math
 import numpy as np
 from shapely.geometry import Polygon
 
+from snamo.geometry import diameter
 from snamo.grid.frame import GridFrame
 from snamo.grid.kernels import centring_yaw_many, polygon_in_sector_many
 from snamo.grid.occupancy import polygon_vertices
@@ -43,11 +44,6 @@ def sector_diameter(spec: SensorSpec) -> float:
     outer_chord = 2.0 * r1 * math.sin(0.5 * th)
     outer_inner = math.sqrt(max(r1 * r1 + r0 * r0 - 2.0 * r1 * r0 * math.cos(th), 0.0))
     return max(outer_chord, outer_inner)
-
-
-def _diameter(v: np.ndarray) -> float:
-    d = v[:, None, :] - v[None, :, :]
-    return float(np.sqrt((d**2).sum(axis=2)).max())
 
 
 class Identifiability:
@@ -71,7 +67,7 @@ class Identifiability:
     def fit_point(self, polygon: Polygon) -> tuple[float, float] | None:
         """A cell centre from which ``polygon`` fits the cone whole, or None (never fits)."""
         v = polygon_vertices(polygon)
-        if _diameter(v) > self.diameter + 1e-9:
+        if diameter(v) > self.diameter + 1e-9:
             return None
         f, r = self.frame, self.spec.max_range
         ix0 = max(0, math.floor((float(v[:, 0].max()) - r - f.xmin) / f.resolution))

@@ -55,7 +55,7 @@ import shapely
 from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
 
-from snamo.geometry import Pose
+from snamo.geometry import Pose, diameter
 from snamo.grid.kernels import polygon_in_sector_many
 from snamo.grid.occupancy import polygon_vertices
 from snamo.scenario.model import SensorSpec
@@ -142,18 +142,13 @@ class _Entity:
     cls: str | None = None  # obstacles only
 
 
-def _diameter(v: np.ndarray) -> float:
-    d = v[:, None, :] - v[None, :, :]
-    return float(np.sqrt((d**2).sum(axis=2)).max())
-
-
 def _entity(eid: str, polygon: Polygon, cls: str | None = None) -> _Entity:
     v = polygon_vertices(polygon)
     x0, y0, x1, y1 = polygon.bounds
     cx, cy = 0.5 * (x0 + x1), 0.5 * (y0 + y1)
     r = float(np.sqrt(((v - (cx, cy)) ** 2).sum(axis=1)).max()) + 1e-9
     convex = abs(polygon.convex_hull.area - polygon.area) <= AREA_TOL
-    return _Entity(eid, polygon, v, (cx, cy, r), _diameter(v), convex, cls)
+    return _Entity(eid, polygon, v, (cx, cy, r), diameter(v), convex, cls)
 
 
 class Sensors:
