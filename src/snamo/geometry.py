@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import shapely
@@ -79,3 +80,79 @@ def diameter(points: np.ndarray) -> float:
         best = max(best, math.hypot(hx[j] - hx[i], hy[j] - hy[i]))
         best = max(best, math.hypot(hx[j] - hx[k], hy[j] - hy[k]))
     return best
+
+
+#: Most vertices of one piece of a polygon in a :class:`PieceTree`.
+PIECE_VERTICES = 64
+_PIECES: dict[int, tuple[shapely.Geometry, list[shapely.Geometry]]] = {}
+
+
+def pieces(geom: shapely.Geometry, max_vertices: int = PIECE_VERTICES) -> list[shapely.Geometry]:
+    """``geom`` (a polygon or multipolygon) as polygons of at most about ``max_vertices``
+    vertices each whose union is ``geom``: its bounding box halved along its longer
+    side, recursively, where a part has more (O(n log n) in all). A point or segment
+    is within a distance of, or intersects, ``geom`` iff it does one of its pieces, so
+    an index over the pieces answers exactly what one over ``geom`` answers, each
+    test touching a few dozen vertices instead of all of them. Kept per polygon
+    object (walls are split once per run, not once per plan)."""
+    if shapely.get_num_coordinates(geom) <= max_vertices:
+        return [geom]
+    kept = _PIECES.get(id(geom))
+    if kept is not None and kept[0] is geom:
+        return kept[1]
+    out: list[shapely.Geometry] = []
+    todo = [geom]
+    while todo:
+        g = todo.pop()
+        if shapely.get_num_coordinates(g) <= max_vertices:
+            out.append(g)
+            continue
+        x0, y0, x1, y1 = g.bounds
+        if x1 - x0 >= y1 - y0:
+            xm = 0.5 * (x0 + x1)
+            halves = (shapely.box(x0, y0, xm, y1), shapely.box(xm, y0, x1, y1))
+        else:
+            ym = 0.5 * (y0 + y1)
+            halves = (shapely.box(x0, y0, x1, ym), shapely.box(x0, ym, x1, y1))
+        if max(x1 - x0, y1 - y0) < 1e-6:  # degenerate: cannot split further
+            out.append(g)
+            continue
+        for h in halves:
+            part = shapely.intersection(g, h)
+            for p in shapely.get_parts(part):
+                # lines and points on a cut are in the neighbouring part's boundary too
+                if p.geom_type == "Polygon" and not p.is_empty:
+                    todo.append(p)
+    if len(_PIECES) > 4096:
+        _PIECES.clear()
+    _PIECES[id(geom)] = (geom, out)
+    return out
+
+
+class PieceTree:
+    """An STRtree over polygons split into :func:`pieces`, whose queries answer with
+    the polygons' indices (as ``shapely.STRtree.query`` would on the polygons, but
+    possibly repeated): a wall outline of 18,000 vertices whose box covers the whole
+    map costs each test a few dozen vertices, not 18,000."""
+
+    def __init__(self, geoms: list[shapely.Geometry] | np.ndarray) -> None:
+        parts: list[shapely.Geometry] = []
+        owner: list[int] = []
+        for i, g in enumerate(geoms):
+            ps = pieces(g)
+            parts.extend(ps)
+            owner.extend([i] * len(ps))
+        self.owner = np.asarray(owner, dtype=np.int64)
+        self.tree = shapely.STRtree(parts)
+
+    def query(
+        self, geometry: Any, predicate: str | None = None, distance: float | None = None
+    ) -> np.ndarray:
+        """``STRtree.query`` with tree indices mapped to the polygons' (1-D or 2-D)."""
+        if distance is None:
+            hits = self.tree.query(geometry, predicate=predicate)
+        else:
+            hits = self.tree.query(geometry, predicate=predicate, distance=distance)
+        if hits.ndim == 1:
+            return np.unique(self.owner[hits])
+        return np.stack([hits[0], self.owner[hits[1]]]) if hits.size else hits

@@ -2,7 +2,7 @@
 
 The occupancy grid persists across calls and is synchronised with the
 knowledge incrementally (only entities whose polygon changed are
-re-rasterised). The exact index (an STRtree over the known polygons) is
+re-rasterised). The exact index (an STRtree over the known polygons, split into pieces) is
 rebuilt per call, since it is cheap and the knowledge may have changed.
 """
 
@@ -12,11 +12,10 @@ import math
 
 import numpy as np
 import shapely
-from shapely import STRtree
 from shapely.geometry import LineString, Point
 from shapely.geometry.base import BaseGeometry
 
-from snamo.geometry import CONTACT_TOL
+from snamo.geometry import CONTACT_TOL, PieceTree
 from snamo.grid.frame import GridFrame
 from snamo.grid.occupancy import OccupancyGrid, grid_inflation
 from snamo.grid.search import GridSearch
@@ -82,7 +81,7 @@ class ExactIndex:
         )
         self.n_walls = len(knowledge.walls)
         self.index_of = {k: i for i, k in enumerate(self.keys)}
-        self.tree = STRtree(self.geoms)
+        self.tree = PieceTree(self.geoms)
         xmin, ymin, xmax, ymax = knowledge.bounds
         self.bounds = (xmin, ymin, xmax, ymax)
 

@@ -11,8 +11,9 @@ from __future__ import annotations
 
 import numpy as np
 import shapely
-from shapely import STRtree
 from shapely.geometry import Point, Polygon
+
+from snamo.geometry import PieceTree
 
 
 class OpeningCheck:
@@ -22,7 +23,7 @@ class OpeningCheck:
         self,
         old: Polygon,
         others: np.ndarray,
-        tree: STRtree,
+        tree: PieceTree,
         exclude: int,
         radius: float,
         goal: tuple[float, float],

@@ -9,7 +9,7 @@ import shapely
 from shapely import STRtree
 from shapely.geometry import Point
 
-from snamo.geometry import CONTACT_TOL
+from snamo.geometry import CONTACT_TOL, PieceTree
 from snamo.world.knowledge import Knowledge, KnownObstacle
 from snamo.world.world import Wall, World
 
@@ -24,7 +24,8 @@ class TruthIndex:
     def __init__(self, truth: World, radius: float) -> None:
         self.truth = truth
         self.radius = radius
-        self._wall_tree = STRtree([w.polygon for w in truth.walls]) if truth.walls else None
+        walls = [w.polygon for w in truth.walls]
+        self._wall_tree: PieceTree | None = PieceTree(walls) if walls else None
         self._obst_ids: list[str] = []
         self._obst_tree: STRtree | None = None
         self.snapshot: dict[str, shapely.Geometry] = {}

@@ -18,10 +18,9 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import shapely
-from shapely import STRtree
 from shapely.geometry import Point, Polygon
 
-from snamo.geometry import CONTACT_TOL, Pose
+from snamo.geometry import CONTACT_TOL, PieceTree, Pose
 from snamo.planners.plan import Kind, Plan
 from snamo.sim.motion import Motion
 from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
@@ -262,7 +261,7 @@ def remaining_collides(sim: Simulation, ex: Exec) -> bool:
         keys.append(o.id)
     if not geoms:
         return False
-    tree = STRtree(geoms)
+    tree = PieceTree(geoms)
     d = sim.radius - CONTACT_TOL - VALIDITY_SLACK
 
     def hits(path: list[tuple[float, float]], skip: str | None) -> bool:

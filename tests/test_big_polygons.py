@@ -45,3 +45,40 @@ def test_a_sensor_entity_of_many_vertices_takes_linear_memory() -> None:
     ring = np.c_[10.0 + 5.0 * np.cos(t), 10.0 + 5.0 * np.sin(t)]
     e = _entity("w", Polygon(ring))
     assert math.isclose(e.diameter, 10.0, rel_tol=1e-6)
+
+
+def _star(n: int, seed: int) -> object:
+    from shapely.geometry import Polygon
+
+    rng = np.random.default_rng(seed)
+    t = np.sort(rng.uniform(0.0, 2.0 * math.pi, n))
+    r = rng.uniform(2.0, 5.0, n)
+    return Polygon(np.c_[10.0 + r * np.cos(t), 10.0 + r * np.sin(t)])
+
+
+@given(st.integers(0, 10_000))
+def test_piece_tree_answers_what_the_whole_polygons_answer(seed: int) -> None:
+    """Queries on the split polygons equal shapely's predicates on the whole ones."""
+    import shapely
+
+    from snamo.geometry import PieceTree, pieces
+
+    polys = [_star(400, seed), _star(30, seed + 1), shapely.box(0.0, 0.0, 1.0, 1.0)]
+    ps = pieces(polys[0])
+    assert len(ps) > 1 and max(shapely.get_num_coordinates(p) for p in ps) <= 100
+    assert math.isclose(shapely.union_all(ps).area, polys[0].area, rel_tol=1e-9)
+    tree = PieceTree(polys)
+    rng = np.random.default_rng(seed)
+    xy = rng.uniform(0.0, 20.0, (60, 2))
+    segs = shapely.linestrings(np.stack([xy[:30], xy[30:]], axis=1))
+    boxes = shapely.box(xy[:, 0], xy[:, 1], xy[:, 0] + 0.3, xy[:, 1] + 0.2)
+    for geoms, pred, dist in ((segs, "dwithin", 0.25), (boxes, "intersects", None)):
+        hits = tree.query(geoms, predicate=pred, distance=dist)
+        got = {(int(a), int(b)) for a, b in hits.T}
+        if pred == "dwithin":
+            want = {(a, b) for a in range(len(geoms)) for b in range(3)
+                    if shapely.dwithin(geoms[a], polys[b], dist)}  # fmt: skip
+        else:
+            want = {(a, b) for a in range(len(geoms)) for b in range(3)
+                    if shapely.intersects(geoms[a], polys[b])}  # fmt: skip
+        assert got == want
