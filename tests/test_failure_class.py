@@ -100,3 +100,56 @@ def test_batch_rows_carry_the_class_and_summarize_counts_it_per_planner() -> Non
     assert stats["failure_classes"] == {"unreachable": 2}
     table = summary_table({"planners": {"snamo": stats}})
     assert "unreached goals by class" in [c for c in table.columns[0].cells]
+
+
+def test_a_tiny_time_budget_makes_every_goal_a_budget_failure() -> None:
+    """Every plan of the run times out; the diagnosis' own searches do not (their
+    budget is never less than DIAGNOSIS_BUDGET_S), so they can tell that the budget,
+    not the world, failed the goals (goal 2 from where goal 1 left the robot needs
+    two moves: still the budget's doing, as the message says)."""
+    from snamo import load_scenario
+
+    rep = run_scenario(load_scenario(), "snamo", time_budget_s=0.0001).report
+    assert [g.failure_class for g in rep.goals] == ["budget", "budget"]
+    for g in rep.goals:
+        assert g.plans_timed_out >= 1 and g.diagnosis is not None
+        assert g.diagnosis["timed_out"] is False and g.diagnosis["free_path"] is True
+        assert "budget" in g.diagnosis["message"]
+    assert rep.goals[0].diagnosis["planner_in_truth"] is True  # type: ignore[index]
+    assert rep.goals[1].diagnosis["planner_in_truth"] is False  # type: ignore[index]
+
+
+def test_a_robot_that_closed_its_own_way_is_stuck() -> None:
+    """When the goal started, crate_1 sat in the west room and one push (crate_2 out of
+    the corridor) opened the way; now crate_1 sits in the corridor too (as a push of
+    the robot could leave it): no one-move plan from here, though there was one."""
+    from snamo.sim.diagnose import diagnose
+    from snamo.sim.report import GoalReport
+    from snamo.sim.simulator import Simulation, _GoalState
+
+    walls = [Wall("block_s", rect(5.0, 0.0, 9.0, 2.3)), Wall("block_n", rect(5.0, 3.7, 9.0, 6.0))]
+    obstacles = [
+        Obstacle("crate_1", "crate", rect(2.0, 4.5, 3.0, 5.5)),
+        Obstacle("crate_2", "crate", rect(7.6, 2.5, 8.6, 3.5)),
+    ]
+    goal = Pose(12.0, 1.5, 0.0)
+    s = make_scenario((14.0, 6.0), walls, obstacles, start=Pose(2.0, 3.0, 0.0),
+                      goals=(goal,), movable=("crate",), push_only=())  # fmt: skip
+    sim = Simulation(s, "snamo")
+    rep = GoalReport(0, [goal.x, goal.y, 0.0], failure="no plan found")
+    start_poly = {i: o.polygon for i, o in sim.truth.obstacles.items()}
+    sim.goal_state = _GoalState(rep, start_poly, start_pose=sim.pose)
+    sim.truth.obstacles["crate_1"] = sim.truth.obstacles["crate_1"].translated(3.3, -2.0)
+    cls, checks = diagnose(sim, goal, rep)
+    assert cls == "stuck"
+    assert checks["free_path"] is True and checks["namo_rules_in_truth"] is False
+    assert checks["plan_at_goal_start"] is True
+    assert "stuck" in checks["message"]
+
+
+def test_the_summary_knows_every_failure_class() -> None:
+    from snamo.batch.summary import FAILURE_CLASSES as SUMMARY_CLASSES
+    from snamo.sim.diagnose import FAILURE_CLASSES, MESSAGES
+
+    assert set(SUMMARY_CLASSES) == set(FAILURE_CLASSES)
+    assert set(FAILURE_CLASSES) <= set(MESSAGES)

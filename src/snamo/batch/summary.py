@@ -182,8 +182,9 @@ def _multi_stats(ok: list[list[Row]]) -> dict[str, Any]:
     }
 
 
-#: The failure classes of unreached goals (docs/report.md), in the order they are decided.
-FAILURE_CLASSES = ("unreachable", "needs_more_moves", "social", "knowledge", "budget")
+#: The failure classes of unreached goals (docs/report.md; snamo.sim.diagnose's, kept
+#: here so that summaries import no planner; a test checks they are the same).
+FAILURE_CLASSES = ("unreachable", "needs_more_moves", "stuck", "social", "knowledge", "budget")
 
 
 def _failure_classes(goal_rows: list[Row]) -> dict[str, int]:

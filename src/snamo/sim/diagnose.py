@@ -7,28 +7,43 @@ as such), in this order:
 ``unreachable``
     no path even with every movable obstacle removed (the navigation planner
     on the walls and fixed obstacles only);
+``budget``
+    the run's planner finds a plan in the truth, and the goal ended on a step
+    or plan limit or after a plan that ran out of its budget; or the goal's plans
+    ran out of budget and no plan moving at most ``max_moves`` obstacles exists
+    from where the robot gave up (the robot gave up because the budget ran out,
+    not because the planner proved there was no plan: typically where an earlier
+    goal, out of budget too, left it), or the checks ran out of budget as well;
+``knowledge``
+    the run's planner finds a plan in the truth but had none in what the robot
+    knew when it gave up;
 ``social``
     the run's planner finds no plan in the truth, but the same planner without
     the social rules (plain NAMO rules, same settings) does: S-NAMO's rules
     forbid every plan;
+``stuck``
+    no plan moving at most ``max_moves`` obstacles from where the robot gave up,
+    even under NAMO's rules, but one from where the goal started (the truth as it
+    was then, NAMO's rules): the robot got itself stuck, its own pushes closed a
+    way that a free path (``free_path``) and a plan had left open;
 ``needs_more_moves``
     reachable with the movables removed, yet no plan moving at most the run's
-    ``max_moves`` obstacles exists in the truth, even under NAMO's rules
+    ``max_moves`` obstacles exists in the truth, even under NAMO's rules, neither
+    from where the robot gave up nor from where the goal started
     (``diagnosis.two_moves`` says whether the two-move planner finds one, in at
-    most 2 s: None when undecided);
-``budget``
-    the run's planner finds a plan in the truth, and the goal ended on a step
-    or plan limit or after a plan that ran out of time;
-``knowledge``
-    the run's planner finds a plan in the truth but had none in what the robot
-    knew when it gave up.
+    most 2 s: None when undecided).
 
-Each check is one planning call (the run's time budget); the planners are
-built once per simulation.
+Each check is one planning call with a budget of its own, never less than
+:data:`DIAGNOSIS_BUDGET_S` (a run with a tiny budget is diagnosed by searches
+that can answer), or, when the run's planner is bounded by search work
+(``expansion_budget``), that many expansions and no clock, so that the class
+does not depend on the machine either. ``diagnosis.message`` says the class in
+words. The planners are built once per simulation.
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import TYPE_CHECKING, Any
 
 from snamo.planners import Planner, make_planner
@@ -40,7 +55,37 @@ if TYPE_CHECKING:
     from snamo.sim.report import GoalReport
     from snamo.sim.simulator import Simulation
 
-FAILURE_CLASSES = ("unreachable", "needs_more_moves", "social", "knowledge", "budget")
+FAILURE_CLASSES = (
+    "unreachable",
+    "needs_more_moves",
+    "stuck",
+    "social",
+    "knowledge",
+    "budget",
+)
+#: Least time budget of one diagnosis check (seconds), whatever the run's.
+DIAGNOSIS_BUDGET_S = 10.0
+#: Least expansion budget of one check when the run's planner has one.
+DIAGNOSIS_EXPANSIONS = 20_000_000
+#: Time budget of the informative two-move check (seconds).
+TWO_MOVES_BUDGET_S = 2.0
+
+#: ``diagnosis.message`` of each class.
+MESSAGES = {
+    "unreachable": "no path even with every movable obstacle removed",
+    "budget": "a plan exists in the true world, but the run's planner ran out of budget "
+    "(or the goal hit a step or plan limit) before it could carry one out",
+    "budget_no_plan": "the run's planner ran out of budget on this goal; from where it "
+    "gave up no plan moving at most max_moves obstacles exists in the true world either "
+    "(see two_moves and plan_at_goal_start)",
+    "knowledge": "a plan exists in the true world, but not in what the robot knew when it gave up",
+    "social": "only plans that S-NAMO's rules forbid exist (NAMO's rules find one)",
+    "stuck": "the robot got itself stuck: a free path exists with the movable obstacles "
+    "removed and a plan existed when the goal started, but none from where it gave up "
+    "(its own moves closed the way)",
+    "needs_more_moves": "a free path exists with the movable obstacles removed, but no "
+    "plan moving at most max_moves obstacles, neither now nor when the goal started",
+}
 
 
 def truth_knowledge(sim: Simulation, world: World | None = None) -> Knowledge:
@@ -55,11 +100,40 @@ def truth_knowledge(sim: Simulation, world: World | None = None) -> Knowledge:
     return k
 
 
-def _planner(sim: Simulation, key: str, spec: str, **overrides: Any) -> Planner:
+def check_budget(sim: Simulation) -> dict[str, Any]:
+    """The budget settings of a diagnosis check (planner overrides): never less than
+    :data:`DIAGNOSIS_BUDGET_S`, or an expansion budget when the run's planner has one."""
+    cfg = getattr(sim.planner, "config", None)
+    expansions = getattr(cfg, "expansion_budget", None)
+    if expansions is not None:
+        return {"expansion_budget": max(int(expansions), DIAGNOSIS_EXPANSIONS)}
+    seconds = float(getattr(cfg, "time_budget_s", DIAGNOSIS_BUDGET_S))
+    return {"time_budget_s": max(seconds, DIAGNOSIS_BUDGET_S)}
+
+
+def _planner(
+    sim: Simulation, key: str, spec: str, budget: dict[str, Any] | None = None, **overrides: Any
+) -> Planner:
+    """The check's planner ``spec`` with ``overrides`` and ``budget`` (default:
+    :func:`check_budget`), built once per simulation."""
     cache: dict[str, Planner] = sim.__dict__.setdefault("_diagnosis_planners", {})
     if key not in cache:
-        cache[key] = make_planner(spec, sim.scenario, **overrides)
+        budget = check_budget(sim) if budget is None else budget
+        cache[key] = make_planner(spec, sim.scenario, **{**overrides, **budget})
     return cache[key]
+
+
+def _start_world(sim: Simulation) -> tuple[World, Pose] | None:
+    """The truth as it was when the current goal started, and the robot's pose then."""
+    g = sim.goal_state
+    if g is None or g.start_pose is None:
+        return None
+    obstacles = {
+        i: (o if g.start_poly.get(i) is None else replace(o, polygon=g.start_poly[i]))
+        for i, o in sim.truth.obstacles.items()
+    }
+    t = sim.truth
+    return World(t.bounds, t.walls, obstacles, t.taboo_zones), g.start_pose
 
 
 def diagnose(sim: Simulation, goal: Pose, rep: GoalReport) -> tuple[str, dict[str, Any]]:
@@ -69,14 +143,20 @@ def diagnose(sim: Simulation, goal: Pose, rep: GoalReport) -> tuple[str, dict[st
         "free_path": None,
         "planner_in_truth": None,
         "namo_rules_in_truth": None,
+        "plan_at_goal_start": None,
         "two_moves": None,
         "timed_out": False,
+        "message": "",
     }
 
-    def found(p: Planner, k: Knowledge) -> bool:
-        plan = p.make_plan(k, q, goal)
+    def found(p: Planner, k: Knowledge, at: Pose = q) -> bool:
+        plan = p.make_plan(k, at, goal)
         checks["timed_out"] = bool(checks["timed_out"] or plan.timed_out)
         return plan.found
+
+    def done(cls: str, message: str | None = None) -> tuple[str, dict[str, Any]]:
+        checks["message"] = MESSAGES[message or cls]
+        return cls, checks
 
     fixed = World(
         sim.truth.bounds,
@@ -87,15 +167,20 @@ def diagnose(sim: Simulation, goal: Pose, rep: GoalReport) -> tuple[str, dict[st
     nav = _planner(sim, "navigation", "navigation")
     checks["free_path"] = found(nav, truth_knowledge(sim, fixed))
     if not checks["free_path"]:
-        return "unreachable", checks
+        if checks["timed_out"] and rep.plans_timed_out > 0:
+            return done("budget")
+        return done("unreachable")
     k = truth_knowledge(sim)
     own = _planner(sim, "own", sim.planner_name, **sim.planner_overrides)
     checks["planner_in_truth"] = found(own, k)
     if checks["planner_in_truth"]:
         limited = rep.failure is not None and "limit" in rep.failure
         budget = limited or rep.plans_timed_out > 0
-        return ("budget" if budget else "knowledge"), checks
+        return done("budget" if budget else "knowledge")
+    if checks["timed_out"] and rep.plans_timed_out > 0:
+        return done("budget")  # undecided within the check's budget too
     social = sim.social_movability or sim.social_placement
+    namo = own
     if social:
         namo = _planner(
             sim,
@@ -105,25 +190,35 @@ def diagnose(sim: Simulation, goal: Pose, rep: GoalReport) -> tuple[str, dict[st
         )
         checks["namo_rules_in_truth"] = found(namo, k)
         if checks["namo_rules_in_truth"]:
-            return "social", checks
+            return done("social")
     else:
         checks["namo_rules_in_truth"] = False
+    start = _start_world(sim)
+    if start is not None:
+        world0, q0 = start
+        checks["plan_at_goal_start"] = found(namo, truth_knowledge(sim, world0), q0)
+        if checks["plan_at_goal_start"]:
+            return done("budget", "budget_no_plan") if rep.plans_timed_out else done("stuck")
     max_moves = int(getattr(getattr(own, "config", None), "max_moves", 1))
     if max_moves < 2:
         # Informative only (the class is decided): a bounded search, None if undecided.
-        budget = min(float(getattr(getattr(own, "config", None), "time_budget_s", 10.0)), 2.0)
+        budget = check_budget(sim)
+        if "time_budget_s" in budget:
+            budget["time_budget_s"] = TWO_MOVES_BUDGET_S
         two = _planner(
             sim,
             "two_moves",
             sim.planner_name,
+            budget,
             **{
                 **sim.planner_overrides,
                 "social_movability": False,
                 "social_placement": False,
                 "max_moves": 2,
-                "time_budget_s": budget,
             },
         )
         plan = two.make_plan(k, q, goal)
         checks["two_moves"] = True if plan.found else (None if plan.timed_out else False)
-    return "needs_more_moves", checks
+    if rep.plans_timed_out:
+        return done("budget", "budget_no_plan")
+    return done("needs_more_moves")

@@ -91,6 +91,8 @@ class _GoalState:
     start_poly: dict[str, Polygon] = field(default_factory=dict)
     moved_ids: list[str] = field(default_factory=list)
     t0: float = 0.0
+    #: The robot's pose when the goal started (the diagnosis plans from there too).
+    start_pose: Pose | None = None
 
 
 class Simulation:
@@ -459,7 +461,7 @@ class Simulation:
         several robots can act in lock-step) and returns the goal's report."""
         opt = self.options
         rep = GoalReport(gi, [goal.x, goal.y, math.degrees(goal.yaw)])
-        g = _GoalState(rep, dict(self._truth_snap))
+        g = _GoalState(rep, dict(self._truth_snap), start_pose=self.pose)
         self.goal_state = g
         t0 = time.perf_counter()
         events = self._sense()
