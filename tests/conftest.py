@@ -21,6 +21,13 @@ import os
 
 from hypothesis import HealthCheck, settings
 
+# Every planner of the tests (in this process and in the snamo processes and batch
+# workers the tests start) is bounded by search work, not seconds, unless a test asks
+# for a time budget: no test's outcome depends on the machine's speed or on a warm
+# kernel cache (docs/format.md, expansion_budget). 20 M expansions: 5 to 20 s of
+# searches, more than any test's plan needs.
+os.environ.setdefault("SNAMO_EXPANSION_BUDGET", "20000000")
+
 settings.register_profile(
     "ci",
     derandomize=True,

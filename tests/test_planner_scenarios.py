@@ -171,7 +171,7 @@ def test_time_budget_returns_best_so_far_flagged() -> None:
     # A spent budget (1 ns) is checked before the first obstacle: nothing is evaluated,
     # no plan exists without moving the box, and the answer says why (counts, no clock).
     s = corridor_world(time_budget_s=1e-9)
-    plan, _ = plan_for(s, "snamo", **EXHAUSTIVE)
+    plan, _ = plan_for(s, "snamo", expansion_budget=None, **EXHAUSTIVE)
     assert plan.timed_out and not plan.found
     assert "time budget" in plan.reason
     assert plan.stats.obstacles_evaluated == 0 and plan.stats.c3_searches == 0

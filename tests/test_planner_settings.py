@@ -16,7 +16,7 @@ from worlds import corridor_world, knowledge_of
 @pytest.mark.parametrize(
     ("setting", "value"),
     [("push_cost", 0.5), ("push_cost", 0.999), ("push_step", 0.0), ("time_budget_s", -1.0),
-     ("max_moves", 3), ("max_moves", 0)],
+     ("max_moves", 3), ("max_moves", 0), ("expansion_budget", 0)],
     # social_weight and auto_taboo: files spell them planner.social_cost.{weight,auto_taboo}
 )  # fmt: skip
 def test_out_of_range_settings_are_refused_by_specs_and_files(setting: str, value: float) -> None:
@@ -83,7 +83,7 @@ def test_budget_stops_the_search_after_the_deadline_without_new_work() -> None:
     s = corridor_world()
     k = knowledge_of(s)
     reads_in_full = TickClock(0.0)
-    planner = make_planner("snamo", s)
+    planner = make_planner("snamo", s, expansion_budget=None)  # the clock's reads as timed
     planner.clock = reads_in_full
     full = planner.make_plan(k, s.robot.start, s.robot.goals[0])
     assert full.found and not full.timed_out
@@ -100,3 +100,83 @@ def test_budget_stops_the_search_after_the_deadline_without_new_work() -> None:
         # and the planner's own checks are sticky: a handful of reads, whatever the
         # size of the work left (here about half of it).
         assert clock.reads <= cut + 10
+
+
+class SlowClock:
+    """A machine a million times slower: every read advances 1000 s."""
+
+    def __init__(self) -> None:
+        self.t = 0.0
+
+    def __call__(self) -> float:
+        self.t += 1000.0
+        return self.t
+
+
+def test_an_expansion_budget_gives_the_same_plans_on_any_machine() -> None:
+    """Bounded by search work, a call plans the same on a fast clock and on a clock
+    that makes every deadline pass at once (a time budget times out there)."""
+    s = corridor_world()
+    k = knowledge_of(s)
+    fast = make_planner("snamo", s, expansion_budget=10**6)
+    ref = fast.make_plan(k, s.robot.start, s.robot.goals[0])
+    assert ref.found and not ref.timed_out and 0 < ref.stats.expansions < 10**6
+    slow = make_planner("snamo", s, expansion_budget=10**6)
+    slow.clock = SlowClock()  # type: ignore[attr-defined]
+    plan = slow.make_plan(k, s.robot.start, s.robot.goals[0])
+    assert not plan.timed_out and plan.cost == ref.cost and plan.reason == ref.reason
+    assert plan.stats.expansions == ref.stats.expansions
+    timed = make_planner("snamo", s, time_budget_s=10.0, expansion_budget=None)
+    timed.clock = SlowClock()  # type: ignore[attr-defined]
+    assert timed.make_plan(k, s.robot.start, s.robot.goals[0]).timed_out
+
+
+def test_an_expansion_budget_stops_the_call_exactly_and_says_so() -> None:
+    s = corridor_world()
+    k = knowledge_of(s)
+    full = make_planner("snamo", s, expansion_budget=10**6).make_plan(
+        k, s.robot.start, s.robot.goals[0]
+    )
+    for budget in (1, 50, full.stats.expansions // 2):
+        p = make_planner("snamo", s, expansion_budget=budget)
+        plan = p.make_plan(k, s.robot.start, s.robot.goals[0])
+        assert plan.timed_out and "expansion budget exhausted" in plan.reason
+        assert plan.stats.expansions == budget  # the searches stop at the count exactly
+        again = make_planner("snamo", s, expansion_budget=budget)
+        assert str(again.make_plan(k, s.robot.start, s.robot.goals[0])) == str(plan)
+
+
+def test_the_expansion_budget_from_specs_files_and_the_environment(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from snamo.planners.config import EXPANSION_BUDGET_ENV, config_for
+
+    assert parse_planner_spec("snamo:expansion_budget=5000")[1] == {"expansion_budget": 5000}
+    with pytest.raises(ValueError, match="expansion_budget"):
+        parse_planner_spec("snamo:expansion_budget=12.5")
+    s = corridor_world()
+    doc = scenario_to_dict(s)
+    doc["planner"]["expansion_budget"] = 123456
+    s2 = scenario_from_dict(doc, "hand.yaml")
+    assert s2.planner.expansion_budget == 123456
+    assert scenario_to_dict(s2)["planner"]["expansion_budget"] == 123456
+    monkeypatch.setenv(EXPANSION_BUDGET_ENV, "777")
+    assert config_for("snamo", s).expansion_budget == 777
+    assert config_for("snamo", s2).expansion_budget == 123456  # the file's first
+    assert config_for("snamo:expansion_budget=9", s2).expansion_budget == 9
+    assert config_for("snamo", s, time_budget_s=2.0).expansion_budget is None
+    monkeypatch.setenv(EXPANSION_BUDGET_ENV, "")
+    assert config_for("snamo", s).expansion_budget is None
+    monkeypatch.setenv(EXPANSION_BUDGET_ENV, "lots")
+    with pytest.raises(ValueError, match=EXPANSION_BUDGET_ENV):
+        config_for("snamo", s)
+
+
+def test_the_report_says_what_the_plans_expanded() -> None:
+    from snamo.sim import run_scenario
+
+    rep = run_scenario(corridor_world(), "snamo", expansion_budget=10**6).report
+    assert rep.planner["expansion_budget"] == 10**6
+    g = rep.goals[0]
+    assert g.reached and g.expansions > 0
+    assert g.to_dict()["expansions"] == g.expansions

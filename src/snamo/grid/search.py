@@ -208,6 +208,10 @@ class GridSearch:
         self.timeouts = 0
         #: Number of kernel calls (a search with a deadline makes one per slice).
         self.slices = 0
+        #: Stop every search once :attr:`expansions` reaches this count (a work budget
+        #: that does not depend on the machine, as a deadline does); None: no limit.
+        #: A search stopped so is timed out, exactly as by a deadline.
+        self.expansion_limit: int | None = None
 
     @property
     def nbytes(self) -> int:
@@ -268,6 +272,12 @@ class GridSearch:
                 if budget <= 0:
                     self._timeout()
                     return None
+            if self.expansion_limit is not None:
+                left = self.expansion_limit - self.expansions
+                if left <= 0:
+                    self._timeout()
+                    return None
+                budget = min(budget, left)
             t = time.perf_counter()
             r = step(size, budget)
             dt = time.perf_counter() - t

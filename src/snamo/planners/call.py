@@ -16,6 +16,7 @@ from snamo.planners.social import TabooLayer
 from snamo.world.knowledge import Knowledge
 
 if TYPE_CHECKING:  # fields.py imports this module, not the reverse
+    from snamo.grid.search import GridSearch
     from snamo.planners.fields import FieldCache, GoalField
     from snamo.social import SocialCostLayer
 
@@ -51,9 +52,17 @@ class Call:
     #: Make the goal field with nothing removed at the first obstacle field this call
     #: needs (a donor for them, see :func:`~snamo.planners.fields.own_goal_field`).
     donor_wanted: bool = False
+    #: ``expansion_budget``: the call ends once ``search`` has expanded this many cells
+    #: in all (an absolute count of its ``expansions``); None: only the deadline.
+    expansion_limit: int | None = None
+    search: GridSearch | None = None
 
     def out_of_time(self) -> bool:
-        """Has the deadline passed? Sticky: once out of time, always out of time."""
-        if not self.timed_out and self.clock() > self.deadline:
-            self.timed_out = True
+        """Has the budget run out (the deadline passed, or the expansion limit was
+        reached)? Sticky: once out of budget, always out of budget."""
+        if not self.timed_out:
+            if self.clock() > self.deadline:
+                self.timed_out = True
+            elif self.expansion_limit is not None and self.search is not None:
+                self.timed_out = self.search.expansions >= self.expansion_limit
         return self.timed_out

@@ -9,6 +9,7 @@ candidate obstacle, action and push length (the local-optimality reference).
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, fields, replace
 from typing import Any
 
@@ -33,6 +34,11 @@ class PlannerConfig:
     push_cost: float = 2.0
     push_step: float = 0.05
     time_budget_s: float = 10.0
+    #: Bound each call by this many grid search expansions (cells expanded by its A*,
+    #: multi-goal A* and Dijkstra searches) instead of by ``time_budget_s``: the same
+    #: plans on a loaded laptop and on a cluster. None: the time budget. Default: the
+    #: environment variable :data:`EXPANSION_BUDGET_ENV` when set (the tests set it).
+    expansion_budget: int | None = None
     #: Gap between the robot disc and the obstacle edge at q_manip (metres).
     manip_clearance: float = 0.01
     #: Longest push considered (metres); None = the world's diagonal.
@@ -72,6 +78,26 @@ VARIANTS: dict[str, dict[str, Any]] = {
 }
 
 
+#: Environment variable giving the default ``expansion_budget`` of every planner whose
+#: scenario and settings give none (``snamo`` processes and batch workers it starts).
+EXPANSION_BUDGET_ENV = "SNAMO_EXPANSION_BUDGET"
+
+
+def default_expansion_budget() -> int | None:
+    """The expansion budget of :data:`EXPANSION_BUDGET_ENV`, or None (unset or empty).
+    Raises ValueError when it is not a positive integer."""
+    raw = os.environ.get(EXPANSION_BUDGET_ENV, "").strip()
+    if not raw:
+        return None
+    try:
+        value = int(float(raw))
+    except ValueError:
+        value = 0
+    if value < 1 or float(raw) != value:
+        raise ValueError(f"{EXPANSION_BUDGET_ENV}={raw!r} is not a positive whole number")
+    return value
+
+
 def split_spec(spec: str) -> tuple[str, dict[str, Any]]:
     """``"snamo:opening_filter=false:push_cost=2"`` -> ``("snamo", {"opening_filter": False,
     "push_cost": 2.0})``: a name, then ``:``-separated ``field=value`` settings of
@@ -93,6 +119,11 @@ def split_spec(spec: str) -> tuple[str, dict[str, Any]]:
                 if raw.lower() not in ("true", "false", "1", "0", "on", "off"):
                     raise ValueError
                 out[key] = raw.lower() in ("true", "1", "on")
+            elif key == "expansion_budget":
+                value = float(raw)
+                if value != int(value):
+                    raise ValueError
+                out[key] = int(value)
             elif default is None or isinstance(default, float):
                 out[key] = float(raw)
             else:
@@ -107,12 +138,16 @@ def split_spec(spec: str) -> tuple[str, dict[str, Any]]:
 
 def config_for(variant: str, scenario: Scenario | None = None, **overrides: Any) -> PlannerConfig:
     """The configuration of a named variant (or a spec ``name:field=value:...``), with a
-    scenario's planner settings applied, then the spec's settings, then ``overrides``."""
+    scenario's planner settings applied, then the spec's settings, then ``overrides``.
+    ``expansion_budget`` defaults to :data:`EXPANSION_BUDGET_ENV` unless the spec or
+    ``overrides`` give a ``time_budget_s`` (or an ``expansion_budget``, None included)."""
     variant, settings = split_spec(variant)
     overrides = {**settings, **overrides}
     if variant not in VARIANTS:
         raise ValueError(f"unknown planner {variant!r}; choose one of {', '.join(VARIANTS)}")
     base: dict[str, Any] = {"name": variant, **VARIANTS[variant]}
+    if "time_budget_s" not in overrides:  # a time budget asked for is a time budget
+        base["expansion_budget"] = default_expansion_budget()
     if scenario is not None:
         p = scenario.planner
         base.update(
@@ -123,6 +158,8 @@ def config_for(variant: str, scenario: Scenario | None = None, **overrides: Any)
             social_weight=p.social_cost.weight,
             auto_taboo=p.social_cost.auto_taboo,
         )
+        if p.expansion_budget is not None:
+            base["expansion_budget"] = p.expansion_budget
     base.update(overrides)
     return PlannerConfig(**base)
 

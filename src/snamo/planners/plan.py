@@ -62,6 +62,8 @@ class PlanStats:
     #: Goal cost fields computed (Dijkstra) and reused from earlier calls (incremental).
     fields_computed: int = 0
     fields_reused: int = 0
+    #: Grid cells expanded by the call's searches (what ``expansion_budget`` bounds).
+    expansions: int = 0
     planning_time_s: float = 0.0
 
 
@@ -76,7 +78,7 @@ class Plan:
     push_cost_factor: float = 1.0
     #: Why this plan: "transit-only", "push <id> <d> m from its edge <i>", or why none was found.
     reason: str = "no plan"
-    #: True when the time budget ran out: this is the best plan found so far.
+    #: True when the budget (time or expansions) ran out: the best plan found so far.
     timed_out: bool = False
     stats: PlanStats = field(default_factory=PlanStats)
     #: Two-move plans (``max_moves = 2``): the plan from ``q_sim`` on, moving the

@@ -123,6 +123,8 @@ class WuLevihnPlanner:
         self.step_cache: StepCache | None = StepCache() if config.incremental else None
         self.path_cache: PathCache | None = PathCache() if config.incremental else None
         self._action_memo: dict[tuple[str, bool], tuple[Polygon, list[Action]]] = {}
+        #: The current call's expansion limit (``expansion_budget``; nested calls too).
+        self._expansion_limit: int | None = None
 
     @property
     def name(self) -> str:
@@ -150,16 +152,22 @@ class WuLevihnPlanner:
         """
         t0 = self.clock()
         cfg = self.config
-        calls0 = self.gw.search.calls
-        call = self._new_call(knowledge, q_r, q_goal, t0 + cfg.time_budget_s)
+        search = self.gw.search
+        calls0, exp0 = search.calls, search.expansions
+        # expansion_budget bounds the call by search work instead of seconds.
+        work = cfg.expansion_budget
+        self._expansion_limit = None if work is None else exp0 + work
+        deadline = t0 + cfg.time_budget_s if work is None else math.inf
+        call = self._new_call(knowledge, q_r, q_goal, deadline)
         if self.step_cache is not None:
             zones = knowledge.taboo_zones + self._auto_taboo
             self.step_cache.sync(knowledge, q_goal.xy, zones)
         if self.path_cache is not None:
             self.path_cache.start(self.gw.epoch, self.gw.freed_epoch, self.gw.freed)
         # Every grid search checks the deadline in bounded slices (snamo.grid.search).
-        search = self.gw.search
-        search.clock, search.deadline = self.clock, call.deadline
+        search.clock = self.clock
+        search.deadline = None if work is not None else call.deadline
+        search.expansion_limit = self._expansion_limit
         try:
             self._plan_in(call)
             if (
@@ -171,15 +179,18 @@ class WuLevihnPlanner:
                 self.fallback(self, call)
         finally:
             search.deadline = None
+            search.expansion_limit = None
         plan = call.p_opt
         call.timed_out = call.timed_out or search.timed_out
         call.out_of_time()  # a call that went over for any reason says so
         plan.timed_out = call.timed_out
         if call.timed_out:
-            plan.reason += " (time budget exhausted: best plan so far)"
+            what = "time" if work is None else "expansion"
+            plan.reason += f" ({what} budget exhausted: best plan so far)"
         plan.push_cost_factor = cfg.push_cost
         s = call.stats
-        s.astar_calls = self.gw.search.calls - calls0
+        s.astar_calls = search.calls - calls0
+        s.expansions = search.expansions - exp0
         s.planning_time_s = self.clock() - t0
         plan.stats = s
         return plan
@@ -209,6 +220,8 @@ class WuLevihnPlanner:
             exclude=exclude,
             social=social if self.config.social_weight > 0 else None,
             cache=self.field_cache,
+            expansion_limit=self._expansion_limit,
+            search=self.gw.search,
         )
 
     def _sync_social(self, knowledge: Knowledge) -> SocialCostLayer | None:

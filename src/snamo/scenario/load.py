@@ -693,7 +693,13 @@ def _robot(r: RobotModel, ident: str, planner: PlannerSettings | None) -> RobotS
 
 def _planner(p: PlannerModel) -> PlannerSettings:
     return PlannerSettings(
-        p.algorithm, p.push_step, p.push_cost, p.time_budget_s, p.max_moves, _social(p.social_cost)
+        p.algorithm,
+        p.push_step,
+        p.push_cost,
+        p.time_budget_s,
+        p.expansion_budget,
+        p.max_moves,
+        _social(p.social_cost),
     )
 
 

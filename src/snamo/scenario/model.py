@@ -35,6 +35,7 @@ PLANNER_LIMITS: dict[str, tuple[tuple[str, float], ...]] = {
     "push_cost": ((">=", 1.0),),
     "push_step": ((">=", MIN_PUSH_STEP),),
     "time_budget_s": ((">", 0.0), ("<=", MAX_TIME_BUDGET_S)),
+    "expansion_budget": ((">=", 1),),
     "max_moves": ((">=", 1), ("<=", 2)),
     "manip_clearance": ((">=", 0.0),),
     "max_push": ((">", 0.0),),
@@ -46,6 +47,7 @@ PLANNER_LIMIT_WHY = {
     "push_cost": "a push of length L costs push_cost * L, so push_cost must be at least 1",
     "max_moves": "a plan moves 1 obstacle (the paper) or 2 (the two-move extension)",
     "auto_taboo": "a threshold on the social cost, which lies in [0, 1]",
+    "expansion_budget": "a number of grid cells expanded by the searches of one plan call",
 }
 
 _OPS = {">": float.__gt__, ">=": float.__ge__, "<": float.__lt__, "<=": float.__le__}
@@ -93,6 +95,9 @@ class PlannerSettings:
     push_step: float | None = None
     push_cost: float = 2.0
     time_budget_s: float = 10.0
+    #: Bound each plan call by this many grid search expansions instead of seconds
+    #: (the same plans on any machine); None: ``time_budget_s``.
+    expansion_budget: int | None = None
     #: Obstacles one plan may move: 1 as in the paper, 2 for two-move plans (extension).
     max_moves: int = 1
     social_cost: SocialCostSettings = field(default_factory=SocialCostSettings)

@@ -205,6 +205,7 @@ class PlannerModel(_Model):
         _PLANNER_DEFAULTS.time_budget_s
     )
     max_moves: Annotated[int, Field(**pydantic_limits("max_moves"))] = _PLANNER_DEFAULTS.max_moves
+    expansion_budget: Annotated[int, Field(**pydantic_limits("expansion_budget"))] | None = None
     social_cost: SocialCostModel | None = None
 
 

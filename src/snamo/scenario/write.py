@@ -77,6 +77,8 @@ def _planner(p: PlannerSettings) -> dict[str, Any]:
         out["push_step"] = p.push_step
     out["push_cost"] = p.push_cost
     out["time_budget_s"] = p.time_budget_s
+    if p.expansion_budget is not None:
+        out["expansion_budget"] = p.expansion_budget
     if p.max_moves != 1:
         out["max_moves"] = p.max_moves
     sc = p.social_cost

@@ -78,6 +78,8 @@ class GoalReport:
     planning_time_s: float = 0.0
     first_plan_time_s: float = 0.0
     plans_timed_out: int = 0
+    #: Grid cells expanded by this goal's plans (what ``expansion_budget`` bounds).
+    expansions: int = 0
     steps: int = 0
     sim_time_s: float = 0.0
     wall_time_s: float = 0.0

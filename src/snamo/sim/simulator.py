@@ -356,6 +356,7 @@ class Simulation:
         rep.plans += 1
         rep.planning_time_s += plan.stats.planning_time_s
         rep.plans_timed_out += int(plan.timed_out)
+        rep.expansions += plan.stats.expansions
         idx = len(self.trace.plans)
         self.trace.plans.append(PlanRecord(idx, goal_index, self._step, why, plan))
         expected = None

@@ -128,6 +128,7 @@ def _plan_record(r: PlanRecord) -> dict[str, Any]:
         "stats": {
             "astar_calls": p.stats.astar_calls,
             "obstacles_evaluated": p.stats.obstacles_evaluated,
+            "expansions": p.stats.expansions,
             "planning_time_s": p.stats.planning_time_s,
         },
     }
