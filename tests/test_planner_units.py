@@ -8,13 +8,12 @@ import math
 import numpy as np
 import pytest
 import shapely
-from shapely import STRtree
 from shapely.geometry import Polygon, box
 
 from plan_checks import sees_whole
 from reference_planner import RefGrid, RefSensor
 from reference_planner import sees_whole as ref_sees_whole
-from snamo.geometry import CONTACT_TOL
+from snamo.geometry import CONTACT_TOL, PieceTree
 from snamo.grid.frame import GridFrame
 from snamo.grid.occupancy import OccupancyGrid, grid_inflation, polygon_vertices
 from snamo.grid.search import GridSearch
@@ -30,8 +29,7 @@ R = 0.3  # robot radius of the opening tests
 
 # -- check-new-opening ----------------------------------------------------------------------
 def opening(old: Polygon, walls: list[Polygon], goal: tuple[float, float]) -> OpeningCheck:
-    geoms = np.array([old, *walls], dtype=object)
-    return OpeningCheck(old, geoms, STRtree(geoms), 0, R, goal)
+    return OpeningCheck(old, PieceTree([old, *walls]), 0, R, goal)
 
 
 def moved(p: Polygon, dx: float, dy: float) -> Polygon:

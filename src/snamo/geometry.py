@@ -142,8 +142,33 @@ class PieceTree:
             ps = pieces(g)
             parts.extend(ps)
             owner.extend([i] * len(ps))
+        #: The pieces, and the index of the polygon each one is a piece of.
+        self.parts = np.asarray(parts, dtype=object)
         self.owner = np.asarray(owner, dtype=np.int64)
         self.tree = shapely.STRtree(parts)
+
+    def clipped(self, region: shapely.Geometry, exclude: int = -1) -> np.ndarray:
+        """``intersection(region, polygon)`` of every polygon (but ``exclude``) that
+        ``region`` intersects, in polygon order: each made from the pieces near
+        ``region`` only (their parts merged per polygon), never from a whole outline."""
+        hits = self.tree.query(region, predicate="intersects")
+        owners = self.owner[hits]
+        keep = owners != exclude
+        hits, owners = hits[keep], owners[keep]
+        if not hits.size:
+            return np.empty(0, dtype=object)
+        order = np.argsort(owners, kind="stable")
+        hits, owners = hits[order], owners[order]
+        frags = shapely.intersection(region, self.parts[hits])
+        uniq, start = np.unique(owners, return_index=True)
+        if len(uniq) == len(hits):
+            return frags
+        ends = [*start[1:].tolist(), len(hits)]
+        return np.array(
+            [f[0] if len(f) == 1 else shapely.union_all(f)
+             for f in (frags[a:b] for a, b in zip(start.tolist(), ends, strict=True))],
+            dtype=object,
+        )  # fmt: skip
 
     def query(
         self, geometry: Any, predicate: str | None = None, distance: float | None = None

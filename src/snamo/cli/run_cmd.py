@@ -8,8 +8,10 @@ failed goals on their own lines, and long planner names numbered with a key.
 from __future__ import annotations
 
 import json
+import os
+import time
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import typer
 
@@ -74,8 +76,10 @@ def simulate(
     from snamo.sim.simulator import SimOptions, Simulation
 
     if show_progress:
+        t = time.perf_counter()
         with err_console.status("loading the grid kernels (compiled once, on the first run)"):
             warm_up(groups_for(s))
+        cli_warm_up_s[0] = time.perf_counter() - t
     if s.multi_robot:
         return simulate_multi(s, planner, seed, SimOptions(occlusion=occlusion), show_progress)
     planner = planner or s.planner.algorithm
@@ -132,6 +136,36 @@ def simulate_multi(
                 bar.update(task, info=f"tick {tick}")
 
         return sim.run(progress)
+
+
+#: The warm-up the command did before the run (under its progress line), in seconds.
+cli_warm_up_s = [0.0]
+
+
+def process_age_s() -> float:
+    """Seconds since this process started (interpreter and imports), from /proc; 0 when
+    it cannot be read."""
+    try:
+        start = float(Path("/proc/self/stat").read_text().rsplit(")", 1)[1].split()[19])
+        uptime = float(Path("/proc/uptime").read_text().split()[0])
+        return max(0.0, uptime - start / os.sysconf("SC_CLK_TCK"))
+    except (OSError, ValueError, IndexError):
+        return 0.0
+
+
+def whole_process(report: dict[str, Any], start_up: float, load: float, outputs: float) -> None:
+    """Make ``report``'s ``timings_s`` cover the whole process, each part named (the CLI's
+    ``start_up``, ``load`` and ``outputs``, and the warm-up it did before the run), and
+    ``wall_time_s`` the whole process up to the report (docs/report.md)."""
+    tm = dict(report.get("timings_s") or {})
+    tm.pop("other", None)
+    run_wall = float(report.get("wall_time_s") or 0.0)
+    run_parts = sum(tm.values())
+    tm["warm_up"] = tm.get("warm_up", 0.0) + cli_warm_up_s[0]
+    parts = {"start_up": start_up, "load": load, **tm, "outputs": outputs}
+    parts["other"] = max(0.0, run_wall - run_parts)
+    report["timings_s"] = parts
+    report["wall_time_s"] = sum(parts.values())
 
 
 def goal_table(result: RunResult, title: str) -> Table:
@@ -328,6 +362,8 @@ def register(app: typer.Typer) -> None:
         layer: LayerOpt = None,
     ) -> None:
         """Simulate a scenario: sense, plan, execute, re-plan, goal after goal."""
+        start_up = process_age_s()
+        t_load = time.perf_counter()
         check_outputs({"gif": gif, "mp4": mp4, "png": png, "mcap": mcap}, every, fps, dpi)
         layers = check_layers(layer)
         output_dir(out, "--out")
@@ -335,8 +371,12 @@ def register(app: typer.Typer) -> None:
         name = planner or (None if s.multi_robot else s.planner.algorithm)
         if name is not None:
             check_planner(name)
+        load_s = time.perf_counter() - t_load
+        cli_warm_up_s[0] = 0.0
         result = simulate(s, name, seed, occlusion, not quiet)
+        t_out = time.perf_counter()
         report = result.report.to_dict()
+        whole_process(report, start_up, load_s, 0.0)
         write_json(out / "report.json", report)
         traces = write_traces(result, out) if trace else []
         lines = write_pictures(
@@ -351,6 +391,9 @@ def register(app: typer.Typer) -> None:
             dpi=dpi,
             layers=layers,
         )
+        report = result.report.to_dict()
+        whole_process(report, start_up, load_s, time.perf_counter() - t_out)
+        write_json(out / "report.json", report)  # again, with the outputs' time
         if not quiet:
             if s.multi_robot:
                 print_all(report_lines(report))

@@ -9,6 +9,7 @@ rebuilt per call, since it is cheap and the knowledge may have changed.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 import shapely
@@ -40,30 +41,57 @@ class GridWorld:
         self.freed_epoch = 0
         self.freed: list[tuple[int, int, int, int, int]] = []
 
-    def sync(self, knowledge: Knowledge) -> None:
-        """Make the grid match the knowledge: add, move or remove changed entities only."""
+    def sync(self, knowledge: Knowledge, stop: Callable[[], bool] | None = None) -> bool:
+        """Make the grid match the knowledge: add, move or remove changed entities only.
+
+        ``stop`` (the call's budget) is asked before each entity: when it says stop,
+        the grid holds the entities done so far (it is not to be planned in) and the
+        next sync goes on from there. True when the grid matches ``knowledge``. The
+        cells freed are found in the old masks' windows only (not the whole grid)."""
         self.epoch += 1
         wanted: dict[str, BaseGeometry] = {WALL + w.id: w.polygon for w in knowledge.walls.values()}
         wanted.update({OBST + o.id: o.polygon for o in knowledge.obstacles.values()})
         gone = [k for k in self._rasterised if k not in wanted]
         changed = [k for k, poly in wanted.items() if self._rasterised.get(k) is not poly]
-        before = np.packbits(self.grid.occ != 0) if gone or changed else None
+        if not gone and not changed:
+            return True
+        grid = self.grid
+        # Only cells of an old mask can be freed: their state before, window by window.
+        windows = []
+        for key in (*gone, *changed):
+            if key in grid:
+                m = grid.mask(key)
+                h, w = m.mask.shape
+                if h and w:
+                    win = (slice(m.iy0, m.iy0 + h), slice(m.ix0, m.ix0 + w))
+                    windows.append((m.ix0, m.iy0, win, grid.occ[win] != 0))
+        done = True
         for key in gone:
-            self.grid.remove(key)
+            grid.remove(key)
             del self._rasterised[key]
         for key in changed:
+            if stop is not None and stop():
+                done = False
+                break
             poly = wanted[key]
-            self.grid.set_mask(key, self.grid.geometry_mask(poly))
+            grid.set_mask(key, grid.geometry_mask(poly))
             self._rasterised[key] = poly
-        if before is None:
-            return
-        freed = before & ~np.packbits(self.grid.occ != 0)
-        if np.any(freed):
+        box: list[int] | None = None
+        for ix0, iy0, win, before in windows:
+            iy, ix = np.nonzero(before & (grid.occ[win] == 0))
+            if ix.size:
+                b = [
+                    ix0 + int(ix.min()),
+                    iy0 + int(iy.min()),
+                    ix0 + int(ix.max()),
+                    iy0 + int(iy.max()),
+                ]
+                box = b if box is None else [min(box[0], b[0]), min(box[1], b[1]),
+                                             max(box[2], b[2]), max(box[3], b[3])]  # fmt: skip
+        if box is not None:
             self.freed_epoch = self.epoch
-            cells = np.flatnonzero(np.unpackbits(freed, count=self.grid.occ.size))
-            iy, ix = np.divmod(cells, self.frame.nx)
-            box = (self.epoch, int(ix.min()), int(iy.min()), int(ix.max()), int(iy.max()))
-            self.freed.append(box)
+            self.freed.append((self.epoch, box[0], box[1], box[2], box[3]))
+        return done
 
 
 class ExactIndex:

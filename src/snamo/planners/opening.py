@@ -9,7 +9,6 @@ step hulls).
 
 from __future__ import annotations
 
-import numpy as np
 import shapely
 from shapely.geometry import Point, Polygon
 
@@ -17,12 +16,13 @@ from snamo.geometry import PieceTree
 
 
 class OpeningCheck:
-    """check-new-opening for one obstacle ``old`` among ``others`` (non-inflated)."""
+    """check-new-opening for one obstacle ``old`` among the other entities of ``tree``
+    (non-inflated polygons, split into pieces: blocking areas are made from the pieces
+    near the ring, never from a whole wall outline)."""
 
     def __init__(
         self,
         old: Polygon,
-        others: np.ndarray,
         tree: PieceTree,
         exclude: int,
         radius: float,
@@ -31,19 +31,13 @@ class OpeningCheck:
         self.r = radius
         self.goal = Point(goal)
         self.old_ring = old.buffer(2.0 * radius)
-        self.others = others
         self.tree = tree
         self.exclude = exclude
         #: Rule 1: the obstacle sat on the way to the goal: every step is worth a look.
         self.always = bool(self.old_ring.contains(self.goal))
-        idx = self._near(self.old_ring)
-        self.before = shapely.intersection(self.old_ring, others[idx]) if idx.size else idx
+        self.before = tree.clipped(self.old_ring, exclude)
         #: Rule 3 (fix): open space, the filter cannot judge.
-        self.open_space = idx.size == 0
-
-    def _near(self, ring: Polygon) -> np.ndarray:
-        idx = self.tree.query(ring, predicate="intersects")
-        return np.sort(idx[idx != self.exclude])
+        self.open_space = self.before.size == 0
 
     def __call__(self, new: Polygon, dx: float, dy: float) -> bool:
         """Is it worth searching c3 with the obstacle at ``new`` (= old moved by dx, dy)?"""
@@ -55,10 +49,9 @@ class OpeningCheck:
         if self.open_space:
             return True
         new_ring = shapely.transform(self.old_ring, lambda c: c + (dx, dy))
-        idx = self._near(new_ring)
-        if idx.size == 0:
+        after = self.tree.clipped(new_ring, self.exclude)
+        if after.size == 0:
             return True  # every blocking area before is gone
-        after = shapely.intersection(new_ring, self.others[idx])
         # Rule 5: some blocking area before touches no blocking area after.
         meets = shapely.intersects(self.before[:, None], after[None, :])
         return bool((~meets.any(axis=1)).any())

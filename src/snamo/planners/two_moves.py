@@ -63,7 +63,7 @@ def two_moves(planner: WuLevihnPlanner, call: Call) -> None:
         verts = ccw_vertices(o1.polygon)
         shrunk = o1.polygon.buffer(-CONTACT_TOL, join_style="mitre")
         shrunk_v = ccw_vertices(shrunk) if not shrunk.is_empty else verts
-        opening = OpeningCheck(o1.polygon, index.geoms, index.tree, io, r, call.q_goal.xy)
+        opening = OpeningCheck(o1.polygon, index.tree, io, r, call.q_goal.xy)
         allow_pull = not k.push_only(o1)
         for act in affordable_actions(o1, r, cfg.manip_clearance, cfg.push_step, allow_pull):
             if call.out_of_time():

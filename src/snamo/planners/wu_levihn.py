@@ -204,10 +204,14 @@ class WuLevihnPlanner:
         exclude: frozenset[str] = frozenset(),
         stats: PlanStats | None = None,
     ) -> Call:
-        """A call's state, with the grid (and the social layer) synchronised to ``knowledge``."""
-        self.gw.sync(knowledge)
-        social = self._sync_social(knowledge)
-        return Call(
+        """A call's state, with the grid (and the social layer) synchronised to ``knowledge``.
+        Building the grid counts against the call's deadline: a call whose deadline
+        passes while it rasterises is out of time before it plans (the next call goes
+        on rasterising)."""
+        clock = self.clock
+        synced = self.gw.sync(knowledge, lambda: clock() > deadline)
+        social = self._sync_social(knowledge) if synced else None
+        call = Call(
             knowledge,
             ExactIndex(knowledge, self.robot.radius),
             TabooLayer(knowledge.taboo_zones + self._auto_taboo),
@@ -223,6 +227,8 @@ class WuLevihnPlanner:
             expansion_limit=self._expansion_limit,
             search=self.gw.search,
         )
+        call.timed_out = not synced
+        return call
 
     def _sync_social(self, knowledge: Knowledge) -> SocialCostLayer | None:
         """The social cost layer of the static map as the planner's policy sees it
@@ -249,6 +255,8 @@ class WuLevihnPlanner:
         """The transit plan, then the iteration over obstacles (one move per plan)."""
         cfg, index, gw = self.config, call.index, self.gw
         q_r, q_goal = call.q_r, call.q_goal
+        if call.out_of_time():  # the grid or the social layer took the whole budget
+            return
         if index.n_walls and not self._goal_clear_of_walls(index, q_goal):
             call.p_opt = Plan(reason="goal overlaps a wall")
             return
@@ -491,7 +499,7 @@ class WuLevihnPlanner:
         shrunk = o.polygon.buffer(-CONTACT_TOL, join_style="mitre")
         shrunk_v = ccw_vertices(shrunk) if not shrunk.is_empty else verts
         opening = (
-            OpeningCheck(o.polygon, index.geoms, index.tree, io, r, call.q_goal.xy)
+            OpeningCheck(o.polygon, index.tree, io, r, call.q_goal.xy)
             if cfg.opening_filter
             else None
         )

@@ -56,7 +56,7 @@ from snamo.planners.plan import Plan
 from snamo.scenario.model import CoordinationSettings, Scenario
 from snamo.sim.report import MultiRunReport
 from snamo.sim.safety import SafetyViolation
-from snamo.sim.simulator import RunResult, SimOptions, Simulation, _GoalState
+from snamo.sim.simulator import RunResult, SimOptions, Simulation, _GoalState, whole_run_timings
 from snamo.sim.validity import Exec, invalid_reason
 from snamo.world.knowledge import Knowledge, KnownObstacle
 from snamo.world.world import World
@@ -687,6 +687,8 @@ class MultiSimulation:
         coordination: CoordinationSettings | None = None,
         **planner_overrides: object,
     ) -> None:
+        #: When the run began (its report's ``wall_time_s`` counts from here).
+        self.t_created = time.perf_counter()
         self.scenario = scenario
         self.seed = seed
         self.truth = scenario.world.copy()
@@ -810,7 +812,6 @@ class MultiSimulation:
     def run(self, progress: Callable[[int], None] | None = None) -> MultiRunResult:
         from snamo import __version__
 
-        t0 = time.perf_counter()
         for a in self.agents:
             a.new_report()
             self._machines[a.id] = self._agent_machine(a, None)
@@ -865,8 +866,10 @@ class MultiSimulation:
             snamo_version=__version__,
             options=self.agents[0].options_header(),
         )
-        report.wall_time_s = time.perf_counter() - t0
-        report.timings = _sum_timings(a.timings for a in self.agents)
+        report.wall_time_s = time.perf_counter() - self.t_created
+        report.timings = whole_run_timings(
+            _sum_timings(a.timings for a in self.agents), report.wall_time_s
+        )
         runs = {
             a.id: RunResult(a.report, a.trace, self.truth, a.knowledge)  # type: ignore[arg-type]
             for a in self.agents

@@ -111,7 +111,10 @@ class Simulation:
         runs, :mod:`snamo.sim.multi`); None = a copy of the scenario's world."""
         from snamo.grid.warmup import groups_for, warm_up
 
-        warm_up(groups_for(scenario))  # numba compile or cache load, out of the timings
+        #: When the run began (its report's ``wall_time_s`` counts from here).
+        self.t_created = time.perf_counter()
+        warm_up(groups_for(scenario))  # numba compile or cache load, out of the plans' clocks
+        warm_s = time.perf_counter() - self.t_created
         self.scenario = scenario
         self.options = options or SimOptions()
         self.seed = seed
@@ -128,6 +131,7 @@ class Simulation:
         self.knowledge = Knowledge.seeded(
             self.truth, r.knows, r.movable_classes, r.push_only_classes
         )
+        t_sensors = time.perf_counter()
         self.sensors = Sensors(
             r.geometric,
             r.semantic,
@@ -136,6 +140,7 @@ class Simulation:
             scenario.resolution,
             mark_unidentifiable=self.social_movability,
         )
+        sensors_s = time.perf_counter() - t_sensors
         self.pose = r.start
         self.step_length = self.options.step_length or scenario.resolution
         self.dt = self.step_length / self.options.speed
@@ -150,8 +155,16 @@ class Simulation:
         self._snap: dict[str, KnownObstacle] = {}
         self._looks = FailedLooks(self.step_length)
         self._failed = FailedGoals()
-        #: Wall time spent per activity (seconds), for benchmarks.
-        self.timings = {"planning": 0.0, "sensing": 0.0, "safety": 0.0, "validity": 0.0}
+        #: Wall time spent per part of the run (seconds; docs/report.md, ``timings_s``).
+        self.timings = {
+            "warm_up": warm_s,
+            "sensors": sensors_s,
+            "planning": 0.0,
+            "sensing": 0.0,
+            "safety": 0.0,
+            "validity": 0.0,
+            "diagnosis": 0.0,
+        }
         #: Several robots: the coordinator consulted before every step (None: one robot).
         self.coord: Coordinator | None = None
         #: The plan being executed and the current goal's state (read by the coordinator).
@@ -516,7 +529,9 @@ class Simulation:
         if not rep.reached and opt.diagnose:
             from snamo.sim.diagnose import diagnose
 
+            t_diag = time.perf_counter()
             rep.failure_class, rep.diagnosis = diagnose(self, goal, rep)
+            self.timings["diagnosis"] += time.perf_counter() - t_diag
         rep.wall_time_s = time.perf_counter() - t0
         return rep
 
@@ -584,12 +599,20 @@ class Simulation:
         report.timings = dict(self.timings)
 
     def run(self, progress: Callable[[int, int], None] | None = None) -> RunResult:
-        t0 = time.perf_counter()
         report = self.new_report()
         for _ in self.machine(progress):
             pass
-        report.wall_time_s = time.perf_counter() - t0
+        report.wall_time_s = time.perf_counter() - self.t_created
+        report.timings = whole_run_timings(self.timings, report.wall_time_s)
         return RunResult(report, self.trace, self.truth, self.knowledge)
+
+
+def whole_run_timings(parts: dict[str, float], wall_s: float) -> dict[str, float]:
+    """``parts`` and ``other``: the rest of ``wall_s`` (executing steps, the trace,
+    bookkeeping), so that the parts add up to the whole run."""
+    out = dict(parts)
+    out["other"] = max(0.0, wall_s - sum(parts.values()))
+    return out
 
 
 def run_scenario(
