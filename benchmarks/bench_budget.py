@@ -3,10 +3,12 @@
 Run ``python benchmarks/bench_budget.py [--quick] [--json FILE]``.
 
 Worlds (generated, seeded): 60 x 60 m with 400 obstacles at 0.1 m (360 k cells)
-with budgets 0.05, 0.5 and 2 s; 10 x 10 m at 0.002 m (25 M cells) with the
-default budget of 10 s (1 s in quick mode); 60 x 60 m with 400 obstacles at
-0.012 m (25 M cells, 10 s) in full mode only. Each world runs in a fresh
-process (``--case``), so that its memory is its own:
+with budgets 0.05, 0.5 and 2 s; 10 x 10 m at 0.004 m (6.25 M cells) with 0.05 and
+1 s; 10 x 10 m at 0.002 m (25 M cells) with 0.05 s and the default budget of 10 s
+(1 s in quick mode); 60 x 60 m with 400 obstacles at 0.012 m (25 M cells, 10 s) in
+full mode only; and the embedded two-room world with 0.0001 s (its first call in a
+fresh process, grids built inside the call). Each world runs in a fresh process
+(``--case``), so that its memory is its own:
 
 * **searches alone**: a cost field from the robot's cell with a 0.2 s deadline
   (how long it takes to return, on any grid), and one without (how long a whole
@@ -21,7 +23,12 @@ process (``--case``), so that its memory is its own:
   longest plan, how many went over and how many of those say ``timed_out``;
 * **memory**: peak resident memory of the process (everything above) minus its
   idle resident memory (after imports and the kernels' warm-up), per grid cell,
-  with what the grid itself holds (occupancy counts, entity masks, search buffers).
+  with what the grid itself holds (occupancy counts, entity masks, search buffers);
+* **whole processes** (issue 19): ``snamo run FILE -o TMP`` on namosim's
+  ``citi_lab_base.svg`` (``tests/data/namosim``: 2 robots, 28 boxes, a wall of
+  18,566 vertices, 450 x 448 cells), its wall time, peak resident memory (the child's
+  ``ru_maxrss``) and the parts of ``report.json``'s ``timings_s`` (targets: under
+  15 s and 1 GB).
 
 Times are wall-clock on a shared machine: the figures, not the tests, measure them.
 """
@@ -30,6 +37,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import resource
 import subprocess
 import sys
@@ -45,9 +53,15 @@ WORLDS: dict[str, tuple[int, int, tuple[float, float], int, float]] = {
     "60x60 m, 400 obstacles, 0.1 m": (25, 400, (60.0, 60.0), 0, 0.1),
     "10x10 m, 0.002 m": (4, 10, (10.0, 10.0), 0, 0.002),
     "60x60 m, 400 obstacles, 0.012 m": (25, 400, (60.0, 60.0), 0, 0.012),
+    "10x10 m, 0.004 m": (4, 10, (10.0, 10.0), 0, 0.004),
     # not in the default cases: a 4 M-cell grid on which whole plans finish in 10 s
     "10x10 m, 0.005 m": (4, 10, (10.0, 10.0), 0, 0.005),
 }
+#: The embedded two-room world (``load_scenario()``), not generated.
+TWO_ROOMS = "two rooms (embedded)"
+#: Whole ``snamo run`` processes: (label, scenario file relative to the repository).
+PROCESSES = [("citi_lab_base.svg (namosim)", "tests/data/namosim/citi_lab_base.svg")]
+ROOT = Path(__file__).resolve().parent.parent
 SEARCH_DEADLINE_S = 0.2
 
 
@@ -55,7 +69,9 @@ def cases(quick: bool) -> list[dict[str, Any]]:
     big = 1.0 if quick else 10.0
     out: list[dict[str, Any]] = [
         {"world": "60x60 m, 400 obstacles, 0.1 m", "budgets": [0.05, 0.5, 2.0], "run_budget": 0.5},
-        {"world": "10x10 m, 0.002 m", "budgets": [big], "run_budget": None if quick else big},
+        {"world": "10x10 m, 0.004 m", "budgets": [0.05, 1.0], "run_budget": None},
+        {"world": "10x10 m, 0.002 m", "budgets": [0.05, big], "run_budget": None if quick else big},
+        {"world": TWO_ROOMS, "budgets": [0.0001], "run_budget": None},
     ]
     if not quick:
         out.append(
@@ -113,15 +129,22 @@ def run_case(case: dict[str, Any]) -> dict[str, Any]:
     idle = (_status_kb("VmRSS") or 0) * 1024
     if not _reset_peak():
         idle = _peak_bytes()  # no reset: the peak so far is the idle process's
-    rooms, n_obs, size, seed, res = WORLDS[case["world"]]
     t = time.perf_counter()
-    s = generate_world(rooms, n_obs, size, seed, resolution=res)
+    if case["world"] == TWO_ROOMS:
+        from snamo import load_scenario
+
+        s = load_scenario()
+    else:
+        rooms, n_obs, size, seed, res = WORLDS[case["world"]]
+        s = generate_world(rooms, n_obs, size, seed, resolution=res)
     gen_s = time.perf_counter() - t
     k = Knowledge.seeded(s.world, "everything", s.robot.movable_classes, s.robot.push_only_classes)
     out: dict[str, Any] = {"world": case["world"], "generate_s": gen_s, "plans": []}
 
+    # Plan calls first, each budget with a fresh planner: the first call builds the grid.
+    plan_calls(case, s, k, out)
     # The searches alone, on the planner's grid.
-    p = make_planner("snamo", s, time_budget_s=case["budgets"][0])
+    p = make_planner("snamo", s, time_budget_s=case["budgets"][0], expansion_budget=None)
     gw = p.gw  # type: ignore[attr-defined]
     t = time.perf_counter()
     gw.sync(k)
@@ -147,10 +170,45 @@ def run_case(case: dict[str, Any]) -> dict[str, Any]:
         out["field_full"] = {"s": time.perf_counter() - t, "expansions": gs.expansions - e0}
     del p, gw, gs
     gc.collect()
+    # A whole run (sense, plan, act to every goal), with the same budget for every plan.
+    if case.get("run_budget") is not None:
+        from snamo.sim import run_scenario
 
-    # Plan calls, each budget with a fresh planner.
+        b = case["run_budget"]
+        t = time.perf_counter()
+        result = run_scenario(s, "snamo", time_budget_s=b, expansion_budget=None)
+        plans = [r.plan for r in result.trace.plans]
+        times = [p.stats.planning_time_s for p in plans]
+        over = [p for p in plans if p.stats.planning_time_s > b]
+        out["run"] = {
+            "budget_s": b,
+            "wall_s": time.perf_counter() - t,
+            "plans": len(plans),
+            "longest_s": max(times, default=0.0),
+            "over": len(over),
+            "over_flagged": sum(bool(p.timed_out) for p in over),
+            "timed_out": sum(bool(p.timed_out) for p in plans),
+            "reached": result.report.totals()["reached"],
+            "goals": len(s.robot.goals),
+        }
+    peak = _peak_bytes()
+    out["memory"] = {
+        "idle_bytes": idle,
+        "peak_bytes": peak,
+        "bytes_per_cell": (peak - idle) / cells,
+    }
+    return out
+
+
+def plan_calls(case: dict[str, Any], s: Any, k: Any, out: dict[str, Any]) -> None:
+    """``make_plan`` from the start to each goal in turn, each budget with a fresh planner
+    (so its first call builds the grid), timed around the whole call."""
+    import gc
+
+    from snamo.planners import make_planner
+
     for budget in case["budgets"]:
-        p = make_planner("snamo", s, time_budget_s=budget)
+        p = make_planner("snamo", s, time_budget_s=budget, expansion_budget=None)
         q = s.robot.start
         for goal in s.robot.goals:
             t = time.perf_counter()
@@ -175,34 +233,52 @@ def run_case(case: dict[str, Any]) -> dict[str, Any]:
         }
         del p
         gc.collect()
-    # A whole run (sense, plan, act to every goal), with the same budget for every plan.
-    if case.get("run_budget") is not None:
-        from snamo.sim import run_scenario
 
-        b = case["run_budget"]
+
+def run_process(label: str, rel: str) -> dict[str, Any]:
+    """``snamo run FILE -o TMP -q`` in a child process: its wall time, peak resident
+    memory and the parts of its report's ``timings_s``."""
+    import tempfile
+
+    snamo = [sys.executable, "-m", "snamo"]
+    with tempfile.TemporaryDirectory(prefix="snamo-bench-") as tmp:
         t = time.perf_counter()
-        result = run_scenario(s, "snamo", time_budget_s=b)
-        plans = [r.plan for r in result.trace.plans]
-        times = [p.stats.planning_time_s for p in plans]
-        over = [p for p in plans if p.stats.planning_time_s > b]
-        out["run"] = {
-            "budget_s": b,
-            "wall_s": time.perf_counter() - t,
-            "plans": len(plans),
-            "longest_s": max(times, default=0.0),
-            "over": len(over),
-            "over_flagged": sum(bool(p.timed_out) for p in over),
-            "timed_out": sum(bool(p.timed_out) for p in plans),
-            "reached": result.report.totals()["reached"],
-            "goals": len(s.robot.goals),
-        }
-    peak = _peak_bytes()
-    out["memory"] = {
-        "idle_bytes": idle,
-        "peak_bytes": peak,
-        "bytes_per_cell": (peak - idle) / cells,
+        proc = subprocess.Popen([*snamo, "run", str(ROOT / rel), "-o", tmp, "-q"],
+                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)  # fmt: skip
+        _, err = proc.communicate()
+        wall = time.perf_counter() - t
+        if proc.returncode != 0:
+            raise RuntimeError(f"snamo run {rel} failed: {err.decode()[-2000:]}")
+        rep = json.loads((Path(tmp) / "report.json").read_text())
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    peak_kb = usage.ru_maxrss
+    totals = rep["totals"]
+    return {
+        "label": label,
+        "file": rel,
+        "wall_s": wall,
+        "cpu_s": usage.ru_utime + usage.ru_stime,
+        "peak_bytes": peak_kb * 1024,
+        "report_wall_s": rep["wall_time_s"],
+        "timings_s": rep["timings_s"],
+        "reached": totals["reached"],
+        "goals": totals["goals"],
+        "failure_classes": totals.get("failure_classes", {}),
     }
-    return out
+
+
+def run_in_process_whole(label: str, rel: str) -> dict[str, Any]:
+    """:func:`run_process` from a fresh process (``--process``), so that the peak
+    memory of its child is the child's alone."""
+    proc = subprocess.run(
+        [sys.executable, __file__, "--process", json.dumps([label, rel])],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    if proc.returncode != 0:
+        raise RuntimeError(f"process {rel} failed:\n{proc.stderr[-3000:]}")
+    return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
 def run_in_process(case: dict[str, Any]) -> dict[str, Any]:
@@ -249,12 +325,17 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quick", action="store_true", help="no 0.012 m world, 1 s big budget")
     ap.add_argument("--json", type=Path, help="write the figures to this file")
     ap.add_argument("--case", help=argparse.SUPPRESS)
+    ap.add_argument("--process", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.case:
         print(json.dumps(run_case(json.loads(args.case))))
         return 0
+    if args.process:
+        print(json.dumps(run_process(*json.loads(args.process))))
+        return 0
     console = Console(width=150)
     results = [run_in_process(c) for c in cases(args.quick)]
+    processes = [run_in_process_whole(label, rel) for label, rel in PROCESSES]
     budget_rows = [row for r in results for row in summarise(r)]
 
     tab = Table(title="time budget: longest plan call (snamo, every obstacle known)")
@@ -329,7 +410,36 @@ def main(argv: list[str] | None = None) -> int:
             mb(g["search"]),
         )
     console.print(mt)
-    res = {"quick": args.quick, "budget": budget_rows, "cases": results}
+    pt = Table(title="whole processes: snamo run FILE (targets: under 15 s and 1 GB)")
+    for col in (
+        "file",
+        "wall",
+        "CPU",
+        "peak memory",
+        "report wall",
+        "parts of timings_s",
+        "reached",
+    ):
+        pt.add_column(col, justify="left" if col in ("file", "parts of timings_s") else "right")
+    for r in processes:
+        parts = ", ".join(f"{k} {v:.2f}" for k, v in r["timings_s"].items() if v >= 0.005)
+        pt.add_row(
+            r["label"],
+            f"{r['wall_s']:.1f} s",
+            f"{r['cpu_s']:.1f} s",
+            f"{r['peak_bytes'] / 1e6:.0f} MB",
+            f"{r['report_wall_s']:.1f} s",
+            parts,
+            f"{r['reached']} / {r['goals']}",
+        )
+    console.print(pt)
+    res = {
+        "quick": args.quick,
+        "budget": budget_rows,
+        "cases": results,
+        "processes": processes,
+        "load_average": os.getloadavg()[0] if hasattr(os, "getloadavg") else None,
+    }
     if args.json:
         args.json.write_text(json.dumps(res, indent=2))
         console.print(f"wrote {args.json}")

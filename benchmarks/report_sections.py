@@ -13,7 +13,7 @@ from typing import Any
 #: Planners of the NAMO vs S-NAMO study: the two of the paper, and S-NAMO with two-move plans.
 STUDY_PLANNERS = ["namo", "snamo", "snamo:max_moves=2"]
 #: Failure classes of the run report (docs/report.md), in the order of their checks.
-FAILURE_CLASSES = ("unreachable", "needs_more_moves", "social", "knowledge", "budget")
+FAILURE_CLASSES = ("unreachable", "needs_more_moves", "stuck", "social", "knowledge", "budget")
 
 
 def md_table(header: list[str], rows: list[list[str]]) -> str:
@@ -441,6 +441,16 @@ def budget_section(bu: dict[str, Any]) -> list[str]:
     note = skipped(bu)
     if note:
         return [*lines, note, ""]
+    rerun = bu.get("rerun")
+    if rerun:
+        load = bu.get("load_average")
+        lines += [
+            f"*This section was re-run on its own on {rerun['date']}, commit "
+            f"{rerun['commit']} (`python benchmarks/run_all.py --only budget`"
+            + (f"; 1-minute load average {load:.1f} on this machine's cores" if load else "")
+            + "): the other sections are from the full run of the header.*",
+            "",
+        ]
     rows = [
         [
             r["world"],
@@ -459,9 +469,10 @@ def budget_section(bu: dict[str, Any]) -> list[str]:
         "(its full mode adds a 25 M-cell 60 x 60 m world, gives the 0.002 m grid 10 s "
         "instead of 1 s and runs every world whole). Every case runs in a fresh process; "
         "plan calls are `make_planner(\"snamo\", s, time_budget_s=b).make_plan(...)` "
-        "from the start to each goal, every obstacle known (the hardest case). Target: "
-        "the longest call within budget + max(50 ms, 5 %). Over / flagged: calls longer "
-        "than the budget, and how many of them say `timed_out`.",
+        "from the start to each goal, every obstacle known (the hardest case), each budget "
+        "with a fresh planner, so that its first call builds the grid inside the call (and "
+        "its clock). Target: the longest call within budget + max(50 ms, 5 %). Over / "
+        "flagged: calls longer than the budget, and how many of them say `timed_out`.",
         "",
         md_table(
             ["world", "cells", "budget s", "calls", "longest s", "margin ms", "target ms",
@@ -496,6 +507,35 @@ def budget_section(bu: dict[str, Any]) -> list[str]:
 
     def mb(v: float | None) -> str:
         return "-" if v is None else f"{v / 1e6:.0f}"
+
+    procs = bu.get("processes") or []
+    if procs:
+        lines += [
+            "Whole processes (issue 19): `snamo run FILE -o TMP -q` in a child process, its "
+            "wall and CPU time (user + system), peak resident memory (`ru_maxrss`), and "
+            "`report.json`'s `timings_s`, which name every part of the run and add up to its "
+            "`wall_time_s` (the process up to the report; docs/report.md). Targets: under "
+            "15 s and 1 GB. Before issue 19 the same command peaked at 13.6 GB and ran 113 s "
+            "(78 s building the sensors).",
+            "",
+            md_table(
+                ["file", "wall s", "CPU s", "peak MB", "report wall s", "timings_s (s)",
+                 "reached"],
+                [
+                    [
+                        f"`{r['file']}`",
+                        f"{r['wall_s']:.1f}",
+                        f"{r.get('cpu_s', float('nan')):.1f}",
+                        f"{r['peak_bytes'] / 1e6:.0f}",
+                        f"{r['report_wall_s']:.1f}",
+                        ", ".join(f"{k} {v:.2f}" for k, v in r["timings_s"].items() if v >= 0.005),
+                        f"{r['reached']} / {r['goals']}",
+                    ]
+                    for r in procs
+                ],
+            ),
+            "",
+        ]  # fmt: skip
 
     lines += [
         "Memory: peak resident memory of the case's process minus its idle resident memory "

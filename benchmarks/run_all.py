@@ -1,6 +1,6 @@
 """Run every benchmark and write the report ``docs/benchmarks.md``.
 
-Run ``python benchmarks/run_all.py [--quick] [--out FILE.md] [--only scaling]``
+Run ``python benchmarks/run_all.py [--quick] [--out FILE.md] [--only scaling|budget]``
 (``--only``: re-run one stage into the existing report, see :func:`rerun_only`).
 
 1. grid search: the numba A* and Dijkstra against the plain-Python reference
@@ -315,10 +315,13 @@ def rerun_only(stage: str, quick: bool, out: Path) -> int:
         print(f"run_all.py: --only needs an existing report: {out} or {js} is missing")
         return 2
     data = json.loads(js.read_text())
-    res = run_scaling(quick)
+    if stage == "budget":
+        res = run_budget(Path(tempfile.mkdtemp(prefix="snamo-bench-")), False)
+    else:
+        res = run_scaling(quick)
     res["rerun"] = {"date": time.strftime("%Y-%m-%d"), "commit": git_commit(), "quick": quick}
     data[stage] = res
-    section = R.scaling_section(res)
+    section = R.budget_section(res) if stage == "budget" else R.scaling_section(res)
     text = out.read_text(encoding="utf-8").split("\n")
     head = section[0]
     if head not in text:
@@ -355,7 +358,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     ap.add_argument(
         "--only",
-        choices=["scaling"],
+        choices=["scaling", "budget"],
         help="re-run one stage and put its section and figures into the existing report"
         " (its other sections, from their own run, are kept as they are)",
     )

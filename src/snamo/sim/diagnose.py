@@ -196,7 +196,15 @@ def diagnose(sim: Simulation, goal: Pose, rep: GoalReport) -> tuple[str, dict[st
     start = _start_world(sim)
     if start is not None:
         world0, q0 = start
-        checks["plan_at_goal_start"] = found(namo, truth_knowledge(sim, world0), q0)
+        same = q0 == q and all(
+            world0.obstacles[i].polygon is o.polygon for i, o in sim.truth.obstacles.items()
+        )
+        # Nothing moved since the goal started: the answer is the one just found.
+        checks["plan_at_goal_start"] = (
+            bool(checks["namo_rules_in_truth"])
+            if same
+            else found(namo, truth_knowledge(sim, world0), q0)
+        )
         if checks["plan_at_goal_start"]:
             return done("budget", "budget_no_plan") if rep.plans_timed_out else done("stuck")
     max_moves = int(getattr(getattr(own, "config", None), "max_moves", 1))
