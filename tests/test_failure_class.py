@@ -4,7 +4,8 @@ in the true world (issue 9; docs/report.md)."""
 from __future__ import annotations
 
 from snamo.geometry import Pose
-from snamo.sim.simulator import SimOptions, run_scenario
+from snamo.sim import run_scenario
+from snamo.sim.simulator import SimOptions
 from snamo.world.world import Obstacle, TabooZone, Wall
 from worlds import corridor_world, make_scenario, rect
 
@@ -125,7 +126,7 @@ def test_a_robot_that_closed_its_own_way_is_stuck() -> None:
     the robot could leave it): no one-move plan from here, though there was one."""
     from snamo.sim.diagnose import diagnose
     from snamo.sim.report import GoalReport
-    from snamo.sim.simulator import Simulation, _GoalState
+    from snamo.sim.simulator import GoalState, Simulation
 
     walls = [Wall("block_s", rect(5.0, 0.0, 9.0, 2.3)), Wall("block_n", rect(5.0, 3.7, 9.0, 6.0))]
     obstacles = [
@@ -138,7 +139,7 @@ def test_a_robot_that_closed_its_own_way_is_stuck() -> None:
     sim = Simulation(s, "snamo")
     rep = GoalReport(0, [goal.x, goal.y, 0.0], failure="no plan found")
     start_poly = {i: o.polygon for i, o in sim.truth.obstacles.items()}
-    sim.goal_state = _GoalState(rep, start_poly, start_pose=sim.pose)
+    sim.goal_state = GoalState(rep, start_poly, start_pose=sim.pose)
     sim.truth.obstacles["crate_1"] = sim.truth.obstacles["crate_1"].translated(3.3, -2.0)
     cls, checks = diagnose(sim, goal, rep)
     assert cls == "stuck"

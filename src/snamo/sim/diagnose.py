@@ -53,7 +53,7 @@ from snamo.world.world import World
 if TYPE_CHECKING:
     from snamo.geometry import Pose
     from snamo.sim.report import GoalReport
-    from snamo.sim.simulator import Simulation
+    from snamo.sim.robot import Robot
 
 FAILURE_CLASSES = (
     "unreachable",
@@ -88,7 +88,7 @@ MESSAGES = {
 }
 
 
-def truth_knowledge(sim: Simulation, world: World | None = None) -> Knowledge:
+def truth_knowledge(sim: Robot, world: World | None = None) -> Knowledge:
     """Full knowledge of ``world`` (default: the truth now): every obstacle identified,
     complete, and blacklisted when it cannot move (``movable: false``)."""
     w = world if world is not None else sim.truth
@@ -100,7 +100,7 @@ def truth_knowledge(sim: Simulation, world: World | None = None) -> Knowledge:
     return k
 
 
-def check_budget(sim: Simulation) -> dict[str, Any]:
+def check_budget(sim: Robot) -> dict[str, Any]:
     """The budget settings of a diagnosis check (planner overrides): never less than
     :data:`DIAGNOSIS_BUDGET_S`, or an expansion budget when the run's planner has one."""
     cfg = getattr(sim.planner, "config", None)
@@ -112,7 +112,7 @@ def check_budget(sim: Simulation) -> dict[str, Any]:
 
 
 def _planner(
-    sim: Simulation, key: str, spec: str, budget: dict[str, Any] | None = None, **overrides: Any
+    sim: Robot, key: str, spec: str, budget: dict[str, Any] | None = None, **overrides: Any
 ) -> Planner:
     """The check's planner ``spec`` with ``overrides`` and ``budget`` (default:
     :func:`check_budget`), built once per simulation."""
@@ -123,9 +123,9 @@ def _planner(
     return cache[key]
 
 
-def _start_world(sim: Simulation) -> tuple[World, Pose] | None:
+def _start_world(sim: Robot) -> tuple[World, Pose] | None:
     """The truth as it was when the current goal started, and the robot's pose then."""
-    g = sim.goal_state
+    g = getattr(sim, "goal_state", None)  # the simulator's GoalState of the current goal
     if g is None or g.start_pose is None:
         return None
     obstacles = {
@@ -136,7 +136,7 @@ def _start_world(sim: Simulation) -> tuple[World, Pose] | None:
     return World(t.bounds, t.walls, obstacles, t.taboo_zones), g.start_pose
 
 
-def diagnose(sim: Simulation, goal: Pose, rep: GoalReport) -> tuple[str, dict[str, Any]]:
+def diagnose(sim: Robot, goal: Pose, rep: GoalReport) -> tuple[str, dict[str, Any]]:
     """``(failure_class, checks)`` for an unreached goal (module doc)."""
     q = sim.pose
     checks: dict[str, Any] = {
