@@ -180,3 +180,27 @@ def test_the_report_says_what_the_plans_expanded() -> None:
     g = rep.goals[0]
     assert g.reached and g.expansions > 0
     assert g.to_dict()["expansions"] == g.expansions
+
+
+def test_building_the_grid_counts_against_the_budget_and_goes_on_next_call() -> None:
+    """The first call of a planner rasterises every entity inside its clock: a deadline
+    passing there ends the call before any search (timed out), and the next call goes
+    on from the entities done, to the plan a fresh planner makes."""
+    s = corridor_world()
+    k = knowledge_of(s)
+    ref = make_planner("snamo", s, expansion_budget=None).make_plan(
+        k, s.robot.start, s.robot.goals[0]
+    )
+    planner = make_planner("snamo", s, time_budget_s=2.5, expansion_budget=None)
+    planner.clock = TickClock(1.0)  # t0 = 1, deadline 3.5: the third entity check stops
+    first = planner.make_plan(k, s.robot.start, s.robot.goals[0])
+    assert first.timed_out and not first.found and "time budget exhausted" in first.reason
+    assert first.stats.expansions == 0 and first.stats.astar_calls == 0
+    gw = planner.gw  # type: ignore[attr-defined]
+    n_entities = len(k.walls) + len(k.obstacles)
+    assert 0 < len(gw.grid.ids()) < n_entities  # some entities rasterised, not all
+    planner.config = planner.config.with_(time_budget_s=1e6)  # type: ignore[attr-defined]
+    second = planner.make_plan(k, s.robot.start, s.robot.goals[0])
+    assert len(gw.grid.ids()) == n_entities
+    assert second.found and not second.timed_out
+    assert second.cost == ref.cost and second.reason == ref.reason
