@@ -230,3 +230,31 @@ def test_import_snamo_is_light() -> None:
         import snamo
 
         _ = snamo.nope  # type: ignore[attr-defined]
+
+
+def test_the_report_times_the_whole_run_each_part_named(tmp_path: Path) -> None:
+    """report.json's timings_s name every part of the process and add up to wall_time_s
+    (docs/report.md); a run from Python names its own parts the same way."""
+    import json
+
+    from snamo import load_scenario
+    from snamo.sim import run_scenario
+
+    r = runner.invoke(app, ["run", "-q", "-o", str(tmp_path / "o")])
+    assert r.exit_code == 0, r.output
+    rep = json.loads((tmp_path / "o" / "report.json").read_text())
+    parts = rep["timings_s"]
+    named = ("start_up", "load", "warm_up", "sensors", "planning", "sensing", "safety",
+             "validity", "diagnosis", "outputs", "other")  # fmt: skip
+    assert tuple(parts) == named and all(v >= 0.0 for v in parts.values())
+    assert abs(sum(parts.values()) - rep["wall_time_s"]) < 1e-6
+    assert parts["planning"] > 0.0 and parts["load"] > 0.0
+    assert parts["start_up"] == 0.0  # in-process (CliRunner): no start-up of its own
+    r = _snamo("run", "-q", "-o", str(tmp_path / "p"))
+    assert r.returncode == 0, r.stderr
+    rep = json.loads((tmp_path / "p" / "report.json").read_text())
+    assert rep["timings_s"]["start_up"] > 0.0  # the snamo program: interpreter and imports
+    assert abs(sum(rep["timings_s"].values()) - rep["wall_time_s"]) < 1e-6
+    py = run_scenario(load_scenario(), "snamo").report
+    assert set(py.timings) == set(named) - {"start_up", "load", "outputs"}
+    assert abs(sum(py.timings.values()) - py.wall_time_s) < 1e-6

@@ -47,6 +47,7 @@ def _root(
 
 
 def main() -> None:
+    run_cmd.as_program[0] = True  # a process of its own: its start-up is the run's
     app()
 
 

@@ -142,9 +142,15 @@ def simulate_multi(
 cli_warm_up_s = [0.0]
 
 
+#: Set by the ``snamo`` program (not when the commands run inside another program).
+as_program = [False]
+
+
 def process_age_s() -> float:
-    """Seconds since this process started (interpreter and imports), from /proc; 0 when
-    it cannot be read."""
+    """Seconds since this process started (interpreter and imports), from /proc, when it
+    is the ``snamo`` program; 0 inside another program or when /proc cannot be read."""
+    if not as_program[0]:
+        return 0.0
     try:
         start = float(Path("/proc/self/stat").read_text().rsplit(")", 1)[1].split()[19])
         uptime = float(Path("/proc/uptime").read_text().split()[0])
