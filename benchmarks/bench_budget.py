@@ -211,13 +211,14 @@ def plan_calls(case: dict[str, Any], s: Any, k: Any, out: dict[str, Any]) -> Non
         p = make_planner("snamo", s, time_budget_s=budget, expansion_budget=None)
         q = s.robot.start
         for goal in s.robot.goals:
-            t = time.perf_counter()
+            t, c = time.perf_counter(), time.process_time()
             plan = p.make_plan(k, q, goal)
-            dt = time.perf_counter() - t
+            dt, cpu = time.perf_counter() - t, time.process_time() - c
             out["plans"].append(
                 {
                     "budget_s": budget,
                     "call_s": dt,
+                    "cpu_s": cpu,
                     "planning_time_s": plan.stats.planning_time_s,
                     "timed_out": bool(plan.timed_out),
                     "found": plan.found,
@@ -301,6 +302,7 @@ def summarise(r: dict[str, Any]) -> list[dict[str, Any]]:
     for budget in sorted({p["budget_s"] for p in r["plans"]}):
         ps = [p for p in r["plans"] if p["budget_s"] == budget]
         longest = max(p["call_s"] for p in ps)
+        longest_cpu = max(p.get("cpu_s", float("nan")) for p in ps)
         over = [p for p in ps if p["call_s"] > budget]
         rows.append(
             {
@@ -312,6 +314,8 @@ def summarise(r: dict[str, Any]) -> list[dict[str, Any]]:
                 "margin_s": longest - budget,
                 "target_margin_s": target_margin(budget),
                 "meets_target": longest <= budget + target_margin(budget),
+                "longest_cpu_s": longest_cpu,
+                "meets_target_cpu": longest_cpu <= budget + target_margin(budget),
                 "over": len(over),
                 "over_flagged": sum(p["timed_out"] for p in over),
                 "timed_out": sum(p["timed_out"] for p in ps),
@@ -339,7 +343,8 @@ def main(argv: list[str] | None = None) -> int:
     budget_rows = [row for r in results for row in summarise(r)]
 
     tab = Table(title="time budget: longest plan call (snamo, every obstacle known)")
-    cols = ("world", "cells", "budget", "calls", "longest", "margin", "target", "over / flagged")
+    cols = ("world", "cells", "budget", "calls", "longest", "margin", "target", "longest CPU",
+            "over / flagged")  # fmt: skip
     for col in cols:
         tab.add_column(col, justify="left" if col == "world" else "right")
     for row in budget_rows:
@@ -352,6 +357,7 @@ def main(argv: list[str] | None = None) -> int:
             f"{row['margin_s'] * 1e3:+.0f} ms",
             f"{'ok' if row['meets_target'] else 'MISSED'} "
             f"(<= {row['target_margin_s'] * 1e3:.0f} ms)",
+            f"{row['longest_cpu_s']:.3f} s",
             f"{row['over']} / {row['over_flagged']}",
         )
     console.print(tab)

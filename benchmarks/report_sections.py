@@ -460,6 +460,7 @@ def budget_section(bu: dict[str, Any]) -> list[str]:
             f"{r['longest_s']:.3f}",
             f"{r['margin_s'] * 1e3:+.0f}",
             f"{'met' if r['meets_target'] else 'MISSED'} (<= {r['target_margin_s'] * 1e3:.0f})",
+            f"{r['longest_cpu_s']:.3f}" if "longest_cpu_s" in r else "-",
             f"{r['over']} / {r['over_flagged']}",
         ]
         for r in bu["budget"]
@@ -472,11 +473,14 @@ def budget_section(bu: dict[str, Any]) -> list[str]:
         "from the start to each goal, every obstacle known (the hardest case), each budget "
         "with a fresh planner, so that its first call builds the grid inside the call (and "
         "its clock). Target: the longest call within budget + max(50 ms, 5 %). Over / "
-        "flagged: calls longer than the budget, and how many of them say `timed_out`.",
+        "flagged: calls longer than the budget, and how many of them say `timed_out`. "
+        "Longest CPU: the process CPU time of the longest call (what the call itself "
+        "spent: on a machine shared with other work, the wall time also counts the time "
+        "the process waited for a core).",
         "",
         md_table(
             ["world", "cells", "budget s", "calls", "longest s", "margin ms", "target ms",
-             "over / flagged"],
+             "longest CPU s", "over / flagged"],
             rows,
         ),
         "",

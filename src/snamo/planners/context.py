@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from functools import cached_property
 
 import numpy as np
 import shapely
@@ -109,9 +110,14 @@ class ExactIndex:
         )
         self.n_walls = len(knowledge.walls)
         self.index_of = {k: i for i, k in enumerate(self.keys)}
-        self.tree = PieceTree(self.geoms)
         xmin, ymin, xmax, ymax = knowledge.bounds
         self.bounds = (xmin, ymin, xmax, ymax)
+
+    @cached_property
+    def tree(self) -> PieceTree:
+        """The index over the polygons' pieces, built on first use (a call out of time
+        before it plans never builds it)."""
+        return PieceTree(self.geoms)
 
     def obstacle_index(self, obstacle_id: str) -> int:
         return self.index_of[OBST + obstacle_id]
