@@ -575,6 +575,9 @@ class WuLevihnPlanner:
         def one(st: PushStep) -> int:
             """Step ``st`` as the paper's loop body: ``stop`` the simulation or go on."""
             nonlocal best
+            if gw.search.timed_out:  # a search ran out of budget: no more searches
+                call.timed_out = True
+                return stop
             dist = st.dist
             sx, sy = q_m.x + ux * dist, q_m.y + uy * dist
             # C_est (Algorithm 1, l.9): non-decreasing in k as push_cost >= 1. The
