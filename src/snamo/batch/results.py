@@ -97,7 +97,7 @@ COLUMNS: tuple[tuple[str, type], ...] = (
     ("goal_yaw_deg", float),
     ("reached", bool),
     ("failure", str),
-    ("failure_class", str),  # unreachable, needs_more_moves, social, knowledge, budget
+    ("failure_class", str),  # unreachable, needs_more_moves, stuck, social, knowledge, budget
     ("diagnosis", str),  # the checks behind failure_class, as JSON
     ("transit_length", float),
     ("push_length", float),
@@ -119,6 +119,7 @@ COLUMNS: tuple[tuple[str, type], ...] = (
     ("planning_time_s", float),
     ("first_plan_time_s", float),
     ("plans_timed_out", int),
+    ("expansions", int),  # grid cells the goal's plans expanded (what expansion_budget bounds)
     ("steps", int),
     ("sim_time_s", float),
     ("wait_steps", int),  # several robots: steps waited for others (0 for one robot)
@@ -235,6 +236,7 @@ def _goal_values(g: GoalReport, push_cost: float | None) -> Row:
         "planning_time_s": g.planning_time_s,
         "first_plan_time_s": g.first_plan_time_s,
         "plans_timed_out": g.plans_timed_out,
+        "expansions": g.expansions,
         "steps": g.steps,
         "sim_time_s": g.sim_time_s,
         "wait_steps": g.wait_steps,

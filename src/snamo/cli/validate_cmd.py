@@ -43,7 +43,11 @@ def _planner(s: Scenario, p: PlannerSettings) -> str:
     text = f"{p.algorithm}, push_step {_g(step)} m" + (
         " (resolution)" if p.push_step is None else ""
     )
-    text += f", push_cost {_g(p.push_cost)}, time budget {_g(p.time_budget_s)} s"
+    text += f", push_cost {_g(p.push_cost)}"
+    if p.expansion_budget is not None:
+        text += f", expansion budget {p.expansion_budget:,} (not seconds)"
+    else:
+        text += f", time budget {_g(p.time_budget_s)} s"
     if p.max_moves != 1:
         text += f", max_moves {p.max_moves}"
     return text
