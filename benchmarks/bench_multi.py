@@ -148,7 +148,7 @@ def fleets(quick: bool) -> dict[str, Any]:
 
 def authors_files(quick: bool, folder: Path = AUTHORS_DIR) -> dict[str, Any]:
     """Every ``*.svg`` of ``folder`` loaded and run (seed 0): its figures, or its error."""
-    from snamo.scenario.load import load_scenario
+    from snamo.importers import load_scenario
     from snamo.sim import run_scenario
 
     opts = SimOptions(max_steps_per_goal=MAX_STEPS_QUICK if quick else MAX_STEPS, diagnose=False)

@@ -28,8 +28,8 @@ from typing import Any
 from rich.console import Console
 from rich.table import Table
 
+from snamo.importers import load_scenario
 from snamo.planners import make_planner
-from snamo.scenario.load import load_scenario
 from snamo.scenario.model import Scenario
 from snamo.world.knowledge import Knowledge
 from snamo.worldgen import generate_world

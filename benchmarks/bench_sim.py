@@ -21,7 +21,7 @@ from typing import Any
 from rich.console import Console
 from rich.table import Table
 
-from snamo.scenario.load import load_scenario
+from snamo.importers import load_scenario
 from snamo.scenario.model import Scenario
 from snamo.sim.simulator import SimOptions, Simulation
 from snamo.worldgen import generate_world

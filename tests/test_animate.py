@@ -24,12 +24,12 @@ from typer.testing import CliRunner
 
 from snamo.cli.main import app
 from snamo.geometry import Pose
+from snamo.importers import load_scenario
 from snamo.outputs import animate
 from snamo.outputs.compare_png import compare_figure, metrics_line, render_compare_png
 from snamo.outputs.render import figure_size_in, figure_to_rgb
 from snamo.outputs.replay import Replay
 from snamo.outputs.style import PALETTE, LineStyle, Palette, PlanStyles, darken, hex_to_rgb
-from snamo.scenario.load import load_scenario
 from snamo.scenario.model import Scenario, SensorSpec
 from snamo.scenario.write import save_scenario
 from snamo.sim.simulator import RunResult, run_scenario

@@ -24,7 +24,7 @@ from snamo.batch.summary import summarize, summary_table
 from snamo.cli import report_view
 from snamo.cli.main import app
 from snamo.cli.report_view import compare_lines, report_lines
-from snamo.scenario.load import load_scenario
+from snamo.importers import load_scenario
 from snamo.scenario.model import Scenario
 from snamo.sim.report import GoalReport, MultiRunReport, RunReport
 from snamo.worldgen import GenerationError, build_world, generate_files

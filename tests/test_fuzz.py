@@ -30,9 +30,8 @@ import snamo.importers.svg as svg
 from snamo.cli.validate_cmd import summary_rows
 from snamo.errors import ScenarioError
 from snamo.grid.frame import MAX_CELLS, GridFrame
-from snamo.importers import import_file
+from snamo.importers import import_file, load_scenario
 from snamo.scenario.limits import MAX_SVG_POINTS, MAX_YAML_NODES
-from snamo.scenario.load import load_scenario
 from snamo.scenario.yamlpos import SnamoYamlLoader
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -11,8 +11,9 @@ from pathlib import Path
 import pytest
 
 from snamo.errors import ScenarioError
+from snamo.importers import load_scenario
 from snamo.scenario import limits
-from snamo.scenario.load import load_scenario, scenario_from_dict
+from snamo.scenario.load import scenario_from_dict
 from snamo.scenario.write import scenario_to_dict
 
 ROOT = Path(__file__).resolve().parents[1]

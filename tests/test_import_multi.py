@@ -14,9 +14,8 @@ from typer.testing import CliRunner
 
 from snamo.cli import convert_cmd
 from snamo.errors import ScenarioError
-from snamo.importers import import_file, load_any
+from snamo.importers import import_file, load_any, load_scenario
 from snamo.importers.namosim_svg import convert
-from snamo.scenario.load import load_scenario
 from snamo.scenario.write import save_scenario, scenario_to_dict
 
 DATA = Path(__file__).resolve().parent / "data" / "namosim"

@@ -19,7 +19,7 @@ from typer.testing import CliRunner
 
 from snamo.cli import convert_cmd
 from snamo.errors import ScenarioError
-from snamo.importers import import_file, load_any
+from snamo.importers import import_file, load_any, load_scenario
 from snamo.importers.svg import (
     FLATTEN_TOL_M,
     SvgError,
@@ -28,7 +28,6 @@ from snamo.importers.svg import (
     parse_path,
     parse_transform,
 )
-from snamo.scenario.load import load_scenario
 from snamo.scenario.write import save_scenario, scenario_to_dict
 
 DATA = Path(__file__).resolve().parent / "data"

@@ -13,7 +13,7 @@ from typing import Any
 import pytest
 
 from multi_worlds import ALCOVE, DOOR_Y, corridor_swap, shared_box, stolen_box, three_cycle
-from snamo.scenario.load import load_scenario
+from snamo.importers import load_scenario
 from snamo.scenario.model import CoordinationSettings, Scenario
 from snamo.sim import run_scenario
 from snamo.sim.multi import CONFLICT_KINDS, CoordEvent, MultiRunResult

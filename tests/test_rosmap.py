@@ -10,8 +10,9 @@ import shapely
 from PIL import Image
 
 from snamo.errors import ScenarioError
-from snamo.importers.rosmap import map_walls, read_map, rectangles
-from snamo.scenario.load import load_scenario, scenario_from_dict
+from snamo.importers import load_scenario
+from snamo.scenario.load import scenario_from_dict
+from snamo.scenario.rosmap import map_walls, read_map, rectangles
 from snamo.scenario.write import save_scenario, scenario_to_dict
 
 RES = 0.05
@@ -164,7 +165,7 @@ def test_robot_in_a_map_wall_is_reported(tmp_path: Path) -> None:
     [
         ("origin", "origin", "rotated maps are not supported"),
         ("resolution: 0.05", "resolution", "positive number"),
-        ("image: room.pgm", "image", "image file not found"),
+        ("image: room.pgm", "image", "no such image file"),
         ("negate: 0", "negate", "negate must be 0 or 1"),
         ("mode", "mode", "unknown mode 'fancy'"),
         ("free_thresh: 0.196", "free_thresh", "must not exceed"),
@@ -202,7 +203,7 @@ def test_missing_map_file(tmp_path: Path) -> None:
     f.write_text(SCENARIO.format(extra=""))
     with pytest.raises(ScenarioError) as info:
         load_scenario(f)
-    assert "map file not found" in str(info.value) and "maps/room.yaml" in str(info.value)
+    assert "no such map file" in str(info.value) and "maps/room.yaml" in str(info.value)
 
 
 def test_colour_raw_and_scale_images(tmp_path: Path) -> None:
@@ -233,7 +234,7 @@ def test_colour_raw_and_scale_images(tmp_path: Path) -> None:
 def test_maps_beyond_the_pixel_and_wall_budgets_are_refused(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import snamo.importers.rosmap as rosmap
+    import snamo.scenario.rosmap as rosmap
 
     f = write_map(tmp_path, room())
     monkeypatch.setattr(rosmap, "MAX_CELLS", 40 * 30 - 1)  # one pixel too many

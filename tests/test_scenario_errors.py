@@ -10,7 +10,8 @@ import pytest
 
 from snamo.errors import Problem, ScenarioError
 from snamo.grid.frame import MAX_CELLS, GridFrame
-from snamo.scenario.load import load_scenario, scenario_from_dict
+from snamo.importers import load_scenario
+from snamo.scenario.load import scenario_from_dict
 
 # A valid file; tests replace numbered lines (1-based) to break it.
 BASE = """\

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -12,13 +13,9 @@ from shapely.geometry import Point, Polygon
 
 from snamo.errors import ScenarioError
 from snamo.geometry import Pose
-from snamo.scenario import load as load_mod
-from snamo.scenario.load import (
-    default_scenario_path,
-    load_scenario,
-    register_importer,
-    scenario_from_dict,
-)
+import snamo.importers as importers_mod
+from snamo.importers import load_scenario, register_importer
+from snamo.scenario.load import default_scenario_path, scenario_from_dict
 from snamo.scenario.model import PlannerSettings, Scenario
 from snamo.scenario.write import save_scenario, scenario_to_dict, scenario_to_yaml
 
@@ -284,18 +281,26 @@ def test_missing_file_names_it(tmp_path: Path) -> None:
 @pytest.fixture
 def no_importers(monkeypatch: pytest.MonkeyPatch) -> list:
     registry: list = []
-    monkeypatch.setattr(load_mod, "IMPORTERS", registry)
-    monkeypatch.setattr(load_mod, "_importers_loaded", True)
+    monkeypatch.setattr(importers_mod, "IMPORTERS", registry)
     return registry
 
 
-def test_2019_file_without_importer_is_a_clear_error(tmp_path: Path, no_importers: list) -> None:
-    f = tmp_path / "old.yaml"
-    f.write_text("robot: {radius: 0.5}\nobjects:\n  - {name: w, type: wall, polygon: []}\n")
-    with pytest.raises(ScenarioError) as ei:
-        load_scenario(f)
-    msg = str(ei.value)
-    assert "old.yaml" in msg and "2019" in msg and "no importer" in msg
+def test_the_scenario_package_does_not_import_the_importers() -> None:
+    # scenario/ is below importers/: loading snamo/1 files never imports snamo.importers
+    import subprocess
+    import sys
+
+    code = (
+        "import sys; from snamo.scenario.load import load_snamo_file; load_snamo_file(); "
+        "bad = sorted(m for m in sys.modules if m.startswith('snamo.importers')); print(bad)"
+    )
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0 and r.stdout.strip() == "[]", r.stdout + r.stderr
+    src = ROOT / "src" / "snamo" / "scenario"
+    for f in src.glob("*.py"):
+        text = f.read_text()
+        assert not re.search(r"^\s*(from|import) snamo\.importers", text, re.M), f
+        assert "import_module" not in text, f
 
 
 def test_importer_hook_is_consulted(tmp_path: Path, no_importers: list) -> None:
@@ -322,9 +327,9 @@ def test_importer_hook_is_consulted(tmp_path: Path, no_importers: list) -> None:
         load_scenario(f)
     assert "world.fake" in str(ei.value) and "resolution" in str(ei.value)
     # Files no importer claims and that are not YAML are refused clearly.
-    g = tmp_path / "world.svg"
-    g.write_text("<svg/>")
-    with pytest.raises(ScenarioError, match=r"unsupported scenario file type '\.svg'"):
+    g = tmp_path / "world.txt"
+    g.write_text("<nothing/>")
+    with pytest.raises(ScenarioError, match=r"unsupported scenario file type '\.txt'"):
         load_scenario(g)
 
 

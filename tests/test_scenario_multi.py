@@ -16,8 +16,9 @@ from typer.testing import CliRunner
 from snamo.cli.main import app
 from snamo.errors import Problem, ScenarioError
 from snamo.geometry import Pose
+from snamo.importers import load_scenario
 from snamo.scenario.limits import MAX_ROBOTS
-from snamo.scenario.load import load_scenario, scenario_from_dict
+from snamo.scenario.load import scenario_from_dict
 from snamo.scenario.model import CoordinationSettings, PlannerSettings, Scenario
 from snamo.scenario.write import save_scenario, scenario_to_dict, scenario_to_yaml
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from snamo.geometry import Pose
-from snamo.scenario.load import load_scenario
+from snamo.importers import load_scenario
 from snamo.scenario.model import SensorSpec
 from snamo.sim.report import GOAL_KEYS
 from snamo.sim.simulator import run_scenario

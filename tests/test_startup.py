@@ -9,7 +9,7 @@ import sys
 import pytest
 
 from snamo.grid.warmup import GROUPS, groups_for, warm_up
-from snamo.scenario.load import load_scenario
+from snamo.importers import load_scenario
 
 PROBE = """\
 from snamo.grid import kernels

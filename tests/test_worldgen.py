@@ -21,7 +21,7 @@ from typer.testing import CliRunner
 
 from snamo.cli import generate_cmd
 from snamo.geometry import Pose
-from snamo.scenario.load import load_scenario
+from snamo.importers import load_scenario
 from snamo.scenario.model import Scenario
 from snamo.scenario.write import save_scenario, scenario_to_yaml
 from snamo.worldgen import (

@@ -10,7 +10,7 @@ from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from snamo.errors import ScenarioError
-from snamo.scenario.load import load_scenario
+from snamo.importers import load_scenario
 from snamo.scenario.yamlpos import load_yaml
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "two_rooms.yaml"

@@ -19,7 +19,7 @@ from snamo._lazy import lazy_exports
 if TYPE_CHECKING:  # for type checkers and IDEs; at run time the names load lazily
     from snamo.errors import ScenarioError
     from snamo.geometry import Pose
-    from snamo.scenario.load import load_scenario
+    from snamo.importers import load_scenario
     from snamo.scenario.model import PlannerSettings, RobotSpec, Scenario, SensorSpec
     from snamo.world.world import Obstacle, TabooZone, Wall, World
 
@@ -36,7 +36,7 @@ _EXPORTS = {
     "TabooZone": "snamo.world.world",
     "Wall": "snamo.world.world",
     "World": "snamo.world.world",
-    "load_scenario": "snamo.scenario.load",
+    "load_scenario": "snamo.importers",
 }
 
 __getattr__, _ = lazy_exports("snamo", _EXPORTS)

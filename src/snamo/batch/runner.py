@@ -467,8 +467,8 @@ class _Batch:
         """World facts and planner settings, loading the scenario here (never planning)."""
         from dataclasses import asdict
 
+        from snamo.importers import load_scenario
         from snamo.planners.config import config_for
-        from snamo.scenario.load import load_scenario
 
         if job.scenario_sha256 not in self._scenarios:
             s = None

@@ -210,7 +210,7 @@ _WARM = False
 
 def _load(job: Job, data: bytes) -> Scenario:
     """The job's scenario, from its path if the file there is unchanged, else from bytes."""
-    from snamo.scenario.load import load_scenario
+    from snamo.importers import load_scenario
 
     hit = _CACHE.get(job.scenario_sha256)
     if hit is not None:

@@ -316,7 +316,7 @@ def check_layers(names: list[str] | None) -> tuple[str, ...]:
 
 def load_or_default(path: Path | None) -> Scenario:
     """Load a scenario file (any supported format), or the embedded default when None."""
-    from snamo.scenario.load import load_scenario
+    from snamo.importers import load_scenario
 
     return load_scenario(path)
 

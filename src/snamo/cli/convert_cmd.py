@@ -50,8 +50,7 @@ def convert(
 ) -> None:
     """Convert a scenario to a snamo/1 file that loads to the same scenario."""
     from snamo.cli.validate_cmd import summary_table
-    from snamo.importers import import_file
-    from snamo.scenario.load import load_scenario
+    from snamo.importers import import_file, load_scenario
     from snamo.scenario.write import save_scenario, scenario_to_dict
 
     if output.suffix.lower() not in (".yaml", ".yml"):

@@ -17,6 +17,7 @@ polygon checks).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,7 +25,7 @@ from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
 
 from snamo.grid.frame import GridFrame
-from snamo.grid.kernels import inflated_polygon_mask
+from snamo.grid.guards import polygon_mask
 
 
 def grid_inflation(radius: float, resolution: float) -> float:
@@ -50,6 +51,8 @@ class OccupancyGrid:
     """Counts of inflated entity masks over a :class:`GridFrame`."""
 
     def __init__(self, frame: GridFrame, inflation: float) -> None:
+        if not (math.isfinite(inflation) and inflation >= 0.0):
+            raise ValueError(f"the inflation radius must be finite and >= 0, got {inflation!r}")
         self.frame = frame
         self.inflation = float(inflation)
         self.occ = np.zeros(frame.shape, dtype=np.int16)
@@ -65,7 +68,7 @@ class OccupancyGrid:
             float(vertices[:, 0].max()) + r,
             float(vertices[:, 1].max()) + r,
         )
-        mask = inflated_polygon_mask(
+        mask = polygon_mask(
             vertices, f.xmin, f.ymin, f.resolution, ix0, iy0, ix1 - ix0, iy1 - iy0, r
         )
         return EntityMask(ix0, iy0, mask)

@@ -1,37 +1,63 @@
-"""Importers for the community's scenario formats, plus one entry point for all formats.
+"""Importers for the community's scenario formats, and the one loader for every format.
 
 * namosim's Inkscape SVG scenarios (:mod:`.namosim_svg`);
 * the paper's 2019 simulator worlds (:mod:`.snamo2019`), goals from the caller or a
   sidecar ``<stem>.goals.yaml``;
-* ROS ``map_server`` maps, referenced from a ``snamo/1`` file as ``world.map``
-  (:mod:`.rosmap`, used by :mod:`snamo.scenario.load`).
+* (ROS ``map_server`` maps are part of ``snamo/1`` itself, ``world.map``:
+  :mod:`snamo.scenario.rosmap`.)
 
-Importing this package registers the first two with
-:func:`snamo.scenario.load.register_importer`, so that ``load_scenario(path)`` reads
-them (:mod:`snamo.scenario.load` imports it on first need). Each importer builds a
-``snamo/1`` dict validated by :func:`~snamo.scenario.load.scenario_from_dict`; its
-problems are reported in the imported file's terms (``objects[9].polygon``,
-``path#box_1``), with lines.
+This package sits above :mod:`snamo.scenario` (which knows only ``snamo/1``): each
+importer builds a ``snamo/1`` dict validated by
+:func:`~snamo.scenario.load.scenario_from_dict`, its problems reported in the imported
+file's terms (``objects[9].polygon``, ``path#box_1``), with lines.
 
-:func:`load_any` / :func:`import_file` add what ``load_scenario`` cannot take:
-replacement goals and the explicit start repair.
+:func:`load_scenario` (``snamo.load_scenario``) reads any supported file: it looks at
+the file once (:func:`detect_format`) and hands it to the reader of its format.
+:func:`import_file` / :func:`load_any` add replacement goals, the explicit start repair
+and convexification. More formats plug in with :func:`register_importer`.
 """
 
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from snamo.errors import ScenarioError
+from snamo.errors import Problem, ScenarioError
 from snamo.importers._common import Converted, GoalsArg, PathMap, replace_goals
 from snamo.importers._common import repair_start as _repair
 from snamo.scenario.limits import read_text_limited
-from snamo.scenario.load import register_importer
+from snamo.scenario.load import load_snamo_file, scenario_from_dict
 from snamo.scenario.model import Scenario
+from snamo.scenario.rosmap import expand_map
+from snamo.scenario.yamlpos import load_yaml
 
-__all__ = ["ImportResult", "detect_format", "import_file", "load_any"]
+__all__ = [
+    "IMPORTERS",
+    "ImportResult",
+    "detect_format",
+    "import_file",
+    "load_any",
+    "load_scenario",
+    "register_importer",
+]
+
+Detector = Callable[[Path, str], bool]
+Converter = Callable[[Path], dict[str, Any]]
+
+#: Importers of further formats ``(detector(path, text) -> bool, converter(path) -> snamo/1
+#: dict)``, consulted in order after the built-in formats.
+IMPORTERS: list[tuple[Detector, Converter]] = []
+
+_YAML_SUFFIXES = (".yaml", ".yml")
+
+
+def register_importer(detector: Detector, converter: Converter) -> None:
+    """Add an importer (idempotent: the same pair is registered once)."""
+    if (detector, converter) not in IMPORTERS:
+        IMPORTERS.append((detector, converter))
 
 
 @dataclass
@@ -44,7 +70,8 @@ class ImportResult:
 
 
 def detect_format(path: Path, text: str | None = None) -> str:
-    """``"namosim-svg"``, ``"snamo-sim-2019"``, ``"snamo/1"`` or ``"other"``."""
+    """``"namosim-svg"``, ``"snamo-sim-2019"``, ``"snamo/1"`` or ``"other"`` (maybe a
+    format of :data:`IMPORTERS`)."""
     from snamo.importers.namosim_svg import looks_like_svg
     from snamo.importers.snamo2019 import looks_like_2019
 
@@ -54,17 +81,44 @@ def detect_format(path: Path, text: str | None = None) -> str:
             text = read_text_limited(p)
         except ScenarioError:
             return "other"  # load_scenario then says why
+    is_yaml = p.suffix.lower() in _YAML_SUFFIXES
+    if is_yaml and re.search(r"^format\s*:", text, re.M):
+        return "snamo/1"
     if looks_like_svg(p, text):
         return "namosim-svg"
     if looks_like_2019(p, text):
         return "snamo-sim-2019"
-    if p.suffix.lower() in (".yaml", ".yml") and re.search(r"^format\s*:", text, re.M):
-        return "snamo/1"
     return "other"
 
 
+def load_scenario(path: str | Path | None = None) -> Scenario:
+    """Load and validate a scenario file of any supported format; None loads the
+    embedded default (the paper's two-room experiment). Raises :class:`ScenarioError`.
+
+    ``snamo/1`` YAML is read by :mod:`snamo.scenario.load`; namosim SVG, the 2019
+    simulator's YAML and registered formats are converted to ``snamo/1`` first.
+    """
+    if path is None:
+        return load_snamo_file(None)
+    return _import(Path(path).expanduser(), None, False, False, direct=True).scenario
+
+
+def _unsupported(p: Path) -> ScenarioError:
+    return ScenarioError(
+        str(p),
+        [
+            Problem(
+                "",
+                f"unsupported scenario file type {p.suffix or '(no suffix)'!r}: expected a "
+                f"'snamo/1' YAML file (.yaml or .yml), a namosim SVG (.svg) or a 2019 "
+                "S-NAMO simulator YAML file",
+            )
+        ],
+    )
+
+
 def _convert(
-    p: Path, fmt: str, goals: GoalsArg | None, convexify: bool, repair: bool
+    p: Path, text: str, fmt: str, goals: GoalsArg | None, convexify: bool, repair: bool
 ) -> tuple[Converted, Any]:
     """(converted dict, line map or None) for a file of a known format."""
     if fmt == "namosim-svg":
@@ -75,11 +129,8 @@ def _convert(
         from snamo.importers import snamo2019
 
         return snamo2019.convert(p, goals=goals), None
-    from snamo.scenario.load import expand_map
-    from snamo.scenario.yamlpos import load_yaml
-
     source = str(p)
-    data, lines, problems = load_yaml(read_text_limited(p), source)
+    data, lines, problems = load_yaml(text, source)
     if problems:
         raise ScenarioError(source, problems)
     if repair and isinstance(data, dict):  # the start repair must see the map's walls
@@ -103,19 +154,33 @@ def import_file(
     ``warnings`` and appended to the description). ``convexify`` replaces concave
     movable obstacles of an SVG by their convex hulls. Raises :class:`ScenarioError`.
     """
-    from snamo.scenario.load import load_scenario, scenario_from_dict
+    return _import(Path(path).expanduser(), goals, repair_start, convexify, direct=False)
 
-    p = Path(path).expanduser()
-    fmt = detect_format(p) if p.is_file() else "other"
-    if fmt == "other":  # not ours: load_scenario gives the right message
-        s = load_scenario(p)
-        if goals is None and not repair_start:
-            return ImportResult(s, [], fmt)
-        from snamo.scenario.write import scenario_to_dict
 
-        conv, lines = Converted(scenario_to_dict(s), str(p), PathMap(), [], p.parent), None
-    else:
-        conv, lines = _convert(p, fmt, goals, convexify, repair_start)
+def _import(
+    p: Path, goals: GoalsArg | None, repair_start: bool, convexify: bool, direct: bool
+) -> ImportResult:
+    """:func:`import_file`; ``direct``: a ``snamo/1`` file goes straight to
+    :func:`load_snamo_file` (every problem at once, no importer hints)."""
+    text = read_text_limited(p)  # refuses a missing, special (FIFO, device) or huge file
+    fmt = detect_format(p, text)
+    conv: Converted | None = None
+    if fmt == "other":
+        convert = next((conv for detect, conv in IMPORTERS if detect(p, text)), None)
+        if convert is not None:
+            fmt, conv, lines = (
+                "registered",
+                Converted(convert(p), str(p), PathMap(), [], p.parent),
+                None,
+            )
+        elif p.suffix.lower() not in _YAML_SUFFIXES:
+            raise _unsupported(p)
+        else:
+            fmt = "snamo/1"  # a YAML file of no other format: its problems as snamo/1
+    if fmt == "snamo/1" and direct:
+        return ImportResult(load_snamo_file(p, text), [], fmt)
+    if conv is None:
+        conv, lines = _convert(p, text, fmt, goals, convexify, repair_start)
     if goals is not None and fmt != "snamo-sim-2019":
         if not isinstance(conv.data, dict):
             raise ScenarioError(conv.source, [])  # pragma: no cover - reported below
@@ -143,42 +208,3 @@ def load_any(
 ) -> Scenario:
     """:func:`import_file` without the warnings: just the scenario."""
     return import_file(path, goals, repair_start, convexify).scenario
-
-
-# --------------------------------------------------------------------------- registration
-
-
-def _detect_svg(path: Path, text: str) -> bool:
-    from snamo.importers.namosim_svg import looks_like_svg
-
-    return looks_like_svg(path, text)
-
-
-def _detect_2019(path: Path, text: str) -> bool:
-    from snamo.importers.snamo2019 import looks_like_2019
-
-    return looks_like_2019(path, text)
-
-
-def _validated_dict(path: Path, fmt: str) -> dict[str, Any]:
-    """Convert and validate (so that problems come in the file's terms); the dict."""
-    from snamo.scenario.load import scenario_from_dict
-
-    conv, _ = _convert(path, fmt, None, False, False)
-    try:
-        scenario_from_dict(conv.data, source=conv.source, base_dir=conv.base_dir)
-    except ScenarioError as e:
-        raise conv.paths.error(e, conv.source) from None
-    return conv.data
-
-
-def _convert_svg(path: Path) -> dict[str, Any]:
-    return _validated_dict(path, "namosim-svg")
-
-
-def _convert_2019(path: Path) -> dict[str, Any]:
-    return _validated_dict(path, "snamo-sim-2019")
-
-
-register_importer(_detect_svg, _convert_svg)
-register_importer(_detect_2019, _convert_2019)

@@ -23,7 +23,13 @@ import numpy as np
 import svgelements as se
 
 from snamo.errors import Problem, ScenarioError
-from snamo.scenario.limits import MAX_COORD, MAX_SVG_DEPTH, MAX_SVG_ELEMENTS, MAX_SVG_POINTS
+from snamo.scenario.limits import (
+    MAX_COORD,
+    MAX_ID_CHARS,
+    MAX_SVG_DEPTH,
+    MAX_SVG_ELEMENTS,
+    MAX_SVG_POINTS,
+)
 
 Pt = tuple[float, float]
 #: Affine map ``(a, b, c, d, e, f)``: ``x' = a x + c y + e``, ``y' = b x + d y + f`` (SVG order).
@@ -70,6 +76,10 @@ class Element:
         return f"{self.tag}#{ident}" if ident else f"<{self.tag}> (line {self.line})"
 
 
+class _BadId(Exception):
+    """An id attribute beyond :data:`MAX_ID_CHARS`."""
+
+
 class _TooBig(Exception):
     pass
 
@@ -77,6 +87,10 @@ class _TooBig(Exception):
 def _split_name(name: str) -> tuple[str, str]:
     uri, sep, local = name.rpartition(" ")
     return (uri, local) if sep else ("", name)
+
+
+#: Attributes that become ids of walls, obstacles, robots or goals (length-limited).
+_ID_ATTRS = frozenset({"id", "agent_id", "robot_id", "goal_id"})
 
 
 def parse_xml(data: bytes, source: str) -> Element:
@@ -99,6 +113,11 @@ def parse_xml(data: bytes, source: str) -> Element:
         out = {}
         for k, v in attrs.items():
             uri, local = _split_name(k)
+            if local in _ID_ATTRS and len(v) > MAX_ID_CHARS:
+                raise _BadId(
+                    f"the {local} of a <{tag}> has {len(v):,} characters, more than the limit "
+                    f"of {MAX_ID_CHARS} ({v[:20]!r}...)"
+                )
             out[f"{{{uri}}}{local}" if uri else local] = v
         el = Element(tag, out, parser.CurrentLineNumber, stack[-1] if stack else None)
         (stack[-1].children if stack else root).append(el)
@@ -111,6 +130,8 @@ def parse_xml(data: bytes, source: str) -> Element:
     except _TooBig as e:
         line = parser.CurrentLineNumber
         raise ScenarioError(source, [Problem("", f"{e}: not a scenario", line)]) from None
+    except _BadId as e:
+        raise ScenarioError(source, [Problem("", str(e), parser.CurrentLineNumber)]) from None
     except LookupError as e:  # e.g. <?xml encoding="UTF-1e300"?>
         raise ScenarioError(source, [Problem("", f"cannot read the XML: {e}", 1)]) from None
     except xml.parsers.expat.ExpatError as e:

@@ -212,7 +212,7 @@ class _Shapes:
         hit = self._masks.get(id(geom))
         if hit is not None and hit[0] is geom:
             return hit[1]
-        from snamo.grid.kernels import inflated_polygon_mask
+        from snamo.grid.guards import polygon_mask
 
         f = self.frame
         out = []
@@ -226,9 +226,7 @@ class _Shapes:
                 ring: Any, ix0: int = ix0, iy0: int = iy0, nxw: int = nxw, nyw: int = nyw
             ):
                 verts = np.ascontiguousarray(np.asarray(ring.coords)[:, :2], dtype=np.float64)
-                return inflated_polygon_mask(
-                    verts, f.xmin, f.ymin, f.resolution, ix0, iy0, nxw, nyw, 0.0
-                )
+                return polygon_mask(verts, f.xmin, f.ymin, f.resolution, ix0, iy0, nxw, nyw, 0.0)
 
             m = ring_mask(poly.exterior)
             for hole in poly.interiors:

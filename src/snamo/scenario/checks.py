@@ -299,6 +299,45 @@ def _overlaps(
     return out
 
 
+def _outside(
+    obstacles: Sequence[Entity], bounds: BoundsT, polys: dict[str, Polygon]
+) -> list[Problem]:
+    """Obstacles not entirely inside the world bounds (the grid and the simulator end there)."""
+    out = []
+    for o in obstacles:
+        x0, y0, x1, y1 = polys[o.path].bounds
+        if _inside((x0, y0), bounds) and _inside((x1, y1), bounds):
+            continue
+        how = (
+            "entirely"
+            if x1 < bounds[0] or x0 > bounds[2] or y1 < bounds[1] or y0 > bounds[3]
+            else "partly"
+        )
+        out.append(
+            Problem(
+                f"{o.path}.polygon",
+                f"obstacle {o.id!r} is {how} outside the world bounds {_fmt_bounds(bounds)} "
+                f"(its bounding box is {_fmt_bounds((x0, y0, x1, y1))}); move it inside or "
+                "give world.bounds that contain it",
+            )
+        )
+    return out
+
+
+def _radius_problems(robots: Sequence[RobotPart], resolution: float) -> list[Problem]:
+    """A robot smaller than a grid cell: the grid cannot represent it (nor inflate by it)."""
+    return [
+        Problem(
+            f"{r.path}.radius",
+            f"{r.label}'s radius ({_fmt(r.radius)} m) is below the grid resolution "
+            f"({_fmt(resolution)} m): the grid cannot represent the robot; give a radius of at "
+            f"least {_fmt(resolution)} m, or a finer resolution",
+        )
+        for r in robots
+        if r.radius is not None and r.radius < resolution
+    ]
+
+
 def check_robot_ids(ids: Sequence[tuple[str, str]]) -> list[Problem]:
     """Robot ids must be unique among the robots."""
     first: dict[str, str] = {}
@@ -419,6 +458,11 @@ def check_geometry(parts: Parts) -> CheckResult:
         bounds = default_bounds(parts)
     else:
         bounds = None  # a default from an incomplete set of walls would mislead
+
+    if bounds is not None:
+        problems.extend(_outside(obstacles, bounds, polys))
+    if parts.resolution is not None:
+        problems.extend(_radius_problems(parts.robots, parts.resolution))
 
     near_all = _Near(walls + obstacles, polys)
     near_walls = _Near(walls, polys)

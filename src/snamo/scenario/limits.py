@@ -9,6 +9,8 @@ well under two seconds, in bounded memory.
 
 from __future__ import annotations
 
+import os
+import stat
 from pathlib import Path
 
 from snamo.errors import Problem, ScenarioError
@@ -25,6 +27,8 @@ MAX_STEPS_SETTING = 1_000_000
 MAX_YAML_NODES = 100_000
 #: Longest YAML scalar (string, number or key), characters.
 MAX_SCALAR_CHARS = 10_000
+#: Longest id (of a wall, obstacle, taboo zone or robot; SVG ``id`` and ``agent_id``), characters.
+MAX_ID_CHARS = 200
 #: Largest absolute coordinate (points, poses, bounds, ranges, radius, steps), metres.
 MAX_COORD = 1e6
 #: Grid resolution range, metres per cell (the grid-cell budget is ``grid.frame.MAX_CELLS``).
@@ -44,36 +48,82 @@ MAX_SVG_DEPTH = 256
 MAX_SVG_ELEMENTS = 5_000
 MAX_SVG_NUMBERS = 200_000
 MAX_SVG_POINTS = 200_000
+#: ROS map: largest image file (PGM/PNG), bytes (a 5,000 x 5,000 8-bit PGM is 25 MB).
+MAX_MAP_IMAGE_BYTES = 64 * 1024 * 1024
 #: ROS map: most walls (merged occupied rectangles) a map may produce.
 MAX_MAP_WALLS = 100_000
 
 
-def read_limited(path: Path, source: str | None = None, what: str = "file") -> bytes:
-    """The bytes of ``path``, refused (:class:`ScenarioError`) beyond :data:`MAX_FILE_BYTES`.
+def _kind(mode: int) -> str:
+    for test, name in (
+        (stat.S_ISDIR, "a folder"),
+        (stat.S_ISFIFO, "a FIFO (named pipe)"),
+        (stat.S_ISCHR, "a character device"),
+        (stat.S_ISBLK, "a block device"),
+        (stat.S_ISSOCK, "a socket"),
+    ):
+        if test(mode):
+            return name
+    return "not a regular file"
 
-    Reads at most one byte more than the limit, so a file growing while read is safe too.
-    Missing or unreadable files raise :class:`ScenarioError` as well.
+
+def read_limited(
+    path: Path, source: str | None = None, what: str = "file", limit: int = MAX_FILE_BYTES
+) -> bytes:
+    """The bytes of ``path``, refused (:class:`ScenarioError`) beyond ``limit`` bytes.
+
+    Only regular files are read: a folder, FIFO, device or socket is refused without
+    reading from it (it is opened non-blocking, so a FIFO with no writer cannot hang),
+    as is a path with a NUL byte. Reads at most one byte more than the limit, so a
+    file growing while read is safe too. Missing or unreadable files raise
+    :class:`ScenarioError` as well.
     """
     src = source if source is not None else str(path)
+    shown = str(path).replace("\x00", "\\0")
+
+    named = "" if src == str(path) else f" {shown}"  # the message's source names it already
+
+    def refuse(msg: str) -> ScenarioError:
+        return ScenarioError(src, [Problem("", msg)])
+
+    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0)
     try:
-        with Path(path).open("rb") as f:
-            data = f.read(MAX_FILE_BYTES + 1)
+        fd = os.open(path, flags)
+    except ValueError:  # embedded null byte
+        raise refuse(f"the {what} path {shown!r} contains a NUL byte") from None
     except FileNotFoundError:
-        raise ScenarioError(src, [Problem("", f"{what} not found: {path}")]) from None
+        raise refuse(f"no such {what}" + (f": {shown}" if named else "")) from None
+    except IsADirectoryError:
+        raise refuse(f"the {what}{named} is a folder, not a file") from None
     except OSError as e:
-        raise ScenarioError(src, [Problem("", f"cannot read the {what}: {e.strerror}")]) from None
-    if len(data) > MAX_FILE_BYTES:
-        raise ScenarioError(
-            src,
-            [
-                Problem(
-                    "",
-                    f"the {what} is larger than {MAX_FILE_BYTES // (1024 * 1024)} MiB, the limit "
-                    "for scenario files (a real scenario is a few hundred KiB at most)",
-                )
-            ],
-        )
+        raise refuse(f"cannot read the {what}{named}: {e.strerror}") from None
+    try:
+        st = os.fstat(fd)
+        if not stat.S_ISREG(st.st_mode):
+            raise refuse(f"the {what}{named} is {_kind(st.st_mode)}, not a regular file")
+        if st.st_size > limit:
+            raise refuse(_too_big(what, limit))
+        try:
+            os.set_blocking(fd, True)
+            with os.fdopen(fd, "rb", closefd=False) as f:
+                data = f.read(limit + 1)
+        except OSError as e:
+            raise refuse(f"cannot read the {what}{named}: {e.strerror}") from None
+    finally:
+        os.close(fd)
+    if len(data) > limit:
+        raise refuse(_too_big(what, limit))
     return data
+
+
+def _too_big(what: str, limit: int) -> str:
+    size = f"{limit // (1024 * 1024)} MiB" if limit >= 1024 * 1024 else f"{limit:,} bytes"
+    if limit == MAX_FILE_BYTES:
+        return (
+            f"the {what} is larger than {size}, the limit for scenario files (a real "
+            "scenario is a few hundred KiB at most)"
+        )
+    return f"the {what} is larger than {size}, the limit for this kind of file"
 
 
 def read_text_limited(path: Path, source: str | None = None, what: str = "file") -> str:

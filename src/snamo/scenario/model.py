@@ -1,6 +1,6 @@
 """The in-memory scenario: what a scenario file describes, after validation.
 
-Built by :func:`snamo.scenario.load.load_scenario` from a ``snamo/1`` file
+Built by :func:`snamo.scenario.load.load_snamo_file` from a ``snamo/1`` file
 (or by an importer); every value is in SI units and radians.
 """
 

@@ -26,6 +26,7 @@ from pydantic_core import PydanticCustomError
 
 from snamo.scenario.limits import (
     MAX_COORD,
+    MAX_ID_CHARS,
     MAX_RESOLUTION,
     MAX_ROBOTS,
     MAX_STEPS_SETTING,
@@ -85,7 +86,19 @@ Num = Annotated[float, Field(strict=True, allow_inf_nan=False), AfterValidator(_
 Point = Annotated[list[Num], Field(min_length=2, max_length=2)]
 PoseDeg = Annotated[list[Num], Field(min_length=3, max_length=3)]
 Bounds = Annotated[list[Num], Field(min_length=4, max_length=4), AfterValidator(_check_bounds)]
-Id = Annotated[str, Field(min_length=1)]
+
+
+def _id_length(v: str) -> str:
+    if len(v) > MAX_ID_CHARS:
+        raise PydanticCustomError(
+            "id_too_long",
+            "an id of {n} characters is longer than the limit of {limit} ({start}...)",
+            {"n": f"{len(v):,}", "limit": MAX_ID_CHARS, "start": repr(v[:20])},
+        )
+    return v
+
+
+Id = Annotated[str, Field(min_length=1), AfterValidator(_id_length)]
 
 
 def _robot_id(v: str) -> str:
@@ -99,7 +112,7 @@ def _robot_id(v: str) -> str:
     return v
 
 
-RobotId = Annotated[str, Field(min_length=1), AfterValidator(_robot_id)]
+RobotId = Annotated[str, Field(min_length=1), AfterValidator(_id_length), AfterValidator(_robot_id)]
 Polygon = list[Point]
 
 
@@ -130,7 +143,7 @@ class TabooZoneModel(_Model):
 
 class WorldModel(_Model):
     """``map`` names a ROS ``map_server`` map YAML whose occupied cells become walls
-    (:mod:`snamo.importers.rosmap`); the loader expands it before these checks, so
+    (:mod:`snamo.scenario.rosmap`); the loader expands it before these checks, so
     ``walls`` may then be omitted."""
 
     bounds: Bounds | None = None

@@ -66,7 +66,7 @@ from shapely.geometry.base import BaseGeometry
 
 from snamo.grid import kernels as K
 from snamo.grid.frame import GridFrame
-from snamo.grid.kernels import inflated_polygon_mask
+from snamo.grid.guards import polygon_mask
 from snamo.world.world import TabooZone
 
 #: The authors' table (IROS 2020, namosim defaults): clearance (m) -> skeleton value.
@@ -202,12 +202,12 @@ class SocialCostLayer:
                 ix0, iy0, ix1, iy1 = f.cell_window(x0, y0, x1, y1)
                 if ix1 <= ix0 or iy1 <= iy0:
                     continue
-                m = inflated_polygon_mask(
+                m = polygon_mask(
                     v, f.xmin, f.ymin, f.resolution, ix0, iy0, ix1 - ix0, iy1 - iy0, -1.0
                 )
                 for hole in p.interiors:  # a hole is free space again
                     hv = np.asarray(hole.coords, dtype=np.float64)
-                    m &= ~inflated_polygon_mask(
+                    m &= ~polygon_mask(
                         hv, f.xmin, f.ymin, f.resolution, ix0, iy0, ix1 - ix0, iy1 - iy0, -1.0
                     )
                 blocked[iy0:iy1, ix0:ix1] |= m

@@ -1,5 +1,10 @@
 """ROS ``map_server`` occupancy maps (map YAML + PGM/PNG image) as static walls.
 
+Part of the ``snamo/1`` format (the ``world.map`` key): :func:`expand_map` replaces
+it by walls before validation. The map YAML and its image are read like every input
+file (:func:`snamo.scenario.limits.read_limited`: regular files only, size limits),
+and any decoding error of the image is a :class:`~snamo.errors.ScenarioError`.
+
 A ``snamo/1`` file may say ``world.map: path/to/map.yaml`` (relative to the scenario
 file's folder); its occupied cells become walls ``map_0``, ``map_1``, ... added to the
 file's own, and the world bounds default to the map's extent.
@@ -27,6 +32,7 @@ cells exactly (cell edges at ``origin + k * resolution``).
 
 from __future__ import annotations
 
+import io
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -36,8 +42,13 @@ import numpy as np
 
 from snamo.errors import Problem, ScenarioError
 from snamo.grid.frame import MAX_CELLS
-from snamo.scenario.limits import MAX_MAP_WALLS, read_text_limited
-from snamo.scenario.yamlpos import load_yaml
+from snamo.scenario.limits import (
+    MAX_MAP_IMAGE_BYTES,
+    MAX_MAP_WALLS,
+    read_limited,
+    read_text_limited,
+)
+from snamo.scenario.yamlpos import LineMap, load_yaml
 
 Unknown = Literal["occupied", "free"]
 _MODES = ("trinary", "scale", "raw")
@@ -108,6 +119,14 @@ def pixel_values(img: Any, source: str) -> np.ndarray:
     )
 
 
+def _image_error(e: Exception) -> str:
+    """What went wrong reading a map image, in one line."""
+    text = " ".join(str(e).split()) or type(e).__name__
+    if "cannot identify image file" in text:
+        return "not a PGM, PNG or other image file PIL can read (corrupt header?)"
+    return text[:200]
+
+
 def read_map(path: str | Path) -> RosMap:
     """Read and check a map YAML and its image. Raises :class:`ScenarioError` naming the
     map YAML (or the image) with the line of the bad key."""
@@ -166,10 +185,15 @@ def read_map(path: str | Path) -> RosMap:
     img_path = Path(str(image)).expanduser()
     if not img_path.is_absolute():
         img_path = p.parent / img_path
-    from PIL import Image, UnidentifiedImageError
+    from PIL import Image
 
     try:
-        with Image.open(img_path) as img:
+        raw = read_limited(img_path, source, "image file", MAX_MAP_IMAGE_BYTES)
+    except ScenarioError as e:
+        bad("image", e.problems[0].message)
+        raise ScenarioError(source, problems) from None
+    try:
+        with Image.open(io.BytesIO(raw)) as img:
             w, h = img.size
             if w * h > MAX_CELLS:
                 bad(
@@ -180,11 +204,10 @@ def read_map(path: str | Path) -> RosMap:
                 raise ScenarioError(source, problems)
             img.load()
             v = pixel_values(img, str(img_path))
-    except FileNotFoundError:
-        bad("image", f"image file not found: {img_path}")
-        raise ScenarioError(source, problems) from None
-    except (OSError, UnidentifiedImageError, Image.DecompressionBombError) as e:
-        bad("image", f"cannot read the image {img_path}: {e}")
+    except ScenarioError:
+        raise
+    except Exception as e:  # PIL decoders raise many types (ValueError, SyntaxError...)
+        bad("image", f"cannot read the image {img_path}: {_image_error(e)}")
         raise ScenarioError(source, problems) from None
     if negate:
         v = 255 - v
@@ -257,3 +280,62 @@ def map_walls(
         y0, y1 = _r(oy + (h - r1) * res), _r(oy + (h - r0) * res)
         walls.append({"id": f"{prefix}{k}", "polygon": [[x0, y0], [x1, y0], [x1, y1], [x0, y1]]})
     return walls
+
+
+def expand_map(
+    data: Any, base_dir: Path | None, lines: LineMap | None = None
+) -> tuple[Any, LineMap, list[Problem]]:
+    """Replace ``world.map`` (a ROS map YAML) by the walls of its occupied cells.
+
+    Returns the new data (the input is not modified), its line map (the new walls map
+    to the line of ``world.map``) and the problems of the map file, which leave ``data``
+    unexpanded. Values of the wrong type are left for the schema to report.
+    """
+    lines = lines if lines is not None else LineMap()
+    world = data.get("world") if isinstance(data, dict) else None
+    if not isinstance(world, dict) or world.get("map") is None:
+        return data, lines, []
+    ref, unknown = world["map"], world.get("map_unknown", "occupied")
+    walls = world.get("walls", [])
+    walls = [] if walls is None else walls
+    if not isinstance(ref, str) or not ref or unknown not in ("occupied", "free"):
+        return data, lines, []
+    if not isinstance(walls, list):
+        return data, lines, []
+    p = Path(ref).expanduser()
+    if not p.is_absolute():
+        p = (base_dir if base_dir is not None else Path.cwd()) / p
+    try:
+        m = read_map(p)
+        new = map_walls(m, unknown)
+    except ScenarioError as e:
+        world = {**world, "walls": walls}
+        text = "; ".join(q.message if not q.path and q.line is None else str(q) for q in e.problems)
+        shown = e.source.replace("\x00", "\\0")
+        return (
+            {**data, "world": world},
+            lines,
+            [Problem("world.map", f"in the map file {shown}: {text}")],
+        )
+    out = {k: v for k, v in world.items() if k not in ("map", "map_unknown")}
+    out["walls"] = [*walls, *new]
+    if world.get("bounds") is None:
+        x0, y0, x1, y1 = m.bounds
+        for w in walls:
+            pts = w.get("polygon") if isinstance(w, dict) else None
+            for pt in pts if isinstance(pts, list) else []:
+                if (
+                    isinstance(pt, list)
+                    and len(pt) == 2
+                    and all(isinstance(c, int | float) and math.isfinite(c) for c in pt)
+                ):
+                    x0, y0 = min(x0, pt[0]), min(y0, pt[1])
+                    x1, y1 = max(x1, pt[0]), max(y1, pt[1])
+        out["bounds"] = [x0, y0, x1, y1]
+    lines = LineMap(lines)
+    at = lines.get("world.map")
+    if at is not None:
+        for i in range(len(walls), len(walls) + len(new)):
+            lines[f"world.walls[{i}]"] = at
+        lines.setdefault("world.bounds", at)
+    return {**data, "world": out}, lines, []
