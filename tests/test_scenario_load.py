@@ -11,9 +11,9 @@ import pytest
 import yaml
 from shapely.geometry import Point, Polygon
 
+import snamo.importers as importers_mod
 from snamo.errors import ScenarioError
 from snamo.geometry import Pose
-import snamo.importers as importers_mod
 from snamo.importers import load_scenario, register_importer
 from snamo.scenario.load import default_scenario_path, scenario_from_dict
 from snamo.scenario.model import PlannerSettings, Scenario
