@@ -21,7 +21,7 @@ from shapely.geometry import Point, Polygon
 from snamo.errors import Problem
 from snamo.geometry import CONTACT_TOL
 from snamo.grid.frame import MAX_CELLS, GridFrame
-from snamo.scenario.limits import MAX_OVERLAP_PAIRS
+from snamo.scenario.limits import MAX_OVERLAP_PAIRS, MAX_OVERLAP_PROBLEMS
 
 BoundsT = tuple[float, float, float, float]
 
@@ -208,10 +208,6 @@ def nice_resolution(bounds: BoundsT, max_cells: int = MAX_CELLS) -> float:
         k += 1
 
 
-def _overlap_area(a: Polygon, b: Polygon) -> float:
-    return float(shapely.area(shapely.intersection(a, b)))
-
-
 class _Near:
     """Which of some entities a robot disc overlaps, through a spatial index."""
 
@@ -244,58 +240,64 @@ def _inside(xy: Sequence[float], b: BoundsT) -> bool:
     return b[0] - t <= xy[0] <= b[2] + t and b[1] - t <= xy[1] <= b[3] + t
 
 
-def _candidate_pairs(
-    obstacles: Sequence[Entity], others: Sequence[Entity], polys: dict[str, Polygon]
-) -> list[tuple[int, int]] | None:
-    """(obstacle, other) index pairs whose polygons intersect, in order; None when more than
-    :data:`MAX_OVERLAP_PAIRS` pairs of bounding boxes meet (the work would not be bounded)."""
-    tree = shapely.STRtree([polys[e.path] for e in others])
-    mine = np.array([polys[o.path] for o in obstacles], dtype=object)
-    theirs = np.array([polys[e.path] for e in others], dtype=object)
-    out: list[tuple[int, int]] = []
-    seen = 0
-    for start in range(0, len(obstacles), 256):
-        chunk = mine[start : start + 256]
-        a, b = tree.query(chunk)  # bounding boxes only: cheap, and what the rest costs
-        seen += len(a)
-        if seen > MAX_OVERLAP_PAIRS:
-            return None
-        hit = shapely.intersects(chunk[a], theirs[b])
-        out.extend((int(i) + start, int(k)) for i, k in zip(a[hit], b[hit], strict=True))
-    out.sort()
-    return out
-
-
 def _overlaps(
     obstacles: Sequence[Entity], walls: Sequence[Entity], polys: dict[str, Polygon]
 ) -> list[Problem]:
-    """Obstacles overlapping a wall or another obstacle (each obstacle pair once)."""
+    """Obstacles overlapping a wall or another obstacle (each obstacle pair once, at the
+    later obstacle), at most :data:`MAX_OVERLAP_PROBLEMS` of them.
+
+    Near-linear: an STRtree gives the pairs whose polygons meet, a few obstacles at a
+    time, and the overlap areas are computed in vectorised batches, in order, until
+    enough problems are found. More than :data:`MAX_OVERLAP_PAIRS` meeting pairs
+    (touching is allowed, so a valid file may have some) are refused as too many.
+    """
     if not obstacles:
         return []
     others = [*walls, *obstacles]
-    pairs = _candidate_pairs(obstacles, others, polys)
-    if pairs is None:
-        return [
-            Problem(
-                "world.obstacles",
-                f"more than {MAX_OVERLAP_PAIRS:,} pairs of obstacles and walls have meeting "
-                "bounding boxes: too many to check for overlaps",
-            )
-        ]
-    out = []
-    for j, k in pairs:
-        o, other = obstacles[j], others[k]
-        if k >= len(walls) and k - len(walls) >= j:
-            continue  # each obstacle pair once, at the later one
-        a = _overlap_area(polys[o.path], polys[other.path])
-        if a > CONTACT_TOL**2:
+    nw = len(walls)
+    tree = shapely.STRtree([polys[e.path] for e in others])
+    mine = np.array([polys[o.path] for o in obstacles], dtype=object)
+    theirs = np.array([polys[e.path] for e in others], dtype=object)
+    out: list[Problem] = []
+    seen = 0
+    for start in range(0, len(obstacles), 64):
+        a, b = tree.query(mine[start : start + 64], predicate="intersects")
+        j = a + start
+        keep = (b < nw) | (b - nw < j)  # each obstacle pair once, at the later one
+        j, b = j[keep], b[keep]
+        seen += len(j)
+        if seen > MAX_OVERLAP_PAIRS:
             out.append(
                 Problem(
-                    f"{o.path}.polygon",
-                    f"obstacle {o.id!r} overlaps {other.kind} {other.id!r} ({other.path}) by "
-                    f"{a:.3g} m² (touching is allowed, overlapping is not)",
+                    "world.obstacles",
+                    f"more than {MAX_OVERLAP_PAIRS:,} pairs of obstacles and walls meet: too "
+                    "many to check for overlaps (are the obstacles piled on each other?)",
                 )
             )
+            return out
+        order = np.lexsort((b, j))
+        j, b = j[order], b[order]
+        for s0 in range(0, len(j), 4096):
+            jj, bb = j[s0 : s0 + 4096], b[s0 : s0 + 4096]
+            areas = shapely.area(shapely.intersection(mine[jj], theirs[bb]))
+            for i in np.flatnonzero(areas > CONTACT_TOL**2):
+                o, other = obstacles[int(jj[i])], others[int(bb[i])]
+                if len(out) == MAX_OVERLAP_PROBLEMS:
+                    out.append(
+                        Problem(
+                            "world.obstacles",
+                            f"more than {MAX_OVERLAP_PROBLEMS} obstacles overlap others: only "
+                            "the first are listed",
+                        )
+                    )
+                    return out
+                out.append(
+                    Problem(
+                        f"{o.path}.polygon",
+                        f"obstacle {o.id!r} overlaps {other.kind} {other.id!r} ({other.path}) "
+                        f"by {float(areas[i]):.3g} m² (touching is allowed, overlapping is not)",
+                    )
+                )
     return out
 
 

@@ -40,8 +40,10 @@ MIN_PUSH_STEP = 1e-4
 MAX_TIME_BUDGET_S = 1e6
 #: Most yaw or field-of-view degrees (any finite angle is wrapped; this bounds the input).
 MAX_DEGREES = 1e6
-#: Most candidate obstacle pairs (bounding boxes that meet) the overlap check examines.
-MAX_OVERLAP_PAIRS = 1_000_000
+#: Most pairs of meeting (touching or overlapping) obstacles and walls the overlap check
+#: examines, and most overlaps it reports.
+MAX_OVERLAP_PAIRS = 200_000
+MAX_OVERLAP_PROBLEMS = 20
 #: SVG: deepest element nesting, most elements, most numbers in the shapes' geometry
 #: (``d``, ``points``), most points after flattening curves (all per file).
 MAX_SVG_DEPTH = 256

@@ -209,10 +209,10 @@ def _get(data: Any, loc: tuple[Any, ...]) -> Any:
 
 def _collect_parts(data: dict[str, Any], bad: list[tuple[Any, ...]]) -> Parts:
     """The pieces of ``data`` with no structural error at or below them."""
+    below = {b[:k] for b in bad for k in range(len(b) + 1)}  # locations with an error below
 
     def ok(loc: tuple[Any, ...]) -> bool:
-        n = len(loc)
-        return _get(data, loc) is not _MISSING and not any(b[:n] == loc for b in bad)
+        return loc not in below and _get(data, loc) is not _MISSING
 
     parts = Parts()
     if ok(("resolution",)):
@@ -242,7 +242,7 @@ def _collect_parts(data: dict[str, Any], bad: list[tuple[Any, ...]]) -> Parts:
 
     robots = _get(data, ("robots",))
     if "robot" in data:
-        _collect_robot(data, bad, ("robot",), "the robot", parts)
+        _collect_robot(data, below, ("robot",), "the robot", parts)
     elif isinstance(robots, list) and ("robots",) not in bad:  # e.g. too many robots
         for i, raw in enumerate(robots):
             ident = raw.get("id") if isinstance(raw, dict) else None
@@ -250,14 +250,14 @@ def _collect_parts(data: dict[str, Any], bad: list[tuple[Any, ...]]) -> Parts:
             if named:
                 parts.robot_ids.append((f"robots[{i}].id", ident))
             label = f"robot {ident!r}" if named and len(ident) <= 40 else f"robot {i}"
-            _collect_robot(data, bad, ("robots", i), label, parts)
+            _collect_robot(data, below, ("robots", i), label, parts)
 
     coord = _get(data, ("coordination",))
     if isinstance(coord, dict):
         w = []
         for key in ("wait_min", "wait_max"):
             loc = ("coordination", key)
-            if any(b[:2] == loc for b in bad):
+            if loc in below:
                 break
             w.append(int(coord.get(key, getattr(_COORD_DEFAULTS, key))))
         else:
@@ -266,13 +266,17 @@ def _collect_parts(data: dict[str, Any], bad: list[tuple[Any, ...]]) -> Parts:
 
 
 def _collect_robot(
-    data: dict[str, Any], bad: list[tuple[Any, ...]], loc: tuple[Any, ...], label: str, parts: Parts
+    data: dict[str, Any],
+    below: set[tuple[Any, ...]],
+    loc: tuple[Any, ...],
+    label: str,
+    parts: Parts,
 ) -> None:
-    """The valid pieces of the robot entry at ``loc`` (``robot`` or ``robots[i]``)."""
+    """The valid pieces of the robot entry at ``loc`` (``robot`` or ``robots[i]``); ``below``:
+    the locations with a structural error at or below them."""
 
     def ok(sub: tuple[Any, ...]) -> bool:
-        n = len(sub)
-        return _get(data, sub) is not _MISSING and not any(b[:n] == sub for b in bad)
+        return sub not in below and _get(data, sub) is not _MISSING
 
     prefix = loc_path(loc)
     robot = RobotPart(prefix, label)
@@ -283,7 +287,7 @@ def _collect_robot(
     for name in ("geometric", "semantic"):
         sloc = (*loc, "sensors", name)
         lo_loc, hi_loc = (*sloc, "min_range"), (*sloc, "max_range")
-        if all(not any(b[: len(x)] == x for b in bad) for x in (lo_loc, hi_loc)):
+        if lo_loc not in below and hi_loc not in below:
             sensor = _get(data, sloc)
             if isinstance(sensor, dict):
                 lo = float(sensor.get("min_range", _SENSOR_DEFAULTS.min_range))

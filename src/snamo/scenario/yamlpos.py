@@ -23,7 +23,14 @@ from typing import Any
 import yaml
 from yaml.composer import Composer
 from yaml.constructor import ConstructorError, SafeConstructor
-from yaml.events import AliasEvent
+from yaml.events import (
+    AliasEvent,
+    MappingEndEvent,
+    MappingStartEvent,
+    ScalarEvent,
+    SequenceEndEvent,
+    SequenceStartEvent,
+)
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 from yaml.resolver import Resolver
 
@@ -269,12 +276,73 @@ def yaml_error_problem(e: yaml.YAMLError) -> Problem:
     return Problem("", f"YAML error: {e}")
 
 
+def prescan(text: str) -> None:
+    """Refuse a document of more than :data:`MAX_YAML_NODES` nodes (aliases not
+    expanded) from libyaml's events alone, before any node is composed.
+
+    Composing costs some 15 µs a node in Python; this pass costs about 1 µs an event,
+    so a 4 MiB file of 700,000 values is refused in a fraction of a second, naming the
+    field and line where the limit is crossed. A syntax error ends the pass silently:
+    the real parse reports it.
+    """
+    parser = _EventParser(text)
+    get = parser.get_event
+    stack: list[list[Any]] = []  # per open collection: [is_map, children seen, label, key]
+    n = 0
+    try:
+        while parser.check_event():
+            e = get()
+            t = type(e)
+            if t is SequenceEndEvent or t is MappingEndEvent:
+                stack.pop()
+                continue
+            if (
+                t is not ScalarEvent
+                and t is not SequenceStartEvent
+                and (t is not MappingStartEvent and t is not AliasEvent)
+            ):
+                continue
+            if stack:
+                top = stack[-1]
+                if top[0]:  # a mapping: keys and values alternate
+                    if top[1] % 2 == 0:
+                        top[2] = "<key>"
+                        top[3] = e.value if t is ScalarEvent else "<key>"
+                    else:
+                        top[2] = top[3]
+                else:
+                    top[2] = top[1]
+                top[1] += 1
+            n += 1
+            if n > MAX_YAML_NODES:
+                path = ""
+                for level in stack:
+                    label = level[2]
+                    if isinstance(label, str) and len(label) > 40:
+                        label = label[:40] + "..."
+                    path = join_path(path, label)
+                line = e.start_mark.line + 1
+                raise _Refused(path, f"the document has more than {MAX_YAML_NODES:,} values", line)
+            if t is SequenceStartEvent:
+                stack.append([False, 0, None, None])
+            elif t is MappingStartEvent:
+                stack.append([True, 0, None, None])
+    except yaml.YAMLError:
+        return
+    finally:
+        parser.dispose()
+
+
 def load_yaml(text: str, source: str) -> tuple[Any, LineMap, list[Problem]]:
     """Parse one YAML document.
 
     Returns the data, the line map and non-fatal problems (duplicate keys).
     Raises :class:`ScenarioError` on a syntax error or a broken limit.
     """
+    try:
+        prescan(text)
+    except _Refused as e:
+        raise ScenarioError(source, [e.problem]) from None
     loader = SnamoYamlLoader(text)
     was_enabled = gc.isenabled()
     gc.disable()  # the tree is acyclic until constructed; collections only cost time here
