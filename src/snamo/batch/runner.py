@@ -73,6 +73,7 @@ from snamo.batch.worker import (
     ping,
     run_job,
 )
+from snamo.locks import FolderLock
 
 #: Seconds added to ``2 * --job-timeout`` for the hard limit (the watchdog's kill).
 HARD_GRACE_S = 5.0
@@ -80,7 +81,6 @@ HARD_GRACE_S = 5.0
 #: (last resort, should the watchdog not fire) killing a process pool's workers.
 PARENT_SLACK_S = 10.0
 POLL_S = 0.1
-LOCK_FILE = ".batch.lock"
 #: Imported by the forkserver when it starts (makes it die with the batch process).
 FORKSERVER_PRELOAD = "snamo.batch._forkserver"
 #: How long ``--dask ADDRESS`` may take to answer.
@@ -343,35 +343,6 @@ class _Flight:
     isolated: bool = False
 
 
-class _Lock:
-    """An exclusive lock on the output folder (two batches must not append at once)."""
-
-    def __init__(self, folder: Path) -> None:
-        self.path = folder / LOCK_FILE
-        self._fd: int | None = None
-
-    def __enter__(self) -> _Lock:
-        try:
-            import fcntl
-        except ImportError:  # not on this platform: no protection
-            return self
-        fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            os.close(fd)
-            raise BatchError(
-                f"{self.path.parent}: another snamo batch is writing its results here"
-            ) from None
-        self._fd = fd
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        if self._fd is not None:
-            os.close(self._fd)  # releases the lock
-            self._fd = None
-
-
 class _Batch:
     def __init__(
         self,
@@ -620,7 +591,7 @@ def run_batch(
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
     csv_path = folder / RESULTS_CSV
-    with _Lock(folder):
+    with FolderLock(folder, "another snamo command is writing its results here", BatchError):
         existing = prepare_results(csv_path)
         keys = {j.key for j in jobs}
         redo = (

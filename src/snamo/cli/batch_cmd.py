@@ -27,6 +27,7 @@ from snamo.cli.common import (
     console,
     err_console,
     escape,
+    folder_option,
     handle_errors,
     output_dir,
     print_wide_table,
@@ -159,7 +160,13 @@ def register(app: typer.Typer) -> None:
         ] = "0",
         out: Annotated[
             Path,
-            typer.Option("--out", "-o", metavar="DIR", help="Folder of results.csv (created)."),
+            typer.Option(
+                "--out",
+                "-o",
+                metavar="DIR",
+                parser=folder_option,
+                help="Folder of results.csv (created).",
+            ),
         ] = Path("results"),
         workers: Annotated[
             int | None,
@@ -282,6 +289,7 @@ def register(app: typer.Typer) -> None:
             typer.Option(
                 "--out",
                 "-o",
+                parser=folder_option,
                 help="Folder for summary.json and the plots (default: the results folder).",
                 show_default=False,
             ),

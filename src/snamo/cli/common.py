@@ -231,6 +231,42 @@ def _probe(folder: Path, option: str, path: Path) -> None:
         raise BadInput(f"{option} {path}: cannot write in {folder} ({e.strerror})") from None
 
 
+def folder_option(raw: str | Path) -> Path:
+    """Typer ``parser`` of an output-folder option: an empty value is refused (``Path("")``
+    would be the current folder, silently)."""
+    if isinstance(raw, Path):
+        return raw
+    if not raw.strip():
+        raise typer.BadParameter(
+            "must not be empty: give a folder (e.g. snamo-out; '.' for the current folder)"
+        )
+    return Path(raw)
+
+
+def locked_output(param: str, option: str = "--out") -> Callable[[F], F]:
+    """Decorator: the command holds the lock of its output folder (the value of its
+    ``param`` argument, created first) while it runs, so that a second command writing
+    the same folder is refused (exit 2) instead of silently replacing its files
+    (:mod:`snamo.locks`, the lock ``snamo batch`` takes too)."""
+
+    def deco(func: F) -> F:
+        @functools.wraps(func)
+        def wrapper(*args: Any, **kwargs: Any) -> Any:
+            from snamo.locks import FolderLock
+
+            folder = output_dir(Path(kwargs[param]), option)
+            busy = (
+                "another snamo command is writing its results here; wait for it to end, "
+                f"or give another {option}"
+            )
+            with FolderLock(folder, busy, BadInput):
+                return func(*args, **kwargs)
+
+        return wrapper  # type: ignore[return-value]
+
+    return deco
+
+
 def output_dir(path: Path, option: str) -> Path:
     """Create the output folder ``path`` (with its parents) and check it is writable."""
     if path.exists() and not path.is_dir():

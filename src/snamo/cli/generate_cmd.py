@@ -12,7 +12,15 @@ from typing import Annotated
 
 import typer
 
-from snamo.cli.common import BadInput, command, err_console, escape, handle_errors, output_dir
+from snamo.cli.common import (
+    BadInput,
+    command,
+    err_console,
+    escape,
+    folder_option,
+    handle_errors,
+    output_dir,
+)
 
 #: Show a progress bar from this many files on.
 PROGRESS_FROM = 5
@@ -48,7 +56,11 @@ def generate(
     output: Annotated[
         Path,
         typer.Option(
-            "--output", "-o", metavar="DIR", help="Folder to write the files to (created)."
+            "--output",
+            "-o",
+            metavar="DIR",
+            parser=folder_option,
+            help="Folder to write the files to (created).",
         ),
     ],
     rooms: Annotated[int, typer.Option("--rooms", "-r", help="Number of rooms.")] = 4,

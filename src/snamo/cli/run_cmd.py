@@ -26,8 +26,10 @@ from snamo.cli.common import (
     console,
     err_console,
     escape,
+    folder_option,
     handle_errors,
     load_for_cli,
+    locked_output,
     output_dir,
     output_file,
 )
@@ -267,6 +269,7 @@ def _print_lines(lines: list[str]) -> None:
 def register(app: typer.Typer) -> None:
     @command(app)
     @handle_errors
+    @locked_output("out")
     def run(
         scenario: Path | None = typer.Argument(
             None,
@@ -286,7 +289,8 @@ def register(app: typer.Typer) -> None:
             "--out",
             "-o",
             metavar="DIR",
-            help="Folder for report.json and trace.jsonl (created).",
+            parser=folder_option,
+            help="Folder for report.json and trace.jsonl (created; one run at a time).",
         ),
         seed: SeedOpt = 0,
         goal: GoalOpt = None,
@@ -366,6 +370,7 @@ def register(app: typer.Typer) -> None:
 
     @command(app)
     @handle_errors
+    @locked_output("out")
     def compare(
         scenario: Path | None = typer.Argument(
             None, help="Scenario file. Default: the two-room experiment."
@@ -381,7 +386,8 @@ def register(app: typer.Typer) -> None:
             "--out",
             "-o",
             metavar="DIR",
-            help="Folder for compare.json (created).",
+            parser=folder_option,
+            help="Folder for compare.json (created; one command at a time).",
         ),
         seed: SeedOpt = 0,
         goal: GoalOpt = None,
