@@ -292,6 +292,50 @@ def output_file(path: Path, option: str) -> Path:
     return path
 
 
+# --------------------------------------------------------------------------- job size
+
+
+def _count_option(raw: str | int) -> int:
+    from snamo.cli.job_size import parse_count
+    from snamo.grid.frame import MAX_CELLS
+
+    if isinstance(raw, int):
+        return raw
+    try:
+        n = parse_count(raw)
+    except ValueError as e:
+        raise typer.BadParameter(str(e)) from None
+    if not 1 <= n <= MAX_CELLS:
+        raise typer.BadParameter(f"must be within 1..{MAX_CELLS:,} (the grid limit), got {n:,}")
+    return n
+
+
+#: The limits on the size of a run (:mod:`snamo.cli.job_size`).
+MaxCellsOpt = Annotated[
+    int,
+    typer.Option(
+        "--max-cells",
+        metavar="N",
+        parser=_count_option,
+        help="Refuse worlds of more grid cells than this (e.g. 4M, 250k; at most 25M); "
+        "a long job prints its estimated memory and time first.",
+    ),
+]
+MaxGoalsOpt = Annotated[
+    int,
+    typer.Option("--max-goals", metavar="N", min=1, help="Refuse files with more goals than this."),
+]
+
+
+def check_size(s: Scenario, max_cells: int, max_goals: int, quiet: bool) -> None:
+    """Refuse a job above the limits (exit 2); print the estimate of a long one."""
+    from snamo.cli.job_size import check_job_size
+
+    _, line = check_job_size(s, max_cells, max_goals)
+    if line is not None and not quiet:
+        err_console.print(escape(line), highlight=False, soft_wrap=True)
+
+
 # --------------------------------------------------------------------------- loading
 
 #: The loading options every command that reads a scenario accepts.

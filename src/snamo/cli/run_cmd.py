@@ -18,10 +18,13 @@ from snamo.cli.common import (
     ConvexifyOpt,
     GoalOpt,
     LayerOpt,
+    MaxCellsOpt,
+    MaxGoalsOpt,
     OcclusionOpt,
     RepairStartOpt,
     SeedOpt,
     check_layers,
+    check_size,
     command,
     console,
     err_console,
@@ -33,6 +36,7 @@ from snamo.cli.common import (
     output_dir,
     output_file,
 )
+from snamo.cli.job_size import DEFAULT_MAX_CELLS, DEFAULT_MAX_GOALS
 from snamo.cli.report_view import GOAL_LEGEND, compare_lines, print_all, report_lines
 from snamo.cli.report_view import goal_notes as report_goal_notes
 from snamo.cli.report_view import goal_table as report_goal_table
@@ -62,9 +66,14 @@ def prepare(
     goals: list[str] | None,
     repair_start: bool = False,
     convexify: bool = False,
+    quiet: bool = True,
 ) -> Scenario:
-    """The scenario with the shared loading options (:func:`snamo.cli.common.load_for_cli`)."""
-    return load_for_cli(scenario_path, goals, repair_start, convexify)
+    """The scenario with the shared loading options (:func:`snamo.cli.common.load_for_cli`);
+    unless ``quiet``, a status line says what is being read while it is."""
+    if quiet or scenario_path is None:
+        return load_for_cli(scenario_path, goals, repair_start, convexify)
+    with err_console.status(f"reading {escape(str(scenario_path))}"):
+        return load_for_cli(scenario_path, goals, repair_start, convexify)
 
 
 def simulate(
@@ -330,12 +339,15 @@ def register(app: typer.Typer) -> None:
             80.0, "--dpi", help="Animation resolution; the longer side is 8 in (80 dpi: 640 px)."
         ),
         layer: LayerOpt = None,
+        max_cells: MaxCellsOpt = DEFAULT_MAX_CELLS,
+        max_goals: MaxGoalsOpt = DEFAULT_MAX_GOALS,
     ) -> None:
         """Simulate a scenario: sense, plan, execute, re-plan, goal after goal."""
         check_outputs({"gif": gif, "mp4": mp4, "png": png, "mcap": mcap}, every, fps, dpi)
         layers = check_layers(layer)
         output_dir(out, "--out")
-        s = prepare(scenario, goal, repair_start, convexify)
+        s = prepare(scenario, goal, repair_start, convexify, quiet)
+        check_size(s, max_cells, max_goals, quiet)
         name = planner or (None if s.multi_robot else s.planner.algorithm)
         if name is not None:
             check_planner(name)
@@ -401,11 +413,14 @@ def register(app: typer.Typer) -> None:
             metavar="FILE.png",
             help="Write the planners' final states side by side, with their key metrics.",
         ),
+        max_cells: MaxCellsOpt = DEFAULT_MAX_CELLS,
+        max_goals: MaxGoalsOpt = DEFAULT_MAX_GOALS,
     ) -> None:
         """Run several planners on one scenario and print their metrics side by side."""
         check_outputs({"png": png})
         output_dir(out, "--out")
-        s = prepare(scenario, goal, repair_start, convexify)
+        s = prepare(scenario, goal, repair_start, convexify, quiet)
+        check_size(s, max_cells, max_goals, quiet)
         names = [p.strip() for p in planners.split(",") if p.strip()]
         if not names:
             raise BadInput(f"--planners {planners!r}: choose among {', '.join(PLANNERS)}")

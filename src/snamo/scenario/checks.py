@@ -229,6 +229,24 @@ class _Near:
                 out.append((self.entities[i], d))
         return out
 
+    def hits_many(
+        self, points: Sequence[tuple[float, float]], radius: float
+    ) -> list[list[tuple[Entity, float]]]:
+        """:meth:`hits` of each point, in one vectorised query (many goals stay cheap)."""
+        out: list[list[tuple[Entity, float]]] = [[] for _ in points]
+        reach = radius - CONTACT_TOL
+        if reach <= 0 or not self.entities or not points:
+            return out
+        pts = shapely.points(np.asarray(points, dtype=np.float64))
+        a, b = self.tree.query(pts, "dwithin", distance=reach)
+        order = np.lexsort((b, a))
+        a, b = a[order], b[order]
+        d = shapely.distance(pts[a], np.asarray(self.polys, dtype=object)[b])
+        for i, k, dist in zip(a.tolist(), b.tolist(), d.tolist(), strict=True):
+            if dist < reach:
+                out[i].append((self.entities[k], float(dist)))
+        return out
+
 
 def _hit_text(e: Entity, d: float) -> str:
     where = "its centre is inside it" if d == 0.0 else f"its centre is {d:.3g} m from it"
@@ -380,10 +398,15 @@ def _robot_problems(
                     f"the start {_fmt_pt(sxy)} is outside the world bounds {_fmt_bounds(bounds)}",
                 )
             )
-    for gpath, g in robot.goals:
+    goal_hits = (
+        near_walls.hits_many([(g[0], g[1]) for _, g in robot.goals], r)
+        if r is not None
+        else [[] for _ in robot.goals]
+    )
+    for (gpath, g), hits in zip(robot.goals, goal_hits, strict=True):
         gxy = (g[0], g[1])
         if r is not None:
-            for e, d in near_walls.hits(gxy, r):
+            for e, d in hits:
                 out.append(
                     Problem(
                         gpath,
