@@ -22,7 +22,8 @@ import re
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from snamo.grid.frame import MAX_CELLS, GridFrame
+# no module-level import of numpy (snamo --version/--help must stay light): grid.frame
+# is imported where it is used
 
 if TYPE_CHECKING:
     from snamo.scenario.model import Scenario
@@ -75,6 +76,8 @@ class JobSize:
 
 def estimate(s: Scenario) -> JobSize:
     """The rough cost of running ``s`` (see the module docstring)."""
+    from snamo.grid.frame import GridFrame
+
     b = s.world.bounds
     cells = GridFrame.cells_for(b, s.resolution)
     extent = max(b[2] - b[0], b[3] - b[1])
@@ -94,6 +97,7 @@ def check_job_size(s: Scenario, max_cells: int, max_goals: int) -> tuple[JobSize
     ``max_goals``, with what to do instead.
     """
     from snamo.cli.common import BadInput
+    from snamo.grid.frame import MAX_CELLS, GridFrame
 
     size = estimate(s)
     if size.cells > max_cells:
