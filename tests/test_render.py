@@ -353,7 +353,7 @@ def test_background_cache_matches_a_full_draw() -> None:
 def test_render_does_not_use_pyplot() -> None:
     code = (
         "import sys, math;"
-        "from snamo.scenario.load import load_scenario;"
+        "from snamo import load_scenario;"
         "from snamo.outputs.render import new_figure, draw_scenario, figure_to_rgb;"
         "sc = load_scenario(None); fig, ax = new_figure(sc, 3.0, 40); draw_scenario(ax, sc);"
         "figure_to_rgb(fig); print('matplotlib.pyplot' in sys.modules)"
