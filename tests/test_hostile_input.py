@@ -6,6 +6,8 @@ the field and, where it has one, the line; never another exception.
 
 from __future__ import annotations
 
+import math
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -187,3 +189,248 @@ def test_xml_entity_expansion_bomb(tmp_path: Path) -> None:
     text = f'<?xml version="1.0"?><!DOCTYPE svg [{ents}]>{body}'
     err = refused(tmp_path, text, "laughs.svg")
     assert "amplification" in err.problems[0].message
+
+
+# -------------------------------------------------------------------------- files a scenario names
+
+MAP_SCENARIO = """\
+format: snamo/1
+name: mapped
+resolution: 0.1
+world:
+  map: {ref}
+  walls: []
+robot:
+  radius: 0.2
+  start: [1.0, 1.0, 0.0]
+  goals: [[1.5, 1.5, 0.0]]
+"""
+MAP_YAML = "image: {image}\nresolution: 0.1\norigin: [0.0, 0.0, 0.0]\nnegate: 0\n" \
+    "occupied_thresh: 0.65\nfree_thresh: 0.196\n"  # fmt: skip
+
+
+def map_problem(tmp_path: Path, ref: str) -> str:
+    """The one problem of a scenario whose world.map is ``ref``: at world.map, its line."""
+    f = tmp_path / "s.yaml"
+    f.write_text(MAP_SCENARIO.format(ref=ref))
+    with pytest.raises(ScenarioError) as ei:
+        load_scenario(f)
+    [p] = ei.value.problems
+    assert ei.value.source == str(f) and p.path == "world.map" and p.line == 5, p
+    return p.message
+
+
+@pytest.mark.parametrize(
+    ("image", "data", "fragment"),
+    [
+        ("p2.pgm", b"P2\n4 4\n255\n" + b"255 x 255 255\n" * 4, "cannot read the image"),
+        ("p5.pgm", b"P5\n4 \xff4\n255\n" + bytes(16), "cannot read the image"),
+        ("trunc.png", b"\x89PNG\r\n\x1a\n\x00\x00", "cannot read the image"),
+        ("empty.pgm", b"", "cannot read the image"),
+    ],
+)
+def test_corrupt_map_images_are_named(
+    tmp_path: Path, image: str, data: bytes, fragment: str
+) -> None:
+    (tmp_path / image).write_bytes(data)
+    (tmp_path / "m.yaml").write_text(MAP_YAML.format(image=image))
+    msg = map_problem(tmp_path, "m.yaml")
+    assert "m.yaml" in msg and "image" in msg and fragment in msg, msg
+
+
+def unblocked(fn: Callable[[], str]) -> str:
+    """``fn()``, failing (not hanging) should it block on a FIFO: a hang guard, not a timing."""
+    import threading
+
+    out: list[str] = []
+    t = threading.Thread(target=lambda: out.append(fn()), daemon=True)
+    t.start()
+    t.join(60)
+    assert out, "blocked reading a FIFO (or failed: see the thread's exception above)"
+    return out[0]
+
+
+def test_special_files_are_refused_for_every_path_a_scenario_names(tmp_path: Path) -> None:
+    import os
+
+    os.mkfifo(tmp_path / "fifo.yaml")  # no writer: reading it would block for ever
+    os.mkfifo(tmp_path / "fifo.pgm")
+    (tmp_path / "m.yaml").write_text(MAP_YAML.format(image="fifo.pgm"))
+    assert "is a FIFO (named pipe), not a regular file" in unblocked(
+        lambda: map_problem(tmp_path, "fifo.yaml")
+    )
+    assert "fifo.pgm is a FIFO (named pipe)" in unblocked(lambda: map_problem(tmp_path, "m.yaml"))
+    assert "a character device" in map_problem(tmp_path, "/dev/zero")
+    assert "is a folder" in map_problem(tmp_path, str(tmp_path))
+    assert "contains a NUL byte" in map_problem(tmp_path, '"m\\0.yaml"')
+    # and the scenario file itself, as any importer reads it
+    for bad in (tmp_path / "fifo.yaml", Path("/dev/null"), tmp_path):
+        with pytest.raises(ScenarioError, match=r"not a regular file|is a folder"):
+            load_scenario(bad)
+    with pytest.raises(ScenarioError, match="NUL byte"):
+        load_scenario(str(tmp_path / "a\0.yaml"))
+
+
+def test_oversized_map_images_are_refused_before_reading(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(limits, "MAX_MAP_IMAGE_BYTES", 100)
+    import snamo.scenario.rosmap as rosmap
+
+    monkeypatch.setattr(rosmap, "MAX_MAP_IMAGE_BYTES", 100)
+    (tmp_path / "big.pgm").write_bytes(b"P5\n20 20\n255\n" + bytes(400))
+    (tmp_path / "m.yaml").write_text(MAP_YAML.format(image="big.pgm"))
+    assert "larger than 100 bytes" in map_problem(tmp_path, "m.yaml")
+
+
+# ----------------------------------------------------------------------- values that make no sense
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "path", "fragment"),
+    [
+        ("radius: 0.5", "radius: 1e-300", "robot.radius", "below the grid resolution (0.1 m)"),
+        ("radius: 0.5", "radius: 0.09", "robot.radius", "below the grid resolution"),
+        ("[[-0.5, 1.5], [-0.5, 2.5], [0.5, 2.5], [0.5, 1.5]]",
+         "[[20.5, 1.5], [20.5, 2.5], [21.5, 2.5], [21.5, 1.5]]", "world.obstacles[1].polygon",
+         "entirely outside the world bounds"),
+        ("[[-0.5, 1.5], [-0.5, 2.5], [0.5, 2.5], [0.5, 1.5]]",
+         "[[2.5, 1.5], [2.5, 2.5], [3.5, 2.5], [3.5, 1.5]]", "world.obstacles[1].polygon",
+         "partly outside the world bounds"),
+        ("goals: [[2.0, 0.0, 0.0]", "goals: [[2.0, 40.0, 0.0]", "robot.goals[0]",
+         "outside the world bounds"),
+        ("id: movable_box", "id: " + "b" * 201, "world.obstacles[0].id",
+         "an id of 201 characters is longer than the limit of 200"),
+    ],
+)  # fmt: skip
+def test_values_that_make_no_sense(
+    tmp_path: Path, old: str, new: str, path: str, fragment: str
+) -> None:
+    err = refused(tmp_path, edit(old, new))
+    found = [p for p in err.problems if p.path == path and fragment in p.message]
+    assert found and found[0].line is not None, str(err)
+
+
+def test_an_id_of_200_characters_is_accepted(tmp_path: Path) -> None:
+    f = tmp_path / "ok.yaml"
+    f.write_text(edit("id: movable_box", "id: " + "b" * 200))
+    assert "b" * 200 in load_scenario(f).world.obstacles
+
+
+def test_robot_ids_are_limited_too() -> None:
+    d = scenario_to_dict(load_scenario(ROOT / "examples" / "two_rooms.yaml"))
+    robot = d.pop("robot")
+    d["robots"] = [{**robot, "id": "r" * 300}]
+    with pytest.raises(ScenarioError) as ei:
+        scenario_from_dict(d)
+    [p] = ei.value.problems
+    assert p.path == "robots[0].id" and "300 characters" in p.message
+
+
+@pytest.mark.parametrize("attr", ["id", "agent_id", "goal_id"])
+def test_long_svg_ids_are_refused(tmp_path: Path, attr: str) -> None:
+    text = SVG_FILE.read_text()
+    old = {"id": 'id="', "agent_id": 'agent_id="', "goal_id": 'goal_id="'}[attr]
+    assert old in text
+    err = refused(tmp_path, text.replace(old, old + "x" * 200_000, 1), "long.svg")
+    [p] = err.problems
+    assert f"the {attr} of a <" in p.message and "200,0" in p.message and p.line is not None
+
+
+# ------------------------------------------------------------------------- refused before the work
+
+
+def test_huge_lists_are_refused_before_composing(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from snamo.scenario.yamlpos import SnamoYamlLoader
+
+    composed = [0]
+    compose = SnamoYamlLoader.compose_node
+
+    def counting(self, parent, index):  # type: ignore[no-untyped-def]
+        composed[0] += 1
+        return compose(self, parent, index)
+
+    monkeypatch.setattr(SnamoYamlLoader, "compose_node", counting)
+    items = ", ".join(["box"] * 200_000)
+    err = refused(tmp_path, edit("movable_classes: [box]", f"movable_classes: [{items}]"))
+    [p] = err.problems
+    assert p.path == f"robot.movable_classes[{limits.MAX_YAML_NODES - 267}]" or (
+        p.path.startswith("robot.movable_classes[")
+    ), p
+    assert "more than 100,000 values" in p.message and p.line is not None
+    assert composed[0] == 0  # refused from libyaml's events, no node composed
+
+
+def test_thousands_of_overlapping_obstacles_are_refused_with_a_bounded_report(
+    tmp_path: Path,
+) -> None:
+    tri = (
+        "    - {{id: t{i}, class: box, polygon: [[0, 0], [0.3, {dy}], [0.1, 0.3]], movable: true}}"
+    )
+    rows = "\n".join(tri.format(i=i, dy=0.01 * (i % 10)) for i in range(3000))
+    err = refused(tmp_path, edit("  obstacles:\n", "  obstacles:\n" + rows + "\n"))
+    overlaps = [p for p in err.problems if "overlaps" in p.message]
+    assert len(overlaps) == limits.MAX_OVERLAP_PROBLEMS
+    assert overlaps[0].path == "world.obstacles[1].polygon"  # the first pairs, in order
+    assert any("only the first are listed" in p.message for p in err.problems)
+
+
+def test_the_overlap_pair_budget_counts_touching_pairs(monkeypatch: pytest.MonkeyPatch) -> None:
+    from snamo.scenario import checks
+
+    monkeypatch.setattr(checks, "MAX_OVERLAP_PAIRS", 50)
+    d = scenario_to_dict(load_scenario(ROOT / "examples" / "two_rooms.yaml"))
+    # a fan of 40 thin triangles around one point: they all touch, none overlaps
+    fan = []
+    for i in range(40):
+        a, b = 2 * math.pi * i / 40, 2 * math.pi * (i + 1) / 40
+        pts = [[1.5, -2.7], [1.5 + 0.4 * math.cos(a), -2.7 + 0.4 * math.sin(a)],
+               [1.5 + 0.4 * math.cos(b), -2.7 + 0.4 * math.sin(b)]]  # fmt: skip
+        fan.append({"id": f"f{i}", "class": "box", "polygon": pts, "movable": True})
+    d["world"]["obstacles"] = fan
+    d["robot"]["start"] = [-1.0, -2.7, 0.0]
+    with pytest.raises(ScenarioError) as ei:
+        scenario_from_dict(d)
+    [p] = [p for p in ei.value.problems if p.path == "world.obstacles"]
+    assert "more than 50 pairs" in p.message
+    monkeypatch.setattr(checks, "MAX_OVERLAP_PAIRS", 10_000)
+    assert len(scenario_from_dict(d).world.obstacles) == 40  # touching is allowed
+
+
+# ----------------------------------------------------------------------------------- kernel inputs
+
+
+def test_kernel_inputs_are_checked_where_python_hands_them_over() -> None:
+    import numpy as np
+
+    from snamo.grid.guards import polygon_mask
+
+    square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    # a radius of 1e297 (a robot of radius 1e-300 inflates by res²/4r) once wrote out of
+    # bounds: clamped to the window's reach it gives the same (full) mask
+    for r in (2.5e297, 1e19, 100.0):
+        assert polygon_mask(square, -3.0, -3.0, 0.1, 0, 0, 60, 60, r).all()
+    bad = [
+        (square * np.nan, -3.0, -3.0, 0.1, 0, 0, 6, 6, 0.5),
+        (square, -3.0, -3.0, 0.0, 0, 0, 6, 6, 0.5),
+        (square, -3.0, -3.0, 0.1, 0, 0, -1, 6, 0.5),
+        (square, -3.0, -3.0, 0.1, -2, 0, 6, 6, 0.5),
+        (square, -3.0, -3.0, 0.1, 0, 0, 6, 6, math.nan),
+        (square * 1e30, -3.0, -3.0, 1e-6, 0, 0, 6, 6, 0.5),
+        (square[:, :1], -3.0, -3.0, 0.1, 0, 0, 6, 6, 0.5),
+    ]
+    for args in bad:
+        with pytest.raises(ValueError):
+            polygon_mask(*args)
+
+
+def test_the_occupancy_grid_refuses_a_non_finite_inflation() -> None:
+    from snamo.grid.frame import GridFrame
+    from snamo.grid.occupancy import OccupancyGrid
+
+    frame = GridFrame.from_bounds((0.0, 0.0, 1.0, 1.0), 0.1)
+    for bad in (math.inf, math.nan, -1.0):
+        with pytest.raises(ValueError, match="inflation"):
+            OccupancyGrid(frame, bad)
