@@ -27,6 +27,7 @@ from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 import snamo.importers.svg as svg
+from fuzz_corpus import mutants
 from snamo.cli.validate_cmd import summary_rows
 from snamo.errors import ScenarioError
 from snamo.grid.frame import MAX_CELLS, GridFrame
@@ -224,3 +225,60 @@ def test_snamo_validate_refuses_hostile_files_with_exit_2(tmp_path: Path, name: 
     err = " ".join(r.stderr.split())
     assert str(f) in r.stderr, err
     assert fragment in err and "internal error" not in err and "Traceback" not in err, err
+
+
+# --------------------------------------------------------------------------- the CLI on mutants
+
+#: Seed-0 mutants of tests/fuzz_corpus.py (benchmarks/fuzz_cli.py runs hundreds).
+CLI_MUTANTS = list(mutants(0, 24))
+
+
+def _validate_in_process(entry: Path) -> tuple[int, str]:
+    """``snamo validate ENTRY`` through typer's runner, guarded against a hang (a FIFO)."""
+    import threading
+
+    from typer.testing import CliRunner
+
+    from snamo.cli.main import app
+
+    out: list[tuple[int, str]] = []
+
+    def go() -> None:
+        r = CliRunner().invoke(app, ["validate", str(entry)], env={"COLUMNS": "200"})
+        out.append((r.exit_code, r.stderr + (f"{r.exception!r}" if r.exit_code == 1 else "")))
+
+    t = threading.Thread(target=go, daemon=True)
+    t.start()
+    t.join(120)
+    assert out, f"snamo validate {entry} hung"
+    return out[0]
+
+
+def test_snamo_validate_on_mutants_exits_0_or_2(tmp_path: Path) -> None:
+    codes = []
+    for m in CLI_MUTANTS:
+        entry = m.write(tmp_path / m.name)
+        code, err = _validate_in_process(entry)
+        codes.append(code)
+        assert code in (0, 2), f"{m.name} ({m.what}): exit {code}: {err}"
+        assert "Traceback" not in err and "internal error" not in err, (m.name, err)
+        if code == 2:
+            assert err.startswith("error: ") and m.entry in err, (m.name, err)
+    assert 0 in codes and 2 in codes  # the corpus has both valid and refused mutants
+
+
+@pytest.mark.parametrize("kind", ["map-", "text-"])
+def test_snamo_run_on_a_valid_mutant_ends_cleanly(tmp_path: Path, kind: str) -> None:
+    # in a subprocess: a kernel writing out of bounds would be a signal, not an exit code
+    from fuzz_corpus import run_cli
+
+    for m in mutants(0, 60):
+        if not m.name.startswith(kind):
+            continue
+        entry = m.write(tmp_path / m.name)
+        if _validate_in_process(entry)[0] != 0:
+            continue
+        o = run_cli(["run", str(entry), "-q", "--no-trace", "-o", "out"], entry.parent, 300)
+        assert not o.problems(), (m.name, m.what, o.problems(), o.stderr[-2000:])
+        return
+    pytest.fail(f"no valid {kind} mutant among the first 60")
