@@ -33,7 +33,7 @@ BYTES_PER_CELL = 100
 #: Resident memory of a run apart from the grid (Python, numpy, shapely, numba), bytes.
 BASE_BYTES = 170 * 1024**2
 #: Seconds per (cell x push step across the world) of one plan (two-room world, 2 cores).
-SECONDS_PER_CELL_STEP = 5e-8
+SECONDS_PER_CELL_STEP = 3.5e-8
 #: A plan's least time in the estimate, seconds (small worlds: overheads dominate).
 MIN_PLAN_S = 0.02
 #: From this estimated time per plan (or in all), the estimate is printed before the run.
