@@ -9,8 +9,9 @@ user can raise: ``--max-cells`` (default :data:`DEFAULT_MAX_CELLS`) and ``--max-
 (default :data:`DEFAULT_MAX_GOALS`). docs/format.md, "Limits", documents them.
 
 The estimate is rough by design (a factor of two either way) and comes from
-measurements of the two-room world at several resolutions (``docs/benchmarks.md``,
-the job-size lines): about :data:`BYTES_PER_CELL` bytes of memory per cell, and a
+measurements of the two-room world at several resolutions
+(``benchmarks/bench_job_size.py``, figures in its docstring): about
+:data:`BYTES_PER_CELL` bytes of memory per cell, and a
 plan's time proportional to the cells times the push steps across the world (the
 push step defaults to the resolution, so a plan grows faster than the cell count).
 """
