@@ -3,6 +3,8 @@
 - ``ci`` (the default): derandomized, no example database, no deadline, failing
   examples printed as reproduction blobs. Every run tries the same examples, so
   CI passes or fails for the code, never by chance.
+- ``quick``: ``ci`` with 20 examples a test, for a second pass of the same tests
+  (CI's ``NUMBA_BOUNDSCHECK=1`` job, ``.ci/run``).
 - ``explore``: many more random examples, for local bug hunting::
 
       SNAMO_HYPOTHESIS=explore .venv/bin/python -m pytest tests/test_reference_oracle.py
@@ -39,4 +41,5 @@ settings.register_profile(
     max_examples=2000,
     suppress_health_check=[HealthCheck.too_slow],
 )
+settings.register_profile("quick", parent=settings.get_profile("ci"), max_examples=20)
 settings.load_profile(os.environ.get("SNAMO_HYPOTHESIS", "ci"))

@@ -183,6 +183,7 @@ def check_one(suffix: str, text: str) -> None:
 @given(mutated())
 @example((".yaml", BOMB + "\n" + TEXTS[CORPUS[0]]))
 @example((".yaml", "a: &a [*a]\n"))
+@example((".yaml", ""))  # an empty file given goals: once an error with no problem
 @example((".svg", '<svg><path type="wall" d="M1e308,1 c0,-3 3,-7 7,-7"/></svg>'))  # numpy overflow
 @example((".svg", '<svg><path type="wall" d="M0,0 C1e308,0 -1e308,0 1,1"/></svg>'))
 @example((".svg", '<?xml version="1.0" encoding="UTF-1e300"?><svg/>'))  # LookupError

@@ -181,10 +181,8 @@ def _import(
         return ImportResult(load_snamo_file(p, text), [], fmt)
     if conv is None:
         conv, lines = _convert(p, text, fmt, goals, convexify, repair_start)
-    if goals is not None and fmt != "snamo-sim-2019":
-        if not isinstance(conv.data, dict):
-            raise ScenarioError(conv.source, [])  # pragma: no cover - reported below
-        replace_goals(conv.data, goals, conv.source)
+    if goals is not None and fmt != "snamo-sim-2019" and isinstance(conv.data, dict):
+        replace_goals(conv.data, goals, conv.source)  # (not a mapping: reported below)
         for i in range(len(goals)):
             conv.paths.add(f"robot.goals[{i}]", f"goal {i + 1} (given)")
     warnings = list(conv.warnings)
