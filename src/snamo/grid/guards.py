@@ -9,7 +9,26 @@ turns into an index is checked here first, in Python, and refused with a
 refuses such files long before, e.g. a robot radius below the grid resolution).
 
 Kept apart from the kernels themselves so that the checks never run inside a loop
-and the kernel modules stay free of Python-side policy.
+and the kernel modules stay free of Python-side policy. Where each kernel's inputs
+are checked:
+
+- rasterisation (``inflated_polygon_mask``): :func:`polygon_mask` here, the only way
+  the occupancy grid, the social layer and the MCAP map reach it (finite vertices and
+  origin, positive resolution, a window inside the grid budget, a radius clamped to
+  the window's reach, coordinates that fit an index);
+- searches (A*, Dijkstra): :class:`snamo.grid.search.GridSearch` checks the occupancy
+  shape and dtype, start and goal cells against the grid, heuristic fields' shape;
+- ``window_min``: clips its window to the grid (any integer cell is safe);
+- sensor sectors, point-polygon distances, bearing spans: their wrappers check that
+  every point array has the same length and that vertices are ``(n, 2)``; they only
+  index by loop counters, never by a coordinate;
+- the push bounds and the field repair: called by the planner on fields of its own
+  grid (same frame by construction), with cell indices clamped (bounds) or made by
+  ``np.flatnonzero`` over the grid (repair);
+- the social layer's kernels: grids the layer builds itself, indexed by their shape.
+
+``NUMBA_BOUNDSCHECK=1`` (CI's second pass, ``.ci/run``) makes any access this misses
+an ``IndexError``.
 """
 
 from __future__ import annotations
