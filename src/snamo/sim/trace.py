@@ -9,6 +9,7 @@ step is cheap: a step stores references, not copies.
 from __future__ import annotations
 
 import json
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -64,35 +65,66 @@ class Trace:
     #: The run's behaviour-changing options (as in the report header).
     options: dict[str, Any] = field(default_factory=dict)
 
+    def records(self) -> Iterator[dict[str, Any]]:
+        """The trace as JSON-ready records, in the order of ``trace.jsonl``: a header,
+        then plan and step records (a plan just before the step it was made at)."""
+        yield {
+            "type": "header",
+            "format": TRACE_FORMAT,
+            "scenario": self.scenario,
+            "planner": self.planner,
+            "seed": self.seed,
+            "dt": self.dt,
+            "options": self.options,
+        }
+        plans = iter(self.plans)
+        nxt = next(plans, None)
+        prev: Step | None = None
+        for s in self.steps:
+            while nxt is not None and nxt.step <= s.index:
+                yield _plan_record(nxt)
+                nxt = next(plans, None)
+            yield _step_record(s, prev)
+            prev = s
+        while nxt is not None:
+            yield _plan_record(nxt)
+            nxt = next(plans, None)
+
     def write_jsonl(self, path: Path) -> Path:
-        """Write the trace as JSON Lines: a header, then plan and step records in order."""
+        """Write the trace as JSON Lines (:meth:`records`, one a line)."""
         path = Path(path)
         tmp = path.with_suffix(path.suffix + ".part")
         with tmp.open("w", encoding="utf-8") as f:
-            header = {
-                "type": "header",
-                "format": TRACE_FORMAT,
-                "scenario": self.scenario,
-                "planner": self.planner,
-                "seed": self.seed,
-                "dt": self.dt,
-                "options": self.options,
-            }
-            f.write(json.dumps(header) + "\n")
-            plans = iter(self.plans)
-            nxt = next(plans, None)
-            prev_known: dict[str, KnownObstacle] | None = None
-            for s in self.steps:
-                while nxt is not None and nxt.step <= s.index:
-                    f.write(json.dumps(_plan_record(nxt)) + "\n")
-                    nxt = next(plans, None)
-                f.write(json.dumps(_step_record(s, prev_known)) + "\n")
-                prev_known = s.known
-            while nxt is not None:
-                f.write(json.dumps(_plan_record(nxt)) + "\n")
-                nxt = next(plans, None)
+            for rec in self.records():
+                f.write(json.dumps(rec) + "\n")
         tmp.replace(path)
         return path
+
+
+def read_jsonl(path: Path) -> list[dict[str, Any]]:
+    """The records of a ``trace.jsonl`` file (:meth:`Trace.records`), in order.
+
+    Raises ``ValueError`` naming the file and line for what is not a trace."""
+    out: list[dict[str, Any]] = []
+    with Path(path).open(encoding="utf-8") as f:
+        for n, line in enumerate(f, 1):
+            if not line.strip():
+                continue
+            try:
+                rec = json.loads(line)
+            except json.JSONDecodeError as e:
+                raise ValueError(f"{path}, line {n}: not JSON ({e.msg})") from None
+            if not isinstance(rec, dict) or "type" not in rec:
+                raise ValueError(f"{path}, line {n}: not a trace record (no 'type')")
+            if n == 1 and (rec["type"] != "header" or rec.get("format") != TRACE_FORMAT):
+                raise ValueError(
+                    f"{path}, line 1: not a snamo trace (expected a header of format "
+                    f"{TRACE_FORMAT!r})"
+                )
+            out.append(rec)
+    if not out:
+        raise ValueError(f"{path}: empty file, not a snamo trace")
+    return out
 
 
 def _coords(p: Polygon) -> list[list[float]]:
@@ -133,7 +165,8 @@ def _plan_record(r: PlanRecord) -> dict[str, Any]:
     }
 
 
-def _step_record(s: Step, prev_known: dict[str, KnownObstacle] | None) -> dict[str, Any]:
+def _step_record(s: Step, prev: Step | None) -> dict[str, Any]:
+    prev_known = None if prev is None else prev.known
     rec: dict[str, Any] = {
         "type": "step",
         "index": s.index,
@@ -163,6 +196,8 @@ def _step_record(s: Step, prev_known: dict[str, KnownObstacle] | None) -> dict[s
                     }
                 )
         rec["knowledge"] = changes
+    if prev is None or prev.known_walls != s.known_walls:  # (since snamo 0.1: trace viewers)
+        rec["known_walls"] = list(s.known_walls)
     if s.reached:
         rec["reached"] = list(s.reached)
     return rec
