@@ -99,8 +99,33 @@ def _display_type(p: Any) -> Callable[[Any], str | None]:
     return label
 
 
+#: Options whose value may be left out (``snamo run --live [PORT]``), and the value then.
+OPTIONAL_VALUES: dict[str, str] = {"--live": "8765"}
+
+
+def _is_number(token: str) -> bool:
+    try:
+        float(token)
+    except ValueError:
+        return False
+    return True
+
+
 class Command(_CleanHelp, TyperCommand):
-    """Every snamo command: clean metavars in ``--help``."""
+    """Every snamo command: clean metavars in ``--help``; an option of
+    :data:`OPTIONAL_VALUES` given without a value (last, or before another option or an
+    argument that is not a number) gets its default value."""
+
+    def parse_args(self, ctx: Any, args: list[str]) -> list[str]:
+        names = {o for p in self.params for o in getattr(p, "opts", ())}
+        out: list[str] = []
+        for i, a in enumerate(args):
+            out.append(a)
+            if a in OPTIONAL_VALUES and a in names:
+                nxt = args[i + 1] if i + 1 < len(args) else None
+                if nxt is None or not _is_number(nxt):
+                    out.append(OPTIONAL_VALUES[a])
+        return super().parse_args(ctx, out)
 
 
 class Group(_CleanHelp, TyperGroup):

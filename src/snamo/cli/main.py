@@ -9,7 +9,15 @@ from __future__ import annotations
 
 import typer
 
-from snamo.cli import batch_cmd, convert_cmd, generate_cmd, run_cmd, show_cmd, validate_cmd
+from snamo.cli import (
+    batch_cmd,
+    convert_cmd,
+    generate_cmd,
+    run_cmd,
+    show_cmd,
+    validate_cmd,
+    view_cmd,
+)
 from snamo.cli.common import Group
 
 app = typer.Typer(
@@ -21,7 +29,7 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
 )
 
-for _module in (validate_cmd, show_cmd, convert_cmd, run_cmd, generate_cmd, batch_cmd):
+for _module in (validate_cmd, show_cmd, convert_cmd, run_cmd, view_cmd, generate_cmd, batch_cmd):
     _module.register(app)
 
 

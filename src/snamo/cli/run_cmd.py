@@ -151,7 +151,7 @@ def write_json(path: Path, data: object) -> None:
     tmp.replace(path)
 
 
-_SUFFIXES = {"gif": ".gif", "mp4": ".mp4", "png": ".png", "mcap": ".mcap"}
+_SUFFIXES = {"gif": ".gif", "mp4": ".mp4", "png": ".png", "mcap": ".mcap", "html": ".html"}
 
 
 def check_outputs(
@@ -192,9 +192,18 @@ def write_pictures(
     fps: float,
     dpi: float,
     layers: tuple[str, ...] = (),
+    html: Path | None = None,
 ) -> list[str]:
-    """Write the requested animations, final picture and ROS 2 bag; one line each."""
+    """Write the requested viewer, animations, final picture and ROS 2 bag; one line each."""
     lines: list[str] = []
+    if html is not None:
+        from snamo.outputs.viewer import ViewerTooLarge, write_run_viewer
+
+        try:
+            vs = write_run_viewer(s, result, html)
+        except ViewerTooLarge as e:
+            raise BadInput(f"--html: {e} (report.json was written)") from None
+        lines.append(f"wrote {vs.path}: {vs.summary()}")
     if gif is not None or mp4 is not None:
         from snamo.outputs.animate import AnimationTooLarge, FrameSize, write_animation
 
@@ -259,6 +268,57 @@ def write_traces(result: RunResult | MultiRunResult, out: Path) -> list[Path]:
     return [*paths, events]
 
 
+def check_live(port: int | None, speed: float) -> None:
+    """``--live [PORT]`` and ``--live-speed`` before simulating (exit 2 if bad)."""
+    if not 0.0 <= speed <= 1000.0:
+        raise BadInput(f"--live-speed must be within 0..1000 (0: as fast as possible; got {speed})")
+    if port is None:
+        return
+    if not 0 <= port <= 65535:
+        raise BadInput(f"--live: the port must be within 0..65535 (0: any free port; got {port})")
+    from snamo.outputs.live import LiveUnavailable
+    from snamo.outputs.live import check_live as can_serve
+
+    try:
+        can_serve()
+    except LiveUnavailable as e:
+        raise BadInput(str(e)) from None
+
+
+def serve(s: Scenario, result: RunResult | MultiRunResult, port: int, speed: float) -> None:
+    """Serve the run to Foxglove until interrupted (``snamo run --live``)."""
+    from snamo.outputs.live import HOST, serve_live
+
+    pace = "as fast as it can" if speed == 0 else f"at {speed:g}x real time"
+
+    def ready(p: int) -> None:
+        err_console.print(
+            f"serving the run on ws://{HOST}:{p} ({pace}): in Foxglove, Open connection, "
+            "Foxglove WebSocket, that URL; it plays when a client subscribes, again for "
+            "each new one. Ctrl-C to stop.",
+            highlight=False,
+            soft_wrap=True,
+        )
+
+    try:
+        serve_live(s, result, port=port, speed=speed, on_ready=ready)
+    except KeyboardInterrupt:
+        err_console.print("stopped serving")
+    except OSError as e:
+        raise BadInput(f"--live {port}: {e}") from None
+
+
+def write_scenario(s: Scenario, out: Path) -> Path:
+    """``scenario.yaml``: the scenario as run, beside the trace (``snamo view`` reads it)."""
+    from snamo.scenario.write import scenario_to_yaml
+
+    path = out / "scenario.yaml"
+    tmp = path.with_suffix(".yaml.part")
+    tmp.write_text(scenario_to_yaml(s), encoding="utf-8")
+    tmp.replace(path)
+    return path
+
+
 def _print_lines(lines: list[str]) -> None:
     for line in lines:
         console.print(escape(line), highlight=False)
@@ -293,7 +353,9 @@ def register(app: typer.Typer) -> None:
         repair_start: RepairStartOpt = False,
         convexify: ConvexifyOpt = False,
         occlusion: OcclusionOpt = False,
-        trace: bool = typer.Option(True, "--trace/--no-trace", help="Write trace.jsonl."),
+        trace: bool = typer.Option(
+            True, "--trace/--no-trace", help="Write trace.jsonl and scenario.yaml."
+        ),
         quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar or table."),
         gif: Path | None = typer.Option(
             None,
@@ -326,9 +388,33 @@ def register(app: typer.Typer) -> None:
             80.0, "--dpi", help="Animation resolution; the longer side is 8 in (80 dpi: 640 px)."
         ),
         layer: LayerOpt = None,
+        html: Path | None = typer.Option(
+            None,
+            "--html",
+            metavar="FILE.html",
+            help="Write the run as one HTML file that opens offline in a browser: "
+            "timeline, knowledge vs truth, plans, the goal table (docs/outputs.md).",
+        ),
+        live: int | None = typer.Option(
+            None,
+            "--live",
+            metavar="[PORT]",
+            help="After the run, serve it to Foxglove on ws://127.0.0.1:PORT (default "
+            "8765; 0: any free port) with the MCAP log's topics, until Ctrl-C. "
+            "Needs the optional extra live (foxglove-sdk).",
+        ),
+        live_speed: float = typer.Option(
+            1.0,
+            "--live-speed",
+            metavar="X",
+            help="Pace of --live: X times real time (0: as fast as possible).",
+        ),
     ) -> None:
         """Simulate a scenario: sense, plan, execute, re-plan, goal after goal."""
-        check_outputs({"gif": gif, "mp4": mp4, "png": png, "mcap": mcap}, every, fps, dpi)
+        check_outputs(
+            {"gif": gif, "mp4": mp4, "png": png, "mcap": mcap, "html": html}, every, fps, dpi
+        )
+        check_live(live, live_speed)
         layers = check_layers(layer)
         output_dir(out, "--out")
         s = prepare(scenario, goal, repair_start, convexify)
@@ -338,7 +424,7 @@ def register(app: typer.Typer) -> None:
         result = simulate(s, name, seed, occlusion, not quiet)
         report = result.report.to_dict()
         write_json(out / "report.json", report)
-        traces = write_traces(result, out) if trace else []
+        traces = [*write_traces(result, out), write_scenario(s, out)] if trace else []
         lines = write_pictures(
             s,
             result,
@@ -350,6 +436,7 @@ def register(app: typer.Typer) -> None:
             fps=fps,
             dpi=dpi,
             layers=layers,
+            html=html,
         )
         if not quiet:
             if s.multi_robot:
@@ -358,11 +445,16 @@ def register(app: typer.Typer) -> None:
                 console.print(report_goal_table(report, f"{s.name} · {name} · seed {seed}"))
                 _print_lines([*GOAL_LEGEND, *report_goal_notes(report)])
             wrote = f"wrote {out / 'report.json'}"
-            if len(traces) == 1:
-                wrote += f" and {traces[0]}"
+            if len(traces) == 2:
+                wrote += f", {traces[0]} and {traces[1].name}"
             elif traces:  # several robots: a trace each and the coordination events
-                wrote += f", {len(traces) - 1} traces trace-<robot id>.jsonl and events.jsonl"
+                wrote += (
+                    f", {len(traces) - 2} traces trace-<robot id>.jsonl, events.jsonl "
+                    "and scenario.yaml"
+                )
             _print_lines([wrote, *lines])
+        if live is not None:
+            serve(s, result, live, live_speed)
 
     @command(app)
     @handle_errors

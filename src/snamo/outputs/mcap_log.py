@@ -98,7 +98,15 @@ if TYPE_CHECKING:
 
 _Put = Callable[[str, int, Any], None]
 
-__all__ = ["FRAME_MAP", "FRAME_ROBOT", "TOPICS", "McapStats", "Topic", "write_mcap"]
+__all__ = [
+    "FRAME_MAP",
+    "FRAME_ROBOT",
+    "TOPICS",
+    "McapStats",
+    "Topic",
+    "run_messages",
+    "write_mcap",
+]
 
 _KIND_STYLE = {
     Kind.OBSERVATION: "observation",
@@ -515,6 +523,26 @@ def _social_costmap(scenario: Scenario, b: _BagBuilder, ns: int) -> Any:
     return b.m.occupancy_grid(ns, layer.frame, layer.occupancy_values())
 
 
+def run_messages(
+    scenario: Scenario, result: RunResult | MultiResult, typestore: Any, palette: Palette = PALETTE
+) -> tuple[tuple[Topic, ...], Callable[[_Put], None]]:
+    """Every message of a run, one definition for the bag and the live view: the topics,
+    and ``emit(put)`` that calls ``put(topic, ns, msg)`` for each message in time order
+    (``ns``: simulation time in nanoseconds)."""
+    if is_multi(result):
+        return _multi_messages(scenario, result, typestore, palette)
+    b = _BagBuilder(scenario, result, typestore, palette)  # type: ignore[arg-type]
+
+    def emit(put: _Put) -> None:
+        robot = _RobotEmitter(b)
+        for k, st in enumerate(b.replay.steps):
+            if k == 0:
+                put("/snamo/social_costmap", _ns(st.t), _social_costmap(scenario, b, _ns(st.t)))
+            robot.emit(k, put, world=True, tf=True)
+
+    return TOPICS, emit
+
+
 def write_mcap(
     scenario: Scenario,
     result: RunResult | MultiResult,
@@ -534,27 +562,17 @@ def write_mcap(
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
     ts = get_typestore(Stores.ROS2_HUMBLE)
-    if is_multi(result):
-        counts = _write_multi(scenario, result, out, ts, palette)
-        return McapStats(out, counts, time.perf_counter() - t0)
-    b = _BagBuilder(scenario, result, ts, palette)  # type: ignore[arg-type]
-
-    def emit(put: _Put) -> None:
-        robot = _RobotEmitter(b)
-        for k, st in enumerate(b.replay.steps):
-            if k == 0:
-                put("/snamo/social_costmap", _ns(st.t), _social_costmap(scenario, b, _ns(st.t)))
-            robot.emit(k, put, world=True, tf=True)
-
-    counts = _write_bag(out, TOPICS, ts, emit)
+    topics, emit = run_messages(scenario, result, ts, palette)
+    counts = _write_bag(out, topics, ts, emit)
     return McapStats(out, counts, time.perf_counter() - t0)
 
 
-def _write_multi(
-    scenario: Scenario, result: MultiResult, out: Path, ts: Any, palette: Palette
-) -> dict[str, int]:
-    """The bag of a multi-robot run, tick by tick: the world's topics, then each active
-    robot's steps of that tick in priority order, one /tf of every robot, the events."""
+def _multi_messages(
+    scenario: Scenario, result: MultiResult, ts: Any, palette: Palette
+) -> tuple[tuple[Topic, ...], Callable[[_Put], None]]:
+    """The messages of a multi-robot run, tick by tick: the world's topics, then each
+    active robot's steps of that tick in priority order, one /tf of every robot, the
+    events."""
     mr = MultiReplay(scenario, result)
     names = robot_namespaces(mr.ids)
     builders = [
@@ -597,4 +615,4 @@ def _write_multi(
                 text = f"{e.kind} [{', '.join(e.robots)}]: {e.detail}"
                 put("/snamo/coordination", ns, world.m.new("std_msgs/msg/String", data=text))
 
-    return _write_bag(out, multi_topics([names[r] for r in mr.ids]), ts, emit)
+    return multi_topics([names[r] for r in mr.ids]), emit
