@@ -143,6 +143,7 @@ def serve_live(
             run.plays += 1
             with listener.cond:
                 listener.resend.clear()
+        stop.wait(SETTLE_S)  # the last messages leave before the server stops
     finally:
         server.stop()
     return run
