@@ -12,6 +12,7 @@ import math
 import struct
 import threading
 import time
+from pathlib import Path
 from typing import Any
 
 import pytest
@@ -134,6 +135,21 @@ def test_a_client_reads_every_topic_of_the_mcap_log(run: Any) -> None:
         assert math.remainder(yaw - steps[k].pose.yaw, 2 * math.pi) == pytest.approx(0, abs=1e-9)
 
 
+def _listening(port: int) -> list[str]:
+    """The addresses a socket listens on at ``port`` (Linux: /proc/net/tcp, tcp6)."""
+    out = []
+    for name in ("tcp", "tcp6"):
+        path = Path("/proc/net") / name
+        if not path.exists():
+            continue
+        for line in path.read_text().splitlines()[1:]:
+            local, state = line.split()[1], line.split()[3]
+            addr, hexport = local.split(":")
+            if state == "0A" and int(hexport, 16) == port:
+                out.append(addr)
+    return out
+
+
 def test_listens_on_localhost_only(run: Any) -> None:
     import socket
 
@@ -142,13 +158,10 @@ def test_listens_on_localhost_only(run: Any) -> None:
     try:
         with socket.create_connection((HOST, server.port), timeout=2):
             pass
-        try:  # the machine's other addresses are not served
-            other = socket.gethostbyname(socket.gethostname())
-        except OSError:
-            other = HOST
-        if not other.startswith("127."):
-            with pytest.raises(OSError):
-                socket.create_connection((other, server.port), timeout=2).close()
+        if not Path("/proc/net/tcp").exists():
+            pytest.skip("no /proc/net/tcp to read the listening address from")
+        # 127.0.0.1 in /proc/net/tcp's little-endian hex; never 0.0.0.0 or ::
+        assert _listening(server.port) == ["0100007F"]
     finally:
         server.close()
 
