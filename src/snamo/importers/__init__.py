@@ -1,12 +1,13 @@
 """Importers for the community's scenario formats, plus one entry point for all formats.
 
-* namosim's Inkscape SVG scenarios (:mod:`.namosim_svg`);
+* namosim's Inkscape SVG scenarios (:mod:`.namosim_svg`) and its YAML form, a ROS map
+  with an SVG of movables, goals and robots (:mod:`.namosim_yaml`);
 * the paper's 2019 simulator worlds (:mod:`.snamo2019`), goals from the caller or a
   sidecar ``<stem>.goals.yaml``;
 * ROS ``map_server`` maps, referenced from a ``snamo/1`` file as ``world.map``
   (:mod:`.rosmap`, used by :mod:`snamo.scenario.load`).
 
-Importing this package registers the first two with
+Importing this package registers the first three with
 :func:`snamo.scenario.load.register_importer`, so that ``load_scenario(path)`` reads
 them (:mod:`snamo.scenario.load` imports it on first need). Each importer builds a
 ``snamo/1`` dict validated by :func:`~snamo.scenario.load.scenario_from_dict`; its
@@ -44,8 +45,10 @@ class ImportResult:
 
 
 def detect_format(path: Path, text: str | None = None) -> str:
-    """``"namosim-svg"``, ``"snamo-sim-2019"``, ``"snamo/1"`` or ``"other"``."""
+    """``"namosim-svg"``, ``"namosim-yaml"``, ``"snamo-sim-2019"``, ``"snamo/1"`` or
+    ``"other"``."""
     from snamo.importers.namosim_svg import looks_like_svg
+    from snamo.importers.namosim_yaml import looks_like_namosim_yaml
     from snamo.importers.snamo2019 import looks_like_2019
 
     p = Path(path)
@@ -56,6 +59,8 @@ def detect_format(path: Path, text: str | None = None) -> str:
             return "other"  # load_scenario then says why
     if looks_like_svg(p, text):
         return "namosim-svg"
+    if looks_like_namosim_yaml(p, text):
+        return "namosim-yaml"
     if looks_like_2019(p, text):
         return "snamo-sim-2019"
     if p.suffix.lower() in (".yaml", ".yml") and re.search(r"^format\s*:", text, re.M):
@@ -71,6 +76,10 @@ def _convert(
         from snamo.importers import namosim_svg
 
         return namosim_svg.convert(p, convexify=convexify), None
+    if fmt == "namosim-yaml":
+        from snamo.importers import namosim_yaml
+
+        return namosim_yaml.convert(p), None
     if fmt == "snamo-sim-2019":
         from snamo.importers import snamo2019
 
@@ -154,6 +163,12 @@ def _detect_svg(path: Path, text: str) -> bool:
     return looks_like_svg(path, text)
 
 
+def _detect_namosim_yaml(path: Path, text: str) -> bool:
+    from snamo.importers.namosim_yaml import looks_like_namosim_yaml
+
+    return looks_like_namosim_yaml(path, text)
+
+
 def _detect_2019(path: Path, text: str) -> bool:
     from snamo.importers.snamo2019 import looks_like_2019
 
@@ -176,9 +191,14 @@ def _convert_svg(path: Path) -> dict[str, Any]:
     return _validated_dict(path, "namosim-svg")
 
 
+def _convert_namosim_yaml(path: Path) -> dict[str, Any]:
+    return _validated_dict(path, "namosim-yaml")
+
+
 def _convert_2019(path: Path) -> dict[str, Any]:
     return _validated_dict(path, "snamo-sim-2019")
 
 
 register_importer(_detect_svg, _convert_svg)
+register_importer(_detect_namosim_yaml, _convert_namosim_yaml)
 register_importer(_detect_2019, _convert_2019)
