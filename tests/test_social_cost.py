@@ -270,7 +270,7 @@ def test_placement_metrics_on_the_two_room_world() -> None:
 def test_the_heat_map_is_drawn_under_the_walls() -> None:
     from snamo import load_scenario
     from snamo.outputs.render import draw_scenario, new_figure
-    from snamo.social.draw import draw_social_cost
+    from snamo.outputs.social_draw import draw_social_cost
     from snamo.social.metrics import PlacementMetrics
 
     s = load_scenario()

@@ -170,7 +170,7 @@ def draw_map_layers(ax: Axes, scenario: Scenario, layers: Sequence[str]) -> None
     """Optional map layers under the world: ``"social"``, the social occupation cost of
     the true static map (the one report.json's placement costs use) as a heat map."""
     if "social" in layers:
-        from snamo.social.draw import draw_social_cost
+        from snamo.outputs.social_draw import draw_social_cost
         from snamo.social.metrics import PlacementMetrics
 
         draw_social_cost(ax, PlacementMetrics(scenario).layer)
