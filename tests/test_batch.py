@@ -387,7 +387,8 @@ def test_dask_missing_is_a_clear_error(
 def test_parquet_only_with_pyarrow(
     scen: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    from snamo.batch.results import ResultsWriter, make_rows, prepare_results, write_parquet
+    from snamo.batch.results import ResultsWriter, prepare_results, write_parquet
+    from snamo.batch.rows import make_rows
 
     job = jobs_for(scen, planners="navigation", seeds="0")[0]
     path = tmp_path / RESULTS_CSV
@@ -527,11 +528,11 @@ def test_dask_address_checked_when_every_job_is_done(
     scen: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     pytest.importorskip("distributed")
-    from snamo.batch import runner
+    from snamo.batch import backends
 
     jobs = jobs_for(scen, "navigation", "0")[:1]
     run_batch(jobs, tmp_path / "out", workers=1, hooks=())
-    monkeypatch.setattr(runner, "DASK_CONNECT_TIMEOUT", "1s")
+    monkeypatch.setattr(backends, "DASK_CONNECT_TIMEOUT", "1s")
     with pytest.raises(BatchError, match=r"--dask tcp://127\.0\.0\.1:9: cannot reach"):
         run_batch(jobs, tmp_path / "out", dask="tcp://127.0.0.1:9", hooks=())
 

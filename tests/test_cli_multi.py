@@ -19,7 +19,7 @@ from rich.console import Console
 from typer.testing import CliRunner
 
 from snamo.batch.jobs import Job, JobSettings, sha256_bytes
-from snamo.batch.results import make_rows
+from snamo.batch.rows import make_rows
 from snamo.batch.summary import summarize, summary_table
 from snamo.cli import report_view
 from snamo.cli.main import app
@@ -386,6 +386,7 @@ def test_run_of_a_two_robot_world(two_lanes: Path, tmp_path: Path) -> None:
     assert sorted(p.name for p in out.iterdir()) == [
         "events.jsonl",
         "report.json",
+        "scenario.yaml",
         "trace-left.jsonl",
         "trace-right.jsonl",
     ]

@@ -86,7 +86,8 @@ def test_reached_goals_have_no_failure_class_and_diagnosis_can_be_off() -> None:
 
 
 def test_batch_rows_carry_the_class_and_summarize_counts_it_per_planner() -> None:
-    from snamo.batch.results import COLUMN_NAMES, _goal_values
+    from snamo.batch.results import COLUMN_NAMES
+    from snamo.batch.rows import _goal_values
     from snamo.batch.summary import planner_stats, summary_table
 
     walls = [Wall("split", rect(5.0, 0.0, 5.2, 6.0))]

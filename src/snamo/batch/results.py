@@ -6,7 +6,8 @@ flight. On resume :func:`prepare_results` drops what a kill may have left
 behind (a torn last line, a job with fewer rows than its ``job_rows``) by
 rewriting the file atomically (temporary file + rename), and returns the keys
 of the complete jobs. A job that did not finish (``status`` other than ``ok``)
-has exactly one row, with empty metrics and its ``error``.
+has exactly one row, with empty metrics and its ``error``. The rows are made by
+:mod:`snamo.batch.rows`.
 
 Columns (:data:`COLUMNS`): the job's identity, the planner settings, world
 facts, the per-goal metrics of the report schema (``docs/report.md``), the run's
@@ -24,19 +25,13 @@ from __future__ import annotations
 import contextlib
 import csv
 import io
-import json
 import os
 import stat
 import tempfile
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import IO, TYPE_CHECKING, Any
-
-if TYPE_CHECKING:
-    from snamo.batch.jobs import Job
-    from snamo.scenario.model import Scenario
-    from snamo.sim.report import GoalReport, MultiRunReport, RunReport
+from typing import IO, Any
 
 RESULTS_CSV = "results.csv"
 RESULTS_PARQUET = "results.parquet"
@@ -168,171 +163,6 @@ VOLATILE_COLUMNS = frozenset(
 MAX_ERROR = 2000
 
 Row = dict[str, Any]
-
-
-# --------------------------------------------------------------------------- building rows
-
-
-def scenario_facts(s: Scenario) -> Row:
-    """World facts of a scenario, as row values (``goals``: of all its robots)."""
-    from snamo.grid.frame import GridFrame
-
-    w = s.world
-    movable = s.robot.movable_classes
-    return {
-        "scenario_name": s.name,
-        "obstacles": len(w.obstacles),
-        "movable_obstacles": sum(o.cls in movable for o in w.obstacles.values()),
-        "walls": len(w.walls),
-        "taboo_zones": len(w.taboo_zones),
-        "goals": sum(len(r.goals) for r in s.robots),
-        "robots": len(s.robots),
-        "world_width": w.width,
-        "world_height": w.height,
-        "world_area_m2": w.width * w.height,
-        "resolution": s.resolution,
-        "grid_cells": GridFrame.cells_for(w.bounds, s.resolution),
-    }
-
-
-def settings_values(config: dict[str, Any]) -> Row:
-    """Row values of a planner configuration (PlannerConfig fields as a dict)."""
-    row: Row = {k: config.get(k) for k in ("push_cost", "push_step", "time_budget_s")}
-    row.update({k: config.get(k) for k in SWITCH_COLUMNS})
-    scalars = {k: v for k, v in config.items() if isinstance(v, bool | int | float | str)}
-    row["planner_settings"] = json.dumps(scalars, sort_keys=True)
-    return row
-
-
-def _goal_values(g: GoalReport, push_cost: float | None) -> Row:
-    cost = None if push_cost is None else g.transit_length + push_cost * g.push_length
-    return {
-        "goal_index": g.index,
-        "goal_x": g.goal[0],
-        "goal_y": g.goal[1],
-        "goal_yaw_deg": g.goal[2],
-        "reached": g.reached,
-        "failure": g.failure,
-        "failure_class": g.failure_class,
-        "diagnosis": None if g.diagnosis is None else json.dumps(g.diagnosis, sort_keys=True),
-        "transit_length": g.transit_length,
-        "push_length": g.push_length,
-        "path_cost": cost,
-        "pushes": g.pushes,
-        "failed_pushes": g.failed_pushes,
-        "obstacles_moved": g.obstacles_moved,
-        "moved_ids": ";".join(m.id for m in g.moved),
-        "taboo_intrusions": g.taboo_intrusions,
-        "taboo_intrusion_area": g.taboo_intrusion_area,
-        "taboo_intruders": ";".join(g.taboo_intruders),
-        "placement_cost": g.placement_cost,
-        "wall_clearance": g.wall_clearance,
-        "observations": g.observations,
-        "unidentifiable": ";".join(g.unidentifiable),
-        "plans": g.plans,
-        "replans": g.replans,
-        "replan_reasons": json.dumps(g.replan_reasons, sort_keys=True),
-        "planning_time_s": g.planning_time_s,
-        "first_plan_time_s": g.first_plan_time_s,
-        "plans_timed_out": g.plans_timed_out,
-        "steps": g.steps,
-        "sim_time_s": g.sim_time_s,
-        "wait_steps": g.wait_steps,
-        "conflicts": sum(g.conflicts.values()),
-        "conflict_kinds": json.dumps(g.conflicts, sort_keys=True),
-        "evasions": g.evasions,
-        "evasion_length": g.evasion_length,
-        "goal_wall_time_s": g.wall_time_s,
-    }
-
-
-def run_values(report: RunReport | MultiRunReport) -> Row:
-    """The run's totals over all its robots (one robot: its goals' simulated time, no
-    waiting, no deadlock), the same on every row of the job."""
-    t = report.totals()
-    if "makespan_s" not in t:  # one robot
-        return {
-            "makespan_s": t["sim_time_s"],
-            "sum_of_times_s": t["sim_time_s"],
-            "wait_time_s": 0.0,
-            "deadlocks_found": 0,
-            "deadlocks_resolved": 0,
-        }
-    keys = ("makespan_s", "sum_of_times_s", "wait_time_s", "deadlocks_found", "deadlocks_resolved")
-    return {k: t[k] for k in keys}
-
-
-def report_goals(report: RunReport | MultiRunReport) -> list[tuple[str, GoalReport]]:
-    """(robot id, goal report) of every goal of a run, robot after robot."""
-    if hasattr(report, "robots"):
-        return [(rid, g) for rid, r in report.robots for g in r.goals]
-    return [("robot_0", g) for g in report.goals]
-
-
-def make_rows(
-    job: Job,
-    status: str,
-    *,
-    error: str | None = None,
-    report: RunReport | MultiRunReport | None = None,
-    facts: Row | None = None,
-    settings: Row | None = None,
-    job_timeout_s: float | None = None,
-    wall_time_s: float | None = None,
-    host: str = "",
-    worker_pid: int | None = None,
-    started_at: str = "",
-    retries: int = 0,
-) -> list[Row]:
-    """The rows of one job: one per (robot, goal) when ``status`` is ``ok``, else one."""
-    from snamo import __version__
-
-    if status not in STATUSES:
-        raise ValueError(f"unknown job status {status!r}")
-    base: Row = dict.fromkeys(COLUMN_NAMES)
-    base.update(
-        {
-            "job_key": job.key,
-            "scenario_path": job.scenario_path,
-            "scenario_sha256": job.scenario_sha256,
-            "planner": job.planner,
-            "seed": job.seed,
-            "status": status,
-            "error": error,
-            "overrides": json.dumps(dict(job.settings.overrides), sort_keys=True)
-            if job.settings.overrides
-            else None,
-            "occlusion": job.settings.occlusion,
-            "max_steps_per_goal": job.settings.max_steps_per_goal,
-            "max_plans_per_goal": job.settings.max_plans_per_goal,
-            "job_timeout_s": job_timeout_s,
-            "job_wall_time_s": wall_time_s,
-            "snamo_version": __version__,
-            "host": host,
-            "worker_pid": worker_pid,
-            "started_at": started_at,
-            "retries": retries,
-        }
-    )
-    base.update(facts or {})
-    base.update(settings or {})
-    goals = report_goals(report) if report is not None else []
-    if status != "ok" or not goals:
-        if status == "ok":  # a scenario always has a goal; keep the invariant regardless
-            base["status"], base["error"] = "error", "the run produced no goal report"
-        base["job_rows"] = 1
-        return [base]
-    assert report is not None
-    push_cost = base.get("push_cost")
-    base.update(run_values(report))
-    rows = []
-    for rid, g in goals:
-        row = dict(base)
-        row.update(_goal_values(g, push_cost))
-        row["robot_id"] = rid
-        row["job_rows"] = len(goals)
-        rows.append(row)
-    return rows
 
 
 # --------------------------------------------------------------------------- encoding

@@ -43,7 +43,8 @@ from pathlib import Path
 from typing import IO, TYPE_CHECKING, Any
 
 from snamo.batch.jobs import Job, sha256_bytes
-from snamo.batch.results import Row, make_rows, scenario_facts, settings_values
+from snamo.batch.results import Row
+from snamo.batch.rows import make_rows, scenario_facts, settings_values
 
 if TYPE_CHECKING:
     from snamo.geometry import Pose
