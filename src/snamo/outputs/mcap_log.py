@@ -47,8 +47,6 @@ within their namespace.
 from __future__ import annotations
 
 import math
-import shutil
-import tempfile
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -78,11 +76,11 @@ from snamo.outputs.mcap_topics import (
     FRAME_ROBOT,
     TOPICS,
     Topic,
-    _qos,
     multi_topics,
     robot_frame,
     robot_namespaces,
     robot_topic,
+    write_bag,
 )
 from snamo.outputs.replay import MultiReplay, MultiResult, Replay, drawn_state, is_multi
 from snamo.outputs.style import PALETTE, Palette
@@ -484,40 +482,6 @@ class _RobotEmitter:
             put(self.topic("/snamo/events"), ns, b.m.new("std_msgs/msg/String", data=e))
 
 
-def _write_bag(
-    out: Path, topics: Sequence[Topic], typestore: Any, emit: Callable[[_Put], None]
-) -> dict[str, int]:
-    """Open a rosbag2 writer (MCAP storage) with ``topics``, let ``emit`` write every
-    message through ``put(topic, ns, msg)``, and move the one ``.mcap`` file to ``out``."""
-    from rosbags.rosbag2 import StoragePlugin, Writer
-
-    counts = {t.name: 0 for t in topics}
-    tmp = Path(tempfile.mkdtemp(prefix=".snamo-bag-", dir=out.parent))
-    try:
-        bag = tmp / "bag"
-        with Writer(bag, version=Writer.VERSION_LATEST, storage_plugin=StoragePlugin.MCAP) as w:
-            conns = {
-                t.name: w.add_connection(
-                    t.name, t.msgtype, typestore=typestore, offered_qos_profiles=[_qos(t.latched)]
-                )
-                for t in topics
-            }
-            types = {t.name: t.msgtype for t in topics}
-
-            def put(topic: str, ns: int, msg: Any) -> None:
-                w.write(conns[topic], ns, typestore.serialize_cdr(msg, types[topic]))
-                counts[topic] += 1
-
-            emit(put)
-        files = sorted(bag.glob("*.mcap"))
-        if len(files) != 1:
-            raise RuntimeError(f"rosbags wrote {len(files)} .mcap files in {bag}, expected 1")
-        files[0].replace(out)
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
-    return counts
-
-
 def _social_costmap(scenario: Scenario, b: _BagBuilder, ns: int) -> Any:
     layer = PlacementMetrics(scenario).layer  # the layer the report's placement costs use
     return b.m.occupancy_grid(ns, layer.frame, layer.occupancy_values())
@@ -563,7 +527,7 @@ def write_mcap(
     out.parent.mkdir(parents=True, exist_ok=True)
     ts = get_typestore(Stores.ROS2_HUMBLE)
     topics, emit = run_messages(scenario, result, ts, palette)
-    counts = _write_bag(out, topics, ts, emit)
+    counts = write_bag(out, topics, ts, emit)
     return McapStats(out, counts, time.perf_counter() - t0)
 
 

@@ -1,4 +1,5 @@
-"""The bag's topics: names, message types, latching, what each carries; their QoS.
+"""The bag's topics: names, message types, latching, what each carries; their QoS; the
+rosbag2 writer (:func:`write_bag`).
 
 One robot: :data:`TOPICS`. Several robots (:func:`multi_topics`): the world's
 topics stay global (``/map`` is then the true occupancy, ``/snamo/world``,
@@ -11,8 +12,11 @@ robot's namespace (``/robot_0/snamo/robot``, ``/robot_0/map`` for its knowledge,
 from __future__ import annotations
 
 import re
-from collections.abc import Sequence
+import shutil
+import tempfile
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
+from pathlib import Path
 from typing import Any
 
 FRAME_MAP = "map"
@@ -212,3 +216,40 @@ def _qos(latched: bool) -> Any:
         zero,
         False,
     )
+
+
+def write_bag(
+    out: Path,
+    topics: Sequence[Topic],
+    typestore: Any,
+    emit: Callable[[Callable[[str, int, Any], None]], None],
+) -> dict[str, int]:
+    """Open a rosbag2 writer (MCAP storage) with ``topics``, let ``emit`` write every
+    message through ``put(topic, ns, msg)``, and move the one ``.mcap`` file to ``out``."""
+    from rosbags.rosbag2 import StoragePlugin, Writer
+
+    counts = {t.name: 0 for t in topics}
+    tmp = Path(tempfile.mkdtemp(prefix=".snamo-bag-", dir=out.parent))
+    try:
+        bag = tmp / "bag"
+        with Writer(bag, version=Writer.VERSION_LATEST, storage_plugin=StoragePlugin.MCAP) as w:
+            conns = {
+                t.name: w.add_connection(
+                    t.name, t.msgtype, typestore=typestore, offered_qos_profiles=[_qos(t.latched)]
+                )
+                for t in topics
+            }
+            types = {t.name: t.msgtype for t in topics}
+
+            def put(topic: str, ns: int, msg: Any) -> None:
+                w.write(conns[topic], ns, typestore.serialize_cdr(msg, types[topic]))
+                counts[topic] += 1
+
+            emit(put)
+        files = sorted(bag.glob("*.mcap"))
+        if len(files) != 1:
+            raise RuntimeError(f"rosbags wrote {len(files)} .mcap files in {bag}, expected 1")
+        files[0].replace(out)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return counts
