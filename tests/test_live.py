@@ -19,7 +19,7 @@ import pytest
 
 from snamo.outputs.mcap_topics import TOPICS
 from snamo.scenario.model import SensorSpec
-from snamo.sim.simulator import run_scenario
+from snamo.sim import run_scenario
 from worlds import corridor_world
 
 pytest.importorskip("foxglove", reason="foxglove-sdk (the extra live) is not installed")

@@ -97,7 +97,7 @@ def test_frames_hold_the_trace_poses_and_the_report_table(folder: Path) -> None:
 
 
 def test_trace_records_round_trip(tmp_path: Path) -> None:
-    from snamo.sim.simulator import run_scenario
+    from snamo.sim import run_scenario
 
     s = load_scenario(None)
     res = run_scenario(s, "snamo")
