@@ -290,3 +290,39 @@ def test_multi_robot_folder(tmp_path: Path) -> None:
                     steps[tick], abs=1e-3
                 )
     assert any(c[0] == "c" for ch in d["changes"] for c in ch) == bool(events)
+
+
+@pytest.mark.parametrize("world", ["corridor", "two_rooms"])
+def test_the_plan_drawn_at_each_step_is_the_one_the_pictures_show(world: str) -> None:
+    """The page reads plans from trace records; the GIF/MCAP from the in-memory trace
+    (outputs.replay.Replay): at every step they show the same plan, or none. A world
+    the robot discovers as it goes (re-plans), then pushes through; the two-room
+    experiment (two goals, a push each)."""
+    from snamo.outputs.replay import Replay
+    from snamo.outputs.viewer import run_traces
+    from snamo.scenario.model import SensorSpec
+    from snamo.sim import run_scenario
+    from worlds import corridor_world
+
+    sensors = SensorSpec(0.0, 2.0, math.radians(120))
+    if world == "corridor":
+        s = corridor_world(knows="walls", geometric=sensors, semantic=sensors)
+    else:
+        s = load_scenario(None)
+    res = run_scenario(s, "snamo")
+    rp = Replay(s, res)
+    assert len(res.trace.plans) >= 2  # re-planned on the way, or one plan a goal
+    report, traces, _ = run_traces(s, res)
+    d = build_viewer_data(s, report, traces, social=False)
+    want = [-1 if (r := rp.executing(k)) is None else r.index for k in range(len(rp))]
+    assert d["robots"][0]["plan"] == want
+    assert d["robots"][0]["reached"] == [list(rp.reached(k)) for k in range(len(rp))]
+    # the target outlines are where the pictures put the pushed obstacle
+    for i, rec in enumerate(res.trace.plans):
+        target = rp.target_polygon(rec)
+        got = d["robots"][0]["plans"][i]["target"]
+        if target is None:
+            assert got is None
+        else:
+            xy = [v for p in list(target.exterior.coords)[:-1] for v in p]
+            assert got == pytest.approx(xy, abs=1e-3)
