@@ -191,3 +191,27 @@ def test_cli_live_without_foxglove_is_a_clear_error(monkeypatch: pytest.MonkeyPa
     )
     res = CliRunner().invoke(app, ["run", "-q", "--live"])
     assert res.exit_code == 2 and "snamo[live]" in res.output
+
+
+def test_several_robots_have_their_namespaces(run: Any) -> None:
+    """A multi-robot run: the topics of its bag (mcap_topics.multi_topics), each robot's
+    under its id; every robot's poses arrive."""
+    from pathlib import Path as P
+
+    from snamo.outputs.mcap_topics import multi_topics, robot_namespaces
+    from snamo.scenario.load import load_scenario
+    from snamo.sim import run_scenario as run_any
+
+    s = load_scenario(P(__file__).resolve().parent.parent / "examples" / "corridor_swap.yaml")
+    res = run_any(s, None)
+    names = robot_namespaces([r.id for r in s.robots])
+    topics = {t.name for t in multi_topics([names[r.id] for r in s.robots])}
+    server = Server(s, res, speed=50.0)
+    try:
+        out = asyncio.run(read_all(server.port, topics, 60))
+    finally:
+        server.close()
+    assert set(out["channels"]) == topics
+    for r in s.robots:
+        poses = out["messages"][f"/{names[r.id]}/snamo/robot"]
+        assert len(poses) == len(res.runs[r.id].trace.steps)
