@@ -101,6 +101,9 @@ def test_it_runs_and_converts(scen: Path, tmp_path: Path) -> None:
     runner = CliRunner()
     res = runner.invoke(app, ["run", "-q", str(scen), "-o", str(tmp_path / "o")])
     assert res.exit_code == 0, res.output
+    # the run folder replays without the namosim files (scenario.yaml: walls as polygons)
+    res = runner.invoke(app, ["view", str(tmp_path / "o"), "-o", str(tmp_path / "v.html")])
+    assert res.exit_code == 0, res.output
     res = runner.invoke(app, ["convert", str(scen), "-o", str(tmp_path / "c.yaml")])
     assert res.exit_code == 0, res.output
     back = load_scenario(tmp_path / "c.yaml")
