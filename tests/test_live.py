@@ -198,8 +198,8 @@ def test_several_robots_have_their_namespaces(run: Any) -> None:
     under its id; every robot's poses arrive."""
     from pathlib import Path as P
 
+    from snamo.importers import load_scenario
     from snamo.outputs.mcap_topics import multi_topics, robot_namespaces
-    from snamo.scenario.load import load_scenario
     from snamo.sim import run_scenario as run_any
 
     s = load_scenario(P(__file__).resolve().parent.parent / "examples" / "corridor_swap.yaml")

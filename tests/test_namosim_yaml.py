@@ -16,9 +16,8 @@ from typer.testing import CliRunner
 
 from snamo.cli.main import app
 from snamo.errors import ScenarioError
-from snamo.importers import detect_format, import_file
+from snamo.importers import detect_format, import_file, load_scenario
 from snamo.importers import namosim_yaml as ny
-from snamo.scenario.load import load_scenario
 
 RES = 0.05
 W, H = 215, 242  # citi_ing.svg's viewBox, in map cells

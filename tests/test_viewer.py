@@ -18,6 +18,7 @@ import pytest
 from typer.testing import CliRunner
 
 from snamo.cli.main import app
+from snamo.importers import load_scenario
 from snamo.outputs.style import PALETTE
 from snamo.outputs.viewer import (
     MAX_BYTES,
@@ -28,7 +29,6 @@ from snamo.outputs.viewer import (
     read_run_folder,
     write_viewer,
 )
-from snamo.scenario.load import load_scenario
 from snamo.sim.trace import read_jsonl
 
 ROOT = Path(__file__).resolve().parent.parent

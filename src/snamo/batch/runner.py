@@ -67,6 +67,7 @@ from snamo.batch.worker import (
     hooks_from_env,
     run_job,
 )
+from snamo.locks import FolderLock
 
 #: Seconds added to ``2 * --job-timeout`` for the hard limit (the watchdog's kill).
 HARD_GRACE_S = 5.0
@@ -74,7 +75,6 @@ HARD_GRACE_S = 5.0
 #: (last resort, should the watchdog not fire) killing a process pool's workers.
 PARENT_SLACK_S = 10.0
 POLL_S = 0.1
-LOCK_FILE = ".batch.lock"
 
 log = logging.getLogger(__name__)
 
@@ -145,35 +145,6 @@ class _Flight:
     job: Job
     t_submit: float
     isolated: bool = False
-
-
-class _Lock:
-    """An exclusive lock on the output folder (two batches must not append at once)."""
-
-    def __init__(self, folder: Path) -> None:
-        self.path = folder / LOCK_FILE
-        self._fd: int | None = None
-
-    def __enter__(self) -> _Lock:
-        try:
-            import fcntl
-        except ImportError:  # not on this platform: no protection
-            return self
-        fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            os.close(fd)
-            raise BatchError(
-                f"{self.path.parent}: another snamo batch is writing its results here"
-            ) from None
-        self._fd = fd
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        if self._fd is not None:
-            os.close(self._fd)  # releases the lock
-            self._fd = None
 
 
 class _Batch:
@@ -271,8 +242,8 @@ class _Batch:
         """World facts and planner settings, loading the scenario here (never planning)."""
         from dataclasses import asdict
 
+        from snamo.importers import load_scenario
         from snamo.planners.config import config_for
-        from snamo.scenario.load import load_scenario
 
         if job.scenario_sha256 not in self._scenarios:
             s = None
@@ -424,7 +395,7 @@ def run_batch(
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
     csv_path = folder / RESULTS_CSV
-    with _Lock(folder):
+    with FolderLock(folder, "another snamo command is writing its results here", BatchError):
         existing = prepare_results(csv_path)
         keys = {j.key for j in jobs}
         redo = (

@@ -195,7 +195,7 @@ def convert(path: Path) -> Converted:
     """Read a namosim YAML scenario into an (unvalidated) ``snamo/1`` dict.
 
     Raises :class:`ScenarioError` listing every problem it can see, with lines."""
-    from snamo.importers.rosmap import read_map
+    from snamo.scenario.rosmap import read_map
 
     p = Path(path)
     source = str(p)

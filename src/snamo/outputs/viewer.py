@@ -534,7 +534,7 @@ def read_run_folder(
     ``scenario_path``), ``report.json``, ``trace.jsonl`` (one robot) or
     ``trace-<id>.jsonl`` and ``events.jsonl`` (several). Raises :class:`RunFolderError`
     (and the loader's ``ScenarioError`` for a bad scenario file)."""
-    from snamo.scenario.load import load_scenario
+    from snamo.importers import load_scenario
     from snamo.sim.trace import read_jsonl
 
     d = Path(folder)

@@ -36,7 +36,7 @@ from snamo.sim.coordination import CONFLICT_KINDS, CoordEvent, Coordinator
 from snamo.sim.loop import Lockstep
 from snamo.sim.report import MultiRunReport
 from snamo.sim.safety import SafetyViolation
-from snamo.sim.simulator import RunResult, SimOptions, Simulation, step_limit
+from snamo.sim.simulator import RunResult, SimOptions, Simulation, step_limit, whole_run_timings
 from snamo.world.world import World
 
 __all__ = [
@@ -70,6 +70,8 @@ class MultiSimulation:
         coordination: CoordinationSettings | None = None,
         **planner_overrides: object,
     ) -> None:
+        #: When the run began (its report's ``wall_time_s`` counts from here).
+        self.t_created = time.perf_counter()
         self.scenario = scenario
         self.seed = seed
         self.truth = scenario.world.copy()
@@ -157,7 +159,6 @@ class MultiSimulation:
     def run(self, progress: Callable[[int], None] | None = None) -> MultiRunResult:
         from snamo import __version__
 
-        t0 = time.perf_counter()
         for a in self.agents:
             a.new_report()
             self.loop.start(a.id, self._agent_machine(a))
@@ -187,8 +188,10 @@ class MultiSimulation:
             snamo_version=__version__,
             options=self.agents[0].options_header(),
         )
-        report.wall_time_s = time.perf_counter() - t0
-        report.timings = _sum_timings(a.timings for a in self.agents)
+        report.wall_time_s = time.perf_counter() - self.t_created
+        report.timings = whole_run_timings(
+            _sum_timings(a.timings for a in self.agents), report.wall_time_s
+        )
         runs = {a.id: a.result() for a in self.agents}
         return MultiRunResult(report, runs, self.truth, list(self.coord.events))
 
