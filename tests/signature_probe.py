@@ -44,7 +44,7 @@ def paths(first_only: bool = False) -> int:
     number of runs."""
     from random_worlds import small_world
     from snamo.batch import worker
-    from snamo.scenario.load import load_scenario
+    from snamo.importers import load_scenario
     from snamo.sim.multi import MultiSimulation
     from snamo.sim.simulator import SimOptions, Simulation
 
@@ -64,6 +64,7 @@ def paths(first_only: bool = False) -> int:
         (two_rooms, "snamo", {"social_weight": 1.0, "auto_taboo": 0.6}, plain),
         (two_rooms, "snamo", {"max_moves": 2, "opening_filter": False}, plain),
         (two_rooms, "namo", {"time_budget_s": 0.0001}, plain),  # timed out: inf fields
+        (two_rooms, "snamo", {"expansion_budget": 3000}, plain),  # out of expansions
         (everything, "snamo", {}, plain),
         (load_scenario(examples / "observation.yaml"), "snamo", {}, occluded),
         (small_world(3, 4), "snamo", {"cost_bound": False}, plain),

@@ -43,7 +43,8 @@ from pathlib import Path
 from typing import IO, TYPE_CHECKING, Any
 
 from snamo.batch.jobs import Job, sha256_bytes
-from snamo.batch.results import Row, make_rows, scenario_facts, settings_values
+from snamo.batch.results import Row
+from snamo.batch.rows import make_rows, scenario_facts, settings_values
 
 if TYPE_CHECKING:
     from snamo.geometry import Pose
@@ -210,7 +211,7 @@ _WARM = False
 
 def _load(job: Job, data: bytes) -> Scenario:
     """The job's scenario, from its path if the file there is unchanged, else from bytes."""
-    from snamo.scenario.load import load_scenario
+    from snamo.importers import load_scenario
 
     hit = _CACHE.get(job.scenario_sha256)
     if hit is not None:

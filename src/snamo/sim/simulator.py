@@ -73,6 +73,8 @@ class GoalState:
     start_poly: dict[str, Polygon] = field(default_factory=dict)
     moved_ids: list[str] = field(default_factory=list)
     t0: float = 0.0
+    #: The robot's pose when the goal started (the diagnosis plans from there too).
+    start_pose: Pose | None = None
 
 
 class Referee(Protocol):
@@ -101,7 +103,10 @@ class Simulation:
         runs, :mod:`snamo.sim.multi`); None = a copy of the scenario's world."""
         from snamo.sim.warmup import warm_up
 
-        warm_up()  # numba compile or cache load, out of the timings
+        #: When the run began (its report's ``wall_time_s`` counts from here).
+        self.t_created = time.perf_counter()
+        warm_up()  # numba compile or cache load, out of the plans' clocks
+        warm_s = time.perf_counter() - self.t_created
         self.scenario = scenario
         self.options = options or SimOptions()
         self.seed = seed
@@ -118,6 +123,7 @@ class Simulation:
         self.knowledge = Knowledge.seeded(
             self.truth, r.knows, r.movable_classes, r.push_only_classes
         )
+        t_sensors = time.perf_counter()
         self.sensors = Sensors(
             r.geometric,
             r.semantic,
@@ -126,6 +132,7 @@ class Simulation:
             scenario.resolution,
             mark_unidentifiable=self.social_movability,
         )
+        sensors_s = time.perf_counter() - t_sensors
         self.pose = r.start
         self.step_length = self.options.step_length or scenario.resolution
         self.dt = self.step_length / self.options.speed
@@ -140,8 +147,16 @@ class Simulation:
         self._snap: dict[str, KnownObstacle] = {}
         self._looks = FailedLooks(self.step_length)
         self._failed = FailedGoals()
-        #: Wall time spent per activity (seconds), for benchmarks.
-        self.timings = {"planning": 0.0, "sensing": 0.0, "safety": 0.0, "validity": 0.0}
+        #: Wall time spent per part of the run (seconds; docs/report.md, ``timings_s``).
+        self.timings = {
+            "warm_up": warm_s,
+            "sensors": sensors_s,
+            "planning": 0.0,
+            "sensing": 0.0,
+            "safety": 0.0,
+            "validity": 0.0,
+            "diagnosis": 0.0,
+        }
         #: Several robots: the coordinator consulted before every step (None: one robot).
         self.coord: Referee | None = None
         #: The plan being executed and the current goal's state (read by the coordinator).
@@ -344,6 +359,7 @@ class Simulation:
         rep.plans += 1
         rep.planning_time_s += plan.stats.planning_time_s
         rep.plans_timed_out += int(plan.timed_out)
+        rep.expansions += plan.stats.expansions
         idx = len(self.trace.plans)
         self.trace.plans.append(PlanRecord(idx, goal_index, self._step, why, plan))
         expected = None
@@ -449,7 +465,7 @@ class Simulation:
         several robots can act in lock-step) and returns the goal's report."""
         opt = self.options
         rep = GoalReport(gi, [goal.x, goal.y, math.degrees(goal.yaw)])
-        g = GoalState(rep, dict(self._truth_snap))
+        g = GoalState(rep, dict(self._truth_snap), start_pose=self.pose)
         self.goal_state = g
         t0 = time.perf_counter()
         events = self._sense()
@@ -503,7 +519,9 @@ class Simulation:
         rep.sim_time_s = rep.steps * self.dt
         self._close_goal(g)
         if not rep.reached and opt.diagnose:
+            t_diag = time.perf_counter()
             rep.failure_class, rep.diagnosis = diagnose(self, goal, rep)
+            self.timings["diagnosis"] += time.perf_counter() - t_diag
         rep.wall_time_s = time.perf_counter() - t0
         return rep
 
@@ -561,13 +579,21 @@ class Simulation:
     def run(self, progress: Callable[[int, int], None] | None = None) -> RunResult:
         """The run of this one robot: the lock-step loop of :mod:`snamo.sim.loop` with
         one robot (``progress(goal, steps)`` after every step)."""
-        t0 = time.perf_counter()
         report = self.new_report()
         loop = Lockstep([self], step_limit(self))
         loop.start(self.id, self.machine(progress))
         loop.run()
-        report.wall_time_s = time.perf_counter() - t0
+        report.wall_time_s = time.perf_counter() - self.t_created
+        report.timings = whole_run_timings(self.timings, report.wall_time_s)
         return self.result()
+
+
+def whole_run_timings(parts: dict[str, float], wall_s: float) -> dict[str, float]:
+    """``parts`` and ``other``: the rest of ``wall_s`` (executing steps, the trace,
+    bookkeeping), so that the parts add up to the whole run."""
+    out = dict(parts)
+    out["other"] = max(0.0, wall_s - sum(parts.values()))
+    return out
 
 
 def step_limit(*robots: Simulation) -> int:
