@@ -200,6 +200,78 @@ def three_cycle(coordination: CoordinationSettings | None = None) -> Scenario:
     return multi_scenario("three-cycle", (RING, y1), walls, (), robots, coordination)
 
 
+# ------------------------------------------------------------------------------ (f)
+
+#: The long corridor of :func:`long_swap`: 8 m, one robot wide (y in [0, LANE]).
+LONG = 8.0
+
+
+def long_swap(
+    alcove_at: str = "west",
+    order: tuple[str, str] = ("west", "east"),
+    walled: bool = False,
+    coordination: CoordinationSettings | None = None,
+    alcove_box: bool = False,
+) -> Scenario:
+    """Two robots swap the ends of an 8 m corridor one robot wide; its only alcove (0.9 x
+    0.9 m, north) opens 1 m from the ``alcove_at`` end, far from where they meet.
+
+    ``order``: the robots' priority order (their ids are their starts). ``walled``: the
+    world is 8 x 4 m and everything but the corridor and the alcove is wall (the map's
+    bounds hold no free space). ``alcove_box``: an unmovable pillar fills the alcove:
+    no robot can ever step aside, the swap is impossible.
+    """
+    a0 = 1.0 if alcove_at == "west" else LONG - 1.0 - LANE
+    alcove = (a0, LANE, a0 + LANE, 2 * LANE)
+    height = 4.0 if walled else 2 * LANE
+    walls = [
+        Wall("north_w", rect(0.0, LANE, a0, height)),
+        Wall("north_e", rect(a0 + LANE, LANE, LONG, height)),
+    ]
+    if walled:
+        walls.append(Wall("north_top", rect(a0, 2 * LANE, a0 + LANE, height)))
+    obstacles = []
+    if alcove_box:
+        x0, y0, x1, y1 = alcove
+        pillar = rect(x0 + 0.05, y0 + 0.1, x1 - 0.05, y1 - 0.05)
+        obstacles.append(Obstacle("pillar", "pillar", pillar, movable=False))
+    starts = {"west": Pose(0.5, LANE / 2, 0.0), "east": Pose(LONG - 0.5, LANE / 2, math.pi)}
+    goals = {"west": starts["east"], "east": starts["west"]}
+    robots = [robot(rid, starts[rid], [goals[rid]]) for rid in order]
+    name = (
+        f"long-swap-{alcove_at}" + ("-walled" if walled else "") + ("-boxed" if alcove_box else "")
+    )
+    return multi_scenario(name, (LONG, height), walls, obstacles, robots, coordination)
+
+
+def long_swap_alcove(alcove_at: str) -> tuple[float, float, float, float]:
+    a0 = 1.0 if alcove_at == "west" else LONG - 1.0 - LANE
+    return (a0, LANE, a0 + LANE, 2 * LANE)
+
+
+#: The doorway of :func:`doorway_four`: x in [2.9, 3.1] (the wall), y in DOORWAY_Y.
+DOORWAY_Y = (2.05, 2.95)
+
+
+def doorway_four(coordination: CoordinationSettings | None = None) -> Scenario:
+    """Four robots, two in each half of a 6 x 5 m room split by a wall with one doorway
+    one robot wide (:data:`DOORWAY_Y`); each goes to the other half (two pairs swap)."""
+    d0, d1 = DOORWAY_Y
+    walls = [
+        Wall("wall_s", rect(2.9, 0.0, 3.1, d0)),
+        Wall("wall_n", rect(2.9, d1, 3.1, 5.0)),
+    ]
+    west = [Pose(1.5, 1.5, 0.0), Pose(1.5, 3.5, 0.0)]
+    east = [Pose(4.5, 1.5, math.pi), Pose(4.5, 3.5, math.pi)]
+    robots = [
+        robot("robot_0", west[0], [east[1]]),
+        robot("robot_1", east[0], [west[1]]),
+        robot("robot_2", west[1], [east[0]]),
+        robot("robot_3", east[1], [west[0]]),
+    ]
+    return multi_scenario("doorway-four", (6.0, 5.0), walls, (), robots, coordination)
+
+
 # ------------------------------------------------------------------------------ (e)
 
 

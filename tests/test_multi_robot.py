@@ -99,34 +99,43 @@ def test_corridor_swap_deadlock_found_and_resolved(swap: MultiRunResult) -> None
     assert resolved and resolved[0].tick >= found[0].tick
 
 
+def evader(res: MultiRunResult) -> tuple[str, str]:
+    """(the robot that stepped aside, the other one) of a two-robot run."""
+    ids = sorted(res.runs)
+    aside = [r for r in ids if robot_totals(res, r)["evasions"] > 0]
+    assert len(aside) == 1, aside
+    return aside[0], next(r for r in ids if r != aside[0])
+
+
 def test_corridor_swap_one_evasion_into_the_alcove(swap: MultiRunResult) -> None:
     t = totals(swap)
     assert t["evasions"] == 1
-    # The lower-priority robot steps aside, and where it stops is the alcove.
-    assert robot_totals(swap, "robot_1")["evasions"] == 1
-    assert robot_totals(swap, "robot_0")["evasions"] == 0
-    assert not evade_steps(swap, "robot_0")
-    aside = evade_steps(swap, "robot_1")
+    # One robot steps aside (the one with the shorter way there), and where it stops is
+    # the alcove.
+    rid, other = evader(swap)
+    assert robot_totals(swap, rid)["evasions"] == 1
+    assert not evade_steps(swap, other)
+    aside = evade_steps(swap, rid)
     assert aside
     x0, y0, x1, y1 = ALCOVE
     end = aside[-1].pose
     assert x0 < end.x < x1 and y0 < end.y < y1
     # Its evasion length is the length of its evade steps.
-    steps = swap.runs["robot_1"].trace.steps
+    steps = swap.runs[rid].trace.steps
     moves = {id(s) for s in aside}
     walked = sum(
         math.hypot(b.pose.x - a.pose.x, b.pose.y - a.pose.y)
         for a, b in itertools.pairwise(steps)
         if id(b) in moves
     )
-    assert robot_totals(swap, "robot_1")["evasion_length"] == pytest.approx(walked, abs=1e-6)
+    assert robot_totals(swap, rid)["evasion_length"] == pytest.approx(walked, abs=1e-6)
     assert walked > 0.45  # out of the corridor: at least to the alcove's mouth
 
 
 def test_corridor_swap_evasion_steps_are_labelled(swap: MultiRunResult) -> None:
     """The trace labels stepping aside (multi_design.md): action transit (or rotate),
     component "evade"."""
-    aside = evade_steps(swap, "robot_1")
+    aside = evade_steps(swap, evader(swap)[0])
     assert aside and all(s.component == "evade" for s in aside)
     assert {s.action for s in aside} <= {"transit", "rotate"}
 

@@ -183,7 +183,7 @@ def _multi_stats(ok: list[list[Row]]) -> dict[str, Any]:
 
 
 #: The failure classes of unreached goals (docs/report.md), in the order they are decided.
-FAILURE_CLASSES = ("unreachable", "needs_more_moves", "social", "knowledge", "budget")
+FAILURE_CLASSES = ("unreachable", "needs_more_moves", "social", "knowledge", "budget", "deadlock")
 
 
 def _failure_classes(goal_rows: list[Row]) -> dict[str, int]:

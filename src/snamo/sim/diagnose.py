@@ -40,7 +40,16 @@ if TYPE_CHECKING:
     from snamo.sim.report import GoalReport
     from snamo.sim.robot import Robot
 
-FAILURE_CLASSES = ("unreachable", "needs_more_moves", "social", "knowledge", "budget")
+#: The last, ``deadlock``, is decided during a run of several robots (not here): robots
+#: of a wait-for cycle none of which can reach a place off the others' paths.
+FAILURE_CLASSES = (
+    "unreachable",
+    "needs_more_moves",
+    "social",
+    "knowledge",
+    "budget",
+    "deadlock",
+)
 
 
 def truth_knowledge(sim: Robot, world: World | None = None) -> Knowledge:

@@ -162,6 +162,7 @@ class MultiSimulation:
             a.new_report()
             self.loop.start(a.id, self._agent_machine(a))
         self.loop.run(self._before_step, self._after_step, progress)
+        self.coord.resolve_finished()
         for a in self.agents:
             a.report.timings = dict(a.timings)  # type: ignore[union-attr]
         s = self.scenario

@@ -510,7 +510,7 @@ class Simulation:
             ex = self._make_plan(gi, goal, why, g)
         rep.sim_time_s = rep.steps * self.dt
         self._close_goal(g)
-        if not rep.reached and opt.diagnose:
+        if not rep.reached and opt.diagnose and rep.failure_class is None:
             rep.failure_class, rep.diagnosis = diagnose(self, goal, rep)
         rep.wall_time_s = time.perf_counter() - t0
         return rep

@@ -24,6 +24,10 @@ from shapely.geometry import Polygon
 
 from snamo.world.world import TabooZone, Wall, World
 
+#: Id prefix of other robots' discs in a robot's planning copy of its knowledge (several
+#: robots): unmovable obstacles for planning, never part of the static map.
+ROBOT_PREFIX = "robot:"
+
 
 class Movability(StrEnum):
     UNKNOWN = "unknown"

@@ -26,7 +26,7 @@ public methods; :mod:`snamo.sim.multi` runs the robots with it.
 """
 
 from snamo.sim.coordination.conflicts import CONFLICT_KINDS
-from snamo.sim.coordination.coordinator import ROBOT_PREFIX, Coordinator
+from snamo.sim.coordination.coordinator import Coordinator
 from snamo.sim.coordination.state import CoordEvent
 
-__all__ = ["CONFLICT_KINDS", "ROBOT_PREFIX", "CoordEvent", "Coordinator"]
+__all__ = ["CONFLICT_KINDS", "CoordEvent", "Coordinator"]

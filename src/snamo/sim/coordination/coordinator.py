@@ -3,27 +3,46 @@ deadlocks and evasions (beyond the paper; ``docs/multi_robot.md``)."""
 
 from __future__ import annotations
 
+import itertools
+import math
 import random
 from collections.abc import Callable, Generator, Sequence
+from typing import Any
 
 import numpy as np
 import shapely
-from shapely import STRtree
 from shapely.geometry import Polygon
+from shapely.geometry.base import BaseGeometry
 
-from snamo.geometry import Pose
+from snamo.geometry import CONTACT_TOL, Pose
 from snamo.planners import Planner, make_planner
 from snamo.planners.plan import Plan
 from snamo.scenario.model import CoordinationSettings
 from snamo.sim.coordination.conflicts import Conflicts, disc
+from snamo.sim.coordination.deadlocks import (
+    Spot,
+    cycle_through,
+    path_zone,
+    reachable_cells,
+    spots,
+)
 from snamo.sim.coordination.state import CoordEvent, Evasion, RobotState
 from snamo.sim.simulator import GoalState, Simulation
-from snamo.sim.validity import Exec, invalid_reason
-from snamo.world.knowledge import Knowledge, KnownObstacle
+from snamo.sim.validity import Exec, invalid_reason, movability
+from snamo.social.static import static_polygons
+from snamo.world.knowledge import ROBOT_PREFIX, Knowledge, KnownObstacle
 from snamo.world.world import World
 
-#: Id prefix of other robots' discs in a planning copy of the knowledge.
-ROBOT_PREFIX = "robot:"
+#: Navigation plans tried towards places to step aside, per try to break a deadlock.
+MAX_EVASION_TRIES = 24
+
+
+def _length(points: list[tuple[float, float]]) -> float:
+    return sum(math.dist(p, q) for p, q in itertools.pairwise(points))
+
+
+def _geom(points: list[tuple[float, float]]) -> BaseGeometry:
+    return shapely.points(points[0]) if len(points) == 1 else shapely.linestrings(points)
 
 
 class Coordinator:
@@ -63,6 +82,9 @@ class Coordinator:
         self._open_poses: dict[frozenset[str], tuple[tuple[str, Pose], ...]] = {}
         self._nav: dict[str, Planner] = {}
         self._discs: dict[tuple[str, float, float], Polygon] = {}
+        #: Per deadlock, the (robot, place) evasions already tried.
+        self._tried: dict[int, set[tuple[str, float, float]]] = {}
+        self._ways: dict[tuple[Any, ...], list[tuple[float, float]]] = {}
 
     def _plan_state(self, rid: str) -> tuple[int, bool]:
         st = self.state[rid]
@@ -160,6 +182,8 @@ class Coordinator:
         st = self.state[a.id]
         if ex.pushing:
             return self._pushing(a, ex, g)
+        if st.doom is not None:  # no resolution of its deadlock exists: give up at once
+            return self._doomed(a, g)
         if st.evade is not None:
             return self._evading(a, gi, goal, ex, g)
         if st.pending is not None:
@@ -209,8 +233,6 @@ class Coordinator:
             if not found and robots:
                 self.count_conflicts(a, g, [("robot-robot", r) for r in robots])
             return self._wait(a, robots or st.waiting_on, True, "held: " + ", ".join(held))
-        if st.phase != "free" or st.waiting_on:
-            self._maybe_resolved(a)
         st.phase, st.hard, st.waiting_on, st.episode = "free", False, frozenset(), frozenset()
         return None
 
@@ -256,37 +278,192 @@ class Coordinator:
         members = frozenset(cycle)
         poses = self._around(members)
         idx = self._open.get(members)
-        if idx is not None and idx not in self.resolved:
-            if self._open_poses.get(members) == poses:
-                return  # the same deadlock, nothing moved since: nothing new to try
-            self._open_poses[members] = poses  # still the same deadlock: try again
-        else:
+        if idx is None:
             idx = len(self.deadlocks)
             self.deadlocks.append(cycle)
-            self._open[members], self._open_poses[members] = idx, poses
-            self._event("deadlock", cycle, f"wait-for cycle of length {len(cycle)}")
-        if not self.cfg.evade:
-            return
-        for rid in sorted(cycle, key=lambda i: -self.priority[i]):  # lowest priority first
-            st, rex = self.state[rid], self.by_id[rid].ex
-            if st.evade is None and not st.parked and not (rex is not None and rex.pushing):
-                st.evade = Evasion(cycle, idx)
-                self.evaders[idx] = rid
-                self._event("evade", (rid, *[c for c in cycle if c != rid]), "breaks the deadlock")
-                return
+            self._open[members] = idx
+            x, y = self._place(cycle)
+            detail = f"wait-for cycle of length {len(cycle)} near ({x:.2f}, {y:.2f})"
+            self._event("deadlock", cycle, detail)
+        elif self._open_poses.get(members) == poses and any(
+            self.state[r].evade is not None for r in cycle
+        ):
+            return  # the same deadlock, being broken: nothing new to try
+        if self._open_poses.get(members) != poses:
+            self._tried[idx] = set()  # the robots moved: every place may be tried again
+        self._open_poses[members] = poses
+        if self.cfg.evade:
+            self._give_way(idx, cycle)
 
-    def _maybe_resolved(self, a: Simulation) -> None:
-        """A member of a deadlock other than its evader goes on freely once the evader
-        has set off: the deadlock is resolved."""
+    def _place(self, robots: tuple[str, ...]) -> tuple[float, float]:
+        """Where robots are: the mean of their positions."""
+        xs = [self.by_id[r].pose.x for r in robots]
+        ys = [self.by_id[r].pose.y for r in robots]
+        return sum(xs) / len(xs), sum(ys) / len(ys)
+
+    def _give_way(self, idx: int, cycle: tuple[str, ...]) -> None:
+        """The robot of the cycle with the shortest way to a place off the others' paths
+        steps aside (places and robots already tried excluded); none: the static map
+        decides whether the deadlock can ever be broken."""
+        tried = self._tried.setdefault(idx, set())
+        best: tuple[float, int, str, list[Spot]] | None = None
+        for rid in cycle:
+            b, st = self.by_id[rid], self.state[rid]
+            if st.evade is not None or st.parked or (b.ex is not None and b.ex.pushing):
+                continue
+            places = [p for p in self._spots(b, cycle) if (rid, p.x, p.y) not in tried]
+            if places:
+                cost = (places[0].way, -self.priority[rid])
+                if best is None or cost < best[:2]:
+                    best = (*cost, rid, places)
+        if best is None:
+            if self._impossible(cycle):
+                self._doom(cycle)
+            else:
+                self._event("evade", cycle, "no place to step aside")
+            return
+        _, _, rid, places = best
+        self.state[rid].evade = Evasion(cycle, idx, spots=places)
+        self.evaders[idx] = rid
+        p = places[0]
+        detail = f"breaks the deadlock: {p.way:.2f} m to ({p.x:.2f}, {p.y:.2f})"
+        self._event("evade", (rid, *[c for c in cycle if c != rid]), detail)
+
+    def _way(self, m: Simulation) -> list[tuple[float, float]]:
+        """``m``'s remaining way to its goal: its last plan towards it (else a path in its
+        knowledge, robots ignored), from where it is."""
+        pts = [(m.pose.x, m.pose.y)]
+        ex = self.state[m.id].intent
+        if ex is None or ex.done or self.state[m.id].parked:
+            g = m.goal_state
+            if self.state[m.id].parked or g is None:
+                return pts
+            key = (m.id, m.pose, m.knowledge.version)
+            cached = self._ways.get(key)
+            if cached is None:
+                gx, gy, gyaw = g.report.goal
+                plan = m.plan_with(self._nav_of(m), m.knowledge, Pose(gx, gy, gyaw))
+                cached = [q for c in plan.components for q in c.points] if plan.found else []
+                self._ways[key] = cached
+            return pts + cached
+        return pts + [(q.x, q.y) for q in ex.motions[ex.i :] if q.op != "rotate"]
+
+    def _keep_off(self, a: Simulation, members: tuple[str, ...]) -> BaseGeometry | None:
+        margin = 0.5 * a.step_length
+        zones = [
+            path_zone(self._way(b), a.radius + b.radius + margin)
+            for b in self.agents
+            if b is not a and b.id in members
+        ]
+        return shapely.union_all(zones) if zones else None
+
+    def _cells(self, a: Simulation, static: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The grid cells ``a`` can reach with the others where they are (``static``: on
+        the static map only: walls and the obstacles it deems unmovable)."""
+        margin = 0.5 * a.step_length
+        robots = [
+            disc(b.pose.x, b.pose.y, a.radius + b.radius + margin - CONTACT_TOL)
+            for b in self.agents
+            if b is not a
+        ]
+        fixed = None
+        if static:
+            fixed = frozenset(
+                k.split(":", 1)[1]
+                for k in static_polygons(a.knowledge, lambda o: movability(a, o))
+                if k.startswith("obstacle:")
+            )
+        x0, y0, x1, y1 = a.knowledge.bounds
+        cell = max(a.scenario.resolution, a.radius / 3, math.sqrt((x1 - x0) * (y1 - y0) / 60_000))
+        return reachable_cells(
+            a.knowledge, a.pose.x, a.pose.y, a.radius, margin, robots, cell, fixed
+        )
+
+    def _spots(self, a: Simulation, members: tuple[str, ...]) -> list[Spot]:
+        """Places for ``a`` off the other members' ways, reachable: within
+        ``evade_radius`` first (nearest, or least social cost), then the others."""
+        xs, ys, way = self._cells(a, static=False)
+        places = spots(xs, ys, way, self._keep_off(a, members), limit=400)
+        near = [p for p in places if p.way <= self.cfg.evade_radius]
+        far = [p for p in places if p.way > self.cfg.evade_radius]
+        if self.cfg.evade_by == "social" and near:
+            cost = a.placement.layer.placement_cost([disc(p.x, p.y, a.radius) for p in near])
+            order = sorted(range(len(near)), key=lambda i: (float(cost[i]), near[i].way))
+            near = [near[i] for i in order]
+        return near + far
+
+    def _impossible(self, cycle: tuple[str, ...]) -> bool:
+        """No robot of the cycle can reach, on the static map, a place off the others'
+        ways: the deadlock can never be broken while they stay."""
+        for rid in cycle:
+            b = self.by_id[rid]
+            xs, ys, way = self._cells(b, static=True)
+            if spots(xs, ys, way, self._keep_off(b, cycle), limit=1):
+                return False
+        return True
+
+    def _doom(self, cycle: tuple[str, ...]) -> None:
+        x, y = self._place(cycle)
+        names = ", ".join(sorted(cycle))
+        msg = (
+            f"deadlock: robots {names} cannot pass each other near ({x:.2f}, {y:.2f}): "
+            "none of them can reach a place off the others' paths"
+        )
+        self._event("deadlock-unresolvable", cycle, msg)
+        for rid in cycle:
+            self.state[rid].doom = (msg, {"robots": sorted(cycle), "place": [x, y]})
+
+    def _doomed(self, a: Simulation, g: GoalState) -> Exec:
+        st = self.state[a.id]
+        assert st.doom is not None
+        msg, where = st.doom
+        st.doom, st.evade, st.pending, st.wait_left = None, None, None, 0
+        st.hard, st.waiting_on = False, frozenset()
+        g.report.failure_class, g.report.diagnosis = "deadlock", where
+        return Exec(-1, Plan(reason=msg), [])
+
+    def _resolved(self, ev: Evasion, a: Simulation) -> None:
+        """The others of ``ev``'s deadlock have moved past ``a``, which stepped aside."""
+        idx = ev.deadlock
+        if idx is None or idx in self.resolved:
+            return
+        self.resolved.add(idx)
+        cycle = self.deadlocks[idx]
+        self._open.pop(frozenset(cycle), None)
+        self._event("deadlock-resolved", cycle, f"{a.id} stepped aside, the others passed")
+
+    def _passed(self, a: Simulation, ev: Evasion) -> bool:
+        """Have the other members moved past ``a``, which stands aside? Each is parked, or
+        its remaining way keeps off ``a``'s way to its goal, or runs along it away from
+        ``a`` (the same way, ahead of it): no longer towards ``a``."""
+        if ev.route is None:
+            ev.route = self._way(a)
+        route = _geom(ev.route)
+        margin = 0.5 * a.step_length
+        for b in self.agents:
+            if b is a or b.id not in ev.members or self.state[b.id].parked:
+                continue
+            reach = a.radius + b.radius + margin
+            way = self._way(b)
+            near = shapely.distance(route, shapely.points(way)) < reach
+            if not near.any():
+                continue
+            along = shapely.line_locate_point(route, shapely.points(way)[near])
+            if len(ev.route) < 2 or np.any(np.diff(along) < -1e-6):
+                return False  # it still comes towards ``a``
+        return True
+
+    def resolve_finished(self) -> None:
+        """Deadlocks whose robots all reached their goals are resolved (they moved past
+        each other, whoever gave way)."""
         for idx, cycle in enumerate(self.deadlocks):
-            evader = self.evaders.get(idx)
-            if idx in self.resolved or a.id not in cycle or evader is None or a.id == evader:
+            if idx in self.resolved:
                 continue
-            ev = self.state[evader].evade
-            if ev is not None and ev.deadlock == idx and ev.phase == "plan":
-                continue
-            self.resolved.add(idx)
-            self._event("deadlock-resolved", cycle, f"{evader} stepped aside")
+            runs = [self.by_id[r].report for r in cycle]
+            if all(r is not None and r.goals and all(g.reached for g in r.goals) for r in runs):
+                self.resolved.add(idx)
+                self._open.pop(frozenset(cycle), None)
+                self._event("deadlock-resolved", cycle, "the robots reached their goals")
 
     # -- evasion ----------------------------------------------------------------------------------
     def _evading(
@@ -301,6 +478,8 @@ class Coordinator:
             if new is None:
                 st.evade = None
                 self._event("evade", (a.id,), "no place to step aside")
+                if ev.deadlock is not None:  # another robot of the cycle, or other places
+                    self._give_way(ev.deadlock, ev.members)
                 return self._wait(a, frozenset(ev.members) - {a.id}, True, "cannot step aside")
             ev.phase, ev.exec = "go", new
             g.report.evasions += 1
@@ -316,6 +495,15 @@ class Coordinator:
                 length = sum(c.length for c in ex.plan.components)
                 g.report.evasion_length += length
                 self._event("evaded", (a.id,), f"{length:.2f} m")
+                ev.cap = (
+                    self.cfg.evade_wait
+                    + 4 * self.cfg.wait_max
+                    + sum(
+                        _length(self._way(b)) / b.step_length
+                        for b in self.agents
+                        if b.id in ev.members and b is not a
+                    )
+                )
             else:
                 held = self.found.guard(a, ex)
                 if not held:
@@ -323,79 +511,49 @@ class Coordinator:
                 ev.held += 1
                 if ev.held > 4 * self.cfg.wait_max + 10:
                     st.evade, a.evading = None, False
+                    if ev.deadlock is not None and ev.exec is not None:
+                        end = ev.exec.motions[-1] if ev.exec.motions else None
+                        if end is not None:
+                            self._tried.setdefault(ev.deadlock, set()).add((a.id, end.x, end.y))
                     return self.replan(a, gi, goal, g, "evasion blocked", frozenset())
                 return [f"held while stepping aside: {', '.join(held)}"]
+        ev.waited += 1
         if ev.wait_left > 0:
             ev.wait_left -= 1
             return ["wait aside"]
+        passed = ev.deadlock is None or self._passed(a, ev)
+        if not passed and ev.waited < ev.cap:
+            return ["wait aside for the others to pass"]
         st.evade = None
+        if passed:
+            self._resolved(ev, a)
         return self.replan(a, gi, goal, g, "after evasion", frozenset())
 
-    def evasion_exec(self, a: Simulation, gi: int, g: GoalState, ev: Evasion) -> Exec | None:
-        """Plan ``a``'s move to the best nearby place that is off every other member's
-        remaining path and free of known obstacles and robots (None if there is none)."""
-        others = [b for b in self.agents if b is not a]
-        k = self.planning_knowledge(a, frozenset(b.id for b in others))
-        margin = 0.5 * a.step_length
-        keep_off = []
-        for b in others:
-            if b.id not in ev.members:
-                continue
-            pts = [(b.pose.x, b.pose.y)]
-            way = self.state[b.id].intent
-            if way is not None:
-                pts += [(m.x, m.y) for m in way.motions[way.i :] if m.op != "rotate"]
-            geom = shapely.points(pts[0]) if len(pts) == 1 else shapely.linestrings(pts)
-            keep_off.append(geom.buffer(a.radius + b.radius + margin))
-        block = shapely.union_all(keep_off) if keep_off else None
-        cands = self._candidates(a, k, block)
-        if not cands:
-            return None
-        if self.cfg.evade_by == "social":
-            discs = [disc(x, y, a.radius) for x, y, _ in cands]
-            cost = a.placement.layer.placement_cost(discs)
-            order = sorted(range(len(cands)), key=lambda i: (float(cost[i]), cands[i][2]))
-        else:
-            order = sorted(range(len(cands)), key=lambda i: cands[i][2])
+    def _nav_of(self, a: Simulation) -> Planner:
         nav = self._nav.get(a.id)
         if nav is None:
             nav = self._nav[a.id] = make_planner("navigation", a.scenario)
-        for i in order[:12]:  # the tries are not plans of the run: only the one followed
-            x, y, _ = cands[i]
-            plan = a.plan_with(nav, k, Pose(x, y, a.pose.yaw))
+        return nav
+
+    def evasion_exec(self, a: Simulation, gi: int, g: GoalState, ev: Evasion) -> Exec | None:
+        """Plan ``a``'s move to the best place of ``ev`` (found now when it has none): off
+        every other member's remaining way, reachable among the robots (None: none)."""
+        others = [b for b in self.agents if b is not a]
+        k = self.planning_knowledge(a, frozenset(b.id for b in others))
+        places = ev.spots if ev.spots is not None else self._spots(a, ev.members)
+        tried = self._tried.setdefault(ev.deadlock, set()) if ev.deadlock is not None else set()
+        nav, plans = self._nav_of(a), 0
+        for p in places:  # the tries are not plans of the run: only the one followed
+            if (a.id, p.x, p.y) in tried:
+                continue
+            tried.add((a.id, p.x, p.y))
+            plan = a.plan_with(nav, k, Pose(p.x, p.y, a.pose.yaw))
             if plan.found:
                 return a.exec_of(plan, gi, "evade", g, k)
+            plans += 1
+            if plans >= MAX_EVASION_TRIES:
+                break
         return None
-
-    def _candidates(
-        self, a: Simulation, k: Knowledge, block: shapely.Geometry | None
-    ) -> list[tuple[float, float, float]]:
-        """Free places within ``evade_radius`` of ``a``: (x, y, distance)."""
-        r, res = a.radius, a.scenario.resolution
-        step = max(res, r / 2)
-        n = int(self.cfg.evade_radius / step)
-        xs = a.pose.x + step * np.arange(-n, n + 1)
-        ys = a.pose.y + step * np.arange(-n, n + 1)
-        gx, gy = np.meshgrid(xs, ys)
-        gx, gy = gx.ravel(), gy.ravel()
-        d = np.hypot(gx - a.pose.x, gy - a.pose.y)
-        x0, y0, x1, y1 = k.bounds
-        ok = (d <= self.cfg.evade_radius) & (d > 1e-9)
-        ok &= (gx - r >= x0) & (gx + r <= x1) & (gy - r >= y0) & (gy + r <= y1)
-        gx, gy, d = gx[ok], gy[ok], d[ok]
-        if gx.size == 0:
-            return []
-        pts = shapely.points(gx, gy)
-        free = np.ones(gx.size, dtype=bool)
-        polys = [w.polygon for w in k.walls.values()] + [o.polygon for o in k.obstacles.values()]
-        if polys:
-            tree = STRtree(polys)
-            hit = tree.query(pts, predicate="dwithin", distance=r + 0.5 * a.step_length)
-            free[np.unique(hit[0])] = False
-        if block is not None:
-            free &= ~shapely.intersects(block, pts)
-        keep = zip(gx[free], gy[free], d[free], strict=True)
-        return [(float(x), float(y), float(dd)) for x, y, dd in keep]
 
     # -- a parked robot steps aside ---------------------------------------------------------
     def step_aside(self, a: Simulation) -> Generator[None, None, None]:
@@ -445,18 +603,3 @@ class Coordinator:
         if kind is not None and g is not None:
             self.count_conflicts(b, g, [(kind, mover.id)])
             st.pending = kind
-
-
-def cycle_through(start: str, edges: dict[str, frozenset[str]]) -> tuple[str, ...] | None:
-    """A cycle of the wait-for graph through ``start`` (its robots from ``start``), or None."""
-    stack: list[tuple[str, list[str]]] = [(start, [start])]
-    seen: set[str] = set()
-    while stack:
-        node, path = stack.pop()
-        for nxt in sorted(edges.get(node, ())):
-            if nxt == start:
-                return tuple(path)
-            if nxt not in seen:
-                seen.add(nxt)
-                stack.append((nxt, [*path, nxt]))
-    return None

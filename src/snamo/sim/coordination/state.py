@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 from snamo.geometry import Pose
+from snamo.sim.coordination.deadlocks import Spot
 from snamo.sim.validity import Exec
 
 
@@ -26,6 +28,12 @@ class Evasion:
     exec: Exec | None = None
     wait_left: int = 0
     held: int = 0  # steps held by the collision guard while going
+    #: The places to try, best first (None: found when it sets off).
+    spots: list[Spot] | None = None
+    #: Its way to its goal from the place aside (what the others must have passed).
+    route: list[tuple[float, float]] | None = None
+    waited: int = 0  # steps waited aside
+    cap: float = 0.0  # steps it waits aside at most
 
 
 @dataclass
@@ -51,3 +59,5 @@ class RobotState:
     failed_around: tuple[tuple[str, Pose], ...] | None = None
     evade: Evasion | None = None
     parked: bool = False
+    #: Its deadlock has no resolution: (the failure, the robots and place) ends its goal.
+    doom: tuple[str, dict[str, Any]] | None = None
