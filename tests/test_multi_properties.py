@@ -14,9 +14,9 @@ import shapely
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
-from multi_worlds import random_multi_scenario
+from multi_worlds import corridor_swap, random_multi_scenario
 from snamo.geometry import CONTACT_TOL
-from snamo.scenario.model import Scenario
+from snamo.scenario.model import CoordinationSettings, Scenario
 from snamo.sim import run_scenario
 from snamo.sim.multi import MultiRunResult
 from snamo.sim.simulator import SimOptions
@@ -96,15 +96,20 @@ def assert_no_robot_in_walls_or_obstacles(res: MultiRunResult, s: Scenario) -> N
 
 
 def assert_bounded(res: MultiRunResult, s: Scenario) -> None:
-    """Every goal ended by itself (reached, or given up with a reason: no livelock), the
-    run before the simulator's own cap of ``LIMIT`` steps per goal of every robot; the
-    steps reported are the steps traced, the waits reported the waits traced."""
+    """Every goal ended by itself: reached, or given up for a reason that is not a limit
+    (no plan, no way past a parked robot, a deadlock the static map cannot break), never
+    on its step or plan limit (``LIMIT`` steps cross these rooms many times over: a goal
+    that reaches it waited or re-planned without end, a livelock); the run before the
+    simulator's own cap; the steps reported are the steps traced, the waits reported the
+    waits traced."""
     cap = sum(LIMIT * len(r.goals) for r in s.robots)
     assert res.report.ticks < cap, (s.name, res.report.ticks)
     for r in s.robots:
         goals = res.runs[r.id].report.goals
         assert len(goals) == len(r.goals)
         assert all(g.reached or g.failure for g in goals), (s.name, r.id)
+        limited = [g.failure for g in goals if g.failure and "limit" in g.failure]
+        assert not limited, (s.name, r.id, limited)
         assert all(g.reached == (g.failure is None) for g in goals), (s.name, r.id)
         steps = res.runs[r.id].trace.steps
         assert sum(g.steps for g in goals) == sum(1 for x in steps if x.action != "idle")
@@ -165,3 +170,14 @@ def test_the_trace_checks_catch_an_overlap() -> None:
     steps[k] = replace(steps[k], pose=replace(steps[k].pose, x=wall.x, y=wall.y))
     with pytest.raises(AssertionError):
         assert_no_robot_in_walls_or_obstacles(res, s)
+
+
+def test_the_bound_check_catches_robots_that_stay_stuck() -> None:
+    """Without evasion the corridor swap's robots wait until their step limit: the check
+    above fails on that run (it is not satisfied by goals that merely end)."""
+    s = corridor_swap(CoordinationSettings(evade=False))
+    res = run_scenario(s, seed=0, options=OPTS)
+    assert isinstance(res, MultiRunResult)
+    assert not any(g.reached for r in res.runs.values() for g in r.report.goals)
+    with pytest.raises(AssertionError):
+        assert_bounded(res, s)

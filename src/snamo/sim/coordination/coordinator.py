@@ -107,7 +107,9 @@ class Coordinator:
         """``a``'s knowledge with the robots ``avoid`` (and parked ones) as unmovable discs
         and the obstacles others are pushing as unmovable."""
         k = a.knowledge.copy()
-        margin = 0.5 * a.step_length
+        # the conflict check's reach (radii plus half a step), and a quarter step more
+        # so that a plan around a robot is not itself a conflict with it
+        margin = 0.75 * a.step_length
         for b in self.agents:
             if b is a or not (b.id in avoid or self.state[b.id].parked):
                 continue
@@ -348,13 +350,42 @@ class Coordinator:
             return pts + cached
         return pts + [(q.x, q.y) for q in ex.motions[ex.i :] if q.op != "rotate"]
 
+    def _sweeps(self, m: Simulation) -> list[BaseGeometry]:
+        """Where the obstacles ``m``'s last plan towards its goal pushes sweep."""
+        ex = self.state[m.id].intent
+        if ex is None or ex.done or self.state[m.id].parked:
+            return []
+        out = []
+        x, y = m.pose.x, m.pose.y
+        for q in ex.motions[ex.i :]:
+            if q.op == "push" and q.obstacle is not None and q.obstacle in self.truth.obstacles:
+                poly = self.truth.obstacles[q.obstacle].polygon
+                moved = shapely.transform(poly, lambda c, d=(q.x - x, q.y - y): c + d)
+                out.append(shapely.union(poly, moved).convex_hull)
+            if q.op != "rotate":
+                x, y = q.x, q.y
+        return out
+
+    def _now(self, m: Simulation) -> list[tuple[float, float]]:
+        """The rest of the plan ``m`` follows now (towards its goal or around robots)."""
+        ex = m.ex
+        if ex is None or ex.done or not ex.plan.found or m.evading or self.state[m.id].parked:
+            return []
+        return [(m.pose.x, m.pose.y)] + [(q.x, q.y) for q in ex.motions[ex.i :] if q.op != "rotate"]
+
     def _keep_off(self, a: Simulation, members: tuple[str, ...]) -> BaseGeometry | None:
+        """Where ``a`` may not give way: near the other members' remaining ways (their
+        last plans towards their goals, and the plans they follow now) and the sweeps of
+        the obstacles they will push."""
         margin = 0.5 * a.step_length
-        zones = [
-            path_zone(self._way(b), a.radius + b.radius + margin)
-            for b in self.agents
-            if b is not a and b.id in members
-        ]
+        zones = []
+        for b in self.agents:
+            if b is a or b.id not in members:
+                continue
+            zones.append(path_zone(self._way(b), a.radius + b.radius + margin))
+            if now := self._now(b):
+                zones.append(path_zone(now, a.radius + b.radius + margin))
+            zones += [sw.buffer(a.radius + margin, quad_segs=8) for sw in self._sweeps(b)]
         return shapely.union_all(zones) if zones else None
 
     def _cells(self, a: Simulation, static: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
