@@ -97,7 +97,6 @@ class Conflicts:
             pos.append((x, y))
             carried.append(None)
         if ex is not None and ex.plan.found and not parked:
-            x0, y0 = x, y
             rot, step = a.options.rotation_step, a.step_length
             for m in ex.motions[ex.i :]:
                 if len(pos) > h:
@@ -109,6 +108,7 @@ class Conflicts:
                         pos.append((x, y))
                         carried.append(None)
                     continue
+                x0, y0 = x, y  # a pushed obstacle moves with the robot from here
                 while len(pos) <= h:
                     dist = math.hypot(m.x - x, m.y - y)
                     if dist <= step + 1e-12:
