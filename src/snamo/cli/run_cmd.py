@@ -8,8 +8,10 @@ failed goals on their own lines, and long planner names numbered with a key.
 from __future__ import annotations
 
 import json
+import os
+import time
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import typer
 
@@ -18,19 +20,25 @@ from snamo.cli.common import (
     ConvexifyOpt,
     GoalOpt,
     LayerOpt,
+    MaxCellsOpt,
+    MaxGoalsOpt,
     OcclusionOpt,
     RepairStartOpt,
     SeedOpt,
     check_layers,
+    check_size,
     command,
     console,
     err_console,
     escape,
+    folder_option,
     handle_errors,
     load_for_cli,
+    locked_output,
     output_dir,
     output_file,
 )
+from snamo.cli.job_size import DEFAULT_MAX_CELLS, DEFAULT_MAX_GOALS
 from snamo.cli.report_view import GOAL_LEGEND, compare_lines, print_all, report_lines
 from snamo.cli.report_view import goal_notes as report_goal_notes
 from snamo.cli.report_view import goal_table as report_goal_table
@@ -60,9 +68,14 @@ def prepare(
     goals: list[str] | None,
     repair_start: bool = False,
     convexify: bool = False,
+    quiet: bool = True,
 ) -> Scenario:
-    """The scenario with the shared loading options (:func:`snamo.cli.common.load_for_cli`)."""
-    return load_for_cli(scenario_path, goals, repair_start, convexify)
+    """The scenario with the shared loading options (:func:`snamo.cli.common.load_for_cli`);
+    unless ``quiet``, a status line says what is being read while it is."""
+    if quiet or scenario_path is None:
+        return load_for_cli(scenario_path, goals, repair_start, convexify)
+    with err_console.status(f"reading {escape(str(scenario_path))}"):
+        return load_for_cli(scenario_path, goals, repair_start, convexify)
 
 
 def simulate(
@@ -74,8 +87,10 @@ def simulate(
     from snamo.sim.simulator import SimOptions, Simulation
 
     if show_progress:
+        t = time.perf_counter()
         with err_console.status("loading the grid kernels (compiled once, on the first run)"):
             warm_up(groups_for(s))
+        cli_warm_up_s[0] = time.perf_counter() - t
     if s.multi_robot:
         return simulate_multi(s, planner, seed, SimOptions(occlusion=occlusion), show_progress)
     planner = planner or s.planner.algorithm
@@ -134,6 +149,42 @@ def simulate_multi(
         return sim.run(progress)
 
 
+#: The warm-up the command did before the run (under its progress line), in seconds.
+cli_warm_up_s = [0.0]
+
+
+#: Set by the ``snamo`` program (not when the commands run inside another program).
+as_program = [False]
+
+
+def process_age_s() -> float:
+    """Seconds since this process started (interpreter and imports), from /proc, when it
+    is the ``snamo`` program; 0 inside another program or when /proc cannot be read."""
+    if not as_program[0]:
+        return 0.0
+    try:
+        start = float(Path("/proc/self/stat").read_text().rsplit(")", 1)[1].split()[19])
+        uptime = float(Path("/proc/uptime").read_text().split()[0])
+        return max(0.0, uptime - start / os.sysconf("SC_CLK_TCK"))
+    except (OSError, ValueError, IndexError):
+        return 0.0
+
+
+def whole_process(report: dict[str, Any], start_up: float, load: float, outputs: float) -> None:
+    """Make ``report``'s ``timings_s`` cover the whole process, each part named (the CLI's
+    ``start_up``, ``load`` and ``outputs``, and the warm-up it did before the run), and
+    ``wall_time_s`` the whole process up to the report (docs/report.md)."""
+    tm = dict(report.get("timings_s") or {})
+    tm.pop("other", None)
+    run_wall = float(report.get("wall_time_s") or 0.0)
+    run_parts = sum(tm.values())
+    tm["warm_up"] = tm.get("warm_up", 0.0) + cli_warm_up_s[0]
+    parts = {"start_up": start_up, "load": load, **tm, "outputs": outputs}
+    parts["other"] = max(0.0, run_wall - run_parts)
+    report["timings_s"] = parts
+    report["wall_time_s"] = sum(parts.values())
+
+
 def goal_table(result: RunResult, title: str) -> Table:
     """One row per goal and a totals row; fits 80 columns (see :func:`goal_notes`)."""
     return report_goal_table(result.report.to_dict(), title)
@@ -151,7 +202,7 @@ def write_json(path: Path, data: object) -> None:
     tmp.replace(path)
 
 
-_SUFFIXES = {"gif": ".gif", "mp4": ".mp4", "png": ".png", "mcap": ".mcap"}
+_SUFFIXES = {"gif": ".gif", "mp4": ".mp4", "png": ".png", "mcap": ".mcap", "html": ".html"}
 
 
 def check_outputs(
@@ -192,9 +243,18 @@ def write_pictures(
     fps: float,
     dpi: float,
     layers: tuple[str, ...] = (),
+    html: Path | None = None,
 ) -> list[str]:
-    """Write the requested animations, final picture and ROS 2 bag; one line each."""
+    """Write the requested viewer, animations, final picture and ROS 2 bag; one line each."""
     lines: list[str] = []
+    if html is not None:
+        from snamo.outputs.viewer import ViewerTooLarge, write_run_viewer
+
+        try:
+            vs = write_run_viewer(s, result, html)
+        except ViewerTooLarge as e:
+            raise BadInput(f"--html: {e} (report.json was written)") from None
+        lines.append(f"wrote {vs.path}: {vs.summary()}")
     if gif is not None or mp4 is not None:
         from snamo.outputs.animate import AnimationTooLarge, FrameSize, write_animation
 
@@ -259,6 +319,57 @@ def write_traces(result: RunResult | MultiRunResult, out: Path) -> list[Path]:
     return [*paths, events]
 
 
+def check_live(port: int | None, speed: float) -> None:
+    """``--live [PORT]`` and ``--live-speed`` before simulating (exit 2 if bad)."""
+    if not 0.0 <= speed <= 1000.0:
+        raise BadInput(f"--live-speed must be within 0..1000 (0: as fast as possible; got {speed})")
+    if port is None:
+        return
+    if not 0 <= port <= 65535:
+        raise BadInput(f"--live: the port must be within 0..65535 (0: any free port; got {port})")
+    from snamo.outputs.live import LiveUnavailable
+    from snamo.outputs.live import check_live as can_serve
+
+    try:
+        can_serve()
+    except LiveUnavailable as e:
+        raise BadInput(str(e)) from None
+
+
+def serve(s: Scenario, result: RunResult | MultiRunResult, port: int, speed: float) -> None:
+    """Serve the run to Foxglove until interrupted (``snamo run --live``)."""
+    from snamo.outputs.live import HOST, serve_live
+
+    pace = "as fast as it can" if speed == 0 else f"at {speed:g}x real time"
+
+    def ready(p: int) -> None:
+        err_console.print(
+            f"serving the run on ws://{HOST}:{p} ({pace}): in Foxglove, Open connection, "
+            "Foxglove WebSocket, that URL; it plays when a client subscribes, again for "
+            "each new one. Ctrl-C to stop.",
+            highlight=False,
+            soft_wrap=True,
+        )
+
+    try:
+        serve_live(s, result, port=port, speed=speed, on_ready=ready)
+    except KeyboardInterrupt:
+        err_console.print("stopped serving")
+    except OSError as e:
+        raise BadInput(f"--live {port}: {e}") from None
+
+
+def write_scenario(s: Scenario, out: Path) -> Path:
+    """``scenario.yaml``: the scenario as run, beside the trace (``snamo view`` reads it)."""
+    from snamo.scenario.write import scenario_to_yaml
+
+    path = out / "scenario.yaml"
+    tmp = path.with_suffix(".yaml.part")
+    tmp.write_text(scenario_to_yaml(s), encoding="utf-8")
+    tmp.replace(path)
+    return path
+
+
 def _print_lines(lines: list[str]) -> None:
     for line in lines:
         console.print(escape(line), highlight=False)
@@ -267,6 +378,7 @@ def _print_lines(lines: list[str]) -> None:
 def register(app: typer.Typer) -> None:
     @command(app)
     @handle_errors
+    @locked_output("out")
     def run(
         scenario: Path | None = typer.Argument(
             None,
@@ -286,14 +398,17 @@ def register(app: typer.Typer) -> None:
             "--out",
             "-o",
             metavar="DIR",
-            help="Folder for report.json and trace.jsonl (created).",
+            parser=folder_option,
+            help="Folder for report.json and trace.jsonl (created; one run at a time).",
         ),
         seed: SeedOpt = 0,
         goal: GoalOpt = None,
         repair_start: RepairStartOpt = False,
         convexify: ConvexifyOpt = False,
         occlusion: OcclusionOpt = False,
-        trace: bool = typer.Option(True, "--trace/--no-trace", help="Write trace.jsonl."),
+        trace: bool = typer.Option(
+            True, "--trace/--no-trace", help="Write trace.jsonl and scenario.yaml."
+        ),
         quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar or table."),
         gif: Path | None = typer.Option(
             None,
@@ -326,19 +441,52 @@ def register(app: typer.Typer) -> None:
             80.0, "--dpi", help="Animation resolution; the longer side is 8 in (80 dpi: 640 px)."
         ),
         layer: LayerOpt = None,
+        html: Path | None = typer.Option(
+            None,
+            "--html",
+            metavar="FILE.html",
+            help="Write the run as one HTML file that opens offline in a browser: "
+            "timeline, knowledge vs truth, plans, the goal table (docs/outputs.md).",
+        ),
+        live: int | None = typer.Option(
+            None,
+            "--live",
+            metavar="[PORT]",
+            help="After the run, serve it to Foxglove on ws://127.0.0.1:PORT (default "
+            "8765; 0: any free port) with the MCAP log's topics, until Ctrl-C. "
+            "Needs the optional extra live (foxglove-sdk).",
+        ),
+        live_speed: float = typer.Option(
+            1.0,
+            "--live-speed",
+            metavar="X",
+            help="Pace of --live: X times real time (0: as fast as possible).",
+        ),
+        max_cells: MaxCellsOpt = DEFAULT_MAX_CELLS,
+        max_goals: MaxGoalsOpt = DEFAULT_MAX_GOALS,
     ) -> None:
         """Simulate a scenario: sense, plan, execute, re-plan, goal after goal."""
-        check_outputs({"gif": gif, "mp4": mp4, "png": png, "mcap": mcap}, every, fps, dpi)
+        start_up = process_age_s()
+        t_load = time.perf_counter()
+        check_outputs(
+            {"gif": gif, "mp4": mp4, "png": png, "mcap": mcap, "html": html}, every, fps, dpi
+        )
+        check_live(live, live_speed)
         layers = check_layers(layer)
         output_dir(out, "--out")
-        s = prepare(scenario, goal, repair_start, convexify)
+        s = prepare(scenario, goal, repair_start, convexify, quiet)
+        check_size(s, max_cells, max_goals, quiet)
         name = planner or (None if s.multi_robot else s.planner.algorithm)
         if name is not None:
             check_planner(name)
+        load_s = time.perf_counter() - t_load
+        cli_warm_up_s[0] = 0.0
         result = simulate(s, name, seed, occlusion, not quiet)
+        t_out = time.perf_counter()
         report = result.report.to_dict()
+        whole_process(report, start_up, load_s, 0.0)
         write_json(out / "report.json", report)
-        traces = write_traces(result, out) if trace else []
+        traces = [*write_traces(result, out), write_scenario(s, out)] if trace else []
         lines = write_pictures(
             s,
             result,
@@ -350,7 +498,11 @@ def register(app: typer.Typer) -> None:
             fps=fps,
             dpi=dpi,
             layers=layers,
+            html=html,
         )
+        report = result.report.to_dict()
+        whole_process(report, start_up, load_s, time.perf_counter() - t_out)
+        write_json(out / "report.json", report)  # again, with the outputs' time
         if not quiet:
             if s.multi_robot:
                 print_all(report_lines(report))
@@ -358,14 +510,20 @@ def register(app: typer.Typer) -> None:
                 console.print(report_goal_table(report, f"{s.name} · {name} · seed {seed}"))
                 _print_lines([*GOAL_LEGEND, *report_goal_notes(report)])
             wrote = f"wrote {out / 'report.json'}"
-            if len(traces) == 1:
-                wrote += f" and {traces[0]}"
+            if len(traces) == 2:
+                wrote += f", {traces[0]} and {traces[1].name}"
             elif traces:  # several robots: a trace each and the coordination events
-                wrote += f", {len(traces) - 1} traces trace-<robot id>.jsonl and events.jsonl"
+                wrote += (
+                    f", {len(traces) - 2} traces trace-<robot id>.jsonl, events.jsonl "
+                    "and scenario.yaml"
+                )
             _print_lines([wrote, *lines])
+        if live is not None:
+            serve(s, result, live, live_speed)
 
     @command(app)
     @handle_errors
+    @locked_output("out")
     def compare(
         scenario: Path | None = typer.Argument(
             None, help="Scenario file. Default: the two-room experiment."
@@ -381,7 +539,8 @@ def register(app: typer.Typer) -> None:
             "--out",
             "-o",
             metavar="DIR",
-            help="Folder for compare.json (created).",
+            parser=folder_option,
+            help="Folder for compare.json (created; one command at a time).",
         ),
         seed: SeedOpt = 0,
         goal: GoalOpt = None,
@@ -395,11 +554,14 @@ def register(app: typer.Typer) -> None:
             metavar="FILE.png",
             help="Write the planners' final states side by side, with their key metrics.",
         ),
+        max_cells: MaxCellsOpt = DEFAULT_MAX_CELLS,
+        max_goals: MaxGoalsOpt = DEFAULT_MAX_GOALS,
     ) -> None:
         """Run several planners on one scenario and print their metrics side by side."""
         check_outputs({"png": png})
         output_dir(out, "--out")
-        s = prepare(scenario, goal, repair_start, convexify)
+        s = prepare(scenario, goal, repair_start, convexify, quiet)
+        check_size(s, max_cells, max_goals, quiet)
         names = [p.strip() for p in planners.split(",") if p.strip()]
         if not names:
             raise BadInput(f"--planners {planners!r}: choose among {', '.join(PLANNERS)}")

@@ -9,8 +9,9 @@ import shapely
 from shapely import STRtree
 from shapely.geometry import Point
 
-from snamo.geometry import CONTACT_TOL
+from snamo.geometry import CONTACT_TOL, PieceTree
 from snamo.world.knowledge import Knowledge, KnownObstacle
+from snamo.world.sweep import swept_footprint
 from snamo.world.world import Wall, World
 
 
@@ -24,7 +25,8 @@ class TruthIndex:
     def __init__(self, truth: World, radius: float) -> None:
         self.truth = truth
         self.radius = radius
-        self._wall_tree = STRtree([w.polygon for w in truth.walls]) if truth.walls else None
+        walls = [w.polygon for w in truth.walls]
+        self._wall_tree: PieceTree | None = PieceTree(walls) if walls else None
         self._obst_ids: list[str] = []
         self._obst_tree: STRtree | None = None
         self.snapshot: dict[str, shapely.Geometry] = {}
@@ -67,6 +69,17 @@ class TruthIndex:
         if bx0 < xmin - 1e-9 or by0 < ymin - 1e-9 or bx1 > xmax + 1e-9 or by1 > ymax + 1e-9:
             out.append("bounds")
         return out
+
+    def push_blockers(self, oid: str, x: float, y: float, nx: float, ny: float) -> list[str]:
+        """What stops one push step of true obstacle ``oid``, the robot moving from
+        (x, y) to (nx, ny) with it (empty: the step is free). The obstacle's swept
+        footprint (:func:`~snamo.world.sweep.swept_footprint`, the planner's rule) and
+        the robot's swept disc against every other true entity and the bounds."""
+        o = self.truth.obstacles[oid]
+        if not o.movable:
+            return ["(does not move)"]
+        out = self.hits_poly(swept_footprint(o.polygon, nx - x, ny - y), oid)
+        return out + self.hits_disc(shapely.linestrings([(x, y), (nx, ny)]), oid)
 
     def check(self, x: float, y: float, pushed: str | None, where: str) -> None:
         """The safety invariant: the robot at (x, y) and the pushed obstacle overlap nothing."""

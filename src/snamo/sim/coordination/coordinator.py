@@ -27,6 +27,7 @@ from snamo.sim.coordination.deadlocks import (
     spots,
 )
 from snamo.sim.coordination.state import CoordEvent, Evasion, RobotState
+from snamo.sim.diagnose import MESSAGES
 from snamo.sim.simulator import GoalState, Simulation
 from snamo.sim.validity import Exec, invalid_reason, movability
 from snamo.social.static import static_polygons
@@ -442,7 +443,8 @@ class Coordinator:
         )
         self._event("deadlock-unresolvable", cycle, msg)
         for rid in cycle:
-            self.state[rid].doom = (msg, {"robots": sorted(cycle), "place": [x, y]})
+            where = {"robots": sorted(cycle), "place": [x, y], "message": MESSAGES["deadlock"]}
+            self.state[rid].doom = (msg, where)
 
     def _doomed(self, a: Simulation, g: GoalState) -> Exec:
         st = self.state[a.id]
