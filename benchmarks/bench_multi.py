@@ -16,8 +16,16 @@ Run ``python benchmarks/bench_multi.py [--quick] [--json FILE]``.
    each loaded and run to the end; goals reached, ticks, conflicts by kind, deadlocks
    found and resolved, or why it did not load or run.
 
+3. **Generated worlds** (issue 20): ``GENERATED_WORLDS`` worlds per fleet size K = 2, 4,
+   8 (``generate_world(*GENERATED, seed, robots=K, goals=1)``, seeds 100..), each run to
+   the end: goals reached, deadlocks found and resolved, goals ended with class
+   ``deadlock``, makespan and sum of times (simulated seconds), planning time per robot
+   (wall seconds, sum over its plans), ticks; totals and medians per K. ``--worlds N``
+   sets the number of worlds per K.
+
 ``--quick`` (seconds, for CI): K = 1, 2 on seed 0, one goal each, 200 steps per goal;
-two of the authors' files (``QUICK_FILES``) with the same step limit.
+two of the authors' files (``QUICK_FILES``) with the same step limit; 2 generated worlds
+of 2 robots.
 """
 
 from __future__ import annotations
@@ -49,6 +57,11 @@ QUICK_FILES = ("space_conflict.svg", "multi_robot.svg")
 SEEDS = (0, 1, 2)
 MAX_STEPS = 2000
 MAX_STEPS_QUICK = 200
+#: The generated multi-robot worlds: rooms, obstacles, size (m); worlds per K; their Ks.
+GENERATED = (3, 12, (12.0, 12.0))
+GENERATED_WORLDS = 50
+GENERATED_ROBOTS = (2, 4, 8)
+GENERATED_SEED0 = 100
 
 
 def fleet_world(k: int, seed: int, goals: int) -> Scenario:
@@ -173,7 +186,10 @@ def authors_files(quick: bool, folder: Path = AUTHORS_DIR) -> dict[str, Any]:
             continue
         row["wall_s"] = time.perf_counter() - t0
         t = res.report.totals()
+        runs = res.runs.values() if hasattr(res, "runs") else [res]
         row.update(
+            planning_s=sum(float(r.report.timings.get("planning", 0.0)) for r in runs),
+            plans=int(t["plans"]),
             robots=len(s.robots),
             goals=int(t["goals"]),
             reached=int(t["reached"]),
@@ -190,23 +206,116 @@ def authors_files(quick: bool, folder: Path = AUTHORS_DIR) -> dict[str, Any]:
             "rows": rows}  # fmt: skip
 
 
+def generated(quick: bool, worlds: int) -> dict[str, Any]:
+    """``worlds`` generated worlds per K, each run to the end (seed = the world's)."""
+    from snamo.sim.multi import MultiSimulation
+    from snamo.worldgen import generate_world
+
+    ks = (2,) if quick else GENERATED_ROBOTS
+    n = 2 if quick else worlds
+    rooms, obstacles, size = GENERATED
+    opts = SimOptions(max_steps_per_goal=MAX_STEPS_QUICK if quick else MAX_STEPS, diagnose=False)
+    runs: list[dict[str, Any]] = []
+    for k in ks:
+        for seed in range(GENERATED_SEED0, GENERATED_SEED0 + n):
+            s = generate_world(rooms, obstacles, size, seed, robots=k, goals=1)
+            sim = MultiSimulation(s, None, seed, opts)
+            res = sim.run()
+            t = res.report.totals()
+            planning = [float(r.report.timings.get("planning", 0.0)) for r in res.runs.values()]
+            failed = [g for r in res.runs.values() for g in r.report.goals if not g.reached]
+            runs.append(
+                {
+                    "robots": k,
+                    "seed": seed,
+                    "goals": int(t["goals"]),
+                    "reached": int(t["reached"]),
+                    "deadlock_failures": sum(g.failure_class == "deadlock" for g in failed),
+                    "limit_failures": sum("limit" in (g.failure or "") for g in failed),
+                    "deadlocks_found": int(t["deadlocks_found"]),
+                    "deadlocks_resolved": int(t["deadlocks_resolved"]),
+                    "makespan_s": float(t["makespan_s"]),
+                    "sum_of_times_s": float(t["sum_of_times_s"]),
+                    "planning_s_per_robot": statistics.mean(planning),
+                    "ticks": int(t["ticks"]),
+                    "wall_s": res.report.wall_time_s,
+                }
+            )
+            r = runs[-1]
+            print(
+                f"  generated, {k} robots, seed {seed}: {r['reached']}/{r['goals']} goals, "
+                f"deadlocks {r['deadlocks_resolved']}/{r['deadlocks_found']}, "
+                f"{r['wall_s']:.1f} s",
+                flush=True,
+            )
+    rows = []
+    for k in ks:
+        mine = [r for r in runs if r["robots"] == k]
+        row: dict[str, Any] = {"robots": k, "worlds": len(mine)}
+        for key in ("goals", "reached", "deadlock_failures", "limit_failures",
+                    "deadlocks_found", "deadlocks_resolved"):  # fmt: skip
+            row[key] = sum(r[key] for r in mine)
+        for key in ("makespan_s", "sum_of_times_s", "planning_s_per_robot", "ticks", "wall_s"):
+            row[key] = statistics.median(r[key] for r in mine)
+        rows.append(row)
+    return {
+        "world": {"rooms": rooms, "obstacles": obstacles, "size": list(size)},
+        "seeds": [GENERATED_SEED0, GENERATED_SEED0 + n - 1],
+        "goals_per_robot": 1,
+        "max_steps_per_goal": opts.max_steps_per_goal,
+        "rows": rows,
+        "runs": runs,
+    }
+
+
 def _first_line(e: BaseException) -> str:
     text = str(e).strip().splitlines()
     return f"{type(e).__name__}: {text[0] if text else ''}"
 
 
-def run(quick: bool) -> dict[str, Any]:
-    return {"quick": quick, "fleets": fleets(quick), "authors": authors_files(quick)}
+def run(quick: bool, worlds: int = GENERATED_WORLDS, only: str | None = None) -> dict[str, Any]:
+    out: dict[str, Any] = {"quick": quick}
+    if only in (None, "fleets"):
+        out["fleets"] = fleets(quick)
+    if only in (None, "authors"):
+        out["authors"] = authors_files(quick)
+    if only in (None, "generated"):
+        out["generated"] = generated(quick, worlds)
+    return out
 
 
 def tables(res: dict[str, Any]) -> list[Table]:
     from report_sections import FLEET_COLUMNS, fleet_cells
 
-    t = Table(title="several robots, generated 20 x 20 m world (median over seeds)")
-    for c in FLEET_COLUMNS:
-        t.add_column(c, justify="right")
-    for r in res["fleets"]["rows"]:
-        t.add_row(*fleet_cells(r))
+    out = []
+    if "fleets" in res:
+        t = Table(title="several robots, generated 20 x 20 m world (median over seeds)")
+        for c in FLEET_COLUMNS:
+            t.add_column(c, justify="right")
+        for r in res["fleets"]["rows"]:
+            t.add_row(*fleet_cells(r))
+        out.append(t)
+    if "generated" in res:
+        g = Table(title="generated multi-robot worlds (totals; medians of the times)")
+        cols = ("robots", "worlds", "reached", "deadlocks res./found", "ended deadlock",
+                "ended on a limit", "makespan s", "sum of times s", "planning s/robot")  # fmt: skip
+        for c in cols:
+            g.add_column(c, justify="right")
+        for r in res["generated"]["rows"]:
+            g.add_row(
+                str(r["robots"]),
+                str(r["worlds"]),
+                f"{r['reached']}/{r['goals']}",
+                f"{r['deadlocks_resolved']}/{r['deadlocks_found']}",
+                str(r["deadlock_failures"]),
+                str(r["limit_failures"]),
+                f"{r['makespan_s']:.1f}",
+                f"{r['sum_of_times_s']:.1f}",
+                f"{r['planning_s_per_robot']:.2f}",
+            )
+        out.append(g)
+    if "authors" not in res:
+        return out
     a = Table(title="the authors' multi-robot files")
     for c in ("file", "robots", "reached", "ticks", "conflicts", "deadlocks", "note"):
         a.add_column(c)
@@ -223,15 +332,19 @@ def tables(res: dict[str, Any]) -> list[Table]:
             f"{r['deadlocks_resolved']}/{r['deadlocks_found']}",
             "",
         )
-    return [t, a]
+    return [*out, a]
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="seconds: fewer robots, one seed")
     ap.add_argument("--json", type=Path, help="write the figures here")
+    ap.add_argument("--worlds", type=int, default=GENERATED_WORLDS,
+                    help="generated worlds per fleet size (default %(default)s)")  # fmt: skip
+    ap.add_argument("--only", choices=("fleets", "authors", "generated"),
+                    help="run one part only")  # fmt: skip
     args = ap.parse_args(argv)
-    res = run(args.quick)
+    res = run(args.quick, args.worlds, args.only)
     console = Console()
     for t in tables(res):
         console.print(t)

@@ -139,12 +139,13 @@ class CoordinationSettings:
     replan: bool = True
     #: Find deadlocks as cycles of the wait-for graph, the step they close.
     deadlocks: bool = True
-    #: Break a deadlock: the lowest-priority robot of the cycle steps aside.
+    #: Break a deadlock: the robot of the cycle with the shortest way to a place off the
+    #: others' ways steps aside (any robot, any priority).
     evade: bool = True
     #: How the evasion place is chosen: nearest ("distance") or least social cost ("social").
     evade_by: Literal["distance", "social"] = "distance"
-    evade_radius: float = 3.0  # metres: farthest evasion place from the robot
-    evade_wait: int = 10  # steps waited at the evasion place before re-planning
+    evade_radius: float = 3.0  # metres: places within it (path length) are preferred
+    evade_wait: int = 10  # steps waited at least at the evasion place (and until passed)
 
 
 @dataclass
