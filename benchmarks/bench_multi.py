@@ -24,8 +24,8 @@ Run ``python benchmarks/bench_multi.py [--quick] [--json FILE]``.
    sets the number of worlds per K.
 
 ``--quick`` (seconds, for CI): K = 1, 2 on seed 0, one goal each, 200 steps per goal;
-two of the authors' files (``QUICK_FILES``) with the same step limit; 2 generated worlds
-of 2 robots.
+two of the authors' files (``QUICK_FILES``) with the same step limit; one generated
+8 x 8 m world of 2 robots.
 """
 
 from __future__ import annotations
@@ -59,6 +59,7 @@ MAX_STEPS = 2000
 MAX_STEPS_QUICK = 200
 #: The generated multi-robot worlds: rooms, obstacles, size (m); worlds per K; their Ks.
 GENERATED = (3, 12, (12.0, 12.0))
+GENERATED_QUICK = (2, 4, (8.0, 8.0))
 GENERATED_WORLDS = 50
 GENERATED_ROBOTS = (2, 4, 8)
 GENERATED_SEED0 = 100
@@ -212,8 +213,8 @@ def generated(quick: bool, worlds: int) -> dict[str, Any]:
     from snamo.worldgen import generate_world
 
     ks = (2,) if quick else GENERATED_ROBOTS
-    n = 2 if quick else worlds
-    rooms, obstacles, size = GENERATED
+    n = 1 if quick else worlds
+    rooms, obstacles, size = GENERATED_QUICK if quick else GENERATED
     opts = SimOptions(max_steps_per_goal=MAX_STEPS_QUICK if quick else MAX_STEPS, diagnose=False)
     runs: list[dict[str, Any]] = []
     for k in ks:

@@ -634,7 +634,7 @@ def multi_authors_section(mu: dict[str, Any]) -> list[str]:
     for r in au["rows"]:
         if "error" in r:
             rows.append([f"`{r['file']}`", str(r.get("robots", "-")), "-", "-", "-", "-",
-                         "-", r["error"]])  # fmt: skip
+                         "-", "-", r["error"]])  # fmt: skip
             continue
         kinds = ", ".join(f"{k} {n}" for k, n in sorted(r["conflicts"].items())) or "none"
         rows.append(
@@ -646,6 +646,7 @@ def multi_authors_section(mu: dict[str, Any]) -> list[str]:
                 str(r["robot_steps"]),
                 kinds,
                 f"{r['deadlocks_resolved']}/{r['deadlocks_found']}",
+                f"{r['planning_s']:.2f}" if "planning_s" in r else "-",
                 f"{r['evasions']} evasion(s)",
             ]
         )
@@ -659,7 +660,51 @@ def multi_authors_section(mu: dict[str, Any]) -> list[str]:
         "",
         md_table(
             ["file", "robots", "goals reached", "ticks", "robot steps", "conflicts",
-             "deadlocks resolved / found", "notes"],
+             "deadlocks resolved / found", "planning s", "notes"],
+            rows,
+        ),
+        "",
+    ]  # fmt: skip
+    return lines
+
+
+def multi_generated_section(mu: dict[str, Any]) -> list[str]:
+    """Generated multi-robot worlds, 2, 4 and 8 robots (bench_multi.py, issue 20)."""
+    lines = ["## Deadlocks on generated multi-robot worlds", ""]
+    note = skipped(mu)
+    if note or "generated" not in mu:
+        return [*lines, note or "Not run.", ""]
+    ge = mu["generated"]
+    w = ge["world"]
+    rows = [
+        [
+            str(r["robots"]),
+            str(r["worlds"]),
+            f"{r['reached']}/{r['goals']}",
+            f"{r['deadlocks_resolved']}/{r['deadlocks_found']}",
+            str(r["deadlock_failures"]),
+            str(r["limit_failures"]),
+            f"{r['makespan_s']:.1f}",
+            f"{r['sum_of_times_s']:.1f}",
+            f"{r['planning_s_per_robot']:.2f}",
+            f"{r['ticks']:.0f}",
+        ]
+        for r in ge["rows"]
+    ]
+    lines += [
+        f"Generated worlds (`generate_world({w['rooms']}, {w['obstacles']}, "
+        f"({w['size'][0]:g}, {w['size'][1]:g}), seed, robots=K, goals=1)`, seeds "
+        f"{ge['seeds'][0]}-{ge['seeds'][1]} for every K), each robot one goal, at most "
+        f"{ge['max_steps_per_goal']} steps per goal, run to the end "
+        "(`benchmarks/bench_multi.py --only generated`). Goals and deadlocks are totals; "
+        "makespan, sum of times (simulated s), planning time per robot (wall s) and ticks "
+        "are medians over the worlds. \"ended deadlock\": goals ended with failure class "
+        "`deadlock`; \"ended on a limit\": goals ended on their step or plan limit.",
+        "",
+        md_table(
+            ["robots", "worlds", "goals reached", "deadlocks resolved / found",
+             "ended deadlock", "ended on a limit", "makespan s", "sum of times s",
+             "planning s / robot", "ticks"],
             rows,
         ),
         "",

@@ -456,6 +456,7 @@ def main(argv: list[str] | None = None) -> int:
         *R.budget_section(budget),
         *R.multi_section(multi),
         *R.multi_authors_section(multi),
+        *R.multi_generated_section(multi),
         *R.scaling_section(scaling),
     ]
     args.out.parent.mkdir(parents=True, exist_ok=True)
