@@ -13,7 +13,7 @@ from typing import Any
 #: Planners of the NAMO vs S-NAMO study: the two of the paper, and S-NAMO with two-move plans.
 STUDY_PLANNERS = ["namo", "snamo", "snamo:max_moves=2"]
 #: Failure classes of the run report (docs/report.md), in the order of their checks.
-FAILURE_CLASSES = ("unreachable", "needs_more_moves", "social", "knowledge", "budget")
+FAILURE_CLASSES = ("unreachable", "needs_more_moves", "stuck", "social", "knowledge", "budget")
 
 
 def md_table(header: list[str], rows: list[list[str]]) -> str:
@@ -335,6 +335,14 @@ def startup_section(st: dict[str, Any]) -> list[str]:
     note = skipped(st)
     if note:
         return [*lines, note, ""]
+    rerun = st.get("rerun")
+    if rerun:
+        lines += [
+            f"*This section was re-run on its own on {rerun['date']}, commit "
+            f"{rerun['commit']} (`python benchmarks/run_all.py --only startup`): the "
+            "other sections are from the full run of the header.*",
+            "",
+        ]
     lines += [
         f"Whole processes (`python -m snamo ...`), {st['n']} runs of each command in turns "
         "after one untimed run (`benchmarks/bench_startup.py`); `snamo run` is the default "
@@ -358,7 +366,58 @@ def startup_section(st: dict[str, Any]) -> list[str]:
         ),
         "",
     ]
-    return lines
+    return lines + cold_start_lines(st.get("cold"))
+
+
+def cold_start_lines(cold: dict[str, Any] | None) -> list[str]:
+    """The first run of an installation: ``snamo run`` on an empty kernel cache."""
+    if not cold:
+        return ["The first run on an empty kernel cache: not measured in this run.", ""]
+    loads = [x for r in cold["rows"] for x in r["load_average_1min"] if x is not None]
+    rows = []
+    for r in cold["rows"]:
+        rows.append(
+            [
+                "helper process (default)" if r["helper"] else "one process",
+                str(r["runs"]),
+                f"{r['wall_median_s']:.1f}",
+                f"{r['wall_min_s']:.1f}",
+                f"{r['cpu_median_s']:.1f}",
+                f"{r['compile_cpu_s']:.1f}",
+                ", ".join(f"{x}/{r['goals']}" for x in r["reached"]),
+                f"{r['slowest_plan_s']:.3f}",
+            ]
+        )
+    return [
+        "### The first run: an empty kernel cache",
+        "",
+        f"`NUMBA_CACHE_DIR=$(mktemp -d) snamo run --no-trace`, {cold['n']} runs of each kind "
+        "in turns, each on a new empty cache, so that every kernel compiles as on a fresh "
+        "install (`benchmarks/bench_startup.py --cold`). The warm-up compiles every kernel "
+        "for its one signature before the first plan; by default a helper process compiles "
+        "about half of them meanwhile (`SNAMO_WARMUP_HELPER=0`: one process). CPU is the "
+        "process and its helper; compile CPU is that less the CPU of the same run on a warm "
+        f"cache ({cold['warm_cpu_median_s']:.2f} s). Slowest first plan: the longest first "
+        "plan call of a goal (it used to include compiling). The machine has "
+        f"{cold['cores']} cores; the 1-minute load average during these runs was "
+        f"{min(loads, default=0):.1f} to {max(loads, default=0):.1f} (other jobs share the "
+        "cores: they inflate the wall times, far less the CPU times).",
+        "",
+        md_table(
+            [
+                "warm-up",
+                "runs",
+                "wall median s",
+                "wall min s",
+                "CPU median s",
+                "compile CPU s",
+                "goals reached",
+                "slowest first plan s",
+            ],
+            rows,
+        ),
+        "",
+    ]
 
 
 def social_section(so: dict[str, Any]) -> list[str]:
@@ -441,6 +500,16 @@ def budget_section(bu: dict[str, Any]) -> list[str]:
     note = skipped(bu)
     if note:
         return [*lines, note, ""]
+    rerun = bu.get("rerun")
+    if rerun:
+        load = bu.get("load_average")
+        lines += [
+            f"*This section was re-run on its own on {rerun['date']}, commit "
+            f"{rerun['commit']} (`python benchmarks/run_all.py --only budget`"
+            + (f"; 1-minute load average {load:.1f} on this machine's cores" if load else "")
+            + "): the other sections are from the full run of the header.*",
+            "",
+        ]
     rows = [
         [
             r["world"],
@@ -450,6 +519,7 @@ def budget_section(bu: dict[str, Any]) -> list[str]:
             f"{r['longest_s']:.3f}",
             f"{r['margin_s'] * 1e3:+.0f}",
             f"{'met' if r['meets_target'] else 'MISSED'} (<= {r['target_margin_s'] * 1e3:.0f})",
+            f"{r['longest_cpu_s']:.3f}" if "longest_cpu_s" in r else "-",
             f"{r['over']} / {r['over_flagged']}",
         ]
         for r in bu["budget"]
@@ -459,13 +529,17 @@ def budget_section(bu: dict[str, Any]) -> list[str]:
         "(its full mode adds a 25 M-cell 60 x 60 m world, gives the 0.002 m grid 10 s "
         "instead of 1 s and runs every world whole). Every case runs in a fresh process; "
         "plan calls are `make_planner(\"snamo\", s, time_budget_s=b).make_plan(...)` "
-        "from the start to each goal, every obstacle known (the hardest case). Target: "
-        "the longest call within budget + max(50 ms, 5 %). Over / flagged: calls longer "
-        "than the budget, and how many of them say `timed_out`.",
+        "from the start to each goal, every obstacle known (the hardest case), each budget "
+        "with a fresh planner, so that its first call builds the grid inside the call (and "
+        "its clock). Target: the longest call within budget + max(50 ms, 5 %). Over / "
+        "flagged: calls longer than the budget, and how many of them say `timed_out`. "
+        "Longest CPU: the process CPU time of the longest call (what the call itself "
+        "spent: on a machine shared with other work, the wall time also counts the time "
+        "the process waited for a core).",
         "",
         md_table(
             ["world", "cells", "budget s", "calls", "longest s", "margin ms", "target ms",
-             "over / flagged"],
+             "longest CPU s", "over / flagged"],
             rows,
         ),
         "",
@@ -496,6 +570,35 @@ def budget_section(bu: dict[str, Any]) -> list[str]:
 
     def mb(v: float | None) -> str:
         return "-" if v is None else f"{v / 1e6:.0f}"
+
+    procs = bu.get("processes") or []
+    if procs:
+        lines += [
+            "Whole processes (issue 19): `snamo run FILE -o TMP -q` in a child process, its "
+            "wall and CPU time (user + system), peak resident memory (`ru_maxrss`), and "
+            "`report.json`'s `timings_s`, which name every part of the run and add up to its "
+            "`wall_time_s` (the process up to the report; docs/report.md). Targets: under "
+            "15 s and 1 GB. Before issue 19 the same command peaked at 13.6 GB and ran 113 s "
+            "(78 s building the sensors).",
+            "",
+            md_table(
+                ["file", "wall s", "CPU s", "peak MB", "report wall s", "timings_s (s)",
+                 "reached"],
+                [
+                    [
+                        f"`{r['file']}`",
+                        f"{r['wall_s']:.1f}",
+                        f"{r.get('cpu_s', float('nan')):.1f}",
+                        f"{r['peak_bytes'] / 1e6:.0f}",
+                        f"{r['report_wall_s']:.1f}",
+                        ", ".join(f"{k} {v:.2f}" for k, v in r["timings_s"].items() if v >= 0.005),
+                        f"{r['reached']} / {r['goals']}",
+                    ]
+                    for r in procs
+                ],
+            ),
+            "",
+        ]  # fmt: skip
 
     lines += [
         "Memory: peak resident memory of the case's process minus its idle resident memory "
@@ -590,7 +693,7 @@ def multi_authors_section(mu: dict[str, Any]) -> list[str]:
     for r in au["rows"]:
         if "error" in r:
             rows.append([f"`{r['file']}`", str(r.get("robots", "-")), "-", "-", "-", "-",
-                         "-", r["error"]])  # fmt: skip
+                         "-", "-", r["error"]])  # fmt: skip
             continue
         kinds = ", ".join(f"{k} {n}" for k, n in sorted(r["conflicts"].items())) or "none"
         rows.append(
@@ -602,6 +705,7 @@ def multi_authors_section(mu: dict[str, Any]) -> list[str]:
                 str(r["robot_steps"]),
                 kinds,
                 f"{r['deadlocks_resolved']}/{r['deadlocks_found']}",
+                f"{r['planning_s']:.2f}" if "planning_s" in r else "-",
                 f"{r['evasions']} evasion(s)",
             ]
         )
@@ -615,7 +719,51 @@ def multi_authors_section(mu: dict[str, Any]) -> list[str]:
         "",
         md_table(
             ["file", "robots", "goals reached", "ticks", "robot steps", "conflicts",
-             "deadlocks resolved / found", "notes"],
+             "deadlocks resolved / found", "planning s", "notes"],
+            rows,
+        ),
+        "",
+    ]  # fmt: skip
+    return lines
+
+
+def multi_generated_section(mu: dict[str, Any]) -> list[str]:
+    """Generated multi-robot worlds, 2, 4 and 8 robots (bench_multi.py, issue 20)."""
+    lines = ["## Deadlocks on generated multi-robot worlds", ""]
+    note = skipped(mu)
+    if note or "generated" not in mu:
+        return [*lines, note or "Not run.", ""]
+    ge = mu["generated"]
+    w = ge["world"]
+    rows = [
+        [
+            str(r["robots"]),
+            str(r["worlds"]),
+            f"{r['reached']}/{r['goals']}",
+            f"{r['deadlocks_resolved']}/{r['deadlocks_found']}",
+            str(r["deadlock_failures"]),
+            str(r["limit_failures"]),
+            f"{r['makespan_s']:.1f}",
+            f"{r['sum_of_times_s']:.1f}",
+            f"{r['planning_s_per_robot']:.2f}",
+            f"{r['ticks']:.0f}",
+        ]
+        for r in ge["rows"]
+    ]
+    lines += [
+        f"Generated worlds (`generate_world({w['rooms']}, {w['obstacles']}, "
+        f"({w['size'][0]:g}, {w['size'][1]:g}), seed, robots=K, goals=1)`, seeds "
+        f"{ge['seeds'][0]}-{ge['seeds'][1]} for every K), each robot one goal, at most "
+        f"{ge['max_steps_per_goal']} steps per goal, run to the end "
+        "(`benchmarks/bench_multi.py --only generated`). Goals and deadlocks are totals; "
+        "makespan, sum of times (simulated s), planning time per robot (wall s) and ticks "
+        "are medians over the worlds. \"ended deadlock\": goals ended with failure class "
+        "`deadlock`; \"ended on a limit\": goals ended on their step or plan limit.",
+        "",
+        md_table(
+            ["robots", "worlds", "goals reached", "deadlocks resolved / found",
+             "ended deadlock", "ended on a limit", "makespan s", "sum of times s",
+             "planning s / robot", "ticks"],
             rows,
         ),
         "",

@@ -1,10 +1,10 @@
 """Run every benchmark and write the report ``docs/benchmarks.md``.
 
-Run ``python benchmarks/run_all.py [--quick] [--out FILE.md] [--only scaling|many_moves]``
-(``--only``: re-run one stage into the existing report, see :func:`rerun_only`;
-``many_moves``, plans of several moves on the study's 200 worlds and namosim's files
-(``bench_many_moves.py``), runs only that way: four planners on 200 worlds take
-longer than the rest of the report).
+Run ``python benchmarks/run_all.py [--quick] [--out FILE.md] [--only STAGE]``
+(``--only scaling|budget|startup|many_moves``: re-run one stage into the existing
+report, see :func:`rerun_only`; ``many_moves``, plans of several moves on the
+study's 200 worlds and namosim's files (``bench_many_moves.py``), runs only that
+way: four planners on 200 worlds take longer than the rest of the report).
 
 1. grid search: the numba A* and Dijkstra against the plain-Python reference
    (``bench_search.py``);
@@ -311,26 +311,37 @@ def plots(planner_rows: list[dict[str, Any]], folder: Path) -> list[str]:
 
 
 def rerun_only(stage: str, quick: bool, out: Path) -> int:
-    """``--only scaling``: re-run that stage, replace its section of ``out`` (from its
-    heading to the next) and its key of the JSON beside it, noting the date and commit."""
+    """``--only scaling`` or ``--only startup``: re-run that stage, replace its section of
+    ``out`` (from its heading to the next ``## ``) and its key of the JSON beside it,
+    noting the date and commit."""
     js = out.with_suffix(".json")
     if not out.is_file() or not js.is_file():
         print(f"run_all.py: --only needs an existing report: {out} or {js} is missing")
         return 2
     data = json.loads(js.read_text())
-    if stage not in ONLY_STAGES:
-        print(f"run_all.py: --only {stage!r}: choose one of {', '.join(ONLY_STAGES)}")
-        return 2
-    res = run_scaling(quick) if stage == "scaling" else run_many_moves(quick)
+    if stage == "budget":
+        res = run_budget(Path(tempfile.mkdtemp(prefix="snamo-bench-")), False)
+    elif stage == "startup":
+        with tempfile.TemporaryDirectory(prefix="snamo-bench-") as tmp:
+            res = run_startup(Path(tmp), quick)
+    elif stage == "many_moves":
+        res = run_many_moves(quick)
+    else:
+        res = run_scaling(quick)
     res["rerun"] = {"date": time.strftime("%Y-%m-%d"), "commit": git_commit(), "quick": quick}
     if res.get("worlds_per_size"):
         res["rerun"]["worlds"] = res["worlds_per_size"]
     data[stage] = res
-    section = R.scaling_section(res) if stage == "scaling" else R.many_moves_section(res)
+    sections = {
+        "budget": R.budget_section,
+        "startup": R.startup_section,
+        "many_moves": R.many_moves_section,
+    }
+    section = sections.get(stage, R.scaling_section)(res)
     text = out.read_text(encoding="utf-8").split("\n")
     head = section[0]
     if head not in text:
-        if stage == "scaling":
+        if stage != "many_moves":
             print(f"run_all.py: {out} has no section {head!r} to replace")
             return 2
         text += ["", head, ""]  # a new section: appended
@@ -344,7 +355,7 @@ def rerun_only(stage: str, quick: bool, out: Path) -> int:
 
 
 #: Stages ``--only`` re-runs on their own.
-ONLY_STAGES = ("scaling", "many_moves")
+ONLY_STAGES = ("scaling", "budget", "startup", "many_moves")
 
 
 def run_many_moves(quick: bool) -> dict[str, Any]:
@@ -483,6 +494,7 @@ def main(argv: list[str] | None = None) -> int:
         *R.budget_section(budget),
         *R.multi_section(multi),
         *R.multi_authors_section(multi),
+        *R.multi_generated_section(multi),
         *R.scaling_section(scaling),
     ]
     args.out.parent.mkdir(parents=True, exist_ok=True)

@@ -67,6 +67,8 @@ class PlanStats:
     #: Goal cost fields computed (Dijkstra) and reused from earlier calls (incremental).
     fields_computed: int = 0
     fields_reused: int = 0
+    #: Grid cells expanded by the call's searches (what ``expansion_budget`` bounds).
+    expansions: int = 0
     planning_time_s: float = 0.0
 
 
@@ -81,7 +83,7 @@ class Plan:
     push_cost_factor: float = 1.0
     #: Why this plan: "transit-only", "push <id> <d> m from its edge <i>", or why none was found.
     reason: str = "no plan"
-    #: True when the time budget ran out: this is the best plan found so far.
+    #: True when the budget (time or expansions) ran out: the best plan found so far.
     timed_out: bool = False
     stats: PlanStats = field(default_factory=PlanStats)
     #: Plans of several moves (``max_moves != 1``, ``stilman``): the plan from the end

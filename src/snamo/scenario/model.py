@@ -1,6 +1,6 @@
 """The in-memory scenario: what a scenario file describes, after validation.
 
-Built by :func:`snamo.scenario.load.load_scenario` from a ``snamo/1`` file
+Built by :func:`snamo.scenario.load.load_snamo_file` from a ``snamo/1`` file
 (or by an importer); every value is in SI units and radians.
 """
 
@@ -35,6 +35,7 @@ PLANNER_LIMITS: dict[str, tuple[tuple[str, float], ...]] = {
     "push_cost": ((">=", 1.0),),
     "push_step": ((">=", MIN_PUSH_STEP),),
     "time_budget_s": ((">", 0.0), ("<=", MAX_TIME_BUDGET_S)),
+    "expansion_budget": ((">=", 1),),
     "max_moves": ((">=", 0),),
     "manip_clearance": ((">=", 0.0),),
     "max_push": ((">", 0.0),),
@@ -48,6 +49,7 @@ PLANNER_LIMIT_WHY = {
     "push_cost": "a push of length L costs push_cost * L, so push_cost must be at least 1",
     "max_moves": "a plan moves at most that many obstacles: 1 as in the paper, 0 as many as needed",
     "auto_taboo": "a threshold on the social cost, which lies in [0, 1]",
+    "expansion_budget": "a number of grid cells expanded by the searches of one plan call",
 }
 
 _OPS = {">": float.__gt__, ">=": float.__ge__, "<": float.__lt__, "<=": float.__le__}
@@ -95,6 +97,9 @@ class PlannerSettings:
     push_step: float | None = None
     push_cost: float = 2.0
     time_budget_s: float = 10.0
+    #: Bound each plan call by this many grid search expansions instead of seconds
+    #: (the same plans on any machine); None: ``time_budget_s``.
+    expansion_budget: int | None = None
     #: Obstacles one plan may move: 1 as in the paper, N >= 2 for plans of up to N moves
     #: (extension), 0 for as many as needed (each obstacle moved at most once).
     max_moves: int = 1
@@ -137,12 +142,13 @@ class CoordinationSettings:
     replan: bool = True
     #: Find deadlocks as cycles of the wait-for graph, the step they close.
     deadlocks: bool = True
-    #: Break a deadlock: the lowest-priority robot of the cycle steps aside.
+    #: Break a deadlock: the robot of the cycle with the shortest way to a place off the
+    #: others' ways steps aside (any robot, any priority).
     evade: bool = True
     #: How the evasion place is chosen: nearest ("distance") or least social cost ("social").
     evade_by: Literal["distance", "social"] = "distance"
-    evade_radius: float = 3.0  # metres: farthest evasion place from the robot
-    evade_wait: int = 10  # steps waited at the evasion place before re-planning
+    evade_radius: float = 3.0  # metres: places within it (path length) are preferred
+    evade_wait: int = 10  # steps waited at least at the evasion place (and until passed)
 
 
 @dataclass

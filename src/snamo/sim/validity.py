@@ -19,10 +19,9 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import shapely
-from shapely import STRtree
 from shapely.geometry import Point, Polygon
 
-from snamo.geometry import CONTACT_TOL, Pose, wrap_angle
+from snamo.geometry import CONTACT_TOL, PieceTree, Pose, wrap_angle
 from snamo.planners.plan import Kind, Plan
 from snamo.sim.motion import Motion
 from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
@@ -291,7 +290,7 @@ def remaining_collides(sim: Robot, ex: Exec) -> bool:
         keys.append(o.id)
     if not geoms:
         return False
-    tree = STRtree(geoms)
+    tree = PieceTree(geoms)
     d = sim.radius - CONTACT_TOL - VALIDITY_SLACK
 
     def hits(path: list[tuple[float, float]], skip: str | None) -> bool:
@@ -380,7 +379,7 @@ def held_rest(sim: Robot, ex: Exec, polygon: Polygon) -> HeldRest | None:
 def _transfer_collides(
     ex: Exec,
     held: HeldRest,
-    tree: STRtree,
+    tree: PieceTree,
     keys: list[str | None],
     oid: str,
     d: float,

@@ -46,7 +46,7 @@ from snamo.planners.context import OBST, ExactIndex, GridWorld
 from snamo.planners.plan import Action, Component, Kind, Plan, PlanStats
 from snamo.planners.social import TabooLayer
 from snamo.planners.stilman.manip import ManipSearch, Transfer, grasps
-from snamo.planners.stilman.rch import rch, warm_up
+from snamo.planners.stilman.rch import rch
 from snamo.planners.transit import attach, attach_offset, transit
 from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
 
@@ -104,7 +104,6 @@ class StilmanPlanner:
         self.resolution = resolution
         self.gw = GridWorld(bounds, resolution, robot.radius)
         self.clock = clock
-        warm_up()  # the RCH kernel: compiled or loaded here, never in a plan's clock
 
     @property
     def name(self) -> str:

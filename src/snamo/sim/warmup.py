@@ -1,0 +1,222 @@
+"""Compile (or load from numba's on-disk cache) every grid kernel, before any plan.
+
+The first call of a numba kernel in a process compiles it or loads it from the cache.
+Compiling all of them takes seconds of CPU, once per installation (numba keeps them
+in ``__pycache__`` beside the sources, or in ``NUMBA_CACHE_DIR``); loading them costs
+a fixed part (numba's typing and target contexts, about 0.25 s, paid by the first
+kernel of the process) plus about a millisecond per kernel. Doing it here, for the one
+type signature of each kernel (the ``SIGNATURES`` of each module of
+:mod:`snamo.grid.kernels`), keeps it out of every plan's clock: no path of a run
+(any planner, incremental re-planning, the social layer, sensors with or without
+occlusion, several robots, batch workers) calls a kernel with other types
+(``tests/test_kernel_signatures.py`` runs them all and checks that no signature is
+added).
+
+The warm-up sits above what it warms (it imports :mod:`snamo.grid` only), and runs
+from :class:`~snamo.sim.simulator.Simulation`, the CLI (with a progress line) and the
+batch workers' forkserver.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import importlib
+import os
+import subprocess
+import sys
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import dataclass
+from typing import Any
+
+from snamo.grid.kernels import FAMILIES
+
+_done: set[str] = set()
+
+#: Environment variable: ``0`` keeps the warm-up in one process.
+HELPER_ENV = "SNAMO_WARMUP_HELPER"
+#: Longest wait for the helper process (it compiles in about ten seconds).
+HELPER_TIMEOUT_S = 600.0
+
+#: numba imports this (scipy.linalg, ~0.15 s) at its first kernel call only to learn
+#: whether BLAS is there; no snamo kernel uses BLAS.
+_BLAS_PROBE = "scipy.linalg.cython_blas"
+
+
+@dataclass(frozen=True, slots=True)
+class Step:
+    """Where the warm-up is, for a progress line: about to compile or load ``kernel``
+    of ``family``, the ``index``-th (from 1) of ``total``. ``compiling``: a kernel of
+    this warm-up had no cached copy (so it compiles, once per installation)."""
+
+    family: str
+    kernel: str
+    index: int
+    total: int
+    compiling: bool
+
+
+Progress = Callable[[Step], None]
+
+
+@contextlib.contextmanager
+def _without_blas_probe() -> Iterator[None]:
+    """Make numba's BLAS probe fail fast while its array support is first imported.
+
+    numba then uses its own loops where it would call BLAS (``np.convolve`` and the
+    like; ``np.dot`` still imports scipy when a kernel needs it). Undone on exit.
+    """
+    if _BLAS_PROBE in sys.modules:
+        yield
+        return
+    sys.modules[_BLAS_PROBE] = None  # type: ignore[assignment]
+    try:
+        yield
+    finally:
+        if _BLAS_PROBE in sys.modules and sys.modules[_BLAS_PROBE] is None:
+            del sys.modules[_BLAS_PROBE]
+
+
+def _prime_numba() -> None:
+    """numba's array support (imported by its first kernel call), without the BLAS probe."""
+    if "numba.np.arraymath" not in sys.modules:
+        with _without_blas_probe():
+            import numba.np.arraymath  # noqa: F401
+
+
+def kernel_module(family: str) -> Any:
+    """The module :mod:`snamo.grid.kernels.<family>`."""
+    if family not in FAMILIES:
+        raise ValueError(f"unknown kernel family {family!r} (one of {', '.join(FAMILIES)})")
+    return importlib.import_module(f"snamo.grid.kernels.{family}")
+
+
+def kernels(family: str) -> list[tuple[str, Any, str]]:
+    """``(name, dispatcher, signature)`` of every kernel of ``family``, in compile order."""
+    mod = kernel_module(family)
+    return [(name, getattr(mod, name), sig) for name, sig in mod.SIGNATURES.items()]
+
+
+def _cached(disp: Any) -> bool:
+    """Has numba's cache an index for ``disp`` (it will likely load, not compile)?
+    True when that cannot be told (numba's internals changed)."""
+    try:
+        return bool(os.path.exists(disp._cache._cache_file._index_path))
+    except AttributeError:
+        return True
+
+
+def _misses(disp: Any) -> int:
+    try:
+        return sum(disp.stats.cache_misses.values())
+    except AttributeError:
+        return 0
+
+
+def _cold(family: str) -> bool:
+    """Will ``family`` compile (some kernel of it has no cached copy)?"""
+    return not all(_cached(d) for _, d, _ in kernels(family))
+
+
+def _split(cold: list[str]) -> list[str]:
+    """The cold families a helper process compiles while this one compiles the others:
+    about half the work (measured by source size), the helper's share a little smaller
+    (it pays numba's start-up first)."""
+    size = {f: os.path.getsize(kernel_module(f).__file__) for f in cold}
+    mine: list[str] = []
+    theirs: list[str] = []
+    load = [0.0, 3000.0]  # the helper starts behind: its interpreter and numba (~1 s)
+    for f in sorted(cold, key=lambda f: -size[f]):
+        side = 0 if load[0] <= load[1] else 1
+        (mine, theirs)[side].append(f)
+        load[side] += size[f]
+    return theirs
+
+
+def _helper(families: list[str]) -> subprocess.Popen[bytes] | None:
+    """Start a process that compiles ``families`` into numba's cache (None if it cannot
+    start: then this process compiles them, as it would alone)."""
+    if not families or (os.cpu_count() or 1) < 2 or os.environ.get(HELPER_ENV) == "0":
+        return None
+    code = f"from snamo.sim.warmup import compile_families; compile_families({families!r})"
+    try:
+        return subprocess.Popen(
+            [sys.executable, "-c", code],
+            env={**os.environ, HELPER_ENV: "0"},  # the helper starts no helper
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+    except OSError:
+        return None
+
+
+def compile_families(families: Iterable[str]) -> None:
+    """Compile or load ``families`` here, with no helper process (the helper's job)."""
+    warm_up(families, parallel=False)
+
+
+def warm_up(
+    families: Iterable[str] = FAMILIES,
+    progress: Progress | None = None,
+    parallel: bool = True,
+) -> None:
+    """Compile or load every kernel of ``families`` for its one signature (each family
+    once per process). ``progress`` is called before each kernel.
+
+    When at least two families have no cached copy (the first run of an installation)
+    and the machine has two cores, a helper process compiles about half of them into
+    the cache meanwhile (``parallel``; ``SNAMO_WARMUP_HELPER=0`` turns it off); this
+    process then loads them from the cache, or compiles them itself if the helper
+    failed or the cache is not writable. Either way, the same kernels.
+    """
+    todo = [f for f in dict.fromkeys(families) if f not in _done]
+    if not todo:
+        return
+    for f in todo:
+        kernel_module(f)  # unknown families are refused before anything starts
+    _prime_numba()
+    cold = [f for f in todo if _cold(f)]
+    theirs = _split(cold) if parallel and len(cold) >= 2 else []
+    helper = _helper(theirs)
+    if helper is None:
+        theirs = []
+    order = [f for f in todo if f not in theirs] + theirs
+    steps = [(f, *k) for f in order for k in kernels(f)]
+    compiling = bool(cold)
+    try:
+        for i, (family, name, disp, sig) in enumerate(steps, 1):
+            if progress is not None:
+                progress(Step(family, name, i, len(steps), compiling))
+            if helper is not None and family in theirs:
+                _wait(helper)  # its families are then in the cache
+                helper = None
+            before = _misses(disp)
+            disp.compile(sig)
+            compiling = compiling or _misses(disp) > before  # a stale cache compiles too
+            # closed while the module's callers compile: they take this one signature
+            # even where numba types an argument as a literal
+            disp.disable_compile()
+            if i == len(steps) or steps[i][0] != family:
+                _done.add(family)
+    finally:
+        for _, d, _ in (k for f in order for k in kernels(f)):
+            d.disable_compile(False)  # open again: an unusual call compiles, never fails
+        if helper is not None:
+            _wait(helper)
+
+
+def _wait(helper: subprocess.Popen[bytes]) -> None:
+    """Wait for the helper (at most :data:`HELPER_TIMEOUT_S`; then it is stopped)."""
+    try:
+        helper.wait(timeout=HELPER_TIMEOUT_S)
+    except subprocess.TimeoutExpired:
+        pass
+    finally:
+        if helper.poll() is None:
+            helper.kill()
+            helper.wait()
+
+
+def warmed() -> frozenset[str]:
+    """The kernel families already compiled or loaded in this process."""
+    return frozenset(_done)
