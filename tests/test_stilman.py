@@ -168,3 +168,19 @@ def test_outputs_draw_where_a_transfer_leaves_its_obstacle(tmp_path: Path) -> No
     plans = [json.loads(x) for x in path.read_text().splitlines()]
     plans = [p for p in plans if p.get("type") == "plan"]
     assert any("yaws_deg" in c for c in plans[0]["components"])
+
+
+def test_stilman_is_anytime_within_its_budget() -> None:
+    """A budget too small for a plan ends the call with no plan, said to be cut short
+    (an expansion budget: no clock, the same on any machine)."""
+    s = load_any(NAMOSIM / "1_robot_2_obstacles.svg")
+    k = knowledge_of(s)
+    plan = make_planner("stilman:expansion_budget=200", s).make_plan(
+        k, s.robot.start, s.robot.goals[0]
+    )
+    assert not plan.found and plan.timed_out
+    assert "expansion budget exhausted" in plan.reason
+    full = make_planner("stilman:expansion_budget=50000000", s).make_plan(
+        k, s.robot.start, s.robot.goals[0]
+    )
+    assert full.found and not full.timed_out and full.stats.expansions > 200

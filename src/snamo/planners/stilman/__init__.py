@@ -24,8 +24,9 @@ The planner of namosim's main agent (``Stilman2005Agent``), in snamo's terms:
   (an unidentified one is not moved by this planner: S-NAMO's observation detour
   is the many-move ``snamo``'s), and no release leaves its obstacle in a taboo zone.
 
-Anytime: SC stops at the time budget with no plan, or at the first plan found
-(greedy, as Stilman's; not the least cost one).
+Anytime: SC stops at the time budget (or ``expansion_budget``: grid expansions plus
+the manipulation searches' configurations) with no plan, or at the first plan
+found (greedy, as Stilman's; not the least cost one).
 """
 
 from __future__ import annotations
@@ -40,6 +41,7 @@ import numpy as np
 import shapely
 
 from snamo.geometry import CONTACT_TOL, Pose
+from snamo.grid.search import GridSearch
 from snamo.planners.actions import ccw_vertices
 from snamo.planners.config import PlannerConfig, RobotModel
 from snamo.planners.context import OBST, ExactIndex, GridWorld
@@ -80,10 +82,19 @@ class _Search:
     clock: Callable[[], float]
     timed_out: bool = False
     nodes: int = 0
+    #: ``expansion_budget``: the grid searches' expansions (and the manipulation
+    #: searches' configurations) at which the call ends; None: the deadline only.
+    search: GridSearch | None = None
+    expansion_limit: int | None = None
+    manip_expansions: int = 0
 
     def out_of_time(self) -> bool:
-        if not self.timed_out and self.clock() > self.deadline:
-            self.timed_out = True
+        if not self.timed_out:
+            if self.clock() > self.deadline:
+                self.timed_out = True
+            elif self.expansion_limit is not None and self.search is not None:
+                work = self.search.expansions + self.manip_expansions
+                self.timed_out = work >= self.expansion_limit
         return self.timed_out
 
 
@@ -123,14 +134,19 @@ class StilmanPlanner:
     def make_plan(self, knowledge: Knowledge, q_r: Pose, q_goal: Pose) -> Plan:
         t0 = self.clock()
         cfg = self.config
-        s = _Search(q_goal, t0 + cfg.time_budget_s, PlanStats(), self.clock)
         search = self.gw.search
-        calls0 = search.calls
-        search.clock, search.deadline = self.clock, s.deadline
+        calls0, exp0 = search.calls, search.expansions
+        work = cfg.expansion_budget  # bounds the call by search work instead of seconds
+        deadline = t0 + cfg.time_budget_s if work is None else math.inf
+        s = _Search(q_goal, deadline, PlanStats(), self.clock, search=search)
+        s.expansion_limit = None if work is None else exp0 + work
+        search.clock, search.deadline = self.clock, None if work is not None else deadline
+        search.expansion_limit = s.expansion_limit
         try:
             found = self._select_connect(s, knowledge, q_r, frozenset(), 0)
         finally:
             search.deadline = None
+            search.expansion_limit = None
             self.gw.sync(knowledge)
         s.timed_out = s.timed_out or search.timed_out
         s.out_of_time()
@@ -140,9 +156,11 @@ class StilmanPlanner:
             plan = self._plan_of(*found)
         plan.timed_out = s.timed_out
         if s.timed_out:
-            plan.reason += " (time budget exhausted: best plan so far)"
+            what = "time" if work is None else "expansion"
+            plan.reason += f" ({what} budget exhausted: best plan so far)"
         plan.push_cost_factor = cfg.push_cost
         s.stats.astar_calls = search.calls - calls0
+        s.stats.expansions = search.expansions - exp0
         s.stats.planning_time_s = self.clock() - t0
         plan.stats = s.stats
         return plan
@@ -319,7 +337,9 @@ class StilmanPlanner:
             cfg.rotation_unit_cost, cfg.push_cost, not push_only,
             cfg.rotations and not push_only, s.out_of_time,
         )  # fmt: skip
-        return ms.run(o.polygon, starts, is_release, TRANSFERS_PER_OBSTACLE, SPREAD_RADII * r)
+        out = ms.run(o.polygon, starts, is_release, TRANSFERS_PER_OBSTACLE, SPREAD_RADII * r)
+        s.manip_expansions += ms.expansions
+        return out
 
     def _move(self, index: ExactIndex, q: Pose, o: KnownObstacle, t: Transfer) -> Move | None:
         """The move of transfer ``t`` from the robot at ``q`` (the grid holds SC's node)."""
