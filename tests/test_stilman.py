@@ -14,8 +14,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from shapely.geometry import Polygon
 
+from random_worlds import small_world
 from snamo.geometry import Pose
 from snamo.importers import load_any
 from snamo.planners import available_planners, make_planner
@@ -24,6 +27,7 @@ from snamo.planners.plan import Kind
 from snamo.scenario.model import Scenario
 from snamo.sim import run_scenario
 from snamo.sim.motion import plan_motions
+from snamo.sim.simulator import SimOptions, Simulation
 from snamo.world.sweep import rotate_about, swept_footprint, swept_rotation
 from snamo.world.world import Obstacle, Wall
 from worlds import knowledge_of, make_scenario, rect
@@ -184,3 +188,23 @@ def test_stilman_is_anytime_within_its_budget() -> None:
         k, s.robot.start, s.robot.goals[0]
     )
     assert full.found and not full.timed_out and full.stats.expansions > 200
+
+
+@settings(max_examples=max(1, settings.default.max_examples // 2), deadline=None)
+@given(
+    seed=st.integers(0, 2**20),
+    n=st.integers(1, 6),
+    planner=st.sampled_from(("stilman", "snamo:max_moves=0")),
+)
+def test_no_planned_transfer_is_stopped_by_the_executor(seed: int, n: int, planner: str) -> None:
+    """Complete knowledge, a static world: every push, pull and turn a plan makes runs
+    to its end (one sweep rule for planner and executor, rotations included), the
+    promises and the safety invariant hold at every step (a violation raises), and a
+    goal with a first plan is reached."""
+    s = small_world(seed, n)
+    res = Simulation(s, planner, options=SimOptions(diagnose=False, max_plans_per_goal=8)).run()
+    g = res.report.goals[0]
+    why = (seed, n, planner, g.failure, res.trace.plans[0].plan.reason)
+    assert g.failed_pushes == 0, why
+    if res.trace.plans[0].plan.found:
+        assert g.reached, why
