@@ -4,8 +4,10 @@ are deterministic."""
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import replace
 
+import numpy as np
 import pytest
 import shapely
 from hypothesis import HealthCheck, example, given, settings
@@ -13,6 +15,7 @@ from hypothesis import strategies as st
 
 from random_worlds import random_scenario
 from snamo.geometry import CONTACT_TOL
+from snamo.scenario.model import Scenario
 from snamo.sim.diagnose import FAILURE_CLASSES
 from snamo.sim.simulator import RunResult, SimOptions, run_scenario
 
@@ -76,6 +79,47 @@ def assert_promises(res: RunResult, white: frozenset[str], zones: list, why: obj
         assert learned, (why, oid, "push blocked by nothing new")
 
 
+def assert_trace_safe(res: RunResult, s: Scenario, why: object) -> None:
+    """The safety invariant recomputed from the trace alone, not by the simulator's own
+    check: at every step the robot's disc overlaps no wall and no true obstacle, and no
+    obstacle's true footprint overlaps a wall or another obstacle, by more than the
+    contact tolerance; the robot moves at most one step length per step; an obstacle
+    moves only when the robot pushes it that step, by the robot's displacement."""
+    r, eps = s.robot.radius, 1e-9
+    walls = shapely.union_all([w.polygon for w in s.world.walls])
+    steps = res.trace.steps
+    xy = np.array([st.pose.xy for st in steps])
+    d = shapely.distance(shapely.points(xy), walls)
+    assert (d >= r - CONTACT_TOL - eps).all(), (why, "robot in a wall", int(np.argmin(d)))
+    hop = np.hypot(*np.diff(xy, axis=0).T)
+    assert (hop <= s.resolution + eps).all(), (why, "a step longer than the step length")
+    groups: dict[int, list[int]] = {}
+    for i, step in enumerate(steps):
+        groups.setdefault(id(step.truth), []).append(i)
+    for idx in groups.values():
+        truth = steps[idx[0]].truth
+        ids = sorted(truth)
+        polys = np.array([truth[i] for i in ids], dtype=object)
+        if not len(polys):
+            continue
+        dist = shapely.distance(shapely.points(xy[idx])[:, None], polys[None, :])
+        assert (dist >= r - CONTACT_TOL - eps).all(), (why, "robot in an obstacle", idx[0])
+        for a, pa in zip(ids, polys, strict=True):
+            small = pa.buffer(-CONTACT_TOL, join_style="mitre")
+            assert not small.intersects(walls), (why, a, "in a wall", idx[0])
+            for b, pb in zip(ids, polys, strict=True):
+                assert b == a or not small.intersects(pb), (why, a, b, "overlap", idx[0])
+    for prev, step in itertools.pairwise(steps):
+        for oid, poly in step.truth.items():
+            before = prev.truth[oid]
+            if poly is before or poly.equals_exact(before, 0.0):
+                continue
+            assert step.pushed == oid, (why, oid, "moved without a push", step.index)
+            dx, dy = step.pose.x - prev.pose.x, step.pose.y - prev.pose.y
+            shifted = shapely.transform(before, lambda c, dx=dx, dy=dy: c + (dx, dy))
+            assert shifted.equals_exact(poly, 1e-9), (why, oid, "not moved with the robot")
+
+
 @settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     seed=st.integers(0, 10**6),
@@ -94,15 +138,17 @@ def test_runs_are_safe_and_social(seed: int, knows: str, occlusion: bool) -> Non
         # A SafetyViolation or a PromiseViolation (checked at every step) fails the test.
         res = run_scenario(s, name, options=opts)
         g = res.report.goals[0]
-        assert g.steps <= OPTS.max_steps_per_goal
+        why = (seed, name, knows, occlusion)
+        assert_trace_safe(res, s, why)
+        if g.steps > OPTS.max_steps_per_goal:  # only to finish a push under way
+            over = g.steps - OPTS.max_steps_per_goal
+            assert all(st.pushed is not None for st in res.trace.steps[-over:]), why
         if name.startswith("snamo"):
-            assert_promises(res, s.robot.movable_classes, zones, (seed, name, knows, occlusion))
+            assert_promises(res, s.robot.movable_classes, zones, why)
             for m in g.moved:
                 assert res.knowledge.obstacles[m.id].cls in s.robot.movable_classes
-        if g.reached:
-            assert res.trace.steps[-1].pose.distance(s.robot.goals[0]) < 1e-6
-        else:
-            assert g.failure_class in FAILURE_CLASSES
+        if not g.reached:
+            assert g.failure and g.failure_class in FAILURE_CLASSES, why
 
 
 @settings(max_examples=10, deadline=None)

@@ -472,7 +472,9 @@ class Simulation:
                     if progress is not None:
                         progress(gi, rep.steps)
                     yield
-                    if rep.steps >= opt.max_steps_per_goal:
+                    if rep.steps >= opt.max_steps_per_goal and not ex.finishing_push(
+                        rep.steps - opt.max_steps_per_goal, self.step_length
+                    ):
                         rep.failure = f"step limit ({opt.max_steps_per_goal}) reached"
                         break
                     continue
@@ -490,8 +492,11 @@ class Simulation:
             else:
                 why = self._step_once(gi, ex, g, progress)
                 yield
-                if why is None and rep.steps < opt.max_steps_per_goal:
-                    continue
+                if why is None and (
+                    rep.steps < opt.max_steps_per_goal
+                    or ex.finishing_push(rep.steps - opt.max_steps_per_goal, self.step_length)
+                ):
+                    continue  # past the step limit, a push under way is finished first
             if rep.steps >= opt.max_steps_per_goal:
                 rep.failure = f"step limit ({opt.max_steps_per_goal}) reached"
                 break

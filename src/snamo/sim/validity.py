@@ -68,6 +68,16 @@ class Exec:
                 return j
         return -1
 
+    def finishing_push(self, over: int, step_length: float) -> bool:
+        """Past the step limit by ``over`` steps: is a push under way that must be
+        finished first? A push stopped halfway could leave its obstacle in a taboo zone
+        it is crossing, and a push is bounded: it gets at most twice its planned steps
+        beyond the limit (several robots: waits count), then the limit holds anyway."""
+        if not self.pushing:
+            return False
+        planned = math.ceil(self.plan.push_distance / step_length - 1e-9)
+        return over < 2 * max(planned, 1)
+
     def push_span(
         self, x: float, y: float
     ) -> tuple[tuple[float, float], tuple[float, float]] | None:
