@@ -48,6 +48,9 @@ COST_TOL = 1e-4
 
 def knowledge_for(s: Scenario, knows: str, seed: int) -> Knowledge:
     k = Knowledge.seeded(s.world, "walls", s.robot.movable_classes, s.robot.push_only_classes)
+    # One planning call on a fixed state of knowledge: the paper's planner, without the
+    # look before a push into a taboo zone (snamo.planners.lookahead, a run-time rule).
+    k.knew_every_obstacle = True
     for i, o in enumerate(s.world.obstacles.values()):
         state = {"everything": 2, "unidentified": 1, "walls": 0}.get(knows, (seed >> i) % 4)
         if state:

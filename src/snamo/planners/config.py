@@ -129,7 +129,9 @@ def config_for(variant: str, scenario: Scenario | None = None, **overrides: Any)
 
 @dataclass(frozen=True)
 class RobotModel:
-    """What the planner needs of the robot: its radius and semantic sensor."""
+    """What the planner needs of the robot: its radius and sensors (the geometric one
+    for the look before a push into a taboo zone, :mod:`snamo.planners.lookahead`)."""
 
     radius: float
     semantic: SensorSpec
+    geometric: SensorSpec | None = None

@@ -39,9 +39,10 @@ from snamo.planners.fields import (
     own_goal_field,
     shared_goal_field,
 )
+from snamo.planners.lookahead import look_target, needs_look
 from snamo.planners.opening import OpeningCheck
 from snamo.planners.plan import Action, Kind, Plan, PlanStats
-from snamo.planners.social import TabooLayer, compute_c0_c1, get_last_look_q
+from snamo.planners.social import Observation, TabooLayer, compute_c0_c1, get_last_look_q
 from snamo.planners.step_cache import PathCache, StepCache
 from snamo.planners.transit import (
     attach,
@@ -628,9 +629,19 @@ class WuLevihnPlanner:
             c1 = leg.materialise(gw, call)
             if c1 is None:
                 return skip
+            c0 = leg.c0
+            missing = self._unobserved(call, o, act, dx, dy) if c0 is None else None
+            if missing is not None:
+                # A push into a taboo zone over space not seen yet: look first (lookahead).
+                gw.grid.set_mask(key, in_place)
+                target = look_target(missing, frame.resolution)
+                look = self._look_at(call, act, target, best.cost - (total - leg.cost))
+                if look is None:
+                    return skip
+                c0, c1 = look.c0, look.c1
             c2 = straight(Kind.PUSH, q_m.xy, (sx, sy), cfg.push_cost, q_m.yaw)
             p = Plan(
-                [c for c in (leg.c0, c1, c2, c3) if c is not None],
+                [c for c in (c0, c1, c2, c3) if c is not None],
                 obstacle_id=o.id,
                 action=act,
                 push_distance=dist,
@@ -702,6 +713,33 @@ class WuLevihnPlanner:
                     return best  # the body stops at step j0 + s_ (C_est or a failed step)
                 j0 = n
         return best
+
+    def _unobserved(
+        self, call: Call, o: KnownObstacle, act: Action, dx: float, dy: float
+    ) -> np.ndarray | None:
+        """Social placement: is moving ``o`` by (dx, dy) a push into a taboo zone over
+        space the robot has not observed (:func:`~snamo.planners.lookahead.needs_look`;
+        ``q_manip`` facing ``o`` counts: the robot senses there before pushing)? The
+        unobserved points, or None."""
+        if not self.config.social_placement:
+            return None
+        q = act.q_manip
+        at_manip = ((q.x, q.y, q.yaw),)
+        k, sensor, res = call.knowledge, self.robot.geometric, self.gw.frame.resolution
+        return needs_look(k, call.taboo, sensor, o.polygon, dx, dy, res, at_manip)
+
+    def _look_at(
+        self, call: Call, act: Action, target: np.ndarray, max_cost: float
+    ) -> Observation | None:
+        """The cheapest ``c0`` + ``c1`` through a configuration from which the geometric
+        cone holds the polygon ``target`` whole (``compute-c0-c1`` with that sensor);
+        the grid must hold the obstacle where it is."""
+        assert self.robot.geometric is not None and call.robot_field is not None
+        gw, q = self.gw, act.q_manip
+        return compute_c0_c1(
+            gw.grid, gw.search, target, self.robot.geometric, call.q_r.xy, q.xy, q.yaw,
+            call.robot_field, max_cost, call.index.segment_clear,
+        )  # fmt: skip
 
     def push_steps(
         self,

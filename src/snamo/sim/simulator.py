@@ -38,6 +38,7 @@ from snamo.sim.validity import (
     FailedLooks,
     invalid_reason,
     movability,
+    unobserved_placement,
 )
 from snamo.social.metrics import PlacementMetrics
 from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
@@ -180,6 +181,7 @@ class Simulation:
     def _sense(self) -> list[str]:
         t0 = time.perf_counter()
         res = self.sensors.sense(self.truth, self.knowledge, self.pose)
+        self.knowledge.note_look(self.pose.x, self.pose.y, self.pose.yaw)
         self.timings["sensing"] += time.perf_counter() - t0
         events = [f"seen {i}" for i in res.new]
         events += [f"identified {i} as {self.knowledge.obstacles[i].cls}" for i in res.identified]
@@ -299,7 +301,7 @@ class Simulation:
         oid = ex.plan.obstacle_id
         if why == "not identified" and oid is not None:
             self._looks.record(oid, self.pose.x, self.pose.y, self.knowledge.obstacles[oid].polygon)
-        return why
+        return why or unobserved_placement(self, ex)
 
     # -- the loop ---------------------------------------------------------------------------
     def _make_plan(self, goal_index: int, goal: Pose, why: str, g: _GoalState) -> Exec:

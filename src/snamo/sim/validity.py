@@ -22,6 +22,7 @@ from shapely import STRtree
 from shapely.geometry import Point, Polygon
 
 from snamo.geometry import CONTACT_TOL, Pose
+from snamo.planners.lookahead import UNOBSERVED_PLACEMENT, needs_look
 from snamo.planners.plan import Kind, Plan
 from snamo.sim.motion import Motion
 from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
@@ -226,6 +227,22 @@ def end_in_taboo(sim: Simulation, ex: Exec, o: KnownObstacle) -> bool:
     (fx, fy), (tx, ty) = span
     end = shapely.transform(o.polygon, lambda c: c + (tx - fx, ty - fy))
     return sim.taboo.intrusion_area(end) > 0.0
+
+
+def unobserved_placement(sim: Simulation, ex: Exec) -> str | None:
+    """At the end of an observation: the plan's push goes into a taboo zone over space
+    still not observed (:mod:`snamo.planners.lookahead`: an identification look that
+    did not also see it). The plan is then re-made, with a look of its own."""
+    plan, k = ex.plan, sim.knowledge
+    oid, act = plan.obstacle_id, plan.action
+    if not sim.social_placement or oid is None or act is None or oid not in k.obstacles:
+        return None
+    ux, uy = act.direction
+    d, q = plan.push_distance, act.q_manip
+    sensor = sim.scenario.robot.geometric
+    poly, res, at_manip = k.obstacles[oid].polygon, sim.scenario.resolution, ((q.x, q.y, q.yaw),)
+    missing = needs_look(k, sim.taboo, sensor, poly, ux * d, uy * d, res, at_manip)
+    return None if missing is None else UNOBSERVED_PLACEMENT
 
 
 def manip_still_valid(sim: Simulation, ex: Exec, o: KnownObstacle) -> bool:

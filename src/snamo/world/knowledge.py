@@ -67,6 +67,11 @@ class Knowledge:
     taboo_zones: tuple[TabooZone, ...] = ()
     #: Bumped on every change, so planners can tell stale caches.
     version: int = 0
+    #: Poses (x, y, yaw) the robot's geometric sensor has looked from, in order (the
+    #: simulator adds one per step it moved or turned): what it has observed.
+    looks: list[tuple[float, float, float]] = field(default_factory=list)
+    #: The robot knew every obstacle from the start (``robot.knows: everything``).
+    knew_every_obstacle: bool = False
 
     # -- construction -------------------------------------------------------------------
     @classmethod
@@ -86,6 +91,7 @@ class Knowledge:
         if knows in ("walls", "everything"):
             k.walls = {w.id: w for w in truth.walls}
         if knows == "everything":
+            k.knew_every_obstacle = True
             k.obstacles = {
                 o.id: KnownObstacle(o.id, o.polygon, o.cls, complete=True)
                 for o in truth.obstacles.values()
@@ -93,7 +99,14 @@ class Knowledge:
         return k
 
     def copy(self) -> Knowledge:
-        return replace(self, walls=dict(self.walls), obstacles=dict(self.obstacles))
+        return replace(
+            self, walls=dict(self.walls), obstacles=dict(self.obstacles), looks=list(self.looks)
+        )
+
+    def note_look(self, x: float, y: float, yaw: float) -> None:
+        """The geometric sensor looked from (x, y, yaw) (kept once per distinct pose)."""
+        if not self.looks or self.looks[-1] != (x, y, yaw):
+            self.looks.append((x, y, yaw))
 
     # -- movability policies --------------------------------------------------------------
     def social_movability(self, o: KnownObstacle) -> Movability:

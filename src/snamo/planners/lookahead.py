@@ -1,0 +1,147 @@
+"""Look before a push into a taboo zone (issue 19, item 5; beyond the paper).
+
+S-NAMO plans optimistically: what the robot has not seen is free. A push that
+carries its obstacle *into* a taboo zone (one its footprint did not already
+intrude where it stands) and then out again is only safe if nothing unknown
+stops it on the way: stopped there, the obstacle is stranded in the zone (the
+placement promise allows the stop, people do not). The rule, one function for
+the planner and the executor:
+
+* such a push is *risky*: its swept footprint (:mod:`snamo.world.sweep`) meets a
+  taboo zone that its footprint at the start does not meet;
+* a risky push needs its end placement *observed* (the obstacle's footprint at
+  the end of the push, less where it stands now): every point of it (the centres
+  of a grid at the planning resolution, and its vertices) was inside the
+  geometric sensor's cone at one of the poses the robot has sensed from
+  (``Knowledge.looks``), or at ``q_manip`` facing the obstacle (the robot senses
+  there before its first push step, and the simulator re-checks the plan then);
+* otherwise the planner adds a look: an observation component ``c0`` to a
+  configuration from which the geometric cone holds the unobserved part whole
+  (the machinery of ``compute-c0-c1``), whose cost counts like any other (no
+  such configuration: no plan with that push). For an obstacle still to identify,
+  whose ``c0`` is the identification look, the simulator checks at the end of
+  that look and re-plans if the end placement is still not observed (reason
+  ``unobserved placement``); the new plan has a look of its own.
+
+What the look finds there (typically an obstacle beyond a corridor, where the
+push would end) invalidates the plan before the obstacle enters the zone. Only
+the end placement is required: requiring the whole sweep observed forbids every
+push through a zone longer than the sensor's reach, and lost goals on the
+generated worlds; an unknown obstacle met halfway can still stop a push. Off when the robot knew
+every obstacle from the start (``robot.knows: everything``) or the planner has no
+social placement. Not a proof with occlusion on (a point in the cone may be
+hidden behind another entity); see docs/design.md.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import shapely
+from shapely.geometry import Polygon
+
+from snamo.planners.social import TabooLayer
+from snamo.scenario.model import SensorSpec
+from snamo.world.knowledge import Knowledge
+from snamo.world.sweep import shrunk_vertices, swept_hulls
+
+_TOL = 1e-9
+
+#: Re-plan reason when an observation ended and a risky push's end is still unobserved.
+UNOBSERVED_PLACEMENT = "unobserved placement"
+
+
+def enters_a_zone(taboo: TabooLayer, polygon: Polygon, dx: float, dy: float) -> bool:
+    """Does moving ``polygon`` by (dx, dy) sweep it into a taboo zone its footprint
+    at the start does not intrude (both shrunk by the contact tolerance)?"""
+    if taboo.tree is None:
+        return False
+    v = shrunk_vertices(polygon)
+    start = shapely.polygons(v)
+    sweep = swept_hulls(v, np.zeros((1, 2)), np.array([[dx, dy]]))[0]
+    before = set(taboo.tree.query(start, predicate="intersects").tolist())
+    during = set(taboo.tree.query(sweep, predicate="intersects").tolist())
+    return bool(during - before)
+
+
+def covered(looks: np.ndarray, points: np.ndarray, sensor: SensorSpec) -> np.ndarray:
+    """For each point ``(m, 2)``: is it inside the sensor's cone at one of ``looks``
+    (``(n, 3)``: x, y, yaw)? The annular sector, boundaries included."""
+    out = np.zeros(points.shape[0], dtype=bool)
+    if looks.shape[0] == 0 or points.shape[0] == 0:
+        return out
+    lo, hi = points.min(axis=0) - sensor.max_range, points.max(axis=0) + sensor.max_range
+    near = looks[
+        (looks[:, 0] >= lo[0])
+        & (looks[:, 0] <= hi[0])
+        & (looks[:, 1] >= lo[1])
+        & (looks[:, 1] <= hi[1])
+    ]
+    full = sensor.fov >= 2.0 * math.pi - 1e-9
+    for j in range(0, near.shape[0], 256):
+        p = near[j : j + 256]
+        dx = points[:, 0:1] - p[None, :, 0]
+        dy = points[:, 1:2] - p[None, :, 1]
+        d = np.hypot(dx, dy)
+        inside = (d <= sensor.max_range + _TOL) & (d >= sensor.min_range - _TOL)
+        if not full:
+            rel = np.abs(np.angle(np.exp(1j * (np.arctan2(dy, dx) - p[None, :, 2]))))
+            inside &= rel <= sensor.fov / 2.0 + 1e-9
+        out |= inside.any(axis=1)
+    return out
+
+
+def unobserved(
+    looks: np.ndarray, region: shapely.Geometry, spacing: float, sensor: SensorSpec
+) -> np.ndarray:
+    """The points of ``region`` (its vertices and the centres of a grid of ``spacing``)
+    that no look covered: ``(m, 2)``, empty when the region was observed."""
+    x0, y0, x1, y1 = region.bounds
+    xs = np.arange(x0 + spacing / 2, x1, spacing)
+    ys = np.arange(y0 + spacing / 2, y1, spacing)
+    gx, gy = np.meshgrid(xs, ys)
+    pts = np.stack([gx.ravel(), gy.ravel()], axis=1)
+    pts = pts[shapely.contains_xy(region, pts[:, 0], pts[:, 1])]
+    rings = [np.asarray(g.exterior.coords)[:-1] for g in getattr(region, "geoms", [region])]
+    pts = np.concatenate([pts, *rings]) if rings else pts
+    return pts[~covered(looks, pts, sensor)]
+
+
+def applies(k: Knowledge, sensor: SensorSpec | None) -> bool:
+    """Is the rule on for this knowledge (some obstacle may be unknown) and robot?"""
+    return sensor is not None and not k.knew_every_obstacle and bool(k.taboo_zones)
+
+
+def needs_look(
+    k: Knowledge,
+    taboo: TabooLayer,
+    sensor: SensorSpec | None,
+    polygon: Polygon,
+    dx: float,
+    dy: float,
+    spacing: float,
+    also: tuple[tuple[float, float, float], ...] = (),
+) -> np.ndarray | None:
+    """Is moving ``polygon`` by (dx, dy) a risky push whose end placement (less where
+    the obstacle stands) the robot has not wholly observed, from ``k.looks`` or the
+    poses ``also`` (x, y, yaw)? The unobserved points (:func:`unobserved`), or None."""
+    if not applies(k, sensor) or not enters_a_zone(taboo, polygon, dx, dy):
+        return None
+    assert sensor is not None
+    end = shapely.transform(polygon, lambda c: c + (dx, dy))
+    region = shapely.difference(end, polygon)
+    if region.is_empty or region.area <= 0.0:
+        return None
+    poses = np.array([*k.looks, *also], dtype=np.float64).reshape(-1, 3)
+    missing = unobserved(poses, region, spacing, sensor)
+    return missing if missing.shape[0] else None
+
+
+def look_target(missing: np.ndarray, spacing: float) -> np.ndarray:
+    """The polygon a look must hold whole to observe the points ``missing``: their
+    convex hull, grown by half the spacing (vertices ``(n, 2)``)."""
+    hull = shapely.convex_hull(shapely.multipoints(missing)).buffer(
+        spacing / 2, quad_segs=2, join_style="mitre"
+    )
+    return np.asarray(hull.exterior.coords, dtype=np.float64)[:-1]
