@@ -2,8 +2,21 @@
 
 from __future__ import annotations
 
+import math
+from dataclasses import replace
+
+import shapely
+
 from snamo import load_scenario
+from snamo.geometry import Pose
+from snamo.planners import make_planner
+from snamo.planners.lookahead import enters_a_zone, needs_look
+from snamo.planners.plan import Kind
+from snamo.planners.social import TabooLayer
+from snamo.scenario.model import Scenario, SensorSpec
 from snamo.sim.simulator import SimOptions, run_scenario
+from snamo.world.world import Obstacle, TabooZone, Wall
+from worlds import knowledge_of, make_scenario, rect
 
 NO_DIAG = SimOptions(diagnose=False)
 
@@ -27,3 +40,68 @@ def test_a_step_limit_in_the_middle_of_a_push_finishes_the_push() -> None:
         assert g.taboo_intrusions == 0 and g.taboo_intrusion_area == 0.0, limit
         oid = steps[first].pushed
         assert res.truth.obstacles[oid].polygon.equals_exact(steps[last].truth[oid], 1e-9)
+
+
+def test_snamo_does_not_strand_a_box_in_the_corridor_for_the_second_goal_alone() -> None:
+    """The two-room world with only its second goal: the cheapest optimistic plan pushes
+    the bottom box 4 m north through the all-taboo corridor, into space not seen yet
+    (where the second box is). S-NAMO first needs that end placement observed, which no
+    look can do cheaply, so it pushes the box east out of the doorway zone instead (the
+    push stays in the zone the box was in), and reaches the goal with no intrusion."""
+    s = load_scenario()
+    s = replace(s, robots=(replace(s.robot, goals=s.robot.goals[1:]),))
+    res = run_scenario(s, "snamo", options=NO_DIAG)
+    g = res.report.goals[0]
+    assert g.reached and g.taboo_intrusions == 0
+    assert "push blocked" not in g.replan_reasons
+    first = res.trace.plans[0].plan
+    assert first.obstacle_id == "movable_box" and first.action is not None
+    assert first.action.direction[0] > 0.9  # east, not north
+
+
+def corridor_world() -> Scenario:
+    """A start room (x < 1.5), a 1 m corridor blocked by a box, a taboo zone across the
+    corridor, a room beyond it with the goal: the only plan pushes the box through the
+    zone into the room. The geometric cone is long and narrow (8 m, 8 degrees): from
+    ``q_manip`` the box's end placement is too wide to fit it, from the back of the
+    start room it fits."""
+    walls = [Wall("s", rect(1.5, 0.0, 6.0, 1.5)), Wall("n", rect(1.5, 2.5, 6.0, 4.0))]
+    box = Obstacle("b", "box", rect(2.0, 1.6, 2.8, 2.4))
+    zone = TabooZone("z", rect(3.5, 1.5, 5.0, 2.5))
+    return make_scenario(
+        (9.0, 4.0), walls, [box], [zone],
+        start=Pose(1.0, 2.0, math.pi), goals=(Pose(8.0, 3.5, 0.0),), radius=0.3,
+        knows="walls", geometric=SensorSpec(0.0, 8.0, math.radians(8)),
+    )  # fmt: skip
+
+
+def test_a_push_into_a_zone_over_unseen_space_gets_a_look_first() -> None:
+    s = corridor_world()
+    k = knowledge_of(s)
+    k.knew_every_obstacle = False  # the robot knows the walls and what it saw
+    k.looks = [(1.0, 2.0, math.pi)]  # looking back: nothing east of the box seen
+    box = k.obstacles["b"].polygon
+    taboo = TabooLayer(k.taboo_zones)
+    assert enters_a_zone(taboo, box, 3.0, 0.0)
+    assert not enters_a_zone(taboo, box, 0.5, 0.0)
+    assert needs_look(k, taboo, s.robot.geometric, box, 3.0, 0.0, 0.1) is not None
+    assert needs_look(k, taboo, s.robot.geometric, box, 0.5, 0.0, 0.1) is None
+    plan = make_planner("snamo", s).make_plan(k, s.robot.start, s.robot.goals[0])
+    assert plan.found and plan.obstacle_id == "b"
+    assert plan.components[0].kind == Kind.OBSERVATION  # a look at where the box ends
+    end = shapely.transform(box, lambda c: c + (plan.push_distance, 0.0))
+    look = plan.components[0]
+    x, y = look.points[-1]
+    assert needs_look(
+        replace(k, looks=[*k.looks, (float(x), float(y), float(look.end_yaw))]),
+        taboo, s.robot.geometric, box, plan.push_distance, 0.0, 0.1,
+    ) is None  # fmt: skip
+    assert TabooLayer(k.taboo_zones).intrusion_area(end) == 0.0
+    # Seen from where it stands (looking east), no look is needed; NAMO never looks.
+    k.looks = [(0.4, 2.0, 0.0)]
+    seen = make_planner("snamo", s).make_plan(k, s.robot.start, s.robot.goals[0])
+    assert seen.found and seen.components[0].kind != Kind.OBSERVATION
+    assert seen.cost < plan.cost
+    k.looks = [(1.0, 2.0, math.pi)]
+    namo = make_planner("namo", s).make_plan(k, s.robot.start, s.robot.goals[0])
+    assert all(c.kind != Kind.OBSERVATION for c in namo.components)
