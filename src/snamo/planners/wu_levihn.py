@@ -40,6 +40,7 @@ from snamo.planners.fields import (
     shared_goal_field,
 )
 from snamo.planners.lookahead import look_target, needs_look
+from snamo.planners.obligation import first_obligation
 from snamo.planners.opening import OpeningCheck
 from snamo.planners.plan import Action, Kind, Plan, PlanStats
 from snamo.planners.social import Observation, TabooLayer, compute_c0_c1, get_last_look_q
@@ -163,7 +164,11 @@ class WuLevihnPlanner:
         search = self.gw.search
         search.clock, search.deadline = self.clock, call.deadline
         try:
-            self._plan_in(call)
+            duty = first_obligation(self, call)  # a box left in a taboo zone comes first
+            if duty is not None:
+                call.p_opt = duty
+            else:
+                self._plan_in(call)
             if (
                 self.fallback is not None
                 and cfg.allow_moves
@@ -629,16 +634,20 @@ class WuLevihnPlanner:
             c1 = leg.materialise(gw, call)
             if c1 is None:
                 return skip
-            c0 = leg.c0
+            c0, risk = leg.c0, 0.0
             missing = self._unobserved(call, o, act, dx, dy) if c0 is None else None
             if missing is not None:
-                # A push into a taboo zone over space not seen yet: look first (lookahead).
+                # A push into a taboo zone over space not seen yet (lookahead): look
+                # first, or, blind, the risk weight (its push cost once more).
+                risk = cfg.push_cost * dist
                 gw.grid.set_mask(key, in_place)
                 target = look_target(missing, frame.resolution)
-                look = self._look_at(call, act, target, best.cost - (total - leg.cost))
-                if look is None:
+                rest = total - leg.cost
+                look = self._look_at(call, act, target, min(best.cost - rest, leg.cost + risk))
+                if look is not None:
+                    c0, c1, risk = look.c0, look.c1, 0.0
+                elif total + risk >= best.cost:
                     return skip
-                c0, c1 = look.c0, look.c1
             c2 = straight(Kind.PUSH, q_m.xy, (sx, sy), cfg.push_cost, q_m.yaw)
             p = Plan(
                 [c for c in (c0, c1, c2, c3) if c is not None],
@@ -647,6 +656,7 @@ class WuLevihnPlanner:
                 push_distance=dist,
                 reason=f"{act.mode} {o.id} {dist:.2f} m from its edge {act.edge}",
                 social_cost=st.social,
+                risk_cost=risk,
             )
             if p.cost < best.cost:
                 best = p

@@ -72,6 +72,8 @@ class Knowledge:
     looks: list[tuple[float, float, float]] = field(default_factory=list)
     #: The robot knew every obstacle from the start (``robot.knows: everything``).
     knew_every_obstacle: bool = False
+    #: Obstacles the robot has moved (:meth:`move_obstacle`).
+    moved: set[str] = field(default_factory=set)
 
     # -- construction -------------------------------------------------------------------
     @classmethod
@@ -100,7 +102,11 @@ class Knowledge:
 
     def copy(self) -> Knowledge:
         return replace(
-            self, walls=dict(self.walls), obstacles=dict(self.obstacles), looks=list(self.looks)
+            self,
+            walls=dict(self.walls),
+            obstacles=dict(self.obstacles),
+            looks=list(self.looks),
+            moved=set(self.moved),
         )
 
     def note_look(self, x: float, y: float, yaw: float) -> None:
@@ -139,6 +145,7 @@ class Knowledge:
 
     def move_obstacle(self, obstacle_id: str, polygon: Polygon) -> None:
         self.obstacles[obstacle_id] = replace(self.obstacles[obstacle_id], polygon=polygon)
+        self.moved.add(obstacle_id)
         self._touch()
 
     def mark_unidentifiable(self, obstacle_id: str) -> None:
