@@ -12,7 +12,7 @@ from reference_planner import reference_for
 from snamo.geometry import Pose
 from snamo.planners import Kind, make_planner
 from snamo.scenario.model import Scenario, SensorSpec
-from snamo.sim.simulator import run_scenario
+from snamo.sim import run_scenario
 from snamo.world.world import Obstacle, TabooZone, Wall
 from worlds import corridor_world, knowledge_of, make_scenario, rect
 
@@ -171,7 +171,7 @@ def test_time_budget_returns_best_so_far_flagged() -> None:
     # A spent budget (1 ns) is checked before the first obstacle: nothing is evaluated,
     # no plan exists without moving the box, and the answer says why (counts, no clock).
     s = corridor_world(time_budget_s=1e-9)
-    plan, _ = plan_for(s, "snamo", **EXHAUSTIVE)
+    plan, _ = plan_for(s, "snamo", expansion_budget=None, **EXHAUSTIVE)
     assert plan.timed_out and not plan.found
     assert "time budget" in plan.reason
     assert plan.stats.obstacles_evaluated == 0 and plan.stats.c3_searches == 0

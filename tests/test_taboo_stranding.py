@@ -14,7 +14,8 @@ from snamo.planners.lookahead import enters_a_zone, needs_look
 from snamo.planners.plan import Kind
 from snamo.planners.social import TabooLayer
 from snamo.scenario.model import Scenario, SensorSpec
-from snamo.sim.simulator import SimOptions, run_scenario
+from snamo.sim import run_scenario
+from snamo.sim.simulator import SimOptions
 from snamo.world.world import Obstacle, TabooZone, Wall
 from worlds import knowledge_of, make_scenario, rect
 

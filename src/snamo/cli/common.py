@@ -231,6 +231,42 @@ def _probe(folder: Path, option: str, path: Path) -> None:
         raise BadInput(f"{option} {path}: cannot write in {folder} ({e.strerror})") from None
 
 
+def folder_option(raw: str | Path) -> Path:
+    """Typer ``parser`` of an output-folder option: an empty value is refused (``Path("")``
+    would be the current folder, silently)."""
+    if isinstance(raw, Path):
+        return raw
+    if not raw.strip():
+        raise typer.BadParameter(
+            "must not be empty: give a folder (e.g. snamo-out; '.' for the current folder)"
+        )
+    return Path(raw)
+
+
+def locked_output(param: str, option: str = "--out") -> Callable[[F], F]:
+    """Decorator: the command holds the lock of its output folder (the value of its
+    ``param`` argument, created first) while it runs, so that a second command writing
+    the same folder is refused (exit 2) instead of silently replacing its files
+    (:mod:`snamo.locks`, the lock ``snamo batch`` takes too)."""
+
+    def deco(func: F) -> F:
+        @functools.wraps(func)
+        def wrapper(*args: Any, **kwargs: Any) -> Any:
+            from snamo.locks import FolderLock
+
+            folder = output_dir(Path(kwargs[param]), option)
+            busy = (
+                "another snamo command is writing its results here; wait for it to end, "
+                f"or give another {option}"
+            )
+            with FolderLock(folder, busy, BadInput):
+                return func(*args, **kwargs)
+
+        return wrapper  # type: ignore[return-value]
+
+    return deco
+
+
 def output_dir(path: Path, option: str) -> Path:
     """Create the output folder ``path`` (with its parents) and check it is writable."""
     if path.exists() and not path.is_dir():
@@ -254,6 +290,50 @@ def output_file(path: Path, option: str) -> Path:
         raise BadInput(f"{option} {path}: {folder} is not a folder")
     _probe(folder, option, path)
     return path
+
+
+# --------------------------------------------------------------------------- job size
+
+
+def _count_option(raw: str | int) -> int:
+    from snamo.cli.job_size import parse_count
+    from snamo.grid.frame import MAX_CELLS
+
+    if isinstance(raw, int):
+        return raw
+    try:
+        n = parse_count(raw)
+    except ValueError as e:
+        raise typer.BadParameter(str(e)) from None
+    if not 1 <= n <= MAX_CELLS:
+        raise typer.BadParameter(f"must be within 1..{MAX_CELLS:,} (the grid limit), got {n:,}")
+    return n
+
+
+#: The limits on the size of a run (:mod:`snamo.cli.job_size`).
+MaxCellsOpt = Annotated[
+    int,
+    typer.Option(
+        "--max-cells",
+        metavar="N",
+        parser=_count_option,
+        help="Refuse worlds of more grid cells than this (e.g. 4M, 250k; at most 25M); "
+        "a long job prints its estimated memory and time first.",
+    ),
+]
+MaxGoalsOpt = Annotated[
+    int,
+    typer.Option("--max-goals", metavar="N", min=1, help="Refuse files with more goals than this."),
+]
+
+
+def check_size(s: Scenario, max_cells: int, max_goals: int, quiet: bool) -> None:
+    """Refuse a job above the limits (exit 2); print the estimate of a long one."""
+    from snamo.cli.job_size import check_job_size
+
+    _, line = check_job_size(s, max_cells, max_goals)
+    if line is not None and not quiet:
+        err_console.print(escape(line), highlight=False, soft_wrap=True)
 
 
 # --------------------------------------------------------------------------- loading
@@ -316,7 +396,7 @@ def check_layers(names: list[str] | None) -> tuple[str, ...]:
 
 def load_or_default(path: Path | None) -> Scenario:
     """Load a scenario file (any supported format), or the embedded default when None."""
-    from snamo.scenario.load import load_scenario
+    from snamo.importers import load_scenario
 
     return load_scenario(path)
 

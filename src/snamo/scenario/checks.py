@@ -21,7 +21,7 @@ from shapely.geometry import Point, Polygon
 from snamo.errors import Problem
 from snamo.geometry import CONTACT_TOL
 from snamo.grid.frame import MAX_CELLS, GridFrame
-from snamo.scenario.limits import MAX_OVERLAP_PAIRS
+from snamo.scenario.limits import MAX_OVERLAP_PAIRS, MAX_OVERLAP_PROBLEMS
 
 BoundsT = tuple[float, float, float, float]
 
@@ -208,10 +208,6 @@ def nice_resolution(bounds: BoundsT, max_cells: int = MAX_CELLS) -> float:
         k += 1
 
 
-def _overlap_area(a: Polygon, b: Polygon) -> float:
-    return float(shapely.area(shapely.intersection(a, b)))
-
-
 class _Near:
     """Which of some entities a robot disc overlaps, through a spatial index."""
 
@@ -233,6 +229,24 @@ class _Near:
                 out.append((self.entities[i], d))
         return out
 
+    def hits_many(
+        self, points: Sequence[tuple[float, float]], radius: float
+    ) -> list[list[tuple[Entity, float]]]:
+        """:meth:`hits` of each point, in one vectorised query (many goals stay cheap)."""
+        out: list[list[tuple[Entity, float]]] = [[] for _ in points]
+        reach = radius - CONTACT_TOL
+        if reach <= 0 or not self.entities or not points:
+            return out
+        pts = shapely.points(np.asarray(points, dtype=np.float64))
+        a, b = self.tree.query(pts, "dwithin", distance=reach)
+        order = np.lexsort((b, a))
+        a, b = a[order], b[order]
+        d = shapely.distance(pts[a], np.asarray(self.polys, dtype=object)[b])
+        for i, k, dist in zip(a.tolist(), b.tolist(), d.tolist(), strict=True):
+            if dist < reach:
+                out[i].append((self.entities[k], float(dist)))
+        return out
+
 
 def _hit_text(e: Entity, d: float) -> str:
     where = "its centre is inside it" if d == 0.0 else f"its centre is {d:.3g} m from it"
@@ -244,59 +258,104 @@ def _inside(xy: Sequence[float], b: BoundsT) -> bool:
     return b[0] - t <= xy[0] <= b[2] + t and b[1] - t <= xy[1] <= b[3] + t
 
 
-def _candidate_pairs(
-    obstacles: Sequence[Entity], others: Sequence[Entity], polys: dict[str, Polygon]
-) -> list[tuple[int, int]] | None:
-    """(obstacle, other) index pairs whose polygons intersect, in order; None when more than
-    :data:`MAX_OVERLAP_PAIRS` pairs of bounding boxes meet (the work would not be bounded)."""
-    tree = shapely.STRtree([polys[e.path] for e in others])
-    mine = np.array([polys[o.path] for o in obstacles], dtype=object)
-    theirs = np.array([polys[e.path] for e in others], dtype=object)
-    out: list[tuple[int, int]] = []
-    seen = 0
-    for start in range(0, len(obstacles), 256):
-        chunk = mine[start : start + 256]
-        a, b = tree.query(chunk)  # bounding boxes only: cheap, and what the rest costs
-        seen += len(a)
-        if seen > MAX_OVERLAP_PAIRS:
-            return None
-        hit = shapely.intersects(chunk[a], theirs[b])
-        out.extend((int(i) + start, int(k)) for i, k in zip(a[hit], b[hit], strict=True))
-    out.sort()
-    return out
-
-
 def _overlaps(
     obstacles: Sequence[Entity], walls: Sequence[Entity], polys: dict[str, Polygon]
 ) -> list[Problem]:
-    """Obstacles overlapping a wall or another obstacle (each obstacle pair once)."""
+    """Obstacles overlapping a wall or another obstacle (each obstacle pair once, at the
+    later obstacle), at most :data:`MAX_OVERLAP_PROBLEMS` of them.
+
+    Near-linear: an STRtree gives the pairs whose polygons meet, a few obstacles at a
+    time, and the overlap areas are computed in vectorised batches, in order, until
+    enough problems are found. More than :data:`MAX_OVERLAP_PAIRS` meeting pairs
+    (touching is allowed, so a valid file may have some) are refused as too many.
+    """
     if not obstacles:
         return []
     others = [*walls, *obstacles]
-    pairs = _candidate_pairs(obstacles, others, polys)
-    if pairs is None:
-        return [
-            Problem(
-                "world.obstacles",
-                f"more than {MAX_OVERLAP_PAIRS:,} pairs of obstacles and walls have meeting "
-                "bounding boxes: too many to check for overlaps",
-            )
-        ]
-    out = []
-    for j, k in pairs:
-        o, other = obstacles[j], others[k]
-        if k >= len(walls) and k - len(walls) >= j:
-            continue  # each obstacle pair once, at the later one
-        a = _overlap_area(polys[o.path], polys[other.path])
-        if a > CONTACT_TOL**2:
+    nw = len(walls)
+    tree = shapely.STRtree([polys[e.path] for e in others])
+    mine = np.array([polys[o.path] for o in obstacles], dtype=object)
+    theirs = np.array([polys[e.path] for e in others], dtype=object)
+    out: list[Problem] = []
+    seen = 0
+    for start in range(0, len(obstacles), 64):
+        a, b = tree.query(mine[start : start + 64], predicate="intersects")
+        j = a + start
+        keep = (b < nw) | (b - nw < j)  # each obstacle pair once, at the later one
+        j, b = j[keep], b[keep]
+        seen += len(j)
+        if seen > MAX_OVERLAP_PAIRS:
             out.append(
                 Problem(
-                    f"{o.path}.polygon",
-                    f"obstacle {o.id!r} overlaps {other.kind} {other.id!r} ({other.path}) by "
-                    f"{a:.3g} m² (touching is allowed, overlapping is not)",
+                    "world.obstacles",
+                    f"more than {MAX_OVERLAP_PAIRS:,} pairs of obstacles and walls meet: too "
+                    "many to check for overlaps (are the obstacles piled on each other?)",
                 )
             )
+            return out
+        order = np.lexsort((b, j))
+        j, b = j[order], b[order]
+        for s0 in range(0, len(j), 4096):
+            jj, bb = j[s0 : s0 + 4096], b[s0 : s0 + 4096]
+            areas = shapely.area(shapely.intersection(mine[jj], theirs[bb]))
+            for i in np.flatnonzero(areas > CONTACT_TOL**2):
+                o, other = obstacles[int(jj[i])], others[int(bb[i])]
+                if len(out) == MAX_OVERLAP_PROBLEMS:
+                    out.append(
+                        Problem(
+                            "world.obstacles",
+                            f"more than {MAX_OVERLAP_PROBLEMS} obstacles overlap others: only "
+                            "the first are listed",
+                        )
+                    )
+                    return out
+                out.append(
+                    Problem(
+                        f"{o.path}.polygon",
+                        f"obstacle {o.id!r} overlaps {other.kind} {other.id!r} ({other.path}) "
+                        f"by {float(areas[i]):.3g} m² (touching is allowed, overlapping is not)",
+                    )
+                )
     return out
+
+
+def _outside(
+    obstacles: Sequence[Entity], bounds: BoundsT, polys: dict[str, Polygon]
+) -> list[Problem]:
+    """Obstacles not entirely inside the world bounds (the grid and the simulator end there)."""
+    out = []
+    for o in obstacles:
+        x0, y0, x1, y1 = polys[o.path].bounds
+        if _inside((x0, y0), bounds) and _inside((x1, y1), bounds):
+            continue
+        how = (
+            "entirely"
+            if x1 < bounds[0] or x0 > bounds[2] or y1 < bounds[1] or y0 > bounds[3]
+            else "partly"
+        )
+        out.append(
+            Problem(
+                f"{o.path}.polygon",
+                f"obstacle {o.id!r} is {how} outside the world bounds {_fmt_bounds(bounds)} "
+                f"(its bounding box is {_fmt_bounds((x0, y0, x1, y1))}); move it inside or "
+                "give world.bounds that contain it",
+            )
+        )
+    return out
+
+
+def _radius_problems(robots: Sequence[RobotPart], resolution: float) -> list[Problem]:
+    """A robot smaller than a grid cell: the grid cannot represent it (nor inflate by it)."""
+    return [
+        Problem(
+            f"{r.path}.radius",
+            f"{r.label}'s radius ({_fmt(r.radius)} m) is below the grid resolution "
+            f"({_fmt(resolution)} m): the grid cannot represent the robot; give a radius of at "
+            f"least {_fmt(resolution)} m, or a finer resolution",
+        )
+        for r in robots
+        if r.radius is not None and r.radius < resolution
+    ]
 
 
 def check_robot_ids(ids: Sequence[tuple[str, str]]) -> list[Problem]:
@@ -339,10 +398,15 @@ def _robot_problems(
                     f"the start {_fmt_pt(sxy)} is outside the world bounds {_fmt_bounds(bounds)}",
                 )
             )
-    for gpath, g in robot.goals:
+    goal_hits = (
+        near_walls.hits_many([(g[0], g[1]) for _, g in robot.goals], r)
+        if r is not None
+        else [[] for _ in robot.goals]
+    )
+    for (gpath, g), hits in zip(robot.goals, goal_hits, strict=True):
         gxy = (g[0], g[1])
         if r is not None:
-            for e, d in near_walls.hits(gxy, r):
+            for e, d in hits:
                 out.append(
                     Problem(
                         gpath,
@@ -419,6 +483,11 @@ def check_geometry(parts: Parts) -> CheckResult:
         bounds = default_bounds(parts)
     else:
         bounds = None  # a default from an incomplete set of walls would mislead
+
+    if bounds is not None:
+        problems.extend(_outside(obstacles, bounds, polys))
+    if parts.resolution is not None:
+        problems.extend(_radius_problems(parts.robots, parts.resolution))
 
     near_all = _Near(walls + obstacles, polys)
     near_walls = _Near(walls, polys)
