@@ -229,7 +229,7 @@ def plan_calls(case: dict[str, Any], s: Any, k: Any, out: dict[str, Any]) -> Non
         grid = p.gw.grid  # type: ignore[attr-defined]
         out["grid_bytes"] = {
             "occupancy": int(grid.occ.nbytes),
-            "masks": int(grid.mask_bytes()) if hasattr(grid, "mask_bytes") else None,
+            "masks": sum(int(grid.mask(i).mask.nbytes) for i in grid.ids()),
             "search": int(p.gw.search.nbytes) if hasattr(p.gw.search, "nbytes") else None,  # type: ignore[attr-defined]
         }
         del p

@@ -45,6 +45,3 @@ class ScenarioError(Exception):
     def __str__(self) -> str:
         return self.format()
 
-
-class PlanningError(Exception):
-    """The planner was called with inputs it cannot plan for (not 'no plan')."""

@@ -39,7 +39,6 @@ if TYPE_CHECKING:
     from snamo.sim.report import GoalReport, MultiRunReport, RunReport
 
 RESULTS_CSV = "results.csv"
-RESULTS_PARQUET = "results.parquet"
 
 #: Job statuses: ran to its end / raised / exceeded --job-timeout / killed its worker.
 STATUSES = ("ok", "error", "timeout", "crashed")

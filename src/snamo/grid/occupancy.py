@@ -136,10 +136,6 @@ class OccupancyGrid:
     def mask(self, entity_id: str) -> EntityMask:
         return self._masks[entity_id]
 
-    def mask_bytes(self) -> int:
-        """Bytes held by the entity masks."""
-        return sum(m.mask.nbytes for m in self._masks.values())
-
     def blocked(self) -> np.ndarray:
         """Boolean copy of the blocked cells (for pictures and tests, not hot paths)."""
         return self.occ != 0

@@ -158,13 +158,6 @@ class Movability(Enum):
     FIXED = "fixed"  # ``movable: false``: nothing can move it
 
 
-MOVABILITY_LABELS: dict[Movability, str] = {
-    Movability.MOVABLE: "movable (white-listed)",
-    Movability.NOT_WHITELISTED: "not white-listed",
-    Movability.FIXED: "fixed (movable: false)",
-}
-
-
 def movability_of(obstacle: Obstacle, movable_classes: Iterable[str]) -> Movability:
     """The robot's-eye movability of ``obstacle`` in the scenario's truth."""
     if not obstacle.movable:

@@ -38,8 +38,6 @@ MAX_RESOLUTION = 1e3
 MIN_PUSH_STEP = 1e-4
 #: Longest planning time budget, seconds.
 MAX_TIME_BUDGET_S = 1e6
-#: Most yaw or field-of-view degrees (any finite angle is wrapped; this bounds the input).
-MAX_DEGREES = 1e6
 #: Most pairs of meeting (touching or overlapping) obstacles and walls the overlap check
 #: examines, and most overlaps it reports.
 MAX_OVERLAP_PAIRS = 200_000
