@@ -246,18 +246,32 @@ def test_crash_is_recorded_and_the_rest_completes(
 
 
 def test_job_timeout_cooperative_and_hard(scen: Path, tmp_path: Path) -> None:
-    jobs = jobs_for(scen, planners="snamo", seeds="0")
+    """Whatever the machine's speed. The parent measures a job's time from its
+    submission, which includes a fresh worker's warm-up (seconds on a loaded machine):
+    so each case runs in a batch of its own, with limits that do not depend on it. A job
+    slowed by a hook (20 ms a step) stops itself past its 0.3 s limit (the parent's
+    last-resort kill is 40 s away); a hung one is killed at its hard limit (the watchdog
+    counts from the job's own start); a plain job under a limit no machine comes near
+    runs to its end (a plain job beside them under 0.3 s depended on the machine)."""
+    jobs = {Path(j.scenario_path).name: j for j in jobs_for(scen, planners="snamo", seeds="0")}
     hooks = (("slow", "tiny-a"), ("hang", "tiny-b"))
-    res = run_batch(
-        jobs, tmp_path / "out", workers=2, job_timeout=0.3, hard_grace_s=0.3, hooks=hooks
-    )
-    rows = {r["scenario_name"]: r for r in read_results(res.results_csv).rows}
-    slow, hung, fine = rows["tiny-a"], rows["tiny-b"], rows["tiny-c"]
+
+    def one(name: str, timeout: float, grace: float) -> dict:
+        res = run_batch(
+            [jobs[name]], tmp_path / name, workers=1, job_timeout=timeout, hard_grace_s=grace,
+            hooks=hooks,
+        )  # fmt: skip
+        (row,) = read_results(res.results_csv).rows
+        return row
+
+    slow = one("a.yaml", 0.3, 30.0)
     assert slow["status"] == "timeout" and "exceeded --job-timeout 0.3 s" in slow["error"]
     assert slow["job_wall_time_s"] >= 0.3  # it ran until its limit, then stopped by itself
+    hung = one("b.yaml", 0.3, 0.3)
     assert hung["status"] == "timeout" and "hard limit of 0.9 s" in hung["error"]
-    assert fine["status"] == "ok" and fine["job_timeout_s"] == 0.3
     assert slow["job_rows"] == hung["job_rows"] == 1
+    fine = one("c.yaml", 600.0, 5.0)
+    assert fine["status"] == "ok" and fine["job_timeout_s"] == 600.0
 
 
 # --------------------------------------------------------------------------- resuming
