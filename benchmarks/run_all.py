@@ -1,6 +1,6 @@
 """Run every benchmark and write the report ``docs/benchmarks.md``.
 
-Run ``python benchmarks/run_all.py [--quick] [--out FILE.md] [--only scaling|budget]``
+Run ``python benchmarks/run_all.py [--quick] [--out FILE.md] [--only scaling|budget|study]``
 (``--only``: re-run one stage into the existing report, see :func:`rerun_only`).
 
 1. grid search: the numba A* and Dijkstra against the plain-Python reference
@@ -307,9 +307,20 @@ def plots(planner_rows: list[dict[str, Any]], folder: Path) -> list[str]:
     return names
 
 
+def run_study(tmp: Path, quick: bool) -> dict[str, Any]:
+    """Stage 5 alone (``--only study``): NAMO vs S-NAMO (and two-move S-NAMO) on the
+    200 generated worlds (quick: the 2 small ones), two workers, its findings."""
+    configs = STUDY_QUICK if quick else STUDY
+    files = generate(tmp / "study", 2 if quick else 50, configs)
+    findings = study(batch(files, tmp / "study_results", 2, STUDY_PLANNERS)["rows"])
+    findings["worlds"] = len(files)
+    return findings
+
+
 def rerun_only(stage: str, quick: bool, out: Path) -> int:
-    """``--only scaling``: re-run that stage, replace its section of ``out`` (from its
-    heading to the next) and its key of the JSON beside it, noting the date and commit."""
+    """``--only scaling`` (or ``budget``, ``study``): re-run that stage, replace its
+    section of ``out`` (from its heading to the next) and its key of the JSON beside it,
+    noting the date and commit."""
     js = out.with_suffix(".json")
     if not out.is_file() or not js.is_file():
         print(f"run_all.py: --only needs an existing report: {out} or {js} is missing")
@@ -317,11 +328,14 @@ def rerun_only(stage: str, quick: bool, out: Path) -> int:
     data = json.loads(js.read_text())
     if stage == "budget":
         res = run_budget(Path(tempfile.mkdtemp(prefix="snamo-bench-")), False)
+    elif stage == "study":
+        res = run_study(Path(tempfile.mkdtemp(prefix="snamo-bench-")), quick)
     else:
         res = run_scaling(quick)
     res["rerun"] = {"date": time.strftime("%Y-%m-%d"), "commit": git_commit(), "quick": quick}
     data[stage] = res
-    section = R.budget_section(res) if stage == "budget" else R.scaling_section(res)
+    writers = {"budget": R.budget_section, "study": R.study_section}
+    section = writers.get(stage, R.scaling_section)(res)
     text = out.read_text(encoding="utf-8").split("\n")
     head = section[0]
     if head not in text:
@@ -358,7 +372,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     ap.add_argument(
         "--only",
-        choices=["scaling", "budget"],
+        choices=["scaling", "budget", "study"],
         help="re-run one stage and put its section and figures into the existing report"
         " (its other sections, from their own run, are kept as they are)",
     )
