@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import shapely
 from PIL import Image
 from shapely.affinity import translate
 from typer.testing import CliRunner
@@ -34,6 +35,7 @@ def test_report_has_placement_cost_and_wall_clearance_per_moved_obstacle(two_roo
     s, runs = two_rooms_runs
     frame = GridFrame.from_bounds(s.world.bounds, s.resolution)
     layer = SocialCostLayer(frame, None, world_static_polygons(s.world))
+    seen: list[float] = []
     for name, res in runs.items():
         report = res.report.to_dict()
         moved_any = False
@@ -47,7 +49,13 @@ def test_report_has_placement_cost_and_wall_clearance_per_moved_obstacle(two_roo
                     assert end.equals_exact(translate(start, *_total_shift(report, m["id"])), 1e-9)
                     assert m["placement_cost"] == pytest.approx(layer.placement_cost([end])[0])
                     assert m["wall_clearance"] == pytest.approx(layer.wall_clearance(end))
-                assert m["placement_cost"] > 0.0 and m["wall_clearance"] >= 0.0
+                # at the end of every goal, checked against an independent distance
+                last = max(i for i, st in enumerate(res.trace.steps) if st.goal == gi)
+                here = res.trace.steps[last].truth[m["id"]]
+                assert m["wall_clearance"] == pytest.approx(clearance_of(s, here), abs=1e-9)
+                assert m["placement_cost"] == pytest.approx(layer.placement_cost([here])[0])
+                assert m["placement_cost"] > 0.0
+                seen.append(m["wall_clearance"])
             assert g["placement_cost"] == pytest.approx(
                 sum(m["placement_cost"] for m in g["moved"])
             )
@@ -59,6 +67,18 @@ def test_report_has_placement_cost_and_wall_clearance_per_moved_obstacle(two_roo
         assert totals["placement_cost"] == pytest.approx(
             sum(g["placement_cost"] for g in report["goals"])
         )
+    assert any(c > 0.05 for c in seen)  # some box ends clear of every wall: not all zero
+
+
+def clearance_of(s, footprint) -> float:
+    """Distance from ``footprint`` to the nearest wall or the world's border, by shapely
+    alone (every obstacle of the two-room world is movable: no other static polygon)."""
+    x0, y0, x1, y1 = s.world.bounds
+    border = shapely.box(x0, y0, x1, y1).exterior
+    assert all(o.movable for o in s.world.obstacles.values())
+    return min(
+        [footprint.distance(border)] + [footprint.distance(w.polygon) for w in s.world.walls]
+    )
 
 
 def _total_shift(report: dict, oid: str) -> tuple[float, float]:
