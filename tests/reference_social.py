@@ -195,3 +195,69 @@ def placement(cost, xmin, ymin, res, polygon) -> float:
         iy = min(max(int((c[1] - ymin) // res), 0), ny - 1)
         vals = [cost[iy, ix]]
     return float(np.mean(vals)) * polygon.area
+
+
+def clearance_fast(free, res) -> list[list[float]]:
+    """:func:`clearance`, the same brute force over every blocked centre, vectorised
+    with numpy (for maps of thousands of cells)."""
+    ny, nx = len(free), len(free[0])
+    blocked = np.array([(ix, iy) for iy in range(-1, ny + 1) for ix in range(-1, nx + 1)
+                        if not (0 <= ix < nx and 0 <= iy < ny) or not free[iy][ix]],
+                       dtype=float)  # fmt: skip
+    out = [[0.0] * nx for _ in range(ny)]
+    cells = [(ix, iy) for iy in range(ny) for ix in range(nx) if free[iy][ix]]
+    for k in range(0, len(cells), 512):
+        chunk = np.array(cells[k : k + 512], dtype=float)
+        dx = chunk[:, None, 0] - blocked[None, :, 0]
+        d = np.hypot(dx, chunk[:, None, 1] - blocked[None, :, 1])
+        for (ix, iy), dm in zip(cells[k : k + 512], d.min(axis=1), strict=True):
+            out[int(iy)][int(ix)] = max(float(dm) - 0.5, 0.0) * res
+    return out
+
+
+def cost_one_sweep(free, clear, skel, res, decay=0.95, decay_length=0.1):
+    """The cost of :func:`layer` (max over skeleton cells of value x decay ** distance),
+    by one Dijkstra from every skeleton cell at once: ``value * decay ** (d / L)`` is
+    largest where ``d - ln(value) / k`` is least (``k = -ln(decay) / L``), so each
+    source starts at that offset."""
+    ny, nx = len(free), len(free[0])
+    k = -math.log(decay) * res / decay_length  # per cell of path length
+    dist = {}
+    heap = []
+    for iy in range(ny):
+        for ix in range(nx):
+            if skel[iy][ix]:
+                v = table_value(clear[iy][ix])
+                if v > 0.0:
+                    d0 = -math.log(v) / k
+                    if d0 < dist.get((iy, ix), math.inf):
+                        dist[(iy, ix)] = d0
+                        heapq.heappush(heap, (d0, (iy, ix)))
+    while heap:
+        d, (iy, ix) = heapq.heappop(heap)
+        if d > dist[(iy, ix)]:
+            continue
+        for dy in (-1, 0, 1):
+            for dx in (-1, 0, 1):
+                qy, qx = iy + dy, ix + dx
+                if (dy, dx) == (0, 0) or not (0 <= qy < ny and 0 <= qx < nx):
+                    continue
+                if not free[qy][qx] or (dx and dy and not (free[iy][qx] and free[qy][ix])):
+                    continue
+                nd = d + (math.sqrt(2.0) if dx and dy else 1.0)
+                if nd < dist.get((qy, qx), math.inf):
+                    dist[(qy, qx)] = nd
+                    heapq.heappush(heap, (nd, (qy, qx)))
+    cost = np.zeros((ny, nx))
+    for (iy, ix), d in dist.items():
+        cost[iy, ix] = math.exp(-k * d)
+    return cost
+
+
+def layer_fast(polygons, xmin, ymin, res, nx, ny, decay=0.95, decay_length=0.1, ratio=1.5,
+               length=0.1):  # fmt: skip
+    """:func:`layer`'s cost with :func:`clearance_fast` and :func:`cost_one_sweep`."""
+    free = free_cells(polygons, xmin, ymin, res, nx, ny)
+    clear = clearance_fast(free, res)
+    skel = prune(zhang_suen(free), clear, res, ratio, length)
+    return cost_one_sweep(free, clear, skel, res, decay, decay_length)

@@ -4,18 +4,20 @@ final footprint to a plan's cost (issue 11; beyond the paper)."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from shapely.affinity import translate
 
+import reference_social
 from random_worlds import random_scenario
 from snamo.geometry import Pose
 from snamo.planners import make_planner
 from snamo.scenario.load import scenario_from_dict
 from snamo.scenario.write import scenario_to_dict
-from snamo.social import SocialCostLayer, SocialCostParams, static_polygons
 from snamo.world.knowledge import Knowledge
 from snamo.world.world import Obstacle, Wall
 from worlds import knowledge_of, make_scenario, rect
@@ -48,10 +50,21 @@ def plan(s, spec, k=None):
 
 
 def independent_cost(s, k, polygon) -> float:
-    """The placement cost from a layer built here, not the planner's."""
-    planner = make_planner("snamo", s)
-    layer = SocialCostLayer(planner.gw.frame, SocialCostParams(), static_polygons(k))
-    return float(layer.placement_cost(np.array([polygon], dtype=object))[0])
+    """The placement cost by the plain-Python reference (tests/reference_social.py,
+    which imports nothing from snamo) on the scenario's grid: the walls (every obstacle
+    here is movable), the default parameters, area x mean cost of the cells inside."""
+    assert all(o.movable and o.cls in s.robot.movable_classes for o in s.world.obstacles.values())
+    x0, y0, x1, y1 = s.world.bounds
+    res = s.resolution
+    nx, ny = math.ceil((x1 - x0) / res - 1e-9), math.ceil((y1 - y0) / res - 1e-9)
+    key = (id(s), nx, ny)
+    if key not in _REF_COST:
+        walls = [w.polygon for w in s.world.walls]
+        _REF_COST[key] = reference_social.layer_fast(walls, x0, y0, res, nx, ny)
+    return reference_social.placement(_REF_COST[key], x0, y0, res, polygon)
+
+
+_REF_COST: dict[tuple[int, int, int], np.ndarray] = {}
 
 
 def test_weight_trades_push_length_for_a_better_place() -> None:
