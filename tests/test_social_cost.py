@@ -282,3 +282,12 @@ def test_the_heat_map_is_drawn_under_the_walls() -> None:
     assert im.get_zorder() < min(a.get_zorder() for a in layers["walls"])
     assert im.get_array().mask.sum() == (~PlacementMetrics(s).layer.free).sum()
     assert (ax.get_xlim(), ax.get_ylim()) == limits
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_references_fast_variant_equals_it(seed: int) -> None:
+    """reference_social.layer_fast (numpy brute force, one Dijkstra from every skeleton
+    cell at once), used on larger maps, gives the per-skeleton-cell reference's cost."""
+    walls, nx, ny = random_map(seed)
+    slow = ref.layer(walls, 0.0, 0.0, 0.1, nx, ny)[4]
+    assert np.allclose(ref.layer_fast(walls, 0.0, 0.0, 0.1, nx, ny), slow, rtol=1e-12, atol=1e-15)
