@@ -34,16 +34,16 @@ ROOT = __file__.rsplit("/benchmarks/", 1)[0]
 def one(res: float) -> dict[str, float]:
     from snamo import load_scenario
     from snamo.cli.job_size import estimate
-    from snamo.grid.warmup import groups_for, warm_up
     from snamo.scenario.load import scenario_from_dict
     from snamo.scenario.write import scenario_to_dict
     from snamo.sim import run_scenario
+    from snamo.sim.warmup import warm_up
 
     d = scenario_to_dict(load_scenario(f"{ROOT}/examples/two_rooms.yaml"))
     d["resolution"] = res
     d["planner"]["time_budget_s"] = 1000.0
     s = scenario_from_dict(d)
-    warm_up(groups_for(s))
+    warm_up()
     m0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     t = time.perf_counter()
     run_scenario(s, "snamo")

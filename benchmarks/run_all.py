@@ -1,6 +1,7 @@
 """Run every benchmark and write the report ``docs/benchmarks.md``.
 
-Run ``python benchmarks/run_all.py [--quick] [--out FILE.md] [--only scaling|budget|study]``
+Run ``python benchmarks/run_all.py [--quick] [--out FILE.md] [--only STAGE]`` (``STAGE``:
+``scaling``, ``budget``, ``startup`` or ``study``)
 (``--only``: re-run one stage into the existing report, see :func:`rerun_only`).
 
 1. grid search: the numba A* and Dijkstra against the plain-Python reference
@@ -318,8 +319,9 @@ def run_study(tmp: Path, quick: bool) -> dict[str, Any]:
 
 
 def rerun_only(stage: str, quick: bool, out: Path) -> int:
-    """``--only scaling`` (or ``budget``, ``study``): re-run that stage, replace its
-    section of ``out`` (from its heading to the next) and its key of the JSON beside it,
+    """``--only scaling`` (or ``budget``, ``startup``, ``study``): re-run that stage,
+    replace its section of ``out`` (from its heading to the next ``## ``) and its key of
+    the JSON beside it,
     noting the date and commit."""
     js = out.with_suffix(".json")
     if not out.is_file() or not js.is_file():
@@ -330,12 +332,19 @@ def rerun_only(stage: str, quick: bool, out: Path) -> int:
         res = run_budget(Path(tempfile.mkdtemp(prefix="snamo-bench-")), False)
     elif stage == "study":
         res = run_study(Path(tempfile.mkdtemp(prefix="snamo-bench-")), quick)
+    elif stage == "startup":
+        with tempfile.TemporaryDirectory(prefix="snamo-bench-") as tmp:
+            res = run_startup(Path(tmp), quick)
     else:
         res = run_scaling(quick)
     res["rerun"] = {"date": time.strftime("%Y-%m-%d"), "commit": git_commit(), "quick": quick}
     data[stage] = res
-    writers = {"budget": R.budget_section, "study": R.study_section}
-    section = writers.get(stage, R.scaling_section)(res)
+    sections = {
+        "budget": R.budget_section,
+        "startup": R.startup_section,
+        "study": R.study_section,
+    }
+    section = sections.get(stage, R.scaling_section)(res)
     text = out.read_text(encoding="utf-8").split("\n")
     head = section[0]
     if head not in text:
@@ -372,7 +381,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     ap.add_argument(
         "--only",
-        choices=["scaling", "budget", "study"],
+        choices=["scaling", "budget", "startup", "study"],
         help="re-run one stage and put its section and figures into the existing report"
         " (its other sections, from their own run, are kept as they are)",
     )
@@ -470,6 +479,7 @@ def main(argv: list[str] | None = None) -> int:
         *R.budget_section(budget),
         *R.multi_section(multi),
         *R.multi_authors_section(multi),
+        *R.multi_generated_section(multi),
         *R.scaling_section(scaling),
     ]
     args.out.parent.mkdir(parents=True, exist_ok=True)

@@ -1,6 +1,7 @@
 """Importers for the community's scenario formats, and the one loader for every format.
 
-* namosim's Inkscape SVG scenarios (:mod:`.namosim_svg`);
+* namosim's Inkscape SVG scenarios (:mod:`.namosim_svg`) and its YAML form, a ROS map
+  with an SVG of movables, goals and robots (:mod:`.namosim_yaml`);
 * the paper's 2019 simulator worlds (:mod:`.snamo2019`), goals from the caller or a
   sidecar ``<stem>.goals.yaml``;
 * (ROS ``map_server`` maps are part of ``snamo/1`` itself, ``world.map``:
@@ -70,9 +71,10 @@ class ImportResult:
 
 
 def detect_format(path: Path, text: str | None = None) -> str:
-    """``"namosim-svg"``, ``"snamo-sim-2019"``, ``"snamo/1"`` or ``"other"`` (maybe a
-    format of :data:`IMPORTERS`)."""
+    """``"namosim-svg"``, ``"namosim-yaml"``, ``"snamo-sim-2019"``, ``"snamo/1"`` or
+    ``"other"`` (maybe a format of :data:`IMPORTERS`)."""
     from snamo.importers.namosim_svg import looks_like_svg
+    from snamo.importers.namosim_yaml import looks_like_namosim_yaml
     from snamo.importers.snamo2019 import looks_like_2019
 
     p = Path(path)
@@ -86,6 +88,8 @@ def detect_format(path: Path, text: str | None = None) -> str:
         return "snamo/1"
     if looks_like_svg(p, text):
         return "namosim-svg"
+    if looks_like_namosim_yaml(p, text):
+        return "namosim-yaml"
     if looks_like_2019(p, text):
         return "snamo-sim-2019"
     return "other"
@@ -125,6 +129,10 @@ def _convert(
         from snamo.importers import namosim_svg
 
         return namosim_svg.convert(p, convexify=convexify), None
+    if fmt == "namosim-yaml":
+        from snamo.importers import namosim_yaml
+
+        return namosim_yaml.convert(p), None
     if fmt == "snamo-sim-2019":
         from snamo.importers import snamo2019
 
@@ -181,10 +189,8 @@ def _import(
         return ImportResult(load_snamo_file(p, text), [], fmt)
     if conv is None:
         conv, lines = _convert(p, text, fmt, goals, convexify, repair_start)
-    if goals is not None and fmt != "snamo-sim-2019":
-        if not isinstance(conv.data, dict):
-            raise ScenarioError(conv.source, [])  # pragma: no cover - reported below
-        replace_goals(conv.data, goals, conv.source)
+    if goals is not None and fmt != "snamo-sim-2019" and isinstance(conv.data, dict):
+        replace_goals(conv.data, goals, conv.source)  # (not a mapping: reported below)
         for i in range(len(goals)):
             conv.paths.add(f"robot.goals[{i}]", f"goal {i + 1} (given)")
     warnings = list(conv.warnings)
