@@ -44,4 +44,3 @@ class ScenarioError(Exception):
 
     def __str__(self) -> str:
         return self.format()
-

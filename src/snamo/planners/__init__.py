@@ -62,9 +62,7 @@ def _wu_levihn_factory(variant: str) -> PlannerFactory:
         from snamo.planners.wu_levihn import Fallback, WuLevihnPlanner
 
         cfg = config_for(variant, scenario, **overrides)
-        robot = RobotModel(
-            scenario.robot.radius, scenario.robot.semantic, scenario.robot.geometric
-        )
+        robot = RobotModel(scenario.robot.radius, scenario.robot.semantic, scenario.robot.geometric)
         fallback: Fallback | None = None
         if cfg.max_moves >= 2:  # the two-move extension, plugged into the core
             from snamo.planners.two_moves import two_moves
