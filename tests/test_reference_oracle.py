@@ -84,6 +84,13 @@ WORLDS = dict(seed=st.integers(0, 2**20), n=st.integers(0, 6), knows=st.sampled_
 @example(name="snamo", seed=205894, n=5, knows="mixed")
 @example(name="snamo", seed=191439, n=2, knows="unidentified")
 @example(name="namo", seed=910685, n=3, knows="everything")
+# Pulls and observation detours (PULLS, LOOKS: the random examples reach neither).
+@example(name="namo", seed=679126, n=2, knows="everything")
+@example(name="snamo", seed=504706, n=1, knows="everything")
+@example(name="snamo", seed=504706, n=1, knows="mixed")
+@example(name="snamo", seed=101263, n=1, knows="unidentified")
+@example(name="snamo", seed=197405, n=3, knows="unidentified")
+@example(name="snamo", seed=197405, n=3, knows="mixed")
 def test_cost_equals_reference_without_opening_filter(
     name: str, seed: int, n: int, knows: str
 ) -> None:
@@ -97,6 +104,10 @@ def test_cost_equals_reference_without_opening_filter(
 
 @ORACLE
 @given(name=st.sampled_from(("namo", "snamo")), **WORLDS)
+@example(name="namo", seed=679126, n=2, knows="everything")
+@example(name="snamo", seed=504706, n=1, knows="mixed")
+@example(name="snamo", seed=101263, n=1, knows="unidentified")
+@example(name="snamo", seed=197405, n=3, knows="mixed")
 def test_opening_filter_never_beats_the_reference(name: str, seed: int, n: int, knows: str) -> None:
     plan, ref, _ = both(seed, n, knows, name, name)
     msg = describe(seed, n, knows, name, plan, ref)
@@ -105,3 +116,28 @@ def test_opening_filter_never_beats_the_reference(name: str, seed: int, n: int, 
         assert plan.cost >= ref.cost - COST_TOL, msg
     if ref.found and ref.obstacle is None:
         assert plan.found and math.isclose(plan.cost, ref.cost, abs_tol=COST_TOL), msg
+
+
+#: Worlds whose best one-move plan (opening filter off) is a pull, or goes through an
+#: observation detour ``c0`` (an unidentified obstacle seen from neither ``q_r`` nor
+#: ``q_manip``): found by exploring, checked above as ``@example`` rows.
+PULLS = [("namo", 679126, 2, "everything"), ("snamo", 504706, 1, "everything"),
+         ("snamo", 504706, 1, "mixed")]  # fmt: skip
+LOOKS = [("snamo", 101263, 1, "unidentified"), ("snamo", 197405, 3, "unidentified"),
+         ("snamo", 197405, 3, "mixed")]  # fmt: skip
+
+
+def test_the_oracle_reaches_pulls_and_observation_detours() -> None:
+    """The oracle's examples do compare pulls and detours (so that they keep doing so:
+    a change of the world generator or of the planner that loses them fails here)."""
+    from snamo.planners.plan import Kind
+
+    for name, seed, n, knows in PULLS:
+        plan, ref, _ = both(seed, n, knows, name, f"{name}:opening_filter=false")
+        assert ref.mode == "pull" and plan.action is not None and plan.action.mode == "pull"
+        assert abs(plan.cost - ref.cost) <= COST_TOL
+    for name, seed, n, knows in LOOKS:
+        plan, ref, _ = both(seed, n, knows, name, f"{name}:opening_filter=false")
+        c0 = plan.component(Kind.OBSERVATION)
+        assert c0 is not None and c0.cost > 0.05, describe(seed, n, knows, name, plan, ref)
+        assert abs(plan.cost - ref.cost) <= COST_TOL
