@@ -410,8 +410,9 @@ def _run(job: Job, scenario: Scenario, timeout_s: float | None, t0: float, slow:
     st = job.settings
     overrides: dict[str, Any] = dict(st.overrides)
     if timeout_s is not None:
-        budget = config_for(job.planner, scenario, **overrides).time_budget_s
-        overrides["time_budget_s"] = min(budget, timeout_s)
+        cfg = config_for(job.planner, scenario, **overrides)
+        if cfg.expansion_budget is None:  # a plan bounded by expansions stays so
+            overrides["time_budget_s"] = min(cfg.time_budget_s, timeout_s)
     options = SimOptions(
         occlusion=st.occlusion,
         max_steps_per_goal=st.max_steps_per_goal,
