@@ -28,7 +28,7 @@ fresh process, grids built inside the call). Each world runs in a fresh process
   ``citi_lab_base.svg`` (``tests/data/namosim``: 2 robots, 28 boxes, a wall of
   18,566 vertices, 450 x 448 cells), its wall time, peak resident memory (the child's
   ``ru_maxrss``) and the parts of ``report.json``'s ``timings_s`` (targets: under
-  15 s and 1 GB).
+  15 s and 1 GB); three runs, the least wall time kept.
 
 Times are wall-clock on a shared machine: the figures, not the tests, measure them.
 """
@@ -268,6 +268,19 @@ def run_process(label: str, rel: str) -> dict[str, Any]:
     }
 
 
+#: Runs of each whole process: the one with the least wall time is kept (a machine shared
+#: with other work stretches some runs), every run's wall time and the largest peak noted.
+PROCESS_RUNS = 3
+
+
+def least_of(n: int, label: str, rel: str) -> dict[str, Any]:
+    runs = [run_in_process_whole(label, rel) for _ in range(n)]
+    best = dict(min(runs, key=lambda r: r["wall_s"]))
+    best["walls_s"] = [r["wall_s"] for r in runs]
+    best["peak_bytes"] = max(r["peak_bytes"] for r in runs)
+    return best
+
+
 def run_in_process_whole(label: str, rel: str) -> dict[str, Any]:
     """:func:`run_process` from a fresh process (``--process``), so that the peak
     memory of its child is the child's alone."""
@@ -339,7 +352,7 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     console = Console(width=150)
     results = [run_in_process(c) for c in cases(args.quick)]
-    processes = [run_in_process_whole(label, rel) for label, rel in PROCESSES]
+    processes = [least_of(PROCESS_RUNS, label, rel) for label, rel in PROCESSES]
     budget_rows = [row for r in results for row in summarise(r)]
 
     tab = Table(title="time budget: longest plan call (snamo, every obstacle known)")

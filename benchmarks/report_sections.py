@@ -519,8 +519,9 @@ def budget_section(bu: dict[str, Any]) -> list[str]:
             "wall and CPU time (user + system), peak resident memory (`ru_maxrss`), and "
             "`report.json`'s `timings_s`, which name every part of the run and add up to its "
             "`wall_time_s` (the process up to the report; docs/report.md). Targets: under "
-            "15 s and 1 GB. Before issue 19 the same command peaked at 13.6 GB and ran 113 s "
-            "(78 s building the sensors).",
+            "15 s and 1 GB. Three runs; the one with the least wall time is shown (all "
+            "walls in brackets), and the largest peak. Before issue 19 the same command "
+            "peaked at 13.6 GB and ran 113 s (78 s building the sensors).",
             "",
             md_table(
                 ["file", "wall s", "CPU s", "peak MB", "report wall s", "timings_s (s)",
@@ -528,7 +529,9 @@ def budget_section(bu: dict[str, Any]) -> list[str]:
                 [
                     [
                         f"`{r['file']}`",
-                        f"{r['wall_s']:.1f}",
+                        f"{r['wall_s']:.1f}"
+                        + (" (" + ", ".join(f"{w:.1f}" for w in r["walls_s"]) + ")"
+                           if r.get("walls_s") else ""),
                         f"{r.get('cpu_s', float('nan')):.1f}",
                         f"{r['peak_bytes'] / 1e6:.0f}",
                         f"{r['report_wall_s']:.1f}",
