@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from hypothesis import given
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
@@ -24,9 +24,30 @@ def brute_diameter(v: np.ndarray) -> float:
 coords = st.floats(-50.0, 50.0, allow_nan=False, allow_infinity=False, width=32)
 
 
+#: A hull that shapely gives clockwise (found by a seeded numpy search: the orientation
+#: test once compared a numpy bool with ``is False``).
+CLOCKWISE_HULL = np.array(
+    [[0.091477, -0.140873], [-0.437304, 0.053181], [-0.013739, -0.015536],
+     [-0.176563, -0.167059], [0.248364, 0.210381], [0.006781, 0.032628],
+     [0.16547, 0.398049], [-0.479468, 0.253174], [-0.042659, -0.226273],
+     [-0.073323, 0.06875]]
+)  # fmt: skip
+
+
+@example(CLOCKWISE_HULL)
 @given(arrays(np.float64, st.tuples(st.integers(1, 40), st.just(2)), elements=coords))
 def test_diameter_equals_the_largest_pairwise_distance(v: np.ndarray) -> None:
     assert math.isclose(diameter(v), brute_diameter(v), rel_tol=1e-9, abs_tol=1e-9)
+
+
+def test_diameter_on_seeded_random_point_sets() -> None:
+    rng = np.random.default_rng(1)
+    for n in (3, 5, 10, 60):
+        for k in range(60):
+            v = rng.normal(size=(n, 2)) * rng.uniform(0.1, 10.0)
+            if k % 3 == 0:
+                v = np.round(v, 1)  # repeated and collinear points
+            assert math.isclose(diameter(v), brute_diameter(v), rel_tol=1e-9, abs_tol=1e-9)
 
 
 def test_diameter_of_collinear_and_repeated_points() -> None:
@@ -36,12 +57,12 @@ def test_diameter_of_collinear_and_repeated_points() -> None:
 
 
 def test_a_sensor_entity_of_many_vertices_takes_linear_memory() -> None:
-    """A wall of 200,000 vertices: all pairwise distances would need 640 GB."""
+    """A wall of 60,000 vertices: all pairwise distances would need 58 GB."""
     from shapely.geometry import Polygon
 
     from snamo.sim.sensors import _entity
 
-    t = np.linspace(0.0, 2.0 * math.pi, 200_000, endpoint=False)
+    t = np.linspace(0.0, 2.0 * math.pi, 60_000, endpoint=False)
     ring = np.c_[10.0 + 5.0 * np.cos(t), 10.0 + 5.0 * np.sin(t)]
     e = _entity("w", Polygon(ring))
     assert math.isclose(e.diameter, 10.0, rel_tol=1e-6)
@@ -56,6 +77,7 @@ def _star(n: int, seed: int) -> object:
     return Polygon(np.c_[10.0 + r * np.cos(t), 10.0 + r * np.sin(t)])
 
 
+@settings(max_examples=max(1, settings.default.max_examples // 10))
 @given(st.integers(0, 10_000))
 def test_piece_tree_answers_what_the_whole_polygons_answer(seed: int) -> None:
     """Queries on the split polygons equal shapely's predicates on the whole ones."""

@@ -51,8 +51,8 @@ def wrap_angle(a: float) -> float:
 def diameter(points: np.ndarray) -> float:
     """Largest distance between two of ``points`` (``(n, 2)``): the diameter of a polygon
     given its vertices. The convex hull (O(n log n)), then rotating calipers over its
-    vertices (O(h)): time and memory grow with n, never with n² (a wall outline of
-    tens of thousands of vertices is common in imported maps)."""
+    h vertices, vectorised (O(h log h)): time and memory grow with n, never with n² (a
+    wall outline of tens of thousands of vertices is common in imported maps)."""
     v = np.asarray(points, dtype=np.float64).reshape(-1, 2)
     if len(v) < 2:
         return 0.0
@@ -63,22 +63,24 @@ def diameter(points: np.ndarray) -> float:
         a, b = v[np.argmin(v[:, axis])], v[np.argmax(v[:, axis])]
         return float(math.hypot(*(b - a)))
     h = np.asarray(shapely.get_coordinates(hull.exterior))[:-1]  # no repeated end
-    n = len(h)
-    if shapely.is_ccw(hull.exterior) is False:
+    if not bool(shapely.is_ccw(hull.exterior)):
         h = h[::-1]
-    hx, hy = h[:, 0].tolist(), h[:, 1].tolist()
-
-    def area2(i: int, k: int, j: int) -> float:  # twice the triangle (h_i, h_k, h_j)
-        return abs((hx[k] - hx[i]) * (hy[j] - hy[i]) - (hy[k] - hy[i]) * (hx[j] - hx[i]))
-
-    best, j = 0.0, 1
-    for i in range(n):
-        k = (i + 1) % n
-        # the vertex farthest from edge (i, k): the area rises, then falls (convexity)
-        while area2(i, k, (j + 1) % n) > area2(i, k, j):
-            j = (j + 1) % n
-        best = max(best, math.hypot(hx[j] - hx[i], hy[j] - hy[i]))
-        best = max(best, math.hypot(hx[j] - hx[k], hy[j] - hy[k]))
+    n = len(h)
+    # Rotating calipers, vectorised: the vertex farthest from edge i (its antipode) is
+    # the support vertex of the direction opposite to the edge's outward normal. The
+    # normals' angles increase around a convex polygon, so a binary search finds it;
+    # the diameter is a distance between an edge's end and its antipode (neighbours of
+    # the antipode are taken too, for parallel edges and rounding).
+    e = np.roll(h, -1, axis=0) - h
+    ang = np.unwrap(np.arctan2(-e[:, 0], e[:, 1]))  # outward normals (e_y, -e_x)
+    theta = ang[0] + np.mod(ang + math.pi - ang[0], 2.0 * math.pi)
+    j = np.searchsorted(ang, theta) % n
+    i = np.arange(n)
+    best = 0.0
+    for a in (i, (i + 1) % n):
+        for b in ((j - 1) % n, j, (j + 1) % n):
+            d = h[a] - h[b]
+            best = max(best, float(np.sqrt((d * d).sum(axis=1)).max()))
     return best
 
 
