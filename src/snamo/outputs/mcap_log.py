@@ -47,8 +47,6 @@ within their namespace.
 from __future__ import annotations
 
 import math
-import shutil
-import tempfile
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -78,11 +76,11 @@ from snamo.outputs.mcap_topics import (
     FRAME_ROBOT,
     TOPICS,
     Topic,
-    _qos,
     multi_topics,
     robot_frame,
     robot_namespaces,
     robot_topic,
+    write_bag,
 )
 from snamo.outputs.replay import MultiReplay, MultiResult, Replay, drawn_state, is_multi
 from snamo.outputs.style import PALETTE, Palette
@@ -98,7 +96,15 @@ if TYPE_CHECKING:
 
 _Put = Callable[[str, int, Any], None]
 
-__all__ = ["FRAME_MAP", "FRAME_ROBOT", "TOPICS", "McapStats", "Topic", "write_mcap"]
+__all__ = [
+    "FRAME_MAP",
+    "FRAME_ROBOT",
+    "TOPICS",
+    "McapStats",
+    "Topic",
+    "run_messages",
+    "write_mcap",
+]
 
 _KIND_STYLE = {
     Kind.OBSERVATION: "observation",
@@ -476,43 +482,29 @@ class _RobotEmitter:
             put(self.topic("/snamo/events"), ns, b.m.new("std_msgs/msg/String", data=e))
 
 
-def _write_bag(
-    out: Path, topics: Sequence[Topic], typestore: Any, emit: Callable[[_Put], None]
-) -> dict[str, int]:
-    """Open a rosbag2 writer (MCAP storage) with ``topics``, let ``emit`` write every
-    message through ``put(topic, ns, msg)``, and move the one ``.mcap`` file to ``out``."""
-    from rosbags.rosbag2 import StoragePlugin, Writer
-
-    counts = {t.name: 0 for t in topics}
-    tmp = Path(tempfile.mkdtemp(prefix=".snamo-bag-", dir=out.parent))
-    try:
-        bag = tmp / "bag"
-        with Writer(bag, version=Writer.VERSION_LATEST, storage_plugin=StoragePlugin.MCAP) as w:
-            conns = {
-                t.name: w.add_connection(
-                    t.name, t.msgtype, typestore=typestore, offered_qos_profiles=[_qos(t.latched)]
-                )
-                for t in topics
-            }
-            types = {t.name: t.msgtype for t in topics}
-
-            def put(topic: str, ns: int, msg: Any) -> None:
-                w.write(conns[topic], ns, typestore.serialize_cdr(msg, types[topic]))
-                counts[topic] += 1
-
-            emit(put)
-        files = sorted(bag.glob("*.mcap"))
-        if len(files) != 1:
-            raise RuntimeError(f"rosbags wrote {len(files)} .mcap files in {bag}, expected 1")
-        files[0].replace(out)
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
-    return counts
-
-
 def _social_costmap(scenario: Scenario, b: _BagBuilder, ns: int) -> Any:
     layer = PlacementMetrics(scenario).layer  # the layer the report's placement costs use
     return b.m.occupancy_grid(ns, layer.frame, layer.occupancy_values())
+
+
+def run_messages(
+    scenario: Scenario, result: RunResult | MultiResult, typestore: Any, palette: Palette = PALETTE
+) -> tuple[tuple[Topic, ...], Callable[[_Put], None]]:
+    """Every message of a run, one definition for the bag and the live view: the topics,
+    and ``emit(put)`` that calls ``put(topic, ns, msg)`` for each message in time order
+    (``ns``: simulation time in nanoseconds)."""
+    if is_multi(result):
+        return _multi_messages(scenario, result, typestore, palette)
+    b = _BagBuilder(scenario, result, typestore, palette)  # type: ignore[arg-type]
+
+    def emit(put: _Put) -> None:
+        robot = _RobotEmitter(b)
+        for k, st in enumerate(b.replay.steps):
+            if k == 0:
+                put("/snamo/social_costmap", _ns(st.t), _social_costmap(scenario, b, _ns(st.t)))
+            robot.emit(k, put, world=True, tf=True)
+
+    return TOPICS, emit
 
 
 def write_mcap(
@@ -534,27 +526,17 @@ def write_mcap(
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
     ts = get_typestore(Stores.ROS2_HUMBLE)
-    if is_multi(result):
-        counts = _write_multi(scenario, result, out, ts, palette)
-        return McapStats(out, counts, time.perf_counter() - t0)
-    b = _BagBuilder(scenario, result, ts, palette)  # type: ignore[arg-type]
-
-    def emit(put: _Put) -> None:
-        robot = _RobotEmitter(b)
-        for k, st in enumerate(b.replay.steps):
-            if k == 0:
-                put("/snamo/social_costmap", _ns(st.t), _social_costmap(scenario, b, _ns(st.t)))
-            robot.emit(k, put, world=True, tf=True)
-
-    counts = _write_bag(out, TOPICS, ts, emit)
+    topics, emit = run_messages(scenario, result, ts, palette)
+    counts = write_bag(out, topics, ts, emit)
     return McapStats(out, counts, time.perf_counter() - t0)
 
 
-def _write_multi(
-    scenario: Scenario, result: MultiResult, out: Path, ts: Any, palette: Palette
-) -> dict[str, int]:
-    """The bag of a multi-robot run, tick by tick: the world's topics, then each active
-    robot's steps of that tick in priority order, one /tf of every robot, the events."""
+def _multi_messages(
+    scenario: Scenario, result: MultiResult, ts: Any, palette: Palette
+) -> tuple[tuple[Topic, ...], Callable[[_Put], None]]:
+    """The messages of a multi-robot run, tick by tick: the world's topics, then each
+    active robot's steps of that tick in priority order, one /tf of every robot, the
+    events."""
     mr = MultiReplay(scenario, result)
     names = robot_namespaces(mr.ids)
     builders = [
@@ -597,4 +579,4 @@ def _write_multi(
                 text = f"{e.kind} [{', '.join(e.robots)}]: {e.detail}"
                 put("/snamo/coordination", ns, world.m.new("std_msgs/msg/String", data=text))
 
-    return _write_bag(out, multi_topics([names[r] for r in mr.ids]), ts, emit)
+    return multi_topics([names[r] for r in mr.ids]), emit

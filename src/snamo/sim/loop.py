@@ -22,6 +22,14 @@ class Ticked(Protocol):
     def set_tick(self, tick: int) -> None: ...
 
 
+def tick_limit(robots: Sequence[Any]) -> int:
+    """Ticks within which a run always ends: every goal ends by itself (reached, failed,
+    or its step or plan limit: a wait is a step), and a parked robot only steps aside
+    while another one waits for it. Reaching it is a bug, said loudly."""
+    n = sum(a.options.max_steps_per_goal * max(1, len(a.scenario.robot.goals)) for a in robots)
+    return 1000 + 2 * n
+
+
 class Lockstep:
     """Robots in lock-step. ``limit``: ticks after which a run still going is a bug."""
 
