@@ -434,3 +434,74 @@ def test_the_occupancy_grid_refuses_a_non_finite_inflation() -> None:
     for bad in (math.inf, math.nan, -1.0):
         with pytest.raises(ValueError, match="inflation"):
             OccupancyGrid(frame, bad)
+
+
+# ----------------------------------------------------------------------------- output folders
+
+
+def test_run_refuses_an_empty_out_and_a_folder_being_written(tmp_path: Path) -> None:
+    from typer.testing import CliRunner
+
+    from snamo.cli.main import app
+    from snamo.locks import FolderLock
+
+    runner = CliRunner()
+    r = runner.invoke(app, ["run", "-q", "--out", ""])
+    assert r.exit_code == 2 and "must not be empty" in r.stderr, r.output
+    out = tmp_path / "out"
+    out.mkdir()
+    with FolderLock(out, "held by the test"):  # as another snamo process would
+        for args in (["run", "-q", "-o", str(out)], ["compare", "-q", "-o", str(out)]):
+            r = runner.invoke(app, args)
+            assert r.exit_code == 2, r.output
+            assert "another snamo command is writing its results here" in r.stderr
+        assert not (out / "report.json").exists() and not (out / "compare.json").exists()
+    r = runner.invoke(app, ["run", "-q", "--no-trace", "-o", str(out)])
+    assert r.exit_code == 0, r.output
+    assert sorted(p.name for p in out.iterdir()) == ["report.json"]  # the lock is gone
+
+
+def test_a_lock_taken_over_after_its_file_was_removed_is_still_exclusive(tmp_path: Path) -> None:
+    from snamo.locks import FolderBusy, FolderLock
+
+    with FolderLock(tmp_path, "busy"), pytest.raises(FolderBusy, match="busy"):
+        FolderLock(tmp_path, "busy").__enter__()
+    assert not list(tmp_path.iterdir())
+    with FolderLock(tmp_path, "busy"), pytest.raises(FolderBusy):
+        FolderLock(tmp_path, "busy").__enter__()
+
+
+def test_huge_jobs_are_estimated_and_refused_above_a_limit_the_user_can_raise(
+    tmp_path: Path,
+) -> None:
+    from typer.testing import CliRunner
+
+    from snamo.cli.job_size import check_job_size, parse_count
+    from snamo.cli.main import app
+
+    f = tmp_path / "fine.yaml"
+    f.write_text(edit("resolution: 0.1", "resolution: 0.0013"))
+    r = CliRunner().invoke(app, ["run", str(f), "-o", str(tmp_path / "o")])
+    assert r.exit_code == 2, r.output
+    err = " ".join(r.stderr.split())
+    assert str(f) in err and "23.6 M cells: about 2." in err and " GB and " in err, err
+    assert "--max-cells 24M" in err and "resolution: 0.004" in err, err
+    g = tmp_path / "goals.yaml"
+    goals = ", ".join(["[2.0, 0.0, 0.0]"] * 10_000)
+    g.write_text(edit("goals: [[2.0, 0.0, 0.0], [2.0, 2.0, 0.0]]", f"goals: [{goals}]"))
+    r = CliRunner().invoke(app, ["run", str(g), "-o", str(tmp_path / "o")])
+    assert r.exit_code == 2, r.output
+    err = " ".join(r.stderr.split())
+    assert "10,000 goals" in err and "--max-goals 10000" in err, err
+    # under the limits: the estimate of a long job is a line said before the run
+    s = load_scenario(ROOT / "examples" / "two_rooms.yaml")
+    size, line = check_job_size(s, 4_000_000, 1_000)
+    assert size.cells == 54 * 74 and line is None
+    fine = scenario_from_dict(
+        {**scenario_to_dict(s), "resolution": 0.004}, source=str(tmp_path / "mid.yaml")
+    )
+    size, line = check_job_size(fine, 4_000_000, 1_000)
+    assert line is not None and line.startswith("a long job: 2.5 M cells: about ")
+    assert parse_count("4M") == 4_000_000 and parse_count("250k") == 250_000
+    with pytest.raises(ValueError):
+        parse_count("lots")

@@ -4,11 +4,15 @@ is refused with a clear message instead of silently replacing the first one's fi
 
 The lock is ``flock`` on a file in the folder (:data:`LOCK_FILE`): the system releases
 it when the process ends, however it ends, so a crashed run never leaves a stale
-lock behind. Where ``fcntl`` does not exist (Windows) there is no protection.
+lock behind (only, then, an empty file, which the next command reuses). The holder
+removes the file when it is done, so a finished run's folder holds its outputs only;
+a waiter that locked the removed file notices (the path is another file now) and
+locks again. Where ``fcntl`` does not exist (Windows) there is no protection.
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
 from pathlib import Path
 
@@ -38,16 +42,27 @@ class FolderLock:
             import fcntl
         except ImportError:  # not on this platform: no protection
             return self
-        fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
+        while True:
+            fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError:
+                os.close(fd)
+                raise self.error(f"{self.path.parent}: {self.busy}") from None
+            # the holder before us removes the file as it leaves: locked an unlinked
+            # inode? then try again on the file now at the path
+            try:
+                same = os.path.samestat(os.fstat(fd), os.stat(self.path))
+            except FileNotFoundError:
+                same = False
+            if same:
+                self._fd = fd
+                return self
             os.close(fd)
-            raise self.error(f"{self.path.parent}: {self.busy}") from None
-        self._fd = fd
-        return self
 
     def __exit__(self, *exc: object) -> None:
         if self._fd is not None:
+            with contextlib.suppress(OSError):
+                os.unlink(self.path)  # while locked: no stale file left in the folder
             os.close(self._fd)  # releases the lock
             self._fd = None
