@@ -335,6 +335,14 @@ def startup_section(st: dict[str, Any]) -> list[str]:
     note = skipped(st)
     if note:
         return [*lines, note, ""]
+    rerun = st.get("rerun")
+    if rerun:
+        lines += [
+            f"*This section was re-run on its own on {rerun['date']}, commit "
+            f"{rerun['commit']} (`python benchmarks/run_all.py --only startup`): the "
+            "other sections are from the full run of the header.*",
+            "",
+        ]
     lines += [
         f"Whole processes (`python -m snamo ...`), {st['n']} runs of each command in turns "
         "after one untimed run (`benchmarks/bench_startup.py`); `snamo run` is the default "
@@ -358,7 +366,58 @@ def startup_section(st: dict[str, Any]) -> list[str]:
         ),
         "",
     ]
-    return lines
+    return lines + cold_start_lines(st.get("cold"))
+
+
+def cold_start_lines(cold: dict[str, Any] | None) -> list[str]:
+    """The first run of an installation: ``snamo run`` on an empty kernel cache."""
+    if not cold:
+        return ["The first run on an empty kernel cache: not measured in this run.", ""]
+    loads = [x for r in cold["rows"] for x in r["load_average_1min"] if x is not None]
+    rows = []
+    for r in cold["rows"]:
+        rows.append(
+            [
+                "helper process (default)" if r["helper"] else "one process",
+                str(r["runs"]),
+                f"{r['wall_median_s']:.1f}",
+                f"{r['wall_min_s']:.1f}",
+                f"{r['cpu_median_s']:.1f}",
+                f"{r['compile_cpu_s']:.1f}",
+                ", ".join(f"{x}/{r['goals']}" for x in r["reached"]),
+                f"{r['slowest_plan_s']:.3f}",
+            ]
+        )
+    return [
+        "### The first run: an empty kernel cache",
+        "",
+        f"`NUMBA_CACHE_DIR=$(mktemp -d) snamo run --no-trace`, {cold['n']} runs of each kind "
+        "in turns, each on a new empty cache, so that every kernel compiles as on a fresh "
+        "install (`benchmarks/bench_startup.py --cold`). The warm-up compiles every kernel "
+        "for its one signature before the first plan; by default a helper process compiles "
+        "about half of them meanwhile (`SNAMO_WARMUP_HELPER=0`: one process). CPU is the "
+        "process and its helper; compile CPU is that less the CPU of the same run on a warm "
+        f"cache ({cold['warm_cpu_median_s']:.2f} s). Slowest first plan: the longest first "
+        "plan call of a goal (it used to include compiling). The machine has "
+        f"{cold['cores']} cores; the 1-minute load average during these runs was "
+        f"{min(loads, default=0):.1f} to {max(loads, default=0):.1f} (other jobs share the "
+        "cores: they inflate the wall times, far less the CPU times).",
+        "",
+        md_table(
+            [
+                "warm-up",
+                "runs",
+                "wall median s",
+                "wall min s",
+                "CPU median s",
+                "compile CPU s",
+                "goals reached",
+                "slowest first plan s",
+            ],
+            rows,
+        ),
+        "",
+    ]
 
 
 def social_section(so: dict[str, Any]) -> list[str]:
@@ -634,7 +693,7 @@ def multi_authors_section(mu: dict[str, Any]) -> list[str]:
     for r in au["rows"]:
         if "error" in r:
             rows.append([f"`{r['file']}`", str(r.get("robots", "-")), "-", "-", "-", "-",
-                         "-", r["error"]])  # fmt: skip
+                         "-", "-", r["error"]])  # fmt: skip
             continue
         kinds = ", ".join(f"{k} {n}" for k, n in sorted(r["conflicts"].items())) or "none"
         rows.append(
@@ -646,6 +705,7 @@ def multi_authors_section(mu: dict[str, Any]) -> list[str]:
                 str(r["robot_steps"]),
                 kinds,
                 f"{r['deadlocks_resolved']}/{r['deadlocks_found']}",
+                f"{r['planning_s']:.2f}" if "planning_s" in r else "-",
                 f"{r['evasions']} evasion(s)",
             ]
         )
@@ -659,7 +719,51 @@ def multi_authors_section(mu: dict[str, Any]) -> list[str]:
         "",
         md_table(
             ["file", "robots", "goals reached", "ticks", "robot steps", "conflicts",
-             "deadlocks resolved / found", "notes"],
+             "deadlocks resolved / found", "planning s", "notes"],
+            rows,
+        ),
+        "",
+    ]  # fmt: skip
+    return lines
+
+
+def multi_generated_section(mu: dict[str, Any]) -> list[str]:
+    """Generated multi-robot worlds, 2, 4 and 8 robots (bench_multi.py, issue 20)."""
+    lines = ["## Deadlocks on generated multi-robot worlds", ""]
+    note = skipped(mu)
+    if note or "generated" not in mu:
+        return [*lines, note or "Not run.", ""]
+    ge = mu["generated"]
+    w = ge["world"]
+    rows = [
+        [
+            str(r["robots"]),
+            str(r["worlds"]),
+            f"{r['reached']}/{r['goals']}",
+            f"{r['deadlocks_resolved']}/{r['deadlocks_found']}",
+            str(r["deadlock_failures"]),
+            str(r["limit_failures"]),
+            f"{r['makespan_s']:.1f}",
+            f"{r['sum_of_times_s']:.1f}",
+            f"{r['planning_s_per_robot']:.2f}",
+            f"{r['ticks']:.0f}",
+        ]
+        for r in ge["rows"]
+    ]
+    lines += [
+        f"Generated worlds (`generate_world({w['rooms']}, {w['obstacles']}, "
+        f"({w['size'][0]:g}, {w['size'][1]:g}), seed, robots=K, goals=1)`, seeds "
+        f"{ge['seeds'][0]}-{ge['seeds'][1]} for every K), each robot one goal, at most "
+        f"{ge['max_steps_per_goal']} steps per goal, run to the end "
+        "(`benchmarks/bench_multi.py --only generated`). Goals and deadlocks are totals; "
+        "makespan, sum of times (simulated s), planning time per robot (wall s) and ticks "
+        "are medians over the worlds. \"ended deadlock\": goals ended with failure class "
+        "`deadlock`; \"ended on a limit\": goals ended on their step or plan limit.",
+        "",
+        md_table(
+            ["robots", "worlds", "goals reached", "deadlocks resolved / found",
+             "ended deadlock", "ended on a limit", "makespan s", "sum of times s",
+             "planning s / robot", "ticks"],
             rows,
         ),
         "",

@@ -55,6 +55,8 @@ if TYPE_CHECKING:
     from snamo.sim.report import GoalReport
     from snamo.sim.robot import Robot
 
+#: The last, ``deadlock``, is decided during a run of several robots (not here): robots
+#: of a wait-for cycle none of which can reach a place off the others' paths.
 FAILURE_CLASSES = (
     "unreachable",
     "needs_more_moves",
@@ -62,6 +64,7 @@ FAILURE_CLASSES = (
     "social",
     "knowledge",
     "budget",
+    "deadlock",
 )
 #: Least time budget of one diagnosis check (seconds), whatever the run's.
 DIAGNOSIS_BUDGET_S = 10.0
@@ -85,6 +88,8 @@ MESSAGES = {
     "(its own moves closed the way)",
     "needs_more_moves": "a free path exists with the movable obstacles removed, but no "
     "plan moving at most max_moves obstacles, neither now nor when the goal started",
+    "deadlock": "robots wait for each other in a cycle and none of them can reach a place "
+    "off the others' paths on the static map (several robots; decided during the run)",
 }
 
 
