@@ -38,7 +38,7 @@ import math
 import numpy as np
 
 from snamo.grid.frame import MAX_CELLS
-from snamo.grid.kernels import inflated_polygon_mask
+from snamo.grid.kernels.polygon import inflated_polygon_mask
 
 #: Largest absolute value of a coordinate divided by the resolution (cells): far below
 #: 2**63, so every float -> int conversion of a kernel stays exact and in range.
@@ -80,7 +80,7 @@ def polygon_mask(
     nyw: int,
     radius: float,
 ) -> np.ndarray:
-    """:func:`~snamo.grid.kernels.inflated_polygon_mask` with its inputs checked.
+    """:func:`~snamo.grid.kernels.polygon.inflated_polygon_mask` with its inputs checked.
 
     Refuses (``ValueError``) non-finite values, a non-positive resolution, a negative
     or oversized window and coordinates too far from the grid to index; a radius

@@ -101,11 +101,11 @@ class Simulation:
     ) -> None:
         """``truth``: the true world to act in, shared with other robots (several-robot
         runs, :mod:`snamo.sim.multi`); None = a copy of the scenario's world."""
-        from snamo.grid.warmup import groups_for, warm_up
+        from snamo.sim.warmup import warm_up
 
         #: When the run began (its report's ``wall_time_s`` counts from here).
         self.t_created = time.perf_counter()
-        warm_up(groups_for(scenario))  # numba compile or cache load, out of the plans' clocks
+        warm_up()  # numba compile or cache load, out of the plans' clocks
         warm_s = time.perf_counter() - self.t_created
         self.scenario = scenario
         self.options = options or SimOptions()
