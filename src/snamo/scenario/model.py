@@ -15,7 +15,7 @@ from snamo.scenario.limits import MAX_TIME_BUDGET_S, MIN_PUSH_STEP
 from snamo.world.world import World
 
 Knows = Literal["nothing", "walls", "everything"]
-Algorithm = Literal["navigation", "namo", "snamo"]
+Algorithm = Literal["navigation", "namo", "snamo", "stilman"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -36,16 +36,18 @@ PLANNER_LIMITS: dict[str, tuple[tuple[str, float], ...]] = {
     "push_step": ((">=", MIN_PUSH_STEP),),
     "time_budget_s": ((">", 0.0), ("<=", MAX_TIME_BUDGET_S)),
     "expansion_budget": ((">=", 1),),
-    "max_moves": ((">=", 1), ("<=", 2)),
+    "max_moves": ((">=", 0),),
     "manip_clearance": ((">=", 0.0),),
     "max_push": ((">", 0.0),),
     "social_weight": ((">=", 0.0),),
     "auto_taboo": ((">", 0.0), ("<=", 1.0)),
+    "rotation_unit_deg": ((">", 0.0), ("<=", 180.0)),
+    "rotation_unit_cost": ((">=", 0.0),),
 }
 
 PLANNER_LIMIT_WHY = {
     "push_cost": "a push of length L costs push_cost * L, so push_cost must be at least 1",
-    "max_moves": "a plan moves 1 obstacle (the paper) or 2 (the two-move extension)",
+    "max_moves": "a plan moves at most that many obstacles: 1 as in the paper, 0 as many as needed",
     "auto_taboo": "a threshold on the social cost, which lies in [0, 1]",
     "expansion_budget": "a number of grid cells expanded by the searches of one plan call",
 }
@@ -98,7 +100,8 @@ class PlannerSettings:
     #: Bound each plan call by this many grid search expansions instead of seconds
     #: (the same plans on any machine); None: ``time_budget_s``.
     expansion_budget: int | None = None
-    #: Obstacles one plan may move: 1 as in the paper, 2 for two-move plans (extension).
+    #: Obstacles one plan may move: 1 as in the paper, N >= 2 for plans of up to N moves
+    #: (extension), 0 for as many as needed (each obstacle moved at most once).
     max_moves: int = 1
     social_cost: SocialCostSettings = field(default_factory=SocialCostSettings)
 

@@ -7,7 +7,9 @@
 * :mod:`~snamo.grid.kernels.repair`: cost field repair (incremental re-planning);
 * :mod:`~snamo.grid.kernels.polygon`: inflated polygon masks, point-polygon distances,
   the sensors' sector test;
-* :mod:`~snamo.grid.kernels.social`: the social occupation cost layer.
+* :mod:`~snamo.grid.kernels.social`: the social occupation cost layer;
+* :mod:`~snamo.grid.kernels.rch`: the reachable-configuration heuristic's weighted A*
+  (the ``stilman`` planner).
 
 Two rules, which :mod:`snamo.sim.warmup` and ``tests/test_kernel_signatures.py`` rely
 on and check:
@@ -32,4 +34,4 @@ on and check:
 from __future__ import annotations
 
 #: The kernel modules (families), in the order the warm-up compiles them.
-FAMILIES: tuple[str, ...] = ("search", "bounds", "repair", "polygon", "social")
+FAMILIES: tuple[str, ...] = ("search", "bounds", "repair", "polygon", "social", "rch")
