@@ -321,10 +321,9 @@ def run_study(tmp: Path, quick: bool) -> dict[str, Any]:
 
 
 def rerun_only(stage: str, quick: bool, out: Path) -> int:
-    """``--only scaling`` (or ``budget``, ``startup``, ``study``, ``many_moves``): re-run that stage,
-    replace its section of ``out`` (from its heading to the next ``## ``) and its key of
-    the JSON beside it,
-    noting the date and commit."""
+    """``--only scaling`` (or ``budget``, ``startup``, ``study``, ``many_moves``): re-run
+    that stage, replace its section of ``out`` (from its heading to the next ``## ``) and
+    its key of the JSON beside it, noting the date and commit."""
     js = out.with_suffix(".json")
     if not out.is_file() or not js.is_file():
         print(f"run_all.py: --only needs an existing report: {out} or {js} is missing")
