@@ -1,7 +1,7 @@
 """Run every benchmark and write the report ``docs/benchmarks.md``.
 
 Run ``python benchmarks/run_all.py [--quick] [--out FILE.md] [--only STAGE]``
-(``--only scaling|budget|startup|many_moves``: re-run one stage into the existing
+(``--only scaling|budget|startup|study|many_moves``: re-run one stage into the existing
 report, see :func:`rerun_only`; ``many_moves``, plans of several moves on the
 study's 200 worlds and namosim's files (``bench_many_moves.py``), runs only that
 way: four planners on 200 worlds take longer than the rest of the report).
@@ -310,10 +310,20 @@ def plots(planner_rows: list[dict[str, Any]], folder: Path) -> list[str]:
     return names
 
 
+def run_study(tmp: Path, quick: bool) -> dict[str, Any]:
+    """Stage 5 alone (``--only study``): NAMO vs S-NAMO (and two-move S-NAMO) on the
+    200 generated worlds (quick: the 2 small ones), two workers, its findings."""
+    configs = STUDY_QUICK if quick else STUDY
+    files = generate(tmp / "study", 2 if quick else 50, configs)
+    findings = study(batch(files, tmp / "study_results", 2, STUDY_PLANNERS)["rows"])
+    findings["worlds"] = len(files)
+    return findings
+
+
 def rerun_only(stage: str, quick: bool, out: Path) -> int:
-    """``--only scaling`` or ``--only startup``: re-run that stage, replace its section of
-    ``out`` (from its heading to the next ``## ``) and its key of the JSON beside it,
-    noting the date and commit."""
+    """``--only scaling`` (or ``budget``, ``startup``, ``study``, ``many_moves``): re-run
+    that stage, replace its section of ``out`` (from its heading to the next ``## ``) and
+    its key of the JSON beside it, noting the date and commit."""
     js = out.with_suffix(".json")
     if not out.is_file() or not js.is_file():
         print(f"run_all.py: --only needs an existing report: {out} or {js} is missing")
@@ -321,6 +331,8 @@ def rerun_only(stage: str, quick: bool, out: Path) -> int:
     data = json.loads(js.read_text())
     if stage == "budget":
         res = run_budget(Path(tempfile.mkdtemp(prefix="snamo-bench-")), False)
+    elif stage == "study":
+        res = run_study(Path(tempfile.mkdtemp(prefix="snamo-bench-")), quick)
     elif stage == "startup":
         with tempfile.TemporaryDirectory(prefix="snamo-bench-") as tmp:
             res = run_startup(Path(tmp), quick)
@@ -335,6 +347,7 @@ def rerun_only(stage: str, quick: bool, out: Path) -> int:
     sections = {
         "budget": R.budget_section,
         "startup": R.startup_section,
+        "study": R.study_section,
         "many_moves": R.many_moves_section,
     }
     section = sections.get(stage, R.scaling_section)(res)
@@ -355,7 +368,7 @@ def rerun_only(stage: str, quick: bool, out: Path) -> int:
 
 
 #: Stages ``--only`` re-runs on their own.
-ONLY_STAGES = ("scaling", "budget", "startup", "many_moves")
+ONLY_STAGES = ("scaling", "budget", "startup", "study", "many_moves")
 
 
 def run_many_moves(quick: bool) -> dict[str, Any]:

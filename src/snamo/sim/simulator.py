@@ -41,6 +41,7 @@ from snamo.sim.validity import (
     FailedLooks,
     invalid_reason,
     not_pushable,
+    unobserved_placement,
 )
 from snamo.social.metrics import PlacementMetrics
 from snamo.world.knowledge import Knowledge, KnownObstacle
@@ -204,6 +205,7 @@ class Simulation:
     def _sense(self) -> list[str]:
         t0 = time.perf_counter()
         res = self.sensors.sense(self.truth, self.knowledge, self.pose)
+        self.knowledge.note_look(self.pose.x, self.pose.y, self.pose.yaw)
         self.timings["sensing"] += time.perf_counter() - t0
         events = [f"seen {i}" for i in res.new]
         events += [f"identified {i} as {self.knowledge.obstacles[i].cls}" for i in res.identified]
@@ -357,7 +359,7 @@ class Simulation:
         oid = ex.plan.obstacle_id
         if why == "not identified" and oid is not None:
             self._looks.record(oid, self.pose.x, self.pose.y, self.knowledge.obstacles[oid].polygon)
-        return why
+        return why or unobserved_placement(self, ex)
 
     # -- the loop ---------------------------------------------------------------------------
     def _make_plan(self, goal_index: int, goal: Pose, why: str, g: GoalState) -> Exec:
@@ -533,7 +535,9 @@ class Simulation:
                     if progress is not None:
                         progress(gi, rep.steps)
                     yield
-                    if rep.steps >= opt.max_steps_per_goal:
+                    if rep.steps >= opt.max_steps_per_goal and not ex.finishing_push(
+                        rep.steps - opt.max_steps_per_goal, self.step_length
+                    ):
                         rep.failure = f"step limit ({opt.max_steps_per_goal}) reached"
                         break
                     continue
@@ -553,8 +557,11 @@ class Simulation:
                 why = self.step_once(gi, ex, g, progress)
                 if rep.steps != taken:  # one yield per step taken: the loop's tick is the step
                     yield
-                if why is None and rep.steps < opt.max_steps_per_goal:
-                    continue
+                if why is None and (
+                    rep.steps < opt.max_steps_per_goal
+                    or ex.finishing_push(rep.steps - opt.max_steps_per_goal, self.step_length)
+                ):
+                    continue  # past the step limit, a push under way is finished first
             if rep.steps >= opt.max_steps_per_goal:
                 rep.failure = f"step limit ({opt.max_steps_per_goal}) reached"
                 break

@@ -22,6 +22,7 @@ import shapely
 from shapely.geometry import Point, Polygon
 
 from snamo.geometry import CONTACT_TOL, PieceTree, Pose, wrap_angle
+from snamo.planners.lookahead import UNOBSERVED_PLACEMENT, needs_look
 from snamo.planners.plan import Kind, Plan
 from snamo.sim.motion import Motion
 from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
@@ -67,6 +68,16 @@ class Exec:
             if m.op in ("push", "turn"):
                 return j
         return -1
+
+    def finishing_push(self, over: int, step_length: float) -> bool:
+        """Past the step limit by ``over`` steps: is a push under way that must be
+        finished first? A push stopped halfway could leave its obstacle in a taboo zone
+        it is crossing, and a push is bounded: it gets at most twice its planned steps
+        beyond the limit (several robots: waits count), then the limit holds anyway."""
+        if not self.pushing:
+            return False
+        planned = math.ceil(self.plan.push_distance / step_length - 1e-9)
+        return over < 2 * max(planned, 1)
 
     def has_turns(self) -> bool:
         """Does the rest of the plan turn a held obstacle (a ``stilman`` transfer)?"""
@@ -243,6 +254,22 @@ def end_in_taboo(sim: Robot, ex: Exec, o: KnownObstacle) -> bool:
     (fx, fy), (tx, ty) = span
     end = shapely.transform(o.polygon, lambda c: c + (tx - fx, ty - fy))
     return sim.taboo.intrusion_area(end) > 0.0
+
+
+def unobserved_placement(sim: Robot, ex: Exec) -> str | None:
+    """At the end of an observation: the plan's push goes into a taboo zone over space
+    still not observed (:mod:`snamo.planners.lookahead`: an identification look that
+    did not also see it). The plan is then re-made, with a look of its own."""
+    plan, k = ex.plan, sim.knowledge
+    oid, act = plan.obstacle_id, plan.action
+    if not sim.social_placement or oid is None or act is None or oid not in k.obstacles:
+        return None
+    ux, uy = act.direction
+    d, q = plan.push_distance, act.q_manip
+    sensor = sim.scenario.robot.geometric
+    poly, res, at_manip = k.obstacles[oid].polygon, sim.scenario.resolution, ((q.x, q.y, q.yaw),)
+    missing = needs_look(k, sim.taboo, sensor, poly, ux * d, uy * d, res, at_manip)
+    return None if missing is None else UNOBSERVED_PLACEMENT
 
 
 def manip_still_valid(sim: Robot, ex: Exec, o: KnownObstacle) -> bool:
