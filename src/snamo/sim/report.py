@@ -12,8 +12,12 @@ from dataclasses import asdict, dataclass, field
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
+    from collections.abc import Callable
+
     from snamo.scenario.model import Scenario
     from snamo.sim.options import SimOptions
+    from snamo.world.knowledge import Knowledge
+    from snamo.world.world import World
 
 #: Per-goal keys that every report has, summed in ``totals`` (``reached`` as a count).
 GOAL_KEYS = (
@@ -91,6 +95,39 @@ class GoalReport:
     conflicts: dict[str, int] = field(default_factory=dict)
     evasions: int = 0
     evasion_length: float = 0.0
+
+    def close(
+        self,
+        start_poly: dict[str, Any],
+        moved_ids: list[str],
+        moved_ever: set[str],
+        truth: World,
+        knowledge: Knowledge,
+        measure: Callable[[Any], tuple[float, float]],
+        intrusion_area: Callable[[Any], float],
+    ) -> None:
+        """At the goal's end: what its pushes moved (from ``start_poly``, measured on the
+        truth by ``measure``: placement cost and wall clearance), the obstacles in taboo
+        zones now, and the obstacles it could not identify."""
+        for oid in moved_ids:
+            a = start_poly[oid].centroid
+            b = truth.obstacles[oid].polygon.centroid
+            cost, clearance = measure(truth.obstacles[oid].polygon)
+            self.moved.append(
+                MovedObstacle(oid, a.distance(b), b.x - a.x, b.y - a.y, cost, clearance)
+            )
+            self.placement_cost += cost
+            self.wall_clearance += clearance
+        self.obstacles_moved = len(moved_ids)
+        for oid in sorted(moved_ever):
+            area = intrusion_area(truth.obstacles[oid].polygon)
+            if area > 0.0:
+                self.taboo_intrusions += 1
+                self.taboo_intrusion_area += area
+                self.taboo_intruders.append(oid)
+        self.unidentifiable = sorted(
+            i for i, o in knowledge.obstacles.items() if o.unidentifiable and o.cls is None
+        )
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)

@@ -30,10 +30,10 @@ from snamo.sim.diagnose import diagnose
 from snamo.sim.loop import Lockstep, tick_limit
 from snamo.sim.motion import plan_motions
 from snamo.sim.options import SimOptions
-from snamo.sim.report import GoalReport, MovedObstacle, RunReport, run_options
+from snamo.sim.report import GoalReport, RunReport, run_options
 from snamo.sim.safety import SafetyViolation, TruthIndex, learn_by_contact
 from snamo.sim.sensors import Sensors
-from snamo.sim.trace import PlanRecord, Step, Trace
+from snamo.sim.trace import PlanRecord, Trace
 from snamo.sim.validity import (
     VALIDITY_SLACK,
     Exec,
@@ -44,7 +44,7 @@ from snamo.sim.validity import (
     unobserved_placement,
 )
 from snamo.social.metrics import PlacementMetrics
-from snamo.world.knowledge import Knowledge, KnownObstacle
+from snamo.world.knowledge import Knowledge
 from snamo.world.sweep import rotate_about
 from snamo.world.world import Obstacle, World
 
@@ -145,8 +145,6 @@ class Simulation:
         self._step = 0
         self._reached: tuple[int, ...] = ()
         self.truth_index = TruthIndex(self.truth, self.radius)
-        self._snap_version = -1
-        self._snap: dict[str, KnownObstacle] = {}
         self._looks = FailedLooks(self.step_length)
         self._failed = FailedGoals()
         #: Wall time spent per part of the run (seconds; docs/report.md, ``timings_s``).
@@ -183,14 +181,9 @@ class Simulation:
     def plan_with(self, planner: Planner, k: Knowledge, goal: Pose) -> Plan:
         """A plan of ``planner`` from here in ``k``, timed as planning (not recorded)."""
         t0 = time.perf_counter()
-        try:
-            return planner.make_plan(k, self.pose, goal)
-        finally:
-            self.timings["planning"] += time.perf_counter() - t0
-
-    @property
-    def _truth_snap(self) -> dict[str, Polygon]:
-        return self.truth_index.snapshot
+        plan = planner.make_plan(k, self.pose, goal)
+        self.timings["planning"] += time.perf_counter() - t0
+        return plan
 
     def _check_safety(self, pushed: str | None) -> None:
         """The safety invariant on the true world, after every step."""
@@ -429,31 +422,10 @@ class Simulation:
         pushed: str | None,
         events: list[str],
     ) -> None:
-        if not self.options.record_trace:
-            return
-        self.trace.steps.append(
-            Step(
-                self._step,
-                gi,
-                self._step * self.dt,
-                self.pose,
-                action,
-                comp,
-                plan,
-                pushed,
-                self._truth_snap,
-                self._known_snapshot(),
-                tuple(self.knowledge.walls),
-                tuple(events),
-                self._reached,
-            )
-        )
-
-    def _known_snapshot(self) -> dict[str, KnownObstacle]:
-        if self.knowledge.version != self._snap_version:
-            self._snap = dict(self.knowledge.obstacles)
-            self._snap_version = self.knowledge.version
-        return self._snap
+        if self.options.record_trace:
+            t, snap = self._step, self.truth_index.snapshot
+            step = (t, gi, t * self.dt, self.pose, action, comp, plan, pushed, snap)
+            self.trace.record(*step, self.knowledge, tuple(events), self._reached)
 
     def step_once(
         self, gi: int, ex: Exec, g: GoalState, progress: Callable[[int, int], None] | None
@@ -514,7 +486,7 @@ class Simulation:
         several robots can act in lock-step) and returns the goal's report."""
         opt = self.options
         rep = GoalReport(gi, [goal.x, goal.y, math.degrees(goal.yaw)])
-        g = GoalState(rep, dict(self._truth_snap), start_pose=self.pose)
+        g = GoalState(rep, dict(self.truth_index.snapshot), start_pose=self.pose)
         self.goal_state = g
         t0 = time.perf_counter()
         events = self._sense()
@@ -549,9 +521,7 @@ class Simulation:
                     rep.reached = True
                     self._reached = (*self._reached, gi)
                     break
-                why = (
-                    "next move" if ex.plan.follow_up is not None else "plan ended short of the goal"
-                )
+                why = "plan ended short of the goal" if ex.plan.follow_up is None else "next move"
             else:
                 taken = rep.steps
                 why = self.step_once(gi, ex, g, progress)
@@ -571,35 +541,14 @@ class Simulation:
             assert why is not None
             ex = self._make_plan(gi, goal, why, g)
         rep.sim_time_s = rep.steps * self.dt
-        self._close_goal(g)
+        rep.close(g.start_poly, g.moved_ids, self.moved_ever, self.truth, self.knowledge,
+                  self.placement.measure, self.taboo.intrusion_area)  # fmt: skip
         if not rep.reached and opt.diagnose and rep.failure_class is None:
             t_diag = time.perf_counter()
             rep.failure_class, rep.diagnosis = diagnose(self, goal, rep)
             self.timings["diagnosis"] += time.perf_counter() - t_diag
         rep.wall_time_s = time.perf_counter() - t0
         return rep
-
-    def _close_goal(self, g: GoalState) -> None:
-        rep = g.report
-        for oid in g.moved_ids:
-            a = g.start_poly[oid].centroid
-            b = self.truth.obstacles[oid].polygon.centroid
-            cost, clearance = self.placement.measure(self.truth.obstacles[oid].polygon)
-            rep.moved.append(
-                MovedObstacle(oid, a.distance(b), b.x - a.x, b.y - a.y, cost, clearance)
-            )
-            rep.placement_cost += cost
-            rep.wall_clearance += clearance
-        rep.obstacles_moved = len(g.moved_ids)
-        for oid in sorted(self.moved_ever):
-            area = self.taboo.intrusion_area(self.truth.obstacles[oid].polygon)
-            if area > 0.0:
-                rep.taboo_intrusions += 1
-                rep.taboo_intrusion_area += area
-                rep.taboo_intruders.append(oid)
-        rep.unidentifiable = sorted(
-            i for i, o in self.knowledge.obstacles.items() if o.unidentifiable and o.cls is None
-        )
 
     def options_header(self) -> dict[str, Any]:
         """Every option that changes the run's behaviour (report header ``options``)."""

@@ -64,6 +64,17 @@ class Trace:
     plans: list[PlanRecord] = field(default_factory=list)
     #: The run's behaviour-changing options (as in the report header).
     options: dict[str, Any] = field(default_factory=dict)
+    _snap: dict[str, KnownObstacle] = field(default_factory=dict, repr=False, compare=False)
+    _snap_version: int = field(default=-1, repr=False, compare=False)
+
+    def record(self, *fields: Any) -> None:
+        """Append a step: :class:`Step`'s fields up to ``truth``, then the robot's
+        knowledge (its obstacles snapshotted once per knowledge version, its walls' ids),
+        then ``events`` and ``reached``."""
+        *head, k, events, reached = fields
+        if k.version != self._snap_version:
+            self._snap, self._snap_version = dict(k.obstacles), k.version
+        self.steps.append(Step(*head, self._snap, tuple(k.walls), events, reached))
 
     def records(self) -> Iterator[dict[str, Any]]:
         """The trace as JSON-ready records, in the order of ``trace.jsonl``: a header,
