@@ -34,7 +34,6 @@ from pathlib import Path
 from typing import IO, Any
 
 RESULTS_CSV = "results.csv"
-RESULTS_PARQUET = "results.parquet"
 
 #: Job statuses: ran to its end / raised / exceeded --job-timeout / killed its worker.
 STATUSES = ("ok", "error", "timeout", "crashed")

@@ -41,10 +41,12 @@ from snamo.sim.validity import (
     FailedLooks,
     invalid_reason,
     not_pushable,
+    unobserved_placement,
 )
 from snamo.social.metrics import PlacementMetrics
 from snamo.world.knowledge import Knowledge, KnownObstacle
-from snamo.world.world import World
+from snamo.world.sweep import rotate_about
+from snamo.world.world import Obstacle, World
 
 __all__ = [
     "VALIDITY_SLACK",
@@ -203,6 +205,7 @@ class Simulation:
     def _sense(self) -> list[str]:
         t0 = time.perf_counter()
         res = self.sensors.sense(self.truth, self.knowledge, self.pose)
+        self.knowledge.note_look(self.pose.x, self.pose.y, self.pose.yaw)
         self.timings["sensing"] += time.perf_counter() - t0
         events = [f"seen {i}" for i in res.new]
         events += [f"identified {i} as {self.knowledge.obstacles[i].cls}" for i in res.identified]
@@ -231,6 +234,8 @@ class Simulation:
                     x, y, wrap_angle(yaw + math.copysign(self.options.rotation_step, diff))
                 )
             return "rotate", None, []
+        if m.op == "turn":
+            return self._turn_step(ex, g)
         dist = math.hypot(m.x - x, m.y - y)
         if dist <= self.step_length + 1e-12:
             nx, ny, finished = m.x, m.y, True
@@ -256,12 +261,36 @@ class Simulation:
         moved = true_o.translated(dx, dy)
         blockers = self.truth_index.push_blockers(oid, x, y, nx, ny)
         if blockers:
-            self.knowledge.blacklist(oid)
-            g.report.failed_pushes += 1
-            events = [f"push of {oid} failed: {', '.join(blockers)}"]
-            if ex.pushing:
-                events += self._push_ended(ex, promises.FAILED)
-            return "failed-push", None, events
+            return self._held_step_failed(ex, g, oid, blockers)
+        ko = self.knowledge.obstacles[oid]
+        new_known = shapely.transform(ko.polygon, lambda c: c + (dx, dy))
+        self._held_step_done(ex, g, oid, moved, new_known)
+        self.pose = Pose(nx, ny, yaw)
+        g.report.push_length += math.hypot(dx, dy)
+        events = []
+        if finished and m.end_of_component:  # a transfer's pushes end at its last motion
+            events = self._push_ended(ex, promises.END)
+        if finished:
+            self._advance(ex, g)
+        mode = ex.plan.action.mode if ex.plan.action is not None else "push"
+        return mode, oid, events
+
+    def _held_step_failed(
+        self, ex: Exec, g: GoalState, oid: str, blockers: list[str]
+    ) -> tuple[str, str | None, list[str]]:
+        """A push, pull or turn step of ``oid`` is stopped by ``blockers``: the obstacle
+        is blacklisted, the push failed."""
+        self.knowledge.blacklist(oid)
+        g.report.failed_pushes += 1
+        events = [f"push of {oid} failed: {', '.join(blockers)}"]
+        if ex.pushing:
+            events += self._push_ended(ex, promises.FAILED)
+        return "failed-push", None, events
+
+    def _held_step_done(
+        self, ex: Exec, g: GoalState, oid: str, moved: Obstacle, new_known: Polygon
+    ) -> None:
+        """A step of a held obstacle succeeded: move it in the truth and in ``w``."""
         if not ex.pushing:
             ex.pushing = True
             g.report.pushes += 1
@@ -270,18 +299,36 @@ class Simulation:
         self.moved_ever.add(oid)
         if oid not in g.moved_ids:
             g.moved_ids.append(oid)
-        ko = self.knowledge.obstacles[oid]
-        new_known = shapely.transform(ko.polygon, lambda c: c + (dx, dy))
         self.knowledge.move_obstacle(oid, new_known)
         ex.expected = self.knowledge.obstacles[oid].polygon
-        self.pose = Pose(nx, ny, yaw)
-        g.report.push_length += math.hypot(dx, dy)
-        events = []
-        if finished:
+
+    def _turn_step(self, ex: Exec, g: GoalState) -> tuple[str, str | None, list[str]]:
+        """Turn in place holding the obstacle (a rotation, ``stilman``'s transfers): at most
+        one rotation step; the obstacle rotates rigidly about the robot's centre, its
+        sweep checked by the planner's rule (:func:`~snamo.world.sweep.swept_rotation`)."""
+        m = ex.current
+        x, y, yaw = self.pose.x, self.pose.y, self.pose.yaw
+        oid = m.obstacle
+        assert oid is not None
+        promises.check_push_step(self, oid)
+        diff = wrap_angle(m.yaw - yaw)
+        finished = abs(diff) <= self.options.rotation_step + 1e-12
+        d = diff if finished else math.copysign(self.options.rotation_step, diff)
+        blockers = self.truth_index.turn_blockers(oid, x, y, d)
+        if blockers:
+            return self._held_step_failed(ex, g, oid, blockers)
+        true_o = self.truth.obstacles[oid]
+        moved = replace(true_o, polygon=rotate_about(true_o.polygon, x, y, d))
+        new_known = rotate_about(self.knowledge.obstacles[oid].polygon, x, y, d)
+        self._held_step_done(ex, g, oid, moved, new_known)
+        self.pose = Pose(x, y, m.yaw if finished else wrap_angle(yaw + d))
+        g.report.push_rotation_deg += abs(math.degrees(d))
+        events: list[str] = []
+        if finished and m.end_of_component:
             events = self._push_ended(ex, promises.END)
+        if finished:
             self._advance(ex, g)
-        mode = ex.plan.action.mode if ex.plan.action is not None else "push"
-        return mode, oid, events
+        return "turn", oid, events
 
     def _push_ended(self, ex: Exec, how: str) -> list[str]:
         """A push ended (``how``: at its end, or why it stopped): the placement promise."""
@@ -312,7 +359,7 @@ class Simulation:
         oid = ex.plan.obstacle_id
         if why == "not identified" and oid is not None:
             self._looks.record(oid, self.pose.x, self.pose.y, self.knowledge.obstacles[oid].polygon)
-        return why
+        return why or unobserved_placement(self, ex)
 
     # -- the loop ---------------------------------------------------------------------------
     def _make_plan(self, goal_index: int, goal: Pose, why: str, g: GoalState) -> Exec:
@@ -366,9 +413,11 @@ class Simulation:
         if plan.obstacle_id is not None:
             expected = k.obstacles[plan.obstacle_id].polygon
         motions = plan_motions(plan, self.pose.x, self.pose.y, self.pose.yaw) if plan.found else []
-        if plan.follow_up is not None:  # a two-move plan: re-plan after its first push
-            first_push = next(i for i, m in enumerate(motions) if m.op == "push")
-            motions = motions[: first_push + 1]
+        if plan.follow_up is not None:  # a plan of several moves: re-plan after the first
+            first_end = next(
+                i for i, m in enumerate(motions) if m.component == Kind.PUSH and m.end_of_component
+            )
+            motions = motions[: first_end + 1]
         return Exec(idx, plan, motions, expected=expected)
 
     def _record(
@@ -411,7 +460,7 @@ class Simulation:
     ) -> str | None:
         """Execute one step of ``ex``, sense, and say why the plan is now invalid (or None)."""
         m = ex.current
-        if m.op == "push" and not ex.pushing:
+        if m.op in ("push", "turn") and not ex.pushing:
             why = not_pushable(self, ex)
             if why is not None:
                 return why  # never start a push the promises forbid: re-plan instead
@@ -486,7 +535,9 @@ class Simulation:
                     if progress is not None:
                         progress(gi, rep.steps)
                     yield
-                    if rep.steps >= opt.max_steps_per_goal:
+                    if rep.steps >= opt.max_steps_per_goal and not ex.finishing_push(
+                        rep.steps - opt.max_steps_per_goal, self.step_length
+                    ):
                         rep.failure = f"step limit ({opt.max_steps_per_goal}) reached"
                         break
                     continue
@@ -506,8 +557,11 @@ class Simulation:
                 why = self.step_once(gi, ex, g, progress)
                 if rep.steps != taken:  # one yield per step taken: the loop's tick is the step
                     yield
-                if why is None and rep.steps < opt.max_steps_per_goal:
-                    continue
+                if why is None and (
+                    rep.steps < opt.max_steps_per_goal
+                    or ex.finishing_push(rep.steps - opt.max_steps_per_goal, self.step_length)
+                ):
+                    continue  # past the step limit, a push under way is finished first
             if rep.steps >= opt.max_steps_per_goal:
                 rep.failure = f"step limit ({opt.max_steps_per_goal}) reached"
                 break
