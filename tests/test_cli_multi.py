@@ -383,7 +383,7 @@ def test_run_of_a_two_robot_world(two_lanes: Path, tmp_path: Path) -> None:
     rep = json.loads((out / "report.json").read_text(encoding="utf-8"))
     assert [x["id"] for x in rep["robots"]] == ["left", "right"]
     assert rep["totals"]["reached"] == 2 and rep["totals"]["robots"] == 2
-    assert sorted(p.name for p in out.iterdir()) == [
+    assert sorted(p.name for p in out.iterdir() if not p.name.startswith(".")) == [
         "events.jsonl",
         "report.json",
         "scenario.yaml",
@@ -434,4 +434,4 @@ def test_generated_two_robot_world_runs_from_the_command_line(tmp_path: Path) ->
     t = rep["totals"]
     assert t["goals"] == 2 and 0 <= t["reached"] <= 2
     assert 0 < t["makespan_s"] <= t["sum_of_times_s"]
-    assert sorted(p.name for p in out.iterdir()) == ["report.json"]
+    assert sorted(p.name for p in out.iterdir() if not p.name.startswith(".")) == ["report.json"]

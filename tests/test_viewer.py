@@ -54,7 +54,8 @@ def folder(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def test_run_html_and_view_of_its_folder_are_the_same_file(folder: Path) -> None:
     out = folder / "out"
-    assert {p.name for p in out.iterdir()} == {"report.json", "trace.jsonl", "scenario.yaml"}
+    files = {p.name for p in out.iterdir() if not p.name.startswith(".")}  # .snamo.lock
+    assert files == {"report.json", "trace.jsonl", "scenario.yaml"}
     res = runner.invoke(app, ["view", str(out), "-o", str(folder / "view.html")])
     assert res.exit_code == 0, res.output
     assert "wrote" in res.output
