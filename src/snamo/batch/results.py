@@ -112,6 +112,7 @@ COLUMNS: tuple[tuple[str, type], ...] = (
     ("replans", int),
     ("replan_reasons", str),
     ("planning_time_s", float),
+    ("expansions", int),  # grid search expansions of the goal's plans
     ("first_plan_time_s", float),
     ("plans_timed_out", int),
     ("steps", int),
