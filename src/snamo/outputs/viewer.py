@@ -75,6 +75,9 @@ GOAL_COLUMNS: tuple[tuple[str, str, str], ...] = (
 )
 
 
+_NO_OUTLINE = Polygon()
+
+
 class ViewerTooLarge(ValueError):
     """The run does not fit in :data:`MAX_BYTES` even at the coarsest decimation."""
 
@@ -112,7 +115,7 @@ def _r(v: float) -> float:
 def _flat(coords: Any) -> list[float]:
     """``[[x, y], ...]`` (an open ring or a polyline) as ``[x0, y0, x1, y1, ...]`` in mm."""
     a = np.asarray(coords, dtype=float).reshape(-1, 2)
-    return [_r(v) for v in a.ravel()]
+    return [float(v) for v in np.round(a, 3).ravel()]
 
 
 def _ring(p: Polygon) -> list[float]:
@@ -232,20 +235,21 @@ class _RobotSteps:
                 best = i
         return best
 
-    def changes(self, p: int, known: dict[str, KnownObstacle]) -> list[list[Any]]:
-        """The page's change records of step position ``p``; updates ``known``."""
+    def changes(self, p: int, known: dict[str, Any]) -> list[list[Any]]:
+        """The page's change records of step position ``p``; updates ``known`` (id ->
+        the known outline's points)."""
         st = self.steps[p]
         out: list[list[Any]] = []
         for k in st.get("knowledge") or []:
-            o = KnownObstacle(
+            o = KnownObstacle(  # the policy reads the class and flags, not the outline
                 str(k["id"]),
-                Polygon(k["polygon"]),
+                _NO_OUTLINE,
                 k.get("class"),
                 bool(k.get("complete")),
                 bool(k.get("blacklisted")),
                 bool(k.get("unidentifiable")),
             )
-            known[o.id] = o
+            known[o.id] = k["polygon"]
             state = STATES.index(drawn_state(self.policy(o)).value)
             out.append(["k", self.index, o.id, state, int(o.complete), _flat(k["polygon"])])
         if "known_walls" in st:
@@ -258,7 +262,7 @@ class _RobotSteps:
             out.append(["e", self.index, str(e)])
         return out
 
-    def plan_data(self, known_at: Mapping[tuple[int, str], Polygon]) -> list[dict[str, Any]]:
+    def plan_data(self, known_at: Mapping[tuple[int, str], Any]) -> list[dict[str, Any]]:
         out = []
         for r in self.plans:
             comps = [
@@ -269,11 +273,11 @@ class _RobotSteps:
             target = None
             act, oid = r.get("action"), r.get("obstacle")
             if r.get("found") and act and oid is not None:
-                poly = known_at.get((int(r["step"]), str(oid)))
-                if poly is not None:
+                pts = known_at.get((int(r["step"]), str(oid)))
+                if pts is not None:
                     dx, dy = act["direction"]
                     d = float(act.get("distance", 0.0))
-                    target = _ring(shapely.affinity.translate(poly, dx * d, dy * d))
+                    target = _ring(shapely.affinity.translate(Polygon(pts), dx * d, dy * d))
             cost = r.get("cost")
             out.append(
                 {
@@ -317,12 +321,13 @@ def build_viewer_data(
     *,
     events: Sequence[Mapping[str, Any]] = (),
     every: int | None = None,
-    social: bool = True,
+    social: bool | dict[str, Any] = True,
     palette: Palette = PALETTE,
 ) -> dict[str, Any]:
     """The JSON document the page reads (a run of one robot or several, in priority
     order). ``every``: keep every k-th tick (default: the least k giving at most
-    :data:`MAX_FRAMES` frames); ``events``: a multi-robot run's coordination events."""
+    :data:`MAX_FRAMES` frames); ``events``: a multi-robot run's coordination events;
+    ``social``: draw the social layer (or the layer's image, already made)."""
     s = scenario
     ids = [r.id for r in s.robots]
     by_id = {t.id: t for t in traces}
@@ -353,8 +358,8 @@ def build_viewer_data(
         {(int(p["step"]), str(p["obstacle"])) for p in rb.plans if p.get("obstacle")}
         for rb in robots
     ]
-    known_at: list[dict[tuple[int, str], Polygon]] = [{} for _ in robots]
-    known: list[dict[str, KnownObstacle]] = [{} for _ in robots]
+    known_at: list[dict[tuple[int, str], Any]] = [{} for _ in robots]
+    known: list[dict[str, Any]] = [{} for _ in robots]
     done = [-1] * len(robots)
     frames: dict[str, list[Any]] = {"t": [], "step": []}
     per = [{"pose": [], "plan": [], "goal": [], "reached": [], "action": []} for _ in robots]
@@ -374,7 +379,7 @@ def build_viewer_data(
                 st = rb.steps[p]
                 for ki, oid in need[i]:
                     if ki == int(st["index"]) and oid in known[i]:
-                        known_at[i][(ki, oid)] = known[i][oid].polygon
+                        known_at[i][(ki, oid)] = known[i][oid]
             done[i] = max(done[i], pos[i][f])
         if multi:
             pending_events += [["c", text] for text in coord.get(ticks[f], [])]
@@ -437,7 +442,7 @@ def build_viewer_data(
             }
             for o in w.obstacles.values()
         ],
-        "social": _social_png(s) if social else None,
+        "social": (_social_png(s) if social is True else social) or None,
         "robots": [
             {**_robot_info(s, i, rb.id, pal), "plans": rb.plan_data(known_at[i]), **per[i]}
             for i, rb in enumerate(robots)
@@ -466,6 +471,10 @@ def render_viewer(data: Mapping[str, Any]) -> str:
     return page.replace("{{TITLE}}", esc).replace("{{DATA}}", packed)
 
 
+def _size(n: int) -> str:
+    return f"{n / 2**20:.1f} MiB" if n >= 2**20 else f"{n / 1024:.0f} KiB"
+
+
 def write_viewer(
     scenario: Scenario,
     report: Mapping[str, Any],
@@ -478,18 +487,25 @@ def write_viewer(
     """Write the viewer of a run to ``path`` (within ``max_bytes``: decimated further
     until it fits; :class:`ViewerTooLarge` if it never does)."""
     out = Path(path)
-    every: int | None = None
-    while True:
-        data = build_viewer_data(scenario, report, traces, events=events, every=every)
-        page = render_viewer(data).encode("utf-8")
-        if len(page) <= max_bytes:
-            break
-        if data["every"] >= data["steps"]:
+    social = _social_png(scenario)  # once, whatever the decimation
+
+    def build(every: int | None) -> tuple[dict[str, Any], bytes]:
+        data = build_viewer_data(
+            scenario, report, traces, events=events, every=every, social=social
+        )
+        return data, render_viewer(data).encode("utf-8")
+
+    data, page = build(None)
+    if len(page) > max_bytes:
+        steps = data["steps"]
+        _, least = build(steps)  # one frame: what cannot fit at all is refused now
+        if len(least) > max_bytes:
             raise ViewerTooLarge(
-                f"the run's viewer would be {len(page) / 2**20:.1f} MiB even with one frame "
-                f"(limit {max_bytes / 2**20:.1f} MiB): the world itself is too large"
+                f"the run's viewer would be {_size(len(least))} even with one frame "
+                f"(limit {_size(max_bytes)}): the world itself is too large"
             )
-        every = data["every"] * 2
+        while len(page) > max_bytes:
+            data, page = build(min(steps, 2 * data["every"]))
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_suffix(out.suffix + ".part")
     tmp.write_bytes(page)
