@@ -92,7 +92,7 @@ COLUMNS: tuple[tuple[str, type], ...] = (
     ("goal_yaw_deg", float),
     ("reached", bool),
     ("failure", str),
-    ("failure_class", str),  # unreachable, needs_more_moves, social, knowledge, budget
+    ("failure_class", str),  # unreachable, needs_more_moves, stuck, social, knowledge, budget
     ("diagnosis", str),  # the checks behind failure_class, as JSON
     ("transit_length", float),
     ("push_length", float),
@@ -115,6 +115,7 @@ COLUMNS: tuple[tuple[str, type], ...] = (
     ("expansions", int),  # grid search expansions of the goal's plans
     ("first_plan_time_s", float),
     ("plans_timed_out", int),
+    ("expansions", int),  # grid cells the goal's plans expanded (what expansion_budget bounds)
     ("steps", int),
     ("sim_time_s", float),
     ("wait_steps", int),  # several robots: steps waited for others (0 for one robot)

@@ -80,6 +80,7 @@ def _goal_values(g: GoalReport, push_cost: float | None) -> Row:
         "expansions": g.expansions,
         "first_plan_time_s": g.first_plan_time_s,
         "plans_timed_out": g.plans_timed_out,
+        "expansions": g.expansions,
         "steps": g.steps,
         "sim_time_s": g.sim_time_s,
         "wait_steps": g.wait_steps,

@@ -33,10 +33,10 @@ import shapely
 from snamo.geometry import CONTACT_TOL
 from snamo.scenario.model import CoordinationSettings, Scenario
 from snamo.sim.coordination import CONFLICT_KINDS, CoordEvent, Coordinator
-from snamo.sim.loop import Lockstep
+from snamo.sim.loop import Lockstep, tick_limit
 from snamo.sim.report import MultiRunReport
 from snamo.sim.safety import SafetyViolation
-from snamo.sim.simulator import RunResult, SimOptions, Simulation, step_limit, whole_run_timings
+from snamo.sim.simulator import RunResult, SimOptions, Simulation, whole_run_timings
 from snamo.world.world import World
 
 __all__ = [
@@ -84,7 +84,7 @@ class MultiSimulation:
         self.by_id = {a.id: a for a in self.agents}
         self.priority = {a.id: i for i, a in enumerate(self.agents)}
         self.settings = coordination or scenario.coordination
-        self.loop = Lockstep(self.agents, step_limit(*self.agents))
+        self.loop = Lockstep(self.agents, tick_limit(self.agents))
         self.coord = Coordinator(
             self.agents, self.truth, self.settings, seed, lambda: self.loop.tick, self.wake
         )
@@ -163,6 +163,7 @@ class MultiSimulation:
             a.new_report()
             self.loop.start(a.id, self._agent_machine(a))
         self.loop.run(self._before_step, self._after_step, progress)
+        self.coord.resolve_finished()
         for a in self.agents:
             a.report.timings = dict(a.timings)  # type: ignore[union-attr]
         s = self.scenario

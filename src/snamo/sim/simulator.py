@@ -27,7 +27,7 @@ from snamo.planners.social import TabooLayer
 from snamo.scenario.model import Scenario
 from snamo.sim import promises
 from snamo.sim.diagnose import diagnose
-from snamo.sim.loop import Lockstep
+from snamo.sim.loop import Lockstep, tick_limit
 from snamo.sim.motion import plan_motions
 from snamo.sim.options import SimOptions
 from snamo.sim.report import GoalReport, MovedObstacle, RunReport, run_options
@@ -101,11 +101,11 @@ class Simulation:
     ) -> None:
         """``truth``: the true world to act in, shared with other robots (several-robot
         runs, :mod:`snamo.sim.multi`); None = a copy of the scenario's world."""
-        from snamo.grid.warmup import groups_for, warm_up
+        from snamo.sim.warmup import warm_up
 
         #: When the run began (its report's ``wall_time_s`` counts from here).
         self.t_created = time.perf_counter()
-        warm_up(groups_for(scenario))  # numba compile or cache load, out of the plans' clocks
+        warm_up()  # numba compile or cache load, out of the plans' clocks
         warm_s = time.perf_counter() - self.t_created
         self.scenario = scenario
         self.options = options or SimOptions()
@@ -518,7 +518,7 @@ class Simulation:
             ex = self._make_plan(gi, goal, why, g)
         rep.sim_time_s = rep.steps * self.dt
         self._close_goal(g)
-        if not rep.reached and opt.diagnose:
+        if not rep.reached and opt.diagnose and rep.failure_class is None:
             t_diag = time.perf_counter()
             rep.failure_class, rep.diagnosis = diagnose(self, goal, rep)
             self.timings["diagnosis"] += time.perf_counter() - t_diag
@@ -580,7 +580,7 @@ class Simulation:
         """The run of this one robot: the lock-step loop of :mod:`snamo.sim.loop` with
         one robot (``progress(goal, steps)`` after every step)."""
         report = self.new_report()
-        loop = Lockstep([self], step_limit(self))
+        loop = Lockstep([self], tick_limit([self]))
         loop.start(self.id, self.machine(progress))
         loop.run()
         report.wall_time_s = time.perf_counter() - self.t_created
@@ -594,11 +594,3 @@ def whole_run_timings(parts: dict[str, float], wall_s: float) -> dict[str, float
     out = dict(parts)
     out["other"] = max(0.0, wall_s - sum(parts.values()))
     return out
-
-
-def step_limit(*robots: Simulation) -> int:
-    """Ticks within which a run always ends: every goal ends by itself (reached, failed,
-    or its step or plan limit: a wait is a step), and a parked robot only steps aside
-    while another one waits for it. Reaching it is a bug, said loudly."""
-    n = sum(a.options.max_steps_per_goal * max(1, len(a.scenario.robot.goals)) for a in robots)
-    return 1000 + 2 * n
