@@ -112,7 +112,6 @@ COLUMNS: tuple[tuple[str, type], ...] = (
     ("replans", int),
     ("replan_reasons", str),
     ("planning_time_s", float),
-    ("expansions", int),  # grid search expansions of the goal's plans
     ("first_plan_time_s", float),
     ("plans_timed_out", int),
     ("expansions", int),  # grid cells the goal's plans expanded (what expansion_budget bounds)

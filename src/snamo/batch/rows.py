@@ -77,7 +77,6 @@ def _goal_values(g: GoalReport, push_cost: float | None) -> Row:
         "replans": g.replans,
         "replan_reasons": json.dumps(g.replan_reasons, sort_keys=True),
         "planning_time_s": g.planning_time_s,
-        "expansions": g.expansions,
         "first_plan_time_s": g.first_plan_time_s,
         "plans_timed_out": g.plans_timed_out,
         "expansions": g.expansions,
