@@ -80,8 +80,7 @@ def coordination_text(s: Scenario) -> str:
     return (
         f"horizon {c.horizon} steps, wait {c.wait_min}–{c.wait_max} steps, "
         f"evade by {c.evade_by} (within {_g(c.evade_radius)} m first) "
-        f"then wait {c.evade_wait}+ steps"
-        + (f"; off: {', '.join(off)}" if off else "")
+        f"then wait {c.evade_wait}+ steps" + (f"; off: {', '.join(off)}" if off else "")
     )
 
 
