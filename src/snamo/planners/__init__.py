@@ -62,12 +62,12 @@ def _wu_levihn_factory(variant: str) -> PlannerFactory:
         from snamo.planners.wu_levihn import Fallback, WuLevihnPlanner
 
         cfg = config_for(variant, scenario, **overrides)
-        robot = RobotModel(scenario.robot.radius, scenario.robot.semantic)
+        robot = RobotModel(scenario.robot.radius, scenario.robot.semantic, scenario.robot.geometric)
         fallback: Fallback | None = None
-        if cfg.max_moves >= 2:  # the two-move extension, plugged into the core
-            from snamo.planners.two_moves import two_moves
+        if cfg.max_moves != 1:  # plans of several moves, plugged into the core
+            from snamo.planners.many_moves import many_moves
 
-            fallback = two_moves
+            fallback = many_moves
         return WuLevihnPlanner(
             cfg,
             robot,
@@ -80,8 +80,18 @@ def _wu_levihn_factory(variant: str) -> PlannerFactory:
     return factory
 
 
+def _stilman_factory(scenario: Scenario, **overrides: Any) -> Planner:
+    from snamo.planners.stilman import StilmanPlanner
+
+    cfg = config_for("stilman", scenario, **overrides)
+    robot = RobotModel(scenario.robot.radius, scenario.robot.semantic)
+    return StilmanPlanner(cfg, robot, scenario.world.bounds, scenario.resolution)
+
+
 for _v in VARIANTS:
-    register_planner(_v, _wu_levihn_factory(_v))
+    if _v != "stilman":
+        register_planner(_v, _wu_levihn_factory(_v))
+register_planner("stilman", _stilman_factory)
 
 __all__ = [
     "Action",

@@ -30,6 +30,11 @@ class Component:
     cost: float
     #: Heading the robot must have at the end (observation yaw, manipulation yaw, goal yaw).
     end_yaw: float | None = None
+    #: A transfer of a held obstacle (``stilman``): the robot's heading at each point
+    #: (k,). Between two points the robot either translates along its heading (a push,
+    #: or a pull backwards) or turns in place, the obstacle rigidly held (a rotation,
+    #: a new kind of manipulation). None: a straight push at ``end_yaw``.
+    yaws: np.ndarray | None = None
 
     @property
     def start(self) -> tuple[float, float]:
@@ -81,13 +86,16 @@ class Plan:
     #: True when the budget (time or expansions) ran out: the best plan found so far.
     timed_out: bool = False
     stats: PlanStats = field(default_factory=PlanStats)
-    #: Two-move plans (``max_moves = 2``): the plan from ``q_sim`` on, moving the
-    #: second obstacle; ``components`` holds both. Executors re-plan after the
-    #: first push (the notes: a new plan after each push).
+    #: Plans of several moves (``max_moves != 1``, ``stilman``): the plan from the end
+    #: of the first move on, moving the others; ``components`` holds them all.
+    #: Executors re-plan after the first move (the notes: a new plan after each push).
     follow_up: Plan | None = None
     #: ``social_weight * placement cost`` of the moved obstacles' final footprints
     #: (the social placement cost, beyond the paper; 0 when the weight is 0).
     social_cost: float = 0.0
+    #: The risk weight of a push into a taboo zone over space the robot has not seen
+    #: and no look can check first: its push cost once more (snamo.planners.lookahead).
+    risk_cost: float = 0.0
 
     # -- cost -------------------------------------------------------------------------
     @property
@@ -98,7 +106,7 @@ class Plan:
     def cost(self) -> float:
         if not self.components:
             return math.inf
-        return sum(c.cost for c in self.components) + self.social_cost
+        return sum(c.cost for c in self.components) + self.social_cost + self.risk_cost
 
     def component(self, kind: Kind) -> Component | None:
         for c in self.components:
@@ -108,9 +116,11 @@ class Plan:
 
     @property
     def breakdown(self) -> dict[str, float]:
-        """Cost split into transit, push and observation (metres, push weighted) and the
-        weighted social placement cost."""
+        """Cost split into transit, push and observation (metres, push weighted), the
+        weighted social placement cost and (when not 0) the risk weight."""
         out = {"observation": 0.0, "transit": 0.0, "push": 0.0, "social": self.social_cost}
+        if self.risk_cost:
+            out["risk"] = self.risk_cost
         for c in self.components:
             if c.kind == Kind.OBSERVATION:
                 out["observation"] += c.cost

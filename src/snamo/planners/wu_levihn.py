@@ -6,7 +6,7 @@ notes, sections 3-7).
 over candidate obstacles in Levihn 2014 order, calling
 ``make_plan_for_obstacle`` while a candidate's lower bound can still beat the
 best plan. Only one obstacle is moved per plan (class L1); the two-move
-extension lives in :mod:`snamo.planners.two_moves`, the cost fields and legs in
+extension lives in :mod:`snamo.planners.many_moves`, the cost fields and legs in
 :mod:`snamo.planners.fields`.
 """
 
@@ -39,9 +39,11 @@ from snamo.planners.fields import (
     own_goal_field,
     shared_goal_field,
 )
+from snamo.planners.lookahead import look_target, needs_look
+from snamo.planners.obligation import first_obligation
 from snamo.planners.opening import OpeningCheck
 from snamo.planners.plan import Action, Kind, Plan, PlanStats
-from snamo.planners.social import TabooLayer, compute_c0_c1, get_last_look_q
+from snamo.planners.social import Observation, TabooLayer, compute_c0_c1, get_last_look_q
 from snamo.planners.step_cache import PathCache, StepCache
 from snamo.planners.transit import (
     attach,
@@ -148,8 +150,8 @@ class WuLevihnPlanner:
         ``p_opt`` starts as the transit plan avoiding all obstacles; candidates
         are popped from list ``E`` (sorted admissible lower bounds) while its head
         is below ``cost(p_opt)``. Levihn 2014's list ``M`` is not kept: see
-        docs/design.md. When no one-move plan exists, the fallback (the two-move
-        extension, ``max_moves = 2``) searches plans moving two obstacles.
+        docs/design.md. When no one-move plan exists, the fallback (the many-move
+        extension, ``max_moves != 1``) searches plans moving several obstacles.
         """
         t0 = self.clock()
         cfg = self.config
@@ -170,7 +172,11 @@ class WuLevihnPlanner:
         search.deadline = None if work is not None else call.deadline
         search.expansion_limit = self._expansion_limit
         try:
-            self._plan_in(call)
+            duty = first_obligation(self, call)  # a box left in a taboo zone comes first
+            if duty is not None:
+                call.p_opt = duty
+            else:
+                self._plan_in(call)
             if (
                 self.fallback is not None
                 and cfg.allow_moves
@@ -652,14 +658,29 @@ class WuLevihnPlanner:
             c1 = leg.materialise(gw, call)
             if c1 is None:
                 return skip
+            c0, risk = leg.c0, 0.0
+            missing = self._unobserved(call, o, act, dx, dy) if c0 is None else None
+            if missing is not None:
+                # A push into a taboo zone over space not seen yet (lookahead): look
+                # first, or, blind, the risk weight (its push cost once more).
+                risk = cfg.push_cost * dist
+                gw.grid.set_mask(key, in_place)
+                target = look_target(missing, frame.resolution)
+                rest = total - leg.cost
+                look = self._look_at(call, act, target, min(best.cost - rest, leg.cost + risk))
+                if look is not None:
+                    c0, c1, risk = look.c0, look.c1, 0.0
+                elif total + risk >= best.cost:
+                    return skip
             c2 = straight(Kind.PUSH, q_m.xy, (sx, sy), cfg.push_cost, q_m.yaw)
             p = Plan(
-                [c for c in (leg.c0, c1, c2, c3) if c is not None],
+                [c for c in (c0, c1, c2, c3) if c is not None],
                 obstacle_id=o.id,
                 action=act,
                 push_distance=dist,
                 reason=f"{act.mode} {o.id} {dist:.2f} m from its edge {act.edge}",
                 social_cost=st.social,
+                risk_cost=risk,
             )
             if p.cost < best.cost:
                 best = p
@@ -726,6 +747,33 @@ class WuLevihnPlanner:
                     return best  # the body stops at step j0 + s_ (C_est or a failed step)
                 j0 = n
         return best
+
+    def _unobserved(
+        self, call: Call, o: KnownObstacle, act: Action, dx: float, dy: float
+    ) -> np.ndarray | None:
+        """Social placement: is moving ``o`` by (dx, dy) a push into a taboo zone over
+        space the robot has not observed (:func:`~snamo.planners.lookahead.needs_look`;
+        ``q_manip`` facing ``o`` counts: the robot senses there before pushing)? The
+        unobserved points, or None."""
+        if not self.config.social_placement:
+            return None
+        q = act.q_manip
+        at_manip = ((q.x, q.y, q.yaw),)
+        k, sensor, res = call.knowledge, self.robot.geometric, self.gw.frame.resolution
+        return needs_look(k, call.taboo, sensor, o.polygon, dx, dy, res, at_manip)
+
+    def _look_at(
+        self, call: Call, act: Action, target: np.ndarray, max_cost: float
+    ) -> Observation | None:
+        """The cheapest ``c0`` + ``c1`` through a configuration from which the geometric
+        cone holds the polygon ``target`` whole (``compute-c0-c1`` with that sensor);
+        the grid must hold the obstacle where it is."""
+        assert self.robot.geometric is not None and call.robot_field is not None
+        gw, q = self.gw, act.q_manip
+        return compute_c0_c1(
+            gw.grid, gw.search, target, self.robot.geometric, call.q_r.xy, q.xy, q.yaw,
+            call.robot_field, max_cost, call.index.segment_clear,
+        )  # fmt: skip
 
     def push_steps(
         self,

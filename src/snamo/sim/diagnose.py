@@ -213,7 +213,7 @@ def diagnose(sim: Robot, goal: Pose, rep: GoalReport) -> tuple[str, dict[str, An
         if checks["plan_at_goal_start"]:
             return done("budget", "budget_no_plan") if rep.plans_timed_out else done("stuck")
     max_moves = int(getattr(getattr(own, "config", None), "max_moves", 1))
-    if max_moves < 2:
+    if max_moves == 1:
         # Informative only (the class is decided): a bounded search, None if undecided.
         budget = check_budget(sim)
         if "time_budget_s" in budget:

@@ -11,7 +11,7 @@ from shapely.geometry import Point
 
 from snamo.geometry import CONTACT_TOL, PieceTree
 from snamo.world.knowledge import Knowledge, KnownObstacle
-from snamo.world.sweep import swept_footprint
+from snamo.world.sweep import swept_footprint, swept_rotation
 from snamo.world.world import Wall, World
 
 
@@ -80,6 +80,15 @@ class TruthIndex:
             return ["(does not move)"]
         out = self.hits_poly(swept_footprint(o.polygon, nx - x, ny - y), oid)
         return out + self.hits_disc(shapely.linestrings([(x, y), (nx, ny)]), oid)
+
+    def turn_blockers(self, oid: str, x: float, y: float, dtheta: float) -> list[str]:
+        """What stops one turn in place of the robot at (x, y) holding true obstacle
+        ``oid`` (empty: the turn is free): the obstacle's swept footprint under the
+        rotation (:func:`~snamo.world.sweep.swept_rotation`, the planner's rule)."""
+        o = self.truth.obstacles[oid]
+        if not o.movable:
+            return ["(does not move)"]
+        return self.hits_poly(swept_rotation(o.polygon, x, y, dtheta), oid)
 
     def check(self, x: float, y: float, pushed: str | None, where: str) -> None:
         """The safety invariant: the robot at (x, y) and the pushed obstacle overlap nothing."""

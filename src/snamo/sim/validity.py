@@ -14,17 +14,19 @@ the obstacle enters a zone its end placement would no longer leave.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import shapely
 from shapely.geometry import Point, Polygon
 
-from snamo.geometry import CONTACT_TOL, PieceTree, Pose
+from snamo.geometry import CONTACT_TOL, PieceTree, Pose, wrap_angle
+from snamo.planners.lookahead import UNOBSERVED_PLACEMENT, needs_look
 from snamo.planners.plan import Kind, Plan
 from snamo.sim.motion import Motion
 from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
-from snamo.world.sweep import swept_footprint
+from snamo.world.sweep import rotate_about, swept_footprint, swept_rotation
 
 if TYPE_CHECKING:
     from snamo.sim.robot import Robot
@@ -63,9 +65,23 @@ class Exec:
 
     def push_index(self) -> int:
         for j, m in enumerate(self.motions):
-            if m.op == "push":
+            if m.op in ("push", "turn"):
                 return j
         return -1
+
+    def finishing_push(self, over: int, step_length: float) -> bool:
+        """Past the step limit by ``over`` steps: is a push under way that must be
+        finished first? A push stopped halfway could leave its obstacle in a taboo zone
+        it is crossing, and a push is bounded: it gets at most twice its planned steps
+        beyond the limit (several robots: waits count), then the limit holds anyway."""
+        if not self.pushing:
+            return False
+        planned = math.ceil(self.plan.push_distance / step_length - 1e-9)
+        return over < 2 * max(planned, 1)
+
+    def has_turns(self) -> bool:
+        """Does the rest of the plan turn a held obstacle (a ``stilman`` transfer)?"""
+        return any(m.op == "turn" for m in self.motions[self.i :])
 
     def push_span(
         self, x: float, y: float
@@ -229,12 +245,31 @@ def end_in_taboo(sim: Robot, ex: Exec, o: KnownObstacle) -> bool:
     """Social placement: would the rest of the push end with ``o``'s known outline in a zone?"""
     if not sim.social_placement:
         return False
+    if ex.has_turns():
+        held = held_rest(sim, ex, o.polygon)
+        return held is not None and sim.taboo.intrusion_area(held.end) > 0.0
     span = ex.push_span(sim.pose.x, sim.pose.y)
     if span is None:
         return False
     (fx, fy), (tx, ty) = span
     end = shapely.transform(o.polygon, lambda c: c + (tx - fx, ty - fy))
     return sim.taboo.intrusion_area(end) > 0.0
+
+
+def unobserved_placement(sim: Robot, ex: Exec) -> str | None:
+    """At the end of an observation: the plan's push goes into a taboo zone over space
+    still not observed (:mod:`snamo.planners.lookahead`: an identification look that
+    did not also see it). The plan is then re-made, with a look of its own."""
+    plan, k = ex.plan, sim.knowledge
+    oid, act = plan.obstacle_id, plan.action
+    if not sim.social_placement or oid is None or act is None or oid not in k.obstacles:
+        return None
+    ux, uy = act.direction
+    d, q = plan.push_distance, act.q_manip
+    sensor = sim.scenario.robot.geometric
+    poly, res, at_manip = k.obstacles[oid].polygon, sim.scenario.resolution, ((q.x, q.y, q.yaw),)
+    missing = needs_look(k, sim.taboo, sensor, poly, ux * d, uy * d, res, at_manip)
+    return None if missing is None else UNOBSERVED_PLACEMENT
 
 
 def manip_still_valid(sim: Robot, ex: Exec, o: KnownObstacle) -> bool:
@@ -290,6 +325,10 @@ def remaining_collides(sim: Robot, ex: Exec) -> bool:
         return any(keys[int(i)] != skip or skip is None for i in tree.query(g, "dwithin", d))
 
     skip = oid if ex.pushing else None
+    if ex.has_turns() and oid is not None and oid in k.obstacles:
+        held = held_rest(sim, ex, k.obstacles[oid].polygon)
+        if held is not None:
+            return _transfer_collides(ex, held, tree, keys, oid, d, hits)
     if hits(pre, skip):
         return True
     if push is None or oid is None or oid not in k.obstacles:
@@ -308,3 +347,80 @@ def remaining_collides(sim: Robot, ex: Exec) -> bool:
         # The rest is re-checked when the push ends (its last step changes w).
         return False
     return len(post) > 1 and (hits(post, oid) or shapely.linestrings(post).distance(o_end) < d)
+
+
+@dataclass
+class HeldRest:
+    """The rest of a transfer (``stilman``) simulated on a known outline: the robot's
+    path before it, the held obstacle's swept footprints (shrunk by the validity
+    tolerance, the planner's rule), the robot's translations holding it, the
+    obstacle's end footprint and the robot's path after it."""
+
+    pre: list[tuple[float, float]]
+    sweeps: list[shapely.Geometry]
+    segments: list[tuple[tuple[float, float], tuple[float, float]]]
+    end: Polygon
+    post: list[tuple[float, float]]
+
+
+def held_rest(sim: Robot, ex: Exec, polygon: Polygon) -> HeldRest | None:
+    """The rest of the plan's first transfer with the held obstacle's outline ``polygon``
+    (where it is now); None if none is left."""
+    x, y = sim.pose.x, sim.pose.y
+    pre: list[tuple[float, float]] = [(x, y)]
+    sweeps: list[shapely.Geometry] = []
+    segments: list[tuple[tuple[float, float], tuple[float, float]]] = []
+    post: list[tuple[float, float]] = []
+    yaw, held, done = sim.pose.yaw, polygon, False
+    tol = CONTACT_TOL + VALIDITY_SLACK
+    for m in ex.motions[ex.i :]:
+        if done:
+            if m.op == "move":
+                post.append((m.x, m.y))
+            continue
+        if m.op == "turn":
+            d = wrap_angle(m.yaw - yaw)
+            sweeps.append(swept_rotation(held, x, y, d, tol))
+            held = rotate_about(held, x, y, d)
+            yaw = m.yaw
+        elif m.op == "push":
+            dx, dy = m.x - x, m.y - y
+            sweeps.append(swept_footprint(held, dx, dy, tol))
+            held = shapely.transform(held, lambda c, dx=dx, dy=dy: c + (dx, dy))
+            segments.append(((x, y), (m.x, m.y)))
+            x, y = m.x, m.y
+        else:
+            if m.op == "move":
+                pre.append((m.x, m.y))
+                x, y = m.x, m.y
+            yaw = m.yaw
+            continue
+        if m.end_of_component:
+            done = True
+            post = [(x, y)]
+    if not sweeps:
+        return None
+    return HeldRest(pre, sweeps, segments, held, post)
+
+
+def _transfer_collides(
+    ex: Exec,
+    held: HeldRest,
+    tree: PieceTree,
+    keys: list[str | None],
+    oid: str,
+    d: float,
+    hits: Callable[[list[tuple[float, float]], str | None], bool],
+) -> bool:
+    """:func:`remaining_collides` for the rest of a transfer (``held``)."""
+    if hits(held.pre, oid if ex.pushing else None):
+        return True
+    for sweep in held.sweeps:
+        if any(keys[int(i)] != oid for i in tree.query(sweep, "intersects")):
+            return True
+    if any(hits([a, b], oid) for a, b in held.segments):
+        return True
+    if ex.pushing:
+        return False  # mid-transfer, as mid-push: the rest is re-checked when it ends
+    post = held.post
+    return len(post) > 1 and (hits(post, oid) or shapely.linestrings(post).distance(held.end) < d)
