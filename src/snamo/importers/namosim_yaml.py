@@ -30,7 +30,7 @@ e.g. ``tests/scenarios/citi_ing/namo.yaml``)::
   ``stilman_2005_behavior`` -> ``stilman``, ``navigation_only_behavior`` ->
   ``navigation``, ``wu_levihn_2014_behavior`` -> ``snamo`` (``namo`` when neither
   social switch is on). A planner a scenario file cannot name in this snamo
-  (:func:`format_planners`: ``stilman`` until that planner is added) is refused naming
+  (:func:`format_planners`, e.g. ``stilman`` in a snamo without it) is refused naming
   the behaviour, as are behaviours with no snamo planner (``teleop_behavior``, the RRT
   ones) and unknown ones.
 * The world is fully known (``knows: everything``: namosim's robots have an
