@@ -95,6 +95,7 @@ COLUMNS: tuple[tuple[str, type], ...] = (
     ("diagnosis", str),  # the checks behind failure_class, as JSON
     ("transit_length", float),
     ("push_length", float),
+    ("push_rotation_deg", float),  # stilman: degrees turned holding an obstacle
     ("path_cost", float),
     ("pushes", int),
     ("failed_pushes", int),

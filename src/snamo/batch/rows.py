@@ -61,6 +61,7 @@ def _goal_values(g: GoalReport, push_cost: float | None) -> Row:
         "diagnosis": None if g.diagnosis is None else json.dumps(g.diagnosis, sort_keys=True),
         "transit_length": g.transit_length,
         "push_length": g.push_length,
+        "push_rotation_deg": g.push_rotation_deg,
         "path_cost": cost,
         "pushes": g.pushes,
         "failed_pushes": g.failed_pushes,
