@@ -245,7 +245,8 @@ def _validate_in_process(entry: Path) -> tuple[int, str]:
     out: list[tuple[int, str]] = []
 
     def go() -> None:
-        r = CliRunner().invoke(app, ["validate", str(entry)], env={"COLUMNS": "200"})
+        r = CliRunner().invoke(app, ["validate", str(entry)])  # no COLUMNS: rich's console
+        # is made once per process, and later tests expect its 80 columns
         out.append((r.exit_code, r.stderr + (f"{r.exception!r}" if r.exit_code == 1 else "")))
 
     t = threading.Thread(target=go, daemon=True)
@@ -263,8 +264,8 @@ def test_snamo_validate_on_mutants_exits_0_or_2(tmp_path: Path) -> None:
         codes.append(code)
         assert code in (0, 2), f"{m.name} ({m.what}): exit {code}: {err}"
         assert "Traceback" not in err and "internal error" not in err, (m.name, err)
-        if code == 2:
-            assert err.startswith("error: ") and m.entry in err, (m.name, err)
+        if code == 2:  # (long paths are folded at 80 columns)
+            assert err.startswith("error: ") and m.entry in err.replace("\n", ""), (m.name, err)
     assert 0 in codes and 2 in codes  # the corpus has both valid and refused mutants
 
 
