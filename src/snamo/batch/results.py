@@ -34,7 +34,6 @@ from pathlib import Path
 from typing import IO, Any
 
 RESULTS_CSV = "results.csv"
-RESULTS_PARQUET = "results.parquet"
 
 #: Job statuses: ran to its end / raised / exceeded --job-timeout / killed its worker.
 STATUSES = ("ok", "error", "timeout", "crashed")
@@ -96,6 +95,7 @@ COLUMNS: tuple[tuple[str, type], ...] = (
     ("diagnosis", str),  # the checks behind failure_class, as JSON
     ("transit_length", float),
     ("push_length", float),
+    ("push_rotation_deg", float),  # stilman: degrees turned holding an obstacle
     ("path_cost", float),
     ("pushes", int),
     ("failed_pushes", int),

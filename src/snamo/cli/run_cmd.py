@@ -50,7 +50,7 @@ if TYPE_CHECKING:
     from snamo.sim.multi import MultiRunResult
     from snamo.sim.simulator import RunResult, SimOptions
 
-PLANNERS = ("navigation", "namo", "snamo")
+PLANNERS = ("navigation", "namo", "snamo", "stilman")
 
 
 def check_planner(spec: str) -> None:
@@ -418,7 +418,7 @@ def register(app: typer.Typer) -> None:
             "--planner",
             "-p",
             metavar="PLANNER",
-            help="navigation | namo | snamo (default: the file's planner.algorithm); "
+            help="navigation | namo | snamo | stilman (default: the file's planner.algorithm); "
             "settings may follow, e.g. snamo:opening_filter=false:push_cost=2.",
         ),
         out: Path = typer.Option(

@@ -1,0 +1,72 @@
+"""The reachable-configuration heuristic (RCH) of Stilman & Kuffner 2005.
+
+An A* over the grid from the robot to the goal that may cross movable obstacles
+(entering one of their cells costs ``weight`` times more) but never a wall or an
+obstacle that may not move: its path says which obstacle stands first between
+the robot and the goal, and where the robot would be once past it. The kernel is
+in its own kernel family (:mod:`snamo.grid.kernels.rch`), compiled or loaded by the
+warm-up before any plan's clock.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from snamo.grid.kernels.rch import rch_kernel
+
+SQRT2 = math.sqrt(2.0)
+
+
+@dataclass(frozen=True)
+class RCHResult:
+    """The first obstacle on the RCH path (index into the candidates), the cell the
+    robot must reach once it is moved, and the path's cells inside the obstacle."""
+
+    obstacle: int
+    target: tuple[int, int]
+    crossed: np.ndarray  # (m, 2) cells (ix, iy)
+
+
+def rch(
+    weight: np.ndarray,
+    owner: np.ndarray,
+    start: tuple[int, int],
+    goal: tuple[int, int],
+    res: float,
+) -> RCHResult | None:
+    """The RCH path from ``start`` to ``goal`` (cells): None when there is none or it
+    crosses no obstacle. ``owner``: the candidate covering each cell (-1: none).
+
+    The target is the first cell after the obstacle's stretch of the path when that
+    cell is free, else (another obstacle right behind) the stretch's last cell."""
+    ny, nx = weight.shape
+    parent = np.empty(nx * ny, dtype=np.int64)
+    w = np.ascontiguousarray(weight, dtype=np.float64)
+    cost = rch_kernel(
+        w, int(start[0]), int(start[1]), int(goal[0]), int(goal[1]), float(res), parent
+    )
+    if not math.isfinite(cost):
+        return None
+    cells = []
+    c = goal[1] * nx + goal[0]
+    while c != -1:
+        cells.append(c)
+        c = int(parent[c])
+    path = np.array(cells[::-1], dtype=np.int64)
+    own = owner.ravel()[path]
+    hit = np.flatnonzero(own >= 0)
+    if hit.size == 0:
+        return None
+    i0 = int(hit[0])
+    o = int(own[i0])
+    j = i0
+    while j + 1 < len(path) and own[j + 1] == o:
+        j += 1
+    crossed = path[i0 : j + 1]
+    after = j + 1
+    t = int(path[after]) if after < len(path) and own[after] < 0 else int(path[j])
+    iy, ix = np.divmod(crossed, nx)
+    return RCHResult(o, (t % nx, t // nx), np.stack([ix, iy], axis=1))
