@@ -12,12 +12,14 @@ compare before and after in the same conditions.
 
 The first run of an installation (``--cold N``, default 3, none with ``--quick``):
 ``snamo run`` with ``NUMBA_CACHE_DIR`` pointed at a new empty folder each time, so
-that every kernel compiles, as it does on a fresh install; in turns with the warm-up
-in one process (``SNAMO_WARMUP_HELPER=0``). Printed: wall and CPU time (the process
-and its helper; minus a warm run's CPU: the compiling), the goals reached (the first
-run must reach as many as any later one: compiling never counts against planning),
-the slowest plan call and the 1-minute load average (other work on the machine
-inflates the wall time, not the CPU time).
+that every kernel compiles, as it does on a fresh install; in turns with a helper
+process compiling half the kernels (``SNAMO_WARMUP_HELPER=1``) and in one process
+(``SNAMO_WARMUP_HELPER=0``; the default picks the helper only when a core is idle).
+Printed: wall and CPU time (the process and its helper; minus a warm run's CPU: the
+compiling), the goals reached (the first run must reach as many as any later one:
+compiling never counts against planning), the slowest first plan call and the
+1-minute load average (other work on the machine inflates the wall time far more than
+the CPU time).
 """
 
 from __future__ import annotations
@@ -67,8 +69,7 @@ def _cold_once(env: dict[str, str], cwd: str, helper: bool) -> dict[str, Any]:
     with tempfile.TemporaryDirectory(prefix="snamo-cold-") as cache:
         out = Path(cache) / "out"
         e = {**env, "NUMBA_CACHE_DIR": str(Path(cache) / "numba")}
-        if not helper:
-            e["SNAMO_WARMUP_HELPER"] = "0"
+        e["SNAMO_WARMUP_HELPER"] = "1" if helper else "0"
         load0 = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
         wall, cpu = _once(["run", "--no-trace", "-o", str(out)], e, cwd)
         report = json.loads((out / "report.json").read_text(encoding="utf-8"))
@@ -167,7 +168,7 @@ def cold_table(res: dict[str, Any]) -> str:
         load = ", ".join(f"{x:.1f}" for x in r["load_average_1min"] if x is not None)
         reached = ", ".join(f"{x}/{r['goals']}" for x in r["reached"])
         lines.append(
-            f"| {'helper process' if r['helper'] else 'one process'} | {r['runs']} | "
+            f"| {'helper process (=1)' if r['helper'] else 'one process (=0)'} | {r['runs']} | "
             f"{r['wall_median_s']:.1f} | {r['wall_min_s']:.1f} | {r['cpu_median_s']:.1f} | "
             f"{r['compile_cpu_s']:.1f} | {reached} "
             f"| {r['slowest_plan_s']:.3f} | {load} |"

@@ -378,7 +378,7 @@ def cold_start_lines(cold: dict[str, Any] | None) -> list[str]:
     for r in cold["rows"]:
         rows.append(
             [
-                "helper process (default)" if r["helper"] else "one process",
+                "helper process (`=1`)" if r["helper"] else "one process (`=0`)",
                 str(r["runs"]),
                 f"{r['wall_median_s']:.1f}",
                 f"{r['wall_min_s']:.1f}",
@@ -394,8 +394,11 @@ def cold_start_lines(cold: dict[str, Any] | None) -> list[str]:
         f"`NUMBA_CACHE_DIR=$(mktemp -d) snamo run --no-trace`, {cold['n']} runs of each kind "
         "in turns, each on a new empty cache, so that every kernel compiles as on a fresh "
         "install (`benchmarks/bench_startup.py --cold`). The warm-up compiles every kernel "
-        "for its one signature before the first plan; by default a helper process compiles "
-        "about half of them meanwhile (`SNAMO_WARMUP_HELPER=0`: one process). CPU is the "
+        "for its one signature before the first plan, in one process "
+        "(`SNAMO_WARMUP_HELPER=0`) or with a helper process compiling about half of them "
+        "meanwhile (`SNAMO_WARMUP_HELPER=1`); by default, the helper only when a core is "
+        "idle (1-minute load average at most the cores less one): on a busy machine it "
+        "adds its start-up and numba's own first compilations to the shared CPU. CPU is the "
         "process and its helper; compile CPU is that less the CPU of the same run on a warm "
         f"cache ({cold['warm_cpu_median_s']:.2f} s). Slowest first plan: the longest first "
         "plan call of a goal (it used to include compiling). The machine has "

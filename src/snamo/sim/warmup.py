@@ -32,7 +32,8 @@ from snamo.grid.kernels import FAMILIES
 
 _done: set[str] = set()
 
-#: Environment variable: ``0`` keeps the warm-up in one process.
+#: Environment variable: ``0`` keeps the warm-up in one process, ``1`` always starts a
+#: helper (two cores or more); unset: a helper when a core is idle.
 HELPER_ENV = "SNAMO_WARMUP_HELPER"
 #: Longest wait for the helper process (it compiles in about ten seconds).
 HELPER_TIMEOUT_S = 600.0
@@ -132,10 +133,27 @@ def _split(cold: list[str]) -> list[str]:
     return theirs
 
 
+def _second_core() -> bool:
+    """May a helper process compile meanwhile? ``SNAMO_WARMUP_HELPER=1``: yes (with two
+    cores or more), ``0``: no; by default when a core is idle: the 1-minute load average
+    (this process included) leaves one free. On a busy machine a second process only
+    adds its start-up and numba's own first compilations to the CPU the others share."""
+    cores = os.cpu_count() or 1
+    mode = os.environ.get(HELPER_ENV, "")
+    if cores < 2 or mode == "0":
+        return False
+    if mode == "1":
+        return True
+    try:
+        return os.getloadavg()[0] <= cores - 1.0
+    except (AttributeError, OSError):
+        return True
+
+
 def _helper(families: list[str]) -> subprocess.Popen[bytes] | None:
     """Start a process that compiles ``families`` into numba's cache (None if it cannot
     start: then this process compiles them, as it would alone)."""
-    if not families or (os.cpu_count() or 1) < 2 or os.environ.get(HELPER_ENV) == "0":
+    if not families or not _second_core():
         return None
     code = f"from snamo.sim.warmup import compile_families; compile_families({families!r})"
     try:
@@ -164,8 +182,8 @@ def warm_up(
     once per process). ``progress`` is called before each kernel.
 
     When at least two families have no cached copy (the first run of an installation)
-    and the machine has two cores, a helper process compiles about half of them into
-    the cache meanwhile (``parallel``; ``SNAMO_WARMUP_HELPER=0`` turns it off); this
+    and a second core is idle (:func:`_second_core`; ``SNAMO_WARMUP_HELPER``), a helper
+    process compiles about half of them into the cache meanwhile (``parallel``); this
     process then loads them from the cache, or compiles them itself if the helper
     failed or the cache is not writable. Either way, the same kernels.
     """
