@@ -581,8 +581,9 @@ def budget_section(bu: dict[str, Any]) -> list[str]:
             "wall and CPU time (user + system), peak resident memory (`ru_maxrss`), and "
             "`report.json`'s `timings_s`, which name every part of the run and add up to its "
             "`wall_time_s` (the process up to the report; docs/report.md). Targets: under "
-            "15 s and 1 GB. Before issue 19 the same command peaked at 13.6 GB and ran 113 s "
-            "(78 s building the sensors).",
+            "15 s and 1 GB. Three runs; the one with the least wall time is shown (all "
+            "walls in brackets), and the largest peak. Before issue 19 the same command "
+            "peaked at 13.6 GB and ran 113 s (78 s building the sensors).",
             "",
             md_table(
                 ["file", "wall s", "CPU s", "peak MB", "report wall s", "timings_s (s)",
@@ -590,7 +591,9 @@ def budget_section(bu: dict[str, Any]) -> list[str]:
                 [
                     [
                         f"`{r['file']}`",
-                        f"{r['wall_s']:.1f}",
+                        f"{r['wall_s']:.1f}"
+                        + (" (" + ", ".join(f"{w:.1f}" for w in r["walls_s"]) + ")"
+                           if r.get("walls_s") else ""),
                         f"{r.get('cpu_s', float('nan')):.1f}",
                         f"{r['peak_bytes'] / 1e6:.0f}",
                         f"{r['report_wall_s']:.1f}",
@@ -696,7 +699,7 @@ def multi_authors_section(mu: dict[str, Any]) -> list[str]:
     for r in au["rows"]:
         if "error" in r:
             rows.append([f"`{r['file']}`", str(r.get("robots", "-")), "-", "-", "-", "-",
-                         "-", r["error"]])  # fmt: skip
+                         "-", "-", r["error"]])  # fmt: skip
             continue
         kinds = ", ".join(f"{k} {n}" for k, n in sorted(r["conflicts"].items())) or "none"
         rows.append(
@@ -708,6 +711,7 @@ def multi_authors_section(mu: dict[str, Any]) -> list[str]:
                 str(r["robot_steps"]),
                 kinds,
                 f"{r['deadlocks_resolved']}/{r['deadlocks_found']}",
+                f"{r['planning_s']:.2f}" if "planning_s" in r else "-",
                 f"{r['evasions']} evasion(s)",
             ]
         )
@@ -721,7 +725,51 @@ def multi_authors_section(mu: dict[str, Any]) -> list[str]:
         "",
         md_table(
             ["file", "robots", "goals reached", "ticks", "robot steps", "conflicts",
-             "deadlocks resolved / found", "notes"],
+             "deadlocks resolved / found", "planning s", "notes"],
+            rows,
+        ),
+        "",
+    ]  # fmt: skip
+    return lines
+
+
+def multi_generated_section(mu: dict[str, Any]) -> list[str]:
+    """Generated multi-robot worlds, 2, 4 and 8 robots (bench_multi.py, issue 20)."""
+    lines = ["## Deadlocks on generated multi-robot worlds", ""]
+    note = skipped(mu)
+    if note or "generated" not in mu:
+        return [*lines, note or "Not run.", ""]
+    ge = mu["generated"]
+    w = ge["world"]
+    rows = [
+        [
+            str(r["robots"]),
+            str(r["worlds"]),
+            f"{r['reached']}/{r['goals']}",
+            f"{r['deadlocks_resolved']}/{r['deadlocks_found']}",
+            str(r["deadlock_failures"]),
+            str(r["limit_failures"]),
+            f"{r['makespan_s']:.1f}",
+            f"{r['sum_of_times_s']:.1f}",
+            f"{r['planning_s_per_robot']:.2f}",
+            f"{r['ticks']:.0f}",
+        ]
+        for r in ge["rows"]
+    ]
+    lines += [
+        f"Generated worlds (`generate_world({w['rooms']}, {w['obstacles']}, "
+        f"({w['size'][0]:g}, {w['size'][1]:g}), seed, robots=K, goals=1)`, seeds "
+        f"{ge['seeds'][0]}-{ge['seeds'][1]} for every K), each robot one goal, at most "
+        f"{ge['max_steps_per_goal']} steps per goal, run to the end "
+        "(`benchmarks/bench_multi.py --only generated`). Goals and deadlocks are totals; "
+        "makespan, sum of times (simulated s), planning time per robot (wall s) and ticks "
+        "are medians over the worlds. \"ended deadlock\": goals ended with failure class "
+        "`deadlock`; \"ended on a limit\": goals ended on their step or plan limit.",
+        "",
+        md_table(
+            ["robots", "worlds", "goals reached", "deadlocks resolved / found",
+             "ended deadlock", "ended on a limit", "makespan s", "sum of times s",
+             "planning s / robot", "ticks"],
             rows,
         ),
         "",
@@ -794,4 +842,75 @@ def scaling_section(sc: dict[str, Any]) -> list[str]:
         ),
         "",
     ]  # fmt: skip
+    return lines
+
+
+#: The planners of the many-move study, in table order (bench_many_moves.py's PLANNERS).
+MANY_PLANNERS = ["namo", "snamo", "stilman", "snamo:max_moves=0"]
+
+
+def many_moves_section(mm: dict[str, Any]) -> list[str]:
+    """Plans of many moves: the study's worlds and namosim's files (bench_many_moves.py,
+    issue 21)."""
+    lines = ["## Plans of many moves: Stilman 2005 and many-move S-NAMO", ""]
+    note = skipped(mm)
+    if note:
+        return [*lines, note, ""]
+    rerun = mm.get("rerun")
+    if rerun:
+        quick = " --quick" if rerun.get("quick") else ""
+        lines += [
+            f"*This section was run on its own on {rerun['date']}, commit {rerun['commit']} "
+            f"(`python benchmarks/run_all.py --only many_moves{quick}`"
+            + (f", {rerun['worlds']} worlds per size" if rerun.get("worlds") else "")
+            + "): the other sections are from the full run of the header.*",
+            "",
+        ]
+    st = mm["study"]
+    classes = sorted({c for p in MANY_PLANNERS for c in st[p]["failure_classes"]})
+    rows = []
+    for p in MANY_PLANNERS:
+        d = st[p]
+        lost = next((v for k, v in d.items() if k.startswith("lost_vs_")), None)
+        rows.append(
+            [f"`{p}`", str(d["goals"]), str(d["reached"]),
+             *[str(d["failure_classes"].get(c, 0)) for c in classes],
+             str(d["pushes"]), f"{d['planning_s']:.1f}", "-" if lost is None else str(lost)]
+        )  # fmt: skip
+    lines += [
+        f"`benchmarks/bench_many_moves.py`: {st['worlds']} generated worlds of the NAMO vs "
+        "S-NAMO study's sizes (the robot knowing the walls, one seed, every goal, 2 worker "
+        f"processes, {st['wall_s']:.0f} s), four planners: the paper's one-move planners "
+        "`namo` and `snamo`, `stilman` (Stilman & Kuffner 2005: NAMO's rules, as namosim's "
+        "agent) and many-move S-NAMO `snamo:max_moves=0` (as many moves as needed, S-NAMO's "
+        "rules on every move). Failure classes as docs/report.md; *lost*: goals the one-move "
+        "planner with the same rules reached (`namo` for `stilman`, `snamo` for "
+        "many-move S-NAMO) that this one did not.",
+        "",
+        md_table(["planner", "goals", "reached", *classes, "pushes", "planning s", "lost"], rows),
+        "",
+    ]
+    for p in ("stilman", "snamo:max_moves=0"):
+        goals = st[p].get("lost_goals") or []
+        if goals:
+            lines += [f"Goals `{p}` lost: " + ", ".join(f"`{g}`" for g in goals) + ".", ""]
+    ns = mm["namosim"]
+    rows = [
+        [r["file"], f"{r['reached']}/{r['goals']}", str(r["pushes"]), f"{r['rotation_deg']:.0f}",
+         str(r["plans"]), f"{r['first_plan_s']:.2f}", f"{r['planning_s']:.2f}"]
+        for r in ns["rows"]
+    ]  # fmt: skip
+    lines += [
+        "`stilman` on namosim's single-robot files (`robot_starts_in_collision.svg` is "
+        "refused by the importer, see the README): goals reached, transfers, degrees turned "
+        "holding an obstacle, plans, the longest first plan and the whole planning time (s).",
+        "",
+        md_table(
+            ["file", "reached", "pushes", "turned deg", "plans", "first plan s", "planning s"],
+            rows,
+        ),
+        "",
+        f"namosim's own Stilman agent: {ns['namosim_agent']['why']}.",
+        "",
+    ]
     return lines

@@ -1,7 +1,10 @@
 """Run every benchmark and write the report ``docs/benchmarks.md``.
 
-Run ``python benchmarks/run_all.py [--quick] [--out FILE.md] [--only scaling|budget|startup]``
-(``--only``: re-run one stage into the existing report, see :func:`rerun_only`).
+Run ``python benchmarks/run_all.py [--quick] [--out FILE.md] [--only STAGE]``
+(``--only scaling|budget|startup|study|many_moves``: re-run one stage into the existing
+report, see :func:`rerun_only`; ``many_moves``, plans of several moves on the
+study's 200 worlds and namosim's files (``bench_many_moves.py``), runs only that
+way: four planners on 200 worlds take longer than the rest of the report).
 
 1. grid search: the numba A* and Dijkstra against the plain-Python reference
    (``bench_search.py``);
@@ -307,10 +310,20 @@ def plots(planner_rows: list[dict[str, Any]], folder: Path) -> list[str]:
     return names
 
 
+def run_study(tmp: Path, quick: bool) -> dict[str, Any]:
+    """Stage 5 alone (``--only study``): NAMO vs S-NAMO (and two-move S-NAMO) on the
+    200 generated worlds (quick: the 2 small ones), two workers, its findings."""
+    configs = STUDY_QUICK if quick else STUDY
+    files = generate(tmp / "study", 2 if quick else 50, configs)
+    findings = study(batch(files, tmp / "study_results", 2, STUDY_PLANNERS)["rows"])
+    findings["worlds"] = len(files)
+    return findings
+
+
 def rerun_only(stage: str, quick: bool, out: Path) -> int:
-    """``--only scaling`` or ``--only startup``: re-run that stage, replace its section of
-    ``out`` (from its heading to the next ``## ``) and its key of the JSON beside it,
-    noting the date and commit."""
+    """``--only scaling`` (or ``budget``, ``startup``, ``study``, ``many_moves``): re-run
+    that stage, replace its section of ``out`` (from its heading to the next ``## ``) and
+    its key of the JSON beside it, noting the date and commit."""
     js = out.with_suffix(".json")
     if not out.is_file() or not js.is_file():
         print(f"run_all.py: --only needs an existing report: {out} or {js} is missing")
@@ -318,20 +331,33 @@ def rerun_only(stage: str, quick: bool, out: Path) -> int:
     data = json.loads(js.read_text())
     if stage == "budget":
         res = run_budget(Path(tempfile.mkdtemp(prefix="snamo-bench-")), False)
+    elif stage == "study":
+        res = run_study(Path(tempfile.mkdtemp(prefix="snamo-bench-")), quick)
     elif stage == "startup":
         with tempfile.TemporaryDirectory(prefix="snamo-bench-") as tmp:
             res = run_startup(Path(tmp), quick)
+    elif stage == "many_moves":
+        res = run_many_moves(quick)
     else:
         res = run_scaling(quick)
     res["rerun"] = {"date": time.strftime("%Y-%m-%d"), "commit": git_commit(), "quick": quick}
+    if res.get("worlds_per_size"):
+        res["rerun"]["worlds"] = res["worlds_per_size"]
     data[stage] = res
-    sections = {"budget": R.budget_section, "startup": R.startup_section}
+    sections = {
+        "budget": R.budget_section,
+        "startup": R.startup_section,
+        "study": R.study_section,
+        "many_moves": R.many_moves_section,
+    }
     section = sections.get(stage, R.scaling_section)(res)
     text = out.read_text(encoding="utf-8").split("\n")
     head = section[0]
     if head not in text:
-        print(f"run_all.py: {out} has no section {head!r} to replace")
-        return 2
+        if stage != "many_moves":
+            print(f"run_all.py: {out} has no section {head!r} to replace")
+            return 2
+        text += ["", head, ""]  # a new section: appended
     i = text.index(head)
     j = next((k for k in range(i + 1, len(text)) if text[k].startswith("## ")), len(text))
     body = [*text[:i], *section, *text[j:]]
@@ -339,6 +365,26 @@ def rerun_only(stage: str, quick: bool, out: Path) -> int:
     js.write_text(json.dumps(data, indent=2, default=str) + "\n")
     print(f"wrote the {stage} section of {out}")
     return 0
+
+
+#: Stages ``--only`` re-runs on their own.
+ONLY_STAGES = ("scaling", "budget", "startup", "study", "many_moves")
+
+
+def run_many_moves(quick: bool) -> dict[str, Any]:
+    """``bench_many_moves.py`` (its 200 worlds and namosim's files, or ``--quick``; the
+    environment variable ``SNAMO_MANY_MOVES_WORLDS`` sets the worlds per size)."""
+    import bench_many_moves
+
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "many_moves.json"
+        per = os.environ.get("SNAMO_MANY_MOVES_WORLDS")
+        argv = (["--quick"] if quick else []) + (["--worlds", per] if per else [])
+        bench_many_moves.main(argv + ["--json", str(out)])
+        res = json.loads(out.read_text())
+    if per:
+        res["worlds_per_size"] = int(per)
+    return res
 
 
 def git_commit() -> str:
@@ -363,7 +409,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     ap.add_argument(
         "--only",
-        choices=["scaling", "budget", "startup"],
+        choices=list(ONLY_STAGES),
         help="re-run one stage and put its section and figures into the existing report"
         " (its other sections, from their own run, are kept as they are)",
     )
@@ -461,6 +507,7 @@ def main(argv: list[str] | None = None) -> int:
         *R.budget_section(budget),
         *R.multi_section(multi),
         *R.multi_authors_section(multi),
+        *R.multi_generated_section(multi),
         *R.scaling_section(scaling),
     ]
     args.out.parent.mkdir(parents=True, exist_ok=True)

@@ -43,8 +43,9 @@ class PlannerConfig:
     manip_clearance: float = 0.01
     #: Longest push considered (metres); None = the world's diagonal.
     max_push: float | None = None
-    #: Obstacles one plan may move: 1 as in the paper (class L1); 2 searches, when no
-    #: one-move plan exists, plans that move two obstacles in sequence (extension).
+    #: Obstacles one plan may move: 1 as in the paper (class L1); N >= 2 searches, when
+    #: no one-move plan exists, plans that move 2, 3, ... N obstacles in sequence
+    #: (extension, :mod:`snamo.planners.many_moves`); 0: as many as needed.
     max_moves: int = 1
     #: Weight W of the social placement cost: a plan pays W x the placement cost of the
     #: moved obstacle's final footprint (snamo.social; beyond the paper). 0: off.
@@ -57,6 +58,13 @@ class PlannerConfig:
     #: step checks of an action while nothing near its sweep changed. Off: every
     #: call from scratch (same plans, same costs; for benchmarks and tests).
     incremental: bool = True
+    #: ``stilman``'s transfers: rotations of a held obstacle allowed (namosim's
+    #: ``forbid_rotations`` off), by this unit angle (namosim's
+    #: ``robot_rotation_unit_angle``, 15 deg), each costing this many translation steps
+    #: (namosim's ``rotation_unit_cost``, 2), times ``push_cost`` while holding.
+    rotations: bool = True
+    rotation_unit_deg: float = 15.0
+    rotation_unit_cost: float = 2.0
 
     def __post_init__(self) -> None:
         """Refuse settings out of range (the same ranges as scenario files)."""
@@ -75,6 +83,7 @@ VARIANTS: dict[str, dict[str, Any]] = {
     "navigation": {"allow_moves": False, "social_movability": False, "social_placement": False},
     "namo": {"social_movability": False, "social_placement": False},
     "snamo": {},
+    "stilman": {"social_movability": False, "social_placement": False, "max_moves": 0},
 }
 
 
@@ -160,13 +169,17 @@ def config_for(variant: str, scenario: Scenario | None = None, **overrides: Any)
         )
         if p.expansion_budget is not None:
             base["expansion_budget"] = p.expansion_budget
+        if variant == "stilman" and p.max_moves == 1:
+            base["max_moves"] = 0  # the file's default (one move) is the paper planner's
     base.update(overrides)
     return PlannerConfig(**base)
 
 
 @dataclass(frozen=True)
 class RobotModel:
-    """What the planner needs of the robot: its radius and semantic sensor."""
+    """What the planner needs of the robot: its radius and sensors (the geometric one
+    for the look before a push into a taboo zone, :mod:`snamo.planners.lookahead`)."""
 
     radius: float
     semantic: SensorSpec
+    geometric: SensorSpec | None = None
