@@ -65,6 +65,9 @@ def paths(first_only: bool = False) -> int:
         (two_rooms, "snamo", {"max_moves": 2, "opening_filter": False}, plain),
         (two_rooms, "namo", {"time_budget_s": 0.0001}, plain),  # timed out: inf fields
         (two_rooms, "snamo", {"expansion_budget": 3000}, plain),  # out of expansions
+        (two_rooms, "stilman", {}, plain),
+        (small_world(11, 5), "stilman", {}, occluded),
+        (small_world(11, 5), "snamo", {"max_moves": 3}, plain),
         (everything, "snamo", {}, plain),
         (load_scenario(examples / "observation.yaml"), "snamo", {}, occluded),
         (small_world(3, 4), "snamo", {"cost_bound": False}, plain),
