@@ -7,7 +7,12 @@ over candidate obstacles in Levihn 2014 order, calling
 ``make_plan_for_obstacle`` while a candidate's lower bound can still beat the
 best plan. Only one obstacle is moved per plan (class L1); the two-move
 extension lives in :mod:`snamo.planners.two_moves`, the cost fields and legs in
-:mod:`snamo.planners.fields`.
+:mod:`snamo.planners.fields`. The planner's other parts are mixins, each a concept of
+its own: the push simulation's step checks (:mod:`snamo.planners.push_sim`), list E's
+keys (:mod:`snamo.planners.list_e`), a call's set-up (:mod:`snamo.planners.call_setup`);
+beyond the paper, the look before a push into a taboo zone
+(:mod:`snamo.planners.lookahead`) and a box left in a zone first
+(:mod:`snamo.planners.obligation`).
 """
 
 from __future__ import annotations
@@ -15,35 +20,33 @@ from __future__ import annotations
 import heapq
 import math
 import time
-from collections.abc import Callable, Iterator
-from typing import TYPE_CHECKING, Any, NamedTuple
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
-from snamo.geometry import CONTACT_TOL, Pose
-from snamo.grid.kernels import bounds
-from snamo.grid.search import GridPath, WindowMin, inf_field
+from snamo.geometry import Pose
+from snamo.grid.search import inf_field
 from snamo.planners.actions import affordable_actions, ccw_vertices
 from snamo.planners.call import Call
+from snamo.planners.call_setup import CallSetup
 from snamo.planners.config import PlannerConfig, RobotModel
-from snamo.planners.context import OBST, ExactIndex, GridWorld, euclid
+from snamo.planners.context import OBST, GridWorld
 from snamo.planners.fields import (
-    SHARED_SLACK_CELLS,
     FieldCache,
-    GoalField,
     LazyGoalField,
     Leg,
-    goal_field,
-    own_goal_field,
     shared_goal_field,
 )
-from snamo.planners.lookahead import look_target, needs_look
+from snamo.planners.list_e import ListE
+from snamo.planners.lookahead import look_target
 from snamo.planners.obligation import first_obligation
 from snamo.planners.opening import OpeningCheck
-from snamo.planners.plan import Action, Kind, Plan, PlanStats
-from snamo.planners.social import Observation, TabooLayer, compute_c0_c1, get_last_look_q
+from snamo.planners.plan import Action, Kind, Plan
+from snamo.planners.push_sim import CHUNK, PushSimulation, PushStep
+from snamo.planners.social import compute_c0_c1, get_last_look_q
 from snamo.planners.step_cache import PathCache, StepCache
 from snamo.planners.transit import (
     attach,
@@ -53,40 +56,15 @@ from snamo.planners.transit import (
     transit_from_field,
 )
 from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
-from snamo.world.sweep import shrunk_vertices, swept_hulls
+from snamo.world.sweep import shrunk_vertices
 from snamo.world.world import TabooZone
 
 if TYPE_CHECKING:
     from snamo.social import SocialCostLayer
 
-CHUNK = 16  # push steps checked per vectorised batch
-
-
-class PushStep(NamedTuple):
-    """One simulated unit step of an action (Algorithm 1, l.10-12)."""
-
-    dist: float  # push length so far (metres)
-    ok: bool  # is-step-success: the step (and every one before it) succeeds
-    over_goal: bool  # the step's sweep, inflated by r, passes over the goal
-    not_taboo: bool  # not-in-taboo of the footprint after the step
-    social: float  # social_weight x placement cost of that footprint (0 when off)
-
-
-class PushBatch(NamedTuple):
-    """Consecutive unit steps of an action, as arrays (the fields of :class:`PushStep`)."""
-
-    dist: np.ndarray
-    ok: np.ndarray
-    over_goal: np.ndarray
-    not_taboo: np.ndarray
-    social: np.ndarray
-
-
 #: Margin of the vectorised pre-pass over a batch of push steps (metres): a step
 #: within it of a bound goes through the exact loop body, which decides.
 _MARGIN = 1e-7
-#: Subtracted from the field keys of list E (float rounding of the fields and steps).
-_BOUND_EPS = 1e-6
 
 #: What the planner calls when no one-move plan exists (the two-move extension).
 Fallback = Callable[["WuLevihnPlanner", Call], None]
@@ -94,7 +72,7 @@ Fallback = Callable[["WuLevihnPlanner", Call], None]
 __all__ = ["CHUNK", "WuLevihnPlanner", "affordable_actions", "ccw_vertices"]
 
 
-class WuLevihnPlanner:
+class WuLevihnPlanner(CallSetup, ListE, PushSimulation):
     """One planner, switchable parts (see :class:`~snamo.planners.config.PlannerConfig`)."""
 
     def __init__(
@@ -202,62 +180,6 @@ class WuLevihnPlanner:
         plan.stats = s
         return plan
 
-    def _new_call(
-        self,
-        knowledge: Knowledge,
-        q_r: Pose,
-        q_goal: Pose,
-        deadline: float,
-        exclude: frozenset[str] = frozenset(),
-        stats: PlanStats | None = None,
-    ) -> Call:
-        """A call's state, with the grid (and the social layer) synchronised to ``knowledge``.
-        Building the grid counts against the call's deadline: a call whose deadline
-        passes while it rasterises is out of time before it plans (the next call goes
-        on rasterising)."""
-        clock = self.clock
-        synced = self.gw.sync(knowledge, lambda: clock() > deadline)
-        social = self._sync_social(knowledge) if synced else None
-        call = Call(
-            knowledge,
-            ExactIndex(knowledge, self.robot.radius),
-            TabooLayer(knowledge.taboo_zones + self._auto_taboo),
-            q_r,
-            q_goal,
-            deadline,
-            Plan(reason="no plan found"),
-            stats or PlanStats(),
-            clock=self.clock,
-            exclude=exclude,
-            social=social if self.config.social_weight > 0 else None,
-            cache=self.field_cache,
-            expansion_limit=self._expansion_limit,
-            search=self.gw.search,
-        )
-        call.timed_out = not synced
-        return call
-
-    def _sync_social(self, knowledge: Knowledge) -> SocialCostLayer | None:
-        """The social cost layer of the static map as the planner's policy sees it
-        (walls, and obstacles it deems unmovable), recomputed only when that map
-        changed; with ``auto_taboo``, the cells at or above the threshold as taboo
-        zones. None when neither the weight nor auto-taboo asks for it."""
-        cfg = self.config
-        if cfg.social_weight <= 0 and cfg.auto_taboo is None:
-            return None
-        from snamo.social import SocialCostLayer, SocialCostParams, static_polygons
-
-        if self._social is None:
-            self._social = SocialCostLayer(self.gw.frame, SocialCostParams(**self._social_settings))
-        changed = self._social.update(
-            static_polygons(knowledge, lambda o: self.movability(knowledge, o))
-        )
-        wants_zones = cfg.auto_taboo is not None and cfg.social_placement
-        if wants_zones and (changed or not self._auto_taboo):
-            assert cfg.auto_taboo is not None
-            self._auto_taboo = self._social.taboo_zones(cfg.auto_taboo)
-        return self._social
-
     def _plan_in(self, call: Call) -> None:
         """The transit plan, then the iteration over obstacles (one move per plan)."""
         cfg, index, gw = self.config, call.index, self.gw
@@ -300,35 +222,6 @@ class WuLevihnPlanner:
                 call.robot_field = gw.search.cost_field(gw.grid.occ, call.start_cell)
             self._iterate_obstacles(call)
 
-    def _robot_field_limit(self, call: Call) -> float:
-        """How far the field from ``q_r`` must reach: every ``c1`` of a plan cheaper
-        than the transit plan costs less than the transit's grid cost plus the goal's
-        joining segment (at most 2.5 * sqrt(2) cells; 4 taken). That grid cost is read
-        from the kept goal field with nothing removed (grid distances are symmetric),
-        so the Dijkstra stops there instead of flooding the building (``incremental``
-        with ``cost_bound``; else, or with no transit plan, no limit)."""
-        cache = self.field_cache
-        if cache is None or not self.config.cost_bound or call.exclude:
-            return math.inf
-        assert call.start_cell is not None
-        # Not on a goal's first call (nothing kept: a Dijkstra more would cost what it
-        # saves; it is made there only if an obstacle's field is needed, as a donor);
-        # from its second call on, kept and repaired.
-        if not cache.knows_goal(call.q_goal.xy):
-            call.donor_wanted = True
-            return math.inf
-        full = goal_field(self.gw, call, (), call.index.segment_clear, cache_key="")
-        if full is None:
-            return math.inf
-        c = float(full.field[call.start_cell[1], call.start_cell[0]])
-        return c + 4.0 * self.gw.frame.resolution if math.isfinite(c) else math.inf
-
-    def _goal_clear_of_walls(self, index: ExactIndex, q: Pose) -> bool:
-        hits = index.tree.query(
-            shapely.points(q.x, q.y), predicate="dwithin", distance=self.robot.radius - CONTACT_TOL
-        )
-        return not bool((hits < index.n_walls).any())
-
     def _iterate_obstacles(self, call: Call) -> None:
         """Levihn 2014 iteration over candidates, list E (notes, section 3).
 
@@ -366,58 +259,6 @@ class WuLevihnPlanner:
             if p.found and p.cost < call.p_opt.cost:
                 call.p_opt = p
 
-    def _lower_bound(self, call: Call, o: KnownObstacle) -> float:
-        """Key of list E: min over q_manip of ``|q_r - q_manip| + |q_manip - q_goal|``.
-
-        A lower bound of any plan moving ``o``, as ``push_cost >= 1`` (the notes'
-        key ``|q_manip - q_goal|`` plus the admissible ``|q_r - q_manip|``).
-        """
-        acts = self._actions(o, False)
-        if not acts:
-            return math.inf
-        return min(
-            euclid(call.q_r.xy, a.q_manip.xy) + euclid(a.q_manip.xy, call.q_goal.xy) for a in acts
-        )
-
-    def _field_bounds(self, call: Call, candidates: list[KnownObstacle]) -> list[float]:
-        """Keys of list E from the call's cost fields, tighter than :meth:`_lower_bound`.
-
-        Per obstacle, the least over its actions and push steps of ``c1 + push + c3``'s
-        lower bounds: ``c1`` from the field from ``q_r``, ``c3`` from the shared goal
-        field without every candidate, the very bounds that prune the steps of
-        :meth:`_simulate` (:func:`~snamo.grid.kernels.bounds.action_bounds_kernel`). An
-        obstacle none of whose steps both reaches and leads to the goal gets inf:
-        when every key is inf (or above the transit plan), no one-move plan exists
-        and the iteration ends before simulating a single push.
-        """
-        shared = shared_goal_field(self.gw, call) if call.start_cell is not None else None
-        if shared is None:
-            return [math.inf] * len(candidates)
-        rows = [self._action_rows(call, o) for o in candidates]
-        owner = np.repeat(np.arange(len(candidates)), [len(r) for r in rows])
-        b = self._action_bounds(call, np.concatenate(rows), shared.field, self._shared_slack)
-        out = np.full(len(candidates), np.inf)
-        np.minimum.at(out, owner, b)
-        return out.tolist()
-
-    def _own_bound(self, call: Call, o: KnownObstacle) -> float | None:
-        """The key of ``o`` from its own goal field (without just ``o``: much tighter
-        than the shared one), when a field kept from an earlier call gives it without
-        a new Dijkstra (``incremental``); else None. The kept field as it is first,
-        when it is a lower bound of today's (nothing freed since): if that key already
-        reaches ``p_opt``, ``o`` is pruned without repairing the field."""
-        if self.field_cache is None or call.start_cell is None or call.exclude:
-            return None
-        rows = self._action_rows(call, o)
-
-        def key(f: GoalField) -> float:
-            return float(self._action_bounds(call, rows, f.field, 0.0).min())
-
-        own = own_goal_field(
-            self.gw, call, OBST + o.id, "cached", prunes=lambda f: key(f) >= call.p_opt.cost
-        )
-        return None if own is None else key(own)
-
     def _actions(self, o: KnownObstacle, allow_pull: bool) -> list[Action]:
         """:func:`affordable_actions` of ``o``, kept while its known polygon is the same
         object (the planner asks for them several times per call, and across calls)."""
@@ -434,48 +275,6 @@ class WuLevihnPlanner:
         self._action_memo[key] = (o.polygon, acts)
         return acts
 
-    def _action_rows(self, call: Call, o: KnownObstacle) -> np.ndarray:
-        """``(q_manip x, y, direction x, y, step, k_max)`` of each affordable action of ``o``.
-
-        ``k_max`` is the longest push, or, when the step cache keeps checks of the
-        action showing a failed step (``incremental``), the last step before it: the
-        simulation stops at the first failed step, so no plan pushes further.
-        """
-        allow_pull = not call.knowledge.push_only(o)
-        cache = self.step_cache if not call.exclude else None
-        rows = []
-        for a in self._actions(o, allow_pull):
-            ux, uy = a.direction
-            k_max = max(1, int(self._max_push / math.hypot(ux * a.step, uy * a.step)))
-            if cache is not None:
-                kept = cache.get((o.id, a.mode, a.edge), o.polygon, a.q_manip.xy, a.direction)
-                if kept is not None and not kept.ok.all():
-                    k_max = min(k_max, int(np.argmin(kept.ok)))
-            rows.append((a.q_manip.x, a.q_manip.y, ux, uy, a.step, k_max))
-        return np.array(rows, dtype=np.float64).reshape(-1, 6)
-
-    @property
-    def _shared_slack(self) -> float:
-        return SHARED_SLACK_CELLS * self.gw.frame.resolution
-
-    def _action_bounds(
-        self, call: Call, rows: np.ndarray, goal: np.ndarray, slack: float
-    ) -> np.ndarray:
-        """Lower bounds of the plans of each action of ``rows`` (``goal``: a goal field,
-        ``slack``: how far its goal cell may be from c3's, see
-        :class:`~snamo.planners.fields.LazyGoalField`), less a float margin: a key must
-        never exceed the cost of a plan it stands for."""
-        assert call.robot_field is not None
-        f, cfg = self.gw.frame, self.config
-        out = np.empty(len(rows), dtype=np.float64)
-        bounds.action_bounds(
-            call.robot_field, goal, *(np.ascontiguousarray(rows[:, j]) for j in range(5)),
-            rows[:, 5].astype(np.int64), f.xmin, f.ymin, f.resolution, call.q_goal.x,
-            call.q_goal.y, cfg.push_cost, call.start_offset, slack, call.p_opt.cost, out,
-        )  # fmt: skip
-        return out - _BOUND_EPS
-
-    # -- make-plan-for-obstacle -----------------------------------------------------------
     def make_plan_for_obstacle(self, call: Call, o: KnownObstacle) -> Plan:
         """Best plan moving ``o`` (paper, Algorithm 1, make-plan-for-obstacle).
 
@@ -747,223 +546,3 @@ class WuLevihnPlanner:
                     return best  # the body stops at step j0 + s_ (C_est or a failed step)
                 j0 = n
         return best
-
-    def _unobserved(
-        self, call: Call, o: KnownObstacle, act: Action, dx: float, dy: float
-    ) -> np.ndarray | None:
-        """Social placement: is moving ``o`` by (dx, dy) a push into a taboo zone over
-        space the robot has not observed (:func:`~snamo.planners.lookahead.needs_look`;
-        ``q_manip`` facing ``o`` counts: the robot senses there before pushing)? The
-        unobserved points, or None."""
-        if not self.config.social_placement:
-            return None
-        q = act.q_manip
-        at_manip = ((q.x, q.y, q.yaw),)
-        k, sensor, res = call.knowledge, self.robot.geometric, self.gw.frame.resolution
-        return needs_look(k, call.taboo, sensor, o.polygon, dx, dy, res, at_manip)
-
-    def _look_at(
-        self, call: Call, act: Action, target: np.ndarray, max_cost: float
-    ) -> Observation | None:
-        """The cheapest ``c0`` + ``c1`` through a configuration from which the geometric
-        cone holds the polygon ``target`` whole (``compute-c0-c1`` with that sensor);
-        the grid must hold the obstacle where it is."""
-        assert self.robot.geometric is not None and call.robot_field is not None
-        gw, q = self.gw, act.q_manip
-        return compute_c0_c1(
-            gw.grid, gw.search, target, self.robot.geometric, call.q_r.xy, q.xy, q.yaw,
-            call.robot_field, max_cost, call.index.segment_clear,
-        )  # fmt: skip
-
-    def push_steps(
-        self,
-        call: Call,
-        io: int,
-        shrunk_v: np.ndarray,
-        act: Action,
-        reach: WindowMin,
-        footprint: Polygon,
-    ) -> Iterator[PushStep]:
-        """The unit steps of :meth:`push_batches`, one :class:`PushStep` at a time."""
-        for b in self.push_batches(call, io, shrunk_v, act, reach, footprint):
-            for j in range(len(b.dist)):
-                yield PushStep(
-                    float(b.dist[j]), bool(b.ok[j]), bool(b.over_goal[j]),
-                    bool(b.not_taboo[j]), float(b.social[j]),
-                )  # fmt: skip
-
-    def push_batches(
-        self,
-        call: Call,
-        io: int,
-        shrunk_v: np.ndarray,
-        act: Action,
-        reach: WindowMin,
-        footprint: Polygon,
-    ) -> Iterator[PushBatch]:
-        """The unit steps of one action, checked in vectorised batches of :data:`CHUNK`.
-
-        Yields a :class:`PushBatch` for k = 1, 2, ... up to the longest push that
-        can end a plan: the last step whose ``q_sim`` has a finite ``reach`` (the
-        shared goal field's lower bound: no ``c3`` starts where it is infinite, so
-        longer pushes cannot give a plan; an action with none yields nothing).
-        Stops early when the time budget runs out. Callers stop at the first
-        failure. With a social layer, each step carries the weighted placement
-        cost of ``footprint`` (the obstacle's known polygon) after it. With
-        ``incremental``, the checks come from the step cache when still valid.
-        """
-        ux, uy = act.direction
-        step, q_m = act.step, act.q_manip
-        r, gx, gy = self.robot.radius, call.q_goal.x, call.q_goal.y
-        cache = self.step_cache if not call.exclude else None
-        ckey = (act.obstacle_id, act.mode, act.edge)
-        if cache is not None:  # the same shared field (kept exact): the same last step
-            k_max = cache.last_step(ckey, reach, q_m.xy, act.direction, step)
-            if k_max is None:
-                k_max = self._last_useful_step(reach, q_m, ux * step, uy * step)
-                cache.set_last_step(ckey, reach, q_m.xy, act.direction, step, k_max)
-        else:
-            k_max = self._last_useful_step(reach, q_m, ux * step, uy * step)
-        kept = cache.get(ckey, footprint, q_m.xy, act.direction) if cache is not None else None
-        k = 0
-        while k < k_max and not call.out_of_time():
-            ks = np.arange(k + 1, min(k + CHUNK, k_max) + 1, dtype=np.float64)
-            last = int(ks[-1])
-            if kept is not None and kept.k >= last:
-                ok, over_goal, not_taboo = (
-                    a[k:last] for a in (kept.ok, kept.over_goal, kept.not_taboo)
-                )
-                cache.reused += 1  # type: ignore[union-attr]
-            else:
-                ok, over_goal, not_taboo = self._check_steps(
-                    call, io, shrunk_v, ks, ux * step, uy * step, q_m, gx, gy, r
-                )
-                if cache is not None:
-                    cache.checked += 1
-                    box = self._steps_box(shrunk_v, q_m, ux * step * last, uy * step * last, r)
-                    cache.store(
-                        ckey, footprint, q_m.xy, act.direction, k + 1, ok, over_goal,
-                        not_taboo, box,
-                    )  # fmt: skip
-                    kept = cache.get(ckey, footprint, q_m.xy, act.direction)
-            if call.social is not None:
-                offsets = ks[:, None] * np.array([ux * step, uy * step])
-                social = self.config.social_weight * call.social.placement_cost_translated(
-                    footprint, offsets
-                )
-            else:
-                social = np.zeros(len(ks))
-            yield PushBatch(ks * step, ok, over_goal, not_taboo, np.asarray(social, dtype=float))
-            k = last
-
-    def _c3_search(
-        self, call: Call, o: KnownObstacle, dx: float, dy: float, heuristic: np.ndarray | None
-    ) -> Callable[[tuple[int, int], tuple[int, int], float], GridPath] | None:
-        """The c3 grid search with ``o`` moved by (dx, dy), answered from the path cache
-        when it holds one still valid (``incremental``; not in nested calls)."""
-        cache = self.path_cache
-        if cache is None or call.exclude:
-            return None
-        gw = self.gw
-
-        def search(a: tuple[int, int], b: tuple[int, int], max_cost: float) -> GridPath:
-            key = (o.id, dx, dy, a, b)
-            occ, res = gw.grid.occ, gw.frame.resolution
-            kept = cache.get(key, o.polygon, occ, res, max_cost)  # type: ignore[union-attr]
-            if kept is not None:
-                return kept
-            path = gw.search.astar(occ, a, b, heuristic, max_cost=max_cost)
-            cache.put(key, o.polygon, path, max_cost)  # type: ignore[union-attr]
-            return path
-
-        return search
-
-    @staticmethod
-    def _steps_box(
-        shrunk_v: np.ndarray, q_m: Pose, dx: float, dy: float, r: float
-    ) -> tuple[float, float, float, float]:
-        """Bounding box of everything the checks of steps up to a shift (dx, dy) test:
-        the obstacle from where it is to there, and the robot's disc (radius r)."""
-        xs = np.concatenate([shrunk_v[:, 0], shrunk_v[:, 0] + dx])
-        ys = np.concatenate([shrunk_v[:, 1], shrunk_v[:, 1] + dy])
-        m = 1e-6
-        return (
-            min(float(xs.min()), q_m.x + min(dx, 0.0) - r) - m,
-            min(float(ys.min()), q_m.y + min(dy, 0.0) - r) - m,
-            max(float(xs.max()), q_m.x + max(dx, 0.0) + r) + m,
-            max(float(ys.max()), q_m.y + max(dy, 0.0) + r) + m,
-        )
-
-    def _last_useful_step(self, reach: WindowMin, q_m: Pose, sx: float, sy: float) -> int:
-        """The largest k (up to the longest push) whose ``q_sim`` cell has a finite
-        ``reach``, or 0: a cheap proof that longer pushes cannot end a plan."""
-        k_max = max(1, int(self._max_push / math.hypot(sx, sy)))
-        ks = np.arange(1, k_max + 1, dtype=np.float64)
-        pts = np.stack([q_m.x + ks * sx, q_m.y + ks * sy], axis=1)
-        cells = self.gw.frame.worlds_to_cells(pts)
-        finite = np.flatnonzero(np.isfinite(reach[cells[:, 1], cells[:, 0]]))
-        return int(finite[-1]) + 1 if finite.size else 0
-
-    @staticmethod
-    def _goal_hit(moved: np.ndarray, gx: float, gy: float, r: float) -> bool:
-        """Would the moved obstacle overlap the robot disc at the goal?"""
-        from snamo.grid.kernels.polygon import points_polygon_distance
-
-        d = points_polygon_distance(np.array([gx]), np.array([gy]), moved)
-        return bool(d[0] < r - CONTACT_TOL)
-
-    def _check_steps(
-        self,
-        call: Call,
-        io: int,
-        shrunk_v: np.ndarray,
-        ks: np.ndarray,
-        sx: float,
-        sy: float,
-        q_m: Pose,
-        gx: float,
-        gy: float,
-        r: float,
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Vectorised step checks for steps ``ks`` (Algorithm 1, is-step-success).
-
-        A step succeeds when the obstacle's swept footprint
-        (:func:`~snamo.world.sweep.swept_hulls`, the executor's rule) and the robot's
-        swept disc miss every other known entity (exact polygons, contact tolerance),
-        and both stay inside the bounds.
-        Also returns, per step, whether the step's sweep inflated by ``r`` passes
-        over the goal, and ``not-in-taboo`` of the footprint after it.
-        """
-        index = call.index
-        n = len(ks)
-        prev = (ks - 1.0)[:, None, None] * np.array([sx, sy])
-        cur = ks[:, None, None] * np.array([sx, sy])
-        after = shrunk_v[None, :, :] + cur
-        hulls = swept_hulls(shrunk_v, prev[:, 0, :], cur[:, 0, :])  # the executor's rule
-        ok = np.ones(n, dtype=bool)
-        hits = index.tree.query(hulls, predicate="intersects")
-        bad = hits[0][hits[1] != io]
-        ok[bad] = False
-        robot_a = np.array([q_m.x, q_m.y]) + prev[:, 0, :]
-        robot_b = np.array([q_m.x, q_m.y]) + cur[:, 0, :]
-        segs = shapely.linestrings(np.stack([robot_a, robot_b], axis=1))
-        hits = index.tree.query(segs, predicate="dwithin", distance=r - CONTACT_TOL)
-        bad = hits[0][hits[1] != io]
-        ok[bad] = False
-        xmin, ymin, xmax, ymax = index.bounds
-        inside = (
-            (after[:, :, 0].min(axis=1) >= xmin)
-            & (after[:, :, 0].max(axis=1) <= xmax)
-            & (after[:, :, 1].min(axis=1) >= ymin)
-            & (after[:, :, 1].max(axis=1) <= ymax)
-            & (robot_b[:, 0] >= xmin)
-            & (robot_b[:, 0] <= xmax)
-            & (robot_b[:, 1] >= ymin)
-            & (robot_b[:, 1] <= ymax)
-        )
-        ok &= inside
-        # Once a step fails, every later step fails (the push stops there).
-        ok = np.logical_and.accumulate(ok)
-        over_goal = shapely.dwithin(hulls, shapely.points(gx, gy), r)
-        not_taboo = call.taboo.not_in_taboo(shapely.polygons(after))
-        return ok, np.asarray(over_goal, dtype=bool), not_taboo

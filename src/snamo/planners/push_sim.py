@@ -1,0 +1,287 @@
+"""The push simulation of Algorithm 1 (is-step-success, not-in-taboo, over-the-goal),
+unit step by unit step in vectorised batches, for :class:`~snamo.planners.wu_levihn.
+WuLevihnPlanner` (a mixin: the planner's ``config``, ``robot``, ``gw``, caches).
+
+A step succeeds when the obstacle's swept footprint (:mod:`snamo.world.sweep`, the
+executor's rule) and the robot's swept disc miss every other known entity and stay in
+bounds. With ``incremental``, checks come from the step cache while valid. Also the
+``c3`` search with the path cache, and the look before a push into a taboo zone
+(:mod:`snamo.planners.lookahead`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterator
+from typing import TYPE_CHECKING, NamedTuple
+
+import numpy as np
+import shapely
+from shapely.geometry import Polygon
+
+from snamo.geometry import CONTACT_TOL, Pose
+from snamo.grid.search import GridPath, WindowMin
+from snamo.planners.call import Call
+from snamo.planners.lookahead import needs_look
+from snamo.planners.plan import Action
+from snamo.planners.social import Observation, compute_c0_c1
+from snamo.world.knowledge import KnownObstacle
+from snamo.world.sweep import swept_hulls
+
+if TYPE_CHECKING:
+    from snamo.planners.config import PlannerConfig, RobotModel
+    from snamo.planners.context import GridWorld
+    from snamo.planners.step_cache import PathCache, StepCache
+
+CHUNK = 16  # push steps checked per vectorised batch
+
+
+class PushStep(NamedTuple):
+    """One simulated unit step of an action (Algorithm 1, l.10-12)."""
+
+    dist: float  # push length so far (metres)
+    ok: bool  # is-step-success: the step (and every one before it) succeeds
+    over_goal: bool  # the step's sweep, inflated by r, passes over the goal
+    not_taboo: bool  # not-in-taboo of the footprint after the step
+    social: float  # social_weight x placement cost of that footprint (0 when off)
+
+
+class PushBatch(NamedTuple):
+    """Consecutive unit steps of an action, as arrays (the fields of :class:`PushStep`)."""
+
+    dist: np.ndarray
+    ok: np.ndarray
+    over_goal: np.ndarray
+    not_taboo: np.ndarray
+    social: np.ndarray
+
+
+class PushSimulation:
+    """The push simulation's methods of the planner (see the module doc)."""
+
+    config: PlannerConfig
+    robot: RobotModel
+    gw: GridWorld
+    step_cache: StepCache | None
+    path_cache: PathCache | None
+    _max_push: float
+
+    def _unobserved(
+        self, call: Call, o: KnownObstacle, act: Action, dx: float, dy: float
+    ) -> np.ndarray | None:
+        """Social placement: is moving ``o`` by (dx, dy) a push into a taboo zone over
+        space the robot has not observed (:func:`~snamo.planners.lookahead.needs_look`;
+        ``q_manip`` facing ``o`` counts: the robot senses there before pushing)? The
+        unobserved points, or None."""
+        if not self.config.social_placement:
+            return None
+        q = act.q_manip
+        at_manip = ((q.x, q.y, q.yaw),)
+        k, sensor, res = call.knowledge, self.robot.geometric, self.gw.frame.resolution
+        return needs_look(k, call.taboo, sensor, o.polygon, dx, dy, res, at_manip)
+
+    def _look_at(
+        self, call: Call, act: Action, target: np.ndarray, max_cost: float
+    ) -> Observation | None:
+        """The cheapest ``c0`` + ``c1`` through a configuration from which the geometric
+        cone holds the polygon ``target`` whole (``compute-c0-c1`` with that sensor);
+        the grid must hold the obstacle where it is."""
+        assert self.robot.geometric is not None and call.robot_field is not None
+        gw, q = self.gw, act.q_manip
+        return compute_c0_c1(
+            gw.grid, gw.search, target, self.robot.geometric, call.q_r.xy, q.xy, q.yaw,
+            call.robot_field, max_cost, call.index.segment_clear,
+        )  # fmt: skip
+
+    def push_steps(
+        self,
+        call: Call,
+        io: int,
+        shrunk_v: np.ndarray,
+        act: Action,
+        reach: WindowMin,
+        footprint: Polygon,
+    ) -> Iterator[PushStep]:
+        """The unit steps of :meth:`push_batches`, one :class:`PushStep` at a time."""
+        for b in self.push_batches(call, io, shrunk_v, act, reach, footprint):
+            for j in range(len(b.dist)):
+                yield PushStep(
+                    float(b.dist[j]), bool(b.ok[j]), bool(b.over_goal[j]),
+                    bool(b.not_taboo[j]), float(b.social[j]),
+                )  # fmt: skip
+
+    def push_batches(
+        self,
+        call: Call,
+        io: int,
+        shrunk_v: np.ndarray,
+        act: Action,
+        reach: WindowMin,
+        footprint: Polygon,
+    ) -> Iterator[PushBatch]:
+        """The unit steps of one action, checked in vectorised batches of :data:`CHUNK`.
+
+        Yields a :class:`PushBatch` for k = 1, 2, ... up to the longest push that
+        can end a plan: the last step whose ``q_sim`` has a finite ``reach`` (the
+        shared goal field's lower bound: no ``c3`` starts where it is infinite, so
+        longer pushes cannot give a plan; an action with none yields nothing).
+        Stops early when the time budget runs out. Callers stop at the first
+        failure. With a social layer, each step carries the weighted placement
+        cost of ``footprint`` (the obstacle's known polygon) after it. With
+        ``incremental``, the checks come from the step cache when still valid.
+        """
+        ux, uy = act.direction
+        step, q_m = act.step, act.q_manip
+        r, gx, gy = self.robot.radius, call.q_goal.x, call.q_goal.y
+        cache = self.step_cache if not call.exclude else None
+        ckey = (act.obstacle_id, act.mode, act.edge)
+        if cache is not None:  # the same shared field (kept exact): the same last step
+            k_max = cache.last_step(ckey, reach, q_m.xy, act.direction, step)
+            if k_max is None:
+                k_max = self._last_useful_step(reach, q_m, ux * step, uy * step)
+                cache.set_last_step(ckey, reach, q_m.xy, act.direction, step, k_max)
+        else:
+            k_max = self._last_useful_step(reach, q_m, ux * step, uy * step)
+        kept = cache.get(ckey, footprint, q_m.xy, act.direction) if cache is not None else None
+        k = 0
+        while k < k_max and not call.out_of_time():
+            ks = np.arange(k + 1, min(k + CHUNK, k_max) + 1, dtype=np.float64)
+            last = int(ks[-1])
+            if kept is not None and kept.k >= last:
+                ok, over_goal, not_taboo = (
+                    a[k:last] for a in (kept.ok, kept.over_goal, kept.not_taboo)
+                )
+                cache.reused += 1  # type: ignore[union-attr]
+            else:
+                ok, over_goal, not_taboo = self._check_steps(
+                    call, io, shrunk_v, ks, ux * step, uy * step, q_m, gx, gy, r
+                )
+                if cache is not None:
+                    cache.checked += 1
+                    box = self._steps_box(shrunk_v, q_m, ux * step * last, uy * step * last, r)
+                    cache.store(
+                        ckey, footprint, q_m.xy, act.direction, k + 1, ok, over_goal,
+                        not_taboo, box,
+                    )  # fmt: skip
+                    kept = cache.get(ckey, footprint, q_m.xy, act.direction)
+            if call.social is not None:
+                offsets = ks[:, None] * np.array([ux * step, uy * step])
+                social = self.config.social_weight * call.social.placement_cost_translated(
+                    footprint, offsets
+                )
+            else:
+                social = np.zeros(len(ks))
+            yield PushBatch(ks * step, ok, over_goal, not_taboo, np.asarray(social, dtype=float))
+            k = last
+
+    def _c3_search(
+        self, call: Call, o: KnownObstacle, dx: float, dy: float, heuristic: np.ndarray | None
+    ) -> Callable[[tuple[int, int], tuple[int, int], float], GridPath] | None:
+        """The c3 grid search with ``o`` moved by (dx, dy), answered from the path cache
+        when it holds one still valid (``incremental``; not in nested calls)."""
+        cache = self.path_cache
+        if cache is None or call.exclude:
+            return None
+        gw = self.gw
+
+        def search(a: tuple[int, int], b: tuple[int, int], max_cost: float) -> GridPath:
+            key = (o.id, dx, dy, a, b)
+            occ, res = gw.grid.occ, gw.frame.resolution
+            kept = cache.get(key, o.polygon, occ, res, max_cost)  # type: ignore[union-attr]
+            if kept is not None:
+                return kept
+            path = gw.search.astar(occ, a, b, heuristic, max_cost=max_cost)
+            cache.put(key, o.polygon, path, max_cost)  # type: ignore[union-attr]
+            return path
+
+        return search
+
+    @staticmethod
+    def _steps_box(
+        shrunk_v: np.ndarray, q_m: Pose, dx: float, dy: float, r: float
+    ) -> tuple[float, float, float, float]:
+        """Bounding box of everything the checks of steps up to a shift (dx, dy) test:
+        the obstacle from where it is to there, and the robot's disc (radius r)."""
+        xs = np.concatenate([shrunk_v[:, 0], shrunk_v[:, 0] + dx])
+        ys = np.concatenate([shrunk_v[:, 1], shrunk_v[:, 1] + dy])
+        m = 1e-6
+        return (
+            min(float(xs.min()), q_m.x + min(dx, 0.0) - r) - m,
+            min(float(ys.min()), q_m.y + min(dy, 0.0) - r) - m,
+            max(float(xs.max()), q_m.x + max(dx, 0.0) + r) + m,
+            max(float(ys.max()), q_m.y + max(dy, 0.0) + r) + m,
+        )
+
+    def _last_useful_step(self, reach: WindowMin, q_m: Pose, sx: float, sy: float) -> int:
+        """The largest k (up to the longest push) whose ``q_sim`` cell has a finite
+        ``reach``, or 0: a cheap proof that longer pushes cannot end a plan."""
+        k_max = max(1, int(self._max_push / math.hypot(sx, sy)))
+        ks = np.arange(1, k_max + 1, dtype=np.float64)
+        pts = np.stack([q_m.x + ks * sx, q_m.y + ks * sy], axis=1)
+        cells = self.gw.frame.worlds_to_cells(pts)
+        finite = np.flatnonzero(np.isfinite(reach[cells[:, 1], cells[:, 0]]))
+        return int(finite[-1]) + 1 if finite.size else 0
+
+    @staticmethod
+    def _goal_hit(moved: np.ndarray, gx: float, gy: float, r: float) -> bool:
+        """Would the moved obstacle overlap the robot disc at the goal?"""
+        from snamo.grid.kernels.polygon import points_polygon_distance
+
+        d = points_polygon_distance(np.array([gx]), np.array([gy]), moved)
+        return bool(d[0] < r - CONTACT_TOL)
+
+    def _check_steps(
+        self,
+        call: Call,
+        io: int,
+        shrunk_v: np.ndarray,
+        ks: np.ndarray,
+        sx: float,
+        sy: float,
+        q_m: Pose,
+        gx: float,
+        gy: float,
+        r: float,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Vectorised step checks for steps ``ks`` (Algorithm 1, is-step-success).
+
+        A step succeeds when the obstacle's swept footprint
+        (:func:`~snamo.world.sweep.swept_hulls`, the executor's rule) and the robot's
+        swept disc miss every other known entity (exact polygons, contact tolerance),
+        and both stay inside the bounds.
+        Also returns, per step, whether the step's sweep inflated by ``r`` passes
+        over the goal, and ``not-in-taboo`` of the footprint after it.
+        """
+        index = call.index
+        n = len(ks)
+        prev = (ks - 1.0)[:, None, None] * np.array([sx, sy])
+        cur = ks[:, None, None] * np.array([sx, sy])
+        after = shrunk_v[None, :, :] + cur
+        hulls = swept_hulls(shrunk_v, prev[:, 0, :], cur[:, 0, :])  # the executor's rule
+        ok = np.ones(n, dtype=bool)
+        hits = index.tree.query(hulls, predicate="intersects")
+        bad = hits[0][hits[1] != io]
+        ok[bad] = False
+        robot_a = np.array([q_m.x, q_m.y]) + prev[:, 0, :]
+        robot_b = np.array([q_m.x, q_m.y]) + cur[:, 0, :]
+        segs = shapely.linestrings(np.stack([robot_a, robot_b], axis=1))
+        hits = index.tree.query(segs, predicate="dwithin", distance=r - CONTACT_TOL)
+        bad = hits[0][hits[1] != io]
+        ok[bad] = False
+        xmin, ymin, xmax, ymax = index.bounds
+        inside = (
+            (after[:, :, 0].min(axis=1) >= xmin)
+            & (after[:, :, 0].max(axis=1) <= xmax)
+            & (after[:, :, 1].min(axis=1) >= ymin)
+            & (after[:, :, 1].max(axis=1) <= ymax)
+            & (robot_b[:, 0] >= xmin)
+            & (robot_b[:, 0] <= xmax)
+            & (robot_b[:, 1] >= ymin)
+            & (robot_b[:, 1] <= ymax)
+        )
+        ok &= inside
+        # Once a step fails, every later step fails (the push stops there).
+        ok = np.logical_and.accumulate(ok)
+        over_goal = shapely.dwithin(hulls, shapely.points(gx, gy), r)
+        not_taboo = call.taboo.not_in_taboo(shapely.polygons(after))
+        return ok, np.asarray(over_goal, dtype=bool), not_taboo
