@@ -441,12 +441,16 @@ def _check_against_brute_force(
 @given(
     st.lists(
         st.tuples(
-            st.floats(0.6, 3.0), st.floats(-1.5, 1.5), st.floats(0.1, 0.6), st.floats(0.1, 0.6)
+            # metres: subnormal coordinates (7.5e-308 once) only test GEOS's rounding
+            st.floats(0.6, 3.0),
+            st.floats(-1.5, 1.5, allow_subnormal=False),
+            st.floats(0.1, 0.6),
+            st.floats(0.1, 0.6),
         ),
         min_size=2,
         max_size=4,
     ),
-    st.floats(-0.6, 0.6),
+    st.floats(-0.6, 0.6, allow_subnormal=False),
     st.sampled_from([60.0, 100.0, 200.0, 360.0]),
     st.sampled_from([0.0, 0.7]),
     st.booleans(),
