@@ -10,10 +10,10 @@ from __future__ import annotations
 import time
 from typing import Any
 
+from snamo.sim.report import FAILURE_CLASSES
+
 #: Planners of the NAMO vs S-NAMO study: the two of the paper, and S-NAMO with two-move plans.
 STUDY_PLANNERS = ["namo", "snamo", "snamo:max_moves=2"]
-#: Failure classes of the run report (docs/report.md), in the order of their checks.
-FAILURE_CLASSES = ("unreachable", "needs_more_moves", "stuck", "social", "knowledge", "budget")
 
 
 def md_table(header: list[str], rows: list[list[str]]) -> str:

@@ -149,9 +149,8 @@ def test_a_robot_that_closed_its_own_way_is_stuck() -> None:
     assert "stuck" in checks["message"]
 
 
-def test_the_summary_knows_every_failure_class() -> None:
-    from snamo.batch.summary import FAILURE_CLASSES as SUMMARY_CLASSES
-    from snamo.sim.diagnose import FAILURE_CLASSES, MESSAGES
+def test_every_failure_class_has_a_message() -> None:
+    from snamo.sim.diagnose import MESSAGES
+    from snamo.sim.report import FAILURE_CLASSES
 
-    assert set(SUMMARY_CLASSES) == set(FAILURE_CLASSES)
     assert set(FAILURE_CLASSES) <= set(MESSAGES)

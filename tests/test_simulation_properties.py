@@ -17,7 +17,7 @@ from random_worlds import random_scenario
 from snamo.geometry import CONTACT_TOL
 from snamo.scenario.model import Scenario
 from snamo.sim import run_scenario
-from snamo.sim.diagnose import FAILURE_CLASSES
+from snamo.sim.report import FAILURE_CLASSES
 from snamo.sim.simulator import RunResult, SimOptions
 
 OPTS = SimOptions(max_steps_per_goal=3000, max_plans_per_goal=40)

@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from snamo.batch.results import STATUSES, Row, iter_jobs
+from snamo.sim.report import FAILURE_CLASSES
 
 SCHEMA = "snamo-batch-summary/1"
 PLOTS = (
@@ -182,17 +183,6 @@ def _multi_stats(ok: list[list[Row]]) -> dict[str, Any]:
     }
 
 
-#: The failure classes of unreached goals (docs/report.md; snamo.sim.diagnose's, kept
-#: here so that summaries import no planner; a test checks they are the same).
-FAILURE_CLASSES = (
-    "unreachable",
-    "needs_more_moves",
-    "stuck",
-    "social",
-    "knowledge",
-    "budget",
-    "deadlock",
-)
 
 
 def _failure_classes(goal_rows: list[Row]) -> dict[str, int]:

@@ -55,17 +55,6 @@ if TYPE_CHECKING:
     from snamo.sim.report import GoalReport
     from snamo.sim.robot import Robot
 
-#: The last, ``deadlock``, is decided during a run of several robots (not here): robots
-#: of a wait-for cycle none of which can reach a place off the others' paths.
-FAILURE_CLASSES = (
-    "unreachable",
-    "needs_more_moves",
-    "stuck",
-    "social",
-    "knowledge",
-    "budget",
-    "deadlock",
-)
 #: Least time budget of one diagnosis check (seconds), whatever the run's.
 DIAGNOSIS_BUDGET_S = 10.0
 #: Least expansion budget of one check when the run's planner has one.

@@ -38,6 +38,21 @@ GOAL_KEYS = (
 SCHEMA_VERSION = "snamo-report/1"
 
 
+#: The failure classes of an unreached goal (``GoalReport.failure_class``, docs/report.md):
+#: all but ``deadlock`` decided by :mod:`snamo.sim.diagnose` after the goal; ``deadlock``
+#: during a run of several robots (robots of a wait-for cycle none of which can reach a
+#: place off the others' paths).
+FAILURE_CLASSES = (
+    "unreachable",
+    "needs_more_moves",
+    "stuck",
+    "social",
+    "knowledge",
+    "budget",
+    "deadlock",
+)
+
+
 @dataclass
 class MovedObstacle:
     id: str
