@@ -57,7 +57,7 @@ class KnowledgePolicy:
         return cls(social, Knowledge(scenario.world.bounds, r.movable_classes, r.push_only_classes))
 
     def __call__(self, o: KnownObstacle) -> Movability:
-        return self._k.social_movability(o) if self.social else self._k.namo_movability(o)
+        return self._k.movability(o, self.social)
 
     @property
     def states(self) -> tuple[Movability, ...]:

@@ -113,9 +113,7 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation):
 
     # -- policy -----------------------------------------------------------------------
     def movability(self, k: Knowledge, o: KnownObstacle) -> Movability:
-        if self.config.social_movability:
-            return k.social_movability(o)
-        return k.namo_movability(o)
+        return k.movability(o, self.config.social_movability)
 
     def is_candidate(self, k: Knowledge, o: KnownObstacle) -> bool:
         """Movable, or unknown under social movability; never unmovable or blacklisted."""

@@ -131,6 +131,11 @@ class Knowledge:
         """Wu & Levihn: movable until a manipulation failed."""
         return Movability.BLACKLISTED if o.blacklisted else Movability.MOVABLE
 
+    def movability(self, o: KnownObstacle, social: bool) -> Movability:
+        """The policy of a planner: S-NAMO's white-list when ``social`` (its
+        ``social_movability`` setting), else Wu & Levihn's."""
+        return self.social_movability(o) if social else self.namo_movability(o)
+
     def push_only(self, o: KnownObstacle) -> bool:
         """Pull is allowed only for an identified class that is not push-only."""
         return o.cls is None or o.cls in self.push_only_classes

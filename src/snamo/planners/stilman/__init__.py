@@ -122,9 +122,7 @@ class StilmanPlanner:
 
     # -- policy -----------------------------------------------------------------------
     def movability(self, k: Knowledge, o: KnownObstacle) -> Movability:
-        if self.config.social_movability:
-            return k.social_movability(o)
-        return k.namo_movability(o)
+        return k.movability(o, self.config.social_movability)
 
     def is_candidate(self, k: Knowledge, o: KnownObstacle) -> bool:
         """Movable by the policy (an unidentified obstacle is not, module doc)."""
