@@ -53,6 +53,21 @@ class Parts:
     sensor_ranges: list[tuple[str, float, float]] = field(default_factory=list)  # path, min, max
     #: ``coordination.wait_min`` and ``wait_max`` (defaults filled in), when both are valid.
     wait_range: tuple[int, int] | None = None
+    humans: list[HumanPart] = field(default_factory=list)
+    human_ids: list[tuple[str, str]] = field(default_factory=list)  # (path of the id, id)
+    #: A ``robot:`` file: its one robot is ``robot_0``.
+    implicit_robot_id: bool = False
+
+
+@dataclass
+class HumanPart:
+    """The structurally valid pieces of one ``humans[i]`` entry."""
+
+    path: str  # "humans[0]"
+    label: str  # "person 'h1'"
+    radius: float | None = None
+    start: tuple[float, float] | None = None
+    route: list[tuple[str, tuple[float, float]]] = field(default_factory=list)
 
 
 @dataclass
@@ -455,6 +470,120 @@ def _robots_overlap(robots: Sequence[RobotPart]) -> list[Problem]:
     return out
 
 
+def _human_problems(
+    h: HumanPart,
+    bounds: BoundsT | None,
+    near_all: _Near,
+    near_walls: _Near,
+    robots: Sequence[RobotPart],
+) -> list[Problem]:
+    """One person's start (in a wall or an obstacle, on a robot, out of bounds) and
+    waypoints (in a wall, out of bounds: a waypoint on an obstacle is allowed, the
+    obstacle may be moved away)."""
+    out: list[Problem] = []
+    r, who = h.radius, h.label
+    if h.start is not None:
+        spath = f"{h.path}.start"
+        if r is not None:
+            for e, d in near_all.hits(h.start, r):
+                out.append(
+                    Problem(
+                        spath,
+                        f"{who} (radius {_fmt(r)}) at its start {_fmt_pt(h.start)} stands in "
+                        f"{_hit_text(e, d)}",
+                    )
+                )
+            for rb in robots:
+                if rb.start is None or rb.radius is None:
+                    continue
+                d = math.dist(h.start, rb.start[:2])
+                if d < r + rb.radius - CONTACT_TOL:
+                    out.append(
+                        Problem(
+                            spath,
+                            f"{who} (radius {_fmt(r)}) at its start {_fmt_pt(h.start)} overlaps "
+                            f"{rb.label} ({rb.path}, radius {_fmt(rb.radius)}) at its start "
+                            f"{_fmt_pt(rb.start[:2])}: the centres are {d:.3g} m apart",
+                        )
+                    )
+        if bounds is not None and not _inside(h.start, bounds):
+            out.append(
+                Problem(
+                    spath,
+                    f"the start {_fmt_pt(h.start)} of {who} is outside the world bounds "
+                    f"{_fmt_bounds(bounds)}",
+                )
+            )
+    hits = (
+        near_walls.hits_many([p for _, p in h.route], r) if r is not None else [[] for _ in h.route]
+    )
+    for (wpath, p), wall_hits in zip(h.route, hits, strict=True):
+        for e, d in wall_hits:
+            out.append(
+                Problem(
+                    wpath,
+                    f"{who} (radius {_fmt(r)}) cannot stand at the waypoint {_fmt_pt(p)}: it "
+                    f"would overlap {_hit_text(e, d)}",
+                )
+            )
+        if bounds is not None and not _inside(p, bounds):
+            out.append(
+                Problem(
+                    wpath,
+                    f"the waypoint {_fmt_pt(p)} of {who} is outside the world bounds "
+                    f"{_fmt_bounds(bounds)}",
+                )
+            )
+    return out
+
+
+def _humans_overlap(humans: Sequence[HumanPart]) -> list[Problem]:
+    """People whose discs overlap at their starts (reported at the later person)."""
+    placed = [h for h in humans if h.start is not None and h.radius is not None]
+    out: list[Problem] = []
+    if len(placed) < 2:
+        return out
+    pts = [Point(h.start) for h in placed]
+    tree = shapely.STRtree(pts)
+    reach = 2 * max(h.radius for h in placed if h.radius is not None)
+    for j, b in enumerate(placed):
+        near = sorted(int(k) for k in tree.query(pts[j], "dwithin", distance=reach))
+        for a in (placed[k] for k in near if k < j):
+            assert a.start is not None and b.start is not None
+            assert a.radius is not None and b.radius is not None
+            d = math.dist(a.start, b.start)
+            if d < a.radius + b.radius - CONTACT_TOL:
+                out.append(
+                    Problem(
+                        f"{b.path}.start",
+                        f"{b.label} (radius {_fmt(b.radius)}) at its start {_fmt_pt(b.start)} "
+                        f"overlaps {a.label} ({a.path}, radius {_fmt(a.radius)}) at "
+                        f"{_fmt_pt(a.start)}: the centres are {d:.3g} m apart, less than the "
+                        "sum of the radii",
+                    )
+                )
+    return out
+
+
+def check_human_ids(
+    ids: Sequence[tuple[str, str]], robot_ids: Sequence[tuple[str, str]]
+) -> list[Problem]:
+    """Person ids are unique among the people and differ from every robot id (both name
+    things in the trace, the report and the ROS topics)."""
+    first: dict[str, str] = {ident: path.removesuffix(".id") for path, ident in robot_ids}
+    robots = set(first)
+    out: list[Problem] = []
+    for path, ident in ids:
+        if ident in first:
+            what = "a robot id" if ident in robots else "a person id"
+            out.append(
+                Problem(path, f"duplicate person id {ident!r} (already {what}: {first[ident]})")
+            )
+        else:
+            first[ident] = path.removesuffix(".id")
+    return out
+
+
 def check_geometry(parts: Parts) -> CheckResult:
     """Every cross-entry check on the valid parts; see the module docstring."""
     problems: list[Problem] = check_ids(parts.ids)
@@ -495,6 +624,11 @@ def check_geometry(parts: Parts) -> CheckResult:
         problems.extend(_robot_problems(robot, bounds, near_all, near_walls))
     problems.extend(_robots_overlap(parts.robots))
     problems.extend(check_robot_ids(parts.robot_ids))
+    for h in parts.humans:
+        problems.extend(_human_problems(h, bounds, near_all, near_walls, parts.robots))
+    problems.extend(_humans_overlap(parts.humans))
+    rids = [("robot.id", "robot_0")] if parts.implicit_robot_id else parts.robot_ids
+    problems.extend(check_human_ids(parts.human_ids, rids))
     if parts.wait_range is not None and parts.wait_range[0] > parts.wait_range[1]:
         lo, hi = parts.wait_range
         problems.append(

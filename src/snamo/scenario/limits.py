@@ -21,6 +21,13 @@ MAX_FILE_BYTES = 4 * 1024 * 1024
 MAX_YAML_DEPTH = 32
 #: Most robots in one scenario (``robots:``).
 MAX_ROBOTS = 1_000
+#: People (``humans:``): most people, their radius range (m: a child to a wheelchair),
+#: fastest walk (m/s: a run indoors is absurd), longest wait or yield delay (s).
+MAX_HUMANS = 1_000
+MIN_HUMAN_RADIUS = 0.1
+MAX_HUMAN_RADIUS = 1.0
+MAX_HUMAN_SPEED = 3.0
+MAX_HUMAN_WAIT_S = 3_600.0
 #: Largest step count of a coordination setting (``horizon``, ``wait_max``, ``evade_wait``).
 MAX_STEPS_SETTING = 1_000_000
 #: Most YAML nodes in a document, counting every alias as the nodes it stands for.

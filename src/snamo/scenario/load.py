@@ -32,11 +32,13 @@ from shapely.geometry import Polygon
 
 from snamo.errors import Problem, ScenarioError
 from snamo.geometry import Pose, wrap_angle
-from snamo.scenario.checks import Entity, Parts, RobotPart, check_geometry
+from snamo.people.state import HumanSpec
+from snamo.scenario.checks import Entity, HumanPart, Parts, RobotPart, check_geometry
 from snamo.scenario.limits import read_text_limited
 from snamo.scenario.messages import describe, loc_path, translate
 from snamo.scenario.model import (
     CoordinationSettings,
+    PeopleSettings,
     PlannerSettings,
     RobotSpec,
     Scenario,
@@ -243,6 +245,7 @@ def _collect_parts(data: dict[str, Any], bad: list[tuple[Any, ...]]) -> Parts:
     robots = _get(data, ("robots",))
     if "robot" in data:
         _collect_robot(data, below, ("robot",), "the robot", parts)
+        parts.implicit_robot_id = True
     elif isinstance(robots, list) and ("robots",) not in bad:  # e.g. too many robots
         for i, raw in enumerate(robots):
             ident = raw.get("id") if isinstance(raw, dict) else None
@@ -251,6 +254,16 @@ def _collect_parts(data: dict[str, Any], bad: list[tuple[Any, ...]]) -> Parts:
                 parts.robot_ids.append((f"robots[{i}].id", ident))
             label = f"robot {ident!r}" if named and len(ident) <= 40 else f"robot {i}"
             _collect_robot(data, below, ("robots", i), label, parts)
+
+    humans = _get(data, ("humans",))
+    if isinstance(humans, list) and ("humans",) not in bad:
+        for i, raw in enumerate(humans):
+            ident = raw.get("id") if isinstance(raw, dict) else None
+            named = isinstance(ident, str) and ident != ""
+            if named:
+                parts.human_ids.append((f"humans[{i}].id", ident))
+            label = f"person {ident!r}" if named and len(ident) <= 40 else f"person {i}"
+            _collect_human(data, below, ("humans", i), label, parts)
 
     coord = _get(data, ("coordination",))
     if isinstance(coord, dict):
@@ -302,6 +315,34 @@ def _collect_robot(
     parts.robots.append(robot)
 
 
+def _collect_human(
+    data: dict[str, Any],
+    below: set[tuple[Any, ...]],
+    loc: tuple[Any, ...],
+    label: str,
+    parts: Parts,
+) -> None:
+    """The valid pieces of the person entry at ``loc`` (``humans[i]``)."""
+
+    def ok(sub: tuple[Any, ...]) -> bool:
+        return sub not in below and _get(data, sub) is not _MISSING
+
+    prefix = loc_path(loc)
+    h = HumanPart(prefix, label)
+    if ok((*loc, "radius")):
+        h.radius = float(_get(data, (*loc, "radius")))
+    if ok((*loc, "start")):
+        x, y = _get(data, (*loc, "start"))
+        h.start = (float(x), float(y))
+    route = _get(data, (*loc, "route"))
+    if isinstance(route, list):
+        for j in range(len(route)):
+            if ok((*loc, "route", j)):
+                x, y = route[j]
+                h.route.append((f"{prefix}.route[{j}]", (float(x), float(y))))
+    parts.humans.append(h)
+
+
 def _pose(v: list[float]) -> Pose:
     return Pose(float(v[0]), float(v[1]), wrap_angle(math.radians(v[2])))
 
@@ -333,6 +374,19 @@ def _build(
         assert m.robot is not None  # the loader refuses a file with neither
         robots = (_robot(m.robot, "robot_0", None),)
     coordination = CoordinationSettings(**m.coordination.model_dump())
+    humans = tuple(
+        HumanSpec(
+            h.id,
+            h.radius,
+            (h.start[0], h.start[1]),
+            tuple((p[0], p[1]) for p in h.route),
+            h.speed,
+            tuple(h.waits),
+            h.yields,
+            h.yield_delay_s,
+        )
+        for h in m.humans
+    )
     return Scenario(
         name=m.name,
         resolution=m.resolution,
@@ -342,6 +396,8 @@ def _build(
         description=m.description,
         source=src,
         coordination=coordination,
+        humans=humans,
+        people=PeopleSettings(**m.people.model_dump()),
     )
 
 

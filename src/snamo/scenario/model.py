@@ -11,6 +11,8 @@ from pathlib import Path
 from typing import Any, Literal
 
 from snamo.geometry import Pose
+from snamo.people.proxemics import DEFAULT_FRONT_TIME_S, DEFAULT_PERSONAL_SPACE_M
+from snamo.people.state import HumanSpec
 from snamo.scenario.limits import MAX_TIME_BUDGET_S, MIN_PUSH_STEP
 from snamo.world.world import World
 
@@ -151,6 +153,18 @@ class CoordinationSettings:
     evade_wait: int = 10  # steps waited at least at the evasion place (and until passed)
 
 
+@dataclass(frozen=True)
+class PeopleSettings:
+    """``people:``: how people's personal space is measured (one definition:
+    :mod:`snamo.people.proxemics`). ``personal_space_m``: a robot closer than this to a
+    person (surface to surface, behind and beside them) intrudes on their personal
+    space; ``front_time_s``: the space reaches further ahead of a walking person, by
+    this many seconds of their walk."""
+
+    personal_space_m: float = DEFAULT_PERSONAL_SPACE_M
+    front_time_s: float = DEFAULT_FRONT_TIME_S
+
+
 @dataclass
 class Scenario:
     name: str
@@ -163,6 +177,9 @@ class Scenario:
     description: str = ""
     source: Path | None = None  # the file it came from, None for in-memory scenarios
     coordination: CoordinationSettings = field(default_factory=CoordinationSettings)
+    #: The people in the room (``humans:``), in file order; empty: nobody around.
+    humans: tuple[HumanSpec, ...] = ()
+    people: PeopleSettings = field(default_factory=PeopleSettings)
 
     def __post_init__(self) -> None:
         if not self.robots:

@@ -24,12 +24,19 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
+from snamo.people.proxemics import DEFAULT_FRONT_TIME_S, DEFAULT_PERSONAL_SPACE_M
+from snamo.people.state import DEFAULT_SPEED, DEFAULT_YIELD_DELAY_S
 from snamo.scenario.limits import (
     MAX_COORD,
+    MAX_HUMAN_RADIUS,
+    MAX_HUMAN_SPEED,
+    MAX_HUMAN_WAIT_S,
+    MAX_HUMANS,
     MAX_ID_CHARS,
     MAX_RESOLUTION,
     MAX_ROBOTS,
     MAX_STEPS_SETTING,
+    MIN_HUMAN_RADIUS,
     MIN_RESOLUTION,
 )
 from snamo.scenario.model import CoordinationSettings, PlannerSettings, pydantic_limits
@@ -252,6 +259,47 @@ class CoordinationModel(_Model):
     evade_wait: Steps = _COORD_DEFAULTS.evade_wait
 
 
+def _count(n: int, one: str, many: str | None = None) -> str:
+    return f"{n} {one if n == 1 else (many or one + 's')}"
+
+
+def _check_waits(h: HumanModel) -> HumanModel:
+    if h.waits and len(h.waits) != len(h.route):
+        raise PydanticCustomError(
+            "waits_length",
+            "waits has {n} but the route has {m}: give one wait (seconds) per waypoint, or none",
+            {"n": _count(len(h.waits), "entry", "entries"), "m": _count(len(h.route), "waypoint")},
+        )
+    return h
+
+
+class HumanModel(_Model):
+    """One entry of ``humans:`` (a person). ``route`` is walked in order, then the
+    person stays at its last point; empty: the person stands still at ``start``.
+    ``waits``: seconds at each waypoint (one per waypoint, or none)."""
+
+    id: Id
+    radius: Annotated[Num, Field(ge=MIN_HUMAN_RADIUS, le=MAX_HUMAN_RADIUS)]
+    start: Point
+    route: Annotated[list[Point], _OrEmpty] = Field(default_factory=list)
+    speed: Annotated[Num, Field(gt=0.0, le=MAX_HUMAN_SPEED)] = DEFAULT_SPEED
+    waits: Annotated[list[Annotated[Num, Field(ge=0.0, le=MAX_HUMAN_WAIT_S)]], _OrEmpty] = Field(
+        default_factory=list
+    )
+    yields: bool = True
+    yield_delay_s: Annotated[Num, Field(ge=0.0, le=MAX_HUMAN_WAIT_S)] = DEFAULT_YIELD_DELAY_S
+
+
+CheckedHuman = Annotated[HumanModel, AfterValidator(_check_waits)]
+
+
+class PeopleModel(_Model):
+    """``people:``: the :class:`~snamo.scenario.model.PeopleSettings` fields."""
+
+    personal_space_m: Annotated[Num, Field(ge=0.0, le=10.0)] = DEFAULT_PERSONAL_SPACE_M
+    front_time_s: Annotated[Num, Field(ge=0.0, le=10.0)] = DEFAULT_FRONT_TIME_S
+
+
 def _not_null(v: Any) -> Any:
     """``robot:`` given with no value is a wrong type, not an absent key."""
     if v is None:
@@ -277,3 +325,7 @@ class ScenarioFile(_Model):
     ] = None
     planner: PlannerModel = Field(default_factory=PlannerModel)
     coordination: CoordinationModel = Field(default_factory=CoordinationModel)
+    humans: Annotated[list[CheckedHuman], Field(max_length=MAX_HUMANS), _OrEmpty] = Field(
+        default_factory=list
+    )
+    people: PeopleModel = Field(default_factory=PeopleModel)

@@ -4,7 +4,8 @@
 same vertex order, same bounds (always written explicitly), yaw and fov back in
 degrees (rounded to 1e-10 degree so that 90 stays 90). A plain one-robot scenario is
 written with ``robot:``; several robots, or one with its own id or planner settings,
-with ``robots:``; ``coordination:`` when it differs from the defaults.
+with ``robots:``; ``coordination:`` when it differs from the defaults; ``humans:`` when
+there are people, ``people:`` when it differs from the defaults.
 """
 
 from __future__ import annotations
@@ -18,8 +19,10 @@ import yaml
 from shapely.geometry import Polygon
 
 from snamo.geometry import Pose
+from snamo.people.state import HumanSpec
 from snamo.scenario.model import (
     CoordinationSettings,
+    PeopleSettings,
     PlannerSettings,
     RobotSpec,
     Scenario,
@@ -104,6 +107,21 @@ def _robot(r: RobotSpec) -> dict[str, Any]:
     }
 
 
+def _human(h: HumanSpec) -> dict[str, Any]:
+    out: dict[str, Any] = {
+        "id": h.id,
+        "radius": h.radius,
+        "start": _Flow(float(c) for c in h.start),
+        "route": [_Flow(float(c) for c in p) for p in h.route],
+        "speed": h.speed,
+    }
+    if h.waits:
+        out["waits"] = _Flow(float(w) for w in h.waits)
+    out["yields"] = h.yields
+    out["yield_delay_s"] = h.yield_delay_s
+    return out
+
+
 def needs_robots_list(s: Scenario) -> bool:
     """Whether ``s`` is written with ``robots:``: several robots, or one whose id or
     planner settings are not the defaults of a ``robot:`` file."""
@@ -142,6 +160,10 @@ def scenario_to_dict(s: Scenario) -> dict[str, Any]:
     out["planner"] = _planner(s.planner)
     if s.coordination != CoordinationSettings():
         out["coordination"] = asdict(s.coordination)
+    if s.humans:
+        out["humans"] = [_human(h) for h in s.humans]
+    if s.people != PeopleSettings():
+        out["people"] = asdict(s.people)
     return out
 
 

@@ -22,6 +22,7 @@ from enum import StrEnum
 
 from shapely.geometry import Polygon
 
+from snamo.people.state import SeenHuman
 from snamo.world.world import TabooZone, Wall, World
 
 #: Id prefix of other robots' discs in a robot's planning copy of its knowledge (several
@@ -78,6 +79,11 @@ class Knowledge:
     knew_every_obstacle: bool = False
     #: Obstacles the robot has moved (:meth:`move_obstacle`).
     moved: set[str] = field(default_factory=set)
+    #: People the geometric sensor saw, each as last seen (id -> :class:`SeenHuman`).
+    #: People move all the time: seeing one does not bump :attr:`version` (that would
+    #: invalidate every plan at every step); :attr:`humans_version` counts these updates.
+    humans: dict[str, SeenHuman] = field(default_factory=dict)
+    humans_version: int = 0
 
     # -- construction -------------------------------------------------------------------
     @classmethod
@@ -111,6 +117,7 @@ class Knowledge:
             obstacles=dict(self.obstacles),
             looks=list(self.looks),
             moved=set(self.moved),
+            humans=dict(self.humans),
         )
 
     def note_look(self, x: float, y: float, yaw: float) -> None:
@@ -160,6 +167,11 @@ class Knowledge:
     def mark_unidentifiable(self, obstacle_id: str) -> None:
         self.obstacles[obstacle_id] = replace(self.obstacles[obstacle_id], unidentifiable=True)
         self._touch()
+
+    def see_human(self, h: SeenHuman) -> None:
+        """The sensor saw person ``h.id`` now (replaces what was known of them)."""
+        self.humans[h.id] = h
+        self.humans_version += 1
 
     def blacklist(self, obstacle_id: str) -> None:
         self.obstacles[obstacle_id] = replace(self.obstacles[obstacle_id], blacklisted=True)

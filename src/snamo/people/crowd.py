@@ -1,0 +1,384 @@
+"""The pedestrian model: every person of a run, stepped by ``dt`` per tick.
+
+People walk by ORCA (optimal reciprocal collision avoidance, van den Berg, Guy, Lin
+and Manocha 2011), through the RVO2 library's Python bindings (``pyrvo``, a PyPI
+package; why this one: docs/design.md, "People"). Each tick, every person gets a
+preferred velocity (towards their next waypoint at their speed, zero while waiting
+or standing) and ORCA picks the velocity nearest to it that keeps them clear of
+the walls and obstacles (static ORCA obstacles, built again when a push moved one),
+of the other people, and of the robots (ORCA agents whose velocity the robots set:
+people see a robot coming). People who stand (route done or empty) hold their place
+(an ORCA agent of speed 0): walkers go around them, and only a request to let a
+robot pass moves them (:meth:`Crowd.ask_to_yield`).
+
+**Who is responsible for a contact.** ORCA alone guarantees nothing exact, so every
+move a person makes is checked by the project's contact rule
+(:data:`~snamo.geometry.CONTACT_TOL`, as the simulator's safety invariant): a move
+whose swept disc would overlap a wall, an obstacle, a robot disc or another person
+is cut short (half, quarter, eighth of it) or not made at all. So people never move
+into contact. The robots step first in a tick, with people where they are, and the
+simulator checks after each robot step that the robot (and what it pushes) touches
+no person (:mod:`snamo.sim.promises`): a contact there is always the robot's move.
+
+Deterministic: ORCA has no randomness, people are stepped in id order, and the
+aside spot of a request is chosen from a fixed pattern of candidates.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, replace
+
+import numpy as np
+import shapely
+from shapely.geometry.base import BaseGeometry
+
+from snamo.geometry import CONTACT_TOL
+from snamo.people.state import Activity, HumanSpec, HumanState, Point
+from snamo.world.world import World
+
+#: ORCA parameters (RVO2's names): neighbours considered within this distance (m), at
+#: most this many; velocities are safe for this long against other agents and
+#: obstacles (s).
+NEIGHBOR_DIST = 3.0
+MAX_NEIGHBORS = 10
+TIME_HORIZON = 2.0
+TIME_HORIZON_OBST = 1.0
+#: Extra radius people keep from each other and from robots in ORCA (m): a small
+#: comfort gap (the exact contact rule is the guard's).
+PERSON_MARGIN = 0.05
+ROBOT_MARGIN = 0.15
+#: A waypoint is reached within this distance (m).
+ARRIVE_TOL = 0.02
+#: A person asked to let a robot pass stays aside at most this long (s), then resumes.
+ASIDE_TIMEOUT_S = 30.0
+#: Aside spots searched up to this far (m) from the person, on rings this far apart.
+ASIDE_REACH = 4.0
+ASIDE_RING = 0.1
+ASIDE_ANGLES = 32
+#: Clearance of an aside spot from the geometry to keep clear (m).
+ASIDE_CLEARANCE = 0.05
+
+
+@dataclass(frozen=True, slots=True)
+class RobotDisc:
+    """A robot as the people see it: centre, radius, velocity (m/s)."""
+
+    id: str
+    x: float
+    y: float
+    radius: float
+    vx: float = 0.0
+    vy: float = 0.0
+
+
+def _ccw(coords: np.ndarray) -> list[tuple[float, float]]:
+    """Ring vertices (no closing point) in counter-clockwise order (RVO2's obstacles)."""
+    v = coords[:-1] if len(coords) > 1 and np.allclose(coords[0], coords[-1]) else coords
+    area2 = float(np.sum(v[:, 0] * np.roll(v[:, 1], -1) - np.roll(v[:, 0], -1) * v[:, 1]))
+    if area2 < 0:
+        v = v[::-1]
+    return [(float(x), float(y)) for x, y in v]
+
+
+def _outlines(geom: BaseGeometry) -> Iterable[np.ndarray]:
+    for g in getattr(geom, "geoms", [geom]):
+        if g.geom_type == "Polygon" and not g.is_empty:
+            yield np.asarray(g.exterior.coords)
+
+
+class Crowd:
+    """Every person of a run in the true world ``world`` (shared with the robots: its
+    obstacles move when pushed). ``dt`` is the default tick (s); ``seed`` is kept for
+    the record (the model itself has no randomness)."""
+
+    def __init__(
+        self, specs: Sequence[HumanSpec], world: World, dt: float = 0.1, seed: int = 0
+    ) -> None:
+        import pyrvo  # the pedestrian model's package (imported only when people exist)
+
+        self._rvo = pyrvo
+        self.specs: dict[str, HumanSpec] = {h.id: h for h in sorted(specs, key=lambda h: h.id)}
+        self.world = world
+        self.dt = float(dt)
+        self.seed = int(seed)
+        self.t = 0.0
+        self.states: dict[str, HumanState] = {
+            h.id: HumanState(
+                h.id,
+                (float(h.start[0]), float(h.start[1])),
+                (0.0, 0.0),
+                h.radius,
+                h.initial_heading,
+                Activity.WALKING if h.route else Activity.STANDING,
+            )
+            for h in self.specs.values()
+        }
+        #: Past centres per person (one per tick), for drawings.
+        self.tracks: dict[str, list[Point]] = {i: [s.position] for i, s in self.states.items()}
+        #: Pending requests: person id -> (robot id, when asked, geometry to keep clear).
+        self._asks: dict[str, tuple[str, float, BaseGeometry]] = {}
+        #: What a person did before being asked (resumed afterwards).
+        self._before: dict[str, Activity] = {}
+        self._static_key: tuple[int, ...] | None = None
+        self._static_tree: shapely.STRtree | None = None
+        self._static: list[BaseGeometry] = []
+        self._sim = None
+        self._agents: dict[str, int] = {}
+        self._robot_agents: dict[str, int] = {}
+
+    # -- queries ------------------------------------------------------------------------
+    def __len__(self) -> int:
+        return len(self.specs)
+
+    def snapshot(self) -> tuple[HumanState, ...]:
+        """Every person now, in id order (immutable: safe to keep in a trace)."""
+        return tuple(self.states.values())
+
+    def home(self, hid: str) -> Point:
+        """Where a person stays once their route is done."""
+        h = self.specs[hid]
+        return h.route[-1] if h.route else h.start
+
+    # -- the static world -----------------------------------------------------------------
+    def _static_shapes(self) -> list[BaseGeometry]:
+        return [w.polygon for w in self.world.walls] + [
+            o.polygon for o in self.world.obstacles.values()
+        ]
+
+    def _sync_static(self) -> bool:
+        """Index the walls and obstacles again if a push moved one. True if it did."""
+        shapes = self._static_shapes()
+        key = tuple(id(s) for s in shapes)
+        if key == self._static_key:
+            return False
+        self._static_key = key
+        self._static = shapes
+        self._static_tree = shapely.STRtree(shapes) if shapes else None
+        return True
+
+    def _build_orca(self, robots: Sequence[RobotDisc]) -> None:
+        """A new RVO2 simulator with today's static world, people and robots."""
+        rvo = self._rvo
+        sim = rvo.RVOSimulator(
+            self.dt, NEIGHBOR_DIST, MAX_NEIGHBORS, TIME_HORIZON, TIME_HORIZON_OBST, 0.3, 1.0
+        )
+        for shape in self._static:
+            for ring in _outlines(shape):
+                verts = _ccw(ring)
+                if len(verts) >= 2:
+                    sim.add_obstacle(verts)
+        x0, y0, x1, y1 = self.world.bounds
+        sim.add_obstacle([(x0, y0), (x0, y1), (x1, y1), (x1, y0)])  # clockwise: an enclosure
+        sim.process_obstacles()
+        self._agents = {}
+        for hid, s in self.states.items():
+            a = sim.add_agent(s.position)
+            sim.set_agent_radius(a, s.radius + PERSON_MARGIN)
+            sim.set_agent_velocity(a, s.velocity)
+            self._agents[hid] = a
+        self._robot_agents = {}
+        for r in robots:
+            a = sim.add_agent((r.x, r.y))
+            sim.set_agent_radius(a, r.radius + ROBOT_MARGIN)
+            self._robot_agents[r.id] = a
+        self._sim = sim
+
+    # -- stepping ---------------------------------------------------------------------------
+    def _target(self, s: HumanState) -> Point:
+        h = self.specs[s.id]
+        if s.activity in (Activity.STEPPING_ASIDE, Activity.ASIDE) and s.aside is not None:
+            return s.aside
+        return h.route[s.waypoint] if s.waypoint < len(h.route) else self.home(s.id)
+
+    def _update_activity(self, s: HumanState, t: float) -> HumanState:
+        """Route bookkeeping at time ``t``: arrivals, waits, requests, resuming."""
+        h = self.specs[s.id]
+        act = s.activity
+        if act == Activity.ASKED and t >= s.until_s:
+            return self._start_aside(s, t)
+        if act == Activity.ASIDE and t >= s.until_s:
+            return self._resume(s)
+        if act == Activity.STEPPING_ASIDE and s.aside is not None:
+            if math.dist(s.position, s.aside) <= ARRIVE_TOL:
+                return replace(s, activity=Activity.ASIDE, until_s=s.until_s)
+            return s
+        if act == Activity.WAITING and t >= s.until_s:
+            act = Activity.WALKING if s.waypoint < len(h.route) else Activity.STANDING
+            s = replace(s, activity=act)
+        if act == Activity.WALKING:
+            target = self._target(s)
+            if math.dist(s.position, target) <= ARRIVE_TOL:
+                if s.waypoint < len(h.route):
+                    wait = h.wait_at(s.waypoint)
+                    wp = s.waypoint + 1
+                    if wait > 0:
+                        return replace(s, activity=Activity.WAITING, waypoint=wp, until_s=t + wait)
+                    nxt = Activity.WALKING if wp < len(h.route) else Activity.STANDING
+                    return replace(s, activity=nxt, waypoint=wp)
+                return replace(s, activity=Activity.STANDING)
+        elif act == Activity.STANDING and math.dist(s.position, self.home(s.id)) > ARRIVE_TOL:
+            return replace(s, activity=Activity.WALKING)  # back to their place
+        return s
+
+    def _preferred(self, s: HumanState, dt: float) -> Point:
+        if s.activity not in (Activity.WALKING, Activity.STEPPING_ASIDE):
+            return (0.0, 0.0)
+        tx, ty = self._target(s)
+        dx, dy = tx - s.x, ty - s.y
+        d = math.hypot(dx, dy)
+        if d <= 1e-12:
+            return (0.0, 0.0)
+        v = min(self.specs[s.id].speed, d / dt)  # do not overshoot the waypoint
+        return (dx / d * v, dy / d * v)
+
+    def step(self, dt: float | None, robots: Sequence[RobotDisc] = ()) -> list[str]:
+        """Advance every person by ``dt`` seconds (None: the crowd's tick), with the
+        robots where they are now (moving at their given velocities). Returns events."""
+        dt = self.dt if dt is None else float(dt)
+        if not self.states:
+            self.t += dt
+            return []
+        events: list[str] = []
+        rebuilt = self._sync_static()
+        robot_ids = tuple(r.id for r in robots)
+        if rebuilt or self._sim is None or robot_ids != tuple(self._robot_agents):
+            self._build_orca(robots)
+        sim = self._sim
+        assert sim is not None
+        if abs(sim.get_time_step() - dt) > 1e-12:
+            sim.set_time_step(dt)
+        for hid in self.states:
+            s = self._update_activity(self.states[hid], self.t)
+            if s.activity != self.states[hid].activity:
+                events.append(f"{hid} {s.activity.value}")
+            self.states[hid] = s
+            a = self._agents[hid]
+            sim.set_agent_position(a, s.position)
+            sim.set_agent_velocity(a, s.velocity)
+            pref = self._preferred(s, dt)
+            sim.set_agent_pref_velocity(a, pref)
+            moving = s.activity in (Activity.WALKING, Activity.STEPPING_ASIDE)
+            sim.set_agent_max_speed(a, self.specs[hid].speed if moving else 0.0)
+        for r in robots:
+            a = self._robot_agents[r.id]
+            sim.set_agent_position(a, (r.x, r.y))
+            sim.set_agent_velocity(a, (r.vx, r.vy))
+            sim.set_agent_pref_velocity(a, (r.vx, r.vy))
+            sim.set_agent_max_speed(a, math.hypot(r.vx, r.vy))
+        sim.do_step()
+        for hid, s in self.states.items():
+            p = sim.get_agent_position(self._agents[hid])
+            new = self._guarded(s, (float(p.x), float(p.y)), robots)
+            vx, vy = (new[0] - s.x) / dt, (new[1] - s.y) / dt
+            heading = math.atan2(vy, vx) if math.hypot(vx, vy) > 1e-6 else s.heading
+            self.states[hid] = replace(s, position=new, velocity=(vx, vy), heading=heading)
+            self.tracks[hid].append(new)
+        self.t += dt
+        return events
+
+    # -- the contact guard --------------------------------------------------------------------
+    def blockers(self, hid: str, a: Point, b: Point, robots: Sequence[RobotDisc]) -> list[str]:
+        """What the disc of person ``hid`` moving from ``a`` to ``b`` would overlap (by more
+        than the contact tolerance): walls, obstacles, robots, other people, the bounds."""
+        r = self.specs[hid].radius
+        reach = r - CONTACT_TOL
+        out: list[str] = []
+        seg = shapely.linestrings([a, b]) if a != b else shapely.points(b)
+        if self._static_tree is not None:
+            for i in self._static_tree.query(seg, predicate="dwithin", distance=reach):
+                out.append(f"static:{int(i)}")
+        x0, y0, x1, y1 = self.world.bounds
+        t = CONTACT_TOL
+        if not (x0 + r - t <= b[0] <= x1 - r + t and y0 + r - t <= b[1] <= y1 - r + t):
+            out.append("bounds")
+        for rb in robots:
+            if math.dist(b, (rb.x, rb.y)) < r + rb.radius - CONTACT_TOL:
+                out.append(rb.id)
+        for oid, o in self.states.items():
+            if oid != hid and math.dist(b, o.position) < r + o.radius - CONTACT_TOL:
+                out.append(oid)
+        return out
+
+    def _guarded(self, s: HumanState, want: Point, robots: Sequence[RobotDisc]) -> Point:
+        """``want``, or the longest of its halvings that is free, or where ``s`` is."""
+        a = s.position
+        dx, dy = want[0] - a[0], want[1] - a[1]
+        for f in (1.0, 0.5, 0.25, 0.125):
+            b = (a[0] + f * dx, a[1] + f * dy)
+            if not self.blockers(s.id, a, b, robots):
+                return b
+        return a
+
+    # -- level 3: asking a person to let a robot pass ---------------------------------------
+    def ask_to_yield(
+        self, human_id: str, t: float | None, keep_clear: BaseGeometry, robot_id: str = "robot"
+    ) -> str:
+        """A robot asks person ``human_id`` (at time ``t``, None: now) to let it pass,
+        keeping ``keep_clear`` free (a shapely geometry: the robot's path swept by its
+        disc, or an area). A person with ``yields: true`` does, ``yield_delay_s`` later:
+        walks to the nearest free spot out of that geometry and stays there until
+        :meth:`release` (the robot passed) or :data:`ASIDE_TIMEOUT_S`, then resumes. A
+        person with ``yields: false`` never moves. Returns the trace event."""
+        h = self.specs[human_id]
+        s = self.states[human_id]
+        t = self.t if t is None else float(t)
+        if not h.yields:
+            return f"asked {human_id} to let {robot_id} pass: {human_id} does not yield"
+        if s.activity in (Activity.ASKED, Activity.STEPPING_ASIDE, Activity.ASIDE):
+            self._asks[human_id] = (robot_id, t, keep_clear)
+            return f"asked {human_id} to let {robot_id} pass again"
+        self._asks[human_id] = (robot_id, t, keep_clear)
+        self._before[human_id] = s.activity
+        self.states[human_id] = replace(s, activity=Activity.ASKED, until_s=t + h.yield_delay_s)
+        return f"asked {human_id} to let {robot_id} pass"
+
+    def release(self, human_id: str) -> None:
+        """The robot passed: a person aside (or about to step aside) resumes."""
+        s = self.states[human_id]
+        if s.activity in (Activity.ASKED, Activity.STEPPING_ASIDE, Activity.ASIDE):
+            self.states[human_id] = self._resume(s)
+
+    def _resume(self, s: HumanState) -> HumanState:
+        self._asks.pop(s.id, None)
+        before = self._before.pop(s.id, Activity.STANDING)
+        h = self.specs[s.id]
+        act = before if before in (Activity.WALKING, Activity.WAITING) else Activity.WALKING
+        if act == Activity.WAITING:
+            act = Activity.WALKING if s.waypoint < len(h.route) else Activity.STANDING
+        return replace(s, activity=act, aside=None, until_s=self.t)
+
+    def _start_aside(self, s: HumanState, t: float) -> HumanState:
+        ask = self._asks.get(s.id)
+        spot = None if ask is None else self.aside_spot(s.id, ask[2])
+        if spot is None:  # nowhere to go: stays (and is not asked any more)
+            return self._resume(s)
+        return replace(s, activity=Activity.STEPPING_ASIDE, aside=spot, until_s=t + ASIDE_TIMEOUT_S)
+
+    def aside_spot(self, hid: str, keep_clear: BaseGeometry) -> Point | None:
+        """The nearest free spot for person ``hid`` out of ``keep_clear`` (their disc
+        :data:`ASIDE_CLEARANCE` from it), reached by a straight walk clear of walls and
+        obstacles; None if there is none within :data:`ASIDE_REACH`."""
+        s = self.states[hid]
+        r = s.radius
+        clear = keep_clear.buffer(r + ASIDE_CLEARANCE)
+        rings = np.arange(0.0, ASIDE_REACH + 1e-9, ASIDE_RING)
+        ang = np.linspace(0.0, 2 * math.pi, ASIDE_ANGLES, endpoint=False)
+        cand = [(s.x, s.y)] + [
+            (s.x + d * math.cos(a), s.y + d * math.sin(a)) for d in rings[1:] for a in ang
+        ]
+        pts = shapely.points(np.asarray(cand))
+        outside = ~shapely.intersects(pts, clear)
+        for (cx, cy), ok in zip(cand, outside.tolist(), strict=True):
+            if not ok:
+                continue
+            p = (float(cx), float(cy))
+            if not self.blockers(hid, s.position, p, ()):
+                return p
+        return None
+
+    @property
+    def asks(self) -> dict[str, tuple[str, float, BaseGeometry]]:
+        """Pending requests: person id -> (robot id, time asked, geometry to keep clear)."""
+        return dict(self._asks)
