@@ -3,25 +3,31 @@
 People walk by ORCA (optimal reciprocal collision avoidance, van den Berg, Guy, Lin
 and Manocha 2011), through the RVO2 library's Python bindings (``pyrvo``, a PyPI
 package; why this one: docs/design.md, "People"). Each tick, every person gets a
-preferred velocity (towards their next waypoint at their speed, zero while waiting
-or standing) and ORCA picks the velocity nearest to it that keeps them clear of
-the walls and obstacles (static ORCA obstacles, built again when a push moved one),
-of the other people, and of the robots (ORCA agents whose velocity the robots set:
-people see a robot coming). People who stand (route done or empty) hold their place
-(an ORCA agent of speed 0): walkers go around them, and only a request to let a
-robot pass moves them (:meth:`Crowd.ask_to_yield`).
+preferred velocity (towards their next waypoint at their speed) and ORCA picks,
+for every person walking, the velocity nearest to it that keeps them clear of the
+other walkers (reciprocally) and of ORCA obstacles: the walls and obstacles near the
+walkers (as they are now: a pushed obstacle where the push left it), the robots, and
+the people who stand (waiting, route done or empty route). Robots and standing people
+are obstacles rather than agents because they do not reciprocate: a walker takes the
+whole avoidance on itself. The ORCA simulator is built anew every tick with what is
+near the walkers (RVO2's obstacle tree grows quadratically with the obstacles, so the
+world is clipped to the walkers' neighbourhood). People who stand hold their place:
+only a request to let a robot pass moves them (:meth:`Crowd.ask_to_yield`).
 
 **Who is responsible for a contact.** ORCA alone guarantees nothing exact, so every
 move a person makes is checked by the project's contact rule
 (:data:`~snamo.geometry.CONTACT_TOL`, as the simulator's safety invariant): a move
 whose swept disc would overlap a wall, an obstacle, a robot disc or another person
 is cut short (half, quarter, eighth of it) or not made at all. So people never move
-into contact. The robots step first in a tick, with people where they are, and the
-simulator checks after each robot step that the robot (and what it pushes) touches
+into contact. In a tick the people walk first, then the robots step with people where they
+are, and the simulator checks after each robot step that the robot (and what it pushes) touches
 no person (:mod:`snamo.sim.promises`): a contact there is always the robot's move.
 
-Deterministic: ORCA has no randomness, people are stepped in id order, and the
-aside spot of a request is chosen from a fixed pattern of candidates.
+Deterministic per seed: ORCA has no randomness; a tiny turn of each preferred
+velocity, drawn from a generator seeded by the run's seed, breaks perfect symmetries
+(two people walking at each other on one line would otherwise stop face to face);
+people are stepped in id order, and the aside spot of a request is chosen from a
+fixed pattern of candidates.
 """
 
 from __future__ import annotations
@@ -29,6 +35,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 import shapely
@@ -49,6 +56,8 @@ TIME_HORIZON_OBST = 1.0
 #: comfort gap (the exact contact rule is the guard's).
 PERSON_MARGIN = 0.05
 ROBOT_MARGIN = 0.15
+#: Largest seeded turn of a preferred velocity (radians), against perfect symmetries.
+PERTURB = 0.01
 #: A waypoint is reached within this distance (m).
 ARRIVE_TOL = 0.02
 #: A person asked to let a robot pass stays aside at most this long (s), then resumes.
@@ -124,9 +133,9 @@ class Crowd:
         self._static_key: tuple[int, ...] | None = None
         self._static_tree: shapely.STRtree | None = None
         self._static: list[BaseGeometry] = []
-        self._sim = None
+        self._sim: Any = None
         self._agents: dict[str, int] = {}
-        self._robot_agents: dict[str, int] = {}
+        self._rng = np.random.default_rng(self.seed)
 
     # -- queries ------------------------------------------------------------------------
     def __len__(self) -> int:
@@ -158,31 +167,56 @@ class Crowd:
         self._static_tree = shapely.STRtree(shapes) if shapes else None
         return True
 
-    def _build_orca(self, robots: Sequence[RobotDisc]) -> None:
-        """A new RVO2 simulator with today's static world, people and robots."""
+    def _disc_ring(self, x: float, y: float, r: float, n: int = 16) -> list[tuple[float, float]]:
+        """A disc as an ORCA obstacle: a regular ``n``-gon whose edges lie outside it."""
+        rr = r / math.cos(math.pi / n)
+        return [
+            (x + rr * math.cos(2 * math.pi * k / n), y + rr * math.sin(2 * math.pi * k / n))
+            for k in range(n)
+        ]
+
+    def _build_orca(self, walkers: list[str], robots: Sequence[RobotDisc], dt: float) -> None:
+        """A new RVO2 simulator for this tick: the walking people are its agents; the
+        walls and obstacles near them (clipped to their neighbourhood), the robots and
+        the people who stand are its obstacles (so walkers take the whole avoidance on
+        themselves: a robot or a standing person does not reciprocate)."""
         rvo = self._rvo
         sim = rvo.RVOSimulator(
-            self.dt, NEIGHBOR_DIST, MAX_NEIGHBORS, TIME_HORIZON, TIME_HORIZON_OBST, 0.3, 1.0
+            dt, NEIGHBOR_DIST, MAX_NEIGHBORS, TIME_HORIZON, TIME_HORIZON_OBST, 0.3, 1.0
         )
-        for shape in self._static:
-            for ring in _outlines(shape):
-                verts = _ccw(ring)
-                if len(verts) >= 2:
-                    sim.add_obstacle(verts)
+        xs = [self.states[h].x for h in walkers]
+        ys = [self.states[h].y for h in walkers]
+        m = NEIGHBOR_DIST + 1.0
+        window = (min(xs) - m, min(ys) - m, max(xs) + m, max(ys) + m)
+        if self._static_tree is not None:
+            box = shapely.box(*window)
+            for i in sorted(int(k) for k in self._static_tree.query(box)):
+                shape = self._static[i]
+                if not box.contains(shape):
+                    shape = shapely.clip_by_rect(shape, *window)
+                for ring in _outlines(shape):
+                    verts = _ccw(ring)
+                    if len(verts) >= 3:
+                        sim.add_obstacle(verts)
+        for r in robots:
+            if window[0] - r.radius <= r.x <= window[2] + r.radius and (
+                window[1] - r.radius <= r.y <= window[3] + r.radius
+            ):
+                sim.add_obstacle(self._disc_ring(r.x, r.y, r.radius + ROBOT_MARGIN))
+        for hid, st in self.states.items():
+            if hid not in walkers:
+                sim.add_obstacle(self._disc_ring(st.x, st.y, st.radius + PERSON_MARGIN, 12))
         x0, y0, x1, y1 = self.world.bounds
         sim.add_obstacle([(x0, y0), (x0, y1), (x1, y1), (x1, y0)])  # clockwise: an enclosure
         sim.process_obstacles()
         self._agents = {}
-        for hid, s in self.states.items():
-            a = sim.add_agent(s.position)
-            sim.set_agent_radius(a, s.radius + PERSON_MARGIN)
-            sim.set_agent_velocity(a, s.velocity)
+        for hid in walkers:
+            st = self.states[hid]
+            a = sim.add_agent(st.position)
+            sim.set_agent_radius(a, st.radius + PERSON_MARGIN)
+            sim.set_agent_velocity(a, st.velocity)
+            sim.set_agent_max_speed(a, self.specs[hid].speed)
             self._agents[hid] = a
-        self._robot_agents = {}
-        for r in robots:
-            a = sim.add_agent((r.x, r.y))
-            sim.set_agent_radius(a, r.radius + ROBOT_MARGIN)
-            self._robot_agents[r.id] = a
         self._sim = sim
 
     # -- stepping ---------------------------------------------------------------------------
@@ -235,42 +269,38 @@ class Crowd:
 
     def step(self, dt: float | None, robots: Sequence[RobotDisc] = ()) -> list[str]:
         """Advance every person by ``dt`` seconds (None: the crowd's tick), with the
-        robots where they are now (moving at their given velocities). Returns events."""
+        robots where they are now. Returns events ("h1 waiting", "h2 stepping aside")."""
         dt = self.dt if dt is None else float(dt)
-        if not self.states:
-            self.t += dt
-            return []
         events: list[str] = []
-        rebuilt = self._sync_static()
-        robot_ids = tuple(r.id for r in robots)
-        if rebuilt or self._sim is None or robot_ids != tuple(self._robot_agents):
-            self._build_orca(robots)
-        sim = self._sim
-        assert sim is not None
-        if abs(sim.get_time_step() - dt) > 1e-12:
-            sim.set_time_step(dt)
+        self._sync_static()
         for hid in self.states:
             s = self._update_activity(self.states[hid], self.t)
             if s.activity != self.states[hid].activity:
                 events.append(f"{hid} {s.activity.value}")
             self.states[hid] = s
-            a = self._agents[hid]
-            sim.set_agent_position(a, s.position)
-            sim.set_agent_velocity(a, s.velocity)
-            pref = self._preferred(s, dt)
-            sim.set_agent_pref_velocity(a, pref)
-            moving = s.activity in (Activity.WALKING, Activity.STEPPING_ASIDE)
-            sim.set_agent_max_speed(a, self.specs[hid].speed if moving else 0.0)
-        for r in robots:
-            a = self._robot_agents[r.id]
-            sim.set_agent_position(a, (r.x, r.y))
-            sim.set_agent_velocity(a, (r.vx, r.vy))
-            sim.set_agent_pref_velocity(a, (r.vx, r.vy))
-            sim.set_agent_max_speed(a, math.hypot(r.vx, r.vy))
-        sim.do_step()
+        walkers = [
+            hid
+            for hid, s in self.states.items()
+            if s.activity in (Activity.WALKING, Activity.STEPPING_ASIDE)
+        ]
+        want: dict[str, Point] = {}
+        if walkers:
+            self._build_orca(walkers, robots, dt)
+            sim = self._sim
+            assert sim is not None
+            for hid in walkers:
+                vx, vy = self._preferred(self.states[hid], dt)
+                # a tiny seeded turn of the preferred velocity breaks perfect symmetries
+                # (two people face to face on one line), as RVO2's own examples do
+                a = float(self._rng.uniform(-PERTURB, PERTURB))
+                c, s_ = math.cos(a), math.sin(a)
+                sim.set_agent_pref_velocity(self._agents[hid], (c * vx - s_ * vy, s_ * vx + c * vy))
+            sim.do_step()
+            for hid in walkers:
+                p = sim.get_agent_position(self._agents[hid])
+                want[hid] = (float(p.x), float(p.y))
         for hid, s in self.states.items():
-            p = sim.get_agent_position(self._agents[hid])
-            new = self._guarded(s, (float(p.x), float(p.y)), robots)
+            new = self._guarded(s, want[hid], robots) if hid in want else s.position
             vx, vy = (new[0] - s.x) / dt, (new[1] - s.y) / dt
             heading = math.atan2(vy, vx) if math.hypot(vx, vy) > 1e-6 else s.heading
             self.states[hid] = replace(s, position=new, velocity=(vx, vy), heading=heading)

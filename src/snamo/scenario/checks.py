@@ -517,6 +517,27 @@ def _human_problems(
     hits = (
         near_walls.hits_many([p for _, p in h.route], r) if r is not None else [[] for _ in h.route]
     )
+    prev = h.start
+    for wpath, p in h.route:
+        if prev is not None and r is not None and prev != p:
+            seg = shapely.linestrings([prev, p])
+            near = (
+                sorted(int(k) for k in near_walls.tree.query(seg, "dwithin", r - CONTACT_TOL))
+                if near_walls.entities and r > CONTACT_TOL
+                else []
+            )
+            if near:
+                e = near_walls.entities[near[0]]
+                out.append(
+                    Problem(
+                        wpath,
+                        f"{who} (radius {_fmt(r)}) cannot walk straight from "
+                        f"{_fmt_pt(prev)} to the waypoint {_fmt_pt(p)}: the way crosses "
+                        f"wall {e.id!r} ({e.path}); people walk straight between "
+                        "waypoints, so add waypoints around it (through a door)",
+                    )
+                )
+        prev = p
     for (wpath, p), wall_hits in zip(h.route, hits, strict=True):
         for e, d in wall_hits:
             out.append(

@@ -1,6 +1,7 @@
 """The one stepping loop: every robot, one step per tick, in priority order.
 
-A run of one robot and a run of several are the same loop. Each robot is a
+A run of one robot and a run of several are the same loop. People (a scenario's
+``humans:``) walk once per tick, before the robots step (``each_tick``). Each robot is a
 generator that takes one step (a move, a rotation, a push or a wait) per
 ``next``; the loop gives it the global tick first, so that the robot's trace
 records its steps with the tick as their index (with one robot the tick is the
@@ -51,14 +52,20 @@ class Lockstep:
         before: Callable[[Any], Any] | None = None,
         after: Callable[[Any, Any], None] | None = None,
         progress: Callable[[int], None] | None = None,
+        each_tick: Callable[[int], None] | None = None,
     ) -> int:
         """Tick until every machine ended; ``before(robot)`` is called before each step
-        and its value handed to ``after(robot, value)`` after it. Returns the ticks."""
+        and its value handed to ``after(robot, value)`` after it; ``each_tick(tick)`` at
+        the start of every tick, before the robots (the people walk: see
+        :mod:`snamo.people.crowd`, "Who is responsible for a contact"). Returns the
+        ticks."""
         while any(m is not None for m in self.machines.values()):
             if self.tick >= self.limit:
                 alive = sorted(i for i, m in self.machines.items() if m is not None)
                 msg = f"internal error: {', '.join(alive)} still running after {self.limit} ticks"
                 raise RuntimeError(msg)
+            if each_tick is not None:
+                each_tick(self.tick)
             for r in self.robots:
                 m = self.machines.get(r.id)
                 if m is None:

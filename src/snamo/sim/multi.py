@@ -31,6 +31,7 @@ import numpy as np
 import shapely
 
 from snamo.geometry import CONTACT_TOL
+from snamo.people.crowd import Crowd
 from snamo.scenario.model import CoordinationSettings, Scenario
 from snamo.sim.coordination import CONFLICT_KINDS, CoordEvent, Coordinator
 from snamo.sim.loop import Lockstep, tick_limit
@@ -81,6 +82,14 @@ class MultiSimulation:
             )
             for i in range(len(scenario.robots))
         ]
+        #: The people, one crowd in the shared world (each robot sees and avoids them).
+        self.crowd = (
+            Crowd(scenario.humans, self.truth, self.agents[0].dt, seed)
+            if scenario.humans
+            else None
+        )
+        for a in self.agents:
+            a.crowd = self.crowd
         self.by_id = {a.id: a for a in self.agents}
         self.priority = {a.id: i for i, a in enumerate(self.agents)}
         self.settings = coordination or scenario.coordination
@@ -155,6 +164,14 @@ class MultiSimulation:
                         f"{where}: obstacle {oid} pushed by {a.id} overlaps {b.id}"
                     )
 
+    def _step_people(self, tick: int) -> None:
+        """The people walk one tick, every robot an obstacle to them (their events go to
+        the first robot's trace)."""
+        assert self.crowd is not None
+        self.agents[0].people_events += self.crowd.step(
+            self.agents[0].dt, [a.disc() for a in self.agents]
+        )
+
     # -- the loop ----------------------------------------------------------------------------------
     def run(self, progress: Callable[[int], None] | None = None) -> MultiRunResult:
         from snamo import __version__
@@ -162,7 +179,12 @@ class MultiSimulation:
         for a in self.agents:
             a.new_report()
             self.loop.start(a.id, self._agent_machine(a))
-        self.loop.run(self._before_step, self._after_step, progress)
+        self.loop.run(
+            self._before_step,
+            self._after_step,
+            progress,
+            each_tick=self._step_people if self.crowd is not None else None,
+        )
         self.coord.resolve_finished()
         for a in self.agents:
             a.report.timings = dict(a.timings)  # type: ignore[union-attr]
@@ -175,6 +197,7 @@ class MultiSimulation:
                 "obstacles": len(s.world.obstacles),
                 "robots": len(s.robots),
                 "goals": sum(len(r.goals) for r in s.robots),
+                "humans": len(s.humans),
             },
             self.seed,
             [(a.id, a.report) for a in self.agents],  # type: ignore[misc]

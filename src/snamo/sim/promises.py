@@ -15,15 +15,30 @@ Stated exactly in docs/design.md ("The promises"):
   rest of its sweep (``push blocked``), or, for a partially known obstacle,
   by its outline growing so that the push would end in a zone (``taboo
   placement``).
+* **People** (issue 22, whenever a scenario has people, whatever the planner):
+  after every step of a robot, its disc touches no person and the obstacle it
+  moved touches no person (:func:`check_people`), by the project's one contact
+  rule (overlap by more than :data:`~snamo.geometry.CONTACT_TOL`; the moved
+  obstacle's footprint shrunk by it, as :mod:`snamo.world.sweep` and the safety
+  invariant judge it). People stand still while a robot steps (robots step
+  first in a tick, then the crowd), so a contact found here is the robot's move;
+  people never move into contact (the crowd's guard, :mod:`snamo.people.crowd`),
+  so a robot that stopped is never blamed for a person walking into it.
 """
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
+import shapely
+
+from snamo.geometry import CONTACT_TOL
 from snamo.sim.validity import PUSH_BLOCKED, TABOO_PLACEMENT
 
 if TYPE_CHECKING:
+    from snamo.people.state import HumanState
     from snamo.sim.robot import Robot
 
 #: How a push ends: at its planned end, or stopped for one of these reasons.
@@ -35,7 +50,48 @@ EXEMPT = frozenset({FAILED, PUSH_BLOCKED})
 
 class PromiseViolation(RuntimeError):
     """An S-NAMO promise was broken: an unidentified or not white-listed obstacle was
-    pushed, or a push ended in a taboo zone without an allowed reason."""
+    pushed, a push ended in a taboo zone without an allowed reason, or a robot (or
+    what it moved) touched a person."""
+
+
+def people_touched(
+    x: float,
+    y: float,
+    radius: float,
+    pushed: shapely.Geometry | None,
+    humans: Sequence[HumanState],
+) -> list[str]:
+    """Contacts of a robot disc at (x, y) and of the footprint it moves (``pushed``, or
+    None) with people: "robot touches h1", "moved obstacle touches h2"."""
+    out = []
+    shrunk = None
+    if pushed is not None:
+        shrunk = pushed.buffer(-CONTACT_TOL, join_style="mitre")
+    for h in humans:
+        d = math.hypot(x - h.x, y - h.y) - radius - h.radius
+        if d < -CONTACT_TOL:
+            out.append(f"robot touches {h.id} (overlap {-d:.4f} m)")
+        if (
+            shrunk is not None
+            and not shrunk.is_empty
+            and shapely.distance(shrunk, shapely.points(h.position)) < h.radius
+        ):
+            out.append(f"moved obstacle touches {h.id}")
+    return out
+
+
+def check_people(sim: Robot, pushed: str | None, humans: Sequence[HumanState]) -> None:
+    """People promise, after every step of the robot: it touched no person, nor did the
+    obstacle it moved (``pushed``, this step)."""
+    if not humans:
+        return
+    poly = sim.truth.obstacles[pushed].polygon if pushed is not None else None
+    hits = people_touched(sim.pose.x, sim.pose.y, sim.radius, poly, humans)
+    if hits:
+        raise PromiseViolation(
+            f"step {sim.step_index}: {sim.planner_name} at ({sim.pose.x:.3f}, {sim.pose.y:.3f}): "
+            f"{'; '.join(hits)} (scenario {sim.scenario.name})"
+        )
 
 
 def check_push_step(sim: Robot, oid: str) -> None:

@@ -37,6 +37,16 @@ GOAL_KEYS = (
 
 SCHEMA_VERSION = "snamo-report/1"
 
+#: Per-goal keys of people (issue 22), summed in ``totals`` except ``min_human_distance``
+#: (the least over the goals; null without people).
+HUMAN_KEYS = (
+    "min_human_distance",
+    "personal_space_intrusions",
+    "personal_space_time_s",
+    "human_wait_s",
+    "pass_requests",
+)
+
 
 #: The failure classes of an unreached goal (``GoalReport.failure_class``, docs/report.md):
 #: all but ``deadlock`` decided by :mod:`snamo.sim.diagnose` after the goal; ``deadlock``
@@ -110,6 +120,16 @@ class GoalReport:
     conflicts: dict[str, int] = field(default_factory=dict)
     evasions: int = 0
     evasion_length: float = 0.0
+    #: People (issue 22; docs/report.md): the least surface-to-surface distance between
+    #: the robot and a person over the goal (m, after each step; None without people),
+    #: entries into a person's personal space (:mod:`snamo.people.proxemics`; entering
+    #: two people's spaces at once counts two), the time spent in someone's personal
+    #: space, the time waited because of people, the requests to let the robot pass.
+    min_human_distance: float | None = None
+    personal_space_intrusions: int = 0
+    personal_space_time_s: float = 0.0
+    human_wait_s: float = 0.0
+    pass_requests: int = 0
 
     def close(
         self,
@@ -177,6 +197,7 @@ class RunReport:
             "resolution": s.resolution,
             "obstacles": len(s.world.obstacles),
             "goals": len(s.robot.goals),
+            "humans": len(s.humans),
         }
         return cls(info, where, seed, snamo_version=__version__, options=options)
 
@@ -209,6 +230,7 @@ class RunReport:
         out["conflicts"] = _sum_counts(g.conflicts for g in self.goals)
         out["evasions"] = sum(g.evasions for g in self.goals)
         out["evasion_length"] = sum(g.evasion_length for g in self.goals)
+        out.update(human_totals([_human_values(g) for g in self.goals]))
         return out
 
     def to_dict(self) -> dict[str, Any]:
@@ -224,6 +246,55 @@ class RunReport:
             "wall_time_s": self.wall_time_s,
             "timings_s": self.timings,
         }
+
+
+def _human_values(g: GoalReport) -> dict[str, Any]:
+    return {k: getattr(g, k) for k in HUMAN_KEYS}
+
+
+def human_totals(parts: list[dict[str, Any]]) -> dict[str, Any]:
+    """The :data:`HUMAN_KEYS` of several goals (or runs) together: the least distance
+    (None if no part had people), the sum of the others."""
+    dists = [p["min_human_distance"] for p in parts if p.get("min_human_distance") is not None]
+    out: dict[str, Any] = {"min_human_distance": min(dists) if dists else None}
+    for k in HUMAN_KEYS[1:]:
+        out[k] = sum(p.get(k, 0) for p in parts)
+    return out
+
+
+class PeopleMeter:
+    """The people metrics of one robot's goals (:data:`HUMAN_KEYS`), fed after every
+    step with the robot's disc and the people as they are (:meth:`observe`)."""
+
+    def __init__(self, personal_space_m: float, front_time_s: float) -> None:
+        self.personal_space_m = personal_space_m
+        self.front_time_s = front_time_s
+        self._inside: set[str] = set()
+
+    def start_goal(self) -> None:
+        self._inside = set()
+
+    def observe(
+        self, rep: GoalReport, x: float, y: float, radius: float, humans: Any, dt: float
+    ) -> None:
+        """After a step of ``dt`` seconds: the robot at (x, y) with these people."""
+        from snamo.people.proxemics import personal_space_intrusion
+
+        if not humans:
+            return
+        inside = set()
+        for h in humans:
+            d = math.hypot(x - h.x, y - h.y) - radius - h.radius
+            if rep.min_human_distance is None or d < rep.min_human_distance:
+                rep.min_human_distance = d
+            if personal_space_intrusion(
+                (x, y), radius, h, self.personal_space_m, self.front_time_s
+            ):
+                inside.add(h.id)
+        rep.personal_space_intrusions += len(inside - self._inside)
+        if inside:
+            rep.personal_space_time_s += dt
+        self._inside = inside
 
 
 def _sum_counts(counts: Iterable[dict[str, int]]) -> dict[str, int]:
@@ -274,6 +345,7 @@ class MultiRunReport:
         out["makespan_s"] = max(finish, default=0.0)
         out["sum_of_times_s"] = sum(finish)
         out["wait_time_s"] = out["wait_steps"] * self.dt
+        out.update(human_totals(per))
         out["deadlocks_found"] = self.deadlocks_found
         out["deadlocks_resolved"] = self.deadlocks_resolved
         out["ticks"] = self.ticks

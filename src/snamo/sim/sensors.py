@@ -38,6 +38,14 @@ arc and the inner chords outside the inner circle, so the polygon lies inside
 the true sector (sagitta below ``resolution / 50``); the whole-in-cone test is
 exact (:func:`snamo.grid.kernels.polygon.polygon_in_sector_many`).
 
+People (issue 22): a person is seen by the geometric sensor when a part of their
+disc (area > ``AREA_TOL``) lies in the geometric cone and, with occlusion, outside
+the shadows of the walls and obstacles (the same shadows as for obstacles; people
+hide nothing). The robot then knows their centre, velocity and radius as of that
+step (:meth:`Sensors.see_humans` -> ``Knowledge.humans``, a
+:class:`~snamo.people.state.SeenHuman`). People are not identified and not
+obstacles: they move.
+
 Speed: the truth is cached as bounding circles and vertex arrays (refreshed
 when an obstacle's polygon object changes); each call pre-filters entities by
 bounding circle against the cone and skips what ``w`` already knows completely
@@ -48,6 +56,7 @@ view" call costs a few numpy operations.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -58,6 +67,7 @@ from shapely.geometry.base import BaseGeometry
 from snamo.geometry import Pose, diameter
 from snamo.grid.kernels.polygon import polygon_in_sector_many
 from snamo.grid.occupancy import polygon_vertices
+from snamo.people.state import HumanState, SeenHuman
 from snamo.scenario.model import SensorSpec
 from snamo.sim.identify import Identifiability, sector_diameter
 from snamo.sim.visibility import AREA_TOL, TWO_PI, View, hull, is_full, near_mask, polygonal
@@ -247,6 +257,38 @@ class Sensors:
         if self.mark_unidentifiable:
             res.unidentifiable = self.identifiability.update(knowledge)
         return res
+
+    def see_humans(
+        self,
+        humans: Sequence[HumanState],
+        knowledge: Knowledge,
+        pose: Pose,
+        t_s: float,
+    ) -> list[str]:
+        """People seen from ``pose`` at simulated time ``t_s`` go into
+        ``knowledge.humans`` (see the module doc). Returns the ids of people seen for the
+        first time (truth order)."""
+        if not humans:
+            return []
+        g = self.geometric
+        xy = np.array([h.position for h in humans], dtype=np.float64)
+        r = np.array([h.radius for h in humans], dtype=np.float64)
+        circ = np.column_stack((xy, r))
+        near = near_mask(circ, pose, ((g.min_range, g.max_range, g.fov),))[0]
+        if not near.any():
+            return []
+        view = View(self, pose)
+        first: list[str] = []
+        for i in np.flatnonzero(near).tolist():
+            h = humans[i]
+            disc = shapely.Point(h.position).buffer(h.radius, quad_segs=8)
+            seen = view.seen_part(-1, disc)
+            if seen is None or seen.area <= AREA_TOL:
+                continue
+            if h.id not in knowledge.humans:
+                first.append(h.id)
+            knowledge.see_human(SeenHuman(h.id, h.position, h.velocity, h.radius, t_s))
+        return first
 
     # -- truth cache ----------------------------------------------------------------------
     def _sync(self, truth: World) -> None:

@@ -7,6 +7,15 @@ world is checked at every step (:class:`SafetyViolation` on any overlap), and
 so are S-NAMO's promises (:class:`~snamo.sim.promises.PromiseViolation`): a
 bug, never a silent pass. An unreached goal gets a failure class
 (:mod:`snamo.sim.diagnose`).
+
+People (a scenario's ``humans:``, issue 22) walk in the same true world
+(:class:`~snamo.people.crowd.Crowd`, stepped once per tick before the robots).
+The robot sees them with its geometric sensor (``Knowledge.humans``), never moves
+into one, nor moves an obstacle into one: a step that would (its swept disc, or the
+moved obstacle's swept footprint by :mod:`snamo.world.sweep`'s rule) is a wait
+instead (``human_wait_s``), the plan kept; and the people promise is checked after
+every step (:func:`snamo.sim.promises.check_people`). Planning around people is the
+planner's (``humans`` setting).
 """
 
 from __future__ import annotations
@@ -20,7 +29,9 @@ from typing import Any, Protocol
 import shapely
 from shapely.geometry import Polygon
 
-from snamo.geometry import Pose, wrap_angle
+from snamo.geometry import CONTACT_TOL, Pose, wrap_angle
+from snamo.people.crowd import Crowd, RobotDisc
+from snamo.people.state import HumanState
 from snamo.planners import Planner, make_planner
 from snamo.planners.plan import Kind, Plan, PlanStats
 from snamo.planners.social import TabooLayer
@@ -30,7 +41,7 @@ from snamo.sim.diagnose import diagnose
 from snamo.sim.loop import Lockstep, tick_limit
 from snamo.sim.motion import plan_motions
 from snamo.sim.options import SimOptions
-from snamo.sim.report import GoalReport, RunReport, run_options
+from snamo.sim.report import GoalReport, PeopleMeter, RunReport, run_options
 from snamo.sim.safety import SafetyViolation, TruthIndex, learn_by_contact
 from snamo.sim.sensors import Sensors
 from snamo.sim.trace import PlanRecord, Trace
@@ -45,7 +56,7 @@ from snamo.sim.validity import (
 )
 from snamo.social.metrics import PlacementMetrics
 from snamo.world.knowledge import Knowledge
-from snamo.world.sweep import rotate_about
+from snamo.world.sweep import rotate_about, swept_footprint, swept_rotation
 from snamo.world.world import Obstacle, World
 
 __all__ = [
@@ -99,10 +110,13 @@ class Simulation:
         seed: int = 0,
         options: SimOptions | None = None,
         truth: World | None = None,
+        crowd: Crowd | None = None,
         **planner_overrides: object,
     ) -> None:
         """``truth``: the true world to act in, shared with other robots (several-robot
-        runs, :mod:`snamo.sim.multi`); None = a copy of the scenario's world."""
+        runs, :mod:`snamo.sim.multi`); None = a copy of the scenario's world. ``crowd``:
+        the people in it, shared likewise; None = the scenario's people (if any) in
+        ``truth``, stepped by this robot's run."""
         from snamo.sim.warmup import warm_up
 
         #: When the run began (its report's ``wall_time_s`` counts from here).
@@ -139,6 +153,16 @@ class Simulation:
         self.step_length = self.options.step_length or scenario.resolution
         self.dt = self.step_length / self.options.speed
         self.taboo = TabooLayer(self.truth.taboo_zones)
+        if crowd is None and scenario.humans:
+            crowd = Crowd(scenario.humans, self.truth, self.dt, seed)
+        #: The people of the run (None: nobody around).
+        self.crowd: Crowd | None = crowd
+        self.people_meter = PeopleMeter(
+            scenario.people.personal_space_m, scenario.people.front_time_s
+        )
+        #: Crowd events (a person stops, waits, steps aside) for the next trace step.
+        self.people_events: list[str] = []
+        self._tick_xy = (r.start.x, r.start.y)
         self.placement = PlacementMetrics(scenario)  # report metrics (lazy layer)
         self.trace = Trace(scenario.name, self.planner_name, seed, self.dt)
         self.moved_ever: set[str] = set()
@@ -173,6 +197,86 @@ class Simulation:
     def set_tick(self, tick: int) -> None:
         """The loop's tick: the index of the next step (with one robot, the steps so far)."""
         self._step = tick
+        self._tick_xy = (self.pose.x, self.pose.y)
+
+    # -- people ----------------------------------------------------------------------------
+    def humans(self) -> tuple[HumanState, ...]:
+        """The people now (empty without people)."""
+        return self.crowd.snapshot() if self.crowd is not None else ()
+
+    def disc(self) -> RobotDisc:
+        """This robot as the people see it: where it is, at the velocity of its last step."""
+        x0, y0 = self._tick_xy
+        x, y = self.pose.x, self.pose.y
+        return RobotDisc(self.id, x, y, self.radius, (x - x0) / self.dt, (y - y0) / self.dt)
+
+    def step_people(self, tick: int) -> None:
+        """The loop's ``each_tick`` of a one-robot run: the people walk one tick."""
+        if self.crowd is not None:
+            self.people_events += self.crowd.step(self.dt, [self.disc()])
+
+    def people_in_the_way(self, ex: Exec) -> list[str]:
+        """People the next step of ``ex`` would touch (robot disc swept along the step;
+        a held obstacle's swept footprint, by the one sweep rule); empty: free."""
+        humans = self.humans()
+        if not humans:
+            return []
+        m = ex.current
+        x, y = self.pose.x, self.pose.y
+        sweep = None
+        if m.op == "rotate":
+            return []
+        if m.op == "turn":
+            assert m.obstacle is not None
+            d = wrap_angle(m.yaw - self.pose.yaw)
+            if abs(d) > self.options.rotation_step + 1e-12:
+                d = math.copysign(self.options.rotation_step, d)
+            sweep = swept_rotation(self.truth.obstacles[m.obstacle].polygon, x, y, d)
+            nx, ny = x, y
+        else:
+            nx, ny, _ = self._next_xy(m.x, m.y)
+            if m.op != "move" and m.obstacle is not None:
+                poly = self.truth.obstacles[m.obstacle].polygon
+                sweep = swept_footprint(poly, nx - x, ny - y)
+        seg = shapely.linestrings([(x, y), (nx, ny)]) if (nx, ny) != (x, y) else None
+        out = []
+        for h in humans:
+            c = shapely.points(h.position)
+            d_robot = (
+                math.hypot(h.x - x, h.y - y) if seg is None else float(shapely.distance(seg, c))
+            )
+            if d_robot < self.radius + h.radius - CONTACT_TOL or (
+                sweep is not None and float(shapely.distance(sweep, c)) < h.radius
+            ):
+                out.append(h.id)
+        return out
+
+    def person_wait_step(self, gi: int, ex: Exec, g: GoalState, events: list[str]) -> None:
+        """Spend one step in place because of people (``human_wait_s``); the plan is kept."""
+        self._step += 1
+        g.report.steps += 1
+        g.report.human_wait_s += self.dt
+        self._check_safety(None)
+        events = events + self._sense()
+        self._record(gi, "wait", None, ex.record, None, events)
+
+    def ask_to_pass(self, human_id: str, keep_clear: shapely.Geometry) -> str:
+        """Level 3: ask person ``human_id`` to let this robot pass, keeping ``keep_clear``
+        free (:meth:`~snamo.people.crowd.Crowd.ask_to_yield`); counted in the goal's
+        ``pass_requests``. Returns the event for the trace ("asked h1 to let ... pass")."""
+        assert self.crowd is not None, "no people in this run"
+        if self.goal_state is not None:
+            self.goal_state.report.pass_requests += 1
+        return self.crowd.ask_to_yield(human_id, None, keep_clear, self.id)
+
+    def _next_xy(self, tx: float, ty: float) -> tuple[float, float, bool]:
+        """Where one step towards (tx, ty) ends, and whether it reaches it."""
+        x, y = self.pose.x, self.pose.y
+        dist = math.hypot(tx - x, ty - y)
+        if dist <= self.step_length + 1e-12:
+            return tx, ty, True
+        f = self.step_length / dist
+        return x + (tx - x) * f, y + (ty - y) * f, False
 
     def world_changed(self) -> None:
         """Another robot moved an obstacle of the shared true world."""
@@ -191,6 +295,14 @@ class Simulation:
         try:
             where = f"step {self._step} (planner {self.planner_name}, {self.scenario.name})"
             self.truth_index.check(self.pose.x, self.pose.y, pushed, where)
+            if self.crowd is not None:
+                humans = self.crowd.snapshot()
+                promises.check_people(self, pushed, humans)
+                if self.goal_state is not None:
+                    self.people_meter.observe(
+                        self.goal_state.report, self.pose.x, self.pose.y, self.radius,
+                        humans, self.dt,
+                    )  # fmt: skip
         finally:
             self.timings["safety"] += time.perf_counter() - t0
 
@@ -203,6 +315,11 @@ class Simulation:
         events = [f"seen {i}" for i in res.new]
         events += [f"identified {i} as {self.knowledge.obstacles[i].cls}" for i in res.identified]
         events += [f"unidentifiable {i}" for i in res.unidentifiable]
+        if self.crowd is not None:
+            first = self.sensors.see_humans(
+                self.crowd.snapshot(), self.knowledge, self.pose, self._step * self.dt
+            )
+            events += [f"saw person {i}" for i in first]
         return events
 
     def _invalid_reason(self, ex: Exec, new_ids: set[str]) -> str | None:
@@ -229,12 +346,7 @@ class Simulation:
             return "rotate", None, []
         if m.op == "turn":
             return self._turn_step(ex, g)
-        dist = math.hypot(m.x - x, m.y - y)
-        if dist <= self.step_length + 1e-12:
-            nx, ny, finished = m.x, m.y, True
-        else:
-            f = self.step_length / dist
-            nx, ny, finished = x + (m.x - x) * f, y + (m.y - y) * f, False
+        nx, ny, finished = self._next_xy(m.x, m.y)
         seg = shapely.linestrings([(x, y), (nx, ny)])
         if m.op == "move":
             hits = self.truth_index.hits_disc(seg, None)
@@ -422,10 +534,15 @@ class Simulation:
         pushed: str | None,
         events: list[str],
     ) -> None:
+        if self.people_events:
+            events = self.people_events + events
+            self.people_events = []
         if self.options.record_trace:
             t, snap = self._step, self.truth_index.snapshot
             step = (t, gi, t * self.dt, self.pose, action, comp, plan, pushed, snap)
-            self.trace.record(*step, self.knowledge, tuple(events), self._reached)
+            self.trace.record(
+                *step, self.knowledge, tuple(events), self._reached, humans=self.humans()
+            )
 
     def step_once(
         self, gi: int, ex: Exec, g: GoalState, progress: Callable[[int, int], None] | None
@@ -436,6 +553,13 @@ class Simulation:
             why = not_pushable(self, ex)
             if why is not None:
                 return why  # never start a push the promises forbid: re-plan instead
+        if self.crowd is not None:
+            blocking = self.people_in_the_way(ex)
+            if blocking:  # never move into a person: wait (a push pauses), keep the plan
+                self.person_wait_step(gi, ex, g, [f"waiting for {', '.join(blocking)}"])
+                if progress is not None:
+                    progress(gi, g.report.steps)
+                return None
         version = self.knowledge.version
         action, pushed, events = self._execute_step(ex, g)
         self._step += 1
@@ -488,6 +612,7 @@ class Simulation:
         rep = GoalReport(gi, [goal.x, goal.y, math.degrees(goal.yaw)])
         g = GoalState(rep, dict(self.truth_index.snapshot), start_pose=self.pose)
         self.goal_state = g
+        self.people_meter.start_goal()
         t0 = time.perf_counter()
         events = self._sense()
         self._record(gi, "idle", None, -1, None, ["goal " + str(gi + 1)] + events)
@@ -585,7 +710,7 @@ class Simulation:
         report = self.new_report()
         loop = Lockstep([self], tick_limit([self]))
         loop.start(self.id, self.machine(progress))
-        loop.run()
+        loop.run(each_tick=self.step_people if self.crowd is not None else None)
         report.wall_time_s = time.perf_counter() - self.t_created
         report.timings = whole_run_timings(self.timings, report.wall_time_s)
         return self.result()

@@ -18,6 +18,7 @@ import numpy as np
 from shapely.geometry import Polygon
 
 from snamo.geometry import Pose
+from snamo.people.state import HumanState
 from snamo.planners.plan import Component, Plan
 from snamo.world.knowledge import KnownObstacle
 
@@ -52,6 +53,7 @@ class Step:
     known_walls: tuple[str, ...]
     events: tuple[str, ...] = ()
     reached: tuple[int, ...] = ()  # goals reached so far
+    humans: tuple[HumanState, ...] = ()  # the people at this step (truth; id order)
 
 
 @dataclass
@@ -67,14 +69,14 @@ class Trace:
     _snap: dict[str, KnownObstacle] = field(default_factory=dict, repr=False, compare=False)
     _snap_version: int = field(default=-1, repr=False, compare=False)
 
-    def record(self, *fields: Any) -> None:
+    def record(self, *fields: Any, humans: tuple[HumanState, ...] = ()) -> None:
         """Append a step: :class:`Step`'s fields up to ``truth``, then the robot's
         knowledge (its obstacles snapshotted once per knowledge version, its walls' ids),
-        then ``events`` and ``reached``."""
+        then ``events`` and ``reached``; ``humans``: the people then."""
         *head, k, events, reached = fields
         if k.version != self._snap_version:
             self._snap, self._snap_version = dict(k.obstacles), k.version
-        self.steps.append(Step(*head, self._snap, tuple(k.walls), events, reached))
+        self.steps.append(Step(*head, self._snap, tuple(k.walls), events, reached, humans))
 
     def records(self) -> Iterator[dict[str, Any]]:
         """The trace as JSON-ready records, in the order of ``trace.jsonl``: a header,
@@ -222,4 +224,16 @@ def _step_record(s: Step, prev: Step | None) -> dict[str, Any]:
         rec["known_walls"] = list(s.known_walls)
     if s.reached:
         rec["reached"] = list(s.reached)
+    if s.humans:  # people (issue 22): centre, velocity, radius, heading, activity
+        rec["humans"] = [
+            {
+                "id": h.id,
+                "xy": [round(h.x, 6), round(h.y, 6)],
+                "v": [round(h.velocity[0], 6), round(h.velocity[1], 6)],
+                "radius": h.radius,
+                "heading": round(h.heading, 6),
+                "activity": h.activity.value,
+            }
+            for h in s.humans
+        ]
     return rec

@@ -1,0 +1,339 @@
+"""People in the room (issue 22, part A): scenario entries, the crowd, sensing, the
+people promise and the report's people metrics.
+
+The metric oracles recompute distances and personal-space intrusions from the trace
+with plain shapely and the formula of docs/design.md ("People"), importing nothing
+from snamo.people.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from typing import Any
+
+import numpy as np
+import pytest
+import shapely
+from shapely.geometry import Point
+
+from snamo.errors import ScenarioError
+from snamo.people.crowd import Crowd, RobotDisc
+from snamo.people.state import Activity, HumanState
+from snamo.scenario.load import scenario_from_dict
+from snamo.scenario.write import scenario_to_dict
+from snamo.sim.promises import PromiseViolation
+from snamo.sim.simulator import Simulation
+
+TOL = 1e-3  # the project's contact tolerance, written out (no import from the code)
+
+# A 10 m x 4 m hall split by a wall with a 1.4 m door at x = 5.
+BASE: dict[str, Any] = {
+    "format": "snamo/1",
+    "name": "people",
+    "resolution": 0.05,
+    "world": {
+        "bounds": [0, 0, 10, 4],
+        "walls": [
+            {"id": "w_low", "polygon": [[4.8, 0], [5.2, 0], [5.2, 1.3], [4.8, 1.3]]},
+            {"id": "w_high", "polygon": [[4.8, 2.7], [5.2, 2.7], [5.2, 4], [4.8, 4]]},
+        ],
+        "obstacles": [
+            {"id": "box", "class": "box", "polygon": [[7, 0.5], [7.6, 0.5], [7.6, 1.1], [7, 1.1]]}
+        ],
+    },
+    "robot": {
+        "radius": 0.25,
+        "start": [1, 2, 0],
+        "goals": [[9, 2, 0]],
+        "movable_classes": ["box"],
+        "knows": "everything",
+    },
+    "humans": [
+        {
+            "id": "h1",
+            "radius": 0.25,
+            "start": [9, 3],
+            "route": [[6, 2.0], [1, 1.0]],
+            "speed": 0.8,
+        },
+    ],
+}
+
+
+def scenario(**changes: Any) -> Any:
+    d = copy.deepcopy(BASE)
+    for k, v in changes.items():
+        d[k] = v
+    return scenario_from_dict(d)
+
+
+def human(**kw: Any) -> dict[str, Any]:
+    h = {"id": "p", "radius": 0.25, "start": [2, 3], "route": [], "speed": 1.0}
+    h.update(kw)
+    return h
+
+
+def problems(humans: list[dict[str, Any]]) -> str:
+    with pytest.raises(ScenarioError) as e:
+        scenario(humans=humans)
+    return str(e.value)
+
+
+# -- the scenario file -----------------------------------------------------------------------
+def test_humans_load_and_write_back() -> None:
+    s = scenario(
+        humans=[human(id="a", route=[[3, 3], [3, 1]], waits=[1.5, 0], yields=False)],
+        people={"personal_space_m": 0.6},
+    )
+    (h,) = s.humans
+    assert h.route == ((3.0, 3.0), (3.0, 1.0)) and h.waits == (1.5, 0.0) and not h.yields
+    assert s.people.personal_space_m == 0.6
+    again = scenario_from_dict(scenario_to_dict(s))
+    assert again.humans == s.humans and again.people == s.people
+    assert "humans" not in scenario_to_dict(scenario(humans=[]))
+
+
+@pytest.mark.parametrize(
+    ("entry", "expected"),
+    [
+        (human(start=[5, 0.5]), "humans[0].start: person 'p' (radius 0.25) at its start"),
+        (human(start=[7.3, 0.8]), "stands in obstacle 'box'"),
+        (human(start=[1.1, 2.1]), "overlaps the robot"),
+        (human(route=[[11, 3]]), "the waypoint (11, 3) of person 'p' is outside the world"),
+        (human(route=[[5, 0.6]]), "cannot stand at the waypoint (5, 0.6)"),
+        (human(route=[[8, 3.3]]), "cannot walk straight from (2, 3) to the waypoint (8, 3.3)"),
+        (human(speed=0), "humans[0].speed"),
+        (human(speed=12), "humans[0].speed"),
+        (human(radius=0.01), "humans[0].radius"),
+        (human(radius=3), "humans[0].radius"),
+        (human(route=[[3, 3]], waits=[1, 2]), "waits has 2 entries but the route has 1 waypoint"),
+        (human(waits=[-1]), "humans[0].waits"),
+        (human(yield_delay_s=-2), "humans[0].yield_delay_s"),
+        (human(id="robot_0"), "duplicate person id 'robot_0' (already a robot id"),
+        (human(colour="red"), "humans[0].colour"),
+    ],
+)
+def test_bad_person_entries(entry: dict[str, Any], expected: str) -> None:
+    assert expected in problems([entry])
+
+
+def test_people_overlapping_each_other_and_duplicate_ids() -> None:
+    msg = problems([human(id="a"), human(id="b", start=[2.3, 3]), human(id="a", start=[8, 3])])
+    assert "humans[1].start: person 'b' (radius 0.25) at its start (2.3, 3) overlaps" in msg
+    assert "humans[2].id: duplicate person id 'a'" in msg
+
+
+# -- the crowd --------------------------------------------------------------------------------
+def run_crowd(s: Any, ticks: int, robots: list[RobotDisc] | None = None) -> Crowd:
+    c = Crowd(s.humans, s.world.copy(), 0.1)
+    for _ in range(ticks):
+        c.step(0.1, robots or [])
+    return c
+
+
+def test_a_person_walks_their_route_waits_and_stays() -> None:
+    s = scenario(humans=[human(start=[1, 3], route=[[4, 3], [4, 1.5]], waits=[2.0, 0.0])])
+    c = Crowd(s.humans, s.world.copy(), 0.1)
+    arrived = left = None
+    for k in range(200):
+        c.step(0.1)
+        st = c.states["p"]
+        if arrived is None and st.activity == Activity.WAITING:
+            arrived = k
+        if arrived is not None and left is None and st.activity == Activity.WALKING:
+            left = k
+    st = c.states["p"]
+    assert st.activity == Activity.STANDING
+    assert math.dist(st.position, (4, 1.5)) <= 0.02 + 1e-9
+    assert arrived is not None and left is not None
+    assert abs((left - arrived) * 0.1 - 2.0) <= 0.1 + 1e-9  # waited 2 s at the first waypoint
+    # walked 3 m at 1 m/s to get there
+    assert abs(arrived * 0.1 - 3.0) <= 0.3
+
+
+def test_crowd_is_deterministic() -> None:
+    s = scenario(
+        humans=[
+            human(id="a", start=[1, 3], route=[[9, 1]]),
+            human(id="b", start=[9, 1.3], route=[[1, 3]], speed=1.2),
+            human(id="c", start=[3, 1], route=[[3, 3.5], [4.5, 2], [8, 3.5]]),
+        ]
+    )
+    robots = [RobotDisc("r", 5.6, 2.0, 0.3)]
+    one, two = run_crowd(s, 150, robots), run_crowd(s, 150, robots)
+    assert one.tracks == two.tracks
+
+
+def test_people_never_move_into_contact() -> None:
+    """A robot standing in a person's way, a wall, and other people: at every tick no
+    person overlaps anything (the robot never moves: a contact would be the person's)."""
+    s = scenario(
+        humans=[
+            human(id="a", start=[1, 3], route=[[4.5, 2], [9, 2]], speed=1.4),
+            human(id="b", start=[9, 2.2], route=[[1, 2.2]], speed=1.4),
+            human(id="c", start=[2, 1], route=[[4.5, 2], [8, 2]], speed=1.0),
+        ]
+    )
+    robot = RobotDisc("r", 5.0, 2.0, 0.3)  # in the door
+    c = Crowd(s.humans, s.world.copy(), 0.1)
+    walls = shapely.union_all([w.polygon for w in s.world.walls])
+    box = s.world.obstacles["box"].polygon
+    for _ in range(250):
+        c.step(0.1, [robot])
+        hs = list(c.states.values())
+        for i, h in enumerate(hs):
+            p = Point(h.position)
+            assert math.dist(h.position, (robot.x, robot.y)) >= h.radius + robot.radius - TOL
+            assert p.distance(walls) >= h.radius - TOL
+            assert p.distance(box) >= h.radius - TOL
+            for o in hs[i + 1 :]:
+                assert math.dist(h.position, o.position) >= h.radius + o.radius - TOL
+
+
+def test_a_walker_goes_around_a_standing_person() -> None:
+    s = scenario(
+        humans=[
+            human(id="a", start=[1, 3], route=[[4, 3]], speed=1.0),
+            human(id="b", start=[2.5, 3.0], route=[]),
+        ]
+    )
+    c = run_crowd(s, 80)
+    assert c.states["b"].position == (2.5, 3.0)  # a standing person holds their place
+    assert math.dist(c.states["a"].position, (4, 3)) <= 0.03
+
+
+def test_asked_person_steps_aside_after_the_delay_and_resumes() -> None:
+    s = scenario(humans=[human(id="d", start=[5, 2], route=[], yield_delay_s=1.0)])
+    c = Crowd(s.humans, s.world.copy(), 0.1)
+    keep = shapely.linestrings([(2, 2), (8, 2)]).buffer(0.3)
+    assert c.ask_to_yield("d", None, keep, "robot_0") == "asked d to let robot_0 pass"
+    for _ in range(9):
+        c.step(0.1)
+    assert c.states["d"].position == (5, 2)  # still the delay
+    for _ in range(60):
+        c.step(0.1)
+    st = c.states["d"]
+    assert st.activity == Activity.ASIDE
+    assert Point(st.position).distance(keep) >= st.radius  # out of the robot's way
+    c.release("d")
+    for _ in range(60):
+        c.step(0.1)
+    assert math.dist(c.states["d"].position, (5, 2)) <= 0.03  # back at their place
+
+
+def test_a_person_who_does_not_yield_stays() -> None:
+    s = scenario(humans=[human(id="d", start=[5, 2], route=[], yields=False)])
+    c = Crowd(s.humans, s.world.copy(), 0.1)
+    keep = shapely.linestrings([(2, 2), (8, 2)]).buffer(0.3)
+    assert "does not yield" in c.ask_to_yield("d", None, keep)
+    for _ in range(50):
+        c.step(0.1)
+    assert c.states["d"].position == (5, 2)
+
+
+# -- the simulator ----------------------------------------------------------------------------
+def test_robot_sees_people_in_its_cone_only() -> None:
+    s = scenario(
+        humans=[human(id="front", start=[2.5, 2.0]), human(id="behind", start=[0.4, 3.5])]
+    )
+    sim = Simulation(s)
+    events = sim._sense()
+    assert "saw person front" in events and set(sim.knowledge.humans) == {"front"}
+    seen = sim.knowledge.humans["front"]
+    assert seen.position == (2.5, 2.0) and seen.radius == 0.25
+
+
+def test_occluded_person_is_not_seen() -> None:
+    from snamo.sim.options import SimOptions
+
+    s = scenario(humans=[human(id="hidden", start=[6.0, 0.6])])  # behind the low wall
+    s = scenario_from_dict({**scenario_to_dict(s), "robot": {**BASE["robot"], "start": [4, 0.6, 0]}})
+    assert "saw person hidden" in Simulation(s)._sense()
+    assert "saw person hidden" not in Simulation(s, options=SimOptions(occlusion=True))._sense()
+
+
+def test_people_promise_fires_on_a_forced_contact() -> None:
+    s = scenario(humans=[human(id="x", start=[3, 3])])
+    sim = Simulation(s)
+    assert sim.crowd is not None
+    sim.crowd.states["x"] = HumanState("x", (1.3, 2.0), (0.0, 0.0), 0.25, 0.0)
+    with pytest.raises(PromiseViolation, match="robot touches x"):
+        sim._check_safety(None)
+    # a moved obstacle touching a person
+    sim.crowd.states["x"] = HumanState("x", (7.3, 1.3), (0.0, 0.0), 0.25, 0.0)
+    sim.pose = type(sim.pose)(6.7, 0.8, 0.0)
+    with pytest.raises(PromiseViolation, match="moved obstacle touches x"):
+        sim._check_safety("box")
+
+
+def test_robot_waits_for_a_person_in_the_door_then_passes() -> None:
+    """A person stands in the door for 15 s, then walks off: the robot never touches
+    them (the promise is checked at every step), waits, and reaches its goal."""
+    s = scenario(
+        humans=[human(id="d", start=[5.0, 2.0], route=[[5.0, 2.0], [8.5, 3.5]], waits=[15, 0])]
+    )
+    r = Simulation(s).run()
+    g = r.report.goals[0]
+    assert g.reached
+    assert g.human_wait_s > 0
+    assert g.min_human_distance is not None and g.min_human_distance >= -TOL
+    assert any("waiting for d" in e for st in r.trace.steps for e in st.events)
+
+
+def _oracle(trace: Any, radius: float, space: float, front: float) -> tuple[float, list[set[str]]]:
+    """Least surface distance and the set of intruded people per step, by shapely on
+    discs and the documented outline ``r_h + space + front * v * max(0, cos)^2``."""
+    best = math.inf
+    per_step = []
+    for st in trace.steps[1:]:  # the goal's first record comes before any step
+        rob = Point(st.pose.x, st.pose.y).buffer(radius, quad_segs=256)
+        inside = set()
+        for h in st.humans:
+            disc = Point(h.position).buffer(h.radius, quad_segs=256)
+            best = min(best, rob.distance(disc) if not rob.intersects(disc) else -1.0)
+            # densely sample the robot disc (shrunk by the tolerance) against the outline
+            ang = np.linspace(0, 2 * math.pi, 720, endpoint=False)
+            rr = np.linspace(0, radius - TOL, 12)
+            px = st.pose.x + np.outer(rr, np.cos(ang)).ravel()
+            py = st.pose.y + np.outer(rr, np.sin(ang)).ravel()
+            vx, vy = h.velocity
+            v = math.hypot(vx, vy)
+            phi = np.arctan2(py - h.y, px - h.x) - (math.atan2(vy, vx) if v >= 0.05 else 0.0)
+            c = np.maximum(0.0, np.cos(phi))
+            reach = h.radius + space + (front * v * c * c if v >= 0.05 else 0.0)
+            margin = np.hypot(px - h.x, py - h.y) - reach
+            if margin.min() < -0.01:
+                inside.add(h.id)
+            elif margin.min() < 0.01:
+                inside.add(h.id + "?")  # too close to the outline to call
+        per_step.append(inside)
+    return best, per_step
+
+
+def test_people_metrics_match_a_plain_computation() -> None:
+    s = scenario(people={"personal_space_m": 0.45, "front_time_s": 1.0})
+    r = Simulation(s).run()
+    g = r.report.goals[0]
+    assert g.reached
+    best, per_step = _oracle(r.trace, 0.25, 0.45, 1.0)
+    assert g.min_human_distance is not None
+    # the robot disc at its centre vs people: the shapely discs differ by < 1e-4 m
+    assert abs(max(best, 0.0) - max(g.min_human_distance, 0.0)) <= 1e-3
+    if any(any(i.endswith("?") for i in st) for st in per_step):
+        pytest.skip("a step lies within 1 cm of the outline: the oracle cannot call it")
+    steps_in = sum(1 for st in per_step if st)
+    assert g.personal_space_time_s == pytest.approx(steps_in * r.trace.dt)
+    entries, before = 0, set()
+    for st in per_step:
+        entries += len(st - before)
+        before = st
+    assert g.personal_space_intrusions == entries
+    assert entries >= 1  # the scenario does bring the robot close to h1
+
+
+def test_no_people_no_people_metrics() -> None:
+    r = Simulation(scenario(humans=[])).run()
+    g = r.report.goals[0]
+    assert g.min_human_distance is None and g.personal_space_intrusions == 0
+    assert r.report.totals()["min_human_distance"] is None
