@@ -91,6 +91,55 @@ def polygon_problems(points: Sequence[Sequence[float]], *, convex: bool) -> list
     Needs at least 3 points, no repeated point (polygons close implicitly),
     non-zero area, no self-intersection; ``convex`` also requires convexity.
     """
+    return polygons_problems([points], [convex])[0][0]
+
+
+def polygons_problems(
+    many: Sequence[Sequence[Sequence[float]]], convex: Sequence[bool]
+) -> tuple[list[list[str]], list[Polygon | None]]:
+    """:func:`polygon_problems` of each point list of ``many`` (``convex[i]`` for the
+    i-th), and its polygon where it has none: the shapely work in one vectorised call
+    for all of them, so that a file of thousands of polygons is checked in a few ms."""
+    out: list[list[str]] = [[] for _ in many]
+    todo: list[int] = []
+    for k, points in enumerate(many):
+        reasons = _point_problems(points)
+        if reasons:
+            out[k] = reasons
+        elif _collinear(points):
+            out[k] = ["the polygon has zero area (its points are collinear)"]
+        else:
+            todo.append(k)
+    polys: list[Polygon | None] = [None] * len(many)
+    if not todo:
+        return out, polys
+    coords = np.asarray([p for k in todo for p in many[k]], dtype=float).reshape(-1, 2)
+    index = np.repeat(np.arange(len(todo)), [len(many[k]) for k in todo])
+    rings = shapely.linearrings(coords, indices=index)
+    shapes = shapely.polygons(rings)
+    good = shapely.is_valid(shapes) & shapely.is_simple(rings)
+    for j, k in enumerate(todo):
+        points = many[k]
+        if not good[j]:
+            reason = shapely.is_valid_reason(shapes[j])
+            m = re.search(r"\[([-0-9.eE+]+) ([-0-9.eE+]+)\]", reason)
+            at = f" at {_fmt_pt((float(m.group(1)), float(m.group(2))))}" if m else ""
+            out[k] = [f"the polygon intersects itself{at} (its edges must not cross or touch)"]
+            continue
+        if convex[k]:
+            reflex = _reflex_vertex(points)
+            if reflex is not None:
+                out[k] = [
+                    f"obstacles must be convex, this polygon is concave at point {reflex} "
+                    f"{_fmt_pt(points[reflex])} (split it into convex obstacles)"
+                ]
+                continue
+        polys[k] = shapes[j]
+    return out, polys
+
+
+def _point_problems(points: Sequence[Sequence[float]]) -> list[str]:
+    """Too few points, or repeated points (at most five listed)."""
     n = len(points)
     if n < 3:
         return [f"a polygon needs at least 3 points, got {n}"]
@@ -111,24 +160,7 @@ def polygon_problems(points: Sequence[Sequence[float]], *, convex: bool) -> list
             reasons.append(f"point {j} {_fmt_pt(points[j])} repeats {what}")
     if len(reasons) > 5:  # one polygon, one short message
         return [*reasons[:5], f"and {len(reasons) - 5:,} more repeated points"]
-    if reasons:
-        return reasons
-    poly = Polygon(points)
-    if _collinear(points):
-        return ["the polygon has zero area (its points are collinear)"]
-    if not poly.is_valid or not poly.exterior.is_simple:
-        reason = shapely.is_valid_reason(poly)
-        m = re.search(r"\[([-0-9.eE+]+) ([-0-9.eE+]+)\]", reason)
-        at = f" at {_fmt_pt((float(m.group(1)), float(m.group(2))))}" if m else ""
-        return [f"the polygon intersects itself{at} (its edges must not cross or touch)"]
-    if convex:
-        reflex = _reflex_vertex(points)
-        if reflex is not None:
-            return [
-                f"obstacles must be convex, this polygon is concave at point {reflex} "
-                f"{_fmt_pt(points[reflex])} (split it into convex obstacles)"
-            ]
-    return []
+    return reasons
 
 
 def _collinear(points: Sequence[Sequence[float]]) -> bool:
@@ -467,11 +499,14 @@ def check_geometry(parts: Parts) -> CheckResult:
                 )
             )
     polys: dict[str, Polygon] = {}
-    for e in (*parts.walls, *parts.obstacles, *parts.taboo_zones):
-        reasons = polygon_problems(e.points, convex=e.kind == "obstacle")
-        problems.extend(Problem(f"{e.path}.polygon", r) for r in reasons)
-        if not reasons:
-            polys[e.path] = Polygon(e.points)
+    entries = (*parts.walls, *parts.obstacles, *parts.taboo_zones)
+    reasons, shapes = polygons_problems(
+        [e.points for e in entries], [e.kind == "obstacle" for e in entries]
+    )
+    for e, why, shape in zip(entries, reasons, shapes, strict=True):
+        problems.extend(Problem(f"{e.path}.polygon", r) for r in why)
+        if shape is not None:
+            polys[e.path] = shape
 
     walls = [w for w in parts.walls if w.path in polys]
     obstacles = [o for o in parts.obstacles if o.path in polys]

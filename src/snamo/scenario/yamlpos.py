@@ -25,11 +25,15 @@ from yaml.composer import Composer
 from yaml.constructor import ConstructorError, SafeConstructor
 from yaml.events import (
     AliasEvent,
+    DocumentEndEvent,
+    DocumentStartEvent,
     MappingEndEvent,
     MappingStartEvent,
     ScalarEvent,
     SequenceEndEvent,
     SequenceStartEvent,
+    StreamEndEvent,
+    StreamStartEvent,
 )
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 from yaml.resolver import Resolver
@@ -52,6 +56,15 @@ except ImportError:  # pragma: no cover - PyYAML without libyaml
 
 
 FLOAT_TAG = "tag:yaml.org,2002:float"
+STR_TAG = "tag:yaml.org,2002:str"
+#: The scalar tags :meth:`SnamoYamlLoader.build_plain` constructs itself (with the
+#: safe constructor's own functions); any other tag sends a document to the full path.
+_NODE_EVENTS = (ScalarEvent, SequenceStartEvent, MappingStartEvent)
+#: Plain scalars that resolve to a float (YAML 1.2) or an int (PyYAML) and that
+#: ``float()`` / ``int()`` read exactly as the safe constructor does.
+_DECIMAL = re.compile(r"-?(?:0|[1-9][0-9]*)\.[0-9]+\Z")
+_INTEGER = re.compile(r"-?(?:0|[1-9][0-9]{0,17})\Z")  # (int() limits digits)
+PLAIN_TAGS = frozenset(f"tag:yaml.org,2002:{t}" for t in ("str", "int", "float", "bool", "null"))
 
 #: A YAML 1.2 core-schema float that is not an integer (integers resolve as ints).
 YAML12_FLOAT = re.compile(
@@ -98,6 +111,10 @@ def join_path(parent: str, key: object) -> str:
     if isinstance(key, int) and not isinstance(key, bool):
         return f"{parent}[{key}]"
     return f"{parent}.{key}" if parent else str(key)
+
+
+class _NotPlain(Exception):
+    """The document needs the full composer (see :meth:`SnamoYamlLoader.build_plain`)."""
 
 
 class _Refused(Exception):
@@ -191,6 +208,145 @@ class SnamoYamlLoader(Composer, _EventParser, SafeConstructor, Resolver):  # typ
                 )
             seen[full] = kline
             self.lines[join_path(path, key)] = kline  # YAML keeps the last: so do we
+
+    # -- the plain path: data, lines and limits straight from the events
+    def build_plain(self) -> tuple[Any, int | None]:
+        """(data, root line) of a *plain* document, built straight from libyaml's events.
+
+        A plain document has no anchor, alias, explicit tag, merge key or non-scalar
+        key, one document at most, and scalars of the tags in :data:`PLAIN_TAGS`: what
+        every scenario file is. For it this gives exactly what composing and then
+        constructing gives (the same data, :attr:`lines` and :attr:`problems`; a
+        document of too many values refused at the value, with the words, of the
+        prescan), some three times faster, because no node tree is built. Raises
+        :class:`_NotPlain` as soon as the document is not plain, too deep, has a
+        scalar over the limit or a syntax error, so that the caller runs the full path
+        from the start, which reports it as it always did.
+        """
+        get, check = self.get_event, self.check_event
+        lines = self.lines
+        resolve, constructors = self.resolve, self.yaml_constructors
+        try:
+            if not isinstance(get(), StreamStartEvent):
+                raise _NotPlain
+            if check(StreamEndEvent):
+                get()
+                return None, None
+            if not isinstance(get(), DocumentStartEvent):
+                raise _NotPlain
+            # per open collection: [is_map, container, path, expecting a key, key value,
+            # key label, key line, [(label, raw key, line), ...] of a mapping]
+            stack: list[list[Any]] = []
+            root: Any = None
+            root_line: int | None = None
+            count = 0
+            while True:
+                e = get()
+                t = type(e)
+                if t is SequenceEndEvent or t is MappingEndEvent:
+                    f = stack.pop()
+                    if f[0]:
+                        self._plain_duplicates(f[2], f[7])
+                    if not stack:
+                        break
+                    continue
+                if t not in _NODE_EVENTS:
+                    raise _NotPlain  # an alias, or a second document's events
+                if e.anchor is not None or e.tag is not None:
+                    raise _NotPlain
+                line = e.start_mark.line + 1
+                has_index = True
+                if not stack:
+                    path, has_index, root_line = "", False, line
+                else:
+                    f = stack[-1]
+                    base = f[2]  # join_path, inlined: this loop runs once a value
+                    if not f[0]:
+                        path = f"{base}[{len(f[1])}]"
+                    elif f[3]:
+                        if t is not ScalarEvent:
+                            raise _NotPlain  # a collection as a mapping key
+                        path, has_index = (f"{base}.<key>" if base else "<key>"), False
+                    else:
+                        path, line = (f"{base}.{f[5]}" if base else f[5]), f[6]
+                    if has_index:
+                        lines.setdefault(path, line)
+                if len(stack) >= MAX_YAML_DEPTH:
+                    raise _NotPlain  # refused by the full path, after its prescan
+                count += 1
+                if count > MAX_YAML_NODES:  # what the prescan says, at the same value
+                    msg = f"the document has more than {MAX_YAML_NODES:,} values"
+                    raise _Refused(path, msg, e.start_mark.line + 1)
+                if t is ScalarEvent:
+                    v = e.value
+                    if len(v) > MAX_SCALAR_CHARS:
+                        raise _NotPlain  # refused by the full path, after its prescan
+                    if e.style in ('"', "'") and has_index:
+                        lines.quoted.add(path)
+                    plain_scalar = e.implicit[0]
+                    value: Any
+                    if plain_scalar and _DECIMAL.match(v):  # what resolving + constructing
+                        value = float(v)  # a float gives, without a node (most values)
+                    elif plain_scalar and _INTEGER.match(v):
+                        value = int(v)
+                    elif (tag := resolve(ScalarNode, v, e.implicit)) == STR_TAG:
+                        value = v
+                    elif tag in PLAIN_TAGS:
+                        node = ScalarNode(tag, v, e.start_mark, e.end_mark, e.style)
+                        try:
+                            value = constructors[tag](self, node)
+                        except Exception:
+                            raise _NotPlain from None
+                    else:
+                        raise _NotPlain  # a merge key, a timestamp, ...
+                    if not stack:
+                        root = value
+                        break
+                    f = stack[-1]
+                    if f[0] and f[3]:
+                        label = v if len(v) <= 40 else v[:40] + "..."
+                        f[3], f[4], f[5], f[6] = False, value, label, e.start_mark.line + 1
+                        f[7].append((label, v, f[6]))
+                    elif f[0]:
+                        f[1][f[4]] = value
+                        f[3] = True
+                    else:
+                        f[1].append(value)
+                    continue
+                is_map = t is MappingStartEvent
+                container: Any = {} if is_map else []
+                if stack:
+                    f = stack[-1]
+                    if f[0]:
+                        f[1][f[4]] = container
+                        f[3] = True
+                    else:
+                        f[1].append(container)
+                else:
+                    root = container
+                stack.append([is_map, container, path, True, None, None, None, []])
+            if not isinstance(get(), DocumentEndEvent) or not check(StreamEndEvent):
+                raise _NotPlain  # several documents: the full path says so
+            get()
+        except yaml.YAMLError:
+            raise _NotPlain from None
+        return root, root_line
+
+    def _plain_duplicates(self, path: str, keys: list[tuple[str, str, int]]) -> None:
+        """:meth:`_duplicates` on the keys :meth:`build_plain` recorded for a mapping."""
+        seen: dict[str, int] = {}
+        for key, full, kline in keys:
+            if full in seen and key != "<<":
+                self.problems.append(
+                    Problem(
+                        join_path(path, key),
+                        f"duplicate key {key!r} (first on line {seen[full]}); "
+                        "YAML would silently keep only the last one",
+                        kline,
+                    )
+                )
+            seen[full] = kline
+            self.lines[join_path(path, key)] = kline
 
     # -- constructing: any failure is a YAML error at the node's line
     def construct_object(self, node: Node, deep: bool = False) -> Any:
@@ -339,6 +495,29 @@ def load_yaml(text: str, source: str) -> tuple[Any, LineMap, list[Problem]]:
     Returns the data, the line map and non-fatal problems (duplicate keys).
     Raises :class:`ScenarioError` on a syntax error or a broken limit.
     """
+    was_enabled = gc.isenabled()
+    gc.disable()  # no cycles are built here; collections only cost time
+    plain = SnamoYamlLoader(text)
+    try:
+        data, root_line = plain.build_plain()
+    except _NotPlain:
+        pass
+    except _Refused as e:
+        raise ScenarioError(source, [e.problem]) from None
+    else:
+        if root_line is not None:
+            plain.lines[""] = root_line
+        return data, plain.lines, plain.problems
+    finally:
+        if was_enabled:
+            gc.enable()
+        plain.dispose()
+    return load_yaml_full(text, source)
+
+
+def load_yaml_full(text: str, source: str) -> tuple[Any, LineMap, list[Problem]]:
+    """:func:`load_yaml` through the node tree: the prescan, the composer with paths and
+    limits, the alias checks, the safe constructor. Any document, plain or not."""
     try:
         prescan(text)
     except _Refused as e:
