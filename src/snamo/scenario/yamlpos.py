@@ -192,11 +192,19 @@ class SnamoYamlLoader(Composer, _EventParser, SafeConstructor, Resolver):  # typ
         return node
 
     def _duplicates(self, node: MappingNode, path: str) -> None:
-        seen: dict[str, int] = {}
+        keys = []
         for key_node, _ in node.value:
             key = _scalar_key(key_node)
             full = str(key_node.value) if isinstance(key_node, ScalarNode) else key
-            kline = key_node.start_mark.line + 1
+            keys.append((key, full, key_node.start_mark.line + 1))
+        self._keys(path, keys)
+
+    def _keys(self, path: str, keys: list[tuple[str, str, int]]) -> None:
+        """Duplicate keys of the mapping at ``path`` as problems, and the line of each key
+        (the last one of a repeated key: YAML keeps the last value, so do we). ``keys``:
+        (label in paths, raw key, line), in the document's order."""
+        seen: dict[str, int] = {}
+        for key, full, kline in keys:
             if full in seen and key != "<<":
                 self.problems.append(
                     Problem(
@@ -207,7 +215,7 @@ class SnamoYamlLoader(Composer, _EventParser, SafeConstructor, Resolver):  # typ
                     )
                 )
             seen[full] = kline
-            self.lines[join_path(path, key)] = kline  # YAML keeps the last: so do we
+            self.lines[join_path(path, key)] = kline
 
     # -- the plain path: data, lines and limits straight from the events
     def build_plain(self) -> tuple[Any, int | None]:
@@ -246,7 +254,7 @@ class SnamoYamlLoader(Composer, _EventParser, SafeConstructor, Resolver):  # typ
                 if t is SequenceEndEvent or t is MappingEndEvent:
                     f = stack.pop()
                     if f[0]:
-                        self._plain_duplicates(f[2], f[7])
+                        self._keys(f[2], f[7])
                     if not stack:
                         break
                     continue
@@ -331,22 +339,6 @@ class SnamoYamlLoader(Composer, _EventParser, SafeConstructor, Resolver):  # typ
         except yaml.YAMLError:
             raise _NotPlain from None
         return root, root_line
-
-    def _plain_duplicates(self, path: str, keys: list[tuple[str, str, int]]) -> None:
-        """:meth:`_duplicates` on the keys :meth:`build_plain` recorded for a mapping."""
-        seen: dict[str, int] = {}
-        for key, full, kline in keys:
-            if full in seen and key != "<<":
-                self.problems.append(
-                    Problem(
-                        join_path(path, key),
-                        f"duplicate key {key!r} (first on line {seen[full]}); "
-                        "YAML would silently keep only the last one",
-                        kline,
-                    )
-                )
-            seen[full] = kline
-            self.lines[join_path(path, key)] = kline
 
     # -- constructing: any failure is a YAML error at the node's line
     def construct_object(self, node: Node, deep: bool = False) -> Any:
