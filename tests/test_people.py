@@ -234,9 +234,7 @@ def test_a_person_who_does_not_yield_stays() -> None:
 
 # -- the simulator ----------------------------------------------------------------------------
 def test_robot_sees_people_in_its_cone_only() -> None:
-    s = scenario(
-        humans=[human(id="front", start=[2.5, 2.0]), human(id="behind", start=[0.4, 3.5])]
-    )
+    s = scenario(humans=[human(id="front", start=[2.5, 2.0]), human(id="behind", start=[0.4, 3.5])])
     sim = Simulation(s)
     events = sim._sense()
     assert "saw person front" in events and set(sim.knowledge.humans) == {"front"}
@@ -248,7 +246,8 @@ def test_occluded_person_is_not_seen() -> None:
     from snamo.sim.options import SimOptions
 
     s = scenario(humans=[human(id="hidden", start=[6.0, 0.6])])  # behind the low wall
-    s = scenario_from_dict({**scenario_to_dict(s), "robot": {**BASE["robot"], "start": [4, 0.6, 0]}})
+    robot = {**BASE["robot"], "start": [4, 0.6, 0]}
+    s = scenario_from_dict({**scenario_to_dict(s), "robot": robot})
     assert "saw person hidden" in Simulation(s)._sense()
     assert "saw person hidden" not in Simulation(s, options=SimOptions(occlusion=True))._sense()
 
