@@ -336,3 +336,23 @@ def test_no_people_no_people_metrics() -> None:
     g = r.report.goals[0]
     assert g.min_human_distance is None and g.personal_space_intrusions == 0
     assert r.report.totals()["min_human_distance"] is None
+
+
+# -- generated worlds -------------------------------------------------------------------------
+def test_generate_adds_people_to_the_same_world() -> None:
+    from snamo.worldgen.generator import generate_world
+
+    base = generate_world(3, 5, (10, 8), 7)
+    two = generate_world(3, 5, (10, 8), 7, humans=2)
+    five = generate_world(3, 5, (10, 8), 7, humans=5)
+    assert not base.humans and len(two.humans) == 2 and len(five.humans) == 5
+    assert five.humans[:2] == two.humans  # the first people of a larger crowd
+    assert two.world.walls == base.world.walls and two.world.obstacles == base.world.obstacles
+    assert two.name.endswith("-2people") and five == generate_world(3, 5, (10, 8), 7, humans=5)
+    # the routes are walkable: the loader (through which every generated world goes)
+    # refuses a way through a wall; and people do walk them
+    c = Crowd(five.humans, five.world.copy(), 0.1)
+    for _ in range(100):
+        c.step(0.1)
+    walked = [h for h in five.humans if h.route]
+    assert walked and all(math.dist(c.states[h.id].position, h.start) > 0.3 for h in walked)

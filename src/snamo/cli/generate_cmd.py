@@ -40,14 +40,16 @@ def _resolution(text: str) -> float | None:
     return value
 
 
-def _robots(text: str) -> list[int]:
-    """``--robots``: a count (``3``) or several (``1,2,4``)."""
+def _robots(
+    text: str, flag: str = "--robots", what: str = "robots", eg: str = "1,2,4"
+) -> list[int]:
+    """``--robots``: a count (``3``) or several (``1,2,4``); also ``--humans``."""
     try:
         counts = [int(p) for p in text.split(",") if p.strip()]
     except ValueError:
         counts = []
     if not counts:
-        raise BadInput(f"--robots must be a number of robots, or several like 1,2,4 (got {text!r})")
+        raise BadInput(f"{flag} must be a number of {what}, or several like {eg} (got {text!r})")
     return counts
 
 
@@ -107,6 +109,16 @@ def generate(
             "1,2,4, write each world once per count: the same world with more robots.",
         ),
     ] = "1",
+    humans: Annotated[
+        str,
+        typer.Option(
+            "--humans",
+            metavar="H[,H...]",
+            help="People per world (a humans: list: routes through the doors, or standing); "
+            "several counts, e.g. 0,2,5, write each world once per count: the same world "
+            "with more people.",
+        ),
+    ] = "0",
 ) -> None:
     """Write COUNT random worlds of ROOMS rooms and OBSTACLES obstacles to OUTPUT/<name>.yaml."""
     from rich.progress import (
@@ -123,7 +135,8 @@ def generate(
     if count < 1:
         raise BadInput(f"--count must be at least 1 (got {count})")
     counts = _robots(robots)
-    files = count * len(dict.fromkeys(counts))
+    people = _robots(humans, "--humans", "people", "0,2,5")
+    files = count * len(dict.fromkeys(counts)) * len(dict.fromkeys(people))
     options = {
         "goals": goals,
         "resolution": _resolution(resolution),
@@ -156,7 +169,16 @@ def generate(
         output_dir(output, "--output")
         with progress:
             generate_files(
-                rooms, obstacles, dims, seed, output, count, on_world=done, robots=counts, **options
+                rooms,
+                obstacles,
+                dims,
+                seed,
+                output,
+                count,
+                on_world=done,
+                robots=counts,
+                humans=people,
+                **options,
             )
     except GenerationError as e:
         raise BadInput(str(e)) from None

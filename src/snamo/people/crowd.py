@@ -56,6 +56,18 @@ TIME_HORIZON_OBST = 1.0
 #: comfort gap (the exact contact rule is the guard's).
 PERSON_MARGIN = 0.05
 ROBOT_MARGIN = 0.15
+#: The ORCA world reaches this far (m) beyond the walkers (obstacles matter within
+#: TIME_HORIZON_OBST of walk, other walkers are agents wherever they are).
+WINDOW_MARGIN = 2.0
+#: A walker who made no headway (under STUCK_MOVE m a tick) for STUCK_S seconds (a jam:
+#: ORCA agents can lock each other in a door) steps to a random free spot nearby (seeded,
+#: within SIDESTEP_REACH m), stays SIDESTEP_STAY_S there, then walks on.
+STUCK_S = 3.0
+STUCK_MOVE = 0.005
+SIDESTEP_REACH = 1.2
+SIDESTEP_STAY_S = 1.5
+#: Static outlines with more vertices than this are clipped to the walkers' neighbourhood.
+BIG_OUTLINE = 64
 #: Largest seeded turn of a preferred velocity (radians), against perfect symmetries.
 PERTURB = 0.01
 #: A waypoint is reached within this distance (m).
@@ -136,6 +148,8 @@ class Crowd:
         self._sim: Any = None
         self._agents: dict[str, int] = {}
         self._rng = np.random.default_rng(self.seed)
+        self._stuck_since: dict[str, float] = {}
+        self._sidesteps: set[str] = set()  # stepping aside on their own (not asked)
 
     # -- queries ------------------------------------------------------------------------
     def __len__(self) -> int:
@@ -165,7 +179,25 @@ class Crowd:
         self._static_key = key
         self._static = shapes
         self._static_tree = shapely.STRtree(shapes) if shapes else None
+        self._ring_cache: dict[int, list[list[tuple[float, float]]]] = {}
         return True
+
+    def _rings(
+        self, i: int, box: BaseGeometry, window: tuple[float, float, float, float]
+    ) -> list[list[tuple[float, float]]]:
+        """ORCA obstacle rings of static shape ``i``: its own outline (kept between
+        ticks), or, for a large outline (an imported map's), its part in ``window``."""
+        got = self._ring_cache.get(i)
+        if got is not None:
+            return got
+        shape = self._static[i]
+        big = shapely.get_num_coordinates(shape) > BIG_OUTLINE
+        if big and not box.contains(shape):
+            shape = shapely.clip_by_rect(shape, *window)
+        rings = [v for ring in _outlines(shape) if len(v := _ccw(ring)) >= 3]
+        if not big:
+            self._ring_cache[i] = rings
+        return rings
 
     def _disc_ring(self, x: float, y: float, r: float, n: int = 16) -> list[tuple[float, float]]:
         """A disc as an ORCA obstacle: a regular ``n``-gon whose edges lie outside it."""
@@ -186,18 +218,13 @@ class Crowd:
         )
         xs = [self.states[h].x for h in walkers]
         ys = [self.states[h].y for h in walkers]
-        m = NEIGHBOR_DIST + 1.0
+        m = WINDOW_MARGIN
         window = (min(xs) - m, min(ys) - m, max(xs) + m, max(ys) + m)
         if self._static_tree is not None:
             box = shapely.box(*window)
             for i in sorted(int(k) for k in self._static_tree.query(box)):
-                shape = self._static[i]
-                if not box.contains(shape):
-                    shape = shapely.clip_by_rect(shape, *window)
-                for ring in _outlines(shape):
-                    verts = _ccw(ring)
-                    if len(verts) >= 3:
-                        sim.add_obstacle(verts)
+                for verts in self._rings(i, box, window):
+                    sim.add_obstacle(verts)
         for r in robots:
             if window[0] - r.radius <= r.x <= window[2] + r.radius and (
                 window[1] - r.radius <= r.y <= window[3] + r.radius
@@ -236,7 +263,11 @@ class Crowd:
             return self._resume(s)
         if act == Activity.STEPPING_ASIDE and s.aside is not None:
             if math.dist(s.position, s.aside) <= ARRIVE_TOL:
+                if s.id in self._sidesteps:  # on their own: a short stay from now
+                    return replace(s, activity=Activity.ASIDE, until_s=t + SIDESTEP_STAY_S)
                 return replace(s, activity=Activity.ASIDE, until_s=s.until_s)
+            if s.id in self._sidesteps and t >= s.until_s + STUCK_S:
+                return self._resume(s)  # could not get there: walk on
             return s
         if act == Activity.WAITING and t >= s.until_s:
             act = Activity.WALKING if s.waypoint < len(h.route) else Activity.STANDING
@@ -305,8 +336,33 @@ class Crowd:
             heading = math.atan2(vy, vx) if math.hypot(vx, vy) > 1e-6 else s.heading
             self.states[hid] = replace(s, position=new, velocity=(vx, vy), heading=heading)
             self.tracks[hid].append(new)
+            if hid in want and math.dist(new, s.position) < STUCK_MOVE:
+                since = self._stuck_since.setdefault(hid, self.t)
+                if self.t + dt - since >= STUCK_S - 1e-9:
+                    del self._stuck_since[hid]
+                    if self._sidestep(hid, robots):
+                        events.append(f"{hid} steps aside (stuck)")
+            else:
+                self._stuck_since.pop(hid, None)
         self.t += dt
         return events
+
+    def _sidestep(self, hid: str, robots: Sequence[RobotDisc]) -> bool:
+        """A stuck walker heads for a random free spot nearby for a moment (a jam breaks)."""
+        s = self.states[hid]
+        for _ in range(24):
+            a = float(self._rng.uniform(0.0, 2 * math.pi))
+            d = float(self._rng.uniform(0.3, SIDESTEP_REACH))
+            p = (s.x + d * math.cos(a), s.y + d * math.sin(a))
+            if not self.blockers(hid, s.position, p, robots):
+                if s.activity == Activity.WALKING:
+                    self._before[hid] = Activity.WALKING
+                self.states[hid] = replace(
+                    s, activity=Activity.STEPPING_ASIDE, aside=p, until_s=self.t + SIDESTEP_STAY_S
+                )
+                self._sidesteps.add(hid)
+                return True
+        return False
 
     # -- the contact guard --------------------------------------------------------------------
     def blockers(self, hid: str, a: Point, b: Point, robots: Sequence[RobotDisc]) -> list[str]:
@@ -372,6 +428,7 @@ class Crowd:
 
     def _resume(self, s: HumanState) -> HumanState:
         self._asks.pop(s.id, None)
+        self._sidesteps.discard(s.id)
         before = self._before.pop(s.id, Activity.STANDING)
         h = self.specs[s.id]
         act = before if before in (Activity.WALKING, Activity.WAITING) else Activity.WALKING

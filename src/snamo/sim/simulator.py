@@ -55,9 +55,16 @@ from snamo.sim.validity import (
     unobserved_placement,
 )
 from snamo.social.metrics import PlacementMetrics
-from snamo.world.knowledge import Knowledge
+from snamo.world.knowledge import PERSON_PREFIX, Knowledge, KnownObstacle
 from snamo.world.sweep import rotate_about, swept_footprint, swept_rotation
 from snamo.world.world import Obstacle, World
+
+#: A robot that waited this long (s) for people in its way plans around them (as
+#: unmovable discs, in a copy of its knowledge); if that finds no plan it waits on and
+#: tries again as long again later.
+PERSON_REPLAN_S = 2.0
+#: Why such a plan is made (``replan_reasons``).
+PERSON_IN_THE_WAY = "person in the way"
 
 __all__ = [
     "VALIDITY_SLACK",
@@ -163,6 +170,7 @@ class Simulation:
         #: Crowd events (a person stops, waits, steps aside) for the next trace step.
         self.people_events: list[str] = []
         self._tick_xy = (r.start.x, r.start.y)
+        self._person_waits = 0  # consecutive steps waited for people
         self.placement = PlacementMetrics(scenario)  # report metrics (lazy layer)
         self.trace = Trace(scenario.name, self.planner_name, seed, self.dt)
         self.moved_ever: set[str] = set()
@@ -259,6 +267,19 @@ class Simulation:
         self._check_safety(None)
         events = events + self._sense()
         self._record(gi, "wait", None, ex.record, None, events)
+
+    def plan_around_people(self, gi: int, goal: Pose, g: GoalState) -> Exec | None:
+        """A plan from here with the people the robot sees as unmovable discs (their
+        radius plus the contact tolerance), or None if there is none (then the robot
+        keeps its plan and waits on)."""
+        k = self.knowledge.copy()
+        for h in self.knowledge.humans.values():
+            disc = shapely.Point(h.position).buffer(h.radius + 2 * CONTACT_TOL, quad_segs=8)
+            k.set_obstacle(
+                KnownObstacle(PERSON_PREFIX + h.id, disc, "person", complete=True, blacklisted=True)
+            )
+        alt = self.plan_once(gi, goal, PERSON_IN_THE_WAY, g, knowledge=k)
+        return alt if alt.plan.found else None
 
     def ask_to_pass(self, human_id: str, keep_clear: shapely.Geometry) -> str:
         """Level 3: ask person ``human_id`` to let this robot pass, keeping ``keep_clear``
@@ -559,7 +580,12 @@ class Simulation:
                 self.person_wait_step(gi, ex, g, [f"waiting for {', '.join(blocking)}"])
                 if progress is not None:
                     progress(gi, g.report.steps)
+                self._person_waits += 1
+                if self._person_waits * self.dt >= PERSON_REPLAN_S - 1e-9 and not ex.pushing:
+                    self._person_waits = 0
+                    return PERSON_IN_THE_WAY
                 return None
+            self._person_waits = 0
         version = self.knowledge.version
         action, pushed, events = self._execute_step(ex, g)
         self._step += 1
@@ -664,6 +690,9 @@ class Simulation:
                 rep.failure = f"plan limit ({opt.max_plans_per_goal}) reached"
                 break
             assert why is not None
+            if why == PERSON_IN_THE_WAY:
+                ex = self.plan_around_people(gi, goal, g) or ex
+                continue
             ex = self._make_plan(gi, goal, why, g)
         rep.sim_time_s = rep.steps * self.dt
         rep.close(g.start_poly, g.moved_ids, self.moved_ever, self.truth, self.knowledge,

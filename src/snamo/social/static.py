@@ -6,7 +6,7 @@ from collections.abc import Callable
 
 from shapely.geometry.base import BaseGeometry
 
-from snamo.world.knowledge import ROBOT_PREFIX, Knowledge, KnownObstacle, Movability
+from snamo.world.knowledge import PERSON_PREFIX, ROBOT_PREFIX, Knowledge, KnownObstacle, Movability
 from snamo.world.world import World
 
 #: Movabilities that make a known obstacle part of the static map.
@@ -18,8 +18,8 @@ def static_polygons(
 ) -> dict[str, BaseGeometry]:
     """``{key: polygon}`` of the known walls and of the known obstacles the policy deems
     unmovable, unidentifiable or blacklisted (default policy: social movability). Other
-    robots' discs (:data:`~snamo.world.knowledge.ROBOT_PREFIX`) are never part of it:
-    the map is the same wherever the robots stand.
+    robots' discs (:data:`~snamo.world.knowledge.ROBOT_PREFIX`) and people's
+    (``PERSON_PREFIX``) are never part of it: the map is the same wherever they stand.
 
     Keys are ``wall:<id>`` and ``obstacle:<id>``; polygons are the knowledge's own
     objects, so :meth:`SocialCostLayer.update` sees an unchanged map as unchanged.
@@ -27,7 +27,7 @@ def static_polygons(
     policy = movability or knowledge.social_movability
     out: dict[str, BaseGeometry] = {"wall:" + w.id: w.polygon for w in knowledge.walls.values()}
     for o in knowledge.obstacles.values():
-        if not o.id.startswith(ROBOT_PREFIX) and policy(o) in STATIC:
+        if not o.id.startswith((ROBOT_PREFIX, PERSON_PREFIX)) and policy(o) in STATIC:
             out["obstacle:" + o.id] = o.polygon
     return out
 

@@ -28,6 +28,9 @@ from snamo.world.world import TabooZone, Wall, World
 #: Id prefix of other robots' discs in a robot's planning copy of its knowledge (several
 #: robots): unmovable obstacles for planning, never part of the static map.
 ROBOT_PREFIX = "robot:"
+#: Id prefix of people's discs in a planning copy of the knowledge (a robot waiting for
+#: a person plans around them): unmovable obstacles for planning, never part of the map.
+PERSON_PREFIX = "person:"
 
 
 class Movability(StrEnum):

@@ -20,6 +20,8 @@ give the same file, byte for byte:
    So the world (walls, obstacles, robot_0) does not depend on K, and the robots of
    the K-robot world are the first K of any larger one: a sweep over K compares the
    same world with more robots. K = 1 writes today's ``robot:`` file, byte for byte.
+6. with ``humans=H`` > 0, people ``h1..hH`` in the finished world, person ``k`` from
+   its own stream (:mod:`snamo.worldgen.people`): the same world with more people.
 
 The result goes through :func:`snamo.scenario.load.scenario_from_dict`, so every
 generated world has passed the same validation as a file loaded from disk.
@@ -71,6 +73,7 @@ from snamo.worldgen.params import (
     parse_size,
     world_name,
 )
+from snamo.worldgen.people import add_humans
 from snamo.worldgen.placement import (
     Placed,
     _carpets,
@@ -167,7 +170,7 @@ def build_world(
     placed_by_class = {c: counters.get(c, 0) for c in CLASSES}
     taboo = [{"id": f"door_{i + 1}", "polygon": t.points()} for i, t in enumerate(door_zones)]
     taboo += [{"id": f"carpet_{i + 1}", "polygon": t.points()} for i, t in enumerate(carpets)]
-    name = world_name(rooms, obstacles, size, seed, index, o.robots)
+    name = world_name(rooms, obstacles, size, seed, index, o.robots, o.humans)
     description = _describe(
         layout, obstacles, placed_by_class, len(blocking), len(carpets), seed, index
     )
@@ -215,6 +218,14 @@ def build_world(
             for k, p in enumerate(fleet)
         ]
         data["planner"] = planner
+    if o.humans > 0:
+        data["humans"] = add_humans(
+            data, o.humans, seed, index, _reach_resolution(size, resolution)
+        )
+        data["description"] += (
+            f" {o.humans} {'person' if o.humans == 1 else 'people'} (h1 to h{o.humans}) "
+            "walking routes through the doors or standing."
+        )
     scenario = scenario_from_dict(data, source="<generated>")
     return GeneratedWorld(
         scenario, layout, obstacles, placed_by_class, tuple(blocking), len(carpets)
@@ -312,12 +323,14 @@ def generate_files(
     count: int = 1,
     on_world: Callable[[Path, GeneratedWorld], None] | None = None,
     robots: int | Sequence[int] = 1,
+    humans: int | Sequence[int] = 0,
     **options: Any,
 ) -> list[Path]:
     """Write ``count`` worlds (indices ``0..count-1``) as ``out_dir/<name>.yaml``.
 
     ``robots`` is a robot count, or several (``[1, 2, 4]``): then each world is written
-    once per count, the same world with more robots (names end in ``-<K>robots``).
+    once per count, the same world with more robots (names end in ``-<K>robots``);
+    ``humans`` likewise, people per world (names end in ``-<H>people`` when H > 0).
     ``on_world(path, world)`` is called after each file is written. Each file is written
     atomically. Raises :class:`GenerationError` for bad parameters (before writing).
     """
@@ -326,9 +339,13 @@ def generate_files(
     counts = [robots] if isinstance(robots, int) else list(dict.fromkeys(robots))
     if not counts:
         raise GenerationError("robots: give at least one robot count")
+    people = [humans] if isinstance(humans, int) else list(dict.fromkeys(humans))
+    if not people:
+        raise GenerationError("humans: give at least one count of people")
     for k in counts:
-        o = _options({**options, "robots": k})
-        check_request(rooms, obstacles, (float(size[0]), float(size[1])), seed, o)
+        for h in people:
+            o = _options({**options, "robots": k, "humans": h})
+            check_request(rooms, obstacles, (float(size[0]), float(size[1])), seed, o)
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise GenerationError(f"output {out} exists and is not a directory")
@@ -336,10 +353,11 @@ def generate_files(
     paths = []
     for i in range(count):
         for k in counts:
-            world = build_world(rooms, obstacles, size, seed, i, robots=k, **options)
-            path = out / f"{world.scenario.name}.yaml"
-            write_atomic(path, scenario_to_yaml(world.scenario))
-            paths.append(path)
-            if on_world is not None:
-                on_world(path, world)
+            for h in people:
+                world = build_world(rooms, obstacles, size, seed, i, robots=k, humans=h, **options)
+                path = out / f"{world.scenario.name}.yaml"
+                write_atomic(path, scenario_to_yaml(world.scenario))
+                paths.append(path)
+                if on_world is not None:
+                    on_world(path, world)
     return paths

@@ -24,6 +24,7 @@ DISC_MARGIN = 0.1  #: robot disc clearance from obstacles at the start and goals
 REACH_MARGIN = 0.03  #: extra inflation of the reachability grid (m)
 CLASS_GIVE_UP = 3  #: obstacles of a class failing in a row before the class is given up
 MAX_ROBOTS = 32  #: most robots in one generated world
+MAX_HUMANS = 100  #: most people in one generated world
 
 Size = tuple[float, float]
 
@@ -51,6 +52,8 @@ class WorldOptions:
     push_cost: float = 2.0
     time_budget_s: float = 10.0
     robots: int = 1
+    #: People per world (issue 22; :mod:`snamo.worldgen.people`).
+    humans: int = 0
 
 
 @dataclass
@@ -85,11 +88,19 @@ def parse_size(text: str) -> Size:
 
 
 def world_name(
-    rooms: int, obstacles: int, size: Size, seed: int, index: int, robots: int = 1
+    rooms: int,
+    obstacles: int,
+    size: Size,
+    seed: int,
+    index: int,
+    robots: int = 1,
+    humans: int = 0,
 ) -> str:
-    """The world's name (and file stem); ``-<K>robots`` at the end when ``robots`` > 1."""
+    """The world's name (and file stem); ``-<K>robots`` at the end when ``robots`` > 1,
+    then ``-<H>people`` when ``humans`` > 0."""
     name = f"gen-r{rooms}-o{obstacles}-{_g(size[0])}x{_g(size[1])}-s{seed}-{index}"
-    return name if robots == 1 else f"{name}-{robots}robots"
+    name = name if robots == 1 else f"{name}-{robots}robots"
+    return name if humans <= 0 else f"{name}-{humans}people"
 
 
 def auto_resolution(size: Size) -> float:
@@ -132,6 +143,8 @@ def check_request(rooms: int, obstacles: int, size: Size, seed: int, o: WorldOpt
         raise GenerationError(f"obstacles must not be negative (got {obstacles})")
     if seed < 0:
         raise GenerationError(f"seed must not be negative (got {seed})")
+    if not 0 <= o.humans <= MAX_HUMANS:
+        raise GenerationError(f"humans must be within 0..{MAX_HUMANS} (got {o.humans})")
     if not 1 <= o.robots <= MAX_ROBOTS:
         raise GenerationError(f"robots must be within 1..{MAX_ROBOTS} (got {o.robots})")
     if not 1 <= o.goals <= 3:
