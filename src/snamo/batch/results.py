@@ -80,6 +80,7 @@ COLUMNS: tuple[tuple[str, type], ...] = (
     ("taboo_zones", int),
     ("goals", int),  # over all robots
     ("robots", int),
+    ("humans", int),  # people in the scenario (issue 22)
     ("world_width", float),
     ("world_height", float),
     ("world_area_m2", float),
@@ -122,6 +123,12 @@ COLUMNS: tuple[tuple[str, type], ...] = (
     ("conflict_kinds", str),  # the same by kind, as JSON
     ("evasions", int),
     ("evasion_length", float),
+    # people (issue 22, docs/report.md): empty min_human_distance without people
+    ("min_human_distance", float),
+    ("personal_space_intrusions", int),
+    ("personal_space_time_s", float),
+    ("human_wait_s", float),
+    ("pass_requests", int),
     ("goal_wall_time_s", float),
     # the run's totals over all robots (docs/report.md), the same on each of its rows
     ("makespan_s", float),

@@ -31,6 +31,7 @@ def scenario_facts(s: Scenario) -> Row:
         "taboo_zones": len(w.taboo_zones),
         "goals": sum(len(r.goals) for r in s.robots),
         "robots": len(s.robots),
+        "humans": len(s.humans),
         "world_width": w.width,
         "world_height": w.height,
         "world_area_m2": w.width * w.height,
@@ -88,6 +89,11 @@ def _goal_values(g: GoalReport, push_cost: float | None) -> Row:
         "conflict_kinds": json.dumps(g.conflicts, sort_keys=True),
         "evasions": g.evasions,
         "evasion_length": g.evasion_length,
+        "min_human_distance": g.min_human_distance,
+        "personal_space_intrusions": g.personal_space_intrusions,
+        "personal_space_time_s": g.personal_space_time_s,
+        "human_wait_s": g.human_wait_s,
+        "pass_requests": g.pass_requests,
         "goal_wall_time_s": g.wall_time_s,
     }
 

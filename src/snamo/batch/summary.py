@@ -60,6 +60,14 @@ DEFINITIONS = {
     "conflicts": "conflicts the robots found (all kinds, counted by the robot that found "
     "them), summed over finished jobs; per_job = total / finished jobs",
     "deadlocks": "deadlocks found and resolved, summed over finished jobs",
+    "min_human_distance": "per goal with people, the least surface-to-surface distance "
+    "between the robot and a person (m); min = over all those goals, mean = of the goals'",
+    "personal_space_intrusions": "entries of the robot into a person's personal space "
+    "(snamo.people.proxemics), summed over the goals of finished jobs; per_goal = total / "
+    "goals with people",
+    "personal_space_time_s": "time in someone's personal space per goal with people, mean",
+    "human_wait_s": "time waited because of people per goal with people, mean",
+    "pass_requests": "requests to let the robot pass, summed over finished jobs",
 }
 
 
@@ -157,6 +165,32 @@ def planner_stats(jobs: list[list[Row]]) -> dict[str, Any]:
         "placement_cost": _per_moved(goal_rows, "placement_cost"),
         "wall_clearance": _per_moved(goal_rows, "wall_clearance"),
         **_multi_stats(ok),
+        **_people_stats(goal_rows),
+    }
+
+
+def _people_stats(goal_rows: list[Row]) -> dict[str, Any]:
+    """The people figures of the goals of finished jobs that had people."""
+    with_people = [r for r in goal_rows if (r.get("humans") or 0) > 0]
+    dists = [
+        float(r["min_human_distance"])
+        for r in with_people
+        if r.get("min_human_distance") is not None
+    ]
+    n = len(with_people)
+    intr = sum(int(r.get("personal_space_intrusions") or 0) for r in with_people)
+    return {
+        "humans": sorted({int(r.get("humans") or 0) for r in goal_rows}),
+        "min_human_distance": {
+            "min": min(dists) if dists else None,
+            "mean": float(np.mean(dists)) if dists else None,
+        },
+        "personal_space_intrusions": {"total": intr, "per_goal": intr / n if n else None},
+        "personal_space_time_s": _stat(
+            [float(r.get("personal_space_time_s") or 0.0) for r in with_people]
+        ),
+        "human_wait_s": _stat([float(r.get("human_wait_s") or 0.0) for r in with_people]),
+        "pass_requests": sum(int(r.get("pass_requests") or 0) for r in with_people),
     }
 
 
@@ -192,10 +226,13 @@ def _failure_classes(goal_rows: list[Row]) -> dict[str, int]:
 def group_label(row: Row) -> str:
     """The summary group of a job: its planner, plus its run settings when not default
     (``snamo +occlusion``, ``snamo {"opening_filter": false}``), plus its robot count
-    when it has several (``snamo ×4``: a sweep over robot counts gets a group each)."""
+    when it has several (``snamo ×4``: a sweep over robot counts gets a group each), plus
+    its people when it has some (``snamo 5 people``: likewise a sweep over people)."""
     label = str(row.get("planner"))
     if (row.get("robots") or 1) > 1:
         label += f" ×{row['robots']}"
+    if (row.get("humans") or 0) > 0:
+        label += f" {row['humans']} {'person' if row['humans'] == 1 else 'people'}"
     if row.get("occlusion"):
         label += " +occlusion"
     if row.get("overrides"):
@@ -483,6 +520,19 @@ def summary_table(summary: dict[str, Any]) -> Any:
                 s["conflicts"]["total"], _fmt(s["conflicts"]["per_job"]))),
             ("deadlocks found / resolved", lambda s: "{} / {}".format(
                 s["deadlocks"]["found"], s["deadlocks"]["resolved"])),
+        ]  # fmt: skip
+    if any(max(s.get("humans") or [0]) > 0 for s in planners.values()):
+        rows += [
+            ("min human distance m min/mean", lambda s: "{} / {}".format(
+                _fmt(s["min_human_distance"]["min"]), _fmt(s["min_human_distance"]["mean"]))),
+            ("personal space entries / goal", lambda s: "{} / {}".format(
+                s["personal_space_intrusions"]["total"],
+                _fmt(s["personal_space_intrusions"]["per_goal"]))),
+            ("personal space s mean / median", lambda s: "{} / {}".format(
+                _fmt(s["personal_space_time_s"]["mean"], ".1f"),
+                _fmt(s["personal_space_time_s"]["median"], ".1f"))),
+            ("waiting for people s mean", lambda s: _fmt(s["human_wait_s"]["mean"], ".1f")),
+            ("pass requests", lambda s: str(s["pass_requests"])),
         ]  # fmt: skip
     for label, fmt in rows:
         t.add_row(label, *(fmt(s) for s in planners.values()))
