@@ -356,3 +356,71 @@ def test_generate_adds_people_to_the_same_world() -> None:
         c.step(0.1)
     walked = [h for h in five.humans if h.route]
     assert walked and all(math.dist(c.states[h.id].position, h.start) > 0.3 for h in walked)
+
+
+# -- outputs ----------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def people_run() -> tuple[Any, Any]:
+    s = scenario()
+    return s, Simulation(s).run()
+
+
+def test_trace_jsonl_carries_the_people(people_run: Any, tmp_path: Any) -> None:
+    from snamo.sim.trace import read_jsonl
+
+    s, r = people_run
+    recs = read_jsonl(r.trace.write_jsonl(tmp_path / "trace.jsonl"))
+    steps = [x for x in recs if x["type"] == "step"]
+    assert all(len(x["humans"]) == 1 and x["humans"][0]["id"] == "h1" for x in steps)
+    last = r.trace.steps[-1].humans[0]
+    assert steps[-1]["humans"][0]["xy"] == [round(last.x, 6), round(last.y, 6)]
+
+
+def test_png_draws_people_and_their_space(people_run: Any, tmp_path: Any) -> None:
+    """The final picture: the person's yellow disc at their last place, and their
+    personal space tinted around it; none of it without people."""
+    from PIL import Image
+
+    from snamo.outputs.frames import render_final_png
+    from snamo.outputs.style import PALETTE, hex_to_rgb
+
+    s, r = people_run
+    h = r.trace.steps[-1].humans[0]
+    path = tmp_path / "final.png"
+    render_final_png(s, r, path)
+    from snamo.outputs.frames import Animator
+
+    anim = Animator(s, r)
+    row, col = anim.pixel_of(h.x, h.y)
+    img = np.asarray(anim.frame(len(r.trace.steps) - 1))[..., :3].astype(int)
+    yellow = np.array(hex_to_rgb(PALETTE.person))
+    patch = img[row - 4 : row + 5, col - 4 : col + 5]  # (its id is written on it)
+    assert (np.abs(patch - yellow).sum(axis=-1) < 40).any()
+    assert Image.open(path).size[0] > 100
+    # the same run without people draws no person yellow at all
+    s0 = scenario(humans=[])
+    r0 = Simulation(s0).run()
+    img0 = np.asarray(Animator(s0, r0).frame(len(r0.trace.steps) - 1))[..., :3].astype(int)
+    assert not (np.abs(img0 - yellow).sum(axis=-1) < 20).any()
+    assert (np.abs(img - yellow).sum(axis=-1) < 20).sum() > 30
+
+
+def test_mcap_has_a_people_topic(people_run: Any, tmp_path: Any) -> None:
+    reader_mod = pytest.importorskip("mcap.reader")
+    decoder = pytest.importorskip("mcap_ros2.decoder")
+    from snamo.outputs.mcap_log import write_mcap
+
+    s, r = people_run
+    path = tmp_path / "run.mcap"
+    write_mcap(s, r, path)
+    people = []
+    with path.open("rb") as f:
+        reader = reader_mod.make_reader(f, decoder_factories=[decoder.DecoderFactory()])
+        for _, channel, _, msg in reader.iter_decoded_messages(topics=["/people"]):
+            people.append(msg)
+    assert len(people) == len(r.trace.steps)
+    last = r.trace.steps[-1].humans[0]
+    cyl = [m for m in people[-1].markers if m.ns == "person"]
+    assert len(cyl) == 1
+    assert abs(cyl[0].pose.position.x - last.x) < 1e-6 and abs(cyl[0].scale.x - 0.5) < 1e-9
+    assert any(m.ns == "personal_space" and len(m.points) > 10 for m in people[-1].markers)

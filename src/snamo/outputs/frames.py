@@ -125,7 +125,16 @@ def run_legend_entries(
         out += _plan_entries(palette, s)
     out.append((Line2D([], [], color=palette.trail, linewidth=1.3 * s), "robot's path so far"))
     out.append((robot_handle(palette, s), "robot"))
+    out += _people_entries(scenario, palette, s)
     return out + _sensor_goal_entries(palette, s)
+
+
+def _people_entries(scenario: Scenario, palette: Palette, s: float) -> list[LegendEntry]:
+    if not scenario.humans:
+        return []
+    from snamo.outputs.people_draw import people_legend_entries
+
+    return people_legend_entries(palette, s)  # type: ignore[return-value]
 
 
 def multi_run_legend_entries(
@@ -150,6 +159,7 @@ def multi_run_legend_entries(
         line = Line2D([], [], color=pal.goal, linewidth=2.0 * s)
         label = robot.id if planners is None else f"{robot.id} ({planners[i]})"
         out.append(((line, robot_handle(pal, s)), label))
+    out += _people_entries(scenario, palette, s)
     return out + _sensor_goal_entries(
         palette.for_robot(0), s, "goal, numbered, in its robot's colour"
     )

@@ -74,6 +74,7 @@ from snamo.outputs.mcap_msgs import (
 from snamo.outputs.mcap_topics import (
     FRAME_MAP,
     FRAME_ROBOT,
+    PEOPLE_TOPIC,
     TOPICS,
     Topic,
     multi_topics,
@@ -413,6 +414,44 @@ class _BagBuilder:
             )
         return m.marker_array(markers)
 
+    def people_msg(self, ns: int, humans: Sequence[Any]) -> Any:
+        """The people (``/people``): disc, motion arrow, id, personal space outline."""
+        from snamo.people.proxemics import personal_space_polygon
+
+        m, pal, ps = self.m, self.pal, self.s.people
+        markers = [m.delete_all(ns)]
+        for i, h in enumerate(humans):
+            markers.append(
+                m.marker(
+                    ns, "person", i, _CYLINDER, rgba=_rgba(pal.person, 0.95),
+                    pose=m.pose(h.x, h.y, h.heading, z=0.85),
+                    scale=(2 * h.radius, 2 * h.radius, 1.7),
+                )
+            )  # fmt: skip
+            if h.speed > 0.05:
+                markers.append(
+                    m.marker(
+                        ns, "person_motion", i, _ARROW, rgba=_rgba(pal.person_edge),
+                        pose=m.pose(h.x, h.y, math.atan2(h.velocity[1], h.velocity[0]), z=1.75),
+                        scale=(max(h.speed, 0.1), 0.06, 0.06),
+                    )
+                )  # fmt: skip
+            markers.append(
+                m.marker(
+                    ns, "person_id", i, _TEXT, rgba=_rgba(pal.text),
+                    pose=m.pose(h.x, h.y, 0.0, z=1.95), scale=(0.0, 0.0, 0.22), text=h.id,
+                )
+            )  # fmt: skip
+            space = personal_space_polygon(h, ps.personal_space_m, ps.front_time_s)
+            xy = np.asarray(space.exterior.coords)[:, :2]
+            markers.append(
+                m.marker(
+                    ns, "personal_space", i, _LINE_STRIP, rgba=_rgba(pal.person_space, 0.9),
+                    points=self._pts(xy, 0.03), scale=(0.02, 0.0, 0.0),
+                )
+            )  # fmt: skip
+        return m.marker_array(markers)
+
     def transform(self, ns: int, pose: Pose) -> Any:
         """``map`` -> this robot's frame at ``pose``."""
         m = self.m
@@ -497,14 +536,18 @@ def run_messages(
         return _multi_messages(scenario, result, typestore, palette)
     b = _BagBuilder(scenario, result, typestore, palette)  # type: ignore[arg-type]
 
+    people = bool(scenario.humans)
+
     def emit(put: _Put) -> None:
         robot = _RobotEmitter(b)
         for k, st in enumerate(b.replay.steps):
             if k == 0:
                 put("/snamo/social_costmap", _ns(st.t), _social_costmap(scenario, b, _ns(st.t)))
             robot.emit(k, put, world=True, tf=True)
+            if people:
+                put("/people", _ns(st.t), b.people_msg(_ns(st.t), st.humans))
 
-    return TOPICS, emit
+    return (*TOPICS, PEOPLE_TOPIC) if people else TOPICS, emit
 
 
 def write_mcap(
@@ -578,5 +621,9 @@ def _multi_messages(
             for e in mr.events.get(tick, []):
                 text = f"{e.kind} [{', '.join(e.robots)}]: {e.detail}"
                 put("/snamo/coordination", ns, world.m.new("std_msgs/msg/String", data=text))
+            if scenario.humans:  # the one crowd, as the robot furthest along recorded it
+                steps = [b.replay.steps[p] for b, p in zip(builders, positions, strict=True)]
+                put("/people", ns, world.people_msg(ns, max(steps, key=lambda s: s.index).humans))
 
-    return multi_topics([names[r] for r in mr.ids]), emit
+    topics = multi_topics([names[r] for r in mr.ids])
+    return ((*topics, PEOPLE_TOPIC) if scenario.humans else topics), emit

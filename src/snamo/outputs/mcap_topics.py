@@ -115,6 +115,18 @@ TOPICS: tuple[Topic, ...] = (
 )
 
 
+#: People (issue 22), in a bag of a scenario with people only (after :data:`TOPICS`; global
+#: with several robots: one crowd).
+PEOPLE_TOPIC = Topic(
+    "/people",
+    "visualization_msgs/msg/MarkerArray",
+    False,
+    "the true people: a CYLINDER per person, an ARROW along their motion, their id, and "
+    "their personal space as a LINE_STRIP (snamo.people.proxemics)",
+    "every step",
+)
+
+
 #: The topics of :data:`TOPICS` that carry one robot's view, pose or plan.
 ROBOT_TOPICS: frozenset[str] = frozenset(
     {

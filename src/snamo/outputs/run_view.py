@@ -354,6 +354,23 @@ class _RobotOverlay:
         return parts
 
 
+def _intruded(scenario: Scenario, x: float, y: float, r: float, humans: Any) -> set[str]:
+    from snamo.people.proxemics import personal_space_intrusion
+
+    ps = scenario.people
+    return {
+        h.id
+        for h in humans
+        if personal_space_intrusion((x, y), r, h, ps.personal_space_m, ps.front_time_s)
+    }
+
+
+def _people_overlay(ax: Axes, scenario: Scenario, palette: Palette) -> Any:
+    from snamo.outputs.people_draw import PeopleOverlay
+
+    return PeopleOverlay(ax, scenario.people, palette=palette) if scenario.humans else None
+
+
 class RunView:
     """A run's state at any step of its trace, drawn on ``ax``.
 
@@ -393,9 +410,17 @@ class RunView:
             ax, replay, self._obstacles, plan=plan, trail=trail, palette=palette
         )
         self._caption: Text | None = draw_subtitle(ax, "", colour=palette.text) if caption else None
+        self._people = _people_overlay(ax, scenario, palette)
+        if self._people is not None:
+            from snamo.outputs.people_draw import people_tracks
+
+            self._tracks = people_tracks([st.humans for st in self.trace.steps])
+            self._people.show(self.trace.steps[0].humans if self.trace.steps else ())
         obs = self._obstacles
         self.artists: list[Artist] = [obs.known, obs.unseen, *obs.labels.values()]
         self.artists += self._robot.artists
+        if self._people is not None:
+            self.artists += self._people.artists
         self.artists += [self._caption] if self._caption is not None else []
         if animated:
             for a in self.artists:
@@ -435,6 +460,13 @@ class RunView:
             self._obstacles.show(known, unseen)
             self._last_known = st.known
         self._robot.show(k)
+        if self._people is not None:
+            r = self.scenario.robot.radius
+            self._people.show(
+                st.humans,
+                {i: t[: k + 1] for i, t in self._tracks.items()},
+                _intruded(self.scenario, st.pose.x, st.pose.y, r, st.humans),
+            )
         if self._caption is not None:
             self._caption.set_text(self.caption(k))
 
@@ -493,10 +525,14 @@ class MultiRunView:
             for i, (rid, rp) in enumerate(zip(replay.ids, replay.replays, strict=True))
         ]
         self._caption: Text | None = draw_subtitle(ax, "", colour=palette.text) if caption else None
+        self._people = _people_overlay(ax, scenario, palette)
         obs = self._obstacles
         self.artists: list[Artist] = [obs.known, obs.unseen, *obs.labels.values()]
         for overlay in self._robots:
             self.artists += overlay.artists
+        if self._people is not None:
+            self._people.show(())
+            self.artists += self._people.artists
         self.artists += [self._caption] if self._caption is not None else []
         if animated:
             for a in self.artists:
@@ -524,8 +560,27 @@ class MultiRunView:
             self._last_known = key
         for overlay, pos in zip(self._robots, self.replay.positions(k), strict=True):
             overlay.show(pos)
+        if self._people is not None:
+            self._show_people(k)
         if self._caption is not None:
             self._caption.set_text(self.caption(k))
+
+    def _show_people(self, k: int) -> None:
+        """The people at tick ``k``: as the robot whose trace is the furthest along then
+        recorded them (every robot records the one crowd); tracks from that trace."""
+        from snamo.outputs.people_draw import people_tracks
+
+        steps = self.replay.steps(k)
+        i = max(range(len(steps)), key=lambda j: steps[j].index)
+        pos = self.replay.positions(k)[i]
+        trace = self.replay.replays[i].steps
+        humans = steps[i].humans
+        intruded: set[str] = set()
+        for rp, st in zip(self.replay.replays, steps, strict=True):
+            r = rp.scenario.robot.radius
+            intruded |= _intruded(self.scenario, st.pose.x, st.pose.y, r, humans)
+        tracks = people_tracks([s.humans for s in trace[: pos + 1]])
+        self._people.show(humans, tracks, intruded)
 
     def caption(self, k: int) -> str:
         """``step s (t) · planner(s) · each robot: goal i/n and what it does``."""

@@ -237,6 +237,12 @@ class Palette:
     goal_tick: str = "#117733"  # the tick beside a reached goal
     # Several robots: the disc colours of robots 1, 2, ... (cycled).
     robot_hues: tuple[str, ...] = ROBOT_HUES
+    # People (issue 22): disc, outline and heading, past track, personal space, id.
+    person: str = OKABE_ITO["yellow"]
+    person_edge: str = "#000000"
+    person_track: str = "#9A8A00"
+    person_space: str = "#882255"  # Paul Tol's wine: apart from the goal's reddish purple
+    person_label: str = "#000000"
 
     def class_colours(self, classes: Iterable[str]) -> dict[str, str]:
         """A hue per class, in sorted-name order (so independent of file order)."""
