@@ -368,7 +368,7 @@ def people_run() -> tuple[Any, Any]:
 def test_trace_jsonl_carries_the_people(people_run: Any, tmp_path: Any) -> None:
     from snamo.sim.trace import read_jsonl
 
-    s, r = people_run
+    _, r = people_run
     recs = read_jsonl(r.trace.write_jsonl(tmp_path / "trace.jsonl"))
     steps = [x for x in recs if x["type"] == "step"]
     assert all(len(x["humans"]) == 1 and x["humans"][0]["id"] == "h1" for x in steps)
@@ -416,7 +416,7 @@ def test_mcap_has_a_people_topic(people_run: Any, tmp_path: Any) -> None:
     people = []
     with path.open("rb") as f:
         reader = reader_mod.make_reader(f, decoder_factories=[decoder.DecoderFactory()])
-        for _, channel, _, msg in reader.iter_decoded_messages(topics=["/people"]):
+        for _, _ch, _, msg in reader.iter_decoded_messages(topics=["/people"]):
             people.append(msg)
     assert len(people) == len(r.trace.steps)
     last = r.trace.steps[-1].humans[0]
