@@ -222,3 +222,30 @@ def test_multi_robot_colours(browser: Any, tmp_path: Path) -> None:
         assert opts == ["k0", "k1", "kall", "truth"]
     finally:
         p.page.close()
+
+
+def test_people_are_drawn(browser: Any, tmp_path: Path) -> None:
+    """A scenario with people: each person is drawn at the trace's place, in their
+    colour, with their personal space; the toggle hides them."""
+    res = runner.invoke(
+        app,
+        ["run", "-q", str(ROOT / "examples" / "people.yaml"), "-o", str(tmp_path / "o"),
+         "--html", str(tmp_path / "p.html")],
+    )  # fmt: skip
+    assert res.exit_code == 0, res.output
+    steps = [r for r in read_jsonl(tmp_path / "o" / "trace.jsonl") if r["type"] == "step"]
+    p = Page(browser, tmp_path / "p.html")
+    try:
+        assert p.errors == []
+        d = p.drawn()
+        assert [i for i, _, _ in d["people"]] == ["h1", "h2", "h3"]
+        first = {h["id"]: h["xy"] for h in steps[0]["humans"]}
+        for pid, x, y in d["people"]:
+            assert (x, y) == pytest.approx(first[pid], abs=1e-3)
+        _, x, y = d["people"][2]  # h3 stands: sample beside the id text, inside the disc
+        sx, sy = p.js(f"window.snamo.toScreen({x}, {y - 0.12})")
+        assert p.pixel(sx, sy) == pytest.approx(hex_to_rgb(PALETTE.person), abs=2)
+        p.js("document.getElementById('show-people').click()")
+        assert p.drawn()["people"] == []
+    finally:
+        p.page.close()

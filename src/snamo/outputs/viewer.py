@@ -363,6 +363,7 @@ def build_viewer_data(
     done = [-1] * len(robots)
     frames: dict[str, list[Any]] = {"t": [], "step": []}
     per = [{"pose": [], "plan": [], "goal": [], "reached": [], "action": []} for _ in robots]
+    people = _People(s)
     changes: list[list[list[Any]]] = []
     pending: dict[tuple[Any, ...], list[Any]] = {}
     pending_events: list[list[Any]] = []
@@ -396,6 +397,8 @@ def build_viewer_data(
             per[i]["goal"].append(int(st["goal"]))
             per[i]["reached"].append(rb.reached(pos[i][f]))
             per[i]["action"].append(str(st.get("action", "")))
+        # the one crowd, as the robot furthest along at this frame recorded it
+        people.add(max((rb.steps[pos[i][f]] for i, rb in enumerate(robots)), key=_index))
         changes.append([*pending.values(), *pending_events[-200:]])
         pending, pending_events = {}, []
     pal = palette
@@ -448,10 +451,70 @@ def build_viewer_data(
             for i, rb in enumerate(robots)
         ],
         "frames": frames,
+        "people": people.data(pal),
         "changes": changes,
         "columns": [[h, key, fmt] for h, key, fmt in GOAL_COLUMNS],
         "tables": tables,
     }
+
+
+def _index(st: Mapping[str, Any]) -> int:
+    return int(st["index"])
+
+
+#: Vertices of a personal space outline in the page (the proxemics polygon, coarser).
+SPACE_VERTICES = 16
+
+
+class _People:
+    """The people of a run per kept frame: centre, heading, personal space outline
+    (:func:`snamo.people.proxemics.personal_space_polygon`, the one definition)."""
+
+    def __init__(self, s: Scenario) -> None:
+        self.s = s
+        self.ids = [h.id for h in s.humans]
+        self.xy: list[list[float | None]] = [[] for _ in self.ids]
+        self.heading: list[list[float | None]] = [[] for _ in self.ids]
+        self.space: list[list[list[float]]] = [[] for _ in self.ids]
+
+    def add(self, st: Mapping[str, Any]) -> None:
+        if not self.ids:
+            return
+        from snamo.people.proxemics import personal_space_polygon
+        from snamo.people.state import SeenHuman
+
+        ps = self.s.people
+        by_id = {str(h["id"]): h for h in st.get("humans") or []}
+        for j, hid in enumerate(self.ids):
+            h = by_id.get(hid)
+            if h is None:
+                self.xy[j] += [None, None]
+                self.heading[j].append(None)
+                self.space[j].append([])
+                continue
+            x, y = float(h["xy"][0]), float(h["xy"][1])
+            self.xy[j] += [_r(x), _r(y)]
+            self.heading[j].append(round(float(h.get("heading", 0.0)), 3))
+            seen = SeenHuman(hid, (x, y), (float(h["v"][0]), float(h["v"][1])), h["radius"], 0.0)
+            poly = personal_space_polygon(
+                seen, ps.personal_space_m, ps.front_time_s, SPACE_VERTICES
+            )
+            self.space[j].append(_ring(poly))
+
+    def data(self, pal: Palette) -> dict[str, Any] | None:
+        if not self.ids:
+            return None
+        return {
+            "ids": self.ids,
+            "radius": [h.radius for h in self.s.humans],
+            "xy": self.xy,
+            "heading": self.heading,
+            "space": self.space,
+            "colour": pal.person,
+            "edge": pal.person_edge,
+            "space_colour": pal.person_space,
+            "track": pal.person_track,
+        }
 
 
 # --------------------------------------------------------------------------- the file
