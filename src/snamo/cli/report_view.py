@@ -250,6 +250,16 @@ def goal_notes(report: Report, prefix: str = "") -> list[str]:
             why = g.get("failure") or "no reason given"
             lines.append(f"{prefix}goal {_goal_no(g)} not reached: {why}")
     for g in goals:
+        d = g.get("min_human_distance")
+        if isinstance(d, int | float):
+            lines.append(
+                f"{prefix}goal {_goal_no(g)} people: closest {_num(d, '.2f')} m, "
+                f"{_int(g.get('personal_space_intrusions'))} personal-space entries "
+                f"({_num(g.get('personal_space_time_s'), '.1f')} s), waited "
+                f"{_num(g.get('human_wait_s'), '.1f')} s, "
+                f"{_int(g.get('pass_requests'))} pass requests"
+            )
+    for g in goals:
         moved = [m for m in g.get("moved") or [] if isinstance(m, Mapping)]
         if moved:
             text = ", ".join(

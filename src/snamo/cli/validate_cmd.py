@@ -144,7 +144,7 @@ def summary_rows(s: Scenario) -> list[tuple[str, str]]:
         rows.append(("planner", _planner(s, s.planner)))
         if s.coordination != CoordinationSettings():
             rows.append(("coordination", coordination_text(s)))
-        return rows
+        return rows + _people_rows(s)
     n = len(s.robots)
     ids = ", ".join(r.id for r in s.robots)
     rows.append(("robots", f"{n}" + (f", in priority order: {ids}" if n > 1 else f": {ids}")))
@@ -157,7 +157,22 @@ def summary_rows(s: Scenario) -> list[tuple[str, str]]:
     label = "planner" if len(default_for) == n else "planner (default)"
     rows.append((label, _planner(s, s.planner)))
     rows.append(("coordination", coordination_text(s)))
-    return rows
+    return rows + _people_rows(s)
+
+
+def _people_rows(s: Scenario) -> list[tuple[str, str]]:
+    """``people``: how many, walking or standing, who yields; the personal space."""
+    if not s.humans:
+        return []
+    walking = sum(1 for h in s.humans if h.route)
+    yields = sum(1 for h in s.humans if h.yields)
+    n = len(s.humans)
+    text = (
+        f"{n} ({walking} walking a route, {n - walking} standing; {yields} yield when asked); "
+        f"personal space {s.people.personal_space_m:g} m, "
+        f"+{s.people.front_time_s:g} s of walk ahead"
+    )
+    return [("people", text)]
 
 
 def summary_table(s: Scenario) -> Table:
