@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import copy
 import math
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -424,3 +425,67 @@ def test_mcap_has_a_people_topic(people_run: Any, tmp_path: Any) -> None:
     assert len(cyl) == 1
     assert abs(cyl[0].pose.position.x - last.x) < 1e-6 and abs(cyl[0].scale.x - 0.5) < 1e-9
     assert any(m.ns == "personal_space" and len(m.points) > 10 for m in people[-1].markers)
+
+
+def test_a_push_pauses_for_a_person_and_resumes() -> None:
+    """A box pushed out of a corridor towards a person who stands there for 25 s: the
+    push pauses (the box's sweep would meet them; the promise would fire), resumes once
+    they have gone, and the robot reaches its goal."""
+    d = {
+        "format": "snamo/1",
+        "name": "push_near",
+        "resolution": 0.05,
+        "world": {
+            "bounds": [0, 0, 9, 4],
+            "walls": [
+                {"id": "s", "polygon": [[0, 0], [5, 0], [5, 1.4], [0, 1.4]]},
+                {"id": "n", "polygon": [[0, 2.6], [5, 2.6], [5, 4], [0, 4]]},
+            ],
+            "obstacles": [
+                {
+                    "id": "box",
+                    "class": "box",
+                    "polygon": [[2.6, 1.45], [3.2, 1.45], [3.2, 2.55], [2.6, 2.55]],
+                }
+            ],
+        },
+        "robot": {
+            "radius": 0.25,
+            "start": [1, 2, 0],
+            "goals": [[8, 2, 0]],
+            "movable_classes": ["box"],
+            "knows": "everything",
+        },
+        "humans": [human(start=[5.9, 2.0], route=[[5.9, 2.0], [5.9, 3.6]], waits=[25, 0])],
+    }
+    r = Simulation(scenario_from_dict(d)).run()
+    g = r.report.goals[0]
+    assert g.reached and g.pushes >= 1 and g.human_wait_s > 5
+    steps = r.trace.steps
+    paused = [
+        i for i in range(1, len(steps))
+        if "waiting for p" in steps[i].events and steps[i - 1].action == "push"
+    ]  # fmt: skip
+    assert paused, "the push never paused for the person"
+    assert any(st.action == "push" for st in steps[paused[0] + 1 :])  # it resumed
+
+
+def test_the_guard_cuts_a_move_into_contact() -> None:
+    """The crowd's guard on its own (ORCA bypassed): a move that would overlap a robot,
+    a wall or another person is cut short or not made."""
+    s = scenario(humans=[human(id="a", start=[2, 2]), human(id="b", start=[2.0, 2.8])])
+    c = Crowd(s.humans, s.world.copy(), 0.1)
+    c._sync_static()
+    robot = RobotDisc("r", 2.6, 2.0, 0.3)  # 0.05 m from a's disc
+    a = c.states["a"]
+    got = c._guarded(a, (2.1, 2.0), [robot])  # straight into the robot
+    assert math.dist(got, (robot.x, robot.y)) >= a.radius + robot.radius - TOL
+    assert got[0] > 2.0  # moved as far as it could (a half, quarter, eighth)
+    got = c._guarded(a, (2.0, 2.3), [])  # into b
+    assert math.dist(got, c.states["b"].position) >= 0.5 - TOL
+    a = replace(a, position=(4.5, 2.0))
+    assert c._guarded(a, (4.7, 2.0), []) == (4.7, 2.0)  # through the door: free
+    a = replace(a, position=(4.5, 1.0))  # 0.05 m from the wall w_low
+    got = c._guarded(a, (4.6, 1.0), [])
+    wall = s.world.walls[0].polygon
+    assert got[0] < 4.6 and Point(got).distance(wall) >= a.radius - TOL  # up to touching
