@@ -21,7 +21,7 @@ Run ``python benchmarks/bench_multi.py [--quick] [--json FILE]``.
    the end: goals reached, deadlocks found and resolved, goals ended with class
    ``deadlock``, makespan and sum of times (simulated seconds), planning time per robot
    (wall seconds, sum over its plans), ticks; totals and medians per K. ``--worlds N``
-   sets the number of worlds per K.
+   sets the number of worlds per K, ``--workers N`` runs them on N processes.
 
 ``--quick`` (seconds, for CI): K = 1, 2 on seed 0, one goal each, 200 steps per goal;
 two of the authors' files (``QUICK_FILES``) with the same step limit; one generated
@@ -63,6 +63,8 @@ GENERATED_QUICK = (2, 4, (8.0, 8.0))
 GENERATED_WORLDS = 50
 GENERATED_ROBOTS = (2, 4, 8)
 GENERATED_SEED0 = 100
+#: The parts ``--only`` runs (the names ``benchmarks/run_all.py --only`` takes too).
+PARTS = ("fleets", "authors", "generated")
 
 
 def fleet_world(k: int, seed: int, goals: int) -> Scenario:
@@ -207,48 +209,77 @@ def authors_files(quick: bool, folder: Path = AUTHORS_DIR) -> dict[str, Any]:
             "rows": rows}  # fmt: skip
 
 
-def generated(quick: bool, worlds: int) -> dict[str, Any]:
-    """``worlds`` generated worlds per K, each run to the end (seed = the world's)."""
+def generated_world(k: int, seed: int, quick: bool = False) -> dict[str, Any]:
+    """One generated world of ``k`` robots (seed = the world's), run to the end: its figures."""
     from snamo.sim.multi import MultiSimulation
     from snamo.worldgen import generate_world
 
+    rooms, obstacles, size = GENERATED_QUICK if quick else GENERATED
+    opts = SimOptions(max_steps_per_goal=MAX_STEPS_QUICK if quick else MAX_STEPS, diagnose=False)
+    s = generate_world(rooms, obstacles, size, seed, robots=k, goals=1)
+    sim = MultiSimulation(s, None, seed, opts)
+    res = sim.run()
+    t = res.report.totals()
+    planning = [float(r.report.timings.get("planning", 0.0)) for r in res.runs.values()]
+    failed = [(rid, g) for rid, r in res.runs.items() for g in r.report.goals if not g.reached]
+    return {
+        "robots": k,
+        "seed": seed,
+        "goals": int(t["goals"]),
+        "reached": int(t["reached"]),
+        "deadlock_failures": sum(g.failure_class == "deadlock" for _, g in failed),
+        "limit_failures": sum("limit" in (g.failure or "") for _, g in failed),
+        "failures": [
+            {"robot": rid, "class": g.failure_class, "failure": (g.failure or "")[:200]}
+            for rid, g in failed
+        ],
+        "deadlocks_found": int(t["deadlocks_found"]),
+        "deadlocks_resolved": int(t["deadlocks_resolved"]),
+        "makespan_s": float(t["makespan_s"]),
+        "sum_of_times_s": float(t["sum_of_times_s"]),
+        "planning_s_per_robot": statistics.mean(planning),
+        "ticks": int(t["ticks"]),
+        "wall_s": res.report.wall_time_s,
+    }
+
+
+def _generated_job(job: tuple[int, int, bool]) -> dict[str, Any]:
+    return generated_world(*job)
+
+
+def generated(quick: bool, worlds: int, workers: int = 1) -> dict[str, Any]:
+    """``worlds`` generated worlds per K, each run to the end (seed = the world's), on
+    ``workers`` processes (each world is one deterministic run: the figures do not depend
+    on the workers, the wall times do, under the machine's load)."""
     ks = (2,) if quick else GENERATED_ROBOTS
     n = 1 if quick else worlds
     rooms, obstacles, size = GENERATED_QUICK if quick else GENERATED
-    opts = SimOptions(max_steps_per_goal=MAX_STEPS_QUICK if quick else MAX_STEPS, diagnose=False)
+    max_steps = MAX_STEPS_QUICK if quick else MAX_STEPS
+    jobs = [(k, seed, quick) for k in ks for seed in range(GENERATED_SEED0, GENERATED_SEED0 + n)]
+    # the 8-robot worlds first: the longest jobs start first, the pool ends sooner
+    jobs.sort(key=lambda j: -j[0])
+    t0 = time.perf_counter()
     runs: list[dict[str, Any]] = []
-    for k in ks:
-        for seed in range(GENERATED_SEED0, GENERATED_SEED0 + n):
-            s = generate_world(rooms, obstacles, size, seed, robots=k, goals=1)
-            sim = MultiSimulation(s, None, seed, opts)
-            res = sim.run()
-            t = res.report.totals()
-            planning = [float(r.report.timings.get("planning", 0.0)) for r in res.runs.values()]
-            failed = [g for r in res.runs.values() for g in r.report.goals if not g.reached]
-            runs.append(
-                {
-                    "robots": k,
-                    "seed": seed,
-                    "goals": int(t["goals"]),
-                    "reached": int(t["reached"]),
-                    "deadlock_failures": sum(g.failure_class == "deadlock" for g in failed),
-                    "limit_failures": sum("limit" in (g.failure or "") for g in failed),
-                    "deadlocks_found": int(t["deadlocks_found"]),
-                    "deadlocks_resolved": int(t["deadlocks_resolved"]),
-                    "makespan_s": float(t["makespan_s"]),
-                    "sum_of_times_s": float(t["sum_of_times_s"]),
-                    "planning_s_per_robot": statistics.mean(planning),
-                    "ticks": int(t["ticks"]),
-                    "wall_s": res.report.wall_time_s,
-                }
-            )
-            r = runs[-1]
-            print(
-                f"  generated, {k} robots, seed {seed}: {r['reached']}/{r['goals']} goals, "
-                f"deadlocks {r['deadlocks_resolved']}/{r['deadlocks_found']}, "
-                f"{r['wall_s']:.1f} s",
-                flush=True,
-            )
+
+    def show(r: dict[str, Any]) -> None:
+        runs.append(r)
+        print(
+            f"  generated, {r['robots']} robots, seed {r['seed']}: {r['reached']}/{r['goals']} "
+            f"goals, deadlocks {r['deadlocks_resolved']}/{r['deadlocks_found']}, "
+            f"{r['wall_s']:.1f} s",
+            flush=True,
+        )
+
+    if workers > 1 and len(jobs) > 1:
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(workers) as pool:
+            for r in pool.map(_generated_job, jobs):
+                show(r)
+    else:
+        for job in jobs:
+            show(_generated_job(job))
+    runs.sort(key=lambda r: (r["robots"], r["seed"]))
     rows = []
     for k in ks:
         mine = [r for r in runs if r["robots"] == k]
@@ -258,15 +289,34 @@ def generated(quick: bool, worlds: int) -> dict[str, Any]:
             row[key] = sum(r[key] for r in mine)
         for key in ("makespan_s", "sum_of_times_s", "planning_s_per_robot", "ticks", "wall_s"):
             row[key] = statistics.median(r[key] for r in mine)
+        classes: dict[str, int] = {}
+        for r in mine:
+            for f in r["failures"]:
+                classes[f["class"] or "-"] = classes.get(f["class"] or "-", 0) + 1
+        row["failure_classes"] = dict(sorted(classes.items()))
+        row["max_wall_s"] = max(r["wall_s"] for r in mine)
         rows.append(row)
     return {
         "world": {"rooms": rooms, "obstacles": obstacles, "size": list(size)},
         "seeds": [GENERATED_SEED0, GENERATED_SEED0 + n - 1],
         "goals_per_robot": 1,
-        "max_steps_per_goal": opts.max_steps_per_goal,
+        "max_steps_per_goal": max_steps,
+        "workers": workers,
+        "wall_s": time.perf_counter() - t0,
+        "load_average": _load(),
         "rows": rows,
         "runs": runs,
     }
+
+
+def _load() -> float | None:
+    """The machine's 1-minute load average (None where unknown)."""
+    try:
+        import os
+
+        return float(os.getloadavg()[0])
+    except (OSError, AttributeError):
+        return None
 
 
 def _first_line(e: BaseException) -> str:
@@ -274,14 +324,16 @@ def _first_line(e: BaseException) -> str:
     return f"{type(e).__name__}: {text[0] if text else ''}"
 
 
-def run(quick: bool, worlds: int = GENERATED_WORLDS, only: str | None = None) -> dict[str, Any]:
+def run(
+    quick: bool, worlds: int = GENERATED_WORLDS, only: str | None = None, workers: int = 1
+) -> dict[str, Any]:
     out: dict[str, Any] = {"quick": quick}
     if only in (None, "fleets"):
         out["fleets"] = fleets(quick)
     if only in (None, "authors"):
         out["authors"] = authors_files(quick)
     if only in (None, "generated"):
-        out["generated"] = generated(quick, worlds)
+        out["generated"] = generated(quick, worlds, workers)
     return out
 
 
@@ -342,10 +394,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--json", type=Path, help="write the figures here")
     ap.add_argument("--worlds", type=int, default=GENERATED_WORLDS,
                     help="generated worlds per fleet size (default %(default)s)")  # fmt: skip
-    ap.add_argument("--only", choices=("fleets", "authors", "generated"),
-                    help="run one part only")  # fmt: skip
+    ap.add_argument("--workers", type=int, default=1,
+                    help="processes for the generated worlds (default %(default)s)")  # fmt: skip
+    ap.add_argument("--only", choices=PARTS, help="run one part only")
     args = ap.parse_args(argv)
-    res = run(args.quick, args.worlds, args.only)
+    res = run(args.quick, args.worlds, args.only, max(1, args.workers))
     console = Console()
     for t in tables(res):
         console.print(t)

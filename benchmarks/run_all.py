@@ -1,8 +1,11 @@
 """Run every benchmark and write the report ``docs/benchmarks.md``.
 
 Run ``python benchmarks/run_all.py [--quick] [--out FILE.md] [--only STAGE]``
-(``--only scaling|budget|startup|study|many_moves``: re-run one stage into the existing
-report, see :func:`rerun_only`; ``many_moves``, plans of several moves on the
+(``--only scaling|budget|startup|study|many_moves|fleets|authors|generated|multi``:
+re-run one stage into the existing report, see :func:`rerun_only`; ``fleets``,
+``authors`` and ``generated`` are the three several-robot sections of ``bench_multi.py``
+(its ``--only`` parts, the generated worlds on two workers), ``multi`` all three;
+``many_moves``, plans of several moves on the
 study's 200 worlds and namosim's files (``bench_many_moves.py``), runs only that
 way: four planners on 200 worlds take longer than the rest of the report).
 
@@ -189,8 +192,9 @@ def run_startup(tmp: Path, quick: bool) -> dict[str, Any]:
     return json.loads(out.read_text())
 
 
-def run_multi(tmp: Path, quick: bool) -> dict[str, Any]:
-    """``bench_multi.py`` (its default, or ``--quick``): its figures and its wall time.
+def run_multi(tmp: Path, quick: bool, only: str | None = None) -> dict[str, Any]:
+    """``bench_multi.py`` (its default, or ``--quick``; ``only``: one of its parts, the
+    generated worlds on two workers): its figures and its wall time.
 
     In full mode a failure is reported in the sections (``{"error": ...}``) rather than
     losing the rest of a long run; in quick mode (CI) it fails the run."""
@@ -198,8 +202,11 @@ def run_multi(tmp: Path, quick: bool) -> dict[str, Any]:
 
     out = tmp / "multi.json"
     t0 = time.perf_counter()
+    argv = ["--quick"] if quick else []
+    if only is not None:
+        argv += ["--only", only, "--workers", "2"]
     try:
-        bench_multi.main((["--quick"] if quick else []) + ["--json", str(out)])
+        bench_multi.main(argv + ["--json", str(out)])
         res = json.loads(out.read_text())
     except Exception as e:
         if quick:
@@ -338,6 +345,8 @@ def rerun_only(stage: str, quick: bool, out: Path) -> int:
             res = run_startup(Path(tmp), quick)
     elif stage == "many_moves":
         res = run_many_moves(quick)
+    elif stage in MULTI_STAGES:
+        return rerun_multi(stage, quick, out, data)
     else:
         res = run_scaling(quick)
     res["rerun"] = {"date": time.strftime("%Y-%m-%d"), "commit": git_commit(), "quick": quick}
@@ -352,23 +361,79 @@ def rerun_only(stage: str, quick: bool, out: Path) -> int:
     }
     section = sections.get(stage, R.scaling_section)(res)
     text = out.read_text(encoding="utf-8").split("\n")
-    head = section[0]
-    if head not in text:
-        if stage != "many_moves":
-            print(f"run_all.py: {out} has no section {head!r} to replace")
-            return 2
-        text += ["", head, ""]  # a new section: appended
-    i = text.index(head)
-    j = next((k for k in range(i + 1, len(text)) if text[k].startswith("## ")), len(text))
-    body = [*text[:i], *section, *text[j:]]
+    body = replace_section(text, section, append=stage == "many_moves")
+    if body is None:
+        print(f"run_all.py: {out} has no section {section[0]!r} to replace")
+        return 2
     out.write_text("\n".join(body).rstrip("\n") + "\n", encoding="utf-8")
     js.write_text(json.dumps(data, indent=2, default=str) + "\n")
     print(f"wrote the {stage} section of {out}")
     return 0
 
 
+#: The several-robot parts ``--only`` re-runs (``bench_multi.py``'s parts, ``multi``: all
+#: three), and the report sections they write.
+MULTI_STAGES: dict[str, tuple[str, ...]] = {
+    "fleets": ("fleets",),
+    "authors": ("authors",),
+    "generated": ("generated",),
+    "multi": ("fleets", "authors", "generated"),
+}
 #: Stages ``--only`` re-runs on their own.
-ONLY_STAGES = ("scaling", "budget", "startup", "study", "many_moves")
+ONLY_STAGES = ("scaling", "budget", "startup", "study", "many_moves", *MULTI_STAGES)
+
+
+def replace_section(text: list[str], section: list[str], append: bool = False) -> list[str] | None:
+    """``text`` with the section of ``section``'s heading (to the next ``## ``) replaced by
+    ``section`` (None: no such heading, unless ``append``: then added at the end)."""
+    head = section[0]
+    if head not in text:
+        if not append:
+            return None
+        text = [*text, "", head, ""]
+    i = text.index(head)
+    j = next((k for k in range(i + 1, len(text)) if text[k].startswith("## ")), len(text))
+    return [*text[:i], *section, *text[j:]]
+
+
+def rerun_multi(stage: str, quick: bool, out: Path, data: dict[str, Any]) -> int:
+    """``--only fleets|authors|generated|multi``: re-run those parts of ``bench_multi.py``
+    (the generated worlds on two workers) and replace their sections and their keys of
+    ``data["multi"]``, noting the date, commit, command and load."""
+    parts = MULTI_STAGES[stage]
+    with tempfile.TemporaryDirectory(prefix="snamo-bench-") as tmp:
+        res = run_multi(Path(tmp), quick, None if stage == "multi" else stage)
+    if "error" in res:
+        print(f"run_all.py: {res['error']}")
+        return 1
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
+    mu = data.setdefault("multi", {})
+    mu.pop("error", None)
+    reruns = mu.setdefault("rerun", {})
+    for part in parts:
+        mu[part] = res[part]
+        reruns[part] = {"date": time.strftime("%Y-%m-%d"), "commit": git_commit(),
+                        "quick": quick, "command": f"python benchmarks/run_all.py --only {stage}"
+                        + (" --quick" if quick else ""), "load_average": load,
+                        "cores": os.cpu_count()}  # fmt: skip
+    writers = {
+        "fleets": R.multi_section,
+        "authors": R.multi_authors_section,
+        "generated": R.multi_generated_section,
+    }
+    text: list[str] | None = out.read_text(encoding="utf-8").split("\n")
+    for part in parts:
+        assert text is not None
+        section = writers[part](mu)
+        text = replace_section(text, section)
+        if text is None:
+            print(f"run_all.py: {out} has no section {section[0]!r} to replace")
+            return 2
+    assert text is not None
+    out.write_text("\n".join(text).rstrip("\n") + "\n", encoding="utf-8")
+    out.with_suffix(".json").write_text(json.dumps(data, indent=2, default=str) + "\n")
+    print(f"wrote the {', '.join(parts)} section(s) of {out}")
+    return 0
 
 
 def run_many_moves(quick: bool) -> dict[str, Any]:

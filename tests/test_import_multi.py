@@ -51,7 +51,7 @@ def test_authors_multi_robot_files_load(name: str) -> None:
     assert (len(s.world.walls), len(s.world.obstacles)) == (walls, obstacles)
     assert all(r.knows == "everything" and r.movable_classes == {"movable"} for r in s.robots)
     assert all(r.push_only_classes == frozenset() for r in s.robots)
-    assert [s.planner_of(r).algorithm for r in s.robots] == ["snamo"] * robots
+    assert [s.planner_of(r).algorithm for r in s.robots] == ["stilman"] * robots
     assert s.coordination.horizon == horizon
 
 
@@ -92,7 +92,8 @@ def test_several_agents_write_robots_with_ids() -> None:
     d = convert(MULTI / "space_conflict.svg").data
     assert "robot" not in d and [r["id"] for r in d["robots"]] == ["robot_0", "robot_1"]
     assert d["coordination"] == {"horizon": 10}
-    assert all("planner" not in r for r in d["robots"])  # stilman_2005_behavior: the default
+    # stilman_2005_behavior: namosim's agent, snamo's stilman (the one mapping of both importers)
+    assert all(r["planner"] == {"algorithm": "stilman"} for r in d["robots"])
 
 
 # ----------------------------------------------------------------------------- hand-made files
@@ -183,7 +184,7 @@ def test_behaviours_without_a_planner_are_refused(
     e = refused(svg(tmp_path, agent("r0"), agent("r1", behaviour=behaviour)))
     [p] = e.problems
     assert p.path == "namo_config.agent[1]" and p.message.startswith(expect)
-    assert "navigation_only_behavior and rrt to navigation" in p.message  # what would work
+    assert "navigation_only_behavior -> navigation" in p.message  # what would work
 
 
 def test_unknown_behaviour_of_a_single_agent_is_refused_too(tmp_path: Path) -> None:

@@ -145,8 +145,6 @@ def test_stilman_maps_through_the_planners_a_file_can_name(
     ("behavior", "words"),
     [
         ("teleop_behavior", "keyboard"),
-        ("rrt", "sampling"),
-        ("stilman_rrt_star_behavior", "sampling"),
         ("nonsense_behavior", "unknown behaviour 'nonsense_behavior'"),
     ],
 )
@@ -160,6 +158,31 @@ def test_behaviours_that_cannot_be_mapped_are_clear_errors(
     assert behavior in msg and words in msg and "agents[0].behavior.type" in msg
     res = CliRunner().invoke(app, ["validate", str(scen)])
     assert res.exit_code == 2 and behavior in res.output and "Traceback" not in res.output
+
+
+@pytest.mark.parametrize(
+    ("behavior", "planner", "how"),
+    [("rrt", "navigation", "RRT"), ("stilman_rrt", "stilman", "RRT"),
+     ("stilman_rrt_star_behavior", "stilman", "RRT*")],
+)  # fmt: skip
+def test_sampling_behaviours_map_to_grid_planners_with_a_warning(
+    scen: Path, behavior: str, planner: str, how: str
+) -> None:
+    """The same mapping and warning as the SVG importer (importers/namosim_behaviours.py)."""
+    scen.write_text(NAMO.format(behavior=behavior))
+    conv = ny.convert(scen)
+    assert conv.data["planner"]["algorithm"] == planner
+    assert conv.warnings == [
+        f"agent 'robot_0': namosim's {behavior!r} searches its paths by sampling ({how}); "
+        f"snamo's {planner} planner searches a grid"
+    ]
+
+
+def test_both_namosim_importers_share_one_behaviour_mapping() -> None:
+    from snamo.importers import namosim_agents, namosim_behaviours
+
+    assert ny.BEHAVIOURS is namosim_behaviours.BEHAVIOURS is namosim_agents.BEHAVIOURS
+    assert ny.BEHAVIOURS["stilman_2005_behavior"] == "stilman"
 
 
 def test_bad_files_name_the_field(scen: Path) -> None:

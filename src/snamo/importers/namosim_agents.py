@@ -7,6 +7,13 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
+from snamo.importers.namosim_behaviours import (
+    BEHAVIOURS,
+    NO_PLANNER,
+    behaviour_names,
+    planner_of,
+    sampling_warning,
+)
 from snamo.importers.svg import Element
 
 if TYPE_CHECKING:
@@ -15,20 +22,6 @@ if TYPE_CHECKING:
 __all__ = ["BEHAVIOURS", "Agent", "read_agents", "read_coordination"]
 
 
-#: namosim behaviour type -> the snamo planner it maps to (``wu_levihn_2014_behavior``: ``namo``
-#: when neither of its social switches is on). Types not here are refused.
-BEHAVIOURS: dict[str, str] = {
-    "stilman_2005_behavior": "snamo",
-    "stilman_rrt": "snamo",
-    "stilman_rrt_star_behavior": "snamo",
-    "wu_levihn_2014_behavior": "snamo",
-    "navigation_only_behavior": "navigation",
-    "rrt": "navigation",
-}
-_SAMPLING = ("rrt", "stilman_rrt", "stilman_rrt_star_behavior")
-_NO_PLANNER = {
-    "teleop_behavior": "in namosim a person drives that robot with the keyboard",
-}
 #: namosim behaviour ``<parameters>`` -> ``coordination:`` key (several robots only).
 _COORDINATION = {
     "conflict_horizon": "horizon",
@@ -64,12 +57,6 @@ def _bool_attr(reader: _Reader, el: Element, name: str, where: str) -> bool | No
     return None
 
 
-def _behaviour_names() -> str:
-    namo = ", ".join(k for k, v in BEHAVIOURS.items() if v != "navigation")
-    nav = " and ".join(k for k, v in BEHAVIOURS.items() if v == "navigation")
-    return f"{namo} map to its NAMO planners (snamo, namo), {nav} to navigation"
-
-
 def _read_behaviour(reader: _Reader, agent: Agent, name: str) -> None:
     """Set ``agent.algorithm`` (and coordination parameters) from its ``<behavior>``."""
     behaviours = [e for e in agent.el.children if e.tag == "behavior"]
@@ -88,7 +75,7 @@ def _read_behaviour(reader: _Reader, agent: Agent, name: str) -> None:
         reader.problem(b, f"the <behavior> of {name} has no type", agent.where)
         return
     if kind not in BEHAVIOURS:
-        why = _NO_PLANNER.get(kind)
+        why = NO_PLANNER.get(kind)
         head = (
             f"{name}: behaviour {kind!r} has no snamo planner ({why})"
             if why
@@ -97,22 +84,14 @@ def _read_behaviour(reader: _Reader, agent: Agent, name: str) -> None:
         reader.problem(
             b,
             f"{head}. snamo imports namosim behaviours by their planner: "
-            f"{_behaviour_names()}; give the agent one of these types",
+            f"{behaviour_names()}; give the agent one of these types",
             agent.where,
         )
         return
-    agent.algorithm = BEHAVIOURS[kind]
-    if kind == "wu_levihn_2014_behavior":
-        social = [
-            _bool_attr(reader, b, a, agent.where)
-            for a in ("social_movability_evaluation_activated", "social_placement_choice_activated")
-        ]
-        agent.algorithm = "snamo" if any(social) else "namo"
-    if kind in _SAMPLING:
-        reader.warnings.append(
-            f"{name}: namosim's {kind!r} searches its paths by sampling (RRT); snamo's "
-            f"{agent.algorithm} planner searches a grid"
-        )
+    agent.algorithm = planner_of(kind, lambda a: _bool_attr(reader, b, a, agent.where))
+    warning = sampling_warning(name, kind, agent.algorithm)
+    if warning is not None:
+        reader.warnings.append(warning)
     for p in (e for e in b.iter() if e.tag == "parameters"):
         for attr in _COORDINATION:
             if attr in p.attrs and attr not in agent.params:

@@ -16,14 +16,16 @@ The format, as namosim's ``World.load_from_svg`` reads it (and the shared README
   for that robot. One agent gives ``robot:`` (exactly as before several were read);
   several give ``robots:`` in file order (= priority order), ``id`` = ``agent_id``
   (unique: a repeated one is refused, as is an agent with no goal).
-* behaviours (``<behavior type=..>``) map to snamo's planners: ``stilman_2005_behavior``,
-  ``stilman_rrt``, ``stilman_rrt_star_behavior`` -> ``snamo`` (with no taboo zones and
-  everything white-listed it plans as NAMO; the RRT ones with a warning: snamo searches a
-  grid), ``wu_levihn_2014_behavior`` -> ``snamo``, or ``namo`` when neither of its
-  ``social_*_activated`` switches is on, ``navigation_only_behavior`` and ``rrt`` ->
-  ``navigation``. Other types (``teleop_behavior``, the learning agents, typos) are refused
-  naming the agent. With several robots a planner other than ``snamo`` is written as that
-  robot's ``planner: {algorithm: ..}``; with one the planner stays the default (as before).
+* behaviours (``<behavior type=..>``) map to snamo's planners by the one mapping of both
+  namosim importers (:mod:`snamo.importers.namosim_behaviours`):
+  ``stilman_2005_behavior`` -> ``stilman``, ``wu_levihn_2014_behavior`` -> ``snamo``, or
+  ``namo`` when neither of its ``social_*_activated`` switches is on,
+  ``navigation_only_behavior`` -> ``navigation``; the sampling ones (``stilman_rrt``,
+  ``stilman_rrt_star_behavior`` -> ``stilman``, ``rrt`` -> ``navigation``) with a
+  warning: snamo searches a grid. Other types (``teleop_behavior``, the learning agents,
+  typos) are refused naming the agent. With several robots a planner other than
+  ``snamo`` is written as that robot's ``planner: {algorithm: ..}``; with one the planner
+  stays the default (as before).
 * with several robots the coordination parameters map to ``coordination:``
   (``conflict_horizon`` -> ``horizon``, ``resolve_conflicts`` -> ``conflicts``,
   ``resolve_deadlocks`` -> ``deadlocks``, ``deadlock_strategy`` SOCIAL/DISTANCE ->

@@ -26,13 +26,13 @@ e.g. ``tests/scenarios/citi_ing/namo.yaml``)::
 * ``agents`` in order are the robots in priority order (one gives ``robot:``);
   ``radius`` the robot radius; ``push_only`` (in ``behavior.parameters``, or on the agent
   in namosim's older form) makes ``movable`` push-only. ``behavior`` (``{type: ..}``, or
-  the type alone) maps to a snamo planner (:data:`BEHAVIOURS`):
-  ``stilman_2005_behavior`` -> ``stilman``, ``navigation_only_behavior`` ->
-  ``navigation``, ``wu_levihn_2014_behavior`` -> ``snamo`` (``namo`` when neither
-  social switch is on). A planner a scenario file cannot name in this snamo
-  (:func:`format_planners`, e.g. ``stilman`` in a snamo without it) is refused naming
-  the behaviour, as are behaviours with no snamo planner (``teleop_behavior``, the RRT
-  ones) and unknown ones.
+  the type alone) maps to a snamo planner by the one mapping of both namosim importers
+  (:mod:`snamo.importers.namosim_behaviours`): ``stilman_2005_behavior`` -> ``stilman``,
+  ``navigation_only_behavior`` -> ``navigation``, ``wu_levihn_2014_behavior`` ->
+  ``snamo`` (``namo`` when neither social switch is on), the sampling ones to the grid
+  planner of the same rules with a warning. A planner a scenario file cannot name in
+  this snamo (:func:`format_planners`) is refused naming the behaviour, as are
+  behaviours with no snamo planner (``teleop_behavior``) and unknown ones.
 * The world is fully known (``knows: everything``: namosim's robots have an
   omniscient sensor), sensors are the defaults, there are no taboo zones.
   ``collision_margin``, ``random_seed`` and ``generate_report`` have no snamo
@@ -51,26 +51,19 @@ from shapely.geometry import Polygon
 
 from snamo.errors import Problem, ScenarioError
 from snamo.importers._common import Converted, PathMap, fmt
+from snamo.importers.namosim_behaviours import (
+    BEHAVIOURS,
+    NO_PLANNER,
+    behaviour_names,
+    planner_of,
+    sampling_warning,
+)
 from snamo.importers.svg import SHAPES, Element, SvgError, parse_xml, world_subpaths
 from snamo.scenario.limits import read_limited, read_text_limited
 from snamo.scenario.yamlpos import LineMap, load_yaml
 
 __all__ = ["BEHAVIOURS", "convert", "format_planners", "looks_like_namosim_yaml"]
 
-#: namosim behaviour type -> the snamo planner it maps to.
-BEHAVIOURS: dict[str, str] = {
-    "stilman_2005_behavior": "stilman",
-    "navigation_only_behavior": "navigation",
-    "wu_levihn_2014_behavior": "snamo",
-}
-#: Behaviours that have no snamo planner, and why.
-NO_PLANNER: dict[str, str] = {
-    "teleop_behavior": "in namosim a person drives that robot with the keyboard",
-    "rrt": "it searches its paths by sampling (RRT); snamo's planners search a grid",
-    "stilman_rrt": "it searches its paths by sampling (RRT); snamo's planners search a grid",
-    "stilman_rrt_star_behavior": "it searches its paths by sampling (RRT*); snamo's planners "
-    "search a grid",
-}
 _KEYS = ("map_yaml", "svg_file", "agents", "collision_margin", "collision_margin_cm",
          "random_seed", "generate_report")  # fmt: skip
 _AGENT_KEYS = ("id", "initial_pose", "radius", "behavior", "push_only", "grab_start_distance",
@@ -125,7 +118,7 @@ def _behaviour(r: _Reader, agent: dict[str, Any], where: str, name: str) -> tupl
     if not isinstance(push_only, bool):
         r.bad(f"{where}.behavior", f"{name}: push_only must be true or false, got {push_only!r}")
         push_only = False
-    known = ", ".join(f"{k} -> {v}" for k, v in BEHAVIOURS.items())
+    known = behaviour_names()
     if raw is None:
         r.bad(where, f"{name} has no behavior: namosim requires one ({known})")
         return "snamo", push_only
@@ -142,10 +135,10 @@ def _behaviour(r: _Reader, agent: dict[str, Any], where: str, name: str) -> tupl
     if kind not in BEHAVIOURS:
         r.bad(f"{where}.behavior.type", f"{name}: unknown behaviour {kind!r}; snamo maps {known}")
         return "snamo", push_only
-    planner = BEHAVIOURS[kind]
-    if kind == "wu_levihn_2014_behavior":
-        switches = ("social_movability_evaluation_activated", "social_placement_choice_activated")
-        planner = "snamo" if any(params.get(s) is True for s in switches) else "namo"
+    planner = planner_of(kind, lambda s: params.get(s) is True)
+    warning = sampling_warning(name, kind, planner)
+    if warning is not None:
+        r.warnings.append(warning)
     if planner not in format_planners():
         r.bad(
             f"{where}.behavior.type",
