@@ -50,13 +50,15 @@ def disc(x: float, y: float, r: float) -> Polygon:
 
 def swept_min_dist(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Per step t (1..H), the least distance between two points moving linearly from
-    ``a[t-1]`` to ``a[t]`` and from ``b[t-1]`` to ``b[t]`` in the same time."""
-    rel0 = a[:-1] - b[:-1]
-    d = (a[1:] - a[:-1]) - (b[1:] - b[:-1])
-    dd = np.einsum("ij,ij->i", d, d)
-    s = np.where(dd > 1e-18, -np.einsum("ij,ij->i", rel0, d) / np.maximum(dd, 1e-18), 0.0)
+    ``a[t-1]`` to ``a[t]`` and from ``b[t-1]`` to ``b[t]`` in the same time. ``b`` may be
+    a stack of paths ``(n, H+1, 2)``: then ``(n, H)``, one row per path (one numpy pass
+    for every other robot)."""
+    rel0 = a[:-1] - b[..., :-1, :]
+    d = (a[1:] - a[:-1]) - (b[..., 1:, :] - b[..., :-1, :])
+    dd = np.einsum("...j,...j->...", d, d)
+    s = np.where(dd > 1e-18, -np.einsum("...j,...j->...", rel0, d) / np.maximum(dd, 1e-18), 0.0)
     s = np.clip(s, 0.0, 1.0)
-    return np.hypot(rel0[:, 0] + s * d[:, 0], rel0[:, 1] + s * d[:, 1])
+    return np.hypot(rel0[..., 0] + s * d[..., 0], rel0[..., 1] + s * d[..., 1])
 
 
 class Conflicts:
@@ -140,18 +142,18 @@ class Conflicts:
         out: list[tuple[str, str]] = []
         margin = 0.5 * a.step_length
         truth = self.truth
-        for b in self.agents:
-            if b is a:
+        others = [b for b in self.agents if b is not a]
+        fcs = [self.forecast(b) for b in others]
+        close = None
+        if me.moving and others:  # every other robot's swept distances in one pass
+            reach = np.array([a.radius + b.radius + margin for b in others])
+            close = swept_min_dist(me.pos, np.stack([f.pos for f in fcs])) < reach[:, None]
+        for n, (b, other) in enumerate(zip(others, fcs, strict=True)):
+            if close is not None and close[n].any():
+                t = int(np.argmax(close[n]))
+                still = not np.any(np.abs(other.pos[: t + 2] - other.pos[0]) > 1e-12)
+                out.append(("robot-robot" if still else "simultaneous-space-access", b.id))
                 continue
-            other = self.forecast(b)
-            reach = a.radius + b.radius + margin
-            if me.moving:
-                d = swept_min_dist(me.pos, other.pos)
-                if np.any(d < reach):
-                    t = int(np.argmax(d < reach))
-                    still = not np.any(np.abs(other.pos[: t + 2] - other.pos[0]) > 1e-12)
-                    out.append(("robot-robot" if still else "simultaneous-space-access", b.id))
-                    continue
             if self._carried_hits(other, me.pos, a.radius + margin, truth):
                 out.append(("robot-obstacle", b.id))
                 continue
@@ -170,7 +172,16 @@ class Conflicts:
             return False
         oid = fc.carried[idx[0]][0]  # type: ignore[index]
         poly = truth.obstacles[oid].polygon
-        polys = [shapely.transform(poly, lambda c, t=t: c + fc.carried[t][1:]) for t in idx]  # type: ignore[index]
+        offsets = np.array([fc.carried[t][1:] for t in idx])  # type: ignore[index]
+        # a conservative reject first: the carried polygon lies within ``extent`` of its
+        # first vertex, so a point farther than ``extent + r`` from every moved first
+        # vertex is clear of every moved polygon (no polygon built)
+        xy = shapely.get_coordinates(poly.exterior)
+        extent = float(np.max(np.hypot(*(xy - xy[0]).T)))
+        gap = np.hypot(*(pos[idx] - (xy[0] + offsets)).T)
+        if not np.any(gap < extent + r):
+            return False
+        polys = [shapely.transform(poly, lambda c, o=o: c + o) for o in offsets]
         pts = shapely.points(pos[idx])
         return bool(np.any(shapely.distance(np.asarray(polys), pts) < r))
 
@@ -212,13 +223,14 @@ class Conflicts:
             poly = self.truth.obstacles[m.obstacle].polygon
             moved = shapely.transform(poly, lambda c: c + (nx - x, ny - y))
             sweep = shapely.union(poly, moved).convex_hull
-        for b in self.agents:
-            if b is a:
-                continue
-            c = shapely.points(b.pose.x, b.pose.y)
-            hit = shapely.distance(seg, c) < a.radius + b.radius - CONTACT_TOL
-            if sweep is not None:
-                hit = hit or shapely.distance(sweep, c) < b.radius - CONTACT_TOL
-            if hit:
-                out.append(b.id)
+        others = [b for b in self.agents if b is not a]
+        if not others:
+            return out
+        # every other robot at once: the step's segment against their centres
+        c = shapely.points(np.array([(b.pose.x, b.pose.y) for b in others]))
+        reach = np.array([a.radius + b.radius for b in others]) - CONTACT_TOL
+        hit = shapely.distance(seg, c) < reach
+        if sweep is not None:
+            hit |= shapely.distance(sweep, c) < np.array([b.radius for b in others]) - CONTACT_TOL
+        out += [b.id for b, h in zip(others, hit, strict=True) if h]
         return out
