@@ -21,7 +21,8 @@ Run ``python benchmarks/bench_multi.py [--quick] [--json FILE]``.
    the end: goals reached, deadlocks found and resolved, goals ended with class
    ``deadlock``, makespan and sum of times (simulated seconds), planning time per robot
    (wall seconds, sum over its plans), ticks; totals and medians per K. ``--worlds N``
-   sets the number of worlds per K, ``--workers N`` runs them on N processes.
+   sets the number of worlds per K, ``--workers N`` runs them on N processes, ``--runs
+   FILE.jsonl`` appends each finished world to FILE and skips those already there.
 
 ``--quick`` (seconds, for CI): K = 1, 2 on seed 0, one goal each, 200 steps per goal;
 two of the authors' files (``QUICK_FILES``) with the same step limit; one generated
@@ -215,7 +216,8 @@ def generated_world(k: int, seed: int, quick: bool = False) -> dict[str, Any]:
     from snamo.worldgen import generate_world
 
     rooms, obstacles, size = GENERATED_QUICK if quick else GENERATED
-    opts = SimOptions(max_steps_per_goal=MAX_STEPS_QUICK if quick else MAX_STEPS, diagnose=False)
+    # diagnosed: the failure class of every unreached goal is a figure of this part
+    opts = SimOptions(max_steps_per_goal=MAX_STEPS_QUICK if quick else MAX_STEPS, diagnose=True)
     s = generate_world(rooms, obstacles, size, seed, robots=k, goals=1)
     sim = MultiSimulation(s, None, seed, opts)
     res = sim.run()
@@ -247,22 +249,39 @@ def _generated_job(job: tuple[int, int, bool]) -> dict[str, Any]:
     return generated_world(*job)
 
 
-def generated(quick: bool, worlds: int, workers: int = 1) -> dict[str, Any]:
+def generated(
+    quick: bool, worlds: int, workers: int = 1, log: Path | None = None
+) -> dict[str, Any]:
     """``worlds`` generated worlds per K, each run to the end (seed = the world's), on
     ``workers`` processes (each world is one deterministic run: the figures do not depend
-    on the workers, the wall times do, under the machine's load)."""
+    on the workers, the wall times do, under the machine's load).
+
+    ``log``: a JSON-lines file each finished world is appended to, and read back first:
+    the worlds already in it are not run again (a long run stopped half-way goes on from
+    where it was; one file per commit)."""
     ks = (2,) if quick else GENERATED_ROBOTS
     n = 1 if quick else worlds
     rooms, obstacles, size = GENERATED_QUICK if quick else GENERATED
     max_steps = MAX_STEPS_QUICK if quick else MAX_STEPS
     jobs = [(k, seed, quick) for k in ks for seed in range(GENERATED_SEED0, GENERATED_SEED0 + n)]
-    # the 8-robot worlds first: the longest jobs start first, the pool ends sooner
-    jobs.sort(key=lambda j: -j[0])
+    done: dict[tuple[int, int], dict[str, Any]] = {}
+    if log is not None and log.is_file():
+        for line in log.read_text().splitlines():
+            if line.strip():
+                r = json.loads(line)
+                done[(r["robots"], r["seed"])] = r
+    runs: list[dict[str, Any]] = [done[(k, sd)] for k, sd, _ in jobs if (k, sd) in done]
+    jobs = [j for j in jobs if (j[0], j[1]) not in done]
+    # seed by seed, the 8-robot world first: the longest jobs start first, and a run
+    # stopped early has about as many worlds of every K
+    jobs.sort(key=lambda j: (j[1], -j[0]))
     t0 = time.perf_counter()
-    runs: list[dict[str, Any]] = []
 
     def show(r: dict[str, Any]) -> None:
         runs.append(r)
+        if log is not None:
+            with log.open("a") as f:
+                f.write(json.dumps(r) + "\n")
         print(
             f"  generated, {r['robots']} robots, seed {r['seed']}: {r['reached']}/{r['goals']} "
             f"goals, deadlocks {r['deadlocks_resolved']}/{r['deadlocks_found']}, "
@@ -325,7 +344,11 @@ def _first_line(e: BaseException) -> str:
 
 
 def run(
-    quick: bool, worlds: int = GENERATED_WORLDS, only: str | None = None, workers: int = 1
+    quick: bool,
+    worlds: int = GENERATED_WORLDS,
+    only: str | None = None,
+    workers: int = 1,
+    log: Path | None = None,
 ) -> dict[str, Any]:
     out: dict[str, Any] = {"quick": quick}
     if only in (None, "fleets"):
@@ -333,7 +356,7 @@ def run(
     if only in (None, "authors"):
         out["authors"] = authors_files(quick)
     if only in (None, "generated"):
-        out["generated"] = generated(quick, worlds, workers)
+        out["generated"] = generated(quick, worlds, workers, log)
     return out
 
 
@@ -396,9 +419,12 @@ def main(argv: list[str] | None = None) -> int:
                     help="generated worlds per fleet size (default %(default)s)")  # fmt: skip
     ap.add_argument("--workers", type=int, default=1,
                     help="processes for the generated worlds (default %(default)s)")  # fmt: skip
+    ap.add_argument("--runs", type=Path,
+                    help="generated worlds: append each to this JSON-lines file, and skip "
+                    "those already in it")  # fmt: skip
     ap.add_argument("--only", choices=PARTS, help="run one part only")
     args = ap.parse_args(argv)
-    res = run(args.quick, args.worlds, args.only, max(1, args.workers))
+    res = run(args.quick, args.worlds, args.only, max(1, args.workers), args.runs)
     console = Console()
     for t in tables(res):
         console.print(t)

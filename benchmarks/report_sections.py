@@ -664,6 +664,7 @@ def multi_section(mu: dict[str, Any]) -> list[str]:
     note = skipped(mu)
     if note:
         return [*lines, note, ""]
+    lines += multi_rerun_note(mu, "fleets")
     fl = mu["fleets"]
     w = fl["world"]
     size = "x".join(f"{v:g}" for v in w["size"])
@@ -692,6 +693,7 @@ def multi_authors_section(mu: dict[str, Any]) -> list[str]:
     note = skipped(mu)
     if note:
         return [*lines, note, ""]
+    lines += multi_rerun_note(mu, "authors")
     au = mu["authors"]
     if not au["rows"]:
         return [*lines, f"No files in `{au['folder']}`.", ""]
@@ -733,12 +735,29 @@ def multi_authors_section(mu: dict[str, Any]) -> list[str]:
     return lines
 
 
+def multi_rerun_note(mu: dict[str, Any], part: str) -> list[str]:
+    """The note of a several-robot section re-run on its own (``run_all.py --only``)."""
+    rr = (mu.get("rerun") or {}).get(part)
+    if not rr:
+        return []
+    load = rr.get("load_average")
+    where = f"1-minute load average {load:.1f} on {rr.get('cores')} cores" if load else ""
+    return [
+        f"*This section was re-run on its own on {rr['date']}, commit {rr['commit']} "
+        f"(`{rr['command']}`{'; ' + where if where else ''}; wall times are inflated by "
+        "that load, the goals and deadlocks do not depend on it): the other sections are "
+        "from the full run of the header.*",
+        "",
+    ]
+
+
 def multi_generated_section(mu: dict[str, Any]) -> list[str]:
     """Generated multi-robot worlds, 2, 4 and 8 robots (bench_multi.py, issue 20)."""
     lines = ["## Deadlocks on generated multi-robot worlds", ""]
     note = skipped(mu)
     if note or "generated" not in mu:
         return [*lines, note or "Not run.", ""]
+    lines += multi_rerun_note(mu, "generated")
     ge = mu["generated"]
     w = ge["world"]
     rows = [
@@ -753,6 +772,7 @@ def multi_generated_section(mu: dict[str, Any]) -> list[str]:
             f"{r['sum_of_times_s']:.1f}",
             f"{r['planning_s_per_robot']:.2f}",
             f"{r['ticks']:.0f}",
+            ", ".join(f"{k} {n}" for k, n in r.get("failure_classes", {}).items()) or "-",
         ]
         for r in ge["rows"]
     ]
@@ -764,12 +784,17 @@ def multi_generated_section(mu: dict[str, Any]) -> list[str]:
         "(`benchmarks/bench_multi.py --only generated`). Goals and deadlocks are totals; "
         "makespan, sum of times (simulated s), planning time per robot (wall s) and ticks "
         "are medians over the worlds. \"ended deadlock\": goals ended with failure class "
-        "`deadlock`; \"ended on a limit\": goals ended on their step or plan limit.",
+        "`deadlock`; \"ended on a limit\": goals ended on their step or plan limit; "
+        "\"unreached by class\": the failure classes of the unreached goals "
+        "(docs/report.md), decided on the true world when the goal ended. "
+        f"{ge.get('workers', 1)} worker process(es), {ge.get('wall_s', 0.0) / 60:.0f} min of "
+        "wall time in all; the slowest world took "
+        f"{max(r.get('max_wall_s', 0.0) for r in ge['rows']):.0f} s.",
         "",
         md_table(
             ["robots", "worlds", "goals reached", "deadlocks resolved / found",
              "ended deadlock", "ended on a limit", "makespan s", "sum of times s",
-             "planning s / robot", "ticks"],
+             "planning s / robot", "ticks", "unreached by class"],
             rows,
         ),
         "",

@@ -4,7 +4,9 @@ Run ``python benchmarks/run_all.py [--quick] [--out FILE.md] [--only STAGE]``
 (``--only scaling|budget|startup|study|many_moves|fleets|authors|generated|multi``:
 re-run one stage into the existing report, see :func:`rerun_only`; ``fleets``,
 ``authors`` and ``generated`` are the three several-robot sections of ``bench_multi.py``
-(its ``--only`` parts, the generated worlds on two workers), ``multi`` all three;
+(its ``--only`` parts, the generated worlds on two workers; the environment variables
+``SNAMO_MULTI_WORLDS`` and ``SNAMO_MULTI_RUNS`` give its ``--worlds`` and ``--runs``),
+``multi`` all three;
 ``many_moves``, plans of several moves on the
 study's 200 worlds and namosim's files (``bench_many_moves.py``), runs only that
 way: four planners on 200 worlds take longer than the rest of the report).
@@ -205,6 +207,11 @@ def run_multi(tmp: Path, quick: bool, only: str | None = None) -> dict[str, Any]
     argv = ["--quick"] if quick else []
     if only is not None:
         argv += ["--only", only, "--workers", "2"]
+    # the generated worlds: worlds per K, and a JSON-lines file of finished worlds to go on
+    # from (bench_multi.py --worlds, --runs)
+    for var, flag in (("SNAMO_MULTI_WORLDS", "--worlds"), ("SNAMO_MULTI_RUNS", "--runs")):
+        if os.environ.get(var):
+            argv += [flag, os.environ[var]]
     try:
         bench_multi.main(argv + ["--json", str(out)])
         res = json.loads(out.read_text())
@@ -410,11 +417,13 @@ def rerun_multi(stage: str, quick: bool, out: Path, data: dict[str, Any]) -> int
     mu = data.setdefault("multi", {})
     mu.pop("error", None)
     reruns = mu.setdefault("rerun", {})
+    env = "".join(f"{v}={os.environ[v]} " for v in ("SNAMO_MULTI_WORLDS", "SNAMO_MULTI_RUNS")
+                  if os.environ.get(v))  # fmt: skip
+    command = f"{env}python benchmarks/run_all.py --only {stage}" + (" --quick" if quick else "")
     for part in parts:
         mu[part] = res[part]
         reruns[part] = {"date": time.strftime("%Y-%m-%d"), "commit": git_commit(),
-                        "quick": quick, "command": f"python benchmarks/run_all.py --only {stage}"
-                        + (" --quick" if quick else ""), "load_average": load,
+                        "quick": quick, "command": command, "load_average": load,
                         "cores": os.cpu_count()}  # fmt: skip
     writers = {
         "fleets": R.multi_section,

@@ -149,6 +149,19 @@ def stolen_box(coordination: CoordinationSettings | None = None) -> Scenario:
     return multi_scenario("stolen-box", (12.0, 5.0), walls, [box], robots, coordination)
 
 
+def opened_by_another(robot_0_pushes: bool = True) -> Scenario:
+    """The doorway of :func:`shared_box`, but ``robot_1`` may move no box: it has no plan
+    until ``robot_0`` (which may) pushes the box out of the doorway on its way east.
+    ``robot_0_pushes=False``: ``robot_0``'s goal stays west, so nobody ever opens it."""
+    walls, box = _door_world(3.9)
+    east = Pose(7.0, 1.0, 0.0) if robot_0_pushes else Pose(1.0, 1.0, 0.0)
+    robots = [
+        robot("robot_0", Pose(2.5, 2.5, 0.0), [east]),
+        robot("robot_1", Pose(1.0, 4.2, 0.0), [Pose(7.0, 4.0, 0.0)], movable=(), push_only=()),
+    ]
+    return multi_scenario("opened-by-another", (8.0, 5.0), walls, [box], robots)
+
+
 # ------------------------------------------------------------------------------ (d)
 
 #: The ring of :func:`three_cycle`: a square of side ``RING`` around a block (a pillar)

@@ -84,3 +84,29 @@ def test_quick_benchmark_report_goes_to_a_temporary_folder() -> None:
     ]
     assert "layer_400" in data["social"] and "layer_1000" not in data["social"]
     assert "rate_cells_per_s" in data["search"]["kernels"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("stage", ["generated"])
+def test_only_reruns_one_multi_robot_section_into_the_report(tmp_path: Path, stage: str) -> None:
+    """``run_all.py --only generated`` (the names of bench_multi.py's parts) replaces that
+    section and its figures, noting the command, and leaves the other sections alone."""
+    out = tmp_path / "benchmarks.md"
+    out.write_text((ROOT / "docs" / "benchmarks.md").read_text())
+    out.with_suffix(".json").write_text((ROOT / "docs" / "benchmarks.json").read_text())
+    before = out.read_text().split("\n## ")
+    proc = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks" / "run_all.py"), "--only", stage, "--quick",
+         "--out", str(out)],
+        capture_output=True, text=True, timeout=600, cwd=ROOT,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    after = out.read_text().split("\n## ")
+    changed = [a.split("\n", 1)[0] for a, b in zip(after, before, strict=True) if a != b]
+    assert changed == ["Deadlocks on generated multi-robot worlds"]
+    section = next(a for a in after if a.startswith("Deadlocks on generated"))
+    assert f"`python benchmarks/run_all.py --only {stage} --quick`" in section
+    assert "| 2 | 1 |" in section  # the quick mode's one world of two robots
+    data = json.loads(out.with_suffix(".json").read_text())
+    assert data["multi"]["generated"]["rows"][0]["worlds"] == 1
+    assert data["multi"]["rerun"]["generated"]["command"].endswith(f"--only {stage} --quick")

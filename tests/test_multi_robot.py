@@ -12,7 +12,15 @@ from typing import Any
 
 import pytest
 
-from multi_worlds import ALCOVE, DOOR_Y, corridor_swap, shared_box, stolen_box, three_cycle
+from multi_worlds import (
+    ALCOVE,
+    DOOR_Y,
+    corridor_swap,
+    opened_by_another,
+    shared_box,
+    stolen_box,
+    three_cycle,
+)
 from snamo.importers import load_scenario
 from snamo.scenario.model import CoordinationSettings, Scenario
 from snamo.sim import run_scenario
@@ -237,6 +245,33 @@ def test_stolen_obstacle_then_replan_and_goal() -> None:
     assert plans[-1].plan.obstacle_id is None  # ...its last one walks through the doorway
     assert robot_totals(res, "robot_1")["pushes"] == 0
     assert robot_totals(res, "robot_0")["pushes"] == 1
+
+
+# ------------------------------------------------------------------ no plan yet, not for ever
+
+
+def test_a_goal_with_no_plan_waits_for_another_robot_to_open_the_way() -> None:
+    """``robot_1`` may not move the doorway's box: no plan at first. Among robots that
+    still move obstacles that is not the goal's end: it waits, plans again once
+    ``robot_0`` has pushed the box out, and reaches its goal (it gave up at once before)."""
+    res = run(opened_by_another())
+    assert reached(res, "robot_0") and reached(res, "robot_1")
+    first = res.runs["robot_1"].trace.plans[0]
+    assert first.reason == "start" and not first.plan.found
+    assert res.runs["robot_1"].report.goals[0].replan_reasons.get("world changed", 0) >= 1
+    assert res.truth.obstacles["door_box"].polygon.bounds[0] > 4.1  # pushed east by robot_0
+
+
+def test_a_goal_with_no_plan_ends_once_nobody_can_change_the_world() -> None:
+    """Nobody ever moves the box: ``robot_1``'s goal still ends with "no plan found"
+    (not on a limit), within the quiet steps after ``robot_0`` parked."""
+    from snamo.sim.coordination.coordinator import QUIET_STEPS
+
+    res = run(opened_by_another(robot_0_pushes=False))
+    assert reached(res, "robot_0")
+    g = res.runs["robot_1"].report.goals[0]
+    assert not g.reached and g.failure == "no plan found"
+    assert g.steps <= res.runs["robot_0"].report.goals[0].steps + QUIET_STEPS + 2
 
 
 # ------------------------------------------------------------------------ three-robot cycle

@@ -36,6 +36,9 @@ from snamo.world.world import World
 
 #: Navigation plans tried towards places to step aside, per try to break a deadlock.
 MAX_EVASION_TRIES = 24
+#: Steps a robot whose own planner found no plan waits for what it knows to change (other
+#: robots moving obstacles) before it gives its goal up (``docs/multi_robot.md``).
+QUIET_STEPS = 100
 
 
 def _length(points: list[tuple[float, float]]) -> float:
@@ -213,7 +216,7 @@ class Coordinator:
                 return st.intent  # still where it left it: resume the plan, no new search
             return self.replan(a, gi, goal, g, "after waiting", frozenset())
         else:
-            return None
+            return self._no_plan(a, gi, goal, ex, g)
         if ex.done:
             return None
         found = self.found.conflicts(a, ex) if self.cfg.conflicts else []
@@ -238,6 +241,34 @@ class Coordinator:
             return self._wait(a, robots or st.waiting_on, True, "held: " + ", ".join(held))
         st.phase, st.hard, st.waiting_on, st.episode = "free", False, frozenset(), frozenset()
         return None
+
+    def _no_plan(
+        self, a: Simulation, gi: int, goal: Pose, ex: Exec, g: GoalState
+    ) -> Exec | list[str] | None:
+        """``a``'s own planner found no plan (``ex``). Alone, that is the goal's end; among
+        robots that still move obstacles it may not last: ``a`` waits and plans again once
+        what it knows changed and no push is under way, and gives up (None) when no other
+        robot is active any more, or nothing it knows changed for :data:`QUIET_STEPS` and
+        no push is under way."""
+        st = self.state[a.id]
+        now, version = self.clock(), a.knowledge.version
+        if st.stalled is None or st.stalled[0] is not ex:
+            st.stalled = (ex, version, version, now)
+        failed_at, seen, changed = st.stalled[1:]
+        if version != seen:
+            st.stalled = (ex, failed_at, version, now)
+            changed = now
+        active = [b for b in self.agents if b is not a and not self.state[b.id].parked]
+        pushing = any(b.ex is not None and b.ex.pushing for b in active)
+        if not active or (now - changed > QUIET_STEPS and not pushing):
+            st.stalled = None
+            return None
+        if version != failed_at and not pushing:
+            st.stalled = None
+            return a.plan_once(gi, goal, "world changed", g)
+        names = ", ".join(sorted(b.id for b in active))
+        st.phase, st.hard, st.waiting_on = "free", False, frozenset()
+        return [f"no plan: waits for {names} to change the world"]
 
     def _pushing(self, a: Simulation, ex: Exec, g: GoalState) -> list[str] | None:
         """Mid-push the plan is never replaced (the push's end is a promise checked when
@@ -266,8 +297,13 @@ class Coordinator:
         edges = self._hard_edges()
         cycle = cycle_through(a.id, edges)
         if cycle is None:
-            # a hard wait on a parked robot: that robot steps aside (it has nowhere to go)
-            parked = sorted(o for o in edges.get(a.id, ()) if self.state[o].parked)
+            # a hard wait on a parked robot (or one with no plan, waiting for the world to
+            # change): that robot steps aside (it has nowhere to go)
+            parked = sorted(
+                o
+                for o in edges.get(a.id, ())
+                if self.state[o].parked or self.state[o].stalled is not None
+            )
             if parked and self.cfg.evade and self.state[parked[0]].evade is None:
                 p = parked[0]
                 poses = self._around(frozenset((p, a.id)))

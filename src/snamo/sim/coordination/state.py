@@ -61,3 +61,6 @@ class RobotState:
     parked: bool = False
     #: Its deadlock has no resolution: (the failure, the robots and place) ends its goal.
     doom: tuple[str, dict[str, Any]] | None = None
+    #: Its own planner found no plan while others still change the world: (the plan that
+    #: failed, its knowledge version then, the version last seen, the tick it last changed).
+    stalled: tuple[Exec, int, int, int] | None = None
