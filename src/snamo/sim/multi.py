@@ -148,7 +148,9 @@ class MultiSimulation:
                 raise SafetyViolation(
                     f"{where}: robots {a.id} and {b.id} overlap (distance {d:.4f})"
                 )
-            c = shapely.points(b.pose.x, b.pose.y)
+            if not moved:
+                continue
+            c = shapely.points(b.pose.x, b.pose.y)  # only when something moved (a push)
             for oid in moved:
                 if shapely.distance(self.truth.obstacles[oid].polygon, c) < b.radius - CONTACT_TOL:
                     raise SafetyViolation(
