@@ -195,6 +195,7 @@ def authors_files(quick: bool, folder: Path = AUTHORS_DIR) -> dict[str, Any]:
             planning_s=sum(float(r.report.timings.get("planning", 0.0)) for r in runs),
             plans=int(t["plans"]),
             robots=len(s.robots),
+            planners=sorted({s.planner_of(r).algorithm for r in s.robots}),
             goals=int(t["goals"]),
             reached=int(t["reached"]),
             ticks=int(t.get("ticks", t["steps"])),

@@ -714,7 +714,8 @@ def multi_authors_section(mu: dict[str, Any]) -> list[str]:
                 kinds,
                 f"{r['deadlocks_resolved']}/{r['deadlocks_found']}",
                 f"{r['planning_s']:.2f}" if "planning_s" in r else "-",
-                f"{r['evasions']} evasion(s)",
+                f"{r['evasions']} evasion(s)"
+                + (f"; planner {', '.join(r['planners'])}" if r.get("planners") else ""),
             ]
         )
     ok = [r for r in au["rows"] if "error" not in r]
