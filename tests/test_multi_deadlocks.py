@@ -157,3 +157,26 @@ def test_static_map_has_no_robot_discs() -> None:
     k.set_obstacle(KnownObstacle(ROBOT_PREFIX + "r", disc, "robot", True, True))
     k.set_obstacle(KnownObstacle("pillar", disc, "pillar", True, True))
     assert set(static_polygons(k)) == {"obstacle:pillar"}
+
+
+def test_a_deadlock_of_later_goals_is_resolved_when_those_goals_are_reached() -> None:
+    """At the end of a run, a deadlock is resolved when its robots reached every goal from
+    the one each pursued when it was found: a goal that failed *before* the deadlock
+    (for its own reasons) does not keep it open (the K = 8 fleet, seed 0, had one so)."""
+    from multi_worlds import corridor_swap
+    from snamo.sim.multi import MultiSimulation
+    from snamo.sim.report import GoalReport
+
+    sim = MultiSimulation(corridor_swap(), None, 0, SimOptions(diagnose=False))
+    c = sim.coord
+    for a in sim.agents:
+        a.new_report()
+    r0, r1 = (a.report for a in sim.agents)
+    assert r0 is not None and r1 is not None
+    r0.goals += [GoalReport(0, [0, 0, 0], reached=False, failure="no plan found"),
+                 GoalReport(1, [1, 0, 0], reached=True)]  # fmt: skip
+    r1.goals += [GoalReport(0, [2, 0, 0], reached=True)]
+    c.deadlocks = [("robot_0", "robot_1"), ("robot_0", "robot_1")]
+    c._goals_then = {0: {"robot_0": 1, "robot_1": 0}, 1: {"robot_0": 0, "robot_1": 0}}
+    c.resolve_finished()
+    assert c.resolved == {0}  # the second was found while robot_0's failed goal was pursued

@@ -89,6 +89,8 @@ class Coordinator:
         #: Per deadlock, the (robot, place) evasions already tried.
         self._tried: dict[int, set[tuple[str, float, float]]] = {}
         self._ways: dict[tuple[Any, ...], list[tuple[float, float]]] = {}
+        #: Per deadlock, the goal (index) each of its robots pursued when it was found.
+        self._goals_then: dict[int, dict[str, int]] = {}
 
     def _plan_state(self, rid: str) -> tuple[int, bool]:
         st = self.state[rid]
@@ -321,6 +323,7 @@ class Coordinator:
             idx = len(self.deadlocks)
             self.deadlocks.append(cycle)
             self._open[members] = idx
+            self._goals_then[idx] = {r: self._goal_index(r) for r in cycle}
             x, y = self._place(cycle)
             detail = f"wait-for cycle of length {len(cycle)} near ({x:.2f}, {y:.2f})"
             self._event("deadlock", cycle, detail)
@@ -522,14 +525,25 @@ class Coordinator:
                 return False  # it still comes towards ``a``
         return True
 
+    def _goal_index(self, rid: str) -> int:
+        g = self.by_id[rid].goal_state
+        return g.report.index if g is not None else 0
+
     def resolve_finished(self) -> None:
-        """Deadlocks whose robots all reached their goals are resolved (they moved past
-        each other, whoever gave way)."""
+        """Deadlocks whose robots all reached their goals from the one each pursued when
+        the deadlock was found are resolved (they moved past each other, whoever gave way;
+        a goal that failed before the deadlock, for its own reasons, does not count)."""
         for idx, cycle in enumerate(self.deadlocks):
             if idx in self.resolved:
                 continue
-            runs = [self.by_id[r].report for r in cycle]
-            if all(r is not None and r.goals and all(g.reached for g in r.goals) for r in runs):
+            then = self._goals_then.get(idx, {})
+            runs = [(self.by_id[r].report, then.get(r, 0)) for r in cycle]
+            if all(
+                r is not None
+                and any(g.index >= i for g in r.goals)
+                and all(g.reached for g in r.goals if g.index >= i)
+                for r, i in runs
+            ):
                 self.resolved.add(idx)
                 self._open.pop(frozenset(cycle), None)
                 self._event("deadlock-resolved", cycle, "the robots reached their goals")
