@@ -39,6 +39,8 @@ MAX_EVASION_TRIES = 24
 #: Steps a robot whose own planner found no plan waits for what it knows to change (other
 #: robots moving obstacles) before it gives its goal up (``docs/multi_robot.md``).
 QUIET_STEPS = 100
+#: Plans such a robot makes again, per goal, after others moved obstacles it knows.
+WORLD_RETRIES = 6
 
 
 def _length(points: list[tuple[float, float]]) -> float:
@@ -89,6 +91,8 @@ class Coordinator:
         #: Per deadlock, the (robot, place) evasions already tried.
         self._tried: dict[int, set[tuple[str, float, float]]] = {}
         self._ways: dict[tuple[Any, ...], list[tuple[float, float]]] = {}
+        #: Per robot, the moves of obstacles it knows that others made, and the last one's tick.
+        self._moves_seen: dict[str, tuple[int, int]] = {}
         #: Per deadlock, the goal (index) each of its robots pursued when it was found.
         self._goals_then: dict[int, dict[str, int]] = {}
 
@@ -248,25 +252,25 @@ class Coordinator:
         self, a: Simulation, gi: int, goal: Pose, ex: Exec, g: GoalState
     ) -> Exec | list[str] | None:
         """``a``'s own planner found no plan (``ex``). Alone, that is the goal's end; among
-        robots that still move obstacles it may not last: ``a`` waits and plans again once
-        what it knows changed and no push is under way, and gives up (None) when no other
-        robot is active any more, or nothing it knows changed for :data:`QUIET_STEPS` and
-        no push is under way."""
+        robots that still move obstacles it may not last: ``a`` waits, and plans again
+        once another robot has moved an obstacle ``a`` knows and no push is under way (at
+        most :data:`WORLD_RETRIES` times per goal). It gives up (None) when no other robot
+        is active any more, when its retries are used up, or when no such move came for
+        :data:`QUIET_STEPS` steps and no push is under way."""
         st = self.state[a.id]
-        now, version = self.clock(), a.knowledge.version
+        now, moves = self.clock(), self._moves_seen.get(a.id, (0, 0))
         if st.stalled is None or st.stalled[0] is not ex:
-            st.stalled = (ex, version, version, now)
-        failed_at, seen, changed = st.stalled[1:]
-        if version != seen:
-            st.stalled = (ex, failed_at, version, now)
-            changed = now
+            st.stalled = (ex, moves[0], now)
+        _, moves_then, since = st.stalled
+        tries = st.world_tries[1] if st.world_tries[0] == gi else 0
         active = [b for b in self.agents if b is not a and not self.state[b.id].parked]
         pushing = any(b.ex is not None and b.ex.pushing for b in active)
-        if not active or (now - changed > QUIET_STEPS and not pushing):
+        quiet = now - max(since, moves[1]) > QUIET_STEPS
+        if not active or tries >= WORLD_RETRIES or (quiet and not pushing):
             st.stalled = None
             return None
-        if version != failed_at and not pushing:
-            st.stalled = None
+        if moves[0] != moves_then and not pushing:
+            st.stalled, st.world_tries = None, (gi, tries + 1)
             return a.plan_once(gi, goal, "world changed", g)
         names = ", ".join(sorted(b.id for b in active))
         st.phase, st.hard, st.waiting_on = "free", False, frozenset()
@@ -673,6 +677,8 @@ class Coordinator:
     # -- what others moved ------------------------------------------------------------------
     def shared_move(self, b: Simulation, mover: Simulation, oid: str) -> None:
         """``mover`` moved ``oid``, which ``b`` knows: does ``b``'s plan still hold?"""
+        n, _ = self._moves_seen.get(b.id, (0, 0))
+        self._moves_seen[b.id] = (n + 1, self.clock())
         ex = b.ex
         if ex is None or not ex.plan.found or ex.done or ex.pushing:
             return

@@ -62,5 +62,6 @@ class RobotState:
     #: Its deadlock has no resolution: (the failure, the robots and place) ends its goal.
     doom: tuple[str, dict[str, Any]] | None = None
     #: Its own planner found no plan while others still change the world: (the plan that
-    #: failed, its knowledge version then, the version last seen, the tick it last changed).
-    stalled: tuple[Exec, int, int, int] | None = None
+    #: failed, the others' moves of obstacles it knows then, the tick).
+    stalled: tuple[Exec, int, int] | None = None
+    world_tries: tuple[int, int] = (-1, 0)  # (goal index, plans made again for it so)
