@@ -154,3 +154,29 @@ def test_every_failure_class_has_a_message() -> None:
     from snamo.sim.report import FAILURE_CLASSES
 
     assert set(FAILURE_CLASSES) <= set(MESSAGES)
+
+
+def test_a_check_that_runs_out_of_budget_is_never_needs_more_moves() -> None:
+    """The corridor blocked twice needs more moves than the one-move planner's, but
+    here the NAMO-rules check of the diagnosis (two moves allowed, one expansion)
+    gives up on its budget: that no plan exists is not proven, so the class is
+    ``budget`` and the message says the checks ran out (issue 21)."""
+    from snamo.planners import make_planner
+    from snamo.sim.diagnose import MESSAGES, diagnose
+    from snamo.sim.report import GoalReport
+    from snamo.sim.simulator import Simulation
+
+    s = two_crates()
+    sim = Simulation(s, "snamo")
+    goal = s.robot.goals[0]
+    rep = GoalReport(0, [goal.x, goal.y, 0.0], failure="no plan found")
+    cache = sim.__dict__.setdefault("_diagnosis_planners", {})
+    cache["namo_rules"] = make_planner("namo", s, max_moves=2, expansion_budget=1)
+    cls, checks = diagnose(sim, goal, rep)
+    assert checks["free_path"] is True and checks["namo_rules_in_truth"] is False
+    assert checks["timed_out"] is True
+    assert cls == "budget" and checks["message"] == MESSAGES["budget_undecided"]
+    # With the check's own budget it is decided: no plan of one move exists.
+    del cache["namo_rules"]
+    cls, checks = diagnose(sim, goal, rep)
+    assert cls == "needs_more_moves" and checks["timed_out"] is False

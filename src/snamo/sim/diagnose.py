@@ -70,6 +70,9 @@ MESSAGES = {
     "budget_no_plan": "the run's planner ran out of budget on this goal; from where it "
     "gave up no plan moving at most max_moves obstacles exists in the true world either "
     "(see two_moves and plan_at_goal_start)",
+    "budget_undecided": "the checks in the true world ran out of their budget without "
+    "finding a plan moving at most max_moves obstacles, and without proving that none "
+    "exists (a search that gave up on its budget, see timed_out)",
     "knowledge": "a plan exists in the true world, but not in what the robot knew when it gave up",
     "social": "only plans that S-NAMO's rules forbid exist (NAMO's rules find one)",
     "stuck": "the robot got itself stuck: a free path exists with the movable obstacles "
@@ -161,8 +164,8 @@ def diagnose(sim: Robot, goal: Pose, rep: GoalReport) -> tuple[str, dict[str, An
     nav = _planner(sim, "navigation", "navigation")
     checks["free_path"] = found(nav, truth_knowledge(sim, fixed))
     if not checks["free_path"]:
-        if checks["timed_out"] and rep.plans_timed_out > 0:
-            return done("budget")
+        if checks["timed_out"]:  # undecided: not proven unreachable
+            return done("budget", None if rep.plans_timed_out > 0 else "budget_undecided")
         return done("unreachable")
     k = truth_knowledge(sim)
     own = _planner(sim, "own", sim.planner_name, **sim.planner_overrides)
@@ -223,4 +226,7 @@ def diagnose(sim: Robot, goal: Pose, rep: GoalReport) -> tuple[str, dict[str, An
         checks["two_moves"] = True if plan.found else (None if plan.timed_out else False)
     if rep.plans_timed_out:
         return done("budget", "budget_no_plan")
+    if checks["timed_out"]:
+        # A check ran out of its budget without a plan: "no plan" is not proven.
+        return done("budget", "budget_undecided")
     return done("needs_more_moves")
