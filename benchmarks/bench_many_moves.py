@@ -9,7 +9,15 @@ here for a comparison.
     python benchmarks/bench_many_moves.py [--quick] [--worlds N] [--json FILE] [--dir DIR]
 
 ``--worlds N``: worlds per size (4 sizes; default 50, i.e. 200 worlds; ``--quick``: 2
-worlds of the study's smallest size); the batch runs on 2 worker processes, one seed.
+worlds of the study's smallest size); the batch runs on ``--workers`` processes (2), one
+seed. The worlds run in rounds, one world of each size per round, every planner on a
+world before the next (so that a run cut short is a fair sample of the four sizes), in
+chunks of ``--chunk`` worlds; ``--max-wall S`` starts no chunk after S seconds. With
+``--dir DIR`` the results stay there and the same command resumes (the batch skips the
+jobs done: a run cut short, or rows reused from an earlier run of the same worlds,
+planner and settings); the figures count only the worlds every planner has finished
+(``worlds`` of ``worlds_planned``). ``--planners`` chooses the planners (comma list).
+The aggregation is the study's (``run_all.study``), plus planning time and lost goals.
 """
 
 from __future__ import annotations
@@ -20,16 +28,14 @@ import json
 import sys
 import tempfile
 import time
-from collections import Counter, defaultdict
+from collections import defaultdict
 from pathlib import Path
 from typing import Any
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
+sys.path.insert(0, str(HERE))  # run_all (the study's worlds and aggregation)
 
-#: The study's worlds (rooms, obstacles, size), as benchmarks/run_all.py's STUDY.
-WORLDS = [(3, 10, "8x8"), (4, 20, "10x10"), (6, 30, "12x12"), (8, 50, "15x15")]
-QUICK_WORLDS = [(2, 4, "6x6")]
 PLANNERS = ["namo", "snamo", "stilman", "snamo:max_moves=0"]
 #: The one-move planner each many-move one must not lose a goal of.
 ONE_MOVE = {"stilman": "namo", "snamo:max_moves=0": "snamo"}
@@ -44,48 +50,65 @@ NAMOSIM_FILES = [
 ]
 
 
-def study(per_size: int, quick: bool, tmp: Path) -> dict[str, Any]:
+def interleaved(folder: Path, per_size: int, quick: bool) -> list[Path]:
+    """The study's worlds (``run_all.STUDY``), one of each size per round."""
+    from run_all import STUDY, STUDY_QUICK, generate
+
+    by_size = [generate(folder, per_size, [c]) for c in (STUDY_QUICK if quick else STUDY)]
+    return [f for rnd in zip(*by_size, strict=True) for f in rnd]
+
+
+def study(
+    per_size: int,
+    quick: bool,
+    tmp: Path,
+    planners: list[str] | None = None,
+    workers: int = 2,
+    chunk: int = 4,
+    max_wall: float | None = None,
+) -> dict[str, Any]:
+    from run_all import study as aggregate
+
     from snamo.batch.jobs import expand_jobs
     from snamo.batch.results import load_rows
     from snamo.batch.runner import run_batch
-    from snamo.worldgen import generate_files
-    from snamo.worldgen.generator import parse_size
 
-    files: list[Path] = []
-    for rooms, n, size in QUICK_WORLDS if quick else WORLDS:
-        files += generate_files(rooms, n, parse_size(size), 0, tmp / "w", count=per_size)
-    files.sort()
-    jobs = expand_jobs(files, PLANNERS, [0]).jobs
+    planners = planners or PLANNERS
+    files = interleaved(tmp / "w", per_size, quick)
     t0 = time.perf_counter()
-    run_batch(jobs, tmp / "results", workers=2, progress=None)
+    for i in range(0, len(files), chunk):
+        if max_wall is not None and time.perf_counter() - t0 > max_wall:
+            break
+        jobs = expand_jobs(files[i : i + chunk], planners, [0]).jobs
+        run_batch(jobs, tmp / "results", workers=workers, progress=None)
     wall = time.perf_counter() - t0
-    rows = load_rows(tmp / "results")
-    by: dict[str, dict[str, Any]] = defaultdict(lambda: defaultdict(list))
+    rows = load_rows(tmp / "results") if (tmp / "results").exists() else []
+    # Only the worlds every planner finished (a run cut short, or resumed).
+    done: dict[str, set[str]] = defaultdict(set)
+    for r in rows:
+        done[r["scenario_path"]].add(r["planner"])
+    complete = {f for f, ps in done.items() if set(planners) <= ps}
+    rows = [r for r in rows if r["scenario_path"] in complete and r["planner"] in planners]
+    common = aggregate(rows)
+    by: dict[str, list[float]] = defaultdict(list)
     goal: dict[tuple[str, int], dict[str, bool]] = defaultdict(dict)
     for r in rows:
-        p = r["planner"]
-        if r.get("status") != "ok":
-            by[p]["failed_jobs"].append(r["job_key"])
-            continue
-        by[p]["reached"].append(bool(r["reached"]))
-        by[p]["planning"].append(float(r["planning_time_s"] or 0.0))
-        by[p]["pushes"].append(int(r["pushes"] or 0))
-        if not r["reached"]:
-            by[p]["classes"].append(str(r.get("failure_class") or "unclassified"))
-        goal[(r["scenario_path"], int(r["goal_index"]))][p] = bool(r["reached"])
-    out: dict[str, Any] = {"worlds": len(files), "jobs": len(jobs), "wall_s": wall}
-    for p in PLANNERS:
-        d = by[p]
-        n = len(d["reached"])
-        out[p] = {
-            "goals": n,
-            "reached": sum(d["reached"]),
-            "failure_classes": dict(sorted(Counter(d["classes"]).items())),
-            "pushes": sum(d["pushes"]),
-            "planning_s": sum(d["planning"]),
-            "failed_jobs": len(d["failed_jobs"]),
-        }
+        if r.get("status") == "ok":
+            by[r["planner"]].append(float(r["planning_time_s"] or 0.0))
+            goal[(r["scenario_path"], int(r["goal_index"]))][r["planner"]] = bool(r["reached"])
+    out: dict[str, Any] = {
+        "worlds": len(complete),
+        "worlds_planned": len(files),
+        "jobs": len(complete) * len(planners),
+        "wall_s": wall,
+        "workers": workers,
+    }
+    for p in planners:
+        d = common.get(p) or {"goals": 0, "reached": 0, "failure_classes": {}, "pushes": 0}
+        out[p] = {**d, "planning_s": sum(by[p])}
     for many, one in ONE_MOVE.items():
+        if many not in planners or one not in planners:
+            continue
         lost = [k for k, v in goal.items() if v.get(one) and v.get(many) is False]
         out[many]["lost_vs_" + one] = len(lost)
         out[many]["lost_goals"] = [f"{Path(a).name}#{i}" for a, i in lost]
@@ -136,12 +159,21 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--worlds", type=int, default=None, help="worlds per size (default 50)")
     ap.add_argument("--json", type=Path, default=None)
     ap.add_argument("--dir", type=Path, default=None, help="keep the worlds and results here")
+    ap.add_argument("--planners", default=",".join(PLANNERS), help="comma-separated specs")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--chunk", type=int, default=4, help="worlds per batch")
+    ap.add_argument("--max-wall", type=float, default=None, help="no new chunk after S s")
+    ap.add_argument("--no-namosim", action="store_true", help="skip namosim's files")
     args = ap.parse_args(argv)
     per = args.worlds or (2 if args.quick else 50)
+    planners = [p.strip() for p in args.planners.split(",") if p.strip()]
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory() as tmp:
         folder = args.dir or Path(tmp)
-        res = {"study": study(per, args.quick, folder), "namosim": namosim_files()}
+        st = study(per, args.quick, folder, planners, args.workers, args.chunk, args.max_wall)
+        res: dict[str, Any] = {"study": st}
+        if not args.no_namosim:
+            res["namosim"] = namosim_files()
     res["wall_s"] = time.perf_counter() - t0
     text = json.dumps(res, indent=2)
     if args.json is not None:

@@ -31,7 +31,7 @@ from snamo.planners.call import Call
 from snamo.planners.components import joined, label_free, label_near
 from snamo.planners.context import OBST
 from snamo.planners.fields import SHARED_SLACK_CELLS, Leg, shared_goal_field
-from snamo.planners.plan import Kind, Plan
+from snamo.planners.plan import Action, Kind, Plan
 from snamo.planners.social import compute_c0_c1, get_last_look_q
 from snamo.planners.transit import straight
 from snamo.world.knowledge import KnownObstacle
@@ -39,6 +39,9 @@ from snamo.world.sweep import shrunk_vertices
 
 if TYPE_CHECKING:  # the planner core never imports this module: it is plugged in
     from snamo.planners.wu_levihn import WuLevihnPlanner
+
+#: An action's placements ``(push length, social cost)``, in push order.
+Placements = list[tuple[float, float]]
 
 #: First moves tried per action (two-move plans); deeper searches try fewer.
 PLACEMENTS = 4
@@ -85,7 +88,10 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
     :data:`PLACEMENTS` per action, see :func:`pick_placements`: a later move may need
     the room a longer one leaves) are tried as a first move; from each, a nested
     make-plan in ``w`` with ``o1`` moved (``o1``
-    no longer a candidate) of at most ``depth - 1`` moves gives the rest. Bounded by
+    no longer a candidate) of at most ``depth - 1`` moves gives the rest. First moves
+    that open no keyhole (they may only make room for a later move: :data:`UNOPENED`
+    per action, two-move searches only) are tried after every candidate's opening ones,
+    so that they never use up the budget before a move that opens a keyhole is tried. Bounded by
     the best plan so far (``C_est`` with the Euclidean or the field bound) and by
     the call's time budget. Sets ``call.p_opt`` when it finds a plan.
     """
@@ -107,6 +113,42 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
     before = label_free(grid.occ)
     own = label_near(before, frame, *call.q_r.xy)
     targets = grasp_targets(planner, call, candidates, before, own)
+    # First moves that open a keyhole, over every candidate, before those that do not
+    # (only room made for a later move): these are tried last, if time remains.
+    deferred: list[tuple[KnownObstacle, Action, Leg, Placements]] = []
+
+    def try_first(
+        o1: KnownObstacle, act: Action, leg: Leg, picks: list[tuple[float, float]]
+    ) -> None:
+        nonlocal best
+        q_m = act.q_manip
+        ux, uy = act.direction
+        verts = ccw_vertices(o1.polygon)
+        for dist, social in picks:
+            if call.out_of_time():
+                break
+            sx, sy = q_m.x + ux * dist, q_m.y + uy * dist
+            so_far = leg.cost + cfg.push_cost * dist + social
+            if so_far + math.hypot(sx - gx, sy - gy) >= best.cost:
+                continue
+            moved = verts + (ux * dist, uy * dist)
+            rest = after_first_move(planner, call, o1, moved, Pose(sx, sy, q_m.yaw), depth)
+            c1 = None
+            if rest is not None and so_far + rest.cost < best.cost:
+                c1 = leg.materialise(planner.gw, call)
+            if rest is not None and c1 is not None:
+                c2 = straight(Kind.PUSH, q_m.xy, (sx, sy), cfg.push_cost, q_m.yaw)
+                first = [c for c in (leg.c0, c1, c2) if c is not None]
+                best = Plan(
+                    [*first, *rest.components],
+                    obstacle_id=o1.id,
+                    action=act,
+                    push_distance=dist,
+                    reason=f"{act.mode} {o1.id} {dist:.2f} m, then {rest.reason}",
+                    follow_up=rest,
+                    social_cost=social + rest.social_cost,
+                )
+
     for o1 in candidates:
         io = index.obstacle_index(o1.id)
         verts = ccw_vertices(o1.polygon)
@@ -143,30 +185,15 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
             others = [t for oid, t in targets.items() if oid != o1.id]
             far = np.concatenate(others) if others else np.zeros((0, 2), dtype=np.int64)
             opens = Keyhole(grid, key, verts, q_m, act.direction, before, own, call.q_goal.xy, far)
-            for dist, social in pick_placements(steps, opens, placements, unopened):
-                if call.out_of_time():
-                    break
-                sx, sy = q_m.x + ux * dist, q_m.y + uy * dist
-                so_far = leg.cost + cfg.push_cost * dist + social
-                if so_far + math.hypot(sx - gx, sy - gy) >= best.cost:
-                    continue
-                moved = verts + (ux * dist, uy * dist)
-                rest = after_first_move(planner, call, o1, moved, Pose(sx, sy, q_m.yaw), depth)
-                c1 = None
-                if rest is not None and so_far + rest.cost < best.cost:
-                    c1 = leg.materialise(planner.gw, call)
-                if rest is not None and c1 is not None:
-                    c2 = straight(Kind.PUSH, q_m.xy, (sx, sy), cfg.push_cost, q_m.yaw)
-                    first = [c for c in (leg.c0, c1, c2) if c is not None]
-                    best = Plan(
-                        [*first, *rest.components],
-                        obstacle_id=o1.id,
-                        action=act,
-                        push_distance=dist,
-                        reason=f"{act.mode} {o1.id} {dist:.2f} m, then {rest.reason}",
-                        follow_up=rest,
-                        social_cost=social + rest.social_cost,
-                    )
+            picks = pick_placements(steps, opens, placements)
+            if picks:
+                try_first(o1, act, leg, picks)
+            elif unopened > 0 and steps:
+                deferred.append((o1, act, leg, unopened_placements(steps, unopened)))
+    for o1, act, leg, picks in deferred:
+        if call.out_of_time():
+            break
+        try_first(o1, act, leg, picks)
     if best.found and best.cost < call.p_opt.cost:
         call.p_opt = best
 
@@ -235,16 +262,22 @@ def pick_placements(
     longest and evenly spaced shorter ones."""
     first = next((i for i, (d, _) in enumerate(steps) if opens(d)), None)
     if first is None:
-        if not steps or unopened < 1:
-            return []
-        picks = np.unique(np.linspace(len(steps) - 1, 0, unopened + 1)[:unopened].round())
-        return [steps[int(i)] for i in picks[::-1]]
+        return unopened_placements(steps, unopened)
     out = [steps[first]]
     rest = steps[first + 1 :]
     if rest and n > 1:
         picks = np.unique(np.linspace(len(rest) - 1, 0, n - 1).round().astype(int))[::-1]
         out += [rest[i] for i in picks if opens(rest[i][0])]
     return out
+
+
+def unopened_placements(steps: Placements, unopened: int) -> Placements:
+    """``unopened`` placements of an action none of which opens a keyhole: the longest
+    and evenly spaced shorter ones (:func:`pick_placements`)."""
+    if not steps or unopened < 1:
+        return []
+    picks = np.unique(np.linspace(len(steps) - 1, 0, unopened + 1)[:unopened].round())
+    return [steps[int(i)] for i in picks[::-1]]
 
 
 def _observe_first(

@@ -72,7 +72,8 @@ MESSAGES = {
     "(see two_moves and plan_at_goal_start)",
     "budget_undecided": "the checks in the true world ran out of their budget without "
     "finding a plan moving at most max_moves obstacles, and without proving that none "
-    "exists (a search that gave up on its budget, see timed_out)",
+    "exists: a search that gave up on its budget (timed_out; plans_timed_out says whether "
+    "the run's own plans ran out too)",
     "knowledge": "a plan exists in the true world, but not in what the robot knew when it gave up",
     "social": "only plans that S-NAMO's rules forbid exist (NAMO's rules find one)",
     "stuck": "the robot got itself stuck: a free path exists with the movable obstacles "
@@ -175,7 +176,7 @@ def diagnose(sim: Robot, goal: Pose, rep: GoalReport) -> tuple[str, dict[str, An
         budget = limited or rep.plans_timed_out > 0
         return done("budget" if budget else "knowledge")
     if checks["timed_out"] and rep.plans_timed_out > 0:
-        return done("budget")  # undecided within the check's budget too
+        return done("budget", "budget_undecided")  # undecided within the check's budget too
     social = sim.social_movability or sim.social_placement
     namo = own
     if social:
