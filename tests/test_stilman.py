@@ -29,7 +29,7 @@ from snamo.sim import run_scenario
 from snamo.sim.motion import plan_motions
 from snamo.sim.simulator import SimOptions, Simulation
 from snamo.world.sweep import rotate_about, swept_footprint, swept_rotation
-from snamo.world.world import Obstacle, Wall
+from snamo.world.world import Obstacle, TabooZone, Wall
 from worlds import knowledge_of, make_scenario, rect
 
 NAMOSIM = Path(__file__).parent / "data" / "namosim"
@@ -208,3 +208,39 @@ def test_no_planned_transfer_is_stopped_by_the_executor(seed: int, n: int, plann
     assert g.failed_pushes == 0, why
     if res.trace.plans[0].plan.found:
         assert g.reached, why
+
+
+def test_many_move_snamo_turns_what_it_holds_when_asked() -> None:
+    """``rotations`` is off by default (``snamo`` stays the paper's, its many-move form
+    pushes and pulls only) and on in ``stilman``; with it, many-move S-NAMO's first
+    moves may end with a turn of the held obstacle (issue 21): the bar in the tube
+    needs one, which the simulator executes and sweeps by the one rule."""
+    s = bar_in_a_tube()
+    assert not config_for("snamo", s).rotations and config_for("stilman", s).rotations
+    assert not run_scenario(s, "snamo:max_moves=0").report.goals[0].reached
+    res = run_scenario(s, "snamo:max_moves=0:rotations=true")
+    g = res.report.goals[0]
+    assert g.reached and g.pushes == 1 and g.failed_pushes == 0
+    assert g.push_rotation_deg >= 45.0 and g.taboo_intrusions == 0
+    plan = res.trace.plans[0].plan
+    c2 = plan.component(Kind.PUSH)
+    assert c2 is not None and c2.yaws is not None and "turn bar" in plan.reason
+    assert any(st.action == "turn" for st in res.trace.steps)
+    x0, y0, x1, y1 = res.truth.obstacles["bar"].polygon.bounds
+    assert x1 - x0 > y1 - y0  # lengthwise, clear of the way
+
+
+def test_many_move_snamo_never_turns_an_obstacle_into_a_taboo_zone() -> None:
+    """The same tube with a taboo zone wherever the bar could be turned (or pushed) to:
+    no plan ends it there, so the goal is not reached and nothing ends in the zone."""
+    base = bar_in_a_tube()
+    zone = TabooZone("rug", rect(2.5, 0.0, 5.7, 1.6))
+    s = make_scenario(
+        (8.0, 1.6), [], list(base.world.obstacles.values()), [zone],
+        start=base.robot.start, goals=base.robot.goals, movable=("box",), push_only=(),
+    )  # fmt: skip
+    res = run_scenario(s, "snamo:max_moves=0:rotations=true")
+    g = res.report.goals[0]
+    assert not g.reached and g.pushes == 0 and g.taboo_intrusions == 0
+    # Without the zone the same planner turns the bar (the zone is what forbids it).
+    assert run_scenario(base, "snamo:max_moves=0:rotations=true").report.goals[0].reached

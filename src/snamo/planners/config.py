@@ -58,11 +58,14 @@ class PlannerConfig:
     #: step checks of an action while nothing near its sweep changed. Off: every
     #: call from scratch (same plans, same costs; for benchmarks and tests).
     incremental: bool = True
-    #: ``stilman``'s transfers: rotations of a held obstacle allowed (namosim's
-    #: ``forbid_rotations`` off), by this unit angle (namosim's
-    #: ``robot_rotation_unit_angle``, 15 deg), each costing this many translation steps
-    #: (namosim's ``rotation_unit_cost``, 2), times ``push_cost`` while holding.
-    rotations: bool = True
+    #: The robot may turn an obstacle it holds (never a push-only one), by this unit
+    #: angle (namosim's ``robot_rotation_unit_angle``, 15 deg), each unit costing this
+    #: many translation steps (namosim's ``rotation_unit_cost``, 2), times ``push_cost``
+    #: while holding. On in ``stilman`` (namosim's ``forbid_rotations`` off); off by
+    #: default elsewhere (the paper's pushes and pulls): with it, many-move S-NAMO's
+    #: moves that make room for later ones may end with a turn
+    #: (:mod:`snamo.planners.many_moves`).
+    rotations: bool = False
     rotation_unit_deg: float = 15.0
     rotation_unit_cost: float = 2.0
 
@@ -83,7 +86,12 @@ VARIANTS: dict[str, dict[str, Any]] = {
     "navigation": {"allow_moves": False, "social_movability": False, "social_placement": False},
     "namo": {"social_movability": False, "social_placement": False},
     "snamo": {},
-    "stilman": {"social_movability": False, "social_placement": False, "max_moves": 0},
+    "stilman": {
+        "social_movability": False,
+        "social_placement": False,
+        "max_moves": 0,
+        "rotations": True,
+    },
 }
 
 

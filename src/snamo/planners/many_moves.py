@@ -17,25 +17,25 @@ finds the next one.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
 import shapely
 
-from snamo.geometry import Pose
+from snamo.geometry import Pose, wrap_angle
 from snamo.grid.occupancy import OccupancyGrid
 from snamo.planners.actions import affordable_actions, ccw_vertices
 from snamo.planners.call import Call
 from snamo.planners.components import joined, label_free, label_near
 from snamo.planners.context import OBST
 from snamo.planners.fields import SHARED_SLACK_CELLS, Leg, shared_goal_field
-from snamo.planners.plan import Action, Kind, Plan
+from snamo.planners.plan import Action, Component, Kind, Plan
 from snamo.planners.social import compute_c0_c1, get_last_look_q
 from snamo.planners.transit import straight
 from snamo.world.knowledge import KnownObstacle
-from snamo.world.sweep import shrunk_vertices
+from snamo.world.sweep import rotate_points, rotation_points, shrunk_vertices
 
 if TYPE_CHECKING:  # the planner core never imports this module: it is plugged in
     from snamo.planners.wu_levihn import WuLevihnPlanner
@@ -57,7 +57,9 @@ def move_limit(planner: WuLevihnPlanner, call: Call) -> int:
     if n > 0:
         return n
     k = call.knowledge
-    return sum(1 for o in k.obstacles.values() if planner.is_candidate(k, o))
+    # At least 2: a first move the one-move planner does not try (a turn, a move that
+    # only makes room) then the rest, even with a single candidate.
+    return max(2, sum(1 for o in k.obstacles.values() if planner.is_candidate(k, o)))
 
 
 def many_moves(planner: WuLevihnPlanner, call: Call) -> None:
@@ -113,38 +115,47 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
     before = label_free(grid.occ)
     own = label_near(before, frame, *call.q_r.xy)
     targets = grasp_targets(planner, call, candidates, before, own)
+    turning = cfg.rotations  # turns of a held obstacle (off by default, as the paper)
+    unit = math.radians(cfg.rotation_unit_deg)
     # First moves that open a keyhole, over every candidate, before those that do not
     # (only room made for a later move): these are tried last, if time remains.
     deferred: list[tuple[KnownObstacle, Action, Leg, Placements]] = []
 
     def try_first(
-        o1: KnownObstacle, act: Action, leg: Leg, picks: list[tuple[float, float]]
+        o1: KnownObstacle, act: Action, leg: Leg, picks: Placements, turns: Sequence[Turn] = ()
     ) -> None:
         nonlocal best
         q_m = act.q_manip
         ux, uy = act.direction
         verts = ccw_vertices(o1.polygon)
-        for dist, social in picks:
+        tried = [Turn(d, 0, 0.0, soc, verts + (ux * d, uy * d)) for d, soc in picks]
+        for t in [*tried, *turns]:
             if call.out_of_time():
                 break
+            dist, social = t.dist, t.social
             sx, sy = q_m.x + ux * dist, q_m.y + uy * dist
-            so_far = leg.cost + cfg.push_cost * dist + social
+            so_far = leg.cost + cfg.push_cost * dist + t.cost + social
             if so_far + math.hypot(sx - gx, sy - gy) >= best.cost:
                 continue
-            moved = verts + (ux * dist, uy * dist)
-            rest = after_first_move(planner, call, o1, moved, Pose(sx, sy, q_m.yaw), depth)
+            yaw = wrap_angle(q_m.yaw + t.units * unit)
+            rest = after_first_move(planner, call, o1, t.verts, Pose(sx, sy, yaw), depth)
             c1 = None
             if rest is not None and so_far + rest.cost < best.cost:
                 c1 = leg.materialise(planner.gw, call)
             if rest is not None and c1 is not None:
                 c2 = straight(Kind.PUSH, q_m.xy, (sx, sy), cfg.push_cost, q_m.yaw)
+                what = f"{act.mode} {o1.id} {dist:.2f} m"
+                if t.units:
+                    c2 = turn_component(c2, q_m.yaw, t.units, unit, t.cost)
+                    deg = f"{math.degrees(t.units * unit):+.0f} deg"
+                    what = f"{what} and turn it {deg}" if dist > 0 else f"turn {o1.id} {deg}"
                 first = [c for c in (leg.c0, c1, c2) if c is not None]
                 best = Plan(
                     [*first, *rest.components],
                     obstacle_id=o1.id,
                     action=act,
                     push_distance=dist,
-                    reason=f"{act.mode} {o1.id} {dist:.2f} m, then {rest.reason}",
+                    reason=f"{what}, then {rest.reason}",
                     follow_up=rest,
                     social_cost=social + rest.social_cost,
                 )
@@ -186,8 +197,12 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
             far = np.concatenate(others) if others else np.zeros((0, 2), dtype=np.int64)
             opens = Keyhole(grid, key, verts, q_m, act.direction, before, own, call.q_goal.xy, far)
             picks = pick_placements(steps, opens, placements)
-            if picks:
-                try_first(o1, act, leg, picks)
+            turns: list[Turn] = []
+            if turning and allow_pull:  # a turn needs a grasp: never a push-only obstacle
+                dists = [0.0, *(d for d, _ in picks)]
+                turns = turned_placements(planner, call, o1, io, act, dists, steps, opens)
+            if picks or turns:
+                try_first(o1, act, leg, picks, turns)
             elif unopened > 0 and steps:
                 deferred.append((o1, act, leg, unopened_placements(steps, unopened)))
     for o1, act, leg, picks in deferred:
@@ -216,16 +231,119 @@ class Keyhole:
 
     def __call__(self, length: float) -> bool:
         ux, uy = self.direction
-        grid, q = self.grid, self.q_manip
-        saved = grid.set_mask(self.key, grid.mask_for(self.verts + (ux * length, uy * length)))
+        q = self.q_manip
+        moved = self.verts + (ux * length, uy * length)
+        return self.at(moved, q.x + ux * length, q.y + uy * length)
+
+    def at(self, moved: np.ndarray, x: float, y: float) -> bool:
+        """The same question for the obstacle at ``moved`` (vertices) and the robot at
+        (x, y): a push then a turn."""
+        grid = self.grid
+        saved = grid.set_mask(self.key, grid.mask_for(moved))
         try:
-            x, y = q.x + ux * length, q.y + uy * length
             opened = joined(
                 self.before, grid.occ, grid.frame, x, y, self.own, self.goal, self.targets
             )
             return bool(opened)
         finally:
             grid.restore(self.key, saved)
+
+
+@dataclass(frozen=True)
+class Turn:
+    """A first move that pushes (or pulls) ``dist`` then turns the held obstacle by
+    ``units`` rotation units (signed; 0: no turn) about the robot: its extra cost
+    (``rotation_unit_cost`` steps per unit, times ``push_cost``), the social cost of
+    where it ends and its vertices there."""
+
+    dist: float
+    units: int
+    cost: float
+    social: float
+    verts: np.ndarray
+
+
+#: The largest turn of a first move each way (degrees).
+MAX_TURN_DEG = 90.0
+#: Turned first moves tried per action (per direction the least turn opening a keyhole).
+TURNS = 2
+
+
+def turned_placements(
+    planner: WuLevihnPlanner,
+    call: Call,
+    o1: KnownObstacle,
+    io: int,
+    act: Action,
+    dists: list[float],
+    steps: Placements,
+    opens: Keyhole,
+) -> list[Turn]:
+    """With ``rotations`` on: first moves that push ``o1`` by one of ``dists`` (0: turn
+    at the grasp; the longest valid push of ``steps`` is added), then turn it held,
+    by whole rotation units each way up to :data:`MAX_TURN_DEG`. Each unit's sweep is
+    checked by the executor's rule (:func:`~snamo.world.sweep.rotation_points` of the
+    shrunk footprint about the robot: it meets no other known entity, the obstacle
+    stays in bounds); the footprint after the turn must pass ``not-in-taboo`` (social
+    placement) and open a keyhole. At most :data:`TURNS`: per direction the least
+    turn, from the shortest push, that does."""
+    cfg = planner.config
+    unit = math.radians(cfg.rotation_unit_deg)
+    n_max = max(1, int(MAX_TURN_DEG / cfg.rotation_unit_deg + 1e-9))
+    unit_cost = cfg.rotation_unit_cost * cfg.push_step * cfg.push_cost
+    q_m, (ux, uy) = act.q_manip, act.direction
+    index = call.index
+    xmin, ymin, xmax, ymax = index.bounds
+    verts0, shrunk0 = ccw_vertices(o1.polygon), shrunk_vertices(o1.polygon)
+    valid = {round(d, 9) for d, _ in steps} | {0.0}
+    last = {round(steps[-1][0], 9)} if steps else set()
+    todo = sorted({round(d, 9) for d in dists} | last)
+    out: list[Turn] = []
+    for sign in (1, -1):
+        for dist in todo:
+            if dist not in valid or call.out_of_time():
+                continue  # only from a push the simulation found valid (or none)
+            sx, sy = q_m.x + ux * dist, q_m.y + uy * dist
+            v, sv = verts0 + (ux * dist, uy * dist), shrunk0 + (ux * dist, uy * dist)
+            found = None
+            for j in range(1, n_max + 1):
+                pts = rotation_points(sv, sx, sy, sign * unit)
+                hull = shapely.convex_hull(shapely.multipoints(pts))
+                hits = np.atleast_1d(index.tree.query(hull, predicate="intersects"))
+                v = rotate_points(v, sx, sy, sign * unit)
+                sv = rotate_points(sv, sx, sy, sign * unit)
+                inside = (
+                    v[:, 0].min() >= xmin and v[:, 1].min() >= ymin
+                    and v[:, 0].max() <= xmax and v[:, 1].max() <= ymax
+                )  # fmt: skip
+                if not inside or any(int(h) != io for h in hits):
+                    break  # this unit's sweep meets something: no larger turn either
+                shrunk = shapely.polygons(sv)
+                if cfg.social_placement and not call.taboo.not_in_taboo(np.array([shrunk]))[0]:
+                    continue
+                if opens.at(v, sx, sy):
+                    found = (j, v.copy())
+                    break
+            if found is not None:
+                j, vt = found
+                social = 0.0
+                if call.social is not None:
+                    cost = call.social.placement_cost([shapely.polygons(vt)])
+                    social = cfg.social_weight * float(cost[0])
+                out.append(Turn(dist, sign * j, j * unit_cost, social, vt))
+                break
+    return out[:TURNS]
+
+
+def turn_component(c2: Component, yaw: float, units: int, unit: float, cost: float) -> Component:
+    """The push component ``c2`` followed by a turn of ``units`` rotation units in place,
+    holding the obstacle: a transfer (a push component with headings, as ``stilman``'s),
+    which the simulator executes and sweeps by the one rule."""
+    end = c2.points[-1]
+    sign = 1 if units > 0 else -1
+    yaws = [yaw, yaw] + [wrap_angle(yaw + sign * unit * j) for j in range(1, abs(units) + 1)]
+    pts = np.vstack([c2.points[:1], np.repeat(end[None, :], 1 + abs(units), axis=0)])
+    return Component(Kind.PUSH, pts, c2.length, c2.cost + cost, yaws[-1], np.array(yaws))
 
 
 def grasp_targets(
