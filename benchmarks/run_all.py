@@ -373,13 +373,18 @@ ONLY_STAGES = ("scaling", "budget", "startup", "study", "many_moves")
 
 def run_many_moves(quick: bool) -> dict[str, Any]:
     """``bench_many_moves.py`` (its 200 worlds and namosim's files, or ``--quick``; the
-    environment variable ``SNAMO_MANY_MOVES_WORLDS`` sets the worlds per size)."""
+    environment variable ``SNAMO_MANY_MOVES_WORLDS`` sets the worlds per size, and
+    ``SNAMO_MANY_MOVES_ARGS`` adds its options, e.g. ``--dir DIR --max-wall 3600``: a
+    results folder kept, so that the same command resumes a run cut short)."""
+    import shlex
+
     import bench_many_moves
 
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "many_moves.json"
         per = os.environ.get("SNAMO_MANY_MOVES_WORLDS")
         argv = (["--quick"] if quick else []) + (["--worlds", per] if per else [])
+        argv += shlex.split(os.environ.get("SNAMO_MANY_MOVES_ARGS", ""))
         bench_many_moves.main(argv + ["--json", str(out)])
         res = json.loads(out.read_text())
     if per:
