@@ -24,13 +24,13 @@ from snamo.importers import load_any
 from snamo.planners import available_planners, make_planner
 from snamo.planners.config import config_for
 from snamo.planners.plan import Kind
-from snamo.scenario.model import Scenario
+from snamo.scenario.model import Scenario, SensorSpec
 from snamo.sim import run_scenario
 from snamo.sim.motion import plan_motions
 from snamo.sim.simulator import SimOptions, Simulation
 from snamo.world.sweep import rotate_about, swept_footprint, swept_rotation
 from snamo.world.world import Obstacle, TabooZone, Wall
-from worlds import knowledge_of, make_scenario, rect
+from worlds import corridor_world, knowledge_of, make_scenario, rect
 
 NAMOSIM = Path(__file__).parent / "data" / "namosim"
 
@@ -244,3 +244,32 @@ def test_many_move_snamo_never_turns_an_obstacle_into_a_taboo_zone() -> None:
     assert not g.reached and g.pushes == 0 and g.taboo_intrusions == 0
     # Without the zone the same planner turns the bar (the zone is what forbids it).
     assert run_scenario(base, "snamo:max_moves=0:rotations=true").report.goals[0].reached
+
+
+def test_stilman_with_social_rules_looks_before_it_grasps() -> None:
+    """``stilman`` with S-NAMO's rules (issue 21): the box in the corridor, unknown at
+    first, is a candidate reached through the observation detour (``c0``, as S-NAMO's),
+    identified before any push (the simulator's promise checks would raise), then
+    moved; the goal is reached."""
+    sem = SensorSpec(0.0, 2.5, math.radians(90))
+    s = corridor_world(knows="walls", semantic=sem)
+    res = run_scenario(s, "stilman:social_movability=true:social_placement=true")
+    g = res.report.goals[0]
+    assert g.reached and g.pushes == 1 and g.observations >= 1
+    moving = [r.plan for r in res.trace.plans if r.plan.obstacle_id == "box_1"]
+    assert moving and moving[0].component(Kind.OBSERVATION) is not None
+    first_push = next(st for st in res.trace.steps if st.pushed == "box_1")
+    assert first_push.known["box_1"].cls == "box"  # identified before it was touched
+
+
+def test_stilman_pays_the_social_placement_cost_with_a_weight() -> None:
+    s = bar_in_a_tube()
+    k = knowledge_of(s)
+    plain = make_planner("stilman", s).make_plan(k, s.robot.start, s.robot.goals[0])
+    weighted = make_planner("stilman:social_weight=5", s).make_plan(
+        k, s.robot.start, s.robot.goals[0]
+    )
+    assert plain.found and weighted.found and plain.social_cost == 0.0
+    assert weighted.social_cost > 0.0 and weighted.breakdown["social"] == weighted.social_cost
+    parts = sum(c.cost for c in weighted.components)
+    assert weighted.cost == pytest.approx(parts + weighted.social_cost)

@@ -85,7 +85,13 @@ def _stilman_factory(scenario: Scenario, **overrides: Any) -> Planner:
 
     cfg = config_for("stilman", scenario, **overrides)
     robot = RobotModel(scenario.robot.radius, scenario.robot.semantic)
-    return StilmanPlanner(cfg, robot, scenario.world.bounds, scenario.resolution)
+    return StilmanPlanner(
+        cfg,
+        robot,
+        scenario.world.bounds,
+        scenario.resolution,
+        social_settings=dict(scenario.planner.social_cost.layer),
+    )
 
 
 for _v in VARIANTS:

@@ -20,9 +20,15 @@ The planner of namosim's main agent (``Stilman2005Agent``), in snamo's terms:
   robot's headings (the transfer), then the transit to the goal; a plan of several
   moves has a ``follow_up`` (the simulator re-plans after the first move).
 - Social rules (off in ``stilman``, on with ``social_movability`` /
-  ``social_placement``): only identified white-listed obstacles are candidates
-  (an unidentified one is not moved by this planner: S-NAMO's observation detour
-  is the many-move ``snamo``'s), and no release leaves its obstacle in a taboo zone.
+  ``social_placement`` / ``social_weight``), S-NAMO's on every move: white-listed
+  obstacles are candidates, and unidentified ones, each grasp of which is reached
+  through S-NAMO's observation detour (``c0`` to where the semantic sensor sees the
+  obstacle whole, then ``c1``: :func:`~snamo.planners.social.get_last_look_q`, else
+  :func:`~snamo.planners.social.compute_c0_c1`; the simulator re-plans once it is
+  identified, and never pushes it before); no release leaves its obstacle in a taboo
+  zone (the file's and, with ``auto_taboo``, the social layer's); with
+  ``social_weight`` a transfer pays the weighted placement cost of its release, and
+  the transfers kept for backtracking are ordered by that total.
 
 Anytime: SC stops at the time budget (or ``expansion_budget``: grid expansions plus
 the manipulation searches' configurations) with no plan, or at the first plan
@@ -35,7 +41,7 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import shapely
@@ -46,11 +52,15 @@ from snamo.planners.actions import ccw_vertices
 from snamo.planners.config import PlannerConfig, RobotModel
 from snamo.planners.context import OBST, ExactIndex, GridWorld
 from snamo.planners.plan import Action, Component, Kind, Plan, PlanStats
-from snamo.planners.social import TabooLayer
+from snamo.planners.social import Observation, TabooLayer, compute_c0_c1, get_last_look_q
 from snamo.planners.stilman.manip import ManipSearch, Transfer, grasps
 from snamo.planners.stilman.rch import rch
 from snamo.planners.transit import attach, attach_offset, transit
 from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
+from snamo.world.world import TabooZone
+
+if TYPE_CHECKING:
+    from snamo.social import SocialCostLayer
 
 #: Transfers of one obstacle kept per SC node for backtracking, and their spread (x r).
 TRANSFERS_PER_OBSTACLE = 3
@@ -64,12 +74,14 @@ RCH_OBSTACLE_WEIGHT = 1.0
 
 @dataclass(frozen=True)
 class Move:
-    """One move of a plan: the approach, the transfer and the grasp's action."""
+    """One move of a plan: the approach (``c0``, the observation detour of an
+    unidentified obstacle, then ``c1``), the transfer and the grasp's action."""
 
     obstacle_id: str
     c1: Component
     transfer: Transfer
     action: Action
+    c0: Component | None = None
 
 
 @dataclass
@@ -115,6 +127,13 @@ class StilmanPlanner:
         self.resolution = resolution
         self.gw = GridWorld(bounds, resolution, robot.radius)
         self.clock = clock
+        self._social_settings = social_settings or {}
+        self._social: SocialCostLayer | None = None
+        #: The call's social layer (``social_weight``) and auto taboo zones.
+        self._layer: SocialCostLayer | None = None
+        self._auto_taboo: tuple[TabooZone, ...] = ()
+        #: Observation detours of the grasps of unidentified obstacles, per SC node.
+        self._looks: dict[tuple[str, int], Observation] = {}
 
     @property
     def name(self) -> str:
@@ -125,8 +144,28 @@ class StilmanPlanner:
         return k.movability(o, self.config.social_movability)
 
     def is_candidate(self, k: Knowledge, o: KnownObstacle) -> bool:
-        """Movable by the policy (an unidentified obstacle is not, module doc)."""
-        return self.movability(k, o) == Movability.MOVABLE
+        """Movable, or unknown under social movability (reached through the
+        observation detour, module doc); never unmovable or blacklisted."""
+        return self.movability(k, o) in (Movability.MOVABLE, Movability.UNKNOWN)
+
+    def _sync_social(self, k: Knowledge) -> None:
+        """The social layer of the static map as the policy sees it (``social_weight``,
+        ``auto_taboo``), as S-NAMO's (:mod:`snamo.planners.call_setup`)."""
+        cfg = self.config
+        self._layer = None
+        if cfg.social_weight <= 0 and cfg.auto_taboo is None:
+            return
+        from snamo.social import SocialCostLayer, SocialCostParams, static_polygons
+
+        if self._social is None:
+            self._social = SocialCostLayer(self.gw.frame, SocialCostParams(**self._social_settings))
+        changed = self._social.update(static_polygons(k, lambda o: self.movability(k, o)))
+        wants_zones = cfg.auto_taboo is not None and cfg.social_placement
+        if wants_zones and (changed or not self._auto_taboo):
+            assert cfg.auto_taboo is not None
+            self._auto_taboo = self._social.taboo_zones(cfg.auto_taboo)
+        if cfg.social_weight > 0:
+            self._layer = self._social
 
     # -- make-plan ----------------------------------------------------------------------
     def make_plan(self, knowledge: Knowledge, q_r: Pose, q_goal: Pose) -> Plan:
@@ -141,6 +180,8 @@ class StilmanPlanner:
         search.clock, search.deadline = self.clock, None if work is not None else deadline
         search.expansion_limit = s.expansion_limit
         try:
+            self._looks.clear()
+            self._sync_social(knowledge)
             found = self._select_connect(s, knowledge, q_r, frozenset(), 0)
         finally:
             search.deadline = None
@@ -177,7 +218,7 @@ class StilmanPlanner:
             f"transfer {m.obstacle_id} from its edge {t.grasp.edge} "
             f"({t.translation:.2f} m, {math.degrees(t.rotation):.0f} deg turned)"
         )
-        comps = [m.c1, c2]
+        comps = [c for c in (m.c0, m.c1, c2) if c is not None]
         if rest is None:
             kind_last = Component(Kind.TRANSIT_AFTER, last.points, last.length, last.cost,
                                   last.end_yaw)  # fmt: skip
@@ -193,6 +234,7 @@ class StilmanPlanner:
             push_distance=t.translation,
             reason=reason,
             follow_up=rest,
+            social_cost=t.social + (rest.social_cost if rest is not None else 0.0),
         )
 
     # -- select-connect -------------------------------------------------------------------
@@ -233,7 +275,8 @@ class StilmanPlanner:
                 return None
             o = candidates[hit.obstacle]
             s.stats.obstacles_evaluated += 1
-            for t in self._manip(s, k, index, o, field, offset, hit.target, hit.crossed):
+            transfers = self._manip(s, k, index, q, o, field, offset, hit.target, hit.crossed)
+            for t in transfers:
                 k2 = k.copy()
                 k2.obstacles[o.id] = replace(o, polygon=t.released)
                 q2 = t.poses[-1]
@@ -275,6 +318,7 @@ class StilmanPlanner:
         s: _Search,
         k: Knowledge,
         index: ExactIndex,
+        q: Pose,
         o: KnownObstacle,
         field: np.ndarray,
         offset: float,
@@ -283,9 +327,12 @@ class StilmanPlanner:
     ) -> list[Transfer]:
         """Transfers of ``o`` after which the robot reaches ``target`` (a cell) or the
         goal (with :data:`KEYHOLE_FILTER`, only once the obstacle left the RCH path's
-        cells it covered, ``crossed``)."""
+        cells it covered, ``crossed``); an unidentified ``o`` (social movability) is
+        grasped after the observation detour, whose cost its grasps' start costs hold."""
         cfg, gw, r = self.config, self.gw, self.robot.radius
         io = index.obstacle_index(o.id)
+        unknown = cfg.social_movability and o.cls is None
+        verts = ccw_vertices(o.polygon)
         starts = []
         for g in grasps(o.polygon, r, cfg.manip_clearance):
             if not index.in_bounds(g.pose.x, g.pose.y, r) or not index.disc_free(*g.pose.xy, io):
@@ -294,12 +341,19 @@ class StilmanPlanner:
             if cell is None or not math.isfinite(field[cell[1], cell[0]]):
                 continue
             c1 = offset + float(field[cell[1], cell[0]]) + attach_offset(gw.grid, cell, *g.pose.xy)
+            if unknown:
+                look = self._look(index, q, verts, g.pose, field)
+                if look is None:
+                    continue  # no configuration sees it whole on the way: never grasped
+                self._looks[(o.id, g.edge)] = look
+                c1 = look.c0.cost + look.c1.cost
             starts.append((g, c1))
         if not starts:
             return []
         s.stats.actions_evaluated += len(starts)
         push_only = k.push_only(o)
-        taboo = TabooLayer(k.taboo_zones) if cfg.social_placement else None
+        zones = k.taboo_zones + self._auto_taboo
+        taboo = TabooLayer(zones) if cfg.social_placement else None
         key = OBST + o.id
         grid = gw.grid
         inflation = grid.inflation
@@ -337,13 +391,46 @@ class StilmanPlanner:
         )  # fmt: skip
         out = ms.run(o.polygon, starts, is_release, TRANSFERS_PER_OBSTACLE, SPREAD_RADII * r)
         s.manip_expansions += ms.expansions
+        if self._layer is not None and out:
+            # The social placement cost of each release, weighted: backtracking tries
+            # the transfers in order of their whole cost.
+            costs = self._layer.placement_cost([t.released for t in out])
+            out = [
+                replace(t, social=cfg.social_weight * float(c))
+                for t, c in zip(out, costs, strict=True)
+            ]
+            out.sort(key=lambda t: t.cost + t.social)
         return out
+
+    def _look(
+        self, index: ExactIndex, q: Pose, verts: np.ndarray, grasp: Pose, field: np.ndarray
+    ) -> Observation | None:
+        """S-NAMO's observation detour to a grasp of an unidentified obstacle: the last
+        configuration of the transit to it that sees it whole, else the one minimising
+        ``|c0| + |c1|`` (the grid holds SC's node)."""
+        gw, sensor = self.gw, self.robot.semantic
+        c1 = transit(gw.grid, gw.search, q.xy, grasp.xy, Kind.TRANSIT, grasp.yaw,
+                     clear=index.segment_clear)  # fmt: skip
+        if c1 is None:
+            return None
+        look = get_last_look_q(c1, verts, sensor)
+        if look is None:
+            look = compute_c0_c1(
+                gw.grid, gw.search, verts, sensor, q.xy, grasp.xy, grasp.yaw, field, math.inf,
+                index.segment_clear,
+            )  # fmt: skip
+        return look
 
     def _move(self, index: ExactIndex, q: Pose, o: KnownObstacle, t: Transfer) -> Move | None:
         """The move of transfer ``t`` from the robot at ``q`` (the grid holds SC's node)."""
         g = t.grasp
-        c1 = transit(self.gw.grid, self.gw.search, q.xy, g.pose.xy, Kind.TRANSIT, g.pose.yaw,
-                     clear=index.segment_clear)  # fmt: skip
+        look = self._looks.get((o.id, g.edge))
+        c0: Component | None = None
+        if look is not None and self.config.social_movability and o.cls is None:
+            c0, c1 = look.c0, look.c1
+        else:
+            c1 = transit(self.gw.grid, self.gw.search, q.xy, g.pose.xy, Kind.TRANSIT,
+                         g.pose.yaw, clear=index.segment_clear)  # fmt: skip
         if c1 is None:
             return None
         first = next((b for a, b in zip(t.poses, t.poses[1:], strict=False) if a.xy != b.xy), None)
@@ -355,7 +442,7 @@ class StilmanPlanner:
         nx, ny = g.normal
         direction = (nx, ny) if mode == "push" else (-nx, -ny)
         action = Action(o.id, g.edge, mode, direction, g.pose, self.config.push_step)
-        return Move(o.id, c1, t, action)
+        return Move(o.id, c1, t, action, c0)
 
 
 __all__ = ["Move", "StilmanPlanner"]

@@ -76,6 +76,8 @@ class Transfer:
     rotation: float
     cost: float
     c1_cost: float
+    #: ``social_weight`` x the placement cost of ``released`` (0 when the weight is 0).
+    social: float = 0.0
 
     @property
     def transfer_cost(self) -> float:
