@@ -91,11 +91,14 @@ def study(
     rows = [r for r in rows if r["scenario_path"] in complete and r["planner"] in planners]
     common = aggregate(rows)
     by: dict[str, list[float]] = defaultdict(list)
+    undecided: dict[str, int] = defaultdict(int)
     goal: dict[tuple[str, int], dict[str, bool]] = defaultdict(dict)
     for r in rows:
         if r.get("status") == "ok":
             by[r["planner"]].append(float(r["planning_time_s"] or 0.0))
             goal[(r["scenario_path"], int(r["goal_index"]))][r["planner"]] = bool(r["reached"])
+            if r.get("failure_class") == "budget" and _undecided(r.get("diagnosis")):
+                undecided[r["planner"]] += 1
     out: dict[str, Any] = {
         "worlds": len(complete),
         "worlds_planned": len(files),
@@ -105,7 +108,7 @@ def study(
     }
     for p in planners:
         d = common.get(p) or {"goals": 0, "reached": 0, "failure_classes": {}, "pushes": 0}
-        out[p] = {**d, "planning_s": sum(by[p])}
+        out[p] = {**d, "planning_s": sum(by[p]), "budget_undecided": undecided[p]}
     for many, one in ONE_MOVE.items():
         if many not in planners or one not in planners:
             continue
@@ -113,6 +116,19 @@ def study(
         out[many]["lost_vs_" + one] = len(lost)
         out[many]["lost_goals"] = [f"{Path(a).name}#{i}" for a, i in lost]
     return out
+
+
+def _undecided(diagnosis: Any) -> bool:
+    """Is a ``budget`` goal's diagnosis one whose checks ran out of budget undecided (a
+    check timed out, and the run's planner found no plan in the truth)?"""
+    if isinstance(diagnosis, str):
+        try:
+            diagnosis = json.loads(diagnosis)
+        except ValueError:
+            return False
+    if not isinstance(diagnosis, dict):
+        return False
+    return bool(diagnosis.get("timed_out")) and not diagnosis.get("planner_in_truth")
 
 
 def namosim_files() -> dict[str, Any]:

@@ -877,10 +877,20 @@ def many_moves_section(mm: dict[str, Any]) -> list[str]:
              *[str(d["failure_classes"].get(c, 0)) for c in classes],
              str(d["pushes"]), f"{d['planning_s']:.1f}", "-" if lost is None else str(lost)]
         )  # fmt: skip
+    planned = int(st.get("worlds_planned", st["worlds"]))
+    if st["worlds"] < planned:
+        lines += [
+            f"Only {st['worlds']} of the {planned} worlds were run by every planner (the run "
+            "was cut short by `--max-wall`; the worlds go in rounds of one per size, so they "
+            "are the first of each size): the same command with the same `--dir` resumes "
+            "it, the batch skipping the jobs done.",
+            "",
+        ]
     lines += [
         f"`benchmarks/bench_many_moves.py`: {st['worlds']} generated worlds of the NAMO vs "
-        "S-NAMO study's sizes (the robot knowing the walls, one seed, every goal, 2 worker "
-        f"processes, {st['wall_s']:.0f} s), four planners: the paper's one-move planners "
+        "S-NAMO study's sizes (the robot knowing the walls, one seed, every goal, "
+        f"{st.get('workers', 2)} worker processes, {st['wall_s']:.0f} s of this run), "
+        "four planners: the paper's one-move planners "
         "`namo` and `snamo`, `stilman` (Stilman & Kuffner 2005: NAMO's rules, as namosim's "
         "agent) and many-move S-NAMO `snamo:max_moves=0` (as many moves as needed, S-NAMO's "
         "rules on every move). Failure classes as docs/report.md; *lost*: goals the one-move "
@@ -890,6 +900,24 @@ def many_moves_section(mm: dict[str, Any]) -> list[str]:
         md_table(["planner", "goals", "reached", *classes, "pushes", "planning s", "lost"], rows),
         "",
     ]
+    one_move = {"stilman": "namo", "snamo:max_moves=0": "snamo"}
+    for p, one in one_move.items():
+        a = st[p]["failure_classes"].get("needs_more_moves", 0)
+        b = st[one]["failure_classes"].get("needs_more_moves", 0)
+        und = st[p].get("budget_undecided")
+        lines += [
+            f"`{p}`: {a} `needs_more_moves` against {b} for `{one}` (the issue's target: at "
+            f"most a fifth, {b / 5:.1f}: {'met' if a <= b / 5 else 'not met'})"
+            + (
+                f"; of its {st[p]['failure_classes'].get('budget', 0)} `budget` goals, {und} "
+                "are ones whose checks in the true world ran out of budget without deciding "
+                "(`budget_undecided`: no plan found, none proven impossible)"
+                if und is not None
+                else ""
+            )
+            + ".",
+            "",
+        ]
     for p in ("stilman", "snamo:max_moves=0"):
         goals = st[p].get("lost_goals") or []
         if goals:
