@@ -325,3 +325,30 @@ def test_figures_script_check_mode(tmp_path: Path) -> None:
     assert readme.read_text(encoding="utf-8") == text
     readme.write_text("no block here\n", encoding="utf-8")
     assert figures.main(["--readme", str(readme), "--json", js]) == 2
+
+
+def test_many_moves_section_states_the_target_and_a_run_cut_short() -> None:
+    """The many-moves section (issue 21) says how many of the planned worlds ran, and
+    whether each many-move planner meets the one-fifth ``needs_more_moves`` target."""
+    import report_sections
+
+    def row(reached: int, classes: dict[str, int], **kw: Any) -> dict[str, Any]:
+        return {"goals": 10, "reached": reached, "failure_classes": classes, "pushes": 1,
+                "planning_s": 1.0, **kw}  # fmt: skip
+
+    st = {
+        "worlds": 3, "worlds_planned": 200, "wall_s": 10.0, "workers": 2,
+        "namo": row(8, {"needs_more_moves": 2}),
+        "snamo": row(5, {"needs_more_moves": 5}),
+        "stilman": row(8, {"needs_more_moves": 2}, lost_vs_namo=0, budget_undecided=0),
+        "snamo:max_moves=0": row(
+            8, {"needs_more_moves": 1, "budget": 1}, lost_vs_snamo=1, budget_undecided=1,
+            lost_goals=["w.yaml#0"],
+        ),
+    }  # fmt: skip
+    ns = {"rows": [], "namosim_agent": {"available": False, "why": "not here"}}
+    text = "\n".join(report_sections.many_moves_section({"study": st, "namosim": ns}))
+    assert "Only 3 of the 200 worlds" in text
+    assert "`snamo:max_moves=0`: 1 `needs_more_moves` against 5 for `snamo`" in text
+    assert "at most a fifth, 1.0: met" in text and "at most a fifth, 0.4: not met" in text
+    assert "1 are ones whose checks" in text and "`w.yaml#0`" in text
