@@ -664,6 +664,7 @@ def multi_section(mu: dict[str, Any]) -> list[str]:
     note = skipped(mu)
     if note:
         return [*lines, note, ""]
+    lines += multi_rerun_note(mu, "fleets")
     fl = mu["fleets"]
     w = fl["world"]
     size = "x".join(f"{v:g}" for v in w["size"])
@@ -692,6 +693,7 @@ def multi_authors_section(mu: dict[str, Any]) -> list[str]:
     note = skipped(mu)
     if note:
         return [*lines, note, ""]
+    lines += multi_rerun_note(mu, "authors")
     au = mu["authors"]
     if not au["rows"]:
         return [*lines, f"No files in `{au['folder']}`.", ""]
@@ -712,7 +714,8 @@ def multi_authors_section(mu: dict[str, Any]) -> list[str]:
                 kinds,
                 f"{r['deadlocks_resolved']}/{r['deadlocks_found']}",
                 f"{r['planning_s']:.2f}" if "planning_s" in r else "-",
-                f"{r['evasions']} evasion(s)",
+                f"{r['evasions']} evasion(s)"
+                + (f"; planner {', '.join(r['planners'])}" if r.get("planners") else ""),
             ]
         )
     ok = [r for r in au["rows"] if "error" not in r]
@@ -733,12 +736,29 @@ def multi_authors_section(mu: dict[str, Any]) -> list[str]:
     return lines
 
 
+def multi_rerun_note(mu: dict[str, Any], part: str) -> list[str]:
+    """The note of a several-robot section re-run on its own (``run_all.py --only``)."""
+    rr = (mu.get("rerun") or {}).get(part)
+    if not rr:
+        return []
+    load = rr.get("load_average")
+    where = f"1-minute load average {load:.1f} on {rr.get('cores')} cores" if load else ""
+    return [
+        f"*This section was re-run on its own on {rr['date']}, commit {rr['commit']} "
+        f"(`{rr['command']}`{'; ' + where if where else ''}; wall times are inflated by "
+        "that load, the goals and deadlocks do not depend on it): the other sections are "
+        "from the full run of the header.*",
+        "",
+    ]
+
+
 def multi_generated_section(mu: dict[str, Any]) -> list[str]:
     """Generated multi-robot worlds, 2, 4 and 8 robots (bench_multi.py, issue 20)."""
     lines = ["## Deadlocks on generated multi-robot worlds", ""]
     note = skipped(mu)
     if note or "generated" not in mu:
         return [*lines, note or "Not run.", ""]
+    lines += multi_rerun_note(mu, "generated")
     ge = mu["generated"]
     w = ge["world"]
     rows = [
@@ -753,6 +773,7 @@ def multi_generated_section(mu: dict[str, Any]) -> list[str]:
             f"{r['sum_of_times_s']:.1f}",
             f"{r['planning_s_per_robot']:.2f}",
             f"{r['ticks']:.0f}",
+            ", ".join(f"{k} {n}" for k, n in r.get("failure_classes", {}).items()) or "-",
         ]
         for r in ge["rows"]
     ]
@@ -764,12 +785,17 @@ def multi_generated_section(mu: dict[str, Any]) -> list[str]:
         "(`benchmarks/bench_multi.py --only generated`). Goals and deadlocks are totals; "
         "makespan, sum of times (simulated s), planning time per robot (wall s) and ticks "
         "are medians over the worlds. \"ended deadlock\": goals ended with failure class "
-        "`deadlock`; \"ended on a limit\": goals ended on their step or plan limit.",
+        "`deadlock`; \"ended on a limit\": goals ended on their step or plan limit; "
+        "\"unreached by class\": the failure classes of the unreached goals "
+        "(docs/report.md), decided on the true world when the goal ended. "
+        f"{ge.get('workers', 1)} worker process(es), {ge.get('wall_s', 0.0) / 60:.0f} min of "
+        "wall time in all; the slowest world took "
+        f"{max(r.get('max_wall_s', 0.0) for r in ge['rows']):.0f} s.",
         "",
         md_table(
             ["robots", "worlds", "goals reached", "deadlocks resolved / found",
              "ended deadlock", "ended on a limit", "makespan s", "sum of times s",
-             "planning s / robot", "ticks"],
+             "planning s / robot", "ticks", "unreached by class"],
             rows,
         ),
         "",
@@ -877,10 +903,20 @@ def many_moves_section(mm: dict[str, Any]) -> list[str]:
              *[str(d["failure_classes"].get(c, 0)) for c in classes],
              str(d["pushes"]), f"{d['planning_s']:.1f}", "-" if lost is None else str(lost)]
         )  # fmt: skip
+    planned = int(st.get("worlds_planned", st["worlds"]))
+    if st["worlds"] < planned:
+        lines += [
+            f"Only {st['worlds']} of the {planned} worlds were run by every planner (the run "
+            "was cut short by `--max-wall`; the worlds go in rounds of one per size, so they "
+            "are the first of each size): the same command with the same `--dir` resumes "
+            "it, the batch skipping the jobs done.",
+            "",
+        ]
     lines += [
         f"`benchmarks/bench_many_moves.py`: {st['worlds']} generated worlds of the NAMO vs "
-        "S-NAMO study's sizes (the robot knowing the walls, one seed, every goal, 2 worker "
-        f"processes, {st['wall_s']:.0f} s), four planners: the paper's one-move planners "
+        "S-NAMO study's sizes (the robot knowing the walls, one seed, every goal, "
+        f"{st.get('workers', 2)} worker processes, {st['wall_s']:.0f} s of this run), "
+        "four planners: the paper's one-move planners "
         "`namo` and `snamo`, `stilman` (Stilman & Kuffner 2005: NAMO's rules, as namosim's "
         "agent) and many-move S-NAMO `snamo:max_moves=0` (as many moves as needed, S-NAMO's "
         "rules on every move). Failure classes as docs/report.md; *lost*: goals the one-move "
@@ -890,6 +926,24 @@ def many_moves_section(mm: dict[str, Any]) -> list[str]:
         md_table(["planner", "goals", "reached", *classes, "pushes", "planning s", "lost"], rows),
         "",
     ]
+    one_move = {"stilman": "namo", "snamo:max_moves=0": "snamo"}
+    for p, one in one_move.items():
+        a = st[p]["failure_classes"].get("needs_more_moves", 0)
+        b = st[one]["failure_classes"].get("needs_more_moves", 0)
+        und = st[p].get("budget_undecided")
+        lines += [
+            f"`{p}`: {a} `needs_more_moves` against {b} for `{one}` (the issue's target: at "
+            f"most a fifth, {b / 5:.1f}: {'met' if a <= b / 5 else 'not met'})"
+            + (
+                f"; of its {st[p]['failure_classes'].get('budget', 0)} `budget` goals, {und} "
+                "are ones whose checks in the true world ran out of budget without deciding "
+                "(`budget_undecided`: no plan found, none proven impossible)"
+                if und is not None
+                else ""
+            )
+            + ".",
+            "",
+        ]
     for p in ("stilman", "snamo:max_moves=0"):
         goals = st[p].get("lost_goals") or []
         if goals:
