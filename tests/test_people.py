@@ -16,6 +16,8 @@ from typing import Any
 import numpy as np
 import pytest
 import shapely
+from hypothesis import given
+from hypothesis import strategies as hs
 from shapely.geometry import Point
 
 from snamo.errors import ScenarioError
@@ -489,3 +491,50 @@ def test_the_guard_cuts_a_move_into_contact() -> None:
     got = c._guarded(a, (4.6, 1.0), [])
     wall = s.world.walls[0].polygon
     assert got[0] < 4.6 and Point(got).distance(wall) >= a.radius - TOL  # up to touching
+
+
+# -- personal space, against the documented formula ------------------------------------------
+def _space_margin(rx: float, ry: float, rr: float, h: HumanState, space: float, front: float):
+    """Least (distance - outline) over points of the robot disc (shrunk by the contact
+    tolerance): negative inside the space; the formula of docs/design.md, sampled."""
+    ang = np.linspace(0, 2 * math.pi, 360, endpoint=False)
+    rad = np.linspace(0, max(rr - TOL, 0.0), 10)
+    px = rx + np.outer(rad, np.cos(ang)).ravel()
+    py = ry + np.outer(rad, np.sin(ang)).ravel()
+    vx, vy = h.velocity
+    v = math.hypot(vx, vy)
+    walking = v >= 0.05
+    phi = np.arctan2(py - h.y, px - h.x) - (math.atan2(vy, vx) if walking else 0.0)
+    c = np.maximum(0.0, np.cos(phi))
+    reach = h.radius + space + (front * v * c * c if walking else 0.0)
+    return float((np.hypot(px - h.x, py - h.y) - reach).min())
+
+
+@given(
+    theta=hs.floats(-math.pi, math.pi),
+    gap=hs.floats(-0.2, 2.5),  # the robot centre from the person's surface, minus rr
+    rr=hs.floats(0.15, 0.5),
+    hr=hs.floats(0.1, 0.4),
+    vx=hs.floats(-1.5, 1.5),
+    vy=hs.floats(-1.5, 1.5),
+    space=hs.floats(0.0, 1.2),
+    front=hs.floats(0.0, 2.0),
+)
+def test_personal_space_intrusion_is_the_documented_outline(
+    theta: float,
+    gap: float,
+    rr: float,
+    hr: float,
+    vx: float,
+    vy: float,
+    space: float,
+    front: float,
+) -> None:
+    from snamo.people.proxemics import personal_space_intrusion
+
+    rx, ry = (hr + rr + gap) * math.cos(theta), (hr + rr + gap) * math.sin(theta)
+    h = HumanState("h", (0.0, 0.0), (vx, vy), hr, 0.0)
+    margin = _space_margin(rx, ry, rr, h, space, front)
+    if abs(margin) < 0.02:  # the 48-gon and the sampling differ from the curve near it
+        return
+    assert personal_space_intrusion((rx, ry), rr, h, space, front) == (margin < 0)
