@@ -538,3 +538,36 @@ def test_personal_space_intrusion_is_the_documented_outline(
     if abs(margin) < 0.02:  # the 48-gon and the sampling differ from the curve near it
         return
     assert personal_space_intrusion((rx, ry), rr, h, space, front) == (margin < 0)
+
+
+def test_show_draws_the_people_at_their_start(tmp_path: Any) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from snamo.outputs.render import draw_scenario, new_figure
+
+    s = scenario(humans=[human(id="a", route=[[3, 3], [3, 1]]), human(id="b", start=[8, 3])])
+    _, ax = new_figure(s, 6.0, 80.0)
+    layers = draw_scenario(ax, s)
+    assert "people" in layers and len(layers["people"]) >= 5  # type: ignore[arg-type]
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]  # type: ignore[union-attr]
+    assert "person (tick: heading)" in labels
+    _, ax2 = new_figure(scenario(humans=[]), 6.0, 80.0)
+    assert "people" not in draw_scenario(ax2, scenario(humans=[]))
+
+
+def test_cli_generate_humans(tmp_path: Any) -> None:
+    from typer.testing import CliRunner
+
+    from snamo.cli.main import app
+
+    out = tmp_path / "g"
+    res = CliRunner().invoke(
+        app, ["generate", "-o", str(out), "--rooms", "2", "--obstacles", "2", "--size", "8x6",
+              "--humans", "0,2"],
+    )  # fmt: skip
+    assert res.exit_code == 0, res.output
+    names = sorted(p.name for p in out.glob("*.yaml"))
+    assert names == ["gen-r2-o2-8x6-s0-0-2people.yaml", "gen-r2-o2-8x6-s0-0.yaml"]
+    res = CliRunner().invoke(app, ["generate", "-o", str(out), "--humans", "x"])
+    assert res.exit_code == 2 and "--humans must be a number of people" in res.output

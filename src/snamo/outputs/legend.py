@@ -241,6 +241,10 @@ def scenario_legend_entries(
             out.append((goal, "goal, numbered in order, in its robot's colour"))
         else:
             out.append((goal_handle(palette, s), "goal, numbered in order"))
+    if scenario.humans:
+        from snamo.outputs.people_draw import people_legend_entries
+
+        out += people_legend_entries(palette, s, route=True)  # type: ignore[arg-type]
     return out
 
 

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from matplotlib.axes import Axes
@@ -115,7 +116,33 @@ class PeopleOverlay:
                 txt.set_position(h.position)  # type: ignore[attr-defined]
 
 
-def people_legend_entries(palette: Palette = PALETTE, scale: float = 1.0) -> list[LegendEntry]:
+def draw_people(ax: Axes, scenario: Any, *, palette: Palette = PALETTE) -> Any:
+    """A scenario's people at their start (``snamo show``): disc, heading, id and
+    personal space as :class:`PeopleOverlay` draws them, and each route as a dotted
+    line through its waypoints (small rings). Returns the layer."""
+    from snamo.outputs.layers import Layer
+    from snamo.people.state import Activity
+
+    humans = [
+        HumanState(h.id, h.start, (0.0, 0.0), h.radius, h.initial_heading, Activity.STANDING)
+        for h in scenario.humans
+    ]
+    overlay = PeopleOverlay(ax, scenario.people, palette=palette)
+    routes = [np.asarray([h.start, *h.route]) for h in scenario.humans if h.route]
+    overlay.show(humans, {str(i): r for i, r in enumerate(routes)})
+    layer = Layer("people", list(overlay.artists))  # type: ignore[arg-type]
+    for r in routes:
+        (m,) = ax.plot(
+            r[1:, 0], r[1:, 1], linestyle="none", marker="o", markersize=3.5,
+            markerfacecolor="none", markeredgecolor=palette.person_track, zorder=Z_TRACK,
+        )  # fmt: skip
+        layer.artists.append(m)
+    return layer
+
+
+def people_legend_entries(
+    palette: Palette = PALETTE, scale: float = 1.0, *, route: bool = False
+) -> list[LegendEntry]:
     """Legend rows of the people: person (heading tick), personal space, past track."""
     s = scale
     person = Line2D(
@@ -133,7 +160,7 @@ def people_legend_entries(palette: Palette = PALETTE, scale: float = 1.0) -> lis
     return [
         (person, "person (tick: heading)"),
         (space, "personal space (darker: the robot is in it)"),
-        (track, "person's path so far"),
+        (track, "person's path so far" if not route else "person's route (rings: waypoints)"),
     ]
 
 

@@ -159,6 +159,10 @@ def draw_scenario(
             labels_layer.artists.append(draw_robot_label(ax, r.start, r.radius, r.id, palette=pal))
     if scenario.multi_robot:
         layers["robot_labels"] = labels_layer
+    if scenario.humans:
+        from snamo.outputs.people_draw import draw_people
+
+        layers["people"] = draw_people(ax, scenario, palette=palette)
     layers["scale_bar"] = draw_scale_bar(ax, palette=palette)
     layers["legend"] = draw_legend(
         ax, scenario_legend_entries(scenario, palette=palette, scale=scale_of(ax)), palette=palette
