@@ -128,8 +128,8 @@ def test_people_overlapping_each_other_and_duplicate_ids() -> None:
 
 
 # -- the crowd --------------------------------------------------------------------------------
-def run_crowd(s: Any, ticks: int, robots: list[RobotDisc] | None = None) -> Crowd:
-    c = Crowd(s.humans, s.world.copy(), 0.1)
+def run_crowd(s: Any, ticks: int, robots: list[RobotDisc] | None = None, seed: int = 0) -> Crowd:
+    c = Crowd(s.humans, s.world.copy(), 0.1, seed)
     for _ in range(ticks):
         c.step(0.1, robots or [])
     return c
@@ -166,6 +166,7 @@ def test_crowd_is_deterministic() -> None:
     robots = [RobotDisc("r", 5.6, 2.0, 0.3)]
     one, two = run_crowd(s, 150, robots), run_crowd(s, 150, robots)
     assert one.tracks == two.tracks
+    assert run_crowd(s, 150, robots, seed=1).tracks != one.tracks  # the seed matters
 
 
 def test_people_never_move_into_contact() -> None:

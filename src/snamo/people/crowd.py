@@ -111,8 +111,8 @@ def _outlines(geom: BaseGeometry) -> Iterable[np.ndarray]:
 
 class Crowd:
     """Every person of a run in the true world ``world`` (shared with the robots: its
-    obstacles move when pushed). ``dt`` is the default tick (s); ``seed`` is kept for
-    the record (the model itself has no randomness)."""
+    obstacles move when pushed). ``dt`` is the default tick (s); ``seed`` seeds the
+    symmetry-breaking turns and the sidesteps of stuck walkers (the run's seed)."""
 
     def __init__(
         self, specs: Sequence[HumanSpec], world: World, dt: float = 0.1, seed: int = 0
