@@ -183,8 +183,6 @@ def _multi_stats(ok: list[list[Row]]) -> dict[str, Any]:
     }
 
 
-
-
 def _failure_classes(goal_rows: list[Row]) -> dict[str, int]:
     """Unreached goals per failure class (``unclassified``: rows without one)."""
     n = Counter(r.get("failure_class") or "unclassified" for r in goal_rows if not r.get("reached"))

@@ -394,6 +394,28 @@ OcclusionOpt = Annotated[
     bool,
     typer.Option("--occlusion", help="Sensors: walls and obstacles hide what is behind them."),
 ]
+PushNoiseOpt = Annotated[
+    float | None,
+    typer.Option(
+        "--push-noise",
+        metavar="F",
+        min=0.0,
+        max=10.0,
+        help="Scale of the push model (pushes drift, turn and slip; docs/format.md, "
+        "push_model): 0 exact pushes, 1 the scenario's push_model or the built-in one "
+        "(default: 1 when the scenario has a push_model, else 0). Seeded by --seed.",
+    ),
+]
+DriftToleranceOpt = Annotated[
+    float,
+    typer.Option(
+        "--drift-tolerance",
+        metavar="M",
+        min=0.001,
+        help="Closed loop under --push-noise: re-plan when the pushed obstacle, as the robot "
+        "senses it, is more than M metres from where its plan puts it.",
+    ),
+]
 
 #: Map layers a picture can add under the world (``--layer``).
 MAP_LAYERS = ("social",)

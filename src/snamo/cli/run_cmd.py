@@ -18,11 +18,13 @@ import typer
 from snamo.cli.common import (
     BadInput,
     ConvexifyOpt,
+    DriftToleranceOpt,
     GoalOpt,
     LayerOpt,
     MaxCellsOpt,
     MaxGoalsOpt,
     OcclusionOpt,
+    PushNoiseOpt,
     RepairStartOpt,
     SeedOpt,
     check_layers,
@@ -111,19 +113,30 @@ def warm_up_kernels(show_progress: bool) -> None:
 
 
 def simulate(
-    s: Scenario, planner: str | None, seed: int, occlusion: bool, show_progress: bool
+    s: Scenario,
+    planner: str | None,
+    seed: int,
+    occlusion: bool,
+    show_progress: bool,
+    push_noise: float | None = None,
+    drift_tolerance: float | None = None,
 ) -> RunResult | MultiRunResult:
     """Run ``s`` (a :class:`MultiRunResult` when it has several robots); ``planner``
-    None: the file's (each robot's own settings in a multi-robot file)."""
+    None: the file's (each robot's own settings in a multi-robot file); ``push_noise``
+    and ``drift_tolerance``: :class:`SimOptions` (None: their defaults)."""
     from snamo.sim.simulator import SimOptions, Simulation
 
     t = time.perf_counter()
     warm_up_kernels(show_progress)
     cli_warm_up_s[0] = time.perf_counter() - t
+    extra: dict[str, float] = {}
+    if drift_tolerance is not None:
+        extra["drift_tolerance"] = drift_tolerance
+    options = SimOptions(occlusion=occlusion, push_noise=push_noise, **extra)
     if s.multi_robot:
-        return simulate_multi(s, planner, seed, SimOptions(occlusion=occlusion), show_progress)
+        return simulate_multi(s, planner, seed, options, show_progress)
     planner = planner or s.planner.algorithm
-    sim = Simulation(s, planner, seed, SimOptions(occlusion=occlusion))
+    sim = Simulation(s, planner, seed, options)
     if not show_progress:
         return sim.run()
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
@@ -384,6 +397,8 @@ def register(app: typer.Typer) -> None:
         repair_start: RepairStartOpt = False,
         convexify: ConvexifyOpt = False,
         occlusion: OcclusionOpt = False,
+        push_noise: PushNoiseOpt = None,
+        drift_tolerance: DriftToleranceOpt = 0.15,
         trace: bool = typer.Option(
             True, "--trace/--no-trace", help="Write trace.jsonl and scenario.yaml."
         ),
@@ -459,7 +474,7 @@ def register(app: typer.Typer) -> None:
             check_planner(name)
         load_s = time.perf_counter() - t_load
         cli_warm_up_s[0] = 0.0
-        result = simulate(s, name, seed, occlusion, not quiet)
+        result = simulate(s, name, seed, occlusion, not quiet, push_noise, drift_tolerance)
         t_out = time.perf_counter()
         report = result.report.to_dict()
         whole_process(report, start_up, load_s, 0.0)
@@ -525,6 +540,8 @@ def register(app: typer.Typer) -> None:
         repair_start: RepairStartOpt = False,
         convexify: ConvexifyOpt = False,
         occlusion: OcclusionOpt = False,
+        push_noise: PushNoiseOpt = None,
+        drift_tolerance: DriftToleranceOpt = 0.15,
         quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar or table."),
         png: Path | None = typer.Option(
             None,
@@ -547,7 +564,10 @@ def register(app: typer.Typer) -> None:
             raise BadInput(f"--planners {planners!r}: a planner is listed twice")
         for p in names:
             check_planner(p)
-        results = {p: simulate(s, p, seed, occlusion, not quiet) for p in names}
+        results = {
+            p: simulate(s, p, seed, occlusion, not quiet, push_noise, drift_tolerance)
+            for p in names
+        }
         data = {
             "scenario": s.name,
             "seed": seed,

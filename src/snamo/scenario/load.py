@@ -54,6 +54,7 @@ from snamo.scenario.schema import (
     SocialCostModel,
 )
 from snamo.scenario.yamlpos import LineMap, load_yaml, parent_path
+from snamo.world.push_model import BUILTIN, DEFAULT_KEY, PushModel
 from snamo.world.world import Obstacle, TabooZone, Wall, World
 
 __all__ = [
@@ -134,6 +135,7 @@ def _validate(
         problems.extend(translate(err, lines.quoted) for err in errs)
 
     problems.extend(_robot_keys(data))
+    problems.extend(_push_model_classes(data))
     parts = _collect_parts(data, bad)
     result = check_geometry(parts)
     problems.extend(result.problems)
@@ -157,6 +159,42 @@ def _robot_keys(data: dict[str, Any]) -> list[Problem]:
     if "robot" not in data and "robots" not in data:
         return [Problem("robot", "missing required key 'robot' (or 'robots', a list of robots)")]
     return []
+
+
+def _push_model_classes(data: dict[str, Any]) -> list[Problem]:
+    """Every class ``push_model:`` names must be one the file can mean: a class of its
+    obstacles, of a robot's white-lists, a built-in one (bin, box, chair) or
+    ``default``; anything else is most likely a typo, which would silently leave the
+    class it meant on the default model."""
+    pm = data.get("push_model")
+    if not isinstance(pm, dict):
+        return []
+    known = set(BUILTIN) | {DEFAULT_KEY}
+    world = data.get("world")
+    obstacles = world.get("obstacles") if isinstance(world, dict) else None
+    for o in obstacles if isinstance(obstacles, list) else []:
+        if isinstance(o, dict) and isinstance(o.get("class"), str):
+            known.add(o["class"])
+    robots = data.get("robots") if isinstance(data.get("robots"), list) else [data.get("robot")]
+    for r in robots:
+        if isinstance(r, dict):
+            for key in ("movable_classes", "push_only_classes"):
+                classes = r.get(key)
+                if isinstance(classes, list):
+                    known.update(c for c in classes if isinstance(c, str))
+    out = []
+    for name in pm:
+        if isinstance(name, str) and name not in known:
+            listed = ", ".join(sorted(known - {DEFAULT_KEY}))
+            out.append(
+                Problem(
+                    f"push_model.{name}",
+                    f"unknown obstacle class {name!r}: the push model is per class, and no "
+                    f"obstacle or white-list of this file has that class (classes: {listed}; "
+                    f"'{DEFAULT_KEY}' applies to every class not listed)",
+                )
+            )
+    return out
 
 
 def _with_lines(problems: list[Problem], lines: LineMap) -> list[Problem]:
@@ -342,7 +380,18 @@ def _build(
         description=m.description,
         source=src,
         coordination=coordination,
+        push_model=_push_model(m),
     )
+
+
+def _push_model(m: ScenarioFile) -> PushModel | None:
+    if m.push_model is None:
+        return None
+    entries = {
+        name: {k: v for k, v in e.model_dump().items() if v is not None}
+        for name, e in m.push_model.items()
+    }
+    return PushModel.from_entries(entries)
 
 
 def _robot(r: RobotModel, ident: str, planner: PlannerSettings | None) -> RobotSpec:

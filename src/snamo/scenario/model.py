@@ -12,6 +12,7 @@ from typing import Any, Literal
 
 from snamo.geometry import Pose
 from snamo.scenario.limits import MAX_TIME_BUDGET_S, MIN_PUSH_STEP
+from snamo.world.push_model import PushModel
 from snamo.world.world import World
 
 Knows = Literal["nothing", "walls", "everything"]
@@ -163,6 +164,9 @@ class Scenario:
     description: str = ""
     source: Path | None = None  # the file it came from, None for in-memory scenarios
     coordination: CoordinationSettings = field(default_factory=CoordinationSettings)
+    #: ``push_model:`` (issue 23): how pushes drift, turn and slip per class; None: the
+    #: file has none (pushes are exact unless ``--push-noise`` asks for the built-ins).
+    push_model: PushModel | None = None
 
     def __post_init__(self) -> None:
         if not self.robots:

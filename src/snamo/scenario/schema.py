@@ -252,6 +252,22 @@ class CoordinationModel(_Model):
     evade_wait: Steps = _COORD_DEFAULTS.evade_wait
 
 
+_OrEmptyMap = BeforeValidator(lambda v: {} if v is None else v)
+
+
+class PushNoiseModel(_Model):
+    """One entry of ``push_model:`` (:class:`snamo.world.push_model.PushNoise`): keys
+    left out take the built-in value of the class (or of ``default``)."""
+
+    drift: Annotated[Num, Field(ge=0.0)] | None = None
+    turn_deg: Annotated[Num, Field(ge=0.0)] | None = None
+    slip: Annotated[Num, Field(ge=0.0, le=1.0)] | None = None
+
+
+#: ``push_model:``: obstacle class (or ``default``) -> its push model.
+PushModelMap = Annotated[dict[Id, PushNoiseModel], _OrEmptyMap]
+
+
 def _not_null(v: Any) -> Any:
     """``robot:`` given with no value is a wrong type, not an absent key."""
     if v is None:
@@ -277,3 +293,4 @@ class ScenarioFile(_Model):
     ] = None
     planner: PlannerModel = Field(default_factory=PlannerModel)
     coordination: CoordinationModel = Field(default_factory=CoordinationModel)
+    push_model: PushModelMap | None = None

@@ -26,6 +26,7 @@ from snamo.scenario.model import (
     SensorSpec,
 )
 from snamo.scenario.schema import FORMAT
+from snamo.world.push_model import DEFAULT_KEY, PushModel
 
 
 class _Flow(list):  # type: ignore[type-arg]
@@ -142,6 +143,19 @@ def scenario_to_dict(s: Scenario) -> dict[str, Any]:
     out["planner"] = _planner(s.planner)
     if s.coordination != CoordinationSettings():
         out["coordination"] = asdict(s.coordination)
+    if s.push_model is not None:
+        out["push_model"] = _push_model(s.push_model)
+    return out
+
+
+def _push_model(m: PushModel) -> dict[str, Any]:
+    """``push_model:`` as the file gave it (its entries and keys), else every class's
+    complete model (a model built in code)."""
+    if m.given:
+        return {name: dict(keys) for name, keys in m.given}
+    out: dict[str, Any] = {name: p.as_dict() for name, p in m.classes}
+    if m.default is not None:
+        out[DEFAULT_KEY] = m.default.as_dict()
     return out
 
 

@@ -17,3 +17,10 @@ class SimOptions:
     record_trace: bool = True
     #: Give every unreached goal a failure class (a few planning calls on the truth).
     diagnose: bool = True
+    #: Scale of the push model (issue 23, ``--push-noise``; :mod:`snamo.world.push_model`):
+    #: 0 exact pushes, 1 the scenario's ``push_model:`` (or the built-in one); None: 1
+    #: when the scenario has a model, else 0.
+    push_noise: float | None = None
+    #: Closed loop: re-plan when the pushed obstacle, as the robot senses it, is farther
+    #: than this (metres, any vertex) from where the plan puts it at that point of the push.
+    drift_tolerance: float = 0.15

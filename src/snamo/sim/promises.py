@@ -24,13 +24,19 @@ from typing import TYPE_CHECKING
 from snamo.sim.validity import PUSH_BLOCKED, TABOO_PLACEMENT
 
 if TYPE_CHECKING:
+    from shapely.geometry import Polygon
+
     from snamo.sim.robot import Robot
 
 #: How a push ends: at its planned end, or stopped for one of these reasons.
 END = "end"
 FAILED = "failed push"
+#: Noisy pushes (issue 23): the obstacle left the contact; the closed loop stopped a
+#: push whose obstacle drifted beyond the tolerance (both are also re-plan reasons).
+SLIP = "slip"
+DRIFT = "drift"
 #: Stops after which the obstacle may be left in a taboo zone (see the module doc).
-EXEMPT = frozenset({FAILED, PUSH_BLOCKED})
+EXEMPT = frozenset({FAILED, PUSH_BLOCKED, SLIP, DRIFT})
 
 
 class PromiseViolation(RuntimeError):
@@ -54,9 +60,22 @@ def check_push_step(sim: Robot, oid: str) -> None:
         )
 
 
-def check_push_end(sim: Robot, oid: str, how: str) -> None:
-    """Placement promise, when a push of ``oid`` ends (``how``: :data:`END` or a reason)."""
+def check_push_end(sim: Robot, oid: str, how: str, planned_end: Polygon | None = None) -> None:
+    """Placement promise, when a push of ``oid`` ends (``how``: :data:`END` or a reason).
+
+    Noisy pushes (``planned_end`` given, issue 23): where the obstacle truly ends is
+    not the planner's to promise (it is measured: ``taboo_ends`` in the report); the
+    promise is that the plan's end placement, the footprint an exact execution of the
+    plan would leave, is in no zone, except for the same stops."""
     if not sim.social_placement:
+        return
+    if planned_end is not None:
+        area = sim.taboo.intrusion_area(planned_end)
+        if area > 0.0 and how not in EXEMPT and how != TABOO_PLACEMENT:
+            raise PromiseViolation(
+                f"step {sim.step_index}: {sim.planner_name} planned a push of {oid} ({how}) "
+                f"ending {area:.4f} m² inside a taboo zone (scenario {sim.scenario.name})"
+            )
         return
     k = sim.knowledge.obstacles.get(oid)
     complete = k is not None and k.complete

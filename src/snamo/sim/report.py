@@ -66,6 +66,21 @@ class MovedObstacle:
 
 
 @dataclass
+class TabooEnd:
+    """A moved obstacle that ends a goal in a taboo zone (issue 23; defined exactly in
+    :mod:`snamo.sim.taboo_ends` and docs/report.md)."""
+
+    id: str
+    zones: list[str]
+    area: float  # m² of its true footprint inside zones
+    depth: float  # m: shortest translation that takes it out of its deepest zone
+    planned_clearance: float  # m from its last planned end placement to the nearest zone
+    expected_drift: float  # m: std of the lateral drift the model expects over that push
+    foreseeable: bool  # planned_clearance <= expected_drift
+    cause: str  # "planned" (the planned placement intrudes) or "execution"
+
+
+@dataclass
 class GoalReport:
     index: int
     goal: list[float]  # [x, y, yaw_deg]
@@ -110,6 +125,15 @@ class GoalReport:
     conflicts: dict[str, int] = field(default_factory=dict)
     evasions: int = 0
     evasion_length: float = 0.0
+    #: Noisy pushes (issue 23, docs/report.md "Pushes that can go wrong"): slips (the
+    #: obstacle left the contact), contact corrections (steps re-centred on the pushed
+    #: edge), re-plans because the obstacle drifted beyond the tolerance, the largest
+    #: drift seen (m), and every moved obstacle ending the goal in a taboo zone.
+    push_slips: int = 0
+    drift_corrections: int = 0
+    drift_replans: int = 0
+    max_drift: float = 0.0
+    taboo_ends: list[TabooEnd] = field(default_factory=list)
 
     def close(
         self,
@@ -323,7 +347,10 @@ def run_options(
     overrides: dict[str, object],
 ) -> dict[str, Any]:
     """The report header's ``options``: every option that changes a run's behaviour."""
-    return {
+    from snamo.world.push_model import effective_model
+
+    _, noise = effective_model(scenario.push_model, o.push_noise)
+    out: dict[str, Any] = {
         "knows": scenario.robot.knows,
         "occlusion": o.occlusion,
         "step_length": step_length,
@@ -334,3 +361,7 @@ def run_options(
         "planner_spec": planner_spec,
         "planner_overrides": {k: plain(v) for k, v in overrides.items()},
     }
+    if noise > 0.0:  # exact pushes keep today's header
+        out["push_noise"] = noise
+        out["drift_tolerance"] = o.drift_tolerance
+    return out

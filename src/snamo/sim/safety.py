@@ -7,7 +7,7 @@ from dataclasses import replace
 
 import shapely
 from shapely import STRtree
-from shapely.geometry import Point
+from shapely.geometry import Point, Polygon
 
 from snamo.geometry import CONTACT_TOL, PieceTree
 from snamo.world.knowledge import Knowledge, KnownObstacle
@@ -89,6 +89,36 @@ class TruthIndex:
         if not o.movable:
             return ["(does not move)"]
         return self.hits_poly(swept_rotation(o.polygon, x, y, dtheta), oid)
+
+    def drift_blockers(
+        self,
+        oid: str,
+        tx: float,
+        ty: float,
+        pivot: tuple[float, float],
+        dtheta: float,
+        after: Polygon,
+        robot: tuple[tuple[float, float], tuple[float, float]],
+    ) -> list[str]:
+        """What stops one noisy push step of true obstacle ``oid`` (issue 23): translated
+        by (tx, ty), then rotated by ``dtheta`` about ``pivot`` (already translated), to
+        ``after``, the robot moving along ``robot`` (from, to). The planner's one sweep
+        rule for each part (:func:`~snamo.world.sweep.swept_footprint`, then
+        :func:`~snamo.world.sweep.swept_rotation`) against every other true entity and
+        the bounds; the robot's swept disc; and the robot's disc at the end against the
+        obstacle itself (``"(robot)"``: a rotation may not swing it into the robot)."""
+        o = self.truth.obstacles[oid]
+        if not o.movable:
+            return ["(does not move)"]
+        out = self.hits_poly(swept_footprint(o.polygon, tx, ty), oid)
+        if dtheta != 0.0:
+            moved = shapely.transform(o.polygon, lambda c: c + (tx, ty))
+            out += self.hits_poly(swept_rotation(moved, pivot[0], pivot[1], dtheta), oid)
+        out += self.hits_disc(shapely.linestrings(list(robot)), oid)
+        (ex, ey) = robot[1]
+        if after.distance(Point(ex, ey)) < self.radius - CONTACT_TOL:
+            out.append("(robot)")
+        return out
 
     def check(self, x: float, y: float, pushed: str | None, where: str) -> None:
         """The safety invariant: the robot at (x, y) and the pushed obstacle overlap nothing."""

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field, replace
 from typing import Any, Protocol
 
 import shapely
+import shapely.ops
 from shapely.geometry import Polygon
 
 from snamo.geometry import Pose, wrap_angle
@@ -30,23 +31,33 @@ from snamo.sim.diagnose import diagnose
 from snamo.sim.loop import Lockstep, tick_limit
 from snamo.sim.motion import plan_motions
 from snamo.sim.options import SimOptions
+from snamo.sim.push_noise import PushSampler, drifted, edge_offset
 from snamo.sim.report import GoalReport, RunReport, run_options
 from snamo.sim.safety import SafetyViolation, TruthIndex, learn_by_contact
 from snamo.sim.sensors import Sensors
+from snamo.sim.taboo_ends import taboo_ends
 from snamo.sim.trace import PlanRecord, Trace
 from snamo.sim.validity import (
     VALIDITY_SLACK,
     Exec,
     FailedGoals,
     FailedLooks,
+    held_rest,
     invalid_reason,
     not_pushable,
     unobserved_placement,
 )
 from snamo.social.metrics import PlacementMetrics
 from snamo.world.knowledge import Knowledge
+from snamo.world.push_model import effective_model
 from snamo.world.sweep import rotate_about
 from snamo.world.world import Obstacle, World
+
+#: Contact correction (issue 23): the robot re-centres on the pushed edge when the
+#: edge's midpoint is more than this off its heading line (metres).
+CONTACT_CORRECTION_MIN = 0.005
+#: Slips of one obstacle within one goal after which the robot gives it up.
+MAX_SLIPS = 3
 
 __all__ = [
     "VALIDITY_SLACK",
@@ -77,6 +88,8 @@ class GoalState:
     t0: float = 0.0
     #: The robot's pose when the goal started (the diagnosis plans from there too).
     start_pose: Pose | None = None
+    #: Slips per obstacle in this goal (issue 23).
+    slips: dict[str, int] = field(default_factory=dict)
 
 
 class Referee(Protocol):
@@ -139,9 +152,20 @@ class Simulation:
         self.step_length = self.options.step_length or scenario.resolution
         self.dt = self.step_length / self.options.speed
         self.taboo = TabooLayer(self.truth.taboo_zones)
+        #: The push model pushes are executed with (None: exact pushes), its scale, and
+        #: the run's seeded sampler (issue 23, :mod:`snamo.sim.push_noise`).
+        self.push_model, self.push_noise = effective_model(
+            scenario.push_model, self.options.push_noise
+        )
+        self.push_sampler: PushSampler | None = None
+        if self.push_model is not None:
+            self.push_sampler = PushSampler(self.push_model, self.push_noise, seed, r.id)
         self.placement = PlacementMetrics(scenario)  # report metrics (lazy layer)
         self.trace = Trace(scenario.name, self.planner_name, seed, self.dt)
         self.moved_ever: set[str] = set()
+        #: Per obstacle, its last push's planned end placement and planned length (what
+        #: the planner could have known of a taboo end: ``taboo_ends``, docs/report.md).
+        self.last_push: dict[str, tuple[Polygon | None, float]] = {}
         self._step = 0
         self._reached: tuple[int, ...] = ()
         self.truth_index = TruthIndex(self.truth, self.radius)
@@ -229,6 +253,8 @@ class Simulation:
             return "rotate", None, []
         if m.op == "turn":
             return self._turn_step(ex, g)
+        if m.op == "push" and self.push_sampler is not None:
+            return self._noisy_push_step(ex, g)
         dist = math.hypot(m.x - x, m.y - y)
         if dist <= self.step_length + 1e-12:
             nx, ny, finished = m.x, m.y, True
@@ -267,6 +293,111 @@ class Simulation:
             self._advance(ex, g)
         mode = ex.plan.action.mode if ex.plan.action is not None else "push"
         return mode, oid, events
+
+    def _noisy_push_step(self, ex: Exec, g: GoalState) -> tuple[str, str | None, list[str]]:
+        """One push (or pull) step under the push model (issue 23, docs/design.md
+        "Pushes that can go wrong"): the robot re-centres on the pushed edge as it
+        senses it, the obstacle drifts and turns by the push's drawn rates (or stops
+        following: a slip), every part checked by the one sweep rule; the robot learns
+        the obstacle's new pose through its sensors only."""
+        assert self.push_sampler is not None
+        m = ex.current
+        oid = m.obstacle
+        assert oid is not None
+        promises.check_push_step(self, oid)
+        x, y, yaw = self.pose.x, self.pose.y, self.pose.yaw
+        hx, hy = math.cos(yaw), math.sin(yaw)
+        lx_, ly_ = -hy, hx  # left of the heading
+        true_o = self.truth.obstacles[oid]
+        ko = self.knowledge.obstacles[oid]
+        events: list[str] = []
+        if ex.draw is None:  # the push starts: draw its randomness
+            ex.draw = self.push_sampler.draw(true_o.cls)
+            ex.pushed = 0.0
+            ex.push_start = ko.polygon
+        # 1. Contact correction: re-centre on the pushed edge (as the robot knows it).
+        off = edge_offset(ko.polygon, x, y, hx, hy)
+        if off is not None and abs(off) > CONTACT_CORRECTION_MIN:
+            c = max(-0.5 * self.step_length, min(0.5 * self.step_length, off))
+            ex.motions[ex.i] = replace(m, x=m.x + c * lx_, y=m.y + c * ly_)
+            m = ex.current
+            g.report.drift_corrections += 1
+        dist = math.hypot(m.x - x, m.y - y)
+        if dist <= self.step_length + 1e-12:
+            nx, ny, finished = m.x, m.y, True
+        else:
+            f = self.step_length / dist
+            nx, ny, finished = x + (m.x - x) * f, y + (m.y - y) * f, False
+        fwd = (nx - x) * hx + (ny - y) * hy  # signed: a pull moves backwards
+        d = abs(fwd)
+        # 2. A slip: the obstacle leaves the contact; the robot feels the load drop and stops.
+        if ex.pushed + d > ex.draw.slip_at + 1e-12:
+            return self._slipped(ex, g, oid)
+        # 3. The obstacle follows the robot's forward motion, drifting and turning.
+        fx, fy = fwd * hx, fwd * hy
+        lat, dth = ex.draw.drift_rate * d, ex.draw.turn_rate * d
+        cp = shapely.ops.nearest_points(true_o.polygon, shapely.points(x, y))[0]
+        pivot = (cp.x, cp.y)
+        robot = ((x, y), (nx, ny))
+        candidates = ((lat, dth), (lat, 0.0), (0.0, 0.0))  # blocked: drift stops, then turn
+        for lat_c, dth_c in candidates:
+            lx, ly = lat_c * lx_, lat_c * ly_
+            after = drifted(true_o.polygon, fx, fy, lx, ly, pivot[0], pivot[1], dth_c)
+            piv = (pivot[0] + fx + lx, pivot[1] + fy + ly)
+            blockers = self.truth_index.drift_blockers(
+                oid, fx + lx, fy + ly, piv, dth_c, after, robot
+            )
+            if not blockers:
+                break
+            if lat_c == 0.0 and dth_c == 0.0:
+                return self._held_step_failed(ex, g, oid, blockers)
+        # 4. What the robot learns: its sensors register the obstacle's pose when any of
+        # it is in the geometric cone (perfect segmentation of a shape it knows), else it
+        # assumes the obstacle followed it rigidly.
+        pose = Pose(nx, ny, yaw)
+        seen = self.sensors.cone(self.scenario.robot.geometric, pose).intersects(after)
+        if seen and ko.complete:
+            new_known = after
+        elif seen:
+            new_known = drifted(ko.polygon, fx, fy, lx, ly, pivot[0], pivot[1], dth_c)
+        else:
+            new_known = shapely.transform(ko.polygon, lambda c: c + (fx, fy))
+        self._held_step_done(ex, g, oid, replace(true_o, polygon=after), new_known)
+        self.pose = pose
+        ex.pushed += d
+        g.report.push_length += math.hypot(nx - x, ny - y)
+        # 5. Closed loop: drifted beyond the tolerance from where the plan puts it now?
+        assert ex.push_start is not None
+        s_fwd = math.copysign(ex.pushed, fwd)
+        planned = shapely.transform(ex.push_start, lambda c: c + (s_fwd * hx, s_fwd * hy))
+        dev = float(shapely.hausdorff_distance(planned, new_known))
+        g.report.max_drift = max(g.report.max_drift, dev)
+        if dev > self.options.drift_tolerance and not finished:
+            ex.drifted = True
+            events.append(f"drift of {oid}: {dev:.3f} m from its planned pose")
+        if finished and m.end_of_component:
+            events += self._push_ended(ex, promises.END)
+        if finished:
+            self._advance(ex, g)
+        mode = ex.plan.action.mode if ex.plan.action is not None else "push"
+        return mode, oid, events
+
+    def _slipped(self, ex: Exec, g: GoalState, oid: str) -> tuple[str, str | None, list[str]]:
+        """The pushed obstacle left the contact (a slip, issue 23): the push ends where it
+        is; after :data:`MAX_SLIPS` slips of one obstacle in a goal the robot gives it up
+        (blacklisted, as a failed push), else it re-plans (a re-approach, typically)."""
+        g.report.push_slips += 1
+        n = g.slips[oid] = g.slips.get(oid, 0) + 1
+        assert ex.draw is not None
+        events = [f"slip: contact with {oid} lost after {ex.pushed:.3f} m"]
+        if n >= MAX_SLIPS:
+            self.knowledge.blacklist(oid)
+            events.append(f"gave up {oid} after {n} slips")
+        if ex.pushing:
+            events += self._push_ended(ex, promises.SLIP)
+        else:
+            ex.draw = None
+        return "slip", None, events
 
     def _held_step_failed(
         self, ex: Exec, g: GoalState, oid: str, blockers: list[str]
@@ -327,9 +458,12 @@ class Simulation:
         """A push ended (``how``: at its end, or why it stopped): the placement promise."""
         oid = ex.plan.obstacle_id
         ex.pushing = False
+        ex.draw = None
         if oid is None:
             return []
-        promises.check_push_end(self, oid, how)
+        noisy = self.push_sampler is not None
+        promises.check_push_end(self, oid, how, ex.planned_end if noisy else None)
+        self.last_push[oid] = (ex.planned_end, ex.plan.push_distance)
         return [f"push of {oid} ended" if how == promises.END else f"push of {oid} stopped: {how}"]
 
     def _advance(self, ex: Exec, g: GoalState) -> None:
@@ -411,7 +545,11 @@ class Simulation:
                 i for i, m in enumerate(motions) if m.component == Kind.PUSH and m.end_of_component
             )
             motions = motions[: first_end + 1]
-        return Exec(idx, plan, motions, expected=expected)
+        ex = Exec(idx, plan, motions, expected=expected)
+        if expected is not None:
+            held = held_rest(self, ex, expected)  # the plan's end placement, exact pushes
+            ex.planned_end = held.end if held is not None else None
+        return ex
 
     def _record(
         self,
@@ -446,6 +584,12 @@ class Simulation:
         why = None
         if action == "failed-push":
             why = "failed push"
+        elif action == "slip":
+            why = promises.SLIP
+        elif ex.drifted:
+            ex.drifted = False
+            why = promises.DRIFT
+            g.report.drift_replans += 1
         elif action == "blocked":
             why = "new obstacle"
         elif ex.looked:
@@ -543,6 +687,9 @@ class Simulation:
         rep.sim_time_s = rep.steps * self.dt
         rep.close(g.start_poly, g.moved_ids, self.moved_ever, self.truth, self.knowledge,
                   self.placement.measure, self.taboo.intrusion_area)  # fmt: skip
+        rep.taboo_ends = taboo_ends(
+            rep.taboo_intruders, self.truth, self.last_push, self.push_model
+        )
         if not rep.reached and opt.diagnose and rep.failure_class is None:
             t_diag = time.perf_counter()
             rep.failure_class, rep.diagnosis = diagnose(self, goal, rep)

@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import shapely
 from shapely.geometry import Point, Polygon
@@ -54,6 +54,16 @@ class Exec:
     expected: Polygon | None = None  # the pushed obstacle's polygon as the robot moved it
     #: The observation component c0 ended at the last step.
     looked: bool = False
+    #: Noisy pushes (issue 23, :mod:`snamo.sim.push_noise`): the randomness of the push
+    #: under way (drawn at its first step), the metres pushed so far, the pushed
+    #: obstacle's known polygon when it started (where the plan moves it from), and the
+    #: plan's end placement of it (what the placement promise checks under noise).
+    draw: Any = None
+    pushed: float = 0.0
+    push_start: Polygon | None = None
+    planned_end: Polygon | None = None
+    #: The closed loop found the pushed obstacle beyond the drift tolerance.
+    drifted: bool = False
 
     @property
     def done(self) -> bool:
