@@ -39,6 +39,10 @@ class JobSettings:
     max_steps_per_goal: int = 20_000
     max_plans_per_goal: int = 200
     overrides: tuple[tuple[str, bool | int | float | str], ...] = ()
+    #: Scale of the push model (``--push-noise``; None: the scenario's default, 1 with a
+    #: ``push_model:``, else 0) and the closed loop's drift tolerance (issue 23).
+    push_noise: float | None = None
+    drift_tolerance: float = 0.15
 
     @classmethod
     def make(
@@ -47,6 +51,8 @@ class JobSettings:
         overrides: dict[str, bool | int | float | str] | None = None,
         max_steps_per_goal: int = 20_000,
         max_plans_per_goal: int = 200,
+        push_noise: float | None = None,
+        drift_tolerance: float = 0.15,
     ) -> JobSettings:
         """Settings with ``overrides`` given as a dict (stored sorted, for a stable key)."""
         return cls(
@@ -54,11 +60,19 @@ class JobSettings:
             max_steps_per_goal,
             max_plans_per_goal,
             tuple(sorted((overrides or {}).items())),
+            None if push_noise is None else float(push_noise),
+            float(drift_tolerance),
         )
 
     def as_dict(self) -> dict[str, Any]:
+        """The settings as a dict (the job key's part); the push model's settings only
+        when not their defaults, so that the keys of earlier batches stay valid."""
         d = asdict(self)
         d["overrides"] = dict(self.overrides)
+        if self.push_noise is None:
+            del d["push_noise"]
+        if self.drift_tolerance == 0.15:
+            del d["drift_tolerance"]
         return d
 
 

@@ -72,6 +72,8 @@ COLUMNS: tuple[tuple[str, type], ...] = (
     ("occlusion", bool),
     ("max_steps_per_goal", int),
     ("max_plans_per_goal", int),
+    ("push_noise", float),  # the push model's scale the run used (0: exact pushes)
+    ("drift_tolerance", float),
     ("job_timeout_s", float),
     # world facts
     ("obstacles", int),
@@ -122,6 +124,15 @@ COLUMNS: tuple[tuple[str, type], ...] = (
     ("conflict_kinds", str),  # the same by kind, as JSON
     ("evasions", int),
     ("evasion_length", float),
+    # pushes that can go wrong (issue 23, docs/report.md)
+    ("push_slips", int),
+    ("drift_corrections", int),
+    ("drift_replans", int),
+    ("max_drift", float),
+    ("taboo_ends", int),  # moved obstacles ending the goal in a taboo zone (= taboo_intrusions)
+    ("taboo_end_depth", float),  # the deepest of them, metres
+    ("taboo_ends_foreseeable", int),  # of them, within the expected drift of their plan
+    ("taboo_ends_detail", str),  # the report's taboo_ends, as JSON
     ("goal_wall_time_s", float),
     # the run's totals over all robots (docs/report.md), the same on each of its rows
     ("makespan_s", float),

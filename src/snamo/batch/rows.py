@@ -5,6 +5,7 @@ report with the run's totals, or the one row of a job that did not finish."""
 from __future__ import annotations
 
 import json
+from dataclasses import asdict
 from typing import TYPE_CHECKING, Any
 
 from snamo.batch.results import COLUMN_NAMES, STATUSES, SWITCH_COLUMNS, Row
@@ -88,6 +89,14 @@ def _goal_values(g: GoalReport, push_cost: float | None) -> Row:
         "conflict_kinds": json.dumps(g.conflicts, sort_keys=True),
         "evasions": g.evasions,
         "evasion_length": g.evasion_length,
+        "push_slips": g.push_slips,
+        "drift_corrections": g.drift_corrections,
+        "drift_replans": g.drift_replans,
+        "max_drift": g.max_drift,
+        "taboo_ends": len(g.taboo_ends),
+        "taboo_end_depth": max((t.depth for t in g.taboo_ends), default=0.0),
+        "taboo_ends_foreseeable": sum(t.foreseeable for t in g.taboo_ends),
+        "taboo_ends_detail": json.dumps([asdict(t) for t in g.taboo_ends], sort_keys=True),
         "goal_wall_time_s": g.wall_time_s,
     }
 
@@ -151,6 +160,8 @@ def make_rows(
             "occlusion": job.settings.occlusion,
             "max_steps_per_goal": job.settings.max_steps_per_goal,
             "max_plans_per_goal": job.settings.max_plans_per_goal,
+            "push_noise": job.settings.push_noise,
+            "drift_tolerance": job.settings.drift_tolerance,
             "job_timeout_s": job_timeout_s,
             "job_wall_time_s": wall_time_s,
             "snamo_version": __version__,
@@ -169,6 +180,7 @@ def make_rows(
         base["job_rows"] = 1
         return [base]
     assert report is not None
+    base["push_noise"] = float(report.options.get("push_noise", 0.0))  # the effective scale
     push_cost = base.get("push_cost")
     base.update(run_values(report))
     rows = []

@@ -60,6 +60,11 @@ DEFINITIONS = {
     "conflicts": "conflicts the robots found (all kinds, counted by the robot that found "
     "them), summed over finished jobs; per_job = total / finished jobs",
     "deadlocks": "deadlocks found and resolved, summed over finished jobs",
+    "uncertainty": "per planner and push noise level (issue 23): success rate; taboo ends = "
+    "moved obstacles ending a finished job's last goal in a taboo zone, summed over jobs; "
+    "foreseeable = of them, those whose last planned placement was within the expected "
+    "drift of a zone; time_to_goal_s = simulated seconds per reached goal; slips and "
+    "drift re-plans summed over goals",
 }
 
 
@@ -200,6 +205,8 @@ def group_label(row: Row) -> str:
         label += " +occlusion"
     if row.get("overrides"):
         label += f" {row['overrides']}"
+    if row.get("push_noise"):
+        label += f" noise={float(row['push_noise']):g}"
     return label
 
 
@@ -241,9 +248,11 @@ def _group_key(label: str) -> tuple[str, int]:
 
 
 def summarize(rows: Iterable[Row], source: str | None = None) -> dict[str, Any]:
-    """The ``summary.json`` content: per planner statistics and per obstacle count."""
+    """The ``summary.json`` content: per planner statistics and per obstacle count; and,
+    when some job ran with noisy pushes, the statistics against the push noise."""
+    rows = list(rows)
     grouped = _group_jobs(rows)
-    return {
+    out = {
         "schema": SCHEMA,
         "source": source,
         "jobs": sum(len(j) for j in grouped.values()),
@@ -251,6 +260,65 @@ def summarize(rows: Iterable[Row], source: str | None = None) -> dict[str, Any]:
         "planners": {p: planner_stats(j) for p, j in grouped.items()},
         "by_obstacles": {p: by_obstacles(j) for p, j in grouped.items()},
     }
+    unc = by_push_noise(rows)
+    if unc:
+        out["uncertainty"] = unc
+    return out
+
+
+def _noise_of(row: Row) -> float:
+    return float(row.get("push_noise") or 0.0)
+
+
+def by_push_noise(rows: Iterable[Row]) -> dict[str, list[dict[str, Any]]]:
+    """Per planner (its group label without the noise), per push noise level (issue 23):
+    success rate, taboo ends (the final state of each finished job, as taboo
+    intrusions), how many of them the planner could have foreseen, time to goal (mean
+    simulated seconds of reached goals), slips and drift re-plans. Empty when no job
+    ran with noisy pushes."""
+    rows = list(rows)
+    if not any(_noise_of(r) > 0.0 for r in rows):
+        return {}
+    groups: dict[str, dict[float, list[list[Row]]]] = {}
+    for _, job_rows in iter_jobs(sort_rows(rows)):
+        first = job_rows[0]
+        label = group_label({**first, "push_noise": 0.0})
+        groups.setdefault(label, {}).setdefault(_noise_of(first), []).append(job_rows)
+    out: dict[str, list[dict[str, Any]]] = {}
+    for label in sorted(groups, key=_group_key):
+        levels = []
+        for noise in sorted(groups[label]):
+            jobs = groups[label][noise]
+            st = planner_stats(jobs)
+            ok = [j for j in jobs if j[0]["status"] == "ok"]
+            last = [max(j, key=lambda r: r.get("goal_index") or 0) for j in ok]
+            goal_rows = [r for j in ok for r in j]
+            times = [float(r["sim_time_s"]) for r in goal_rows if r.get("reached")]
+            levels.append(
+                {
+                    "push_noise": noise,
+                    "jobs": st["jobs"],
+                    "goals": st["goals"],
+                    "reached": st["reached"],
+                    "success_rate": st["success_rate"],
+                    "taboo_ends": sum(int(r.get("taboo_ends") or 0) for r in last),
+                    "jobs_with_taboo_ends": sum(1 for r in last if int(r.get("taboo_ends") or 0)),
+                    "taboo_ends_foreseeable": sum(
+                        int(r.get("taboo_ends_foreseeable") or 0) for r in last
+                    ),
+                    "taboo_end_depth_max": max(
+                        (float(r.get("taboo_end_depth") or 0.0) for r in last), default=0.0
+                    ),
+                    "time_to_goal_s": _stat(times),
+                    "push_slips": sum(int(r.get("push_slips") or 0) for r in goal_rows),
+                    "drift_replans": sum(int(r.get("drift_replans") or 0) for r in goal_rows),
+                    "drift_corrections": sum(
+                        int(r.get("drift_corrections") or 0) for r in goal_rows
+                    ),
+                }
+            )
+        out[label] = levels
+    return out
 
 
 # --------------------------------------------------------------------------- plots
@@ -415,7 +483,44 @@ def plot_figures(rows: Iterable[Row]) -> dict[str, Any]:
         ax.set_ylabel("planning time per job (s" + (", log)" if log_y else ")"))
         ax.set_title(title)
         finish(fig, ax, name, not all_x, None)
+    unc = by_push_noise(rows)
+    if unc:
+        figs[UNCERTAINTY_PLOT] = uncertainty_figure(unc)
     return figs
+
+
+#: The plot of the statistics against the push noise (only when some job had noise).
+UNCERTAINTY_PLOT = "uncertainty_vs_push_noise.png"
+
+
+def uncertainty_figure(unc: dict[str, list[dict[str, Any]]]) -> Any:
+    """Success rate, taboo ends per job and time to goal against the push noise level,
+    a line per planner (:func:`by_push_noise`)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(11.5, 3.8), dpi=100, layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(1, 3)
+    panels = (
+        ("success rate", lambda d: d["success_rate"]),
+        ("taboo ends per job", lambda d: d["taboo_ends"] / d["jobs"] if d["jobs"] else None),
+        ("time to goal (s, mean)", lambda d: d["time_to_goal_s"]["mean"]),
+    )
+    for ax, (title, value) in zip(axes, panels, strict=True):
+        for i, (label, levels) in enumerate(unc.items()):
+            pts = [(d["push_noise"], value(d)) for d in levels]
+            pts = [(x, y) for x, y in pts if y is not None]
+            if pts:
+                x, y = zip(*pts, strict=True)
+                ax.plot(x, y, marker=_MARKERS[i % len(_MARKERS)], color=f"C{i}", label=label)
+        ax.set_xlabel("push noise (scale of the push model)")
+        ax.set_title(title)
+        ax.grid(True, alpha=0.3)
+    axes[0].set_ylim(-0.03, 1.05)
+    if axes[0].get_legend_handles_labels()[0]:
+        axes[0].legend(title="planner", fontsize="small")
+    return fig
 
 
 def write_plots(rows: Iterable[Row], folder: str | Path) -> list[Path]:
@@ -486,6 +591,33 @@ def summary_table(summary: dict[str, Any]) -> Any:
         ]  # fmt: skip
     for label, fmt in rows:
         t.add_row(label, *(fmt(s) for s in planners.values()))
+    return t
+
+
+def uncertainty_table(summary: dict[str, Any]) -> Any:
+    """The table of :func:`by_push_noise` (None when no job had noisy pushes)."""
+    from rich.table import Table
+
+    unc = summary.get("uncertainty")
+    if not unc:
+        return None
+    t = Table(title="Pushes that can go wrong (per push noise)", title_justify="left")
+    for c in ("planner", "noise", "success rate", "taboo ends (jobs)", "foreseeable",
+              "time to goal s", "slips", "drift re-plans"):  # fmt: skip
+        t.add_column(c, justify="left" if c == "planner" else "right")
+    for label, levels in unc.items():
+        for d in levels:
+            r = d["success_rate"]
+            t.add_row(
+                label,
+                f"{d['push_noise']:g}",
+                f"{_fmt(r * 100 if r is not None else None, '.1f')}% ({d['reached']}/{d['goals']})",
+                f"{d['taboo_ends']} ({d['jobs_with_taboo_ends']})",
+                str(d["taboo_ends_foreseeable"]),
+                _fmt(d["time_to_goal_s"]["mean"], ".1f"),
+                str(d["push_slips"]),
+                str(d["drift_replans"]),
+            )
     return t
 
 

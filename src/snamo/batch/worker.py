@@ -419,6 +419,8 @@ def _run(job: Job, scenario: Scenario, timeout_s: float | None, t0: float, slow:
         max_steps_per_goal=st.max_steps_per_goal,
         max_plans_per_goal=st.max_plans_per_goal,
         record_trace=False,
+        push_noise=st.push_noise,
+        drift_tolerance=st.drift_tolerance,
     )
     if scenario.multi_robot:
         return _run_multi(job, scenario, options, overrides, timeout_s, t0, slow)

@@ -200,6 +200,29 @@ def register(app: typer.Typer) -> None:
             bool,
             typer.Option("--occlusion", help="Sensors: walls and obstacles hide what is behind."),
         ] = False,
+        push_noise: Annotated[
+            float | None,
+            typer.Option(
+                "--push-noise",
+                metavar="F",
+                min=0.0,
+                max=10.0,
+                help="Scale of the push model, as snamo run's (a column of the results): 0 "
+                "exact pushes, 1 the scenario's push_model or the built-in one (default: 1 "
+                "for a scenario with a push_model, else 0).",
+                show_default=False,
+            ),
+        ] = None,
+        drift_tolerance: Annotated[
+            float,
+            typer.Option(
+                "--drift-tolerance",
+                metavar="M",
+                min=0.001,
+                help="Closed loop: re-plan when a pushed obstacle is more than M metres "
+                "from where its plan puts it.",
+            ),
+        ] = 0.15,
         retry_failed: Annotated[
             bool,
             typer.Option(
@@ -230,7 +253,10 @@ def register(app: typer.Typer) -> None:
             names = parse_planners(planners)
             seed_list = parse_seeds(seeds)
             files = collect_scenarios(scenarios)
-            jobs = expand_jobs(files, names, seed_list, JobSettings.make(occlusion=occlusion))
+            settings = JobSettings.make(
+                occlusion=occlusion, push_noise=push_noise, drift_tolerance=drift_tolerance
+            )
+            jobs = expand_jobs(files, names, seed_list, settings)
         except BatchError as e:
             raise BadInput(str(e)) from None
         output_dir(out, "--out")
@@ -312,7 +338,12 @@ def register(app: typer.Typer) -> None:
         """
         from snamo.batch.results import RESULTS_CSV, load_rows
         from snamo.batch.summary import summarize as make_summary
-        from snamo.batch.summary import summary_table, write_plots, write_summary
+        from snamo.batch.summary import (
+            summary_table,
+            uncertainty_table,
+            write_plots,
+            write_summary,
+        )
 
         report = _report_file(results, RESULTS_CSV)
         if report is not None:
@@ -335,6 +366,9 @@ def register(app: typer.Typer) -> None:
             written = summary["plots"]
         path = write_summary(summary, folder / "summary.json")
         print_wide_table(summary_table(summary))
+        unc = uncertainty_table(summary)
+        if unc is not None:
+            print_wide_table(unc)
         console.print(
             escape(f"wrote {path}" + (f" and {', '.join(written)}" if written else "")),
             highlight=False,
