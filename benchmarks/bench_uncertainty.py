@@ -1,0 +1,111 @@
+"""Pushes that can go wrong (issue 23): success rate, taboo ends and time to goal
+against the push noise, for NAMO, S-NAMO and, when the planner has it, uncertainty-
+aware S-NAMO (``snamo:robust=true``), on the generated worlds of the NAMO vs S-NAMO
+study (``benchmarks/run_all.py``'s ``STUDY`` sizes, one seed, every goal).
+
+Each world is run by each planner at each push noise level (``--push-noise``: 0 exact
+pushes, 1 the built-in push model, the default drift, 3 three times it), through the
+batch runner (2 worker processes); the figures are ``snamo summarize``'s
+(:func:`snamo.batch.summary.by_push_noise`), and so is the plot.
+
+    python benchmarks/bench_uncertainty.py [--worlds N] [--levels 0,1,3] [--json F] [--plot F]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+#: Push noise levels: exact, the default drift (the built-in model), high.
+LEVELS = (0.0, 1.0, 3.0)
+ROBUST = "snamo:robust=true"
+
+
+def planners() -> list[str]:
+    """NAMO, S-NAMO and, when this snamo has it, uncertainty-aware S-NAMO."""
+    from snamo.planners import parse_planner_spec
+
+    out = ["namo", "snamo"]
+    try:
+        parse_planner_spec(ROBUST)
+    except ValueError:
+        return out
+    return [*out, ROBUST]
+
+
+def run(
+    per_size: int,
+    levels: tuple[float, ...],
+    names: list[str],
+    workers: int,
+    folder: Path | None = None,
+) -> dict[str, Any]:
+    """Run the jobs (``folder``: where the worlds and results go; a results table there
+    already is resumed: its jobs are not run again) and summarize them."""
+    from run_all import STUDY, generate
+
+    from snamo.batch.jobs import JobSettings, expand_jobs
+    from snamo.batch.results import load_rows
+    from snamo.batch.runner import run_batch
+    from snamo.batch.summary import by_push_noise
+
+    tmp = folder if folder is not None else Path(tempfile.mkdtemp(prefix="snamo-uncertainty-"))
+    files = generate(tmp / "worlds", per_size, STUDY)
+    jobs = []
+    for level in levels:
+        jobs += expand_jobs(files, names, [0], JobSettings.make(push_noise=level)).jobs
+    t0 = time.perf_counter()
+    run_batch(jobs, tmp / "results", workers=workers, progress=None)
+    wall = time.perf_counter() - t0
+    rows = load_rows(tmp / "results")
+    failed = sum(1 for r in rows if r.get("status") != "ok")
+    return {
+        "worlds": len(files),
+        "worlds_per_size": per_size,
+        "levels": list(levels),
+        "planners": names,
+        "robust_available": ROBUST in names,
+        "jobs": len(jobs),
+        "failed_rows": failed,
+        "wall_s": wall,
+        "results": str(tmp / "results"),
+        "by_push_noise": by_push_noise(rows),
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--worlds", type=int, default=50, help="worlds per size (4 sizes)")
+    ap.add_argument("--levels", default=",".join(f"{x:g}" for x in LEVELS))
+    ap.add_argument("--planners", default=None, help="default: namo, snamo (+ robust)")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--json", type=Path, default=None)
+    ap.add_argument("--plot", type=Path, default=None)
+    ap.add_argument("--out", type=Path, default=None, help="worlds and results (resumed)")
+    a = ap.parse_args(argv)
+    levels = tuple(float(x) for x in a.levels.split(","))
+    names = a.planners.split(",") if a.planners else planners()
+    res = run(a.worlds, levels, names, a.workers, a.out)
+    if a.plot is not None:
+        from snamo.batch.summary import uncertainty_figure
+
+        uncertainty_figure(res["by_push_noise"]).savefig(a.plot)
+        res["plot"] = str(a.plot)
+    text = json.dumps(res, indent=2, default=str)
+    if a.json is not None:
+        a.json.write_text(text + "\n")
+    else:
+        print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
