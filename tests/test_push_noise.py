@@ -14,7 +14,6 @@ import yaml
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import Polygon, box
-from tests.worlds import corridor_world
 
 from snamo.errors import ScenarioError
 from snamo.geometry import CONTACT_TOL, Pose
@@ -27,6 +26,7 @@ from snamo.sim.simulator import SimOptions, Simulation
 from snamo.sim.taboo_ends import penetration_depth
 from snamo.world.push_model import BUILTIN, BUILTIN_DEFAULT, PushModel, PushNoise, effective_model
 from snamo.world.world import TabooZone
+from worlds import corridor_world
 
 # --------------------------------------------------------------------------- the model
 
