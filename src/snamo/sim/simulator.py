@@ -355,14 +355,18 @@ class Simulation:
         # it is in the geometric cone (perfect segmentation of a shape it knows), else it
         # assumes the obstacle followed it rigidly.
         pose = Pose(nx, ny, yaw)
+        rigid = shapely.transform(ko.polygon, lambda c: c + (fx, fy))
         seen = self.sensors.cone(self.scenario.robot.geometric, pose).intersects(after)
         if seen and ko.complete:
             new_known = after
         elif seen:
             new_known = drifted(ko.polygon, fx, fy, lx, ly, pivot[0], pivot[1], dth_c)
         else:
-            new_known = shapely.transform(ko.polygon, lambda c: c + (fx, fy))
+            new_known = rigid
         self._held_step_done(ex, g, oid, replace(true_o, polygon=after), new_known)
+        # what the robot expected of this step: when its sensors say otherwise, the plan's
+        # validity check re-checks where the rest of the push ends (as for a grown outline)
+        ex.expected = rigid
         self.pose = pose
         ex.pushed += d
         g.report.push_length += math.hypot(nx - x, ny - y)
