@@ -3,8 +3,10 @@ loop, and the promises and metrics under uncertainty."""
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import replace
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -326,3 +328,70 @@ def test_taboo_end_fields_against_shapely() -> None:
     (exact,) = taboo_ends(["b"], world, {"b": (true, 1.0)}, None)
     assert exact.cause == "planned" and exact.planned_clearance == 0.0
     _ = Pose  # (imported for symmetry with the other simulator tests)
+
+
+# --------------------------------------------------------------------------- batch, CLI
+
+U_HEADER = (
+    "job_key,scenario_path,planner,seed,goal_index,job_rows,status,error,push_cost,goals,"
+    "push_noise,reached,transit_length,push_length,sim_time_s,taboo_intrusions,taboo_ends,"
+    "taboo_ends_foreseeable,taboo_end_depth,push_slips,drift_replans,planning_time_s"
+)
+U_ROWS = """\
+a0,s/one.yaml,snamo,0,0,2,ok,,2.0,2,0.0,true,2.0,1.0,10.0,0,0,0,0.0,0,0,0.1
+a0,s/one.yaml,snamo,0,1,2,ok,,2.0,2,0.0,true,2.0,1.0,20.0,0,0,0,0.0,0,0,0.1
+a1,s/one.yaml,snamo,0,0,2,ok,,2.0,2,1.0,true,2.0,1.0,12.0,1,1,1,0.05,1,0,0.1
+a1,s/one.yaml,snamo,0,1,2,ok,,2.0,2,1.0,false,2.0,1.0,30.0,0,0,0,0.0,2,1,0.1
+b1,s/one.yaml,namo,0,0,1,ok,,2.0,1,1.0,true,2.0,1.0,8.0,2,2,1,0.3,0,0,0.1
+"""
+
+
+def test_summary_against_push_noise(tmp_path: Path) -> None:
+    from snamo.batch.results import RESULTS_CSV, load_rows
+    from snamo.batch.summary import UNCERTAINTY_PLOT, plot_figures, summarize
+
+    (tmp_path / RESULTS_CSV).write_text(U_HEADER + "\n" + U_ROWS, encoding="utf-8")
+    rows = load_rows(tmp_path)
+    s = summarize(rows)
+    # the noisy jobs are their own groups in the per-planner table ...
+    assert set(s["planners"]) == {"namo noise=1", "snamo", "snamo noise=1"}
+    unc = s["uncertainty"]
+    assert list(unc) == ["namo", "snamo"]
+    exact, noisy = unc["snamo"]
+    assert (exact["push_noise"], noisy["push_noise"]) == (0.0, 1.0)
+    assert exact["success_rate"] == 1.0 and noisy["success_rate"] == 0.5
+    # taboo ends are a job's final state: a1's last goal has none
+    assert noisy["taboo_ends"] == 0 and unc["namo"][0]["taboo_ends"] == 2
+    assert unc["namo"][0]["taboo_ends_foreseeable"] == 1
+    assert exact["time_to_goal_s"]["mean"] == 15.0 and noisy["time_to_goal_s"]["mean"] == 12.0
+    assert noisy["push_slips"] == 3 and noisy["drift_replans"] == 1
+    assert UNCERTAINTY_PLOT in plot_figures(rows)
+    assert "uncertainty" not in summarize([r for r in rows if not r["push_noise"]])
+
+
+def test_job_keys_unchanged_without_noise() -> None:
+    """Batches of earlier versions resume: default settings hash as before."""
+    from snamo.batch.jobs import JobSettings
+
+    assert set(JobSettings().as_dict()) == {
+        "occlusion",
+        "max_steps_per_goal",
+        "max_plans_per_goal",
+        "overrides",
+    }
+    assert JobSettings.make(push_noise=1.0).as_dict()["push_noise"] == 1.0
+
+
+def test_cli_push_noise(tmp_path: Path) -> None:
+    from typer.testing import CliRunner
+
+    from snamo.cli.main import app
+
+    bad = CliRunner().invoke(app, ["run", "--push-noise", "-1", "-o", str(tmp_path / "x")])
+    assert bad.exit_code == 2 and "--push-noise" in bad.output
+    out = tmp_path / "run"
+    ok = CliRunner().invoke(app, ["run", "--push-noise", "2", "-q", "--no-trace", "-o", str(out)])
+    assert ok.exit_code == 0, ok.output
+    report = json.loads((out / "report.json").read_text())
+    assert report["options"]["push_noise"] == 2.0
+    assert all("taboo_ends" in g and "push_slips" in g for g in report["goals"])
