@@ -914,3 +914,76 @@ def many_moves_section(mm: dict[str, Any]) -> list[str]:
         "",
     ]
     return lines
+
+
+def uncertainty_section(u: dict[str, Any]) -> list[str]:
+    """Pushes that can go wrong (bench_uncertainty.py, issue 23): success rate, taboo
+    ends and time to goal against the push noise, per planner."""
+    lines = ["## Pushes that can go wrong: planners against push noise", ""]
+    note = skipped(u)
+    if note:
+        return [*lines, note, ""]
+    rerun = u.get("rerun", {})
+    load = u.get("load")
+    lines += [
+        f"*Run on its own on {rerun.get('date', '?')}, commit {rerun.get('commit', '?')}, "
+        f"with `python benchmarks/run_all.py --only uncertainty` "
+        f"(`SNAMO_UNCERTAINTY_WORLDS={u['worlds_per_size']}`: {u['worlds']} of the study's "
+        f"200 worlds, the first {u['worlds_per_size']} seeds of each size), "
+        f"{u['jobs']} jobs in {u['wall_s']:.0f} s on 2 worker processes"
+        + (f", load average {load} on the machine's 2 cores (shared by several "
+           "engineers: times are inflated 3 to 5 fold)" if load else "")
+        + ".*",
+        "",
+    ]  # fmt: skip
+    if not u.get("robust_available"):
+        lines += [
+            "Uncertainty-aware S-NAMO (`snamo:robust=true`) was not in this snamo when "
+            "the section was made: its rows come when `--only uncertainty` is run again "
+            "with it.",
+            "",
+        ]
+    lines += [
+        "Push noise: the scale of the push model (`--push-noise`, docs/format.md): 0 exact "
+        "pushes, 1 the built-in model (the default drift: bins 0.02 m/m, boxes 0.03 m/m, "
+        "chairs 0.2 m/m), 3 three times it. *Taboo ends*: moved obstacles ending a job's "
+        "last goal in a taboo zone (jobs with one in brackets), *foreseeable*: of them, "
+        "those whose planned placement was within the expected drift of a zone "
+        "(docs/report.md, `taboo_ends`); time to goal: simulated seconds per reached goal.",
+        "",
+    ]
+    rows = []
+    for planner, levels in u["by_push_noise"].items():
+        for d in levels:
+            r = d["success_rate"]
+            rows.append(
+                [f"`{planner}`", f"{d['push_noise']:g}",
+                 f"{100 * r:.1f} % ({d['reached']}/{d['goals']})" if r is not None else "-",
+                 f"{d['taboo_ends']} ({d['jobs_with_taboo_ends']})",
+                 str(d["taboo_ends_foreseeable"]), f"{d['taboo_end_depth_max']:.3f}",
+                 f"{d['time_to_goal_s']['mean']:.1f}" if d["time_to_goal_s"]["mean"] else "-",
+                 str(d["push_slips"]), str(d["drift_replans"]), str(d["drift_corrections"])]
+            )  # fmt: skip
+    lines += [
+        md_table(
+            [
+                "planner",
+                "push noise",
+                "success rate",
+                "taboo ends (jobs)",
+                "foreseeable",
+                "deepest (m)",
+                "time to goal (s)",
+                "slips",
+                "drift re-plans",
+                "corrections",
+            ],
+            rows,
+        ),
+        "",
+    ]
+    if u.get("plot"):
+        lines += [f"![against push noise]({u['plot']})", ""]
+    if u.get("findings"):
+        lines += [u["findings"], ""]
+    return lines

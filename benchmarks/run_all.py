@@ -1,7 +1,7 @@
 """Run every benchmark and write the report ``docs/benchmarks.md``.
 
 Run ``python benchmarks/run_all.py [--quick] [--out FILE.md] [--only STAGE]``
-(``--only scaling|budget|startup|study|many_moves``: re-run one stage into the existing
+(``--only scaling|budget|startup|study|many_moves|uncertainty``: re-run one stage into the existing
 report, see :func:`rerun_only`; ``many_moves``, plans of several moves on the
 study's 200 worlds and namosim's files (``bench_many_moves.py``), runs only that
 way: four planners on 200 worlds take longer than the rest of the report).
@@ -338,6 +338,8 @@ def rerun_only(stage: str, quick: bool, out: Path) -> int:
             res = run_startup(Path(tmp), quick)
     elif stage == "many_moves":
         res = run_many_moves(quick)
+    elif stage == "uncertainty":
+        res = run_uncertainty(quick, out.parent)
     else:
         res = run_scaling(quick)
     res["rerun"] = {"date": time.strftime("%Y-%m-%d"), "commit": git_commit(), "quick": quick}
@@ -349,12 +351,13 @@ def rerun_only(stage: str, quick: bool, out: Path) -> int:
         "startup": R.startup_section,
         "study": R.study_section,
         "many_moves": R.many_moves_section,
+        "uncertainty": R.uncertainty_section,
     }
     section = sections.get(stage, R.scaling_section)(res)
     text = out.read_text(encoding="utf-8").split("\n")
     head = section[0]
     if head not in text:
-        if stage != "many_moves":
+        if stage not in ("many_moves", "uncertainty"):
             print(f"run_all.py: {out} has no section {head!r} to replace")
             return 2
         text += ["", head, ""]  # a new section: appended
@@ -368,7 +371,30 @@ def rerun_only(stage: str, quick: bool, out: Path) -> int:
 
 
 #: Stages ``--only`` re-runs on their own.
-ONLY_STAGES = ("scaling", "budget", "startup", "study", "many_moves")
+ONLY_STAGES = ("scaling", "budget", "startup", "study", "many_moves", "uncertainty")
+
+
+def run_uncertainty(quick: bool, docs: Path) -> dict[str, Any]:
+    """``bench_uncertainty.py``: NAMO, S-NAMO (and uncertainty-aware S-NAMO when it
+    exists) at push noise 0, 1 and 3 on the study's worlds (``SNAMO_UNCERTAINTY_WORLDS``
+    per size, default 50: the 200; quick: 1), its plot into ``docs/img``;
+    ``SNAMO_UNCERTAINTY_RESULTS``: a results folder to resume."""
+    import bench_uncertainty
+
+    per = int(os.environ.get("SNAMO_UNCERTAINTY_WORLDS", "1" if quick else "50"))
+    folder = os.environ.get("SNAMO_UNCERTAINTY_RESULTS")
+    names = bench_uncertainty.planners()
+    res = bench_uncertainty.run(
+        per, bench_uncertainty.LEVELS, names, 2, Path(folder) if folder else None
+    )
+    plot = docs / "img" / "uncertainty_vs_push_noise.png"
+    from snamo.batch.summary import uncertainty_figure
+
+    uncertainty_figure(res["by_push_noise"]).savefig(plot)
+    res["plot"] = "img/uncertainty_vs_push_noise.png"
+    res["load"] = " / ".join(f"{x:.1f}" for x in os.getloadavg())
+    res["worlds_per_size"] = per
+    return res
 
 
 def run_many_moves(quick: bool) -> dict[str, Any]:
