@@ -17,3 +17,6 @@ class SimOptions:
     record_trace: bool = True
     #: Give every unreached goal a failure class (a few planning calls on the truth).
     diagnose: bool = True
+    #: How a held obstacle responds to the robot (:mod:`snamo.sim.executor`):
+    #: ``kinematic`` (exactly with the robot) or ``physics`` (pymunk).
+    executor: str = "kinematic"

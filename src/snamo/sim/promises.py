@@ -14,7 +14,8 @@ Stated exactly in docs/design.md ("The promises"):
   planned end: by a failed step, by an entity learned during the push on the
   rest of its sweep (``push blocked``), or, for a partially known obstacle,
   by its outline growing so that the push would end in a zone (``taboo
-  placement``).
+  placement``). It is a promise of exact pushes: under an executor whose pushes
+  can go wrong (``physics``), where a push ends is measured, not asserted.
 """
 
 from __future__ import annotations
@@ -64,6 +65,8 @@ def check_push_end(sim: Robot, oid: str, how: str) -> None:
     area = sim.taboo.intrusion_area(footprint)
     if area <= 0.0 or how in EXEMPT or (how == TABOO_PLACEMENT and not complete):
         return
+    if not sim.executor.exact:
+        return  # a push that can go wrong: its end is measured (the report), not promised
     which = "true footprint" if complete else "known outline"
     raise PromiseViolation(
         f"step {sim.step_index}: {sim.planner_name} ended a push of {oid} ({how}) with its "

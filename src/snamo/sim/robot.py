@@ -16,6 +16,7 @@ if TYPE_CHECKING:
     from snamo.planners import Planner
     from snamo.planners.social import TabooLayer
     from snamo.scenario.model import Scenario
+    from snamo.sim.executor import Executor
     from snamo.world.knowledge import Knowledge
     from snamo.world.world import World
 
@@ -35,6 +36,7 @@ class Robot(Protocol):
     social_movability: bool
     social_placement: bool
     taboo: TabooLayer
+    executor: Executor
 
     @property
     def step_index(self) -> int: ...

@@ -27,6 +27,7 @@ from snamo.planners.social import TabooLayer
 from snamo.scenario.model import Scenario
 from snamo.sim import promises
 from snamo.sim.diagnose import diagnose
+from snamo.sim.executor import Executor, make_executor
 from snamo.sim.loop import Lockstep, tick_limit
 from snamo.sim.motion import plan_motions
 from snamo.sim.options import SimOptions
@@ -45,7 +46,6 @@ from snamo.sim.validity import (
 )
 from snamo.social.metrics import PlacementMetrics
 from snamo.world.knowledge import Knowledge
-from snamo.world.sweep import rotate_about
 from snamo.world.world import Obstacle, World
 
 __all__ = [
@@ -139,6 +139,8 @@ class Simulation:
         self.step_length = self.options.step_length or scenario.resolution
         self.dt = self.step_length / self.options.speed
         self.taboo = TabooLayer(self.truth.taboo_zones)
+        #: How held obstacles respond (kinematic, physics: :mod:`snamo.sim.executor`).
+        self.executor: Executor = make_executor(self.options.executor, self.dt, self.options.speed)
         self.placement = PlacementMetrics(scenario)  # report metrics (lazy layer)
         self.trace = Trace(scenario.name, self.planner_name, seed, self.dt)
         self.moved_ever: set[str] = set()
@@ -249,23 +251,24 @@ class Simulation:
         oid = m.obstacle
         assert oid is not None
         promises.check_push_step(self, oid)
+        mode = ex.plan.action.mode if ex.plan.action is not None else "push"
+        release = finished and m.end_of_component
+        res = self.executor.push_step(
+            self.truth, self.truth_index, oid, x, y, nx, ny, mode == "pull", release
+        )
+        if res.failed:
+            return self._held_step_failed(ex, g, oid, list(res.blockers))
         true_o = self.truth.obstacles[oid]
-        dx, dy = nx - x, ny - y
-        moved = true_o.translated(dx, dy)
-        blockers = self.truth_index.push_blockers(oid, x, y, nx, ny)
-        if blockers:
-            return self._held_step_failed(ex, g, oid, blockers)
-        ko = self.knowledge.obstacles[oid]
-        new_known = shapely.transform(ko.polygon, lambda c: c + (dx, dy))
+        moved = replace(true_o, polygon=res.apply(true_o.polygon))
+        new_known = res.apply(self.knowledge.obstacles[oid].polygon)
         self._held_step_done(ex, g, oid, moved, new_known)
         self.pose = Pose(nx, ny, yaw)
-        g.report.push_length += math.hypot(dx, dy)
-        events = []
-        if finished and m.end_of_component:  # a transfer's pushes end at its last motion
-            events = self._push_ended(ex, promises.END)
+        g.report.push_length += math.hypot(nx - x, ny - y)
+        events = list(res.events)
+        if release:  # a transfer's pushes end at its last motion
+            events += self._push_ended(ex, promises.END)
         if finished:
             self._advance(ex, g)
-        mode = ex.plan.action.mode if ex.plan.action is not None else "push"
         return mode, oid, events
 
     def _held_step_failed(
@@ -307,17 +310,18 @@ class Simulation:
         diff = wrap_angle(m.yaw - yaw)
         finished = abs(diff) <= self.options.rotation_step + 1e-12
         d = diff if finished else math.copysign(self.options.rotation_step, diff)
-        blockers = self.truth_index.turn_blockers(oid, x, y, d)
-        if blockers:
-            return self._held_step_failed(ex, g, oid, blockers)
+        release = finished and m.end_of_component
+        res = self.executor.turn_step(self.truth, self.truth_index, oid, x, y, d, release)
+        if res.failed:
+            return self._held_step_failed(ex, g, oid, list(res.blockers))
         true_o = self.truth.obstacles[oid]
-        moved = replace(true_o, polygon=rotate_about(true_o.polygon, x, y, d))
-        new_known = rotate_about(self.knowledge.obstacles[oid].polygon, x, y, d)
+        moved = replace(true_o, polygon=res.apply(true_o.polygon))
+        new_known = res.apply(self.knowledge.obstacles[oid].polygon)
         self._held_step_done(ex, g, oid, moved, new_known)
         self.pose = Pose(x, y, m.yaw if finished else wrap_angle(yaw + d))
         g.report.push_rotation_deg += abs(math.degrees(d))
-        events: list[str] = []
-        if finished and m.end_of_component:
+        events = list(res.events)
+        if release:
             events = self._push_ended(ex, promises.END)
         if finished:
             self._advance(ex, g)
@@ -327,6 +331,7 @@ class Simulation:
         """A push ended (``how``: at its end, or why it stopped): the placement promise."""
         oid = ex.plan.obstacle_id
         ex.pushing = False
+        self.executor.push_stopped()
         if oid is None:
             return []
         promises.check_push_end(self, oid, how)
