@@ -65,6 +65,13 @@ class PlannerConfig:
     rotations: bool = True
     rotation_unit_deg: float = 15.0
     rotation_unit_cost: float = 2.0
+    #: Plan knowing pushes can go wrong (issue 23, :mod:`snamo.planners.robust`): a push
+    #: costs its expected cost (slip probability x a re-approach bound on top), and its
+    #: end keeps ``robust_k`` standard deviations of the expected drift from taboo
+    #: zones. Reads the push model the run executes pushes with (the scenario's
+    #: ``push_model:`` scaled by ``--push-noise``); without one it changes nothing.
+    robust: bool = False
+    robust_k: float = 2.0
 
     def __post_init__(self) -> None:
         """Refuse settings out of range (the same ranges as scenario files)."""

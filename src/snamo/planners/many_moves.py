@@ -114,6 +114,7 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
         key = OBST + o1.id
         unknown = cfg.social_movability and o1.cls is None
         allow_pull = not k.push_only(o1)
+        prisk = planner.push_risk(call, o1.id)  # robust: expected cost beyond success
         for act in affordable_actions(o1, r, cfg.manip_clearance, cfg.push_step, allow_pull):
             if call.out_of_time():
                 break
@@ -147,7 +148,8 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
                 if call.out_of_time():
                     break
                 sx, sy = q_m.x + ux * dist, q_m.y + uy * dist
-                so_far = leg.cost + cfg.push_cost * dist + social
+                unc = 0.0 if prisk is None else float(prisk.expected_extra(dist))
+                so_far = leg.cost + cfg.push_cost * dist + social + unc
                 if so_far + math.hypot(sx - gx, sy - gy) >= best.cost:
                     continue
                 moved = verts + (ux * dist, uy * dist)
@@ -166,6 +168,7 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
                         reason=f"{act.mode} {o1.id} {dist:.2f} m, then {rest.reason}",
                         follow_up=rest,
                         social_cost=social + rest.social_cost,
+                        uncertainty_cost=unc + rest.uncertainty_cost,
                     )
     if best.found and best.cost < call.p_opt.cost:
         call.p_opt = best

@@ -96,6 +96,9 @@ class Plan:
     #: The risk weight of a push into a taboo zone over space the robot has not seen
     #: and no look can check first: its push cost once more (snamo.planners.lookahead).
     risk_cost: float = 0.0
+    #: ``robust`` (issue 23): the push's expected cost beyond success, its slip
+    #: probability times the cost of recovering (snamo.planners.robust).
+    uncertainty_cost: float = 0.0
 
     # -- cost -------------------------------------------------------------------------
     @property
@@ -106,7 +109,8 @@ class Plan:
     def cost(self) -> float:
         if not self.components:
             return math.inf
-        return sum(c.cost for c in self.components) + self.social_cost + self.risk_cost
+        total = sum(c.cost for c in self.components) + self.social_cost + self.risk_cost
+        return total + self.uncertainty_cost
 
     def component(self, kind: Kind) -> Component | None:
         for c in self.components:
@@ -117,10 +121,13 @@ class Plan:
     @property
     def breakdown(self) -> dict[str, float]:
         """Cost split into transit, push and observation (metres, push weighted), the
-        weighted social placement cost and (when not 0) the risk weight."""
+        weighted social placement cost and (when not 0) the risk weight and the
+        expected cost of a push that can fail (``robust``)."""
         out = {"observation": 0.0, "transit": 0.0, "push": 0.0, "social": self.social_cost}
         if self.risk_cost:
             out["risk"] = self.risk_cost
+        if self.uncertainty_cost:
+            out["uncertainty"] = self.uncertainty_cost
         for c in self.components:
             if c.kind == Kind.OBSERVATION:
                 out["observation"] += c.cost

@@ -24,6 +24,7 @@ from snamo.grid.search import GridPath, WindowMin
 from snamo.planners.call import Call
 from snamo.planners.lookahead import needs_look
 from snamo.planners.plan import Action
+from snamo.planners.robust import NoiseModel, PushRisk, push_risk
 from snamo.planners.social import Observation, compute_c0_c1
 from snamo.world.knowledge import KnownObstacle
 from snamo.world.sweep import swept_hulls
@@ -65,6 +66,27 @@ class PushSimulation:
     step_cache: StepCache | None
     path_cache: PathCache | None
     _max_push: float
+    #: The push model pushes are executed with (``robust``; None: exact pushes).
+    push_model: NoiseModel | None
+    _risks: dict[str, tuple[tuple[str, str | None], Polygon, PushRisk | None]]
+
+    def push_risk(self, call: Call, oid: str) -> PushRisk | None:
+        """With ``robust``, what the push model says of pushing ``oid`` (None: exact
+        pushes; :mod:`snamo.planners.robust`), kept for the call."""
+        if not self.config.robust or self.push_model is None:
+            return None
+        o = call.knowledge.obstacles[oid]
+        key = (oid, o.cls, o.polygon)
+        kept = self._risks.get(oid)
+        if kept is not None and kept[0] == key[:2] and kept[1] is o.polygon:
+            return kept[2]
+        cfg = self.config
+        risk = push_risk(
+            self.push_model, o.cls, o.polygon, self.robot.radius, cfg.manip_clearance,
+            cfg.push_cost, cfg.robust_k,
+        )  # fmt: skip
+        self._risks[oid] = (key[:2], o.polygon, risk)
+        return risk
 
     def _unobserved(
         self, call: Call, o: KnownObstacle, act: Action, dx: float, dy: float
@@ -134,7 +156,11 @@ class PushSimulation:
         step, q_m = act.step, act.q_manip
         r, gx, gy = self.robot.radius, call.q_goal.x, call.q_goal.y
         cache = self.step_cache if not call.exclude else None
-        ckey = (act.obstacle_id, act.mode, act.edge)
+        risk = self.push_risk(call, act.obstacle_id) if self.config.social_placement else None
+        mode = act.mode
+        if risk is not None:  # the taboo check's margins depend on the obstacle's risk
+            mode += f"~{risk.margin(1.0):.9g}"
+        ckey = (act.obstacle_id, mode, act.edge)
         if cache is not None:  # the same shared field (kept exact): the same last step
             k_max = cache.last_step(ckey, reach, q_m.xy, act.direction, step)
             if k_max is None:
@@ -153,8 +179,9 @@ class PushSimulation:
                 )
                 cache.reused += 1  # type: ignore[union-attr]
             else:
+                margins = None if risk is None else risk.margin(ks * step)
                 ok, over_goal, not_taboo = self._check_steps(
-                    call, io, shrunk_v, ks, ux * step, uy * step, q_m, gx, gy, r
+                    call, io, shrunk_v, ks, ux * step, uy * step, q_m, gx, gy, r, margins
                 )
                 if cache is not None:
                     cache.checked += 1
@@ -242,6 +269,7 @@ class PushSimulation:
         gx: float,
         gy: float,
         r: float,
+        margins: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Vectorised step checks for steps ``ks`` (Algorithm 1, is-step-success).
 
@@ -250,7 +278,8 @@ class PushSimulation:
         swept disc miss every other known entity (exact polygons, contact tolerance),
         and both stay inside the bounds.
         Also returns, per step, whether the step's sweep inflated by ``r`` passes
-        over the goal, and ``not-in-taboo`` of the footprint after it.
+        over the goal, and ``not-in-taboo`` of the footprint after it (grown by
+        ``margins``, per step, with ``robust``: :mod:`snamo.planners.robust`).
         """
         index = call.index
         n = len(ks)
@@ -283,5 +312,5 @@ class PushSimulation:
         # Once a step fails, every later step fails (the push stops there).
         ok = np.logical_and.accumulate(ok)
         over_goal = shapely.dwithin(hulls, shapely.points(gx, gy), r)
-        not_taboo = call.taboo.not_in_taboo(shapely.polygons(after))
+        not_taboo = call.taboo.not_in_taboo(shapely.polygons(after), margins)
         return ok, np.asarray(over_goal, dtype=bool), not_taboo

@@ -154,12 +154,24 @@ class TabooLayer:
         self.geoms = np.array([z.polygon for z in zones], dtype=object)
         self.tree = STRtree(self.geoms) if len(zones) else None
 
-    def not_in_taboo(self, footprints: np.ndarray) -> np.ndarray:
+    def not_in_taboo(
+        self, footprints: np.ndarray, margins: np.ndarray | None = None
+    ) -> np.ndarray:
         """``not-in-taboo`` for an array of footprints (touching a zone's border is allowed).
 
         Callers pass footprints already shrunk by :data:`~snamo.geometry.CONTACT_TOL`.
+        ``margins`` (metres, one per footprint; robust planning,
+        :mod:`snamo.planners.robust`): each footprint is first grown by its margin (a
+        mitred buffer: it holds the round one, every point within the margin).
         """
         out = np.ones(len(footprints), dtype=bool)
+        if margins is not None and self.tree is not None and len(footprints):
+            grow = np.asarray(margins, dtype=np.float64) > 0.0
+            if grow.any():
+                footprints = np.array(footprints, dtype=object)
+                footprints[grow] = shapely.buffer(
+                    footprints[grow], margins[grow], join_style="mitre", mitre_limit=10.0
+                )
         if self.tree is not None and len(footprints):
             hits = self.tree.query(footprints, predicate="intersects")
             out[hits[0]] = False

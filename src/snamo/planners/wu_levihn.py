@@ -46,6 +46,7 @@ from snamo.planners.obligation import first_obligation
 from snamo.planners.opening import OpeningCheck
 from snamo.planners.plan import Action, Kind, Plan
 from snamo.planners.push_sim import CHUNK, PushSimulation, PushStep
+from snamo.planners.robust import NoiseModel
 from snamo.planners.social import compute_c0_c1, get_last_look_q
 from snamo.planners.step_cache import PathCache, StepCache
 from snamo.planners.transit import (
@@ -106,6 +107,19 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation):
         self._action_memo: dict[tuple[str, bool], tuple[Polygon, list[Action]]] = {}
         #: The current call's expansion limit (``expansion_budget``; nested calls too).
         self._expansion_limit: int | None = None
+        #: ``robust``: the push model pushes are executed with (:meth:`use_push_model`).
+        self.push_model: NoiseModel | None = None
+        self._risks = {}
+
+    def use_push_model(self, model: NoiseModel | None) -> None:
+        """Plan for pushes executed under ``model`` (already scaled by ``--push-noise``;
+        None: exact pushes). Only ``robust`` planners read it."""
+        if model is self.push_model:
+            return
+        self.push_model = model
+        self._risks.clear()
+        if self.step_cache is not None:  # the taboo checks' margins may change
+            self.step_cache = StepCache()
 
     @property
     def name(self) -> str:
@@ -374,6 +388,8 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation):
         frame = gw.frame
         reach = goal.shared.lower
         stop, skip = 0, 1
+        # robust: a push's expected cost beyond success (P(fail) x recovery), >= 0
+        prisk = self.push_risk(call, o.id)
 
         def one(st: PushStep) -> int:
             """Step ``st`` as the paper's loop body: ``stop`` the simulation or go on."""
@@ -393,7 +409,8 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation):
             call.stats.steps_simulated += 1
             if cfg.social_placement and not st.not_taboo:
                 return skip  # the push goes on: a longer push may leave the zone
-            so_far = leg.cost + cfg.push_cost * dist + st.social
+            unc = 0.0 if prisk is None else float(prisk.expected_extra(dist))
+            so_far = leg.cost + cfg.push_cost * dist + st.social + unc
             if cfg.cost_bound and so_far + math.hypot(sx - gx, sy - gy) > call.p_opt.cost:
                 return skip
             cx, cy = frame.world_to_cell(sx, sy)
@@ -478,6 +495,7 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation):
                 reason=f"{act.mode} {o.id} {dist:.2f} m from its edge {act.edge}",
                 social_cost=st.social,
                 risk_cost=risk,
+                uncertainty_cost=unc,
             )
             if p.cost < best.cost:
                 best = p
@@ -508,6 +526,8 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation):
                 if cfg.social_placement:
                     keep &= b.not_taboo[j0 : j0 + s_]
                 so_far = base[:s_] + b.social[j0 : j0 + s_]
+                if prisk is not None:
+                    so_far = so_far + prisk.expected_extra(dist[:s_])
                 if cfg.cost_bound:
                     keep &= so_far + e[:s_] <= p_cost + _MARGIN
                 if keep.any():

@@ -43,6 +43,7 @@ PLANNER_LIMITS: dict[str, tuple[tuple[str, float], ...]] = {
     "auto_taboo": ((">", 0.0), ("<=", 1.0)),
     "rotation_unit_deg": ((">", 0.0), ("<=", 180.0)),
     "rotation_unit_cost": ((">=", 0.0),),
+    "robust_k": ((">=", 0.0),),
 }
 
 PLANNER_LIMIT_WHY = {

@@ -18,8 +18,9 @@ Each step of a held obstacle is one short simulation, top-down (no gravity):
 * a **push** is contact only (the robot's disc against the obstacle: the obstacle
   may turn, slide along the robot and slip off it); a **pull** and a **turn in
   place** (``stilman``'s transfers) hold the obstacle: a pivot and a gear joint
-  between robot and obstacle (a grasp). When the push ends the robot lets go and
-  the obstacle slides on until friction stops it (at most :data:`SETTLE_S`).
+  between robot and obstacle (a grasp). When a push ends the robot stops and the
+  obstacle slides on until friction stops it (at most :data:`SETTLE_S`); a held
+  obstacle stops with the robot, which then lets go.
 
 The engine steps at a fixed time step (:data:`SUBSTEP_S`) with fixed solver
 iterations and no wall clock, and every space is built in the same order from the
@@ -219,9 +220,7 @@ class PhysicsExecutor:
         robot.velocity, robot.angular_velocity = (0.0, 0.0), 0.0
         robot.position = robot_end
         events: list[str] = []
-        if release:
-            if grasp:
-                space.remove(pivot, gear)
+        if release:  # a held obstacle stops with the robot, a pushed one slides on
             settled = self._settle(space, body)
             if not settled:
                 events.append(f"physics: {oid} still sliding after {SETTLE_S:g} s")
