@@ -39,6 +39,8 @@ class JobSettings:
     max_steps_per_goal: int = 20_000
     max_plans_per_goal: int = 200
     overrides: tuple[tuple[str, bool | int | float | str], ...] = ()
+    #: How pushed obstacles respond (:mod:`snamo.sim.executor`: kinematic, physics).
+    executor: str = "kinematic"
 
     @classmethod
     def make(
@@ -47,6 +49,7 @@ class JobSettings:
         overrides: dict[str, bool | int | float | str] | None = None,
         max_steps_per_goal: int = 20_000,
         max_plans_per_goal: int = 200,
+        executor: str = "kinematic",
     ) -> JobSettings:
         """Settings with ``overrides`` given as a dict (stored sorted, for a stable key)."""
         return cls(
@@ -54,11 +57,14 @@ class JobSettings:
             max_steps_per_goal,
             max_plans_per_goal,
             tuple(sorted((overrides or {}).items())),
+            executor,
         )
 
     def as_dict(self) -> dict[str, Any]:
         d = asdict(self)
         d["overrides"] = dict(self.overrides)
+        if self.executor == "kinematic":  # the default keeps the keys of older batches
+            del d["executor"]
         return d
 
 

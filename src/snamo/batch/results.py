@@ -70,6 +70,7 @@ COLUMNS: tuple[tuple[str, type], ...] = (
     ("planner_settings", str),
     ("overrides", str),
     ("occlusion", bool),
+    ("executor", str),  # kinematic or physics (snamo.sim.executor)
     ("max_steps_per_goal", int),
     ("max_plans_per_goal", int),
     ("job_timeout_s", float),

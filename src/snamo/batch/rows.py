@@ -149,6 +149,7 @@ def make_rows(
             if job.settings.overrides
             else None,
             "occlusion": job.settings.occlusion,
+            "executor": job.settings.executor,
             "max_steps_per_goal": job.settings.max_steps_per_goal,
             "max_plans_per_goal": job.settings.max_plans_per_goal,
             "job_timeout_s": job_timeout_s,

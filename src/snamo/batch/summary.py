@@ -198,6 +198,8 @@ def group_label(row: Row) -> str:
         label += f" ×{row['robots']}"
     if row.get("occlusion"):
         label += " +occlusion"
+    if row.get("executor") not in (None, "", "kinematic"):
+        label += f" +{row['executor']}"
     if row.get("overrides"):
         label += f" {row['overrides']}"
     return label

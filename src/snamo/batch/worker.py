@@ -416,6 +416,7 @@ def _run(job: Job, scenario: Scenario, timeout_s: float | None, t0: float, slow:
             overrides["time_budget_s"] = min(cfg.time_budget_s, timeout_s)
     options = SimOptions(
         occlusion=st.occlusion,
+        executor=st.executor,
         max_steps_per_goal=st.max_steps_per_goal,
         max_plans_per_goal=st.max_plans_per_goal,
         record_trace=False,

@@ -200,6 +200,15 @@ def register(app: typer.Typer) -> None:
             bool,
             typer.Option("--occlusion", help="Sensors: walls and obstacles hide what is behind."),
         ] = False,
+        executor: Annotated[
+            str,
+            typer.Option(
+                "--executor",
+                metavar="NAME",
+                help="How pushed obstacles respond: kinematic or physics (pymunk; the "
+                "optional extra physics). A column of the results.",
+            ),
+        ] = "kinematic",
         retry_failed: Annotated[
             bool,
             typer.Option(
@@ -230,9 +239,13 @@ def register(app: typer.Typer) -> None:
             names = parse_planners(planners)
             seed_list = parse_seeds(seeds)
             files = collect_scenarios(scenarios)
-            jobs = expand_jobs(files, names, seed_list, JobSettings.make(occlusion=occlusion))
+            settings = JobSettings.make(occlusion=occlusion, executor=executor)
+            jobs = expand_jobs(files, names, seed_list, settings)
         except BatchError as e:
             raise BadInput(str(e)) from None
+        from snamo.cli.run_cmd import check_executor
+
+        check_executor(executor)
         output_dir(out, "--out")
         if jobs.duplicates and not quiet:
             err_console.print(

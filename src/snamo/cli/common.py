@@ -406,6 +406,16 @@ PushNoiseOpt = Annotated[
         "(default: 1 when the scenario has a push_model, else 0). Seeded by --seed.",
     ),
 ]
+ExecutorOpt = Annotated[
+    str,
+    typer.Option(
+        "--executor",
+        metavar="NAME",
+        help="How pushed obstacles respond: kinematic (exactly with the robot, or under "
+        "--push-noise) or physics (a 2D rigid-body engine, pymunk: mass, floor friction, "
+        "contact; needs the optional extra physics). docs/design.md, physics executor.",
+    ),
+]
 DriftToleranceOpt = Annotated[
     float,
     typer.Option(

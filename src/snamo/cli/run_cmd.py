@@ -19,6 +19,7 @@ from snamo.cli.common import (
     BadInput,
     ConvexifyOpt,
     DriftToleranceOpt,
+    ExecutorOpt,
     GoalOpt,
     LayerOpt,
     MaxCellsOpt,
@@ -64,6 +65,19 @@ def check_planner(spec: str) -> None:
         parse_planner_spec(spec)
     except ValueError as e:
         raise BadInput(str(e)) from None
+
+
+def check_executor(name: str) -> None:
+    """An executor of :data:`~snamo.sim.executor.EXECUTORS` that can run here (exit 2
+    if unknown, or ``physics`` without pymunk)."""
+    from snamo.sim.executor import EXECUTORS, ExecutorUnavailable, make_executor
+
+    if name not in EXECUTORS:
+        raise BadInput(f"--executor {name!r}: choose one of {', '.join(EXECUTORS)}")
+    try:
+        make_executor(name)
+    except ExecutorUnavailable as e:
+        raise BadInput(f"--executor {name}: {e}") from None
 
 
 def prepare(
@@ -120,10 +134,12 @@ def simulate(
     show_progress: bool,
     push_noise: float | None = None,
     drift_tolerance: float | None = None,
+    executor: str = "kinematic",
 ) -> RunResult | MultiRunResult:
     """Run ``s`` (a :class:`MultiRunResult` when it has several robots); ``planner``
     None: the file's (each robot's own settings in a multi-robot file); ``push_noise``
-    and ``drift_tolerance``: :class:`SimOptions` (None: their defaults)."""
+    and ``drift_tolerance``: :class:`SimOptions` (None: their defaults); ``executor``:
+    how pushed obstacles respond (:mod:`snamo.sim.executor`)."""
     from snamo.sim.simulator import SimOptions, Simulation
 
     t = time.perf_counter()
@@ -132,7 +148,9 @@ def simulate(
     extra: dict[str, float] = {}
     if drift_tolerance is not None:
         extra["drift_tolerance"] = drift_tolerance
-    options = SimOptions(occlusion=occlusion, push_noise=push_noise, **extra)
+    options = SimOptions(
+        occlusion=occlusion, push_noise=push_noise, executor=executor, **extra
+    )
     if s.multi_robot:
         return simulate_multi(s, planner, seed, options, show_progress)
     planner = planner or s.planner.algorithm
@@ -399,6 +417,7 @@ def register(app: typer.Typer) -> None:
         occlusion: OcclusionOpt = False,
         push_noise: PushNoiseOpt = None,
         drift_tolerance: DriftToleranceOpt = 0.15,
+        executor: ExecutorOpt = "kinematic",
         trace: bool = typer.Option(
             True, "--trace/--no-trace", help="Write trace.jsonl and scenario.yaml."
         ),
@@ -472,9 +491,12 @@ def register(app: typer.Typer) -> None:
         name = planner or (None if s.multi_robot else s.planner.algorithm)
         if name is not None:
             check_planner(name)
+        check_executor(executor)
         load_s = time.perf_counter() - t_load
         cli_warm_up_s[0] = 0.0
-        result = simulate(s, name, seed, occlusion, not quiet, push_noise, drift_tolerance)
+        result = simulate(
+            s, name, seed, occlusion, not quiet, push_noise, drift_tolerance, executor
+        )
         t_out = time.perf_counter()
         report = result.report.to_dict()
         whole_process(report, start_up, load_s, 0.0)
@@ -542,6 +564,7 @@ def register(app: typer.Typer) -> None:
         occlusion: OcclusionOpt = False,
         push_noise: PushNoiseOpt = None,
         drift_tolerance: DriftToleranceOpt = 0.15,
+        executor: ExecutorOpt = "kinematic",
         quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar or table."),
         png: Path | None = typer.Option(
             None,
@@ -564,8 +587,9 @@ def register(app: typer.Typer) -> None:
             raise BadInput(f"--planners {planners!r}: a planner is listed twice")
         for p in names:
             check_planner(p)
+        check_executor(executor)
         results = {
-            p: simulate(s, p, seed, occlusion, not quiet, push_noise, drift_tolerance)
+            p: simulate(s, p, seed, occlusion, not quiet, push_noise, drift_tolerance, executor)
             for p in names
         }
         data = {

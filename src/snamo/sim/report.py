@@ -364,4 +364,6 @@ def run_options(
     if noise > 0.0:  # exact pushes keep today's header
         out["push_noise"] = noise
         out["drift_tolerance"] = o.drift_tolerance
+    if o.executor != "kinematic":  # so does the kinematic executor
+        out["executor"] = o.executor
     return out
