@@ -1,0 +1,194 @@
+"""Planning that knows pushes can go wrong (issue 23, ``robust=true``): the expected
+cost of a push, the preference for reliable classes, the drift margin from taboo
+zones, and nothing changed without a push model (docs/design.md, "Robust planning").
+
+The margin and the expected cost are recomputed here from their definitions in
+docs/design.md (the push model's numbers, the obstacle's geometry), not read from
+:mod:`snamo.planners.robust`."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from snamo.geometry import Pose
+from snamo.planners import make_planner
+from snamo.planners.plan import Plan
+from snamo.sim.simulator import SimOptions, Simulation
+from snamo.sim.warmup import warm_up
+from snamo.world.push_model import PushModel
+from snamo.world.world import Obstacle, TabooZone, Wall
+from worlds import corridor_world, knowledge_of, make_scenario, rect
+
+K = 2.0  # robust_k's default
+DRIFTY = PushModel.from_entries({"box": {"drift": 0.05, "turn_deg": 3.0, "slip": 0.0}})
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _kernels() -> None:
+    warm_up()  # compile outside the planners' budgets
+
+
+def _plan(s, spec: str, model: PushModel | None) -> tuple[Plan, object]:
+    p = make_planner(spec, s)
+    p.use_push_model(model)  # type: ignore[attr-defined]
+    k = knowledge_of(s)
+    return p.make_plan(k, s.robot.start, s.robot.goals[0]), k
+
+
+def _end(plan: Plan, k) -> shapely.Polygon:
+    assert plan.action is not None and plan.obstacle_id is not None
+    ux, uy = plan.action.direction
+    d = plan.push_distance
+    return shapely.transform(k.obstacles[plan.obstacle_id].polygon, lambda c: c + (ux * d, uy * d))
+
+
+def _margin(poly: shapely.Polygon, d: float, drift: float, turn_deg: float) -> float:
+    """k sigma of the footprint's drift after d metres (docs/design.md): lateral drift and
+    the rotation about the contact, a vertex being at most the obstacle's diameter away."""
+    pts = list(poly.exterior.coords)
+    diam = max(math.dist(a, b) for a in pts for b in pts)
+    return K * d * math.hypot(drift, diam * math.radians(turn_deg))
+
+
+def two_corridors(south: str, north: str):
+    """Two 1.4 m corridors through a wall, each blocked by a 1 m obstacle; the start and
+    the goal are nearer the south one (its plan is cheaper when pushes are exact)."""
+    walls = [
+        Wall("b0", rect(5.0, 0.0, 7.0, 0.6)),
+        Wall("b1", rect(5.0, 2.0, 7.0, 4.0)),
+        Wall("b2", rect(5.0, 5.4, 7.0, 6.0)),
+    ]
+    obs = [
+        Obstacle("south", south, rect(5.5, 0.8, 6.5, 1.8)),
+        Obstacle("north", north, rect(5.5, 4.2, 6.5, 5.2)),
+    ]
+    return make_scenario(
+        (12.0, 6.0), walls, obs, start=Pose(2.0, 2.6, 0.0), goals=(Pose(10.0, 2.6, 0.0),),
+        movable=("box", "chair"), push_only=("box", "chair"),
+    )  # fmt: skip
+
+
+@pytest.mark.parametrize("variant", ["snamo", "namo"])
+def test_robust_prefers_the_reliable_class(variant: str) -> None:
+    """A chair that slips (30 % per metre) in the cheaper corridor, a box that never
+    slips in the other: plain planning pushes the chair, robust planning the box, and
+    the chair's plan costs its expected recovery on top."""
+    s = two_corridors("chair", "box")
+    model = PushModel.from_entries(
+        {"chair": {"slip": 0.3, "drift": 0.0, "turn_deg": 0.0}, "box": {"slip": 0.0}}
+    )
+    plain, _ = _plan(s, variant, model)
+    robust, _ = _plan(s, f"{variant}:robust=true", model)
+    assert plain.obstacle_id == "south" and robust.obstacle_id == "north"
+    assert robust.cost > plain.cost
+    assert "uncertainty" not in robust.breakdown  # the box never slips
+    # the same world with a reliable chair: robust planning pushes it too
+    model2 = PushModel.from_entries({"chair": {"slip": 0.0}, "box": {"slip": 0.0}})
+    again, _ = _plan(s, f"{variant}:robust=true", model2)
+    assert again.obstacle_id == "south" and again.cost == pytest.approx(plain.cost)
+
+
+@pytest.mark.parametrize("slip", [0.05, 0.2, 0.6])
+def test_the_expected_cost_is_the_slip_probability_times_the_recovery(slip: float) -> None:
+    """``cost = success + P(fail) x recovery``, ``P(fail) = 1 - (1 - slip) ** d``, the
+    recovery bound half the perimeter of the obstacle grown by ``r + clearance`` plus the
+    weighted clearance (docs/design.md): on the corridor's box, and it grows with slip."""
+    s = corridor_world()
+    model = PushModel.from_entries({"box": {"slip": slip, "drift": 0.0, "turn_deg": 0.0}})
+    plain, _ = _plan(s, "snamo", None)
+    robust, _ = _plan(s, "snamo:robust=true", model)
+    assert robust.obstacle_id == plain.obstacle_id == "box_1"
+    d = robust.push_distance
+    r, clearance, push_cost = 0.4, 0.01, 1.0
+    recovery = 0.5 * (4.0 + 2 * math.pi * (r + clearance)) + push_cost * clearance
+    expected = (1.0 - (1.0 - slip) ** d) * recovery
+    assert robust.uncertainty_cost == pytest.approx(expected, rel=1e-9)
+    assert robust.breakdown["uncertainty"] == pytest.approx(expected, rel=1e-9)
+    assert robust.cost == pytest.approx(plain.cost + expected, rel=1e-9)
+
+
+@pytest.mark.parametrize(
+    "zone",
+    [
+        (8.0, 3.6, 9.2, 4.5),  # just north of the plain end placement
+        (8.0, 1.2, 9.5, 2.4),  # just south of it
+        (7.2, 3.6, 8.0, 6.0),  # beside the corridor's exit
+        (9.6, 2.0, 10.0, 4.0),  # ahead, beyond the margin already
+    ],
+)
+def test_robust_keeps_the_drift_margin_from_taboo_zones(zone: tuple[float, ...]) -> None:
+    """Plain S-NAMO ends the box within the expected drift of a zone next to the
+    corridor's exit; robust S-NAMO pushes it where ``k sigma`` of the drift over the
+    push stays out of every zone."""
+    z = TabooZone("z", rect(*zone))
+    s = corridor_world(taboo=[z])
+    plain, k = _plan(s, "snamo", DRIFTY)
+    robust, _ = _plan(s, "snamo:robust=true", DRIFTY)
+    assert plain.found and robust.found
+    box = k.obstacles["box_1"].polygon
+    need_plain = _margin(box, plain.push_distance, 0.05, 3.0)
+    need = _margin(box, robust.push_distance, 0.05, 3.0)
+    assert _end(robust, k).distance(z.polygon) >= need - 1e-3 - 1e-9
+    if _end(plain, k).distance(z.polygon) < need_plain - 1e-3:
+        assert robust.push_distance != plain.push_distance  # it did plan differently
+
+
+@settings(max_examples=max(4, settings.default.max_examples // 10))
+@given(
+    x=st.floats(7.2, 10.5),
+    y=st.floats(0.2, 5.0),
+    w=st.floats(0.3, 1.5),
+    h=st.floats(0.3, 1.5),
+    drift=st.floats(0.0, 0.1),
+    turn=st.floats(0.0, 6.0),
+)
+def test_robust_never_plans_an_end_whose_margin_enters_a_zone(
+    x: float, y: float, w: float, h: float, drift: float, turn: float
+) -> None:
+    """Any zone in the east room, any drift: a robust plan's end placement, grown by
+    ``k sigma`` of the model's drift over its push, meets no zone."""
+    z = TabooZone("z", rect(x, y, min(x + w, 11.9), min(y + h, 5.9)))
+    s = corridor_world(taboo=[z])
+    model = PushModel.from_entries({"box": {"drift": drift, "turn_deg": turn, "slip": 0.0}})
+    robust, k = _plan(s, "snamo:robust=true", model)
+    if robust.obstacle_id is None:
+        return  # a transit plan or none: nothing placed
+    need = _margin(k.obstacles["box_1"].polygon, robust.push_distance, drift, turn)
+    assert _end(robust, k).distance(z.polygon) >= need - 1e-3 - 1e-9
+
+
+def test_without_a_push_model_robust_plans_as_plain() -> None:
+    """No model (exact pushes): robust=true changes nothing, plan for plan; and a run
+    with --push-noise 0 (the default without a push_model) is the plain run."""
+    for s in (corridor_world(), two_corridors("box", "box")):
+        plain, _ = _plan(s, "snamo", None)
+        robust, _ = _plan(s, "snamo:robust=true", None)
+        assert plain.cost == robust.cost and plain.reason == robust.reason
+        assert robust.uncertainty_cost == 0.0
+    s = corridor_world(taboo=[TabooZone("z", rect(8.0, 3.6, 9.2, 4.5))])
+    runs = [
+        Simulation(s, spec, 0, SimOptions(diagnose=False, push_noise=0.0)).run()
+        for spec in ("snamo", "snamo:robust=true")
+    ]
+    a, b = (r.trace.steps for r in runs)
+    assert [(t.pose, t.action) for t in a] == [(t.pose, t.action) for t in b]
+
+
+def test_a_run_hands_its_push_model_to_a_robust_planner() -> None:
+    """The simulator gives the planner the model pushes are executed with: the
+    scenario's, scaled by --push-noise (0: none)."""
+    s = corridor_world()
+    from dataclasses import replace
+
+    s = replace(s, push_model=DRIFTY)
+    for noise, has in ((0.0, False), (1.0, True), (2.0, True)):
+        sim = Simulation(s, "snamo:robust=true", 0, SimOptions(push_noise=noise))
+        model = sim.planner.push_model  # type: ignore[attr-defined]
+        assert (model is not None) == has
+        if has:
+            assert model.for_class("box").drift == pytest.approx(0.05 * noise)
