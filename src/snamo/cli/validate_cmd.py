@@ -50,6 +50,8 @@ def _planner(s: Scenario, p: PlannerSettings) -> str:
         text += f", time budget {_g(p.time_budget_s)} s"
     if p.max_moves != 1:
         text += f", max_moves {p.max_moves}"
+    if p.robust:
+        text += f", robust (k {p.robust_k:g})"
     return text
 
 

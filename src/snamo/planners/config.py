@@ -149,6 +149,11 @@ def split_spec(spec: str) -> tuple[str, dict[str, Any]]:
         problem = planner_setting_problem(key, out[key])
         if problem is not None:
             raise ValueError(f"planner {spec!r}: {problem}")
+    if name.strip() == "stilman" and out.get("robust"):
+        raise ValueError(
+            f"planner {spec!r}: robust is a setting of navigation, namo and snamo (the Wu & "
+            "Levihn planners); stilman's transfers are not costed by the push model"
+        )
     return name.strip(), out
 
 
@@ -176,6 +181,8 @@ def config_for(variant: str, scenario: Scenario | None = None, **overrides: Any)
         )
         if p.expansion_budget is not None:
             base["expansion_budget"] = p.expansion_budget
+        if variant != "stilman":  # a file's robust is the Wu & Levihn planners' setting
+            base.update(robust=p.robust, robust_k=p.robust_k)
         if variant == "stilman" and p.max_moves == 1:
             base["max_moves"] = 0  # the file's default (one move) is the paper planner's
     base.update(overrides)

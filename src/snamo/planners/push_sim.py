@@ -68,7 +68,8 @@ class PushSimulation:
     _max_push: float
     #: The push model pushes are executed with (``robust``; None: exact pushes).
     push_model: NoiseModel | None
-    _risks: dict[str, tuple[tuple[str, str | None], Polygon, PushRisk | None]]
+    _risks: dict[str, tuple[tuple[str | None, float], Polygon, PushRisk | None]]
+    _margin_k: float
 
     def push_risk(self, call: Call, oid: str) -> PushRisk | None:
         """With ``robust``, what the push model says of pushing ``oid`` (None: exact
@@ -76,16 +77,16 @@ class PushSimulation:
         if not self.config.robust or self.push_model is None:
             return None
         o = call.knowledge.obstacles[oid]
-        key = (oid, o.cls, o.polygon)
+        key = (o.cls, self._margin_k)
         kept = self._risks.get(oid)
-        if kept is not None and kept[0] == key[:2] and kept[1] is o.polygon:
+        if kept is not None and kept[0] == key and kept[1] is o.polygon:
             return kept[2]
         cfg = self.config
         risk = push_risk(
             self.push_model, o.cls, o.polygon, self.robot.radius, cfg.manip_clearance,
-            cfg.push_cost, cfg.robust_k,
+            cfg.push_cost, self._margin_k,
         )  # fmt: skip
-        self._risks[oid] = (key[:2], o.polygon, risk)
+        self._risks[oid] = (key, o.polygon, risk)
         return risk
 
     def _unobserved(

@@ -21,6 +21,7 @@ import heapq
 import math
 import time
 from collections.abc import Callable
+from dataclasses import fields
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -44,7 +45,7 @@ from snamo.planners.list_e import ListE
 from snamo.planners.lookahead import look_target
 from snamo.planners.obligation import first_obligation
 from snamo.planners.opening import OpeningCheck
-from snamo.planners.plan import Action, Kind, Plan
+from snamo.planners.plan import Action, Kind, Plan, PlanStats
 from snamo.planners.push_sim import CHUNK, PushSimulation, PushStep
 from snamo.planners.robust import NoiseModel
 from snamo.planners.social import compute_c0_c1, get_last_look_q
@@ -110,6 +111,8 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation):
         #: ``robust``: the push model pushes are executed with (:meth:`use_push_model`).
         self.push_model: NoiseModel | None = None
         self._risks = {}
+        #: The drift margin (standard deviations) of the current call (robust).
+        self._margin_k = config.robust_k
 
     def use_push_model(self, model: NoiseModel | None) -> None:
         """Plan for pushes executed under ``model`` (already scaled by ``--push-noise``;
@@ -151,7 +154,51 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation):
         work = cfg.expansion_budget
         self._expansion_limit = None if work is None else exp0 + work
         deadline = t0 + cfg.time_budget_s if work is None else math.inf
-        call = self._new_call(knowledge, q_r, q_goal, deadline)
+        prev: PlanStats | None = None
+        for k in self._margin_ladder():  # one call, or robust's margins in turn
+            self._margin_k = k
+            call = self._new_call(knowledge, q_r, q_goal, deadline)
+            self._plan_call(call, knowledge, q_goal, work)
+            if prev is not None:
+                call.stats = _sum_stats(prev, call.stats)
+            prev = call.stats
+            if call.p_opt.found or call.timed_out or call.out_of_time():
+                break
+        plan = call.p_opt
+        if plan.obstacle_id is not None and self._margin_k < cfg.robust_k and self._robust_on():
+            plan.reason += (
+                f" (drift margin {self._margin_k:g} sigma: no plan keeps {cfg.robust_k:g})"
+            )
+        call.timed_out = call.timed_out or search.timed_out
+        call.out_of_time()  # a call that went over for any reason says so
+        plan.timed_out = call.timed_out
+        if call.timed_out:
+            what = "time" if work is None else "expansion"
+            plan.reason += f" ({what} budget exhausted: best plan so far)"
+        plan.push_cost_factor = cfg.push_cost
+        s = call.stats
+        s.astar_calls = search.calls - calls0
+        s.expansions = search.expansions - exp0
+        s.planning_time_s = self.clock() - t0
+        plan.stats = s
+        return plan
+
+    def _robust_on(self) -> bool:
+        cfg = self.config
+        return cfg.robust and self.push_model is not None and cfg.social_placement
+
+    def _margin_ladder(self) -> tuple[float, ...]:
+        """The drift margins (in standard deviations) a call tries in turn: ``robust_k``;
+        when no plan keeps it, half of it, then none (the plain placement rule), so that
+        a goal is never lost for a margin (docs/design.md, robust planning)."""
+        k = self.config.robust_k
+        if not self._robust_on() or k <= 0.0:
+            return (k,)
+        return (k, 0.5 * k, 0.0)
+
+    def _plan_call(self, call: Call, knowledge: Knowledge, q_goal: Pose, work: int | None) -> None:
+        """One planning call's search (the obligation, one move, the fallback)."""
+        cfg, search = self.config, self.gw.search
         if self.step_cache is not None:
             zones = knowledge.taboo_zones + self._auto_taboo
             self.step_cache.sync(knowledge, q_goal.xy, zones)
@@ -177,20 +224,6 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation):
         finally:
             search.deadline = None
             search.expansion_limit = None
-        plan = call.p_opt
-        call.timed_out = call.timed_out or search.timed_out
-        call.out_of_time()  # a call that went over for any reason says so
-        plan.timed_out = call.timed_out
-        if call.timed_out:
-            what = "time" if work is None else "expansion"
-            plan.reason += f" ({what} budget exhausted: best plan so far)"
-        plan.push_cost_factor = cfg.push_cost
-        s = call.stats
-        s.astar_calls = search.calls - calls0
-        s.expansions = search.expansions - exp0
-        s.planning_time_s = self.clock() - t0
-        plan.stats = s
-        return plan
 
     def _plan_in(self, call: Call) -> None:
         """The transit plan, then the iteration over obstacles (one move per plan)."""
@@ -564,3 +597,11 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation):
                     return best  # the body stops at step j0 + s_ (C_est or a failed step)
                 j0 = n
         return best
+
+
+def _sum_stats(a: PlanStats, b: PlanStats) -> PlanStats:
+    """The work of two calls of one plan (robust planning's margin ladder)."""
+    out = PlanStats()
+    for f in fields(PlanStats):
+        setattr(out, f.name, getattr(a, f.name) + getattr(b, f.name))
+    return out

@@ -418,6 +418,8 @@ def _planner(p: PlannerModel) -> PlannerSettings:
         p.expansion_budget,
         p.max_moves,
         _social(p.social_cost),
+        p.robust,
+        float(p.robust_k),
     )
 
 

@@ -106,6 +106,10 @@ class PlannerSettings:
     #: (extension), 0 for as many as needed (each obstacle moved at most once).
     max_moves: int = 1
     social_cost: SocialCostSettings = field(default_factory=SocialCostSettings)
+    #: Uncertainty-aware planning (issue 23, ``robust``: the push model's expected cost
+    #: and a drift margin of ``robust_k`` standard deviations from taboo zones).
+    robust: bool = False
+    robust_k: float = 2.0
 
 
 @dataclass(frozen=True)

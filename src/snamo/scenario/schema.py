@@ -220,6 +220,8 @@ class PlannerModel(_Model):
     max_moves: Annotated[int, Field(**pydantic_limits("max_moves"))] = _PLANNER_DEFAULTS.max_moves
     expansion_budget: Annotated[int, Field(**pydantic_limits("expansion_budget"))] | None = None
     social_cost: SocialCostModel | None = None
+    robust: bool = _PLANNER_DEFAULTS.robust
+    robust_k: Annotated[Num, Field(**pydantic_limits("robust_k"))] = _PLANNER_DEFAULTS.robust_k
 
 
 class RobotEntryModel(RobotModel):

@@ -82,6 +82,10 @@ def _planner(p: PlannerSettings) -> dict[str, Any]:
         out["expansion_budget"] = p.expansion_budget
     if p.max_moves != 1:
         out["max_moves"] = p.max_moves
+    if p.robust:
+        out["robust"] = True
+    if p.robust_k != 2.0:
+        out["robust_k"] = p.robust_k
     sc = p.social_cost
     if sc.weight or sc.auto_taboo is not None or sc.layer:
         social: dict[str, Any] = {"weight": sc.weight}
