@@ -47,12 +47,14 @@ def _end(plan: Plan, k) -> shapely.Polygon:
     return shapely.transform(k.obstacles[plan.obstacle_id].polygon, lambda c: c + (ux * d, uy * d))
 
 
-def _margin(poly: shapely.Polygon, d: float, drift: float, turn_deg: float) -> float:
+def _margin(
+    poly: shapely.Polygon, d: float, drift: float, turn_deg: float, k: float = K
+) -> float:
     """k sigma of the footprint's drift after d metres (docs/design.md): lateral drift and
     the rotation about the contact, a vertex being at most the obstacle's diameter away."""
     pts = list(poly.exterior.coords)
     diam = max(math.dist(a, b) for a in pts for b in pts)
-    return K * d * math.hypot(drift, diam * math.radians(turn_deg))
+    return k * d * math.hypot(drift, diam * math.radians(turn_deg))
 
 
 def two_corridors(south: str, north: str):
@@ -130,6 +132,7 @@ def test_robust_keeps_the_drift_margin_from_taboo_zones(zone: tuple[float, ...])
     plain, k = _plan(s, "snamo", DRIFTY)
     robust, _ = _plan(s, "snamo:robust=true", DRIFTY)
     assert plain.found and robust.found
+    assert robust.margin_k == K and plain.margin_k is None  # the full margin is kept here
     box = k.obstacles["box_1"].polygon
     need_plain = _margin(box, plain.push_distance, 0.05, 3.0)
     need = _margin(box, robust.push_distance, 0.05, 3.0)
@@ -151,15 +154,34 @@ def test_robust_never_plans_an_end_whose_margin_enters_a_zone(
     x: float, y: float, w: float, h: float, drift: float, turn: float
 ) -> None:
     """Any zone in the east room, any drift: a robust plan's end placement, grown by
-    ``k sigma`` of the model's drift over its push, meets no zone."""
+    ``k sigma`` of the model's drift over its push, meets no zone (``k`` the margin the
+    plan says it kept: ``robust_k``, or less on the margin ladder when no plan keeps it)."""
     z = TabooZone("z", rect(x, y, min(x + w, 11.9), min(y + h, 5.9)))
     s = corridor_world(taboo=[z])
     model = PushModel.from_entries({"box": {"drift": drift, "turn_deg": turn, "slip": 0.0}})
     robust, k = _plan(s, "snamo:robust=true", model)
     if robust.obstacle_id is None:
         return  # a transit plan or none: nothing placed
-    need = _margin(k.obstacles["box_1"].polygon, robust.push_distance, drift, turn)
+    assert robust.margin_k in (K, K / 2, K / 4, 0.0)
+    need = _margin(k.obstacles["box_1"].polygon, robust.push_distance, drift, turn, robust.margin_k)
     assert _end(robust, k).distance(z.polygon) >= need - 1e-3 - 1e-9
+
+
+def test_the_margin_ladder_keeps_a_goal_a_full_margin_would_lose() -> None:
+    """The east room taboo from x = 9 on: the box must leave the corridor by about 2.4 m
+    for the robot to pass, which ends it 0.1 m from the zone, less than 2 sigma of the
+    drift (0.144 m) but more than 1 sigma: the plan keeps 1 sigma and says so, rather
+    than losing the goal (or keeping none)."""
+    z = TabooZone("z", rect(9.0, 0.0, 12.0, 6.0))
+    s = corridor_world(taboo=[z])
+    model = PushModel.from_entries({"box": {"drift": 0.03, "turn_deg": 0.0, "slip": 0.0}})
+    robust, k = _plan(s, "snamo:robust=true", model)
+    assert robust.found and robust.obstacle_id == "box_1"
+    assert robust.margin_k == K / 2
+    assert "drift margin 1 sigma: no plan keeps 2" in robust.reason
+    need = _margin(k.obstacles["box_1"].polygon, robust.push_distance, 0.03, 0.0, K / 2)
+    assert _end(robust, k).distance(z.polygon) >= need - 1e-3 - 1e-9
+    assert _end(robust, k).distance(z.polygon) < 2 * need  # 2 sigma: not kept
 
 
 def test_without_a_push_model_robust_plans_as_plain() -> None:

@@ -99,6 +99,10 @@ class Plan:
     #: ``robust`` (issue 23): the push's expected cost beyond success, its slip
     #: probability times the cost of recovering (snamo.planners.robust).
     uncertainty_cost: float = 0.0
+    #: ``robust`` with a push model and social placement: the drift margin (standard
+    #: deviations, ``robust_k`` or less, see the margin ladder) the plan's placements
+    #: keep from taboo zones; None otherwise.
+    margin_k: float | None = None
 
     # -- cost -------------------------------------------------------------------------
     @property

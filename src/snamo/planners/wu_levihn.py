@@ -165,10 +165,12 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation):
             if call.p_opt.found or call.timed_out or call.out_of_time():
                 break
         plan = call.p_opt
-        if plan.obstacle_id is not None and self._margin_k < cfg.robust_k and self._robust_on():
-            plan.reason += (
-                f" (drift margin {self._margin_k:g} sigma: no plan keeps {cfg.robust_k:g})"
-            )
+        if plan.obstacle_id is not None and self._robust_on():
+            plan.margin_k = self._margin_k
+            if self._margin_k < cfg.robust_k:
+                plan.reason += (
+                    f" (drift margin {self._margin_k:g} sigma: no plan keeps {cfg.robust_k:g})"
+                )
         call.timed_out = call.timed_out or search.timed_out
         call.out_of_time()  # a call that went over for any reason says so
         plan.timed_out = call.timed_out
@@ -189,12 +191,13 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation):
 
     def _margin_ladder(self) -> tuple[float, ...]:
         """The drift margins (in standard deviations) a call tries in turn: ``robust_k``;
-        when no plan keeps it, half of it, then none (the plain placement rule), so that
-        a goal is never lost for a margin (docs/design.md, robust planning)."""
+        when no plan keeps it, a half, a quarter of it, then none (the plain placement
+        rule), so that a goal is never lost for a margin (docs/design.md, robust
+        planning). The plan says which it kept (``Plan.margin_k``)."""
         k = self.config.robust_k
         if not self._robust_on() or k <= 0.0:
             return (k,)
-        return (k, 0.5 * k, 0.0)
+        return (k, 0.5 * k, 0.25 * k, 0.0)
 
     def _plan_call(self, call: Call, knowledge: Knowledge, q_goal: Pose, work: int | None) -> None:
         """One planning call's search (the obligation, one move, the fallback)."""
