@@ -299,10 +299,10 @@ class PhysicsExecutor:
         box = (min(x0, x) - margin, min(y0, y) - margin, max(x1, x) + margin, max(y1, y) + margin)
         statics: list[Polygon] = [wl.polygon for wl in truth.walls]
         statics += [ob.polygon for i, ob in truth.obstacles.items() if i != oid]
-        window = shapely.box(*box)
-        for g in statics:
-            if not g.intersects(window):
-                continue
+        near = np.asarray(statics, dtype=object)
+        if len(near):
+            near = near[shapely.intersects(near, shapely.box(*box))]
+        for g in near.tolist():
             for seg in _segments(shapely.clip_by_rect(g, *box)):
                 s = pm.Segment(floor, seg[0], seg[1], 0.0)
                 s.friction = STATIC_MU
