@@ -214,3 +214,39 @@ def test_a_run_hands_its_push_model_to_a_robust_planner() -> None:
         assert (model is not None) == has
         if has:
             assert model.for_class("box").drift == pytest.approx(0.05 * noise)
+
+
+def test_in_the_two_room_world_robust_plans_keep_their_margin_where_plain_plans_are_flush() -> None:
+    """The paper's two-room world under the built-in push model (--push-noise 1): plain
+    S-NAMO's second goal ends its box flush with the top doorway's zone (any drift
+    takes it in); every robust plan that moves a box keeps the margin it states, and
+    robust S-NAMO still reaches both goals."""
+    from snamo import load_scenario
+    from snamo.world.push_model import PushModel as PM
+
+    s = load_scenario()
+    model = PM.builtin()
+    opts = SimOptions(diagnose=False, push_noise=1.0)
+    plain = Simulation(s, "snamo", 0, opts).run()
+    robust = Simulation(s, "snamo:robust=true", 0, opts).run()
+    assert all(g.reached for g in robust.report.goals)
+    zones = shapely.union_all([z.polygon for z in s.world.taboo_zones])
+
+    def ends(run):
+        for rec in run.trace.plans:
+            p = rec.plan
+            if p.found and p.obstacle_id is not None and p.follow_up is None:
+                start = run.trace.steps[max(rec.step - 1, 0)].known[p.obstacle_id].polygon
+                ux, uy = p.action.direction
+                d = p.push_distance
+                end = shapely.transform(start, lambda c, d=d, ux=ux, uy=uy: c + (ux * d, uy * d))
+                n = model.for_class(run.truth.obstacles[p.obstacle_id].cls)
+                yield p, end.distance(zones), _margin(start, d, n.drift, n.turn_deg, 1.0)
+
+    flush = [(c, sigma) for p, c, sigma in ends(plain) if c < sigma]
+    assert flush  # plain S-NAMO puts a box within one sigma of a zone
+    kept = list(ends(robust))
+    assert kept
+    for p, clearance, sigma in kept:
+        assert p.margin_k is not None and p.margin_k > 0.0
+        assert clearance >= p.margin_k * sigma - 1e-3 - 1e-9
