@@ -138,3 +138,28 @@ def test_without_pymunk_the_physics_executor_says_how_to_install_it(monkeypatch)
         make_executor("physics")
     with pytest.raises(ValueError, match="unknown executor 'fast'"):
         make_executor("fast")
+
+
+def test_the_cli_refuses_an_unknown_executor_and_a_missing_engine(monkeypatch, tmp_path) -> None:
+    from typer.testing import CliRunner
+
+    from snamo.cli.main import app
+
+    runner = CliRunner()
+    r = runner.invoke(app, ["run", "--executor", "fast", "-q", "-o", str(tmp_path / "a")])
+    assert r.exit_code == 2 and "choose one of kinematic, physics" in r.output
+    monkeypatch.setitem(sys.modules, "pymunk", None)
+    for cmd in (["run"], ["compare", "--planners", "snamo"]):
+        r = runner.invoke(app, [*cmd, "--executor", "physics", "-q", "-o", str(tmp_path / "b")])
+        assert r.exit_code == 2 and "pip install 'snamo[physics]'" in r.output, r.output
+
+
+def test_a_batch_on_physics_is_another_job_and_the_default_keeps_the_keys() -> None:
+    from snamo.batch.jobs import Job, JobSettings
+
+    def key(settings: JobSettings) -> str:
+        return Job("w.yaml", "0" * 64, "snamo", 0, settings).key
+
+    assert key(JobSettings.make()) == key(JobSettings())
+    assert "executor" not in JobSettings.make().as_dict()
+    assert key(JobSettings.make(executor="physics")) != key(JobSettings.make())
