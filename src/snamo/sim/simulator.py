@@ -460,7 +460,7 @@ class Simulation:
         g.report.push_rotation_deg += abs(math.degrees(d))
         events = list(res.events)
         if release:
-            events = self._push_ended(ex, promises.END)
+            events += self._push_ended(ex, promises.END)
         if finished:
             self._advance(ex, g)
         return "turn", oid, events
