@@ -43,6 +43,8 @@ class JobSettings:
     #: ``push_model:``, else 0) and the closed loop's drift tolerance (issue 23).
     push_noise: float | None = None
     drift_tolerance: float = 0.15
+    #: How pushed obstacles respond (:mod:`snamo.sim.executor`: kinematic, physics).
+    executor: str = "kinematic"
 
     @classmethod
     def make(
@@ -53,6 +55,7 @@ class JobSettings:
         max_plans_per_goal: int = 200,
         push_noise: float | None = None,
         drift_tolerance: float = 0.15,
+        executor: str = "kinematic",
     ) -> JobSettings:
         """Settings with ``overrides`` given as a dict (stored sorted, for a stable key)."""
         return cls(
@@ -62,6 +65,7 @@ class JobSettings:
             tuple(sorted((overrides or {}).items())),
             None if push_noise is None else float(push_noise),
             float(drift_tolerance),
+            executor,
         )
 
     def as_dict(self) -> dict[str, Any]:
@@ -73,6 +77,8 @@ class JobSettings:
             del d["push_noise"]
         if self.drift_tolerance == 0.15:
             del d["drift_tolerance"]
+        if self.executor == "kinematic":  # the default keeps the keys of older batches
+            del d["executor"]
         return d
 
 

@@ -223,6 +223,15 @@ def register(app: typer.Typer) -> None:
                 "from where its plan puts it.",
             ),
         ] = 0.15,
+        executor: Annotated[
+            str,
+            typer.Option(
+                "--executor",
+                metavar="NAME",
+                help="How pushed obstacles respond: kinematic or physics (pymunk; the "
+                "optional extra physics). A column of the results.",
+            ),
+        ] = "kinematic",
         retry_failed: Annotated[
             bool,
             typer.Option(
@@ -254,11 +263,17 @@ def register(app: typer.Typer) -> None:
             seed_list = parse_seeds(seeds)
             files = collect_scenarios(scenarios)
             settings = JobSettings.make(
-                occlusion=occlusion, push_noise=push_noise, drift_tolerance=drift_tolerance
+                occlusion=occlusion,
+                push_noise=push_noise,
+                drift_tolerance=drift_tolerance,
+                executor=executor,
             )
             jobs = expand_jobs(files, names, seed_list, settings)
         except BatchError as e:
             raise BadInput(str(e)) from None
+        from snamo.cli.run_cmd import check_executor
+
+        check_executor(executor)
         output_dir(out, "--out")
         if jobs.duplicates and not quiet:
             err_console.print(

@@ -58,13 +58,23 @@ class PlannerConfig:
     #: step checks of an action while nothing near its sweep changed. Off: every
     #: call from scratch (same plans, same costs; for benchmarks and tests).
     incremental: bool = True
-    #: ``stilman``'s transfers: rotations of a held obstacle allowed (namosim's
-    #: ``forbid_rotations`` off), by this unit angle (namosim's
-    #: ``robot_rotation_unit_angle``, 15 deg), each costing this many translation steps
-    #: (namosim's ``rotation_unit_cost``, 2), times ``push_cost`` while holding.
-    rotations: bool = True
+    #: The robot may turn an obstacle it holds (never a push-only one), by this unit
+    #: angle (namosim's ``robot_rotation_unit_angle``, 15 deg), each unit costing this
+    #: many translation steps (namosim's ``rotation_unit_cost``, 2), times ``push_cost``
+    #: while holding. On in ``stilman`` (namosim's ``forbid_rotations`` off); off by
+    #: default elsewhere (the paper's pushes and pulls): with it, many-move S-NAMO's
+    #: moves that make room for later ones may end with a turn
+    #: (:mod:`snamo.planners.many_moves`).
+    rotations: bool = False
     rotation_unit_deg: float = 15.0
     rotation_unit_cost: float = 2.0
+    #: Plan knowing pushes can go wrong (issue 23, :mod:`snamo.planners.robust`): a push
+    #: costs its expected cost (slip probability x a re-approach bound on top), and its
+    #: end keeps ``robust_k`` standard deviations of the expected drift from taboo
+    #: zones. Reads the push model the run executes pushes with (the scenario's
+    #: ``push_model:`` scaled by ``--push-noise``); without one it changes nothing.
+    robust: bool = False
+    robust_k: float = 2.0
 
     def __post_init__(self) -> None:
         """Refuse settings out of range (the same ranges as scenario files)."""
@@ -83,7 +93,12 @@ VARIANTS: dict[str, dict[str, Any]] = {
     "navigation": {"allow_moves": False, "social_movability": False, "social_placement": False},
     "namo": {"social_movability": False, "social_placement": False},
     "snamo": {},
-    "stilman": {"social_movability": False, "social_placement": False, "max_moves": 0},
+    "stilman": {
+        "social_movability": False,
+        "social_placement": False,
+        "max_moves": 0,
+        "rotations": True,
+    },
 }
 
 
@@ -142,6 +157,11 @@ def split_spec(spec: str) -> tuple[str, dict[str, Any]]:
         problem = planner_setting_problem(key, out[key])
         if problem is not None:
             raise ValueError(f"planner {spec!r}: {problem}")
+    if name.strip() == "stilman" and out.get("robust"):
+        raise ValueError(
+            f"planner {spec!r}: robust is a setting of navigation, namo and snamo (the Wu & "
+            "Levihn planners); stilman's transfers are not costed by the push model"
+        )
     return name.strip(), out
 
 
@@ -169,6 +189,8 @@ def config_for(variant: str, scenario: Scenario | None = None, **overrides: Any)
         )
         if p.expansion_budget is not None:
             base["expansion_budget"] = p.expansion_budget
+        if variant != "stilman":  # a file's robust is the Wu & Levihn planners' setting
+            base.update(robust=p.robust, robust_k=p.robust_k)
         if variant == "stilman" and p.max_moves == 1:
             base["max_moves"] = 0  # the file's default (one move) is the paper planner's
     base.update(overrides)

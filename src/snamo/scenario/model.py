@@ -44,6 +44,7 @@ PLANNER_LIMITS: dict[str, tuple[tuple[str, float], ...]] = {
     "auto_taboo": ((">", 0.0), ("<=", 1.0)),
     "rotation_unit_deg": ((">", 0.0), ("<=", 180.0)),
     "rotation_unit_cost": ((">=", 0.0),),
+    "robust_k": ((">=", 0.0),),
 }
 
 PLANNER_LIMIT_WHY = {
@@ -105,6 +106,10 @@ class PlannerSettings:
     #: (extension), 0 for as many as needed (each obstacle moved at most once).
     max_moves: int = 1
     social_cost: SocialCostSettings = field(default_factory=SocialCostSettings)
+    #: Uncertainty-aware planning (issue 23, ``robust``: the push model's expected cost
+    #: and a drift margin of ``robust_k`` standard deviations from taboo zones).
+    robust: bool = False
+    robust_k: float = 2.0
 
 
 @dataclass(frozen=True)

@@ -17,6 +17,9 @@ class SimOptions:
     record_trace: bool = True
     #: Give every unreached goal a failure class (a few planning calls on the truth).
     diagnose: bool = True
+    #: How a held obstacle responds to the robot (:mod:`snamo.sim.executor`):
+    #: ``kinematic`` (exactly with the robot) or ``physics`` (pymunk).
+    executor: str = "kinematic"
     #: Scale of the push model (issue 23, ``--push-noise``; :mod:`snamo.world.push_model`):
     #: 0 exact pushes, 1 the scenario's ``push_model:`` (or the built-in one); None: 1
     #: when the scenario has a model, else 0.

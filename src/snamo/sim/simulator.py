@@ -28,6 +28,7 @@ from snamo.planners.social import TabooLayer
 from snamo.scenario.model import Scenario
 from snamo.sim import promises
 from snamo.sim.diagnose import diagnose
+from snamo.sim.executor import Executor, make_executor
 from snamo.sim.loop import Lockstep, tick_limit
 from snamo.sim.motion import plan_motions
 from snamo.sim.options import SimOptions
@@ -50,7 +51,6 @@ from snamo.sim.validity import (
 from snamo.social.metrics import PlacementMetrics
 from snamo.world.knowledge import Knowledge
 from snamo.world.push_model import effective_model
-from snamo.world.sweep import rotate_about
 from snamo.world.world import Obstacle, World
 
 #: Contact correction (issue 23): the robot re-centres on the pushed edge when the
@@ -152,14 +152,19 @@ class Simulation:
         self.step_length = self.options.step_length or scenario.resolution
         self.dt = self.step_length / self.options.speed
         self.taboo = TabooLayer(self.truth.taboo_zones)
+        #: How held obstacles respond (kinematic, physics: :mod:`snamo.sim.executor`).
+        self.executor: Executor = make_executor(self.options.executor, self.dt, self.options.speed)
         #: The push model pushes are executed with (None: exact pushes), its scale, and
         #: the run's seeded sampler (issue 23, :mod:`snamo.sim.push_noise`).
         self.push_model, self.push_noise = effective_model(
             scenario.push_model, self.options.push_noise
         )
         self.push_sampler: PushSampler | None = None
-        if self.push_model is not None:
+        if self.push_model is not None and self.executor.exact:  # physics: the engine decides
             self.push_sampler = PushSampler(self.push_model, self.push_noise, seed, r.id)
+        use_model = getattr(self.planner, "use_push_model", None)
+        if use_model is not None:  # robust planning reads the model pushes run under
+            use_model(self.push_model)
         self.placement = PlacementMetrics(scenario)  # report metrics (lazy layer)
         self.trace = Trace(scenario.name, self.planner_name, seed, self.dt)
         self.moved_ever: set[str] = set()
@@ -275,23 +280,24 @@ class Simulation:
         oid = m.obstacle
         assert oid is not None
         promises.check_push_step(self, oid)
+        mode = ex.plan.action.mode if ex.plan.action is not None else "push"
+        release = finished and m.end_of_component
+        res = self.executor.push_step(
+            self.truth, self.truth_index, oid, x, y, nx, ny, mode == "pull", release
+        )
+        if res.failed:
+            return self._held_step_failed(ex, g, oid, list(res.blockers))
         true_o = self.truth.obstacles[oid]
-        dx, dy = nx - x, ny - y
-        moved = true_o.translated(dx, dy)
-        blockers = self.truth_index.push_blockers(oid, x, y, nx, ny)
-        if blockers:
-            return self._held_step_failed(ex, g, oid, blockers)
-        ko = self.knowledge.obstacles[oid]
-        new_known = shapely.transform(ko.polygon, lambda c: c + (dx, dy))
+        moved = replace(true_o, polygon=res.apply(true_o.polygon))
+        new_known = res.apply(self.knowledge.obstacles[oid].polygon)
         self._held_step_done(ex, g, oid, moved, new_known)
         self.pose = Pose(nx, ny, yaw)
-        g.report.push_length += math.hypot(dx, dy)
-        events = []
-        if finished and m.end_of_component:  # a transfer's pushes end at its last motion
-            events = self._push_ended(ex, promises.END)
+        g.report.push_length += math.hypot(nx - x, ny - y)
+        events = list(res.events)
+        if release:  # a transfer's pushes end at its last motion
+            events += self._push_ended(ex, promises.END)
         if finished:
             self._advance(ex, g)
-        mode = ex.plan.action.mode if ex.plan.action is not None else "push"
         return mode, oid, events
 
     def _noisy_push_step(self, ex: Exec, g: GoalState) -> tuple[str, str | None, list[str]]:
@@ -442,18 +448,19 @@ class Simulation:
         diff = wrap_angle(m.yaw - yaw)
         finished = abs(diff) <= self.options.rotation_step + 1e-12
         d = diff if finished else math.copysign(self.options.rotation_step, diff)
-        blockers = self.truth_index.turn_blockers(oid, x, y, d)
-        if blockers:
-            return self._held_step_failed(ex, g, oid, blockers)
+        release = finished and m.end_of_component
+        res = self.executor.turn_step(self.truth, self.truth_index, oid, x, y, d, release)
+        if res.failed:
+            return self._held_step_failed(ex, g, oid, list(res.blockers))
         true_o = self.truth.obstacles[oid]
-        moved = replace(true_o, polygon=rotate_about(true_o.polygon, x, y, d))
-        new_known = rotate_about(self.knowledge.obstacles[oid].polygon, x, y, d)
+        moved = replace(true_o, polygon=res.apply(true_o.polygon))
+        new_known = res.apply(self.knowledge.obstacles[oid].polygon)
         self._held_step_done(ex, g, oid, moved, new_known)
         self.pose = Pose(x, y, m.yaw if finished else wrap_angle(yaw + d))
         g.report.push_rotation_deg += abs(math.degrees(d))
-        events: list[str] = []
-        if finished and m.end_of_component:
-            events = self._push_ended(ex, promises.END)
+        events = list(res.events)
+        if release:
+            events += self._push_ended(ex, promises.END)
         if finished:
             self._advance(ex, g)
         return "turn", oid, events
@@ -462,10 +469,11 @@ class Simulation:
         """A push ended (``how``: at its end, or why it stopped): the placement promise."""
         oid = ex.plan.obstacle_id
         ex.pushing = False
+        self.executor.push_stopped()
         ex.draw = None
         if oid is None:
             return []
-        noisy = self.push_sampler is not None
+        noisy = self.push_sampler is not None or not self.executor.exact
         promises.check_push_end(self, oid, how, ex.planned_end if noisy else None)
         self.last_push[oid] = (ex.planned_end, ex.plan.push_distance)
         return [f"push of {oid} ended" if how == promises.END else f"push of {oid} stopped: {how}"]
