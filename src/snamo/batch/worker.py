@@ -416,9 +416,12 @@ def _run(job: Job, scenario: Scenario, timeout_s: float | None, t0: float, slow:
             overrides["time_budget_s"] = min(cfg.time_budget_s, timeout_s)
     options = SimOptions(
         occlusion=st.occlusion,
+        executor=st.executor,
         max_steps_per_goal=st.max_steps_per_goal,
         max_plans_per_goal=st.max_plans_per_goal,
         record_trace=False,
+        push_noise=st.push_noise,
+        drift_tolerance=st.drift_tolerance,
     )
     if scenario.multi_robot:
         return _run_multi(job, scenario, options, overrides, timeout_s, t0, slow)

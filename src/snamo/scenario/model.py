@@ -14,6 +14,7 @@ from snamo.geometry import Pose
 from snamo.people.proxemics import DEFAULT_FRONT_TIME_S, DEFAULT_PERSONAL_SPACE_M
 from snamo.people.state import HumanSpec
 from snamo.scenario.limits import MAX_TIME_BUDGET_S, MIN_PUSH_STEP
+from snamo.world.push_model import PushModel
 from snamo.world.world import World
 
 Knows = Literal["nothing", "walls", "everything"]
@@ -45,6 +46,7 @@ PLANNER_LIMITS: dict[str, tuple[tuple[str, float], ...]] = {
     "auto_taboo": ((">", 0.0), ("<=", 1.0)),
     "rotation_unit_deg": ((">", 0.0), ("<=", 180.0)),
     "rotation_unit_cost": ((">=", 0.0),),
+    "robust_k": ((">=", 0.0),),
 }
 
 PLANNER_LIMIT_WHY = {
@@ -106,6 +108,10 @@ class PlannerSettings:
     #: (extension), 0 for as many as needed (each obstacle moved at most once).
     max_moves: int = 1
     social_cost: SocialCostSettings = field(default_factory=SocialCostSettings)
+    #: Uncertainty-aware planning (issue 23, ``robust``: the push model's expected cost
+    #: and a drift margin of ``robust_k`` standard deviations from taboo zones).
+    robust: bool = False
+    robust_k: float = 2.0
 
 
 @dataclass(frozen=True)
@@ -180,6 +186,9 @@ class Scenario:
     #: The people in the room (``humans:``), in file order; empty: nobody around.
     humans: tuple[HumanSpec, ...] = ()
     people: PeopleSettings = field(default_factory=PeopleSettings)
+    #: ``push_model:`` (issue 23): how pushes drift, turn and slip per class; None: the
+    #: file has none (pushes are exact unless ``--push-noise`` asks for the built-ins).
+    push_model: PushModel | None = None
 
     def __post_init__(self) -> None:
         if not self.robots:

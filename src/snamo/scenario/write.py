@@ -29,6 +29,7 @@ from snamo.scenario.model import (
     SensorSpec,
 )
 from snamo.scenario.schema import FORMAT
+from snamo.world.push_model import DEFAULT_KEY, PushModel
 
 
 class _Flow(list):  # type: ignore[type-arg]
@@ -84,6 +85,10 @@ def _planner(p: PlannerSettings) -> dict[str, Any]:
         out["expansion_budget"] = p.expansion_budget
     if p.max_moves != 1:
         out["max_moves"] = p.max_moves
+    if p.robust:
+        out["robust"] = True
+    if p.robust_k != 2.0:
+        out["robust_k"] = p.robust_k
     sc = p.social_cost
     if sc.weight or sc.auto_taboo is not None or sc.layer:
         social: dict[str, Any] = {"weight": sc.weight}
@@ -164,6 +169,19 @@ def scenario_to_dict(s: Scenario) -> dict[str, Any]:
         out["humans"] = [_human(h) for h in s.humans]
     if s.people != PeopleSettings():
         out["people"] = asdict(s.people)
+    if s.push_model is not None:
+        out["push_model"] = _push_model(s.push_model)
+    return out
+
+
+def _push_model(m: PushModel) -> dict[str, Any]:
+    """``push_model:`` as the file gave it (its entries and keys), else every class's
+    complete model (a model built in code)."""
+    if m.given:
+        return {name: dict(keys) for name, keys in m.given}
+    out: dict[str, Any] = {name: p.as_dict() for name, p in m.classes}
+    if m.default is not None:
+        out[DEFAULT_KEY] = m.default.as_dict()
     return out
 
 
