@@ -238,6 +238,14 @@ class Simulation:
         self._tick_xy = (self.pose.x, self.pose.y)
 
     # -- people ----------------------------------------------------------------------------
+    def _touches_people(self, x: float, y: float, held: Polygon) -> list[str]:
+        """The people promise's rule (:func:`~snamo.sim.promises.people_touched`) on the
+        outcome of a step the executor did not plan exactly (a drift, physics): the robot
+        at (x, y) holding ``held``. Such a step is not taken when it would touch someone."""
+        if self.crowd is None:
+            return []
+        return promises.people_touched(x, y, self.radius, held, self.humans())
+
     def humans(self) -> tuple[HumanState, ...]:
         """The people now (empty without people)."""
         return self.crowd.snapshot() if self.crowd is not None else ()
@@ -423,6 +431,10 @@ class Simulation:
             return self._held_step_failed(ex, g, oid, list(res.blockers))
         true_o = self.truth.obstacles[oid]
         moved = replace(true_o, polygon=res.apply(true_o.polygon))
+        if not self.executor.exact and (touched := self._touches_people(nx, ny, moved.polygon)):
+            # physics moved the obstacle off its planned sweep, into a person: not taken
+            g.report.human_wait_s += self.dt
+            return "wait", None, [f"push paused: {', '.join(touched)}"]
         new_known = res.apply(self.knowledge.obstacles[oid].polygon)
         self._held_step_done(ex, g, oid, moved, new_known)
         self.pose = Pose(nx, ny, yaw)
@@ -487,6 +499,8 @@ class Simulation:
             blockers = self.truth_index.drift_blockers(
                 oid, fx + lx, fy + ly, piv, dth_c, after, robot
             )
+            if not blockers and (lat_c or dth_c):  # the exact step was checked before
+                blockers = self._touches_people(nx, ny, after)  # a drift into a person
             if not blockers:
                 break
             if lat_c == 0.0 and dth_c == 0.0:
@@ -588,6 +602,10 @@ class Simulation:
             return self._held_step_failed(ex, g, oid, list(res.blockers))
         true_o = self.truth.obstacles[oid]
         moved = replace(true_o, polygon=res.apply(true_o.polygon))
+        if not self.executor.exact and (touched := self._touches_people(x, y, moved.polygon)):
+            # physics turned the obstacle off its planned sweep, into a person
+            g.report.human_wait_s += self.dt
+            return "wait", None, [f"push paused: {', '.join(touched)}"]
         new_known = res.apply(self.knowledge.obstacles[oid].polygon)
         self._held_step_done(ex, g, oid, moved, new_known)
         self.pose = Pose(x, y, m.yaw if finished else wrap_angle(yaw + d))
