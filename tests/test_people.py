@@ -572,3 +572,20 @@ def test_cli_generate_humans(tmp_path: Any) -> None:
     assert names == ["gen-r2-o2-8x6-s0-0-2people.yaml", "gen-r2-o2-8x6-s0-0.yaml"]
     res = CliRunner().invoke(app, ["generate", "-o", str(out), "--humans", "x"])
     assert res.exit_code == 2 and "--humans must be a number of people" in res.output
+
+
+def test_compare_table_shows_people_rows_only_with_people(people_run: Any) -> None:
+    from rich.console import Console
+
+    from snamo.cli.report_view import compare_table
+
+    _, r = people_run
+    with_people = {"snamo": {"totals": r.report.totals()}}
+    con = Console(width=120, record=True)
+    con.print(compare_table("t", ["snamo"], with_people))
+    text = con.export_text()
+    assert "closest to a person (m)" in text and "personal-space entries" in text
+    none = {"snamo": {"totals": {**r.report.totals(), "min_human_distance": None}}}
+    con = Console(width=120, record=True)
+    con.print(compare_table("t", ["snamo"], none))
+    assert "closest to a person" not in con.export_text()

@@ -429,6 +429,14 @@ def compare_table(title: str, names: Sequence[str], reports: Mapping[str, Report
         at = [label for label, _ in rows].index("conflicts") + 1
         for i, kind in enumerate(kinds):
             rows.insert(at + i, (f"  {kind}", lambda t, k=kind: _kind_count(t, k)))
+    if any(t.get("min_human_distance") is not None for t in totals):  # people (issue 22)
+        rows += [
+            ("closest to a person (m)", lambda t: _num(t.get("min_human_distance"), ".2f")),
+            ("personal-space entries", lambda t: _int(t.get("personal_space_intrusions"))),
+            ("in personal space (s)", lambda t: _num(t.get("personal_space_time_s"), ".1f")),
+            ("waited for people (s)", lambda t: _num(t.get("human_wait_s"), ".1f")),
+            ("pass requests", lambda t: _int(t.get("pass_requests"))),
+        ]
     for label, fmt in rows:
         table.add_row(label, *(fmt(t) for t in totals))
     return table
