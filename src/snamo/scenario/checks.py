@@ -502,6 +502,12 @@ def _robots_overlap(robots: Sequence[RobotPart]) -> list[Problem]:
     return out
 
 
+def _disc_inside(xy: Sequence[float], r: float, b: BoundsT) -> bool:
+    """Is the disc of radius ``r`` at ``xy`` inside the bounds (touching allowed)?"""
+    t = CONTACT_TOL
+    return b[0] + r - t <= xy[0] <= b[2] - r + t and b[1] + r - t <= xy[1] <= b[3] - r + t
+
+
 def _human_problems(
     h: HumanPart,
     bounds: BoundsT | None,
@@ -538,12 +544,13 @@ def _human_problems(
                             f"{_fmt_pt(rb.start[:2])}: the centres are {d:.3g} m apart",
                         )
                     )
-        if bounds is not None and not _inside(h.start, bounds):
+        if bounds is not None and not _disc_inside(h.start, r or 0.0, bounds):
             out.append(
                 Problem(
                     spath,
-                    f"the start {_fmt_pt(h.start)} of {who} is outside the world bounds "
-                    f"{_fmt_bounds(bounds)}",
+                    f"{who} (radius {_fmt(r or 0.0)}) at its start {_fmt_pt(h.start)} is not "
+                    f"inside the world bounds {_fmt_bounds(bounds)} (a person's disc must fit "
+                    "inside them)",
                 )
             )
     hits = (
@@ -579,12 +586,13 @@ def _human_problems(
                     f"would overlap {_hit_text(e, d)}",
                 )
             )
-        if bounds is not None and not _inside(p, bounds):
+        if bounds is not None and not _disc_inside(p, r or 0.0, bounds):
             out.append(
                 Problem(
                     wpath,
-                    f"the waypoint {_fmt_pt(p)} of {who} is outside the world bounds "
-                    f"{_fmt_bounds(bounds)}",
+                    f"{who} (radius {_fmt(r or 0.0)}) at the waypoint {_fmt_pt(p)} is not "
+                    f"inside the world bounds {_fmt_bounds(bounds)} (a person's disc must fit "
+                    "inside them)",
                 )
             )
     return out
