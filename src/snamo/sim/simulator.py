@@ -63,6 +63,8 @@ from snamo.world.world import Obstacle, World
 #: unmovable discs, in a copy of its knowledge); if that finds no plan it waits on and
 #: tries again as long again later.
 PERSON_REPLAN_S = 2.0
+#: People last seen longer ago than this (s) are not planned around.
+PERSON_SEEN_S = 1.0
 #: Why such a plan is made (``replan_reasons``).
 PERSON_IN_THE_WAY = "person in the way"
 
@@ -269,11 +271,15 @@ class Simulation:
         self._record(gi, "wait", None, ex.record, None, events)
 
     def plan_around_people(self, gi: int, goal: Pose, g: GoalState) -> Exec | None:
-        """A plan from here with the people the robot sees as unmovable discs (their
-        radius plus the contact tolerance), or None if there is none (then the robot
+        """A plan from here with the people the robot sees (seen within
+        :data:`PERSON_SEEN_S`) as unmovable discs (their radius plus twice the contact
+        tolerance), or None if there is none (then the robot
         keeps its plan and waits on)."""
         k = self.knowledge.copy()
+        now = self._step * self.dt
         for h in self.knowledge.humans.values():
+            if now - h.time_s > PERSON_SEEN_S:
+                continue  # seen a while ago: elsewhere by now
             disc = shapely.Point(h.position).buffer(h.radius + 2 * CONTACT_TOL, quad_segs=8)
             k.set_obstacle(
                 KnownObstacle(PERSON_PREFIX + h.id, disc, "person", complete=True, blacklisted=True)
