@@ -83,6 +83,7 @@ COLUMNS: tuple[tuple[str, type], ...] = (
     ("taboo_zones", int),
     ("goals", int),  # over all robots
     ("robots", int),
+    ("humans", int),  # people in the scenario (issue 22)
     ("world_width", float),
     ("world_height", float),
     ("world_area_m2", float),
@@ -134,6 +135,12 @@ COLUMNS: tuple[tuple[str, type], ...] = (
     ("taboo_end_depth", float),  # the deepest of them, metres
     ("taboo_ends_foreseeable", int),  # of them, within the expected drift of their plan
     ("taboo_ends_detail", str),  # the report's taboo_ends, as JSON
+    # people (issue 22, docs/report.md): empty min_human_distance without people
+    ("min_human_distance", float),
+    ("personal_space_intrusions", int),
+    ("personal_space_time_s", float),
+    ("human_wait_s", float),
+    ("pass_requests", int),
     ("goal_wall_time_s", float),
     # the run's totals over all robots (docs/report.md), the same on each of its rows
     ("makespan_s", float),

@@ -32,6 +32,7 @@ def scenario_facts(s: Scenario) -> Row:
         "taboo_zones": len(w.taboo_zones),
         "goals": sum(len(r.goals) for r in s.robots),
         "robots": len(s.robots),
+        "humans": len(s.humans),
         "world_width": w.width,
         "world_height": w.height,
         "world_area_m2": w.width * w.height,
@@ -97,6 +98,11 @@ def _goal_values(g: GoalReport, push_cost: float | None) -> Row:
         "taboo_end_depth": max((t.depth for t in g.taboo_ends), default=0.0),
         "taboo_ends_foreseeable": sum(t.foreseeable for t in g.taboo_ends),
         "taboo_ends_detail": json.dumps([asdict(t) for t in g.taboo_ends], sort_keys=True),
+        "min_human_distance": g.min_human_distance,
+        "personal_space_intrusions": g.personal_space_intrusions,
+        "personal_space_time_s": g.personal_space_time_s,
+        "human_wait_s": g.human_wait_s,
+        "pass_requests": g.pass_requests,
         "goal_wall_time_s": g.wall_time_s,
     }
 
