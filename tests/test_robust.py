@@ -47,9 +47,7 @@ def _end(plan: Plan, k) -> shapely.Polygon:
     return shapely.transform(k.obstacles[plan.obstacle_id].polygon, lambda c: c + (ux * d, uy * d))
 
 
-def _margin(
-    poly: shapely.Polygon, d: float, drift: float, turn_deg: float, k: float = K
-) -> float:
+def _margin(poly: shapely.Polygon, d: float, drift: float, turn_deg: float, k: float = K) -> float:
     """k sigma of the footprint's drift after d metres (docs/design.md): lateral drift and
     the rotation about the contact, a vertex being at most the obstacle's diameter away."""
     pts = list(poly.exterior.coords)

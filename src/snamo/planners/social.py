@@ -154,9 +154,7 @@ class TabooLayer:
         self.geoms = np.array([z.polygon for z in zones], dtype=object)
         self.tree = STRtree(self.geoms) if len(zones) else None
 
-    def not_in_taboo(
-        self, footprints: np.ndarray, margins: np.ndarray | None = None
-    ) -> np.ndarray:
+    def not_in_taboo(self, footprints: np.ndarray, margins: np.ndarray | None = None) -> np.ndarray:
         """``not-in-taboo`` for an array of footprints (touching a zone's border is allowed).
 
         Callers pass footprints already shrunk by :data:`~snamo.geometry.CONTACT_TOL`.
