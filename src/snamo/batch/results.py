@@ -126,6 +126,12 @@ COLUMNS: tuple[tuple[str, type], ...] = (
     ("conflict_kinds", str),  # the same by kind, as JSON
     ("evasions", int),
     ("evasion_length", float),
+    # people (issue 22, docs/report.md): empty min_human_distance without people
+    ("min_human_distance", float),
+    ("personal_space_intrusions", int),
+    ("personal_space_time_s", float),
+    ("human_wait_s", float),
+    ("pass_requests", int),
     # pushes that can go wrong (issue 23, docs/report.md)
     ("push_slips", int),
     ("drift_corrections", int),
@@ -135,12 +141,6 @@ COLUMNS: tuple[tuple[str, type], ...] = (
     ("taboo_end_depth", float),  # the deepest of them, metres
     ("taboo_ends_foreseeable", int),  # of them, within the expected drift of their plan
     ("taboo_ends_detail", str),  # the report's taboo_ends, as JSON
-    # people (issue 22, docs/report.md): empty min_human_distance without people
-    ("min_human_distance", float),
-    ("personal_space_intrusions", int),
-    ("personal_space_time_s", float),
-    ("human_wait_s", float),
-    ("pass_requests", int),
     ("goal_wall_time_s", float),
     # the run's totals over all robots (docs/report.md), the same on each of its rows
     ("makespan_s", float),

@@ -90,6 +90,11 @@ def _goal_values(g: GoalReport, push_cost: float | None) -> Row:
         "conflict_kinds": json.dumps(g.conflicts, sort_keys=True),
         "evasions": g.evasions,
         "evasion_length": g.evasion_length,
+        "min_human_distance": g.min_human_distance,
+        "personal_space_intrusions": g.personal_space_intrusions,
+        "personal_space_time_s": g.personal_space_time_s,
+        "human_wait_s": g.human_wait_s,
+        "pass_requests": g.pass_requests,
         "push_slips": g.push_slips,
         "drift_corrections": g.drift_corrections,
         "drift_replans": g.drift_replans,
@@ -98,11 +103,6 @@ def _goal_values(g: GoalReport, push_cost: float | None) -> Row:
         "taboo_end_depth": max((t.depth for t in g.taboo_ends), default=0.0),
         "taboo_ends_foreseeable": sum(t.foreseeable for t in g.taboo_ends),
         "taboo_ends_detail": json.dumps([asdict(t) for t in g.taboo_ends], sort_keys=True),
-        "min_human_distance": g.min_human_distance,
-        "personal_space_intrusions": g.personal_space_intrusions,
-        "personal_space_time_s": g.personal_space_time_s,
-        "human_wait_s": g.human_wait_s,
-        "pass_requests": g.pass_requests,
         "goal_wall_time_s": g.wall_time_s,
     }
 

@@ -60,11 +60,6 @@ DEFINITIONS = {
     "conflicts": "conflicts the robots found (all kinds, counted by the robot that found "
     "them), summed over finished jobs; per_job = total / finished jobs",
     "deadlocks": "deadlocks found and resolved, summed over finished jobs",
-    "uncertainty": "per planner and push noise level (issue 23): success rate; taboo ends = "
-    "moved obstacles ending a finished job's last goal in a taboo zone, summed over jobs; "
-    "foreseeable = of them, those whose last planned placement was within the expected "
-    "drift of a zone; time_to_goal_s = simulated seconds per reached goal; slips and "
-    "drift re-plans summed over goals",
     "min_human_distance": "per goal with people, the least surface-to-surface distance "
     "between the robot and a person (m); min = over all those goals, mean = of the goals'",
     "personal_space_intrusions": "entries of the robot into a person's personal space "
@@ -73,6 +68,11 @@ DEFINITIONS = {
     "personal_space_time_s": "time in someone's personal space per goal with people, mean",
     "human_wait_s": "time waited because of people per goal with people, mean",
     "pass_requests": "requests to let the robot pass, summed over finished jobs",
+    "uncertainty": "per planner and push noise level (issue 23): success rate; taboo ends = "
+    "moved obstacles ending a finished job's last goal in a taboo zone, summed over jobs; "
+    "foreseeable = of them, those whose last planned placement was within the expected "
+    "drift of a zone; time_to_goal_s = simulated seconds per reached goal; slips and "
+    "drift re-plans summed over goals",
 }
 
 

@@ -148,9 +148,7 @@ def simulate(
     extra: dict[str, float] = {}
     if drift_tolerance is not None:
         extra["drift_tolerance"] = drift_tolerance
-    options = SimOptions(
-        occlusion=occlusion, push_noise=push_noise, executor=executor, **extra
-    )
+    options = SimOptions(occlusion=occlusion, push_noise=push_noise, executor=executor, **extra)
     if s.multi_robot:
         return simulate_multi(s, planner, seed, options, show_progress)
     planner = planner or s.planner.algorithm

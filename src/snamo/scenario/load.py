@@ -434,9 +434,9 @@ def _build(
         description=m.description,
         source=src,
         coordination=coordination,
-        push_model=_push_model(m),
         humans=humans,
         people=PeopleSettings(**m.people.model_dump()),
+        push_model=_push_model(m),
     )
 
 

@@ -183,12 +183,12 @@ class Scenario:
     description: str = ""
     source: Path | None = None  # the file it came from, None for in-memory scenarios
     coordination: CoordinationSettings = field(default_factory=CoordinationSettings)
-    #: ``push_model:`` (issue 23): how pushes drift, turn and slip per class; None: the
-    #: file has none (pushes are exact unless ``--push-noise`` asks for the built-ins).
-    push_model: PushModel | None = None
     #: The people in the room (``humans:``), in file order; empty: nobody around.
     humans: tuple[HumanSpec, ...] = ()
     people: PeopleSettings = field(default_factory=PeopleSettings)
+    #: ``push_model:`` (issue 23): how pushes drift, turn and slip per class; None: the
+    #: file has none (pushes are exact unless ``--push-noise`` asks for the built-ins).
+    push_model: PushModel | None = None
 
     def __post_init__(self) -> None:
         if not self.robots:

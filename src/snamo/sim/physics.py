@@ -249,9 +249,11 @@ class PhysicsExecutor:
         """Step until the released obstacle rests (friction stops it): True if it does."""
         n = round(SETTLE_S / SUBSTEP_S)
         for i in range(n):
-            if i % 8 == 0 and body.velocity.length < REST_SPEED and abs(
-                body.angular_velocity
-            ) < REST_SPEED:
+            if (
+                i % 8 == 0
+                and body.velocity.length < REST_SPEED
+                and abs(body.angular_velocity) < REST_SPEED
+            ):
                 return True
             space.step(SUBSTEP_S)
         return False

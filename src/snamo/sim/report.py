@@ -135,15 +135,6 @@ class GoalReport:
     conflicts: dict[str, int] = field(default_factory=dict)
     evasions: int = 0
     evasion_length: float = 0.0
-    #: Noisy pushes (issue 23, docs/report.md "Pushes that can go wrong"): slips (the
-    #: obstacle left the contact), contact corrections (steps re-centred on the pushed
-    #: edge), re-plans because the obstacle drifted beyond the tolerance, the largest
-    #: drift seen (m), and every moved obstacle ending the goal in a taboo zone.
-    push_slips: int = 0
-    drift_corrections: int = 0
-    drift_replans: int = 0
-    max_drift: float = 0.0
-    taboo_ends: list[TabooEnd] = field(default_factory=list)
     #: People (issue 22; docs/report.md): the least surface-to-surface distance between
     #: the robot and a person over the goal (m, after each step; None without people),
     #: entries into a person's personal space (:mod:`snamo.people.proxemics`; entering
@@ -154,6 +145,15 @@ class GoalReport:
     personal_space_time_s: float = 0.0
     human_wait_s: float = 0.0
     pass_requests: int = 0
+    #: Noisy pushes (issue 23, docs/report.md "Pushes that can go wrong"): slips (the
+    #: obstacle left the contact), contact corrections (steps re-centred on the pushed
+    #: edge), re-plans because the obstacle drifted beyond the tolerance, the largest
+    #: drift seen (m), and every moved obstacle ending the goal in a taboo zone.
+    push_slips: int = 0
+    drift_corrections: int = 0
+    drift_replans: int = 0
+    max_drift: float = 0.0
+    taboo_ends: list[TabooEnd] = field(default_factory=list)
 
     def close(
         self,

@@ -65,17 +65,17 @@ from snamo.world.push_model import effective_model
 from snamo.world.sweep import swept_footprint, swept_rotation
 from snamo.world.world import Obstacle, World
 
-#: Contact correction (issue 23): the robot re-centres on the pushed edge when the
-#: edge's midpoint is more than this off its heading line (metres).
-CONTACT_CORRECTION_MIN = 0.005
-#: Slips of one obstacle within one goal after which the robot gives it up.
-MAX_SLIPS = 3
 #: A robot that waited this long (s) for people in its way plans around them (as
 #: unmovable discs, in a copy of its knowledge); if that finds no plan it waits on and
 #: tries again as long again later.
 PERSON_REPLAN_S = 2.0
 #: Why such a plan is made (``replan_reasons``).
 PERSON_IN_THE_WAY = "person in the way"
+#: Contact correction (issue 23): the robot re-centres on the pushed edge when the
+#: edge's midpoint is more than this off its heading line (metres).
+CONTACT_CORRECTION_MIN = 0.005
+#: Slips of one obstacle within one goal after which the robot gives it up.
+MAX_SLIPS = 3
 
 __all__ = [
     "VALIDITY_SLACK",
