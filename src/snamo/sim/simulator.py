@@ -71,6 +71,7 @@ from snamo.world.world import Obstacle, World
 PERSON_REPLAN_S = 2.0
 #: Why such a plan is made (``replan_reasons``).
 PERSON_IN_THE_WAY = "person in the way"
+
 #: Contact correction (issue 23): the robot re-centres on the pushed edge when the
 #: edge's midpoint is more than this off its heading line (metres).
 CONTACT_CORRECTION_MIN = 0.005
@@ -173,6 +174,17 @@ class Simulation:
         self.step_length = self.options.step_length or scenario.resolution
         self.dt = self.step_length / self.options.speed
         self.taboo = TabooLayer(self.truth.taboo_zones)
+        if crowd is None and scenario.humans:
+            crowd = Crowd(scenario.humans, self.truth, self.dt, seed)
+        #: The people of the run (None: nobody around).
+        self.crowd: Crowd | None = crowd
+        self.people_meter = PeopleMeter(
+            scenario.people.personal_space_m, scenario.people.front_time_s
+        )
+        #: Crowd events (a person stops, waits, steps aside) for the next trace step.
+        self.people_events: list[str] = []
+        self._tick_xy = (r.start.x, r.start.y)
+        self._person_waits = 0  # consecutive steps waited for people
         #: How held obstacles respond (kinematic, physics: :mod:`snamo.sim.executor`).
         self.executor: Executor = make_executor(self.options.executor, self.dt, self.options.speed)
         #: The push model pushes are executed with (None: exact pushes), its scale, and
@@ -186,17 +198,6 @@ class Simulation:
         use_model = getattr(self.planner, "use_push_model", None)
         if use_model is not None:  # robust planning reads the model pushes run under
             use_model(self.push_model)
-        if crowd is None and scenario.humans:
-            crowd = Crowd(scenario.humans, self.truth, self.dt, seed)
-        #: The people of the run (None: nobody around).
-        self.crowd: Crowd | None = crowd
-        self.people_meter = PeopleMeter(
-            scenario.people.personal_space_m, scenario.people.front_time_s
-        )
-        #: Crowd events (a person stops, waits, steps aside) for the next trace step.
-        self.people_events: list[str] = []
-        self._tick_xy = (r.start.x, r.start.y)
-        self._person_waits = 0  # consecutive steps waited for people
         self.placement = PlacementMetrics(scenario)  # report metrics (lazy layer)
         self.trace = Trace(scenario.name, self.planner_name, seed, self.dt)
         self.moved_ever: set[str] = set()
