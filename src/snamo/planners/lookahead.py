@@ -52,17 +52,62 @@ _TOL = 1e-9
 UNOBSERVED_PLACEMENT = "unobserved placement"
 
 
+def _new_zones(taboo: TabooLayer, v: np.ndarray) -> set[int]:
+    """Indices of the zones the footprint of shrunk vertices ``v`` does not meet."""
+    assert taboo.tree is not None
+    met = set(taboo.tree.query(shapely.polygons(v), predicate="intersects").tolist())
+    return set(range(len(taboo.tree.geometries))) - met
+
+
 def enters_a_zone(taboo: TabooLayer, polygon: Polygon, dx: float, dy: float) -> bool:
     """Does moving ``polygon`` by (dx, dy) sweep it into a taboo zone its footprint
     at the start does not intrude (both shrunk by the contact tolerance)?"""
+    return entry_distance(taboo, polygon, dx, dy, math.hypot(dx, dy)) is not None
+
+
+def entry_distance(
+    taboo: TabooLayer, polygon: Polygon, dx: float, dy: float, step: float
+) -> float | None:
+    """How far the obstacle can be moved along (dx, dy), in whole ``step`` lengths,
+    before its sweep meets a taboo zone its footprint at the start does not meet: the
+    last multiple of ``step`` whose sweep from the start is still clear of every such
+    zone (0 when the first step enters one). None when the whole move enters none."""
     if taboo.tree is None:
-        return False
+        return None
+    length = math.hypot(dx, dy)
+    if length <= 0.0:
+        return None
     v = shrunk_vertices(polygon)
-    start = shapely.polygons(v)
-    sweep = swept_hulls(v, np.zeros((1, 2)), np.array([[dx, dy]]))[0]
-    before = set(taboo.tree.query(start, predicate="intersects").tolist())
-    during = set(taboo.tree.query(sweep, predicate="intersects").tolist())
-    return bool(during - before)
+    fresh = _new_zones(taboo, v)
+    if not fresh:
+        return None
+    ux, uy = dx / length, dy / length
+    whole = swept_hulls(v, np.zeros((1, 2)), np.array([[dx, dy]]))[0]
+    hit = set(taboo.tree.query(whole, predicate="intersects").tolist()) & fresh
+    if not hit:
+        return None
+    step = max(step, 1e-6)
+    ts = np.append(np.arange(0.0, length, step), length)
+    a = np.stack([ts[:-1] * ux, ts[:-1] * uy], axis=1)
+    b = np.stack([ts[1:] * ux, ts[1:] * uy], axis=1)
+    parts = swept_hulls(v, a, b)
+    zones = taboo.tree.geometries.take(sorted(hit))
+    meets = shapely.intersects(parts[:, None], zones[None, :]).any(axis=1)
+    first = int(np.argmax(meets))  # the sweep from ts[first] to ts[first + 1] enters
+    return float(ts[first])
+
+
+def push_poses(
+    q_manip: tuple[float, float, float], dx: float, dy: float, upto: float, step: float
+) -> np.ndarray:
+    """The robot's poses ``(n, 3)`` where it senses during a push from ``q_manip``
+    (x, y, yaw: the robot keeps its heading) along (dx, dy), every ``step`` from the
+    start up to ``upto`` metres of it."""
+    length = math.hypot(dx, dy)
+    ts = np.arange(0.0, upto + 1e-9, max(step, 1e-6)) if length > 0.0 else np.zeros(1)
+    x, y, yaw = q_manip
+    ux, uy = (dx / length, dy / length) if length > 0.0 else (0.0, 0.0)
+    return np.stack([x + ts * ux, y + ts * uy, np.full_like(ts, yaw)], axis=1)
 
 
 def covered(looks: np.ndarray, points: np.ndarray, sensor: SensorSpec) -> np.ndarray:
@@ -121,19 +166,31 @@ def needs_look(
     dx: float,
     dy: float,
     spacing: float,
-    also: tuple[tuple[float, float, float], ...] = (),
+    q_manip: tuple[float, float, float] | None = None,
+    step: float = 0.0,
 ) -> np.ndarray | None:
     """Is moving ``polygon`` by (dx, dy) a risky push whose end placement (less where
-    the obstacle stands) the robot has not wholly observed, from ``k.looks`` or the
-    poses ``also`` (x, y, yaw)? The unobserved points (:func:`unobserved`), or None."""
-    if not applies(k, sensor) or not enters_a_zone(taboo, polygon, dx, dy):
+    the obstacle stands) the robot will not have wholly observed when the obstacle
+    enters the new zone? Observed: from ``k.looks``, or, pushed from ``q_manip`` (x, y,
+    yaw), from the poses where it senses along the push (every ``step``) before its
+    obstacle's sweep enters a zone (:func:`entry_distance`, :func:`push_poses`). The
+    unobserved points (:func:`unobserved`), or None."""
+    if not applies(k, sensor):
         return None
     assert sensor is not None
+    entry = entry_distance(taboo, polygon, dx, dy, step if step > 0.0 else spacing)
+    if entry is None:
+        return None
     end = shapely.transform(polygon, lambda c: c + (dx, dy))
     region = shapely.difference(end, polygon)
     if region.is_empty or region.area <= 0.0:
         return None
-    poses = np.array([*k.looks, *also], dtype=np.float64).reshape(-1, 3)
+    also = (
+        push_poses(q_manip, dx, dy, entry, step if step > 0.0 else spacing)
+        if q_manip is not None
+        else np.zeros((0, 3))
+    )
+    poses = np.concatenate([np.array(k.looks, dtype=np.float64).reshape(-1, 3), also])
     missing = unobserved(poses, region, spacing, sensor)
     return missing if missing.shape[0] else None
 

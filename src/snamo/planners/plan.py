@@ -93,9 +93,6 @@ class Plan:
     #: ``social_weight * placement cost`` of the moved obstacles' final footprints
     #: (the social placement cost, beyond the paper; 0 when the weight is 0).
     social_cost: float = 0.0
-    #: The risk weight of a push into a taboo zone over space the robot has not seen
-    #: and no look can check first: its push cost once more (snamo.planners.lookahead).
-    risk_cost: float = 0.0
 
     # -- cost -------------------------------------------------------------------------
     @property
@@ -106,7 +103,7 @@ class Plan:
     def cost(self) -> float:
         if not self.components:
             return math.inf
-        return sum(c.cost for c in self.components) + self.social_cost + self.risk_cost
+        return sum(c.cost for c in self.components) + self.social_cost
 
     def component(self, kind: Kind) -> Component | None:
         for c in self.components:
@@ -117,10 +114,8 @@ class Plan:
     @property
     def breakdown(self) -> dict[str, float]:
         """Cost split into transit, push and observation (metres, push weighted), the
-        weighted social placement cost and (when not 0) the risk weight."""
+        weighted social placement cost."""
         out = {"observation": 0.0, "transit": 0.0, "push": 0.0, "social": self.social_cost}
-        if self.risk_cost:
-            out["risk"] = self.risk_cost
         for c in self.components:
             if c.kind == Kind.OBSERVATION:
                 out["observation"] += c.cost

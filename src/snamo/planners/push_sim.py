@@ -70,15 +70,15 @@ class PushSimulation:
         self, call: Call, o: KnownObstacle, act: Action, dx: float, dy: float
     ) -> np.ndarray | None:
         """Social placement: is moving ``o`` by (dx, dy) a push into a taboo zone over
-        space the robot has not observed (:func:`~snamo.planners.lookahead.needs_look`;
-        ``q_manip`` facing ``o`` counts: the robot senses there before pushing)? The
-        unobserved points, or None."""
+        space the robot will not have observed when ``o`` enters the zone
+        (:func:`~snamo.planners.lookahead.needs_look`: the poses where it senses along the
+        push from ``q_manip`` before that count)? The unobserved points, or None."""
         if not self.config.social_placement:
             return None
         q = act.q_manip
-        at_manip = ((q.x, q.y, q.yaw),)
         k, sensor, res = call.knowledge, self.robot.geometric, self.gw.frame.resolution
-        return needs_look(k, call.taboo, sensor, o.polygon, dx, dy, res, at_manip)
+        pose = (q.x, q.y, q.yaw)
+        return needs_look(k, call.taboo, sensor, o.polygon, dx, dy, res, pose, act.step)
 
     def _look_at(
         self, call: Call, act: Action, target: np.ndarray, max_cost: float

@@ -455,20 +455,18 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation):
             c1 = leg.materialise(gw, call)
             if c1 is None:
                 return skip
-            c0, risk = leg.c0, 0.0
+            c0 = leg.c0
             missing = self._unobserved(call, o, act, dx, dy) if c0 is None else None
             if missing is not None:
-                # A push into a taboo zone over space not seen yet (lookahead): look
-                # first, or, blind, the risk weight (its push cost once more).
-                risk = cfg.push_cost * dist
+                # A push into a taboo zone over space it will not have seen when the
+                # obstacle enters the zone (lookahead): look first; no look, no plan.
                 gw.grid.set_mask(key, in_place)
                 target = look_target(missing, frame.resolution)
-                rest = total - leg.cost
-                look = self._look_at(call, act, target, min(best.cost - rest, leg.cost + risk))
-                if look is not None:
-                    c0, c1, risk = look.c0, look.c1, 0.0
-                elif total + risk >= best.cost:
+                bound = min(best.cost, call.p_opt.cost) if cfg.cost_bound else best.cost
+                look = self._look_at(call, act, target, bound - (total - leg.cost))
+                if look is None:
                     return skip
+                c0, c1 = look.c0, look.c1
             c2 = straight(Kind.PUSH, q_m.xy, (sx, sy), cfg.push_cost, q_m.yaw)
             p = Plan(
                 [c for c in (c0, c1, c2, c3) if c is not None],
@@ -477,7 +475,6 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation):
                 push_distance=dist,
                 reason=f"{act.mode} {o.id} {dist:.2f} m from its edge {act.edge}",
                 social_cost=st.social,
-                risk_cost=risk,
             )
             if p.cost < best.cost:
                 best = p

@@ -267,8 +267,8 @@ def unobserved_placement(sim: Robot, ex: Exec) -> str | None:
     ux, uy = act.direction
     d, q = plan.push_distance, act.q_manip
     sensor = sim.scenario.robot.geometric
-    poly, res, at_manip = k.obstacles[oid].polygon, sim.scenario.resolution, ((q.x, q.y, q.yaw),)
-    missing = needs_look(k, sim.taboo, sensor, poly, ux * d, uy * d, res, at_manip)
+    poly, res, step = k.obstacles[oid].polygon, sim.scenario.resolution, act.step
+    missing = needs_look(k, sim.taboo, sensor, poly, ux * d, uy * d, res, (q.x, q.y, q.yaw), step)
     return None if missing is None else UNOBSERVED_PLACEMENT
 
 
