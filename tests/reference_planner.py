@@ -29,7 +29,11 @@ snamo publishes (docs/design.md "Geometry", notes sections 4, 6, 7, 8):
   obstacle fits in the semantic annular sector with the heading that centres it,
   of ``d(q_r, L) + d(L, q_manip)``;
 - ``c1`` is planned with the obstacle where it is, ``c3`` with it moved; the
-  moved obstacle must not overlap the robot disc at the goal.
+  moved obstacle must not overlap the robot disc at the goal;
+- with ``opening_filter``, check-new-opening (notes, section 5, polygon form, with
+  its two fixes), written from the notes in :class:`RefOpening`: a placement
+  whose move opened nothing makes no plan (the push goes on), unless the step's
+  sweep, inflated by ``r``, passes over the goal.
 
 Exhaustive, but evaluated best-first: placements are sorted by the trivially
 admissible bound ``c0 + c1 + push_cost * d + |q_sim - q_goal|`` (a path is never
@@ -93,6 +97,8 @@ class RefWorld:
     step: float
     #: True: S-NAMO (white-list, observation c0, taboo zones); False: plain NAMO.
     social: bool
+    #: check-new-opening on (the planners' default): :class:`RefOpening`.
+    opening_filter: bool = False
 
 
 @dataclass(frozen=True)
@@ -120,7 +126,9 @@ class RefPlan:
         )
 
 
-def ref_world_of(scenario: Any, knowledge: Any, social: bool) -> RefWorld:
+def ref_world_of(
+    scenario: Any, knowledge: Any, social: bool, opening_filter: bool = False
+) -> RefWorld:
     """The plain data of a snamo ``Scenario`` and ``Knowledge`` (read by attribute only)."""
     sem = scenario.robot.semantic
     return RefWorld(
@@ -139,12 +147,15 @@ def ref_world_of(scenario: Any, knowledge: Any, social: bool) -> RefWorld:
         push_cost=scenario.planner.push_cost,
         step=scenario.push_step,
         social=social,
+        opening_filter=opening_filter,
     )
 
 
-def reference_for(scenario: Any, knowledge: Any, social: bool, goal: int = 0) -> RefPlan:
+def reference_for(
+    scenario: Any, knowledge: Any, social: bool, goal: int = 0, opening_filter: bool = False
+) -> RefPlan:
     """:func:`reference_plan` from the scenario's start to its goal number ``goal``."""
-    world = ref_world_of(scenario, knowledge, social)
+    world = ref_world_of(scenario, knowledge, social, opening_filter)
     return reference_plan(world, scenario.robot.start.xy, scenario.robot.goals[goal].xy)
 
 
@@ -301,6 +312,54 @@ def sees_whole(px: np.ndarray, py: np.ndarray, poly: Polygon, s: RefSensor) -> n
     return ok
 
 
+# -- check-new-opening ---------------------------------------------------------------------
+class RefOpening:
+    """check-new-opening (Levihn & Stilman 2011) as the notes state it (section 5).
+
+    ``old`` is the obstacle where it stands, ``others`` every other entity's polygon
+    (not inflated), ``goal`` the goal point and ``r`` the robot radius. Called with
+    the obstacle's footprint ``new`` after a move, it says whether the move may have
+    opened a passage (then ``c3`` is worth searching):
+
+    1. ``old`` grown by ``2r`` contains the goal: yes (it sat on the way to the goal);
+    2. ``new`` grown by ``r`` contains the goal: no (it would sit on the goal);
+    3. the blocking areas before are the non-empty intersections of ``old`` grown by
+       ``2r`` with each polygon of ``others``: none, yes (open space, the filter
+       cannot judge);
+    4. the blocking areas after, the same with ``new`` grown by ``2r``;
+    5. yes when a blocking area before meets no blocking area after (a gap of a
+       robot's width opened beside the obstacle), else no.
+    """
+
+    def __init__(
+        self, old: Polygon, others: Sequence[Polygon], goal: tuple[float, float], r: float
+    ) -> None:
+        self.others = list(others)
+        self.goal = Point(goal)
+        self.r = r
+        self.sat_on_the_way = old.buffer(2.0 * r).contains(self.goal)
+        self.before = self.blocking_areas(old)
+
+    def blocking_areas(self, footprint: Polygon) -> list[shapely.Geometry]:
+        grown = footprint.buffer(2.0 * self.r)
+        out = []
+        for e in self.others:
+            part = grown.intersection(e)
+            if not part.is_empty:
+                out.append(part)
+        return out
+
+    def __call__(self, new: Polygon) -> bool:
+        if self.sat_on_the_way:
+            return True
+        if new.buffer(self.r).contains(self.goal):
+            return False
+        if not self.before:
+            return True
+        after = self.blocking_areas(new)
+        return any(not any(area.intersects(a) for a in after) for area in self.before)
+
+
 # -- the planner ---------------------------------------------------------------------------
 @dataclass
 class _Placement:
@@ -379,6 +438,10 @@ def reference_plan(
         va = np.asarray(verts)
         observe = world.social and o.cls is None
         pull = o.cls is not None and o.cls not in world.push_only_classes
+        opening = None
+        if world.opening_filter:
+            others = [e for i, e in enumerate(entities) if i != j]
+            opening = RefOpening(poly, others, goal, r)
         looks = None
         if observe:
             free = np.flatnonzero(~full)
@@ -445,6 +508,10 @@ def reference_plan(
                         continue  # social placement: no plan here, the push goes on
                     if moved.distance(gp) < r - TOL:
                         continue  # it would sit on the goal
+                    # check-new-opening; the notes' fix: a step whose sweep, grown by
+                    # r, passes over the goal is evaluated whatever the filter says
+                    if opening is not None and hull.distance(gp) > r and not opening(moved):
+                        continue
                     bound = c01 + world.push_cost * d1 + math.dist(rb, goal)
                     placements.append(
                         _Placement(bound, len(placements), c01, io, mode, e, d1, rb, moved)

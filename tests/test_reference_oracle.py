@@ -7,9 +7,14 @@ one-move plan must cost what the reference's exhaustive enumeration costs:
 
 - with the opening filter off, found/not-found agree and the costs agree within
   :data:`COST_TOL`;
-- with it on (a filter that may lose plans), the planner never does better than
-  the optimum: ``cost >= reference - COST_TOL``, and it finds nothing the
-  reference does not.
+- with it on (the default: a filter that may lose plans), the planner never does
+  better than the optimum: ``cost >= reference - COST_TOL``, and it finds nothing
+  the reference does not;
+- with it on, against the reference with its own check-new-opening
+  (:class:`reference_planner.RefOpening`, written from the notes): both
+  directions, the planner is never beaten by the filtered reference beyond
+  :data:`COST_TOL` and claims no plan the filtered reference says impossible, and
+  the filtered reference never beats the planner either (same filter, same plans).
 
 :data:`COST_TOL` is 0.1 mm, far below one grid step. Both sides discretise the
 same way (same inflation, moves, attachment rule with the same tie-break, push
@@ -59,11 +64,13 @@ def knowledge_for(s: Scenario, knows: str, seed: int) -> Knowledge:
     return k
 
 
-def both(seed: int, n: int, knows: str, name: str, spec: str) -> tuple[Plan, RefPlan, Scenario]:
+def both(
+    seed: int, n: int, knows: str, name: str, spec: str, opening_filter: bool = False
+) -> tuple[Plan, RefPlan, Scenario]:
     s = small_world(seed, n)
     k = knowledge_for(s, knows, seed)
     plan = make_planner(spec, s).make_plan(k, s.robot.start, s.robot.goals[0])
-    ref = reference_for(s, k, social=name == "snamo")
+    ref = reference_for(s, k, social=name == "snamo", opening_filter=opening_filter)
     return plan, ref, s
 
 
@@ -118,6 +125,32 @@ def test_opening_filter_never_beats_the_reference(name: str, seed: int, n: int, 
         assert plan.found and math.isclose(plan.cost, ref.cost, abs_tol=COST_TOL), msg
 
 
+@ORACLE
+@given(name=st.sampled_from(("namo", "snamo")), **WORLDS)
+@example(name="namo", seed=679126, n=2, knows="everything")
+@example(name="snamo", seed=504706, n=1, knows="mixed")
+@example(name="snamo", seed=101263, n=1, knows="unidentified")
+@example(name="snamo", seed=197405, n=3, knows="mixed")
+# Worlds where the filter decides (FILTERED): it loses the optimum, or every plan.
+@example(name="namo", seed=493228, n=5, knows="mixed")
+@example(name="namo", seed=153497, n=4, knows="unidentified")
+@example(name="snamo", seed=880733, n=1, knows="unidentified")
+@example(name="namo", seed=844310, n=3, knows="mixed")
+@example(name="snamo", seed=57056, n=6, knows="unidentified")
+def test_opening_filter_agrees_with_the_reference_filter_both_ways(
+    name: str, seed: int, n: int, knows: str
+) -> None:
+    """The default setting (opening filter on) against the reference with its own
+    check-new-opening: neither finds a plan the other says impossible, and neither
+    beats the other beyond :data:`COST_TOL`."""
+    plan, ref, _ = both(seed, n, knows, name, name, opening_filter=True)
+    msg = describe(seed, n, knows, f"{name} (reference filtered)", plan, ref)
+    assert plan.found == ref.found, msg
+    if ref.found:
+        assert plan.cost <= ref.cost + COST_TOL, msg  # not beaten by the reference
+        assert plan.cost >= ref.cost - COST_TOL, msg  # no cheaper plan than it allows
+
+
 #: Worlds whose best one-move plan (opening filter off) is a pull, or goes through an
 #: observation detour ``c0`` (an unidentified obstacle seen from neither ``q_r`` nor
 #: ``q_manip``): found by exploring, checked above as ``@example`` rows.
@@ -125,6 +158,27 @@ PULLS = [("namo", 679126, 2, "everything"), ("snamo", 504706, 1, "everything"),
          ("snamo", 504706, 1, "mixed")]  # fmt: skip
 LOOKS = [("snamo", 101263, 1, "unidentified"), ("snamo", 197405, 3, "unidentified"),
          ("snamo", 197405, 3, "mixed")]  # fmt: skip
+
+
+#: Worlds where check-new-opening changes the optimum (a pull, a detour, a transit
+#: plan instead, no plan at all): found by exploring, ``@example`` rows above.
+FILTERED = [("namo", 493228, 5, "mixed"), ("namo", 153497, 4, "unidentified"),
+            ("snamo", 880733, 1, "unidentified"), ("namo", 844310, 3, "mixed"),
+            ("snamo", 57056, 6, "unidentified")]  # fmt: skip
+
+
+def test_the_filter_examples_are_decided_by_the_filter() -> None:
+    """On the FILTERED worlds the filtered reference's optimum differs from the
+    unfiltered one, so the two-way comparison does test the filter (a change of the
+    world generator that loses them fails here)."""
+    for name, seed, n, knows in FILTERED:
+        s = small_world(seed, n)
+        k = knowledge_for(s, knows, seed)
+        free = reference_for(s, k, social=name == "snamo")
+        filtered = reference_for(s, k, social=name == "snamo", opening_filter=True)
+        assert free.found and (not filtered.found or filtered.cost > free.cost + 1e-3), (
+            name, seed, n, knows, str(free), str(filtered),
+        )  # fmt: skip
 
 
 def test_the_oracle_reaches_pulls_and_observation_detours() -> None:
