@@ -52,12 +52,20 @@ class CallSetup:
         stats: PlanStats | None = None,
     ) -> Call:
         """A call's state, with the grid (and the social layer) synchronised to ``knowledge``.
-        Building the grid counts against the call's deadline: a call whose deadline
-        passes while it rasterises is out of time before it plans (the next call goes
-        on rasterising)."""
-        clock = self.clock
-        synced = self.gw.sync(knowledge, lambda: clock() > deadline)
-        social = self._sync_social(knowledge) if synced else None
+        Building the grid and the social layer counts against the call's budget: a
+        call whose budget runs out while it rasterises, or between two stages of the
+        layer, is out of time before it plans (the next call goes on from there)."""
+        clock, search, limit = self.clock, self.gw.search, self._expansion_limit
+
+        def stop() -> bool:
+            return clock() > deadline or (limit is not None and search.expansions >= limit)
+
+        def work(cells: int) -> None:  # the social layer's cells count as search work
+            search.expansions += cells
+
+        synced = self.gw.sync(knowledge, stop)
+        social = self._sync_social(knowledge, stop, work) if synced else None
+        synced = synced and (social is None or social.ready)
         call = Call(
             knowledge,
             ExactIndex(knowledge, self.robot.radius),
@@ -77,21 +85,39 @@ class CallSetup:
         call.timed_out = not synced
         return call
 
-    def _sync_social(self, knowledge: Knowledge) -> SocialCostLayer | None:
+    def prepare(self, knowledge: Knowledge) -> None:
+        """Build what a plan call in ``knowledge`` needs that does not depend on the
+        call's poses, outside any call's clock: the social cost layer of its static map
+        (when the planner uses one). The simulator calls it before every plan, as the
+        kernels are compiled before any plan; a call not prepared builds it itself,
+        within its budget (:meth:`_new_call`)."""
+        self._sync_social(knowledge)
+
+    def _sync_social(
+        self,
+        knowledge: Knowledge,
+        stop: Callable[[], bool] | None = None,
+        work: Callable[[int], None] | None = None,
+    ) -> SocialCostLayer | None:
         """The social cost layer of the static map as the planner's policy sees it
         (walls, and obstacles it deems unmovable), recomputed only when that map
-        changed; with ``auto_taboo``, the cells at or above the threshold as taboo
-        zones. None when neither the weight nor auto-taboo asks for it."""
+        changed, in stages between which ``stop`` is asked (its ``ready`` says whether
+        it is done; :mod:`snamo.social.layer`); with ``auto_taboo``, the cells at or
+        above the threshold as taboo zones. None when neither the weight nor auto-taboo
+        asks for it."""
         cfg = self.config
         if cfg.social_weight <= 0 and cfg.auto_taboo is None:
             return None
         from snamo.social import SocialCostLayer, SocialCostParams, static_polygons
 
         if self._social is None:
-            self._social = SocialCostLayer(self.gw.frame, SocialCostParams(**self._social_settings))
+            params = SocialCostParams(**self._social_settings)
+            self._social = SocialCostLayer(self.gw.frame, params, build=False)
         changed = self._social.update(
-            static_polygons(knowledge, lambda o: self.movability(knowledge, o))
+            static_polygons(knowledge, lambda o: self.movability(knowledge, o)), stop, work
         )
+        if not self._social.ready:
+            return self._social
         wants_zones = cfg.auto_taboo is not None and cfg.social_placement
         if wants_zones and (changed or not self._auto_taboo):
             assert cfg.auto_taboo is not None

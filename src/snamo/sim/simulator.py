@@ -181,7 +181,7 @@ class Simulation:
     def plan_with(self, planner: Planner, k: Knowledge, goal: Pose) -> Plan:
         """A plan of ``planner`` from here in ``k``, timed as planning (not recorded)."""
         t0 = time.perf_counter()
-        plan = planner.make_plan(k, self.pose, goal)
+        plan = prepared(planner, k).make_plan(k, self.pose, goal)
         self.timings["planning"] += time.perf_counter() - t0
         return plan
 
@@ -382,7 +382,7 @@ class Simulation:
         if failed is not None:  # nothing new since this goal's last "no plan": the same answer
             plan = replace(failed, stats=PlanStats())
         else:
-            plan = (planner or self.planner).make_plan(k, self.pose, goal)
+            plan = prepared(planner or self.planner, k).make_plan(k, self.pose, goal)
             if planner is None:
                 self._failed.record(goal, self.pose, k, plan)
         self.timings["planning"] += time.perf_counter() - t0
@@ -589,6 +589,15 @@ class Simulation:
         report.wall_time_s = time.perf_counter() - self.t_created
         report.timings = whole_run_timings(self.timings, report.wall_time_s)
         return self.result()
+
+
+def prepared(planner: Planner, k: Knowledge) -> Planner:
+    """``planner``, with what its calls in ``k`` need built outside their clock (the
+    social cost layer: ``prepare``, for planners that have it)."""
+    prepare = getattr(planner, "prepare", None)
+    if prepare is not None:
+        prepare(k)
+    return planner
 
 
 def whole_run_timings(parts: dict[str, float], wall_s: float) -> dict[str, float]:

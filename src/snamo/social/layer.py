@@ -49,13 +49,24 @@ static map changed (and nothing otherwise). A local update is not sound for a
 skeleton (a new wall anywhere can change the medial lines far from it), and the
 full computation is fast: see ``benchmarks/bench_social.py`` (about 20 ms for a
 400 x 400 grid, in docs/benchmarks.md).
+
+**Divisible**: the computation runs in stages (each static polygon's
+rasterisation, the distance transform, the thinning, the spur pruning, the
+spreading), and ``update(polygons, stop, work)`` asks ``stop()`` before each
+stage and reports each stage's work (cells) to ``work``: when ``stop`` says
+stop, the layer keeps its previous values, :attr:`SocialCostLayer.ready` is
+False, and the next ``update`` with the same static map goes on from the stage
+reached (a different map starts again). The planner hands it its call's budget;
+the simulator builds it before each plan call, outside the call's clock
+(:meth:`~snamo.planners.wu_levihn.WuLevihnPlanner.prepare`), as the kernels are
+compiled before any plan.
 """
 
 from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Generator, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Literal
 
@@ -146,15 +157,34 @@ class SocialCostLayer:
         frame: GridFrame,
         params: SocialCostParams | None = None,
         polygons: Iterable[BaseGeometry] | Mapping[str, BaseGeometry] = (),
+        *,
+        build: bool = True,
     ) -> None:
-        """The layer of the static map ``polygons`` (see :meth:`update`); empty by default."""
+        """The layer of the static map ``polygons`` (see :meth:`update`); empty by default.
+        ``build=False``: nothing computed yet (:attr:`ready` False, every cost 0) until
+        the first :meth:`update`, which may then be divided."""
         self.frame = frame
         self.params = params or SocialCostParams()
         self._key: tuple[tuple[str, int], ...] | None = None
         self._static: list[BaseGeometry] = []
         self._boundary: BaseGeometry = box(*self.bounds).boundary
         self.computations = 0
-        self.update(polygons)
+        #: False while a divided computation is under way (the values are the previous
+        #: static map's; see the module doc).
+        self.ready = True
+        self._pending: Generator[int, None, None] | None = None
+        self._pending_key: tuple[tuple[str, int], ...] | None = None
+        if build:
+            self.update(polygons)
+        else:
+            self.ready = False
+            self._static = []
+            self.free = np.ones(frame.shape, dtype=bool)
+            self.clearance = np.zeros(frame.shape)
+            self.skeleton_raw = np.zeros(frame.shape, dtype=bool)
+            self.skeleton = np.zeros(frame.shape, dtype=bool)
+            self.cost = np.zeros(frame.shape)
+            self._walls_geom = None
 
     @classmethod
     def from_polygons(
@@ -171,62 +201,87 @@ class SocialCostLayer:
         return (f.xmin, f.ymin, f.xmin + f.nx * f.resolution, f.ymin + f.ny * f.resolution)
 
     # -- computing ----------------------------------------------------------------------
-    def update(self, polygons: Iterable[BaseGeometry] | Mapping[str, BaseGeometry]) -> bool:
+    def update(
+        self,
+        polygons: Iterable[BaseGeometry] | Mapping[str, BaseGeometry],
+        stop: Callable[[], bool] | None = None,
+        work: Callable[[int], None] | None = None,
+    ) -> bool:
         """Set the static map; recompute (fully) only if it changed. True if recomputed.
 
         A mapping ``id -> polygon`` is compared by ids and polygon identity (as the
-        planner's grid sync does); any other iterable always recomputes.
+        planner's grid sync does); any other iterable always recomputes. ``stop`` is
+        asked before each stage of the computation, ``work`` told each stage's cells
+        (module doc, "Divisible"): stopped, it returns False with :attr:`ready`
+        False, and the next call with the same map goes on.
         """
         if isinstance(polygons, Mapping):
             key: tuple[tuple[str, int], ...] | None = _static_key(polygons)
-            if key == self._key:
+            if key == self._key and self._pending is None:
                 return False
             geoms = list(polygons.values())
         else:
             key = None
             geoms = list(polygons)
-        self._compute(geoms)
+        if self._pending is None or key is None or key != self._pending_key:
+            self._pending = self._stages(geoms)
+            self._pending_key = key
+        self.ready = False
+        for cells in self._pending:
+            if work is not None:
+                work(cells)
+            if stop is not None and stop():
+                return False
+        self._pending = None
         self._key = key
+        self.ready = True
         return True
 
-    def _blocked(self, geoms: Sequence[BaseGeometry]) -> np.ndarray:
+    def _rasterise(self, p: Polygon, blocked: np.ndarray) -> int:
+        """Mark the cells whose centre ``p`` covers (its holes are free space again);
+        the cells of its window (the work done)."""
         f = self.frame
-        blocked = np.zeros(f.shape, dtype=bool)
-        for g in geoms:
-            parts = [g] if isinstance(g, Polygon) else list(getattr(g, "geoms", []))
-            for p in parts:
-                if p.is_empty:
-                    continue
-                v = np.asarray(p.exterior.coords, dtype=np.float64)
-                x0, y0, x1, y1 = p.bounds
-                ix0, iy0, ix1, iy1 = f.cell_window(x0, y0, x1, y1)
-                if ix1 <= ix0 or iy1 <= iy0:
-                    continue
-                m = polygon_mask(
-                    v, f.xmin, f.ymin, f.resolution, ix0, iy0, ix1 - ix0, iy1 - iy0, -1.0
-                )
-                for hole in p.interiors:  # a hole is free space again
-                    hv = np.asarray(hole.coords, dtype=np.float64)
-                    m &= ~polygon_mask(
-                        hv, f.xmin, f.ymin, f.resolution, ix0, iy0, ix1 - ix0, iy1 - iy0, -1.0
-                    )
-                blocked[iy0:iy1, ix0:ix1] |= m
-        return blocked
+        v = np.asarray(p.exterior.coords, dtype=np.float64)
+        x0, y0, x1, y1 = p.bounds
+        ix0, iy0, ix1, iy1 = f.cell_window(x0, y0, x1, y1)
+        if ix1 <= ix0 or iy1 <= iy0:
+            return 0
+        m = polygon_mask(v, f.xmin, f.ymin, f.resolution, ix0, iy0, ix1 - ix0, iy1 - iy0, -1.0)
+        for hole in p.interiors:
+            hv = np.asarray(hole.coords, dtype=np.float64)
+            m &= ~polygon_mask(
+                hv, f.xmin, f.ymin, f.resolution, ix0, iy0, ix1 - ix0, iy1 - iy0, -1.0
+            )
+        blocked[iy0:iy1, ix0:ix1] |= m
+        return (ix1 - ix0) * (iy1 - iy0)
 
-    def _compute(self, geoms: Sequence[BaseGeometry]) -> None:
+    def _stages(self, geoms: Sequence[BaseGeometry]) -> Generator[int, None, None]:
+        """The computation (module doc), yielding the cells of each stage once done;
+        the layer's attributes change only at the end."""
         p, res = self.params, self.frame.resolution
-        self._static = [g for g in geoms if not g.is_empty]
-        free = np.pad(~self._blocked(self._static), 1, constant_values=False)
+        static = [g for g in geoms if not g.is_empty]
+        blocked = np.zeros(self.frame.shape, dtype=bool)
+        for g in static:
+            parts = [g] if isinstance(g, Polygon) else list(getattr(g, "geoms", []))
+            for part in parts:
+                if not part.is_empty:
+                    yield self._rasterise(part, blocked)
+        free = np.pad(~blocked, 1, constant_values=False)
+        cells = int(free.size)
         clear = np.sqrt(K.social_edt(free))
         clear = np.where(free, np.maximum(clear - 0.5, 0.0) * res, 0.0)
+        yield cells
         raw = K.social_thin(free)
+        yield cells
         skel = K.social_prune(raw, clear, float(res), float(p.spur_ratio), float(p.spur_length))
+        yield int(raw.sum())
         seed = np.full(free.shape, np.inf)
         seed[skel] = -np.log(p.skeleton_value(clear[skel]))
         step = -math.log(p.decay) * res / p.decay_length
         key = K.social_spread(free, seed, step)
         cost = np.where(np.isfinite(key), np.exp(-key), 0.0)
         inner = (slice(1, -1), slice(1, -1))
+        self._static = static
         self.free = free[inner]
         self.clearance = clear[inner]
         self.skeleton_raw = raw[inner]
@@ -234,6 +289,7 @@ class SocialCostLayer:
         self.cost = np.ascontiguousarray(cost[inner])
         self._walls_geom: BaseGeometry | None = None
         self.computations += 1
+        yield cells
 
     @property
     def _walls(self) -> BaseGeometry:
