@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from pathlib import Path
 
 import shapely
 
@@ -106,3 +107,37 @@ def test_a_push_into_a_zone_over_unseen_space_gets_a_look_first() -> None:
     k.looks = [(1.0, 2.0, math.pi)]
     namo = make_planner("namo", s).make_plan(k, s.robot.start, s.robot.goals[0])
     assert all(c.kind != Kind.OBSERVATION for c in namo.components)
+
+
+# -- the study's worlds that ended goals with a box stranded in a zone (issue 19) --------
+STUDY = Path(__file__).parent / "data" / "study"
+
+
+def test_study_world_16_does_not_push_the_doorway_box_blind_into_the_next_zone() -> None:
+    """gen-r8-o50-15x15-s0-16 (docs/benchmarks.md's study): box_1 fills a doorway (in its
+    zone), push-only, and the only plan to goal 1 pushes it 2.95 m north through the next
+    doorway's zone into space no look can see first. It used to be pushed anyway (a risk
+    weight), met table_1 on the way and was left in the zones for both goals. Now that
+    push is no plan: the box stays where it was, and no goal ends with an intrusion (in
+    the true world S-NAMO has no plan to either goal: both fail)."""
+    s = load_scenario(STUDY / "gen-r8-o50-15x15-s0-16.yaml")
+    res = run_scenario(s, "snamo", options=NO_DIAG)
+    before = s.world.obstacles["box_1"].polygon
+    assert res.truth.obstacles["box_1"].polygon.equals_exact(before, 1e-9)
+    for g in res.report.goals:
+        assert g.taboo_intrusions == 0 and "push blocked" not in g.replan_reasons, g.index
+
+
+def test_study_world_33_does_not_strand_the_doorway_box() -> None:
+    """gen-r8-o50-15x15-s0-33, goal 1 (its first 520 steps: past the point where the old
+    rules pushed box_3 west out of its doorway over unseen space, met box_15 after 5 cm
+    and left it in the zone): the push is not planned blind, box_3 is not moved, and the
+    goal has no intrusion."""
+    s = load_scenario(STUDY / "gen-r8-o50-15x15-s0-33.yaml")
+    s = replace(s, robots=(replace(s.robot, goals=s.robot.goals[:1]),))
+    res = run_scenario(s, "snamo", options=SimOptions(diagnose=False, max_steps_per_goal=520))
+    g = res.report.goals[0]
+    assert g.steps >= 500 and g.taboo_intrusions == 0 and g.pushes == 0
+    assert "push blocked" not in g.replan_reasons
+    before = s.world.obstacles["box_3"].polygon
+    assert res.truth.obstacles["box_3"].polygon.equals_exact(before, 1e-9)
