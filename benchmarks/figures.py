@@ -48,6 +48,32 @@ def _misses(snamo: dict[str, Any]) -> list[str]:
     ]
 
 
+def _intrusions(snamo: dict[str, Any]) -> list[str]:
+    """Where S-NAMO's intrusions come from, from the study's data (none: says so)."""
+    n = snamo["goals_ending_with_intrusion"]
+    rule = [
+        "(no push of S-NAMO ends an obstacle in a taboo zone unless stopped short:",
+        "checked at every step",
+    ]
+    if n == 0:
+        return [
+            "No goal of S-NAMO ends with a moved box in a doorway or on a carpet",
+            *rule[:1],
+            rule[1] + "; a push that would carry a box into a zone over space not seen by",
+            "then is not planned: docs/design.md).",
+        ]
+    stops = snamo.get("intrusion_stops")
+    if not stops:
+        return [f"S-NAMO's {n} goals with an intrusion end after a push stopped short", *rule[:1],
+                rule[1] + ")."]  # fmt: skip
+    parts = ", ".join(f"{v} {k}" for k, v in sorted(stops.items(), key=lambda x: -x[1]))
+    return [
+        f"S-NAMO's {n} goals with an intrusion end after a push stopped short",
+        f"(why it stopped: {parts}; no push of S-NAMO ends an obstacle in a taboo",
+        "zone unless stopped short: checked at every step).",
+    ]
+
+
 def _big_building(sc: dict[str, Any]) -> list[str]:
     """The 200-obstacle building discovered as the robot goes (issue 13), if measured."""
     rows = [r for r in sc.get("rows", []) if r.get("obstacles") == 200]
@@ -142,9 +168,7 @@ def render(data: dict[str, Any]) -> str:
         f"on average (median {median:.2f} m"
         + (": at least half of them at no extra cost)." if abs(median) < 5e-3 else ")."),
         *_misses(snamo),
-        "S-NAMO's intrusions come from pushes stopped halfway through a zone when an",
-        "obstacle appeared on the push path, after which no plan existed (no push of",
-        "S-NAMO ends an obstacle in a taboo zone otherwise: checked at every step).",
+        *_intrusions(snamo),
     ]
     moves = st.get("snamo:max_moves=2")
     if moves:

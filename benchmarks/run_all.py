@@ -139,6 +139,25 @@ def batch(files: list[Path], out: Path, workers: int, planners: list[str]) -> di
     return {"wall_s": wall, "jobs": len(jobs), "rows": load_rows(out)}
 
 
+#: Why a push stopped before its end (re-plan reasons, docs/report.md); the first one a
+#: goal ending with an intrusion has names how its box came to stay in a zone.
+PUSH_STOPS = ("push blocked", "failed push", "taboo placement", "unobserved placement")
+
+
+def intrusion_stop(row: dict[str, Any]) -> str:
+    """How a goal ending with a moved box in a taboo zone came to it: the push stop among
+    its re-plan reasons (``PUSH_STOPS``), else ``planned`` (a push that ended there as
+    planned: plain NAMO)."""
+    try:
+        reasons = json.loads(row.get("replan_reasons") or "{}")
+    except (TypeError, ValueError):
+        reasons = {}
+    for why in PUSH_STOPS:
+        if reasons.get(why):
+            return why
+    return "planned"
+
+
 def study(rows: list[dict[str, Any]]) -> dict[str, Any]:
     """NAMO vs S-NAMO from batch rows (one row per job and goal)."""
     by: dict[str, dict[str, Any]] = defaultdict(lambda: defaultdict(list))
@@ -151,6 +170,8 @@ def study(rows: list[dict[str, Any]]) -> dict[str, Any]:
         by[p]["reached"].append(bool(r["reached"]))
         by[p]["taboo"].append(int(r["taboo_intrusions"] or 0))
         by[p]["pushes"].append(int(r["pushes"] or 0))
+        if int(r["taboo_intrusions"] or 0) > 0:
+            by[p]["stops"].append(intrusion_stop(r))
         if not r["reached"]:
             by[p]["classes"].append(str(r.get("failure_class") or "unclassified"))
         per_goal[(r["scenario_path"], int(r["goal_index"]))][p] = r
@@ -165,6 +186,7 @@ def study(rows: list[dict[str, Any]]) -> dict[str, Any]:
             "pushes": sum(d["pushes"]),
             "failed_jobs": len(d["failed_jobs"]),
             "failure_classes": dict(sorted(Counter(d["classes"]).items())),
+            "intrusion_stops": dict(sorted(Counter(d["stops"]).items())),
         }
     # Extra path cost of social placement: goals both planners reached.
     extra = []

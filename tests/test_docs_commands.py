@@ -309,6 +309,14 @@ def test_figures_follow_the_json() -> None:
     text = figures.render(data)
     assert "1.50x faster on 2 workers" in text
     assert "`snamo:max_moves=2`" in text and "50.00 %" in text and "+3 on one-move" in text
+    # the sentence on S-NAMO's intrusions says what the study measured
+    sn = data["study"]["snamo"]
+    sn.update(goals_ending_with_intrusion=3, intrusion_stops={"push blocked": 2, "failed push": 1})
+    text = figures.render(data)
+    assert "S-NAMO's 3 goals with an intrusion" in text and "2 push blocked, 1 failed push" in text
+    sn.update(goals_ending_with_intrusion=0, intrusion_stops={})
+    text = figures.render(data)
+    assert "No goal of S-NAMO ends with a moved box" in text and "stopped halfway" not in text
     data["quick"] = True
     with pytest.raises(figures.FiguresError, match="quick mode"):
         figures.render(data)
