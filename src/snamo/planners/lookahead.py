@@ -9,25 +9,31 @@ the planner and the executor:
 
 * such a push is *risky*: its swept footprint (:mod:`snamo.world.sweep`) meets a
   taboo zone that its footprint at the start does not meet;
-* a risky push needs its end placement *observed* (the obstacle's footprint at
-  the end of the push, less where it stands now): every point of it (the centres
-  of a grid at the planning resolution, and its vertices) was inside the
-  geometric sensor's cone at one of the poses the robot has sensed from
-  (``Knowledge.looks``), or at ``q_manip`` facing the obstacle (the robot senses
-  there before its first push step, and the simulator re-checks the plan then);
+* a risky push needs its end placement *observed by the time its obstacle enters
+  the zone* (the obstacle's footprint at the end of the push, less where it
+  stands now): every point of it (the centres of a grid at the planning
+  resolution, and its vertices) was inside the geometric sensor's cone at one of
+  the poses the robot has sensed from (``Knowledge.looks``), or will be at one of
+  the poses where it senses along the push before the obstacle's sweep meets the
+  new zone (``q_manip`` facing the obstacle, then every push step: the robot
+  keeps its heading; :func:`entry_distance`, :func:`push_poses`). What it sees
+  there before the obstacle enters the zone stops the push while the obstacle is
+  still out of it (``push blocked``);
 * otherwise the planner adds a look: an observation component ``c0`` to a
   configuration from which the geometric cone holds the unobserved part whole
-  (the machinery of ``compute-c0-c1``), whose cost counts like any other (no
-  such configuration: no plan with that push). For an obstacle still to identify,
+  (the machinery of ``compute-c0-c1``), whose cost counts like any other; with no
+  such configuration there is no plan with that push (a *blind* push: it is never
+  made, whatever it would gain). For an obstacle still to identify,
   whose ``c0`` is the identification look, the simulator checks at the end of
   that look and re-plans if the end placement is still not observed (reason
   ``unobserved placement``); the new plan has a look of its own.
 
 What the look finds there (typically an obstacle beyond a corridor, where the
 push would end) invalidates the plan before the obstacle enters the zone. Only
-the end placement is required: requiring the whole sweep observed forbids every
-push through a zone longer than the sensor's reach, and lost goals on the
-generated worlds; an unknown obstacle met halfway can still stop a push. Off when the robot knew
+the end placement is required (with the robot's cone ahead of it, a seen end
+placement mostly means a seen sweep): requiring the whole sweep observed forbids
+every push through a zone longer than the sensor's reach; an unknown obstacle
+met halfway can still stop a push. Off when the robot knew
 every obstacle from the start (``robot.knows: everything``) or the planner has no
 social placement. Not a proof with occlusion on (a point in the cone may be
 hidden behind another entity); see docs/design.md.
