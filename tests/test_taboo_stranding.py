@@ -141,3 +141,32 @@ def test_study_world_33_does_not_strand_the_doorway_box() -> None:
     assert "push blocked" not in g.replan_reasons
     before = s.world.obstacles["box_3"].polygon
     assert res.truth.obstacles["box_3"].polygon.equals_exact(before, 1e-9)
+
+
+def test_the_executor_stops_a_push_before_it_enters_a_zone_over_unobserved_space() -> None:
+    """The executor's side of the rule: a plan made as if the robot had seen where the
+    box ends (looks it never makes: here its sensing records none) is stopped before the
+    step that would carry the box into the zone (``unobserved placement``), the box
+    pushed up to the zone's border and still out of it."""
+    from snamo.sim.report import GoalReport
+    from snamo.sim.simulator import GoalState, Simulation
+
+    s = corridor_world()
+    sim = Simulation(s, "snamo", options=NO_DIAG)
+    goal = s.robot.goals[0]
+    sim.knowledge.obstacles = dict(knowledge_of(s).obstacles)  # the box, identified
+    k = sim.knowledge.copy()
+    k.looks = [(1.0, 2.0, 0.0)]  # from the back of the start room, east: it sees the end
+    sim.knowledge.looks = []
+    sim.knowledge.note_look = lambda x, y, yaw: None  # type: ignore[method-assign]
+    g = GoalState(GoalReport(0, [goal.x, goal.y, 0.0]))
+    ex = sim.plan_once(0, goal, "start", g, knowledge=k)
+    assert ex.plan.found and ex.plan.obstacle_id == "b"
+    assert ex.plan.components[0].kind != Kind.OBSERVATION  # no look planned: "seen"
+    why = None
+    while why is None and not ex.done:
+        why = sim.step_once(0, ex, g, None)
+    assert why == "unobserved placement"
+    box = sim.truth.obstacles["b"].polygon
+    assert TabooLayer(s.world.taboo_zones).intrusion_area(box) == 0.0
+    assert 3.4 < box.bounds[2] <= 3.5 + 1e-6  # pushed up to the zone's border

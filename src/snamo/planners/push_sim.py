@@ -77,8 +77,8 @@ class PushSimulation:
             return None
         q = act.q_manip
         k, sensor, res = call.knowledge, self.robot.geometric, self.gw.frame.resolution
-        pose = (q.x, q.y, q.yaw)
-        return needs_look(k, call.taboo, sensor, o.polygon, dx, dy, res, pose, act.step)
+        pose, step = (q.x, q.y, q.yaw), k.sense_step or act.step
+        return needs_look(k, call.taboo, sensor, o.polygon, dx, dy, res, pose, step)
 
     def _look_at(
         self, call: Call, act: Action, target: np.ndarray, max_cost: float

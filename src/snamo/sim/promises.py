@@ -12,8 +12,10 @@ Stated exactly in docs/design.md ("The promises"):
   obstacle completely (always, under social movability: identification sees it
   whole), else its known outline — unless the push was stopped before its
   planned end: by a failed step, by an entity learned during the push on the
-  rest of its sweep (``push blocked``), or, for a partially known obstacle,
-  by its outline growing so that the push would end in a zone (``taboo
+  rest of its sweep (``push blocked``), before a step that would carry it into a
+  zone it is not in while its end placement is still unobserved (``unobserved
+  placement``, :mod:`snamo.planners.lookahead`), or, for a partially known
+  obstacle, by its outline growing so that the push would end in a zone (``taboo
   placement``).
 """
 
@@ -21,7 +23,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from snamo.sim.validity import PUSH_BLOCKED, TABOO_PLACEMENT
+from snamo.sim.validity import PUSH_BLOCKED, TABOO_PLACEMENT, UNOBSERVED_PLACEMENT
 
 if TYPE_CHECKING:
     from snamo.sim.robot import Robot
@@ -29,8 +31,9 @@ if TYPE_CHECKING:
 #: How a push ends: at its planned end, or stopped for one of these reasons.
 END = "end"
 FAILED = "failed push"
-#: Stops after which the obstacle may be left in a taboo zone (see the module doc).
-EXEMPT = frozenset({FAILED, PUSH_BLOCKED})
+#: Stops after which the obstacle may be left in a taboo zone (see the module doc); an
+#: ``unobserved placement`` stop comes before a step into a zone the obstacle is not in.
+EXEMPT = frozenset({FAILED, PUSH_BLOCKED, UNOBSERVED_PLACEMENT})
 
 
 class PromiseViolation(RuntimeError):

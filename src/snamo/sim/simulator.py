@@ -39,6 +39,7 @@ from snamo.sim.validity import (
     Exec,
     FailedGoals,
     FailedLooks,
+    entering_unobserved,
     invalid_reason,
     not_pushable,
     unobserved_placement,
@@ -137,6 +138,7 @@ class Simulation:
         sensors_s = time.perf_counter() - t_sensors
         self.pose = r.start
         self.step_length = self.options.step_length or scenario.resolution
+        self.knowledge.sense_step = self.step_length  # where it senses along a push
         self.dt = self.step_length / self.options.speed
         self.taboo = TabooLayer(self.truth.taboo_zones)
         self.placement = PlacementMetrics(scenario)  # report metrics (lazy layer)
@@ -267,6 +269,15 @@ class Simulation:
             self._advance(ex, g)
         mode = ex.plan.action.mode if ex.plan.action is not None else "push"
         return mode, oid, events
+
+    def _entering_unobserved(self, ex: Exec) -> str | None:
+        """Would the next push step carry its obstacle into a new taboo zone before the
+        push's end placement was observed (:func:`~snamo.sim.validity.entering_unobserved`)?"""
+        m = ex.current
+        x, y = self.pose.x, self.pose.y
+        dist = math.hypot(m.x - x, m.y - y)
+        f = 1.0 if dist <= self.step_length + 1e-12 else self.step_length / dist
+        return entering_unobserved(self, ex, x + (m.x - x) * f, y + (m.y - y) * f)
 
     def _held_step_failed(
         self, ex: Exec, g: GoalState, oid: str, blockers: list[str]
@@ -436,6 +447,13 @@ class Simulation:
             why = not_pushable(self, ex)
             if why is not None:
                 return why  # never start a push the promises forbid: re-plan instead
+        if m.op == "push":
+            why = self._entering_unobserved(ex)
+            if why is not None:  # stop before the obstacle enters the zone: re-plan
+                if ex.pushing:
+                    stop = self._push_ended(ex, why)
+                    self._record(gi, "idle", m.component.value, ex.record, None, stop)
+                return why
         version = self.knowledge.version
         action, pushed, events = self._execute_step(ex, g)
         self._step += 1

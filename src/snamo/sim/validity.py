@@ -22,7 +22,7 @@ import shapely
 from shapely.geometry import Point, Polygon
 
 from snamo.geometry import CONTACT_TOL, PieceTree, Pose, wrap_angle
-from snamo.planners.lookahead import UNOBSERVED_PLACEMENT, needs_look
+from snamo.planners.lookahead import UNOBSERVED_PLACEMENT, entry_distance, needs_look
 from snamo.planners.plan import Kind, Plan
 from snamo.sim.motion import Motion
 from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
@@ -267,8 +267,34 @@ def unobserved_placement(sim: Robot, ex: Exec) -> str | None:
     ux, uy = act.direction
     d, q = plan.push_distance, act.q_manip
     sensor = sim.scenario.robot.geometric
-    poly, res, step = k.obstacles[oid].polygon, sim.scenario.resolution, act.step
+    poly, res, step = k.obstacles[oid].polygon, sim.scenario.resolution, k.sense_step or act.step
     missing = needs_look(k, sim.taboo, sensor, poly, ux * d, uy * d, res, (q.x, q.y, q.yaw), step)
+    return None if missing is None else UNOBSERVED_PLACEMENT
+
+
+def entering_unobserved(sim: Robot, ex: Exec, nx: float, ny: float) -> str | None:
+    """Before a push step to (nx, ny): would it carry the obstacle into a taboo zone
+    that its footprint does not meet now, while the push's end placement is still not
+    observed from where the robot sensed (``Knowledge.looks`` only)? The executor's
+    side of :mod:`snamo.planners.lookahead`: the planner predicted the looks of the
+    push, this checks the ones the robot made. ``unobserved placement`` (the push
+    stops before the obstacle enters the zone and the robot re-plans), or None."""
+    plan, k, m = ex.plan, sim.knowledge, ex.current
+    oid = m.obstacle
+    if not sim.social_placement or oid is None or oid not in k.obstacles or m.op != "push":
+        return None
+    span = ex.push_span(sim.pose.x, sim.pose.y)
+    if span is None or plan.action is None:
+        return None
+    (fx, fy), (tx, ty) = span
+    poly = k.obstacles[oid].polygon
+    sx, sy = nx - fx, ny - fy
+    one = math.hypot(sx, sy)
+    if one <= 0.0 or entry_distance(sim.taboo, poly, sx, sy, one) is None:
+        return None  # this step enters no zone the obstacle is not in already
+    sensor = sim.scenario.robot.geometric
+    res = sim.scenario.resolution
+    missing = needs_look(k, sim.taboo, sensor, poly, tx - fx, ty - fy, res, None, res)
     return None if missing is None else UNOBSERVED_PLACEMENT
 
 

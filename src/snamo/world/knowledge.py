@@ -74,6 +74,9 @@ class Knowledge:
     #: Poses (x, y, yaw) the robot's geometric sensor has looked from, in order (the
     #: simulator adds one per step it moved or turned): what it has observed.
     looks: list[tuple[float, float, float]] = field(default_factory=list)
+    #: The robot senses every ``sense_step`` metres along a push (the simulator's step
+    #: length; 0: not known, the planner's push step is taken).
+    sense_step: float = 0.0
     #: The robot knew every obstacle from the start (``robot.knows: everything``).
     knew_every_obstacle: bool = False
     #: Obstacles the robot has moved (:meth:`move_obstacle`).
