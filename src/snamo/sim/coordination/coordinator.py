@@ -36,6 +36,11 @@ from snamo.world.world import World
 
 #: Navigation plans tried towards places to step aside, per try to break a deadlock.
 MAX_EVASION_TRIES = 24
+#: Steps a robot whose own planner found no plan waits for what it knows to change (other
+#: robots moving obstacles) before it gives its goal up (``docs/multi_robot.md``).
+QUIET_STEPS = 100
+#: Plans such a robot makes again, per goal, after others moved obstacles it knows.
+WORLD_RETRIES = 6
 
 
 def _length(points: list[tuple[float, float]]) -> float:
@@ -86,6 +91,10 @@ class Coordinator:
         #: Per deadlock, the (robot, place) evasions already tried.
         self._tried: dict[int, set[tuple[str, float, float]]] = {}
         self._ways: dict[tuple[Any, ...], list[tuple[float, float]]] = {}
+        #: Per robot, the moves of obstacles it knows that others made, and the last one's tick.
+        self._moves_seen: dict[str, tuple[int, int]] = {}
+        #: Per deadlock, the goal (index) each of its robots pursued when it was found.
+        self._goals_then: dict[int, dict[str, int]] = {}
 
     def _plan_state(self, rid: str) -> tuple[int, bool]:
         st = self.state[rid]
@@ -213,7 +222,7 @@ class Coordinator:
                 return st.intent  # still where it left it: resume the plan, no new search
             return self.replan(a, gi, goal, g, "after waiting", frozenset())
         else:
-            return None
+            return self._no_plan(a, gi, goal, ex, g)
         if ex.done:
             return None
         found = self.found.conflicts(a, ex) if self.cfg.conflicts else []
@@ -238,6 +247,34 @@ class Coordinator:
             return self._wait(a, robots or st.waiting_on, True, "held: " + ", ".join(held))
         st.phase, st.hard, st.waiting_on, st.episode = "free", False, frozenset(), frozenset()
         return None
+
+    def _no_plan(
+        self, a: Simulation, gi: int, goal: Pose, ex: Exec, g: GoalState
+    ) -> Exec | list[str] | None:
+        """``a``'s own planner found no plan (``ex``). Alone, that is the goal's end; among
+        robots that still move obstacles it may not last: ``a`` waits, and plans again
+        once another robot has moved an obstacle ``a`` knows and no push is under way (at
+        most :data:`WORLD_RETRIES` times per goal). It gives up (None) when no other robot
+        is active any more, when its retries are used up, or when no such move came for
+        :data:`QUIET_STEPS` steps and no push is under way."""
+        st = self.state[a.id]
+        now, moves = self.clock(), self._moves_seen.get(a.id, (0, 0))
+        if st.stalled is None or st.stalled[0] is not ex:
+            st.stalled = (ex, moves[0], now)
+        _, moves_then, since = st.stalled
+        tries = st.world_tries[1] if st.world_tries[0] == gi else 0
+        active = [b for b in self.agents if b is not a and not self.state[b.id].parked]
+        pushing = any(b.ex is not None and b.ex.pushing for b in active)
+        quiet = now - max(since, moves[1]) > QUIET_STEPS
+        if not active or tries >= WORLD_RETRIES or (quiet and not pushing):
+            st.stalled = None
+            return None
+        if moves[0] != moves_then and not pushing:
+            st.stalled, st.world_tries = None, (gi, tries + 1)
+            return a.plan_once(gi, goal, "world changed", g)
+        names = ", ".join(sorted(b.id for b in active))
+        st.phase, st.hard, st.waiting_on = "free", False, frozenset()
+        return [f"no plan: waits for {names} to change the world"]
 
     def _pushing(self, a: Simulation, ex: Exec, g: GoalState) -> list[str] | None:
         """Mid-push the plan is never replaced (the push's end is a promise checked when
@@ -266,8 +303,13 @@ class Coordinator:
         edges = self._hard_edges()
         cycle = cycle_through(a.id, edges)
         if cycle is None:
-            # a hard wait on a parked robot: that robot steps aside (it has nowhere to go)
-            parked = sorted(o for o in edges.get(a.id, ()) if self.state[o].parked)
+            # a hard wait on a parked robot (or one with no plan, waiting for the world to
+            # change): that robot steps aside (it has nowhere to go)
+            parked = sorted(
+                o
+                for o in edges.get(a.id, ())
+                if self.state[o].parked or self.state[o].stalled is not None
+            )
             if parked and self.cfg.evade and self.state[parked[0]].evade is None:
                 p = parked[0]
                 poses = self._around(frozenset((p, a.id)))
@@ -285,6 +327,7 @@ class Coordinator:
             idx = len(self.deadlocks)
             self.deadlocks.append(cycle)
             self._open[members] = idx
+            self._goals_then[idx] = {r: self._goal_index(r) for r in cycle}
             x, y = self._place(cycle)
             detail = f"wait-for cycle of length {len(cycle)} near ({x:.2f}, {y:.2f})"
             self._event("deadlock", cycle, detail)
@@ -486,14 +529,25 @@ class Coordinator:
                 return False  # it still comes towards ``a``
         return True
 
+    def _goal_index(self, rid: str) -> int:
+        g = self.by_id[rid].goal_state
+        return g.report.index if g is not None else 0
+
     def resolve_finished(self) -> None:
-        """Deadlocks whose robots all reached their goals are resolved (they moved past
-        each other, whoever gave way)."""
+        """Deadlocks whose robots all reached their goals from the one each pursued when
+        the deadlock was found are resolved (they moved past each other, whoever gave way;
+        a goal that failed before the deadlock, for its own reasons, does not count)."""
         for idx, cycle in enumerate(self.deadlocks):
             if idx in self.resolved:
                 continue
-            runs = [self.by_id[r].report for r in cycle]
-            if all(r is not None and r.goals and all(g.reached for g in r.goals) for r in runs):
+            then = self._goals_then.get(idx, {})
+            runs = [(self.by_id[r].report, then.get(r, 0)) for r in cycle]
+            if all(
+                r is not None
+                and any(g.index >= i for g in r.goals)
+                and all(g.reached for g in r.goals if g.index >= i)
+                for r, i in runs
+            ):
                 self.resolved.add(idx)
                 self._open.pop(frozenset(cycle), None)
                 self._event("deadlock-resolved", cycle, "the robots reached their goals")
@@ -623,6 +677,8 @@ class Coordinator:
     # -- what others moved ------------------------------------------------------------------
     def shared_move(self, b: Simulation, mover: Simulation, oid: str) -> None:
         """``mover`` moved ``oid``, which ``b`` knows: does ``b``'s plan still hold?"""
+        n, _ = self._moves_seen.get(b.id, (0, 0))
+        self._moves_seen[b.id] = (n + 1, self.clock())
         ex = b.ex
         if ex is None or not ex.plan.found or ex.done or ex.pushing:
             return
