@@ -1,7 +1,7 @@
 """Run every benchmark and write the report ``docs/benchmarks.md``.
 
 Run ``python benchmarks/run_all.py [--quick] [--out FILE.md] [--only STAGE]``
-(``--only scaling|budget|startup|study|many_moves|fleets|authors|generated|multi``:
+(``--only scaling|budget|startup|study|many_moves|uncertainty|fleets|authors|generated|multi``:
 re-run one stage into the existing report, see :func:`rerun_only`; ``fleets``,
 ``authors`` and ``generated`` are the three several-robot sections of ``bench_multi.py``
 (its ``--only`` parts, the generated worlds on two workers; the environment variables
@@ -374,6 +374,8 @@ def rerun_only(stage: str, quick: bool, out: Path) -> int:
             res = run_startup(Path(tmp), quick)
     elif stage == "many_moves":
         res = run_many_moves(quick)
+    elif stage == "uncertainty":
+        res = run_uncertainty(quick, out.parent)
     elif stage in MULTI_STAGES:
         return rerun_multi(stage, quick, out, data)
     else:
@@ -387,10 +389,11 @@ def rerun_only(stage: str, quick: bool, out: Path) -> int:
         "startup": R.startup_section,
         "study": R.study_section,
         "many_moves": R.many_moves_section,
+        "uncertainty": R.uncertainty_section,
     }
     section = sections.get(stage, R.scaling_section)(res)
     text = out.read_text(encoding="utf-8").split("\n")
-    body = replace_section(text, section, append=stage == "many_moves")
+    body = replace_section(text, section, append=stage in ("many_moves", "uncertainty"))
     if body is None:
         print(f"run_all.py: {out} has no section {section[0]!r} to replace")
         return 2
@@ -409,7 +412,15 @@ MULTI_STAGES: dict[str, tuple[str, ...]] = {
     "multi": ("fleets", "authors", "generated"),
 }
 #: Stages ``--only`` re-runs on their own.
-ONLY_STAGES = ("scaling", "budget", "startup", "study", "many_moves", *MULTI_STAGES)
+ONLY_STAGES = (
+    "scaling",
+    "budget",
+    "startup",
+    "study",
+    "many_moves",
+    "uncertainty",
+    *MULTI_STAGES,
+)
 
 
 def replace_section(text: list[str], section: list[str], append: bool = False) -> list[str] | None:
@@ -465,6 +476,29 @@ def rerun_multi(stage: str, quick: bool, out: Path, data: dict[str, Any]) -> int
     out.with_suffix(".json").write_text(json.dumps(data, indent=2, default=str) + "\n")
     print(f"wrote the {', '.join(parts)} section(s) of {out}")
     return 0
+
+
+def run_uncertainty(quick: bool, docs: Path) -> dict[str, Any]:
+    """``bench_uncertainty.py``: NAMO, S-NAMO (and uncertainty-aware S-NAMO when it
+    exists) at push noise 0, 1 and 3 on the study's worlds (``SNAMO_UNCERTAINTY_WORLDS``
+    per size, default 50: the 200; quick: 1), its plot into ``docs/img``;
+    ``SNAMO_UNCERTAINTY_RESULTS``: a results folder to resume."""
+    import bench_uncertainty
+
+    per = int(os.environ.get("SNAMO_UNCERTAINTY_WORLDS", "1" if quick else "50"))
+    folder = os.environ.get("SNAMO_UNCERTAINTY_RESULTS")
+    names = bench_uncertainty.planners()
+    res = bench_uncertainty.run(
+        per, bench_uncertainty.LEVELS, names, 2, Path(folder) if folder else None
+    )
+    plot = docs / "img" / "uncertainty_vs_push_noise.png"
+    from snamo.batch.summary import uncertainty_figure
+
+    uncertainty_figure(res["by_push_noise"]).savefig(plot)
+    res["plot"] = "img/uncertainty_vs_push_noise.png"
+    res["load"] = " / ".join(f"{x:.1f}" for x in os.getloadavg())
+    res["worlds_per_size"] = per
+    return res
 
 
 def run_many_moves(quick: bool) -> dict[str, Any]:

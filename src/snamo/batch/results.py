@@ -70,8 +70,11 @@ COLUMNS: tuple[tuple[str, type], ...] = (
     ("planner_settings", str),
     ("overrides", str),
     ("occlusion", bool),
+    ("executor", str),  # kinematic or physics (snamo.sim.executor)
     ("max_steps_per_goal", int),
     ("max_plans_per_goal", int),
+    ("push_noise", float),  # the push model's scale the run used (0: exact pushes)
+    ("drift_tolerance", float),
     ("job_timeout_s", float),
     # world facts
     ("obstacles", int),
@@ -80,6 +83,7 @@ COLUMNS: tuple[tuple[str, type], ...] = (
     ("taboo_zones", int),
     ("goals", int),  # over all robots
     ("robots", int),
+    ("humans", int),  # people in the scenario (issue 22)
     ("world_width", float),
     ("world_height", float),
     ("world_area_m2", float),
@@ -122,6 +126,21 @@ COLUMNS: tuple[tuple[str, type], ...] = (
     ("conflict_kinds", str),  # the same by kind, as JSON
     ("evasions", int),
     ("evasion_length", float),
+    # people (issue 22, docs/report.md): empty min_human_distance without people
+    ("min_human_distance", float),
+    ("personal_space_intrusions", int),
+    ("personal_space_time_s", float),
+    ("human_wait_s", float),
+    ("pass_requests", int),
+    # pushes that can go wrong (issue 23, docs/report.md)
+    ("push_slips", int),
+    ("drift_corrections", int),
+    ("drift_replans", int),
+    ("max_drift", float),
+    ("taboo_ends", int),  # moved obstacles ending the goal in a taboo zone (= taboo_intrusions)
+    ("taboo_end_depth", float),  # the deepest of them, metres
+    ("taboo_ends_foreseeable", int),  # of them, within the expected drift of their plan
+    ("taboo_ends_detail", str),  # the report's taboo_ends, as JSON
     ("goal_wall_time_s", float),
     # the run's totals over all robots (docs/report.md), the same on each of its rows
     ("makespan_s", float),

@@ -129,12 +129,14 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
         ux, uy = act.direction
         verts = ccw_vertices(o1.polygon)
         tried = [Turn(d, 0, 0.0, soc, verts + (ux * d, uy * d)) for d, soc in picks]
+        prisk = planner.push_risk(call, o1.id)  # robust: expected cost beyond success
         for t in [*tried, *turns]:
             if call.out_of_time():
                 break
             dist, social = t.dist, t.social
             sx, sy = q_m.x + ux * dist, q_m.y + uy * dist
-            so_far = leg.cost + cfg.push_cost * dist + t.cost + social
+            unc = 0.0 if prisk is None else float(prisk.expected_extra(dist))
+            so_far = leg.cost + cfg.push_cost * dist + t.cost + social + unc
             if so_far + math.hypot(sx - gx, sy - gy) >= best.cost:
                 continue
             yaw = wrap_angle(q_m.yaw + t.units * unit)
@@ -158,6 +160,7 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
                     reason=f"{what}, then {rest.reason}",
                     follow_up=rest,
                     social_cost=social + rest.social_cost,
+                    uncertainty_cost=unc + rest.uncertainty_cost,
                 )
 
     for o1 in candidates:

@@ -32,11 +32,13 @@ from shapely.geometry import Polygon
 
 from snamo.errors import Problem, ScenarioError
 from snamo.geometry import Pose, wrap_angle
-from snamo.scenario.checks import Entity, Parts, RobotPart, check_geometry
+from snamo.people.state import HumanSpec
+from snamo.scenario.checks import Entity, HumanPart, Parts, RobotPart, check_geometry
 from snamo.scenario.limits import read_text_limited
 from snamo.scenario.messages import describe, loc_path, translate
 from snamo.scenario.model import (
     CoordinationSettings,
+    PeopleSettings,
     PlannerSettings,
     RobotSpec,
     Scenario,
@@ -54,6 +56,7 @@ from snamo.scenario.schema import (
     SocialCostModel,
 )
 from snamo.scenario.yamlpos import LineMap, load_yaml, parent_path
+from snamo.world.push_model import BUILTIN, DEFAULT_KEY, PushModel
 from snamo.world.world import Obstacle, TabooZone, Wall, World
 
 __all__ = [
@@ -134,6 +137,7 @@ def _validate(
         problems.extend(translate(err, lines.quoted) for err in errs)
 
     problems.extend(_robot_keys(data))
+    problems.extend(_push_model_classes(data))
     parts = _collect_parts(data, bad)
     result = check_geometry(parts)
     problems.extend(result.problems)
@@ -157,6 +161,42 @@ def _robot_keys(data: dict[str, Any]) -> list[Problem]:
     if "robot" not in data and "robots" not in data:
         return [Problem("robot", "missing required key 'robot' (or 'robots', a list of robots)")]
     return []
+
+
+def _push_model_classes(data: dict[str, Any]) -> list[Problem]:
+    """Every class ``push_model:`` names must be one the file can mean: a class of its
+    obstacles, of a robot's white-lists, a built-in one (bin, box, chair) or
+    ``default``; anything else is most likely a typo, which would silently leave the
+    class it meant on the default model."""
+    pm = data.get("push_model")
+    if not isinstance(pm, dict):
+        return []
+    known = set(BUILTIN) | {DEFAULT_KEY}
+    world = data.get("world")
+    obstacles = world.get("obstacles") if isinstance(world, dict) else None
+    for o in obstacles if isinstance(obstacles, list) else []:
+        if isinstance(o, dict) and isinstance(o.get("class"), str):
+            known.add(o["class"])
+    robots = data.get("robots") if isinstance(data.get("robots"), list) else [data.get("robot")]
+    for r in robots:
+        if isinstance(r, dict):
+            for key in ("movable_classes", "push_only_classes"):
+                classes = r.get(key)
+                if isinstance(classes, list):
+                    known.update(c for c in classes if isinstance(c, str))
+    out = []
+    for name in pm:
+        if isinstance(name, str) and name not in known:
+            listed = ", ".join(sorted(known - {DEFAULT_KEY}))
+            out.append(
+                Problem(
+                    f"push_model.{name}",
+                    f"unknown obstacle class {name!r}: the push model is per class, and no "
+                    f"obstacle or white-list of this file has that class (classes: {listed}; "
+                    f"'{DEFAULT_KEY}' applies to every class not listed)",
+                )
+            )
+    return out
 
 
 def _with_lines(problems: list[Problem], lines: LineMap) -> list[Problem]:
@@ -243,6 +283,7 @@ def _collect_parts(data: dict[str, Any], bad: list[tuple[Any, ...]]) -> Parts:
     robots = _get(data, ("robots",))
     if "robot" in data:
         _collect_robot(data, below, ("robot",), "the robot", parts)
+        parts.implicit_robot_id = True
     elif isinstance(robots, list) and ("robots",) not in bad:  # e.g. too many robots
         for i, raw in enumerate(robots):
             ident = raw.get("id") if isinstance(raw, dict) else None
@@ -251,6 +292,16 @@ def _collect_parts(data: dict[str, Any], bad: list[tuple[Any, ...]]) -> Parts:
                 parts.robot_ids.append((f"robots[{i}].id", ident))
             label = f"robot {ident!r}" if named and len(ident) <= 40 else f"robot {i}"
             _collect_robot(data, below, ("robots", i), label, parts)
+
+    humans = _get(data, ("humans",))
+    if isinstance(humans, list) and ("humans",) not in bad:
+        for i, raw in enumerate(humans):
+            ident = raw.get("id") if isinstance(raw, dict) else None
+            named = isinstance(ident, str) and ident != ""
+            if named:
+                parts.human_ids.append((f"humans[{i}].id", ident))
+            label = f"person {ident!r}" if named and len(ident) <= 40 else f"person {i}"
+            _collect_human(data, below, ("humans", i), label, parts)
 
     coord = _get(data, ("coordination",))
     if isinstance(coord, dict):
@@ -302,6 +353,34 @@ def _collect_robot(
     parts.robots.append(robot)
 
 
+def _collect_human(
+    data: dict[str, Any],
+    below: set[tuple[Any, ...]],
+    loc: tuple[Any, ...],
+    label: str,
+    parts: Parts,
+) -> None:
+    """The valid pieces of the person entry at ``loc`` (``humans[i]``)."""
+
+    def ok(sub: tuple[Any, ...]) -> bool:
+        return sub not in below and _get(data, sub) is not _MISSING
+
+    prefix = loc_path(loc)
+    h = HumanPart(prefix, label)
+    if ok((*loc, "radius")):
+        h.radius = float(_get(data, (*loc, "radius")))
+    if ok((*loc, "start")):
+        x, y = _get(data, (*loc, "start"))
+        h.start = (float(x), float(y))
+    route = _get(data, (*loc, "route"))
+    if isinstance(route, list):
+        for j in range(len(route)):
+            if ok((*loc, "route", j)):
+                x, y = route[j]
+                h.route.append((f"{prefix}.route[{j}]", (float(x), float(y))))
+    parts.humans.append(h)
+
+
 def _pose(v: list[float]) -> Pose:
     return Pose(float(v[0]), float(v[1]), wrap_angle(math.radians(v[2])))
 
@@ -333,6 +412,19 @@ def _build(
         assert m.robot is not None  # the loader refuses a file with neither
         robots = (_robot(m.robot, "robot_0", None),)
     coordination = CoordinationSettings(**m.coordination.model_dump())
+    humans = tuple(
+        HumanSpec(
+            h.id,
+            h.radius,
+            (h.start[0], h.start[1]),
+            tuple((p[0], p[1]) for p in h.route),
+            h.speed,
+            tuple(h.waits),
+            h.yields,
+            h.yield_delay_s,
+        )
+        for h in m.humans
+    )
     return Scenario(
         name=m.name,
         resolution=m.resolution,
@@ -342,7 +434,20 @@ def _build(
         description=m.description,
         source=src,
         coordination=coordination,
+        humans=humans,
+        people=PeopleSettings(**m.people.model_dump()),
+        push_model=_push_model(m),
     )
+
+
+def _push_model(m: ScenarioFile) -> PushModel | None:
+    if m.push_model is None:
+        return None
+    entries = {
+        name: {k: v for k, v in e.model_dump().items() if v is not None}
+        for name, e in m.push_model.items()
+    }
+    return PushModel.from_entries(entries)
 
 
 def _robot(r: RobotModel, ident: str, planner: PlannerSettings | None) -> RobotSpec:
@@ -369,6 +474,8 @@ def _planner(p: PlannerModel) -> PlannerSettings:
         p.expansion_budget,
         p.max_moves,
         _social(p.social_cost),
+        p.robust,
+        float(p.robust_k),
     )
 
 

@@ -4,7 +4,8 @@
 same vertex order, same bounds (always written explicitly), yaw and fov back in
 degrees (rounded to 1e-10 degree so that 90 stays 90). A plain one-robot scenario is
 written with ``robot:``; several robots, or one with its own id or planner settings,
-with ``robots:``; ``coordination:`` when it differs from the defaults.
+with ``robots:``; ``coordination:`` when it differs from the defaults; ``humans:`` when
+there are people, ``people:`` when it differs from the defaults.
 """
 
 from __future__ import annotations
@@ -18,14 +19,17 @@ import yaml
 from shapely.geometry import Polygon
 
 from snamo.geometry import Pose
+from snamo.people.state import HumanSpec
 from snamo.scenario.model import (
     CoordinationSettings,
+    PeopleSettings,
     PlannerSettings,
     RobotSpec,
     Scenario,
     SensorSpec,
 )
 from snamo.scenario.schema import FORMAT
+from snamo.world.push_model import DEFAULT_KEY, PushModel
 
 
 class _Flow(list):  # type: ignore[type-arg]
@@ -81,6 +85,10 @@ def _planner(p: PlannerSettings) -> dict[str, Any]:
         out["expansion_budget"] = p.expansion_budget
     if p.max_moves != 1:
         out["max_moves"] = p.max_moves
+    if p.robust:
+        out["robust"] = True
+    if p.robust_k != 2.0:
+        out["robust_k"] = p.robust_k
     sc = p.social_cost
     if sc.weight or sc.auto_taboo is not None or sc.layer:
         social: dict[str, Any] = {"weight": sc.weight}
@@ -102,6 +110,21 @@ def _robot(r: RobotSpec) -> dict[str, Any]:
         "sensors": {"geometric": _sensor(r.geometric), "semantic": _sensor(r.semantic)},
         "knows": r.knows,
     }
+
+
+def _human(h: HumanSpec) -> dict[str, Any]:
+    out: dict[str, Any] = {
+        "id": h.id,
+        "radius": h.radius,
+        "start": _Flow(float(c) for c in h.start),
+        "route": [_Flow(float(c) for c in p) for p in h.route],
+        "speed": h.speed,
+    }
+    if h.waits:
+        out["waits"] = _Flow(float(w) for w in h.waits)
+    out["yields"] = h.yields
+    out["yield_delay_s"] = h.yield_delay_s
+    return out
 
 
 def needs_robots_list(s: Scenario) -> bool:
@@ -142,6 +165,23 @@ def scenario_to_dict(s: Scenario) -> dict[str, Any]:
     out["planner"] = _planner(s.planner)
     if s.coordination != CoordinationSettings():
         out["coordination"] = asdict(s.coordination)
+    if s.humans:
+        out["humans"] = [_human(h) for h in s.humans]
+    if s.people != PeopleSettings():
+        out["people"] = asdict(s.people)
+    if s.push_model is not None:
+        out["push_model"] = _push_model(s.push_model)
+    return out
+
+
+def _push_model(m: PushModel) -> dict[str, Any]:
+    """``push_model:`` as the file gave it (its entries and keys), else every class's
+    complete model (a model built in code)."""
+    if m.given:
+        return {name: dict(keys) for name, keys in m.given}
+    out: dict[str, Any] = {name: p.as_dict() for name, p in m.classes}
+    if m.default is not None:
+        out[DEFAULT_KEY] = m.default.as_dict()
     return out
 
 

@@ -7,6 +7,15 @@ world is checked at every step (:class:`SafetyViolation` on any overlap), and
 so are S-NAMO's promises (:class:`~snamo.sim.promises.PromiseViolation`): a
 bug, never a silent pass. An unreached goal gets a failure class
 (:mod:`snamo.sim.diagnose`).
+
+People (a scenario's ``humans:``, issue 22) walk in the same true world
+(:class:`~snamo.people.crowd.Crowd`, stepped once per tick before the robots).
+The robot sees them with its geometric sensor (``Knowledge.humans``), never moves
+into one, nor moves an obstacle into one: a step that would (its swept disc, or the
+moved obstacle's swept footprint by :mod:`snamo.world.sweep`'s rule) is a wait
+instead (``human_wait_s``), the plan kept; and the people promise is checked after
+every step (:func:`snamo.sim.promises.check_people`). Planning around people is the
+planner's (``humans`` setting).
 """
 
 from __future__ import annotations
@@ -18,21 +27,27 @@ from dataclasses import dataclass, field, replace
 from typing import Any, Protocol
 
 import shapely
+import shapely.ops
 from shapely.geometry import Polygon
 
-from snamo.geometry import Pose, wrap_angle
+from snamo.geometry import CONTACT_TOL, Pose, wrap_angle
+from snamo.people.crowd import Crowd, RobotDisc
+from snamo.people.state import HumanState
 from snamo.planners import Planner, make_planner
 from snamo.planners.plan import Kind, Plan, PlanStats
 from snamo.planners.social import TabooLayer
 from snamo.scenario.model import Scenario
 from snamo.sim import promises
 from snamo.sim.diagnose import diagnose
+from snamo.sim.executor import Executor, make_executor
 from snamo.sim.loop import Lockstep, tick_limit
 from snamo.sim.motion import plan_motions
 from snamo.sim.options import SimOptions
-from snamo.sim.report import GoalReport, RunReport, run_options
+from snamo.sim.push_noise import PushSampler, drifted, edge_offset
+from snamo.sim.report import GoalReport, PeopleMeter, RunReport, run_options
 from snamo.sim.safety import SafetyViolation, TruthIndex, learn_by_contact
 from snamo.sim.sensors import Sensors
+from snamo.sim.taboo_ends import taboo_ends
 from snamo.sim.trace import PlanRecord, Trace
 from snamo.sim.validity import (
     VALIDITY_SLACK,
@@ -40,14 +55,29 @@ from snamo.sim.validity import (
     FailedGoals,
     FailedLooks,
     entering_unobserved,
+    held_rest,
     invalid_reason,
     not_pushable,
     unobserved_placement,
 )
 from snamo.social.metrics import PlacementMetrics
-from snamo.world.knowledge import Knowledge
-from snamo.world.sweep import rotate_about
+from snamo.world.knowledge import PERSON_PREFIX, Knowledge, KnownObstacle
+from snamo.world.push_model import effective_model
+from snamo.world.sweep import swept_footprint, swept_rotation
 from snamo.world.world import Obstacle, World
+
+#: A robot that waited this long (s) for people in its way plans around them (as
+#: unmovable discs, in a copy of its knowledge); if that finds no plan it waits on and
+#: tries again as long again later.
+PERSON_REPLAN_S = 2.0
+#: Why such a plan is made (``replan_reasons``).
+PERSON_IN_THE_WAY = "person in the way"
+
+#: Contact correction (issue 23): the robot re-centres on the pushed edge when the
+#: edge's midpoint is more than this off its heading line (metres).
+CONTACT_CORRECTION_MIN = 0.005
+#: Slips of one obstacle within one goal after which the robot gives it up.
+MAX_SLIPS = 3
 
 __all__ = [
     "VALIDITY_SLACK",
@@ -78,6 +108,8 @@ class GoalState:
     t0: float = 0.0
     #: The robot's pose when the goal started (the diagnosis plans from there too).
     start_pose: Pose | None = None
+    #: Slips per obstacle in this goal (issue 23).
+    slips: dict[str, int] = field(default_factory=dict)
 
 
 class Referee(Protocol):
@@ -100,10 +132,13 @@ class Simulation:
         seed: int = 0,
         options: SimOptions | None = None,
         truth: World | None = None,
+        crowd: Crowd | None = None,
         **planner_overrides: object,
     ) -> None:
         """``truth``: the true world to act in, shared with other robots (several-robot
-        runs, :mod:`snamo.sim.multi`); None = a copy of the scenario's world."""
+        runs, :mod:`snamo.sim.multi`); None = a copy of the scenario's world. ``crowd``:
+        the people in it, shared likewise; None = the scenario's people (if any) in
+        ``truth``, stepped by this robot's run."""
         from snamo.sim.warmup import warm_up
 
         #: When the run began (its report's ``wall_time_s`` counts from here).
@@ -141,9 +176,36 @@ class Simulation:
         self.knowledge.sense_step = self.step_length  # where it senses along a push
         self.dt = self.step_length / self.options.speed
         self.taboo = TabooLayer(self.truth.taboo_zones)
+        if crowd is None and scenario.humans:
+            crowd = Crowd(scenario.humans, self.truth, self.dt, seed)
+        #: The people of the run (None: nobody around).
+        self.crowd: Crowd | None = crowd
+        self.people_meter = PeopleMeter(
+            scenario.people.personal_space_m, scenario.people.front_time_s
+        )
+        #: Crowd events (a person stops, waits, steps aside) for the next trace step.
+        self.people_events: list[str] = []
+        self._tick_xy = (r.start.x, r.start.y)
+        self._person_waits = 0  # consecutive steps waited for people
+        #: How held obstacles respond (kinematic, physics: :mod:`snamo.sim.executor`).
+        self.executor: Executor = make_executor(self.options.executor, self.dt, self.options.speed)
+        #: The push model pushes are executed with (None: exact pushes), its scale, and
+        #: the run's seeded sampler (issue 23, :mod:`snamo.sim.push_noise`).
+        self.push_model, self.push_noise = effective_model(
+            scenario.push_model, self.options.push_noise
+        )
+        self.push_sampler: PushSampler | None = None
+        if self.push_model is not None and self.executor.exact:  # physics: the engine decides
+            self.push_sampler = PushSampler(self.push_model, self.push_noise, seed, r.id)
+        use_model = getattr(self.planner, "use_push_model", None)
+        if use_model is not None:  # robust planning reads the model pushes run under
+            use_model(self.push_model)
         self.placement = PlacementMetrics(scenario)  # report metrics (lazy layer)
         self.trace = Trace(scenario.name, self.planner_name, seed, self.dt)
         self.moved_ever: set[str] = set()
+        #: Per obstacle, its last push's planned end placement and planned length (what
+        #: the planner could have known of a taboo end: ``taboo_ends``, docs/report.md).
+        self.last_push: dict[str, tuple[Polygon | None, float]] = {}
         self._step = 0
         self._reached: tuple[int, ...] = ()
         self.truth_index = TruthIndex(self.truth, self.radius)
@@ -175,6 +237,99 @@ class Simulation:
     def set_tick(self, tick: int) -> None:
         """The loop's tick: the index of the next step (with one robot, the steps so far)."""
         self._step = tick
+        self._tick_xy = (self.pose.x, self.pose.y)
+
+    # -- people ----------------------------------------------------------------------------
+    def humans(self) -> tuple[HumanState, ...]:
+        """The people now (empty without people)."""
+        return self.crowd.snapshot() if self.crowd is not None else ()
+
+    def disc(self) -> RobotDisc:
+        """This robot as the people see it: where it is, at the velocity of its last step."""
+        x0, y0 = self._tick_xy
+        x, y = self.pose.x, self.pose.y
+        return RobotDisc(self.id, x, y, self.radius, (x - x0) / self.dt, (y - y0) / self.dt)
+
+    def step_people(self, tick: int) -> None:
+        """The loop's ``each_tick`` of a one-robot run: the people walk one tick."""
+        if self.crowd is not None:
+            self.people_events += self.crowd.step(self.dt, [self.disc()])
+
+    def people_in_the_way(self, ex: Exec) -> list[str]:
+        """People the next step of ``ex`` would touch (robot disc swept along the step;
+        a held obstacle's swept footprint, by the one sweep rule); empty: free."""
+        humans = self.humans()
+        if not humans:
+            return []
+        m = ex.current
+        x, y = self.pose.x, self.pose.y
+        sweep = None
+        if m.op == "rotate":
+            return []
+        if m.op == "turn":
+            assert m.obstacle is not None
+            d = wrap_angle(m.yaw - self.pose.yaw)
+            if abs(d) > self.options.rotation_step + 1e-12:
+                d = math.copysign(self.options.rotation_step, d)
+            sweep = swept_rotation(self.truth.obstacles[m.obstacle].polygon, x, y, d)
+            nx, ny = x, y
+        else:
+            nx, ny, _ = self._next_xy(m.x, m.y)
+            if m.op != "move" and m.obstacle is not None:
+                poly = self.truth.obstacles[m.obstacle].polygon
+                sweep = swept_footprint(poly, nx - x, ny - y)
+        seg = shapely.linestrings([(x, y), (nx, ny)]) if (nx, ny) != (x, y) else None
+        out = []
+        for h in humans:
+            c = shapely.points(h.position)
+            d_robot = (
+                math.hypot(h.x - x, h.y - y) if seg is None else float(shapely.distance(seg, c))
+            )
+            if d_robot < self.radius + h.radius - CONTACT_TOL or (
+                sweep is not None and float(shapely.distance(sweep, c)) < h.radius
+            ):
+                out.append(h.id)
+        return out
+
+    def person_wait_step(self, gi: int, ex: Exec, g: GoalState, events: list[str]) -> None:
+        """Spend one step in place because of people (``human_wait_s``); the plan is kept."""
+        self._step += 1
+        g.report.steps += 1
+        g.report.human_wait_s += self.dt
+        self._check_safety(None)
+        events = events + self._sense()
+        self._record(gi, "wait", None, ex.record, None, events)
+
+    def plan_around_people(self, gi: int, goal: Pose, g: GoalState) -> Exec | None:
+        """A plan from here with the people the robot sees as unmovable discs (their
+        radius plus the contact tolerance), or None if there is none (then the robot
+        keeps its plan and waits on)."""
+        k = self.knowledge.copy()
+        for h in self.knowledge.humans.values():
+            disc = shapely.Point(h.position).buffer(h.radius + 2 * CONTACT_TOL, quad_segs=8)
+            k.set_obstacle(
+                KnownObstacle(PERSON_PREFIX + h.id, disc, "person", complete=True, blacklisted=True)
+            )
+        alt = self.plan_once(gi, goal, PERSON_IN_THE_WAY, g, knowledge=k)
+        return alt if alt.plan.found else None
+
+    def ask_to_pass(self, human_id: str, keep_clear: shapely.Geometry) -> str:
+        """Level 3: ask person ``human_id`` to let this robot pass, keeping ``keep_clear``
+        free (:meth:`~snamo.people.crowd.Crowd.ask_to_yield`); counted in the goal's
+        ``pass_requests``. Returns the event for the trace ("asked h1 to let ... pass")."""
+        assert self.crowd is not None, "no people in this run"
+        if self.goal_state is not None:
+            self.goal_state.report.pass_requests += 1
+        return self.crowd.ask_to_yield(human_id, None, keep_clear, self.id)
+
+    def _next_xy(self, tx: float, ty: float) -> tuple[float, float, bool]:
+        """Where one step towards (tx, ty) ends, and whether it reaches it."""
+        x, y = self.pose.x, self.pose.y
+        dist = math.hypot(tx - x, ty - y)
+        if dist <= self.step_length + 1e-12:
+            return tx, ty, True
+        f = self.step_length / dist
+        return x + (tx - x) * f, y + (ty - y) * f, False
 
     def world_changed(self) -> None:
         """Another robot moved an obstacle of the shared true world."""
@@ -193,6 +348,14 @@ class Simulation:
         try:
             where = f"step {self._step} (planner {self.planner_name}, {self.scenario.name})"
             self.truth_index.check(self.pose.x, self.pose.y, pushed, where)
+            if self.crowd is not None:
+                humans = self.crowd.snapshot()
+                promises.check_people(self, pushed, humans)
+                if self.goal_state is not None:
+                    self.people_meter.observe(
+                        self.goal_state.report, self.pose.x, self.pose.y, self.radius,
+                        humans, self.dt,
+                    )  # fmt: skip
         finally:
             self.timings["safety"] += time.perf_counter() - t0
 
@@ -205,6 +368,11 @@ class Simulation:
         events = [f"seen {i}" for i in res.new]
         events += [f"identified {i} as {self.knowledge.obstacles[i].cls}" for i in res.identified]
         events += [f"unidentifiable {i}" for i in res.unidentifiable]
+        if self.crowd is not None:
+            first = self.sensors.see_humans(
+                self.crowd.snapshot(), self.knowledge, self.pose, self._step * self.dt
+            )
+            events += [f"saw person {i}" for i in first]
         return events
 
     def _invalid_reason(self, ex: Exec, new_ids: set[str]) -> str | None:
@@ -231,12 +399,9 @@ class Simulation:
             return "rotate", None, []
         if m.op == "turn":
             return self._turn_step(ex, g)
-        dist = math.hypot(m.x - x, m.y - y)
-        if dist <= self.step_length + 1e-12:
-            nx, ny, finished = m.x, m.y, True
-        else:
-            f = self.step_length / dist
-            nx, ny, finished = x + (m.x - x) * f, y + (m.y - y) * f, False
+        if m.op == "push" and self.push_sampler is not None:
+            return self._noisy_push_step(ex, g)
+        nx, ny, finished = self._next_xy(m.x, m.y)
         seg = shapely.linestrings([(x, y), (nx, ny)])
         if m.op == "move":
             hits = self.truth_index.hits_disc(seg, None)
@@ -251,20 +416,113 @@ class Simulation:
         oid = m.obstacle
         assert oid is not None
         promises.check_push_step(self, oid)
+        mode = ex.plan.action.mode if ex.plan.action is not None else "push"
+        release = finished and m.end_of_component
+        res = self.executor.push_step(
+            self.truth, self.truth_index, oid, x, y, nx, ny, mode == "pull", release
+        )
+        if res.failed:
+            return self._held_step_failed(ex, g, oid, list(res.blockers))
         true_o = self.truth.obstacles[oid]
-        dx, dy = nx - x, ny - y
-        moved = true_o.translated(dx, dy)
-        blockers = self.truth_index.push_blockers(oid, x, y, nx, ny)
-        if blockers:
-            return self._held_step_failed(ex, g, oid, blockers)
-        ko = self.knowledge.obstacles[oid]
-        new_known = shapely.transform(ko.polygon, lambda c: c + (dx, dy))
+        moved = replace(true_o, polygon=res.apply(true_o.polygon))
+        new_known = res.apply(self.knowledge.obstacles[oid].polygon)
         self._held_step_done(ex, g, oid, moved, new_known)
         self.pose = Pose(nx, ny, yaw)
-        g.report.push_length += math.hypot(dx, dy)
-        events = []
-        if finished and m.end_of_component:  # a transfer's pushes end at its last motion
-            events = self._push_ended(ex, promises.END)
+        g.report.push_length += math.hypot(nx - x, ny - y)
+        events = list(res.events)
+        if release:  # a transfer's pushes end at its last motion
+            events += self._push_ended(ex, promises.END)
+        if finished:
+            self._advance(ex, g)
+        return mode, oid, events
+
+    def _noisy_push_step(self, ex: Exec, g: GoalState) -> tuple[str, str | None, list[str]]:
+        """One push (or pull) step under the push model (issue 23, docs/design.md
+        "Pushes that can go wrong"): the robot re-centres on the pushed edge as it
+        senses it, the obstacle drifts and turns by the push's drawn rates (or stops
+        following: a slip), every part checked by the one sweep rule; the robot learns
+        the obstacle's new pose through its sensors only."""
+        assert self.push_sampler is not None
+        m = ex.current
+        oid = m.obstacle
+        assert oid is not None
+        promises.check_push_step(self, oid)
+        x, y, yaw = self.pose.x, self.pose.y, self.pose.yaw
+        hx, hy = math.cos(yaw), math.sin(yaw)
+        lx_, ly_ = -hy, hx  # left of the heading
+        true_o = self.truth.obstacles[oid]
+        ko = self.knowledge.obstacles[oid]
+        events: list[str] = []
+        if ex.draw is None:  # the push starts: draw its randomness
+            ex.draw = self.push_sampler.draw(true_o.cls)
+            ex.pushed = 0.0
+            ex.push_start = ko.polygon
+        # 1. Contact correction: re-centre on the pushed edge (as the robot knows it).
+        off = edge_offset(ko.polygon, x, y, hx, hy)
+        if off is not None and abs(off) > CONTACT_CORRECTION_MIN:
+            c = max(-0.5 * self.step_length, min(0.5 * self.step_length, off))
+            ex.motions[ex.i] = replace(m, x=m.x + c * lx_, y=m.y + c * ly_)
+            m = ex.current
+            g.report.drift_corrections += 1
+        dist = math.hypot(m.x - x, m.y - y)
+        if dist <= self.step_length + 1e-12:
+            nx, ny, finished = m.x, m.y, True
+        else:
+            f = self.step_length / dist
+            nx, ny, finished = x + (m.x - x) * f, y + (m.y - y) * f, False
+        fwd = (nx - x) * hx + (ny - y) * hy  # signed: a pull moves backwards
+        d = abs(fwd)
+        # 2. A slip: the obstacle leaves the contact; the robot feels the load drop and stops.
+        if ex.pushed + d > ex.draw.slip_at + 1e-12:
+            return self._slipped(ex, g, oid)
+        # 3. The obstacle follows the robot's forward motion, drifting and turning.
+        fx, fy = fwd * hx, fwd * hy
+        lat, dth = ex.draw.drift_rate * d, ex.draw.turn_rate * d
+        cp = shapely.ops.nearest_points(true_o.polygon, shapely.points(x, y))[0]
+        pivot = (cp.x, cp.y)
+        robot = ((x, y), (nx, ny))
+        candidates = ((lat, dth), (lat, 0.0), (0.0, 0.0))  # blocked: drift stops, then turn
+        for lat_c, dth_c in candidates:
+            lx, ly = lat_c * lx_, lat_c * ly_
+            after = drifted(true_o.polygon, fx, fy, lx, ly, pivot[0], pivot[1], dth_c)
+            piv = (pivot[0] + fx + lx, pivot[1] + fy + ly)
+            blockers = self.truth_index.drift_blockers(
+                oid, fx + lx, fy + ly, piv, dth_c, after, robot
+            )
+            if not blockers:
+                break
+            if lat_c == 0.0 and dth_c == 0.0:
+                return self._held_step_failed(ex, g, oid, blockers)
+        # 4. What the robot learns: its sensors register the obstacle's pose when any of
+        # it is in the geometric cone (perfect segmentation of a shape it knows), else it
+        # assumes the obstacle followed it rigidly.
+        pose = Pose(nx, ny, yaw)
+        rigid = shapely.transform(ko.polygon, lambda c: c + (fx, fy))
+        seen = self.sensors.cone(self.scenario.robot.geometric, pose).intersects(after)
+        if seen and ko.complete:
+            new_known = after
+        elif seen:
+            new_known = drifted(ko.polygon, fx, fy, lx, ly, pivot[0], pivot[1], dth_c)
+        else:
+            new_known = rigid
+        self._held_step_done(ex, g, oid, replace(true_o, polygon=after), new_known)
+        # what the robot expected of this step: when its sensors say otherwise, the plan's
+        # validity check re-checks where the rest of the push ends (as for a grown outline)
+        ex.expected = rigid
+        self.pose = pose
+        ex.pushed += d
+        g.report.push_length += math.hypot(nx - x, ny - y)
+        # 5. Closed loop: drifted beyond the tolerance from where the plan puts it now?
+        assert ex.push_start is not None
+        s_fwd = math.copysign(ex.pushed, fwd)
+        planned = shapely.transform(ex.push_start, lambda c: c + (s_fwd * hx, s_fwd * hy))
+        dev = float(shapely.hausdorff_distance(planned, new_known))
+        g.report.max_drift = max(g.report.max_drift, dev)
+        if dev > self.options.drift_tolerance and not finished:
+            ex.drifted = True
+            events.append(f"drift of {oid}: {dev:.3f} m from its planned pose")
+        if finished and m.end_of_component:
+            events += self._push_ended(ex, promises.END)
         if finished:
             self._advance(ex, g)
         mode = ex.plan.action.mode if ex.plan.action is not None else "push"
@@ -278,6 +536,23 @@ class Simulation:
         dist = math.hypot(m.x - x, m.y - y)
         f = 1.0 if dist <= self.step_length + 1e-12 else self.step_length / dist
         return entering_unobserved(self, ex, x + (m.x - x) * f, y + (m.y - y) * f)
+
+    def _slipped(self, ex: Exec, g: GoalState, oid: str) -> tuple[str, str | None, list[str]]:
+        """The pushed obstacle left the contact (a slip, issue 23): the push ends where it
+        is; after :data:`MAX_SLIPS` slips of one obstacle in a goal the robot gives it up
+        (blacklisted, as a failed push), else it re-plans (a re-approach, typically)."""
+        g.report.push_slips += 1
+        n = g.slips[oid] = g.slips.get(oid, 0) + 1
+        assert ex.draw is not None
+        events = [f"slip: contact with {oid} lost after {ex.pushed:.3f} m"]
+        if n >= MAX_SLIPS:
+            self.knowledge.blacklist(oid)
+            events.append(f"gave up {oid} after {n} slips")
+        if ex.pushing:
+            events += self._push_ended(ex, promises.SLIP)
+        else:
+            ex.draw = None
+        return "slip", None, events
 
     def _held_step_failed(
         self, ex: Exec, g: GoalState, oid: str, blockers: list[str]
@@ -318,18 +593,19 @@ class Simulation:
         diff = wrap_angle(m.yaw - yaw)
         finished = abs(diff) <= self.options.rotation_step + 1e-12
         d = diff if finished else math.copysign(self.options.rotation_step, diff)
-        blockers = self.truth_index.turn_blockers(oid, x, y, d)
-        if blockers:
-            return self._held_step_failed(ex, g, oid, blockers)
+        release = finished and m.end_of_component
+        res = self.executor.turn_step(self.truth, self.truth_index, oid, x, y, d, release)
+        if res.failed:
+            return self._held_step_failed(ex, g, oid, list(res.blockers))
         true_o = self.truth.obstacles[oid]
-        moved = replace(true_o, polygon=rotate_about(true_o.polygon, x, y, d))
-        new_known = rotate_about(self.knowledge.obstacles[oid].polygon, x, y, d)
+        moved = replace(true_o, polygon=res.apply(true_o.polygon))
+        new_known = res.apply(self.knowledge.obstacles[oid].polygon)
         self._held_step_done(ex, g, oid, moved, new_known)
         self.pose = Pose(x, y, m.yaw if finished else wrap_angle(yaw + d))
         g.report.push_rotation_deg += abs(math.degrees(d))
-        events: list[str] = []
-        if finished and m.end_of_component:
-            events = self._push_ended(ex, promises.END)
+        events = list(res.events)
+        if release:
+            events += self._push_ended(ex, promises.END)
         if finished:
             self._advance(ex, g)
         return "turn", oid, events
@@ -338,9 +614,13 @@ class Simulation:
         """A push ended (``how``: at its end, or why it stopped): the placement promise."""
         oid = ex.plan.obstacle_id
         ex.pushing = False
+        self.executor.push_stopped()
+        ex.draw = None
         if oid is None:
             return []
-        promises.check_push_end(self, oid, how)
+        noisy = self.push_sampler is not None or not self.executor.exact
+        promises.check_push_end(self, oid, how, ex.planned_end if noisy else None)
+        self.last_push[oid] = (ex.planned_end, ex.plan.push_distance)
         return [f"push of {oid} ended" if how == promises.END else f"push of {oid} stopped: {how}"]
 
     def _advance(self, ex: Exec, g: GoalState) -> None:
@@ -422,7 +702,11 @@ class Simulation:
                 i for i, m in enumerate(motions) if m.component == Kind.PUSH and m.end_of_component
             )
             motions = motions[: first_end + 1]
-        return Exec(idx, plan, motions, expected=expected)
+        ex = Exec(idx, plan, motions, expected=expected)
+        if expected is not None:
+            held = held_rest(self, ex, expected)  # the plan's end placement, exact pushes
+            ex.planned_end = held.end if held is not None else None
+        return ex
 
     def _record(
         self,
@@ -433,10 +717,15 @@ class Simulation:
         pushed: str | None,
         events: list[str],
     ) -> None:
+        if self.people_events:
+            events = self.people_events + events
+            self.people_events = []
         if self.options.record_trace:
             t, snap = self._step, self.truth_index.snapshot
             step = (t, gi, t * self.dt, self.pose, action, comp, plan, pushed, snap)
-            self.trace.record(*step, self.knowledge, tuple(events), self._reached)
+            self.trace.record(
+                *step, self.knowledge, tuple(events), self._reached, humans=self.humans()
+            )
 
     def step_once(
         self, gi: int, ex: Exec, g: GoalState, progress: Callable[[int, int], None] | None
@@ -454,6 +743,18 @@ class Simulation:
                     stop = self._push_ended(ex, why)
                     self._record(gi, "idle", m.component.value, ex.record, None, stop)
                 return why
+        if self.crowd is not None:
+            blocking = self.people_in_the_way(ex)
+            if blocking:  # never move into a person: wait (a push pauses), keep the plan
+                self.person_wait_step(gi, ex, g, [f"waiting for {', '.join(blocking)}"])
+                if progress is not None:
+                    progress(gi, g.report.steps)
+                self._person_waits += 1
+                if self._person_waits * self.dt >= PERSON_REPLAN_S - 1e-9 and not ex.pushing:
+                    self._person_waits = 0
+                    return PERSON_IN_THE_WAY
+                return None
+            self._person_waits = 0
         version = self.knowledge.version
         action, pushed, events = self._execute_step(ex, g)
         self._step += 1
@@ -464,6 +765,12 @@ class Simulation:
         why = None
         if action == "failed-push":
             why = "failed push"
+        elif action == "slip":
+            why = promises.SLIP
+        elif ex.drifted:
+            ex.drifted = False
+            why = promises.DRIFT
+            g.report.drift_replans += 1
         elif action == "blocked":
             why = "new obstacle"
         elif ex.looked:
@@ -506,6 +813,7 @@ class Simulation:
         rep = GoalReport(gi, [goal.x, goal.y, math.degrees(goal.yaw)])
         g = GoalState(rep, dict(self.truth_index.snapshot), start_pose=self.pose)
         self.goal_state = g
+        self.people_meter.start_goal()
         t0 = time.perf_counter()
         events = self._sense()
         self._record(gi, "idle", None, -1, None, ["goal " + str(gi + 1)] + events)
@@ -557,10 +865,16 @@ class Simulation:
                 rep.failure = f"plan limit ({opt.max_plans_per_goal}) reached"
                 break
             assert why is not None
+            if why == PERSON_IN_THE_WAY:
+                ex = self.plan_around_people(gi, goal, g) or ex
+                continue
             ex = self._make_plan(gi, goal, why, g)
         rep.sim_time_s = rep.steps * self.dt
         rep.close(g.start_poly, g.moved_ids, self.moved_ever, self.truth, self.knowledge,
                   self.placement.measure, self.taboo.intrusion_area)  # fmt: skip
+        rep.taboo_ends = taboo_ends(
+            rep.taboo_intruders, self.truth, self.last_push, self.push_model
+        )
         if not rep.reached and opt.diagnose and rep.failure_class is None:
             t_diag = time.perf_counter()
             rep.failure_class, rep.diagnosis = diagnose(self, goal, rep)
@@ -603,7 +917,7 @@ class Simulation:
         report = self.new_report()
         loop = Lockstep([self], tick_limit([self]))
         loop.start(self.id, self.machine(progress))
-        loop.run()
+        loop.run(each_tick=self.step_people if self.crowd is not None else None)
         report.wall_time_s = time.perf_counter() - self.t_created
         report.timings = whole_run_timings(self.timings, report.wall_time_s)
         return self.result()
