@@ -9,25 +9,31 @@ the planner and the executor:
 
 * such a push is *risky*: its swept footprint (:mod:`snamo.world.sweep`) meets a
   taboo zone that its footprint at the start does not meet;
-* a risky push needs its end placement *observed* (the obstacle's footprint at
-  the end of the push, less where it stands now): every point of it (the centres
-  of a grid at the planning resolution, and its vertices) was inside the
-  geometric sensor's cone at one of the poses the robot has sensed from
-  (``Knowledge.looks``), or at ``q_manip`` facing the obstacle (the robot senses
-  there before its first push step, and the simulator re-checks the plan then);
+* a risky push needs its end placement *observed by the time its obstacle enters
+  the zone* (the obstacle's footprint at the end of the push, less where it
+  stands now): every point of it (the centres of a grid at the planning
+  resolution, and its vertices) was inside the geometric sensor's cone at one of
+  the poses the robot has sensed from (``Knowledge.looks``), or will be at one of
+  the poses where it senses along the push before the obstacle's sweep meets the
+  new zone (``q_manip`` facing the obstacle, then every push step: the robot
+  keeps its heading; :func:`entry_distance`, :func:`push_poses`). What it sees
+  there before the obstacle enters the zone stops the push while the obstacle is
+  still out of it (``push blocked``);
 * otherwise the planner adds a look: an observation component ``c0`` to a
   configuration from which the geometric cone holds the unobserved part whole
-  (the machinery of ``compute-c0-c1``), whose cost counts like any other (no
-  such configuration: no plan with that push). For an obstacle still to identify,
+  (the machinery of ``compute-c0-c1``), whose cost counts like any other; with no
+  such configuration there is no plan with that push (a *blind* push: it is never
+  made, whatever it would gain). For an obstacle still to identify,
   whose ``c0`` is the identification look, the simulator checks at the end of
   that look and re-plans if the end placement is still not observed (reason
   ``unobserved placement``); the new plan has a look of its own.
 
 What the look finds there (typically an obstacle beyond a corridor, where the
 push would end) invalidates the plan before the obstacle enters the zone. Only
-the end placement is required: requiring the whole sweep observed forbids every
-push through a zone longer than the sensor's reach, and lost goals on the
-generated worlds; an unknown obstacle met halfway can still stop a push. Off when the robot knew
+the end placement is required (with the robot's cone ahead of it, a seen end
+placement mostly means a seen sweep): requiring the whole sweep observed forbids
+every push through a zone longer than the sensor's reach; an unknown obstacle
+met halfway can still stop a push. Off when the robot knew
 every obstacle from the start (``robot.knows: everything``) or the planner has no
 social placement. Not a proof with occlusion on (a point in the cone may be
 hidden behind another entity); see docs/design.md.
@@ -52,17 +58,62 @@ _TOL = 1e-9
 UNOBSERVED_PLACEMENT = "unobserved placement"
 
 
+def _new_zones(taboo: TabooLayer, v: np.ndarray) -> set[int]:
+    """Indices of the zones the footprint of shrunk vertices ``v`` does not meet."""
+    assert taboo.tree is not None
+    met = set(taboo.tree.query(shapely.polygons(v), predicate="intersects").tolist())
+    return set(range(len(taboo.tree.geometries))) - met
+
+
 def enters_a_zone(taboo: TabooLayer, polygon: Polygon, dx: float, dy: float) -> bool:
     """Does moving ``polygon`` by (dx, dy) sweep it into a taboo zone its footprint
     at the start does not intrude (both shrunk by the contact tolerance)?"""
+    return entry_distance(taboo, polygon, dx, dy, math.hypot(dx, dy)) is not None
+
+
+def entry_distance(
+    taboo: TabooLayer, polygon: Polygon, dx: float, dy: float, step: float
+) -> float | None:
+    """How far the obstacle can be moved along (dx, dy), in whole ``step`` lengths,
+    before its sweep meets a taboo zone its footprint at the start does not meet: the
+    last multiple of ``step`` whose sweep from the start is still clear of every such
+    zone (0 when the first step enters one). None when the whole move enters none."""
     if taboo.tree is None:
-        return False
+        return None
+    length = math.hypot(dx, dy)
+    if length <= 0.0:
+        return None
     v = shrunk_vertices(polygon)
-    start = shapely.polygons(v)
-    sweep = swept_hulls(v, np.zeros((1, 2)), np.array([[dx, dy]]))[0]
-    before = set(taboo.tree.query(start, predicate="intersects").tolist())
-    during = set(taboo.tree.query(sweep, predicate="intersects").tolist())
-    return bool(during - before)
+    fresh = _new_zones(taboo, v)
+    if not fresh:
+        return None
+    ux, uy = dx / length, dy / length
+    whole = swept_hulls(v, np.zeros((1, 2)), np.array([[dx, dy]]))[0]
+    hit = set(taboo.tree.query(whole, predicate="intersects").tolist()) & fresh
+    if not hit:
+        return None
+    step = max(step, 1e-6)
+    ts = np.append(np.arange(0.0, length, step), length)
+    a = np.stack([ts[:-1] * ux, ts[:-1] * uy], axis=1)
+    b = np.stack([ts[1:] * ux, ts[1:] * uy], axis=1)
+    parts = swept_hulls(v, a, b)
+    zones = taboo.tree.geometries.take(sorted(hit))
+    meets = shapely.intersects(parts[:, None], zones[None, :]).any(axis=1)
+    first = int(np.argmax(meets))  # the sweep from ts[first] to ts[first + 1] enters
+    return float(ts[first])
+
+
+def push_poses(
+    q_manip: tuple[float, float, float], dx: float, dy: float, upto: float, step: float
+) -> np.ndarray:
+    """The robot's poses ``(n, 3)`` where it senses during a push from ``q_manip``
+    (x, y, yaw: the robot keeps its heading) along (dx, dy), every ``step`` from the
+    start up to ``upto`` metres of it."""
+    length = math.hypot(dx, dy)
+    ts = np.arange(0.0, upto + 1e-9, max(step, 1e-6)) if length > 0.0 else np.zeros(1)
+    x, y, yaw = q_manip
+    ux, uy = (dx / length, dy / length) if length > 0.0 else (0.0, 0.0)
+    return np.stack([x + ts * ux, y + ts * uy, np.full_like(ts, yaw)], axis=1)
 
 
 def covered(looks: np.ndarray, points: np.ndarray, sensor: SensorSpec) -> np.ndarray:
@@ -121,19 +172,31 @@ def needs_look(
     dx: float,
     dy: float,
     spacing: float,
-    also: tuple[tuple[float, float, float], ...] = (),
+    q_manip: tuple[float, float, float] | None = None,
+    step: float = 0.0,
 ) -> np.ndarray | None:
     """Is moving ``polygon`` by (dx, dy) a risky push whose end placement (less where
-    the obstacle stands) the robot has not wholly observed, from ``k.looks`` or the
-    poses ``also`` (x, y, yaw)? The unobserved points (:func:`unobserved`), or None."""
-    if not applies(k, sensor) or not enters_a_zone(taboo, polygon, dx, dy):
+    the obstacle stands) the robot will not have wholly observed when the obstacle
+    enters the new zone? Observed: from ``k.looks``, or, pushed from ``q_manip`` (x, y,
+    yaw), from the poses where it senses along the push (every ``step``) before its
+    obstacle's sweep enters a zone (:func:`entry_distance`, :func:`push_poses`). The
+    unobserved points (:func:`unobserved`), or None."""
+    if not applies(k, sensor):
         return None
     assert sensor is not None
+    entry = entry_distance(taboo, polygon, dx, dy, step if step > 0.0 else spacing)
+    if entry is None:
+        return None
     end = shapely.transform(polygon, lambda c: c + (dx, dy))
     region = shapely.difference(end, polygon)
     if region.is_empty or region.area <= 0.0:
         return None
-    poses = np.array([*k.looks, *also], dtype=np.float64).reshape(-1, 3)
+    also = (
+        push_poses(q_manip, dx, dy, entry, step if step > 0.0 else spacing)
+        if q_manip is not None
+        else np.zeros((0, 3))
+    )
+    poses = np.concatenate([np.array(k.looks, dtype=np.float64).reshape(-1, 3), also])
     missing = unobserved(poses, region, spacing, sensor)
     return missing if missing.shape[0] else None
 

@@ -12,8 +12,10 @@ Stated exactly in docs/design.md ("The promises"):
   obstacle completely (always, under social movability: identification sees it
   whole), else its known outline — unless the push was stopped before its
   planned end: by a failed step, by an entity learned during the push on the
-  rest of its sweep (``push blocked``), or, for a partially known obstacle,
-  by its outline growing so that the push would end in a zone (``taboo
+  rest of its sweep (``push blocked``), before a step that would carry it into a
+  zone it is not in while its end placement is still unobserved (``unobserved
+  placement``, :mod:`snamo.planners.lookahead`), or, for a partially known
+  obstacle, by its outline growing so that the push would end in a zone (``taboo
   placement``).
 * **People** (issue 22, whenever a scenario has people, whatever the planner):
   after every step of a robot, its disc touches no person and the obstacle it
@@ -35,7 +37,7 @@ from typing import TYPE_CHECKING
 import shapely
 
 from snamo.geometry import CONTACT_TOL
-from snamo.sim.validity import PUSH_BLOCKED, TABOO_PLACEMENT
+from snamo.sim.validity import PUSH_BLOCKED, TABOO_PLACEMENT, UNOBSERVED_PLACEMENT
 
 if TYPE_CHECKING:
     from shapely.geometry import Polygon
@@ -50,8 +52,9 @@ FAILED = "failed push"
 #: push whose obstacle drifted beyond the tolerance (both are also re-plan reasons).
 SLIP = "slip"
 DRIFT = "drift"
-#: Stops after which the obstacle may be left in a taboo zone (see the module doc).
-EXEMPT = frozenset({FAILED, PUSH_BLOCKED, SLIP, DRIFT})
+#: Stops after which the obstacle may be left in a taboo zone (see the module doc); an
+#: ``unobserved placement`` stop comes before a step into a zone the obstacle is not in.
+EXEMPT = frozenset({FAILED, PUSH_BLOCKED, SLIP, DRIFT, UNOBSERVED_PLACEMENT})
 
 
 class PromiseViolation(RuntimeError):

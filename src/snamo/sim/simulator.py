@@ -54,6 +54,7 @@ from snamo.sim.validity import (
     Exec,
     FailedGoals,
     FailedLooks,
+    entering_unobserved,
     held_rest,
     invalid_reason,
     not_pushable,
@@ -174,6 +175,7 @@ class Simulation:
         sensors_s = time.perf_counter() - t_sensors
         self.pose = r.start
         self.step_length = self.options.step_length or scenario.resolution
+        self.knowledge.sense_step = self.step_length  # where it senses along a push
         self.dt = self.step_length / self.options.speed
         self.taboo = TabooLayer(self.truth.taboo_zones)
         if crowd is None and scenario.humans:
@@ -350,7 +352,7 @@ class Simulation:
     def plan_with(self, planner: Planner, k: Knowledge, goal: Pose) -> Plan:
         """A plan of ``planner`` from here in ``k``, timed as planning (not recorded)."""
         t0 = time.perf_counter()
-        plan = planner.make_plan(k, self.pose, goal)
+        plan = prepared(planner, k).make_plan(k, self.pose, goal)
         self.timings["planning"] += time.perf_counter() - t0
         return plan
 
@@ -546,6 +548,15 @@ class Simulation:
         mode = ex.plan.action.mode if ex.plan.action is not None else "push"
         return mode, oid, events
 
+    def _entering_unobserved(self, ex: Exec) -> str | None:
+        """Would the next push step carry its obstacle into a new taboo zone before the
+        push's end placement was observed (:func:`~snamo.sim.validity.entering_unobserved`)?"""
+        m = ex.current
+        x, y = self.pose.x, self.pose.y
+        dist = math.hypot(m.x - x, m.y - y)
+        f = 1.0 if dist <= self.step_length + 1e-12 else self.step_length / dist
+        return entering_unobserved(self, ex, x + (m.x - x) * f, y + (m.y - y) * f)
+
     def _slipped(self, ex: Exec, g: GoalState, oid: str) -> tuple[str, str | None, list[str]]:
         """The pushed obstacle left the contact (a slip, issue 23): the push ends where it
         is; after :data:`MAX_SLIPS` slips of one obstacle in a goal the robot gives it up
@@ -686,7 +697,7 @@ class Simulation:
         if failed is not None:  # nothing new since this goal's last "no plan": the same answer
             plan = replace(failed, stats=PlanStats())
         else:
-            plan = (planner or self.planner).make_plan(k, self.pose, goal)
+            plan = prepared(planner or self.planner, k).make_plan(k, self.pose, goal)
             if planner is None:
                 self._failed.record(goal, self.pose, k, plan)
         self.timings["planning"] += time.perf_counter() - t0
@@ -749,6 +760,13 @@ class Simulation:
             why = not_pushable(self, ex)
             if why is not None:
                 return why  # never start a push the promises forbid: re-plan instead
+        if m.op == "push":
+            why = self._entering_unobserved(ex)
+            if why is not None:  # stop before the obstacle enters the zone: re-plan
+                if ex.pushing:
+                    stop = self._push_ended(ex, why)
+                    self._record(gi, "idle", m.component.value, ex.record, None, stop)
+                return why
         if self.crowd is not None:
             blocking = self.people_in_the_way(ex)
             if blocking:  # never move into a person: wait (a push pauses), keep the plan
@@ -927,6 +945,15 @@ class Simulation:
         report.wall_time_s = time.perf_counter() - self.t_created
         report.timings = whole_run_timings(self.timings, report.wall_time_s)
         return self.result()
+
+
+def prepared(planner: Planner, k: Knowledge) -> Planner:
+    """``planner``, with what its calls in ``k`` need built outside their clock (the
+    social cost layer: ``prepare``, for planners that have it)."""
+    prepare = getattr(planner, "prepare", None)
+    if prepare is not None:
+        prepare(k)
+    return planner
 
 
 def whole_run_timings(parts: dict[str, float], wall_s: float) -> dict[str, float]:
