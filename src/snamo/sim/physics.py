@@ -48,7 +48,7 @@ import shapely
 from shapely.geometry import Polygon
 
 from snamo.geometry import CONTACT_TOL
-from snamo.sim.executor import ExecutorUnavailable, HeldMove
+from snamo.sim.held import ExecutorUnavailable, HeldMove
 
 if TYPE_CHECKING:
     import pymunk
