@@ -120,6 +120,7 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
     # First moves that open a keyhole, over every candidate, before those that do not
     # (only room made for a later move): these are tried last, if time remains.
     deferred: list[tuple[KnownObstacle, Action, Leg, Placements]] = []
+    looked: dict[int, bool] = {}  # per leg: its observation detour found (unidentified o1)
 
     def try_first(
         o1: KnownObstacle, act: Action, leg: Leg, picks: Placements, turns: Sequence[Turn] = ()
@@ -128,6 +129,13 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
         q_m = act.q_manip
         ux, uy = act.direction
         verts = ccw_vertices(o1.polygon)
+        if cfg.social_movability and o1.cls is None:
+            # The observation detour, only for an action with first moves to try (the
+            # placements were chosen with c1 alone, a lower bound of c0 + c1).
+            if id(leg) not in looked:
+                looked[id(leg)] = _observe_first(planner, call, leg, verts, q_m, best.cost)
+            if not looked[id(leg)]:
+                return
         tried = [Turn(d, 0, 0.0, soc, verts + (ux * d, uy * d)) for d, soc in picks]
         for t in [*tried, *turns]:
             if call.out_of_time():
@@ -165,7 +173,6 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
         verts = ccw_vertices(o1.polygon)
         shrunk_v = shrunk_vertices(o1.polygon)
         key = OBST + o1.id
-        unknown = cfg.social_movability and o1.cls is None
         allow_pull = not k.push_only(o1)
         for act in affordable_actions(o1, r, cfg.manip_clearance, cfg.push_step, allow_pull):
             if call.out_of_time():
@@ -175,8 +182,6 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
                 continue
             leg = Leg.of(planner.gw, call, act)
             if leg is None:
-                continue
-            if unknown and not _observe_first(planner, call, leg, verts, act.q_manip, best.cost):
                 continue
             ux, uy = act.direction
             steps: list[tuple[float, float]] = []  # (length, social) of each placement
