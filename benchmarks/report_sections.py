@@ -863,7 +863,9 @@ def many_moves_section(mm: dict[str, Any]) -> list[str]:
             f"*This section was run on its own on {rerun['date']}, commit {rerun['commit']} "
             f"(`python benchmarks/run_all.py --only many_moves{quick}`"
             + (f", {rerun['worlds']} worlds per size" if rerun.get("worlds") else "")
-            + "): the other sections are from the full run of the header.*",
+            + "): the other sections are from the full run of the header."
+            + (f" {rerun['note']}" if rerun.get("note") else "")
+            + "*",
             "",
         ]
     st = mm["study"]

@@ -4,7 +4,9 @@ Run ``python benchmarks/run_all.py [--quick] [--out FILE.md] [--only STAGE]``
 (``--only scaling|budget|startup|study|many_moves``: re-run one stage into the existing
 report, see :func:`rerun_only`; ``many_moves``, plans of several moves on the
 study's 200 worlds and namosim's files (``bench_many_moves.py``), runs only that
-way: four planners on 200 worlds take longer than the rest of the report).
+way: four planners on 200 worlds take longer than the rest of the report; with
+``--from-json FILE`` the stage is not run: its figures come from that JSON, a
+report's made elsewhere, e.g. by a frozen copy of the code).
 
 1. grid search: the numba A* and Dijkstra against the plain-Python reference
    (``bench_search.py``);
@@ -320,7 +322,7 @@ def run_study(tmp: Path, quick: bool) -> dict[str, Any]:
     return findings
 
 
-def rerun_only(stage: str, quick: bool, out: Path) -> int:
+def rerun_only(stage: str, quick: bool, out: Path, from_json: Path | None = None) -> int:
     """``--only scaling`` (or ``budget``, ``startup``, ``study``, ``many_moves``): re-run
     that stage, replace its section of ``out`` (from its heading to the next ``## ``) and
     its key of the JSON beside it, noting the date and commit."""
@@ -329,7 +331,14 @@ def rerun_only(stage: str, quick: bool, out: Path) -> int:
         print(f"run_all.py: --only needs an existing report: {out} or {js} is missing")
         return 2
     data = json.loads(js.read_text())
-    if stage == "budget":
+    if from_json is not None:
+        # The stage's figures from a run made elsewhere (e.g. from a frozen copy of the
+        # code while it changed): put into the report as they are.
+        res = json.loads(from_json.read_text())
+        res = res.get(stage, res)
+        res.setdefault("rerun", {"date": time.strftime("%Y-%m-%d"), "commit": git_commit()})
+        res["rerun"].setdefault("quick", quick)
+    elif stage == "budget":
         res = run_budget(Path(tempfile.mkdtemp(prefix="snamo-bench-")), False)
     elif stage == "study":
         res = run_study(Path(tempfile.mkdtemp(prefix="snamo-bench-")), quick)
@@ -340,7 +349,8 @@ def rerun_only(stage: str, quick: bool, out: Path) -> int:
         res = run_many_moves(quick)
     else:
         res = run_scaling(quick)
-    res["rerun"] = {"date": time.strftime("%Y-%m-%d"), "commit": git_commit(), "quick": quick}
+    if from_json is None:
+        res["rerun"] = {"date": time.strftime("%Y-%m-%d"), "commit": git_commit(), "quick": quick}
     if res.get("worlds_per_size"):
         res["rerun"]["worlds"] = res["worlds_per_size"]
     data[stage] = res
@@ -418,10 +428,18 @@ def main(argv: list[str] | None = None) -> int:
         help="re-run one stage and put its section and figures into the existing report"
         " (its other sections, from their own run, are kept as they are)",
     )
+    ap.add_argument(
+        "--from-json",
+        type=Path,
+        default=None,
+        help="with --only: take the stage's figures from this JSON (a report's, or the"
+        " stage's own) instead of running it",
+    )
     args = ap.parse_args(argv)
     quick = args.quick
     if args.only:
-        return rerun_only(args.only, quick, args.out or HERE.parent / "docs" / "benchmarks.md")
+        out = args.out or HERE.parent / "docs" / "benchmarks.md"
+        return rerun_only(args.only, quick, out, args.from_json)
     if args.out is None:
         args.out = (
             Path(tempfile.mkdtemp(prefix="snamo-bench-quick-")) / "benchmarks.md"
