@@ -227,6 +227,8 @@ class PlannerModel(_Model):
     max_moves: Annotated[int, Field(**pydantic_limits("max_moves"))] = _PLANNER_DEFAULTS.max_moves
     expansion_budget: Annotated[int, Field(**pydantic_limits("expansion_budget"))] | None = None
     social_cost: SocialCostModel | None = None
+    robust: bool = _PLANNER_DEFAULTS.robust
+    robust_k: Annotated[Num, Field(**pydantic_limits("robust_k"))] = _PLANNER_DEFAULTS.robust_k
 
 
 class RobotEntryModel(RobotModel):
@@ -300,6 +302,22 @@ class PeopleModel(_Model):
     front_time_s: Annotated[Num, Field(ge=0.0, le=10.0)] = DEFAULT_FRONT_TIME_S
 
 
+_OrEmptyMap = BeforeValidator(lambda v: {} if v is None else v)
+
+
+class PushNoiseModel(_Model):
+    """One entry of ``push_model:`` (:class:`snamo.world.push_model.PushNoise`): keys
+    left out take the built-in value of the class (or of ``default``)."""
+
+    drift: Annotated[Num, Field(ge=0.0)] | None = None
+    turn_deg: Annotated[Num, Field(ge=0.0)] | None = None
+    slip: Annotated[Num, Field(ge=0.0, le=1.0)] | None = None
+
+
+#: ``push_model:``: obstacle class (or ``default``) -> its push model.
+PushModelMap = Annotated[dict[Id, PushNoiseModel], _OrEmptyMap]
+
+
 def _not_null(v: Any) -> Any:
     """``robot:`` given with no value is a wrong type, not an absent key."""
     if v is None:
@@ -329,3 +347,4 @@ class ScenarioFile(_Model):
         default_factory=list
     )
     people: PeopleModel = Field(default_factory=PeopleModel)
+    push_model: PushModelMap | None = None
