@@ -41,6 +41,8 @@ MAX_EVASION_TRIES = 24
 QUIET_STEPS = 100
 #: Plans such a robot makes again, per goal, after others moved obstacles it knows.
 WORLD_RETRIES = 6
+#: Times a parked robot gives way to the same waiting robot that is still not free.
+MAX_YIELDS = 3
 
 
 def _length(points: list[tuple[float, float]]) -> float:
@@ -91,6 +93,10 @@ class Coordinator:
         #: Per deadlock, the (robot, place) evasions already tried.
         self._tried: dict[int, set[tuple[str, float, float]]] = {}
         self._ways: dict[tuple[Any, ...], list[tuple[float, float]]] = {}
+        #: Times a parked robot gave way to a waiting one (parked, waiting) since the waiting
+        #: one last went on freely, and the robots given way to.
+        self._yields: dict[tuple[str, str], int] = {}
+        self._yielded_to: set[str] = set()
         #: Per robot, the moves of obstacles it knows that others made, and the last one's tick.
         self._moves_seen: dict[str, tuple[int, int]] = {}
         #: Per deadlock, the goal (index) each of its robots pursued when it was found.
@@ -147,14 +153,16 @@ class Coordinator:
         return st.ours
 
     def _stuck_behind_parked(self, a: Simulation, others: frozenset[str]) -> bool:
-        """Every robot ``a`` waits for is parked and already failed to step aside from
-        where they all are now: waiting longer cannot help."""
+        """Every robot ``a`` waits for is parked (or waits for the world) and already failed
+        to step aside from where they all are now, or gave way :data:`MAX_YIELDS` times
+        without ``a`` getting free: waiting longer cannot help."""
         if not self.cfg.evade:
             return False
         for p in others:
             st = self.state[p]
-            tried = self._yield_tried.get((p, a.id))
-            if not st.parked or st.evade is not None or tried != self._around(frozenset((p, a.id))):
+            tried = self._yield_tried.get((p, a.id)) == self._around(frozenset((p, a.id)))
+            tried = tried or self._yields.get((p, a.id), 0) >= MAX_YIELDS
+            if not (st.parked or st.stalled is not None) or st.evade is not None or not tried:
                 return False
         return True
 
@@ -208,6 +216,10 @@ class Coordinator:
             if ex is not st.ours or not st.avoid:
                 st.intent, st.intent_pose = ex, a.pose
         elif ex is st.ours:  # no way around the robots: wait for them, then plan again
+            on = st.planned_around or st.waiting_on
+            if on and self._stuck_behind_parked(a, on):
+                names = ", ".join(sorted(on))
+                return Exec(-1, Plan(reason=f"blocked by parked robot {names}"), [])
             if not st.retry:
                 st.retry = True
                 if st.avoid:
@@ -246,6 +258,9 @@ class Coordinator:
                 self.count_conflicts(a, g, [("robot-robot", r) for r in robots])
             return self._wait(a, robots or st.waiting_on, True, "held: " + ", ".join(held))
         st.phase, st.hard, st.waiting_on, st.episode = "free", False, frozenset(), frozenset()
+        if a.id in self._yielded_to:  # it goes on freely: the robots that gave way helped
+            self._yielded_to.discard(a.id)
+            self._yields = {k: n for k, n in self._yields.items() if k[1] != a.id}
         return None
 
     def _no_plan(
@@ -310,15 +325,21 @@ class Coordinator:
                 for o in edges.get(a.id, ())
                 if self.state[o].parked or self.state[o].stalled is not None
             )
-            if parked and self.cfg.evade and self.state[parked[0]].evade is None:
-                p = parked[0]
+            if not self.cfg.evade:
+                return
+            for p in parked:  # the first that may still help
                 poses = self._around(frozenset((p, a.id)))
-                if self._yield_tried.get((p, a.id)) == poses:
-                    return  # it found no place from there already
+                if self.state[p].evade is not None or self._yield_tried.get((p, a.id)) == poses:
+                    continue  # stepping aside already, or it found no place from there
+                if self._yields.get((p, a.id), 0) >= MAX_YIELDS:
+                    continue  # it gave way that often and ``a`` is still stuck: no more
                 self._yield_tried[(p, a.id)] = poses
+                self._yields[(p, a.id)] = self._yields.get((p, a.id), 0) + 1
+                self._yielded_to.add(a.id)
                 self.state[p].evade = Evasion((p, a.id), None)
                 self._event("evade", (p, a.id), "parked robot yields")
                 self.wake(p)
+                return
             return
         members = frozenset(cycle)
         poses = self._around(members)
