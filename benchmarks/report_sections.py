@@ -33,6 +33,16 @@ def skipped(data: dict[str, Any] | None) -> str | None:
     return None
 
 
+#: How a section is re-run on its own (``run_all.py --only``; the stage names it takes).
+ONLY_NOTE = (
+    "One section is re-run into this report with `python benchmarks/run_all.py --only "
+    "STAGE`: `study`, `startup`, `budget`, `scaling`, `many_moves`, and the several-robot "
+    'sections `fleets` ("Several robots"), `authors` ("The authors\' multi-robot '
+    'files"), `generated` ("Deadlocks on generated multi-robot worlds") or `multi` '
+    "(all three); a section re-run so says when and at which commit."
+)
+
+
 def header(info: dict[str, Any], quick: bool, wall_s: float) -> list[str]:
     mode = "quick mode (CI)" if quick else "full mode"
     return [
@@ -40,7 +50,7 @@ def header(info: dict[str, Any], quick: bool, wall_s: float) -> list[str]:
         "",
         f"Made by `python benchmarks/run_all.py{' --quick' if quick else ''}` ({mode}) "
         f"on {time.strftime('%Y-%m-%d')}, in {wall_s:.0f} s. "
-        "Medians; times after numba compilation (the on-disk cache is warm).",
+        "Medians; times after numba compilation (the on-disk cache is warm). " + ONLY_NOTE,
         "",
         md_table(["machine", ""], [[k, str(v)] for k, v in info.items()]),
         "",

@@ -180,3 +180,21 @@ def test_a_deadlock_of_later_goals_is_resolved_when_those_goals_are_reached() ->
     c._goals_then = {0: {"robot_0": 1, "robot_1": 0}, 1: {"robot_0": 0, "robot_1": 0}}
     c.resolve_finished()
     assert c.resolved == {0}  # the second was found while robot_0's failed goal was pursued
+
+
+def test_crowded_generated_world_ends_no_goal_on_a_limit() -> None:
+    """A generated 12 x 12 m world with 4 robots (the benchmark's, seed 100) where two
+    goals cannot be reached: a parked robot once gave way by a few centimetres again and
+    again, and the robot behind it re-planned to its plan limit (a livelock). Every goal
+    must end by itself: reached, or failed with a reason that is not a limit."""
+    from snamo.sim.multi import MultiSimulation
+    from snamo.worldgen import generate_world
+
+    s = generate_world(3, 12, (12.0, 12.0), 100, robots=4, goals=1)
+    res = MultiSimulation(s, None, 100, SimOptions(max_steps_per_goal=2000, diagnose=False)).run()
+    goals = [g for r in res.runs.values() for g in r.report.goals]
+    assert len(goals) == 4 and sum(g.reached for g in goals) >= 2
+    assert all(g.reached or "limit" not in (g.failure or "") for g in goals), [
+        g.failure for g in goals
+    ]
+    assert res.report.deadlocks_resolved == res.report.deadlocks_found
