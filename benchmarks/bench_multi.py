@@ -315,6 +315,7 @@ def generated(
                 classes[f["class"] or "-"] = classes.get(f["class"] or "-", 0) + 1
         row["failure_classes"] = dict(sorted(classes.items()))
         row["max_wall_s"] = max(r["wall_s"] for r in mine)
+        row["total_wall_s"] = sum(r["wall_s"] for r in mine)
         rows.append(row)
     return {
         "world": {"rooms": rooms, "obstacles": obstacles, "size": list(size)},

@@ -798,9 +798,9 @@ def multi_generated_section(mu: dict[str, Any]) -> list[str]:
         "`deadlock`; \"ended on a limit\": goals ended on their step or plan limit; "
         "\"unreached by class\": the failure classes of the unreached goals "
         "(docs/report.md), decided on the true world when the goal ended. "
-        f"{ge.get('workers', 1)} worker process(es), {ge.get('wall_s', 0.0) / 60:.0f} min of "
-        "wall time in all; the slowest world took "
-        f"{max(r.get('max_wall_s', 0.0) for r in ge['rows']):.0f} s.",
+        f"The worlds ran on {ge.get('workers', 1)} worker process(es); their wall times sum "
+        f"to {sum(r.get('total_wall_s', 0.0) for r in ge['rows']) / 60:.0f} min, the "
+        f"slowest took {max(r.get('max_wall_s', 0.0) for r in ge['rows']):.0f} s.",
         "",
         md_table(
             ["robots", "worlds", "goals reached", "deadlocks resolved / found",
