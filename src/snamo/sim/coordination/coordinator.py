@@ -213,6 +213,7 @@ class Coordinator:
             st.wait_left -= 1
             return [f"wait for {', '.join(sorted(st.waiting_on))}"]
         if ex.plan.found:
+            st.stalled = None  # it has a plan again: it no longer waits for the world
             if ex is not st.ours or not st.avoid:
                 st.intent, st.intent_pose = ex, a.pose
         elif ex is st.ours:  # no way around the robots: wait for them, then plan again
