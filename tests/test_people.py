@@ -103,7 +103,8 @@ def test_humans_load_and_write_back() -> None:
         (human(start=[5, 0.5]), "humans[0].start: person 'p' (radius 0.25) at its start"),
         (human(start=[7.3, 0.8]), "stands in obstacle 'box'"),
         (human(start=[1.1, 2.1]), "overlaps the robot"),
-        (human(route=[[11, 3]]), "the waypoint (11, 3) of person 'p' is outside the world"),
+        (human(route=[[11, 3]]), "person 'p' (radius 0.25) at the waypoint (11, 3) is not ins"),
+        (human(start=[0.1, 3]), "at its start (0.1, 3) is not inside the world bounds"),
         (human(route=[[5, 0.6]]), "cannot stand at the waypoint (5, 0.6)"),
         (human(route=[[8, 3.3]]), "cannot walk straight from (2, 3) to the waypoint (8, 3.3)"),
         (human(speed=0), "humans[0].speed"),
@@ -572,3 +573,20 @@ def test_cli_generate_humans(tmp_path: Any) -> None:
     assert names == ["gen-r2-o2-8x6-s0-0-2people.yaml", "gen-r2-o2-8x6-s0-0.yaml"]
     res = CliRunner().invoke(app, ["generate", "-o", str(out), "--humans", "x"])
     assert res.exit_code == 2 and "--humans must be a number of people" in res.output
+
+
+def test_compare_table_shows_people_rows_only_with_people(people_run: Any) -> None:
+    from rich.console import Console
+
+    from snamo.cli.report_view import compare_table
+
+    _, r = people_run
+    with_people = {"snamo": {"totals": r.report.totals()}}
+    con = Console(width=120, record=True)
+    con.print(compare_table("t", ["snamo"], with_people))
+    text = con.export_text()
+    assert "closest to a person (m)" in text and "personal-space entries" in text
+    none = {"snamo": {"totals": {**r.report.totals(), "min_human_distance": None}}}
+    con = Console(width=120, record=True)
+    con.print(compare_table("t", ["snamo"], none))
+    assert "closest to a person" not in con.export_text()

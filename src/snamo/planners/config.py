@@ -68,6 +68,13 @@ class PlannerConfig:
     rotations: bool = False
     rotation_unit_deg: float = 15.0
     rotation_unit_cost: float = 2.0
+    #: Plan knowing pushes can go wrong (issue 23, :mod:`snamo.planners.robust`): a push
+    #: costs its expected cost (slip probability x a re-approach bound on top), and its
+    #: end keeps ``robust_k`` standard deviations of the expected drift from taboo
+    #: zones. Reads the push model the run executes pushes with (the scenario's
+    #: ``push_model:`` scaled by ``--push-noise``); without one it changes nothing.
+    robust: bool = False
+    robust_k: float = 2.0
 
     def __post_init__(self) -> None:
         """Refuse settings out of range (the same ranges as scenario files)."""
@@ -150,6 +157,11 @@ def split_spec(spec: str) -> tuple[str, dict[str, Any]]:
         problem = planner_setting_problem(key, out[key])
         if problem is not None:
             raise ValueError(f"planner {spec!r}: {problem}")
+    if name.strip() == "stilman" and out.get("robust"):
+        raise ValueError(
+            f"planner {spec!r}: robust is a setting of navigation, namo and snamo (the Wu & "
+            "Levihn planners); stilman's transfers are not costed by the push model"
+        )
     return name.strip(), out
 
 
@@ -177,6 +189,8 @@ def config_for(variant: str, scenario: Scenario | None = None, **overrides: Any)
         )
         if p.expansion_budget is not None:
             base["expansion_budget"] = p.expansion_budget
+        if variant != "stilman":  # a file's robust is the Wu & Levihn planners' setting
+            base.update(robust=p.robust, robust_k=p.robust_k)
         if variant == "stilman" and p.max_moves == 1:
             base["max_moves"] = 0  # the file's default (one move) is the paper planner's
     base.update(overrides)

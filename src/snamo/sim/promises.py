@@ -12,8 +12,10 @@ Stated exactly in docs/design.md ("The promises"):
   obstacle completely (always, under social movability: identification sees it
   whole), else its known outline — unless the push was stopped before its
   planned end: by a failed step, by an entity learned during the push on the
-  rest of its sweep (``push blocked``), or, for a partially known obstacle,
-  by its outline growing so that the push would end in a zone (``taboo
+  rest of its sweep (``push blocked``), before a step that would carry it into a
+  zone it is not in while its end placement is still unobserved (``unobserved
+  placement``, :mod:`snamo.planners.lookahead`), or, for a partially known
+  obstacle, by its outline growing so that the push would end in a zone (``taboo
   placement``).
 * **People** (issue 22, whenever a scenario has people, whatever the planner):
   after every step of a robot, its disc touches no person and the obstacle it
@@ -35,17 +37,24 @@ from typing import TYPE_CHECKING
 import shapely
 
 from snamo.geometry import CONTACT_TOL
-from snamo.sim.validity import PUSH_BLOCKED, TABOO_PLACEMENT
+from snamo.sim.validity import PUSH_BLOCKED, TABOO_PLACEMENT, UNOBSERVED_PLACEMENT
 
 if TYPE_CHECKING:
+    from shapely.geometry import Polygon
+
     from snamo.people.state import HumanState
     from snamo.sim.robot import Robot
 
 #: How a push ends: at its planned end, or stopped for one of these reasons.
 END = "end"
 FAILED = "failed push"
-#: Stops after which the obstacle may be left in a taboo zone (see the module doc).
-EXEMPT = frozenset({FAILED, PUSH_BLOCKED})
+#: Noisy pushes (issue 23): the obstacle left the contact; the closed loop stopped a
+#: push whose obstacle drifted beyond the tolerance (both are also re-plan reasons).
+SLIP = "slip"
+DRIFT = "drift"
+#: Stops after which the obstacle may be left in a taboo zone (see the module doc); an
+#: ``unobserved placement`` stop comes before a step into a zone the obstacle is not in.
+EXEMPT = frozenset({FAILED, PUSH_BLOCKED, SLIP, DRIFT, UNOBSERVED_PLACEMENT})
 
 
 class PromiseViolation(RuntimeError):
@@ -110,9 +119,22 @@ def check_push_step(sim: Robot, oid: str) -> None:
         )
 
 
-def check_push_end(sim: Robot, oid: str, how: str) -> None:
-    """Placement promise, when a push of ``oid`` ends (``how``: :data:`END` or a reason)."""
+def check_push_end(sim: Robot, oid: str, how: str, planned_end: Polygon | None = None) -> None:
+    """Placement promise, when a push of ``oid`` ends (``how``: :data:`END` or a reason).
+
+    Noisy pushes (``planned_end`` given, issue 23): where the obstacle truly ends is
+    not the planner's to promise (it is measured: ``taboo_ends`` in the report); the
+    promise is that the plan's end placement, the footprint an exact execution of the
+    plan would leave, is in no zone, except for the same stops."""
     if not sim.social_placement:
+        return
+    if planned_end is not None:
+        area = sim.taboo.intrusion_area(planned_end)
+        if area > 0.0 and how not in EXEMPT and how != TABOO_PLACEMENT:
+            raise PromiseViolation(
+                f"step {sim.step_index}: {sim.planner_name} planned a push of {oid} ({how}) "
+                f"ending {area:.4f} m² inside a taboo zone (scenario {sim.scenario.name})"
+            )
         return
     k = sim.knowledge.obstacles.get(oid)
     complete = k is not None and k.complete

@@ -27,6 +27,7 @@ from dataclasses import dataclass, field, replace
 from typing import Any, Protocol
 
 import shapely
+import shapely.ops
 from shapely.geometry import Polygon
 
 from snamo.geometry import CONTACT_TOL, Pose, wrap_angle
@@ -38,33 +39,47 @@ from snamo.planners.social import TabooLayer
 from snamo.scenario.model import Scenario
 from snamo.sim import promises
 from snamo.sim.diagnose import diagnose
+from snamo.sim.executor import Executor, make_executor
 from snamo.sim.loop import Lockstep, tick_limit
 from snamo.sim.motion import plan_motions
 from snamo.sim.options import SimOptions
+from snamo.sim.push_noise import PushSampler, drifted, edge_offset
 from snamo.sim.report import GoalReport, PeopleMeter, RunReport, run_options
 from snamo.sim.safety import SafetyViolation, TruthIndex, learn_by_contact
 from snamo.sim.sensors import Sensors
+from snamo.sim.taboo_ends import taboo_ends
 from snamo.sim.trace import PlanRecord, Trace
 from snamo.sim.validity import (
     VALIDITY_SLACK,
     Exec,
     FailedGoals,
     FailedLooks,
+    entering_unobserved,
+    held_rest,
     invalid_reason,
     not_pushable,
     unobserved_placement,
 )
 from snamo.social.metrics import PlacementMetrics
 from snamo.world.knowledge import PERSON_PREFIX, Knowledge, KnownObstacle
-from snamo.world.sweep import rotate_about, swept_footprint, swept_rotation
+from snamo.world.push_model import effective_model
+from snamo.world.sweep import swept_footprint, swept_rotation
 from snamo.world.world import Obstacle, World
 
 #: A robot that waited this long (s) for people in its way plans around them (as
 #: unmovable discs, in a copy of its knowledge); if that finds no plan it waits on and
 #: tries again as long again later.
 PERSON_REPLAN_S = 2.0
+#: People last seen longer ago than this (s) are not planned around.
+PERSON_SEEN_S = 1.0
 #: Why such a plan is made (``replan_reasons``).
 PERSON_IN_THE_WAY = "person in the way"
+
+#: Contact correction (issue 23): the robot re-centres on the pushed edge when the
+#: edge's midpoint is more than this off its heading line (metres).
+CONTACT_CORRECTION_MIN = 0.005
+#: Slips of one obstacle within one goal after which the robot gives it up.
+MAX_SLIPS = 3
 
 __all__ = [
     "VALIDITY_SLACK",
@@ -95,6 +110,8 @@ class GoalState:
     t0: float = 0.0
     #: The robot's pose when the goal started (the diagnosis plans from there too).
     start_pose: Pose | None = None
+    #: Slips per obstacle in this goal (issue 23).
+    slips: dict[str, int] = field(default_factory=dict)
 
 
 class Referee(Protocol):
@@ -158,6 +175,7 @@ class Simulation:
         sensors_s = time.perf_counter() - t_sensors
         self.pose = r.start
         self.step_length = self.options.step_length or scenario.resolution
+        self.knowledge.sense_step = self.step_length  # where it senses along a push
         self.dt = self.step_length / self.options.speed
         self.taboo = TabooLayer(self.truth.taboo_zones)
         if crowd is None and scenario.humans:
@@ -171,9 +189,25 @@ class Simulation:
         self.people_events: list[str] = []
         self._tick_xy = (r.start.x, r.start.y)
         self._person_waits = 0  # consecutive steps waited for people
+        #: How held obstacles respond (kinematic, physics: :mod:`snamo.sim.executor`).
+        self.executor: Executor = make_executor(self.options.executor, self.dt, self.options.speed)
+        #: The push model pushes are executed with (None: exact pushes), its scale, and
+        #: the run's seeded sampler (issue 23, :mod:`snamo.sim.push_noise`).
+        self.push_model, self.push_noise = effective_model(
+            scenario.push_model, self.options.push_noise
+        )
+        self.push_sampler: PushSampler | None = None
+        if self.push_model is not None and self.executor.exact:  # physics: the engine decides
+            self.push_sampler = PushSampler(self.push_model, self.push_noise, seed, r.id)
+        use_model = getattr(self.planner, "use_push_model", None)
+        if use_model is not None:  # robust planning reads the model pushes run under
+            use_model(self.push_model)
         self.placement = PlacementMetrics(scenario)  # report metrics (lazy layer)
         self.trace = Trace(scenario.name, self.planner_name, seed, self.dt)
         self.moved_ever: set[str] = set()
+        #: Per obstacle, its last push's planned end placement and planned length (what
+        #: the planner could have known of a taboo end: ``taboo_ends``, docs/report.md).
+        self.last_push: dict[str, tuple[Polygon | None, float]] = {}
         self._step = 0
         self._reached: tuple[int, ...] = ()
         self.truth_index = TruthIndex(self.truth, self.radius)
@@ -208,6 +242,14 @@ class Simulation:
         self._tick_xy = (self.pose.x, self.pose.y)
 
     # -- people ----------------------------------------------------------------------------
+    def _touches_people(self, x: float, y: float, held: Polygon) -> list[str]:
+        """The people promise's rule (:func:`~snamo.sim.promises.people_touched`) on the
+        outcome of a step the executor did not plan exactly (a drift, physics): the robot
+        at (x, y) holding ``held``. Such a step is not taken when it would touch someone."""
+        if self.crowd is None:
+            return []
+        return promises.people_touched(x, y, self.radius, held, self.humans())
+
     def humans(self) -> tuple[HumanState, ...]:
         """The people now (empty without people)."""
         return self.crowd.snapshot() if self.crowd is not None else ()
@@ -269,11 +311,15 @@ class Simulation:
         self._record(gi, "wait", None, ex.record, None, events)
 
     def plan_around_people(self, gi: int, goal: Pose, g: GoalState) -> Exec | None:
-        """A plan from here with the people the robot sees as unmovable discs (their
-        radius plus the contact tolerance), or None if there is none (then the robot
+        """A plan from here with the people the robot sees (seen within
+        :data:`PERSON_SEEN_S`) as unmovable discs (their radius plus twice the contact
+        tolerance), or None if there is none (then the robot
         keeps its plan and waits on)."""
         k = self.knowledge.copy()
+        now = self._step * self.dt
         for h in self.knowledge.humans.values():
+            if now - h.time_s > PERSON_SEEN_S:
+                continue  # seen a while ago: elsewhere by now
             disc = shapely.Point(h.position).buffer(h.radius + 2 * CONTACT_TOL, quad_segs=8)
             k.set_obstacle(
                 KnownObstacle(PERSON_PREFIX + h.id, disc, "person", complete=True, blacklisted=True)
@@ -306,7 +352,7 @@ class Simulation:
     def plan_with(self, planner: Planner, k: Knowledge, goal: Pose) -> Plan:
         """A plan of ``planner`` from here in ``k``, timed as planning (not recorded)."""
         t0 = time.perf_counter()
-        plan = planner.make_plan(k, self.pose, goal)
+        plan = prepared(planner, k).make_plan(k, self.pose, goal)
         self.timings["planning"] += time.perf_counter() - t0
         return plan
 
@@ -367,6 +413,8 @@ class Simulation:
             return "rotate", None, []
         if m.op == "turn":
             return self._turn_step(ex, g)
+        if m.op == "push" and self.push_sampler is not None:
+            return self._noisy_push_step(ex, g)
         nx, ny, finished = self._next_xy(m.x, m.y)
         seg = shapely.linestrings([(x, y), (nx, ny)])
         if m.op == "move":
@@ -382,24 +430,149 @@ class Simulation:
         oid = m.obstacle
         assert oid is not None
         promises.check_push_step(self, oid)
+        mode = ex.plan.action.mode if ex.plan.action is not None else "push"
+        release = finished and m.end_of_component
+        res = self.executor.push_step(
+            self.truth, self.truth_index, oid, x, y, nx, ny, mode == "pull", release
+        )
+        if res.failed:
+            return self._held_step_failed(ex, g, oid, list(res.blockers))
         true_o = self.truth.obstacles[oid]
-        dx, dy = nx - x, ny - y
-        moved = true_o.translated(dx, dy)
-        blockers = self.truth_index.push_blockers(oid, x, y, nx, ny)
-        if blockers:
-            return self._held_step_failed(ex, g, oid, blockers)
-        ko = self.knowledge.obstacles[oid]
-        new_known = shapely.transform(ko.polygon, lambda c: c + (dx, dy))
+        moved = replace(true_o, polygon=res.apply(true_o.polygon))
+        if not self.executor.exact and (touched := self._touches_people(nx, ny, moved.polygon)):
+            # physics moved the obstacle off its planned sweep, into a person: not taken
+            g.report.human_wait_s += self.dt
+            return "wait", None, [f"push paused: {', '.join(touched)}"]
+        new_known = res.apply(self.knowledge.obstacles[oid].polygon)
         self._held_step_done(ex, g, oid, moved, new_known)
         self.pose = Pose(nx, ny, yaw)
-        g.report.push_length += math.hypot(dx, dy)
-        events = []
-        if finished and m.end_of_component:  # a transfer's pushes end at its last motion
-            events = self._push_ended(ex, promises.END)
+        g.report.push_length += math.hypot(nx - x, ny - y)
+        events = list(res.events)
+        if release:  # a transfer's pushes end at its last motion
+            events += self._push_ended(ex, promises.END)
+        if finished:
+            self._advance(ex, g)
+        return mode, oid, events
+
+    def _noisy_push_step(self, ex: Exec, g: GoalState) -> tuple[str, str | None, list[str]]:
+        """One push (or pull) step under the push model (issue 23, docs/design.md
+        "Pushes that can go wrong"): the robot re-centres on the pushed edge as it
+        senses it, the obstacle drifts and turns by the push's drawn rates (or stops
+        following: a slip), every part checked by the one sweep rule; the robot learns
+        the obstacle's new pose through its sensors only."""
+        assert self.push_sampler is not None
+        m = ex.current
+        oid = m.obstacle
+        assert oid is not None
+        promises.check_push_step(self, oid)
+        x, y, yaw = self.pose.x, self.pose.y, self.pose.yaw
+        hx, hy = math.cos(yaw), math.sin(yaw)
+        lx_, ly_ = -hy, hx  # left of the heading
+        true_o = self.truth.obstacles[oid]
+        ko = self.knowledge.obstacles[oid]
+        events: list[str] = []
+        if ex.draw is None:  # the push starts: draw its randomness
+            ex.draw = self.push_sampler.draw(true_o.cls)
+            ex.pushed = 0.0
+            ex.push_start = ko.polygon
+        # 1. Contact correction: re-centre on the pushed edge (as the robot knows it).
+        off = edge_offset(ko.polygon, x, y, hx, hy)
+        if off is not None and abs(off) > CONTACT_CORRECTION_MIN:
+            c = max(-0.5 * self.step_length, min(0.5 * self.step_length, off))
+            ex.motions[ex.i] = replace(m, x=m.x + c * lx_, y=m.y + c * ly_)
+            m = ex.current
+            g.report.drift_corrections += 1
+        dist = math.hypot(m.x - x, m.y - y)
+        if dist <= self.step_length + 1e-12:
+            nx, ny, finished = m.x, m.y, True
+        else:
+            f = self.step_length / dist
+            nx, ny, finished = x + (m.x - x) * f, y + (m.y - y) * f, False
+        fwd = (nx - x) * hx + (ny - y) * hy  # signed: a pull moves backwards
+        d = abs(fwd)
+        # 2. A slip: the obstacle leaves the contact; the robot feels the load drop and stops.
+        if ex.pushed + d > ex.draw.slip_at + 1e-12:
+            return self._slipped(ex, g, oid)
+        # 3. The obstacle follows the robot's forward motion, drifting and turning.
+        fx, fy = fwd * hx, fwd * hy
+        lat, dth = ex.draw.drift_rate * d, ex.draw.turn_rate * d
+        cp = shapely.ops.nearest_points(true_o.polygon, shapely.points(x, y))[0]
+        pivot = (cp.x, cp.y)
+        robot = ((x, y), (nx, ny))
+        candidates = ((lat, dth), (lat, 0.0), (0.0, 0.0))  # blocked: drift stops, then turn
+        for lat_c, dth_c in candidates:
+            lx, ly = lat_c * lx_, lat_c * ly_
+            after = drifted(true_o.polygon, fx, fy, lx, ly, pivot[0], pivot[1], dth_c)
+            piv = (pivot[0] + fx + lx, pivot[1] + fy + ly)
+            blockers = self.truth_index.drift_blockers(
+                oid, fx + lx, fy + ly, piv, dth_c, after, robot
+            )
+            if not blockers and (lat_c or dth_c):  # the exact step was checked before
+                blockers = self._touches_people(nx, ny, after)  # a drift into a person
+            if not blockers:
+                break
+            if lat_c == 0.0 and dth_c == 0.0:
+                return self._held_step_failed(ex, g, oid, blockers)
+        # 4. What the robot learns: its sensors register the obstacle's pose when any of
+        # it is in the geometric cone (perfect segmentation of a shape it knows), else it
+        # assumes the obstacle followed it rigidly.
+        pose = Pose(nx, ny, yaw)
+        rigid = shapely.transform(ko.polygon, lambda c: c + (fx, fy))
+        seen = self.sensors.cone(self.scenario.robot.geometric, pose).intersects(after)
+        if seen and ko.complete:
+            new_known = after
+        elif seen:
+            new_known = drifted(ko.polygon, fx, fy, lx, ly, pivot[0], pivot[1], dth_c)
+        else:
+            new_known = rigid
+        self._held_step_done(ex, g, oid, replace(true_o, polygon=after), new_known)
+        # what the robot expected of this step: when its sensors say otherwise, the plan's
+        # validity check re-checks where the rest of the push ends (as for a grown outline)
+        ex.expected = rigid
+        self.pose = pose
+        ex.pushed += d
+        g.report.push_length += math.hypot(nx - x, ny - y)
+        # 5. Closed loop: drifted beyond the tolerance from where the plan puts it now?
+        assert ex.push_start is not None
+        s_fwd = math.copysign(ex.pushed, fwd)
+        planned = shapely.transform(ex.push_start, lambda c: c + (s_fwd * hx, s_fwd * hy))
+        dev = float(shapely.hausdorff_distance(planned, new_known))
+        g.report.max_drift = max(g.report.max_drift, dev)
+        if dev > self.options.drift_tolerance and not finished:
+            ex.drifted = True
+            events.append(f"drift of {oid}: {dev:.3f} m from its planned pose")
+        if finished and m.end_of_component:
+            events += self._push_ended(ex, promises.END)
         if finished:
             self._advance(ex, g)
         mode = ex.plan.action.mode if ex.plan.action is not None else "push"
         return mode, oid, events
+
+    def _entering_unobserved(self, ex: Exec) -> str | None:
+        """Would the next push step carry its obstacle into a new taboo zone before the
+        push's end placement was observed (:func:`~snamo.sim.validity.entering_unobserved`)?"""
+        m = ex.current
+        x, y = self.pose.x, self.pose.y
+        dist = math.hypot(m.x - x, m.y - y)
+        f = 1.0 if dist <= self.step_length + 1e-12 else self.step_length / dist
+        return entering_unobserved(self, ex, x + (m.x - x) * f, y + (m.y - y) * f)
+
+    def _slipped(self, ex: Exec, g: GoalState, oid: str) -> tuple[str, str | None, list[str]]:
+        """The pushed obstacle left the contact (a slip, issue 23): the push ends where it
+        is; after :data:`MAX_SLIPS` slips of one obstacle in a goal the robot gives it up
+        (blacklisted, as a failed push), else it re-plans (a re-approach, typically)."""
+        g.report.push_slips += 1
+        n = g.slips[oid] = g.slips.get(oid, 0) + 1
+        assert ex.draw is not None
+        events = [f"slip: contact with {oid} lost after {ex.pushed:.3f} m"]
+        if n >= MAX_SLIPS:
+            self.knowledge.blacklist(oid)
+            events.append(f"gave up {oid} after {n} slips")
+        if ex.pushing:
+            events += self._push_ended(ex, promises.SLIP)
+        else:
+            ex.draw = None
+        return "slip", None, events
 
     def _held_step_failed(
         self, ex: Exec, g: GoalState, oid: str, blockers: list[str]
@@ -440,18 +613,23 @@ class Simulation:
         diff = wrap_angle(m.yaw - yaw)
         finished = abs(diff) <= self.options.rotation_step + 1e-12
         d = diff if finished else math.copysign(self.options.rotation_step, diff)
-        blockers = self.truth_index.turn_blockers(oid, x, y, d)
-        if blockers:
-            return self._held_step_failed(ex, g, oid, blockers)
+        release = finished and m.end_of_component
+        res = self.executor.turn_step(self.truth, self.truth_index, oid, x, y, d, release)
+        if res.failed:
+            return self._held_step_failed(ex, g, oid, list(res.blockers))
         true_o = self.truth.obstacles[oid]
-        moved = replace(true_o, polygon=rotate_about(true_o.polygon, x, y, d))
-        new_known = rotate_about(self.knowledge.obstacles[oid].polygon, x, y, d)
+        moved = replace(true_o, polygon=res.apply(true_o.polygon))
+        if not self.executor.exact and (touched := self._touches_people(x, y, moved.polygon)):
+            # physics turned the obstacle off its planned sweep, into a person
+            g.report.human_wait_s += self.dt
+            return "wait", None, [f"push paused: {', '.join(touched)}"]
+        new_known = res.apply(self.knowledge.obstacles[oid].polygon)
         self._held_step_done(ex, g, oid, moved, new_known)
         self.pose = Pose(x, y, m.yaw if finished else wrap_angle(yaw + d))
         g.report.push_rotation_deg += abs(math.degrees(d))
-        events: list[str] = []
-        if finished and m.end_of_component:
-            events = self._push_ended(ex, promises.END)
+        events = list(res.events)
+        if release:
+            events += self._push_ended(ex, promises.END)
         if finished:
             self._advance(ex, g)
         return "turn", oid, events
@@ -460,9 +638,13 @@ class Simulation:
         """A push ended (``how``: at its end, or why it stopped): the placement promise."""
         oid = ex.plan.obstacle_id
         ex.pushing = False
+        self.executor.push_stopped()
+        ex.draw = None
         if oid is None:
             return []
-        promises.check_push_end(self, oid, how)
+        noisy = self.push_sampler is not None or not self.executor.exact
+        promises.check_push_end(self, oid, how, ex.planned_end if noisy else None)
+        self.last_push[oid] = (ex.planned_end, ex.plan.push_distance)
         return [f"push of {oid} ended" if how == promises.END else f"push of {oid} stopped: {how}"]
 
     def _advance(self, ex: Exec, g: GoalState) -> None:
@@ -515,7 +697,7 @@ class Simulation:
         if failed is not None:  # nothing new since this goal's last "no plan": the same answer
             plan = replace(failed, stats=PlanStats())
         else:
-            plan = (planner or self.planner).make_plan(k, self.pose, goal)
+            plan = prepared(planner or self.planner, k).make_plan(k, self.pose, goal)
             if planner is None:
                 self._failed.record(goal, self.pose, k, plan)
         self.timings["planning"] += time.perf_counter() - t0
@@ -544,7 +726,11 @@ class Simulation:
                 i for i, m in enumerate(motions) if m.component == Kind.PUSH and m.end_of_component
             )
             motions = motions[: first_end + 1]
-        return Exec(idx, plan, motions, expected=expected)
+        ex = Exec(idx, plan, motions, expected=expected)
+        if expected is not None:
+            held = held_rest(self, ex, expected)  # the plan's end placement, exact pushes
+            ex.planned_end = held.end if held is not None else None
+        return ex
 
     def _record(
         self,
@@ -574,6 +760,13 @@ class Simulation:
             why = not_pushable(self, ex)
             if why is not None:
                 return why  # never start a push the promises forbid: re-plan instead
+        if m.op == "push":
+            why = self._entering_unobserved(ex)
+            if why is not None:  # stop before the obstacle enters the zone: re-plan
+                if ex.pushing:
+                    stop = self._push_ended(ex, why)
+                    self._record(gi, "idle", m.component.value, ex.record, None, stop)
+                return why
         if self.crowd is not None:
             blocking = self.people_in_the_way(ex)
             if blocking:  # never move into a person: wait (a push pauses), keep the plan
@@ -596,6 +789,12 @@ class Simulation:
         why = None
         if action == "failed-push":
             why = "failed push"
+        elif action == "slip":
+            why = promises.SLIP
+        elif ex.drifted:
+            ex.drifted = False
+            why = promises.DRIFT
+            g.report.drift_replans += 1
         elif action == "blocked":
             why = "new obstacle"
         elif ex.looked:
@@ -697,6 +896,9 @@ class Simulation:
         rep.sim_time_s = rep.steps * self.dt
         rep.close(g.start_poly, g.moved_ids, self.moved_ever, self.truth, self.knowledge,
                   self.placement.measure, self.taboo.intrusion_area)  # fmt: skip
+        rep.taboo_ends = taboo_ends(
+            rep.taboo_intruders, self.truth, self.last_push, self.push_model
+        )
         if not rep.reached and opt.diagnose and rep.failure_class is None:
             t_diag = time.perf_counter()
             rep.failure_class, rep.diagnosis = diagnose(self, goal, rep)
@@ -743,6 +945,15 @@ class Simulation:
         report.wall_time_s = time.perf_counter() - self.t_created
         report.timings = whole_run_timings(self.timings, report.wall_time_s)
         return self.result()
+
+
+def prepared(planner: Planner, k: Knowledge) -> Planner:
+    """``planner``, with what its calls in ``k`` need built outside their clock (the
+    social cost layer: ``prepare``, for planners that have it)."""
+    prepare = getattr(planner, "prepare", None)
+    if prepare is not None:
+        prepare(k)
+    return planner
 
 
 def whole_run_timings(parts: dict[str, float], wall_s: float) -> dict[str, float]:
