@@ -131,13 +131,13 @@ def test_other_robots_never_enter_the_static_social_layer(monkeypatch: Any) -> N
     from snamo.social import SocialCostLayer
 
     computed: list[int] = []
-    original = SocialCostLayer._compute
+    original = SocialCostLayer._stages  # one computation (in stages) per static map
 
-    def counted(self: SocialCostLayer, geoms: Any) -> None:
+    def counted(self: SocialCostLayer, geoms: Any) -> Any:
         computed.append(len(geoms))
-        original(self, geoms)
+        return original(self, geoms)
 
-    monkeypatch.setattr(SocialCostLayer, "_compute", counted)
+    monkeypatch.setattr(SocialCostLayer, "_stages", counted)
     s = long_swap("west")
     res = run_scenario(s, "snamo:social_weight=1", seed=0, options=OPTS)
     assert isinstance(res, MultiRunResult)
