@@ -33,6 +33,16 @@ def skipped(data: dict[str, Any] | None) -> str | None:
     return None
 
 
+#: How a section is re-run on its own (``run_all.py --only``; the stage names it takes).
+ONLY_NOTE = (
+    "One section is re-run into this report with `python benchmarks/run_all.py --only "
+    "STAGE`: `study`, `startup`, `budget`, `scaling`, `many_moves`, and the several-robot "
+    'sections `fleets` ("Several robots"), `authors` ("The authors\' multi-robot '
+    'files"), `generated` ("Deadlocks on generated multi-robot worlds") or `multi` '
+    "(all three); a section re-run so says when and at which commit."
+)
+
+
 def header(info: dict[str, Any], quick: bool, wall_s: float) -> list[str]:
     mode = "quick mode (CI)" if quick else "full mode"
     return [
@@ -40,7 +50,7 @@ def header(info: dict[str, Any], quick: bool, wall_s: float) -> list[str]:
         "",
         f"Made by `python benchmarks/run_all.py{' --quick' if quick else ''}` ({mode}) "
         f"on {time.strftime('%Y-%m-%d')}, in {wall_s:.0f} s. "
-        "Medians; times after numba compilation (the on-disk cache is warm).",
+        "Medians; times after numba compilation (the on-disk cache is warm). " + ONLY_NOTE,
         "",
         md_table(["machine", ""], [[k, str(v)] for k, v in info.items()]),
         "",
@@ -788,9 +798,9 @@ def multi_generated_section(mu: dict[str, Any]) -> list[str]:
         "`deadlock`; \"ended on a limit\": goals ended on their step or plan limit; "
         "\"unreached by class\": the failure classes of the unreached goals "
         "(docs/report.md), decided on the true world when the goal ended. "
-        f"{ge.get('workers', 1)} worker process(es), {ge.get('wall_s', 0.0) / 60:.0f} min of "
-        "wall time in all; the slowest world took "
-        f"{max(r.get('max_wall_s', 0.0) for r in ge['rows']):.0f} s.",
+        f"The worlds ran on {ge.get('workers', 1)} worker process(es); their wall times sum "
+        f"to {sum(r.get('total_wall_s', 0.0) for r in ge['rows']) / 60:.0f} min, the "
+        f"slowest took {max(r.get('max_wall_s', 0.0) for r in ge['rows']):.0f} s.",
         "",
         md_table(
             ["robots", "worlds", "goals reached", "deadlocks resolved / found",
