@@ -43,7 +43,7 @@ from typing import Any
 import numpy as np
 
 from snamo.grid.frame import GridFrame
-from snamo.grid.kernels import bounds
+from snamo.grid.kernels import bounds, proxemics
 from snamo.grid.kernels import search as kernels
 
 #: Stamps are reset (``state`` cleared once) before ``8 * stamp + 7`` leaves int32.
@@ -221,6 +221,10 @@ class GridSearch:
         #: that does not depend on the machine, as a deadline does); None: no limit.
         #: A search stopped so is timed out, exactly as by a deadline.
         self.expansion_limit: int | None = None
+        #: Buffers of :meth:`astar_cost` (allocated on its first use).
+        self._px_g: np.ndarray | None = None
+        self._px_parent = self._px_state = self._px_hk = self._px_hc = _NO_TARGETS
+        self._px_stamp = 0
 
     @property
     def nbytes(self) -> int:
@@ -546,6 +550,68 @@ class GridSearch:
             return r
 
         return self._drive(step, deadline) is not None
+
+    def astar_cost(
+        self,
+        occ: np.ndarray,
+        cost: np.ndarray,
+        start: tuple[int, int],
+        goal: tuple[int, int],
+    ) -> GridPath:
+        """Cheapest path from ``start`` to ``goal`` when a move also pays the per-cell
+        ``cost`` layer (float32 ``(ny, nx)``, >= 0; people's personal space,
+        :mod:`snamo.grid.kernels.proxemics`): a move costs its length times
+        ``1 + (cost[a] + cost[b]) / 2``. ``cost`` is the path's total in metres.
+
+        Its buffers (17 bytes per cell and a heap) are allocated on first use. It counts
+        in :attr:`calls` and :attr:`expansions` and stops at :attr:`expansion_limit`
+        (timed out, as every search); it is not sliced by a deadline (one search of a
+        grid, run after the planner's own searches).
+        """
+        occ = self._check_occ(occ)
+        sx, sy = self._check_cell(start, "start")
+        gx, gy = self._check_cell(goal, "goal")
+        if cost.shape != self._shape or cost.dtype != np.float32:
+            raise ValueError(f"cost must be a float32 {self._shape} layer")
+        cost = np.ascontiguousarray(cost)
+        n = self.frame.size
+        if self._px_g is None:
+            self._px_g = np.zeros(n, np.float64)
+            self._px_parent = np.zeros(n, np.int32)
+            self._px_state = np.zeros(n, np.int32)
+            self._px_stamp = 0
+            cap = min(8 * n, HEAP_MIN) + 16
+            self._px_hk = np.zeros(cap, np.float64)
+            self._px_hc = np.zeros(cap, np.int64)
+        self.calls += 1
+        while True:
+            self._px_stamp += 1
+            if self._px_stamp >= 2**30 - 2:
+                self._px_state.fill(0)
+                self._px_stamp = 1
+            budget = UNLIMITED
+            if self.expansion_limit is not None:
+                budget = self.expansion_limit - self.expansions
+                if budget <= 0:
+                    self._timeout()
+                    return _no_path(timed_out=True)
+            status, c, exp, cells = proxemics.astar_cost_kernel(
+                occ, cost, sx, sy, gx, gy, self._px_g, self._px_parent, self._px_state,
+                self._px_stamp, self._px_hk, self._px_hc, budget,
+            )  # fmt: skip
+            self.expansions += exp
+            self.slices += 1
+            if status == proxemics.PX_FULL:
+                cap = min(2 * self._px_hk.shape[0], 8 * n + 16)
+                self._px_hk = np.zeros(cap, np.float64)
+                self._px_hc = np.zeros(cap, np.int64)
+                continue
+            if status == proxemics.PX_PAUSED:
+                self._timeout()
+                return _no_path(timed_out=True)
+            if not math.isfinite(c):
+                return _no_path()
+            return GridPath(c * self.frame.resolution, cells, -1)
 
     def points(self, path: GridPath) -> np.ndarray:
         """World coordinates ``(k, 2)`` float64 of the centres of the path's cells."""

@@ -52,9 +52,18 @@ def parse_planner_spec(spec: str) -> tuple[str, dict[str, Any]]:
 def make_planner(name: str, scenario: Scenario, **overrides: Any) -> Planner:
     """A planner by name for ``scenario``; ``overrides`` set PlannerConfig fields
     (e.g. ``opening_filter=False`` for an ablation). ``name`` may carry settings
-    itself: ``"snamo:opening_filter=false"`` (see :func:`parse_planner_spec`)."""
+    itself: ``"snamo:opening_filter=false"`` (see :func:`parse_planner_spec`).
+
+    In a scenario with people, the planner is wrapped in
+    :class:`~snamo.planners.people.PeopleAware` (people-aware planning; a pass-through
+    with the setting ``humans=false`` or while the robot has seen nobody)."""
     base, settings = parse_planner_spec(name)
-    return _REGISTRY[base](scenario, **{**settings, **overrides})
+    planner = _REGISTRY[base](scenario, **{**settings, **overrides})
+    if getattr(scenario, "humans", ()) and hasattr(planner, "config"):
+        from snamo.planners.people import PeopleAware
+
+        planner = PeopleAware(planner, scenario.robot.radius)
+    return planner
 
 
 def _wu_levihn_factory(variant: str) -> PlannerFactory:

@@ -65,6 +65,23 @@ class PlannerConfig:
     rotations: bool = True
     rotation_unit_deg: float = 15.0
     rotation_unit_cost: float = 2.0
+    #: People-aware planning (issue 22, :mod:`snamo.planners.people`), on whenever the
+    #: scenario has people: their bodies are hard obstacles, their personal space a cost
+    #: in transit and a temporary taboo zone; false: plan as without people (the executor
+    #: still never lets the robot touch one).
+    humans: bool = True
+    #: Prediction horizon of people's motion (seconds; constant velocity).
+    human_horizon_s: float = 3.0
+    #: Peak of the personal-space cost (a move through the centre of someone's space
+    #: costs 1 + this many times its length).
+    human_weight: float = 4.0
+    #: A push pauses while a person is this close (metres, surface to surface, to the
+    #: robot or the pushed obstacle) and resumes when they have gone.
+    push_pause_m: float = 1.0
+    #: Longest wait for a person who blocks the way before re-planning (seconds).
+    human_wait_max_s: float = 10.0
+    #: Re-plan when a person's prediction moved by more than this (metres).
+    human_replan_m: float = 0.5
 
     def __post_init__(self) -> None:
         """Refuse settings out of range (the same ranges as scenario files)."""

@@ -28,8 +28,9 @@ from snamo.planners.call import Call
 from snamo.planners.context import OBST
 from snamo.planners.fields import Leg, shared_goal_field
 from snamo.planners.plan import Kind, Plan
+from snamo.planners.social import TabooLayer
 from snamo.planners.transit import attach, attach_offset, straight
-from snamo.world.knowledge import KnownObstacle
+from snamo.world.knowledge import PERSONAL_ZONE_PREFIX, KnownObstacle
 from snamo.world.sweep import shrunk_vertices
 
 if TYPE_CHECKING:
@@ -41,13 +42,18 @@ def stranded(planner: WuLevihnPlanner, call: Call) -> list[KnownObstacle]:
     if not planner.config.social_placement or not planner.config.allow_moves:
         return []
     k = call.knowledge
+    taboo = call.taboo
+    if any(z.id.startswith(PERSONAL_ZONE_PREFIX) for z in k.taboo_zones):
+        # people's space is no zone a box is left in: they move on
+        kept = tuple(z for z in k.taboo_zones if not z.id.startswith(PERSONAL_ZONE_PREFIX))
+        taboo = TabooLayer(kept + planner._auto_taboo)
     out = []
     for oid in sorted(k.moved):
         o = k.obstacles.get(oid)
         if o is None or oid in call.exclude or not planner.is_candidate(k, o) or o.cls is None:
             continue
         footprint = shapely.polygons(shrunk_vertices(o.polygon))
-        if not bool(call.taboo.not_in_taboo(np.array([footprint]))[0]):
+        if not bool(taboo.not_in_taboo(np.array([footprint]))[0]):
             out.append(o)
     return out
 

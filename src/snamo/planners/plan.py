@@ -96,6 +96,12 @@ class Plan:
     #: The risk weight of a push into a taboo zone over space the robot has not seen
     #: and no look can check first: its push cost once more (snamo.planners.lookahead).
     risk_cost: float = 0.0
+    #: People-aware planning (:mod:`snamo.planners.people`): what the transit legs pay
+    #: beyond their length for passing through people's personal space (proxemics).
+    people_cost: float = 0.0
+    #: People whose personal space the plan must cross, no way around them being known:
+    #: the executor waits (or asks them to let it pass) before it enters their space.
+    blocked_by: tuple[str, ...] = ()
 
     # -- cost -------------------------------------------------------------------------
     @property
@@ -106,7 +112,8 @@ class Plan:
     def cost(self) -> float:
         if not self.components:
             return math.inf
-        return sum(c.cost for c in self.components) + self.social_cost + self.risk_cost
+        extra = self.social_cost + self.risk_cost + self.people_cost
+        return sum(c.cost for c in self.components) + extra
 
     def component(self, kind: Kind) -> Component | None:
         for c in self.components:
@@ -121,6 +128,8 @@ class Plan:
         out = {"observation": 0.0, "transit": 0.0, "push": 0.0, "social": self.social_cost}
         if self.risk_cost:
             out["risk"] = self.risk_cost
+        if self.people_cost:
+            out["people"] = self.people_cost
         for c in self.components:
             if c.kind == Kind.OBSERVATION:
                 out["observation"] += c.cost

@@ -158,3 +158,32 @@ def straight(
     """A straight component (the push c2), cost = ``weight`` * length."""
     length = math.hypot(b[0] - a[0], b[1] - a[1])
     return Component(kind, np.array([a, b], dtype=np.float64), length, weight * length, end_yaw)
+
+
+def transit_paying(
+    grid: OccupancyGrid,
+    search: GridSearch,
+    occ: np.ndarray,
+    cost: np.ndarray,
+    start: tuple[float, float],
+    goal: tuple[float, float],
+    kind: Kind = Kind.TRANSIT,
+    end_yaw: float | None = None,
+    clear: Clear | None = None,
+) -> tuple[Component, float] | None:
+    """The cheapest path from ``start`` to ``goal`` in ``occ`` (the grid's occupancy, or
+    more blocked) when each move also pays the per-cell ``cost`` layer (people's
+    personal space: :meth:`GridSearch.astar_cost`), with its extra cost beyond the
+    length (metres), or None. End points attach in ``grid`` as :func:`transit`'s."""
+    a = attach(grid, *start, clear)
+    b = attach(grid, *goal, clear)
+    if a is None or b is None or occ[a[1], a[0]] != 0 or occ[b[1], b[0]] != 0:
+        return None
+    path = search.astar_cost(occ, cost, a, b)
+    if not path.found:
+        return None
+    pts = search.frame.cells_to_world(path.cells)
+    seg = np.hypot(np.diff(pts[:, 0]), np.diff(pts[:, 1]))
+    grid_len = float(seg.sum())
+    comp = _component(search, path.cells, grid_len, start, goal, kind, end_yaw)
+    return comp, max(0.0, path.cost - grid_len)

@@ -43,6 +43,11 @@ PLANNER_LIMITS: dict[str, tuple[tuple[str, float], ...]] = {
     "auto_taboo": ((">", 0.0), ("<=", 1.0)),
     "rotation_unit_deg": ((">", 0.0), ("<=", 180.0)),
     "rotation_unit_cost": ((">=", 0.0),),
+    "human_horizon_s": ((">=", 0.0), ("<=", 60.0)),
+    "human_weight": ((">=", 0.0),),
+    "push_pause_m": ((">=", 0.0),),
+    "human_wait_max_s": ((">=", 0.0),),
+    "human_replan_m": ((">", 0.0),),
 }
 
 PLANNER_LIMIT_WHY = {

@@ -6,7 +6,7 @@ from collections.abc import Callable
 
 from shapely.geometry.base import BaseGeometry
 
-from snamo.world.knowledge import ROBOT_PREFIX, Knowledge, KnownObstacle, Movability
+from snamo.world.knowledge import HUMAN_PREFIX, ROBOT_PREFIX, Knowledge, KnownObstacle, Movability
 from snamo.world.world import World
 
 #: Movabilities that make a known obstacle part of the static map.
@@ -27,7 +27,7 @@ def static_polygons(
     policy = movability or knowledge.social_movability
     out: dict[str, BaseGeometry] = {"wall:" + w.id: w.polygon for w in knowledge.walls.values()}
     for o in knowledge.obstacles.values():
-        if not o.id.startswith(ROBOT_PREFIX) and policy(o) in STATIC:
+        if not o.id.startswith((ROBOT_PREFIX, HUMAN_PREFIX)) and policy(o) in STATIC:
             out["obstacle:" + o.id] = o.polygon
     return out
 

@@ -27,6 +27,12 @@ from snamo.world.world import TabooZone, Wall, World
 #: Id prefix of other robots' discs in a robot's planning copy of its knowledge (several
 #: robots): unmovable obstacles for planning, never part of the static map.
 ROBOT_PREFIX = "robot:"
+#: Id prefix of people's bodies in a planning copy of the knowledge (people-aware
+#: planning, :mod:`snamo.planners.people`): unmovable for planning, never the static map.
+HUMAN_PREFIX = "human:"
+#: Id prefix of the taboo zones a planning copy adds for people (their personal space and
+#: predicted path): the placement rule applies, but no box is ever "left" in one.
+PERSONAL_ZONE_PREFIX = "personal:"
 
 
 class Movability(StrEnum):

@@ -9,7 +9,9 @@
   the sensors' sector test;
 * :mod:`~snamo.grid.kernels.social`: the social occupation cost layer;
 * :mod:`~snamo.grid.kernels.rch`: the reachable-configuration heuristic's weighted A*
-  (the ``stilman`` planner).
+  (the ``stilman`` planner);
+* :mod:`~snamo.grid.kernels.proxemics`: people's personal-space cost layer and the
+  transit search that pays it (people-aware planning).
 
 Two rules, which :mod:`snamo.sim.warmup` and ``tests/test_kernel_signatures.py`` rely
 on and check:
@@ -34,4 +36,12 @@ on and check:
 from __future__ import annotations
 
 #: The kernel modules (families), in the order the warm-up compiles them.
-FAMILIES: tuple[str, ...] = ("search", "bounds", "repair", "polygon", "social", "rch")
+FAMILIES: tuple[str, ...] = (
+    "search",
+    "bounds",
+    "repair",
+    "polygon",
+    "social",
+    "rch",
+    "proxemics",
+)

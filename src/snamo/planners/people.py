@@ -1,0 +1,490 @@
+"""People-aware planning (issue 22, items 2, 3 and 5): plan around the people the robot
+has seen, as the paper's *social action planning* asks ("all robot actions are in
+themselves as safe and comfortable for humans as possible").
+
+:class:`PeopleAware` wraps a planner. When the knowledge holds seen people
+(``Knowledge.humans``) and the planner setting ``humans`` is on (the default), a call
+
+1. predicts each person's motion over ``human_horizon_s`` (:mod:`snamo.people.predict`);
+2. plans in a *planning copy* of the knowledge where each person's body is an unmovable
+   disc (``human:<id>``: every exact check and the grid keep the robot, and any pushed
+   obstacle's sweep, off it) and where each person's personal space (the one definition,
+   :mod:`snamo.people.proxemics`) and predicted path are *temporary taboo zones*
+   (``personal:<id>``, ``personal:<id>:path``): the planner's own placement rule (the
+   same :class:`~snamo.planners.social.TabooLayer` test, not a copy) then forbids any
+   push that would leave an obstacle in someone's space or on their way, and a push
+   whose sweep crosses a predicted path is re-planned with that path as a hard disc;
+3. re-routes the plan's transit legs on the same grid with the people's cost layer
+   (:mod:`snamo.grid.kernels.proxemics`: the asymmetric personal-space cost, larger in
+   front of a person; only this layer changes when people move, the world is not
+   rasterised again), first with everyone's personal space closed to the robot, then,
+   when a leg has no way around someone, through it: the plan then names them in
+   ``Plan.blocked_by`` and the executor waits, or asks them to let it pass, before it
+   enters their space (:mod:`snamo.sim.people_guard`);
+4. when nothing gets through because a person's body closes the only passage, plans
+   as if they were not there (the zones kept) and names them in ``blocked_by``.
+
+With ``humans=false`` the wrapper is a pass-through: the planner plans as without
+people (the executor still never lets the robot touch one).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import shapely
+import shapely.affinity
+from shapely.geometry import Point, Polygon
+from shapely.geometry.base import BaseGeometry
+
+from snamo.geometry import CONTACT_TOL, Pose
+from snamo.grid.kernels.proxemics import paint_kernel
+from snamo.people import proxemics
+from snamo.people.predict import Prediction, predict
+from snamo.planners.plan import Component, Kind, Plan
+from snamo.planners.transit import transit_paying
+from snamo.world.knowledge import (
+    HUMAN_PREFIX,
+    PERSONAL_ZONE_PREFIX,
+    Knowledge,
+    KnownObstacle,
+)
+from snamo.world.world import TabooZone
+
+if TYPE_CHECKING:
+    from snamo.planners import Planner
+    from snamo.planners.config import PlannerConfig
+
+#: Gap kept between the robot and a person's body in the planning copy (metres): one
+#: execution step of a person walking at 1 m/s is about this (0.1 s at 0.5 m/s).
+BODY_MARGIN = 0.05
+#: Predicted positions painted into the cost layer, every this many seconds.
+PAINT_EVERY_S = 1.0
+
+
+# ----------------------------------------------------------------------------------------
+# The personal space of a person: snamo.people.proxemics, THE one definition
+# ----------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Space:
+    """How big personal space is (the scenario's ``people`` settings)."""
+
+    personal_space_m: float = proxemics.DEFAULT_PERSONAL_SPACE_M
+    front_time_s: float = proxemics.DEFAULT_FRONT_TIME_S
+
+    @classmethod
+    def of(cls, scenario: Any) -> Space:
+        people = getattr(scenario, "people", None)
+        return cls(
+            float(getattr(people, "personal_space_m", proxemics.DEFAULT_PERSONAL_SPACE_M)),
+            float(getattr(people, "front_time_s", proxemics.DEFAULT_FRONT_TIME_S)),
+        )
+
+    def rows(self, people: list[Any], grow: float) -> np.ndarray:
+        """``(k, 7)`` rows (x, y, hx, hy, radius, base, lobe) of the spaces of ``people``
+        (anything with ``position``, ``velocity``, ``radius``) for the kernel
+        (:func:`~snamo.grid.kernels.proxemics.paint_kernel`), grown by ``grow`` (the
+        robot's radius: a row then holds the robot's *centre* out)."""
+        out = np.empty((len(people), 7), np.float64)
+        for i, h in enumerate(people):
+            x, y = h.position
+            vx, vy = h.velocity
+            speed = math.hypot(vx, vy)
+            moving = speed >= proxemics.STANDING_SPEED
+            hx, hy = (vx / speed, vy / speed) if moving else (1.0, 0.0)
+            lobe = self.front_time_s * speed if moving else 0.0
+            out[i] = (x, y, hx, hy, h.radius, self.personal_space_m + grow, lobe)
+        return out
+
+    def polygon(self, h: Any) -> Polygon:
+        return proxemics.personal_space_polygon(h, self.personal_space_m, self.front_time_s)
+
+    def intrudes(self, xy: tuple[float, float], robot_radius: float, h: Any) -> bool:
+        return proxemics.personal_space_intrusion(
+            xy, robot_radius, h, self.personal_space_m, self.front_time_s
+        )
+
+
+def inside(rows: np.ndarray, x: np.ndarray, y: np.ndarray, slack: float = 0.0) -> np.ndarray:
+    """``(k, n)``: is each point (a robot centre) inside each row's (grown) space, less
+    ``slack``? The kernel's formula (:func:`snamo.grid.kernels.proxemics._px_reach`)."""
+    dx = x[None, :] - rows[:, 0:1]
+    dy = y[None, :] - rows[:, 1:2]
+    d = np.hypot(dx, dy)
+    c = np.where(d > 0, (dx * rows[:, 2:3] + dy * rows[:, 3:4]) / np.maximum(d, 1e-12), 0.0)
+    reach = rows[:, 5:6] + rows[:, 6:7] * np.maximum(c, 0.0) ** 2
+    return d - rows[:, 4:5] < reach - slack
+
+
+@dataclass(frozen=True)
+class At:
+    """A person-like at another place (a predicted position)."""
+
+    position: tuple[float, float]
+    velocity: tuple[float, float]
+    radius: float
+
+
+def ahead_of(preds: list[Prediction], every_s: float) -> list[At]:
+    """The predicted positions of the walking ``preds``, every ``every_s`` seconds."""
+    out = []
+    for p in preds:
+        if p.heading is None:
+            continue
+        t = every_s
+        while t <= float(p.times[-1]) + 1e-9:
+            out.append(At(p.at(t), p.velocity, p.radius))
+            t += every_s
+    return out
+
+
+# ----------------------------------------------------------------------------------------
+# The people's layer of the grid
+# ----------------------------------------------------------------------------------------
+
+
+class PeopleLayer:
+    """The people's cost layer (float32) and the cells inside their personal space
+    (int16), on the planner's grid frame; painted in windows, cleared in the last ones."""
+
+    def __init__(self, frame: Any) -> None:
+        self.frame = frame
+        self.cost = np.zeros(frame.shape, np.float32)
+        self.inside = np.zeros(frame.shape, np.int16)
+        self._scratch = np.zeros(frame.shape, np.int16)  # marks of predicted spaces
+        self._windows: list[tuple[int, int, int, int]] = []
+
+    def paint(self, now: np.ndarray, ahead: np.ndarray, peak: float) -> None:
+        """Paint the spaces ``now`` (cost and inside marks) and ``ahead`` (predicted
+        positions: half the cost, no marks), after clearing what was painted last."""
+        for ix0, iy0, ix1, iy1 in self._windows:
+            self.cost[iy0:iy1, ix0:ix1] = 0.0
+            self.inside[iy0:iy1, ix0:ix1] = 0
+        f = self.frame
+        self._windows = []
+        for rows, target, w in ((ahead, self._scratch, 0.5 * peak), (now, self.inside, peak)):
+            if len(rows) == 0:
+                continue
+            win = paint_kernel(
+                self.cost, target, f.xmin, f.ymin, f.resolution,
+                np.ascontiguousarray(rows, dtype=np.float64), float(w),
+            )  # fmt: skip
+            if win[2] > win[0]:
+                self._windows.append((int(win[0]), int(win[1]), int(win[2]), int(win[3])))
+
+
+# ----------------------------------------------------------------------------------------
+# The wrapper
+# ----------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class PeopleView:
+    """What one call knew of people: their predictions (for the executor's re-plan
+    check) and the personal-space rows the robot's centre stays out of."""
+
+    predictions: tuple[Prediction, ...]
+    rows: np.ndarray
+    ids: tuple[str, ...]
+
+
+def seen_people(k: Knowledge) -> dict[str, Any]:
+    return dict(getattr(k, "humans", None) or {})
+
+
+def predictions_of(k: Knowledge, horizon_s: float, now_s: float | None = None) -> list[Prediction]:
+    """The predictions of every person seen in ``k``, in id order, stopped by known walls."""
+    people = seen_people(k)
+    if not people:
+        return []
+    walls = shapely.union_all([w.polygon for w in k.walls.values()]) if k.walls else None
+    out = []
+    for hid in sorted(people):
+        h = people[hid]
+        age = 0.0
+        if now_s is not None and getattr(h, "t", None) is not None:
+            age = max(0.0, now_s - float(h.t))
+        out.append(predict(h, horizon_s, age_s=age, walls=walls))
+    return out
+
+
+class PeopleAware:
+    """A planner that plans around seen people (module doc); ``base`` does the rest."""
+
+    def __init__(self, base: Planner, robot_radius: float, space: Space | None = None) -> None:
+        self.base = base
+        self.radius = robot_radius
+        #: The scenario's personal-space settings (snamo.people.proxemics).
+        self.space = space or Space()
+        self.layer: PeopleLayer | None = None
+        self._discs: dict[tuple[str, float, float, float], Polygon] = {}
+        #: What the last call knew of people (None: no people-aware planning then).
+        self.view: PeopleView | None = None
+        #: Seconds of simulated time now (set by the executor; None: predictions from
+        #: the people's last sighting with no ageing).
+        self.now_s: float | None = None
+
+    @property
+    def name(self) -> str:
+        return self.base.name
+
+    @property
+    def config(self) -> PlannerConfig:
+        return self.base.config  # type: ignore[attr-defined, no-any-return]
+
+    def __getattr__(self, item: str) -> Any:  # the base planner's other attributes
+        if item == "base":
+            raise AttributeError(item)
+        return getattr(self.base, item)
+
+    # -- the planning copy ------------------------------------------------------------------
+    def _disc(self, p: Prediction, grow: float) -> Polygon:
+        x, y = p.now
+        key = (p.id, round(x, 9), round(y, 9), round(p.radius + grow, 9))
+        d = self._discs.get(key)
+        if d is None:
+            if len(self._discs) > 4096:
+                self._discs.clear()
+            d = self._discs[key] = Point(x, y).buffer(p.radius + grow, quad_segs=8)
+        return d
+
+    def planning_knowledge(
+        self,
+        k: Knowledge,
+        preds: list[Prediction],
+        q_r: Pose,
+        bodies: bool,
+        paths_hard: bool = False,
+    ) -> Knowledge:
+        """``k`` with people's bodies (``bodies``) as unmovable discs, their personal
+        space and predicted paths as temporary taboo zones, and (``paths_hard``) their
+        predicted paths as unmovable too. The margin around a body shrinks for a person
+        the robot is already closer to (the robot's own disc must stay free)."""
+        kp = k.copy()
+        zones = list(kp.taboo_zones)
+        for p in preds:
+            if bodies:
+                gap = math.dist(q_r.xy, p.now) - self.radius - p.radius - 2 * CONTACT_TOL
+                margin = max(min(BODY_MARGIN, gap), 0.02 - p.radius)
+                kp.obstacles[HUMAN_PREFIX + p.id] = KnownObstacle(
+                    HUMAN_PREFIX + p.id, self._disc(p, margin), "human",
+                    complete=True, blacklisted=True,
+                )  # fmt: skip
+            if paths_hard and p.heading is not None:
+                track = p.swept(BODY_MARGIN)
+                if isinstance(track, Polygon):
+                    kp.obstacles[HUMAN_PREFIX + p.id + ":path"] = KnownObstacle(
+                        HUMAN_PREFIX + p.id + ":path", track, "human", complete=True,
+                        blacklisted=True,
+                    )  # fmt: skip
+            zones.append(TabooZone(PERSONAL_ZONE_PREFIX + p.id, self.space.polygon(p)))
+            if p.heading is not None:
+                track = p.swept()
+                if isinstance(track, Polygon):
+                    zones.append(TabooZone(PERSONAL_ZONE_PREFIX + p.id + ":path", track))
+        kp.taboo_zones = tuple(zones)
+        return kp
+
+    # -- make-plan --------------------------------------------------------------------------
+    def make_plan(self, knowledge: Knowledge, q_r: Pose, q_goal: Pose) -> Plan:
+        cfg = self.config
+        preds = predictions_of(knowledge, cfg.human_horizon_s, self.now_s) if cfg.humans else []
+        if not preds:
+            self.view = None
+            return self.base.make_plan(knowledge, q_r, q_goal)
+        now_rows = self.space.rows(list(preds), self.radius)
+        self.view = PeopleView(tuple(preds), now_rows, tuple(p.id for p in preds))
+        kp = self.planning_knowledge(knowledge, preds, q_r, bodies=True)
+        plan = self.base.make_plan(kp, q_r, q_goal)
+        if plan.found and self._push_meets_paths(plan, knowledge, preds):
+            kp2 = self.planning_knowledge(knowledge, preds, q_r, bodies=True, paths_hard=True)
+            again = self.base.make_plan(kp2, q_r, q_goal)
+            plan = _merged_stats(again, plan)
+            kp = kp2
+        if not plan.found:
+            # A person closes the only way (their body), or stands where the only push
+            # must end (their space): plan as if they stepped aside, the rest of the
+            # rules kept; the executor waits, or asks, before entering their space
+            # (and a push pauses while a person is near).
+            for bodies, zones in ((False, True), (False, False)):
+                kq = self.planning_knowledge(knowledge, preds, q_r, bodies=bodies)
+                if not zones:
+                    kq.taboo_zones = knowledge.taboo_zones
+                open_ = self.base.make_plan(kq, q_r, q_goal)
+                plan = _merged_stats(open_, plan)
+                if open_.found:
+                    blocked = self._intruded(open_, now_rows, preds, q_r)
+                    if not zones:
+                        blocked = tuple(
+                            dict.fromkeys(
+                                blocked + self._placed_near(open_, k=knowledge, preds=preds)
+                            )
+                        )
+                    if blocked:
+                        return replace(plan, blocked_by=blocked, reason=plan.reason + _by(blocked))
+                    return plan
+            return plan
+        return self._comfortable(plan, kp, preds, now_rows, q_r)
+
+    def _push_meets_paths(self, plan: Plan, k: Knowledge, preds: list[Prediction]) -> bool:
+        """Does the plan's push sweep its obstacle across a person's predicted path?"""
+        if plan.obstacle_id is None or plan.action is None or plan.follow_up is not None:
+            return False
+        o = k.obstacles.get(plan.obstacle_id)
+        if o is None:
+            return False
+        ux, uy = plan.action.direction
+        d = plan.push_distance
+        moved = shapely.affinity.translate(o.polygon, ux * d, uy * d)
+        sweep = shapely.convex_hull(shapely.union(o.polygon, moved))
+        return any(p.heading is not None and sweep.intersects(p.swept()) for p in preds)
+
+    def _placed_near(self, plan: Plan, k: Knowledge, preds: list[Prediction]) -> tuple[str, ...]:
+        """People whose personal space the plan's moved obstacle ends in."""
+        if plan.obstacle_id is None or plan.action is None:
+            return ()
+        o = k.obstacles.get(plan.obstacle_id)
+        if o is None:
+            return ()
+        ux, uy = plan.action.direction
+        d = plan.push_distance
+        end = shapely.affinity.translate(o.polygon, ux * d, uy * d)
+        return tuple(p.id for p in preds if end.intersects(self.space.polygon(p)))
+
+    def _intruded(
+        self, plan: Plan, rows: np.ndarray, preds: list[Prediction], q_r: Pose
+    ) -> tuple[str, ...]:
+        """People whose (robot-grown) personal space the plan's path enters, the robot
+        not being in it already."""
+        start = inside(rows, np.array([q_r.x]), np.array([q_r.y]))[:, 0]
+        out: list[str] = []
+        for c in plan.components:
+            pts = _densify(c.points, 0.05)
+            ins = inside(rows, pts[:, 0], pts[:, 1])
+            for j, p in enumerate(preds):
+                if ins[j].any() and not start[j] and p.id not in out:
+                    out.append(p.id)
+        return tuple(out)
+
+    def _comfortable(
+        self, plan: Plan, kp: Knowledge, preds: list[Prediction], rows: np.ndarray, q_r: Pose
+    ) -> Plan:
+        """The plan with its transit legs re-routed paying the people's cost layer."""
+        base = self.base
+        gw = getattr(base, "gw", None)
+        if (
+            gw is None
+            or plan.follow_up is not None
+            or any(c.yaws is not None for c in plan.components)
+        ):
+            return replace(plan, blocked_by=self._intruded(plan, rows, preds, q_r))
+        if self.layer is None or self.layer.frame != gw.frame:
+            self.layer = PeopleLayer(gw.frame)
+        ahead = self.space.rows(ahead_of(preds, PAINT_EVERY_S), self.radius)
+        layer = self.layer
+        layer.paint(
+            np.ascontiguousarray(rows), np.ascontiguousarray(ahead), self.config.human_weight
+        )
+        from snamo.planners.context import OBST, ExactIndex
+
+        index = ExactIndex(kp, self.radius)
+        grid = gw.grid
+        comps: list[Component] = []
+        extra = 0.0
+        blocked: list[str] = []
+        search = gw.search
+        saved_limit = search.expansion_limit
+        search.expansion_limit = None  # the comfort pass is not the plan's search work
+        try:
+            for c in plan.components:
+                if c.kind == Kind.PUSH:
+                    comps.append(c)
+                    continue
+                key = None
+                extra_geom: BaseGeometry | None = None
+                io = -1
+                if c.kind == Kind.TRANSIT_AFTER and plan.obstacle_id is not None:
+                    assert plan.action is not None
+                    o = kp.obstacles[plan.obstacle_id]
+                    ux, uy = plan.action.direction
+                    d = plan.push_distance
+                    extra_geom = shapely.affinity.translate(o.polygon, ux * d, uy * d)
+                    key = OBST + plan.obstacle_id
+                    io = index.obstacle_index(plan.obstacle_id)
+                saved = grid.mask(key) if key is not None else None
+                try:
+                    if key is not None and extra_geom is not None:
+                        verts = np.asarray(extra_geom.exterior.coords)[:-1]
+                        grid.set_mask(key, grid.mask_for(verts))
+
+                    def clear(
+                        ax: float,
+                        ay: float,
+                        bx: float,
+                        by: float,
+                        _io: int = io,
+                        _extra: BaseGeometry | None = extra_geom,
+                    ) -> bool:
+                        return index.segment_clear(ax, ay, bx, by, _io, _extra)
+
+                    occ = grid.occ
+                    closed = np.where(layer.inside != 0, np.int16(1), occ).astype(np.int16)
+                    got = transit_paying(
+                        grid, search, closed, layer.cost, c.start, c.end, c.kind, c.end_yaw, clear
+                    )
+                    if got is None:
+                        got = transit_paying(
+                            grid, search, occ, layer.cost, c.start, c.end, c.kind, c.end_yaw,
+                            clear,
+                        )  # fmt: skip
+                    if got is None:
+                        comps.append(c)
+                        continue
+                    new, pay = got
+                    comps.append(new)
+                    extra += pay
+                finally:
+                    if key is not None:
+                        grid.restore(key, saved)
+        finally:
+            search.expansion_limit = saved_limit
+        out = replace(plan, components=comps, people_cost=extra)
+        blocked = list(self._intruded(out, rows, preds, q_r))
+        if blocked:
+            out = replace(out, blocked_by=tuple(blocked), reason=out.reason + _by(tuple(blocked)))
+        return out
+
+
+def _by(ids: tuple[str, ...]) -> str:
+    return f" (through the personal space of {', '.join(ids)})"
+
+
+def _merged_stats(plan: Plan, earlier: Plan) -> Plan:
+    """``plan`` with the search work of ``earlier`` calls of the same plan added."""
+    s, e = plan.stats, earlier.stats
+    stats = replace(
+        s,
+        astar_calls=s.astar_calls + e.astar_calls,
+        expansions=s.expansions + e.expansions,
+        planning_time_s=s.planning_time_s + e.planning_time_s,
+    )
+    return replace(plan, stats=stats)
+
+
+def _densify(points: np.ndarray, step: float) -> np.ndarray:
+    """The polyline's points with extra points at most ``step`` apart."""
+    pts = np.asarray(points, dtype=np.float64)
+    if len(pts) < 2:
+        return pts
+    out = [pts[:1]]
+    for a, b in itertools.pairwise(pts):
+        n = max(1, math.ceil(float(np.hypot(*(b - a))) / step))
+        t = np.linspace(0.0, 1.0, n + 1)[1:, None]
+        out.append(a + (b - a) * t)
+    return np.concatenate(out)
