@@ -159,6 +159,13 @@ class Simulation:
         }
         #: Several robots: the coordinator consulted before every step (None: one robot).
         self.coord: Referee | None = None
+        #: People in the scenario: the people guard consulted before every step
+        #: (:mod:`snamo.sim.people_guard`; None: nobody around).
+        self.people_guard: Referee | None = None
+        if getattr(scenario, "humans", ()):
+            from snamo.sim.people_guard import PeopleGuard
+
+            self.people_guard = PeopleGuard(self)
         #: The plan being executed and the current goal's state (read by the coordinator).
         self.ex: Exec | None = None
         self.goal_state: GoalState | None = None
@@ -494,9 +501,13 @@ class Simulation:
         ex = self._make_plan(gi, goal, "start", g)
         while True:
             self.ex = ex
-            if self.coord is not None:
+            d: Exec | list[str] | None = None
+            if self.people_guard is not None:  # people first: wait, pause, ask, re-plan
+                d = self.people_guard.decide(self, gi, goal, ex, g)
+            if d is None and self.coord is not None:
                 d = self.coord.decide(self, gi, goal, ex, g)
-                if isinstance(d, Exec):  # the coordinator planned (around robots, aside)
+            if d is not None:
+                if isinstance(d, Exec):  # planned again (around robots or people, aside)
                     ex = d
                     if rep.plans >= opt.max_plans_per_goal:
                         rep.failure = f"plan limit ({opt.max_plans_per_goal}) reached"

@@ -188,7 +188,7 @@ def astar_cost_kernel(occ, cost, sx, sy, gx, gy, g, parent, state, stamp, hk, hc
             return PX_FULL, np.inf, expansions, none
         cy = c // nx
         cx = c - cy * nx
-        wc = cost[cy, cx]
+        wc = np.float64(cost[cy, cx])
         for dy in range(-1, 2):
             for dx in range(-1, 2):
                 if dx == 0 and dy == 0:
@@ -206,7 +206,7 @@ def astar_cost_kernel(occ, cost, sx, sy, gx, gy, g, parent, state, stamp, hk, hc
                 st = state[k]
                 if st == closed:
                     continue
-                ng = g[c] + step * (1.0 + 0.5 * (wc + cost[y, x]))
+                ng = g[c] + step * (1.0 + 0.5 * (wc + np.float64(cost[y, x])))
                 if st == seen and not ng < g[k]:
                     continue
                 g[k] = ng

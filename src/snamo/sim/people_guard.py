@@ -1,0 +1,277 @@
+"""The executor's side of people-aware acting (issue 22, items 2-4): before every step of
+a robot in a world with people, wait, pause a push, ask to pass, or re-plan.
+
+Consulted by the goal loop like the coordinator of several robots (the same answers:
+None to go on, a list of events to wait one step, or a new plan), in this order:
+
+1. **Safety stop** (always, also with ``humans=false``): the step would bring the
+   robot's disc, or the obstacle it pushes, into contact with a person (the true
+   people, as a bumper would): the robot waits.
+2. **Push pause** (people-aware): a push or pull step waits while a person the robot
+   sees is within ``push_pause_m`` (surface to surface) of the robot or of the pushed
+   obstacle, and resumes when they have gone; with ``ask_to_pass`` the robot asks a
+   person who stays there to let it pass.
+3. **Re-plan** when a person's prediction moved by more than ``human_replan_m`` since
+   the plan was made (or someone new was seen), and the person is near the rest of the
+   path (at most once per second of simulated time; never mid-push).
+4. **Waiting**: a transit step that would enter a seen person's personal space (the
+   one definition, :mod:`snamo.people.proxemics`; a robot already inside may only move
+   away) waits; with ``ask_to_pass`` the robot first asks them to let it pass
+   (:meth:`~snamo.people.crowd.Crowd.ask_to_yield`: an event in the trace, counted in
+   ``pass_requests``), and again every ``ASK_AGAIN_S``; after ``human_wait_max_s`` of
+   waiting it re-plans (reason ``person in the way``).
+
+Every step waited for people counts in the goal's ``human_wait_s``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import shapely
+from shapely.geometry import LineString, Point
+
+from snamo.geometry import CONTACT_TOL
+from snamo.people.predict import moved_beyond, shifted
+from snamo.planners.people import PeopleAware, PeopleView, Space, predictions_of
+from snamo.sim.validity import Exec
+
+if TYPE_CHECKING:
+    from snamo.geometry import Pose
+    from snamo.sim.simulator import GoalState, Simulation
+
+#: Ask a person again after this many seconds of waiting for them.
+ASK_AGAIN_S = 4.0
+#: Re-plan for a changed prediction at most this often (simulated seconds).
+REPLAN_EVERY_S = 1.0
+#: A person matters to the rest of the path within this distance of it (beyond their
+#: personal space's reach), metres.
+NEAR_PATH_M = 1.0
+#: Gap the safety stop keeps between the robot (or a pushed obstacle) and a person.
+STOP_GAP_M = 0.02
+
+
+def _add(report: Any, name: str, value: float) -> None:
+    setattr(report, name, getattr(report, name, 0) + value)
+
+
+class PeopleGuard:
+    """The per-robot guard (module doc). ``sim``: the robot's simulation."""
+
+    def __init__(self, sim: Simulation) -> None:
+        cfg = getattr(sim.planner, "config", None)
+        self.aware = isinstance(sim.planner, PeopleAware) and bool(getattr(cfg, "humans", True))
+        self.pause_m = float(getattr(cfg, "push_pause_m", 1.0))
+        self.wait_max_s = float(getattr(cfg, "human_wait_max_s", 10.0))
+        self.replan_m = float(getattr(cfg, "human_replan_m", 0.5))
+        self.horizon_s = float(getattr(cfg, "human_horizon_s", 3.0))
+        self.space = Space.of(sim.scenario)
+        ask = getattr(sim.options, "ask_to_pass", None)
+        self.ask = bool(getattr(sim.scenario.robot, "ask_to_pass", False) if ask is None else ask)
+        self.waited_s = 0.0
+        self.asked: dict[str, float] = {}
+        self._record = -1
+        self._view: PeopleView | None = None
+        self._view_t = 0.0
+        self._replan_t = -math.inf
+
+    # -- what the robot knows of people ---------------------------------------------------
+    def _seen(self, sim: Simulation, t: float) -> list[Any]:
+        """Seen people, each where they are now by their last sighting (constant velocity
+        for at most the prediction horizon)."""
+        out = []
+        for hid in sorted(sim.knowledge.humans):
+            h = sim.knowledge.humans[hid]
+            age = min(max(0.0, t - h.time_s), self.horizon_s)
+            x = h.position[0] + h.velocity[0] * age
+            y = h.position[1] + h.velocity[1] * age
+            out.append(_At(hid, (x, y), h.velocity, h.radius))
+        return out
+
+    # -- the decision ---------------------------------------------------------------------
+    def decide(
+        self, sim: Simulation, gi: int, goal: Pose, ex: Exec, g: GoalState
+    ) -> Exec | list[str] | None:
+        t = sim.step_index * sim.dt
+        if isinstance(sim.planner, PeopleAware):
+            sim.planner.now_s = t
+        if ex.record != self._record:  # a new plan: what it knew of people
+            self._record = ex.record
+            self._view = getattr(sim.planner, "view", None)
+            self._view_t = t
+            self.waited_s = 0.0
+        if ex.done or not ex.plan.found:
+            self._release_all(sim)
+            return None
+        m = ex.current
+        nx, ny = self._next_xy(sim, m)
+        stop = self._safety_stop(sim, ex, m, nx, ny)
+        if stop is not None:
+            return self._waited(sim, g, [stop])
+        if not self.aware or not sim.knowledge.humans:
+            return None
+        seen = self._seen(sim, t)
+        r = sim.radius
+        if m.op in ("push", "turn"):
+            near = self._near_push(sim, ex, m, seen)
+            if near:
+                events = [f"push paused: {', '.join(near)} within {self.pause_m:g} m"]
+                standing = [h.id for h in seen if h.id in near and _speed(h) < 0.05]
+                events += self._ask(sim, ex, standing, t)
+                return self._waited(sim, g, events)
+            return None
+        if not ex.pushing and t - self._replan_t >= REPLAN_EVERY_S:
+            why = self._prediction_changed(sim, ex, t)
+            if why is not None:
+                self._replan_t = t
+                return sim._make_plan(gi, goal, why, g)
+        if m.op != "move":
+            return None
+        x, y = sim.pose.x, sim.pose.y
+        blocking = []
+        for h in seen:
+            if not self.space.intrudes((nx, ny), r, h):
+                continue
+            if self.space.intrudes((x, y), r, h):
+                # already inside (the person came close): only moving away is allowed
+                d_now = math.hypot(x - h.position[0], y - h.position[1])
+                if math.hypot(nx - h.position[0], ny - h.position[1]) >= d_now - 1e-9:
+                    continue
+            blocking.append(h.id)
+        if not blocking:
+            self.waited_s = 0.0
+            return None
+        if self.waited_s >= self.wait_max_s:
+            self.waited_s = 0.0
+            self._replan_t = t
+            return sim._make_plan(gi, goal, "person in the way", g)
+        events = [f"wait for {', '.join(blocking)} (personal space)"]
+        events += self._ask(sim, ex, blocking, t)
+        return self._waited(sim, g, events)
+
+    # -- parts ----------------------------------------------------------------------------
+    def _waited(self, sim: Simulation, g: GoalState, events: list[str]) -> list[str]:
+        self.waited_s += sim.dt
+        _add(g.report, "human_wait_s", sim.dt)
+        return events
+
+    def _next_xy(self, sim: Simulation, m: Any) -> tuple[float, float]:
+        """Where the robot's centre is after this step (as the executor moves it)."""
+        x, y = sim.pose.x, sim.pose.y
+        if m.op not in ("move", "push"):
+            return x, y
+        d = math.hypot(m.x - x, m.y - y)
+        if d <= sim.step_length + 1e-12:
+            return m.x, m.y
+        f = sim.step_length / d
+        return x + (m.x - x) * f, y + (m.y - y) * f
+
+    def _true_people(self, sim: Simulation) -> list[Any]:
+        crowd = getattr(sim, "crowd", None)
+        if crowd is None:
+            return []
+        return list(crowd.snapshot())
+
+    def _safety_stop(self, sim: Simulation, ex: Exec, m: Any, nx: float, ny: float) -> str | None:
+        """A person the step would touch (robot disc along the step, pushed obstacle)."""
+        people = self._true_people(sim)
+        if not people:
+            return None
+        x, y = sim.pose.x, sim.pose.y
+        seg = Point(x, y) if (nx, ny) == (x, y) else LineString([(x, y), (nx, ny)])
+        moved = None
+        if m.op == "push" and m.obstacle is not None and m.obstacle in sim.truth.obstacles:
+            poly = sim.truth.obstacles[m.obstacle].polygon
+            moved = shapely.affinity.translate(poly, nx - x, ny - y)
+        for h in people:
+            p = Point(*h.position)
+            d = seg.distance(p) - sim.radius - h.radius
+            now = math.hypot(x - h.position[0], y - h.position[1]) - sim.radius - h.radius
+            if d < STOP_GAP_M - CONTACT_TOL and d < now:  # closer than the gap, and closing
+                return f"stopped for {h.id} (contact)"
+            if moved is not None and moved.distance(p) - h.radius < STOP_GAP_M:
+                return f"stopped for {h.id} (contact)"
+        return None
+
+    def _near_push(self, sim: Simulation, ex: Exec, m: Any, seen: list[Any]) -> list[str]:
+        oid = m.obstacle
+        poly = sim.knowledge.obstacles[oid].polygon if oid in sim.knowledge.obstacles else None
+        out = []
+        for h in seen:
+            p = Point(*h.position)
+            d = math.hypot(sim.pose.x - h.position[0], sim.pose.y - h.position[1])
+            d = d - sim.radius - h.radius
+            if poly is not None:
+                d = min(d, poly.distance(p) - h.radius)
+            if d < self.pause_m:
+                out.append(h.id)
+        return out
+
+    def _ask(self, sim: Simulation, ex: Exec, ids: list[str], t: float) -> list[str]:
+        """Ask ``ids`` to let the robot pass (``ask_to_pass``), once per :data:`ASK_AGAIN_S`."""
+        crowd = getattr(sim, "crowd", None)
+        if not self.ask or crowd is None:
+            return []
+        events = []
+        keep = self._rest_of_path(sim, ex).buffer(sim.radius)
+        for hid in ids:
+            last = self.asked.get(hid)
+            if last is not None and t - last < ASK_AGAIN_S:
+                continue
+            self.asked[hid] = t
+            events.append(crowd.ask_to_yield(hid, t, keep, sim.id))
+            g = sim.goal_state
+            if g is not None:
+                _add(g.report, "pass_requests", 1)
+        return events
+
+    def _release_all(self, sim: Simulation) -> None:
+        crowd = getattr(sim, "crowd", None)
+        if crowd is not None:
+            for hid in self.asked:
+                crowd.release(hid)
+        self.asked.clear()
+
+    def _rest_of_path(self, sim: Simulation, ex: Exec) -> Any:
+        pts = [(sim.pose.x, sim.pose.y)] + [(m.x, m.y) for m in ex.motions[ex.i :]]
+        pts = [p for i, p in enumerate(pts) if i == 0 or p != pts[i - 1]]
+        return Point(pts[0]) if len(pts) == 1 else LineString(pts)
+
+    def _prediction_changed(self, sim: Simulation, ex: Exec, t: float) -> str | None:
+        """Why the plan should be made again for people (module doc, 3), or None."""
+        preds = predictions_of(sim.knowledge, self.horizon_s, t)
+        if not preds:
+            return None
+        old = {p.id: p for p in (self._view.predictions if self._view is not None else ())}
+        path = self._rest_of_path(sim, ex)
+        for p in preds:
+            reach = p.radius + self.space.personal_space_m + sim.radius + NEAR_PATH_M
+            reach += self.space.front_time_s * p.speed
+            if path.distance(p.swept()) > reach:
+                continue  # far from where the robot goes
+            before = old.get(p.id)
+            if before is None:
+                return "person seen"
+            if moved_beyond(shifted(before, t - self._view_t), p, self.replan_m):
+                return "person moved"
+        return None
+
+
+class _At:
+    """A seen person where the guard thinks they are now (person-like)."""
+
+    __slots__ = ("id", "position", "radius", "velocity")
+
+    def __init__(
+        self, hid: str, position: tuple[float, float], velocity: tuple[float, float], radius: float
+    ) -> None:
+        self.id = hid
+        self.position = position
+        self.velocity = velocity
+        self.radius = radius
+
+
+def _speed(h: Any) -> float:
+    return float(np.hypot(*h.velocity))
