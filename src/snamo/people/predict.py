@@ -122,17 +122,20 @@ def predict(
 
 
 def moved_beyond(old: Prediction, new: Prediction, tol: float) -> bool:
-    """Did ``new`` move away from ``old`` by more than ``tol`` metres at some predicted
-    time (``old`` made ``elapsed`` seconds earlier is compared on the times both cover:
-    ``old`` is read at ``t + elapsed``)? Callers pass ``old`` already shifted."""
+    """Did ``new`` move away from ``old`` by more than ``tol`` metres at some time both
+    predict (the first samples of each, as many as the shorter has)? A prediction made
+    earlier is first brought to now by :func:`shifted`."""
     k = min(len(old.points), len(new.points))
     d = np.hypot(*(old.points[:k] - new.points[:k]).T)
     return bool(d.max() > tol) if k else False
 
 
 def shifted(p: Prediction, elapsed_s: float) -> Prediction:
-    """``p`` as seen ``elapsed_s`` seconds later: its times moved on (held at the end)."""
+    """``p`` as it stands ``elapsed_s`` seconds later: the samples it still covers (its
+    times from now on, up to its horizon; at least the last one)."""
     t = p.times + elapsed_s
-    xs = np.interp(t, p.times, p.points[:, 0])
-    ys = np.interp(t, p.times, p.points[:, 1])
-    return Prediction(p.id, p.radius, p.times, np.stack([xs, ys], axis=1), p.velocity)
+    keep = max(1, int(np.count_nonzero(t <= p.times[-1] + 1e-9)))
+    xs = np.interp(t[:keep], p.times, p.points[:, 0])
+    ys = np.interp(t[:keep], p.times, p.points[:, 1])
+    pts = np.stack([xs, ys], axis=1)
+    return Prediction(p.id, p.radius, p.times[:keep], pts, p.velocity)

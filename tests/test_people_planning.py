@@ -1,0 +1,164 @@
+"""People-aware planning (issue 22, part B), planner side: outcomes on small worlds.
+
+The robot plans around seen people (``Knowledge.humans``): their bodies are hard, their
+personal space (snamo.people.proxemics, the one definition) a transit cost and a
+temporary taboo zone; a person closing the only way is named in ``Plan.blocked_by``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+import shapely
+import shapely.affinity
+from shapely.geometry import Point
+
+from snamo.geometry import Pose
+from snamo.people.predict import moved_beyond, predict, shifted
+from snamo.people.proxemics import personal_space_intrusion, personal_space_polygon
+from snamo.people.state import HumanSpec, SeenHuman
+from snamo.planners import make_planner
+from snamo.planners.people import PeopleAware, PeopleLayer, Space
+from snamo.world.world import Obstacle, Wall
+from worlds import knowledge_of, make_scenario, rect
+
+
+def _with_people(s, *people: HumanSpec):
+    return dataclasses.replace(s, humans=tuple(people))
+
+
+def _seen(h: HumanSpec, v=(0.0, 0.0)) -> SeenHuman:
+    return SeenHuman(h.id, h.start, v, h.radius, 0.0)
+
+
+def _intrusions(plan, people, radius, step=0.02) -> list[str]:
+    out = []
+    for c in plan.components:
+        line = shapely.LineString(c.points) if len(c.points) > 1 else Point(c.points[0])
+        n = max(2, int(line.length / step) + 1)
+        for t in np.linspace(0.0, line.length, n):
+            p = line.interpolate(t)
+            for h in people:
+                if personal_space_intrusion((p.x, p.y), radius, h) and h.id not in out:
+                    out.append(h.id)
+    return out
+
+
+def open_room():
+    """A 6 x 4 m room, robot west, goal east, a person standing near the straight line."""
+    return make_scenario((6.0, 4.0), start=Pose(0.6, 2.0, 0.0), goals=(Pose(5.4, 2.0, 0.0),))
+
+
+def doorway():
+    """Two rooms joined by a 1.1 m doorway (x = 3): the only way east."""
+    walls = [Wall("mid_s", rect(2.9, 0.0, 3.1, 1.45)), Wall("mid_n", rect(2.9, 2.55, 3.1, 4.0))]
+    return make_scenario(
+        (6.0, 4.0), walls, start=Pose(0.8, 2.0, 0.0), goals=(Pose(5.2, 2.0, 0.0),), radius=0.3
+    )
+
+
+def test_the_path_goes_around_a_standing_person_instead_of_through_their_space() -> None:
+    h = HumanSpec("h1", 0.25, (3.0, 2.2))
+    s = _with_people(open_room(), h)
+    k = knowledge_of(s)
+    k.humans = {"h1": _seen(h)}
+    aware = make_planner("snamo", s)
+    assert isinstance(aware, PeopleAware)
+    plan = aware.make_plan(k, s.robot.start, s.robot.goals[0])
+    assert plan.found and plan.blocked_by == ()
+    assert _intrusions(plan, [_seen(h)], s.robot.radius) == []
+    blind = make_planner("snamo:humans=false", s)
+    plain = blind.make_plan(k, s.robot.start, s.robot.goals[0])
+    assert plain.found
+    assert _intrusions(plain, [_seen(h)], s.robot.radius) == ["h1"]  # the plain plan cuts through
+    assert plan.cost > plain.cost
+
+
+def test_humans_false_plans_exactly_as_without_people() -> None:
+    h = HumanSpec("h1", 0.25, (3.0, 2.2))
+    s = _with_people(open_room(), h)
+    k = knowledge_of(s)
+    k.humans = {"h1": _seen(h)}
+    a = make_planner("snamo:humans=false", s).make_plan(k, s.robot.start, s.robot.goals[0])
+    b = make_planner("snamo", open_room()).make_plan(
+        knowledge_of(open_room()), s.robot.start, s.robot.goals[0]
+    )
+    assert a.cost == pytest.approx(b.cost)
+    assert [c.points.tolist() for c in a.components] == [c.points.tolist() for c in b.components]
+
+
+def test_a_person_in_the_doorway_blocks_the_only_way_and_is_named() -> None:
+    h = HumanSpec("h1", 0.25, (3.0, 2.0))
+    s = _with_people(doorway(), h)
+    k = knowledge_of(s)
+    k.humans = {"h1": _seen(h)}
+    plan = make_planner("snamo", s).make_plan(k, s.robot.start, s.robot.goals[0])
+    assert plan.found and plan.blocked_by == ("h1",)
+    # nobody there: the same world, no one named
+    k.humans = {}
+    free = make_planner("snamo", s).make_plan(k, s.robot.start, s.robot.goals[0])
+    assert free.found and free.blocked_by == ()
+
+
+def _end_of_push(plan, polygon):
+    ux, uy = plan.action.direction
+    return shapely.affinity.translate(polygon, ux * plan.push_distance, uy * plan.push_distance)
+
+
+def test_no_push_leaves_the_obstacle_in_a_persons_space() -> None:
+    """A box in the doorway, pushed east out of the way; a person stands by the place
+    where the cheapest push would leave it: the placement rule (a temporary taboo zone)
+    leaves it elsewhere, out of their space."""
+    box = Obstacle("b", "box", rect(2.75, 1.45, 3.25, 2.55))
+    walls = [Wall("mid_s", rect(2.9, 0.0, 3.1, 1.45)), Wall("mid_n", rect(2.9, 2.55, 3.1, 4.0))]
+    base = make_scenario(
+        (6.0, 4.0), walls, [box], start=Pose(0.8, 2.0, 0.0), goals=(Pose(5.3, 0.6, 0.0),),
+        radius=0.3,
+    )  # fmt: skip
+    k = knowledge_of(base)
+    plain = make_planner("snamo", base).make_plan(k, base.robot.start, base.robot.goals[0])
+    assert plain.found and plain.obstacle_id == "b" and plain.action.direction[0] > 0.99
+    end = _end_of_push(plain, box.polygon)
+    aside = HumanSpec("h1", 0.25, (end.centroid.x, 3.2))
+    assert end.intersects(personal_space_polygon(_seen(aside)))
+    s = _with_people(base, aside)
+    k.humans = {"h1": _seen(aside)}
+    plan = make_planner("snamo", s).make_plan(k, s.robot.start, s.robot.goals[0])
+    assert plan.found and plan.obstacle_id == "b" and plan.blocked_by == ()
+    moved = _end_of_push(plan, box.polygon)
+    assert not moved.buffer(-1e-3).intersects(personal_space_polygon(_seen(aside)))
+    assert plan.push_distance != pytest.approx(plain.push_distance)
+
+
+def test_a_walking_persons_predicted_path_is_no_place_for_a_box() -> None:
+    h = SeenHuman("h1", (1.0, 1.0), (1.0, 0.0), 0.25, 0.0)
+    p = predict(h, horizon_s=3.0)
+    assert p.points[0] == pytest.approx((1.0, 1.0)) and p.points[-1] == pytest.approx((4.0, 1.0))
+    # a wall at x = 3 stops the prediction before the body meets it
+    wall = rect(3.0, 0.0, 3.2, 2.0)
+    q = predict(h, horizon_s=3.0, walls=wall)
+    assert q.points[:, 0].max() + 0.25 <= 3.0 + 1e-9
+    assert q.points[:, 0].max() > 2.0
+    # the same person seen 1 s later where predicted: no change; turned: changed
+    later = predict(SeenHuman("h1", (2.0, 1.0), (1.0, 0.0), 0.25, 1.0), horizon_s=3.0)
+    assert not moved_beyond(shifted(p, 1.0), later, 0.3)
+    turned = predict(SeenHuman("h1", (2.0, 1.0), (0.0, 1.0), 0.25, 1.0), horizon_s=3.0)
+    assert moved_beyond(shifted(p, 1.0), turned, 0.3)
+
+
+def test_the_people_layer_is_repainted_only_where_people_were_and_are() -> None:
+    s = open_room()
+    planner = make_planner("snamo", s)
+    frame = planner.gw.frame
+    space = Space()
+    a = SeenHuman("h1", (1.5, 2.0), (0.0, 0.0), 0.25, 0.0)
+    b = SeenHuman("h1", (4.5, 1.0), (0.8, 0.0), 0.25, 0.0)
+    layer = PeopleLayer(frame)
+    layer.paint(space.rows([a], 0.3), np.empty((0, 7)), 4.0)
+    layer.paint(space.rows([b], 0.3), np.empty((0, 7)), 4.0)
+    fresh = PeopleLayer(frame)
+    fresh.paint(space.rows([b], 0.3), np.empty((0, 7)), 4.0)
+    assert np.array_equal(layer.cost, fresh.cost) and np.array_equal(layer.inside, fresh.inside)
+    assert layer.cost.max() == pytest.approx(4.0)
