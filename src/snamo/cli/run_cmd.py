@@ -110,6 +110,14 @@ def warm_up_kernels(show_progress: bool) -> None:
         warm_up(progress=progress)
 
 
+def with_ask_to_pass(s: Scenario) -> Scenario:
+    """``s`` with every robot's ``ask_to_pass`` on (``snamo run --ask-to-pass``)."""
+    import dataclasses
+
+    robots = tuple(dataclasses.replace(r, ask_to_pass=True) for r in s.robots)
+    return dataclasses.replace(s, robots=robots)
+
+
 def simulate(
     s: Scenario, planner: str | None, seed: int, occlusion: bool, show_progress: bool
 ) -> RunResult | MultiRunResult:
@@ -384,6 +392,12 @@ def register(app: typer.Typer) -> None:
         repair_start: RepairStartOpt = False,
         convexify: ConvexifyOpt = False,
         occlusion: OcclusionOpt = False,
+        ask_to_pass: bool = typer.Option(
+            False,
+            "--ask-to-pass",
+            help="People: the robot asks a person who blocks the only way (or stands "
+            "where it must push) to let it pass (the robots' ask_to_pass: true).",
+        ),
         trace: bool = typer.Option(
             True, "--trace/--no-trace", help="Write trace.jsonl and scenario.yaml."
         ),
@@ -453,6 +467,8 @@ def register(app: typer.Typer) -> None:
         layers = check_layers(layer)
         output_dir(out, "--out")
         s = prepare(scenario, goal, repair_start, convexify, quiet)
+        if ask_to_pass:
+            s = with_ask_to_pass(s)
         check_size(s, max_cells, max_goals, quiet)
         name = planner or (None if s.multi_robot else s.planner.algorithm)
         if name is not None:

@@ -413,6 +413,7 @@ def _robot(r: RobotModel, ident: str, planner: PlannerSettings | None) -> RobotS
         knows=r.knows,
         id=ident,
         planner=planner,
+        ask_to_pass=r.ask_to_pass,
     )
 
 

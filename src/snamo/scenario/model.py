@@ -129,6 +129,9 @@ class RobotSpec:
     knows: Knows = "walls"
     id: str = "robot_0"
     planner: PlannerSettings | None = None
+    #: Level 3 (issue 22): ask a person who blocks the only way, or stands where the
+    #: robot must push, to let it pass (:mod:`snamo.sim.people_guard`). Off by default.
+    ask_to_pass: bool = False
 
 
 @dataclass(frozen=True)

@@ -186,6 +186,7 @@ class RobotModel(_Model):
     push_only_classes: StrList = Field(default_factory=list)
     sensors: SensorsModel = Field(default_factory=SensorsModel)
     knows: Literal["nothing", "walls", "everything"] = "walls"
+    ask_to_pass: bool = False
 
 
 PushStep = Annotated[Num, Field(**pydantic_limits("push_step"))]  # >= MIN_PUSH_STEP

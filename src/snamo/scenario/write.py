@@ -104,6 +104,7 @@ def _robot(r: RobotSpec) -> dict[str, Any]:
         "push_only_classes": _Flow(sorted(r.push_only_classes)),
         "sensors": {"geometric": _sensor(r.geometric), "semantic": _sensor(r.semantic)},
         "knows": r.knows,
+        **({"ask_to_pass": True} if r.ask_to_pass else {}),
     }
 
 

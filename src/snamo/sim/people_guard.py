@@ -1,24 +1,23 @@
 """The executor's side of people-aware acting (issue 22, items 2-4): before every step of
 a robot in a world with people, wait, pause a push, ask to pass, or re-plan.
 
-Consulted by the goal loop like the coordinator of several robots (the same answers:
-None to go on, a list of events to wait one step, or a new plan), in this order:
+Consulted by the goal loop before the coordinator of several robots (the same answers:
+None to go on, a list of events to wait one step, or a new plan), with people-aware
+planning on (the executor's own stop, a step that would touch a person is a wait,
+holds in any case: :meth:`~snamo.sim.simulator.Simulation.people_in_the_way`):
 
-1. **Safety stop** (always, also with ``humans=false``): the step would bring the
-   robot's disc, or the obstacle it pushes, into contact with a person (the true
-   people, as a bumper would): the robot waits.
-2. **Push pause** (people-aware): a push or pull step waits while a person the robot
+1. **Push pause** (people-aware): a push or pull step waits while a person the robot
    sees is within ``push_pause_m`` (surface to surface) of the robot or of the pushed
    obstacle, and resumes when they have gone; with ``ask_to_pass`` the robot asks a
    person who stays there to let it pass.
-3. **Re-plan** when a person's prediction moved by more than ``human_replan_m`` since
+2. **Re-plan** when a person's prediction moved by more than ``human_replan_m`` since
    the plan was made (or someone new was seen), and the person is near the rest of the
    path (at most once per second of simulated time; never mid-push).
-4. **Waiting**: a transit step that would enter a seen person's personal space (the
+3. **Waiting**: a transit step that would enter a seen person's personal space (the
    one definition, :mod:`snamo.people.proxemics`; a robot already inside may only move
    away) waits; with ``ask_to_pass`` the robot first asks them to let it pass
-   (:meth:`~snamo.people.crowd.Crowd.ask_to_yield`: an event in the trace, counted in
-   ``pass_requests``), and again every ``ASK_AGAIN_S``; after ``human_wait_max_s`` of
+   (:meth:`~snamo.sim.simulator.Simulation.ask_to_pass`: an event in the trace, counted
+   in ``pass_requests``), and again every ``ASK_AGAIN_S``; after ``human_wait_max_s`` of
    waiting it re-plans (reason ``person in the way``).
 
 Every step waited for people counts in the goal's ``human_wait_s``.
@@ -30,10 +29,8 @@ import math
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import shapely
 from shapely.geometry import LineString, Point
 
-from snamo.geometry import CONTACT_TOL
 from snamo.people.predict import moved_beyond, shifted
 from snamo.planners.people import PeopleAware, PeopleView, Space, predictions_of
 from snamo.sim.validity import Exec
@@ -49,12 +46,6 @@ REPLAN_EVERY_S = 1.0
 #: A person matters to the rest of the path within this distance of it (beyond their
 #: personal space's reach), metres.
 NEAR_PATH_M = 1.0
-#: Gap the safety stop keeps between the robot (or a pushed obstacle) and a person.
-STOP_GAP_M = 0.02
-
-
-def _add(report: Any, name: str, value: float) -> None:
-    setattr(report, name, getattr(report, name, 0) + value)
 
 
 class PeopleGuard:
@@ -105,13 +96,10 @@ class PeopleGuard:
         if ex.done or not ex.plan.found:
             self._release_all(sim)
             return None
-        m = ex.current
-        nx, ny = self._next_xy(sim, m)
-        stop = self._safety_stop(sim, ex, m, nx, ny)
-        if stop is not None:
-            return self._waited(sim, g, [stop])
         if not self.aware or not sim.knowledge.humans:
             return None
+        m = ex.current
+        nx, ny = self._next_xy(sim, m)
         seen = self._seen(sim, t)
         r = sim.radius
         if m.op in ("push", "turn"):
@@ -153,8 +141,8 @@ class PeopleGuard:
 
     # -- parts ----------------------------------------------------------------------------
     def _waited(self, sim: Simulation, g: GoalState, events: list[str]) -> list[str]:
+        """Wait one step (the goal loop spends it: ``human_wait_s``)."""
         self.waited_s += sim.dt
-        _add(g.report, "human_wait_s", sim.dt)
         return events
 
     def _next_xy(self, sim: Simulation, m: Any) -> tuple[float, float]:
@@ -167,33 +155,6 @@ class PeopleGuard:
             return m.x, m.y
         f = sim.step_length / d
         return x + (m.x - x) * f, y + (m.y - y) * f
-
-    def _true_people(self, sim: Simulation) -> list[Any]:
-        crowd = getattr(sim, "crowd", None)
-        if crowd is None:
-            return []
-        return list(crowd.snapshot())
-
-    def _safety_stop(self, sim: Simulation, ex: Exec, m: Any, nx: float, ny: float) -> str | None:
-        """A person the step would touch (robot disc along the step, pushed obstacle)."""
-        people = self._true_people(sim)
-        if not people:
-            return None
-        x, y = sim.pose.x, sim.pose.y
-        seg = Point(x, y) if (nx, ny) == (x, y) else LineString([(x, y), (nx, ny)])
-        moved = None
-        if m.op == "push" and m.obstacle is not None and m.obstacle in sim.truth.obstacles:
-            poly = sim.truth.obstacles[m.obstacle].polygon
-            moved = shapely.affinity.translate(poly, nx - x, ny - y)
-        for h in people:
-            p = Point(*h.position)
-            d = seg.distance(p) - sim.radius - h.radius
-            now = math.hypot(x - h.position[0], y - h.position[1]) - sim.radius - h.radius
-            if d < STOP_GAP_M - CONTACT_TOL and d < now:  # closer than the gap, and closing
-                return f"stopped for {h.id} (contact)"
-            if moved is not None and moved.distance(p) - h.radius < STOP_GAP_M:
-                return f"stopped for {h.id} (contact)"
-        return None
 
     def _near_push(self, sim: Simulation, ex: Exec, m: Any, seen: list[Any]) -> list[str]:
         oid = m.obstacle
@@ -211,8 +172,7 @@ class PeopleGuard:
 
     def _ask(self, sim: Simulation, ex: Exec, ids: list[str], t: float) -> list[str]:
         """Ask ``ids`` to let the robot pass (``ask_to_pass``), once per :data:`ASK_AGAIN_S`."""
-        crowd = getattr(sim, "crowd", None)
-        if not self.ask or crowd is None:
+        if not self.ask or getattr(sim, "crowd", None) is None:
             return []
         events = []
         keep = self._rest_of_path(sim, ex).buffer(sim.radius)
@@ -221,10 +181,7 @@ class PeopleGuard:
             if last is not None and t - last < ASK_AGAIN_S:
                 continue
             self.asked[hid] = t
-            events.append(crowd.ask_to_yield(hid, t, keep, sim.id))
-            g = sim.goal_state
-            if g is not None:
-                _add(g.report, "pass_requests", 1)
+            events.append(sim.ask_to_pass(hid, keep))
         return events
 
     def _release_all(self, sim: Simulation) -> None:

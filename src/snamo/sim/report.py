@@ -326,6 +326,7 @@ def run_options(
     return {
         "knows": scenario.robot.knows,
         "occlusion": o.occlusion,
+        "ask_to_pass": bool(getattr(scenario.robot, "ask_to_pass", False)),
         "step_length": step_length,
         "rotation_step_deg": math.degrees(o.rotation_step),
         "speed": o.speed,

@@ -502,10 +502,13 @@ class Simulation:
         while True:
             self.ex = ex
             d: Exec | list[str] | None = None
+            wait = self.wait_step
             if self.people_guard is not None:  # people first: wait, pause, ask, re-plan
                 d = self.people_guard.decide(self, gi, goal, ex, g)
+                wait = self.person_wait_step  # a wait for people: human_wait_s
             if d is None and self.coord is not None:
                 d = self.coord.decide(self, gi, goal, ex, g)
+                wait = self.wait_step
             if d is not None:
                 if isinstance(d, Exec):  # planned again (around robots or people, aside)
                     ex = d
@@ -514,7 +517,7 @@ class Simulation:
                         break
                     continue
                 if d is not None:  # wait one step, for the reason given
-                    self.wait_step(gi, ex, g, d)
+                    wait(gi, ex, g, d)
                     if progress is not None:
                         progress(gi, rep.steps)
                     yield
