@@ -162,3 +162,27 @@ def test_the_people_layer_is_repainted_only_where_people_were_and_are() -> None:
     fresh.paint(space.rows([b], 0.3), np.empty((0, 7)), 4.0)
     assert np.array_equal(layer.cost, fresh.cost) and np.array_equal(layer.inside, fresh.inside)
     assert layer.cost.max() == pytest.approx(4.0)
+
+
+def test_people_settings_are_planner_settings_with_ranges() -> None:
+    from snamo.planners import parse_planner_spec
+
+    assert parse_planner_spec("snamo:humans=false:push_pause_m=1.5") == (
+        "snamo",
+        {"humans": False, "push_pause_m": 1.5},
+    )
+    for bad in ("push_pause_m=-1", "human_replan_m=0", "human_horizon_s=100", "human_weight=-2"):
+        with pytest.raises(ValueError, match=bad.split("=")[0]):
+            parse_planner_spec(f"snamo:{bad}")
+
+
+def test_ask_to_pass_is_a_robot_key_of_the_file_and_round_trips() -> None:
+    from snamo.scenario.load import scenario_from_dict
+    from snamo.scenario.write import scenario_to_dict
+
+    doc = scenario_to_dict(open_room())
+    assert "ask_to_pass" not in doc["robot"]  # off by default, not written
+    doc["robot"]["ask_to_pass"] = True
+    s = scenario_from_dict(doc, "hand.yaml")
+    assert s.robot.ask_to_pass is True
+    assert scenario_to_dict(s)["robot"]["ask_to_pass"] is True

@@ -1,0 +1,178 @@
+"""Benchmark: people in the room (issue 22, item 7).
+
+Run ``python benchmarks/bench_people.py [--quick] [--worlds N] [--json FILE] [--md FILE]``.
+
+Generated worlds (``snamo generate``'s generator, ``humans=K``: K people per world
+walking routes or standing) with 0, 2 and 5 people; three planners on each:
+
+* ``NAMO`` (``namo:humans=false``): Wu & Levihn, people ignored by the planner;
+* ``S-NAMO`` (``snamo:humans=false``): the paper's S-NAMO, people ignored by the planner;
+* ``S-NAMO + people`` (``snamo``): people-aware planning and acting (issue 22).
+
+With ``humans=false`` the robot still never touches a person (the executor's stop is a
+wait). Reported per (people, planner): goals reached, median time to goal (simulated s,
+reached goals), personal-space intrusions (entries, and seconds inside), the least
+surface distance to a person, seconds waited for people, requests to pass, and the
+planning time per call (median over calls' ``planning_time_s``, wall time on this
+machine). Every job is one process-local run, in a fixed order; errors are counted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from snamo.sim.simulator import SimOptions, Simulation
+from snamo.worldgen import generate_world
+
+PLANNERS = (
+    ("NAMO", "namo:humans=false"),
+    ("S-NAMO", "snamo:humans=false"),
+    ("S-NAMO + people", "snamo"),
+)
+PEOPLE = (0, 2, 5)
+
+
+def world(seed: int, humans: int) -> Any:
+    return generate_world(4, 10, (12.0, 10.0), seed, humans=humans)
+
+
+def run_job(seed: int, humans: int, spec: str) -> dict[str, Any]:
+    s = world(seed, humans)
+    t0 = time.perf_counter()
+    try:
+        sim = Simulation(s, spec, 0, SimOptions(record_trace=False, max_steps_per_goal=4000))
+        res = sim.run()
+    except Exception as e:  # a broken promise or a bug: counted, never hidden
+        return {"error": f"{type(e).__name__}: {e}"[:300], "wall_s": time.perf_counter() - t0}
+    goals = res.report.goals
+    calls = [p.plan.stats.planning_time_s for p in res.trace.plans] if res.trace.plans else []
+    return {
+        "wall_s": time.perf_counter() - t0,
+        "goals": len(goals),
+        "reached": sum(g.reached for g in goals),
+        "time_to_goal_s": [g.sim_time_s for g in goals if g.reached],
+        "intrusions": sum(g.personal_space_intrusions for g in goals),
+        "intrusion_s": sum(g.personal_space_time_s for g in goals),
+        "min_distance": min(
+            (g.min_human_distance for g in goals if g.min_human_distance is not None),
+            default=None,
+        ),
+        "wait_s": sum(g.human_wait_s for g in goals),
+        "pass_requests": sum(g.pass_requests for g in goals),
+        "plans": sum(g.plans for g in goals),
+        "planning_s": sum(g.planning_time_s for g in goals),
+        "call_s": calls,
+    }
+
+
+def summarise(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    out = []
+    for k in PEOPLE:
+        for label, spec in PLANNERS:
+            mine = [r for r in rows if r["humans"] == k and r["planner"] == spec]
+            ok = [r for r in mine if "error" not in r]
+            times = [t for r in ok for t in r["time_to_goal_s"]]
+            calls = [c for r in ok for c in r["call_s"]]
+            dists = [r["min_distance"] for r in ok if r["min_distance"] is not None]
+            out.append(
+                {
+                    "people": k,
+                    "planner": label,
+                    "spec": spec,
+                    "worlds": len(mine),
+                    "errors": len(mine) - len(ok),
+                    "goals": sum(r["goals"] for r in ok),
+                    "reached": sum(r["reached"] for r in ok),
+                    "median_time_to_goal_s": statistics.median(times) if times else None,
+                    "intrusions": sum(r["intrusions"] for r in ok),
+                    "intrusion_s": sum(r["intrusion_s"] for r in ok),
+                    "min_distance_m": min(dists) if dists else None,
+                    "wait_s": sum(r["wait_s"] for r in ok),
+                    "pass_requests": sum(r["pass_requests"] for r in ok),
+                    "median_call_ms": 1e3 * statistics.median(calls) if calls else None,
+                    "p95_call_ms": 1e3 * sorted(calls)[int(0.95 * (len(calls) - 1))]
+                    if calls
+                    else None,
+                }
+            )
+    return out
+
+
+def _f(v: Any, fmt: str) -> str:
+    return "–" if v is None else format(v, fmt)
+
+
+def markdown(summary: list[dict[str, Any]], meta: dict[str, Any]) -> str:
+    lines = [
+        f"{meta['worlds']} generated worlds per row (4 rooms, 10 obstacles, 12 x 10 m, "
+        f"seeds 0-{meta['worlds'] - 1}), one run each; `{meta['command']}`, "
+        f"{meta['date']}, commit {meta['commit']}, {meta['wall_s']:.0f} s.",
+        "",
+        "| people | planner | reached | median time to goal (s) | intrusions | "
+        "time in personal space (s) | least distance (m) | waited (s) | asked | "
+        "planning ms/call (median, p95) | errors |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in summary:
+        lines.append(
+            f"| {r['people']} | {r['planner']} (`{r['spec']}`) | {r['reached']}/{r['goals']} | "
+            f"{_f(r['median_time_to_goal_s'], '.1f')} | {r['intrusions']} | "
+            f"{r['intrusion_s']:.1f} | {_f(r['min_distance_m'], '.2f')} | {r['wait_s']:.1f} | "
+            f"{r['pass_requests']} | {_f(r['median_call_ms'], '.1f')}, "
+            f"{_f(r['p95_call_ms'], '.1f')} | {r['errors']} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="2 worlds (a smoke test)")
+    ap.add_argument("--worlds", type=int, default=None, help="worlds per row (default 8)")
+    ap.add_argument("--json", type=Path, default=None)
+    ap.add_argument("--md", type=Path, default=None)
+    a = ap.parse_args(argv)
+    n = a.worlds if a.worlds is not None else (2 if a.quick else 8)
+    from snamo.sim.warmup import warm_up
+
+    warm_up()
+    t0 = time.perf_counter()
+    rows = []
+    for seed in range(n):
+        for k in PEOPLE:
+            for _, spec in PLANNERS:
+                r = run_job(seed, k, spec)
+                r.update(seed=seed, humans=k, planner=spec)
+                rows.append(r)
+                state = r.get("error") or f"{r['reached']}/{r['goals']}, {r['intrusions']} intr."
+                print(f"seed {seed} people {k} {spec}: {state} ({r['wall_s']:.1f} s)", flush=True)
+    commit = subprocess.run(
+        ["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=False
+    ).stdout.strip()
+    meta = {
+        "worlds": n,
+        "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+        "commit": commit,
+        "command": "python benchmarks/bench_people.py"
+        + (f" --worlds {n}" if a.worlds else "")
+        + (" --quick" if a.quick else ""),
+        "wall_s": time.perf_counter() - t0,
+    }
+    summary = summarise(rows)
+    md = markdown(summary, meta)
+    print(md)
+    if a.json is not None:
+        a.json.write_text(json.dumps({"meta": meta, "summary": summary, "rows": rows}, indent=1))
+    if a.md is not None:
+        a.md.write_text(md)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
