@@ -25,6 +25,7 @@ Every step waited for people counts in the goal's ``human_wait_s``.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import TYPE_CHECKING, Any
 
@@ -41,6 +42,11 @@ if TYPE_CHECKING:
 
 #: Ask a person again after this many seconds of waiting for them.
 ASK_AGAIN_S = 4.0
+#: A transit step must stay out of a seen person's personal space as it will be over
+#: this many seconds (constant velocity): a walker's space moves towards the robot.
+LOOK_AHEAD_S = 0.6
+#: The robot stops this far (m) outside a person's personal space when it waits for them.
+WAIT_MARGIN_M = 0.25
 #: Re-plan for a changed prediction at most this often (simulated seconds).
 REPLAN_EVERY_S = 1.0
 #: A person matters to the rest of the path within this distance of it (beyond their
@@ -59,6 +65,11 @@ class PeopleGuard:
         self.replan_m = float(getattr(cfg, "human_replan_m", 0.5))
         self.horizon_s = float(getattr(cfg, "human_horizon_s", 3.0))
         self.space = Space.of(sim.scenario)
+        #: The robot waits this much farther out than personal space: a person who
+        #: starts to walk (their space grows in front) does not reach it at once.
+        self.wait_space = dataclasses.replace(
+            self.space, personal_space_m=self.space.personal_space_m + WAIT_MARGIN_M
+        )
         ask = getattr(sim.options, "ask_to_pass", None)
         self.ask = bool(getattr(sim.scenario.robot, "ask_to_pass", False) if ask is None else ask)
         self.waited_s = 0.0
@@ -119,14 +130,16 @@ class PeopleGuard:
             return None
         x, y = sim.pose.x, sim.pose.y
         blocking = []
+        ticks = max(1, math.ceil(LOOK_AHEAD_S / sim.dt))
         for h in seen:
-            if not self.space.intrudes((nx, ny), r, h):
+            # where their space will be over the next ticks (constant velocity): the
+            # robot does not step where a walker's space is about to be
+            later = [h.after(k * sim.dt) for k in range(ticks + 1)]
+            if not any(self.wait_space.intrudes((nx, ny), r, p) for p in later):
                 continue
-            if self.space.intrudes((x, y), r, h):
-                # already inside (the person came close): only moving away is allowed
-                d_now = math.hypot(x - h.position[0], y - h.position[1])
-                if math.hypot(nx - h.position[0], ny - h.position[1]) >= d_now - 1e-9:
-                    continue
+            d_now = math.hypot(x - h.position[0], y - h.position[1])
+            if math.hypot(nx - h.position[0], ny - h.position[1]) > d_now + 1e-9:
+                continue  # stepping away from them is always allowed
             blocking.append(h.id)
         if not blocking:
             self.waited_s = 0.0
@@ -175,7 +188,8 @@ class PeopleGuard:
         if not self.ask or getattr(sim, "crowd", None) is None:
             return []
         events = []
-        keep = self._rest_of_path(sim, ex).buffer(sim.radius)
+        # out of the robot's way, personal space included: the robot passes them by
+        keep = self._rest_of_path(sim, ex).buffer(sim.radius + self.space.personal_space_m)
         for hid in ids:
             last = self.asked.get(hid)
             if last is not None and t - last < ASK_AGAIN_S:
@@ -228,6 +242,12 @@ class _At:
         self.position = position
         self.velocity = velocity
         self.radius = radius
+
+    def after(self, dt: float) -> _At:
+        """The same person ``dt`` seconds on, at constant velocity."""
+        x, y = self.position
+        vx, vy = self.velocity
+        return _At(self.id, (x + vx * dt, y + vy * dt), self.velocity, self.radius)
 
 
 def _speed(h: Any) -> float:

@@ -1,0 +1,183 @@
+"""People-aware acting (issue 22, part B), whole runs on a small hall: outcomes on the
+report's people metrics and the trace, compared with the same runs planned as if nobody
+were there (``snamo:humans=false``).
+
+The oracle of personal space is the documented outline (docs/design.md, "People"):
+``r_h + personal_space_m + front_time_s * v * max(0, cos)^2``, written out here; the
+runs' own metrics come from the simulator (part A), checked there against it.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from typing import Any
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from shapely.geometry import Point, Polygon
+
+from snamo.errors import ScenarioError
+from snamo.scenario.load import scenario_from_dict
+from snamo.sim.simulator import SimOptions, Simulation
+
+TOL = 1e-3
+SPACE, FRONT = 0.45, 1.0  # the defaults of people: personal_space_m, front_time_s
+
+# A 10 m x 4 m hall split by a wall with a 1.4 m door at x = 5 (as tests/test_people.py).
+HALL: dict[str, Any] = {
+    "format": "snamo/1",
+    "name": "hall",
+    "resolution": 0.05,
+    "world": {
+        "bounds": [0, 0, 10, 4],
+        "walls": [
+            {"id": "w_low", "polygon": [[4.8, 0], [5.2, 0], [5.2, 1.3], [4.8, 1.3]]},
+            {"id": "w_high", "polygon": [[4.8, 2.7], [5.2, 2.7], [5.2, 4], [4.8, 4]]},
+        ],
+        "obstacles": [],
+    },
+    "robot": {
+        "radius": 0.25,
+        "start": [1, 2, 0],
+        "goals": [[9, 2, 0]],
+        "movable_classes": ["box"],
+        "push_only_classes": ["box"],
+        "knows": "everything",
+    },
+    "humans": [],
+}
+
+
+def hall(humans: list[dict[str, Any]], obstacles=(), ask: bool = False) -> Any:
+    d = copy.deepcopy(HALL)
+    d["humans"] = humans
+    d["world"]["obstacles"] = list(obstacles)
+    d["robot"]["ask_to_pass"] = ask
+    return scenario_from_dict(d)
+
+
+def person(hid: str, start, route=(), speed: float = 1.0, **kw: Any) -> dict[str, Any]:
+    return {"id": hid, "radius": 0.25, "start": list(start), "route": [list(p) for p in route],
+            "speed": speed, **kw}  # fmt: skip
+
+
+def run(s: Any, planner: str = "snamo", steps: int = 1500) -> Any:
+    return Simulation(s, planner, 0, SimOptions(max_steps_per_goal=steps)).run()
+
+
+def space_outline(h: Any) -> Polygon:
+    """The documented personal-space outline of person state ``h``."""
+    vx, vy = h.velocity
+    v = math.hypot(vx, vy)
+    head = math.atan2(vy, vx) if v >= 0.05 else 0.0
+    phi = np.linspace(0, 2 * math.pi, 256, endpoint=False)
+    c = np.maximum(0.0, np.cos(phi - head))
+    r = h.radius + SPACE + (FRONT * v * c * c if v >= 0.05 else 0.0)
+    return Polygon(np.column_stack((h.x + r * np.cos(phi), h.y + r * np.sin(phi))))
+
+
+def intruded_steps(r: Any, radius: float) -> int:
+    """Steps at which the robot's disc (shrunk by the tolerance) meets someone's space."""
+    n = 0
+    for stp in r.trace.steps[1:]:
+        disc = Point(stp.pose.x, stp.pose.y).buffer(radius - 0.01, quad_segs=64)
+        n += any(disc.intersects(space_outline(h)) for h in stp.humans)
+    return n
+
+
+def events(r: Any) -> list[str]:
+    return [e for stp in r.trace.steps for e in stp.events]
+
+
+DOOR = person("d", (5.0, 2.0))  # stands in the door for good
+
+
+def test_a_person_standing_in_the_door_the_robot_waits_outside_their_space() -> None:
+    s = hall([DOOR])
+    aware = run(s, steps=400)
+    g = aware.report.goals[0]
+    assert not g.reached and "step limit" in (g.failure or "")
+    assert g.personal_space_intrusions == 0 and intruded_steps(aware, 0.25) == 0
+    assert g.human_wait_s > 10.0
+    assert g.replan_reasons.get("person in the way", 0) >= 1  # bounded waits, then re-plans
+    assert any("wait for d (personal space)" in e for e in events(aware))
+    blind = run(s, "snamo:humans=false", steps=400)
+    b = blind.report.goals[0]
+    assert b.personal_space_intrusions >= 1 and intruded_steps(blind, 0.25) > 100
+    assert b.min_human_distance is not None and b.min_human_distance >= -TOL  # never touched
+
+
+def test_asked_to_pass_the_person_steps_aside_and_the_robot_goes_through() -> None:
+    r = run(hall([DOOR], ask=True), steps=1500)
+    g = r.report.goals[0]
+    assert g.reached
+    assert g.pass_requests >= 1
+    assert any(e.startswith("asked d to let robot_0 pass") for e in events(r))
+    off = run(hall([DOOR], ask=False), steps=1500).report.goals[0]
+    assert not off.reached and off.pass_requests == 0  # off by default: it never asks
+
+
+def test_a_person_walking_across_is_let_by_without_intrusion() -> None:
+    s = hall([person("c", (3.0, 0.4), [(3.0, 3.6)], speed=0.6)])
+    aware = run(s)
+    g = aware.report.goals[0]
+    assert g.reached and g.personal_space_intrusions == 0 and intruded_steps(aware, 0.25) == 0
+    blind = run(s, "snamo:humans=false").report.goals[0]
+    assert blind.reached and blind.personal_space_intrusions >= 1
+
+
+def test_a_push_pauses_while_a_person_is_near_and_resumes() -> None:
+    box = {"id": "box", "class": "box",
+           "polygon": [[4.7, 1.7], [5.3, 1.7], [5.3, 2.3], [4.7, 2.3]]}  # fmt: skip
+    s = hall([person("w", (6.6, 3.6), [(6.6, 0.4)], speed=0.3)], [box])
+    r = run(s)
+    g = r.report.goals[0]
+    ev = events(r)
+    assert g.reached and g.pushes >= 1
+    paused = [
+        i for i, stp in enumerate(r.trace.steps) if any("push paused" in e for e in stp.events)
+    ]
+    assert paused, "the push never paused"
+    # the push went on after the pause, and the box never entered the person's space
+    assert any(stp.pushed == "box" for stp in r.trace.steps[paused[-1] :])
+    for stp in r.trace.steps:
+        for h in stp.humans:
+            assert not stp.truth["box"].buffer(-TOL).intersects(space_outline(h))
+    assert "push of box ended" in ev
+    blind = run(s, "snamo:humans=false")
+    assert not any("push paused" in e for e in events(blind))
+
+
+def test_runs_with_people_are_deterministic() -> None:
+    s = hall([person("c", (3.0, 0.4), [(3.0, 3.6)], speed=0.6), DOOR], ask=True)
+    a, b = run(s, steps=500), run(s, steps=500)
+    assert [(t.pose, t.events) for t in a.trace.steps] == [
+        (t.pose, t.events) for t in b.trace.steps
+    ]
+    assert a.report.goals[0].human_wait_s == b.report.goals[0].human_wait_s
+
+
+@settings(max_examples=max(3, settings.default.max_examples // 25))
+@given(
+    st.floats(1.5, 8.5),
+    st.floats(0.5, 3.5),
+    st.floats(1.5, 8.5),
+    st.floats(0.5, 3.5),
+    st.sampled_from([0.0, 0.4, 1.0]),
+    st.booleans(),
+)
+def test_people_aware_runs_never_touch_a_person(x0, y0, x1, y1, speed, ask) -> None:
+    """Wherever a person stands or walks in the hall, a people-aware run never touches
+    them (the people promise is checked at every step: a touch aborts the run)."""
+    route = [] if speed == 0.0 else [(x1, y1)]
+    h = person("p", (x0, y0), route, speed=max(speed, 0.1))
+    try:
+        s = hall([h], ask=ask)
+    except ScenarioError:  # a start in a wall or on the robot: not a world to run
+        return
+    r = run(s, steps=300)
+    g = r.report.goals[0]
+    assert g.min_human_distance is None or g.min_human_distance >= -TOL
+    assert intruded_steps(r, 0.25) <= g.personal_space_time_s / r.trace.dt + 1
