@@ -45,6 +45,7 @@ def paths(first_only: bool = False) -> int:
     from random_worlds import small_world
     from snamo.batch import worker
     from snamo.importers import load_scenario
+    from snamo.people.state import HumanSpec
     from snamo.sim.multi import MultiSimulation
     from snamo.sim.simulator import SimOptions, Simulation
 
@@ -73,6 +74,15 @@ def paths(first_only: bool = False) -> int:
         (small_world(3, 4), "snamo", {"cost_bound": False}, plain),
         (small_world(781, 4, radius=0.15), "namo", {"opening_filter": False}, plain),
     ]
+    # people in the room (issue 22): the people-aware planner's layer and weighted search
+    people = dataclasses.replace(
+        two_rooms,
+        humans=(
+            HumanSpec("h1", 0.25, (1.5, -2.8)),
+            HumanSpec("h2", 0.25, (-1.5, 2.6), ((-1.5, 1.4),), speed=0.5),
+        ),
+    )
+    runs.append((people, "snamo", {}, plain))
     if first_only:
         runs = runs[:1]
     for s, name, overrides, options in runs:

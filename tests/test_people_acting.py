@@ -137,7 +137,7 @@ def test_a_push_pauses_while_a_person_is_near_and_resumes() -> None:
     ev = events(r)
     assert g.reached and g.pushes >= 1
     paused = [
-        i for i, stp in enumerate(r.trace.steps) if any("push paused" in e for e in stp.events)
+        i for i, stp in enumerate(r.trace.steps) if any("push paused for" in e for e in stp.events)
     ]
     assert paused, "the push never paused"
     # the push went on after the pause, and the box never entered the person's space
@@ -147,7 +147,7 @@ def test_a_push_pauses_while_a_person_is_near_and_resumes() -> None:
             assert not stp.truth["box"].buffer(-TOL).intersects(space_outline(h))
     assert "push of box ended" in ev
     blind = run(s, "snamo:humans=false")
-    assert not any("push paused" in e for e in events(blind))
+    assert not any("push paused for" in e for e in events(blind))
 
 
 def test_runs_with_people_are_deterministic() -> None:

@@ -30,9 +30,11 @@ import math
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import shapely.affinity
 from shapely.geometry import LineString, Point
 
 from snamo.people.predict import moved_beyond, shifted
+from snamo.people.proxemics import STANDING_SPEED
 from snamo.planners.people import PeopleAware, PeopleView, Space, predictions_of
 from snamo.sim.validity import Exec
 
@@ -45,6 +47,9 @@ ASK_AGAIN_S = 4.0
 #: A transit step must stay out of a seen person's personal space as it will be over
 #: this many seconds (constant velocity): a walker's space moves towards the robot.
 LOOK_AHEAD_S = 0.6
+#: A push that ends on the border of a standing person's space (the placement rule
+#: allows touching it) is not paused for rounding: it may come this much closer (m).
+PAUSE_SLACK_M = 0.01
 #: The robot stops this far (m) outside a person's personal space when it waits for them.
 WAIT_MARGIN_M = 0.25
 #: Re-plan for a changed prediction at most this often (simulated seconds).
@@ -116,8 +121,8 @@ class PeopleGuard:
         if m.op in ("push", "turn"):
             near = self._near_push(sim, ex, m, seen)
             if near:
-                events = [f"push paused: {', '.join(near)} within {self.pause_m:g} m"]
-                standing = [h.id for h in seen if h.id in near and _speed(h) < 0.05]
+                events = [f"push paused for {', '.join(near)}"]
+                standing = [h.id for h in seen if h.id in near and _speed(h) < STANDING_SPEED]
                 events += self._ask(sim, ex, standing, t)
                 return self._waited(sim, g, events)
             return None
@@ -170,18 +175,35 @@ class PeopleGuard:
         return x + (m.x - x) * f, y + (m.y - y) * f
 
     def _near_push(self, sim: Simulation, ex: Exec, m: Any, seen: list[Any]) -> list[str]:
+        """People this push step would bring closer than they are: a person walking
+        within the pause distance of the robot or the held obstacle, or anyone the step
+        would bring within their personal space (the plan keeps a push's end out of it;
+        a person may have come). A step taking the obstacle away from people goes on."""
         oid = m.obstacle
         poly = sim.knowledge.obstacles[oid].polygon if oid in sim.knowledge.obstacles else None
+        x, y = sim.pose.x, sim.pose.y
+        nx, ny = self._next_xy(sim, m)
+        moved = None if poly is None else shapely.affinity.translate(poly, nx - x, ny - y)
         out = []
         for h in seen:
-            p = Point(*h.position)
-            d = math.hypot(sim.pose.x - h.position[0], sim.pose.y - h.position[1])
-            d = d - sim.radius - h.radius
-            if poly is not None:
-                d = min(d, poly.distance(p) - h.radius)
-            if d < self.pause_m:
+            now = self._gap(x, y, poly, h, sim.radius)
+            walking = _speed(h) >= STANDING_SPEED
+            if walking and now >= self.pause_m:
+                continue
+            then = self._gap(nx, ny, moved, h.after(sim.dt), sim.radius)
+            near = self.pause_m if walking else self.space.personal_space_m
+            if then < now - 1e-9 and then < near - PAUSE_SLACK_M:
                 out.append(h.id)
         return out
+
+    @staticmethod
+    def _gap(x: float, y: float, poly: Any, h: Any, radius: float) -> float:
+        """Surface distance from person ``h`` to the robot at (x, y) or ``poly``."""
+        p = Point(*h.position)
+        d = math.hypot(x - h.position[0], y - h.position[1]) - radius - h.radius
+        if poly is not None:
+            d = min(d, float(poly.distance(p)) - h.radius)
+        return d
 
     def _ask(self, sim: Simulation, ex: Exec, ids: list[str], t: float) -> list[str]:
         """Ask ``ids`` to let the robot pass (``ask_to_pass``), once per :data:`ASK_AGAIN_S`."""
