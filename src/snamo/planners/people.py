@@ -48,7 +48,7 @@ from snamo.people.predict import Prediction, predict
 from snamo.planners.plan import Component, Kind, Plan
 from snamo.planners.transit import transit_paying
 from snamo.world.knowledge import (
-    HUMAN_PREFIX,
+    PERSON_PREFIX,
     PERSONAL_ZONE_PREFIX,
     Knowledge,
     KnownObstacle,
@@ -272,15 +272,15 @@ class PeopleAware:
             if bodies:
                 gap = math.dist(q_r.xy, p.now) - self.radius - p.radius - 2 * CONTACT_TOL
                 margin = max(min(BODY_MARGIN, gap), 0.02 - p.radius)
-                kp.obstacles[HUMAN_PREFIX + p.id] = KnownObstacle(
-                    HUMAN_PREFIX + p.id, self._disc(p, margin), "human",
+                kp.obstacles[PERSON_PREFIX + p.id] = KnownObstacle(
+                    PERSON_PREFIX + p.id, self._disc(p, margin), "human",
                     complete=True, blacklisted=True,
                 )  # fmt: skip
             if paths_hard and p.heading is not None:
                 track = p.swept(BODY_MARGIN)
                 if isinstance(track, Polygon):
-                    kp.obstacles[HUMAN_PREFIX + p.id + ":path"] = KnownObstacle(
-                        HUMAN_PREFIX + p.id + ":path", track, "human", complete=True,
+                    kp.obstacles[PERSON_PREFIX + p.id + ":path"] = KnownObstacle(
+                        PERSON_PREFIX + p.id + ":path", track, "human", complete=True,
                         blacklisted=True,
                     )  # fmt: skip
             zones.append(TabooZone(PERSONAL_ZONE_PREFIX + p.id, self.space.polygon(p)))
