@@ -268,11 +268,14 @@ def test_people_promise_fires_on_a_forced_contact() -> None:
 
 def test_robot_waits_for_a_person_in_the_door_then_passes() -> None:
     """A person stands in the door for 15 s, then walks off: the robot never touches
-    them (the promise is checked at every step), waits, and reaches its goal."""
+    them (the promise is checked at every step), waits, and reaches its goal. Planned
+    as if nobody were there (``humans=false``), so that the executor's stop is what
+    keeps it off the person (people-aware planning waits earlier, outside their
+    personal space: tests/test_people_acting.py)."""
     s = scenario(
         humans=[human(id="d", start=[5.0, 2.0], route=[[5.0, 2.0], [8.5, 3.5]], waits=[15, 0])]
     )
-    r = Simulation(s).run()
+    r = Simulation(s, "snamo:humans=false").run()
     g = r.report.goals[0]
     assert g.reached
     assert g.human_wait_s > 0
