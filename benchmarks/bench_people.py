@@ -7,7 +7,8 @@ walking routes or standing) with 0, 2 and 5 people; three planners on each:
 
 * ``NAMO`` (``namo:humans=false``): Wu & Levihn, people ignored by the planner;
 * ``S-NAMO`` (``snamo:humans=false``): the paper's S-NAMO, people ignored by the planner;
-* ``S-NAMO + people`` (``snamo``): people-aware planning and acting (issue 22).
+* ``S-NAMO + people`` (``snamo``): people-aware planning and acting (issue 22);
+* ``S-NAMO + people, asking``: the same with ``ask_to_pass: true`` (level 3).
 
 With ``humans=false`` the robot still never touches a person (the executor's stop is a
 wait). Reported per (people, planner): goals reached, median time to goal (simulated s,
@@ -20,6 +21,7 @@ machine). Every job is one process-local run, in a fixed order; errors are count
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import statistics
 import subprocess
@@ -35,7 +37,10 @@ PLANNERS = (
     ("NAMO", "namo:humans=false"),
     ("S-NAMO", "snamo:humans=false"),
     ("S-NAMO + people", "snamo"),
+    ("S-NAMO + people, asking", "snamo+ask"),
 )
+#: Steps per goal (0.1 s each: 300 s of simulated time).
+MAX_STEPS = 3000
 PEOPLE = (0, 2, 5)
 
 
@@ -45,9 +50,15 @@ def world(seed: int, humans: int) -> Any:
 
 def run_job(seed: int, humans: int, spec: str) -> dict[str, Any]:
     s = world(seed, humans)
+    if spec.endswith("+ask"):  # the robot's ask_to_pass (snamo run --ask-to-pass)
+        spec = spec.removesuffix("+ask")
+        s = dataclasses.replace(
+            s, robots=tuple(dataclasses.replace(r, ask_to_pass=True) for r in s.robots)
+        )
     t0 = time.perf_counter()
     try:
-        sim = Simulation(s, spec, 0, SimOptions(record_trace=False, max_steps_per_goal=4000))
+        opts = SimOptions(record_trace=False, max_steps_per_goal=MAX_STEPS)
+        sim = Simulation(s, spec, 0, opts)
         res = sim.run()
     except Exception as e:  # a broken promise or a bug: counted, never hidden
         return {"error": f"{type(e).__name__}: {e}"[:300], "wall_s": time.perf_counter() - t0}

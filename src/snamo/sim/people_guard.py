@@ -31,6 +31,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import shapely.affinity
+import shapely.ops
 from shapely.geometry import LineString, Point
 
 from snamo.people.predict import moved_beyond, shifted
@@ -52,13 +53,15 @@ LOOK_AHEAD_S = 0.6
 PAUSE_SLACK_M = 0.01
 #: The robot stops this far (m) outside a person's personal space when it waits for them.
 WAIT_MARGIN_M = 0.25
+#: A changed prediction matters when it comes near the next this many metres of path.
+RELEVANT_PATH_M = 4.0
 #: Directions tried for a step aside when a walker comes (one step long).
 ASIDE_DIRECTIONS = 16
 #: Re-plan for a changed prediction at most this often (simulated seconds).
-REPLAN_EVERY_S = 1.0
+REPLAN_EVERY_S = 2.0
 #: A person matters to the rest of the path within this distance of it (beyond their
 #: personal space's reach), metres.
-NEAR_PATH_M = 1.0
+NEAR_PATH_M = 0.3
 
 
 class PeopleGuard:
@@ -110,7 +113,6 @@ class PeopleGuard:
             self._record = ex.record
             self._view = getattr(sim.planner, "view", None)
             self._view_t = t
-            self.waited_s = 0.0
         if ex.done or not ex.plan.found:
             self._release_all(sim)
             return None
@@ -146,7 +148,11 @@ class PeopleGuard:
             # where their space will be over the next ticks (constant velocity): the
             # robot does not step where a walker's space is about to be
             later = [h.after(k * sim.dt) for k in range(ticks + 1)]
-            if not any(self.wait_space.intrudes((nx, ny), r, p) for p in later):
+            # a margin for a walker (their space grows as they go) and for whom the plan
+            # waits; the space itself for anyone else
+            wide = _speed(h) >= STANDING_SPEED or h.id in ex.plan.blocked_by
+            space = self.wait_space if wide else self.space
+            if not any(space.intrudes((nx, ny), r, p) for p in later):
                 continue
             d_now = math.hypot(x - h.position[0], y - h.position[1])
             if math.hypot(nx - h.position[0], ny - h.position[1]) > d_now + 1e-9:
@@ -291,10 +297,16 @@ class PeopleGuard:
                 crowd.release(hid)
         self.asked.clear()
 
-    def _rest_of_path(self, sim: Simulation, ex: Exec) -> Any:
+    def _rest_of_path(self, sim: Simulation, ex: Exec, within: float | None = None) -> Any:
+        """The rest of the plan's path from the robot (its first ``within`` metres)."""
         pts = [(sim.pose.x, sim.pose.y)] + [(m.x, m.y) for m in ex.motions[ex.i :]]
         pts = [p for i, p in enumerate(pts) if i == 0 or p != pts[i - 1]]
-        return Point(pts[0]) if len(pts) == 1 else LineString(pts)
+        if len(pts) == 1:
+            return Point(pts[0])
+        line = LineString(pts)
+        if within is not None and line.length > within:
+            return shapely.ops.substring(line, 0.0, within)
+        return line
 
     def _prediction_changed(self, sim: Simulation, ex: Exec, t: float) -> str | None:
         """Why the plan should be made again for people (module doc, 3), or None."""
@@ -302,12 +314,14 @@ class PeopleGuard:
         if not preds:
             return None
         old = {p.id: p for p in (self._view.predictions if self._view is not None else ())}
-        path = self._rest_of_path(sim, ex)
+        path = self._rest_of_path(sim, ex, RELEVANT_PATH_M)
         for p in preds:
             reach = p.radius + self.space.personal_space_m + sim.radius + NEAR_PATH_M
             reach += self.space.front_time_s * p.speed
             if path.distance(p.swept()) > reach:
                 continue  # far from where the robot goes
+            if p.heading is None and p.id not in old and path.distance(Point(*p.now)) > reach:
+                continue
             before = old.get(p.id)
             if before is None:
                 return "person seen"
