@@ -5,6 +5,8 @@
   import it);
 * :mod:`snamo.people.proxemics`: THE definition of personal space (Hall's distances,
   Kirby's asymmetric space), for metrics, promises, planner and drawings;
+* :mod:`snamo.people.predict`: where the people a robot saw will be (constant velocity
+  over a short horizon, stopped by known walls), for people-aware planning;
 * :mod:`snamo.people.crowd`: the pedestrian model (ORCA through ``pyrvo``), stepping
   every person of a run; imported by its module path (it needs the world).
 """

@@ -41,7 +41,11 @@ from snamo.sim.validity import Exec
 
 if TYPE_CHECKING:
     from snamo.geometry import Pose
-    from snamo.sim.simulator import GoalState, Simulation
+
+#: The robot's simulation (:class:`snamo.sim.simulator.Simulation`, which imports this
+#: module: sim/ imports downward only) and its goal state.
+Simulation = Any
+GoalState = Any
 
 #: Ask a person again after this many seconds of waiting for them.
 ASK_AGAIN_S = 4.0
