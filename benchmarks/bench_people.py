@@ -155,6 +155,9 @@ def main(argv: list[str] | None = None) -> int:
     warm_up()
     t0 = time.perf_counter()
     rows = []
+    commit = subprocess.run(
+        ["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=False
+    ).stdout.strip()
     for seed in range(n):
         for k in PEOPLE:
             for _, spec in PLANNERS:
@@ -163,25 +166,22 @@ def main(argv: list[str] | None = None) -> int:
                 rows.append(r)
                 state = r.get("error") or f"{r['reached']}/{r['goals']}, {r['intrusions']} intr."
                 print(f"seed {seed} people {k} {spec}: {state} ({r['wall_s']:.1f} s)", flush=True)
-    commit = subprocess.run(
-        ["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=False
-    ).stdout.strip()
-    meta = {
-        "worlds": n,
-        "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
-        "commit": commit,
-        "command": "python benchmarks/bench_people.py"
-        + (f" --worlds {n}" if a.worlds else "")
-        + (" --quick" if a.quick else ""),
-        "wall_s": time.perf_counter() - t0,
-    }
-    summary = summarise(rows)
-    md = markdown(summary, meta)
+        # after each world, what is done so far (a run cut short still has its worlds)
+        meta = {
+            "worlds": seed + 1,
+            "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+            "commit": commit,
+            "command": "python benchmarks/bench_people.py"
+            + (f" --worlds {n}" if a.worlds else "")
+            + (" --quick" if a.quick else ""),
+            "wall_s": time.perf_counter() - t0,
+        }
+        md = markdown(summarise(rows), meta)
+        if a.json is not None:
+            a.json.write_text(json.dumps({"meta": meta, "summary": summarise(rows), "rows": rows}))
+        if a.md is not None:
+            a.md.write_text(md)
     print(md)
-    if a.json is not None:
-        a.json.write_text(json.dumps({"meta": meta, "summary": summary, "rows": rows}, indent=1))
-    if a.md is not None:
-        a.md.write_text(md)
     return 0
 
 
