@@ -181,3 +181,21 @@ def test_people_aware_runs_never_touch_a_person(x0, y0, x1, y1, speed, ask) -> N
     g = r.report.goals[0]
     assert g.min_human_distance is None or g.min_human_distance >= -TOL
     assert intruded_steps(r, 0.25) <= g.personal_space_time_s / r.trace.dt + 1
+
+
+def test_snamo_run_ask_to_pass_flag(tmp_path) -> None:
+    import json
+
+    from typer.testing import CliRunner
+
+    from snamo.cli.main import app
+    from snamo.scenario.write import save_scenario
+
+    f = tmp_path / "door.yaml"
+    save_scenario(hall([DOOR]), f)
+    out = tmp_path / "out"
+    r = CliRunner().invoke(app, ["run", str(f), "--ask-to-pass", "-q", "-o", str(out)])
+    assert r.exit_code == 0, r.output
+    rep = json.loads((out / "report.json").read_text())
+    assert rep["options"]["ask_to_pass"] is True
+    assert rep["goals"][0]["pass_requests"] >= 1 and rep["goals"][0]["reached"]
