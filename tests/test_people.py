@@ -10,11 +10,14 @@ from __future__ import annotations
 
 import copy
 import math
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
 import pytest
 import shapely
+from hypothesis import given
+from hypothesis import strategies as hs
 from shapely.geometry import Point
 
 from snamo.errors import ScenarioError
@@ -100,7 +103,8 @@ def test_humans_load_and_write_back() -> None:
         (human(start=[5, 0.5]), "humans[0].start: person 'p' (radius 0.25) at its start"),
         (human(start=[7.3, 0.8]), "stands in obstacle 'box'"),
         (human(start=[1.1, 2.1]), "overlaps the robot"),
-        (human(route=[[11, 3]]), "the waypoint (11, 3) of person 'p' is outside the world"),
+        (human(route=[[11, 3]]), "person 'p' (radius 0.25) at the waypoint (11, 3) is not ins"),
+        (human(start=[0.1, 3]), "at its start (0.1, 3) is not inside the world bounds"),
         (human(route=[[5, 0.6]]), "cannot stand at the waypoint (5, 0.6)"),
         (human(route=[[8, 3.3]]), "cannot walk straight from (2, 3) to the waypoint (8, 3.3)"),
         (human(speed=0), "humans[0].speed"),
@@ -125,8 +129,8 @@ def test_people_overlapping_each_other_and_duplicate_ids() -> None:
 
 
 # -- the crowd --------------------------------------------------------------------------------
-def run_crowd(s: Any, ticks: int, robots: list[RobotDisc] | None = None) -> Crowd:
-    c = Crowd(s.humans, s.world.copy(), 0.1)
+def run_crowd(s: Any, ticks: int, robots: list[RobotDisc] | None = None, seed: int = 0) -> Crowd:
+    c = Crowd(s.humans, s.world.copy(), 0.1, seed)
     for _ in range(ticks):
         c.step(0.1, robots or [])
     return c
@@ -163,6 +167,7 @@ def test_crowd_is_deterministic() -> None:
     robots = [RobotDisc("r", 5.6, 2.0, 0.3)]
     one, two = run_crowd(s, 150, robots), run_crowd(s, 150, robots)
     assert one.tracks == two.tracks
+    assert run_crowd(s, 150, robots, seed=1).tracks != one.tracks  # the seed matters
 
 
 def test_people_never_move_into_contact() -> None:
@@ -427,3 +432,164 @@ def test_mcap_has_a_people_topic(people_run: Any, tmp_path: Any) -> None:
     assert len(cyl) == 1
     assert abs(cyl[0].pose.position.x - last.x) < 1e-6 and abs(cyl[0].scale.x - 0.5) < 1e-9
     assert any(m.ns == "personal_space" and len(m.points) > 10 for m in people[-1].markers)
+
+
+def test_a_push_pauses_for_a_person_and_resumes() -> None:
+    """A box pushed out of a corridor towards a person who stands there for 25 s: the
+    push pauses (the box's sweep would meet them; the promise would fire), resumes once
+    they have gone, and the robot reaches its goal."""
+    d = {
+        "format": "snamo/1",
+        "name": "push_near",
+        "resolution": 0.05,
+        "world": {
+            "bounds": [0, 0, 9, 4],
+            "walls": [
+                {"id": "s", "polygon": [[0, 0], [5, 0], [5, 1.4], [0, 1.4]]},
+                {"id": "n", "polygon": [[0, 2.6], [5, 2.6], [5, 4], [0, 4]]},
+            ],
+            "obstacles": [
+                {
+                    "id": "box",
+                    "class": "box",
+                    "polygon": [[2.6, 1.45], [3.2, 1.45], [3.2, 2.55], [2.6, 2.55]],
+                }
+            ],
+        },
+        "robot": {
+            "radius": 0.25,
+            "start": [1, 2, 0],
+            "goals": [[8, 2, 0]],
+            "movable_classes": ["box"],
+            "knows": "everything",
+        },
+        "humans": [human(start=[5.9, 2.0], route=[[5.9, 2.0], [5.9, 3.6]], waits=[25, 0])],
+    }
+    r = Simulation(scenario_from_dict(d)).run()
+    g = r.report.goals[0]
+    assert g.reached and g.pushes >= 1 and g.human_wait_s > 5
+    steps = r.trace.steps
+    paused = [
+        i for i in range(1, len(steps))
+        if "waiting for p" in steps[i].events and steps[i - 1].action == "push"
+    ]  # fmt: skip
+    assert paused, "the push never paused for the person"
+    assert any(st.action == "push" for st in steps[paused[0] + 1 :])  # it resumed
+
+
+def test_the_guard_cuts_a_move_into_contact() -> None:
+    """The crowd's guard on its own (ORCA bypassed): a move that would overlap a robot,
+    a wall or another person is cut short or not made."""
+    s = scenario(humans=[human(id="a", start=[2, 2]), human(id="b", start=[2.0, 2.8])])
+    c = Crowd(s.humans, s.world.copy(), 0.1)
+    c._sync_static()
+    robot = RobotDisc("r", 2.6, 2.0, 0.3)  # 0.05 m from a's disc
+    a = c.states["a"]
+    got = c._guarded(a, (2.1, 2.0), [robot])  # straight into the robot
+    assert math.dist(got, (robot.x, robot.y)) >= a.radius + robot.radius - TOL
+    assert got[0] > 2.0  # moved as far as it could (a half, quarter, eighth)
+    got = c._guarded(a, (2.0, 2.3), [])  # into b
+    assert math.dist(got, c.states["b"].position) >= 0.5 - TOL
+    a = replace(a, position=(4.5, 2.0))
+    assert c._guarded(a, (4.7, 2.0), []) == (4.7, 2.0)  # through the door: free
+    a = replace(a, position=(4.5, 1.0))  # 0.05 m from the wall w_low
+    got = c._guarded(a, (4.6, 1.0), [])
+    wall = s.world.walls[0].polygon
+    assert got[0] < 4.6 and Point(got).distance(wall) >= a.radius - TOL  # up to touching
+
+
+# -- personal space, against the documented formula ------------------------------------------
+def _space_margin(rx: float, ry: float, rr: float, h: HumanState, space: float, front: float):
+    """Least (distance - outline) over points of the robot disc (shrunk by the contact
+    tolerance): negative inside the space; the formula of docs/design.md, sampled."""
+    ang = np.linspace(0, 2 * math.pi, 360, endpoint=False)
+    rad = np.linspace(0, max(rr - TOL, 0.0), 10)
+    px = rx + np.outer(rad, np.cos(ang)).ravel()
+    py = ry + np.outer(rad, np.sin(ang)).ravel()
+    vx, vy = h.velocity
+    v = math.hypot(vx, vy)
+    walking = v >= 0.05
+    phi = np.arctan2(py - h.y, px - h.x) - (math.atan2(vy, vx) if walking else 0.0)
+    c = np.maximum(0.0, np.cos(phi))
+    reach = h.radius + space + (front * v * c * c if walking else 0.0)
+    return float((np.hypot(px - h.x, py - h.y) - reach).min())
+
+
+@given(
+    theta=hs.floats(-math.pi, math.pi),
+    gap=hs.floats(-0.2, 2.5),  # the robot centre from the person's surface, minus rr
+    rr=hs.floats(0.15, 0.5),
+    hr=hs.floats(0.1, 0.4),
+    vx=hs.floats(-1.5, 1.5),
+    vy=hs.floats(-1.5, 1.5),
+    space=hs.floats(0.0, 1.2),
+    front=hs.floats(0.0, 2.0),
+)
+def test_personal_space_intrusion_is_the_documented_outline(
+    theta: float,
+    gap: float,
+    rr: float,
+    hr: float,
+    vx: float,
+    vy: float,
+    space: float,
+    front: float,
+) -> None:
+    from snamo.people.proxemics import personal_space_intrusion
+
+    rx, ry = (hr + rr + gap) * math.cos(theta), (hr + rr + gap) * math.sin(theta)
+    h = HumanState("h", (0.0, 0.0), (vx, vy), hr, 0.0)
+    margin = _space_margin(rx, ry, rr, h, space, front)
+    if abs(margin) < 0.02:  # the 48-gon and the sampling differ from the curve near it
+        return
+    assert personal_space_intrusion((rx, ry), rr, h, space, front) == (margin < 0)
+
+
+def test_show_draws_the_people_at_their_start(tmp_path: Any) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from snamo.outputs.render import draw_scenario, new_figure
+
+    s = scenario(humans=[human(id="a", route=[[3, 3], [3, 1]]), human(id="b", start=[8, 3])])
+    _, ax = new_figure(s, 6.0, 80.0)
+    layers = draw_scenario(ax, s)
+    assert "people" in layers and len(layers["people"]) >= 5  # type: ignore[arg-type]
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]  # type: ignore[union-attr]
+    assert "person (tick: heading)" in labels
+    _, ax2 = new_figure(scenario(humans=[]), 6.0, 80.0)
+    assert "people" not in draw_scenario(ax2, scenario(humans=[]))
+
+
+def test_cli_generate_humans(tmp_path: Any) -> None:
+    from typer.testing import CliRunner
+
+    from snamo.cli.main import app
+
+    out = tmp_path / "g"
+    res = CliRunner().invoke(
+        app, ["generate", "-o", str(out), "--rooms", "2", "--obstacles", "2", "--size", "8x6",
+              "--humans", "0,2"],
+    )  # fmt: skip
+    assert res.exit_code == 0, res.output
+    names = sorted(p.name for p in out.glob("*.yaml"))
+    assert names == ["gen-r2-o2-8x6-s0-0-2people.yaml", "gen-r2-o2-8x6-s0-0.yaml"]
+    res = CliRunner().invoke(app, ["generate", "-o", str(out), "--humans", "x"])
+    assert res.exit_code == 2 and "--humans must be a number of people" in res.output
+
+
+def test_compare_table_shows_people_rows_only_with_people(people_run: Any) -> None:
+    from rich.console import Console
+
+    from snamo.cli.report_view import compare_table
+
+    _, r = people_run
+    with_people = {"snamo": {"totals": r.report.totals()}}
+    con = Console(width=120, record=True)
+    con.print(compare_table("t", ["snamo"], with_people))
+    text = con.export_text()
+    assert "closest to a person (m)" in text and "personal-space entries" in text
+    none = {"snamo": {"totals": {**r.report.totals(), "min_human_distance": None}}}
+    con = Console(width=120, record=True)
+    con.print(compare_table("t", ["snamo"], none))
+    assert "closest to a person" not in con.export_text()

@@ -24,13 +24,13 @@ from snamo.importers import load_any
 from snamo.planners import available_planners, make_planner
 from snamo.planners.config import config_for
 from snamo.planners.plan import Kind
-from snamo.scenario.model import Scenario
+from snamo.scenario.model import Scenario, SensorSpec
 from snamo.sim import run_scenario
 from snamo.sim.motion import plan_motions
 from snamo.sim.simulator import SimOptions, Simulation
 from snamo.world.sweep import rotate_about, swept_footprint, swept_rotation
-from snamo.world.world import Obstacle, Wall
-from worlds import knowledge_of, make_scenario, rect
+from snamo.world.world import Obstacle, TabooZone, Wall
+from worlds import corridor_world, knowledge_of, make_scenario, rect
 
 NAMOSIM = Path(__file__).parent / "data" / "namosim"
 
@@ -208,3 +208,68 @@ def test_no_planned_transfer_is_stopped_by_the_executor(seed: int, n: int, plann
     assert g.failed_pushes == 0, why
     if res.trace.plans[0].plan.found:
         assert g.reached, why
+
+
+def test_many_move_snamo_turns_what_it_holds_when_asked() -> None:
+    """``rotations`` is off by default (``snamo`` stays the paper's, its many-move form
+    pushes and pulls only) and on in ``stilman``; with it, many-move S-NAMO's first
+    moves may end with a turn of the held obstacle (issue 21): the bar in the tube
+    needs one, which the simulator executes and sweeps by the one rule."""
+    s = bar_in_a_tube()
+    assert not config_for("snamo", s).rotations and config_for("stilman", s).rotations
+    assert not run_scenario(s, "snamo:max_moves=0").report.goals[0].reached
+    res = run_scenario(s, "snamo:max_moves=0:rotations=true")
+    g = res.report.goals[0]
+    assert g.reached and g.pushes == 1 and g.failed_pushes == 0
+    assert g.push_rotation_deg >= 45.0 and g.taboo_intrusions == 0
+    plan = res.trace.plans[0].plan
+    c2 = plan.component(Kind.PUSH)
+    assert c2 is not None and c2.yaws is not None and "turn bar" in plan.reason
+    assert any(st.action == "turn" for st in res.trace.steps)
+    x0, y0, x1, y1 = res.truth.obstacles["bar"].polygon.bounds
+    assert x1 - x0 > y1 - y0  # lengthwise, clear of the way
+
+
+def test_many_move_snamo_never_turns_an_obstacle_into_a_taboo_zone() -> None:
+    """The same tube with a taboo zone wherever the bar could be turned (or pushed) to:
+    no plan ends it there, so the goal is not reached and nothing ends in the zone."""
+    base = bar_in_a_tube()
+    zone = TabooZone("rug", rect(2.5, 0.0, 5.7, 1.6))
+    s = make_scenario(
+        (8.0, 1.6), [], list(base.world.obstacles.values()), [zone],
+        start=base.robot.start, goals=base.robot.goals, movable=("box",), push_only=(),
+    )  # fmt: skip
+    res = run_scenario(s, "snamo:max_moves=0:rotations=true")
+    g = res.report.goals[0]
+    assert not g.reached and g.pushes == 0 and g.taboo_intrusions == 0
+    # Without the zone the same planner turns the bar (the zone is what forbids it).
+    assert run_scenario(base, "snamo:max_moves=0:rotations=true").report.goals[0].reached
+
+
+def test_stilman_with_social_rules_looks_before_it_grasps() -> None:
+    """``stilman`` with S-NAMO's rules (issue 21): the box in the corridor, unknown at
+    first, is a candidate reached through the observation detour (``c0``, as S-NAMO's),
+    identified before any push (the simulator's promise checks would raise), then
+    moved; the goal is reached."""
+    sem = SensorSpec(0.0, 2.5, math.radians(90))
+    s = corridor_world(knows="walls", semantic=sem)
+    res = run_scenario(s, "stilman:social_movability=true:social_placement=true")
+    g = res.report.goals[0]
+    assert g.reached and g.pushes == 1 and g.observations >= 1
+    moving = [r.plan for r in res.trace.plans if r.plan.obstacle_id == "box_1"]
+    assert moving and moving[0].component(Kind.OBSERVATION) is not None
+    first_push = next(st for st in res.trace.steps if st.pushed == "box_1")
+    assert first_push.known["box_1"].cls == "box"  # identified before it was touched
+
+
+def test_stilman_pays_the_social_placement_cost_with_a_weight() -> None:
+    s = bar_in_a_tube()
+    k = knowledge_of(s)
+    plain = make_planner("stilman", s).make_plan(k, s.robot.start, s.robot.goals[0])
+    weighted = make_planner("stilman:social_weight=5", s).make_plan(
+        k, s.robot.start, s.robot.goals[0]
+    )
+    assert plain.found and weighted.found and plain.social_cost == 0.0
+    assert weighted.social_cost > 0.0 and weighted.breakdown["social"] == weighted.social_cost
+    parts = sum(c.cost for c in weighted.components)
+    assert weighted.cost == pytest.approx(parts + weighted.social_cost)

@@ -250,6 +250,16 @@ def goal_notes(report: Report, prefix: str = "") -> list[str]:
             why = g.get("failure") or "no reason given"
             lines.append(f"{prefix}goal {_goal_no(g)} not reached: {why}")
     for g in goals:
+        d = g.get("min_human_distance")
+        if isinstance(d, int | float):
+            lines.append(
+                f"{prefix}goal {_goal_no(g)} people: closest {_num(d, '.2f')} m, "
+                f"{_int(g.get('personal_space_intrusions'))} personal-space entries "
+                f"({_num(g.get('personal_space_time_s'), '.1f')} s), waited "
+                f"{_num(g.get('human_wait_s'), '.1f')} s, "
+                f"{_int(g.get('pass_requests'))} pass requests"
+            )
+    for g in goals:
         moved = [m for m in g.get("moved") or [] if isinstance(m, Mapping)]
         if moved:
             text = ", ".join(
@@ -419,6 +429,14 @@ def compare_table(title: str, names: Sequence[str], reports: Mapping[str, Report
         at = [label for label, _ in rows].index("conflicts") + 1
         for i, kind in enumerate(kinds):
             rows.insert(at + i, (f"  {kind}", lambda t, k=kind: _kind_count(t, k)))
+    if any(t.get("min_human_distance") is not None for t in totals):  # people (issue 22)
+        rows += [
+            ("closest to a person (m)", lambda t: _num(t.get("min_human_distance"), ".2f")),
+            ("personal-space entries", lambda t: _int(t.get("personal_space_intrusions"))),
+            ("in personal space (s)", lambda t: _num(t.get("personal_space_time_s"), ".1f")),
+            ("waited for people (s)", lambda t: _num(t.get("human_wait_s"), ".1f")),
+            ("pass requests", lambda t: _int(t.get("pass_requests"))),
+        ]
     for label, fmt in rows:
         table.add_row(label, *(fmt(t) for t in totals))
     return table
