@@ -465,7 +465,9 @@ def test_a_push_pauses_for_a_person_and_resumes() -> None:
         },
         "humans": [human(start=[5.9, 2.0], route=[[5.9, 2.0], [5.9, 3.6]], waits=[25, 0])],
     }
-    r = Simulation(scenario_from_dict(d)).run()
+    # planned as if nobody were there: the executor's stop is what pauses the push
+    # (people-aware, the push pauses earlier: tests/test_people_acting.py)
+    r = Simulation(scenario_from_dict(d), "snamo:humans=false").run()
     g = r.report.goals[0]
     assert g.reached and g.pushes >= 1 and g.human_wait_s > 5
     steps = r.trace.steps
