@@ -9,7 +9,9 @@ re-run one stage into the existing report, see :func:`rerun_only`; ``fleets``,
 ``multi`` all three;
 ``many_moves``, plans of several moves on the
 study's 200 worlds and namosim's files (``bench_many_moves.py``), runs only that
-way: four planners on 200 worlds take longer than the rest of the report).
+way: four planners on 200 worlds take longer than the rest of the report; with
+``--from-json FILE`` the stage is not run: its figures come from that JSON, a
+report's made elsewhere, e.g. by a frozen copy of the code).
 
 1. grid search: the numba A* and Dijkstra against the plain-Python reference
    (``bench_search.py``);
@@ -144,6 +146,25 @@ def batch(files: list[Path], out: Path, workers: int, planners: list[str]) -> di
     return {"wall_s": wall, "jobs": len(jobs), "rows": load_rows(out)}
 
 
+#: Why a push stopped before its end (re-plan reasons, docs/report.md); the first one a
+#: goal ending with an intrusion has names how its box came to stay in a zone.
+PUSH_STOPS = ("push blocked", "failed push", "taboo placement", "unobserved placement")
+
+
+def intrusion_stop(row: dict[str, Any]) -> str:
+    """How a goal ending with a moved box in a taboo zone came to it: the push stop among
+    its re-plan reasons (``PUSH_STOPS``), else ``planned`` (a push that ended there as
+    planned: plain NAMO)."""
+    try:
+        reasons = json.loads(row.get("replan_reasons") or "{}")
+    except (TypeError, ValueError):
+        reasons = {}
+    for why in PUSH_STOPS:
+        if reasons.get(why):
+            return why
+    return "planned"
+
+
 def study(rows: list[dict[str, Any]]) -> dict[str, Any]:
     """NAMO vs S-NAMO from batch rows (one row per job and goal)."""
     by: dict[str, dict[str, Any]] = defaultdict(lambda: defaultdict(list))
@@ -156,6 +177,8 @@ def study(rows: list[dict[str, Any]]) -> dict[str, Any]:
         by[p]["reached"].append(bool(r["reached"]))
         by[p]["taboo"].append(int(r["taboo_intrusions"] or 0))
         by[p]["pushes"].append(int(r["pushes"] or 0))
+        if int(r["taboo_intrusions"] or 0) > 0:
+            by[p]["stops"].append(intrusion_stop(r))
         if not r["reached"]:
             by[p]["classes"].append(str(r.get("failure_class") or "unclassified"))
         per_goal[(r["scenario_path"], int(r["goal_index"]))][p] = r
@@ -170,6 +193,7 @@ def study(rows: list[dict[str, Any]]) -> dict[str, Any]:
             "pushes": sum(d["pushes"]),
             "failed_jobs": len(d["failed_jobs"]),
             "failure_classes": dict(sorted(Counter(d["classes"]).items())),
+            "intrusion_stops": dict(sorted(Counter(d["stops"]).items())),
         }
     # Extra path cost of social placement: goals both planners reached.
     extra = []
@@ -334,7 +358,7 @@ def run_study(tmp: Path, quick: bool) -> dict[str, Any]:
     return findings
 
 
-def rerun_only(stage: str, quick: bool, out: Path) -> int:
+def rerun_only(stage: str, quick: bool, out: Path, from_json: Path | None = None) -> int:
     """``--only scaling`` (or ``budget``, ``startup``, ``study``, ``many_moves``): re-run
     that stage, replace its section of ``out`` (from its heading to the next ``## ``) and
     its key of the JSON beside it, noting the date and commit."""
@@ -343,7 +367,14 @@ def rerun_only(stage: str, quick: bool, out: Path) -> int:
         print(f"run_all.py: --only needs an existing report: {out} or {js} is missing")
         return 2
     data = json.loads(js.read_text())
-    if stage == "budget":
+    if from_json is not None:
+        # The stage's figures from a run made elsewhere (e.g. from a frozen copy of the
+        # code while it changed): put into the report as they are.
+        res = json.loads(from_json.read_text())
+        res = res.get(stage, res)
+        res.setdefault("rerun", {"date": time.strftime("%Y-%m-%d"), "commit": git_commit()})
+        res["rerun"].setdefault("quick", quick)
+    elif stage == "budget":
         res = run_budget(Path(tempfile.mkdtemp(prefix="snamo-bench-")), False)
     elif stage == "study":
         res = run_study(Path(tempfile.mkdtemp(prefix="snamo-bench-")), quick)
@@ -358,7 +389,8 @@ def rerun_only(stage: str, quick: bool, out: Path) -> int:
         return rerun_multi(stage, quick, out, data)
     else:
         res = run_scaling(quick)
-    res["rerun"] = {"date": time.strftime("%Y-%m-%d"), "commit": git_commit(), "quick": quick}
+    if from_json is None:
+        res["rerun"] = {"date": time.strftime("%Y-%m-%d"), "commit": git_commit(), "quick": quick}
     if res.get("worlds_per_size"):
         res["rerun"]["worlds"] = res["worlds_per_size"]
     data[stage] = res
@@ -526,10 +558,18 @@ def main(argv: list[str] | None = None) -> int:
         help="re-run one stage and put its section and figures into the existing report"
         " (its other sections, from their own run, are kept as they are)",
     )
+    ap.add_argument(
+        "--from-json",
+        type=Path,
+        default=None,
+        help="with --only: take the stage's figures from this JSON (a report's, or the"
+        " stage's own) instead of running it",
+    )
     args = ap.parse_args(argv)
     quick = args.quick
     if args.only:
-        return rerun_only(args.only, quick, args.out or HERE.parent / "docs" / "benchmarks.md")
+        out = args.out or HERE.parent / "docs" / "benchmarks.md"
+        return rerun_only(args.only, quick, out, args.from_json)
     if args.out is None:
         args.out = (
             Path(tempfile.mkdtemp(prefix="snamo-bench-quick-")) / "benchmarks.md"

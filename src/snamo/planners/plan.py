@@ -93,9 +93,6 @@ class Plan:
     #: ``social_weight * placement cost`` of the moved obstacles' final footprints
     #: (the social placement cost, beyond the paper; 0 when the weight is 0).
     social_cost: float = 0.0
-    #: The risk weight of a push into a taboo zone over space the robot has not seen
-    #: and no look can check first: its push cost once more (snamo.planners.lookahead).
-    risk_cost: float = 0.0
     #: People-aware planning (:mod:`snamo.planners.people`): what the transit legs pay
     #: beyond their length for passing through people's personal space (proxemics).
     people_cost: float = 0.0
@@ -119,8 +116,8 @@ class Plan:
     def cost(self) -> float:
         if not self.components:
             return math.inf
-        total = sum(c.cost for c in self.components) + self.social_cost + self.risk_cost
-        return total + self.uncertainty_cost + self.people_cost
+        extra = self.social_cost + self.uncertainty_cost + self.people_cost
+        return sum(c.cost for c in self.components) + extra
 
     def component(self, kind: Kind) -> Component | None:
         for c in self.components:
@@ -131,11 +128,9 @@ class Plan:
     @property
     def breakdown(self) -> dict[str, float]:
         """Cost split into transit, push and observation (metres, push weighted), the
-        weighted social placement cost and (when not 0) the risk weight and the
-        expected cost of a push that can fail (``robust``)."""
+        weighted social placement cost and (when not 0) the expected cost of a push
+        that can fail (``robust``)."""
         out = {"observation": 0.0, "transit": 0.0, "push": 0.0, "social": self.social_cost}
-        if self.risk_cost:
-            out["risk"] = self.risk_cost
         if self.people_cost:
             out["people"] = self.people_cost
         if self.uncertainty_cost:

@@ -54,6 +54,7 @@ from snamo.sim.validity import (
     Exec,
     FailedGoals,
     FailedLooks,
+    entering_unobserved,
     held_rest,
     invalid_reason,
     not_pushable,
@@ -174,6 +175,7 @@ class Simulation:
         sensors_s = time.perf_counter() - t_sensors
         self.pose = r.start
         self.step_length = self.options.step_length or scenario.resolution
+        self.knowledge.sense_step = self.step_length  # where it senses along a push
         self.dt = self.step_length / self.options.speed
         self.taboo = TabooLayer(self.truth.taboo_zones)
         if crowd is None and scenario.humans:
@@ -247,6 +249,14 @@ class Simulation:
         self._tick_xy = (self.pose.x, self.pose.y)
 
     # -- people ----------------------------------------------------------------------------
+    def _touches_people(self, x: float, y: float, held: Polygon) -> list[str]:
+        """The people promise's rule (:func:`~snamo.sim.promises.people_touched`) on the
+        outcome of a step the executor did not plan exactly (a drift, physics): the robot
+        at (x, y) holding ``held``. Such a step is not taken when it would touch someone."""
+        if self.crowd is None:
+            return []
+        return promises.people_touched(x, y, self.radius, held, self.humans())
+
     def humans(self) -> tuple[HumanState, ...]:
         """The people now (empty without people)."""
         return self.crowd.snapshot() if self.crowd is not None else ()
@@ -349,7 +359,7 @@ class Simulation:
     def plan_with(self, planner: Planner, k: Knowledge, goal: Pose) -> Plan:
         """A plan of ``planner`` from here in ``k``, timed as planning (not recorded)."""
         t0 = time.perf_counter()
-        plan = planner.make_plan(k, self.pose, goal)
+        plan = prepared(planner, k).make_plan(k, self.pose, goal)
         self.timings["planning"] += time.perf_counter() - t0
         return plan
 
@@ -436,6 +446,10 @@ class Simulation:
             return self._held_step_failed(ex, g, oid, list(res.blockers))
         true_o = self.truth.obstacles[oid]
         moved = replace(true_o, polygon=res.apply(true_o.polygon))
+        if not self.executor.exact and (touched := self._touches_people(nx, ny, moved.polygon)):
+            # physics moved the obstacle off its planned sweep, into a person: not taken
+            g.report.human_wait_s += self.dt
+            return "wait", None, [f"push paused: {', '.join(touched)}"]
         new_known = res.apply(self.knowledge.obstacles[oid].polygon)
         self._held_step_done(ex, g, oid, moved, new_known)
         self.pose = Pose(nx, ny, yaw)
@@ -500,6 +514,8 @@ class Simulation:
             blockers = self.truth_index.drift_blockers(
                 oid, fx + lx, fy + ly, piv, dth_c, after, robot
             )
+            if not blockers and (lat_c or dth_c):  # the exact step was checked before
+                blockers = self._touches_people(nx, ny, after)  # a drift into a person
             if not blockers:
                 break
             if lat_c == 0.0 and dth_c == 0.0:
@@ -538,6 +554,15 @@ class Simulation:
             self._advance(ex, g)
         mode = ex.plan.action.mode if ex.plan.action is not None else "push"
         return mode, oid, events
+
+    def _entering_unobserved(self, ex: Exec) -> str | None:
+        """Would the next push step carry its obstacle into a new taboo zone before the
+        push's end placement was observed (:func:`~snamo.sim.validity.entering_unobserved`)?"""
+        m = ex.current
+        x, y = self.pose.x, self.pose.y
+        dist = math.hypot(m.x - x, m.y - y)
+        f = 1.0 if dist <= self.step_length + 1e-12 else self.step_length / dist
+        return entering_unobserved(self, ex, x + (m.x - x) * f, y + (m.y - y) * f)
 
     def _slipped(self, ex: Exec, g: GoalState, oid: str) -> tuple[str, str | None, list[str]]:
         """The pushed obstacle left the contact (a slip, issue 23): the push ends where it
@@ -601,6 +626,10 @@ class Simulation:
             return self._held_step_failed(ex, g, oid, list(res.blockers))
         true_o = self.truth.obstacles[oid]
         moved = replace(true_o, polygon=res.apply(true_o.polygon))
+        if not self.executor.exact and (touched := self._touches_people(x, y, moved.polygon)):
+            # physics turned the obstacle off its planned sweep, into a person
+            g.report.human_wait_s += self.dt
+            return "wait", None, [f"push paused: {', '.join(touched)}"]
         new_known = res.apply(self.knowledge.obstacles[oid].polygon)
         self._held_step_done(ex, g, oid, moved, new_known)
         self.pose = Pose(x, y, m.yaw if finished else wrap_angle(yaw + d))
@@ -675,7 +704,7 @@ class Simulation:
         if failed is not None:  # nothing new since this goal's last "no plan": the same answer
             plan = replace(failed, stats=PlanStats())
         else:
-            plan = (planner or self.planner).make_plan(k, self.pose, goal)
+            plan = prepared(planner or self.planner, k).make_plan(k, self.pose, goal)
             if planner is None:
                 self._failed.record(goal, self.pose, k, plan)
         self.timings["planning"] += time.perf_counter() - t0
@@ -738,6 +767,13 @@ class Simulation:
             why = not_pushable(self, ex)
             if why is not None:
                 return why  # never start a push the promises forbid: re-plan instead
+        if m.op == "push":
+            why = self._entering_unobserved(ex)
+            if why is not None:  # stop before the obstacle enters the zone: re-plan
+                if ex.pushing:
+                    stop = self._push_ended(ex, why)
+                    self._record(gi, "idle", m.component.value, ex.record, None, stop)
+                return why
         if self.crowd is not None:
             blocking = self.people_in_the_way(ex)
             if blocking:  # never move into a person: wait (a push pauses), keep the plan
@@ -923,6 +959,15 @@ class Simulation:
         report.wall_time_s = time.perf_counter() - self.t_created
         report.timings = whole_run_timings(self.timings, report.wall_time_s)
         return self.result()
+
+
+def prepared(planner: Planner, k: Knowledge) -> Planner:
+    """``planner``, with what its calls in ``k`` need built outside their clock (the
+    social cost layer: ``prepare``, for planners that have it)."""
+    prepare = getattr(planner, "prepare", None)
+    if prepare is not None:
+        prepare(k)
+    return planner
 
 
 def whole_run_timings(parts: dict[str, float], wall_s: float) -> dict[str, float]:
