@@ -273,11 +273,14 @@ def test_people_promise_fires_on_a_forced_contact() -> None:
 
 def test_robot_waits_for_a_person_in_the_door_then_passes() -> None:
     """A person stands in the door for 15 s, then walks off: the robot never touches
-    them (the promise is checked at every step), waits, and reaches its goal."""
+    them (the promise is checked at every step), waits, and reaches its goal. Planned
+    as if nobody were there (``humans=false``), so that the executor's stop is what
+    keeps it off the person (people-aware planning waits earlier, outside their
+    personal space: tests/test_people_acting.py)."""
     s = scenario(
         humans=[human(id="d", start=[5.0, 2.0], route=[[5.0, 2.0], [8.5, 3.5]], waits=[15, 0])]
     )
-    r = Simulation(s).run()
+    r = Simulation(s, "snamo:humans=false").run()
     g = r.report.goals[0]
     assert g.reached
     assert g.human_wait_s > 0
@@ -462,7 +465,9 @@ def test_a_push_pauses_for_a_person_and_resumes() -> None:
         },
         "humans": [human(start=[5.9, 2.0], route=[[5.9, 2.0], [5.9, 3.6]], waits=[25, 0])],
     }
-    r = Simulation(scenario_from_dict(d)).run()
+    # planned as if nobody were there: the executor's stop is what pauses the push
+    # (people-aware, the push pauses earlier: tests/test_people_acting.py)
+    r = Simulation(scenario_from_dict(d), "snamo:humans=false").run()
     g = r.report.goals[0]
     assert g.reached and g.pushes >= 1 and g.human_wait_s > 5
     steps = r.trace.steps

@@ -93,6 +93,12 @@ class Plan:
     #: ``social_weight * placement cost`` of the moved obstacles' final footprints
     #: (the social placement cost, beyond the paper; 0 when the weight is 0).
     social_cost: float = 0.0
+    #: People-aware planning (:mod:`snamo.planners.people`): what the transit legs pay
+    #: beyond their length for passing through people's personal space (proxemics).
+    people_cost: float = 0.0
+    #: People whose personal space the plan must cross, no way around them being known:
+    #: the executor waits (or asks them to let it pass) before it enters their space.
+    blocked_by: tuple[str, ...] = ()
     #: ``robust`` (issue 23): the push's expected cost beyond success, its slip
     #: probability times the cost of recovering (snamo.planners.robust).
     uncertainty_cost: float = 0.0
@@ -110,7 +116,8 @@ class Plan:
     def cost(self) -> float:
         if not self.components:
             return math.inf
-        return sum(c.cost for c in self.components) + self.social_cost + self.uncertainty_cost
+        extra = self.social_cost + self.uncertainty_cost + self.people_cost
+        return sum(c.cost for c in self.components) + extra
 
     def component(self, kind: Kind) -> Component | None:
         for c in self.components:
@@ -124,6 +131,8 @@ class Plan:
         weighted social placement cost and (when not 0) the expected cost of a push
         that can fail (``robust``)."""
         out = {"observation": 0.0, "transit": 0.0, "push": 0.0, "social": self.social_cost}
+        if self.people_cost:
+            out["people"] = self.people_cost
         if self.uncertainty_cost:
             out["uncertainty"] = self.uncertainty_cost
         for c in self.components:

@@ -46,6 +46,11 @@ PLANNER_LIMITS: dict[str, tuple[tuple[str, float], ...]] = {
     "auto_taboo": ((">", 0.0), ("<=", 1.0)),
     "rotation_unit_deg": ((">", 0.0), ("<=", 180.0)),
     "rotation_unit_cost": ((">=", 0.0),),
+    "human_horizon_s": ((">=", 0.0), ("<=", 60.0)),
+    "human_weight": ((">=", 0.0),),
+    "push_pause_m": ((">=", 0.0),),
+    "human_wait_max_s": ((">=", 0.0),),
+    "human_replan_m": ((">", 0.0),),
     "robust_k": ((">=", 0.0),),
 }
 
@@ -130,6 +135,9 @@ class RobotSpec:
     knows: Knows = "walls"
     id: str = "robot_0"
     planner: PlannerSettings | None = None
+    #: Level 3 (issue 22): ask a person who blocks the only way, or stands where the
+    #: robot must push, to let it pass (:mod:`snamo.sim.people_guard`). Off by default.
+    ask_to_pass: bool = False
 
 
 @dataclass(frozen=True)

@@ -225,6 +225,13 @@ class Simulation:
         }
         #: Several robots: the coordinator consulted before every step (None: one robot).
         self.coord: Referee | None = None
+        #: People in the scenario: the people guard consulted before every step
+        #: (:mod:`snamo.sim.people_guard`; None: nobody around).
+        self.people_guard: Referee | None = None
+        if getattr(scenario, "humans", ()):
+            from snamo.sim.people_guard import PeopleGuard
+
+            self.people_guard = PeopleGuard(self)
         #: The plan being executed and the current goal's state (read by the coordinator).
         self.ex: Exec | None = None
         self.goal_state: GoalState | None = None
@@ -844,16 +851,23 @@ class Simulation:
         ex = self._make_plan(gi, goal, "start", g)
         while True:
             self.ex = ex
-            if self.coord is not None:
+            d: Exec | list[str] | None = None
+            wait = self.wait_step
+            if self.people_guard is not None:  # people first: wait, pause, ask, re-plan
+                d = self.people_guard.decide(self, gi, goal, ex, g)
+                wait = self.person_wait_step  # a wait for people: human_wait_s
+            if d is None and self.coord is not None:
                 d = self.coord.decide(self, gi, goal, ex, g)
-                if isinstance(d, Exec):  # the coordinator planned (around robots, aside)
+                wait = self.wait_step
+            if d is not None:
+                if isinstance(d, Exec):  # planned again (around robots or people, aside)
                     ex = d
                     if rep.plans >= opt.max_plans_per_goal:
                         rep.failure = f"plan limit ({opt.max_plans_per_goal}) reached"
                         break
                     continue
                 if d is not None:  # wait one step, for the reason given
-                    self.wait_step(gi, ex, g, d)
+                    wait(gi, ex, g, d)
                     if progress is not None:
                         progress(gi, rep.steps)
                     yield

@@ -1,0 +1,358 @@
+"""The executor's side of people-aware acting (issue 22, items 2-4): before every step of
+a robot in a world with people, wait, pause a push, ask to pass, or re-plan.
+
+Consulted by the goal loop before the coordinator of several robots (the same answers:
+None to go on, a list of events to wait one step, or a new plan), with people-aware
+planning on (the executor's own stop, a step that would touch a person is a wait,
+holds in any case: :meth:`~snamo.sim.simulator.Simulation.people_in_the_way`):
+
+1. **Push pause** (people-aware): a push or pull step waits while a person the robot
+   sees is within ``push_pause_m`` (surface to surface) of the robot or of the pushed
+   obstacle, and resumes when they have gone; with ``ask_to_pass`` the robot asks a
+   person who stays there to let it pass.
+2. **Re-plan** when a person's prediction moved by more than ``human_replan_m`` since
+   the plan was made (or someone new was seen), and the person is near the rest of the
+   path (at most once per second of simulated time; never mid-push).
+3. **Waiting**: a transit step that would enter a seen person's personal space (the
+   one definition, :mod:`snamo.people.proxemics`; a robot already inside may only move
+   away) waits; with ``ask_to_pass`` the robot first asks them to let it pass
+   (:meth:`~snamo.sim.simulator.Simulation.ask_to_pass`: an event in the trace, counted
+   in ``pass_requests``), and again every ``ASK_AGAIN_S``; after ``human_wait_max_s`` of
+   waiting it re-plans (reason ``person in the way``).
+
+Every step waited for people counts in the goal's ``human_wait_s``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import shapely.affinity
+import shapely.ops
+from shapely.geometry import LineString, Point
+
+from snamo.people.predict import moved_beyond, shifted
+from snamo.people.proxemics import STANDING_SPEED
+from snamo.planners.people import PeopleAware, PeopleView, Space, predictions_of
+from snamo.sim.validity import Exec
+
+if TYPE_CHECKING:
+    from snamo.geometry import Pose
+
+#: The robot's simulation (:class:`snamo.sim.simulator.Simulation`, which imports this
+#: module: sim/ imports downward only) and its goal state.
+Simulation = Any
+GoalState = Any
+
+#: Ask a person again after this many seconds of waiting for them.
+ASK_AGAIN_S = 4.0
+#: A transit step must stay out of a seen person's personal space as it will be over
+#: this many seconds (constant velocity): a walker's space moves towards the robot.
+LOOK_AHEAD_S = 0.6
+#: A push that ends on the border of a standing person's space (the placement rule
+#: allows touching it) is not paused for rounding: it may come this much closer (m).
+PAUSE_SLACK_M = 0.01
+#: The robot stops this far (m) outside a person's personal space when it waits for them.
+WAIT_MARGIN_M = 0.25
+#: A changed prediction matters when it comes near the next this many metres of path.
+RELEVANT_PATH_M = 4.0
+#: Directions tried for a step aside when a walker comes (one step long).
+ASIDE_DIRECTIONS = 16
+#: Re-plan for a changed prediction at most this often (simulated seconds).
+REPLAN_EVERY_S = 2.0
+#: A person matters to the rest of the path within this distance of it (beyond their
+#: personal space's reach), metres.
+NEAR_PATH_M = 0.3
+
+
+class PeopleGuard:
+    """The per-robot guard (module doc). ``sim``: the robot's simulation."""
+
+    def __init__(self, sim: Simulation) -> None:
+        cfg = getattr(sim.planner, "config", None)
+        self.aware = isinstance(sim.planner, PeopleAware) and bool(getattr(cfg, "humans", True))
+        self.pause_m = float(getattr(cfg, "push_pause_m", 1.0))
+        self.wait_max_s = float(getattr(cfg, "human_wait_max_s", 10.0))
+        self.replan_m = float(getattr(cfg, "human_replan_m", 0.5))
+        self.horizon_s = float(getattr(cfg, "human_horizon_s", 3.0))
+        self.space = Space.of(sim.scenario)
+        #: The robot waits this much farther out than personal space: a person who
+        #: starts to walk (their space grows in front) does not reach it at once.
+        self.wait_space = dataclasses.replace(
+            self.space, personal_space_m=self.space.personal_space_m + WAIT_MARGIN_M
+        )
+        ask = getattr(sim.options, "ask_to_pass", None)
+        self.ask = bool(getattr(sim.scenario.robot, "ask_to_pass", False) if ask is None else ask)
+        self.waited_s = 0.0
+        self.asked: dict[str, float] = {}
+        self._record = -1
+        self._view: PeopleView | None = None
+        self._view_t = 0.0
+        self._replan_t = -math.inf
+
+    # -- what the robot knows of people ---------------------------------------------------
+    def _seen(self, sim: Simulation, t: float) -> list[Any]:
+        """Seen people, each where they are now by their last sighting (constant velocity
+        for at most the prediction horizon)."""
+        out = []
+        for hid in sorted(sim.knowledge.humans):
+            h = sim.knowledge.humans[hid]
+            age = min(max(0.0, t - h.time_s), self.horizon_s)
+            x = h.position[0] + h.velocity[0] * age
+            y = h.position[1] + h.velocity[1] * age
+            out.append(_At(hid, (x, y), h.velocity, h.radius))
+        return out
+
+    # -- the decision ---------------------------------------------------------------------
+    def decide(
+        self, sim: Simulation, gi: int, goal: Pose, ex: Exec, g: GoalState
+    ) -> Exec | list[str] | None:
+        t = sim.step_index * sim.dt
+        if isinstance(sim.planner, PeopleAware):
+            sim.planner.now_s = t
+        if ex.record != self._record:  # a new plan: what it knew of people
+            self._record = ex.record
+            self._view = getattr(sim.planner, "view", None)
+            self._view_t = t
+        if ex.done or not ex.plan.found:
+            self._release_all(sim)
+            return None
+        if not self.aware or not sim.knowledge.humans:
+            return None
+        m = ex.current
+        nx, ny = self._next_xy(sim, m)
+        seen = self._seen(sim, t)
+        r = sim.radius
+        if m.op in ("push", "turn"):
+            near = self._near_push(sim, ex, m, seen)
+            if near:
+                events = [f"push paused for {', '.join(near)}"]
+                standing = [h.id for h in seen if h.id in near and _speed(h) < STANDING_SPEED]
+                events += self._ask(sim, ex, standing, t)
+                return self._waited(sim, g, events)
+            return None
+        if not ex.pushing and t - self._replan_t >= REPLAN_EVERY_S:
+            why = self._prediction_changed(sim, ex, t)
+            if why is not None:
+                self._replan_t = t
+                return sim._make_plan(gi, goal, why, g)
+        if m.op not in ("move", "rotate"):
+            return None
+        if not ex.pushing and self._step_aside(sim, ex, seen):
+            return None  # the next motion is now the step aside (checked like any other)
+        if m.op != "move":
+            return None
+        x, y = sim.pose.x, sim.pose.y
+        blocking = []
+        ticks = max(1, math.ceil(LOOK_AHEAD_S / sim.dt))
+        for h in seen:
+            # where their space will be over the next ticks (constant velocity): the
+            # robot does not step where a walker's space is about to be
+            later = [h.after(k * sim.dt) for k in range(ticks + 1)]
+            # a margin for a walker (their space grows as they go) and for whom the plan
+            # waits; the space itself for anyone else
+            wide = _speed(h) >= STANDING_SPEED or h.id in ex.plan.blocked_by
+            space = self.wait_space if wide else self.space
+            if not any(space.intrudes((nx, ny), r, p) for p in later):
+                continue
+            d_now = math.hypot(x - h.position[0], y - h.position[1])
+            if math.hypot(nx - h.position[0], ny - h.position[1]) > d_now + 1e-9:
+                continue  # stepping away from them is always allowed
+            blocking.append(h.id)
+        if not blocking:
+            self.waited_s = 0.0
+            return None
+        if self.waited_s >= self.wait_max_s:
+            self.waited_s = 0.0
+            self._replan_t = t
+            return sim._make_plan(gi, goal, "person in the way", g)
+        events = [f"wait for {', '.join(blocking)} (personal space)"]
+        events += self._ask(sim, ex, blocking, t)
+        return self._waited(sim, g, events)
+
+    # -- parts ----------------------------------------------------------------------------
+    def _step_aside(self, sim: Simulation, ex: Exec, seen: list[Any]) -> bool:
+        """A walker whose personal space will cover the robot where it stands within
+        :data:`LOOK_AHEAD_S`: the robot gives way, one step to the free side that keeps
+        it farthest out of everyone's space (known walls and obstacles only, its exact
+        disc), then back to where it was (both steps inserted into the plan's motions:
+        the plan goes on from there). True when it inserted them."""
+        x, y, r = sim.pose.x, sim.pose.y, sim.radius
+        ticks = max(1, math.ceil(LOOK_AHEAD_S / sim.dt))
+        walkers = [h for h in seen if _speed(h) >= STANDING_SPEED]
+        if not walkers:
+            return False
+        future = [h.after(k * sim.dt) for h in walkers for k in range(ticks + 1)]
+
+        def worst(px: float, py: float) -> float:
+            """Least margin (m) of the robot at (px, py) out of those spaces."""
+            return min(self._margin(px, py, r, p) for p in future)
+
+        here = worst(x, y)
+        if here >= 0.0:
+            return False
+        from snamo.planners.context import ExactIndex
+
+        index = ExactIndex(sim.knowledge, r)
+        best, where = here, None
+        for j in range(ASIDE_DIRECTIONS):
+            a = 2.0 * math.pi * j / ASIDE_DIRECTIONS
+            px = x + sim.step_length * math.cos(a)
+            py = y + sim.step_length * math.sin(a)
+            if not index.in_bounds(px, py, r) or not index.segment_clear(x, y, px, py):
+                continue
+            if any(self._margin(px, py, r, h) < -r - h.radius for h in seen):
+                continue  # never towards a body
+            v = worst(px, py)
+            if v > best + 1e-6:
+                best, where = v, (px, py)
+        if where is None:
+            return False
+        from snamo.sim.motion import Motion
+
+        comp = ex.current.component
+        yaw = sim.pose.yaw
+        ex.motions[ex.i : ex.i] = [
+            Motion("move", where[0], where[1], yaw, comp),
+            Motion("move", x, y, yaw, comp),
+        ]
+        return True
+
+    def _margin(self, px: float, py: float, r: float, h: Any) -> float:
+        """How far (m) the robot's disc at (px, py) is outside ``h``'s personal space
+        (negative: inside), on the documented outline (snamo.people.proxemics)."""
+        from snamo.people.proxemics import extent
+
+        dx, dy = px - h.position[0], py - h.position[1]
+        d = math.hypot(dx, dy)
+        reach = float(extent(h, math.atan2(dy, dx), self.space.personal_space_m,
+                             self.space.front_time_s))  # fmt: skip
+        return d - h.radius - r - reach
+
+    def _waited(self, sim: Simulation, g: GoalState, events: list[str]) -> list[str]:
+        """Wait one step (the goal loop spends it: ``human_wait_s``)."""
+        self.waited_s += sim.dt
+        return events
+
+    def _next_xy(self, sim: Simulation, m: Any) -> tuple[float, float]:
+        """Where the robot's centre is after this step (as the executor moves it)."""
+        x, y = sim.pose.x, sim.pose.y
+        if m.op not in ("move", "push"):
+            return x, y
+        d = math.hypot(m.x - x, m.y - y)
+        if d <= sim.step_length + 1e-12:
+            return m.x, m.y
+        f = sim.step_length / d
+        return x + (m.x - x) * f, y + (m.y - y) * f
+
+    def _near_push(self, sim: Simulation, ex: Exec, m: Any, seen: list[Any]) -> list[str]:
+        """People this push step would bring closer than they are: a person walking
+        within the pause distance of the robot or the held obstacle, or anyone the step
+        would bring within their personal space (the plan keeps a push's end out of it;
+        a person may have come). A step taking the obstacle away from people goes on."""
+        oid = m.obstacle
+        poly = sim.knowledge.obstacles[oid].polygon if oid in sim.knowledge.obstacles else None
+        x, y = sim.pose.x, sim.pose.y
+        nx, ny = self._next_xy(sim, m)
+        moved = None if poly is None else shapely.affinity.translate(poly, nx - x, ny - y)
+        out = []
+        for h in seen:
+            now = self._gap(x, y, poly, h, sim.radius)
+            walking = _speed(h) >= STANDING_SPEED
+            if walking and now >= self.pause_m:
+                continue
+            then = self._gap(nx, ny, moved, h.after(sim.dt), sim.radius)
+            near = self.pause_m if walking else self.space.personal_space_m
+            if then < now - 1e-9 and then < near - PAUSE_SLACK_M:
+                out.append(h.id)
+        return out
+
+    @staticmethod
+    def _gap(x: float, y: float, poly: Any, h: Any, radius: float) -> float:
+        """Surface distance from person ``h`` to the robot at (x, y) or ``poly``."""
+        p = Point(*h.position)
+        d = math.hypot(x - h.position[0], y - h.position[1]) - radius - h.radius
+        if poly is not None:
+            d = min(d, float(poly.distance(p)) - h.radius)
+        return d
+
+    def _ask(self, sim: Simulation, ex: Exec, ids: list[str], t: float) -> list[str]:
+        """Ask ``ids`` to let the robot pass (``ask_to_pass``), once per :data:`ASK_AGAIN_S`."""
+        if not self.ask or getattr(sim, "crowd", None) is None:
+            return []
+        events = []
+        # out of the robot's way, personal space included: the robot passes them by
+        keep = self._rest_of_path(sim, ex).buffer(sim.radius + self.space.personal_space_m)
+        for hid in ids:
+            last = self.asked.get(hid)
+            if last is not None and t - last < ASK_AGAIN_S:
+                continue
+            self.asked[hid] = t
+            events.append(sim.ask_to_pass(hid, keep))
+        return events
+
+    def _release_all(self, sim: Simulation) -> None:
+        crowd = getattr(sim, "crowd", None)
+        if crowd is not None:
+            for hid in self.asked:
+                crowd.release(hid)
+        self.asked.clear()
+
+    def _rest_of_path(self, sim: Simulation, ex: Exec, within: float | None = None) -> Any:
+        """The rest of the plan's path from the robot (its first ``within`` metres)."""
+        pts = [(sim.pose.x, sim.pose.y)] + [(m.x, m.y) for m in ex.motions[ex.i :]]
+        pts = [p for i, p in enumerate(pts) if i == 0 or p != pts[i - 1]]
+        if len(pts) == 1:
+            return Point(pts[0])
+        line = LineString(pts)
+        if within is not None and line.length > within:
+            return shapely.ops.substring(line, 0.0, within)
+        return line
+
+    def _prediction_changed(self, sim: Simulation, ex: Exec, t: float) -> str | None:
+        """Why the plan should be made again for people (module doc, 3), or None."""
+        preds = predictions_of(sim.knowledge, self.horizon_s, t)
+        if not preds:
+            return None
+        old = {p.id: p for p in (self._view.predictions if self._view is not None else ())}
+        path = self._rest_of_path(sim, ex, RELEVANT_PATH_M)
+        for p in preds:
+            reach = p.radius + self.space.personal_space_m + sim.radius + NEAR_PATH_M
+            reach += self.space.front_time_s * p.speed
+            if path.distance(p.swept()) > reach:
+                continue  # far from where the robot goes
+            if p.heading is None and p.id not in old and path.distance(Point(*p.now)) > reach:
+                continue
+            before = old.get(p.id)
+            if before is None:
+                return "person seen"
+            if moved_beyond(shifted(before, t - self._view_t), p, self.replan_m):
+                return "person moved"
+        return None
+
+
+class _At:
+    """A seen person where the guard thinks they are now (person-like)."""
+
+    __slots__ = ("id", "position", "radius", "velocity")
+
+    def __init__(
+        self, hid: str, position: tuple[float, float], velocity: tuple[float, float], radius: float
+    ) -> None:
+        self.id = hid
+        self.position = position
+        self.velocity = velocity
+        self.radius = radius
+
+    def after(self, dt: float) -> _At:
+        """The same person ``dt`` seconds on, at constant velocity."""
+        x, y = self.position
+        vx, vy = self.velocity
+        return _At(self.id, (x + vx * dt, y + vy * dt), self.velocity, self.radius)
+
+
+def _speed(h: Any) -> float:
+    return float(np.hypot(*h.velocity))
