@@ -89,12 +89,20 @@ def layer_time(cells: int, reps: int) -> tuple[dict[str, float], SocialCostLayer
     return out, layer
 
 
+def blocked_cells(layer: SocialCostLayer, geoms: list) -> np.ndarray:
+    """The rasterising stage of the layer alone: the cells its static polygons cover."""
+    blocked = np.zeros(layer.frame.shape, dtype=bool)
+    for _ in layer.rasterise_all(geoms, blocked):
+        pass
+    return blocked
+
+
 def stages(layer: SocialCostLayer, reps: int) -> dict[str, float]:
     geoms = layer._static
     p, res = layer.params, layer.frame.resolution
     out: dict[str, float] = {}
-    out["rasterise"] = timed(lambda: layer._blocked(geoms), reps)
-    free = np.pad(~layer._blocked(geoms), 1, constant_values=False)
+    out["rasterise"] = timed(lambda: blocked_cells(layer, geoms), reps)
+    free = np.pad(~blocked_cells(layer, geoms), 1, constant_values=False)
     out["clearance"] = timed(lambda: K.social_edt(free), reps)
     clear = np.where(free, np.maximum(np.sqrt(K.social_edt(free)) - 0.5, 0) * res, 0.0)
     out["thinning"] = timed(lambda: K.social_thin(free), reps)

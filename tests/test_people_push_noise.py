@@ -46,7 +46,9 @@ push_model:
 def test_a_drift_into_a_person_is_not_taken(tmp_path: Path, rate: float) -> None:
     path = tmp_path / "drift.yaml"
     path.write_text(SCENARIO)
-    sim = Simulation(load_scenario(path), "snamo", 0, SimOptions(push_noise=1.0))
+    # people-unaware planning (humans=false): the plan pushes the box past h1, and only
+    # the executor stands between a drift and the person
+    sim = Simulation(load_scenario(path), "snamo:humans=false", 0, SimOptions(push_noise=1.0))
     assert sim.push_sampler is not None
     sim.push_sampler.draw = lambda cls: PushDraw(rate, 0.0, float("inf"))  # type: ignore[method-assign]
     res = sim.run()  # a person touched would be a PromiseViolation

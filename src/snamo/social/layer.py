@@ -255,17 +255,24 @@ class SocialCostLayer:
         blocked[iy0:iy1, ix0:ix1] |= m
         return (ix1 - ix0) * (iy1 - iy0)
 
+    def rasterise_all(
+        self, geoms: Sequence[BaseGeometry], blocked: np.ndarray
+    ) -> Generator[int, None, None]:
+        """Mark in ``blocked`` the cells of every polygon of ``geoms`` (multi-polygons by
+        their parts), yielding the work of each (the first stage of :meth:`_stages`)."""
+        for g in geoms:
+            parts = [g] if isinstance(g, Polygon) else list(getattr(g, "geoms", []))
+            for part in parts:
+                if not part.is_empty:
+                    yield self._rasterise(part, blocked)
+
     def _stages(self, geoms: Sequence[BaseGeometry]) -> Generator[int, None, None]:
         """The computation (module doc), yielding the cells of each stage once done;
         the layer's attributes change only at the end."""
         p, res = self.params, self.frame.resolution
         static = [g for g in geoms if not g.is_empty]
         blocked = np.zeros(self.frame.shape, dtype=bool)
-        for g in static:
-            parts = [g] if isinstance(g, Polygon) else list(getattr(g, "geoms", []))
-            for part in parts:
-                if not part.is_empty:
-                    yield self._rasterise(part, blocked)
+        yield from self.rasterise_all(static, blocked)
         free = np.pad(~blocked, 1, constant_values=False)
         cells = int(free.size)
         clear = np.sqrt(K.social_edt(free))
