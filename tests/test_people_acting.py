@@ -199,3 +199,23 @@ def test_snamo_run_ask_to_pass_flag(tmp_path) -> None:
     rep = json.loads((out / "report.json").read_text())
     assert rep["options"]["ask_to_pass"] is True
     assert rep["goals"][0]["pass_requests"] >= 1 and rep["goals"][0]["reached"]
+
+
+def test_a_person_who_never_moves_is_not_waited_for_until_the_step_limit() -> None:
+    """examples/people.yaml: at the end of goal 2 h1 stands still where their walk
+    ended, near the goal, and does not move again. The robot waits, re-plans, and after GIVE_UP_REPLANS re-plans for the same standing
+    person goes on (an event says so) and reaches the goal, still never touching anyone
+    (the people promise runs at every step); it used to wait 2000 s, to the step limit."""
+    from pathlib import Path
+
+    from snamo.importers import load_scenario
+    from snamo.sim.people_guard import GIVE_UP_REPLANS
+
+    path = Path(__file__).resolve().parents[1] / "examples" / "people.yaml"
+    res = Simulation(load_scenario(path), "snamo", 0, SimOptions()).run()
+    g1, g2 = res.report.goals
+    assert g1.reached and g2.reached
+    assert g2.human_wait_s >= 10.0 * GIVE_UP_REPLANS  # it did wait first
+    assert g2.steps < 2000
+    events = [e for s in res.trace.steps for e in s.events]
+    assert any("h1 did not move" in e and "passing through" in e for e in events)

@@ -18,7 +18,12 @@ holds in any case: :meth:`~snamo.sim.simulator.Simulation.people_in_the_way`):
    away) waits; with ``ask_to_pass`` the robot first asks them to let it pass
    (:meth:`~snamo.sim.simulator.Simulation.ask_to_pass`: an event in the trace, counted
    in ``pass_requests``), and again every ``ASK_AGAIN_S``; after ``human_wait_max_s`` of
-   waiting it re-plans (reason ``person in the way``).
+   waiting it re-plans (reason ``person in the way``). After ``GIVE_UP_REPLANS`` such
+   re-plans for the same standing people in one goal (they do not move, and no plan
+   avoids their space), the robot stops waiting for their personal space and goes on
+   (an event says so; the intrusion is counted as any other): waiting for someone who
+   never moves would only run the goal into its step limit. It still never touches
+   them (the executor's stop).
 
 Every step waited for people counts in the goal's ``human_wait_s``.
 """
@@ -61,6 +66,9 @@ WAIT_MARGIN_M = 0.25
 RELEVANT_PATH_M = 4.0
 #: Directions tried for a step aside when a walker comes (one step long).
 ASIDE_DIRECTIONS = 16
+#: Re-plans for the same standing people in one goal after which the robot passes
+#: through their personal space (module doc, 3).
+GIVE_UP_REPLANS = 3
 #: Re-plan for a changed prediction at most this often (simulated seconds).
 REPLAN_EVERY_S = 2.0
 #: A person matters to the rest of the path within this distance of it (beyond their
@@ -88,6 +96,11 @@ class PeopleGuard:
         self.ask = bool(getattr(sim.scenario.robot, "ask_to_pass", False) if ask is None else ask)
         self.waited_s = 0.0
         self.asked: dict[str, float] = {}
+        #: Per goal: re-plans made because these standing people were in the way, and the
+        #: people whose personal space the robot no longer waits for (module doc, 3).
+        self._goal: GoalState | None = None
+        self._replans: dict[frozenset[str], int] = {}
+        self.passing: set[str] = set()
         self._record = -1
         self._view: PeopleView | None = None
         self._view_t = 0.0
@@ -122,6 +135,8 @@ class PeopleGuard:
             return None
         if not self.aware or not sim.knowledge.humans:
             return None
+        if g is not self._goal:  # a new goal: wait for everyone again
+            self._goal, self._replans, self.passing = g, {}, set()
         m = ex.current
         nx, ny = self._next_xy(sim, m)
         seen = self._seen(sim, t)
@@ -154,6 +169,8 @@ class PeopleGuard:
             later = [h.after(k * sim.dt) for k in range(ticks + 1)]
             # a margin for a walker (their space grows as they go) and for whom the plan
             # waits; the space itself for anyone else
+            if h.id in self.passing and _speed(h) < STANDING_SPEED:
+                continue  # waited for in vain: passed (never touched: the executor's stop)
             wide = _speed(h) >= STANDING_SPEED or h.id in ex.plan.blocked_by
             space = self.wait_space if wide else self.space
             if not any(space.intrudes((nx, ny), r, p) for p in later):
@@ -168,6 +185,18 @@ class PeopleGuard:
         if self.waited_s >= self.wait_max_s:
             self.waited_s = 0.0
             self._replan_t = t
+            standing = frozenset(
+                h.id for h in seen if h.id in blocking and _speed(h) < STANDING_SPEED
+            )
+            if standing == frozenset(blocking):
+                n = self._replans[standing] = self._replans.get(standing, 0) + 1
+                if n > GIVE_UP_REPLANS:
+                    self.passing |= standing
+                    who = ", ".join(sorted(standing))
+                    sim.people_events.append(
+                        f"{who} did not move for {n} waits: passing through their personal space"
+                    )
+                    return None
             return sim._make_plan(gi, goal, "person in the way", g)
         events = [f"wait for {', '.join(blocking)} (personal space)"]
         events += self._ask(sim, ex, blocking, t)
