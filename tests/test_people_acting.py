@@ -203,9 +203,10 @@ def test_snamo_run_ask_to_pass_flag(tmp_path) -> None:
 
 def test_a_person_who_never_moves_is_not_waited_for_until_the_step_limit() -> None:
     """examples/people.yaml: at the end of goal 2 h1 stands still where their walk
-    ended, near the goal, and does not move again. The robot waits, re-plans, and after GIVE_UP_REPLANS re-plans for the same standing
-    person goes on (an event says so) and reaches the goal, still never touching anyone
-    (the people promise runs at every step); it used to wait 2000 s, to the step limit."""
+    ended, near the goal, and does not move again. The robot waits, re-plans, and after
+    GIVE_UP_REPLANS re-plans for the same standing person goes on (an event says so) and
+    reaches the goal, still never touching anyone (the people promise runs at every
+    step); it used to wait 2000 s, to the step limit."""
     from pathlib import Path
 
     from snamo.importers import load_scenario
