@@ -235,6 +235,15 @@ _SENSOR_DEFAULTS = SensorModel()
 _COORD_DEFAULTS = CoordinationModel()
 
 
+def _valid_at(data: Any, below: set[tuple[Any, ...]]) -> Any:
+    """``ok(loc)``: the value at ``loc`` is given and has no structural error at or below it."""
+
+    def ok(sub: tuple[Any, ...]) -> bool:
+        return sub not in below and _get(data, sub) is not _MISSING
+
+    return ok
+
+
 def _get(data: Any, loc: tuple[Any, ...]) -> Any:
     cur = data
     for k in loc:
@@ -326,9 +335,7 @@ def _collect_robot(
     """The valid pieces of the robot entry at ``loc`` (``robot`` or ``robots[i]``); ``below``:
     the locations with a structural error at or below them."""
 
-    def ok(sub: tuple[Any, ...]) -> bool:
-        return sub not in below and _get(data, sub) is not _MISSING
-
+    ok = _valid_at(data, below)
     prefix = loc_path(loc)
     robot = RobotPart(prefix, label)
     if ok((*loc, "radius")):
@@ -362,9 +369,7 @@ def _collect_human(
 ) -> None:
     """The valid pieces of the person entry at ``loc`` (``humans[i]``)."""
 
-    def ok(sub: tuple[Any, ...]) -> bool:
-        return sub not in below and _get(data, sub) is not _MISSING
-
+    ok = _valid_at(data, below)
     prefix = loc_path(loc)
     h = HumanPart(prefix, label)
     if ok((*loc, "radius")):
