@@ -149,17 +149,25 @@ def stolen_box(coordination: CoordinationSettings | None = None) -> Scenario:
     return multi_scenario("stolen-box", (12.0, 5.0), walls, [box], robots, coordination)
 
 
-def opened_by_another(robot_0_pushes: bool = True) -> Scenario:
+def opened_by_another(robot_0_pushes: bool = True, rounds: int = 0) -> Scenario:
     """The doorway of :func:`shared_box`, but ``robot_1`` may move no box: it has no plan
     until ``robot_0`` (which may) pushes the box out of the doorway on its way east.
-    ``robot_0_pushes=False``: ``robot_0``'s goal stays west, so nobody ever opens it."""
+    ``robot_0_pushes=False``: ``robot_0``'s goal stays west, so nobody ever opens it.
+    ``rounds``: ``robot_0`` first goes ``rounds`` times along the south wall, 2.9 m west
+    and back (:data:`ROUND_GOALS`), moving nothing ``robot_1`` knows, before it heads
+    east (or, without the push, ends there)."""
     walls, box = _door_world(3.9)
     east = Pose(7.0, 1.0, 0.0) if robot_0_pushes else Pose(1.0, 1.0, 0.0)
+    laps = [g for _ in range(rounds) for g in ROUND_GOALS]
     robots = [
-        robot("robot_0", Pose(2.5, 2.5, 0.0), [east]),
+        robot("robot_0", Pose(2.5, 2.5, 0.0), [*laps, east]),
         robot("robot_1", Pose(1.0, 4.2, 0.0), [Pose(7.0, 4.0, 0.0)], movable=(), push_only=()),
     ]
     return multi_scenario("opened-by-another", (8.0, 5.0), walls, [box], robots)
+
+
+#: One round of :func:`opened_by_another`'s ``robot_0`` along the south wall.
+ROUND_GOALS = (Pose(0.5, 0.5, math.pi), Pose(3.4, 0.5, 0.0))
 
 
 # ------------------------------------------------------------------------------ (d)

@@ -274,6 +274,36 @@ def test_a_goal_with_no_plan_ends_once_nobody_can_change_the_world() -> None:
     assert g.steps <= res.runs["robot_0"].report.goals[0].steps + QUIET_STEPS + 2
 
 
+def test_a_goal_with_no_plan_waits_while_the_others_are_still_on_their_way() -> None:
+    """``robot_0`` opens the doorway only after three rounds along the south wall, well
+    over :data:`QUIET_STEPS` steps in which it moves nothing ``robot_1`` knows. While
+    another robot still moves, the world may yet change: ``robot_1`` waits for it, plans
+    again once the box is out and reaches its goal (the K=8 fleet's ``robot_6``,
+    docs/benchmarks.md; it gave up after the quiet steps before)."""
+    from snamo.sim.coordination.coordinator import QUIET_STEPS
+
+    res = run(opened_by_another(rounds=3))
+    assert reached(res, "robot_0") and reached(res, "robot_1")
+    pushes = [st.index for st in res.runs["robot_0"].trace.steps if st.pushed == "door_box"]
+    assert pushes and pushes[0] > QUIET_STEPS + 20  # the box moved long after the stall
+    g = res.runs["robot_1"].report.goals[0]
+    assert g.replan_reasons.get("world changed", 0) >= 1
+    assert res.runs["robot_1"].trace.plans[0].plan.found is False
+
+
+def test_a_goal_with_no_plan_ends_on_no_plan_not_on_its_step_limit() -> None:
+    """``robot_0`` keeps moving (rounds) past ``robot_1``'s step limit and never opens the
+    doorway: ``robot_1`` waits for it, and gives up one step before its limit with "no
+    plan found" (a goal that ended on a limit would read as a budget failure)."""
+    limit = 150
+    res = run(opened_by_another(robot_0_pushes=False, rounds=4),
+              options=replace(OPTS, max_steps_per_goal=limit))  # fmt: skip
+    g = res.runs["robot_1"].report.goals[0]
+    assert not g.reached and g.failure == "no plan found"
+    assert limit - 2 <= g.steps < limit
+    assert sum(x.steps for x in res.runs["robot_0"].report.goals) > limit  # still moving
+
+
 # ------------------------------------------------------------------------ three-robot cycle
 
 

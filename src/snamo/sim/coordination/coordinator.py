@@ -36,8 +36,9 @@ from snamo.world.world import World
 
 #: Navigation plans tried towards places to step aside, per try to break a deadlock.
 MAX_EVASION_TRIES = 24
-#: Steps a robot whose own planner found no plan waits for what it knows to change (other
-#: robots moving obstacles) before it gives its goal up (``docs/multi_robot.md``).
+#: Steps a robot whose own planner found no plan waits, while no other robot moves an
+#: obstacle it knows, no other active robot moves and no push is under way, before it
+#: gives its goal up (``docs/multi_robot.md``, "No plan, for now").
 QUIET_STEPS = 100
 #: Plans such a robot makes again, per goal, after others moved obstacles it knows.
 WORLD_RETRIES = 6
@@ -271,18 +272,25 @@ class Coordinator:
         robots that still move obstacles it may not last: ``a`` waits, and plans again
         once another robot has moved an obstacle ``a`` knows and no push is under way (at
         most :data:`WORLD_RETRIES` times per goal). It gives up (None) when no other robot
-        is active any more, when its retries are used up, or when no such move came for
-        :data:`QUIET_STEPS` steps and no push is under way."""
+        is active any more, when its retries are used up, when for :data:`QUIET_STEPS`
+        steps no such move came, no other active robot moved and no push was under way
+        (the others are stuck too: nothing will change), or one step before its step
+        limit (so that the goal ends on "no plan", not on the limit)."""
         st = self.state[a.id]
         now, moves = self.clock(), self._moves_seen.get(a.id, (0, 0))
+        active = [b for b in self.agents if b is not a and not self.state[b.id].parked]
         if st.stalled is None or st.stalled[0] is not ex:
             st.stalled = (ex, moves[0], now)
+            st.others_seen, st.others_moved = (), now
         _, moves_then, since = st.stalled
         tries = st.world_tries[1] if st.world_tries[0] == gi else 0
-        active = [b for b in self.agents if b is not a and not self.state[b.id].parked]
         pushing = any(b.ex is not None and b.ex.pushing for b in active)
-        quiet = now - max(since, moves[1]) > QUIET_STEPS
-        if not active or tries >= WORLD_RETRIES or (quiet and not pushing):
+        others = tuple((b.id, b.pose) for b in active)
+        if others != st.others_seen or pushing:  # the others still go on: wait for them
+            st.others_seen, st.others_moved = others, now
+        quiet = now - max(since, moves[1], st.others_moved) > QUIET_STEPS
+        last = g.report.steps + 1 >= a.options.max_steps_per_goal
+        if not active or tries >= WORLD_RETRIES or quiet or last:
             st.stalled = None
             return None
         if moves[0] != moves_then and not pushing:

@@ -65,3 +65,7 @@ class RobotState:
     #: failed, the others' moves of obstacles it knows then, the tick).
     stalled: tuple[Exec, int, int] | None = None
     world_tries: tuple[int, int] = (-1, 0)  # (goal index, plans made again for it so)
+    #: While stalled: the other active robots' poses last seen, and the tick they last
+    #: changed (others still on their way may yet open its way).
+    others_seen: tuple[tuple[str, Pose], ...] = ()
+    others_moved: int = 0
