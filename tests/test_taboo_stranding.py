@@ -63,17 +63,25 @@ def test_snamo_does_not_strand_a_box_in_the_corridor_for_the_second_goal_alone()
 
 def corridor_world() -> Scenario:
     """A start room (x < 1.5), a 1 m corridor blocked by a box, a taboo zone across the
-    corridor, a room beyond it with the goal: the only plan pushes the box through the
-    zone into the room. The geometric cone is long and narrow (8 m, 8 degrees): from
-    ``q_manip`` the box's end placement is too wide to fit it, from the back of the
-    start room it fits."""
-    walls = [Wall("s", rect(1.5, 0.0, 6.0, 1.5)), Wall("n", rect(1.5, 2.5, 6.0, 4.0))]
+    corridor to its end (x = 6), a room beyond it with the goal and a pillar (a wall)
+    1.6 m beyond the corridor: the only plan pushes the box through the zone into the
+    room, about 4.7 m, and an obstacle met in the near part of its end placement would
+    stop the box in the zone (no push on through,
+    :func:`~snamo.planners.lookahead.recoverable`). The geometric cone is long and
+    narrow (8 m, 9 degrees): from ``q_manip`` and the poses of the push before the box
+    enters the zone, the box's end placement is too wide to fit it; from the start
+    room, looking east, it fits."""
+    walls = [
+        Wall("s", rect(1.5, 0.0, 6.0, 1.5)),
+        Wall("n", rect(1.5, 2.5, 6.0, 4.0)),
+        Wall("pillar", rect(7.6, 1.5, 7.9, 2.5)),
+    ]
     box = Obstacle("b", "box", rect(2.0, 1.6, 2.8, 2.4))
-    zone = TabooZone("z", rect(3.5, 1.5, 5.0, 2.5))
+    zone = TabooZone("z", rect(3.5, 1.5, 6.0, 2.5))
     return make_scenario(
         (9.0, 4.0), walls, [box], [zone],
         start=Pose(1.0, 2.0, math.pi), goals=(Pose(8.0, 3.5, 0.0),), radius=0.3,
-        knows="walls", geometric=SensorSpec(0.0, 8.0, math.radians(8)),
+        knows="walls", geometric=SensorSpec(0.0, 8.0, math.radians(9)),
     )  # fmt: skip
 
 
@@ -103,7 +111,7 @@ def test_a_push_into_a_zone_over_unseen_space_gets_a_look_first() -> None:
     k.looks = [(0.4, 2.0, 0.0)]
     seen = make_planner("snamo", s).make_plan(k, s.robot.start, s.robot.goals[0])
     assert seen.found and seen.components[0].kind != Kind.OBSERVATION
-    assert seen.cost < plan.cost
+    assert seen.cost <= plan.cost  # the look is a turn on the way: it costs no more
     k.looks = [(1.0, 2.0, math.pi)]
     namo = make_planner("namo", s).make_plan(k, s.robot.start, s.robot.goals[0])
     assert all(c.kind != Kind.OBSERVATION for c in namo.components)
@@ -170,3 +178,65 @@ def test_the_executor_stops_a_push_before_it_enters_a_zone_over_unobserved_space
     box = sim.truth.obstacles["b"].polygon
     assert TabooLayer(s.world.taboo_zones).intrusion_area(box) == 0.0
     assert 3.4 < box.bounds[2] <= 3.5 + 1e-6  # pushed up to the zone's border
+
+
+# -- a push on through: an unknown obstacle in the unseen end cannot strand the box ----
+def push_on_world(zone_x1: float = 4.0, blocker: bool = False) -> Scenario:
+    """A start room (x < 1.5), a 1 m corridor to x = 6 blocked by a box (x 2.0 to 2.8), a
+    taboo zone across the corridor from x = 3.5 to ``zone_x1``, a room beyond with the
+    goal: the only plan pushes the box 5 m east, through the zone into the room. The
+    geometric cone reaches 2.5 m: when the box enters the zone, the robot sees up to
+    x = 4.9 (the part of the sweep where an obstacle would stop the box in the zone),
+    not where the box ends (x 7.0 to 7.8), and no look can see that first.
+    ``blocker``: a cabinet the robot does not know stands where the box would end."""
+    walls = [Wall("s", rect(1.5, 0.0, 6.0, 1.5)), Wall("n", rect(1.5, 2.5, 6.0, 4.0))]
+    obstacles = [Obstacle("b", "box", rect(2.0, 1.6, 2.8, 2.4))]
+    if blocker:
+        obstacles.append(Obstacle("c", "cabinet", rect(7.3, 1.5, 7.9, 2.5)))
+    zone = TabooZone("z", rect(3.5, 1.5, zone_x1, 2.5))
+    return make_scenario(
+        (10.0, 4.0), walls, obstacles, [zone],
+        start=Pose(1.0, 2.0, 0.0), goals=(Pose(8.5, 3.5, 0.0),), radius=0.3,
+        knows="walls", geometric=SensorSpec(0.0, 2.5, math.pi),
+    )  # fmt: skip
+
+
+def test_a_push_whose_unseen_end_can_only_stop_it_beyond_the_zone_needs_no_look() -> None:
+    """The end placement is unobserved when the box enters the zone, but an obstacle
+    anywhere on the unseen part of the sweep would be met (or seen) only after the box
+    left the zone (at 2.0 m of push; the unseen part begins at x = 4.9, met at 2.1 m):
+    the push is planned, with no look. With the zone reaching the corridor's end
+    (x = 6), the unseen part is met before the box is out of the zone: that push stays
+    blind, no plan."""
+    for zone_x1, plannable in ((4.0, True), (6.0, False)):
+        s = push_on_world(zone_x1)
+        k = knowledge_of(s)
+        k.knew_every_obstacle = False
+        k.looks = [(1.0, 2.0, 0.0)]
+        box = k.obstacles["b"].polygon
+        taboo = TabooLayer(k.taboo_zones)
+        sensor = s.robot.geometric
+        assert needs_look(k, taboo, sensor, box, 5.0, 0.0, 0.1) is not None  # unseen end
+        q = (1.7, 2.0, 0.0)  # q_manip, facing the box
+        left = needs_look(k, taboo, sensor, box, 5.0, 0.0, 0.1, q, 0.1)
+        assert (left is None) == plannable, zone_x1
+        plan = make_planner("snamo", s).make_plan(k, s.robot.start, s.robot.goals[0])
+        assert plan.found == plannable, zone_x1
+        if plannable:
+            assert plan.obstacle_id == "b" and plan.push_distance >= 4.5
+            assert all(c.kind != Kind.OBSERVATION for c in plan.components)
+
+
+def test_a_push_stopped_beyond_the_zone_by_what_it_sees_there_strands_nothing() -> None:
+    """Run: with the room free, the box is pushed through the zone and the goal reached;
+    with an unknown cabinet where the box would end, the robot sees it only after the
+    box left the zone, the push stops there (``push blocked``), and the box is out of
+    the zone: no goal ends with an intrusion."""
+    free = run_scenario(push_on_world(), "snamo", options=NO_DIAG).report.goals[0]
+    assert free.reached and free.taboo_intrusions == 0 and free.pushes == 1
+    res = run_scenario(push_on_world(blocker=True), "snamo", options=NO_DIAG)
+    g = res.report.goals[0]
+    assert g.pushes >= 1 and g.replan_reasons.get("push blocked", 0) >= 1
+    assert g.taboo_intrusions == 0
+    box = res.truth.obstacles["b"].polygon
+    assert box.bounds[0] >= 4.0 and TabooLayer(res.truth.taboo_zones).intrusion_area(box) == 0.0

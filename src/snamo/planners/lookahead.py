@@ -19,6 +19,14 @@ the planner and the executor:
   keeps its heading; :func:`entry_distance`, :func:`push_poses`). What it sees
   there before the obstacle enters the zone stops the push while the obstacle is
   still out of it (``push blocked``);
+* or it is *recoverable*, pushed on through (:func:`recoverable`): every point of its
+  sweep (less where the obstacle stands) still unobserved at that time is one where an
+  unknown obstacle would stop the push only where the obstacle can still be pushed on
+  to a placement out of every new zone before meeting it (stopped where the robot
+  first sees the point, or short of it when it never does). Blocked there, the push
+  ends out of the zone: the re-plan's first obligation
+  (:mod:`snamo.planners.obligation`) pushes it on. Typically a long push through a
+  short zone into a room the cone does not reach yet;
 * otherwise the planner adds a look: an observation component ``c0`` to a
   configuration from which the geometric cone holds the unobserved part whole
   (the machinery of ``compute-c0-c1``), whose cost counts like any other; with no
@@ -159,6 +167,78 @@ def unobserved(
     return pts[~covered(looks, pts, sensor)]
 
 
+def first_covered(poses: np.ndarray, points: np.ndarray, sensor: SensorSpec) -> np.ndarray:
+    """For each point ``(m, 2)``: the index of the first of ``poses`` (``(n, 3)``, in
+    order) whose cone holds it (:func:`covered`), or ``n`` when none does."""
+    out = np.full(points.shape[0], poses.shape[0], dtype=np.int64)
+    for i in range(poses.shape[0]):
+        todo = out == poses.shape[0]
+        if not todo.any():
+            break
+        hit = covered(poses[i : i + 1], points[todo], sensor)
+        out[np.flatnonzero(todo)[hit]] = i
+    return out
+
+
+def hit_distance(polygon: Polygon, points: np.ndarray, ux: float, uy: float) -> np.ndarray:
+    """For each point ``(m, 2)``: how far ``polygon`` moves along the unit (ux, uy)
+    before its footprint reaches the point (0 inside it; inf when it never does)."""
+    x0, y0, x1, y1 = polygon.bounds
+    far = math.hypot(x1 - x0, y1 - y0) + float(
+        np.max(np.hypot(points[:, 0] - x0, points[:, 1] - y0), initial=0.0)
+    )
+    back = points - far * np.array([ux, uy])
+    rays = shapely.linestrings(np.stack([points, back], axis=1))
+    met = shapely.intersection(rays, polygon)
+    d = shapely.distance(shapely.points(points), met)
+    return np.where(shapely.is_empty(met), np.inf, d)
+
+
+def recoverable(
+    taboo: TabooLayer,
+    polygon: Polygon,
+    dx: float,
+    dy: float,
+    missing: np.ndarray,
+    q_manip: tuple[float, float, float],
+    step: float,
+    sensor: SensorSpec,
+) -> np.ndarray:
+    """For each unobserved point ``missing`` ``(m, 2)`` of a risky push's end placement:
+    would an unknown obstacle there leave the obstacle out of every zone it was not in,
+    when the push is stopped where the robot first sees the point (at a push step,
+    :func:`push_poses` from ``q_manip``; :func:`first_covered`) or at the last push
+    step before the obstacle meets it (unseen), then pushed on as far as the point
+    allows? That is: some push step (multiples of ``step``) from that stop up to the
+    last one before the footprint reaches the point (:func:`hit_distance`) places the
+    footprint (shrunk, as every placement check) in no zone its footprint at the start
+    does not meet. Such a point needs no look: the push, blocked there, ends out of the
+    zone (the re-plan's first obligation, :mod:`snamo.planners.obligation`)."""
+    length = math.hypot(dx, dy)
+    out = np.zeros(missing.shape[0], dtype=bool)
+    if length <= 0.0 or missing.shape[0] == 0 or taboo.tree is None:
+        return out
+    step = max(step, 1e-6)
+    ux, uy = dx / length, dy / length
+    ts = np.append(np.arange(0.0, length, step), length)
+    v = shrunk_vertices(polygon)
+    fresh = sorted(_new_zones(taboo, v))
+    placed = shapely.polygons(v[None, :, :] + ts[:, None, None] * np.array([ux, uy]))
+    zones = taboo.tree.geometries.take(fresh)
+    free = ~shapely.intersects(placed[:, None], zones[None, :]).any(axis=1)
+    poses = push_poses(q_manip, dx, dy, length, step)
+    seen_at = first_covered(poses, missing, sensor)
+    seen = np.where(seen_at < poses.shape[0], seen_at * step, np.inf)
+    # the last push step short of the point, where the obstacle stops unless stopped sooner
+    last = np.searchsorted(ts, hit_distance(polygon, missing, ux, uy) - _TOL, side="left") - 1
+    hi = np.where(last >= 0, ts[np.clip(last, 0, None)], -np.inf)
+    lo = np.minimum(seen, hi)
+    ok_ts = ts[free]
+    for j in range(missing.shape[0]):
+        out[j] = bool(np.any((ok_ts >= lo[j] - _TOL) & (ok_ts <= hi[j] + _TOL)))
+    return out
+
+
 def applies(k: Knowledge, sensor: SensorSpec | None) -> bool:
     """Is the rule on for this knowledge (some obstacle may be unknown) and robot?"""
     return sensor is not None and not k.knew_every_obstacle and bool(k.taboo_zones)
@@ -198,7 +278,17 @@ def needs_look(
     )
     poses = np.concatenate([np.array(k.looks, dtype=np.float64).reshape(-1, 3), also])
     missing = unobserved(poses, region, spacing, sensor)
-    return missing if missing.shape[0] else None
+    if missing.shape[0] == 0:
+        return None
+    if q_manip is not None:
+        # Pushed on through: every point of the sweep unobserved at the entry, where an
+        # unknown obstacle would stop the push, lets the obstacle end out of the zone.
+        sweep = shapely.difference(shapely.convex_hull(shapely.union(polygon, end)), polygon)
+        unseen = unobserved(poses, sweep, spacing, sensor)
+        step_ = step if step > 0.0 else spacing
+        if recoverable(taboo, polygon, dx, dy, unseen, q_manip, step_, sensor).all():
+            return None
+    return missing
 
 
 def look_target(missing: np.ndarray, spacing: float) -> np.ndarray:

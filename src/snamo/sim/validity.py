@@ -285,10 +285,12 @@ def unobserved_placement(sim: Robot, ex: Exec) -> str | None:
 def entering_unobserved(sim: Robot, ex: Exec, nx: float, ny: float) -> str | None:
     """Before a push step to (nx, ny): would it carry the obstacle into a taboo zone
     that its footprint does not meet now, while the push's end placement is still not
-    observed from where the robot sensed (``Knowledge.looks`` only)? The executor's
-    side of :mod:`snamo.planners.lookahead`: the planner predicted the looks of the
-    push, this checks the ones the robot made. ``unobserved placement`` (the push
-    stops before the obstacle enters the zone and the robot re-plans), or None."""
+    observed from where the robot sensed (``Knowledge.looks`` only), and the push is
+    not recoverable from where the robot stands (an unknown obstacle on the unseen
+    part of the rest of the sweep could stop it in the zone)? The executor's side of
+    :mod:`snamo.planners.lookahead`: the planner predicted the looks of the push, this
+    checks the ones the robot made. ``unobserved placement`` (the push stops before
+    the obstacle enters the zone and the robot re-plans), or None."""
     plan, k, m = ex.plan, sim.knowledge, ex.current
     oid = m.obstacle
     if not sim.social_placement or oid is None or oid not in k.obstacles or m.op != "push":
@@ -304,7 +306,11 @@ def entering_unobserved(sim: Robot, ex: Exec, nx: float, ny: float) -> str | Non
         return None  # this step enters no zone the obstacle is not in already
     sensor = sim.scenario.robot.geometric
     res = sim.scenario.resolution
-    missing = needs_look(k, sim.taboo, sensor, poly, tx - fx, ty - fy, res, None, res)
+    # From where the robot stands (its looks so far, this pose one of them): the
+    # points of the end an unknown obstacle could not strand the obstacle at need none.
+    here = (sim.pose.x, sim.pose.y, sim.pose.yaw)
+    step = k.sense_step or plan.action.step
+    missing = needs_look(k, sim.taboo, sensor, poly, tx - fx, ty - fy, res, here, step)
     return None if missing is None else UNOBSERVED_PLACEMENT
 
 
