@@ -137,7 +137,11 @@ def test_runs_are_safe_and_social(seed: int, knows: str, occlusion: bool) -> Non
     zones = [z.polygon for z in s.world.taboo_zones]
     for name in ("namo", "snamo", "snamo:max_moves=2"):
         # A SafetyViolation or a PromiseViolation (checked at every step) fails the test.
-        res = run_scenario(s, name, options=opts)
+        # The after-run diagnosis (about three quarters of a failed run's time) is checked
+        # on the paper's planner; its classes are tested for every planner elsewhere
+        # (tests/test_failure_class.py).
+        diagnose = name == "snamo"
+        res = run_scenario(s, name, options=replace(opts, diagnose=diagnose))
         g = res.report.goals[0]
         why = (seed, name, knows, occlusion)
         assert_trace_safe(res, s, why)
@@ -149,7 +153,8 @@ def test_runs_are_safe_and_social(seed: int, knows: str, occlusion: bool) -> Non
             for m in g.moved:
                 assert res.knowledge.obstacles[m.id].cls in s.robot.movable_classes
         if not g.reached:
-            assert g.failure and g.failure_class in FAILURE_CLASSES, why
+            assert g.failure, why
+            assert not diagnose or g.failure_class in FAILURE_CLASSES, why
 
 
 @settings(max_examples=10, deadline=None)
