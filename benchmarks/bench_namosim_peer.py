@@ -167,6 +167,19 @@ def run_snamo(path: Path) -> dict[str, Any]:
     }
 
 
+def snamo_commit() -> str:
+    try:
+        out = subprocess.run(
+            ["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"],
+            capture_output=True,
+            text=True,
+            timeout=10,
+        )
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    return out.stdout.strip() or "unknown"
+
+
 def ratio(a: float | None, b: float | None) -> float | None:
     if a is None or b is None or b <= 0:
         return None
@@ -203,6 +216,46 @@ def table(rows: list[dict[str, Any]]) -> str:
     return "\n".join(out)
 
 
+def docs_lines(res: dict[str, Any]) -> list[str]:
+    """The report's lines for these results (``docs/benchmarks.md``, "Plans of many
+    moves"; ``report_sections.py`` writes them from ``docs/namosim_peer.json``)."""
+    sm = res["summary"]
+    load = ", ".join(f"{x:.1f}" for x in res.get("load_average", []))
+    forced = any(r["namosim"].get("forced") for r in res["rows"])
+    lines = [
+        "`stilman` against namosim's own Stilman 2005 agent (`benchmarks/bench_namosim_peer.py`"
+        f", {res['date']}, snamo commit {res.get('snamo_commit', '?')}, "
+        f"{res.get('machine', '')}, load average at the end {load}; namosim: "
+        f"{res.get('namosim_version') or res['namosim_src']}). namosim runs through its own "
+        "scenario runner (`create_sim_from_file(...).run()`, display and RViz off) in a "
+        "subprocess per file; its planning time is its own report's (`planning_time` per "
+        "goal: the agent's `think` calls summed over the goal's steps), snamo's the "
+        "report's `planning_time_s`; both ran on the same loaded machine, one after the "
+        "other, so the ratio is the fairer figure than either time.",
+        "",
+        table(res["rows"]),
+        "",
+    ]
+    if forced:
+        lines += [
+            "`*`: the file's agent is namosim's navigation-only agent; namosim was given it "
+            "as a Stilman agent with default parameters (snamo's `stilman` plans it as it "
+            "plans every file).",
+            "",
+        ]
+    r = sm["ratio"]
+    lines += [
+        f"Goals reached: snamo {sm['reached_snamo']}/{sm['goals']}, namosim "
+        f"{sm['reached_namosim']}/{sm['goals']} ({sm['namosim_ran']} of {sm['files']} files "
+        f"run by namosim); planning time over the files namosim ran: snamo "
+        f"{sm['planning_s_snamo']:.2f} s, namosim {sm['planning_s_namosim']:.2f} s"
+        + ("" if r is None else f" ({r:.0f}x)")
+        + ".",
+        "",
+    ]
+    return lines
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(
         description=__doc__.split("\n\n")[0],
@@ -215,6 +268,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--timeout", type=float, default=1200.0, help="seconds per namosim run")
     ap.add_argument("--json", type=Path, default=None, help="write the results here")
     ap.add_argument("--markdown", type=Path, default=None, help="write the table here")
+    ap.add_argument(
+        "--namosim-version",
+        default="",
+        help="what namosim source this is (recorded in the JSON and the report)",
+    )
     args = ap.parse_args(argv)
 
     if args.namosim_src is None:
@@ -276,6 +334,8 @@ def main(argv: list[str] | None = None) -> int:
         "summary": summary,
         "namosim_src": str(src),
         "namosim_python": python,
+        "namosim_version": args.namosim_version,
+        "snamo_commit": snamo_commit(),
         "shims": str(shims) if shims else None,
         "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
         "load_average": list(os.getloadavg()),

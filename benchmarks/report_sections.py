@@ -976,10 +976,28 @@ def many_moves_section(mm: dict[str, Any]) -> list[str]:
             rows,
         ),
         "",
-        f"namosim's own Stilman agent: {ns['namosim_agent']['why']}.",
-        "",
     ]
+    lines += namosim_peer_lines(ns)
     return lines
+
+
+def namosim_peer_lines(ns: dict[str, Any]) -> list[str]:
+    """namosim's own Stilman agent against ``stilman``: the results of
+    ``bench_namosim_peer.py`` kept in ``docs/namosim_peer.json`` (namosim is not on this
+    machine's package index: the run needs its source, see that script), or, without
+    them, why no comparison was made."""
+    import json
+    import sys
+    from pathlib import Path
+
+    here = Path(__file__).resolve().parent
+    peer = here.parent / "docs" / "namosim_peer.json"
+    if not peer.is_file():
+        return [f"namosim's own Stilman agent: {ns['namosim_agent']['why']}.", ""]
+    sys.path.insert(0, str(here))
+    from bench_namosim_peer import docs_lines
+
+    return docs_lines(json.loads(peer.read_text()))
 
 
 def uncertainty_section(u: dict[str, Any]) -> list[str]:

@@ -57,3 +57,28 @@ def test_a_navigation_only_agent_is_handed_to_namosim_as_a_stilman_agent(
     stil = ROOT / "tests" / "data" / "namosim" / "minimal_stilman_2005.svg"
     assert mod.stilman_copy(stil, out) is False
     assert out.read_text() == stil.read_text()
+
+
+def test_the_report_lines_show_each_file_and_the_ratio() -> None:
+    mod = _module()
+    ok = {"status": "ok", "forced": True, "goals": 1, "reached": 1, "planning_s": 30.0,
+          "first_plan_s": 20.0}  # fmt: skip
+    rows = [
+        {"file": "a.svg", "snamo": {"goals": 1, "reached": 1, "planning_s": 0.3,
+                                    "first_plan_s": 0.2}, "namosim": ok, "ratio": 100.0},
+        {"file": "b.svg", "snamo": {"goals": 2, "reached": 1, "planning_s": 0.1,
+                                    "first_plan_s": 0.1},
+         "namosim": {"status": "timeout", "forced": False, "wall_s": 900.0}, "ratio": None},
+    ]  # fmt: skip
+    res = {
+        "rows": rows,
+        "summary": {"files": 2, "namosim_ran": 1, "reached_snamo": 2, "reached_namosim": 1,
+                    "goals": 3, "planning_s_snamo": 0.3, "planning_s_namosim": 30.0,
+                    "ratio": 100.0},
+        "date": "2026-12-23 23:00 UTC", "namosim_src": "/x", "load_average": [9.0, 9.0, 9.0],
+    }  # fmt: skip
+    text = "\n".join(mod.docs_lines(res))
+    assert "| a.svg * | 1/1 / 1/1 | 0.300 / 30.00 | 0.200 / 20.00 | 100x |" in text
+    assert "| b.svg | 1/2 / timeout after 900 s | 0.100 / - | 0.100 / - | - |" in text
+    assert "snamo 2/3, namosim 1/3 (1 of 2 files run by namosim)" in text
+    assert "`*`" in text
