@@ -243,6 +243,18 @@ def docs_lines(res: dict[str, Any]) -> list[str]:
             "plans every file).",
             "",
         ]
+    lines += [
+        "To reproduce: put namosim's source in a folder outside this repository "
+        "(`DIR/namosim/...`, with its LICENSE), its pure-Python dependencies in a virtual "
+        "environment `DIR/../.venv`, a stand-in for ROS 2's `rclpy` in `DIR/../shims` (its "
+        "`utils.py` imports `rclpy.impl.rcutils_logger` at module level; with RViz off no "
+        "other ROS module is imported), then `python benchmarks/bench_namosim_peer.py "
+        "--namosim-src DIR --namosim-version TEXT --json docs/namosim_peer.json` and "
+        "`python benchmarks/run_all.py --only many_moves --from-json docs/benchmarks.json` "
+        "(re-writes this section from the figures kept, with these lines). Without "
+        "`--namosim-src` the script says what it needs and exits 2.",
+        "",
+    ]
     r = sm["ratio"]
     lines += [
         f"Goals reached: snamo {sm['reached_snamo']}/{sm['goals']}, namosim "
