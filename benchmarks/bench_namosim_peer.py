@@ -255,7 +255,36 @@ def docs_lines(res: dict[str, Any]) -> list[str]:
         "`--namosim-src` the script says what it needs and exits 2.",
         "",
     ]
+    ran = [x for x in res["rows"] if x["namosim"]["status"] == "ok"]
+    fewer = [x["file"] for x in ran if x["snamo"]["reached"] < x["namosim"]["reached"]]
+    per = [x["ratio"] for x in ran if x["ratio"] is not None]
+    differ = [
+        f"{x['file']} (snamo {x['snamo']['transfers']}, namosim {int(x['namosim']['transfers'])})"
+        for x in ran
+        if x["snamo"]["transfers"] != x["namosim"]["transfers"]
+    ]
     r = sm["ratio"]
+    verdict = [
+        "Issue 21's targets on these files: goals reached at least namosim's: "
+        + ("met on every file" if not fewer else "not met on " + ", ".join(fewer))
+        + "; planning time at least 100x less: "
+        + (
+            "not measured"
+            if r is None
+            else ("met" if r >= 100 else "not met")
+            + f" ({r:.0f}x over the files, {min(per):.0f}x to {max(per):.0f}x per file)"
+        )
+        + "."
+    ]
+    if differ:
+        verdict[0] += (
+            " The two planners moved a different number of obstacles on "
+            + ", ".join(differ)
+            + ": their times there compare different plans."
+        )
+    lines += [*verdict, "", *[f"- {n}" for n in res.get("notes", [])]]
+    if res.get("notes"):
+        lines.append("")
     lines += [
         f"Goals reached: snamo {sm['reached_snamo']}/{sm['goals']}, namosim "
         f"{sm['reached_namosim']}/{sm['goals']} ({sm['namosim_ran']} of {sm['files']} files "

@@ -62,12 +62,13 @@ def test_a_navigation_only_agent_is_handed_to_namosim_as_a_stilman_agent(
 def test_the_report_lines_show_each_file_and_the_ratio() -> None:
     mod = _module()
     ok = {"status": "ok", "forced": True, "goals": 1, "reached": 1, "planning_s": 30.0,
-          "first_plan_s": 20.0}  # fmt: skip
+          "first_plan_s": 20.0, "transfers": 1.0}  # fmt: skip
     rows = [
         {"file": "a.svg", "snamo": {"goals": 1, "reached": 1, "planning_s": 0.3,
-                                    "first_plan_s": 0.2}, "namosim": ok, "ratio": 100.0},
+                                    "first_plan_s": 0.2, "transfers": 1},
+         "namosim": ok, "ratio": 100.0},
         {"file": "b.svg", "snamo": {"goals": 2, "reached": 1, "planning_s": 0.1,
-                                    "first_plan_s": 0.1},
+                                    "first_plan_s": 0.1, "transfers": 0},
          "namosim": {"status": "timeout", "forced": False, "wall_s": 900.0}, "ratio": None},
     ]  # fmt: skip
     res = {
@@ -82,3 +83,5 @@ def test_the_report_lines_show_each_file_and_the_ratio() -> None:
     assert "| b.svg | 1/2 / timeout after 900 s | 0.100 / - | 0.100 / - | - |" in text
     assert "snamo 2/3, namosim 1/3 (1 of 2 files run by namosim)" in text
     assert "`*`" in text
+    assert "planning time at least 100x less: met (100x over the files" in text
+    assert "moved a different number" not in text  # same transfers on the file both ran
