@@ -266,10 +266,52 @@ def two_moves_line(findings: dict[str, Any]) -> list[str]:
     two, one = findings.get("snamo:max_moves=2"), findings.get("snamo")
     if not two or not one:
         return []
+    same = findings.get("two_moves_same_worlds")
+    if same and same["worlds"] < findings["worlds"]:
+        # a stopped run: the two-move planner finished fewer worlds than one-move S-NAMO
+        return [
+            f"With two-move plans (`snamo:max_moves=2`), on the {same['worlds']} worlds it "
+            f"finished, S-NAMO reaches {same['two_reached']} of their {same['goals']} goals "
+            f"({same['two_reached'] - same['snamo_reached']:+d} on one-move S-NAMO there).",
+            "",
+        ]
     return [
         f"With two-move plans (`snamo:max_moves=2`, same worlds) S-NAMO reaches "
         f"{100 * two['success_rate']:.2f} % of the goals ({two['reached']}, "
         f"{two['reached'] - one['reached']:+d} on one-move S-NAMO).",
+        "",
+    ]
+
+
+def study_note(findings: dict[str, Any]) -> list[str]:
+    """When, how and on what the study section was re-run on its own (``--only study``,
+    from the data ``run_study`` records), or nothing."""
+    rerun = findings.get("rerun")
+    if not rerun or "wall_s" not in findings:
+        return []
+    budget = findings.get("expansion_budget")
+    how = (
+        f"plan calls bounded by search work (`SNAMO_EXPANSION_BUDGET={budget}` expansions), "
+        "not seconds, so that what they find does not depend on the load"
+        if budget
+        else "plan calls bounded by the files' time budgets (what they find depends on the load)"
+    )
+    by = findings.get("worlds_by_planner") or {}
+    done = ", ".join(f"`{p}` {n}" for p, n in by.items())
+    short = [p for p, n in by.items() if n < findings["worlds"]]
+    tail = (
+        f" ({', '.join(f'`{p}`' for p in short)} stopped there: the rest did not fit in the time)"
+        if short
+        else ""
+    )
+    return [
+        f"*Re-run on its own on {rerun['date']} at commit {rerun['commit']} "
+        f"(`{findings.get('command', 'python benchmarks/run_all.py --only study')}`), "
+        f"2 worker processes, the planners one after the other; {how}. "
+        f"{findings['wall_s']:.0f} s of wall time at a 1-minute load average of "
+        f"{findings.get('load', '?')} (start / end) on a machine shared with other jobs: "
+        f"wall times are 3 to 5 times a quiet machine's. Worlds finished per planner: "
+        f"{done}{tail}.*",
         "",
     ]
 
@@ -300,6 +342,7 @@ def study_section(findings: dict[str, Any]) -> list[str]:
     return [
         "## NAMO vs S-NAMO on generated worlds",
         "",
+        *study_note(findings),
         f"{findings['worlds']} generated worlds, one seed, every goal "
         "(`snamo generate` defaults: push cost 2.0, robot knows the walls).",
         "",

@@ -350,11 +350,64 @@ def plots(planner_rows: list[dict[str, Any]], folder: Path) -> list[str]:
 
 def run_study(tmp: Path, quick: bool) -> dict[str, Any]:
     """Stage 5 alone (``--only study``): NAMO vs S-NAMO (and two-move S-NAMO) on the
-    200 generated worlds (quick: the 2 small ones), two workers, its findings."""
+    200 generated worlds (quick: the 2 small ones), two workers, its findings.
+
+    Environment: ``SNAMO_STUDY_WORLDS`` worlds per size (default 50: the 200; quick: 2),
+    ``SNAMO_STUDY_PLANNERS`` the planners, comma-separated, run one after the other on
+    all the worlds in chunks of 20 (default ``namo,snamo,snamo:max_moves=2``),
+    ``SNAMO_STUDY_RESULTS`` a results folder to resume (a run stopped part-way keeps its
+    finished jobs; the findings count each planner's finished worlds),
+    ``SNAMO_STUDY_STOP_AT`` a time (Unix seconds) after which no new chunk starts (the
+    findings are then of the worlds finished). ``SNAMO_EXPANSION_BUDGET`` (the
+    planners' budget in search work instead of seconds) is recorded with them."""
     configs = STUDY_QUICK if quick else STUDY
-    files = generate(tmp / "study", 2 if quick else 50, configs)
-    findings = study(batch(files, tmp / "study_results", 2, STUDY_PLANNERS)["rows"])
+    per = int(os.environ.get("SNAMO_STUDY_WORLDS", "2" if quick else "50"))
+    names = [p for p in os.environ.get("SNAMO_STUDY_PLANNERS", "").split(",") if p.strip()]
+    planners = [p.strip() for p in names] or STUDY_PLANNERS
+    given = os.environ.get("SNAMO_STUDY_RESULTS")
+    out = Path(given) if given else tmp / "study_results"
+    files = generate(out / "worlds" if given else tmp / "study", per, configs)
+    # Seed-major (each size's world 0, then each size's world 1, ...): a run stopped
+    # part-way has the same number of worlds of every size.
+    files = sorted(files, key=lambda f: (int(f.stem.rsplit("-", 1)[1]), f.name))
+    stop_at = float(os.environ.get("SNAMO_STUDY_STOP_AT", "inf"))
+    load0 = os.getloadavg()[0]
+    t0 = time.perf_counter()
+    for p in planners:  # one planner after the other, in chunks of 20 worlds
+        for i in range(0, len(files), 20):
+            if time.time() >= stop_at:
+                break
+            batch(files[i : i + 20], out, 2, [p])
+    from snamo.batch.results import load_rows
+
+    rows = [r for r in load_rows(out) if r["planner"] in planners]
+    findings = study(rows)
     findings["worlds"] = len(files)
+    findings["worlds_by_planner"] = {
+        p: len({r["scenario_path"] for r in rows if r["planner"] == p}) for p in planners
+    }
+    two = [r for r in rows if r["planner"] == "snamo:max_moves=2" and r.get("status") == "ok"]
+    if two:
+        worlds = {r["scenario_path"] for r in two}
+        one = [
+            r for r in rows
+            if r["planner"] == "snamo" and r.get("status") == "ok" and r["scenario_path"] in worlds
+        ]  # fmt: skip
+        findings["two_moves_same_worlds"] = {
+            "worlds": len(worlds),
+            "goals": len(two),
+            "two_reached": sum(1 for r in two if r["reached"]),
+            "snamo_reached": sum(1 for r in one if r["reached"]),
+        }
+    findings["wall_s"] = time.perf_counter() - t0
+    findings["load"] = f"{load0:.1f} / {os.getloadavg()[0]:.1f}"
+    findings["expansion_budget"] = os.environ.get("SNAMO_EXPANSION_BUDGET") or None
+    env = " ".join(
+        f"{k}={os.environ[k]}"
+        for k in ("SNAMO_EXPANSION_BUDGET", "SNAMO_STUDY_WORLDS", "SNAMO_STUDY_PLANNERS")
+        if os.environ.get(k)
+    )
+    findings["command"] = (env + " " if env else "") + "python benchmarks/run_all.py --only study"
     return findings
 
 
