@@ -35,15 +35,19 @@ from __future__ import annotations
 
 import math
 
+import shapely
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from random_worlds import small_world
-from reference_planner import RefPlan, reference_for
+from reference_planner import RefOpening, RefPlan, reference_for
+from snamo.geometry import Pose
 from snamo.planners import make_planner
 from snamo.planners.plan import Plan
 from snamo.scenario.model import Scenario
 from snamo.world.knowledge import Knowledge, KnownObstacle
+from snamo.world.world import Obstacle, Wall
+from worlds import knowledge_of, make_scenario, rect
 
 #: States of knowledge: all identified, geometry known but no class, walls only, and a
 #: per-obstacle mix (absent / unidentified / identified / blacklisted).
@@ -195,3 +199,43 @@ def test_the_oracle_reaches_pulls_and_observation_detours() -> None:
         c0 = plan.component(Kind.OBSERVATION)
         assert c0 is not None and c0.cost > 0.05, describe(seed, n, knows, name, plan, ref)
         assert abs(plan.cost - ref.cost) <= COST_TOL
+
+
+def test_the_opening_filters_open_space_fix_where_it_matters() -> None:
+    """check-new-opening's open-space fix (notes, section 5, rule 3): an obstacle with no
+    blocking area before (no entity within 2r) cannot be judged, so every move is worth
+    a ``c3``. It matters only where a gap wider than 2r still blocks the robot in the
+    grid (its free band, 3 cm, holds no cell centre): here a box in a 1.3 m corridor,
+    0.43 m from either wall (2r = 0.4 m), the corridor's only way east. The box must be
+    pushed out of the corridor, and wherever the robot can then pass it, it stands
+    within 2r of a pillar in front of the mouth: a blocking area after, none before,
+    which rule 5 alone reads as "no opening". With the fix, the filtered planner finds
+    the plan the filter-off planner and the filtered reference find (the same cost);
+    without it, none."""
+    walls = [
+        Wall("s", rect(1.5, 0.0, 4.0, 1.0)),
+        Wall("n", rect(1.5, 2.3, 4.0, 3.3)),
+        Wall("pillar", rect(5.1, 1.3, 5.4, 2.0)),
+    ]
+    box = Obstacle("b", "box", rect(2.0, 1.43, 2.6, 1.87))
+    s = make_scenario(
+        (7.0, 3.3), walls, [box], [], start=Pose(0.8, 1.65, 0.0),
+        goals=(Pose(6.3, 1.65, 0.0),), radius=0.2, algorithm="namo",
+    )  # fmt: skip
+    k = knowledge_of(s)
+    goal = s.robot.goals[0]
+    others = [w.polygon for w in s.world.walls]
+    check = RefOpening(box.polygon, others, goal.xy, s.robot.radius)
+    assert not check.before  # open space: no blocking area before
+    plan = make_planner("namo", s).make_plan(k, s.robot.start, goal)
+    off = make_planner("namo:opening_filter=false", s).make_plan(k, s.robot.start, goal)
+    ref = reference_for(s, k, social=False, opening_filter=True)
+    assert off.found and off.obstacle_id == "b"  # no way east without moving the box
+    assert ref.found and abs(ref.cost - off.cost) < COST_TOL
+    assert plan.found and plan.obstacle_id == "b", plan
+    assert abs(plan.cost - ref.cost) < COST_TOL
+    assert plan.action is not None
+    ux, uy = plan.action.direction
+    d = plan.push_distance
+    end = shapely.transform(box.polygon, lambda c: c + (ux * d, uy * d))
+    assert check.blocking_areas(end) and check(end)  # near the pillar, judged open
