@@ -55,7 +55,7 @@ def _margin(poly: shapely.Polygon, d: float, drift: float, turn_deg: float, k: f
     return k * d * math.hypot(drift, diam * math.radians(turn_deg))
 
 
-def two_corridors(south: str, north: str):
+def two_corridors(south: str, north: str, taboo: tuple[TabooZone, ...] = ()):
     """Two 1.4 m corridors through a wall, each blocked by a 1 m obstacle; the start and
     the goal are nearer the south one (its plan is cheaper when pushes are exact)."""
     walls = [
@@ -68,7 +68,7 @@ def two_corridors(south: str, north: str):
         Obstacle("north", north, rect(5.5, 4.2, 6.5, 5.2)),
     ]
     return make_scenario(
-        (12.0, 6.0), walls, obs, start=Pose(2.0, 2.6, 0.0), goals=(Pose(10.0, 2.6, 0.0),),
+        (12.0, 6.0), walls, obs, taboo, start=Pose(2.0, 2.6, 0.0), goals=(Pose(10.0, 2.6, 0.0),),
         movable=("box", "chair"), push_only=("box", "chair"),
     )  # fmt: skip
 
@@ -112,31 +112,78 @@ def test_the_expected_cost_is_the_slip_probability_times_the_recovery(slip: floa
     assert robust.cost == pytest.approx(plain.cost + expected, rel=1e-9)
 
 
+def _sweep_clear(
+    poly: shapely.Polygon, ux: float, uy: float, d: float, zone: shapely.Polygon, need: float
+) -> bool:
+    """Independent check of the sweep margin (docs/design.md): unless the exact sweep of
+    the push crosses ``zone`` (or the obstacle meets it where it stands), the footprint
+    after every ``s`` of the ``d`` metres, grown by ``s / d`` of ``need``, misses it."""
+    moved = [shapely.transform(poly, lambda c, t=t: c + (ux * t, uy * t)) for t in (0.0, d)]
+    exact = shapely.convex_hull(shapely.union_all(moved)).buffer(-1e-6)
+    if exact.intersects(zone) or poly.buffer(-1e-6).intersects(zone) or d <= 0.0:
+        return True
+    for t in [d * i / 40 for i in range(41)]:
+        at = shapely.transform(poly, lambda c, t=t: c + (ux * t, uy * t)).buffer(-1e-6)
+        if at.distance(zone) < need * t / d - 1e-3:
+            return False
+    return True
+
+
 @pytest.mark.parametrize(
     "zone",
     [
-        (8.0, 3.6, 9.2, 4.5),  # just north of the plain end placement
+        (8.0, 3.6, 9.2, 4.5),  # just north of the corridor's axis, 0.1 m from the box's path
         (8.0, 1.2, 9.5, 2.4),  # just south of it
         (7.2, 3.6, 8.0, 6.0),  # beside the corridor's exit
-        (9.6, 2.0, 10.0, 4.0),  # ahead, beyond the margin already
     ],
 )
-def test_robust_keeps_the_drift_margin_from_taboo_zones(zone: tuple[float, ...]) -> None:
-    """Plain S-NAMO ends the box within the expected drift of a zone next to the
-    corridor's exit; robust S-NAMO pushes it where ``k sigma`` of the drift over the
-    push stays out of every zone."""
+def test_a_zone_beside_the_only_path_costs_the_margin_and_the_plan_says_so(
+    zone: tuple[float, ...],
+) -> None:
+    """A zone 0.1 m beside the box's only way out of the corridor: any push long enough
+    to free the corridor passes it closer than the drift accumulated there (2 sigma is
+    0.2 m after 1.2 m), so no plan keeps a margin along its sweep. Robust S-NAMO still
+    reaches the goal (the margin ladder: it keeps none and says so) instead of losing
+    it; the end placement is still out of the zone."""
     z = TabooZone("z", rect(*zone))
     s = corridor_world(taboo=[z])
     plain, k = _plan(s, "snamo", DRIFTY)
     robust, _ = _plan(s, "snamo:robust=true", DRIFTY)
-    assert plain.found and robust.found
-    assert robust.margin_k == K and plain.margin_k is None  # the full margin is kept here
-    box = k.obstacles["box_1"].polygon
-    need_plain = _margin(box, plain.push_distance, 0.05, 3.0)
-    need = _margin(box, robust.push_distance, 0.05, 3.0)
+    assert plain.found and robust.found and robust.obstacle_id == "box_1"
+    assert plain.margin_k is None and robust.margin_k == 0.0
+    assert "drift margin 0 sigma: no plan keeps 2" in robust.reason
+    assert robust.breakdown["margin"] == pytest.approx(1000.0)
+    assert _end(robust, k).distance(z.polygon) > 0.0
+
+
+def test_robust_keeps_the_drift_margin_from_a_zone_ahead() -> None:
+    """A zone ahead of the push, beyond the margin already: the plain plan keeps it."""
+    z = TabooZone("z", rect(9.6, 2.0, 10.0, 4.0))
+    s = corridor_world(taboo=[z])
+    plain, k = _plan(s, "snamo", DRIFTY)
+    robust, _ = _plan(s, "snamo:robust=true", DRIFTY)
+    assert robust.margin_k == K and robust.cost == pytest.approx(plain.cost)
+    need = _margin(k.obstacles["box_1"].polygon, robust.push_distance, 0.05, 3.0)
     assert _end(robust, k).distance(z.polygon) >= need - 1e-3 - 1e-9
-    if _end(plain, k).distance(z.polygon) < need_plain - 1e-3:
-        assert robust.push_distance != plain.push_distance  # it did plan differently
+
+
+def test_robust_takes_the_path_whose_sweep_keeps_its_margin() -> None:
+    """Two corridors, a box in each; a zone 0.1 m beside the south box's way out, which
+    plain S-NAMO pushes (it is cheaper) and whose end alone could keep any margin (it
+    ends past the zone). Robust S-NAMO pushes the north box, whose sweep keeps 2 sigma
+    of the drift from every zone all along (an end margin alone would not see it)."""
+    z = TabooZone("z", rect(6.8, 1.9, 9.0, 2.3))
+    s = two_corridors("box", "box", (z,))
+    plain, k = _plan(s, "snamo", DRIFTY)
+    robust, _ = _plan(s, "snamo:robust=true", DRIFTY)
+    assert plain.obstacle_id == "south" and robust.obstacle_id == "north"
+    assert robust.margin_k == K
+    for p in (plain, robust):
+        poly = k.obstacles[p.obstacle_id].polygon
+        ux, uy = p.action.direction
+        need = _margin(poly, p.push_distance, 0.05, 3.0)
+        clear = _sweep_clear(poly, ux, uy, p.push_distance, z.polygon, need)
+        assert clear == (p is robust)
 
 
 @settings(max_examples=max(4, settings.default.max_examples // 10))
@@ -148,11 +195,12 @@ def test_robust_keeps_the_drift_margin_from_taboo_zones(zone: tuple[float, ...])
     drift=st.floats(0.0, 0.1),
     turn=st.floats(0.0, 6.0),
 )
-def test_robust_never_plans_an_end_whose_margin_enters_a_zone(
+def test_robust_never_plans_an_end_or_a_sweep_whose_margin_enters_a_zone(
     x: float, y: float, w: float, h: float, drift: float, turn: float
 ) -> None:
     """Any zone in the east room, any drift: a robust plan's end placement, grown by
-    ``k sigma`` of the model's drift over its push, meets no zone (``k`` the margin the
+    ``k sigma`` of the model's drift over its push, meets no zone, and neither does its
+    sweep grown by the drift accumulated along it (a zone it crosses aside) (``k`` the margin the
     plan says it kept: ``robust_k``, or less on the margin ladder when no plan keeps it)."""
     z = TabooZone("z", rect(x, y, min(x + w, 11.9), min(y + h, 5.9)))
     s = corridor_world(taboo=[z])
@@ -161,8 +209,11 @@ def test_robust_never_plans_an_end_whose_margin_enters_a_zone(
     if robust.obstacle_id is None:
         return  # a transit plan or none: nothing placed
     assert robust.margin_k in (K, K / 2, K / 4, 0.0)
-    need = _margin(k.obstacles["box_1"].polygon, robust.push_distance, drift, turn, robust.margin_k)
+    box = k.obstacles["box_1"].polygon
+    need = _margin(box, robust.push_distance, drift, turn, robust.margin_k)
     assert _end(robust, k).distance(z.polygon) >= need - 1e-3 - 1e-9
+    ux, uy = robust.action.direction
+    assert _sweep_clear(box, ux, uy, robust.push_distance, z.polygon, need)
 
 
 def test_the_margin_ladder_keeps_a_goal_a_full_margin_would_lose() -> None:

@@ -121,6 +121,8 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
     # (only room made for a later move): these are tried last, if time remains.
     deferred: list[tuple[KnownObstacle, Action, Leg, Placements]] = []
     looked: dict[int, bool] = {}  # per leg: its observation detour found (unidentified o1)
+    # robust: the margin a first move keeps, per (action, length) (penalty, sigma kept)
+    margin_of: dict[tuple[int, float], tuple[float, float | None]] = {}
 
     def try_first(
         o1: KnownObstacle, act: Action, leg: Leg, picks: Placements, turns: Sequence[Turn] = ()
@@ -142,6 +144,8 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
             if call.out_of_time():
                 break
             dist, social = t.dist, t.social
+            plain = t.units == 0  # a turned placement has its own checks, no margin
+            pen, kept_k = margin_of.get((id(act), dist), (0.0, None)) if plain else (0.0, None)
             sx, sy = q_m.x + ux * dist, q_m.y + uy * dist
             unc = 0.0 if prisk is None else float(prisk.expected_extra(dist))
             so_far = leg.cost + cfg.push_cost * dist + t.cost + social + unc
@@ -167,8 +171,10 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
                     push_distance=dist,
                     reason=f"{what}, then {rest.reason}",
                     follow_up=rest,
-                    social_cost=social + rest.social_cost,
+                    social_cost=social - pen + rest.social_cost,
                     uncertainty_cost=unc + rest.uncertainty_cost,
+                    margin_cost=pen + rest.margin_cost,
+                    margin_k=_least(kept_k, rest.margin_k),
                 )
 
     for o1 in candidates:
@@ -188,6 +194,7 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
                 continue
             ux, uy = act.direction
             steps: list[tuple[float, float]] = []  # (length, social) of each placement
+            prisk1 = planner.push_risk(call, o1.id)
             for st in planner.push_steps(call, io, shrunk_v, act, shared.lower, o1.polygon):
                 dist = st.dist
                 sx, sy = q_m.x + ux * dist, q_m.y + uy * dist
@@ -198,8 +205,11 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
                     continue
                 cx, cy = frame.world_to_cell(sx, sy)
                 lb = shared.lower[cy, cx] - SHARED_SLACK_CELLS * frame.resolution
-                if math.isfinite(lb) and so_far + st.social + lb < best.cost:
-                    steps.append((dist, st.social))
+                pen, kept_k = planner.margin_terms(prisk1, st.kept)  # robust: 0 when kept
+                if math.isfinite(lb) and so_far + st.social + pen + lb < best.cost:
+                    steps.append((dist, st.social + pen))  # ranked with the penalty
+                    if kept_k is not None:
+                        margin_of[(id(act), dist)] = (pen, kept_k)
 
             others = [t for oid, t in targets.items() if oid != o1.id]
             far = np.concatenate(others) if others else np.zeros((0, 2), dtype=np.int64)
@@ -459,3 +469,10 @@ def after_first_move(
         planner.gw.sync(call.knowledge)  # o1 back where it is in w
         call.timed_out = call.timed_out or nested.timed_out
     return nested.p_opt if nested.p_opt.found else None
+
+
+def _least(a: float | None, b: float | None) -> float | None:
+    """The smaller of two kept margins (None: not robust, or no placement)."""
+    if a is None or b is None:
+        return a if b is None else b
+    return min(a, b)

@@ -104,8 +104,12 @@ class Plan:
     uncertainty_cost: float = 0.0
     #: ``robust`` with a push model and social placement: the drift margin (standard
     #: deviations, ``robust_k`` or less, see the margin ladder) the plan's placements
-    #: keep from taboo zones; None otherwise.
+    #: keep from taboo zones, at their ends and along their sweeps; None otherwise.
     margin_k: float | None = None
+    #: ``robust``: what the plan pays for the margin it does not keep (the margin
+    #: ladder as one ranking: ``MARGIN_PENALTY x`` the fraction of ``robust_k`` not
+    #: kept, snamo.planners.robust); 0 when it keeps the whole margin.
+    margin_cost: float = 0.0
 
     # -- cost -------------------------------------------------------------------------
     @property
@@ -116,7 +120,7 @@ class Plan:
     def cost(self) -> float:
         if not self.components:
             return math.inf
-        extra = self.social_cost + self.uncertainty_cost + self.people_cost
+        extra = self.social_cost + self.uncertainty_cost + self.people_cost + self.margin_cost
         return sum(c.cost for c in self.components) + extra
 
     def component(self, kind: Kind) -> Component | None:
@@ -129,12 +133,14 @@ class Plan:
     def breakdown(self) -> dict[str, float]:
         """Cost split into transit, push and observation (metres, push weighted), the
         weighted social placement cost and (when not 0) the expected cost of a push
-        that can fail (``robust``)."""
+        that can fail and the penalty of a drift margin not kept (``robust``)."""
         out = {"observation": 0.0, "transit": 0.0, "push": 0.0, "social": self.social_cost}
         if self.people_cost:
             out["people"] = self.people_cost
         if self.uncertainty_cost:
             out["uncertainty"] = self.uncertainty_cost
+        if self.margin_cost:
+            out["margin"] = self.margin_cost
         for c in self.components:
             if c.kind == Kind.OBSERVATION:
                 out["observation"] += c.cost

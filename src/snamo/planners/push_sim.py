@@ -24,7 +24,7 @@ from snamo.grid.search import GridPath, WindowMin
 from snamo.planners.call import Call
 from snamo.planners.lookahead import needs_look
 from snamo.planners.plan import Action
-from snamo.planners.robust import NoiseModel, PushRisk, push_risk
+from snamo.planners.robust import NoiseModel, PushRisk, margin_kept, push_risk
 from snamo.planners.social import Observation, compute_c0_c1
 from snamo.world.knowledge import KnownObstacle
 from snamo.world.sweep import swept_hulls
@@ -45,6 +45,9 @@ class PushStep(NamedTuple):
     over_goal: bool  # the step's sweep, inflated by r, passes over the goal
     not_taboo: bool  # not-in-taboo of the footprint after the step
     social: float  # social_weight x placement cost of that footprint (0 when off)
+    #: robust: the fraction of the drift margin the push to here keeps, end and sweep
+    #: (:func:`~snamo.planners.robust.margin_kept`; 1.0 without a push model)
+    kept: float = 1.0
 
 
 class PushBatch(NamedTuple):
@@ -55,6 +58,7 @@ class PushBatch(NamedTuple):
     over_goal: np.ndarray
     not_taboo: np.ndarray
     social: np.ndarray
+    kept: np.ndarray
 
 
 class PushSimulation:
@@ -130,7 +134,7 @@ class PushSimulation:
             for j in range(len(b.dist)):
                 yield PushStep(
                     float(b.dist[j]), bool(b.ok[j]), bool(b.over_goal[j]),
-                    bool(b.not_taboo[j]), float(b.social[j]),
+                    bool(b.not_taboo[j]), float(b.social[j]), float(b.kept[j]),
                 )  # fmt: skip
 
     def push_batches(
@@ -158,10 +162,7 @@ class PushSimulation:
         r, gx, gy = self.robot.radius, call.q_goal.x, call.q_goal.y
         cache = self.step_cache if not call.exclude else None
         risk = self.push_risk(call, act.obstacle_id) if self.config.social_placement else None
-        mode = act.mode
-        if risk is not None:  # the taboo check's margins depend on the obstacle's risk
-            mode += f"~{risk.margin(1.0):.9g}"
-        ckey = (act.obstacle_id, mode, act.edge)
+        ckey = (act.obstacle_id, act.mode, act.edge)
         if cache is not None:  # the same shared field (kept exact): the same last step
             k_max = cache.last_step(ckey, reach, q_m.xy, act.direction, step)
             if k_max is None:
@@ -180,9 +181,8 @@ class PushSimulation:
                 )
                 cache.reused += 1  # type: ignore[union-attr]
             else:
-                margins = None if risk is None else risk.margin(ks * step)
                 ok, over_goal, not_taboo = self._check_steps(
-                    call, io, shrunk_v, ks, ux * step, uy * step, q_m, gx, gy, r, margins
+                    call, io, shrunk_v, ks, ux * step, uy * step, q_m, gx, gy, r
                 )
                 if cache is not None:
                     cache.checked += 1
@@ -199,7 +199,14 @@ class PushSimulation:
                 )
             else:
                 social = np.zeros(len(ks))
-            yield PushBatch(ks * step, ok, over_goal, not_taboo, np.asarray(social, dtype=float))
+            if risk is not None:  # robust: the margin kept, at the end and along the sweep
+                offsets = ks[:, None] * np.array([ux * step, uy * step])
+                kept_m = margin_kept(call.taboo.tree, shrunk_v, offsets, risk.margin(ks * step))
+            else:
+                kept_m = np.ones(len(ks))
+            yield PushBatch(
+                ks * step, ok, over_goal, not_taboo, np.asarray(social, dtype=float), kept_m
+            )
             k = last
 
     def _c3_search(
@@ -270,7 +277,6 @@ class PushSimulation:
         gx: float,
         gy: float,
         r: float,
-        margins: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Vectorised step checks for steps ``ks`` (Algorithm 1, is-step-success).
 
@@ -279,8 +285,8 @@ class PushSimulation:
         swept disc miss every other known entity (exact polygons, contact tolerance),
         and both stay inside the bounds.
         Also returns, per step, whether the step's sweep inflated by ``r`` passes
-        over the goal, and ``not-in-taboo`` of the footprint after it (grown by
-        ``margins``, per step, with ``robust``: :mod:`snamo.planners.robust`).
+        over the goal, and ``not-in-taboo`` of the footprint after it (the plain rule:
+        robust planning's margins are :func:`~snamo.planners.robust.margin_kept`'s).
         """
         index = call.index
         n = len(ks)
@@ -313,5 +319,5 @@ class PushSimulation:
         # Once a step fails, every later step fails (the push stops there).
         ok = np.logical_and.accumulate(ok)
         over_goal = shapely.dwithin(hulls, shapely.points(gx, gy), r)
-        not_taboo = call.taboo.not_in_taboo(shapely.polygons(after), margins)
+        not_taboo = call.taboo.not_in_taboo(shapely.polygons(after))
         return ok, np.asarray(over_goal, dtype=bool), not_taboo

@@ -36,9 +36,11 @@ from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
+import shapely
 from shapely.geometry import Polygon
 
 from snamo.geometry import diameter
+from snamo.world.sweep import swept_hulls
 
 
 class ClassNoise(Protocol):
@@ -129,3 +131,67 @@ def push_risk(
     rho = diameter(np.asarray(hull.exterior.coords))
     risk = PushRisk(slip, drift, math.radians(turn_deg), rho, recovery, k)
     return None if risk.none else risk
+
+
+#: The fractions of ``robust_k`` a placement may keep, best first (the margin ladder):
+#: a plan keeping a smaller one ranks after every plan keeping a larger one.
+RUNGS = (1.0, 0.5, 0.25)
+
+#: What a plan pays per unit of margin it does not keep (``Plan.margin_cost``:
+#: ``MARGIN_PENALTY x (1 - kept)``): larger than any plan's cost difference in the
+#: worlds snamo plans in, so that the ladder is one search ranked by the margin kept
+#: first and by cost then (a cost bound stays a lower bound: the penalty is >= 0).
+MARGIN_PENALTY = 1000.0
+
+
+def margin_kept(
+    tree: shapely.STRtree | None,
+    shrunk_v: np.ndarray,
+    offsets: np.ndarray,
+    margins: np.ndarray,
+) -> np.ndarray:
+    """For pushes of the footprint ``shrunk_v`` (vertices shrunk by the contact
+    tolerance) to each of ``offsets`` (``(n, 2)``), whose end placements drift by
+    ``margins`` (``(n,)``: ``k x sigma(d)``, metres): the largest of :data:`RUNGS` the
+    push keeps, 0.0 when it keeps none (the plain placement rule still decides).
+
+    A push keeps the fraction ``f`` when (1) its end footprint grown by ``f x margin``
+    meets no taboo zone, and (2) its *sweep* keeps the drift accumulated along the path
+    from every zone the sweep passes by: the convex hull of the footprint where it
+    stands and the grown end (the drift grows linearly along the push: the hull holds
+    the footprint after ``s`` of the ``d`` metres grown by ``s / d`` of the margin)
+    meets no zone that the push's exact sweep does not cross and its start footprint
+    does not meet. A zone the exact sweep crosses (a doorway pushed through) is the
+    look-ahead's to guard (:func:`~snamo.planners.lookahead.needs_look` with
+    ``sweep=True``: the rest of the sweep observed before the obstacle enters it)."""
+    n = offsets.shape[0]
+    out = np.zeros(n, dtype=np.float64)
+    if tree is None or n == 0:
+        return np.ones(n, dtype=np.float64)
+    start = shapely.polygons(shrunk_v)
+    at_start = set(tree.query(start, predicate="intersects").tolist())
+    ends = shapely.polygons(shrunk_v[None, :, :] + offsets[:, None, :])
+    sweeps = swept_hulls(shrunk_v, np.zeros_like(offsets), offsets)
+    si, sz = tree.query(sweeps, predicate="intersects")
+    crossed = set(zip(si.tolist(), sz.tolist(), strict=True))
+    todo = np.ones(n, dtype=bool)
+    for f in RUNGS:
+        m = f * margins
+        grown = np.array(ends, dtype=object)
+        pos = m > 0.0
+        if pos.any():
+            grown[pos] = shapely.buffer(ends[pos], m[pos], join_style="mitre", mitre_limit=10.0)
+        ok = np.ones(n, dtype=bool)
+        ei, _ = tree.query(grown, predicate="intersects")
+        ok[ei] = False
+        tapered = shapely.convex_hull(shapely.union(np.full(n, start, dtype=object), grown))
+        ti, tz = tree.query(tapered, predicate="intersects")
+        for i, z in zip(ti.tolist(), tz.tolist(), strict=True):
+            if z not in at_start and (i, z) not in crossed:
+                ok[i] = False
+        hit = ok & todo
+        out[hit] = f
+        todo &= ~ok
+        if not todo.any():
+            break
+    return out

@@ -21,7 +21,6 @@ import heapq
 import math
 import time
 from collections.abc import Callable
-from dataclasses import fields
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -45,9 +44,9 @@ from snamo.planners.list_e import ListE
 from snamo.planners.lookahead import look_target
 from snamo.planners.obligation import first_obligation
 from snamo.planners.opening import OpeningCheck
-from snamo.planners.plan import Action, Kind, Plan, PlanStats
+from snamo.planners.plan import Action, Kind, Plan
 from snamo.planners.push_sim import CHUNK, PushSimulation, PushStep
-from snamo.planners.robust import NoiseModel
+from snamo.planners.robust import MARGIN_PENALTY, NoiseModel, PushRisk
 from snamo.planners.social import compute_c0_c1, get_last_look_q
 from snamo.planners.step_cache import PathCache, StepCache
 from snamo.planners.transit import (
@@ -154,23 +153,12 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation):
         work = cfg.expansion_budget
         self._expansion_limit = None if work is None else exp0 + work
         deadline = t0 + cfg.time_budget_s if work is None else math.inf
-        prev: PlanStats | None = None
-        for k in self._margin_ladder():  # one call, or robust's margins in turn
-            self._margin_k = k
-            call = self._new_call(knowledge, q_r, q_goal, deadline)
-            self._plan_call(call, knowledge, q_goal, work)
-            if prev is not None:
-                call.stats = _sum_stats(prev, call.stats)
-            prev = call.stats
-            if call.p_opt.found or call.timed_out or call.out_of_time():
-                break
+        call = self._new_call(knowledge, q_r, q_goal, deadline)
+        self._plan_call(call, knowledge, q_goal, work)
         plan = call.p_opt
-        if plan.obstacle_id is not None and self._robust_on():
-            plan.margin_k = self._margin_k
-            if self._margin_k < cfg.robust_k:
-                plan.reason += (
-                    f" (drift margin {self._margin_k:g} sigma: no plan keeps {cfg.robust_k:g})"
-                )
+        if plan.margin_k is not None and plan.margin_k < cfg.robust_k:
+            kept, k = plan.margin_k, cfg.robust_k
+            plan.reason += f" (drift margin {kept:g} sigma: no plan keeps {k:g})"
         call.timed_out = call.timed_out or search.timed_out
         call.out_of_time()  # a call that went over for any reason says so
         plan.timed_out = call.timed_out
@@ -189,15 +177,18 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation):
         cfg = self.config
         return cfg.robust and self.push_model is not None and cfg.social_placement
 
-    def _margin_ladder(self) -> tuple[float, ...]:
-        """The drift margins (in standard deviations) a call tries in turn: ``robust_k``;
-        when no plan keeps it, a half, a quarter of it, then none (the plain placement
-        rule), so that a goal is never lost for a margin (docs/design.md, robust
-        planning). The plan says which it kept (``Plan.margin_k``)."""
-        k = self.config.robust_k
-        if not self._robust_on() or k <= 0.0:
-            return (k,)
-        return (k, 0.5 * k, 0.25 * k, 0.0)
+    def margin_terms(self, prisk: PushRisk | None, kept: float) -> tuple[float, float | None]:
+        """Robust planning's margin ladder, in one search: a placement keeping the
+        fraction ``kept`` of the drift margin (:func:`~snamo.planners.robust.margin_kept`:
+        1, 1/2, 1/4 or 0 of ``robust_k`` sigma, end and sweep) pays ``MARGIN_PENALTY x
+        (1 - kept)``, so that every plan keeping a larger margin ranks before any
+        keeping a smaller one and a goal is never lost for a margin (docs/design.md,
+        robust planning). (penalty, the margin kept in sigma; None: not robust)."""
+        if not self._robust_on():
+            return 0.0, None
+        if prisk is None:  # this obstacle's pushes do not drift: the margin is 0 m
+            return 0.0, self.config.robust_k
+        return MARGIN_PENALTY * (1.0 - kept), self.config.robust_k * kept
 
     def _plan_call(self, call: Call, knowledge: Knowledge, q_goal: Pose, work: int | None) -> None:
         """One planning call's search (the obligation, one move, the fallback)."""
@@ -446,7 +437,8 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation):
             if cfg.social_placement and not st.not_taboo:
                 return skip  # the push goes on: a longer push may leave the zone
             unc = 0.0 if prisk is None else float(prisk.expected_extra(dist))
-            so_far = leg.cost + cfg.push_cost * dist + st.social + unc
+            pen, kept_k = self.margin_terms(prisk, st.kept)
+            so_far = leg.cost + cfg.push_cost * dist + st.social + unc + pen
             if cfg.cost_bound and so_far + math.hypot(sx - gx, sy - gy) > call.p_opt.cost:
                 return skip
             cx, cy = frame.world_to_cell(sx, sy)
@@ -529,6 +521,8 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation):
                 reason=f"{act.mode} {o.id} {dist:.2f} m from its edge {act.edge}",
                 social_cost=st.social,
                 uncertainty_cost=unc,
+                margin_cost=pen,
+                margin_k=kept_k,
             )
             if p.cost < best.cost:
                 best = p
@@ -561,6 +555,8 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation):
                 so_far = base[:s_] + b.social[j0 : j0 + s_]
                 if prisk is not None:
                     so_far = so_far + prisk.expected_extra(dist[:s_])
+                    if self._robust_on():
+                        so_far = so_far + MARGIN_PENALTY * (1.0 - b.kept[j0 : j0 + s_])
                 if cfg.cost_bound:
                     keep &= so_far + e[:s_] <= p_cost + _MARGIN
                 if keep.any():
@@ -581,7 +577,7 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation):
                     call.stats.steps_simulated += j - done_upto  # skipped: passed C_est, ok
                     st = PushStep(
                         float(b.dist[j]), bool(b.ok[j]), bool(b.over_goal[j]),
-                        bool(b.not_taboo[j]), float(b.social[j]),
+                        bool(b.not_taboo[j]), float(b.social[j]), float(b.kept[j]),
                     )  # fmt: skip
                     done_upto = j + 1
                     if one(st) == stop:
@@ -597,11 +593,3 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation):
                     return best  # the body stops at step j0 + s_ (C_est or a failed step)
                 j0 = n
         return best
-
-
-def _sum_stats(a: PlanStats, b: PlanStats) -> PlanStats:
-    """The work of two calls of one plan (robust planning's margin ladder)."""
-    out = PlanStats()
-    for f in fields(PlanStats):
-        setattr(out, f.name, getattr(a, f.name) + getattr(b, f.name))
-    return out
