@@ -109,6 +109,30 @@ def test_a_push_into_a_zone_over_unseen_space_gets_a_look_first() -> None:
     assert all(c.kind != Kind.OBSERVATION for c in namo.components)
 
 
+def test_a_robust_push_through_a_zone_needs_what_it_sweeps_there_observed() -> None:
+    """Robust planning's rule for a push through a zone (``needs_look(sweep=True)``): the
+    end placement seen (a look all round, 1 m, beside it) is enough for the plain rule,
+    not for the robust one, which needs what the box sweeps while in the zone seen too
+    (from x 3.5 on: 1.9 m from the look, out of its reach). Seen from the zone's middle
+    as well, both rules are satisfied."""
+    s = corridor_world()
+    k = knowledge_of(s)
+    k.knew_every_obstacle = False
+    box = k.obstacles["b"].polygon
+    taboo = TabooLayer(k.taboo_zones)
+    ring = SensorSpec(0.0, 1.0, 2.0 * math.pi)
+    k.looks = [(5.4, 2.0, 0.0)]  # the end placement (x 5.0..5.8) whole, the zone not
+    assert needs_look(k, taboo, ring, box, 3.0, 0.0, 0.1) is None
+    missing = needs_look(k, taboo, ring, box, 3.0, 0.0, 0.1, sweep=True)
+    assert missing is not None
+    assert missing[:, 0].min() < 4.4 and missing[:, 0].max() <= 5.0 + 1e-9  # in the zone
+    k.looks = [(5.4, 2.0, 0.0), (4.0, 2.0, 0.0), (3.2, 2.0, 0.0)]
+    assert needs_look(k, taboo, ring, box, 3.0, 0.0, 0.1, sweep=True) is None
+    # a push that enters no zone needs nothing, with either rule
+    k.looks = []
+    assert needs_look(k, taboo, ring, box, 0.5, 0.0, 0.1, sweep=True) is None
+
+
 # -- the study's worlds that ended goals with a box stranded in a zone (issue 19) --------
 STUDY = Path(__file__).parent / "data" / "study"
 

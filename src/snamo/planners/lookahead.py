@@ -103,6 +103,29 @@ def entry_distance(
     return float(ts[first])
 
 
+def through_region(
+    taboo: TabooLayer, polygon: Polygon, dx: float, dy: float, entry: float, step: float
+) -> shapely.Geometry:
+    """What the obstacle sweeps while it is *in* the zones it enters (robust planning's
+    rule for a push through a zone): its swept footprint from where it enters a zone
+    its start footprint does not meet (``entry``, :func:`entry_distance`) to one
+    ``step`` past the last step whose footprint still meets one (the whole rest of the
+    push when it ends in one). Stopped anywhere in there by something unseen, the
+    obstacle would be left in the zone."""
+    length = math.hypot(dx, dy)
+    ux, uy = dx / length, dy / length
+    v = shrunk_vertices(polygon)
+    fresh = sorted(_new_zones(taboo, v))
+    step = max(step, 1e-6)
+    ts = np.append(np.arange(entry, length, step), length)
+    at = shapely.polygons(v[None, :, :] + np.stack([ts * ux, ts * uy], axis=1)[:, None, :])
+    zones = taboo.tree.geometries.take(fresh)  # type: ignore[union-attr]
+    inside = np.flatnonzero(shapely.intersects(at[:, None], zones[None, :]).any(axis=1))
+    upto = min(float(ts[inside[-1]]) + step, length) if inside.size else min(entry + step, length)
+    a = np.array([[entry * ux, entry * uy]])
+    return swept_hulls(v, a, np.array([[upto * ux, upto * uy]]))[0]
+
+
 def push_poses(
     q_manip: tuple[float, float, float], dx: float, dy: float, upto: float, step: float
 ) -> np.ndarray:
@@ -174,13 +197,17 @@ def needs_look(
     spacing: float,
     q_manip: tuple[float, float, float] | None = None,
     step: float = 0.0,
+    sweep: bool = False,
 ) -> np.ndarray | None:
     """Is moving ``polygon`` by (dx, dy) a risky push whose end placement (less where
     the obstacle stands) the robot will not have wholly observed when the obstacle
     enters the new zone? Observed: from ``k.looks``, or, pushed from ``q_manip`` (x, y,
     yaw), from the poses where it senses along the push (every ``step``) before its
-    obstacle's sweep enters a zone (:func:`entry_distance`, :func:`push_poses`). The
-    unobserved points (:func:`unobserved`), or None."""
+    obstacle's sweep enters a zone (:func:`entry_distance`, :func:`push_poses`). With
+    ``sweep`` (robust planning, :mod:`snamo.planners.robust`), what it sweeps while in
+    the zone (:func:`through_region`) must be observed too: a push through a zone
+    cannot then be stopped inside it by something unseen. The unobserved points
+    (:func:`unobserved`), or None."""
     if not applies(k, sensor):
         return None
     assert sensor is not None
@@ -189,6 +216,9 @@ def needs_look(
         return None
     end = shapely.transform(polygon, lambda c: c + (dx, dy))
     region = shapely.difference(end, polygon)
+    if sweep:
+        through = through_region(taboo, polygon, dx, dy, entry, step if step > 0.0 else spacing)
+        region = shapely.union(region, shapely.difference(through, polygon))
     if region.is_empty or region.area <= 0.0:
         return None
     also = (

@@ -105,7 +105,8 @@ class PushSimulation:
         q = act.q_manip
         k, sensor, res = call.knowledge, self.robot.geometric, self.gw.frame.resolution
         pose, step = (q.x, q.y, q.yaw), k.sense_step or act.step
-        return needs_look(k, call.taboo, sensor, o.polygon, dx, dy, res, pose, step)
+        sweep = self.config.robust and self.push_model is not None  # robust: the sweep too
+        return needs_look(k, call.taboo, sensor, o.polygon, dx, dy, res, pose, step, sweep)
 
     def _look_at(
         self, call: Call, act: Action, target: np.ndarray, max_cost: float

@@ -278,7 +278,8 @@ def unobserved_placement(sim: Robot, ex: Exec) -> str | None:
     d, q = plan.push_distance, act.q_manip
     sensor = sim.scenario.robot.geometric
     poly, res, step = k.obstacles[oid].polygon, sim.scenario.resolution, k.sense_step or act.step
-    missing = needs_look(k, sim.taboo, sensor, poly, ux * d, uy * d, res, (q.x, q.y, q.yaw), step)
+    pose, sweep = (q.x, q.y, q.yaw), plan.margin_k is not None  # robust: the sweep too
+    missing = needs_look(k, sim.taboo, sensor, poly, ux * d, uy * d, res, pose, step, sweep)
     return None if missing is None else UNOBSERVED_PLACEMENT
 
 
@@ -304,7 +305,8 @@ def entering_unobserved(sim: Robot, ex: Exec, nx: float, ny: float) -> str | Non
         return None  # this step enters no zone the obstacle is not in already
     sensor = sim.scenario.robot.geometric
     res = sim.scenario.resolution
-    missing = needs_look(k, sim.taboo, sensor, poly, tx - fx, ty - fy, res, None, res)
+    sweep = plan.margin_k is not None  # a robust plan: what it sweeps in the zone too
+    missing = needs_look(k, sim.taboo, sensor, poly, tx - fx, ty - fy, res, None, res, sweep)
     return None if missing is None else UNOBSERVED_PLACEMENT
 
 
