@@ -1,9 +1,11 @@
-"""One push (or pull) step under the push model (issue 23; docs/design.md "Pushes that
-can go wrong"), for :class:`~snamo.sim.simulator.Simulation`: contact correction,
-drift and turn checked by the one sweep rule, slips, what the robot senses of the
-pushed obstacle, and the closed loop's drift check. The simulator calls
-:func:`noisy_push_step` for a push step when its run has a push sampler; exact pushes
-never come here."""
+"""One push (or pull) step of the closed loop (issue 23; docs/design.md "Pushes that
+can go wrong"), for :class:`~snamo.sim.simulator.Simulation`, whatever moves the
+obstacle: the push model (``--push-noise``, the kinematic executor) or the physics
+engine (``--executor physics``). One code path: contact correction, the world's
+response (the model's drift and turn checked by the one sweep rule, or the engine's
+step), slips, what the robot senses of the pushed obstacle, and the drift check.
+The simulator calls :func:`closed_loop_push_step` for a push step when it is not exact
+(a push sampler, or an executor that is not exact); exact pushes never come here."""
 
 from __future__ import annotations
 
@@ -14,9 +16,10 @@ from typing import Any
 import shapely
 import shapely.ops
 
-from snamo.geometry import Pose
+from snamo.geometry import CONTACT_TOL, Pose
 from snamo.sim import promises
-from snamo.sim.push_noise import drifted, edge_offset
+from snamo.sim.held import HeldMove
+from snamo.sim.push_noise import edge_offset
 from snamo.sim.validity import Exec
 
 #: The robot's simulation (:class:`snamo.sim.simulator.Simulation`, which imports this
@@ -29,15 +32,21 @@ GoalState = Any
 CONTACT_CORRECTION_MIN = 0.005
 #: Slips of one obstacle within one goal after which the robot gives it up.
 MAX_SLIPS = 3
+#: Under physics, a push has lost its contact (a slip) when the obstacle is not within
+#: this distance ahead of the robot's disc after a step (metres): more than the slide
+#: of a pushed box that runs ahead of the robot (about 2.5 cm at 0.5 m/s).
+SLIP_GAP = 0.05
 
 
-def noisy_push_step(sim: Simulation, ex: Exec, g: GoalState) -> tuple[str, str | None, list[str]]:
-    """One push (or pull) step under the push model (issue 23, docs/design.md
-    "Pushes that can go wrong"): the robot re-centres on the pushed edge as it
-    senses it, the obstacle drifts and turns by the push's drawn rates (or stops
-    following: a slip), every part checked by the one sweep rule; the robot learns
-    the obstacle's new pose through its sensors only."""
-    assert sim.push_sampler is not None
+def closed_loop_push_step(
+    sim: Simulation, ex: Exec, g: GoalState
+) -> tuple[str, str | None, list[str]]:
+    """One push (or pull) step of the closed loop (docs/design.md "Pushes that can go
+    wrong"): the robot re-centres on the pushed edge as it senses it; the obstacle
+    moves as the push model draws it (drift and turn checked by the one sweep rule,
+    or it stops following: a slip) or as the physics engine says (a slip: it left the
+    contact); the robot learns its new pose through its sensors only, and re-plans
+    when it drifted beyond the tolerance."""
     m = ex.current
     oid = m.obstacle
     assert oid is not None
@@ -47,9 +56,10 @@ def noisy_push_step(sim: Simulation, ex: Exec, g: GoalState) -> tuple[str, str |
     lx_, ly_ = -hy, hx  # left of the heading
     true_o = sim.truth.obstacles[oid]
     ko = sim.knowledge.obstacles[oid]
+    mode = ex.plan.action.mode if ex.plan.action is not None else "push"
     events: list[str] = []
-    if ex.draw is None:  # the push starts: draw its randomness
-        ex.draw = sim.push_sampler.draw(true_o.cls)
+    if ex.push_start is None:  # the push starts: draw its randomness (the push model)
+        ex.draw = sim.push_sampler.draw(true_o.cls) if sim.push_sampler is not None else None
         ex.pushed = 0.0
         ex.push_start = ko.polygon
     # 1. Contact correction: re-centre on the pushed edge (as the robot knows it).
@@ -65,30 +75,29 @@ def noisy_push_step(sim: Simulation, ex: Exec, g: GoalState) -> tuple[str, str |
     else:
         f = sim.step_length / dist
         nx, ny, finished = x + (m.x - x) * f, y + (m.y - y) * f, False
+    release = finished and m.end_of_component
     fwd = (nx - x) * hx + (ny - y) * hy  # signed: a pull moves backwards
     d = abs(fwd)
-    # 2. A slip: the obstacle leaves the contact; the robot feels the load drop and stops.
-    if ex.pushed + d > ex.draw.slip_at + 1e-12:
-        return slipped(sim, ex, g, oid)
-    # 3. The obstacle follows the robot's forward motion, drifting and turning.
     fx, fy = fwd * hx, fwd * hy
-    lat, dth = ex.draw.drift_rate * d, ex.draw.turn_rate * d
-    cp = shapely.ops.nearest_points(true_o.polygon, shapely.points(x, y))[0]
-    pivot = (cp.x, cp.y)
-    robot = ((x, y), (nx, ny))
-    candidates = ((lat, dth), (lat, 0.0), (0.0, 0.0))  # blocked: drift stops, then turn
-    for lat_c, dth_c in candidates:
-        lx, ly = lat_c * lx_, lat_c * ly_
-        after = drifted(true_o.polygon, fx, fy, lx, ly, pivot[0], pivot[1], dth_c)
-        piv = (pivot[0] + fx + lx, pivot[1] + fy + ly)
-        blockers = sim.truth_index.drift_blockers(oid, fx + lx, fy + ly, piv, dth_c, after, robot)
-        if not blockers and (lat_c or dth_c):  # the exact step was checked before
-            blockers = sim._touches_people(nx, ny, after)  # a drift into a person
-        if not blockers:
-            break
-        if lat_c == 0.0 and dth_c == 0.0:
-            return sim._held_step_failed(ex, g, oid, blockers)
-    # 4. What the robot learns: its sensors register the obstacle's pose when any of
+    # 2. The world's response: the push model's, or the engine's.
+    if ex.draw is not None:
+        # a slip: the obstacle leaves the contact; the robot feels the load drop, stops
+        if ex.pushed + d > ex.draw.slip_at + 1e-12:
+            return slipped(sim, ex, g, oid)
+        move = _modelled_step(sim, ex, oid, x, y, nx, ny, fx, fy, d, (lx_, ly_))
+    else:
+        move = sim.executor.push_step(
+            sim.truth, sim.truth_index, oid, x, y, nx, ny, mode == "pull", release
+        )
+        if not move.failed and (touched := sim._touches_people(nx, ny, move.apply(true_o.polygon))):
+            # the engine moved the obstacle off its planned sweep, into a person: not taken
+            g.report.human_wait_s += sim.dt
+            return "wait", None, [f"push paused: {', '.join(touched)}"]
+    if move.failed:
+        return sim._held_step_failed(ex, g, oid, list(move.blockers))
+    after = move.apply(true_o.polygon)
+    events += move.events
+    # 3. What the robot learns: its sensors register the obstacle's pose when any of
     # it is in the geometric cone (perfect segmentation of a shape it knows), else it
     # assumes the obstacle followed it rigidly.
     pose = Pose(nx, ny, yaw)
@@ -97,7 +106,7 @@ def noisy_push_step(sim: Simulation, ex: Exec, g: GoalState) -> tuple[str, str |
     if seen and ko.complete:
         new_known = after
     elif seen:
-        new_known = drifted(ko.polygon, fx, fy, lx, ly, pivot[0], pivot[1], dth_c)
+        new_known = move.apply(ko.polygon)
     else:
         new_known = rigid
     sim._held_step_done(ex, g, oid, replace(true_o, polygon=after), new_known)
@@ -107,6 +116,10 @@ def noisy_push_step(sim: Simulation, ex: Exec, g: GoalState) -> tuple[str, str |
     sim.pose = pose
     ex.pushed += d
     g.report.push_length += math.hypot(nx - x, ny - y)
+    # 4. Under physics, a push (not a held pull) whose obstacle is no longer ahead of
+    # the robot lost its contact: a slip, felt as the load dropping.
+    if ex.draw is None and mode != "pull" and not release and _contact_lost(sim, after, hx, hy):
+        return "slip", None, events + slipped(sim, ex, g, oid)[2]
     # 5. Closed loop: drifted beyond the tolerance from where the plan puts it now?
     assert ex.push_start is not None
     s_fwd = math.copysign(ex.pushed, fwd)
@@ -116,12 +129,55 @@ def noisy_push_step(sim: Simulation, ex: Exec, g: GoalState) -> tuple[str, str |
     if dev > sim.options.drift_tolerance and not finished:
         ex.drifted = True
         events.append(f"drift of {oid}: {dev:.3f} m from its planned pose")
-    if finished and m.end_of_component:
+    if release:
         events += sim._push_ended(ex, promises.END)
     if finished:
         sim._advance(ex, g)
-    mode = ex.plan.action.mode if ex.plan.action is not None else "push"
     return mode, oid, events
+
+
+def _modelled_step(
+    sim: Simulation,
+    ex: Exec,
+    oid: str,
+    x: float,
+    y: float,
+    nx: float,
+    ny: float,
+    fx: float,
+    fy: float,
+    d: float,
+    left: tuple[float, float],
+) -> HeldMove:
+    """The push model's response to a step of ``d`` metres (forward (fx, fy)): the
+    obstacle follows, drifting sideways and turning about its contact with the robot by
+    the push's drawn rates; a drift the one sweep rule (or a person) blocks is dropped,
+    first the turn, then the drift, and only a blocked exact step fails."""
+    true_o = sim.truth.obstacles[oid]
+    assert ex.draw is not None
+    lat, dth = ex.draw.drift_rate * d, ex.draw.turn_rate * d
+    cp = shapely.ops.nearest_points(true_o.polygon, shapely.points(x, y))[0]
+    pivot = (cp.x, cp.y)
+    robot = ((x, y), (nx, ny))
+    blockers: list[str] = []
+    for lat_c, dth_c in ((lat, dth), (lat, 0.0), (0.0, 0.0)):
+        tx, ty = fx + lat_c * left[0], fy + lat_c * left[1]
+        move = HeldMove(dtheta=dth_c, cx=pivot[0], cy=pivot[1], dx=tx, dy=ty)
+        after = move.apply(true_o.polygon)
+        piv = (pivot[0] + tx, pivot[1] + ty)
+        blockers = sim.truth_index.drift_blockers(oid, tx, ty, piv, dth_c, after, robot)
+        if not blockers and (lat_c or dth_c):  # the exact step was checked before
+            blockers = sim._touches_people(nx, ny, after)  # a drift into a person
+        if not blockers:
+            return move
+    return HeldMove(tuple(blockers))
+
+
+def _contact_lost(sim: Simulation, after: shapely.Polygon, hx: float, hy: float) -> bool:
+    """Is the pushed obstacle farther than :data:`SLIP_GAP` ahead of the robot's disc?"""
+    x, y, r = sim.pose.x, sim.pose.y, sim.radius
+    ahead = shapely.linestrings([(x, y), (x + SLIP_GAP * hx, y + SLIP_GAP * hy)])
+    return float(shapely.distance(ahead, after)) > r + CONTACT_TOL
 
 
 def slipped(sim: Simulation, ex: Exec, g: GoalState, oid: str) -> tuple[str, str | None, list[str]]:
@@ -130,7 +186,6 @@ def slipped(sim: Simulation, ex: Exec, g: GoalState, oid: str) -> tuple[str, str
     (blacklisted, as a failed push), else it re-plans (a re-approach, typically)."""
     g.report.push_slips += 1
     n = g.slips[oid] = g.slips.get(oid, 0) + 1
-    assert ex.draw is not None
     events = [f"slip: contact with {oid} lost after {ex.pushed:.3f} m"]
     if n >= MAX_SLIPS:
         sim.knowledge.blacklist(oid)
@@ -138,5 +193,5 @@ def slipped(sim: Simulation, ex: Exec, g: GoalState, oid: str) -> tuple[str, str
     if ex.pushing:
         events += sim._push_ended(ex, promises.SLIP)
     else:
-        ex.draw = None
+        ex.draw, ex.push_start = None, None
     return "slip", None, events

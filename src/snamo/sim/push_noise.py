@@ -26,9 +26,8 @@ import shapely
 from shapely.geometry import Polygon
 
 from snamo.world.push_model import PushModel, PushNoise
-from snamo.world.sweep import rotate_about
 
-__all__ = ["EXACT", "PushDraw", "PushSampler", "drifted", "edge_offset"]
+__all__ = ["EXACT", "PushDraw", "PushSampler", "edge_offset"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -107,15 +106,3 @@ def edge_offset(polygon: Polygon, x: float, y: float, hx: float, hy: float) -> f
         return None
     mx, my = 0.5 * (a[j] + b[j])
     return float((mx - x) * (-hy) + (my - y) * hx)
-
-
-def drifted(
-    polygon: Polygon, fx: float, fy: float, lx: float, ly: float, px: float, py: float, dth: float
-) -> Polygon:
-    """``polygon`` translated by (fx + lx, fy + ly), then rotated by ``dth`` about the
-    pivot (px, py) carried by the same translation."""
-    tx, ty = fx + lx, fy + ly
-    moved = shapely.transform(polygon, lambda c: c + (tx, ty))
-    if dth == 0.0:
-        return moved  # type: ignore[no-any-return]
-    return rotate_about(moved, px + tx, py + ty, dth)

@@ -42,7 +42,7 @@ from snamo.sim.diagnose import diagnose
 from snamo.sim.executor import Executor, make_executor
 from snamo.sim.loop import Lockstep, tick_limit
 from snamo.sim.motion import plan_motions
-from snamo.sim.noisy_push import noisy_push_step
+from snamo.sim.noisy_push import closed_loop_push_step
 from snamo.sim.options import SimOptions
 from snamo.sim.push_noise import PushSampler
 from snamo.sim.report import GoalReport, PeopleMeter, RunReport, run_options
@@ -416,8 +416,8 @@ class Simulation:
             return "rotate", None, []
         if m.op == "turn":
             return self._turn_step(ex, g)
-        if m.op == "push" and self.push_sampler is not None:
-            return noisy_push_step(self, ex, g)
+        if m.op == "push" and (self.push_sampler is not None or not self.executor.exact):
+            return closed_loop_push_step(self, ex, g)  # the closed loop: noise or physics
         nx, ny, finished = self._next_xy(m.x, m.y)
         seg = shapely.linestrings([(x, y), (nx, ny)])
         if m.op == "move":
@@ -429,7 +429,7 @@ class Simulation:
             if finished:
                 self._advance(ex, g)
             return "transit", None, []
-        # push (or pull): the obstacle moves with the robot
+        # push (or pull), exact: the obstacle moves with the robot
         oid = m.obstacle
         assert oid is not None
         promises.check_push_step(self, oid)
@@ -442,10 +442,6 @@ class Simulation:
             return self._held_step_failed(ex, g, oid, list(res.blockers))
         true_o = self.truth.obstacles[oid]
         moved = replace(true_o, polygon=res.apply(true_o.polygon))
-        if not self.executor.exact and (touched := self._touches_people(nx, ny, moved.polygon)):
-            # physics moved the obstacle off its planned sweep, into a person: not taken
-            g.report.human_wait_s += self.dt
-            return "wait", None, [f"push paused: {', '.join(touched)}"]
         new_known = res.apply(self.knowledge.obstacles[oid].polygon)
         self._held_step_done(ex, g, oid, moved, new_known)
         self.pose = Pose(nx, ny, yaw)
@@ -531,7 +527,7 @@ class Simulation:
         oid = ex.plan.obstacle_id
         ex.pushing = False
         self.executor.push_stopped()
-        ex.draw = None
+        ex.draw, ex.push_start = None, None
         if oid is None:
             return []
         noisy = self.push_sampler is not None or not self.executor.exact
