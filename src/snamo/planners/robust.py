@@ -165,12 +165,35 @@ def margin_kept(
     look-ahead's to guard (:func:`~snamo.planners.lookahead.needs_look` with
     ``sweep=True``: the rest of the sweep observed before the obstacle enters it)."""
     n = offsets.shape[0]
-    out = np.zeros(n, dtype=np.float64)
+    out = np.ones(n, dtype=np.float64)
     if tree is None or n == 0:
-        return np.ones(n, dtype=np.float64)
+        return out
+    # Only pushes whose grown sweep's bounding box meets a zone need the exact test.
+    ends_v = shrunk_v[None, :, :] + offsets[:, None, :]
+    m_full = np.maximum(np.asarray(margins, dtype=np.float64), 0.0) * RUNGS[0]
+    lo = np.minimum(shrunk_v.min(axis=0)[None, :], ends_v.min(axis=1) - m_full[:, None])
+    hi = np.maximum(shrunk_v.max(axis=0)[None, :], ends_v.max(axis=1) + m_full[:, None])
+    bi, _ = tree.query(shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1]), predicate="intersects")
+    near = np.unique(bi)
+    if near.size == 0:
+        return out
+    out[near] = _kept_near(tree, shrunk_v, ends_v[near], offsets[near], margins[near])
+    return out
+
+
+def _kept_near(
+    tree: shapely.STRtree,
+    shrunk_v: np.ndarray,
+    ends_v: np.ndarray,
+    offsets: np.ndarray,
+    margins: np.ndarray,
+) -> np.ndarray:
+    """:func:`margin_kept`'s exact test, for pushes with a zone near their sweep."""
+    n = offsets.shape[0]
+    out = np.zeros(n, dtype=np.float64)
     start = shapely.polygons(shrunk_v)
     at_start = set(tree.query(start, predicate="intersects").tolist())
-    ends = shapely.polygons(shrunk_v[None, :, :] + offsets[:, None, :])
+    ends = shapely.polygons(ends_v)
     sweeps = swept_hulls(shrunk_v, np.zeros_like(offsets), offsets)
     si, sz = tree.query(sweeps, predicate="intersects")
     crossed = set(zip(si.tolist(), sz.tolist(), strict=True))
