@@ -8,7 +8,14 @@ pushes, 1 the built-in push model, the default drift, 3 three times it), through
 batch runner (2 worker processes); the figures are ``snamo summarize``'s
 (:func:`snamo.batch.summary.by_push_noise`), and so is the plot.
 
+Jobs run world by world, the worlds taken in turn from each size (seed 0 of every
+size, then seed 1, ...), and within a world in the order of ``--first`` (planner@level
+cells; default: every planner at every level): a run cut short has whole worlds of
+every size. Bound the plans by search work for figures that do not depend on the
+machine's load (``SNAMO_EXPANSION_BUDGET=N``, docs/format.md).
+
     python benchmarks/bench_uncertainty.py [--worlds N] [--levels 0,1,3] [--json F] [--plot F]
+        [--first snamo@1,snamo:robust=true@1] [--out DIR]
 """
 
 from __future__ import annotations
@@ -18,6 +25,7 @@ import json
 import sys
 import tempfile
 import time
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -41,12 +49,27 @@ def planners() -> list[str]:
     return [*out, ROBUST]
 
 
+def interleave(files: list[Path], per_size: int) -> list[Path]:
+    """``files`` (``per_size`` of each size, size by size) taken in turn from each size."""
+    sizes = [files[i : i + per_size] for i in range(0, len(files), per_size)]
+    return [f for group in zip(*sizes, strict=False) for f in group]
+
+
+def cells(
+    names: list[str], levels: tuple[float, ...], first: Sequence[tuple[str, float]] = ()
+) -> list[tuple[str, float]]:
+    """The (planner, level) runs of each world, in order: ``first``, then the others."""
+    rest = [(n, lv) for lv in levels for n in names if (n, lv) not in first]
+    return [*first, *rest]
+
+
 def run(
     per_size: int,
     levels: tuple[float, ...],
     names: list[str],
     workers: int,
     folder: Path | None = None,
+    first: Sequence[tuple[str, float]] = (),
 ) -> dict[str, Any]:
     """Run the jobs (``folder``: where the worlds and results go; a results table there
     already is resumed: its jobs are not run again) and summarize them."""
@@ -58,10 +81,12 @@ def run(
     from snamo.batch.summary import by_push_noise
 
     tmp = folder if folder is not None else Path(tempfile.mkdtemp(prefix="snamo-uncertainty-"))
-    files = generate(tmp / "worlds", per_size, STUDY)
+    files = interleave(generate(tmp / "worlds", per_size, STUDY), per_size)
+    order = cells(names, levels, list(first))
     jobs = []
-    for level in levels:
-        jobs += expand_jobs(files, names, [0], JobSettings.make(push_noise=level)).jobs
+    for f in files:
+        for name, level in order:
+            jobs += expand_jobs([f], [name], [0], JobSettings.make(push_noise=level)).jobs
     t0 = time.perf_counter()
     run_batch(jobs, tmp / "results", workers=workers, progress=None)
     wall = time.perf_counter() - t0
@@ -90,10 +115,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--json", type=Path, default=None)
     ap.add_argument("--plot", type=Path, default=None)
     ap.add_argument("--out", type=Path, default=None, help="worlds and results (resumed)")
+    ap.add_argument(
+        "--first", default="", help="planner@level cells each world runs first, comma-separated"
+    )
     a = ap.parse_args(argv)
     levels = tuple(float(x) for x in a.levels.split(","))
     names = a.planners.split(",") if a.planners else planners()
-    res = run(a.worlds, levels, names, a.workers, a.out)
+    first = [(c.rsplit("@", 1)[0], float(c.rsplit("@", 1)[1])) for c in a.first.split(",") if c]
+    res = run(a.worlds, levels, names, a.workers, a.out, first)
     if a.plot is not None:
         from snamo.batch.summary import uncertainty_figure
 
