@@ -106,6 +106,107 @@ def run(
     }
 
 
+def _cell(r: dict[str, Any]) -> tuple[str, float]:
+    return str(r["planner"]), float(r.get("push_noise") or 0.0)
+
+
+def complete_worlds(rows: list[dict[str, Any]], need: Sequence[tuple[str, float]]) -> set[str]:
+    """The worlds (scenario names) with a finished job for every cell of ``need``."""
+    have: dict[str, set[tuple[str, float]]] = {}
+    for r in rows:
+        have.setdefault(str(r["scenario_name"]), set()).add(_cell(r))
+    return {w for w, c in have.items() if set(need) <= c}
+
+
+def findings(rows: list[dict[str, Any]], cells_: Sequence[tuple[str, float]]) -> str:
+    """What the table shows, computed from the rows (of worlds complete for ``cells_``):
+    per noise level, plain against robust S-NAMO's taboo ends, where and why, and the
+    goals one reaches and the other does not, with their failure classes."""
+    by: dict[tuple[str, float], dict[tuple[str, int], dict[str, Any]]] = {}
+    for r in rows:
+        by.setdefault(_cell(r), {})[(str(r["scenario_name"]), int(r["goal_index"]))] = r
+    out: list[str] = []
+    levels = sorted({lv for _, lv in cells_ if lv > 0.0})
+    for lv in levels:
+        plain, robust = by.get(("snamo", lv), {}), by.get((ROBUST, lv), {})
+        if not plain or not robust:
+            continue
+        worlds = {w for w, _ in plain}
+
+        def ends(cell: dict[tuple[str, int], dict[str, Any]]) -> dict[str, list[dict[str, Any]]]:
+            res: dict[str, list[dict[str, Any]]] = {}
+            for w in sorted({ww for ww, _ in cell}):
+                goals = [r for (ww, _), r in cell.items() if ww == w]
+                if not goals:
+                    continue
+                last = max(goals, key=lambda r: int(r["goal_index"]))
+                detail = json.loads(last.get("taboo_ends_detail") or "[]")
+                if detail:
+                    res[w] = detail
+            return res
+
+        ep, er = ends(plain), ends(robust)
+        n_p, n_r = sum(len(v) for v in ep.values()), sum(len(v) for v in er.values())
+        text = (
+            f"**Noise {lv:g}** ({len(worlds)} worlds): plain S-NAMO ends {n_p} box(es) in a "
+            f"taboo zone ({len(ep)} jobs), uncertainty-aware S-NAMO {n_r} ({len(er)} jobs)."
+        )
+        for w in sorted(set(ep) | set(er)):
+            for who, e in (("plain", ep.get(w, [])), ("robust", er.get(w, []))):
+                for d in e:
+                    zones = ",".join(d.get("zones", []))
+                    text += (
+                        f" {who} `{w}`: `{d['id']}` in `{zones}`, {d['depth']:.3f} m deep, cause"
+                        f" `{d.get('cause')}`, planned clearance {d['planned_clearance']:.3f} m"
+                        f" (expected drift {d['expected_drift']:.3f} m)."
+                    )
+        lost = [k for k, r in plain.items() if r.get("reached") and k in robust]
+        lost = [k for k in lost if not robust[k].get("reached")]
+        won = [k for k, r in robust.items() if r.get("reached") and k in plain]
+        won = [k for k in won if not plain[k].get("reached")]
+        reached_p = sum(1 for r in plain.values() if r.get("reached"))
+        reached_r = sum(1 for r in robust.values() if r.get("reached"))
+        text += f" Goals reached: plain {reached_p}, robust {reached_r} of {len(plain)}."
+        for what, ks, cell in (("robust misses", lost, robust), ("robust reaches", won, plain)):
+            if ks:
+                classes: dict[str, int] = {}
+                for k in ks:
+                    c = str(cell[k].get("failure_class") or "?")
+                    classes[c] = classes.get(c, 0) + 1
+                cls = ", ".join(f"{n} {c}" for c, n in sorted(classes.items()))
+                names = ", ".join(f"`{w}` goal {g}" for w, g in sorted(ks))
+                other = "plain" if what == "robust misses" else "robust"
+                text += f" {what} {len(ks)} goal(s) {other} ... ({cls}): {names}."
+        budget = {
+            who: sum(1 for r in cell.values() if r.get("failure_class") == "budget")
+            for who, cell in (("plain", plain), ("robust", robust))
+        }
+        text += f" Budget failures: plain {budget['plain']}, robust {budget['robust']}."
+        out.append(text)
+    return "\n\n".join(out)
+
+
+def report(folder: Path, need: Sequence[tuple[str, float]]) -> dict[str, Any]:
+    """The summary of a results folder (a run, whole or cut short), on the worlds with
+    every cell of ``need`` finished: the table of every cell run there, and the
+    findings."""
+    from snamo.batch.results import load_rows
+    from snamo.batch.summary import by_push_noise
+
+    rows = [r for r in load_rows(folder / "results") if r.get("status") == "ok"]
+    keep = complete_worlds(rows, need)
+    rows = [r for r in rows if str(r["scenario_name"]) in keep]
+    jobs = {(str(r["scenario_name"]), *_cell(r)) for r in rows}
+    return {
+        "worlds": len(keep),
+        "cells": [list(c) for c in need],
+        "jobs": len(jobs),
+        "robust_available": True,
+        "by_push_noise": by_push_noise(rows),
+        "findings": findings(rows, need),
+    }
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--worlds", type=int, default=50, help="worlds per size (4 sizes)")
@@ -118,11 +219,21 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--first", default="", help="planner@level cells each world runs first, comma-separated"
     )
+    ap.add_argument(
+        "--report",
+        action="store_true",
+        help="run nothing: summarize --out's results on the worlds with every --first cell",
+    )
     a = ap.parse_args(argv)
     levels = tuple(float(x) for x in a.levels.split(","))
     names = a.planners.split(",") if a.planners else planners()
     first = [(c.rsplit("@", 1)[0], float(c.rsplit("@", 1)[1])) for c in a.first.split(",") if c]
-    res = run(a.worlds, levels, names, a.workers, a.out, first)
+    if a.report:
+        if a.out is None or not first:
+            ap.error("--report needs --out and --first")
+        res = report(a.out, first)
+    else:
+        res = run(a.worlds, levels, names, a.workers, a.out, first)
     if a.plot is not None:
         from snamo.batch.summary import uncertainty_figure
 
