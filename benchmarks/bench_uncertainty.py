@@ -167,7 +167,11 @@ def findings(rows: list[dict[str, Any]], cells_: Sequence[tuple[str, float]]) ->
         reached_p = sum(1 for r in plain.values() if r.get("reached"))
         reached_r = sum(1 for r in robust.values() if r.get("reached"))
         text += f" Goals reached: plain {reached_p}, robust {reached_r} of {len(plain)}."
-        for what, ks, cell in (("robust misses", lost, robust), ("robust reaches", won, plain)):
+        pairs = (
+            ("robust misses", "plain S-NAMO reaches", lost, robust),
+            ("robust reaches", "plain S-NAMO misses", won, plain),
+        )
+        for what, other, ks, cell in pairs:
             if ks:
                 classes: dict[str, int] = {}
                 for k in ks:
@@ -175,8 +179,7 @@ def findings(rows: list[dict[str, Any]], cells_: Sequence[tuple[str, float]]) ->
                     classes[c] = classes.get(c, 0) + 1
                 cls = ", ".join(f"{n} {c}" for c, n in sorted(classes.items()))
                 names = ", ".join(f"`{w}` goal {g}" for w, g in sorted(ks))
-                other = "plain" if what == "robust misses" else "robust"
-                text += f" {what} {len(ks)} goal(s) {other} ... ({cls}): {names}."
+                text += f" {what.capitalize()} {len(ks)} goal(s) {other} ({cls}): {names}."
         budget = {
             who: sum(1 for r in cell.values() if r.get("failure_class") == "budget")
             for who, cell in (("plain", plain), ("robust", robust))

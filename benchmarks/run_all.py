@@ -498,8 +498,10 @@ def run_uncertainty(quick: bool, docs: Path) -> dict[str, Any]:
     per = int(os.environ.get("SNAMO_UNCERTAINTY_WORLDS", "1" if quick else "50"))
     folder = os.environ.get("SNAMO_UNCERTAINTY_RESULTS")
     names = bench_uncertainty.planners()
+    # world by world, plain and robust S-NAMO at the noisy levels first (the target)
+    first = [(n, lv) for lv in (1.0, 3.0) for n in names if n != "namo"]
     res = bench_uncertainty.run(
-        per, bench_uncertainty.LEVELS, names, 2, Path(folder) if folder else None
+        per, bench_uncertainty.LEVELS, names, 2, Path(folder) if folder else None, first
     )
     plot = docs / "img" / "uncertainty_vs_push_noise.png"
     from snamo.batch.summary import uncertainty_figure
