@@ -86,10 +86,12 @@ class PlannerConfig:
     #: Re-plan when a person's prediction moved by more than this (metres).
     human_replan_m: float = 0.5
     #: Plan knowing pushes can go wrong (issue 23, :mod:`snamo.planners.robust`): a push
-    #: costs its expected cost (slip probability x a re-approach bound on top), and its
-    #: end keeps ``robust_k`` standard deviations of the expected drift from taboo
-    #: zones. Reads the push model the run executes pushes with (the scenario's
-    #: ``push_model:`` scaled by ``--push-noise``); without one it changes nothing.
+    #: costs its expected cost (slip probability x a re-approach bound on top), its
+    #: end and its sweep keep ``robust_k`` standard deviations of the expected drift
+    #: from taboo zones (plans keeping less rank after), and a push through a zone
+    #: needs what it sweeps there observed. Reads the push model the run executes
+    #: pushes with (the scenario's ``push_model:`` scaled by ``--push-noise``); without
+    #: one it changes nothing.
     robust: bool = False
     robust_k: float = 2.0
 
