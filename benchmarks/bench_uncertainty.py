@@ -118,6 +118,25 @@ def complete_worlds(rows: list[dict[str, Any]], need: Sequence[tuple[str, float]
     return {w for w, c in have.items() if set(need) <= c}
 
 
+def start_depth(row: dict[str, Any], oid: str, zones: list[str]) -> float | None:
+    """How deep obstacle ``oid`` stood in ``zones`` where the job's world file puts it
+    (before the robot moved it; None: the file or the obstacle is not there)."""
+    from snamo import load_scenario
+    from snamo.sim.taboo_ends import penetration_depth
+
+    if not row.get("scenario_path"):
+        return None
+    try:
+        s = load_scenario(Path(str(row["scenario_path"])))
+    except (OSError, ValueError):
+        return None
+    o = s.world.obstacles.get(oid)
+    if o is None:
+        return None
+    zs = [z.polygon for z in s.world.taboo_zones if z.id in zones]
+    return max((penetration_depth(o.polygon, z) for z in zs), default=0.0)
+
+
 def findings(rows: list[dict[str, Any]], cells_: Sequence[tuple[str, float]]) -> str:
     """What the table shows, computed from the rows (of worlds complete for ``cells_``):
     per noise level, plain against robust S-NAMO's taboo ends, where and why, and the
@@ -141,6 +160,8 @@ def findings(rows: list[dict[str, Any]], cells_: Sequence[tuple[str, float]]) ->
                     continue
                 last = max(goals, key=lambda r: int(r["goal_index"]))
                 detail = json.loads(last.get("taboo_ends_detail") or "[]")
+                for d in detail:
+                    d["start_depth"] = start_depth(last, d["id"], d.get("zones", []))
                 if detail:
                     res[w] = detail
             return res
@@ -158,8 +179,12 @@ def findings(rows: list[dict[str, Any]], cells_: Sequence[tuple[str, float]]) ->
                     text += (
                         f" {who} `{w}`: `{d['id']}` in `{zones}`, {d['depth']:.3f} m deep, cause"
                         f" `{d.get('cause')}`, planned clearance {d['planned_clearance']:.3f} m"
-                        f" (expected drift {d['expected_drift']:.3f} m)."
+                        f" (expected drift {d['expected_drift']:.3f} m)"
                     )
+                    sd = d.get("start_depth")
+                    if sd:
+                        text += f"; it stood {sd:.3f} m deep in that zone before it was moved"
+                    text += "."
         lost = [k for k, r in plain.items() if r.get("reached") and k in robust]
         lost = [k for k in lost if not robust[k].get("reached")]
         won = [k for k, r in robust.items() if r.get("reached") and k in plain]
