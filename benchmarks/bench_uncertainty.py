@@ -210,6 +210,14 @@ def findings(rows: list[dict[str, Any]], cells_: Sequence[tuple[str, float]]) ->
             for who, cell in (("plain", plain), ("robust", robust))
         }
         text += f" Budget failures: plain {budget['plain']}, robust {budget['robust']}."
+        ptime = {
+            who: sum(float(r.get("planning_time_s") or 0.0) for r in cell.values()) / len(cell)
+            for who, cell in (("plain", plain), ("robust", robust))
+        }
+        text += (
+            f" Planning time per goal (mean, CPU-bound, under the load): plain"
+            f" {ptime['plain']:.1f} s, robust {ptime['robust']:.1f} s."
+        )
         out.append(text)
     return "\n\n".join(out)
 
