@@ -3,7 +3,11 @@
 The planner of namosim's main agent (``Stilman2005Agent``), in snamo's terms:
 
 - **Select-Connect (SC)**, a depth-first search with backtracking: from the robot's
-  state, if a transit path reaches the goal the plan ends there; else the **RCH**
+  state, if a transit path reaches the goal the plan ends there; else the connect
+  step's first candidate is Wu & Levihn's one-move search from that state (the
+  paper's ``namo``, or ``snamo`` under the social rules: one move, then the goal;
+  beyond Stilman, so that a plan of one move NAMO finds is always within reach, and
+  deeper, SC's moves may end with the best single move); else the **RCH**
   (:mod:`.rch`) names the first obstacle on the cheapest path that may cross
   movable obstacles, and the cell past it the robot must reach; **Manip-Search**
   (:mod:`.manip`) finds transfers of that obstacle (grab at an edge, pushes, pulls
@@ -31,8 +35,9 @@ The planner of namosim's main agent (``Stilman2005Agent``), in snamo's terms:
   the transfers kept for backtracking are ordered by that total.
 
 Anytime: SC stops at the time budget (or ``expansion_budget``: grid expansions plus
-the manipulation searches' configurations) with no plan, or at the first plan
-found (greedy, as Stilman's; not the least cost one).
+the manipulation searches' configurations, the one-move searches' expansions
+included) with no plan, or at the first plan found (greedy, as Stilman's; not the
+least cost one).
 """
 
 from __future__ import annotations
@@ -60,6 +65,7 @@ from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
 from snamo.world.world import TabooZone
 
 if TYPE_CHECKING:
+    from snamo.planners.wu_levihn import WuLevihnPlanner
     from snamo.social import SocialCostLayer
 
 #: Transfers of one obstacle kept per SC node for backtracking, and their spread (x r).
@@ -70,6 +76,10 @@ SPREAD_RADII = 2.0
 KEYHOLE_FILTER = False
 #: What entering a candidate's cells costs the RCH, beyond ``push_cost`` (per metre).
 RCH_OBSTACLE_WEIGHT = 1.0
+#: The connect step tries Wu & Levihn's one-move search first (:meth:`StilmanPlanner.
+#: _one_move`), with this share of what is left of the budget below the root.
+ONE_MOVE_STEP = True
+ONE_MOVE_SHARE = 0.5
 
 
 @dataclass(frozen=True)
@@ -99,14 +109,20 @@ class _Search:
     search: GridSearch | None = None
     expansion_limit: int | None = None
     manip_expansions: int = 0
+    #: The one-move searches' work (their grid expansions, :meth:`StilmanPlanner._one_move`).
+    one_move_expansions: int = 0
+
+    def work(self) -> int:
+        """The work done so far (what ``expansion_budget`` bounds)."""
+        assert self.search is not None
+        return self.search.expansions + self.manip_expansions + self.one_move_expansions
 
     def out_of_time(self) -> bool:
         if not self.timed_out:
             if self.clock() > self.deadline:
                 self.timed_out = True
             elif self.expansion_limit is not None and self.search is not None:
-                work = self.search.expansions + self.manip_expansions
-                self.timed_out = work >= self.expansion_limit
+                self.timed_out = self.work() >= self.expansion_limit
         return self.timed_out
 
 
@@ -125,6 +141,7 @@ class StilmanPlanner:
         self.config = config
         self.robot = robot
         self.resolution = resolution
+        self.bounds = bounds
         self.gw = GridWorld(bounds, resolution, robot.radius)
         self.clock = clock
         self._social_settings = social_settings or {}
@@ -134,6 +151,8 @@ class StilmanPlanner:
         self._auto_taboo: tuple[TabooZone, ...] = ()
         #: Observation detours of the grasps of unidentified obstacles, per SC node.
         self._looks: dict[tuple[str, int], Observation] = {}
+        #: The one-move planner of SC's connect step (:meth:`_one_move`), built on use.
+        self._one: WuLevihnPlanner | None = None
 
     @property
     def name(self) -> str:
@@ -198,15 +217,18 @@ class StilmanPlanner:
             what = "time" if work is None else "expansion"
             plan.reason += f" ({what} budget exhausted: best plan so far)"
         plan.push_cost_factor = cfg.push_cost
-        s.stats.astar_calls = search.calls - calls0
-        s.stats.expansions = search.expansions - exp0
+        s.stats.astar_calls += search.calls - calls0
+        s.stats.expansions = search.expansions - exp0 + s.one_move_expansions
         s.stats.planning_time_s = self.clock() - t0
         plan.stats = s.stats
         return plan
 
-    def _plan_of(self, moves: list[Move], last: Component) -> Plan:
-        """The plan of ``moves`` then ``last`` (the transit to the goal), with follow-ups."""
+    def _plan_of(self, moves: list[Move], last: Component | Plan) -> Plan:
+        """The plan of ``moves`` then ``last`` (the transit to the goal, or the one-move
+        plan of :meth:`_one_move`), with follow-ups."""
         if not moves:
+            if isinstance(last, Plan):
+                return replace(last, reason=f"stilman: one move: {last.reason}")
             return Plan([last], reason="transit-only")
         m = moves[0]
         rest = self._plan_of(moves[1:], last) if len(moves) > 1 else None
@@ -219,7 +241,10 @@ class StilmanPlanner:
             f"({t.translation:.2f} m, {math.degrees(t.rotation):.0f} deg turned)"
         )
         comps = [c for c in (m.c0, m.c1, c2) if c is not None]
+        if rest is None and isinstance(last, Plan):
+            rest = self._plan_of([], last)
         if rest is None:
+            assert isinstance(last, Component)
             kind_last = Component(Kind.TRANSIT_AFTER, last.points, last.length, last.cost,
                                   last.end_yaw)  # fmt: skip
             comps.append(kind_last)
@@ -240,7 +265,7 @@ class StilmanPlanner:
     # -- select-connect -------------------------------------------------------------------
     def _select_connect(
         self, s: _Search, k: Knowledge, q: Pose, moved: frozenset[str], depth: int
-    ) -> tuple[list[Move], Component] | None:
+    ) -> tuple[list[Move], Component | Plan] | None:
         """SC from the robot at ``q`` in ``k`` (``moved``: obstacles moved already)."""
         cfg, gw, r = self.config, self.gw, self.robot.radius
         s.nodes += 1
@@ -256,6 +281,13 @@ class StilmanPlanner:
         limit = cfg.max_moves if cfg.max_moves > 0 else len(k.obstacles)
         if not cfg.allow_moves or depth >= limit or s.out_of_time():
             return None
+        if ONE_MOVE_STEP:
+            one = self._one_move(s, k, q, depth)
+            gw.sync(k)
+            if one is not None:
+                return [], one
+            if s.out_of_time():
+                return None
         start = attach(gw.grid, q.x, q.y, index.segment_clear)
         if start is None:
             return None
@@ -291,6 +323,48 @@ class StilmanPlanner:
                     return None
             weight[owner == hit.obstacle] = np.inf  # the avoid list: next obstacle
         return None
+
+    def _one_move(self, s: _Search, k: Knowledge, q: Pose, depth: int) -> Plan | None:
+        """The connect step's first candidate: Wu & Levihn's one-move search from this
+        node (the ``namo`` or ``snamo`` planner of the same rules, one move, no turn), so
+        that a plan of one move the paper's planner finds is always within SC's reach:
+        at the root it is NAMO's own plan, deeper it ends SC's moves with the best
+        single move to the goal (that move may take an obstacle SC moved already).
+        It may spend what is left of the budget at the root, half of it deeper (the
+        RCH-guided transfers keep the rest)."""
+        cfg = self.config
+        share = 1.0 if depth == 0 else ONE_MOVE_SHARE
+        if s.expansion_limit is not None:
+            left = int((s.expansion_limit - s.work()) * share)
+            if left < 1:
+                return None
+            budget = {"expansion_budget": left}
+        else:
+            left_s = (s.deadline - self.clock()) * share
+            if left_s <= 0.0:
+                return None
+            budget = {"time_budget_s": left_s, "expansion_budget": None}
+        if self._one is None:
+            from snamo.planners.wu_levihn import WuLevihnPlanner
+
+            one_cfg = cfg.with_(max_moves=1, rotations=False, **budget)
+            self._one = WuLevihnPlanner(
+                one_cfg, self.robot, self.bounds, self.resolution,
+                clock=self.clock, social_settings=self._social_settings,
+            )  # fmt: skip
+        else:
+            self._one.config = self._one.config.with_(**budget)
+        plan = self._one.make_plan(k, q, s.q_goal)
+        st = plan.stats
+        s.one_move_expansions += st.expansions
+        s.stats.obstacles_evaluated += st.obstacles_evaluated
+        s.stats.actions_evaluated += st.actions_evaluated
+        s.stats.steps_simulated += st.steps_simulated
+        s.stats.c3_searches += st.c3_searches
+        s.stats.astar_calls += st.astar_calls
+        if plan.timed_out and depth == 0:
+            s.timed_out = True  # it had the whole budget
+        return plan if plan.found else None
 
     def _rch_grids(self, candidates: list[KnownObstacle]) -> tuple[np.ndarray, np.ndarray]:
         """The RCH's weights (inf: a wall or an obstacle that stays; 1 + ``push_cost`` inside
