@@ -216,3 +216,26 @@ def test_kept_path_is_dropped_when_a_corner_of_a_diagonal_move_is_blocked() -> N
     assert cache.get(("o", 0.0, 0.0), poly, occ, 0.1) is None
     cache.start(3, 2, [(2, 60, 60, 61, 61)])  # freed far away: the path stays shortest
     assert cache.get(("o", 0.0, 0.0), poly, occ, 0.1) is not None
+
+
+def test_nested_calls_keep_step_checks_and_plan_as_from_scratch() -> None:
+    """Many-move S-NAMO's nested calls (the world after a first move) keep their push
+    step checks from one to the next (the nested step cache, synchronised to each
+    nested world): the same plans as from scratch, call after call, on worlds of
+    tests/test_reference_many.py that need two moves or have no plan at all."""
+    from random_worlds import small_world
+    from test_reference_oracle import knowledge_for
+
+    reused = 0
+    for seed, n in ((11, 4), (111, 2), (3, 4), (21, 2)):
+        s = small_world(seed, n)
+        k = knowledge_for(s, "everything", seed)
+        q, g = s.robot.start, s.robot.goals[0]
+        inc = make_planner("snamo:max_moves=2", s, incremental=True)
+        scratch = make_planner("snamo:max_moves=2", s, incremental=False)
+        assert scratch.nested_step_cache is None
+        for _ in range(2):  # the second call starts from the nested checks kept
+            a, b = inc.make_plan(k.copy(), q, g), scratch.make_plan(k.copy(), q, g)
+            assert _same(a, b, s.resolution), (seed, n, str(a), str(b))
+        reused += inc.nested_step_cache.reused
+    assert reused > 0  # nested calls were answered from the cache

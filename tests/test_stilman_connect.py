@@ -19,7 +19,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from random_worlds import small_world
@@ -46,6 +46,7 @@ LOST = [
     n=st.integers(1, 6),
     knows=st.sampled_from(("everything", "unidentified", "mixed")),
 )
+@example(seed=4111, n=3, knows="everything")  # a transit exists: SC takes it, dearer
 def test_stilman_finds_a_plan_wherever_namo_does(seed: int, n: int, knows: str) -> None:
     s = small_world(seed, n)
     k = knowledge_for(s, knows, seed)
@@ -55,8 +56,9 @@ def test_stilman_finds_a_plan_wherever_namo_does(seed: int, n: int, knows: str) 
     why = (seed, n, knows, str(namo), str(stil))
     if namo.found and not namo.timed_out:
         assert stil.found, why
-        if namo.obstacle_id is not None and namo.follow_up is None:
-            # a one-move plan: the connect step's first candidate, the same search
+        if stil.obstacle_id is not None and namo.obstacle_id is not None:
+            # no transit (SC's first answer, whatever its cost): the connect step's
+            # first candidate is NAMO's own search, so no dearer plan
             assert stil.cost <= namo.cost + 1e-6, why
 
 

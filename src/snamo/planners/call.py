@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -45,6 +46,9 @@ class Call:
     goal_field_failed: bool = False
     #: Obstacles that are not candidates (the one a two-move plan moved first).
     exclude: frozenset[str] = field(default_factory=frozenset)
+    #: A nested call's plans are of use only below this cost (the outer plan so far
+    #: beats them otherwise): the field from ``q_r`` stops there (inf: no ceiling).
+    ceiling: float = math.inf
     #: The social cost layer of ``w``'s static map, when the plan pays placement costs.
     social: SocialCostLayer | None = None
     #: Goal fields kept across calls (``PlannerConfig.incremental``), or None.

@@ -133,7 +133,7 @@ class CallSetup:
         with ``cost_bound``; else, or with no transit plan, no limit)."""
         cache = self.field_cache
         if cache is None or not self.config.cost_bound or call.exclude:
-            return math.inf
+            return call.ceiling if self.config.cost_bound else math.inf
         assert call.start_cell is not None
         # Not on a goal's first call (nothing kept: a Dijkstra more would cost what it
         # saves; it is made there only if an obstacle's field is needed, as a donor);

@@ -36,6 +36,7 @@ class ListE:
     gw: GridWorld
     field_cache: FieldCache | None
     step_cache: StepCache | None
+    nested_step_cache: StepCache | None
     _max_push: float
     _actions: Callable[[KnownObstacle, bool], list[Action]]
 
@@ -99,7 +100,7 @@ class ListE:
         simulation stops at the first failed step, so no plan pushes further.
         """
         allow_pull = not call.knowledge.push_only(o)
-        cache = self.step_cache if not call.exclude else None
+        cache = self.step_cache if not call.exclude else self.nested_step_cache
         rows = []
         for a in self._actions(o, allow_pull):
             ux, uy = a.direction

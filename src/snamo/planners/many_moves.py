@@ -148,7 +148,9 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
             if so_far + math.hypot(sx - gx, sy - gy) >= best.cost:
                 continue
             yaw = wrap_angle(q_m.yaw + t.units * unit)
-            rest = after_first_move(planner, call, o1, t.verts, Pose(sx, sy, yaw), depth)
+            rest = after_first_move(
+                planner, call, o1, t.verts, Pose(sx, sy, yaw), depth, best.cost - so_far
+            )
             c1 = None
             if rest is not None and so_far + rest.cost < best.cost:
                 c1 = leg.materialise(planner.gw, call)
@@ -441,14 +443,23 @@ def after_first_move(
     moved: np.ndarray,
     q_sim: Pose,
     depth: int = 2,
+    ceiling: float = math.inf,
 ) -> Plan | None:
     """A nested make-plan from ``q_sim`` with ``o1`` at ``moved``: one move, and, when
-    none exists and ``depth > 2``, plans of up to ``depth - 1`` moves."""
+    none exists and ``depth > 2``, plans of up to ``depth - 1`` moves. ``ceiling``: the
+    cost from which its plans are of no use (the best plan so far, less the first
+    move's cost): the field from ``q_sim``, a Dijkstra, stops there."""
     k2 = call.knowledge.copy()
     k2.obstacles[o1.id] = replace(o1, polygon=shapely.polygons(moved))
     nested = planner._new_call(
         k2, q_sim, call.q_goal, call.deadline, call.exclude | {o1.id}, call.stats
     )
+    nested.ceiling = ceiling
+    cache = planner.nested_step_cache
+    if cache is not None:
+        # The step checks of the last nested call, less those near what differs here
+        # (o1 elsewhere): the same goal and zones as the outer call.
+        cache.sync(k2, call.q_goal.xy, k2.taboo_zones + planner._auto_taboo)
     try:
         planner._plan_in(nested)
         for d in range(2, depth):

@@ -64,6 +64,7 @@ class PushSimulation:
     robot: RobotModel
     gw: GridWorld
     step_cache: StepCache | None
+    nested_step_cache: StepCache | None
     path_cache: PathCache | None
     _max_push: float
     #: The push model pushes are executed with (``robust``; None: exact pushes).
@@ -133,6 +134,12 @@ class PushSimulation:
                     bool(b.not_taboo[j]), float(b.social[j]),
                 )  # fmt: skip
 
+    def step_cache_of(self, call: Call) -> StepCache | None:
+        """The step cache of ``call``: the planner's, or for a nested call (a many-move
+        plan's later moves, ``call.exclude``) the nested calls' own, which the nested
+        call synchronised to its world (:func:`snamo.planners.many_moves.after_first_move`)."""
+        return self.step_cache if not call.exclude else self.nested_step_cache
+
     def push_batches(
         self,
         call: Call,
@@ -156,7 +163,7 @@ class PushSimulation:
         ux, uy = act.direction
         step, q_m = act.step, act.q_manip
         r, gx, gy = self.robot.radius, call.q_goal.x, call.q_goal.y
-        cache = self.step_cache if not call.exclude else None
+        cache = self.step_cache_of(call)
         risk = self.push_risk(call, act.obstacle_id) if self.config.social_placement else None
         mode = act.mode
         if risk is not None:  # the taboo check's margins depend on the obstacle's risk

@@ -104,6 +104,9 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation):
         #: Goal fields and push step checks kept across calls (None: from scratch).
         self.field_cache: FieldCache | None = FieldCache() if config.incremental else None
         self.step_cache: StepCache | None = StepCache() if config.incremental else None
+        #: The nested calls' step checks (many-move plans: the world with a first move
+        #: made), kept from one nested call to the next while nothing near them moved.
+        self.nested_step_cache: StepCache | None = StepCache() if config.incremental else None
         self.path_cache: PathCache | None = PathCache() if config.incremental else None
         self._action_memo: dict[tuple[str, bool], tuple[Polygon, list[Action]]] = {}
         #: The current call's expansion limit (``expansion_budget``; nested calls too).
@@ -123,6 +126,7 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation):
         self._risks.clear()
         if self.step_cache is not None:  # the taboo checks' margins may change
             self.step_cache = StepCache()
+            self.nested_step_cache = StepCache()
 
     @property
     def name(self) -> str:
@@ -264,10 +268,11 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation):
             if c is not None:
                 call.p_opt = Plan([c], reason="transit-only")
         if cfg.allow_moves:
-            if call.start_cell is not None and limit < math.inf and not call.p_opt.found:
+            if call.start_cell is not None and limit < call.ceiling and not call.p_opt.found:
                 # The limit stands for a transit plan that did not come (the goal's
-                # disc is not free, or its segment not clear): the whole field.
-                call.robot_field = gw.search.cost_field(gw.grid.occ, call.start_cell)
+                # disc is not free, or its segment not clear): the whole field (up to
+                # a nested call's ceiling).
+                call.robot_field = gw.search.cost_field(gw.grid.occ, call.start_cell, call.ceiling)
             self._iterate_obstacles(call)
 
     def _iterate_obstacles(self, call: Call) -> None:
@@ -292,8 +297,8 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation):
             if call.out_of_time():
                 return
             bound, order, oid = E[0]
-            if cfg.obstacle_ordering and bound >= call.p_opt.cost:
-                return  # no remaining candidate can beat p_opt
+            if cfg.obstacle_ordering and bound >= min(call.p_opt.cost, call.ceiling):
+                return  # no remaining candidate can beat p_opt (or a nested call's ceiling)
             if cfg.obstacle_ordering and oid not in refined:
                 # A tighter key from o's own kept goal field: back into E if it grew.
                 refined.add(oid)
