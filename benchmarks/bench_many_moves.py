@@ -99,8 +99,12 @@ def study(
             goal[(r["scenario_path"], int(r["goal_index"]))][r["planner"]] = bool(r["reached"])
             if r.get("failure_class") == "budget" and _undecided(r.get("diagnosis")):
                 undecided[r["planner"]] += 1
+    sizes: dict[str, int] = defaultdict(int)  # worlds finished per size (8x8, ...)
+    for f in complete:
+        sizes[Path(f).name.split("-")[3]] += 1
     out: dict[str, Any] = {
         "worlds": len(complete),
+        "worlds_by_size": dict(sorted(sizes.items(), key=lambda kv: int(kv[0].split("x")[0]))),
         "worlds_planned": len(files),
         "jobs": len(complete) * len(planners),
         "wall_s": wall,

@@ -921,7 +921,14 @@ def many_moves_section(mm: dict[str, Any]) -> list[str]:
             f"Only {st['worlds']} of the {planned} worlds were run by every planner (the run "
             "was cut short by `--max-wall`; the worlds go in rounds of one per size, so they "
             "are the first of each size): the same command with the same `--dir` resumes "
-            "it, the batch skipping the jobs done.",
+            "it, the batch skipping the jobs done."
+            + (
+                " Worlds per size: "
+                + ", ".join(f"{k} {v}" for k, v in st["worlds_by_size"].items())
+                + "."
+                if st.get("worlds_by_size")
+                else ""
+            ),
             "",
         ]
     lines += [
