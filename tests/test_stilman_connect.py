@@ -25,6 +25,7 @@ from hypothesis import strategies as st
 from random_worlds import small_world
 from snamo.planners import make_planner
 from snamo.sim import run_scenario
+from snamo.sim.simulator import SimOptions
 from snamo.worldgen.generator import build_world
 from test_reference_oracle import knowledge_for
 
@@ -68,5 +69,5 @@ def test_stilman_reaches_the_goals_it_lost(
 ) -> None:
     s = build_world(rooms, n, size, 0, index).scenario
     s = replace(s, robots=(replace(s.robot, goals=s.robot.goals[: goal + 1]),))
-    g = run_scenario(s, "stilman").report.goals[goal]
+    g = run_scenario(s, "stilman", options=SimOptions(diagnose=False)).report.goals[goal]
     assert g.reached, (s.name, g.failure, g.failure_class)
