@@ -26,6 +26,7 @@ from shapely.geometry.base import BaseGeometry
 
 from snamo.grid.frame import GridFrame
 from snamo.grid.guards import polygon_mask
+from snamo.grid.kernels.polygon import inflated_polygon_mask
 
 
 def grid_inflation(radius: float, resolution: float) -> float:
@@ -59,8 +60,12 @@ class OccupancyGrid:
         self._masks: dict[str, EntityMask] = {}
 
     # -- building masks -----------------------------------------------------------------
-    def mask_for(self, vertices: np.ndarray) -> EntityMask:
-        """Rasterise one polygon (open ``(n, 2)`` vertex array) inflated by the grid radius."""
+    def mask_for(self, vertices: np.ndarray, checked: bool = True) -> EntityMask:
+        """Rasterise one polygon (open ``(n, 2)`` vertex array) inflated by the grid radius.
+
+        ``checked=False`` skips the input guards (:func:`~snamo.grid.guards.polygon_mask`),
+        for vertices the caller made from checked ones (a held obstacle moved rigidly):
+        the same mask, without their cost."""
         f, r = self.frame, self.inflation
         ix0, iy0, ix1, iy1 = f.cell_window(
             float(vertices[:, 0].min()) - r,
@@ -68,9 +73,8 @@ class OccupancyGrid:
             float(vertices[:, 0].max()) + r,
             float(vertices[:, 1].max()) + r,
         )
-        mask = polygon_mask(
-            vertices, f.xmin, f.ymin, f.resolution, ix0, iy0, ix1 - ix0, iy1 - iy0, r
-        )
+        raster = polygon_mask if checked else inflated_polygon_mask
+        mask = raster(vertices, f.xmin, f.ymin, f.resolution, ix0, iy0, ix1 - ix0, iy1 - iy0, r)
         return EntityMask(ix0, iy0, mask)
 
     def geometry_mask(self, geom: BaseGeometry) -> EntityMask:

@@ -10,6 +10,8 @@
 * :mod:`~snamo.grid.kernels.social`: the social occupation cost layer;
 * :mod:`~snamo.grid.kernels.rch`: the reachable-configuration heuristic's weighted A*
   (the ``stilman`` planner);
+* :mod:`~snamo.grid.kernels.reach`: reachability with one entity moved, a flood (the
+  ``stilman`` planner's release test);
 * :mod:`~snamo.grid.kernels.proxemics`: people's personal-space cost layer and the
   transit search that pays it (people-aware planning).
 
@@ -43,5 +45,6 @@ FAMILIES: tuple[str, ...] = (
     "polygon",
     "social",
     "rch",
+    "reach",
     "proxemics",
 )

@@ -52,6 +52,7 @@ import numpy as np
 import shapely
 
 from snamo.geometry import CONTACT_TOL, Pose
+from snamo.grid.reach import Reach
 from snamo.grid.search import GridSearch
 from snamo.planners.actions import ccw_vertices
 from snamo.planners.config import PlannerConfig, RobotModel
@@ -111,11 +112,18 @@ class _Search:
     manip_expansions: int = 0
     #: The one-move searches' work (their grid expansions, :meth:`StilmanPlanner._one_move`).
     one_move_expansions: int = 0
+    #: The release tests' work (the grid cells their floods visited).
+    release_cells: int = 0
 
     def work(self) -> int:
         """The work done so far (what ``expansion_budget`` bounds)."""
         assert self.search is not None
-        return self.search.expansions + self.manip_expansions + self.one_move_expansions
+        return (
+            self.search.expansions
+            + self.manip_expansions
+            + self.one_move_expansions
+            + self.release_cells
+        )
 
     def out_of_time(self) -> bool:
         if not self.timed_out:
@@ -143,6 +151,7 @@ class StilmanPlanner:
         self.resolution = resolution
         self.bounds = bounds
         self.gw = GridWorld(bounds, resolution, robot.radius)
+        self._reach = Reach(self.gw.frame)
         self.clock = clock
         self._social_settings = social_settings or {}
         self._social: SocialCostLayer | None = None
@@ -218,7 +227,7 @@ class StilmanPlanner:
             plan.reason += f" ({what} budget exhausted: best plan so far)"
         plan.push_cost_factor = cfg.push_cost
         s.stats.astar_calls += search.calls - calls0
-        s.stats.expansions = search.expansions - exp0 + s.one_move_expansions
+        s.stats.expansions = search.expansions - exp0 + s.one_move_expansions + s.release_cells
         s.stats.planning_time_s = self.clock() - t0
         plan.stats = s.stats
         return plan
@@ -433,11 +442,19 @@ class StilmanPlanner:
         inflation = grid.inflation
         keyhole = shapely.points(gw.frame.cells_to_world(crossed))
         # The release: the robot reaches the RCH's cell past the obstacle, or the goal
-        # itself (the move may open another way round).
-        ends = np.array([target, target], dtype=np.int64)
+        # itself (the move may open another way round), in the grid of this node with
+        # the obstacle where the robot holds it (:class:`~snamo.grid.reach.Reach`: a
+        # flood in ``base``, the node's grid without the obstacle, plus its mask there).
+        base = grid.occ.copy()
+        own = grid.mask(key)
+        h, w = own.mask.shape
+        if h and w:
+            base[own.iy0 : own.iy0 + h, own.ix0 : own.ix0 + w] -= own.mask
+        reach = self._reach
 
-        def is_release(poly: shapely.Polygon, x: float, y: float) -> bool:
+        def is_release(verts: np.ndarray, x: float, y: float) -> bool:
             s.stats.steps_simulated += 1
+            poly = shapely.polygons(verts) if KEYHOLE_FILTER or taboo is not None else None
             if KEYHOLE_FILTER and bool(
                 np.any(shapely.distance(poly, keyhole) < inflation - CONTACT_TOL)
             ):
@@ -446,17 +463,12 @@ class StilmanPlanner:
                 shrunk = poly.buffer(-CONTACT_TOL, join_style="mitre")
                 if not taboo.not_in_taboo(np.array([shrunk], dtype=object))[0]:
                     return False
-            saved = grid.set_mask(key, grid.mask_for(ccw_vertices(poly)))
-            try:
-                a = attach(grid, x, y)
-                if a is None:
-                    return False
-                g = attach(grid, *s.q_goal.xy)  # the goal's cell may be an inflated one
-                ends[1] = g if g is not None else ends[0]
-                s.stats.c3_searches += 1
-                return gw.search.astar_multi(grid.occ, a, ends).found
-            finally:
-                grid.restore(key, saved)
+            s.stats.c3_searches += 1
+            cells = reach.visited
+            ok = reach.reachable(base, grid.mask_for(verts, checked=False), (x, y),
+                                 s.q_goal.xy, target)  # fmt: skip
+            s.release_cells += reach.visited - cells
+            return ok
 
         ms = ManipSearch(
             index, io, r, cfg.push_step, math.radians(cfg.rotation_unit_deg),

@@ -54,13 +54,35 @@ class _Node:
     x: float = field(compare=False)
     y: float = field(compare=False)
     yaw: float = field(compare=False)
-    verts: np.ndarray = field(compare=False)  # the held obstacle's vertices
-    sv: np.ndarray = field(compare=False)  # and those of its shrunk footprint (sweeps)
     grasp: int = field(compare=False)
     parent: _Node | None = field(compare=False, default=None)
     op: str = field(compare=False, default="grab")  # grab | push | pull | turn
     rotation: float = field(compare=False, default=0.0)  # radians turned so far
     turn: float = field(compare=False, default=0.0)  # the signed turn that made it
+
+
+@dataclass(frozen=True)
+class _Held:
+    """What a grasp holds, in the robot's frame (x ahead, y to the left; rigid while
+    held, so computed once per grasp): the obstacle's vertices, and the sweeps of the
+    shrunk footprint (:mod:`snamo.world.sweep`) of each transition, one array
+    ``pts`` with the slices of each part. A node's world coordinates are one
+    rotation and translation of ``pts``."""
+
+    pts: np.ndarray  # (m, 2)
+    #: slices of ``pts``: the vertices, and the vertices turned by +unit and -unit
+    verts: slice
+    turned: tuple[slice, slice]
+    #: the swept footprints of a push, a pull, a turn by +unit and by -unit
+    sweeps: dict[str, slice]
+
+
+def _hull(points: np.ndarray) -> np.ndarray:
+    """The open vertex ring of the convex hull of ``points``."""
+    h = shapely.convex_hull(shapely.multipoints(points))
+    if not isinstance(h, Polygon):  # a degenerate footprint: its points themselves
+        return np.ascontiguousarray(points, dtype=np.float64)
+    return np.asarray(h.exterior.coords, dtype=np.float64)[:-1]
 
 
 @dataclass(frozen=True)
@@ -124,83 +146,129 @@ class ManipSearch:
         self.allow_pull, self.allow_turn = allow_pull, allow_turn
         self.out_of_time = out_of_time
         self.expansions = 0
+        self._helds: list[_Held] = []
+
+    # -- what is held --------------------------------------------------------------------
+    def _held(self, grasp: Grasp, v0: np.ndarray, sv0: np.ndarray) -> _Held:
+        """The held obstacle of ``grasp`` in the robot's frame (:class:`_Held`)."""
+        p = grasp.pose
+        c, s = math.cos(p.yaw), math.sin(p.yaw)
+        back = np.array([[c, -s], [s, c]])  # local = (world - p) @ back (rotation by -yaw)
+        lv = (v0 - (p.x, p.y)) @ back
+        ls = (sv0 - (p.x, p.y)) @ back
+        parts: list[tuple[str, np.ndarray]] = [
+            ("verts", lv),
+            ("turn+", rotate_points(lv, 0.0, 0.0, self.unit)),
+            ("turn-", rotate_points(lv, 0.0, 0.0, -self.unit)),
+            ("push", _hull(np.concatenate([ls, ls + (self.step, 0.0)]))),
+        ]
+        if self.allow_pull:
+            parts.append(("pull", _hull(np.concatenate([ls, ls - (self.step, 0.0)]))))
+        if self.allow_turn:
+            parts.append(("sweep+", _hull(rotation_points(ls, 0.0, 0.0, self.unit))))
+            parts.append(("sweep-", _hull(rotation_points(ls, 0.0, 0.0, -self.unit))))
+        at: dict[str, slice] = {}
+        k = 0
+        for name, a in parts:
+            at[name] = slice(k, k + len(a))
+            k += len(a)
+        sweeps = {op: at[name] for op, name in (("push", "push"), ("pull", "pull"),
+                  ("turn+", "sweep+"), ("turn-", "sweep-")) if name in at}  # fmt: skip
+        pts = np.ascontiguousarray(np.concatenate([a for _, a in parts]))
+        return _Held(pts, at["verts"], (at["turn+"], at["turn-"]), sweeps)
+
+    def _world(self, n: _Node) -> np.ndarray:
+        """The held part's points (:class:`_Held`) at node ``n``."""
+        c, s = math.cos(n.yaw), math.sin(n.yaw)
+        return self._helds[n.grasp].pts @ np.array([[c, s], [-s, c]]) + (n.x, n.y)
+
+    def vertices(self, n: _Node) -> np.ndarray:
+        """The held obstacle's vertices at node ``n``."""
+        return self._world(n)[self._helds[n.grasp].verts]
 
     # -- transitions ---------------------------------------------------------------------
     def successors(
-        self, n: _Node
-    ) -> list[tuple[str, float, float, float, np.ndarray, np.ndarray, float]]:
-        """``(op, x, y, yaw, vertices, shrunk vertices, cost)`` of the valid transitions
-        from ``n``, all checked in one vectorised pass by the executor's sweep rule
-        (:mod:`snamo.world.sweep`: the shrunk footprint swept)."""
+        self, n: _Node, world: np.ndarray | None = None
+    ) -> list[tuple[str, float, float, float, float]]:
+        """``(op, x, y, yaw, cost)`` of the valid transitions from ``n``, all checked in
+        one vectorised pass by the executor's sweep rule (:mod:`snamo.world.sweep`: the
+        shrunk footprint swept, the held part's sweeps of :class:`_Held` placed at
+        ``n``; ``world``: those points, when the caller has them)."""
+        held = self._helds[n.grasp]
+        w = self._world(n) if world is None else world
         c, s = math.cos(n.yaw), math.sin(n.yaw)
-        cand: list[tuple[str, float, float, float, np.ndarray, np.ndarray, float, np.ndarray]]
-        cand = []
+        xmin, ymin, xmax, ymax = self.index.bounds
+        r = self.r
+        # (op, x, y, yaw, cost, the vertices after, the sweep's slice of ``w``)
+        cand: list[tuple[str, float, float, float, float, np.ndarray, slice]] = []
+        v = w[held.verts]
         moves = [("push", 1.0)] + ([("pull", -1.0)] if self.allow_pull else [])
         for op, sign in moves:
             dx, dy = sign * self.step * c, sign * self.step * s
-            sv = n.sv + (dx, dy)
-            cost = self.push_cost * self.step
-            cand.append((op, n.x + dx, n.y + dy, n.yaw, n.verts + (dx, dy), sv, cost,
-                         np.concatenate([n.sv, sv])))  # fmt: skip
+            cand.append((op, n.x + dx, n.y + dy, n.yaw, self.push_cost * self.step,
+                         v + (dx, dy), held.sweeps[op]))  # fmt: skip
         if self.allow_turn:
-            for d in (self.unit, -self.unit):
+            for d, vs, op in ((self.unit, held.turned[0], "turn+"),
+                              (-self.unit, held.turned[1], "turn-")):  # fmt: skip
                 if n.op == "turn" and n.turn * d < 0:
                     continue  # never undo the turn just made
-                pts = rotation_points(n.sv, n.x, n.y, d)
-                turned = rotate_points(n.verts, n.x, n.y, d)
-                sv = rotate_points(n.sv, n.x, n.y, d)
-                yaw = wrap_angle(n.yaw + d)
-                cand.append(("turn", n.x, n.y, yaw, turned, sv, self.rot_cost, pts))
-        xmin, ymin, xmax, ymax = self.index.bounds
-        r = self.r
+                cand.append(("turn", n.x, n.y, wrap_angle(n.yaw + d), self.rot_cost, w[vs],
+                             held.sweeps[op]))  # fmt: skip
         live = []
         for cd in cand:
-            x, y, v = cd[1], cd[2], cd[4]
+            x, y, vv = cd[1], cd[2], cd[5]
             if (
-                v[:, 0].min() >= xmin and v[:, 1].min() >= ymin
-                and v[:, 0].max() <= xmax and v[:, 1].max() <= ymax
+                vv[:, 0].min() >= xmin and vv[:, 1].min() >= ymin
+                and vv[:, 0].max() <= xmax and vv[:, 1].max() <= ymax
                 and xmin + r <= x <= xmax - r and ymin + r <= y <= ymax - r
             ):  # fmt: skip
                 live.append(cd)
         if not live:
             return []
-        sizes = [len(cd[7]) for cd in live]
-        sweeps = shapely.convex_hull(
-            shapely.multipoints(
-                np.concatenate([cd[7] for cd in live]),
-                indices=np.repeat(np.arange(len(live)), sizes),
+        rings = [w[cd[6]] for cd in live]
+        sweeps = shapely.polygons(
+            shapely.linearrings(
+                np.concatenate(rings),
+                indices=np.repeat(np.arange(len(live)), [len(a) for a in rings]),
             )
         )
         ok = np.ones(len(live), dtype=bool)
         hits = self.index.tree.query(sweeps, predicate="intersects")
         ok[hits[0][hits[1] != self.io]] = False
-        segs = [(i, cd) for i, cd in enumerate(live) if cd[0] != "turn"]
+        segs = [(i, cd) for i, cd in enumerate(live) if cd[0] != "turn" and ok[i]]
         if segs:
             lines = shapely.linestrings([[(n.x, n.y), (cd[1], cd[2])] for _, cd in segs])
             d = self.r - CONTACT_TOL
             hits = self.index.tree.query(lines, predicate="dwithin", distance=d)
             bad = hits[0][hits[1] != self.io]
             ok[[segs[int(b)][0] for b in bad]] = False
-        return [cd[:7] for cd, good in zip(live, ok, strict=True) if good]
+        return [cd[:5] for cd, good in zip(live, ok, strict=True) if good]
 
     # -- the search ----------------------------------------------------------------------
     def run(
         self,
         polygon: Polygon,
         starts: list[tuple[Grasp, float]],
-        is_release: Callable[[Polygon, float, float], bool],
+        is_release: Callable[[np.ndarray, float, float], bool],
         wanted: int = 1,
         spread: float = 0.0,
     ) -> list[Transfer]:
         """Up to ``wanted`` releases in order of cost, from the grasps ``starts`` (each with
         the cost of its ``c1``); a later one's footprint at least ``spread`` from the
-        earlier ones' (centroids), so that backtracking has real alternatives."""
+        earlier ones' (centroids), so that backtracking has real alternatives.
+        ``is_release(vertices, x, y)``: is the obstacle at ``vertices`` (its open ring,
+        counter-clockwise) released, the robot at (x, y)?"""
         heap: list[_Node] = []
         seq = 0
         v0 = np.asarray(polygon.exterior.coords, dtype=np.float64)[:-1]
         sv0 = shrunk_vertices(polygon)
+        self._helds = [self._held(g, v0, sv0) for g, _ in starts]
+        # a rigid motion keeps the ring's orientation: is_release's vertices are made
+        # counter-clockwise as ccw_vertices makes them (reversed when clockwise)
+        x0, y0 = v0[:, 0], v0[:, 1]
+        flip = float(np.dot(x0, np.roll(y0, -1)) - np.dot(np.roll(x0, -1), y0)) < 0.0
         for gi, (g, c1) in enumerate(starts):
-            heapq.heappush(heap, _Node(c1, seq, g.pose.x, g.pose.y, g.pose.yaw, v0, sv0, gi))
+            heapq.heappush(heap, _Node(c1, seq, g.pose.x, g.pose.y, g.pose.yaw, gi))
             seq += 1
         seen: set[tuple[int, int, int]] = set()
         found: list[Transfer] = []
@@ -213,8 +281,14 @@ class ManipSearch:
                 continue
             seen.add(key)
             self.expansions += 1
-            if n.parent is not None and is_release(shapely.polygons(n.verts), n.x, n.y):
-                t = self._transfer(n, starts)
+            w = self._world(n)
+            if n.parent is not None:
+                v = w[self._helds[n.grasp].verts]
+                released = is_release(np.ascontiguousarray(v[::-1]) if flip else v, n.x, n.y)
+            else:
+                released = False
+            if released:
+                t = self._transfer(n, starts, w)
                 far = all(
                     t.released.centroid.distance(o.released.centroid) >= spread for o in found
                 )
@@ -222,18 +296,18 @@ class ManipSearch:
                     found.append(t)
                     if len(found) >= wanted:
                         break
-            for op, x, y, yaw, v, sv, cost in self.successors(n):
+            for op, x, y, yaw, cost in self.successors(n, w):
                 k2 = (round(x / q), round(y / q), round(yaw / self.unit) % n_rot)
                 if k2 in seen:
                     continue
                 turn = wrap_angle(yaw - n.yaw) if op == "turn" else 0.0
                 rot = n.rotation + abs(turn)
-                child = _Node(n.cost + cost, seq, x, y, yaw, v, sv, n.grasp, n, op, rot, turn)
+                child = _Node(n.cost + cost, seq, x, y, yaw, n.grasp, n, op, rot, turn)
                 heapq.heappush(heap, child)
                 seq += 1
         return found
 
-    def _transfer(self, n: _Node, starts: list[tuple[Grasp, float]]) -> Transfer:
+    def _transfer(self, n: _Node, starts: list[tuple[Grasp, float]], world: np.ndarray) -> Transfer:
         poses: list[Pose] = []
         trans = 0.0
         m: _Node | None = n
@@ -244,7 +318,8 @@ class ManipSearch:
             m = m.parent
         poses.reverse()
         g, c1 = starts[n.grasp]
-        return Transfer(g, poses, shapely.polygons(n.verts), trans, n.rotation, n.cost, c1)
+        released = shapely.polygons(world[self._helds[n.grasp].verts])
+        return Transfer(g, poses, released, trans, n.rotation, n.cost, c1)
 
 
 def covers(polygon: BaseGeometry, x: float, y: float, inflation: float) -> bool:

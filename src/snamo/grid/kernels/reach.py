@@ -1,0 +1,153 @@
+"""Reachability on the occupancy grid with one entity moved: the release test of the
+``stilman`` planner's manipulation search (:mod:`snamo.planners.stilman`), which asks
+it once per configuration it pops.
+
+The grid is ``base`` (the counts of every entity but the moved one) plus the moved
+entity's inflated mask ``mask`` (a window whose corner is cell ``(ix0, iy0)``): a cell
+is blocked iff its count is non-zero or the mask covers it. The question is whether
+a grid path joins a point's attached cell (the nearest free cell of the point's cell
+and its 2-ring, as :func:`snamo.planners.transit.attach` without ``clear``) to a free
+one of two goal cells, with the moves of :mod:`snamo.grid.kernels.search`
+(8-connected, no corner cutting). A breadth-first flood that stops at the first goal
+gives the answer A* gives (a path or none), without its heap or costs.
+
+Self-contained (see :mod:`snamo.grid.kernels`): the kernels read only this module's
+names, ``numpy`` and ``math``; :data:`SIGNATURES` gives each its one type signature.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+#: The 2-ring offsets ``(dx, dy)`` of an attachment, nearest first (ties: dy, then dx),
+#: as :mod:`snamo.planners.transit` orders them.
+RING2 = np.array(
+    sorted(
+        ((dx, dy) for dx in range(-2, 3) for dy in range(-2, 3)),
+        key=lambda d: (d[0] * d[0] + d[1] * d[1], d[1], d[0]),
+    ),
+    dtype=np.int64,
+)
+
+
+@njit(cache=True)
+def _blocked(base, mask, ix0, iy0, x, y):
+    """Is cell (x, y) blocked: a count in ``base`` or the moved entity's mask?"""
+    if base[y, x] != 0:
+        return True
+    mx = x - ix0
+    my = y - iy0
+    return 0 <= mx < mask.shape[1] and 0 <= my < mask.shape[0] and mask[my, mx]
+
+
+@njit(cache=True)
+def _attach(base, mask, ix0, iy0, xmin, ymin, res, px, py, ring):
+    """The flat index of the free cell nearest to (px, py) among its cell and that
+    cell's 2-ring (its own cell first when free; else the least distance to a cell
+    centre, ties to the least ix, then iy), or -1."""
+    ny, nx = base.shape
+    fx = min(max((px - xmin) / res, 0.0), nx - 1.0)
+    fy = min(max((py - ymin) / res, 0.0), ny - 1.0)
+    ix = math.floor(fx)
+    iy = math.floor(fy)
+    if not _blocked(base, mask, ix0, iy0, ix, iy):
+        return iy * nx + ix
+    best = -1
+    bd = np.inf
+    bx = 0
+    by = 0
+    for k in range(ring.shape[0]):
+        dx = ring[k, 0]
+        dy = ring[k, 1]
+        if dx == 0 and dy == 0:
+            continue
+        cx = ix + dx
+        cy = iy + dy
+        if cx < 0 or cy < 0 or cx >= nx or cy >= ny:
+            continue
+        if _blocked(base, mask, ix0, iy0, cx, cy):
+            continue
+        wx = xmin + (cx + 0.5) * res
+        wy = ymin + (cy + 0.5) * res
+        d = math.hypot(wx - px, wy - py)
+        if d < bd or (d == bd and (cx < bx or (cx == bx and cy < by))):
+            bd = d
+            bx = cx
+            by = cy
+            best = cy * nx + cx
+    return best
+
+
+@njit(cache=True)
+def reach_kernel(
+    base, mask, ix0, iy0, xmin, ymin, res, px, py, gx, gy, tx, ty, ring, seen, stamp, queue
+):
+    """Is a free one of the cell ``(tx, ty)`` and the goal point ``(gx, gy)``'s attached
+    cell (the target's own when the goal attaches nowhere) reachable from the point
+    ``(px, py)``'s attached cell? Returns ``(reached, cells visited)``. ``seen``: one
+    int32 per cell, current where it equals ``stamp`` (never cleared); ``queue``: one
+    int64 per cell."""
+    ny, nx = base.shape
+    start = _attach(base, mask, ix0, iy0, xmin, ymin, res, px, py, ring)
+    if start < 0:
+        return False, 0
+    t1 = ty * nx + tx
+    if _blocked(base, mask, ix0, iy0, tx, ty):
+        t1 = -1
+    t2 = _attach(base, mask, ix0, iy0, xmin, ymin, res, gx, gy, ring)
+    if t2 < 0:
+        t2 = t1
+    if t1 < 0 and t2 < 0:
+        return False, 0
+    head = 0
+    tail = 1
+    queue[0] = start
+    seen[start] = stamp
+    while head < tail:
+        c = queue[head]
+        head += 1
+        if c == t1 or c == t2:  # noqa: SIM109 (a compiled kernel: no tuple)
+            return True, head
+        cy = c // nx
+        cx = c - cy * nx
+        for dy in range(-1, 2):
+            for dx in range(-1, 2):
+                if dx == 0 and dy == 0:
+                    continue
+                x = cx + dx
+                y = cy + dy
+                if x < 0 or y < 0 or x >= nx or y >= ny:
+                    continue
+                k = y * nx + x
+                if seen[k] == stamp or _blocked(base, mask, ix0, iy0, x, y):
+                    continue
+                if (
+                    dx != 0
+                    and dy != 0
+                    and (
+                        _blocked(base, mask, ix0, iy0, x, cy)
+                        or _blocked(base, mask, ix0, iy0, cx, y)
+                    )
+                ):
+                    continue
+                seen[k] = stamp
+                queue[tail] = k
+                tail += 1
+    return False, head
+
+
+SIGNATURES: dict[str, str] = {
+    "_blocked": "(int16[:, ::1], boolean[:, ::1], int64, int64, int64, int64)",
+    "_attach": (
+        "(int16[:, ::1], boolean[:, ::1], int64, int64, float64, float64, float64, "
+        "float64, float64, int64[:, ::1])"
+    ),
+    "reach_kernel": (
+        "(int16[:, ::1], boolean[:, ::1], int64, int64, float64, float64, float64, "
+        "float64, float64, float64, float64, int64, int64, int64[:, ::1], int32[::1], "
+        "int32, int64[::1])"
+    ),
+}
