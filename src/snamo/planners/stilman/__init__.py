@@ -62,11 +62,11 @@ from snamo.planners.social import Observation, TabooLayer, compute_c0_c1, get_la
 from snamo.planners.stilman.manip import ManipSearch, Transfer, grasps
 from snamo.planners.stilman.rch import rch
 from snamo.planners.transit import attach, attach_offset, transit
+from snamo.planners.wu_levihn import WuLevihnPlanner  # imported here, not in a plan's clock
 from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
 from snamo.world.world import TabooZone
 
 if TYPE_CHECKING:
-    from snamo.planners.wu_levihn import WuLevihnPlanner
     from snamo.social import SocialCostLayer
 
 #: Transfers of one obstacle kept per SC node for backtracking, and their spread (x r).
@@ -354,8 +354,6 @@ class StilmanPlanner:
                 return None
             budget = {"time_budget_s": left_s, "expansion_budget": None}
         if self._one is None:
-            from snamo.planners.wu_levihn import WuLevihnPlanner
-
             one_cfg = cfg.with_(max_moves=1, rotations=False, **budget)
             self._one = WuLevihnPlanner(
                 one_cfg, self.robot, self.bounds, self.resolution,
