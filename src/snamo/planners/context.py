@@ -19,6 +19,7 @@ from shapely.geometry.base import BaseGeometry
 
 from snamo.geometry import CONTACT_TOL, PieceTree
 from snamo.grid.frame import GridFrame
+from snamo.grid.kernels.sweep import CLEAR, UNDECIDED, segment_screen, sweep_screen
 from snamo.grid.occupancy import OccupancyGrid, grid_inflation
 from snamo.grid.search import GridSearch
 from snamo.world.knowledge import Knowledge
@@ -145,9 +146,97 @@ class ExactIndex:
             return False
         return extra is None or extra.distance(g) >= d
 
+    @cached_property
+    def screen(self) -> Screen:
+        """The sweep rule's screen over this index's pieces (:class:`Screen`)."""
+        return Screen(self)
+
     def in_bounds(self, x: float, y: float, margin: float) -> bool:
         xmin, ymin, xmax, ymax = self.bounds
         return xmin + margin <= x <= xmax - margin and ymin + margin <= y <= ymax - margin
+
+
+def _convex_ring(g: shapely.Geometry) -> np.ndarray | None:
+    """The open exterior ring of a convex polygon without holes (None: not one)."""
+    if not isinstance(g, shapely.Polygon) or g.is_empty or len(g.interiors):
+        return None
+    v = np.asarray(g.exterior.coords, dtype=np.float64)[:-1]
+    if len(v) < 3:
+        return None
+    e = np.roll(v, -1, axis=0) - v
+    cross = e[:, 0] * np.roll(e[:, 1], -1) - e[:, 1] * np.roll(e[:, 0], -1)
+    tol = 1e-12 * float(np.abs(v).max() + 1.0) ** 2
+    if not (np.all(cross >= -tol) or np.all(cross <= tol)):
+        return None
+    hull = g.convex_hull
+    if abs(hull.area - g.area) > 1e-9 * max(hull.area, 1e-12):
+        return None  # turning the same way, yet not simple (a star)
+    return np.ascontiguousarray(v)
+
+
+class Screen:
+    """Many sweep-rule tests against an index's pieces at once
+    (:mod:`snamo.grid.kernels.sweep`): each is decided by the kernel when the answer
+    holds with a margin of :data:`EPS`, else by the exact predicates (GEOS), as
+    :mod:`snamo.world.sweep` decides them."""
+
+    EPS = 1e-9
+
+    def __init__(self, index: ExactIndex) -> None:
+        tree = index.tree
+        self.tree = tree
+        rings, convex = [], []
+        for g in tree.parts:
+            v = _convex_ring(g)
+            convex.append(v is not None)
+            rings.append(v if v is not None else np.zeros((0, 2)))
+        sizes = [len(r) for r in rings]
+        self.pv = np.ascontiguousarray(np.concatenate(rings) if rings else np.zeros((0, 2)))
+        self.piece_at = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
+        self.owner = np.ascontiguousarray(tree.owner, dtype=np.int64)
+        self.convex = np.array(convex, dtype=np.bool_)
+        boxes = shapely.bounds(tree.parts) if len(tree.parts) else np.zeros((0, 4))
+        self.boxes = np.ascontiguousarray(boxes, dtype=np.float64)
+
+    def sweeps_clear(self, rings: list[np.ndarray], exclude: int) -> np.ndarray:
+        """For each convex ring (an open ``(k, 2)`` array): does it meet no entity but
+        ``exclude`` (GEOS ``intersects``)?"""
+        ring_at = np.concatenate([[0], np.cumsum([len(r) for r in rings])]).astype(np.int64)
+        pts = np.ascontiguousarray(np.concatenate(rings), dtype=np.float64)
+        st = np.empty(len(rings), dtype=np.int8)
+        sweep_screen(pts, ring_at, self.pv, self.piece_at, self.owner, self.convex,
+                     self.boxes, int(exclude), self.EPS, st)  # fmt: skip
+        ok = st == CLEAR
+        todo = np.flatnonzero(st == UNDECIDED)
+        if todo.size:
+            polys = shapely.polygons(
+                shapely.linearrings(
+                    np.concatenate([rings[i] for i in todo]),
+                    indices=np.repeat(np.arange(todo.size), [len(rings[i]) for i in todo]),
+                )
+            )
+            hits = self.tree.query(polys, predicate="intersects")
+            good = np.ones(todo.size, dtype=bool)
+            good[hits[0][hits[1] != exclude]] = False
+            ok[todo] = good
+        return ok
+
+    def segments_clear(self, ends: np.ndarray, exclude: int, d: float) -> np.ndarray:
+        """For each segment ``(ax, ay, bx, by)``: is every entity but ``exclude`` farther
+        than ``d`` from it (not GEOS ``dwithin``)?"""
+        st = np.empty(len(ends), dtype=np.int8)
+        segment_screen(np.ascontiguousarray(ends, dtype=np.float64), self.pv, self.piece_at,
+                       self.owner, self.convex, self.boxes, int(exclude), float(d), self.EPS,
+                       st)  # fmt: skip
+        ok = st == CLEAR
+        todo = np.flatnonzero(st == UNDECIDED)
+        if todo.size:
+            lines = shapely.linestrings(ends[todo].reshape(-1, 2, 2))
+            hits = self.tree.query(lines, predicate="dwithin", distance=d)
+            good = np.ones(todo.size, dtype=bool)
+            good[hits[0][hits[1] != exclude]] = False
+            ok[todo] = good
+        return ok
 
 
 def euclid(a: tuple[float, float], b: tuple[float, float]) -> float:

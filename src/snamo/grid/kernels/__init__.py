@@ -12,6 +12,8 @@
   (the ``stilman`` planner);
 * :mod:`~snamo.grid.kernels.reach`: reachability with one entity moved, a flood (the
   ``stilman`` planner's release test);
+* :mod:`~snamo.grid.kernels.sweep`: the sweep rule's tests against convex pieces, decided
+  with a margin (the ``stilman`` planner's transitions; the rest go to GEOS);
 * :mod:`~snamo.grid.kernels.proxemics`: people's personal-space cost layer and the
   transit search that pays it (people-aware planning).
 
@@ -46,5 +48,6 @@ FAMILIES: tuple[str, ...] = (
     "social",
     "rch",
     "reach",
+    "sweep",
     "proxemics",
 )

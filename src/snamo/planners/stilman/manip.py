@@ -147,6 +147,7 @@ class ManipSearch:
         self.out_of_time = out_of_time
         self.expansions = 0
         self._helds: list[_Held] = []
+        self._screen = index.screen
 
     # -- what is held --------------------------------------------------------------------
     def _held(self, grasp: Grasp, v0: np.ndarray, sv0: np.ndarray) -> _Held:
@@ -226,22 +227,13 @@ class ManipSearch:
         if not live:
             return []
         rings = [w[cd[6]] for cd in live]
-        sweeps = shapely.polygons(
-            shapely.linearrings(
-                np.concatenate(rings),
-                indices=np.repeat(np.arange(len(live)), [len(a) for a in rings]),
-            )
-        )
-        ok = np.ones(len(live), dtype=bool)
-        hits = self.index.tree.query(sweeps, predicate="intersects")
-        ok[hits[0][hits[1] != self.io]] = False
+        ok = self._screen.sweeps_clear(rings, self.io)
         segs = [(i, cd) for i, cd in enumerate(live) if cd[0] != "turn" and ok[i]]
         if segs:
-            lines = shapely.linestrings([[(n.x, n.y), (cd[1], cd[2])] for _, cd in segs])
-            d = self.r - CONTACT_TOL
-            hits = self.index.tree.query(lines, predicate="dwithin", distance=d)
-            bad = hits[0][hits[1] != self.io]
-            ok[[segs[int(b)][0] for b in bad]] = False
+            ends = np.array([(n.x, n.y, cd[1], cd[2]) for _, cd in segs], dtype=np.float64)
+            good = self._screen.segments_clear(ends, self.io, self.r - CONTACT_TOL)
+            for (i, _), g in zip(segs, good, strict=True):
+                ok[i] = g
         return [cd[:5] for cd, good in zip(live, ok, strict=True) if good]
 
     # -- the search ----------------------------------------------------------------------
