@@ -198,21 +198,21 @@ class Screen:
         boxes = shapely.bounds(tree.parts) if len(tree.parts) else np.zeros((0, 4))
         self.boxes = np.ascontiguousarray(boxes, dtype=np.float64)
 
-    def sweeps_clear(self, rings: list[np.ndarray], exclude: int) -> np.ndarray:
-        """For each convex ring (an open ``(k, 2)`` array): does it meet no entity but
-        ``exclude`` (GEOS ``intersects``)?"""
-        ring_at = np.concatenate([[0], np.cumsum([len(r) for r in rings])]).astype(np.int64)
-        pts = np.ascontiguousarray(np.concatenate(rings), dtype=np.float64)
-        st = np.empty(len(rings), dtype=np.int8)
+    def sweeps_clear(self, pts: np.ndarray, ring_at: np.ndarray, exclude: int) -> np.ndarray:
+        """For each convex ring ``pts[ring_at[i]:ring_at[i + 1]]`` (open rings): does it
+        meet no entity but ``exclude`` (GEOS ``intersects``)?"""
+        pts = np.ascontiguousarray(pts, dtype=np.float64)
+        st = np.empty(len(ring_at) - 1, dtype=np.int8)
         sweep_screen(pts, ring_at, self.pv, self.piece_at, self.owner, self.convex,
                      self.boxes, int(exclude), self.EPS, st)  # fmt: skip
         ok = st == CLEAR
-        todo = np.flatnonzero(st == UNDECIDED)
-        if todo.size:
+        if st.max() == UNDECIDED:
+            todo = np.flatnonzero(st == UNDECIDED)
+            rings = [pts[ring_at[i] : ring_at[i + 1]] for i in todo]
             polys = shapely.polygons(
                 shapely.linearrings(
-                    np.concatenate([rings[i] for i in todo]),
-                    indices=np.repeat(np.arange(todo.size), [len(rings[i]) for i in todo]),
+                    np.concatenate(rings),
+                    indices=np.repeat(np.arange(todo.size), [len(x) for x in rings]),
                 )
             )
             hits = self.tree.query(polys, predicate="intersects")
@@ -229,8 +229,8 @@ class Screen:
                        self.owner, self.convex, self.boxes, int(exclude), float(d), self.EPS,
                        st)  # fmt: skip
         ok = st == CLEAR
-        todo = np.flatnonzero(st == UNDECIDED)
-        if todo.size:
+        if st.max() == UNDECIDED:
+            todo = np.flatnonzero(st == UNDECIDED)
             lines = shapely.linestrings(ends[todo].reshape(-1, 2, 2))
             hits = self.tree.query(lines, predicate="dwithin", distance=d)
             good = np.ones(todo.size, dtype=bool)

@@ -200,34 +200,42 @@ class ManipSearch:
         c, s = math.cos(n.yaw), math.sin(n.yaw)
         xmin, ymin, xmax, ymax = self.index.bounds
         r = self.r
-        # (op, x, y, yaw, cost, the vertices after, the sweep's slice of ``w``)
-        cand: list[tuple[str, float, float, float, float, np.ndarray, slice]] = []
+        # (op, x, y, yaw, cost, the sweep's slice of ``w``), in bounds: the robot, and
+        # the obstacle's box after (a translated box is the box translated, exactly)
+        live: list[tuple[str, float, float, float, float, slice]] = []
         v = w[held.verts]
+        lo, hi = v.min(axis=0), v.max(axis=0)
+        x0, y0, x1, y1 = float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])
+
+        def inside(x: float, y: float, bx0: float, by0: float, bx1: float, by1: float) -> bool:
+            return (
+                bx0 >= xmin and by0 >= ymin and bx1 <= xmax and by1 <= ymax
+                and xmin + r <= x <= xmax - r and ymin + r <= y <= ymax - r
+            )  # fmt: skip
+
         moves = [("push", 1.0)] + ([("pull", -1.0)] if self.allow_pull else [])
         for op, sign in moves:
             dx, dy = sign * self.step * c, sign * self.step * s
-            cand.append((op, n.x + dx, n.y + dy, n.yaw, self.push_cost * self.step,
-                         v + (dx, dy), held.sweeps[op]))  # fmt: skip
+            x, y = n.x + dx, n.y + dy
+            if inside(x, y, x0 + dx, y0 + dy, x1 + dx, y1 + dy):
+                live.append((op, x, y, n.yaw, self.push_cost * self.step, held.sweeps[op]))
         if self.allow_turn:
             for d, vs, op in ((self.unit, held.turned[0], "turn+"),
                               (-self.unit, held.turned[1], "turn-")):  # fmt: skip
                 if n.op == "turn" and n.turn * d < 0:
                     continue  # never undo the turn just made
-                cand.append(("turn", n.x, n.y, wrap_angle(n.yaw + d), self.rot_cost, w[vs],
-                             held.sweeps[op]))  # fmt: skip
-        live = []
-        for cd in cand:
-            x, y, vv = cd[1], cd[2], cd[5]
-            if (
-                vv[:, 0].min() >= xmin and vv[:, 1].min() >= ymin
-                and vv[:, 0].max() <= xmax and vv[:, 1].max() <= ymax
-                and xmin + r <= x <= xmax - r and ymin + r <= y <= ymax - r
-            ):  # fmt: skip
-                live.append(cd)
+                tv = w[vs]
+                lo, hi = tv.min(axis=0), tv.max(axis=0)
+                if inside(n.x, n.y, float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])):
+                    live.append(("turn", n.x, n.y, wrap_angle(n.yaw + d), self.rot_cost,
+                                 held.sweeps[op]))  # fmt: skip
         if not live:
             return []
-        rings = [w[cd[6]] for cd in live]
-        ok = self._screen.sweeps_clear(rings, self.io)
+        ring_at = [0]
+        for cd in live:
+            ring_at.append(ring_at[-1] + cd[5].stop - cd[5].start)
+        pts = np.concatenate([w[cd[5]] for cd in live]) if len(live) > 1 else w[live[0][5]]
+        ok = self._screen.sweeps_clear(pts, np.array(ring_at, dtype=np.int64), self.io)
         segs = [(i, cd) for i, cd in enumerate(live) if cd[0] != "turn" and ok[i]]
         if segs:
             ends = np.array([(n.x, n.y, cd[1], cd[2]) for _, cd in segs], dtype=np.float64)
