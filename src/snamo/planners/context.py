@@ -231,7 +231,11 @@ class Screen:
         ok = st == CLEAR
         if st.max() == UNDECIDED:
             todo = np.flatnonzero(st == UNDECIDED)
-            lines = shapely.linestrings(ends[todo].reshape(-1, 2, 2))
+            e = ends[todo]
+            lines = shapely.linestrings(e.reshape(-1, 2, 2))
+            same = (e[:, 0] == e[:, 2]) & (e[:, 1] == e[:, 3])  # a point, as segment_clear
+            if same.any():
+                lines[same] = shapely.points(e[same, :2])
             hits = self.tree.query(lines, predicate="dwithin", distance=d)
             good = np.ones(todo.size, dtype=bool)
             good[hits[0][hits[1] != exclude]] = False
