@@ -211,9 +211,7 @@ def test_sweep_screen_decides_as_geos_intersects(pieces, rings, exclude) -> None
     arrays = [np.asarray(r.exterior.coords, dtype=np.float64)[:-1] for r in rings]
     ring_at = np.concatenate([[0], np.cumsum([len(a) for a in arrays])]).astype(np.int64)
     got = Screen(index).sweeps_clear(np.concatenate(arrays), ring_at, exclude)
-    want = [
-        not any(i != exclude and r.intersects(p) for i, p in enumerate(pieces)) for r in rings
-    ]
+    want = [not any(i != exclude and r.intersects(p) for i, p in enumerate(pieces)) for r in rings]
     assert got.tolist() == want
 
 
