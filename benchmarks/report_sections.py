@@ -1010,6 +1010,14 @@ def many_moves_section(mm: dict[str, Any]) -> list[str]:
         goals = st[p].get("lost_goals") or []
         if goals:
             lines += [f"Goals `{p}` lost: " + ", ".join(f"`{g}`" for g in goals) + ".", ""]
+    cases = mm.get("cases") or []  # the run's goals looked at one by one (kept in the JSON)
+    if cases:
+        lines += [
+            "The goals not reached by a many-move planner, looked at one by one:",
+            "",
+            *(f"- {c}" for c in cases),
+            "",
+        ]
     ns = mm["namosim"]
     rows = [
         [r["file"], f"{r['reached']}/{r['goals']}", str(r["pushes"]), f"{r['rotation_deg']:.0f}",

@@ -356,9 +356,12 @@ def test_many_moves_section_states_the_target_and_a_run_cut_short() -> None:
         ),
     }  # fmt: skip
     ns = {"rows": [], "namosim_agent": {"available": False, "why": "not here"}}
-    text = "\n".join(report_sections.many_moves_section({"study": st, "namosim": ns}))
+    cases = ["`w.yaml#0`: looked at."]
+    mm = {"study": st, "namosim": ns, "cases": cases}
+    text = "\n".join(report_sections.many_moves_section(mm))
     assert "Only 3 of the 200 worlds" in text
     assert "Worlds per size: 8x8 1, 10x10 1, 12x12 1." in text
+    assert "- `w.yaml#0`: looked at." in text
     assert "`snamo:max_moves=0`: 1 `needs_more_moves` against 5 for `snamo`" in text
     assert "at most a fifth, 1.0: met" in text and "at most a fifth, 0.4: not met" in text
     assert "1 are ones whose checks" in text and "`w.yaml#0`" in text
