@@ -209,8 +209,8 @@ class Screen:
         if st.max() == UNDECIDED:
             todo = np.flatnonzero(st == UNDECIDED)
             rings = [pts[ring_at[i] : ring_at[i + 1]] for i in todo]
-            polys = shapely.polygons(
-                shapely.linearrings(
+            polys = shapely.convex_hull(  # a ring's own polygon (or segment, or point)
+                shapely.multipoints(
                     np.concatenate(rings),
                     indices=np.repeat(np.arange(todo.size), [len(x) for x in rings]),
                 )

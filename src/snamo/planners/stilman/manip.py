@@ -78,10 +78,11 @@ class _Held:
 
 
 def _hull(points: np.ndarray) -> np.ndarray:
-    """The open vertex ring of the convex hull of ``points``."""
+    """The open vertex ring of the convex hull of ``points`` (of a degenerate footprint:
+    the hull's segment or point)."""
     h = shapely.convex_hull(shapely.multipoints(points))
-    if not isinstance(h, Polygon):  # a degenerate footprint: its points themselves
-        return np.ascontiguousarray(points, dtype=np.float64)
+    if not isinstance(h, Polygon):
+        return np.ascontiguousarray(shapely.get_coordinates(h), dtype=np.float64)
     return np.asarray(h.exterior.coords, dtype=np.float64)[:-1]
 
 
@@ -182,10 +183,6 @@ class ManipSearch:
         """The held part's points (:class:`_Held`) at node ``n``."""
         c, s = math.cos(n.yaw), math.sin(n.yaw)
         return self._helds[n.grasp].pts @ np.array([[c, s], [-s, c]]) + (n.x, n.y)
-
-    def vertices(self, n: _Node) -> np.ndarray:
-        """The held obstacle's vertices at node ``n``."""
-        return self._world(n)[self._helds[n.grasp].verts]
 
     # -- transitions ---------------------------------------------------------------------
     def successors(
