@@ -121,6 +121,8 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
     # (only room made for a later move): these are tried last, if time remains.
     deferred: list[tuple[KnownObstacle, Action, Leg, Placements]] = []
     looked: dict[int, bool] = {}  # per leg: its observation detour found (unidentified o1)
+    # robust: the margin a first move keeps, per (action, length) (penalty, sigma kept)
+    margin_of: dict[tuple[int, float], tuple[float, float | None]] = {}
 
     def try_first(
         o1: KnownObstacle, act: Action, leg: Leg, picks: Placements, turns: Sequence[Turn] = ()
@@ -142,13 +144,17 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
             if call.out_of_time():
                 break
             dist, social = t.dist, t.social
+            plain = t.units == 0  # a turned placement has its own checks, no margin
+            pen, kept_k = margin_of.get((id(act), dist), (0.0, None)) if plain else (0.0, None)
             sx, sy = q_m.x + ux * dist, q_m.y + uy * dist
             unc = 0.0 if prisk is None else float(prisk.expected_extra(dist))
             so_far = leg.cost + cfg.push_cost * dist + t.cost + social + unc
             if so_far + math.hypot(sx - gx, sy - gy) >= best.cost:
                 continue
             yaw = wrap_angle(q_m.yaw + t.units * unit)
-            rest = after_first_move(planner, call, o1, t.verts, Pose(sx, sy, yaw), depth)
+            rest = after_first_move(
+                planner, call, o1, t.verts, Pose(sx, sy, yaw), depth, best.cost - so_far
+            )
             c1 = None
             if rest is not None and so_far + rest.cost < best.cost:
                 c1 = leg.materialise(planner.gw, call)
@@ -167,8 +173,10 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
                     push_distance=dist,
                     reason=f"{what}, then {rest.reason}",
                     follow_up=rest,
-                    social_cost=social + rest.social_cost,
+                    social_cost=social - pen + rest.social_cost,
                     uncertainty_cost=unc + rest.uncertainty_cost,
+                    margin_cost=pen + rest.margin_cost,
+                    margin_k=_least(kept_k, rest.margin_k),
                 )
 
     for o1 in candidates:
@@ -188,6 +196,7 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
                 continue
             ux, uy = act.direction
             steps: list[tuple[float, float]] = []  # (length, social) of each placement
+            prisk1 = planner.push_risk(call, o1.id)
             for st in planner.push_steps(call, io, shrunk_v, act, shared.lower, o1.polygon):
                 dist = st.dist
                 sx, sy = q_m.x + ux * dist, q_m.y + uy * dist
@@ -198,8 +207,11 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
                     continue
                 cx, cy = frame.world_to_cell(sx, sy)
                 lb = shared.lower[cy, cx] - SHARED_SLACK_CELLS * frame.resolution
-                if math.isfinite(lb) and so_far + st.social + lb < best.cost:
-                    steps.append((dist, st.social))
+                pen, kept_k = planner.margin_terms(prisk1, st.kept)  # robust: 0 when kept
+                if math.isfinite(lb) and so_far + st.social + pen + lb < best.cost:
+                    steps.append((dist, st.social + pen))  # ranked with the penalty
+                    if kept_k is not None:
+                        margin_of[(id(act), dist)] = (pen, kept_k)
 
             others = [t for oid, t in targets.items() if oid != o1.id]
             far = np.concatenate(others) if others else np.zeros((0, 2), dtype=np.int64)
@@ -441,14 +453,23 @@ def after_first_move(
     moved: np.ndarray,
     q_sim: Pose,
     depth: int = 2,
+    ceiling: float = math.inf,
 ) -> Plan | None:
     """A nested make-plan from ``q_sim`` with ``o1`` at ``moved``: one move, and, when
-    none exists and ``depth > 2``, plans of up to ``depth - 1`` moves."""
+    none exists and ``depth > 2``, plans of up to ``depth - 1`` moves. ``ceiling``: the
+    cost from which its plans are of no use (the best plan so far, less the first
+    move's cost): the field from ``q_sim``, a Dijkstra, stops there."""
     k2 = call.knowledge.copy()
     k2.obstacles[o1.id] = replace(o1, polygon=shapely.polygons(moved))
     nested = planner._new_call(
         k2, q_sim, call.q_goal, call.deadline, call.exclude | {o1.id}, call.stats
     )
+    nested.ceiling = ceiling
+    cache = planner.nested_step_cache
+    if cache is not None:
+        # The step checks of the last nested call, less those near what differs here
+        # (o1 elsewhere): the same goal and zones as the outer call.
+        cache.sync(k2, call.q_goal.xy, k2.taboo_zones + planner._auto_taboo)
     try:
         planner._plan_in(nested)
         for d in range(2, depth):
@@ -459,3 +480,10 @@ def after_first_move(
         planner.gw.sync(call.knowledge)  # o1 back where it is in w
         call.timed_out = call.timed_out or nested.timed_out
     return nested.p_opt if nested.p_opt.found else None
+
+
+def _least(a: float | None, b: float | None) -> float | None:
+    """The smaller of two kept margins (None: not robust, or no placement)."""
+    if a is None or b is None:
+        return a if b is None else b
+    return min(a, b)
