@@ -251,5 +251,7 @@ def test_cli_run_mcap(tmp_path: Path) -> None:
 
 def test_docs_list_every_topic() -> None:
     doc = (Path(__file__).resolve().parent.parent / "docs" / "outputs.md").read_text()
-    for t in TOPICS:
+    from snamo.outputs.mcap_topics import HUMANS_TOPIC, PEOPLE_TOPIC
+
+    for t in (*TOPICS, PEOPLE_TOPIC, HUMANS_TOPIC):
         assert f"| `{t.name}` | `{t.msgtype}` |" in doc, t.name

@@ -434,6 +434,45 @@ def test_mcap_has_a_people_topic(people_run: Any, tmp_path: Any) -> None:
     assert any(m.ns == "personal_space" and len(m.points) > 10 for m in people[-1].markers)
 
 
+def test_mcap_has_people_msgs_people_on_humans(people_run: Any, tmp_path: Any) -> None:
+    """/humans carries people_msgs/msg/People (the ROS people stack's message, a custom
+    type registered from its .msg text): read back by the mcap ROS 2 decoder from the
+    schema in the bag, one message per step, the person's id, position and velocity as
+    the trace recorded them."""
+    reader_mod = pytest.importorskip("mcap.reader")
+    decoder = pytest.importorskip("mcap_ros2.decoder")
+    from snamo.outputs.mcap_log import write_mcap
+
+    s, r = people_run
+    path = tmp_path / "run.mcap"
+    write_mcap(s, r, path)
+    msgs, schemas = [], set()
+    with path.open("rb") as f:
+        reader = reader_mod.make_reader(f, decoder_factories=[decoder.DecoderFactory()])
+        for schema, _ch, _, msg in reader.iter_decoded_messages(topics=["/humans"]):
+            msgs.append(msg)
+            schemas.add(schema.name)
+    assert schemas == {"people_msgs/msg/People"}
+    assert len(msgs) == len(r.trace.steps)
+    for k in (0, len(msgs) // 2, len(msgs) - 1):
+        want = r.trace.steps[k].humans
+        got = msgs[k].people
+        assert [p.name for p in got] == [h.id for h in want]
+        for p, h in zip(got, want, strict=True):
+            assert abs(p.position.x - h.x) < 1e-9 and abs(p.position.y - h.y) < 1e-9
+            assert abs(p.velocity.x - h.velocity[0]) < 1e-9
+            assert abs(p.velocity.y - h.velocity[1]) < 1e-9
+            assert p.reliability == 1.0
+            tags = dict(zip(p.tagnames, p.tags, strict=True))
+            assert float(tags["radius"]) == pytest.approx(h.radius)
+            assert tags["activity"] == str(h.activity)
+        assert msgs[k].header.frame_id == "map"
+        stamp = msgs[k].header.stamp.sec * 10**9 + msgs[k].header.stamp.nanosec
+        assert stamp == round(r.trace.steps[k].t * 1e9)
+    # someone walked: velocities are not all zero
+    assert any(abs(p.velocity.x) + abs(p.velocity.y) > 0.1 for m in msgs for p in m.people)
+
+
 def test_a_push_pauses_for_a_person_and_resumes() -> None:
     """A box pushed out of a corridor towards a person who stands there for 25 s: the
     push pauses (the box's sweep would meet them; the promise would fire), resumes once

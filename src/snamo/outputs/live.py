@@ -2,7 +2,8 @@
 
 The messages are those of the MCAP log, made by the same code
 (:func:`snamo.outputs.mcap_log.run_messages`): the same topics, types (ROS 2 Humble
-definitions, schema encoding ``ros2msg``, message encoding ``cdr``) and stamps
+definitions and the ROS people stack's ``people_msgs``, schema encoding ``ros2msg``,
+message encoding ``cdr``) and stamps
 (simulation time from 0, as in the bag). The server (``foxglove-sdk``, the optional
 extra ``live``) listens on 127.0.0.1 only. It waits for a client to subscribe, then
 sends the run paced by the simulation clock: ``speed`` 1 is real time, 4 four times
@@ -93,11 +94,12 @@ def serve_live(
     when the port cannot be bound."""
     check_live()
     import foxglove
-    from rosbags.typesys import Stores, get_typestore
+
+    from snamo.outputs.mcap_topics import bag_typestore
 
     if speed < 0:
         raise ValueError(f"the live speed must be 0 (as fast as possible) or more, not {speed}")
-    ts = get_typestore(Stores.ROS2_HUMBLE)
+    ts = bag_typestore()
     topics, emit = run_messages(scenario, result, ts, palette)
     types = {t.name: t.msgtype for t in topics}
     queue: list[tuple[str, int, bytes]] = []

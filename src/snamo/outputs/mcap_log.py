@@ -31,6 +31,11 @@ their offered QoS profiles, and are written only when their content changes):
 - ``/snamo/events`` (std_msgs/String): the trace's events (seen, identified,
   contact, failed push, ...), one message each.
 
+A scenario with people adds ``/people`` (MarkerArray: each person's body, motion, id
+and personal space) and ``/humans`` (``people_msgs/msg/People``, the ROS people stack's
+message, its definition registered on the typestore: :data:`~snamo.outputs.mcap_topics.
+PEOPLE_MSGS`), every step.
+
 Several robots (a multi-robot result): the world's topics stay global
 (``/map`` becomes the true occupancy grid; ``/snamo/coordination``, std_msgs/String,
 carries the coordination events), each robot's topics move under its namespace
@@ -74,9 +79,11 @@ from snamo.outputs.mcap_msgs import (
 from snamo.outputs.mcap_topics import (
     FRAME_MAP,
     FRAME_ROBOT,
+    HUMANS_TOPIC,
     PEOPLE_TOPIC,
     TOPICS,
     Topic,
+    bag_typestore,
     multi_topics,
     robot_frame,
     robot_namespaces,
@@ -452,6 +459,23 @@ class _BagBuilder:
             )  # fmt: skip
         return m.marker_array(markers)
 
+    def humans_msg(self, ns: int, humans: Sequence[Any]) -> Any:
+        """The people (``/humans``) as ``people_msgs/People`` (the ROS people stack)."""
+        m = self.m
+        people = [
+            m.new(
+                "people_msgs/msg/Person",
+                name=h.id,
+                position=m.point(h.x, h.y),
+                velocity=m.point(float(h.velocity[0]), float(h.velocity[1])),
+                reliability=1.0,
+                tagnames=["radius", "activity", "heading"],
+                tags=[f"{h.radius:g}", str(h.activity), f"{h.heading:.4f}"],
+            )
+            for h in humans
+        ]
+        return m.new("people_msgs/msg/People", header=m.header(ns), people=people)
+
     def transform(self, ns: int, pose: Pose) -> Any:
         """``map`` -> this robot's frame at ``pose``."""
         m = self.m
@@ -546,8 +570,9 @@ def run_messages(
             robot.emit(k, put, world=True, tf=True)
             if people:
                 put("/people", _ns(st.t), b.people_msg(_ns(st.t), st.humans))
+                put("/humans", _ns(st.t), b.humans_msg(_ns(st.t), st.humans))
 
-    return (*TOPICS, PEOPLE_TOPIC) if people else TOPICS, emit
+    return (*TOPICS, PEOPLE_TOPIC, HUMANS_TOPIC) if people else TOPICS, emit
 
 
 def write_mcap(
@@ -563,12 +588,10 @@ def write_mcap(
     ``ros2 bag play run.mcap`` open it without a ``metadata.yaml``. An existing
     file is replaced. A multi-robot result gets per-robot namespaces (module doc).
     """
-    from rosbags.typesys import Stores, get_typestore
-
     t0 = time.perf_counter()
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
-    ts = get_typestore(Stores.ROS2_HUMBLE)
+    ts = bag_typestore()
     topics, emit = run_messages(scenario, result, ts, palette)
     counts = write_bag(out, topics, ts, emit)
     return McapStats(out, counts, time.perf_counter() - t0)
@@ -623,7 +646,9 @@ def _multi_messages(
                 put("/snamo/coordination", ns, world.m.new("std_msgs/msg/String", data=text))
             if scenario.humans:  # the one crowd, as the robot furthest along recorded it
                 steps = [b.replay.steps[p] for b, p in zip(builders, positions, strict=True)]
-                put("/people", ns, world.people_msg(ns, max(steps, key=lambda s: s.index).humans))
+                humans = max(steps, key=lambda s: s.index).humans
+                put("/people", ns, world.people_msg(ns, humans))
+                put("/humans", ns, world.humans_msg(ns, humans))
 
     topics = multi_topics([names[r] for r in mr.ids])
-    return ((*topics, PEOPLE_TOPIC) if scenario.humans else topics), emit
+    return ((*topics, PEOPLE_TOPIC, HUMANS_TOPIC) if scenario.humans else topics), emit

@@ -127,6 +127,50 @@ PEOPLE_TOPIC = Topic(
 )
 
 
+#: People as the ROS people stack publishes them (issue 22): ``people_msgs/msg/People``,
+#: the message of ROS's ``people`` packages (people_velocity_tracker, social_navigation_layers
+#: read it), beside :data:`PEOPLE_TOPIC`'s markers; its definition is registered from
+#: :data:`PEOPLE_MSGS` (:func:`bag_typestore`). Named ``/humans`` as the scenario's section
+#: (``/people`` is the MarkerArray): remap it to ``/people`` for the ROS people stack.
+HUMANS_TOPIC = Topic(
+    "/humans",
+    "people_msgs/msg/People",
+    False,
+    "the true people as `people_msgs/People`: per person `name` (their id), `position` and "
+    "`velocity` (m, m/s, frame `map`), `reliability` 1 (the simulator's truth), and tags "
+    "`radius` (m), `activity` (walking, waiting, standing, ...) and `heading` (rad)",
+    "every step",
+)
+
+#: The ``.msg`` definitions of the ROS people stack's messages (``people_msgs``: Person,
+#: People; the same fields in its ROS 1 and ROS 2 versions), not part of ROS 2's standard
+#: message set: registered on the bag's typestore, and written into the bag's schemas.
+PEOPLE_MSGS: dict[str, str] = {
+    "people_msgs/msg/Person": (
+        "string name\n"
+        "geometry_msgs/Point position\n"
+        "geometry_msgs/Point velocity\n"
+        "float64 reliability\n"
+        "string[] tagnames\n"
+        "string[] tags\n"
+    ),
+    "people_msgs/msg/People": ("std_msgs/Header header\npeople_msgs/Person[] people\n"),
+}
+
+
+def bag_typestore() -> Any:
+    """The ROS 2 Humble typestore with :data:`PEOPLE_MSGS` registered (the bag's and the
+    live view's message types)."""
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+    ts = get_typestore(Stores.ROS2_HUMBLE)
+    types: dict[str, Any] = {}
+    for name, text in PEOPLE_MSGS.items():
+        types.update(get_types_from_msg(text, name))
+    ts.register(types)
+    return ts
+
+
 #: The topics of :data:`TOPICS` that carry one robot's view, pose or plan.
 ROBOT_TOPICS: frozenset[str] = frozenset(
     {
