@@ -473,6 +473,42 @@ def test_mcap_has_people_msgs_people_on_humans(people_run: Any, tmp_path: Any) -
     assert any(abs(p.velocity.x) + abs(p.velocity.y) > 0.1 for m in msgs for p in m.people)
 
 
+def test_compare_png_shows_people_and_their_metrics(people_run: Any) -> None:
+    """compare.png: each panel draws the people (their yellow disc where the run left
+    them) and a second subtitle line of the people metrics; no such line, and no person
+    yellow, without people."""
+    from snamo.outputs.compare_png import compare_figure, people_line
+    from snamo.outputs.figure import figure_to_rgb
+    from snamo.outputs.style import PALETTE, hex_to_rgb
+
+    s, r = people_run
+    plain = Simulation(s, "snamo:humans=false").run()
+    fig = compare_figure(s, {"plain": plain, "aware": r}, panel_in=3.0, dpi=60)
+    maps = [ax for ax in fig.axes if ax.get_title(loc="left")]
+    texts = [t.get_text() for ax in maps for t in ax.texts]
+    for res in (plain, r):
+        line = people_line(res)
+        tot = res.report.totals()
+        assert line is not None
+        assert line.startswith(f"personal-space entries {tot['personal_space_intrusions']} ")
+        assert line.endswith(f"closest {tot['min_human_distance']:.2f} m")
+        assert any(line in t for t in texts)
+    img = figure_to_rgb(fig).astype(int)
+    yellow = np.array(hex_to_rgb(PALETTE.person))
+    on = np.abs(img - yellow).sum(axis=-1) < 20
+    w = img.shape[1]
+    boxes = [ax.get_window_extent() for ax in maps]
+    for b in boxes:  # each panel has person pixels
+        x0, x1 = int(b.x0), int(b.x1)
+        assert on[:, max(0, x0) : min(w, x1)].sum() > 10
+    s0 = scenario(humans=[])
+    r0 = Simulation(s0).run()
+    assert people_line(r0) is None
+    fig0 = compare_figure(s0, {"snamo": r0}, panel_in=3.0, dpi=60)
+    assert not (np.abs(figure_to_rgb(fig0).astype(int) - yellow).sum(axis=-1) < 20).any()
+    assert all("personal-space" not in t.get_text() for ax in fig0.axes for t in ax.texts)
+
+
 def test_a_push_pauses_for_a_person_and_resumes() -> None:
     """A box pushed out of a corridor towards a person who stands there for 25 s: the
     push pauses (the box's sweep would meet them; the promise would fire), resumes once

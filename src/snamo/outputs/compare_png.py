@@ -4,7 +4,12 @@ One panel per planner, in the order given: the world as the robot left it
 (obstacles by their state in its knowledge, the true outline dashed where not
 seen, taboo zones, the robot and the path it drove, goals ticked once reached),
 titled with the planner and its key metrics (the report's totals): goals reached,
-taboo intrusions, path length (transit + push) and push length. One legend for all panels.
+taboo intrusions, path length (transit + push) and push length, and in a scenario with
+people a second line of the people metrics (personal-space entries, seconds in someone's
+personal space, the least distance to a person). People are drawn as the run's pictures
+draw them (:mod:`snamo.outputs.people_draw`: each person where the run left them, their
+track and their personal space, darker where the robot ended in it). One legend for all
+panels (with the people's rows).
 """
 
 from __future__ import annotations
@@ -13,8 +18,10 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.legend import Legend
 
 from snamo.outputs.animate import RunView, multi_run_legend_entries, run_legend_entries
 from snamo.outputs.render import (
@@ -38,6 +45,9 @@ if TYPE_CHECKING:
 _LEFT, _GAP, _BOTTOM, _TOP, _HEAD = 0.62, 0.45, 0.55, 0.62, 0.42
 _COLUMN_GAP, _COLUMN, _RIGHT_PAD = 0.22, 2.55, 0.1
 _MIN_MAP_H = 4.2  # the legend column needs about this much
+_PEOPLE_ROWS_H = 0.6  # ... and this much more for the people's rows
+_LINE_H = 0.15  # a second subtitle line (inches at scale 1)
+_BAR_H = 0.38  # the scale bar with its label, and a gap above it
 
 
 def metrics_line(result: RunResult | MultiResult) -> str:
@@ -53,6 +63,20 @@ def metrics_line(result: RunResult | MultiResult) -> str:
     return (
         f"reached {t['reached']}/{t['goals']} · taboo intrusions {t['taboo_intrusions']}"
         f" · path {path:.2f} m · push {t['push_length']:.2f} m"
+    )
+
+
+def people_line(result: RunResult | MultiResult) -> str | None:
+    """``personal-space entries 2 · 14.7 s in personal space · closest 0.02 m`` (the
+    report's totals, :data:`snamo.sim.report.HUMAN_KEYS`), or None for a run without
+    people (no least distance)."""
+    t = result.report.totals()
+    d = t.get("min_human_distance")
+    if d is None:
+        return None
+    return (
+        f"personal-space entries {t['personal_space_intrusions']}"
+        f" · {t['personal_space_time_s']:.1f} s in personal space · closest {d:.2f} m"
     )
 
 
@@ -76,9 +100,12 @@ def compare_figure(
     aspect = (ymax - ymin) / (xmax - xmin)
     map_w, map_h = (panel_in, panel_in * aspect) if aspect <= 1 else (panel_in / aspect, panel_in)
     n = len(results)
-    area_h = max(map_h, _MIN_MAP_H * s)
+    people = bool(scenario.humans)
+    lines = {name: people_line(r) for name, r in results.items()}
+    second = any(v is not None for v in lines.values())
+    area_h = max(map_h, (_MIN_MAP_H + (_PEOPLE_ROWS_H if people else 0.0)) * s)
     w = _LEFT * s + n * map_w + (n - 1) * _GAP * s + (_COLUMN_GAP + _COLUMN + _RIGHT_PAD) * s
-    h = (_BOTTOM + _TOP + _HEAD) * s + area_h
+    h = (_BOTTOM + _TOP + _HEAD + (_LINE_H if second else 0.0)) * s + area_h
 
     def even(v: float) -> float:
         return max(2, 2 * round(v * dpi / 2.0)) / dpi
@@ -118,11 +145,13 @@ def compare_figure(
             fontsize=11.0 * s,
             fontweight="bold",
             color=palette.text,
-            pad=17.0 * s,
+            pad=(17.0 + (10.5 if second else 0.0)) * s,
         )
-        draw_subtitle(ax, metrics_line(result), colour=palette.text)
+        sub = metrics_line(result)
+        if second:
+            sub += "\n" + (lines[name] or "no people seen")
+        draw_subtitle(ax, sub, colour=palette.text)
     assert ax is not None
-    draw_scale_bar(ax, palette=palette)
     if policies:
         policy = max(policies, key=lambda p: len(p.states))
         entries = run_legend_entries(scenario, policy, plan=False, palette=palette, scale=s)
@@ -130,8 +159,23 @@ def compare_figure(
         entries = multi_run_legend_entries(
             scenario, tuple(dict.fromkeys(states)), None, plan=False, palette=palette, scale=s
         )
-    draw_legend(ax, entries)
+    leg = draw_legend(ax, entries)
+    draw_scale_bar(ax, anchor=_below(fig, ax, leg, s), palette=palette)
     return fig
+
+
+def _below(fig: Figure, ax: Axes, leg: Legend, s: float) -> tuple[float, float]:
+    """Where the scale bar goes (axes coordinates of its lower-left corner): at the
+    foot of the right-hand column, or below the legend when the legend reaches further
+    down (a wide map, a long legend: people's rows)."""
+    ax.apply_aspect()
+    box = leg.get_window_extent(fig.canvas.get_renderer())
+    pos = ax.get_position()
+    w_in, h_in = fig.get_size_inches()
+    x = 1.0 + _COLUMN_GAP * s / (pos.width * w_in)
+    bottom = float(ax.transAxes.inverted().transform((box.x0, box.y0))[1])
+    bar = _BAR_H * s / (pos.height * h_in)  # the bar and its label, in axes height
+    return (x, min(0.0, bottom - bar))
 
 
 def render_compare_png(
