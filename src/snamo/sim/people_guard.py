@@ -25,6 +25,18 @@ holds in any case: :meth:`~snamo.sim.simulator.Simulation.people_in_the_way`):
    never moves would only run the goal into its step limit. It still never touches
    them (the executor's stop).
 
+4. **Looking ahead for walkers** (:mod:`snamo.sim.give_way`): before a transit step or
+   the start of a push, where the robot will be over the prediction horizon if it goes
+   on with its plan is compared with where the walkers it has seen will be (constant
+   velocity, stopped at walls), and their personal space there. If going on keeps it
+   :data:`~snamo.sim.give_way.SAFE_M` out of every such space, it goes on; else, if
+   staying where it is does, it waits ("wait for h1 to pass"); else it gives way: it
+   drives to the nearest spot within :data:`~snamo.sim.give_way.REFUGE_M` of grid path
+   that keeps it out of their predicted spaces (or as far out as it can), waits there,
+   and drives back to go on with its plan ("give way to h1"; the moves are inserted into
+   the plan and checked like any other). After :data:`AHEAD_WAIT_MAX_S` of such waits in
+   a row it goes on by the other rules for :data:`AHEAD_OFF_S`.
+
 Every step waited for people counts in the goal's ``human_wait_s``.
 """
 
@@ -39,9 +51,10 @@ import shapely.affinity
 import shapely.ops
 from shapely.geometry import LineString, Point
 
-from snamo.people.predict import moved_beyond, shifted
+from snamo.people.predict import Prediction, moved_beyond, predict, shifted
 from snamo.people.proxemics import STANDING_SPEED
 from snamo.planners.people import PeopleAware, PeopleView, Space, predictions_of
+from snamo.sim import give_way
 from snamo.sim.validity import Exec
 
 if TYPE_CHECKING:
@@ -69,6 +82,10 @@ ASIDE_DIRECTIONS = 16
 #: Re-plans for the same standing people in one goal after which the robot passes
 #: through their personal space (module doc, 3).
 GIVE_UP_REPLANS = 3
+#: Look-ahead waits for walkers (module doc, 4) in a row after which the robot goes on
+#: by the other rules, and for how long it then does (simulated seconds).
+AHEAD_WAIT_MAX_S = 8.0
+AHEAD_OFF_S = 3.0
 #: Re-plan for a changed prediction at most this often (simulated seconds).
 REPLAN_EVERY_S = 2.0
 #: A person matters to the rest of the path within this distance of it (beyond their
@@ -105,6 +122,12 @@ class PeopleGuard:
         self._view: PeopleView | None = None
         self._view_t = 0.0
         self._replan_t = -math.inf
+        #: Look-ahead for walkers (module doc, 4): seconds waited for them in a row, the
+        #: time until which it is off after too long a wait, the cached wall union.
+        self.ahead_waited_s = 0.0
+        self._look_off_until = -math.inf
+        self._walls_key: tuple[int, int] | None = None
+        self._walls: Any = None
 
     # -- what the robot knows of people ---------------------------------------------------
     def _seen(self, sim: Simulation, t: float) -> list[Any]:
@@ -148,16 +171,18 @@ class PeopleGuard:
                 standing = [h.id for h in seen if h.id in near and _speed(h) < STANDING_SPEED]
                 events += self._ask(sim, ex, standing, t)
                 return self._waited(sim, g, events)
+            if not ex.pushing:  # before a push starts: not into a walker's way
+                return self._look_ahead(sim, ex, g, t)
             return None
         if not ex.pushing and t - self._replan_t >= REPLAN_EVERY_S:
             why = self._prediction_changed(sim, ex, t)
             if why is not None:
                 self._replan_t = t
                 return sim._make_plan(gi, goal, why, g)
-        if m.op not in ("move", "rotate"):
-            return None
-        if not ex.pushing and self._step_aside(sim, ex, seen):
-            return None  # the next motion is now the step aside (checked like any other)
+        if m.op in ("move", "rotate"):
+            ahead = self._look_ahead(sim, ex, g, t)
+            if ahead is not None:
+                return ahead
         if m.op != "move":
             return None
         x, y = sim.pose.x, sim.pose.y
@@ -203,6 +228,107 @@ class PeopleGuard:
         return self._waited(sim, g, events)
 
     # -- parts ----------------------------------------------------------------------------
+    def _predictions(self, sim: Simulation, t: float) -> list[Prediction]:
+        """Every seen person's prediction from now (module doc, 4), stopped at known walls
+        (their union cached per set of walls)."""
+        k = sim.knowledge
+        key = (id(k.walls), len(k.walls))
+        if key != self._walls_key:
+            self._walls_key = key
+            self._walls = (
+                shapely.union_all([w.polygon for w in k.walls.values()]) if k.walls else None
+            )
+        out = []
+        for hid in sorted(k.humans):
+            if hid in self.passing:
+                continue
+            h = k.humans[hid]
+            age = min(max(0.0, t - h.time_s), self.horizon_s)
+            out.append(predict(h, self.horizon_s, age_s=age, walls=self._walls))
+        return out
+
+    def _look_ahead(self, sim: Simulation, ex: Exec, g: GoalState, t: float) -> list[str] | None:
+        """Keep out of where walkers will be (module doc, 4): None to go on with the plan
+        (or with the refuge just inserted into it), or the events of a wait."""
+        if t < self._look_off_until:
+            return None
+        preds = self._predictions(sim, t)
+        x, y, r = sim.pose.x, sim.pose.y, sim.radius
+        speed = sim.step_length / sim.dt
+        walkers = [
+            p
+            for p in preds
+            if p.speed >= STANDING_SPEED
+            and math.dist(p.now, (x, y))
+            <= (p.speed + speed) * self.horizon_s + p.radius + r + self._reach(p) + 0.5
+        ]
+        if not walkers:
+            self.ahead_waited_s = 0.0
+            return None
+        smp = give_way.samples(walkers, self.horizon_s)
+        ps, ft = self.space.personal_space_m, self.space.front_time_s
+        rate = float(sim.options.rotation_step) / sim.dt
+        plan = give_way.planned_positions(
+            x, y, sim.pose.yaw, ex.motions[ex.i :], smp.times, speed, rate
+        )
+        go = give_way.least(give_way.margins(plan, r, smp, ps, ft))
+        if go >= give_way.SAFE_M:
+            self.ahead_waited_s = 0.0
+            return None
+        here = np.repeat([[x, y]], len(smp.times), axis=0)
+        stay = give_way.least(give_way.margins(here, r, smp, ps, ft))
+        who = ", ".join(smp.ids)
+        if stay < give_way.SAFE_M and ex.current.op in ("move", "rotate"):
+            got = self._refuge(sim, smp, stay)
+            if got is not None and got.margin > max(stay, go) + give_way.BETTER_M:
+                from snamo.sim.motion import Motion
+
+                comp, yaw = ex.current.component, sim.pose.yaw
+                there = [Motion("move", float(px), float(py), yaw, comp) for px, py in got.path[1:]]
+                back = [
+                    Motion("move", float(px), float(py), yaw, comp) for px, py in got.path[-2::-1]
+                ]
+                ex.motions[ex.i : ex.i] = there + back
+                self.ahead_waited_s = 0.0
+                sim.people_events.append(f"give way to {who}")
+                return None
+        if go >= stay:
+            return None  # going on keeps it farther out than staying
+        if self.ahead_waited_s >= AHEAD_WAIT_MAX_S:
+            # walkers who keep coming its way (or a prediction that stays wrong): go on
+            # as before, the wait rules below still hold
+            self.ahead_waited_s = 0.0
+            self._look_off_until = t + AHEAD_OFF_S
+            return None
+        self.ahead_waited_s += sim.dt
+        return self._waited(sim, g, [f"wait for {who} to pass"])
+
+    def _reach(self, p: Prediction) -> float:
+        return self.space.personal_space_m + self.space.front_time_s * p.speed
+
+    def _refuge(self, sim: Simulation, smp: give_way.Samples, stay: float) -> Any:
+        """A spot off the walkers' predicted tracks (:func:`snamo.sim.give_way.refuge`) on
+        the planner's grid, the pieces of its way checked exactly; None without a grid."""
+        gw = getattr(sim.planner, "gw", None)
+        if gw is None:
+            return None
+        from snamo.planners.context import ExactIndex
+
+        index = ExactIndex(sim.knowledge, sim.radius)
+        people = [(h.position, h.radius) for h in sim.knowledge.humans.values()]
+
+        def clear(ax: float, ay: float, bx: float, by: float) -> bool:
+            if not index.segment_clear(ax, ay, bx, by):
+                return False
+            seg = LineString([(ax, ay), (bx, by)]) if (ax, ay) != (bx, by) else Point(ax, ay)
+            return all(seg.distance(Point(*c)) > rad + sim.radius for c, rad in people)
+
+        speed = sim.step_length / sim.dt
+        return give_way.refuge(
+            gw.grid.occ, gw.frame, (sim.pose.x, sim.pose.y), sim.radius, smp,
+            self.space.personal_space_m, self.space.front_time_s, speed, clear, stay,
+        )  # fmt: skip
+
     def _step_aside(self, sim: Simulation, ex: Exec, seen: list[Any]) -> bool:
         """A walker whose personal space will cover the robot where it stands within
         :data:`LOOK_AHEAD_S`: the robot gives way, one step to the free side that keeps
