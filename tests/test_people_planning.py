@@ -186,3 +186,51 @@ def test_ask_to_pass_is_a_robot_key_of_the_file_and_round_trips() -> None:
     s = scenario_from_dict(doc, "hand.yaml")
     assert s.robot.ask_to_pass is True
     assert scenario_to_dict(s)["robot"]["ask_to_pass"] is True
+
+
+@pytest.mark.parametrize("variant", ["stilman transfer", "many moves"])
+def test_plans_of_transfers_and_of_several_moves_are_rerouted_around_people(variant) -> None:
+    """The comfort pass re-routes the transit legs of every plan, a ``stilman`` transfer
+    (a push component with headings) and a plan of several moves (``follow_up``) like a
+    one-move plan: a leg after the push laid straight through a standing person's space
+    comes back around it, between the same end points, the box where the push left it."""
+    from snamo.planners.people import predictions_of
+    from snamo.planners.plan import Component, Kind, Plan
+
+    s0 = doorway()
+    box = Obstacle("b", "box", rect(2.8, 1.5, 3.2, 2.5))
+    s0 = dataclasses.replace(s0, world=dataclasses.replace(s0.world, obstacles={"b": box}))
+    h = HumanSpec("h1", 0.25, (4.4, 2.75))
+    s = _with_people(s0, h)
+    k = knowledge_of(s)
+    k.humans = {"h1": _seen(h)}
+    aware = make_planner("stilman", s)
+    assert isinstance(aware, PeopleAware)
+    plan = aware.make_plan(k, s.robot.start, s.robot.goals[0])
+    assert plan.found and plan.components[-1].kind == Kind.TRANSIT_AFTER
+    push = next(c for c in plan.components if c.kind == Kind.PUSH)
+    assert push.yaws is not None  # a transfer
+    if variant == "many moves":  # the same legs as the first move of a longer plan
+        push = dataclasses.replace(push, yaws=None)
+        plan = dataclasses.replace(plan, follow_up=Plan(reason="the next move"))
+    # the leg after the push: straight through the person's space to the goal
+    a, b = push.end, (s.robot.goals[0].x, s.robot.goals[0].y)
+    mid = (4.4, 2.1)
+    pts = np.array([a, mid, b])
+    length = float(np.hypot(*np.diff(pts, axis=0).T).sum())
+    straight = Component(Kind.TRANSIT_AFTER, pts, length, length)
+    comps = [push if c.kind == Kind.PUSH else c for c in plan.components[:-1]] + [straight]
+    plan = dataclasses.replace(plan, components=comps)
+    assert _intrusions(plan, [_seen(h)], s.robot.radius) == ["h1"]
+    preds = predictions_of(k, aware.config.human_horizon_s)
+    kp = aware.planning_knowledge(k, preds, s.robot.start, bodies=True)
+    rows = aware.space.rows(list(preds), s.robot.radius)
+    out = aware._comfortable(plan, kp, preds, rows, s.robot.start)
+    leg = out.components[-1]
+    assert leg.kind == Kind.TRANSIT_AFTER
+    assert np.allclose(leg.points[0], a, atol=0.08) and np.allclose(leg.points[-1], b, atol=1e-9)
+    assert _intrusions(out, [_seen(h)], s.robot.radius) == [] and out.blocked_by == ()
+    # the pushed box is where the push left it: the new leg keeps the robot off it
+    moved = shapely.affinity.translate(box.polygon, push.end[0] - push.start[0], 0.0)
+    line = shapely.LineString(leg.points)
+    assert line.distance(moved) >= s.robot.radius - 1e-6

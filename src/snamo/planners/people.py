@@ -39,7 +39,6 @@ import numpy as np
 import shapely
 import shapely.affinity
 from shapely.geometry import Point, Polygon
-from shapely.geometry.base import BaseGeometry
 
 from snamo.geometry import CONTACT_TOL, Pose
 from snamo.grid.kernels.proxemics import paint_kernel
@@ -333,17 +332,28 @@ class PeopleAware:
         return self._comfortable(plan, kp, preds, now_rows, q_r)
 
     def _push_meets_paths(self, plan: Plan, k: Knowledge, preds: list[Prediction]) -> bool:
-        """Does the plan's push sweep its obstacle across a person's predicted path?"""
-        if plan.obstacle_id is None or plan.action is None or plan.follow_up is not None:
+        """Does a push of the plan (each move of a plan of several; a ``stilman``
+        transfer pose by pose) sweep its obstacle across a person's predicted path?"""
+        tracks = [p.swept() for p in preds if p.heading is not None]
+        if not tracks:
             return False
-        o = k.obstacles.get(plan.obstacle_id)
-        if o is None:
-            return False
-        ux, uy = plan.action.direction
-        d = plan.push_distance
-        moved = shapely.affinity.translate(o.polygon, ux * d, uy * d)
-        sweep = shapely.convex_hull(shapely.union(o.polygon, moved))
-        return any(p.heading is not None and sweep.intersects(p.swept()) for p in preds)
+        movers = iter(_mover_ids(plan))
+        moved: dict[str, Polygon] = {}
+        for c in plan.components:
+            if c.kind != Kind.PUSH:
+                continue
+            oid = next(movers, None)
+            if oid is None or oid not in k.obstacles:
+                continue
+            poses = carried(moved.get(oid, k.obstacles[oid].polygon), c)
+            moved[oid] = poses[-1]
+            sweep = shapely.union_all(
+                [shapely.convex_hull(shapely.union(a, b)) for a, b in itertools.pairwise(poses)]
+                or poses
+            )
+            if any(sweep.intersects(t) for t in tracks):
+                return True
+        return False
 
     def _placed_near(self, plan: Plan, k: Knowledge, preds: list[Prediction]) -> tuple[str, ...]:
         """People whose personal space the plan's moved obstacle ends in."""
@@ -375,14 +385,13 @@ class PeopleAware:
     def _comfortable(
         self, plan: Plan, kp: Knowledge, preds: list[Prediction], rows: np.ndarray, q_r: Pose
     ) -> Plan:
-        """The plan with its transit legs re-routed paying the people's cost layer."""
+        """The plan with its transit legs re-routed paying the people's cost layer: every
+        leg of a plan of one or several moves (``max_moves``, ``stilman`` transfers), each
+        between the same end points, with the obstacles the plan moved before it where
+        the plan leaves them (on the grid and for the exact checks)."""
         base = self.base
         gw = getattr(base, "gw", None)
-        if (
-            gw is None
-            or plan.follow_up is not None
-            or any(c.yaws is not None for c in plan.components)
-        ):
+        if gw is None:
             return replace(plan, blocked_by=self._intruded(plan, rows, preds, q_r))
         if self.layer is None or self.layer.frame != gw.frame:
             self.layer = PeopleLayer(gw.frame)
@@ -397,68 +406,102 @@ class PeopleAware:
         grid = gw.grid
         comps: list[Component] = []
         extra = 0.0
-        blocked: list[str] = []
         search = gw.search
         saved_limit = search.expansion_limit
         search.expansion_limit = None  # the comfort pass is not the plan's search work
+        movers = iter(_mover_ids(plan))
+        moved: dict[str, Polygon] = {}  # obstacles moved so far, where the plan leaves them
         try:
             for c in plan.components:
                 if c.kind == Kind.PUSH:
+                    oid = next(movers, None)
+                    if oid is not None and oid in kp.obstacles:
+                        moved[oid] = carried(moved.get(oid, kp.obstacles[oid].polygon), c)[-1]
                     comps.append(c)
                     continue
-                key = None
-                extra_geom: BaseGeometry | None = None
-                io = -1
-                if c.kind == Kind.TRANSIT_AFTER and plan.obstacle_id is not None:
-                    assert plan.action is not None
-                    o = kp.obstacles[plan.obstacle_id]
-                    ux, uy = plan.action.direction
-                    d = plan.push_distance
-                    extra_geom = shapely.affinity.translate(o.polygon, ux * d, uy * d)
-                    key = OBST + plan.obstacle_id
-                    io = index.obstacle_index(plan.obstacle_id)
-                saved = grid.mask(key) if key is not None else None
-                try:
-                    if key is not None and extra_geom is not None:
-                        verts = np.asarray(extra_geom.exterior.coords)[:-1]
-                        grid.set_mask(key, grid.mask_for(verts))
-
-                    def clear(
-                        ax: float,
-                        ay: float,
-                        bx: float,
-                        by: float,
-                        _io: int = io,
-                        _extra: BaseGeometry | None = extra_geom,
-                    ) -> bool:
-                        return index.segment_clear(ax, ay, bx, by, _io, _extra)
-
-                    occ = grid.occ
-                    closed = np.where(layer.inside != 0, np.int16(1), occ).astype(np.int16)
-                    got = transit_paying(
-                        grid, search, closed, layer.cost, c.start, c.end, c.kind, c.end_yaw, clear
-                    )
-                    if got is None:
-                        got = transit_paying(
-                            grid, search, occ, layer.cost, c.start, c.end, c.kind, c.end_yaw,
-                            clear,
-                        )  # fmt: skip
-                    if got is None:
-                        comps.append(c)
-                        continue
-                    new, pay = got
-                    comps.append(new)
-                    extra += pay
-                finally:
-                    if key is not None:
-                        grid.restore(key, saved)
+                got = self._leg(c, kp, moved, index, grid, search, layer, OBST, ExactIndex)
+                if got is None:
+                    comps.append(c)
+                    continue
+                new, pay = got
+                comps.append(new)
+                extra += pay
         finally:
             search.expansion_limit = saved_limit
         out = replace(plan, components=comps, people_cost=extra)
-        blocked = list(self._intruded(out, rows, preds, q_r))
+        blocked = self._intruded(out, rows, preds, q_r)
         if blocked:
-            out = replace(out, blocked_by=tuple(blocked), reason=out.reason + _by(tuple(blocked)))
+            out = replace(out, blocked_by=blocked, reason=out.reason + _by(blocked))
         return out
+
+    def _leg(
+        self,
+        c: Component,
+        kp: Knowledge,
+        moved: dict[str, Polygon],
+        index: Any,
+        grid: Any,
+        search: Any,
+        layer: PeopleLayer,
+        obst: str,
+        exact_index: Any,
+    ) -> tuple[Component, float] | None:
+        """One transit leg re-routed on the people's layer (first closed to their
+        personal space, then through it), the ``moved`` obstacles at their new places."""
+        if moved:
+            kl = kp.copy()
+            for oid, poly in moved.items():
+                kl.obstacles[oid] = replace(kl.obstacles[oid], polygon=poly)
+            index = exact_index(kl, self.radius)
+        saved = {oid: grid.mask(obst + oid) for oid in moved}
+        try:
+            for oid, poly in moved.items():
+                grid.set_mask(obst + oid, grid.mask_for(np.asarray(poly.exterior.coords)[:-1]))
+
+            def clear(ax: float, ay: float, bx: float, by: float) -> bool:
+                return bool(index.segment_clear(ax, ay, bx, by))
+
+            occ = grid.occ
+            closed = np.where(layer.inside != 0, np.int16(1), occ).astype(np.int16)
+            got = transit_paying(
+                grid, search, closed, layer.cost, c.start, c.end, c.kind, c.end_yaw, clear
+            )
+            if got is None:
+                got = transit_paying(
+                    grid, search, occ, layer.cost, c.start, c.end, c.kind, c.end_yaw, clear
+                )
+            return got
+        finally:
+            for oid, m in saved.items():
+                grid.restore(obst + oid, m)
+
+
+def _mover_ids(plan: Plan) -> list[str | None]:
+    """The obstacle of each push component of ``plan``, in order (its follow-ups')."""
+    out: list[str | None] = []
+    p: Plan | None = plan
+    while p is not None:
+        out.append(p.obstacle_id)
+        p = p.follow_up
+    return out
+
+
+def carried(poly: Polygon, c: Component) -> list[Polygon]:
+    """Where a push component leaves a held obstacle at each of its points: rigidly with
+    the robot (a straight push or pull translates it; a ``stilman`` transfer's turns
+    rotate it about the robot's centre, as the executor moves it)."""
+    pts = np.asarray(c.points, dtype=np.float64)
+    x0, y0 = float(pts[0, 0]), float(pts[0, 1])
+    out = []
+    for i in range(len(pts)):
+        q = poly
+        if c.yaws is not None:
+            dyaw = float(c.yaws[i] - c.yaws[0])
+            if abs(dyaw) > 1e-12:
+                q = shapely.affinity.rotate(q, dyaw, origin=(x0, y0), use_radians=True)
+        q = shapely.affinity.translate(q, float(pts[i, 0]) - x0, float(pts[i, 1]) - y0)
+        out.append(q)
+    return out
 
 
 def _by(ids: tuple[str, ...]) -> str:
