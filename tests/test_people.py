@@ -320,7 +320,8 @@ def _oracle(trace: Any, radius: float, space: float, front: float) -> tuple[floa
 
 def test_people_metrics_match_a_plain_computation() -> None:
     s = scenario(people={"personal_space_m": 0.45, "front_time_s": 1.0})
-    r = Simulation(s).run()
+    # people-aware acting keeps out of h1's space here: the plain planner goes close
+    r = Simulation(s, "snamo:humans=false").run()
     g = r.report.goals[0]
     assert g.reached
     best, per_step = _oracle(r.trace, 0.25, 0.45, 1.0)
