@@ -234,3 +234,41 @@ def test_plans_of_transfers_and_of_several_moves_are_rerouted_around_people(vari
     moved = shapely.affinity.translate(box.polygon, push.end[0] - push.start[0], 0.0)
     line = shapely.LineString(leg.points)
     assert line.distance(moved) >= s.robot.radius - 1e-6
+
+
+def test_the_choice_of_obstacle_pays_people_no_push_sweeps_a_persons_space() -> None:
+    """Two doors, a box in each; a person stands east of door a, where pushing box a
+    through would sweep it across their personal space. The action evaluation sees
+    people (``human_actions``, the default): the plan moves box b instead (or a push
+    of a that keeps out of their space); with ``human_actions=false`` only the transit
+    legs are re-routed and the cheaper push of a crosses their space."""
+    walls = [
+        Wall("w1", rect(2.9, 0.0, 3.1, 0.9)),
+        Wall("w2", rect(2.9, 1.9, 3.1, 3.1)),
+        Wall("w3", rect(2.9, 4.1, 3.1, 5.0)),
+    ]
+    boxes = {
+        "a": Obstacle("a", "box", rect(2.8, 0.95, 3.2, 1.85)),
+        "b": Obstacle("b", "box", rect(2.8, 3.15, 3.2, 4.05)),
+    }
+    s0 = make_scenario(
+        (7.0, 5.0), walls, boxes.values(), start=Pose(0.8, 1.4, 0.0),
+        goals=(Pose(6.2, 1.4, 0.0),), radius=0.3,
+    )  # fmt: skip
+    h = HumanSpec("h1", 0.25, (4.0, 0.4))
+    s = _with_people(s0, h)
+    space = personal_space_polygon(_seen(h))
+
+    def sweep_crosses(spec: str) -> bool:
+        k = knowledge_of(s)
+        k.humans = {"h1": _seen(h)}
+        plan = make_planner(spec, s).make_plan(k, s.robot.start, s.robot.goals[0])
+        assert plan.found and plan.action is not None
+        poly = boxes[plan.obstacle_id].polygon
+        ux, uy = plan.action.direction
+        d = plan.push_distance
+        end = shapely.affinity.translate(poly, ux * d, uy * d)
+        return bool(shapely.convex_hull(shapely.union(poly, end)).intersects(space))
+
+    assert not sweep_crosses("snamo")
+    assert sweep_crosses("snamo:human_actions=false")

@@ -78,6 +78,12 @@ class PlannerConfig:
     #: Peak of the personal-space cost (a move through the centre of someone's space
     #: costs 1 + this many times its length).
     human_weight: float = 4.0
+    #: The choice of obstacle and push pays people too (:class:`snamo.planners.people.
+    #: PeopleTerm`, in the planner's action evaluation): a push leg through someone's
+    #: personal space costs like a transit move there, and no push sweeps its obstacle
+    #: across a person's personal space or a walker's predicted track. false: only the
+    #: chosen plan's transit legs are re-routed for people.
+    human_actions: bool = True
     #: A push pauses while a person is this close (metres, surface to surface, to the
     #: robot or the pushed obstacle) and resumes when they have gone.
     push_pause_m: float = 1.0

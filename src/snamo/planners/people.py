@@ -39,6 +39,7 @@ import numpy as np
 import shapely
 import shapely.affinity
 from shapely.geometry import Point, Polygon
+from shapely.geometry.base import BaseGeometry
 
 from snamo.geometry import CONTACT_TOL, Pose
 from snamo.grid.kernels.proxemics import paint_kernel
@@ -178,6 +179,51 @@ class PeopleLayer:
                 self._windows.append((int(win[0]), int(win[1]), int(win[2]), int(win[3])))
 
 
+class PeopleTerm:
+    """People in the planner's action evaluation (``human_actions``; the planner calls
+    it for each simulated push, :attr:`snamo.planners.wu_levihn.WuLevihnPlanner.
+    people_term`): a push leg costs what a transit move pays on the people's layer
+    (its length times the mean layer value along it, as
+    :func:`~snamo.planners.transit.transit_paying` charges, times ``push_cost``) plus the
+    layer value where the approach ends (the robot must stand there); a push whose
+    obstacle sweep crosses someone's personal space now or a walker's predicted track
+    is not allowed (inf)."""
+
+    def __init__(self, layer: PeopleLayer, keep_out: BaseGeometry | None, push_cost: float) -> None:
+        self.layer = layer
+        self.keep_out = keep_out
+        if keep_out is not None:
+            shapely.prepare(keep_out)
+            self._box = keep_out.bounds
+        self.push_cost = push_cost
+
+    def _at(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        f = self.layer.frame
+        ix = np.clip(((x - f.xmin) / f.resolution).astype(np.int64), 0, f.nx - 1)
+        iy = np.clip(((y - f.ymin) / f.resolution).astype(np.int64), 0, f.ny - 1)
+        return self.layer.cost[iy, ix].astype(np.float64)  # type: ignore[no-any-return]
+
+    def __call__(
+        self, ax: float, ay: float, bx: float, by: float, verts: np.ndarray, dx: float, dy: float
+    ) -> float:
+        if self.keep_out is not None:
+            vx0, vy0 = verts.min(axis=0)
+            vx1, vy1 = verts.max(axis=0)
+            x0, y0, x1, y1 = self._box
+            if (
+                min(vx0, vx0 + dx) <= x1 and max(vx1, vx1 + dx) >= x0
+                and min(vy0, vy0 + dy) <= y1 and max(vy1, vy1 + dy) >= y0
+            ):  # fmt: skip
+                both = np.vstack([verts, verts + (dx, dy)])
+                if shapely.intersects(shapely.multipoints(both).convex_hull, self.keep_out):
+                    return math.inf
+        d = math.hypot(bx - ax, by - ay)
+        n = max(2, math.ceil(d / self.layer.frame.resolution) + 1)
+        t = np.linspace(0.0, 1.0, n)
+        along = self._at(ax + (bx - ax) * t, ay + (by - ay) * t)
+        return float(self.push_cost * d * along.mean() + along[0])
+
+
 # ----------------------------------------------------------------------------------------
 # The wrapper
 # ----------------------------------------------------------------------------------------
@@ -300,12 +346,17 @@ class PeopleAware:
         now_rows = self.space.rows(list(preds), self.radius)
         self.view = PeopleView(tuple(preds), now_rows, tuple(p.id for p in preds))
         kp = self.planning_knowledge(knowledge, preds, q_r, bodies=True)
-        plan = self.base.make_plan(kp, q_r, q_goal)
-        if plan.found and self._push_meets_paths(plan, knowledge, preds):
-            kp2 = self.planning_knowledge(knowledge, preds, q_r, bodies=True, paths_hard=True)
-            again = self.base.make_plan(kp2, q_r, q_goal)
-            plan = _merged_stats(again, plan)
-            kp = kp2
+        self._term(preds, now_rows)
+        try:
+            plan = self.base.make_plan(kp, q_r, q_goal)
+            if plan.found and self._push_meets_paths(plan, knowledge, preds):
+                kp2 = self.planning_knowledge(knowledge, preds, q_r, bodies=True, paths_hard=True)
+                again = self.base.make_plan(kp2, q_r, q_goal)
+                plan = _merged_stats(again, plan)
+                kp = kp2
+        finally:
+            if hasattr(self.base, "people_term"):
+                self.base.people_term = None
         if not plan.found:
             # A person closes the only way (their body), or stands where the only push
             # must end (their space): plan as if they stepped aside, the rest of the
@@ -330,6 +381,30 @@ class PeopleAware:
                     return plan
             return plan
         return self._comfortable(plan, kp, preds, now_rows, q_r)
+
+    def _term(self, preds: list[Prediction], rows: np.ndarray) -> None:
+        """Paint the people's layer and hand the planner its :class:`PeopleTerm`
+        (``human_actions``, a planner with a grid and that evaluation only)."""
+        gw = getattr(self.base, "gw", None)
+        if gw is None:
+            return
+        self._paint(gw, preds, rows)
+        if not self.config.human_actions or not hasattr(self.base, "people_term"):
+            return
+        assert self.layer is not None
+        zones = [self.space.polygon(p) for p in preds]
+        zones += [p.swept() for p in preds if p.heading is not None]
+        keep_out = shapely.union_all(zones) if zones else None
+        self.base.people_term = PeopleTerm(self.layer, keep_out, self.config.push_cost)
+
+    def _paint(self, gw: Any, preds: list[Prediction], rows: np.ndarray) -> None:
+        """The people's layer of this call (now and ahead), on the planner's frame."""
+        if self.layer is None or self.layer.frame != gw.frame:
+            self.layer = PeopleLayer(gw.frame)
+        ahead = self.space.rows(ahead_of(preds, PAINT_EVERY_S), self.radius)
+        self.layer.paint(
+            np.ascontiguousarray(rows), np.ascontiguousarray(ahead), self.config.human_weight
+        )
 
     def _push_meets_paths(self, plan: Plan, k: Knowledge, preds: list[Prediction]) -> bool:
         """Does a push of the plan (each move of a plan of several; a ``stilman``
@@ -393,13 +468,9 @@ class PeopleAware:
         gw = getattr(base, "gw", None)
         if gw is None:
             return replace(plan, blocked_by=self._intruded(plan, rows, preds, q_r))
-        if self.layer is None or self.layer.frame != gw.frame:
-            self.layer = PeopleLayer(gw.frame)
-        ahead = self.space.rows(ahead_of(preds, PAINT_EVERY_S), self.radius)
+        self._paint(gw, preds, rows)
         layer = self.layer
-        layer.paint(
-            np.ascontiguousarray(rows), np.ascontiguousarray(ahead), self.config.human_weight
-        )
+        assert layer is not None
         from snamo.planners.context import OBST, ExactIndex
 
         index = ExactIndex(kp, self.radius)
@@ -428,7 +499,7 @@ class PeopleAware:
                 extra += pay
         finally:
             search.expansion_limit = saved_limit
-        out = replace(plan, components=comps, people_cost=extra)
+        out = replace(plan, components=comps, people_cost=plan.people_cost + extra)
         blocked = self._intruded(out, rows, preds, q_r)
         if blocked:
             out = replace(out, blocked_by=blocked, reason=out.reason + _by(blocked))

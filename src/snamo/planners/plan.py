@@ -93,8 +93,9 @@ class Plan:
     #: ``social_weight * placement cost`` of the moved obstacles' final footprints
     #: (the social placement cost, beyond the paper; 0 when the weight is 0).
     social_cost: float = 0.0
-    #: People-aware planning (:mod:`snamo.planners.people`): what the transit legs pay
-    #: beyond their length for passing through people's personal space (proxemics).
+    #: People-aware planning (:mod:`snamo.planners.people`): what the transit legs and
+    #: the push leg pay beyond their length for passing through people's personal space
+    #: (proxemics; the push's share from the action evaluation, ``human_actions``).
     people_cost: float = 0.0
     #: People whose personal space the plan must cross, no way around them being known:
     #: the executor waits (or asks them to let it pass) before it enters their space.

@@ -77,6 +77,12 @@ __all__ = ["CHUNK", "WuLevihnPlanner", "affordable_actions", "ccw_vertices"]
 class WuLevihnPlanner(CallSetup, ListE, PushSimulation):
     """One planner, switchable parts (see :class:`~snamo.planners.config.PlannerConfig`)."""
 
+    #: People-aware action evaluation (issue 22, ``human_actions``): set by
+    #: :class:`~snamo.planners.people.PeopleAware` for a call with people seen,
+    #: ``(ax, ay, bx, by, verts, dx, dy) -> extra cost`` of a push leg from a to b moving
+    #: the obstacle ``verts`` by (dx, dy) (inf: not allowed); None: people are not seen.
+    people_term: Callable[..., float] | None = None
+
     def __init__(
         self,
         config: PlannerConfig,
@@ -446,7 +452,14 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation):
             if cfg.social_placement and not st.not_taboo:
                 return skip  # the push goes on: a longer push may leave the zone
             unc = 0.0 if prisk is None else float(prisk.expected_extra(dist))
-            so_far = leg.cost + cfg.push_cost * dist + st.social + unc
+            # people (issue 22): the push leg's personal-space cost; inf: its sweep
+            # crosses someone's space or a walker's track (so does any longer push)
+            ppl = 0.0
+            if self.people_term is not None:
+                ppl = self.people_term(q_m.x, q_m.y, sx, sy, verts, ux * dist, uy * dist)
+                if math.isinf(ppl):
+                    return stop
+            so_far = leg.cost + cfg.push_cost * dist + st.social + unc + ppl
             if cfg.cost_bound and so_far + math.hypot(sx - gx, sy - gy) > call.p_opt.cost:
                 return skip
             cx, cy = frame.world_to_cell(sx, sy)
@@ -529,6 +542,7 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation):
                 reason=f"{act.mode} {o.id} {dist:.2f} m from its edge {act.edge}",
                 social_cost=st.social,
                 uncertainty_cost=unc,
+                people_cost=ppl,
             )
             if p.cost < best.cost:
                 best = p
