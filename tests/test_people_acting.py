@@ -14,6 +14,7 @@ import math
 from typing import Any
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from shapely.geometry import Point, Polygon
@@ -220,3 +221,55 @@ def test_a_person_who_never_moves_is_not_waited_for_until_the_step_limit() -> No
     assert g2.steps < 2000
     events = [e for s in res.trace.steps for e in s.events]
     assert any("h1 did not move" in e and "passing through" in e for e in events)
+
+
+def test_a_walker_coming_head_on_is_given_way_before_their_space_reaches_the_robot() -> None:
+    """A walker comes through the door towards the robot, on its line, faster than it
+    drives (0.7 against 0.5 m/s; their space reaches 1.15 m ahead of them). Stopping
+    at the edge of their space is not enough: they walk into it. The robot looks ahead
+    (sim/give_way.py) and gives way, out of their predicted track, then goes on: no
+    intrusion at all, goal reached. Planned as if nobody were there, it is walked into."""
+    s = hall([person("w", (9.0, 2.0), [(1.0, 2.0)], speed=0.7)])
+    aware = run(s)
+    g = aware.report.goals[0]
+    assert g.reached and g.personal_space_intrusions == 0 and intruded_steps(aware, 0.25) == 0
+    assert any(e == "give way to w" for e in events(aware))
+    blind = run(s, "snamo:humans=false").report.goals[0]
+    assert blind.reached and blind.personal_space_intrusions >= 1
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    st.floats(-3, 3), st.floats(-3, 3), st.floats(-1.5, 1.5), st.floats(-1.5, 1.5),
+    st.floats(0.1, 0.4),
+)  # fmt: skip
+def test_look_ahead_margins_are_the_documented_outline(rx, ry, vx, vy, rr) -> None:
+    """give_way.margins: negative exactly when the robot disc (radius rr) at (rx, ry)
+    overlaps the documented outline of a person at the origin walking at (vx, vy)
+    (oracle: the outline written out, its distance to the robot's centre), and its
+    value the surface gap along the line to the person's centre."""
+    from snamo.people.predict import Prediction
+    from snamo.sim import give_way
+
+    p = Prediction("p", 0.25, np.array([0.0, 1.0]), np.zeros((2, 2)), (vx, vy))
+    smp = give_way.samples([p], 1.0, 1.0)
+    m = give_way.margins(np.array([[rx, ry], [rx, ry]]), rr, smp, SPACE, FRONT)[0, 0, 0]
+
+    class At:
+        x = y = 0.0
+        radius = 0.25
+        velocity = (vx, vy)
+
+    outline = space_outline(At)
+    d = Point(rx, ry).distance(outline.exterior)
+    inside = outline.contains(Point(rx, ry))
+    gap = (-d if inside else d) - rr  # < 0: the disc overlaps the space
+    if abs(gap) > 0.02:  # off the outline by more than the oracle's polygon error
+        assert (m < 0) == (gap < 0)
+    # along the ray from the person, the margin is the distance to the outline there
+    r = math.hypot(rx, ry)
+    if r > 1e-6:
+        v = math.hypot(vx, vy)
+        c = max(0.0, (rx * vx + ry * vy) / (r * v)) if v >= 0.05 else 0.0
+        edge = 0.25 + SPACE + (FRONT * v * c * c if v >= 0.05 else 0.0)
+        assert m == pytest.approx(r - edge - rr, abs=1e-9)

@@ -77,8 +77,6 @@ PAUSE_SLACK_M = 0.01
 WAIT_MARGIN_M = 0.25
 #: A changed prediction matters when it comes near the next this many metres of path.
 RELEVANT_PATH_M = 4.0
-#: Directions tried for a step aside when a walker comes (one step long).
-ASIDE_DIRECTIONS = 16
 #: Re-plans for the same standing people in one goal after which the robot passes
 #: through their personal space (module doc, 3).
 GIVE_UP_REPLANS = 3
@@ -328,64 +326,6 @@ class PeopleGuard:
             gw.grid.occ, gw.frame, (sim.pose.x, sim.pose.y), sim.radius, smp,
             self.space.personal_space_m, self.space.front_time_s, speed, clear, stay,
         )  # fmt: skip
-
-    def _step_aside(self, sim: Simulation, ex: Exec, seen: list[Any]) -> bool:
-        """A walker whose personal space will cover the robot where it stands within
-        :data:`LOOK_AHEAD_S`: the robot gives way, one step to the free side that keeps
-        it farthest out of everyone's space (known walls and obstacles only, its exact
-        disc), then back to where it was (both steps inserted into the plan's motions:
-        the plan goes on from there). True when it inserted them."""
-        x, y, r = sim.pose.x, sim.pose.y, sim.radius
-        ticks = max(1, math.ceil(LOOK_AHEAD_S / sim.dt))
-        walkers = [h for h in seen if _speed(h) >= STANDING_SPEED]
-        if not walkers:
-            return False
-        future = [h.after(k * sim.dt) for h in walkers for k in range(ticks + 1)]
-
-        def worst(px: float, py: float) -> float:
-            """Least margin (m) of the robot at (px, py) out of those spaces."""
-            return min(self._margin(px, py, r, p) for p in future)
-
-        here = worst(x, y)
-        if here >= 0.0:
-            return False
-        from snamo.planners.context import ExactIndex
-
-        index = ExactIndex(sim.knowledge, r)
-        best, where = here, None
-        for j in range(ASIDE_DIRECTIONS):
-            a = 2.0 * math.pi * j / ASIDE_DIRECTIONS
-            px = x + sim.step_length * math.cos(a)
-            py = y + sim.step_length * math.sin(a)
-            if not index.in_bounds(px, py, r) or not index.segment_clear(x, y, px, py):
-                continue
-            if any(self._margin(px, py, r, h) < -r - h.radius for h in seen):
-                continue  # never towards a body
-            v = worst(px, py)
-            if v > best + 1e-6:
-                best, where = v, (px, py)
-        if where is None:
-            return False
-        from snamo.sim.motion import Motion
-
-        comp = ex.current.component
-        yaw = sim.pose.yaw
-        ex.motions[ex.i : ex.i] = [
-            Motion("move", where[0], where[1], yaw, comp),
-            Motion("move", x, y, yaw, comp),
-        ]
-        return True
-
-    def _margin(self, px: float, py: float, r: float, h: Any) -> float:
-        """How far (m) the robot's disc at (px, py) is outside ``h``'s personal space
-        (negative: inside), on the documented outline (snamo.people.proxemics)."""
-        from snamo.people.proxemics import extent
-
-        dx, dy = px - h.position[0], py - h.position[1]
-        d = math.hypot(dx, dy)
-        reach = float(extent(h, math.atan2(dy, dx), self.space.personal_space_m,
-                             self.space.front_time_s))  # fmt: skip
-        return d - h.radius - r - reach
 
     def _waited(self, sim: Simulation, g: GoalState, events: list[str]) -> list[str]:
         """Wait one step (the goal loop spends it: ``human_wait_s``)."""
