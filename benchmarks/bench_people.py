@@ -12,7 +12,8 @@ walking routes or standing) with 0, 2 and 5 people; three planners on each:
 
 With ``humans=false`` the robot still never touches a person (the executor's stop is a
 wait). Reported per (people, planner): goals reached, median time to goal (simulated s,
-reached goals), personal-space intrusions (entries, and seconds inside), the least
+reached goals), personal-space intrusions (entries, of which the entries the person
+made: ``personal_space_intrusions_by_person``; and seconds inside), the least
 surface distance to a person, seconds waited for people, requests to pass, and the
 planning time per call (median over calls' ``planning_time_s``, wall time on this
 machine). Every job is one process-local run, in a fixed order; errors are counted.
@@ -70,6 +71,7 @@ def run_job(seed: int, humans: int, spec: str) -> dict[str, Any]:
         "reached": sum(g.reached for g in goals),
         "time_to_goal_s": [g.sim_time_s for g in goals if g.reached],
         "intrusions": sum(g.personal_space_intrusions for g in goals),
+        "intrusions_by_person": sum(g.personal_space_intrusions_by_person for g in goals),
         "intrusion_s": sum(g.personal_space_time_s for g in goals),
         "min_distance": min(
             (g.min_human_distance for g in goals if g.min_human_distance is not None),
@@ -103,6 +105,7 @@ def summarise(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
                     "reached": sum(r["reached"] for r in ok),
                     "median_time_to_goal_s": statistics.median(times) if times else None,
                     "intrusions": sum(r["intrusions"] for r in ok),
+                    "intrusions_by_person": sum(r.get("intrusions_by_person", 0) for r in ok),
                     "intrusion_s": sum(r["intrusion_s"] for r in ok),
                     "min_distance_m": min(dists) if dists else None,
                     "wait_s": sum(r["wait_s"] for r in ok),
@@ -126,7 +129,7 @@ def markdown(summary: list[dict[str, Any]], meta: dict[str, Any]) -> str:
         f"seeds 0-{meta['worlds'] - 1}), one run each; `{meta['command']}`, "
         f"{meta['date']}, commit {meta['commit']}, {meta['wall_s']:.0f} s.",
         "",
-        "| people | planner | reached | median time to goal (s) | intrusions | "
+        "| people | planner | reached | median time to goal (s) | intrusions (by the person) | "
         "time in personal space (s) | least distance (m) | waited (s) | asked | "
         "planning ms/call (median, p95) | errors |",
         "|---|---|---|---|---|---|---|---|---|---|---|",
@@ -134,7 +137,8 @@ def markdown(summary: list[dict[str, Any]], meta: dict[str, Any]) -> str:
     for r in summary:
         lines.append(
             f"| {r['people']} | {r['planner']} (`{r['spec']}`) | {r['reached']}/{r['goals']} | "
-            f"{_f(r['median_time_to_goal_s'], '.1f')} | {r['intrusions']} | "
+            f"{_f(r['median_time_to_goal_s'], '.1f')} | {r['intrusions']} "
+            f"({r['intrusions_by_person']}) | "
             f"{r['intrusion_s']:.1f} | {_f(r['min_distance_m'], '.2f')} | {r['wait_s']:.1f} | "
             f"{r['pass_requests']} | {_f(r['median_call_ms'], '.1f')}, "
             f"{_f(r['p95_call_ms'], '.1f')} | {r['errors']} |"

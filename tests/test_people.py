@@ -288,34 +288,49 @@ def test_robot_waits_for_a_person_in_the_door_then_passes() -> None:
     assert any("waiting for d" in e for st in r.trace.steps for e in st.events)
 
 
-def _oracle(trace: Any, radius: float, space: float, front: float) -> tuple[float, list[set[str]]]:
-    """Least surface distance and the set of intruded people per step, by shapely on
-    discs and the documented outline ``r_h + space + front * v * max(0, cos)^2``."""
+def _in_space(x: float, y: float, radius: float, h: Any, space: float, front: float) -> str:
+    """ "in", "out" or "?" (within 1 cm of the outline): the robot disc at (x, y) against
+    the documented outline ``r_h + space + front * v * max(0, cos)^2`` of ``h``."""
+    # densely sample the robot disc (shrunk by the tolerance) against the outline
+    ang = np.linspace(0, 2 * math.pi, 720, endpoint=False)
+    rr = np.linspace(0, radius - TOL, 12)
+    px = x + np.outer(rr, np.cos(ang)).ravel()
+    py = y + np.outer(rr, np.sin(ang)).ravel()
+    vx, vy = h.velocity
+    v = math.hypot(vx, vy)
+    phi = np.arctan2(py - h.y, px - h.x) - (math.atan2(vy, vx) if v >= 0.05 else 0.0)
+    c = np.maximum(0.0, np.cos(phi))
+    reach = h.radius + space + (front * v * c * c if v >= 0.05 else 0.0)
+    margin = np.hypot(px - h.x, py - h.y) - reach
+    return "in" if margin.min() < -0.01 else "?" if margin.min() < 0.01 else "out"
+
+
+def _oracle(
+    trace: Any, radius: float, space: float, front: float
+) -> tuple[float, list[set[str]], list[set[str]]]:
+    """Least surface distance, the set of intruded people per step, and per step the
+    people whose space already held the robot where it was before the step, by shapely
+    on discs and the documented outline."""
     best = math.inf
-    per_step = []
+    per_step, came = [], []
+    prev = None
     for st in trace.steps[1:]:  # the goal's first record comes before any step
         rob = Point(st.pose.x, st.pose.y).buffer(radius, quad_segs=256)
-        inside = set()
+        inside, before = set(), set()
         for h in st.humans:
             disc = Point(h.position).buffer(h.radius, quad_segs=256)
             best = min(best, rob.distance(disc) if not rob.intersects(disc) else -1.0)
-            # densely sample the robot disc (shrunk by the tolerance) against the outline
-            ang = np.linspace(0, 2 * math.pi, 720, endpoint=False)
-            rr = np.linspace(0, radius - TOL, 12)
-            px = st.pose.x + np.outer(rr, np.cos(ang)).ravel()
-            py = st.pose.y + np.outer(rr, np.sin(ang)).ravel()
-            vx, vy = h.velocity
-            v = math.hypot(vx, vy)
-            phi = np.arctan2(py - h.y, px - h.x) - (math.atan2(vy, vx) if v >= 0.05 else 0.0)
-            c = np.maximum(0.0, np.cos(phi))
-            reach = h.radius + space + (front * v * c * c if v >= 0.05 else 0.0)
-            margin = np.hypot(px - h.x, py - h.y) - reach
-            if margin.min() < -0.01:
-                inside.add(h.id)
-            elif margin.min() < 0.01:
-                inside.add(h.id + "?")  # too close to the outline to call
+            state = _in_space(st.pose.x, st.pose.y, radius, h, space, front)
+            if state != "out":
+                inside.add(h.id if state == "in" else h.id + "?")
+            bx, by = prev if prev is not None else (st.pose.x, st.pose.y)
+            state = _in_space(bx, by, radius, h, space, front)
+            if state != "out":
+                before.add(h.id if state == "in" else h.id + "?")
         per_step.append(inside)
-    return best, per_step
+        came.append(before)
+        prev = (st.pose.x, st.pose.y)
+    return best, per_step, came
 
 
 def test_people_metrics_match_a_plain_computation() -> None:
@@ -324,7 +339,7 @@ def test_people_metrics_match_a_plain_computation() -> None:
     r = Simulation(s, "snamo:humans=false").run()
     g = r.report.goals[0]
     assert g.reached
-    best, per_step = _oracle(r.trace, 0.25, 0.45, 1.0)
+    best, per_step, came = _oracle(r.trace, 0.25, 0.45, 1.0)
     assert g.min_human_distance is not None
     # the robot disc at its centre vs people: the shapely discs differ by < 1e-4 m
     assert abs(max(best, 0.0) - max(g.min_human_distance, 0.0)) <= 1e-3
@@ -332,11 +347,16 @@ def test_people_metrics_match_a_plain_computation() -> None:
         pytest.skip("a step lies within 1 cm of the outline: the oracle cannot call it")
     steps_in = sum(1 for st in per_step if st)
     assert g.personal_space_time_s == pytest.approx(steps_in * r.trace.dt)
-    entries, before = 0, set()
-    for st in per_step:
-        entries += len(st - before)
+    entries, by_person, before = 0, 0, set()
+    for st, was in zip(per_step, came, strict=True):
+        new = st - before
+        entries += len(new)
+        if any(i + "?" in was for i in new):
+            pytest.skip("a step's start lies within 1 cm of the outline: cannot call it")
+        by_person += len(new & was)
         before = st
     assert g.personal_space_intrusions == entries
+    assert g.personal_space_intrusions_by_person == by_person
     assert entries >= 1  # the scenario does bring the robot close to h1
 
 

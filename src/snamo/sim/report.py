@@ -142,6 +142,9 @@ class GoalReport:
     #: space, the time waited because of people, the requests to let the robot pass.
     min_human_distance: float | None = None
     personal_space_intrusions: int = 0
+    #: Of those, the entries the person made: the robot's disc where it was before the
+    #: step (or at the goal's start) already overlaps the person's space after it.
+    personal_space_intrusions_by_person: int = 0
     personal_space_time_s: float = 0.0
     human_wait_s: float = 0.0
     pass_requests: int = 0
@@ -294,9 +297,10 @@ class PeopleMeter:
         self.personal_space_m = personal_space_m
         self.front_time_s = front_time_s
         self._inside: set[str] = set()
+        self._last: tuple[float, float] | None = None
 
     def start_goal(self) -> None:
-        self._inside = set()
+        self._inside = set()  # (where the robot was stays: the last goal's end)
 
     def observe(
         self, rep: GoalReport, x: float, y: float, radius: float, humans: Any, dt: float
@@ -315,10 +319,18 @@ class PeopleMeter:
                 (x, y), radius, h, self.personal_space_m, self.front_time_s
             ):
                 inside.add(h.id)
-        rep.personal_space_intrusions += len(inside - self._inside)
+        entered = inside - self._inside
+        rep.personal_space_intrusions += len(entered)
+        before = self._last if self._last is not None else (x, y)
+        for h in humans:
+            if h.id in entered and personal_space_intrusion(
+                before, radius, h, self.personal_space_m, self.front_time_s
+            ):
+                rep.personal_space_intrusions_by_person += 1
         if inside:
             rep.personal_space_time_s += dt
         self._inside = inside
+        self._last = (x, y)
 
 
 def _sum_counts(counts: Iterable[dict[str, int]]) -> dict[str, int]:
