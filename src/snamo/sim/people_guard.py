@@ -159,9 +159,7 @@ class PeopleGuard:
         if g is not self._goal:  # a new goal: wait for everyone again
             self._goal, self._replans, self.passing = g, {}, set()
         m = ex.current
-        nx, ny = self._next_xy(sim, m)
         seen = self._seen(sim, t)
-        r = sim.radius
         if m.op in ("push", "turn"):
             near = self._near_push(sim, ex, m, seen)
             if near:
@@ -177,31 +175,17 @@ class PeopleGuard:
             if why is not None:
                 self._replan_t = t
                 return sim._make_plan(gi, goal, why, g)
-        if m.op in ("move", "rotate"):
-            ahead = self._look_ahead(sim, ex, g, t)
-            if ahead is not None:
-                return ahead
+        if m.op not in ("move", "rotate"):
+            return None
+        blocking = self._blocking(sim, ex, seen)
+        ahead = self._look_ahead(sim, ex, g, t, waiting=bool(blocking))
+        if ahead is not None:
+            return ahead
+        if ex.current is not m:  # a refuge was inserted: its first move is checked
+            m = ex.current
+            blocking = self._blocking(sim, ex, seen)
         if m.op != "move":
             return None
-        x, y = sim.pose.x, sim.pose.y
-        blocking = []
-        ticks = max(1, math.ceil(LOOK_AHEAD_S / sim.dt))
-        for h in seen:
-            # where their space will be over the next ticks (constant velocity): the
-            # robot does not step where a walker's space is about to be
-            later = [h.after(k * sim.dt) for k in range(ticks + 1)]
-            # a margin for a walker (their space grows as they go) and for whom the plan
-            # waits; the space itself for anyone else
-            if h.id in self.passing and _speed(h) < STANDING_SPEED:
-                continue  # waited for in vain: passed (never touched: the executor's stop)
-            wide = _speed(h) >= STANDING_SPEED or h.id in ex.plan.blocked_by
-            space = self.wait_space if wide else self.space
-            if not any(space.intrudes((nx, ny), r, p) for p in later):
-                continue
-            d_now = math.hypot(x - h.position[0], y - h.position[1])
-            if math.hypot(nx - h.position[0], ny - h.position[1]) > d_now + 1e-9:
-                continue  # stepping away from them is always allowed
-            blocking.append(h.id)
         if not blocking:
             self.waited_s = 0.0
             return None
@@ -226,6 +210,33 @@ class PeopleGuard:
         return self._waited(sim, g, events)
 
     # -- parts ----------------------------------------------------------------------------
+    def _blocking(self, sim: Simulation, ex: Exec, seen: list[Any]) -> list[str]:
+        """The people whose personal space the next move would enter (module doc, 3)."""
+        m = ex.current
+        if m.op != "move":
+            return []
+        nx, ny = self._next_xy(sim, m)
+        x, y, r = sim.pose.x, sim.pose.y, sim.radius
+        blocking = []
+        ticks = max(1, math.ceil(LOOK_AHEAD_S / sim.dt))
+        for h in seen:
+            # where their space will be over the next ticks (constant velocity): the
+            # robot does not step where a walker's space is about to be
+            later = [h.after(k * sim.dt) for k in range(ticks + 1)]
+            # a margin for a walker (their space grows as they go) and for whom the plan
+            # waits; the space itself for anyone else
+            if h.id in self.passing and _speed(h) < STANDING_SPEED:
+                continue  # waited for in vain: passed (never touched: the executor's stop)
+            wide = _speed(h) >= STANDING_SPEED or h.id in ex.plan.blocked_by
+            space = self.wait_space if wide else self.space
+            if not any(space.intrudes((nx, ny), r, p) for p in later):
+                continue
+            d_now = math.hypot(x - h.position[0], y - h.position[1])
+            if math.hypot(nx - h.position[0], ny - h.position[1]) > d_now + 1e-9:
+                continue  # stepping away from them is always allowed
+            blocking.append(h.id)
+        return blocking
+
     def _predictions(self, sim: Simulation, t: float) -> list[Prediction]:
         """Every seen person's prediction from now (module doc, 4), stopped at known walls
         (their union cached per set of walls)."""
@@ -245,7 +256,9 @@ class PeopleGuard:
             out.append(predict(h, self.horizon_s, age_s=age, walls=self._walls))
         return out
 
-    def _look_ahead(self, sim: Simulation, ex: Exec, g: GoalState, t: float) -> list[str] | None:
+    def _look_ahead(
+        self, sim: Simulation, ex: Exec, g: GoalState, t: float, waiting: bool = False
+    ) -> list[str] | None:
         """Keep out of where walkers will be (module doc, 4): None to go on with the plan
         (or with the refuge just inserted into it), or the events of a wait."""
         if t < self._look_off_until:
@@ -266,18 +279,28 @@ class PeopleGuard:
         smp = give_way.samples(walkers, self.horizon_s)
         ps, ft = self.space.personal_space_m, self.space.front_time_s
         rate = float(sim.options.rotation_step) / sim.dt
-        plan = give_way.planned_positions(
-            x, y, sim.pose.yaw, ex.motions[ex.i :], smp.times, speed, rate
-        )
-        go = give_way.least(give_way.margins(plan, r, smp, ps, ft))
+        here = np.repeat([[x, y]], len(smp.times), axis=0)
+        stay = give_way.least(give_way.margins(here, r, smp, ps, ft))
+        if waiting:  # the robot will wait here for someone (rules below): it stays
+            go = stay
+        else:
+            plan = give_way.planned_positions(
+                x, y, sim.pose.yaw, ex.motions[ex.i :], smp.times, speed, rate
+            )
+            go = give_way.least(give_way.margins(plan, r, smp, ps, ft))
         if go >= give_way.SAFE_M:
             self.ahead_waited_s = 0.0
             return None
-        here = np.repeat([[x, y]], len(smp.times), axis=0)
-        stay = give_way.least(give_way.margins(here, r, smp, ps, ft))
         who = ", ".join(smp.ids)
         if stay < give_way.SAFE_M and ex.current.op in ("move", "rotate"):
-            got = self._refuge(sim, smp, stay)
+            # a refuge out of everyone's space: the people who stand count too
+            near = [
+                p
+                for p in preds
+                if p.speed >= STANDING_SPEED
+                or math.dist(p.now, (x, y)) <= give_way.REFUGE_M + p.radius + r + self._reach(p)
+            ]
+            got = self._refuge(sim, give_way.samples(near, self.horizon_s), stay)
             if got is not None and got.margin > max(stay, go) + give_way.BETTER_M:
                 from snamo.sim.motion import Motion
 
@@ -290,8 +313,8 @@ class PeopleGuard:
                 self.ahead_waited_s = 0.0
                 sim.people_events.append(f"give way to {who}")
                 return None
-        if go >= stay:
-            return None  # going on keeps it farther out than staying
+        if waiting or go >= stay:
+            return None  # the wait below, or going on keeps it farther out than staying
         if self.ahead_waited_s >= AHEAD_WAIT_MAX_S:
             # walkers who keep coming its way (or a prediction that stays wrong): go on
             # as before, the wait rules below still hold
