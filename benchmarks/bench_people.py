@@ -80,6 +80,7 @@ def run_job(seed: int, humans: int, spec: str) -> dict[str, Any]:
         "wait_s": sum(g.human_wait_s for g in goals),
         "pass_requests": sum(g.pass_requests for g in goals),
         "plans": sum(g.plans for g in goals),
+        "plans_timed_out": sum(g.plans_timed_out for g in goals),
         "planning_s": sum(g.planning_time_s for g in goals),
         "call_s": calls,
     }
@@ -110,6 +111,8 @@ def summarise(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
                     "min_distance_m": min(dists) if dists else None,
                     "wait_s": sum(r["wait_s"] for r in ok),
                     "pass_requests": sum(r["pass_requests"] for r in ok),
+                    "plans": sum(r["plans"] for r in ok),
+                    "plans_timed_out": sum(r.get("plans_timed_out", 0) for r in ok),
                     "median_call_ms": 1e3 * statistics.median(calls) if calls else None,
                     "p95_call_ms": 1e3 * sorted(calls)[int(0.95 * (len(calls) - 1))]
                     if calls
@@ -143,6 +146,13 @@ def markdown(summary: list[dict[str, Any]], meta: dict[str, Any]) -> str:
             f"{r['pass_requests']} | {_f(r['median_call_ms'], '.1f')}, "
             f"{_f(r['p95_call_ms'], '.1f')} | {r['errors']} |"
         )
+    calls = sum(r["plans"] for r in summary)
+    out = sum(r["plans_timed_out"] for r in summary)
+    lines += [
+        "",
+        f"Plan calls: {calls}, of which {out} ran out of their time budget (the scenario's "
+        "`time_budget_s`: only those depend on the machine's load).",
+    ]
     return "\n".join(lines) + "\n"
 
 
