@@ -156,13 +156,50 @@ def markdown(summary: list[dict[str, Any]], meta: dict[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def per_world(rows: list[dict[str, Any]]) -> str:
+    """World by world, with people: goals reached and intrusions (of which by the
+    person) of plain S-NAMO, people-aware S-NAMO and with asking (the analysis's data)."""
+    specs = ("snamo:humans=false", "snamo", "snamo+ask")
+    lines = [
+        "| seed | people | S-NAMO: reached, intrusions (by the person) | "
+        "S-NAMO + people | S-NAMO + people, asking |",
+        "|---|---|---|---|---|",
+    ]
+    for seed in sorted({r["seed"] for r in rows}):
+        for k in PEOPLE[1:]:
+            cells = []
+            for spec in specs:
+                r = next(
+                    (x for x in rows if (x["seed"], x["humans"], x["planner"]) == (seed, k, spec)),
+                    None,
+                )
+                if r is None or "error" in r:
+                    cells.append("–" if r is None else "error")
+                    continue
+                cells.append(
+                    f"{r['reached']}/{r['goals']}, {r['intrusions']} "
+                    f"({r.get('intrusions_by_person', 0)})"
+                )
+            lines.append(f"| {seed} | {k} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="2 worlds (a smoke test)")
     ap.add_argument("--worlds", type=int, default=None, help="worlds per row (default 8)")
     ap.add_argument("--json", type=Path, default=None)
     ap.add_argument("--md", type=Path, default=None)
+    ap.add_argument(
+        "--report", type=Path, default=None,
+        help="print the tables of a --json FILE written earlier (no runs)",
+    )  # fmt: skip
     a = ap.parse_args(argv)
+    if a.report is not None:
+        data = json.loads(a.report.read_text())
+        print(markdown(summarise(data["rows"]), data["meta"]))
+        print(per_world(data["rows"]))
+        return 0
     n = a.worlds if a.worlds is not None else (2 if a.quick else 8)
     from snamo.sim.warmup import warm_up
 
