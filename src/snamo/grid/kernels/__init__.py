@@ -10,6 +10,10 @@
 * :mod:`~snamo.grid.kernels.social`: the social occupation cost layer;
 * :mod:`~snamo.grid.kernels.rch`: the reachable-configuration heuristic's weighted A*
   (the ``stilman`` planner);
+* :mod:`~snamo.grid.kernels.reach`: reachability with one entity moved, a flood (the
+  ``stilman`` planner's release test);
+* :mod:`~snamo.grid.kernels.sweep`: the sweep rule's tests against convex pieces, decided
+  with a margin (the ``stilman`` planner's transitions; the rest go to GEOS);
 * :mod:`~snamo.grid.kernels.proxemics`: people's personal-space cost layer and the
   transit search that pays it (people-aware planning).
 
@@ -43,5 +47,7 @@ FAMILIES: tuple[str, ...] = (
     "polygon",
     "social",
     "rch",
+    "reach",
+    "sweep",
     "proxemics",
 )
