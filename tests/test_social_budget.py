@@ -1,9 +1,10 @@
 """The social cost layer within a plan call's budget (issue 19, item 2).
 
-The layer is built in stages (snamo.social.layer, "Divisible"): a call asks its
-budget before each stage and counts each stage's cells as search work, so a call
-with a tiny expansion budget goes over it by at most one stage, says it ran out, and
-the next call goes on from the stage reached; the simulator builds the layer before
+The layer is built in stages, the largest in chunks (snamo.social.layer, "Divisible"):
+a call asks its budget before each stage or chunk and counts their cells as search
+work, so a call with a tiny expansion budget goes over it by at most one chunk
+(``STAGE_CHUNK`` cells and a row), says it ran out, and the next call goes on from
+the point reached; the simulator builds the layer before
 each call (``prepare``), outside the call's budget. Measured by expansions, never by
 time.
 """
@@ -17,6 +18,7 @@ from snamo.planners import make_planner
 from snamo.sim import run_scenario
 from snamo.sim.simulator import SimOptions
 from snamo.social import SocialCostLayer
+from snamo.social.layer import STAGE_CHUNK
 from snamo.world.world import Obstacle, Wall
 from worlds import knowledge_of, make_scenario, rect
 
@@ -34,17 +36,19 @@ def mid_world():
     )  # fmt: skip
 
 
-def test_a_call_with_a_tiny_budget_goes_over_by_at_most_one_stage_and_the_next_goes_on() -> None:
+def test_a_call_with_a_tiny_budget_goes_over_by_at_most_one_chunk_and_the_next_goes_on() -> None:
     s = mid_world()
     k = knowledge_of(s)
     spec = f"snamo:social_weight=20:expansion_budget={BUDGET}"
     planner = make_planner(spec, s)
-    cells = (planner.gw.frame.nx + 2) * (planner.gw.frame.ny + 2)  # padded: one stage
+    cells = (planner.gw.frame.nx + 2) * (planner.gw.frame.ny + 2)  # padded: one pass
+    chunk = STAGE_CHUNK + planner.gw.frame.nx + 2  # a chunk, and a row of the first scan
+    assert chunk < cells / 2  # chunks, not passes over the grid
     calls = []
-    for _ in range(12):
+    for _ in range(80):
         plan = planner.make_plan(k, s.robot.start, s.robot.goals[0])
         calls.append(plan)
-        assert plan.stats.expansions <= BUDGET + cells, plan.stats.expansions
+        assert plan.stats.expansions <= BUDGET + chunk, plan.stats.expansions
         layer = planner._social
         assert layer is not None
         if layer.ready:
@@ -52,7 +56,7 @@ def test_a_call_with_a_tiny_budget_goes_over_by_at_most_one_stage_and_the_next_g
         assert not plan.found and plan.timed_out
         assert "expansion budget exhausted" in plan.reason
     assert layer.ready and layer.computations == 1  # built once, across the calls
-    assert len(calls) >= 4  # it did take several calls: divided, not one undivided step
+    assert len(calls) >= 8  # it did take many calls: divided, not one undivided pass
     # the values are those of a layer built in one go
     whole = SocialCostLayer(planner.gw.frame, layer.params)
     from snamo.social import static_polygons

@@ -52,8 +52,11 @@ full computation is fast: see ``benchmarks/bench_social.py`` (about 20 ms for a
 
 **Divisible**: the computation runs in stages (each static polygon's
 rasterisation, the distance transform, the thinning, the spur pruning, the
-spreading), and ``update(polygons, stop, work)`` asks ``stop()`` before each
-stage and reports each stage's work (cells) to ``work``: when ``stop`` says
+spreading), the largest ones in chunks of about :data:`STAGE_CHUNK` cells of work
+(the distance transform by rows and then columns; the thinning and the spreading
+resumable at any point, their state kept between chunks; the pruning works on
+the skeleton's cells only), and ``update(polygons, stop, work)`` asks ``stop()``
+before each stage or chunk and reports its work (cells) to ``work``: when ``stop`` says
 stop, the layer keeps its previous values, :attr:`SocialCostLayer.ready` is
 False, and the next ``update`` with the same static map goes on from the stage
 reached (a different map starts again). The planner hands it its call's budget;
@@ -92,6 +95,10 @@ AUTHORS_TABLE: tuple[tuple[float, float], ...] = (
 )
 
 Aggregate = Literal["sum", "mean", "max"]
+
+#: Cells of work between two budget checks of a divided computation (module doc,
+#: "Divisible"): a call goes over its budget by at most about this much.
+STAGE_CHUNK = 1 << 16
 
 
 @dataclass(frozen=True, slots=True)
@@ -274,19 +281,40 @@ class SocialCostLayer:
         blocked = np.zeros(self.frame.shape, dtype=bool)
         yield from self.rasterise_all(static, blocked)
         free = np.pad(~blocked, 1, constant_values=False)
-        cells = int(free.size)
-        clear = np.sqrt(K.social_edt(free))
-        clear = np.where(free, np.maximum(clear - 0.5, 0.0) * res, 0.0)
-        yield cells
-        raw = K.social_thin(free)
-        yield cells
+        ny, nx = free.shape
+        chunk = STAGE_CHUNK
+        # the distance transform: rows, then columns, in chunks of about `chunk` cells
+        sq = np.empty(free.shape, dtype=np.float64)
+        rows = max(1, chunk // nx)
+        for r0 in range(0, ny, rows):
+            K.social_edt_rows(free, sq, r0, min(ny, r0 + rows))
+            yield (min(ny, r0 + rows) - r0) * nx
+        cols = max(1, chunk // ny)
+        for c0 in range(0, nx, cols):
+            K.social_edt_cols(sq, c0, min(nx, c0 + cols))
+            yield (min(nx, c0 + cols) - c0) * ny
+        clear = np.where(free, np.maximum(np.sqrt(sq) - 0.5, 0.0) * res, 0.0)
+        # the thinning, resumable at any point of its sub-iterations
+        img, cand, nxt, dels, fails, seen, changed, ctr = K.social_thin_state(free)
+        while ctr[K.THIN_PHASE] != K.THIN_DONE:
+            yield K.social_thin_run(nx, img, cand, nxt, dels, fails, seen, changed, ctr, chunk)
+        raw = img.reshape(free.shape)
         skel = K.social_prune(raw, clear, float(res), float(p.spur_ratio), float(p.spur_length))
         yield int(raw.sum())
         seed = np.full(free.shape, np.inf)
         seed[skel] = -np.log(p.skeleton_value(clear[skel]))
         step = -math.log(p.decay) * res / p.decay_length
-        key = K.social_spread(free, seed, step)
-        cost = np.where(np.isfinite(key), np.exp(-key), 0.0)
+        # the spreading, resumable between any two cells it settles
+        src = K.spread_sources(free, seed)
+        key, done, oc, ok, dc, dk, sc = K.social_spread_state(free, seed, src)
+        while not K.spread_finished(sc, src):
+            yield K.social_spread_run(free, seed, step, src, key, done, oc, ok, dc, dk, sc, chunk)
+        key = key.reshape(free.shape)
+        cost = np.zeros(free.shape)
+        for r0 in range(0, ny, rows):
+            k_ = key[r0 : r0 + rows]
+            cost[r0 : r0 + rows] = np.where(np.isfinite(k_), np.exp(-k_), 0.0)
+            yield k_.size
         inner = (slice(1, -1), slice(1, -1))
         self._static = static
         self.free = free[inner]
@@ -296,7 +324,7 @@ class SocialCostLayer:
         self.cost = np.ascontiguousarray(cost[inner])
         self._walls_geom: BaseGeometry | None = None
         self.computations += 1
-        yield cells
+        yield 0
 
     @property
     def _walls(self) -> BaseGeometry:

@@ -17,6 +17,8 @@ import numpy as np
 from numba import njit
 
 _SOC_INF = 1e30
+#: A work budget that never runs out (a kernel run in one go).
+_ALL = 1 << 62
 
 
 @njit(cache=True)
@@ -52,27 +54,48 @@ def _social_edt_1d(f, n, d, v, z):
 
 
 @njit(cache=True)
-def social_edt(free):
-    """Squared distance (cells) from each cell centre to the nearest blocked cell centre."""
+def social_edt_rows(free, out, r0, r1):
+    """First pass of :func:`social_edt` over rows ``r0 .. r1 - 1``: along x, into ``out``."""
     ny, nx = free.shape
     m = max(nx, ny)
-    out = np.empty((ny, nx), np.float64)
     f = np.empty(m, np.float64)
     d = np.empty(m, np.float64)
     v = np.empty(m, np.int64)
     z = np.empty(m + 1, np.float64)
-    for iy in range(ny):  # along x: 0 on blocked cells, inf elsewhere
+    for iy in range(r0, r1):  # along x: 0 on blocked cells, inf elsewhere
         for ix in range(nx):
             f[ix] = _SOC_INF if free[iy, ix] else 0.0
         _social_edt_1d(f, nx, d, v, z)
         for ix in range(nx):
             out[iy, ix] = d[ix]
-    for ix in range(nx):  # then along y
+
+
+@njit(cache=True)
+def social_edt_cols(out, c0, c1):
+    """Second pass of :func:`social_edt` over columns ``c0 .. c1 - 1``: along y, in place
+    (every row's first pass done)."""
+    ny, nx = out.shape
+    m = max(nx, ny)
+    f = np.empty(m, np.float64)
+    d = np.empty(m, np.float64)
+    v = np.empty(m, np.int64)
+    z = np.empty(m + 1, np.float64)
+    for ix in range(c0, c1):
         for iy in range(ny):
             f[iy] = out[iy, ix]
         _social_edt_1d(f, ny, d, v, z)
         for iy in range(ny):
             out[iy, ix] = d[iy]
+
+
+@njit(cache=True)
+def social_edt(free):
+    """Squared distance (cells) from each cell centre to the nearest blocked cell centre
+    (the two passes in one go; the layer runs them in chunks of rows and columns)."""
+    ny, nx = free.shape
+    out = np.empty((ny, nx), np.float64)
+    social_edt_rows(free, out, 0, ny)
+    social_edt_cols(out, 0, nx)
     return out
 
 
@@ -128,77 +151,150 @@ def _social_code(img, c, off):
     return code
 
 
+#: Thinning state counters (:func:`social_thin_run`): candidates, sub-iteration, idle
+#: sub-iterations, iteration, phase, index within the phase, deletions, next candidates.
+THIN_M, THIN_SUB, THIN_IDLE, THIN_IT, THIN_PHASE, THIN_K, THIN_ND, THIN_MM = range(8)
+#: Phase of a finished thinning.
+THIN_DONE = 7
+
+
+@njit(cache=True)
+def social_thin_state(free):
+    """The state of a thinning of ``free`` not yet begun: the image (flat), the candidate,
+    next, deletion, fails, seen and changed arrays, and the counters (``THIN_*``)."""
+    ny, nx = free.shape
+    n = nx * ny
+    img = free.copy().ravel()
+    ctr = np.zeros(8, np.int64)
+    return (
+        img,
+        np.empty(n, np.int64),
+        np.empty(n, np.int64),
+        np.empty(n, np.int64),
+        np.zeros(n, np.int8),
+        np.zeros(n, np.int64),
+        np.zeros(n, np.int64),
+        ctr,
+    )
+
+
+@njit(cache=True)
+def social_thin_run(nx, img, cand, nxt, dels, fails, seen, changed, ctr, budget):
+    """Go on with a thinning (:func:`social_thin`) for about ``budget`` cells of work
+    (a row of the first scan, a candidate examined, a deletion: each its cells), then
+    stop where it is; the work done. ``ctr[THIN_PHASE] == THIN_DONE`` once finished.
+
+    Phases: 0 the scan for the first candidates (by rows), 1 a sub-iteration's start,
+    2 its deletability tests (the image unchanged: parallel, as published), 3 its
+    deletions, 4 and 5 the next candidates, 6 their copy.
+    """
+    n = img.shape[0]
+    ny = n // nx
+    lut = _social_thin_luts()
+    off = np.array([nx, nx + 1, 1, -nx + 1, -nx, -nx - 1, -1, nx - 1], np.int64)
+    m, sub, idle, it = ctr[THIN_M], ctr[THIN_SUB], ctr[THIN_IDLE], ctr[THIN_IT]
+    phase, k, nd, mm = ctr[THIN_PHASE], ctr[THIN_K], ctr[THIN_ND], ctr[THIN_MM]
+    work = 0
+    while work < budget and phase != THIN_DONE:
+        if phase == 0:  # the first candidates, row by row (rows 1 .. ny - 2)
+            if k == 0:
+                k = 1
+            while k < ny - 1 and work < budget:
+                for ix in range(1, nx - 1):
+                    c = k * nx + ix
+                    if img[c] and _social_code(img, c, off) != 255:
+                        cand[m] = c
+                        m += 1
+                k += 1
+                work += nx
+            if k >= ny - 1:
+                phase, k = 1, 0
+        elif phase == 1:
+            if not (m > 0 and idle < 2):
+                phase = THIN_DONE
+            else:
+                it += 1
+                nd = 0
+                phase, k = 2, 0
+        elif phase == 2:  # deletability, the image unchanged
+            while k < m and work < budget:
+                c = cand[k]
+                if lut[sub, _social_code(img, c, off)]:
+                    dels[nd] = c
+                    nd += 1
+                k += 1
+                work += 1
+            if k >= m:
+                phase, k = 3, 0
+        elif phase == 3:  # the deletions
+            while k < nd and work < budget:
+                c = dels[k]
+                img[c] = False
+                changed[c] = it
+                for i in range(8):
+                    changed[c + off[i]] = it
+                k += 1
+                work += 1
+            if k >= nd:
+                phase, k, mm = 4, 0, 0
+        elif phase == 4:  # examined cells: drop those examined twice with no change
+            while k < m and work < budget:
+                c = cand[k]
+                k += 1
+                work += 1
+                if not img[c]:
+                    continue
+                if changed[c] == it:
+                    fails[c] = 0
+                else:
+                    fails[c] += 1
+                if fails[c] < 2 and seen[c] != it:
+                    seen[c] = it
+                    nxt[mm] = c
+                    mm += 1
+            if k >= m:
+                phase, k = 5, 0
+        elif phase == 5:  # and the live neighbours of deleted cells
+            while k < nd and work < budget:
+                c = dels[k]
+                for i in range(8):
+                    q = c + off[i]
+                    if img[q] and seen[q] != it:
+                        seen[q] = it
+                        fails[q] = 0
+                        nxt[mm] = q
+                        mm += 1
+                k += 1
+                work += 1
+            if k >= nd:
+                phase, k = 6, 0
+        else:  # phase 6 (copied, not swapped: numba optimises fixed arrays better)
+            while k < mm and work < budget:
+                cand[k] = nxt[k]
+                k += 1
+                work += 1
+            if k >= mm:
+                m = mm
+                idle = idle + 1 if nd == 0 else 0
+                sub = 1 - sub
+                phase, k = 1, 0
+    ctr[THIN_M], ctr[THIN_SUB], ctr[THIN_IDLE], ctr[THIN_IT] = m, sub, idle, it
+    ctr[THIN_PHASE], ctr[THIN_K], ctr[THIN_ND], ctr[THIN_MM] = phase, k, nd, mm
+    return work
+
+
 @njit(cache=True)
 def social_thin(free):
     """Zhang-Suen thinning (1984) of a padded boolean image (border cells must be False).
 
     Parallel sub-iterations as published; only cells whose 8-neighbourhood changed
     since they were last examined in both sub-iterations are re-examined, which
-    gives the same fixpoint as full sweeps in O(cells) work.
+    gives the same fixpoint as full sweeps in O(cells) work. In one go; the layer
+    runs :func:`social_thin_run` in chunks.
     """
     ny, nx = free.shape
-    n = nx * ny
-    img = free.copy().ravel()
-    lut = _social_thin_luts()
-    # P2..P9: N, NE, E, SE, S, SW, W, NW as flat offsets (row iy + 1 is north)
-    off = np.array([nx, nx + 1, 1, -nx + 1, -nx, -nx - 1, -1, nx - 1], np.int64)
-    cand = np.empty(n, np.int64)
-    nxt = np.empty(n, np.int64)
-    dels = np.empty(n, np.int64)
-    fails = np.zeros(n, np.int8)
-    seen = np.zeros(n, np.int64)
-    changed = np.zeros(n, np.int64)
-    m = 0
-    for iy in range(1, ny - 1):
-        for ix in range(1, nx - 1):
-            c = iy * nx + ix
-            if img[c] and _social_code(img, c, off) != 255:
-                cand[m] = c
-                m += 1
-    sub = 0
-    idle = 0
-    it = 0
-    while m > 0 and idle < 2:
-        it += 1
-        nd = 0
-        for k in range(m):
-            c = cand[k]
-            if lut[sub, _social_code(img, c, off)]:
-                dels[nd] = c
-                nd += 1
-        for k in range(nd):
-            c = dels[k]
-            img[c] = False
-            changed[c] = it
-            for i in range(8):
-                changed[c + off[i]] = it
-        mm = 0
-        for k in range(m):  # examined cells: drop those examined twice with no change
-            c = cand[k]
-            if not img[c]:
-                continue
-            if changed[c] == it:
-                fails[c] = 0
-            else:
-                fails[c] += 1
-            if fails[c] < 2 and seen[c] != it:
-                seen[c] = it
-                nxt[mm] = c
-                mm += 1
-        for k in range(nd):  # and the live neighbours of deleted cells
-            c = dels[k]
-            for i in range(8):
-                q = c + off[i]
-                if img[q] and seen[q] != it:
-                    seen[q] = it
-                    fails[q] = 0
-                    nxt[mm] = q
-                    mm += 1
-        for k in range(mm):  # (copied, not swapped: numba optimises fixed arrays better)
-            cand[k] = nxt[k]
-        m = mm
-        idle = idle + 1 if nd == 0 else 0
-        sub = 1 - sub
+    img, cand, nxt, dels, fails, seen, changed, ctr = social_thin_state(free)
+    social_thin_run(nx, img, cand, nxt, dels, fails, seen, changed, ctr, _ALL)
     return img.reshape(ny, nx)
 
 
@@ -291,35 +387,48 @@ def social_prune(skel, clear, res, ratio, length):
 
 
 @njit(cache=True)
-def _social_spread(free, seed, step, src):
-    """:func:`social_spread`, with ``src`` the flat indices of the sources sorted by key."""
+def social_spread_state(free, seed, src):
+    """The state of a spreading (:func:`social_spread`) not yet begun, ``src`` the flat
+    indices of the sources sorted by key: keys, settled cells, the orthogonal and the
+    diagonal queues (cells, keys) and the counters (queue lengths and heads, next
+    source)."""
+    n = free.size
+    seedf = seed.reshape(n)
+    key = np.full(n, np.inf)
+    for i in range(src.shape[0]):
+        key[src[i]] = seedf[src[i]]
+    # a cell enters each queue at most once: the keys a queue receives do not
+    # decrease, so a second entry would not improve the first (no growth needed)
+    return (
+        key,
+        np.zeros(n, np.bool_),
+        np.empty(n, np.int32),
+        np.empty(n, np.float64),
+        np.empty(n, np.int32),
+        np.empty(n, np.float64),
+        np.zeros(5, np.int64),
+    )
+
+
+@njit(cache=True)
+def social_spread_run(free, seed, step, src, key, done, oc, ok, dc, dk, ctr, budget):
+    """Go on with a spreading for about ``budget`` queue heads taken (each a cell's
+    work), then stop where it is; the work done. ``ctr`` = orthogonal and diagonal
+    queue lengths and heads, next source; finished when every queue is empty."""
     ny, nx = free.shape
     n = nx * ny
     freef = free.reshape(n)
     seedf = seed.reshape(n)
-    key = np.full(n, np.inf)
-    done = np.zeros(n, np.bool_)
     ns = src.shape[0]
-    for i in range(ns):
-        key[src[i]] = seedf[src[i]]
-    # a cell enters each queue at most once: the keys a queue receives do not
-    # decrease, so a second entry would not improve the first (no growth needed)
-    oc = np.empty(n, np.int32)
-    ok = np.empty(n, np.float64)
-    dc = np.empty(n, np.int32)
-    dk = np.empty(n, np.float64)
-    no = 0
-    nd = 0
-    io = 0
-    idg = 0
-    isrc = 0
+    no, nd, io, idg, isrc = ctr[0], ctr[1], ctr[2], ctr[3], ctr[4]
     diag = step * math.sqrt(2.0)
     # orthogonal moves, then diagonal ones with their two orthogonal cells
     orth = np.array([-nx, -1, 1, nx], np.int64)
     dgo = np.array([-nx - 1, -nx + 1, nx - 1, nx + 1], np.int64)
     dgx = np.array([-1, 1, -1, 1], np.int64)
     dgy = np.array([-nx, -nx, nx, nx], np.int64)
-    while True:
+    work = 0
+    while work < budget:
         # the least head of the three queues (ties: sources, orthogonal, diagonal)
         best = np.inf
         which = -1
@@ -334,6 +443,7 @@ def _social_spread(free, seed, step, src):
             which = 2
         if which < 0:
             break
+        work += 1
         if which == 0:
             c = src[isrc]
             isrc += 1
@@ -362,7 +472,22 @@ def _social_spread(free, seed, step, src):
                 dc[nd] = q
                 dk[nd] = k2
                 nd += 1
-    return key.reshape(ny, nx)
+    ctr[0], ctr[1], ctr[2], ctr[3], ctr[4] = no, nd, io, idg, isrc
+    return work
+
+
+def spread_sources(free: np.ndarray, seed: np.ndarray) -> np.ndarray:
+    """The sources of a spreading: the flat indices of the free cells with a finite
+    seed, sorted by it (a stable sort: ties in flat index order)."""
+    freef = free.reshape(-1)
+    seedf = seed.reshape(-1)
+    src = np.flatnonzero(freef & (seedf < np.inf)).astype(np.int64)
+    return np.ascontiguousarray(src[np.argsort(seedf[src], kind="stable")])
+
+
+def spread_finished(ctr: np.ndarray, src: np.ndarray) -> bool:
+    """Is a spreading whose counters are ``ctr`` finished (every queue empty)?"""
+    return bool(ctr[2] >= ctr[0] and ctr[3] >= ctr[1] and ctr[4] >= src.shape[0])
 
 
 @njit(cache=True)
@@ -462,11 +587,10 @@ def social_spread(free: np.ndarray, seed: np.ndarray, step: float) -> np.ndarray
     """
     free = np.ascontiguousarray(free, dtype=np.bool_)
     seed = np.ascontiguousarray(seed, dtype=np.float64)
-    freef = free.reshape(-1)
-    seedf = seed.reshape(-1)
-    src = np.flatnonzero(freef & (seedf < np.inf)).astype(np.int64)
-    src = np.ascontiguousarray(src[np.argsort(seedf[src], kind="stable")])
-    return _social_spread(free, seed, float(step), src)
+    src = spread_sources(free, seed)
+    key, done, oc, ok, dc, dk, ctr = social_spread_state(free, seed, src)
+    social_spread_run(free, seed, float(step), src, key, done, oc, ok, dc, dk, ctr, _ALL)
+    return key.reshape(free.shape)
 
 
 _B2 = "boolean[:, ::1]"
@@ -475,14 +599,21 @@ _F2 = "float64[:, ::1]"
 #: Every kernel of this module and its argument types, callees before their callers.
 SIGNATURES: dict[str, str] = {
     "_social_edt_1d": "(float64[::1], int64, float64[::1], int64[::1], float64[::1])",
+    "social_edt_rows": f"({_B2}, {_F2}, int64, int64)",
+    "social_edt_cols": f"({_F2}, int64, int64)",
     "social_edt": f"({_B2},)",
     "_social_nbrs": f"({_B2}, int64, int64, boolean[::1])",
     "_social_crossings": "(boolean[::1],)",
     "_social_thin_luts": "()",
     "_social_code": "(boolean[::1], int64, int64[::1])",
+    "social_thin_state": f"({_B2},)",
+    "social_thin_run": "(int64, boolean[::1], int64[::1], int64[::1], int64[::1], int8[::1],"
+    " int64[::1], int64[::1], int64[::1], int64)",
     "social_thin": f"({_B2},)",
     "social_prune": f"({_B2}, {_F2}, float64, float64, float64)",
-    "_social_spread": f"({_B2}, {_F2}, float64, int64[::1])",
+    "social_spread_state": f"({_B2}, {_F2}, int64[::1])",
+    "social_spread_run": f"({_B2}, {_F2}, float64, int64[::1], float64[::1], boolean[::1],"
+    " int32[::1], float64[::1], int32[::1], float64[::1], int64[::1], int64)",
     "social_footprints": f"({_F2}, float64, float64, float64, {_F2}, int64[::1], float64[::1],"
     " float64[::1])",
 }
