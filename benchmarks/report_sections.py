@@ -308,9 +308,10 @@ def study_note(findings: dict[str, Any]) -> list[str]:
         f"*Re-run on its own on {rerun['date']} at commit {rerun['commit']} "
         f"(`{findings.get('command', 'python benchmarks/run_all.py --only study')}`), "
         f"2 worker processes, the planners one after the other; {how}. "
-        f"{findings['wall_s']:.0f} s of wall time at a 1-minute load average of "
-        f"{findings.get('load', '?')} (start / end) on a machine shared with other jobs: "
-        f"wall times are 3 to 5 times a quiet machine's. Worlds finished per planner: "
+        f"About {findings['wall_s']:.0f} s of wall time (the jobs' time on the two workers) "
+        f"at a 1-minute load average of {findings.get('load', '?')} (at the chunks' starts) "
+        f"on a machine shared with other jobs: wall times are 3 to 5 times a quiet "
+        f"machine's. Worlds finished per planner: "
         f"{done}{tail}.*",
         "",
     ]

@@ -348,13 +348,20 @@ def plots(planner_rows: list[dict[str, Any]], folder: Path) -> list[str]:
     return names
 
 
+def batch_span(rows: list[dict[str, Any]]) -> float:
+    """Wall time of the jobs of a results table: the rows' worker time, summed over the
+    jobs (one per world and planner) and shared by the two workers (seconds)."""
+    per_job = {r["job_key"]: float(r.get("job_wall_time_s") or 0.0) for r in rows}
+    return sum(per_job.values()) / 2.0
+
+
 def run_study(tmp: Path, quick: bool) -> dict[str, Any]:
     """Stage 5 alone (``--only study``): NAMO vs S-NAMO (and two-move S-NAMO) on the
     200 generated worlds (quick: the 2 small ones), two workers, its findings.
 
     Environment: ``SNAMO_STUDY_WORLDS`` worlds per size (default 50: the 200; quick: 2),
     ``SNAMO_STUDY_PLANNERS`` the planners, comma-separated, run one after the other on
-    all the worlds in chunks of 20 (default ``namo,snamo,snamo:max_moves=2``),
+    all the worlds in chunks of 10 (default ``namo,snamo,snamo:max_moves=2``),
     ``SNAMO_STUDY_RESULTS`` a results folder to resume (a run stopped part-way keeps its
     finished jobs; the findings count each planner's finished worlds),
     ``SNAMO_STUDY_STOP_AT`` a time (Unix seconds) after which no new chunk starts (the
@@ -371,13 +378,14 @@ def run_study(tmp: Path, quick: bool) -> dict[str, Any]:
     # part-way has the same number of worlds of every size.
     files = sorted(files, key=lambda f: (int(f.stem.rsplit("-", 1)[1]), f.name))
     stop_at = float(os.environ.get("SNAMO_STUDY_STOP_AT", "inf"))
-    load0 = os.getloadavg()[0]
-    t0 = time.perf_counter()
-    for p in planners:  # one planner after the other, in chunks of 20 worlds
-        for i in range(0, len(files), 20):
+    loads = out / "load.jsonl"  # the load at each chunk's start, kept across sittings
+    for p in planners:  # one planner after the other, in chunks of 10 worlds
+        for i in range(0, len(files), 10):
             if time.time() >= stop_at:
                 break
-            batch(files[i : i + 20], out, 2, [p])
+            with loads.open("a") as fh:
+                fh.write(json.dumps({"t": time.time(), "load1": os.getloadavg()[0]}) + "\n")
+            batch(files[i : i + 10], out, 2, [p])
     from snamo.batch.results import load_rows
 
     rows = [r for r in load_rows(out) if r["planner"] in planners]
@@ -399,8 +407,10 @@ def run_study(tmp: Path, quick: bool) -> dict[str, Any]:
             "two_reached": sum(1 for r in two if r["reached"]),
             "snamo_reached": sum(1 for r in one if r["reached"]),
         }
-    findings["wall_s"] = time.perf_counter() - t0
-    findings["load"] = f"{load0:.1f} / {os.getloadavg()[0]:.1f}"
+    findings["wall_s"] = batch_span(rows)
+    samples = [json.loads(x)["load1"] for x in loads.read_text().split()] if loads.is_file() else []
+    samples.append(os.getloadavg()[0])
+    findings["load"] = f"{min(samples):.1f} to {max(samples):.1f}"
     findings["expansion_budget"] = os.environ.get("SNAMO_EXPANSION_BUDGET") or None
     env = " ".join(
         f"{k}={os.environ[k]}"
