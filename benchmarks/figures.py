@@ -100,6 +100,46 @@ def _row(rows: list[dict[str, Any]], **match: str) -> dict[str, Any]:
     raise FiguresError(f"benchmarks.json: no row with {match}")
 
 
+def _study(
+    st: dict[str, Any], namo: dict[str, Any] | None, snamo: dict[str, Any], worlds: int | None
+) -> list[str]:
+    """The study's paragraph: NAMO vs S-NAMO, or S-NAMO alone when a stopped re-run
+    (``run_all.py --only study``) measured it alone, on the worlds it finished."""
+    by = st.get("worlds_by_planner") or {}
+    done = by.get("snamo", worlds)
+    if namo is None or (by and by.get("namo", 0) < (done or 0)):
+        rerun = st.get("rerun") or {}
+        when = f" of {rerun['date']}" if rerun.get("date") else ""
+        return [
+            f"**S-NAMO on {done} of the {worlds} generated worlds** of docs/benchmarks.md's"
+            f" study (its re-run{when}, stopped there; {snamo['goals']} goals, push cost 2.0,",
+            "the robot knowing only the walls at the start): S-NAMO reaches "
+            f"{100 * snamo['success_rate']:.1f} % of the",
+            f"goals ({snamo['reached']}) and ends {snamo['goals_ending_with_intrusion']} "
+            "goals with a moved box in a doorway or on a carpet.",
+            *_misses(snamo),
+            *_intrusions(snamo),
+        ]
+    median = st["extra_cost_median"]
+    return [
+        "**NAMO vs S-NAMO on "
+        + (f"{worlds} generated worlds" if worlds else "generated worlds")
+        + f"** ({namo['goals']} goals, push cost 2.0, the",
+        "robot knowing only the walls at the start): plain NAMO reaches "
+        f"{100 * namo['success_rate']:.1f} % of the",
+        f"goals, S-NAMO {100 * snamo['success_rate']:.1f} %; NAMO ends "
+        f"{namo['goals_ending_with_intrusion']} goals with a moved box in a",
+        f"doorway or on a carpet, S-NAMO {snamo['goals_ending_with_intrusion']}. "
+        "Social placement costs little where both",
+        f"succeed: on the {st['both_reached']} goals both reached, S-NAMO's path is "
+        f"{st['extra_cost_mean']:.2f} m longer",
+        f"on average (median {median:.2f} m"
+        + (": at least half of them at no extra cost)." if abs(median) < 5e-3 else ")."),
+        *_misses(snamo),
+        *_intrusions(snamo),
+    ]
+
+
 def render(data: dict[str, Any]) -> str:
     """The block's Markdown (between the markers) for the benchmark figures ``data``."""
     if data.get("quick"):
@@ -114,12 +154,11 @@ def render(data: dict[str, Any]) -> str:
     share = {k: f"{100 * sim[k + '_s'] / w:.0f} %" for k in ("planning", "sensing", "safety")}
     b = data["batch"]
     st = data["study"]
-    namo, snamo = st["namo"], st["snamo"]
+    namo, snamo = st.get("namo"), st["snamo"]
     worlds = st.get("worlds")
     machine = data.get("machine", {})
     when = f" on {data['date']}" if data.get("date") else ""
     cores = machine.get("cores")
-    median = st["extra_cost_median"]
     lines = [
         "`python benchmarks/run_all.py` runs the grid-search, single-plan, full-run and",
         "batch benchmarks and writes [docs/benchmarks.md](docs/benchmarks.md) and",
@@ -154,24 +193,10 @@ def render(data: dict[str, Any]) -> str:
         "than on 1.",
         *_big_building(data.get("scaling") or {}),
         "",
-        "**NAMO vs S-NAMO on "
-        + (f"{worlds} generated worlds" if worlds else "generated worlds")
-        + f"** ({namo['goals']} goals, push cost 2.0, the",
-        "robot knowing only the walls at the start): plain NAMO reaches "
-        f"{100 * namo['success_rate']:.1f} % of the",
-        f"goals, S-NAMO {100 * snamo['success_rate']:.1f} %; NAMO ends "
-        f"{namo['goals_ending_with_intrusion']} goals with a moved box in a",
-        f"doorway or on a carpet, S-NAMO {snamo['goals_ending_with_intrusion']}. "
-        "Social placement costs little where both",
-        f"succeed: on the {st['both_reached']} goals both reached, S-NAMO's path is "
-        f"{st['extra_cost_mean']:.2f} m longer",
-        f"on average (median {median:.2f} m"
-        + (": at least half of them at no extra cost)." if abs(median) < 5e-3 else ")."),
-        *_misses(snamo),
-        *_intrusions(snamo),
+        *_study(st, namo, snamo, worlds),
     ]
     moves = st.get("snamo:max_moves=2")
-    if moves:
+    if moves and not st.get("two_moves_same_worlds"):
         lines += [
             "With two-move plans (`snamo:max_moves=2`, same worlds) S-NAMO reaches "
             f"{100 * moves['success_rate']:.2f} %",

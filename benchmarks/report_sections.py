@@ -283,6 +283,18 @@ def two_moves_line(findings: dict[str, Any]) -> list[str]:
     ]
 
 
+def study_worlds(findings: dict[str, Any]) -> str:
+    """The study's worlds: all of them, or (a stopped re-run) how many were finished."""
+    by = findings.get("worlds_by_planner") or {}
+    done = max(by.values(), default=findings["worlds"])
+    if done >= findings["worlds"]:
+        return f"{findings['worlds']} generated worlds"
+    return (
+        f"{done} of {findings['worlds']} generated worlds (in the order world 0 of each size, "
+        "then world 1, ...; per planner as the note says)"
+    )
+
+
 def study_note(findings: dict[str, Any]) -> list[str]:
     """When, how and on what the study section was re-run on its own (``--only study``,
     from the data ``run_study`` records), or nothing."""
@@ -344,7 +356,7 @@ def study_section(findings: dict[str, Any]) -> list[str]:
         "## NAMO vs S-NAMO on generated worlds",
         "",
         *study_note(findings),
-        f"{findings['worlds']} generated worlds, one seed, every goal "
+        f"{study_worlds(findings)}, one seed, every goal "
         "(`snamo generate` defaults: push cost 2.0, robot knows the walls).",
         "",
         md_table(
