@@ -386,12 +386,18 @@ def study_section(findings: dict[str, Any]) -> list[str]:
         "",
         *two_moves_line(findings),
         *failure_lines(findings),
-        f"On the {findings['both_reached']} goals both planners reached, S-NAMO's path "
-        f"cost (transit + push cost x push length) exceeds NAMO's by "
-        f"{findings['extra_cost_mean']:.2f} m on average (median "
-        f"{findings['extra_cost_median']:.2f} m; higher on "
-        f"{findings['extra_cost_positive']} goals).",
-        "",
+        *(
+            [
+                f"On the {findings['both_reached']} goals both planners reached, S-NAMO's "
+                f"path cost (transit + push cost x push length) exceeds NAMO's by "
+                f"{findings['extra_cost_mean']:.2f} m on average (median "
+                f"{findings['extra_cost_median']:.2f} m; higher on "
+                f"{findings['extra_cost_positive']} goals).",
+                "",
+            ]
+            if findings.get("both_reached")
+            else []
+        ),
     ]
 
 

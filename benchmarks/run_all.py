@@ -408,7 +408,8 @@ def run_study(tmp: Path, quick: bool) -> dict[str, Any]:
             "snamo_reached": sum(1 for r in one if r["reached"]),
         }
     findings["wall_s"] = batch_span(rows)
-    samples = [json.loads(x)["load1"] for x in loads.read_text().split()] if loads.is_file() else []
+    lines = loads.read_text().splitlines() if loads.is_file() else []
+    samples = [json.loads(x)["load1"] for x in lines if x.strip()]
     samples.append(os.getloadavg()[0])
     findings["load"] = f"{min(samples):.1f} to {max(samples):.1f}"
     findings["expansion_budget"] = os.environ.get("SNAMO_EXPANSION_BUDGET") or None
