@@ -283,6 +283,18 @@ def two_moves_line(findings: dict[str, Any]) -> list[str]:
     ]
 
 
+def study_worlds(findings: dict[str, Any]) -> str:
+    """The study's worlds: all of them, or (a stopped re-run) how many were finished."""
+    by = findings.get("worlds_by_planner") or {}
+    done = max(by.values(), default=findings["worlds"])
+    if done >= findings["worlds"]:
+        return f"{findings['worlds']} generated worlds"
+    return (
+        f"{done} of {findings['worlds']} generated worlds (in the order world 0 of each size, "
+        "then world 1, ...; per planner as the note says)"
+    )
+
+
 def study_note(findings: dict[str, Any]) -> list[str]:
     """When, how and on what the study section was re-run on its own (``--only study``,
     from the data ``run_study`` records), or nothing."""
@@ -308,9 +320,10 @@ def study_note(findings: dict[str, Any]) -> list[str]:
         f"*Re-run on its own on {rerun['date']} at commit {rerun['commit']} "
         f"(`{findings.get('command', 'python benchmarks/run_all.py --only study')}`), "
         f"2 worker processes, the planners one after the other; {how}. "
-        f"{findings['wall_s']:.0f} s of wall time at a 1-minute load average of "
-        f"{findings.get('load', '?')} (start / end) on a machine shared with other jobs: "
-        f"wall times are 3 to 5 times a quiet machine's. Worlds finished per planner: "
+        f"About {findings['wall_s']:.0f} s of wall time (the jobs' time on the two workers) "
+        f"at a 1-minute load average of {findings.get('load', '?')} (at the chunks' starts) "
+        f"on a machine shared with other jobs: wall times are 3 to 5 times a quiet "
+        f"machine's. Worlds finished per planner: "
         f"{done}{tail}.*",
         "",
     ]
@@ -343,7 +356,7 @@ def study_section(findings: dict[str, Any]) -> list[str]:
         "## NAMO vs S-NAMO on generated worlds",
         "",
         *study_note(findings),
-        f"{findings['worlds']} generated worlds, one seed, every goal "
+        f"{study_worlds(findings)}, one seed, every goal "
         "(`snamo generate` defaults: push cost 2.0, robot knows the walls).",
         "",
         md_table(
@@ -373,12 +386,18 @@ def study_section(findings: dict[str, Any]) -> list[str]:
         "",
         *two_moves_line(findings),
         *failure_lines(findings),
-        f"On the {findings['both_reached']} goals both planners reached, S-NAMO's path "
-        f"cost (transit + push cost x push length) exceeds NAMO's by "
-        f"{findings['extra_cost_mean']:.2f} m on average (median "
-        f"{findings['extra_cost_median']:.2f} m; higher on "
-        f"{findings['extra_cost_positive']} goals).",
-        "",
+        *(
+            [
+                f"On the {findings['both_reached']} goals both planners reached, S-NAMO's "
+                f"path cost (transit + push cost x push length) exceeds NAMO's by "
+                f"{findings['extra_cost_mean']:.2f} m on average (median "
+                f"{findings['extra_cost_median']:.2f} m; higher on "
+                f"{findings['extra_cost_positive']} goals).",
+                "",
+            ]
+            if findings.get("both_reached")
+            else []
+        ),
     ]
 
 
