@@ -12,7 +12,8 @@ walking routes or standing) with 0, 2 and 5 people; three planners on each:
 
 With ``humans=false`` the robot still never touches a person (the executor's stop is a
 wait). Reported per (people, planner): goals reached, median time to goal (simulated s,
-reached goals), personal-space intrusions (entries, and seconds inside), the least
+reached goals), personal-space intrusions (entries, of which the entries the person
+made: ``personal_space_intrusions_by_person``; and seconds inside), the least
 surface distance to a person, seconds waited for people, requests to pass, and the
 planning time per call (median over calls' ``planning_time_s``, wall time on this
 machine). Every job is one process-local run, in a fixed order; errors are counted.
@@ -70,6 +71,7 @@ def run_job(seed: int, humans: int, spec: str) -> dict[str, Any]:
         "reached": sum(g.reached for g in goals),
         "time_to_goal_s": [g.sim_time_s for g in goals if g.reached],
         "intrusions": sum(g.personal_space_intrusions for g in goals),
+        "intrusions_by_person": sum(g.personal_space_intrusions_by_person for g in goals),
         "intrusion_s": sum(g.personal_space_time_s for g in goals),
         "min_distance": min(
             (g.min_human_distance for g in goals if g.min_human_distance is not None),
@@ -78,6 +80,7 @@ def run_job(seed: int, humans: int, spec: str) -> dict[str, Any]:
         "wait_s": sum(g.human_wait_s for g in goals),
         "pass_requests": sum(g.pass_requests for g in goals),
         "plans": sum(g.plans for g in goals),
+        "plans_timed_out": sum(g.plans_timed_out for g in goals),
         "planning_s": sum(g.planning_time_s for g in goals),
         "call_s": calls,
     }
@@ -103,10 +106,13 @@ def summarise(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
                     "reached": sum(r["reached"] for r in ok),
                     "median_time_to_goal_s": statistics.median(times) if times else None,
                     "intrusions": sum(r["intrusions"] for r in ok),
+                    "intrusions_by_person": sum(r.get("intrusions_by_person", 0) for r in ok),
                     "intrusion_s": sum(r["intrusion_s"] for r in ok),
                     "min_distance_m": min(dists) if dists else None,
                     "wait_s": sum(r["wait_s"] for r in ok),
                     "pass_requests": sum(r["pass_requests"] for r in ok),
+                    "plans": sum(r["plans"] for r in ok),
+                    "plans_timed_out": sum(r.get("plans_timed_out", 0) for r in ok),
                     "median_call_ms": 1e3 * statistics.median(calls) if calls else None,
                     "p95_call_ms": 1e3 * sorted(calls)[int(0.95 * (len(calls) - 1))]
                     if calls
@@ -126,7 +132,7 @@ def markdown(summary: list[dict[str, Any]], meta: dict[str, Any]) -> str:
         f"seeds 0-{meta['worlds'] - 1}), one run each; `{meta['command']}`, "
         f"{meta['date']}, commit {meta['commit']}, {meta['wall_s']:.0f} s.",
         "",
-        "| people | planner | reached | median time to goal (s) | intrusions | "
+        "| people | planner | reached | median time to goal (s) | intrusions (by the person) | "
         "time in personal space (s) | least distance (m) | waited (s) | asked | "
         "planning ms/call (median, p95) | errors |",
         "|---|---|---|---|---|---|---|---|---|---|---|",
@@ -134,11 +140,47 @@ def markdown(summary: list[dict[str, Any]], meta: dict[str, Any]) -> str:
     for r in summary:
         lines.append(
             f"| {r['people']} | {r['planner']} (`{r['spec']}`) | {r['reached']}/{r['goals']} | "
-            f"{_f(r['median_time_to_goal_s'], '.1f')} | {r['intrusions']} | "
+            f"{_f(r['median_time_to_goal_s'], '.1f')} | {r['intrusions']} "
+            f"({r['intrusions_by_person']}) | "
             f"{r['intrusion_s']:.1f} | {_f(r['min_distance_m'], '.2f')} | {r['wait_s']:.1f} | "
             f"{r['pass_requests']} | {_f(r['median_call_ms'], '.1f')}, "
             f"{_f(r['p95_call_ms'], '.1f')} | {r['errors']} |"
         )
+    calls = sum(r["plans"] for r in summary)
+    out = sum(r["plans_timed_out"] for r in summary)
+    lines += [
+        "",
+        f"Plan calls: {calls}, of which {out} ran out of their time budget (the scenario's "
+        "`time_budget_s`: only those depend on the machine's load).",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def per_world(rows: list[dict[str, Any]]) -> str:
+    """World by world, with people: goals reached and intrusions (of which by the
+    person) of plain S-NAMO, people-aware S-NAMO and with asking (the analysis's data)."""
+    specs = ("snamo:humans=false", "snamo", "snamo+ask")
+    lines = [
+        "| seed | people | S-NAMO: reached, intrusions (by the person) | "
+        "S-NAMO + people | S-NAMO + people, asking |",
+        "|---|---|---|---|---|",
+    ]
+    for seed in sorted({r["seed"] for r in rows}):
+        for k in PEOPLE[1:]:
+            cells = []
+            for spec in specs:
+                r = next(
+                    (x for x in rows if (x["seed"], x["humans"], x["planner"]) == (seed, k, spec)),
+                    None,
+                )
+                if r is None or "error" in r:
+                    cells.append("–" if r is None else "error")
+                    continue
+                cells.append(
+                    f"{r['reached']}/{r['goals']}, {r['intrusions']} "
+                    f"({r.get('intrusions_by_person', 0)})"
+                )
+            lines.append(f"| {seed} | {k} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
 
@@ -148,7 +190,16 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--worlds", type=int, default=None, help="worlds per row (default 8)")
     ap.add_argument("--json", type=Path, default=None)
     ap.add_argument("--md", type=Path, default=None)
+    ap.add_argument(
+        "--report", type=Path, default=None,
+        help="print the tables of a --json FILE written earlier (no runs)",
+    )  # fmt: skip
     a = ap.parse_args(argv)
+    if a.report is not None:
+        data = json.loads(a.report.read_text())
+        print(markdown(summarise(data["rows"]), data["meta"]))
+        print(per_world(data["rows"]))
+        return 0
     n = a.worlds if a.worlds is not None else (2 if a.quick else 8)
     from snamo.sim.warmup import warm_up
 

@@ -288,42 +288,58 @@ def test_robot_waits_for_a_person_in_the_door_then_passes() -> None:
     assert any("waiting for d" in e for st in r.trace.steps for e in st.events)
 
 
-def _oracle(trace: Any, radius: float, space: float, front: float) -> tuple[float, list[set[str]]]:
-    """Least surface distance and the set of intruded people per step, by shapely on
-    discs and the documented outline ``r_h + space + front * v * max(0, cos)^2``."""
+def _in_space(x: float, y: float, radius: float, h: Any, space: float, front: float) -> str:
+    """ "in", "out" or "?" (within 1 cm of the outline): the robot disc at (x, y) against
+    the documented outline ``r_h + space + front * v * max(0, cos)^2`` of ``h``."""
+    # densely sample the robot disc (shrunk by the tolerance) against the outline
+    ang = np.linspace(0, 2 * math.pi, 720, endpoint=False)
+    rr = np.linspace(0, radius - TOL, 12)
+    px = x + np.outer(rr, np.cos(ang)).ravel()
+    py = y + np.outer(rr, np.sin(ang)).ravel()
+    vx, vy = h.velocity
+    v = math.hypot(vx, vy)
+    phi = np.arctan2(py - h.y, px - h.x) - (math.atan2(vy, vx) if v >= 0.05 else 0.0)
+    c = np.maximum(0.0, np.cos(phi))
+    reach = h.radius + space + (front * v * c * c if v >= 0.05 else 0.0)
+    margin = np.hypot(px - h.x, py - h.y) - reach
+    return "in" if margin.min() < -0.01 else "?" if margin.min() < 0.01 else "out"
+
+
+def _oracle(
+    trace: Any, radius: float, space: float, front: float
+) -> tuple[float, list[set[str]], list[set[str]]]:
+    """Least surface distance, the set of intruded people per step, and per step the
+    people whose space already held the robot where it was before the step, by shapely
+    on discs and the documented outline."""
     best = math.inf
-    per_step = []
+    per_step, came = [], []
+    prev = None
     for st in trace.steps[1:]:  # the goal's first record comes before any step
         rob = Point(st.pose.x, st.pose.y).buffer(radius, quad_segs=256)
-        inside = set()
+        inside, before = set(), set()
         for h in st.humans:
             disc = Point(h.position).buffer(h.radius, quad_segs=256)
             best = min(best, rob.distance(disc) if not rob.intersects(disc) else -1.0)
-            # densely sample the robot disc (shrunk by the tolerance) against the outline
-            ang = np.linspace(0, 2 * math.pi, 720, endpoint=False)
-            rr = np.linspace(0, radius - TOL, 12)
-            px = st.pose.x + np.outer(rr, np.cos(ang)).ravel()
-            py = st.pose.y + np.outer(rr, np.sin(ang)).ravel()
-            vx, vy = h.velocity
-            v = math.hypot(vx, vy)
-            phi = np.arctan2(py - h.y, px - h.x) - (math.atan2(vy, vx) if v >= 0.05 else 0.0)
-            c = np.maximum(0.0, np.cos(phi))
-            reach = h.radius + space + (front * v * c * c if v >= 0.05 else 0.0)
-            margin = np.hypot(px - h.x, py - h.y) - reach
-            if margin.min() < -0.01:
-                inside.add(h.id)
-            elif margin.min() < 0.01:
-                inside.add(h.id + "?")  # too close to the outline to call
+            state = _in_space(st.pose.x, st.pose.y, radius, h, space, front)
+            if state != "out":
+                inside.add(h.id if state == "in" else h.id + "?")
+            bx, by = prev if prev is not None else (st.pose.x, st.pose.y)
+            state = _in_space(bx, by, radius, h, space, front)
+            if state != "out":
+                before.add(h.id if state == "in" else h.id + "?")
         per_step.append(inside)
-    return best, per_step
+        came.append(before)
+        prev = (st.pose.x, st.pose.y)
+    return best, per_step, came
 
 
 def test_people_metrics_match_a_plain_computation() -> None:
     s = scenario(people={"personal_space_m": 0.45, "front_time_s": 1.0})
-    r = Simulation(s).run()
+    # people-aware acting keeps out of h1's space here: the plain planner goes close
+    r = Simulation(s, "snamo:humans=false").run()
     g = r.report.goals[0]
     assert g.reached
-    best, per_step = _oracle(r.trace, 0.25, 0.45, 1.0)
+    best, per_step, came = _oracle(r.trace, 0.25, 0.45, 1.0)
     assert g.min_human_distance is not None
     # the robot disc at its centre vs people: the shapely discs differ by < 1e-4 m
     assert abs(max(best, 0.0) - max(g.min_human_distance, 0.0)) <= 1e-3
@@ -331,11 +347,16 @@ def test_people_metrics_match_a_plain_computation() -> None:
         pytest.skip("a step lies within 1 cm of the outline: the oracle cannot call it")
     steps_in = sum(1 for st in per_step if st)
     assert g.personal_space_time_s == pytest.approx(steps_in * r.trace.dt)
-    entries, before = 0, set()
-    for st in per_step:
-        entries += len(st - before)
+    entries, by_person, before = 0, 0, set()
+    for st, was in zip(per_step, came, strict=True):
+        new = st - before
+        entries += len(new)
+        if any(i + "?" in was for i in new):
+            pytest.skip("a step's start lies within 1 cm of the outline: cannot call it")
+        by_person += len(new & was)
         before = st
     assert g.personal_space_intrusions == entries
+    assert g.personal_space_intrusions_by_person == by_person
     assert entries >= 1  # the scenario does bring the robot close to h1
 
 
@@ -432,6 +453,81 @@ def test_mcap_has_a_people_topic(people_run: Any, tmp_path: Any) -> None:
     assert len(cyl) == 1
     assert abs(cyl[0].pose.position.x - last.x) < 1e-6 and abs(cyl[0].scale.x - 0.5) < 1e-9
     assert any(m.ns == "personal_space" and len(m.points) > 10 for m in people[-1].markers)
+
+
+def test_mcap_has_people_msgs_people_on_humans(people_run: Any, tmp_path: Any) -> None:
+    """/humans carries people_msgs/msg/People (the ROS people stack's message, a custom
+    type registered from its .msg text): read back by the mcap ROS 2 decoder from the
+    schema in the bag, one message per step, the person's id, position and velocity as
+    the trace recorded them."""
+    reader_mod = pytest.importorskip("mcap.reader")
+    decoder = pytest.importorskip("mcap_ros2.decoder")
+    from snamo.outputs.mcap_log import write_mcap
+
+    s, r = people_run
+    path = tmp_path / "run.mcap"
+    write_mcap(s, r, path)
+    msgs, schemas = [], set()
+    with path.open("rb") as f:
+        reader = reader_mod.make_reader(f, decoder_factories=[decoder.DecoderFactory()])
+        for schema, _ch, _, msg in reader.iter_decoded_messages(topics=["/humans"]):
+            msgs.append(msg)
+            schemas.add(schema.name)
+    assert schemas == {"people_msgs/msg/People"}
+    assert len(msgs) == len(r.trace.steps)
+    for k in (0, len(msgs) // 2, len(msgs) - 1):
+        want = r.trace.steps[k].humans
+        got = msgs[k].people
+        assert [p.name for p in got] == [h.id for h in want]
+        for p, h in zip(got, want, strict=True):
+            assert abs(p.position.x - h.x) < 1e-9 and abs(p.position.y - h.y) < 1e-9
+            assert abs(p.velocity.x - h.velocity[0]) < 1e-9
+            assert abs(p.velocity.y - h.velocity[1]) < 1e-9
+            assert p.reliability == 1.0
+            tags = dict(zip(p.tagnames, p.tags, strict=True))
+            assert float(tags["radius"]) == pytest.approx(h.radius)
+            assert tags["activity"] == str(h.activity)
+        assert msgs[k].header.frame_id == "map"
+        stamp = msgs[k].header.stamp.sec * 10**9 + msgs[k].header.stamp.nanosec
+        assert stamp == round(r.trace.steps[k].t * 1e9)
+    # someone walked: velocities are not all zero
+    assert any(abs(p.velocity.x) + abs(p.velocity.y) > 0.1 for m in msgs for p in m.people)
+
+
+def test_compare_png_shows_people_and_their_metrics(people_run: Any) -> None:
+    """compare.png: each panel draws the people (their yellow disc where the run left
+    them) and a second subtitle line of the people metrics; no such line, and no person
+    yellow, without people."""
+    from snamo.outputs.compare_png import compare_figure, people_line
+    from snamo.outputs.figure import figure_to_rgb
+    from snamo.outputs.style import PALETTE, hex_to_rgb
+
+    s, r = people_run
+    plain = Simulation(s, "snamo:humans=false").run()
+    fig = compare_figure(s, {"plain": plain, "aware": r}, panel_in=3.0, dpi=60)
+    maps = [ax for ax in fig.axes if ax.get_title(loc="left")]
+    texts = [t.get_text() for ax in maps for t in ax.texts]
+    for res in (plain, r):
+        line = people_line(res)
+        tot = res.report.totals()
+        assert line is not None
+        assert line.startswith(f"personal-space entries {tot['personal_space_intrusions']} ")
+        assert line.endswith(f"closest {tot['min_human_distance']:.2f} m")
+        assert any(line in t for t in texts)
+    img = figure_to_rgb(fig).astype(int)
+    yellow = np.array(hex_to_rgb(PALETTE.person))
+    on = np.abs(img - yellow).sum(axis=-1) < 20
+    w = img.shape[1]
+    boxes = [ax.get_window_extent() for ax in maps]
+    for b in boxes:  # each panel has person pixels
+        x0, x1 = int(b.x0), int(b.x1)
+        assert on[:, max(0, x0) : min(w, x1)].sum() > 10
+    s0 = scenario(humans=[])
+    r0 = Simulation(s0).run()
+    assert people_line(r0) is None
+    fig0 = compare_figure(s0, {"snamo": r0}, panel_in=3.0, dpi=60)
+    assert not (np.abs(figure_to_rgb(fig0).astype(int) - yellow).sum(axis=-1) < 20).any()
+    assert all("personal-space" not in t.get_text() for ax in fig0.axes for t in ax.texts)
 
 
 def test_a_push_pauses_for_a_person_and_resumes() -> None:

@@ -78,6 +78,12 @@ class PlannerConfig:
     #: Peak of the personal-space cost (a move through the centre of someone's space
     #: costs 1 + this many times its length).
     human_weight: float = 4.0
+    #: The choice of obstacle and push pays people too (:class:`snamo.planners.people.
+    #: PeopleTerm`, in the planner's action evaluation): a push leg through someone's
+    #: personal space costs like a transit move there, and no push sweeps its obstacle
+    #: across a person's personal space or a walker's predicted track. false: only the
+    #: chosen plan's transit legs are re-routed for people.
+    human_actions: bool = True
     #: A push pauses while a person is this close (metres, surface to surface, to the
     #: robot or the pushed obstacle) and resumes when they have gone.
     push_pause_m: float = 1.0
@@ -86,10 +92,12 @@ class PlannerConfig:
     #: Re-plan when a person's prediction moved by more than this (metres).
     human_replan_m: float = 0.5
     #: Plan knowing pushes can go wrong (issue 23, :mod:`snamo.planners.robust`): a push
-    #: costs its expected cost (slip probability x a re-approach bound on top), and its
-    #: end keeps ``robust_k`` standard deviations of the expected drift from taboo
-    #: zones. Reads the push model the run executes pushes with (the scenario's
-    #: ``push_model:`` scaled by ``--push-noise``); without one it changes nothing.
+    #: costs its expected cost (slip probability x a re-approach bound on top), its
+    #: end and its sweep keep ``robust_k`` standard deviations of the expected drift
+    #: from taboo zones (plans keeping less rank after), and a push through a zone
+    #: needs what it sweeps there observed. Reads the push model the run executes
+    #: pushes with (the scenario's ``push_model:`` scaled by ``--push-noise``); without
+    #: one it changes nothing.
     robust: bool = False
     robust_k: float = 2.0
 

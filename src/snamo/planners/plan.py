@@ -93,8 +93,9 @@ class Plan:
     #: ``social_weight * placement cost`` of the moved obstacles' final footprints
     #: (the social placement cost, beyond the paper; 0 when the weight is 0).
     social_cost: float = 0.0
-    #: People-aware planning (:mod:`snamo.planners.people`): what the transit legs pay
-    #: beyond their length for passing through people's personal space (proxemics).
+    #: People-aware planning (:mod:`snamo.planners.people`): what the transit legs and
+    #: the push leg pay beyond their length for passing through people's personal space
+    #: (proxemics; the push's share from the action evaluation, ``human_actions``).
     people_cost: float = 0.0
     #: People whose personal space the plan must cross, no way around them being known:
     #: the executor waits (or asks them to let it pass) before it enters their space.
@@ -104,8 +105,12 @@ class Plan:
     uncertainty_cost: float = 0.0
     #: ``robust`` with a push model and social placement: the drift margin (standard
     #: deviations, ``robust_k`` or less, see the margin ladder) the plan's placements
-    #: keep from taboo zones; None otherwise.
+    #: keep from taboo zones, at their ends and along their sweeps; None otherwise.
     margin_k: float | None = None
+    #: ``robust``: what the plan pays for the margin it does not keep (the margin
+    #: ladder as one ranking: ``MARGIN_PENALTY x`` the fraction of ``robust_k`` not
+    #: kept, snamo.planners.robust); 0 when it keeps the whole margin.
+    margin_cost: float = 0.0
 
     # -- cost -------------------------------------------------------------------------
     @property
@@ -116,7 +121,7 @@ class Plan:
     def cost(self) -> float:
         if not self.components:
             return math.inf
-        extra = self.social_cost + self.uncertainty_cost + self.people_cost
+        extra = self.social_cost + self.uncertainty_cost + self.people_cost + self.margin_cost
         return sum(c.cost for c in self.components) + extra
 
     def component(self, kind: Kind) -> Component | None:
@@ -129,12 +134,14 @@ class Plan:
     def breakdown(self) -> dict[str, float]:
         """Cost split into transit, push and observation (metres, push weighted), the
         weighted social placement cost and (when not 0) the expected cost of a push
-        that can fail (``robust``)."""
+        that can fail and the penalty of a drift margin not kept (``robust``)."""
         out = {"observation": 0.0, "transit": 0.0, "push": 0.0, "social": self.social_cost}
         if self.people_cost:
             out["people"] = self.people_cost
         if self.uncertainty_cost:
             out["uncertainty"] = self.uncertainty_cost
+        if self.margin_cost:
+            out["margin"] = self.margin_cost
         for c in self.components:
             if c.kind == Kind.OBSERVATION:
                 out["observation"] += c.cost
