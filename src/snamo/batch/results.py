@@ -129,6 +129,7 @@ COLUMNS: tuple[tuple[str, type], ...] = (
     # people (issue 22, docs/report.md): empty min_human_distance without people
     ("min_human_distance", float),
     ("personal_space_intrusions", int),
+    ("personal_space_intrusions_by_person", int),  # of them, entries the person made
     ("personal_space_time_s", float),
     ("human_wait_s", float),
     ("pass_requests", int),

@@ -92,6 +92,7 @@ def _goal_values(g: GoalReport, push_cost: float | None) -> Row:
         "evasion_length": g.evasion_length,
         "min_human_distance": g.min_human_distance,
         "personal_space_intrusions": g.personal_space_intrusions,
+        "personal_space_intrusions_by_person": g.personal_space_intrusions_by_person,
         "personal_space_time_s": g.personal_space_time_s,
         "human_wait_s": g.human_wait_s,
         "pass_requests": g.pass_requests,
