@@ -137,6 +137,17 @@ def _box(v, s0, s1):
 
 
 @njit(cache=True)
+def _apart(boxes, j, x0, y0, x1, y1, eps):
+    """Is piece ``j``'s bounding box farther than ``eps`` from the box (x0, y0, x1, y1)?"""
+    return (
+        boxes[j, 0] > x1 + eps
+        or boxes[j, 2] < x0 - eps
+        or boxes[j, 1] > y1 + eps
+        or boxes[j, 3] < y0 - eps
+    )
+
+
+@njit(cache=True)
 def sweep_screen(rings, ring_at, pv, piece_at, owner, convex, boxes, exclude, eps, out):
     """Each convex ring ``rings[ring_at[i]:ring_at[i + 1]]`` against every piece
     ``pv[piece_at[j]:piece_at[j + 1]]`` whose owner is not ``exclude``: ``out[i]`` is
@@ -148,14 +159,7 @@ def sweep_screen(rings, ring_at, pv, piece_at, owner, convex, boxes, exclude, ep
         x0, y0, x1, y1 = _box(rings, r0, r1)
         res = CLEAR
         for j in range(owner.shape[0]):
-            if owner[j] == exclude:
-                continue
-            if (
-                boxes[j, 0] > x1 + eps
-                or boxes[j, 2] < x0 - eps
-                or boxes[j, 1] > y1 + eps
-                or boxes[j, 3] < y0 - eps
-            ):
+            if owner[j] == exclude or _apart(boxes, j, x0, y0, x1, y1, eps):
                 continue
             if not convex[j]:
                 res = UNDECIDED
@@ -182,14 +186,7 @@ def segment_screen(segs, pv, piece_at, owner, convex, boxes, exclude, d, eps, ou
         y1 = max(ay, by) + d
         res = CLEAR
         for j in range(owner.shape[0]):
-            if owner[j] == exclude:
-                continue
-            if (
-                boxes[j, 0] > x1 + eps
-                or boxes[j, 2] < x0 - eps
-                or boxes[j, 1] > y1 + eps
-                or boxes[j, 3] < y0 - eps
-            ):
+            if owner[j] == exclude or _apart(boxes, j, x0, y0, x1, y1, eps):
                 continue
             if not convex[j]:
                 res = UNDECIDED
@@ -224,6 +221,7 @@ SIGNATURES: dict[str, str] = {
     "_seg_seg_dist": ("(float64, float64, float64, float64, float64, float64, float64, float64)"),
     "_inside": "(float64, float64, float64[:, ::1], int64, int64)",
     "_box": "(float64[:, ::1], int64, int64)",
+    "_apart": "(float64[:, ::1], int64, float64, float64, float64, float64, float64)",
     "sweep_screen": (
         "(float64[:, ::1], int64[::1], float64[:, ::1], int64[::1], int64[::1], "
         "boolean[::1], float64[:, ::1], int64, float64, int8[::1])"
