@@ -162,6 +162,7 @@ def run_snamo(path: Path) -> dict[str, Any]:
         "reached": sum(g.reached for g in goals),
         "planning_s": sum(g.planning_time_s for g in goals),
         "first_plan_s": max((g.first_plan_time_s for g in goals), default=0.0),
+        "expansions": sum(g.expansions for g in goals),
         "transfers": sum(g.pushes for g in goals),
         "wall_s": time.perf_counter() - t0,
     }

@@ -30,22 +30,12 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
 
-from bench_namosim_peer import DATA, FILES, snamo_commit  # noqa: E402
+from bench_namosim_peer import DATA, FILES, run_snamo, snamo_commit  # noqa: E402
 
 
 def run_once(path: Path) -> dict[str, Any]:
-    from snamo.importers import load_any
-    from snamo.sim import run_scenario
-
-    res = run_scenario(load_any(path), "stilman")
-    goals = res.report.goals
-    return {
-        "goals": len(goals),
-        "reached": sum(g.reached for g in goals),
-        "planning_s": sum(g.planning_time_s for g in goals),
-        "expansions": sum(g.expansions for g in goals),
-        "transfers": sum(g.pushes for g in goals),
-    }
+    """One run of ``stilman`` on ``path``: the peer script's own measurement."""
+    return run_snamo(path)
 
 
 def main(argv: list[str] | None = None) -> int:
