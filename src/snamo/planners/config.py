@@ -100,6 +100,11 @@ class PlannerConfig:
     #: one it changes nothing.
     robust: bool = False
     robust_k: float = 2.0
+    #: Look when stuck (issue 19, :mod:`snamo.planners.stuck_look`): when a call finds
+    #: no plan, a plan that goes and looks at an obstacle known only in part whose
+    #: unseen part could open a way (the simulator executes it and plans again;
+    #: bounded). Never changes a plan found. false: the robot gives up there.
+    look_when_stuck: bool = True
 
     def __post_init__(self) -> None:
         """Refuse settings out of range (the same ranges as scenario files)."""

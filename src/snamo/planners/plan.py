@@ -111,6 +111,10 @@ class Plan:
     #: ladder as one ranking: ``MARGIN_PENALTY x`` the fraction of ``robust_k`` not
     #: kept, snamo.planners.robust); 0 when it keeps the whole margin.
     margin_cost: float = 0.0
+    #: A look when no plan was found (:mod:`snamo.planners.stuck_look`): the obstacle
+    #: whose unseen part it looks at; the plan is that look alone (``c0``), and the
+    #: robot plans again at its end. None: a plan to the goal.
+    looks_at: str | None = None
 
     # -- cost -------------------------------------------------------------------------
     @property
@@ -153,7 +157,7 @@ class Plan:
 
     @property
     def is_transit_only(self) -> bool:
-        return self.found and self.obstacle_id is None
+        return self.found and self.obstacle_id is None and self.looks_at is None
 
     @property
     def min_cost(self) -> float:

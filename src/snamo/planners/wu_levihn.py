@@ -11,8 +11,9 @@ extension lives in :mod:`snamo.planners.many_moves`, the cost fields and legs in
 its own: the push simulation's step checks (:mod:`snamo.planners.push_sim`), list E's
 keys (:mod:`snamo.planners.list_e`), a call's set-up (:mod:`snamo.planners.call_setup`);
 beyond the paper, the look before a push into a taboo zone
-(:mod:`snamo.planners.lookahead`) and a box left in a zone first
-(:mod:`snamo.planners.obligation`).
+(:mod:`snamo.planners.lookahead`), a box left in a zone first
+(:mod:`snamo.planners.obligation`) and, with no plan, a look at what could open a
+way (:mod:`snamo.planners.stuck_look`).
 """
 
 from __future__ import annotations
@@ -49,6 +50,7 @@ from snamo.planners.push_sim import CHUNK, PushSimulation, PushStep
 from snamo.planners.robust import MARGIN_PENALTY, NoiseModel, PushRisk
 from snamo.planners.social import compute_c0_c1, get_last_look_q
 from snamo.planners.step_cache import PathCache, StepCache
+from snamo.planners.stuck_look import StuckLook
 from snamo.planners.transit import (
     attach,
     attach_offset,
@@ -73,7 +75,7 @@ Fallback = Callable[["WuLevihnPlanner", Call], None]
 __all__ = ["CHUNK", "WuLevihnPlanner", "affordable_actions", "ccw_vertices"]
 
 
-class WuLevihnPlanner(CallSetup, ListE, PushSimulation):
+class WuLevihnPlanner(CallSetup, ListE, PushSimulation, StuckLook):
     """One planner, switchable parts (see :class:`~snamo.planners.config.PlannerConfig`)."""
 
     #: People-aware action evaluation (issue 22, ``human_actions``): set by

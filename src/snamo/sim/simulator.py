@@ -75,6 +75,10 @@ PERSON_REPLAN_S = 2.0
 PERSON_SEEN_S = 1.0
 #: Why such a plan is made (``replan_reasons``).
 PERSON_IN_THE_WAY = "person in the way"
+#: Why a look when stuck is made (:mod:`snamo.planners.stuck_look`), and why the robot
+#: plans again at its end (``replan_reasons``).
+LOOK_WHEN_STUCK = "look when stuck"
+LOOK_DONE = "look done"
 
 
 __all__ = [
@@ -108,6 +112,9 @@ class GoalState:
     start_pose: Pose | None = None
     #: Slips per obstacle in this goal (issue 23).
     slips: dict[str, int] = field(default_factory=dict)
+    #: Looks when stuck in this goal: obstacle id -> its known outline when looked at.
+    looked: dict[str, Polygon] = field(default_factory=dict)
+    stuck_looks: int = 0
 
 
 class Referee(Protocol):
@@ -549,8 +556,11 @@ class Simulation:
 
     # -- observations -----------------------------------------------------------------------
     def _look_failed(self, ex: Exec) -> str | None:
-        """At the end of ``c0``: the obstacle must now be identified, else the plan is invalid."""
+        """At the end of ``c0``: the obstacle must now be identified, else the plan is
+        invalid. A look when stuck ends its plan: plan again (:data:`LOOK_DONE`)."""
         ex.looked = False
+        if ex.plan.looks_at is not None:
+            return LOOK_DONE
         why = not_pushable(self, ex)
         oid = ex.plan.obstacle_id
         if why == "not identified" and oid is not None:
@@ -558,6 +568,34 @@ class Simulation:
         return why or unobserved_placement(self, ex)
 
     # -- the loop ---------------------------------------------------------------------------
+    def _look_when_stuck(self, gi: int, goal: Pose, g: GoalState, failed: Plan) -> Exec | None:
+        """After a plan call that found no plan (and did not run out of budget): a plan
+        that goes and looks at what could open a way (the planner's ``stuck_look``,
+        :mod:`snamo.planners.stuck_look`), or None (then the robot gives up). At most
+        ``MAX_LOOKS_PER_GOAL`` per goal, never twice at an unchanged outline."""
+        from snamo.planners.stuck_look import MAX_LOOKS_PER_GOAL
+
+        look = getattr(self.planner, "stuck_look", None)
+        rep = g.report
+        if (
+            look is None
+            or failed.timed_out
+            or g.stuck_looks >= MAX_LOOKS_PER_GOAL
+            or rep.plans >= self.options.max_plans_per_goal
+        ):
+            return None
+        t0 = time.perf_counter()
+        prepared(self.planner, self.knowledge)
+        plan = look(self.knowledge, self.pose, goal, g.looked)
+        self.timings["planning"] += time.perf_counter() - t0
+        if not plan.found or plan.looks_at is None:
+            rep.planning_time_s += plan.stats.planning_time_s
+            rep.expansions += plan.stats.expansions
+            return None
+        g.looked[plan.looks_at] = self.knowledge.obstacles[plan.looks_at].polygon
+        g.stuck_looks += 1
+        return self.exec_of(plan, gi, LOOK_WHEN_STUCK, g, self.knowledge)
+
     def _make_plan(self, goal_index: int, goal: Pose, why: str, g: GoalState) -> Exec:
         ex = self.plan_once(goal_index, goal, why, g)
         oid = self._looks.repeated(ex.plan, self.knowledge)
@@ -759,6 +797,10 @@ class Simulation:
                         break
                     continue
             if not ex.plan.found:
+                look = self._look_when_stuck(gi, goal, g, ex.plan)
+                if look is not None:  # go and look at what could open a way, then re-plan
+                    ex = look
+                    continue
                 rep.failure = ex.plan.reason
                 break
             if ex.done:
