@@ -7,13 +7,14 @@ doorway, where the whole edge's would not), so no plan moves it, although one
 would once it is seen whole. A careful robot then goes and looks before it gives up:
 
 * **Which obstacles.** A candidate of the planner (movable, or not identified under
-  social movability; never unmovable, blacklisted or unidentifiable: more of those
-  only blocks more) known only in part (``complete`` false), that *could open a
-  way*: the goal is reachable from the robot in the grid with it taken out (a plan
-  moving one obstacle implies a way without it: the robot's path to ``q_manip``,
-  the push and ``c3`` are all free of the others). With plans of several moves
-  (``max_moves != 1``) every such obstacle qualifies, those that open a way alone
-  first.
+  social movability; never unmovable, blacklisted or unidentifiable) known only in
+  part (``complete`` false). First those that *could open a way*: the goal is
+  reachable from the robot in the grid with it taken out (a plan moving one obstacle
+  implies a way without it: the robot's path to ``q_manip``, the push and ``c3`` are
+  all free of the others); then the others, whose unseen
+  part can still change the planner's options: a partial outline is pruned by the
+  opening filter where the whole one is not (gen-r6-o30-12x12-s0-5: a table known
+  in part beside the bin to push makes the bin's placements open nothing new).
 * **What to look at.** The points near its known outline (within
   :data:`LOOK_REACH` metres, less known walls and other known obstacles, in the
   world) that no pose the robot sensed from held in its geometric cone
@@ -22,7 +23,8 @@ would once it is seen whole. A careful robot then goes and looks before it gives
   centring those points) holds the most of them, the cheapest of those holding at
   least :data:`COVER_SHARE` of the best; the look is an observation component
   ``c0`` to it (the planner's grid path), the plan's only component
-  (``Plan.looks_at`` names the obstacle). The simulator executes it and plans again.
+  (``Plan.looks_at`` names the obstacle); of the obstacles of a group, the cheapest
+  look. The simulator executes it and plans again.
 * **Bounded.** The simulator asks for a look only after a call with no plan that did
   not run out of budget, at most :data:`MAX_LOOKS_PER_GOAL` times per goal, and
   never twice at an obstacle whose known outline did not change since its last look
@@ -160,7 +162,7 @@ class StuckLook:
         k, gw, index = call.knowledge, self.gw, call.index
         sensor = self.robot.geometric
         assert sensor is not None
-        q_r, q_goal = call.q_r, call.q_goal
+        q_r = call.q_r
         start = attach(gw.grid, *q_r.xy, index.segment_clear)
         if start is None:
             return none
@@ -171,26 +173,22 @@ class StuckLook:
         if not partial:
             return none
         field = gw.search.cost_field(gw.grid.occ, start, math.inf)
-        ranked: list[tuple[int, float, KnownObstacle]] = []
-        for o in partial:
-            if call.out_of_time():
-                return none
-            opens = self._opens_a_way(call, o, start)
-            if opens is None and self.config.max_moves == 1:
-                continue  # no one-move plan can move it: the way stays shut without it
-            ranked.append((0 if opens is not None else 1, opens or 0.0, o))
-        ranked.sort(key=lambda t: (t[0], t[1], t[2].id))
         res = gw.frame.resolution
-        for _, _, o in ranked:
+        ranked: list[tuple[int, float, str, tuple[int, int, float]]] = []
+        for o in partial:
             if call.out_of_time():
                 return none
             pts = unseen_near(k, o, sensor, res)
             if pts.shape[0] == 0:
-                continue
+                continue  # every point near it was observed: nothing to look at
             look = self._look_pose(field, pts, sensor, res)
             if look is None:
                 continue
-            cx, cy, yaw = look
+            opens = self._opens_a_way(call, o, start) is not None
+            cost = float(field[look[1], look[0]])
+            ranked.append((0 if opens else 1, cost, o.id, look))
+        ranked.sort(key=lambda t: (t[0], t[1], t[2]))
+        for _, _, oid, (cx, cy, yaw) in ranked:
             xy = gw.frame.cell_to_world(cx, cy)
             c0 = transit(
                 gw.grid, gw.search, q_r.xy, xy, Kind.OBSERVATION, yaw,
@@ -198,8 +196,8 @@ class StuckLook:
             )  # fmt: skip
             if c0 is None:
                 continue
-            why = f"look at {o.id}: no plan found, its unseen part may open a way"
-            return Plan([c0], reason=why, looks_at=o.id)
+            why = f"look at {oid}: no plan found, its unseen part may open a way"
+            return Plan([c0], reason=why, looks_at=oid)
         return none
 
     def _opens_a_way(
