@@ -4,8 +4,8 @@
 nothing compiled before the warm-up hides a signature): warms up every kernel family
 (``--drop``: all but that kernel, to show the check notices a gap), snapshots the
 signatures of every numba dispatcher of :mod:`snamo.grid.kernels`, then runs each
-planner and variant, incremental re-planning, the social cost layer, sensors with and
-without occlusion, a timed-out plan, several robots and a batch worker's warm-up on
+planner and variant, incremental re-planning, a look when stuck, the social cost layer,
+sensors with and without occlusion, a timed-out plan, several robots and a batch worker's warm-up on
 small worlds, and prints a JSON object: ``{"added": {kernel: [signature, ...]},
 "runs": n}``. Used by ``tests/test_kernel_signatures.py``.
 """
@@ -73,6 +73,8 @@ def paths(first_only: bool = False) -> int:
         (load_scenario(examples / "observation.yaml"), "snamo", {}, occluded),
         (small_world(3, 4), "snamo", {"cost_bound": False}, plain),
         (small_world(781, 4, radius=0.15), "namo", {"opening_filter": False}, plain),
+        # a look when stuck (snamo.planners.stuck_look): the doorway box seen in part
+        (load_scenario(HERE / "data" / "study" / "gen-r2-o6-10x8-s0-0.yaml"), "snamo", {}, plain),
     ]
     # people in the room (issue 22): the people-aware planner's layer and weighted search
     people = dataclasses.replace(

@@ -36,7 +36,7 @@ def _probe(*args: str) -> dict:
 
 def test_no_path_of_a_run_adds_a_signature_after_the_warm_up() -> None:
     out = _probe()
-    assert out["runs"] == 19
+    assert out["runs"] == 20
     assert out["added"] == {}, "compiled during the runs, after the warm-up: " + json.dumps(
         out["added"], indent=1
     )
