@@ -74,7 +74,7 @@ def _in_cone(x: float, y: float, yaw: float, px: float, py: float, rng: float, f
 def test_the_look_is_a_reachable_pose_that_sees_the_unseen_part_once() -> None:
     """Where the robot gave up (the setting off), the planner's ``stuck_look``: a plan
     that is only ``c0``, to a pose whose geometric cone holds the true box's far corners
-    (the part the robot has not seen), not found again for the same outline (``tried``),
+    (the part the robot has not seen), not found again for the same obstacle (``tried``),
     nor once the box is known whole, nor with the setting off."""
     s = load_scenario(DOORWAY)
     stuck = run_scenario(s, "snamo", options=NO_DIAG, look_when_stuck=False)
@@ -95,9 +95,8 @@ def test_the_look_is_a_reachable_pose_that_sees_the_unseen_part_once() -> None:
         assert s.world.obstacles["box_1"].polygon.exterior.distance(shapely.Point(cx, cy)) < 1e-6
         assert not k.obstacles["box_1"].polygon.buffer(0.05).contains(shapely.Point(cx, cy))
         assert _in_cone(x, y, yaw, cx, cy, geo.max_range, geo.fov)
-    # once per outline
-    again = planner.stuck_look(k, pose, goal, {"box_1": k.obstacles["box_1"].polygon})
-    assert again.looks_at != "box_1"
+    # once per obstacle
+    assert planner.stuck_look(k, pose, goal, ["box_1"]).looks_at != "box_1"
     # nothing to look at once the box is known whole
     whole = k.copy()
     true_box = s.world.obstacles["box_1"].polygon

@@ -26,12 +26,12 @@ would once it is seen whole. A careful robot then goes and looks before it gives
   (``Plan.looks_at`` names the obstacle); of the obstacles of a group, the cheapest
   look. The simulator executes it and plans again.
 * **Bounded.** The simulator asks for a look only after a call with no plan that did
-  not run out of budget, at most :data:`MAX_LOOKS_PER_GOAL` times per goal, and
-  never twice at an obstacle whose known outline did not change since its last look
-  (``tried``); an obstacle whose nearby points were all observed has nothing to look
-  at. Geometric cones without occlusion: with occlusion on, the look may see less
-  than the planner assumed (then the obstacle's outline may not change, and it is not
-  looked at again).
+  not run out of budget, at most once per obstacle and goal (``tried``) and
+  :data:`MAX_LOOKS_PER_GOAL` times per goal, and only when the look's steps fit in what
+  is left of the goal's step limit (a goal still ends by itself, with "no plan
+  found", not on its limit); an obstacle whose nearby points were all observed has
+  nothing to look at. Geometric cones without occlusion: with occlusion on, the look
+  may see less than the planner assumed.
 
 The planner setting ``look_when_stuck`` (on by default for ``namo`` and ``snamo``;
 ``navigation`` never moves anything, so a look cannot open its way) switches it.
@@ -41,12 +41,11 @@ It never changes a plan the planner found: the paper's plans are the same.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Collection
 from typing import TYPE_CHECKING
 
 import numpy as np
 import shapely
-from shapely.geometry import Polygon
 
 from snamo.geometry import Pose
 from snamo.grid.kernels.polygon import centring_yaw_many
@@ -66,7 +65,7 @@ LOOK_REACH = 0.6
 #: A look pose holds at least this share of the most points any reachable pose holds.
 COVER_SHARE = 0.9
 #: Looks when stuck per goal, at most (the simulator's bound).
-MAX_LOOKS_PER_GOAL = 8
+MAX_LOOKS_PER_GOAL = 4
 #: Points scored per candidate pose, at most (a regular subsample of the unseen points).
 _SCORED = 256
 
@@ -123,13 +122,12 @@ class StuckLook:
         knowledge: Knowledge,
         q_r: Pose,
         q_goal: Pose,
-        tried: Mapping[str, Polygon] | None = None,
+        tried: Collection[str] = (),
     ) -> Plan:
         """A plan that only looks (``c0``, ``Plan.looks_at``) at the obstacle whose
         unseen part could open a way to ``q_goal``, from a reachable pose that sees it;
-        not found (``reason`` says why) when there is none. ``tried``: obstacle id ->
-        its known outline when it was last looked at (not again while it is the same).
-        Within the planner's budget, like a plan call."""
+        not found (``reason`` says why) when there is none. ``tried``: the obstacles
+        already looked at (not again). Within the planner's budget, like a plan call."""
         cfg = self.config
         none = Plan(reason="no look: nothing unseen could open a way")
         if not (cfg.look_when_stuck and cfg.allow_moves) or self.robot.geometric is None:
@@ -145,7 +143,7 @@ class StuckLook:
         search.deadline = None if work is not None else deadline
         search.expansion_limit = self._expansion_limit
         try:
-            plan = none if call.out_of_time() else self._stuck_look_in(call, tried or {})
+            plan = none if call.out_of_time() else self._stuck_look_in(call, frozenset(tried))
         finally:
             search.deadline = None
             search.expansion_limit = None
@@ -157,7 +155,7 @@ class StuckLook:
         plan.stats = s
         return plan
 
-    def _stuck_look_in(self: WuLevihnPlanner, call: Call, tried: Mapping[str, Polygon]) -> Plan:
+    def _stuck_look_in(self: WuLevihnPlanner, call: Call, tried: frozenset[str]) -> Plan:
         none = Plan(reason="no look: nothing unseen could open a way")
         k, gw, index = call.knowledge, self.gw, call.index
         sensor = self.robot.geometric
@@ -168,7 +166,7 @@ class StuckLook:
             return none
         partial = [
             o for o in k.obstacles.values()
-            if not o.complete and self.is_candidate(k, o) and tried.get(o.id) is not o.polygon
+            if not o.complete and self.is_candidate(k, o) and o.id not in tried
         ]  # fmt: skip
         if not partial:
             return none

@@ -112,9 +112,8 @@ class GoalState:
     start_pose: Pose | None = None
     #: Slips per obstacle in this goal (issue 23).
     slips: dict[str, int] = field(default_factory=dict)
-    #: Looks when stuck in this goal: obstacle id -> its known outline when looked at.
-    looked: dict[str, Polygon] = field(default_factory=dict)
-    stuck_looks: int = 0
+    #: The obstacles looked at when stuck in this goal (:mod:`snamo.planners.stuck_look`).
+    looked: list[str] = field(default_factory=list)
 
 
 class Referee(Protocol):
@@ -572,7 +571,8 @@ class Simulation:
         """After a plan call that found no plan (and did not run out of budget): a plan
         that goes and looks at what could open a way (the planner's ``stuck_look``,
         :mod:`snamo.planners.stuck_look`), or None (then the robot gives up). At most
-        ``MAX_LOOKS_PER_GOAL`` per goal, never twice at an unchanged outline."""
+        ``MAX_LOOKS_PER_GOAL`` per goal, once per obstacle, and only a look whose steps
+        fit in what is left of the goal's step limit."""
         from snamo.planners.stuck_look import MAX_LOOKS_PER_GOAL
 
         look = getattr(self.planner, "stuck_look", None)
@@ -580,7 +580,7 @@ class Simulation:
         if (
             look is None
             or failed.timed_out
-            or g.stuck_looks >= MAX_LOOKS_PER_GOAL
+            or len(g.looked) >= MAX_LOOKS_PER_GOAL
             or rep.plans >= self.options.max_plans_per_goal
         ):
             return None
@@ -592,8 +592,17 @@ class Simulation:
             rep.planning_time_s += plan.stats.planning_time_s
             rep.expansions += plan.stats.expansions
             return None
-        g.looked[plan.looks_at] = self.knowledge.obstacles[plan.looks_at].polygon
-        g.stuck_looks += 1
+        g.looked.append(plan.looks_at)
+        motions = plan_motions(plan, self.pose.x, self.pose.y, self.pose.yaw)
+        steps = sum(
+            math.ceil(math.hypot(m.x - x, m.y - y) / self.step_length - 1e-9) if m.op == "move"
+            else math.ceil(abs(wrap_angle(m.yaw - yaw)) / self.options.rotation_step - 1e-9)
+            for m, (x, y, yaw) in zip(motions, _starts(motions, self.pose), strict=True)
+        )  # fmt: skip
+        if rep.steps + steps >= self.options.max_steps_per_goal:
+            rep.planning_time_s += plan.stats.planning_time_s
+            rep.expansions += plan.stats.expansions
+            return None  # the look would not end before the goal's step limit
         return self.exec_of(plan, gi, LOOK_WHEN_STUCK, g, self.knowledge)
 
     def _make_plan(self, goal_index: int, goal: Pose, why: str, g: GoalState) -> Exec:
@@ -882,6 +891,15 @@ class Simulation:
         report.wall_time_s = time.perf_counter() - self.t_created
         report.timings = whole_run_timings(self.timings, report.wall_time_s)
         return self.result()
+
+
+def _starts(motions: list[Any], pose: Pose) -> list[tuple[float, float, float]]:
+    """Where each of ``motions`` starts (x, y, yaw), from ``pose``."""
+    out, at = [], (pose.x, pose.y, pose.yaw)
+    for m in motions:
+        out.append(at)
+        at = (m.x, m.y, m.yaw)
+    return out
 
 
 def prepared(planner: Planner, k: Knowledge) -> Planner:
