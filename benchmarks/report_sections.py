@@ -309,6 +309,7 @@ def study_note(findings: dict[str, Any]) -> list[str]:
         else "plan calls bounded by the files' time budgets (what they find depends on the load)"
     )
     by = findings.get("worlds_by_planner") or {}
+    workers = int(findings.get("workers", 2))
     done = ", ".join(f"`{p}` {n}" for p, n in by.items())
     short = [p for p, n in by.items() if n < findings["worlds"]]
     tail = (
@@ -319,8 +320,9 @@ def study_note(findings: dict[str, Any]) -> list[str]:
     return [
         f"*Re-run on its own on {rerun['date']} at commit {rerun['commit']} "
         f"(`{findings.get('command', 'python benchmarks/run_all.py --only study')}`), "
-        f"2 worker processes, the planners one after the other; {how}. "
-        f"About {findings['wall_s']:.0f} s of wall time (the jobs' time on the two workers) "
+        f"{workers} worker process{'es' if workers != 1 else ''}, the planners one after "
+        f"the other; {how}. About {findings['wall_s']:.0f} s of wall time (the jobs' time "
+        f"{'shared by the workers' if workers != 1 else 'on the worker'}) "
         f"at a 1-minute load average of {findings.get('load', '?')} (at the chunks' starts) "
         f"on a machine shared with other jobs: wall times are 3 to 5 times a quiet "
         f"machine's. Worlds finished per planner: "

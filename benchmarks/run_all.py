@@ -348,11 +348,20 @@ def plots(planner_rows: list[dict[str, Any]], folder: Path) -> list[str]:
     return names
 
 
-def batch_span(rows: list[dict[str, Any]]) -> float:
+#: The study's environment variables a run records in its command.
+STUDY_ENV = (
+    "SNAMO_EXPANSION_BUDGET",
+    "SNAMO_STUDY_WORLDS",
+    "SNAMO_STUDY_PLANNERS",
+    "SNAMO_STUDY_WORKERS",
+)
+
+
+def batch_span(rows: list[dict[str, Any]], workers: int = 2) -> float:
     """Wall time of the jobs of a results table: the rows' worker time, summed over the
-    jobs (one per world and planner) and shared by the two workers (seconds)."""
+    jobs (one per world and planner) and shared by the ``workers`` (seconds)."""
     per_job = {r["job_key"]: float(r.get("job_wall_time_s") or 0.0) for r in rows}
-    return sum(per_job.values()) / 2.0
+    return sum(per_job.values()) / max(1, workers)
 
 
 def run_study(tmp: Path, quick: bool) -> dict[str, Any]:
@@ -365,8 +374,9 @@ def run_study(tmp: Path, quick: bool) -> dict[str, Any]:
     ``SNAMO_STUDY_RESULTS`` a results folder to resume (a run stopped part-way keeps its
     finished jobs; the findings count each planner's finished worlds),
     ``SNAMO_STUDY_STOP_AT`` a time (Unix seconds) after which no new chunk starts (the
-    findings are then of the worlds finished). ``SNAMO_EXPANSION_BUDGET`` (the
-    planners' budget in search work instead of seconds) is recorded with them."""
+    findings are then of the worlds finished), ``SNAMO_STUDY_WORKERS`` the worker
+    processes (default 2). ``SNAMO_EXPANSION_BUDGET`` (the planners' budget in search
+    work instead of seconds) is recorded with them."""
     configs = STUDY_QUICK if quick else STUDY
     per = int(os.environ.get("SNAMO_STUDY_WORLDS", "2" if quick else "50"))
     names = [p for p in os.environ.get("SNAMO_STUDY_PLANNERS", "").split(",") if p.strip()]
@@ -378,6 +388,7 @@ def run_study(tmp: Path, quick: bool) -> dict[str, Any]:
     # part-way has the same number of worlds of every size.
     files = sorted(files, key=lambda f: (int(f.stem.rsplit("-", 1)[1]), f.name))
     stop_at = float(os.environ.get("SNAMO_STUDY_STOP_AT", "inf"))
+    workers = max(1, int(os.environ.get("SNAMO_STUDY_WORKERS", "2")))
     loads = out / "load.jsonl"  # the load at each chunk's start, kept across sittings
     for p in planners:  # one planner after the other, in chunks of 10 worlds
         for i in range(0, len(files), 10):
@@ -385,7 +396,7 @@ def run_study(tmp: Path, quick: bool) -> dict[str, Any]:
                 break
             with loads.open("a") as fh:
                 fh.write(json.dumps({"t": time.time(), "load1": os.getloadavg()[0]}) + "\n")
-            batch(files[i : i + 10], out, 2, [p])
+            batch(files[i : i + 10], out, workers, [p])
     from snamo.batch.results import load_rows
 
     rows = [r for r in load_rows(out) if r["planner"] in planners]
@@ -407,17 +418,14 @@ def run_study(tmp: Path, quick: bool) -> dict[str, Any]:
             "two_reached": sum(1 for r in two if r["reached"]),
             "snamo_reached": sum(1 for r in one if r["reached"]),
         }
-    findings["wall_s"] = batch_span(rows)
+    findings["wall_s"] = batch_span(rows, workers)
+    findings["workers"] = workers
     lines = loads.read_text().splitlines() if loads.is_file() else []
     samples = [json.loads(x)["load1"] for x in lines if x.strip()]
     samples.append(os.getloadavg()[0])
     findings["load"] = f"{min(samples):.1f} to {max(samples):.1f}"
     findings["expansion_budget"] = os.environ.get("SNAMO_EXPANSION_BUDGET") or None
-    env = " ".join(
-        f"{k}={os.environ[k]}"
-        for k in ("SNAMO_EXPANSION_BUDGET", "SNAMO_STUDY_WORLDS", "SNAMO_STUDY_PLANNERS")
-        if os.environ.get(k)
-    )
+    env = " ".join(f"{k}={os.environ[k]}" for k in STUDY_ENV if os.environ.get(k))
     findings["command"] = (env + " " if env else "") + "python benchmarks/run_all.py --only study"
     return findings
 
