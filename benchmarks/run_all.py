@@ -374,7 +374,9 @@ def run_study(tmp: Path, quick: bool) -> dict[str, Any]:
     ``SNAMO_STUDY_RESULTS`` a results folder to resume (a run stopped part-way keeps its
     finished jobs; the findings count each planner's finished worlds),
     ``SNAMO_STUDY_STOP_AT`` a time (Unix seconds) after which no new chunk starts (the
-    findings are then of the worlds finished), ``SNAMO_STUDY_WORKERS`` the worker
+    findings are then of the worlds finished), ``SNAMO_STUDY_FIRST`` world names
+    (file stems, comma-separated) every planner runs first, before the others (a run
+    that may not finish does the worlds a change affects first), ``SNAMO_STUDY_WORKERS`` the worker
     processes (default 2). ``SNAMO_EXPANSION_BUDGET`` (the planners' budget in search
     work instead of seconds) is recorded with them."""
     configs = STUDY_QUICK if quick else STUDY
@@ -390,13 +392,16 @@ def run_study(tmp: Path, quick: bool) -> dict[str, Any]:
     stop_at = float(os.environ.get("SNAMO_STUDY_STOP_AT", "inf"))
     workers = max(1, int(os.environ.get("SNAMO_STUDY_WORKERS", "2")))
     loads = out / "load.jsonl"  # the load at each chunk's start, kept across sittings
-    for p in planners:  # one planner after the other, in chunks of 10 worlds
-        for i in range(0, len(files), 10):
-            if time.time() >= stop_at:
-                break
-            with loads.open("a") as fh:
-                fh.write(json.dumps({"t": time.time(), "load1": os.getloadavg()[0]}) + "\n")
-            batch(files[i : i + 10], out, workers, [p])
+    first = {w.strip() for w in os.environ.get("SNAMO_STUDY_FIRST", "").split(",") if w.strip()}
+    phases = [[f for f in files if f.stem in first], [f for f in files if f.stem not in first]]
+    for part in phases if first else [files]:
+        for p in planners:  # one planner after the other, in chunks of 10 worlds
+            for i in range(0, len(part), 10):
+                if time.time() >= stop_at:
+                    break
+                with loads.open("a") as fh:
+                    fh.write(json.dumps({"t": time.time(), "load1": os.getloadavg()[0]}) + "\n")
+                batch(part[i : i + 10], out, workers, [p])
     from snamo.batch.results import load_rows
 
     rows = [r for r in load_rows(out) if r["planner"] in planners]
