@@ -391,6 +391,7 @@ def run_study(tmp: Path, quick: bool) -> dict[str, Any]:
     files = sorted(files, key=lambda f: (int(f.stem.rsplit("-", 1)[1]), f.name))
     stop_at = float(os.environ.get("SNAMO_STUDY_STOP_AT", "inf"))
     workers = max(1, int(os.environ.get("SNAMO_STUDY_WORKERS", "2")))
+    out.mkdir(parents=True, exist_ok=True)
     loads = out / "load.jsonl"  # the load at each chunk's start, kept across sittings
     first = {w.strip() for w in os.environ.get("SNAMO_STUDY_FIRST", "").split(",") if w.strip()}
     phases = [[f for f in files if f.stem in first], [f for f in files if f.stem not in first]]
