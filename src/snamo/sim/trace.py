@@ -179,6 +179,7 @@ def _plan_record(r: PlanRecord) -> dict[str, Any]:
         },
         "reason": p.reason,
         "timed_out": p.timed_out,
+        "looks_at": p.looks_at,
         "components": [_component_record(c) for c in p.components],
         "stats": {
             "astar_calls": p.stats.astar_calls,
