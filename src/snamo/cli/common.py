@@ -53,6 +53,10 @@ class _LazyConsole:
         return getattr(self.get(), name)
 
 
+#: Set by the ``snamo`` program (:func:`snamo.cli.main.main`), not when the commands run
+#: inside another program (a run's ``start_up`` is then the process's age).
+as_program = [False]
+
 console: Any = _LazyConsole()
 err_console: Any = _LazyConsole(stderr=True)
 

@@ -1,36 +1,47 @@
 """The ``snamo`` command line. Each group of commands lives in its own module
-and adds itself to the app through a ``register(app)`` function.
+and adds itself to an app through a ``register(app)`` function.
 
 The command modules import only typer and the standard library at module level
-(their work imports the rest), so that ``snamo --help`` starts in a blink.
+(their work imports the rest), so that ``snamo --help`` starts in a blink. The
+``snamo`` program (:func:`main`) goes further: ``snamo CMD ...`` imports and builds
+only the module of ``CMD`` (typer reads the signature of every command it builds),
+the same command as in the whole app; anything else (``--help``, ``--version``, an
+unknown command) gets the whole app, :data:`app`, which is built on first use.
 """
 
 from __future__ import annotations
 
+import importlib
+import os
+import sys
+from typing import Any
+
 import typer
 
-from snamo.cli import (
-    batch_cmd,
-    convert_cmd,
-    generate_cmd,
-    run_cmd,
-    show_cmd,
-    validate_cmd,
-    view_cmd,
-)
-from snamo.cli.common import Group
+from snamo.cli.common import Group, as_program
 
-app = typer.Typer(
-    name="snamo",
-    help="Socially-aware Navigation Among Movable Obstacles: plan, simulate, inspect.",
-    cls=Group,
-    no_args_is_help=True,
-    add_completion=False,
-    pretty_exceptions_enable=False,
-)
+#: Each command and the module (of :mod:`snamo.cli`) that registers it, in the order
+#: ``snamo --help`` lists them.
+COMMANDS: dict[str, str] = {
+    "validate": "validate_cmd",
+    "show": "show_cmd",
+    "convert": "convert_cmd",
+    "run": "run_cmd",
+    "compare": "run_cmd",
+    "view": "view_cmd",
+    "generate": "generate_cmd",
+    "batch": "batch_cmd",
+    "summarize": "batch_cmd",
+}
 
-for _module in (validate_cmd, show_cmd, convert_cmd, run_cmd, view_cmd, generate_cmd, batch_cmd):
-    _module.register(app)
+HELP = "Socially-aware Navigation Among Movable Obstacles: plan, simulate, inspect."
+
+#: Environment defaults of the ``snamo`` program, set unless the user set them.
+#: numpy's BLAS starts one thread per core at import and spins them; snamo does no
+#: BLAS work that a second thread would speed up (a run's arrays are small, the batch
+#: runs one process per job), so one thread (~50 ms of CPU less at every start, and
+#: no thread competing with the process on a busy machine).
+PROGRAM_ENV: dict[str, str] = {"OPENBLAS_NUM_THREADS": "1"}
 
 
 def _print_version(value: bool) -> None:
@@ -41,7 +52,6 @@ def _print_version(value: bool) -> None:
         raise typer.Exit(0)
 
 
-@app.callback()
 def _root(
     version: bool = typer.Option(
         False,
@@ -54,9 +64,48 @@ def _root(
     """Socially-aware Navigation Among Movable Obstacles: plan, simulate, inspect."""
 
 
+def make_app(commands: list[str] | None = None) -> typer.Typer:
+    """The ``snamo`` app with the modules of ``commands`` (None: every command)."""
+    names = list(COMMANDS) if commands is None else commands
+    new = typer.Typer(
+        name="snamo",
+        help=HELP,
+        cls=Group,
+        no_args_is_help=True,
+        add_completion=False,
+        pretty_exceptions_enable=False,
+    )
+    for module in dict.fromkeys(COMMANDS[n] for n in names):
+        importlib.import_module(f"snamo.cli.{module}").register(new)
+    new.callback()(_root)
+    return new
+
+
+_app: list[typer.Typer] = []
+
+
+def __getattr__(name: str) -> Any:
+    """``app``: the whole app (every command), built on first use."""
+    if name == "app":
+        if not _app:
+            _app.append(make_app())
+        return _app[0]
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def program_app(argv: list[str]) -> typer.Typer:
+    """The app ``snamo`` runs for ``argv`` (the arguments after ``snamo``): the invoked
+    command's module alone when ``argv`` starts with a command, else the whole app."""
+    if argv and argv[0] in COMMANDS:
+        return make_app([argv[0]])
+    return __getattr__("app")
+
+
 def main() -> None:
-    run_cmd.as_program[0] = True  # a process of its own: its start-up is the run's
-    app()
+    for key, value in PROGRAM_ENV.items():
+        os.environ.setdefault(key, value)
+    as_program[0] = True  # a process of its own: its start-up is the run's
+    program_app(sys.argv[1:])()
 
 
 if __name__ == "__main__":

@@ -29,6 +29,7 @@ from snamo.cli.common import (
     RepairStartOpt,
     SeedOpt,
     check_layers,
+    as_program,
     check_size,
     command,
     console,
@@ -217,10 +218,6 @@ def simulate_multi(
 
 #: The warm-up the command did before the run (under its progress line), in seconds.
 cli_warm_up_s = [0.0]
-
-
-#: Set by the ``snamo`` program (not when the commands run inside another program).
-as_program = [False]
 
 
 def process_age_s() -> float:
