@@ -38,9 +38,10 @@ HELPER_ENV = "SNAMO_WARMUP_HELPER"
 #: Longest wait for the helper process (it compiles in about ten seconds).
 HELPER_TIMEOUT_S = 600.0
 
-#: numba imports this (scipy.linalg, ~0.15 s) at its first kernel call only to learn
-#: whether BLAS is there; no snamo kernel uses BLAS.
-_BLAS_PROBE = "scipy.linalg.cython_blas"
+#: What numba imports at its first kernel call (or compile) that no snamo kernel uses:
+#: scipy's BLAS (numba imports scipy.linalg, ~0.15 s, only to learn whether BLAS is
+#: there) and cffi (~30 ms with its C parser, to type cffi functions passed to kernels).
+_UNUSED = ("scipy.linalg.cython_blas", "cffi")
 
 
 @dataclass(frozen=True, slots=True)
@@ -60,27 +61,29 @@ Progress = Callable[[Step], None]
 
 
 @contextlib.contextmanager
-def _without_blas_probe() -> Iterator[None]:
-    """Make numba's BLAS probe fail fast while its array support is first imported.
+def _without_unused() -> Iterator[None]:
+    """Make numba's imports of :data:`_UNUSED` fail fast while it first loads kernels.
 
     numba then uses its own loops where it would call BLAS (``np.convolve`` and the
-    like; ``np.dot`` still imports scipy when a kernel needs it). Undone on exit.
+    like; ``np.dot`` still imports scipy when a kernel needs it) and types no cffi
+    function (no kernel takes one). Modules already imported are left alone; undone on
+    exit, so that later imports of them work as usual.
     """
-    if _BLAS_PROBE in sys.modules:
-        yield
-        return
-    sys.modules[_BLAS_PROBE] = None  # type: ignore[assignment]
+    blocked = [m for m in _UNUSED if m not in sys.modules]
+    for m in blocked:
+        sys.modules[m] = None  # type: ignore[assignment]
     try:
         yield
     finally:
-        if _BLAS_PROBE in sys.modules and sys.modules[_BLAS_PROBE] is None:
-            del sys.modules[_BLAS_PROBE]
+        for m in blocked:
+            if m in sys.modules and sys.modules[m] is None:
+                del sys.modules[m]
 
 
 def _prime_numba() -> None:
-    """numba's array support (imported by its first kernel call), without the BLAS probe."""
+    """numba's array support (imported by its first kernel call), without its BLAS probe."""
     if "numba.np.arraymath" not in sys.modules:
-        with _without_blas_probe():
+        with _without_unused():
             import numba.np.arraymath  # noqa: F401
 
 
@@ -202,20 +205,21 @@ def warm_up(
     steps = [(f, *k) for f in order for k in kernels(f)]
     compiling = bool(cold)
     try:
-        for i, (family, name, disp, sig) in enumerate(steps, 1):
-            if progress is not None:
-                progress(Step(family, name, i, len(steps), compiling))
-            if helper is not None and family in theirs:
-                _wait(helper)  # its families are then in the cache
-                helper = None
-            before = _misses(disp)
-            disp.compile(sig)
-            compiling = compiling or _misses(disp) > before  # a stale cache compiles too
-            # closed while the module's callers compile: they take this one signature
-            # even where numba types an argument as a literal
-            disp.disable_compile()
-            if i == len(steps) or steps[i][0] != family:
-                _done.add(family)
+        with _without_unused():  # numba's first load imports them
+            for i, (family, name, disp, sig) in enumerate(steps, 1):
+                if progress is not None:
+                    progress(Step(family, name, i, len(steps), compiling))
+                if helper is not None and family in theirs:
+                    _wait(helper)  # its families are then in the cache
+                    helper = None
+                before = _misses(disp)
+                disp.compile(sig)
+                compiling = compiling or _misses(disp) > before  # a stale cache compiles too
+                # closed while the module's callers compile: they take this one signature
+                # even where numba types an argument as a literal
+                disp.disable_compile()
+                if i == len(steps) or steps[i][0] != family:
+                    _done.add(family)
     finally:
         for _, d, _ in (k for f in order for k in kernels(f)):
             d.disable_compile(False)  # open again: an unusual call compiles, never fails

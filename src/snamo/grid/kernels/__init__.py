@@ -35,9 +35,33 @@ on and check:
    literal) reuses it instead of compiling a copy for the literal. The Python
    wrappers and callers pass exactly those types (contiguous arrays of the listed
    dtypes, Python floats and ints).
+
+numba is imported here, before any family, without its check of scipy's version
+(:func:`_import_numba`).
 """
 
 from __future__ import annotations
+
+import sys
+
+
+def _import_numba() -> None:
+    """Import numba with ``scipy`` unimportable meanwhile: numba's import imports scipy
+    (15 to 35 ms at every start) only to refuse a scipy older than 1.0; no kernel uses
+    scipy, and nothing of numba's import remembers it missing (numba's BLAS support
+    looks for scipy at a kernel's first call: :mod:`snamo.sim.warmup`). Nothing is
+    changed when numba or scipy is already imported."""
+    if "numba" in sys.modules or "scipy" in sys.modules:
+        return
+    sys.modules["scipy"] = None  # type: ignore[assignment]
+    try:
+        import numba  # noqa: F401
+    finally:
+        if sys.modules.get("scipy", 0) is None:
+            del sys.modules["scipy"]
+
+
+_import_numba()
 
 #: The kernel modules (families), in the order the warm-up compiles them.
 FAMILIES: tuple[str, ...] = (
