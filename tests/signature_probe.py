@@ -1,13 +1,15 @@
 """Run every path of a run after the warm-up; print the kernel signatures they added.
 
-``python tests/signature_probe.py [--drop FAMILY.KERNEL]`` (in a fresh process, so that
-nothing compiled before the warm-up hides a signature): warms up every kernel family
-(``--drop``: all but that kernel, to show the check notices a gap), snapshots the
+``python tests/signature_probe.py [--drop FAMILY.KERNEL] [--not-from-python FAMILY.KERNEL]``
+(in a fresh process, so that nothing compiled before the warm-up hides a signature):
+warms up every kernel family (``--drop``: all but that kernel, to show the check notices
+a gap; ``--not-from-python``: that kernel left out of what a fresh cache loads), snapshots the
 signatures of every numba dispatcher of :mod:`snamo.grid.kernels`, then runs each
 planner and variant, incremental re-planning, the social cost layer, sensors with and
 without occlusion, a timed-out plan, several robots and a batch worker's warm-up on
 small worlds, and prints a JSON object: ``{"added": {kernel: [signature, ...]},
-"runs": n}``. Used by ``tests/test_kernel_signatures.py``.
+"runs": n, "whole": [family, ...]}`` (``whole``: the families the warm-up loaded whole,
+for want of a fresh cached copy, rather than just the kernels Python calls). Used by ``tests/test_kernel_signatures.py``.
 """
 
 from __future__ import annotations
@@ -98,13 +100,27 @@ def paths(first_only: bool = False) -> int:
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--drop", default=None, help="FAMILY.KERNEL left out of the warm-up")
+    ap.add_argument(
+        "--not-from-python",
+        default=None,
+        help="FAMILY.KERNEL taken out of its module's CALLED_FROM_PYTHON (a fresh cache "
+        "then does not load it)",
+    )
     ap.add_argument("--first", action="store_true", help="only the first path")
     args = ap.parse_args()
-    from snamo.sim.warmup import kernel_module, warm_up
+    from snamo.grid.kernels import FAMILIES
+    from snamo.sim.warmup import _cold, _fresh, kernel_module, warm_up
 
     if args.drop:
         fam, name = args.drop.split(".")
         del kernel_module(fam).SIGNATURES[name]
+    if args.not_from_python:
+        fam, name = args.not_from_python.split(".")
+        mod = kernel_module(fam)
+        mod.CALLED_FROM_PYTHON = tuple(k for k in mod.CALLED_FROM_PYTHON if k != name)
+    # the families the warm-up loads whole (no fresh cached copy: it compiles them),
+    # not just the kernels Python calls
+    whole = [f for f in FAMILIES if _cold(f) or not _fresh(f)]
     warm_up()
     before = {k: list(d.signatures) for k, d in dispatchers().items()}
     runs = paths(args.first)
@@ -113,7 +129,7 @@ def main() -> int:
         new = [str(s) for s in d.signatures if s not in before.get(k, [])]
         if new:
             added[k] = new
-    print(json.dumps({"added": added, "runs": runs}))
+    print(json.dumps({"added": added, "runs": runs, "whole": whole}))
     return 0
 
 

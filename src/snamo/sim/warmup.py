@@ -1,16 +1,21 @@
-"""Compile (or load from numba's on-disk cache) every grid kernel, before any plan.
+"""Compile (or load from numba's on-disk cache) the grid kernels, before any plan.
 
 The first call of a numba kernel in a process compiles it or loads it from the cache.
 Compiling all of them takes seconds of CPU, once per installation (numba keeps them
 in ``__pycache__`` beside the sources, or in ``NUMBA_CACHE_DIR``); loading them costs
-a fixed part (numba's typing and target contexts, about 0.25 s, paid by the first
-kernel of the process) plus about a millisecond per kernel. Doing it here, for the one
+a fixed part (numba's typing and target contexts, about 0.15 s of CPU, paid by the
+first kernel of the process) plus about 4 ms per kernel. Doing it here, for the one
 type signature of each kernel (the ``SIGNATURES`` of each module of
 :mod:`snamo.grid.kernels`), keeps it out of every plan's clock: no path of a run
 (any planner, incremental re-planning, the social layer, sensors with or without
 occlusion, several robots, batch workers) calls a kernel with other types
 (``tests/test_kernel_signatures.py`` runs them all and checks that no signature is
 added).
+
+A family whose cache holds a fresh copy of every kernel is loaded in part: only the
+kernels Python calls (:func:`entries`, 26 of 61), since a kernel's cached copy holds
+the code of the kernels it calls. A family with a kernel missing from the cache or
+stale (its source changed since) is compiled whole, callees first, as on a first run.
 
 The warm-up sits above what it warms (it imports :mod:`snamo.grid` only), and runs
 from :class:`~snamo.sim.simulator.Simulation`, the CLI (with a progress line) and the
@@ -22,8 +27,10 @@ from __future__ import annotations
 import contextlib
 import importlib
 import os
+import pickle
 import subprocess
 import sys
+import types
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from typing import Any
@@ -98,6 +105,40 @@ def kernels(family: str) -> list[tuple[str, Any, str]]:
     """``(name, dispatcher, signature)`` of every kernel of ``family``, in compile order."""
     mod = kernel_module(family)
     return [(name, getattr(mod, name), sig) for name, sig in mod.SIGNATURES.items()]
+
+
+def _code_names(code: types.CodeType) -> set[str]:
+    """The global names a function's code reads, nested code included."""
+    out = set(code.co_names)
+    for c in code.co_consts:
+        if isinstance(c, types.CodeType):
+            out |= _code_names(c)
+    return out
+
+
+def entries(family: str) -> list[tuple[str, Any, str]]:
+    """The kernels of ``family`` that Python calls, in compile order: those no other
+    kernel of the family calls, and those the module lists in ``CALLED_FROM_PYTHON``
+    (called by its kernels and from Python). A kernel's cached copy holds the code of
+    the kernels it calls, so from a fresh cache the others need not be loaded
+    (``tests/test_kernel_signatures.py`` checks the list against every call from
+    Python)."""
+    ks = kernels(family)
+    names = {name for name, _, _ in ks}
+    called: set[str] = set()
+    for name, disp, _ in ks:
+        called |= (_code_names(disp.py_func.__code__) & names) - {name}
+    extra = set(getattr(kernel_module(family), "CALLED_FROM_PYTHON", ()))
+    return [k for k in ks if k[0] not in called or k[0] in extra]
+
+
+def _fresh(family: str) -> bool:
+    """Has every kernel of ``family`` a cached copy of the family's current source (and
+    of this numba)? False when that cannot be told (numba's internals changed)."""
+    try:
+        return all(bool(d._cache._cache_file._load_index()) for _, d, _ in kernels(family))
+    except (AttributeError, OSError, EOFError, ValueError, pickle.UnpicklingError):
+        return False
 
 
 def _cached(disp: Any) -> bool:
@@ -181,8 +222,10 @@ def warm_up(
     progress: Progress | None = None,
     parallel: bool = True,
 ) -> None:
-    """Compile or load every kernel of ``families`` for its one signature (each family
-    once per process). ``progress`` is called before each kernel.
+    """Compile or load the kernels of ``families`` for their one signature (each family
+    once per process): every kernel of a family that compiles, the kernels Python calls
+    (:func:`entries`) of one whose cache is fresh. ``progress`` is called before each
+    kernel.
 
     When at least two families have no cached copy (the first run of an installation)
     and a second core is idle (:func:`_second_core`; ``SNAMO_WARMUP_HELPER``), a helper
@@ -202,7 +245,9 @@ def warm_up(
     if helper is None:
         theirs = []
     order = [f for f in todo if f not in theirs] + theirs
-    steps = [(f, *k) for f in order for k in kernels(f)]
+    # a family with a fresh cached copy of every kernel: load only what Python calls
+    whole = {f for f in order if f in cold or not _fresh(f)}
+    steps = [(f, *k) for f in order for k in (kernels(f) if f in whole else entries(f))]
     compiling = bool(cold)
     try:
         with _without_unused():  # numba's first load imports them

@@ -17,7 +17,7 @@
 * :mod:`~snamo.grid.kernels.proxemics`: people's personal-space cost layer and the
   transit search that pays it (people-aware planning).
 
-Two rules, which :mod:`snamo.sim.warmup` and ``tests/test_kernel_signatures.py`` rely
+Three rules, which :mod:`snamo.sim.warmup` and ``tests/test_kernel_signatures.py`` rely
 on and check:
 
 1. **Self-contained modules.** numba's on-disk cache of a kernel is checked against
@@ -35,6 +35,11 @@ on and check:
    literal) reuses it instead of compiling a copy for the literal. The Python
    wrappers and callers pass exactly those types (contiguous arrays of the listed
    dtypes, Python floats and ints).
+3. **What Python calls is known.** From a fresh cache the warm-up loads only the
+   kernels Python calls (a kernel's cached copy holds the code of its callees): those
+   no kernel of the module calls, and those the module lists in ``CALLED_FROM_PYTHON``
+   (a kernel called by its kernels and from Python too). The test reads every call
+   from Python in snamo's sources and checks the lists.
 
 numba is imported here, before any family, without its check of scipy's version
 (:func:`_import_numba`).

@@ -97,6 +97,10 @@ SIGNATURES: dict[str, str] = {
     " float64, float64, float64, float64, float64, float64, float64[::1])",
 }
 
+#: Kernels called by kernels above and from Python too (the warm-up loads these and the
+#: kernels no kernel calls: :func:`snamo.sim.warmup.entries`).
+CALLED_FROM_PYTHON: tuple[str, ...] = ("window_min_at",)
+
 
 # ----------------------------------------------------------------------------------------
 # Python wrappers

@@ -617,3 +617,12 @@ SIGNATURES: dict[str, str] = {
     "social_footprints": f"({_F2}, float64, float64, float64, {_F2}, int64[::1], float64[::1],"
     " float64[::1])",
 }
+
+#: Kernels called by kernels above and from Python too (the warm-up loads these and the
+#: kernels no kernel calls: :func:`snamo.sim.warmup.entries`).
+CALLED_FROM_PYTHON: tuple[str, ...] = (
+    "social_edt_rows",
+    "social_edt_cols",
+    "social_thin_state",
+    "social_thin_run",
+)
