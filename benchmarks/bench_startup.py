@@ -1,6 +1,7 @@
 """Start-up time a user feels: ``snamo --help``, ``snamo validate``, ``snamo run`` (default world).
 
-Run ``python benchmarks/bench_startup.py [--quick] [--n N] [--cold N] [--src DIR] [--json FILE]``.
+Run ``python benchmarks/bench_startup.py [--quick] [--n N] [--cold N] [--src DIR] [--no-pyc]
+[--json FILE]``.
 
 Each command runs as a whole process (``python -m snamo ...``), N times, interleaved
 (so that a busy machine slows every command alike), after one untimed run of each
@@ -9,6 +10,13 @@ median wall time, the median CPU time of the process (user + system: less sensit
 than wall time to other work on the machine) and the target. ``--src DIR`` runs
 another source tree (e.g. an older checkout's ``src``) with this interpreter, to
 compare before and after in the same conditions.
+
+Python's own cache of compiled modules (``__pycache__/*.pyc``) is on, as on every
+installation (pip compiles the bytecode at install; a checkout writes it at its first
+import): the processes run without ``PYTHONDONTWRITEBYTECODE`` (which some sandboxes
+set; then every process compiles snamo's ~100 modules from source again: about 0.1 to
+0.2 s more per ``snamo run``), so that the untimed run writes it; ``--no-pyc`` keeps
+the environment's setting instead.
 
 The first run of an installation (``--cold N``, default 3, none with ``--quick``):
 ``snamo run`` with ``NUMBA_CACHE_DIR`` pointed at a new empty folder each time, so
@@ -86,11 +94,9 @@ def _cold_once(env: dict[str, str], cwd: str, helper: bool) -> dict[str, Any]:
     }
 
 
-def run_cold(n: int, src: str | None = None) -> dict[str, Any]:
+def run_cold(n: int, src: str | None = None, pyc: bool = True) -> dict[str, Any]:
     """``n`` cold ``snamo run`` of each kind (helper process or not), in turns."""
-    env = dict(os.environ)
-    if src:
-        env["PYTHONPATH"] = os.pathsep.join([src, env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
+    env = _env(src, pyc)
     with tempfile.TemporaryDirectory(prefix="snamo-startup-") as tmp:
         warm_cpu = []
         rows: list[dict[str, Any]] = []
@@ -127,10 +133,19 @@ def run_cold(n: int, src: str | None = None) -> dict[str, Any]:
     }
 
 
-def run(n: int, src: str | None = None) -> dict[str, Any]:
+def _env(src: str | None, pyc: bool) -> dict[str, str]:
+    """The environment of the measured processes: ``src`` first on the path; with
+    ``pyc``, Python's bytecode cache on (no ``PYTHONDONTWRITEBYTECODE``)."""
     env = dict(os.environ)
+    if pyc:
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
     if src:
         env["PYTHONPATH"] = os.pathsep.join([src, env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
+    return env
+
+
+def run(n: int, src: str | None = None, pyc: bool = True) -> dict[str, Any]:
+    env = _env(src, pyc)
     with tempfile.TemporaryDirectory(prefix="snamo-startup-") as tmp:
         cmds = [(label, [a.replace("{tmp}", tmp) for a in args], t) for label, args, t in COMMANDS]
         for _, args, _ in cmds:  # compile or load the caches; not timed
@@ -155,7 +170,7 @@ def run(n: int, src: str | None = None) -> dict[str, Any]:
             }
         )
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
-    return {"n": n, "src": src, "load_average_1min": load, "rows": rows}
+    return {"n": n, "src": src, "load_average_1min": load, "rows": rows, "pyc": pyc}
 
 
 def cold_table(res: dict[str, Any]) -> str:
@@ -201,15 +216,21 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--cold", type=int, default=None, help="cold runs of each kind (default 3, 0 quick)"
     )
+    ap.add_argument(
+        "--no-pyc",
+        action="store_true",
+        help="keep the environment's PYTHONDONTWRITEBYTECODE (default: Python's bytecode "
+        "cache on, as on an installation)",
+    )
     args = ap.parse_args(argv)
     n = args.n if args.n is not None else (3 if args.quick else 9)
     if n < 1:
         ap.error("--n must be at least 1")
     cold = args.cold if args.cold is not None else (0 if args.quick else 3)
-    res = run(n, args.src)
+    res = run(n, args.src, not args.no_pyc)
     print(table(res))
     if cold > 0:
-        res["cold"] = run_cold(cold, args.src)
+        res["cold"] = run_cold(cold, args.src, not args.no_pyc)
         print(cold_table(res["cold"]))
     if args.json is not None:
         args.json.write_text(json.dumps(res, indent=2) + "\n", encoding="utf-8")

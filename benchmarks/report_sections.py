@@ -420,7 +420,13 @@ def startup_section(st: dict[str, Any]) -> list[str]:
         "after one untimed run (`benchmarks/bench_startup.py`); `snamo run` is the default "
         "world without trace. CPU is user + system time of the process, less sensitive "
         "than wall time to other work on the machine "
-        f"(1-minute load average at the end: {st['load_average_1min']:.2f}).",
+        f"(1-minute load average at the end: {st['load_average_1min']:.2f})."
+        + (
+            " Python's bytecode cache is on, as on an installation (the untimed run writes "
+            "it; `--no-pyc`: the environment's `PYTHONDONTWRITEBYTECODE`)."
+            if st.get("pyc")
+            else ""
+        ),
         "",
         md_table(
             ["command", "runs", "wall median s", "wall min s", "CPU median s", "target s"],

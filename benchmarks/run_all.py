@@ -59,6 +59,7 @@ import json
 import math
 import os
 import platform
+import re
 import statistics
 import subprocess
 import sys
@@ -209,13 +210,51 @@ def study(rows: list[dict[str, Any]]) -> dict[str, Any]:
     return out
 
 
-def run_startup(tmp: Path, quick: bool) -> dict[str, Any]:
-    """``bench_startup.py`` (whole processes): ``--n 9``, or ``--quick`` (3 runs)."""
+def run_startup(tmp: Path, quick: bool, cold: int | None = None) -> dict[str, Any]:
+    """``bench_startup.py`` (whole processes): ``--n 9``, or ``--quick`` (3 runs);
+    ``cold``: the runs on an empty kernel cache of each kind (None: its default)."""
     import bench_startup
 
     out = tmp / "startup.json"
-    bench_startup.main((["--quick"] if quick else ["--n", "9"]) + ["--json", str(out)])
+    args = (["--quick"] if quick else ["--n", "9"]) + ["--json", str(out)]
+    bench_startup.main(args + ([] if cold is None else ["--cold", str(cold)]))
     return json.loads(out.read_text())
+
+
+#: ``--only startup`` with ``SNAMO_STARTUP_COLD=0``: the first-run part is not re-run
+#: (it takes minutes, and a loaded machine makes it meaningless); its text is kept.
+KEPT_FIRST_RUN = "*Not re-run with the table above (`SNAMO_STARTUP_COLD=0`): measured {when}.*"
+
+
+def keep_first_run(section: list[str], old: list[str]) -> list[str]:
+    """``section`` (the start-up section without its first-run part) with the first-run
+    subsection of ``old`` (the report's lines) kept as it was, said so (with the date
+    and commit of the run that measured it)."""
+    head = "### The first run: an empty kernel cache"
+    if head not in old:
+        return section
+    i = old.index(head)
+    j = next((k for k in range(i + 1, len(old)) if old[k].startswith("## ")), len(old))
+    kept = old[i + 1 : j]
+    while kept and not kept[0].strip():
+        kept = kept[1:]
+    if kept and kept[0].startswith(KEPT_FIRST_RUN.split("{")[0]):
+        note, kept = kept[0], kept[1:]  # kept before: its note stands
+    else:
+        start = next(k for k in range(i, -1, -1) if old[k] == "## Start-up")
+        m = next(
+            (re.search(r"re-run on its own on ([\d-]+), commit (\w+)", ln) for ln in old[start:i]
+             if "re-run on its own" in ln),
+            None,
+        )  # fmt: skip
+        when = f"on {m.group(1)} at commit {m.group(2)}" if m else "in an earlier run"
+        note = KEPT_FIRST_RUN.format(when=when)
+    while kept and not kept[0].strip():
+        kept = kept[1:]
+    body = [ln for ln in section if not ln.startswith("The first run on an empty kernel cache")]
+    while body and not body[-1].strip():
+        body = body[:-1]
+    return [*body, "", head, "", note, "", *kept]
 
 
 def run_multi(tmp: Path, quick: bool, only: str | None = None) -> dict[str, Any]:
@@ -443,8 +482,9 @@ def rerun_only(stage: str, quick: bool, out: Path, from_json: Path | None = None
     elif stage == "study":
         res = run_study(Path(tempfile.mkdtemp(prefix="snamo-bench-")), quick)
     elif stage == "startup":
+        cold = os.environ.get("SNAMO_STARTUP_COLD")
         with tempfile.TemporaryDirectory(prefix="snamo-bench-") as tmp:
-            res = run_startup(Path(tmp), quick)
+            res = run_startup(Path(tmp), quick, None if cold is None else int(cold))
     elif stage == "many_moves":
         res = run_many_moves(quick)
     elif stage == "uncertainty":
@@ -467,6 +507,8 @@ def rerun_only(stage: str, quick: bool, out: Path, from_json: Path | None = None
     }
     section = sections.get(stage, R.scaling_section)(res)
     text = out.read_text(encoding="utf-8").split("\n")
+    if stage == "startup" and not res.get("cold") and from_json is None:
+        section = keep_first_run(section, text)
     body = replace_section(text, section, append=stage in ("many_moves", "uncertainty"))
     if body is None:
         print(f"run_all.py: {out} has no section {section[0]!r} to replace")

@@ -9,7 +9,8 @@ planner and variant, incremental re-planning, the social cost layer, sensors wit
 without occlusion, a timed-out plan, several robots and a batch worker's warm-up on
 small worlds, and prints a JSON object: ``{"added": {kernel: [signature, ...]},
 "runs": n, "whole": [family, ...]}`` (``whole``: the families the warm-up loaded whole,
-for want of a fresh cached copy, rather than just the kernels Python calls). Used by ``tests/test_kernel_signatures.py``.
+for want of a fresh cached copy, rather than just the kernels Python calls). Used by
+``tests/test_kernel_signatures.py``.
 """
 
 from __future__ import annotations
