@@ -110,3 +110,37 @@ def test_only_reruns_one_multi_robot_section_into_the_report(tmp_path: Path, sta
     data = json.loads(out.with_suffix(".json").read_text())
     assert data["multi"]["generated"]["rows"][0]["worlds"] == 1
     assert data["multi"]["rerun"]["generated"]["command"].endswith(f"--only {stage} --quick")
+
+
+def test_startup_rerun_without_the_first_run_keeps_it_and_says_when_it_was_measured() -> None:
+    """``SNAMO_STARTUP_COLD=0 run_all.py --only startup``: the table is new, the first-run
+    part (minutes of compiling, not re-run) stays as it was, with the date and commit of
+    the run that measured it; doing it twice changes nothing more."""
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    try:
+        import report_sections as R
+        import run_all
+    finally:
+        sys.path.remove(str(ROOT / "benchmarks"))
+    row = {"command": "snamo run", "runs": 3, "wall_median_s": 1.0, "wall_min_s": 0.9,
+           "cpu_median_s": 1.0, "target_s": 1.5, "meets_target": True}  # fmt: skip
+    st = {"n": 3, "src": None, "load_average_1min": 0.5, "pyc": True, "rows": [row],
+          "rerun": {"date": "2026-12-24", "commit": "abc1234", "quick": True}}  # fmt: skip
+    old = [
+        "## Start-up", "", "*This section was re-run on its own on 2026-12-23, commit 81ccc7d "
+        "(`python benchmarks/run_all.py --only startup`): ...*", "", "| old table |", "",
+        "### The first run: an empty kernel cache", "", "cold text", "", "| cold table |", "",
+        "## Social cost layer", "", "social",
+    ]  # fmt: skip
+    section = run_all.keep_first_run(R.startup_section(st), old)
+    body = run_all.replace_section(old, section)
+    assert body is not None and "| old table |" not in body and body[-3:] == old[-3:]
+    i = body.index("### The first run: an empty kernel cache")
+    assert body[i + 2] == (
+        "*Not re-run with the table above (`SNAMO_STARTUP_COLD=0`): measured on 2026-12-23 "
+        "at commit 81ccc7d.*"
+    )
+    assert body[i + 4 : i + 7] == ["cold text", "", "| cold table |"]
+    assert "bytecode cache is on" in "\n".join(body[:i]) and "1.000" in "\n".join(body[:i])
+    again = run_all.replace_section(body, run_all.keep_first_run(R.startup_section(st), body))
+    assert again == body

@@ -10,6 +10,7 @@ import sys
 
 import pytest
 
+from snamo.cli.main import COMMANDS
 from snamo.sim.warmup import Step, warm_up
 
 PROBE = """\
@@ -87,3 +88,72 @@ def test_warm_up_skips_the_scipy_blas_probe_and_leaves_dot_working() -> None:
         "print(f(np.ones(3), np.ones(3)))\n"
     )
     assert _run(code).split() == ["False", "3.0"]
+
+
+def test_numba_and_its_first_load_skip_scipy_and_cffi_which_import_later_as_usual() -> None:
+    code = (
+        "import sys\n"
+        "from snamo.grid.kernels import search\n"
+        "print('scipy' in sys.modules)\n"
+        "from snamo.sim.warmup import warm_up\n"
+        "warm_up(['search'])\n"
+        "print('scipy' in sys.modules, 'cffi' in sys.modules)\n"
+        "import cffi, scipy.ndimage\n"
+        "print(cffi.FFI().sizeof('int'), scipy.ndimage.__name__)\n"
+    )
+    assert _run(code).split() == ["False", "False", "False", "4", "scipy.ndimage"]
+
+
+PROGRAM = """\
+import json, sys
+from snamo.cli import main
+before = set(sys.modules)
+app = main.program_app(sys.argv[1:])
+names = [c.name or c.callback.__name__ for c in app.registered_commands]
+cli = sorted(m for m in set(sys.modules) - before if m.startswith("snamo.cli."))
+print(json.dumps([names, cli, main.PROGRAM_ENV]))
+"""
+
+
+@pytest.mark.parametrize(
+    ("argv", "commands", "modules"),
+    [
+        (["validate", "x.yaml"], ["validate"], ["snamo.cli.validate_cmd"]),
+        (["compare"], ["run", "compare"], ["snamo.cli.job_size", "snamo.cli.report_view",
+                                            "snamo.cli.run_cmd", "snamo.cli.run_live"]),
+        (["--help"], list(COMMANDS), None),
+        (["valdate"], list(COMMANDS), None),
+    ],
+)  # fmt: skip
+def test_the_program_builds_only_the_command_it_runs(argv, commands, modules) -> None:
+    names, cli, env = json.loads(_run(PROGRAM.replace("sys.argv[1:]", repr(argv))))
+    assert names == commands
+    if modules is not None:
+        assert cli == modules
+    assert env == {"OPENBLAS_NUM_THREADS": "1"}
+
+
+def test_a_command_alone_has_the_help_and_errors_of_the_whole_app() -> None:
+    from typer.testing import CliRunner
+
+    from snamo.cli.main import app, make_app
+
+    runner = CliRunner()
+    for args in (["run", "--help"], ["validate", "--help"], ["run", "--nope"], ["batch"]):
+        whole = runner.invoke(app, args)
+        alone = runner.invoke(make_app([args[0]]), args)
+        assert (alone.exit_code, alone.output) == (whole.exit_code, whole.output), args
+
+
+def test_the_program_sets_one_blas_thread_unless_told_otherwise(tmp_path) -> None:
+    code = (
+        "import os, sys\n"
+        "sys.argv = ['snamo', '--version']\n"
+        "from snamo.cli.main import main\n"
+        "try:\n    main()\n"
+        "except SystemExit:\n    pass\n"
+        "print(os.environ['OPENBLAS_NUM_THREADS'])\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
+    assert _run(code, env).split()[-1] == "1"
+    assert _run(code, {**env, "OPENBLAS_NUM_THREADS": "3"}).split()[-1] == "3"
