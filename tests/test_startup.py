@@ -157,3 +157,54 @@ def test_the_program_sets_one_blas_thread_unless_told_otherwise(tmp_path) -> Non
     env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
     assert _run(code, env).split()[-1] == "1"
     assert _run(code, {**env, "OPENBLAS_NUM_THREADS": "3"}).split()[-1] == "3"
+
+
+EXIT = """\
+import atexit, os, sys, threading, time
+from snamo.cli.main import exit_now
+
+class Torn:
+    def __del__(self):
+        os.write(1, b"torn down\\n")
+
+KEEP = Torn()  # a module global: freed only by Python's teardown
+atexit.register(lambda: print("atexit ran"))
+print("buffered", end="")  # flushed on the way out
+if sys.argv[1] == "thread":
+    def late():
+        time.sleep(0.3)
+        print("thread done")
+    threading.Thread(target=late).start()
+exit_now(int(sys.argv[2]))
+"""
+
+
+@pytest.mark.parametrize("code", [0, 2])
+def test_the_program_exits_without_tearing_python_down_but_runs_atexit(code) -> None:
+    p = subprocess.run(
+        [sys.executable, "-c", EXIT, "none", str(code)], capture_output=True, text=True, timeout=60
+    )
+    assert p.returncode == code and p.stdout == "buffered" + "atexit ran\n"
+
+
+def test_the_program_waits_for_a_thread_and_then_exits_as_python_does() -> None:
+    p = subprocess.run(
+        [sys.executable, "-c", EXIT, "thread", "3"], capture_output=True, text=True, timeout=60
+    )
+    assert p.returncode == 3
+    assert p.stdout.splitlines() == ["bufferedthread done", "atexit ran", "torn down"]
+
+
+def test_snamo_exit_codes_and_messages_through_the_fast_exit(tmp_path) -> None:
+    def snamo(*args: str) -> subprocess.CompletedProcess[str]:
+        return subprocess.run(
+            [sys.executable, "-m", "snamo", *args],
+            capture_output=True, text=True, timeout=300, cwd=tmp_path,
+        )  # fmt: skip
+
+    ok = snamo("validate")
+    assert ok.returncode == 0 and ok.stdout.startswith("valid scenario two-rooms")
+    bad = snamo("validate", "missing.yaml")
+    assert bad.returncode == 2 and "missing.yaml" in bad.stderr and not bad.stdout
+    assert snamo("--version").stdout == "snamo 0.1.0\n"
+    assert snamo("nope").returncode == 2

@@ -101,11 +101,61 @@ def program_app(argv: list[str]) -> typer.Typer:
     return __getattr__("app")
 
 
+def _exit_code(e: SystemExit) -> int:
+    """The process exit code of ``e``, as Python's own exit gives it (a message: printed
+    on stderr, exit code 1)."""
+    if e.code is None:
+        return 0
+    if isinstance(e.code, int):
+        return e.code
+    print(e.code, file=sys.stderr)
+    return 1
+
+
+def _alone() -> bool:
+    """Is the main thread all that is left (no other thread that Python's exit would
+    wait for, no child process that it would join)?"""
+    import threading
+
+    if any(
+        t.is_alive() and not t.daemon
+        for t in threading.enumerate()
+        if t is not threading.main_thread()
+    ):
+        return False
+    mp = sys.modules.get("multiprocessing")
+    return mp is None or not mp.active_children()
+
+
+def exit_now(code: int) -> None:
+    """End the ``snamo`` program with ``code`` without Python's teardown of every module
+    and object (numba's and llvmlite's alone cost 0.1 to 0.4 s of CPU at every exit, more
+    than a whole default run): the ``atexit`` functions run and the standard streams are
+    flushed as at a normal exit, the files snamo writes are closed when written. When
+    another thread or a child process is still there, the normal exit (which waits for
+    them) instead."""
+    import atexit
+
+    if not _alone():
+        sys.exit(code)
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            code = code or 1  # as Python does when it cannot flush stdout
+    os._exit(code)
+
+
 def main() -> None:
     for key, value in PROGRAM_ENV.items():
         os.environ.setdefault(key, value)
     as_program[0] = True  # a process of its own: its start-up is the run's
-    program_app(sys.argv[1:])()
+    try:
+        program_app(sys.argv[1:])()
+    except SystemExit as e:
+        exit_now(_exit_code(e))
+    exit_now(0)
 
 
 if __name__ == "__main__":
