@@ -175,6 +175,8 @@ if sys.argv[1] == "thread":
         time.sleep(0.3)
         print("thread done")
     threading.Thread(target=late).start()
+if sys.argv[1] == "profiled":
+    sys.setprofile(lambda *a: None)  # as python -m cProfile does, which reports at the end
 exit_now(int(sys.argv[2]))
 """
 
@@ -208,3 +210,11 @@ def test_snamo_exit_codes_and_messages_through_the_fast_exit(tmp_path) -> None:
     assert bad.returncode == 2 and "missing.yaml" in bad.stderr and not bad.stdout
     assert snamo("--version").stdout == "snamo 0.1.0\n"
     assert snamo("nope").returncode == 2
+
+
+def test_the_program_exits_as_python_does_under_a_profiler() -> None:
+    p = subprocess.run(
+        [sys.executable, "-c", EXIT, "profiled", "0"], capture_output=True, text=True, timeout=60
+    )
+    assert p.returncode == 0
+    assert p.stdout.splitlines() == ["bufferedatexit ran", "torn down"]

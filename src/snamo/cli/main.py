@@ -114,9 +114,13 @@ def _exit_code(e: SystemExit) -> int:
 
 def _alone() -> bool:
     """Is the main thread all that is left (no other thread that Python's exit would
-    wait for, no child process that it would join)?"""
+    wait for, no child process that it would join), and nothing watching the process (a
+    profiler or tracer such as ``python -m cProfile``, which reports after the program
+    returns)?"""
     import threading
 
+    if sys.getprofile() is not None or sys.gettrace() is not None:
+        return False
     if any(
         t.is_alive() and not t.daemon
         for t in threading.enumerate()
@@ -132,8 +136,8 @@ def exit_now(code: int) -> None:
     and object (numba's and llvmlite's alone cost 0.1 to 0.4 s of CPU at every exit, more
     than a whole default run): the ``atexit`` functions run and the standard streams are
     flushed as at a normal exit, the files snamo writes are closed when written. When
-    another thread or a child process is still there, the normal exit (which waits for
-    them) instead."""
+    another thread or a child process is still there, or a profiler watches, the normal
+    exit instead."""
     import atexit
 
     if not _alone():
