@@ -176,6 +176,13 @@ if sys.argv[1] == "thread":
         print("thread done")
     threading.Thread(target=late).start()
 if sys.argv[1] == "profiled":
+    real_exit = os._exit
+
+    def fast(code):
+        os.write(1, b"fast exit\\n")
+        real_exit(code)
+
+    os._exit = fast
     sys.setprofile(lambda *a: None)  # as python -m cProfile does, which reports at the end
 exit_now(int(sys.argv[2]))
 """
@@ -216,5 +223,4 @@ def test_the_program_exits_as_python_does_under_a_profiler() -> None:
     p = subprocess.run(
         [sys.executable, "-c", EXIT, "profiled", "0"], capture_output=True, text=True, timeout=60
     )
-    assert p.returncode == 0
-    assert p.stdout.splitlines() == ["bufferedatexit ran", "torn down"]
+    assert p.returncode == 0 and p.stdout == "bufferedatexit ran\n"  # no "fast exit"
