@@ -147,12 +147,11 @@ def test_a_command_alone_has_the_help_and_errors_of_the_whole_app() -> None:
 
 def test_the_program_sets_one_blas_thread_unless_told_otherwise(tmp_path) -> None:
     code = (
-        "import os, sys\n"
+        "import atexit, os, sys\n"
         "sys.argv = ['snamo', '--version']\n"
+        "atexit.register(lambda: print(os.environ['OPENBLAS_NUM_THREADS']))\n"
         "from snamo.cli.main import main\n"
-        "try:\n    main()\n"
-        "except SystemExit:\n    pass\n"
-        "print(os.environ['OPENBLAS_NUM_THREADS'])\n"
+        "main()\n"
     )
     env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
     assert _run(code, env).split()[-1] == "1"
