@@ -1,15 +1,16 @@
 """Start-up time a user feels: ``snamo --help``, ``snamo validate``, ``snamo run`` (default world).
 
-Run ``python benchmarks/bench_startup.py [--quick] [--n N] [--cold N] [--src DIR] [--no-pyc]
-[--json FILE]``.
+Run ``python benchmarks/bench_startup.py [--quick] [--n N] [--cold N] [--src DIR]
+[--before DIR] [--no-pyc] [--json FILE]``.
 
 Each command runs as a whole process (``python -m snamo ...``), N times, interleaved
 (so that a busy machine slows every command alike), after one untimed run of each
 that compiles the grid kernels if numba's cache is cold. Printed per command: the
 median wall time, the median CPU time of the process (user + system: less sensitive
 than wall time to other work on the machine) and the target. ``--src DIR`` runs
-another source tree (e.g. an older checkout's ``src``) with this interpreter, to
-compare before and after in the same conditions.
+another source tree (e.g. an older checkout's ``src``) with this interpreter; ``--before
+DIR`` runs each command on that tree too, in turns with this one, so that before and
+after are measured in the same conditions (on a shared machine, the only fair way).
 
 Python's own cache of compiled modules (``__pycache__/*.pyc``) is on, as on every
 installation (pip compiles the bytecode at install; a checkout writes it at its first
@@ -144,18 +145,9 @@ def _env(src: str | None, pyc: bool) -> dict[str, str]:
     return env
 
 
-def run(n: int, src: str | None = None, pyc: bool = True) -> dict[str, Any]:
-    env = _env(src, pyc)
-    with tempfile.TemporaryDirectory(prefix="snamo-startup-") as tmp:
-        cmds = [(label, [a.replace("{tmp}", tmp) for a in args], t) for label, args, t in COMMANDS]
-        for _, args, _ in cmds:  # compile or load the caches; not timed
-            _once(args, env, tmp)
-        samples: dict[str, list[tuple[float, float]]] = {label: [] for label, _, _ in cmds}
-        for _ in range(n):
-            for label, args, _ in cmds:
-                samples[label].append(_once(args, env, tmp))
+def _rows(n: int, samples: dict[str, list[tuple[float, float]]]) -> list[dict[str, Any]]:
     rows = []
-    for label, _, target in cmds:
+    for label, _, target in COMMANDS:
         walls = [w for w, _ in samples[label]]
         cpus = [c for _, c in samples[label]]
         rows.append(
@@ -169,8 +161,35 @@ def run(n: int, src: str | None = None, pyc: bool = True) -> dict[str, Any]:
                 "meets_target": statistics.median(walls) <= target,
             }
         )
+    return rows
+
+
+def run(
+    n: int, src: str | None = None, pyc: bool = True, before: str | None = None
+) -> dict[str, Any]:
+    """``n`` runs of each command in turns; ``before``: another source tree, each command
+    run on it too, in turns with this one (``before_rows``: its figures, measured in the
+    same conditions)."""
+    trees = {"this": _env(src, pyc)}
+    if before:
+        trees = {"before": _env(before, pyc), **trees}
+    with tempfile.TemporaryDirectory(prefix="snamo-startup-") as tmp:
+        cmds = [(label, [a.replace("{tmp}", tmp) for a in args], t) for label, args, t in COMMANDS]
+        for env in trees.values():
+            for _, args, _ in cmds:  # compile or load the caches; not timed
+                _once(args, env, tmp)
+        samples = {t: {label: [] for label, _, _ in cmds} for t in trees}
+        for _ in range(n):
+            for label, args, _ in cmds:
+                for t, env in trees.items():
+                    samples[t][label].append(_once(args, env, tmp))
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
-    return {"n": n, "src": src, "load_average_1min": load, "rows": rows, "pyc": pyc}
+    out = {"n": n, "src": src, "load_average_1min": load, "rows": _rows(n, samples["this"])}
+    out["pyc"] = pyc
+    if before:
+        out["before"] = before
+        out["before_rows"] = _rows(n, samples["before"])
+    return out
 
 
 def cold_table(res: dict[str, Any]) -> str:
@@ -217,6 +236,12 @@ def main(argv: list[str] | None = None) -> int:
         "--cold", type=int, default=None, help="cold runs of each kind (default 3, 0 quick)"
     )
     ap.add_argument(
+        "--before",
+        default=None,
+        metavar="DIR",
+        help="also run this source tree (e.g. an older checkout's src), in turns with this one",
+    )
+    ap.add_argument(
         "--no-pyc",
         action="store_true",
         help="keep the environment's PYTHONDONTWRITEBYTECODE (default: Python's bytecode "
@@ -227,8 +252,11 @@ def main(argv: list[str] | None = None) -> int:
     if n < 1:
         ap.error("--n must be at least 1")
     cold = args.cold if args.cold is not None else (0 if args.quick else 3)
-    res = run(n, args.src, not args.no_pyc)
+    res = run(n, args.src, not args.no_pyc, args.before)
     print(table(res))
+    if args.before:
+        print(f"before ({args.before}):")
+        print(table({"rows": res["before_rows"]}))
     if cold > 0:
         res["cold"] = run_cold(cold, args.src, not args.no_pyc)
         print(cold_table(res["cold"]))

@@ -444,6 +444,29 @@ def startup_section(st: dict[str, Any]) -> list[str]:
         ),
         "",
     ]
+    if st.get("before_rows"):
+        label = st.get("before_label") or st.get("before")
+        after = {r["command"]: r for r in st["rows"]}
+        lines += [
+            f"Before and after, measured in turns in the same conditions (each command run "
+            f"on the code before, {label}, then on this code, {st['n']} times; "
+            "`bench_startup.py --before DIR`):",
+            "",
+            md_table(
+                ["command", "wall median s, before", "after", "CPU median s, before", "after"],
+                [
+                    [
+                        f"`{b['command']}`",
+                        f"{b['wall_median_s']:.3f}",
+                        f"{after[b['command']]['wall_median_s']:.3f}",
+                        f"{b['cpu_median_s']:.3f}",
+                        f"{after[b['command']]['cpu_median_s']:.3f}",
+                    ]
+                    for b in st["before_rows"]
+                ],
+            ),
+            "",
+        ]
     return lines + cold_start_lines(st.get("cold"))
 
 

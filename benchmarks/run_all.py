@@ -210,14 +210,18 @@ def study(rows: list[dict[str, Any]]) -> dict[str, Any]:
     return out
 
 
-def run_startup(tmp: Path, quick: bool, cold: int | None = None) -> dict[str, Any]:
+def run_startup(
+    tmp: Path, quick: bool, cold: int | None = None, before: str | None = None
+) -> dict[str, Any]:
     """``bench_startup.py`` (whole processes): ``--n 9``, or ``--quick`` (3 runs);
-    ``cold``: the runs on an empty kernel cache of each kind (None: its default)."""
+    ``cold``: the runs on an empty kernel cache of each kind (None: its default);
+    ``before``: an older source tree measured in turns with this one."""
     import bench_startup
 
     out = tmp / "startup.json"
     args = (["--quick"] if quick else ["--n", "9"]) + ["--json", str(out)]
-    bench_startup.main(args + ([] if cold is None else ["--cold", str(cold)]))
+    args += [] if cold is None else ["--cold", str(cold)]
+    bench_startup.main(args + ([] if before is None else ["--before", before]))
     return json.loads(out.read_text())
 
 
@@ -483,8 +487,11 @@ def rerun_only(stage: str, quick: bool, out: Path, from_json: Path | None = None
         res = run_study(Path(tempfile.mkdtemp(prefix="snamo-bench-")), quick)
     elif stage == "startup":
         cold = os.environ.get("SNAMO_STARTUP_COLD")
+        before = os.environ.get("SNAMO_STARTUP_BEFORE")  # a source tree, e.g. git archive's
         with tempfile.TemporaryDirectory(prefix="snamo-bench-") as tmp:
-            res = run_startup(Path(tmp), quick, None if cold is None else int(cold))
+            res = run_startup(Path(tmp), quick, None if cold is None else int(cold), before)
+        if before:
+            res["before_label"] = os.environ.get("SNAMO_STARTUP_BEFORE_LABEL", before)
     elif stage == "many_moves":
         res = run_many_moves(quick)
     elif stage == "uncertainty":
