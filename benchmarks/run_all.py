@@ -502,6 +502,10 @@ def rerun_only(stage: str, quick: bool, out: Path, from_json: Path | None = None
         res = run_scaling(quick)
     if from_json is None:
         res["rerun"] = {"date": time.strftime("%Y-%m-%d"), "commit": git_commit(), "quick": quick}
+    if stage == "startup" and not res.get("cold"):
+        old_cold = data.get("startup", {}).get("cold") or data.get("startup", {}).get("cold_kept")
+        if old_cold:  # not re-run: the figures of the run before, as they were
+            res["cold_kept"] = old_cold
     if res.get("worlds_per_size"):
         res["rerun"]["worlds"] = res["worlds_per_size"]
     data[stage] = res
