@@ -15,9 +15,10 @@ after are measured in the same conditions (on a shared machine, the only fair wa
 Python's own cache of compiled modules (``__pycache__/*.pyc``) is on, as on every
 installation (pip compiles the bytecode at install; a checkout writes it at its first
 import): the processes run without ``PYTHONDONTWRITEBYTECODE`` (which some sandboxes
-set; then every process compiles snamo's ~100 modules from source again: about 0.1 to
-0.2 s more per ``snamo run``), so that the untimed run writes it; ``--no-pyc`` keeps
-the environment's setting instead.
+set; with it and no cached bytecode, every process compiles snamo's ~100 modules from
+source again: about 0.1 to 0.3 s more CPU per ``snamo run``), so that the untimed run
+writes it; ``--no-pyc`` keeps the environment's setting instead (bytecode already
+cached is read either way).
 
 The first run of an installation (``--cold N``, default 3, none with ``--quick``):
 ``snamo run`` with ``NUMBA_CACHE_DIR`` pointed at a new empty folder each time, so
