@@ -233,6 +233,8 @@ def long_swap(
     walled: bool = False,
     coordination: CoordinationSettings | None = None,
     alcove_box: bool = False,
+    apart: float | None = None,
+    alcove_movable: bool = False,
 ) -> Scenario:
     """Two robots swap the ends of an 8 m corridor one robot wide; its only alcove (0.9 x
     0.9 m, north) opens 1 m from the ``alcove_at`` end, far from where they meet.
@@ -240,7 +242,10 @@ def long_swap(
     ``order``: the robots' priority order (their ids are their starts). ``walled``: the
     world is 8 x 4 m and everything but the corridor and the alcove is wall (the map's
     bounds hold no free space). ``alcove_box``: an unmovable pillar fills the alcove:
-    no robot can ever step aside, the swap is impossible.
+    no robot can ever step aside, the swap is impossible. ``apart``: the robots start
+    face to face in the corridor's middle, their centres this far apart (m), and go to
+    its far ends. ``alcove_movable``: the pillar is a box instead, movable but out of
+    every robot's reach (the static map has a place, nobody ever frees it).
     """
     a0 = 1.0 if alcove_at == "west" else LONG - 1.0 - LANE
     alcove = (a0, LANE, a0 + LANE, 2 * LANE)
@@ -252,15 +257,28 @@ def long_swap(
     if walled:
         walls.append(Wall("north_top", rect(a0, 2 * LANE, a0 + LANE, height)))
     obstacles = []
-    if alcove_box:
+    if alcove_box or alcove_movable:
         x0, y0, x1, y1 = alcove
         pillar = rect(x0 + 0.05, y0 + 0.1, x1 - 0.05, y1 - 0.05)
-        obstacles.append(Obstacle("pillar", "pillar", pillar, movable=False))
+        if alcove_movable:
+            obstacles.append(Obstacle("box_alcove", "box", pillar, movable=True))
+        else:
+            obstacles.append(Obstacle("pillar", "pillar", pillar, movable=False))
     starts = {"west": Pose(0.5, LANE / 2, 0.0), "east": Pose(LONG - 0.5, LANE / 2, math.pi)}
     goals = {"west": starts["east"], "east": starts["west"]}
+    if apart is not None:
+        mid = LONG / 2
+        starts = {
+            "west": Pose(mid - apart / 2, LANE / 2, 0.0),
+            "east": Pose(mid + apart / 2, LANE / 2, math.pi),
+        }
     robots = [robot(rid, starts[rid], [goals[rid]]) for rid in order]
     name = (
-        f"long-swap-{alcove_at}" + ("-walled" if walled else "") + ("-boxed" if alcove_box else "")
+        f"long-swap-{alcove_at}"
+        + ("-walled" if walled else "")
+        + ("-boxed" if alcove_box else "")
+        + ("-box-in-alcove" if alcove_movable else "")
+        + (f"-apart-{apart:g}" if apart is not None else "")
     )
     return multi_scenario(name, (LONG, height), walls, obstacles, robots, coordination)
 

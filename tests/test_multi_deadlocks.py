@@ -98,7 +98,8 @@ def test_impossible_swap_ends_at_once_with_deadlock() -> None:
     Both goals end early, class ``deadlock``, the message naming the robots and the
     place."""
     res = run(long_swap("west", alcove_box=True))
-    assert res.report.ticks < 200
+    [found] = [e for e in res.events if e.kind == "deadlock"]
+    assert res.report.ticks <= found.tick + 2  # at once, not after waiting for the world
     for g in goals(res):
         assert not g.reached
         assert g.failure_class == "deadlock"
@@ -106,6 +107,57 @@ def test_impossible_swap_ends_at_once_with_deadlock() -> None:
         assert g.diagnosis["robots"] == ["east", "west"]
     assert res.report.totals()["failure_classes"] == {"deadlock": 2}
     assert [e.kind for e in res.events].count("deadlock-unresolvable") == 1
+
+
+def test_robots_that_stopped_close_still_give_way() -> None:
+    """The two robots stand face to face 0.62 m apart, closer than the discs a plan
+    around robots keeps off (the radii plus three quarters of a step: 0.675 m), as robots
+    meeting at an angle stop in crowded generated worlds (8 robots, seeds 134, 143, 148).
+    Every plan from there used to start in collision: no plan around the other robot,
+    no way to any place aside, the deadlock found and tried without end until the step
+    limit. The west robot must back up 2 m to the alcove, and both goals are reached."""
+    res = run(long_swap("west", apart=0.62))
+    assert_all_reached(res)
+    t = res.report.totals()
+    assert t["deadlocks_found"] >= 1
+    assert t["deadlocks_resolved"] == t["deadlocks_found"]
+    x0, y0, x1, y1 = long_swap_alcove("west")
+    aside = [s for s in res.runs["west"].trace.steps if s.component == "evade"]
+    assert aside and x0 < aside[-1].pose.x < x1 and y0 < aside[-1].pose.y < y1
+
+
+def test_a_deadlock_that_stays_ends_deadlock_never_on_a_limit() -> None:
+    """A box fills the only alcove, out of every robot's reach: the static map has a
+    place aside (the box is movable), so the deadlock is not impossible, but every try
+    to give way fails and nobody ever moves the box. Once no robot has moved for
+    ``QUIET_STEPS`` steps the goals end with class ``deadlock``, the message naming the
+    robots and the place; never on the step limit (class ``budget``)."""
+    from snamo.sim.coordination.coordinator import QUIET_STEPS
+
+    res = run(long_swap("west", alcove_movable=True))
+    assert res.report.ticks < 2 * QUIET_STEPS + 100
+    for g in goals(res):
+        assert not g.reached
+        assert g.failure_class == "deadlock", (g.failure, g.failure_class)
+        assert "limit" not in g.failure
+        assert "east, west" in g.failure and "near (" in g.failure
+        assert g.diagnosis["robots"] == ["east", "west"]
+    kinds = [e.kind for e in res.events]
+    assert kinds.count("deadlock-unresolvable") == 1
+    assert res.report.deadlocks_found >= 1
+
+
+def test_a_deadlock_still_stuck_on_the_last_step_ends_deadlock() -> None:
+    """The same world with a step limit that comes before ``QUIET_STEPS`` quiet steps
+    (the deadlock is found at about step 50): the goals end one step before the limit
+    with class ``deadlock``, not on it."""
+    opts = SimOptions(max_steps_per_goal=120, max_plans_per_goal=200, diagnose=True)
+    res = run_scenario(long_swap("west", alcove_movable=True), seed=0, options=opts)
+    assert isinstance(res, MultiRunResult)
+    for g in goals(res):
+        assert g.failure_class == "deadlock", (g.failure, g.failure_class)
+        assert "limit" not in g.failure and g.steps < 120
+        assert "at its last step" in g.failure
 
 
 def test_three_robots_on_a_ring() -> None:

@@ -38,7 +38,8 @@ from snamo.world.world import World
 MAX_EVASION_TRIES = 24
 #: Steps a robot whose own planner found no plan waits, while no other robot moves an
 #: obstacle it knows, no other active robot moves and no push is under way, before it
-#: gives its goal up (``docs/multi_robot.md``, "No plan, for now").
+#: gives its goal up (``docs/multi_robot.md``, "No plan, for now"); also the steps after
+#: which robots still stuck in a deadlock give up when no robot moved.
 QUIET_STEPS = 100
 #: Plans such a robot makes again, per goal, after others moved obstacles it knows.
 WORLD_RETRIES = 6
@@ -90,7 +91,7 @@ class Coordinator:
         self._yield_tried: dict[tuple[str, str], tuple[tuple[str, Pose], ...]] = {}
         self._open_poses: dict[frozenset[str], tuple[tuple[str, Pose], ...]] = {}
         self._nav: dict[str, Planner] = {}
-        self._discs: dict[tuple[str, float, float], Polygon] = {}
+        self._discs: dict[tuple[str, float, float, float], Polygon] = {}
         #: Per deadlock, the (robot, place) evasions already tried.
         self._tried: dict[int, set[tuple[str, float, float]]] = {}
         self._ways: dict[tuple[Any, ...], list[tuple[float, float]]] = {}
@@ -102,6 +103,9 @@ class Coordinator:
         self._moves_seen: dict[str, tuple[int, int]] = {}
         #: Per deadlock, the goal (index) each of its robots pursued when it was found.
         self._goals_then: dict[int, dict[str, int]] = {}
+        #: Every robot's pose when last seen, and the tick one of them last changed.
+        self._poses_seen: tuple[Pose, ...] = ()
+        self._moved_at = 0
 
     def _plan_state(self, rid: str) -> tuple[int, bool]:
         st = self.state[rid]
@@ -125,15 +129,20 @@ class Coordinator:
         and the obstacles others are pushing as unmovable."""
         k = a.knowledge.copy()
         # the conflict check's reach (radii plus half a step), and a quarter step more
-        # so that a plan around a robot is not itself a conflict with it
+        # so that a plan around a robot is not itself a conflict with it; but never over
+        # ``a``'s own disc: robots that stopped closer than that (the collision guard lets
+        # them come to contact) could otherwise never plan around each other, nor step
+        # aside (every plan would start in collision)
         margin = 0.75 * a.step_length
         for b in self.agents:
             if b is a or not (b.id in avoid or self.state[b.id].parked):
                 continue
-            key = (b.id, b.pose.x, b.pose.y)
+            gap = a.pose.distance(b.pose) - a.radius - 2 * CONTACT_TOL
+            r = min(b.radius + margin, max(gap, 0.5 * b.radius))
+            key = (b.id, b.pose.x, b.pose.y, r)
             shape = self._discs.get(key)
             if shape is None:  # one polygon per robot pose: failed plans are then recognised
-                shape = self._discs[key] = disc(b.pose.x, b.pose.y, b.radius + margin)
+                shape = self._discs[key] = disc(b.pose.x, b.pose.y, r)
             k.set_obstacle(
                 KnownObstacle(ROBOT_PREFIX + b.id, shape, "robot", complete=True, blacklisted=True)
             )
@@ -201,8 +210,16 @@ class Coordinator:
         """Before ``a``'s next step: None (go on), a new Exec (planned around others or
         aside), or a list of events (wait one step)."""
         st = self.state[a.id]
+        if ex is st.ended:  # its deadlock ended the goal: at once, no waiting for the world
+            return None
         if ex.pushing:
             return self._pushing(a, ex, g)
+        poses = tuple(b.pose for b in self.agents)
+        if poses != self._poses_seen:  # some robot moved (or pushed) since last seen
+            self._poses_seen, self._moved_at = poses, self.clock()
+        last = g.report.steps + 1 >= a.options.max_steps_per_goal
+        if st.doom is None and (last or self.clock() - self._moved_at > QUIET_STEPS):
+            self._stuck_for_good(a, last)  # never on the step limit while deadlocked
         if st.doom is not None:  # no resolution of its deadlock exists: give up at once
             return self._doomed(a, g)
         if st.evade is not None:
@@ -519,6 +536,45 @@ class Coordinator:
             where = {"robots": sorted(cycle), "place": [x, y], "message": MESSAGES["deadlock"]}
             self.state[rid].doom = (msg, where)
 
+    def _stuck_for_good(self, a: Simulation, last: bool) -> None:
+        """``a`` is one step before its step limit, or no robot moved for
+        :data:`QUIET_STEPS` steps (nothing will change any more). When it is still stuck
+        in a deadlock not resolved (it waits for robots of the cycle, or gives way for
+        it), every try to break it failed: the goals of the cycle's robots still stuck in
+        it end now with class ``deadlock`` and the message, never on the limit. (With
+        ``evade: false``, an ablation, nothing tries: the goals end on the limit.)"""
+        if not (self.cfg.deadlocks and self.cfg.evade):
+            return
+        for members, idx in self._open.items():
+            if a.id not in members or idx in self.resolved or not self._stuck_in(a.id, idx):
+                continue
+            cycle = self.deadlocks[idx]
+            x, y = self._place(cycle)
+            names = ", ".join(sorted(cycle))
+            why = (
+                f"{a.id} is at its last step" if last else f"no robot moved for {QUIET_STEPS} steps"
+            )
+            msg = (
+                f"deadlock: robots {names} still cannot pass each other near "
+                f"({x:.2f}, {y:.2f}): every try to give way failed and {why}"
+            )
+            self._event("deadlock-unresolvable", cycle, msg)
+            where = {"robots": sorted(cycle), "place": [x, y], "message": MESSAGES["deadlock"]}
+            for rid in cycle:
+                if rid == a.id or self._stuck_in(rid, idx):
+                    self.state[rid].doom = (msg, where)
+            return
+
+    def _stuck_in(self, rid: str, idx: int) -> bool:
+        """Is ``rid`` still held by deadlock ``idx``: giving way for it, or not gone on
+        freely since it last waited for one of its robots?"""
+        st = self.state[rid]
+        if st.parked:
+            return False
+        if st.evade is not None:
+            return st.evade.deadlock == idx
+        return bool(st.waiting_on & (set(self.deadlocks[idx]) - {rid}))
+
     def _doomed(self, a: Simulation, g: GoalState) -> Exec:
         st = self.state[a.id]
         assert st.doom is not None
@@ -526,7 +582,8 @@ class Coordinator:
         st.doom, st.evade, st.pending, st.wait_left = None, None, None, 0
         st.hard, st.waiting_on = False, frozenset()
         g.report.failure_class, g.report.diagnosis = "deadlock", where
-        return Exec(-1, Plan(reason=msg), [])
+        st.ended = Exec(-1, Plan(reason=msg), [])
+        return st.ended
 
     def _resolved(self, ev: Evasion, a: Simulation) -> None:
         """The others of ``ev``'s deadlock have moved past ``a``, which stepped aside."""

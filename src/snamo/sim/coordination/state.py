@@ -61,6 +61,7 @@ class RobotState:
     parked: bool = False
     #: Its deadlock has no resolution: (the failure, the robots and place) ends its goal.
     doom: tuple[str, dict[str, Any]] | None = None
+    ended: Exec | None = None  # the plan-less Exec that ended its goal so (ends it at once)
     #: Its own planner found no plan while others still change the world: (the plan that
     #: failed, the others' moves of obstacles it knows then, the tick).
     stalled: tuple[Exec, int, int] | None = None
