@@ -225,6 +225,8 @@ def generated_world(k: int, seed: int, quick: bool = False) -> dict[str, Any]:
     t = res.report.totals()
     planning = [float(r.report.timings.get("planning", 0.0)) for r in res.runs.values()]
     failed = [(rid, g) for rid, r in res.runs.items() for g in r.report.goals if not g.reached]
+    # the plan calls cut by their time budget: the only part of a run the load can change
+    plans = [p.plan for r in res.runs.values() for p in r.trace.plans]
     return {
         "robots": k,
         "seed": seed,
@@ -243,6 +245,8 @@ def generated_world(k: int, seed: int, quick: bool = False) -> dict[str, Any]:
         "planning_s_per_robot": statistics.mean(planning),
         "ticks": int(t["ticks"]),
         "wall_s": res.report.wall_time_s,
+        "plans": len(plans),
+        "timed_out_plans": sum(p.timed_out for p in plans),
     }
 
 
@@ -307,6 +311,8 @@ def generated(
         for key in ("goals", "reached", "deadlock_failures", "limit_failures",
                     "deadlocks_found", "deadlocks_resolved"):  # fmt: skip
             row[key] = sum(r[key] for r in mine)
+        for key in ("plans", "timed_out_plans"):  # not in the records of older commits
+            row[key] = sum(r.get(key, 0) for r in mine)
         for key in ("makespan_s", "sum_of_times_s", "planning_s_per_robot", "ticks", "wall_s"):
             row[key] = statistics.median(r[key] for r in mine)
         classes: dict[str, int] = {}
