@@ -422,7 +422,13 @@ def startup_section(st: dict[str, Any]) -> list[str]:
         "after one untimed run (`benchmarks/bench_startup.py`); `snamo run` is the default "
         "world without trace. CPU is user + system time of the process, less sensitive "
         "than wall time to other work on the machine "
-        f"(1-minute load average at the end: {st['load_average_1min']:.2f}).",
+        f"(1-minute load average at the end: {st['load_average_1min']:.2f})."
+        + (
+            " Python's bytecode cache is on, as on an installation (the untimed run writes "
+            "it; `--no-pyc`: the environment's `PYTHONDONTWRITEBYTECODE`)."
+            if st.get("pyc")
+            else ""
+        ),
         "",
         md_table(
             ["command", "runs", "wall median s", "wall min s", "CPU median s", "target s"],
@@ -440,6 +446,29 @@ def startup_section(st: dict[str, Any]) -> list[str]:
         ),
         "",
     ]
+    if st.get("before_rows"):
+        label = st.get("before_label") or st.get("before")
+        after = {r["command"]: r for r in st["rows"]}
+        lines += [
+            f"Before and after, measured in turns in the same conditions (each command run "
+            f"on the code before, {label}, then on this code, {st['n']} times; "
+            "`bench_startup.py --before DIR`):",
+            "",
+            md_table(
+                ["command", "wall median s, before", "after", "CPU median s, before", "after"],
+                [
+                    [
+                        f"`{b['command']}`",
+                        f"{b['wall_median_s']:.3f}",
+                        f"{after[b['command']]['wall_median_s']:.3f}",
+                        f"{b['cpu_median_s']:.3f}",
+                        f"{after[b['command']]['cpu_median_s']:.3f}",
+                    ]
+                    for b in st["before_rows"]
+                ],
+            ),
+            "",
+        ]
     return lines + cold_start_lines(st.get("cold"))
 
 
