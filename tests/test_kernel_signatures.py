@@ -45,7 +45,7 @@ def _fill_the_cache() -> None:
 def test_no_path_of_a_run_adds_a_signature_after_the_warm_up() -> None:
     _fill_the_cache()
     out = _probe()
-    assert out["runs"] == 19 and out["whole"] == []
+    assert out["runs"] == 20 and out["whole"] == []
     assert out["added"] == {}, "compiled or loaded during the runs, after the warm-up: " + (
         json.dumps(out["added"], indent=1)
     )
