@@ -102,7 +102,9 @@ def test_a_person_standing_in_the_door_the_robot_waits_outside_their_space() -> 
     assert not g.reached and "step limit" in (g.failure or "")
     assert g.personal_space_intrusions == 0 and intruded_steps(aware, 0.25) == 0
     assert g.human_wait_s > 10.0
-    assert g.replan_reasons.get("person in the way", 0) >= 1  # bounded waits, then re-plans
+    # bounded waits, then re-plans (nothing gets past them: it waits on)
+    assert g.replan_reasons.get("person standing in the way", 0) >= 1
+    assert any("d stand(s) in the way and nothing gets past: wait" in e for e in events(aware))
     assert any("wait for d (personal space)" in e for e in events(aware))
     blind = run(s, "snamo:humans=false", steps=400)
     b = blind.report.goals[0]
@@ -205,22 +207,22 @@ def test_snamo_run_ask_to_pass_flag(tmp_path) -> None:
 def test_a_person_who_never_moves_is_not_waited_for_until_the_step_limit() -> None:
     """examples/people.yaml: at the end of goal 2 h1 stands still where their walk
     ended, near the goal, and does not move again. The robot waits, re-plans, and after
-    GIVE_UP_REPLANS re-plans for the same standing person goes on (an event says so) and
-    reaches the goal, still never touching anyone (the people promise runs at every
-    step); it used to wait 2000 s, to the step limit."""
+    human_wait_max_s (10 s) of waiting for this standing person finds that no way avoids
+    their personal space, and passes them (an event says so) and reaches the goal, still
+    never touching anyone (the people promise runs at every step); it used to wait
+    2000 s, to the step limit."""
     from pathlib import Path
 
     from snamo.importers import load_scenario
-    from snamo.sim.people_guard import GIVE_UP_REPLANS
 
     path = Path(__file__).resolve().parents[1] / "examples" / "people.yaml"
     res = Simulation(load_scenario(path), "snamo", 0, SimOptions()).run()
     g1, g2 = res.report.goals
     assert g1.reached and g2.reached
-    assert g2.human_wait_s >= 10.0 * GIVE_UP_REPLANS  # it did wait first
+    assert g2.human_wait_s >= 10.0 - 0.1 - 1e-6  # it did wait first (the last step re-plans)
     assert g2.steps < 2000
     events = [e for s in res.trace.steps for e in s.events]
-    assert any("h1 did not move" in e and "passing through" in e for e in events)
+    assert any(e.startswith("h1 stand(s) in the way") for e in events)
 
 
 def test_a_walker_coming_head_on_is_given_way_before_their_space_reaches_the_robot() -> None:
@@ -273,3 +275,43 @@ def test_look_ahead_margins_are_the_documented_outline(rx, ry, vx, vy, rr) -> No
         c = max(0.0, (rx * vx + ry * vy) / (r * v)) if v >= 0.05 else 0.0
         edge = 0.25 + SPACE + (FRONT * v * c * c if v >= 0.05 else 0.0)
         assert m == pytest.approx(r - edge - rr, abs=1e-9)
+
+
+# Two doors at x = 5 in a 10 m x 6 m hall: door A (y 0.8-2.6) on the straight line from
+# start to goal, door B (y 3.8-5.2) closed by a box the robot can push out of it.
+BOX_B = [[4.75, 3.9], [5.25, 3.9], [5.25, 5.1], [4.75, 5.1]]
+TWO_DOORS: dict[str, Any] = {
+    **HALL,
+    "world": {
+        "bounds": [0, 0, 10, 6],
+        "walls": [
+            {"id": "w_low", "polygon": [[4.8, 0], [5.2, 0], [5.2, 0.8], [4.8, 0.8]]},
+            {"id": "w_mid", "polygon": [[4.8, 2.6], [5.2, 2.6], [5.2, 3.8], [4.8, 3.8]]},
+            {"id": "w_high", "polygon": [[4.8, 5.2], [5.2, 5.2], [5.2, 6], [4.8, 6]]},
+        ],
+        "obstacles": [{"id": "box", "class": "box", "polygon": BOX_B}],
+    },
+    "robot": {**HALL["robot"], "start": [1, 1.7, 0], "goals": [[9, 1.7, 0]]},
+}
+
+
+def test_a_person_standing_in_a_door_for_good_the_robot_takes_the_other_door() -> None:
+    """Issue 22's 5-people failure, reduced: someone stands for good in the door on the
+    robot's way, leaving room to pass their body but not their personal space; the
+    other door is closed by a box. The people-aware robot waits human_wait_max_s at the
+    border of their space, then plans with it closed and pushes the box out of the
+    other door: goal reached with no intrusion at all. (The rule of 3 re-plans it
+    replaces passed through their personal space; planned as if nobody were there,
+    the robot walks through it.)"""
+    d = copy.deepcopy(TWO_DOORS)
+    d["humans"] = [person("d", (5.0, 1.7))]
+    s = scenario_from_dict(d)
+    aware = run(s, steps=2500)
+    g = aware.report.goals[0]
+    ev = events(aware)
+    assert g.reached, g.failure
+    assert g.pushes >= 1 and g.human_wait_s >= 9.9 - 1e-6  # it waited first, then pushed
+    assert any(e == "d stand(s) in the way: another way round" for e in ev)
+    assert g.personal_space_intrusions == 0 and intruded_steps(aware, 0.25) == 0
+    blind = run(s, "snamo:humans=false", steps=2500).report.goals[0]
+    assert blind.reached and blind.personal_space_intrusions >= 1

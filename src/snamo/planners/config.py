@@ -87,7 +87,9 @@ class PlannerConfig:
     #: A push pauses while a person is this close (metres, surface to surface, to the
     #: robot or the pushed obstacle) and resumes when they have gone.
     push_pause_m: float = 1.0
-    #: Longest wait for a person who blocks the way before re-planning (seconds).
+    #: Longest wait for a person who blocks the way before re-planning (seconds); after
+    #: as many seconds of waiting for the same standing person in a goal, the robot
+    #: plans with their whole personal space closed, or passes them if no way avoids it.
     human_wait_max_s: float = 10.0
     #: Re-plan when a person's prediction moved by more than this (metres).
     human_replan_m: float = 0.5

@@ -62,6 +62,9 @@ if TYPE_CHECKING:
 #: Gap kept between the robot and a person's body in the planning copy (metres): one
 #: execution step of a person walking at 1 m/s is about this (0.1 s at 0.5 m/s).
 BODY_MARGIN = 0.05
+#: Gap kept outside the personal space of a person standing in the way for good
+#: (:attr:`PeopleAware.closed`), metres: the robot passes by at the border, not on it.
+CLOSED_MARGIN = 0.05
 #: Predicted positions painted into the cost layer, every this many seconds.
 PAINT_EVERY_S = 1.0
 
@@ -274,6 +277,13 @@ class PeopleAware:
         #: Seconds of simulated time now (set by the executor; None: predictions from
         #: the people's last sighting with no ageing).
         self.now_s: float | None = None
+        #: People standing in the way for good (set by the executor's guard,
+        #: :mod:`snamo.sim.people_guard`): their whole personal space is an unmovable disc
+        #: of the planning copy, so that a plan takes another way around it if one exists.
+        self.closed: frozenset[str] = frozenset()
+        #: Did the last call's plan go through someone's body (step 4 of the module doc:
+        #: nothing gets past them as they stand)?
+        self.through_bodies = False
 
     @property
     def name(self) -> str:
@@ -307,16 +317,20 @@ class PeopleAware:
         bodies: bool,
         paths_hard: bool = False,
     ) -> Knowledge:
-        """``k`` with people's bodies (``bodies``) as unmovable discs, their personal
-        space and predicted paths as temporary taboo zones, and (``paths_hard``) their
-        predicted paths as unmovable too. The margin around a body shrinks for a person
+        """``k`` with people's bodies (``bodies``; those of :attr:`closed` always, with
+        their whole personal space) as unmovable discs, their personal space and
+        predicted paths as temporary taboo zones, and (``paths_hard``) their predicted
+        paths as unmovable too. The margin around a body shrinks for a person
         the robot is already closer to (the robot's own disc must stay free)."""
         kp = k.copy()
         zones = list(kp.taboo_zones)
         for p in preds:
-            if bodies:
+            if bodies or p.id in self.closed:  # a closed space holds in any case
                 gap = math.dist(q_r.xy, p.now) - self.radius - p.radius - 2 * CONTACT_TOL
-                margin = max(min(BODY_MARGIN, gap), 0.02 - p.radius)
+                keep = BODY_MARGIN
+                if p.id in self.closed:  # standing in the way for good: all of their space
+                    keep = self.space.personal_space_m + CLOSED_MARGIN
+                margin = max(min(keep, gap), 0.02 - p.radius)
                 kp.obstacles[PERSON_PREFIX + p.id] = KnownObstacle(
                     PERSON_PREFIX + p.id, self._disc(p, margin), "human",
                     complete=True, blacklisted=True,
@@ -339,6 +353,7 @@ class PeopleAware:
     # -- make-plan --------------------------------------------------------------------------
     def make_plan(self, knowledge: Knowledge, q_r: Pose, q_goal: Pose) -> Plan:
         cfg = self.config
+        self.through_bodies = False
         preds = predictions_of(knowledge, cfg.human_horizon_s, self.now_s) if cfg.humans else []
         if not preds:
             self.view = None
@@ -369,6 +384,7 @@ class PeopleAware:
                 open_ = self.base.make_plan(kq, q_r, q_goal)
                 plan = _merged_stats(open_, plan)
                 if open_.found:
+                    self.through_bodies = True
                     blocked = self._intruded(open_, now_rows, preds, q_r)
                     if not zones:
                         blocked = tuple(

@@ -18,12 +18,22 @@ holds in any case: :meth:`~snamo.sim.simulator.Simulation.people_in_the_way`):
    away) waits; with ``ask_to_pass`` the robot first asks them to let it pass
    (:meth:`~snamo.sim.simulator.Simulation.ask_to_pass`: an event in the trace, counted
    in ``pass_requests``), and again every ``ASK_AGAIN_S``; after ``human_wait_max_s`` of
-   waiting it re-plans (reason ``person in the way``). After ``GIVE_UP_REPLANS`` such
-   re-plans for the same standing people in one goal (they do not move, and no plan
-   avoids their space), the robot stops waiting for their personal space and goes on
-   (an event says so; the intrusion is counted as any other): waiting for someone who
-   never moves would only run the goal into its step limit. It still never touches
-   them (the executor's stop).
+   waiting it re-plans (reason ``person in the way``).
+   **Someone standing in the way for good**: the seconds the robot has waited at the
+   border of a *standing* person's space are summed per person over the goal (not reset
+   by re-plans, give-way moves or other people: walkers who keep coming by do not hide
+   the person who never moves; reset only when that person walks or moves away from
+   where they stood). After ``human_wait_max_s`` of them the robot plans again with that
+   person's whole personal space closed (:attr:`~snamo.planners.people.PeopleAware.
+   closed`: an unmovable disc of the planning copy, kept for the rest of the goal while
+   they stand there): it takes another way round them, or pushes an obstacle out of
+   another passage, if one exists ("h1 stands in the way: another way"). If none does,
+   it passes them (``passing``: their space is no longer waited for; the plan's legs
+   still keep as far from them as the people's cost layer pays for, as the plain planner
+   would; the intrusion is counted as any other): waiting for someone who never moves
+   would only run the goal into its step limit. With ``ask_to_pass`` it has asked them
+   while waiting (a person who yields is no longer standing there). It still never
+   touches them (the executor's stop).
 
 4. **Looking ahead for walkers** (:mod:`snamo.sim.give_way`): before a transit step or
    the start of a push, where the robot will be over the prediction horizon if it goes
@@ -77,9 +87,9 @@ PAUSE_SLACK_M = 0.01
 WAIT_MARGIN_M = 0.25
 #: A changed prediction matters when it comes near the next this many metres of path.
 RELEVANT_PATH_M = 4.0
-#: Re-plans for the same standing people in one goal after which the robot passes
-#: through their personal space (module doc, 3).
-GIVE_UP_REPLANS = 3
+#: A person stands where they stood while they are within this distance (m) of it (the
+#: seconds waited for them are kept, module doc, 3).
+STOOD_M = 0.3
 #: Look-ahead waits for walkers (module doc, 4) in a row after which the robot goes on
 #: by the other rules, and for how long it then does (simulated seconds).
 AHEAD_WAIT_MAX_S = 8.0
@@ -111,10 +121,13 @@ class PeopleGuard:
         self.ask = bool(getattr(sim.scenario.robot, "ask_to_pass", False) if ask is None else ask)
         self.waited_s = 0.0
         self.asked: dict[str, float] = {}
-        #: Per goal: re-plans made because these standing people were in the way, and the
-        #: people whose personal space the robot no longer waits for (module doc, 3).
+        #: Per goal (module doc, 3): seconds waited at the border of each standing person's
+        #: space and where they stood, the people whose whole space the planner keeps
+        #: closed (another way), and those whose space the robot no longer waits for.
         self._goal: GoalState | None = None
-        self._replans: dict[frozenset[str], int] = {}
+        self.held_s: dict[str, float] = {}
+        self._stood: dict[str, tuple[float, float]] = {}
+        self.closed: set[str] = set()
         self.passing: set[str] = set()
         self._record = -1
         self._view: PeopleView | None = None
@@ -157,9 +170,11 @@ class PeopleGuard:
         if not self.aware or not sim.knowledge.humans:
             return None
         if g is not self._goal:  # a new goal: wait for everyone again
-            self._goal, self._replans, self.passing = g, {}, set()
+            self._goal, self.held_s, self._stood, self.passing = g, {}, {}, set()
+            self._close(sim, set())
         m = ex.current
         seen = self._seen(sim, t)
+        self._forget_walkers(sim, seen)
         if m.op in ("push", "turn"):
             near = self._near_push(sim, ex, m, seen)
             if near:
@@ -189,25 +204,78 @@ class PeopleGuard:
         if not blocking:
             self.waited_s = 0.0
             return None
+        standing = [h for h in seen if h.id in blocking and _speed(h) < STANDING_SPEED]
+        for h in standing:
+            self.held_s[h.id] = self.held_s.get(h.id, 0.0) + sim.dt
+            self._stood.setdefault(h.id, h.position)
+        for_good = sorted(
+            h.id for h in standing if self.held_s[h.id] >= self.wait_max_s - 1e-9
+            and h.id not in self.closed and h.id not in self.passing
+        )  # fmt: skip
+        if for_good:
+            self.waited_s = 0.0
+            self._replan_t = t
+            return self._another_way(sim, gi, goal, g, for_good)
         if self.waited_s >= self.wait_max_s:
             self.waited_s = 0.0
             self._replan_t = t
-            standing = frozenset(
-                h.id for h in seen if h.id in blocking and _speed(h) < STANDING_SPEED
-            )
-            if standing == frozenset(blocking):
-                n = self._replans[standing] = self._replans.get(standing, 0) + 1
-                if n > GIVE_UP_REPLANS:
-                    self.passing |= standing
-                    who = ", ".join(sorted(standing))
-                    sim.people_events.append(
-                        f"{who} did not move for {n} waits: passing through their personal space"
-                    )
-                    return None
             return sim._make_plan(gi, goal, "person in the way", g)
         events = [f"wait for {', '.join(blocking)} (personal space)"]
         events += self._ask(sim, ex, blocking, t)
         return self._waited(sim, g, events)
+
+    # -- someone standing in the way for good (module doc, 3) -----------------------------
+    def _another_way(
+        self, sim: Simulation, gi: int, goal: Pose, g: GoalState, ids: list[str]
+    ) -> Exec:
+        """A plan with the whole personal space of ``ids`` closed if one avoids it (the
+        robot takes it), else pass them: a plan that no longer waits for their space, if
+        one gets past their bodies (else the robot waits on and tries again later)."""
+        who = ", ".join(ids)
+        self._close(sim, self.closed | set(ids))
+        # not through the failed-plan memory: closing a space is not new knowledge
+        alt = sim.plan_once(gi, goal, "person standing in the way", g, planner=sim.planner)
+        if alt.plan.found and not set(alt.plan.blocked_by) & self.closed:
+            sim.people_events.append(f"{who} stand(s) in the way: another way round")
+            return alt
+        self._close(sim, self.closed - set(ids))
+        ex = sim._make_plan(gi, goal, "person standing in the way", g)
+        if getattr(sim.planner, "through_bodies", False):
+            # nothing gets past them as they stand: wait on (and ask), try again later
+            for hid in ids:
+                self.held_s[hid] = 0.0
+            sim.people_events.append(f"{who} stand(s) in the way and nothing gets past: wait")
+            return ex
+        self.passing |= set(ids)
+        sim.people_events.append(
+            f"{who} stand(s) in the way and no other way avoids their personal space: passing"
+        )
+        return ex
+
+    def _close(self, sim: Simulation, ids: set[str]) -> None:
+        """Keep the whole personal space of ``ids`` closed to the planner."""
+        self.closed = set(ids)
+        if isinstance(sim.planner, PeopleAware):
+            sim.planner.closed = frozenset(ids)
+
+    def _forget_walkers(self, sim: Simulation, seen: list[Any]) -> None:
+        """A person counted as standing who walks, or is away from where they stood, is
+        no longer: their seconds are cleared, their space opened and waited for again."""
+        gone = set()
+        for h in seen:
+            at = self._stood.get(h.id)
+            if at is None:
+                continue
+            if _speed(h) >= STANDING_SPEED or math.dist(at, h.position) > STOOD_M:
+                gone.add(h.id)
+        if not gone:
+            return
+        for hid in gone:
+            self.held_s.pop(hid, None)
+            self._stood.pop(hid, None)
+        self.passing -= gone
+        if self.closed & gone:
+            self._close(sim, self.closed - gone)
 
     # -- parts ----------------------------------------------------------------------------
     def _blocking(self, sim: Simulation, ex: Exec, seen: list[Any]) -> list[str]:
@@ -232,8 +300,11 @@ class PeopleGuard:
             if not any(space.intrudes((nx, ny), r, p) for p in later):
                 continue
             d_now = math.hypot(x - h.position[0], y - h.position[1])
-            if math.hypot(nx - h.position[0], ny - h.position[1]) > d_now + 1e-9:
-                continue  # stepping away from them is always allowed
+            if math.hypot(nx - h.position[0], ny - h.position[1]) > d_now + 1e-9 and (
+                self.space.intrudes((x, y), r, h)
+                or not any(self.space.intrudes((nx, ny), r, p) for p in later[:2])
+            ):
+                continue  # stepping away is allowed, unless it enters their space itself
             blocking.append(h.id)
         return blocking
 
