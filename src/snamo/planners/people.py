@@ -281,6 +281,10 @@ class PeopleAware:
         #: :mod:`snamo.sim.people_guard`): their whole personal space is an unmovable disc
         #: of the planning copy, so that a plan takes another way around it if one exists.
         self.closed: frozenset[str] = frozenset()
+        #: People standing in the way whom no other way avoids, passed by as the plain
+        #: planner does (the guard's ``passing``): their body only, with the executor's
+        #: contact gap (twice the contact tolerance) instead of :data:`BODY_MARGIN`.
+        self.passing: frozenset[str] = frozenset()
         #: Did the last call's plan go through someone's body (step 4 of the module doc:
         #: nothing gets past them as they stand)?
         self.through_bodies = False
@@ -327,7 +331,7 @@ class PeopleAware:
         for p in preds:
             if bodies or p.id in self.closed:  # a closed space holds in any case
                 gap = math.dist(q_r.xy, p.now) - self.radius - p.radius - 2 * CONTACT_TOL
-                keep = BODY_MARGIN
+                keep = 2 * CONTACT_TOL if p.id in self.passing else BODY_MARGIN
                 if p.id in self.closed:  # standing in the way for good: all of their space
                     keep = self.space.personal_space_m + CLOSED_MARGIN
                 margin = max(min(keep, gap), 0.02 - p.radius)

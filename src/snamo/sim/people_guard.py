@@ -90,6 +90,9 @@ RELEVANT_PATH_M = 4.0
 #: A person stands where they stood while they are within this distance (m) of it (the
 #: seconds waited for them are kept, module doc, 3).
 STOOD_M = 0.3
+#: ... and walk slower than this (m/s): a standing person nudged aside as the robot
+#: passes (the crowd model keeps people off the robot) still stands there.
+STOOD_SPEED = 0.3
 #: Look-ahead waits for walkers (module doc, 4) in a row after which the robot goes on
 #: by the other rules, and for how long it then does (simulated seconds).
 AHEAD_WAIT_MAX_S = 8.0
@@ -170,8 +173,9 @@ class PeopleGuard:
         if not self.aware or not sim.knowledge.humans:
             return None
         if g is not self._goal:  # a new goal: wait for everyone again
-            self._goal, self.held_s, self._stood, self.passing = g, {}, {}, set()
+            self._goal, self.held_s, self._stood = g, {}, {}
             self._close(sim, set())
+            self._pass(sim, set())
         m = ex.current
         seen = self._seen(sim, t)
         self._forget_walkers(sim, seen)
@@ -239,14 +243,15 @@ class PeopleGuard:
             sim.people_events.append(f"{who} stand(s) in the way: another way round")
             return alt
         self._close(sim, self.closed - set(ids))
+        self._pass(sim, self.passing | set(ids))
         ex = sim._make_plan(gi, goal, "person standing in the way", g)
         if getattr(sim.planner, "through_bodies", False):
             # nothing gets past them as they stand: wait on (and ask), try again later
+            self._pass(sim, self.passing - set(ids))
             for hid in ids:
                 self.held_s[hid] = 0.0
             sim.people_events.append(f"{who} stand(s) in the way and nothing gets past: wait")
             return ex
-        self.passing |= set(ids)
         sim.people_events.append(
             f"{who} stand(s) in the way and no other way avoids their personal space: passing"
         )
@@ -258,6 +263,13 @@ class PeopleGuard:
         if isinstance(sim.planner, PeopleAware):
             sim.planner.closed = frozenset(ids)
 
+    def _pass(self, sim: Simulation, ids: set[str]) -> None:
+        """Pass ``ids`` by (no longer wait for their space), planned as the plain planner
+        does: their body with the contact gap only."""
+        self.passing = set(ids)
+        if isinstance(sim.planner, PeopleAware):
+            sim.planner.passing = frozenset(ids)
+
     def _forget_walkers(self, sim: Simulation, seen: list[Any]) -> None:
         """A person counted as standing who walks, or is away from where they stood, is
         no longer: their seconds are cleared, their space opened and waited for again."""
@@ -266,14 +278,15 @@ class PeopleGuard:
             at = self._stood.get(h.id)
             if at is None:
                 continue
-            if _speed(h) >= STANDING_SPEED or math.dist(at, h.position) > STOOD_M:
+            if _speed(h) >= STOOD_SPEED or math.dist(at, h.position) > STOOD_M:
                 gone.add(h.id)
         if not gone:
             return
         for hid in gone:
             self.held_s.pop(hid, None)
             self._stood.pop(hid, None)
-        self.passing -= gone
+        if self.passing & gone:
+            self._pass(sim, self.passing - gone)
         if self.closed & gone:
             self._close(sim, self.closed - gone)
 
@@ -293,7 +306,7 @@ class PeopleGuard:
             later = [h.after(k * sim.dt) for k in range(ticks + 1)]
             # a margin for a walker (their space grows as they go) and for whom the plan
             # waits; the space itself for anyone else
-            if h.id in self.passing and _speed(h) < STANDING_SPEED:
+            if h.id in self.passing:
                 continue  # waited for in vain: passed (never touched: the executor's stop)
             wide = _speed(h) >= STANDING_SPEED or h.id in ex.plan.blocked_by
             space = self.wait_space if wide else self.space
