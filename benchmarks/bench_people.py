@@ -1,6 +1,9 @@
 """Benchmark: people in the room (issue 22, item 7).
 
-Run ``python benchmarks/bench_people.py [--quick] [--worlds N] [--json FILE] [--md FILE]``.
+Run ``python benchmarks/bench_people.py [--quick] [--worlds N] [--json FILE] [--md FILE]``;
+``--seeds 0,3,5 --people 5 --planners snamo`` runs only those worlds and rows (one world
+reproduced at a time), ``--resume`` keeps the jobs already in ``--json FILE`` and runs
+the rest (a run cut short goes on where it stopped).
 
 Generated worlds (``snamo generate``'s generator, ``humans=K``: K people per world
 walking routes or standing) with 0, 2 and 5 people; three planners on each:
@@ -91,6 +94,8 @@ def summarise(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
     for k in PEOPLE:
         for label, spec in PLANNERS:
             mine = [r for r in rows if r["humans"] == k and r["planner"] == spec]
+            if not mine:
+                continue  # a subset run (--people, --planners)
             ok = [r for r in mine if "error" not in r]
             times = [t for r in ok for t in r["time_to_goal_s"]]
             calls = [c for r in ok for c in r["call_s"]]
@@ -126,10 +131,17 @@ def _f(v: Any, fmt: str) -> str:
     return "–" if v is None else format(v, fmt)
 
 
+def _seeds(meta: dict[str, Any]) -> str:
+    seeds = meta.get("seeds") or list(range(meta["worlds"]))
+    if seeds == list(range(seeds[0], seeds[0] + len(seeds))):
+        return f"{seeds[0]}-{seeds[-1]}"
+    return ", ".join(str(x) for x in seeds)
+
+
 def markdown(summary: list[dict[str, Any]], meta: dict[str, Any]) -> str:
     lines = [
         f"{meta['worlds']} generated worlds per row (4 rooms, 10 obstacles, 12 x 10 m, "
-        f"seeds 0-{meta['worlds'] - 1}), one run each; `{meta['command']}`, "
+        f"seeds {_seeds(meta)}), one run each; `{meta['command']}`, "
         f"{meta['date']}, commit {meta['commit']}, {meta['wall_s']:.0f} s.",
         "",
         "| people | planner | reached | median time to goal (s) | intrusions (by the person) | "
@@ -190,6 +202,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--worlds", type=int, default=None, help="worlds per row (default 8)")
     ap.add_argument("--json", type=Path, default=None)
     ap.add_argument("--md", type=Path, default=None)
+    ap.add_argument("--seeds", default=None, help="comma-separated world seeds (default 0..N-1)")
+    ap.add_argument("--people", default=None, help="comma-separated people counts (0,2,5)")
+    ap.add_argument("--planners", default=None, help="comma-separated planner specs")
+    ap.add_argument("--resume", action="store_true", help="keep the jobs already in --json")
     ap.add_argument(
         "--report", type=Path, default=None,
         help="print the tables of a --json FILE written earlier (no runs)",
@@ -201,17 +217,26 @@ def main(argv: list[str] | None = None) -> int:
         print(per_world(data["rows"]))
         return 0
     n = a.worlds if a.worlds is not None else (2 if a.quick else 8)
+    seeds = [int(x) for x in a.seeds.split(",")] if a.seeds else list(range(n))
+    people = [int(x) for x in a.people.split(",")] if a.people else list(PEOPLE)
+    specs = a.planners.split(",") if a.planners else [spec for _, spec in PLANNERS]
     from snamo.sim.warmup import warm_up
 
     warm_up()
     t0 = time.perf_counter()
-    rows = []
+    rows: list[dict[str, Any]] = []
+    if a.resume and a.json is not None and a.json.exists():
+        rows = json.loads(a.json.read_text())["rows"]
+    done = {(r["seed"], r["humans"], r["planner"]) for r in rows}
     commit = subprocess.run(
         ["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=False
     ).stdout.strip()
-    for seed in range(n):
-        for k in PEOPLE:
-            for _, spec in PLANNERS:
+    md = ""
+    for seed in seeds:
+        for k in people:
+            for spec in specs:
+                if (seed, k, spec) in done:
+                    continue
                 r = run_job(seed, k, spec)
                 r.update(seed=seed, humans=k, planner=spec)
                 rows.append(r)
@@ -219,12 +244,16 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"seed {seed} people {k} {spec}: {state} ({r['wall_s']:.1f} s)", flush=True)
         # after each world, what is done so far (a run cut short still has its worlds)
         meta = {
-            "worlds": seed + 1,
+            "worlds": len({r["seed"] for r in rows}),
+            "seeds": sorted({r["seed"] for r in rows}),
             "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
             "commit": commit,
             "command": "python benchmarks/bench_people.py"
             + (f" --worlds {n}" if a.worlds else "")
-            + (" --quick" if a.quick else ""),
+            + (" --quick" if a.quick else "")
+            + (f" --seeds {a.seeds}" if a.seeds else "")
+            + (f" --people {a.people}" if a.people else "")
+            + (f" --planners {a.planners}" if a.planners else ""),
             "wall_s": time.perf_counter() - t0,
         }
         md = markdown(summarise(rows), meta)
