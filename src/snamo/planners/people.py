@@ -283,7 +283,9 @@ class PeopleAware:
         self.closed: frozenset[str] = frozenset()
         #: People standing in the way whom no other way avoids, passed by as the plain
         #: planner does (the guard's ``passing``): their body only, with the executor's
-        #: contact gap (twice the contact tolerance) instead of :data:`BODY_MARGIN`.
+        #: contact gap (twice the contact tolerance) instead of :data:`BODY_MARGIN`, and
+        #: their space no taboo zone for pushes (the cost layer still keeps the robot as
+        #: far from them as the way allows).
         self.passing: frozenset[str] = frozenset()
         #: Did the last call's plan go through someone's body (step 4 of the module doc:
         #: nothing gets past them as they stand)?
@@ -346,6 +348,8 @@ class PeopleAware:
                         PERSON_PREFIX + p.id + ":path", track, "human", complete=True,
                         blacklisted=True,
                     )  # fmt: skip
+            if p.id in self.passing:
+                continue  # passed as the plain planner does: their body only
             zones.append(TabooZone(PERSONAL_ZONE_PREFIX + p.id, self.space.polygon(p)))
             if p.heading is not None:
                 track = p.swept()
@@ -412,7 +416,7 @@ class PeopleAware:
         if not self.config.human_actions or not hasattr(self.base, "people_term"):
             return
         assert self.layer is not None
-        zones = [self.space.polygon(p) for p in preds]
+        zones = [self.space.polygon(p) for p in preds if p.id not in self.passing]
         zones += [p.swept() for p in preds if p.heading is not None]
         keep_out = shapely.union_all(zones) if zones else None
         self.base.people_term = PeopleTerm(self.layer, keep_out, self.config.push_cost)

@@ -27,11 +27,13 @@ holds in any case: :meth:`~snamo.sim.simulator.Simulation.people_in_the_way`):
    person's whole personal space closed (:attr:`~snamo.planners.people.PeopleAware.
    closed`: an unmovable disc of the planning copy, kept for the rest of the goal while
    they stand there): it takes another way round them, or pushes an obstacle out of
-   another passage, if one exists ("h1 stands in the way: another way"). If none does,
-   it passes them (``passing``: their space is no longer waited for; the plan's legs
-   still keep as far from them as the people's cost layer pays for, as the plain planner
-   would; the intrusion is counted as any other): waiting for someone who never moves
-   would only run the goal into its step limit. With ``ask_to_pass`` it has asked them
+   another passage, if one exists ("h1 stand(s) in the way: another way round"). If none
+   does, it passes them (``passing``: their space is no longer waited for, and they are
+   planned around as the plain planner does, :attr:`~snamo.planners.people.PeopleAware.
+   passing`; the plan's legs still keep as far from them as the people's cost layer pays
+   for; the intrusion is counted as any other): waiting for someone who never moves
+   would only run the goal into its step limit. If not even their body leaves room, it
+   waits on and tries again after as long again. With ``ask_to_pass`` it has asked them
    while waiting (a person who yields is no longer standing there). It still never
    touches them (the executor's stop).
 
