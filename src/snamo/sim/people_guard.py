@@ -20,7 +20,8 @@ holds in any case: :meth:`~snamo.sim.simulator.Simulation.people_in_the_way`):
    in ``pass_requests``), and again every ``ASK_AGAIN_S``; after ``human_wait_max_s`` of
    waiting it re-plans (reason ``person in the way``).
    **Someone standing in the way for good**: the seconds the robot has waited at the
-   border of a *standing* person's space are summed per person over the goal (not reset
+   border of a *standing* person's space (slower than :data:`STOOD_SPEED`: someone
+   shuffling on the spot stands too) are summed per person over the goal (not reset
    by re-plans, give-way moves or other people: walkers who keep coming by do not hide
    the person who never moves; reset only when that person walks or moves away from
    where they stood). After ``human_wait_max_s`` of them the robot plans again with that
@@ -210,7 +211,9 @@ class PeopleGuard:
         if not blocking:
             self.waited_s = 0.0
             return None
-        standing = [h for h in seen if h.id in blocking and _speed(h) < STANDING_SPEED]
+        # standing: also someone shuffling on the spot (the crowd model keeps people
+        # standing at the end of their route off the robot: they move a little)
+        standing = [h for h in seen if h.id in blocking and _speed(h) < STOOD_SPEED]
         for h in standing:
             self.held_s[h.id] = self.held_s.get(h.id, 0.0) + sim.dt
             self._stood.setdefault(h.id, h.position)
@@ -244,12 +247,16 @@ class PeopleGuard:
         if alt.plan.found and not set(alt.plan.blocked_by) & self.closed:
             sim.people_events.append(f"{who} stand(s) in the way: another way round")
             return alt
-        self._close(sim, self.closed - set(ids))
-        self._pass(sim, self.passing | set(ids))
+        # no way round all of them: pass them, those whose space was closed before too
+        # (the other way they made the robot take may end at ``ids``)
+        was_closed, was_passing = self.closed - set(ids), set(self.passing)
+        self._close(sim, set())
+        self._pass(sim, was_passing | was_closed | set(ids))
         ex = sim._make_plan(gi, goal, "person standing in the way", g)
         if getattr(sim.planner, "through_bodies", False):
             # nothing gets past them as they stand: wait on (and ask), try again later
-            self._pass(sim, self.passing - set(ids))
+            self._close(sim, was_closed)
+            self._pass(sim, was_passing)
             for hid in ids:
                 self.held_s[hid] = 0.0
             sim.people_events.append(f"{who} stand(s) in the way and nothing gets past: wait")
