@@ -315,3 +315,22 @@ def test_a_person_standing_in_a_door_for_good_the_robot_takes_the_other_door() -
     assert g.personal_space_intrusions == 0 and intruded_steps(aware, 0.25) == 0
     blind = run(s, "snamo:humans=false", steps=2500).report.goals[0]
     assert blind.reached and blind.personal_space_intrusions >= 1
+
+
+def test_a_walker_seen_long_ago_is_not_waited_for_where_their_prediction_ends() -> None:
+    """A walker the robot saw more than the prediction horizon ago is somewhere else by
+    now: the guard does not wait for (or give way to) where their constant-velocity
+    guess ends (seed 5 of bench_people with 5 people waited 200 s for such a ghost). A
+    person seen standing, as long ago, is still taken to stand there."""
+    from snamo.people.state import SeenHuman
+    from snamo.sim.people_guard import PeopleGuard
+
+    sim = Simulation(hall([]), "snamo", 0, SimOptions())
+    guard = PeopleGuard(sim)
+    t = 20.0
+    k = sim.knowledge
+    k.see_human(SeenHuman("old_walker", (3.0, 2.0), (-0.6, 0.0), 0.25, t - guard.horizon_s - 0.5))
+    k.see_human(SeenHuman("new_walker", (6.0, 2.0), (-0.6, 0.0), 0.25, t - 1.0))
+    k.see_human(SeenHuman("stander", (7.0, 3.0), (0.0, 0.0), 0.25, t - 60.0))
+    assert [h.id for h in guard._seen(sim, t)] == ["new_walker", "stander"]
+    assert [p.id for p in guard._predictions(sim, t)] == ["new_walker", "stander"]

@@ -149,10 +149,13 @@ class PeopleGuard:
     # -- what the robot knows of people ---------------------------------------------------
     def _seen(self, sim: Simulation, t: float) -> list[Any]:
         """Seen people, each where they are now by their last sighting (constant velocity
-        for at most the prediction horizon)."""
+        for at most the prediction horizon); a walker last seen longer ago than that is
+        somewhere else by now (:func:`_stale`), not waited for."""
         out = []
         for hid in sorted(sim.knowledge.humans):
             h = sim.knowledge.humans[hid]
+            if _stale(h, t, self.horizon_s):
+                continue
             age = min(max(0.0, t - h.time_s), self.horizon_s)
             x = h.position[0] + h.velocity[0] * age
             y = h.position[1] + h.velocity[1] * age
@@ -345,6 +348,8 @@ class PeopleGuard:
             if hid in self.passing:
                 continue
             h = k.humans[hid]
+            if _stale(h, t, self.horizon_s):
+                continue
             age = min(max(0.0, t - h.time_s), self.horizon_s)
             out.append(predict(h, self.horizon_s, age_s=age, walls=self._walls))
         return out
@@ -567,3 +572,10 @@ class _At:
 
 def _speed(h: Any) -> float:
     return float(np.hypot(*h.velocity))
+
+
+def _stale(h: Any, t: float, horizon_s: float) -> bool:
+    """A walker (a sighting of ``h``, :class:`~snamo.people.state.SeenHuman`) last
+    seen more than ``horizon_s`` ago at time ``t``: where they are is not known (the
+    prediction ends there; waiting for where it ends waits for no one)."""
+    return _speed(h) >= STANDING_SPEED and t - h.time_s > horizon_s
