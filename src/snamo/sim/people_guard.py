@@ -173,6 +173,14 @@ class PeopleGuard:
             self._record = ex.record
             self._view = getattr(sim.planner, "view", None)
             self._view_t = t
+        if not ex.plan.found and self.closed:
+            # the other way round a standing person ends nowhere: pass them instead (not
+            # through the failed-plan memory: opening a space is not new knowledge)
+            who = ", ".join(sorted(self.closed))
+            self._pass(sim, self.passing | self.closed)
+            self._close(sim, set())
+            sim.people_events.append(f"no way round {who}: passing")
+            return sim.plan_once(gi, goal, "person standing in the way", g, planner=sim.planner)
         if ex.done or not ex.plan.found:
             self._release_all(sim)
             return None
