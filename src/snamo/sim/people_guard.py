@@ -34,9 +34,11 @@ holds in any case: :meth:`~snamo.sim.simulator.Simulation.people_in_the_way`):
    passing`; the plan's legs still keep as far from them as the people's cost layer pays
    for; the intrusion is counted as any other): waiting for someone who never moves
    would only run the goal into its step limit. If not even their body leaves room, it
-   waits on and tries again after as long again. With ``ask_to_pass`` it has asked them
-   while waiting (a person who yields is no longer standing there). It still never
-   touches them (the executor's stop).
+   waits on and tries again after as long again; if the way round them ends nowhere (no
+   plan), they are passed instead. With ``ask_to_pass`` it has asked them while waiting
+   (a person who yields is no longer standing there). It still never touches them (the
+   executor's stop). A walker last seen longer ago than the prediction horizon is in
+   none of these rules (:func:`_stale`): where their guess ends, nobody is.
 
 4. **Looking ahead for walkers** (:mod:`snamo.sim.give_way`): before a transit step or
    the start of a push, where the robot will be over the prediction horizon if it goes
