@@ -62,6 +62,9 @@ if TYPE_CHECKING:
 #: Gap kept between the robot and a person's body in the planning copy (metres): one
 #: execution step of a person walking at 1 m/s is about this (0.1 s at 0.5 m/s).
 BODY_MARGIN = 0.05
+#: Gap kept outside the personal space of a person standing in the way for good
+#: (:attr:`PeopleAware.closed`), metres: the robot passes by at the border, not on it.
+CLOSED_MARGIN = 0.05
 #: Predicted positions painted into the cost layer, every this many seconds.
 PAINT_EVERY_S = 1.0
 
@@ -274,6 +277,19 @@ class PeopleAware:
         #: Seconds of simulated time now (set by the executor; None: predictions from
         #: the people's last sighting with no ageing).
         self.now_s: float | None = None
+        #: People standing in the way for good (set by the executor's guard,
+        #: :mod:`snamo.sim.people_guard`): their whole personal space is an unmovable disc
+        #: of the planning copy, so that a plan takes another way around it if one exists.
+        self.closed: frozenset[str] = frozenset()
+        #: People standing in the way whom no other way avoids, passed by as the plain
+        #: planner does (the guard's ``passing``): their body only, with the executor's
+        #: contact gap (twice the contact tolerance) instead of :data:`BODY_MARGIN`, and
+        #: their space no taboo zone for pushes (the cost layer still keeps the robot as
+        #: far from them as the way allows).
+        self.passing: frozenset[str] = frozenset()
+        #: Did the last call's plan go through someone's body (step 4 of the module doc:
+        #: nothing gets past them as they stand)?
+        self.through_bodies = False
 
     @property
     def name(self) -> str:
@@ -307,16 +323,20 @@ class PeopleAware:
         bodies: bool,
         paths_hard: bool = False,
     ) -> Knowledge:
-        """``k`` with people's bodies (``bodies``) as unmovable discs, their personal
-        space and predicted paths as temporary taboo zones, and (``paths_hard``) their
-        predicted paths as unmovable too. The margin around a body shrinks for a person
+        """``k`` with people's bodies (``bodies``; those of :attr:`closed` always, with
+        their whole personal space) as unmovable discs, their personal space and
+        predicted paths as temporary taboo zones, and (``paths_hard``) their predicted
+        paths as unmovable too. The margin around a body shrinks for a person
         the robot is already closer to (the robot's own disc must stay free)."""
         kp = k.copy()
         zones = list(kp.taboo_zones)
         for p in preds:
-            if bodies:
+            if bodies or p.id in self.closed:  # a closed space holds in any case
                 gap = math.dist(q_r.xy, p.now) - self.radius - p.radius - 2 * CONTACT_TOL
-                margin = max(min(BODY_MARGIN, gap), 0.02 - p.radius)
+                keep = 2 * CONTACT_TOL if p.id in self.passing else BODY_MARGIN
+                if p.id in self.closed:  # standing in the way for good: all of their space
+                    keep = self.space.personal_space_m + CLOSED_MARGIN
+                margin = max(min(keep, gap), 0.02 - p.radius)
                 kp.obstacles[PERSON_PREFIX + p.id] = KnownObstacle(
                     PERSON_PREFIX + p.id, self._disc(p, margin), "human",
                     complete=True, blacklisted=True,
@@ -328,6 +348,8 @@ class PeopleAware:
                         PERSON_PREFIX + p.id + ":path", track, "human", complete=True,
                         blacklisted=True,
                     )  # fmt: skip
+            if p.id in self.passing:
+                continue  # passed as the plain planner does: their body only
             zones.append(TabooZone(PERSONAL_ZONE_PREFIX + p.id, self.space.polygon(p)))
             if p.heading is not None:
                 track = p.swept()
@@ -339,6 +361,7 @@ class PeopleAware:
     # -- make-plan --------------------------------------------------------------------------
     def make_plan(self, knowledge: Knowledge, q_r: Pose, q_goal: Pose) -> Plan:
         cfg = self.config
+        self.through_bodies = False
         preds = predictions_of(knowledge, cfg.human_horizon_s, self.now_s) if cfg.humans else []
         if not preds:
             self.view = None
@@ -369,6 +392,7 @@ class PeopleAware:
                 open_ = self.base.make_plan(kq, q_r, q_goal)
                 plan = _merged_stats(open_, plan)
                 if open_.found:
+                    self.through_bodies = True
                     blocked = self._intruded(open_, now_rows, preds, q_r)
                     if not zones:
                         blocked = tuple(
@@ -392,7 +416,7 @@ class PeopleAware:
         if not self.config.human_actions or not hasattr(self.base, "people_term"):
             return
         assert self.layer is not None
-        zones = [self.space.polygon(p) for p in preds]
+        zones = [self.space.polygon(p) for p in preds if p.id not in self.passing]
         zones += [p.swept() for p in preds if p.heading is not None]
         keep_out = shapely.union_all(zones) if zones else None
         self.base.people_term = PeopleTerm(self.layer, keep_out, self.config.push_cost)
