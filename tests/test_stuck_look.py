@@ -16,7 +16,8 @@ from snamo.planners import make_planner
 from snamo.planners.plan import Kind
 from snamo.planners.stuck_look import MAX_LOOKS_PER_GOAL
 from snamo.sim import run_scenario
-from snamo.sim.simulator import LOOK_DONE, LOOK_WHEN_STUCK, SimOptions
+from snamo.sim.look_when_stuck import LOOK_DONE, LOOK_WHEN_STUCK
+from snamo.sim.simulator import SimOptions
 
 STUDY = Path(__file__).parent / "data" / "study"
 #: ``generate_world(2, 6, (10, 8), seed=0)`` (``snamo generate 2 6 10x8``, world 0): box_1

@@ -16,6 +16,7 @@ from snamo.planners.plan import Kind
 from snamo.planners.social import TabooLayer
 from snamo.scenario.model import Scenario, SensorSpec
 from snamo.sim import run_scenario
+from snamo.sim.planning import plan_once
 from snamo.sim.simulator import SimOptions
 from snamo.world.world import Obstacle, TabooZone, Wall
 from worlds import knowledge_of, make_scenario, rect
@@ -192,7 +193,7 @@ def test_the_executor_stops_a_push_before_it_enters_a_zone_over_unobserved_space
     sim.knowledge.looks = []
     sim.knowledge.note_look = lambda x, y, yaw: None  # type: ignore[method-assign]
     g = GoalState(GoalReport(0, [goal.x, goal.y, 0.0]))
-    ex = sim.plan_once(0, goal, "start", g, knowledge=k)
+    ex = plan_once(sim, 0, goal, "start", g, knowledge=k)
     assert ex.plan.found and ex.plan.obstacle_id == "b"
     assert ex.plan.components[0].kind != Kind.OBSERVATION  # no look planned: "seen"
     why = None

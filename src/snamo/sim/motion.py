@@ -102,3 +102,25 @@ def _transfer(
         last = out[-1]
         out[-1] = Motion(last.op, last.x, last.y, last.yaw, last.component, last.obstacle, True)
     return x, y, yaw
+
+
+def step_towards(
+    x: float, y: float, tx: float, ty: float, step_length: float
+) -> tuple[float, float, bool]:
+    """Where one step from (x, y) towards (tx, ty) ends, and whether it reaches it."""
+    dist = math.hypot(tx - x, ty - y)
+    if dist <= step_length + 1e-12:
+        return tx, ty, True
+    f = step_length / dist
+    return x + (tx - x) * f, y + (ty - y) * f, False
+
+
+def motion_starts(
+    motions: list[Motion], x: float, y: float, yaw: float
+) -> list[tuple[float, float, float]]:
+    """Where each of ``motions`` starts (x, y, yaw), from (x, y, yaw)."""
+    out, at = [], (x, y, yaw)
+    for m in motions:
+        out.append(at)
+        at = (m.x, m.y, m.yaw)
+    return out

@@ -19,6 +19,8 @@ import shapely.ops
 from snamo.geometry import CONTACT_TOL, Pose
 from snamo.sim import promises
 from snamo.sim.held import HeldMove
+from snamo.sim.held_steps import advance, held_step_done, held_step_failed, push_ended
+from snamo.sim.people_step import touches_people
 from snamo.sim.push_noise import edge_offset
 from snamo.sim.validity import Exec
 
@@ -89,12 +91,12 @@ def closed_loop_push_step(
         move = sim.executor.push_step(
             sim.truth, sim.truth_index, oid, x, y, nx, ny, mode == "pull", release
         )
-        if not move.failed and (touched := sim._touches_people(nx, ny, move.apply(true_o.polygon))):
+        if not move.failed and (touched := touches_people(sim, nx, ny, move.apply(true_o.polygon))):
             # the engine moved the obstacle off its planned sweep, into a person: not taken
             g.report.human_wait_s += sim.dt
             return "wait", None, [f"push paused: {', '.join(touched)}"]
     if move.failed:
-        return sim._held_step_failed(ex, g, oid, list(move.blockers))
+        return held_step_failed(sim, ex, g, oid, list(move.blockers))
     after = move.apply(true_o.polygon)
     events += move.events
     # 3. What the robot learns: its sensors register the obstacle's pose when any of
@@ -109,7 +111,7 @@ def closed_loop_push_step(
         new_known = move.apply(ko.polygon)
     else:
         new_known = rigid
-    sim._held_step_done(ex, g, oid, replace(true_o, polygon=after), new_known)
+    held_step_done(sim, ex, g, oid, replace(true_o, polygon=after), new_known)
     # what the robot expected of this step: when its sensors say otherwise, the plan's
     # validity check re-checks where the rest of the push ends (as for a grown outline)
     ex.expected = rigid
@@ -130,9 +132,9 @@ def closed_loop_push_step(
         ex.drifted = True
         events.append(f"drift of {oid}: {dev:.3f} m from its planned pose")
     if release:
-        events += sim._push_ended(ex, promises.END)
+        events += push_ended(sim, ex, promises.END)
     if finished:
-        sim._advance(ex, g)
+        advance(ex, g)
     return mode, oid, events
 
 
@@ -167,7 +169,7 @@ def _modelled_step(
         piv = (pivot[0] + tx, pivot[1] + ty)
         blockers = sim.truth_index.drift_blockers(oid, tx, ty, piv, dth_c, after, robot)
         if not blockers and (lat_c or dth_c):  # the exact step was checked before
-            blockers = sim._touches_people(nx, ny, after)  # a drift into a person
+            blockers = touches_people(sim, nx, ny, after)  # a drift into a person
         if not blockers:
             return move
     return HeldMove(tuple(blockers))
@@ -191,7 +193,7 @@ def slipped(sim: Simulation, ex: Exec, g: GoalState, oid: str) -> tuple[str, str
         sim.knowledge.blacklist(oid)
         events.append(f"gave up {oid} after {n} slips")
     if ex.pushing:
-        events += sim._push_ended(ex, promises.SLIP)
+        events += push_ended(sim, ex, promises.SLIP)
     else:
         ex.draw, ex.push_start = None, None
     return "slip", None, events

@@ -4,7 +4,7 @@ a robot in a world with people, wait, pause a push, ask to pass, or re-plan.
 Consulted by the goal loop before the coordinator of several robots (the same answers:
 None to go on, a list of events to wait one step, or a new plan), with people-aware
 planning on (the executor's own stop, a step that would touch a person is a wait,
-holds in any case: :meth:`~snamo.sim.simulator.Simulation.people_in_the_way`):
+holds in any case: :func:`~snamo.sim.people_step.people_in_the_way`):
 
 1. **Push pause** (people-aware): a push or pull step waits while a person the robot
    sees is within ``push_pause_m`` (surface to surface) of the robot or of the pushed
@@ -70,6 +70,7 @@ from snamo.people.predict import Prediction, moved_beyond, predict, shifted
 from snamo.people.proxemics import STANDING_SPEED
 from snamo.planners.people import PeopleAware, PeopleView, Space, predictions_of
 from snamo.sim import give_way
+from snamo.sim.planning import plan_once
 from snamo.sim.validity import Exec
 
 if TYPE_CHECKING:
@@ -182,7 +183,7 @@ class PeopleGuard:
             self._pass(sim, self.passing | self.closed)
             self._close(sim, set())
             sim.people_events.append(f"no way round {who}: passing")
-            return sim.plan_once(gi, goal, "person standing in the way", g, planner=sim.planner)
+            return plan_once(sim, gi, goal, "person standing in the way", g, planner=sim.planner)
         if ex.done or not ex.plan.found:
             self._release_all(sim)
             return None
@@ -256,7 +257,7 @@ class PeopleGuard:
         who = ", ".join(ids)
         self._close(sim, self.closed | set(ids))
         # not through the failed-plan memory: closing a space is not new knowledge
-        alt = sim.plan_once(gi, goal, "person standing in the way", g, planner=sim.planner)
+        alt = plan_once(sim, gi, goal, "person standing in the way", g, planner=sim.planner)
         if alt.plan.found and not set(alt.plan.blocked_by) & self.closed:
             sim.people_events.append(f"{who} stand(s) in the way: another way round")
             return alt

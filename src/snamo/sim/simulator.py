@@ -1,21 +1,20 @@
 """make-and-execute-plan: the simulated robot's sense-plan-act loop (notes, section 3).
 
-The simulator owns the true world; the robot owns its knowledge ``w``. Each
-step: execute one primitive (at most one step long), sense, check the plan's
-validity (:mod:`snamo.sim.validity`), re-plan when it became invalid. The true
-world is checked at every step (:class:`SafetyViolation` on any overlap), and
-so are S-NAMO's promises (:class:`~snamo.sim.promises.PromiseViolation`): a
-bug, never a silent pass. An unreached goal gets a failure class
-(:mod:`snamo.sim.diagnose`).
+The simulator owns the true world; the robot owns its knowledge ``w``. Each step:
+execute one primitive (at most one step long: :mod:`snamo.sim.stepping`), sense, check
+the plan's validity (:mod:`snamo.sim.validity`), re-plan when it became invalid. The
+true world is checked at every step (:class:`SafetyViolation` on any overlap), and so
+are S-NAMO's promises (:class:`~snamo.sim.promises.PromiseViolation`): a bug, never a
+silent pass. An unreached goal gets a failure class (:mod:`snamo.sim.diagnose`).
 
 People (a scenario's ``humans:``, issue 22) walk in the same true world
-(:class:`~snamo.people.crowd.Crowd`, stepped once per tick before the robots).
-The robot sees them with its geometric sensor (``Knowledge.humans``), never moves
-into one, nor moves an obstacle into one: a step that would (its swept disc, or the
-moved obstacle's swept footprint by :mod:`snamo.world.sweep`'s rule) is a wait
-instead (``human_wait_s``), the plan kept; and the people promise is checked after
-every step (:func:`snamo.sim.promises.check_people`). Planning around people is the
-planner's (``humans`` setting).
+(:class:`~snamo.people.crowd.Crowd`, stepped once per tick before the robots). The
+robot sees them with its geometric sensor (``Knowledge.humans``), never moves into
+one, nor moves an obstacle into one: a step that would (its swept disc, or the moved
+obstacle's swept footprint by :mod:`snamo.world.sweep`'s rule) is a wait instead
+(``human_wait_s``), the plan kept (:mod:`snamo.sim.people_step`); and the people
+promise is checked after every step (:func:`snamo.sim.promises.check_people`).
+Planning around people is the planner's (``humans`` setting).
 """
 
 from __future__ import annotations
@@ -23,63 +22,51 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Generator
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 import shapely
-import shapely.ops
 from shapely.geometry import Polygon
 
-from snamo.geometry import CONTACT_TOL, Pose, wrap_angle
+from snamo.geometry import Pose
 from snamo.people.crowd import Crowd, RobotDisc
 from snamo.people.state import HumanState
 from snamo.planners import Planner, make_planner
-from snamo.planners.plan import Kind, Plan, PlanStats
 from snamo.planners.social import TabooLayer
 from snamo.scenario.model import Scenario
 from snamo.sim import promises
 from snamo.sim.diagnose import diagnose
 from snamo.sim.executor import Executor, make_executor
+from snamo.sim.held_steps import push_ended
+from snamo.sim.look_when_stuck import look_failed, look_when_stuck
 from snamo.sim.loop import Lockstep, tick_limit
-from snamo.sim.motion import plan_motions
-from snamo.sim.noisy_push import closed_loop_push_step
 from snamo.sim.options import SimOptions
+from snamo.sim.people_step import (
+    PERSON_IN_THE_WAY,
+    PERSON_REPLAN_S,
+    people_in_the_way,
+    plan_around_people,
+)
+from snamo.sim.planning import plan_once
 from snamo.sim.push_noise import PushSampler
 from snamo.sim.report import GoalReport, PeopleMeter, RunReport, run_options
-from snamo.sim.safety import SafetyViolation, TruthIndex, learn_by_contact
+from snamo.sim.safety import SafetyViolation, TruthIndex
 from snamo.sim.sensors import Sensors
+from snamo.sim.stepping import entering_unobserved_step, execute_step
 from snamo.sim.taboo_ends import taboo_ends
-from snamo.sim.trace import PlanRecord, Trace
+from snamo.sim.trace import Trace
 from snamo.sim.validity import (
     VALIDITY_SLACK,
     Exec,
     FailedGoals,
     FailedLooks,
-    entering_unobserved,
-    held_rest,
     invalid_reason,
     not_pushable,
-    unobserved_placement,
 )
 from snamo.social.metrics import PlacementMetrics
-from snamo.world.knowledge import PERSON_PREFIX, Knowledge, KnownObstacle
+from snamo.world.knowledge import Knowledge
 from snamo.world.push_model import effective_model
-from snamo.world.sweep import swept_footprint, swept_rotation
-from snamo.world.world import Obstacle, World
-
-#: A robot that waited this long (s) for people in its way plans around them (as
-#: unmovable discs, in a copy of its knowledge); if that finds no plan it waits on and
-#: tries again as long again later.
-PERSON_REPLAN_S = 2.0
-#: People last seen longer ago than this (s) are not planned around.
-PERSON_SEEN_S = 1.0
-#: Why such a plan is made (``replan_reasons``).
-PERSON_IN_THE_WAY = "person in the way"
-#: Why a look when stuck is made (:mod:`snamo.planners.stuck_look`), and why the robot
-#: plans again at its end (``replan_reasons``).
-LOOK_WHEN_STUCK = "look when stuck"
-LOOK_DONE = "look done"
-
+from snamo.world.world import World
 
 __all__ = [
     "VALIDITY_SLACK",
@@ -213,8 +200,10 @@ class Simulation:
         self._step = 0
         self._reached: tuple[int, ...] = ()
         self.truth_index = TruthIndex(self.truth, self.radius)
-        self._looks = FailedLooks(self.step_length)
-        self._failed = FailedGoals()
+        #: Where a look failed to identify an obstacle (:class:`~snamo.sim.validity.FailedLooks`).
+        self.failed_looks = FailedLooks(self.step_length)
+        #: The goals' last "no plan" answers (:class:`~snamo.sim.validity.FailedGoals`).
+        self.failed_goals = FailedGoals()
         #: Wall time spent per part of the run (seconds; docs/report.md, ``timings_s``).
         self.timings = {
             "warm_up": warm_s,
@@ -250,15 +239,6 @@ class Simulation:
         self._step = tick
         self._tick_xy = (self.pose.x, self.pose.y)
 
-    # -- people ----------------------------------------------------------------------------
-    def _touches_people(self, x: float, y: float, held: Polygon) -> list[str]:
-        """The people promise's rule (:func:`~snamo.sim.promises.people_touched`) on the
-        outcome of a step the executor did not plan exactly (a drift, physics): the robot
-        at (x, y) holding ``held``. Such a step is not taken when it would touch someone."""
-        if self.crowd is None:
-            return []
-        return promises.people_touched(x, y, self.radius, held, self.humans())
-
     def humans(self) -> tuple[HumanState, ...]:
         """The people now (empty without people)."""
         return self.crowd.snapshot() if self.crowd is not None else ()
@@ -274,42 +254,6 @@ class Simulation:
         if self.crowd is not None:
             self.people_events += self.crowd.step(self.dt, [self.disc()])
 
-    def people_in_the_way(self, ex: Exec) -> list[str]:
-        """People the next step of ``ex`` would touch (robot disc swept along the step;
-        a held obstacle's swept footprint, by the one sweep rule); empty: free."""
-        humans = self.humans()
-        if not humans:
-            return []
-        m = ex.current
-        x, y = self.pose.x, self.pose.y
-        sweep = None
-        if m.op == "rotate":
-            return []
-        if m.op == "turn":
-            assert m.obstacle is not None
-            d = wrap_angle(m.yaw - self.pose.yaw)
-            if abs(d) > self.options.rotation_step + 1e-12:
-                d = math.copysign(self.options.rotation_step, d)
-            sweep = swept_rotation(self.truth.obstacles[m.obstacle].polygon, x, y, d)
-            nx, ny = x, y
-        else:
-            nx, ny, _ = self._next_xy(m.x, m.y)
-            if m.op != "move" and m.obstacle is not None:
-                poly = self.truth.obstacles[m.obstacle].polygon
-                sweep = swept_footprint(poly, nx - x, ny - y)
-        seg = shapely.linestrings([(x, y), (nx, ny)]) if (nx, ny) != (x, y) else None
-        out = []
-        for h in humans:
-            c = shapely.points(h.position)
-            d_robot = (
-                math.hypot(h.x - x, h.y - y) if seg is None else float(shapely.distance(seg, c))
-            )
-            if d_robot < self.radius + h.radius - CONTACT_TOL or (
-                sweep is not None and float(shapely.distance(sweep, c)) < h.radius
-            ):
-                out.append(h.id)
-        return out
-
     def person_wait_step(self, gi: int, ex: Exec, g: GoalState, events: list[str]) -> None:
         """Spend one step in place because of people (``human_wait_s``); the plan is kept."""
         self._step += 1
@@ -318,23 +262,6 @@ class Simulation:
         self._check_safety(None)
         events = events + self._sense()
         self._record(gi, "wait", None, ex.record, None, events)
-
-    def plan_around_people(self, gi: int, goal: Pose, g: GoalState) -> Exec | None:
-        """A plan from here with the people the robot sees (seen within
-        :data:`PERSON_SEEN_S`) as unmovable discs (their radius plus twice the contact
-        tolerance), or None if there is none (then the robot
-        keeps its plan and waits on)."""
-        k = self.knowledge.copy()
-        now = self._step * self.dt
-        for h in self.knowledge.humans.values():
-            if now - h.time_s > PERSON_SEEN_S:
-                continue  # seen a while ago: elsewhere by now
-            disc = shapely.Point(h.position).buffer(h.radius + 2 * CONTACT_TOL, quad_segs=8)
-            k.set_obstacle(
-                KnownObstacle(PERSON_PREFIX + h.id, disc, "person", complete=True, blacklisted=True)
-            )
-        alt = self.plan_once(gi, goal, PERSON_IN_THE_WAY, g, knowledge=k)
-        return alt if alt.plan.found else None
 
     def ask_to_pass(self, human_id: str, keep_clear: shapely.Geometry) -> str:
         """Level 3: ask person ``human_id`` to let this robot pass, keeping ``keep_clear``
@@ -345,25 +272,9 @@ class Simulation:
             self.goal_state.report.pass_requests += 1
         return self.crowd.ask_to_yield(human_id, None, keep_clear, self.id)
 
-    def _next_xy(self, tx: float, ty: float) -> tuple[float, float, bool]:
-        """Where one step towards (tx, ty) ends, and whether it reaches it."""
-        x, y = self.pose.x, self.pose.y
-        dist = math.hypot(tx - x, ty - y)
-        if dist <= self.step_length + 1e-12:
-            return tx, ty, True
-        f = self.step_length / dist
-        return x + (tx - x) * f, y + (ty - y) * f, False
-
     def world_changed(self) -> None:
         """Another robot moved an obstacle of the shared true world."""
         self.truth_index.rebuild()
-
-    def plan_with(self, planner: Planner, k: Knowledge, goal: Pose) -> Plan:
-        """A plan of ``planner`` from here in ``k``, timed as planning (not recorded)."""
-        t0 = time.perf_counter()
-        plan = prepared(planner, k).make_plan(k, self.pose, goal)
-        self.timings["planning"] += time.perf_counter() - t0
-        return plan
 
     def _check_safety(self, pushed: str | None) -> None:
         """The safety invariant on the true world, after every step."""
@@ -405,266 +316,14 @@ class Simulation:
         finally:
             self.timings["validity"] += time.perf_counter() - t0
 
-    # -- execution ------------------------------------------------------------------------
-    def _execute_step(self, ex: Exec, g: GoalState) -> tuple[str, str | None, list[str]]:
-        """Advance the current motion by at most one step. Returns (action, pushed, events)."""
-        m = ex.current
-        x, y, yaw = self.pose.x, self.pose.y, self.pose.yaw
-        if m.op == "rotate":
-            diff = wrap_angle(m.yaw - yaw)
-            if abs(diff) <= self.options.rotation_step + 1e-12:
-                self.pose = Pose(x, y, m.yaw)
-                self._advance(ex, g)
-            else:
-                self.pose = Pose(
-                    x, y, wrap_angle(yaw + math.copysign(self.options.rotation_step, diff))
-                )
-            return "rotate", None, []
-        if m.op == "turn":
-            return self._turn_step(ex, g)
-        if m.op == "push" and (self.push_sampler is not None or not self.executor.exact):
-            return closed_loop_push_step(self, ex, g)  # the closed loop: noise or physics
-        nx, ny, finished = self._next_xy(m.x, m.y)
-        seg = shapely.linestrings([(x, y), (nx, ny)])
-        if m.op == "move":
-            hits = self.truth_index.hits_disc(seg, None)
-            if hits:
-                return "blocked", None, self._contact(hits, nx, ny)
-            self.pose = Pose(nx, ny, yaw)
-            g.report.transit_length += math.hypot(nx - x, ny - y)
-            if finished:
-                self._advance(ex, g)
-            return "transit", None, []
-        # push (or pull), exact: the obstacle moves with the robot
-        oid = m.obstacle
-        assert oid is not None
-        promises.check_push_step(self, oid)
-        mode = ex.plan.action.mode if ex.plan.action is not None else "push"
-        release = finished and m.end_of_component
-        res = self.executor.push_step(
-            self.truth, self.truth_index, oid, x, y, nx, ny, mode == "pull", release
-        )
-        if res.failed:
-            return self._held_step_failed(ex, g, oid, list(res.blockers))
-        true_o = self.truth.obstacles[oid]
-        moved = replace(true_o, polygon=res.apply(true_o.polygon))
-        new_known = res.apply(self.knowledge.obstacles[oid].polygon)
-        self._held_step_done(ex, g, oid, moved, new_known)
-        self.pose = Pose(nx, ny, yaw)
-        g.report.push_length += math.hypot(nx - x, ny - y)
-        events = list(res.events)
-        if release:  # a transfer's pushes end at its last motion
-            events += self._push_ended(ex, promises.END)
-        if finished:
-            self._advance(ex, g)
-        return mode, oid, events
-
-    def _entering_unobserved(self, ex: Exec) -> str | None:
-        """Would the next push step carry its obstacle into a new taboo zone before the
-        push's end placement was observed (:func:`~snamo.sim.validity.entering_unobserved`)?"""
-        m = ex.current
-        x, y = self.pose.x, self.pose.y
-        dist = math.hypot(m.x - x, m.y - y)
-        f = 1.0 if dist <= self.step_length + 1e-12 else self.step_length / dist
-        return entering_unobserved(self, ex, x + (m.x - x) * f, y + (m.y - y) * f)
-
-    def _held_step_failed(
-        self, ex: Exec, g: GoalState, oid: str, blockers: list[str]
-    ) -> tuple[str, str | None, list[str]]:
-        """A push, pull or turn step of ``oid`` is stopped by ``blockers``: the obstacle
-        is blacklisted, the push failed."""
-        self.knowledge.blacklist(oid)
-        g.report.failed_pushes += 1
-        events = [f"push of {oid} failed: {', '.join(blockers)}"]
-        if ex.pushing:
-            events += self._push_ended(ex, promises.FAILED)
-        return "failed-push", None, events
-
-    def _held_step_done(
-        self, ex: Exec, g: GoalState, oid: str, moved: Obstacle, new_known: Polygon
-    ) -> None:
-        """A step of a held obstacle succeeded: move it in the truth and in ``w``."""
-        if not ex.pushing:
-            ex.pushing = True
-            g.report.pushes += 1
-        self.truth.obstacles[oid] = moved
-        self.truth_index.rebuild()
-        self.moved_ever.add(oid)
-        if oid not in g.moved_ids:
-            g.moved_ids.append(oid)
-        self.knowledge.move_obstacle(oid, new_known)
-        ex.expected = self.knowledge.obstacles[oid].polygon
-
-    def _turn_step(self, ex: Exec, g: GoalState) -> tuple[str, str | None, list[str]]:
-        """Turn in place holding the obstacle (a rotation, ``stilman``'s transfers): at most
-        one rotation step; the obstacle rotates rigidly about the robot's centre, its
-        sweep checked by the planner's rule (:func:`~snamo.world.sweep.swept_rotation`)."""
-        m = ex.current
-        x, y, yaw = self.pose.x, self.pose.y, self.pose.yaw
-        oid = m.obstacle
-        assert oid is not None
-        promises.check_push_step(self, oid)
-        diff = wrap_angle(m.yaw - yaw)
-        finished = abs(diff) <= self.options.rotation_step + 1e-12
-        d = diff if finished else math.copysign(self.options.rotation_step, diff)
-        release = finished and m.end_of_component
-        res = self.executor.turn_step(self.truth, self.truth_index, oid, x, y, d, release)
-        if res.failed:
-            return self._held_step_failed(ex, g, oid, list(res.blockers))
-        true_o = self.truth.obstacles[oid]
-        moved = replace(true_o, polygon=res.apply(true_o.polygon))
-        if not self.executor.exact and (touched := self._touches_people(x, y, moved.polygon)):
-            # physics turned the obstacle off its planned sweep, into a person
-            g.report.human_wait_s += self.dt
-            return "wait", None, [f"push paused: {', '.join(touched)}"]
-        new_known = res.apply(self.knowledge.obstacles[oid].polygon)
-        self._held_step_done(ex, g, oid, moved, new_known)
-        self.pose = Pose(x, y, m.yaw if finished else wrap_angle(yaw + d))
-        g.report.push_rotation_deg += abs(math.degrees(d))
-        events = list(res.events)
-        if release:
-            events += self._push_ended(ex, promises.END)
-        if finished:
-            self._advance(ex, g)
-        return "turn", oid, events
-
-    def _push_ended(self, ex: Exec, how: str) -> list[str]:
-        """A push ended (``how``: at its end, or why it stopped): the placement promise."""
-        oid = ex.plan.obstacle_id
-        ex.pushing = False
-        self.executor.push_stopped()
-        ex.draw, ex.push_start = None, None
-        if oid is None:
-            return []
-        noisy = self.push_sampler is not None or not self.executor.exact
-        promises.check_push_end(self, oid, how, ex.planned_end if noisy else None)
-        self.last_push[oid] = (ex.planned_end, ex.plan.push_distance)
-        return [f"push of {oid} ended" if how == promises.END else f"push of {oid} stopped: {how}"]
-
-    def _advance(self, ex: Exec, g: GoalState) -> None:
-        m = ex.current
-        if m.end_of_component and m.component == Kind.OBSERVATION:
-            g.report.observations += 1
-            ex.looked = True
-        ex.i += 1
-
-    def _contact(self, hits: list[str], x: float, y: float) -> list[str]:
-        """The robot touched something it did not know: learn its part within reach."""
-        where = f"step {self._step}: the plan drives into known"
-        return learn_by_contact(self.knowledge, self.truth, hits, x, y, self.radius, where)
-
-    # -- observations -----------------------------------------------------------------------
-    def _look_failed(self, ex: Exec) -> str | None:
-        """At the end of ``c0``: the obstacle must now be identified, else the plan is
-        invalid. A look when stuck ends its plan: plan again (:data:`LOOK_DONE`)."""
-        ex.looked = False
-        if ex.plan.looks_at is not None:
-            return LOOK_DONE
-        why = not_pushable(self, ex)
-        oid = ex.plan.obstacle_id
-        if why == "not identified" and oid is not None:
-            self._looks.record(oid, self.pose.x, self.pose.y, self.knowledge.obstacles[oid].polygon)
-        return why or unobserved_placement(self, ex)
-
-    # -- the loop ---------------------------------------------------------------------------
-    def _look_when_stuck(self, gi: int, goal: Pose, g: GoalState, failed: Plan) -> Exec | None:
-        """After a plan call that found no plan (and did not run out of budget): a plan
-        that goes and looks at what could open a way (the planner's ``stuck_look``,
-        :mod:`snamo.planners.stuck_look`), or None (then the robot gives up). At most
-        ``MAX_LOOKS_PER_GOAL`` per goal, once per obstacle, and only a look whose steps
-        fit in what is left of the goal's step limit."""
-        from snamo.planners.stuck_look import MAX_LOOKS_PER_GOAL
-
-        look = getattr(self.planner, "stuck_look", None)
-        rep = g.report
-        if (
-            look is None
-            or failed.timed_out
-            or len(g.looked) >= MAX_LOOKS_PER_GOAL
-            or rep.plans >= self.options.max_plans_per_goal
-        ):
-            return None
-        t0 = time.perf_counter()
-        prepared(self.planner, self.knowledge)
-        plan = look(self.knowledge, self.pose, goal, g.looked)
-        self.timings["planning"] += time.perf_counter() - t0
-        if not plan.found or plan.looks_at is None:
-            rep.planning_time_s += plan.stats.planning_time_s
-            rep.expansions += plan.stats.expansions
-            return None
-        g.looked.append(plan.looks_at)
-        motions = plan_motions(plan, self.pose.x, self.pose.y, self.pose.yaw)
-        steps = sum(
-            math.ceil(math.hypot(m.x - x, m.y - y) / self.step_length - 1e-9) if m.op == "move"
-            else math.ceil(abs(wrap_angle(m.yaw - yaw)) / self.options.rotation_step - 1e-9)
-            for m, (x, y, yaw) in zip(motions, _starts(motions, self.pose), strict=True)
-        )  # fmt: skip
-        if rep.steps + steps >= self.options.max_steps_per_goal:
-            rep.planning_time_s += plan.stats.planning_time_s
-            rep.expansions += plan.stats.expansions
-            return None  # the look would not end before the goal's step limit
-        return self.exec_of(plan, gi, LOOK_WHEN_STUCK, g, self.knowledge)
-
     def _make_plan(self, goal_index: int, goal: Pose, why: str, g: GoalState) -> Exec:
-        ex = self.plan_once(goal_index, goal, why, g)
-        oid = self._looks.repeated(ex.plan, self.knowledge)
+        ex = plan_once(self, goal_index, goal, why, g)
+        oid = self.failed_looks.repeated(ex.plan, self.knowledge)
         if oid is not None:
             # that plan is never executed: plan again, the obstacle now unmovable
             self.knowledge.mark_unidentifiable(oid)
             self._record(goal_index, "idle", None, ex.record, None, [f"unidentifiable {oid}"])
-            ex = self.plan_once(goal_index, goal, "unidentifiable", g)
-        return ex
-
-    def plan_once(
-        self,
-        goal_index: int,
-        goal: Pose,
-        why: str,
-        g: GoalState,
-        knowledge: Knowledge | None = None,
-        planner: Planner | None = None,
-    ) -> Exec:
-        """Plan from the current pose; ``knowledge``: plan in this copy of the robot's
-        knowledge (e.g. with other robots as obstacles); ``planner``: another planner."""
-        t0 = time.perf_counter()
-        k = self.knowledge if knowledge is None else knowledge
-        failed = self._failed.known(goal, self.pose, k) if planner is None else None
-        if failed is not None:  # nothing new since this goal's last "no plan": the same answer
-            plan = replace(failed, stats=PlanStats())
-        else:
-            plan = prepared(planner or self.planner, k).make_plan(k, self.pose, goal)
-            if planner is None:
-                self._failed.record(goal, self.pose, k, plan)
-        self.timings["planning"] += time.perf_counter() - t0
-        return self.exec_of(plan, goal_index, why, g, k)
-
-    def exec_of(self, plan: Plan, goal_index: int, why: str, g: GoalState, k: Knowledge) -> Exec:
-        """Record ``plan`` (made from the current pose in ``k``) and make it executable."""
-        rep = g.report
-        if rep.plans == 0:
-            rep.first_plan_time_s = plan.stats.planning_time_s
-        else:
-            rep.replans += 1
-            rep.replan_reasons[why] = rep.replan_reasons.get(why, 0) + 1
-        rep.plans += 1
-        rep.planning_time_s += plan.stats.planning_time_s
-        rep.plans_timed_out += int(plan.timed_out)
-        rep.expansions += plan.stats.expansions
-        idx = len(self.trace.plans)
-        self.trace.plans.append(PlanRecord(idx, goal_index, self._step, why, plan))
-        expected = None
-        if plan.obstacle_id is not None:
-            expected = k.obstacles[plan.obstacle_id].polygon
-        motions = plan_motions(plan, self.pose.x, self.pose.y, self.pose.yaw) if plan.found else []
-        if plan.follow_up is not None:  # a plan of several moves: re-plan after the first
-            first_end = next(
-                i for i, m in enumerate(motions) if m.component == Kind.PUSH and m.end_of_component
-            )
-            motions = motions[: first_end + 1]
-        ex = Exec(idx, plan, motions, expected=expected)
-        if expected is not None:
-            held = held_rest(self, ex, expected)  # the plan's end placement, exact pushes
-            ex.planned_end = held.end if held is not None else None
+            ex = plan_once(self, goal_index, goal, "unidentifiable", g)
         return ex
 
     def _record(
@@ -696,14 +355,14 @@ class Simulation:
             if why is not None:
                 return why  # never start a push the promises forbid: re-plan instead
         if m.op == "push":
-            why = self._entering_unobserved(ex)
+            why = entering_unobserved_step(self, ex)
             if why is not None:  # stop before the obstacle enters the zone: re-plan
                 if ex.pushing:
-                    stop = self._push_ended(ex, why)
+                    stop = push_ended(self, ex, why)
                     self._record(gi, "idle", m.component.value, ex.record, None, stop)
                 return why
         if self.crowd is not None:
-            blocking = self.people_in_the_way(ex)
+            blocking = people_in_the_way(self, ex)
             if blocking:  # never move into a person: wait (a push pauses), keep the plan
                 self.person_wait_step(gi, ex, g, [f"waiting for {', '.join(blocking)}"])
                 if progress is not None:
@@ -715,7 +374,7 @@ class Simulation:
                 return None
             self._person_waits = 0
         version = self.knowledge.version
-        action, pushed, events = self._execute_step(ex, g)
+        action, pushed, events = execute_step(self, ex, g)
         self._step += 1
         g.report.steps += 1
         self._check_safety(pushed)
@@ -733,11 +392,11 @@ class Simulation:
         elif action == "blocked":
             why = "new obstacle"
         elif ex.looked:
-            why = self._look_failed(ex)
+            why = look_failed(self, ex)
         if why is None and self.knowledge.version != version:
             why = self._invalid_reason(ex, new_ids)
         if why is not None and ex.pushing:
-            events += self._push_ended(ex, why)  # stopped halfway
+            events += push_ended(self, ex, why)  # stopped halfway
         comp = "evade" if self.evading else m.component.value
         self._record(gi, action, comp, ex.record, pushed, events)
         if progress is not None:
@@ -806,7 +465,7 @@ class Simulation:
                         break
                     continue
             if not ex.plan.found:
-                look = self._look_when_stuck(gi, goal, g, ex.plan)
+                look = look_when_stuck(self, gi, goal, g, ex.plan)
                 if look is not None:  # go and look at what could open a way, then re-plan
                     ex = look
                     continue
@@ -836,7 +495,7 @@ class Simulation:
                 break
             assert why is not None
             if why == PERSON_IN_THE_WAY:
-                ex = self.plan_around_people(gi, goal, g) or ex
+                ex = plan_around_people(self, gi, goal, g) or ex
                 continue
             ex = self._make_plan(gi, goal, why, g)
         rep.sim_time_s = rep.steps * self.dt
@@ -891,24 +550,6 @@ class Simulation:
         report.wall_time_s = time.perf_counter() - self.t_created
         report.timings = whole_run_timings(self.timings, report.wall_time_s)
         return self.result()
-
-
-def _starts(motions: list[Any], pose: Pose) -> list[tuple[float, float, float]]:
-    """Where each of ``motions`` starts (x, y, yaw), from ``pose``."""
-    out, at = [], (pose.x, pose.y, pose.yaw)
-    for m in motions:
-        out.append(at)
-        at = (m.x, m.y, m.yaw)
-    return out
-
-
-def prepared(planner: Planner, k: Knowledge) -> Planner:
-    """``planner``, with what its calls in ``k`` need built outside their clock (the
-    social cost layer: ``prepare``, for planners that have it)."""
-    prepare = getattr(planner, "prepare", None)
-    if prepare is not None:
-        prepare(k)
-    return planner
 
 
 def whole_run_timings(parts: dict[str, float], wall_s: float) -> dict[str, float]:

@@ -139,7 +139,7 @@ class FailedGoals:
     :meth:`known` answers such a re-plan at once with the plan that failed. A plan
     that ran out of time is not recorded (more time could find one).
 
-    ``Simulation.plan_once`` asks it before planning and records every answer; one
+    ``snamo.sim.planning.plan_once`` asks it before planning and records every answer; one
     instance per robot (its own goals and knowledge). With one robot a failed plan
     ends the goal, so it serves the diagnosis and, with several robots, the re-plans
     of a robot waiting for others (their discs are the same polygons while they stay).

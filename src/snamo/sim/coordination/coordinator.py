@@ -28,6 +28,7 @@ from snamo.sim.coordination.deadlocks import (
 )
 from snamo.sim.coordination.state import CoordEvent, Evasion, RobotState
 from snamo.sim.diagnose import MESSAGES
+from snamo.sim.planning import exec_of, plan_once, plan_with
 from snamo.sim.simulator import GoalState, Simulation
 from snamo.sim.validity import Exec, invalid_reason, movability
 from snamo.social.static import static_polygons
@@ -159,7 +160,7 @@ class Coordinator:
         parked = {b.id for b in self.agents if b is not a and self.state[b.id].parked}
         st.planned_around = frozenset(avoid | parked)
         self._event("replan", (a.id, *sorted(avoid)), why)
-        st.ours = a.plan_once(gi, goal, why, g, knowledge=self.planning_knowledge(a, avoid))
+        st.ours = plan_once(a, gi, goal, why, g, knowledge=self.planning_knowledge(a, avoid))
         return st.ours
 
     def _stuck_behind_parked(self, a: Simulation, others: frozenset[str]) -> bool:
@@ -312,7 +313,7 @@ class Coordinator:
             return None
         if moves[0] != moves_then and not pushing:
             st.stalled, st.world_tries = None, (gi, tries + 1)
-            return a.plan_once(gi, goal, "world changed", g)
+            return plan_once(a, gi, goal, "world changed", g)
         names = ", ".join(sorted(b.id for b in active))
         st.phase, st.hard, st.waiting_on = "free", False, frozenset()
         return [f"no plan: waits for {names} to change the world"]
@@ -435,7 +436,7 @@ class Coordinator:
             cached = self._ways.get(key)
             if cached is None:
                 gx, gy, gyaw = g.report.goal
-                plan = m.plan_with(self._nav_of(m), m.knowledge, Pose(gx, gy, gyaw))
+                plan = plan_with(m, self._nav_of(m), m.knowledge, Pose(gx, gy, gyaw))
                 cached = [q for c in plan.components for q in c.points] if plan.found else []
                 self._ways[key] = cached
             return pts + cached
@@ -721,9 +722,9 @@ class Coordinator:
             if (a.id, p.x, p.y) in tried:
                 continue
             tried.add((a.id, p.x, p.y))
-            plan = a.plan_with(nav, k, Pose(p.x, p.y, a.pose.yaw))
+            plan = plan_with(a, nav, k, Pose(p.x, p.y, a.pose.yaw))
             if plan.found:
-                return a.exec_of(plan, gi, "evade", g, k)
+                return exec_of(a, plan, gi, "evade", g, k)
             plans += 1
             if plans >= MAX_EVASION_TRIES:
                 break

@@ -1,0 +1,81 @@
+"""The simulator's side of the look when stuck (:mod:`snamo.planners.stuck_look`):
+after a plan call that found no plan, a plan that goes and looks at what could open a
+way, and the end of an observation component (the look of a plan, or a look when
+stuck, which ends its plan: the robot plans again)."""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Any
+
+from snamo.geometry import Pose, wrap_angle
+from snamo.planners.plan import Plan
+from snamo.sim.motion import motion_starts, plan_motions
+from snamo.sim.planning import exec_of, prepared
+from snamo.sim.validity import Exec, not_pushable, unobserved_placement
+
+#: The robot's simulation (:class:`snamo.sim.simulator.Simulation`, which imports this
+#: module: sim/ imports downward only) and its goal state.
+Simulation = Any
+GoalState = Any
+
+#: Why a look when stuck is made (:mod:`snamo.planners.stuck_look`), and why the robot
+#: plans again at its end (``replan_reasons``).
+LOOK_WHEN_STUCK = "look when stuck"
+LOOK_DONE = "look done"
+
+
+def look_failed(sim: Simulation, ex: Exec) -> str | None:
+    """At the end of ``c0``: the obstacle must now be identified, else the plan is
+    invalid. A look when stuck ends its plan: plan again (:data:`LOOK_DONE`)."""
+    ex.looked = False
+    if ex.plan.looks_at is not None:
+        return LOOK_DONE
+    why = not_pushable(sim, ex)
+    oid = ex.plan.obstacle_id
+    if why == "not identified" and oid is not None:
+        sim.failed_looks.record(oid, sim.pose.x, sim.pose.y, sim.knowledge.obstacles[oid].polygon)
+    return why or unobserved_placement(sim, ex)
+
+
+def look_when_stuck(
+    sim: Simulation, gi: int, goal: Pose, g: GoalState, failed: Plan
+) -> Exec | None:
+    """After a plan call that found no plan (and did not run out of budget): a plan
+    that goes and looks at what could open a way (the planner's ``stuck_look``,
+    :mod:`snamo.planners.stuck_look`), or None (then the robot gives up). At most
+    ``MAX_LOOKS_PER_GOAL`` per goal, once per obstacle, and only a look whose steps
+    fit in what is left of the goal's step limit."""
+    from snamo.planners.stuck_look import MAX_LOOKS_PER_GOAL
+
+    look = getattr(sim.planner, "stuck_look", None)
+    rep = g.report
+    if (
+        look is None
+        or failed.timed_out
+        or len(g.looked) >= MAX_LOOKS_PER_GOAL
+        or rep.plans >= sim.options.max_plans_per_goal
+    ):
+        return None
+    t0 = time.perf_counter()
+    prepared(sim.planner, sim.knowledge)
+    plan = look(sim.knowledge, sim.pose, goal, g.looked)
+    sim.timings["planning"] += time.perf_counter() - t0
+    if not plan.found or plan.looks_at is None:
+        rep.planning_time_s += plan.stats.planning_time_s
+        rep.expansions += plan.stats.expansions
+        return None
+    g.looked.append(plan.looks_at)
+    motions = plan_motions(plan, sim.pose.x, sim.pose.y, sim.pose.yaw)
+    starts = motion_starts(motions, sim.pose.x, sim.pose.y, sim.pose.yaw)
+    steps = sum(
+        math.ceil(math.hypot(m.x - x, m.y - y) / sim.step_length - 1e-9) if m.op == "move"
+        else math.ceil(abs(wrap_angle(m.yaw - yaw)) / sim.options.rotation_step - 1e-9)
+        for m, (x, y, yaw) in zip(motions, starts, strict=True)
+    )  # fmt: skip
+    if rep.steps + steps >= sim.options.max_steps_per_goal:
+        rep.planning_time_s += plan.stats.planning_time_s
+        rep.expansions += plan.stats.expansions
+        return None  # the look would not end before the goal's step limit
+    return exec_of(sim, plan, gi, LOOK_WHEN_STUCK, g, sim.knowledge)
