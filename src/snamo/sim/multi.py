@@ -34,6 +34,7 @@ from snamo.geometry import CONTACT_TOL
 from snamo.people.crowd import Crowd
 from snamo.scenario.model import CoordinationSettings, Scenario
 from snamo.sim.coordination import CONFLICT_KINDS, CoordEvent, Coordinator
+from snamo.sim.coordination.evasion import step_aside
 from snamo.sim.loop import Lockstep, tick_limit
 from snamo.sim.report import MultiRunReport
 from snamo.sim.safety import SafetyViolation
@@ -117,7 +118,7 @@ class MultiSimulation:
             self.loop.start(rid, self._parked_evasion(self.by_id[rid]))
 
     def _parked_evasion(self, a: Simulation) -> Generator[None, None, None]:
-        yield from self.coord.step_aside(a)
+        yield from step_aside(self.coord, a)
         self.finish[a.id] = max(self.finish.get(a.id, 0), self.tick)
 
     def _agent_machine(self, a: Simulation) -> Generator[None, None, None]:

@@ -16,7 +16,8 @@ planner per robot and coordinates them implicitly; so does snamo
   wait *hard*.
 - **deadlocks**: a cycle of hard waits in the wait-for graph (any length),
   found the step it closes; one robot of the cycle steps aside to a place off
-  the others' remaining paths.
+  the others' remaining paths (:mod:`.ways`: the robots' ways and the places off
+  them; :mod:`.evasion`: stepping aside).
 - **hard collision guard** (always on): a step that would make two robots
   overlap, or push an obstacle into a robot, or grab an obstacle another robot
   is pushing, is not taken (the robot waits).

@@ -1,42 +1,29 @@
 """The coordinator of several robots: reactions to conflicts, the wait-for graph,
-deadlocks and evasions (beyond the paper; ``docs/multi_robot.md``)."""
+deadlocks and evasions (beyond the paper; ``docs/multi_robot.md``); the robots' ways
+and the places off them: :mod:`.ways`; stepping aside: :mod:`.evasion`."""
 
 from __future__ import annotations
 
-import itertools
-import math
 import random
-from collections.abc import Callable, Generator, Sequence
-from typing import Any
+from collections.abc import Callable, Sequence
 
-import numpy as np
-import shapely
 from shapely.geometry import Polygon
-from shapely.geometry.base import BaseGeometry
 
 from snamo.geometry import CONTACT_TOL, Pose
-from snamo.planners import Planner, make_planner
 from snamo.planners.plan import Plan
 from snamo.scenario.model import CoordinationSettings
 from snamo.sim.coordination.conflicts import Conflicts, disc
-from snamo.sim.coordination.deadlocks import (
-    Spot,
-    cycle_through,
-    path_zone,
-    reachable_cells,
-    spots,
-)
+from snamo.sim.coordination.deadlocks import Spot, cycle_through
+from snamo.sim.coordination.evasion import evading
 from snamo.sim.coordination.state import CoordEvent, Evasion, RobotState
+from snamo.sim.coordination.ways import Ways
 from snamo.sim.diagnose import MESSAGES
-from snamo.sim.planning import exec_of, plan_once, plan_with
+from snamo.sim.planning import plan_once
 from snamo.sim.simulator import GoalState, Simulation
-from snamo.sim.validity import Exec, invalid_reason, movability
-from snamo.social.static import static_polygons
+from snamo.sim.validity import Exec, invalid_reason
 from snamo.world.knowledge import ROBOT_PREFIX, Knowledge, KnownObstacle
 from snamo.world.world import World
 
-#: Navigation plans tried towards places to step aside, per try to break a deadlock.
-MAX_EVASION_TRIES = 24
 #: Steps a robot whose own planner found no plan waits, while no other robot moves an
 #: obstacle it knows, no other active robot moves and no push is under way, before it
 #: gives its goal up (``docs/multi_robot.md``, "No plan, for now"); also the steps after
@@ -46,14 +33,6 @@ QUIET_STEPS = 100
 WORLD_RETRIES = 6
 #: Times a parked robot gives way to the same waiting robot that is still not free.
 MAX_YIELDS = 3
-
-
-def _length(points: list[tuple[float, float]]) -> float:
-    return sum(math.dist(p, q) for p, q in itertools.pairwise(points))
-
-
-def _geom(points: list[tuple[float, float]]) -> BaseGeometry:
-    return shapely.points(points[0]) if len(points) == 1 else shapely.linestrings(points)
 
 
 class Coordinator:
@@ -83,6 +62,8 @@ class Coordinator:
         self.found = Conflicts(
             self.agents, truth, self.priority, settings.horizon, self._plan_state
         )
+        #: Where the robots are going, and the places off their ways.
+        self.ways = Ways(self.agents, self.state, truth, settings)
         self.events: list[CoordEvent] = []
         self.deadlocks: list[tuple[str, ...]] = []
         self.resolved: set[int] = set()
@@ -91,11 +72,9 @@ class Coordinator:
         self._open: dict[frozenset[str], int] = {}
         self._yield_tried: dict[tuple[str, str], tuple[tuple[str, Pose], ...]] = {}
         self._open_poses: dict[frozenset[str], tuple[tuple[str, Pose], ...]] = {}
-        self._nav: dict[str, Planner] = {}
         self._discs: dict[tuple[str, float, float, float], Polygon] = {}
         #: Per deadlock, the (robot, place) evasions already tried.
-        self._tried: dict[int, set[tuple[str, float, float]]] = {}
-        self._ways: dict[tuple[Any, ...], list[tuple[float, float]]] = {}
+        self.tried: dict[int, set[tuple[str, float, float]]] = {}
         #: Times a parked robot gave way to a waiting one (parked, waiting) since the waiting
         #: one last went on freely, and the robots given way to.
         self._yields: dict[tuple[str, str], int] = {}
@@ -113,7 +92,7 @@ class Coordinator:
         return st.wait_left, st.parked
 
     # -- bookkeeping ------------------------------------------------------------------------
-    def _event(self, kind: str, robots: tuple[str, ...], detail: str = "") -> None:
+    def event(self, kind: str, robots: tuple[str, ...], detail: str = "") -> None:
         self.events.append(CoordEvent(self.clock(), kind, robots, detail))
 
     def count_conflicts(self, a: Simulation, g: GoalState, found: list[tuple[str, str]]) -> None:
@@ -121,7 +100,7 @@ class Coordinator:
         new = [c for c in found if c not in st.episode]
         for kind, other in new:
             g.report.conflicts[kind] = g.report.conflicts.get(kind, 0) + 1
-            self._event(kind, (a.id, other))
+            self.event(kind, (a.id, other))
         st.episode = st.episode | frozenset(new)
 
     # -- planning around robots -------------------------------------------------------------------
@@ -159,7 +138,7 @@ class Coordinator:
         st.avoid = avoid
         parked = {b.id for b in self.agents if b is not a and self.state[b.id].parked}
         st.planned_around = frozenset(avoid | parked)
-        self._event("replan", (a.id, *sorted(avoid)), why)
+        self.event("replan", (a.id, *sorted(avoid)), why)
         st.ours = plan_once(a, gi, goal, why, g, knowledge=self.planning_knowledge(a, avoid))
         return st.ours
 
@@ -194,12 +173,12 @@ class Coordinator:
     def _around(self, robots: frozenset[str]) -> tuple[tuple[str, Pose], ...]:
         return tuple((r, self.by_id[r].pose) for r in sorted(robots))
 
-    def _wait(self, a: Simulation, on: frozenset[str], hard: bool, why: str) -> list[str]:
+    def wait(self, a: Simulation, on: frozenset[str], hard: bool, why: str) -> list[str]:
         st = self.state[a.id]
         st.phase, st.hard, st.waiting_on = "waited", hard, on
         n = self.rng.randint(self.cfg.wait_min, self.cfg.wait_max) if self.cfg.wait else 1
         st.wait_left = max(0, n - 1)
-        self._event("wait", (a.id, *sorted(on)), f"{why}, {n} steps" + (" (hard)" if hard else ""))
+        self.event("wait", (a.id, *sorted(on)), f"{why}, {n} steps" + (" (hard)" if hard else ""))
         if hard:
             self._check_deadlock(a)
         return [f"wait for {', '.join(sorted(on))} ({why})"]
@@ -224,7 +203,7 @@ class Coordinator:
         if st.doom is not None:  # no resolution of its deadlock exists: give up at once
             return self._doomed(a, g)
         if st.evade is not None:
-            return self._evading(a, gi, goal, ex, g)
+            return evading(self, a, gi, goal, ex, g)
         if st.pending is not None:
             why, st.pending = st.pending, None
             return self.replan(a, gi, goal, g, why, st.avoid)
@@ -245,11 +224,11 @@ class Coordinator:
                 if st.avoid:
                     st.failed_around = self._around(st.avoid)
                 on = st.planned_around or st.waiting_on
-                return self._wait(a, on, True, "no plan around robots")
+                return self.wait(a, on, True, "no plan around robots")
             st.retry = False
             if self._resumable(a, st):
                 assert st.intent is not None
-                self._event("resume", (a.id,), "the plan before the conflict")
+                self.event("resume", (a.id,), "the plan before the conflict")
                 st.ours, st.avoid = None, frozenset()
                 return st.intent  # still where it left it: resume the plan, no new search
             return self.replan(a, gi, goal, g, "after waiting", frozenset())
@@ -262,7 +241,7 @@ class Coordinator:
             self.count_conflicts(a, g, found)
             others = frozenset(o for _, o in found)
             if st.phase == "free" and self.cfg.wait:
-                return self._wait(a, others, False, "conflict")
+                return self.wait(a, others, False, "conflict")
             tried = self._around(st.avoid | others) == st.failed_around
             if st.phase in ("free", "waited") and self.cfg.replan and not tried:
                 st.phase, st.waiting_on = "replanned", others
@@ -270,13 +249,13 @@ class Coordinator:
             if tried and self._stuck_behind_parked(a, others):
                 names = ", ".join(sorted(others))
                 return Exec(-1, Plan(reason=f"blocked by parked robot {names}"), [])
-            return self._wait(a, others, True, "conflict persists")
+            return self.wait(a, others, True, "conflict persists")
         held = self.found.guard(a, ex)
         if held:
             robots = frozenset(h for h in held if h in self.by_id)
             if not found and robots:
                 self.count_conflicts(a, g, [("robot-robot", r) for r in robots])
-            return self._wait(a, robots or st.waiting_on, True, "held: " + ", ".join(held))
+            return self.wait(a, robots or st.waiting_on, True, "held: " + ", ".join(held))
         st.phase, st.hard, st.waiting_on, st.episode = "free", False, frozenset(), frozenset()
         if a.id in self._yielded_to:  # it goes on freely: the robots that gave way helped
             self._yielded_to.discard(a.id)
@@ -331,7 +310,7 @@ class Coordinator:
             self.count_conflicts(a, g, found)
         if found or held:
             on = frozenset(o for _, o in found) | frozenset(h for h in held if h in self.by_id)
-            return self._wait(a, on, True, "pushing: " + ", ".join(sorted(on) or held))
+            return self.wait(a, on, True, "pushing: " + ", ".join(sorted(on) or held))
         st.phase, st.hard, st.waiting_on, st.episode = "free", False, frozenset(), frozenset()
         return None
 
@@ -364,7 +343,7 @@ class Coordinator:
                 self._yields[(p, a.id)] = self._yields.get((p, a.id), 0) + 1
                 self._yielded_to.add(a.id)
                 self.state[p].evade = Evasion((p, a.id), None)
-                self._event("evade", (p, a.id), "parked robot yields")
+                self.event("evade", (p, a.id), "parked robot yields")
                 self.wake(p)
                 return
             return
@@ -378,16 +357,16 @@ class Coordinator:
             self._goals_then[idx] = {r: self._goal_index(r) for r in cycle}
             x, y = self._place(cycle)
             detail = f"wait-for cycle of length {len(cycle)} near ({x:.2f}, {y:.2f})"
-            self._event("deadlock", cycle, detail)
+            self.event("deadlock", cycle, detail)
         elif self._open_poses.get(members) == poses and any(
             self.state[r].evade is not None for r in cycle
         ):
             return  # the same deadlock, being broken: nothing new to try
         if self._open_poses.get(members) != poses:
-            self._tried[idx] = set()  # the robots moved: every place may be tried again
+            self.tried[idx] = set()  # the robots moved: every place may be tried again
         self._open_poses[members] = poses
         if self.cfg.evade:
-            self._give_way(idx, cycle)
+            self.give_way(idx, cycle)
 
     def _place(self, robots: tuple[str, ...]) -> tuple[float, float]:
         """Where robots are: the mean of their positions."""
@@ -395,135 +374,33 @@ class Coordinator:
         ys = [self.by_id[r].pose.y for r in robots]
         return sum(xs) / len(xs), sum(ys) / len(ys)
 
-    def _give_way(self, idx: int, cycle: tuple[str, ...]) -> None:
+    def give_way(self, idx: int, cycle: tuple[str, ...]) -> None:
         """The robot of the cycle with the shortest way to a place off the others' paths
         steps aside (places and robots already tried excluded); none: the static map
         decides whether the deadlock can ever be broken."""
-        tried = self._tried.setdefault(idx, set())
+        tried = self.tried.setdefault(idx, set())
         best: tuple[float, int, str, list[Spot]] | None = None
         for rid in cycle:
             b, st = self.by_id[rid], self.state[rid]
             if st.evade is not None or st.parked or (b.ex is not None and b.ex.pushing):
                 continue
-            places = [p for p in self._spots(b, cycle) if (rid, p.x, p.y) not in tried]
+            places = [p for p in self.ways.spots(b, cycle) if (rid, p.x, p.y) not in tried]
             if places:
                 cost = (places[0].way, -self.priority[rid])
                 if best is None or cost < best[:2]:
                     best = (*cost, rid, places)
         if best is None:
-            if self._impossible(cycle):
+            if self.ways.impossible(cycle):
                 self._doom(cycle)
             else:
-                self._event("evade", cycle, "no place to step aside")
+                self.event("evade", cycle, "no place to step aside")
             return
         _, _, rid, places = best
         self.state[rid].evade = Evasion(cycle, idx, spots=places)
         self.evaders[idx] = rid
         p = places[0]
         detail = f"breaks the deadlock: {p.way:.2f} m to ({p.x:.2f}, {p.y:.2f})"
-        self._event("evade", (rid, *[c for c in cycle if c != rid]), detail)
-
-    def _way(self, m: Simulation) -> list[tuple[float, float]]:
-        """``m``'s remaining way to its goal: its last plan towards it (else a path in its
-        knowledge, robots ignored), from where it is."""
-        pts = [(m.pose.x, m.pose.y)]
-        ex = self.state[m.id].intent
-        if ex is None or ex.done or self.state[m.id].parked:
-            g = m.goal_state
-            if self.state[m.id].parked or g is None:
-                return pts
-            key = (m.id, m.pose, m.knowledge.version)
-            cached = self._ways.get(key)
-            if cached is None:
-                gx, gy, gyaw = g.report.goal
-                plan = plan_with(m, self._nav_of(m), m.knowledge, Pose(gx, gy, gyaw))
-                cached = [q for c in plan.components for q in c.points] if plan.found else []
-                self._ways[key] = cached
-            return pts + cached
-        return pts + [(q.x, q.y) for q in ex.motions[ex.i :] if q.op != "rotate"]
-
-    def _sweeps(self, m: Simulation) -> list[BaseGeometry]:
-        """Where the obstacles ``m``'s last plan towards its goal pushes sweep."""
-        ex = self.state[m.id].intent
-        if ex is None or ex.done or self.state[m.id].parked:
-            return []
-        out = []
-        x, y = m.pose.x, m.pose.y
-        for q in ex.motions[ex.i :]:
-            if q.op == "push" and q.obstacle is not None and q.obstacle in self.truth.obstacles:
-                poly = self.truth.obstacles[q.obstacle].polygon
-                moved = shapely.transform(poly, lambda c, d=(q.x - x, q.y - y): c + d)
-                out.append(shapely.union(poly, moved).convex_hull)
-            if q.op != "rotate":
-                x, y = q.x, q.y
-        return out
-
-    def _now(self, m: Simulation) -> list[tuple[float, float]]:
-        """The rest of the plan ``m`` follows now (towards its goal or around robots)."""
-        ex = m.ex
-        if ex is None or ex.done or not ex.plan.found or m.evading or self.state[m.id].parked:
-            return []
-        return [(m.pose.x, m.pose.y)] + [(q.x, q.y) for q in ex.motions[ex.i :] if q.op != "rotate"]
-
-    def _keep_off(self, a: Simulation, members: tuple[str, ...]) -> BaseGeometry | None:
-        """Where ``a`` may not give way: near the other members' remaining ways (their
-        last plans towards their goals, and the plans they follow now) and the sweeps of
-        the obstacles they will push."""
-        margin = 0.5 * a.step_length
-        zones = []
-        for b in self.agents:
-            if b is a or b.id not in members:
-                continue
-            zones.append(path_zone(self._way(b), a.radius + b.radius + margin))
-            if now := self._now(b):
-                zones.append(path_zone(now, a.radius + b.radius + margin))
-            zones += [sw.buffer(a.radius + margin, quad_segs=8) for sw in self._sweeps(b)]
-        return shapely.union_all(zones) if zones else None
-
-    def _cells(self, a: Simulation, static: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The grid cells ``a`` can reach with the others where they are (``static``: on
-        the static map only: walls and the obstacles it deems unmovable)."""
-        margin = 0.5 * a.step_length
-        robots = [
-            disc(b.pose.x, b.pose.y, a.radius + b.radius + margin - CONTACT_TOL)
-            for b in self.agents
-            if b is not a
-        ]
-        fixed = None
-        if static:
-            fixed = frozenset(
-                k.split(":", 1)[1]
-                for k in static_polygons(a.knowledge, lambda o: movability(a, o))
-                if k.startswith("obstacle:")
-            )
-        x0, y0, x1, y1 = a.knowledge.bounds
-        cell = max(a.scenario.resolution, a.radius / 3, math.sqrt((x1 - x0) * (y1 - y0) / 60_000))
-        return reachable_cells(
-            a.knowledge, a.pose.x, a.pose.y, a.radius, margin, robots, cell, fixed
-        )
-
-    def _spots(self, a: Simulation, members: tuple[str, ...]) -> list[Spot]:
-        """Places for ``a`` off the other members' ways, reachable: within
-        ``evade_radius`` first (nearest, or least social cost), then the others."""
-        xs, ys, way = self._cells(a, static=False)
-        places = spots(xs, ys, way, self._keep_off(a, members), limit=400)
-        near = [p for p in places if p.way <= self.cfg.evade_radius]
-        far = [p for p in places if p.way > self.cfg.evade_radius]
-        if self.cfg.evade_by == "social" and near:
-            cost = a.placement.layer.placement_cost([disc(p.x, p.y, a.radius) for p in near])
-            order = sorted(range(len(near)), key=lambda i: (float(cost[i]), near[i].way))
-            near = [near[i] for i in order]
-        return near + far
-
-    def _impossible(self, cycle: tuple[str, ...]) -> bool:
-        """No robot of the cycle can reach, on the static map, a place off the others'
-        ways: the deadlock can never be broken while they stay."""
-        for rid in cycle:
-            b = self.by_id[rid]
-            xs, ys, way = self._cells(b, static=True)
-            if spots(xs, ys, way, self._keep_off(b, cycle), limit=1):
-                return False
-        return True
+        self.event("evade", (rid, *[c for c in cycle if c != rid]), detail)
 
     def _doom(self, cycle: tuple[str, ...]) -> None:
         x, y = self._place(cycle)
@@ -532,7 +409,7 @@ class Coordinator:
             f"deadlock: robots {names} cannot pass each other near ({x:.2f}, {y:.2f}): "
             "none of them can reach a place off the others' paths"
         )
-        self._event("deadlock-unresolvable", cycle, msg)
+        self.event("deadlock-unresolvable", cycle, msg)
         for rid in cycle:
             where = {"robots": sorted(cycle), "place": [x, y], "message": MESSAGES["deadlock"]}
             self.state[rid].doom = (msg, where)
@@ -559,7 +436,7 @@ class Coordinator:
                 f"deadlock: robots {names} still cannot pass each other near "
                 f"({x:.2f}, {y:.2f}): every try to give way failed and {why}"
             )
-            self._event("deadlock-unresolvable", cycle, msg)
+            self.event("deadlock-unresolvable", cycle, msg)
             where = {"robots": sorted(cycle), "place": [x, y], "message": MESSAGES["deadlock"]}
             for rid in cycle:
                 if rid == a.id or self._stuck_in(rid, idx):
@@ -586,7 +463,7 @@ class Coordinator:
         st.ended = Exec(-1, Plan(reason=msg), [])
         return st.ended
 
-    def _resolved(self, ev: Evasion, a: Simulation) -> None:
+    def mark_resolved(self, ev: Evasion, a: Simulation) -> None:
         """The others of ``ev``'s deadlock have moved past ``a``, which stepped aside."""
         idx = ev.deadlock
         if idx is None or idx in self.resolved:
@@ -594,28 +471,7 @@ class Coordinator:
         self.resolved.add(idx)
         cycle = self.deadlocks[idx]
         self._open.pop(frozenset(cycle), None)
-        self._event("deadlock-resolved", cycle, f"{a.id} stepped aside, the others passed")
-
-    def _passed(self, a: Simulation, ev: Evasion) -> bool:
-        """Have the other members moved past ``a``, which stands aside? Each is parked, or
-        its remaining way keeps off ``a``'s way to its goal, or runs along it away from
-        ``a`` (the same way, ahead of it): no longer towards ``a``."""
-        if ev.route is None:
-            ev.route = self._way(a)
-        route = _geom(ev.route)
-        margin = 0.5 * a.step_length
-        for b in self.agents:
-            if b is a or b.id not in ev.members or self.state[b.id].parked:
-                continue
-            reach = a.radius + b.radius + margin
-            way = self._way(b)
-            near = shapely.distance(route, shapely.points(way)) < reach
-            if not near.any():
-                continue
-            along = shapely.line_locate_point(route, shapely.points(way)[near])
-            if len(ev.route) < 2 or np.any(np.diff(along) < -1e-6):
-                return False  # it still comes towards ``a``
-        return True
+        self.event("deadlock-resolved", cycle, f"{a.id} stepped aside, the others passed")
 
     def _goal_index(self, rid: str) -> int:
         g = self.by_id[rid].goal_state
@@ -638,129 +494,7 @@ class Coordinator:
             ):
                 self.resolved.add(idx)
                 self._open.pop(frozenset(cycle), None)
-                self._event("deadlock-resolved", cycle, "the robots reached their goals")
-
-    # -- evasion ----------------------------------------------------------------------------------
-    def _evading(
-        self, a: Simulation, gi: int, goal: Pose, ex: Exec, g: GoalState
-    ) -> Exec | list[str] | None:
-        st = self.state[a.id]
-        ev = st.evade
-        assert ev is not None
-        if ev.phase == "plan":
-            st.phase, st.hard, st.waiting_on, st.wait_left = "free", False, frozenset(), 0
-            new = self.evasion_exec(a, gi, g, ev)
-            if new is None:
-                st.evade = None
-                self._event("evade", (a.id,), "no place to step aside")
-                if ev.deadlock is not None:  # another robot of the cycle, or other places
-                    self._give_way(ev.deadlock, ev.members)
-                return self._wait(a, frozenset(ev.members) - {a.id}, True, "cannot step aside")
-            ev.phase, ev.exec = "go", new
-            g.report.evasions += 1
-            a.evading = True
-            return new
-        if ev.phase == "go":
-            if ex is not ev.exec:  # the evasion was given up (re-planned for another reason)
-                st.evade, a.evading = None, False
-                return None
-            if ex.done or not ex.plan.found:
-                a.evading = False
-                ev.phase, ev.wait_left = "wait", self.cfg.evade_wait
-                length = sum(c.length for c in ex.plan.components)
-                g.report.evasion_length += length
-                self._event("evaded", (a.id,), f"{length:.2f} m")
-                ev.cap = (
-                    self.cfg.evade_wait
-                    + 4 * self.cfg.wait_max
-                    + sum(
-                        _length(self._way(b)) / b.step_length
-                        for b in self.agents
-                        if b.id in ev.members and b is not a
-                    )
-                )
-            else:
-                held = self.found.guard(a, ex)
-                if not held:
-                    return None
-                ev.held += 1
-                if ev.held > 4 * self.cfg.wait_max + 10:
-                    st.evade, a.evading = None, False
-                    if ev.deadlock is not None and ev.exec is not None:
-                        end = ev.exec.motions[-1] if ev.exec.motions else None
-                        if end is not None:
-                            self._tried.setdefault(ev.deadlock, set()).add((a.id, end.x, end.y))
-                    return self.replan(a, gi, goal, g, "evasion blocked", frozenset())
-                return [f"held while stepping aside: {', '.join(held)}"]
-        ev.waited += 1
-        if ev.wait_left > 0:
-            ev.wait_left -= 1
-            return ["wait aside"]
-        passed = ev.deadlock is None or self._passed(a, ev)
-        if not passed and ev.waited < ev.cap:
-            return ["wait aside for the others to pass"]
-        st.evade = None
-        if passed:
-            self._resolved(ev, a)
-        return self.replan(a, gi, goal, g, "after evasion", frozenset())
-
-    def _nav_of(self, a: Simulation) -> Planner:
-        nav = self._nav.get(a.id)
-        if nav is None:
-            nav = self._nav[a.id] = make_planner("navigation", a.scenario)
-        return nav
-
-    def evasion_exec(self, a: Simulation, gi: int, g: GoalState, ev: Evasion) -> Exec | None:
-        """Plan ``a``'s move to the best place of ``ev`` (found now when it has none): off
-        every other member's remaining way, reachable among the robots (None: none)."""
-        others = [b for b in self.agents if b is not a]
-        k = self.planning_knowledge(a, frozenset(b.id for b in others))
-        places = ev.spots if ev.spots is not None else self._spots(a, ev.members)
-        tried = self._tried.setdefault(ev.deadlock, set()) if ev.deadlock is not None else set()
-        nav, plans = self._nav_of(a), 0
-        for p in places:  # the tries are not plans of the run: only the one followed
-            if (a.id, p.x, p.y) in tried:
-                continue
-            tried.add((a.id, p.x, p.y))
-            plan = plan_with(a, nav, k, Pose(p.x, p.y, a.pose.yaw))
-            if plan.found:
-                return exec_of(a, plan, gi, "evade", g, k)
-            plans += 1
-            if plans >= MAX_EVASION_TRIES:
-                break
-        return None
-
-    # -- a parked robot steps aside ---------------------------------------------------------
-    def step_aside(self, a: Simulation) -> Generator[None, None, None]:
-        """The steps of parked robot ``a`` asked to step aside (:meth:`_check_deadlock`)."""
-        st = self.state[a.id]
-        g = a.goal_state
-        assert g is not None and st.evade is not None
-        gi = g.report.index
-        ex = self.evasion_exec(a, gi, g, st.evade)
-        if ex is None:
-            self._event("evade", (a.id,), "no place to step aside")
-            st.evade = None
-            return
-        g.report.evasions += 1
-        st.parked, a.evading = False, True
-        held = 0
-        while not ex.done and held < 4 * self.cfg.wait_max + 10:
-            a.ex = ex
-            if self.found.guard(a, ex):
-                held += 1
-                a.wait_step(gi, ex, g, ["held while stepping aside"])
-                yield
-                continue
-            if a.step_once(gi, ex, g, None) is not None:
-                yield
-                break
-            yield
-        a.evading = False
-        length = sum(c.length for c in ex.plan.components) if ex.done else 0.0
-        g.report.evasion_length += length
-        self._event("evaded", (a.id,), f"{length:.2f} m")
-        st.evade, st.parked = None, True
+                self.event("deadlock-resolved", cycle, "the robots reached their goals")
 
     # -- what others moved ------------------------------------------------------------------
     def shared_move(self, b: Simulation, mover: Simulation, oid: str) -> None:
