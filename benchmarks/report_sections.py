@@ -425,7 +425,7 @@ def startup_section(st: dict[str, Any]) -> list[str]:
         f"(1-minute load average at the end: {st['load_average_1min']:.2f})."
         + (
             " Python's bytecode cache is on, as on an installation (the untimed run writes "
-            "it; `--no-pyc`: the environment's `PYTHONDONTWRITEBYTECODE`)."
+            "it; `bench_startup.py --no-pyc`: the environment's `PYTHONDONTWRITEBYTECODE`)."
             if st.get("pyc")
             else ""
         ),

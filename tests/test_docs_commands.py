@@ -111,7 +111,9 @@ class Flag:
 
 
 def _command_name(span: str) -> str:
-    return synopsis_args(span)[0] if synopsis_args(span) else ""
+    """The command a span names ("" for none, e.g. ``snamo --help``)."""
+    args = synopsis_args(span)
+    return args[0] if args and not args[0].startswith("-") else ""
 
 
 def documented_flags() -> list[Flag]:
