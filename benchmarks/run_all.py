@@ -59,6 +59,7 @@ import json
 import math
 import os
 import platform
+import re
 import statistics
 import subprocess
 import sys
@@ -209,13 +210,55 @@ def study(rows: list[dict[str, Any]]) -> dict[str, Any]:
     return out
 
 
-def run_startup(tmp: Path, quick: bool) -> dict[str, Any]:
-    """``bench_startup.py`` (whole processes): ``--n 9``, or ``--quick`` (3 runs)."""
+def run_startup(
+    tmp: Path, quick: bool, cold: int | None = None, before: str | None = None
+) -> dict[str, Any]:
+    """``bench_startup.py`` (whole processes): ``--n 9``, or ``--quick`` (3 runs);
+    ``cold``: the runs on an empty kernel cache of each kind (None: its default);
+    ``before``: an older source tree measured in turns with this one."""
     import bench_startup
 
     out = tmp / "startup.json"
-    bench_startup.main((["--quick"] if quick else ["--n", "9"]) + ["--json", str(out)])
+    args = (["--quick"] if quick else ["--n", "9"]) + ["--json", str(out)]
+    args += [] if cold is None else ["--cold", str(cold)]
+    bench_startup.main(args + ([] if before is None else ["--before", before]))
     return json.loads(out.read_text())
+
+
+#: ``--only startup`` with ``SNAMO_STARTUP_COLD=0``: the first-run part is not re-run
+#: (it takes minutes, and a loaded machine makes it meaningless); its text is kept.
+KEPT_FIRST_RUN = "*Not re-run with the table above (`SNAMO_STARTUP_COLD=0`): measured {when}.*"
+
+
+def keep_first_run(section: list[str], old: list[str]) -> list[str]:
+    """``section`` (the start-up section without its first-run part) with the first-run
+    subsection of ``old`` (the report's lines) kept as it was, said so (with the date
+    and commit of the run that measured it)."""
+    head = "### The first run: an empty kernel cache"
+    if head not in old:
+        return section
+    i = old.index(head)
+    j = next((k for k in range(i + 1, len(old)) if old[k].startswith("## ")), len(old))
+    kept = old[i + 1 : j]
+    while kept and not kept[0].strip():
+        kept = kept[1:]
+    if kept and kept[0].startswith(KEPT_FIRST_RUN.split("{")[0]):
+        note, kept = kept[0], kept[1:]  # kept before: its note stands
+    else:
+        start = next(k for k in range(i, -1, -1) if old[k] == "## Start-up")
+        m = next(
+            (re.search(r"re-run on its own on ([\d-]+), commit (\w+)", ln) for ln in old[start:i]
+             if "re-run on its own" in ln),
+            None,
+        )  # fmt: skip
+        when = f"on {m.group(1)} at commit {m.group(2)}" if m else "in an earlier run"
+        note = KEPT_FIRST_RUN.format(when=when)
+    while kept and not kept[0].strip():
+        kept = kept[1:]
+    body = [ln for ln in section if not ln.startswith("The first run on an empty kernel cache")]
+    while body and not body[-1].strip():
+        body = body[:-1]
+    return [*body, "", head, "", note, "", *kept]
 
 
 def run_multi(tmp: Path, quick: bool, only: str | None = None) -> dict[str, Any]:
@@ -348,11 +391,20 @@ def plots(planner_rows: list[dict[str, Any]], folder: Path) -> list[str]:
     return names
 
 
-def batch_span(rows: list[dict[str, Any]]) -> float:
+#: The study's environment variables a run records in its command.
+STUDY_ENV = (
+    "SNAMO_EXPANSION_BUDGET",
+    "SNAMO_STUDY_WORLDS",
+    "SNAMO_STUDY_PLANNERS",
+    "SNAMO_STUDY_WORKERS",
+)
+
+
+def batch_span(rows: list[dict[str, Any]], workers: int = 2) -> float:
     """Wall time of the jobs of a results table: the rows' worker time, summed over the
-    jobs (one per world and planner) and shared by the two workers (seconds)."""
+    jobs (one per world and planner) and shared by the ``workers`` (seconds)."""
     per_job = {r["job_key"]: float(r.get("job_wall_time_s") or 0.0) for r in rows}
-    return sum(per_job.values()) / 2.0
+    return sum(per_job.values()) / max(1, workers)
 
 
 def run_study(tmp: Path, quick: bool) -> dict[str, Any]:
@@ -365,8 +417,11 @@ def run_study(tmp: Path, quick: bool) -> dict[str, Any]:
     ``SNAMO_STUDY_RESULTS`` a results folder to resume (a run stopped part-way keeps its
     finished jobs; the findings count each planner's finished worlds),
     ``SNAMO_STUDY_STOP_AT`` a time (Unix seconds) after which no new chunk starts (the
-    findings are then of the worlds finished). ``SNAMO_EXPANSION_BUDGET`` (the
-    planners' budget in search work instead of seconds) is recorded with them."""
+    findings are then of the worlds finished), ``SNAMO_STUDY_FIRST`` world names
+    (file stems, comma-separated) every planner runs first, before the others (a run
+    that may not finish does the worlds a change affects first), ``SNAMO_STUDY_WORKERS`` the worker
+    processes (default 2). ``SNAMO_EXPANSION_BUDGET`` (the planners' budget in search
+    work instead of seconds) is recorded with them."""
     configs = STUDY_QUICK if quick else STUDY
     per = int(os.environ.get("SNAMO_STUDY_WORLDS", "2" if quick else "50"))
     names = [p for p in os.environ.get("SNAMO_STUDY_PLANNERS", "").split(",") if p.strip()]
@@ -378,14 +433,19 @@ def run_study(tmp: Path, quick: bool) -> dict[str, Any]:
     # part-way has the same number of worlds of every size.
     files = sorted(files, key=lambda f: (int(f.stem.rsplit("-", 1)[1]), f.name))
     stop_at = float(os.environ.get("SNAMO_STUDY_STOP_AT", "inf"))
+    workers = max(1, int(os.environ.get("SNAMO_STUDY_WORKERS", "2")))
+    out.mkdir(parents=True, exist_ok=True)
     loads = out / "load.jsonl"  # the load at each chunk's start, kept across sittings
-    for p in planners:  # one planner after the other, in chunks of 10 worlds
-        for i in range(0, len(files), 10):
-            if time.time() >= stop_at:
-                break
-            with loads.open("a") as fh:
-                fh.write(json.dumps({"t": time.time(), "load1": os.getloadavg()[0]}) + "\n")
-            batch(files[i : i + 10], out, 2, [p])
+    first = {w.strip() for w in os.environ.get("SNAMO_STUDY_FIRST", "").split(",") if w.strip()}
+    phases = [[f for f in files if f.stem in first], [f for f in files if f.stem not in first]]
+    for part in phases if first else [files]:
+        for p in planners:  # one planner after the other, in chunks of 10 worlds
+            for i in range(0, len(part), 10):
+                if time.time() >= stop_at:
+                    break
+                with loads.open("a") as fh:
+                    fh.write(json.dumps({"t": time.time(), "load1": os.getloadavg()[0]}) + "\n")
+                batch(part[i : i + 10], out, workers, [p])
     from snamo.batch.results import load_rows
 
     rows = [r for r in load_rows(out) if r["planner"] in planners]
@@ -407,17 +467,14 @@ def run_study(tmp: Path, quick: bool) -> dict[str, Any]:
             "two_reached": sum(1 for r in two if r["reached"]),
             "snamo_reached": sum(1 for r in one if r["reached"]),
         }
-    findings["wall_s"] = batch_span(rows)
+    findings["wall_s"] = batch_span(rows, workers)
+    findings["workers"] = workers
     lines = loads.read_text().splitlines() if loads.is_file() else []
     samples = [json.loads(x)["load1"] for x in lines if x.strip()]
     samples.append(os.getloadavg()[0])
     findings["load"] = f"{min(samples):.1f} to {max(samples):.1f}"
     findings["expansion_budget"] = os.environ.get("SNAMO_EXPANSION_BUDGET") or None
-    env = " ".join(
-        f"{k}={os.environ[k]}"
-        for k in ("SNAMO_EXPANSION_BUDGET", "SNAMO_STUDY_WORLDS", "SNAMO_STUDY_PLANNERS")
-        if os.environ.get(k)
-    )
+    env = " ".join(f"{k}={os.environ[k]}" for k in STUDY_ENV if os.environ.get(k))
     findings["command"] = (env + " " if env else "") + "python benchmarks/run_all.py --only study"
     return findings
 
@@ -443,8 +500,12 @@ def rerun_only(stage: str, quick: bool, out: Path, from_json: Path | None = None
     elif stage == "study":
         res = run_study(Path(tempfile.mkdtemp(prefix="snamo-bench-")), quick)
     elif stage == "startup":
+        cold = os.environ.get("SNAMO_STARTUP_COLD")
+        before = os.environ.get("SNAMO_STARTUP_BEFORE")  # a source tree, e.g. git archive's
         with tempfile.TemporaryDirectory(prefix="snamo-bench-") as tmp:
-            res = run_startup(Path(tmp), quick)
+            res = run_startup(Path(tmp), quick, None if cold is None else int(cold), before)
+        if before:
+            res["before_label"] = os.environ.get("SNAMO_STARTUP_BEFORE_LABEL", before)
     elif stage == "many_moves":
         res = run_many_moves(quick)
     elif stage == "uncertainty":
@@ -455,6 +516,10 @@ def rerun_only(stage: str, quick: bool, out: Path, from_json: Path | None = None
         res = run_scaling(quick)
     if from_json is None:
         res["rerun"] = {"date": time.strftime("%Y-%m-%d"), "commit": git_commit(), "quick": quick}
+    if stage == "startup" and not res.get("cold"):
+        old_cold = data.get("startup", {}).get("cold") or data.get("startup", {}).get("cold_kept")
+        if old_cold:  # not re-run: the figures of the run before, as they were
+            res["cold_kept"] = old_cold
     if res.get("worlds_per_size"):
         res["rerun"]["worlds"] = res["worlds_per_size"]
     data[stage] = res
@@ -467,6 +532,8 @@ def rerun_only(stage: str, quick: bool, out: Path, from_json: Path | None = None
     }
     section = sections.get(stage, R.scaling_section)(res)
     text = out.read_text(encoding="utf-8").split("\n")
+    if stage == "startup" and not res.get("cold") and from_json is None:
+        section = keep_first_run(section, text)
     body = replace_section(text, section, append=stage in ("many_moves", "uncertainty"))
     if body is None:
         print(f"run_all.py: {out} has no section {section[0]!r} to replace")
