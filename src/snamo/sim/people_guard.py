@@ -16,7 +16,7 @@ holds in any case: :func:`~snamo.sim.people_step.people_in_the_way`):
 3. **Waiting**: a transit step that would enter a seen person's personal space (the
    one definition, :mod:`snamo.people.proxemics`; a robot already inside may only move
    away) waits; with ``ask_to_pass`` the robot first asks them to let it pass
-   (:meth:`~snamo.sim.simulator.Simulation.ask_to_pass`: an event in the trace, counted
+   (:func:`~snamo.sim.people_step.ask_to_pass`: an event in the trace, counted
    in ``pass_requests``), and again every ``ASK_AGAIN_S``; after ``human_wait_max_s`` of
    waiting it re-plans (reason ``person in the way``).
    **Someone standing in the way for good**: the seconds the robot has waited at the
@@ -70,6 +70,7 @@ from snamo.people.predict import Prediction, moved_beyond, predict, shifted
 from snamo.people.proxemics import STANDING_SPEED
 from snamo.planners.people import PeopleAware, PeopleView, Space, predictions_of
 from snamo.sim import give_way
+from snamo.sim.people_step import ask_to_pass
 from snamo.sim.planning import plan_once
 from snamo.sim.validity import Exec
 
@@ -518,7 +519,7 @@ class PeopleGuard:
             if last is not None and t - last < ASK_AGAIN_S:
                 continue
             self.asked[hid] = t
-            events.append(sim.ask_to_pass(hid, keep))
+            events.append(ask_to_pass(sim, hid, keep))
         return events
 
     def _release_all(self, sim: Simulation) -> None:

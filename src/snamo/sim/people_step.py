@@ -96,3 +96,13 @@ def plan_around_people(sim: Simulation, gi: int, goal: Pose, g: GoalState) -> Ex
         )
     alt = plan_once(sim, gi, goal, PERSON_IN_THE_WAY, g, knowledge=k)
     return alt if alt.plan.found else None
+
+
+def ask_to_pass(sim: Simulation, human_id: str, keep_clear: shapely.Geometry) -> str:
+    """Level 3: ask person ``human_id`` to let robot ``sim`` pass, keeping ``keep_clear``
+    free (:meth:`~snamo.people.crowd.Crowd.ask_to_yield`); counted in the goal's
+    ``pass_requests``. Returns the event for the trace ("asked h1 to let ... pass")."""
+    assert sim.crowd is not None, "no people in this run"
+    if sim.goal_state is not None:
+        sim.goal_state.report.pass_requests += 1
+    return sim.crowd.ask_to_yield(human_id, None, keep_clear, sim.id)

@@ -25,7 +25,6 @@ from collections.abc import Callable, Generator
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
-import shapely
 from shapely.geometry import Polygon
 
 from snamo.geometry import Pose
@@ -262,15 +261,6 @@ class Simulation:
         self._check_safety(None)
         events = events + self._sense()
         self._record(gi, "wait", None, ex.record, None, events)
-
-    def ask_to_pass(self, human_id: str, keep_clear: shapely.Geometry) -> str:
-        """Level 3: ask person ``human_id`` to let this robot pass, keeping ``keep_clear``
-        free (:meth:`~snamo.people.crowd.Crowd.ask_to_yield`); counted in the goal's
-        ``pass_requests``. Returns the event for the trace ("asked h1 to let ... pass")."""
-        assert self.crowd is not None, "no people in this run"
-        if self.goal_state is not None:
-            self.goal_state.report.pass_requests += 1
-        return self.crowd.ask_to_yield(human_id, None, keep_clear, self.id)
 
     def world_changed(self) -> None:
         """Another robot moved an obstacle of the shared true world."""
