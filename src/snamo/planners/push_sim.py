@@ -4,9 +4,11 @@ WuLevihnPlanner` (a mixin: the planner's ``config``, ``robot``, ``gw``, caches).
 
 A step succeeds when the obstacle's swept footprint (:mod:`snamo.world.sweep`, the
 executor's rule) and the robot's swept disc miss every other known entity and stay in
-bounds. With ``incremental``, checks come from the step cache while valid. Also the
-``c3`` search with the path cache, and the look before a push into a taboo zone
-(:mod:`snamo.planners.lookahead`).
+bounds. With ``incremental``, checks come from the step cache while valid. The loop
+over an action's steps (:meth:`PushSimulation.run_push`) runs the planner's loop body
+only on the steps a vectorised pre-pass cannot prove it would skip. Also robust
+planning's push risk and margin terms, the ``c3`` search with the path cache, and the
+look before a push into a taboo zone (:mod:`snamo.planners.lookahead`).
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ from snamo.grid.search import GridPath, WindowMin
 from snamo.planners.call import Call
 from snamo.planners.lookahead import needs_look
 from snamo.planners.plan import Action
-from snamo.planners.robust import NoiseModel, PushRisk, margin_kept, push_risk
+from snamo.planners.robust import MARGIN_PENALTY, NoiseModel, PushRisk, margin_kept, push_risk
 from snamo.planners.social import Observation, compute_c0_c1
 from snamo.world.knowledge import KnownObstacle
 from snamo.world.sweep import swept_hulls
@@ -32,9 +34,18 @@ from snamo.world.sweep import swept_hulls
 if TYPE_CHECKING:
     from snamo.planners.config import PlannerConfig, RobotModel
     from snamo.planners.context import GridWorld
+    from snamo.planners.fields import LazyGoalField
     from snamo.planners.step_cache import PathCache, StepCache
 
 CHUNK = 16  # push steps checked per vectorised batch
+
+#: What the loop body of a push simulation says after a step (:meth:`PushSimulation.
+#: run_push`): stop the simulation, or skip to the next step.
+STOP, SKIP = 0, 1
+
+#: Margin of the vectorised pre-pass over a batch of push steps (metres): a step
+#: within it of a bound goes through the exact loop body, which decides.
+_MARGIN = 1e-7
 
 
 class PushStep(NamedTuple):
@@ -93,6 +104,24 @@ class PushSimulation:
         )  # fmt: skip
         self._risks[oid] = (key, o.polygon, risk)
         return risk
+
+    def _robust_on(self) -> bool:
+        """Robust planning is on for this call: ``robust``, a push model, social placement."""
+        cfg = self.config
+        return cfg.robust and self.push_model is not None and cfg.social_placement
+
+    def margin_terms(self, prisk: PushRisk | None, kept: float) -> tuple[float, float | None]:
+        """Robust planning's margin ladder, in one search: a placement keeping the
+        fraction ``kept`` of the drift margin (:func:`~snamo.planners.robust.margin_kept`:
+        1, 1/2, 1/4 or 0 of ``robust_k`` sigma, end and sweep) pays ``MARGIN_PENALTY x
+        (1 - kept)``, so that every plan keeping a larger margin ranks before any
+        keeping a smaller one and a goal is never lost for a margin (docs/design.md,
+        robust planning). (penalty, the margin kept in sigma; None: not robust)."""
+        if not self._robust_on():
+            return 0.0, None
+        if prisk is None:  # this obstacle's pushes do not drift: the margin is 0 m
+            return 0.0, self.config.robust_k
+        return MARGIN_PENALTY * (1.0 - kept), self.config.robust_k * kept
 
     def _unobserved(
         self, call: Call, o: KnownObstacle, act: Action, dx: float, dy: float
@@ -216,6 +245,92 @@ class PushSimulation:
                 ks * step, ok, over_goal, not_taboo, np.asarray(social, dtype=float), kept_m
             )
             k = last
+
+    def run_push(
+        self,
+        call: Call,
+        act: Action,
+        leg_cost: float,
+        goal: LazyGoalField,
+        prisk: PushRisk | None,
+        batches: Iterator[PushBatch],
+        body: Callable[[PushStep], int],
+    ) -> None:
+        """The push simulation of one action: the loop body ``body`` (Algorithm 1,
+        l.9-19; :data:`STOP` or :data:`SKIP`) over the steps of ``batches`` that can
+        matter, in order, until it stops or a step fails or passes ``C_est``.
+
+        ``leg_cost`` is the cost up to ``q_manip`` (``c0`` + ``c1``) and ``goal`` the
+        action's goal fields. Each batch gets a vectorised pre-pass with a margin: the
+        steps it proves the body would skip are counted, not run; the pass is redone
+        after a step that changed ``p_opt`` or the obstacle's own goal field.
+        """
+        cfg, frame = self.config, self.gw.frame
+        ux, uy = act.direction
+        q_m = act.q_manip
+        gx, gy = call.q_goal.x, call.q_goal.y
+        for b in batches:
+            n, j0 = len(b.dist), 0
+            while j0 < n:
+                # Which steps of the batch can matter, in one vectorised pass with a
+                # margin (the exact loop body decides for every step that may): the
+                # others are skipped exactly as the body would skip them.
+                p_cost, own_before = call.p_opt.cost, goal._own
+                dist = b.dist[j0:]
+                sx = q_m.x + ux * dist
+                sy = q_m.y + uy * dist
+                e = np.hypot(sx - gx, sy - gy)
+                base = leg_cost + cfg.push_cost * dist
+                c_est = base + e
+                halt = ~b.ok[j0:]
+                maybe = np.zeros(n - j0, dtype=bool)
+                if cfg.cost_bound:
+                    halt |= c_est > p_cost + _MARGIN
+                    maybe |= np.abs(c_est - p_cost) <= _MARGIN
+                s_ = int(np.argmax(halt)) if halt.any() else n - j0
+                keep = np.ones(s_, dtype=bool)
+                if cfg.social_placement:
+                    keep &= b.not_taboo[j0 : j0 + s_]
+                so_far = base[:s_] + b.social[j0 : j0 + s_]
+                if prisk is not None:
+                    so_far = so_far + prisk.expected_extra(dist[:s_])
+                    if self._robust_on():
+                        so_far = so_far + MARGIN_PENALTY * (1.0 - b.kept[j0 : j0 + s_])
+                if cfg.cost_bound:
+                    keep &= so_far + e[:s_] <= p_cost + _MARGIN
+                if keep.any():
+                    cells = frame.worlds_to_cells(np.stack([sx[:s_], sy[:s_]], axis=1))
+                    for f, slack in ((goal.shared, goal.shared_slack), (own_before, 0.0)):
+                        if f is None:
+                            continue
+                        lb = np.asarray(f.lower[cells[:, 1], cells[:, 0]], dtype=np.float64)
+                        keep &= np.isfinite(lb)
+                        if cfg.cost_bound:
+                            keep &= so_far + lb - slack <= p_cost + _MARGIN
+                keep |= maybe[:s_]
+                restart = False
+                # the exact loop body over the steps that may matter, in order
+                done_upto = j0
+                for jj in np.flatnonzero(keep).tolist():
+                    j = j0 + jj
+                    call.stats.steps_simulated += j - done_upto  # skipped: passed C_est, ok
+                    st = PushStep(
+                        float(b.dist[j]), bool(b.ok[j]), bool(b.over_goal[j]),
+                        bool(b.not_taboo[j]), float(b.social[j]), float(b.kept[j]),
+                    )  # fmt: skip
+                    done_upto = j + 1
+                    if body(st) == STOP:
+                        return
+                    if call.p_opt.cost != p_cost or goal._own is not own_before:
+                        restart = True  # the bounds changed: redo the pass after j
+                        break
+                if restart:
+                    j0 = done_upto
+                    continue
+                call.stats.steps_simulated += j0 + s_ - done_upto
+                if s_ < n - j0:
+                    return  # the body stops at step j0 + s_ (C_est or a failed step)
+                j0 = n
 
     def _c3_search(
         self, call: Call, o: KnownObstacle, dx: float, dy: float, heuristic: np.ndarray | None

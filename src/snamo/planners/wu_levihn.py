@@ -8,9 +8,10 @@ over candidate obstacles in Levihn 2014 order, calling
 best plan. Only one obstacle is moved per plan (class L1); the two-move
 extension lives in :mod:`snamo.planners.many_moves`, the cost fields and legs in
 :mod:`snamo.planners.fields`. The planner's other parts are mixins, each a concept of
-its own: the push simulation's step checks (:mod:`snamo.planners.push_sim`), list E's
-keys (:mod:`snamo.planners.list_e`), a call's set-up (:mod:`snamo.planners.call_setup`);
-beyond the paper, the look before a push into a taboo zone
+its own: the push simulation's step checks and step loop
+(:mod:`snamo.planners.push_sim`), list E's keys (:mod:`snamo.planners.list_e`), a
+call's set-up (:mod:`snamo.planners.call_setup`); beyond the paper, the look before
+a push into a taboo zone
 (:mod:`snamo.planners.lookahead`), a box left in a zone first
 (:mod:`snamo.planners.obligation`) and, with no plan, a look at what could open a
 way (:mod:`snamo.planners.stuck_look`).
@@ -46,8 +47,8 @@ from snamo.planners.lookahead import look_target
 from snamo.planners.obligation import first_obligation
 from snamo.planners.opening import OpeningCheck
 from snamo.planners.plan import Action, Kind, Plan
-from snamo.planners.push_sim import CHUNK, PushSimulation, PushStep
-from snamo.planners.robust import MARGIN_PENALTY, NoiseModel, PushRisk
+from snamo.planners.push_sim import CHUNK, SKIP, STOP, PushSimulation, PushStep
+from snamo.planners.robust import NoiseModel
 from snamo.planners.social import compute_c0_c1, get_last_look_q
 from snamo.planners.step_cache import PathCache, StepCache
 from snamo.planners.stuck_look import StuckLook
@@ -64,10 +65,6 @@ from snamo.world.world import TabooZone
 
 if TYPE_CHECKING:
     from snamo.social import SocialCostLayer
-
-#: Margin of the vectorised pre-pass over a batch of push steps (metres): a step
-#: within it of a bound goes through the exact loop body, which decides.
-_MARGIN = 1e-7
 
 #: What the planner calls when no one-move plan exists (the two-move extension).
 Fallback = Callable[["WuLevihnPlanner", Call], None]
@@ -184,23 +181,6 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation, StuckLook):
         s.planning_time_s = self.clock() - t0
         plan.stats = s
         return plan
-
-    def _robust_on(self) -> bool:
-        cfg = self.config
-        return cfg.robust and self.push_model is not None and cfg.social_placement
-
-    def margin_terms(self, prisk: PushRisk | None, kept: float) -> tuple[float, float | None]:
-        """Robust planning's margin ladder, in one search: a placement keeping the
-        fraction ``kept`` of the drift margin (:func:`~snamo.planners.robust.margin_kept`:
-        1, 1/2, 1/4 or 0 of ``robust_k`` sigma, end and sweep) pays ``MARGIN_PENALTY x
-        (1 - kept)``, so that every plan keeping a larger margin ranks before any
-        keeping a smaller one and a goal is never lost for a margin (docs/design.md,
-        robust planning). (penalty, the margin kept in sigma; None: not robust)."""
-        if not self._robust_on():
-            return 0.0, None
-        if prisk is None:  # this obstacle's pushes do not drift: the margin is 0 m
-            return 0.0, self.config.robust_k
-        return MARGIN_PENALTY * (1.0 - kept), self.config.robust_k * kept
 
     def _plan_call(self, call: Call, knowledge: Knowledge, q_goal: Pose, work: int | None) -> None:
         """One planning call's search (the obligation, one move, the fallback)."""
@@ -414,7 +394,8 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation, StuckLook):
         best: Plan,
         in_place: np.ndarray,
     ) -> Plan:
-        """The unit-step push simulation of one action (Algorithm 1, l.9-19).
+        """The unit-step push simulation of one action (Algorithm 1, l.9-19): the loop
+        body ``one``, run by :meth:`~snamo.planners.push_sim.PushSimulation.run_push`.
 
         ``in_place`` is the grid mask of ``o`` where it is: ``c1`` is planned with
         it (the grid holds ``o`` at the simulated place during each ``c3`` search).
@@ -427,28 +408,27 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation, StuckLook):
         key = OBST + o.id
         frame = gw.frame
         reach = goal.shared.lower
-        stop, skip = 0, 1
         # robust: a push's expected cost beyond success (P(fail) x recovery), >= 0
         prisk = self.push_risk(call, o.id)
 
         def one(st: PushStep) -> int:
-            """Step ``st`` as the paper's loop body: ``stop`` the simulation or go on."""
+            """Step ``st`` as the paper's loop body: :data:`STOP` the simulation or go on."""
             nonlocal best
             if gw.search.timed_out:  # a search ran out of budget: no more searches
                 call.timed_out = True
-                return stop
+                return STOP
             dist = st.dist
             sx, sy = q_m.x + ux * dist, q_m.y + uy * dist
             # C_est (Algorithm 1, l.9): non-decreasing in k as push_cost >= 1. The
             # social term is >= 0 but not monotone: it only skips single steps.
             c_est = leg.cost + cfg.push_cost * dist + math.hypot(sx - gx, sy - gy)
             if cfg.cost_bound and c_est > call.p_opt.cost:
-                return stop
+                return STOP
             if not st.ok:
-                return stop
+                return STOP
             call.stats.steps_simulated += 1
             if cfg.social_placement and not st.not_taboo:
-                return skip  # the push goes on: a longer push may leave the zone
+                return SKIP  # the push goes on: a longer push may leave the zone
             unc = 0.0 if prisk is None else float(prisk.expected_extra(dist))
             # people (issue 22): the push leg's personal-space cost; inf: its sweep
             # crosses someone's space or a walker's track (so does any longer push)
@@ -456,25 +436,25 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation, StuckLook):
             if self.people_term is not None:
                 ppl = self.people_term(q_m.x, q_m.y, sx, sy, verts, ux * dist, uy * dist)
                 if math.isinf(ppl):
-                    return stop
+                    return STOP
             pen, kept_k = self.margin_terms(prisk, st.kept)
             so_far = leg.cost + cfg.push_cost * dist + st.social + unc + pen + ppl
             if cfg.cost_bound and so_far + math.hypot(sx - gx, sy - gy) > call.p_opt.cost:
-                return skip
+                return SKIP
             cx, cy = frame.world_to_cell(sx, sy)
             if not goal.may_improve(cx, cy, so_far, cfg.cost_bound):
-                return skip  # no c3 from here, or none cheap enough
+                return SKIP  # no c3 from here, or none cheap enough
             dx, dy = ux * dist, uy * dist
             moved = verts + (dx, dy)
             moved_poly = shapely.polygons(moved)
             if opening is not None and not st.over_goal and not opening(moved_poly, dx, dy):
-                return skip
+                return SKIP
             if self._goal_hit(moved, gx, gy, r):
-                return skip
+                return SKIP
             # c3 in w with o at its new place (grid: only o's window changes).
             own = goal.own()
             if own is None:
-                return skip
+                return SKIP
             gw.grid.set_mask(key, gw.grid.mask_for(moved))
             call.stats.c3_searches += 1
 
@@ -488,7 +468,7 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation, StuckLook):
             if gw.grid.occ[goal_cell[1], goal_cell[0]] != 0:
                 goal_cell, heuristic = attach(gw.grid, gx, gy, clear), None
                 if goal_cell is None:
-                    return skip
+                    return SKIP
             # Only a c3 whose total beats this obstacle's best (and p_opt, with the
             # cost bound) can change anything: the search stops beyond that.
             c3_max = best.cost - so_far
@@ -508,18 +488,18 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation, StuckLook):
                 max_cost=c3_max,
             )
             if c3 is None:
-                return skip
+                return SKIP
             tx, ty = frame.cell_to_world(*goal_cell)
             if not clear(tx, ty, gx, gy):
-                return skip  # the goal's joining segment meets o at its new place
+                return SKIP  # the goal's joining segment meets o at its new place
             total = so_far + c3.cost
             if total >= best.cost:
-                return skip
+                return SKIP
             if leg.c1 is None:
                 gw.grid.set_mask(key, in_place)  # c1 with o where it is
             c1 = leg.materialise(gw, call)
             if c1 is None:
-                return skip
+                return SKIP
             c0 = leg.c0
             missing = self._unobserved(call, o, act, dx, dy) if c0 is None else None
             if missing is not None:
@@ -530,7 +510,7 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation, StuckLook):
                 bound = min(best.cost, call.p_opt.cost) if cfg.cost_bound else best.cost
                 look = self._look_at(call, act, target, bound - (total - leg.cost))
                 if look is None:
-                    return skip
+                    return SKIP
                 c0, c1 = look.c0, look.c1
             c2 = straight(Kind.PUSH, q_m.xy, (sx, sy), cfg.push_cost, q_m.yaw)
             p = Plan(
@@ -549,68 +529,8 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation, StuckLook):
                 best = p
                 if p.cost < call.p_opt.cost:
                     call.p_opt = p
-            return skip
+            return SKIP
 
-        for b in self.push_batches(call, io, shrunk_v, act, reach, o.polygon):
-            n, j0 = len(b.dist), 0
-            while j0 < n:
-                # Which steps of the batch can matter, in one vectorised pass with a
-                # margin (the exact loop body decides for every step that may): the
-                # others are skipped exactly as the body would skip them.
-                p_cost, own_before = call.p_opt.cost, goal._own
-                dist = b.dist[j0:]
-                sx = q_m.x + ux * dist
-                sy = q_m.y + uy * dist
-                e = np.hypot(sx - gx, sy - gy)
-                base = leg.cost + cfg.push_cost * dist
-                c_est = base + e
-                halt = ~b.ok[j0:]
-                maybe = np.zeros(n - j0, dtype=bool)
-                if cfg.cost_bound:
-                    halt |= c_est > p_cost + _MARGIN
-                    maybe |= np.abs(c_est - p_cost) <= _MARGIN
-                s_ = int(np.argmax(halt)) if halt.any() else n - j0
-                keep = np.ones(s_, dtype=bool)
-                if cfg.social_placement:
-                    keep &= b.not_taboo[j0 : j0 + s_]
-                so_far = base[:s_] + b.social[j0 : j0 + s_]
-                if prisk is not None:
-                    so_far = so_far + prisk.expected_extra(dist[:s_])
-                    if self._robust_on():
-                        so_far = so_far + MARGIN_PENALTY * (1.0 - b.kept[j0 : j0 + s_])
-                if cfg.cost_bound:
-                    keep &= so_far + e[:s_] <= p_cost + _MARGIN
-                if keep.any():
-                    cells = frame.worlds_to_cells(np.stack([sx[:s_], sy[:s_]], axis=1))
-                    for f, slack in ((goal.shared, goal.shared_slack), (own_before, 0.0)):
-                        if f is None:
-                            continue
-                        lb = np.asarray(f.lower[cells[:, 1], cells[:, 0]], dtype=np.float64)
-                        keep &= np.isfinite(lb)
-                        if cfg.cost_bound:
-                            keep &= so_far + lb - slack <= p_cost + _MARGIN
-                keep |= maybe[:s_]
-                restart = False
-                # the exact loop body over the steps that may matter, in order
-                done_upto = j0
-                for jj in np.flatnonzero(keep).tolist():
-                    j = j0 + jj
-                    call.stats.steps_simulated += j - done_upto  # skipped: passed C_est, ok
-                    st = PushStep(
-                        float(b.dist[j]), bool(b.ok[j]), bool(b.over_goal[j]),
-                        bool(b.not_taboo[j]), float(b.social[j]), float(b.kept[j]),
-                    )  # fmt: skip
-                    done_upto = j + 1
-                    if one(st) == stop:
-                        return best
-                    if call.p_opt.cost != p_cost or goal._own is not own_before:
-                        restart = True  # the bounds changed: redo the pass after j
-                        break
-                if restart:
-                    j0 = done_upto
-                    continue
-                call.stats.steps_simulated += j0 + s_ - done_upto
-                if s_ < n - j0:
-                    return best  # the body stops at step j0 + s_ (C_est or a failed step)
-                j0 = n
+        batches = self.push_batches(call, io, shrunk_v, act, reach, o.polygon)
+        self.run_push(call, act, leg.cost, goal, prisk, batches, one)
         return best
