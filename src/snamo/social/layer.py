@@ -80,6 +80,7 @@ from shapely.geometry.base import BaseGeometry
 
 from snamo.grid.frame import GridFrame
 from snamo.grid.guards import polygon_mask
+from snamo.grid.kernels import footprint as FP
 from snamo.grid.kernels import social as K
 from snamo.world.world import TabooZone
 
@@ -360,7 +361,7 @@ class SocialCostLayer:
         m = geoms.size
         zeros = np.zeros(m)
         f = self.frame
-        total, peak, count = K.social_footprints(
+        total, peak, count = FP.social_footprints(
             self.cost, float(f.xmin), float(f.ymin), float(f.resolution), coords, starts,
             zeros, zeros,
         )  # fmt: skip
@@ -380,7 +381,7 @@ class SocialCostLayer:
         coords_t = np.ascontiguousarray(np.tile(coords, (m, 1)))  # one ring per candidate
         starts = np.arange(m + 1, dtype=np.int64) * n
         f = self.frame
-        total, peak, count = K.social_footprints(
+        total, peak, count = FP.social_footprints(
             self.cost, float(f.xmin), float(f.ymin), float(f.resolution), coords_t, starts,
             np.ascontiguousarray(off[:, 0]), np.ascontiguousarray(off[:, 1]),
         )  # fmt: skip

@@ -8,6 +8,8 @@
 * :mod:`~snamo.grid.kernels.polygon`: inflated polygon masks, point-polygon distances,
   the sensors' sector test;
 * :mod:`~snamo.grid.kernels.social`: the social occupation cost layer;
+* :mod:`~snamo.grid.kernels.footprint`: a cost grid's sum, maximum and count under
+  polygons (the social layer's placement cost of footprints);
 * :mod:`~snamo.grid.kernels.rch`: the reachable-configuration heuristic's weighted A*
   (the ``stilman`` planner);
 * :mod:`~snamo.grid.kernels.reach`: reachability with one entity moved, a flood (the
@@ -75,6 +77,7 @@ FAMILIES: tuple[str, ...] = (
     "repair",
     "polygon",
     "social",
+    "footprint",
     "rch",
     "reach",
     "sweep",

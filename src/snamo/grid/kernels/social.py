@@ -1,6 +1,6 @@
 """Social occupation cost layer kernels (notes §6; :mod:`snamo.social.layer`): exact
 Euclidean distance transform, Zhang-Suen thinning, spur pruning, max-product
-spreading, footprint aggregation.
+spreading (the layer's cost over a footprint: :mod:`snamo.grid.kernels.footprint`).
 
 Every grid is indexed ``[iy, ix]``; the layer pads its grids with one blocked cell.
 Self-contained (see :mod:`snamo.grid.kernels`): the kernels here call only kernels of
@@ -490,89 +490,6 @@ def spread_finished(ctr: np.ndarray, src: np.ndarray) -> bool:
     return bool(ctr[2] >= ctr[0] and ctr[3] >= ctr[1] and ctr[4] >= src.shape[0])
 
 
-@njit(cache=True)
-def social_footprints(cost, xmin, ymin, res, coords, starts, dx, dy):
-    """Sum, max and count of ``cost`` over the cells whose centre is inside each polygon.
-
-    Polygon ``i`` is ``coords[starts[i]:starts[i+1]]`` (a ring, closed or not)
-    translated by ``(dx[i], dy[i])``; even-odd rule by scanlines through the cell
-    centres, cells off the grid ignored. A polygon containing no cell centre is given
-    the cell holding its vertex mean (clamped onto the grid): count 1.
-    """
-    ny, nx = cost.shape
-    m = starts.shape[0] - 1
-    total = np.zeros(m, np.float64)
-    peak = np.zeros(m, np.float64)
-    count = np.zeros(m, np.int64)
-    xs = np.empty(max(1, coords.shape[0]), np.float64)
-    for i in range(m):
-        a = starts[i]
-        b = starts[i + 1]
-        nv = b - a
-        if nv >= 2 and coords[a, 0] == coords[b - 1, 0] and coords[a, 1] == coords[b - 1, 1]:
-            nv -= 1
-        if nv < 1:
-            continue
-        ox = dx[i]
-        oy = dy[i]
-        lo = np.inf
-        hi = -np.inf
-        for k in range(a, a + nv):
-            lo = min(lo, coords[k, 1] + oy)
-            hi = max(hi, coords[k, 1] + oy)
-        r0 = max(0, math.ceil((lo - ymin) / res - 0.5) - 1)
-        r1 = min(ny - 1, math.floor((hi - ymin) / res - 0.5) + 1)
-        s = 0.0
-        pk = 0.0
-        cnt = 0
-        for r in range(r0, r1 + 1):
-            y = ymin + (r + 0.5) * res
-            nc = 0
-            j = a + nv - 1
-            for k in range(a, a + nv):
-                yk = coords[k, 1] + oy
-                yj = coords[j, 1] + oy
-                if (yk > y) != (yj > y):
-                    xk = coords[k, 0] + ox
-                    xj = coords[j, 0] + ox
-                    xs[nc] = xk + (y - yk) * (xj - xk) / (yj - yk)
-                    nc += 1
-                j = k
-            # insertion sort of the crossings
-            for u in range(1, nc):
-                t = xs[u]
-                w = u - 1
-                while w >= 0 and xs[w] > t:
-                    xs[w + 1] = xs[w]
-                    w -= 1
-                xs[w + 1] = t
-            for u in range(0, nc - 1, 2):
-                c0 = max(0, math.ceil((xs[u] - xmin) / res - 0.5))
-                c1 = min(nx - 1, math.ceil((xs[u + 1] - xmin) / res - 0.5) - 1)
-                for c in range(c0, c1 + 1):
-                    v = cost[r, c]
-                    s += v
-                    if cnt == 0 or v > pk:
-                        pk = v
-                    cnt += 1
-        if cnt == 0:
-            mx = 0.0
-            my = 0.0
-            for k in range(a, a + nv):
-                mx += coords[k, 0] + ox
-                my += coords[k, 1] + oy
-            fx = min(max((mx / nv - xmin) / res, 0.0), nx - 1.0)
-            fy = min(max((my / nv - ymin) / res, 0.0), ny - 1.0)
-            v = cost[math.floor(fy), math.floor(fx)]
-            s = v
-            pk = v
-            cnt = 1
-        total[i] = s
-        peak[i] = pk
-        count[i] = cnt
-    return total, peak, count
-
-
 def social_spread(free: np.ndarray, seed: np.ndarray, step: float) -> np.ndarray:
     """Multi-source shortest paths of ``key = seed + step * path length (cells)``.
 
@@ -614,8 +531,6 @@ SIGNATURES: dict[str, str] = {
     "social_spread_state": f"({_B2}, {_F2}, int64[::1])",
     "social_spread_run": f"({_B2}, {_F2}, float64, int64[::1], float64[::1], boolean[::1],"
     " int32[::1], float64[::1], int32[::1], float64[::1], int64[::1], int64)",
-    "social_footprints": f"({_F2}, float64, float64, float64, {_F2}, int64[::1], float64[::1],"
-    " float64[::1])",
 }
 
 #: Kernels called by kernels above and from Python too (the warm-up loads these and the
