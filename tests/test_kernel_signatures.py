@@ -79,6 +79,13 @@ def _names(code: types.CodeType) -> set[str]:
     return out
 
 
+def test_every_kernel_module_is_a_family_the_warm_up_knows() -> None:
+    """A kernel module left out of FAMILIES would be invisible to the warm-up (and to
+    every check here): its kernels would compile inside the first plan that calls them."""
+    modules = {p.stem for p in (SRC / "grid" / "kernels").glob("*.py")} - {"__init__"}
+    assert modules == set(FAMILIES)
+
+
 @pytest.mark.parametrize("family", FAMILIES)
 def test_every_kernel_has_one_signature_listed_callees_first(family: str) -> None:
     mod = _module(family)
