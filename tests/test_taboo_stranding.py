@@ -152,9 +152,13 @@ def test_study_world_16_does_not_push_the_doorway_box_blind_into_the_next_zone()
     doorway's zone into space no look can see first. It used to be pushed anyway (a risk
     weight), met table_1 on the way and was left in the zones for both goals. Now that
     push is no plan: the box stays where it was, and no goal ends with an intrusion (in
-    the true world S-NAMO has no plan to either goal: both fail)."""
+    the true world S-NAMO has no plan to either goal: both fail). The look when stuck is
+    off here: this test is about the push rule, and its five looks (each ending in a
+    no-plan search of this 15 x 15 m world) would make it 50 s instead of 11 s; the looks
+    on the study worlds are the study's (0 intrusions on all 200) and
+    tests/test_stuck_look.py's."""
     s = load_scenario(STUDY / "gen-r8-o50-15x15-s0-16.yaml")
-    res = run_scenario(s, "snamo", options=NO_DIAG)
+    res = run_scenario(s, "snamo:look_when_stuck=false", options=NO_DIAG)
     before = s.world.obstacles["box_1"].polygon
     assert res.truth.obstacles["box_1"].polygon.equals_exact(before, 1e-9)
     for g in res.report.goals:
