@@ -132,15 +132,11 @@ class StuckLook:
         none = Plan(reason="no look: nothing unseen could open a way")
         if not (cfg.look_when_stuck and cfg.allow_moves) or self.robot.geometric is None:
             return none
-        t0 = self.clock()
         search = self.gw.search
-        calls0, exp0 = search.calls, search.expansions
         work = cfg.expansion_budget
-        self._expansion_limit = None if work is None else exp0 + work
-        deadline = t0 + cfg.time_budget_s if work is None else math.inf
-        call = self._new_call(knowledge, q_r, q_goal, deadline)
+        call, t0, calls0, exp0 = self._open_call(knowledge, q_r, q_goal)
         search.clock = self.clock
-        search.deadline = None if work is not None else deadline
+        search.deadline = None if work is not None else call.deadline
         search.expansion_limit = self._expansion_limit
         try:
             plan = none if call.out_of_time() else self._stuck_look_in(call, frozenset(tried))
@@ -148,12 +144,7 @@ class StuckLook:
             search.deadline = None
             search.expansion_limit = None
         plan.timed_out = call.out_of_time() or search.timed_out
-        s = call.stats
-        s.astar_calls = search.calls - calls0
-        s.expansions = search.expansions - exp0
-        s.planning_time_s = self.clock() - t0
-        plan.stats = s
-        return plan
+        return self._close_call(call, plan, t0, calls0, exp0)
 
     def _stuck_look_in(self: WuLevihnPlanner, call: Call, tried: frozenset[str]) -> Plan:
         none = Plan(reason="no look: nothing unseen could open a way")

@@ -154,15 +154,10 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation, StuckLook):
         docs/design.md. When no one-move plan exists, the fallback (the many-move
         extension, ``max_moves != 1``) searches plans moving several obstacles.
         """
-        t0 = self.clock()
         cfg = self.config
         search = self.gw.search
-        calls0, exp0 = search.calls, search.expansions
-        # expansion_budget bounds the call by search work instead of seconds.
         work = cfg.expansion_budget
-        self._expansion_limit = None if work is None else exp0 + work
-        deadline = t0 + cfg.time_budget_s if work is None else math.inf
-        call = self._new_call(knowledge, q_r, q_goal, deadline)
+        call, t0, calls0, exp0 = self._open_call(knowledge, q_r, q_goal)
         self._plan_call(call, knowledge, q_goal, work)
         plan = call.p_opt
         if plan.margin_k is not None and plan.margin_k < cfg.robust_k:
@@ -175,6 +170,25 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation, StuckLook):
             what = "time" if work is None else "expansion"
             plan.reason += f" ({what} budget exhausted: best plan so far)"
         plan.push_cost_factor = cfg.push_cost
+        return self._close_call(call, plan, t0, calls0, exp0)
+
+    def _open_call(
+        self, knowledge: Knowledge, q_r: Pose, q_goal: Pose
+    ) -> tuple[Call, float, int, int]:
+        """Start a plan call under the planner's budget: seconds, or search work when
+        ``expansion_budget`` is set (then no clock). Returns the call, its start time and
+        the search's call and expansion counters before it (for :meth:`_close_call`)."""
+        t0 = self.clock()
+        cfg, search = self.config, self.gw.search
+        calls0, exp0 = search.calls, search.expansions
+        work = cfg.expansion_budget
+        self._expansion_limit = None if work is None else exp0 + work
+        deadline = t0 + cfg.time_budget_s if work is None else math.inf
+        return self._new_call(knowledge, q_r, q_goal, deadline), t0, calls0, exp0
+
+    def _close_call(self, call: Call, plan: Plan, t0: float, calls0: int, exp0: int) -> Plan:
+        """``plan`` with the call's statistics: searches, expansions and time since ``t0``."""
+        search = self.gw.search
         s = call.stats
         s.astar_calls = search.calls - calls0
         s.expansions = search.expansions - exp0
