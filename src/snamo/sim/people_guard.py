@@ -71,6 +71,7 @@ from snamo.people.proxemics import STANDING_SPEED
 from snamo.planners.people import PeopleAware, PeopleView, Space, predictions_of
 from snamo.sim import give_way
 from snamo.sim.people_step import ask_to_pass
+from snamo.sim.people_watch import STOOD_SPEED, Person, Watch
 from snamo.sim.planning import plan_once
 from snamo.sim.validity import Exec
 
@@ -97,9 +98,9 @@ RELEVANT_PATH_M = 4.0
 #: A person stands where they stood while they are within this distance (m) of it (the
 #: seconds waited for them are kept, module doc, 3).
 STOOD_M = 0.3
-#: ... and walk slower than this (m/s): a standing person nudged aside as the robot
-#: passes (the crowd model keeps people off the robot) still stands there.
-STOOD_SPEED = 0.3
+#: ... and walk slower than this (m/s, :data:`snamo.sim.people_watch.STOOD_SPEED`): a
+#: standing person nudged aside as the robot passes (the crowd model keeps people off
+#: the robot) still stands there.
 #: Look-ahead waits for walkers (module doc, 4) in a row after which the robot goes on
 #: by the other rules, and for how long it then does (simulated seconds).
 AHEAD_WAIT_MAX_S = 8.0
@@ -149,6 +150,8 @@ class PeopleGuard:
         self._look_off_until = -math.inf
         self._walls_key: tuple[int, int] | None = None
         self._walls: Any = None
+        #: What the robot has seen each person do: who may walk on at once.
+        self.watch = Watch(self.space.front_time_s)
 
     # -- what the robot knows of people ---------------------------------------------------
     def _seen(self, sim: Simulation, t: float) -> list[Any]:
@@ -163,7 +166,7 @@ class PeopleGuard:
             age = min(max(0.0, t - h.time_s), self.horizon_s)
             x = h.position[0] + h.velocity[0] * age
             y = h.position[1] + h.velocity[1] * age
-            out.append(_At(hid, (x, y), h.velocity, h.radius))
+            out.append(Person(hid, (x, y), h.velocity, h.radius))
         return out
 
     # -- the decision ---------------------------------------------------------------------
@@ -195,6 +198,7 @@ class PeopleGuard:
             self._close(sim, set())
             self._pass(sim, set())
         m = ex.current
+        self.watch.update(sim.knowledge.humans)
         seen = self._seen(sim, t)
         self._forget_walkers(sim, seen)
         if m.op in ("push", "turn"):
@@ -205,7 +209,7 @@ class PeopleGuard:
                 events += self._ask(sim, ex, standing, t)
                 return self._waited(sim, g, events)
             if not ex.pushing:  # before a push starts: not into a walker's way
-                return self._look_ahead(sim, ex, g, t)
+                return self._look_ahead(sim, ex, g, t, seen)
             return None
         if not ex.pushing and t - self._replan_t >= REPLAN_EVERY_S:
             why = self._prediction_changed(sim, ex, t)
@@ -214,13 +218,13 @@ class PeopleGuard:
                 return sim._make_plan(gi, goal, why, g)
         if m.op not in ("move", "rotate"):
             return None
-        blocking = self._blocking(sim, ex, seen)
-        ahead = self._look_ahead(sim, ex, g, t, waiting=bool(blocking))
+        blocking = self._blocking(sim, ex, seen, t)
+        ahead = self._look_ahead(sim, ex, g, t, seen, waiting=bool(blocking))
         if ahead is not None:
             return ahead
         if ex.current is not m:  # a refuge was inserted: its first move is checked
             m = ex.current
-            blocking = self._blocking(sim, ex, seen)
+            blocking = self._blocking(sim, ex, seen, t)
         if m.op != "move":
             return None
         if not blocking:
@@ -315,8 +319,10 @@ class PeopleGuard:
             self._close(sim, self.closed - gone)
 
     # -- parts ----------------------------------------------------------------------------
-    def _blocking(self, sim: Simulation, ex: Exec, seen: list[Any]) -> list[str]:
-        """The people whose personal space the next move would enter (module doc, 3)."""
+    def _blocking(self, sim: Simulation, ex: Exec, seen: list[Any], t: float) -> list[str]:
+        """The people whose personal space the next move would enter (module doc, 3),
+        for someone who may walk on at once the space they would then have
+        (:meth:`~snamo.sim.people_watch.Watch.may_walk`)."""
         m = ex.current
         if m.op != "move":
             return []
@@ -334,11 +340,13 @@ class PeopleGuard:
                 continue  # waited for in vain: passed (never touched: the executor's stop)
             wide = _speed(h) >= STANDING_SPEED or h.id in ex.plan.blocked_by
             space = self.wait_space if wide else self.space
+            if self.watch.pausing(h, t):  # the space they have once they walk on
+                later, space = [self.watch.may_walk(h)], self.space
             if not any(space.intrudes((nx, ny), r, p) for p in later):
                 continue
             d_now = math.hypot(x - h.position[0], y - h.position[1])
             if math.hypot(nx - h.position[0], ny - h.position[1]) > d_now + 1e-9 and (
-                self.space.intrudes((x, y), r, h)
+                self.space.intrudes((x, y), r, later[0])
                 or not any(self.space.intrudes((nx, ny), r, p) for p in later[:2])
             ):
                 continue  # stepping away is allowed, unless it enters their space itself
@@ -363,14 +371,24 @@ class PeopleGuard:
             if _stale(h, t, self.horizon_s):
                 continue
             age = min(max(0.0, t - h.time_s), self.horizon_s)
-            out.append(predict(h, self.horizon_s, age_s=age, walls=self._walls))
+            # a walker slowed down walks on at their pace (people_watch)
+            hp = Person(hid, h.position, self.watch.at_pace(hid, h.velocity), h.radius)
+            out.append(predict(hp, self.horizon_s, age_s=age, walls=self._walls))
         return out
 
     def _look_ahead(
-        self, sim: Simulation, ex: Exec, g: GoalState, t: float, waiting: bool = False
+        self,
+        sim: Simulation,
+        ex: Exec,
+        g: GoalState,
+        t: float,
+        seen: list[Any],
+        waiting: bool = False,
     ) -> list[str] | None:
         """Keep out of where walkers will be (module doc, 4): None to go on with the plan
-        (or with the refuge just inserted into it), or the events of a wait."""
+        (or with the refuge just inserted into it), or the events of a wait. A robot
+        about to wait also keeps out of the space of the people who may walk on at once
+        (:mod:`~snamo.sim.people_watch`): it waits, or gives way, out of it."""
         if t < self._look_off_until:
             return None
         preds = self._predictions(sim, t)
@@ -383,10 +401,20 @@ class PeopleGuard:
             and math.dist(p.now, (x, y))
             <= (p.speed + speed) * self.horizon_s + p.radius + r + self._reach(p) + 0.5
         ]
-        if not walkers:
+        pausing = []
+        if waiting:
+            pausing = [
+                predict(self.watch.may_walk(h), self.horizon_s)
+                for h in seen
+                if h.id not in self.passing
+                and self.watch.pausing(h, t)
+                and math.dist(h.position, (x, y))
+                <= give_way.REFUGE_M + h.radius + r + self._reach_at(self.watch.pace(h.id))
+            ]
+        if not walkers and not pausing:
             self.ahead_waited_s = 0.0
             return None
-        smp = give_way.samples(walkers, self.horizon_s)
+        smp = give_way.samples(walkers + pausing, self.horizon_s)
         ps, ft = self.space.personal_space_m, self.space.front_time_s
         rate = float(sim.options.rotation_step) / sim.dt
         here = np.repeat([[x, y]], len(smp.times), axis=0)
@@ -409,7 +437,7 @@ class PeopleGuard:
                 for p in preds
                 if p.speed >= STANDING_SPEED
                 or math.dist(p.now, (x, y)) <= give_way.REFUGE_M + p.radius + r + self._reach(p)
-            ]
+            ] + pausing
             got = self._refuge(sim, give_way.samples(near, self.horizon_s), stay)
             if got is not None and got.margin > max(stay, go) + give_way.BETTER_M:
                 from snamo.sim.motion import Motion
@@ -435,7 +463,10 @@ class PeopleGuard:
         return self._waited(sim, g, [f"wait for {who} to pass"])
 
     def _reach(self, p: Prediction) -> float:
-        return self.space.personal_space_m + self.space.front_time_s * p.speed
+        return self._reach_at(p.speed)
+
+    def _reach_at(self, speed: float) -> float:
+        return self.space.personal_space_m + self.space.front_time_s * speed
 
     def _refuge(self, sim: Simulation, smp: give_way.Samples, stay: float) -> Any:
         """A spot off the walkers' predicted tracks (:func:`snamo.sim.give_way.refuge`) on
@@ -560,26 +591,6 @@ class PeopleGuard:
             if moved_beyond(shifted(before, t - self._view_t), p, self.replan_m):
                 return "person moved"
         return None
-
-
-class _At:
-    """A seen person where the guard thinks they are now (person-like)."""
-
-    __slots__ = ("id", "position", "radius", "velocity")
-
-    def __init__(
-        self, hid: str, position: tuple[float, float], velocity: tuple[float, float], radius: float
-    ) -> None:
-        self.id = hid
-        self.position = position
-        self.velocity = velocity
-        self.radius = radius
-
-    def after(self, dt: float) -> _At:
-        """The same person ``dt`` seconds on, at constant velocity."""
-        x, y = self.position
-        vx, vy = self.velocity
-        return _At(self.id, (x + vx * dt, y + vy * dt), self.velocity, self.radius)
 
 
 def _speed(h: Any) -> float:

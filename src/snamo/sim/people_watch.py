@@ -1,0 +1,118 @@
+"""What the robot has watched each person do (issue 22): who may walk off at once.
+
+A person the robot sees standing may be pausing: at a turn of their way, in a door, for
+someone in their way. When they walk on, their personal space grows at once by its
+front lobe (:mod:`snamo.people.proxemics`: ``front_time_s`` seconds of their walk,
+about 1 m), so a robot that waits at the border of a *standing* person's space is
+inside a walker's space the moment they start. Their route is not known to the robot,
+only what it has seen of them:
+
+- their walking pace: the fastest it saw them walk (:data:`DEFAULT_PACE` when it never
+  saw them walk);
+- how long they have stood: since it last saw them walk, or since it first saw them.
+
+A person seen standing for less than :data:`PAUSE_S` **may walk on**, in a direction
+the robot cannot know (the next leg of their way), at their pace. The guard then keeps
+the robot out of the space they would have at once: their personal space grown all
+round by the front lobe of their pace (:meth:`Watch.may_walk`, a person-like disc whose
+radius is the body plus that lobe, standing). It does not step into it, and waits or
+gives way out of it (:mod:`snamo.sim.people_guard`). A person who stood longer stands
+on (the rules for someone standing in the way).
+
+A walker slowed down (by the crowd, by the robot in their way) walks on at their pace:
+the look-ahead predicts a walker at the fastest of their speed now and their pace
+(:meth:`Watch.at_pace`), the front lobe included.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from snamo.people.state import DEFAULT_SPEED
+
+#: A person seen standing for less than this (s) may walk on at once (module doc). The
+#: generated people wait up to 3 s at their waypoints; a jammed walker (the crowd
+#: model) steps aside after 3 s.
+PAUSE_S = 4.0
+#: A person walks at this pace (m/s) until the robot has seen them walk.
+DEFAULT_PACE = DEFAULT_SPEED
+#: Slower than this (m/s), a person stands (the guard's rule for standing people).
+STOOD_SPEED = 0.3
+
+
+@dataclass
+class _Seen:
+    first_s: float
+    walked_s: float = -math.inf  # last sighting at a walk
+    pace: float = 0.0  # fastest walk seen (m/s)
+    last_s: float = -math.inf  # the sighting last read
+
+
+class Person:
+    """A seen person where the guard thinks they are now (person-like)."""
+
+    __slots__ = ("id", "position", "radius", "velocity")
+
+    def __init__(
+        self, hid: str, position: tuple[float, float], velocity: tuple[float, float], radius: float
+    ) -> None:
+        self.id = hid
+        self.position = position
+        self.velocity = velocity
+        self.radius = radius
+
+    def after(self, dt: float) -> Person:
+        """The same person ``dt`` seconds on, at constant velocity."""
+        x, y = self.position
+        vx, vy = self.velocity
+        return Person(self.id, (x + vx * dt, y + vy * dt), self.velocity, self.radius)
+
+
+class Watch:
+    """Per robot and run: what it has seen of each person (module doc)."""
+
+    def __init__(self, front_time_s: float) -> None:
+        self.front_time_s = float(front_time_s)
+        self._people: dict[str, _Seen] = {}
+
+    def update(self, humans: dict[str, Any]) -> None:
+        """Read the robot's sightings (``Knowledge.humans``: id -> SeenHuman)."""
+        for hid, h in humans.items():
+            w = self._people.get(hid)
+            if w is None:
+                w = self._people[hid] = _Seen(first_s=float(h.time_s))
+            if h.time_s <= w.last_s:
+                continue  # not seen again since
+            w.last_s = float(h.time_s)
+            speed = math.hypot(*h.velocity)
+            if speed >= STOOD_SPEED:
+                w.walked_s = float(h.time_s)
+                w.pace = max(w.pace, speed)
+
+    def pace(self, hid: str) -> float:
+        w = self._people.get(hid)
+        return w.pace if w is not None and w.pace > 0.0 else DEFAULT_PACE
+
+    def pausing(self, h: Any, t: float) -> bool:
+        """Is ``h`` (a sighting, or a :class:`Person`) standing, seen so for less than
+        :data:`PAUSE_S` at time ``t``?"""
+        w = self._people.get(h.id)
+        if w is None or math.hypot(*h.velocity) >= STOOD_SPEED:
+            return False
+        return t - max(w.first_s, w.walked_s) < PAUSE_S
+
+    def may_walk(self, h: Any) -> Person:
+        """The space ``h`` would have at once on walking off at their pace, in any
+        direction: a standing disc of their body grown by the front lobe."""
+        grow = self.front_time_s * self.pace(h.id)
+        return Person(h.id, tuple(h.position), (0.0, 0.0), float(h.radius) + grow)  # type: ignore[arg-type]
+
+    def at_pace(self, hid: str, velocity: tuple[float, float]) -> tuple[float, float]:
+        """A walker's ``velocity`` brought up to their pace (same heading)."""
+        s = math.hypot(*velocity)
+        p = self.pace(hid)
+        if s < STOOD_SPEED or s >= p:
+            return velocity
+        return (velocity[0] * p / s, velocity[1] * p / s)
