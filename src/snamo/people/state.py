@@ -100,13 +100,16 @@ class HumanState:
 @dataclass(frozen=True, slots=True)
 class SeenHuman:
     """What a robot perceived of a person: centre, velocity, radius, and when
-    (``time_s``, simulated time of the step it was last seen at)."""
+    (``time_s``, simulated time of the step it was last seen at); ``facing``: the
+    direction they face (radians; a people tracker's body orientation; None when not
+    perceived)."""
 
     id: str
     position: Point
     velocity: Point
     radius: float
     time_s: float
+    facing: float | None = None
 
     @property
     def heading(self) -> float | None:

@@ -38,7 +38,7 @@ holds in any case: :func:`~snamo.sim.people_step.people_in_the_way`):
    plan), they are passed instead. With ``ask_to_pass`` it has asked them while waiting
    (a person who yields is no longer standing there). It still never touches them (the
    executor's stop). A walker last seen longer ago than the prediction horizon is in
-   none of these rules (:func:`_stale`): where their guess ends, nobody is.
+   none of these rules (:func:`~snamo.sim.people_watch.stale`): where their guess ends, nobody is.
 
 4. **Looking ahead for walkers** (:mod:`snamo.sim.give_way`): before a transit step or
    the start of a push, where the robot will be over the prediction horizon if it goes
@@ -71,7 +71,9 @@ from snamo.people.proxemics import STANDING_SPEED
 from snamo.planners.people import PeopleAware, PeopleView, Space, predictions_of
 from snamo.sim import give_way
 from snamo.sim.people_step import ask_to_pass
-from snamo.sim.people_watch import STOOD_SPEED, Person, Watch
+from snamo.sim.people_watch import START_S, STOOD_SPEED, Person, Watch
+from snamo.sim.people_watch import speed as _speed
+from snamo.sim.people_watch import stale as _stale
 from snamo.sim.planning import plan_once
 from snamo.sim.validity import Exec
 
@@ -341,7 +343,8 @@ class PeopleGuard:
             wide = _speed(h) >= STANDING_SPEED or h.id in ex.plan.blocked_by
             space = self.wait_space if wide else self.space
             if self.watch.pausing(h, t):  # the space they have once they walk on
-                later, space = [self.watch.may_walk(h)], self.space
+                later = [self.watch.may_walk(h, give_way.SAFE_M + give_way.BETTER_M)]
+                space = self.space
             if not any(space.intrudes((nx, ny), r, p) for p in later):
                 continue
             d_now = math.hypot(x - h.position[0], y - h.position[1])
@@ -401,16 +404,7 @@ class PeopleGuard:
             and math.dist(p.now, (x, y))
             <= (p.speed + speed) * self.horizon_s + p.radius + r + self._reach(p) + 0.5
         ]
-        pausing = []
-        if waiting:
-            pausing = [
-                predict(self.watch.may_walk(h), self.horizon_s)
-                for h in seen
-                if h.id not in self.passing
-                and self.watch.pausing(h, t)
-                and math.dist(h.position, (x, y))
-                <= give_way.REFUGE_M + h.radius + r + self._reach_at(self.watch.pace(h.id))
-            ]
+        pausing = self._pausing(seen, t, (x, y), r)
         if not walkers and not pausing:
             self.ahead_waited_s = 0.0
             return None
@@ -461,6 +455,26 @@ class PeopleGuard:
             return None
         self.ahead_waited_s += sim.dt
         return self._waited(sim, g, [f"wait for {who} to pass"])
+
+    def _pausing(
+        self, seen: list[Any], t: float, xy: tuple[float, float], r: float
+    ) -> list[Prediction]:
+        """For the people near who may walk on at once (:mod:`~snamo.sim.people_watch`):
+        the space they would have (a standing disc) and their walk on the way they last
+        walked (predicted as a walker's)."""
+        out = []
+        for h in seen:
+            if h.id in self.passing or not self.watch.pausing(h, t):
+                continue
+            pace = self.watch.pace(h.id)  # their space on the walk, at the horizon
+            reach = self._reach_at(pace) + pace * (self.horizon_s + START_S)
+            if math.dist(h.position, xy) > give_way.REFUGE_M + h.radius + r + reach:
+                continue
+            out.append(predict(self.watch.may_walk(h), self.horizon_s))
+            on = self.watch.walk_on(h)
+            if on is not None:
+                out.append(predict(on, self.horizon_s, walls=self._walls))
+        return out
 
     def _reach(self, p: Prediction) -> float:
         return self._reach_at(p.speed)
@@ -591,14 +605,3 @@ class PeopleGuard:
             if moved_beyond(shifted(before, t - self._view_t), p, self.replan_m):
                 return "person moved"
         return None
-
-
-def _speed(h: Any) -> float:
-    return float(np.hypot(*h.velocity))
-
-
-def _stale(h: Any, t: float, horizon_s: float) -> bool:
-    """A walker (a sighting of ``h``, :class:`~snamo.people.state.SeenHuman`) last
-    seen more than ``horizon_s`` ago at time ``t``: where they are is not known (the
-    prediction ends there; waiting for where it ends waits for no one)."""
-    return _speed(h) >= STANDING_SPEED and t - h.time_s > horizon_s

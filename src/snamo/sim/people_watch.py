@@ -11,13 +11,18 @@ only what it has seen of them:
   saw them walk);
 - how long they have stood: since it last saw them walk, or since it first saw them.
 
-A person seen standing for less than :data:`PAUSE_S` **may walk on**, in a direction
-the robot cannot know (the next leg of their way), at their pace. The guard then keeps
-the robot out of the space they would have at once: their personal space grown all
-round by the front lobe of their pace (:meth:`Watch.may_walk`, a person-like disc whose
-radius is the body plus that lobe, standing). It does not step into it, and waits or
-gives way out of it (:mod:`snamo.sim.people_guard`). A person who stood longer stands
-on (the rules for someone standing in the way).
+- where they face (``SeenHuman.facing``, the sensor's body orientation; else the way
+  they last walked: a person stops facing where they went).
+
+A person seen standing for less than :data:`PAUSE_S` **may walk on**, at their pace,
+in a direction the robot cannot know for sure (the next leg of their way). The guard
+then keeps the robot out of the space they would have at once, in any direction
+(:meth:`Watch.may_walk`: a standing disc of their body grown by the front lobe of their
+pace and their first steps), and out of the way they last walked
+(:meth:`Watch.walk_on`: that person walking on where they face, predicted over the
+horizon as any walker): it does not step into that disc, and it waits or gives way out of both
+(:mod:`snamo.sim.people_guard`, looking ahead). A person who stood longer stands on
+(the rules for someone standing in the way).
 
 A walker slowed down (by the crowd, by the robot in their way) walks on at their pace:
 the look-ahead predicts a walker at the fastest of their speed now and their pace
@@ -30,6 +35,7 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+from snamo.people.proxemics import STANDING_SPEED
 from snamo.people.state import DEFAULT_SPEED
 
 #: A person seen standing for less than this (s) may walk on at once (module doc). The
@@ -38,6 +44,9 @@ from snamo.people.state import DEFAULT_SPEED
 PAUSE_S = 4.0
 #: A person walks at this pace (m/s) until the robot has seen them walk.
 DEFAULT_PACE = DEFAULT_SPEED
+#: ... and gets this far (seconds of their pace) before the robot, standing, can react:
+#: the space they may have is grown by that much more.
+START_S = 0.3
 #: Slower than this (m/s), a person stands (the guard's rule for standing people).
 STOOD_SPEED = 0.3
 
@@ -47,6 +56,8 @@ class _Seen:
     first_s: float
     walked_s: float = -math.inf  # last sighting at a walk
     pace: float = 0.0  # fastest walk seen (m/s)
+    heading: tuple[float, float] | None = None  # unit vector of the last walk seen
+    facing: tuple[float, float] | None = None  # unit vector they face, last seen
     last_s: float = -math.inf  # the sighting last read
 
 
@@ -87,9 +98,13 @@ class Watch:
                 continue  # not seen again since
             w.last_s = float(h.time_s)
             speed = math.hypot(*h.velocity)
+            facing = getattr(h, "facing", None)
+            if facing is not None:
+                w.facing = (math.cos(facing), math.sin(facing))
             if speed >= STOOD_SPEED:
                 w.walked_s = float(h.time_s)
                 w.pace = max(w.pace, speed)
+                w.heading = (h.velocity[0] / speed, h.velocity[1] / speed)
 
     def pace(self, hid: str) -> float:
         w = self._people.get(hid)
@@ -103,11 +118,24 @@ class Watch:
             return False
         return t - max(w.first_s, w.walked_s) < PAUSE_S
 
-    def may_walk(self, h: Any) -> Person:
+    def may_walk(self, h: Any, extra: float = 0.0) -> Person:
         """The space ``h`` would have at once on walking off at their pace, in any
-        direction: a standing disc of their body grown by the front lobe."""
-        grow = self.front_time_s * self.pace(h.id)
+        direction: a standing disc of their body grown by the front lobe (and the
+        first :data:`START_S` of their walk; and by ``extra`` metres)."""
+        grow = (self.front_time_s + START_S) * self.pace(h.id) + extra
         return Person(h.id, tuple(h.position), (0.0, 0.0), float(h.radius) + grow)  # type: ignore[arg-type]
+
+    def walk_on(self, h: Any) -> Person | None:
+        """``h`` walking on where they face (else the way they last walked), at their
+        pace (None when the robot knows neither): where a person who stopped on their
+        way most likely goes."""
+        w = self._people.get(h.id)
+        d = None if w is None else (w.facing or w.heading)
+        if d is None:
+            return None
+        p = self.pace(h.id)
+        v = (d[0] * p, d[1] * p)
+        return Person(h.id, tuple(h.position), v, float(h.radius))  # type: ignore[arg-type]
 
     def at_pace(self, hid: str, velocity: tuple[float, float]) -> tuple[float, float]:
         """A walker's ``velocity`` brought up to their pace (same heading)."""
@@ -116,3 +144,15 @@ class Watch:
         if s < STOOD_SPEED or s >= p:
             return velocity
         return (velocity[0] * p / s, velocity[1] * p / s)
+
+
+def speed(h: Any) -> float:
+    """How fast ``h`` (anything with a ``velocity``) walks (m/s)."""
+    return math.hypot(*h.velocity)
+
+
+def stale(h: Any, t: float, horizon_s: float) -> bool:
+    """A walker (a sighting of ``h``, :class:`~snamo.people.state.SeenHuman`) last
+    seen more than ``horizon_s`` ago at time ``t``: where they are is not known (the
+    prediction ends there; waiting for where it ends waits for no one)."""
+    return speed(h) >= STANDING_SPEED and t - h.time_s > horizon_s

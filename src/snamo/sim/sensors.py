@@ -287,7 +287,9 @@ class Sensors:
                 continue
             if h.id not in knowledge.humans:
                 first.append(h.id)
-            knowledge.see_human(SeenHuman(h.id, h.position, h.velocity, h.radius, t_s))
+            knowledge.see_human(
+                SeenHuman(h.id, h.position, h.velocity, h.radius, t_s, facing=h.heading)
+            )
         return first
 
     # -- truth cache ----------------------------------------------------------------------
