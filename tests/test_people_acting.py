@@ -205,24 +205,20 @@ def test_snamo_run_ask_to_pass_flag(tmp_path) -> None:
 
 
 def test_a_person_who_never_moves_is_not_waited_for_until_the_step_limit() -> None:
-    """examples/people.yaml: at the end of goal 2 h1 stands still where their walk
-    ended, near the goal, and does not move again. The robot waits, re-plans, and after
+    """Someone stands for good in the only door, leaving room for the robot's body but
+    not for their personal space. The robot waits, re-plans, and after
     human_wait_max_s (10 s) of waiting for this standing person finds that no way avoids
     their personal space, and passes them (an event says so) and reaches the goal, still
-    never touching anyone (the people promise runs at every step); it used to wait
-    2000 s, to the step limit."""
-    from pathlib import Path
-
-    from snamo.importers import load_scenario
-
-    path = Path(__file__).resolve().parents[1] / "examples" / "people.yaml"
-    res = Simulation(load_scenario(path), "snamo", 0, SimOptions()).run()
-    g1, g2 = res.report.goals
-    assert g1.reached and g2.reached
-    assert g2.human_wait_s >= 10.0 - 0.1 - 1e-6  # it did wait first (the last step re-plans)
-    assert g2.steps < 2000
-    events = [e for s in res.trace.steps for e in s.events]
-    assert any(e.startswith("h1 stand(s) in the way") for e in events)
+    never touching anyone (the people promise runs at every step). Without the rule it
+    waited to the step limit (examples/people.yaml's goal 2 once waited 2000 s; that
+    example's timing no longer puts h1 in the robot's way: this is its reduction)."""
+    r = run(hall([person("d", (5.0, 1.7))]), steps=1500)
+    g = r.report.goals[0]
+    assert g.reached, g.failure
+    assert g.human_wait_s >= 10.0 - 0.1 - 1e-6  # it did wait first (the last step re-plans)
+    assert g.steps < 1000
+    assert g.min_human_distance is not None and g.min_human_distance > 0.0
+    assert any(e.startswith("d stand(s) in the way") and e.endswith("passing") for e in events(r))
 
 
 def test_a_walker_coming_head_on_is_given_way_before_their_space_reaches_the_robot() -> None:
@@ -334,3 +330,56 @@ def test_a_walker_seen_long_ago_is_not_waited_for_where_their_prediction_ends() 
     k.see_human(SeenHuman("stander", (7.0, 3.0), (0.0, 0.0), 0.25, t - 60.0))
     assert [h.id for h in guard._seen(sim, t)] == ["new_walker", "stander"]
     assert [p.id for p in guard._predictions(sim, t)] == ["new_walker", "stander"]
+
+
+@pytest.mark.parametrize(
+    "route",
+    [
+        [(5.0, 2.0), (1.0, 0.6)],  # on, past the robot's side of the hall
+        [(5.0, 2.0), (1.0, 2.0)],  # on, the way they came: down the robot's line
+    ],
+)
+def test_a_person_pausing_in_the_door_is_not_waited_for_where_they_walk_on(route) -> None:
+    """Issue 22's entries walkers make, reduced: a person comes through the door towards
+    the robot, pauses 3 s in it, and walks on. A robot that waits at the border of a
+    standing person's space is inside a walker's space the moment they start (their
+    front lobe, 1 s of their walk, appears at once). The people-aware robot keeps out
+    of the space a person who paused may have at once (sim/people_watch.py) and off
+    the way they face: no intrusion at all, goal reached (the guard before this waited
+    at the border and was walked into, once per run); planned as if nobody were
+    there, it is walked into too."""
+    s = hall([person("p", (7.5, 2.0), route, waits=[3.0, 0.0])])
+    aware = run(s)
+    g = aware.report.goals[0]
+    assert g.reached and g.personal_space_intrusions == 0 and intruded_steps(aware, 0.25) == 0
+    blind = run(s, "snamo:humans=false").report.goals[0]
+    assert blind.reached and blind.personal_space_intrusions >= 1
+
+
+def test_the_watch_knows_who_may_walk_on_and_where() -> None:
+    """sim/people_watch.py: a person seen standing for under PAUSE_S since they last
+    walked (or were first seen) may walk on; their space then is their body grown by
+    (front_time_s + START_S) x their pace (the fastest walk seen, DEFAULT_PACE before
+    any), and their walk on goes where they face, else the way they last walked."""
+    from snamo.people.state import SeenHuman
+    from snamo.sim import people_watch as pw
+
+    w = pw.Watch(FRONT)
+    w.update({"a": SeenHuman("a", (0.0, 0.0), (0.0, 0.0), 0.25, 0.0)})
+    a0 = w.may_walk(SeenHuman("a", (0.0, 0.0), (0.0, 0.0), 0.25, 0.0))
+    assert a0.radius == pytest.approx(0.25 + (FRONT + pw.START_S) * pw.DEFAULT_PACE)
+    assert a0.velocity == (0.0, 0.0) and w.walk_on(a0) is None  # no facing, never walked
+    w.update({"a": SeenHuman("a", (1.0, 0.0), (0.0, 0.8), 0.25, 1.0)})  # walks north
+    stop = SeenHuman("a", (1.0, 0.5), (0.0, 0.0), 0.25, 2.0)
+    w.update({"a": stop})
+    assert w.pace("a") == pytest.approx(0.8)
+    assert w.pausing(stop, 1.0 + pw.PAUSE_S - 0.1)  # since they last walked
+    assert not w.pausing(stop, 1.0 + pw.PAUSE_S + 0.1)
+    on = w.walk_on(stop)
+    assert on is not None and on.velocity == pytest.approx((0.0, 0.8))
+    faced = SeenHuman("a", (1.0, 0.5), (0.0, 0.0), 0.25, 2.5, facing=math.pi)
+    w.update({"a": faced})
+    on = w.walk_on(faced)
+    assert on is not None and on.velocity == pytest.approx((-0.8, 0.0), abs=1e-12)
+    assert not w.pausing(SeenHuman("a", (1.0, 0.5), (0.0, 0.06), 0.25, 2.5), 2.5)  # walks
+    assert w.at_pace("a", (0.4, 0.0)) == pytest.approx((0.8, 0.0))  # slowed: at pace

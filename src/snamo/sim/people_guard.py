@@ -71,7 +71,7 @@ from snamo.people.proxemics import STANDING_SPEED
 from snamo.planners.people import PeopleAware, PeopleView, Space, predictions_of
 from snamo.sim import give_way
 from snamo.sim.people_step import ask_to_pass
-from snamo.sim.people_watch import START_S, STOOD_SPEED, Person, Watch
+from snamo.sim.people_watch import Person, Watch
 from snamo.sim.people_watch import speed as _speed
 from snamo.sim.people_watch import stale as _stale
 from snamo.sim.planning import plan_once
@@ -100,9 +100,9 @@ RELEVANT_PATH_M = 4.0
 #: A person stands where they stood while they are within this distance (m) of it (the
 #: seconds waited for them are kept, module doc, 3).
 STOOD_M = 0.3
-#: ... and walk slower than this (m/s, :data:`snamo.sim.people_watch.STOOD_SPEED`): a
-#: standing person nudged aside as the robot passes (the crowd model keeps people off
-#: the robot) still stands there.
+#: ... and walk slower than this (m/s): a standing person nudged aside as the robot
+#: passes (the crowd model keeps people off the robot) still stands there.
+STOOD_SPEED = 0.3
 #: Look-ahead waits for walkers (module doc, 4) in a row after which the robot goes on
 #: by the other rules, and for how long it then does (simulated seconds).
 AHEAD_WAIT_MAX_S = 8.0
@@ -152,6 +152,7 @@ class PeopleGuard:
         self._look_off_until = -math.inf
         self._walls_key: tuple[int, int] | None = None
         self._walls: Any = None
+        self._there: list[Any] = []  # the moves to the last refuge
         #: What the robot has seen each person do: who may walk on at once.
         self.watch = Watch(self.space.front_time_s)
 
@@ -404,7 +405,10 @@ class PeopleGuard:
             and math.dist(p.now, (x, y))
             <= (p.speed + speed) * self.horizon_s + p.radius + r + self._reach(p) + 0.5
         ]
-        pausing = self._pausing(seen, t, (x, y), r)
+        pausing = self.watch.predictions(
+            [h for h in seen if h.id not in self.passing], t, (x, y), self.horizon_s,
+            give_way.REFUGE_M + r + self.space.personal_space_m, self._walls,
+        )  # fmt: skip
         if not walkers and not pausing:
             self.ahead_waited_s = 0.0
             return None
@@ -423,7 +427,9 @@ class PeopleGuard:
         if go >= give_way.SAFE_M:
             self.ahead_waited_s = 0.0
             return None
-        who = ", ".join(smp.ids)
+        if any(ex.current is m for m in self._there):
+            return None  # on its way to a refuge: it gets there (each step still checked)
+        who = ", ".join(dict.fromkeys(smp.ids))
         if stay < give_way.SAFE_M and ex.current.op in ("move", "rotate"):
             # a refuge out of everyone's space: the people who stand count too
             near = [
@@ -442,6 +448,7 @@ class PeopleGuard:
                     Motion("move", float(px), float(py), yaw, comp) for px, py in got.path[-2::-1]
                 ]
                 ex.motions[ex.i : ex.i] = there + back
+                self._there = there
                 self.ahead_waited_s = 0.0
                 sim.people_events.append(f"give way to {who}")
                 return None
@@ -455,26 +462,6 @@ class PeopleGuard:
             return None
         self.ahead_waited_s += sim.dt
         return self._waited(sim, g, [f"wait for {who} to pass"])
-
-    def _pausing(
-        self, seen: list[Any], t: float, xy: tuple[float, float], r: float
-    ) -> list[Prediction]:
-        """For the people near who may walk on at once (:mod:`~snamo.sim.people_watch`):
-        the space they would have (a standing disc) and their walk on the way they last
-        walked (predicted as a walker's)."""
-        out = []
-        for h in seen:
-            if h.id in self.passing or not self.watch.pausing(h, t):
-                continue
-            pace = self.watch.pace(h.id)  # their space on the walk, at the horizon
-            reach = self._reach_at(pace) + pace * (self.horizon_s + START_S)
-            if math.dist(h.position, xy) > give_way.REFUGE_M + h.radius + r + reach:
-                continue
-            out.append(predict(self.watch.may_walk(h), self.horizon_s))
-            on = self.watch.walk_on(h)
-            if on is not None:
-                out.append(predict(on, self.horizon_s, walls=self._walls))
-        return out
 
     def _reach(self, p: Prediction) -> float:
         return self._reach_at(p.speed)

@@ -8,7 +8,8 @@ inside a walker's space the moment they start. Their route is not known to the r
 only what it has seen of them:
 
 - their walking pace: the fastest it saw them walk (:data:`DEFAULT_PACE` when it never
-  saw them walk);
+  saw them walk); standing is slower than :data:`~snamo.people.proxemics.STANDING_SPEED`
+  (the round space);
 - how long they have stood: since it last saw them walk, or since it first saw them.
 
 - where they face (``SeenHuman.facing``, the sensor's body orientation; else the way
@@ -35,6 +36,7 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+from snamo.people.predict import Prediction, predict
 from snamo.people.proxemics import STANDING_SPEED
 from snamo.people.state import DEFAULT_SPEED
 
@@ -47,8 +49,6 @@ DEFAULT_PACE = DEFAULT_SPEED
 #: ... and gets this far (seconds of their pace) before the robot, standing, can react:
 #: the space they may have is grown by that much more.
 START_S = 0.3
-#: Slower than this (m/s), a person stands (the guard's rule for standing people).
-STOOD_SPEED = 0.3
 
 
 @dataclass
@@ -101,7 +101,7 @@ class Watch:
             facing = getattr(h, "facing", None)
             if facing is not None:
                 w.facing = (math.cos(facing), math.sin(facing))
-            if speed >= STOOD_SPEED:
+            if speed >= STANDING_SPEED:
                 w.walked_s = float(h.time_s)
                 w.pace = max(w.pace, speed)
                 w.heading = (h.velocity[0] / speed, h.velocity[1] / speed)
@@ -114,7 +114,7 @@ class Watch:
         """Is ``h`` (a sighting, or a :class:`Person`) standing, seen so for less than
         :data:`PAUSE_S` at time ``t``?"""
         w = self._people.get(h.id)
-        if w is None or math.hypot(*h.velocity) >= STOOD_SPEED:
+        if w is None or math.hypot(*h.velocity) >= STANDING_SPEED:
             return False
         return t - max(w.first_s, w.walked_s) < PAUSE_S
 
@@ -137,11 +137,39 @@ class Watch:
         v = (d[0] * p, d[1] * p)
         return Person(h.id, tuple(h.position), v, float(h.radius))  # type: ignore[arg-type]
 
+    def predictions(
+        self,
+        seen: list[Any],
+        t: float,
+        xy: tuple[float, float],
+        horizon_s: float,
+        near_m: float,
+        walls: Any,
+    ) -> list[Prediction]:
+        """For the people of ``seen`` who may walk on at once and could come within
+        ``near_m`` (plus their body and their reach over the horizon) of ``xy``: the
+        space they would have (:meth:`may_walk`, a standing prediction) and their walk
+        on (:meth:`walk_on`, predicted over ``horizon_s`` as a walker's, stopped at
+        ``walls``)."""
+        out = []
+        for h in seen:
+            if not self.pausing(h, t):
+                continue
+            pace = self.pace(h.id)
+            reach = (self.front_time_s + START_S + horizon_s) * pace
+            if math.dist(h.position, xy) > near_m + h.radius + reach:
+                continue
+            out.append(predict(self.may_walk(h), horizon_s))
+            on = self.walk_on(h)
+            if on is not None:
+                out.append(predict(on, horizon_s, walls=walls))
+        return out
+
     def at_pace(self, hid: str, velocity: tuple[float, float]) -> tuple[float, float]:
         """A walker's ``velocity`` brought up to their pace (same heading)."""
         s = math.hypot(*velocity)
         p = self.pace(hid)
-        if s < STOOD_SPEED or s >= p:
+        if s < STANDING_SPEED or s >= p:
             return velocity
         return (velocity[0] * p / s, velocity[1] * p / s)
 
