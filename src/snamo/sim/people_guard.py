@@ -198,10 +198,12 @@ class PeopleGuard:
             return None
         if g is not self._goal:  # a new goal: wait for everyone again
             self._goal, self.held_s, self._stood = g, {}, {}
+            self.watch.new_goal()
             self._close(sim, set())
             self._pass(sim, set())
         m = ex.current
         self.watch.update(sim.knowledge.humans)
+        self.watch.involved = set()
         seen = self._seen(sim, t)
         self._forget_walkers(sim, seen)
         if m.op in ("push", "turn"):
@@ -343,7 +345,8 @@ class PeopleGuard:
                 continue  # waited for in vain: passed (never touched: the executor's stop)
             wide = _speed(h) >= STANDING_SPEED or h.id in ex.plan.blocked_by
             space = self.wait_space if wide else self.space
-            if self.watch.pausing(h, t):  # the space they have once they walk on
+            pausing = self.watch.pausing(h, t)
+            if pausing:  # the space they have once they walk on
                 later = [self.watch.may_walk(h, give_way.SAFE_M + give_way.BETTER_M)]
                 space = self.space
             if not any(space.intrudes((nx, ny), r, p) for p in later):
@@ -355,6 +358,8 @@ class PeopleGuard:
             ):
                 continue  # stepping away is allowed, unless it enters their space itself
             blocking.append(h.id)
+            if pausing:
+                self.watch.involved.add(h.id)
         return blocking
 
     def _predictions(self, sim: Simulation, t: float) -> list[Prediction]:
@@ -449,6 +454,8 @@ class PeopleGuard:
                 ]
                 ex.motions[ex.i : ex.i] = there + back
                 self._there = there
+                self.watch.involved |= {p.id for p in pausing}
+                self.watch.spend(sim.dt)
                 self.ahead_waited_s = 0.0
                 sim.people_events.append(f"give way to {who}")
                 return None
@@ -461,6 +468,7 @@ class PeopleGuard:
             self._look_off_until = t + AHEAD_OFF_S
             return None
         self.ahead_waited_s += sim.dt
+        self.watch.involved |= {p.id for p in pausing}
         return self._waited(sim, g, [f"wait for {who} to pass"])
 
     def _reach(self, p: Prediction) -> float:
@@ -495,6 +503,7 @@ class PeopleGuard:
     def _waited(self, sim: Simulation, g: GoalState, events: list[str]) -> list[str]:
         """Wait one step (the goal loop spends it: ``human_wait_s``)."""
         self.waited_s += sim.dt
+        self.watch.spend(sim.dt)
         return events
 
     def _next_xy(self, sim: Simulation, m: Any) -> tuple[float, float]:

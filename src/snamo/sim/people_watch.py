@@ -23,7 +23,10 @@ pace and their first steps), and out of the way they last walked
 (:meth:`Watch.walk_on`: that person walking on where they face, predicted over the
 horizon as any walker): it does not step into that disc, and it waits or gives way out of both
 (:mod:`snamo.sim.people_guard`, looking ahead). A person who stood longer stands on
-(the rules for someone standing in the way).
+(the rules for someone standing in the way), and so does one the robot has waited
+for, as someone who may walk on, for :data:`PAUSE_WAIT_MAX_S` in a goal: a walker
+jammed in a door stops and starts for minutes, and a robot that waits for them on every
+stop would wait as long.
 
 A walker slowed down (by the crowd, by the robot in their way) walks on at their pace:
 the look-ahead predicts a walker at the fastest of their speed now and their pace
@@ -44,6 +47,9 @@ from snamo.people.state import DEFAULT_SPEED
 #: generated people wait up to 3 s at their waypoints; a jammed walker (the crowd
 #: model) steps aside after 3 s.
 PAUSE_S = 4.0
+#: The robot waits (or gives way) for a person who may walk on at most this long (s)
+#: per goal; after that they are taken to stand (module doc).
+PAUSE_WAIT_MAX_S = 8.0
 #: A person walks at this pace (m/s) until the robot has seen them walk.
 DEFAULT_PACE = DEFAULT_SPEED
 #: ... and gets this far (seconds of their pace) before the robot, standing, can react:
@@ -87,6 +93,19 @@ class Watch:
     def __init__(self, front_time_s: float) -> None:
         self.front_time_s = float(front_time_s)
         self._people: dict[str, _Seen] = {}
+        #: Per goal: seconds waited for each person who may walk on; who the rules of
+        #: this step involved (:meth:`spend` counts the step for them).
+        self.waited_s: dict[str, float] = {}
+        self.involved: set[str] = set()
+
+    def new_goal(self) -> None:
+        self.waited_s = {}
+
+    def spend(self, dt: float) -> None:
+        """The robot waited ``dt`` for the people :attr:`involved` this step."""
+        for hid in self.involved:
+            self.waited_s[hid] = self.waited_s.get(hid, 0.0) + dt
+        self.involved = set()
 
     def update(self, humans: dict[str, Any]) -> None:
         """Read the robot's sightings (``Knowledge.humans``: id -> SeenHuman)."""
@@ -112,9 +131,12 @@ class Watch:
 
     def pausing(self, h: Any, t: float) -> bool:
         """Is ``h`` (a sighting, or a :class:`Person`) standing, seen so for less than
-        :data:`PAUSE_S` at time ``t``?"""
+        :data:`PAUSE_S` at time ``t``, and waited for less than :data:`PAUSE_WAIT_MAX_S`
+        in this goal?"""
         w = self._people.get(h.id)
         if w is None or math.hypot(*h.velocity) >= STANDING_SPEED:
+            return False
+        if self.waited_s.get(h.id, 0.0) >= PAUSE_WAIT_MAX_S - 1e-9:
             return False
         return t - max(w.first_s, w.walked_s) < PAUSE_S
 
