@@ -357,8 +357,8 @@ def test_a_person_pausing_in_the_door_is_not_waited_for_where_they_walk_on(route
 
 
 def test_the_watch_knows_who_may_walk_on_and_where() -> None:
-    """sim/people_watch.py: a person seen standing for under PAUSE_S since they last
-    walked (or were first seen) may walk on; their space then is their body grown by
+    """sim/people_watch.py: a person seen standing (or held back below HELD of their
+    pace) for under PAUSE_S since they last walked (or were first seen) may walk on; their space then is their body grown by
     (front_time_s + START_S) x their pace (the fastest walk seen, DEFAULT_PACE before
     any), and their walk on goes where they face, else the way they last walked."""
     from snamo.people.state import SeenHuman
@@ -381,5 +381,7 @@ def test_the_watch_knows_who_may_walk_on_and_where() -> None:
     w.update({"a": faced})
     on = w.walk_on(faced)
     assert on is not None and on.velocity == pytest.approx((-0.8, 0.0), abs=1e-12)
-    assert not w.pausing(SeenHuman("a", (1.0, 0.5), (0.0, 0.06), 0.25, 2.5), 2.5)  # walks
+    walks = SeenHuman("a", (1.0, 0.5), (0.0, 0.8 * pw.HELD + 0.01), 0.25, 2.5)
+    held = SeenHuman("a", (1.0, 0.5), (0.0, 0.8 * pw.HELD - 0.01), 0.25, 2.5)
+    assert not w.pausing(walks, 2.5) and w.pausing(held, 2.5)  # held back: may speed up
     assert w.at_pace("a", (0.4, 0.0)) == pytest.approx((0.8, 0.0))  # slowed: at pace

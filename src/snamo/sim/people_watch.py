@@ -10,18 +10,17 @@ only what it has seen of them:
 - their walking pace: the fastest it saw them walk (:data:`DEFAULT_PACE` when it never
   saw them walk); standing is slower than :data:`~snamo.people.proxemics.STANDING_SPEED`
   (the round space);
-- how long they have stood: since it last saw them walk, or since it first saw them.
-
+- how long they have stood: since it last saw them walk, or since it first saw them;
 - where they face (``SeenHuman.facing``, the sensor's body orientation; else the way
   they last walked: a person stops facing where they went).
 
-A person seen standing for less than :data:`PAUSE_S` **may walk on**, at their pace,
-in a direction the robot cannot know for sure (the next leg of their way). The guard
-then keeps the robot out of the space they would have at once, in any direction
-(:meth:`Watch.may_walk`: a standing disc of their body grown by the front lobe of their
-pace and their first steps), and out of the way they last walked
-(:meth:`Watch.walk_on`: that person walking on where they face, predicted over the
-horizon as any walker): it does not step into that disc, and it waits or gives way out of both
+A person seen standing, or held back below :data:`HELD` of their pace, for less than
+:data:`PAUSE_S` **may walk on**, at their pace, in a direction the robot cannot know for
+sure (the next leg of their way). The guard then keeps the robot out of the space they
+would have at once, in any direction (:meth:`Watch.may_walk`: a standing disc of their
+body grown by the front lobe of their pace and their first steps), and out of the way
+they face (:meth:`Watch.walk_on`: that person walking on, predicted over the horizon as
+any walker): it does not step into that disc, and it waits or gives way out of both
 (:mod:`snamo.sim.people_guard`, looking ahead). A person who stood longer stands on
 (the rules for someone standing in the way), and so does one the robot has waited
 for, as someone who may walk on, for :data:`PAUSE_WAIT_MAX_S` in a goal: a walker
@@ -50,6 +49,10 @@ PAUSE_S = 4.0
 #: The robot waits (or gives way) for a person who may walk on at most this long (s)
 #: per goal; after that they are taken to stand (module doc).
 PAUSE_WAIT_MAX_S = 8.0
+#: A person slower than this fraction of their pace is held back (by the crowd, by a
+#: robot in their way): they may start off again at once, in any direction, as one who
+#: stands (the crowd model's jammed walkers step aside at their pace).
+HELD = 0.5
 #: A person walks at this pace (m/s) until the robot has seen them walk.
 DEFAULT_PACE = DEFAULT_SPEED
 #: ... and gets this far (seconds of their pace) before the robot, standing, can react:
@@ -121,9 +124,15 @@ class Watch:
             if facing is not None:
                 w.facing = (math.cos(facing), math.sin(facing))
             if speed >= STANDING_SPEED:
-                w.walked_s = float(h.time_s)
                 w.pace = max(w.pace, speed)
+            if speed >= self._held(w):
+                w.walked_s = float(h.time_s)
                 w.heading = (h.velocity[0] / speed, h.velocity[1] / speed)
+
+    @staticmethod
+    def _held(w: _Seen) -> float:
+        """Slower than this (m/s) a person stands or is held back (module doc)."""
+        return max(STANDING_SPEED, HELD * w.pace)
 
     def pace(self, hid: str) -> float:
         w = self._people.get(hid)
@@ -134,7 +143,7 @@ class Watch:
         :data:`PAUSE_S` at time ``t``, and waited for less than :data:`PAUSE_WAIT_MAX_S`
         in this goal?"""
         w = self._people.get(h.id)
-        if w is None or math.hypot(*h.velocity) >= STANDING_SPEED:
+        if w is None or math.hypot(*h.velocity) >= self._held(w):
             return False
         if self.waited_s.get(h.id, 0.0) >= PAUSE_WAIT_MAX_S - 1e-9:
             return False
