@@ -72,6 +72,7 @@ from snamo.planners.people import PeopleAware, PeopleView, Space, predictions_of
 from snamo.sim import give_way
 from snamo.sim.people_step import ask_to_pass
 from snamo.sim.people_watch import Person, Watch
+from snamo.sim.people_watch import gap as _gap
 from snamo.sim.people_watch import speed as _speed
 from snamo.sim.people_watch import stale as _stale
 from snamo.sim.planning import plan_once
@@ -153,6 +154,7 @@ class PeopleGuard:
         self._walls_key: tuple[int, int] | None = None
         self._walls: Any = None
         self._there: list[Any] = []  # the moves to the last refuge
+        self._refuge_moves: list[Any] = []  # ... and back
         #: What the robot has seen each person do: who may walk on at once.
         self.watch = Watch(self.space.front_time_s)
 
@@ -341,7 +343,11 @@ class PeopleGuard:
             later = [h.after(k * sim.dt) for k in range(ticks + 1)]
             # a margin for a walker (their space grows as they go) and for whom the plan
             # waits; the space itself for anyone else
-            if h.id in self.passing:
+            if h.id in self.passing and not (
+                any(m is g for g in self._refuge_moves)  # a give-way move does not pass them
+                and not self.space.intrudes((x, y), r, h)
+                and self.space.intrudes((nx, ny), r, h)
+            ):
                 continue  # waited for in vain: passed (never touched: the executor's stop)
             wide = _speed(h) >= STANDING_SPEED or h.id in ex.plan.blocked_by
             space = self.wait_space if wide else self.space
@@ -453,7 +459,7 @@ class PeopleGuard:
                     Motion("move", float(px), float(py), yaw, comp) for px, py in got.path[-2::-1]
                 ]
                 ex.motions[ex.i : ex.i] = there + back
-                self._there = there
+                self._there, self._refuge_moves = there, there + back
                 self.watch.involved |= {p.id for p in pausing}
                 self.watch.spend(sim.dt)
                 self.ahead_waited_s = 0.0
@@ -529,24 +535,15 @@ class PeopleGuard:
         moved = None if poly is None else shapely.affinity.translate(poly, nx - x, ny - y)
         out = []
         for h in seen:
-            now = self._gap(x, y, poly, h, sim.radius)
+            now = _gap(x, y, poly, h, sim.radius)
             walking = _speed(h) >= STANDING_SPEED
             if walking and now >= self.pause_m:
                 continue
-            then = self._gap(nx, ny, moved, h.after(sim.dt), sim.radius)
+            then = _gap(nx, ny, moved, h.after(sim.dt), sim.radius)
             near = self.pause_m if walking else self.space.personal_space_m
             if then < now - 1e-9 and then < near - PAUSE_SLACK_M:
                 out.append(h.id)
         return out
-
-    @staticmethod
-    def _gap(x: float, y: float, poly: Any, h: Any, radius: float) -> float:
-        """Surface distance from person ``h`` to the robot at (x, y) or ``poly``."""
-        p = Point(*h.position)
-        d = math.hypot(x - h.position[0], y - h.position[1]) - radius - h.radius
-        if poly is not None:
-            d = min(d, float(poly.distance(p)) - h.radius)
-        return d
 
     def _ask(self, sim: Simulation, ex: Exec, ids: list[str], t: float) -> list[str]:
         """Ask ``ids`` to let the robot pass (``ask_to_pass``), once per :data:`ASK_AGAIN_S`."""

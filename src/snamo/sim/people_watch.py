@@ -38,6 +38,8 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+from shapely.geometry import Point
+
 from snamo.people.predict import Prediction, predict
 from snamo.people.proxemics import STANDING_SPEED
 from snamo.people.state import DEFAULT_SPEED
@@ -215,3 +217,12 @@ def stale(h: Any, t: float, horizon_s: float) -> bool:
     seen more than ``horizon_s`` ago at time ``t``: where they are is not known (the
     prediction ends there; waiting for where it ends waits for no one)."""
     return speed(h) >= STANDING_SPEED and t - h.time_s > horizon_s
+
+
+def gap(x: float, y: float, poly: Any, h: Any, radius: float) -> float:
+    """Surface distance from person ``h`` to a robot of ``radius`` at (x, y) or to the
+    polygon ``poly`` (None: the robot only)."""
+    d = math.hypot(x - h.position[0], y - h.position[1]) - radius - h.radius
+    if poly is not None:
+        d = min(d, float(poly.distance(Point(*h.position))) - h.radius)
+    return d
