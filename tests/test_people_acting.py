@@ -359,8 +359,9 @@ def test_a_person_pausing_in_the_door_is_not_waited_for_where_they_walk_on(route
 def test_the_watch_knows_who_may_walk_on_and_where() -> None:
     """sim/people_watch.py: a person seen standing (or held back below HELD of their
     pace) for under PAUSE_S since they last walked (or were first seen) may walk on;
-    their space then is their body grown by (front_time_s + START_S) x their pace (the fastest walk seen, DEFAULT_PACE before
-    any), and their walk on goes where they face, else the way they last walked."""
+    their space then is their body grown by (front_time_s + START_S) x their pace (the
+    fastest walk seen, DEFAULT_PACE before any), and their walk on goes where they
+    face, else the way they last walked."""
     from snamo.people.state import SeenHuman
     from snamo.sim import people_watch as pw
 
