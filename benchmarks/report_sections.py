@@ -1040,12 +1040,18 @@ def many_moves_section(mm: dict[str, Any]) -> list[str]:
     ]
     one_move = {"stilman": "namo", "snamo:max_moves=0": "snamo"}
     for p, one in one_move.items():
-        a = st[p]["failure_classes"].get("needs_more_moves", 0)
+        # A planner of unbounded moves has no needs_more_moves of its own: its goals that
+        # no search of it solves are no_plan (docs/report.md); the target counts both.
+        nmm = st[p]["failure_classes"].get("needs_more_moves", 0)
+        nop = st[p]["failure_classes"].get("no_plan", 0)
+        a = nmm + nop
         b = st[one]["failure_classes"].get("needs_more_moves", 0)
         und = st[p].get("budget_undecided")
         lines += [
-            f"`{p}`: {a} `needs_more_moves` against {b} for `{one}` (the issue's target: at "
-            f"most a fifth, {b / 5:.1f}: {'met' if a <= b / 5 else 'not met'})"
+            f"`{p}`: {nmm} `needs_more_moves` + {nop} `no_plan` (no plan of its moves, "
+            f"its search ending within budget) against {b} `needs_more_moves` for `{one}` "
+            f"(the issue's target: at most a fifth, {b / 5:.1f}: "
+            f"{'met' if a <= b / 5 else 'not met'})"
             + (
                 f"; of its {st[p]['failure_classes'].get('budget', 0)} `budget` goals, {und} "
                 "are ones whose checks in the true world ran out of budget without deciding "

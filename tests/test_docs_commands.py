@@ -351,7 +351,7 @@ def test_many_moves_section_states_the_target_and_a_run_cut_short() -> None:
         "worlds_by_size": {"8x8": 1, "10x10": 1, "12x12": 1},
         "namo": row(8, {"needs_more_moves": 2}),
         "snamo": row(5, {"needs_more_moves": 5}),
-        "stilman": row(8, {"needs_more_moves": 2}, lost_vs_namo=0, budget_undecided=0),
+        "stilman": row(8, {"no_plan": 2}, lost_vs_namo=0, budget_undecided=0),
         "snamo:max_moves=0": row(
             8, {"needs_more_moves": 1, "budget": 1}, lost_vs_snamo=1, budget_undecided=1,
             lost_goals=["w.yaml#0"],
@@ -364,6 +364,9 @@ def test_many_moves_section_states_the_target_and_a_run_cut_short() -> None:
     assert "Only 3 of the 200 worlds" in text
     assert "Worlds per size: 8x8 1, 10x10 1, 12x12 1." in text
     assert "- `w.yaml#0`: looked at." in text
-    assert "`snamo:max_moves=0`: 1 `needs_more_moves` against 5 for `snamo`" in text
+    assert "`snamo:max_moves=0`: 1 `needs_more_moves` + 0 `no_plan`" in text
+    assert "against 5 `needs_more_moves` for `snamo`" in text
+    # stilman's 2 no_plan goals count against the target as needs_more_moves would
+    assert "`stilman`: 0 `needs_more_moves` + 2 `no_plan`" in text
     assert "at most a fifth, 1.0: met" in text and "at most a fifth, 0.4: not met" in text
     assert "1 are ones whose checks" in text and "`w.yaml#0`" in text

@@ -3,6 +3,8 @@ in the true world (issue 9; docs/report.md)."""
 
 from __future__ import annotations
 
+import pytest
+
 from snamo.geometry import Pose
 from snamo.sim import run_scenario
 from snamo.sim.simulator import SimOptions
@@ -180,3 +182,35 @@ def test_a_check_that_runs_out_of_budget_is_never_needs_more_moves() -> None:
     del cache["namo_rules"]
     cls, checks = diagnose(sim, goal, rep)
     assert cls == "needs_more_moves" and checks["timed_out"] is False
+
+
+def held_doorway() -> object:
+    """The east room opens only through a doorway held by a push-only box whose one
+    possible push (east, away from the robot) box_b stops after 0.1 m: no number of
+    moves of these actions opens it (the robot can never reach box_b), yet the way is
+    free with the movables removed (gen-r3-o10-8x8-s0-11's doorways, in small)."""
+    walls = [Wall("split_s", rect(5.0, 0.0, 5.2, 2.5)), Wall("split_n", rect(5.0, 3.5, 5.2, 6.0))]
+    obstacles = [
+        Obstacle("box_a", "box", rect(4.9, 2.52, 5.5, 3.48)),
+        Obstacle("box_b", "box", rect(5.6, 2.0, 6.4, 4.0)),
+    ]
+    return make_scenario((12.0, 6.0), walls, obstacles, start=Pose(2.0, 3.0, 0.0),
+                         goals=(Pose(10.0, 3.0, 0.0),))  # fmt: skip
+
+
+@pytest.mark.parametrize("spec", ["stilman", "snamo:max_moves=0"])
+def test_a_planner_of_unbounded_moves_that_searched_to_the_end_has_no_plan(spec: str) -> None:
+    """A planner whose moves are not bounded (``max_moves`` 0: ``stilman``, many-move
+    S-NAMO) that finds no plan, its searches ending within their budget, is ``no_plan``,
+    never ``needs_more_moves`` ("no plan moving at most max_moves obstacles" says
+    nothing of a planner without such a bound); the one-move planners keep theirs."""
+    from snamo.sim.diagnose import MESSAGES
+
+    g = run_scenario(held_doorway(), spec).report.goals[0]
+    assert not g.reached and g.failure_class == "no_plan"
+    assert g.diagnosis is not None and g.diagnosis["message"] == MESSAGES["no_plan"]
+    assert g.diagnosis["free_path"] is True and g.diagnosis["timed_out"] is False
+    assert g.diagnosis["planner_in_truth"] is False and g.diagnosis["two_moves"] is None
+    one = run_scenario(held_doorway(), "namo").report.goals[0]
+    assert not one.reached and one.failure_class == "needs_more_moves"
+    assert one.diagnosis is not None and one.diagnosis["two_moves"] is False

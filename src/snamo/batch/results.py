@@ -95,7 +95,7 @@ COLUMNS: tuple[tuple[str, type], ...] = (
     ("goal_yaw_deg", float),
     ("reached", bool),
     ("failure", str),
-    ("failure_class", str),  # unreachable, needs_more_moves, stuck, social, knowledge, budget
+    ("failure_class", str),  # snamo.sim.report.FAILURE_CLASSES (needs_more_moves, ...)
     ("diagnosis", str),  # the checks behind failure_class, as JSON
     ("transit_length", float),
     ("push_length", float),

@@ -2,7 +2,9 @@
 
 From where the robot gave up, in the *true* world (every obstacle known with
 its true outline and class; physically fixed ones, ``movable: false``, known
-as such), in this order:
+as such), in this order. *A plan of the run's moves* is one moving at most
+``max_moves`` obstacles (the run's planner's setting; ``stilman`` and
+``snamo:max_moves=0`` have 0: no bound, any number of moves its search makes):
 
 ``unreachable``
     no path even with every movable obstacle removed (the navigation planner
@@ -10,10 +12,10 @@ as such), in this order:
 ``budget``
     the run's planner finds a plan in the truth, and the goal ended on a step
     or plan limit or after a plan that ran out of its budget; or the goal's plans
-    ran out of budget and no plan moving at most ``max_moves`` obstacles exists
-    from where the robot gave up (the robot gave up because the budget ran out,
-    not because the planner proved there was no plan: typically where an earlier
-    goal, out of budget too, left it), or the checks ran out of budget as well;
+    ran out of budget and the planner finds no plan of its moves from where the
+    robot gave up (the robot gave up because the budget ran out, not because the
+    planner proved there was no plan: typically where an earlier goal, out of
+    budget too, left it), or the checks ran out of budget as well (undecided);
 ``knowledge``
     the run's planner finds a plan in the truth but had none in what the robot
     knew when it gave up;
@@ -22,23 +24,32 @@ as such), in this order:
     the social rules (plain NAMO rules, same settings) does: S-NAMO's rules
     forbid every plan;
 ``stuck``
-    no plan moving at most ``max_moves`` obstacles from where the robot gave up,
-    even under NAMO's rules, but one from where the goal started (the truth as it
-    was then, NAMO's rules): the robot got itself stuck, its own pushes closed a
-    way that a free path (``free_path``) and a plan had left open;
+    no plan of the run's moves from where the robot gave up, even under NAMO's
+    rules, but one from where the goal started (the truth as it was then, NAMO's
+    rules): the robot got itself stuck, its own pushes closed a way that a free
+    path (``free_path``) and a plan had left open;
 ``needs_more_moves``
-    reachable with the movables removed, yet no plan moving at most the run's
-    ``max_moves`` obstacles exists in the truth, even under NAMO's rules, neither
-    from where the robot gave up nor from where the goal started
-    (``diagnosis.two_moves`` says whether the two-move planner finds one, in at
-    most 2 s: None when undecided).
+    (a planner bounded by ``max_moves`` >= 1: ``namo``, ``snamo``,
+    ``snamo:max_moves=N``) reachable with the movables removed, yet no plan moving
+    at most the run's ``max_moves`` obstacles exists in the truth, even under NAMO's
+    rules, neither from where the robot gave up nor from where the goal started
+    (``diagnosis.two_moves`` says, for a one-move planner, whether the two-move
+    planner finds one, in at most 2 s: None when undecided);
+``no_plan``
+    (a planner of unbounded moves, ``max_moves`` 0: ``stilman``,
+    ``snamo:max_moves=0``) reachable with the movables removed, yet the run's
+    planner, searching to the end (no check ran out of its budget), finds no plan
+    in the truth, even under NAMO's rules, neither from where the robot gave up nor
+    from where the goal started: no plan its actions can make, as far as its search
+    goes ("more moves" would not help: it had no bound on them).
 
 Each check is one planning call with a budget of its own, never less than
 :data:`DIAGNOSIS_BUDGET_S` (a run with a tiny budget is diagnosed by searches
 that can answer), or, when the run's planner is bounded by search work
 (``expansion_budget``), that many expansions and no clock, so that the class
 does not depend on the machine either. ``diagnosis.message`` says the class in
-words. The planners are built once per simulation.
+words (for ``budget``, which of its cases, worded for the planner's bound). The
+planners are built once per simulation.
 """
 
 from __future__ import annotations
@@ -62,7 +73,8 @@ DIAGNOSIS_EXPANSIONS = 20_000_000
 #: Time budget of the informative two-move check (seconds).
 TWO_MOVES_BUDGET_S = 2.0
 
-#: ``diagnosis.message`` of each class.
+#: ``diagnosis.message`` of each class (and of ``budget``'s cases; ``*_unbounded``: the
+#: wording for a planner of unbounded moves, ``max_moves`` 0).
 MESSAGES = {
     "unreachable": "no path even with every movable obstacle removed",
     "budget": "a plan exists in the true world, but the run's planner ran out of budget "
@@ -70,10 +82,17 @@ MESSAGES = {
     "budget_no_plan": "the run's planner ran out of budget on this goal; from where it "
     "gave up no plan moving at most max_moves obstacles exists in the true world either "
     "(see two_moves and plan_at_goal_start)",
+    "budget_no_plan_unbounded": "the run's planner ran out of budget on this goal; from "
+    "where it gave up its search in the true world (moves unbounded) ends without a plan "
+    "either (see plan_at_goal_start)",
     "budget_undecided": "the checks in the true world ran out of their budget without "
     "finding a plan moving at most max_moves obstacles, and without proving that none "
     "exists: a search that gave up on its budget (timed_out; plans_timed_out says whether "
     "the run's own plans ran out too)",
+    "budget_undecided_unbounded": "the checks in the true world ran out of their budget "
+    "without finding a plan (moves unbounded), and without their search ending: a search "
+    "that gave up on its budget (timed_out; plans_timed_out says whether the run's own "
+    "plans ran out too)",
     "knowledge": "a plan exists in the true world, but not in what the robot knew when it gave up",
     "social": "only plans that S-NAMO's rules forbid exist (NAMO's rules find one)",
     "stuck": "the robot got itself stuck: a free path exists with the movable obstacles "
@@ -81,9 +100,19 @@ MESSAGES = {
     "(its own moves closed the way)",
     "needs_more_moves": "a free path exists with the movable obstacles removed, but no "
     "plan moving at most max_moves obstacles, neither now nor when the goal started",
+    "no_plan": "a free path exists with the movable obstacles removed, but the run's "
+    "planner, whose moves are unbounded (max_moves 0), searched to the end in the true "
+    "world without a plan, even under NAMO's rules, neither now nor when the goal "
+    "started: no plan its actions can make, as far as its search goes",
     "deadlock": "robots wait for each other in a cycle and none of them can reach a place "
     "off the others' paths on the static map (several robots; decided during the run)",
 }
+
+
+def move_bound(planner: Planner) -> int:
+    """The most obstacles one plan of ``planner`` may move: its ``max_moves`` (0: no
+    bound; a planner without the setting moves at most one)."""
+    return int(getattr(getattr(planner, "config", None), "max_moves", 1))
 
 
 def truth_knowledge(sim: Robot, world: World | None = None) -> Knowledge:
@@ -152,8 +181,14 @@ def diagnose(sim: Robot, goal: Pose, rep: GoalReport) -> tuple[str, dict[str, An
         checks["timed_out"] = bool(checks["timed_out"] or plan.timed_out)
         return plan.found
 
+    own = _planner(sim, "own", sim.planner_name, **sim.planner_overrides)
+    max_moves = move_bound(own)
+
     def done(cls: str, message: str | None = None) -> tuple[str, dict[str, Any]]:
-        checks["message"] = MESSAGES[message or cls]
+        key = message or cls
+        if max_moves == 0 and f"{key}_unbounded" in MESSAGES:
+            key = f"{key}_unbounded"
+        checks["message"] = MESSAGES[key]
         return cls, checks
 
     fixed = World(
@@ -169,7 +204,6 @@ def diagnose(sim: Robot, goal: Pose, rep: GoalReport) -> tuple[str, dict[str, An
             return done("budget", None if rep.plans_timed_out > 0 else "budget_undecided")
         return done("unreachable")
     k = truth_knowledge(sim)
-    own = _planner(sim, "own", sim.planner_name, **sim.planner_overrides)
     checks["planner_in_truth"] = found(own, k)
     if checks["planner_in_truth"]:
         limited = rep.failure is not None and "limit" in rep.failure
@@ -205,7 +239,6 @@ def diagnose(sim: Robot, goal: Pose, rep: GoalReport) -> tuple[str, dict[str, An
         )
         if checks["plan_at_goal_start"]:
             return done("budget", "budget_no_plan") if rep.plans_timed_out else done("stuck")
-    max_moves = int(getattr(getattr(own, "config", None), "max_moves", 1))
     if max_moves == 1:
         # Informative only (the class is decided): a bounded search, None if undecided.
         budget = check_budget(sim)
@@ -230,4 +263,6 @@ def diagnose(sim: Robot, goal: Pose, rep: GoalReport) -> tuple[str, dict[str, An
     if checks["timed_out"]:
         # A check ran out of its budget without a plan: "no plan" is not proven.
         return done("budget", "budget_undecided")
-    return done("needs_more_moves")
+    # Every check ended within its budget without a plan: a bounded planner's plans
+    # would need more moves than it may make; an unbounded one's search is exhausted.
+    return done("no_plan" if max_moves == 0 else "needs_more_moves")

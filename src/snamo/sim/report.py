@@ -55,6 +55,7 @@ HUMAN_KEYS = (
 FAILURE_CLASSES = (
     "unreachable",
     "needs_more_moves",
+    "no_plan",
     "stuck",
     "social",
     "knowledge",
@@ -96,8 +97,8 @@ class GoalReport:
     goal: list[float]  # [x, y, yaw_deg]
     reached: bool = False
     failure: str | None = None
-    #: Why the goal was not reached, decided after the run (docs/report.md): unreachable,
-    #: needs_more_moves, social, knowledge or budget; None when reached.
+    #: Why the goal was not reached, decided after the run (docs/report.md): one of
+    #: :data:`FAILURE_CLASSES`; None when reached.
     failure_class: str | None = None
     #: The checks behind ``failure_class`` (each a bool, or None when not run).
     diagnosis: dict[str, Any] | None = None
