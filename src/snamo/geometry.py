@@ -172,6 +172,38 @@ class PieceTree:
             dtype=object,
         )  # fmt: skip
 
+    def clipped_many(self, regions: np.ndarray, exclude: int = -1) -> list[np.ndarray]:
+        """:meth:`clipped` of each of ``regions`` (an array of geometries), the same
+        geometries as one call per region gives (the same pieces, in the same order,
+        intersected and merged by the same GEOS operations), in a few vectorised calls."""
+        hits = self.tree.query(regions, predicate="intersects")  # per region as clipped's
+        which, parts = hits[0], hits[1]
+        owners = self.owner[parts]
+        keep = owners != exclude
+        which, parts, owners = which[keep], parts[keep], owners[keep]
+        frags = shapely.intersection(regions[which], self.parts[parts])
+        out: list[np.ndarray] = []
+        bounds = np.searchsorted(which, np.arange(len(regions) + 1))
+        for m in range(len(regions)):
+            a, b = int(bounds[m]), int(bounds[m + 1])
+            if a == b:
+                out.append(np.empty(0, dtype=object))
+                continue
+            own = owners[a:b]
+            order = np.argsort(own, kind="stable")
+            f, own = frags[a:b][order], own[order]
+            uniq, start = np.unique(own, return_index=True)
+            if len(uniq) == len(own):
+                out.append(f)
+                continue
+            ends = [*start[1:].tolist(), len(own)]
+            out.append(np.array(
+                [g[0] if len(g) == 1 else shapely.union_all(g)
+                 for g in (f[i:j] for i, j in zip(start.tolist(), ends, strict=True))],
+                dtype=object,
+            ))  # fmt: skip
+        return out
+
     def query(
         self, geometry: Any, predicate: str | None = None, distance: float | None = None
     ) -> np.ndarray:

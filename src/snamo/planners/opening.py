@@ -9,6 +9,7 @@ step hulls).
 
 from __future__ import annotations
 
+import numpy as np
 import shapely
 from shapely.geometry import Point, Polygon
 
@@ -38,6 +39,8 @@ class OpeningCheck:
         self.before = tree.clipped(self.old_ring, exclude)
         #: Rule 3 (fix): open space, the filter cannot judge.
         self.open_space = self.before.size == 0
+        #: Answers of :meth:`prefetch`, by the move (dx, dy) they are for.
+        self._kept: dict[tuple[float, float], bool] = {}
 
     def __call__(self, new: Polygon, dx: float, dy: float) -> bool:
         """Is it worth searching c3 with the obstacle at ``new`` (= old moved by dx, dy)?"""
@@ -55,3 +58,55 @@ class OpeningCheck:
         # Rule 5: some blocking area before touches no blocking area after.
         meets = shapely.intersects(self.before[:, None], after[None, :])
         return bool((~meets.any(axis=1)).any())
+
+    def at(self, new: Polygon, dx: float, dy: float) -> bool:
+        """``self(new, dx, dy)``, answered by :meth:`prefetch` when it was asked for it."""
+        kept = self._kept.get((dx, dy))
+        return self(new, dx, dy) if kept is None else kept
+
+    def prefetch(self, verts: np.ndarray, ux: float, uy: float, dists: np.ndarray) -> None:
+        """The answers for the obstacle (its vertices ``verts``, the polygon ``new`` of
+        :meth:`__call__` being ``polygons(verts + (dx, dy))``) moved by (ux d, uy d) for
+        each push length d of ``dists``, kept for :meth:`at`: the same GEOS operations on
+        the same coordinates as one call per move, in a few vectorised calls (a push
+        simulation asks for the steps of a batch one by one)."""
+        if self.always or self.open_space:
+            return  # answered at once by __call__
+        moves = [(ux * d, uy * d) for d in np.asarray(dists, dtype=np.float64).tolist()]
+        moves = [m for m in dict.fromkeys(moves) if m not in self._kept]
+        if not moves:
+            return
+        off = np.array(moves, dtype=np.float64)
+        news = shapely.polygons(verts[None, :, :] + off[:, None, :])
+        near = shapely.distance(news, self.goal) < self.r  # rule 2
+        todo = np.flatnonzero(~near)
+        n = int(shapely.get_num_coordinates(self.old_ring))
+        rings = shapely.transform(
+            np.full(len(todo), self.old_ring, dtype=object),
+            lambda c: c + np.repeat(off[todo], n, axis=0),
+        )
+        afters = self.tree.clipped_many(rings, self.exclude)
+        answer = dict.fromkeys(moves, False)
+        pairs: list[tuple[int, int]] = []  # (move, its after's first index) for rule 5
+        flat: list[np.ndarray] = []
+        for t, after in zip(todo.tolist(), afters, strict=True):
+            if after.size == 0:
+                answer[moves[t]] = True
+            else:
+                pairs.append((t, len(flat)))
+                flat.append(after)
+        if flat:
+            nb = len(self.before)
+            sizes = [len(a) for a in flat]
+            cat = np.concatenate(flat)
+            # every (before area, after area) pair of every move, in one call
+            first = np.repeat(np.cumsum([0, *sizes[:-1]]), [s * nb for s in sizes])
+            own = np.concatenate([np.repeat(np.arange(nb), s) for s in sizes])
+            col = np.concatenate([np.tile(np.arange(s), nb) for s in sizes])
+            meets = shapely.intersects(self.before[own], cat[first + col])
+            at = 0
+            for (t, _), s in zip(pairs, sizes, strict=True):
+                m = meets[at : at + s * nb].reshape(nb, s)
+                answer[moves[t]] = bool((~m.any(axis=1)).any())
+                at += s * nb
+        self._kept.update(answer)

@@ -255,6 +255,7 @@ class PushSimulation:
         prisk: PushRisk | None,
         batches: Iterator[PushBatch],
         body: Callable[[PushStep], int],
+        prefetch: Callable[[np.ndarray, np.ndarray], None] | None = None,
     ) -> None:
         """The push simulation of one action: the loop body ``body`` (Algorithm 1,
         l.9-19; :data:`STOP` or :data:`SKIP`) over the steps of ``batches`` that can
@@ -264,6 +265,9 @@ class PushSimulation:
         action's goal fields. Each batch gets a vectorised pre-pass with a margin: the
         steps it proves the body would skip are counted, not run; the pass is redone
         after a step that changed ``p_opt`` or the obstacle's own goal field.
+        ``prefetch`` (optional) is told, before the body runs on them, the push lengths
+        and ``over_goal`` flags of the steps the pass keeps (the body's pure per-step
+        checks can then be made for them at once; it changes no answer).
         """
         cfg, frame = self.config, self.gw.frame
         ux, uy = act.direction
@@ -308,6 +312,9 @@ class PushSimulation:
                         if cfg.cost_bound:
                             keep &= so_far + lb - slack <= p_cost + _MARGIN
                 keep |= maybe[:s_]
+                if prefetch is not None and keep.any():
+                    idx = j0 + np.flatnonzero(keep)
+                    prefetch(b.dist[idx], b.over_goal[idx])
                 restart = False
                 # the exact loop body over the steps that may matter, in order
                 done_upto = j0

@@ -461,7 +461,7 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation, StuckLook):
             dx, dy = ux * dist, uy * dist
             moved = verts + (dx, dy)
             moved_poly = shapely.polygons(moved)
-            if opening is not None and not st.over_goal and not opening(moved_poly, dx, dy):
+            if opening is not None and not st.over_goal and not opening.at(moved_poly, dx, dy):
                 return SKIP
             if self._goal_hit(moved, gx, gy, r):
                 return SKIP
@@ -545,6 +545,13 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation, StuckLook):
                     call.p_opt = p
             return SKIP
 
+        def prefetch(dists: np.ndarray, over_goal: np.ndarray) -> None:
+            """The opening checks of the steps the body is about to run (those whose
+            sweep passes over the goal need none), in one vectorised pass."""
+            assert opening is not None
+            opening.prefetch(verts, ux, uy, dists[~over_goal])
+
         batches = self.push_batches(call, io, shrunk_v, act, reach, o.polygon)
-        self.run_push(call, act, leg.cost, goal, prisk, batches, one)
+        ahead = prefetch if opening is not None else None
+        self.run_push(call, act, leg.cost, goal, prisk, batches, one, ahead)
         return best
