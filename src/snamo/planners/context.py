@@ -125,8 +125,9 @@ class ExactIndex:
 
     def disc_free(self, x: float, y: float, exclude: int = -1) -> bool:
         """Is the robot disc at (x, y) clear of every known entity but ``exclude``?"""
-        hits = self.tree.query(Point(x, y), predicate="dwithin", distance=self.radius - CONTACT_TOL)
-        return bool(np.all(hits == exclude))
+        tree = self.tree  # pieces: their owners, repeated or not, decide the same
+        hits = tree.tree.query(Point(x, y), predicate="dwithin", distance=self.radius - CONTACT_TOL)
+        return bool(np.all(tree.owner[hits] == exclude))
 
     def segment_clear(
         self,
@@ -141,8 +142,9 @@ class ExactIndex:
         ``exclude`` (and of ``extra``, e.g. an obstacle at a simulated place)?"""
         g = Point(ax, ay) if ax == bx and ay == by else LineString([(ax, ay), (bx, by)])
         d = self.radius - CONTACT_TOL
-        hits = self.tree.query(g, predicate="dwithin", distance=d)
-        if bool(np.any(hits != exclude)):
+        tree = self.tree
+        hits = tree.tree.query(g, predicate="dwithin", distance=d)
+        if bool(np.any(tree.owner[hits] != exclude)):
             return False
         return extra is None or extra.distance(g) >= d
 

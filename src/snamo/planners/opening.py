@@ -59,10 +59,11 @@ class OpeningCheck:
         meets = shapely.intersects(self.before[:, None], after[None, :])
         return bool((~meets.any(axis=1)).any())
 
-    def at(self, new: Polygon, dx: float, dy: float) -> bool:
-        """``self(new, dx, dy)``, answered by :meth:`prefetch` when it was asked for it."""
+    def at(self, moved: np.ndarray, dx: float, dy: float) -> bool:
+        """``self(polygons(moved), dx, dy)`` for the obstacle's vertices moved by (dx, dy),
+        answered by :meth:`prefetch` when it was asked for that move."""
         kept = self._kept.get((dx, dy))
-        return self(new, dx, dy) if kept is None else kept
+        return self(shapely.polygons(moved), dx, dy) if kept is None else kept
 
     def prefetch(self, verts: np.ndarray, ux: float, uy: float, dists: np.ndarray) -> None:
         """The answers for the obstacle (its vertices ``verts``, the polygon ``new`` of
@@ -97,15 +98,17 @@ class OpeningCheck:
                 flat.append(after)
         if flat:
             nb = len(self.before)
-            sizes = [len(a) for a in flat]
+            sizes = np.array([len(a) for a in flat], dtype=np.int64)
             cat = np.concatenate(flat)
-            # every (before area, after area) pair of every move, in one call
-            first = np.repeat(np.cumsum([0, *sizes[:-1]]), [s * nb for s in sizes])
-            own = np.concatenate([np.repeat(np.arange(nb), s) for s in sizes])
-            col = np.concatenate([np.tile(np.arange(s), nb) for s in sizes])
-            meets = shapely.intersects(self.before[own], cat[first + col])
+            # every (before area i, after area j) pair of every move, in one call: the
+            # pairs of a move with s after areas are i * s + j, as a (nb, s) matrix
+            per = sizes * nb
+            base = np.repeat(np.cumsum(sizes) - sizes, per)  # the move's first after
+            local = np.arange(int(per.sum())) - np.repeat(np.cumsum(per) - per, per)
+            s_of = np.repeat(sizes, per)
+            meets = shapely.intersects(self.before[local // s_of], cat[base + local % s_of])
             at = 0
-            for (t, _), s in zip(pairs, sizes, strict=True):
+            for (t, _), s in zip(pairs, sizes.tolist(), strict=True):
                 m = meets[at : at + s * nb].reshape(nb, s)
                 answer[moves[t]] = bool((~m.any(axis=1)).any())
                 at += s * nb

@@ -460,11 +460,11 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation, StuckLook):
                 return SKIP  # no c3 from here, or none cheap enough
             dx, dy = ux * dist, uy * dist
             moved = verts + (dx, dy)
-            moved_poly = shapely.polygons(moved)
-            if opening is not None and not st.over_goal and not opening.at(moved_poly, dx, dy):
+            if opening is not None and not st.over_goal and not opening.at(moved, dx, dy):
                 return SKIP
             if self._goal_hit(moved, gx, gy, r):
                 return SKIP
+            moved_poly = shapely.polygons(moved)
             # c3 in w with o at its new place (grid: only o's window changes).
             own = goal.own()
             if own is None:
