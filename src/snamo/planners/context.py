@@ -14,7 +14,6 @@ from functools import cached_property
 
 import numpy as np
 import shapely
-from shapely.geometry import LineString, Point
 from shapely.geometry.base import BaseGeometry
 
 from snamo.geometry import CONTACT_TOL, PieceTree
@@ -126,7 +125,8 @@ class ExactIndex:
     def disc_free(self, x: float, y: float, exclude: int = -1) -> bool:
         """Is the robot disc at (x, y) clear of every known entity but ``exclude``?"""
         tree = self.tree  # pieces: their owners, repeated or not, decide the same
-        hits = tree.tree.query(Point(x, y), predicate="dwithin", distance=self.radius - CONTACT_TOL)
+        at = shapely.points(x, y)  # as Point(x, y), without the class's Python overhead
+        hits = tree.tree.query(at, predicate="dwithin", distance=self.radius - CONTACT_TOL)
         return bool(np.all(tree.owner[hits] == exclude))
 
     def segment_clear(
@@ -140,7 +140,11 @@ class ExactIndex:
     ) -> bool:
         """Is the robot disc swept from a to b clear of every known entity but
         ``exclude`` (and of ``extra``, e.g. an obstacle at a simulated place)?"""
-        g = Point(ax, ay) if ax == bx and ay == by else LineString([(ax, ay), (bx, by)])
+        # Point / LineString, made by the functions their classes call
+        if ax == bx and ay == by:
+            g = shapely.points(ax, ay)
+        else:
+            g = shapely.linestrings([(ax, ay), (bx, by)])
         d = self.radius - CONTACT_TOL
         tree = self.tree
         hits = tree.tree.query(g, predicate="dwithin", distance=d)
