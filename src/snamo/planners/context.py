@@ -125,7 +125,7 @@ class ExactIndex:
     def disc_free(self, x: float, y: float, exclude: int = -1) -> bool:
         """Is the robot disc at (x, y) clear of every known entity but ``exclude``?"""
         tree = self.tree  # pieces: their owners, repeated or not, decide the same
-        at = shapely.points(x, y)  # as Point(x, y), without the class's Python overhead
+        at = shapely.points((x, y))  # as Point(x, y), without the class's Python overhead
         hits = tree.tree.query(at, predicate="dwithin", distance=self.radius - CONTACT_TOL)
         return bool(np.all(tree.owner[hits] == exclude))
 
@@ -142,7 +142,7 @@ class ExactIndex:
         ``exclude`` (and of ``extra``, e.g. an obstacle at a simulated place)?"""
         # Point / LineString, made by the functions their classes call
         if ax == bx and ay == by:
-            g = shapely.points(ax, ay)
+            g = shapely.points((ax, ay))
         else:
             g = shapely.linestrings([(ax, ay), (bx, by)])
         d = self.radius - CONTACT_TOL
