@@ -265,6 +265,8 @@ def docs_lines(res: dict[str, Any]) -> list[str]:
         if x["snamo"]["transfers"] != x["namosim"]["transfers"]
     ]
     r = sm["ratio"]
+    below = [f"{x['file']} ({x['ratio']:.0f}x)" for x in ran if x["ratio"] is not None
+             and x["ratio"] < 100]  # fmt: skip
     verdict = [
         "Issue 21's targets on these files: goals reached at least namosim's: "
         + ("met on every file" if not fewer else "not met on " + ", ".join(fewer))
@@ -273,7 +275,13 @@ def docs_lines(res: dict[str, Any]) -> list[str]:
             "not measured"
             if r is None
             else ("met" if r >= 100 else "not met")
-            + f" ({r:.0f}x over the files, {min(per):.0f}x to {max(per):.0f}x per file)"
+            + f" over the files ({r:.0f}x), "
+            + (
+                "and on every file"
+                if not below
+                else f"on {len(per) - len(below)} of {len(per)} files, not on " + ", ".join(below)
+            )
+            + f" ({min(per):.0f}x to {max(per):.0f}x per file)"
         )
         + "."
     ]

@@ -83,5 +83,9 @@ def test_the_report_lines_show_each_file_and_the_ratio() -> None:
     assert "| b.svg | 1/2 / timeout after 900 s | 0.100 / - | 0.100 / - | - |" in text
     assert "snamo 2/3, namosim 1/3 (1 of 2 files run by namosim)" in text
     assert "`*`" in text
-    assert "planning time at least 100x less: met (100x over the files" in text
+    assert "planning time at least 100x less: met over the files (100x), and on every file" in text
     assert "moved a different number" not in text  # same transfers on the file both ran
+    # the target is per file too: a file below 100x is named, whatever the total
+    rows[0]["ratio"] = 50.0
+    text = "\n".join(mod.docs_lines(res))
+    assert "met over the files (100x), on 0 of 1 files, not on a.svg (50x)" in text
