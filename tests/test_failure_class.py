@@ -214,3 +214,16 @@ def test_a_planner_of_unbounded_moves_that_searched_to_the_end_has_no_plan(spec:
     one = run_scenario(held_doorway(), "namo").report.goals[0]
     assert not one.reached and one.failure_class == "needs_more_moves"
     assert one.diagnosis is not None and one.diagnosis["two_moves"] is False
+
+
+def test_a_budget_failure_of_a_planner_of_unbounded_moves_says_so_in_its_terms() -> None:
+    """Every plan of the run times out; the checks then find that its search, moves
+    unbounded, ends without a plan from there: ``budget`` (the budget failed the goal),
+    with the message for a planner without a move bound (no "max_moves obstacles")."""
+    from snamo.sim.diagnose import MESSAGES
+
+    g = run_scenario(held_doorway(), "stilman", time_budget_s=0.0001).report.goals[0]
+    assert not g.reached and g.plans_timed_out >= 1 and g.failure_class == "budget"
+    assert g.diagnosis is not None and g.diagnosis["timed_out"] is False
+    assert g.diagnosis["message"] == MESSAGES["budget_no_plan_unbounded"]
+    assert "max_moves obstacles" not in g.diagnosis["message"]
