@@ -7,8 +7,11 @@
 Each file runs ``--repeat`` times (default 3) through ``load_any`` and ``run_scenario``
 in this process, as ``bench_namosim_peer.py`` runs it once; the table gives the
 planning time (the report's ``planning_time_s`` summed over the goals) of the first
-run and the least over the runs, the goals reached and the grid cells expanded (the
-same every run: the plans do not depend on the clock). With ``--peer`` (default
+run and the least over the runs, the least process CPU time of the plan calls (less
+sensitive to a shared machine's load than the clock: the figure to compare two versions
+of the code with, e.g. ``PYTHONPATH=COPY/src`` for a ``git archive`` copy of the one
+before), the goals reached and the grid cells expanded (the same every run: the plans
+do not depend on the clock). With ``--peer`` (default
 ``docs/namosim_peer.json`` when it exists) it adds namosim's planning time measured
 by ``bench_namosim_peer.py`` and the ratio to the least time here (times measured at
 different moments on a shared machine: the peer script's own ratio, both measured
@@ -34,8 +37,27 @@ from bench_namosim_peer import DATA, FILES, run_snamo, snamo_commit  # noqa: E40
 
 
 def run_once(path: Path) -> dict[str, Any]:
-    """One run of ``stilman`` on ``path``: the peer script's own measurement."""
-    return run_snamo(path)
+    """One run of ``stilman`` on ``path``: the peer script's own measurement, plus the
+    process CPU time of the plan calls (``plan_cpu_s``: what the machine's load changes
+    least, for comparing two versions of the code on a shared machine)."""
+    from snamo.planners.stilman import StilmanPlanner
+
+    cpu = [0.0]
+    make_plan = StilmanPlanner.make_plan
+
+    def timed(self: Any, *a: Any, **k: Any) -> Any:
+        t = time.process_time()
+        try:
+            return make_plan(self, *a, **k)
+        finally:
+            cpu[0] += time.process_time() - t
+
+    StilmanPlanner.make_plan = timed  # type: ignore[method-assign]
+    try:
+        res = run_snamo(path)
+    finally:
+        StilmanPlanner.make_plan = make_plan  # type: ignore[method-assign]
+    return {**res, "plan_cpu_s": cpu[0]}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -88,6 +110,7 @@ def main(argv: list[str] | None = None) -> int:
             "first_s": times[0],
             "min_s": min(times),
             "median_s": statistics.median(times),
+            "cpu_min_s": min(r["plan_cpu_s"] for r in rs),
             "same_every_run": all(
                 (r["reached"], r["expansions"]) == (rs[0]["reached"], rs[0]["expansions"])
                 for r in rs
@@ -96,13 +119,15 @@ def main(argv: list[str] | None = None) -> int:
         }
         row["ratio"] = row["namosim_s"] / row["min_s"] if peer.get(n) and row["min_s"] else None
         rows.append(row)
-    head = "| file | reached | cells expanded | planning s first / least | namosim s | ratio |"
-    print(head + "\n|---|---|---|---|---|---|")
+    head = ("| file | reached | cells expanded | planning s first / least | plan CPU ms least "
+            "| namosim s | ratio |")  # fmt: skip
+    print(head + "\n|---|---|---|---|---|---|---|")
     for r in rows:
         ns = "-" if r["namosim_s"] is None else f"{r['namosim_s']:.2f}"
         rat = "-" if r["ratio"] is None else f"{r['ratio']:.0f}x"
         print(f"| {r['file']} | {r['reached']}/{r['goals']} | {r['expansions']} | "
-              f"{r['first_s']:.3f} / {r['min_s']:.3f} | {ns} | {rat} |")  # fmt: skip
+              f"{r['first_s']:.3f} / {r['min_s']:.3f} | {r['cpu_min_s'] * 1000:.1f} | {ns} | "
+              f"{rat} |")  # fmt: skip
     tot = sum(r["min_s"] for r in rows)
     ptot = sum(r["namosim_s"] for r in rows if r["namosim_s"] is not None)
     print(f"\nleast planning time over the files: {tot:.3f} s"
