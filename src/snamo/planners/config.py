@@ -107,6 +107,11 @@ class PlannerConfig:
     #: unseen part could open a way (the simulator executes it and plans again;
     #: bounded). Never changes a plan found. false: the robot gives up there.
     look_when_stuck: bool = True
+    #: Keep the next goal (issue 19, :mod:`snamo.sim.next_goal`): a plan that moves an
+    #: obstacle to where, in what the robot knows, its next goal would have no plan
+    #: (and has one with the obstacle where it is) is refused for the next best plan
+    #: ending it elsewhere, if there is one. Never loses the current goal for the next.
+    keep_next_goal: bool = True
 
     def __post_init__(self) -> None:
         """Refuse settings out of range (the same ranges as scenario files)."""
@@ -122,14 +127,20 @@ class PlannerConfig:
 #: The named variants. ``namo`` is Wu & Levihn: every obstacle is a candidate
 #: until a push fails, taboo zones ignored; ``snamo`` adds both extensions.
 VARIANTS: dict[str, dict[str, Any]] = {
-    "navigation": {"allow_moves": False, "social_movability": False, "social_placement": False},
-    "namo": {"social_movability": False, "social_placement": False},
+    "navigation": {
+        "allow_moves": False,
+        "social_movability": False,
+        "social_placement": False,
+        "keep_next_goal": False,
+    },
+    "namo": {"social_movability": False, "social_placement": False, "keep_next_goal": False},
     "snamo": {},
     "stilman": {
         "social_movability": False,
         "social_placement": False,
         "max_moves": 0,
         "rotations": True,
+        "keep_next_goal": False,
     },
 }
 

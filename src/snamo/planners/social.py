@@ -28,6 +28,7 @@ from snamo.grid.search import GridSearch
 from snamo.planners.plan import Component, Kind
 from snamo.planners.transit import Clear, attach, transit
 from snamo.scenario.model import SensorSpec
+from snamo.world.knowledge import Knowledge
 from snamo.world.world import TabooZone
 
 
@@ -145,6 +146,17 @@ def compute_c0_c1(
     if c0 is None or c1 is None:
         return None
     return Observation(c0, c1, float(yaws[k]))
+
+
+def keeps_clear(k: Knowledge, footprint: shapely.Geometry) -> bool:
+    """Does ``footprint`` (an end placement) keep clear of ``k.keep_clear``, the
+    placements refused for the current goal because they would strand the next one
+    (:mod:`snamo.sim.next_goal`)? Touching one is allowed: the footprint is first
+    shrunk by :data:`~snamo.geometry.CONTACT_TOL`, as for ``not-in-taboo``."""
+    if not k.keep_clear:
+        return True
+    shrunk = shapely.buffer(footprint, -CONTACT_TOL, join_style="mitre")
+    return not bool(shapely.intersects(shrunk, np.array(k.keep_clear, dtype=object)).any())
 
 
 class TabooLayer:

@@ -49,7 +49,7 @@ from snamo.planners.opening import OpeningCheck
 from snamo.planners.plan import Action, Kind, Plan
 from snamo.planners.push_sim import CHUNK, SKIP, STOP, PushSimulation, PushStep
 from snamo.planners.robust import NoiseModel
-from snamo.planners.social import compute_c0_c1, get_last_look_q
+from snamo.planners.social import compute_c0_c1, get_last_look_q, keeps_clear
 from snamo.planners.step_cache import PathCache, StepCache
 from snamo.planners.stuck_look import StuckLook
 from snamo.planners.transit import (
@@ -465,6 +465,8 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation, StuckLook):
                 return SKIP
             if self._goal_hit(moved, gx, gy, r):
                 return SKIP
+            if call.knowledge.keep_clear and not keeps_clear(call.knowledge, moved_poly):
+                return SKIP  # it would strand the next goal (issue 19, keep_next_goal)
             # c3 in w with o at its new place (grid: only o's window changes).
             own = goal.own()
             if own is None:

@@ -39,6 +39,7 @@ from snamo.sim.executor import Executor, make_executor
 from snamo.sim.held_steps import push_ended
 from snamo.sim.look_when_stuck import look_failed, look_when_stuck
 from snamo.sim.loop import Lockstep, tick_limit
+from snamo.sim.next_goal import keep_next_goal, strands_at_push
 from snamo.sim.options import SimOptions
 from snamo.sim.people_step import (
     PERSON_IN_THE_WAY,
@@ -100,6 +101,16 @@ class GoalState:
     slips: dict[str, int] = field(default_factory=dict)
     #: The obstacles looked at when stuck in this goal (:mod:`snamo.planners.stuck_look`).
     looked: list[str] = field(default_factory=list)
+    #: Keep the next goal (:mod:`snamo.sim.next_goal`): the placements checked (the
+    #: knowledge's version then, and True: it would strand the next goal), how many
+    #: checks were made, how many placements refused, and whether the
+    #: refusals were dropped for this goal (they left no plan).
+    next_goal_checked: dict[tuple[str, int, int, int, int], tuple[int, bool]] = field(
+        default_factory=dict
+    )
+    next_goal_checks: int = 0
+    next_goal_refused: int = 0
+    next_goal_given_up: bool = False
 
 
 class Referee(Protocol):
@@ -314,7 +325,7 @@ class Simulation:
             self.knowledge.mark_unidentifiable(oid)
             self._record(goal_index, "idle", None, ex.record, None, [f"unidentifiable {oid}"])
             ex = plan_once(self, goal_index, goal, "unidentifiable", g)
-        return ex
+        return keep_next_goal(self, goal_index, goal, g, ex)
 
     def _record(
         self,
@@ -341,7 +352,7 @@ class Simulation:
         """Execute one step of ``ex``, sense, and say why the plan is now invalid (or None)."""
         m = ex.current
         if m.op in ("push", "turn") and not ex.pushing:
-            why = not_pushable(self, ex)
+            why = not_pushable(self, ex) or strands_at_push(self, gi, g, ex)
             if why is not None:
                 return why  # never start a push the promises forbid: re-plan instead
         if m.op == "push":
@@ -421,6 +432,7 @@ class Simulation:
         rep = GoalReport(gi, [goal.x, goal.y, math.degrees(goal.yaw)])
         g = GoalState(rep, dict(self.truth_index.snapshot), start_pose=self.pose)
         self.goal_state = g
+        self.knowledge.keep_clear = ()  # refusals hold for one goal (keep_next_goal)
         self.people_meter.start_goal()
         t0 = time.perf_counter()
         events = self._sense()

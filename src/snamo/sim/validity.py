@@ -157,6 +157,7 @@ class FailedGoals:
                 for o in k.obstacles.values()
             ),
             tuple(z.polygon for z in k.taboo_zones),
+            k.keep_clear,
         )
 
     @staticmethod

@@ -89,6 +89,11 @@ class Knowledge:
     knew_every_obstacle: bool = False
     #: Obstacles the robot has moved (:meth:`move_obstacle`).
     moved: set[str] = field(default_factory=set)
+    #: Where no obstacle moved by a plan of the current goal may end: the end
+    #: placements the simulator refused because they would strand the robot's next
+    #: goal (issue 19, ``keep_next_goal``; :mod:`snamo.sim.next_goal`). Emptied at
+    #: every goal's start.
+    keep_clear: tuple[Polygon, ...] = ()
     #: People the geometric sensor saw, each as last seen (id -> :class:`SeenHuman`).
     #: People move all the time: seeing one does not bump :attr:`version` (that would
     #: invalidate every plan at every step); :attr:`humans_version` counts these updates.

@@ -90,9 +90,7 @@ def evading(
     return co.replan(a, gi, goal, g, "after evasion", frozenset())
 
 
-def evasion_exec(
-    co: Coordinator, a: Simulation, gi: int, g: GoalState, ev: Evasion
-) -> Exec | None:
+def evasion_exec(co: Coordinator, a: Simulation, gi: int, g: GoalState, ev: Evasion) -> Exec | None:
     """Plan ``a``'s move to the best place of ``ev`` (found now when it has none): off
     every other member's remaining way, reachable among the robots (None: none)."""
     others = [b for b in co.agents if b is not a]
