@@ -14,8 +14,8 @@ from shapely.geometry import Point, box
 from snamo import load_scenario
 from snamo.planners import make_planner
 from snamo.planners.social import keeps_clear
-from snamo.sim import run_scenario
 from snamo.sim import next_goal as ng
+from snamo.sim import run_scenario
 from snamo.sim.simulator import RunResult, SimOptions
 from snamo.world.knowledge import Knowledge
 

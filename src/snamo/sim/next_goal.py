@@ -32,12 +32,12 @@ from __future__ import annotations
 import time
 from typing import Any
 
-from shapely.geometry import Point
+from shapely.geometry import Point, Polygon
 
 from snamo.geometry import Pose
 from snamo.planners import Planner, make_planner
 from snamo.sim.planning import plan_once, prepared
-from snamo.sim.validity import Exec
+from snamo.sim.validity import Exec, held_rest
 from snamo.world.knowledge import Knowledge
 
 #: The robot's simulation (:class:`snamo.sim.simulator.Simulation`, which imports this
@@ -76,20 +76,19 @@ def _finds(sim: Simulation, g: GoalState, k: Knowledge, start: Pose, goal: Pose)
     return None if plan.timed_out else False
 
 
-def strands_next_goal(sim: Simulation, g: GoalState, ex: Exec, goal: Pose, nxt: Pose) -> bool:
-    """In what the robot knows, with the plan's obstacle at its end placement and the
-    robot at ``goal``: no plan to ``nxt``, while there is one with the obstacle where
-    it is now (so the placement, not the world, would take the next goal away)."""
-    oid, end = ex.plan.obstacle_id, ex.planned_end
-    assert oid is not None and end is not None
+def strands_next_goal(
+    sim: Simulation, g: GoalState, oid: str, end: Polygon, goal: Pose, nxt: Pose
+) -> bool:
+    """In what the robot knows, with obstacle ``oid`` at ``end`` and the robot at
+    ``goal``: no plan to ``nxt``, while there is one with the obstacle where it is now
+    (so the placement, not the world, would take the next goal away)."""
     base = sim.knowledge.copy()
     base.keep_clear = ()
     moved = base.copy()
     moved.move_obstacle(oid, end)
     if _finds(sim, g, moved, goal, nxt) is not False:
         return False
-    here = base.obstacles[oid].polygon
-    if here.distance(Point(goal.x, goal.y)) < sim.radius:
+    if base.obstacles[oid].polygon.distance(Point(goal.x, goal.y)) < sim.radius:
         return False  # the robot cannot stand at this goal with the obstacle where it is
     return _finds(sim, g, base, goal, nxt) is True
 
@@ -111,36 +110,32 @@ def _next_goal(sim: Simulation, gi: int, g: GoalState, ex: Exec) -> Pose | None:
         or gi + 1 >= len(goals)
         or not ex.plan.found
         or ex.plan.obstacle_id is None
-        or ex.planned_end is None
         or ex.plan.follow_up is not None
     ):
         return None
     return goals[gi + 1]
 
 
-def _strands(sim: Simulation, gi: int, g: GoalState, ex: Exec, nxt: Pose) -> bool:
+def _strands(sim: Simulation, gi: int, g: GoalState, oid: str, end: Polygon, nxt: Pose) -> bool:
     """:func:`strands_next_goal`, once per placement and state of the knowledge."""
-    assert ex.plan.obstacle_id is not None and ex.planned_end is not None
-    key, v = _key(ex.plan.obstacle_id, ex.planned_end), sim.knowledge.version
+    key, v = _key(oid, end), sim.knowledge.version
     seen = g.next_goal_checked.get(key)
     if seen is not None and seen[0] == v:
         return seen[1]
     if g.next_goal_checks >= MAX_CHECKS_PER_GOAL:
         return False
     g.next_goal_checks += 1
-    goal = sim.scenario.robot.goals[gi]
-    stranding = strands_next_goal(sim, g, ex, goal, nxt)
+    stranding = strands_next_goal(sim, g, oid, end, sim.scenario.robot.goals[gi], nxt)
     g.next_goal_checked[key] = (v, stranding)
     return stranding
 
 
-def _refuse(sim: Simulation, g: GoalState, ex: Exec) -> bool:
-    """Refuse the end placement of ``ex`` for this goal (False: no refusal left)."""
+def _refuse(sim: Simulation, g: GoalState, end: Polygon) -> bool:
+    """Refuse the placement ``end`` for this goal (False: no refusal left)."""
     if g.next_goal_refused >= MAX_REFUSALS_PER_GOAL:
         return False
-    assert ex.planned_end is not None
     g.next_goal_refused += 1
-    sim.knowledge.keep_clear = (*sim.knowledge.keep_clear, ex.planned_end)
+    sim.knowledge.keep_clear = (*sim.knowledge.keep_clear, end)
     return True
 
 
@@ -158,10 +153,18 @@ def keep_next_goal(sim: Simulation, gi: int, goal: Pose, g: GoalState, ex: Exec)
 
 def strands_at_push(sim: Simulation, gi: int, g: GoalState, ex: Exec) -> str | None:
     """Before the first step of a plan's push (after it the obstacle is moved): the
-    check again, with what the robot knows now (its look on the way may have shown
-    what the next goal needs, gen-r3-o10-8x8-s0-3). :data:`KEEPS_NEXT_GOAL` (the
-    placement refused: plan again), or None (push)."""
+    check, with what the robot knows now (the walk there may have shown what the next
+    goal needs, gen-r3-o10-8x8-s0-3) and the end placement of the obstacle's outline
+    as known now (the plan may have been made with less of it). :data:`KEEPS_NEXT_GOAL`
+    (the placement refused: plan again), or None (push)."""
     nxt = _next_goal(sim, gi, g, ex)
-    if nxt is None or not _strands(sim, gi, g, ex, nxt) or not _refuse(sim, g, ex):
+    if nxt is None:
+        return None
+    oid = ex.plan.obstacle_id
+    assert oid is not None
+    rest = held_rest(sim, ex, sim.knowledge.obstacles[oid].polygon)
+    if rest is None:
+        return None
+    if not _strands(sim, gi, g, oid, rest.end, nxt) or not _refuse(sim, g, rest.end):
         return None
     return KEEPS_NEXT_GOAL
