@@ -20,7 +20,7 @@ from snamo.sim.simulator import RunResult, SimOptions
 from snamo.world.knowledge import Knowledge
 
 STUDY = Path(__file__).parent / "data" / "study"
-#: ``snamo generate 3 10 8x8`` world 3: box_2 fills the doorway between the start room
+#: The study's world gen-r3-o10-8x8-s0-3: box_2 fills the doorway between the start room
 #: and the first goal's room, box_1 the doorway from there to the second goal's room;
 #: box_1 is push-only and can only be pushed north, from where box_2 stands once
 #: pushed the shortest way out of its doorway's zone (1.15 m east).
