@@ -227,6 +227,37 @@ def test_asked_person_steps_aside_after_the_delay_and_resumes() -> None:
     assert math.dist(c.states["d"].position, (5, 2)) <= 0.03  # back at their place
 
 
+def test_an_asked_person_steps_aside_away_from_the_robot_not_past_it() -> None:
+    """A person standing in the door, asked by the robot waiting west of it (its path
+    going east through the door), steps aside beyond the door (away from the robot)
+    rather than to the nearer free spot on the robot's side, which they would reach
+    only by walking past it (issue 22: the entries of seed 9 with 5 people, asking).
+    Oracle: the personal space of docs/design.md ("People"), written out: at no tick
+    of the walk does the robot disc enter the person's space (0.45 m beyond both
+    discs, plus front_time_s x their speed ahead of them)."""
+    s = scenario(humans=[human(id="d", start=[5.0, 2.4], route=[], yield_delay_s=0.5)])
+    c = Crowd(s.humans, s.world.copy(), 0.1)
+    rob = RobotDisc("robot_0", 4.0, 2.0, 0.25)
+    keep = shapely.linestrings([(4.0, 2.0), (9.0, 2.0)]).buffer(0.25 + 0.45)
+    c.step(0.1, [rob])
+    assert c.ask_to_yield("d", None, keep, "robot_0", 0.45, 1.0) == "asked d to let robot_0 pass"
+    least = math.inf
+    for _ in range(60):
+        c.step(0.1, [rob])
+        st = c.states["d"]
+        vx, vy = st.velocity
+        v = math.hypot(vx, vy)
+        ox, oy = rob.x - st.x, rob.y - st.y
+        d = math.hypot(ox, oy)
+        cos = max(0.0, (ox * vx + oy * vy) / (d * v)) if v > 1e-9 else 0.0
+        least = min(least, d - (st.radius + rob.radius + 0.45 + 1.0 * v * cos * cos))
+    assert st.activity == Activity.ASIDE
+    assert Point(st.position).distance(keep) >= st.radius  # off the robot's path
+    assert st.position[0] > 5.2  # beyond the door, not on the robot's side
+    assert math.dist(st.position, (4.0, 2.0)) > math.dist((5.0, 2.4), (4.0, 2.0))
+    assert least >= 0.0  # the robot never in their space on the way
+
+
 def test_a_person_who_does_not_yield_stays() -> None:
     s = scenario(humans=[human(id="d", start=[5, 2], route=[], yields=False)])
     c = Crowd(s.humans, s.world.copy(), 0.1)

@@ -80,6 +80,9 @@ ASIDE_RING = 0.1
 ASIDE_ANGLES = 32
 #: Clearance of an aside spot from the geometry to keep clear (m).
 ASIDE_CLEARANCE = 0.05
+#: The walk to an aside spot is checked against the asking robot's space at points
+#: this far apart (m).
+ASIDE_WALK_STEP = 0.05
 
 
 @dataclass(frozen=True, slots=True)
@@ -142,6 +145,11 @@ class Crowd:
         self._asks: dict[str, tuple[str, float, BaseGeometry]] = {}
         #: What a person did before being asked (resumed afterwards).
         self._before: dict[str, Activity] = {}
+        #: The personal space (m, s: ``personal_space_m``, ``front_time_s``) each pending
+        #: request asks its person to keep from the robot on their way aside.
+        self._keep_away: dict[str, tuple[float, float]] = {}
+        #: The robots of the last :meth:`step`, by id (an aside spot keeps out of their way).
+        self._robots: dict[str, RobotDisc] = {}
         self._static_key: tuple[int, ...] | None = None
         self._static_tree: shapely.STRtree | None = None
         self._static: list[BaseGeometry] = []
@@ -303,6 +311,7 @@ class Crowd:
         robots where they are now. Returns events ("h1 waiting", "h2 stepping aside")."""
         dt = self.dt if dt is None else float(dt)
         events: list[str] = []
+        self._robots = {r.id: r for r in robots}  # where a request's aside spot looks from
         self._sync_static()
         for hid in self.states:
             s = self._update_activity(self.states[hid], self.t)
@@ -399,19 +408,29 @@ class Crowd:
 
     # -- level 3: asking a person to let a robot pass ---------------------------------------
     def ask_to_yield(
-        self, human_id: str, t: float | None, keep_clear: BaseGeometry, robot_id: str = "robot"
+        self,
+        human_id: str,
+        t: float | None,
+        keep_clear: BaseGeometry,
+        robot_id: str = "robot",
+        personal_space_m: float = 0.0,
+        front_time_s: float = 0.0,
     ) -> str:
         """A robot asks person ``human_id`` (at time ``t``, None: now) to let it pass,
         keeping ``keep_clear`` free (a shapely geometry: the robot's path swept by its
         disc, or an area). A person with ``yields: true`` does, ``yield_delay_s`` later:
-        walks to the nearest free spot out of that geometry and stays there until
-        :meth:`release` (the robot passed) or :data:`ASIDE_TIMEOUT_S`, then resumes. A
-        person with ``yields: false`` never moves. Returns the trace event."""
+        walks to a free spot out of that geometry and out of the robot's way
+        (:meth:`aside_spot`: away from the robot, reached without entering the personal
+        space ``personal_space_m`` / ``front_time_s`` that the robot keeps from them,
+        where such a spot exists) and stays there until :meth:`release` (the robot
+        passed) or :data:`ASIDE_TIMEOUT_S`, then resumes. A person with
+        ``yields: false`` never moves. Returns the trace event."""
         h = self.specs[human_id]
         s = self.states[human_id]
         t = self.t if t is None else float(t)
         if not h.yields:
             return f"asked {human_id} to let {robot_id} pass: {human_id} does not yield"
+        self._keep_away[human_id] = (float(personal_space_m), float(front_time_s))
         if s.activity in (Activity.ASKED, Activity.STEPPING_ASIDE, Activity.ASIDE):
             self._asks[human_id] = (robot_id, t, keep_clear)
             return f"asked {human_id} to let {robot_id} pass again"
@@ -438,15 +457,35 @@ class Crowd:
 
     def _start_aside(self, s: HumanState, t: float) -> HumanState:
         ask = self._asks.get(s.id)
-        spot = None if ask is None else self.aside_spot(s.id, ask[2])
+        spot = None
+        if ask is not None:
+            space, front = self._keep_away.get(s.id, (0.0, 0.0))
+            spot = self.aside_spot(s.id, ask[2], self._robots.get(ask[0]), space, front)
         if spot is None:  # nowhere to go: stays (and is not asked any more)
             return self._resume(s)
         return replace(s, activity=Activity.STEPPING_ASIDE, aside=spot, until_s=t + ASIDE_TIMEOUT_S)
 
-    def aside_spot(self, hid: str, keep_clear: BaseGeometry) -> Point | None:
-        """The nearest free spot for person ``hid`` out of ``keep_clear`` (their disc
-        :data:`ASIDE_CLEARANCE` from it), reached by a straight walk clear of walls and
-        obstacles; None if there is none within :data:`ASIDE_REACH`."""
+    def aside_spot(
+        self,
+        hid: str,
+        keep_clear: BaseGeometry,
+        robot: RobotDisc | None = None,
+        personal_space_m: float = 0.0,
+        front_time_s: float = 0.0,
+    ) -> Point | None:
+        """Where person ``hid`` steps to when asked to let ``robot`` pass: a free spot
+        out of ``keep_clear`` (their disc :data:`ASIDE_CLEARANCE` from it), reached by a
+        straight walk clear of walls, obstacles and the robot, within
+        :data:`ASIDE_REACH`; None if there is none.
+
+        Out of the robot's way, by rank: (1) a spot no nearer the robot than the person
+        stands now, reached by a walk that keeps the robot out of their personal space
+        (``personal_space_m`` beyond both discs, plus ``front_time_s`` x their speed
+        ahead as they walk: :func:`~snamo.people.proxemics.extent`), or, if the robot is
+        in it already, never brings them nearer; (2) failing that, any spot reached by
+        such a walk; (3) failing that, any spot. The nearest spot of the best rank
+        wins (a fixed pattern of candidates: rings outwards, angles in turn). Without a
+        robot every free spot is of rank 1."""
         s = self.states[hid]
         r = s.radius
         clear = keep_clear.buffer(r + ASIDE_CLEARANCE)
@@ -457,13 +496,53 @@ class Crowd:
         ]
         pts = shapely.points(np.asarray(cand))
         outside = ~shapely.intersects(pts, clear)
-        for (cx, cy), ok in zip(cand, outside.tolist(), strict=True):
-            if not ok:
-                continue
-            p = (float(cx), float(cy))
-            if not self.blockers(hid, s.position, p, ()):
+        idx = np.flatnonzero(outside)
+        if idx.size == 0:
+            return None
+        xy = np.asarray(cand)[idx]
+        key = np.zeros((idx.size, 2))  # (rank, least margin of the walk, negated)
+        if robot is not None:
+            key = self._aside_ranks(s, xy, robot, personal_space_m, front_time_s)
+        robots = () if robot is None else (robot,)
+        # the best rank first, then (rank 2) the walk that enters the robot's space
+        # least, then the nearest (the candidates' order)
+        for i in np.lexsort((np.arange(idx.size), key[:, 1], key[:, 0])).tolist():
+            p = (float(xy[i, 0]), float(xy[i, 1]))
+            if not self.blockers(hid, s.position, p, robots):
                 return p
         return None
+
+    def _aside_ranks(
+        self,
+        s: HumanState,
+        xy: np.ndarray,
+        robot: RobotDisc,
+        personal_space_m: float,
+        front_time_s: float,
+    ) -> np.ndarray:
+        """:meth:`aside_spot`'s ranks of spots ``xy`` (``(n, 2)``) for person ``s``:
+        ``(n, 2)`` rows (rank 0 best to 2, and for rank 2 the negated least margin of
+        the walk: how far the robot disc stays out of the walking person's space, at
+        points :data:`ASIDE_WALK_STEP` apart)."""
+        rx, ry = robot.x, robot.y
+        here = math.hypot(s.x - rx, s.y - ry)
+        away = np.hypot(xy[:, 0] - rx, xy[:, 1] - ry) >= here - 1e-9
+        d = xy - np.asarray([s.x, s.y])
+        length = np.hypot(d[:, 0], d[:, 1])
+        u = d / np.maximum(length, 1e-12)[:, None]
+        m = max(1, math.ceil(float(length.max(initial=0.0)) / ASIDE_WALK_STEP))
+        f = np.linspace(0.0, 1.0, m + 1)
+        qx = s.x + f[None, :] * d[:, :1]  # (n, m + 1) points of each walk
+        qy = s.y + f[None, :] * d[:, 1:]
+        ox, oy = rx - qx, ry - qy
+        dist = np.hypot(ox, oy)
+        c = np.clip((ox * u[:, :1] + oy * u[:, 1:]) / np.maximum(dist, 1e-12), 0.0, None)
+        lobe = front_time_s * self.specs[s.id].speed
+        margin = dist - (s.radius + robot.radius + personal_space_m + lobe * c * c)
+        start, worst = margin[:, 0], margin[:, 1:].min(axis=1) if m else margin[:, 0]
+        kept = (worst >= np.minimum(start, 0.0) - 1e-9) | (length <= 1e-12)
+        rank = np.where(kept, np.where(away, 0, 1), 2)
+        return np.column_stack([rank, np.where(rank == 2, -worst, 0.0)])
 
     @property
     def asks(self) -> dict[str, tuple[str, float, BaseGeometry]]:

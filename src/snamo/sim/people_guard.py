@@ -557,7 +557,11 @@ class PeopleGuard:
             if last is not None and t - last < ASK_AGAIN_S:
                 continue
             self.asked[hid] = t
-            events.append(ask_to_pass(sim, hid, keep))
+            events.append(
+                ask_to_pass(
+                    sim, hid, keep, self.space.personal_space_m, self.space.front_time_s
+                )
+            )
         return events
 
     def _release_all(self, sim: Simulation) -> None:

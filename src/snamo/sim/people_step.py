@@ -98,11 +98,21 @@ def plan_around_people(sim: Simulation, gi: int, goal: Pose, g: GoalState) -> Ex
     return alt if alt.plan.found else None
 
 
-def ask_to_pass(sim: Simulation, human_id: str, keep_clear: shapely.Geometry) -> str:
+def ask_to_pass(
+    sim: Simulation,
+    human_id: str,
+    keep_clear: shapely.Geometry,
+    personal_space_m: float = 0.0,
+    front_time_s: float = 0.0,
+) -> str:
     """Level 3: ask person ``human_id`` to let robot ``sim`` pass, keeping ``keep_clear``
-    free (:meth:`~snamo.people.crowd.Crowd.ask_to_yield`); counted in the goal's
+    free and, on their way aside, the robot out of their personal space
+    (``personal_space_m``, ``front_time_s``: the scenario's ``people`` settings;
+    :meth:`~snamo.people.crowd.Crowd.ask_to_yield`); counted in the goal's
     ``pass_requests``. Returns the event for the trace ("asked h1 to let ... pass")."""
     assert sim.crowd is not None, "no people in this run"
     if sim.goal_state is not None:
         sim.goal_state.report.pass_requests += 1
-    return sim.crowd.ask_to_yield(human_id, None, keep_clear, sim.id)
+    return sim.crowd.ask_to_yield(
+        human_id, None, keep_clear, sim.id, personal_space_m, front_time_s
+    )
