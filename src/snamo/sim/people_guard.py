@@ -558,9 +558,7 @@ class PeopleGuard:
                 continue
             self.asked[hid] = t
             events.append(
-                ask_to_pass(
-                    sim, hid, keep, self.space.personal_space_m, self.space.front_time_s
-                )
+                ask_to_pass(sim, hid, keep, self.space.personal_space_m, self.space.front_time_s)
             )
         return events
 
