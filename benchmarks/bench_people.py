@@ -3,7 +3,14 @@
 Run ``python benchmarks/bench_people.py [--quick] [--worlds N] [--json FILE] [--md FILE]``;
 ``--seeds 0,3,5 --people 5 --planners snamo`` runs only those worlds and rows (one world
 reproduced at a time), ``--resume`` keeps the jobs already in ``--json FILE`` and runs
-the rest (a run cut short goes on where it stopped).
+the rest (a run cut short goes on where it stopped); with ``--redo`` as well, the jobs
+selected are run again and replace theirs in the file (one row re-run after a change:
+every job keeps the commit it was run at, and the tables say which).
+
+Every plan call is bounded by search work, not seconds: ``--expansion-budget N``
+(default: ``SNAMO_EXPANSION_BUDGET`` when set, else 5,000,000 expansions, as the
+NAMO vs S-NAMO study; 0: the scenario's 10 s time budget), so that the outcomes do not
+depend on the machine's load; only the planning times do.
 
 Generated worlds (``snamo generate``'s generator, ``humans=K``: K people per world
 walking routes or standing) with 0, 2 and 5 people; three planners on each:
@@ -27,6 +34,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -34,6 +42,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from snamo.planners.config import EXPANSION_BUDGET_ENV, default_expansion_budget
 from snamo.sim.simulator import SimOptions, Simulation
 from snamo.worldgen import generate_world
 
@@ -45,6 +54,9 @@ PLANNERS = (
 )
 #: Steps per goal (0.1 s each: 300 s of simulated time).
 MAX_STEPS = 3000
+#: Search expansions per plan call unless ``--expansion-budget`` or the environment
+#: say otherwise (the NAMO vs S-NAMO study's bound).
+EXPANSION_BUDGET = 5_000_000
 PEOPLE = (0, 2, 5)
 
 
@@ -122,9 +134,17 @@ def summarise(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
                     "p95_call_ms": 1e3 * sorted(calls)[int(0.95 * (len(calls) - 1))]
                     if calls
                     else None,
+                    "run": sorted({_label(r) for r in mine}),
                 }
             )
     return out
+
+
+def _label(row: dict[str, Any]) -> str:
+    """The commit a job was run at and its plan calls' bound."""
+    b = row.get("expansion_budget")
+    bound = f"{b / 1e6:g}M expansions" if b else "10 s"
+    return f"{row.get('commit') or '?'}, {bound}"
 
 
 def _f(v: Any, fmt: str) -> str:
@@ -146,8 +166,8 @@ def markdown(summary: list[dict[str, Any]], meta: dict[str, Any]) -> str:
         "",
         "| people | planner | reached | median time to goal (s) | intrusions (by the person) | "
         "time in personal space (s) | least distance (m) | waited (s) | asked | "
-        "planning ms/call (median, p95) | errors |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "planning ms/call (median, p95) | errors | commit, plan bound |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in summary:
         lines.append(
@@ -156,14 +176,16 @@ def markdown(summary: list[dict[str, Any]], meta: dict[str, Any]) -> str:
             f"({r['intrusions_by_person']}) | "
             f"{r['intrusion_s']:.1f} | {_f(r['min_distance_m'], '.2f')} | {r['wait_s']:.1f} | "
             f"{r['pass_requests']} | {_f(r['median_call_ms'], '.1f')}, "
-            f"{_f(r['p95_call_ms'], '.1f')} | {r['errors']} |"
+            f"{_f(r['p95_call_ms'], '.1f')} | {r['errors']} | {'; '.join(r.get('run', []))} |"
         )
     calls = sum(r["plans"] for r in summary)
     out = sum(r["plans_timed_out"] for r in summary)
     lines += [
         "",
-        f"Plan calls: {calls}, of which {out} ran out of their time budget (the scenario's "
-        "`time_budget_s`: only those depend on the machine's load).",
+        f"Plan calls: {calls}, of which {out} ran out of their budget. Rows bounded by "
+        "search expansions (`SNAMO_EXPANSION_BUDGET`, docs/format.md) do not depend on the "
+        "machine's load, only their planning times do; in rows bounded by the scenario's "
+        "10 s `time_budget_s` the calls out of budget do.",
     ]
     return "\n".join(lines) + "\n"
 
@@ -207,12 +229,27 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--planners", default=None, help="comma-separated planner specs")
     ap.add_argument("--resume", action="store_true", help="keep the jobs already in --json")
     ap.add_argument(
+        "--redo", action="store_true",
+        help="with --resume: run the selected jobs again, replacing theirs in --json",
+    )  # fmt: skip
+    ap.add_argument(
+        "--expansion-budget", type=int, default=None,
+        help="search expansions per plan call (default: SNAMO_EXPANSION_BUDGET, else "
+        f"{EXPANSION_BUDGET:,}; 0: the scenario's time budget)",
+    )  # fmt: skip
+    ap.add_argument(
+        "--commit", default=None,
+        help="the commit to record (default: git rev-parse HEAD; a frozen copy has no git)",
+    )  # fmt: skip
+    ap.add_argument(
         "--report", type=Path, default=None,
         help="print the tables of a --json FILE written earlier (no runs)",
     )  # fmt: skip
     a = ap.parse_args(argv)
     if a.report is not None:
         data = json.loads(a.report.read_text())
+        for r in data["rows"]:  # a file of before the per-job labels: its run's commit
+            r.setdefault("commit", data["meta"].get("commit"))
         print(markdown(summarise(data["rows"]), data["meta"]))
         print(per_world(data["rows"]))
         return 0
@@ -220,17 +257,33 @@ def main(argv: list[str] | None = None) -> int:
     seeds = [int(x) for x in a.seeds.split(",")] if a.seeds else list(range(n))
     people = [int(x) for x in a.people.split(",")] if a.people else list(PEOPLE)
     specs = a.planners.split(",") if a.planners else [spec for _, spec in PLANNERS]
+    budget = a.expansion_budget
+    if budget is None:
+        budget = default_expansion_budget() or EXPANSION_BUDGET
+    if budget > 0:  # every planner this process builds (docs/format.md)
+        os.environ[EXPANSION_BUDGET_ENV] = str(budget)
+    else:
+        os.environ.pop(EXPANSION_BUDGET_ENV, None)
     from snamo.sim.warmup import warm_up
 
     warm_up()
     t0 = time.perf_counter()
     rows: list[dict[str, Any]] = []
     if a.resume and a.json is not None and a.json.exists():
-        rows = json.loads(a.json.read_text())["rows"]
+        old = json.loads(a.json.read_text())
+        rows = old["rows"]
+        for r in rows:  # a file of before the per-job labels: its run's commit
+            r.setdefault("commit", old.get("meta", {}).get("commit"))
+    if a.redo:
+        chosen = {(s, k, p) for s in seeds for k in people for p in specs}
+        rows = [r for r in rows if (r["seed"], r["humans"], r["planner"]) not in chosen]
     done = {(r["seed"], r["humans"], r["planner"]) for r in rows}
-    commit = subprocess.run(
-        ["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=False
-    ).stdout.strip()
+    commit = (
+        a.commit
+        or subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=False
+        ).stdout.strip()
+    )
     md = ""
     for seed in seeds:
         for k in people:
@@ -238,7 +291,10 @@ def main(argv: list[str] | None = None) -> int:
                 if (seed, k, spec) in done:
                     continue
                 r = run_job(seed, k, spec)
-                r.update(seed=seed, humans=k, planner=spec)
+                r.update(
+                    seed=seed, humans=k, planner=spec, commit=commit,
+                    expansion_budget=budget or None,
+                )  # fmt: skip
                 rows.append(r)
                 state = r.get("error") or f"{r['reached']}/{r['goals']}, {r['intrusions']} intr."
                 print(f"seed {seed} people {k} {spec}: {state} ({r['wall_s']:.1f} s)", flush=True)
@@ -253,7 +309,11 @@ def main(argv: list[str] | None = None) -> int:
             + (" --quick" if a.quick else "")
             + (f" --seeds {a.seeds}" if a.seeds else "")
             + (f" --people {a.people}" if a.people else "")
-            + (f" --planners {a.planners}" if a.planners else ""),
+            + (f" --planners {a.planners}" if a.planners else "")
+            + ("" if a.expansion_budget is None else f" --expansion-budget {a.expansion_budget}")
+            + (" --resume" if a.resume else "")
+            + (" --redo" if a.redo else ""),
+            "expansion_budget": budget or None,
             "wall_s": time.perf_counter() - t0,
         }
         md = markdown(summarise(rows), meta)
