@@ -482,10 +482,11 @@ class Crowd:
         stands now, reached by a walk that keeps the robot out of their personal space
         (``personal_space_m`` beyond both discs, plus ``front_time_s`` x their speed
         ahead as they walk: :func:`~snamo.people.proxemics.extent`), or, if the robot is
-        in it already, never brings them nearer; (2) failing that, any spot reached by
-        such a walk; (3) failing that, any spot. The nearest spot of the best rank
-        wins (a fixed pattern of candidates: rings outwards, angles in turn). Without a
-        robot every free spot is of rank 1."""
+        in it already (as they move now), never lets it in deeper; (2) failing that,
+        any spot reached by such a walk; (3) failing that, any spot, the walk that lets
+        the robot in least first. The nearest spot of the best rank wins (a fixed
+        pattern of candidates: rings outwards, angles in turn). Without a robot every
+        free spot is of rank 1."""
         s = self.states[hid]
         r = s.radius
         clear = keep_clear.buffer(r + ASIDE_CLEARANCE)
@@ -539,8 +540,13 @@ class Crowd:
         c = np.clip((ox * u[:, :1] + oy * u[:, 1:]) / np.maximum(dist, 1e-12), 0.0, None)
         lobe = front_time_s * self.specs[s.id].speed
         margin = dist - (s.radius + robot.radius + personal_space_m + lobe * c * c)
-        start, worst = margin[:, 0], margin[:, 1:].min(axis=1) if m else margin[:, 0]
-        kept = (worst >= np.minimum(start, 0.0) - 1e-9) | (length <= 1e-12)
+        worst = margin[:, 1:].min(axis=1) if m else margin[:, 0]
+        # where the robot stands now in their space (as they move now: standing, round)
+        vx, vy = s.velocity
+        v = math.hypot(vx, vy)
+        c0 = max(0.0, ((rx - s.x) * vx + (ry - s.y) * vy) / max(here * v, 1e-12)) if v else 0.0
+        start = here - (s.radius + robot.radius + personal_space_m + front_time_s * v * c0 * c0)
+        kept = (worst >= min(start, 0.0) - 1e-9) | (length <= 1e-12)
         rank = np.where(kept, np.where(away, 0, 1), 2)
         return np.column_stack([rank, np.where(rank == 2, -worst, 0.0)])
 

@@ -550,8 +550,9 @@ class PeopleGuard:
         if not self.ask or getattr(sim, "crowd", None) is None:
             return []
         events = []
-        # out of the robot's way, personal space included: the robot passes them by
-        keep = self._rest_of_path(sim, ex).buffer(sim.radius + self.space.personal_space_m)
+        # out of the robot's way, personal space and the margin the robot keeps from
+        # people it waits for included: the robot passes them by once they stand there
+        keep = self._rest_of_path(sim, ex).buffer(sim.radius + self.wait_space.personal_space_m)
         for hid in ids:
             last = self.asked.get(hid)
             if last is not None and t - last < ASK_AGAIN_S:
