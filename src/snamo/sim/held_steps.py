@@ -56,7 +56,7 @@ def push_ended(sim: Simulation, ex: Exec, how: str) -> list[str]:
     oid = ex.plan.obstacle_id
     ex.pushing = False
     sim.executor.push_stopped()
-    ex.draw, ex.push_start = None, None
+    ex.draw, ex.push_start, ex.steer = None, None, None
     if oid is None:
         return []
     noisy = sim.push_sampler is not None or not sim.executor.exact

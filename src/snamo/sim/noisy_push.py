@@ -22,6 +22,7 @@ from snamo.sim.held import HeldMove
 from snamo.sim.held_steps import advance, held_step_done, held_step_failed, push_ended
 from snamo.sim.people_step import touches_people
 from snamo.sim.push_noise import edge_offset
+from snamo.sim.steering import Steering, limit_surface_c2, offset_turn
 from snamo.sim.validity import Exec
 
 #: The robot's simulation (:class:`snamo.sim.simulator.Simulation`, which imports this
@@ -32,6 +33,9 @@ GoalState = Any
 #: Contact correction (issue 23): the robot re-centres on the pushed edge when the
 #: edge's midpoint is more than this off its heading line (metres).
 CONTACT_CORRECTION_MIN = 0.005
+#: Steering (sim/steering.py) moves the contact when it is more than this off the
+#: offset it wants (metres): a millimetre turns a box by about a degree per metre.
+STEER_MIN = 0.0005
 #: Slips of one obstacle within one goal after which the robot gives it up.
 MAX_SLIPS = 3
 #: Under physics, a push has lost its contact (a slip) when the obstacle is not within
@@ -64,19 +68,30 @@ def closed_loop_push_step(
         ex.draw = sim.push_sampler.draw(true_o.cls) if sim.push_sampler is not None else None
         ex.pushed = 0.0
         ex.push_start = ko.polygon
-    # 1. Contact correction: re-centre on the pushed edge (as the robot knows it).
-    off = edge_offset(ko.polygon, x, y, hx, hy)
-    if off is not None and abs(off) > CONTACT_CORRECTION_MIN:
+        ex.steer = Steering.start(ko.polygon, x, y, hx, hy) if sim.options.steering else None
+        ex.push_c2 = limit_surface_c2(true_o.polygon)  # how the true obstacle turns
+    # 1. Contact correction: re-centre on the pushed edge (as the robot knows it), or,
+    # steering, move to the offset that turns it back square (sim/steering.py).
+    if ex.steer is not None:
+        sign = -1.0 if mode == "pull" else 1.0
+        off = ex.steer.target_shift(ko.polygon, x, y, hx, hy, sign)
+    else:
+        off = edge_offset(ko.polygon, x, y, hx, hy)
+    least = STEER_MIN if ex.steer is not None else CONTACT_CORRECTION_MIN
+    bx, by = x, y  # where this step starts from: steering slides there first
+    if off is not None and abs(off) > least:
         c = max(-0.5 * sim.step_length, min(0.5 * sim.step_length, off))
         ex.motions[ex.i] = replace(m, x=m.x + c * lx_, y=m.y + c * ly_)
         m = ex.current
         g.report.drift_corrections += 1
-    dist = math.hypot(m.x - x, m.y - y)
+        if ex.steer is not None and mode != "pull":  # the contact moves now, not over the push
+            bx, by = x + c * lx_, y + c * ly_
+    dist = math.hypot(m.x - bx, m.y - by)
     if dist <= sim.step_length + 1e-12:
         nx, ny, finished = m.x, m.y, True
     else:
         f = sim.step_length / dist
-        nx, ny, finished = x + (m.x - x) * f, y + (m.y - y) * f, False
+        nx, ny, finished = bx + (m.x - bx) * f, by + (m.y - by) * f, False
     release = finished and m.end_of_component
     fwd = (nx - x) * hx + (ny - y) * hy  # signed: a pull moves backwards
     d = abs(fwd)
@@ -86,7 +101,11 @@ def closed_loop_push_step(
         # a slip: the obstacle leaves the contact; the robot feels the load drop, stops
         if ex.pushed + d > ex.draw.slip_at + 1e-12:
             return slipped(sim, ex, g, oid)
-        move = _modelled_step(sim, ex, oid, x, y, nx, ny, fx, fy, d, (lx_, ly_))
+        # a push off the obstacle's centre turns it (sim/steering.py); a pull holds it
+        tc = true_o.polygon.centroid
+        e = -((tc.x - nx) * lx_ + (tc.y - ny) * ly_)  # contact left of the centroid's line
+        turn = offset_turn(e, ex.push_c2) if mode != "pull" else 0.0
+        move = _modelled_step(sim, ex, oid, x, y, nx, ny, fx, fy, d, (lx_, ly_), turn)
     else:
         move = sim.executor.push_step(
             sim.truth, sim.truth_index, oid, x, y, nx, ny, mode == "pull", release
@@ -115,6 +134,9 @@ def closed_loop_push_step(
     # what the robot expected of this step: when its sensors say otherwise, the plan's
     # validity check re-checks where the rest of the push ends (as for a grown outline)
     ex.expected = rigid
+    if ex.steer is not None:
+        kc = ko.polygon.centroid
+        ex.steer.stepped(-((kc.x - nx) * -hy + (kc.y - ny) * hx), d)
     sim.pose = pose
     ex.pushed += d
     g.report.push_length += math.hypot(nx - x, ny - y)
@@ -150,14 +172,17 @@ def _modelled_step(
     fy: float,
     d: float,
     left: tuple[float, float],
+    offset_rate: float,
 ) -> HeldMove:
     """The push model's response to a step of ``d`` metres (forward (fx, fy)): the
     obstacle follows, drifting sideways and turning about its contact with the robot by
-    the push's drawn rates; a drift the one sweep rule (or a person) blocks is dropped,
-    first the turn, then the drift, and only a blocked exact step fails."""
+    the push's drawn rates plus the turn of pushing off its centre (``offset_rate``,
+    radians per metre, :func:`~snamo.sim.steering.offset_turn`); a drift the one sweep
+    rule (or a person) blocks is dropped, first the turn, then the drift, and only a
+    blocked exact step fails."""
     true_o = sim.truth.obstacles[oid]
     assert ex.draw is not None
-    lat, dth = ex.draw.drift_rate * d, ex.draw.turn_rate * d
+    lat, dth = ex.draw.drift_rate * d, (ex.draw.turn_rate + offset_rate) * d
     cp = shapely.ops.nearest_points(true_o.polygon, shapely.points(x, y))[0]
     pivot = (cp.x, cp.y)
     robot = ((x, y), (nx, ny))
@@ -195,5 +220,5 @@ def slipped(sim: Simulation, ex: Exec, g: GoalState, oid: str) -> tuple[str, str
     if ex.pushing:
         events += push_ended(sim, ex, promises.SLIP)
     else:
-        ex.draw, ex.push_start = None, None
+        ex.draw, ex.push_start, ex.steer = None, None, None
     return "slip", None, events

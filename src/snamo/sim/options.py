@@ -27,3 +27,6 @@ class SimOptions:
     #: Closed loop: re-plan when the pushed obstacle, as the robot senses it, is farther
     #: than this (metres, any vertex) from where the plan puts it at that point of the push.
     drift_tolerance: float = 0.15
+    #: Closed loop: steer a pushed obstacle back square to its planned push by pushing
+    #: off its centre (:mod:`snamo.sim.steering`); False: only re-centre on its edge.
+    steering: bool = True

@@ -64,6 +64,11 @@ class Exec:
     planned_end: Polygon | None = None
     #: The closed loop found the pushed obstacle beyond the drift tolerance.
     drifted: bool = False
+    #: Steering the push under way (:class:`snamo.sim.steering.Steering`; None: the
+    #: robot only re-centres) and ``c**2`` of the true footprint's limit surface (how
+    #: pushing it off its centre turns it, :func:`snamo.sim.steering.offset_turn`).
+    steer: Any = None
+    push_c2: float = 1.0
 
     @property
     def done(self) -> bool:

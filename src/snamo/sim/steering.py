@@ -1,0 +1,191 @@
+"""Steering a pushed obstacle (issue 23, item 2; docs/design.md "Pushes that can go
+wrong"): a push off the obstacle's centre turns it, and a careful robot uses that to
+keep a drifting box square to its planned push.
+
+**The response** (:func:`offset_turn`): a quasi-static push by a point contact normal
+to the pushed face, on an obstacle whose support pressure is uniform over its
+footprint, with the ellipsoidal approximation of the limit surface (Lee & Cutkosky
+1991; Lynch, Maekawa & Tanie 1992): the obstacle's twist is proportional to
+``(f_x, f_y, m / c**2)``, ``c = m_max / f_max`` being the mean distance of the
+footprint's points from its centroid (:func:`limit_surface_c2`). A push of force ``f``
+along the heading whose contact is ``e`` metres to the left of the line through the
+centroid has the moment ``m = -e f`` and turns the obstacle by ``-e / (c**2 + e**2)``
+radians per metre the contact advances (clockwise when pushed left of its centre).
+The push model (``--push-noise``) adds this to the push's drawn turn; the physics
+executor needs no model: pymunk turns a box pushed off its centre by itself.
+
+**The controller** (:class:`Steering`): at each push step, from what the robot senses
+of the obstacle, its yaw error (the turn of the face it pushes since the push began,
+the plan's pushes being translations) and the turn it saw in the last step, the robot
+estimates the push's disturbance (the turn rate the world adds to what its own offset
+causes) and picks the contact offset that cancels it and removes the error within
+:data:`STEER_LENGTH` metres of push; the offset is bounded (:data:`MAX_OFFSET_FRACTION`
+of the face, at most ``c``: beyond it the contact slides), and the robot moves to it
+at most half a step per step, as it re-centres. Only the robot's line changes: the
+obstacle's response is the executor's, checked by the one sweep rule as every step.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+from shapely.geometry import Polygon
+
+__all__ = [
+    "MAX_OFFSET_FRACTION",
+    "STEER_LENGTH",
+    "FacingEdge",
+    "Steering",
+    "facing_edge",
+    "limit_surface_c2",
+    "offset_turn",
+]
+
+#: The robot removes a yaw error over this many metres of push.
+STEER_LENGTH = 0.15
+#: The contact offset stays within this fraction of the pushed face's half-length
+#: from the centroid's line (and within ``c``), so the contact stays on the face.
+MAX_OFFSET_FRACTION = 0.5
+#: A yaw error beyond this (radians) is not steered: the facing edge may have changed.
+MAX_STEER_ERROR = math.radians(30.0)
+#: Sample points per axis of the footprint's grid (:func:`limit_surface_c2`).
+_GRID = 24
+
+
+def limit_surface_c2(polygon: Polygon) -> float:
+    """``c**2`` of the footprint's ellipsoidal limit surface: ``c`` the mean distance of
+    its points from its centroid (uniform pressure), from a grid of sample points."""
+    x0, y0, x1, y1 = polygon.bounds
+    w, h = x1 - x0, y1 - y0
+    if w <= 0.0 or h <= 0.0:
+        return 1e-6
+    xs = x0 + (np.arange(_GRID) + 0.5) * (w / _GRID)
+    ys = y0 + (np.arange(_GRID) + 0.5) * (h / _GRID)
+    gx, gy = np.meshgrid(xs, ys)
+    inside = shapely.contains_xy(polygon, gx, gy)
+    if not inside.any():
+        return 1e-6
+    c = polygon.centroid
+    c_mean = float(np.mean(np.hypot(gx[inside] - c.x, gy[inside] - c.y)))
+    return max(c_mean * c_mean, 1e-6)
+
+
+def offset_turn(e: float, c2: float) -> float:
+    """Turn (radians, counter-clockwise) per metre pushed of a push whose contact is
+    ``e`` metres left of the centroid's line along the heading (module docstring)."""
+    return -e / (c2 + e * e)
+
+
+def offset_for_turn(rate: float, c2: float, e_max: float) -> float:
+    """The contact offset (within ``[-e_max, e_max]``) whose :func:`offset_turn` is
+    ``rate`` (the nearest reachable one: ``|offset_turn|`` peaks at ``e = c``)."""
+    e_max = min(e_max, math.sqrt(c2))
+    if e_max <= 0.0:
+        return 0.0
+    best = offset_turn(e_max, c2)  # the most clockwise turn within reach
+    if abs(rate) >= abs(best):
+        return math.copysign(e_max, -rate)
+    # -e / (c2 + e^2) = rate  ->  rate e^2 + e + rate c2 = 0, the root nearest 0
+    if rate == 0.0:
+        return 0.0
+    disc = 1.0 - 4.0 * rate * rate * c2
+    return (-1.0 + math.sqrt(max(disc, 0.0))) / (2.0 * rate)
+
+
+@dataclass(frozen=True, slots=True)
+class FacingEdge:
+    """The edge of an outline facing a robot at a heading."""
+
+    angle: float  # direction of its outward normal (radians)
+    mid_offset: float  # its midpoint's lateral offset from the robot's line (left +)
+    lo: float  # its lateral extent from the robot's line (left +)
+    hi: float
+
+
+def facing_edge(polygon: Polygon, x: float, y: float, hx: float, hy: float) -> FacingEdge | None:
+    """The edge of ``polygon`` whose outward normal is most opposite the heading (hx, hy)
+    of a robot at (x, y); None: no edge within 60 degrees of facing it."""
+    v = np.asarray(polygon.exterior.coords, dtype=np.float64)
+    if len(v) < 4:
+        return None
+    a, b = v[:-1], v[1:]
+    d = b - a
+    length = np.hypot(d[:, 0], d[:, 1])
+    ok = length > 1e-9
+    if not ok.any():
+        return None
+    ccw = shapely.is_ccw(polygon.exterior)
+    nx_, ny_ = (d[:, 1], -d[:, 0]) if ccw else (-d[:, 1], d[:, 0])
+    facing = np.where(ok, -(nx_ * hx + ny_ * hy) / np.maximum(length, 1e-12), -np.inf)
+    j = int(np.argmax(facing))
+    if facing[j] <= 0.5:
+        return None
+    la = float((a[j][0] - x) * (-hy) + (a[j][1] - y) * hx)
+    lb = float((b[j][0] - x) * (-hy) + (b[j][1] - y) * hx)
+    return FacingEdge(
+        angle=math.atan2(float(ny_[j]), float(nx_[j])),
+        mid_offset=0.5 * (la + lb),
+        lo=min(la, lb),
+        hi=max(la, lb),
+    )
+
+
+def _wrap(a: float) -> float:
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@dataclass(slots=True)
+class Steering:
+    """The steering state of one push: the face's direction when it began, the
+    footprint's ``c**2``, the last step's yaw and commanded offset, and the estimated
+    disturbance (turn rate per metre the world adds)."""
+
+    angle0: float
+    c2: float
+    last_yaw: float = 0.0
+    last_e: float = 0.0
+    last_d: float = 0.0
+    disturbance: float = 0.0
+
+    @classmethod
+    def start(cls, polygon: Polygon, x: float, y: float, hx: float, hy: float) -> Steering | None:
+        edge = facing_edge(polygon, x, y, hx, hy)
+        if edge is None:
+            return None
+        return cls(angle0=edge.angle, c2=limit_surface_c2(polygon))
+
+    def target_shift(
+        self, polygon: Polygon, x: float, y: float, hx: float, hy: float, sign: float
+    ) -> float | None:
+        """How far (metres, to the left of the heading) the robot's line should move to
+        push ``polygon`` (as the robot senses it) at the offset that steers it back
+        square; ``sign``: +1 a push, -1 a pull (the contact behind: no steering, the
+        robot re-centres). None: no facing edge (no correction)."""
+        edge = facing_edge(polygon, x, y, hx, hy)
+        if edge is None:
+            return None
+        if sign < 0.0:
+            return edge.mid_offset
+        yaw = _wrap(edge.angle - self.angle0)
+        if abs(yaw) > MAX_STEER_ERROR:
+            return edge.mid_offset
+        if self.last_d > 1e-9:  # what the world added to the turn the robot commanded
+            seen = _wrap(yaw - self.last_yaw) / self.last_d
+            self.disturbance = seen - offset_turn(self.last_e, self.c2)
+        self.last_yaw = yaw
+        c = polygon.centroid
+        centre = (c.x - x) * (-hy) + (c.y - y) * hx  # the centroid's line, left +
+        half = 0.5 * (edge.hi - edge.lo)
+        e_max = MAX_OFFSET_FRACTION * half
+        want = -self.disturbance - yaw / STEER_LENGTH  # turn rate per metre wanted
+        e = offset_for_turn(want, self.c2, e_max)
+        # the contact stays on the face (within its extent, not at its corners)
+        target = min(max(centre + e, edge.lo + 0.25 * half), edge.hi - 0.25 * half)
+        return target
+
+    def stepped(self, e: float, d: float) -> None:
+        """The step was pushed ``d`` metres with its contact ``e`` left of the centroid."""
+        self.last_e, self.last_d = e, d
