@@ -28,23 +28,36 @@ class Scripted:
 
     def __init__(self, side: float = 0.0, slip_at: int | None = None) -> None:
         self.side, self.slip_at, self.n = side, slip_at, 0
+        self.heading: float | None = None
 
     def push_step(self, truth, index, oid, x, y, nx, ny, grasp, release) -> HeldMove:
         blockers = index.push_blockers(oid, x, y, nx, ny)
         if blockers:
             return HeldMove(tuple(blockers))
         self.n += 1
-        dx, dy = nx - x, ny - y
+        # a push moves the obstacle with the robot's forward motion (a robot sliding
+        # along the pushed face, re-centring or steering, does not drag it sideways)
+        if self.heading is None:  # the push's direction: its first step's
+            self.heading = math.atan2(ny - y, nx - x)
+        hx, hy = math.cos(self.heading), math.sin(self.heading)
+        f = (nx - x) * hx + (ny - y) * hy
+        dx, dy = f * hx, f * hy
         n = math.hypot(dx, dy) or 1.0
         ahead = 0.2 if self.n == self.slip_at else 0.0
         lx, ly = -dy / n * self.side, dx / n * self.side
-        return HeldMove(dx=dx + lx + ahead * dx / n, dy=dy + ly + ahead * dy / n)
+        move = HeldMove(dx=dx + lx + ahead * dx / n, dy=dy + ly + ahead * dy / n)
+        # an executor answers only moves that overlap nothing (the Executor protocol):
+        # a drift the one sweep rule blocks is dropped, as the push model drops it
+        after = move.apply(truth.obstacles[oid].polygon)
+        if index.drift_blockers(oid, move.dx, move.dy, (x, y), 0.0, after, ((x, y), (nx, ny))):
+            return HeldMove(dx=dx + ahead * dx / n, dy=dy + ahead * dy / n)
+        return move
 
     def turn_step(self, truth, index, oid, x, y, dtheta, release) -> HeldMove:
         return HeldMove(dtheta=dtheta, cx=x, cy=y)
 
     def push_stopped(self) -> None:
-        return None
+        self.heading = None
 
 
 def _run(executor: Scripted, **opts):
