@@ -103,7 +103,8 @@ def test_steering_never_breaks_the_collision_promise(turn: float, seed: int, box
         p = step.truth["box_1"].buffer(-CONTACT_TOL, join_style="mitre")
         assert not any(p.intersects(w) for w in walls), step.index
         assert inside.contains(step.truth["box_1"]), step.index
-        assert p.distance(shapely.points(step.pose.x, step.pose.y)) >= s.robot.radius - 2 * CONTACT_TOL
+        centre = shapely.points(step.pose.x, step.pose.y)
+        assert p.distance(centre) >= s.robot.radius - 2 * CONTACT_TOL, step.index
 
 
 def test_the_doorway_box_ends_out_of_its_zone_when_steered(tmp_path) -> None:
