@@ -135,7 +135,7 @@ def closed_loop_push_step(
     # validity check re-checks where the rest of the push ends (as for a grown outline)
     ex.expected = rigid
     if ex.steer is not None:
-        kc = ko.polygon.centroid
+        kc = ko.polygon.centroid  # the contact during the step (the obstacle before it)
         ex.steer.stepped(-((kc.x - nx) * -hy + (kc.y - ny) * hx), d)
     sim.pose = pose
     ex.pushed += d

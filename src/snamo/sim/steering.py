@@ -18,11 +18,14 @@ executor needs no model: pymunk turns a box pushed off its centre by itself.
 of the obstacle, its yaw error (the turn of the face it pushes since the push began,
 the plan's pushes being translations) and the turn it saw in the last step, the robot
 estimates the push's disturbance (the turn rate the world adds to what its own offset
-causes) and picks the contact offset that cancels it and removes the error within
-:data:`STEER_LENGTH` metres of push; the offset is bounded (:data:`MAX_OFFSET_FRACTION`
-of the face, at most ``c``: beyond it the contact slides), and the robot moves to it
-at most half a step per step, as it re-centres. Only the robot's line changes: the
-obstacle's response is the executor's, checked by the one sweep rule as every step.
+causes) and picks the contact offset that cancels it and removes the error (beyond
+:data:`STEER_DEADBAND`) within :data:`STEER_LENGTH` metres of push; the offset is
+bounded (:data:`MAX_OFFSET_FRACTION` of the face, at most ``c``: beyond it the contact
+slides), and the robot moves to it at most half a step per step. Until it has seen a
+step, the robot assumes the contact it starts with keeps the obstacle square: it moves
+only for a turn it sees (under physics a contact slid along the face drags the
+obstacle sideways). Only the robot's line changes: the obstacle's response is the
+executor's, checked by the one sweep rule as every step.
 """
 
 from __future__ import annotations
@@ -51,6 +54,10 @@ STEER_LENGTH = 0.15
 MAX_OFFSET_FRACTION = 0.5
 #: A yaw error beyond this (radians) is not steered: the facing edge may have changed.
 MAX_STEER_ERROR = math.radians(30.0)
+#: A yaw error within this (radians) is not steered (the corners of a 1 m box move
+#: 2 mm): the contact stays where it is (under physics a contact slid along the face
+#: drags the obstacle sideways, so the robot slides only for a turn worth it).
+STEER_DEADBAND = math.radians(0.2)
 #: Sample points per axis of the footprint's grid (:func:`limit_surface_c2`).
 _GRID = 24
 
@@ -140,8 +147,9 @@ def _wrap(a: float) -> float:
 @dataclass(slots=True)
 class Steering:
     """The steering state of one push: the face's direction when it began, the
-    footprint's ``c**2``, the last step's yaw and commanded offset, and the estimated
-    disturbance (turn rate per metre the world adds)."""
+    footprint's ``c**2``, the last step's yaw and contact offset, the estimated
+    disturbance (turn rate per metre the world adds) and the offset held while the
+    obstacle is square."""
 
     angle0: float
     c2: float
@@ -149,13 +157,20 @@ class Steering:
     last_e: float = 0.0
     last_d: float = 0.0
     disturbance: float = 0.0
+    hold: float = 0.0  # the contact's offset from the centroid's line kept when square
 
     @classmethod
     def start(cls, polygon: Polygon, x: float, y: float, hx: float, hy: float) -> Steering | None:
         edge = facing_edge(polygon, x, y, hx, hy)
         if edge is None:
             return None
-        return cls(angle0=edge.angle, c2=limit_surface_c2(polygon))
+        c2 = limit_surface_c2(polygon)
+        # until it sees otherwise, the robot assumes its contact as it is keeps the
+        # obstacle square (it moves only for a turn it sees: under physics a contact
+        # slid along the face drags the obstacle sideways)
+        c = polygon.centroid
+        e0 = (c.x - x) * hy - (c.y - y) * hx  # the robot's line left of the centroid's
+        return cls(angle0=edge.angle, c2=c2, disturbance=-offset_turn(e0, c2), hold=e0)
 
     def target_shift(
         self, polygon: Polygon, x: float, y: float, hx: float, hy: float, sign: float
@@ -176,15 +191,18 @@ class Steering:
             seen = _wrap(yaw - self.last_yaw) / self.last_d
             self.disturbance = seen - offset_turn(self.last_e, self.c2)
         self.last_yaw = yaw
+        half = 0.5 * (edge.hi - edge.lo)
+        lo, hi = edge.lo + 0.25 * half, edge.hi - 0.25 * half  # on the face, off its corners
         c = polygon.centroid
         centre = (c.x - x) * (-hy) + (c.y - y) * hx  # the centroid's line, left +
-        half = 0.5 * (edge.hi - edge.lo)
         e_max = MAX_OFFSET_FRACTION * half
-        want = -self.disturbance - yaw / STEER_LENGTH  # turn rate per metre wanted
-        e = offset_for_turn(want, self.c2, e_max)
-        # the contact stays on the face (within its extent, not at its corners)
-        target = min(max(centre + e, edge.lo + 0.25 * half), edge.hi - 0.25 * half)
-        return target
+        if abs(yaw) > STEER_DEADBAND:  # steer: the offset that turns it back square
+            want = -self.disturbance - yaw / STEER_LENGTH  # turn rate per metre wanted
+            self.hold = offset_for_turn(-self.disturbance, self.c2, e_max)
+            return min(max(centre + offset_for_turn(want, self.c2, e_max), lo), hi)
+        # square enough: keep the offset that cancels the turn last seen (at first the
+        # one the push started with), following the obstacle's drift
+        return min(max(centre + self.hold, lo), hi)
 
     def stepped(self, e: float, d: float) -> None:
         """The step was pushed ``d`` metres with its contact ``e`` left of the centroid."""
