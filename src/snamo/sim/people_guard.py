@@ -38,7 +38,7 @@ holds in any case: :func:`~snamo.sim.people_step.people_in_the_way`):
    plan), they are passed instead. With ``ask_to_pass`` it has asked them while waiting
    (a person who yields is no longer standing there). It still never touches them (the
    executor's stop). A walker last seen longer ago than the prediction horizon is in
-   none of these rules (:func:`_stale`): where their guess ends, nobody is.
+   none of these rules (:func:`~snamo.sim.people_watch.stale`): where their guess ends, nobody is.
 
 4. **Looking ahead for walkers** (:mod:`snamo.sim.give_way`): before a transit step or
    the start of a push, where the robot will be over the prediction horizon if it goes
@@ -71,6 +71,10 @@ from snamo.people.proxemics import STANDING_SPEED
 from snamo.planners.people import PeopleAware, PeopleView, Space, predictions_of
 from snamo.sim import give_way
 from snamo.sim.people_step import ask_to_pass
+from snamo.sim.people_watch import Person, Watch
+from snamo.sim.people_watch import gap as _gap
+from snamo.sim.people_watch import speed as _speed
+from snamo.sim.people_watch import stale as _stale
 from snamo.sim.planning import plan_once
 from snamo.sim.validity import Exec
 
@@ -149,6 +153,10 @@ class PeopleGuard:
         self._look_off_until = -math.inf
         self._walls_key: tuple[int, int] | None = None
         self._walls: Any = None
+        self._there: list[Any] = []  # the moves to the last refuge
+        self._refuge_moves: list[Any] = []  # ... and back
+        #: What the robot has seen each person do: who may walk on at once.
+        self.watch = Watch(self.space.front_time_s)
 
     # -- what the robot knows of people ---------------------------------------------------
     def _seen(self, sim: Simulation, t: float) -> list[Any]:
@@ -163,7 +171,7 @@ class PeopleGuard:
             age = min(max(0.0, t - h.time_s), self.horizon_s)
             x = h.position[0] + h.velocity[0] * age
             y = h.position[1] + h.velocity[1] * age
-            out.append(_At(hid, (x, y), h.velocity, h.radius))
+            out.append(Person(hid, (x, y), h.velocity, h.radius))
         return out
 
     # -- the decision ---------------------------------------------------------------------
@@ -192,9 +200,12 @@ class PeopleGuard:
             return None
         if g is not self._goal:  # a new goal: wait for everyone again
             self._goal, self.held_s, self._stood = g, {}, {}
+            self.watch.new_goal()
             self._close(sim, set())
             self._pass(sim, set())
         m = ex.current
+        self.watch.update(sim.knowledge.humans)
+        self.watch.involved = set()
         seen = self._seen(sim, t)
         self._forget_walkers(sim, seen)
         if m.op in ("push", "turn"):
@@ -205,7 +216,7 @@ class PeopleGuard:
                 events += self._ask(sim, ex, standing, t)
                 return self._waited(sim, g, events)
             if not ex.pushing:  # before a push starts: not into a walker's way
-                return self._look_ahead(sim, ex, g, t)
+                return self._look_ahead(sim, ex, g, t, seen)
             return None
         if not ex.pushing and t - self._replan_t >= REPLAN_EVERY_S:
             why = self._prediction_changed(sim, ex, t)
@@ -214,13 +225,13 @@ class PeopleGuard:
                 return sim._make_plan(gi, goal, why, g)
         if m.op not in ("move", "rotate"):
             return None
-        blocking = self._blocking(sim, ex, seen)
-        ahead = self._look_ahead(sim, ex, g, t, waiting=bool(blocking))
+        blocking = self._blocking(sim, ex, seen, t)
+        ahead = self._look_ahead(sim, ex, g, t, seen, waiting=bool(blocking))
         if ahead is not None:
             return ahead
         if ex.current is not m:  # a refuge was inserted: its first move is checked
             m = ex.current
-            blocking = self._blocking(sim, ex, seen)
+            blocking = self._blocking(sim, ex, seen, t)
         if m.op != "move":
             return None
         if not blocking:
@@ -315,8 +326,10 @@ class PeopleGuard:
             self._close(sim, self.closed - gone)
 
     # -- parts ----------------------------------------------------------------------------
-    def _blocking(self, sim: Simulation, ex: Exec, seen: list[Any]) -> list[str]:
-        """The people whose personal space the next move would enter (module doc, 3)."""
+    def _blocking(self, sim: Simulation, ex: Exec, seen: list[Any], t: float) -> list[str]:
+        """The people whose personal space the next move would enter (module doc, 3),
+        for someone who may walk on at once the space they would then have
+        (:meth:`~snamo.sim.people_watch.Watch.may_walk`)."""
         m = ex.current
         if m.op != "move":
             return []
@@ -330,19 +343,29 @@ class PeopleGuard:
             later = [h.after(k * sim.dt) for k in range(ticks + 1)]
             # a margin for a walker (their space grows as they go) and for whom the plan
             # waits; the space itself for anyone else
-            if h.id in self.passing:
+            if h.id in self.passing and not (
+                any(m is g for g in self._refuge_moves)  # a give-way move does not pass them
+                and not self.space.intrudes((x, y), r, h)
+                and self.space.intrudes((nx, ny), r, h)
+            ):
                 continue  # waited for in vain: passed (never touched: the executor's stop)
             wide = _speed(h) >= STANDING_SPEED or h.id in ex.plan.blocked_by
             space = self.wait_space if wide else self.space
+            pausing = self.watch.pausing(h, t)
+            if pausing:  # the space they have once they walk on
+                later = [self.watch.may_walk(h, give_way.SAFE_M + give_way.BETTER_M)]
+                space = self.space
             if not any(space.intrudes((nx, ny), r, p) for p in later):
                 continue
             d_now = math.hypot(x - h.position[0], y - h.position[1])
             if math.hypot(nx - h.position[0], ny - h.position[1]) > d_now + 1e-9 and (
-                self.space.intrudes((x, y), r, h)
+                self.space.intrudes((x, y), r, later[0])
                 or not any(self.space.intrudes((nx, ny), r, p) for p in later[:2])
             ):
                 continue  # stepping away is allowed, unless it enters their space itself
             blocking.append(h.id)
+            if pausing:
+                self.watch.involved.add(h.id)
         return blocking
 
     def _predictions(self, sim: Simulation, t: float) -> list[Prediction]:
@@ -363,14 +386,24 @@ class PeopleGuard:
             if _stale(h, t, self.horizon_s):
                 continue
             age = min(max(0.0, t - h.time_s), self.horizon_s)
-            out.append(predict(h, self.horizon_s, age_s=age, walls=self._walls))
+            # a walker slowed down walks on at their pace (people_watch)
+            hp = Person(hid, h.position, self.watch.at_pace(hid, h.velocity), h.radius)
+            out.append(predict(hp, self.horizon_s, age_s=age, walls=self._walls))
         return out
 
     def _look_ahead(
-        self, sim: Simulation, ex: Exec, g: GoalState, t: float, waiting: bool = False
+        self,
+        sim: Simulation,
+        ex: Exec,
+        g: GoalState,
+        t: float,
+        seen: list[Any],
+        waiting: bool = False,
     ) -> list[str] | None:
         """Keep out of where walkers will be (module doc, 4): None to go on with the plan
-        (or with the refuge just inserted into it), or the events of a wait."""
+        (or with the refuge just inserted into it), or the events of a wait. A robot
+        about to wait also keeps out of the space of the people who may walk on at once
+        (:mod:`~snamo.sim.people_watch`): it waits, or gives way, out of it."""
         if t < self._look_off_until:
             return None
         preds = self._predictions(sim, t)
@@ -383,10 +416,14 @@ class PeopleGuard:
             and math.dist(p.now, (x, y))
             <= (p.speed + speed) * self.horizon_s + p.radius + r + self._reach(p) + 0.5
         ]
-        if not walkers:
+        pausing = self.watch.predictions(
+            [h for h in seen if h.id not in self.passing], t, (x, y), self.horizon_s,
+            give_way.REFUGE_M + r + self.space.personal_space_m, self._walls,
+        )  # fmt: skip
+        if not walkers and not pausing:
             self.ahead_waited_s = 0.0
             return None
-        smp = give_way.samples(walkers, self.horizon_s)
+        smp = give_way.samples(walkers + pausing, self.horizon_s)
         ps, ft = self.space.personal_space_m, self.space.front_time_s
         rate = float(sim.options.rotation_step) / sim.dt
         here = np.repeat([[x, y]], len(smp.times), axis=0)
@@ -401,7 +438,9 @@ class PeopleGuard:
         if go >= give_way.SAFE_M:
             self.ahead_waited_s = 0.0
             return None
-        who = ", ".join(smp.ids)
+        if any(ex.current is m for m in self._there):
+            return None  # on its way to a refuge: it gets there (each step still checked)
+        who = ", ".join(dict.fromkeys(smp.ids))
         if stay < give_way.SAFE_M and ex.current.op in ("move", "rotate"):
             # a refuge out of everyone's space: the people who stand count too
             near = [
@@ -409,7 +448,7 @@ class PeopleGuard:
                 for p in preds
                 if p.speed >= STANDING_SPEED
                 or math.dist(p.now, (x, y)) <= give_way.REFUGE_M + p.radius + r + self._reach(p)
-            ]
+            ] + pausing
             got = self._refuge(sim, give_way.samples(near, self.horizon_s), stay)
             if got is not None and got.margin > max(stay, go) + give_way.BETTER_M:
                 from snamo.sim.motion import Motion
@@ -420,6 +459,9 @@ class PeopleGuard:
                     Motion("move", float(px), float(py), yaw, comp) for px, py in got.path[-2::-1]
                 ]
                 ex.motions[ex.i : ex.i] = there + back
+                self._there, self._refuge_moves = there, there + back
+                self.watch.involved |= {p.id for p in pausing}
+                self.watch.spend(sim.dt)
                 self.ahead_waited_s = 0.0
                 sim.people_events.append(f"give way to {who}")
                 return None
@@ -432,10 +474,14 @@ class PeopleGuard:
             self._look_off_until = t + AHEAD_OFF_S
             return None
         self.ahead_waited_s += sim.dt
+        self.watch.involved |= {p.id for p in pausing}
         return self._waited(sim, g, [f"wait for {who} to pass"])
 
     def _reach(self, p: Prediction) -> float:
-        return self.space.personal_space_m + self.space.front_time_s * p.speed
+        return self._reach_at(p.speed)
+
+    def _reach_at(self, speed: float) -> float:
+        return self.space.personal_space_m + self.space.front_time_s * speed
 
     def _refuge(self, sim: Simulation, smp: give_way.Samples, stay: float) -> Any:
         """A spot off the walkers' predicted tracks (:func:`snamo.sim.give_way.refuge`) on
@@ -463,6 +509,7 @@ class PeopleGuard:
     def _waited(self, sim: Simulation, g: GoalState, events: list[str]) -> list[str]:
         """Wait one step (the goal loop spends it: ``human_wait_s``)."""
         self.waited_s += sim.dt
+        self.watch.spend(sim.dt)
         return events
 
     def _next_xy(self, sim: Simulation, m: Any) -> tuple[float, float]:
@@ -488,24 +535,15 @@ class PeopleGuard:
         moved = None if poly is None else shapely.affinity.translate(poly, nx - x, ny - y)
         out = []
         for h in seen:
-            now = self._gap(x, y, poly, h, sim.radius)
+            now = _gap(x, y, poly, h, sim.radius)
             walking = _speed(h) >= STANDING_SPEED
             if walking and now >= self.pause_m:
                 continue
-            then = self._gap(nx, ny, moved, h.after(sim.dt), sim.radius)
+            then = _gap(nx, ny, moved, h.after(sim.dt), sim.radius)
             near = self.pause_m if walking else self.space.personal_space_m
             if then < now - 1e-9 and then < near - PAUSE_SLACK_M:
                 out.append(h.id)
         return out
-
-    @staticmethod
-    def _gap(x: float, y: float, poly: Any, h: Any, radius: float) -> float:
-        """Surface distance from person ``h`` to the robot at (x, y) or ``poly``."""
-        p = Point(*h.position)
-        d = math.hypot(x - h.position[0], y - h.position[1]) - radius - h.radius
-        if poly is not None:
-            d = min(d, float(poly.distance(p)) - h.radius)
-        return d
 
     def _ask(self, sim: Simulation, ex: Exec, ids: list[str], t: float) -> list[str]:
         """Ask ``ids`` to let the robot pass (``ask_to_pass``), once per :data:`ASK_AGAIN_S`."""
@@ -560,34 +598,3 @@ class PeopleGuard:
             if moved_beyond(shifted(before, t - self._view_t), p, self.replan_m):
                 return "person moved"
         return None
-
-
-class _At:
-    """A seen person where the guard thinks they are now (person-like)."""
-
-    __slots__ = ("id", "position", "radius", "velocity")
-
-    def __init__(
-        self, hid: str, position: tuple[float, float], velocity: tuple[float, float], radius: float
-    ) -> None:
-        self.id = hid
-        self.position = position
-        self.velocity = velocity
-        self.radius = radius
-
-    def after(self, dt: float) -> _At:
-        """The same person ``dt`` seconds on, at constant velocity."""
-        x, y = self.position
-        vx, vy = self.velocity
-        return _At(self.id, (x + vx * dt, y + vy * dt), self.velocity, self.radius)
-
-
-def _speed(h: Any) -> float:
-    return float(np.hypot(*h.velocity))
-
-
-def _stale(h: Any, t: float, horizon_s: float) -> bool:
-    """A walker (a sighting of ``h``, :class:`~snamo.people.state.SeenHuman`) last
-    seen more than ``horizon_s`` ago at time ``t``: where they are is not known (the
-    prediction ends there; waiting for where it ends waits for no one)."""
-    return _speed(h) >= STANDING_SPEED and t - h.time_s > horizon_s
