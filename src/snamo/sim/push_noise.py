@@ -27,7 +27,7 @@ from shapely.geometry import Polygon
 
 from snamo.world.push_model import PushModel, PushNoise
 
-__all__ = ["EXACT", "PushDraw", "PushSampler", "edge_offset"]
+__all__ = ["EXACT", "PushDraw", "PushSampler", "edge_offset", "facing_index"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -84,10 +84,14 @@ class PushSampler:
 # --------------------------------------------------------------------------- geometry
 
 
-def edge_offset(polygon: Polygon, x: float, y: float, hx: float, hy: float) -> float | None:
-    """Lateral offset (metres, along the left normal of heading (hx, hy)) of the midpoint
-    of ``polygon``'s edge that faces the robot at (x, y): the edge whose outward normal
-    is most opposite to the heading. None: no edge faces it (a degenerate outline)."""
+def facing_index(
+    polygon: Polygon, hx: float, hy: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, int] | None:
+    """``(a, b, nx, ny, j)``: the edges ``a[i]``-``b[i]`` of ``polygon``'s ring, their
+    outward normals (not unit) and the index of the edge whose outward normal is most
+    opposite to the heading (hx, hy). None: no edge within 60 degrees of facing it (a
+    degenerate outline). The one rule of which face a push meets (the push model's
+    offset here, the steering's face in sim/steering.py)."""
     v = np.asarray(polygon.exterior.coords, dtype=np.float64)
     if len(v) < 4:
         return None
@@ -104,5 +108,16 @@ def edge_offset(polygon: Polygon, x: float, y: float, hx: float, hy: float) -> f
     j = int(np.argmax(facing))
     if facing[j] <= 0.5:  # no edge within 60 degrees of facing the robot
         return None
+    return a, b, nx_, ny_, j
+
+
+def edge_offset(polygon: Polygon, x: float, y: float, hx: float, hy: float) -> float | None:
+    """Lateral offset (metres, along the left normal of heading (hx, hy)) of the midpoint
+    of ``polygon``'s edge that faces the robot at (x, y) (:func:`facing_index`). None: no
+    edge faces it (a degenerate outline)."""
+    found = facing_index(polygon, hx, hy)
+    if found is None:
+        return None
+    a, b, _, _, j = found
     mx, my = 0.5 * (a[j] + b[j])
     return float((mx - x) * (-hy) + (my - y) * hx)

@@ -37,6 +37,8 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
+from snamo.sim.push_noise import facing_index
+
 __all__ = [
     "MAX_OFFSET_FRACTION",
     "STEER_LENGTH",
@@ -115,21 +117,10 @@ class FacingEdge:
 def facing_edge(polygon: Polygon, x: float, y: float, hx: float, hy: float) -> FacingEdge | None:
     """The edge of ``polygon`` whose outward normal is most opposite the heading (hx, hy)
     of a robot at (x, y); None: no edge within 60 degrees of facing it."""
-    v = np.asarray(polygon.exterior.coords, dtype=np.float64)
-    if len(v) < 4:
+    found = facing_index(polygon, hx, hy)
+    if found is None:
         return None
-    a, b = v[:-1], v[1:]
-    d = b - a
-    length = np.hypot(d[:, 0], d[:, 1])
-    ok = length > 1e-9
-    if not ok.any():
-        return None
-    ccw = shapely.is_ccw(polygon.exterior)
-    nx_, ny_ = (d[:, 1], -d[:, 0]) if ccw else (-d[:, 1], d[:, 0])
-    facing = np.where(ok, -(nx_ * hx + ny_ * hy) / np.maximum(length, 1e-12), -np.inf)
-    j = int(np.argmax(facing))
-    if facing[j] <= 0.5:
-        return None
+    a, b, nx_, ny_, j = found
     la = float((a[j][0] - x) * (-hy) + (a[j][1] - y) * hx)
     lb = float((b[j][0] - x) * (-hy) + (b[j][1] - y) * hx)
     return FacingEdge(
