@@ -117,6 +117,9 @@ def test_asked_to_pass_the_person_steps_aside_and_the_robot_goes_through() -> No
     g = r.report.goals[0]
     assert g.reached
     assert g.pass_requests >= 1
+    # the person steps out of its way, not through its space, far enough that it
+    # passes at once (before the aside spot's rule: 1 entry, asked twice)
+    assert g.personal_space_intrusions == 0 and g.pass_requests == 1
     assert any(e.startswith("asked d to let robot_0 pass") for e in events(r))
     off = run(hall([DOOR], ask=False), steps=1500).report.goals[0]
     assert not off.reached and off.pass_requests == 0  # off by default: it never asks
