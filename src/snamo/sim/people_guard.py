@@ -1,10 +1,9 @@
 """The executor's side of people-aware acting (issue 22, items 2-4): before every step of
 a robot in a world with people, wait, pause a push, ask to pass, or re-plan.
 
-Consulted by the goal loop before the coordinator of several robots (the same answers:
-None to go on, a list of events to wait one step, or a new plan), with people-aware
-planning on (the executor's own stop, a step that would touch a person is a wait,
-holds in any case: :func:`~snamo.sim.people_step.people_in_the_way`):
+Consulted by the goal loop before the coordinator of several robots (answers: None to
+go on, events to wait one step, or a new plan), with people-aware planning on (the
+executor's own stop, :func:`~snamo.sim.people_step.people_in_the_way`, holds anyway):
 
 1. **Push pause** (people-aware): a push or pull step waits while a person the robot
    sees is within ``push_pause_m`` (surface to surface) of the robot or of the pushed
@@ -550,17 +549,15 @@ class PeopleGuard:
         if not self.ask or getattr(sim, "crowd", None) is None:
             return []
         events = []
-        # out of the robot's way, personal space and the margin the robot keeps from
-        # people it waits for included: the robot passes them by once they stand there
+        # out of its way, with the margin kept from people it waits for: it then passes them
         keep = self._rest_of_path(sim, ex).buffer(sim.radius + self.wait_space.personal_space_m)
+        sp = self.space
         for hid in ids:
             last = self.asked.get(hid)
             if last is not None and t - last < ASK_AGAIN_S:
                 continue
             self.asked[hid] = t
-            events.append(
-                ask_to_pass(sim, hid, keep, self.space.personal_space_m, self.space.front_time_s)
-            )
+            events.append(ask_to_pass(sim, hid, keep, sp.personal_space_m, sp.front_time_s))
         return events
 
     def _release_all(self, sim: Simulation) -> None:
