@@ -32,13 +32,16 @@ from typing import Any
 import numpy as np
 
 from snamo.people.predict import Prediction
-from snamo.people.proxemics import STANDING_SPEED
+from snamo.people.proxemics import OUTLINE_VERTICES, STANDING_SPEED
 
 #: Sampling of the look-ahead (seconds).
 TICK_S = 0.2
 #: A place is comfortable when the robot's disc is this far (m) outside every predicted
 #: personal space (the metric counts an overlap beyond the contact tolerance).
 SAFE_M = 0.05
+#: A robot disc this near (m) a walker's largest reach gets the exact margin (the
+#: radial estimate is off only where the front lobe is near, beside it).
+EXACT_WITHIN_M = 1.0
 #: Farthest the robot goes for a refuge (metres of grid path).
 REFUGE_M = 2.5
 #: A refuge must beat staying put by this much (m) of margin to be worth the walk.
@@ -80,12 +83,25 @@ def margins(
 ) -> np.ndarray:
     """``(n, m, k)`` margins (m) of robot discs of ``radius`` at ``robot`` (``(m, k, 2)``:
     ``m`` candidate courses, each a place per sample time; or ``(k, 2)``, one course) out
-    of each person's personal space at those times: the surface distance less the
-    space's reach towards the robot (proxemics.extent: ``personal_space_m + front_time_s
-    * speed * max(0, cos phi)^2``)."""
+    of each person's personal space at those times (negative: inside): the distance
+    from the disc to the space's outline as the metric measures it
+    (:func:`snamo.people.proxemics.personal_space_polygon`, the one definition), where
+    it matters (:func:`outline_margins`); the radial estimate (:func:`radial_margins`)
+    elsewhere and for a disc whose centre is inside."""
     r = np.asarray(robot, dtype=np.float64)
     if r.ndim == 2:
         r = r[None]
+    radial = radial_margins(r, radius, s, personal_space_m, front_time_s)
+    return outline_margins(r, radius, s, personal_space_m, front_time_s, radial)
+
+
+def radial_margins(
+    r: np.ndarray, radius: float, s: Samples, personal_space_m: float, front_time_s: float
+) -> np.ndarray:
+    """``(n, m, k)``: the surface distance less the space's reach towards the robot's
+    centre (proxemics.extent: ``personal_space_m + front_time_s * speed * max(0, cos
+    phi)^2``). Exact for a person standing (a round space); for a walker an upper bound:
+    a disc beside the front lobe is nearer the lobe than along the line of centres."""
     speed = np.hypot(s.v[:, 0], s.v[:, 1])
     moving = speed >= STANDING_SPEED
     hx = np.where(moving, s.v[:, 0] / np.maximum(speed, 1e-12), 1.0)
@@ -97,6 +113,43 @@ def margins(
     c = (dx * hx[:, None, None] + dy * hy[:, None, None]) / np.maximum(d, 1e-12)
     reach = personal_space_m + lobe[:, None, None] * np.maximum(c, 0.0) ** 2
     return d - s.radius[:, None, None] - radius - reach  # type: ignore[no-any-return]
+
+
+def outline_margins(
+    r: np.ndarray,
+    radius: float,
+    s: Samples,
+    personal_space_m: float,
+    front_time_s: float,
+    radial: np.ndarray,
+) -> np.ndarray:
+    """``radial`` (:func:`radial_margins`) made exact for the walkers: where a robot
+    disc outside a walker's space comes within :data:`EXACT_WITHIN_M` of it, its margin
+    is its distance to the outline polygon less its radius (the intrusion metric's
+    test), never more than the radial estimate."""
+    out = radial.copy()
+    speed = np.hypot(s.v[:, 0], s.v[:, 1])
+    phi = np.linspace(0.0, 2.0 * math.pi, OUTLINE_VERTICES, endpoint=False)
+    for i in np.nonzero(speed >= STANDING_SPEED)[0]:
+        lobe = front_time_s * speed[i]
+        # beyond the outline's largest reach by more than this the margin is not close
+        dx = r[..., 0] - s.xy[i][None, :, 0]
+        dy = r[..., 1] - s.xy[i][None, :, 1]
+        near = (radial[i] > -radius) & (
+            np.hypot(dx, dy) - s.radius[i] - personal_space_m - lobe - radius < EXACT_WITHIN_M
+        )
+        if not near.any():
+            continue
+        heading = math.atan2(s.v[i, 1], s.v[i, 0])
+        c = np.maximum(0.0, np.cos(phi - heading))
+        rr = s.radius[i] + personal_space_m + lobe * c * c
+        ax, ay = rr * np.cos(phi), rr * np.sin(phi)  # outline vertices, person-centred
+        ex, ey = np.roll(ax, -1) - ax, np.roll(ay, -1) - ay
+        qx, qy = dx[near][:, None] - ax[None, :], dy[near][:, None] - ay[None, :]
+        t = np.clip((qx * ex + qy * ey) / (ex * ex + ey * ey), 0.0, 1.0)
+        gap = np.hypot(qx - t * ex, qy - t * ey).min(axis=1) - radius
+        out[i][near] = np.minimum(out[i][near], gap)
+    return out
 
 
 def least(m: np.ndarray) -> float:

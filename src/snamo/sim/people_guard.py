@@ -217,7 +217,8 @@ class PeopleGuard:
             if not ex.pushing:  # before a push starts: not into a walker's way
                 return self._look_ahead(sim, ex, g, t, seen)
             return None
-        if not ex.pushing and t - self._replan_t >= REPLAN_EVERY_S:
+        giving_way = any(m is r for r in self._there)  # it gets there first (module doc, 4)
+        if not ex.pushing and not giving_way and t - self._replan_t >= REPLAN_EVERY_S:
             why = self._prediction_changed(sim, ex, t)
             if why is not None:
                 self._replan_t = t
