@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import Point, Polygon
 
@@ -244,11 +244,16 @@ def test_a_walker_coming_head_on_is_given_way_before_their_space_reaches_the_rob
     st.floats(-3, 3), st.floats(-3, 3), st.floats(-1.5, 1.5), st.floats(-1.5, 1.5),
     st.floats(0.1, 0.4),
 )  # fmt: skip
+@example(-0.70, -0.98, -0.73, 0.10, 0.3)  # beside a walker's front lobe (seed 2, 2 people)
+@example(0.5, 1.0, 1.2, 0.0, 0.25)
 def test_look_ahead_margins_are_the_documented_outline(rx, ry, vx, vy, rr) -> None:
     """give_way.margins: negative exactly when the robot disc (radius rr) at (rx, ry)
     overlaps the documented outline of a person at the origin walking at (vx, vy)
-    (oracle: the outline written out, its distance to the robot's centre), and its
-    value the surface gap along the line to the person's centre."""
+    (oracle: the outline written out, its distance to the robot's centre), and, for a
+    disc outside it, its value that distance less the radius (the gap the intrusion
+    metric measures): never the gap along the line to the person's centre, which beside
+    a walker's front lobe is up to 0.25 m more (the look-ahead then thought the robot
+    outside someone's space it was in)."""
     from snamo.people.predict import Prediction
     from snamo.sim import give_way
 
@@ -267,13 +272,16 @@ def test_look_ahead_margins_are_the_documented_outline(rx, ry, vx, vy, rr) -> No
     gap = (-d if inside else d) - rr  # < 0: the disc overlaps the space
     if abs(gap) > 0.02:  # off the outline by more than the oracle's polygon error
         assert (m < 0) == (gap < 0)
-    # along the ray from the person, the margin is the distance to the outline there
+    if not inside and gap > -rr + 0.02 and gap < 0.9:
+        # the metric's 48-vertex outline is within 1.5 cm of the oracle's
+        assert m == pytest.approx(gap, abs=0.015)
+    # along the ray from the person, the outline is at least this far: an upper bound
     r = math.hypot(rx, ry)
     if r > 1e-6:
         v = math.hypot(vx, vy)
         c = max(0.0, (rx * vx + ry * vy) / (r * v)) if v >= 0.05 else 0.0
         edge = 0.25 + SPACE + (FRONT * v * c * c if v >= 0.05 else 0.0)
-        assert m == pytest.approx(r - edge - rr, abs=1e-9)
+        assert m <= r - edge - rr + 1e-9
 
 
 # Two doors at x = 5 in a 10 m x 6 m hall: door A (y 0.8-2.6) on the straight line from

@@ -72,6 +72,7 @@ from snamo.sim import give_way
 from snamo.sim.people_step import ask_to_pass
 from snamo.sim.people_watch import Person, Watch
 from snamo.sim.people_watch import gap as _gap
+from snamo.sim.people_watch import next_xy as _next_xy
 from snamo.sim.people_watch import speed as _speed
 from snamo.sim.people_watch import stale as _stale
 from snamo.sim.planning import plan_once
@@ -217,8 +218,7 @@ class PeopleGuard:
             if not ex.pushing:  # before a push starts: not into a walker's way
                 return self._look_ahead(sim, ex, g, t, seen)
             return None
-        giving_way = any(m is r for r in self._there)  # it gets there first (module doc, 4)
-        if not ex.pushing and not giving_way and t - self._replan_t >= REPLAN_EVERY_S:
+        if not ex.pushing and t - self._replan_t >= REPLAN_EVERY_S:
             why = self._prediction_changed(sim, ex, t)
             if why is not None:
                 self._replan_t = t
@@ -333,7 +333,7 @@ class PeopleGuard:
         m = ex.current
         if m.op != "move":
             return []
-        nx, ny = self._next_xy(sim, m)
+        nx, ny = _next_xy(sim, m)
         x, y, r = sim.pose.x, sim.pose.y, sim.radius
         blocking = []
         ticks = max(1, math.ceil(LOOK_AHEAD_S / sim.dt))
@@ -512,17 +512,6 @@ class PeopleGuard:
         self.watch.spend(sim.dt)
         return events
 
-    def _next_xy(self, sim: Simulation, m: Any) -> tuple[float, float]:
-        """Where the robot's centre is after this step (as the executor moves it)."""
-        x, y = sim.pose.x, sim.pose.y
-        if m.op not in ("move", "push"):
-            return x, y
-        d = math.hypot(m.x - x, m.y - y)
-        if d <= sim.step_length + 1e-12:
-            return m.x, m.y
-        f = sim.step_length / d
-        return x + (m.x - x) * f, y + (m.y - y) * f
-
     def _near_push(self, sim: Simulation, ex: Exec, m: Any, seen: list[Any]) -> list[str]:
         """People this push step would bring closer than they are: a person walking
         within the pause distance of the robot or the held obstacle, or anyone the step
@@ -531,7 +520,7 @@ class PeopleGuard:
         oid = m.obstacle
         poly = sim.knowledge.obstacles[oid].polygon if oid in sim.knowledge.obstacles else None
         x, y = sim.pose.x, sim.pose.y
-        nx, ny = self._next_xy(sim, m)
+        nx, ny = _next_xy(sim, m)
         moved = None if poly is None else shapely.affinity.translate(poly, nx - x, ny - y)
         out = []
         for h in seen:

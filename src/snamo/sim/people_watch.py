@@ -226,3 +226,16 @@ def gap(x: float, y: float, poly: Any, h: Any, radius: float) -> float:
     if poly is not None:
         d = min(d, float(poly.distance(Point(*h.position))) - h.radius)
     return d
+
+
+def next_xy(sim: Any, m: Any) -> tuple[float, float]:
+    """Where the centre of the robot of ``sim`` is after the step of motion ``m`` (as
+    the executor moves it: ``step_length`` at most)."""
+    x, y = sim.pose.x, sim.pose.y
+    if m.op not in ("move", "push"):
+        return x, y
+    d = math.hypot(m.x - x, m.y - y)
+    if d <= sim.step_length + 1e-12:
+        return m.x, m.y
+    f = sim.step_length / d
+    return x + (m.x - x) * f, y + (m.y - y) * f
