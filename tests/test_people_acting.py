@@ -88,6 +88,18 @@ def intruded_steps(r: Any, radius: float) -> int:
     return n
 
 
+def avoided_by_aware_only(s: Any) -> Any:
+    """Run ``s`` people-aware and blind: the aware robot reaches the goal with no
+    intrusion (by the report and by the trace's geometry), the blind one reaches it
+    but intrudes. Returns the aware run."""
+    aware = run(s)
+    g = aware.report.goals[0]
+    assert g.reached and g.personal_space_intrusions == 0 and intruded_steps(aware, 0.25) == 0
+    blind = run(s, "snamo:humans=false").report.goals[0]
+    assert blind.reached and blind.personal_space_intrusions >= 1
+    return aware
+
+
 def events(r: Any) -> list[str]:
     return [e for stp in r.trace.steps for e in stp.events]
 
@@ -127,11 +139,7 @@ def test_asked_to_pass_the_person_steps_aside_and_the_robot_goes_through() -> No
 
 def test_a_person_walking_across_is_let_by_without_intrusion() -> None:
     s = hall([person("c", (3.0, 0.4), [(3.0, 3.6)], speed=0.6)])
-    aware = run(s)
-    g = aware.report.goals[0]
-    assert g.reached and g.personal_space_intrusions == 0 and intruded_steps(aware, 0.25) == 0
-    blind = run(s, "snamo:humans=false").report.goals[0]
-    assert blind.reached and blind.personal_space_intrusions >= 1
+    avoided_by_aware_only(s)
 
 
 def test_a_push_pauses_while_a_person_is_near_and_resumes() -> None:
@@ -231,12 +239,8 @@ def test_a_walker_coming_head_on_is_given_way_before_their_space_reaches_the_rob
     (sim/give_way.py) and gives way, out of their predicted track, then goes on: no
     intrusion at all, goal reached. Planned as if nobody were there, it is walked into."""
     s = hall([person("w", (9.0, 2.0), [(1.0, 2.0)], speed=0.7)])
-    aware = run(s)
-    g = aware.report.goals[0]
-    assert g.reached and g.personal_space_intrusions == 0 and intruded_steps(aware, 0.25) == 0
+    aware = avoided_by_aware_only(s)
     assert any(e == "give way to w" for e in events(aware))
-    blind = run(s, "snamo:humans=false").report.goals[0]
-    assert blind.reached and blind.personal_space_intrusions >= 1
 
 
 @settings(max_examples=40, deadline=None)
@@ -352,11 +356,7 @@ def test_a_person_pausing_in_the_door_is_not_waited_for_where_they_walk_on(route
     at the border and was walked into, once per run); planned as if nobody were
     there, it is walked into too."""
     s = hall([person("p", (7.5, 2.0), route, waits=[3.0, 0.0])])
-    aware = run(s)
-    g = aware.report.goals[0]
-    assert g.reached and g.personal_space_intrusions == 0 and intruded_steps(aware, 0.25) == 0
-    blind = run(s, "snamo:humans=false").report.goals[0]
-    assert blind.reached and blind.personal_space_intrusions >= 1
+    avoided_by_aware_only(s)
 
 
 def test_the_watch_knows_who_may_walk_on_and_where() -> None:
