@@ -26,7 +26,7 @@ DOORWAY = STUDY / "gen-r2-o6-10x8-s0-0.yaml"
 NO_DIAG = SimOptions(diagnose=False)
 
 
-@pytest.mark.parametrize("planner", ["snamo", "namo"])
+@pytest.mark.parametrize("planner", ["snamo", "namo", "stilman"])
 def test_a_robot_stuck_on_a_doorway_box_seen_in_part_goes_and_looks(planner: str) -> None:
     """From 3.4 m the robot knows only the top 0.25 m of box_1: pushed from that partial
     edge's midpoint, the robot would scrape the doorway's wall, so no plan moves it, and
@@ -50,7 +50,7 @@ def test_a_robot_stuck_on_a_doorway_box_seen_in_part_goes_and_looks(planner: str
     assert res.knowledge.obstacles["box_1"].complete
 
 
-@pytest.mark.parametrize("planner", ["snamo", "namo"])
+@pytest.mark.parametrize("planner", ["snamo", "namo", "stilman"])
 def test_without_the_look_the_robot_gives_up_on_the_doorway_box(planner: str) -> None:
     """The setting off (``look_when_stuck=false``): the old behaviour, both goals lost,
     the first with ``no plan found`` and box_1 still known in part (the diagnosis calls
@@ -59,7 +59,7 @@ def test_without_the_look_the_robot_gives_up_on_the_doorway_box(planner: str) ->
     res = run_scenario(s, planner, look_when_stuck=False)
     g1, g2 = res.report.goals
     assert not g1.reached and not g2.reached
-    assert g1.failure == "no plan found" and g1.failure_class == "knowledge"
+    assert g1.failure.startswith("no plan found") and g1.failure_class == "knowledge"
     assert LOOK_WHEN_STUCK not in g1.replan_reasons
     assert not res.knowledge.obstacles["box_1"].complete
 

@@ -66,12 +66,20 @@ def make_planner(name: str, scenario: Scenario, **overrides: Any) -> Planner:
     return planner
 
 
+def robot_model(scenario: Scenario) -> RobotModel:
+    """What every planner knows of the scenario's robot: its radius and both sensors
+    (the semantic one for observation detours, the geometric one for the look when
+    stuck and the observed-placement rule)."""
+    r = scenario.robot
+    return RobotModel(r.radius, r.semantic, r.geometric)
+
+
 def _wu_levihn_factory(variant: str) -> PlannerFactory:
     def factory(scenario: Scenario, **overrides: Any) -> Planner:
         from snamo.planners.wu_levihn import Fallback, WuLevihnPlanner
 
         cfg = config_for(variant, scenario, **overrides)
-        robot = RobotModel(scenario.robot.radius, scenario.robot.semantic, scenario.robot.geometric)
+        robot = robot_model(scenario)
         fallback: Fallback | None = None
         if cfg.max_moves != 1:  # plans of several moves, plugged into the core
             from snamo.planners.many_moves import many_moves
@@ -93,7 +101,7 @@ def _stilman_factory(scenario: Scenario, **overrides: Any) -> Planner:
     from snamo.planners.stilman import StilmanPlanner
 
     cfg = config_for("stilman", scenario, **overrides)
-    robot = RobotModel(scenario.robot.radius, scenario.robot.semantic)
+    robot = robot_model(scenario)
     return StilmanPlanner(
         cfg,
         robot,

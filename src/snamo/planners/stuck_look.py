@@ -33,8 +33,9 @@ would once it is seen whole. A careful robot then goes and looks before it gives
   nothing to look at. Geometric cones without occlusion: with occlusion on, the look
   may see less than the planner assumed.
 
-The planner setting ``look_when_stuck`` (on by default for ``namo`` and ``snamo``;
-``navigation`` never moves anything, so a look cannot open its way) switches it.
+The planner setting ``look_when_stuck`` (on by default for ``namo``, ``snamo`` and
+``stilman``, whose look is this one of its one-move planner; ``navigation`` never moves
+anything, so a look cannot open its way) switches it.
 It never changes a plan the planner found: the paper's plans are the same.
 """
 

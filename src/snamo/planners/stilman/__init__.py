@@ -44,7 +44,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any
 
@@ -341,7 +341,6 @@ class StilmanPlanner:
         single move to the goal (that move may take an obstacle SC moved already).
         It may spend what is left of the budget at the root, half of it deeper (the
         RCH-guided transfers keep the rest)."""
-        cfg = self.config
         share = 1.0 if depth == 0 else ONE_MOVE_SHARE
         if s.expansion_limit is not None:
             left = int((s.expansion_limit - s.work()) * share)
@@ -353,15 +352,7 @@ class StilmanPlanner:
             if left_s <= 0.0:
                 return None
             budget = {"time_budget_s": left_s, "expansion_budget": None}
-        if self._one is None:
-            one_cfg = cfg.with_(max_moves=1, rotations=False, **budget)
-            self._one = WuLevihnPlanner(
-                one_cfg, self.robot, self.bounds, self.resolution,
-                clock=self.clock, social_settings=self._social_settings,
-            )  # fmt: skip
-        else:
-            self._one.config = self._one.config.with_(**budget)
-        plan = self._one.make_plan(k, q, s.q_goal)
+        plan = self._one_planner(budget).make_plan(k, q, s.q_goal)
         st = plan.stats
         s.one_move_expansions += st.expansions
         s.stats.obstacles_evaluated += st.obstacles_evaluated
@@ -372,6 +363,31 @@ class StilmanPlanner:
         if plan.timed_out and depth == 0:
             s.timed_out = True  # it had the whole budget
         return plan if plan.found else None
+
+    def _one_planner(self, budget: dict[str, Any]) -> WuLevihnPlanner:
+        """The Wu & Levihn planner of the same rules, one move, no turn (built on first
+        use), with ``budget`` (its ``expansion_budget`` / ``time_budget_s``)."""
+        if self._one is None:
+            one_cfg = self.config.with_(max_moves=1, rotations=False, **budget)
+            self._one = WuLevihnPlanner(
+                one_cfg, self.robot, self.bounds, self.resolution,
+                clock=self.clock, social_settings=self._social_settings,
+            )  # fmt: skip
+        else:
+            self._one.config = self._one.config.with_(**budget)
+        return self._one
+
+    def stuck_look(
+        self, knowledge: Knowledge, q_r: Pose, q_goal: Pose, tried: Collection[str] = ()
+    ) -> Plan:
+        """The look when stuck (:mod:`snamo.planners.stuck_look`, the planner setting
+        ``look_when_stuck``) after a call with no plan: the same look as the one-move
+        planner's of the same rules, within this planner's whole budget. A look goes
+        where an obstacle known only in part could open a way; what the obstacle is
+        moved by afterwards is select-connect's choice."""
+        cfg = self.config
+        budget = {"expansion_budget": cfg.expansion_budget, "time_budget_s": cfg.time_budget_s}
+        return self._one_planner(budget).stuck_look(knowledge, q_r, q_goal, tried)
 
     def _rch_grids(self, candidates: list[KnownObstacle]) -> tuple[np.ndarray, np.ndarray]:
         """The RCH's weights (inf: a wall or an obstacle that stays; 1 + ``push_cost`` inside
