@@ -10,7 +10,9 @@ aside, where the walker is going. This module looks ahead instead:
   horizon (:func:`snamo.people.predict.predict`: constant velocity from the last
   sighting, stopped at known walls);
 - :func:`margins`: how far (m) robot discs at given places at those times are outside
-  each person's personal space (negative: inside), on the documented outline;
+  each person's personal space (negative: inside): the disc's distance to the outline
+  polygon the intrusion metric uses (a walker's front lobe bulges towards a disc beside
+  it: the gap along the line of centres would over-state the margin there);
 - :func:`planned_positions`: where the robot will be at those times if it follows its
   motions (moves at its speed, rotations in place at the rotation step);
 - :func:`refuge`: the spot, within :data:`REFUGE_M` of grid path, that the robot can
