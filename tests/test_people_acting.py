@@ -243,6 +243,22 @@ def test_a_walker_coming_head_on_is_given_way_before_their_space_reaches_the_rob
     assert any(e == "give way to w" for e in events(aware))
 
 
+@pytest.mark.parametrize(
+    ("start", "end", "speed"),
+    [((9.0, 3.6), (1.0, 0.4), 1.2), ((9.0, 3.0), (1.0, 1.0), 1.0), ((9.0, 1.0), (1.0, 3.0), 1.0)],
+)
+def test_a_walker_coming_through_the_door_at_a_slant_is_given_way_outside_their_space(
+    start, end, speed
+) -> None:
+    """A fast walker crosses the hall on a slant, through the door, towards the robot:
+    the robot's disc beside their front lobe is nearer the lobe than along the line of
+    centres. The look-ahead measures it as the metric does (the outline polygon's
+    distance): it gives way to a spot really outside their predicted space. With the
+    gap along the line of centres (up to 0.25 m more there) it stopped at spots it
+    thought 5 cm outside and was walked into (1 or 2 entries in each of these runs)."""
+    avoided_by_aware_only(hall([person("w", start, [end], speed=speed)]))
+
+
 @settings(max_examples=40, deadline=None)
 @given(
     st.floats(-3, 3), st.floats(-3, 3), st.floats(-1.5, 1.5), st.floats(-1.5, 1.5),
