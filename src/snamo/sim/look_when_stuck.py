@@ -39,11 +39,25 @@ def look_failed(sim: Simulation, ex: Exec) -> str | None:
     return why or unobserved_placement(sim, ex)
 
 
+def undecided_may_look(planner: object) -> bool:
+    """May a call that ran out of budget without a plan be followed by a look when
+    stuck? Only for a planner of several moves per plan (``max_moves`` other than 1,
+    issue 21): its search grows with every move it adds (a three-move search costs
+    about as many two-move searches as there are first moves), so on its budget it
+    is undecided rather than beaten, and what it has not seen may be the blocker
+    (an obstacle known in part has only its known outline's actions). The one-move
+    planners (``namo``, ``snamo``) keep the rule of issue 19: no look after a call
+    cut short."""
+    cfg = getattr(planner, "config", None)
+    return getattr(cfg, "max_moves", 1) != 1 and hasattr(planner, "stuck_look")
+
+
 def look_when_stuck(
     sim: Simulation, gi: int, goal: Pose, g: GoalState, failed: Plan
 ) -> Exec | None:
-    """After a plan call that found no plan (and did not run out of budget): a plan
-    that goes and looks at what could open a way (the planner's ``stuck_look``,
+    """After a plan call that found no plan (and did not run out of budget, unless the
+    planner plans many moves: :func:`undecided_may_look`): a plan that goes and looks
+    at what could open a way (the planner's ``stuck_look``,
     :mod:`snamo.planners.stuck_look`), or None (then the robot gives up). At most
     ``MAX_LOOKS_PER_GOAL`` per goal, once per obstacle, and only a look whose steps
     fit in what is left of the goal's step limit."""
@@ -53,7 +67,7 @@ def look_when_stuck(
     rep = g.report
     if (
         look is None
-        or failed.timed_out
+        or (failed.timed_out and not undecided_may_look(sim.planner))
         or len(g.looked) >= MAX_LOOKS_PER_GOAL
         or rep.plans >= sim.options.max_plans_per_goal
     ):
