@@ -41,7 +41,7 @@ def _old_rule(monkeypatch: pytest.MonkeyPatch) -> None:
 
 def test_many_move_snamo_looks_after_a_search_cut_short_and_reaches_the_goal() -> None:
     """With 2 million expansions per call, the two-move search from what the robot
-    knows at goal 1 needs 3.6 million and the three-move one 30 million (no plan in
+    knows at goal 1 needs 3.6 million and the three-move one 29.5 million (no plan in
     either: box_8 is known in part, its known outline's actions do not open the
     way), so the call runs out of budget; the robot used to give up there (class
     ``budget``, ``test_..._gave_up_...`` below). It now looks at the obstacles known in
