@@ -77,13 +77,15 @@ def test_many_move_snamo_gave_up_on_its_budget_before(monkeypatch: pytest.Monkey
         ("namo:max_moves=3", True),
         ("snamo", False),
         ("namo", False),
-        ("stilman", False),  # several moves, but no look when stuck of its own
+        ("stilman", True),  # several moves; its look is its one-move planner's
+        ("navigation", False),
     ],
 )
 def test_only_planners_of_several_moves_look_after_a_call_cut_short(
     planner: str, may: bool
 ) -> None:
-    """The one-move planners (the defaults ``snamo`` and ``namo``) keep issue 19's rule."""
+    """The one-move planners (the defaults ``snamo`` and ``namo``, and ``navigation``)
+    keep issue 19's rule; ``stilman``, of many moves too, looks as many-move S-NAMO."""
     assert lws.undecided_may_look(make_planner(planner, load_scenario(KEYHOLE))) is may
 
 

@@ -41,13 +41,13 @@ def look_failed(sim: Simulation, ex: Exec) -> str | None:
 
 def undecided_may_look(planner: object) -> bool:
     """May a call that ran out of budget without a plan be followed by a look when
-    stuck? Only for a planner of several moves per plan (``max_moves`` other than 1,
-    issue 21): its search grows with every move it adds (a three-move search costs
-    about as many two-move searches as there are first moves), so on its budget it
-    is undecided rather than beaten, and what it has not seen may be the blocker
-    (an obstacle known in part has only its known outline's actions). The one-move
-    planners (``namo``, ``snamo``) keep the rule of issue 19: no look after a call
-    cut short."""
+    stuck? Only for a planner of several moves per plan (``max_moves`` other than 1:
+    many-move S-NAMO, ``stilman``; issue 21): its search grows with every move it
+    adds (a three-move search costs about as many two-move searches as there are
+    first moves), so on its budget it is undecided rather than beaten, and what it
+    has not seen may be the blocker (an obstacle known in part has only its known
+    outline's actions). The one-move planners (``namo``, ``snamo``) keep the rule of
+    issue 19: no look after a call cut short."""
     cfg = getattr(planner, "config", None)
     return getattr(cfg, "max_moves", 1) != 1 and hasattr(planner, "stuck_look")
 
