@@ -123,6 +123,9 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
     looked: dict[int, bool] = {}  # per leg: its observation detour found (unidentified o1)
     # robust: the margin a first move keeps, per (action, length) (penalty, sigma kept)
     margin_of: dict[tuple[int, float], tuple[float, float | None]] = {}
+    # The legs and actions those id() keys name, held for the whole search: an object
+    # freed mid-search may give its id to a new one, which would read the old's entry.
+    held: list[object] = []
 
     def try_first(
         o1: KnownObstacle, act: Action, leg: Leg, picks: Placements, turns: Sequence[Turn] = ()
@@ -135,6 +138,7 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
             # The observation detour, only for an action with first moves to try (the
             # placements were chosen with c1 alone, a lower bound of c0 + c1).
             if id(leg) not in looked:
+                held.append(leg)
                 looked[id(leg)] = _observe_first(planner, call, leg, verts, q_m, best.cost)
             if not looked[id(leg)]:
                 return
@@ -211,6 +215,7 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
                 if math.isfinite(lb) and so_far + st.social + pen + lb < best.cost:
                     steps.append((dist, st.social + pen))  # ranked with the penalty
                     if kept_k is not None:
+                        held.append(act)
                         margin_of[(id(act), dist)] = (pen, kept_k)
 
             others = [t for oid, t in targets.items() if oid != o1.id]
