@@ -150,7 +150,7 @@ class PeopleGuard:
         #: time until which it is off after too long a wait, the cached wall union.
         self.ahead_waited_s = 0.0
         self._look_off_until = -math.inf
-        self._walls_key: tuple[int, int] | None = None
+        self._walls_key: tuple[Any, ...] | None = None
         self._walls: Any = None
         self._there: list[Any] = []  # the moves to the last refuge
         self._refuge_moves: list[Any] = []  # ... and back
@@ -371,8 +371,8 @@ class PeopleGuard:
         """Every seen person's prediction from now (module doc, 4), stopped at known walls
         (their union cached per set of walls)."""
         k = sim.knowledge
-        key = (id(k.walls), len(k.walls))
-        if key != self._walls_key:
+        key = tuple(w.polygon for w in k.walls.values())  # held: their ids stay theirs
+        if self._walls_key is None or [*map(id, key)] != [*map(id, self._walls_key)]:
             self._walls_key = key
             self._walls = (
                 shapely.union_all([w.polygon for w in k.walls.values()]) if k.walls else None

@@ -80,7 +80,9 @@ class Conflicts:
         self.priority = priority
         self.horizon = horizon
         self.plan_state = plan_state
-        self._cache: dict[str, tuple[tuple[Any, ...], Forecast]] = {}
+        #: Per robot: the key of its last forecast, the forecast, and the plan execution
+        #: the key's id() names (held, so that no new one takes its id while cached).
+        self._cache: dict[str, tuple[tuple[Any, ...], Forecast, Any]] = {}
 
     def forecast(self, a: Simulation) -> Forecast:
         """``a``'s next ``horizon`` steps as it would take them (waits first)."""
@@ -88,7 +90,7 @@ class Conflicts:
         ex = a.ex
         key = (a.pose, id(ex), ex.i if ex else -1, wait_left, parked, self.horizon)
         hit = self._cache.get(a.id)
-        if hit is not None and hit[0] == key:
+        if hit is not None and hit[0] == key and hit[2] is ex:
             return hit[1]
         h = self.horizon
         x, y, yaw = a.pose.x, a.pose.y, a.pose.yaw
@@ -131,7 +133,7 @@ class Conflicts:
         arr = np.asarray(pos[: h + 1], dtype=float)
         moving = bool(np.any(np.abs(arr - arr[0]) > 1e-12))
         fc = Forecast(arr, carried[: h + 1], frozenset(pushes), moving)
-        self._cache[a.id] = (key, fc)
+        self._cache[a.id] = (key, fc, ex)
         return fc
 
     def conflicts(self, a: Simulation, ex: Exec) -> list[tuple[str, str]]:
