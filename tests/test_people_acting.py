@@ -339,6 +339,28 @@ def test_a_walker_seen_long_ago_is_not_waited_for_where_their_prediction_ends() 
     assert [p.id for p in guard._predictions(sim, t)] == ["new_walker", "stander"]
 
 
+def test_a_prediction_stops_at_a_known_wall_as_it_is_now() -> None:
+    """The guard's predictions stop at the known walls; its wall union is cached. A wall
+    whose known outline is replaced (the same number of walls) must replace it: the
+    cache was keyed by the walls' dict and their count, and a walker's prediction went
+    on stopping at the wall's old outline."""
+    from shapely.geometry import Polygon
+
+    from snamo.people.state import SeenHuman
+    from snamo.sim.people_guard import PeopleGuard
+    from snamo.world.world import Wall
+
+    sim = Simulation(hall([]), "snamo", 0, SimOptions())
+    guard = PeopleGuard(sim)
+    t, k = 5.0, sim.knowledge
+    k.see_human(SeenHuman("w", (2.0, 0.65), (1.0, 0.0), 0.25, t))  # walking east at w_low
+    first = guard._predictions(sim, t)[0]
+    assert float(first.points[-1, 0]) < 4.8 - 0.25 + 1e-9  # stopped before x = 4.8
+    k.set_wall(Wall("w_low", Polygon([(3.8, 0), (4.2, 0), (4.2, 1.3), (3.8, 1.3)])))
+    moved = guard._predictions(sim, t)[0]
+    assert float(moved.points[-1, 0]) < 3.8 - 0.25 + 1e-9  # before the wall as it is now
+
+
 @pytest.mark.parametrize(
     "route",
     [
