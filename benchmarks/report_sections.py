@@ -1010,11 +1010,13 @@ def many_moves_section(mm: dict[str, Any]) -> list[str]:
         )  # fmt: skip
     planned = int(st.get("worlds_planned", st["worlds"]))
     if st["worlds"] < planned:
+        why = st.get("partial") or (  # a run made otherwise says why it is partial
+            "the run was cut short by `--max-wall`; the worlds go in rounds of one per "
+            "size, so they are the first of each size): the same command with the same "
+            "`--dir` resumes it, the batch skipping the jobs done."
+        )
         lines += [
-            f"Only {st['worlds']} of the {planned} worlds were run by every planner (the run "
-            "was cut short by `--max-wall`; the worlds go in rounds of one per size, so they "
-            "are the first of each size): the same command with the same `--dir` resumes "
-            "it, the batch skipping the jobs done."
+            f"Only {st['worlds']} of the {planned} worlds were run by every planner ({why}"
             + (
                 " Worlds per size: "
                 + ", ".join(f"{k} {v}" for k, v in st["worlds_by_size"].items())
@@ -1027,7 +1029,11 @@ def many_moves_section(mm: dict[str, Any]) -> list[str]:
     lines += [
         f"`benchmarks/bench_many_moves.py`: {st['worlds']} generated worlds of the NAMO vs "
         "S-NAMO study's sizes (the robot knowing the walls, one seed, every goal, "
-        f"{st.get('workers', 2)} worker processes, {st['wall_s']:.0f} s of this run), "
+        + (
+            st.get("run")
+            or f"{st.get('workers', 2)} worker processes, {st['wall_s']:.0f} s of this run"
+        )
+        + "), "
         "four planners: the paper's one-move planners "
         "`namo` and `snamo`, `stilman` (Stilman & Kuffner 2005: NAMO's rules, as namosim's "
         "agent) and many-move S-NAMO `snamo:max_moves=0` (as many moves as needed, S-NAMO's "
