@@ -147,6 +147,15 @@ def _label(row: dict[str, Any]) -> str:
     return f"{row.get('commit') or '?'}, {bound}"
 
 
+def load_results(path: Path) -> dict[str, Any]:
+    """A ``--json`` file; the rows of a file of before the per-job labels get its run's
+    commit."""
+    data = json.loads(path.read_text())
+    for r in data["rows"]:
+        r.setdefault("commit", data.get("meta", {}).get("commit"))
+    return data
+
+
 def _f(v: Any, fmt: str) -> str:
     return "–" if v is None else format(v, fmt)
 
@@ -247,9 +256,7 @@ def main(argv: list[str] | None = None) -> int:
     )  # fmt: skip
     a = ap.parse_args(argv)
     if a.report is not None:
-        data = json.loads(a.report.read_text())
-        for r in data["rows"]:  # a file of before the per-job labels: its run's commit
-            r.setdefault("commit", data["meta"].get("commit"))
+        data = load_results(a.report)
         print(markdown(summarise(data["rows"]), data["meta"]))
         print(per_world(data["rows"]))
         return 0
@@ -270,10 +277,7 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.perf_counter()
     rows: list[dict[str, Any]] = []
     if a.resume and a.json is not None and a.json.exists():
-        old = json.loads(a.json.read_text())
-        rows = old["rows"]
-        for r in rows:  # a file of before the per-job labels: its run's commit
-            r.setdefault("commit", old.get("meta", {}).get("commit"))
+        rows = load_results(a.json)["rows"]
     if a.redo:
         chosen = {(s, k, p) for s in seeds for k in people for p in specs}
         rows = [r for r in rows if (r["seed"], r["humans"], r["planner"]) not in chosen]

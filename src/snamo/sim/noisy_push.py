@@ -21,7 +21,7 @@ from snamo.sim import promises
 from snamo.sim.held import HeldMove
 from snamo.sim.held_steps import advance, held_step_done, held_step_failed, push_ended
 from snamo.sim.people_step import touches_people
-from snamo.sim.push_noise import edge_offset
+from snamo.sim.push_noise import edge_offset, lateral
 from snamo.sim.steering import Steering, limit_surface_c2, offset_turn
 from snamo.sim.validity import Exec
 
@@ -103,7 +103,7 @@ def closed_loop_push_step(
             return slipped(sim, ex, g, oid)
         # a push off the obstacle's centre turns it (sim/steering.py); a pull holds it
         tc = true_o.polygon.centroid
-        e = -((tc.x - nx) * lx_ + (tc.y - ny) * ly_)  # contact left of the centroid's line
+        e = -lateral(tc.x, tc.y, nx, ny, hx, hy)  # contact left of the centroid's line
         turn = offset_turn(e, ex.push_c2) if mode != "pull" else 0.0
         move = _modelled_step(sim, ex, oid, x, y, nx, ny, fx, fy, d, (lx_, ly_), turn)
     else:
@@ -136,7 +136,7 @@ def closed_loop_push_step(
     ex.expected = rigid
     if ex.steer is not None:
         kc = ko.polygon.centroid  # the contact during the step (the obstacle before it)
-        ex.steer.stepped(-((kc.x - nx) * -hy + (kc.y - ny) * hx), d)
+        ex.steer.stepped(-lateral(kc.x, kc.y, nx, ny, hx, hy), d)
     sim.pose = pose
     ex.pushed += d
     g.report.push_length += math.hypot(nx - x, ny - y)

@@ -477,10 +477,7 @@ class PeopleGuard:
         return self._waited(sim, g, [f"wait for {who} to pass"])
 
     def _reach(self, p: Prediction) -> float:
-        return self._reach_at(p.speed)
-
-    def _reach_at(self, speed: float) -> float:
-        return self.space.personal_space_m + self.space.front_time_s * speed
+        return self.space.personal_space_m + self.space.front_time_s * p.speed
 
     def _refuge(self, sim: Simulation, smp: give_way.Samples, stay: float) -> Any:
         """A spot off the walkers' predicted tracks (:func:`snamo.sim.give_way.refuge`) on

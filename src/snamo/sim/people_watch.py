@@ -41,7 +41,7 @@ from typing import Any
 from shapely.geometry import Point
 
 from snamo.people.predict import Prediction, predict
-from snamo.people.proxemics import STANDING_SPEED
+from snamo.people.proxemics import STANDING_SPEED, surface_distance
 from snamo.people.state import DEFAULT_SPEED
 
 #: A person seen standing for less than this (s) may walk on at once (module doc). The
@@ -222,7 +222,7 @@ def stale(h: Any, t: float, horizon_s: float) -> bool:
 def gap(x: float, y: float, poly: Any, h: Any, radius: float) -> float:
     """Surface distance from person ``h`` to a robot of ``radius`` at (x, y) or to the
     polygon ``poly`` (None: the robot only)."""
-    d = math.hypot(x - h.position[0], y - h.position[1]) - radius - h.radius
+    d = surface_distance(x, y, radius, h.position[0], h.position[1], h.radius)
     if poly is not None:
         d = min(d, float(poly.distance(Point(*h.position))) - h.radius)
     return d

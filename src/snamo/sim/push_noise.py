@@ -27,7 +27,7 @@ from shapely.geometry import Polygon
 
 from snamo.world.push_model import PushModel, PushNoise
 
-__all__ = ["EXACT", "PushDraw", "PushSampler", "edge_offset", "facing_index"]
+__all__ = ["EXACT", "PushDraw", "PushSampler", "edge_offset", "facing_index", "lateral"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -84,6 +84,12 @@ class PushSampler:
 # --------------------------------------------------------------------------- geometry
 
 
+def lateral(px: float, py: float, x: float, y: float, hx: float, hy: float) -> float:
+    """How far (metres) the point (px, py) lies to the left of the line through (x, y)
+    along the heading (hx, hy): the one measure of offsets across a push."""
+    return (px - x) * (-hy) + (py - y) * hx
+
+
 def facing_index(
     polygon: Polygon, hx: float, hy: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, int] | None:
@@ -120,4 +126,4 @@ def edge_offset(polygon: Polygon, x: float, y: float, hx: float, hy: float) -> f
         return None
     a, b, _, _, j = found
     mx, my = 0.5 * (a[j] + b[j])
-    return float((mx - x) * (-hy) + (my - y) * hx)
+    return float(lateral(mx, my, x, y, hx, hy))

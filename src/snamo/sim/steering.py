@@ -37,7 +37,8 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
-from snamo.sim.push_noise import facing_index
+from snamo.geometry import wrap_angle
+from snamo.sim.push_noise import facing_index, lateral
 
 __all__ = [
     "MAX_OFFSET_FRACTION",
@@ -121,18 +122,14 @@ def facing_edge(polygon: Polygon, x: float, y: float, hx: float, hy: float) -> F
     if found is None:
         return None
     a, b, nx_, ny_, j = found
-    la = float((a[j][0] - x) * (-hy) + (a[j][1] - y) * hx)
-    lb = float((b[j][0] - x) * (-hy) + (b[j][1] - y) * hx)
+    la = float(lateral(a[j][0], a[j][1], x, y, hx, hy))
+    lb = float(lateral(b[j][0], b[j][1], x, y, hx, hy))
     return FacingEdge(
         angle=math.atan2(float(ny_[j]), float(nx_[j])),
         mid_offset=0.5 * (la + lb),
         lo=min(la, lb),
         hi=max(la, lb),
     )
-
-
-def _wrap(a: float) -> float:
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
 @dataclass(slots=True)
@@ -160,7 +157,7 @@ class Steering:
         # obstacle square (it moves only for a turn it sees: under physics a contact
         # slid along the face drags the obstacle sideways)
         c = polygon.centroid
-        e0 = (c.x - x) * hy - (c.y - y) * hx  # the robot's line left of the centroid's
+        e0 = -lateral(c.x, c.y, x, y, hx, hy)  # the robot's line left of the centroid's
         return cls(angle0=edge.angle, c2=c2, disturbance=-offset_turn(e0, c2), hold=e0)
 
     def target_shift(
@@ -175,17 +172,17 @@ class Steering:
             return None
         if sign < 0.0:
             return edge.mid_offset
-        yaw = _wrap(edge.angle - self.angle0)
+        yaw = wrap_angle(edge.angle - self.angle0)
         if abs(yaw) > MAX_STEER_ERROR:
             return edge.mid_offset
         if self.last_d > 1e-9:  # what the world added to the turn the robot commanded
-            seen = _wrap(yaw - self.last_yaw) / self.last_d
+            seen = wrap_angle(yaw - self.last_yaw) / self.last_d
             self.disturbance = seen - offset_turn(self.last_e, self.c2)
         self.last_yaw = yaw
         half = 0.5 * (edge.hi - edge.lo)
         lo, hi = edge.lo + 0.25 * half, edge.hi - 0.25 * half  # on the face, off its corners
         c = polygon.centroid
-        centre = (c.x - x) * (-hy) + (c.y - y) * hx  # the centroid's line, left +
+        centre = lateral(c.x, c.y, x, y, hx, hy)  # the centroid's line, left +
         e_max = MAX_OFFSET_FRACTION * half
         if abs(yaw) > STEER_DEADBAND:  # steer: the offset that turns it back square
             want = -self.disturbance - yaw / STEER_LENGTH  # turn rate per metre wanted
