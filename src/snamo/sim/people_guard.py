@@ -151,7 +151,7 @@ class PeopleGuard:
         #: time until which it is off after too long a wait, the cached wall union.
         self.ahead_waited_s = 0.0
         self._look_off_until = -math.inf
-        self._walls_key: tuple[int, int] | None = None
+        self._walls_key: tuple[Any, ...] | None = None
         self._walls: Any = None
         self._there: list[Any] = []  # the moves to the last refuge
         self._refuge_moves: list[Any] = []  # ... and back
@@ -372,8 +372,8 @@ class PeopleGuard:
         """Every seen person's prediction from now (module doc, 4), stopped at known walls
         (their union cached per set of walls)."""
         k = sim.knowledge
-        key = (id(k.walls), len(k.walls))
-        if key != self._walls_key:
+        key = tuple(w.polygon for w in k.walls.values())  # held: their ids stay theirs
+        if self._walls_key is None or [*map(id, key)] != [*map(id, self._walls_key)]:
             self._walls_key = key
             self._walls = (
                 shapely.union_all([w.polygon for w in k.walls.values()]) if k.walls else None
@@ -478,10 +478,7 @@ class PeopleGuard:
         return self._waited(sim, g, [f"wait for {who} to pass"])
 
     def _reach(self, p: Prediction) -> float:
-        return self._reach_at(p.speed)
-
-    def _reach_at(self, speed: float) -> float:
-        return self.space.personal_space_m + self.space.front_time_s * speed
+        return self.space.personal_space_m + self.space.front_time_s * p.speed
 
     def _refuge(self, sim: Simulation, smp: give_way.Samples, stay: float) -> Any:
         """A spot off the walkers' predicted tracks (:func:`snamo.sim.give_way.refuge`) on
