@@ -68,9 +68,9 @@ from shapely.geometry import LineString, Point
 from snamo.people.predict import Prediction, moved_beyond, predict, shifted
 from snamo.people.proxemics import STANDING_SPEED
 from snamo.planners.people import PeopleAware, PeopleView, Space, predictions_of
-from snamo.sim import give_way
+from snamo.sim import back_out, give_way
 from snamo.sim.people_step import ask_to_pass
-from snamo.sim.people_watch import Person, Watch
+from snamo.sim.people_watch import STOOD_M, STOOD_SPEED, Person, Watch
 from snamo.sim.people_watch import gap as _gap
 from snamo.sim.people_watch import next_xy as _next_xy
 from snamo.sim.people_watch import speed as _speed
@@ -98,12 +98,6 @@ PAUSE_SLACK_M = 0.01
 WAIT_MARGIN_M = 0.25
 #: A changed prediction matters when it comes near the next this many metres of path.
 RELEVANT_PATH_M = 4.0
-#: A person stands where they stood while they are within this distance (m) of it (the
-#: seconds waited for them are kept, module doc, 3).
-STOOD_M = 0.3
-#: ... and walk slower than this (m/s): a standing person nudged aside as the robot
-#: passes (the crowd model keeps people off the robot) still stands there.
-STOOD_SPEED = 0.3
 #: Look-ahead waits for walkers (module doc, 4) in a row after which the robot goes on
 #: by the other rules, and for how long it then does (simulated seconds).
 AHEAD_WAIT_MAX_S = 8.0
@@ -157,6 +151,7 @@ class PeopleGuard:
         self._refuge_moves: list[Any] = []  # ... and back
         #: What the robot has seen each person do: who may walk on at once.
         self.watch = Watch(self.space.front_time_s)
+        self.back = back_out.BackOut()  # a pass held in someone's space: back out
 
     # -- what the robot knows of people ---------------------------------------------------
     def _seen(self, sim: Simulation, t: float) -> list[Any]:
@@ -188,11 +183,9 @@ class PeopleGuard:
         if not ex.plan.found and self.closed:
             # the other way round a standing person ends nowhere: pass them instead (not
             # through the failed-plan memory: opening a space is not new knowledge)
-            who = ", ".join(sorted(self.closed))
-            self._pass(sim, self.passing | self.closed)
+            ids = sorted(self.closed)
             self._close(sim, set())
-            sim.people_events.append(f"no way round {who}: passing")
-            return plan_once(sim, gi, goal, "person standing in the way", g, planner=sim.planner)
+            return self._pass_them(sim, gi, goal, g, ids, set(), f"no way round {', '.join(ids)}")
         if ex.done or not ex.plan.found:
             self._release_all(sim)
             return None
@@ -208,6 +201,10 @@ class PeopleGuard:
         self.watch.involved = set()
         seen = self._seen(sim, t)
         self._forget_walkers(sim, seen)
+        self.back.forget(seen)
+        held = [] if ex.pushing else self.back.held(sim, ex, seen, self.space, t)
+        if held:  # held in a standing person's space (a pass that does not get past)
+            return back_out.back_out(self, sim, ex, t, held)
         if m.op in ("push", "turn"):
             near = self._near_push(sim, ex, m, seen)
             if near:
@@ -275,21 +272,39 @@ class PeopleGuard:
             return alt
         # no way round all of them: pass them, those whose space was closed before too
         # (the other way they made the robot take may end at ``ids``)
-        was_closed, was_passing = self.closed - set(ids), set(self.passing)
+        was_closed = self.closed - set(ids)
         self._close(sim, set())
-        self._pass(sim, was_passing | was_closed | set(ids))
-        ex = sim._make_plan(gi, goal, "person standing in the way", g)
-        if getattr(sim.planner, "through_bodies", False):
-            # nothing gets past them as they stand: wait on (and ask), try again later
+        return self._pass_them(sim, gi, goal, g, ids, was_closed, f"{who} stand(s) in the way")
+
+    def _pass_them(
+        self, sim: Simulation, gi: int, goal: Pose, g: GoalState, ids: list[str],
+        was_closed: set[str], why: str,
+    ) -> Exec:  # fmt: skip
+        """Pass ``ids`` (and the spaces ``was_closed``) if a plan gets past their bodies
+        and no pass of them failed (:mod:`~snamo.sim.back_out`); else wait on (and ask),
+        ``was_closed`` closed again, and try again after as long again. ``why``: "no way
+        round ..." (the way round them ended nowhere: a plan not through the failed-plan
+        memory, opening a space is not new knowledge) or "... stand(s) in the way"."""
+        was_passing = set(self.passing)
+        failed = set(ids) & self.back.unpassable.keys()  # a pass of them did not get past
+        self._pass(sim, (was_passing | was_closed | set(ids)) - failed)
+        round_ = why.startswith("no way round")
+        if round_:
+            ex = plan_once(sim, gi, goal, "person standing in the way", g, planner=sim.planner)
+        else:
+            ex = sim._make_plan(gi, goal, "person standing in the way", g)
+        if failed or getattr(sim.planner, "through_bodies", False):
+            # nothing gets past them as they stand (a plan as if they stepped aside)
             self._close(sim, was_closed)
             self._pass(sim, was_passing)
             for hid in ids:
                 self.held_s[hid] = 0.0
-            sim.people_events.append(f"{who} stand(s) in the way and nothing gets past: wait")
+            sim.people_events.append(
+                f"{why} and {'a pass did not get past' if failed else 'nothing gets past'}: wait"
+            )
             return ex
-        sim.people_events.append(
-            f"{who} stand(s) in the way and no other way avoids their personal space: passing"
-        )
+        more = ": passing" if round_ else " and no other way avoids their personal space: passing"
+        sim.people_events.append(why + more)
         return ex
 
     def _close(self, sim: Simulation, ids: set[str]) -> None:
@@ -349,6 +364,8 @@ class PeopleGuard:
                 and self.space.intrudes((nx, ny), r, h)
             ):
                 continue  # waited for in vain: passed (never touched: the executor's stop)
+            if any(m is b for b in self.back.moves) and self.space.intrudes((x, y), r, h):
+                continue  # backing out of their space (back_out): it leaves it
             wide = _speed(h) >= STANDING_SPEED or h.id in ex.plan.blocked_by
             space = self.wait_space if wide else self.space
             pausing = self.watch.pausing(h, t)
@@ -449,7 +466,7 @@ class PeopleGuard:
                 if p.speed >= STANDING_SPEED
                 or math.dist(p.now, (x, y)) <= give_way.REFUGE_M + p.radius + r + self._reach(p)
             ] + pausing
-            got = self._refuge(sim, give_way.samples(near, self.horizon_s), stay)
+            got = back_out.refuge(sim, give_way.samples(near, self.horizon_s), self.space, stay)
             if got is not None and got.margin > max(stay, go) + give_way.BETTER_M:
                 from snamo.sim.motion import Motion
 
@@ -479,29 +496,6 @@ class PeopleGuard:
 
     def _reach(self, p: Prediction) -> float:
         return self.space.personal_space_m + self.space.front_time_s * p.speed
-
-    def _refuge(self, sim: Simulation, smp: give_way.Samples, stay: float) -> Any:
-        """A spot off the walkers' predicted tracks (:func:`snamo.sim.give_way.refuge`) on
-        the planner's grid, the pieces of its way checked exactly; None without a grid."""
-        gw = getattr(sim.planner, "gw", None)
-        if gw is None:
-            return None
-        from snamo.planners.context import ExactIndex
-
-        index = ExactIndex(sim.knowledge, sim.radius)
-        people = [(h.position, h.radius) for h in sim.knowledge.humans.values()]
-
-        def clear(ax: float, ay: float, bx: float, by: float) -> bool:
-            if not index.segment_clear(ax, ay, bx, by):
-                return False
-            seg = LineString([(ax, ay), (bx, by)]) if (ax, ay) != (bx, by) else Point(ax, ay)
-            return all(seg.distance(Point(*c)) > rad + sim.radius for c, rad in people)
-
-        speed = sim.step_length / sim.dt
-        return give_way.refuge(
-            gw.grid.occ, gw.frame, (sim.pose.x, sim.pose.y), sim.radius, smp,
-            self.space.personal_space_m, self.space.front_time_s, speed, clear, stay,
-        )  # fmt: skip
 
     def _waited(self, sim: Simulation, g: GoalState, events: list[str]) -> list[str]:
         """Wait one step (the goal loop spends it: ``human_wait_s``)."""

@@ -55,6 +55,13 @@ PAUSE_WAIT_MAX_S = 8.0
 #: robot in their way): they may start off again at once, in any direction, as one who
 #: stands (the crowd model's jammed walkers step aside at their pace).
 HELD = 0.5
+#: A person stands where they stood while they are within this distance (m) of it (the
+#: people guard keeps the seconds waited for them, its module doc, 3; a pass that did
+#: not get past them holds, :mod:`snamo.sim.back_out`).
+STOOD_M = 0.3
+#: ... and walk slower than this (m/s): a standing person nudged aside as the robot
+#: passes (the crowd model keeps people off the robot) still stands there.
+STOOD_SPEED = 0.3
 #: A person walks at this pace (m/s) until the robot has seen them walk.
 DEFAULT_PACE = DEFAULT_SPEED
 #: ... and gets this far (seconds of their pace) before the robot, standing, can react:
