@@ -34,9 +34,11 @@ executor's own stop, :func:`~snamo.sim.people_step.people_in_the_way`, holds any
    for; the intrusion is counted as any other): waiting for someone who never moves
    would only run the goal into its step limit. If not even their body leaves room, it
    waits on and tries again after as long again; if the way round them ends nowhere (no
-   plan), they are passed instead. With ``ask_to_pass`` it has asked them while waiting
-   (a person who yields is no longer standing there). It still never touches them (the
-   executor's stop). A walker last seen longer ago than the prediction horizon is in
+   plan), they are passed instead, if a plan gets past their bodies. A pass that does not
+   get past is given up (:mod:`~snamo.sim.back_out`: held inside their space, the robot
+   backs out and waits). With ``ask_to_pass`` it has asked them while waiting (a person
+   who yields is no longer standing there). It still never touches them (the executor's
+   stop). A walker last seen longer ago than the prediction horizon is in
    none of these rules (:func:`~snamo.sim.people_watch.stale`): where their guess ends, nobody is.
 
 4. **Looking ahead for walkers** (:mod:`snamo.sim.give_way`): before a transit step or
