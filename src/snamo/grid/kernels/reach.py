@@ -7,9 +7,12 @@ entity's inflated mask ``mask`` (a window whose corner is cell ``(ix0, iy0)``): 
 is blocked iff its count is non-zero or the mask covers it. The question is whether
 a grid path joins a point's attached cell (the nearest free cell of the point's cell
 and its 2-ring, as :func:`snamo.planners.transit.attach` without ``clear``) to a free
-one of two goal cells, with the moves of :mod:`snamo.grid.kernels.search`
-(8-connected, no corner cutting). A breadth-first flood that stops at the first goal
-gives the answer A* gives (a path or none), without its heap or costs.
+one of two goal cells or to a cell of a ``region`` (a free-space component of the
+grid before the move: Stilman's target component), with the moves of
+:mod:`snamo.grid.kernels.search` (8-connected, no corner cutting). A breadth-first
+flood that stops at the first goal gives the answer A* gives (a path or none), without
+its heap or costs; :func:`flood_kernel` marks a component (the region) with the same
+moves.
 
 Self-contained (see :mod:`snamo.grid.kernels`): the kernels read only this module's
 names, ``numpy`` and ``math``; :data:`SIGNATURES` gives each its one type signature.
@@ -83,13 +86,15 @@ def _attach(base, mask, ix0, iy0, xmin, ymin, res, px, py, ring):
 
 @njit(cache=True)
 def reach_kernel(
-    base, mask, ix0, iy0, xmin, ymin, res, px, py, gx, gy, tx, ty, ring, seen, stamp, queue
-):
-    """Is a free one of the cell ``(tx, ty)`` and the goal point ``(gx, gy)``'s attached
-    cell (the target's own when the goal attaches nowhere) reachable from the point
-    ``(px, py)``'s attached cell? Returns ``(reached, cells visited)``. ``seen``: one
-    int32 per cell, current where it equals ``stamp`` (never cleared); ``queue``: one
-    int64 per cell."""
+    base, mask, ix0, iy0, xmin, ymin, res, px, py, gx, gy, tx, ty, region, nregion, ring,
+    seen, stamp, queue,
+):  # fmt: skip
+    """Is a free one of the cell ``(tx, ty)``, the goal point ``(gx, gy)``'s attached
+    cell (the target's own when the goal attaches nowhere) and the cells of ``region``
+    (one boolean per cell, flat; ``nregion``: how many, 0 for none) reachable from the
+    point ``(px, py)``'s attached cell?
+    Returns ``(reached, cells visited)``. ``seen``: one int32 per cell, current where it
+    equals ``stamp`` (never cleared); ``queue``: one int64 per cell."""
     ny, nx = base.shape
     start = _attach(base, mask, ix0, iy0, xmin, ymin, res, px, py, ring)
     if start < 0:
@@ -100,7 +105,7 @@ def reach_kernel(
     t2 = _attach(base, mask, ix0, iy0, xmin, ymin, res, gx, gy, ring)
     if t2 < 0:
         t2 = t1
-    if t1 < 0 and t2 < 0:
+    if t1 < 0 and t2 < 0 and nregion == 0:
         return False, 0
     head = 0
     tail = 1
@@ -109,7 +114,7 @@ def reach_kernel(
     while head < tail:
         c = queue[head]
         head += 1
-        if c == t1 or c == t2:  # noqa: SIM109 (a compiled kernel: no tuple)
+        if c == t1 or c == t2 or region[c]:  # noqa: SIM109 (a compiled kernel: no tuple)
             return True, head
         cy = c // nx
         cx = c - cy * nx
@@ -139,6 +144,43 @@ def reach_kernel(
     return False, head
 
 
+@njit(cache=True)
+def flood_kernel(occ, sx, sy, out, queue):
+    """Mark in ``out`` (one boolean per cell, flat, cleared by the caller) the cells
+    joined to the cell ``(sx, sy)`` in ``occ`` (blocked where non-zero) by the moves of
+    :func:`reach_kernel`; none when that cell is blocked. Returns the cells marked."""
+    ny, nx = occ.shape
+    if sx < 0 or sy < 0 or sx >= nx or sy >= ny or occ[sy, sx] != 0:
+        return 0
+    start = sy * nx + sx
+    head = 0
+    tail = 1
+    queue[0] = start
+    out[start] = True
+    while head < tail:
+        c = queue[head]
+        head += 1
+        cy = c // nx
+        cx = c - cy * nx
+        for dy in range(-1, 2):
+            for dx in range(-1, 2):
+                if dx == 0 and dy == 0:
+                    continue
+                x = cx + dx
+                y = cy + dy
+                if x < 0 or y < 0 or x >= nx or y >= ny:
+                    continue
+                k = y * nx + x
+                if out[k] or occ[y, x] != 0:
+                    continue
+                if dx != 0 and dy != 0 and (occ[cy, x] != 0 or occ[y, cx] != 0):
+                    continue
+                out[k] = True
+                queue[tail] = k
+                tail += 1
+    return tail
+
+
 SIGNATURES: dict[str, str] = {
     "_blocked": "(int16[:, ::1], boolean[:, ::1], int64, int64, int64, int64)",
     "_attach": (
@@ -147,7 +189,8 @@ SIGNATURES: dict[str, str] = {
     ),
     "reach_kernel": (
         "(int16[:, ::1], boolean[:, ::1], int64, int64, float64, float64, float64, "
-        "float64, float64, float64, float64, int64, int64, int64[:, ::1], int32[::1], "
-        "int32, int64[::1])"
+        "float64, float64, float64, float64, int64, int64, boolean[::1], int64, "
+        "int64[:, ::1], int32[::1], int32, int64[::1])"
     ),
+    "flood_kernel": "(int16[:, ::1], int64, int64, boolean[::1], int64[::1])",
 }

@@ -75,6 +75,10 @@ SPREAD_RADII = 2.0
 #: Skip the grid search of a release while the obstacle still covers the RCH path's
 #: cells it covered (faster; loses releases that open another way round).
 KEYHOLE_FILTER = False
+#: A release lets the robot reach the RCH's target cell, or any cell of that cell's
+#: free-space component in the node's grid (Stilman's target: the component past the
+#: obstacle, not one cell of it, which the released obstacle may cover).
+TARGET_COMPONENT = True
 #: What entering a candidate's cells costs the RCH, beyond ``push_cost`` (per metre).
 RCH_OBSTACLE_WEIGHT = 1.0
 #: The connect step tries Wu & Levihn's one-move search first (:meth:`StilmanPlanner.
@@ -465,6 +469,11 @@ class StilmanPlanner:
         if h and w:
             base[own.iy0 : own.iy0 + h, own.ix0 : own.ix0 + w] -= own.mask
         reach = self._reach
+        region = None
+        if TARGET_COMPONENT:
+            cells = reach.visited
+            region = reach.component(grid.occ, target)
+            s.release_cells += reach.visited - cells
 
         def is_release(verts: np.ndarray, x: float, y: float) -> bool:
             s.stats.steps_simulated += 1
@@ -480,7 +489,7 @@ class StilmanPlanner:
             s.stats.c3_searches += 1
             cells = reach.visited
             ok = reach.reachable(base, grid.mask_for(verts, checked=False), (x, y),
-                                 s.q_goal.xy, target)  # fmt: skip
+                                 s.q_goal.xy, target, region)  # fmt: skip
             s.release_cells += reach.visited - cells
             return ok
 
