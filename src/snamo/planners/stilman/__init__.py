@@ -59,8 +59,8 @@ from snamo.planners.config import PlannerConfig, RobotModel
 from snamo.planners.context import OBST, ExactIndex, GridWorld
 from snamo.planners.plan import Action, Component, Kind, Plan, PlanStats
 from snamo.planners.social import Observation, TabooLayer, compute_c0_c1, get_last_look_q
-from snamo.planners.stilman.manip import ManipSearch, Transfer, grasps
-from snamo.planners.stilman.rch import rch
+from snamo.planners.stilman.manip import ManipSearch, Transfer, access_cells, grasps
+from snamo.planners.stilman.rch import RCHResult, access_hits, rch
 from snamo.planners.transit import attach, attach_offset, transit
 from snamo.planners.wu_levihn import WuLevihnPlanner  # imported here, not in a plan's clock
 from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
@@ -79,6 +79,10 @@ KEYHOLE_FILTER = False
 #: free-space component in the node's grid (Stilman's target: the component past the
 #: obstacle, not one cell of it, which the released obstacle may cover).
 TARGET_COMPONENT = True
+#: When no transfer of the RCH's obstacle leads to a plan, SC moves first what keeps
+#: the robot from that obstacle's grasps (an obstacle on the RCH path to a grasp it
+#: cannot reach; :func:`~snamo.planners.stilman.rch.access_hits`), then tries again.
+ACCESS_MOVES = True
 #: What entering a candidate's cells costs the RCH, beyond ``push_cost`` (per metre).
 RCH_OBSTACLE_WEIGHT = 1.0
 #: The connect step tries Wu & Levihn's one-move search first (:meth:`StilmanPlanner.
@@ -319,22 +323,46 @@ class StilmanPlanner:
             if hit is None:
                 return None
             o = candidates[hit.obstacle]
-            s.stats.obstacles_evaluated += 1
-            transfers = self._manip(s, k, index, q, o, field, offset, hit.target, hit.crossed)
-            for t in transfers:
-                k2 = k.copy()
-                k2.obstacles[o.id] = replace(o, polygon=t.released)
-                q2 = t.poses[-1]
-                rest = self._select_connect(s, k2, q2, moved | {o.id}, depth + 1)
-                if rest is not None:
-                    gw.sync(k)
-                    move = self._move(index, q, o, t)
-                    if move is not None:
-                        return [move, *rest[0]], rest[1]
-                gw.sync(k)
-                if s.out_of_time():
-                    return None
+            hits = [hit]
+            if ACCESS_MOVES:  # then what keeps the robot from o's grasps, if anything
+                cells = access_cells(index, frame, o.polygon, r, cfg.manip_clearance, field)
+                hits += access_hits(weight, owner, start, hit.obstacle, cells, frame.resolution)
+            for h in hits:
+                found = self._connect(s, k, index, q, candidates[h.obstacle], field, offset,
+                                      h, moved, depth)  # fmt: skip
+                if found is not None or s.out_of_time():
+                    return found
             weight[owner == hit.obstacle] = np.inf  # the avoid list: next obstacle
+        return None
+
+    def _connect(
+        self,
+        s: _Search,
+        k: Knowledge,
+        index: ExactIndex,
+        q: Pose,
+        o: KnownObstacle,
+        field: np.ndarray,
+        offset: float,
+        hit: RCHResult,
+        moved: frozenset[str],
+        depth: int,
+    ) -> tuple[list[Move], Component | Plan] | None:
+        """SC's connect step through ``o`` (the RCH's ``hit``): its transfers, and SC
+        from each release in turn (the first plan found, or None)."""
+        gw = self.gw
+        s.stats.obstacles_evaluated += 1
+        for t in self._manip(s, k, index, q, o, field, offset, hit.target, hit.crossed):
+            k2 = k.copy()
+            k2.obstacles[o.id] = replace(o, polygon=t.released)
+            rest = self._select_connect(s, k2, t.poses[-1], moved | {o.id}, depth + 1)
+            gw.sync(k)
+            if rest is not None:
+                move = self._move(index, q, o, t)
+                if move is not None:
+                    return [move, *rest[0]], rest[1]
+            if s.out_of_time():
+                return None
         return None
 
     def _one_move(self, s: _Search, k: Knowledge, q: Pose, depth: int) -> Plan | None:

@@ -30,6 +30,7 @@ from shapely.geometry import Point, Polygon
 from shapely.geometry.base import BaseGeometry
 
 from snamo.geometry import CONTACT_TOL, Pose, wrap_angle
+from snamo.grid.frame import GridFrame
 from snamo.planners.actions import ccw_vertices
 from snamo.planners.context import ExactIndex
 from snamo.world.sweep import rotate_points, rotation_points, shrunk_vertices
@@ -121,6 +122,26 @@ def grasps(polygon: Polygon, radius: float, clearance: float) -> list[Grasp]:
         mx, my = float(a[0] + b[0]) / 2.0, float(a[1] + b[1]) / 2.0
         d = radius + clearance
         out.append(Grasp(i, Pose(mx + nx * d, my + ny * d, math.atan2(-ny, -nx)), (-nx, -ny)))
+    return out
+
+
+def access_cells(
+    index: ExactIndex,
+    frame: GridFrame,
+    polygon: Polygon,
+    radius: float,
+    clearance: float,
+    field: np.ndarray,
+) -> list[tuple[int, int]]:
+    """The cells of the grasps of the obstacle at ``polygon`` that the robot cannot reach
+    (``field``: its cost field on the grid of ``frame``): in bounds, but covered or cut
+    off by other entities."""
+    out = []
+    for g in grasps(polygon, radius, clearance):
+        if index.in_bounds(g.pose.x, g.pose.y, radius):
+            ix, iy = frame.world_to_cell(g.pose.x, g.pose.y)
+            if not math.isfinite(field[iy, ix]):
+                out.append((ix, iy))
     return out
 
 

@@ -70,3 +70,30 @@ def rch(
     t = int(path[after]) if after < len(path) and own[after] < 0 else int(path[j])
     iy, ix = np.divmod(crossed, nx)
     return RCHResult(o, (t % nx, t // nx), np.stack([ix, iy], axis=1))
+
+
+def access_hits(
+    weight: np.ndarray,
+    owner: np.ndarray,
+    start: tuple[int, int],
+    obstacle: int,
+    cells: list[tuple[int, int]],
+    res: float,
+) -> list[RCHResult]:
+    """What keeps the robot from the grasps of candidate ``obstacle`` (their ``cells``,
+    which it cannot reach now): for each cell, the RCH path from ``start`` to it that
+    may not cross ``obstacle`` itself, and its first obstacle (one result per obstacle,
+    in the order of ``cells``; the target is the cell past it, or the grasp's own cell
+    when the grasp lies inside it)."""
+    w = weight.copy()
+    w[owner == obstacle] = np.inf
+    out: list[RCHResult] = []
+    named: set[int] = set()
+    for c in cells:
+        if not math.isfinite(w[c[1], c[0]]):
+            continue
+        hit = rch(w, owner, start, c, res)
+        if hit is not None and hit.obstacle not in named:
+            named.add(hit.obstacle)
+            out.append(hit)
+    return out
