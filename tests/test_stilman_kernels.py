@@ -152,6 +152,50 @@ def test_the_diagonal_gap_example_is_closed_and_a_free_world_open() -> None:
     assert not reach.reachable(np.zeros_like(base), wall, (0.5, 0.5), (3.5, 3.5), (3, 3))
 
 
+def _ref_component(blocked, cell) -> set[tuple[int, int]]:
+    """Plain Python: the cells joined to ``cell`` (8-connected, no corner cutting)."""
+    ny, nx = len(blocked), len(blocked[0])
+    if blocked[cell[1]][cell[0]]:
+        return set()
+    seen = {tuple(cell)}
+    todo = deque([tuple(cell)])
+    while todo:
+        cx, cy = todo.popleft()
+        for dx in (-1, 0, 1):
+            for dy in (-1, 0, 1):
+                x, y = cx + dx, cy + dy
+                if (dx or dy) and 0 <= x < nx and 0 <= y < ny and (x, y) not in seen:
+                    if blocked[y][x] or (dx and dy and (blocked[cy][x] or blocked[y][cx])):
+                        continue
+                    seen.add((x, y))
+                    todo.append((x, y))
+    return seen
+
+
+@settings(max_examples=max(20, settings.default.max_examples))
+@given(_release_case(), st.integers(0, 13), st.integers(0, 13))
+def test_target_component_and_the_release_test_with_it_match_a_plain_bfs(case, cx, cy) -> None:
+    """The release test's region (Stilman's target component, in the grid before the
+    move: ``base`` alone): a flood from a cell, and a release reaching any free cell
+    of it, or the target or the goal, with the moved entity's mask added."""
+    base, m, res, point, goal, target = case
+    ny, nx = base.shape
+    cell = (min(cx, nx - 1), min(cy, ny - 1))
+    reach = Reach(GridFrame(0.0, 0.0, res, nx, ny))
+    region = reach.component(base, cell)
+    want = _ref_component((base != 0).tolist(), cell)
+    got = {(int(i % nx), int(i // nx)) for i in np.flatnonzero(region.cells)}
+    assert got == want and region.count == len(want)
+    blocked = _blocked(base, m)
+    ok = _ref_reachable(blocked, 0.0, 0.0, res, point, goal, target)
+    if not ok:  # else: the point's component holds a free cell of the region
+        for t in want:
+            if not blocked[t[1]][t[0]] and _ref_reachable(blocked, 0.0, 0.0, res, point, goal, t):
+                ok = True
+                break
+    assert reach.reachable(base, m, point, goal, target, region) == ok
+
+
 @settings(max_examples=max(10, settings.default.max_examples // 2))
 @given(_release_case())
 def test_release_flood_matches_the_astar_it_replaced(case) -> None:
