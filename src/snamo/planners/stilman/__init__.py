@@ -11,11 +11,15 @@ The planner of namosim's main agent (``Stilman2005Agent``), in snamo's terms:
   (:mod:`.rch`) names the first obstacle on the cheapest path that may cross
   movable obstacles, and the cell past it the robot must reach; **Manip-Search**
   (:mod:`.manip`) finds transfers of that obstacle (grab at an edge, pushes, pulls
-  and rotations, release) after which the robot reaches that cell; SC recurses from
-  each release (the obstacle moved, never moved again: Stilman's class LP1). When
-  every transfer of an obstacle fails, the obstacle goes on the node's avoid list
-  (the RCH may no longer cross it) and the RCH names the next one (local
-  backtracking); when no obstacle is left, the node fails (global backtracking).
+  and rotations, release) after which the robot reaches that cell's free-space
+  component in the node (Stilman's target component: the obstacle released may
+  cover the cell itself) or the goal; SC recurses from each release (the obstacle
+  moved, never moved again: Stilman's class LP1). When no transfer leads to a plan,
+  SC moves first what keeps the robot from that obstacle's grasps (for each grasp it
+  cannot reach, the first obstacle on the RCH path to it), then the obstacle goes on
+  the node's avoid list (the RCH may no longer cross it) and the RCH names the next
+  one (local backtracking); when no obstacle is left, the node fails (global
+  backtracking).
 - Costs: metres of transit, plus ``push_cost`` (namosim's transfer coefficient,
   2) times the transfer: its translations, and ``rotation_unit_cost`` (namosim: 2)
   translation steps per rotation unit (``rotation_unit_deg``, namosim: 15 deg).
