@@ -327,15 +327,16 @@ class StilmanPlanner:
             if hit is None:
                 return None
             o = candidates[hit.obstacle]
-            hits = [hit]
+            found = self._connect(s, k, index, q, o, field, offset, hit, moved, depth)
+            if found is not None or s.out_of_time():
+                return found
             if ACCESS_MOVES:  # then what keeps the robot from o's grasps, if anything
                 cells = access_cells(index, frame, o.polygon, r, cfg.manip_clearance, field)
-                hits += access_hits(weight, owner, start, hit.obstacle, cells, frame.resolution)
-            for h in hits:
-                found = self._connect(s, k, index, q, candidates[h.obstacle], field, offset,
-                                      h, moved, depth)  # fmt: skip
-                if found is not None or s.out_of_time():
-                    return found
+                for h in access_hits(weight, owner, start, hit.obstacle, cells, frame.resolution):
+                    found = self._connect(s, k, index, q, candidates[h.obstacle], field, offset,
+                                          h, moved, depth)  # fmt: skip
+                    if found is not None or s.out_of_time():
+                        return found
             weight[owner == hit.obstacle] = np.inf  # the avoid list: next obstacle
         return None
 
