@@ -46,6 +46,9 @@ class Call:
     goal_field_failed: bool = False
     #: Obstacles that are not candidates (the one a two-move plan moved first).
     exclude: frozenset[str] = field(default_factory=frozenset)
+    #: A nested call of a many-move plan (planned in ``w`` with earlier moves made):
+    #: it keeps the nested step cache and no field of the outer call's.
+    nested: bool = False
     #: A nested call's plans are of use only below this cost (the outer plan so far
     #: beats them otherwise): the field from ``q_r`` stops there (inf: no ceiling).
     ceiling: float = math.inf

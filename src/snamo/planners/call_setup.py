@@ -132,7 +132,7 @@ class CallSetup:
         so the Dijkstra stops there instead of flooding the building (``incremental``
         with ``cost_bound``; else, or with no transit plan, no limit)."""
         cache = self.field_cache
-        if cache is None or not self.config.cost_bound or call.exclude:
+        if cache is None or not self.config.cost_bound or call.nested:
             return call.ceiling if self.config.cost_bound else math.inf
         assert call.start_cell is not None
         # Not on a goal's first call (nothing kept: a Dijkstra more would cost what it

@@ -47,6 +47,10 @@ class PlannerConfig:
     #: no one-move plan exists, plans that move 2, 3, ... N obstacles in sequence
     #: (extension, :mod:`snamo.planners.many_moves`); 0: as many as needed.
     max_moves: int = 1
+    #: In plans of several moves, may a later move push an obstacle an earlier one
+    #: moved (in another direction: a box pushed through a door, then aside)? Off:
+    #: every obstacle moved at most once (Stilman's class LP1).
+    move_again: bool = True
     #: Weight W of the social placement cost: a plan pays W x the placement cost of the
     #: moved obstacle's final footprint (snamo.social; beyond the paper). 0: off.
     social_weight: float = 0.0

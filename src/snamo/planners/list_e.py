@@ -80,7 +80,7 @@ class ListE:
         a new Dijkstra (``incremental``); else None. The kept field as it is first,
         when it is a lower bound of today's (nothing freed since): if that key already
         reaches ``p_opt``, ``o`` is pruned without repairing the field."""
-        if self.field_cache is None or call.start_cell is None or call.exclude:
+        if self.field_cache is None or call.start_cell is None or call.nested:
             return None
         rows = self._action_rows(call, o)
 
@@ -100,7 +100,7 @@ class ListE:
         simulation stops at the first failed step, so no plan pushes further.
         """
         allow_pull = not call.knowledge.push_only(o)
-        cache = self.step_cache if not call.exclude else self.nested_step_cache
+        cache = self.step_cache if not call.nested else self.nested_step_cache
         rows = []
         for a in self._actions(o, allow_pull):
             ux, uy = a.direction

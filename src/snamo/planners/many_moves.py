@@ -466,9 +466,11 @@ def after_first_move(
     move's cost): the field from ``q_sim``, a Dijkstra, stops there."""
     k2 = call.knowledge.copy()
     k2.obstacles[o1.id] = replace(o1, polygon=shapely.polygons(moved))
-    nested = planner._new_call(
-        k2, q_sim, call.q_goal, call.deadline, call.exclude | {o1.id}, call.stats
-    )
+    # move_again: o1 stays a candidate of the later moves (pushed again, in another
+    # direction); else every obstacle is moved at most once (Stilman's class LP1).
+    exclude = call.exclude if planner.config.move_again else call.exclude | {o1.id}
+    nested = planner._new_call(k2, q_sim, call.q_goal, call.deadline, exclude, call.stats)
+    nested.nested = True
     nested.ceiling = ceiling
     cache = planner.nested_step_cache
     if cache is not None:

@@ -170,9 +170,9 @@ class PushSimulation:
 
     def step_cache_of(self, call: Call) -> StepCache | None:
         """The step cache of ``call``: the planner's, or for a nested call (a many-move
-        plan's later moves, ``call.exclude``) the nested calls' own, which the nested
+        plan's later moves, ``call.nested``) the nested calls' own, which the nested
         call synchronised to its world (:func:`snamo.planners.many_moves.after_first_move`)."""
-        return self.step_cache if not call.exclude else self.nested_step_cache
+        return self.step_cache if not call.nested else self.nested_step_cache
 
     def push_batches(
         self,
@@ -345,7 +345,7 @@ class PushSimulation:
         """The c3 grid search with ``o`` moved by (dx, dy), answered from the path cache
         when it holds one still valid (``incremental``; not in nested calls)."""
         cache = self.path_cache
-        if cache is None or call.exclude:
+        if cache is None or call.nested:
             return None
         gw = self.gw
 
