@@ -4,8 +4,9 @@ Built on :func:`reference_planner.reference_plan` (which imports nothing from
 snamo): every move its exhaustive enumeration makes (every candidate, edge, push
 or pull, every length in push steps, with the same step checks, taboo rule and
 costs) is tried as a first move; the rest is the reference again in the world
-with that obstacle moved there and no longer a candidate (each obstacle moved at
-most once), from where the move ended. Exhaustive over that move space, which
+with that obstacle moved there, from where the move ended: no longer a candidate
+(each obstacle moved at most once), or, with ``again`` (snamo's ``move_again``),
+still one (a later move may push it again, in any direction). Exhaustive over that move space, which
 holds every plan snamo's many-move planner can make: its plans can cost no less,
 and it can find none where this finds none.
 
@@ -38,12 +39,13 @@ class ManyPlan:
         return self.moves >= 0
 
 
-def _moved(world: RefWorld, index: int, vertices: object) -> RefWorld:
-    """``world`` with obstacle ``index`` at ``vertices`` and no longer a candidate."""
+def _moved(world: RefWorld, index: int, vertices: object, again: bool) -> RefWorld:
+    """``world`` with obstacle ``index`` at ``vertices``, no longer a candidate unless
+    ``again`` (a later move may push it again)."""
     obs = list(world.obstacles)
     o = obs[index]
     coords = tuple(tuple(map(float, c)) for c in vertices.exterior.coords)  # type: ignore[attr-defined]
-    obs[index] = RefObstacle(o.id, coords, o.cls, True)
+    obs[index] = RefObstacle(o.id, coords, o.cls, o.blacklisted if again else True)
     return replace(world, obstacles=tuple(obs))
 
 
@@ -53,6 +55,7 @@ def _least(
     goal: tuple[float, float],
     n: int,
     bound: float,
+    again: bool,
 ) -> float:
     """The least cost (below ``bound``, else inf) of a plan of at most ``n`` moves."""
     firsts: list = []
@@ -63,23 +66,29 @@ def _least(
         if p.bound >= best:
             break
         head = p.c01 + world.push_cost * p.distance
-        w2 = _moved(world, p.obstacle, p.moved)
-        rest = _least(w2, p.q_sim, goal, n - 1, best - head)
+        w2 = _moved(world, p.obstacle, p.moved, again)
+        rest = _least(w2, p.q_sim, goal, n - 1, best - head, again)
         if head + rest < best:
             best = head + rest
     return best if best < bound else math.inf
 
 
 def reference_many(
-    world: RefWorld, start: tuple[float, float], goal: tuple[float, float], n: int
+    world: RefWorld,
+    start: tuple[float, float],
+    goal: tuple[float, float],
+    n: int,
+    again: bool = False,
 ) -> ManyPlan:
-    """The fewest-moves plan of at most ``n`` moves and the least cost of any (module doc)."""
+    """The fewest-moves plan of at most ``n`` moves and the least cost of any (module
+    doc); ``again``: a later move may push an obstacle an earlier one moved (snamo's
+    ``move_again``), else each obstacle is moved at most once."""
     one = reference_plan(world, start, goal)
-    least = _least(world, start, goal, n, math.inf)
+    least = _least(world, start, goal, n, math.inf, again)
     if one.found:
         return ManyPlan(0 if one.obstacle is None else 1, one.cost, least)
     for k in range(2, n + 1):
-        c = _least(world, start, goal, k, math.inf)
+        c = _least(world, start, goal, k, math.inf, again)
         if math.isfinite(c):
             return ManyPlan(k, c, least)
     return ManyPlan(-1, math.inf, least)

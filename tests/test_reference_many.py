@@ -2,7 +2,9 @@
 
 On small random worlds (:func:`random_worlds.small_world`, everything identified)
 where no plan moving one obstacle exists, ``snamo:max_moves=2`` must agree with
-the exhaustive two-move reference:
+the exhaustive two-move reference, with each obstacle moved at most once
+(``move_again=false``) and with a later move allowed to push an obstacle again
+(``move_again``, the default; the reference's ``again``):
 
 - it never claims a plan the reference says is impossible;
 - its plan costs no less than the least-cost plan of at most two moves (its
@@ -14,7 +16,9 @@ the exhaustive two-move reference:
 
 The reference is exponential (pure Python, every move of every obstacle tried as
 a first move), so the worlds are fixed examples found by a scan of seeds where
-it answers within seconds: three with a two-move plan, six without.
+it answers within seconds: three with a two-move plan either way, one with a
+two-move plan only when the second move pushes the first move's obstacle again,
+six without.
 """
 
 from __future__ import annotations
@@ -31,30 +35,40 @@ COST_TOL = 1e-4
 REL_TOL = 0.25
 ABS_TOL = 0.1
 
-#: (seed, obstacles, a two-move plan exists)
+#: (seed, obstacles, a two-move plan exists with each obstacle moved once, one exists
+#: when a move may push an obstacle an earlier one moved)
 WORLDS = [
-    (11, 4, True),
-    (111, 2, True),
-    (149, 4, True),
-    (2, 3, False),
-    (3, 4, False),
-    (7, 4, False),
-    (21, 2, False),
-    (34, 3, False),
-    (58, 3, False),
+    (11, 4, True, True),
+    (111, 2, True, True),
+    (149, 4, True, True),
+    (2, 2, False, True),
+    (2, 3, False, False),
+    (3, 4, False, False),
+    (7, 4, False, False),
+    (21, 2, False, False),
+    (34, 3, False, False),
+    (58, 3, False, False),
+]
+CASES = [
+    pytest.param(seed, n, again, (twice if again else once), id=f"{seed}-{n}-again={again}")
+    for seed, n, once, twice in WORLDS
+    for again in (False, True)
 ]
 
 
-@pytest.mark.parametrize(("seed", "n", "possible"), WORLDS)
-def test_two_move_plans_against_the_reference(seed: int, n: int, possible: bool) -> None:
+@pytest.mark.parametrize(("seed", "n", "again", "possible"), CASES)
+def test_two_move_plans_against_the_reference(
+    seed: int, n: int, again: bool, possible: bool
+) -> None:
     s = small_world(seed, n)
     k = knowledge_for(s, "everything", seed)
     w = ref_world_of(s, k, social=True)
     start, goal = s.robot.start.xy, s.robot.goals[0].xy
     assert not reference_plan(w, start, goal).found  # no one-move plan: two are needed
-    ref = reference_many(w, start, goal, 2)
+    ref = reference_many(w, start, goal, 2, again=again)
     assert ref.found == possible and (not ref.found or ref.moves == 2)
-    plan = make_planner("snamo:max_moves=2", s).make_plan(k, s.robot.start, s.robot.goals[0])
+    spec = f"snamo:max_moves=2:move_again={str(again).lower()}"
+    plan = make_planner(spec, s).make_plan(k, s.robot.start, s.robot.goals[0])
     msg = f"small_world({seed}, {n}): planner {plan} vs reference {ref}"
     assert ref.found or not plan.found, msg
     if plan.found:

@@ -114,7 +114,12 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
     grid = planner.gw.grid
     before = label_free(grid.occ)
     own = label_near(before, frame, *call.q_r.xy)
-    targets = grasp_targets(planner, call, candidates, before, own)
+    grasps = grasp_points(planner, call, candidates, before, own)
+    targets = {oid: frame.worlds_to_cells(p) for oid, p in grasps.items()}
+    # move_again: a first move after which the robot reaches a place to move the same
+    # obstacle from that it could not reach before (moved with the obstacle) opens a
+    # keyhole too: the obstacle may then be pushed again, another way.
+    own_grasps = grasps if cfg.move_again else {}
     turning = cfg.rotations  # turns of a held obstacle (off by default, as the paper)
     unit = math.radians(cfg.rotation_unit_deg)
     # First moves that open a keyhole, over every candidate, before those that do not
@@ -220,7 +225,10 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
 
             others = [t for oid, t in targets.items() if oid != o1.id]
             far = np.concatenate(others) if others else np.zeros((0, 2), dtype=np.int64)
-            opens = Keyhole(grid, key, verts, q_m, act.direction, before, own, call.q_goal.xy, far)
+            opens = Keyhole(
+                grid, key, verts, q_m, act.direction, before, own, call.q_goal.xy, far,
+                own_grasps.get(o1.id, NO_POINTS),
+            )  # fmt: skip
             picks = pick_placements(steps, opens, placements)
             turns: list[Turn] = []
             if turning and allow_pull:  # a turn needs a grasp: never a push-only obstacle
@@ -253,22 +261,31 @@ class Keyhole:
     goal: tuple[float, float]
     #: Cells where the robot must stand to move another candidate, unreachable before.
     targets: np.ndarray
+    #: ``move_again``: points (world) where the robot must stand to move this obstacle,
+    #: unreachable before; moved with it, reaching one opens a keyhole too.
+    own_grasps: np.ndarray
 
     def __call__(self, length: float) -> bool:
         ux, uy = self.direction
         q = self.q_manip
-        moved = self.verts + (ux * length, uy * length)
-        return self.at(moved, q.x + ux * length, q.y + uy * length)
+        shift = (ux * length, uy * length)
+        moved = self.verts + shift
+        return self.at(moved, q.x + shift[0], q.y + shift[1], shift)
 
-    def at(self, moved: np.ndarray, x: float, y: float) -> bool:
+    def at(
+        self, moved: np.ndarray, x: float, y: float, shift: tuple[float, float] | None = None
+    ) -> bool:
         """The same question for the obstacle at ``moved`` (vertices) and the robot at
-        (x, y): a push then a turn."""
+        (x, y): a push then a turn (``shift``: the obstacle's translation, None when it
+        also turned: its own grasps are not followed then)."""
         grid = self.grid
+        targets = self.targets
+        if shift is not None and len(self.own_grasps):
+            own = grid.frame.worlds_to_cells(self.own_grasps + shift)
+            targets = np.concatenate([targets, own]) if len(targets) else own
         saved = grid.set_mask(self.key, grid.mask_for(moved))
         try:
-            opened = joined(
-                self.before, grid.occ, grid.frame, x, y, self.own, self.goal, self.targets
-            )
+            opened = joined(self.before, grid.occ, grid.frame, x, y, self.own, self.goal, targets)
             return bool(opened)
         finally:
             grid.restore(self.key, saved)
@@ -371,26 +388,29 @@ def turn_component(c2: Component, yaw: float, units: int, unit: float, cost: flo
     return Component(Kind.PUSH, pts, c2.length, c2.cost + cost, yaws[-1], np.array(yaws))
 
 
-def grasp_targets(
+#: No points (an ``(0, 2)`` array of world coordinates).
+NO_POINTS = np.zeros((0, 2), dtype=np.float64)
+
+
+def grasp_points(
     planner: WuLevihnPlanner,
     call: Call,
     candidates: list[KnownObstacle],
     before: np.ndarray,
     own: int,
 ) -> dict[str, np.ndarray]:
-    """Per candidate, the cells of its actions' ``q_manip`` the robot cannot reach now
-    (free cells of another component, or blocked ones: an obstacle in the way)."""
+    """Per candidate, its actions' ``q_manip`` (world points) the robot cannot reach now
+    (in free cells of another component, or blocked ones: an obstacle in the way)."""
     frame = planner.gw.frame
     out: dict[str, np.ndarray] = {}
     for o in candidates:
         acts = planner._actions(o, not call.knowledge.push_only(o))
         if not acts:
-            out[o.id] = np.zeros((0, 2), dtype=np.int64)
+            out[o.id] = NO_POINTS
             continue
         pts = np.array([a.q_manip.xy for a in acts], dtype=np.float64)
         cells = frame.worlds_to_cells(pts)
-        far = before[cells[:, 1], cells[:, 0]] != own
-        out[o.id] = np.asarray(cells[far], dtype=np.int64).reshape(-1, 2)
+        out[o.id] = pts[before[cells[:, 1], cells[:, 0]] != own].reshape(-1, 2)
     return out
 
 
