@@ -3,9 +3,10 @@
 The paper's planner moves one obstacle per plan (class L1, as Wu & Levihn). When
 no such plan exists, :func:`many_moves` searches plans moving two obstacles in
 sequence, then three, ... (iterative deepening) up to ``max_moves`` (0: as many as
-there are candidates; every obstacle moved at most once, Stilman's class LP1).
-A plan of ``n`` moves is a first move and, from where it ends, a nested make-plan
-of at most ``n - 1`` moves in ``w`` with the first obstacle moved: the social
+there are candidates). A plan of ``n`` moves is a first move and, from where it
+ends, a nested make-plan of at most ``n - 1`` moves in ``w`` with the first
+obstacle moved, which may push it again (``move_again``; off: every obstacle moved
+at most once, Stilman's class LP1): the social
 rules apply to every move (white-list and identification, no end in a taboo
 zone, the social placement cost, the observation detour ``c0`` of a first move
 whose obstacle is not identified yet) and a move never leaves its obstacle where
