@@ -90,11 +90,13 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
     candidate it could not reach before, :mod:`~snamo.planners.components`; at most
     :data:`PLACEMENTS` per action, see :func:`pick_placements`: a later move may need
     the room a longer one leaves) are tried as a first move; from each, a nested
-    make-plan in ``w`` with ``o1`` moved (``o1``
-    no longer a candidate) of at most ``depth - 1`` moves gives the rest. First moves
+    make-plan in ``w`` with ``o1`` moved (with ``move_again`` still a candidate, else
+    no longer one) of at most ``depth - 1`` moves gives the rest. First moves
     that open no keyhole (they may only make room for a later move: :data:`UNOPENED`
     per action, two-move searches only) are tried after every candidate's opening ones,
-    so that they never use up the budget before a move that opens a keyhole is tried. Bounded by
+    so that they never use up the budget before a move that opens a keyhole is tried;
+    with ``move_again``, those whose only keyhole is a grasp of ``o1`` itself the robot
+    could not reach before (moved with it) come last. Bounded by
     the best plan so far (``C_est`` with the Euclidean or the field bound) and by
     the call's time budget. Sets ``call.p_opt`` when it finds a plan.
     """
@@ -126,6 +128,10 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
     # First moves that open a keyhole, over every candidate, before those that do not
     # (only room made for a later move): these are tried last, if time remains.
     deferred: list[tuple[KnownObstacle, Action, Leg, Placements]] = []
+    # move_again: first moves whose only keyhole is a grasp of the same obstacle the
+    # robot could not reach before, tried last (after the unopened ones), so that the
+    # plans found without them are found as soon, within the same budget.
+    regrasp: list[tuple[KnownObstacle, Action, Leg, Placements]] = []
     looked: dict[int, bool] = {}  # per leg: its observation detour found (unidentified o1)
     # robust: the margin a first move keeps, per (action, length) (penalty, sigma kept)
     margin_of: dict[tuple[int, float], tuple[float, float | None]] = {}
@@ -227,9 +233,8 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
             others = [t for oid, t in targets.items() if oid != o1.id]
             far = np.concatenate(others) if others else np.zeros((0, 2), dtype=np.int64)
             opens = Keyhole(
-                grid, key, verts, q_m, act.direction, before, own, call.q_goal.xy, far,
-                own_grasps.get(o1.id, NO_POINTS),
-            )  # fmt: skip
+                grid, key, verts, q_m, act.direction, before, own, call.q_goal.xy, far, NO_POINTS
+            )
             picks = pick_placements(steps, opens, placements)
             turns: list[Turn] = []
             if turning and allow_pull:  # a turn needs a grasp: never a push-only obstacle
@@ -237,9 +242,14 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
                 turns = turned_placements(planner, call, o1, io, act, dists, steps, opens)
             if picks or turns:
                 try_first(o1, act, leg, picks, turns)
+                continue
+            mine = own_grasps.get(o1.id, NO_POINTS)
+            again = pick_placements(steps, replace(opens, own_grasps=mine), placements)
+            if again:  # it only lets the robot get at o1 another way: last
+                regrasp.append((o1, act, leg, again))
             elif unopened > 0 and steps:
                 deferred.append((o1, act, leg, unopened_placements(steps, unopened)))
-    for o1, act, leg, picks in deferred:
+    for o1, act, leg, picks in [*deferred, *regrasp]:
         if call.out_of_time():
             break
         try_first(o1, act, leg, picks)
