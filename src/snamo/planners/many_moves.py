@@ -244,7 +244,10 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
                 try_first(o1, act, leg, picks, turns)
                 continue
             mine = own_grasps.get(o1.id, NO_POINTS)
-            again = pick_placements(steps, replace(opens, own_grasps=mine), placements)
+            again = (
+                pick_placements(steps, replace(opens, own_grasps=mine), placements)
+                if len(mine) else []
+            )  # fmt: skip
             if again:  # it only lets the robot get at o1 another way: last
                 regrasp.append((o1, act, leg, again))
             elif unopened > 0 and steps:
