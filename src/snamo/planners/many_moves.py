@@ -3,9 +3,10 @@
 The paper's planner moves one obstacle per plan (class L1, as Wu & Levihn). When
 no such plan exists, :func:`many_moves` searches plans moving two obstacles in
 sequence, then three, ... (iterative deepening) up to ``max_moves`` (0: as many as
-there are candidates; every obstacle moved at most once, Stilman's class LP1).
-A plan of ``n`` moves is a first move and, from where it ends, a nested make-plan
-of at most ``n - 1`` moves in ``w`` with the first obstacle moved: the social
+there are candidates). A plan of ``n`` moves is a first move and, from where it
+ends, a nested make-plan of at most ``n - 1`` moves in ``w`` with the first
+obstacle moved, which may push it again (``move_again``; off: every obstacle moved
+at most once, Stilman's class LP1): the social
 rules apply to every move (white-list and identification, no end in a taboo
 zone, the social placement cost, the observation detour ``c0`` of a first move
 whose obstacle is not identified yet) and a move never leaves its obstacle where
@@ -89,11 +90,13 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
     candidate it could not reach before, :mod:`~snamo.planners.components`; at most
     :data:`PLACEMENTS` per action, see :func:`pick_placements`: a later move may need
     the room a longer one leaves) are tried as a first move; from each, a nested
-    make-plan in ``w`` with ``o1`` moved (``o1``
-    no longer a candidate) of at most ``depth - 1`` moves gives the rest. First moves
+    make-plan in ``w`` with ``o1`` moved (with ``move_again`` still a candidate, else
+    no longer one) of at most ``depth - 1`` moves gives the rest. First moves
     that open no keyhole (they may only make room for a later move: :data:`UNOPENED`
     per action, two-move searches only) are tried after every candidate's opening ones,
-    so that they never use up the budget before a move that opens a keyhole is tried. Bounded by
+    so that they never use up the budget before a move that opens a keyhole is tried;
+    with ``move_again``, those whose only keyhole is a grasp of ``o1`` itself the robot
+    could not reach before (moved with it) come last. Bounded by
     the best plan so far (``C_est`` with the Euclidean or the field bound) and by
     the call's time budget. Sets ``call.p_opt`` when it finds a plan.
     """
@@ -114,12 +117,21 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
     grid = planner.gw.grid
     before = label_free(grid.occ)
     own = label_near(before, frame, *call.q_r.xy)
-    targets = grasp_targets(planner, call, candidates, before, own)
+    grasps = grasp_points(planner, call, candidates, before, own)
+    targets = {oid: frame.worlds_to_cells(p) for oid, p in grasps.items()}
+    # move_again: a first move after which the robot reaches a place to move the same
+    # obstacle from that it could not reach before (moved with the obstacle) opens a
+    # keyhole too: the obstacle may then be pushed again, another way.
+    own_grasps = grasps if cfg.move_again else {}
     turning = cfg.rotations  # turns of a held obstacle (off by default, as the paper)
     unit = math.radians(cfg.rotation_unit_deg)
     # First moves that open a keyhole, over every candidate, before those that do not
     # (only room made for a later move): these are tried last, if time remains.
     deferred: list[tuple[KnownObstacle, Action, Leg, Placements]] = []
+    # move_again: first moves whose only keyhole is a grasp of the same obstacle the
+    # robot could not reach before, tried last (after the unopened ones), so that the
+    # plans found without them are found as soon, within the same budget.
+    regrasp: list[tuple[KnownObstacle, Action, Leg, Placements]] = []
     looked: dict[int, bool] = {}  # per leg: its observation detour found (unidentified o1)
     # robust: the margin a first move keeps, per (action, length) (penalty, sigma kept)
     margin_of: dict[tuple[int, float], tuple[float, float | None]] = {}
@@ -220,7 +232,9 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
 
             others = [t for oid, t in targets.items() if oid != o1.id]
             far = np.concatenate(others) if others else np.zeros((0, 2), dtype=np.int64)
-            opens = Keyhole(grid, key, verts, q_m, act.direction, before, own, call.q_goal.xy, far)
+            opens = Keyhole(
+                grid, key, verts, q_m, act.direction, before, own, call.q_goal.xy, far, NO_POINTS
+            )
             picks = pick_placements(steps, opens, placements)
             turns: list[Turn] = []
             if turning and allow_pull:  # a turn needs a grasp: never a push-only obstacle
@@ -228,9 +242,17 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
                 turns = turned_placements(planner, call, o1, io, act, dists, steps, opens)
             if picks or turns:
                 try_first(o1, act, leg, picks, turns)
+                continue
+            mine = own_grasps.get(o1.id, NO_POINTS)
+            again = (
+                pick_placements(steps, replace(opens, own_grasps=mine), placements)
+                if len(mine) else []
+            )  # fmt: skip
+            if again:  # it only lets the robot get at o1 another way: last
+                regrasp.append((o1, act, leg, again))
             elif unopened > 0 and steps:
                 deferred.append((o1, act, leg, unopened_placements(steps, unopened)))
-    for o1, act, leg, picks in deferred:
+    for o1, act, leg, picks in [*deferred, *regrasp]:
         if call.out_of_time():
             break
         try_first(o1, act, leg, picks)
@@ -253,22 +275,31 @@ class Keyhole:
     goal: tuple[float, float]
     #: Cells where the robot must stand to move another candidate, unreachable before.
     targets: np.ndarray
+    #: ``move_again``: points (world) where the robot must stand to move this obstacle,
+    #: unreachable before; moved with it, reaching one opens a keyhole too.
+    own_grasps: np.ndarray
 
     def __call__(self, length: float) -> bool:
         ux, uy = self.direction
         q = self.q_manip
-        moved = self.verts + (ux * length, uy * length)
-        return self.at(moved, q.x + ux * length, q.y + uy * length)
+        shift = (ux * length, uy * length)
+        moved = self.verts + shift
+        return self.at(moved, q.x + shift[0], q.y + shift[1], shift)
 
-    def at(self, moved: np.ndarray, x: float, y: float) -> bool:
+    def at(
+        self, moved: np.ndarray, x: float, y: float, shift: tuple[float, float] | None = None
+    ) -> bool:
         """The same question for the obstacle at ``moved`` (vertices) and the robot at
-        (x, y): a push then a turn."""
+        (x, y): a push then a turn (``shift``: the obstacle's translation, None when it
+        also turned: its own grasps are not followed then)."""
         grid = self.grid
+        targets = self.targets
+        if shift is not None and len(self.own_grasps):
+            own = grid.frame.worlds_to_cells(self.own_grasps + shift)
+            targets = np.concatenate([targets, own]) if len(targets) else own
         saved = grid.set_mask(self.key, grid.mask_for(moved))
         try:
-            opened = joined(
-                self.before, grid.occ, grid.frame, x, y, self.own, self.goal, self.targets
-            )
+            opened = joined(self.before, grid.occ, grid.frame, x, y, self.own, self.goal, targets)
             return bool(opened)
         finally:
             grid.restore(self.key, saved)
@@ -371,26 +402,29 @@ def turn_component(c2: Component, yaw: float, units: int, unit: float, cost: flo
     return Component(Kind.PUSH, pts, c2.length, c2.cost + cost, yaws[-1], np.array(yaws))
 
 
-def grasp_targets(
+#: No points (an ``(0, 2)`` array of world coordinates).
+NO_POINTS = np.zeros((0, 2), dtype=np.float64)
+
+
+def grasp_points(
     planner: WuLevihnPlanner,
     call: Call,
     candidates: list[KnownObstacle],
     before: np.ndarray,
     own: int,
 ) -> dict[str, np.ndarray]:
-    """Per candidate, the cells of its actions' ``q_manip`` the robot cannot reach now
-    (free cells of another component, or blocked ones: an obstacle in the way)."""
+    """Per candidate, its actions' ``q_manip`` (world points) the robot cannot reach now
+    (in free cells of another component, or blocked ones: an obstacle in the way)."""
     frame = planner.gw.frame
     out: dict[str, np.ndarray] = {}
     for o in candidates:
         acts = planner._actions(o, not call.knowledge.push_only(o))
         if not acts:
-            out[o.id] = np.zeros((0, 2), dtype=np.int64)
+            out[o.id] = NO_POINTS
             continue
         pts = np.array([a.q_manip.xy for a in acts], dtype=np.float64)
         cells = frame.worlds_to_cells(pts)
-        far = before[cells[:, 1], cells[:, 0]] != own
-        out[o.id] = np.asarray(cells[far], dtype=np.int64).reshape(-1, 2)
+        out[o.id] = pts[before[cells[:, 1], cells[:, 0]] != own].reshape(-1, 2)
     return out
 
 
@@ -466,9 +500,11 @@ def after_first_move(
     move's cost): the field from ``q_sim``, a Dijkstra, stops there."""
     k2 = call.knowledge.copy()
     k2.obstacles[o1.id] = replace(o1, polygon=shapely.polygons(moved))
-    nested = planner._new_call(
-        k2, q_sim, call.q_goal, call.deadline, call.exclude | {o1.id}, call.stats
-    )
+    # move_again: o1 stays a candidate of the later moves (pushed again, in another
+    # direction); else every obstacle is moved at most once (Stilman's class LP1).
+    exclude = call.exclude if planner.config.move_again else call.exclude | {o1.id}
+    nested = planner._new_call(k2, q_sim, call.q_goal, call.deadline, exclude, call.stats)
+    nested.nested = True
     nested.ceiling = ceiling
     cache = planner.nested_step_cache
     if cache is not None:
