@@ -11,11 +11,15 @@ The planner of namosim's main agent (``Stilman2005Agent``), in snamo's terms:
   (:mod:`.rch`) names the first obstacle on the cheapest path that may cross
   movable obstacles, and the cell past it the robot must reach; **Manip-Search**
   (:mod:`.manip`) finds transfers of that obstacle (grab at an edge, pushes, pulls
-  and rotations, release) after which the robot reaches that cell; SC recurses from
-  each release (the obstacle moved, never moved again: Stilman's class LP1). When
-  every transfer of an obstacle fails, the obstacle goes on the node's avoid list
-  (the RCH may no longer cross it) and the RCH names the next one (local
-  backtracking); when no obstacle is left, the node fails (global backtracking).
+  and rotations, release) after which the robot reaches that cell's free-space
+  component in the node (Stilman's target component: the obstacle released may
+  cover the cell itself) or the goal; SC recurses from each release (the obstacle
+  moved, never moved again: Stilman's class LP1). When no transfer leads to a plan,
+  SC moves first what keeps the robot from that obstacle's grasps (for each grasp it
+  cannot reach, the first obstacle on the RCH path to it), then the obstacle goes on
+  the node's avoid list (the RCH may no longer cross it) and the RCH names the next
+  one (local backtracking); when no obstacle is left, the node fails (global
+  backtracking).
 - Costs: metres of transit, plus ``push_cost`` (namosim's transfer coefficient,
   2) times the transfer: its translations, and ``rotation_unit_cost`` (namosim: 2)
   translation steps per rotation unit (``rotation_unit_deg``, namosim: 15 deg).
@@ -59,8 +63,8 @@ from snamo.planners.config import PlannerConfig, RobotModel
 from snamo.planners.context import OBST, ExactIndex, GridWorld
 from snamo.planners.plan import Action, Component, Kind, Plan, PlanStats
 from snamo.planners.social import Observation, TabooLayer, compute_c0_c1, get_last_look_q
-from snamo.planners.stilman.manip import ManipSearch, Transfer, grasps
-from snamo.planners.stilman.rch import rch
+from snamo.planners.stilman.manip import ManipSearch, Transfer, access_cells, grasps
+from snamo.planners.stilman.rch import RCHResult, access_hits, rch
 from snamo.planners.transit import attach, attach_offset, transit
 from snamo.planners.wu_levihn import WuLevihnPlanner  # imported here, not in a plan's clock
 from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
@@ -75,6 +79,14 @@ SPREAD_RADII = 2.0
 #: Skip the grid search of a release while the obstacle still covers the RCH path's
 #: cells it covered (faster; loses releases that open another way round).
 KEYHOLE_FILTER = False
+#: A release lets the robot reach the RCH's target cell, or any cell of that cell's
+#: free-space component in the node's grid (Stilman's target: the component past the
+#: obstacle, not one cell of it, which the released obstacle may cover).
+TARGET_COMPONENT = True
+#: When no transfer of the RCH's obstacle leads to a plan, SC moves first what keeps
+#: the robot from that obstacle's grasps (an obstacle on the RCH path to a grasp it
+#: cannot reach; :func:`~snamo.planners.stilman.rch.access_hits`), then tries again.
+ACCESS_MOVES = True
 #: What entering a candidate's cells costs the RCH, beyond ``push_cost`` (per metre).
 RCH_OBSTACLE_WEIGHT = 1.0
 #: The connect step tries Wu & Levihn's one-move search first (:meth:`StilmanPlanner.
@@ -315,22 +327,47 @@ class StilmanPlanner:
             if hit is None:
                 return None
             o = candidates[hit.obstacle]
-            s.stats.obstacles_evaluated += 1
-            transfers = self._manip(s, k, index, q, o, field, offset, hit.target, hit.crossed)
-            for t in transfers:
-                k2 = k.copy()
-                k2.obstacles[o.id] = replace(o, polygon=t.released)
-                q2 = t.poses[-1]
-                rest = self._select_connect(s, k2, q2, moved | {o.id}, depth + 1)
-                if rest is not None:
-                    gw.sync(k)
-                    move = self._move(index, q, o, t)
-                    if move is not None:
-                        return [move, *rest[0]], rest[1]
-                gw.sync(k)
-                if s.out_of_time():
-                    return None
+            found = self._connect(s, k, index, q, o, field, offset, hit, moved, depth)
+            if found is not None or s.out_of_time():
+                return found
+            if ACCESS_MOVES:  # then what keeps the robot from o's grasps, if anything
+                cells = access_cells(index, frame, o.polygon, r, cfg.manip_clearance, field)
+                for h in access_hits(weight, owner, start, hit.obstacle, cells, frame.resolution):
+                    found = self._connect(s, k, index, q, candidates[h.obstacle], field, offset,
+                                          h, moved, depth)  # fmt: skip
+                    if found is not None or s.out_of_time():
+                        return found
             weight[owner == hit.obstacle] = np.inf  # the avoid list: next obstacle
+        return None
+
+    def _connect(
+        self,
+        s: _Search,
+        k: Knowledge,
+        index: ExactIndex,
+        q: Pose,
+        o: KnownObstacle,
+        field: np.ndarray,
+        offset: float,
+        hit: RCHResult,
+        moved: frozenset[str],
+        depth: int,
+    ) -> tuple[list[Move], Component | Plan] | None:
+        """SC's connect step through ``o`` (the RCH's ``hit``): its transfers, and SC
+        from each release in turn (the first plan found, or None)."""
+        gw = self.gw
+        s.stats.obstacles_evaluated += 1
+        for t in self._manip(s, k, index, q, o, field, offset, hit.target, hit.crossed):
+            k2 = k.copy()
+            k2.obstacles[o.id] = replace(o, polygon=t.released)
+            rest = self._select_connect(s, k2, t.poses[-1], moved | {o.id}, depth + 1)
+            gw.sync(k)
+            if rest is not None:
+                move = self._move(index, q, o, t)
+                if move is not None:
+                    return [move, *rest[0]], rest[1]
+            if s.out_of_time():
+                return None
         return None
 
     def _one_move(self, s: _Search, k: Knowledge, q: Pose, depth: int) -> Plan | None:
@@ -465,6 +502,11 @@ class StilmanPlanner:
         if h and w:
             base[own.iy0 : own.iy0 + h, own.ix0 : own.ix0 + w] -= own.mask
         reach = self._reach
+        region = None
+        if TARGET_COMPONENT:
+            cells = reach.visited
+            region = reach.component(grid.occ, target)
+            s.release_cells += reach.visited - cells
 
         def is_release(verts: np.ndarray, x: float, y: float) -> bool:
             s.stats.steps_simulated += 1
@@ -480,7 +522,7 @@ class StilmanPlanner:
             s.stats.c3_searches += 1
             cells = reach.visited
             ok = reach.reachable(base, grid.mask_for(verts, checked=False), (x, y),
-                                 s.q_goal.xy, target)  # fmt: skip
+                                 s.q_goal.xy, target, region)  # fmt: skip
             s.release_cells += reach.visited - cells
             return ok
 
