@@ -55,6 +55,13 @@ PAUSE_WAIT_MAX_S = 8.0
 #: robot in their way): they may start off again at once, in any direction, as one who
 #: stands (the crowd model's jammed walkers step aside at their pace).
 HELD = 0.5
+#: A person stands where they stood while they are within this distance (m) of it (the
+#: people guard keeps the seconds waited for them, its module doc, 3; a pass that did
+#: not get past them holds, :mod:`snamo.sim.back_out`).
+STOOD_M = 0.3
+#: ... and walk slower than this (m/s): a standing person nudged aside as the robot
+#: passes (the crowd model keeps people off the robot) still stands there.
+STOOD_SPEED = 0.3
 #: A person walks at this pace (m/s) until the robot has seen them walk.
 DEFAULT_PACE = DEFAULT_SPEED
 #: ... and gets this far (seconds of their pace) before the robot, standing, can react:
@@ -226,3 +233,16 @@ def gap(x: float, y: float, poly: Any, h: Any, radius: float) -> float:
     if poly is not None:
         d = min(d, float(poly.distance(Point(*h.position))) - h.radius)
     return d
+
+
+def next_xy(sim: Any, m: Any) -> tuple[float, float]:
+    """Where the centre of the robot of ``sim`` is after the step of motion ``m`` (as
+    the executor moves it: ``step_length`` at most)."""
+    x, y = sim.pose.x, sim.pose.y
+    if m.op not in ("move", "push"):
+        return x, y
+    d = math.hypot(m.x - x, m.y - y)
+    if d <= sim.step_length + 1e-12:
+        return m.x, m.y
+    f = sim.step_length / d
+    return x + (m.x - x) * f, y + (m.y - y) * f
