@@ -227,3 +227,24 @@ def test_a_budget_failure_of_a_planner_of_unbounded_moves_says_so_in_its_terms()
     assert g.diagnosis is not None and g.diagnosis["timed_out"] is False
     assert g.diagnosis["message"] == MESSAGES["budget_no_plan_unbounded"]
     assert "max_moves obstacles" not in g.diagnosis["message"]
+
+
+def test_progress_is_told_when_a_goal_is_diagnosed() -> None:
+    """The diagnosis may take a while (planning calls in the true world): the progress
+    callback hears of it (``DIAGNOSING``) once per goal not reached, after its steps,
+    and never for a goal reached or with the diagnosis off."""
+    from snamo.sim.diagnose import DIAGNOSING
+    from snamo.sim.simulator import Simulation
+
+    walls = [Wall("split", rect(5.0, 0.0, 5.2, 6.0))]
+    goals = (Pose(3.0, 3.0, 0.0), Pose(9.0, 3.0, 0.0))  # reachable, then behind the wall
+    s = make_scenario((12.0, 6.0), walls, start=Pose(2.0, 3.0, 0.0), goals=goals)
+    for diagnose, expected in ((True, [1]), (False, [])):
+        calls: list[tuple[int, int]] = []
+        sim = Simulation(s, "snamo", 0, SimOptions(diagnose=diagnose))
+        report = sim.run(lambda gi, steps, seen=calls: seen.append((gi, steps))).report
+        assert [g.reached for g in report.goals] == [True, False]
+        assert [gi for gi, steps in calls if steps == DIAGNOSING] == expected
+        if diagnose:
+            assert calls[-1] == (1, DIAGNOSING)  # after the goal's last step
+            assert report.goals[1].failure_class == "unreachable"

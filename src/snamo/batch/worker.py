@@ -300,6 +300,7 @@ def warm_up() -> None:
 
 @functools.cache
 def _simulation_class() -> type:
+    from snamo.sim.diagnose import DIAGNOSING
     from snamo.sim.simulator import Simulation
 
     class DeadlineSimulation(Simulation):
@@ -311,9 +312,9 @@ def _simulation_class() -> type:
 
         def check(self, gi: int, steps: int) -> None:
             if self.deadline is not None and time.perf_counter() > self.deadline:
+                at = "before its diagnosis" if steps == DIAGNOSING else f"step {steps}"
                 raise JobTimeout(
-                    f"exceeded --job-timeout {self.timeout_s:g} s "
-                    f"(stopped at goal {gi + 1}, step {steps})"
+                    f"exceeded --job-timeout {self.timeout_s:g} s (stopped at goal {gi + 1}, {at})"
                 )
 
         def run_goal(

@@ -149,6 +149,7 @@ def simulate(
     None: the file's (each robot's own settings in a multi-robot file); ``push_noise``
     and ``drift_tolerance``: :class:`SimOptions` (None: their defaults); ``executor``:
     how pushed obstacles respond (:mod:`snamo.sim.executor`)."""
+    from snamo.sim.diagnose import DIAGNOSING
     from snamo.sim.simulator import SimOptions, Simulation
 
     t = time.perf_counter()
@@ -178,7 +179,10 @@ def simulate(
         task = bar.add_task(f"{s.name} · {planner}", total=n_goals, info="")
 
         def progress(goal: int, steps: int) -> None:
-            if steps % 10 == 0:
+            if steps == DIAGNOSING:  # the checks of why it was not reached may take a while
+                info = f"goal {goal + 1}/{n_goals} not reached: diagnosing why"
+                bar.update(task, completed=goal, info=info)
+            elif steps % 10 == 0:
                 bar.update(task, completed=goal, info=f"goal {goal + 1}/{n_goals}, step {steps}")
 
         result = sim.run(progress)

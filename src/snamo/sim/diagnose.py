@@ -54,6 +54,8 @@ planners are built once per simulation.
 
 from __future__ import annotations
 
+import time
+from collections.abc import Callable
 from dataclasses import replace
 from typing import TYPE_CHECKING, Any
 
@@ -161,6 +163,29 @@ def _start_world(sim: Robot) -> tuple[World, Pose] | None:
     }
     t = sim.truth
     return World(t.bounds, t.walls, obstacles, t.taboo_zones), g.start_pose
+
+
+#: The ``steps`` a simulation's progress callback gets while it diagnoses a goal (its
+#: checks are planning calls in the true world: they may take a while).
+DIAGNOSING = -1
+
+
+def diagnose_goal(
+    sim: Robot,
+    gi: int,
+    goal: Pose,
+    rep: GoalReport,
+    progress: Callable[[int, int], None] | None,
+) -> tuple[str, dict[str, Any]]:
+    """:func:`diagnose`, timed (``sim.timings["diagnosis"]``), after telling
+    ``progress`` (``steps`` :data:`DIAGNOSING`)."""
+    if progress is not None:
+        progress(gi, DIAGNOSING)
+    t0 = time.perf_counter()
+    try:
+        return diagnose(sim, goal, rep)
+    finally:
+        sim.timings["diagnosis"] += time.perf_counter() - t0
 
 
 def diagnose(sim: Robot, goal: Pose, rep: GoalReport) -> tuple[str, dict[str, Any]]:

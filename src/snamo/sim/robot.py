@@ -37,6 +37,8 @@ class Robot(Protocol):
     social_placement: bool
     taboo: TabooLayer
     executor: Executor
+    #: Wall time per part of the run (seconds): ``planning``, ``diagnosis``, ...
+    timings: dict[str, float]
 
     @property
     def step_index(self) -> int: ...

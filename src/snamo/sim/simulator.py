@@ -34,7 +34,7 @@ from snamo.planners import Planner, make_planner
 from snamo.planners.social import TabooLayer
 from snamo.scenario.model import Scenario
 from snamo.sim import promises
-from snamo.sim.diagnose import diagnose
+from snamo.sim.diagnose import diagnose_goal
 from snamo.sim.executor import Executor, make_executor
 from snamo.sim.held_steps import push_ended
 from snamo.sim.look_when_stuck import look_failed, look_when_stuck
@@ -507,9 +507,7 @@ class Simulation:
             rep.taboo_intruders, self.truth, self.last_push, self.push_model
         )
         if not rep.reached and opt.diagnose and rep.failure_class is None:
-            t_diag = time.perf_counter()
-            rep.failure_class, rep.diagnosis = diagnose(self, goal, rep)
-            self.timings["diagnosis"] += time.perf_counter() - t_diag
+            rep.failure_class, rep.diagnosis = diagnose_goal(self, gi, goal, rep, progress)
         rep.wall_time_s = time.perf_counter() - t0
         return rep
 
@@ -544,7 +542,8 @@ class Simulation:
 
     def run(self, progress: Callable[[int, int], None] | None = None) -> RunResult:
         """The run of this one robot: the lock-step loop of :mod:`snamo.sim.loop` with
-        one robot (``progress(goal, steps)`` after every step)."""
+        one robot (``progress(goal, steps)`` after every step, and with ``steps``
+        :data:`~snamo.sim.diagnose.DIAGNOSING` before a goal not reached is diagnosed)."""
         report = self.new_report()
         loop = Lockstep([self], tick_limit([self]))
         loop.start(self.id, self.machine(progress))
