@@ -1048,24 +1048,21 @@ def many_moves_section(mm: dict[str, Any]) -> list[str]:
     for p, one in one_move.items():
         # A planner of unbounded moves has no needs_more_moves of its own: its goals that
         # no search of it solves are no_plan (docs/report.md); the target counts both.
+        # So do its budget goals that nothing decided: no plan found, none proven
+        # impossible (a bigger search can turn a no_plan into one of these).
         nmm = st[p]["failure_classes"].get("needs_more_moves", 0)
         nop = st[p]["failure_classes"].get("no_plan", 0)
-        a = nmm + nop
+        und = int(st[p].get("budget_undecided") or 0)
+        a = nmm + nop + und
         b = st[one]["failure_classes"].get("needs_more_moves", 0)
-        und = st[p].get("budget_undecided")
         lines += [
             f"`{p}`: {nmm} `needs_more_moves` + {nop} `no_plan` (no plan of its moves, "
-            f"its search ending within budget) against {b} `needs_more_moves` for `{one}` "
+            f"its search ending within budget) + {und} undecided (of its "
+            f"{st[p]['failure_classes'].get('budget', 0)} `budget` goals, those whose checks "
+            "in the true world ran out of budget too: no plan found, none proven impossible) "
+            f"= {a} against {b} `needs_more_moves` for `{one}` "
             f"(the issue's target: at most a fifth, {b / 5:.1f}: "
-            f"{'met' if a <= b / 5 else 'not met'})"
-            + (
-                f"; of its {st[p]['failure_classes'].get('budget', 0)} `budget` goals, {und} "
-                "are ones whose checks in the true world ran out of budget without deciding "
-                "(`budget_undecided`: no plan found, none proven impossible)"
-                if und is not None
-                else ""
-            )
-            + ".",
+            f"{'met' if a <= b / 5 else 'not met'}).",
             "",
         ]
     for p in ("stilman", "snamo:max_moves=0"):
