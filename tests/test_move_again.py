@@ -54,3 +54,13 @@ def test_a_box_pushed_through_a_door_is_pushed_again_off_the_goal(planner: str) 
 def test_each_obstacle_moved_once_misses_that_goal() -> None:
     g = _goal_1("snamo:max_moves=0:move_again=false").report.goals[0]
     assert not g.reached and g.pushes == 0
+
+
+def test_pushing_again_is_deterministic_within_a_process() -> None:
+    """The default search (``move_again``) run twice in one process: the same plans,
+    from the same search work (tests/test_many_moves_determinism.py has the id() caches'
+    own test)."""
+    runs = [_goal_1("snamo:max_moves=0") for _ in range(2)]
+    work = [[(p.plan.stats.expansions, p.plan.reason) for p in r.trace.plans] for r in runs]
+    assert work[0] == work[1]
+    assert any(p.plan.follow_up is not None for p in runs[0].trace.plans)  # it planned 2 moves
