@@ -60,7 +60,20 @@ def joined(
     the robot must stand to move another obstacle, unreachable before). Empty when
     the move opened nothing."""
     after = label_free(occ_after)
-    lab = label_near(after, frame, x, y)
+    return joined_in(before, after, label_near(after, frame, x, y), frame, own, goal, targets)
+
+
+def joined_in(
+    before: np.ndarray,
+    after: np.ndarray,
+    lab: int,
+    frame: GridFrame,
+    own: int,
+    goal: tuple[float, float] | None = None,
+    targets: np.ndarray | None = None,
+) -> frozenset[int]:
+    """:func:`joined` from the labels ``after`` of the grid after the move and ``lab``,
+    the robot's label there (0: none)."""
     if lab == 0:
         return frozenset()
     region = before[after == lab]

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -29,7 +29,7 @@ from snamo.geometry import Pose, wrap_angle
 from snamo.grid.occupancy import OccupancyGrid
 from snamo.planners.actions import affordable_actions, ccw_vertices
 from snamo.planners.call import Call
-from snamo.planners.components import joined, label_free, label_near
+from snamo.planners.components import joined_in, label_free, label_near
 from snamo.planners.context import OBST
 from snamo.planners.fields import SHARED_SLACK_CELLS, Leg, shared_goal_field
 from snamo.planners.plan import Action, Component, Kind, Plan
@@ -232,8 +232,9 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
 
             others = [t for oid, t in targets.items() if oid != o1.id]
             far = np.concatenate(others) if others else np.zeros((0, 2), dtype=np.int64)
+            mine = own_grasps.get(o1.id, NO_POINTS)
             opens = Keyhole(
-                grid, key, verts, q_m, act.direction, before, own, call.q_goal.xy, far, NO_POINTS
+                grid, key, verts, q_m, act.direction, before, own, call.q_goal.xy, far, mine
             )
             picks = pick_placements(steps, opens, placements)
             turns: list[Turn] = []
@@ -243,11 +244,8 @@ def search_moves(planner: WuLevihnPlanner, call: Call, depth: int) -> None:
             if picks or turns:
                 try_first(o1, act, leg, picks, turns)
                 continue
-            mine = own_grasps.get(o1.id, NO_POINTS)
-            again = (
-                pick_placements(steps, replace(opens, own_grasps=mine), placements)
-                if len(mine) else []
-            )  # fmt: skip
+            # the labellings of the first pass are kept (opens.memo): none is made again
+            again = pick_placements(steps, opens.again, placements) if len(mine) else []
             if again:  # it only lets the robot get at o1 another way: last
                 regrasp.append((o1, act, leg, again))
             elif unopened > 0 and steps:
@@ -276,31 +274,50 @@ class Keyhole:
     #: Cells where the robot must stand to move another candidate, unreachable before.
     targets: np.ndarray
     #: ``move_again``: points (world) where the robot must stand to move this obstacle,
-    #: unreachable before; moved with it, reaching one opens a keyhole too.
+    #: unreachable before; moved with it, reaching one opens a keyhole too (:meth:`again`).
     own_grasps: np.ndarray
+    #: Per length, :meth:`answer`'s (each a labelling of the whole grid: asked once).
+    memo: dict[float, tuple[bool, bool]] = field(default_factory=dict, compare=False)
 
     def __call__(self, length: float) -> bool:
-        ux, uy = self.direction
-        q = self.q_manip
-        shift = (ux * length, uy * length)
-        moved = self.verts + shift
-        return self.at(moved, q.x + shift[0], q.y + shift[1], shift)
+        return self.answer(length)[0]
 
-    def at(
-        self, moved: np.ndarray, x: float, y: float, shift: tuple[float, float] | None = None
-    ) -> bool:
+    def again(self, length: float) -> bool:
+        """Does the move open a keyhole, or let the robot reach one of ``own_grasps``?"""
+        opened, own = self.answer(length)
+        return opened or own
+
+    def answer(self, length: float) -> tuple[bool, bool]:
+        """``(opens a keyhole, reaches one of own_grasps)`` for a move of ``length``."""
+        hit = self.memo.get(length)
+        if hit is None:
+            ux, uy = self.direction
+            q = self.q_manip
+            shift = (ux * length, uy * length)
+            hit = self._at(self.verts + shift, q.x + shift[0], q.y + shift[1], shift)
+            self.memo[length] = hit
+        return hit
+
+    def at(self, moved: np.ndarray, x: float, y: float) -> bool:
         """The same question for the obstacle at ``moved`` (vertices) and the robot at
-        (x, y): a push then a turn (``shift``: the obstacle's translation, None when it
-        also turned: its own grasps are not followed then)."""
+        (x, y): a push then a turn (its own grasps are not followed then)."""
+        return self._at(moved, x, y, None)[0]
+
+    def _at(
+        self, moved: np.ndarray, x: float, y: float, shift: tuple[float, float] | None
+    ) -> tuple[bool, bool]:
         grid = self.grid
-        targets = self.targets
-        if shift is not None and len(self.own_grasps):
-            own = grid.frame.worlds_to_cells(self.own_grasps + shift)
-            targets = np.concatenate([targets, own]) if len(targets) else own
         saved = grid.set_mask(self.key, grid.mask_for(moved))
         try:
-            opened = joined(self.before, grid.occ, grid.frame, x, y, self.own, self.goal, targets)
-            return bool(opened)
+            after = label_free(grid.occ)
+            lab = label_near(after, grid.frame, x, y)
+            opened = joined_in(self.before, after, lab, grid.frame, self.own, self.goal,
+                               self.targets)  # fmt: skip
+            own = False
+            if shift is not None and lab != 0 and len(self.own_grasps):
+                cells = grid.frame.worlds_to_cells(self.own_grasps + shift)
+                own = bool(np.any(after[cells[:, 1], cells[:, 0]] == lab))
+            return bool(opened), own
         finally:
             grid.restore(self.key, saved)
 
