@@ -38,6 +38,8 @@ from snamo.sim.people_step import people_in_the_way
 from snamo.sim.people_watch import STOOD_M, STOOD_SPEED
 from snamo.sim.people_watch import speed as _speed
 
+#: A way to a refuge keeps this much (m) more than the exact limit from what it knows.
+ROUNDING_M = 1e-6
 #: A robot held this long (simulated s) inside a standing person's space backs out.
 HELD_S = 3.0
 #: ... held: it moved less than this (m) and turned less than :data:`STILL_RAD`.
@@ -96,7 +98,10 @@ def _clear(sim: Any, leaving: bool) -> Any:
     contact, coming no nearer them than where it starts, as the executor's stop allows)."""
     from snamo.planners.context import ExactIndex
 
-    index = ExactIndex(sim.knowledge, sim.radius)
+    # a straight piece of a way cut along the exact limit grazes it in the executor's
+    # shorter steps by a rounding (seed 9 of bench_people, 5 people, asking: 0.29899999
+    # from a wall against 0.299, a SafetyViolation): the way keeps ROUNDING_M more
+    index = ExactIndex(sim.knowledge, sim.radius + ROUNDING_M)
     people = [(h.position, h.radius) for h in sim.knowledge.humans.values()]
 
     def clear(ax: float, ay: float, bx: float, by: float) -> bool:
@@ -193,13 +198,8 @@ def back_out(guard: Any, sim: Any, ex: Any, t: float, held: list[Any]) -> list[s
     path = way_out(sim, give_way.samples(preds, guard.horizon_s), guard.space)
     if path is None:
         return guard._waited(sim, None, [f"held in the personal space of {who}: no way out, wait"])
-    from snamo.sim.motion import Motion
+    from snamo.sim import refuge_way
 
-    comp, yaw = ex.current.component, sim.pose.yaw
-    there = [Motion("move", float(px), float(py), yaw, comp) for px, py in path[1:]]
-    back = [Motion("move", float(px), float(py), yaw, comp) for px, py in path[-2::-1]]
-    ex.motions[ex.i : ex.i] = there + back
-    guard._there, guard._refuge_moves = there, there + back
-    guard.back.moves = there
+    guard.back.moves = refuge_way.insert(guard, ex, sim, path)
     sim.people_events.append(f"held in the personal space of {who}: back out and wait")
     return None

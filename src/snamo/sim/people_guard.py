@@ -70,7 +70,7 @@ from shapely.geometry import LineString, Point
 from snamo.people.predict import Prediction, moved_beyond, predict, shifted
 from snamo.people.proxemics import STANDING_SPEED
 from snamo.planners.people import PeopleAware, PeopleView, Space, predictions_of
-from snamo.sim import back_out, give_way
+from snamo.sim import back_out, give_way, refuge_way
 from snamo.sim.people_step import ask_to_pass
 from snamo.sim.people_watch import STOOD_M, STOOD_SPEED, Person, Watch
 from snamo.sim.people_watch import gap as _gap
@@ -368,9 +368,11 @@ class PeopleGuard:
                 continue  # waited for in vain: passed (never touched: the executor's stop)
             if any(m is b for b in self.back.moves) and self.space.intrudes((x, y), r, h):
                 continue  # backing out of their space (back_out): it leaves it
+            # to a refuge: held by their space itself (refuge_way), not the wider margins
+            to_refuge = refuge_way.holds_by_space(self, m)
             wide = _speed(h) >= STANDING_SPEED or h.id in ex.plan.blocked_by
-            space = self.wait_space if wide else self.space
-            pausing = self.watch.pausing(h, t)
+            space = self.wait_space if wide and not to_refuge else self.space
+            pausing = not to_refuge and self.watch.pausing(h, t)
             if pausing:  # the space they have once they walk on
                 later = [self.watch.may_walk(h, give_way.SAFE_M + give_way.BETTER_M)]
                 space = self.space
@@ -447,18 +449,29 @@ class PeopleGuard:
         rate = float(sim.options.rotation_step) / sim.dt
         here = np.repeat([[x, y]], len(smp.times), axis=0)
         stay = give_way.least(give_way.margins(here, r, smp, ps, ft))
-        if waiting:  # the robot will wait here for someone (rules below): it stays
-            go = stay
-        else:
+
+        def going_on() -> float:  # waiting for someone (rules below), the robot stays
+            if waiting:
+                return stay
             plan = give_way.planned_positions(
                 x, y, sim.pose.yaw, ex.motions[ex.i :], smp.times, speed, rate
             )
-            go = give_way.least(give_way.margins(plan, r, smp, ps, ft))
+            return give_way.least(give_way.margins(plan, r, smp, ps, ft))
+
+        go = going_on()
         if go >= give_way.SAFE_M:
             self.ahead_waited_s = 0.0
             return None
-        if any(ex.current is m for m in self._there):
-            return None  # on its way to a refuge: it gets there (each step still checked)
+        j = refuge_way.on_the_way(self, ex)
+        if j is not None and not any(ex.current is b for b in self.back.moves):
+            # on its way to a refuge: it gets there while that is worth it (refuge_way)
+            if refuge_way.worth_going_on(sim, ex, self, j, smp, stay, waiting):
+                return None
+            refuge_way.drop(self, ex, j, (x, y))  # not worth it now: the rules below again
+            sim.people_events.append(f"refuge given up for {', '.join(dict.fromkeys(smp.ids))}")
+            go = going_on()
+        elif j is not None:
+            return None  # backing out of someone's space (back_out): it gets out
         who = ", ".join(dict.fromkeys(smp.ids))
         if stay < give_way.SAFE_M and ex.current.op in ("move", "rotate"):
             # a refuge out of everyone's space: the people who stand count too
@@ -470,15 +483,7 @@ class PeopleGuard:
             ] + pausing
             got = back_out.refuge(sim, give_way.samples(near, self.horizon_s), self.space, stay)
             if got is not None and got.margin > max(stay, go) + give_way.BETTER_M:
-                from snamo.sim.motion import Motion
-
-                comp, yaw = ex.current.component, sim.pose.yaw
-                there = [Motion("move", float(px), float(py), yaw, comp) for px, py in got.path[1:]]
-                back = [
-                    Motion("move", float(px), float(py), yaw, comp) for px, py in got.path[-2::-1]
-                ]
-                ex.motions[ex.i : ex.i] = there + back
-                self._there, self._refuge_moves = there, there + back
+                refuge_way.insert(self, ex, sim, got.path)
                 self.watch.involved |= {p.id for p in pausing}
                 self.watch.spend(sim.dt)
                 self.ahead_waited_s = 0.0
