@@ -8,7 +8,9 @@ that showed the bug.
 
 from __future__ import annotations
 
+import contextlib
 import copy
+import math
 from typing import Any
 
 import shapely
@@ -63,3 +65,57 @@ def test_a_refuge_piece_the_exact_check_accepts_is_driven_without_touching(
     sim = _sim()
     if back_out._clear(sim, False)(ax, ay, bx, by):
         assert not _steps_touch(sim, ax, ay, bx, by)
+
+
+class _Seen(Exception):
+    """The guard's decision of interest was made: the run stops there."""
+
+
+def _on_the_way_when_a_walker_turns_to_the_refuge(monkeypatch: Any) -> dict[str, Any]:
+    """The hall's head-on walker (test_people_acting.py: the robot gives way down, from
+    (3.12, 1.97) to (3.12, 0.93)); at the first step on the way there the robot sees
+    them turn, heading for (3.12, 0.6) at 1.1 m/s: going on to the refuge walks it
+    into their new way, staying keeps it out of it. What the guard then does, and the
+    plan's rest."""
+    from snamo.people.state import SeenHuman
+    from snamo.sim import people_guard
+
+    d = copy.deepcopy(HALL)
+    d["humans"] = [
+        {"id": "w", "radius": 0.25, "start": [9.0, 2.0], "route": [[1.0, 2.0]], "speed": 0.7}
+    ]
+    sim = Simulation(scenario_from_dict(d), "snamo", 0, SimOptions(max_steps_per_goal=300))
+    seen: dict[str, Any] = {}
+    decide = people_guard.PeopleGuard.decide
+
+    def spy(self: Any, sim: Any, gi: int, goal: Any, ex: Any, g: Any) -> Any:
+        there = list(self._there)
+        if seen or not there or ex.current is not there[-1] or sim.pose.y > 1.95:
+            return decide(self, sim, gi, goal, ex, g)
+        ref = there[-1]
+        w = sim.knowledge.humans["w"]
+        dx, dy = ref.x - w.position[0], 0.6 - w.position[1]
+        n = math.hypot(dx, dy)
+        t = sim.step_index * sim.dt
+        sim.knowledge.see_human(SeenHuman("w", w.position, (1.1 * dx / n, 1.1 * dy / n), 0.25, t))
+        out = decide(self, sim, gi, goal, ex, g)
+        seen.update(out=out, refuge=(ref.x, ref.y), left=list(ex.motions[ex.i :]), there=there)
+        seen["events"] = list(sim.people_events)
+        raise _Seen
+
+    monkeypatch.setattr(people_guard.PeopleGuard, "decide", spy)
+    with contextlib.suppress(_Seen):
+        sim.run()
+    assert seen, "the robot never gave way"
+    return seen
+
+
+def test_a_refuge_that_leads_into_a_walker_s_new_way_is_given_up(monkeypatch: Any) -> None:
+    """On the way to a refuge, the predictions change: going on to it now walks the
+    robot into a walker's space, staying does not. It stops (the rest of the way there
+    leaves the plan; an event says so) instead of driving on there ("it gets there":
+    the rule before, seed 2 of bench_people with 5 people drove on into a walker that
+    way, where staying was outside their space)."""
+    seen = _on_the_way_when_a_walker_turns_to_the_refuge(monkeypatch)
+    assert not any(m is seen["there"][-1] for m in seen["left"])  # no longer going there
+    assert any(e.startswith("refuge given up for") for e in seen["events"])
