@@ -67,6 +67,15 @@ def test_a_refuge_piece_the_exact_check_accepts_is_driven_without_touching(
         assert not _steps_touch(sim, ax, ay, bx, by)
 
 
+def _head_on() -> Any:
+    """The hall with test_people_acting.py's head-on walker (0.7 m/s along y = 2)."""
+    d = copy.deepcopy(HALL)
+    d["humans"] = [
+        {"id": "w", "radius": 0.25, "start": [9.0, 2.0], "route": [[1.0, 2.0]], "speed": 0.7}
+    ]
+    return scenario_from_dict(d)
+
+
 class _Seen(Exception):
     """The guard's decision of interest was made: the run stops there."""
 
@@ -80,11 +89,7 @@ def _on_the_way_when_a_walker_turns_to_the_refuge(monkeypatch: Any) -> dict[str,
     from snamo.people.state import SeenHuman
     from snamo.sim import people_guard
 
-    d = copy.deepcopy(HALL)
-    d["humans"] = [
-        {"id": "w", "radius": 0.25, "start": [9.0, 2.0], "route": [[1.0, 2.0]], "speed": 0.7}
-    ]
-    sim = Simulation(scenario_from_dict(d), "snamo", 0, SimOptions(max_steps_per_goal=300))
+    sim = Simulation(_head_on(), "snamo", 0, SimOptions(max_steps_per_goal=300))
     seen: dict[str, Any] = {}
     decide = people_guard.PeopleGuard.decide
 
@@ -119,3 +124,41 @@ def test_a_refuge_that_leads_into_a_walker_s_new_way_is_given_up(monkeypatch: An
     seen = _on_the_way_when_a_walker_turns_to_the_refuge(monkeypatch)
     assert not any(m is seen["there"][-1] for m in seen["left"])  # no longer going there
     assert any(e.startswith("refuge given up for") for e in seen["events"])
+
+
+def test_a_move_to_a_refuge_is_held_by_personal_space_not_the_wait_margins(
+    monkeypatch: Any,
+) -> None:
+    """On the way to a refuge (the hall's head-on walker), someone is seen standing 1 m
+    beside the way, just seen (they may walk on at once: the wait rule's may-walk disc,
+    1.6 m round them). The next move to the refuge keeps out of their personal space
+    (0.12 m outside it): it is not held. Before, the may-walk disc held it where it
+    stood, in the walker's way (seed 2 of bench_people with 5 people: 2 s held 0.43-0.75
+    m inside where a walker would be, who walked into it). A move into their space
+    itself is still held."""
+    from snamo.people.state import SeenHuman
+    from snamo.sim import people_guard
+
+    sim = Simulation(_head_on(), "snamo", 0, SimOptions(max_steps_per_goal=300))
+    seen: dict[str, Any] = {}
+    decide = people_guard.PeopleGuard.decide
+
+    def spy(self: Any, sim: Any, gi: int, goal: Any, ex: Any, g: Any) -> Any:
+        there = list(self._there)
+        if seen or not there or ex.current is not there[-1] or sim.pose.y > 1.95:
+            return decide(self, sim, gi, goal, ex, g)
+        t = sim.step_index * sim.dt
+        x = sim.pose.x
+        for hid, at in (("b", (x + 1.0, 1.5)), ("c", (x + 0.65, 1.5))):
+            sim.knowledge.see_human(SeenHuman(hid, at, (0.0, 0.0), 0.25, t))
+            self.watch.update(sim.knowledge.humans)
+            seen[hid] = self._blocking(sim, ex, self._seen(sim, t), t)
+            del sim.knowledge.humans[hid]
+        raise _Seen
+
+    monkeypatch.setattr(people_guard.PeopleGuard, "decide", spy)
+    with contextlib.suppress(_Seen):
+        sim.run()
+    assert seen, "the robot never gave way"
+    assert "b" not in seen["b"]  # outside their space: the refuge's move goes on
+    assert "c" in seen["c"]  # into it (0.2 m inside): held
