@@ -463,31 +463,32 @@ class PeopleGuard:
             self.ahead_waited_s = 0.0
             return None
         j = refuge_way.on_the_way(self, ex)
-        if j is not None and any(ex.current is b for b in self.back.moves):
+        if j is not None and not any(ex.current is b for b in self.back.moves):
+            # on its way to a refuge: it gets there while that is worth it (refuge_way)
+            if refuge_way.worth_going_on(sim, ex, self, j, smp, stay, waiting):
+                return None
+            refuge_way.drop(self, ex, j, (x, y))  # not worth it now: the rules below again
+            sim.people_events.append(f"refuge given up for {', '.join(dict.fromkeys(smp.ids))}")
+            go = going_on()
+        elif j is not None:
             return None  # backing out of someone's space (back_out): it gets out
         who = ", ".join(dict.fromkeys(smp.ids))
-        via = -math.inf  # on the way to a refuge: the margin of going on there (refuge_way)
-        if j is not None and not waiting:
-            via = refuge_way.margin(sim, self, j, smp)
-            if via >= give_way.SAFE_M:
-                return None  # it gets there
-        got = None
         if stay < give_way.SAFE_M and ex.current.op in ("move", "rotate"):
             # a refuge out of everyone's space: the people who stand count too
-            got = refuge_way.search(self, sim, preds, pausing, max(stay, go, via))
-        if j is not None and via >= stay and (got is None or got.margin < give_way.SAFE_M):
-            return None  # going on beats staying, and no other refuge is out of every space
-        if j is not None:  # a better refuge, or staying beats it, or it is held
-            refuge_way.drop(self, ex, j, (x, y))
-            sim.people_events.append(f"refuge given up for {who}")
-            go = going_on()
-        if got is not None:
-            refuge_way.insert(self, ex, sim, got.path)
-            self.watch.involved |= {p.id for p in pausing}
-            self.watch.spend(sim.dt)
-            self.ahead_waited_s = 0.0
-            sim.people_events.append(f"give way to {who}")
-            return None
+            near = [
+                p
+                for p in preds
+                if p.speed >= STANDING_SPEED
+                or math.dist(p.now, (x, y)) <= give_way.REFUGE_M + p.radius + r + self._reach(p)
+            ] + pausing
+            got = back_out.refuge(sim, give_way.samples(near, self.horizon_s), self.space, stay)
+            if got is not None and got.margin > max(stay, go) + give_way.BETTER_M:
+                refuge_way.insert(self, ex, sim, got.path)
+                self.watch.involved |= {p.id for p in pausing}
+                self.watch.spend(sim.dt)
+                self.ahead_waited_s = 0.0
+                sim.people_events.append(f"give way to {who}")
+                return None
         if waiting or go >= stay:
             return None  # the wait below, or going on keeps it farther out than staying
         if self.ahead_waited_s >= AHEAD_WAIT_MAX_S:

@@ -14,14 +14,12 @@ staying was outside it). So, one rule in one place:
 - :func:`insert`: the moves to the refuge and back (the same straight pieces reversed)
   go into the plan before its current move; the guard remembers them (``_there``: the
   way there; ``_refuge_moves``: there and back);
-- :func:`margin`: on the way there, how far going on (to the refuge, then standing there)
-  keeps the robot out of the latest predicted spaces. While that is
-  :data:`~snamo.sim.give_way.SAFE_M` or more it goes on; else a better refuge
-  (:func:`search`) replaces it, or, when staying where it is keeps farther out (or a
-  wait rule holds the way), :func:`drop`: the rest of the way there, and as much of the
-  way back, leave the plan (the robot goes back from where it is, by the pieces it
-  came), and the guard's rules run again from where it stands (wait, or a refuge);
-  else it goes on (the refuge is still the best place to be).
+- :func:`worth_going_on`: on the way there, going on (to the refuge, then standing
+  there) keeps the robot out of every predicted space, or at least as far out as
+  staying where it is, and the way is not held;
+- :func:`drop`: else the rest of the way there, and as much of the way back, leave the
+  plan (the robot goes back from where it is, by the pieces it came); the guard's rules
+  then run again from where it stands (wait, or a better refuge).
 
 While on its way there, a move towards the refuge is held only by the people's personal
 spaces themselves (:func:`holds_by_space`): the refuge was chosen out of their predicted
@@ -32,13 +30,11 @@ executor's stop (never touch anyone) holds in any case.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
-from snamo.people.proxemics import STANDING_SPEED
 from snamo.sim import give_way
 
 
@@ -63,7 +59,7 @@ def on_the_way(guard: Any, ex: Any) -> int | None:
     return None
 
 
-def course(sim: Any, guard: Any, j: int, times: np.ndarray) -> np.ndarray:
+def course(sim: Any, ex: Any, guard: Any, j: int, times: np.ndarray) -> np.ndarray:
     """``(k, 2)``: where the robot is at ``times`` going on from move ``j`` of the way
     there to the refuge, and standing there."""
     rest: Sequence[Any] = guard._there[j:]
@@ -73,31 +69,19 @@ def course(sim: Any, guard: Any, j: int, times: np.ndarray) -> np.ndarray:
     return give_way.planned_positions(p.x, p.y, p.yaw, rest, times, speed, rate)
 
 
-def margin(sim: Any, guard: Any, j: int, smp: give_way.Samples) -> float:
-    """How far (m) going on to the refuge (from move ``j`` of the way there), and standing
-    there, keeps the robot out of the predicted spaces ``smp`` (the look-ahead's
-    :func:`~snamo.sim.give_way.least` margin)."""
+def worth_going_on(
+    sim: Any, ex: Any, guard: Any, j: int, smp: give_way.Samples, stay: float, held: bool
+) -> bool:
+    """Going on to the refuge (from move ``j`` of the way there) keeps the robot
+    :data:`~snamo.sim.give_way.SAFE_M` out of the predicted spaces ``smp``, or at least
+    as far out as staying (margin ``stay``); never when the way is ``held`` (a wait
+    rule keeps the robot from its next move)."""
+    if held:
+        return False
     ps, ft = guard.space.personal_space_m, guard.space.front_time_s
-    way = course(sim, guard, j, smp.times)
-    return give_way.least(give_way.margins(way, sim.radius, smp, ps, ft))
-
-
-def search(guard: Any, sim: Any, preds: list[Any], pausing: list[Any], beat: float) -> Any:
-    """A refuge (:func:`snamo.sim.back_out.refuge`) out of the predicted spaces of the
-    walkers of ``preds``, of the people who stand near and of those who may walk on
-    (``pausing``), whose margin beats ``beat`` by :data:`~snamo.sim.give_way.BETTER_M`;
-    else None."""
-    from snamo.sim import back_out
-
-    x, y, r = sim.pose.x, sim.pose.y, sim.radius
-    near = [
-        p
-        for p in preds
-        if p.speed >= STANDING_SPEED
-        or math.dist(p.now, (x, y)) <= give_way.REFUGE_M + p.radius + r + guard._reach(p)
-    ] + pausing
-    got = back_out.refuge(sim, give_way.samples(near, guard.horizon_s), guard.space, beat)
-    return got if got is not None and got.margin > beat + give_way.BETTER_M else None
+    way = course(sim, ex, guard, j, smp.times)
+    via = give_way.least(give_way.margins(way, sim.radius, smp, ps, ft))
+    return via >= give_way.SAFE_M or via >= stay - 1e-9
 
 
 def drop(guard: Any, ex: Any, j: int, xy: tuple[float, float]) -> None:
