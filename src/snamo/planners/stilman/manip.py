@@ -37,6 +37,13 @@ from snamo.world.sweep import rotate_points, rotation_points, shrunk_vertices
 
 #: Transfer configurations expanded per manipulation search at most.
 MAX_EXPANSIONS = 4000
+#: A push or pull step whose sweep is blocked is replaced by the longest clear part of
+#: it (push until contact), found to ``push_step / CONTACT_SPLITS ** CONTACT_PASSES``:
+#: an obstacle may end between two steps, against what stops it (issue 21). Such a
+#: configuration is tested for release, never expanded. False: whole steps only.
+PUSH_TO_CONTACT = True
+CONTACT_SPLITS = 16
+CONTACT_PASSES = 2
 
 
 @dataclass(frozen=True)
@@ -60,6 +67,10 @@ class _Node:
     op: str = field(compare=False, default="grab")  # grab | push | pull | turn
     rotation: float = field(compare=False, default=0.0)  # radians turned so far
     turn: float = field(compare=False, default=0.0)  # the signed turn that made it
+    #: the translation that made it (a push or pull: a step, or less against a contact)
+    length: float = field(compare=False, default=0.0)
+    #: pushed (pulled) until contact: tested for release, never expanded
+    contact: bool = field(compare=False, default=False)
 
 
 @dataclass(frozen=True)
@@ -71,6 +82,8 @@ class _Held:
     rotation and translation of ``pts``."""
 
     pts: np.ndarray  # (m, 2)
+    #: the shrunk footprint's vertices, in the robot's frame (partial steps' sweeps)
+    shrunk: np.ndarray
     #: slices of ``pts``: the vertices, and the vertices turned by +unit and -unit
     verts: slice
     turned: tuple[slice, slice]
@@ -198,7 +211,7 @@ class ManipSearch:
         sweeps = {op: at[name] for op, name in (("push", "push"), ("pull", "pull"),
                   ("turn+", "sweep+"), ("turn-", "sweep-")) if name in at}  # fmt: skip
         pts = np.ascontiguousarray(np.concatenate([a for _, a in parts]))
-        return _Held(pts, at["verts"], (at["turn+"], at["turn-"]), sweeps)
+        return _Held(pts, ls, at["verts"], (at["turn+"], at["turn-"]), sweeps)
 
     def _world(self, n: _Node) -> np.ndarray:
         """The held part's points (:class:`_Held`) at node ``n``."""
@@ -208,11 +221,13 @@ class ManipSearch:
     # -- transitions ---------------------------------------------------------------------
     def successors(
         self, n: _Node, world: np.ndarray | None = None
-    ) -> list[tuple[str, float, float, float, float]]:
-        """``(op, x, y, yaw, cost)`` of the valid transitions from ``n``, all checked in
-        one vectorised pass by the executor's sweep rule (:mod:`snamo.world.sweep`: the
-        shrunk footprint swept, the held part's sweeps of :class:`_Held` placed at
-        ``n``; ``world``: those points, when the caller has them)."""
+    ) -> list[tuple[str, float, float, float, float, float, bool]]:
+        """``(op, x, y, yaw, cost, length, contact)`` of the valid transitions from ``n``,
+        all checked in one vectorised pass by the executor's sweep rule
+        (:mod:`snamo.world.sweep`: the shrunk footprint swept, the held part's sweeps of
+        :class:`_Held` placed at ``n``; ``world``: those points, when the caller has
+        them); with :data:`PUSH_TO_CONTACT`, a blocked push or pull is replaced by the
+        longest clear part of it (``contact``; :meth:`_to_contact`)."""
         held = self._helds[n.grasp]
         w = self._world(n) if world is None else world
         c, s = math.cos(n.yaw), math.sin(n.yaw)
@@ -247,8 +262,25 @@ class ManipSearch:
                 if inside(n.x, n.y, float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])):
                     live.append(("turn", n.x, n.y, wrap_angle(n.yaw + d), self.rot_cost,
                                  held.sweeps[op]))  # fmt: skip
-        if not live:
-            return []
+        ok = self._clear(n, live, w) if live else np.zeros(0, dtype=bool)
+        out = [(*cd[:5], self.step if cd[0] != "turn" else 0.0, False)
+               for cd, good in zip(live, ok, strict=True) if good]  # fmt: skip
+        if PUSH_TO_CONTACT:
+            done = {cd[0] for cd, good in zip(live, ok, strict=True) if good}
+            for op, sign in moves:
+                if op in done:
+                    continue
+                t = self._to_contact(n, sign)
+                if t > 0.0:
+                    x, y = n.x + sign * t * c, n.y + sign * t * s
+                    if inside(x, y, x0 + x - n.x, y0 + y - n.y, x1 + x - n.x, y1 + y - n.y):
+                        out.append((op, x, y, n.yaw, self.push_cost * t, t, True))
+        return out
+
+    def _clear(
+        self, n: _Node, live: list[tuple[str, float, float, float, float, slice]], w: np.ndarray
+    ) -> np.ndarray:
+        """Which of the transitions ``live`` from ``n`` are clear (:meth:`successors`)."""
         ring_at = [0]
         for cd in live:
             ring_at.append(ring_at[-1] + cd[5].stop - cd[5].start)
@@ -260,7 +292,48 @@ class ManipSearch:
             good = self._screen.segments_clear(ends, self.io, self.r - CONTACT_TOL)
             for (i, _), g in zip(segs, good, strict=True):
                 ok[i] = g
-        return [cd[:5] for cd, good in zip(live, ok, strict=True) if good]
+        return ok
+
+    def _to_contact(self, n: _Node, sign: float) -> float:
+        """The longest translation (up to ``push_step``, forwards for ``sign`` 1,
+        backwards for -1) from ``n`` whose sweep (held obstacle and robot, the rule of
+        :meth:`successors`) is clear, to ``push_step / CONTACT_SPLITS ** CONTACT_PASSES``
+        (0: none). Clear sweeps are nested (a shorter translation's sweep lies in a
+        longer one's), so each pass tries ``CONTACT_SPLITS - 1`` lengths at once and
+        keeps the longest clear one below the shortest blocked one."""
+        held = self._helds[n.grasp]
+        c, s = math.cos(n.yaw), math.sin(n.yaw)
+        rot = np.array([[c, s], [-s, c]])
+        lo, hi = 0.0, self.step
+        k = CONTACT_SPLITS
+        for _ in range(CONTACT_PASSES):
+            ts = lo + (hi - lo) * np.arange(1, k) / k
+            ls = held.shrunk
+            m = len(ls)
+            pts = np.concatenate([ls] + [ls + (sign * t, 0.0) for t in ts]).reshape(-1, 2)
+            both = np.concatenate(
+                [np.concatenate([pts[:m], pts[(i + 1) * m : (i + 2) * m]]) for i in range(k - 1)]
+            )
+            hulls = shapely.convex_hull(
+                shapely.multipoints(both, indices=np.repeat(np.arange(k - 1), 2 * m))
+            )
+            rings, at = shapely.get_coordinates(shapely.get_exterior_ring(hulls), return_index=True)
+            keep = np.ones(len(at), dtype=bool)  # drop each closed ring's repeated end
+            last = np.flatnonzero(np.diff(np.append(at, -1)) != 0)
+            keep[last] = False
+            rings, at = rings[keep], at[keep]
+            ring_at = np.searchsorted(at, np.arange(k), side="left").astype(np.int64)
+            wpts = rings @ rot + (n.x, n.y)
+            ok = self._screen.sweeps_clear(wpts, ring_at, self.io)
+            ends = np.array([(n.x, n.y, n.x + sign * t * c, n.y + sign * t * s) for t in ts])
+            ok &= self._screen.segments_clear(ends, self.io, self.r - CONTACT_TOL)
+            bad = np.flatnonzero(~ok)
+            first_bad = int(bad[0]) if bad.size else k - 1
+            if first_bad > 0:
+                lo = float(ts[first_bad - 1])
+            if first_bad < k - 1:
+                hi = float(ts[first_bad])
+        return lo
 
     # -- the search ----------------------------------------------------------------------
     def run(
@@ -288,13 +361,18 @@ class ManipSearch:
         for gi, (g, c1) in enumerate(starts):
             heapq.heappush(heap, _Node(c1, seq, g.pose.x, g.pose.y, g.pose.yaw, gi))
             seq += 1
-        seen: set[tuple[int, int, int]] = set()
+        seen: set[tuple[int, int, int, int]] = set()
         found: list[Transfer] = []
         q = self.step
         n_rot = max(1, round(2.0 * math.pi / self.unit))
+
+        def key_of(x: float, y: float, yaw: float, contact: bool) -> tuple[int, int, int, int]:
+            # a configuration pushed until contact is apart from the step lattice
+            return (round(x / q), round(y / q), round(yaw / self.unit) % n_rot, int(contact))
+
         while heap and self.expansions < MAX_EXPANSIONS and not self.out_of_time():
             n = heapq.heappop(heap)
-            key = (round(n.x / q), round(n.y / q), round(n.yaw / self.unit) % n_rot)
+            key = key_of(n.x, n.y, n.yaw, n.contact)
             if key in seen:
                 continue
             seen.add(key)
@@ -314,13 +392,15 @@ class ManipSearch:
                     found.append(t)
                     if len(found) >= wanted:
                         break
-            for op, x, y, yaw, cost in self.successors(n, w):
-                k2 = (round(x / q), round(y / q), round(yaw / self.unit) % n_rot)
-                if k2 in seen:
+            if n.contact:
+                continue
+            for op, x, y, yaw, cost, length, contact in self.successors(n, w):
+                if key_of(x, y, yaw, contact) in seen:
                     continue
                 turn = wrap_angle(yaw - n.yaw) if op == "turn" else 0.0
                 rot = n.rotation + abs(turn)
-                child = _Node(n.cost + cost, seq, x, y, yaw, n.grasp, n, op, rot, turn)
+                child = _Node(n.cost + cost, seq, x, y, yaw, n.grasp, n, op, rot, turn, length,
+                              contact)  # fmt: skip
                 heapq.heappush(heap, child)
                 seq += 1
         return found
@@ -331,8 +411,7 @@ class ManipSearch:
         m: _Node | None = n
         while m is not None:
             poses.append(Pose(m.x, m.y, m.yaw))
-            if m.op in ("push", "pull"):
-                trans += self.step
+            trans += m.length
             m = m.parent
         poses.reverse()
         g, c1 = starts[n.grasp]
