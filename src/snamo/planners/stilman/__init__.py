@@ -171,7 +171,7 @@ class StilmanPlanner:
         self._layer: SocialCostLayer | None = None
         self._auto_taboo: tuple[TabooZone, ...] = ()
         #: Observation detours of the grasps of unidentified obstacles, per SC node.
-        self._looks: dict[tuple[str, int], Observation] = {}
+        self._looks: dict[tuple[str, int, int], Observation] = {}
         #: The one-move planner of SC's connect step (:meth:`_one_move`), built on use.
         self._one: WuLevihnPlanner | None = None
 
@@ -479,7 +479,7 @@ class StilmanPlanner:
                 look = self._look(index, q, verts, g.pose, field)
                 if look is None:
                     continue  # no configuration sees it whole on the way: never grasped
-                self._looks[(o.id, g.edge)] = look
+                self._looks[(o.id, g.edge, g.slot)] = look
                 c1 = look.c0.cost + look.c1.cost
             starts.append((g, c1))
         if not starts:
@@ -566,7 +566,7 @@ class StilmanPlanner:
     def _move(self, index: ExactIndex, q: Pose, o: KnownObstacle, t: Transfer) -> Move | None:
         """The move of transfer ``t`` from the robot at ``q`` (the grid holds SC's node)."""
         g = t.grasp
-        look = self._looks.get((o.id, g.edge))
+        look = self._looks.get((o.id, g.edge, g.slot))
         c0: Component | None = None
         if look is not None and self.config.social_movability and o.cls is None:
             c0, c1 = look.c0, look.c1

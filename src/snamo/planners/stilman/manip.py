@@ -44,15 +44,24 @@ MAX_EXPANSIONS = 4000
 PUSH_TO_CONTACT = True
 CONTACT_SPLITS = 16
 CONTACT_PASSES = 2
+#: Grasps per edge: its middle (1, the ``q_manip`` of every planner here), or also
+#: points along it, evenly spaced, the outermost ``GRASP_END_MARGIN`` from its ends
+#: (the robot facing the edge there: the contact point on the edge; issue 21).
+GRASPS_PER_EDGE = 5
+GRASP_END_MARGIN = 0.05
 
 
 @dataclass(frozen=True)
 class Grasp:
-    """Where the robot grabs: facing the middle of ``edge``, from outside."""
+    """Where the robot grabs: facing ``edge`` from outside, ``offset`` metres along it
+    from its middle (counter-clockwise positive); ``slot``: 0 at the middle, then the
+    other points of the edge (:data:`GRASPS_PER_EDGE`)."""
 
     edge: int
     pose: Pose
     normal: tuple[float, float]  # inward normal of the edge (the push direction)
+    offset: float = 0.0
+    slot: int = 0
 
 
 @dataclass(order=True)
@@ -121,8 +130,14 @@ class Transfer:
         return self.cost - self.c1_cost
 
 
-def grasps(polygon: Polygon, radius: float, clearance: float) -> list[Grasp]:
-    """One grasp per edge, at its midpoint (the ``q_manip`` of :mod:`snamo.planners.actions`)."""
+def grasps(polygon: Polygon, radius: float, clearance: float, per_edge: int = 1) -> list[Grasp]:
+    """The grasps of each edge: at its midpoint (the ``q_manip`` of
+    :mod:`snamo.planners.actions`), then, with ``per_edge`` above 1, at ``per_edge``
+    evenly spaced points from ``GRASP_END_MARGIN`` off one end to as far off the other
+    (an edge too short for them: its middle only), the robot facing the edge, its disc
+    ``clearance`` from it. Per edge: the middle first, then by distance from it.
+    ``per_edge`` None: :data:`GRASPS_PER_EDGE`."""
+    per_edge = GRASPS_PER_EDGE if per_edge is None else per_edge
     v = ccw_vertices(polygon)
     out = []
     for i in range(len(v)):
@@ -134,7 +149,15 @@ def grasps(polygon: Polygon, radius: float, clearance: float) -> list[Grasp]:
         nx, ny = ey / n, -ex / n
         mx, my = float(a[0] + b[0]) / 2.0, float(a[1] + b[1]) / 2.0
         d = radius + clearance
-        out.append(Grasp(i, Pose(mx + nx * d, my + ny * d, math.atan2(-ny, -nx)), (-nx, -ny)))
+        offsets = [0.0]
+        half = n / 2.0 - GRASP_END_MARGIN
+        if per_edge > 1 and half > 1e-6:
+            along = np.linspace(-half, half, per_edge)
+            offsets += sorted((float(t) for t in along if abs(t) > 1e-6), key=lambda t: (abs(t), t))
+        yaw = math.atan2(-ny, -nx)
+        for k, t in enumerate(offsets):
+            x, y = mx + ex / n * t + nx * d, my + ey / n * t + ny * d
+            out.append(Grasp(i, Pose(x, y, yaw), (-nx, -ny), t, k))
     return out
 
 
@@ -150,7 +173,7 @@ def access_cells(
     (``field``: its cost field on the grid of ``frame``): in bounds, but covered or cut
     off by other entities."""
     out = []
-    for g in grasps(polygon, radius, clearance):
+    for g in grasps(polygon, radius, clearance, 1):
         if index.in_bounds(g.pose.x, g.pose.y, radius):
             ix, iy = frame.world_to_cell(g.pose.x, g.pose.y)
             if not math.isfinite(field[iy, ix]):
@@ -361,18 +384,20 @@ class ManipSearch:
         for gi, (g, c1) in enumerate(starts):
             heapq.heappush(heap, _Node(c1, seq, g.pose.x, g.pose.y, g.pose.yaw, gi))
             seq += 1
-        seen: set[tuple[int, int, int, int]] = set()
+        seen: set[tuple[int, ...]] = set()
         found: list[Transfer] = []
         q = self.step
         n_rot = max(1, round(2.0 * math.pi / self.unit))
 
-        def key_of(x: float, y: float, yaw: float, contact: bool) -> tuple[int, int, int, int]:
-            # a configuration pushed until contact is apart from the step lattice
-            return (round(x / q), round(y / q), round(yaw / self.unit) % n_rot, int(contact))
+        def key_of(x: float, y: float, yaw: float, contact: bool, gi: int) -> tuple[int, ...]:
+            # a configuration pushed until contact is apart from the step lattice; the
+            # robot at one pose holds the obstacle elsewhere from another point of an edge
+            ix, iy, it = round(x / q), round(y / q), round(yaw / self.unit) % n_rot
+            return (ix, iy, it, int(contact), starts[gi][0].slot)
 
         while heap and self.expansions < MAX_EXPANSIONS and not self.out_of_time():
             n = heapq.heappop(heap)
-            key = key_of(n.x, n.y, n.yaw, n.contact)
+            key = key_of(n.x, n.y, n.yaw, n.contact, n.grasp)
             if key in seen:
                 continue
             seen.add(key)
@@ -395,7 +420,7 @@ class ManipSearch:
             if n.contact:
                 continue
             for op, x, y, yaw, cost, length, contact in self.successors(n, w):
-                if key_of(x, y, yaw, contact) in seen:
+                if key_of(x, y, yaw, contact, n.grasp) in seen:
                     continue
                 turn = wrap_angle(yaw - n.yaw) if op == "turn" else 0.0
                 rot = n.rotation + abs(turn)
