@@ -130,7 +130,9 @@ class Transfer:
         return self.cost - self.c1_cost
 
 
-def grasps(polygon: Polygon, radius: float, clearance: float, per_edge: int = 1) -> list[Grasp]:
+def grasps(
+    polygon: Polygon, radius: float, clearance: float, per_edge: int | None = None
+) -> list[Grasp]:
     """The grasps of each edge: at its midpoint (the ``q_manip`` of
     :mod:`snamo.planners.actions`), then, with ``per_edge`` above 1, at ``per_edge``
     evenly spaced points from ``GRASP_END_MARGIN`` off one end to as far off the other
