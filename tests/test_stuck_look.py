@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 import shapely
 
+import snamo.planners.stilman.manip as stilman_manip
 from snamo import load_scenario
 from snamo.planners import make_planner
 from snamo.planners.plan import Kind
@@ -26,13 +27,26 @@ DOORWAY = STUDY / "gen-r2-o6-10x8-s0-0.yaml"
 NO_DIAG = SimOptions(diagnose=False)
 
 
+def one_grasp_per_edge(planner: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    """``stilman`` grasps an edge at points along it too (issue 21,
+    ``manip.GRASPS_PER_EDGE``): it pushes box_1 known in part from a point off the
+    partial edge's middle, clear of the wall, without a look
+    (:func:`test_stilman_grasping_along_the_edge_needs_no_look`); these tests give it the
+    middle grasp only, the situation the look is for."""
+    if planner == "stilman":
+        monkeypatch.setattr(stilman_manip, "GRASPS_PER_EDGE", 1)
+
+
 @pytest.mark.parametrize("planner", ["snamo", "namo", "stilman"])
-def test_a_robot_stuck_on_a_doorway_box_seen_in_part_goes_and_looks(planner: str) -> None:
+def test_a_robot_stuck_on_a_doorway_box_seen_in_part_goes_and_looks(
+    planner: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
     """From 3.4 m the robot knows only the top 0.25 m of box_1: pushed from that partial
     edge's midpoint, the robot would scrape the doorway's wall, so no plan moves it, and
     the robot used to give up on both goals (class ``knowledge``). It now looks at the box
     from a pose that sees its unseen part, plans again with the whole box, pushes it
     west out of the doorway and reaches both goals, with no box left in a zone."""
+    one_grasp_per_edge(planner, monkeypatch)
     s = load_scenario(DOORWAY)
     res = run_scenario(s, planner, options=NO_DIAG)
     g1, g2 = res.report.goals
@@ -51,10 +65,13 @@ def test_a_robot_stuck_on_a_doorway_box_seen_in_part_goes_and_looks(planner: str
 
 
 @pytest.mark.parametrize("planner", ["snamo", "namo", "stilman"])
-def test_without_the_look_the_robot_gives_up_on_the_doorway_box(planner: str) -> None:
+def test_without_the_look_the_robot_gives_up_on_the_doorway_box(
+    planner: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
     """The setting off (``look_when_stuck=false``): the old behaviour, both goals lost,
     the first with ``no plan found`` and box_1 still known in part (the diagnosis calls
     it ``knowledge``: a plan exists in the true world)."""
+    one_grasp_per_edge(planner, monkeypatch)
     s = load_scenario(DOORWAY)
     res = run_scenario(s, planner, look_when_stuck=False)
     g1, g2 = res.report.goals
@@ -62,6 +79,18 @@ def test_without_the_look_the_robot_gives_up_on_the_doorway_box(planner: str) ->
     assert g1.failure.startswith("no plan found") and g1.failure_class == "knowledge"
     assert LOOK_WHEN_STUCK not in g1.replan_reasons
     assert not res.knowledge.obstacles["box_1"].complete
+
+
+def test_stilman_grasping_along_the_edge_needs_no_look() -> None:
+    """With its grasps along each edge (the default), ``stilman`` pushes box_1 known in
+    part from a point of the partial edge clear of the wall, and reaches both goals
+    without a look, even with the setting off."""
+    s = load_scenario(DOORWAY)
+    res = run_scenario(s, "stilman", options=NO_DIAG, look_when_stuck=False)
+    g1, g2 = res.report.goals
+    assert g1.reached and g2.reached
+    assert LOOK_WHEN_STUCK not in g1.replan_reasons
+    assert "box_1" in [m.id for m in g1.moved] and g1.failed_pushes == 0
 
 
 def _in_cone(x: float, y: float, yaw: float, px: float, py: float, rng: float, fov: float) -> bool:
