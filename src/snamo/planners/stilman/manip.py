@@ -49,6 +49,9 @@ CONTACT_PASSES = 2
 #: (the robot facing the edge there: the contact point on the edge; issue 21).
 GRASPS_PER_EDGE = 5
 GRASP_END_MARGIN = 0.05
+#: Search from the edges' middles first, from every grasp only when that finds no
+#: release (the plans of the middles kept where they exist, and their cost).
+MIDDLES_FIRST = True
 
 
 @dataclass(frozen=True)
@@ -362,6 +365,28 @@ class ManipSearch:
 
     # -- the search ----------------------------------------------------------------------
     def run(
+        self,
+        polygon: Polygon,
+        starts: list[tuple[Grasp, float]],
+        is_release: Callable[[np.ndarray, float, float], bool],
+        wanted: int = 1,
+        spread: float = 0.0,
+    ) -> list[Transfer]:
+        """:meth:`search` from ``starts``; with :data:`MIDDLES_FIRST`, from the edges'
+        middles first, and from every grasp only when that finds no release (each pass
+        up to :data:`MAX_EXPANSIONS`; ``expansions``: both)."""
+        mid = [st for st in starts if st[0].slot == 0]
+        if not MIDDLES_FIRST or len(mid) == len(starts):
+            return self.search(polygon, starts, is_release, wanted, spread)
+        found = self.search(polygon, mid, is_release, wanted, spread) if mid else []
+        if found or self.out_of_time():
+            return found
+        first, self.expansions = self.expansions, 0
+        found = self.search(polygon, starts, is_release, wanted, spread)
+        self.expansions += first
+        return found
+
+    def search(
         self,
         polygon: Polygon,
         starts: list[tuple[Grasp, float]],
