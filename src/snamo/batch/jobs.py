@@ -45,6 +45,9 @@ class JobSettings:
     drift_tolerance: float = 0.15
     #: How pushed obstacles respond (:mod:`snamo.sim.executor`: kinematic, physics).
     executor: str = "kinematic"
+    #: Give every goal not reached a failure class (``--no-diagnose``: False, the
+    #: ``failure_class`` column then empty).
+    diagnose: bool = True
 
     @classmethod
     def make(
@@ -56,6 +59,7 @@ class JobSettings:
         push_noise: float | None = None,
         drift_tolerance: float = 0.15,
         executor: str = "kinematic",
+        diagnose: bool = True,
     ) -> JobSettings:
         """Settings with ``overrides`` given as a dict (stored sorted, for a stable key)."""
         return cls(
@@ -66,6 +70,7 @@ class JobSettings:
             None if push_noise is None else float(push_noise),
             float(drift_tolerance),
             executor,
+            bool(diagnose),
         )
 
     def as_dict(self) -> dict[str, Any]:
@@ -79,6 +84,8 @@ class JobSettings:
             del d["drift_tolerance"]
         if self.executor == "kinematic":  # the default keeps the keys of older batches
             del d["executor"]
+        if self.diagnose:
+            del d["diagnose"]
         return d
 
 

@@ -71,6 +71,7 @@ COLUMNS: tuple[tuple[str, type], ...] = (
     ("overrides", str),
     ("occlusion", bool),
     ("executor", str),  # kinematic or physics (snamo.sim.executor)
+    ("diagnose", bool),  # failure classes decided (false: --no-diagnose, the column empty)
     ("max_steps_per_goal", int),
     ("max_plans_per_goal", int),
     ("push_noise", float),  # the push model's scale the run used (0: exact pushes)

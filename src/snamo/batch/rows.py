@@ -166,6 +166,7 @@ def make_rows(
             else None,
             "occlusion": job.settings.occlusion,
             "executor": job.settings.executor,
+            "diagnose": job.settings.diagnose,
             "max_steps_per_goal": job.settings.max_steps_per_goal,
             "max_plans_per_goal": job.settings.max_plans_per_goal,
             "push_noise": job.settings.push_noise,

@@ -242,6 +242,8 @@ def group_label(row: Row) -> str:
         label += " +occlusion"
     if row.get("executor") not in (None, "", "kinematic"):
         label += f" +{row['executor']}"
+    if row.get("diagnose") is False:
+        label += " +no-diagnose"
     if row.get("overrides"):
         label += f" {row['overrides']}"
     if row.get("push_noise"):

@@ -418,6 +418,7 @@ def _run(job: Job, scenario: Scenario, timeout_s: float | None, t0: float, slow:
     options = SimOptions(
         occlusion=st.occlusion,
         executor=st.executor,
+        diagnose=st.diagnose,
         max_steps_per_goal=st.max_steps_per_goal,
         max_plans_per_goal=st.max_plans_per_goal,
         record_trace=False,

@@ -232,6 +232,15 @@ def register(app: typer.Typer) -> None:
                 "optional extra physics). A column of the results.",
             ),
         ] = "kinematic",
+        diagnose: Annotated[
+            bool,
+            typer.Option(
+                "--diagnose/--no-diagnose",
+                help="Give every goal not reached a failure class (planning calls in the "
+                "true world: minutes per goal with a many-move planner); --no-diagnose: the "
+                "failure_class column empty (a column of the results, part of the job key).",
+            ),
+        ] = True,
         retry_failed: Annotated[
             bool,
             typer.Option(
@@ -267,6 +276,7 @@ def register(app: typer.Typer) -> None:
                 push_noise=push_noise,
                 drift_tolerance=drift_tolerance,
                 executor=executor,
+                diagnose=diagnose,
             )
             jobs = expand_jobs(files, names, seed_list, settings)
         except BatchError as e:

@@ -420,6 +420,15 @@ ExecutorOpt = Annotated[
         "contact; needs the optional extra physics). docs/design.md, physics executor.",
     ),
 ]
+DiagnoseOpt = Annotated[
+    bool,
+    typer.Option(
+        "--diagnose/--no-diagnose",
+        help="Give every goal not reached a failure class (a few planning calls in the "
+        "true world, which can take minutes with a many-move planner); --no-diagnose: "
+        "failure_class null (docs/report.md).",
+    ),
+]
 DriftToleranceOpt = Annotated[
     float,
     typer.Option(

@@ -18,6 +18,7 @@ import typer
 from snamo.cli.common import (
     BadInput,
     ConvexifyOpt,
+    DiagnoseOpt,
     DriftToleranceOpt,
     ExecutorOpt,
     GoalOpt,
@@ -144,11 +145,13 @@ def simulate(
     push_noise: float | None = None,
     drift_tolerance: float | None = None,
     executor: str = "kinematic",
+    diagnose: bool = True,
 ) -> RunResult | MultiRunResult:
     """Run ``s`` (a :class:`MultiRunResult` when it has several robots); ``planner``
     None: the file's (each robot's own settings in a multi-robot file); ``push_noise``
     and ``drift_tolerance``: :class:`SimOptions` (None: their defaults); ``executor``:
-    how pushed obstacles respond (:mod:`snamo.sim.executor`)."""
+    how pushed obstacles respond (:mod:`snamo.sim.executor`); ``diagnose``: give each
+    goal not reached a failure class (:mod:`snamo.sim.diagnose`)."""
     from snamo.sim.diagnose import DIAGNOSING
     from snamo.sim.simulator import SimOptions, Simulation
 
@@ -158,7 +161,13 @@ def simulate(
     extra: dict[str, float] = {}
     if drift_tolerance is not None:
         extra["drift_tolerance"] = drift_tolerance
-    options = SimOptions(occlusion=occlusion, push_noise=push_noise, executor=executor, **extra)
+    options = SimOptions(
+        occlusion=occlusion,
+        push_noise=push_noise,
+        executor=executor,
+        diagnose=diagnose,
+        **extra,
+    )
     if s.multi_robot:
         return simulate_multi(s, planner, seed, options, show_progress)
     planner = planner or s.planner.algorithm
@@ -431,6 +440,7 @@ def register(app: typer.Typer) -> None:
         push_noise: PushNoiseOpt = None,
         drift_tolerance: DriftToleranceOpt = 0.15,
         executor: ExecutorOpt = "kinematic",
+        diagnose: DiagnoseOpt = True,
         trace: bool = typer.Option(
             True, "--trace/--no-trace", help="Write trace.jsonl and scenario.yaml."
         ),
@@ -510,7 +520,7 @@ def register(app: typer.Typer) -> None:
         load_s = time.perf_counter() - t_load
         cli_warm_up_s[0] = 0.0
         result = simulate(
-            s, name, seed, occlusion, not quiet, push_noise, drift_tolerance, executor
+            s, name, seed, occlusion, not quiet, push_noise, drift_tolerance, executor, diagnose
         )
         t_out = time.perf_counter()
         report = result.report.to_dict()
@@ -580,6 +590,7 @@ def register(app: typer.Typer) -> None:
         push_noise: PushNoiseOpt = None,
         drift_tolerance: DriftToleranceOpt = 0.15,
         executor: ExecutorOpt = "kinematic",
+        diagnose: DiagnoseOpt = True,
         quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar or table."),
         png: Path | None = typer.Option(
             None,
@@ -604,7 +615,9 @@ def register(app: typer.Typer) -> None:
             check_planner(p)
         check_executor(executor)
         results = {
-            p: simulate(s, p, seed, occlusion, not quiet, push_noise, drift_tolerance, executor)
+            p: simulate(
+                s, p, seed, occlusion, not quiet, push_noise, drift_tolerance, executor, diagnose
+            )
             for p in names
         }
         data = {

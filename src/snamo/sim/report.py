@@ -452,4 +452,6 @@ def run_options(
         out["drift_tolerance"] = o.drift_tolerance
     if o.executor != "kinematic":  # so does the kinematic executor
         out["executor"] = o.executor
+    if not o.diagnose:  # goals not reached keep a null failure class (--no-diagnose)
+        out["diagnose"] = False
     return out
