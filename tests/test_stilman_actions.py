@@ -26,7 +26,7 @@ import pytest
 import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from shapely import affinity
+from shapely import affinity, ops
 from shapely.geometry import Polygon
 
 import snamo.planners.stilman.manip as manip
@@ -178,3 +178,44 @@ def test_push_until_contact_matches_a_fine_scan(
         assert _clear_reference(held, [block], pose, sign, t)
     scan = np.linspace(t, min(step, t + res), 9)[1:]
     assert not all(_clear_reference(held, [block], pose, sign, float(x)) for x in scan)
+
+
+@settings(derandomize=True, max_examples=40, deadline=None)
+@given(
+    w=st.floats(0.1, 1.5),
+    h=st.floats(0.1, 1.5),
+    angle=st.floats(-math.pi, math.pi),
+    per_edge=st.integers(1, 7),
+)
+def test_grasps_along_an_edge_face_it_from_outside(
+    w: float, h: float, angle: float, per_edge: int
+) -> None:
+    """Every grasp's disc is ``clearance`` from the obstacle, its nearest point on the
+    grasp's edge at least ``GRASP_END_MARGIN`` from the edge's ends (the middle when
+    the edge is too short), the robot facing the edge (heading along the push
+    direction, the edge's inward normal); per edge the middle first, at most
+    ``per_edge`` grasps, all distinct."""
+    poly = affinity.rotate(rect(0.0, 0.0, w, h), angle, use_radians=True)
+    r, clearance = 0.3, 0.01
+    gs = manip.grasps(poly, r, clearance, per_edge)
+    ring = shapely.get_coordinates(poly.exterior)
+    edges = sorted({g.edge for g in gs})
+    assert edges == [0, 1, 2, 3]
+    v = manip.ccw_vertices(poly)
+    for e in edges:
+        mine = [g for g in gs if g.edge == e]
+        assert mine[0].slot == 0 and mine[0].offset == 0.0
+        assert len(mine) <= per_edge and len({g.offset for g in mine}) == len(mine)
+        a, b = v[e], v[(e + 1) % len(v)]
+        length = float(np.hypot(*(b - a)))
+        for g in mine:
+            p = shapely.Point(g.pose.x, g.pose.y)
+            assert abs(poly.distance(p) - (r + clearance)) < 1e-9
+            near = ops.nearest_points(poly.exterior, p)[0]
+            t = float(np.dot([near.x - a[0], near.y - a[1]], (b - a) / length))
+            assert min(t, length - t) >= min(manip.GRASP_END_MARGIN, length / 2) - 1e-9
+            nx, ny = g.normal
+            assert abs(math.cos(g.pose.yaw) - nx) < 1e-9 and abs(math.sin(g.pose.yaw) - ny) < 1e-9
+            # the push direction points into the obstacle, across the edge
+            assert poly.contains(shapely.Point(near.x + 1e-3 * nx, near.y + 1e-3 * ny))
+    assert len(ring) == 5

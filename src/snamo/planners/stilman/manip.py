@@ -44,9 +44,10 @@ MAX_EXPANSIONS = 4000
 PUSH_TO_CONTACT = True
 CONTACT_SPLITS = 16
 CONTACT_PASSES = 2
-#: Grasps per edge: its middle (1, the ``q_manip`` of every planner here), or also
-#: points along it, evenly spaced, the outermost ``GRASP_END_MARGIN`` from its ends
-#: (the robot facing the edge there: the contact point on the edge; issue 21).
+#: Grasps per edge at most: its middle (1, the ``q_manip`` of every planner here), or
+#: also points along it, evenly spaced on either side of the middle, the outermost
+#: ``GRASP_END_MARGIN`` from its ends (the robot facing the edge there: the contact
+#: point on the edge; issue 21; :func:`grasps`).
 GRASPS_PER_EDGE = 5
 GRASP_END_MARGIN = 0.05
 #: Search from the edges' middles first, from every grasp only when that finds no
@@ -137,11 +138,11 @@ def grasps(
     polygon: Polygon, radius: float, clearance: float, per_edge: int | None = None
 ) -> list[Grasp]:
     """The grasps of each edge: at its midpoint (the ``q_manip`` of
-    :mod:`snamo.planners.actions`), then, with ``per_edge`` above 1, at ``per_edge``
-    evenly spaced points from ``GRASP_END_MARGIN`` off one end to as far off the other
-    (an edge too short for them: its middle only), the robot facing the edge, its disc
-    ``clearance`` from it. Per edge: the middle first, then by distance from it.
-    ``per_edge`` None: :data:`GRASPS_PER_EDGE`."""
+    :mod:`snamo.planners.actions`), then, with ``per_edge`` 3 or more, at
+    ``(per_edge - 1) // 2`` evenly spaced points on either side of it, the outermost
+    ``GRASP_END_MARGIN`` from the edge's ends (an edge too short for them: its middle
+    only), the robot facing the edge, its disc ``clearance`` from it. Per edge: the
+    middle first, then by distance from it. ``per_edge`` None: :data:`GRASPS_PER_EDGE`."""
     per_edge = GRASPS_PER_EDGE if per_edge is None else per_edge
     v = ccw_vertices(polygon)
     out = []
@@ -156,9 +157,10 @@ def grasps(
         d = radius + clearance
         offsets = [0.0]
         half = n / 2.0 - GRASP_END_MARGIN
-        if per_edge > 1 and half > 1e-6:
-            along = np.linspace(-half, half, per_edge)
-            offsets += sorted((float(t) for t in along if abs(t) > 1e-6), key=lambda t: (abs(t), t))
+        k = (per_edge - 1) // 2
+        if k > 0 and half > 1e-6:
+            along = [s * half * j / k for j in range(1, k + 1) for s in (-1.0, 1.0)]
+            offsets += sorted(along, key=lambda t: (abs(t), t))
         yaw = math.atan2(-ny, -nx)
         for k, t in enumerate(offsets):
             x, y = mx + ex / n * t + nx * d, my + ey / n * t + ny * d
