@@ -37,15 +37,35 @@ from snamo.world.sweep import rotate_points, rotation_points, shrunk_vertices
 
 #: Transfer configurations expanded per manipulation search at most.
 MAX_EXPANSIONS = 4000
+#: A push or pull step whose sweep is blocked is replaced by the longest clear part of
+#: it (push until contact), found to ``push_step / CONTACT_SPLITS ** CONTACT_PASSES``:
+#: an obstacle may end between two steps, against what stops it (issue 21). Such a
+#: configuration is tested for release, never expanded. False: whole steps only.
+PUSH_TO_CONTACT = True
+CONTACT_SPLITS = 16
+CONTACT_PASSES = 2
+#: Grasps per edge at most: its middle (1, the ``q_manip`` of every planner here), or
+#: also points along it, evenly spaced on either side of the middle, the outermost
+#: ``GRASP_END_MARGIN`` from its ends (the robot facing the edge there: the contact
+#: point on the edge; issue 21; :func:`grasps`).
+GRASPS_PER_EDGE = 5
+GRASP_END_MARGIN = 0.05
+#: Search from the edges' middles first, from every grasp only when that finds no
+#: release (the plans of the middles kept where they exist, and their cost).
+MIDDLES_FIRST = True
 
 
 @dataclass(frozen=True)
 class Grasp:
-    """Where the robot grabs: facing the middle of ``edge``, from outside."""
+    """Where the robot grabs: facing ``edge`` from outside, ``offset`` metres along it
+    from its middle (counter-clockwise positive); ``slot``: 0 at the middle, then the
+    other points of the edge (:data:`GRASPS_PER_EDGE`)."""
 
     edge: int
     pose: Pose
     normal: tuple[float, float]  # inward normal of the edge (the push direction)
+    offset: float = 0.0
+    slot: int = 0
 
 
 @dataclass(order=True)
@@ -60,6 +80,10 @@ class _Node:
     op: str = field(compare=False, default="grab")  # grab | push | pull | turn
     rotation: float = field(compare=False, default=0.0)  # radians turned so far
     turn: float = field(compare=False, default=0.0)  # the signed turn that made it
+    #: the translation that made it (a push or pull: a step, or less against a contact)
+    length: float = field(compare=False, default=0.0)
+    #: pushed (pulled) until contact: tested for release, never expanded
+    contact: bool = field(compare=False, default=False)
 
 
 @dataclass(frozen=True)
@@ -71,6 +95,8 @@ class _Held:
     rotation and translation of ``pts``."""
 
     pts: np.ndarray  # (m, 2)
+    #: the shrunk footprint's vertices, in the robot's frame (partial steps' sweeps)
+    shrunk: np.ndarray
     #: slices of ``pts``: the vertices, and the vertices turned by +unit and -unit
     verts: slice
     turned: tuple[slice, slice]
@@ -108,8 +134,16 @@ class Transfer:
         return self.cost - self.c1_cost
 
 
-def grasps(polygon: Polygon, radius: float, clearance: float) -> list[Grasp]:
-    """One grasp per edge, at its midpoint (the ``q_manip`` of :mod:`snamo.planners.actions`)."""
+def grasps(
+    polygon: Polygon, radius: float, clearance: float, per_edge: int | None = None
+) -> list[Grasp]:
+    """The grasps of each edge: at its midpoint (the ``q_manip`` of
+    :mod:`snamo.planners.actions`), then, with ``per_edge`` 3 or more, at
+    ``(per_edge - 1) // 2`` evenly spaced points on either side of it, the outermost
+    ``GRASP_END_MARGIN`` from the edge's ends (an edge too short for them: its middle
+    only), the robot facing the edge, its disc ``clearance`` from it. Per edge: the
+    middle first, then by distance from it. ``per_edge`` None: :data:`GRASPS_PER_EDGE`."""
+    per_edge = GRASPS_PER_EDGE if per_edge is None else per_edge
     v = ccw_vertices(polygon)
     out = []
     for i in range(len(v)):
@@ -121,7 +155,16 @@ def grasps(polygon: Polygon, radius: float, clearance: float) -> list[Grasp]:
         nx, ny = ey / n, -ex / n
         mx, my = float(a[0] + b[0]) / 2.0, float(a[1] + b[1]) / 2.0
         d = radius + clearance
-        out.append(Grasp(i, Pose(mx + nx * d, my + ny * d, math.atan2(-ny, -nx)), (-nx, -ny)))
+        offsets = [0.0]
+        half = n / 2.0 - GRASP_END_MARGIN
+        k = (per_edge - 1) // 2
+        if k > 0 and half > 1e-6:
+            along = [s * half * j / k for j in range(1, k + 1) for s in (-1.0, 1.0)]
+            offsets += sorted(along, key=lambda t: (abs(t), t))
+        yaw = math.atan2(-ny, -nx)
+        for k, t in enumerate(offsets):
+            x, y = mx + ex / n * t + nx * d, my + ey / n * t + ny * d
+            out.append(Grasp(i, Pose(x, y, yaw), (-nx, -ny), t, k))
     return out
 
 
@@ -137,7 +180,7 @@ def access_cells(
     (``field``: its cost field on the grid of ``frame``): in bounds, but covered or cut
     off by other entities."""
     out = []
-    for g in grasps(polygon, radius, clearance):
+    for g in grasps(polygon, radius, clearance, 1):
         if index.in_bounds(g.pose.x, g.pose.y, radius):
             ix, iy = frame.world_to_cell(g.pose.x, g.pose.y)
             if not math.isfinite(field[iy, ix]):
@@ -198,7 +241,7 @@ class ManipSearch:
         sweeps = {op: at[name] for op, name in (("push", "push"), ("pull", "pull"),
                   ("turn+", "sweep+"), ("turn-", "sweep-")) if name in at}  # fmt: skip
         pts = np.ascontiguousarray(np.concatenate([a for _, a in parts]))
-        return _Held(pts, at["verts"], (at["turn+"], at["turn-"]), sweeps)
+        return _Held(pts, ls, at["verts"], (at["turn+"], at["turn-"]), sweeps)
 
     def _world(self, n: _Node) -> np.ndarray:
         """The held part's points (:class:`_Held`) at node ``n``."""
@@ -208,11 +251,13 @@ class ManipSearch:
     # -- transitions ---------------------------------------------------------------------
     def successors(
         self, n: _Node, world: np.ndarray | None = None
-    ) -> list[tuple[str, float, float, float, float]]:
-        """``(op, x, y, yaw, cost)`` of the valid transitions from ``n``, all checked in
-        one vectorised pass by the executor's sweep rule (:mod:`snamo.world.sweep`: the
-        shrunk footprint swept, the held part's sweeps of :class:`_Held` placed at
-        ``n``; ``world``: those points, when the caller has them)."""
+    ) -> list[tuple[str, float, float, float, float, float, bool]]:
+        """``(op, x, y, yaw, cost, length, contact)`` of the valid transitions from ``n``,
+        all checked in one vectorised pass by the executor's sweep rule
+        (:mod:`snamo.world.sweep`: the shrunk footprint swept, the held part's sweeps of
+        :class:`_Held` placed at ``n``; ``world``: those points, when the caller has
+        them); with :data:`PUSH_TO_CONTACT`, a blocked push or pull is replaced by the
+        longest clear part of it (``contact``; :meth:`_to_contact`)."""
         held = self._helds[n.grasp]
         w = self._world(n) if world is None else world
         c, s = math.cos(n.yaw), math.sin(n.yaw)
@@ -247,8 +292,25 @@ class ManipSearch:
                 if inside(n.x, n.y, float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])):
                     live.append(("turn", n.x, n.y, wrap_angle(n.yaw + d), self.rot_cost,
                                  held.sweeps[op]))  # fmt: skip
-        if not live:
-            return []
+        ok = self._clear(n, live, w) if live else np.zeros(0, dtype=bool)
+        out = [(*cd[:5], self.step if cd[0] != "turn" else 0.0, False)
+               for cd, good in zip(live, ok, strict=True) if good]  # fmt: skip
+        if PUSH_TO_CONTACT:
+            done = {cd[0] for cd, good in zip(live, ok, strict=True) if good}
+            for op, sign in moves:
+                if op in done:
+                    continue
+                t = self._to_contact(n, sign)
+                if t > 0.0:
+                    x, y = n.x + sign * t * c, n.y + sign * t * s
+                    if inside(x, y, x0 + x - n.x, y0 + y - n.y, x1 + x - n.x, y1 + y - n.y):
+                        out.append((op, x, y, n.yaw, self.push_cost * t, t, True))
+        return out
+
+    def _clear(
+        self, n: _Node, live: list[tuple[str, float, float, float, float, slice]], w: np.ndarray
+    ) -> np.ndarray:
+        """Which of the transitions ``live`` from ``n`` are clear (:meth:`successors`)."""
         ring_at = [0]
         for cd in live:
             ring_at.append(ring_at[-1] + cd[5].stop - cd[5].start)
@@ -260,10 +322,73 @@ class ManipSearch:
             good = self._screen.segments_clear(ends, self.io, self.r - CONTACT_TOL)
             for (i, _), g in zip(segs, good, strict=True):
                 ok[i] = g
-        return [cd[:5] for cd, good in zip(live, ok, strict=True) if good]
+        return ok
+
+    def _to_contact(self, n: _Node, sign: float) -> float:
+        """The longest translation (up to ``push_step``, forwards for ``sign`` 1,
+        backwards for -1) from ``n`` whose sweep (held obstacle and robot, the rule of
+        :meth:`successors`) is clear, to ``push_step / CONTACT_SPLITS ** CONTACT_PASSES``
+        (0: none). Clear sweeps are nested (a shorter translation's sweep lies in a
+        longer one's), so each pass tries ``CONTACT_SPLITS - 1`` lengths at once and
+        keeps the longest clear one below the shortest blocked one."""
+        held = self._helds[n.grasp]
+        c, s = math.cos(n.yaw), math.sin(n.yaw)
+        rot = np.array([[c, s], [-s, c]])
+        lo, hi = 0.0, self.step
+        k = CONTACT_SPLITS
+        for _ in range(CONTACT_PASSES):
+            ts = lo + (hi - lo) * np.arange(1, k) / k
+            ls = held.shrunk
+            m = len(ls)
+            pts = np.concatenate([ls] + [ls + (sign * t, 0.0) for t in ts]).reshape(-1, 2)
+            both = np.concatenate(
+                [np.concatenate([pts[:m], pts[(i + 1) * m : (i + 2) * m]]) for i in range(k - 1)]
+            )
+            hulls = shapely.convex_hull(
+                shapely.multipoints(both, indices=np.repeat(np.arange(k - 1), 2 * m))
+            )
+            rings, at = shapely.get_coordinates(shapely.get_exterior_ring(hulls), return_index=True)
+            keep = np.ones(len(at), dtype=bool)  # drop each closed ring's repeated end
+            last = np.flatnonzero(np.diff(np.append(at, -1)) != 0)
+            keep[last] = False
+            rings, at = rings[keep], at[keep]
+            ring_at = np.searchsorted(at, np.arange(k), side="left").astype(np.int64)
+            wpts = rings @ rot + (n.x, n.y)
+            ok = self._screen.sweeps_clear(wpts, ring_at, self.io)
+            ends = np.array([(n.x, n.y, n.x + sign * t * c, n.y + sign * t * s) for t in ts])
+            ok &= self._screen.segments_clear(ends, self.io, self.r - CONTACT_TOL)
+            bad = np.flatnonzero(~ok)
+            first_bad = int(bad[0]) if bad.size else k - 1
+            if first_bad > 0:
+                lo = float(ts[first_bad - 1])
+            if first_bad < k - 1:
+                hi = float(ts[first_bad])
+        return lo
 
     # -- the search ----------------------------------------------------------------------
     def run(
+        self,
+        polygon: Polygon,
+        starts: list[tuple[Grasp, float]],
+        is_release: Callable[[np.ndarray, float, float], bool],
+        wanted: int = 1,
+        spread: float = 0.0,
+    ) -> list[Transfer]:
+        """:meth:`search` from ``starts``; with :data:`MIDDLES_FIRST`, from the edges'
+        middles first, and from every grasp only when that finds no release (each pass
+        up to :data:`MAX_EXPANSIONS`; ``expansions``: both)."""
+        mid = [st for st in starts if st[0].slot == 0]
+        if not MIDDLES_FIRST or len(mid) == len(starts):
+            return self.search(polygon, starts, is_release, wanted, spread)
+        found = self.search(polygon, mid, is_release, wanted, spread) if mid else []
+        if found or self.out_of_time():
+            return found
+        first, self.expansions = self.expansions, 0
+        found = self.search(polygon, starts, is_release, wanted, spread)
+        self.expansions += first
+        return found
+
+    def search(
         self,
         polygon: Polygon,
         starts: list[tuple[Grasp, float]],
@@ -288,13 +413,20 @@ class ManipSearch:
         for gi, (g, c1) in enumerate(starts):
             heapq.heappush(heap, _Node(c1, seq, g.pose.x, g.pose.y, g.pose.yaw, gi))
             seq += 1
-        seen: set[tuple[int, int, int]] = set()
+        seen: set[tuple[int, ...]] = set()
         found: list[Transfer] = []
         q = self.step
         n_rot = max(1, round(2.0 * math.pi / self.unit))
+
+        def key_of(x: float, y: float, yaw: float, contact: bool, gi: int) -> tuple[int, ...]:
+            # a configuration pushed until contact is apart from the step lattice; the
+            # robot at one pose holds the obstacle elsewhere from another point of an edge
+            ix, iy, it = round(x / q), round(y / q), round(yaw / self.unit) % n_rot
+            return (ix, iy, it, int(contact), starts[gi][0].slot)
+
         while heap and self.expansions < MAX_EXPANSIONS and not self.out_of_time():
             n = heapq.heappop(heap)
-            key = (round(n.x / q), round(n.y / q), round(n.yaw / self.unit) % n_rot)
+            key = key_of(n.x, n.y, n.yaw, n.contact, n.grasp)
             if key in seen:
                 continue
             seen.add(key)
@@ -314,13 +446,15 @@ class ManipSearch:
                     found.append(t)
                     if len(found) >= wanted:
                         break
-            for op, x, y, yaw, cost in self.successors(n, w):
-                k2 = (round(x / q), round(y / q), round(yaw / self.unit) % n_rot)
-                if k2 in seen:
+            if n.contact:
+                continue
+            for op, x, y, yaw, cost, length, contact in self.successors(n, w):
+                if key_of(x, y, yaw, contact, n.grasp) in seen:
                     continue
                 turn = wrap_angle(yaw - n.yaw) if op == "turn" else 0.0
                 rot = n.rotation + abs(turn)
-                child = _Node(n.cost + cost, seq, x, y, yaw, n.grasp, n, op, rot, turn)
+                child = _Node(n.cost + cost, seq, x, y, yaw, n.grasp, n, op, rot, turn, length,
+                              contact)  # fmt: skip
                 heapq.heappush(heap, child)
                 seq += 1
         return found
@@ -331,8 +465,7 @@ class ManipSearch:
         m: _Node | None = n
         while m is not None:
             poses.append(Pose(m.x, m.y, m.yaw))
-            if m.op in ("push", "pull"):
-                trans += self.step
+            trans += m.length
             m = m.parent
         poses.reverse()
         g, c1 = starts[n.grasp]
