@@ -50,7 +50,8 @@ executor's own stop, :func:`~snamo.sim.people_step.people_in_the_way`, holds any
    drives to the nearest spot within :data:`~snamo.sim.give_way.REFUGE_M` of grid path
    that keeps it out of their predicted spaces (or as far out as it can), waits there,
    and drives back to go on with its plan ("give way to h1"; the moves are inserted into
-   the plan and checked like any other). After :data:`AHEAD_WAIT_MAX_S` of such waits in
+   the plan and checked like any other; the way there is checked again at every step,
+   :mod:`~snamo.sim.refuge_way`). After :data:`AHEAD_WAIT_MAX_S` of such waits in
    a row it goes on by the other rules for :data:`AHEAD_OFF_S`.
 
 Every step waited for people counts in the goal's ``human_wait_s``.
