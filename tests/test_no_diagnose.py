@@ -63,3 +63,11 @@ def test_batch_without_diagnosis_has_its_own_column_and_key(tmp_path: Path) -> N
     assert rows["--diagnose"][0]["job_key"] != rows["--no-diagnose"][0]["job_key"]
     # the default keeps the keys of batches run before the option existed
     assert "diagnose" not in JobSettings.make().as_dict()
+
+
+def test_summary_groups_undiagnosed_rows_apart() -> None:
+    from snamo.batch.summary import group_label
+
+    assert group_label({"planner": "snamo", "diagnose": False}) == "snamo +no-diagnose"
+    assert group_label({"planner": "snamo", "diagnose": True}) == "snamo"
+    assert group_label({"planner": "snamo"}) == "snamo"  # rows of older batches
