@@ -73,6 +73,10 @@ from snamo.world.world import TabooZone
 if TYPE_CHECKING:
     from snamo.social import SocialCostLayer
 
+#: The RCH names the first obstacle after which its path leaves what the robot reaches
+#: (not one whose corner the path cuts, back into the robot's component: a move of it
+#: would open nothing, and re-planned, be asked for again). False: the first crossed.
+RCH_SEPARATES = True
 #: Transfers of one obstacle kept per SC node for backtracking, and their spread (x r).
 TRANSFERS_PER_OBSTACLE = 3
 SPREAD_RADII = 2.0
@@ -322,8 +326,9 @@ class StilmanPlanner:
         offset = attach_offset(gw.grid, start, q.x, q.y)
         gcell = gw.frame.world_to_cell(goal.x, goal.y)
         frame = gw.frame
+        reached = np.isfinite(field) if RCH_SEPARATES else None
         while not s.out_of_time():
-            hit = rch(weight, owner, start, gcell, frame.resolution)
+            hit = rch(weight, owner, start, gcell, frame.resolution, reached)
             if hit is None:
                 return None
             o = candidates[hit.obstacle]

@@ -36,12 +36,17 @@ def rch(
     start: tuple[int, int],
     goal: tuple[int, int],
     res: float,
+    reached: np.ndarray | None = None,
 ) -> RCHResult | None:
     """The RCH path from ``start`` to ``goal`` (cells): None when there is none or it
     crosses no obstacle. ``owner``: the candidate covering each cell (-1: none).
 
     The target is the first cell after the obstacle's stretch of the path when that
-    cell is free, else (another obstacle right behind) the stretch's last cell."""
+    cell is free, else (another obstacle right behind) the stretch's last cell. With
+    ``reached`` (a bool grid: the cells the robot reaches now), a stretch after which
+    the path comes back to a cell the robot already reaches separates nothing (the path
+    cut a corner of the obstacle): the first stretch that does is named (Stilman's
+    obstacle between the robot's component and the next one; None if none does)."""
     ny, nx = weight.shape
     parent = np.empty(nx * ny, dtype=np.int64)
     w = np.ascontiguousarray(weight, dtype=np.float64)
@@ -60,16 +65,22 @@ def rch(
     hit = np.flatnonzero(own >= 0)
     if hit.size == 0:
         return None
-    i0 = int(hit[0])
-    o = int(own[i0])
-    j = i0
-    while j + 1 < len(path) and own[j + 1] == o:
-        j += 1
-    crossed = path[i0 : j + 1]
-    after = j + 1
-    t = int(path[after]) if after < len(path) and own[after] < 0 else int(path[j])
-    iy, ix = np.divmod(crossed, nx)
-    return RCHResult(o, (t % nx, t // nx), np.stack([ix, iy], axis=1))
+    back = None if reached is None else reached.ravel()
+    k = 0
+    while k < hit.size:
+        i0 = int(hit[k])
+        o = int(own[i0])
+        j = i0
+        while j + 1 < len(path) and own[j + 1] == o:
+            j += 1
+        crossed = path[i0 : j + 1]
+        after = j + 1
+        t = int(path[after]) if after < len(path) and own[after] < 0 else int(path[j])
+        if back is None or t == int(path[j]) or not back[t]:
+            iy, ix = np.divmod(crossed, nx)
+            return RCHResult(o, (t % nx, t // nx), np.stack([ix, iy], axis=1))
+        k = int(np.searchsorted(hit, j + 1))  # a corner cut: the next stretch
+    return None
 
 
 def access_hits(
