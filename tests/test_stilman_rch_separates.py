@@ -1,7 +1,7 @@
 """The RCH names the obstacle that separates the robot from where it must go, not one
 whose corner its path cuts on the way (``RCH_SEPARATES``): moving the latter opens
-nothing, and re-planned, the robot is asked to move it again (a nudge loop seen on
-gen-r6-o30-12x12-s0-35 goal 0 with a 30M expansion budget: 66 pushes of 0.05 m)."""
+nothing (Stilman's RCH: the obstacle between the robot's free-space component and the
+next one)."""
 
 from __future__ import annotations
 

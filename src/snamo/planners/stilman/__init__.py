@@ -75,7 +75,7 @@ if TYPE_CHECKING:
 
 #: The RCH names the first obstacle after which its path leaves what the robot reaches
 #: (not one whose corner the path cuts, back into the robot's component: a move of it
-#: would open nothing, and re-planned, be asked for again). False: the first crossed.
+#: would open nothing). False: the first obstacle the path crosses.
 RCH_SEPARATES = True
 #: Transfers of one obstacle kept per SC node for backtracking, and their spread (x r).
 TRANSFERS_PER_OBSTACLE = 3
