@@ -97,10 +97,25 @@ def personal_space_polygon(
     vertices: int = OUTLINE_VERTICES,
 ) -> Polygon:
     """The person's personal space (their disc and the region around it) as a polygon."""
+    heading, speed = _motion(h)
+    pts = outline_points(h.radius, heading, speed, personal_space_m, front_time_s, vertices)
+    return Polygon(pts + h.position)
+
+
+def outline_points(
+    radius: float,
+    heading: float,
+    speed: float,
+    personal_space_m: float = DEFAULT_PERSONAL_SPACE_M,
+    front_time_s: float = DEFAULT_FRONT_TIME_S,
+    vertices: int = OUTLINE_VERTICES,
+) -> np.ndarray:
+    """``(vertices, 2)``: the outline of :func:`personal_space_polygon`, centred on the
+    person (a person of ``radius`` heading ``heading`` at ``speed``; 0: standing)."""
     phi = np.linspace(0.0, 2.0 * math.pi, vertices, endpoint=False)
-    r = h.radius + extent(h, phi, personal_space_m, front_time_s)
-    x, y = h.position
-    return Polygon(np.column_stack((x + r * np.cos(phi), y + r * np.sin(phi))))
+    c = np.maximum(0.0, np.cos(phi - heading))
+    r = radius + (personal_space_m + front_time_s * speed * c * c)
+    return np.column_stack((r * np.cos(phi), r * np.sin(phi)))
 
 
 def personal_space_intrusion(

@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 
 from snamo.people.predict import Prediction
-from snamo.people.proxemics import OUTLINE_VERTICES, STANDING_SPEED
+from snamo.people.proxemics import STANDING_SPEED, outline_points
 
 #: Sampling of the look-ahead (seconds).
 TICK_S = 0.2
@@ -131,7 +131,6 @@ def outline_margins(
     test), never more than the radial estimate."""
     out = radial.copy()
     speed = np.hypot(s.v[:, 0], s.v[:, 1])
-    phi = np.linspace(0.0, 2.0 * math.pi, OUTLINE_VERTICES, endpoint=False)
     for i in np.nonzero(speed >= STANDING_SPEED)[0]:
         lobe = front_time_s * speed[i]
         # beyond the outline's largest reach by more than this the margin is not close
@@ -143,9 +142,9 @@ def outline_margins(
         if not near.any():
             continue
         heading = math.atan2(s.v[i, 1], s.v[i, 0])
-        c = np.maximum(0.0, np.cos(phi - heading))
-        rr = s.radius[i] + personal_space_m + lobe * c * c
-        ax, ay = rr * np.cos(phi), rr * np.sin(phi)  # outline vertices, person-centred
+        ax, ay = outline_points(
+            float(s.radius[i]), heading, float(speed[i]), personal_space_m, front_time_s
+        ).T  # the metric's outline vertices, person-centred
         ex, ey = np.roll(ax, -1) - ax, np.roll(ay, -1) - ay
         qx, qy = dx[near][:, None] - ax[None, :], dy[near][:, None] - ay[None, :]
         t = np.clip((qx * ex + qy * ey) / (ex * ex + ey * ey), 0.0, 1.0)
