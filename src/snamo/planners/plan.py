@@ -55,6 +55,8 @@ class Action:
     direction: tuple[float, float]  # unit vector of the obstacle's motion
     q_manip: Pose  # manipulation configuration (facing the edge)
     step: float  # unit step length, metres
+    #: obstacles the push may push ahead of it (a chain push, ``stilman``; issue 21)
+    chained: tuple[str, ...] = ()
 
 
 @dataclass

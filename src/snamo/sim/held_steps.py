@@ -61,6 +61,9 @@ def push_ended(sim: Simulation, ex: Exec, how: str) -> list[str]:
         return []
     noisy = sim.push_sampler is not None or not sim.executor.exact
     promises.check_push_end(sim, oid, how, ex.planned_end if noisy else None)
+    for b in ex.chain_moved:  # what a chain push pushed ahead of it (issue 21)
+        promises.check_push_end(sim, b, how)
+    ex.chain_moved = []
     sim.last_push[oid] = (ex.planned_end, ex.plan.push_distance)
     return [f"push of {oid} ended" if how == promises.END else f"push of {oid} stopped: {how}"]
 

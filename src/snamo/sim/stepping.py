@@ -16,6 +16,7 @@ import shapely
 
 from snamo.geometry import Pose, wrap_angle
 from snamo.sim import promises
+from snamo.sim.chain_step import chain_push_step
 from snamo.sim.held_steps import advance, held_step_done, held_step_failed, push_ended
 from snamo.sim.motion import step_towards
 from snamo.sim.noisy_push import closed_loop_push_step
@@ -62,6 +63,8 @@ def execute_step(sim: Simulation, ex: Exec, g: GoalState) -> tuple[str, str | No
     promises.check_push_step(sim, oid)
     mode = ex.plan.action.mode if ex.plan.action is not None else "push"
     release = finished and m.end_of_component
+    if mode == "push" and ex.plan.action is not None and ex.plan.action.chained:
+        return chain_push_step(sim, ex, g, oid, (nx, ny), release, finished)
     res = sim.executor.push_step(
         sim.truth, sim.truth_index, oid, x, y, nx, ny, mode == "pull", release
     )

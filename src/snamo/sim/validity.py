@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import shapely
@@ -69,6 +69,8 @@ class Exec:
     #: pushing it off its centre turns it, :func:`snamo.sim.steering.offset_turn`).
     steer: Any = None
     push_c2: float = 1.0
+    #: The obstacles the push under way pushed ahead of it (a chain push, issue 21).
+    chain_moved: list[str] = field(default_factory=list)
 
     @property
     def done(self) -> bool:
@@ -387,7 +389,8 @@ def remaining_collides(sim: Robot, ex: Exec) -> bool:
     o_now = k.obstacles[oid].polygon
     o_end = shapely.transform(o_now, lambda c: c + (tx - fx, ty - fy))
     sweep = swept_footprint(o_now, tx - fx, ty - fy, CONTACT_TOL + VALIDITY_SLACK)
-    if any(keys[int(i)] != oid for i in tree.query(sweep, "intersects")):
+    chained = {oid, *(ex.plan.action.chained if ex.plan.action is not None else ())}
+    if any(keys[int(i)] not in chained for i in tree.query(sweep, "intersects")):
         return True
     if hits([(fx, fy), (tx, ty)], oid):
         return True
@@ -465,8 +468,9 @@ def _transfer_collides(
     """:func:`remaining_collides` for the rest of a transfer (``held``)."""
     if hits(held.pre, oid if ex.pushing else None):
         return True
+    chained = {oid, *(ex.plan.action.chained if ex.plan.action is not None else ())}
     for sweep in held.sweeps:
-        if any(keys[int(i)] != oid for i in tree.query(sweep, "intersects")):
+        if any(keys[int(i)] not in chained for i in tree.query(sweep, "intersects")):
             return True
     if any(hits([a, b], oid) for a, b in held.segments):
         return True

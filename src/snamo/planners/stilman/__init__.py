@@ -63,6 +63,7 @@ from snamo.planners.config import PlannerConfig, RobotModel
 from snamo.planners.context import OBST, ExactIndex, GridWorld
 from snamo.planners.plan import Action, Component, Kind, Plan, PlanStats
 from snamo.planners.social import Observation, TabooLayer, compute_c0_c1, get_last_look_q
+from snamo.planners.stilman import chain as chn
 from snamo.planners.stilman.manip import ManipSearch, Transfer, access_cells, grasps
 from snamo.planners.stilman.rch import RCHResult, access_hits, rch
 from snamo.planners.transit import attach, attach_offset, transit
@@ -93,8 +94,8 @@ TARGET_COMPONENT = True
 ACCESS_MOVES = True
 #: What entering a candidate's cells costs the RCH, beyond ``push_cost`` (per metre).
 RCH_OBSTACLE_WEIGHT = 1.0
-#: The connect step tries Wu & Levihn's one-move search first (:meth:`StilmanPlanner.
-#: _one_move`), with this share of what is left of the budget below the root.
+#: The connect step tries Wu & Levihn's one-move search first (``_one_move``), with
+#: this share of what is left of the budget below the root.
 ONE_MOVE_STEP = True
 ONE_MOVE_SHARE = 0.5
 
@@ -365,7 +366,8 @@ class StilmanPlanner:
         for t in self._manip(s, k, index, q, o, field, offset, hit.target, hit.crossed):
             k2 = k.copy()
             k2.obstacles[o.id] = replace(o, polygon=t.released)
-            rest = self._select_connect(s, k2, t.poses[-1], moved | {o.id}, depth + 1)
+            done = moved | {o.id} | chn.move_known(k2, t.chained)  # and what o pushed
+            rest = self._select_connect(s, k2, t.poses[-1], done, depth + 1)
             gw.sync(k)
             if rest is not None:
                 move = self._move(index, q, o, t)
@@ -497,10 +499,9 @@ class StilmanPlanner:
         grid = gw.grid
         inflation = grid.inflation
         keyhole = shapely.points(gw.frame.cells_to_world(crossed))
-        # The release: the robot reaches the RCH's cell past the obstacle, or the goal
-        # itself (the move may open another way round), in the grid of this node with
-        # the obstacle where the robot holds it (:class:`~snamo.grid.reach.Reach`: a
-        # flood in ``base``, the node's grid without the obstacle, plus its mask there).
+        # The release: the robot reaches the RCH's cell past the obstacle, or the goal (the
+        # move may open another way round), in this node's grid with the obstacle where it
+        # is held (:class:`~snamo.grid.reach.Reach`: ``base`` without it, plus its mask).
         base = grid.occ.copy()
         own = grid.mask(key)
         h, w = own.mask.shape
@@ -513,8 +514,10 @@ class StilmanPlanner:
             region = reach.component(grid.occ, target)
             s.release_cells += reach.visited - cells
 
-        def is_release(verts: np.ndarray, x: float, y: float) -> bool:
+        def is_release(verts: np.ndarray, x: float, y: float, chained: chn.Chained = ()) -> bool:
             s.stats.steps_simulated += 1
+            if taboo is not None and chained and chn.in_taboo(taboo, chained):
+                return False  # a body a chain push moved may not end in a zone either
             poly = shapely.polygons(verts) if KEYHOLE_FILTER or taboo is not None else None
             if KEYHOLE_FILTER and bool(
                 np.any(shapely.distance(poly, keyhole) < inflation - CONTACT_TOL)
@@ -526,15 +529,17 @@ class StilmanPlanner:
                     return False
             s.stats.c3_searches += 1
             cells = reach.visited
-            ok = reach.reachable(base, grid.mask_for(verts, checked=False), (x, y),
+            grid_base = chn.with_moved(base, grid, chained) if chained else base
+            ok = reach.reachable(grid_base, grid.mask_for(verts, checked=False), (x, y),
                                  s.q_goal.xy, target, region)  # fmt: skip
             s.release_cells += reach.visited - cells
             return ok
 
+        chain = chn.chain_world(index, k, o.id, lambda c: self.movability(k, c))
         ms = ManipSearch(
             index, io, r, cfg.push_step, math.radians(cfg.rotation_unit_deg),
             cfg.rotation_unit_cost, cfg.push_cost, not push_only,
-            cfg.rotations and not push_only, s.out_of_time,
+            cfg.rotations and not push_only, s.out_of_time, chain,
         )  # fmt: skip
         out = ms.run(o.polygon, starts, is_release, TRANSFERS_PER_OBSTACLE, SPREAD_RADII * r)
         s.manip_expansions += ms.expansions
@@ -588,7 +593,7 @@ class StilmanPlanner:
             mode = "push" if along >= 0.0 else "pull"
         nx, ny = g.normal
         direction = (nx, ny) if mode == "push" else (-nx, -ny)
-        action = Action(o.id, g.edge, mode, direction, g.pose, self.config.push_step)
+        action = Action(o.id, g.edge, mode, direction, g.pose, self.config.push_step, t.chained_ids)
         return Move(o.id, c1, t, action, c0)
 
 

@@ -33,6 +33,7 @@ from snamo.geometry import CONTACT_TOL, Pose, wrap_angle
 from snamo.grid.frame import GridFrame
 from snamo.planners.actions import ccw_vertices
 from snamo.planners.context import ExactIndex
+from snamo.planners.stilman.chain import ChainState, ChainWorld, released_bodies, state_key
 from snamo.world.sweep import rotate_points, rotation_points, shrunk_vertices
 
 #: Transfer configurations expanded per manipulation search at most.
@@ -53,6 +54,10 @@ GRASP_END_MARGIN = 0.05
 #: Search from the edges' middles first, from every grasp only when that finds no
 #: release (the plans of the middles kept where they exist, and their cost).
 MIDDLES_FIRST = True
+
+
+#: ``is_release(vertices, x, y, chained)`` of :meth:`ManipSearch.search`.
+Release = Callable[[np.ndarray, float, float, tuple[tuple[str, Polygon], ...]], bool]
 
 
 @dataclass(frozen=True)
@@ -84,6 +89,8 @@ class _Node:
     length: float = field(compare=False, default=0.0)
     #: pushed (pulled) until contact: tested for release, never expanded
     contact: bool = field(compare=False, default=False)
+    #: the bodies a chain push moved ahead of the held one (:mod:`.chain`)
+    chain: ChainState = field(compare=False, default=())
 
 
 @dataclass(frozen=True)
@@ -128,6 +135,13 @@ class Transfer:
     c1_cost: float
     #: ``social_weight`` x the placement cost of ``released`` (0 when the weight is 0).
     social: float = 0.0
+    #: The obstacles a chain push moved ahead of the held one, and where it left them.
+    chained: tuple[tuple[str, Polygon], ...] = ()
+
+    @property
+    def chained_ids(self) -> tuple[str, ...]:
+        """The obstacles the transfer's push pushes ahead of it (a chain push)."""
+        return tuple(cid for cid, _ in self.chained)
 
     @property
     def transfer_cost(self) -> float:
@@ -203,8 +217,11 @@ class ManipSearch:
         allow_pull: bool,
         allow_turn: bool,
         out_of_time: Callable[[], bool],
+        chain: ChainWorld | None = None,
     ) -> None:
         self.index, self.io, self.r = index, io, radius
+        #: chain pushes (:mod:`.chain`): None, a push stops at what it meets
+        self.chain = chain
         self.step, self.unit = step, rotation_unit
         self.rot_cost = rotation_cost * step * push_cost
         self.push_cost = push_cost
@@ -251,15 +268,19 @@ class ManipSearch:
     # -- transitions ---------------------------------------------------------------------
     def successors(
         self, n: _Node, world: np.ndarray | None = None
-    ) -> list[tuple[str, float, float, float, float, float, bool]]:
+    ) -> list[tuple[str, float, float, float, float, float, bool, ChainState]]:
         """``(op, x, y, yaw, cost, length, contact)`` of the valid transitions from ``n``,
         all checked in one vectorised pass by the executor's sweep rule
         (:mod:`snamo.world.sweep`: the shrunk footprint swept, the held part's sweeps of
         :class:`_Held` placed at ``n``; ``world``: those points, when the caller has
         them); with :data:`PUSH_TO_CONTACT`, a blocked push or pull is replaced by the
-        longest clear part of it (``contact``; :meth:`_to_contact`)."""
+        longest clear part of it (``contact``; :meth:`_to_contact`), or, with a
+        :attr:`chain`, by a chain push when it meets an obstacle the robot may move
+        (a node whose chain moved something only pushes on, by the chain rule)."""
         held = self._helds[n.grasp]
         w = self._world(n) if world is None else world
+        if n.chain:
+            return self._chain_step(n, w)
         c, s = math.cos(n.yaw), math.sin(n.yaw)
         xmin, ymin, xmax, ymax = self.index.bounds
         r = self.r
@@ -293,19 +314,41 @@ class ManipSearch:
                     live.append(("turn", n.x, n.y, wrap_angle(n.yaw + d), self.rot_cost,
                                  held.sweeps[op]))  # fmt: skip
         ok = self._clear(n, live, w) if live else np.zeros(0, dtype=bool)
-        out = [(*cd[:5], self.step if cd[0] != "turn" else 0.0, False)
-               for cd, good in zip(live, ok, strict=True) if good]  # fmt: skip
+        out: list[tuple[str, float, float, float, float, float, bool, ChainState]] = [
+            (*cd[:5], self.step if cd[0] != "turn" else 0.0, False, ())
+            for cd, good in zip(live, ok, strict=True) if good
+        ]  # fmt: skip
         if PUSH_TO_CONTACT:
             done = {cd[0] for cd, good in zip(live, ok, strict=True) if good}
             for op, sign in moves:
                 if op in done:
                     continue
+                if op == "push" and self.chain is not None:
+                    chained = self._chain_step(n, w)
+                    if chained and chained[0][7]:
+                        out += chained  # the push moved another obstacle ahead of it
+                        continue
                 t = self._to_contact(n, sign)
                 if t > 0.0:
                     x, y = n.x + sign * t * c, n.y + sign * t * s
                     if inside(x, y, x0 + x - n.x, y0 + y - n.y, x1 + x - n.x, y1 + y - n.y):
-                        out.append((op, x, y, n.yaw, self.push_cost * t, t, True))
+                        out.append((op, x, y, n.yaw, self.push_cost * t, t, True, ()))
         return out
+
+    def _chain_step(
+        self, n: _Node, w: np.ndarray
+    ) -> list[tuple[str, float, float, float, float, float, bool, ChainState]]:
+        """The push step from ``n`` under the chain rule (:mod:`.chain`): none, or one
+        (cut short against what stops the chain: ``contact``, tested for release only)."""
+        assert self.chain is not None
+        c, s = math.cos(n.yaw), math.sin(n.yaw)
+        held = shapely.polygons(w[self._helds[n.grasp].verts])
+        res, state = self.chain.step(held, n.chain, n.x, n.y, self.step * c, self.step * s)
+        t = res.length
+        if t <= 0.0:
+            return []
+        x, y = n.x + t * c, n.y + t * s
+        return [("push", x, y, n.yaw, self.push_cost * t, t, t < self.step - 1e-12, state)]
 
     def _clear(
         self, n: _Node, live: list[tuple[str, float, float, float, float, slice]], w: np.ndarray
@@ -370,7 +413,7 @@ class ManipSearch:
         self,
         polygon: Polygon,
         starts: list[tuple[Grasp, float]],
-        is_release: Callable[[np.ndarray, float, float], bool],
+        is_release: Release,
         wanted: int = 1,
         spread: float = 0.0,
     ) -> list[Transfer]:
@@ -392,15 +435,16 @@ class ManipSearch:
         self,
         polygon: Polygon,
         starts: list[tuple[Grasp, float]],
-        is_release: Callable[[np.ndarray, float, float], bool],
+        is_release: Release,
         wanted: int = 1,
         spread: float = 0.0,
     ) -> list[Transfer]:
         """Up to ``wanted`` releases in order of cost, from the grasps ``starts`` (each with
         the cost of its ``c1``); a later one's footprint at least ``spread`` from the
         earlier ones' (centroids), so that backtracking has real alternatives.
-        ``is_release(vertices, x, y)``: is the obstacle at ``vertices`` (its open ring,
-        counter-clockwise) released, the robot at (x, y)?"""
+        ``is_release(vertices, x, y, chained)``: is the obstacle at ``vertices`` (its
+        open ring, counter-clockwise) released, the robot at (x, y), the obstacles a
+        chain push moved where ``chained`` has them?"""
         heap: list[_Node] = []
         seq = 0
         v0 = np.asarray(polygon.exterior.coords, dtype=np.float64)[:-1]
@@ -413,20 +457,22 @@ class ManipSearch:
         for gi, (g, c1) in enumerate(starts):
             heapq.heappush(heap, _Node(c1, seq, g.pose.x, g.pose.y, g.pose.yaw, gi))
             seq += 1
-        seen: set[tuple[int, ...]] = set()
+        seen: set[tuple[object, ...]] = set()
         found: list[Transfer] = []
         q = self.step
         n_rot = max(1, round(2.0 * math.pi / self.unit))
 
-        def key_of(x: float, y: float, yaw: float, contact: bool, gi: int) -> tuple[int, ...]:
+        def key_of(
+            x: float, y: float, yaw: float, contact: bool, gi: int, chain: ChainState
+        ) -> tuple[object, ...]:
             # a configuration pushed until contact is apart from the step lattice; the
             # robot at one pose holds the obstacle elsewhere from another point of an edge
             ix, iy, it = round(x / q), round(y / q), round(yaw / self.unit) % n_rot
-            return (ix, iy, it, int(contact), starts[gi][0].slot)
+            return (ix, iy, it, int(contact), starts[gi][0].slot, state_key(chain))
 
         while heap and self.expansions < MAX_EXPANSIONS and not self.out_of_time():
             n = heapq.heappop(heap)
-            key = key_of(n.x, n.y, n.yaw, n.contact, n.grasp)
+            key = key_of(n.x, n.y, n.yaw, n.contact, n.grasp, n.chain)
             if key in seen:
                 continue
             seen.add(key)
@@ -434,7 +480,13 @@ class ManipSearch:
             w = self._world(n)
             if n.parent is not None:
                 v = w[self._helds[n.grasp].verts]
-                released = is_release(np.ascontiguousarray(v[::-1]) if flip else v, n.x, n.y)
+                bodies = (
+                    released_bodies(self.chain, n.chain, n.yaw)
+                    if self.chain is not None and n.chain
+                    else ()
+                )
+                v = np.ascontiguousarray(v[::-1]) if flip else v
+                released = is_release(v, n.x, n.y, bodies)
             else:
                 released = False
             if released:
@@ -448,13 +500,13 @@ class ManipSearch:
                         break
             if n.contact:
                 continue
-            for op, x, y, yaw, cost, length, contact in self.successors(n, w):
-                if key_of(x, y, yaw, contact, n.grasp) in seen:
+            for op, x, y, yaw, cost, length, contact, chain in self.successors(n, w):
+                if key_of(x, y, yaw, contact, n.grasp, chain) in seen:
                     continue
                 turn = wrap_angle(yaw - n.yaw) if op == "turn" else 0.0
                 rot = n.rotation + abs(turn)
                 child = _Node(n.cost + cost, seq, x, y, yaw, n.grasp, n, op, rot, turn, length,
-                              contact)  # fmt: skip
+                              contact, chain)  # fmt: skip
                 heapq.heappush(heap, child)
                 seq += 1
         return found
@@ -470,7 +522,12 @@ class ManipSearch:
         poses.reverse()
         g, c1 = starts[n.grasp]
         released = shapely.polygons(world[self._helds[n.grasp].verts])
-        return Transfer(g, poses, released, trans, n.rotation, n.cost, c1)
+        chained = (
+            released_bodies(self.chain, n.chain, n.yaw)
+            if self.chain is not None and n.chain
+            else ()
+        )
+        return Transfer(g, poses, released, trans, n.rotation, n.cost, c1, chained=chained)
 
 
 def covers(polygon: BaseGeometry, x: float, y: float, inflation: float) -> bool:

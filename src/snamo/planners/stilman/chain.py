@@ -1,0 +1,167 @@
+"""Chain pushes in ``stilman``'s manipulation search (issue 21): the world rule of
+:mod:`snamo.world.chain` asked about the known world of one search (its
+:class:`~snamo.planners.context.ExactIndex`), with the bodies a chain pushed so far
+where it left them."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Collection
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+import shapely
+from shapely.geometry import Polygon
+from shapely.geometry.base import BaseGeometry
+
+from snamo.geometry import CONTACT_TOL
+from snamo.planners.context import OBST, ExactIndex
+from snamo.world.chain import BOUNDS, ChainPush, chain_push, moved_polygon
+from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
+
+#: The manipulation search lets a pushed obstacle push the obstacles the robot may
+#: move (known, movable under the planner's rules) ahead of it (issue 21). False: a
+#: push stops at them (the behaviour before).
+CHAIN_PUSH = True
+
+#: A chain node's bodies: (obstacle id, displacement along the robot's heading).
+ChainState = tuple[tuple[str, float], ...]
+#: The bodies a chain push moved, where it left them.
+Chained = tuple[tuple[str, Polygon], ...]
+
+
+class ChainWorld:
+    """The known world of one manipulation search of obstacle ``held``, for chain
+    pushes of the obstacles ``chainable``."""
+
+    def __init__(self, index: ExactIndex, held: str, chainable: Collection[str]) -> None:
+        self.index = index
+        self.held = held
+        self.chainable = frozenset(chainable)
+        self._io = index.obstacle_index(held)
+
+    def _name(self, i: int) -> str:
+        key = self.index.keys[i]
+        return key.removeprefix(OBST) if key.startswith(OBST) else key
+
+    def polygons(self, state: ChainState, c: float, s: float) -> dict[str, Polygon]:
+        """The chain's bodies where ``state`` leaves them (the robot heading (c, s))."""
+        out = {}
+        for oid, d in state:
+            g = self.index.geoms[self.index.obstacle_index(oid)]
+            out[oid] = moved_polygon(g, d, c, s)
+        return out
+
+    def step(
+        self, held_poly: Polygon, state: ChainState, x: float, y: float, dx: float, dy: float
+    ) -> tuple[ChainPush, ChainState]:
+        """One push step by (dx, dy) of the held obstacle at ``held_poly``, the robot at
+        (x, y), the chain's earlier bodies at ``state``: the rule's answer and the chain's
+        new state (every body's displacement since the grasp). A step whose robot
+        disc would meet something is cut to nothing (``blockers`` "(robot)")."""
+        n = math.hypot(dx, dy)
+        c, s = dx / n, dy / n
+        moved = self.polygons(state, c, s)
+        idx = self.index
+        tree = idx.tree
+        xmin, ymin, xmax, ymax = idx.bounds
+
+        def polygon_of(name: str) -> BaseGeometry:
+            if name == self.held:
+                return held_poly
+            if name in moved:
+                return moved[name]
+            i = idx.obstacle_index(name) if not name.startswith("wall:") else idx.index_of[name]
+            return idx.geoms[i]
+
+        def hits(g: BaseGeometry) -> list[str]:
+            owners = set(tree.owner[tree.tree.query(g, predicate="intersects")].tolist())
+            out = [self._name(i) for i in sorted(owners) if i != self._io]
+            out = [e for e in out if e not in moved]
+            out += [oid for oid, p in moved.items() if shapely.intersects(g, p)]
+            bx0, by0, bx1, by1 = g.bounds
+            if bx0 < xmin - 1e-9 or by0 < ymin - 1e-9 or bx1 > xmax + 1e-9 or by1 > ymax + 1e-9:
+                out.append(BOUNDS)
+            return out
+
+        res = chain_push(self.held, dx, dy, polygon_of, hits, self.chainable.__contains__,
+                         idx.bounds)  # fmt: skip
+        if res.length <= 0.0:
+            return res, state
+        total = dict(state)
+        for oid, d in res.pushed:
+            total[oid] = total.get(oid, 0.0) + d
+        new_state = tuple(sorted(total.items()))
+        # the robot's swept disc: clear of everything but the held obstacle, the chain's
+        # bodies where they are after the step (they move ahead of the held one)
+        ex, ey = x + c * res.length, y + s * res.length
+        seg = shapely.linestrings([(x, y), (ex, ey)])
+        r = idx.radius - CONTACT_TOL
+        near = tree.owner[tree.tree.query(seg, predicate="dwithin", distance=r)]
+        skip = {idx.obstacle_index(o) for o in total} | {self._io}
+        blocked = any(int(i) not in skip for i in near)
+        after = self.polygons(new_state, c, s)
+        blocked = blocked or any(p.distance(seg) < r for p in after.values())
+        if blocked:
+            return ChainPush(0.0, (), ("(robot)",)), state
+        return res, new_state
+
+
+def state_key(state: ChainState) -> tuple[tuple[str, int], ...]:
+    """A chain state's key for the search's closed set (to a micrometre)."""
+    return tuple((oid, round(d * 1e6)) for oid, d in state)
+
+
+def released_bodies(
+    world: ChainWorld, state: ChainState, yaw: float
+) -> tuple[tuple[str, Polygon], ...]:
+    """The chain's bodies where ``state`` leaves them, the robot heading ``yaw``."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    return tuple(world.polygons(state, c, s).items())
+
+
+def vertices(p: Polygon) -> np.ndarray:
+    """The open vertex ring of ``p``."""
+    return np.asarray(p.exterior.coords, dtype=np.float64)[:-1]
+
+
+def chain_world(
+    index: ExactIndex, k: Knowledge, held: str, movability: Callable[[KnownObstacle], Movability]
+) -> ChainWorld | None:
+    """The chain world of a manipulation search of ``held`` (None: :data:`CHAIN_PUSH`
+    off, or nothing the robot may move by a chain): the known obstacles movable under
+    the planner's rules (``movability``: under the social ones, identified and
+    white-listed), never one it knows only as unknown or blacklisted."""
+    if not CHAIN_PUSH:
+        return None
+    ids = [
+        o.id for o in k.obstacles.values() if o.id != held and movability(o) == Movability.MOVABLE
+    ]
+    return ChainWorld(index, held, ids) if ids else None
+
+
+def with_moved(base: np.ndarray, grid: Any, chained: tuple[tuple[str, Polygon], ...]) -> np.ndarray:
+    """``base`` (a node's grid counts without the held obstacle) with the obstacles a
+    chain push moved where ``chained`` leaves them (``grid``: the node's occupancy grid)."""
+    out = base.copy()
+    for cid, poly in chained:
+        for m, sign in ((grid.mask(OBST + cid), -1), (grid.mask_for(vertices(poly)), 1)):
+            h, w = m.mask.shape
+            if h and w:
+                out[m.iy0 : m.iy0 + h, m.ix0 : m.ix0 + w] += sign * m.mask
+    return np.ascontiguousarray(out)
+
+
+def move_known(k: Knowledge, chained: Chained) -> frozenset[str]:
+    """Move the bodies of ``chained`` in ``k`` (an SC node's copy); their ids."""
+    for cid, poly in chained:
+        k.obstacles[cid] = replace(k.obstacles[cid], polygon=poly)
+    return frozenset(cid for cid, _ in chained)
+
+
+def in_taboo(taboo: Any, chained: Chained) -> bool:
+    """Does a body of ``chained`` (shrunk by the contact tolerance) meet a zone of
+    ``taboo`` (a :class:`~snamo.planners.social.TabooLayer`)?"""
+    sh = [p.buffer(-CONTACT_TOL, join_style="mitre") for _, p in chained]
+    return not bool(np.all(taboo.not_in_taboo(np.array(sh, dtype=object))))
