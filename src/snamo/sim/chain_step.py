@@ -66,9 +66,14 @@ def chain_push_step(
     blockers += idx.hits_disc(shapely.linestrings([(x, y), (nx, ny)]), oid)
     if blockers:
         return held_step_failed(sim, ex, g, oid, blockers)
+    for b, _ in res.pushed:
+        promises.check_push_step(sim, b)  # never push an unidentified body, even by another
+    true_o = truth.obstacles[oid]
+    moved = replace(true_o, polygon=shapely.transform(true_o.polygon, lambda c: c + (dx, dy)))
+    new_known = shapely.transform(sim.knowledge.obstacles[oid].polygon, lambda c: c + (dx, dy))
+    held_step_done(sim, ex, g, oid, moved, new_known)
     events = []
     for b, d in res.pushed:
-        promises.check_push_step(sim, b)  # never push an unidentified body, even by another
         true_b = truth.obstacles[b]
         truth.obstacles[b] = replace(true_b, polygon=moved_polygon(true_b.polygon, d, dx, dy))
         sim.knowledge.move_obstacle(b, moved_polygon(sim.knowledge.obstacles[b].polygon, d, dx, dy))
@@ -78,10 +83,7 @@ def chain_push_step(
         if b not in ex.chain_moved:
             ex.chain_moved.append(b)
         events.append(f"{oid} pushes {b} {d:.3f} m")
-    true_o = truth.obstacles[oid]
-    moved = replace(true_o, polygon=shapely.transform(true_o.polygon, lambda c: c + (dx, dy)))
-    new_known = shapely.transform(sim.knowledge.obstacles[oid].polygon, lambda c: c + (dx, dy))
-    held_step_done(sim, ex, g, oid, moved, new_known)  # the truth's index rebuilt
+    idx.rebuild()
     for b, _ in res.pushed:
         check_body(sim, b)
     sim.pose = Pose(nx, ny, yaw)

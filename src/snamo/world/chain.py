@@ -8,14 +8,17 @@ obstacle away from the robot, along the step), the first entity that a moving
 body's swept footprint (:mod:`snamo.world.sweep`: the footprint shrunk by the
 contact tolerance, swept) meets is found exactly (:func:`contact_distance`); if it
 is an obstacle the caller says may be pushed and the chain holds fewer than
-``max_bodies`` bodies, it joins the chain :data:`CHAIN_GAP` before the contact and
+``max_bodies`` bodies, it joins the chain :data:`CHAIN_GAP` before the first contact
+of either body's shrunk footprint with the other (so that neither, shrunk, ever meets
+the other: the safety invariant on every moved body), and
 from there moves with the held obstacle by what is left of the step, in the step's
 direction; else every body stops :data:`CHAIN_GAP` before the contact (the step is
 cut short there, and what stopped it is named). Every moving body's sweep is thus
 clear of everything outside the chain, and no body moves farther than the step.
-The contact distance is exact (vertex-edge contacts along the direction), so a push
-cut into other step lengths (the planner's ``push_step``, the simulator's step)
-chains the same bodies at the same place.
+The contact distance is exact (vertex-edge contacts along the direction) and a step
+looks :data:`CHAIN_GAP` beyond its end, so a push cut into other step lengths (the
+planner's ``push_step``, the simulator's step) chains the same bodies at the same
+place and stops at the same place.
 """
 
 from __future__ import annotations
@@ -136,26 +139,36 @@ def chain_push(
     blockers: tuple[str, ...] = ()
     while done < length:
         rem = length - done
-        first, what = math.inf, ""
+        first, what, joining = math.inf, "", False
         for name, at in joined.items():
             off = done - at
             poly = polygon_of(name)
             if off > 0.0:
                 poly = shapely.transform(poly, lambda c, o=off: c + (o * ux, o * uy))
             v = shrunk[name] + (off * ux, off * uy)
-            sweep = swept_footprint(poly, rem * ux, rem * uy)
+            # what lies within the step and the gap beyond it: a body joins (or stops the
+            # chain) ``CHAIN_GAP`` before the contact, wherever the steps are cut
+            reach = rem + CHAIN_GAP
+            sweep = swept_footprint(poly, reach * ux, reach * uy, 0.0)
             for e in sorted(set(hits(sweep)) - set(joined)):
                 if e == BOUNDS:
                     t = _bounds_distance(v, ux, uy, bounds)
+                    joins = False
                 else:
-                    t = contact_distance(v, polygon_of(e), ux, uy, rem)
+                    other = polygon_of(e)
+                    t = contact_distance(v, other, ux, uy, reach)
+                    joins = len(joined) < max_bodies and may_push(e)
+                    if joins:  # and its own shrunk footprint never meets the body pushing it
+                        hull = shrunk_vertices(poly, 0.0)
+                        theirs = shapely.polygons(shrunk_vertices(other))
+                        t = min(t, contact_distance(hull, theirs, ux, uy, reach))
                 if t < first or (t == first and e < what):
-                    first, what = t, e
-        if not what or first >= rem:
+                    first, what, joining = t, e, joins
+        if not what or first - CHAIN_GAP >= rem:
             done = length
             break
         stop = done + max(0.0, first - CHAIN_GAP)
-        if what != BOUNDS and len(joined) < max_bodies and may_push(what):
+        if joining:
             joined[what] = stop
             shrunk[what] = shrunk_vertices(polygon_of(what))
             done = stop

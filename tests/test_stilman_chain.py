@@ -1,0 +1,243 @@
+"""Chain pushes (issue 21): a pushed obstacle pushes the movable obstacles it meets
+ahead of it, by one world rule (:mod:`snamo.world.chain`) shared by ``stilman``'s
+manipulation search (:mod:`snamo.planners.stilman.chain`) and the exact executor
+(:mod:`snamo.sim.chain_step`).
+
+- ``tests/data/stilman/chain_push.yaml`` (a trimmed copy of
+  ``gen-r3-o10-8x8-s0-16.yaml``'s second goal): box_2 must be pushed 0.843 m into the
+  goal's room and box_3, which the robot cannot reach, stops it at about 0.839 m.
+  With chain pushes the plan pushes box_3 ahead of box_2 and the run reaches the goal
+  with box_3 where the plan put it; without them there is no plan.
+- The rule's geometry on random boxes in a line: no two bodies overlap after a step,
+  no body moves farther than the step, and a step cut in parts (the simulator's step
+  against the planner's) moves every body to the same place.
+- The promises on a chained body: the placement promise when a push ends, and the
+  movability promise (never push, even by another obstacle, what is not identified).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from shapely import affinity
+from shapely.geometry import Polygon
+from shapely.geometry.base import BaseGeometry
+
+import snamo.planners.stilman.chain as chain
+from snamo.geometry import CONTACT_TOL, Pose
+from snamo.importers import load_any
+from snamo.planners import make_planner
+from snamo.planners.plan import Action, Plan
+from snamo.planners.stilman import StilmanPlanner
+from snamo.sim import promises, run_scenario
+from snamo.sim.chain_step import chain_push_step
+from snamo.sim.held_steps import push_ended
+from snamo.sim.promises import PromiseViolation
+from snamo.sim.report import GoalReport
+from snamo.sim.simulator import GoalState, SimOptions, Simulation
+from snamo.sim.validity import Exec
+from snamo.world.chain import BOUNDS, CHAIN_GAP, chain_push
+from snamo.world.knowledge import Knowledge
+from snamo.world.world import Obstacle, TabooZone
+from worlds import make_scenario, rect
+
+DATA = Path(__file__).parent / "data" / "stilman"
+BUDGET = 2_000_000
+
+
+def _truth(s) -> Knowledge:  # type: ignore[no-untyped-def]
+    r = s.robot
+    k = Knowledge.seeded(s.world, "everything", r.movable_classes, r.push_only_classes)
+    for oid, o in s.world.obstacles.items():
+        if not o.movable:
+            k.blacklist(oid)
+    return k
+
+
+def _plan(s, budget: int = BUDGET) -> Plan:  # type: ignore[no-untyped-def]
+    p = make_planner("stilman", s, expansion_budget=budget)
+    return p.make_plan(_truth(s), s.robot.start, s.robot.goals[0])
+
+
+# -- the scenario -------------------------------------------------------------------------
+
+
+def test_a_chain_push_finds_the_plan() -> None:
+    plan = _plan(load_any(DATA / "chain_push.yaml"))
+    assert plan.found and not plan.timed_out, plan.reason
+    assert plan.obstacle_id == "box_2" and plan.action is not None
+    assert plan.action.chained == ("box_3",)
+
+
+def test_without_chain_pushes_there_is_no_plan(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(chain, "CHAIN_PUSH", False)
+    plan = _plan(load_any(DATA / "chain_push.yaml"))
+    assert not plan.found and not plan.timed_out, plan.reason
+
+
+def test_the_run_executes_the_planned_chain_push(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The run reaches the goal by the chain push, and box_3 ends where the plan that
+    pushed it put it (every transfer the run's plans chose, spied on)."""
+    s = load_any(DATA / "chain_push.yaml")
+    chosen: list[tuple[Polygon, Polygon]] = []
+    real = StilmanPlanner._move
+
+    def spy(self, index, q, o, t):  # type: ignore[no-untyped-def]
+        for cid, poly in t.chained:
+            chosen.append((index.geoms[index.obstacle_index(cid)], poly))
+        return real(self, index, q, o, t)
+
+    monkeypatch.setattr(StilmanPlanner, "_move", spy)
+    res = run_scenario(s, "stilman", options=SimOptions(diagnose=False), expansion_budget=BUDGET)
+    g = res.report.goals[0]
+    assert g.reached, g.failure
+    assert [m.id for m in g.moved] == ["box_2", "box_3"] and g.obstacles_moved == 2
+    assert g.failed_pushes == 0
+    assert chosen, "no plan pushed box_3"
+    # the plan moved box_3's known outline (partly seen) by this; the run, its truth
+    (was, planned) = chosen[-1]
+    ran = res.truth.obstacles["box_3"].polygon
+    start = s.world.obstacles["box_3"].polygon
+    want = (planned.centroid.x - was.centroid.x, planned.centroid.y - was.centroid.y)
+    got = (ran.centroid.x - start.centroid.x, ran.centroid.y - start.centroid.y)
+    assert got == pytest.approx(want, abs=1e-9)
+    assert ran.centroid.x < start.centroid.x  # pushed west, ahead of box_2
+
+
+# -- the rule's geometry ------------------------------------------------------------------
+
+
+def _line_world(
+    widths: list[float], gaps: list[float], chainable: int, turns: list[float] | None = None
+) -> tuple[dict[str, Polygon], set[str]]:
+    """Boxes in a line along +x (each turned by ``turns`` degrees about its centre):
+    ``held`` first, then the others, their boxes ``gaps`` apart; the first
+    ``chainable`` of the others may be pushed."""
+    polys: dict[str, Polygon] = {}
+    x = 0.0
+    turns = turns or [0.0] * len(widths)
+    for i, (w, gap, a) in enumerate(zip(widths, [0.0, *gaps], turns, strict=False)):
+        p = affinity.rotate(rect(0.0, 0.0, w, 1.0), a, origin="centroid")
+        p = shapely.transform(p, lambda c, dx=x + gap - p.bounds[0]: c + (dx, 0.0))
+        polys["held" if i == 0 else f"b{i}"] = p
+        x = p.bounds[2]
+    return polys, {f"b{i}" for i in range(1, chainable + 1)}
+
+
+def _step(
+    polys: dict[str, Polygon], pushable: set[str], dx: float
+) -> tuple[dict[str, Polygon], float]:
+    """One step of ``held`` by dx under the rule; the bodies after it."""
+
+    def hits(g: BaseGeometry) -> list[str]:
+        return [n for n, p in polys.items() if n != "held" and shapely.intersects(g, p)]
+
+    res = chain_push("held", dx, 0.0, polys.__getitem__, hits, pushable.__contains__,
+                     (-100.0, -100.0, 100.0, 100.0))  # fmt: skip
+    out = dict(polys)
+    out["held"] = shapely.transform(polys["held"], lambda c: c + (res.length, 0.0))
+    for n, d in res.pushed:
+        out[n] = shapely.transform(polys[n], lambda c, d=d: c + (d, 0.0))
+    assert BOUNDS not in res.blockers
+    return out, res.length
+
+
+@settings(derandomize=True, max_examples=60, deadline=None)
+@given(
+    widths=st.lists(st.floats(0.2, 1.0), min_size=2, max_size=4),
+    gaps=st.lists(st.floats(0.0, 0.3), min_size=3, max_size=3),
+    chainable=st.integers(0, 3),
+    step=st.floats(0.01, 0.6),
+    cut=st.floats(0.05, 0.95),
+    turns=st.lists(st.floats(-40.0, 40.0), min_size=4, max_size=4),
+)
+def test_chain_steps_overlap_nothing_move_at_most_the_step_and_split_alike(
+    widths: list[float],
+    gaps: list[float],
+    chainable: int,
+    step: float,
+    cut: float,
+    turns: list[float],
+) -> None:
+    polys, pushable = _line_world(widths, gaps, chainable, turns)
+    after, length = _step(polys, pushable, step)
+    assert length <= step + 1e-12
+    for n, p in after.items():
+        moved = p.centroid.x - polys[n].centroid.x
+        assert -1e-12 <= moved <= step + 1e-12, (n, moved)
+    shrunk = {n: p.buffer(-CONTACT_TOL, join_style="mitre") for n, p in after.items()}
+    moved = {"held"} | {n for n in after if not after[n].equals(polys[n])}
+    for a in moved:  # the safety invariant of every moved body: shrunk, it meets nothing
+        for b in after:
+            assert a == b or not shapely.intersects(shrunk[a], after[b]), (a, b)
+    # the same step in two parts (another step length): the same end, where it is whole
+    part, l1 = _step(polys, pushable, step * cut)
+    if l1 >= step * cut - 1e-12:
+        twice, l2 = _step(part, pushable, step * (1.0 - cut))
+        assert l1 + l2 == pytest.approx(length, abs=1e-9)
+        for n in after:
+            assert shapely.hausdorff_distance(twice[n], after[n]) < 1e-9, n
+
+
+def test_a_body_not_allowed_stops_the_chain_just_before_the_contact() -> None:
+    polys, _ = _line_world([0.5, 0.5], [0.1], 0)
+    after, length = _step(polys, set(), 0.3)
+    assert length == pytest.approx(0.1 + CONTACT_TOL - CHAIN_GAP, abs=1e-9)
+    assert after["b1"].equals(polys["b1"])
+
+
+# -- the promises on a chained body -------------------------------------------------------
+
+
+def _line_sim(spec: str, taboo: tuple[TabooZone, ...] = ()) -> Simulation:
+    """box A held by the robot (pushing east), box B 2 cm ahead of it."""
+    obs = [
+        Obstacle("A", "box", rect(3.0, 1.0, 4.0, 2.0)),
+        Obstacle("B", "box", rect(4.02, 1.0, 5.0, 2.0)),
+    ]
+    s = make_scenario((10.0, 3.0), (), obs, taboo, start=Pose(2.69, 1.5, 0.0),
+                      goals=(Pose(8.0, 1.5, 0.0),), radius=0.3)  # fmt: skip
+    return Simulation(s, spec)
+
+
+def _exec(sim: Simulation) -> tuple[Exec, GoalState]:
+    act = Action("A", 3, "push", (1.0, 0.0), Pose(2.69, 1.5, 0.0), 0.05, ("B",))
+    ex = Exec(0, Plan([], obstacle_id="A", action=act), [])
+    return ex, GoalState(GoalReport(0, [8.0, 1.5, 0.0]))
+
+
+def test_the_executor_pushes_the_chained_body_ahead() -> None:
+    sim = _line_sim("stilman")
+    ex, g = _exec(sim)
+    chain_push_step(sim, ex, g, "A", (2.74, 1.5), False, False)
+    b = sim.truth.obstacles["B"].polygon
+    assert b.bounds[0] == pytest.approx(4.02 + 0.05 - (0.02 + CONTACT_TOL - CHAIN_GAP), abs=1e-9)
+    assert g.moved_ids == ["A", "B"] and ex.chain_moved == ["B"]
+    assert sim.knowledge.obstacles["B"].polygon.equals(b)
+
+
+def test_a_chained_body_ending_in_a_taboo_zone_breaks_the_placement_promise() -> None:
+    zone = TabooZone("z", rect(4.5, 0.5, 6.0, 2.5))  # B is in it, A is not
+    sim = _line_sim("stilman:social_movability=true:social_placement=true", (zone,))
+    ex, _ = _exec(sim)
+    ex.pushing = True
+    push_ended(sim, ex, promises.END)  # nothing chained: A's end is fine
+    ex.pushing, ex.chain_moved = True, ["B"]
+    with pytest.raises(PromiseViolation, match="B"):
+        push_ended(sim, ex, promises.END)
+
+
+def test_chaining_an_unidentified_body_breaks_the_movability_promise() -> None:
+    sim = _line_sim("stilman:social_movability=true:social_placement=true")
+    k = sim.knowledge
+    k.set_obstacle(replace(k.obstacles["B"], cls=None))
+    ex, g = _exec(sim)
+    with pytest.raises(PromiseViolation, match="B"):
+        chain_push_step(sim, ex, g, "A", (2.74, 1.5), False, False)
+    assert math.isclose(sim.truth.obstacles["B"].polygon.bounds[0], 4.02)
