@@ -195,11 +195,11 @@ def test_a_body_not_allowed_stops_the_chain_just_before_the_contact() -> None:
 # -- the promises on a chained body -------------------------------------------------------
 
 
-def _line_sim(spec: str, taboo: tuple[TabooZone, ...] = ()) -> Simulation:
+def _line_sim(spec: str, taboo: tuple[TabooZone, ...] = (), b_movable: bool = True) -> Simulation:
     """box A held by the robot (pushing east), box B 2 cm ahead of it."""
     obs = [
         Obstacle("A", "box", rect(3.0, 1.0, 4.0, 2.0)),
-        Obstacle("B", "box", rect(4.02, 1.0, 5.0, 2.0)),
+        Obstacle("B", "box", rect(4.02, 1.0, 5.0, 2.0), movable=b_movable),
     ]
     s = make_scenario((10.0, 3.0), (), obs, taboo, start=Pose(2.69, 1.5, 0.0),
                       goals=(Pose(8.0, 1.5, 0.0),), radius=0.3)  # fmt: skip
@@ -240,4 +240,19 @@ def test_chaining_an_unidentified_body_breaks_the_movability_promise() -> None:
     ex, g = _exec(sim)
     with pytest.raises(PromiseViolation, match="B"):
         chain_push_step(sim, ex, g, "A", (2.74, 1.5), False, False)
+    assert math.isclose(sim.truth.obstacles["B"].polygon.bounds[0], 4.02)
+
+
+def test_a_chained_body_that_does_not_move_is_learned_fixed_not_the_held_one() -> None:
+    sim = _line_sim("stilman", b_movable=False)
+    sim.knowledge.set_obstacle(replace(sim.knowledge.obstacles["B"], blacklisted=False))
+    ex, g = _exec(sim)
+    for i in range(3):  # up to the contact, then stuck
+        to = (2.69 + 0.01 * (i + 1), 1.5)
+        action, _, events = chain_push_step(sim, ex, g, "A", to, False, False)
+        if action == "failed-push":
+            break
+    assert action == "failed-push", events
+    assert sim.knowledge.obstacles["B"].blacklisted
+    assert not sim.knowledge.obstacles["A"].blacklisted
     assert math.isclose(sim.truth.obstacles["B"].polygon.bounds[0], 4.02)

@@ -64,6 +64,9 @@ def chain_push_step(
     want = math.hypot(dx, dy)
     blockers = list(res.blockers) if res.length < want - 1e-9 else []
     blockers += idx.hits_disc(shapely.linestrings([(x, y), (nx, ny)]), oid)
+    stuck = [b for b in res.blockers if b in allowed and not may_push(b)]
+    if blockers and stuck and len(blockers) == len(res.blockers):
+        return _chained_stuck(sim, ex, g, oid, stuck)
     if blockers:
         return held_step_failed(sim, ex, g, oid, blockers)
     for b, _ in res.pushed:
@@ -115,3 +118,18 @@ def check_body(sim: Simulation, b: str) -> None:
                 f"step {sim.step_index}: {sim.planner_name}: {b} (chain push): "
                 f"{'; '.join(touched)} (scenario {sim.scenario.name})"
             )
+
+
+def _chained_stuck(
+    sim: Simulation, ex: Exec, g: GoalState, oid: str, stuck: list[str]
+) -> tuple[str, str | None, list[str]]:
+    """The held obstacle ``oid`` was pushed against an obstacle the plan meant to push
+    ahead of it, and that one does not move: the robot learns it does not (it is
+    blacklisted, not ``oid``, which moved freely up to it), and the push fails."""
+    for b in stuck:
+        sim.knowledge.blacklist(b)
+    g.report.failed_pushes += 1
+    events = [f"push of {oid} failed: {', '.join(stuck)} does not move"]
+    if ex.pushing:
+        events += push_ended(sim, ex, promises.FAILED)
+    return "failed-push", None, events

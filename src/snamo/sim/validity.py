@@ -25,6 +25,7 @@ from snamo.geometry import CONTACT_TOL, PieceTree, Pose, wrap_angle
 from snamo.planners.lookahead import UNOBSERVED_PLACEMENT, entry_distance, needs_look
 from snamo.planners.plan import Kind, Plan
 from snamo.sim.motion import Motion
+from snamo.world.chain import known_chain_push
 from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
 from snamo.world.sweep import rotate_about, swept_footprint, swept_rotation
 
@@ -389,9 +390,11 @@ def remaining_collides(sim: Robot, ex: Exec) -> bool:
     o_now = k.obstacles[oid].polygon
     o_end = shapely.transform(o_now, lambda c: c + (tx - fx, ty - fy))
     sweep = swept_footprint(o_now, tx - fx, ty - fy, CONTACT_TOL + VALIDITY_SLACK)
-    chained = {oid, *(ex.plan.action.chained if ex.plan.action is not None else ())}
-    if any(keys[int(i)] not in chained for i in tree.query(sweep, "intersects")):
+    chain = ex.plan.action.chained if ex.plan.action is not None else ()
+    if any(keys[int(i)] not in {oid, *chain} for i in tree.query(sweep, "intersects")):
         return True
+    if chain and known_chain_push(k, oid, chain, tx - fx, ty - fy).blockers:
+        return True  # a chain push: what it pushes ahead meets what the robot knows now
     if hits([(fx, fy), (tx, ty)], oid):
         return True
     if ex.pushing:

@@ -24,7 +24,7 @@ place and stops at the same place.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,6 +32,7 @@ import shapely
 from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
 
+from snamo.world.knowledge import Knowledge
 from snamo.world.sweep import shrunk_vertices, swept_footprint
 
 __all__ = [
@@ -41,6 +42,7 @@ __all__ = [
     "ChainPush",
     "chain_push",
     "contact_distance",
+    "known_chain_push",
     "moved_polygon",
 ]
 
@@ -184,3 +186,27 @@ def moved_polygon(polygon: Polygon, d: float, dx: float, dy: float) -> Polygon:
     n = math.hypot(dx, dy)
     ox, oy = d * dx / n, d * dy / n
     return shapely.transform(polygon, lambda c: c + (ox, oy))  # type: ignore[no-any-return]
+
+
+def known_chain_push(
+    k: Knowledge, held: str, chained: Collection[str], dx: float, dy: float
+) -> ChainPush:
+    """The chain rule for a push of ``held`` by (dx, dy) in what the robot knows ``k``
+    (walls and obstacles as known; ``chained``: what the push may push ahead of it)."""
+    names = ["wall:" + w for w in k.walls] + list(k.obstacles)
+    geoms = np.array(
+        [w.polygon for w in k.walls.values()] + [o.polygon for o in k.obstacles.values()],
+        dtype=object,
+    )
+    polys = dict(zip(names, geoms, strict=True))
+    xmin, ymin, xmax, ymax = k.bounds
+
+    def hits(g: BaseGeometry) -> list[str]:
+        out = [n for n, hit in zip(names, shapely.intersects(geoms, g), strict=True) if hit]
+        bx0, by0, bx1, by1 = g.bounds
+        if bx0 < xmin - 1e-9 or by0 < ymin - 1e-9 or bx1 > xmax + 1e-9 or by1 > ymax + 1e-9:
+            out.append(BOUNDS)
+        return [n for n in out if n != held]
+
+    allowed = set(chained)
+    return chain_push(held, dx, dy, polys.__getitem__, hits, allowed.__contains__, k.bounds)
