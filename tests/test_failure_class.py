@@ -188,7 +188,9 @@ def held_doorway() -> object:
     """The east room opens only through a doorway held by a push-only box whose one
     possible push (east, away from the robot) box_b stops after 0.1 m: no number of
     moves of these actions opens it (the robot can never reach box_b), yet the way is
-    free with the movables removed (gen-r3-o10-8x8-s0-11's doorways, in small)."""
+    free with the movables removed (gen-r3-o10-8x8-s0-11's doorways, in small). Without
+    ``stilman``'s chain pushes (box_a would push box_b ahead of it: the tests using this
+    world switch them off, ``no_chain``)."""
     walls = [Wall("split_s", rect(5.0, 0.0, 5.2, 2.5)), Wall("split_n", rect(5.0, 3.5, 5.2, 6.0))]
     obstacles = [
         Obstacle("box_a", "box", rect(4.9, 2.52, 5.5, 3.48)),
@@ -198,6 +200,15 @@ def held_doorway() -> object:
                          goals=(Pose(10.0, 3.0, 0.0),))  # fmt: skip
 
 
+@pytest.fixture
+def no_chain(monkeypatch: pytest.MonkeyPatch) -> None:
+    """``stilman`` without chain pushes (:data:`snamo.planners.stilman.chain.CHAIN_PUSH`)."""
+    import snamo.planners.stilman.chain as chain
+
+    monkeypatch.setattr(chain, "CHAIN_PUSH", False)
+
+
+@pytest.mark.usefixtures("no_chain")
 @pytest.mark.parametrize("spec", ["stilman", "snamo:max_moves=0"])
 def test_a_planner_of_unbounded_moves_that_searched_to_the_end_has_no_plan(spec: str) -> None:
     """A planner whose moves are not bounded (``max_moves`` 0: ``stilman``, many-move
@@ -216,6 +227,7 @@ def test_a_planner_of_unbounded_moves_that_searched_to_the_end_has_no_plan(spec:
     assert one.diagnosis is not None and one.diagnosis["two_moves"] is False
 
 
+@pytest.mark.usefixtures("no_chain")
 def test_a_budget_failure_of_a_planner_of_unbounded_moves_says_so_in_its_terms() -> None:
     """Every plan of the run times out; the checks then find that its search, moves
     unbounded, ends without a plan from there: ``budget`` (the budget failed the goal),

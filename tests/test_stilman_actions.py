@@ -29,6 +29,7 @@ from hypothesis import strategies as st
 from shapely import affinity, ops
 from shapely.geometry import Polygon
 
+import snamo.planners.stilman.chain as chain
 import snamo.planners.stilman.manip as manip
 from snamo.geometry import CONTACT_TOL, Pose
 from snamo.importers import load_any
@@ -98,9 +99,12 @@ def test_stilman_runs_the_widened_plan_to_the_goal(
     assert mover in {m.id for m in g.moved}
 
 
-def test_a_push_until_contact_ends_between_two_steps() -> None:
+def test_a_push_until_contact_ends_between_two_steps(monkeypatch: pytest.MonkeyPatch) -> None:
     """The plan's transfer of box_2 is not a whole number of push steps: it ends
-    against chair_3, and the simulator executed that length (the run above)."""
+    against chair_3, and the simulator executed that length (the run above). Without
+    chain pushes: with them, box_2 pushes chair_3 (which the robot may move) ahead of
+    it instead (``tests/test_stilman_chain.py``)."""
+    monkeypatch.setattr(chain, "CHAIN_PUSH", False)
     s = load_any(DATA / "push_to_contact.yaml")
     plan = plan_of(s)
     steps = plan.push_distance / make_planner("stilman", s).config.push_step

@@ -26,6 +26,7 @@ from pathlib import Path
 import pytest
 
 import snamo.planners.stilman as stilman
+import snamo.planners.stilman.chain as chain
 from snamo.importers import load_any
 from snamo.planners import make_planner
 from snamo.planners.plan import Plan
@@ -82,6 +83,7 @@ def test_without_the_mechanism_select_connect_ends_without_a_plan(
 ) -> None:
     s = load_any(DATA / name)
     monkeypatch.setattr(stilman, switch, False)
+    monkeypatch.setattr(chain, "CHAIN_PUSH", False)  # another way in (issue 21's chains)
     plan = plan_of("stilman", s)
     assert not plan.found and not plan.timed_out, plan.reason
 
