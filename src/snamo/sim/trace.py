@@ -176,6 +176,7 @@ def _plan_record(r: PlanRecord) -> dict[str, Any]:
             "edge": p.action.edge,
             "direction": list(p.action.direction),
             "distance": p.push_distance,
+            **({"chained": list(p.action.chained)} if p.action.chained else {}),
         },
         "reason": p.reason,
         "timed_out": p.timed_out,

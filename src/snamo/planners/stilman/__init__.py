@@ -264,7 +264,7 @@ class StilmanPlanner:
         c2 = Component(Kind.PUSH, pts, t.translation, t.transfer_cost, float(yaws[-1]), yaws)
         what = (
             f"transfer {m.obstacle_id} from its edge {t.grasp.edge} "
-            f"({t.translation:.2f} m, {math.degrees(t.rotation):.0f} deg turned)"
+            f"({t.translation:.2f} m, {math.degrees(t.rotation):.0f} deg turned{t.ahead})"
         )
         comps = [c for c in (m.c0, m.c1, c2) if c is not None]
         if rest is None and isinstance(last, Plan):

@@ -144,6 +144,11 @@ class Transfer:
         return tuple(cid for cid, _ in self.chained)
 
     @property
+    def ahead(self) -> str:
+        """What the plan's reason says of a chain push (", pushing box_3 ahead")."""
+        return "".join(f", pushing {c} ahead" for c in self.chained_ids)
+
+    @property
     def transfer_cost(self) -> float:
         return self.cost - self.c1_cost
 
