@@ -256,3 +256,14 @@ def test_a_chained_body_that_does_not_move_is_learned_fixed_not_the_held_one() -
     assert sim.knowledge.obstacles["B"].blacklisted
     assert not sim.knowledge.obstacles["A"].blacklisted
     assert math.isclose(sim.truth.obstacles["B"].polygon.bounds[0], 4.02)
+
+
+def test_stilman_opens_the_held_doorway_of_the_failure_tests_by_a_chain_push() -> None:
+    """``tests/test_failure_class.py``'s held doorway (box_b, out of the robot's reach,
+    stops box_a 0.1 m in; no number of moves of the other actions opens it): box_a
+    pushes box_b ahead of it, and the robot passes."""
+    from test_failure_class import held_doorway
+
+    g = run_scenario(held_doorway(), "stilman", options=SimOptions(diagnose=False)).report.goals[0]
+    assert g.reached, g.failure
+    assert [m.id for m in g.moved] == ["box_a", "box_b"] and g.failed_pushes == 0
