@@ -279,8 +279,8 @@ class ManipSearch:
         (:mod:`snamo.world.sweep`: the shrunk footprint swept, the held part's sweeps of
         :class:`_Held` placed at ``n``; ``world``: those points, when the caller has
         them); with :data:`PUSH_TO_CONTACT`, a blocked push or pull is replaced by the
-        longest clear part of it (``contact``; :meth:`_to_contact`), or, with a
-        :attr:`chain`, by a chain push when it meets an obstacle the robot may move
+        longest clear part of it (``contact``; :meth:`_to_contact`), and, with a
+        :attr:`chain`, by a chain push too when it meets an obstacle the robot may move
         (a node whose chain moved something only pushes on, by the chain rule)."""
         held = self._helds[n.grasp]
         w = self._world(n) if world is None else world
@@ -332,7 +332,6 @@ class ManipSearch:
                     chained = self._chain_step(n, w)
                     if chained and chained[0][7]:
                         out += chained  # the push moved another obstacle ahead of it
-                        continue
                 t = self._to_contact(n, sign)
                 if t > 0.0:
                     x, y = n.x + sign * t * c, n.y + sign * t * s
