@@ -7,6 +7,7 @@ up to the first move of a plan of several)."""
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import replace
 from typing import Any
@@ -16,8 +17,13 @@ from snamo.planners import Planner
 from snamo.planners.plan import Kind, Plan, PlanStats
 from snamo.sim.motion import plan_motions
 from snamo.sim.trace import PlanRecord
-from snamo.sim.validity import Exec, held_rest
+from snamo.sim.validity import TABOO_PLACEMENT, Exec, end_in_taboo, held_rest, invalid_reason
 from snamo.world.knowledge import Knowledge
+
+#: Why the robot plans again at the end of a move of a plan of several.
+NEXT_MOVE = "next move"
+#: How far from the follow-up's start the robot may stand to go on with it (m).
+FOLLOW_UP_TOL = 1e-6
 
 #: The robot's simulation (:class:`snamo.sim.simulator.Simulation`, which imports this
 #: module: sim/ imports downward only) and its goal state.
@@ -82,6 +88,12 @@ def exec_of(
     rep.expansions += plan.stats.expansions
     idx = len(sim.trace.plans)
     sim.trace.plans.append(PlanRecord(idx, goal_index, sim.step_index, why, plan))
+    return executable(sim, plan, idx, k)
+
+
+def executable(sim: Simulation, plan: Plan, idx: int, k: Knowledge) -> Exec:
+    """``plan`` (trace record ``idx``, from the current pose in ``k``) made executable:
+    its motions, up to the end of its first move when it has a follow-up."""
     expected = None
     if plan.obstacle_id is not None:
         expected = k.obstacles[plan.obstacle_id].polygon
@@ -96,3 +108,31 @@ def exec_of(
         held = held_rest(sim, ex, expected)  # the plan's end placement, exact pushes
         ex.planned_end = held.end if held is not None else None
     return ex
+
+
+def go_on(sim: Simulation, ex: Exec) -> tuple[Exec, str | None]:
+    """At the end of ``ex``'s motions, short of the goal: the plan's next move, or why
+    the robot plans again (``ex`` then returned as it is).
+
+    A plan of several moves is executed one move at a time. A planner that keeps its
+    plans (``keeps_follow_up``: ``stilman``, whose select-connect commits to the moves
+    it chose, Stilman's LP1) goes on with the follow-up while it is still valid in
+    what the robot knows now: the robot stands where the plan's first move ended it
+    and the simulator's validity check (:func:`~snamo.sim.validity.invalid_reason`,
+    on the next move, checked again move by move) passes; the trace's steps keep the
+    plan's record, and no new plan is counted. Otherwise (the other planners, the
+    paper's notes: a new plan after each push) it plans again: ``next move``."""
+    rest = ex.plan.follow_up
+    if rest is None:
+        return ex, "plan ended short of the goal"
+    if not getattr(sim.planner, "keeps_follow_up", False) or not rest.found:
+        return ex, NEXT_MOVE
+    sx, sy = rest.components[0].start
+    if math.hypot(sim.pose.x - sx, sim.pose.y - sy) > FOLLOW_UP_TOL:
+        return ex, NEXT_MOVE  # the first move did not end where the plan goes on from
+    nxt = executable(sim, rest, ex.record, sim.knowledge)
+    why = invalid_reason(sim, nxt, set())
+    if why is None and nxt.plan.obstacle_id is not None:
+        o = sim.knowledge.obstacles.get(nxt.plan.obstacle_id)
+        why = TABOO_PLACEMENT if o is not None and end_in_taboo(sim, nxt, o) else None
+    return (ex, why) if why is not None else (nxt, None)

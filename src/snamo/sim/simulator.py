@@ -47,7 +47,7 @@ from snamo.sim.people_step import (
     people_in_the_way,
     plan_around_people,
 )
-from snamo.sim.planning import plan_once
+from snamo.sim.planning import go_on, plan_once
 from snamo.sim.push_noise import PushSampler
 from snamo.sim.report import GoalReport, PeopleMeter, RunReport, run_options
 from snamo.sim.safety import SafetyViolation, TruthIndex
@@ -455,17 +455,16 @@ class Simulation:
                         rep.failure = f"plan limit ({opt.max_plans_per_goal}) reached"
                         break
                     continue
-                if d is not None:  # wait one step, for the reason given
-                    wait(gi, ex, g, d)
-                    if progress is not None:
-                        progress(gi, rep.steps)
-                    yield
-                    if rep.steps >= opt.max_steps_per_goal and not ex.finishing_push(
-                        rep.steps - opt.max_steps_per_goal, self.step_length
-                    ):
-                        rep.failure = f"step limit ({opt.max_steps_per_goal}) reached"
-                        break
-                    continue
+                wait(gi, ex, g, d)  # wait one step, for the reason given
+                if progress is not None:
+                    progress(gi, rep.steps)
+                yield
+                if rep.steps >= opt.max_steps_per_goal and not ex.finishing_push(
+                    rep.steps - opt.max_steps_per_goal, self.step_length
+                ):
+                    rep.failure = f"step limit ({opt.max_steps_per_goal}) reached"
+                    break
+                continue
             if not ex.plan.found:
                 look = look_when_stuck(self, gi, goal, g, ex.plan)
                 if look is not None:  # go and look at what could open a way, then re-plan
@@ -478,7 +477,9 @@ class Simulation:
                     rep.reached = True
                     self._reached = (*self._reached, gi)
                     break
-                why = "plan ended short of the goal" if ex.plan.follow_up is None else "next move"
+                ex, why = go_on(self, ex)  # the plan's next move, or why to plan again
+                if why is None:
+                    continue
             else:
                 taken = rep.steps
                 why = self.step_once(gi, ex, g, progress)

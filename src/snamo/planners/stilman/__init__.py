@@ -26,7 +26,7 @@ The planner of namosim's main agent (``Stilman2005Agent``), in snamo's terms:
 - The plan has the shapes of the other planners' (:class:`~snamo.planners.plan.Plan`):
   per move a transit ``c1`` to the grasp and a push component ``c2`` carrying the
   robot's headings (the transfer), then the transit to the goal; a plan of several
-  moves has a ``follow_up`` (the simulator re-plans after the first move).
+  moves has a ``follow_up``, which the robot goes on with while it stays valid.
 - Social rules (off in ``stilman``, on with ``social_movability`` /
   ``social_placement`` / ``social_weight``), S-NAMO's on every move: white-listed
   obstacles are candidates, and unidentified ones, each grasp of which is reached
@@ -152,6 +152,9 @@ class _Search:
 
 class StilmanPlanner:
     """Stilman & Kuffner 2005 (module doc); ``make_plan`` as every planner."""
+
+    #: The robot goes on with a plan's next move while it stays valid (sim.planning.go_on).
+    keeps_follow_up = True
 
     def __init__(
         self,
