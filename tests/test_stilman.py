@@ -78,9 +78,10 @@ def test_stilman_solves_namosim_two_boxes_in_a_row() -> None:
     g = res.report.goals[0]
     assert g.reached and g.pushes == 2 and g.failed_pushes == 0
     assert {m.id for m in g.moved} == {"box_1", "box_2"}
-    assert g.replan_reasons.get("next move", 0) >= 1
     first = res.trace.plans[0].plan
     assert first.follow_up is not None and first.follow_up.obstacle_id != first.obstacle_id
+    # the robot goes on with the plan's second move (still valid): no plan after the first
+    assert g.plans == 1 and "next move" not in g.replan_reasons
 
 
 @pytest.mark.parametrize("spec", ["stilman", "snamo:max_moves=2", "snamo:max_moves=0"])

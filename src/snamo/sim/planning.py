@@ -120,17 +120,23 @@ def go_on(sim: Simulation, ex: Exec) -> tuple[Exec, str | None]:
     what the robot knows now: the robot stands where the plan's first move ended it
     and the simulator's validity check (:func:`~snamo.sim.validity.invalid_reason`,
     on the next move, checked again move by move) passes; the trace's steps keep the
-    plan's record, and no new plan is counted. Otherwise (the other planners, the
-    paper's notes: a new plan after each push) it plans again: ``next move``."""
+    plan's record, and no new plan is counted. The obstacle just moved is committed
+    (``Knowledge.committed``, for the rest of the goal): the planner does not move it
+    again in a later plan while it finds one without (Stilman's LP1 across re-plans).
+    Otherwise (the other planners, the paper's notes: a new plan after each push) it
+    plans again: ``next move``."""
     rest = ex.plan.follow_up
     if rest is None:
         return ex, "plan ended short of the goal"
     if not getattr(sim.planner, "keeps_follow_up", False) or not rest.found:
         return ex, NEXT_MOVE
+    k, oid = sim.knowledge, ex.plan.obstacle_id
+    if oid is not None and oid not in k.committed:  # moved as the plan's first move
+        k.committed = (*k.committed, oid)
     sx, sy = rest.components[0].start
     if math.hypot(sim.pose.x - sx, sim.pose.y - sy) > FOLLOW_UP_TOL:
         return ex, NEXT_MOVE  # the first move did not end where the plan goes on from
-    nxt = executable(sim, rest, ex.record, sim.knowledge)
+    nxt = executable(sim, rest, ex.record, k)
     why = invalid_reason(sim, nxt, set())
     if why is None and nxt.plan.obstacle_id is not None:
         o = sim.knowledge.obstacles.get(nxt.plan.obstacle_id)

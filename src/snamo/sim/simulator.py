@@ -432,7 +432,7 @@ class Simulation:
         rep = GoalReport(gi, [goal.x, goal.y, math.degrees(goal.yaw)])
         g = GoalState(rep, dict(self.truth_index.snapshot), start_pose=self.pose)
         self.goal_state = g
-        self.knowledge.keep_clear = ()  # refusals hold for one goal (keep_next_goal)
+        self.knowledge.keep_clear = self.knowledge.committed = ()  # held for one goal
         self.people_meter.start_goal()
         t0 = time.perf_counter()
         events = self._sense()

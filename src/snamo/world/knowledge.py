@@ -94,6 +94,10 @@ class Knowledge:
     #: goal (issue 19, ``keep_next_goal``; :mod:`snamo.sim.next_goal`). Emptied at
     #: every goal's start.
     keep_clear: tuple[Polygon, ...] = ()
+    #: Obstacles the current goal's plans of several moves moved and planned to go on
+    #: from (a planner that keeps its plans, ``stilman``: Stilman's LP1 across re-plans,
+    #: not moved again while a plan without moving them exists; :mod:`snamo.sim.planning`).
+    committed: tuple[str, ...] = ()
     #: People the geometric sensor saw, each as last seen (id -> :class:`SeenHuman`).
     #: People move all the time: seeing one does not bump :attr:`version` (that would
     #: invalidate every plan at every step); :attr:`humans_version` counts these updates.

@@ -57,7 +57,6 @@ import shapely
 
 from snamo.geometry import CONTACT_TOL, Pose
 from snamo.grid.reach import Reach
-from snamo.grid.search import GridSearch
 from snamo.planners.actions import ccw_vertices
 from snamo.planners.config import PlannerConfig, RobotModel
 from snamo.planners.context import OBST, ExactIndex, GridWorld
@@ -65,6 +64,7 @@ from snamo.planners.plan import Action, Component, Kind, Plan, PlanStats
 from snamo.planners.social import Observation, TabooLayer, compute_c0_c1, get_last_look_q
 from snamo.planners.stilman.manip import ManipSearch, Transfer, access_cells, grasps
 from snamo.planners.stilman.rch import RCHResult, access_hits, rch
+from snamo.planners.stilman.search import _Search
 from snamo.planners.transit import attach, attach_offset, transit
 from snamo.planners.wu_levihn import WuLevihnPlanner  # imported here, not in a plan's clock
 from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
@@ -109,45 +109,6 @@ class Move:
     transfer: Transfer
     action: Action
     c0: Component | None = None
-
-
-@dataclass
-class _Search:
-    """One make-plan call: the goal, the deadline, the statistics."""
-
-    q_goal: Pose
-    deadline: float
-    stats: PlanStats
-    clock: Callable[[], float]
-    timed_out: bool = False
-    nodes: int = 0
-    #: ``expansion_budget``: the grid searches' expansions (and the manipulation
-    #: searches' configurations) at which the call ends; None: the deadline only.
-    search: GridSearch | None = None
-    expansion_limit: int | None = None
-    manip_expansions: int = 0
-    #: The one-move searches' work (their grid expansions, :meth:`StilmanPlanner._one_move`).
-    one_move_expansions: int = 0
-    #: The release tests' work (the grid cells their floods visited).
-    release_cells: int = 0
-
-    def work(self) -> int:
-        """The work done so far (what ``expansion_budget`` bounds)."""
-        assert self.search is not None
-        return (
-            self.search.expansions
-            + self.manip_expansions
-            + self.one_move_expansions
-            + self.release_cells
-        )
-
-    def out_of_time(self) -> bool:
-        if not self.timed_out:
-            if self.clock() > self.deadline:
-                self.timed_out = True
-            elif self.expansion_limit is not None and self.search is not None:
-                self.timed_out = self.work() >= self.expansion_limit
-        return self.timed_out
 
 
 class StilmanPlanner:
@@ -229,7 +190,12 @@ class StilmanPlanner:
         try:
             self._looks.clear()
             self._sync_social(knowledge)
-            found = self._select_connect(s, knowledge, q_r, frozenset(), 0)
+            found = None
+            committed = frozenset(knowledge.committed) & knowledge.obstacles.keys()
+            if committed:  # LP1 across re-plans first: on half the budget
+                found = self._committed(s, knowledge, q_r, committed)
+            if found is None:
+                found = self._select_connect(s, knowledge, q_r, frozenset(), 0)
         finally:
             search.deadline = None
             search.expansion_limit = None
@@ -250,6 +216,26 @@ class StilmanPlanner:
         s.stats.planning_time_s = self.clock() - t0
         plan.stats = s.stats
         return plan
+
+    def _committed(
+        self, s: _Search, k: Knowledge, q: Pose, committed: frozenset[str]
+    ) -> tuple[list[Move], Component | Plan] | None:
+        """SC with the obstacles the goal's earlier plans moved and went on from
+        (``Knowledge.committed``: Stilman's LP1 across re-plans, sim.planning.go_on) not
+        moved again, on half of what is left of the budget; None: SC without them
+        (the caller's), the budget's other half and what this one left."""
+        search, limit, deadline = s.search, s.expansion_limit, s.deadline
+        assert search is not None
+        if limit is not None:
+            s.expansion_limit = search.expansion_limit = (s.work() + limit) // 2
+        else:
+            s.deadline = search.deadline = (self.clock() + deadline) / 2
+        try:
+            return self._select_connect(s, k, q, committed, 0)
+        finally:
+            s.expansion_limit, s.deadline, s.timed_out = limit, deadline, False
+            search.expansion_limit = limit
+            search.deadline = None if limit is not None else deadline  # clears timed_out
 
     def _plan_of(self, moves: list[Move], last: Component | Plan) -> Plan:
         """The plan of ``moves`` then ``last`` (the transit to the goal, or the one-move
