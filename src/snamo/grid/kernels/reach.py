@@ -12,7 +12,9 @@ grid before the move: Stilman's target component), with the moves of
 :mod:`snamo.grid.kernels.search` (8-connected, no corner cutting). A breadth-first
 flood that stops at the first goal gives the answer A* gives (a path or none), without
 its heap or costs; :func:`flood_kernel` marks a component (the region) with the same
-moves.
+moves. :func:`closed_kernel` proves a no from an earlier one of the same search (the
+closed set that flood marked, and what the change of the mask opened), without the
+flood.
 
 Self-contained (see :mod:`snamo.grid.kernels`): the kernels read only this module's
 names, ``numpy`` and ``math``; :data:`SIGNATURES` gives each its one type signature.
@@ -181,6 +183,114 @@ def flood_kernel(occ, sx, sy, out, queue):
     return tail
 
 
+@njit(cache=True)
+def closed_kernel(
+    base, mask, ix0, iy0, prev, qx0, qy0, xmin, ymin, res, px, py, gx, gy, tx, ty, region,
+    nregion, ring, kseen, kstamp, seen, stamp, queue,
+):  # fmt: skip
+    """A no of :func:`reach_kernel` (same grid, point, goals and region) proved from an
+    earlier one: ``K``, the cells marked ``kstamp`` in ``kseen``, free and closed (no
+    move leaves it) in ``base`` plus the mask ``prev`` (corner ``(qx0, qy0)``), holding
+    no goal of these tests (the target, the region's cells) but perhaps the goal's
+    attached cell. With ``mask`` instead of ``prev``, a move leaves ``K`` only from a
+    cell next to one ``prev`` covered and ``mask`` leaves free (the moves' cells and
+    corners); those cells of ``K`` are scanned (``prev``'s window grown by one cell),
+    and a flood (marked ``stamp`` in ``seen``) from the cells out of ``K`` they enter
+    adds what the change opened. When that flood pops no goal and the point's attached
+    cell is in ``K`` or in it, the point's component is in the closed set they make,
+    which holds no goal: no. Returns ``(code, cells)``: code 0 no (the flood's cells
+    are then added to ``K``, free and closed with ``mask``: the caller's ``prev``
+    becomes ``mask``), 1 not proved (ask :func:`reach_kernel`); cells: those scanned
+    plus those the flood popped."""
+    ny, nx = base.shape
+    start = _attach(base, mask, ix0, iy0, xmin, ymin, res, px, py, ring)
+    if start < 0:
+        return 0, 0
+    t1 = ty * nx + tx
+    if _blocked(base, mask, ix0, iy0, tx, ty):
+        t1 = -1
+    t2 = _attach(base, mask, ix0, iy0, xmin, ymin, res, gx, gy, ring)
+    if t2 < 0:
+        t2 = t1
+    if t1 < 0 and t2 < 0 and nregion == 0:
+        return 0, 0
+    if (t1 >= 0 and kseen[t1] == kstamp) or (t2 >= 0 and kseen[t2] == kstamp):
+        return 1, 0
+    x0 = max(qx0 - 1, 0)
+    x1 = min(qx0 + prev.shape[1] + 1, nx)
+    y0 = max(qy0 - 1, 0)
+    y1 = min(qy0 + prev.shape[0] + 1, ny)
+    scan = max(x1 - x0, 0) * max(y1 - y0, 0)
+    tail = 0
+    for cy in range(y0, y1):
+        for cx in range(x0, x1):
+            if kseen[cy * nx + cx] != kstamp or _blocked(base, mask, ix0, iy0, cx, cy):
+                continue
+            for dy in range(-1, 2):
+                for dx in range(-1, 2):
+                    if dx == 0 and dy == 0:
+                        continue
+                    x = cx + dx
+                    y = cy + dy
+                    if x < 0 or y < 0 or x >= nx or y >= ny:
+                        continue
+                    k = y * nx + x
+                    if kseen[k] == kstamp or seen[k] == stamp:
+                        continue
+                    if _blocked(base, mask, ix0, iy0, x, y):
+                        continue
+                    if (
+                        dx != 0
+                        and dy != 0
+                        and (
+                            _blocked(base, mask, ix0, iy0, x, cy)
+                            or _blocked(base, mask, ix0, iy0, cx, y)
+                        )
+                    ):
+                        continue
+                    seen[k] = stamp
+                    queue[tail] = k
+                    tail += 1
+    head = 0
+    while head < tail:
+        c = queue[head]
+        head += 1
+        if c == t1 or c == t2 or region[c]:  # noqa: SIM109 (a compiled kernel: no tuple)
+            return 1, scan + head
+        cy = c // nx
+        cx = c - cy * nx
+        for dy in range(-1, 2):
+            for dx in range(-1, 2):
+                if dx == 0 and dy == 0:
+                    continue
+                x = cx + dx
+                y = cy + dy
+                if x < 0 or y < 0 or x >= nx or y >= ny:
+                    continue
+                k = y * nx + x
+                if kseen[k] == kstamp or seen[k] == stamp:
+                    continue
+                if _blocked(base, mask, ix0, iy0, x, y):
+                    continue
+                if (
+                    dx != 0
+                    and dy != 0
+                    and (
+                        _blocked(base, mask, ix0, iy0, x, cy)
+                        or _blocked(base, mask, ix0, iy0, cx, y)
+                    )
+                ):
+                    continue
+                seen[k] = stamp
+                queue[tail] = k
+                tail += 1
+    if kseen[start] != kstamp and seen[start] != stamp:
+        return 1, scan + head
+    for i in range(tail):
+        kseen[queue[i]] = kstamp
+    return 0, scan + head
+
+
 SIGNATURES: dict[str, str] = {
     "_blocked": "(int16[:, ::1], boolean[:, ::1], int64, int64, int64, int64)",
     "_attach": (
@@ -193,4 +303,10 @@ SIGNATURES: dict[str, str] = {
         "int64[:, ::1], int32[::1], int32, int64[::1])"
     ),
     "flood_kernel": "(int16[:, ::1], int64, int64, boolean[::1], int64[::1])",
+    "closed_kernel": (
+        "(int16[:, ::1], boolean[:, ::1], int64, int64, boolean[:, ::1], int64, int64, "
+        "float64, float64, float64, float64, float64, float64, float64, int64, int64, "
+        "boolean[::1], int64, int64[:, ::1], int32[::1], int32, int32[::1], int32, "
+        "int64[::1])"
+    ),
 }

@@ -56,7 +56,7 @@ import numpy as np
 import shapely
 
 from snamo.geometry import CONTACT_TOL, Pose
-from snamo.grid.reach import Reach
+from snamo.grid.reach import Reach, Releases
 from snamo.grid.search import GridSearch
 from snamo.planners.actions import ccw_vertices
 from snamo.planners.config import PlannerConfig, RobotModel
@@ -83,6 +83,10 @@ KEYHOLE_FILTER = False
 #: free-space component in the node's grid (Stilman's target: the component past the
 #: obstacle, not one cell of it, which the released obstacle may cover).
 TARGET_COMPONENT = True
+#: The release tests of one manipulation search prove a no from the one before where
+#: they can (:class:`~snamo.grid.reach.Releases`: the same answers as the flood from
+#: the robot, which they ask otherwise; a cut the held obstacle keeps costs its cells).
+CLOSED_RELEASE = True
 #: When no transfer of the RCH's obstacle leads to a plan, SC moves first what keeps
 #: the robot from that obstacle's grasps (an obstacle on the RCH path to a grasp it
 #: cannot reach; :func:`~snamo.planners.stilman.rch.access_hits`), then tries again.
@@ -508,6 +512,8 @@ class StilmanPlanner:
             region = reach.component(grid.occ, target)
             s.release_cells += reach.visited - cells
 
+        releases = Releases(reach, base, s.q_goal.xy, target, region)
+
         def is_release(verts: np.ndarray, x: float, y: float) -> bool:
             s.stats.steps_simulated += 1
             poly = shapely.polygons(verts) if KEYHOLE_FILTER or taboo is not None else None
@@ -521,8 +527,11 @@ class StilmanPlanner:
                     return False
             s.stats.c3_searches += 1
             cells = reach.visited
-            ok = reach.reachable(base, grid.mask_for(verts, checked=False), (x, y),
-                                 s.q_goal.xy, target, region)  # fmt: skip
+            m = grid.mask_for(verts, checked=False)
+            if CLOSED_RELEASE:
+                ok = releases.test(m, (x, y))
+            else:
+                ok = reach.reachable(base, m, (x, y), s.q_goal.xy, target, region)
             s.release_cells += reach.visited - cells
             return ok
 
