@@ -193,15 +193,16 @@ def closed_kernel(
     move leaves it) in ``base`` plus the mask ``prev`` (corner ``(qx0, qy0)``), holding
     no goal of these tests (the target, the region's cells) but perhaps the goal's
     attached cell. With ``mask`` instead of ``prev``, a move leaves ``K`` only from a
-    cell next to one ``prev`` covered and ``mask`` leaves free (the moves' cells and
-    corners); those cells of ``K`` are scanned (``prev``'s window grown by one cell),
-    and a flood (marked ``stamp`` in ``seen``) from the cells out of ``K`` they enter
-    adds what the change opened. When that flood pops no goal and the point's attached
-    cell is in ``K`` or in it, the point's component is in the closed set they make,
-    which holds no goal: no. Returns ``(code, cells)``: code 0 no (the flood's cells
-    are then added to ``K``, free and closed with ``mask``: the caller's ``prev``
-    becomes ``mask``), 1 not proved (ask :func:`reach_kernel`); cells: those scanned
-    plus those the flood popped."""
+    cell ``prev`` covered and ``mask`` leaves free (a freed cell) or next to one (the
+    moves' cells and corners); the moves of those cells of ``K`` are tried, and a
+    flood (marked ``stamp`` in ``seen``, as the cells of ``K`` tried) from the cells
+    out of ``K`` they enter adds what the change opened. When that flood pops no goal
+    and the point's attached cell is in ``K`` or in it, the point's component is in
+    the closed set they make, which holds no goal: no. Returns ``(code, cells)``:
+    code 0 no (the flood's cells are then added to ``K``, free and closed with
+    ``mask``: the caller's ``prev`` becomes ``mask``), 1 not proved (ask
+    :func:`reach_kernel`); cells: the freed ones, the cells of ``K`` tried and those
+    the flood popped."""
     ny, nx = base.shape
     start = _attach(base, mask, ix0, iy0, xmin, ymin, res, px, py, ring)
     if start < 0:
@@ -216,41 +217,51 @@ def closed_kernel(
         return 0, 0
     if (t1 >= 0 and kseen[t1] == kstamp) or (t2 >= 0 and kseen[t2] == kstamp):
         return 1, 0
-    x0 = max(qx0 - 1, 0)
-    x1 = min(qx0 + prev.shape[1] + 1, nx)
-    y0 = max(qy0 - 1, 0)
-    y1 = min(qy0 + prev.shape[0] + 1, ny)
-    scan = max(x1 - x0, 0) * max(y1 - y0, 0)
+    scan = 0
     tail = 0
-    for cy in range(y0, y1):
-        for cx in range(x0, x1):
-            if kseen[cy * nx + cx] != kstamp or _blocked(base, mask, ix0, iy0, cx, cy):
+    for fy in range(qy0, min(qy0 + prev.shape[0], ny)):
+        for fx in range(qx0, min(qx0 + prev.shape[1], nx)):
+            if not prev[fy - qy0, fx - qx0] or _blocked(base, mask, ix0, iy0, fx, fy):
                 continue
-            for dy in range(-1, 2):
-                for dx in range(-1, 2):
-                    if dx == 0 and dy == 0:
+            scan += 1  # a cell the change freed: moves may leave K from it or next to it
+            for ey in range(-1, 2):
+                for ex in range(-1, 2):
+                    cx = fx + ex
+                    cy = fy + ey
+                    if cx < 0 or cy < 0 or cx >= nx or cy >= ny:
                         continue
-                    x = cx + dx
-                    y = cy + dy
-                    if x < 0 or y < 0 or x >= nx or y >= ny:
+                    p = cy * nx + cx
+                    if kseen[p] != kstamp or seen[p] == stamp:
                         continue
-                    k = y * nx + x
-                    if kseen[k] == kstamp or seen[k] == stamp:
+                    if _blocked(base, mask, ix0, iy0, cx, cy):
                         continue
-                    if _blocked(base, mask, ix0, iy0, x, y):
-                        continue
-                    if (
-                        dx != 0
-                        and dy != 0
-                        and (
-                            _blocked(base, mask, ix0, iy0, x, cy)
-                            or _blocked(base, mask, ix0, iy0, cx, y)
-                        )
-                    ):
-                        continue
-                    seen[k] = stamp
-                    queue[tail] = k
-                    tail += 1
+                    seen[p] = stamp  # a cell of K whose moves are tried once
+                    scan += 1
+                    for dy in range(-1, 2):
+                        for dx in range(-1, 2):
+                            if dx == 0 and dy == 0:
+                                continue
+                            x = cx + dx
+                            y = cy + dy
+                            if x < 0 or y < 0 or x >= nx or y >= ny:
+                                continue
+                            k = y * nx + x
+                            if kseen[k] == kstamp or seen[k] == stamp:
+                                continue
+                            if _blocked(base, mask, ix0, iy0, x, y):
+                                continue
+                            if (
+                                dx != 0
+                                and dy != 0
+                                and (
+                                    _blocked(base, mask, ix0, iy0, x, cy)
+                                    or _blocked(base, mask, ix0, iy0, cx, y)
+                                )
+                            ):
+                                continue
+                            seen[k] = stamp
+                            queue[tail] = k
+                            tail += 1
     head = 0
     while head < tail:
         c = queue[head]
