@@ -26,7 +26,7 @@ The planner of namosim's main agent (``Stilman2005Agent``), in snamo's terms:
 - The plan has the shapes of the other planners' (:class:`~snamo.planners.plan.Plan`):
   per move a transit ``c1`` to the grasp and a push component ``c2`` carrying the
   robot's headings (the transfer), then the transit to the goal; a plan of several
-  moves has a ``follow_up`` (the simulator re-plans after the first move).
+  moves has a ``follow_up``, which the robot goes on with while it stays valid.
 - Social rules (off in ``stilman``, on with ``social_movability`` /
   ``social_placement`` / ``social_weight``), S-NAMO's on every move: white-listed
   obstacles are candidates, and unidentified ones, each grasp of which is reached
@@ -56,8 +56,7 @@ import numpy as np
 import shapely
 
 from snamo.geometry import CONTACT_TOL, Pose
-from snamo.grid.reach import Reach
-from snamo.grid.search import GridSearch
+from snamo.grid.reach import Reach, Releases
 from snamo.planners.actions import ccw_vertices
 from snamo.planners.config import PlannerConfig, RobotModel
 from snamo.planners.context import OBST, ExactIndex, GridWorld
@@ -66,6 +65,7 @@ from snamo.planners.social import Observation, TabooLayer, compute_c0_c1, get_la
 from snamo.planners.stilman import chain as chn
 from snamo.planners.stilman.manip import ManipSearch, Transfer, access_cells, grasps
 from snamo.planners.stilman.rch import RCHResult, access_hits, rch
+from snamo.planners.stilman.search import _Search
 from snamo.planners.transit import attach, attach_offset, transit
 from snamo.planners.wu_levihn import WuLevihnPlanner  # imported here, not in a plan's clock
 from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
@@ -88,6 +88,10 @@ KEYHOLE_FILTER = False
 #: free-space component in the node's grid (Stilman's target: the component past the
 #: obstacle, not one cell of it, which the released obstacle may cover).
 TARGET_COMPONENT = True
+#: The release tests of one manipulation search prove a no from the one before where
+#: they can (:class:`~snamo.grid.reach.Releases`: the same answers as the flood from
+#: the robot, which they ask otherwise; a cut the held obstacle keeps costs its cells).
+CLOSED_RELEASE = True
 #: When no transfer of the RCH's obstacle leads to a plan, SC moves first what keeps
 #: the robot from that obstacle's grasps (an obstacle on the RCH path to a grasp it
 #: cannot reach; :func:`~snamo.planners.stilman.rch.access_hits`), then tries again.
@@ -112,47 +116,11 @@ class Move:
     c0: Component | None = None
 
 
-@dataclass
-class _Search:
-    """One make-plan call: the goal, the deadline, the statistics."""
-
-    q_goal: Pose
-    deadline: float
-    stats: PlanStats
-    clock: Callable[[], float]
-    timed_out: bool = False
-    nodes: int = 0
-    #: ``expansion_budget``: the grid searches' expansions (and the manipulation
-    #: searches' configurations) at which the call ends; None: the deadline only.
-    search: GridSearch | None = None
-    expansion_limit: int | None = None
-    manip_expansions: int = 0
-    #: The one-move searches' work (their grid expansions, :meth:`StilmanPlanner._one_move`).
-    one_move_expansions: int = 0
-    #: The release tests' work (the grid cells their floods visited).
-    release_cells: int = 0
-
-    def work(self) -> int:
-        """The work done so far (what ``expansion_budget`` bounds)."""
-        assert self.search is not None
-        return (
-            self.search.expansions
-            + self.manip_expansions
-            + self.one_move_expansions
-            + self.release_cells
-        )
-
-    def out_of_time(self) -> bool:
-        if not self.timed_out:
-            if self.clock() > self.deadline:
-                self.timed_out = True
-            elif self.expansion_limit is not None and self.search is not None:
-                self.timed_out = self.work() >= self.expansion_limit
-        return self.timed_out
-
-
 class StilmanPlanner:
     """Stilman & Kuffner 2005 (module doc); ``make_plan`` as every planner."""
+
+    #: The robot goes on with a plan's next move while it stays valid (sim.planning.go_on).
+    keeps_follow_up = True
 
     def __init__(
         self,
@@ -227,7 +195,12 @@ class StilmanPlanner:
         try:
             self._looks.clear()
             self._sync_social(knowledge)
-            found = self._select_connect(s, knowledge, q_r, frozenset(), 0)
+            found = None
+            committed = frozenset(knowledge.committed) & knowledge.obstacles.keys()
+            if committed:  # LP1 across re-plans first: on half the budget
+                found = self._committed(s, knowledge, q_r, committed)
+            if found is None:
+                found = self._select_connect(s, knowledge, q_r, frozenset(), 0)
         finally:
             search.deadline = None
             search.expansion_limit = None
@@ -248,6 +221,26 @@ class StilmanPlanner:
         s.stats.planning_time_s = self.clock() - t0
         plan.stats = s.stats
         return plan
+
+    def _committed(
+        self, s: _Search, k: Knowledge, q: Pose, committed: frozenset[str]
+    ) -> tuple[list[Move], Component | Plan] | None:
+        """SC with the obstacles the goal's earlier plans moved and went on from
+        (``Knowledge.committed``: Stilman's LP1 across re-plans, sim.planning.go_on) not
+        moved again, on half of what is left of the budget; None: SC without them
+        (the caller's), the budget's other half and what this one left."""
+        search, limit, deadline = s.search, s.expansion_limit, s.deadline
+        assert search is not None
+        if limit is not None:
+            s.expansion_limit = search.expansion_limit = (s.work() + limit) // 2
+        else:
+            s.deadline = search.deadline = (self.clock() + deadline) / 2
+        try:
+            return self._select_connect(s, k, q, committed, 0)
+        finally:
+            s.expansion_limit, s.deadline, s.timed_out = limit, deadline, False
+            search.expansion_limit = limit
+            search.deadline = None if limit is not None else deadline  # clears timed_out
 
     def _plan_of(self, moves: list[Move], last: Component | Plan) -> Plan:
         """The plan of ``moves`` then ``last`` (the transit to the goal, or the one-move
@@ -514,6 +507,8 @@ class StilmanPlanner:
             region = reach.component(grid.occ, target)
             s.release_cells += reach.visited - cells
 
+        releases = Releases(reach, base, s.q_goal.xy, target, region)
+
         def is_release(verts: np.ndarray, x: float, y: float, chained: chn.Chained = ()) -> bool:
             s.stats.steps_simulated += 1
             if taboo is not None and chained and chn.in_taboo(taboo, chained):
@@ -529,9 +524,14 @@ class StilmanPlanner:
                     return False
             s.stats.c3_searches += 1
             cells = reach.visited
-            grid_base = chn.with_moved(base, grid, chained) if chained else base
-            ok = reach.reachable(grid_base, grid.mask_for(verts, checked=False), (x, y),
-                                 s.q_goal.xy, target, region)  # fmt: skip
+            m = grid.mask_for(verts, checked=False)
+            if chained:  # what a chain push moved: the plain flood in their grid
+                g2 = chn.with_moved(base, grid, chained)
+                ok = reach.reachable(g2, m, (x, y), s.q_goal.xy, target, region)
+            elif CLOSED_RELEASE:
+                ok = releases.test(m, (x, y))
+            else:
+                ok = reach.reachable(base, m, (x, y), s.q_goal.xy, target, region)
             s.release_cells += reach.visited - cells
             return ok
 
