@@ -16,6 +16,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
+
+import snamo.planners.stilman.chain as chain
 from snamo.importers import load_any
 from snamo.planners import make_planner
 from snamo.sim import run_scenario
@@ -51,7 +54,14 @@ def longest_run(ids: list[str]) -> int:
     return best
 
 
-def test_a_deep_search_does_not_nudge_the_same_box_again_and_again() -> None:
+@pytest.mark.parametrize("chain_push", [False, True])
+def test_a_deep_search_does_not_nudge_the_same_box_again_and_again(
+    chain_push: bool, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Also with chain pushes (issue 21): the same three pushes, but select-connect's
+    first plan is then one through box_2, which the robot knows only in part, and
+    re-plans as more of it is seen (32 plans against 19 without chain pushes)."""
+    monkeypatch.setattr(chain, "CHAIN_PUSH", chain_push)
     s = load_any(DATA / "nudge_loop.yaml")
     opts = SimOptions(diagnose=False)
     res = Simulation(s, "stilman:expansion_budget=30000000", options=opts).run()
@@ -59,7 +69,8 @@ def test_a_deep_search_does_not_nudge_the_same_box_again_and_again() -> None:
     pushes = pushes_of(res.trace, 0)
     assert g.reached and g.pushes == len(pushes)
     assert longest_run(pushes) <= 2, pushes  # was box_3 56 times in a row
-    assert g.pushes <= 4 and g.plans <= 25, (g.pushes, g.plans)  # were 58 and 77
+    plans = 35 if chain_push else 25
+    assert g.pushes <= 4 and g.plans <= plans, (g.pushes, g.plans)  # were 58 and 77
 
 
 def test_the_other_planners_plan_again_after_each_move() -> None:
