@@ -92,13 +92,18 @@ def study(
     common = aggregate(rows)
     by: dict[str, list[float]] = defaultdict(list)
     undecided: dict[str, int] = defaultdict(int)
+    no_plan_after_budget: dict[str, int] = defaultdict(int)
     goal: dict[tuple[str, int], dict[str, bool]] = defaultdict(dict)
     for r in rows:
         if r.get("status") == "ok":
             by[r["planner"]].append(float(r["planning_time_s"] or 0.0))
             goal[(r["scenario_path"], int(r["goal_index"]))][r["planner"]] = bool(r["reached"])
-            if r.get("failure_class") == "budget" and _undecided(r.get("diagnosis")):
-                undecided[r["planner"]] += 1
+            if r.get("failure_class") == "budget":
+                found = _no_plan_in_truth(r.get("diagnosis"))
+                if found == "undecided":
+                    undecided[r["planner"]] += 1
+                elif found == "ended":
+                    no_plan_after_budget[r["planner"]] += 1
     sizes: dict[str, int] = defaultdict(int)  # worlds finished per size (8x8, ...)
     for f in complete:
         sizes[Path(f).name.split("-")[3]] += 1
@@ -112,7 +117,12 @@ def study(
     }
     for p in planners:
         d = common.get(p) or {"goals": 0, "reached": 0, "failure_classes": {}, "pushes": 0}
-        out[p] = {**d, "planning_s": sum(by[p]), "budget_undecided": undecided[p]}
+        out[p] = {
+            **d,
+            "planning_s": sum(by[p]),
+            "budget_undecided": undecided[p],
+            "budget_no_plan": no_plan_after_budget[p],
+        }
     for many, one in ONE_MOVE.items():
         if many not in planners or one not in planners:
             continue
@@ -122,17 +132,22 @@ def study(
     return out
 
 
-def _undecided(diagnosis: Any) -> bool:
-    """Is a ``budget`` goal's diagnosis one whose checks ran out of budget undecided (a
-    check timed out, and the run's planner found no plan in the truth)?"""
+def _no_plan_in_truth(diagnosis: Any) -> str | None:
+    """A ``budget`` goal's checks in the true world found no plan: ``"undecided"`` (a
+    check ran out of its budget too: none found, none proven impossible) or
+    ``"ended"`` (the run's planner ran out of budget, and its search from where the
+    robot gave up ended without a plan: as a ``no_plan`` goal); None: a plan exists
+    in the truth (the budget alone lost the goal) or the diagnosis is unreadable."""
     if isinstance(diagnosis, str):
         try:
             diagnosis = json.loads(diagnosis)
         except ValueError:
-            return False
-    if not isinstance(diagnosis, dict):
-        return False
-    return bool(diagnosis.get("timed_out")) and not diagnosis.get("planner_in_truth")
+            return None
+    if not isinstance(diagnosis, dict) or diagnosis.get("planner_in_truth"):
+        return None
+    if diagnosis.get("planner_in_truth") is None and not diagnosis.get("timed_out"):
+        return None  # the check did not run
+    return "undecided" if diagnosis.get("timed_out") else "ended"
 
 
 def namosim_files() -> dict[str, Any]:

@@ -1053,13 +1053,16 @@ def many_moves_section(mm: dict[str, Any]) -> list[str]:
         nmm = st[p]["failure_classes"].get("needs_more_moves", 0)
         nop = st[p]["failure_classes"].get("no_plan", 0)
         und = int(st[p].get("budget_undecided") or 0)
-        a = nmm + nop + und
+        bnp = int(st[p].get("budget_no_plan") or 0)
+        a = nmm + nop + und + bnp
         b = st[one]["failure_classes"].get("needs_more_moves", 0)
         lines += [
             f"`{p}`: {nmm} `needs_more_moves` + {nop} `no_plan` (no plan of its moves, "
-            f"its search ending within budget) + {und} undecided (of its "
-            f"{st[p]['failure_classes'].get('budget', 0)} `budget` goals, those whose checks "
-            "in the true world ran out of budget too: no plan found, none proven impossible) "
+            f"its search ending within budget) + {und} undecided + {bnp} without a plan "
+            f"(of its {st[p]['failure_classes'].get('budget', 0)} `budget` goals, those "
+            "whose checks in the true world found no plan: undecided, a check running out "
+            "of budget too, none proven impossible; without a plan, the search from where "
+            "the robot gave up ending without one, as a `no_plan` goal) "
             f"= {a} against {b} `needs_more_moves` for `{one}` "
             f"(the issue's target: at most a fifth, {b / 5:.1f}: "
             f"{'met' if a <= b / 5 else 'not met'}).",

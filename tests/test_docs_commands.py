@@ -365,7 +365,7 @@ def test_many_moves_section_states_the_target_and_a_run_cut_short() -> None:
     assert "Worlds per size: 8x8 1, 10x10 1, 12x12 1." in text
     assert "- `w.yaml#0`: looked at." in text
     assert "`snamo:max_moves=0`: 1 `needs_more_moves` + 0 `no_plan`" in text
-    assert "+ 1 undecided (of its 1 `budget` goals" in text
+    assert "+ 1 undecided + 0 without a plan (of its 1 `budget` goals" in text
     assert "= 2 against 5 `needs_more_moves` for `snamo`" in text
     # stilman's 2 no_plan goals count against the target as needs_more_moves would
     assert "`stilman`: 0 `needs_more_moves` + 2 `no_plan`" in text
@@ -373,6 +373,10 @@ def test_many_moves_section_states_the_target_and_a_run_cut_short() -> None:
     assert "at most a fifth, 1.0: not met" in text and "at most a fifth, 0.4: not met" in text
     assert "`w.yaml#0`" in text
     st["snamo:max_moves=0"]["budget_undecided"] = 0  # a budget goal the checks decided
+    st["snamo:max_moves=0"]["budget_no_plan"] = 1  # ... to have no plan: it counts
+    text = "\n".join(report_sections.many_moves_section(mm))
+    assert "= 2 against 5 `needs_more_moves` for `snamo`" in text
+    st["snamo:max_moves=0"]["budget_no_plan"] = 0  # ... to have a plan: it does not
     text = "\n".join(report_sections.many_moves_section(mm))
     assert "= 1 against 5 `needs_more_moves` for `snamo`" in text
     assert "at most a fifth, 1.0: met" in text
