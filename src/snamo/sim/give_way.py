@@ -19,7 +19,14 @@ aside, where the walker is going. This module looks ahead instead:
   reach and stay at with the largest margin against every predicted space (first
   reaching at least :data:`SAFE_M`, then the shortest way): what a careful robot does
   when a walker comes its way in a corridor or a door: it gets out of the predicted
-  track early, and waits there outside personal space.
+  track early, and waits there outside personal space. When no spot keeps out and
+  everyone predicted walks, the course inside their spaces at the fewest sample times
+  comes first (then the largest margin): a walker's space passes by, and a robot that
+  backs off along their way, farthest out at every moment, is overtaken slowly and
+  stays inside longest, where one that steps across their way is inside briefly
+  (seed 9 of the people benchmark with 5 people, asking: 12 entries before, 2). A
+  standing person's space does not pass: beside them the largest margin alone, as
+  before.
 
 Pure geometry on numpy arrays; the guard (:mod:`snamo.sim.people_guard`) decides.
 """
@@ -251,6 +258,15 @@ class Refuge:
 
     path: np.ndarray
     margin: float
+    #: among walkers only (:func:`refuge`): the course's sample times after now inside
+    #: someone's predicted space (0 otherwise)
+    inside: int = 0
+
+
+def inside_samples(m: np.ndarray) -> np.ndarray:
+    """``(m,)``: per course of margins ``m`` (``(n, m, k)``), the sample times after now
+    at which it is inside someone's space (margin below 0)."""
+    return (m[:, :, 1:] < 0.0).any(axis=0).sum(axis=1)  # type: ignore[no-any-return]
 
 
 def refuge(
@@ -294,17 +310,20 @@ def refuge(
     )  # (m, k)
     cx = xy[0] + (gx[:, None] - xy[0]) * frac
     cy = xy[1] + (gy[:, None] - xy[1]) * frac
-    worst = margins(np.stack([cx, cy], axis=-1), radius, s, personal_space_m, front_time_s)
-    worst = worst[:, :, 1:].min(axis=(0, 2))
+    each = margins(np.stack([cx, cy], axis=-1), radius, s, personal_space_m, front_time_s)
+    worst = each[:, :, 1:].min(axis=(0, 2))
     ok = worst >= SAFE_M
-    # safe spots first, the nearest of them; else the largest margin
+    # safe spots first, the nearest of them; else the largest margin, and among walkers
+    # only, first the course inside their predicted spaces at the fewest sample times
+    # (module doc): one that backs off along a walker's way stays in it the longest
+    timed = bool(s.walking.all())
     order = np.lexsort((length, -np.minimum(worst, SAFE_M)))
     if not ok.any():
-        order = np.argsort(-worst, kind="stable")
+        order = np.lexsort((-worst, inside_samples(each) * timed))
     best: Refuge | None = None
     for j in order[:8]:
         if worst[j] <= stay + BETTER_M:
-            break
+            continue
         cells = descend(dist, (int(rows[j]), int(cols[j])))
         pts = np.asarray(
             [
@@ -317,10 +336,10 @@ def refuge(
         if path is None:
             continue
         exact = margins(course(path, s.times, speed), radius, s, personal_space_m, front_time_s)
-        got = Refuge(path, least(exact))
+        got = Refuge(path, least(exact), int(inside_samples(exact)[0]) * timed)
         if got.margin <= stay + BETTER_M:
             continue
-        if best is None or got.margin > best.margin:
+        if best is None or (got.inside, -got.margin) < (best.inside, -best.margin):
             best = got
         if got.margin >= SAFE_M:
             break
