@@ -267,3 +267,30 @@ def test_stilman_opens_the_held_doorway_of_the_failure_tests_by_a_chain_push() -
     g = run_scenario(held_doorway(), "stilman", options=SimOptions(diagnose=False)).report.goals[0]
     assert g.reached, g.failure
     assert [m.id for m in g.moved] == ["box_a", "box_b"] and g.failed_pushes == 0
+
+
+def test_a_chain_push_pauses_for_a_person_beside_the_body_it_pushes_ahead() -> None:
+    """People-aware acting (issue 22: no push moves an obstacle into a person's
+    personal space; a push pauses while a person is near) holds for the bodies a chain
+    push pushes ahead, not only for the held one: h1 stands 0.18 m from box_3, inside
+    their personal space, where box_2's chain push would push box_3 6 cm closer."""
+    import yaml
+
+    from snamo.scenario.load import scenario_from_dict
+
+    d = yaml.safe_load((DATA / "chain_push.yaml").read_text())
+    d["humans"] = [{"id": "h1", "radius": 0.25, "start": [0.45, 5.2], "route": [], "speed": 1.0}]
+    s = scenario_from_dict(d)
+    sim = Simulation(s, "stilman", 0, SimOptions(max_steps_per_goal=400))
+    b0 = sim.truth.obstacles["box_3"].polygon
+    start_gap = b0.distance(shapely.Point(0.45, 5.2))
+    gaps: list[float] = []
+
+    def watch(gi: int, steps: int) -> None:
+        h = sim.humans()[0]
+        gaps.append(sim.truth.obstacles["box_3"].polygon.distance(shapely.Point(h.x, h.y)))
+
+    res = sim.run(watch)
+    assert gaps and min(gaps) >= start_gap - 1e-9  # box_3 never brought nearer to h1
+    events = [e for s_ in res.trace.steps for e in (s_.events or ())]
+    assert any("push paused for h1" in e for e in events)

@@ -515,9 +515,14 @@ class PeopleGuard:
         """People this push step would bring closer than they are: a person walking
         within the pause distance of the robot or the held obstacle, or anyone the step
         would bring within their personal space (the plan keeps a push's end out of it;
-        a person may have come). A step taking the obstacle away from people goes on."""
+        a person may have come). A step taking the obstacle away from people goes on.
+        The bodies a chain push may push ahead (``Action.chained``) count as held ones,
+        as if each moved with the step (more pauses than the chain makes, never fewer)."""
         oid = m.obstacle
-        poly = sim.knowledge.obstacles[oid].polygon if oid in sim.knowledge.obstacles else None
+        act = ex.plan.action
+        ids = [oid, *(act.chained if act is not None else ())]
+        polys = [sim.knowledge.obstacles[i].polygon for i in ids if i in sim.knowledge.obstacles]
+        poly = shapely.union_all(polys) if polys else None
         x, y = sim.pose.x, sim.pose.y
         nx, ny = _next_xy(sim, m)
         moved = None if poly is None else shapely.affinity.translate(poly, nx - x, ny - y)
