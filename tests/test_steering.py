@@ -39,6 +39,7 @@ def test_a_push_left_of_the_centre_turns_clockwise() -> None:
 
 
 @given(rate=st.floats(-3.0, 3.0), side=st.floats(0.3, 1.5))
+@example(rate=1e-8, side=1.0)  # found by exploring: the root's cancellation (3.8e-8)
 def test_the_offset_for_a_turn_gives_that_turn_or_the_most_within_reach(
     rate: float, side: float
 ) -> None:

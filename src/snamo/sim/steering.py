@@ -98,11 +98,11 @@ def offset_for_turn(rate: float, c2: float, e_max: float) -> float:
     best = offset_turn(e_max, c2)  # the most clockwise turn within reach
     if abs(rate) >= abs(best):
         return math.copysign(e_max, -rate)
-    # -e / (c2 + e^2) = rate  ->  rate e^2 + e + rate c2 = 0, the root nearest 0
-    if rate == 0.0:
-        return 0.0
+    # -e / (c2 + e^2) = rate  ->  rate e^2 + e + rate c2 = 0, the root nearest 0, in
+    # the form without cancellation ((-1 + sqrt(disc)) / (2 rate) loses every digit
+    # for a small rate: 3.8e-8 for 1e-8)
     disc = 1.0 - 4.0 * rate * rate * c2
-    return (-1.0 + math.sqrt(max(disc, 0.0))) / (2.0 * rate)
+    return -2.0 * rate * c2 / (1.0 + math.sqrt(max(disc, 0.0)))
 
 
 @dataclass(frozen=True, slots=True)
