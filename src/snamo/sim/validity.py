@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import shapely
@@ -25,6 +25,7 @@ from snamo.geometry import CONTACT_TOL, PieceTree, Pose, wrap_angle
 from snamo.planners.lookahead import UNOBSERVED_PLACEMENT, entry_distance, needs_look
 from snamo.planners.plan import Kind, Plan
 from snamo.sim.motion import Motion
+from snamo.world.chain import known_chain_push
 from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
 from snamo.world.sweep import rotate_about, swept_footprint, swept_rotation
 
@@ -69,6 +70,8 @@ class Exec:
     #: pushing it off its centre turns it, :func:`snamo.sim.steering.offset_turn`).
     steer: Any = None
     push_c2: float = 1.0
+    #: The obstacles the push under way pushed ahead of it (a chain push, issue 21).
+    chain_moved: list[str] = field(default_factory=list)
 
     @property
     def done(self) -> bool:
@@ -387,8 +390,11 @@ def remaining_collides(sim: Robot, ex: Exec) -> bool:
     o_now = k.obstacles[oid].polygon
     o_end = shapely.transform(o_now, lambda c: c + (tx - fx, ty - fy))
     sweep = swept_footprint(o_now, tx - fx, ty - fy, CONTACT_TOL + VALIDITY_SLACK)
-    if any(keys[int(i)] != oid for i in tree.query(sweep, "intersects")):
+    chain = ex.plan.action.chained if ex.plan.action is not None else ()
+    if any(keys[int(i)] not in {oid, *chain} for i in tree.query(sweep, "intersects")):
         return True
+    if chain and known_chain_push(k, oid, chain, tx - fx, ty - fy).blockers:
+        return True  # a chain push: what it pushes ahead meets what the robot knows now
     if hits([(fx, fy), (tx, ty)], oid):
         return True
     if ex.pushing:
@@ -465,8 +471,9 @@ def _transfer_collides(
     """:func:`remaining_collides` for the rest of a transfer (``held``)."""
     if hits(held.pre, oid if ex.pushing else None):
         return True
+    chained = {oid, *(ex.plan.action.chained if ex.plan.action is not None else ())}
     for sweep in held.sweeps:
-        if any(keys[int(i)] != oid for i in tree.query(sweep, "intersects")):
+        if any(keys[int(i)] not in chained for i in tree.query(sweep, "intersects")):
             return True
     if any(hits([a, b], oid) for a, b in held.segments):
         return True
