@@ -49,6 +49,17 @@ def _blocked(base, mask, ix0, iy0, x, y):
 
 
 @njit(cache=True)
+def _move_ok(base, mask, ix0, iy0, cx, cy, x, y):
+    """May the robot step from cell (cx, cy) to its neighbour (x, y): (x, y) free and,
+    on a diagonal, neither cell beside the step blocked (no corner cut)."""
+    if _blocked(base, mask, ix0, iy0, x, y):
+        return False
+    if x != cx and y != cy:
+        return not (_blocked(base, mask, ix0, iy0, x, cy) or _blocked(base, mask, ix0, iy0, cx, y))
+    return True
+
+
+@njit(cache=True)
 def _attach(base, mask, ix0, iy0, xmin, ymin, res, px, py, ring):
     """The flat index of the free cell nearest to (px, py) among its cell and that
     cell's 2-ring (its own cell first when free; else the least distance to a cell
@@ -129,16 +140,7 @@ def reach_kernel(
                 if x < 0 or y < 0 or x >= nx or y >= ny:
                     continue
                 k = y * nx + x
-                if seen[k] == stamp or _blocked(base, mask, ix0, iy0, x, y):
-                    continue
-                if (
-                    dx != 0
-                    and dy != 0
-                    and (
-                        _blocked(base, mask, ix0, iy0, x, cy)
-                        or _blocked(base, mask, ix0, iy0, cx, y)
-                    )
-                ):
+                if seen[k] == stamp or not _move_ok(base, mask, ix0, iy0, cx, cy, x, y):
                     continue
                 seen[k] = stamp
                 queue[tail] = k
@@ -248,16 +250,7 @@ def closed_kernel(
                             k = y * nx + x
                             if kseen[k] == kstamp or seen[k] == stamp:
                                 continue
-                            if _blocked(base, mask, ix0, iy0, x, y):
-                                continue
-                            if (
-                                dx != 0
-                                and dy != 0
-                                and (
-                                    _blocked(base, mask, ix0, iy0, x, cy)
-                                    or _blocked(base, mask, ix0, iy0, cx, y)
-                                )
-                            ):
+                            if not _move_ok(base, mask, ix0, iy0, cx, cy, x, y):
                                 continue
                             seen[k] = stamp
                             queue[tail] = k
@@ -281,16 +274,7 @@ def closed_kernel(
                 k = y * nx + x
                 if kseen[k] == kstamp or seen[k] == stamp:
                     continue
-                if _blocked(base, mask, ix0, iy0, x, y):
-                    continue
-                if (
-                    dx != 0
-                    and dy != 0
-                    and (
-                        _blocked(base, mask, ix0, iy0, x, cy)
-                        or _blocked(base, mask, ix0, iy0, cx, y)
-                    )
-                ):
+                if not _move_ok(base, mask, ix0, iy0, cx, cy, x, y):
                     continue
                 seen[k] = stamp
                 queue[tail] = k
@@ -304,6 +288,7 @@ def closed_kernel(
 
 SIGNATURES: dict[str, str] = {
     "_blocked": "(int16[:, ::1], boolean[:, ::1], int64, int64, int64, int64)",
+    "_move_ok": "(int16[:, ::1], boolean[:, ::1], int64, int64, int64, int64, int64, int64)",
     "_attach": (
         "(int16[:, ::1], boolean[:, ::1], int64, int64, float64, float64, float64, "
         "float64, float64, int64[:, ::1])"
