@@ -75,6 +75,21 @@ def test_a_chain_push_finds_the_plan() -> None:
     assert plan.action.chained == ("box_3",)
 
 
+def test_a_chained_body_left_touching_lets_the_pusher_be_pushed_again() -> None:
+    """gen-r3-o10-8x8-s0-8.yaml#1 (issue 21): box_1 must be pushed south, pushing bin_1
+    ahead of it, then west along its contact with bin_1; a chain push that left the two
+    overlapping by more than the contact tolerance blocked that push (no plan)."""
+    plan = _plan(load_any(DATA / "chain_then_push.yaml"))
+    assert plan.found and not plan.timed_out, plan.reason
+    moves = []
+    p: Plan | None = plan
+    while p is not None and p.action is not None:
+        moves.append((p.obstacle_id, p.action.chained))
+        p = p.follow_up
+    assert ("box_1", ("bin_1",)) in moves
+    assert moves[-1][0] == "box_1" and moves.index(("box_1", ("bin_1",))) < len(moves) - 1
+
+
 def test_without_chain_pushes_there_is_no_plan(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(chain, "CHAIN_PUSH", False)
     plan = _plan(load_any(DATA / "chain_push.yaml"))
@@ -176,6 +191,10 @@ def test_chain_steps_overlap_nothing_move_at_most_the_step_and_split_alike(
     for a in moved:  # the safety invariant of every moved body: shrunk, it meets nothing
         for b in after:
             assert a == b or not shapely.intersects(shrunk[a], after[b]), (a, b)
+            # and two bodies of a chain never overlap (either may be pushed again along
+            # their contact once the push ends)
+            if a != b and b in moved:
+                assert shapely.intersection(after[a], after[b]).area < 1e-12, (a, b)
     # the same step in two parts (another step length): the same end, where it is whole
     part, l1 = _step(polys, pushable, step * cut)
     if l1 >= step * cut - 1e-12:
@@ -217,7 +236,8 @@ def test_the_executor_pushes_the_chained_body_ahead() -> None:
     ex, g = _exec(sim)
     chain_push_step(sim, ex, g, "A", (2.74, 1.5), False, False)
     b = sim.truth.obstacles["B"].polygon
-    assert b.bounds[0] == pytest.approx(4.02 + 0.05 - (0.02 + CONTACT_TOL - CHAIN_GAP), abs=1e-9)
+    # B joins CHAIN_GAP before the true contact (A then moves 0.05 m in all)
+    assert b.bounds[0] == pytest.approx(4.02 + 0.05 - (0.02 - CHAIN_GAP), abs=1e-9)
     assert g.moved_ids == ["A", "B"] and ex.chain_moved == ["B"]
     assert sim.knowledge.obstacles["B"].polygon.equals(b)
 

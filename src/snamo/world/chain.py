@@ -8,9 +8,11 @@ obstacle away from the robot, along the step), the first entity that a moving
 body's swept footprint (:mod:`snamo.world.sweep`: the footprint shrunk by the
 contact tolerance, swept) meets is found exactly (:func:`contact_distance`); if it
 is an obstacle the caller says may be pushed and the chain holds fewer than
-``max_bodies`` bodies, it joins the chain :data:`CHAIN_GAP` before the first contact
-of either body's shrunk footprint with the other (so that neither, shrunk, ever meets
-the other: the safety invariant on every moved body), and
+``max_bodies`` bodies, it joins the chain :data:`CHAIN_GAP` before the two bodies'
+true footprints touch (so that they never overlap: neither, shrunk, ever meets the
+other, the safety invariant on every moved body, and once the push ends either may be
+pushed again along their contact, which a body left overlapping the other by more than
+the contact tolerance could not: issue 21, ``gen-r3-o10-8x8-s0-8.yaml#1``), and
 from there moves with the held obstacle by what is left of the step, in the step's
 direction; else every body stops :data:`CHAIN_GAP` before the contact (the step is
 cut short there, and what stopped it is named). Every moving body's sweep is thus
@@ -160,10 +162,9 @@ def chain_push(
                     other = polygon_of(e)
                     t = contact_distance(v, other, ux, uy, reach)
                     joins = len(joined) < max_bodies and may_push(e)
-                    if joins:  # and its own shrunk footprint never meets the body pushing it
+                    if joins:  # at the true contact: the bodies never overlap (module doc)
                         hull = shrunk_vertices(poly, 0.0)
-                        theirs = shapely.polygons(shrunk_vertices(other))
-                        t = min(t, contact_distance(hull, theirs, ux, uy, reach))
+                        t = min(t, contact_distance(hull, other, ux, uy, reach))
                 if t < first or (t == first and e < what):
                     first, what, joining = t, e, joins
         if not what or first - CHAIN_GAP >= rem:
