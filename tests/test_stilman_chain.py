@@ -33,15 +33,16 @@ import snamo.planners.stilman.chain as chain
 from snamo.geometry import CONTACT_TOL, Pose
 from snamo.importers import load_any
 from snamo.planners import make_planner
-from snamo.planners.plan import Action, Plan
+from snamo.planners.plan import Action, Kind, Plan
 from snamo.planners.stilman import StilmanPlanner
 from snamo.sim import promises, run_scenario
 from snamo.sim.chain_step import chain_push_step
 from snamo.sim.held_steps import push_ended
+from snamo.sim.motion import Motion
 from snamo.sim.promises import PromiseViolation
 from snamo.sim.report import GoalReport
 from snamo.sim.simulator import GoalState, SimOptions, Simulation
-from snamo.sim.validity import Exec
+from snamo.sim.validity import Exec, remaining_collides
 from snamo.world.chain import BOUNDS, CHAIN_GAP, chain_push
 from snamo.world.knowledge import Knowledge
 from snamo.world.world import Obstacle, TabooZone
@@ -314,3 +315,18 @@ def test_a_chain_push_pauses_for_a_person_beside_the_body_it_pushes_ahead() -> N
     assert gaps and min(gaps) >= start_gap - 1e-9  # box_3 never brought nearer to h1
     events = [e for s_ in res.trace.steps for e in (s_.events or ())]
     assert any("push paused for h1" in e for e in events)
+
+
+def test_a_chain_push_longer_than_the_held_body_is_not_read_as_blocked() -> None:
+    """gen-r3-o10-8x8-s0-46.yaml#1 with 3 bodies (issue 21): the robot, pushing A 1.5 m,
+    crosses where B (ahead of A, pushed by it) is now; the validity check read that as a
+    blocked push at every step (24 pushes of one step, 140 plans). Not blocked: B moves
+    ahead; blocked when B is not in the chain."""
+    sim = _line_sim("stilman")
+    act = Action("A", 3, "push", (1.0, 0.0), Pose(2.69, 1.5, 0.0), 0.05, ("B",))
+    push = Motion("push", 4.19, 1.5, 0.0, Kind.PUSH, "A")
+    for pushing in (False, True):
+        ex = Exec(0, Plan([], obstacle_id="A", action=act), [push], pushing=pushing)
+        assert not remaining_collides(sim, ex)
+    alone = replace(act, chained=())
+    assert remaining_collides(sim, Exec(0, Plan([], obstacle_id="A", action=alone), [push]))

@@ -393,9 +393,17 @@ def remaining_collides(sim: Robot, ex: Exec) -> bool:
     chain = ex.plan.action.chained if ex.plan.action is not None else ()
     if any(keys[int(i)] not in {oid, *chain} for i in tree.query(sweep, "intersects")):
         return True
-    if chain and known_chain_push(k, oid, chain, tx - fx, ty - fy).blockers:
-        return True  # a chain push: what it pushes ahead meets what the robot knows now
-    if hits([(fx, fy), (tx, ty)], oid):
+    if chain:
+        res = known_chain_push(k, oid, chain, tx - fx, ty - fy)
+        if res.blockers:
+            return True  # a chain push: what it pushes ahead meets what the robot knows now
+        if _chain_robot_hits(k, res.length, res.pushed, (fx, fy), (tx, ty), d):
+            return True
+        ahead = {oid, *(n for n, _ in res.pushed)}
+        if any(keys[int(i)] not in ahead for i in tree.query(
+                shapely.linestrings([(fx, fy), (tx, ty)]), "dwithin", d)):  # fmt: skip
+            return True
+    elif hits([(fx, fy), (tx, ty)], oid):
         return True
     if ex.pushing:
         # Mid-push, only the push itself can invalidate the plan: stopping halfway
@@ -403,6 +411,36 @@ def remaining_collides(sim: Robot, ex: Exec) -> bool:
         # The rest is re-checked when the push ends (its last step changes w).
         return False
     return len(post) > 1 and (hits(post, oid) or shapely.linestrings(post).distance(o_end) < d)
+
+
+def _chain_robot_hits(
+    k: Knowledge,
+    length: float,
+    pushed: tuple[tuple[str, float], ...],
+    start: tuple[float, float],
+    end: tuple[float, float],
+    d: float,
+) -> bool:
+    """Does the robot, pushing ``length`` from ``start`` to ``end``, come within ``d`` of
+    a body the chain rule pushes ahead (``pushed``: name, displacement)? Each stays where
+    it is until the held obstacle has moved ``length - displacement``, then moves with the
+    robot: the robot's path up to there against where it is, its end against where the
+    body ends (the robot crosses where a chained body was: issue 21,
+    ``gen-r3-o10-8x8-s0-46.yaml#1``, where that read as a blocked push, step after step)."""
+    (fx, fy), (tx, ty) = start, end
+    ux, uy = (tx - fx) / length, (ty - fy) / length
+    for name, disp in pushed:
+        poly = k.obstacles[name].polygon
+        a = max(0.0, length - disp)
+        g = (
+            Point(fx, fy)
+            if a <= 0.0
+            else shapely.linestrings([(fx, fy), (fx + a * ux, fy + a * uy)])
+        )
+        moved = shapely.transform(poly, lambda c, m=disp: c + (m * ux, m * uy))
+        if shapely.dwithin(g, poly, d) or shapely.dwithin(Point(tx, ty), moved, d):
+            return True
+    return False
 
 
 @dataclass
