@@ -29,6 +29,7 @@ from shapely import affinity
 from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
 
+import snamo.planners.stilman as stilman_mod
 import snamo.planners.stilman.chain as chain
 from snamo.geometry import CONTACT_TOL, Pose
 from snamo.importers import load_any
@@ -330,3 +331,17 @@ def test_a_chain_push_longer_than_the_held_body_is_not_read_as_blocked() -> None
         assert not remaining_collides(sim, ex)
     alone = replace(act, chained=())
     assert remaining_collides(sim, Exec(0, Plan([], obstacle_id="A", action=alone), [push]))
+
+
+def test_a_second_pass_of_select_connect_finds_a_far_release(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """gen-r6-o30-12x12-s0-36.yaml#1 (issue 21): the plan pushes box_4 (box_3 ahead of
+    it) farther than the first pass's three releases of it; one pass: no plan."""
+    s = load_any(DATA / "far_release.yaml")
+    plan = _plan(s)
+    assert plan.found and not plan.timed_out, plan.reason
+    assert plan.obstacle_id == "box_4" and plan.action is not None
+    assert plan.action.chained == ("box_3",) and plan.push_distance > 2.5 + 1e-9
+    monkeypatch.setattr(stilman_mod, "TRANSFERS_PER_OBSTACLE", (3,))
+    assert not _plan(s).found

@@ -34,14 +34,14 @@ The planner of namosim's main agent (``Stilman2005Agent``), in snamo's terms:
   obstacle whole, then ``c1``: :func:`~snamo.planners.social.get_last_look_q`, else
   :func:`~snamo.planners.social.compute_c0_c1`; the simulator re-plans once it is
   identified, and never pushes it before); no release leaves its obstacle in a taboo
-  zone (the file's and, with ``auto_taboo``, the social layer's); with
-  ``social_weight`` a transfer pays the weighted placement cost of its release, and
-  the transfers kept for backtracking are ordered by that total.
+  zone (the file's and, with ``auto_taboo``, the social layer's); with ``social_weight``
+  a transfer pays the weighted placement cost of its release, and the transfers kept
+  for backtracking are ordered by that total.
 
 Anytime: SC stops at the time budget (or ``expansion_budget``: grid expansions plus
 the manipulation searches' configurations, the one-move searches' expansions
-included) with no plan, or at the first plan found (greedy, as Stilman's; not the
-least cost one).
+included) with no plan, or at the first plan found (greedy, as Stilman's; not the least
+cost one); a pass of SC without a plan is followed by one keeping more transfers.
 """
 
 from __future__ import annotations
@@ -78,8 +78,9 @@ if TYPE_CHECKING:
 #: (not one whose corner the path cuts, back into the robot's component: a move of it
 #: would open nothing). False: the first obstacle the path crosses.
 RCH_SEPARATES = True
-#: Transfers of one obstacle kept per SC node for backtracking, and their spread (x r).
-TRANSFERS_PER_OBSTACLE = 3
+#: Transfers of one obstacle kept per SC node for backtracking, per pass of SC (after a
+#: pass without a plan, the next keeps more: far releases), and their spread (x r).
+TRANSFERS_PER_OBSTACLE = (3, 8)
 SPREAD_RADII = 2.0
 #: Skip the grid search of a release while the obstacle still covers the RCH path's
 #: cells it covered (faster; loses releases that open another way round).
@@ -143,10 +144,8 @@ class StilmanPlanner:
         #: The call's social layer (``social_weight``) and auto taboo zones.
         self._layer: SocialCostLayer | None = None
         self._auto_taboo: tuple[TabooZone, ...] = ()
-        #: Observation detours of the grasps of unidentified obstacles, per SC node.
-        self._looks: dict[tuple[str, int, int], Observation] = {}
-        #: The one-move planner of SC's connect step (:meth:`_one_move`), built on use.
-        self._one: WuLevihnPlanner | None = None
+        self._looks: dict[tuple[str, int, int], Observation] = {}  # grasps' c0, per SC node
+        self._one: WuLevihnPlanner | None = None  # SC's one-move planner, built on use
 
     @property
     def name(self) -> str:
@@ -194,13 +193,15 @@ class StilmanPlanner:
         search.expansion_limit = s.expansion_limit
         try:
             self._looks.clear()
+            self._wanted = TRANSFERS_PER_OBSTACLE[0]  # this pass's (the committed one's)
             self._sync_social(knowledge)
             found = None
             committed = frozenset(knowledge.committed) & knowledge.obstacles.keys()
             if committed:  # LP1 across re-plans first: on half the budget
                 found = self._committed(s, knowledge, q_r, committed)
-            if found is None:
-                found = self._select_connect(s, knowledge, q_r, frozenset(), 0)
+            for self._wanted in TRANSFERS_PER_OBSTACLE:
+                if found is None and not s.out_of_time():
+                    found = self._select_connect(s, knowledge, q_r, frozenset(), 0)
         finally:
             search.deadline = None
             search.expansion_limit = None
@@ -291,8 +292,7 @@ class StilmanPlanner:
         gw.sync(k)
         index = ExactIndex(k, r)
         goal = s.q_goal
-        goal_free = index.disc_free(goal.x, goal.y)
-        if goal_free:
+        if index.disc_free(goal.x, goal.y):
             last = transit(gw.grid, gw.search, q.xy, goal.xy, Kind.TRANSIT, goal.yaw,
                            clear=index.segment_clear)  # fmt: skip
             if last is not None:
@@ -541,7 +541,7 @@ class StilmanPlanner:
             cfg.rotation_unit_cost, cfg.push_cost, not push_only,
             cfg.rotations and not push_only, s.out_of_time, chain,
         )  # fmt: skip
-        out = ms.run(o.polygon, starts, is_release, TRANSFERS_PER_OBSTACLE, SPREAD_RADII * r)
+        out = ms.run(o.polygon, starts, is_release, self._wanted, SPREAD_RADII * r)
         s.manip_expansions += ms.expansions
         if self._layer is not None and out:
             # The social placement cost of each release, weighted: backtracking tries
