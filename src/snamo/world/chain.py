@@ -49,7 +49,7 @@ __all__ = [
 ]
 
 #: Bodies one push moves at most: the held obstacle and the ones it pushes ahead of it.
-CHAIN_BODIES = 2
+CHAIN_BODIES = 3
 #: A body joins the chain (or the chain stops) this far before the exact contact
 #: (metres; well below the contact tolerance: the bodies never overlap by more).
 CHAIN_GAP = 1e-4
