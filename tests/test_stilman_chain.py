@@ -29,19 +29,21 @@ from shapely import affinity
 from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
 
+import snamo.planners.stilman as stilman_mod
 import snamo.planners.stilman.chain as chain
 from snamo.geometry import CONTACT_TOL, Pose
 from snamo.importers import load_any
 from snamo.planners import make_planner
-from snamo.planners.plan import Action, Plan
+from snamo.planners.plan import Action, Kind, Plan
 from snamo.planners.stilman import StilmanPlanner
 from snamo.sim import promises, run_scenario
 from snamo.sim.chain_step import chain_push_step
 from snamo.sim.held_steps import push_ended
+from snamo.sim.motion import Motion
 from snamo.sim.promises import PromiseViolation
 from snamo.sim.report import GoalReport
 from snamo.sim.simulator import GoalState, SimOptions, Simulation
-from snamo.sim.validity import Exec
+from snamo.sim.validity import Exec, remaining_collides
 from snamo.world.chain import BOUNDS, CHAIN_GAP, chain_push
 from snamo.world.knowledge import Knowledge
 from snamo.world.world import Obstacle, TabooZone
@@ -73,6 +75,21 @@ def test_a_chain_push_finds_the_plan() -> None:
     assert plan.found and not plan.timed_out, plan.reason
     assert plan.obstacle_id == "box_2" and plan.action is not None
     assert plan.action.chained == ("box_3",)
+
+
+def test_a_chained_body_left_touching_lets_the_pusher_be_pushed_again() -> None:
+    """gen-r3-o10-8x8-s0-8.yaml#1 (issue 21): box_1 must be pushed south, pushing bin_1
+    ahead of it, then west along its contact with bin_1; a chain push that left the two
+    overlapping by more than the contact tolerance blocked that push (no plan)."""
+    plan = _plan(load_any(DATA / "chain_then_push.yaml"))
+    assert plan.found and not plan.timed_out, plan.reason
+    moves = []
+    p: Plan | None = plan
+    while p is not None and p.action is not None:
+        moves.append((p.obstacle_id, p.action.chained))
+        p = p.follow_up
+    assert ("box_1", ("bin_1",)) in moves
+    assert moves[-1][0] == "box_1" and moves.index(("box_1", ("bin_1",))) < len(moves) - 1
 
 
 def test_without_chain_pushes_there_is_no_plan(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -176,6 +193,10 @@ def test_chain_steps_overlap_nothing_move_at_most_the_step_and_split_alike(
     for a in moved:  # the safety invariant of every moved body: shrunk, it meets nothing
         for b in after:
             assert a == b or not shapely.intersects(shrunk[a], after[b]), (a, b)
+            # and two bodies of a chain never overlap (either may be pushed again along
+            # their contact once the push ends)
+            if a != b and b in moved:
+                assert shapely.intersection(after[a], after[b]).area < 1e-12, (a, b)
     # the same step in two parts (another step length): the same end, where it is whole
     part, l1 = _step(polys, pushable, step * cut)
     if l1 >= step * cut - 1e-12:
@@ -217,7 +238,8 @@ def test_the_executor_pushes_the_chained_body_ahead() -> None:
     ex, g = _exec(sim)
     chain_push_step(sim, ex, g, "A", (2.74, 1.5), False, False)
     b = sim.truth.obstacles["B"].polygon
-    assert b.bounds[0] == pytest.approx(4.02 + 0.05 - (0.02 + CONTACT_TOL - CHAIN_GAP), abs=1e-9)
+    # B joins CHAIN_GAP before the true contact (A then moves 0.05 m in all)
+    assert b.bounds[0] == pytest.approx(4.02 + 0.05 - (0.02 - CHAIN_GAP), abs=1e-9)
     assert g.moved_ids == ["A", "B"] and ex.chain_moved == ["B"]
     assert sim.knowledge.obstacles["B"].polygon.equals(b)
 
@@ -294,3 +316,32 @@ def test_a_chain_push_pauses_for_a_person_beside_the_body_it_pushes_ahead() -> N
     assert gaps and min(gaps) >= start_gap - 1e-9  # box_3 never brought nearer to h1
     events = [e for s_ in res.trace.steps for e in (s_.events or ())]
     assert any("push paused for h1" in e for e in events)
+
+
+def test_a_chain_push_longer_than_the_held_body_is_not_read_as_blocked() -> None:
+    """gen-r3-o10-8x8-s0-46.yaml#1 with 3 bodies (issue 21): the robot, pushing A 1.5 m,
+    crosses where B (ahead of A, pushed by it) is now; the validity check read that as a
+    blocked push at every step (24 pushes of one step, 140 plans). Not blocked: B moves
+    ahead; blocked when B is not in the chain."""
+    sim = _line_sim("stilman")
+    act = Action("A", 3, "push", (1.0, 0.0), Pose(2.69, 1.5, 0.0), 0.05, ("B",))
+    push = Motion("push", 4.19, 1.5, 0.0, Kind.PUSH, "A")
+    for pushing in (False, True):
+        ex = Exec(0, Plan([], obstacle_id="A", action=act), [push], pushing=pushing)
+        assert not remaining_collides(sim, ex)
+    alone = replace(act, chained=())
+    assert remaining_collides(sim, Exec(0, Plan([], obstacle_id="A", action=alone), [push]))
+
+
+def test_a_second_pass_of_select_connect_finds_a_far_release(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """gen-r6-o30-12x12-s0-36.yaml#1 (issue 21): the plan pushes box_4 (box_3 ahead of
+    it) farther than the first pass's three releases of it; one pass: no plan."""
+    s = load_any(DATA / "far_release.yaml")
+    plan = _plan(s)
+    assert plan.found and not plan.timed_out, plan.reason
+    assert plan.obstacle_id == "box_4" and plan.action is not None
+    assert plan.action.chained == ("box_3",) and plan.push_distance > 2.5 + 1e-9
+    monkeypatch.setattr(stilman_mod, "TRANSFERS_PER_OBSTACLE", (3,))
+    assert not _plan(s).found
