@@ -39,10 +39,9 @@ from snamo.planners.plan import Plan
 from snamo.scenario.model import Scenario
 from snamo.sim import run_scenario
 from snamo.sim.simulator import SimOptions
-from snamo.world.knowledge import Knowledge
 from snamo.world.sweep import swept_footprint
 from snamo.world.world import Obstacle
-from worlds import knowledge_of, make_scenario, rect
+from worlds import knowledge_of, make_scenario, rect, truth_of
 
 DATA = Path(__file__).parent / "data" / "stilman"
 BUDGET = 2_000_000  # expansions: no outcome depends on the machine
@@ -57,18 +56,9 @@ CASES = [
 ]
 
 
-def truth(s: Scenario) -> Knowledge:
-    r = s.robot
-    k = Knowledge.seeded(s.world, "everything", r.movable_classes, r.push_only_classes)
-    for oid, o in s.world.obstacles.items():
-        if not o.movable:
-            k.blacklist(oid)
-    return k
-
-
 def plan_of(s: Scenario, budget: int = BUDGET) -> Plan:
     p = make_planner("stilman", s, expansion_budget=budget)
-    return p.make_plan(truth(s), s.robot.start, s.robot.goals[0])
+    return p.make_plan(truth_of(s), s.robot.start, s.robot.goals[0])
 
 
 @pytest.mark.parametrize(("name", "switch", "off", "mover"), CASES)

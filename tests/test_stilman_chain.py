@@ -45,26 +45,16 @@ from snamo.sim.report import GoalReport
 from snamo.sim.simulator import GoalState, SimOptions, Simulation
 from snamo.sim.validity import Exec, remaining_collides
 from snamo.world.chain import BOUNDS, CHAIN_GAP, chain_push
-from snamo.world.knowledge import Knowledge
 from snamo.world.world import Obstacle, TabooZone
-from worlds import make_scenario, rect
+from worlds import make_scenario, rect, truth_of
 
 DATA = Path(__file__).parent / "data" / "stilman"
 BUDGET = 2_000_000
 
 
-def _truth(s) -> Knowledge:  # type: ignore[no-untyped-def]
-    r = s.robot
-    k = Knowledge.seeded(s.world, "everything", r.movable_classes, r.push_only_classes)
-    for oid, o in s.world.obstacles.items():
-        if not o.movable:
-            k.blacklist(oid)
-    return k
-
-
 def _plan(s, budget: int = BUDGET) -> Plan:  # type: ignore[no-untyped-def]
     p = make_planner("stilman", s, expansion_budget=budget)
-    return p.make_plan(_truth(s), s.robot.start, s.robot.goals[0])
+    return p.make_plan(truth_of(s), s.robot.start, s.robot.goals[0])
 
 
 # -- the scenario -------------------------------------------------------------------------

@@ -29,7 +29,7 @@ from snamo.importers import load_any
 from snamo.planners import make_planner
 from snamo.planners.plan import Plan
 from snamo.scenario.model import Scenario
-from snamo.world.knowledge import Knowledge
+from worlds import truth_of
 
 DATA = Path(__file__).parent / "data" / "stilman"
 
@@ -144,18 +144,9 @@ def test_a_goal_attached_into_the_closed_set_is_not_proved_unreachable() -> None
     assert releases.test(on_goal, (10.5, 5.5)) is True
 
 
-def _truth(s: Scenario) -> Knowledge:
-    r = s.robot
-    k = Knowledge.seeded(s.world, "everything", r.movable_classes, r.push_only_classes)
-    for oid, o in s.world.obstacles.items():
-        if not o.movable:
-            k.blacklist(oid)
-    return k
-
-
 def _plan(s: Scenario) -> Plan:
     p = make_planner("stilman", s, expansion_budget=10_000_000)
-    return p.make_plan(_truth(s), s.robot.start, s.robot.goals[0])
+    return p.make_plan(truth_of(s), s.robot.start, s.robot.goals[0])
 
 
 @pytest.mark.parametrize("name", ["push_to_contact.yaml", "grasp_along_edge.yaml"])

@@ -33,7 +33,7 @@ from snamo.planners.plan import Plan
 from snamo.scenario.model import Scenario
 from snamo.sim import run_scenario
 from snamo.sim.simulator import SimOptions
-from snamo.world.knowledge import Knowledge
+from worlds import truth_of
 
 DATA = Path(__file__).parent / "data" / "stilman"
 BUDGET = 2_000_000  # expansions: no outcome depends on the machine
@@ -45,18 +45,9 @@ CASES = [
 ]
 
 
-def truth(s: Scenario) -> Knowledge:
-    r = s.robot
-    k = Knowledge.seeded(s.world, "everything", r.movable_classes, r.push_only_classes)
-    for oid, o in s.world.obstacles.items():
-        if not o.movable:
-            k.blacklist(oid)
-    return k
-
-
 def plan_of(spec: str, s: Scenario) -> Plan:
     p = make_planner(spec, s, expansion_budget=BUDGET)
-    return p.make_plan(truth(s), s.robot.start, s.robot.goals[0])
+    return p.make_plan(truth_of(s), s.robot.start, s.robot.goals[0])
 
 
 def moved(plan: Plan) -> list[str]:

@@ -82,6 +82,16 @@ def knowledge_of(s: Scenario, identified: bool = True) -> Knowledge:
     return k
 
 
+def truth_of(s: Scenario) -> Knowledge:
+    """What the diagnosis's checks know (:func:`snamo.sim.diagnose.truth_knowledge`):
+    everything, and every physically fixed obstacle (``movable: false``) blacklisted."""
+    k = knowledge_of(s)
+    for oid, o in s.world.obstacles.items():
+        if not o.movable:
+            k.blacklist(oid)
+    return k
+
+
 def corridor_world(
     box_x: float = 5.5,
     cls: str = "box",
