@@ -488,7 +488,6 @@ class StilmanPlanner:
         push_only = k.push_only(o)
         zones = k.taboo_zones + self._auto_taboo
         taboo = TabooLayer(zones) if cfg.social_placement else None
-        key = OBST + o.id
         grid = gw.grid
         inflation = grid.inflation
         keyhole = shapely.points(gw.frame.cells_to_world(crossed))
@@ -496,7 +495,7 @@ class StilmanPlanner:
         # move may open another way round), in this node's grid with the obstacle where it
         # is held (:class:`~snamo.grid.reach.Reach`: ``base`` without it, plus its mask).
         base = grid.occ.copy()
-        own = grid.mask(key)
+        own = grid.mask(OBST + o.id)
         h, w = own.mask.shape
         if h and w:
             base[own.iy0 : own.iy0 + h, own.ix0 : own.ix0 + w] -= own.mask
@@ -525,9 +524,10 @@ class StilmanPlanner:
             s.stats.c3_searches += 1
             cells = reach.visited
             m = grid.mask_for(verts, checked=False)
-            if chained:  # what a chain push moved: the plain flood in their grid
-                g2 = chn.with_moved(base, grid, chained)
-                ok = reach.reachable(g2, m, (x, y), s.q_goal.xy, target, region)
+            if chained:  # what a chain push moved, moved in place: the plain flood
+                chn.move_in(base, grid, chained)
+                ok = reach.reachable(base, m, (x, y), s.q_goal.xy, target, region)
+                chn.move_in(base, grid, chained, -1)  # (base is this search's own copy)
             elif CLOSED_RELEASE:
                 ok = releases.test(m, (x, y))
             else:

@@ -141,16 +141,18 @@ def chain_world(
     return ChainWorld(index, held, ids) if ids else None
 
 
-def with_moved(base: np.ndarray, grid: Any, chained: tuple[tuple[str, Polygon], ...]) -> np.ndarray:
-    """``base`` (a node's grid counts without the held obstacle) with the obstacles a
-    chain push moved where ``chained`` leaves them (``grid``: the node's occupancy grid)."""
-    out = base.copy()
+def move_in(
+    base: np.ndarray, grid: Any, chained: tuple[tuple[str, Polygon], ...], sign: int = 1
+) -> None:
+    """Move, in place, the obstacles a chain push moved in ``base`` (a node's grid counts
+    without the held obstacle; ``grid``: the node's occupancy grid) to where ``chained``
+    leaves them (``sign`` -1: back again), over their masks' windows only: no copy of
+    the grid in the manipulation search's loop."""
     for cid, poly in chained:
-        for m, sign in ((grid.mask(OBST + cid), -1), (grid.mask_for(vertices(poly)), 1)):
+        for m, s in ((grid.mask(OBST + cid), -sign), (grid.mask_for(vertices(poly)), sign)):
             h, w = m.mask.shape
             if h and w:
-                out[m.iy0 : m.iy0 + h, m.ix0 : m.ix0 + w] += sign * m.mask
-    return np.ascontiguousarray(out)
+                base[m.iy0 : m.iy0 + h, m.ix0 : m.ix0 + w] += s * m.mask
 
 
 def move_known(k: Knowledge, chained: Chained) -> frozenset[str]:
