@@ -380,3 +380,22 @@ def test_many_moves_section_states_the_target_and_a_run_cut_short() -> None:
     text = "\n".join(report_sections.many_moves_section(mm))
     assert "= 1 against 5 `needs_more_moves` for `snamo`" in text
     assert "at most a fifth, 1.0: met" in text
+
+
+def test_a_budget_goal_counts_against_the_target_when_no_plan_was_found_in_the_truth() -> None:
+    """``bench_many_moves``: a ``budget`` goal whose checks found no plan in the true world
+    counts against issue 21's target, undecided (a check ran out of budget too) or ended
+    (the search from where the robot gave up ended without one); one whose check found
+    a plan, or whose diagnosis cannot be read, does not."""
+    import json
+
+    from bench_many_moves import _no_plan_in_truth
+
+    def diag(**kw: Any) -> str:
+        return json.dumps({"free_path": True, **kw})
+
+    assert _no_plan_in_truth(diag(planner_in_truth=False, timed_out=True)) == "undecided"
+    assert _no_plan_in_truth(diag(planner_in_truth=False, timed_out=False)) == "ended"
+    assert _no_plan_in_truth(diag(planner_in_truth=True, timed_out=True)) is None
+    assert _no_plan_in_truth(diag(timed_out=False)) is None  # the check did not run
+    assert _no_plan_in_truth("not json") is None and _no_plan_in_truth(None) is None
