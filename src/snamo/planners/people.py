@@ -45,6 +45,7 @@ from snamo.geometry import CONTACT_TOL, Pose
 from snamo.grid.kernels.proxemics import paint_kernel
 from snamo.people import proxemics
 from snamo.people.predict import Prediction, predict
+from snamo.planners import pass_clear
 from snamo.planners.plan import Component, Kind, Plan
 from snamo.planners.transit import transit_paying
 from snamo.world.knowledge import (
@@ -290,6 +291,7 @@ class PeopleAware:
         #: Did the last call's plan go through someone's body (step 4 of the module doc:
         #: nothing gets past them as they stand)?
         self.through_bodies = False
+        self._passed: list[pass_clear.Passed] = []
 
     @property
     def name(self) -> str:
@@ -498,6 +500,7 @@ class PeopleAware:
         from snamo.planners.context import OBST, ExactIndex
 
         index = ExactIndex(kp, self.radius)
+        self._passed = pass_clear.passed(preds, self.passing, self.space, self.radius)
         grid = gw.grid
         comps: list[Component] = []
         extra = 0.0
@@ -543,6 +546,7 @@ class PeopleAware:
     ) -> tuple[Component, float] | None:
         """One transit leg re-routed on the people's layer (first closed to their
         personal space, then through it), the ``moved`` obstacles at their new places."""
+        kl = kp
         if moved:
             kl = kp.copy()
             for oid, poly in moved.items():
@@ -565,6 +569,8 @@ class PeopleAware:
                 got = transit_paying(
                     grid, search, occ, layer.cost, c.start, c.end, c.kind, c.end_yaw, clear
                 )
+            if got is not None and self._passed:  # a pass: out of their space if room
+                got = (pass_clear.leg(got[0], self._passed, kl, self.radius), got[1])
             return got
         finally:
             for oid, m in saved.items():

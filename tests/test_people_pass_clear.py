@@ -1,0 +1,116 @@
+"""A pass of someone standing in the way for good keeps out of their personal space
+where the exact geometry leaves room (issue 22; snamo/planners/pass_clear.py), and
+benchmarks/people_entries.py says of each entry who made it and how much room the
+passage left."""
+
+from __future__ import annotations
+
+import copy
+import itertools
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from snamo.planners.pass_clear import pulled_out
+from snamo.scenario.load import scenario_from_dict
+from snamo.sim.simulator import SimOptions, Simulation
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
+import people_entries
+
+SPACE = 0.45  # people.personal_space_m's default
+
+# A 10 m x 4 m hall split by a wall with a door at x = 4.8-5.2 (tests/test_people_acting.py)
+HALL: dict[str, Any] = {
+    "format": "snamo/1",
+    "name": "hall",
+    "resolution": 0.05,
+    "world": {
+        "bounds": [0, 0, 10, 4],
+        "walls": [
+            {"id": "w_low", "polygon": [[4.8, 0], [5.2, 0], [5.2, 1.3], [4.8, 1.3]]},
+            {"id": "w_high", "polygon": [[4.8, 2.7], [5.2, 2.7], [5.2, 4], [4.8, 4]]},
+        ],
+        "obstacles": [],
+    },
+    "robot": {
+        "radius": 0.25,
+        "start": [1, 2, 0],
+        "goals": [[9, 2, 0]],
+        "movable_classes": ["box"],
+        "push_only_classes": ["box"],
+        "knows": "everything",
+    },
+    "humans": [],
+}
+
+
+def door(person_y: float, top: float = 2.7) -> Any:
+    """The hall with its door's top at ``top`` and someone standing for good in it."""
+    d = copy.deepcopy(HALL)
+    d["world"]["walls"][1]["polygon"] = [[4.8, top], [5.2, top], [5.2, 4], [4.8, 4]]
+    d["humans"] = [{"id": "d", "radius": 0.25, "start": [5.0, person_y], "route": []}]
+    return scenario_from_dict(d)
+
+
+def run(s: Any) -> tuple[Simulation, Any]:
+    sim = Simulation(s, "snamo", 0, SimOptions(max_steps_per_goal=1500))
+    return sim, sim.run()
+
+
+def test_a_pass_keeps_out_of_the_space_where_the_passage_leaves_room() -> None:
+    """The door's top at 2.8 m, someone standing in it at y 1.58 (3 cm above the lower
+    wall: nothing passes below them): the robot's centre may be up to 2.55 m, 0.47 m
+    beyond their body, 2 cm more than their personal space, but no way avoids the space
+    grown by the planner's 5 cm margin, so after 10 s of waiting the robot passes them.
+    The grid's path through the door came 0.445 m from their body (one entry, 0.2 s
+    inside, before pass_clear); the pass keeps out now, and never touches anyone."""
+    _, r = run(door(1.58, top=2.8))
+    g = r.report.goals[0]
+    assert g.reached, g.failure
+    assert any(e.endswith("passing") for stp in r.trace.steps for e in stp.events)
+    assert g.personal_space_intrusions == 0
+    assert g.min_human_distance is not None and g.min_human_distance > SPACE - 1e-3
+
+
+def test_pulled_out_moves_only_points_inside_and_never_deeper() -> None:
+    """A straight leg past a person 0.9 m below it (their reach 1.0 m), a wall 0.05 m
+    above it (the exact check): the points inside move up as far as the wall allows,
+    the ends stay, and no piece of the result comes nearer the person than before."""
+    pts = np.array([[0.0, 0.0], [2.0, 0.0]])
+    people = [(1.0, -0.9, 1.0)]
+
+    def clear(ax: float, ay: float, bx: float, by: float) -> bool:
+        return max(ay, by) <= 0.05 + 1e-12
+
+    out = pulled_out(pts, people, clear)
+    assert out is not None
+    assert np.allclose(out[0], pts[0]) and np.allclose(out[-1], pts[-1])
+    assert np.all(out[:, 1] <= 0.05 + 1e-9)
+
+    def least(p: np.ndarray) -> float:
+        dense = np.concatenate(
+            [a + (b - a) * np.linspace(0, 1, 200)[:, None] for a, b in itertools.pairwise(p)]
+        )
+        return float(np.min(np.hypot(dense[:, 0] - 1.0, dense[:, 1] + 0.9)))
+
+    assert least(out) > least(pts) + 0.04  # up to the wall beside them: 0.95 m, not 0.9
+    assert pulled_out(np.array([[0.0, 1.0], [2.0, 1.0]]), people, clear) is None  # all out
+
+
+def test_people_entries_names_the_pass_and_the_room_the_door_left() -> None:
+    """Someone in the 1.4 m door at y 1.7: the robot's centre may be up to 2.45 m, 0.25
+    m beyond their body, less than their personal space. The one entry of the run is the
+    robot's, a pass, and the passage left 0.25 m (bisection on the free space); the
+    entries match the report's counts (people_entries checks them)."""
+    sim, r = run(door(1.7))
+    got = people_entries.entries(sim, r.trace)
+    g = r.report.goals[0]
+    assert g.reached and g.personal_space_intrusions == len(got) == 1
+    (e,) = got
+    assert (e.person, e.by_person, e.kind) == ("d", False, "pass")
+    assert e.max_clearance_m is not None and math.isclose(e.max_clearance_m, 0.25, abs_tol=2e-3)
+    assert e.least_m <= e.max_clearance_m + 1e-3 and e.inside_s > 0.0
