@@ -76,20 +76,18 @@ def test_a_pass_keeps_out_of_the_space_where_the_passage_leaves_room() -> None:
     assert g.min_human_distance is not None and g.min_human_distance > SPACE - 1e-3
 
 
-def test_pulled_out_moves_only_points_inside_and_never_deeper() -> None:
-    """A straight leg past a person 0.9 m below it (their reach 1.0 m), a wall 0.05 m
-    above it (the exact check): the points inside move up as far as the wall allows,
-    the ends stay, and no piece of the result comes nearer the person than before."""
+def test_pulled_out_keeps_out_where_there_is_room_else_leaves_the_leg() -> None:
+    """A straight leg past a person 0.9 m below it (their reach 1.0 m), a wall above it
+    (the exact check): 0.2 m above, the points inside move up out of their reach and
+    the ends stay; 0.05 m above, no leg keeps out, and the leg is left as found."""
     pts = np.array([[0.0, 0.0], [2.0, 0.0]])
     people = [(1.0, -0.9, 1.0)]
 
-    def clear(ax: float, ay: float, bx: float, by: float) -> bool:
-        return max(ay, by) <= 0.05 + 1e-12
+    def wall_at(top: float) -> Any:
+        def clear(ax: float, ay: float, bx: float, by: float) -> bool:
+            return max(ay, by) <= top + 1e-12
 
-    out = pulled_out(pts, people, clear)
-    assert out is not None
-    assert np.allclose(out[0], pts[0]) and np.allclose(out[-1], pts[-1])
-    assert np.all(out[:, 1] <= 0.05 + 1e-9)
+        return clear
 
     def least(p: np.ndarray) -> float:
         dense = np.concatenate(
@@ -97,8 +95,14 @@ def test_pulled_out_moves_only_points_inside_and_never_deeper() -> None:
         )
         return float(np.min(np.hypot(dense[:, 0] - 1.0, dense[:, 1] + 0.9)))
 
-    assert least(out) > least(pts) + 0.04  # up to the wall beside them: 0.95 m, not 0.9
-    assert pulled_out(np.array([[0.0, 1.0], [2.0, 1.0]]), people, clear) is None  # all out
+    out = pulled_out(pts, people, wall_at(0.2))
+    assert out is not None
+    assert np.allclose(out[0], pts[0]) and np.allclose(out[-1], pts[-1])
+    assert np.all(out[:, 1] <= 0.2 + 1e-9)
+    assert least(out) >= 1.0 - 3e-3  # out of their reach (its 3 mm beyond the outline)
+    assert len(out) < 12  # a few straight pieces, not one per 5 cm
+    assert pulled_out(pts, people, wall_at(0.05)) is None  # no room out: as found
+    assert pulled_out(np.array([[0.0, 1.0], [2.0, 1.0]]), people, wall_at(2.0)) is None
 
 
 def test_people_entries_names_the_pass_and_the_room_the_door_left() -> None:

@@ -14,7 +14,11 @@ space, robot radius and :data:`OUT_M`) is moved straight away from them, as far 
 clear get their points back (the leg as found is clear); the moved stretch is then cut
 into the fewest straight pieces that are clear and come no nearer anyone passed than the
 points they replace (each corner is a rotation in place: time inside). The ends of a
-leg never move. Where no room is left the leg is as deep as before, never deeper.
+leg never move. The leg is taken only if it then keeps out of every passed person's
+space; where the room is less than that, the leg stays as found: pulled only partway
+out (in development), it gave no fewer entries and more time inside (seed 5 of the
+benchmark with 5 people: 18.8 s to 32.4 s, the robot given way out of and back into
+the space of the person it passed; seed 6: 1.6 s to 2.4 s, corners inside).
 """
 
 from __future__ import annotations
@@ -39,6 +43,9 @@ OUT_M = 0.003
 SPACING_M = 0.05
 #: The exact checks' disc is this much larger than the robot (m).
 KEEP_M = 1e-4
+#: How far (m) a straight piece may cut into a reach (:data:`OUT_M` beyond the outline)
+#: past the points it replaces: the chord of an arc of points moved onto it.
+CHORD_M = OUT_M - 1e-3
 #: Bisection steps along a point's way out.
 BISECT = 10
 
@@ -84,9 +91,9 @@ def _moved(p: np.ndarray, people: Sequence[Passed], clear: Clear) -> np.ndarray:
 
 
 def pulled_out(points: np.ndarray, people: Sequence[Passed], clear: Clear) -> np.ndarray | None:
-    """The leg's points kept out of the passed ``people``'s space as far as ``clear``
-    (the robot's disc swept from a to b is clear of what it knows) allows, or None when
-    no point of the leg is inside (the leg unchanged)."""
+    """The leg's points kept out of the passed ``people``'s space, ``clear`` (the robot's
+    disc swept from a to b is clear of what it knows) permitting, or None when no point
+    of the leg is inside or no such leg keeps out of every such space (the leg as found)."""
     pts = np.asarray(points, dtype=np.float64)
     if len(pts) < 2 or not people:
         return None
@@ -110,7 +117,23 @@ def pulled_out(points: np.ndarray, people: Sequence[Passed], clear: Clear) -> np
                     return None  # cannot happen (the leg as found is clear): keep it
                 out[j] = dense[j]
                 changed = True
-    return _straightened(out, dense, people, clear)
+    out = _straightened(out, dense, people, clear)
+    if not all(_out_of(a, b, people) for a, b in itertools.pairwise(out)):
+        return None  # no room out of their space: the leg as found (see the module doc)
+    return out
+
+
+def _out_of(a: np.ndarray, b: np.ndarray, people: Sequence[Passed]) -> bool:
+    """Does the straight piece a-b keep the robot's centre out of every passed person's
+    space (their reach less :data:`OUT_M`: their outline itself)?"""
+    ab = b - a
+    L2 = float(ab @ ab)
+    for cx, cy, r in people:
+        c = np.array([cx, cy])
+        t = 0.0 if L2 == 0.0 else min(1.0, max(0.0, float((c - a) @ ab) / L2))
+        if float(np.hypot(*(a + ab * t - c))) < r - OUT_M:
+            return False
+    return True
 
 
 def _straightened(
@@ -143,7 +166,7 @@ def _straight_ok(out: np.ndarray, i: int, j: int, people: Sequence[Passed], clea
         c = np.array([cx, cy])
         t = 0.0 if L2 == 0.0 else min(1.0, max(0.0, float((c - a) @ ab) / L2))
         d = float(np.hypot(*(a + ab * t - c)))
-        if r - d > max(worst, 0.0) + 1e-9:
+        if r - d > max(worst, CHORD_M):  # a chord of their arc: out of the outline still
             return False
     return True
 
