@@ -44,8 +44,8 @@ from snamo.sim.promises import PromiseViolation
 from snamo.sim.report import GoalReport
 from snamo.sim.simulator import GoalState, SimOptions, Simulation
 from snamo.sim.validity import Exec, remaining_collides
-from snamo.world.chain import BOUNDS, CHAIN_GAP, chain_push
-from snamo.world.world import Obstacle, TabooZone
+from snamo.world.chain import BOUNDS, CHAIN_GAP, chain_push, known_chain_push
+from snamo.world.world import Obstacle, TabooZone, Wall
 from worlds import make_scenario, rect, truth_of
 
 DATA = Path(__file__).parent / "data" / "stilman"
@@ -335,3 +335,40 @@ def test_a_second_pass_of_select_connect_finds_a_far_release(
     assert plan.action.chained == ("box_3",) and plan.push_distance > 2.5 + 1e-9
     monkeypatch.setattr(stilman_mod, "TRANSFERS_PER_OBSTACLE", (3,))
     assert not _plan(s).found
+
+
+def _corridor_of_three() -> object:
+    """Three crates in a 1.4 m corridor (tests/test_simulation.py's world), crate_1
+    already pulled out: crate_2, pushed east, meets crate_3 after 1.4 m, and the two
+    stop where crate_3 meets the world's east bound."""
+    walls = [Wall("block_s", rect(7.0, 0.0, 13.5, 2.3)), Wall("block_n", rect(7.0, 3.7, 13.5, 8.0))]
+    obstacles = [
+        Obstacle("crate_1", "crate", rect(5.1, 2.5, 6.1, 3.5)),
+        Obstacle("crate_2", "crate", rect(9.6, 2.5, 10.6, 3.5)),
+        Obstacle("crate_3", "crate", rect(12.0, 2.5, 13.0, 3.5)),
+    ]
+    return make_scenario(
+        (17.0, 8.0), walls, obstacles, start=Pose(9.19, 3.0, 0.0),
+        goals=(Pose(15.5, 1.5, 0.0),), movable=("crate",), push_only=(),
+    )  # fmt: skip
+
+
+def test_a_chain_push_to_its_limit_is_planned_where_the_executor_stops_it() -> None:
+    """The planner's push steps meet the chain rule's answer: a plain step that ends
+    within ``CHAIN_GAP`` of a body (by the true footprints) is the rule's step, which
+    joins the body ``CHAIN_GAP`` before the contact, as the executor does, whatever the
+    step lengths. Before, crate_3 joined at the step's end, 0.1 mm later, so the push
+    to crate_3's stop at the bound was planned 0.1 mm longer than the rule allows: the
+    executor's validity check read it as blocked at its first step, and the goal was
+    lost. The plan's push is the rule's own length, and the run executes it."""
+    s = _corridor_of_three()
+    plan = _plan(s)
+    assert plan.found and plan.obstacle_id == "crate_2"
+    assert plan.action is not None and plan.action.chained == ("crate_3",)
+    k = truth_of(s)
+    limit = known_chain_push(k, "crate_2", ("crate_3",), 6.0, 0.0)  # the executor's rule
+    assert limit.blockers == ("wall:east",)
+    assert plan.push_distance == pytest.approx(limit.length, abs=1e-9)
+    res = run_scenario(s, "stilman", options=SimOptions(diagnose=False))
+    g = res.report.goals[0]
+    assert g.reached and g.failed_pushes == 0 and "push blocked" not in g.replan_reasons

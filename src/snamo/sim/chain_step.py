@@ -62,7 +62,7 @@ def chain_push_step(
     res = chain_push(oid, dx, dy, polygon_of, lambda geom: idx.hits_poly(geom, oid), may_push,
                      truth.bounds)  # fmt: skip
     want = math.hypot(dx, dy)
-    blockers = list(res.blockers) if res.length < want - 1e-9 else []
+    blockers = list(res.blockers) if res.short_of(want) else []
     blockers += idx.hits_disc(shapely.linestrings([(x, y), (nx, ny)]), oid)
     stuck = [b for b in res.blockers if b in allowed and not may_push(b)]
     if blockers and stuck and len(blockers) == len(res.blockers):

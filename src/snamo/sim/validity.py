@@ -395,7 +395,7 @@ def remaining_collides(sim: Robot, ex: Exec) -> bool:
         return True
     if chain:
         res = known_chain_push(k, oid, chain, tx - fx, ty - fy)
-        if res.blockers:
+        if res.short_of(math.hypot(tx - fx, ty - fy)):
             return True  # a chain push: what it pushes ahead meets what the robot knows now
         if _chain_robot_hits(k, res.length, res.pushed, (fx, fy), (tx, ty), d):
             return True

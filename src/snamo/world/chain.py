@@ -41,6 +41,7 @@ __all__ = [
     "BOUNDS",
     "CHAIN_BODIES",
     "CHAIN_GAP",
+    "LENGTH_TOL",
     "ChainPush",
     "chain_push",
     "contact_distance",
@@ -53,6 +54,9 @@ CHAIN_BODIES = 3
 #: A body joins the chain (or the chain stops) this far before the exact contact
 #: (metres; well below the contact tolerance: the bodies never overlap by more).
 CHAIN_GAP = 1e-4
+#: A push stopped less than this short of its length is not stopped (metres: the
+#: rounding of a length summed step by step; the planner's and executor's one rule).
+LENGTH_TOL = 1e-9
 #: The name ``hits`` gives the world's bounds.
 BOUNDS = "bounds"
 
@@ -66,6 +70,11 @@ class ChainPush:
     length: float
     pushed: tuple[tuple[str, float], ...] = ()
     blockers: tuple[str, ...] = ()
+
+    def short_of(self, want: float) -> bool:
+        """Did the rule stop a push of ``want`` metres short of it (beyond the rounding
+        of a push's length summed step by step, :data:`LENGTH_TOL`)?"""
+        return bool(self.blockers) and self.length < want - LENGTH_TOL
 
 
 def _first_along(

@@ -34,6 +34,7 @@ from snamo.grid.frame import GridFrame
 from snamo.planners.actions import ccw_vertices
 from snamo.planners.context import ExactIndex
 from snamo.planners.stilman.chain import ChainState, ChainWorld, released_bodies, state_key
+from snamo.world.chain import CHAIN_GAP
 from snamo.world.sweep import rotate_points, rotation_points, shrunk_vertices
 
 #: Transfer configurations expanded per manipulation search at most.
@@ -109,6 +110,9 @@ class _Held:
     turned: tuple[slice, slice]
     #: the swept footprints of a push, a pull, a turn by +unit and by -unit
     sweeps: dict[str, slice]
+    #: with chain pushes: the true footprint swept by a push step and ``CHAIN_GAP``
+    #: beyond (where the chain rule looks for a body to join), else None
+    ahead: slice | None = None
 
 
 def _hull(points: np.ndarray) -> np.ndarray:
@@ -252,6 +256,8 @@ class ManipSearch:
         ]
         if self.allow_pull:
             parts.append(("pull", _hull(np.concatenate([ls, ls - (self.step, 0.0)]))))
+        if self.chain is not None:
+            parts.append(("ahead", _hull(np.concatenate([lv, lv + (self.step + CHAIN_GAP, 0)]))))
         if self.allow_turn:
             parts.append(("sweep+", _hull(rotation_points(ls, 0.0, 0.0, self.unit))))
             parts.append(("sweep-", _hull(rotation_points(ls, 0.0, 0.0, -self.unit))))
@@ -263,7 +269,7 @@ class ManipSearch:
         sweeps = {op: at[name] for op, name in (("push", "push"), ("pull", "pull"),
                   ("turn+", "sweep+"), ("turn-", "sweep-")) if name in at}  # fmt: skip
         pts = np.ascontiguousarray(np.concatenate([a for _, a in parts]))
-        return _Held(pts, ls, at["verts"], (at["turn+"], at["turn-"]), sweeps)
+        return _Held(pts, ls, at["verts"], (at["turn+"], at["turn-"]), sweeps, at.get("ahead"))
 
     def _world(self, n: _Node) -> np.ndarray:
         """The held part's points (:class:`_Held`) at node ``n``."""
@@ -323,6 +329,13 @@ class ManipSearch:
             (*cd[:5], self.step if cd[0] != "turn" else 0.0, False, ())
             for cd, good in zip(live, ok, strict=True) if good
         ]  # fmt: skip
+        if held.ahead is not None and out and out[0][0] == "push":
+            # A clear push step that ends within CHAIN_GAP of something, by the true
+            # footprint: the chain rule's answer (it may join a body there, which the
+            # executor's rule does CHAIN_GAP before the contact, wherever steps are cut).
+            a = w[held.ahead]
+            if not self._screen.sweeps_clear(a, np.array([0, len(a)], dtype=np.int64), self.io)[0]:
+                out[:1] = self._chain_step(n, w)
         if PUSH_TO_CONTACT:
             done = {cd[0] for cd, good in zip(live, ok, strict=True) if good}
             for op, sign in moves:
