@@ -28,6 +28,11 @@ STUDY_BUDGET = 2_000_000
 NO_DIAG = SimOptions(diagnose=False)
 
 
+#: Many-move S-NAMO's nested search (``select_connect`` off): the search these tests
+#: are about (select-connect, the default of ``max_moves`` 0, is tested below).
+NESTED = "snamo:max_moves=0:select_connect=false"
+
+
 def _run(s: object, planner: str, budget: int) -> RunResult:
     res = run_scenario(s, planner, options=NO_DIAG, expansion_budget=budget)  # type: ignore[arg-type]
     assert isinstance(res, RunResult)
@@ -47,7 +52,7 @@ def test_many_move_snamo_looks_after_a_search_cut_short_and_reaches_the_goal() -
     ``budget``, ``test_..._gave_up_...`` below). It now looks at the obstacles known in
     part that could open a way, plans again and reaches both goals: a two-move plan
     (box_1, then box_8) once box_8 is seen whole."""
-    res = _run(load_scenario(KEYHOLE), "snamo:max_moves=0", STUDY_BUDGET)
+    res = _run(load_scenario(KEYHOLE), NESTED, STUDY_BUDGET)
     goals = res.report.goals
     assert [g.reached for g in goals] == [True, True]
     g1 = goals[1]
@@ -63,10 +68,28 @@ def test_many_move_snamo_looks_after_a_search_cut_short_and_reaches_the_goal() -
 def test_many_move_snamo_gave_up_on_its_budget_before(monkeypatch: pytest.MonkeyPatch) -> None:
     """The same run under the old rule: goal 1 ends on the call cut short."""
     _old_rule(monkeypatch)
-    res = _run(load_scenario(KEYHOLE), "snamo:max_moves=0", STUDY_BUDGET)
+    res = _run(load_scenario(KEYHOLE), NESTED, STUDY_BUDGET)
     g1 = res.report.goals[1]
     assert not g1.reached and LOOK_WHEN_STUCK not in g1.replan_reasons
     assert "expansion budget exhausted" in (g1.failure or "")
+
+
+def test_many_move_snamo_by_select_connect_needs_no_look_there() -> None:
+    """Many-move S-NAMO's default search (select-connect after the one-move search)
+    on the same world: no call of goal 1 runs out of its budget (the nested search's
+    three-move search needed 29.5 million expansions there) and the robot reaches
+    both goals, box_1 then box_8 moved, in about a quarter of the nested search's
+    work with its look (516,756 expansions for goal 1 against 2,628,389)."""
+    res = _run(load_scenario(KEYHOLE), "snamo:max_moves=0", STUDY_BUDGET)
+    goals = res.report.goals
+    assert [g.reached for g in goals] == [True, True]
+    g1_plans = [p.plan for p in res.trace.plans if p.goal == 1]
+    assert not any(p.timed_out for p in g1_plans)
+    assert LOOK_WHEN_STUCK not in goals[1].replan_reasons
+    assert {"box_1", "box_8"} <= {m.id for m in goals[1].moved}
+    assert goals[1].expansions < STUDY_BUDGET
+    assert any(p.reason.startswith("stilman:") for p in g1_plans)  # select-connect's plan
+    assert all(g.taboo_intrusions == 0 for g in goals)
 
 
 @pytest.mark.parametrize(

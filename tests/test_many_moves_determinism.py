@@ -8,9 +8,10 @@ call expanded 1,350,418, 1,353,339 and 1,352,173 cells in three runs in one proc
 this world (generated, ``snamo generate --rooms 3 --obstacles 10 --size 8x8``, world
 27). The search now holds every object its keys name.
 
-The run uses ``move_again=false``: the search in which the ids were seen reused (with
-the default ``move_again`` the same run takes three times as long and no longer shows
-the bug with the fix undone; the caches are the same code either way).
+The run uses the nested search (``select_connect=false``) with ``move_again=false``:
+the search in which the ids were seen reused (with the default ``move_again`` the same
+run takes three times as long and no longer shows the bug with the fix undone; the
+caches are the same code either way).
 ``tests/test_move_again.py`` runs the default search twice as well."""
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ WORLD = Path(__file__).parent / "data" / "study" / "gen-r3-o10-8x8-s0-27.yaml"
 
 def test_the_same_many_move_run_twice_expands_the_same_cells() -> None:
     s = load_scenario(WORLD)
-    spec = "snamo:max_moves=0:move_again=false:expansion_budget=2000000"
+    spec = "snamo:max_moves=0:select_connect=false:move_again=false:expansion_budget=2000000"
     opts = SimOptions(diagnose=False, max_steps_per_goal=40)
     runs = [run_scenario(s, spec, options=opts) for _ in range(2)]
     counts = [[p.plan.stats.expansions for p in r.trace.plans] for r in runs]

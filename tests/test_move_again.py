@@ -9,7 +9,8 @@ covers the goal, and only a second push, east from its west side (which the robo
 reaches once the door is free), clears it. Every one-move planner misses the goal
 (``needs_more_moves``), and so does a many-move planner that moves each obstacle at
 most once (Stilman's class LP1: the first obstacle is no longer a candidate, and
-box_2's door gives no way past it either).
+box_2's door gives no way past it either). Select-connect (``max_moves`` 0) reaches it:
+its nodes' last step, the one-move search, may take an obstacle moved already.
 """
 
 from __future__ import annotations
@@ -36,7 +37,9 @@ def _goal_1(planner: str) -> RunResult:
     return res
 
 
-@pytest.mark.parametrize("planner", ["snamo:max_moves=2", "snamo:max_moves=0"])
+@pytest.mark.parametrize(
+    "planner", ["snamo:max_moves=2", "snamo:max_moves=0:select_connect=false", "snamo:max_moves=0"]
+)
 def test_a_box_pushed_through_a_door_is_pushed_again_off_the_goal(planner: str) -> None:
     res = _goal_1(planner)
     g = res.report.goals[0]
@@ -52,7 +55,11 @@ def test_a_box_pushed_through_a_door_is_pushed_again_off_the_goal(planner: str) 
 
 
 def test_each_obstacle_moved_once_misses_that_goal() -> None:
-    g = _goal_1("snamo:max_moves=0:move_again=false").report.goals[0]
+    """The nested search of several moves (``select_connect=false``) with ``move_again``
+    off: LP1 within the plan, which misses the goal. (Select-connect, the default of
+    ``max_moves`` 0, reaches it: its last step, the one-move search, may push again an
+    obstacle SC moved, the parametrised test above.)"""
+    g = _goal_1("snamo:max_moves=0:select_connect=false:move_again=false").report.goals[0]
     assert not g.reached and g.pushes == 0
 
 

@@ -161,10 +161,25 @@ def three_crates_in_a_corridor() -> Scenario:
     )  # fmt: skip
 
 
-@pytest.mark.parametrize("spec", ["snamo:max_moves=3", "snamo:max_moves=0"])
+def test_select_connect_clears_the_corridor_with_a_chain_push() -> None:
+    """Many-move S-NAMO's default search of as many moves as needed (select-connect):
+    crate_1 pulled out west, then crate_2 pushed east with crate_3 ahead of it (a chain
+    push) to the world's east bound, where both stop. That push is planned to the
+    exact contact of the executor's chain rule: a push planned 0.1 mm farther (the
+    chain joined at a step's end instead of just before the contact) was stopped at
+    its first step ("push blocked") and the goal lost."""
+    res = run_scenario(three_crates_in_a_corridor(), "snamo:max_moves=0")
+    g = res.report.goals[0]
+    assert g.reached and g.failed_pushes == 0 and "push blocked" not in g.replan_reasons
+    assert g.pushes == 2 and {m.id for m in g.moved} == {"crate_1", "crate_2", "crate_3"}
+    assert res.report.totals()["taboo_intrusions"] == 0
+
+
+@pytest.mark.parametrize("spec", ["snamo:max_moves=3", "snamo:max_moves=0:select_connect=false"])
 def test_many_move_plans_clear_a_corridor_blocked_three_times(spec: str) -> None:
     """Three crates in a row: two moves are not enough (the first crate must go far
-    enough to leave the second room), three are, and 0 (as many as needed) finds them."""
+    enough to leave the second room), three are, and 0 (as many as needed) finds them
+    (the nested search; select-connect, above, needs two)."""
     s = three_crates_in_a_corridor()
     two = run_scenario(s, "snamo:max_moves=2").report.goals[0]
     assert not two.reached and two.failure_class == "needs_more_moves"

@@ -225,26 +225,37 @@ def test_many_move_snamo_turns_what_it_holds_when_asked() -> None:
     assert g.push_rotation_deg >= 45.0 and g.taboo_intrusions == 0
     plan = res.trace.plans[0].plan
     c2 = plan.component(Kind.PUSH)
-    assert c2 is not None and c2.yaws is not None and "turn bar" in plan.reason
+    # the nested search says "turn bar", select-connect "... deg turned"
+    assert c2 is not None and c2.yaws is not None and "turn" in plan.reason
     assert any(st.action == "turn" for st in res.trace.steps)
     x0, y0, x1, y1 = res.truth.obstacles["bar"].polygon.bounds
     assert x1 - x0 > y1 - y0  # lengthwise, clear of the way
 
 
-def test_many_move_snamo_never_turns_an_obstacle_into_a_taboo_zone() -> None:
+@pytest.mark.parametrize(
+    ("spec", "x0"),
+    [
+        # the nested search: pushes, pulls and a turn where the bar stands
+        ("snamo:max_moves=0:rotations=true:select_connect=false", 2.5),
+        # select-connect: also pulled back 1.6 m while turned, ending at x 1.49-2.49
+        # (outside a zone from 2.5): a zone from 1.4 leaves no placement at all
+        ("snamo:max_moves=0:rotations=true", 1.4),
+    ],
+)
+def test_many_move_snamo_never_turns_an_obstacle_into_a_taboo_zone(spec: str, x0: float) -> None:
     """The same tube with a taboo zone wherever the bar could be turned (or pushed) to:
     no plan ends it there, so the goal is not reached and nothing ends in the zone."""
     base = bar_in_a_tube()
-    zone = TabooZone("rug", rect(2.5, 0.0, 5.7, 1.6))
+    zone = TabooZone("rug", rect(x0, 0.0, 5.7, 1.6))
     s = make_scenario(
         (8.0, 1.6), [], list(base.world.obstacles.values()), [zone],
         start=base.robot.start, goals=base.robot.goals, movable=("box",), push_only=(),
     )  # fmt: skip
-    res = run_scenario(s, "snamo:max_moves=0:rotations=true")
+    res = run_scenario(s, spec)
     g = res.report.goals[0]
     assert not g.reached and g.pushes == 0 and g.taboo_intrusions == 0
     # Without the zone the same planner turns the bar (the zone is what forbids it).
-    assert run_scenario(base, "snamo:max_moves=0:rotations=true").report.goals[0].reached
+    assert run_scenario(base, spec).report.goals[0].reached
 
 
 def test_stilman_with_social_rules_looks_before_it_grasps() -> None:

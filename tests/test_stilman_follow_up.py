@@ -74,12 +74,15 @@ def test_a_deep_search_does_not_nudge_the_same_box_again_and_again(
 
 
 def test_the_other_planners_plan_again_after_each_move() -> None:
-    for spec in ("snamo:max_moves=2", "snamo:max_moves=0"):
+    """The nested search of several moves re-plans after each move; select-connect
+    (``stilman``, and many-move S-NAMO's default, ``max_moves`` 0) goes on with its plan."""
+    for spec in ("snamo:max_moves=2", "snamo:max_moves=0:select_connect=false"):
         g = run_scenario(multi_shape_world(), spec).report.goals[0]
         assert g.reached and g.pushes == 2, spec
         assert g.replan_reasons.get("next move", 0) >= 1, spec
-    g = run_scenario(multi_shape_world(), "stilman").report.goals[0]
-    assert g.reached and g.pushes == 2 and g.plans == 1
+    for spec in ("stilman", "snamo:max_moves=0"):
+        g = run_scenario(multi_shape_world(), spec).report.goals[0]
+        assert g.reached and g.pushes == 2 and g.plans == 1, spec
 
 
 def test_a_committed_obstacle_is_moved_again_when_no_plan_is_left_without() -> None:

@@ -81,11 +81,16 @@ def _wu_levihn_factory(variant: str) -> PlannerFactory:
         cfg = config_for(variant, scenario, **overrides)
         robot = robot_model(scenario)
         fallback: Fallback | None = None
-        if cfg.max_moves != 1:  # plans of several moves, plugged into the core
+        sc = cfg.max_moves == 0 and cfg.select_connect and not cfg.robust
+        if sc:  # as many moves as needed: select-connect after the one-move search
+            from snamo.planners.stilman.fallback import select_connect
+
+            fallback = select_connect
+        elif cfg.max_moves != 1:  # plans of several moves, plugged into the core
             from snamo.planners.many_moves import many_moves
 
             fallback = many_moves
-        return WuLevihnPlanner(
+        planner = WuLevihnPlanner(
             cfg,
             robot,
             scenario.world.bounds,
@@ -93,6 +98,8 @@ def _wu_levihn_factory(variant: str) -> PlannerFactory:
             fallback,
             social_settings=dict(scenario.planner.social_cost.layer),
         )
+        planner.keeps_follow_up = sc
+        return planner
 
     return factory
 

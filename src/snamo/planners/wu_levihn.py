@@ -80,6 +80,9 @@ class WuLevihnPlanner(CallSetup, ListE, PushSimulation, StuckLook):
     #: ``(ax, ay, bx, by, verts, dx, dy) -> extra cost`` of a push leg from a to b moving
     #: the obstacle ``verts`` by (dx, dy) (inf: not allowed); None: people are not seen.
     people_term: Callable[..., float] | None = None
+    #: The robot goes on with a plan's next move while it stays valid (sim.planning.go_on):
+    #: set with the select-connect fallback (``max_moves`` 0), whose plans commit to moves.
+    keeps_follow_up = False
 
     def __init__(
         self,
