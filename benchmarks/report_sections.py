@@ -1037,9 +1037,9 @@ def many_moves_section(mm: dict[str, Any]) -> list[str]:
         "four planners: the paper's one-move planners "
         "`namo` and `snamo`, `stilman` (Stilman & Kuffner 2005: NAMO's rules, as namosim's "
         "agent) and many-move S-NAMO `snamo:max_moves=0` (as many moves as needed, S-NAMO's "
-        "rules on every move). Failure classes as docs/report.md; *lost*: goals the one-move "
-        "planner with the same rules reached (`namo` for `stilman`, `snamo` for "
-        "many-move S-NAMO) that this one did not.",
+        "rules on every move: the one-move search, then select-connect). Failure classes "
+        "as docs/report.md; *lost*: goals the one-move planner with the same rules reached "
+        "(`namo` for `stilman`, `snamo` for many-move S-NAMO) that this one did not.",
         "",
         md_table(["planner", "goals", "reached", *classes, "pushes", "planning s", "lost"], rows),
         "",

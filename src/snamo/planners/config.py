@@ -53,10 +53,9 @@ class PlannerConfig:
     move_again: bool = True
     #: Plans of as many moves as needed (``max_moves`` 0): when the one-move search
     #: finds none, Stilman's select-connect under the planner's rules on what is left
-    #: of the budget, then, if it ends without a plan, the nested search of
-    #: :mod:`~snamo.planners.many_moves` on the rest (:mod:`snamo.planners.stilman.
-    #: fallback`). Off, or with ``robust`` (select-connect's transfers are not costed
-    #: by the push model): the nested search alone.
+    #: of the budget (:mod:`snamo.planners.stilman.fallback`). Off, or with ``robust``
+    #: (select-connect's transfers are not costed by the push model): the nested
+    #: search of :mod:`~snamo.planners.many_moves` instead.
     select_connect: bool = True
     #: Weight W of the social placement cost: a plan pays W x the placement cost of the
     #: moved obstacle's final footprint (snamo.social; beyond the paper). 0: off.

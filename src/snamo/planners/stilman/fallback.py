@@ -1,6 +1,5 @@
-"""Many-move S-NAMO by select-connect, then the nested search: the fallback of a Wu &
-Levihn planner of ``max_moves`` 0 (as many moves as needed) with ``select_connect`` on
-(the default).
+"""Many-move S-NAMO by select-connect: the fallback of a Wu & Levihn planner of
+``max_moves`` 0 (as many moves as needed) with ``select_connect`` on (the default).
 
 The paper's planner (``snamo``, or ``namo``) searches its one-move plans first, with
 its whole budget and every part of it (the obligation of a box left in a taboo zone,
@@ -14,15 +13,16 @@ every move, no release in a taboo zone, the weighted placement cost of each rele
 root is that same one-move search (the one that just ended without a plan): it is
 skipped there, and kept deeper, where it ends SC's moves with the best single move.
 
-Then, when select-connect ends without a plan within the budget (it moves each
-obstacle at most once per plan, and a move only when the RCH names it: it misses a
-move that makes room for another one's transfer), the nested search of several moves
-of :mod:`snamo.planners.many_moves` goes on with what is left (with ``move_again``, an
-obstacle may be moved twice). Select-connect first: the nested search grows about
-40-fold per move added (docs/benchmarks.md, "Plans of many moves"), so that most goals
-that need three moves or more ended undecided on its budget, while select-connect's
-RCH names the obstacle to move next. ``select_connect=false`` (or ``robust``) keeps the
-nested search alone, as ``max_moves`` N >= 2 does.
+Why select-connect rather than the nested search of several moves of
+:mod:`snamo.planners.many_moves` (``select_connect=false``, or ``robust``, and the
+search of ``max_moves`` N >= 2): the nested search grows about 40-fold per move added
+(docs/benchmarks.md, "Plans of many moves"), so that most goals needing three moves or
+more ended undecided on its budget, while select-connect's RCH names the obstacle to
+move next. The nested search was also tried after a select-connect that ends without
+a plan, on the rest of the budget: on the 38 goals of the study's worlds measured
+(2026-12-24), it reached no goal more and took 7 times the work (60.5 million
+expansions against 8.5), turning 6 goals with no plan into undecided ones; it is not
+done.
 """
 
 from __future__ import annotations
@@ -31,7 +31,6 @@ from dataclasses import fields
 from typing import TYPE_CHECKING, Any
 
 from snamo.geometry import Pose
-from snamo.planners.many_moves import many_moves
 from snamo.planners.plan import Plan, PlanStats
 from snamo.planners.stilman import StilmanPlanner
 from snamo.planners.stilman.search import _Search
@@ -64,13 +63,10 @@ def _sc_of(planner: WuLevihnPlanner, k: Knowledge) -> AfterOneMove:
 
 def select_connect(planner: WuLevihnPlanner, call: Call) -> None:
     """The call's plan by select-connect when its one-move search found none (module
-    doc), within what is left of the call's budget, then, when select-connect ends
-    without a plan and budget is left, the nested search of several moves
-    (:func:`~snamo.planners.many_moves.many_moves`) on the rest; sets ``call.p_opt``
-    when either finds one. Select-connect's work counts in the call's statistics and
-    budget (its expansions and searches added to the call's search's counters, as the
-    social layer's cells are), and a select-connect cut short by the budget marks the
-    call out of budget."""
+    doc), within what is left of the call's budget; sets ``call.p_opt`` when it finds
+    one. Its work counts in the call's statistics and budget (its expansions and
+    searches added to the call's search's counters, as the social layer's cells are),
+    and a select-connect cut short by the budget marks the call out of budget."""
     budget: dict[str, Any]
     search = call.search
     if call.expansion_limit is not None and search is not None:
@@ -96,11 +92,8 @@ def select_connect(planner: WuLevihnPlanner, call: Call) -> None:
             plan.reason = plan.reason.removesuffix(f" ({what} budget exhausted: best plan so far)")
     if plan.found:
         call.p_opt = plan
-        return
-    if not call.out_of_time():
-        many_moves(planner, call)
-    if not call.p_opt.found and call.p_opt.reason == "no plan found":
-        call.p_opt.reason = "no plan found (one move, select-connect, then nested moves)"
+    elif call.p_opt.reason == "no plan found":
+        call.p_opt.reason = "no plan found (one move, then select-connect)"
 
 
 def add_stats(total: PlanStats, part: PlanStats) -> None:
