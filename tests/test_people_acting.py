@@ -22,33 +22,13 @@ from shapely.geometry import Point, Polygon
 from snamo.errors import ScenarioError
 from snamo.scenario.load import scenario_from_dict
 from snamo.sim.simulator import SimOptions, Simulation
+from worlds import hall_document
 
 TOL = 1e-3
 SPACE, FRONT = 0.45, 1.0  # the defaults of people: personal_space_m, front_time_s
 
 # A 10 m x 4 m hall split by a wall with a 1.4 m door at x = 5 (as tests/test_people.py).
-HALL: dict[str, Any] = {
-    "format": "snamo/1",
-    "name": "hall",
-    "resolution": 0.05,
-    "world": {
-        "bounds": [0, 0, 10, 4],
-        "walls": [
-            {"id": "w_low", "polygon": [[4.8, 0], [5.2, 0], [5.2, 1.3], [4.8, 1.3]]},
-            {"id": "w_high", "polygon": [[4.8, 2.7], [5.2, 2.7], [5.2, 4], [4.8, 4]]},
-        ],
-        "obstacles": [],
-    },
-    "robot": {
-        "radius": 0.25,
-        "start": [1, 2, 0],
-        "goals": [[9, 2, 0]],
-        "movable_classes": ["box"],
-        "push_only_classes": ["box"],
-        "knows": "everything",
-    },
-    "humans": [],
-}
+HALL: dict[str, Any] = hall_document()
 
 
 def hall(humans: list[dict[str, Any]], obstacles=(), ask: bool = False) -> Any:

@@ -17,6 +17,7 @@ import numpy as np
 from snamo.planners.pass_clear import pulled_out
 from snamo.scenario.load import scenario_from_dict
 from snamo.sim.simulator import SimOptions, Simulation
+from worlds import hall_document
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
 import people_entries
@@ -24,28 +25,7 @@ import people_entries
 SPACE = 0.45  # people.personal_space_m's default
 
 # A 10 m x 4 m hall split by a wall with a door at x = 4.8-5.2 (tests/test_people_acting.py)
-HALL: dict[str, Any] = {
-    "format": "snamo/1",
-    "name": "hall",
-    "resolution": 0.05,
-    "world": {
-        "bounds": [0, 0, 10, 4],
-        "walls": [
-            {"id": "w_low", "polygon": [[4.8, 0], [5.2, 0], [5.2, 1.3], [4.8, 1.3]]},
-            {"id": "w_high", "polygon": [[4.8, 2.7], [5.2, 2.7], [5.2, 4], [4.8, 4]]},
-        ],
-        "obstacles": [],
-    },
-    "robot": {
-        "radius": 0.25,
-        "start": [1, 2, 0],
-        "goals": [[9, 2, 0]],
-        "movable_classes": ["box"],
-        "push_only_classes": ["box"],
-        "knows": "everything",
-    },
-    "humans": [],
-}
+HALL: dict[str, Any] = hall_document()
 
 
 def door(person_y: float, top: float = 2.7) -> Any:

@@ -9,11 +9,11 @@ import pytest
 
 from snamo.geometry import Pose
 from snamo.importers import load_scenario
-from snamo.scenario.model import Scenario, SensorSpec
+from snamo.scenario.model import SensorSpec
 from snamo.sim import run_scenario
 from snamo.sim.report import GOAL_KEYS
 from snamo.world.world import Obstacle, Wall
-from worlds import corridor_world, make_scenario, rect
+from worlds import corridor_world, make_scenario, rect, three_crates_in_a_corridor
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 TIMING = {"planning_time_s", "first_plan_time_s", "wall_time_s", "timings_s"}
@@ -146,19 +146,6 @@ def test_unreachable_goal_is_recorded_and_the_run_goes_on() -> None:
     g1, g2 = res.report.goals
     assert not g1.reached and g1.failure
     assert g2.reached
-
-
-def three_crates_in_a_corridor() -> Scenario:
-    walls = [Wall("block_s", rect(7.0, 0.0, 13.5, 2.3)), Wall("block_n", rect(7.0, 3.7, 13.5, 8.0))]
-    obstacles = [
-        Obstacle("crate_1", "crate", rect(7.3, 2.5, 8.3, 3.5)),
-        Obstacle("crate_2", "crate", rect(9.6, 2.5, 10.6, 3.5)),
-        Obstacle("crate_3", "crate", rect(12.0, 2.5, 13.0, 3.5)),
-    ]
-    return make_scenario(
-        (17.0, 8.0), walls, obstacles, start=Pose(2.0, 3.0, 0.0),
-        goals=(Pose(15.5, 1.5, 0.0),), movable=("crate",), push_only=(),
-    )  # fmt: skip
 
 
 def test_select_connect_clears_the_corridor_with_a_chain_push() -> None:

@@ -45,8 +45,8 @@ from snamo.sim.report import GoalReport
 from snamo.sim.simulator import GoalState, SimOptions, Simulation
 from snamo.sim.validity import Exec, remaining_collides
 from snamo.world.chain import BOUNDS, CHAIN_GAP, chain_push, known_chain_push
-from snamo.world.world import Obstacle, TabooZone, Wall
-from worlds import make_scenario, rect, truth_of
+from snamo.world.world import Obstacle, TabooZone
+from worlds import make_scenario, rect, three_crates_in_a_corridor, truth_of
 
 DATA = Path(__file__).parent / "data" / "stilman"
 BUDGET = 2_000_000
@@ -339,18 +339,9 @@ def test_a_second_pass_of_select_connect_finds_a_far_release(
 
 def _corridor_of_three() -> object:
     """Three crates in a 1.4 m corridor (tests/test_simulation.py's world), crate_1
-    already pulled out: crate_2, pushed east, meets crate_3 after 1.4 m, and the two
-    stop where crate_3 meets the world's east bound."""
-    walls = [Wall("block_s", rect(7.0, 0.0, 13.5, 2.3)), Wall("block_n", rect(7.0, 3.7, 13.5, 8.0))]
-    obstacles = [
-        Obstacle("crate_1", "crate", rect(5.1, 2.5, 6.1, 3.5)),
-        Obstacle("crate_2", "crate", rect(9.6, 2.5, 10.6, 3.5)),
-        Obstacle("crate_3", "crate", rect(12.0, 2.5, 13.0, 3.5)),
-    ]
-    return make_scenario(
-        (17.0, 8.0), walls, obstacles, start=Pose(9.19, 3.0, 0.0),
-        goals=(Pose(15.5, 1.5, 0.0),), movable=("crate",), push_only=(),
-    )  # fmt: skip
+    already pulled out, the robot behind crate_2: crate_2, pushed east, meets crate_3
+    after 1.4 m, and the two stop where crate_3 meets the world's east bound."""
+    return three_crates_in_a_corridor(5.1, Pose(9.19, 3.0, 0.0))
 
 
 def test_a_chain_push_to_its_limit_is_planned_where_the_executor_stops_it() -> None:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Sequence
+from typing import Any
 
 from shapely.geometry import Polygon, box
 
@@ -104,3 +105,49 @@ def corridor_world(
     walls = [Wall("block_s", rect(5.0, 0.0, 7.0, 2.3)), Wall("block_n", rect(5.0, 3.7, 7.0, 6.0))]
     obstacles = [Obstacle("box_1", cls, rect(box_x, 2.5, box_x + 1.0, 3.5))]
     return make_scenario((12.0, 6.0), walls, obstacles, taboo, start=start, goals=(goal,), **kw)
+
+
+def hall_document() -> dict[str, Any]:
+    """A snamo/1 document (a fresh dict): a 10 m x 4 m hall split by a wall with a
+    1.4 m door at x = 5, the robot (radius 0.25) from its west end to its east end,
+    nobody in it (the people tests add their people)."""
+    return {
+        "format": "snamo/1",
+        "name": "hall",
+        "resolution": 0.05,
+        "world": {
+            "bounds": [0, 0, 10, 4],
+            "walls": [
+                {"id": "w_low", "polygon": [[4.8, 0], [5.2, 0], [5.2, 1.3], [4.8, 1.3]]},
+                {"id": "w_high", "polygon": [[4.8, 2.7], [5.2, 2.7], [5.2, 4], [4.8, 4]]},
+            ],
+            "obstacles": [],
+        },
+        "robot": {
+            "radius": 0.25,
+            "start": [1, 2, 0],
+            "goals": [[9, 2, 0]],
+            "movable_classes": ["box"],
+            "push_only_classes": ["box"],
+            "knows": "everything",
+        },
+        "humans": [],
+    }
+
+
+def three_crates_in_a_corridor(
+    crate_1_x0: float = 7.3, start: Pose = Pose(2.0, 3.0, 0.0)
+) -> Scenario:
+    """Three crates (movable, not push-only) in a row in a 1.4 m corridor from x = 7 to
+    13.5 between two blocks, the goal (15.5, 1.5) past its east end, south of it;
+    ``crate_1_x0``: where crate_1 begins (7.3: in the corridor's mouth)."""
+    walls = [Wall("block_s", rect(7.0, 0.0, 13.5, 2.3)), Wall("block_n", rect(7.0, 3.7, 13.5, 8.0))]
+    obstacles = [
+        Obstacle("crate_1", "crate", rect(crate_1_x0, 2.5, crate_1_x0 + 1.0, 3.5)),
+        Obstacle("crate_2", "crate", rect(9.6, 2.5, 10.6, 3.5)),
+        Obstacle("crate_3", "crate", rect(12.0, 2.5, 13.0, 3.5)),
+    ]
+    return make_scenario(
+        (17.0, 8.0), walls, obstacles, start=start,
+        goals=(Pose(15.5, 1.5, 0.0),), movable=("crate",), push_only=(),
+    )  # fmt: skip

@@ -54,9 +54,13 @@ Passed = tuple[float, float, float]
 Clear = Callable[[float, float, float, float], bool]
 
 
-def _densify(points: np.ndarray, step: float) -> np.ndarray:
-    out = [points[:1]]
-    for a, b in itertools.pairwise(points):
+def densify(points: np.ndarray, step: float) -> np.ndarray:
+    """The polyline's points with extra points at most ``step`` apart."""
+    pts = np.asarray(points, dtype=np.float64)
+    if len(pts) < 2:
+        return pts
+    out = [pts[:1]]
+    for a, b in itertools.pairwise(pts):
         n = max(1, math.ceil(float(np.hypot(*(b - a))) / step))
         t = np.linspace(0.0, 1.0, n + 1)[1:, None]
         out.append(a + (b - a) * t)
@@ -97,7 +101,7 @@ def pulled_out(points: np.ndarray, people: Sequence[Passed], clear: Clear) -> np
     pts = np.asarray(points, dtype=np.float64)
     if len(pts) < 2 or not people:
         return None
-    dense = _densify(pts, SPACING_M)
+    dense = densify(pts, SPACING_M)
     depth = [_depth(float(x), float(y), people) for x, y in dense]
     if max(depth[1:-1], default=0.0) <= 0.0:
         return None

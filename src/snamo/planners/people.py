@@ -476,7 +476,7 @@ class PeopleAware:
         start = inside(rows, np.array([q_r.x]), np.array([q_r.y]))[:, 0]
         out: list[str] = []
         for c in plan.components:
-            pts = _densify(c.points, 0.05)
+            pts = pass_clear.densify(c.points, 0.05)
             ins = inside(rows, pts[:, 0], pts[:, 1])
             for j, p in enumerate(preds):
                 if ins[j].any() and not start[j] and p.id not in out:
@@ -619,16 +619,3 @@ def _merged_stats(plan: Plan, earlier: Plan) -> Plan:
         planning_time_s=s.planning_time_s + e.planning_time_s,
     )
     return replace(plan, stats=stats)
-
-
-def _densify(points: np.ndarray, step: float) -> np.ndarray:
-    """The polyline's points with extra points at most ``step`` apart."""
-    pts = np.asarray(points, dtype=np.float64)
-    if len(pts) < 2:
-        return pts
-    out = [pts[:1]]
-    for a, b in itertools.pairwise(pts):
-        n = max(1, math.ceil(float(np.hypot(*(b - a))) / step))
-        t = np.linspace(0.0, 1.0, n + 1)[1:, None]
-        out.append(a + (b - a) * t)
-    return np.concatenate(out)
