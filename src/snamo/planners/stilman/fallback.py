@@ -5,8 +5,9 @@ The paper's planner (``snamo``, or ``namo``) searches its one-move plans first, 
 its whole budget and every part of it (the obligation of a box left in a taboo zone,
 the people term, the look when stuck and the keep of the next goal after the call;
 with ``robust`` the factory plugs the nested search in instead). Only when that
-search ends without a plan and budget is left, :func:`select_connect` goes on with Stilman & Kuffner's select-connect
-(:class:`~snamo.planners.stilman.StilmanPlanner`) under the same rules and settings,
+search ends without a plan and budget is left, :func:`select_connect` goes on with
+Stilman & Kuffner's select-connect (:class:`~snamo.planners.stilman.StilmanPlanner`)
+under the same rules and settings,
 on what is left of the call's budget: S-NAMO's white-list and observation detour on
 every move, no release in a taboo zone, the weighted placement cost of each release
 (``social_weight``), turns with ``rotations``. Select-connect's own first step at its
