@@ -98,6 +98,47 @@ def _attach(base, mask, ix0, iy0, xmin, ymin, res, px, py, ring):
 
 
 @njit(cache=True)
+def _ends(base, mask, ix0, iy0, xmin, ymin, res, px, py, gx, gy, tx, ty, ring):
+    """A reach test's ends: the point's attached cell (-1: none), the target cell (-1
+    when blocked) and the goal's attached cell (the target's when the goal attaches
+    nowhere), flat indices."""
+    nx = base.shape[1]
+    start = _attach(base, mask, ix0, iy0, xmin, ymin, res, px, py, ring)
+    t1 = ty * nx + tx
+    if _blocked(base, mask, ix0, iy0, tx, ty):
+        t1 = -1
+    t2 = _attach(base, mask, ix0, iy0, xmin, ymin, res, gx, gy, ring)
+    if t2 < 0:
+        t2 = t1
+    return start, t1, t2
+
+
+@njit(cache=True)
+def _spread(base, mask, ix0, iy0, cx, cy, kseen, kstamp, seen, stamp, queue, tail):
+    """Queue the cells one move from ``(cx, cy)`` that are neither in ``K`` (marked
+    ``kstamp`` in ``kseen``) nor seen (``stamp`` in ``seen``), marking them seen; the
+    queue's new length."""
+    ny, nx = base.shape
+    for dy in range(-1, 2):
+        for dx in range(-1, 2):
+            if dx == 0 and dy == 0:
+                continue
+            x = cx + dx
+            y = cy + dy
+            if x < 0 or y < 0 or x >= nx or y >= ny:
+                continue
+            k = y * nx + x
+            if kseen[k] == kstamp or seen[k] == stamp:
+                continue
+            if not _move_ok(base, mask, ix0, iy0, cx, cy, x, y):
+                continue
+            seen[k] = stamp
+            queue[tail] = k
+            tail += 1
+    return tail
+
+
+@njit(cache=True)
 def reach_kernel(
     base, mask, ix0, iy0, xmin, ymin, res, px, py, gx, gy, tx, ty, region, nregion, ring,
     seen, stamp, queue,
@@ -109,15 +150,9 @@ def reach_kernel(
     Returns ``(reached, cells visited)``. ``seen``: one int32 per cell, current where it
     equals ``stamp`` (never cleared); ``queue``: one int64 per cell."""
     ny, nx = base.shape
-    start = _attach(base, mask, ix0, iy0, xmin, ymin, res, px, py, ring)
+    start, t1, t2 = _ends(base, mask, ix0, iy0, xmin, ymin, res, px, py, gx, gy, tx, ty, ring)
     if start < 0:
         return False, 0
-    t1 = ty * nx + tx
-    if _blocked(base, mask, ix0, iy0, tx, ty):
-        t1 = -1
-    t2 = _attach(base, mask, ix0, iy0, xmin, ymin, res, gx, gy, ring)
-    if t2 < 0:
-        t2 = t1
     if t1 < 0 and t2 < 0 and nregion == 0:
         return False, 0
     head = 0
@@ -206,15 +241,9 @@ def closed_kernel(
     :func:`reach_kernel`); cells: the freed ones, the cells of ``K`` tried and those
     the flood popped."""
     ny, nx = base.shape
-    start = _attach(base, mask, ix0, iy0, xmin, ymin, res, px, py, ring)
+    start, t1, t2 = _ends(base, mask, ix0, iy0, xmin, ymin, res, px, py, gx, gy, tx, ty, ring)
     if start < 0:
         return 0, 0
-    t1 = ty * nx + tx
-    if _blocked(base, mask, ix0, iy0, tx, ty):
-        t1 = -1
-    t2 = _attach(base, mask, ix0, iy0, xmin, ymin, res, gx, gy, ring)
-    if t2 < 0:
-        t2 = t1
     if t1 < 0 and t2 < 0 and nregion == 0:
         return 0, 0
     if (t1 >= 0 and kseen[t1] == kstamp) or (t2 >= 0 and kseen[t2] == kstamp):
@@ -239,22 +268,8 @@ def closed_kernel(
                         continue
                     seen[p] = stamp  # a cell of K whose moves are tried once
                     scan += 1
-                    for dy in range(-1, 2):
-                        for dx in range(-1, 2):
-                            if dx == 0 and dy == 0:
-                                continue
-                            x = cx + dx
-                            y = cy + dy
-                            if x < 0 or y < 0 or x >= nx or y >= ny:
-                                continue
-                            k = y * nx + x
-                            if kseen[k] == kstamp or seen[k] == stamp:
-                                continue
-                            if not _move_ok(base, mask, ix0, iy0, cx, cy, x, y):
-                                continue
-                            seen[k] = stamp
-                            queue[tail] = k
-                            tail += 1
+                    tail = _spread(base, mask, ix0, iy0, cx, cy, kseen, kstamp, seen, stamp,
+                                   queue, tail)  # fmt: skip
     head = 0
     while head < tail:
         c = queue[head]
@@ -263,22 +278,7 @@ def closed_kernel(
             return 1, scan + head
         cy = c // nx
         cx = c - cy * nx
-        for dy in range(-1, 2):
-            for dx in range(-1, 2):
-                if dx == 0 and dy == 0:
-                    continue
-                x = cx + dx
-                y = cy + dy
-                if x < 0 or y < 0 or x >= nx or y >= ny:
-                    continue
-                k = y * nx + x
-                if kseen[k] == kstamp or seen[k] == stamp:
-                    continue
-                if not _move_ok(base, mask, ix0, iy0, cx, cy, x, y):
-                    continue
-                seen[k] = stamp
-                queue[tail] = k
-                tail += 1
+        tail = _spread(base, mask, ix0, iy0, cx, cy, kseen, kstamp, seen, stamp, queue, tail)
     if kseen[start] != kstamp and seen[start] != stamp:
         return 1, scan + head
     for i in range(tail):
@@ -292,6 +292,14 @@ SIGNATURES: dict[str, str] = {
     "_attach": (
         "(int16[:, ::1], boolean[:, ::1], int64, int64, float64, float64, float64, "
         "float64, float64, int64[:, ::1])"
+    ),
+    "_ends": (
+        "(int16[:, ::1], boolean[:, ::1], int64, int64, float64, float64, float64, "
+        "float64, float64, float64, float64, int64, int64, int64[:, ::1])"
+    ),
+    "_spread": (
+        "(int16[:, ::1], boolean[:, ::1], int64, int64, int64, int64, int32[::1], int32, "
+        "int32[::1], int32, int64[::1], int64)"
     ),
     "reach_kernel": (
         "(int16[:, ::1], boolean[:, ::1], int64, int64, float64, float64, float64, "
