@@ -113,6 +113,8 @@ class _Held:
     #: with chain pushes: the true footprint swept by a push step and ``CHAIN_GAP``
     #: beyond (where the chain rule looks for a body to join), else None
     ahead: slice | None = None
+    #: the ring offsets of ``ahead``'s one ring (for the screen; made once per grasp)
+    ahead_at: np.ndarray | None = None
 
 
 def _hull(points: np.ndarray) -> np.ndarray:
@@ -269,7 +271,9 @@ class ManipSearch:
         sweeps = {op: at[name] for op, name in (("push", "push"), ("pull", "pull"),
                   ("turn+", "sweep+"), ("turn-", "sweep-")) if name in at}  # fmt: skip
         pts = np.ascontiguousarray(np.concatenate([a for _, a in parts]))
-        return _Held(pts, ls, at["verts"], (at["turn+"], at["turn-"]), sweeps, at.get("ahead"))
+        ahead = at.get("ahead")
+        ahead_at = None if ahead is None else np.array([0, ahead.stop - ahead.start], np.int64)
+        return _Held(pts, ls, at["verts"], (at["turn+"], at["turn-"]), sweeps, ahead, ahead_at)
 
     def _world(self, n: _Node) -> np.ndarray:
         """The held part's points (:class:`_Held`) at node ``n``."""
@@ -333,8 +337,8 @@ class ManipSearch:
             # A clear push step that ends within CHAIN_GAP of something, by the true
             # footprint: the chain rule's answer (it may join a body there, which the
             # executor's rule does CHAIN_GAP before the contact, wherever steps are cut).
-            a = w[held.ahead]
-            if not self._screen.sweeps_clear(a, np.array([0, len(a)], dtype=np.int64), self.io)[0]:
+            assert held.ahead_at is not None
+            if not self._screen.sweeps_clear(w[held.ahead], held.ahead_at, self.io)[0]:
                 out[:1] = self._chain_step(n, w)
         if PUSH_TO_CONTACT:
             done = {cd[0] for cd, good in zip(live, ok, strict=True) if good}
