@@ -36,6 +36,7 @@ from snamo.importers import load_any
 from snamo.planners import make_planner
 from snamo.planners.plan import Action, Kind, Plan
 from snamo.planners.stilman import StilmanPlanner
+from snamo.scenario.model import SensorSpec
 from snamo.sim import promises, run_scenario
 from snamo.sim.chain_step import chain_push_step
 from snamo.sim.held_steps import push_ended
@@ -43,7 +44,7 @@ from snamo.sim.motion import Motion
 from snamo.sim.promises import PromiseViolation
 from snamo.sim.report import GoalReport
 from snamo.sim.simulator import GoalState, SimOptions, Simulation
-from snamo.sim.validity import Exec, remaining_collides
+from snamo.sim.validity import Exec, not_pushable, remaining_collides
 from snamo.world.chain import BOUNDS, CHAIN_GAP, chain_push, known_chain_push
 from snamo.world.world import Obstacle, TabooZone
 from worlds import make_scenario, rect, three_crates_in_a_corridor, truth_of
@@ -95,10 +96,10 @@ def test_the_run_executes_the_planned_chain_push(monkeypatch: pytest.MonkeyPatch
     chosen: list[tuple[Polygon, Polygon]] = []
     real = StilmanPlanner._move
 
-    def spy(self, index, q, o, t):  # type: ignore[no-untyped-def]
+    def spy(self, index, k, q, o, t, field):  # type: ignore[no-untyped-def]
         for cid, poly in t.chained:
             chosen.append((index.geoms[index.obstacle_index(cid)], poly))
-        return real(self, index, q, o, t)
+        return real(self, index, k, q, o, t, field)
 
     monkeypatch.setattr(StilmanPlanner, "_move", spy)
     res = run_scenario(s, "stilman", options=SimOptions(diagnose=False), expansion_budget=BUDGET)
@@ -363,3 +364,76 @@ def test_a_chain_push_to_its_limit_is_planned_where_the_executor_stops_it() -> N
     res = run_scenario(s, "stilman", options=SimOptions(diagnose=False))
     g = res.report.goals[0]
     assert g.reached and g.failed_pushes == 0 and "push blocked" not in g.replan_reasons
+
+
+def _two_boxes_unseen() -> object:
+    """A 1.4 m corridor closed by two push-only boxes in a row, box_b 0.3 m past box_a;
+    the goal lies past the corridor's east end. The robot, starting in the west room,
+    knows the walls only: its geometric sensor (6 m) sees both boxes, its semantic one
+    (3 m) identifies neither from the start, box_b only from near box_a's grasp."""
+    walls = [Wall("block_s", rect(4.0, 0.0, 9.0, 2.3)), Wall("block_n", rect(4.0, 3.7, 9.0, 6.0))]
+    obstacles = [
+        Obstacle("box_a", "box", rect(4.5, 2.5, 5.5, 3.5)),
+        Obstacle("box_b", "box", rect(5.8, 2.5, 6.8, 3.5)),
+    ]
+    return make_scenario(
+        (13.0, 6.0), walls, obstacles, start=Pose(1.5, 3.0, 0.0), goals=(Pose(11.5, 1.5, 0.0),),
+        movable=("box",), push_only=("box",), knows="walls",
+        semantic=SensorSpec(0.0, 3.0, math.radians(180)),
+        geometric=SensorSpec(0.0, 6.0, math.radians(180)),
+    )  # fmt: skip
+
+
+@pytest.mark.parametrize("spec", ["snamo:max_moves=0", "stilman:social_movability=true"])
+def test_under_social_rules_a_chain_push_identifies_the_body_ahead_first(spec: str) -> None:
+    """Under S-NAMO's rules an unidentified obstacle is a candidate for a chain push too,
+    pushed ahead only once identified: the plan goes through the observation detour
+    (the simulator's promise checks would raise at a push of an unidentified body, and
+    its validity check never starts one). Before, a chain never took an unidentified
+    body: no plan pushes box_a alone far enough (box_b stops it), and the robot gave up
+    at the start (``knowledge``: a plan exists in the truth)."""
+    res = run_scenario(_two_boxes_unseen(), spec, options=SimOptions(diagnose=False))
+    g = res.report.goals[0]
+    assert g.reached and g.pushes == 1 and g.observations >= 1
+    assert {m.id for m in g.moved} == {"box_a", "box_b"}
+    first = res.trace.plans[0].plan
+    assert first.action is not None and first.action.chained == ("box_b",)
+    assert first.component(Kind.OBSERVATION) is not None  # the detour comes first
+    pushed = next(i for i, st in enumerate(res.trace.steps) if st.action == "push")
+    before = res.trace.steps[pushed - 1].known  # what the robot knew as the push began
+    assert before["box_a"].cls == "box" and before["box_b"].cls == "box"  # identified
+
+
+def test_a_chain_push_of_an_unidentified_body_plans_the_detour_that_sees_it() -> None:
+    """The planner's side: box_a identified, box_b not: the plan pushing box_b ahead
+    begins with an observation ``c0`` ending where the semantic sensor (3 m) reaches
+    every corner of box_b (without it, the push could not start: box_b unidentified)."""
+    s = _two_boxes_unseen()
+    k = truth_of(s)
+    k.obstacles["box_b"] = replace(k.obstacles["box_b"], cls=None)
+    plan = make_planner("snamo:max_moves=0", s, expansion_budget=BUDGET).make_plan(
+        k, s.robot.start, s.robot.goals[0]
+    )
+    assert plan.found and plan.obstacle_id == "box_a"
+    assert plan.action is not None and plan.action.chained == ("box_b",)
+    c0 = plan.component(Kind.OBSERVATION)
+    assert c0 is not None
+    x, y = c0.points[-1]
+    corners = list(k.obstacles["box_b"].polygon.exterior.coords)
+    assert max(math.hypot(cx - x, cy - y) for cx, cy in corners) <= 3.0 + 1e-9
+
+
+def test_a_push_never_starts_while_a_body_it_may_push_ahead_is_not_identified() -> None:
+    """The simulator's guard before a push starts (``not_pushable``): under S-NAMO's
+    rules, a body the chain push may push ahead must be identified and white-listed as
+    the held obstacle must; else the robot plans again (the promise check would raise
+    at the first step that moved it)."""
+    sim = _line_sim("stilman:social_movability=true")
+    ex, _ = _exec(sim)
+    assert not_pushable(sim, ex) is None  # both identified boxes
+    sim.knowledge.obstacles["B"] = replace(sim.knowledge.obstacles["B"], cls=None)
+    assert not_pushable(sim, ex) == "not identified"
+    sim.knowledge.obstacles["B"] = replace(sim.knowledge.obstacles["B"], cls="table")
+    assert not_pushable(sim, ex) == "identified unmovable"
+    alone = Exec(0, Plan([], obstacle_id="A", action=replace(ex.plan.action, chained=())), [])
+    assert not_pushable(sim, alone) is None  # a push of A alone may start

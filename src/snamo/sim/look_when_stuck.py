@@ -13,7 +13,7 @@ from snamo.geometry import Pose, wrap_angle
 from snamo.planners.plan import Plan
 from snamo.sim.motion import motion_starts, plan_motions
 from snamo.sim.planning import exec_of, prepared
-from snamo.sim.validity import Exec, not_pushable, unobserved_placement
+from snamo.sim.validity import Exec, unobserved_placement, unpushable_body
 
 #: The robot's simulation (:class:`snamo.sim.simulator.Simulation`, which imports this
 #: module: sim/ imports downward only) and its goal state.
@@ -32,11 +32,11 @@ def look_failed(sim: Simulation, ex: Exec) -> str | None:
     ex.looked = False
     if ex.plan.looks_at is not None:
         return LOOK_DONE
-    why = not_pushable(sim, ex)
-    oid = ex.plan.obstacle_id
-    if why == "not identified" and oid is not None:
+    hit = unpushable_body(sim, ex)  # the obstacle, or a body a chain push pushes ahead
+    if hit is not None and hit[1] == "not identified":
+        oid = hit[0]
         sim.failed_looks.record(oid, sim.pose.x, sim.pose.y, sim.knowledge.obstacles[oid].polygon)
-    return why or unobserved_placement(sim, ex)
+    return (hit[1] if hit is not None else None) or unobserved_placement(sim, ex)
 
 
 def undecided_may_look(planner: object) -> bool:

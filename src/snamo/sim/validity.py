@@ -126,15 +126,19 @@ class FailedLooks:
 
     def repeated(self, plan: Plan, k: Knowledge) -> str | None:
         """The obstacle the plan would look at again from where a look already failed (within
-        ``tol``), knowing nothing more of it: the planner cannot identify it. Else None."""
-        oid = plan.obstacle_id
+        ``tol``), knowing nothing more of it (the plan's obstacle, or a body its chain push
+        pushes ahead): the planner cannot identify it. Else None."""
         obs = next((c for c in plan.components if c.kind == Kind.OBSERVATION), None)
-        if oid is None or obs is None or oid not in self._looks or oid not in k.obstacles:
+        if plan.obstacle_id is None or obs is None:
             return None
-        (ox, oy), outline = obs.end, k.obstacles[oid].polygon
-        for x, y, seen in self._looks[oid]:
-            if seen is outline and math.hypot(ox - x, oy - y) <= self.tol + 1e-9:
-                return oid
+        ahead = plan.action.chained if plan.action is not None else ()  # a chain's bodies
+        for oid in (plan.obstacle_id, *ahead):
+            if oid not in self._looks or oid not in k.obstacles:
+                continue
+            (ox, oy), outline = obs.end, k.obstacles[oid].polygon
+            for x, y, seen in self._looks[oid]:
+                if seen is outline and math.hypot(ox - x, oy - y) <= self.tol + 1e-9:
+                    return oid
         return None
 
 
@@ -210,14 +214,27 @@ _NOT_PUSHABLE = {
 
 
 def not_pushable(sim: Robot, ex: Exec) -> str | None:
-    """Under social movability, why the plan's obstacle may not be pushed now (or None)."""
+    """Under social movability, why the plan's obstacle, or a body its chain push may
+    push ahead (``Action.chained``), may not be pushed now (or None)."""
+    hit = unpushable_body(sim, ex)
+    return None if hit is None else hit[1]
+
+
+def unpushable_body(sim: Robot, ex: Exec) -> tuple[str, str] | None:
+    """Under social movability, the first of the plan's obstacle and the bodies its
+    chain push may push ahead that may not be pushed now, and why (or None)."""
     oid = ex.plan.obstacle_id
     if not sim.social_movability or oid is None:
         return None
-    o = sim.knowledge.obstacles.get(oid)
-    if o is None:
-        return "geometry change"
-    return _NOT_PUSHABLE.get(movability(sim, o))
+    act = ex.plan.action
+    for bid in (oid, *(act.chained if act is not None else ())):
+        o = sim.knowledge.obstacles.get(bid)
+        if o is None:
+            return bid, "geometry change"
+        why = _NOT_PUSHABLE.get(movability(sim, o))
+        if why is not None:
+            return bid, why
+    return None
 
 
 def movability(sim: Robot, o: KnownObstacle) -> Movability:

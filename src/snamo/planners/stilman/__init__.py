@@ -49,7 +49,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Collection
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -60,10 +60,11 @@ from snamo.grid.reach import Reach, Releases
 from snamo.planners.actions import ccw_vertices
 from snamo.planners.config import PlannerConfig, RobotModel
 from snamo.planners.context import OBST, ExactIndex, GridWorld
-from snamo.planners.plan import Action, Component, Kind, Plan, PlanStats
-from snamo.planners.social import Observation, TabooLayer, compute_c0_c1, get_last_look_q
+from snamo.planners.plan import Component, Kind, Plan, PlanStats
+from snamo.planners.social import Observation, TabooLayer
 from snamo.planners.stilman import chain as chn
 from snamo.planners.stilman.manip import ManipSearch, Transfer, access_cells, grasps
+from snamo.planners.stilman.moves import Move, look_at, move_of
 from snamo.planners.stilman.rch import RCHResult, access_hits, rch
 from snamo.planners.stilman.search import _Search
 from snamo.planners.transit import attach, attach_offset, transit
@@ -103,18 +104,6 @@ RCH_OBSTACLE_WEIGHT = 1.0
 #: this share of what is left of the budget below the root.
 ONE_MOVE_STEP = True
 ONE_MOVE_SHARE = 0.5
-
-
-@dataclass(frozen=True)
-class Move:
-    """One move of a plan: the approach (``c0``, the observation detour of an
-    unidentified obstacle, then ``c1``), the transfer and the grasp's action."""
-
-    obstacle_id: str
-    c1: Component
-    transfer: Transfer
-    action: Action
-    c0: Component | None = None
 
 
 class StilmanPlanner:
@@ -363,7 +352,7 @@ class StilmanPlanner:
             rest = self._select_connect(s, k2, t.poses[-1], done, depth + 1)
             gw.sync(k)
             if rest is not None:
-                move = self._move(index, q, o, t)
+                move = self._move(index, k, q, o, t, field)
                 if move is not None:
                     return [move, *rest[0]], rest[1]
             if s.out_of_time():
@@ -557,44 +546,19 @@ class StilmanPlanner:
     def _look(
         self, index: ExactIndex, q: Pose, verts: np.ndarray, grasp: Pose, field: np.ndarray
     ) -> Observation | None:
-        """S-NAMO's observation detour to a grasp of an unidentified obstacle: the last
-        configuration of the transit to it that sees it whole, else the one minimising
-        ``|c0| + |c1|`` (the grid holds SC's node)."""
-        gw, sensor = self.gw, self.robot.semantic
-        c1 = transit(gw.grid, gw.search, q.xy, grasp.xy, Kind.TRANSIT, grasp.yaw,
-                     clear=index.segment_clear)  # fmt: skip
-        if c1 is None:
-            return None
-        look = get_last_look_q(c1, verts, sensor)
-        if look is None:
-            look = compute_c0_c1(
-                gw.grid, gw.search, verts, sensor, q.xy, grasp.xy, grasp.yaw, field, math.inf,
-                index.segment_clear,
-            )  # fmt: skip
-        return look
+        """S-NAMO's observation detour to a grasp of an unidentified obstacle (:func:`.moves.
+        look_at`: the grid holds SC's node)."""
+        return look_at(self.gw, self.robot.semantic, index, q, verts, grasp, field)
 
-    def _move(self, index: ExactIndex, q: Pose, o: KnownObstacle, t: Transfer) -> Move | None:
-        """The move of transfer ``t`` from the robot at ``q`` (the grid holds SC's node)."""
-        g = t.grasp
-        look = self._looks.get((o.id, g.edge, g.slot))
-        c0: Component | None = None
-        if look is not None and self.config.social_movability and o.cls is None:
-            c0, c1 = look.c0, look.c1
-        else:
-            c1 = transit(self.gw.grid, self.gw.search, q.xy, g.pose.xy, Kind.TRANSIT,
-                         g.pose.yaw, clear=index.segment_clear)  # fmt: skip
-        if c1 is None:
-            return None
-        first = next((b for a, b in zip(t.poses, t.poses[1:], strict=False) if a.xy != b.xy), None)
-        mode = "push"
-        if first is not None:
-            c, s_ = math.cos(g.pose.yaw), math.sin(g.pose.yaw)
-            along = (first.x - t.poses[0].x) * c + (first.y - t.poses[0].y) * s_
-            mode = "push" if along >= 0.0 else "pull"
-        nx, ny = g.normal
-        direction = (nx, ny) if mode == "push" else (-nx, -ny)
-        action = Action(o.id, g.edge, mode, direction, g.pose, self.config.push_step, t.chained_ids)
-        return Move(o.id, c1, t, action, c0)
+    def _move(
+        self, index: ExactIndex, k: Knowledge, q: Pose, o: KnownObstacle, t: Transfer,
+        field: np.ndarray,
+    ) -> Move | None:  # fmt: skip
+        """The move of transfer ``t`` from the robot at ``q`` (:func:`.moves.move_of`)."""
+        g, cfg = t.grasp, self.config
+        held_look = self._looks.get((o.id, g.edge, g.slot))
+        return move_of(self.gw, self.robot.semantic, cfg.social_movability, cfg.push_step,
+                       held_look, index, k, q, o, t, field)  # fmt: skip
 
 
 __all__ = ["Move", "StilmanPlanner"]

@@ -130,14 +130,15 @@ def chain_world(
     index: ExactIndex, k: Knowledge, held: str, movability: Callable[[KnownObstacle], Movability]
 ) -> ChainWorld | None:
     """The chain world of a manipulation search of ``held`` (None: :data:`CHAIN_PUSH`
-    off, or nothing the robot may move by a chain): the known obstacles movable under
-    the planner's rules (``movability``: under the social ones, identified and
-    white-listed), never one it knows only as unknown or blacklisted."""
+    off, or nothing the robot may move by a chain): the known obstacles that are
+    candidates under the planner's rules (``movability``: movable, or under the social
+    ones not identified yet: a move pushing one ahead goes through the observation
+    detour that identifies it first, :mod:`.moves`), never an unmovable, blacklisted or
+    unidentifiable one."""
     if not CHAIN_PUSH:
         return None
-    ids = [
-        o.id for o in k.obstacles.values() if o.id != held and movability(o) == Movability.MOVABLE
-    ]
+    may = (Movability.MOVABLE, Movability.UNKNOWN)
+    ids = [o.id for o in k.obstacles.values() if o.id != held and movability(o) in may]
     return ChainWorld(index, held, ids) if ids else None
 
 

@@ -1,0 +1,126 @@
+"""A select-connect move: the approach to the grasp, the transfer and its action.
+
+Under S-NAMO's social movability no obstacle is pushed before the semantic sensor has
+identified it (the paper's observation detour, ``c0``): neither the one the robot
+grasps nor one a chain push pushes ahead of it (issue 21). The robot reaches the grasp
+of an unidentified held obstacle through the detour found when its grasps were costed
+(:meth:`StilmanPlanner._manip`); a transfer whose chain push pushes an unidentified
+body ahead (a candidate of the social rules, as the held one: white-listed once seen)
+goes through the detour that sees that body whole: the last configuration of the transit
+to the grasp that sees it (:func:`~snamo.planners.social.get_last_look_q`), else the one
+minimising ``|c0| + |c1|`` (:func:`~snamo.planners.social.compute_c0_c1`). The simulator
+re-plans once the body is identified (a body found not white-listed is then not pushed
+ahead: the new plan does without it), and never starts a push while a body it may push
+ahead is not identified (:func:`snamo.sim.validity.not_pushable`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from snamo.geometry import Pose
+from snamo.planners.actions import ccw_vertices
+from snamo.planners.plan import Action, Component, Kind
+from snamo.planners.social import Observation, compute_c0_c1, get_last_look_q
+from snamo.planners.stilman.manip import Transfer
+from snamo.planners.transit import transit
+from snamo.world.knowledge import Knowledge, KnownObstacle
+
+if TYPE_CHECKING:
+    from snamo.planners.context import ExactIndex, GridWorld
+    from snamo.scenario.model import SensorSpec
+
+
+@dataclass(frozen=True)
+class Move:
+    """One move of a plan: the approach (``c0``, the observation detour of an
+    unidentified obstacle, then ``c1``), the transfer and the grasp's action."""
+
+    obstacle_id: str
+    c1: Component
+    transfer: Transfer
+    action: Action
+    c0: Component | None = None
+
+
+def look_at(
+    gw: GridWorld,
+    sensor: SensorSpec,
+    index: ExactIndex,
+    q: Pose,
+    verts: np.ndarray,
+    grasp: Pose,
+    field: np.ndarray,
+) -> Observation | None:
+    """S-NAMO's observation detour on the way from ``q`` to ``grasp``, seeing the
+    obstacle ``verts`` whole: the last configuration of the transit to it that sees it,
+    else the one minimising ``|c0| + |c1|`` (``field``: the cost field from ``q``; the
+    grid holds SC's node). None: no configuration sees it whole."""
+    c1 = transit(gw.grid, gw.search, q.xy, grasp.xy, Kind.TRANSIT, grasp.yaw,
+                 clear=index.segment_clear)  # fmt: skip
+    if c1 is None:
+        return None
+    look = get_last_look_q(c1, verts, sensor)
+    if look is None:
+        look = compute_c0_c1(
+            gw.grid, gw.search, verts, sensor, q.xy, grasp.xy, grasp.yaw, field, math.inf,
+            index.segment_clear,
+        )  # fmt: skip
+    return look
+
+
+def unidentified_ahead(k: Knowledge, t: Transfer) -> KnownObstacle | None:
+    """The first body ``t``'s chain push pushes ahead that is not identified, if any."""
+    for cid in t.chained_ids:
+        b = k.obstacles.get(cid)
+        if b is not None and b.cls is None:
+            return b
+    return None
+
+
+def move_of(
+    gw: GridWorld,
+    sensor: SensorSpec,
+    social_movability: bool,
+    push_step: float,
+    held_look: Observation | None,
+    index: ExactIndex,
+    k: Knowledge,
+    q: Pose,
+    o: KnownObstacle,
+    t: Transfer,
+    field: np.ndarray,
+) -> Move | None:
+    """The move of transfer ``t`` of ``o`` from the robot at ``q`` (module doc;
+    ``held_look``: the detour to the grasp found for an unidentified ``o``). None: no
+    approach (or no detour seeing a body that must be identified first)."""
+    g = t.grasp
+    c0: Component | None = None
+    look = held_look if social_movability and o.cls is None else None
+    if look is None and social_movability:
+        body = unidentified_ahead(k, t)
+        if body is not None:
+            look = look_at(gw, sensor, index, q, ccw_vertices(body.polygon), g.pose, field)
+            if look is None:
+                return None  # never pushed ahead before it is identified
+    if look is not None:
+        c0, c1 = look.c0, look.c1
+    else:
+        c1 = transit(gw.grid, gw.search, q.xy, g.pose.xy, Kind.TRANSIT, g.pose.yaw,
+                     clear=index.segment_clear)  # fmt: skip
+    if c1 is None:
+        return None
+    first = next((b for a, b in zip(t.poses, t.poses[1:], strict=False) if a.xy != b.xy), None)
+    mode = "push"
+    if first is not None:
+        c, s_ = math.cos(g.pose.yaw), math.sin(g.pose.yaw)
+        along = (first.x - t.poses[0].x) * c + (first.y - t.poses[0].y) * s_
+        mode = "push" if along >= 0.0 else "pull"
+    nx, ny = g.normal
+    direction = (nx, ny) if mode == "push" else (-nx, -ny)
+    action = Action(o.id, g.edge, mode, direction, g.pose, push_step, t.chained_ids)
+    return Move(o.id, c1, t, action, c0)
