@@ -46,7 +46,7 @@ from snamo.sim.report import GoalReport
 from snamo.sim.simulator import GoalState, SimOptions, Simulation
 from snamo.sim.validity import Exec, not_pushable, remaining_collides
 from snamo.world.chain import BOUNDS, CHAIN_GAP, chain_push, known_chain_push
-from snamo.world.world import Obstacle, TabooZone
+from snamo.world.world import Obstacle, TabooZone, Wall
 from worlds import make_scenario, rect, three_crates_in_a_corridor, truth_of
 
 DATA = Path(__file__).parent / "data" / "stilman"
