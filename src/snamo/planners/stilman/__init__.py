@@ -64,7 +64,7 @@ from snamo.planners.plan import Component, Kind, Plan, PlanStats
 from snamo.planners.social import Observation, TabooLayer
 from snamo.planners.stilman import chain as chn
 from snamo.planners.stilman.manip import ManipSearch, Transfer, access_cells, grasps
-from snamo.planners.stilman.moves import Move, look_at, move_of
+from snamo.planners.stilman.moves import Identify, Move, look_at, move_of
 from snamo.planners.stilman.rch import RCHResult, access_hits, rch
 from snamo.planners.stilman.search import _Search
 from snamo.planners.transit import attach, attach_offset, transit
@@ -310,19 +310,20 @@ class StilmanPlanner:
         gcell = gw.frame.world_to_cell(goal.x, goal.y)
         frame = gw.frame
         reached = np.isfinite(field) if RCH_SEPARATES else None
+        ident = Identify(gw, self.robot.semantic, q, field)  # the node's looks, per body
         while not s.out_of_time():
             hit = rch(weight, owner, start, gcell, frame.resolution, reached)
             if hit is None:
                 return None
             o = candidates[hit.obstacle]
-            found = self._connect(s, k, index, q, o, field, offset, hit, moved, depth)
+            found = self._connect(s, k, index, q, o, field, offset, hit, moved, depth, ident)
             if found is not None or s.out_of_time():
                 return found
             if ACCESS_MOVES:  # then what keeps the robot from o's grasps, if anything
                 cells = access_cells(index, frame, o.polygon, r, cfg.manip_clearance, field)
                 for h in access_hits(weight, owner, start, hit.obstacle, cells, frame.resolution):
                     found = self._connect(s, k, index, q, candidates[h.obstacle], field, offset,
-                                          h, moved, depth)  # fmt: skip
+                                          h, moved, depth, ident)  # fmt: skip
                     if found is not None or s.out_of_time():
                         return found
             weight[owner == hit.obstacle] = np.inf  # the avoid list: next obstacle
@@ -340,12 +341,14 @@ class StilmanPlanner:
         hit: RCHResult,
         moved: frozenset[str],
         depth: int,
+        ident: Identify,
     ) -> tuple[list[Move], Component | Plan] | None:
         """SC's connect step through ``o`` (the RCH's ``hit``): its transfers, and SC
-        from each release in turn (the first plan found, or None)."""
+        from each release in turn (the first plan found, or None; ``ident``: the node's
+        looks at unidentified bodies a chain push may push ahead)."""
         gw = self.gw
         s.stats.obstacles_evaluated += 1
-        for t in self._manip(s, k, index, q, o, field, offset, hit.target, hit.crossed):
+        for t in self._manip(s, k, index, q, o, field, offset, hit.target, hit.crossed, ident):
             k2 = k.copy()
             k2.obstacles[o.id] = replace(o, polygon=t.released)
             done = moved | {o.id} | chn.move_known(k2, t.chained)  # and what o pushed
@@ -447,6 +450,7 @@ class StilmanPlanner:
         offset: float,
         target: tuple[int, int],
         crossed: np.ndarray,
+        ident: Identify | None = None,
     ) -> list[Transfer]:
         """Transfers of ``o`` after which the robot reaches ``target`` (a cell) or the
         goal (with :data:`KEYHOLE_FILTER`, only once the obstacle left the RCH path's
@@ -524,7 +528,8 @@ class StilmanPlanner:
             s.release_cells += reach.visited - cells
             return ok
 
-        chain = chn.chain_world(index, k, o.id, lambda c: self.movability(k, c))
+        ident = ident if cfg.social_movability else None
+        chain = chn.chain_world(index, k, o.id, lambda c: self.movability(k, c), ident)
         ms = ManipSearch(
             index, io, r, cfg.push_step, math.radians(cfg.rotation_unit_deg),
             cfg.rotation_unit_cost, cfg.push_cost, not push_only,

@@ -25,6 +25,13 @@ from snamo.world.knowledge import Knowledge, KnownObstacle, Movability
 #: push stops at them (the behaviour before).
 CHAIN_PUSH = True
 
+#: A chain push pushes an unidentified body ahead (social movability) only if an
+#: observation detour from the search's node sees it whole (:class:`.moves.Identify`):
+#: no transfer through a body no detour can see is found, to be dropped after SC's
+#: recursion from it (:func:`.moves.move_of` has no detour then). False: any
+#: unidentified candidate is chainable (its transfers found, then dropped).
+IDENTIFIABLE_FILTER = True
+
 #: A chain node's bodies: (obstacle id, displacement along the robot's heading).
 ChainState = tuple[tuple[str, float], ...]
 #: The bodies a chain push moved, where it left them.
@@ -33,13 +40,29 @@ Chained = tuple[tuple[str, Polygon], ...]
 
 class ChainWorld:
     """The known world of one manipulation search of obstacle ``held``, for chain
-    pushes of the obstacles ``chainable``."""
+    pushes of the obstacles ``chainable``, and of those of ``pending`` that ``may``
+    (asked once per body, at its first contact: :func:`chain_world`)."""
 
-    def __init__(self, index: ExactIndex, held: str, chainable: Collection[str]) -> None:
+    def __init__(
+        self,
+        index: ExactIndex,
+        held: str,
+        chainable: Collection[str],
+        pending: Collection[str] = (),
+        may: Callable[[str], bool] | None = None,
+    ) -> None:
         self.index = index
         self.held = held
         self.chainable = frozenset(chainable)
+        self.pending = frozenset(pending) if may is not None else frozenset()
+        self._may = may
         self._io = index.obstacle_index(held)
+
+    def may_push(self, name: str) -> bool:
+        """May a chain push push ``name`` ahead of the held obstacle?"""
+        if name in self.chainable:
+            return True
+        return name in self.pending and self._may is not None and self._may(name)
 
     def _name(self, i: int) -> str:
         key = self.index.keys[i]
@@ -85,8 +108,7 @@ class ChainWorld:
                 out.append(BOUNDS)
             return out
 
-        res = chain_push(self.held, dx, dy, polygon_of, hits, self.chainable.__contains__,
-                         idx.bounds)  # fmt: skip
+        res = chain_push(self.held, dx, dy, polygon_of, hits, self.may_push, idx.bounds)
         if res.length <= 0.0:
             return res, state
         total = dict(state)
@@ -127,19 +149,37 @@ def vertices(p: Polygon) -> np.ndarray:
 
 
 def chain_world(
-    index: ExactIndex, k: Knowledge, held: str, movability: Callable[[KnownObstacle], Movability]
+    index: ExactIndex,
+    k: Knowledge,
+    held: str,
+    movability: Callable[[KnownObstacle], Movability],
+    identifiable: Callable[[KnownObstacle], bool] | None = None,
 ) -> ChainWorld | None:
     """The chain world of a manipulation search of ``held`` (None: :data:`CHAIN_PUSH`
     off, or nothing the robot may move by a chain): the known obstacles that are
     candidates under the planner's rules (``movability``: movable, or under the social
     ones not identified yet: a move pushing one ahead goes through the observation
     detour that identifies it first, :mod:`.moves`), never an unmovable, blacklisted or
-    unidentifiable one."""
+    unidentifiable one. An unidentified one is pushed ahead only if ``identifiable``
+    says an observation detour from the search's node sees it whole (asked at its first
+    contact: :class:`.moves.Identify`, cached per node); without ``identifiable``, any.
+    With :data:`IDENTIFIABLE_FILTER` off, any too (the behaviour before)."""
     if not CHAIN_PUSH:
         return None
-    may = (Movability.MOVABLE, Movability.UNKNOWN)
-    ids = [o.id for o in k.obstacles.values() if o.id != held and movability(o) in may]
-    return ChainWorld(index, held, ids) if ids else None
+    known, unknown = [], []
+    for o in k.obstacles.values():
+        if o.id != held:
+            m = movability(o)
+            if m == Movability.MOVABLE:
+                known.append(o.id)
+            elif m == Movability.UNKNOWN:
+                unknown.append(o.id)
+    if identifiable is None or not IDENTIFIABLE_FILTER:
+        known, unknown = known + unknown, []
+    if not (known or unknown):
+        return None
+    may = None if identifiable is None else (lambda oid: identifiable(k.obstacles[oid]))
+    return ChainWorld(index, held, known, unknown, may)
 
 
 def move_in(

@@ -25,7 +25,7 @@ import numpy as np
 from snamo.geometry import Pose
 from snamo.planners.actions import ccw_vertices
 from snamo.planners.plan import Action, Component, Kind
-from snamo.planners.social import Observation, compute_c0_c1, get_last_look_q
+from snamo.planners.social import Observation, compute_c0_c1, get_last_look_q, get_qL, sees_whole
 from snamo.planners.stilman.manip import Transfer
 from snamo.planners.transit import transit
 from snamo.world.knowledge import Knowledge, KnownObstacle
@@ -71,6 +71,33 @@ def look_at(
             index.segment_clear,
         )  # fmt: skip
     return look
+
+
+class Identify:
+    """Does an observation detour from the robot at ``q`` (an SC node: ``gw``'s grid
+    holds it, ``field`` is the cost field from ``q``) see an obstacle whole? The look of
+    :func:`look_at` exists for any grasp the robot reaches exactly then: ``q`` itself
+    sees it, or a configuration the robot reaches does (a cell of
+    :func:`~snamo.planners.social.get_qL` of finite cost; the grasp is reached too, so
+    :func:`~snamo.planners.social.compute_c0_c1` finds the pair). Asked once per body
+    per node (cached): a chain push pushes an unidentified body ahead only if the
+    answer is yes (:func:`.chain.chain_world`)."""
+
+    def __init__(self, gw: GridWorld, sensor: SensorSpec, q: Pose, field: np.ndarray) -> None:
+        self.gw, self.sensor, self.q, self.field = gw, sensor, q, field
+        self._seen: dict[str, bool] = {}
+
+    def __call__(self, body: KnownObstacle) -> bool:
+        hit = self._seen.get(body.id)
+        if hit is None:
+            verts = ccw_vertices(body.polygon)
+            ok, _ = sees_whole(np.array([self.q.xy], dtype=np.float64), verts, self.sensor)
+            hit = bool(ok[0])
+            if not hit:
+                cells, _ = get_qL(self.gw.grid, verts, self.sensor)
+                hit = bool(np.isfinite(self.field[cells[:, 1], cells[:, 0]]).any())
+            self._seen[body.id] = hit
+        return hit
 
 
 def unidentified_ahead(k: Knowledge, t: Transfer) -> KnownObstacle | None:
