@@ -64,7 +64,7 @@ from snamo.planners.plan import Action, Component, Kind, Plan, PlanStats
 from snamo.planners.social import Observation, TabooLayer, compute_c0_c1, get_last_look_q
 from snamo.planners.stilman import chain as chn
 from snamo.planners.stilman.manip import ManipSearch, Transfer, access_cells, grasps
-from snamo.planners.stilman.rch import RCHResult, access_hits, rch
+from snamo.planners.stilman.rch import RCHResult, access_hits, rch, rch_grids
 from snamo.planners.stilman.search import _Search
 from snamo.planners.transit import attach, attach_offset, transit
 from snamo.planners.wu_levihn import WuLevihnPlanner  # imported here, not in a plan's clock
@@ -97,6 +97,9 @@ CLOSED_RELEASE = True
 #: the robot from that obstacle's grasps (an obstacle on the RCH path to a grasp it
 #: cannot reach; :func:`~snamo.planners.stilman.rch.access_hits`), then tries again.
 ACCESS_MOVES = True
+#: A node connects through one obstacle towards one target cell once: a second RCH or
+#: access hit of the same pair (the same transfers, the same subtrees) is not searched again.
+CONNECT_MEMO = True
 #: What entering a candidate's cells costs the RCH, beyond ``push_cost`` (per metre).
 RCH_OBSTACLE_WEIGHT = 1.0
 #: The connect step tries Wu & Levihn's one-move search first (``_one_move``), with
@@ -315,25 +318,37 @@ class StilmanPlanner:
         ]
         if not candidates:
             return None
-        weight, owner = self._rch_grids(candidates)
+        weight, owner = rch_grids(gw.grid, candidates, RCH_OBSTACLE_WEIGHT + cfg.push_cost)
         field = gw.search.cost_field(gw.grid.occ, start)
         offset = attach_offset(gw.grid, start, q.x, q.y)
         gcell = gw.frame.world_to_cell(goal.x, goal.y)
         frame = gw.frame
         reached = np.isfinite(field) if RCH_SEPARATES else None
+        failed: set[tuple[str, tuple[int, int]]] = set()  # (obstacle, target) tried in vain
+
+        def connect(h: RCHResult) -> tuple[list[Move], Component | Plan] | None:
+            """:meth:`_connect` through ``h``, unless this node tried it in vain already (the
+            same obstacle and target: the same transfers and subtrees, :data:`CONNECT_MEMO`)."""
+            key = (candidates[h.obstacle].id, h.target)
+            if CONNECT_MEMO and key in failed:
+                return None
+            found = self._connect(s, k, index, q, candidates[h.obstacle], field, offset, h,
+                                  moved, depth)  # fmt: skip
+            failed.add(key)  # (no plan, or out of budget: the caller returns)
+            return found
+
         while not s.out_of_time():
             hit = rch(weight, owner, start, gcell, frame.resolution, reached)
             if hit is None:
                 return None
-            o = candidates[hit.obstacle]
-            found = self._connect(s, k, index, q, o, field, offset, hit, moved, depth)
+            found = connect(hit)
             if found is not None or s.out_of_time():
                 return found
             if ACCESS_MOVES:  # then what keeps the robot from o's grasps, if anything
+                o = candidates[hit.obstacle]
                 cells = access_cells(index, frame, o.polygon, r, cfg.manip_clearance, field)
                 for h in access_hits(weight, owner, start, hit.obstacle, cells, frame.resolution):
-                    found = self._connect(s, k, index, q, candidates[h.obstacle], field, offset,
-                                          h, moved, depth)  # fmt: skip
+                    found = connect(h)
                     if found is not None or s.out_of_time():
                         return found
             weight[owner == hit.obstacle] = np.inf  # the avoid list: next obstacle
@@ -425,27 +440,6 @@ class StilmanPlanner:
         cfg = self.config
         budget = {"expansion_budget": cfg.expansion_budget, "time_budget_s": cfg.time_budget_s}
         return self._one_planner(budget).stuck_look(knowledge, q_r, q_goal, tried)
-
-    def _rch_grids(self, candidates: list[KnownObstacle]) -> tuple[np.ndarray, np.ndarray]:
-        """The RCH's weights (inf: a wall or an obstacle that stays; 1 + ``push_cost`` inside
-        a candidate: moving it costs ``push_cost`` per metre, and more than going round;
-        1 free) and each cell's candidate (-1: none)."""
-        grid = self.gw.grid
-        shape = grid.occ.shape
-        cand = np.zeros(shape, dtype=np.int16)
-        owner = np.full(shape, -1, dtype=np.int64)
-        for i, o in enumerate(candidates):
-            m = grid.mask(OBST + o.id)
-            h, w = m.mask.shape
-            if not (h and w):
-                continue
-            window = (slice(m.iy0, m.iy0 + h), slice(m.ix0, m.ix0 + w))
-            cand[window] += m.mask
-            owner[window][m.mask] = i
-        fixed = grid.occ - cand
-        weight = np.where(cand > 0, RCH_OBSTACLE_WEIGHT + self.config.push_cost, 1.0)
-        weight[fixed > 0] = np.inf
-        return weight, owner
 
     def _manip(
         self,

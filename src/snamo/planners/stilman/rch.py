@@ -12,10 +12,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from snamo.grid.kernels.rch import rch_kernel
+from snamo.planners.context import OBST
+
+if TYPE_CHECKING:
+    from snamo.grid.occupancy import OccupancyGrid
+    from snamo.world.knowledge import KnownObstacle
 
 SQRT2 = math.sqrt(2.0)
 
@@ -28,6 +34,29 @@ class RCHResult:
     obstacle: int
     target: tuple[int, int]
     crossed: np.ndarray  # (m, 2) cells (ix, iy)
+
+
+def rch_grids(
+    grid: OccupancyGrid, candidates: list[KnownObstacle], inside: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """The RCH's weights (inf: a wall or an obstacle that stays; ``inside`` in a candidate's
+    cells, ``1 + push_cost`` for select-connect: moving it costs ``push_cost`` per metre, and
+    more than going round; 1 free) and each cell's candidate (-1: none), on ``grid``."""
+    shape = grid.occ.shape
+    cand = np.zeros(shape, dtype=np.int16)
+    owner = np.full(shape, -1, dtype=np.int64)
+    for i, o in enumerate(candidates):
+        m = grid.mask(OBST + o.id)
+        h, w = m.mask.shape
+        if not (h and w):
+            continue
+        window = (slice(m.iy0, m.iy0 + h), slice(m.ix0, m.ix0 + w))
+        cand[window] += m.mask
+        owner[window][m.mask] = i
+    fixed = grid.occ - cand
+    weight = np.where(cand > 0, inside, 1.0)
+    weight[fixed > 0] = np.inf
+    return weight, owner
 
 
 def rch(
