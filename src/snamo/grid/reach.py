@@ -153,6 +153,9 @@ class Releases:
                 np.int32(self._kstamp), r._seen, np.int32(r._stamp), r._queue,
             )  # fmt: skip
             r.visited += int(n)
+            if code == 2:  # no goal or no start: a no, but K is not closed with ``mask``
+                self.proved += 1
+                return False
             if code == 0:
                 self.proved += 1
                 self._prev = mask

@@ -238,14 +238,15 @@ def closed_kernel(
     the closed set they make, which holds no goal: no. Returns ``(code, cells)``:
     code 0 no (the flood's cells are then added to ``K``, free and closed with
     ``mask``: the caller's ``prev`` becomes ``mask``), 1 not proved (ask
-    :func:`reach_kernel`); cells: the freed ones, the cells of ``K`` tried and those
-    the flood popped."""
+    :func:`reach_kernel`), 2 no without a proof (the point attaches nowhere, or no goal
+    is left: :func:`reach_kernel`'s no too; ``K`` is closed with ``prev`` only, which
+    stays); cells: the freed ones, the cells of ``K`` tried and those the flood popped."""
     ny, nx = base.shape
     start, t1, t2 = _ends(base, mask, ix0, iy0, xmin, ymin, res, px, py, gx, gy, tx, ty, ring)
     if start < 0:
-        return 0, 0
+        return 2, 0
     if t1 < 0 and t2 < 0 and nregion == 0:
-        return 0, 0
+        return 2, 0
     if (t1 >= 0 and kseen[t1] == kstamp) or (t2 >= 0 and kseen[t2] == kstamp):
         return 1, 0
     scan = 0
