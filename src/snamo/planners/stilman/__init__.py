@@ -63,6 +63,7 @@ from snamo.planners.context import OBST, ExactIndex, GridWorld
 from snamo.planners.plan import Action, Component, Kind, Plan, PlanStats
 from snamo.planners.social import Observation, TabooLayer, compute_c0_c1, get_last_look_q
 from snamo.planners.stilman import chain as chn
+from snamo.planners.stilman import chain_release as chr_
 from snamo.planners.stilman.manip import ManipSearch, Transfer, access_cells, grasps
 from snamo.planners.stilman.rch import RCHResult, access_hits, rch, rch_grids
 from snamo.planners.stilman.search import _Search
@@ -141,6 +142,7 @@ class StilmanPlanner:
         self.bounds = bounds
         self.gw = GridWorld(bounds, resolution, robot.radius)
         self._reach = Reach(self.gw.frame)
+        self._chain_reach = Reach(self.gw.frame)  # chain pushes' release tests, their own
         self.clock = clock
         self._social_settings = social_settings or {}
         self._social: SocialCostLayer | None = None
@@ -501,6 +503,8 @@ class StilmanPlanner:
             s.release_cells += reach.visited - cells
 
         releases = Releases(reach, base, s.q_goal.xy, target, region)
+        chain_tests = chr_.ChainReleases(self._chain_reach, base, grid, s.q_goal.xy, target,
+                                         region)  # fmt: skip
 
         def is_release(verts: np.ndarray, x: float, y: float, chained: chn.Chained = ()) -> bool:
             s.stats.steps_simulated += 1
@@ -518,7 +522,9 @@ class StilmanPlanner:
             s.stats.c3_searches += 1
             cells = reach.visited
             m = grid.mask_for(verts, checked=False)
-            if chained:  # what a chain push moved, moved in place: the plain flood
+            if chr_.CHAIN_PROOF and CLOSED_RELEASE and chained:
+                ok = chain_tests.test(m, (x, y), chained)  # the proof, bodies in the mask
+            elif chained:  # what a chain push moved, moved in place: the plain flood
                 chn.move_in(base, grid, chained)
                 ok = reach.reachable(base, m, (x, y), s.q_goal.xy, target, region)
                 chn.move_in(base, grid, chained, -1)  # (base is this search's own copy)
@@ -526,7 +532,7 @@ class StilmanPlanner:
                 ok = releases.test(m, (x, y))
             else:
                 ok = reach.reachable(base, m, (x, y), s.q_goal.xy, target, region)
-            s.release_cells += reach.visited - cells
+            s.release_cells += reach.visited - cells + chain_tests.take_work()
             return ok
 
         chain = chn.chain_world(index, k, o.id, lambda c: self.movability(k, c))
