@@ -65,7 +65,7 @@ from snamo.planners.social import Observation, TabooLayer
 from snamo.planners.stilman import chain as chn
 from snamo.planners.stilman import chain_release as chr_
 from snamo.planners.stilman.manip import ManipSearch, Transfer, access_cells, grasps
-from snamo.planners.stilman.moves import Identify, Move, look_at, move_of
+from snamo.planners.stilman.moves import Identify, Move, PlacementRule, look_at, move_of
 from snamo.planners.stilman.rch import RCHResult, access_hits, rch, rch_grids
 from snamo.planners.stilman.search import _Search
 from snamo.planners.transit import attach, attach_offset, transit
@@ -102,6 +102,10 @@ ACCESS_MOVES = True
 #: A node connects through one obstacle towards one target cell once: a second RCH or
 #: access hit of the same pair (the same transfers, the same subtrees) is not searched again.
 CONNECT_MEMO = True
+#: S-NAMO's placement rule: the plan's first move looks before a push into a taboo zone
+#: over unobserved space (:func:`.moves.unobserved_ends`); without it the executor stops
+#: that push at the zone and select-connect, knowing no more, plans it again.
+PLACEMENT_LOOK = True
 #: What entering a candidate's cells costs the RCH, beyond ``push_cost`` (per metre).
 RCH_OBSTACLE_WEIGHT = 1.0
 #: The connect step tries Wu & Levihn's one-move search first (``_one_move``), with
@@ -372,7 +376,7 @@ class StilmanPlanner:
             rest = self._select_connect(s, k2, t.poses[-1], done, depth + 1)
             gw.sync(k)
             if rest is not None:
-                move = self._move(index, k, q, o, t, field)
+                move = self._move(index, k, q, o, t, field, depth == 0)
                 if move is not None:
                     return [move, *rest[0]], rest[1]
             if s.out_of_time():
@@ -557,13 +561,20 @@ class StilmanPlanner:
 
     def _move(
         self, index: ExactIndex, k: Knowledge, q: Pose, o: KnownObstacle, t: Transfer,
-        field: np.ndarray,
+        field: np.ndarray, first: bool,
     ) -> Move | None:  # fmt: skip
-        """The move of transfer ``t`` from the robot at ``q`` (:func:`.moves.move_of`)."""
-        g, cfg = t.grasp, self.config
+        """The move of transfer ``t`` from the robot at ``q`` (:func:`.moves.move_of`;
+        ``first``: the plan's first move, which looks before a risky push)."""
+        g, cfg, geo = t.grasp, self.config, self.robot.geometric
         held_look = self._looks.get((o.id, g.edge, g.slot))
+        rule = None
+        if first and PLACEMENT_LOOK and cfg.social_placement and geo is not None:
+            taboo = TabooLayer(k.taboo_zones + self._auto_taboo)
+            rule = PlacementRule(
+                taboo, geo, self.gw.frame.resolution, k.sense_step or cfg.push_step
+            )
         return move_of(self.gw, self.robot.semantic, cfg.social_movability, cfg.push_step,
-                       held_look, index, k, q, o, t, field)  # fmt: skip
+                       held_look, index, k, q, o, t, field, rule)  # fmt: skip
 
 
 __all__ = ["Move", "StilmanPlanner"]

@@ -21,9 +21,12 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
+from shapely import affinity
+from shapely.geometry import Polygon
 
-from snamo.geometry import Pose
+from snamo.geometry import Pose, wrap_angle
 from snamo.planners.actions import ccw_vertices
+from snamo.planners.lookahead import look_target, needs_look
 from snamo.planners.plan import Action, Component, Kind
 from snamo.planners.social import Observation, compute_c0_c1, get_last_look_q, get_qL, sees_whole
 from snamo.planners.stilman.manip import Transfer
@@ -32,7 +35,21 @@ from snamo.world.knowledge import Knowledge, KnownObstacle
 
 if TYPE_CHECKING:
     from snamo.planners.context import ExactIndex, GridWorld
+    from snamo.planners.social import TabooLayer
     from snamo.scenario.model import SensorSpec
+
+
+@dataclass(frozen=True)
+class PlacementRule:
+    """What the look before a risky push needs (:mod:`snamo.planners.lookahead`, the
+    rule the executor applies at every push step, ``validity.entering_unobserved``):
+    the call's taboo zones, the geometric sensor, the planning resolution and the
+    distance between the poses where the robot senses while it pushes."""
+
+    taboo: TabooLayer
+    sensor: SensorSpec
+    spacing: float
+    step: float
 
 
 @dataclass(frozen=True)
@@ -100,6 +117,48 @@ class Identify:
         return hit
 
 
+def push_segments(t: Transfer, polygon: Polygon) -> list[tuple[Polygon, float, float, Pose]]:
+    """The translations of transfer ``t`` as the executor runs them (consecutive poses
+    of one heading: one push, ``sim.motion``): per translation, the held obstacle's
+    footprint where it starts (``polygon`` carried rigidly, its turns about the robot's
+    centre), its displacement and the robot's pose there."""
+    out: list[tuple[Polygon, float, float, Pose]] = []
+    poses, poly, i = t.poses, polygon, 0
+    while i < len(poses) - 1:
+        a, j = poses[i], i
+        while j + 1 < len(poses) and abs(wrap_angle(poses[j + 1].yaw - a.yaw)) <= 1e-9:
+            j += 1
+        if j == i:  # a turn in place holding the obstacle
+            b = poses[i + 1]
+            poly = affinity.rotate(poly, wrap_angle(b.yaw - a.yaw), (a.x, a.y), use_radians=True)
+            poly = affinity.translate(poly, b.x - a.x, b.y - a.y)
+            i += 1
+            continue
+        dx, dy = poses[j].x - a.x, poses[j].y - a.y
+        if math.hypot(dx, dy) > 1e-9:
+            out.append((poly, dx, dy, a))
+        poly, i = affinity.translate(poly, dx, dy), j
+    return out
+
+
+def unobserved_ends(
+    k: Knowledge, rule: PlacementRule, o: KnownObstacle, t: Transfer
+) -> np.ndarray | None:
+    """The points of ``t``'s end placements the robot will not have observed when a
+    translation of it carries ``o`` into a taboo zone it is not in
+    (:func:`~snamo.planners.lookahead.needs_look` per translation, from the looks made
+    so far and the poses where it senses along that translation), or None: the
+    executor would stop such a push at the zone (``unobserved placement``), and
+    select-connect, knowing no more there, would plan it again."""
+    missing = []
+    for poly, dx, dy, a in push_segments(t, o.polygon):
+        pose = (a.x, a.y, a.yaw)
+        m = needs_look(k, rule.taboo, rule.sensor, poly, dx, dy, rule.spacing, pose, rule.step)
+        if m is not None:
+            missing.append(m)
+    return np.concatenate(missing) if missing else None
+
+
 def unidentified_ahead(k: Knowledge, t: Transfer) -> KnownObstacle | None:
     """The first body ``t``'s chain push pushes ahead that is not identified, if any."""
     for cid in t.chained_ids:
@@ -121,10 +180,15 @@ def move_of(
     o: KnownObstacle,
     t: Transfer,
     field: np.ndarray,
+    placement: PlacementRule | None = None,
 ) -> Move | None:
     """The move of transfer ``t`` of ``o`` from the robot at ``q`` (module doc;
     ``held_look``: the detour to the grasp found for an unidentified ``o``). None: no
-    approach (or no detour seeing a body that must be identified first)."""
+    approach (or no detour seeing a body that must be identified first). With
+    ``placement`` (S-NAMO's placement rule, the plan's first move), a transfer that
+    would carry ``o`` into a taboo zone over unobserved space goes through a look
+    (``c0``) from which the geometric cone holds those points whole, as the one-move
+    planner's push does; none: no move (a blind push)."""
     g = t.grasp
     c0: Component | None = None
     look = held_look if social_movability and o.cls is None else None
@@ -134,6 +198,14 @@ def move_of(
             look = look_at(gw, sensor, index, q, ccw_vertices(body.polygon), g.pose, field)
             if look is None:
                 return None  # never pushed ahead before it is identified
+    if look is None and placement is not None:
+        missing = unobserved_ends(k, placement, o, t)
+        if missing is not None:
+            target = look_target(missing, placement.spacing)
+            look = compute_c0_c1(gw.grid, gw.search, target, placement.sensor, q.xy, g.pose.xy,
+                                 g.pose.yaw, field, math.inf, index.segment_clear)  # fmt: skip
+            if look is None:
+                return None  # no look sees where it would end: never pushed blind
     if look is not None:
         c0, c1 = look.c0, look.c1
     else:
