@@ -4,10 +4,12 @@ On ``gen-r4-o20-10x10-s0-47.yaml`` (goal 0) many-move S-NAMO's select-connect pl
 a transfer of box_3 3.35 m east into a taboo zone, its end placement never observed.
 The executor stops such a push before the box enters the zone (``unobserved
 placement``, the rule of :mod:`snamo.planners.lookahead`), and select-connect, knowing
-no more there, planned the same transfer again: 166 re-plans, the goal lost on the
-200-plan limit. The plan's first move now looks first, as the one-move planner's push
-does (:func:`snamo.planners.stilman.moves.unobserved_ends`,
-:data:`~snamo.planners.stilman.PLACEMENT_LOOK`).
+no more there, planned the same transfer again from where the robot stood: 166
+re-plans, the goal lost on the 200-plan limit. The plan's first move now looks first
+where a look sees the end placement, as the one-move planner's push does, and is no
+move when no look does and the executor would refuse its first step
+(:func:`snamo.planners.stilman.moves.unobserved_ends`,
+:data:`~snamo.planners.stilman.PLACEMENT_LOOK`): reached in 35 plans.
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ from snamo.planners.stilman.moves import push_segments
 from snamo.sim.simulator import SimOptions, Simulation
 
 WORLD = Path(__file__).parent / "data" / "study" / "gen-r4-o20-10x10-s0-47.yaml"
-PLANS = 60  # the fixed run takes 34 plans; the loop would take them all
+PLANS = 60  # the fixed run takes 35 plans; the loop would take them all
 
 
 def _goal_0(monkeypatch: pytest.MonkeyPatch, look: bool) -> dict[str, object]:

@@ -26,7 +26,7 @@ from shapely.geometry import Polygon
 
 from snamo.geometry import Pose, wrap_angle
 from snamo.planners.actions import ccw_vertices
-from snamo.planners.lookahead import look_target, needs_look
+from snamo.planners.lookahead import entry_distance, look_target, needs_look
 from snamo.planners.plan import Action, Component, Kind
 from snamo.planners.social import Observation, compute_c0_c1, get_last_look_q, get_qL, sees_whole
 from snamo.planners.stilman.manip import Transfer
@@ -143,20 +143,23 @@ def push_segments(t: Transfer, polygon: Polygon) -> list[tuple[Polygon, float, f
 
 def unobserved_ends(
     k: Knowledge, rule: PlacementRule, o: KnownObstacle, t: Transfer
-) -> np.ndarray | None:
+) -> tuple[np.ndarray | None, bool]:
     """The points of ``t``'s end placements the robot will not have observed when a
     translation of it carries ``o`` into a taboo zone it is not in
     (:func:`~snamo.planners.lookahead.needs_look` per translation, from the looks made
-    so far and the poses where it senses along that translation), or None: the
-    executor would stop such a push at the zone (``unobserved placement``), and
-    select-connect, knowing no more there, would plan it again."""
-    missing = []
-    for poly, dx, dy, a in push_segments(t, o.polygon):
+    so far and the poses where it senses along that translation), or None; and whether
+    the executor would stop ``t`` at once (``unobserved placement`` before any new
+    sight: its first motion a translation whose first step enters a zone, the robot
+    standing where it senses from)."""
+    missing, at_once = [], False
+    for n, (poly, dx, dy, a) in enumerate(push_segments(t, o.polygon)):
         pose = (a.x, a.y, a.yaw)
         m = needs_look(k, rule.taboo, rule.sensor, poly, dx, dy, rule.spacing, pose, rule.step)
         if m is not None:
             missing.append(m)
-    return np.concatenate(missing) if missing else None
+            if n == 0 and a == t.poses[0]:
+                at_once = entry_distance(rule.taboo, poly, dx, dy, rule.step) == 0.0
+    return (np.concatenate(missing) if missing else None), at_once
 
 
 def unidentified_ahead(k: Knowledge, t: Transfer) -> KnownObstacle | None:
@@ -188,7 +191,10 @@ def move_of(
     ``placement`` (S-NAMO's placement rule, the plan's first move), a transfer that
     would carry ``o`` into a taboo zone over unobserved space goes through a look
     (``c0``) from which the geometric cone holds those points whole, as the one-move
-    planner's push does; none: no move (a blind push)."""
+    planner's push does. With none, the move as it is (the executor stops the push at
+    the zone, and the re-plan knows what the robot saw on its way there), unless the
+    executor would refuse its first step: then no move (it would only be planned
+    again from where it stands, knowing no more)."""
     g = t.grasp
     c0: Component | None = None
     look = held_look if social_movability and o.cls is None else None
@@ -199,13 +205,15 @@ def move_of(
             if look is None:
                 return None  # never pushed ahead before it is identified
     if look is None and placement is not None:
-        missing = unobserved_ends(k, placement, o, t)
+        missing, at_once = unobserved_ends(k, placement, o, t)
         if missing is not None:
             target = look_target(missing, placement.spacing)
             look = compute_c0_c1(gw.grid, gw.search, target, placement.sensor, q.xy, g.pose.xy,
                                  g.pose.yaw, field, math.inf, index.segment_clear)  # fmt: skip
-            if look is None:
-                return None  # no look sees where it would end: never pushed blind
+            if look is None and at_once:
+                return None  # refused at its first step, the robot seeing nothing new
+            # Else, with no look, the move as it is: the executor stops the push at the
+            # zone, and the re-plan knows what the robot saw on its way there.
     if look is not None:
         c0, c1 = look.c0, look.c1
     else:
