@@ -96,10 +96,10 @@ def test_the_run_executes_the_planned_chain_push(monkeypatch: pytest.MonkeyPatch
     chosen: list[tuple[Polygon, Polygon]] = []
     real = StilmanPlanner._move
 
-    def spy(self, index, k, q, o, t, field):  # type: ignore[no-untyped-def]
+    def spy(self, index, k, q, o, t, *rest):  # type: ignore[no-untyped-def]
         for cid, poly in t.chained:
             chosen.append((index.geoms[index.obstacle_index(cid)], poly))
-        return real(self, index, k, q, o, t, field)
+        return real(self, index, k, q, o, t, *rest)
 
     monkeypatch.setattr(StilmanPlanner, "_move", spy)
     res = run_scenario(s, "stilman", options=SimOptions(diagnose=False), expansion_budget=BUDGET)

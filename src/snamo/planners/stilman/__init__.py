@@ -561,7 +561,7 @@ class StilmanPlanner:
 
     def _move(
         self, index: ExactIndex, k: Knowledge, q: Pose, o: KnownObstacle, t: Transfer,
-        field: np.ndarray, first: bool,
+        field: np.ndarray, first: bool = False,
     ) -> Move | None:  # fmt: skip
         """The move of transfer ``t`` from the robot at ``q`` (:func:`.moves.move_of`;
         ``first``: the plan's first move, which looks before a risky push)."""
