@@ -27,41 +27,27 @@ from snamo.scenario.load import scenario_from_dict
 from snamo.scenario.write import scenario_to_dict
 from snamo.sim.promises import PromiseViolation
 from snamo.sim.simulator import Simulation
+from worlds import hall_document
 
 TOL = 1e-3  # the project's contact tolerance, written out (no import from the code)
 
-# A 10 m x 4 m hall split by a wall with a 1.4 m door at x = 5.
-BASE: dict[str, Any] = {
-    "format": "snamo/1",
-    "name": "people",
-    "resolution": 0.05,
-    "world": {
-        "bounds": [0, 0, 10, 4],
-        "walls": [
-            {"id": "w_low", "polygon": [[4.8, 0], [5.2, 0], [5.2, 1.3], [4.8, 1.3]]},
-            {"id": "w_high", "polygon": [[4.8, 2.7], [5.2, 2.7], [5.2, 4], [4.8, 4]]},
-        ],
-        "obstacles": [
-            {"id": "box", "class": "box", "polygon": [[7, 0.5], [7.6, 0.5], [7.6, 1.1], [7, 1.1]]}
-        ],
-    },
-    "robot": {
-        "radius": 0.25,
-        "start": [1, 2, 0],
-        "goals": [[9, 2, 0]],
-        "movable_classes": ["box"],
-        "knows": "everything",
-    },
-    "humans": [
-        {
-            "id": "h1",
-            "radius": 0.25,
-            "start": [9, 3],
-            "route": [[6, 2.0], [1, 1.0]],
-            "speed": 0.8,
-        },
-    ],
-}
+
+def _base() -> dict[str, Any]:
+    """The hall of tests/worlds.py (a 10 m x 4 m hall split by a wall with a 1.4 m door
+    at x = 5) with a box east of the door, nothing push-only, and a walker."""
+    d = hall_document()
+    d["name"] = "people"
+    d["world"]["obstacles"] = [
+        {"id": "box", "class": "box", "polygon": [[7, 0.5], [7.6, 0.5], [7.6, 1.1], [7, 1.1]]}
+    ]
+    del d["robot"]["push_only_classes"]
+    d["humans"] = [
+        {"id": "h1", "radius": 0.25, "start": [9, 3], "route": [[6, 2.0], [1, 1.0]], "speed": 0.8}
+    ]
+    return d
+
+
+BASE: dict[str, Any] = _base()
 
 
 def scenario(**changes: Any) -> Any:

@@ -149,7 +149,7 @@ def reach_kernel(
     point ``(px, py)``'s attached cell?
     Returns ``(reached, cells visited)``. ``seen``: one int32 per cell, current where it
     equals ``stamp`` (never cleared); ``queue``: one int64 per cell."""
-    ny, nx = base.shape
+    nx = base.shape[1]
     start, t1, t2 = _ends(base, mask, ix0, iy0, xmin, ymin, res, px, py, gx, gy, tx, ty, ring)
     if start < 0:
         return False, 0
@@ -166,20 +166,8 @@ def reach_kernel(
             return True, head
         cy = c // nx
         cx = c - cy * nx
-        for dy in range(-1, 2):
-            for dx in range(-1, 2):
-                if dx == 0 and dy == 0:
-                    continue
-                x = cx + dx
-                y = cy + dy
-                if x < 0 or y < 0 or x >= nx or y >= ny:
-                    continue
-                k = y * nx + x
-                if seen[k] == stamp or not _move_ok(base, mask, ix0, iy0, cx, cy, x, y):
-                    continue
-                seen[k] = stamp
-                queue[tail] = k
-                tail += 1
+        # no K here: ``seen`` stands in for it (the same test twice)
+        tail = _spread(base, mask, ix0, iy0, cx, cy, seen, stamp, seen, stamp, queue, tail)
     return False, head
 
 
