@@ -64,6 +64,7 @@ from snamo.planners.plan import Component, Kind, Plan, PlanStats
 from snamo.planners.social import Observation, TabooLayer
 from snamo.planners.stilman import chain as chn
 from snamo.planners.stilman import chain_release as chr_
+from snamo.planners.stilman import clearing as clr
 from snamo.planners.stilman.manip import ManipSearch, Transfer, access_cells, grasps
 from snamo.planners.stilman.moves import Identify, Move, PlacementRule, look_at, move_of
 from snamo.planners.stilman.rch import RCHResult, access_hits, rch, rch_grids
@@ -144,6 +145,7 @@ class StilmanPlanner:
         self._auto_taboo: tuple[TabooZone, ...] = ()
         self._looks: dict[tuple[str, int, int], Observation] = {}  # grasps' c0, per SC node
         self._one: WuLevihnPlanner | None = None  # SC's one-move planner, built on use
+        self._stops: dict[tuple[int, str], clr.Stops] = {}  # per (node's index, obstacle)
 
     @property
     def name(self) -> str:
@@ -191,6 +193,7 @@ class StilmanPlanner:
         search.expansion_limit = s.expansion_limit
         try:
             self._looks.clear()
+            self._stops.clear()
             self._wanted = TRANSFERS_PER_OBSTACLE[0]  # this pass's (the committed one's)
             self._sync_social(knowledge)
             found = None
@@ -321,6 +324,7 @@ class StilmanPlanner:
         reached = np.isfinite(field) if RCH_SEPARATES else None
         ident = Identify(gw, self.robot.semantic, q, field)  # the node's looks, per body
         failed: set[tuple[str, tuple[int, int]]] = set()  # (obstacle, target) tried in vain
+        cleared: set[tuple[str, int]] = set()  # clearing moves tried (clearing.py)
 
         def connect(h: RCHResult) -> tuple[list[Move], Component | Plan] | None:
             """:meth:`_connect` through ``h``, unless this node tried it in vain already (the
@@ -330,6 +334,11 @@ class StilmanPlanner:
                 return None
             found = self._connect(s, k, index, q, candidates[h.obstacle], field, offset, h,
                                   moved, depth, ident)  # fmt: skip
+            stops = self._stops.pop((id(index), key[0]), None)
+            if found is None and not s.out_of_time():  # first what stopped its transfers
+                found = clr.clear_then_connect(self, s, k, index, q, candidates[h.obstacle],
+                                               field, offset, h, moved, depth, ident, stops,
+                                               cleared)  # fmt: skip
             failed.add(key)  # (no plan, or out of budget: the caller returns)
             return found
 
@@ -451,6 +460,8 @@ class StilmanPlanner:
         target: tuple[int, int],
         crossed: np.ndarray,
         ident: Identify | None = None,
+        clear: Callable[[np.ndarray], bool] | None = None,
+        wanted: int | None = None,
     ) -> list[Transfer]:
         """Transfers of ``o`` after which the robot reaches ``target`` (a cell) or the
         goal (with :data:`KEYHOLE_FILTER`, only once the obstacle left the RCH path's
@@ -494,7 +505,7 @@ class StilmanPlanner:
             base[own.iy0 : own.iy0 + h, own.ix0 : own.ix0 + w] -= own.mask
         reach = self._reach
         region = None
-        if TARGET_COMPONENT:
+        if TARGET_COMPONENT and clear is None:
             cells = reach.visited
             region = reach.component(grid.occ, target)
             s.release_cells += reach.visited - cells
@@ -516,6 +527,8 @@ class StilmanPlanner:
                 shrunk = poly.buffer(-CONTACT_TOL, join_style="mitre")
                 if not taboo.not_in_taboo(np.array([shrunk], dtype=object))[0]:
                     return False
+            if clear is not None:  # a clearing move's release (clearing.py)
+                return clear(verts)
             s.stats.c3_searches += 1
             cells = reach.visited
             m = grid.mask_for(verts, checked=False)
@@ -539,7 +552,11 @@ class StilmanPlanner:
             cfg.rotation_unit_cost, cfg.push_cost, not push_only,
             cfg.rotations and not push_only, s.out_of_time, chain,
         )  # fmt: skip
-        out = ms.run(o.polygon, starts, is_release, self._wanted, SPREAD_RADII * r)
+        if clr.CLEARING and clear is None:
+            ms.stops = self._stops.setdefault((id(index), o.id), clr.Stops(
+                index, lambda b: self.is_candidate(k, k.obstacles[b])))  # fmt: skip
+        n_out = self._wanted if wanted is None else wanted
+        out = ms.run(o.polygon, starts, is_release, n_out, SPREAD_RADII * r)
         s.manip_expansions += ms.expansions
         if self._layer is not None and out:
             # The social placement cost of each release, weighted: backtracking tries

@@ -34,6 +34,7 @@ from snamo.grid.frame import GridFrame
 from snamo.planners.actions import ccw_vertices
 from snamo.planners.context import ExactIndex
 from snamo.planners.stilman.chain import ChainState, ChainWorld, released_bodies, state_key
+from snamo.planners.stilman.clearing import Stops
 from snamo.world.chain import CHAIN_GAP
 from snamo.world.sweep import rotate_points, rotation_points, shrunk_vertices
 
@@ -241,6 +242,8 @@ class ManipSearch:
         self.expansions = 0
         self._helds: list[_Held] = []
         self._screen = index.screen
+        #: what stopped its chain pushes (:class:`.clearing.Stops`), when asked
+        self.stops: Stops | None = None
 
     # -- what is held --------------------------------------------------------------------
     def _held(self, grasp: Grasp, v0: np.ndarray, sv0: np.ndarray) -> _Held:
@@ -365,6 +368,8 @@ class ManipSearch:
         c, s = math.cos(n.yaw), math.sin(n.yaw)
         held = shapely.polygons(w[self._helds[n.grasp].verts])
         res, state = self.chain.step(held, n.chain, n.x, n.y, self.step * c, self.step * s)
+        if self.stops is not None and res.short_of(self.step):
+            self.stops.record(self.chain, held, res, state, c, s)
         t = res.length
         if t <= 0.0:
             return []
