@@ -64,6 +64,9 @@ CLEARING = True
 #: Bodies cleared per failed connect at most, and transfers of each searched.
 CLEAR_BODIES = 2
 CLEAR_TRANSFERS = 2
+#: The held obstacle itself may be moved first, out of the way of a fixed obstacle (not a
+#: wall) that stopped its push (a corner that clips it), then its connect tried again.
+CLEAR_HELD = True
 #: How far along the push a cleared body must leave what stopped it (metres).
 CLEAR_LENGTH = 2.0
 
@@ -146,8 +149,9 @@ class Stops:
             self.stops.setdefault(key, Stop(name, u, corridor=corridor))
             out.append(key)
         stopper = self._geom(what)
+        held_too = CLEAR_HELD and not what.startswith(WALL) and not self.may_clear(name)
         for oid, p in bodies.items():
-            if oid == chain.held or not self.may_clear(oid):
+            if not self.may_clear(oid) or (oid == chain.held and not held_too):
                 continue
             if shapely.intersects(_swept(p, u, 4 * CHAIN_GAP), stopper):  # it met it
                 key = (oid, deg, what)
@@ -224,7 +228,7 @@ def _from(
     gw = p.gw
     k2 = k.copy()
     k2.obstacles[b.id] = replace(b, polygon=t.released)
-    done = moved | {b.id} | chn.move_known(k2, t.chained)
+    done = moved | ({b.id} - {o.id}) | chn.move_known(k2, t.chained)
     q2 = t.poses[-1]
     gw.sync(k2)
     index2 = ExactIndex(k2, p.robot.radius)
