@@ -54,3 +54,37 @@ def test_the_run_reaches_the_goal_by_the_clearing_move() -> None:
     assert g.reached, g.failure
     assert [m.id for m in g.moved][:1] == ["box_2"] and "box_1" in [m.id for m in g.moved]
     assert g.failed_pushes == 0
+
+
+HELD = Path(__file__).parent / "data" / "study" / "gen-r3-o10-8x8-s0-2.yaml"
+
+
+def _held_plan() -> Plan:
+    s = load_any(HELD)
+    p = make_planner("stilman", s, expansion_budget=BUDGET)
+    return p.make_plan(truth_of(s), s.robot.start, s.robot.goals[0])
+
+
+def test_the_held_obstacle_is_nudged_clear_of_a_fixed_corner_first() -> None:
+    """gen-r3-o10-8x8-s0-2.yaml#0 from the start, in the true world: box_2, pushed north
+    out of its doorway, meets table_1's corner (fixed) 1.05 m in, where about 1.12 m is
+    needed. The plan: box_1 out of the east doorway, box_2 nudged east until its push
+    north misses table_1 (a move that opens nothing), then box_2 pushed north."""
+    plan = _held_plan()
+    assert plan.found, plan.reason
+    ids, distances = [], []
+    p: Plan | None = plan
+    while p is not None and p.obstacle_id is not None:
+        ids.append(p.obstacle_id)
+        distances.append(p.push_distance)
+        p = p.follow_up
+    assert ids == ["box_1", "box_2", "box_2"]
+    assert distances[1] < 0.3 < distances[2]
+
+
+def test_without_moving_the_held_obstacle_first_there_is_no_plan(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.setattr(clearing, "CLEAR_HELD", False)
+    plan = _held_plan()
+    assert not plan.found and not plan.timed_out, plan.reason

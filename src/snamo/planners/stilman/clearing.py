@@ -16,17 +16,25 @@ the chain rule (:mod:`snamo.world.chain`) names what stopped it, and
   what stopped it;
 - the stopper itself, when it is a body the robot may move (the chain could not take it:
   :data:`~snamo.world.chain.CHAIN_BODIES`): cleared once its footprint is out of the
-  region the chain's bodies sweep :data:`CLEAR_LENGTH` further along the push.
+  region the chain's bodies sweep :data:`CLEAR_LENGTH` further along the push;
+- the held obstacle itself, when it met a fixed obstacle (not a wall: a corner that clips
+  its push, :data:`CLEAR_HELD`): cleared once its footprint swept along the push misses
+  that obstacle (``gen-r3-o10-8x8-s0-2.yaml#0``: box_2, pushed north out of its doorway,
+  meets table_1's corner 1.05 m in; nudged 0.14 m east first, it passes).
 
 When SC's connect through an obstacle finds no plan, :func:`clear_then_connect` moves
 first each of up to :data:`CLEAR_BODIES` such bodies (the most often met first): a
 manipulation search of the body whose release is that clearing condition (under the
 planner's rules: the white-list, the observation detour, no release in a taboo zone, the
-placement cost), up to :data:`CLEAR_TRANSFERS` transfers of it, and SC from each release
-(the body moved; the obstacle stays a candidate, so the RCH names it again there). Once
-per body and direction per node; their work counts in the call's budget (the
-manipulation searches' configurations). The plan is the clearing move, then SC's plan
-from there. Switch: :data:`CLEARING`.
+placement cost), up to :data:`CLEAR_TRANSFERS` transfers of it, and from each release the
+connect through the obstacle again, towards the same target, keeping the most transfers
+(``TRANSFERS_PER_OBSTACLE``'s last: its cheapest releases were tried already), and SC from
+each of those as always. The cleared body is not grasped again, but a chain push of the
+obstacle may push it ahead (box_2 south in the corridor, then pushed along by box_3): a
+full SC node there would not do, as the RCH may not cross a moved body. Once per body and
+direction per node; the work counts in the call's budget (the manipulation searches'
+configurations and release tests). The plan is the clearing move, then the connect's.
+Switch: :data:`CLEARING`.
 """
 
 from __future__ import annotations
