@@ -50,3 +50,26 @@ settings.register_profile(
 )
 settings.register_profile("quick", parent=settings.get_profile("ci"), max_examples=20)
 settings.load_profile(os.environ.get("SNAMO_HYPOTHESIS", "ci"))
+
+
+def pytest_sessionstart(session: object) -> None:
+    """Each process of the suite (``-n 2``) compiles its own share of the kernel families
+    first, then loads or compiles the rest: on an empty kernel cache (a fresh clone) the
+    processes split the compilation instead of both compiling everything at once
+    (about 35 s of CPU each on a 2-core machine). Alone (no ``-n``), nothing is done here:
+    the first simulation warms the kernels up, as in any run."""
+    worker = os.environ.get("PYTEST_XDIST_WORKER", "")
+    count = int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1"))
+    if not worker.startswith("gw") or count < 2:
+        return
+    from snamo.grid.kernels import FAMILIES
+    from snamo.sim.warmup import kernel_module, warm_up
+
+    size = {f: os.path.getsize(kernel_module(f).__file__) for f in FAMILIES}
+    load, share = [0] * count, [[] for _ in range(count)]  # type: ignore[var-annotated]
+    for f in sorted(FAMILIES, key=lambda f: (-size[f], f)):
+        i = load.index(min(load))
+        share[i].append(f)
+        load[i] += size[f]
+    mine = share[int(worker[2:]) % count]
+    warm_up([*mine, *(f for f in FAMILIES if f not in mine)], parallel=False)

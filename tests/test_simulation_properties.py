@@ -121,6 +121,9 @@ def assert_trace_safe(res: RunResult, s: Scenario, why: object) -> None:
             assert shifted.equals_exact(poly, 1e-9), (why, oid, "not moved with the robot")
 
 
+# One test per planner, so that the suite's processes share them out: 80 worlds each
+# (derandomized, hypothesis draws other worlds for each planner: 240 worlds in all).
+@pytest.mark.parametrize("name", ["namo", "snamo", "snamo:max_moves=2"])
 @settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     seed=st.integers(0, 10**6),
@@ -130,31 +133,29 @@ def assert_trace_safe(res: RunResult, s: Scenario, why: object) -> None:
 # A box whose outline grew when identified, after its push was planned: the end placement
 # was checked on the partial outline and the true one ended 0.038 m² inside zone t0.
 @example(seed=14765, knows="walls", occlusion=False)
-def test_runs_are_safe_and_social(seed: int, knows: str, occlusion: bool) -> None:
+def test_runs_are_safe_and_social(name: str, seed: int, knows: str, occlusion: bool) -> None:
     s = random_scenario(seed)
     s = replace(s, robots=(replace(s.robot, knows=knows),))
-    opts = replace(OPTS, occlusion=occlusion)
     zones = [z.polygon for z in s.world.taboo_zones]
-    for name in ("namo", "snamo", "snamo:max_moves=2"):
-        # A SafetyViolation or a PromiseViolation (checked at every step) fails the test.
-        # The after-run diagnosis (about three quarters of a failed run's time) is checked
-        # on the paper's planner; its classes are tested for every planner elsewhere
-        # (tests/test_failure_class.py).
-        diagnose = name == "snamo"
-        res = run_scenario(s, name, options=replace(opts, diagnose=diagnose))
-        g = res.report.goals[0]
-        why = (seed, name, knows, occlusion)
-        assert_trace_safe(res, s, why)
-        if g.steps > OPTS.max_steps_per_goal:  # only to finish a push under way
-            over = g.steps - OPTS.max_steps_per_goal
-            assert all(st.pushed is not None for st in res.trace.steps[-over:]), why
-        if name.startswith("snamo"):
-            assert_promises(res, s.robot.movable_classes, zones, why)
-            for m in g.moved:
-                assert res.knowledge.obstacles[m.id].cls in s.robot.movable_classes
-        if not g.reached:
-            assert g.failure, why
-            assert not diagnose or g.failure_class in FAILURE_CLASSES, why
+    # A SafetyViolation or a PromiseViolation (checked at every step) fails the test.
+    # The after-run diagnosis (about three quarters of a failed run's time) is checked
+    # on the paper's planner; its classes are tested for every planner elsewhere
+    # (tests/test_failure_class.py).
+    diagnose = name == "snamo"
+    res = run_scenario(s, name, options=replace(OPTS, occlusion=occlusion, diagnose=diagnose))
+    g = res.report.goals[0]
+    why = (seed, name, knows, occlusion)
+    assert_trace_safe(res, s, why)
+    if g.steps > OPTS.max_steps_per_goal:  # only to finish a push under way
+        over = g.steps - OPTS.max_steps_per_goal
+        assert all(st.pushed is not None for st in res.trace.steps[-over:]), why
+    if name.startswith("snamo"):
+        assert_promises(res, s.robot.movable_classes, zones, why)
+        for m in g.moved:
+            assert res.knowledge.obstacles[m.id].cls in s.robot.movable_classes
+    if not g.reached:
+        assert g.failure, why
+        assert not diagnose or g.failure_class in FAILURE_CLASSES, why
 
 
 @settings(max_examples=10, deadline=None)

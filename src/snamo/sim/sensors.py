@@ -410,7 +410,10 @@ class Sensors:
             return True
         state = self._wall_state.get(e.id)
         if state is None or state[0] is not kw:
-            done = shapely.symmetric_difference(kw.polygon, e.polygon).area <= AREA_TOL
+            done = (
+                kw.polygon.area >= e.polygon.area - AREA_TOL
+                and shapely.symmetric_difference(kw.polygon, e.polygon).area <= AREA_TOL
+            )
             state = (kw, bool(done))
             self._wall_state[e.id] = state
         return state[1]
@@ -433,7 +436,12 @@ class Sensors:
                 merged = polygonal(shapely.union(kw.polygon, seen))
                 if merged.area <= kw.polygon.area + AREA_TOL:
                     return
-            if shapely.symmetric_difference(merged, e.polygon).area <= AREA_TOL:
+            # area(A xor B) >= |area(A) - area(B)|: a part smaller by more than the
+            # tolerance cannot be the whole wall (the same test, without the GEOS call).
+            if (
+                merged.area >= e.polygon.area - AREA_TOL
+                and shapely.symmetric_difference(merged, e.polygon).area <= AREA_TOL
+            ):
                 merged = e.polygon
         knowledge.set_wall(Wall(e.id, merged))  # type: ignore[arg-type]  # may be multi
         res.walls.append(e.id)
