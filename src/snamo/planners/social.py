@@ -200,3 +200,22 @@ class TabooLayer:
         if idx.size == 0:
             return 0.0
         return float(shapely.intersection(footprint, shapely.union_all(self.geoms[idx])).area)
+
+
+class TabooCache:
+    """One :class:`TabooLayer` per set of zones: :meth:`layer` builds it again only when
+    a zone tuple it is given is another object (a planner's many searches of one call
+    share the call's zones)."""
+
+    def __init__(self) -> None:
+        self._key: tuple[tuple[TabooZone, ...], ...] = ()
+        self._layer: TabooLayer | None = None
+
+    def layer(self, *zones: tuple[TabooZone, ...]) -> TabooLayer:
+        """The layer of the zones of every tuple of ``zones``, together."""
+        same = len(zones) == len(self._key) and all(
+            a is b for a, b in zip(zones, self._key, strict=True)
+        )
+        if self._layer is None or not same:
+            self._key, self._layer = zones, TabooLayer(tuple(z for zs in zones for z in zs))
+        return self._layer

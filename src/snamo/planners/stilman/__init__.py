@@ -61,7 +61,7 @@ from snamo.planners.actions import ccw_vertices
 from snamo.planners.config import PlannerConfig, RobotModel
 from snamo.planners.context import OBST, ExactIndex, GridWorld
 from snamo.planners.plan import Component, Kind, Plan, PlanStats
-from snamo.planners.social import Observation, TabooLayer
+from snamo.planners.social import Observation, TabooCache
 from snamo.planners.stilman import chain as chn
 from snamo.planners.stilman import chain_release as chr_
 from snamo.planners.stilman import clearing as clr
@@ -146,6 +146,7 @@ class StilmanPlanner:
         self._looks: dict[tuple[str, int, int], Observation] = {}  # grasps' c0, per SC node
         self._one: WuLevihnPlanner | None = None  # SC's one-move planner, built on use
         self._stops: dict[tuple[int, str], clr.Stops] = {}  # per (node's index, obstacle)
+        self._taboo = TabooCache()  # the call's zones' layer, for all its searches
 
     @property
     def name(self) -> str:
@@ -490,8 +491,7 @@ class StilmanPlanner:
             return []
         s.stats.actions_evaluated += len(starts)
         push_only = k.push_only(o)
-        zones = k.taboo_zones + self._auto_taboo
-        taboo = TabooLayer(zones) if cfg.social_placement else None
+        taboo = self._taboo.layer(k.taboo_zones, self._auto_taboo) if cfg.social_placement else None
         grid = gw.grid
         inflation = grid.inflation
         keyhole = shapely.points(gw.frame.cells_to_world(crossed))
@@ -553,8 +553,8 @@ class StilmanPlanner:
             cfg.rotations and not push_only, s.out_of_time, chain,
         )  # fmt: skip
         if clr.CLEARING and clear is None:
-            ms.stops = self._stops.setdefault((id(index), o.id), clr.Stops(
-                index, lambda b: self.is_candidate(k, k.obstacles[b])))  # fmt: skip
+            ms.stops = clr.stops_for(self._stops, index, o.id,
+                                     lambda b: self.is_candidate(k, k.obstacles[b]))  # fmt: skip
         n_out = self._wanted if wanted is None else wanted
         out = ms.run(o.polygon, starts, is_release, n_out, SPREAD_RADII * r)
         s.manip_expansions += ms.expansions
@@ -586,9 +586,11 @@ class StilmanPlanner:
         held_look = self._looks.get((o.id, g.edge, g.slot))
         rule = None
         if first and PLACEMENT_LOOK and cfg.social_placement and geo is not None:
-            taboo = TabooLayer(k.taboo_zones + self._auto_taboo)
             rule = PlacementRule(
-                taboo, geo, self.gw.frame.resolution, k.sense_step or cfg.push_step
+                self._taboo.layer(k.taboo_zones, self._auto_taboo),
+                geo,
+                self.gw.frame.resolution,
+                k.sense_step or cfg.push_step,
             )
         return move_of(self.gw, self.robot.semantic, cfg.social_movability, cfg.push_step,
                        held_look, index, k, q, o, t, field, rule)  # fmt: skip

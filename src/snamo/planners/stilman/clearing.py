@@ -176,6 +176,19 @@ class Stops:
         return out
 
 
+def stops_for(
+    stops: dict[tuple[int, str], Stops], index: ExactIndex, oid: str,
+    may_clear: Callable[[str], bool],
+) -> Stops:  # fmt: skip
+    """The :class:`Stops` of obstacle ``oid``'s searches at the node of ``index`` (made at
+    its first search; each holds its index, so no id of a live key is reused)."""
+    key = (id(index), oid)
+    st = stops.get(key)
+    if st is None:
+        st = stops[key] = Stops(index, may_clear)
+    return st
+
+
 def clear_then_connect(
     p: StilmanPlanner,
     s: _Search,
