@@ -39,6 +39,8 @@ sys.path.insert(0, str(HERE))  # run_all (the study's worlds and aggregation)
 PLANNERS = ["namo", "snamo", "stilman", "snamo:max_moves=0"]
 #: The one-move planner each many-move one must not lose a goal of.
 ONE_MOVE = {"stilman": "namo", "snamo:max_moves=0": "snamo"}
+#: The classes whose goals the JSON names (the issue-21 target: report_sections).
+NAMED_CLASSES = ("needs_more_moves", "no_plan")
 #: namosim's single-robot files (tests/data/namosim): those with a goal the robot can
 #: start from (robot_starts_in_collision.svg is refused; the importer can repair it).
 NAMOSIM_FILES = [
@@ -94,10 +96,16 @@ def study(
     undecided: dict[str, int] = defaultdict(int)
     no_plan_after_budget: dict[str, int] = defaultdict(int)
     goal: dict[tuple[str, int], dict[str, bool]] = defaultdict(dict)
+    # The goals of the classes the issue-21 target counts, by name (report_sections sets
+    # aside those with no plan under the file's rules, docs/many_moves_no_plan.json).
+    named: dict[str, dict[str, list[str]]] = defaultdict(lambda: defaultdict(list))
     for r in rows:
         if r.get("status") == "ok":
             by[r["planner"]].append(float(r["planning_time_s"] or 0.0))
             goal[(r["scenario_path"], int(r["goal_index"]))][r["planner"]] = bool(r["reached"])
+            if r.get("failure_class") in NAMED_CLASSES:
+                name = f"{Path(r['scenario_path']).name}#{int(r['goal_index'])}"
+                named[r["planner"]][r["failure_class"]].append(name)
             if r.get("failure_class") == "budget":
                 found = _no_plan_in_truth(r.get("diagnosis"))
                 if found == "undecided":
@@ -122,6 +130,7 @@ def study(
             "planning_s": sum(by[p]),
             "budget_undecided": undecided[p],
             "budget_no_plan": no_plan_after_budget[p],
+            "goals_by_class": {c: sorted(named[p][c]) for c in sorted(named[p])},
         }
     for many, one in ONE_MOVE.items():
         if many not in planners or one not in planners:

@@ -1045,6 +1045,7 @@ def many_moves_section(mm: dict[str, Any]) -> list[str]:
         "",
     ]
     one_move = {"stilman": "namo", "snamo:max_moves=0": "snamo"}
+    by_rule = no_plan_by_rule(mm)
     for p, one in one_move.items():
         # A planner of unbounded moves has no needs_more_moves of its own: its goals that
         # no search of it solves are no_plan (docs/report.md); the target counts both.
@@ -1066,6 +1067,17 @@ def many_moves_section(mm: dict[str, Any]) -> list[str]:
             f"= {a} against {b} `needs_more_moves` for `{one}` "
             f"(the issue's target: at most a fifth, {b / 5:.1f}: "
             f"{'met' if a <= b / 5 else 'not met'}).",
+            "",
+        ]
+        lines += target_without_no_plan_by_rule(st, p, one, a, b, by_rule)
+    if by_rule:
+        lines += [
+            "Goals with no plan under the file's rules (`docs/many_moves_no_plan.json`, each "
+            "looked at by hand in the true world from where the goal starts; a push-only box "
+            "moves only along a push, neither pulled nor turned, and tables and cabinets are "
+            "fixed, so no number of moves reaches them):",
+            "",
+            *(f"- `{g}`: {why}." for g, why in sorted(by_rule["goals"].items())),
             "",
         ]
     for p in ("stilman", "snamo:max_moves=0"):
@@ -1099,6 +1111,51 @@ def many_moves_section(mm: dict[str, Any]) -> list[str]:
     ]
     lines += namosim_peer_lines(ns)
     return lines
+
+
+def no_plan_by_rule(mm: dict[str, Any]) -> dict[str, Any]:
+    """The goals of the study with no plan under the file's rules, with why
+    (``docs/many_moves_no_plan.json``, looked at by hand; ``mm["no_plan_by_rule"]``
+    overrides it): ``{"goals": {name: why}}``, empty without the file."""
+    import json
+    from pathlib import Path
+
+    if "no_plan_by_rule" in mm:
+        return mm["no_plan_by_rule"] or {}
+    f = Path(__file__).resolve().parent.parent / "docs" / "many_moves_no_plan.json"
+    return json.loads(f.read_text(encoding="utf-8")) if f.is_file() else {}
+
+
+def target_without_no_plan_by_rule(
+    st: dict[str, Any], p: str, one: str, a: int, b: int, by_rule: dict[str, Any]
+) -> list[str]:
+    """Issue 21's target for the many-move planner ``p`` with the goals that no plan
+    reaches under the file's rules set aside on both sides: those the run classed both
+    ``no_plan`` for ``p`` (counted in ``a``) and ``needs_more_moves`` for ``one`` (in
+    ``b``). A listed goal the run classed otherwise is set aside from neither side, and
+    named."""
+    goals = set((by_rule or {}).get("goals") or {})
+    if not goals:
+        return []
+    named_p = set((st[p].get("goals_by_class") or {}).get("no_plan") or [])
+    named_one = set((st[one].get("goals_by_class") or {}).get("needs_more_moves") or [])
+    out = goals & named_p & named_one  # on both sides, or on neither
+    a2, b2 = a - len(out), b - len(out)
+    other = sorted(goals - out)
+    return [
+        f"`{p}` without the goals no plan reaches under the file's rules (below): "
+        f"{len(out)} goal{'' if len(out) == 1 else 's'} `no_plan` for it and "
+        f"`needs_more_moves` for `{one}` set aside on both sides, {a2} against {b2} "
+        f"(at most a fifth, {b2 / 5:.1f}: {'met' if a2 <= b2 / 5 else 'not met'})"
+        + (
+            f"; listed but not `no_plan` for it and `needs_more_moves` for `{one}` in "
+            "this run, so not set aside: " + ", ".join(f"`{g}`" for g in other)
+            if other
+            else ""
+        )
+        + ".",
+        "",
+    ]
 
 
 def namosim_peer_lines(ns: dict[str, Any]) -> list[str]:

@@ -382,6 +382,60 @@ def test_many_moves_section_states_the_target_and_a_run_cut_short() -> None:
     assert "at most a fifth, 1.0: met" in text
 
 
+def test_the_target_without_the_goals_no_plan_reaches_under_the_rules() -> None:
+    """The many-moves section (issue 21) also counts the target with the goals that have
+    no plan under the file's rules (docs/many_moves_no_plan.json) set aside on both sides:
+    only those the run classed ``no_plan`` for the many-move planner and
+    ``needs_more_moves`` for the one-move one; a listed goal classed otherwise is named
+    and set aside from neither side."""
+    import report_sections
+
+    def row(classes: dict[str, int], named: dict[str, list[str]]) -> dict[str, Any]:
+        return {"goals": 20, "reached": 10, "failure_classes": classes, "pushes": 1,
+                "planning_s": 1.0, "goals_by_class": named}  # fmt: skip
+
+    nmm = ["a.yaml#0", "b.yaml#0", "c.yaml#1", "d.yaml#0", "e.yaml#0"]
+    st = {
+        "worlds": 5, "wall_s": 1.0,
+        "namo": row({"needs_more_moves": 5}, {"needs_more_moves": nmm}),
+        "snamo": row({"needs_more_moves": 5}, {"needs_more_moves": nmm}),
+        "stilman": row({"no_plan": 3}, {"no_plan": ["a.yaml#0", "b.yaml#0", "e.yaml#0"]}),
+        "snamo:max_moves=0": row({"no_plan": 2}, {"no_plan": ["a.yaml#0", "e.yaml#0"]}),
+    }  # fmt: skip
+    by_rule = {"goals": {"a.yaml#0": "box_1 meets a table", "b.yaml#0": "box_2 too"}}
+    ns = {"rows": [], "namosim_agent": {"available": False, "why": "not here"}}
+    mm = {"study": st, "namosim": ns, "no_plan_by_rule": by_rule}
+    text = "\n".join(report_sections.many_moves_section(mm))
+    # the strict count is kept: 3 > 1.0, 2 > 1.0
+    assert (
+        "= 3 against 5 `needs_more_moves` for `namo` (the issue's target: at most a "
+        "fifth, 1.0: not met)" in text
+    )
+    # stilman: a and b set aside on both sides: 1 against 3, 1 <= 0.6 is false
+    assert (
+        "`stilman` without the goals no plan reaches under the file's rules (below): 2 "
+        "goals `no_plan` for it and `needs_more_moves` for `namo` set aside on both sides, "
+        "1 against 3 (at most a fifth, 0.6: not met)." in text
+    )
+    # many-move S-NAMO: only a is no_plan there; b is named, set aside from neither side
+    assert (
+        "`snamo:max_moves=0` without the goals no plan reaches under the file's rules "
+        "(below): 1 goal `no_plan` for it and `needs_more_moves` for `snamo` set aside on "
+        "both sides, 1 against 4 (at most a fifth, 0.8: not met); listed but not `no_plan` "
+        "for it and `needs_more_moves` for `snamo` in this run, so not set aside: "
+        "`b.yaml#0`." in text
+    )
+    assert "- `a.yaml#0`: box_1 meets a table." in text
+    st["namo"]["failure_classes"]["needs_more_moves"] = 15
+    st["namo"]["goals_by_class"]["needs_more_moves"] = [*nmm, *(f"x{i}.yaml#0" for i in range(10))]
+    text = "\n".join(report_sections.many_moves_section(mm))
+    assert "set aside on both sides, 1 against 13 (at most a fifth, 2.6: met)." in text
+    mm["no_plan_by_rule"] = {}
+    assert "without the goals no plan reaches" not in "\n".join(
+        report_sections.many_moves_section(mm)
+    )
+
+
 def test_a_budget_goal_counts_against_the_target_when_no_plan_was_found_in_the_truth() -> None:
     """``bench_many_moves``: a ``budget`` goal whose checks found no plan in the true world
     counts against issue 21's target, undecided (a check ran out of budget too) or ended
