@@ -22,7 +22,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
-from reference_planner import RefObstacle, RefWorld, reference_plan
+from reference_planner import RefObstacle, RefPlan, RefWorld, reference_plan
 
 
 @dataclass(frozen=True)
@@ -49,6 +49,19 @@ def _moved(world: RefWorld, index: int, vertices: object, again: bool) -> RefWor
     return replace(world, obstacles=tuple(obs))
 
 
+#: One-move answers already computed in a :func:`reference_many` call, by world and start:
+#: the plan and every move of its enumeration (depth ``k`` repeats depth ``k - 1``'s).
+Memo = dict[tuple[RefWorld, tuple[float, float]], tuple[RefPlan, list]]
+
+
+def _one(world: RefWorld, start: tuple[float, float], goal: tuple[float, float], memo: Memo):
+    key = (world, (float(start[0]), float(start[1])))
+    if key not in memo:
+        firsts: list = []
+        memo[key] = (reference_plan(world, start, goal, firsts), firsts)
+    return memo[key]
+
+
 def _least(
     world: RefWorld,
     start: tuple[float, float],
@@ -56,10 +69,12 @@ def _least(
     n: int,
     bound: float,
     again: bool,
+    memo: Memo | None = None,
 ) -> float:
     """The least cost (below ``bound``, else inf) of a plan of at most ``n`` moves."""
-    firsts: list = []
-    best = min(bound, reference_plan(world, start, goal, firsts).cost)
+    memo = {} if memo is None else memo
+    one, firsts = _one(world, start, goal, memo)
+    best = min(bound, one.cost)
     if n < 2:
         return best if best < bound else math.inf
     for p in firsts:  # sorted by bound
@@ -67,7 +82,7 @@ def _least(
             break
         head = p.c01 + world.push_cost * p.distance
         w2 = _moved(world, p.obstacle, p.moved, again)
-        rest = _least(w2, p.q_sim, goal, n - 1, best - head, again)
+        rest = _least(w2, p.q_sim, goal, n - 1, best - head, again, memo)
         if head + rest < best:
             best = head + rest
     return best if best < bound else math.inf
@@ -83,12 +98,13 @@ def reference_many(
     """The fewest-moves plan of at most ``n`` moves and the least cost of any (module
     doc); ``again``: a later move may push an obstacle an earlier one moved (snamo's
     ``move_again``), else each obstacle is moved at most once."""
-    one = reference_plan(world, start, goal)
-    least = _least(world, start, goal, n, math.inf, again)
+    memo: Memo = {}
+    one = _one(world, start, goal, memo)[0]
+    least = _least(world, start, goal, n, math.inf, again, memo)
     if one.found:
         return ManyPlan(0 if one.obstacle is None else 1, one.cost, least)
     for k in range(2, n + 1):
-        c = _least(world, start, goal, k, math.inf, again)
+        c = least if k == n else _least(world, start, goal, k, math.inf, again, memo)
         if math.isfinite(c):
             return ManyPlan(k, c, least)
     return ManyPlan(-1, math.inf, least)

@@ -1,0 +1,87 @@
+"""Three-move S-NAMO against the independent reference (tests/reference_many.py).
+
+As tests/test_reference_many.py at two moves, on small random worlds
+(:func:`random_worlds.small_world`, everything identified) where no plan of at
+most two moves exists (the reference says so, with each obstacle moved once and
+with a move allowed to push an obstacle again), ``snamo:max_moves=3`` must agree
+with the exhaustive reference of at most three moves:
+
+- it never claims a plan the reference says is impossible;
+- its plan costs no less than the reference's least cost of at most three moves;
+- where the reference finds one, it finds one, of three moves (the fewest: none
+  of fewer exists), costing at most :data:`REL_TOL` more (+ :data:`ABS_TOL`):
+  its first moves are a selection (fewer placements per action in deeper
+  searches, :mod:`snamo.planners.many_moves`), so it may pay more than the
+  optimum, never fail to find a plan here.
+
+The reference is exponential in the moves (pure Python), so the worlds are fixed
+examples found by a scan of seeds 0-400 (obstacle counts 2-5; the reference
+given 3 s per call) and of the worlds where ``snamo:max_moves=3`` plans three
+moves (seeds 400-2000, the reference given 40 s): one with a three-move plan
+(each obstacle moved once) whose reference answers in seconds, and worlds with
+candidates and first moves where three moves are not enough either way. The
+worlds found whose three-move plans push an obstacle again (463 and 545 with 5
+obstacles, 432 with 4 under ``move_again``) take the reference more than a
+minute: not here.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from random_worlds import small_world
+from reference_many import reference_many
+from reference_planner import ref_world_of
+from snamo.planners import make_planner
+from snamo.planners.plan import Plan
+from test_reference_oracle import knowledge_for
+
+COST_TOL = 1e-4
+REL_TOL = 0.25
+ABS_TOL = 0.1
+
+#: (seed, obstacles, move_again, a plan of at most three moves exists)
+CASES = [
+    (432, 4, False, True),
+    (23, 5, False, False),
+    (23, 5, True, False),
+    (47, 4, False, False),
+    (47, 4, True, False),
+    (244, 4, False, False),
+    (244, 4, True, False),
+]
+
+
+def moves_of(plan: Plan) -> int:
+    """The obstacles a plan moves: the length of its ``follow_up`` chain."""
+    n, p = 0, plan
+    while p is not None:
+        n, p = n + 1, p.follow_up
+    return n
+
+
+@pytest.mark.parametrize(
+    ("seed", "n", "again", "possible"),
+    [pytest.param(*c, id=f"{c[0]}-{c[1]}-again={c[2]}") for c in CASES],
+)
+def test_three_move_plans_against_the_reference(
+    seed: int, n: int, again: bool, possible: bool
+) -> None:
+    s = small_world(seed, n)
+    k = knowledge_for(s, "everything", seed)
+    w = ref_world_of(s, k, social=True)
+    start, goal = s.robot.start.xy, s.robot.goals[0].xy
+    ref = reference_many(w, start, goal, 3, again=again)
+    # No plan of at most two moves (the fewest-moves answer is three moves or none).
+    assert ref.moves in (-1, 3), ref
+    assert ref.found == possible, ref
+    spec = f"snamo:max_moves=3:move_again={str(again).lower()}"
+    plan = make_planner(spec, s).make_plan(k, s.robot.start, s.robot.goals[0])
+    msg = f"small_world({seed}, {n}), {spec}: planner {plan} vs reference {ref}"
+    assert ref.found or not plan.found, msg
+    if plan.found:
+        assert moves_of(plan) == 3, msg
+        assert plan.cost >= ref.least - COST_TOL, msg
+    if ref.found:
+        assert plan.found, msg
+        assert plan.cost <= ref.cost * (1.0 + REL_TOL) + ABS_TOL, msg
