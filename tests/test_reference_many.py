@@ -77,3 +77,36 @@ def test_two_move_plans_against_the_reference(
     if ref.found:
         assert plan.found, msg
         assert plan.cost <= ref.cost * (1.0 + REL_TOL) + ABS_TOL, msg
+
+
+@pytest.mark.parametrize(
+    "opening_filter",
+    [
+        pytest.param(
+            True,
+            marks=pytest.mark.xfail(
+                strict=True,
+                reason="the last move is the one-move planner's, whose check-new-opening "
+                "filter (on by default; the reference has none) drops pull o0 0.8 m",
+            ),
+        ),
+        False,
+    ],
+)
+def test_a_two_move_plan_the_opening_filter_drops(opening_filter: bool) -> None:
+    """small_world(661, 5), a finding of the three-move scan: the reference's cheapest
+    two-move plan (pull o4 0.3 m, then pull o0 0.8 m, cost 11.822) has a second move
+    after which check-new-opening sees no new opening, so ``snamo:max_moves=2`` finds
+    no plan with the filter on; with it off it finds exactly this plan. (At
+    ``max_moves=3`` the deeper search finds it as o4, o0, then a transit leg.)"""
+    seed, n = 661, 5
+    s = small_world(seed, n)
+    k = knowledge_for(s, "everything", seed)
+    w = ref_world_of(s, k, social=True)
+    ref = reference_many(w, s.robot.start.xy, s.robot.goals[0].xy, 2, again=False)
+    assert ref.moves == 2, ref
+    spec = f"snamo:max_moves=2:move_again=false:opening_filter={str(opening_filter).lower()}"
+    plan = make_planner(spec, s).make_plan(k, s.robot.start, s.robot.goals[0])
+    msg = f"small_world({seed}, {n}), {spec}: planner {plan} vs reference {ref}"
+    assert plan.found, msg
+    assert ref.least - COST_TOL <= plan.cost <= ref.cost * (1.0 + REL_TOL) + ABS_TOL, msg

@@ -53,10 +53,11 @@ CASES = [
 
 
 def moves_of(plan: Plan) -> int:
-    """The obstacles a plan moves: the length of its ``follow_up`` chain."""
+    """The moves of a plan: the plans of its ``follow_up`` chain that move an obstacle
+    (a deeper search may end the chain with a transit-only plan)."""
     n, p = 0, plan
     while p is not None:
-        n, p = n + 1, p.follow_up
+        n, p = n + (p.obstacle_id is not None), p.follow_up
     return n
 
 
