@@ -423,6 +423,8 @@ def reference_plan(
     s_off = s_att[1]
 
     placements: list[_Placement] = []
+    #: moves leaving their obstacle on the goal: first moves only (``moves_out``)
+    goal_moves: list[_Placement] = []
     diag = math.hypot(xmax - xmin, ymax - ymin)
     k_max = max(1, int(diag / world.step))
     for io, o in enumerate(world.obstacles):
@@ -506,20 +508,21 @@ def reference_plan(
                     moved = Polygon(after)
                     if any(shrink(moved).intersects(z) for z in taboo):
                         continue  # social placement: no plan here, the push goes on
-                    if moved.distance(gp) < r - TOL:
-                        continue  # it would sit on the goal
+                    on_goal = moved.distance(gp) < r - TOL  # no plan: it sits on the goal
                     # check-new-opening; the notes' fix: a step whose sweep, grown by
                     # r, passes over the goal is evaluated whatever the filter says
                     if opening is not None and hull.distance(gp) > r and not opening(moved):
                         continue
                     bound = c01 + world.push_cost * d1 + math.dist(rb, goal)
-                    placements.append(
-                        _Placement(bound, len(placements), c01, io, mode, e, d1, rb, moved)
+                    p = _Placement(
+                        bound, len(placements) + len(goal_moves), c01, io, mode, e, d1, rb, moved
                     )
+                    # a first move may leave it on the goal if a later one moves it again
+                    (goal_moves if on_goal else placements).append(p)
 
     placements.sort(key=lambda p: (p.bound, p.order))
     if moves_out is not None:
-        moves_out.extend(placements)
+        moves_out.extend(sorted(placements + goal_moves, key=lambda p: (p.bound, p.order)))
     without: dict[int, np.ndarray] = {}
     for p in placements:
         if p.bound >= best.cost - 1e-12:

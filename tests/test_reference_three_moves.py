@@ -17,12 +17,12 @@ with the exhaustive reference of at most three moves:
 The reference is exponential in the moves (pure Python), so the worlds are fixed
 examples found by a scan of seeds 0-400 (obstacle counts 2-5; the reference
 given 3 s per call) and of the worlds where ``snamo:max_moves=3`` plans three
-moves (seeds 400-2000, the reference given 40 s): one with a three-move plan
-(each obstacle moved once) whose reference answers in seconds, and worlds with
-candidates and first moves where three moves are not enough either way. The
-worlds found whose three-move plans push an obstacle again (463 and 545 with 5
-obstacles, 432 with 4 under ``move_again``) take the reference more than a
-minute: not here.
+moves (seeds 400-1130, the reference given 40 s or more): two with a three-move
+plan (each obstacle moved once) whose reference answers in seconds (432: the
+planner pays 14.046 for the optimum's 13.446; 974: the optimum), and worlds with
+candidates and first moves where three moves are not enough either way. Under
+``move_again`` the reference takes 3 s (974) to minutes (463 and 545 with 5
+obstacles, 432): not here.
 """
 
 from __future__ import annotations
@@ -43,6 +43,7 @@ ABS_TOL = 0.1
 #: (seed, obstacles, move_again, a plan of at most three moves exists)
 CASES = [
     (432, 4, False, True),
+    (974, 3, False, True),
     (23, 5, False, False),
     (23, 5, True, False),
     (47, 4, False, False),
