@@ -384,7 +384,8 @@ def reference_plan(
 
     ``moves_out``: receives every move the enumeration makes (each placement of each
     candidate, with its ``c0 + c1`` and its bound), for the many-move reference
-    (tests/reference_many.py)."""
+    (tests/reference_many.py), also those that make no plan because the goal stays
+    covered, by the moved obstacle or another one (a later move may uncover it)."""
     r, res = world.radius, world.resolution
     grid = RefGrid(world.bounds, res, r)
     walls = [Polygon(v) for v in world.walls]
@@ -433,8 +434,11 @@ def reference_plan(
             continue
         if world.social and o.cls is not None and o.cls not in world.movable_classes:
             continue
-        if not clear_of(gp, skip=j):
-            continue  # the goal stays covered by another entity
+        # the goal stays covered by another entity: no plan, but moves for a many-move
+        # plan whose later move uncovers it
+        covered = not clear_of(gp, skip=j)
+        if covered and moves_out is None:
+            continue
         poly = obst[io]
         verts = ccw(list(poly.exterior.coords))
         va = np.asarray(verts)
@@ -508,7 +512,8 @@ def reference_plan(
                     moved = Polygon(after)
                     if any(shrink(moved).intersects(z) for z in taboo):
                         continue  # social placement: no plan here, the push goes on
-                    on_goal = moved.distance(gp) < r - TOL  # no plan: it sits on the goal
+                    # no plan when it sits on the goal (or another obstacle does)
+                    on_goal = covered or moved.distance(gp) < r - TOL
                     # check-new-opening; the notes' fix: a step whose sweep, grown by
                     # r, passes over the goal is evaluated whatever the filter says
                     if opening is not None and hull.distance(gp) > r and not opening(moved):

@@ -17,12 +17,14 @@ with the exhaustive reference of at most three moves:
 The reference is exponential in the moves (pure Python), so the worlds are fixed
 examples found by a scan of seeds 0-400 (obstacle counts 2-5; the reference
 given 3 s per call) and of the worlds where ``snamo:max_moves=3`` plans three
-moves (seeds 400-1130, the reference given 40 s or more): two with a three-move
-plan (each obstacle moved once) whose reference answers in seconds (432: the
-planner pays 14.046 for the optimum's 13.446; 974: the optimum), and worlds with
-candidates and first moves where three moves are not enough either way. Under
-``move_again`` the reference takes 3 s (974) to minutes (463 and 545 with 5
-obstacles, 432): not here.
+moves (seeds 400-1130, the reference given 40 s or more): a three-move plan
+with each obstacle moved once (974), one that needs ``move_again`` (841: push o0
+off its taboo zone onto the goal, push o2, push o0 again off the goal), and
+worlds with candidates and first moves where three moves are not enough either
+way; the planner's cost is the optimum's on both. Left out for the reference's
+time: small_world(432, 4) without ``move_again`` (4-7 s; the planner pays 14.046
+for the optimum's 13.446, within the tolerance), and under ``move_again`` 974 (3
+s), 432, 463 and 545 (minutes).
 """
 
 from __future__ import annotations
@@ -42,8 +44,9 @@ ABS_TOL = 0.1
 
 #: (seed, obstacles, move_again, a plan of at most three moves exists)
 CASES = [
-    (432, 4, False, True),
     (974, 3, False, True),
+    (841, 4, False, False),
+    (841, 4, True, True),
     (23, 5, False, False),
     (23, 5, True, False),
     (47, 4, False, False),
