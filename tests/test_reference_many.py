@@ -26,9 +26,10 @@ from __future__ import annotations
 import pytest
 
 from random_worlds import small_world
-from reference_many import reference_many
+from reference_many import ManyPlan, reference_many
 from reference_planner import ref_world_of, reference_plan
 from snamo.planners import make_planner
+from snamo.planners.plan import Plan
 from test_reference_oracle import knowledge_for
 
 COST_TOL = 1e-4
@@ -70,9 +71,17 @@ def test_two_move_plans_against_the_reference(
     spec = f"snamo:max_moves=2:move_again={str(again).lower()}"
     plan = make_planner(spec, s).make_plan(k, s.robot.start, s.robot.goals[0])
     msg = f"small_world({seed}, {n}): planner {plan} vs reference {ref}"
-    assert ref.found or not plan.found, msg
     if plan.found:
         assert plan.follow_up is not None and plan.follow_up.follow_up is None, msg
+    agrees_with(plan, ref, msg)
+
+
+def agrees_with(plan: Plan, ref: ManyPlan, msg: str) -> None:
+    """The planner's answer against the reference's (this module's doc; also the
+    three-move test's): no plan where the reference has none, a cost no less than the
+    reference's least, and a plan wherever it has one, within the tolerance."""
+    assert ref.found or not plan.found, msg
+    if plan.found:
         assert plan.cost >= ref.least - COST_TOL, msg
     if ref.found:
         assert plan.found, msg

@@ -9,7 +9,7 @@ with the exhaustive reference of at most three moves:
 - it never claims a plan the reference says is impossible;
 - its plan costs no less than the reference's least cost of at most three moves;
 - where the reference finds one, it finds one, of three moves (the fewest: none
-  of fewer exists), costing at most :data:`REL_TOL` more (+ :data:`ABS_TOL`):
+  of fewer exists), costing at most the tolerance of tests/test_reference_many.py more:
   its first moves are a selection (fewer placements per action in deeper
   searches, :mod:`snamo.planners.many_moves`), so it may pay more than the
   optimum, never fail to find a plan here.
@@ -36,11 +36,8 @@ from reference_many import reference_many
 from reference_planner import ref_world_of
 from snamo.planners import make_planner
 from snamo.planners.plan import Plan
+from test_reference_many import agrees_with
 from test_reference_oracle import knowledge_for
-
-COST_TOL = 1e-4
-REL_TOL = 0.25
-ABS_TOL = 0.1
 
 #: (seed, obstacles, move_again, a plan of at most three moves exists)
 CASES = [
@@ -83,10 +80,6 @@ def test_three_move_plans_against_the_reference(
     spec = f"snamo:max_moves=3:move_again={str(again).lower()}"
     plan = make_planner(spec, s).make_plan(k, s.robot.start, s.robot.goals[0])
     msg = f"small_world({seed}, {n}), {spec}: planner {plan} vs reference {ref}"
-    assert ref.found or not plan.found, msg
     if plan.found:
         assert moves_of(plan) == 3, msg
-        assert plan.cost >= ref.least - COST_TOL, msg
-    if ref.found:
-        assert plan.found, msg
-        assert plan.cost <= ref.cost * (1.0 + REL_TOL) + ABS_TOL, msg
+    agrees_with(plan, ref, msg)
