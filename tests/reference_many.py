@@ -54,7 +54,9 @@ def _moved(world: RefWorld, index: int, vertices: object, again: bool) -> RefWor
 Memo = dict[tuple[RefWorld, tuple[float, float]], tuple[RefPlan, list]]
 
 
-def _one(world: RefWorld, start: tuple[float, float], goal: tuple[float, float], memo: Memo):
+def _one(
+    world: RefWorld, start: tuple[float, float], goal: tuple[float, float], memo: Memo
+) -> tuple[RefPlan, list]:
     key = (world, (float(start[0]), float(start[1])))
     if key not in memo:
         firsts: list = []
