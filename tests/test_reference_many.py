@@ -27,9 +27,11 @@ import pytest
 
 from random_worlds import small_world
 from reference_many import ManyPlan, reference_many
-from reference_planner import ref_world_of, reference_plan
+from reference_planner import RefWorld, ref_world_of, reference_plan
 from snamo.planners import make_planner
 from snamo.planners.plan import Plan
+from snamo.scenario.model import Scenario
+from snamo.world.knowledge import Knowledge
 from test_reference_oracle import knowledge_for
 
 COST_TOL = 1e-4
@@ -57,13 +59,19 @@ CASES = [
 ]
 
 
+def small_case(seed: int, n: int) -> tuple[Scenario, Knowledge, RefWorld]:
+    """``small_world(seed, n)``, the robot knowing everything, and the reference's world
+    of it (S-NAMO's rules)."""
+    s = small_world(seed, n)
+    k = knowledge_for(s, "everything", seed)
+    return s, k, ref_world_of(s, k, social=True)
+
+
 @pytest.mark.parametrize(("seed", "n", "again", "possible"), CASES)
 def test_two_move_plans_against_the_reference(
     seed: int, n: int, again: bool, possible: bool
 ) -> None:
-    s = small_world(seed, n)
-    k = knowledge_for(s, "everything", seed)
-    w = ref_world_of(s, k, social=True)
+    s, k, w = small_case(seed, n)
     start, goal = s.robot.start.xy, s.robot.goals[0].xy
     assert not reference_plan(w, start, goal).found  # no one-move plan: two are needed
     ref = reference_many(w, start, goal, 2, again=again)
@@ -109,9 +117,7 @@ def test_a_two_move_plan_the_opening_filter_drops(opening_filter: bool) -> None:
     no plan with the filter on; with it off it finds exactly this plan. (At
     ``max_moves=3`` the deeper search finds it as o4, o0, then a transit leg.)"""
     seed, n = 661, 5
-    s = small_world(seed, n)
-    k = knowledge_for(s, "everything", seed)
-    w = ref_world_of(s, k, social=True)
+    s, k, w = small_case(seed, n)
     ref = reference_many(w, s.robot.start.xy, s.robot.goals[0].xy, 2, again=False)
     assert ref.moves == 2, ref
     spec = f"snamo:max_moves=2:move_again=false:opening_filter={str(opening_filter).lower()}"

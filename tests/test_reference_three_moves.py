@@ -31,13 +31,10 @@ from __future__ import annotations
 
 import pytest
 
-from random_worlds import small_world
 from reference_many import reference_many
-from reference_planner import ref_world_of
 from snamo.planners import make_planner
 from snamo.planners.plan import Plan
-from test_reference_many import agrees_with
-from test_reference_oracle import knowledge_for
+from test_reference_many import agrees_with, small_case
 
 #: (seed, obstacles, move_again, a plan of at most three moves exists)
 CASES = [
@@ -69,9 +66,7 @@ def moves_of(plan: Plan) -> int:
 def test_three_move_plans_against_the_reference(
     seed: int, n: int, again: bool, possible: bool
 ) -> None:
-    s = small_world(seed, n)
-    k = knowledge_for(s, "everything", seed)
-    w = ref_world_of(s, k, social=True)
+    s, k, w = small_case(seed, n)
     start, goal = s.robot.start.xy, s.robot.goals[0].xy
     ref = reference_many(w, start, goal, 3, again=again)
     # No plan of at most two moves (the fewest-moves answer is three moves or none).
