@@ -6,8 +6,11 @@ K and the people of a K-person world are the first K of any larger one (a sweep 
 0, 2, 5 people compares the same world). Each person:
 
 * starts at a random free spot: their disc clear of walls and obstacles by
-  :data:`CLEARANCE`, at least :data:`ROBOT_GAP` from every robot's start and goal,
-  and clear of the people placed before them;
+  :data:`CLEARANCE`, at least :data:`ROBOT_GAP` from every robot's goal, outside
+  every robot's start by their whole personal space at the person's speed (the default
+  ``personal_space_m`` and the front lobe's ``front_time_s`` of walk, plus
+  :data:`START_MARGIN`: no run starts with the robot inside someone's space, an entry
+  no robot could avoid), and clear of the people placed before them;
 * stands still (an empty route) with probability :data:`STANDING_P`, else walks to
   1-3 random free spots in turn, through the doors: the way is a shortest path on a
   grid of the free space (walls and obstacles inflated by the person's radius and
@@ -30,14 +33,19 @@ import numpy as np
 import shapely
 from shapely.geometry import Point, Polygon
 
+from snamo.people.proxemics import DEFAULT_FRONT_TIME_S, DEFAULT_PERSONAL_SPACE_M
 from snamo.worldgen.layout import GenerationError
 from snamo.worldgen.objects import ReachGrid
 
 #: A person's disc keeps this clear of walls and obstacles (m), on their route too.
 CLEARANCE = 0.1
-#: Least distance (m) between a person's start and a robot's start or goal (centres:
-#: plus the person's and the robot's radius).
+#: Least distance (m) between a person's start and a robot's goal (centres: plus the
+#: person's and the robot's radius).
 ROBOT_GAP = 0.5
+#: A person's start is outside a robot's start by their largest personal space
+#: (:mod:`snamo.people.proxemics`: ``personal_space_m`` plus ``front_time_s`` of walk
+#: at their speed) and this much more (m).
+START_MARGIN = 0.1
 STANDING_P = 0.25
 YIELDS_P = 0.8
 MAX_TRIES = 200
@@ -170,7 +178,6 @@ def add_humans(
     keep_off: list[tuple[float, float, float]] = []
     for rb in robots:
         rr = float(rb["radius"]) + ROBOT_GAP
-        keep_off += [(rb["start"][0], rb["start"][1], rr)]
         keep_off += [(g[0], g[1], rr) for g in rb["goals"]]
     grids: dict[float, tuple[ReachGrid, ReachGrid]] = {}
     out = []
@@ -183,9 +190,12 @@ def add_humans(
             fg = ReachGrid.build(bounds, wall_polys + obst_polys, grid_res, r + CLEARANCE)  # type: ignore[arg-type]
             grids[r] = (wg, fg)
         wg, fg = grids[r]
+        # the robots' starts: outside the person's whole space (a walker's front lobe too)
+        space = DEFAULT_PERSONAL_SPACE_M + DEFAULT_FRONT_TIME_S * speed + START_MARGIN
+        starts = [(rb["start"][0], rb["start"][1], float(rb["radius"]) + space) for rb in robots]
         entry = None
         for _ in range(20):
-            start = _free_spot(rng, bounds, r, walls, obstacles, keep_off)  # type: ignore[arg-type]
+            start = _free_spot(rng, bounds, r, walls, obstacles, keep_off + starts)  # type: ignore[arg-type]
             if start is None:
                 break
             route: list[Pt] = []
