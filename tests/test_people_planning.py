@@ -273,3 +273,32 @@ def test_the_choice_of_obstacle_pays_people_no_push_sweeps_a_persons_space() -> 
 
     assert not sweep_crosses("snamo")
     assert sweep_crosses("snamo:human_actions=false")
+
+
+def test_the_planner_predicts_people_from_their_last_sighting_walked_on_to_now() -> None:
+    """The planner's predictions (``predictions_of``, what its people layer and its
+    re-plan check see) start where a person out of sight is by now: their sighting
+    walked on at its velocity for the time since (at most the 3 s horizon), as the
+    executor's guard places them; a walker out of sight longer than the horizon is left
+    out (not known where: the guard does not wait for them either), someone standing
+    seen long ago is still there. Until this test the planner's predictions never aged
+    (they read a sighting time the sightings do not have): a walker seen 8 s ago was
+    planned around where they had been."""
+    from types import SimpleNamespace
+
+    from snamo.planners.people import predictions_of
+
+    seen = {
+        "w1": SeenHuman("w1", (2.0, 1.0), (1.0, 0.0), 0.25, 10.0),  # 1.5 s ago
+        "w2": SeenHuman("w2", (5.0, 5.0), (0.0, -0.8), 0.25, 2.0),  # 9.5 s ago
+        "s": SeenHuman("s", (8.0, 2.0), (0.0, 0.0), 0.3, 0.0),  # standing, 11.5 s ago
+    }
+    k = SimpleNamespace(humans=seen, walls={})
+    got = {p.id: p for p in predictions_of(k, 3.0, 11.5)}
+    assert sorted(got) == ["s", "w1"]
+    assert got["w1"].now == pytest.approx((3.5, 1.0))
+    assert got["w1"].points[-1] == pytest.approx((6.5, 1.0))  # 3 s on from there
+    assert got["s"].now == pytest.approx((8.0, 2.0))
+    # without a time now (a plan outside a run): the sightings as they are
+    plain = {p.id: p.now for p in predictions_of(k, 3.0)}
+    assert plain == {"s": (8.0, 2.0), "w1": (2.0, 1.0), "w2": (5.0, 5.0)}

@@ -19,12 +19,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 import shapely
 from shapely.geometry import LineString, Point
 from shapely.geometry.base import BaseGeometry
+
+from snamo.people.proxemics import STANDING_SPEED
 
 #: Default prediction horizon (seconds) and sampling step.
 HORIZON_S = 3.0
@@ -92,6 +94,21 @@ class Prediction:
     def swept(self, grow: float = 0.0) -> BaseGeometry:
         """The discs of the body (``radius + grow``) along the predicted track."""
         return self.path().buffer(self.radius + grow, quad_segs=8)
+
+
+def stale(h: Any, t: float, horizon_s: float) -> bool:
+    """A walker (a sighting of ``h``, :class:`~snamo.people.state.SeenHuman`) last
+    seen more than ``horizon_s`` ago at time ``t``: where they are is not known (the
+    prediction ends there; waiting for where it ends waits for no one). The planner
+    (:func:`snamo.planners.people.predictions_of`) and the executor's guard
+    (:mod:`snamo.sim.people_guard`) leave such a walker out alike."""
+    return math.hypot(*h.velocity) >= STANDING_SPEED and t - h.time_s > horizon_s
+
+
+def sighting_age(h: Any, t: float, horizon_s: float) -> float:
+    """Seconds since the sighting ``h`` at time ``t``, at most ``horizon_s``: a person
+    out of sight is predicted from there (:func:`predict`'s ``age_s``)."""
+    return min(max(0.0, t - float(h.time_s)), horizon_s)
 
 
 def predict(

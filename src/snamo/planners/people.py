@@ -44,7 +44,7 @@ from shapely.geometry.base import BaseGeometry
 from snamo.geometry import CONTACT_TOL, Pose
 from snamo.grid.kernels.proxemics import paint_kernel
 from snamo.people import proxemics
-from snamo.people.predict import Prediction, predict
+from snamo.people.predict import Prediction, predict, sighting_age, stale
 from snamo.planners import pass_clear
 from snamo.planners.plan import Component, Kind, Plan
 from snamo.planners.transit import transit_paying
@@ -248,7 +248,10 @@ def seen_people(k: Knowledge) -> dict[str, Any]:
 
 
 def predictions_of(k: Knowledge, horizon_s: float, now_s: float | None = None) -> list[Prediction]:
-    """The predictions of every person seen in ``k``, in id order, stopped by known walls."""
+    """The predictions of every person seen in ``k``, in id order, stopped by known walls;
+    at ``now_s`` (seconds of simulated time), each from their last sighting walked on to
+    now (at most ``horizon_s`` of it), a walker out of sight longer than ``horizon_s``
+    left out (:func:`~snamo.people.predict.stale`: the executor's guard's rule)."""
     people = seen_people(k)
     if not people:
         return []
@@ -257,8 +260,10 @@ def predictions_of(k: Knowledge, horizon_s: float, now_s: float | None = None) -
     for hid in sorted(people):
         h = people[hid]
         age = 0.0
-        if now_s is not None and getattr(h, "t", None) is not None:
-            age = max(0.0, now_s - float(h.t))
+        if now_s is not None:
+            if stale(h, now_s, horizon_s):
+                continue  # a walker out of sight too long: not known where (the guard's rule)
+            age = sighting_age(h, now_s, horizon_s)
         out.append(predict(h, horizon_s, age_s=age, walls=walls))
     return out
 

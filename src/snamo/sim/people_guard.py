@@ -39,7 +39,7 @@ executor's own stop, :func:`~snamo.sim.people_step.people_in_the_way`, holds any
    backs out and waits). With ``ask_to_pass`` it has asked them while waiting (a person
    who yields is no longer standing there). It still never touches them (the executor's
    stop). A walker last seen longer ago than the prediction horizon is in
-   none of these rules (:func:`~snamo.sim.people_watch.stale`): where their guess ends, nobody is.
+   none of these rules (:func:`~snamo.people.predict.stale`): where their guess ends, nobody is.
 
 4. **Looking ahead for walkers** (:mod:`snamo.sim.give_way`): before a transit step or
    the start of a push, where the robot will be over the prediction horizon if it goes
@@ -68,7 +68,7 @@ import shapely.affinity
 import shapely.ops
 from shapely.geometry import LineString, Point
 
-from snamo.people.predict import Prediction, moved_beyond, predict, shifted
+from snamo.people.predict import Prediction, moved_beyond, predict, shifted, sighting_age, stale
 from snamo.people.proxemics import STANDING_SPEED
 from snamo.planners.people import PeopleAware, PeopleView, Space, predictions_of
 from snamo.sim import back_out, give_way, refuge_way
@@ -77,7 +77,6 @@ from snamo.sim.people_watch import STOOD_M, STOOD_SPEED, Person, Watch
 from snamo.sim.people_watch import gap as _gap
 from snamo.sim.people_watch import next_xy as _next_xy
 from snamo.sim.people_watch import speed as _speed
-from snamo.sim.people_watch import stale as _stale
 from snamo.sim.planning import plan_once
 from snamo.sim.validity import Exec
 
@@ -160,13 +159,13 @@ class PeopleGuard:
     def _seen(self, sim: Simulation, t: float) -> list[Any]:
         """Seen people, each where they are now by their last sighting (constant velocity
         for at most the prediction horizon); a walker last seen longer ago than that is
-        somewhere else by now (:func:`_stale`), not waited for."""
+        somewhere else by now (:func:`~snamo.people.predict.stale`), not waited for."""
         out = []
         for hid in sorted(sim.knowledge.humans):
             h = sim.knowledge.humans[hid]
-            if _stale(h, t, self.horizon_s):
+            if stale(h, t, self.horizon_s):
                 continue
-            age = min(max(0.0, t - h.time_s), self.horizon_s)
+            age = sighting_age(h, t, self.horizon_s)
             x = h.position[0] + h.velocity[0] * age
             y = h.position[1] + h.velocity[1] * age
             out.append(Person(hid, (x, y), h.velocity, h.radius))
@@ -405,9 +404,9 @@ class PeopleGuard:
             if hid in self.passing:
                 continue
             h = k.humans[hid]
-            if _stale(h, t, self.horizon_s):
+            if stale(h, t, self.horizon_s):
                 continue
-            age = min(max(0.0, t - h.time_s), self.horizon_s)
+            age = sighting_age(h, t, self.horizon_s)
             # a walker slowed down walks on at their pace (people_watch)
             hp = Person(hid, h.position, self.watch.at_pace(hid, h.velocity), h.radius)
             out.append(predict(hp, self.horizon_s, age_s=age, walls=self._walls))

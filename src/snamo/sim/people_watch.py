@@ -219,13 +219,6 @@ def speed(h: Any) -> float:
     return math.hypot(*h.velocity)
 
 
-def stale(h: Any, t: float, horizon_s: float) -> bool:
-    """A walker (a sighting of ``h``, :class:`~snamo.people.state.SeenHuman`) last
-    seen more than ``horizon_s`` ago at time ``t``: where they are is not known (the
-    prediction ends there; waiting for where it ends waits for no one)."""
-    return speed(h) >= STANDING_SPEED and t - h.time_s > horizon_s
-
-
 def gap(x: float, y: float, poly: Any, h: Any, radius: float) -> float:
     """Surface distance from person ``h`` to a robot of ``radius`` at (x, y) or to the
     polygon ``poly`` (None: the robot only)."""
