@@ -275,17 +275,17 @@ def test_the_choice_of_obstacle_pays_people_no_push_sweeps_a_persons_space() -> 
     assert sweep_crosses("snamo:human_actions=false")
 
 
-def test_the_planner_predicts_people_from_their_last_sighting_walked_on_to_now() -> None:
-    """The planner's predictions (``predictions_of``, what its people layer and its
-    re-plan check see) start where a person out of sight is by now: their sighting
-    walked on at its velocity for the time since (at most the 3 s horizon), as the
-    executor's guard places them; a walker out of sight longer than the horizon is left
-    out (not known where: the guard does not wait for them either), someone standing
-    seen long ago is still there. Until this test the planner's predictions never aged
-    (they read a sighting time the sightings do not have): a walker seen 8 s ago was
-    planned around where they had been."""
+def test_the_planner_keeps_its_way_off_where_it_last_saw_people_the_guard_places_them_now() -> None:
+    """The planner's predictions (``predictions_of``: its people layer and the guard's
+    re-plan check) start at each sighting as it is, however old (the robot keeps its way
+    off where it last saw people walk); the guard's (``sighting_age``, ``stale``) walk a
+    sighting on to now, at most the 3 s horizon, and leave out a walker unseen longer
+    than that, not someone standing. Two rules on purpose, each in one place: the
+    guard's for the planner as well was measured no better (docs/design.md, "People-aware
+    planning and acting")."""
     from types import SimpleNamespace
 
+    from snamo.people.predict import sighting_age, stale
     from snamo.planners.people import predictions_of
 
     seen = {
@@ -294,11 +294,13 @@ def test_the_planner_predicts_people_from_their_last_sighting_walked_on_to_now()
         "s": SeenHuman("s", (8.0, 2.0), (0.0, 0.0), 0.3, 0.0),  # standing, 11.5 s ago
     }
     k = SimpleNamespace(humans=seen, walls={})
-    got = {p.id: p for p in predictions_of(k, 3.0, 11.5)}
-    assert sorted(got) == ["s", "w1"]
-    assert got["w1"].now == pytest.approx((3.5, 1.0))
-    assert got["w1"].points[-1] == pytest.approx((6.5, 1.0))  # 3 s on from there
-    assert got["s"].now == pytest.approx((8.0, 2.0))
-    # without a time now (a plan outside a run): the sightings as they are
-    plain = {p.id: p.now for p in predictions_of(k, 3.0)}
-    assert plain == {"s": (8.0, 2.0), "w1": (2.0, 1.0), "w2": (5.0, 5.0)}
+    got = {p.id: p for p in predictions_of(k, 3.0)}
+    assert {i: p.now for i, p in got.items()} == {
+        "s": (8.0, 2.0),
+        "w1": (2.0, 1.0),
+        "w2": (5.0, 5.0),
+    }
+    assert got["w1"].points[-1] == pytest.approx((5.0, 1.0))  # 3 s on from the sighting
+    assert [i for i, h in seen.items() if stale(h, 11.5, 3.0)] == ["w2"]
+    assert sighting_age(seen["w1"], 11.5, 3.0) == pytest.approx(1.5)
+    assert sighting_age(seen["s"], 11.5, 3.0) == pytest.approx(3.0)

@@ -99,9 +99,8 @@ class Prediction:
 def stale(h: Any, t: float, horizon_s: float) -> bool:
     """A walker (a sighting of ``h``, :class:`~snamo.people.state.SeenHuman`) last
     seen more than ``horizon_s`` ago at time ``t``: where they are is not known (the
-    prediction ends there; waiting for where it ends waits for no one). The planner
-    (:func:`snamo.planners.people.predictions_of`) and the executor's guard
-    (:mod:`snamo.sim.people_guard`) leave such a walker out alike."""
+    prediction ends there; waiting for where it ends waits for no one): the executor's
+    guard (:mod:`snamo.sim.people_guard`) neither waits for nor gives way to them."""
     return math.hypot(*h.velocity) >= STANDING_SPEED and t - h.time_s > horizon_s
 
 

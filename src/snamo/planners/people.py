@@ -44,7 +44,7 @@ from shapely.geometry.base import BaseGeometry
 from snamo.geometry import CONTACT_TOL, Pose
 from snamo.grid.kernels.proxemics import paint_kernel
 from snamo.people import proxemics
-from snamo.people.predict import Prediction, predict, sighting_age, stale
+from snamo.people.predict import Prediction, predict
 from snamo.planners import pass_clear
 from snamo.planners.plan import Component, Kind, Plan
 from snamo.planners.transit import transit_paying
@@ -247,24 +247,22 @@ def seen_people(k: Knowledge) -> dict[str, Any]:
     return dict(getattr(k, "humans", None) or {})
 
 
-def predictions_of(k: Knowledge, horizon_s: float, now_s: float | None = None) -> list[Prediction]:
-    """The predictions of every person seen in ``k``, in id order, stopped by known walls;
-    at ``now_s`` (seconds of simulated time), each from their last sighting walked on to
-    now (at most ``horizon_s`` of it), a walker out of sight longer than ``horizon_s``
-    left out (:func:`~snamo.people.predict.stale`: the executor's guard's rule)."""
+def predictions_of(k: Knowledge, horizon_s: float) -> list[Prediction]:
+    """The predictions of every person seen in ``k``, in id order, stopped by known walls,
+    each from their last sighting as it is, however old: the planner keeps its way off
+    where it last saw people walk (a memory of their ways), while the executor's guard,
+    which decides waits and give-ways, places them where they would be by now
+    (:func:`~snamo.people.predict.sighting_age`) and leaves out walkers unseen longer
+    than the horizon (:func:`~snamo.people.predict.stale`). The guard's rule for the
+    planner too was measured and dropped (docs/design.md, "People-aware planning and
+    acting": more entries into people's space)."""
     people = seen_people(k)
     if not people:
         return []
     walls = shapely.union_all([w.polygon for w in k.walls.values()]) if k.walls else None
     out = []
     for hid in sorted(people):
-        h = people[hid]
-        age = 0.0
-        if now_s is not None:
-            if stale(h, now_s, horizon_s):
-                continue  # a walker out of sight too long: not known where (the guard's rule)
-            age = sighting_age(h, now_s, horizon_s)
-        out.append(predict(h, horizon_s, age_s=age, walls=walls))
+        out.append(predict(people[hid], horizon_s, walls=walls))
     return out
 
 
@@ -280,9 +278,6 @@ class PeopleAware:
         self._discs: dict[tuple[str, float, float, float], Polygon] = {}
         #: What the last call knew of people (None: no people-aware planning then).
         self.view: PeopleView | None = None
-        #: Seconds of simulated time now (set by the executor; None: predictions from
-        #: the people's last sighting with no ageing).
-        self.now_s: float | None = None
         #: People standing in the way for good (set by the executor's guard,
         #: :mod:`snamo.sim.people_guard`): their whole personal space is an unmovable disc
         #: of the planning copy, so that a plan takes another way around it if one exists.
@@ -369,7 +364,7 @@ class PeopleAware:
     def make_plan(self, knowledge: Knowledge, q_r: Pose, q_goal: Pose) -> Plan:
         cfg = self.config
         self.through_bodies = False
-        preds = predictions_of(knowledge, cfg.human_horizon_s, self.now_s) if cfg.humans else []
+        preds = predictions_of(knowledge, cfg.human_horizon_s) if cfg.humans else []
         if not preds:
             self.view = None
             return self.base.make_plan(knowledge, q_r, q_goal)

@@ -176,8 +176,6 @@ class PeopleGuard:
         self, sim: Simulation, gi: int, goal: Pose, ex: Exec, g: GoalState
     ) -> Exec | list[str] | None:
         t = sim.step_index * sim.dt
-        if isinstance(sim.planner, PeopleAware):
-            sim.planner.now_s = t
         if ex.record != self._record:  # a new plan: what it knew of people
             self._record = ex.record
             self._view = getattr(sim.planner, "view", None)
@@ -573,7 +571,7 @@ class PeopleGuard:
 
     def _prediction_changed(self, sim: Simulation, ex: Exec, t: float) -> str | None:
         """Why the plan should be made again for people (module doc, 3), or None."""
-        preds = predictions_of(sim.knowledge, self.horizon_s, t)
+        preds = predictions_of(sim.knowledge, self.horizon_s)
         if not preds:
             return None
         old = {p.id: p for p in (self._view.predictions if self._view is not None else ())}
