@@ -244,43 +244,6 @@ def test_an_asked_person_steps_aside_away_from_the_robot_not_past_it() -> None:
     assert least >= 0.0  # the robot never in their space on the way
 
 
-def _margin(st: HumanState, rob: RobotDisc) -> float:
-    """How far the robot disc is outside ``st``'s personal space along the line of
-    centres (negative: inside): 0.45 m beyond both discs, plus 1 s of their walk ahead,
-    the documented outline written out (docs/design.md, "People")."""
-    vx, vy = st.velocity
-    v = math.hypot(vx, vy)
-    ox, oy = rob.x - st.x, rob.y - st.y
-    d = math.hypot(ox, oy)
-    cos = max(0.0, (ox * vx + oy * vy) / (d * v)) if v > 1e-9 else 0.0
-    return d - (st.radius + rob.radius + 0.45 + 1.0 * v * cos * cos)
-
-
-@pytest.mark.parametrize("seed", range(12))
-def test_a_stuck_walker_does_not_sidestep_into_the_robot(seed: int) -> None:
-    """A walker held up by a robot standing in the door (ORCA alone would wait there for
-    good) steps aside to a random free spot to break the jam; of its seeded draws it takes
-    one no nearer the robot, reached by a walk that lets the robot no deeper into their
-    personal space than it is when they start (issue 22: 13 of the 20 entries people
-    made into a waiting robot's space in the people benchmark with 5 people came while
-    or after such a sidestep, which had taken the first free draw, towards the robot or
-    not; with that rule 5 of these 12 seeds step nearer it)."""
-    s = scenario(humans=[human(id="w", start=[7.5, 2.0], route=[[1.0, 2.0]], speed=1.0)])
-    c = Crowd(s.humans, s.world.copy(), 0.1, seed, 0.45, 1.0)
-    rob = RobotDisc("robot_0", 5.0, 2.0, 0.25)
-    for _ in range(100):
-        if any(e == "w steps aside (stuck)" for e in c.step(0.1, [rob])):
-            break
-    else:
-        pytest.fail("the walker never stepped aside")
-    st = c.states["w"]
-    start, here, spot = _margin(st, rob), math.dist(st.position, (5.0, 2.0)), st.aside
-    assert spot is not None and math.dist(spot, (5.0, 2.0)) >= here - 1e-9
-    for _ in range(15):
-        c.step(0.1, [rob])
-        assert _margin(c.states["w"], rob) >= start - 1e-9
-
-
 def test_a_person_who_does_not_yield_stays() -> None:
     s = scenario(humans=[human(id="d", start=[5, 2], route=[], yields=False)])
     c = Crowd(s.humans, s.world.copy(), 0.1)

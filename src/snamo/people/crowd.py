@@ -42,7 +42,6 @@ import shapely
 from shapely.geometry.base import BaseGeometry
 
 from snamo.geometry import CONTACT_TOL
-from snamo.people.proxemics import DEFAULT_FRONT_TIME_S, DEFAULT_PERSONAL_SPACE_M
 from snamo.people.state import Activity, HumanSpec, HumanState, Point
 from snamo.world.world import World
 
@@ -61,15 +60,12 @@ ROBOT_MARGIN = 0.15
 #: TIME_HORIZON_OBST of walk, other walkers are agents wherever they are).
 WINDOW_MARGIN = 2.0
 #: A walker who made no headway (under STUCK_MOVE m a tick) for STUCK_S seconds (a jam:
-#: ORCA agents can lock each other in a door) steps to a random free spot nearby (seeded:
-#: SIDESTEP_TRIES draws within SIDESTEP_REACH m; of those the walk reaches, the first of
-#: the best rank of :meth:`Crowd.aside_spot`'s against the robots near: no one steps into
-#: a robot's way when they can step elsewhere), stays SIDESTEP_STAY_S there, then walks on.
+#: ORCA agents can lock each other in a door) steps to a random free spot nearby (seeded,
+#: within SIDESTEP_REACH m), stays SIDESTEP_STAY_S there, then walks on.
 STUCK_S = 3.0
 STUCK_MOVE = 0.005
 SIDESTEP_REACH = 1.2
 SIDESTEP_STAY_S = 1.5
-SIDESTEP_TRIES = 24
 #: Static outlines with more vertices than this are clipped to the walkers' neighbourhood.
 BIG_OUTLINE = 64
 #: Largest seeded turn of a preferred velocity (radians), against perfect symmetries.
@@ -119,18 +115,10 @@ def _outlines(geom: BaseGeometry) -> Iterable[np.ndarray]:
 class Crowd:
     """Every person of a run in the true world ``world`` (shared with the robots: its
     obstacles move when pushed). ``dt`` is the default tick (s); ``seed`` seeds the
-    symmetry-breaking turns and the sidesteps of stuck walkers (the run's seed);
-    ``personal_space_m`` and ``front_time_s`` (the scenario's ``people:`` settings) are
-    the space a stuck walker's sidestep keeps robots out of."""
+    symmetry-breaking turns and the sidesteps of stuck walkers (the run's seed)."""
 
     def __init__(
-        self,
-        specs: Sequence[HumanSpec],
-        world: World,
-        dt: float = 0.1,
-        seed: int = 0,
-        personal_space_m: float = DEFAULT_PERSONAL_SPACE_M,
-        front_time_s: float = DEFAULT_FRONT_TIME_S,
+        self, specs: Sequence[HumanSpec], world: World, dt: float = 0.1, seed: int = 0
     ) -> None:
         import pyrvo  # the pedestrian model's package (imported only when people exist)
 
@@ -139,8 +127,6 @@ class Crowd:
         self.world = world
         self.dt = float(dt)
         self.seed = int(seed)
-        self.personal_space_m = float(personal_space_m)
-        self.front_time_s = float(front_time_s)
         self.t = 0.0
         self.states: dict[str, HumanState] = {
             h.id: HumanState(
@@ -371,23 +357,12 @@ class Crowd:
         return events
 
     def _sidestep(self, hid: str, robots: Sequence[RobotDisc]) -> bool:
-        """A stuck walker heads for a random free spot nearby for a moment (a jam breaks):
-        of :data:`SIDESTEP_TRIES` seeded draws, the first free one of the best rank of
-        :meth:`aside_spot` against every robot near enough to matter (the worst rank
-        over them; of rank 2, the walk that lets a robot in least)."""
+        """A stuck walker heads for a random free spot nearby for a moment (a jam breaks)."""
         s = self.states[hid]
-        a = self._rng.uniform(0.0, 2 * math.pi, SIDESTEP_TRIES)
-        d = self._rng.uniform(0.3, SIDESTEP_REACH, SIDESTEP_TRIES)
-        xy = np.column_stack((s.x + d * np.cos(a), s.y + d * np.sin(a)))
-        key = np.zeros((SIDESTEP_TRIES, 2))
-        reach = SIDESTEP_REACH + s.radius + self.personal_space_m
-        reach += self.front_time_s * self.specs[hid].speed
-        for rb in robots:
-            if math.hypot(rb.x - s.x, rb.y - s.y) - rb.radius < reach:
-                k = self._aside_ranks(s, xy, rb, self.personal_space_m, self.front_time_s)
-                key = np.maximum(key, k)
-        for i in np.lexsort((np.arange(SIDESTEP_TRIES), key[:, 1], key[:, 0])).tolist():
-            p = (float(xy[i, 0]), float(xy[i, 1]))
+        for _ in range(24):
+            a = float(self._rng.uniform(0.0, 2 * math.pi))
+            d = float(self._rng.uniform(0.3, SIDESTEP_REACH))
+            p = (s.x + d * math.cos(a), s.y + d * math.sin(a))
             if not self.blockers(hid, s.position, p, robots):
                 if s.activity == Activity.WALKING:
                     self._before[hid] = Activity.WALKING

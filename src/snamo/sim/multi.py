@@ -85,16 +85,7 @@ class MultiSimulation:
         ]
         #: The people, one crowd in the shared world (each robot sees and avoids them).
         self.crowd = (
-            Crowd(
-                scenario.humans,
-                self.truth,
-                self.agents[0].dt,
-                seed,
-                scenario.people.personal_space_m,
-                scenario.people.front_time_s,
-            )
-            if scenario.humans
-            else None
+            Crowd(scenario.humans, self.truth, self.agents[0].dt, seed) if scenario.humans else None
         )
         for a in self.agents:
             a.crowd = self.crowd

@@ -178,14 +178,7 @@ class Simulation:
         self.dt = self.step_length / self.options.speed
         self.taboo = TabooLayer(self.truth.taboo_zones)
         if crowd is None and scenario.humans:
-            crowd = Crowd(
-                scenario.humans,
-                self.truth,
-                self.dt,
-                seed,
-                scenario.people.personal_space_m,
-                scenario.people.front_time_s,
-            )
+            crowd = Crowd(scenario.humans, self.truth, self.dt, seed)
         #: The people of the run (None: nobody around).
         self.crowd: Crowd | None = crowd
         self.people_meter = PeopleMeter(
