@@ -385,6 +385,22 @@ def test_no_people_no_people_metrics() -> None:
 
 
 # -- generated worlds -------------------------------------------------------------------------
+def test_no_generated_person_starts_with_a_robot_in_their_space() -> None:
+    """A generated person starts with every robot's start outside their whole personal
+    space, even as they walk straight at it at their speed (0.45 m beyond both discs
+    plus 1 s of their walk: the largest extent of the documented outline): no run starts
+    with an entry no robot could avoid (issue 22: seeds 1 and 2 of the people benchmark
+    did). Seeded worlds of 5 people, the formula written out."""
+    from snamo.worldgen.generator import generate_world
+
+    for seed in range(6):
+        s = generate_world(3, 5, (10, 8), seed, humans=5)
+        for r in s.robots:
+            for h in s.humans:
+                gap = math.dist(h.start, (r.start.x, r.start.y)) - h.radius - r.radius
+                assert gap >= 0.45 + 1.0 * h.speed, (seed, h.id, gap)
+
+
 def test_generate_adds_people_to_the_same_world() -> None:
     from snamo.worldgen.generator import generate_world
 

@@ -273,3 +273,34 @@ def test_the_choice_of_obstacle_pays_people_no_push_sweeps_a_persons_space() -> 
 
     assert not sweep_crosses("snamo")
     assert sweep_crosses("snamo:human_actions=false")
+
+
+def test_the_planner_keeps_its_way_off_where_it_last_saw_people_the_guard_places_them_now() -> None:
+    """The planner's predictions (``predictions_of``: its people layer and the guard's
+    re-plan check) start at each sighting as it is, however old (the robot keeps its way
+    off where it last saw people walk); the guard's (``sighting_age``, ``stale``) walk a
+    sighting on to now, at most the 3 s horizon, and leave out a walker unseen longer
+    than that, not someone standing. Two rules on purpose, each in one place: the
+    guard's for the planner as well was measured no better (docs/design.md, "People-aware
+    planning and acting")."""
+    from types import SimpleNamespace
+
+    from snamo.people.predict import sighting_age, stale
+    from snamo.planners.people import predictions_of
+
+    seen = {
+        "w1": SeenHuman("w1", (2.0, 1.0), (1.0, 0.0), 0.25, 10.0),  # 1.5 s ago
+        "w2": SeenHuman("w2", (5.0, 5.0), (0.0, -0.8), 0.25, 2.0),  # 9.5 s ago
+        "s": SeenHuman("s", (8.0, 2.0), (0.0, 0.0), 0.3, 0.0),  # standing, 11.5 s ago
+    }
+    k = SimpleNamespace(humans=seen, walls={})
+    got = {p.id: p for p in predictions_of(k, 3.0)}
+    assert {i: p.now for i, p in got.items()} == {
+        "s": (8.0, 2.0),
+        "w1": (2.0, 1.0),
+        "w2": (5.0, 5.0),
+    }
+    assert got["w1"].points[-1] == pytest.approx((5.0, 1.0))  # 3 s on from the sighting
+    assert [i for i, h in seen.items() if stale(h, 11.5, 3.0)] == ["w2"]
+    assert sighting_age(seen["w1"], 11.5, 3.0) == pytest.approx(1.5)
+    assert sighting_age(seen["s"], 11.5, 3.0) == pytest.approx(3.0)
