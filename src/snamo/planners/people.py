@@ -254,8 +254,8 @@ def predictions_of(k: Knowledge, horizon_s: float) -> list[Prediction]:
     which decides waits and give-ways, places them where they would be by now
     (:func:`~snamo.people.predict.sighting_age`) and leaves out walkers unseen longer
     than the horizon (:func:`~snamo.people.predict.stale`). The guard's rule for the
-    planner too was measured and dropped (docs/design.md, "People-aware planning and
-    acting": more entries into people's space)."""
+    planner too was measured no better and dropped (docs/design.md, "People-aware
+    planning and acting": 51 entries into people's space against 50, a goal lost)."""
     people = seen_people(k)
     if not people:
         return []
