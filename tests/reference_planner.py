@@ -514,6 +514,8 @@ def reference_plan(
                         continue  # social placement: no plan here, the push goes on
                     # no plan when it sits on the goal (or another obstacle does)
                     on_goal = covered or moved.distance(gp) < r - TOL
+                    if on_goal and moves_out is None:
+                        continue  # a move only a many-move plan could use
                     # check-new-opening; the notes' fix: a step whose sweep, grown by
                     # r, passes over the goal is evaluated whatever the filter says
                     if opening is not None and hull.distance(gp) > r and not opening(moved):

@@ -260,10 +260,7 @@ def predictions_of(k: Knowledge, horizon_s: float) -> list[Prediction]:
     if not people:
         return []
     walls = shapely.union_all([w.polygon for w in k.walls.values()]) if k.walls else None
-    out = []
-    for hid in sorted(people):
-        out.append(predict(people[hid], horizon_s, walls=walls))
-    return out
+    return [predict(people[hid], horizon_s, walls=walls) for hid in sorted(people)]
 
 
 class PeopleAware:
