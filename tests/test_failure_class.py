@@ -260,3 +260,56 @@ def test_progress_is_told_when_a_goal_is_diagnosed() -> None:
         if diagnose:
             assert calls[-1] == (1, DIAGNOSING)  # after the goal's last step
             assert report.goals[1].failure_class == "unreachable"
+
+
+def _narrow_door_with_someone_in_it(yields: bool = False) -> object:
+    """The people tests' hall (tests/worlds.py) with a 0.9 m door, a person standing in it
+    for good: beside them 0.2 m at most each side, less than the robot's 0.5 m disc."""
+    import copy
+
+    from snamo.scenario.load import scenario_from_dict
+    from worlds import hall_document
+
+    d = copy.deepcopy(hall_document())
+    d["world"]["walls"] = [
+        {"id": "w_low", "polygon": [[4.8, 0], [5.2, 0], [5.2, 1.55], [4.8, 1.55]]},
+        {"id": "w_high", "polygon": [[4.8, 2.45], [5.2, 2.45], [5.2, 4], [4.8, 4]]},
+    ]
+    d["humans"] = [{"id": "d", "radius": 0.25, "start": [5.0, 2.0], "route": [], "speed": 1.0,
+                    "yields": yields}]  # fmt: skip
+    return scenario_from_dict(d)
+
+
+@pytest.mark.parametrize("planner", ["snamo", "snamo:humans=false"])
+def test_a_goal_lost_waiting_for_someone_in_the_only_door_is_a_people_failure(
+    planner: str,
+) -> None:
+    """Someone stands for good in the only door; the robot waits for them (people-aware:
+    at their personal space; planned as if nobody were there: the executor's stop at
+    their body) until the goal's step limit. The goal is lost because of that person,
+    not of a budget: class ``people``, the diagnosis naming them, most of the goal spent
+    waiting. The same world without them is reached."""
+    s = _narrow_door_with_someone_in_it()
+    g = run_scenario(s, planner, 0, SimOptions(max_steps_per_goal=400)).report.goals[0]
+    assert not g.reached and g.failure == "step limit (400) reached"
+    assert g.failure_class == "people"
+    assert g.diagnosis is not None and g.diagnosis["people"] == ["d"]
+    assert g.diagnosis["planner_in_truth"] is True
+    assert g.human_wait_s > 0.5 * g.sim_time_s
+    from dataclasses import replace
+
+    nobody = run_scenario(replace(s, humans=()), planner, 0, SimOptions(max_steps_per_goal=400))
+    assert nobody.report.goals[0].reached
+
+
+def test_asked_the_person_in_the_door_steps_aside_and_the_goal_is_reached() -> None:
+    """The same door, the person willing to yield and the robot asking: reached (the
+    class is the person's, not the world's)."""
+    import dataclasses
+
+    s = _narrow_door_with_someone_in_it(yields=True)
+    s = dataclasses.replace(
+        s, robots=tuple(dataclasses.replace(r, ask_to_pass=True) for r in s.robots)
+    )
+    g = run_scenario(s, "snamo", 0, SimOptions(max_steps_per_goal=400)).report.goals[0]
+    assert g.reached and g.pass_requests >= 1

@@ -197,7 +197,8 @@ def back_out(guard: Any, sim: Any, ex: Any, t: float, held: list[Any]) -> list[s
     ]
     path = way_out(sim, give_way.samples(preds, guard.horizon_s), guard.space)
     if path is None:
-        return guard._waited(sim, None, [f"held in the personal space of {who}: no way out, wait"])
+        events = [f"held in the personal space of {who}: no way out, wait"]
+        return guard._waited(sim, None, events, sorted(ids))
     from snamo.sim import refuge_way
 
     guard.back.moves = refuge_way.insert(guard, ex, sim, path)

@@ -16,6 +16,13 @@ as such), in this order. *A plan of the run's moves* is one moving at most
     robot gave up (the robot gave up because the budget ran out, not because the
     planner proved there was no plan: typically where an earlier goal, out of
     budget too, left it), or the checks ran out of budget as well (undecided);
+``people``
+    the run's planner finds a plan in the truth (people are not in it), and the
+    goal ended on a step or plan limit at a step the robot spent waiting for
+    people (the people guard's waits, the executor's stop before someone:
+    ``GoalState.people_wait``): someone stood, or kept coming, where its plans pass
+    (``diagnosis.people``: who it waited for then); before ``budget``, which would
+    blame the limit;
 ``knowledge``
     the run's planner finds a plan in the truth but had none in what the robot
     knew when it gave up;
@@ -96,6 +103,11 @@ MESSAGES = {
     "that gave up on its budget (timed_out; plans_timed_out says whether the run's own "
     "plans ran out too)",
     "knowledge": "a plan exists in the true world, but not in what the robot knew when it gave up",
+    "people": "a plan exists in the true world (nobody in it), but the goal hit its step or "
+    "plan limit while the robot waited for people (diagnosis.people names them; "
+    "human_wait_s says how long it waited): someone stood, or kept coming, where its plans "
+    "pass; with ask_to_pass the robot asks such people to let it pass (those who yield "
+    "step aside)",
     "social": "only plans that S-NAMO's rules forbid exist (NAMO's rules find one)",
     "stuck": "the robot got itself stuck: a free path exists with the movable obstacles "
     "removed and a plan existed when the goal started, but none from where it gave up "
@@ -232,6 +244,11 @@ def diagnose(sim: Robot, goal: Pose, rep: GoalReport) -> tuple[str, dict[str, An
     checks["planner_in_truth"] = found(own, k)
     if checks["planner_in_truth"]:
         limited = rep.failure is not None and "limit" in rep.failure
+        g = getattr(sim, "goal_state", None)  # the simulator's GoalState of this goal
+        last, who = getattr(g, "people_wait", (-1, ()))
+        if limited and last == rep.steps:  # it ended waiting for people
+            checks["people"] = list(who)
+            return done("people")
         budget = limited or rep.plans_timed_out > 0
         return done("budget" if budget else "knowledge")
     if checks["timed_out"] and rep.plans_timed_out > 0:

@@ -151,6 +151,9 @@ class PeopleGuard:
         self._walls: Any = None
         self._there: list[Any] = []  # the moves to the last refuge
         self._refuge_moves: list[Any] = []  # ... and back
+        #: The people the last wait of :meth:`decide` was for (the goal's report names
+        #: them when the goal ends on its limit waiting: failure class ``people``).
+        self.waited_for: tuple[str, ...] = ()
         #: What the robot has seen each person do: who may walk on at once.
         self.watch = Watch(self.space.front_time_s)
         self.back = back_out.BackOut()  # a pass held in someone's space: back out
@@ -211,7 +214,7 @@ class PeopleGuard:
                 events = [f"push paused for {', '.join(near)}"]
                 standing = [h.id for h in seen if h.id in near and _speed(h) < STANDING_SPEED]
                 events += self._ask(sim, ex, standing, t)
-                return self._waited(sim, g, events)
+                return self._waited(sim, g, events, near)
             if not ex.pushing:  # before a push starts: not into a walker's way
                 return self._look_ahead(sim, ex, g, t, seen)
             return None
@@ -254,7 +257,7 @@ class PeopleGuard:
             return sim._make_plan(gi, goal, "person in the way", g)
         events = [f"wait for {', '.join(blocking)} (personal space)"]
         events += self._ask(sim, ex, blocking, t)
-        return self._waited(sim, g, events)
+        return self._waited(sim, g, events, blocking)
 
     # -- someone standing in the way for good (module doc, 3) -----------------------------
     def _another_way(
@@ -497,13 +500,15 @@ class PeopleGuard:
             return None
         self.ahead_waited_s += sim.dt
         self.watch.involved |= {p.id for p in pausing}
-        return self._waited(sim, g, [f"wait for {who} to pass"])
+        return self._waited(sim, g, [f"wait for {who} to pass"], smp.ids)
 
     def _reach(self, p: Prediction) -> float:
         return self.space.personal_space_m + self.space.front_time_s * p.speed
 
-    def _waited(self, sim: Simulation, g: GoalState, events: list[str]) -> list[str]:
-        """Wait one step (the goal loop spends it: ``human_wait_s``)."""
+    def _waited(self, sim: Simulation, g: GoalState, events: list[str], ids: Any) -> list[str]:
+        """Wait one step for the people ``ids`` (the goal loop spends it:
+        ``human_wait_s``; :attr:`waited_for`)."""
+        self.waited_for = tuple(dict.fromkeys(ids))
         self.waited_s += sim.dt
         self.watch.spend(sim.dt)
         return events

@@ -59,6 +59,7 @@ FAILURE_CLASSES = (
     "stuck",
     "social",
     "knowledge",
+    "people",
     "budget",
     "deadlock",
 )

@@ -111,6 +111,10 @@ class GoalState:
     next_goal_checks: int = 0
     next_goal_refused: int = 0
     next_goal_given_up: bool = False
+    #: The goal's last step spent waiting for people (its step count then) and who they
+    #: were: a goal that ends on its limit at that step is class ``people``
+    #: (:mod:`snamo.sim.diagnose`).
+    people_wait: tuple[int, tuple[str, ...]] = (-1, ())
 
 
 class Referee(Protocol):
@@ -264,11 +268,17 @@ class Simulation:
         if self.crowd is not None:
             self.people_events += self.crowd.step(self.dt, [self.disc()])
 
-    def person_wait_step(self, gi: int, ex: Exec, g: GoalState, events: list[str]) -> None:
-        """Spend one step in place because of people (``human_wait_s``); the plan is kept."""
+    def person_wait_step(
+        self, gi: int, ex: Exec, g: GoalState, events: list[str], ids: Any = None
+    ) -> None:
+        """Spend one step in place because of people ``ids`` (default: those the people
+        guard waits for; ``human_wait_s``, ``GoalState.people_wait``); the plan is kept."""
         self._step += 1
         g.report.steps += 1
         g.report.human_wait_s += self.dt
+        if ids is None:
+            ids = self.people_guard.waited_for if self.people_guard is not None else ()
+        g.people_wait = (g.report.steps, tuple(ids))
         self._check_safety(None)
         events = events + self._sense()
         self._record(gi, "wait", None, ex.record, None, events)
@@ -365,7 +375,7 @@ class Simulation:
         if self.crowd is not None:
             blocking = people_in_the_way(self, ex)
             if blocking:  # never move into a person: wait (a push pauses), keep the plan
-                self.person_wait_step(gi, ex, g, [f"waiting for {', '.join(blocking)}"])
+                self.person_wait_step(gi, ex, g, [f"waiting for {', '.join(blocking)}"], blocking)
                 if progress is not None:
                     progress(gi, g.report.steps)
                 self._person_waits += 1
