@@ -26,7 +26,9 @@ reached goals), personal-space intrusions (entries, of which the entries the per
 made: ``personal_space_intrusions_by_person``; and seconds inside), the least
 surface distance to a person, seconds waited for people, requests to pass, and the
 planning time per call (median over calls' ``planning_time_s``, wall time on this
-machine). Every job is one process-local run, in a fixed order; errors are counted.
+machine), and the unreached goals by failure class (``lost``; docs/report.md: ``people``,
+a goal that ended on its limit while the robot waited for people). Every job is one
+process-local run, in a fixed order; errors are counted.
 """
 
 from __future__ import annotations
@@ -39,6 +41,7 @@ import statistics
 import subprocess
 import sys
 import time
+from collections import Counter
 from pathlib import Path
 from typing import Any
 
@@ -98,6 +101,7 @@ def run_job(seed: int, humans: int, spec: str) -> dict[str, Any]:
         "plans_timed_out": sum(g.plans_timed_out for g in goals),
         "planning_s": sum(g.planning_time_s for g in goals),
         "call_s": calls,
+        "lost": dict(Counter(g.failure_class or "unclassified" for g in goals if not g.reached)),
     }
 
 
@@ -135,9 +139,21 @@ def summarise(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
                     if calls
                     else None,
                     "run": sorted({_label(r) for r in mine}),
+                    "lost": _lost(ok),
                 }
             )
     return out
+
+
+def _lost(rows: list[dict[str, Any]]) -> dict[str, int] | None:
+    """Unreached goals by failure class over ``rows``; None when a row predates the
+    field (a results file of before it)."""
+    if any("lost" not in r for r in rows):
+        return None
+    total: Counter[str] = Counter()
+    for r in rows:
+        total.update(r["lost"])
+    return dict(sorted(total.items()))
 
 
 def _label(row: dict[str, Any]) -> str:
@@ -187,6 +203,14 @@ def markdown(summary: list[dict[str, Any]], meta: dict[str, Any]) -> str:
             f"{r['pass_requests']} | {_f(r['median_call_ms'], '.1f')}, "
             f"{_f(r['p95_call_ms'], '.1f')} | {r['errors']} | {'; '.join(r.get('run', []))} |"
         )
+    lost = [
+        f"{r['people']} people, {r['planner']}: "
+        + ", ".join(f"{c} {n}" for c, n in r["lost"].items())
+        for r in summary
+        if r.get("lost")
+    ]
+    if lost:
+        lines += ["", "Unreached goals by failure class (docs/report.md): " + "; ".join(lost) + "."]
     calls = sum(r["plans"] for r in summary)
     out = sum(r["plans_timed_out"] for r in summary)
     lines += [
