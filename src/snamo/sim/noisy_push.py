@@ -20,7 +20,7 @@ from snamo.geometry import CONTACT_TOL, Pose
 from snamo.sim import promises
 from snamo.sim.held import HeldMove
 from snamo.sim.held_steps import advance, held_step_done, held_step_failed, push_ended
-from snamo.sim.people_step import touches_people
+from snamo.sim.people_step import push_paused, touches_people
 from snamo.sim.push_noise import edge_offset, lateral
 from snamo.sim.steering import Steering, limit_surface_c2, offset_turn
 from snamo.sim.validity import Exec
@@ -112,8 +112,7 @@ def closed_loop_push_step(
         )
         if not move.failed and (touched := touches_people(sim, nx, ny, move.apply(true_o.polygon))):
             # the engine moved the obstacle off its planned sweep, into a person: not taken
-            g.report.human_wait_s += sim.dt
-            return "wait", None, [f"push paused: {', '.join(touched)}"]
+            return push_paused(sim, g, touched)
     if move.failed:
         return held_step_failed(sim, ex, g, oid, list(move.blockers))
     after = move.apply(true_o.polygon)

@@ -45,6 +45,16 @@ def touches_people(sim: Simulation, x: float, y: float, held: Polygon) -> list[s
     return promises.people_touched(x, y, sim.radius, held, sim.humans())
 
 
+def push_paused(sim: Simulation, g: GoalState, touched: list[str]) -> tuple[str, None, list[str]]:
+    """The outcome of a push step not taken because it would touch ``touched``
+    (:func:`touches_people`): a wait for them (``human_wait_s``, and
+    ``GoalState.people_wait`` at the step's count: the simulator counts it when the step
+    returns), as :func:`~snamo.sim.stepping.execute_step` returns it."""
+    g.report.human_wait_s += sim.dt
+    g.people_wait = (g.report.steps + 1, tuple(touched))
+    return "wait", None, [f"push paused: {', '.join(touched)}"]
+
+
 def people_in_the_way(sim: Simulation, ex: Exec) -> list[str]:
     """People the next step of ``ex`` would touch (robot disc swept along the step;
     a held obstacle's swept footprint, by the one sweep rule); empty: free."""

@@ -20,7 +20,7 @@ from snamo.sim.chain_step import chain_push_step
 from snamo.sim.held_steps import advance, held_step_done, held_step_failed, push_ended
 from snamo.sim.motion import step_towards
 from snamo.sim.noisy_push import closed_loop_push_step
-from snamo.sim.people_step import touches_people
+from snamo.sim.people_step import push_paused, touches_people
 from snamo.sim.safety import learn_by_contact
 from snamo.sim.validity import Exec, entering_unobserved
 
@@ -114,8 +114,7 @@ def turn_step(sim: Simulation, ex: Exec, g: GoalState) -> tuple[str, str | None,
     moved = replace(true_o, polygon=res.apply(true_o.polygon))
     if not sim.executor.exact and (touched := touches_people(sim, x, y, moved.polygon)):
         # physics turned the obstacle off its planned sweep, into a person
-        g.report.human_wait_s += sim.dt
-        return "wait", None, [f"push paused: {', '.join(touched)}"]
+        return push_paused(sim, g, touched)
     new_known = res.apply(sim.knowledge.obstacles[oid].polygon)
     held_step_done(sim, ex, g, oid, moved, new_known)
     sim.pose = Pose(x, y, m.yaw if finished else wrap_angle(yaw + d))
