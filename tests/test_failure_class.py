@@ -290,12 +290,19 @@ def test_a_goal_lost_waiting_for_someone_in_the_only_door_is_a_people_failure(
     not of a budget: class ``people``, the diagnosis naming them, most of the goal spent
     waiting. The same world without them is reached."""
     s = _narrow_door_with_someone_in_it()
-    g = run_scenario(s, planner, 0, SimOptions(max_steps_per_goal=400)).report.goals[0]
+    report = run_scenario(s, planner, 0, SimOptions(max_steps_per_goal=400)).report
+    g = report.goals[0]
     assert not g.reached and g.failure == "step limit (400) reached"
     assert g.failure_class == "people"
     assert g.diagnosis is not None and g.diagnosis["people"] == ["d"]
     assert g.diagnosis["planner_in_truth"] is True
     assert g.human_wait_s > 0.5 * g.sim_time_s
+    from snamo.cli.report_view import goal_notes  # what snamo run prints
+
+    notes = goal_notes(report.to_dict())
+    assert "goal 1 not reached: step limit (400) reached" in notes
+    assert any(n.startswith("goal 1 failure class people: a plan exists") for n in notes)
+    assert any(n.endswith("(waited for d)") for n in notes)
     from dataclasses import replace
 
     nobody = run_scenario(replace(s, humans=()), planner, 0, SimOptions(max_steps_per_goal=400))
