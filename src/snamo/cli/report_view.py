@@ -251,11 +251,11 @@ def goal_notes(report: Report, prefix: str = "") -> list[str]:
             lines.append(f"{prefix}goal {_goal_no(g)} not reached: {why}")
             cls, diag = g.get("failure_class"), g.get("diagnosis")
             if isinstance(cls, str):  # why, decided after the run (docs/report.md)
-                msg = diag.get("message") if isinstance(diag, Mapping) else None
-                who = diag.get("people") if isinstance(diag, Mapping) else None
+                d = diag if isinstance(diag, Mapping) else {}
+                msg, who = d.get("message") or "-", d.get("people")
                 if isinstance(who, list) and who:
                     msg = f"{msg} (waited for {', '.join(str(h) for h in who)})"
-                lines.append(f"{prefix}goal {_goal_no(g)} failure class {cls}: {msg or '-'}")
+                lines.append(f"{prefix}goal {_goal_no(g)} failure class {cls}: {msg}")
     for g in goals:
         d = g.get("min_human_distance")
         if isinstance(d, int | float):
