@@ -13,12 +13,14 @@ NAMO vs S-NAMO study; 0: the scenario's 10 s time budget), so that the outcomes 
 depend on the machine's load; only the planning times do.
 
 Generated worlds (``snamo generate``'s generator, ``humans=K``: K people per world
-walking routes or standing) with 0, 2 and 5 people; three planners on each:
+walking routes or standing) with 0, 2 and 5 people; five planners on each:
 
 * ``NAMO`` (``namo:humans=false``): Wu & Levihn, people ignored by the planner;
 * ``S-NAMO`` (``snamo:humans=false``): the paper's S-NAMO, people ignored by the planner;
 * ``S-NAMO + people`` (``snamo``): people-aware planning and acting (issue 22);
-* ``S-NAMO + people, asking``: the same with ``ask_to_pass: true`` (level 3).
+* ``S-NAMO + people, asking``: the same with ``ask_to_pass: true`` (level 3);
+* ``S-NAMO + people, never passing`` (``snamo:human_pass=false``): people-aware, never
+  entering the space of someone standing in the way for good (it waits on instead).
 
 With ``humans=false`` the robot still never touches a person (the executor's stop is a
 wait). Reported per (people, planner): goals reached, median time to goal (simulated s,
@@ -54,6 +56,7 @@ PLANNERS = (
     ("S-NAMO", "snamo:humans=false"),
     ("S-NAMO + people", "snamo"),
     ("S-NAMO + people, asking", "snamo+ask"),
+    ("S-NAMO + people, never passing", "snamo:human_pass=false"),
 )
 #: Steps per goal (0.1 s each: 300 s of simulated time).
 MAX_STEPS = 3000

@@ -212,6 +212,31 @@ def test_a_person_who_never_moves_is_not_waited_for_until_the_step_limit() -> No
     assert any(e.startswith("d stand(s) in the way") and e.endswith("passing") for e in events(r))
 
 
+@pytest.mark.parametrize("ask", [False, True])
+def test_with_human_pass_false_the_robot_never_enters_the_space_of_someone_standing_for_good(
+    ask: bool,
+) -> None:
+    """The same door and person as above, with ``human_pass=false``: the robot never
+    passes them. It waits on, looks for another way every human_wait_max_s (an event
+    says it waits), and the goal ends on its step limit with class ``people`` and no
+    intrusion (by the report and by the trace's geometry). Asking a person who yields,
+    it is reached, the robot making no entry."""
+    kw = {"yields": True, "yield_delay_s": 1.0} if ask else {}
+    r = run(hall([person("d", (5.0, 1.7), **kw)], ask=ask), "snamo:human_pass=false", steps=600)
+    g = r.report.goals[0]
+    assert not any(e.endswith("passing") for e in events(r))
+    if ask:  # the robot enters nobody's space (d, stepping aside, may come near it)
+        assert g.reached and g.pass_requests >= 1
+        assert g.personal_space_intrusions == g.personal_space_intrusions_by_person
+        return
+    assert g.personal_space_intrusions == 0 and intruded_steps(r, 0.25) == 0
+    assert not g.reached and g.failure_class == "people"
+    assert g.human_wait_s > 0.8 * g.sim_time_s  # all but the drive to the door
+    waits = [e for e in events(r) if e.endswith(": wait (human_pass=false)")]
+    assert waits and waits[0].startswith("d stand(s) in the way and no other way avoids")
+    assert len(waits) >= 3  # every 10 s of waiting for them, another look for a way round
+
+
 def test_a_walker_coming_head_on_is_given_way_before_their_space_reaches_the_robot() -> None:
     """A walker comes through the door towards the robot, on its line, faster than it
     drives (0.7 against 0.5 m/s; their space reaches 1.15 m ahead of them). Stopping

@@ -99,8 +99,14 @@ class PlannerConfig:
     push_pause_m: float = 1.0
     #: Longest wait for a person who blocks the way before re-planning (seconds); after
     #: as many seconds of waiting for the same standing person in a goal, the robot
-    #: plans with their whole personal space closed, or passes them if no way avoids it.
+    #: plans with their whole personal space closed, or passes them if no way avoids it
+    #: (``human_pass``).
     human_wait_max_s: float = 10.0
+    #: Pass someone standing in the way for good when no way avoids their personal
+    #: space (after ``human_wait_max_s`` of waiting for them; never touching them, the
+    #: entry counted). false: never enter the space of someone standing in the way:
+    #: wait on (and ask, with ``ask_to_pass``); a goal lost so is failure class ``people``.
+    human_pass: bool = True
     #: Re-plan when a person's prediction moved by more than this (metres).
     human_replan_m: float = 0.5
     #: Plan knowing pushes can go wrong (issue 23, :mod:`snamo.planners.robust`): a push

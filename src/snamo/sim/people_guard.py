@@ -32,7 +32,10 @@ executor's own stop, :func:`~snamo.sim.people_step.people_in_the_way`, holds any
    planned around as the plain planner does, :attr:`~snamo.planners.people.PeopleAware.
    passing`; the plan's legs still keep as far from them as the people's cost layer pays
    for; the intrusion is counted as any other): waiting for someone who never moves
-   would only run the goal into its step limit. If not even their body leaves room, it
+   would only run the goal into its step limit. With ``human_pass`` false it never
+   passes them: it waits on (and asks, with ``ask_to_pass``), and looks for another way
+   again after as long again ("... no other way avoids their personal space: wait
+   (human_pass=false)"). If not even their body leaves room, it
    waits on and tries again after as long again; if the way round them ends nowhere (no
    plan), they are passed instead, if a plan gets past their bodies. A pass that does not
    get past is given up (:mod:`~snamo.sim.back_out`: held inside their space, the robot
@@ -119,6 +122,9 @@ class PeopleGuard:
         self.aware = isinstance(sim.planner, PeopleAware) and bool(getattr(cfg, "humans", True))
         self.pause_m = float(getattr(cfg, "push_pause_m", 1.0))
         self.wait_max_s = float(getattr(cfg, "human_wait_max_s", 10.0))
+        #: ``human_pass``: pass someone standing in the way for good when no way avoids
+        #: their space (module doc, 3); false: wait on (and ask).
+        self.may_pass = bool(getattr(cfg, "human_pass", True))
         self.replan_m = float(getattr(cfg, "human_replan_m", 0.5))
         self.horizon_s = float(getattr(cfg, "human_horizon_s", 3.0))
         self.space = Space.of(sim.scenario)
@@ -289,13 +295,18 @@ class PeopleGuard:
         round ..." (the way round them ended nowhere: a plan not through the failed-plan
         memory, opening a space is not new knowledge) or "... stand(s) in the way"."""
         was_passing = set(self.passing)
+        round_ = why.startswith("no way round")
+        if not self.may_pass:  # human_pass=false: never into their space; wait on
+            self._close(sim, was_closed)
+            for hid in ids:
+                self.held_s[hid] = 0.0
+            ex = self._plan_again(sim, gi, goal, g, round_)
+            more = "" if round_ else " and no other way avoids their personal space"
+            sim.people_events.append(f"{why}{more}: wait (human_pass=false)")
+            return ex
         failed = set(ids) & self.back.unpassable.keys()  # a pass of them did not get past
         self._pass(sim, (was_passing | was_closed | set(ids)) - failed)
-        round_ = why.startswith("no way round")
-        if round_:
-            ex = plan_once(sim, gi, goal, "person standing in the way", g, planner=sim.planner)
-        else:
-            ex = sim._make_plan(gi, goal, "person standing in the way", g)
+        ex = self._plan_again(sim, gi, goal, g, round_)
         if failed or getattr(sim.planner, "through_bodies", False):
             # nothing gets past them as they stand (a plan as if they stepped aside)
             self._close(sim, was_closed)
@@ -309,6 +320,15 @@ class PeopleGuard:
         more = ": passing" if round_ else " and no other way avoids their personal space: passing"
         sim.people_events.append(why + more)
         return ex
+
+    @staticmethod
+    def _plan_again(sim: Simulation, gi: int, goal: Pose, g: GoalState, round_: bool) -> Exec:
+        """A plan for a person standing in the way: after a way round that ended nowhere
+        (``round_``) not through the failed-plan memory (opening a space is not new
+        knowledge), else as any re-plan."""
+        if round_:
+            return plan_once(sim, gi, goal, "person standing in the way", g, planner=sim.planner)
+        return sim._make_plan(gi, goal, "person standing in the way", g)
 
     def _close(self, sim: Simulation, ids: set[str]) -> None:
         """Keep the whole personal space of ``ids`` closed to the planner."""
