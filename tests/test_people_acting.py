@@ -233,7 +233,10 @@ def test_with_human_pass_false_the_robot_never_enters_the_space_of_someone_stand
     assert not g.reached and g.failure_class == "people"
     assert g.human_wait_s > 0.8 * g.sim_time_s  # all but the drive to the door
     waits = [e for e in events(r) if e.endswith(": wait (human_pass=false)")]
-    assert waits and waits[0].startswith("d stand(s) in the way and no other way avoids")
+    assert waits and waits[0] == (
+        "d stand(s) in the way and no pass keeps out of their personal space: "
+        "wait (human_pass=false)"
+    )
     assert len(waits) >= 3  # every 10 s of waiting for them, another look for a way round
 
 

@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pytest
 
 from snamo.planners.pass_clear import pulled_out
 from snamo.scenario.load import scenario_from_dict
@@ -36,19 +37,21 @@ def door(person_y: float, top: float = 2.7) -> Any:
     return scenario_from_dict(d)
 
 
-def run(s: Any) -> tuple[Simulation, Any]:
-    sim = Simulation(s, "snamo", 0, SimOptions(max_steps_per_goal=1500))
+def run(s: Any, planner: str = "snamo") -> tuple[Simulation, Any]:
+    sim = Simulation(s, planner, 0, SimOptions(max_steps_per_goal=1500))
     return sim, sim.run()
 
 
-def test_a_pass_keeps_out_of_the_space_where_the_passage_leaves_room() -> None:
+@pytest.mark.parametrize("planner", ["snamo", "snamo:human_pass=false"])
+def test_a_pass_keeps_out_of_the_space_where_the_passage_leaves_room(planner: str) -> None:
     """The door's top at 2.8 m, someone standing in it at y 1.58 (3 cm above the lower
     wall: nothing passes below them): the robot's centre may be up to 2.55 m, 0.47 m
     beyond their body, 2 cm more than their personal space, but no way avoids the space
     grown by the planner's 5 cm margin, so after 10 s of waiting the robot passes them.
     The grid's path through the door came 0.445 m from their body (one entry, 0.2 s
-    inside, before pass_clear); the pass keeps out now, and never touches anyone."""
-    _, r = run(door(1.58, top=2.8))
+    inside, before pass_clear); the pass keeps out now, and never touches anyone. With
+    ``human_pass=false`` that pass is taken too: it keeps out of their space."""
+    _, r = run(door(1.58, top=2.8), planner)
     g = r.report.goals[0]
     assert g.reached, g.failure
     assert any(e.endswith("passing") for stp in r.trace.steps for e in stp.events)

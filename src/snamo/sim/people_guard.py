@@ -32,10 +32,11 @@ executor's own stop, :func:`~snamo.sim.people_step.people_in_the_way`, holds any
    planned around as the plain planner does, :attr:`~snamo.planners.people.PeopleAware.
    passing`; the plan's legs still keep as far from them as the people's cost layer pays
    for; the intrusion is counted as any other): waiting for someone who never moves
-   would only run the goal into its step limit. With ``human_pass`` false it never
-   passes them: it waits on (and asks, with ``ask_to_pass``), and looks for another way
-   again after as long again ("... no other way avoids their personal space: wait
-   (human_pass=false)"). If not even their body leaves room, it
+   would only run the goal into its step limit. With ``human_pass`` false it passes
+   them only by a plan whose legs keep out of their space (where the passage leaves
+   room, :mod:`~snamo.planners.pass_clear`), else it waits on (and asks, with
+   ``ask_to_pass``) and looks again after as long again ("... no pass keeps out of their
+   personal space: wait (human_pass=false)"). If not even their body leaves room, it
    waits on and tries again after as long again; if the way round them ends nowhere (no
    plan), they are passed instead, if a plan gets past their bodies. A pass that does not
    get past is given up (:mod:`~snamo.sim.back_out`: held inside their space, the robot
@@ -296,26 +297,24 @@ class PeopleGuard:
         memory, opening a space is not new knowledge) or "... stand(s) in the way"."""
         was_passing = set(self.passing)
         round_ = why.startswith("no way round")
-        if not self.may_pass:  # human_pass=false: never into their space; wait on
-            self._close(sim, was_closed)
-            for hid in ids:
-                self.held_s[hid] = 0.0
-            ex = self._plan_again(sim, gi, goal, g, round_)
-            more = "" if round_ else " and no other way avoids their personal space"
-            sim.people_events.append(f"{why}{more}: wait (human_pass=false)")
-            return ex
         failed = set(ids) & self.back.unpassable.keys()  # a pass of them did not get past
-        self._pass(sim, (was_passing | was_closed | set(ids)) - failed)
+        passed = (was_passing | was_closed | set(ids)) - failed
+        self._pass(sim, passed)
         ex = self._plan_again(sim, gi, goal, g, round_)
-        if failed or getattr(sim.planner, "through_bodies", False):
-            # nothing gets past them as they stand (a plan as if they stepped aside)
+        # nothing gets past them as they stand (a plan as if they stepped aside), or
+        # (human_pass=false) the pass would enter their space, where no leg keeps out
+        through = bool(failed) or getattr(sim.planner, "through_bodies", False)
+        enters = not self.may_pass and bool(passed & set(ex.plan.blocked_by))
+        if through or enters:
             self._close(sim, was_closed)
             self._pass(sim, was_passing)
             for hid in ids:
                 self.held_s[hid] = 0.0
-            sim.people_events.append(
-                f"{why} and {'a pass did not get past' if failed else 'nothing gets past'}: wait"
-            )
+            if through:
+                more = f" and {'a pass did not get past' if failed else 'nothing gets past'}: wait"
+            else:
+                more = " and no pass keeps out of their personal space: wait (human_pass=false)"
+            sim.people_events.append(why + more)
             return ex
         more = ": passing" if round_ else " and no other way avoids their personal space: passing"
         sim.people_events.append(why + more)
