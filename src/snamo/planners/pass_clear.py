@@ -191,6 +191,21 @@ def passed(
     ]
 
 
+def enters(components: Sequence[Component], people: Sequence[Passed]) -> bool:
+    """Does the robot's centre, along the straight pieces of ``components``, come into a
+    passed person's space (:func:`_out_of`: their outline, the exact reach less
+    :data:`OUT_M`)? The guard's ``human_pass=false`` takes a pass only if not."""
+    if not people:
+        return False
+    for c in components:
+        pts = np.asarray(c.points, dtype=np.float64)
+        if len(pts) == 1 and not _out_of(pts[0], pts[0], people):
+            return True
+        if not all(_out_of(a, b, people) for a, b in itertools.pairwise(pts)):
+            return True
+    return False
+
+
 def leg(c: Component, people: Sequence[Passed], k: Knowledge, radius: float) -> Component:
     """Transit leg ``c`` pulled out of the passed ``people``'s space as far as the exact
     geometry of knowledge ``k`` (its walls, obstacles and the people's bodies of the

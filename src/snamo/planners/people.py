@@ -289,6 +289,9 @@ class PeopleAware:
         #: nothing gets past them as they stand)?
         self.through_bodies = False
         self._passed: list[pass_clear.Passed] = []
+        #: Does the last call's plan enter the exact space of someone it passes
+        #: (:func:`~snamo.planners.pass_clear.enters`; the guard's ``human_pass=false``)?
+        self.pass_enters = False
 
     @property
     def name(self) -> str:
@@ -361,6 +364,7 @@ class PeopleAware:
     def make_plan(self, knowledge: Knowledge, q_r: Pose, q_goal: Pose) -> Plan:
         cfg = self.config
         self.through_bodies = False
+        self.pass_enters = False
         preds = predictions_of(knowledge, cfg.human_horizon_s) if cfg.humans else []
         if not preds:
             self.view = None
@@ -524,6 +528,7 @@ class PeopleAware:
         finally:
             search.expansion_limit = saved_limit
         out = replace(plan, components=comps, people_cost=plan.people_cost + extra)
+        self.pass_enters = pass_clear.enters(out.components, self._passed)
         blocked = self._intruded(out, rows, preds, q_r)
         if blocked:
             out = replace(out, blocked_by=blocked, reason=out.reason + _by(blocked))

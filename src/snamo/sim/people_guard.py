@@ -304,7 +304,7 @@ class PeopleGuard:
         # nothing gets past them as they stand (a plan as if they stepped aside), or
         # (human_pass=false) the pass would enter their space, where no leg keeps out
         through = bool(failed) or getattr(sim.planner, "through_bodies", False)
-        enters = not self.may_pass and bool(passed & set(ex.plan.blocked_by))
+        enters = not self.may_pass and bool(getattr(sim.planner, "pass_enters", False))
         if through or enters:
             self._close(sim, was_closed)
             self._pass(sim, was_passing)
