@@ -14,6 +14,8 @@ from typing import Any
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from snamo.planners.pass_clear import pulled_out
 from snamo.scenario.load import scenario_from_dict
@@ -101,3 +103,34 @@ def test_people_entries_names_the_pass_and_the_room_the_door_left() -> None:
     assert (e.person, e.by_person, e.kind) == ("d", False, "pass")
     assert e.max_clearance_m is not None and math.isclose(e.max_clearance_m, 0.25, abs_tol=2e-3)
     assert e.least_m <= e.max_clearance_m + 1e-3 and e.inside_s > 0.0
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    pts=st.lists(st.tuples(st.floats(-2, 2), st.floats(-2, 2)), min_size=1, max_size=5),
+    people=st.lists(
+        st.tuples(st.floats(-2, 2), st.floats(-2, 2), st.floats(0.1, 1.5)), min_size=0, max_size=3
+    ),
+)
+def test_enters_says_whether_a_polyline_comes_into_a_passed_persons_space(
+    pts: list[tuple[float, float]], people: list[tuple[float, float, float]]
+) -> None:
+    """``pass_clear.enters`` (the guard's test of a pass under ``human_pass=false``)
+    against a plain reference: the polyline sampled every 0.5 mm, its least distance to
+    each person's centre against their reach less OUT_M (3 mm: their outline). Cases
+    within 1 mm of the outline are left out (the sampling's own error)."""
+    from snamo.planners.pass_clear import enters
+    from snamo.planners.plan import Component, Kind
+
+    xy = np.array(pts, dtype=np.float64)
+    dense = [xy[0]]
+    for a, b in itertools.pairwise(xy):
+        n = max(1, math.ceil(math.dist(a, b) / 0.0005))
+        dense += [a + (b - a) * (i / n) for i in range(1, n + 1)]
+    d = np.array(dense)
+    near = [float(np.min(np.hypot(d[:, 0] - x, d[:, 1] - y))) for x, y, _ in people]
+    margins = [n - (r - 0.003) for n, (_, _, r) in zip(near, people, strict=True)]
+    if any(abs(m) < 1e-3 for m in margins):
+        return
+    comp = Component(Kind.TRANSIT, xy, 0.0, 0.0)
+    assert enters([comp], people) == any(m < 0 for m in margins)
