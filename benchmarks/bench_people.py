@@ -228,12 +228,13 @@ def markdown(summary: list[dict[str, Any]], meta: dict[str, Any]) -> str:
 
 def per_world(rows: list[dict[str, Any]]) -> str:
     """World by world, with people: goals reached and intrusions (of which by the
-    person) of plain S-NAMO, people-aware S-NAMO and with asking (the analysis's data)."""
-    specs = ("snamo:humans=false", "snamo", "snamo+ask")
+    person) of plain S-NAMO, people-aware S-NAMO, with asking and never passing (the
+    analysis's data)."""
+    specs = ("snamo:humans=false", "snamo", "snamo+ask", "snamo:human_pass=false")
     lines = [
         "| seed | people | S-NAMO: reached, intrusions (by the person) | "
-        "S-NAMO + people | S-NAMO + people, asking |",
-        "|---|---|---|---|---|",
+        "S-NAMO + people | S-NAMO + people, asking | S-NAMO + people, never passing |",
+        "|---|---|---|---|---|---|",
     ]
     for seed in sorted({r["seed"] for r in rows}):
         for k in PEOPLE[1:]:
