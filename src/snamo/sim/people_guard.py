@@ -290,8 +290,9 @@ class PeopleGuard:
         self, sim: Simulation, gi: int, goal: Pose, g: GoalState, ids: list[str],
         was_closed: set[str], why: str,
     ) -> Exec:  # fmt: skip
-        """Pass ``ids`` (and the spaces ``was_closed``) if a plan gets past their bodies
-        and no pass of them failed (:mod:`~snamo.sim.back_out`); else wait on (and ask),
+        """Pass ``ids`` (and the spaces ``was_closed``) if a plan gets past their bodies,
+        no pass of them failed (:mod:`~snamo.sim.back_out`) and, with ``human_pass``
+        false, the plan keeps out of their space; else wait on (and ask),
         ``was_closed`` closed again, and try again after as long again. ``why``: "no way
         round ..." (the way round them ended nowhere: a plan not through the failed-plan
         memory, opening a space is not new knowledge) or "... stand(s) in the way"."""
