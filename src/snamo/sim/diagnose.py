@@ -107,7 +107,8 @@ MESSAGES = {
     "plan limit while the robot waited for people (diagnosis.people names them; "
     "human_wait_s says how long it waited): someone stood, or kept coming, where its plans "
     "pass; with ask_to_pass the robot asks such people to let it pass (those who yield "
-    "step aside)",
+    "step aside); with human_pass=false it never passes someone standing in its way where "
+    "no plan keeps out of their personal space",
     "social": "only plans that S-NAMO's rules forbid exist (NAMO's rules find one)",
     "stuck": "the robot got itself stuck: a free path exists with the movable obstacles "
     "removed and a plan existed when the goal started, but none from where it gave up "
