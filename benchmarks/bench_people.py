@@ -19,8 +19,9 @@ walking routes or standing) with 0, 2 and 5 people; five planners on each:
 * ``S-NAMO`` (``snamo:humans=false``): the paper's S-NAMO, people ignored by the planner;
 * ``S-NAMO + people`` (``snamo``): people-aware planning and acting (issue 22);
 * ``S-NAMO + people, asking``: the same with ``ask_to_pass: true`` (level 3);
-* ``S-NAMO + people, never passing`` (``snamo:human_pass=false``): people-aware, never
-  entering the space of someone standing in the way for good (it waits on instead).
+* ``S-NAMO + people, never passing`` (``snamo:human_pass=false``): people-aware, passing
+  someone standing in the way for good only by a plan that keeps out of their personal
+  space (else it waits on).
 
 With ``humans=false`` the robot still never touches a person (the executor's stop is a
 wait). Reported per (people, planner): goals reached, median time to goal (simulated s,

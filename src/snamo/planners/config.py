@@ -104,8 +104,8 @@ class PlannerConfig:
     human_wait_max_s: float = 10.0
     #: Pass someone standing in the way for good when no way avoids their personal
     #: space (after ``human_wait_max_s`` of waiting for them; never touching them, the
-    #: entry counted). false: never enter the space of someone standing in the way:
-    #: wait on (and ask, with ``ask_to_pass``); a goal lost so is failure class ``people``.
+    #: entry counted). false: pass them only by a plan that keeps out of their space,
+    #: else wait on (and ask, with ``ask_to_pass``); a goal lost so is class ``people``.
     human_pass: bool = True
     #: Re-plan when a person's prediction moved by more than this (metres).
     human_replan_m: float = 0.5
