@@ -220,8 +220,8 @@ def test_with_human_pass_false_the_robot_never_enters_the_space_of_someone_stand
     passes them (no pass there keeps out of their space). It waits on, looks for
     another way every human_wait_max_s (an event says it waits), and the goal ends on
     its step limit with class ``people`` and no intrusion (by the report and by the
-    trace's geometry). Asking a person who yields,
-    it is reached, the robot making no entry."""
+    trace's geometry). Asking a person who yields, it is reached, the robot making no
+    entry."""
     kw = {"yields": True, "yield_delay_s": 1.0} if ask else {}
     r = run(hall([person("d", (5.0, 1.7), **kw)], ask=ask), "snamo:human_pass=false", steps=600)
     g = r.report.goals[0]
