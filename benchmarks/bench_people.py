@@ -231,11 +231,12 @@ def per_world(rows: list[dict[str, Any]]) -> str:
     """World by world, with people: goals reached and intrusions (of which by the
     person) of plain S-NAMO, people-aware S-NAMO, with asking and never passing (the
     analysis's data)."""
-    specs = ("snamo:humans=false", "snamo", "snamo+ask", "snamo:human_pass=false")
+    shown = PLANNERS[1:]  # every row but NAMO's
+    specs = [spec for _, spec in shown]
+    heads = [f"{shown[0][0]}: reached, intrusions (by the person)"] + [lb for lb, _ in shown[1:]]
     lines = [
-        "| seed | people | S-NAMO: reached, intrusions (by the person) | "
-        "S-NAMO + people | S-NAMO + people, asking | S-NAMO + people, never passing |",
-        "|---|---|---|---|---|---|",
+        "| seed | people | " + " | ".join(heads) + " |",
+        "|---|---|" + "---|" * len(heads),
     ]
     for seed in sorted({r["seed"] for r in rows}):
         for k in PEOPLE[1:]:

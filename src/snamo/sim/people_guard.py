@@ -65,6 +65,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Iterable
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -525,7 +526,9 @@ class PeopleGuard:
     def _reach(self, p: Prediction) -> float:
         return self.space.personal_space_m + self.space.front_time_s * p.speed
 
-    def _waited(self, sim: Simulation, g: GoalState, events: list[str], ids: Any) -> list[str]:
+    def _waited(
+        self, sim: Simulation, g: GoalState, events: list[str], ids: Iterable[str]
+    ) -> list[str]:
         """Wait one step for the people ``ids`` (the goal loop spends it:
         ``human_wait_s``; :attr:`waited_for`)."""
         self.waited_for = tuple(dict.fromkeys(ids))

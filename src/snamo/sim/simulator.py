@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Generator
+from collections.abc import Callable, Generator, Iterable
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
@@ -269,7 +269,7 @@ class Simulation:
             self.people_events += self.crowd.step(self.dt, [self.disc()])
 
     def person_wait_step(
-        self, gi: int, ex: Exec, g: GoalState, events: list[str], ids: Any = None
+        self, gi: int, ex: Exec, g: GoalState, events: list[str], ids: Iterable[str] | None = None
     ) -> None:
         """Spend one step in place because of people ``ids`` (default: those the people
         guard waits for; ``human_wait_s``, ``GoalState.people_wait``); the plan is kept."""
