@@ -16,6 +16,30 @@ connectivity of the free space (``max_clearance``). Below the personal space
 (``personal_space_m``, 0.45 m by default), no way round that person kept out of their
 space without moving an obstacle; above it, the entry was avoidable.
 
+Whoever made it, each entry is also put to an **ideal robot** (:func:`escape`): one
+that knows where that person will walk, moves in any direction at the robot's pace
+without turning, and needs only its centre's cell out of the obstacles. Starting where
+the robot was when it saw them, can it keep out of that person's space until
+:data:`AFTER_S` after the robot left it? The set of cells it can be in is grown by one
+cell (the robot's step; a diagonal one too) at every step of the run and cut by that
+person's space and the walls, obstacles and other people's bodies of that step, a cell
+cut only when all of it is inside (the cell's half diagonal). It is stronger than any
+robot of that pace on that grid, so an entry it cannot avoid (the set runs empty) no
+robot could have avoided without changing how the person walked (the person's path is
+the run's, which a robot elsewhere might have changed); one it can avoid, a better
+robot might have. It is asked twice:
+
+- ``foresight``: knowing the person's whole path from the robot's first sighting of
+  them in the :data:`LOOKBACK_S` before the entry (a perfect predictor of people);
+- ``constant``: knowing it only from the first sighting since their last change of
+  motion (from the step after which their velocity stays within :data:`SAME_MOTION`
+  m/s of what it is at the entry: what a constant-velocity prediction, the robot's,
+  can know).
+
+Each says ``avoidable``, ``unavoidable`` (also when the robot first saw that motion at
+the entry's step itself) or ``unseen`` (not seen in that time: the robot's sensors face
+elsewhere), with the seconds before the entry of that first sighting.
+
 The entries are recomputed from the run's trace by the meter's own rule (the robot's
 disc after a step against each person's outline, :func:`~snamo.people.proxemics.
 personal_space_intrusion`; an entry the person made: the robot where it stood before
@@ -35,10 +59,13 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import shapely
+from scipy import ndimage
 from shapely.geometry import Point, box
 
-from snamo.people.proxemics import personal_space_intrusion
+from snamo.geometry import CONTACT_TOL
+from snamo.people.proxemics import personal_space_intrusion, personal_space_polygon
 from snamo.planners.config import EXPANSION_BUDGET_ENV
 from snamo.sim.simulator import SimOptions, Simulation
 
@@ -52,6 +79,13 @@ BISECT = 12
 #: Events that say nothing of what the robot does (sensing, the crowd's own moves).
 QUIET = ("saw person", "seen ", "identified", "unidentifiable", "push of ")
 QUIET_END = ("walking", "waiting", "aside", "standing", "(stuck)")
+#: The ideal robot (:func:`escape`) knows a person's path at most this long (s) before
+#: the entry, or (``constant``) since their velocity last differed from the entry's by
+#: more than this (m/s),
+LOOKBACK_S = 10.0
+SAME_MOTION = 0.25
+#: and must keep out of their space until this long (s) after the robot left it.
+AFTER_S = 1.0
 
 
 @dataclass(frozen=True)
@@ -68,6 +102,14 @@ class Entry:
     inside_s: float  # seconds inside that person's space from the entry on
     least_m: float  # least surface distance robot-person while inside
     max_clearance_m: float | None  # robot-made only: the passage's most clearance
+    #: the ideal robot's verdicts (module doc, :func:`escape`): "avoidable",
+    #: "unavoidable" or "unseen", knowing the person's path from the first sighting in
+    #: LOOKBACK_S (foresight) or since their last change of motion (constant), and
+    #: how many seconds before the entry that sighting was (None: unseen)
+    foresight: str
+    foresight_s: float | None
+    constant: str
+    constant_s: float | None
 
 
 def _quiet(e: str) -> bool:
@@ -114,8 +156,98 @@ def max_clearance(
     return lo
 
 
-def entries(sim: Simulation, trace: Any) -> list[Entry]:
-    """The personal-space entries of a finished one-robot run with a recorded trace."""
+def _since(steps: list[Any], i: int, pid: str, dt: float, same: float | None) -> int:
+    """The first step of ``steps[: i + 1]`` (same goal, at most :data:`LOOKBACK_S`
+    back) from which person ``pid`` moves within ``same`` m/s of their velocity at step
+    ``i`` (None: any motion)."""
+    vx, vy = _person(steps[i], pid).velocity
+    k = i
+    while k > 0 and steps[k - 1].goal == steps[i].goal and (i - k + 1) * dt <= LOOKBACK_S:
+        ux, uy = _person(steps[k - 1], pid).velocity
+        if same is not None and math.hypot(ux - vx, uy - vy) > same:
+            break
+        k -= 1
+    return k
+
+
+def foresee(
+    sim: Simulation, steps: list[Any], i: int, end: int, pid: str, walls: list[Any],
+    seen: dict[str, list[float]] | None, same: float | None,
+) -> tuple[str, float | None]:  # fmt: skip
+    """The ideal robot's verdict on the entry at ``steps[i]`` into ``pid``'s space
+    (module doc), kept out until ``steps[end]``, knowing the person's path from their
+    first sighting since :func:`_since` (``same``), and how long before the entry that
+    sighting was. ``seen``: :func:`sightings` (None: seen at every step)."""
+    k = _since(steps, i, pid, sim.dt, same)
+    if seen is not None:
+        at = {round(q / sim.dt) for q in seen.get(pid, ())}
+        k = next((q for q in range(k, i + 1) if round(steps[q].t / sim.dt) in at), -1)
+    if k < 0:
+        return "unseen", None
+    known = round((i - k) * sim.dt, 3)
+    if k == i:
+        return "unavoidable", known  # seen at the entry's step: no step left to act
+    people = sim.scenario.people
+    kept_out = escape(
+        steps, k, end, pid, walls, sim.truth.bounds, sim.radius, sim.step_length,
+        people.personal_space_m, people.front_time_s,
+    )  # fmt: skip
+    return ("avoidable" if kept_out else "unavoidable"), known
+
+
+def escape(
+    steps: list[Any], k0: int, end: int, pid: str, walls: list[Any],
+    bounds: tuple[float, float, float, float], radius: float, cell: float,
+    personal_space_m: float, front_time_s: float,
+) -> bool:  # fmt: skip
+    """Can the ideal robot (module doc) that is at ``steps[k0]``'s pose keep out of
+    person ``pid``'s space at every step up to ``steps[end]``? ``cell``: the robot's
+    step (m), the grid's cell."""
+    x0, y0, x1, y1 = bounds
+    nx, ny = max(1, math.ceil((x1 - x0) / cell)), max(1, math.ceil((y1 - y0) / cell))
+    xs = x0 + (np.arange(nx) + 0.5) * cell
+    ys = y0 + (np.arange(ny) + 0.5) * cell
+    gx, gy = np.meshgrid(xs, ys)  # (ny, nx)
+    slack = cell * math.sqrt(0.5)  # a cell is cut when all of it is inside
+    solid = shapely.union_all([w.polygon for w in walls] + list(steps[k0].truth.values()))
+    pts = shapely.points(gx.ravel(), gy.ravel())
+    clear = shapely.distance(pts, solid).reshape(gx.shape) if not solid.is_empty else None
+    fixed = np.zeros(gx.shape, bool)
+    if clear is not None:
+        fixed |= clear < radius - slack
+    edge = np.minimum(np.minimum(gx - x0, x1 - gx), np.minimum(gy - y0, y1 - gy))
+    fixed |= edge < radius - slack
+    p = steps[k0].pose
+    ci = min(max(int((p.y - y0) / cell), 0), ny - 1)
+    cj = min(max(int((p.x - x0) / cell), 0), nx - 1)
+    can = np.zeros(gx.shape, bool)
+    can[ci, cj] = True
+    grow = np.ones((3, 3), bool)
+    for s in steps[k0 + 1 : end + 1]:
+        cut = fixed.copy()
+        for o in s.humans:
+            d = np.hypot(gx - o.x, gy - o.y)
+            if o.id != pid:
+                cut |= d < o.radius + radius - slack
+                continue
+            reach = o.radius + personal_space_m + front_time_s * o.speed + radius
+            near = d < reach
+            space = personal_space_polygon(o, personal_space_m, front_time_s)
+            inside = np.zeros(gx.shape, bool)
+            inside[near] = shapely.distance(pts.reshape(gx.shape)[near], space) < (
+                radius - CONTACT_TOL - slack
+            )
+            cut |= inside
+        can = ndimage.binary_dilation(can, grow) & ~cut
+        if not can.any():
+            return False
+    return True
+
+
+def entries(sim: Simulation, trace: Any, seen: dict[str, list[float]] | None = None) -> list[Entry]:
+    """The personal-space entries of a finished one-robot run with a recorded trace;
+    ``seen``: the times each person was seen at (:func:`sightings`; None: as if the
+    robot had seen everyone at every step)."""
     people = sim.scenario.people
     ps, ft, r = people.personal_space_m, people.front_time_s, sim.radius
     steps = [s for s in trace.steps if s.action != "idle"]  # the meter sees stepped states
@@ -155,6 +287,11 @@ def entries(sim: Simulation, trace: Any) -> list[Entry]:
                 clear = max_clearance(
                     s, walls, sim.truth.bounds, r, pid, before, (after.x, after.y), ps
                 )
+            end = min(j + 1 + round(AFTER_S / sim.dt), len(steps) - 1)
+            while steps[end].goal != goal:
+                end -= 1
+            ahead = foresee(sim, steps, i, end, pid, walls, seen, None)
+            cv = foresee(sim, steps, i, end, pid, walls, seen, SAME_MOTION)
             out.append(
                 Entry(
                     s.index,
@@ -169,6 +306,8 @@ def entries(sim: Simulation, trace: Any) -> list[Entry]:
                     round((j - i + 1) * sim.dt, 3),
                     round(least, 4),
                     None if clear is None else round(clear, 4),
+                    *ahead,
+                    *cv,
                 )
             )
         for e in s.events:
@@ -177,6 +316,24 @@ def entries(sim: Simulation, trace: Any) -> list[Entry]:
                 passing = passing or e.endswith("passing")
         inside, last = now, xy
     return out
+
+
+def sightings(sim: Simulation) -> dict[str, list[float]]:
+    """Record, as ``sim`` runs, the times its sensors see each person at (they put
+    each sighting into the robot's knowledge, ``Knowledge.see_human``)."""
+    out: dict[str, list[float]] = {}
+    see = sim.knowledge.see_human
+
+    def record(h: Any) -> None:
+        out.setdefault(h.id, []).append(h.time_s)
+        see(h)
+
+    sim.knowledge.see_human = record
+    return out
+
+
+def _verdict(v: str, s: float | None) -> str:
+    return v if s is None else f"{v} (seen {s:.1f} s before)"
 
 
 def run_job(seed: int, humans: int, spec: str) -> tuple[dict[str, Any], list[Entry]]:
@@ -191,8 +348,9 @@ def run_job(seed: int, humans: int, spec: str) -> tuple[dict[str, Any], list[Ent
         )
     opts = SimOptions(record_trace=True, max_steps_per_goal=bench_people.MAX_STEPS)
     sim = Simulation(s, spec, 0, opts)
+    seen = sightings(sim)
     res = sim.run()
-    got = entries(sim, res.trace)
+    got = entries(sim, res.trace, seen)
     goals = res.report.goals
     counts = {
         "reached": sum(g.reached for g in goals),
@@ -226,6 +384,8 @@ def main(argv: list[str] | None = None) -> int:
                 )
                 for e in got:
                     c = "" if e.max_clearance_m is None else f", passage {e.max_clearance_m:.3f} m"
+                    c += f"; ideal robot: {_verdict(e.foresight, e.foresight_s)} with foresight"
+                    c += f", {_verdict(e.constant, e.constant_s)} at constant velocity"
                     print(
                         f"  {e.t:7.1f} s goal {e.goal + 1} {e.person} "
                         f"({'walking' if e.person_walking else 'standing'}): {e.kind}, "
@@ -236,6 +396,13 @@ def main(argv: list[str] | None = None) -> int:
                     {"seed": seed, "humans": k, "planner": spec, **counts,
                      "entries": [asdict(e) for e in got]}
                 )  # fmt: skip
+    every = [e for row in rows for e in row["entries"]]
+    for who, mine in (("the person", True), ("the robot", False)):
+        pairs = Counter((e["foresight"], e["constant"]) for e in every if e["by_person"] is mine)
+        if pairs:
+            print(f"entries by {who}, ideal robot with foresight / at constant velocity:")
+            for (f, c), n in sorted(pairs.items()):
+                print(f"  {n:4d}  {f} / {c}")
     if a.json:
         a.json.write_text(json.dumps(rows, indent=1) + "\n")
     return 0

@@ -94,15 +94,24 @@ def test_people_entries_names_the_pass_and_the_room_the_door_left() -> None:
     """Someone in the 1.4 m door at y 1.7: the robot's centre may be up to 2.45 m, 0.25
     m beyond their body, less than their personal space. The one entry of the run is the
     robot's, a pass, and the passage left 0.25 m (bisection on the free space); the
-    entries match the report's counts (people_entries checks them)."""
-    sim, r = run(door(1.7))
-    got = people_entries.entries(sim, r.trace)
+    entries match the report's counts (people_entries checks them). The robot had faced
+    them the whole 10 s it waited (the sightings its sensors made, recorded as it ran):
+    the ideal robot, with foresight or at constant velocity (they stand), could have
+    kept out (by staying where it waited)."""
+    sim = Simulation(door(1.7), "snamo", 0, SimOptions(max_steps_per_goal=1500))
+    seen = people_entries.sightings(sim)
+    r = sim.run()
+    got = people_entries.entries(sim, r.trace, seen)
     g = r.report.goals[0]
     assert g.reached and g.personal_space_intrusions == len(got) == 1
     (e,) = got
     assert (e.person, e.by_person, e.kind) == ("d", False, "pass")
     assert e.max_clearance_m is not None and math.isclose(e.max_clearance_m, 0.25, abs_tol=2e-3)
     assert e.least_m <= e.max_clearance_m + 1e-3 and e.inside_s > 0.0
+    assert seen["d"] == sorted(seen["d"]) and seen["d"][-1] == sim.knowledge.humans["d"].time_s
+    assert (e.foresight, e.constant) == ("avoidable", "avoidable")
+    assert e.foresight_s is not None and e.constant_s is not None
+    assert 9.8 <= e.foresight_s <= 10.0 and e.constant_s == e.foresight_s
 
 
 @settings(max_examples=60, deadline=None)

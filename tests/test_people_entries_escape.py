@@ -1,0 +1,178 @@
+"""benchmarks/people_entries.py's ideal robot (``escape``, issue 22): could a robot that
+knew a person's walk have kept out of their personal space? Hand-computed corridors and
+rooms, and its soundness against robot paths that the metric's own rule says keep out."""
+
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+from types import SimpleNamespace
+from typing import Any
+
+from hypothesis import example, given, settings
+from hypothesis import strategies as st
+from shapely.geometry import box
+
+from snamo.people.proxemics import personal_space_intrusion
+from snamo.people.state import HumanState
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
+import people_entries
+
+R = 0.2  # the robot's radius
+CELL = 0.05  # its step (m) at 0.5 m/s every 0.1 s
+DT = 0.1
+SPACE, FRONT = 0.45, 1.0  # people's defaults
+
+
+def walker(x: float, y: float, vx: float, vy: float, radius: float = 0.25) -> HumanState:
+    return HumanState("h", (x, y), (vx, vy), radius, math.atan2(vy, vx) if vx or vy else 0.0)
+
+
+def steps_of(robot: tuple[float, float], people: list[list[HumanState]]) -> list[Any]:
+    """One step per entry of ``people`` (the people then); the robot stays at ``robot``
+    (only the first step's pose matters to ``escape``)."""
+    pose = SimpleNamespace(x=robot[0], y=robot[1])
+    return [
+        SimpleNamespace(t=k * DT, goal=0, pose=pose, humans=tuple(hs), truth={})
+        for k, hs in enumerate(people)
+    ]
+
+
+def straight(x0: float, y: float, v: float, walk_s: float, stand_s: float) -> list[list[Any]]:
+    """A walker along y from x0 at v m/s for walk_s seconds, then standing."""
+    n, m = round(walk_s / DT), round(stand_s / DT)
+    walking = [[walker(x0 + v * k * DT, y, v, 0.0)] for k in range(n + 1)]
+    x_end = x0 + v * n * DT
+    return walking + [[walker(x_end, y, 0.0, 0.0)] for _ in range(m)]
+
+
+def wall(x0: float, y0: float, x1: float, y1: float) -> Any:
+    return SimpleNamespace(polygon=box(x0, y0, x1, y1))
+
+
+def corridor(closed_at: float) -> list[Any]:
+    """A corridor 0.5 m wide along y 1 (the robot's centre between y 0.95 and 1.05, in
+    a 10 m x 4 m world), closed at x ``closed_at`` (a wall below it)."""
+    walls = [wall(0, 0, 10, 0.75), wall(0, 1.25, 10, 4)]
+    return walls + ([wall(0, 0, closed_at, 4)] if closed_at > 0 else [])
+
+
+def test_fleeing_down_a_corridor_from_a_faster_walker() -> None:
+    """The robot at x 4.0 in a long corridor, a walker from x 7.0 at 1 m/s coming down
+    it. Their space reaches 0.25 + 0.45 + 1.0 m ahead of their centre, 1.9 m to the
+    robot's centre: 1.1 m of margin, which the walker closes at 0.5 m/s against the
+    robot fleeing at its 0.5 m/s: the space catches it after 2.2 s (2.3 s in the ideal
+    robot's cells, whose first centre is at x 4.025 and which may come 0.035 m nearer).
+    A walker who stops after 2.0 s is avoidable, one who walks 2.5 s is not. Closed at x
+    3.0 (the robot's centre beyond 3.2, 3.165 for the ideal robot), a walk of 1.5 s (to
+    x 5.5: the robot must be below 3.6) is avoidable, one of 2.0 s (to x 5.0: below
+    3.1) is not; the same 3 m nearer the world's edge, which closes it as the wall
+    did."""
+    bounds = (0.0, 0.0, 10.0, 4.0)
+
+    def escapes(walls: list[Any], walk_s: float, shift: float = 0.0) -> bool:
+        steps = steps_of((4.0 - shift, 1.0), straight(7.0 - shift, 1.0, -1.0, walk_s, 1.0))
+        n = len(steps) - 1
+        return people_entries.escape(steps, 0, n, "h", walls, bounds, R, CELL, SPACE, FRONT)
+
+    assert escapes(corridor(0.0), 2.0)
+    assert not escapes(corridor(0.0), 2.5)
+    assert escapes(corridor(3.0), 1.5)
+    assert not escapes(corridor(3.0), 2.0)
+    assert escapes(corridor(0.0), 1.5, shift=3.0)
+    assert not escapes(corridor(0.0), 2.0, shift=3.0)
+
+
+def test_in_an_open_room_the_robot_steps_aside() -> None:
+    """The same walker in a 6 m x 6 m room, coming straight at the robot: beside them
+    their space reaches only 0.9 m (centre to centre), which 1 s of the robot's walk
+    across their way clears: avoidable."""
+    steps = steps_of((1.0, 3.0), straight(4.0, 3.0, -1.0, 2.0, 1.0))
+    assert people_entries.escape(
+        steps, 0, len(steps) - 1, "h", [], (0.0, 0.0, 6.0, 6.0), R, CELL, SPACE, FRONT
+    )
+
+
+def test_other_peoples_bodies_block_the_ideal_robot_too() -> None:
+    """The walker of the open room, and a wall behind the robot (its centre beyond x
+    0.945 in the ideal robot's cells): three people standing round the robot, 0.5 m from
+    its centre (above, below, and between it and the walker), leave it a pocket (the
+    gaps between them are 0.35 m from both, less than a body and the robot's radius): it
+    cannot step aside, and the walker's space reaches 1.9 m ahead: unavoidable. Without
+    them: avoidable."""
+    walls = [wall(0, 0, 0.78, 6)]
+    walk = straight(4.0, 3.0, -1.0, 2.0, 1.0)
+    standing = [HumanState(q, xy, (0.0, 0.0), 0.25, 0.0)
+                for q, xy in (("a", (1.0, 3.5)), ("b", (1.0, 2.5)), ("c", (1.5, 3.0)))]  # fmt: skip
+    bounds = (0.0, 0.0, 6.0, 6.0)
+    blocked = steps_of((1.0, 3.0), [[*hs, *standing] for hs in walk])
+    assert not people_entries.escape(
+        blocked, 0, len(blocked) - 1, "h", walls, bounds, R, CELL, SPACE, FRONT
+    )
+    free = steps_of((1.0, 3.0), walk)
+    assert people_entries.escape(free, 0, len(free) - 1, "h", walls, bounds, R, CELL, SPACE, FRONT)
+
+
+def test_a_robot_the_metric_keeps_out_by_a_hair_is_avoidable() -> None:
+    """The robot standing against the room's lower edge (its centre at y 0.21) while a
+    walker passes along y = 0.21 + d at 1 m/s, d the least offset (found by bisection on
+    the metric's own rule, ``personal_space_intrusion``) at which the standing robot
+    stays out at every step, plus 1 mm: staying put keeps out, so the ideal robot, which
+    may do at least as much, must keep out (its cells are cut only when wholly inside)."""
+
+    def path(d: float) -> list[list[HumanState]]:
+        return [[walker(0.5 + 0.1 * k, 0.21 + d, 1.0, 0.0)] for k in range(51)]
+
+    def out(d: float) -> bool:
+        return not any(personal_space_intrusion((3.0, 0.21), R, hs[0], SPACE, FRONT)
+                       for hs in path(d))  # fmt: skip
+
+    lo, hi = 0.5, 2.0
+    assert not out(lo) and out(hi)
+    for _ in range(30):
+        mid = (lo + hi) / 2
+        lo, hi = (lo, mid) if out(mid) else (mid, hi)
+    steps = steps_of((3.0, 0.21), path(hi + 1e-3))
+    assert people_entries.escape(
+        steps, 0, len(steps) - 1, "h", [], (0.0, 0.0, 6.0, 6.0), R, CELL, SPACE, FRONT
+    )
+
+
+@settings(max_examples=80, deadline=None)
+@given(
+    start=st.tuples(st.floats(1.0, 5.0), st.floats(1.0, 5.0)),
+    person=st.tuples(st.floats(0.5, 5.5), st.floats(0.5, 5.5)),
+    v=st.tuples(st.floats(-1.3, 1.3), st.floats(-1.3, 1.3)),
+    moves=st.lists(st.tuples(st.floats(-math.pi, math.pi), st.floats(0.0, 1.0)), min_size=5,
+                   max_size=30),
+)  # fmt: skip
+@example(start=(1.0, 3.0), person=(2.6, 3.0), v=(-1.0, 0.0), moves=[(math.pi / 2, 1.0)] * 10)
+def test_a_path_that_keeps_out_is_never_called_unavoidable(
+    start: tuple[float, float],
+    person: tuple[float, float],
+    v: tuple[float, float],
+    moves: list[tuple[float, float]],
+) -> None:
+    """Soundness: a robot path of steps no longer than the cell that the metric's own
+    rule (``personal_space_intrusion``) keeps out of a walker's space at every step, and
+    inside the room, means the ideal robot keeps out too (``escape`` True)."""
+    x, y = start
+    path = [(x, y)]
+    for a, f in moves:
+        x, y = x + CELL * f * math.cos(a), y + CELL * f * math.sin(a)
+        path.append((x, y))
+    people = [[walker(person[0] + v[0] * k * DT, person[1] + v[1] * k * DT, *v)]
+              for k in range(len(path))]  # fmt: skip
+    inside_room = all(R <= px <= 6.0 - R and R <= py <= 6.0 - R for px, py in path)
+    out = all(
+        not personal_space_intrusion(p, R, hs[0], SPACE, FRONT)
+        for p, hs in zip(path[1:], people[1:], strict=True)
+    )
+    if not (inside_room and out):
+        return
+    steps = steps_of(start, people)
+    assert people_entries.escape(
+        steps, 0, len(steps) - 1, "h", [], (0.0, 0.0, 6.0, 6.0), R, CELL, SPACE, FRONT
+    )
