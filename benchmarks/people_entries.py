@@ -17,17 +17,25 @@ connectivity of the free space (``max_clearance``). Below the personal space
 space without moving an obstacle; above it, the entry was avoidable.
 
 Whoever made it, each entry is also put to an **ideal robot** (:func:`escape`): one
-that knows where that person will walk, moves in any direction at the robot's pace
-without turning, and needs only its centre's cell out of the obstacles. Starting where
-the robot was when it saw them, can it keep out of that person's space until
-:data:`AFTER_S` after the robot left it? The set of cells it can be in is grown by one
-cell (the robot's step; a diagonal one too) at every step of the run and cut by that
-person's space and the walls, obstacles and other people's bodies of that step, a cell
-cut only when all of it is inside (the cell's half diagonal). It is stronger than any
-robot of that pace on that grid, so an entry it cannot avoid (the set runs empty) no
-robot could have avoided without changing how the person walked (the person's path is
-the run's, which a robot elsewhere might have changed); one it can avoid, a better
-robot might have. It is asked twice:
+that knows where that person will walk and moves in any direction at the robot's pace
+without turning. Starting where the robot was when it saw them, can it keep out of that
+person's space (the metric's rule, at every step) until :data:`AFTER_S` after the robot
+left it, among the walls, obstacles and other people's bodies of the run (each person
+alone: keeping out of one person's space may take it into another's)? The set of
+places it can be in is grown by a step at every step of the run and cut by that
+person's space, twice over:
+
+- the **outer bound**: cells of one step, a robot anywhere in a cell, grown by one
+  cell (diagonals too: faster than any robot) and cut only where the whole cell is
+  inside: when even this set runs empty, no robot of that pace could have kept out
+  without the person walking otherwise (their path is the run's, which a robot
+  elsewhere might have changed): ``unavoidable``;
+- a **robot the executor could drive**: points half a step apart, from each to those
+  at most a step away, cut where the metric puts its centre inside: when this one
+  keeps out, the entry was ``avoidable``;
+- in between (the outer bound keeps out, the driven robot does not): ``borderline``.
+
+It is asked with two kinds of knowledge:
 
 - ``foresight``: knowing the person's whole path from the robot's first sighting of
   them in the :data:`LOOKBACK_S` before the entry (a perfect predictor of people);
@@ -36,9 +44,10 @@ robot might have. It is asked twice:
   m/s of what it is at the entry: what a constant-velocity prediction, the robot's,
   can know).
 
-Each says ``avoidable``, ``unavoidable`` (also when the robot first saw that motion at
-the entry's step itself) or ``unseen`` (not seen in that time: the robot's sensors face
-elsewhere), with the seconds before the entry of that first sighting.
+Each says ``avoidable``, ``borderline``, ``unavoidable`` (also when the robot first saw
+that motion at the entry's step itself) or ``unseen`` (not seen in that time: the
+robot's sensors face elsewhere), with the seconds before the entry of that first
+sighting.
 
 The entries are recomputed from the run's trace by the meter's own rule (the robot's
 disc after a step against each person's outline, :func:`~snamo.people.proxemics.
@@ -103,7 +112,7 @@ class Entry:
     least_m: float  # least surface distance robot-person while inside
     max_clearance_m: float | None  # robot-made only: the passage's most clearance
     #: the ideal robot's verdicts (module doc, :func:`escape`): "avoidable",
-    #: "unavoidable" or "unseen", knowing the person's path from the first sighting in
+    #: "borderline", "unavoidable" or "unseen", knowing the person's path from the first sighting in
     #: LOOKBACK_S (foresight) or since their last change of motion (constant), and
     #: how many seconds before the entry that sighting was (None: unseen)
     foresight: str
@@ -188,60 +197,78 @@ def foresee(
     if k == i:
         return "unavoidable", known  # seen at the entry's step: no step left to act
     people = sim.scenario.people
-    kept_out = escape(
-        steps, k, end, pid, walls, sim.truth.bounds, sim.radius, sim.step_length,
-        people.personal_space_m, people.front_time_s,
-    )  # fmt: skip
-    return ("avoidable" if kept_out else "unavoidable"), known
+    args = (steps, k, end, pid, walls, sim.truth.bounds, sim.radius, sim.step_length,
+            people.personal_space_m, people.front_time_s)  # fmt: skip
+    if not escape(*args, outer=True):
+        return "unavoidable", known
+    return ("avoidable" if escape(*args, outer=False) else "borderline"), known
 
 
 def escape(
     steps: list[Any], k0: int, end: int, pid: str, walls: list[Any],
-    bounds: tuple[float, float, float, float], radius: float, cell: float,
-    personal_space_m: float, front_time_s: float,
+    bounds: tuple[float, float, float, float], radius: float, step: float,
+    personal_space_m: float, front_time_s: float, *, outer: bool = True,
 ) -> bool:  # fmt: skip
-    """Can the ideal robot (module doc) that is at ``steps[k0]``'s pose keep out of
-    person ``pid``'s space at every step up to ``steps[end]``? ``cell``: the robot's
-    step (m), the grid's cell."""
+    """Can an ideal robot keep out (:func:`kept_out`: where it can be at the end)?"""
+    args = (steps, k0, end, pid, walls, bounds, radius, step, personal_space_m, front_time_s)
+    return bool(kept_out(*args, outer=outer)[2].any())
+
+
+def kept_out(
+    steps: list[Any], k0: int, end: int, pid: str, walls: list[Any],
+    bounds: tuple[float, float, float, float], radius: float, step: float,
+    personal_space_m: float, front_time_s: float, *, outer: bool = True,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """Where an ideal robot (module doc) that is at ``steps[k0]``'s pose, moving at most
+    ``step`` (m) a step, can be at ``steps[end]`` having kept out of person ``pid``'s
+    space at every step since: ``(x, y, can)``, the grid's points and a mask of them
+    (all False once the set runs empty).
+
+    ``outer``: the bound no robot beats (cells of ``step``, a robot anywhere in a cell,
+    grown by one cell a step, diagonals too, cut only where the whole cell is inside):
+    when its set runs empty, no robot could keep out. Else the robot on a lattice of
+    ``step / 2`` that moves from point to point at most ``step`` away and is cut where
+    the metric's own rule puts its centre inside (walls, bodies: overlap): when its set
+    does not run empty, that robot, which the executor could drive, keeps out."""
+    cell = step if outer else step / 2
+    slack = cell * math.sqrt(0.5) if outer else 0.0  # cut when all of the cell is inside
     x0, y0, x1, y1 = bounds
     nx, ny = max(1, math.ceil((x1 - x0) / cell)), max(1, math.ceil((y1 - y0) / cell))
-    xs = x0 + (np.arange(nx) + 0.5) * cell
-    ys = y0 + (np.arange(ny) + 0.5) * cell
-    gx, gy = np.meshgrid(xs, ys)  # (ny, nx)
-    slack = cell * math.sqrt(0.5)  # a cell is cut when all of it is inside
+    gx, gy = np.meshgrid(x0 + (np.arange(nx) + 0.5) * cell, y0 + (np.arange(ny) + 0.5) * cell)
+    pts = shapely.points(gx, gy)  # (ny, nx)
     solid = shapely.union_all([w.polygon for w in walls] + list(steps[k0].truth.values()))
-    pts = shapely.points(gx.ravel(), gy.ravel())
-    clear = shapely.distance(pts, solid).reshape(gx.shape) if not solid.is_empty else None
-    fixed = np.zeros(gx.shape, bool)
-    if clear is not None:
-        fixed |= clear < radius - slack
     edge = np.minimum(np.minimum(gx - x0, x1 - gx), np.minimum(gy - y0, y1 - gy))
-    fixed |= edge < radius - slack
+    fixed = edge < radius - slack
+    if not solid.is_empty:
+        fixed |= shapely.distance(pts, solid) < radius - slack
     p = steps[k0].pose
-    ci = min(max(int((p.y - y0) / cell), 0), ny - 1)
-    cj = min(max(int((p.x - x0) / cell), 0), nx - 1)
-    can = np.zeros(gx.shape, bool)
-    can[ci, cj] = True
-    grow = np.ones((3, 3), bool)
-    for s in steps[k0 + 1 : end + 1]:
-        cut = fixed.copy()
-        for o in s.humans:
-            d = np.hypot(gx - o.x, gy - o.y)
-            if o.id != pid:
-                cut |= d < o.radius + radius - slack
+    if outer:  # the cell it is in, and one cell on
+        grow = np.ones((3, 3), bool)
+        can = np.zeros(gx.shape, bool)
+        can[
+            min(max(int((p.y - y0) / cell), 0), ny - 1), min(max(int((p.x - x0) / cell), 0), nx - 1)
+        ] = True
+        can = ndimage.binary_dilation(can, grow)
+    else:  # the lattice points a step away, then steps between them (2 points)
+        o = np.arange(-2, 3)
+        grow = (o[:, None] ** 2 + o[None, :] ** 2) <= 4
+        can = np.hypot(gx - p.x, gy - p.y) <= step
+    tol = CONTACT_TOL if not outer else CONTACT_TOL + slack
+    for k, s in enumerate(steps[k0 + 1 : end + 1]):
+        if k:
+            can = ndimage.binary_dilation(can, grow)
+        can &= ~fixed
+        for h in s.humans:
+            d = np.hypot(gx - h.x, gy - h.y)
+            if h.id != pid:
+                can &= d >= h.radius + radius - slack
                 continue
-            reach = o.radius + personal_space_m + front_time_s * o.speed + radius
-            near = d < reach
-            space = personal_space_polygon(o, personal_space_m, front_time_s)
-            inside = np.zeros(gx.shape, bool)
-            inside[near] = shapely.distance(pts.reshape(gx.shape)[near], space) < (
-                radius - CONTACT_TOL - slack
-            )
-            cut |= inside
-        can = ndimage.binary_dilation(can, grow) & ~cut
+            near = can & (d < h.radius + personal_space_m + front_time_s * h.speed + radius)
+            space = personal_space_polygon(h, personal_space_m, front_time_s)
+            can[near] = shapely.distance(pts[near], space) >= radius - tol
         if not can.any():
-            return False
-    return True
+            break
+    return gx, gy, can
 
 
 def entries(sim: Simulation, trace: Any, seen: dict[str, list[float]] | None = None) -> list[Entry]:

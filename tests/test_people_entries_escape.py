@@ -73,9 +73,14 @@ def test_fleeing_down_a_corridor_from_a_faster_walker() -> None:
     bounds = (0.0, 0.0, 10.0, 4.0)
 
     def escapes(walls: list[Any], walk_s: float, shift: float = 0.0) -> bool:
+        """Both robots agree here (the driven one's thresholds are 2.18 s, 3.21 m and
+        0.21 m: its lattice points start 1.25 cm off the robot's centre)."""
         steps = steps_of((4.0 - shift, 1.0), straight(7.0 - shift, 1.0, -1.0, walk_s, 1.0))
         n = len(steps) - 1
-        return people_entries.escape(steps, 0, n, "h", walls, bounds, R, CELL, SPACE, FRONT)
+        args = (steps, 0, n, "h", walls, bounds, R, CELL, SPACE, FRONT)
+        outer = people_entries.escape(*args, outer=True)
+        assert people_entries.escape(*args, outer=False) == outer
+        return outer
 
     assert escapes(corridor(0.0), 2.0)
     assert not escapes(corridor(0.0), 2.5)
@@ -85,59 +90,63 @@ def test_fleeing_down_a_corridor_from_a_faster_walker() -> None:
     assert not escapes(corridor(0.0), 2.0, shift=3.0)
 
 
+def both(steps: list[Any], walls: list[Any], bounds: tuple[float, ...]) -> tuple[bool, bool]:
+    """(the outer bound keeps out, the driven robot keeps out) over all of ``steps``."""
+    args = (steps, 0, len(steps) - 1, "h", walls, bounds, R, CELL, SPACE, FRONT)
+    return people_entries.escape(*args, outer=True), people_entries.escape(*args, outer=False)
+
+
 def test_in_an_open_room_the_robot_steps_aside() -> None:
-    """The same walker in a 6 m x 6 m room, coming straight at the robot: beside them
-    their space reaches only 0.9 m (centre to centre), which 1 s of the robot's walk
-    across their way clears: avoidable."""
-    steps = steps_of((1.0, 3.0), straight(4.0, 3.0, -1.0, 2.0, 1.0))
-    assert people_entries.escape(
-        steps, 0, len(steps) - 1, "h", [], (0.0, 0.0, 6.0, 6.0), R, CELL, SPACE, FRONT
-    )
+    """The walker in a 6 m x 6 m room, coming straight at the robot from 4 m away, on to
+    x 1.0: beside them their space reaches only 0.9 m (centre to centre), and the robot
+    walking straight across their way stays ahead of their front lobe (at 1.5 s it is
+    0.75 m aside, 2.6 m from them, outside the 1.8 m their space then reaches there):
+    avoidable, by both robots."""
+    steps = steps_of((1.0, 3.0), straight(5.0, 3.0, -1.0, 4.0, 1.0))
+    assert both(steps, [], (0.0, 0.0, 6.0, 6.0)) == (True, True)
 
 
 def test_other_peoples_bodies_block_the_ideal_robot_too() -> None:
     """The walker of the open room, and a wall behind the robot (its centre beyond x
-    0.945 in the ideal robot's cells): three people standing round the robot, 0.5 m from
-    its centre (above, below, and between it and the walker), leave it a pocket (the
-    gaps between them are 0.35 m from both, less than a body and the robot's radius): it
-    cannot step aside, and the walker's space reaches 1.9 m ahead: unavoidable. Without
-    them: avoidable."""
+    0.945 in the outer bound's cells): three people standing round the robot, 0.5 m from
+    its centre (above, below, and between it and the walker, who walks through them:
+    their paths are given), leave it a pocket (the gaps between them are 0.35 m from
+    both, less than a body and the robot's radius): it cannot step aside, and the
+    walker's space reaches 1.9 m ahead: unavoidable, even for the outer bound. Without
+    them: avoidable, by both."""
     walls = [wall(0, 0, 0.78, 6)]
-    walk = straight(4.0, 3.0, -1.0, 2.0, 1.0)
+    walk = straight(5.0, 3.0, -1.0, 4.0, 1.0)
     standing = [HumanState(q, xy, (0.0, 0.0), 0.25, 0.0)
                 for q, xy in (("a", (1.0, 3.5)), ("b", (1.0, 2.5)), ("c", (1.5, 3.0)))]  # fmt: skip
     bounds = (0.0, 0.0, 6.0, 6.0)
-    blocked = steps_of((1.0, 3.0), [[*hs, *standing] for hs in walk])
-    assert not people_entries.escape(
-        blocked, 0, len(blocked) - 1, "h", walls, bounds, R, CELL, SPACE, FRONT
+    assert both(steps_of((1.0, 3.0), [[*hs, *standing] for hs in walk]), walls, bounds) == (
+        False,
+        False,
     )
-    free = steps_of((1.0, 3.0), walk)
-    assert people_entries.escape(free, 0, len(free) - 1, "h", walls, bounds, R, CELL, SPACE, FRONT)
+    assert both(steps_of((1.0, 3.0), walk), walls, bounds) == (True, True)
 
 
 def test_a_robot_the_metric_keeps_out_by_a_hair_is_avoidable() -> None:
-    """The robot standing against the room's lower edge (its centre at y 0.21) while a
-    walker passes along y = 0.21 + d at 1 m/s, d the least offset (found by bisection on
-    the metric's own rule, ``personal_space_intrusion``) at which the standing robot
-    stays out at every step, plus 1 mm: staying put keeps out, so the ideal robot, which
-    may do at least as much, must keep out (its cells are cut only when wholly inside)."""
+    """The robot standing against the room's lower edge (its centre at y 0.2125, a point
+    of the driven robot's lattice) while a walker passes along y = 0.2125 + d at 1 m/s,
+    d the least offset (found by bisection on the metric's own rule,
+    ``personal_space_intrusion``) at which the standing robot stays out at every step,
+    plus 1 mm: staying put keeps out, so both robots keep out (the outer bound cuts a
+    cell only when all of it is inside; the driven robot may stay on its point)."""
+    at = (3.0125, 0.2125)
 
     def path(d: float) -> list[list[HumanState]]:
-        return [[walker(0.5 + 0.1 * k, 0.21 + d, 1.0, 0.0)] for k in range(51)]
+        return [[walker(0.5 + 0.1 * k, at[1] + d, 1.0, 0.0)] for k in range(51)]
 
     def out(d: float) -> bool:
-        return not any(personal_space_intrusion((3.0, 0.21), R, hs[0], SPACE, FRONT)
-                       for hs in path(d))  # fmt: skip
+        return not any(personal_space_intrusion(at, R, hs[0], SPACE, FRONT) for hs in path(d))
 
     lo, hi = 0.5, 2.0
     assert not out(lo) and out(hi)
     for _ in range(30):
         mid = (lo + hi) / 2
         lo, hi = (lo, mid) if out(mid) else (mid, hi)
-    steps = steps_of((3.0, 0.21), path(hi + 1e-3))
-    assert people_entries.escape(
-        steps, 0, len(steps) - 1, "h", [], (0.0, 0.0, 6.0, 6.0), R, CELL, SPACE, FRONT
-    )
+    assert both(steps_of(at, path(hi + 1e-3)), [], (0.0, 0.0, 6.0, 6.0)) == (True, True)
 
 
 @settings(max_examples=80, deadline=None)
@@ -155,9 +164,9 @@ def test_a_path_that_keeps_out_is_never_called_unavoidable(
     v: tuple[float, float],
     moves: list[tuple[float, float]],
 ) -> None:
-    """Soundness: a robot path of steps no longer than the cell that the metric's own
-    rule (``personal_space_intrusion``) keeps out of a walker's space at every step, and
-    inside the room, means the ideal robot keeps out too (``escape`` True)."""
+    """Soundness of the outer bound: a robot path of steps no longer than the cell that
+    the metric's own rule (``personal_space_intrusion``) keeps out of a walker's space at
+    every step, and inside the room, means the outer bound keeps out too."""
     x, y = start
     path = [(x, y)]
     for a, f in moves:
@@ -176,3 +185,52 @@ def test_a_path_that_keeps_out_is_never_called_unavoidable(
     assert people_entries.escape(
         steps, 0, len(steps) - 1, "h", [], (0.0, 0.0, 6.0, 6.0), R, CELL, SPACE, FRONT
     )
+
+
+def driven_reference(
+    start: tuple[float, float], people: list[list[HumanState]], size: float, step: float
+) -> set[tuple[float, float]]:
+    """A plain reference for the driven robot: the points of a lattice of ``step / 2``
+    in a ``size`` square room, from the start to those at most ``step`` away, then from
+    point to point at most ``step`` apart, each kept only where the robot's body is in
+    the room and the metric's rule keeps it out of the walker's space: where it can be
+    at the last step."""
+    c = step / 2
+    n = round(size / c)
+    pts = [((i + 0.5) * c, (j + 0.5) * c) for i in range(n) for j in range(n)]
+    pts = [q for q in pts if R <= q[0] <= size - R and R <= q[1] <= size - R]
+    can = {q for q in pts if math.dist(q, start) <= step}
+    for k, hs in enumerate(people[1:]):
+        if k:
+            can = {q for q in pts if any(math.dist(q, p) <= step + 1e-9 for p in can)}
+        can = {q for q in can if not personal_space_intrusion(q, R, hs[0], SPACE, FRONT)}
+        if not can:
+            break
+    return can
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    start=st.tuples(st.floats(0.3, 1.7), st.floats(0.3, 1.7)),
+    person=st.tuples(st.floats(-1.0, 3.0), st.floats(-1.0, 3.0)),
+    v=st.tuples(st.floats(-1.5, 1.5), st.floats(-1.5, 1.5)),
+    ticks=st.integers(2, 8),
+)
+@example(start=(0.5, 1.0), person=(2.9, 1.0), v=(-1.5, 0.0), ticks=8)
+def test_the_driven_robot_against_a_plain_reference(
+    start: tuple[float, float], person: tuple[float, float], v: tuple[float, float], ticks: int
+) -> None:
+    """``kept_out(outer=False)``, where the driven robot can be at the last step,
+    against :func:`driven_reference` in a 2 m room, a walker at constant velocity, steps
+    of 0.2 m (a coarse lattice, for the reference's speed); and the driven robot never
+    keeps out where the outer bound does not."""
+    step = 0.2
+    people = [[walker(person[0] + v[0] * k * DT, person[1] + v[1] * k * DT, *v)]
+              for k in range(ticks + 1)]  # fmt: skip
+    steps = steps_of(start, people)
+    args = (steps, 0, ticks, "h", [], (0.0, 0.0, 2.0, 2.0), R, step, SPACE, FRONT)
+    gx, gy, can = people_entries.kept_out(*args, outer=False)
+    got = {(round(float(x), 9), round(float(y), 9)) for x, y in zip(gx[can], gy[can], strict=True)}
+    want = {(round(x, 9), round(y, 9)) for x, y in driven_reference(start, people, 2.0, step)}
+    assert got == want
+    assert not got or people_entries.escape(*args, outer=True)
