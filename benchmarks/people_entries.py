@@ -48,6 +48,10 @@ Each says ``avoidable``, ``borderline``, ``unavoidable`` (also when the robot fi
 that motion at the entry's step itself) or ``unseen`` (not seen in that time: the
 robot's sensors face elsewhere), with the seconds before the entry of that first
 sighting.
+The person's last change of motion is named too (``change``: ``started`` from standing,
+``stopped``, ``turned`` or changed pace, ``none`` in :data:`LOOKBACK_S`), with how long
+before the entry it was; the totals at the end count the entries people made that the
+constant-velocity robot could not avoid by that change.
 
 The entries are recomputed from the run's trace by the meter's own rule (the robot's
 disc after a step against each person's outline, :func:`~snamo.people.proxemics.
@@ -119,6 +123,10 @@ class Entry:
     foresight_s: float | None
     constant: str
     constant_s: float | None
+    #: the person's last change of motion before the entry (within LOOKBACK_S):
+    #: "started" (from standing), "stopped", "turned" (or changed pace), or "none"
+    change: str
+    change_s: float | None  # how long before the entry it was (None: none)
 
 
 def _quiet(e: str) -> bool:
@@ -177,6 +185,24 @@ def _since(steps: list[Any], i: int, pid: str, dt: float, same: float | None) ->
             break
         k -= 1
     return k
+
+
+def last_change(steps: list[Any], i: int, pid: str, dt: float) -> tuple[str, float | None]:
+    """What person ``pid``'s last change of motion before ``steps[i]`` was (the step
+    :func:`_since` finds, at :data:`SAME_MOTION`): "started" from standing, "stopped",
+    "turned" (or changed pace), "none" within :data:`LOOKBACK_S` (or the goal), and how
+    long before the entry."""
+    k = _since(steps, i, pid, dt, SAME_MOTION)
+    if k == 0 or steps[k - 1].goal != steps[i].goal or (i - k + 1) * dt > LOOKBACK_S:
+        return "none", None
+    before, after = _person(steps[k - 1], pid).speed, _person(steps[k], pid).speed
+    if before < STANDING_SPEED <= after:
+        kind = "started"
+    elif after < STANDING_SPEED <= before:
+        kind = "stopped"
+    else:
+        kind = "turned"
+    return kind, round((i - k) * dt, 3)
 
 
 def foresee(
@@ -319,6 +345,7 @@ def entries(sim: Simulation, trace: Any, seen: dict[str, list[float]] | None = N
                 end -= 1
             ahead = foresee(sim, steps, i, end, pid, walls, seen, None)
             cv = foresee(sim, steps, i, end, pid, walls, seen, SAME_MOTION)
+            change = last_change(steps, i, pid, sim.dt)
             out.append(
                 Entry(
                     s.index,
@@ -335,6 +362,7 @@ def entries(sim: Simulation, trace: Any, seen: dict[str, list[float]] | None = N
                     None if clear is None else round(clear, 4),
                     *ahead,
                     *cv,
+                    *change,
                 )
             )
         for e in s.events:
@@ -413,6 +441,8 @@ def main(argv: list[str] | None = None) -> int:
                     c = "" if e.max_clearance_m is None else f", passage {e.max_clearance_m:.3f} m"
                     c += f"; ideal robot: {_verdict(e.foresight, e.foresight_s)} with foresight"
                     c += f", {_verdict(e.constant, e.constant_s)} at constant velocity"
+                    if e.change_s is not None:
+                        c += f" (they {e.change} {e.change_s:.1f} s before)"
                     print(
                         f"  {e.t:7.1f} s goal {e.goal + 1} {e.person} "
                         f"({'walking' if e.person_walking else 'standing'}): {e.kind}, "
@@ -430,6 +460,9 @@ def main(argv: list[str] | None = None) -> int:
             print(f"entries by {who}, ideal robot with foresight / at constant velocity:")
             for (f, c), n in sorted(pairs.items()):
                 print(f"  {n:4d}  {f} / {c}")
+    late = Counter(e["change"] for e in every if e["by_person"] and e["constant"] == "unavoidable")
+    if late:
+        print(f"entries by the person unavoidable at constant velocity, by change: {dict(late)}")
     if a.json:
         a.json.write_text(json.dumps(rows, indent=1) + "\n")
     return 0

@@ -234,3 +234,21 @@ def test_the_driven_robot_against_a_plain_reference(
     want = {(round(x, 9), round(y, 9)) for x, y in driven_reference(start, people, 2.0, step)}
     assert got == want
     assert not got or people_entries.escape(*args, outer=True)
+
+
+def test_last_change_names_a_start_a_stop_and_a_turn() -> None:
+    """A person standing 2 s, walking 1.5 s east, turning north for 1 s, then stopping:
+    seen at each phase's end, their last change is a start 1.4 s before (the first step
+    of the walk is 15 steps back), a turn 0.9 s before, a stop 0.4 s before; a person who
+    walks the same way for the whole 10 s before has none."""
+    stand = [walker(1.0, 1.0, 0.0, 0.0)] * 20
+    east = [walker(1.0 + 0.1 * k, 1.0, 1.0, 0.0) for k in range(15)]
+    north = [walker(2.5, 1.0 + 0.1 * k, 0.0, 1.0) for k in range(10)]
+    stop = [walker(2.5, 2.0, 0.0, 0.0)] * 5
+    steps = steps_of((0.0, 0.0), [[h] for h in [*stand, *east, *north, *stop]])
+    n_east, n_north = 20 + 14, 20 + 15 + 9
+    assert people_entries.last_change(steps, n_east, "h", DT) == ("started", 1.4)
+    assert people_entries.last_change(steps, n_north, "h", DT) == ("turned", 0.9)
+    assert people_entries.last_change(steps, len(steps) - 1, "h", DT) == ("stopped", 0.4)
+    long = steps_of((0.0, 0.0), [[walker(0.1 * k, 1.0, 1.0, 0.0)] for k in range(150)])
+    assert people_entries.last_change(long, 149, "h", DT) == ("none", None)
