@@ -270,10 +270,10 @@ def kept_out(
     p = steps[k0].pose
     if outer:  # the cell it is in, and one cell on
         grow = np.ones((3, 3), bool)
+        row = min(max(int((p.y - y0) / cell), 0), ny - 1)
+        col = min(max(int((p.x - x0) / cell), 0), nx - 1)
         can = np.zeros(gx.shape, bool)
-        can[
-            min(max(int((p.y - y0) / cell), 0), ny - 1), min(max(int((p.x - x0) / cell), 0), nx - 1)
-        ] = True
+        can[row, col] = True
         can = ndimage.binary_dilation(can, grow)
     else:  # the lattice points a step away, then steps between them (2 points)
         o = np.arange(-2, 3)
