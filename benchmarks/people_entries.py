@@ -49,7 +49,7 @@ that motion at the entry's step itself) or ``unseen`` (not seen in that time: th
 robot's sensors face elsewhere), with the seconds before the entry of that first
 sighting.
 The person's last change of motion is named too (``change``: ``started`` from standing,
-``stopped``, ``turned`` or changed pace, ``none`` in :data:`LOOKBACK_S`), with how long
+``stopped``, ``turned``, ``changed pace``, ``none`` in :data:`LOOKBACK_S`), with how long
 before the entry it was; the totals at the end count the entries people made that the
 constant-velocity robot could not avoid by that change.
 
@@ -99,6 +99,10 @@ LOOKBACK_S = 10.0
 SAME_MOTION = 0.25
 #: and must keep out of their space until this long (s) after the robot left it.
 AFTER_S = 1.0
+#: A change of motion is a start when the person stood this long (s) before it, a turn
+#: when their heading changed by more than this (radians), else a change of pace.
+STARTED_S = 1.0
+TURNED_RAD = math.radians(30.0)
 
 
 @dataclass(frozen=True)
@@ -124,7 +128,7 @@ class Entry:
     constant: str
     constant_s: float | None
     #: the person's last change of motion before the entry (within LOOKBACK_S):
-    #: "started" (from standing), "stopped", "turned" (or changed pace), or "none"
+    #: "started" (from standing), "stopped", "turned", "changed pace", or "none"
     change: str
     change_s: float | None  # how long before the entry it was (None: none)
 
@@ -189,19 +193,28 @@ def _since(steps: list[Any], i: int, pid: str, dt: float, same: float | None) ->
 
 def last_change(steps: list[Any], i: int, pid: str, dt: float) -> tuple[str, float | None]:
     """What person ``pid``'s last change of motion before ``steps[i]`` was (the step
-    :func:`_since` finds, at :data:`SAME_MOTION`): "started" from standing, "stopped",
-    "turned" (or changed pace), "none" within :data:`LOOKBACK_S` (or the goal), and how
-    long before the entry."""
+    :func:`_since` finds, at :data:`SAME_MOTION`): "stopped"; "started" (standing in the
+    :data:`STARTED_S` before it); "turned" (heading by more than :data:`TURNED_RAD`);
+    "changed pace"; "none" within :data:`LOOKBACK_S` (or the goal); and how long before
+    the entry."""
     k = _since(steps, i, pid, dt, SAME_MOTION)
     if k == 0 or steps[k - 1].goal != steps[i].goal or (i - k + 1) * dt > LOOKBACK_S:
         return "none", None
-    before, after = _person(steps[k - 1], pid).speed, _person(steps[k], pid).speed
-    if before < STANDING_SPEED <= after:
-        kind = "started"
-    elif after < STANDING_SPEED <= before:
+    h0, h1 = _person(steps[k - 1], pid), _person(steps[k], pid)
+    stood = any(
+        _person(q, pid).speed < STANDING_SPEED
+        for q in steps[max(0, k - round(STARTED_S / dt)) : k]
+        if q.goal == steps[i].goal
+    )
+    if h1.speed < STANDING_SPEED:
         kind = "stopped"
+    elif stood:
+        kind = "started"  # from a stop, speeding up since
     else:
-        kind = "turned"
+        a0 = math.atan2(h0.velocity[1], h0.velocity[0])
+        a1 = math.atan2(h1.velocity[1], h1.velocity[0])
+        turn = abs(math.remainder(a1 - a0, math.tau))
+        kind = "turned" if turn > TURNED_RAD else "changed pace"
     return kind, round((i - k) * dt, 3)
 
 

@@ -236,19 +236,26 @@ def test_the_driven_robot_against_a_plain_reference(
     assert not got or people_entries.escape(*args, outer=True)
 
 
-def test_last_change_names_a_start_a_stop_and_a_turn() -> None:
-    """A person standing 2 s, walking 1.5 s east, turning north for 1 s, then stopping:
-    seen at each phase's end, their last change is a start 1.4 s before (the first step
-    of the walk is 15 steps back), a turn 0.9 s before, a stop 0.4 s before; a person who
-    walks the same way for the whole 10 s before has none."""
+def test_last_change_names_a_start_a_stop_a_turn_and_a_change_of_pace() -> None:
+    """A person standing 2 s, walking east (0.3 s at 0.4 m/s, then 1.2 s at 1 m/s: a
+    start, the speeding up within 1 s of the stop), turning north for 1 s, then
+    stopping: seen at each phase's end, their last change is a start 1.1 s before (the
+    first step at 1 m/s is 12 steps back), a turn 0.9 s before, a stop 0.4 s before; a
+    person who walks the same way for the whole 10 s before has none; one who speeds up
+    from 0.4 to 1 m/s after walking 2 s changed pace."""
     stand = [walker(1.0, 1.0, 0.0, 0.0)] * 20
-    east = [walker(1.0 + 0.1 * k, 1.0, 1.0, 0.0) for k in range(15)]
+    east = [walker(1.0 + 0.04 * k, 1.0, 0.4, 0.0) for k in range(3)]
+    east += [walker(1.12 + 0.1 * k, 1.0, 1.0, 0.0) for k in range(12)]
     north = [walker(2.5, 1.0 + 0.1 * k, 0.0, 1.0) for k in range(10)]
     stop = [walker(2.5, 2.0, 0.0, 0.0)] * 5
     steps = steps_of((0.0, 0.0), [[h] for h in [*stand, *east, *north, *stop]])
     n_east, n_north = 20 + 14, 20 + 15 + 9
-    assert people_entries.last_change(steps, n_east, "h", DT) == ("started", 1.4)
+    assert people_entries.last_change(steps, n_east, "h", DT) == ("started", 1.1)
     assert people_entries.last_change(steps, n_north, "h", DT) == ("turned", 0.9)
     assert people_entries.last_change(steps, len(steps) - 1, "h", DT) == ("stopped", 0.4)
     long = steps_of((0.0, 0.0), [[walker(0.1 * k, 1.0, 1.0, 0.0)] for k in range(150)])
     assert people_entries.last_change(long, 149, "h", DT) == ("none", None)
+    slow = [walker(0.04 * k, 1.0, 0.4, 0.0) for k in range(20)]
+    fast = [walker(0.8 + 0.1 * k, 1.0, 1.0, 0.0) for k in range(10)]
+    pace = steps_of((0.0, 0.0), [[h] for h in [*slow, *fast]])
+    assert people_entries.last_change(pace, 29, "h", DT) == ("changed pace", 0.9)
